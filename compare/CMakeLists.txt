@@ -1,0 +1,10 @@
+# demla::compare — DEM-vs-LA pairing, tolerance gates and reports; and the `demla` app.
+demla_add_library(demla_compare ALIAS demla::compare)
+target_link_libraries(demla_compare INTERFACE demla::la demla::dem)
+
+# The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.
+file(GLOB DEMLA_APP_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/cmd_*.cpp)
+add_executable(demla app/main.cpp ${DEMLA_APP_COMMANDS})
+target_link_libraries(demla PRIVATE demla::compare CLI11::CLI11 nlohmann_json::nlohmann_json
+                      demla::options)
+target_compile_definitions(demla PRIVATE DEMLA_VERSION="${PROJECT_VERSION}")

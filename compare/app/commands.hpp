@@ -1,0 +1,13 @@
+#pragma once
+// One function per subcommand of the `demla` command line; each lives in app/cmd_<name>.cpp
+// and registers its options and callback on the root app.
+#include <CLI/CLI.hpp>
+
+namespace demla::app {
+
+// Error type for a run-time failure a subcommand reports as one line and exit code 1.
+struct CommandError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace demla::app

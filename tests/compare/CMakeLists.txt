@@ -1,0 +1,1 @@
+# Tests of demla::compare: one file per source file of compare/src.

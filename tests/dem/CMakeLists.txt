@@ -1,0 +1,1 @@
+# Tests of demla::dem: one file per source file of dem/src.

@@ -1,0 +1,1 @@
+# Tests of demla::la: one file per source file of limit_analysis/src.
