@@ -1,7 +1,19 @@
 # demla::dem — 2D bonded-disc DEM engine. HDF5 and toml++ are included by one .cpp each;
 # must not depend on demla::la.
-# I/O sources (HDF5 wrapper, run output, TOML scenes): h5.cpp is the only file including
-# HDF5, scene_toml.cpp the only one including toml++.
-set(DEMLA_DEM_IO_SOURCES src/h5.cpp)
-demla_add_library(demla_dem ALIAS demla::dem SOURCES ${DEMLA_DEM_IO_SOURCES})
-target_link_libraries(demla_dem PRIVATE hdf5::hdf5)
+
+# Engine core: data model, contact laws, neighbour search, integrator, monitors, protocols.
+set(DEMLA_DEM_CORE_SOURCES
+  src/scene.cpp
+)
+
+# I/O: TOML scene files, HDF5 output, XDMF, checkpoints (added by the I/O work).
+set(DEMLA_DEM_IO_SOURCES
+)
+
+demla_add_library(demla_dem ALIAS demla::dem
+  SOURCES ${DEMLA_DEM_CORE_SOURCES} ${DEMLA_DEM_IO_SOURCES})
+set_target_properties(demla_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(DEMLA_OPENMP)
+  target_link_libraries(demla_dem PRIVATE OpenMP::OpenMP_CXX)
+  target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_OPENMP=1)
+endif()

@@ -1,0 +1,47 @@
+#pragma once
+// Monitors: global read-outs of a State (kinetic energy, unbalanced-force ratio, bond counts,
+// max overlap / diameter, wall stresses) and the energy accounting used by the energy
+// tests. Computed on demand (not in the step loop), serially in a fixed order, so the
+// values are the same whatever the thread count.
+#include <cstdint>
+#include <vector>
+
+#include "demla/dem/scene.hpp"
+#include "demla/dem/state.hpp"
+
+namespace demla::dem {
+
+// Energies, J per m of thickness.
+struct Energies {
+  double kinetic_J = 0.0;            // sum m v^2 / 2 (kinematic discs excluded)
+  double rotational_J = 0.0;         // sum I omega^2 / 2
+  double normal_spring_J = 0.0;      // sum kn delta^2 / 2 over touching or bonded contacts
+  double shear_spring_J = 0.0;       // sum fs^2 / (2 ks)
+  double wall_spring_J = 0.0;        // sum k_wall delta^2 / 2
+  double gravity_potential_J = 0.0;  // - sum m g . x (zero without gravity)
+  double total_J = 0.0;              // sum of the above
+};
+
+struct Monitors {
+  double time_s = 0.0;
+  std::uint64_t step = 0;
+  std::uint32_t particles = 0;
+  std::uint32_t contacts_active = 0;  // touching or bonded contacts
+  double kinetic_energy_J = 0.0;      // translational + rotational
+  double unbalanced_force_ratio = 0.0;  // mean |resultant force on a disc| / mean |contact force|
+  std::uint64_t bonds_intact = 0;
+  std::uint64_t bonds_broken_tension = 0;  // cumulative
+  std::uint64_t bonds_broken_shear = 0;    // cumulative
+  double max_overlap_over_diameter = 0.0;  // max overlap / smaller diameter of the pair (or the
+                                           // disc's diameter on a wall)
+  std::vector<double> wall_stress_Pa;      // per wall, compressive positive
+  Energies energy;
+};
+
+Monitors compute_monitors(const Scene& scene, const State& state);
+Energies compute_energies(const Scene& scene, const State& state);
+
+// The value a MonitorStop watches.
+double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall);
+
+}  // namespace demla::dem

@@ -1,0 +1,223 @@
+#pragma once
+// The immutable description of a DEM run (MuJoCo's "model"): plain data with defaults,
+// checked once by validate(). The mutable simulation state lives apart (state.hpp).
+//
+// Conventions (../../../../../shared/DESIGN.md): SI inside; 2D with unit thickness (1 m) out
+// of plane, so a disc of radius r has mass density * pi r^2 * 1 m, a contact force is in N
+// (per metre of thickness), a stiffness in N/m (per metre of thickness) and a wall stress is
+// force / wall length in Pa. A component the scene leaves out (std::nullopt, false, empty)
+// costs nothing in the time-step loop.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace demla::dem {
+
+// A 2D vector; its unit is given by the field that holds it.
+struct Vec2 {
+  double x = 0.0;
+  double y = 0.0;
+};
+
+// An axis-aligned rectangle [x_min, x_max] x [y_min, y_max], m.
+struct Box {
+  double x_min_m = 0.0;
+  double y_min_m = 0.0;
+  double x_max_m = 0.0;
+  double y_max_m = 0.0;
+};
+
+// Contact material shared by every disc (paper, section 3: kn = ks = k, default 5e4 kN/m).
+struct Material {
+  double density_kg_per_m3 = 2650.0;  // disc mass = density * pi r^2 * 1 m; > 0
+  double k_normal_N_per_m = 5.0e7;    // kn, normal contact stiffness (N/m per m); > 0
+  double k_shear_N_per_m = 5.0e7;     // ks, tangential contact stiffness (N/m per m); > 0
+  double tan_phi_mu = 0.0;            // tan(phi_mu), inter-particle friction coefficient; >= 0
+};
+
+// Bonded Mohr-Coulomb contact law (paper, section 4, Table II).
+//   DF: fragile in tension (Fn < -t_mu breaks the bond), ductile in shear (|Fs| clamped at
+//       Fn tan_phi_mu + c_mu, the bond stays). The paper's model and the default.
+//   FF: fragile in both: the shear limit breaks the bond and leaves Fs = Fn tan_phi_mu.
+//   DD: ductile in both: Fn is clamped at -t_mu (Fs = 0 there), the bond never breaks.
+// t_mu = c_mu / tan_phi_mu; tan_phi_mu = 0 means an infinite tensile strength.
+enum class BondModel : std::uint8_t { DF = 0, FF = 1, DD = 2 };
+
+struct Bonds {
+  BondModel model = BondModel::DF;
+  double cohesion_N = 0.0;  // c_mu, contact shear strength at Fn = 0 (N per m); >= 0. The
+                            // value bond_contacts() gives by default; per-contact values
+                            // live in the State (weathering lowers them).
+  bool bond_initial_contacts = false;  // make_state bonds every contact present at t = 0
+};
+
+// PFC local damping: each force component F_i -= alpha |F_i| sign(v_i).
+struct LocalDamping {
+  double alpha = 0.05;  // [-], in [0, 1); the paper uses 0.05 in biaxial tests
+};
+
+// How a wall moves. Walls translate only (no rotation).
+enum class WallMotion : std::uint8_t {
+  fixed = 0,     // does not move
+  velocity = 1,  // prescribed constant velocity (Wall::velocity_m_per_s)
+  servo = 2,     // PFC servo along its normal: v = G (sigma_measured - sigma_target), moving
+                 // away from the particles when the stress is above target,
+                 // G = gain_alpha * length / (k_wall * N_contacts * dt)
+};
+
+struct Servo {
+  double target_stress_Pa = 0.0;            // sigma_target, compressive positive; >= 0
+  double gain_alpha = 0.5;                  // alpha [-], in (0, 1]; 0.5 = PFC's standard
+  std::optional<double> max_speed_m_per_s;  // cap on |v|; none = uncapped; > 0
+};
+
+// A rigid frictionless line segment with a linear normal spring.
+struct Wall {
+  std::string name;  // label for output and messages ("top", "left", ...); may be empty
+  Vec2 p0_m;         // first endpoint, m
+  Vec2 p1_m;         // second endpoint, m; length > 0
+  bool particles_on_left = true;  // the particles are on the left of p0 -> p1 (the inward
+                                  // normal is (p1 - p0) turned by +90 degrees); false: right
+  std::optional<double> k_normal_N_per_m;  // wall spring (N/m per m); none = material kn; > 0
+  WallMotion motion = WallMotion::fixed;
+  Vec2 velocity_m_per_s;  // used when motion == velocity
+  Servo servo;            // used when motion == servo
+};
+
+// Random generation of the initial discs.
+enum class GenerationMethod : std::uint8_t {
+  random_no_overlap = 0,  // random sequential placement without overlap at the final radii
+  expansion = 1,          // paper, section 2.1: place without overlap at radii reduced by
+                          // Generation::expansion_factor, then grow them back to the drawn
+                          // radii (the large overlaps are relaxed by running the scene)
+};
+
+struct Generation {
+  Box box;                       // the discs lie wholly inside; positive size
+  double r_min_m = 0.0;          // radii uniform in [r_min, r_max]; 0 < r_min <= r_max
+  double r_max_m = 0.0;          // m
+  std::uint64_t seed = 1;        // random seed (same seed, same discs)
+  std::optional<std::size_t> count;  // number of discs; exactly one of count / porosity
+  std::optional<double> porosity;    // target porosity n = 1 - disc area / box area, (0, 1):
+                                     // discs are drawn until the solid fraction reaches 1 - n
+  GenerationMethod method = GenerationMethod::random_no_overlap;
+  double expansion_factor = 0.7;     // expansion: placement radii = factor * radii, (0, 1]
+  std::size_t max_attempts_per_disc = 2000;  // placement tries before generation fails; > 0
+};
+
+// The initial discs: either given arrays (all the same length) or a generation spec.
+struct ParticleInit {
+  std::vector<double> x_m;         // [n] centre x, m
+  std::vector<double> y_m;         // [n] centre y, m
+  std::vector<double> radius_m;    // [n] radius, m; > 0
+  std::vector<double> vx_m_per_s;  // [n] or empty (at rest), m/s
+  std::vector<double> vy_m_per_s;  // [n] or empty (at rest), m/s
+  std::vector<std::uint8_t> fixed;  // [n] or empty; 1 = kinematic disc: infinite mass, keeps
+                                    // its initial velocity, feels no force (test rigs, anchors)
+  std::optional<Generation> generate;  // set = generate (the arrays must then be empty)
+};
+
+// Time-step control. dt_critical = min over discs of sqrt(m_i / K_i), K_i the sum of the
+// stiffnesses of its contacts and walls (at least one kn), as YADE's
+// GlobalStiffnessTimeStepper; with free rotation also min sqrt(I_i / (sum ks r_i^2)).
+struct TimeStep {
+  double safety = 0.5;            // dt = safety * dt_critical; in (0, 1)
+  std::optional<double> dt_s;     // user time step, s; > 0; refused if above dt_critical
+  std::uint64_t recompute_every_steps = 0;  // re-evaluate the computed dt every N steps
+                                            // (dense packings stiffen); 0 = once, at start
+};
+
+// Neighbour search: cell grid plus a Verlet skin.
+struct NeighbourSearch {
+  std::optional<double> skin_m;  // candidate pairs within r_i + r_j + skin; none = 0.3 * the
+                                 // smallest radius; > 0
+  std::uint32_t resort_every_rebuilds = 16;  // re-sort discs by cell every N rebuilds; 0 = never
+};
+
+// Output requests: plain data the I/O layer (output.hpp) acts on; the engine ignores them.
+struct OutputRequest {
+  std::string path;                          // HDF5 file; empty = no file
+  std::vector<std::string> snapshot_fields;  // names from kSnapshotFields
+  std::uint64_t snapshot_every_steps = 0;    // 0 = no snapshots
+  std::uint64_t series_every_steps = 0;      // monitor time series; 0 = none
+  std::uint64_t checkpoint_every_steps = 0;  // 0 = none (a final checkpoint may still be written)
+};
+
+// The per-disc and per-contact fields a snapshot may hold (names of State arrays).
+inline constexpr std::array<std::string_view, 14> kSnapshotFields = {
+    "x_m",        "y_m",       "radius_m",   "vx_m_per_s", "vy_m_per_s", "fx_N",     "fy_N",
+    "id",         "omega_rad_per_s", "theta_rad", "contact_ij", "contact_fn_N",
+    "contact_fs_N", "contact_bond"};
+
+// Monitors a stop condition can watch (monitors.hpp computes them).
+enum class MonitorId : std::uint8_t {
+  kinetic_energy_J = 0,
+  unbalanced_force_ratio = 1,
+  bonds_intact = 2,
+  bonds_broken_tension = 3,  // cumulative count
+  bonds_broken_shear = 4,    // cumulative count
+  max_overlap_over_diameter = 5,
+  wall_stress_Pa = 6,  // of wall MonitorStop::wall
+};
+
+enum class Crossing : std::uint8_t { rises_above = 0, falls_below = 1 };
+
+struct MonitorStop {
+  MonitorId monitor = MonitorId::kinetic_energy_J;
+  std::uint32_t wall = 0;  // wall index for wall_stress_Pa
+  Crossing crossing = Crossing::rises_above;
+  double value = 0.0;      // threshold, in the monitor's unit
+  std::uint64_t not_before_step = 0;  // ignore the monitor before this absolute step
+};
+
+// When run() stops. Steps and time are absolute (State::step, State::time_s), so a restarted
+// run stops where the original would have. At least one of them must be set for a run.
+struct StopCondition {
+  std::optional<double> end_time_s;        // stop once time_s >= this
+  std::optional<std::uint64_t> end_step;   // stop once step >= this
+  std::optional<MonitorStop> monitor;      // stop when the monitor crosses its value
+  std::uint64_t check_every_steps = 100;   // monitor evaluated at steps that are multiples; > 0
+};
+
+// Numerical-trouble guards: run() stops cleanly (status + message) when one trips.
+struct Guards {
+  std::optional<Box> domain;  // discs must stay inside; none = the bounding box of the
+                              // initial discs and walls grown on each side by the larger of
+                              // its own size and 100 largest radii
+  double max_overlap_over_diameter = 0.5;  // overlap / smaller diameter limit; > 0
+  std::optional<double> max_energy_growth_rel;  // for undamped elastic scenes with fixed
+      // walls: stop when total energy exceeds its start value by this fraction of the start
+      // energy; none = off; > 0
+  std::uint64_t check_every_steps = 100;  // NaN / domain / overlap / energy checks; > 0
+};
+
+// A whole DEM scene.
+struct Scene {
+  std::string name;  // label for output and messages
+  Material material;
+  std::optional<Bonds> bonds;              // none = no bonds (the bond law is compiled out)
+  std::optional<Vec2> gravity_m_per_s2;    // body acceleration, m/s^2; none = no gravity
+  std::optional<LocalDamping> damping;     // none = undamped
+  bool free_rotation = false;              // paper: rotations locked (false)
+  std::vector<Wall> walls;                 // empty = no walls
+  ParticleInit particles;
+  TimeStep time_step;
+  NeighbourSearch neighbour;
+  int threads = 1;                         // OpenMP threads for the step loop; >= 1
+  OutputRequest output;
+  StopCondition stop;
+  Guards guards;
+};
+
+// Checks every field; throws std::invalid_argument naming the field (e.g.
+// "material.k_normal_N_per_m") with the offending value and the allowed range.
+void validate(const Scene& scene);
+
+// Tensile strength t_mu = c_mu / tan_phi_mu (N per m); +infinity when tan_phi_mu == 0.
+double tensile_strength_N(double cohesion_N, double tan_phi_mu);
+
+}  // namespace demla::dem

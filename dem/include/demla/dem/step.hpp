@@ -1,0 +1,79 @@
+#pragma once
+// The time-step loop: building a State from a Scene, one velocity-Verlet step, and run()
+// with stop conditions and clean stops on numerical trouble.
+//
+// One step (velocity Verlet = central differences with synchronous velocities):
+//   1. kick-drift: v += dt/2 F/m; x += dt v (kinematic discs: x += dt v only)
+//   2. walls move (prescribed velocity or servo output); skin test; rebuild if needed
+//   3. contact forces, one contact at a time, into the contact arrays (parallel)
+//   4. gather per disc through the CSR adjacency in a FIXED order (parallel, deterministic),
+//      wall forces, body force, local damping; kick: v += dt/2 F/m
+//   5. servo walls compute their next velocity from the measured stress
+// The components the scene uses (gravity, damping, bonds and their model, rotation, walls)
+// select one template instantiation per step; those it leaves out cost nothing.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "demla/dem/scene.hpp"
+#include "demla/dem/state.hpp"
+
+namespace demla::dem {
+
+// Validates the scene, generates or copies the discs, builds the contact list, bonds the
+// initial contacts if the scene asks, evaluates the time step. Throws std::invalid_argument
+// on a bad scene, on a user dt above the critical one, or when generation fails.
+State make_state(const Scene& scene);
+
+// One time step of size state.dt_s.
+void step(const Scene& scene, State& state);
+
+// Recomputes the derived arrays (contact CSR adjacency, contact forces, wall read-out) from
+// the primary ones, e.g. after loading a checkpoint; the run then continues bit-identically.
+void rebuild_derived(const Scene& scene, State& state);
+
+// Critical time step of the current configuration, s (see TimeStep in scene.hpp).
+double critical_time_step(const Scene& scene, const State& state);
+
+// Re-evaluates dt from the current contacts: the user dt if the scene gives one (throws
+// std::invalid_argument if it is above the critical time step), else safety * critical.
+void update_time_step(const Scene& scene, State& state);
+
+enum class RunStatus : std::uint8_t {
+  reached_end_time = 0,
+  reached_end_step = 1,
+  monitor_crossed = 2,
+  stopped_by_observer = 3,
+  // Numerical trouble (is_trouble() is true): the State is left as it was when detected.
+  nan_detected = 4,
+  left_domain = 5,
+  overlap_limit = 6,
+  energy_growth = 7,
+};
+inline bool is_trouble(RunStatus s) { return static_cast<unsigned>(s) >= 4u; }
+const char* to_string(RunStatus s);
+
+struct RunResult {
+  RunStatus status = RunStatus::reached_end_step;
+  std::string message;            // one line saying why the run stopped
+  std::uint64_t steps_run = 0;    // steps done by this call
+  std::uint64_t last_good_step = 0;  // last step that passed the guards (handed to the observer)
+};
+
+// Called with a State that has passed the guards, at every absolute step that is a multiple
+// of every_steps (0 = never), and once at the end of a run that stopped without trouble.
+// A checkpoint writer placed here always holds the last good state. Return false to stop
+// the run (status stopped_by_observer).
+struct Observer {
+  std::uint64_t every_steps = 0;
+  std::function<bool(const State&)> on_state;
+};
+
+// Steps until a stop condition holds (at least one of end_time_s / end_step / monitor must
+// be set; throws std::invalid_argument otherwise) or a guard trips.
+RunResult run(const Scene& scene, State& state, const StopCondition& stop, const Observer& observer = {});
+
+// Stop condition "n more steps from now".
+StopCondition after_steps(const State& state, std::uint64_t n);
+
+}  // namespace demla::dem

@@ -1,0 +1,229 @@
+// Scene validation: every field checked once, before anything runs; a bad value throws
+// std::invalid_argument naming the field, the value and the allowed range.
+#include "demla/dem/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace demla::dem {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& what) {
+  throw std::invalid_argument("scene field '" + field + "': " + what);
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(9);
+  os << v;
+  return os.str();
+}
+
+void finite(const std::string& field, double v) {
+  if (!std::isfinite(v)) fail(field, "value " + num(v) + " is not a finite number");
+}
+
+void positive(const std::string& field, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) fail(field, "value " + num(v) + " must be > 0 and finite");
+}
+
+void non_negative(const std::string& field, double v) {
+  if (!(v >= 0.0) || !std::isfinite(v)) fail(field, "value " + num(v) + " must be >= 0 and finite");
+}
+
+// v in [lo, hi) or [lo, hi] (closed_hi).
+void in_range(const std::string& field, double v, double lo, double hi, bool open_lo, bool closed_hi) {
+  const bool lo_ok = open_lo ? v > lo : v >= lo;
+  const bool hi_ok = closed_hi ? v <= hi : v < hi;
+  if (!(lo_ok && hi_ok) || !std::isfinite(v)) {
+    fail(field, "value " + num(v) + " must be in " + (open_lo ? "(" : "[") + num(lo) + ", " + num(hi) +
+                    (closed_hi ? "]" : ")"));
+  }
+}
+
+void check_box(const std::string& field, const Box& b) {
+  finite(field + ".x_min_m", b.x_min_m);
+  finite(field + ".y_min_m", b.y_min_m);
+  finite(field + ".x_max_m", b.x_max_m);
+  finite(field + ".y_max_m", b.y_max_m);
+  if (!(b.x_max_m > b.x_min_m)) fail(field, "x_max_m " + num(b.x_max_m) + " must be > x_min_m " + num(b.x_min_m));
+  if (!(b.y_max_m > b.y_min_m)) fail(field, "y_max_m " + num(b.y_max_m) + " must be > y_min_m " + num(b.y_min_m));
+}
+
+double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+
+std::string wall_field(std::size_t w, const Wall& wall) {
+  std::string f = "walls[" + std::to_string(w) + "]";
+  if (!wall.name.empty()) f += " ('" + wall.name + "')";
+  return f;
+}
+
+void check_walls(const Scene& s) {
+  for (std::size_t w = 0; w < s.walls.size(); ++w) {
+    const Wall& wall = s.walls[w];
+    const std::string f = wall_field(w, wall);
+    finite(f + ".p0_m.x", wall.p0_m.x);
+    finite(f + ".p0_m.y", wall.p0_m.y);
+    finite(f + ".p1_m.x", wall.p1_m.x);
+    finite(f + ".p1_m.y", wall.p1_m.y);
+    const double len = std::hypot(wall.p1_m.x - wall.p0_m.x, wall.p1_m.y - wall.p0_m.y);
+    if (!(len > 0.0)) fail(f + ".p1_m", "the wall has zero length (p0 == p1)");
+    if (wall.k_normal_N_per_m) positive(f + ".k_normal_N_per_m", *wall.k_normal_N_per_m);
+    finite(f + ".velocity_m_per_s.x", wall.velocity_m_per_s.x);
+    finite(f + ".velocity_m_per_s.y", wall.velocity_m_per_s.y);
+    if (wall.motion == WallMotion::servo) {
+      non_negative(f + ".servo.target_stress_Pa", wall.servo.target_stress_Pa);
+      in_range(f + ".servo.gain_alpha", wall.servo.gain_alpha, 0.0, 1.0, true, true);
+      if (wall.servo.max_speed_m_per_s) positive(f + ".servo.max_speed_m_per_s", *wall.servo.max_speed_m_per_s);
+    }
+    if (static_cast<unsigned>(wall.motion) > 2u) fail(f + ".motion", "unknown wall motion");
+  }
+  // Overlapping walls: two collinear segments sharing a stretch of positive length.
+  for (std::size_t a = 0; a < s.walls.size(); ++a) {
+    for (std::size_t b = a + 1; b < s.walls.size(); ++b) {
+      const Wall& A = s.walls[a];
+      const Wall& B = s.walls[b];
+      const Vec2 da{A.p1_m.x - A.p0_m.x, A.p1_m.y - A.p0_m.y};
+      const double la = std::hypot(da.x, da.y);
+      const Vec2 u{da.x / la, da.y / la};
+      const double tol = 1e-9 * std::max(la, 1.0);
+      const double d0 = cross(u, {B.p0_m.x - A.p0_m.x, B.p0_m.y - A.p0_m.y});
+      const double d1 = cross(u, {B.p1_m.x - A.p0_m.x, B.p1_m.y - A.p0_m.y});
+      if (std::abs(d0) > tol || std::abs(d1) > tol) continue;  // not collinear
+      const double s0 = u.x * (B.p0_m.x - A.p0_m.x) + u.y * (B.p0_m.y - A.p0_m.y);
+      const double s1 = u.x * (B.p1_m.x - A.p0_m.x) + u.y * (B.p1_m.y - A.p0_m.y);
+      const double lo = std::max(0.0, std::min(s0, s1));
+      const double hi = std::min(la, std::max(s0, s1));
+      if (hi - lo > tol) {
+        fail(wall_field(b, B), "overlaps " + wall_field(a, A) + " (collinear segments sharing a length of " +
+                                   num(hi - lo) + " m)");
+      }
+    }
+  }
+}
+
+void check_particles(const Scene& s) {
+  const ParticleInit& p = s.particles;
+  const bool given = !p.x_m.empty() || !p.y_m.empty() || !p.radius_m.empty();
+  if (p.generate && given) fail("particles", "give either the arrays x_m/y_m/radius_m or generate, not both");
+  if (!p.generate && !given) fail("particles", "no discs: give the arrays x_m/y_m/radius_m or a generate spec");
+  if (p.generate) {
+    const Generation& g = *p.generate;
+    check_box("particles.generate.box", g.box);
+    positive("particles.generate.r_min_m", g.r_min_m);
+    positive("particles.generate.r_max_m", g.r_max_m);
+    if (g.r_max_m < g.r_min_m) {
+      fail("particles.generate.r_max_m", "value " + num(g.r_max_m) + " must be >= r_min_m = " + num(g.r_min_m) +
+                                             " (radius ratio r_max / r_min must be >= 1)");
+    }
+    const double w = g.box.x_max_m - g.box.x_min_m;
+    const double h = g.box.y_max_m - g.box.y_min_m;
+    if (2.0 * g.r_max_m > std::min(w, h)) {
+      fail("particles.generate.r_max_m", "value " + num(g.r_max_m) + " must be <= half the smaller box side " +
+                                             num(0.5 * std::min(w, h)));
+    }
+    if (g.count.has_value() == g.porosity.has_value()) {
+      fail("particles.generate", "give exactly one of count and porosity");
+    }
+    if (g.count && *g.count == 0) fail("particles.generate.count", "value 0 must be >= 1");
+    if (g.count && *g.count > std::numeric_limits<std::uint32_t>::max() / 2) {
+      fail("particles.generate.count", "value " + std::to_string(*g.count) + " must be < 2^31");
+    }
+    if (g.porosity) in_range("particles.generate.porosity", *g.porosity, 0.0, 1.0, true, false);
+    in_range("particles.generate.expansion_factor", g.expansion_factor, 0.0, 1.0, true, true);
+    if (g.max_attempts_per_disc == 0) fail("particles.generate.max_attempts_per_disc", "value 0 must be >= 1");
+    if (static_cast<unsigned>(g.method) > 1u) fail("particles.generate.method", "unknown generation method");
+    return;
+  }
+  const std::size_t n = p.x_m.size();
+  if (p.y_m.size() != n || p.radius_m.size() != n) {
+    fail("particles", "x_m, y_m and radius_m must have the same length (" + std::to_string(n) + ", " +
+                          std::to_string(p.y_m.size()) + ", " + std::to_string(p.radius_m.size()) + ")");
+  }
+  if (n > std::numeric_limits<std::uint32_t>::max() / 2) fail("particles", "too many discs (must be < 2^31)");
+  if (!p.vx_m_per_s.empty() && p.vx_m_per_s.size() != n) fail("particles.vx_m_per_s", "length must be 0 or " + std::to_string(n));
+  if (!p.vy_m_per_s.empty() && p.vy_m_per_s.size() != n) fail("particles.vy_m_per_s", "length must be 0 or " + std::to_string(n));
+  if (!p.fixed.empty() && p.fixed.size() != n) fail("particles.fixed", "length must be 0 or " + std::to_string(n));
+  // Checked without building strings per disc (1e6 discs); the message is built on failure.
+  auto idx = [](const char* field, std::size_t k) {
+    std::string f(field);
+    f.append("[").append(std::to_string(k)).append("]");
+    return f;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(p.x_m[k])) finite(idx("particles.x_m", k), p.x_m[k]);
+    if (!std::isfinite(p.y_m[k])) finite(idx("particles.y_m", k), p.y_m[k]);
+    if (!(p.radius_m[k] > 0.0 && std::isfinite(p.radius_m[k]))) positive(idx("particles.radius_m", k), p.radius_m[k]);
+    if (!p.vx_m_per_s.empty() && !std::isfinite(p.vx_m_per_s[k])) finite(idx("particles.vx_m_per_s", k), p.vx_m_per_s[k]);
+    if (!p.vy_m_per_s.empty() && !std::isfinite(p.vy_m_per_s[k])) finite(idx("particles.vy_m_per_s", k), p.vy_m_per_s[k]);
+    if (!p.fixed.empty() && p.fixed[k] > 1) fail(idx("particles.fixed", k), "value must be 0 or 1");
+  }
+}
+
+}  // namespace
+
+double tensile_strength_N(double cohesion_N, double tan_phi_mu) {
+  if (tan_phi_mu <= 0.0) return std::numeric_limits<double>::infinity();
+  return cohesion_N / tan_phi_mu;
+}
+
+void validate(const Scene& s) {
+  positive("material.density_kg_per_m3", s.material.density_kg_per_m3);
+  positive("material.k_normal_N_per_m", s.material.k_normal_N_per_m);
+  positive("material.k_shear_N_per_m", s.material.k_shear_N_per_m);
+  non_negative("material.tan_phi_mu", s.material.tan_phi_mu);
+
+  if (s.bonds) {
+    non_negative("bonds.cohesion_N", s.bonds->cohesion_N);
+    if (static_cast<unsigned>(s.bonds->model) > 2u) fail("bonds.model", "unknown bond model (allowed: DF, FF, DD)");
+  }
+  if (s.gravity_m_per_s2) {
+    finite("gravity_m_per_s2.x", s.gravity_m_per_s2->x);
+    finite("gravity_m_per_s2.y", s.gravity_m_per_s2->y);
+  }
+  if (s.damping) in_range("damping.alpha", s.damping->alpha, 0.0, 1.0, false, false);
+
+  check_walls(s);
+  check_particles(s);
+
+  in_range("time_step.safety", s.time_step.safety, 0.0, 1.0, true, false);
+  if (s.time_step.dt_s) positive("time_step.dt_s", *s.time_step.dt_s);
+  if (s.neighbour.skin_m) positive("neighbour.skin_m", *s.neighbour.skin_m);
+  if (s.threads < 1 || s.threads > 1024) fail("threads", "value " + std::to_string(s.threads) + " must be in [1, 1024]");
+
+  for (std::size_t k = 0; k < s.output.snapshot_fields.size(); ++k) {
+    const std::string& name = s.output.snapshot_fields[k];
+    if (std::find(kSnapshotFields.begin(), kSnapshotFields.end(), name) == kSnapshotFields.end()) {
+      std::string allowed;
+      for (auto f : kSnapshotFields) {
+        if (!allowed.empty()) allowed.append(", ");
+        allowed.append(f);
+      }
+      fail("output.snapshot_fields[" + std::to_string(k) + "]", "unknown field '" + name + "' (allowed: " + allowed + ")");
+    }
+  }
+
+  if (s.stop.end_time_s) non_negative("stop.end_time_s", *s.stop.end_time_s);
+  if (s.stop.check_every_steps == 0) fail("stop.check_every_steps", "value 0 must be >= 1");
+  if (s.stop.monitor) {
+    const MonitorStop& m = *s.stop.monitor;
+    if (static_cast<unsigned>(m.monitor) > 6u) fail("stop.monitor.monitor", "unknown monitor");
+    finite("stop.monitor.value", m.value);
+    if (m.monitor == MonitorId::wall_stress_Pa && m.wall >= s.walls.size()) {
+      fail("stop.monitor.wall", "index " + std::to_string(m.wall) + " must be < the number of walls " +
+                                    std::to_string(s.walls.size()));
+    }
+  }
+
+  if (s.guards.domain) check_box("guards.domain", *s.guards.domain);
+  positive("guards.max_overlap_over_diameter", s.guards.max_overlap_over_diameter);
+  if (s.guards.max_energy_growth_rel) positive("guards.max_energy_growth_rel", *s.guards.max_energy_growth_rel);
+  if (s.guards.check_every_steps == 0) fail("guards.check_every_steps", "value 0 must be >= 1");
+}
+
+}  // namespace demla::dem
