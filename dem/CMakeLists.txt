@@ -8,11 +8,14 @@ set(DEMLA_DEM_CORE_SOURCES
 
 # I/O: TOML scene files, HDF5 output, XDMF, checkpoints (added by the I/O work).
 set(DEMLA_DEM_IO_SOURCES
+  src/h5.cpp          # the only file including HDF5
+  src/scene_toml.cpp  # the only file including toml++
 )
 
 demla_add_library(demla_dem ALIAS demla::dem
   SOURCES ${DEMLA_DEM_CORE_SOURCES} ${DEMLA_DEM_IO_SOURCES})
 set_target_properties(demla_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(demla_dem PRIVATE hdf5::hdf5 tomlplusplus::tomlplusplus)
 if(DEMLA_OPENMP)
   target_link_libraries(demla_dem PRIVATE OpenMP::OpenMP_CXX)
   target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_OPENMP=1)

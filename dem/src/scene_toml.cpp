@@ -1,0 +1,1197 @@
+// Scene files in TOML (see scene_io.hpp and data/scenes/README.md). The only translation
+// unit of demla that includes toml++.
+//
+// Reading: every table is read through a Reader that records which keys it asked for; a key
+// left over is "unknown" and refused, naming the keys allowed there. Every value is checked
+// for its type (and floats for NaN / infinity) where it is read; physical ranges are checked
+// here for the cases a user meets most (radii, radius ratio, counts) and otherwise by
+// validate(scene), whose message is mapped back to the TOML key and line it came from.
+//
+// Writing: one visitor walks the Scene's fields in file order; the TOML emitter and the
+// flattener (HDF5 attributes) both use it, so names cannot drift apart.
+#include "demla/dem/scene_io.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <span>
+#include <sstream>
+#include <system_error>
+
+#include "h5.hpp"
+
+namespace demla::dem {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------
+// Errors and shared helpers
+
+namespace {
+
+std::string error_text(const std::string& file, const std::string& key, std::uint32_t line,
+                       std::uint32_t column, const std::string& reason) {
+  std::string s = file;
+  if (line > 0) s += ":" + std::to_string(line) + ":" + std::to_string(column);
+  s += ": ";
+  if (!key.empty()) s += "key '" + key + "': ";
+  s += reason;
+  return s;
+}
+
+}  // namespace
+
+SceneFileError::SceneFileError(std::string file_, std::string key_, std::uint32_t line_,
+                               std::uint32_t column_, const std::string& reason_)
+    : std::runtime_error(error_text(file_, key_, line_, column_, reason_)),
+      file(std::move(file_)),
+      key(std::move(key_)),
+      line(line_),
+      column(column_),
+      reason(reason_) {}
+
+std::string format_double(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+void write_text_atomically(const fs::path& path, std::string_view text) {
+  fs::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error("cannot write '" + tmp.string() + "' (disk full?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ec2;
+    fs::remove(tmp, ec2);
+    throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
+  }
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Units: a physical key is <base>_<suffix>; value_SI = value * mul / div (exact integers, so
+// a value in SI units passes through untouched and mm divide by exactly 1000).
+
+struct Unit {
+  const char* suffix;
+  double mul;
+  double div;
+};
+using Units = std::span<const Unit>;
+
+constexpr Unit kLength[] = {{"m", 1, 1}, {"mm", 1, 1000}};
+constexpr Unit kStiffness[] = {{"N_per_m", 1, 1}, {"kN_per_m", 1000, 1}, {"MN_per_m", 1e6, 1}};
+constexpr Unit kForce[] = {{"N", 1, 1}, {"kN", 1000, 1}};
+constexpr Unit kStress[] = {{"Pa", 1, 1}, {"kPa", 1000, 1}, {"MPa", 1e6, 1}};
+constexpr Unit kDensity[] = {{"kg_per_m3", 1, 1}};
+constexpr Unit kVelocity[] = {{"m_per_s", 1, 1}, {"mm_per_s", 1, 1000}};
+constexpr Unit kAcceleration[] = {{"m_per_s2", 1, 1}};
+constexpr Unit kTime[] = {{"s", 1, 1}, {"ms", 1, 1000}};
+
+double to_si(double v, const Unit& u) {
+  if (u.mul != 1) v *= u.mul;
+  if (u.div != 1) v /= u.div;
+  return v;
+}
+
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+constexpr EnumName<BondModel> kBondModels[] = {{BondModel::DF, "DF"}, {BondModel::FF, "FF"}, {BondModel::DD, "DD"}};
+constexpr EnumName<WallMotion> kWallMotions[] = {
+    {WallMotion::fixed, "fixed"}, {WallMotion::velocity, "velocity"}, {WallMotion::servo, "servo"}};
+constexpr EnumName<GenerationMethod> kMethods[] = {{GenerationMethod::random_no_overlap, "random_no_overlap"},
+                                                   {GenerationMethod::expansion, "expansion"}};
+constexpr EnumName<MonitorId> kMonitors[] = {
+    {MonitorId::kinetic_energy_J, "kinetic_energy_J"},
+    {MonitorId::unbalanced_force_ratio, "unbalanced_force_ratio"},
+    {MonitorId::bonds_intact, "bonds_intact"},
+    {MonitorId::bonds_broken_tension, "bonds_broken_tension"},
+    {MonitorId::bonds_broken_shear, "bonds_broken_shear"},
+    {MonitorId::max_overlap_over_diameter, "max_overlap_over_diameter"},
+    {MonitorId::wall_stress_Pa, "wall_stress_Pa"}};
+constexpr EnumName<Crossing> kCrossings[] = {{Crossing::rises_above, "rises_above"},
+                                             {Crossing::falls_below, "falls_below"}};
+
+template <class E, std::size_t N>
+const char* enum_name(const EnumName<E> (&table)[N], E v) {
+  for (const auto& e : table) {
+    if (e.value == v) return e.name;
+  }
+  throw std::invalid_argument("scene: enum value " + std::to_string(static_cast<int>(v)) + " has no name");
+}
+
+template <class E, std::size_t N>
+std::string enum_names(const EnumName<E> (&table)[N]) {
+  std::string s;
+  for (const auto& e : table) s += (s.empty() ? "" : ", ") + std::string(e.name);
+  return s;
+}
+
+// Known top-level tables ("components") and keys.
+constexpr const char* kComponents[] = {"material", "particles", "walls", "gravity", "bonds", "damping",
+                                       "rotation", "time_step", "neighbour", "output", "stop", "guards"};
+
+// ---------------------------------------------------------------------------------------
+// Reading
+
+struct Where {
+  std::string key;
+  std::uint32_t line = 0;
+  std::uint32_t column = 0;
+};
+
+struct Context {
+  std::string file;
+  fs::path base_dir;
+  std::map<std::string, Where> fields;  // Scene field path (as validate() names it) -> TOML key
+
+  [[noreturn]] void fail(const std::string& key, const toml::source_region& src, const std::string& reason) const {
+    throw SceneFileError(file, key, static_cast<std::uint32_t>(src.begin.line),
+                         static_cast<std::uint32_t>(src.begin.column), reason);
+  }
+  [[noreturn]] void fail(const Where& w, const std::string& reason) const {
+    throw SceneFileError(file, w.key, w.line, w.column, reason);
+  }
+};
+
+std::string type_of_node(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a float";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date:
+    case toml::node_type::time:
+    case toml::node_type::date_time: return "a date/time";
+    default: return "nothing";
+  }
+}
+
+std::string num_text(double v) {
+  std::ostringstream os;
+  os.precision(9);
+  os << v;
+  return os.str();
+}
+
+// One TOML table being read: typed getters that record the keys they accept.
+class Reader {
+ public:
+  Reader(const toml::table& t, std::string path, Context& ctx, const toml::source_region& src)
+      : t_(t), path_(std::move(path)), ctx_(ctx), src_(src) {}
+
+  const std::string& path() const { return path_; }
+  Context& ctx() const { return ctx_; }
+  const toml::source_region& source() const { return src_; }
+  std::string key(std::string_view k) const { return path_.empty() ? std::string(k) : path_ + "." + std::string(k); }
+
+  // Look a key up and mark it as known.
+  const toml::node* find(std::string_view k) {
+    allowed_.emplace_back(k);
+    used_.insert(std::string(k));
+    return t_.get(k);
+  }
+  bool has(std::string_view k) const { return t_.contains(k); }
+
+  [[noreturn]] void fail(std::string_view k, const toml::node& n, const std::string& reason) const {
+    ctx_.fail(key(k), n.source(), reason);
+  }
+  [[noreturn]] void fail_missing(std::string_view k, const std::string& reason = "") const {
+    ctx_.fail(key(k), src_, "missing key" + (reason.empty() ? std::string() : " (" + reason + ")"));
+  }
+
+  void record(const std::string& field, std::string_view k, const toml::node& n) {
+    ctx_.fields[field] = Where{key(k), static_cast<std::uint32_t>(n.source().begin.line),
+                               static_cast<std::uint32_t>(n.source().begin.column)};
+  }
+
+  // A finite number (integer or float).
+  double number_of(std::string_view k, const toml::node& n) const {
+    double v = 0;
+    if (auto i = n.as_integer()) v = static_cast<double>(i->get());
+    else if (auto f = n.as_floating_point()) v = f->get();
+    else fail(k, n, "must be a number, got " + type_of_node(n));
+    if (!std::isfinite(v)) fail(k, n, "must be a finite number, got " + num_text(v));
+    return v;
+  }
+
+  std::optional<double> number(std::string_view k, const std::string& field = {}) {
+    const toml::node* n = find(k);
+    if (n == nullptr) return std::nullopt;
+    record(field.empty() ? key(k) : field, k, *n);
+    return number_of(k, *n);
+  }
+
+  std::optional<std::int64_t> integer(std::string_view k, const std::string& field = {}) {
+    const toml::node* n = find(k);
+    if (n == nullptr) return std::nullopt;
+    record(field.empty() ? key(k) : field, k, *n);
+    auto i = n->as_integer();
+    if (!i) fail(k, *n, "must be an integer, got " + type_of_node(*n));
+    return i->get();
+  }
+
+  // A non-negative integer, at most `max`.
+  std::optional<std::uint64_t> count(std::string_view k, std::uint64_t min = 0,
+                                     std::uint64_t max = std::numeric_limits<std::int64_t>::max(),
+                                     const std::string& field = {}) {
+    auto v = integer(k, field);
+    if (!v) return std::nullopt;
+    if (*v < 0 || static_cast<std::uint64_t>(*v) < min || static_cast<std::uint64_t>(*v) > max) {
+      fail(k, *t_.get(k),
+           "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "], got " +
+               std::to_string(*v));
+    }
+    return static_cast<std::uint64_t>(*v);
+  }
+
+  std::optional<bool> boolean(std::string_view k, const std::string& field = {}) {
+    const toml::node* n = find(k);
+    if (n == nullptr) return std::nullopt;
+    record(field.empty() ? key(k) : field, k, *n);
+    auto b = n->as_boolean();
+    if (!b) fail(k, *n, "must be true or false, got " + type_of_node(*n));
+    return b->get();
+  }
+
+  std::optional<std::string> string(std::string_view k, const std::string& field = {}) {
+    const toml::node* n = find(k);
+    if (n == nullptr) return std::nullopt;
+    record(field.empty() ? key(k) : field, k, *n);
+    auto s = n->as_string();
+    if (!s) fail(k, *n, "must be a string, got " + type_of_node(*n));
+    return s->get();
+  }
+
+  template <class E, std::size_t N>
+  std::optional<E> enumeration(std::string_view k, const EnumName<E> (&table)[N], const std::string& field = {}) {
+    auto s = string(k, field);
+    if (!s) return std::nullopt;
+    for (const auto& e : table) {
+      if (*s == e.name) return e.value;
+    }
+    fail(k, *t_.get(k), "unknown value '" + *s + "' (allowed: " + enum_names(table) + ")");
+  }
+
+  // A physical quantity given as <base>_<suffix> for one of `units`, converted to SI.
+  // Two spellings of the same quantity are refused. `field` defaults to <path>.<base>_<SI>.
+  std::optional<double> quantity(std::string_view base, Units units, const std::string& field = {}) {
+    const toml::node* found = nullptr;
+    std::string found_key;
+    const Unit* unit = nullptr;
+    for (const Unit& u : units) {
+      const std::string k = std::string(base) + "_" + u.suffix;
+      const toml::node* n = find(k);
+      if (n == nullptr) continue;
+      if (found != nullptr) fail(k, *n, "the same quantity is also given as '" + key(found_key) + "'");
+      found = n;
+      found_key = k;
+      unit = &u;
+    }
+    if (found == nullptr) return std::nullopt;
+    record(field.empty() ? key(std::string(base) + "_" + units[0].suffix) : field, found_key, *found);
+    return to_si(number_of(found_key, *found), *unit);
+  }
+
+  // An array of `count` numbers in a unit (vectors, boxes), converted to SI.
+  std::optional<std::vector<double>> quantity_array(std::string_view base, Units units, std::size_t count,
+                                                    const std::string& what, const std::string& field = {}) {
+    const toml::node* found = nullptr;
+    std::string found_key;
+    const Unit* unit = nullptr;
+    for (const Unit& u : units) {
+      const std::string k = std::string(base) + "_" + u.suffix;
+      const toml::node* n = find(k);
+      if (n == nullptr) continue;
+      if (found != nullptr) fail(k, *n, "the same quantity is also given as '" + key(found_key) + "'");
+      found = n;
+      found_key = k;
+      unit = &u;
+    }
+    if (found == nullptr) return std::nullopt;
+    record(field.empty() ? key(std::string(base) + "_" + units[0].suffix) : field, found_key, *found);
+    auto arr = found->as_array();
+    if (!arr || (count > 0 && arr->size() != count)) {
+      fail(found_key, *found,
+           "must be an array of " + (count > 0 ? std::to_string(count) + " numbers " : std::string("numbers ")) + what +
+               ", got " + (arr ? "an array of " + std::to_string(arr->size()) : type_of_node(*found)));
+    }
+    std::vector<double> out;
+    out.reserve(arr->size());
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::node& e = *arr->get(i);
+      out.push_back(to_si(number_of(found_key + "[" + std::to_string(i) + "]", e), *unit));
+    }
+    return out;
+  }
+
+  std::optional<Vec2> vec2(std::string_view base, Units units, const std::string& field = {}) {
+    auto v = quantity_array(base, units, 2, "[x, y]", field);
+    if (!v) return std::nullopt;
+    return Vec2{(*v)[0], (*v)[1]};
+  }
+
+  std::optional<Box> box(std::string_view base, const std::string& field = {}) {
+    auto v = quantity_array(base, kLength, 4, "[x_min, y_min, x_max, y_max]", field);
+    if (!v) return std::nullopt;
+    return Box{(*v)[0], (*v)[1], (*v)[2], (*v)[3]};
+  }
+
+  // A sub-table (not an array of tables).
+  std::optional<Reader> table(std::string_view k) {
+    const toml::node* n = find(k);
+    if (n == nullptr) return std::nullopt;
+    auto t = n->as_table();
+    if (!t) fail(k, *n, "must be a table, got " + type_of_node(*n));
+    record(key(k), k, *n);
+    return Reader(*t, key(k), ctx_, n->source());
+  }
+
+  // Refuse keys nobody asked for.
+  void finish() const {
+    for (auto&& [k, v] : t_) {
+      if (used_.count(std::string(k.str())) > 0) continue;
+      std::string allowed;
+      std::set<std::string> seen;
+      for (const auto& a : allowed_) {
+        if (seen.insert(a).second) allowed += (allowed.empty() ? "" : ", ") + a;
+      }
+      ctx_.fail(key(k.str()), k.source(),
+                "unknown key" + (allowed.empty() ? std::string(" (this table takes no keys)")
+                                                 : " (allowed here: " + allowed + ")"));
+    }
+  }
+
+  const toml::table& raw() const { return t_; }
+
+ private:
+  const toml::table& t_;
+  std::string path_;
+  Context& ctx_;
+  toml::source_region src_;
+  std::vector<std::string> allowed_;
+  std::set<std::string> used_;
+};
+
+// --- particle files ---------------------------------------------------------------------
+
+void load_particles_csv(const fs::path& file, ParticleInit& p, const std::string& scene_key, Context& ctx) {
+  std::ifstream in(file);
+  const std::string name = file.string();
+  if (!in) throw SceneFileError(ctx.file, scene_key, 0, 0, "cannot open particle file '" + name + "'");
+  std::string line;
+  std::vector<std::string> columns;
+  std::uint32_t lineno = 0;
+  auto fail = [&](std::uint32_t ln, const std::string& col, const std::string& reason) -> void {
+    throw SceneFileError(name, col, ln, 1, reason + " (particle file of " + ctx.file + ", " + scene_key + ")");
+  };
+  auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::string cur;
+    for (char c : s) {
+      if (c == ',') {
+        out.push_back(cur);
+        cur.clear();
+      } else if (c != ' ' && c != '\t' && c != '\r') {
+        cur += c;
+      }
+    }
+    out.push_back(cur);
+    return out;
+  };
+  const std::set<std::string> known{"x_m", "y_m", "radius_m", "vx_m_per_s", "vy_m_per_s", "fixed"};
+  std::vector<std::vector<double>*> target;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (columns.empty()) {
+      columns = split(line);
+      for (const auto& c : columns) {
+        if (known.count(c) == 0) fail(lineno, c, "unknown column (allowed: fixed, radius_m, vx_m_per_s, vy_m_per_s, x_m, y_m)");
+        if (std::count(columns.begin(), columns.end(), c) > 1) fail(lineno, c, "column given twice");
+      }
+      for (const char* req : {"x_m", "y_m", "radius_m"}) {
+        if (std::find(columns.begin(), columns.end(), req) == columns.end()) {
+          fail(lineno, req, "missing column (the header must name x_m, y_m and radius_m)");
+        }
+      }
+      continue;
+    }
+    const auto cells = split(line);
+    if (cells.size() != columns.size()) {
+      fail(lineno, "", "row has " + std::to_string(cells.size()) + " values, the header names " +
+                           std::to_string(columns.size()));
+    }
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      double v = 0;
+      const char* b = cells[c].data();
+      const char* e = b + cells[c].size();
+      const auto res = std::from_chars(b, e, v);
+      if (res.ec != std::errc() || res.ptr != e || !std::isfinite(v)) {
+        fail(lineno, columns[c], "'" + cells[c] + "' is not a finite number");
+      }
+      const std::string& col = columns[c];
+      if (col == "x_m") p.x_m.push_back(v);
+      else if (col == "y_m") p.y_m.push_back(v);
+      else if (col == "radius_m") {
+        if (!(v > 0)) fail(lineno, col, "radius must be > 0, got " + cells[c]);
+        p.radius_m.push_back(v);
+      } else if (col == "vx_m_per_s") p.vx_m_per_s.push_back(v);
+      else if (col == "vy_m_per_s") p.vy_m_per_s.push_back(v);
+      else if (col == "fixed") {
+        if (v != 0 && v != 1) fail(lineno, col, "must be 0 or 1, got " + cells[c]);
+        p.fixed.push_back(static_cast<std::uint8_t>(v));
+      }
+    }
+  }
+  if (columns.empty()) fail(lineno, "", "no header line (expected e.g. 'x_m,y_m,radius_m')");
+  if (p.x_m.empty()) fail(lineno, "", "no particle rows");
+}
+
+void load_particles_h5(const fs::path& file, const std::string& group_name, ParticleInit& p,
+                       const std::string& scene_key, Context& ctx) {
+  try {
+    h5::File f = h5::File::open(file);
+    h5::Group g = group_name.empty() || group_name == "/" ? h5::Group(std::move(f)) : f.open_group(group_name);
+    auto column = [&](const char* name, const char* pair, std::size_t col, std::vector<double>& out, bool required) {
+      if (g.contains(name)) {
+        out = g.read_vector<double>(name);
+      } else if (pair != nullptr && g.contains(pair)) {
+        const auto a = g.read<double>(pair);
+        if (a.dims.size() != 2 || a.dims[1] != 2) {
+          throw SceneFileError(file.string(), pair, 0, 0, "must be an N x 2 array");
+        }
+        out.resize(a.rows());
+        for (std::size_t k = 0; k < out.size(); ++k) out[k] = a.data[2 * k + col];
+      } else if (required) {
+        throw SceneFileError(file.string(), g.path(), 0, 0,
+                             std::string("no dataset '") + name + "'" + (pair ? std::string(" or '") + pair + "'" : "") +
+                                 " (particle file of " + ctx.file + ", " + scene_key + ")");
+      }
+    };
+    column("x_m", "position_m", 0, p.x_m, true);
+    column("y_m", "position_m", 1, p.y_m, true);
+    column("radius_m", nullptr, 0, p.radius_m, true);
+    column("vx_m_per_s", "velocity_m_per_s", 0, p.vx_m_per_s, false);
+    column("vy_m_per_s", "velocity_m_per_s", 1, p.vy_m_per_s, false);
+    if (g.contains("fixed")) p.fixed = g.read_vector<std::uint8_t>("fixed");
+  } catch (const h5::Error& e) {
+    throw SceneFileError(ctx.file, scene_key, 0, 0, std::string("cannot read the particle file: ") + e.what());
+  }
+}
+
+// --- the tables -------------------------------------------------------------------------
+
+void read_material(Reader r, Material& m) {
+  if (auto v = r.quantity("density", kDensity)) m.density_kg_per_m3 = *v;
+  auto k = r.quantity("stiffness", kStiffness, "material.stiffness");
+  auto kn = r.quantity("k_normal", kStiffness);
+  auto ks = r.quantity("k_shear", kStiffness);
+  if (k && (kn || ks)) {
+    r.ctx().fail(r.ctx().fields.at(kn ? "material.k_normal_N_per_m" : "material.k_shear_N_per_m"),
+                 "give either stiffness_* (sets kn = ks) or k_normal_* / k_shear_*, not both");
+  }
+  if (k) {
+    m.k_normal_N_per_m = *k;
+    m.k_shear_N_per_m = *k;
+    r.ctx().fields["material.k_normal_N_per_m"] = r.ctx().fields["material.stiffness"];
+    r.ctx().fields["material.k_shear_N_per_m"] = r.ctx().fields["material.stiffness"];
+  }
+  if (kn) m.k_normal_N_per_m = *kn;
+  if (ks) m.k_shear_N_per_m = *ks;
+  auto tan_phi = r.number("tan_phi_mu");
+  auto phi_deg = r.number("phi_mu_deg", "material.tan_phi_mu");
+  if (tan_phi && phi_deg) r.fail("phi_mu_deg", *r.raw().get("phi_mu_deg"), "give either tan_phi_mu or phi_mu_deg, not both");
+  if (tan_phi) m.tan_phi_mu = *tan_phi;
+  if (phi_deg) {
+    if (!(*phi_deg >= 0 && *phi_deg < 90)) {
+      r.fail("phi_mu_deg", *r.raw().get("phi_mu_deg"), "must be in [0, 90), got " + num_text(*phi_deg));
+    }
+    m.tan_phi_mu = std::tan(*phi_deg * std::acos(-1.0) / 180.0);
+  }
+  if (m.tan_phi_mu < 0) r.fail("tan_phi_mu", *r.raw().get("tan_phi_mu"), "must be >= 0, got " + num_text(m.tan_phi_mu));
+  r.finish();
+}
+
+void read_bonds(Reader r, Bonds& b) {
+  if (auto v = r.enumeration("model", kBondModels)) b.model = *v;
+  if (auto v = r.quantity("cohesion", kForce)) {
+    if (*v < 0) r.ctx().fail(r.ctx().fields.at("bonds.cohesion_N"), "must be >= 0, got " + num_text(*v) + " N");
+    b.cohesion_N = *v;
+  }
+  if (auto v = r.boolean("bond_initial_contacts")) b.bond_initial_contacts = *v;
+  r.finish();
+}
+
+void read_generate(Reader r, Generation& g) {
+  auto box = r.box("box", "particles.generate.box");
+  if (!box) r.fail_missing("box_m", "[x_min, y_min, x_max, y_max] of the generation box");
+  g.box = *box;
+  auto rmin = r.quantity("r_min", kLength);
+  if (!rmin) r.fail_missing("r_min_m", "smallest radius; or r_min_mm");
+  auto rmax = r.quantity("r_max", kLength);
+  auto ratio = r.number("radius_ratio", "particles.generate.r_max_m");
+  const auto where_of = [&](const char* field) { return r.ctx().fields.at(field); };
+  if (!(*rmin > 0)) r.ctx().fail(where_of("particles.generate.r_min_m"), "radius must be > 0, got " + num_text(*rmin) + " m");
+  if (rmax && ratio) r.ctx().fail(where_of("particles.generate.r_max_m"), "give either r_max_* or radius_ratio, not both");
+  if (!rmax && !ratio) r.fail_missing("r_max_m", "largest radius; or r_max_mm, or radius_ratio = r_max / r_min");
+  if (ratio) {
+    if (!(*ratio >= 1)) {
+      r.ctx().fail(where_of("particles.generate.r_max_m"),
+                   "radius ratio r_max / r_min must be >= 1, got " + num_text(*ratio));
+    }
+    g.r_max_m = *rmin * *ratio;
+  } else {
+    if (!(*rmax > 0)) r.ctx().fail(where_of("particles.generate.r_max_m"), "radius must be > 0, got " + num_text(*rmax) + " m");
+    if (*rmax < *rmin) {
+      r.ctx().fail(where_of("particles.generate.r_max_m"),
+                   "radius ratio r_max / r_min = " + num_text(*rmax / *rmin) + " is below 1 (r_max " +
+                       num_text(*rmax) + " m < r_min " + num_text(*rmin) + " m)");
+    }
+    g.r_max_m = *rmax;
+  }
+  g.r_min_m = *rmin;
+  if (auto v = r.count("seed")) g.seed = *v;
+  auto count = r.count("count", 1, std::numeric_limits<std::uint32_t>::max() / 2);
+  auto porosity = r.number("porosity");
+  if (count && porosity) r.ctx().fail(where_of("particles.generate.porosity"), "give either count or porosity, not both");
+  if (!count && !porosity) r.fail_missing("count", "number of discs; or porosity");
+  if (count) g.count = static_cast<std::size_t>(*count);
+  if (porosity) {
+    if (!(*porosity > 0 && *porosity < 1)) {
+      r.ctx().fail(where_of("particles.generate.porosity"), "must be in (0, 1), got " + num_text(*porosity));
+    }
+    g.porosity = *porosity;
+  }
+  if (auto v = r.enumeration("method", kMethods)) g.method = *v;
+  if (auto v = r.number("expansion_factor")) g.expansion_factor = *v;
+  if (auto v = r.count("max_attempts_per_disc", 1)) g.max_attempts_per_disc = static_cast<std::size_t>(*v);
+  r.finish();
+}
+
+// An inline array of numbers (explicit particles), each converted to SI.
+std::optional<std::vector<double>> number_list(Reader& r, std::string_view base, Units units) {
+  return r.quantity_array(base, units, 0, "(one per disc)");
+}
+
+void read_particles(Reader r, ParticleInit& p) {
+  auto gen = r.table("generate");
+  auto file = r.string("file");
+  auto group = r.string("group");
+  auto x = number_list(r, "x", kLength);
+  auto y = number_list(r, "y", kLength);
+  auto rad = number_list(r, "radius", kLength);
+  auto vx = number_list(r, "vx", kVelocity);
+  auto vy = number_list(r, "vy", kVelocity);
+  const toml::node* fixed = r.find("fixed");
+  const bool arrays = x || y || rad || vx || vy || fixed != nullptr;
+  const int sources = (gen ? 1 : 0) + (file ? 1 : 0) + (arrays ? 1 : 0);
+  if (sources == 0) {
+    r.fail_missing("generate", "the discs: a [particles.generate] table, a particle file (file = \"discs.csv\") or "
+                               "arrays x_m, y_m, radius_m");
+  }
+  if (sources > 1) {
+    r.ctx().fail(r.key(gen ? "generate" : "file"), r.source(),
+                 "give exactly one of [particles.generate], file, or the arrays x_m/y_m/radius_m");
+  }
+  if (group && !file) r.fail("group", *r.raw().get("group"), "only used with file = \"<particles>.h5\"");
+  if (gen) {
+    Generation g;
+    read_generate(*gen, g);
+    p.generate = g;
+  } else if (file) {
+    fs::path f = *file;
+    if (f.is_relative() && !r.ctx().base_dir.empty()) f = r.ctx().base_dir / f;
+    const std::string key = r.key("file");
+    std::error_code ec;
+    if (!fs::is_regular_file(f, ec)) r.fail("file", *r.raw().get("file"), "no such file '" + f.string() + "'");
+    const std::string ext = f.extension().string();
+    if (ext == ".csv" || ext == ".txt") {
+      load_particles_csv(f, p, key, r.ctx());
+    } else if (ext == ".h5" || ext == ".hdf5") {
+      load_particles_h5(f, group.value_or("/"), p, key, r.ctx());
+    } else {
+      r.fail("file", *r.raw().get("file"), "unknown particle file type '" + ext + "' (allowed: .csv, .h5)");
+    }
+  } else {
+    if (!x) r.fail_missing("x_m", "x of each disc centre");
+    if (!y) r.fail_missing("y_m", "y of each disc centre");
+    if (!rad) r.fail_missing("radius_m", "radius of each disc");
+    p.x_m = *x;
+    p.y_m = *y;
+    p.radius_m = *rad;
+    if (vx) p.vx_m_per_s = *vx;
+    if (vy) p.vy_m_per_s = *vy;
+    if (fixed != nullptr) {
+      auto arr = fixed->as_array();
+      if (!arr) r.fail("fixed", *fixed, "must be an array of 0/1 (one per disc), got " + type_of_node(*fixed));
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        auto v = arr->get(i)->as_integer();
+        if (!v || (v->get() != 0 && v->get() != 1)) {
+          r.fail("fixed", *arr->get(i), "entry " + std::to_string(i) + " must be 0 or 1");
+        }
+        p.fixed.push_back(static_cast<std::uint8_t>(v->get()));
+      }
+    }
+    const auto& rw = r.ctx().fields.at("particles.radius_m");
+    for (std::size_t k = 0; k < p.radius_m.size(); ++k) {
+      if (!(p.radius_m[k] > 0)) {
+        r.ctx().fail(rw, "radius must be > 0, entry " + std::to_string(k) + " is " + num_text(p.radius_m[k]) + " m");
+      }
+    }
+    const std::size_t n = p.x_m.size();
+    for (auto [name, size] : {std::pair{"y_m", p.y_m.size()}, {"radius_m", p.radius_m.size()}}) {
+      if (size != n) {
+        r.ctx().fail(r.ctx().fields.at(std::string("particles.") + name),
+                     "has " + std::to_string(size) + " entries, x_m has " + std::to_string(n));
+      }
+    }
+  }
+  r.finish();
+}
+
+void read_servo(Reader r, Servo& s) {
+  auto target = r.quantity("target_stress", kStress);
+  if (!target) r.fail_missing("target_stress_Pa", "servo target stress, compressive positive; or _kPa, _MPa");
+  s.target_stress_Pa = *target;
+  if (auto v = r.number("gain_alpha")) s.gain_alpha = *v;
+  if (auto v = r.quantity("max_speed", kVelocity)) s.max_speed_m_per_s = *v;
+  r.finish();
+}
+
+void read_wall(Reader r, Wall& w, std::size_t index) {
+  const std::string field = "walls[" + std::to_string(index) + "]";
+  if (auto v = r.string("name", field + ".name")) w.name = *v;
+  auto p0 = r.vec2("p0", kLength, field + ".p0_m");
+  auto p1 = r.vec2("p1", kLength, field + ".p1_m");
+  if (!p0) r.fail_missing("p0_m", "first endpoint [x, y]");
+  if (!p1) r.fail_missing("p1_m", "second endpoint [x, y]");
+  w.p0_m = *p0;
+  w.p1_m = *p1;
+  if (auto v = r.boolean("particles_on_left", field + ".particles_on_left")) w.particles_on_left = *v;
+  if (auto v = r.quantity("k_normal", kStiffness, field + ".k_normal_N_per_m")) w.k_normal_N_per_m = *v;
+  if (auto v = r.enumeration("motion", kWallMotions, field + ".motion")) w.motion = *v;
+  if (auto v = r.vec2("velocity", kVelocity, field + ".velocity_m_per_s")) w.velocity_m_per_s = *v;
+  auto servo = r.table("servo");
+  if (w.motion == WallMotion::servo && !servo) {
+    r.fail_missing("servo", "motion = \"servo\" needs a [walls.servo] table with target_stress_*");
+  }
+  if (w.motion != WallMotion::servo && servo) {
+    r.ctx().fail(r.key("servo"), servo->source(), "given, but the wall's motion is not \"servo\"");
+  }
+  for (const char* vk : {"velocity_m_per_s", "velocity_mm_per_s"}) {
+    if (w.motion != WallMotion::velocity && r.has(vk)) {
+      r.fail(vk, *r.raw().get(vk), "given, but the wall's motion is not \"velocity\"");
+    }
+  }
+  if (servo) read_servo(*servo, w.servo);  // fields walls[i].servo.*, as validate() names them
+  r.finish();
+}
+
+void read_time_step(Reader r, TimeStep& t) {
+  if (auto v = r.number("safety")) t.safety = *v;
+  if (auto v = r.quantity("dt", kTime)) t.dt_s = *v;
+  if (auto v = r.count("recompute_every_steps")) t.recompute_every_steps = *v;
+  r.finish();
+}
+
+void read_neighbour(Reader r, NeighbourSearch& n) {
+  if (auto v = r.quantity("skin", kLength)) n.skin_m = *v;
+  if (auto v = r.count("resort_every_rebuilds", 0, std::numeric_limits<std::uint32_t>::max())) {
+    n.resort_every_rebuilds = static_cast<std::uint32_t>(*v);
+  }
+  r.finish();
+}
+
+void read_output(Reader r, OutputRequest& o) {
+  if (auto v = r.string("path")) o.path = *v;
+  if (const toml::node* n = r.find("snapshot_fields")) {
+    r.record("output.snapshot_fields", "snapshot_fields", *n);
+    auto arr = n->as_array();
+    if (!arr) r.fail("snapshot_fields", *n, "must be an array of field names, got " + type_of_node(*n));
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::node& e = *arr->get(i);
+      auto s = e.as_string();
+      if (!s) r.fail("snapshot_fields", e, "entry " + std::to_string(i) + " must be a string, got " + type_of_node(e));
+      const std::string name = s->get();
+      if (std::find(kSnapshotFields.begin(), kSnapshotFields.end(), name) == kSnapshotFields.end()) {
+        std::string allowed;
+        for (auto f : kSnapshotFields) allowed += (allowed.empty() ? "" : ", ") + std::string(f);
+        r.fail("snapshot_fields", e, "unknown field '" + name + "' (allowed: " + allowed + ")");
+      }
+      if (std::find(o.snapshot_fields.begin(), o.snapshot_fields.end(), name) != o.snapshot_fields.end()) {
+        r.fail("snapshot_fields", e, "field '" + name + "' listed twice");
+      }
+      o.snapshot_fields.push_back(name);
+    }
+  }
+  if (auto v = r.count("snapshot_every_steps")) o.snapshot_every_steps = *v;
+  if (auto v = r.count("series_every_steps")) o.series_every_steps = *v;
+  if (auto v = r.count("checkpoint_every_steps")) o.checkpoint_every_steps = *v;
+  if (!o.snapshot_fields.empty() && o.snapshot_every_steps == 0) {
+    r.fail_missing("snapshot_every_steps", "snapshot_fields are listed but no snapshot interval is given");
+  }
+  r.finish();
+}
+
+void read_stop(Reader r, StopCondition& s, const std::vector<Wall>& walls) {
+  if (auto v = r.quantity("end_time", kTime)) s.end_time_s = *v;
+  if (auto v = r.count("end_step")) s.end_step = *v;
+  if (auto v = r.count("check_every_steps", 1)) s.check_every_steps = *v;
+  if (auto m = r.table("monitor")) {
+    MonitorStop ms;
+    auto id = m->enumeration("monitor", kMonitors);
+    if (!id) m->fail_missing("monitor", "one of " + enum_names(kMonitors));
+    ms.monitor = *id;
+    if (const toml::node* w = m->find("wall")) {
+      m->record("stop.monitor.wall", "wall", *w);
+      if (auto i = w->as_integer()) {
+        if (i->get() < 0 || static_cast<std::size_t>(i->get()) >= walls.size()) {
+          m->fail("wall", *w, "wall index " + std::to_string(i->get()) + " must be in [0, " +
+                                  std::to_string(walls.size()) + ")");
+        }
+        ms.wall = static_cast<std::uint32_t>(i->get());
+      } else if (auto name = w->as_string()) {
+        auto it = std::find_if(walls.begin(), walls.end(), [&](const Wall& x) { return x.name == name->get(); });
+        if (it == walls.end()) m->fail("wall", *w, "no wall named '" + name->get() + "'");
+        ms.wall = static_cast<std::uint32_t>(it - walls.begin());
+      } else {
+        m->fail("wall", *w, "must be a wall index or a wall name, got " + type_of_node(*w));
+      }
+    } else if (ms.monitor == MonitorId::wall_stress_Pa) {
+      m->fail_missing("wall", "the wall whose stress is watched (index or name)");
+    }
+    if (auto v = m->enumeration("crossing", kCrossings)) ms.crossing = *v;
+    auto value = m->number("value");
+    if (!value) m->fail_missing("value", "threshold in the monitor's unit");
+    ms.value = *value;
+    if (auto v = m->count("not_before_step")) ms.not_before_step = *v;
+    m->finish();
+    s.monitor = ms;
+  }
+  r.finish();
+}
+
+void read_guards(Reader r, Guards& g) {
+  if (auto v = r.box("domain", "guards.domain")) g.domain = *v;
+  if (auto v = r.number("max_overlap_over_diameter")) g.max_overlap_over_diameter = *v;
+  if (auto v = r.number("max_energy_growth_rel")) g.max_energy_growth_rel = *v;
+  if (auto v = r.count("check_every_steps", 1)) g.check_every_steps = *v;
+  r.finish();
+}
+
+// Translate validate()'s "scene field 'F': reason" to the TOML key and line F came from.
+[[noreturn]] void rethrow_validation(const std::invalid_argument& e, const Context& ctx) {
+  std::string msg = e.what();
+  const std::string prefix = "scene field '";
+  std::string field;
+  std::string reason = msg;
+  if (msg.rfind(prefix, 0) == 0) {
+    const auto end = msg.find("': ", prefix.size());
+    if (end != std::string::npos) {
+      field = msg.substr(prefix.size(), end - prefix.size());
+      reason = msg.substr(end + 3);
+    }
+  }
+  // Normalise "walls[2] ('top').p1_m" to "walls[2].p1_m", then look up the longest known
+  // prefix ("particles.radius_m[7]" -> "particles.radius_m").
+  std::string norm = field;
+  for (auto pos = norm.find(" ('"); pos != std::string::npos; pos = norm.find(" ('")) {
+    const auto close = norm.find("')", pos);
+    if (close == std::string::npos) break;
+    norm.erase(pos, close + 2 - pos);
+  }
+  std::string probe = norm;
+  while (!probe.empty()) {
+    auto it = ctx.fields.find(probe);
+    if (it != ctx.fields.end()) {
+      std::string detail = reason;
+      if (norm != probe) detail = "(" + field + ") " + reason;
+      ctx.fail(it->second, detail);
+    }
+    const auto cut = probe.find_last_of(".[");
+    if (cut == std::string::npos) break;
+    probe.resize(cut);
+  }
+  throw SceneFileError(ctx.file, field, 0, 0, reason);
+}
+
+Scene read_scene(const toml::table& root, Context& ctx) {
+  Scene s;
+  Reader r(root, "", ctx, root.source());
+  // Components: tables at the top level, each optional except particles.
+  for (auto&& [k, v] : root) {
+    const std::string name(k.str());
+    const bool known_component = std::find_if(std::begin(kComponents), std::end(kComponents),
+                                              [&](const char* c) { return name == c; }) != std::end(kComponents);
+    if ((v.is_table() || v.is_array_of_tables()) && !known_component) {
+      std::string list;
+      for (const char* c : kComponents) list += (list.empty() ? "" : ", ") + std::string(c);
+      ctx.fail(name, k.source(), "unknown component (known components: " + list + ")");
+    }
+  }
+  if (auto v = r.string("name")) s.name = *v;
+  if (auto v = r.integer("threads")) {
+    if (*v < 1 || *v > 1024) r.fail("threads", *root.get("threads"), "must be in [1, 1024], got " + std::to_string(*v));
+    s.threads = static_cast<int>(*v);
+  }
+  if (auto t = r.table("material")) read_material(*t, s.material);
+  if (auto t = r.table("bonds")) {
+    Bonds b;
+    read_bonds(*t, b);
+    s.bonds = b;
+  }
+  if (auto t = r.table("gravity")) {
+    auto g = t->vec2("acceleration", kAcceleration, "gravity_m_per_s2");
+    if (!g) t->fail_missing("acceleration_m_per_s2", "[gx, gy], e.g. [0.0, -9.81]");
+    s.gravity_m_per_s2 = *g;
+    t->finish();
+  }
+  if (auto t = r.table("damping")) {
+    LocalDamping d;
+    auto a = t->number("alpha");
+    if (!a) t->fail_missing("alpha", "local damping coefficient in [0, 1), e.g. 0.05");
+    d.alpha = *a;
+    t->finish();
+    s.damping = d;
+  }
+  if (auto t = r.table("rotation")) {
+    s.free_rotation = t->boolean("free", "free_rotation").value_or(true);
+    t->finish();
+  }
+  if (const toml::node* w = r.find("walls")) {
+    auto arr = w->as_array();
+    if (!arr || !arr->is_array_of_tables()) r.fail("walls", *w, "must be an array of tables ([[walls]]), got " + type_of_node(*w));
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::table& t = *arr->get(i)->as_table();
+      const std::string wall_key = "walls[" + std::to_string(i) + "]";
+      ctx.fields[wall_key] = Where{wall_key, static_cast<std::uint32_t>(t.source().begin.line),
+                                   static_cast<std::uint32_t>(t.source().begin.column)};
+      Wall wall;
+      read_wall(Reader(t, "walls[" + std::to_string(i) + "]", ctx, t.source()), wall, i);
+      s.walls.push_back(std::move(wall));
+    }
+  }
+  auto particles = r.table("particles");
+  if (!particles) r.fail_missing("particles", "a [particles] table: [particles.generate], a file, or arrays");
+  read_particles(*particles, s.particles);
+  if (auto t = r.table("time_step")) read_time_step(*t, s.time_step);
+  if (auto t = r.table("neighbour")) read_neighbour(*t, s.neighbour);
+  if (auto t = r.table("output")) read_output(*t, s.output);
+  if (auto t = r.table("stop")) read_stop(*t, s.stop, s.walls);
+  if (auto t = r.table("guards")) read_guards(*t, s.guards);
+  r.finish();
+
+  try {
+    validate(s);
+  } catch (const std::invalid_argument& e) {
+    rethrow_validation(e, ctx);
+  }
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------
+// Writing: one walk over the fields, two consumers.
+
+struct Visitor {
+  virtual ~Visitor() = default;
+  // Start a table: "material", "walls" (array element: [[walls]]), "walls.servo", ...
+  virtual void table(const std::string& path, bool array_element) = 0;
+  virtual void put(std::string_view key, double v) = 0;
+  virtual void put(std::string_view key, std::int64_t v) = 0;
+  virtual void put(std::string_view key, bool v) = 0;
+  virtual void put(std::string_view key, const std::string& v) = 0;
+  virtual void put(std::string_view key, const std::vector<double>& v) = 0;
+  virtual void put(std::string_view key, const std::vector<std::string>& v) = 0;
+  // Per-disc arrays of explicit particles (only the TOML writer writes them).
+  virtual void particle_arrays(const ParticleInit& p) = 0;
+};
+
+std::int64_t as_int(std::uint64_t v, const char* field) {
+  if (v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    throw std::invalid_argument(std::string("scene field '") + field + "': value " + std::to_string(v) +
+                                " does not fit a TOML integer (< 2^63)");
+  }
+  return static_cast<std::int64_t>(v);
+}
+
+void visit(const Scene& s, Visitor& v) {
+  v.put("name", s.name);
+  v.put("threads", std::int64_t{s.threads});
+
+  v.table("material", false);
+  v.put("density_kg_per_m3", s.material.density_kg_per_m3);
+  v.put("k_normal_N_per_m", s.material.k_normal_N_per_m);
+  v.put("k_shear_N_per_m", s.material.k_shear_N_per_m);
+  v.put("tan_phi_mu", s.material.tan_phi_mu);
+
+  if (s.bonds) {
+    v.table("bonds", false);
+    v.put("model", std::string(enum_name(kBondModels, s.bonds->model)));
+    v.put("cohesion_N", s.bonds->cohesion_N);
+    v.put("bond_initial_contacts", s.bonds->bond_initial_contacts);
+  }
+  if (s.gravity_m_per_s2) {
+    v.table("gravity", false);
+    v.put("acceleration_m_per_s2", std::vector<double>{s.gravity_m_per_s2->x, s.gravity_m_per_s2->y});
+  }
+  if (s.damping) {
+    v.table("damping", false);
+    v.put("alpha", s.damping->alpha);
+  }
+  if (s.free_rotation) {
+    v.table("rotation", false);
+    v.put("free", true);
+  }
+
+  if (s.particles.generate) {
+    const Generation& g = *s.particles.generate;
+    v.table("particles.generate", false);
+    v.put("box_m", std::vector<double>{g.box.x_min_m, g.box.y_min_m, g.box.x_max_m, g.box.y_max_m});
+    v.put("r_min_m", g.r_min_m);
+    v.put("r_max_m", g.r_max_m);
+    v.put("seed", as_int(g.seed, "particles.generate.seed"));
+    if (g.count) v.put("count", as_int(*g.count, "particles.generate.count"));
+    if (g.porosity) v.put("porosity", *g.porosity);
+    v.put("method", std::string(enum_name(kMethods, g.method)));
+    v.put("expansion_factor", g.expansion_factor);
+    v.put("max_attempts_per_disc", as_int(g.max_attempts_per_disc, "particles.generate.max_attempts_per_disc"));
+  } else {
+    v.table("particles", false);
+    v.particle_arrays(s.particles);
+  }
+
+  v.table("time_step", false);
+  v.put("safety", s.time_step.safety);
+  if (s.time_step.dt_s) v.put("dt_s", *s.time_step.dt_s);
+  v.put("recompute_every_steps", as_int(s.time_step.recompute_every_steps, "time_step.recompute_every_steps"));
+
+  v.table("neighbour", false);
+  if (s.neighbour.skin_m) v.put("skin_m", *s.neighbour.skin_m);
+  v.put("resort_every_rebuilds", std::int64_t{s.neighbour.resort_every_rebuilds});
+
+  v.table("output", false);
+  v.put("path", s.output.path);
+  v.put("snapshot_fields", s.output.snapshot_fields);
+  v.put("snapshot_every_steps", as_int(s.output.snapshot_every_steps, "output.snapshot_every_steps"));
+  v.put("series_every_steps", as_int(s.output.series_every_steps, "output.series_every_steps"));
+  v.put("checkpoint_every_steps", as_int(s.output.checkpoint_every_steps, "output.checkpoint_every_steps"));
+
+  v.table("stop", false);
+  if (s.stop.end_time_s) v.put("end_time_s", *s.stop.end_time_s);
+  if (s.stop.end_step) v.put("end_step", as_int(*s.stop.end_step, "stop.end_step"));
+  v.put("check_every_steps", as_int(s.stop.check_every_steps, "stop.check_every_steps"));
+  if (s.stop.monitor) {
+    const MonitorStop& m = *s.stop.monitor;
+    v.table("stop.monitor", false);
+    v.put("monitor", std::string(enum_name(kMonitors, m.monitor)));
+    if (m.monitor == MonitorId::wall_stress_Pa || m.wall != 0) v.put("wall", std::int64_t{m.wall});
+    v.put("crossing", std::string(enum_name(kCrossings, m.crossing)));
+    v.put("value", m.value);
+    v.put("not_before_step", as_int(m.not_before_step, "stop.monitor.not_before_step"));
+  }
+
+  v.table("guards", false);
+  if (s.guards.domain) {
+    const Box& b = *s.guards.domain;
+    v.put("domain_m", std::vector<double>{b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m});
+  }
+  v.put("max_overlap_over_diameter", s.guards.max_overlap_over_diameter);
+  if (s.guards.max_energy_growth_rel) v.put("max_energy_growth_rel", *s.guards.max_energy_growth_rel);
+  v.put("check_every_steps", as_int(s.guards.check_every_steps, "guards.check_every_steps"));
+
+  // Walls last: [[walls]] with their [walls.servo] sub-tables.
+  for (const Wall& w : s.walls) {
+    v.table("walls", true);
+    v.put("name", w.name);
+    v.put("p0_m", std::vector<double>{w.p0_m.x, w.p0_m.y});
+    v.put("p1_m", std::vector<double>{w.p1_m.x, w.p1_m.y});
+    v.put("particles_on_left", w.particles_on_left);
+    if (w.k_normal_N_per_m) v.put("k_normal_N_per_m", *w.k_normal_N_per_m);
+    v.put("motion", std::string(enum_name(kWallMotions, w.motion)));
+    if (w.motion == WallMotion::velocity) {
+      v.put("velocity_m_per_s", std::vector<double>{w.velocity_m_per_s.x, w.velocity_m_per_s.y});
+    }
+    if (w.motion == WallMotion::servo) {
+      v.table("walls.servo", false);
+      v.put("target_stress_Pa", w.servo.target_stress_Pa);
+      v.put("gain_alpha", w.servo.gain_alpha);
+      if (w.servo.max_speed_m_per_s) v.put("max_speed_m_per_s", *w.servo.max_speed_m_per_s);
+    }
+  }
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out + "\"";
+}
+
+class TomlWriter final : public Visitor {
+ public:
+  std::string text =
+      "# demla DEM scene, written by demla (SI units; see data/scenes/README.md)\n";
+
+  void table(const std::string& path, bool array_element) override {
+    text += array_element ? "\n[[" + path + "]]\n" : "\n[" + path + "]\n";
+  }
+  void put(std::string_view key, double v) override { line(key, format_double(v)); }
+  void put(std::string_view key, std::int64_t v) override { line(key, std::to_string(v)); }
+  void put(std::string_view key, bool v) override { line(key, v ? "true" : "false"); }
+  void put(std::string_view key, const std::string& v) override { line(key, quote(v)); }
+  void put(std::string_view key, const std::vector<double>& v) override {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i > 0) s += (i % 8 == 0) ? ",\n  " : ", ";
+      s += format_double(v[i]);
+    }
+    line(key, s + "]");
+  }
+  void put(std::string_view key, const std::vector<std::string>& v) override {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + quote(v[i]);
+    line(key, s + "]");
+  }
+  void particle_arrays(const ParticleInit& p) override {
+    put("x_m", p.x_m);
+    put("y_m", p.y_m);
+    put("radius_m", p.radius_m);
+    if (!p.vx_m_per_s.empty()) put("vx_m_per_s", p.vx_m_per_s);
+    if (!p.vy_m_per_s.empty()) put("vy_m_per_s", p.vy_m_per_s);
+    if (!p.fixed.empty()) {
+      std::string s = "[";
+      for (std::size_t i = 0; i < p.fixed.size(); ++i) {
+        if (i > 0) s += (i % 32 == 0) ? ",\n  " : ", ";
+        s += p.fixed[i] ? "1" : "0";
+      }
+      line("fixed", s + "]");
+    }
+  }
+
+ private:
+  void line(std::string_view key, const std::string& value) {
+    text.append(key).append(" = ").append(value).append("\n");
+  }
+};
+
+class Flattener final : public Visitor {
+ public:
+  std::vector<SceneField> fields;
+
+  void table(const std::string& path, bool array_element) override {
+    if (array_element) {
+      prefix_ = path + "[" + std::to_string(counts_[path]++) + "]";
+      array_prefix_ = prefix_;
+      array_name_ = path;
+    } else if (!array_name_.empty() && path.rfind(array_name_ + ".", 0) == 0) {
+      prefix_ = array_prefix_ + path.substr(array_name_.size());
+    } else {
+      prefix_ = path;
+      array_name_.clear();
+    }
+  }
+  void put(std::string_view key, double v) override { add(key, v); }
+  void put(std::string_view key, std::int64_t v) override { add(key, v); }
+  void put(std::string_view key, bool v) override { add(key, v); }
+  void put(std::string_view key, const std::string& v) override { add(key, v); }
+  void put(std::string_view key, const std::vector<double>& v) override { add(key, v); }
+  void put(std::string_view key, const std::vector<std::string>& v) override { add(key, v); }
+  void particle_arrays(const ParticleInit& p) override {
+    add("count", static_cast<std::int64_t>(p.x_m.size()));
+  }
+
+ private:
+  void add(std::string_view key, SceneValue v) {
+    fields.push_back({prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key), std::move(v)});
+  }
+  std::string prefix_;
+  std::string array_prefix_;
+  std::string array_name_;
+  std::map<std::string, int> counts_;
+};
+
+}  // namespace
+
+Scene parse_scene(std::string_view toml_text, const std::string& source_name, const fs::path& base_dir) {
+  Context ctx{source_name, base_dir, {}};
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw SceneFileError(source_name, "", static_cast<std::uint32_t>(e.source().begin.line),
+                         static_cast<std::uint32_t>(e.source().begin.column),
+                         "TOML syntax error: " + std::string(e.description()));
+  }
+  return read_scene(root, ctx);
+}
+
+Scene load_scene(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneFileError(path.string(), "", 0, 0, "cannot open the scene file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return parse_scene(buf.str(), path.string(), path.parent_path());
+}
+
+std::string scene_to_toml(const Scene& scene) {
+  TomlWriter w;
+  visit(scene, w);
+  return w.text;
+}
+
+void save_scene(const fs::path& path, const Scene& scene) { write_text_atomically(path, scene_to_toml(scene)); }
+
+std::vector<SceneField> flatten_scene(const Scene& scene) {
+  Flattener f;
+  visit(scene, f);
+  return f.fields;
+}
+
+}  // namespace demla::dem
