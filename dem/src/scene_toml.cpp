@@ -838,6 +838,11 @@ void read_guards(Reader r, Guards& g) {
     if (it != ctx.fields.end()) {
       std::string detail = reason;
       if (norm != probe) detail = "(" + field + ") " + reason;
+      // The key may carry a non-SI unit (stiffness_kN_per_m) while validate() speaks SI.
+      const std::string& key = it->second.key;
+      const std::string key_leaf = key.substr(key.find_last_of('.') + 1);
+      const std::string field_leaf = probe.substr(probe.find_last_of('.') + 1);
+      if (key_leaf != field_leaf) detail += " (checked in SI units, as scene field '" + probe + "')";
       ctx.fail(it->second, detail);
     }
     const auto cut = probe.find_last_of(".[");
