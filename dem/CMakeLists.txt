@@ -4,12 +4,20 @@
 # Engine core: data model, contact laws, neighbour search, integrator, monitors, protocols.
 set(DEMLA_DEM_CORE_SOURCES
   src/scene.cpp
+  src/generate.cpp
+  src/neighbour.cpp
+  src/walls.cpp
+  src/step.cpp
+  src/run.cpp
+  src/monitors.cpp
+  src/protocols.cpp
 )
 
 # I/O: TOML scene files, HDF5 output, XDMF, checkpoints (added by the I/O work).
 set(DEMLA_DEM_IO_SOURCES
   src/h5.cpp          # the only file including HDF5
   src/scene_toml.cpp  # the only file including toml++
+  src/output.cpp      # run files: series, snapshots, checkpoints, XDMF
 )
 
 demla_add_library(demla_dem ALIAS demla::dem

@@ -10,4 +10,6 @@ struct CommandError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+void add_dem_command(CLI::App& app);  // cmd_dem.cpp: demla dem run SCENE.toml ...
+
 }  // namespace demla::app

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   CLI::App app{"demla: bonded DEM validated against log-spiral limit analysis for cliffs"};
   app.set_version_flag("--version", DEMLA_VERSION);
   app.require_subcommand(1);
+  demla::app::add_dem_command(app);
 
   try {
     app.parse(argc, argv);

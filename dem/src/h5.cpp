@@ -574,6 +574,39 @@ Dataset Group::open_dataset(std::string_view name) const {
   return Dataset(ds, file_, p);
 }
 
+Dataset Group::write_string(std::string_view name, std::string_view text) const {
+  const std::string p = child_path(name);
+  Id type(H5Tcopy(H5T_C_S1));
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  Id space(H5Screate(H5S_SCALAR));
+  Id lcpl(H5Pcreate(H5P_LINK_CREATE));
+  H5Pset_create_intermediate_group(lcpl, 1);
+  const hid_t ds = H5Dcreate2(id_, std::string(name).c_str(), type, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+  if (ds < 0) fail_hdf5("create dataset", p, file_);
+  Dataset out(ds, file_, p);
+  const std::string copy(text);
+  const char* ptr = copy.c_str();
+  if (H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, &ptr) < 0) fail_hdf5("write dataset", p, file_);
+  return out;
+}
+
+std::string Group::read_string(std::string_view name) const {
+  Dataset ds = open_dataset(name);
+  Id type(H5Dget_type(ds.id_));
+  if (H5Tget_class(type) != H5T_STRING || H5Tis_variable_str(type) <= 0) {
+    fail("read dataset", ds.path(), file_, "it is not a variable-length string");
+  }
+  Id mem(H5Tcopy(H5T_C_S1));
+  H5Tset_size(mem, H5T_VARIABLE);
+  H5Tset_cset(mem, H5Tget_cset(type));
+  char* ptr = nullptr;
+  if (H5Dread(ds.id_, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, &ptr) < 0) fail_hdf5("read dataset", ds.path(), file_);
+  std::string out = ptr != nullptr ? ptr : "";
+  H5free_memory(ptr);
+  return out;
+}
+
 Dataset Group::create_series(std::string_view name, Type type, std::uint64_t cols,
                              std::uint64_t chunk_rows) const {
   const std::string p = child_path(name);

@@ -165,6 +165,11 @@ class Group : public Object {
 
   Dataset open_dataset(std::string_view name) const;
 
+  // A text as a scalar variable-length UTF-8 string dataset (no size limit, unlike an
+  // attribute's 64 KiB).
+  Dataset write_string(std::string_view name, std::string_view text) const;
+  std::string read_string(std::string_view name) const;
+
   // Extendible dataset for a time series: 1-D if cols == 0, else rows x cols; unlimited
   // rows, chunked by chunk_rows.
   Dataset create_series(std::string_view name, Type type, std::uint64_t cols,

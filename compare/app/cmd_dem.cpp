@@ -1,0 +1,208 @@
+// `demla dem run SCENE.toml [--out DIR] [--steps N] [--threads T] [--restart CHECKPOINT.h5]`:
+// runs a DEM scene file and writes its run file (HDF5) and the XDMF file beside it.
+//
+// Output: DIR/<name>.h5 and DIR/<name>.xmf, <name> = the scene's output.path (without
+// extension) or the scene file's stem; DIR defaults to out/<scene file stem>. Progress goes
+// to stderr: a line updated in place on a terminal, a status line every 10 s otherwise.
+// Errors are one line and a non-zero exit; nothing half-written is left (the .h5 is written
+// as .h5.tmp and renamed at the end; a run stopped by numerical trouble still gets its file,
+// with status, the last good checkpoint and the failing state, and exits 1).
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "commands.hpp"
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/output.hpp"
+#include "demla/dem/scene_io.hpp"
+#include "demla/dem/step.hpp"
+
+namespace demla::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace demla::dem;
+
+struct DemRunOptions {
+  std::string scene;
+  std::string out;
+  std::optional<std::uint64_t> steps;
+  std::optional<int> threads;
+  std::string restart;
+};
+
+// Ctrl-C: finish the current step, write the file, exit non-zero.
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_sigint(int /*sig*/) { g_interrupted = 1; }
+
+// Progress on stderr: in place on a terminal, periodic lines otherwise.
+class Progress {
+ public:
+  Progress(const Scene& scene, const StopCondition& stop, std::uint64_t start_step, double start_time)
+      : scene_(scene), stop_(stop), start_step_(start_step), start_time_(start_time),
+        tty_(isatty(fileno(stderr)) != 0), t0_(Clock::now()), last_(t0_) {}
+
+  bool operator()(const State& s) {
+    if (g_interrupted) return false;
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (since < (tty_ ? 0.25 : 10.0)) return true;
+    last_ = now;
+    print(s, false);
+    return true;
+  }
+
+  void done(const State& s) {
+    print(s, true);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  double fraction(const State& s) const {
+    double f = -1;
+    if (stop_.end_step && *stop_.end_step > start_step_) {
+      f = double(s.step - start_step_) / double(*stop_.end_step - start_step_);
+    }
+    if (stop_.end_time_s && *stop_.end_time_s > start_time_) {
+      f = std::max(f, (s.time_s - start_time_) / (*stop_.end_time_s - start_time_));
+    }
+    return f;
+  }
+
+  void print(const State& s, bool final) {
+    const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
+    const double rate = wall > 0 ? double(s.step - start_step_) / wall : 0.0;
+    const Monitors m = compute_monitors(scene_, s);
+    const double f = fraction(s);
+    char pct[16] = "";
+    if (f >= 0) std::snprintf(pct, sizeof pct, " %5.1f%%", 100.0 * std::min(f, 1.0));
+    char line[256];
+    std::snprintf(line, sizeof line, "step %llu%s  t = %.6g s  KE = %.4g J  contacts %u  %.0f steps/s  %.1f s",
+                  static_cast<unsigned long long>(s.step), pct, s.time_s, m.kinetic_energy_J, m.contacts_active, rate,
+                  wall);
+    if (tty_) {
+      std::fprintf(stderr, "\r\033[K%s%s", line, final ? "\n" : "");
+    } else {
+      std::fprintf(stderr, "demla dem: %s\n", line);
+    }
+    std::fflush(stderr);
+  }
+
+  const Scene& scene_;
+  StopCondition stop_;
+  std::uint64_t start_step_;
+  double start_time_;
+  bool tty_;
+  Clock::time_point t0_;
+  Clock::time_point last_;
+};
+
+void run_dem(const DemRunOptions& o) {
+  // 1. Everything that can be refused is checked before any file is created.
+  Scene scene;
+  try {
+    scene = load_scene(o.scene);
+  } catch (const SceneFileError& e) {
+    throw CommandError(e.what());
+  }
+  if (o.threads) scene.threads = *o.threads;
+
+  State state;
+  if (!o.restart.empty()) {
+    Scene saved;
+    try {
+      state = load_checkpoint(o.restart, saved);
+      check_restart_compatible(scene, state);
+    } catch (const std::exception& e) {
+      throw CommandError("--restart " + o.restart + ": " + e.what());
+    }
+    if (scene_to_toml(saved) != scene_to_toml(scene)) {
+      std::fprintf(stderr, "demla dem: note: the scene differs from the one stored in %s; continuing with %s\n",
+                   o.restart.c_str(), o.scene.c_str());
+    }
+  } else {
+    try {
+      state = make_state(scene);
+    } catch (const std::invalid_argument& e) {
+      throw CommandError(o.scene + ": " + e.what());
+    }
+  }
+
+  StopCondition stop = scene.stop;
+  if (o.steps) {
+    stop.end_step = state.step + *o.steps;
+    stop.end_time_s.reset();
+  }
+  if (!stop.end_step && !stop.end_time_s && !stop.monitor) {
+    throw CommandError(o.scene + ": the scene has no [stop] end_time_s, end_step or monitor; give --steps N");
+  }
+
+  const fs::path scene_path(o.scene);
+  std::string name = scene.output.path.empty() ? scene_path.stem().string() : fs::path(scene.output.path).stem().string();
+  const fs::path dir = o.out.empty() ? fs::path("out") / scene_path.stem() : fs::path(o.out);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw CommandError("cannot create the output folder '" + dir.string() + "': " + ec.message());
+  const fs::path h5_path = dir / (name + ".h5");
+
+  // 2. The run. The output object deletes its .tmp if anything below throws.
+  RunOutput out(h5_path, scene);
+  out.observe(state);  // step 0 (or the restart step): series, snapshot, checkpoint as due
+  Progress progress(scene, stop, state.step, state.time_s);
+  const std::uint64_t progress_every = 100;
+  g_interrupted = 0;
+  const auto previous = std::signal(SIGINT, on_sigint);
+  RunResult result;
+  try {
+    result = run(scene, state, stop, out.observer([&](const State& s) { return progress(s); }, progress_every));
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    throw;
+  }
+  std::signal(SIGINT, previous);
+  progress.done(state);
+  out.finish(state, result);
+
+  std::printf("%s: %s at step %llu (t = %.6g s): %s\n", o.scene.c_str(), to_string(result.status),
+              static_cast<unsigned long long>(state.step), state.time_s, result.message.c_str());
+  std::printf("wrote %s (%llu snapshots, %llu checkpoints) and %s\n", out.path().string().c_str(),
+              static_cast<unsigned long long>(out.snapshots_written()),
+              static_cast<unsigned long long>(out.checkpoints_written()), out.xdmf_path().string().c_str());
+  if (is_trouble(result.status)) {
+    throw CommandError("run stopped at step " + std::to_string(state.step) + ": " + result.message +
+                       " (last good checkpoint: step " + std::to_string(result.last_good_step) + " in " +
+                       out.path().string() + ")");
+  }
+  if (result.status == RunStatus::stopped_by_observer && g_interrupted) {
+    throw CommandError("interrupted at step " + std::to_string(state.step) + "; the run so far is in " +
+                       out.path().string());
+  }
+}
+
+}  // namespace
+
+void add_dem_command(CLI::App& app) {
+  CLI::App* dem = app.add_subcommand("dem", "Bonded DEM: run scene files");
+  dem->require_subcommand(1);
+  CLI::App* run_cmd = dem->add_subcommand("run", "Run a DEM scene file (TOML); writes DIR/<name>.h5 and .xmf");
+  auto o = std::make_shared<DemRunOptions>();
+  run_cmd->add_option("SCENE", o->scene, "scene file (TOML, see data/scenes/README.md)")->required()->check(CLI::ExistingFile);
+  run_cmd->add_option("--out", o->out, "output folder (default out/<scene file stem>)");
+  run_cmd->add_option("--steps", o->steps, "run N steps from the start (or restart) step, overriding [stop] end_step/end_time")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 62));
+  run_cmd->add_option("--threads", o->threads, "OpenMP threads (overrides the scene's threads)")->check(CLI::Range(1, 1024));
+  run_cmd->add_option("--restart", o->restart, "continue from the last checkpoint in this run or checkpoint file")
+      ->check(CLI::ExistingFile);
+  run_cmd->callback([o] { run_dem(*o); });
+}
+
+}  // namespace demla::app

@@ -1,0 +1,108 @@
+#pragma once
+// Run output: one HDF5 file per run plus an XDMF file beside it that ParaView opens.
+//
+// File layout (all arrays row-major; units in the names and in a "units" attribute):
+//   /                      attrs format = "demla-dem-run", format_version, status, message,
+//                          steps_run, last_good_step, scene_name
+//   /scene                 attrs: every scene field (flatten_scene keys, SI units);
+//                          dataset toml (the scene as TOML text, exact round trip);
+//                          particles/{x_m,y_m,radius_m,...} for a scene with explicit discs
+//   /series/<monitor>      extendible 1-D datasets, one row per series sample: step, time_s,
+//                          dt_s, particles, contacts_active, kinetic_energy_J,
+//                          unbalanced_force_ratio, bonds_intact, bonds_broken_tension,
+//                          bonds_broken_shear, max_overlap_over_diameter, energy_*_J;
+//                          wall_stress_Pa is rows x walls
+//   /snapshots/<step>      12-digit zero-padded step; attrs step, time_s, n_particles,
+//                          n_contacts. position_m [n x 2] always; then only the fields the
+//                          scene asks for: radius_m, id, velocity_m_per_s [n x 2] (vx/vy),
+//                          force_N [n x 2] (fx/fy), omega_rad_per_s, theta_rad; for the
+//                          contacts (touching or bonded pairs only): contact_ij [nc x 2]
+//                          (rows of this snapshot), contact_fn_N, contact_fs_N, contact_bond
+//                          (BondState) and, with contact_bond, particle_broken_bonds [n]
+//                          (broken bonds among the contacts still listed)
+//   /checkpoints/<step>    the whole State (every array and scalar), enough to continue the
+//                          run bit-identically (load_checkpoint)
+//   /failure               on numerical trouble: the offending state's discs, for diagnosis
+//
+// Atomicity: the file is written as <path>.tmp and renamed to <path> by finish(); the XDMF
+// file is written (atomically) after that. A RunOutput destroyed without finish() (an
+// exception) deletes its .tmp: a failed run never leaves a half-written file.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "demla/dem/scene.hpp"
+#include "demla/dem/state.hpp"
+#include "demla/dem/step.hpp"
+
+namespace demla::dem {
+
+class RunOutput {
+ public:
+  // Creates <h5_path>.tmp and writes the scene. Throws std::runtime_error (HDF5 errors name
+  // the file and object).
+  RunOutput(const std::filesystem::path& h5_path, const Scene& scene);
+  ~RunOutput();
+  RunOutput(RunOutput&&) noexcept;
+  RunOutput& operator=(RunOutput&&) noexcept;
+  RunOutput(const RunOutput&) = delete;
+  RunOutput& operator=(const RunOutput&) = delete;
+
+  // One row of monitors (computed from the state).
+  void write_series(const State& state);
+  // A snapshot of the fields the scene asks for (positions always). Once per step.
+  void write_snapshot(const State& state);
+  // The whole state. Once per step.
+  void write_checkpoint(const State& state);
+
+  // Writes what is due at state.step: series / snapshot / checkpoint at multiples of the
+  // scene's intervals.
+  void observe(const State& state);
+  // An Observer for run(): calls observe() at the right steps, then `also` (e.g. progress
+  // display) every `also_every_steps` steps if given; `also` returning false stops the run.
+  Observer observer(std::function<bool(const State&)> also = {}, std::uint64_t also_every_steps = 0);
+
+  // Ends the run: on a clean stop writes the final series row, snapshot and checkpoint (if
+  // the scene asks for them and they are not already there for this step); on trouble
+  // writes /failure instead and keeps the last good checkpoint. Records the status, commits
+  // the .h5 and writes the .xmf. After finish() the object only answers path queries.
+  void finish(const State& final_state, const RunResult& result);
+
+  const std::filesystem::path& path() const;  // final .h5 path
+  std::filesystem::path xdmf_path() const;    // the .xmf beside it
+  std::uint64_t snapshots_written() const;
+  std::uint64_t checkpoints_written() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Steps of the checkpoints stored in a run (or checkpoint) file, increasing.
+std::vector<std::uint64_t> list_checkpoints(const std::filesystem::path& h5_path);
+
+// Restores the State of a checkpoint (the last one, or the one at `step`) and the Scene the
+// run was made with (from the file's /scene/toml). Throws std::runtime_error naming the file
+// and what is missing or inconsistent.
+State load_checkpoint(const std::filesystem::path& h5_path, Scene& scene,
+                      std::optional<std::uint64_t> step = std::nullopt);
+
+// Checks that a state can continue under `scene` (same walls, bonds and rotation arrays
+// present as the scene needs). Throws std::invalid_argument saying what differs.
+void check_restart_compatible(const Scene& scene, const State& state);
+
+// A standalone checkpoint file (scene + one checkpoint), written atomically.
+void write_checkpoint_file(const std::filesystem::path& h5_path, const Scene& scene, const State& state);
+
+// Writes the XDMF (.xmf) description of the snapshots of a run file: a temporal collection
+// of Polyvertex grids (the discs; radius, velocity, ... as point-cell attributes) and, when
+// the snapshots hold contacts, a second temporal collection of 2-node Polyline grids (the
+// contact network). Data stay in the HDF5 file, referenced by its file name (the .xmf must
+// sit beside it). Written atomically.
+void write_xdmf(const std::filesystem::path& h5_path, const std::filesystem::path& xmf_path);
+
+}  // namespace demla::dem
