@@ -107,8 +107,10 @@ TEST(SceneToml, ExampleBondedPairLoads) {
   ASSERT_TRUE(s.bonds.has_value());
   EXPECT_EQ(s.bonds->cohesion_N, 1000.0);  // 1 kN
   EXPECT_EQ(s.bonds->model, BondModel::DF);
-  EXPECT_EQ(s.particles.x_m, (std::vector<double>{0.0, 0.02}));
-  EXPECT_EQ(s.particles.fixed, (std::vector<std::uint8_t>{1, 1}));
+  EXPECT_EQ(s.particles.x_m, (std::vector<double>{0.0, 0.019999}));
+  EXPECT_EQ(s.particles.vx_m_per_s, (std::vector<double>{0.0, 0.5}));
+  EXPECT_EQ(s.particles.fixed, (std::vector<std::uint8_t>{1, 0}));
+  EXPECT_EQ(s.time_step.safety, 0.05);
   ASSERT_TRUE(s.stop.monitor.has_value());
   EXPECT_EQ(s.stop.monitor->monitor, MonitorId::bonds_broken_tension);
 }
