@@ -50,6 +50,7 @@ void for_each_array(St& s, F&& f) {
   f("particles/torque_N_m", p.torque_N_m);
   f("particles/theta_rad", p.theta_rad);
   f("particles/id", p.id);
+  f("particles/bonds_broken", p.bonds_broken);
   auto& c = s.contacts;
   f("contacts/i", c.i);
   f("contacts/j", c.j);
@@ -433,6 +434,9 @@ void RunOutput::write_snapshot(const State& state) {
     g.write("omega_rad_per_s", p.omega_rad_per_s).set_attr("units", "rad/s");
   }
   if (wants(sc, "theta_rad") && p.theta_rad.size() == n) g.write("theta_rad", p.theta_rad).set_attr("units", "rad");
+  if (wants(sc, "bonds_broken") && p.bonds_broken.size() == n) {
+    g.write("bonds_broken", p.bonds_broken).set_attr("units", "bonds of the disc broken so far (tension or shear)");
+  }
 
   // Contacts: only the interacting ones (touching, or held by an intact bond); the list
   // also holds candidate pairs within the Verlet skin, which are not contacts.
@@ -443,7 +447,6 @@ void RunOutput::write_snapshot(const State& state) {
     std::vector<std::uint32_t> ij;
     std::vector<double> fn, fs;
     std::vector<std::uint8_t> bond;
-    std::vector<std::uint32_t> broken(bonds ? n : 0, 0);
     for (std::uint32_t k = 0; k < c.size(); ++k) {
       const std::uint32_t a = c.i[k];
       const std::uint32_t b = c.j[k];
@@ -452,10 +455,6 @@ void RunOutput::write_snapshot(const State& state) {
       const double reach = p.radius_m[a] + p.radius_m[b];
       const bool touching = dx * dx + dy * dy < reach * reach;
       const auto state_k = bonds ? static_cast<BondState>(c.bond[k]) : BondState::never_bonded;
-      if (state_k == BondState::broken_tension || state_k == BondState::broken_shear) {
-        ++broken[a];
-        ++broken[b];
-      }
       if (!touching && state_k != BondState::intact) continue;
       ij.push_back(a);
       ij.push_back(b);
@@ -472,7 +471,6 @@ void RunOutput::write_snapshot(const State& state) {
     if (wants(sc, "contact_fs_N")) g.write("contact_fs_N", fs).set_attr("units", "N per m");
     if (wants(sc, "contact_bond") && bonds) {
       g.write("contact_bond", bond).set_attr("units", "0 never bonded, 1 intact, 2 broken in tension, 3 broken in shear");
-      g.write("particle_broken_bonds", broken).set_attr("units", "broken bonds among the listed contacts of each disc");
     }
   }
   g.set_attr("n_contacts", n_active);

@@ -2,6 +2,15 @@
 
 # DEM I/O tests (HDF5 wrapper, output, TOML scenes); private include path for dem/src.
 demla_add_test(demla_dem_io_tests
-  SOURCES test_h5.cpp test_scene_toml.cpp
+  SOURCES test_h5.cpp test_scene_toml.cpp test_output.cpp
+  LIBS demla::dem
+  PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
+# test_output.cpp also runs the `demla` binary (restart in fresh processes, CLI errors).
+add_dependencies(demla_dem_io_tests demla)
+
+# DEM engine core: physics against analytic results, determinism, neighbour search.
+demla_add_test(demla_dem_tests
+  SOURCES test_scene.cpp test_contact_law.cpp test_generate.cpp test_neighbour.cpp test_walls.cpp
+          test_step.cpp test_run.cpp test_monitors.cpp test_protocols.cpp
   LIBS demla::dem
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)

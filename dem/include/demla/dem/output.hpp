@@ -15,11 +15,11 @@
 //   /snapshots/<step>      12-digit zero-padded step; attrs step, time_s, n_particles,
 //                          n_contacts. position_m [n x 2] always; then only the fields the
 //                          scene asks for: radius_m, id, velocity_m_per_s [n x 2] (vx/vy),
-//                          force_N [n x 2] (fx/fy), omega_rad_per_s, theta_rad; for the
+//                          force_N [n x 2] (fx/fy), omega_rad_per_s, theta_rad,
+//                          bonds_broken [n] (bonds of each disc broken so far); for the
 //                          contacts (touching or bonded pairs only): contact_ij [nc x 2]
 //                          (rows of this snapshot), contact_fn_N, contact_fs_N, contact_bond
-//                          (BondState) and, with contact_bond, particle_broken_bonds [n]
-//                          (broken bonds among the contacts still listed)
+//                          (BondState)
 //   /checkpoints/<step>    the whole State (every array and scalar), enough to continue the
 //                          run bit-identically (load_checkpoint)
 //   /failure               on numerical trouble: the offending state's discs, for diagnosis
@@ -64,6 +64,7 @@ class RunOutput {
   void observe(const State& state);
   // An Observer for run(): calls observe() at the right steps, then `also` (e.g. progress
   // display) every `also_every_steps` steps if given; `also` returning false stops the run.
+  // The Observer points to this RunOutput: keep it alive (and unmoved) while run() uses it.
   Observer observer(std::function<bool(const State&)> also = {}, std::uint64_t also_every_steps = 0);
 
   // Ends the run: on a clean stop writes the final series row, snapshot and checkpoint (if
