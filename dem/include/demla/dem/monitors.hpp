@@ -28,7 +28,8 @@ struct Monitors {
   std::uint32_t particles = 0;
   std::uint32_t contacts_active = 0;  // touching or bonded contacts
   double kinetic_energy_J = 0.0;      // translational + rotational
-  double unbalanced_force_ratio = 0.0;  // mean |resultant force on a disc| / mean |contact force|
+  double unbalanced_force_ratio = 0.0;  // mean |resultant force on a free disc| / mean |contact
+                                        // force| (disc-disc and disc-wall); +inf without contacts
   std::uint64_t bonds_intact = 0;
   std::uint64_t bonds_broken_tension = 0;  // cumulative
   std::uint64_t bonds_broken_shear = 0;    // cumulative

@@ -125,7 +125,10 @@ struct ParticleInit {
 // stiffnesses of its contacts and walls (at least one kn), as YADE's
 // GlobalStiffnessTimeStepper; with free rotation also min sqrt(I_i / (sum ks r_i^2)).
 struct TimeStep {
-  double safety = 0.5;            // dt = safety * dt_critical; in (0, 1)
+  double safety = 0.2;            // dt = safety * dt_critical; in (0, 1). Velocity Verlet's
+                                  // energy error grows as dt^2: at 0.2 a dense undamped
+                                  // assembly keeps its energy within ~6e-4 over 1e5 steps
+                                  // (tests/dem/test_step.cpp), at 0.5 within ~6e-3
   std::optional<double> dt_s;     // user time step, s; > 0; refused if above dt_critical
   std::uint64_t recompute_every_steps = 0;  // re-evaluate the computed dt every N steps
                                             // (dense packings stiffen); 0 = once, at start
@@ -148,9 +151,9 @@ struct OutputRequest {
 };
 
 // The per-disc and per-contact fields a snapshot may hold (names of State arrays).
-inline constexpr std::array<std::string_view, 14> kSnapshotFields = {
+inline constexpr std::array<std::string_view, 15> kSnapshotFields = {
     "x_m",        "y_m",       "radius_m",   "vx_m_per_s", "vy_m_per_s", "fx_N",     "fy_N",
-    "id",         "omega_rad_per_s", "theta_rad", "contact_ij", "contact_fn_N",
+    "id",         "omega_rad_per_s", "theta_rad", "bonds_broken", "contact_ij", "contact_fn_N",
     "contact_fs_N", "contact_bond"};
 
 // Monitors a stop condition can watch (monitors.hpp computes them).

@@ -45,6 +45,8 @@ struct ParticleStore {
   std::vector<double> theta_rad;        // [n] accumulated rotation angle, rad
   // Cold, primary.
   std::vector<std::uint32_t> id;  // [n] stable id: the index at make_state, never reused
+  std::vector<std::uint16_t> bonds_broken;  // [n] bonds of this disc broken so far (tension or
+                                            // shear); allocated only when scene.bonds is set
 
   std::uint32_t size() const { return static_cast<std::uint32_t>(x_m.size()); }
 };
@@ -135,8 +137,12 @@ struct State {
   std::uint64_t step = 0;           // steps done
   double dt_s = 0.0;                // time step in use, s
   double dt_critical_s = 0.0;       // critical time step at the last evaluation, s
+  Box domain;                       // guard domain: discs must stay inside (scene's, or
+                                    // the default computed by make_state), m
   double energy_reference_J = std::numeric_limits<double>::quiet_NaN();  // energy-growth
-                                    // guard's reference (set by the first run), J per m
+                                    // guard: total energy when the first run() started, J per m
+  double energy_scale_J = std::numeric_limits<double>::quiet_NaN();  // its scale: max(|total|,
+                                    // kinetic + elastic) at that moment, J per m
 };
 
 }  // namespace demla::dem

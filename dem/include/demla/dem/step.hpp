@@ -32,6 +32,12 @@ void step(const Scene& scene, State& state);
 // the primary ones, e.g. after loading a checkpoint; the run then continues bit-identically.
 void rebuild_derived(const Scene& scene, State& state);
 
+// Evaluates every force at the current configuration without advancing (contact forces with
+// no shear increment, walls, body force, damping) into the disc forces of the next half
+// kick, and the servo walls' next velocity. make_state() ends with it; protocols that edit
+// positions or velocities between steps call it (conform_state() does).
+void evaluate_forces(const Scene& scene, State& state);
+
 // Critical time step of the current configuration, s (see TimeStep in scene.hpp).
 double critical_time_step(const Scene& scene, const State& state);
 

@@ -1,0 +1,230 @@
+// Quick in-tree benchmark of the DEM step loop (not a test: it prints figures).
+//
+// 1. Builds a dense gravity-settled bed of N unbonded discs (default 20 000, radii uniform in
+//    [r, 3r], three fixed walls), as the LAMMPS peer benchmark uses.
+// 2. From that bed, runs the same number of steps with the same dt for: the base scene
+//    (gravity + walls + friction), then bonds, local damping and free rotation switched on
+//    one at a time, on 1 and 2 threads; prints ns per particle-step and the 2-thread speed-up.
+// 3. In a child process (its own peak RSS): the bed tiled to about 1e6 discs, run with
+//    neighbour rebuilds and a re-sort; prints the peak resident memory per disc (VmHWM from
+//    /proc/self/status, reset by /proc/self/clear_refs after set-up) and ns per particle-step.
+//
+// Usage: demla_bench_dem_step [--n N] [--steps S] [--big N_BIG] [--no-big]
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/neighbour.hpp"
+#include "demla/dem/protocols.hpp"
+#include "demla/dem/step.hpp"
+
+using namespace demla::dem;
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+long status_kb(const char* key) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  const std::size_t len = std::strlen(key);
+  while (std::getline(f, line)) {
+    if (line.compare(0, len, key) == 0) return std::atol(line.c_str() + len + 1);
+  }
+  return -1;
+}
+
+bool reset_peak_rss() {
+  std::ofstream f("/proc/self/clear_refs");
+  f << "5";
+  return static_cast<bool>(f);
+}
+
+std::size_t state_bytes(const State& s) {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  const ParticleStore& P = s.particles;
+  const ContactStore& C = s.contacts;
+  return b(P.x_m) + b(P.y_m) + b(P.vx_m_per_s) + b(P.vy_m_per_s) + b(P.fx_N) + b(P.fy_N) + b(P.radius_m) +
+         b(P.inv_mass_per_kg) + b(P.omega_rad_per_s) + b(P.torque_N_m) + b(P.theta_rad) + b(P.id) +
+         b(P.bonds_broken) + b(C.i) + b(C.j) + b(C.fs_N) + b(C.bond) + b(C.cohesion_N) + b(C.fn_N) + b(C.fx_N) +
+         b(C.fy_N) + b(C.row_start) + b(C.jrow_start) + b(C.jlist) + b(s.wall_contacts.particle) +
+         b(s.wall_contacts.wall) + b(s.neighbour.x_ref_m) + b(s.neighbour.y_ref_m);
+}
+
+struct Variant {
+  const char* name;
+  bool bonds, damping, rotation;
+};
+
+// ns per particle-step of `steps` steps of `scene` started from the bed's discs.
+double time_variant(const Scene& scene, std::uint64_t steps, std::uint32_t* contacts_out) {
+  State st = make_state(scene);
+  if (scene.bonds) bond_contacts(scene, st, scene.bonds->cohesion_N);
+  const RunResult warm = run(scene, st, after_steps(st, std::max<std::uint64_t>(steps / 10, 10)));
+  if (is_trouble(warm.status)) {
+    std::fprintf(stderr, "warm-up failed: %s\n", warm.message.c_str());
+    std::exit(1);
+  }
+  const double t0 = now_s();
+  for (std::uint64_t k = 0; k < steps; ++k) step(scene, st);
+  const double t1 = now_s();
+  if (contacts_out) *contacts_out = compute_monitors(scene, st).contacts_active;
+  return (t1 - t0) * 1e9 / (static_cast<double>(steps) * st.particles.size());
+}
+
+int big_child(const Bed& bed, std::uint32_t n_big, double dt) {
+  // Tile the settled bed side by side (copies do not overlap: each keeps its own width).
+  const Scene& base = bed.scene;
+  const double width = base.walls[0].p1_m.x - base.walls[0].p0_m.x;
+  const std::uint32_t n0 = bed.state.particles.size();
+  const std::uint32_t copies = (n_big + n0 - 1) / n0;
+  Scene sc = base;
+  sc.particles = ParticleInit{};
+  sc.particles.x_m.reserve(static_cast<std::size_t>(copies) * n0);
+  sc.particles.y_m.reserve(static_cast<std::size_t>(copies) * n0);
+  sc.particles.radius_m.reserve(static_cast<std::size_t>(copies) * n0);
+  double ymax = 0.0;
+  for (std::uint32_t k = 0; k < copies; ++k) {
+    for (std::uint32_t p = 0; p < n0; ++p) {
+      sc.particles.x_m.push_back(bed.state.particles.x_m[p] + k * width * 1.001);
+      sc.particles.y_m.push_back(bed.state.particles.y_m[p]);
+      sc.particles.radius_m.push_back(bed.state.particles.radius_m[p]);
+      ymax = std::max(ymax, bed.state.particles.y_m[p]);
+    }
+  }
+  const double total_w = copies * width * 1.001;
+  sc.walls[0].p1_m.x = total_w;
+  sc.walls[2].p0_m.x = total_w;
+  sc.walls[2].p1_m.x = total_w;
+  sc.guards.domain = Box{-width, -width, total_w + width, 4.0 * ymax + width};
+  sc.time_step.dt_s = dt;
+  State st = make_state(sc);
+  const std::uint32_t n = st.particles.size();
+  // The run keeps only the State: drop the scene's copy of the initial arrays.
+  ParticleInit().x_m.swap(sc.particles.x_m);
+  sc.particles = ParticleInit{};
+  sc.particles.x_m = {0.0};  // keep the scene valid-looking (not used after make_state)
+  sc.particles.y_m = {0.0};
+  sc.particles.radius_m = {1.0};
+  const long hwm_setup_kb = status_kb("VmHWM:");
+  const bool reset = reset_peak_rss();
+  const long rss_before_kb = status_kb("VmRSS:");
+  std::uint64_t rebuilds0 = st.neighbour.rebuilds;
+  const std::uint64_t steps = 100;
+  const double t0 = now_s();
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    if (k == 50) st.neighbour.rebuild_requested = true;
+    step(sc, st);
+  }
+  const double t1 = now_s();
+  rebuild_neighbours(sc, st, Resort::now);  // include a re-sort in the peak
+  const long hwm_kb = status_kb("VmHWM:");
+  std::printf("big bed: %u discs (%u copies of the settled bed), %u contacts in the list (%.2f per disc), "
+              "%llu rebuilds during the timed steps\n",
+              n, copies, st.contacts.size(), static_cast<double>(st.contacts.size()) / n,
+              static_cast<unsigned long long>(st.neighbour.rebuilds - rebuilds0));
+  std::printf("big bed: %.1f ns/particle-step (1 thread, %llu steps incl. one forced rebuild)\n",
+              (t1 - t0) * 1e9 / (static_cast<double>(steps) * n), static_cast<unsigned long long>(steps));
+  std::printf("big bed: State arrays %.1f bytes/disc; RSS before stepping %.1f bytes/disc\n",
+              static_cast<double>(state_bytes(st)) / n, rss_before_kb * 1024.0 / n);
+  std::printf("big bed: peak RSS during stepping + rebuild + re-sort (VmHWM after reset%s) %.1f bytes/disc; "
+              "peak RSS including set-up (tiling, scene arrays, generation) %.1f bytes/disc\n",
+              reset ? "" : " FAILED: includes set-up", hwm_kb * 1024.0 / n, hwm_setup_kb * 1024.0 / n);
+  std::printf("bytes_per_particle_1e6=%.1f\n", hwm_kb * 1024.0 / n);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::uint32_t n = 20000, n_big = 1000000;
+  std::uint64_t steps = 2000;
+  bool big = true;
+  for (int a = 1; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--n") && a + 1 < argc) n = static_cast<std::uint32_t>(std::atol(argv[++a]));
+    else if (!std::strcmp(argv[a], "--steps") && a + 1 < argc) steps = static_cast<std::uint64_t>(std::atoll(argv[++a]));
+    else if (!std::strcmp(argv[a], "--big") && a + 1 < argc) n_big = static_cast<std::uint32_t>(std::atol(argv[++a]));
+    else if (!std::strcmp(argv[a], "--no-big")) big = false;
+    else {
+      std::fprintf(stderr, "usage: %s [--n N] [--steps S] [--big N_BIG] [--no-big]\n", argv[0]);
+      return 2;
+    }
+  }
+  BedSpec spec;
+  spec.count = n;
+  spec.threads = 2;
+  const double t0 = now_s();
+  Bed bed = make_settled_bed(spec);
+  const double t1 = now_s();
+  std::printf("settled bed: %u discs, radii [%g, %g] m, kn = ks = %g N/m, tan_phi_mu = %g; settled in %llu steps "
+              "(%.1f s, unbalanced-force ratio %.2g, %s)\n",
+              bed.state.particles.size(), spec.r_min_m, spec.r_max_m, spec.k_normal_N_per_m, spec.tan_phi_mu,
+              static_cast<unsigned long long>(bed.settle_steps), t1 - t0, bed.settle_ratio_reached,
+              to_string(bed.settle_status));
+
+  // One dt for every variant: half the smallest critical step over the variants (rotation
+  // has the smallest), so the variants differ only by the work per step.
+  Scene rot = bed.scene;
+  rot.free_rotation = true;
+  const State srot = make_state(rot);
+  const double dt = 0.5 * std::min(bed.state.dt_critical_s, srot.dt_critical_s);
+  std::printf("dt = %.4g s (critical: %.4g s locked rotation, %.4g s free rotation)\n", dt, bed.state.dt_critical_s,
+              srot.dt_critical_s);
+
+  const Variant variants[] = {
+      {"base (gravity+walls+friction)", false, false, false},
+      {"+ bonds (DF)", true, false, false},
+      {"+ local damping", false, true, false},
+      {"+ free rotation", false, false, true},
+  };
+  double base1 = 0.0, base2 = 0.0;
+  std::printf("%-32s %12s %12s %10s %10s\n", "variant", "1 thr ns/ps", "2 thr ns/ps", "speed-up", "contacts");
+  for (const Variant& v : variants) {
+    Scene sc = bed.scene;
+    sc.time_step.dt_s = dt;
+    if (v.bonds) sc.bonds = Bonds{BondModel::DF, 1.0e3, false};
+    if (v.damping) sc.damping = LocalDamping{0.05};
+    sc.free_rotation = v.rotation;
+    std::uint32_t nc = 0;
+    sc.threads = 1;
+    const double t_1 = time_variant(sc, steps, &nc);
+    sc.threads = 2;
+    const double t_2 = time_variant(sc, steps, nullptr);
+    if (&v == &variants[0]) {
+      base1 = t_1;
+      base2 = t_2;
+    }
+    std::printf("%-32s %12.2f %12.2f %10.2f %10u\n", v.name, t_1, t_2, t_1 / t_2, nc);
+  }
+  std::printf("demla_ns_per_particle_step_1thread=%.2f demla_ns_per_particle_step_2threads=%.2f speedup_2threads=%.2f\n",
+              base1, base2, base1 / base2);
+
+  if (big) {
+    std::fflush(stdout);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int rc = big_child(bed, n_big, dt);
+      std::fflush(stdout);
+      _exit(rc);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      std::fprintf(stderr, "big-bed child failed\n");
+      return 1;
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,39 @@
+#pragma once
+// Neighbour search: a cell grid plus a Verlet skin. The contact list holds every pair within
+// r_i + r_j + skin at the last rebuild plus every intact bonded pair at any gap; it is rebuilt
+// only when some disc has moved more than half the skin since then (walls count too). A
+// rebuild merges the new pair list with the old one, so shear-force history, bond states
+// and cohesions carry over. Every few rebuilds the discs are re-sorted by cell for memory
+// locality: one permutation applied to the disc arrays and, remapped, to the contacts.
+#include <cstdint>
+#include <vector>
+
+#include "demla/dem/scene.hpp"
+#include "demla/dem/state.hpp"
+
+namespace demla::dem {
+
+enum class Resort : std::uint8_t {
+  when_due = 0,  // every scene.neighbour.resort_every_rebuilds rebuilds
+  never = 1,
+  now = 2,       // re-sort in this rebuild
+};
+
+// Rebuilds the contact list, the disc-wall candidates, the CSR adjacency and the skin
+// references from the current positions (see the header comment). Deterministic: the result
+// does not depend on the thread count.
+void rebuild_neighbours(const Scene& scene, State& state, Resort resort = Resort::when_due);
+
+// True when the skin test asks for a rebuild (a disc moved more than skin / 2 since the
+// last rebuild, or disc plus wall displacement more than the skin, or a protocol asked).
+bool needs_rebuild(const State& state);
+
+// Rebuilds ContactStore::row_start / jrow_start / jlist from (i, j).
+void rebuild_adjacency(State& state);
+
+// Reorders the discs: new index k holds the disc that had index new_to_old[k] (a
+// permutation of [0, n)). Contacts and disc-wall candidates are remapped and re-sorted so
+// that the ContactStore invariant (i < j, sorted by (i, j)) holds; histories are kept.
+void permute_particles(State& state, const std::vector<std::uint32_t>& new_to_old);
+
+}  // namespace demla::dem

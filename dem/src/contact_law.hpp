@@ -1,0 +1,85 @@
+#pragma once
+// Force-displacement laws of one disc-disc contact (paper, sections 3-4; DESIGN.md "DEM
+// model"). Pure functions of the contact's history (fs, bond) and the kinematics of this
+// step, so they are unit-tested on their own and inlined into the force pass.
+//
+// Inputs: overlap = r_i + r_j - |x_j - x_i| (m, negative = gap), du_t = relative tangential
+// displacement increment of this step (m, along t = z x n). In/out: fs (N, shear force
+// history), bond (BondState). Out: fn (N, compression positive).
+#include <cmath>
+#include <cstdint>
+
+#include "demla/dem/scene.hpp"
+#include "demla/dem/state.hpp"
+
+namespace demla::dem::detail {
+
+struct LawParams {
+  double kn_N_per_m;  // normal stiffness
+  double ks_N_per_m;  // shear stiffness
+  double mu;          // tan(phi_mu)
+};
+
+// What happened to a bond this step.
+enum class BondEvent : std::uint8_t { none = 0, broke_tension = 1, broke_shear = 2 };
+
+// Unbonded (slip) contact: exists while overlap > 0 (history reset once apart);
+// Fn = kn overlap, incremental Fs clamped to |Fs| <= Fn mu.
+inline void slip_law(double overlap, double du_t, const LawParams& p, double& fn, double& fs) {
+  if (!(overlap > 0.0)) {
+    fn = 0.0;
+    fs = 0.0;
+    return;
+  }
+  fn = p.kn_N_per_m * overlap;
+  double f = fs - p.ks_N_per_m * du_t;
+  const double lim = p.mu * fn;
+  if (std::abs(f) > lim) f = std::copysign(lim, f);
+  fs = f;
+}
+
+// Intact bond (bond == intact on entry), Mohr-Coulomb in the (Fn, Fs) plane with cohesion c.
+// Elastic trial Fn = kn overlap (negative in tension), Fs -= ks du_t; then, in this order:
+//  1. tension: Fn < -t_mu (t_mu = c / mu, tested as Fn mu < -c so mu = 0 means infinite):
+//     DF, FF: the bond breaks, Fn = Fs = 0, from now on a slip contact;
+//     DD: Fn = -t_mu, Fs = 0, the bond stays.
+//  2. shear: |Fs| > Fn mu + c:
+//     DF, DD: Fs = sign(Fs) (Fn mu + c), the bond stays;
+//     FF: the bond breaks and the contact continues as a slip contact: Fs = sign(Fs) Fn mu
+//         if the discs overlap, else Fn = Fs = 0 (a slip contact carries no tension).
+template <BondModel kModel>
+inline BondEvent bonded_law(double overlap, double du_t, const LawParams& p, double cohesion_N, double& fn,
+                            double& fs, std::uint8_t& bond) {
+  fn = p.kn_N_per_m * overlap;
+  fs -= p.ks_N_per_m * du_t;
+  if (fn * p.mu < -cohesion_N) {
+    if constexpr (kModel == BondModel::DD) {
+      fn = -cohesion_N / p.mu;  // mu > 0 here: fn mu < -c <= 0 needs mu > 0
+      fs = 0.0;
+      return BondEvent::none;
+    } else {
+      fn = 0.0;
+      fs = 0.0;
+      bond = static_cast<std::uint8_t>(BondState::broken_tension);
+      return BondEvent::broke_tension;
+    }
+  }
+  const double lim = fn * p.mu + cohesion_N;  // >= 0 after the tension check
+  if (std::abs(fs) > lim) {
+    if constexpr (kModel == BondModel::FF) {
+      bond = static_cast<std::uint8_t>(BondState::broken_shear);
+      if (overlap > 0.0) {
+        fs = std::copysign(fn * p.mu, fs);
+      } else {
+        fn = 0.0;
+        fs = 0.0;
+      }
+      return BondEvent::broke_shear;
+    } else {
+      fs = std::copysign(lim, fs);
+    }
+  }
+  return BondEvent::none;
+}
+
+}  // namespace demla::dem::detail

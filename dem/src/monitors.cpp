@@ -1,0 +1,165 @@
+// Monitors and energy accounting, computed serially in a fixed order from the State (so the
+// values do not depend on the thread count). Contact quantities come from the geometry and
+// the shear-force history, not from the derived arrays, so they are valid at any moment
+// (after make_state, a step, a protocol or a checkpoint load).
+#include "demla/dem/monitors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "walls.hpp"
+
+namespace demla::dem {
+
+namespace {
+
+constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
+
+// Normal force a contact carries in its current geometry (N); `active` = touching or bonded.
+inline double contact_fn(const Scene& scene, const State& s, std::uint32_t c, double& overlap, bool& active) {
+  const ParticleStore& P = s.particles;
+  const ContactStore& C = s.contacts;
+  const std::uint32_t i = C.i[c], j = C.j[c];
+  const double d = std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]);
+  overlap = P.radius_m[i] + P.radius_m[j] - d;
+  const bool bonded = !C.bond.empty() && C.bond[c] == kIntact;
+  active = bonded || overlap > 0.0;
+  if (!active) return 0.0;
+  double fn = scene.material.k_normal_N_per_m * overlap;
+  if (bonded && scene.bonds && scene.bonds->model == BondModel::DD && fn * scene.material.tan_phi_mu < -C.cohesion_N[c]) {
+    fn = -C.cohesion_N[c] / scene.material.tan_phi_mu;
+  }
+  return fn;
+}
+
+}  // namespace
+
+Energies compute_energies(const Scene& scene, const State& s) {
+  Energies e;
+  const ParticleStore& P = s.particles;
+  const std::uint32_t n = P.size();
+  const bool rot = !P.omega_rad_per_s.empty();
+  const Vec2 g = scene.gravity_m_per_s2.value_or(Vec2{});
+  for (std::uint32_t p = 0; p < n; ++p) {
+    if (!(P.inv_mass_per_kg[p] > 0.0)) continue;
+    const double m = 1.0 / P.inv_mass_per_kg[p];
+    e.kinetic_J += 0.5 * m * (P.vx_m_per_s[p] * P.vx_m_per_s[p] + P.vy_m_per_s[p] * P.vy_m_per_s[p]);
+    if (rot) e.rotational_J += 0.25 * m * P.radius_m[p] * P.radius_m[p] * P.omega_rad_per_s[p] * P.omega_rad_per_s[p];
+    e.gravity_potential_J -= m * (g.x * P.x_m[p] + g.y * P.y_m[p]);
+  }
+  const ContactStore& C = s.contacts;
+  const double kn = scene.material.k_normal_N_per_m, ks = scene.material.k_shear_N_per_m;
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    double overlap = 0.0;
+    bool active = false;
+    const double fn = contact_fn(scene, s, c, overlap, active);
+    if (!active) continue;
+    e.normal_spring_J += 0.5 * fn * fn / kn;
+    e.shear_spring_J += 0.5 * C.fs_N[c] * C.fs_N[c] / ks;
+  }
+  const WallContactStore& W = s.wall_contacts;
+  for (std::uint32_t c = 0; c < W.size(); ++c) {
+    const WallState& w = s.walls[W.wall[c]];
+    const std::uint32_t p = W.particle[c];
+    double dx = 0.0, dy = 0.0;
+    const double gap = detail::wall_gap(detail::wall_geom(w), P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy);
+    if (gap < 0.0) e.wall_spring_J += 0.5 * w.k_normal_N_per_m * gap * gap;
+  }
+  e.total_J = e.kinetic_J + e.rotational_J + e.normal_spring_J + e.shear_spring_J + e.wall_spring_J + e.gravity_potential_J;
+  return e;
+}
+
+Monitors compute_monitors(const Scene& scene, const State& s) {
+  Monitors m;
+  const ParticleStore& P = s.particles;
+  const ContactStore& C = s.contacts;
+  const std::uint32_t n = P.size();
+  m.time_s = s.time_s;
+  m.step = s.step;
+  m.particles = n;
+  m.energy = compute_energies(scene, s);
+  m.kinetic_energy_J = m.energy.kinetic_J + m.energy.rotational_J;
+  m.bonds_broken_tension = s.counters.bonds_broken_tension;
+  m.bonds_broken_shear = s.counters.bonds_broken_shear;
+
+  // Resultant (undamped) force on each disc: contacts in list order, walls, body force.
+  std::vector<double> rx(n, 0.0), ry(n, 0.0);
+  double sum_contact = 0.0;
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    double overlap = 0.0;
+    bool active = false;
+    const double fn = contact_fn(scene, s, c, overlap, active);
+    const std::uint32_t i = C.i[c], j = C.j[c];
+    if (overlap > 0.0) {
+      m.max_overlap_over_diameter =
+          std::max(m.max_overlap_over_diameter, overlap / (2.0 * std::min(P.radius_m[i], P.radius_m[j])));
+    }
+    if (!active) continue;
+    if (!C.bond.empty() && C.bond[c] == kIntact) m.bonds_intact += 1;
+    m.contacts_active += 1;
+    const double fs = C.fs_N[c];
+    sum_contact += std::hypot(fn, fs);
+    const double dx = P.x_m[j] - P.x_m[i], dy = P.y_m[j] - P.y_m[i];
+    const double d = std::hypot(dx, dy);
+    const double nx = d > 0.0 ? dx / d : 1.0, ny = d > 0.0 ? dy / d : 0.0;
+    const double fx = fn * nx - fs * ny, fy = fn * ny + fs * nx;
+    rx[j] += fx;
+    ry[j] += fy;
+    rx[i] -= fx;
+    ry[i] -= fy;
+  }
+  const WallContactStore& W = s.wall_contacts;
+  std::uint32_t n_wall_contacts = 0;
+  for (std::uint32_t c = 0; c < W.size(); ++c) {
+    const WallState& w = s.walls[W.wall[c]];
+    const std::uint32_t p = W.particle[c];
+    double dx = 0.0, dy = 0.0;
+    const double gap = detail::wall_gap(detail::wall_geom(w), P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy);
+    if (!(gap < 0.0)) continue;
+    const double f = -w.k_normal_N_per_m * gap;
+    rx[p] += f * dx;
+    ry[p] += f * dy;
+    sum_contact += f;  // wall contacts count as contacts in the mean contact force
+    n_wall_contacts += 1;
+    m.max_overlap_over_diameter = std::max(m.max_overlap_over_diameter, -gap / (2.0 * P.radius_m[p]));
+  }
+  const Vec2 g = scene.gravity_m_per_s2.value_or(Vec2{});
+  double sum_resultant = 0.0;
+  std::uint32_t n_free = 0;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    if (!(P.inv_mass_per_kg[p] > 0.0)) continue;
+    const double mass = 1.0 / P.inv_mass_per_kg[p];
+    sum_resultant += std::hypot(rx[p] + mass * g.x, ry[p] + mass * g.y);
+    n_free += 1;
+  }
+  const double mean_res = n_free > 0 ? sum_resultant / n_free : 0.0;
+  const std::uint32_t n_contacts = m.contacts_active + n_wall_contacts;
+  if (n_contacts > 0 && sum_contact > 0.0) {
+    m.unbalanced_force_ratio = mean_res / (sum_contact / n_contacts);
+  } else {
+    m.unbalanced_force_ratio = mean_res > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+  }
+  m.wall_stress_Pa.reserve(s.walls.size());
+  for (const WallState& w : s.walls) m.wall_stress_Pa.push_back(w.stress_Pa);
+  return m;
+}
+
+double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall) {
+  switch (id) {
+    case MonitorId::kinetic_energy_J: return m.kinetic_energy_J;
+    case MonitorId::unbalanced_force_ratio: return m.unbalanced_force_ratio;
+    case MonitorId::bonds_intact: return static_cast<double>(m.bonds_intact);
+    case MonitorId::bonds_broken_tension: return static_cast<double>(m.bonds_broken_tension);
+    case MonitorId::bonds_broken_shear: return static_cast<double>(m.bonds_broken_shear);
+    case MonitorId::max_overlap_over_diameter: return m.max_overlap_over_diameter;
+    case MonitorId::wall_stress_Pa:
+      if (wall >= m.wall_stress_Pa.size()) throw std::invalid_argument("monitor_value: wall index out of range");
+      return m.wall_stress_Pa[wall];
+  }
+  throw std::invalid_argument("monitor_value: unknown monitor");
+}
+
+}  // namespace demla::dem

@@ -1,0 +1,427 @@
+// Neighbour search: cell grid + Verlet skin, history-preserving merge, re-sort by cell.
+//
+// Every pass that runs in parallel writes per-disc (or per-row) outputs whose values and
+// order do not depend on the thread count: a count pass, a prefix sum, a fill pass.
+#include "demla/dem/neighbour.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "parallel.hpp"
+#include "walls.hpp"
+
+namespace demla::dem {
+
+namespace {
+
+using detail::threads_for;
+constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
+
+// A uniform cell grid over the discs' bounding box, cell side >= 2 r_max + skin, so every
+// candidate pair lies in the same or an adjacent cell. Discs listed per cell by counting
+// sort (stable: increasing index within a cell).
+struct Grid {
+  double x0 = 0.0, y0 = 0.0, inv_h = 0.0;
+  std::uint32_t nx = 1, ny = 1;
+  std::vector<std::uint32_t> cell_of;     // [n] cell of each disc
+  std::vector<std::uint32_t> cell_start;  // [cells + 1]
+  std::vector<std::uint32_t> items;       // [n] discs sorted by cell
+};
+
+void build_grid(const State& s, Grid& g) {
+  const ParticleStore& P = s.particles;
+  const std::uint32_t n = P.size();
+  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin, rmax = 0.0;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    xmin = std::min(xmin, P.x_m[p]);
+    xmax = std::max(xmax, P.x_m[p]);
+    ymin = std::min(ymin, P.y_m[p]);
+    ymax = std::max(ymax, P.y_m[p]);
+    rmax = std::max(rmax, P.radius_m[p]);
+  }
+  if (!(xmax >= xmin && ymax >= ymin && std::isfinite(xmax - xmin) && std::isfinite(ymax - ymin))) {
+    throw std::runtime_error("neighbour search: non-finite disc positions");
+  }
+  double h = 2.0 * rmax + s.neighbour.skin_m;
+  // Keep the grid at most ~2 cells per disc (a few far-flung discs must not blow it up).
+  const double w = xmax - xmin, hh = ymax - ymin;
+  const double max_cells = 2.0 * n + 16.0;
+  while ((std::floor(w / h) + 1.0) * (std::floor(hh / h) + 1.0) > max_cells) h *= 1.5;
+  g.x0 = xmin;
+  g.y0 = ymin;
+  g.inv_h = 1.0 / h;
+  g.nx = static_cast<std::uint32_t>(std::floor(w * g.inv_h)) + 1;
+  g.ny = static_cast<std::uint32_t>(std::floor(hh * g.inv_h)) + 1;
+  const std::uint32_t cells = g.nx * g.ny;
+  g.cell_of.resize(n);
+  g.cell_start.assign(cells + 1, 0);
+  for (std::uint32_t p = 0; p < n; ++p) {
+    const std::uint32_t cx = std::min(g.nx - 1, static_cast<std::uint32_t>((P.x_m[p] - g.x0) * g.inv_h));
+    const std::uint32_t cy = std::min(g.ny - 1, static_cast<std::uint32_t>((P.y_m[p] - g.y0) * g.inv_h));
+    const std::uint32_t c = cy * g.nx + cx;
+    g.cell_of[p] = c;
+    g.cell_start[c + 1] += 1;
+  }
+  for (std::uint32_t c = 0; c < cells; ++c) g.cell_start[c + 1] += g.cell_start[c];
+  g.items.resize(n);
+  std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
+  for (std::uint32_t p = 0; p < n; ++p) g.items[fill[g.cell_of[p]]++] = p;
+}
+
+// Calls f(j) for every j > i within r_i + r_j + skin of disc i, cells in a fixed order.
+template <class F>
+inline void for_candidates(const ParticleStore& P, const Grid& g, double skin, std::uint32_t i, F&& f) {
+  const double xi = P.x_m[i], yi = P.y_m[i], ri = P.radius_m[i] + skin;
+  const std::uint32_t c = g.cell_of[i];
+  const std::uint32_t cx = c % g.nx, cy = c / g.nx;
+  const std::uint32_t y_lo = cy > 0 ? cy - 1 : 0, y_hi = std::min(cy + 1, g.ny - 1);
+  const std::uint32_t x_lo = cx > 0 ? cx - 1 : 0, x_hi = std::min(cx + 1, g.nx - 1);
+  for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
+    for (std::uint32_t xx = x_lo; xx <= x_hi; ++xx) {
+      const std::uint32_t cc = yy * g.nx + xx;
+      for (std::uint32_t k = g.cell_start[cc]; k < g.cell_start[cc + 1]; ++k) {
+        const std::uint32_t j = g.items[k];
+        if (j <= i) continue;
+        const double dx = P.x_m[j] - xi, dy = P.y_m[j] - yi, rr = ri + P.radius_m[j];
+        if (dx * dx + dy * dy < rr * rr) f(j);
+      }
+    }
+  }
+}
+
+// Sorts a short row of indices (insertion sort: rows hold a handful of entries).
+inline void sort_row(std::uint32_t* a, std::uint32_t len) {
+  for (std::uint32_t k = 1; k < len; ++k) {
+    const std::uint32_t v = a[k];
+    std::uint32_t m = k;
+    while (m > 0 && a[m - 1] > v) {
+      a[m] = a[m - 1];
+      --m;
+    }
+    a[m] = v;
+  }
+}
+
+// Row offsets of the list sorted by i: row_start[p] = first contact with i >= p.
+void row_offsets(const std::vector<std::uint32_t>& ci, std::uint32_t n, std::vector<std::uint32_t>& row_start) {
+  row_start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (std::uint32_t c : ci) row_start[c + 1] += 1;
+  for (std::uint32_t p = 0; p < n; ++p) row_start[p + 1] += row_start[p];
+}
+
+void release(std::vector<double>& v) { std::vector<double>().swap(v); }
+void release(std::vector<std::uint32_t>& v) { std::vector<std::uint32_t>().swap(v); }
+
+// Disc-wall candidates: discs within radius + skin of a wall, sorted by (wall, disc).
+void build_wall_candidates(State& s) {
+  WallContactStore& W = s.wall_contacts;
+  W.particle.clear();
+  W.wall.clear();
+  const ParticleStore& P = s.particles;
+  const std::uint32_t n = P.size();
+  for (std::uint32_t w = 0; w < s.walls.size(); ++w) {
+    const detail::WallGeom g = detail::wall_geom(s.walls[w]);
+    for (std::uint32_t p = 0; p < n; ++p) {
+      double dx = 0.0, dy = 0.0;
+      if (detail::wall_gap(g, P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < s.neighbour.skin_m) {
+        W.particle.push_back(p);
+        W.wall.push_back(w);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void rebuild_adjacency(State& s) {
+  ContactStore& C = s.contacts;
+  const std::uint32_t n = s.particles.size();
+  const std::uint32_t nc = C.size();
+  row_offsets(C.i, n, C.row_start);
+  C.jrow_start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (std::uint32_t c = 0; c < nc; ++c) C.jrow_start[C.j[c] + 1] += 1;
+  for (std::uint32_t p = 0; p < n; ++p) C.jrow_start[p + 1] += C.jrow_start[p];
+  C.jlist.resize(nc);
+  std::vector<std::uint32_t> fill(C.jrow_start.begin(), C.jrow_start.end() - 1);
+  for (std::uint32_t c = 0; c < nc; ++c) C.jlist[fill[C.j[c]]++] = c;
+}
+
+void permute_particles(State& s, const std::vector<std::uint32_t>& new_to_old) {
+  ParticleStore& P = s.particles;
+  const std::uint32_t n = P.size();
+  if (new_to_old.size() != n) throw std::invalid_argument("permute_particles: permutation size mismatch");
+  std::vector<double> tmp(n);
+  auto apply = [&](std::vector<double>& v) {
+    if (v.empty()) return;
+    for (std::uint32_t k = 0; k < n; ++k) tmp[k] = v[new_to_old[k]];
+    v.swap(tmp);
+  };
+  apply(P.x_m);
+  apply(P.y_m);
+  apply(P.vx_m_per_s);
+  apply(P.vy_m_per_s);
+  apply(P.fx_N);
+  apply(P.fy_N);
+  apply(P.radius_m);
+  apply(P.inv_mass_per_kg);
+  apply(P.omega_rad_per_s);
+  apply(P.torque_N_m);
+  apply(P.theta_rad);
+  apply(s.neighbour.x_ref_m);
+  apply(s.neighbour.y_ref_m);
+  release(tmp);
+  {
+    std::vector<std::uint32_t> ids(n);
+    for (std::uint32_t k = 0; k < n; ++k) ids[k] = P.id[new_to_old[k]];
+    P.id.swap(ids);
+  }
+  if (!P.bonds_broken.empty()) {
+    std::vector<std::uint16_t> nb(n);
+    for (std::uint32_t k = 0; k < n; ++k) nb[k] = P.bonds_broken[new_to_old[k]];
+    P.bonds_broken.swap(nb);
+  }
+  std::vector<std::uint32_t> old_to_new(n);
+  for (std::uint32_t k = 0; k < n; ++k) old_to_new[new_to_old[k]] = k;
+
+  // Contacts: remap, keep i < j (swapping the ends leaves fs unchanged: n and t both flip),
+  // then re-sort by (i, j): counting sort by i, insertion sort by j within each row.
+  ContactStore& C = s.contacts;
+  const std::uint32_t nc = C.size();
+  for (std::uint32_t c = 0; c < nc; ++c) {
+    std::uint32_t a = old_to_new[C.i[c]], b = old_to_new[C.j[c]];
+    if (a > b) std::swap(a, b);
+    C.i[c] = a;
+    C.j[c] = b;
+  }
+  std::vector<std::uint32_t> start;
+  row_offsets(C.i, n, start);
+  std::vector<std::uint32_t> order(nc);
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::uint32_t c = 0; c < nc; ++c) order[fill[C.i[c]]++] = c;
+  }
+  for (std::uint32_t p = 0; p < n; ++p) {  // by j within the row
+    std::uint32_t* a = order.data() + start[p];
+    const std::uint32_t len = start[p + 1] - start[p];
+    for (std::uint32_t k = 1; k < len; ++k) {
+      const std::uint32_t v = a[k];
+      std::uint32_t m = k;
+      while (m > 0 && C.j[a[m - 1]] > C.j[v]) {
+        a[m] = a[m - 1];
+        --m;
+      }
+      a[m] = v;
+    }
+  }
+  auto apply_c32 = [&](std::vector<std::uint32_t>& v) {
+    std::vector<std::uint32_t> t(nc);
+    for (std::uint32_t k = 0; k < nc; ++k) t[k] = v[order[k]];
+    v.swap(t);
+  };
+  auto apply_cd = [&](std::vector<double>& v) {
+    if (v.empty()) return;
+    std::vector<double> t(nc);
+    for (std::uint32_t k = 0; k < nc; ++k) t[k] = v[order[k]];
+    v.swap(t);
+  };
+  apply_c32(C.i);
+  apply_c32(C.j);
+  apply_cd(C.fs_N);
+  apply_cd(C.cohesion_N);
+  apply_cd(C.fn_N);
+  apply_cd(C.fx_N);
+  apply_cd(C.fy_N);
+  if (!C.bond.empty()) {
+    std::vector<std::uint8_t> t(nc);
+    for (std::uint32_t k = 0; k < nc; ++k) t[k] = C.bond[order[k]];
+    C.bond.swap(t);
+  }
+  // Disc-wall candidates: remap, keep the (wall, disc) order.
+  WallContactStore& W = s.wall_contacts;
+  for (std::uint32_t& p : W.particle) p = old_to_new[p];
+  std::vector<std::uint32_t> wo(W.size());
+  std::iota(wo.begin(), wo.end(), 0u);
+  std::sort(wo.begin(), wo.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return W.wall[a] != W.wall[b] ? W.wall[a] < W.wall[b] : W.particle[a] < W.particle[b];
+  });
+  {
+    std::vector<std::uint32_t> pp(W.size()), ww(W.size());
+    for (std::size_t k = 0; k < wo.size(); ++k) {
+      pp[k] = W.particle[wo[k]];
+      ww[k] = W.wall[wo[k]];
+    }
+    W.particle.swap(pp);
+    W.wall.swap(ww);
+  }
+  rebuild_adjacency(s);
+}
+
+bool needs_rebuild(const State& s) {
+  if (s.neighbour.rebuild_requested) return true;
+  const ParticleStore& P = s.particles;
+  const std::uint32_t n = P.size();
+  if (s.neighbour.x_ref_m.size() != n) return true;
+  double d2max = 0.0;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    const double dx = P.x_m[p] - s.neighbour.x_ref_m[p], dy = P.y_m[p] - s.neighbour.y_ref_m[p];
+    d2max = std::max(d2max, dx * dx + dy * dy);
+  }
+  double wmax = 0.0;
+  for (const WallState& w : s.walls) {
+    wmax = std::max(wmax, std::hypot(w.p0_m.x - w.ref_p0_m.x, w.p0_m.y - w.ref_p0_m.y));
+  }
+  const double dmax = std::sqrt(d2max);
+  const double skin = s.neighbour.skin_m;
+  return 2.0 * dmax > skin || dmax + wmax > skin;
+}
+
+void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
+  const std::uint32_t n = s.particles.size();
+  const bool due = scene.neighbour.resort_every_rebuilds > 0 &&
+                   s.neighbour.rebuilds_since_resort + 1 >= scene.neighbour.resort_every_rebuilds;
+  const bool do_resort = resort == Resort::now || (resort == Resort::when_due && due);
+  ContactStore& C = s.contacts;
+  const bool bonds = scene.bonds.has_value();
+  if (bonds && (C.bond.size() != C.size() || C.cohesion_N.size() != C.size())) {
+    throw std::logic_error("rebuild_neighbours: bond arrays not allocated for a scene with bonds");
+  }
+  // Derived per-contact arrays are recomputed by the next force pass: free them now so the
+  // old and new lists do not both hold them (peak memory).
+  release(C.fn_N);
+  release(C.fx_N);
+  release(C.fy_N);
+  release(C.jlist);
+  release(C.jrow_start);
+
+  Grid g;
+  build_grid(s, g);
+  if (do_resort && n > 0) {
+    permute_particles(s, g.items);  // cell order; contacts remapped and re-sorted
+    release(C.jlist);
+    release(C.jrow_start);
+    build_grid(s, g);
+    s.neighbour.rebuilds_since_resort = 0;
+  } else {
+    s.neighbour.rebuilds_since_resort += 1;
+  }
+  row_offsets(C.i, n, C.row_start);  // the old list's rows (it may have been edited)
+
+  // Candidate rows: count, prefix sum, fill, sort each row by j.
+  const ParticleStore& P = s.particles;
+  const double skin = s.neighbour.skin_m;
+  const int nt = threads_for(scene.threads, static_cast<long>(n), 1024);
+  std::vector<std::uint32_t> cand_start(static_cast<std::size_t>(n) + 1, 0);
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
+  for (std::uint32_t i = 0; i < n; ++i) {
+    std::uint32_t cnt = 0;
+    for_candidates(P, g, skin, i, [&](std::uint32_t) { ++cnt; });
+    cand_start[i + 1] = cnt;
+  }
+  for (std::uint32_t p = 0; p < n; ++p) cand_start[p + 1] += cand_start[p];
+  std::vector<std::uint32_t> cand_j(cand_start[n]);
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
+  for (std::uint32_t i = 0; i < n; ++i) {
+    std::uint32_t k = cand_start[i];
+    for_candidates(P, g, skin, i, [&](std::uint32_t j) { cand_j[k++] = j; });
+    sort_row(cand_j.data() + cand_start[i], cand_start[i + 1] - cand_start[i]);
+  }
+  release(g.cell_of);
+  release(g.items);
+  release(g.cell_start);
+
+  // Merge row by row with the old list (sorted by (i, j)): the union of the candidates and
+  // the old intact bonded pairs; history (fs, bond, cohesion) copied for pairs in both.
+  const std::vector<std::uint32_t>& orow = C.row_start;
+  auto merge_row = [&](std::uint32_t i, auto&& emit) {
+    std::uint32_t a = cand_start[i];
+    const std::uint32_t ae = cand_start[i + 1];
+    std::uint32_t o = orow[i];
+    const std::uint32_t oe = orow[i + 1];
+    while (a < ae || o < oe) {
+      const std::uint32_t ja = a < ae ? cand_j[a] : std::numeric_limits<std::uint32_t>::max();
+      const std::uint32_t jo = o < oe ? C.j[o] : std::numeric_limits<std::uint32_t>::max();
+      if (ja < jo) {
+        emit(ja, std::numeric_limits<std::uint32_t>::max());
+        ++a;
+      } else if (jo < ja) {
+        if (bonds && C.bond[o] == kIntact) emit(jo, o);
+        ++o;
+      } else {
+        emit(ja, o);
+        ++a;
+        ++o;
+      }
+    }
+  };
+  std::vector<std::uint32_t> new_start(static_cast<std::size_t>(n) + 1, 0);
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
+  for (std::uint32_t i = 0; i < n; ++i) {
+    std::uint32_t cnt = 0;
+    merge_row(i, [&](std::uint32_t, std::uint32_t) { ++cnt; });
+    new_start[i + 1] = cnt;
+  }
+  for (std::uint32_t p = 0; p < n; ++p) new_start[p + 1] += new_start[p];
+  const std::uint32_t nc = new_start[n];
+  std::vector<std::uint32_t> ni(nc), nj(nc);
+  std::vector<double> nfs(nc);
+  std::vector<std::uint8_t> nbond(bonds ? nc : 0);
+  std::vector<double> ncoh(bonds ? nc : 0);
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
+  for (std::uint32_t i = 0; i < n; ++i) {
+    std::uint32_t k = new_start[i];
+    merge_row(i, [&](std::uint32_t j, std::uint32_t o) {
+      ni[k] = i;
+      nj[k] = j;
+      if (o != std::numeric_limits<std::uint32_t>::max()) {
+        nfs[k] = C.fs_N[o];
+        if (bonds) {
+          nbond[k] = C.bond[o];
+          ncoh[k] = C.cohesion_N[o];
+        }
+      } else {
+        nfs[k] = 0.0;
+        if (bonds) {
+          nbond[k] = 0;
+          ncoh[k] = 0.0;
+        }
+      }
+      ++k;
+    });
+  }
+  release(cand_j);
+  release(cand_start);
+  C.i.swap(ni);
+  C.j.swap(nj);
+  C.fs_N.swap(nfs);
+  C.bond.swap(nbond);
+  C.cohesion_N.swap(ncoh);
+  release(ni);
+  release(nj);
+  release(nfs);
+  std::vector<std::uint8_t>().swap(nbond);
+  release(ncoh);
+  C.row_start.swap(new_start);
+  C.jrow_start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (std::uint32_t c = 0; c < nc; ++c) C.jrow_start[C.j[c] + 1] += 1;
+  for (std::uint32_t p = 0; p < n; ++p) C.jrow_start[p + 1] += C.jrow_start[p];
+  C.jlist.resize(nc);
+  {
+    std::vector<std::uint32_t> fill(C.jrow_start.begin(), C.jrow_start.end() - 1);
+    for (std::uint32_t c = 0; c < nc; ++c) C.jlist[fill[C.j[c]]++] = c;
+  }
+  C.fn_N.assign(nc, 0.0);
+  C.fx_N.assign(nc, 0.0);
+  C.fy_N.assign(nc, 0.0);
+
+  build_wall_candidates(s);
+  s.neighbour.x_ref_m = s.particles.x_m;
+  s.neighbour.y_ref_m = s.particles.y_m;
+  for (WallState& w : s.walls) w.ref_p0_m = w.p0_m;
+  s.neighbour.rebuilds += 1;
+  s.neighbour.rebuild_requested = false;
+}
+
+}  // namespace demla::dem

@@ -1,0 +1,23 @@
+#pragma once
+// OpenMP kept behind this header: the engine compiles and gives the same results without it
+// (DEMLA_HAVE_OPENMP undefined = serial). Loops that run in parallel only write
+// per-element outputs (or exact max / integer reductions), so their results do not depend
+// on the thread count.
+#if defined(DEMLA_HAVE_OPENMP)
+#include <omp.h>
+#define DEMLA_PRAGMA(x) _Pragma(#x)
+#define DEMLA_OMP(x) DEMLA_PRAGMA(omp x)
+#else
+#define DEMLA_OMP(x)
+#endif
+
+namespace demla::dem::detail {
+
+// Threads a loop of `work` items should use: 1 for small loops (fork/join would cost more).
+inline int threads_for(int requested, long work, long min_per_thread = 2048) {
+  if (requested <= 1 || work < 2 * min_per_thread) return 1;
+  const long cap = work / min_per_thread;
+  return static_cast<int>(cap < requested ? cap : requested);
+}
+
+}  // namespace demla::dem::detail

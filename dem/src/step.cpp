@@ -1,0 +1,566 @@
+// The time step: make_state, the velocity-Verlet step with its force passes, the computed
+// stable time step.
+//
+// Component dispatch: step() turns the scene's runtime switches (gravity, damping, bonds and
+// their model, rotation, walls) into template arguments ONCE per step, so each pass runs a
+// loop compiled for exactly the components in use; a component left out costs nothing.
+// Fixed-order accumulation: contact forces are computed per contact (in parallel) into the
+// contact arrays; each disc then sums its contacts through the CSR adjacency in increasing
+// contact order. Every floating-point result is therefore independent of the thread count.
+#include "demla/dem/step.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "contact_law.hpp"
+#include "demla/dem/generate.hpp"
+#include "demla/dem/neighbour.hpp"
+#include "demla/dem/protocols.hpp"
+#include "parallel.hpp"
+#include "walls.hpp"
+
+namespace demla::dem {
+
+namespace {
+
+using detail::BondEvent;
+using detail::LawParams;
+using detail::threads_for;
+
+constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
+constexpr std::uint8_t kJustBroke = 0x80;  // transient flag on a bond that broke this step
+
+// Per-disc broken-bond counters: a serial pass (fixed order), only in steps with breaks.
+void count_breaks_per_disc(State& s) {
+  ContactStore& C = s.contacts;
+  std::uint16_t* nb = s.particles.bonds_broken.data();
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    if (C.bond[c] & kJustBroke) {
+      C.bond[c] = static_cast<std::uint8_t>(C.bond[c] & ~kJustBroke);
+      if (nb[C.i[c]] < 0xffff) nb[C.i[c]] += 1;
+      if (nb[C.j[c]] < 0xffff) nb[C.j[c]] += 1;
+    }
+  }
+}
+
+// Calls f.template operator()<b0, b1, ...>() with the runtime bools as template arguments.
+template <bool... Bs, class F>
+void with_flags(F&& f) {
+  f.template operator()<Bs...>();
+}
+template <bool... Bs, class F, class... Rest>
+void with_flags(F&& f, bool b, Rest... rest) {
+  if (b) {
+    with_flags<Bs..., true>(std::forward<F>(f), rest...);
+  } else {
+    with_flags<Bs..., false>(std::forward<F>(f), rest...);
+  }
+}
+
+inline double sgn(double v) { return static_cast<double>((v > 0.0) - (v < 0.0)); }
+
+// ---- Pass 1: half kick and drift; returns the largest squared displacement since the last
+// neighbour rebuild (an exact max reduction: thread-count independent).
+template <bool kRot>
+double kick_drift(State& s, int threads) {
+  ParticleStore& P = s.particles;
+  const std::uint32_t n = P.size();
+  const double dt = s.dt_s, hdt = 0.5 * dt;
+  double* __restrict x = P.x_m.data();
+  double* __restrict y = P.y_m.data();
+  double* __restrict vx = P.vx_m_per_s.data();
+  double* __restrict vy = P.vy_m_per_s.data();
+  const double* __restrict fx = P.fx_N.data();
+  const double* __restrict fy = P.fy_N.data();
+  const double* __restrict im = P.inv_mass_per_kg.data();
+  const double* __restrict xr = s.neighbour.x_ref_m.data();
+  const double* __restrict yr = s.neighbour.y_ref_m.data();
+  [[maybe_unused]] const double* __restrict r = P.radius_m.data();
+  [[maybe_unused]] double* __restrict w = P.omega_rad_per_s.data();
+  [[maybe_unused]] double* __restrict th = P.theta_rad.data();
+  [[maybe_unused]] const double* __restrict tq = P.torque_N_m.data();
+  double d2max = 0.0;
+  const int nt = threads_for(threads, static_cast<long>(n));
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt) reduction(max : d2max))
+  for (std::uint32_t p = 0; p < n; ++p) {
+    const double ivx = vx[p] + hdt * fx[p] * im[p];
+    const double ivy = vy[p] + hdt * fy[p] * im[p];
+    vx[p] = ivx;
+    vy[p] = ivy;
+    const double nxp = x[p] + dt * ivx;
+    const double nyp = y[p] + dt * ivy;
+    x[p] = nxp;
+    y[p] = nyp;
+    const double dx = nxp - xr[p], dy = nyp - yr[p];
+    d2max = std::max(d2max, dx * dx + dy * dy);
+    if constexpr (kRot) {
+      const double ii = 2.0 * im[p] / (r[p] * r[p]);
+      const double iw = w[p] + hdt * tq[p] * ii;
+      w[p] = iw;
+      th[p] += dt * iw;
+    }
+  }
+  return d2max;
+}
+
+struct BreakCounts {
+  std::uint64_t tension = 0;
+  std::uint64_t shear = 0;
+};
+
+// ---- Pass 2: contact forces, one contact at a time. shear_dt is the time over which the
+// relative tangential velocity accumulates into fs: dt in a step, 0 for a pure evaluation
+// (initial forces, rebuild_derived), which leaves fs and bonds unchanged.
+template <bool kBonds, BondModel kModel, bool kRot>
+BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int threads) {
+  const ParticleStore& P = s.particles;
+  ContactStore& C = s.contacts;
+  const std::uint32_t nc = C.size();
+  const LawParams law{scene.material.k_normal_N_per_m, scene.material.k_shear_N_per_m, scene.material.tan_phi_mu};
+  const double* __restrict x = P.x_m.data();
+  const double* __restrict y = P.y_m.data();
+  const double* __restrict vx = P.vx_m_per_s.data();
+  const double* __restrict vy = P.vy_m_per_s.data();
+  const double* __restrict r = P.radius_m.data();
+  [[maybe_unused]] const double* __restrict w = P.omega_rad_per_s.data();
+  const std::uint32_t* __restrict ci = C.i.data();
+  const std::uint32_t* __restrict cj = C.j.data();
+  double* __restrict fs = C.fs_N.data();
+  double* __restrict fn = C.fn_N.data();
+  double* __restrict cfx = C.fx_N.data();
+  double* __restrict cfy = C.fy_N.data();
+  [[maybe_unused]] std::uint8_t* __restrict bond = C.bond.data();
+  [[maybe_unused]] const double* __restrict coh = C.cohesion_N.data();
+  std::uint64_t n_tension = 0, n_shear = 0;
+  const int nt = threads_for(threads, static_cast<long>(nc));
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt) reduction(+ : n_tension, n_shear))
+  for (std::uint32_t c = 0; c < nc; ++c) {
+    const std::uint32_t i = ci[c], j = cj[c];
+    const double dx = x[j] - x[i], dy = y[j] - y[i];
+    const double d2 = dx * dx + dy * dy;
+    const double rsum = r[i] + r[j];
+    bool bonded = false;
+    if constexpr (kBonds) bonded = bond[c] == kIntact;
+    if (!bonded && d2 >= rsum * rsum) {  // apart: no force, history reset
+      fs[c] = 0.0;
+      fn[c] = 0.0;
+      cfx[c] = 0.0;
+      cfy[c] = 0.0;
+      continue;
+    }
+    const double d = std::sqrt(d2);
+    double nx = 1.0, ny = 0.0;
+    if (d > 0.0) {
+      const double inv = 1.0 / d;
+      nx = dx * inv;
+      ny = dy * inv;
+    }
+    const double overlap = rsum - d;
+    double vt = (vy[j] - vy[i]) * nx - (vx[j] - vx[i]) * ny;  // along t = (-ny, nx)
+    if constexpr (kRot) vt -= w[i] * r[i] + w[j] * r[j];
+    const double du_t = vt * shear_dt;
+    double f_n = 0.0, f_s = fs[c];
+    if constexpr (kBonds) {
+      if (bonded) {
+        const BondEvent ev = detail::bonded_law<kModel>(overlap, du_t, law, coh[c], f_n, f_s, bond[c]);
+        n_tension += ev == BondEvent::broke_tension;
+        n_shear += ev == BondEvent::broke_shear;
+        if (ev != BondEvent::none) bond[c] |= kJustBroke;  // cleared by count_breaks_per_disc
+      } else {
+        detail::slip_law(overlap, du_t, law, f_n, f_s);
+      }
+    } else {
+      detail::slip_law(overlap, du_t, law, f_n, f_s);
+    }
+    fs[c] = f_s;
+    fn[c] = f_n;
+    cfx[c] = f_n * nx - f_s * ny;
+    cfy[c] = f_n * ny + f_s * nx;
+  }
+  return {n_tension, n_shear};
+}
+
+BreakCounts dispatch_contact_forces(const Scene& scene, State& s, double shear_dt) {
+  BreakCounts out;
+  const bool bonds = scene.bonds.has_value();
+  const BondModel model = bonds ? scene.bonds->model : BondModel::DF;
+  with_flags(
+      [&]<bool kBonds, bool kRot>() {
+        if constexpr (kBonds) {
+          switch (model) {
+            case BondModel::DF: out = contact_forces<true, BondModel::DF, kRot>(scene, s, shear_dt, scene.threads); break;
+            case BondModel::FF: out = contact_forces<true, BondModel::FF, kRot>(scene, s, shear_dt, scene.threads); break;
+            case BondModel::DD: out = contact_forces<true, BondModel::DD, kRot>(scene, s, shear_dt, scene.threads); break;
+          }
+        } else {
+          out = contact_forces<false, BondModel::DF, kRot>(scene, s, shear_dt, scene.threads);
+        }
+      },
+      bonds, scene.free_rotation);
+  return out;
+}
+
+// Body force, local damping and (kKick) the closing half kick of one disc.
+struct FinishParams {
+  double hdt;
+  double gx, gy;        // gravity, m/s^2
+  double mass_per_r2;   // density * pi * 1 m, kg/m^2
+  double alpha;         // local damping
+};
+
+template <bool kGravity, bool kDamping, bool kRot, bool kKick>
+inline void finish_disc(const FinishParams& fp, std::uint32_t p, double fx, double fy, double tq, double* __restrict vx,
+                        double* __restrict vy, double* __restrict pfx, double* __restrict pfy,
+                        const double* __restrict im, const double* __restrict r, double* __restrict w,
+                        double* __restrict ptq) {
+  if constexpr (kGravity) {
+    const double m = fp.mass_per_r2 * r[p] * r[p];
+    fx += m * fp.gx;
+    fy += m * fp.gy;
+  }
+  if constexpr (kDamping) {
+    fx -= fp.alpha * std::abs(fx) * sgn(vx[p]);
+    fy -= fp.alpha * std::abs(fy) * sgn(vy[p]);
+    if constexpr (kRot) tq -= fp.alpha * std::abs(tq) * sgn(w[p]);
+  }
+  pfx[p] = fx;
+  pfy[p] = fy;
+  if constexpr (kRot) ptq[p] = tq;
+  if constexpr (kKick) {
+    vx[p] += fp.hdt * fx * im[p];
+    vy[p] += fp.hdt * fy * im[p];
+    if constexpr (kRot) w[p] += fp.hdt * tq * (2.0 * im[p] / (r[p] * r[p]));
+  }
+}
+
+FinishParams finish_params(const Scene& scene, const State& s) {
+  FinishParams fp{};
+  fp.hdt = 0.5 * s.dt_s;
+  if (scene.gravity_m_per_s2) {
+    fp.gx = scene.gravity_m_per_s2->x;
+    fp.gy = scene.gravity_m_per_s2->y;
+  }
+  fp.mass_per_r2 = scene.material.density_kg_per_m3 * std::numbers::pi;
+  fp.alpha = scene.damping ? scene.damping->alpha : 0.0;
+  return fp;
+}
+
+// ---- Pass 3: gather each disc's contact forces in a fixed order (its rows as i, then its
+// entries as j, each in increasing contact index). kFinish: also apply body force, damping
+// and the closing half kick (scenes without walls); else store the sums only.
+template <bool kRot, bool kFinish, bool kGravity, bool kDamping, bool kKick>
+void gather(const Scene& scene, State& s, int threads) {
+  ParticleStore& P = s.particles;
+  const ContactStore& C = s.contacts;
+  const std::uint32_t n = P.size();
+  const FinishParams fp = finish_params(scene, s);
+  const std::uint32_t* __restrict rs = C.row_start.data();
+  const std::uint32_t* __restrict jrs = C.jrow_start.data();
+  const std::uint32_t* __restrict jl = C.jlist.data();
+  const double* __restrict cfx = C.fx_N.data();
+  const double* __restrict cfy = C.fy_N.data();
+  [[maybe_unused]] const double* __restrict fs = C.fs_N.data();
+  double* __restrict vx = P.vx_m_per_s.data();
+  double* __restrict vy = P.vy_m_per_s.data();
+  double* __restrict pfx = P.fx_N.data();
+  double* __restrict pfy = P.fy_N.data();
+  const double* __restrict im = P.inv_mass_per_kg.data();
+  const double* __restrict r = P.radius_m.data();
+  double* __restrict w = P.omega_rad_per_s.data();
+  double* __restrict ptq = P.torque_N_m.data();
+  const int nt = threads_for(threads, static_cast<long>(n));
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
+  for (std::uint32_t p = 0; p < n; ++p) {
+    double fx = 0.0, fy = 0.0, tq = 0.0;
+    for (std::uint32_t c = rs[p]; c < rs[p + 1]; ++c) {
+      fx -= cfx[c];
+      fy -= cfy[c];
+      if constexpr (kRot) tq -= fs[c];
+    }
+    for (std::uint32_t k = jrs[p]; k < jrs[p + 1]; ++k) {
+      const std::uint32_t c = jl[k];
+      fx += cfx[c];
+      fy += cfy[c];
+      if constexpr (kRot) tq -= fs[c];
+    }
+    if constexpr (kRot) tq *= r[p];
+    if constexpr (kFinish) {
+      finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, fx, fy, tq, vx, vy, pfx, pfy, im, r, w, ptq);
+    } else {
+      pfx[p] = fx;
+      pfy[p] = fy;
+      if constexpr (kRot) ptq[p] = tq;
+    }
+  }
+}
+
+// ---- Pass 4 (scenes with walls): body force, damping, closing half kick on the stored sums.
+template <bool kGravity, bool kDamping, bool kRot, bool kKick>
+void finish(const Scene& scene, State& s, int threads) {
+  ParticleStore& P = s.particles;
+  const std::uint32_t n = P.size();
+  const FinishParams fp = finish_params(scene, s);
+  double* __restrict vx = P.vx_m_per_s.data();
+  double* __restrict vy = P.vy_m_per_s.data();
+  double* __restrict pfx = P.fx_N.data();
+  double* __restrict pfy = P.fy_N.data();
+  const double* __restrict im = P.inv_mass_per_kg.data();
+  const double* __restrict r = P.radius_m.data();
+  double* __restrict w = P.omega_rad_per_s.data();
+  double* __restrict ptq = P.torque_N_m.data();
+  const int nt = threads_for(threads, static_cast<long>(n));
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
+  for (std::uint32_t p = 0; p < n; ++p) {
+    const double tq = kRot ? ptq[p] : 0.0;
+    finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, pfx[p], pfy[p], tq, vx, vy, pfx, pfy, im, r, w, ptq);
+  }
+}
+
+// Gathers contact (and wall) forces, adds body force and damping; kKick closes the step.
+template <bool kKick>
+void dispatch_gather(const Scene& scene, State& s) {
+  const bool walls = !s.walls.empty();
+  with_flags(
+      [&]<bool kRot, bool kWalls, bool kGravity, bool kDamping>() {
+        if constexpr (kWalls) {
+          gather<kRot, false, false, false, false>(scene, s, scene.threads);
+          detail::wall_forces(s);
+          finish<kGravity, kDamping, kRot, kKick>(scene, s, scene.threads);
+        } else {
+          gather<kRot, true, kGravity, kDamping, kKick>(scene, s, scene.threads);
+        }
+      },
+      scene.free_rotation, walls, scene.gravity_m_per_s2.has_value(), scene.damping.has_value());
+}
+
+void check_state_matches(const Scene& scene, const State& s) {
+  const std::uint32_t n = s.particles.size();
+  const std::uint32_t nc = s.contacts.size();
+  auto bad = [](const char* what) {
+    throw std::invalid_argument(std::string("state does not match the scene: ") + what);
+  };
+  if (s.particles.y_m.size() != n || s.particles.vx_m_per_s.size() != n || s.particles.vy_m_per_s.size() != n ||
+      s.particles.fx_N.size() != n || s.particles.fy_N.size() != n || s.particles.radius_m.size() != n ||
+      s.particles.inv_mass_per_kg.size() != n || s.particles.id.size() != n) {
+    bad("particle arrays differ in length");
+  }
+  const std::size_t nrot = scene.free_rotation ? n : 0;
+  if (s.particles.omega_rad_per_s.size() != nrot || s.particles.torque_N_m.size() != nrot ||
+      s.particles.theta_rad.size() != nrot) {
+    bad("rotation arrays must be allocated exactly when scene.free_rotation is set");
+  }
+  const std::size_t nb = scene.bonds ? nc : 0;
+  if (s.contacts.bond.size() != nb || s.contacts.cohesion_N.size() != nb ||
+      s.particles.bonds_broken.size() != (scene.bonds ? n : 0)) {
+    bad("bond arrays must be allocated exactly when scene.bonds is set");
+  }
+  if (s.contacts.j.size() != nc || s.contacts.fs_N.size() != nc) bad("contact arrays differ in length");
+  if (s.walls.size() != scene.walls.size()) bad("number of walls differs");
+  if (!(s.dt_s > 0.0)) bad("dt_s must be > 0");
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+double critical_time_step(const Scene& scene, const State& s) {
+  // Per disc: translational stiffness per axis K_x = sum kn n_x^2 + ks n_y^2 (and K_y), as
+  // YADE's GlobalStiffnessTimeStepper, over touching or bonded contacts and touching walls,
+  // at least kn; dt_i = sqrt(m_i / max(K_x, K_y)). With rotation also sqrt(I_i / sum ks r_i^2).
+  const ParticleStore& P = s.particles;
+  const ContactStore& C = s.contacts;
+  const std::uint32_t n = P.size();
+  const double kn = scene.material.k_normal_N_per_m, ks = scene.material.k_shear_N_per_m;
+  std::vector<double> kx(n, 0.0), ky(n, 0.0), kr(n, 0.0);
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    const std::uint32_t i = C.i[c], j = C.j[c];
+    const double dx = P.x_m[j] - P.x_m[i], dy = P.y_m[j] - P.y_m[i];
+    const double d = std::sqrt(dx * dx + dy * dy);
+    const bool bonded = !C.bond.empty() && C.bond[c] == kIntact;
+    if (!bonded && !(d < P.radius_m[i] + P.radius_m[j])) continue;
+    const double nx = d > 0.0 ? dx / d : 1.0, ny = d > 0.0 ? dy / d : 0.0;
+    const double ax = kn * nx * nx + ks * ny * ny, ay = kn * ny * ny + ks * nx * nx;
+    kx[i] += ax;
+    kx[j] += ax;
+    ky[i] += ay;
+    ky[j] += ay;
+    kr[i] += ks;
+    kr[j] += ks;
+  }
+  const WallContactStore& W = s.wall_contacts;
+  for (std::uint32_t c = 0; c < W.size(); ++c) {
+    const WallState& w = s.walls[W.wall[c]];
+    const std::uint32_t p = W.particle[c];
+    double dx = 0.0, dy = 0.0;
+    if (detail::wall_gap(detail::wall_geom(w), P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < 0.0) {
+      kx[p] += w.k_normal_N_per_m * dx * dx;
+      ky[p] += w.k_normal_N_per_m * dy * dy;
+    }
+  }
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::uint32_t p = 0; p < n; ++p) {
+    if (!(P.inv_mass_per_kg[p] > 0.0)) continue;  // kinematic
+    const double m = 1.0 / P.inv_mass_per_kg[p];
+    dt = std::min(dt, std::sqrt(m / std::max({kx[p], ky[p], kn})));
+    if (scene.free_rotation) dt = std::min(dt, std::sqrt(0.5 * m / std::max(kr[p], ks)));
+  }
+  return dt;
+}
+
+void update_time_step(const Scene& scene, State& s) {
+  const double crit = critical_time_step(scene, s);
+  s.dt_critical_s = crit;
+  if (scene.time_step.dt_s) {
+    if (*scene.time_step.dt_s > crit) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "scene field 'time_step.dt_s': value " << *scene.time_step.dt_s
+         << " s is above the critical time step " << crit
+         << " s (min over discs of sqrt(m / sum of contact stiffnesses)); use a value <= that, or leave "
+            "dt_s out to use safety * critical";
+      throw std::invalid_argument(os.str());
+    }
+    s.dt_s = *scene.time_step.dt_s;
+  } else {
+    s.dt_s = std::isfinite(crit) ? scene.time_step.safety * crit : 1.0;  // no free disc: any dt
+  }
+}
+
+void rebuild_derived(const Scene& scene, State& s) {
+  check_state_matches(scene, s);
+  rebuild_adjacency(s);
+  const std::uint32_t nc = s.contacts.size();
+  s.contacts.fn_N.assign(nc, 0.0);
+  s.contacts.fx_N.assign(nc, 0.0);
+  s.contacts.fy_N.assign(nc, 0.0);
+  dispatch_contact_forces(scene, s, 0.0);  // pure evaluation: fs and bonds unchanged
+  detail::wall_readout(s);
+}
+
+State make_state(const Scene& scene) {
+  validate(scene);
+  State s;
+  ParticleStore& P = s.particles;
+  // Discs: given or generated.
+  if (scene.particles.generate) {
+    Discs d = generate_discs(*scene.particles.generate);
+    P.x_m = std::move(d.x_m);
+    P.y_m = std::move(d.y_m);
+    P.radius_m = std::move(d.radius_m);
+  } else {
+    P.x_m = scene.particles.x_m;
+    P.y_m = scene.particles.y_m;
+    P.radius_m = scene.particles.radius_m;
+  }
+  const std::uint32_t n = P.size();
+  P.vx_m_per_s = scene.particles.vx_m_per_s.empty() ? std::vector<double>(n, 0.0) : scene.particles.vx_m_per_s;
+  P.vy_m_per_s = scene.particles.vy_m_per_s.empty() ? std::vector<double>(n, 0.0) : scene.particles.vy_m_per_s;
+  P.fx_N.assign(n, 0.0);
+  P.fy_N.assign(n, 0.0);
+  P.inv_mass_per_kg.resize(n);
+  const double rho_pi = scene.material.density_kg_per_m3 * std::numbers::pi;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    const bool fixed = !scene.particles.fixed.empty() && scene.particles.fixed[p] != 0;
+    P.inv_mass_per_kg[p] = fixed ? 0.0 : 1.0 / (rho_pi * P.radius_m[p] * P.radius_m[p]);
+  }
+  if (scene.free_rotation) {
+    P.omega_rad_per_s.assign(n, 0.0);
+    P.torque_N_m.assign(n, 0.0);
+    P.theta_rad.assign(n, 0.0);
+  }
+  P.id.resize(n);
+  for (std::uint32_t p = 0; p < n; ++p) P.id[p] = p;
+  if (scene.bonds) P.bonds_broken.assign(n, 0);
+
+  s.walls = detail::init_walls(scene);
+  double rmin = std::numeric_limits<double>::infinity(), rmax = 0.0;
+  for (double r : P.radius_m) {
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
+  s.neighbour.skin_m = scene.neighbour.skin_m.value_or(0.3 * rmin);
+
+  // Guard domain: given, or the bounding box of discs and walls grown on each side.
+  if (scene.guards.domain) {
+    s.domain = *scene.guards.domain;
+  } else {
+    Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    auto grow = [&b](double x, double y, double r) {
+      b.x_min_m = std::min(b.x_min_m, x - r);
+      b.y_min_m = std::min(b.y_min_m, y - r);
+      b.x_max_m = std::max(b.x_max_m, x + r);
+      b.y_max_m = std::max(b.y_max_m, y + r);
+    };
+    for (std::uint32_t p = 0; p < n; ++p) grow(P.x_m[p], P.y_m[p], P.radius_m[p]);
+    for (const WallState& w : s.walls) {
+      grow(w.p0_m.x, w.p0_m.y, 0.0);
+      grow(w.p1_m.x, w.p1_m.y, 0.0);
+    }
+    const double m = std::max({b.x_max_m - b.x_min_m, b.y_max_m - b.y_min_m, 100.0 * rmax});
+    s.domain = {b.x_min_m - m, b.y_min_m - m, b.x_max_m + m, b.y_max_m + m};
+  }
+
+  rebuild_neighbours(scene, s, scene.neighbour.resort_every_rebuilds > 0 ? Resort::now : Resort::never);
+  if (scene.bonds && scene.bonds->bond_initial_contacts) bond_contacts(scene, s, scene.bonds->cohesion_N);
+  update_time_step(scene, s);
+
+  evaluate_forces(scene, s);  // forces at t = 0 for the first half kick
+  return s;
+}
+
+void evaluate_forces(const Scene& scene, State& s) {
+  check_state_matches(scene, s);
+  dispatch_contact_forces(scene, s, 0.0);  // pure evaluation: fs and bonds unchanged
+  dispatch_gather<false>(scene, s);
+  if (!s.walls.empty()) detail::update_servos(s);
+}
+
+void step(const Scene& scene, State& s) {
+  // 1. Half kick and drift.
+  double d2max = 0.0;
+  if (scene.free_rotation) {
+    d2max = kick_drift<true>(s, scene.threads);
+  } else {
+    d2max = kick_drift<false>(s, scene.threads);
+  }
+  // 2. Walls move; skin test (pairs close by at most 2 dmax, disc-wall by dmax + wall move).
+  double wmax = 0.0;
+  if (!s.walls.empty()) {
+    detail::move_walls(s);
+    for (const WallState& w : s.walls) {
+      wmax = std::max(wmax, std::hypot(w.p0_m.x - w.ref_p0_m.x, w.p0_m.y - w.ref_p0_m.y));
+    }
+  }
+  const double dmax = std::sqrt(d2max);
+  if (s.neighbour.rebuild_requested || 2.0 * dmax > s.neighbour.skin_m || dmax + wmax > s.neighbour.skin_m) {
+    rebuild_neighbours(scene, s, Resort::when_due);
+  }
+  // 3. Contact forces; 4. gather, walls, body force, damping, closing half kick.
+  const BreakCounts br = dispatch_contact_forces(scene, s, s.dt_s);
+  s.counters.bonds_broken_tension += br.tension;
+  s.counters.bonds_broken_shear += br.shear;
+  if (br.tension + br.shear > 0) count_breaks_per_disc(s);
+  dispatch_gather<true>(scene, s);
+  // 5. Servo walls choose their next velocity.
+  if (!s.walls.empty()) detail::update_servos(s);
+  s.time_s += s.dt_s;
+  s.step += 1;
+  // Periodic re-evaluation of the computed dt (a user dt is checked once, by make_state).
+  if (!scene.time_step.dt_s && scene.time_step.recompute_every_steps > 0 &&
+      s.step % scene.time_step.recompute_every_steps == 0) {
+    update_time_step(scene, s);
+  }
+}
+
+StopCondition after_steps(const State& state, std::uint64_t n) {
+  StopCondition sc;
+  sc.end_step = state.step + n;
+  return sc;
+}
+
+}  // namespace demla::dem

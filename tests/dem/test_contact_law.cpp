@@ -1,0 +1,112 @@
+// The force-displacement laws of one contact (dem/src/contact_law.hpp) against their
+// definitions (paper, section 4, Table II; DESIGN.md "DEM model").
+#include "contact_law.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace demla::dem;
+using demla::dem::detail::BondEvent;
+using demla::dem::detail::LawParams;
+
+namespace {
+constexpr LawParams kLaw{1.0e6, 5.0e5, 0.2};  // kn, ks, mu
+constexpr auto kIntact = static_cast<std::uint8_t>(BondState::intact);
+}  // namespace
+
+TEST(SlipLaw, ApartMeansNoForceAndNoHistory) {
+  double fn = 7.0, fs = 3.0;
+  detail::slip_law(-1e-6, 1e-6, kLaw, fn, fs);
+  EXPECT_EQ(fn, 0.0);
+  EXPECT_EQ(fs, 0.0);
+  fn = 7.0;
+  fs = 3.0;
+  detail::slip_law(0.0, 1e-6, kLaw, fn, fs);  // touching exactly: no contact
+  EXPECT_EQ(fs, 0.0);
+}
+
+TEST(SlipLaw, ElasticThenCoulomb) {
+  double fn = 0.0, fs = 0.0;
+  const double overlap = 1e-4;  // fn = 100 N, limit 20 N
+  detail::slip_law(overlap, 1e-5, kLaw, fn, fs);
+  EXPECT_DOUBLE_EQ(fn, 100.0);
+  EXPECT_DOUBLE_EQ(fs, -5.0);  // -ks du
+  for (int k = 0; k < 10; ++k) detail::slip_law(overlap, 1e-5, kLaw, fn, fs);
+  EXPECT_DOUBLE_EQ(fs, -20.0);  // |fs| = fn mu
+  detail::slip_law(overlap, -2e-5, kLaw, fn, fs);  // unloading is elastic again
+  EXPECT_DOUBLE_EQ(fs, -10.0);
+}
+
+TEST(BondedLawDF, BreaksInTensionJustPastTmu) {
+  const double c = 10.0, t_mu = c / kLaw.mu;  // 50 N
+  // Just below t_mu holds; just past it breaks with Fn = Fs = 0.
+  std::uint8_t bond = kIntact;
+  double fn = 0.0, fs = 1.0;
+  EXPECT_EQ(detail::bonded_law<BondModel::DF>(-0.9999 * t_mu / kLaw.kn_N_per_m, 0.0, kLaw, c, fn, fs, bond),
+            BondEvent::none);
+  EXPECT_DOUBLE_EQ(fn, -0.9999 * t_mu);
+  EXPECT_EQ(bond, kIntact);
+  fs = 1.0;
+  EXPECT_EQ(detail::bonded_law<BondModel::DF>(-1.0001 * t_mu / kLaw.kn_N_per_m, 0.0, kLaw, c, fn, fs, bond),
+            BondEvent::broke_tension);
+  EXPECT_EQ(fn, 0.0);
+  EXPECT_EQ(fs, 0.0);
+  EXPECT_EQ(bond, static_cast<std::uint8_t>(BondState::broken_tension));
+}
+
+TEST(BondedLawDF, ShearClampedAtFnTanPhiPlusC) {
+  const double c = 10.0;
+  std::uint8_t bond = kIntact;
+  double fn = 0.0, fs = 0.0;
+  const double overlap = 5e-5;  // fn = 50 N, limit 50 * 0.2 + 10 = 20 N
+  for (int k = 0; k < 100; ++k) detail::bonded_law<BondModel::DF>(overlap, 1e-6, kLaw, c, fn, fs, bond);
+  EXPECT_DOUBLE_EQ(fs, -20.0);
+  EXPECT_EQ(bond, kIntact);
+  // In tension the limit shrinks linearly: fn = -25 N -> limit 5 N.
+  detail::bonded_law<BondModel::DF>(-2.5e-5, 0.0, kLaw, c, fn, fs, bond);
+  EXPECT_DOUBLE_EQ(fn, -25.0);
+  EXPECT_DOUBLE_EQ(fs, -5.0);
+  EXPECT_EQ(bond, kIntact);
+}
+
+TEST(BondedLawFF, ShearFailureBreaksToFriction) {
+  const double c = 10.0;
+  std::uint8_t bond = kIntact;
+  double fn = 0.0, fs = -19.9;
+  const double overlap = 5e-5;  // limit 20 N
+  EXPECT_EQ(detail::bonded_law<BondModel::FF>(overlap, 1e-7, kLaw, c, fn, fs, bond), BondEvent::none);
+  EXPECT_DOUBLE_EQ(fs, -19.95);
+  EXPECT_EQ(detail::bonded_law<BondModel::FF>(overlap, 1e-6, kLaw, c, fn, fs, bond), BondEvent::broke_shear);
+  EXPECT_EQ(bond, static_cast<std::uint8_t>(BondState::broken_shear));
+  EXPECT_DOUBLE_EQ(fn, 50.0);
+  EXPECT_DOUBLE_EQ(fs, -10.0);  // fn mu
+  // Shear failure in tension: a slip contact carries nothing.
+  bond = kIntact;
+  fs = 4.9;
+  EXPECT_EQ(detail::bonded_law<BondModel::FF>(-2.5e-5, -1e-6, kLaw, c, fn, fs, bond), BondEvent::broke_shear);
+  EXPECT_EQ(fn, 0.0);
+  EXPECT_EQ(fs, 0.0);
+}
+
+TEST(BondedLawDD, TensionClampedBondStays) {
+  const double c = 10.0, t_mu = 50.0;
+  std::uint8_t bond = kIntact;
+  double fn = 0.0, fs = 3.0;
+  EXPECT_EQ(detail::bonded_law<BondModel::DD>(-1e-3, 0.0, kLaw, c, fn, fs, bond), BondEvent::none);
+  EXPECT_DOUBLE_EQ(fn, -t_mu);
+  EXPECT_EQ(fs, 0.0);
+  EXPECT_EQ(bond, kIntact);
+}
+
+TEST(BondedLaw, ZeroFrictionMeansInfiniteTensileStrength) {
+  const LawParams law{1.0e6, 1.0e6, 0.0};
+  std::uint8_t bond = kIntact;
+  double fn = 0.0, fs = 0.0;
+  EXPECT_EQ(detail::bonded_law<BondModel::DF>(-1.0, 0.0, law, 10.0, fn, fs, bond), BondEvent::none);
+  EXPECT_DOUBLE_EQ(fn, -1.0e6);
+  // Shear limit is then c alone.
+  for (int k = 0; k < 10; ++k) detail::bonded_law<BondModel::DF>(0.0, 1e-5, law, 10.0, fn, fs, bond);
+  EXPECT_DOUBLE_EQ(fs, -10.0);
+  EXPECT_EQ(bond, kIntact);
+}

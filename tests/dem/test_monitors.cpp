@@ -1,0 +1,68 @@
+// Monitors and energies (dem/src/monitors.cpp) on configurations with known values.
+#include "demla/dem/monitors.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "demla/dem/protocols.hpp"
+#include "demla/dem/step.hpp"
+#include "demla_test/dem_fixtures.hpp"
+#include "demla_test/tolerance.hpp"
+
+using namespace demla::dem;
+using demla::test::disc_mass;
+using demla::test::discs_scene;
+
+TEST(Monitors, EnergiesOfAPressedPair) {
+  const double r = 0.01, k = 1.0e6, ov = 1e-4;
+  Scene s = discs_scene({0.0, 2 * r - ov}, {0.5, 0.5}, {r, r}, k);
+  s.material.k_shear_N_per_m = 4.0e5;
+  s.gravity_m_per_s2 = Vec2{0.0, -10.0};
+  s.particles.vx_m_per_s = {1.0, 0.0};
+  s.particles.vy_m_per_s = {0.0, -2.0};
+  s.free_rotation = true;
+  State st = make_state(s);
+  st.particles.omega_rad_per_s[0] = 3.0;
+  st.contacts.fs_N[0] = 8.0;
+  const double m = disc_mass(1000.0, r);
+  const Energies e = compute_energies(s, st);
+  EXPECT_REL_NEAR(e.kinetic_J, 0.5 * m * 1.0 + 0.5 * m * 4.0, 1e-12);
+  EXPECT_REL_NEAR(e.rotational_J, 0.5 * (0.5 * m * r * r) * 9.0, 1e-12);
+  EXPECT_REL_NEAR(e.normal_spring_J, 0.5 * k * ov * ov, 1e-6);
+  EXPECT_REL_NEAR(e.shear_spring_J, 0.5 * 64.0 / 4.0e5, 1e-12);
+  EXPECT_REL_NEAR(e.gravity_potential_J, 2.0 * m * 10.0 * 0.5, 1e-12);
+  EXPECT_REL_NEAR(e.total_J, e.kinetic_J + e.rotational_J + e.normal_spring_J + e.shear_spring_J + e.gravity_potential_J,
+                  1e-15);
+  const Monitors mon = compute_monitors(s, st);
+  EXPECT_EQ(mon.contacts_active, 1u);
+  EXPECT_REL_NEAR(mon.kinetic_energy_J, e.kinetic_J + e.rotational_J, 1e-15);
+  EXPECT_REL_NEAR(mon.max_overlap_over_diameter, ov / (2 * r), 1e-6);
+}
+
+TEST(Monitors, UnbalancedForceRatio) {
+  // One disc, nothing to touch: no contacts, unbalanced: +inf.
+  Scene s = discs_scene({0.0}, {1.0}, {0.01});
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  State st = make_state(s);
+  EXPECT_TRUE(std::isinf(compute_monitors(s, st).unbalanced_force_ratio));
+  // Two free discs pushing each other apart (no gravity): each resultant equals the contact
+  // force, so the ratio is exactly 1.
+  Scene p = discs_scene({0.0, 0.0199}, {0.0, 0.0}, {0.01, 0.01});
+  State sp = make_state(p);
+  EXPECT_REL_NEAR(compute_monitors(p, sp).unbalanced_force_ratio, 1.0, 1e-12);
+}
+
+TEST(Monitors, BondCountsAndMonitorValue) {
+  Scene s = discs_scene({0.0, 0.0199, 0.0398}, {0.0, 0.0, 0.0}, {0.01, 0.01, 0.01});
+  s.bonds = Bonds{BondModel::DF, 1.0, true};
+  State st = make_state(s);
+  Monitors m = compute_monitors(s, st);
+  EXPECT_EQ(m.bonds_intact, 2u);
+  EXPECT_EQ(monitor_value(m, MonitorId::bonds_intact, 0), 2.0);
+  st.counters.bonds_broken_tension = 3;
+  m = compute_monitors(s, st);
+  EXPECT_EQ(monitor_value(m, MonitorId::bonds_broken_tension, 0), 3.0);
+  EXPECT_THROW(monitor_value(m, MonitorId::wall_stress_Pa, 0), std::invalid_argument);
+}

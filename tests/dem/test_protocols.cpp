@@ -1,0 +1,183 @@
+// Protocol operations (dem/src/protocols.cpp): bonding, cohesion changes, disc removal that
+// keeps the other contacts' history, radius growth, conform_state, the settled bed.
+#include "demla/dem/protocols.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/neighbour.hpp"
+#include "demla/dem/step.hpp"
+#include "demla_test/dem_fixtures.hpp"
+#include "demla_test/tolerance.hpp"
+
+using namespace demla::dem;
+
+namespace {
+
+// A small gravity-settled frictional bed (contact history included), with bonds available.
+struct Packing {
+  Scene scene;
+  State state;
+};
+
+Packing bonded_packing() {
+  BedSpec b;
+  b.count = 400;
+  b.seed = 9;
+  Bed bed = make_settled_bed(b);
+  Packing p{bed.scene, std::move(bed.state)};
+  p.scene.bonds = Bonds{BondModel::DF, 2.0, false};
+  p.scene.time_step.safety = 0.3;
+  conform_state(p.scene, p.state);
+  return p;
+}
+
+using Key = std::pair<std::uint32_t, std::uint32_t>;
+std::map<Key, std::pair<double, double>> by_ids(const State& s) {
+  std::map<Key, std::pair<double, double>> h;
+  for (std::uint32_t c = 0; c < s.contacts.size(); ++c) {
+    std::uint32_t a = s.particles.id[s.contacts.i[c]], b = s.particles.id[s.contacts.j[c]];
+    if (a > b) std::swap(a, b);
+    h[{a, b}] = {s.contacts.fs_N[c], s.contacts.cohesion_N[c]};
+  }
+  return h;
+}
+
+}  // namespace
+
+TEST(Protocols, BondContactsAndCohesion) {
+  auto [s, st] = bonded_packing();
+  const std::uint32_t n = bond_contacts(s, st, 2.0);
+  const Monitors m = compute_monitors(s, st);
+  EXPECT_GT(n, 100u);
+  EXPECT_EQ(m.bonds_intact, n);
+  EXPECT_EQ(bond_contacts(s, st, 2.0), 0u);  // already bonded
+  scale_cohesion(st, 0.5);
+  for (std::uint32_t c = 0; c < st.contacts.size(); ++c) {
+    if (st.contacts.bond[c] == static_cast<std::uint8_t>(BondState::intact)) {
+      EXPECT_EQ(st.contacts.cohesion_N[c], 1.0);
+    }
+  }
+  set_cohesion(st, 0.25);
+  set_cohesion_by(st, [](std::uint32_t, double x, double, double c) { return x < 0.075 ? c : 0.0; });
+  for (std::uint32_t c = 0; c < st.contacts.size(); ++c) {
+    if (st.contacts.bond[c] != static_cast<std::uint8_t>(BondState::intact)) continue;
+    const double xm = 0.5 * (st.particles.x_m[st.contacts.i[c]] + st.particles.x_m[st.contacts.j[c]]);
+    EXPECT_EQ(st.contacts.cohesion_N[c], xm < 0.075 ? 0.25 : 0.0);
+  }
+  Scene unbonded = s;
+  unbonded.bonds.reset();
+  EXPECT_THROW(bond_contacts(unbonded, st, 1.0), std::invalid_argument);
+}
+
+TEST(Protocols, RemovingDiscsKeepsTheOtherContactsHistory) {
+  auto [s, st] = bonded_packing();
+  bond_contacts(s, st, 2.0);
+  for (int k = 0; k < 100; ++k) step(s, st);
+  const auto before = by_ids(st);
+  const std::uint32_t n0 = st.particles.size();
+  // Remove every disc in the upper part (strong erosion of a region).
+  double ytop = 0.0;
+  for (double y : st.particles.y_m) ytop = std::max(ytop, y);
+  std::vector<std::uint8_t> rm(n0, 0);
+  std::vector<std::uint32_t> removed_ids;
+  for (std::uint32_t p = 0; p < n0; ++p) {
+    if (st.particles.y_m[p] > 0.6 * ytop) {
+      rm[p] = 1;
+      removed_ids.push_back(st.particles.id[p]);
+    }
+  }
+  ASSERT_GT(removed_ids.size(), 10u);
+  ASSERT_LT(removed_ids.size(), n0 - 10u);
+  std::sort(removed_ids.begin(), removed_ids.end());
+  EXPECT_EQ(remove_particles(st, rm), removed_ids.size());
+  EXPECT_EQ(st.particles.size(), n0 - removed_ids.size());
+  EXPECT_EQ(st.counters.particles_removed, removed_ids.size());
+  const auto after = by_ids(st);
+  std::size_t kept = 0;
+  for (const auto& [key, h] : before) {
+    const bool gone = std::binary_search(removed_ids.begin(), removed_ids.end(), key.first) ||
+                      std::binary_search(removed_ids.begin(), removed_ids.end(), key.second);
+    auto it = after.find(key);
+    if (gone) {
+      EXPECT_EQ(it, after.end());
+    } else {
+      ASSERT_NE(it, after.end());
+      EXPECT_EQ(it->second, h);
+      ++kept;
+    }
+  }
+  EXPECT_GT(kept, 50u);
+  for (std::uint32_t p = 1; p < st.particles.size(); ++p) EXPECT_NE(st.particles.id[p], st.particles.id[p - 1]);
+  // The run goes on, rebuilds included.
+  rebuild_neighbours(s, st, Resort::now);
+  const RunResult r = run(s, st, after_steps(st, 200));
+  EXPECT_FALSE(is_trouble(r.status)) << r.message;
+}
+
+TEST(Protocols, ScaleRadiiUpdatesMassesAndContacts) {
+  Scene s = demla::test::discs_scene({0.0, 0.03}, {0.0, 0.0}, {0.01, 0.01});
+  State st = make_state(s);
+  EXPECT_EQ(st.contacts.size(), 0u);
+  scale_radii(s, st, 1.6);
+  EXPECT_DOUBLE_EQ(st.particles.radius_m[0], 0.016);
+  EXPECT_REL_NEAR(1.0 / st.particles.inv_mass_per_kg[0], demla::test::disc_mass(1000.0, 0.016), 1e-12);
+  EXPECT_EQ(st.contacts.size(), 1u);  // now overlapping
+}
+
+TEST(Protocols, ConformStateKeepsHistoryAndSwitchesComponents) {
+  auto [s, st0] = bonded_packing();
+  Scene plain = s;
+  plain.bonds.reset();
+  State st = st0;
+  conform_state(plain, st);
+  EXPECT_TRUE(st.contacts.bond.empty());
+  std::vector<double> fs = st.contacts.fs_N;
+  Scene rot = s;
+  rot.free_rotation = true;
+  conform_state(rot, st);
+  EXPECT_EQ(st.particles.omega_rad_per_s.size(), st.particles.size());
+  EXPECT_EQ(st.contacts.bond.size(), st.contacts.size());
+  EXPECT_EQ(st.contacts.fs_N, fs);
+  EXPECT_LT(st.dt_critical_s, st0.dt_critical_s);  // free rotation lowers the critical step
+  const RunResult r = run(rot, st, after_steps(st, 100));
+  EXPECT_FALSE(is_trouble(r.status)) << r.message;
+  Scene few_walls = s;
+  few_walls.walls.pop_back();
+  EXPECT_THROW(conform_state(few_walls, st), std::invalid_argument);
+}
+
+TEST(Protocols, SettledBedIsAtRestInsideItsBox) {
+  BedSpec b;
+  b.count = 300;
+  const Bed bed = make_settled_bed(b);
+  EXPECT_EQ(bed.settle_status, RunStatus::monitor_crossed);
+  EXPECT_LT(bed.settle_ratio_reached, b.settle_ratio);
+  EXPECT_EQ(bed.state.particles.size(), 300u);
+  const double width = bed.scene.walls[0].p1_m.x;
+  double ymax = 0.0;
+  for (std::uint32_t p = 0; p < 300; ++p) {
+    EXPECT_EQ(bed.state.particles.vx_m_per_s[p], 0.0);
+    EXPECT_GT(bed.state.particles.x_m[p], 0.0);
+    EXPECT_LT(bed.state.particles.x_m[p], width);
+    EXPECT_GT(bed.state.particles.y_m[p], 0.0);
+    ymax = std::max(ymax, bed.state.particles.y_m[p] + bed.state.particles.radius_m[p]);
+  }
+  // Dense: solid fraction of the discs centred in a window inside the bed (away from the
+  // walls and the rough top) well above the loose column's 0.47.
+  double solid = 0.0;
+  const double x0 = 0.2 * width, x1 = 0.8 * width, y0 = 0.15 * ymax, y1 = 0.6 * ymax;
+  for (std::uint32_t p = 0; p < 300; ++p) {
+    const double x = bed.state.particles.x_m[p], y = bed.state.particles.y_m[p], r = bed.state.particles.radius_m[p];
+    if (x > x0 && x < x1 && y > y0 && y < y1) solid += 3.14159265 * r * r;
+  }
+  EXPECT_GT(solid / ((x1 - x0) * (y1 - y0)), 0.7);
+  EXPECT_FALSE(bed.scene.damping.has_value());
+  EXPECT_EQ(bed.scene.particles.x_m.size(), 300u);
+}

@@ -1,0 +1,458 @@
+// The time step (dem/src/step.cpp) against analytic results: free fall, elastic collision,
+// local damping, second-order convergence, energy conservation of a stiff assembly, bonded
+// and unbonded contact laws in the engine, rotation, the stable time step, determinism.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/neighbour.hpp"
+#include "demla/dem/protocols.hpp"
+#include "demla/dem/step.hpp"
+#include "demla_test/dem_fixtures.hpp"
+#include "demla_test/tolerance.hpp"
+
+using namespace demla::dem;
+using demla::test::disc_mass;
+using demla::test::discs_scene;
+
+namespace {
+
+std::uint32_t index_of(const State& s, std::uint32_t id) {
+  for (std::uint32_t p = 0; p < s.particles.size(); ++p) {
+    if (s.particles.id[p] == id) return p;
+  }
+  ADD_FAILURE() << "no disc with id " << id;
+  return 0;
+}
+
+// The contact between discs of ids a and b (index into the ContactStore), or -1.
+long contact_of(const State& s, std::uint32_t a, std::uint32_t b) {
+  const std::uint32_t pa = index_of(s, a), pb = index_of(s, b);
+  const std::uint32_t i = std::min(pa, pb), j = std::max(pa, pb);
+  for (std::uint32_t c = 0; c < s.contacts.size(); ++c) {
+    if (s.contacts.i[c] == i && s.contacts.j[c] == j) return c;
+  }
+  return -1;
+}
+
+}  // namespace
+
+TEST(Step, FreeFallIsExactUnderConstantGravity) {
+  Scene s = discs_scene({0.0}, {1.0}, {0.01}, 1.0e3, 1.0e-3);
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  State st = make_state(s);
+  for (int k = 0; k < 1000; ++k) step(s, st);
+  const double t = st.time_s;
+  EXPECT_REL_NEAR(t, 1.0, 1e-12);
+  // Velocity Verlet integrates a constant force exactly: y = y0 - g t^2 / 2, v = -g t.
+  EXPECT_REL_NEAR(st.particles.y_m[0], 1.0 - 0.5 * 9.81 * t * t, 1e-12);
+  EXPECT_REL_NEAR(st.particles.vy_m_per_s[0], -9.81 * t, 1e-12);
+  EXPECT_EQ(st.particles.x_m[0], 0.0);
+}
+
+TEST(Step, HeadOnElasticCollisionKeepsMomentumAndEnergy) {
+  // Disc 1 (r = 1 cm) at 1 m/s meets disc 2 (r = 1.5 cm) at -0.5 m/s, frictionless.
+  const double r1 = 0.01, r2 = 0.015, v1 = 1.0, v2 = -0.5;
+  Scene s = discs_scene({0.0, 0.05}, {0.0, 0.0}, {r1, r2}, 1.0e6);
+  s.particles.vx_m_per_s = {v1, v2};
+  s.particles.vy_m_per_s = {0.0, 0.0};
+  s.time_step.safety = 0.05;
+  State st = make_state(s);
+  const double m1 = disc_mass(1000.0, r1), m2 = disc_mass(1000.0, r2);
+  const double p0 = m1 * v1 + m2 * v2;
+  const double e0 = 0.5 * m1 * v1 * v1 + 0.5 * m2 * v2 * v2;
+  bool touched = false;
+  for (int k = 0; k < 200000; ++k) {
+    step(s, st);
+    const double gap = std::abs(st.particles.x_m[1] - st.particles.x_m[0]) - (r1 + r2);
+    if (gap < 0.0) touched = true;
+    if (touched && gap > 1e-3) break;
+  }
+  ASSERT_TRUE(touched);
+  const std::uint32_t a = index_of(st, 0), b = index_of(st, 1);
+  const double u1 = st.particles.vx_m_per_s[a], u2 = st.particles.vx_m_per_s[b];
+  EXPECT_NEAR(m1 * u1 + m2 * u2, p0, 1e-14 * (m1 + m2));  // momentum: exact
+  EXPECT_REL_NEAR(0.5 * m1 * u1 * u1 + 0.5 * m2 * u2 * u2, e0, 1e-3);
+  // Analytic elastic collision.
+  EXPECT_NEAR(u1, ((m1 - m2) * v1 + 2.0 * m2 * v2) / (m1 + m2), 1e-3 * std::abs(v1));
+  EXPECT_NEAR(u2, ((m2 - m1) * v2 + 2.0 * m1 * v1) / (m1 + m2), 1e-3 * std::abs(v1));
+  EXPECT_EQ(st.particles.vy_m_per_s[a], 0.0);
+}
+
+// A disc resting on a floor wall under gravity oscillates about its equilibrium; with PFC
+// local damping alpha the restoring stiffness is k (1 + alpha) moving away from equilibrium
+// and k (1 - alpha) moving back, so the kinetic energy at successive passages through
+// equilibrium falls by (1 - alpha) / (1 + alpha) per half cycle.
+TEST(Step, LocalDampingDecayMatchesAnalyticRatio) {
+  const double r = 0.01, k = 1.0e4, g = 9.81, alpha = 0.1;
+  const double m = disc_mass(1000.0, r);
+  const double d0 = m * g / k;  // equilibrium overlap
+  Scene s = discs_scene({0.0}, {r - d0}, {r}, k);
+  s.walls = {demla::test::floor_wall()};
+  s.gravity_m_per_s2 = Vec2{0.0, -g};
+  s.damping = LocalDamping{alpha};
+  s.particles.vx_m_per_s = {0.0};
+  s.particles.vy_m_per_s = {0.5 * d0 * std::sqrt(k / m)};  // amplitude 0.5 d0: stays in contact
+  s.time_step.safety = 0.002;
+  State st = make_state(s);
+  std::vector<double> peaks;
+  double prev2 = -1.0, prev1 = -1.0;
+  for (int kk = 0; kk < 200000 && peaks.size() < 7; ++kk) {
+    step(s, st);
+    const double ke = 0.5 * m * st.particles.vy_m_per_s[0] * st.particles.vy_m_per_s[0];
+    if (prev2 >= 0.0 && prev1 > prev2 && prev1 >= ke) peaks.push_back(prev1);
+    prev2 = prev1;
+    prev1 = ke;
+  }
+  ASSERT_GE(peaks.size(), 6u);
+  const double expected = (1.0 - alpha) / (1.0 + alpha);
+  for (std::size_t i = 1; i < peaks.size(); ++i) EXPECT_REL_NEAR(peaks[i] / peaks[i - 1], expected, 2e-3);
+}
+
+// Second-order convergence of the integrator on a smooth nonlinear problem: a bonded pair
+// (bond never fails) spinning and vibrating, rotation locked so the shear spring works too.
+TEST(Step, IntegratorConvergesAtSecondOrder) {
+  auto run_with = [](int steps) {
+    Scene s = discs_scene({0.0, 0.0199}, {0.0, 0.0}, {0.01, 0.01}, 1.0e5);
+    s.material.k_shear_N_per_m = 5.0e4;
+    s.bonds = Bonds{BondModel::DF, 1.0e9, true};  // tan_phi_mu = 0: infinite tensile strength
+    s.particles.vx_m_per_s = {0.0, 0.05};
+    s.particles.vy_m_per_s = {-0.2, 0.2};
+    const double t_end = 0.05;
+    s.time_step.dt_s = t_end / steps;
+    State st = make_state(s);
+    for (int k = 0; k < steps; ++k) step(s, st);
+    const std::uint32_t b = index_of(st, 1);
+    return std::array<double, 2>{st.particles.x_m[b], st.particles.y_m[b]};
+  };
+  const auto ref = run_with(32 * 400);
+  std::vector<double> err;
+  for (int n : {400, 800, 1600}) {
+    const auto p = run_with(n);
+    err.push_back(std::hypot(p[0] - ref[0], p[1] - ref[1]));
+  }
+  const double order1 = std::log2(err[0] / err[1]);
+  const double order2 = std::log2(err[1] / err[2]);
+  EXPECT_NEAR(order1, 2.0, 0.15) << "errors " << err[0] << " " << err[1] << " " << err[2];
+  EXPECT_NEAR(order2, 2.0, 0.15) << "errors " << err[0] << " " << err[1] << " " << err[2];
+  EXPECT_GT(err[0], 1e-9);  // the problem is not trivially exact
+}
+
+// An undamped, frictionless, dense elastic assembly with the paper's stiffest contacts
+// (k = 5e6 kN/m) in a box of walls: at the computed time step (default safety) the total
+// energy stays within 1e-3 of its start value over 1e5 steps.
+TEST(Step, StiffElasticAssemblyKeepsEnergyOver1e5Steps) {
+  std::vector<double> x, y, r;
+  demla::test::square_lattice(6, 6, 0.01, 0.001, x, y, r);
+  Scene s = discs_scene(x, y, r, 5.0e9);
+  const double w = x.back() + 0.01 * 0.999, h = y.back() + 0.01 * 0.999;
+  s.walls = demla::test::box_walls(w, h);
+  std::mt19937_64 rng(7);
+  s.particles.vx_m_per_s.resize(x.size());
+  s.particles.vy_m_per_s.resize(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    s.particles.vx_m_per_s[k] = 0.1 * (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5);
+    s.particles.vy_m_per_s[k] = 0.1 * (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5);
+  }
+  State st = make_state(s);
+  EXPECT_REL_NEAR(st.dt_s, s.time_step.safety * st.dt_critical_s, 1e-15);
+  const double e0 = compute_energies(s, st).total_J;
+  ASSERT_GT(e0, 0.0);
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    const RunResult rr = run(s, st, after_steps(st, 100));
+    ASSERT_FALSE(is_trouble(rr.status)) << rr.message;
+    worst = std::max(worst, std::abs(compute_energies(s, st).total_J - e0) / e0);
+  }
+  EXPECT_EQ(st.step, 100000u);
+  EXPECT_LT(worst, 1e-3);
+  // Still an assembly (contacts kept), not a gas of separated discs.
+  EXPECT_GT(compute_monitors(s, st).contacts_active, 40u);
+}
+
+// A kinematic pair held at fixed overlap; disc 1 spins at a constant rate (rotation on), so
+// the shear spring loads at ks omega r per unit time with Fn fixed.
+namespace {
+
+struct ShearRig {
+  Scene scene;
+  State state;
+  double fn, rate;  // N, N per step
+};
+
+ShearRig shear_rig(std::optional<BondModel> model, double cohesion) {
+  const double r = 0.01, k = 1.0e6, overlap = 1e-4, omega = 2.0;
+  Scene s = discs_scene({0.0, 2 * r - overlap}, {0.0, 0.0}, {r, r}, k, 1e-5);
+  s.material.tan_phi_mu = 0.3;
+  s.particles.fixed = {1, 1};
+  s.free_rotation = true;
+  if (model) s.bonds = Bonds{*model, cohesion, true};
+  ShearRig rig{s, make_state(s), k * overlap, k * omega * r * 1e-5};
+  rig.state.particles.omega_rad_per_s[index_of(rig.state, 1)] = omega;
+  return rig;
+}
+
+}  // namespace
+
+TEST(Step, UnbondedPairSlidesAtFnTanPhi) {
+  ShearRig rig = shear_rig(std::nullopt, 0.0);
+  const long c = contact_of(rig.state, 0, 1);
+  ASSERT_GE(c, 0);
+  const double limit = rig.fn * 0.3;  // 30 N
+  for (int k = 1; k <= 200; ++k) {
+    step(rig.scene, rig.state);
+    const double fs = rig.state.contacts.fs_N[c];
+    const double elastic = k * rig.rate;  // |fs| grows by ks omega r dt each step
+    if (elastic < limit * (1 - 1e-9)) {
+      EXPECT_REL_NEAR(std::abs(fs), elastic, 1e-9) << "step " << k;
+    } else {
+      EXPECT_REL_NEAR(std::abs(fs), limit, 1e-12) << "step " << k;
+    }
+  }
+  EXPECT_REL_NEAR(rig.state.contacts.fn_N[c], rig.fn, 1e-9);
+  // The torque on the spinning disc (-r fs) opposes its spin.
+  const std::uint32_t p = index_of(rig.state, 1);
+  EXPECT_LT(rig.state.particles.torque_N_m[p] * rig.state.particles.omega_rad_per_s[p], 0.0);
+  EXPECT_REL_NEAR(std::abs(rig.state.particles.torque_N_m[p]), 0.01 * limit, 1e-9);
+}
+
+TEST(Step, BondedPairDFYieldsAtFnTanPhiPlusCAndKeepsBond) {
+  const double c_mu = 20.0;
+  ShearRig rig = shear_rig(BondModel::DF, c_mu);
+  const long c = contact_of(rig.state, 0, 1);
+  ASSERT_GE(c, 0);
+  ASSERT_EQ(rig.state.contacts.bond[c], static_cast<std::uint8_t>(BondState::intact));
+  const double limit = rig.fn * 0.3 + c_mu;  // 50 N
+  int yielded_at = -1;
+  for (int k = 1; k <= 400; ++k) {
+    step(rig.scene, rig.state);
+    const double fs = std::abs(rig.state.contacts.fs_N[c]);
+    if (k * rig.rate < limit * (1 - 1e-9)) {
+      EXPECT_REL_NEAR(fs, k * rig.rate, 1e-9) << "step " << k;
+    } else {
+      if (yielded_at < 0) yielded_at = k;
+      EXPECT_REL_NEAR(fs, limit, 1e-12) << "step " << k;
+    }
+  }
+  EXPECT_EQ(yielded_at, static_cast<int>(std::ceil(limit / rig.rate - 1e-9)));
+  EXPECT_EQ(rig.state.contacts.bond[c], static_cast<std::uint8_t>(BondState::intact));
+  EXPECT_EQ(rig.state.counters.bonds_broken_shear, 0u);
+}
+
+TEST(Step, BondedPairFFBreaksInShearToFriction) {
+  const double c_mu = 20.0;
+  ShearRig rig = shear_rig(BondModel::FF, c_mu);
+  const long c = contact_of(rig.state, 0, 1);
+  const double limit = rig.fn * 0.3 + c_mu;
+  double peak = 0.0;
+  for (int k = 1; k <= 400; ++k) {
+    step(rig.scene, rig.state);
+    peak = std::max(peak, std::abs(rig.state.contacts.fs_N[c]));
+  }
+  EXPECT_LE(peak, limit);
+  EXPECT_GT(peak, limit - 1.01 * rig.rate);  // reached the limit before breaking
+  EXPECT_EQ(rig.state.contacts.bond[c], static_cast<std::uint8_t>(BondState::broken_shear));
+  EXPECT_EQ(rig.state.counters.bonds_broken_shear, 1u);
+  EXPECT_EQ(rig.state.counters.bonds_broken_tension, 0u);
+  EXPECT_REL_NEAR(std::abs(rig.state.contacts.fs_N[c]), rig.fn * 0.3, 1e-12);  // now sliding
+  for (std::uint16_t nb : rig.state.particles.bonds_broken) EXPECT_EQ(nb, 1u);
+}
+
+// A 3 x 4 block of bonded discs: left column held, right column pulled at a slow constant
+// velocity. Each row is a chain in series, so the pull force is 3 t_mu when the bonds fail.
+namespace {
+
+struct PullResult {
+  double peak_pull_N = 0.0;
+  double last_fn_before_break = 0.0;  // most tensile bond force in the step before the first break
+  std::uint64_t broken = 0;
+  bool any_intact_at_end = false;
+};
+
+PullResult pull_block(BondModel model) {
+  const int rows = 3, cols = 4;
+  const double r = 0.01, c_mu = 50.0, mu = 0.5;  // t_mu = 100 N
+  std::vector<double> x, y, rad;
+  demla::test::square_lattice(rows, cols, r, 1e-9, x, y, rad);
+  Scene s = discs_scene(x, y, rad, 1.0e6);
+  s.material.tan_phi_mu = mu;
+  s.bonds = Bonds{model, c_mu, true};
+  s.particles.fixed.assign(x.size(), 0);
+  s.particles.vx_m_per_s.assign(x.size(), 0.0);
+  s.particles.vy_m_per_s.assign(x.size(), 0.0);
+  for (int i = 0; i < rows; ++i) {
+    s.particles.fixed[i * cols] = 1;
+    s.particles.fixed[i * cols + cols - 1] = 1;
+    s.particles.vx_m_per_s[i * cols + cols - 1] = 0.002;
+  }
+  s.time_step.safety = 0.1;
+  State st = make_state(s);
+  PullResult out;
+  double most_tensile_prev = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    step(s, st);
+    // Pull force: minus the x force the contacts exert on the pulled column.
+    double pull = 0.0, most_tensile = 0.0;
+    for (std::uint32_t c = 0; c < st.contacts.size(); ++c) {
+      const std::uint32_t i = st.contacts.i[c], j = st.contacts.j[c];
+      const bool i_pulled = st.particles.id[i] % cols == static_cast<std::uint32_t>(cols - 1);
+      const bool j_pulled = st.particles.id[j] % cols == static_cast<std::uint32_t>(cols - 1);
+      if (i_pulled != j_pulled) pull += i_pulled ? st.contacts.fx_N[c] : -st.contacts.fx_N[c];
+      if (st.contacts.bond[c] == static_cast<std::uint8_t>(BondState::intact)) {
+        most_tensile = std::min(most_tensile, st.contacts.fn_N[c]);
+      }
+    }
+    out.peak_pull_N = std::max(out.peak_pull_N, pull);
+    if (out.broken == 0 && st.counters.bonds_broken_tension > 0) out.last_fn_before_break = most_tensile_prev;
+    out.broken = st.counters.bonds_broken_tension;
+    most_tensile_prev = most_tensile;
+  }
+  for (std::uint8_t b : st.contacts.bond) out.any_intact_at_end |= b == static_cast<std::uint8_t>(BondState::intact);
+  return out;
+}
+
+}  // namespace
+
+TEST(Step, BondedBlockDFBreaksInTensionAtTmu) {
+  const PullResult res = pull_block(BondModel::DF);
+  const double t_mu = 100.0;
+  EXPECT_GT(res.broken, 0u);
+  // The breaking bond carried t_mu (to the force increment of one step) just before.
+  EXPECT_LE(-res.last_fn_before_break, t_mu);
+  EXPECT_GT(-res.last_fn_before_break, 0.999 * t_mu);
+  // Quasi-static: the block fails at 3 rows x t_mu (small elastic-wave overshoot allowed).
+  EXPECT_REL_NEAR(res.peak_pull_N, 3.0 * t_mu, 0.01);
+}
+
+TEST(Step, BondedBlockDDClampsAtTmuWithoutBreaking) {
+  const PullResult res = pull_block(BondModel::DD);
+  EXPECT_EQ(res.broken, 0u);
+  EXPECT_TRUE(res.any_intact_at_end);
+  EXPECT_REL_NEAR(res.peak_pull_N, 300.0, 0.01);  // plateau at 3 t_mu
+}
+
+TEST(Step, FrictionalSpinDownKeepsAngularMomentum) {
+  // Two free discs touching; disc 1 spins. Friction spins disc 0 up and disc 1 down; the
+  // total angular momentum about the origin is kept (to the overlap / radius, since torque
+  // arms are the radii, as in LAMMPS gran/hooke/history).
+  const double r = 0.01;
+  Scene s = discs_scene({0.0, 2 * r - 1e-5}, {0.0, 0.0}, {r, r}, 1.0e6);
+  s.material.tan_phi_mu = 0.5;
+  s.free_rotation = true;
+  s.time_step.safety = 0.05;
+  State st = make_state(s);
+  st.particles.omega_rad_per_s[index_of(st, 1)] = 10.0;
+  auto ang = [&](const State& z) {
+    double L = 0.0;
+    for (std::uint32_t p = 0; p < z.particles.size(); ++p) {
+      const double m = 1.0 / z.particles.inv_mass_per_kg[p];
+      L += m * (z.particles.x_m[p] * z.particles.vy_m_per_s[p] - z.particles.y_m[p] * z.particles.vx_m_per_s[p]) +
+           0.5 * m * z.particles.radius_m[p] * z.particles.radius_m[p] * z.particles.omega_rad_per_s[p];
+    }
+    return L;
+  };
+  const double L0 = ang(st);
+  const double e0 = compute_energies(s, st).total_J;
+  for (int k = 0; k < 2000; ++k) step(s, st);
+  EXPECT_GT(std::abs(st.particles.omega_rad_per_s[index_of(st, 0)]), 0.5);  // friction acted
+  EXPECT_NEAR(ang(st), L0, 1e-3 * std::abs(L0));
+  EXPECT_LE(compute_energies(s, st).total_J, e0 * (1 + 1e-6));  // friction does not create energy
+}
+
+TEST(Step, UserTimeStepAboveCriticalIsRefused) {
+  Scene s = discs_scene({0.0, 0.0199}, {0.0, 0.0}, {0.01, 0.01}, 1.0e6);
+  const State st = make_state(s);
+  // Critical for the pair: sqrt(m / kn) (each disc has one contact along x).
+  EXPECT_REL_NEAR(st.dt_critical_s, std::sqrt(disc_mass(1000.0, 0.01) / 1.0e6), 1e-12);
+  s.time_step.dt_s = 1.01 * st.dt_critical_s;
+  try {
+    make_state(s);
+    FAIL() << "a dt above the critical one was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("time_step.dt_s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("critical time step"), std::string::npos) << e.what();
+  }
+  s.time_step.dt_s = 0.99 * st.dt_critical_s;
+  EXPECT_NO_THROW(make_state(s));
+}
+
+namespace {
+
+// A generated dense packing (expansion method: large overlaps that relax), gravity-loaded,
+// bonded, damped, rotating, in a box: every component on.
+Scene busy_scene(std::size_t count, int threads) {
+  Scene s;
+  s.material.k_normal_N_per_m = 1.0e6;
+  s.material.k_shear_N_per_m = 1.0e6;
+  s.material.tan_phi_mu = 0.4;
+  const double side = std::sqrt(static_cast<double>(count) * 3.06e-5 / 0.75);
+  Generation g;
+  g.box = {0.0, 0.0, side, side};
+  g.r_min_m = 1.5e-3;
+  g.r_max_m = 4.5e-3;
+  g.porosity = 0.25;
+  g.method = GenerationMethod::expansion;
+  g.expansion_factor = 0.8;
+  g.seed = 42;
+  s.particles.generate = g;
+  s.walls = demla::test::box_walls(side, side, 0.01);
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  s.bonds = Bonds{BondModel::DF, 5.0, false};
+  s.damping = LocalDamping{0.05};
+  s.free_rotation = true;
+  s.threads = threads;
+  s.time_step.safety = 0.3;
+  return s;
+}
+
+}  // namespace
+
+TEST(Step, SameSceneAndSeedIsBitIdenticalRunToRun) {
+  const Scene s = busy_scene(400, 1);
+  auto go = [&]() {
+    State st = make_state(s);
+    for (int k = 0; k < 1500; ++k) {
+      step(s, st);
+      if (k == 800) bond_contacts(s, st, 5.0);
+    }
+    return st;
+  };
+  const State a = go(), b = go();
+  EXPECT_GT(a.neighbour.rebuilds, 2u);
+  EXPECT_TRUE(demla::test::states_bit_identical(a, b));
+}
+
+TEST(Step, OneAndTwoThreadsGiveBitIdenticalResults) {
+  // Large enough that every pass really splits over two threads (>= 2 x 2048 items); few
+  // steps, with a forced rebuild and re-sort, so it stays fast on a loaded machine.
+  const Scene s1 = busy_scene(4400, 1), s2 = busy_scene(4400, 2);
+  State a = make_state(s1), b = make_state(s2);
+  for (int k = 0; k < 80; ++k) {
+    step(s1, a);
+    step(s2, b);
+    if (k == 40) {
+      bond_contacts(s1, a, 5.0);
+      bond_contacts(s2, b, 5.0);
+      rebuild_neighbours(s1, a, Resort::now);
+      rebuild_neighbours(s2, b, Resort::now);
+    }
+  }
+  EXPECT_GT(a.neighbour.rebuilds, 1u);
+  EXPECT_GT(a.contacts.size(), 4096u);
+  EXPECT_TRUE(demla::test::states_bit_identical(a, b));
+}
+
+TEST(Step, ComponentsLeftOutAllocateNothing) {
+  const Scene s = discs_scene({0.0, 0.0199}, {0.0, 0.0}, {0.01, 0.01});
+  const State st = make_state(s);
+  EXPECT_TRUE(st.particles.omega_rad_per_s.empty());
+  EXPECT_TRUE(st.particles.torque_N_m.empty());
+  EXPECT_TRUE(st.contacts.bond.empty());
+  EXPECT_TRUE(st.contacts.cohesion_N.empty());
+  EXPECT_TRUE(st.particles.bonds_broken.empty());
+}
