@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "demla/dem/scene_io.hpp"
+#include "demla/dem/step.hpp"
 #include "demla_test/tolerance.hpp"
 #include "h5.hpp"
 
@@ -113,6 +114,21 @@ TEST(SceneToml, ExampleBondedPairLoads) {
   EXPECT_EQ(s.time_step.safety, 0.05);
   ASSERT_TRUE(s.stop.monitor.has_value());
   EXPECT_EQ(s.stop.monitor->monitor, MonitorId::bonds_broken_tension);
+}
+
+TEST(SceneToml, EveryExampleSceneLoadsAndRuns) {
+  std::size_t scenes = 0;
+  for (const auto& entry : fs::directory_iterator(demla::test::data_path("scenes"))) {
+    if (entry.path().extension() != ".toml") continue;
+    ++scenes;
+    SCOPED_TRACE(entry.path().string());
+    const Scene s = load_scene(entry.path());
+    State state = make_state(s);
+    const RunResult r = run(s, state, after_steps(state, 200));
+    EXPECT_FALSE(is_trouble(r.status)) << r.message;
+    EXPECT_EQ(state.step, 200u);
+  }
+  EXPECT_GE(scenes, 3u);
 }
 
 TEST(SceneToml, UnitSuffixesConvertToSI) {
