@@ -6,6 +6,7 @@
 // Inputs: overlap = r_i + r_j - |x_j - x_i| (m, negative = gap), du_t = relative tangential
 // displacement increment of this step (m, along t = z x n). In/out: fs (N, shear force
 // history), bond (BondState). Out: fn (N, compression positive).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -24,18 +25,14 @@ struct LawParams {
 enum class BondEvent : std::uint8_t { none = 0, broke_tension = 1, broke_shear = 2 };
 
 // Unbonded (slip) contact: exists while overlap > 0 (history reset once apart);
-// Fn = kn overlap, incremental Fs clamped to |Fs| <= Fn mu.
+// Fn = kn overlap, incremental Fs clamped to |Fs| <= Fn mu. Written without branches (the
+// force pass runs it on every candidate pair, touching or not).
 inline void slip_law(double overlap, double du_t, const LawParams& p, double& fn, double& fs) {
-  if (!(overlap > 0.0)) {
-    fn = 0.0;
-    fs = 0.0;
-    return;
-  }
-  fn = p.kn_N_per_m * overlap;
-  double f = fs - p.ks_N_per_m * du_t;
+  const bool touch = overlap > 0.0;
+  fn = touch ? p.kn_N_per_m * overlap : 0.0;
   const double lim = p.mu * fn;
-  if (std::abs(f) > lim) f = std::copysign(lim, f);
-  fs = f;
+  const double f = touch ? fs - p.ks_N_per_m * du_t : 0.0;
+  fs = std::min(std::max(f, -lim), lim);  // apart: +0.0
 }
 
 // Intact bond (bond == intact on entry), Mohr-Coulomb in the (Fn, Fs) plane with cohesion c.

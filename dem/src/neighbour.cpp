@@ -140,13 +140,23 @@ void rebuild_adjacency(State& s) {
   ContactStore& C = s.contacts;
   const std::uint32_t n = s.particles.size();
   const std::uint32_t nc = C.size();
+  if (nc > (std::numeric_limits<std::uint32_t>::max() >> 1)) throw std::length_error("too many contacts (>= 2^31)");
   row_offsets(C.i, n, C.row_start);
-  C.jrow_start.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::uint32_t c = 0; c < nc; ++c) C.jrow_start[C.j[c] + 1] += 1;
-  for (std::uint32_t p = 0; p < n; ++p) C.jrow_start[p + 1] += C.jrow_start[p];
-  C.jlist.resize(nc);
-  std::vector<std::uint32_t> fill(C.jrow_start.begin(), C.jrow_start.end() - 1);
-  for (std::uint32_t c = 0; c < nc; ++c) C.jlist[fill[C.j[c]]++] = c;
+  // Both ends of every contact, per disc, in increasing contact index (counting sort).
+  C.adj_start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (std::uint32_t c = 0; c < nc; ++c) {
+    C.adj_start[C.i[c] + 1] += 1;
+    C.adj_start[C.j[c] + 1] += 1;
+  }
+  for (std::uint32_t p = 0; p < n; ++p) C.adj_start[p + 1] += C.adj_start[p];
+  C.adj.resize(2 * static_cast<std::size_t>(nc));
+  std::vector<std::uint32_t> fill(C.adj_start.begin(), C.adj_start.end() - 1);
+  for (std::uint32_t c = 0; c < nc; ++c) {
+    C.adj[fill[C.i[c]]++] = (c << 1) | 1u;
+    C.adj[fill[C.j[c]]++] = c << 1;
+  }
+  std::vector<std::uint32_t>().swap(C.jrow_start);
+  std::vector<std::uint32_t>().swap(C.jlist);
 }
 
 void permute_particles(State& s, const std::vector<std::uint32_t>& new_to_old) {
@@ -288,20 +298,11 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   if (bonds && (C.bond.size() != C.size() || C.cohesion_N.size() != C.size())) {
     throw std::logic_error("rebuild_neighbours: bond arrays not allocated for a scene with bonds");
   }
-  // Derived per-contact arrays are recomputed by the next force pass: free them now so the
-  // old and new lists do not both hold them (peak memory).
-  release(C.fn_N);
-  release(C.fx_N);
-  release(C.fy_N);
-  release(C.jlist);
-  release(C.jrow_start);
 
   Grid g;
   build_grid(s, g);
   if (do_resort && n > 0) {
     permute_particles(s, g.items);  // cell order; contacts remapped and re-sorted
-    release(C.jlist);
-    release(C.jrow_start);
     build_grid(s, g);
     s.neighbour.rebuilds_since_resort = 0;
   } else {
@@ -403,18 +404,13 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   release(nfs);
   std::vector<std::uint8_t>().swap(nbond);
   release(ncoh);
-  C.row_start.swap(new_start);
-  C.jrow_start.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::uint32_t c = 0; c < nc; ++c) C.jrow_start[C.j[c] + 1] += 1;
-  for (std::uint32_t p = 0; p < n; ++p) C.jrow_start[p + 1] += C.jrow_start[p];
-  C.jlist.resize(nc);
-  {
-    std::vector<std::uint32_t> fill(C.jrow_start.begin(), C.jrow_start.end() - 1);
-    for (std::uint32_t c = 0; c < nc; ++c) C.jlist[fill[C.j[c]]++] = c;
-  }
-  C.fn_N.assign(nc, 0.0);
-  C.fx_N.assign(nc, 0.0);
-  C.fy_N.assign(nc, 0.0);
+  release(new_start);
+  rebuild_adjacency(s);
+  // Derived per-contact forces: sized only (capacity kept across rebuilds, no clearing);
+  // their values are unspecified until the next force pass, which writes every entry.
+  C.fn_N.resize(nc);
+  C.fx_N.resize(nc);
+  C.fy_N.resize(nc);
 
   build_wall_candidates(s);
   s.neighbour.x_ref_m = s.particles.x_m;

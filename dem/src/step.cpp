@@ -138,44 +138,34 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   [[maybe_unused]] const double* __restrict coh = C.cohesion_N.data();
   std::uint64_t n_tension = 0, n_shear = 0;
   const int nt = threads_for(threads, static_cast<long>(nc));
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt) reduction(+ : n_tension, n_shear))
+  // firstprivate: the law constants live in registers in the outlined loop body.
+  DEMLA_OMP(parallel for schedule(static) num_threads(nt) reduction(+ : n_tension, n_shear) firstprivate(law, shear_dt))
   for (std::uint32_t c = 0; c < nc; ++c) {
     const std::uint32_t i = ci[c], j = cj[c];
     const double dx = x[j] - x[i], dy = y[j] - y[i];
     const double d2 = dx * dx + dy * dy;
     const double rsum = r[i] + r[j];
-    bool bonded = false;
-    if constexpr (kBonds) bonded = bond[c] == kIntact;
-    if (!bonded && d2 >= rsum * rsum) {  // apart: no force, history reset
-      fs[c] = 0.0;
-      fn[c] = 0.0;
-      cfx[c] = 0.0;
-      cfy[c] = 0.0;
-      continue;
-    }
+    // Unit normal from i to j (coincident centres give n = 0: no force, still finite).
     const double d = std::sqrt(d2);
-    double nx = 1.0, ny = 0.0;
-    if (d > 0.0) {
-      const double inv = 1.0 / d;
-      nx = dx * inv;
-      ny = dy * inv;
-    }
+    const double inv = 1.0 / std::max(d, 1e-300);
+    const double nx = dx * inv;
+    const double ny = dy * inv;
     const double overlap = rsum - d;
     double vt = (vy[j] - vy[i]) * nx - (vx[j] - vx[i]) * ny;  // along t = (-ny, nx)
     if constexpr (kRot) vt -= w[i] * r[i] + w[j] * r[j];
     const double du_t = vt * shear_dt;
     double f_n = 0.0, f_s = fs[c];
-    if constexpr (kBonds) {
-      if (bonded) {
+    bool bonded = false;
+    if constexpr (kBonds) bonded = bond[c] == kIntact;
+    if (bonded) {
+      if constexpr (kBonds) {
         const BondEvent ev = detail::bonded_law<kModel>(overlap, du_t, law, coh[c], f_n, f_s, bond[c]);
         n_tension += ev == BondEvent::broke_tension;
         n_shear += ev == BondEvent::broke_shear;
         if (ev != BondEvent::none) bond[c] |= kJustBroke;  // cleared by count_breaks_per_disc
-      } else {
-        detail::slip_law(overlap, du_t, law, f_n, f_s);
       }
     } else {
-      detail::slip_law(overlap, du_t, law, f_n, f_s);
+      detail::slip_law(overlap, du_t, law, f_n, f_s);  // branch-free: apart gives zeros
     }
     fs[c] = f_s;
     fn[c] = f_n;
@@ -250,8 +240,8 @@ FinishParams finish_params(const Scene& scene, const State& s) {
   return fp;
 }
 
-// ---- Pass 3: gather each disc's contact forces in a fixed order (its rows as i, then its
-// entries as j, each in increasing contact index). kFinish: also apply body force, damping
+// ---- Pass 3: gather each disc's contact forces in a fixed order (its adjacency: all its
+// contacts in increasing contact index, one loop). kFinish: also apply body force, damping
 // and the closing half kick (scenes without walls); else store the sums only.
 template <bool kRot, bool kFinish, bool kGravity, bool kDamping, bool kKick>
 void gather(const Scene& scene, State& s, int threads) {
@@ -259,9 +249,8 @@ void gather(const Scene& scene, State& s, int threads) {
   const ContactStore& C = s.contacts;
   const std::uint32_t n = P.size();
   const FinishParams fp = finish_params(scene, s);
-  const std::uint32_t* __restrict rs = C.row_start.data();
-  const std::uint32_t* __restrict jrs = C.jrow_start.data();
-  const std::uint32_t* __restrict jl = C.jlist.data();
+  const std::uint32_t* __restrict as = C.adj_start.data();
+  const std::uint32_t* __restrict ad = C.adj.data();
   const double* __restrict cfx = C.fx_N.data();
   const double* __restrict cfy = C.fy_N.data();
   [[maybe_unused]] const double* __restrict fs = C.fs_N.data();
@@ -277,15 +266,12 @@ void gather(const Scene& scene, State& s, int threads) {
   DEMLA_OMP(parallel for schedule(static) num_threads(nt))
   for (std::uint32_t p = 0; p < n; ++p) {
     double fx = 0.0, fy = 0.0, tq = 0.0;
-    for (std::uint32_t c = rs[p]; c < rs[p + 1]; ++c) {
-      fx -= cfx[c];
-      fy -= cfy[c];
-      if constexpr (kRot) tq -= fs[c];
-    }
-    for (std::uint32_t k = jrs[p]; k < jrs[p + 1]; ++k) {
-      const std::uint32_t c = jl[k];
-      fx += cfx[c];
-      fy += cfy[c];
+    for (std::uint32_t k = as[p]; k < as[p + 1]; ++k) {
+      const std::uint32_t e = ad[k];
+      const std::uint32_t c = e >> 1;
+      const double sg = 1.0 - 2.0 * static_cast<double>(e & 1u);  // -1 as i, +1 as j (exact)
+      fx += sg * cfx[c];
+      fy += sg * cfy[c];
       if constexpr (kRot) tq -= fs[c];
     }
     if constexpr (kRot) tq *= r[p];
@@ -521,6 +507,11 @@ void evaluate_forces(const Scene& scene, State& s) {
 }
 
 void step(const Scene& scene, State& s) {
+  // The gather's adjacency is derived: rebuild it if a loader or protocol left it stale.
+  if (s.contacts.adj_start.size() != static_cast<std::size_t>(s.particles.size()) + 1 ||
+      s.contacts.adj.size() != 2 * static_cast<std::size_t>(s.contacts.size())) {
+    rebuild_adjacency(s);
+  }
   // 1. Half kick and drift.
   double d2max = 0.0;
   if (scene.free_rotation) {

@@ -28,7 +28,7 @@ void rebuild_neighbours(const Scene& scene, State& state, Resort resort = Resort
 // last rebuild, or disc plus wall displacement more than the skin, or a protocol asked).
 bool needs_rebuild(const State& state);
 
-// Rebuilds ContactStore::row_start / jrow_start / jlist from (i, j).
+// Rebuilds ContactStore::row_start / adj_start / adj from (i, j).
 void rebuild_adjacency(State& state);
 
 // Reorders the discs: new index k holds the disc that had index new_to_old[k] (a

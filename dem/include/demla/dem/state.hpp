@@ -64,14 +64,21 @@ struct ContactStore {
   // Bonds, primary; allocated ([nc]) only when scene.bonds is set, empty otherwise.
   std::vector<std::uint8_t> bond;  // [nc] BondState
   std::vector<double> cohesion_N;  // [nc] c_mu of this contact (protocols lower it), N per m
-  // Derived: recomputed by every force pass from positions and fs_N.
+  // Derived: recomputed by every force pass from positions and fs_N (valid at step
+  // boundaries; after a protocol's rebuild_neighbours() only once the next pass ran).
   std::vector<double> fn_N;        // [nc] normal force, compression positive, N per m
   std::vector<double> fx_N;        // [nc] force on j (x), N per m
   std::vector<double> fy_N;        // [nc] force on j (y), N per m
-  // Derived from (i, j) by the neighbour search: a CSR adjacency for the fixed-order gather.
-  std::vector<std::uint32_t> row_start;   // [n+1] contacts with i == p: [row_start[p], row_start[p+1])
-  std::vector<std::uint32_t> jrow_start;  // [n+1] jlist[jrow_start[p] .. jrow_start[p+1]) ...
-  std::vector<std::uint32_t> jlist;       // [nc] ... are the contacts with j == p, increasing
+  // Derived from (i, j) by the neighbour search (rebuild_adjacency()): CSR adjacencies.
+  std::vector<std::uint32_t> row_start;  // [n+1] contacts with i == p: [row_start[p], row_start[p+1])
+  std::vector<std::uint32_t> adj_start;  // [n+1] adj[adj_start[p] .. adj_start[p+1]) are ...
+  std::vector<std::uint32_t> adj;        // [2 nc] ... the contacts of disc p in increasing contact
+                                         // index, each as (c << 1) | (p == i[c]): the fixed order
+                                         // of the force gather (p == i takes minus the force)
+  // Deprecated (always empty; the gather uses adj): kept one round so that code listing the
+  // old arrays still compiles.
+  std::vector<std::uint32_t> jrow_start;
+  std::vector<std::uint32_t> jlist;
 
   std::uint32_t size() const { return static_cast<std::uint32_t>(i.size()); }
 };

@@ -6,7 +6,7 @@
 //   1. kick-drift: v += dt/2 F/m; x += dt v (kinematic discs: x += dt v only)
 //   2. walls move (prescribed velocity or servo output); skin test; rebuild if needed
 //   3. contact forces, one contact at a time, into the contact arrays (parallel)
-//   4. gather per disc through the CSR adjacency in a FIXED order (parallel, deterministic),
+//   4. gather per disc through its adjacency in a FIXED order (parallel, deterministic),
 //      wall forces, body force, local damping; kick: v += dt/2 F/m
 //   5. servo walls compute their next velocity from the measured stress
 // The components the scene uses (gravity, damping, bonds and their model, rotation, walls)
