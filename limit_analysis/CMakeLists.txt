@@ -1,4 +1,13 @@
 # demla::la — log-spiral upper-bound limit analysis of cliffs and slopes.
-# Depends on Eigen, Boost.Math and NLopt (NLopt only inside src/, never in a public header);
-# must not depend on demla::dem.
-demla_add_library(demla_la ALIAS demla::la)
+# Depends on Eigen (public: points in the API), Boost.Math (root brackets, private) and NLopt
+# (only inside src/optimizer_nlopt.cpp, never in a public header); must not depend on demla::dem.
+demla_add_library(demla_la ALIAS demla::la SOURCES
+  src/geometry.cpp
+  src/moments.cpp
+  src/intersect.cpp
+  src/profile.cpp
+  src/mechanism.cpp
+  src/optimizer_nlopt.cpp
+  src/critical.cpp
+  src/sequence.cpp)
+target_link_libraries(demla_la PUBLIC Eigen3::Eigen PRIVATE Boost::headers NLopt::nlopt)

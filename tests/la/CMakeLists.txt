@@ -1,1 +1,22 @@
-# Tests of demla::la: one file per source file of limit_analysis/src.
+# Tests of demla::la: one file per source file of limit_analysis/src, plus the command line
+# (`demla bound`), run as a built binary.
+demla_add_test(demla_la_tests
+  SOURCES
+    test_geometry.cpp
+    test_moments.cpp
+    test_intersect.cpp
+    test_profile.cpp
+    test_mechanism.cpp
+    test_optimizer_nlopt.cpp
+    test_critical.cpp
+    test_sequence.cpp
+  LIBS demla::la Boost::headers
+  PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/limit_analysis/src)
+
+if(TARGET demla AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cmd_bound.cpp)
+  demla_add_test(demla_bound_cli_tests
+    SOURCES test_cmd_bound.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(demla_bound_cli_tests PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
+  add_dependencies(demla_bound_cli_tests demla)
+endif()

@@ -1,0 +1,85 @@
+#pragma once
+// The critical mechanism of a profile: the admissible log-spiral mechanism that needs the
+// largest cohesion, c / (gamma H) = max over mechanisms of first moment / (H * integral r^2
+// dtheta), found by bounded global searches polished by a local one.
+//
+// Search box, each coordinate in [0, 1]:
+//   x0  lower exit: on the face, its distance from the crest along the face is
+//       face_length * min_face_fraction^x0 (x0 = 0 is the toe, log-scaled towards the crest);
+//       for the below-toe family, the distance in front of the toe, log-scaled from
+//       min_front_offset_over_H * H (x0 = 0) to max_front_offset_over_H * H (x0 = 1);
+//   x1  upper exit: its distance behind the crest over the lower exit's depth below the top,
+//       min_exit_offset_over_depth * (max/min)^x1 (log-scaled: mechanisms of every size);
+//   x2  the angle the spiral turns between the exits, min_span_rad + x2 (max - min).
+// Passes: "toe" (global over x1, x2 with the lower exit at the toe), "face" (global over all
+// three; skipped on a straight face, where a toe mechanism always governs by similarity) and
+// "below_toe" (on request); each pass's best is polished locally over all three coordinates.
+// Inadmissible mechanisms get a penalty (-1) below every admissible value (> 0).
+#include <string>
+
+#include "demla/la/mechanism.hpp"
+#include "demla/la/optimizer.hpp"
+#include "demla/la/profile.hpp"
+
+namespace demla::la {
+
+// When to search the below-toe family (lower exit on the front ground, spiral under the toe).
+enum class BelowToe { never, straight_only, always };
+
+struct SearchOptions {
+  // Algorithms, tolerances, the local budget, and the global budget of the 3-parameter
+  // passes (face, below-toe).
+  OptimizerOptions optimizer;
+  int toe_global_evaluations = 150;        // global budget of the 2-parameter toe pass, [1, 1e7]
+  double min_face_fraction = 1e-4;         // closest lower exit to the crest / face length, (0, 1)
+  double min_exit_offset_over_depth = 1e-3;  // upper-exit range behind the crest, relative to the
+  double max_exit_offset_over_depth = 2.0;   //   lower exit's depth: 0 < min < max <= 10
+  double min_front_offset_over_H = 1e-3;   // below-toe exit range in front of the toe, relative
+  double max_front_offset_over_H = 3.0;    //   to H: 0 < min < max <= 10
+  double min_span_rad = 1e-3;              // spiral turn angle range, 0 < min < max < pi
+  double max_span_rad = 2.0;
+  BelowToe below_toe = BelowToe::straight_only;
+
+  void validate() const;  // throws std::invalid_argument naming the field and range
+};
+
+// One search pass and its polished best.
+struct PassResult {
+  std::string pass;              // "toe", "face" or "below_toe"
+  bool searched = false;
+  bool found = false;            // an admissible mechanism was found
+  OptimizeResult global;         // the global pass (over 2 or 3 coordinates)
+  OptimizeResult local;          // the local polish (3 coordinates)
+  Mechanism mechanism;
+  double c_over_gammaH = 0.0;
+  bool at_search_bound = false;  // the best point sits on an outer bound of the search box
+  int evaluations() const { return global.evaluations() + local.evaluations(); }
+};
+
+struct CriticalResult {
+  bool found = false;
+  Mechanism mechanism;             // the governing mechanism
+  double c_over_gammaH = 0.0;      // its critical c / (gamma H)
+  std::string pass;                // which pass found it
+  bool at_search_bound = false;    // the governing optimum is on an outer search bound
+  PassResult toe;
+  PassResult face;
+  PassResult below_toe;
+  int evaluations = 0;             // objective evaluations over all passes
+  // True when any pass's optimiser reported an error.
+  bool optimizer_failed() const {
+    return toe.global.failed() || toe.local.failed() || face.global.failed() || face.local.failed() ||
+           below_toe.global.failed() || below_toe.local.failed();
+  }
+  const PassResult& governing() const { return pass == "face" ? face : pass == "below_toe" ? below_toe : toe; }
+};
+
+// reference_height_m: the H of c / (gamma H) (the original cliff height); tan_phi >= 0.
+CriticalResult find_critical_mechanism(const Profile& profile, double tan_phi, double reference_height_m,
+                                       const SearchOptions& options);
+
+// The mechanism at a point of the search box (for diagnostics and independent checks).
+MechanismTrial mechanism_at(const Profile& profile, double tan_phi, const SearchOptions& options, bool below_toe,
+                            std::span<const double> x);
+
+}  // namespace demla::la

@@ -1,0 +1,74 @@
+#pragma once
+// Successive failures of a slope under uniform weathering with strong erosion (Utili & Nova
+// 2008, section 5; DESIGN.md "Limit analysis"): cohesion falls uniformly; each failure removes
+// its block (erosion carries it away), the profile becomes toe + spiral arcs + top, and the
+// next critical mechanism of the new profile gives the next failure. A new profile already
+// unstable at the current cohesion (critical c >= last c) fails at once, at the same c (a
+// cascade).
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "demla/la/critical.hpp"
+#include "demla/la/profile.hpp"
+
+namespace demla::la {
+
+// Inputs of a sequence run: plain data with defaults (the paper's cliff), validated once.
+struct SequenceScene {
+  double phi_deg = 34.0;                 // friction angle, [0, 90)
+  double beta_deg = 90.0;                // face angle, (phi, 90]
+  double height_m = 40.0;                // cliff height H, > 0 (reference length)
+  double unit_weight_N_per_m3 = 20.0e3;  // gamma, > 0
+  int failures = 10;                     // failures requested, [1, 1000]
+  double min_block_area_over_H2 = 1e-6;  // stop when a block is smaller, [0, 1)
+  double min_c_over_gammaH = 1e-6;       // stop when the critical c / (gamma H) is smaller, [0, 1)
+  SearchOptions search;
+
+  // Throws std::invalid_argument("<field> = <value>: must be in <range>").
+  void validate() const;
+};
+
+enum class StopReason {
+  completed,                // the requested number of failures
+  no_admissible_mechanism,  // the search found no admissible mechanism
+  block_too_small,          // the next block is below min_block_area_over_H2
+  cohesion_too_small,       // the next critical c / (gamma H) is below min_c_over_gammaH
+  optimizer_failure,        // the optimiser reported an error
+  numerical_trouble,        // a non-finite value or a mechanism that failed re-verification
+};
+std::string_view to_string(StopReason reason);
+
+struct FailureRecord {
+  int index = 0;                          // 1, 2, ...
+  double c_over_gammaH = 0.0;             // cohesion at which this failure happens
+  double gammaH_over_c = 0.0;             // its inverse (the stability number)
+  double critical_c_over_gammaH = 0.0;    // the profile's own critical value (> c when cascading)
+  bool cascade = false;                   // failed at once, at the previous failure's cohesion
+  double cohesion_Pa = 0.0;               // c_over_gammaH * gamma * H
+  double L_over_H = 0.0;                  // crest retreat from the ORIGINAL crest / H
+  double block_area_over_H2 = 0.0;
+  bool at_search_bound = false;           // the optimum sits on an outer bound of the search box
+  Mechanism mechanism;                    // on the profile before this failure
+  PassResult search;                      // the governing search pass (name, optimiser reports)
+  int evaluations = 0;                    // over all passes searched
+};
+
+struct SequenceResult {
+  SequenceScene scene;
+  std::vector<FailureRecord> failures;
+  std::vector<Profile> profiles;  // profiles[0] is the intact slope, profiles[k] after failure k
+  StopReason stop = StopReason::completed;
+  std::string stop_message;       // one line: what stopped the run
+  double wall_time_s = 0.0;
+  int evaluations = 0;
+};
+
+// Validates the scene, then runs failures until the requested count or a clean stop. Never
+// returns a non-finite number or an unverified mechanism.
+SequenceResult run_failure_sequence(const SequenceScene& scene);
+
+// The intact straight slope of a scene (front ground and top long enough for the search).
+Profile initial_profile(const SequenceScene& scene);
+
+}  // namespace demla::la

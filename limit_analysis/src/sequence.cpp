@@ -1,0 +1,155 @@
+// Successive failures under uniform weathering with strong erosion.
+#include "demla/la/sequence.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "validate.hpp"
+
+namespace demla::la {
+namespace {
+
+constexpr double deg = std::numbers::pi / 180.0;
+
+// Lengthens the top piece so that the search box behind the crest stays on it.
+Profile with_top_room(const Profile& p, double needed_m) {
+  if (p.top_end_x_m() - p.crest_m().x() >= needed_m) return p;
+  std::vector<Piece> pieces = p.pieces();
+  Piece& top = pieces.back();
+  top.end_m = Vec2(p.crest_m().x() + 2.0 * needed_m, top.start_m.y());
+  return Profile(std::move(pieces), p.toe_piece());
+}
+
+bool finite_mechanism(const Mechanism& m) {
+  return std::isfinite(m.spiral.centre_m.x()) && std::isfinite(m.spiral.centre_m.y()) && std::isfinite(m.spiral.r0_m) &&
+         std::isfinite(m.theta0_rad) && std::isfinite(m.thetah_rad) && std::isfinite(m.area_m2) &&
+         std::isfinite(m.first_moment_m3) && std::isfinite(m.dissipation_m2) && std::isfinite(m.c_over_gamma_m);
+}
+
+}  // namespace
+
+void SequenceScene::validate() const {
+  if (!(phi_deg >= 0.0 && phi_deg < 90.0)) detail::throw_invalid("phi_deg", phi_deg, "in [0, 90)");
+  if (!(beta_deg > 0.0 && beta_deg <= 90.0)) detail::throw_invalid("beta_deg", beta_deg, "in (0, 90]");
+  if (!(beta_deg > phi_deg))
+    detail::throw_invalid("beta_deg", beta_deg, "steeper than phi_deg = " + detail::format_number(phi_deg) +
+                                                    ": in (" + detail::format_number(phi_deg) + ", 90]");
+  if (!(height_m > 0.0) || !std::isfinite(height_m)) detail::throw_invalid("height_m", height_m, "finite and > 0");
+  if (!(unit_weight_N_per_m3 > 0.0) || !std::isfinite(unit_weight_N_per_m3))
+    detail::throw_invalid("unit_weight_N_per_m3", unit_weight_N_per_m3, "finite and > 0");
+  if (failures < 1 || failures > 1000) detail::throw_invalid("failures", failures, "an integer in [1, 1000]");
+  if (!(min_block_area_over_H2 >= 0.0 && min_block_area_over_H2 < 1.0))
+    detail::throw_invalid("min_block_area_over_H2", min_block_area_over_H2, "in [0, 1)");
+  if (!(min_c_over_gammaH >= 0.0 && min_c_over_gammaH < 1.0))
+    detail::throw_invalid("min_c_over_gammaH", min_c_over_gammaH, "in [0, 1)");
+  search.validate();
+}
+
+std::string_view to_string(StopReason r) {
+  switch (r) {
+    case StopReason::completed: return "completed";
+    case StopReason::no_admissible_mechanism: return "no_admissible_mechanism";
+    case StopReason::block_too_small: return "block_too_small";
+    case StopReason::cohesion_too_small: return "cohesion_too_small";
+    case StopReason::optimizer_failure: return "optimizer_failure";
+    case StopReason::numerical_trouble: return "numerical_trouble";
+  }
+  return "unknown";
+}
+
+Profile initial_profile(const SequenceScene& s) {
+  const double h = s.height_m;
+  return Profile::straight_slope(h, s.beta_deg * deg, (s.search.max_front_offset_over_H + 2.0) * h,
+                                 (4.0 * s.search.max_exit_offset_over_depth + 2.0) * h);
+}
+
+SequenceResult run_failure_sequence(const SequenceScene& scene) {
+  scene.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  SequenceResult res;
+  res.scene = scene;
+  const double h = scene.height_m;
+  const double tan_phi = std::tan(scene.phi_deg * deg);
+  Profile profile = initial_profile(scene);
+  res.profiles.push_back(profile);
+  const double crest0_x = profile.crest_m().x();
+  double c_prev = std::numeric_limits<double>::infinity();
+  auto stop = [&](StopReason r, std::string msg) {
+    res.stop = r;
+    res.stop_message = std::move(msg);
+  };
+  res.stop = StopReason::completed;
+  for (int k = 1; k <= scene.failures; ++k) {
+    const std::string which = "failure " + std::to_string(k) + ": ";
+    profile = with_top_room(profile, (scene.search.max_exit_offset_over_depth + 1.0) * h);
+    const CriticalResult cr = find_critical_mechanism(profile, tan_phi, h, scene.search);
+    res.evaluations += cr.evaluations;
+    if (cr.optimizer_failed()) {
+      std::string detail;
+      for (const PassResult* p : {&cr.toe, &cr.face, &cr.below_toe}) {
+        if (p->global.failed() || p->local.failed())
+          detail += " " + p->pass + " (" + p->global.global.status + ", " + p->local.local.status + ")";
+      }
+      stop(StopReason::optimizer_failure, which + "optimiser error in pass" + detail);
+      break;
+    }
+    if (!cr.found) {
+      stop(StopReason::no_admissible_mechanism, which + "no admissible mechanism on the current profile (" +
+                                                    std::to_string(cr.evaluations) + " evaluations)");
+      break;
+    }
+    const Mechanism& m = cr.mechanism;
+    if (!finite_mechanism(m) || !std::isfinite(cr.c_over_gammaH)) {
+      stop(StopReason::numerical_trouble, which + "non-finite mechanism");
+      break;
+    }
+    if (cr.c_over_gammaH < scene.min_c_over_gammaH) {
+      stop(StopReason::cohesion_too_small, which + "critical c/(gamma H) = " + detail::format_number(cr.c_over_gammaH) +
+                                               " is below min_c_over_gammaH = " +
+                                               detail::format_number(scene.min_c_over_gammaH));
+      break;
+    }
+    const double area_h2 = m.area_m2 / (h * h);
+    if (area_h2 < scene.min_block_area_over_H2) {
+      stop(StopReason::block_too_small, which + "block area / H^2 = " + detail::format_number(area_h2) +
+                                            " is below min_block_area_over_H2 = " +
+                                            detail::format_number(scene.min_block_area_over_H2));
+      break;
+    }
+    Profile next = profile;
+    try {
+      next = profile.with_block_removed(m.lower_exit, m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit);
+    } catch (const std::exception& e) {
+      stop(StopReason::numerical_trouble, which + "profile update failed: " + e.what());
+      break;
+    }
+    FailureRecord rec;
+    rec.index = k;
+    rec.critical_c_over_gammaH = cr.c_over_gammaH;
+    rec.cascade = cr.c_over_gammaH >= c_prev;
+    rec.c_over_gammaH = rec.cascade ? c_prev : cr.c_over_gammaH;
+    rec.gammaH_over_c = 1.0 / rec.c_over_gammaH;
+    rec.cohesion_Pa = rec.c_over_gammaH * scene.unit_weight_N_per_m3 * h;
+    rec.L_over_H = (next.crest_m().x() - crest0_x) / h;
+    rec.block_area_over_H2 = area_h2;
+    rec.at_search_bound = cr.at_search_bound;
+    rec.mechanism = m;
+    rec.search = cr.governing();
+    rec.evaluations = cr.evaluations;
+    res.failures.push_back(rec);
+    profile = std::move(next);
+    res.profiles.push_back(profile);
+    c_prev = rec.c_over_gammaH;
+  }
+  if (res.stop == StopReason::completed) {
+    res.stop_message = std::to_string(res.failures.size()) + " failures computed as requested";
+  }
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace demla::la

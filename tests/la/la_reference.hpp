@@ -1,0 +1,262 @@
+#pragma once
+// Independent reference computations for the limit-analysis tests. They share no code with
+// the library's integrals: a block is integrated in polar coordinates about the spiral's
+// centre (adaptive Gauss-Kronrod from Boost.Math, the profile found along each ray by root
+// bracketing), and "inside the soil" is a ray-casting test against a dense polyline.
+#include <boost/math/quadrature/gauss.hpp>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <boost/math/tools/roots.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <vector>
+
+#include "demla/la/mechanism.hpp"
+#include "demla/la/profile.hpp"
+
+namespace demla::test {
+
+using la::Vec2;
+
+inline Vec2 ray_dir(double theta) { return {std::cos(theta), -std::sin(theta)}; }
+inline double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// All distances rho > 0 at which the ray O + rho e(theta) meets a profile piece.
+inline void ray_hits(const la::Piece& piece, const Vec2& o, double theta, std::vector<double>& out) {
+  const Vec2 e = ray_dir(theta);
+  if (piece.kind == la::Piece::Kind::segment) {
+    const Vec2 d = piece.end_m - piece.start_m;
+    const double den = cross2(e, d);
+    if (den == 0.0) return;
+    const double t = cross2(e, o - piece.start_m) / den;
+    if (t < -1e-13 || t > 1.0 + 1e-13) return;
+    const double rho = e.dot(piece.start_m + t * d - o);
+    if (rho > 0.0) out.push_back(rho);
+    return;
+  }
+  // Arc: bracket the sign changes of cross(e, p(sigma) - O) on a fine sampling, then solve.
+  const auto g = [&](double s) { return cross2(e, piece.spiral.point_m(s) - o); };
+  const double s0 = piece.theta_start_rad;
+  const double s1 = piece.theta_end_rad;
+  constexpr int n = 400;
+  double prev_s = s0;
+  double prev_g = g(s0);
+  for (int i = 1; i <= n; ++i) {
+    const double s = s0 + (s1 - s0) * i / n;
+    const double gv = g(s);
+    if (prev_g == 0.0 || (prev_g < 0.0) != (gv < 0.0)) {
+      double root = prev_s;
+      if (prev_g != 0.0) {
+        std::uintmax_t it = 200;
+        const auto r = boost::math::tools::toms748_solve(g, std::min(prev_s, s), std::max(prev_s, s),
+                                                         prev_s < s ? prev_g : gv, prev_s < s ? gv : prev_g,
+                                                         boost::math::tools::eps_tolerance<double>(52), it);
+        root = 0.5 * (r.first + r.second);
+      }
+      const double rho = e.dot(piece.spiral.point_m(root) - o);
+      if (rho > 0.0) out.push_back(rho);
+    }
+    prev_s = s;
+    prev_g = gv;
+  }
+}
+
+struct PolarBlock {
+  double area_m2 = 0.0;
+  double first_moment_m3 = 0.0;  // about the vertical through the centre
+  double dissipation_m2 = 0.0;   // integral of r^2 dtheta
+};
+
+// The block of mechanism m on profile p, integrated as {theta0 < theta < thetah,
+// rho_profile(theta) < rho < r(theta)}. Requires the block to be star-shaped from the centre
+// (one profile crossing per ray), else throws: the reference never silently guesses.
+// adaptive: Gauss-Kronrod with error control (tests of the integrals); otherwise a fixed
+// 30-point Gauss rule per smooth sub-interval (fast enough for brute-force searches).
+inline PolarBlock polar_block(const la::Profile& p, const la::Mechanism& m, bool adaptive = true) {
+  const Vec2 o = m.spiral.centre_m;
+  const double t0 = m.theta0_rad;
+  const double th = m.thetah_rad;
+  // The chain of pieces bounding the block, lower exit to upper exit.
+  std::vector<la::Piece> chain;
+  {
+    la::Piece first = p.pieces()[m.lower_exit.piece];
+    if (first.kind == la::Piece::Kind::segment) first.start_m = m.lower_exit.point_m;
+    else first.theta_start_rad = m.lower_exit.param;
+    chain.push_back(first);
+    for (std::size_t i = m.lower_exit.piece + 1; i < p.top_piece(); ++i) chain.push_back(p.pieces()[i]);
+    chain.push_back(la::Piece::segment(p.crest_m(), m.upper_exit.point_m));
+  }
+  auto rho_profile = [&](double theta) {
+    std::vector<double> hits;
+    for (const auto& piece : chain) ray_hits(piece, o, theta, hits);
+    std::sort(hits.begin(), hits.end());
+    // Hits at shared vertices are counted twice: merge them.
+    std::vector<double> uniq;
+    for (double h : hits) {
+      if (uniq.empty() || h - uniq.back() > 1e-9 * (1.0 + h)) uniq.push_back(h);
+    }
+    if (uniq.size() != 1) throw std::runtime_error("polar_block: block not star-shaped from the centre");
+    return uniq.front();
+  };
+  // Break the angle range where the ray passes a vertex of the chain.
+  std::vector<double> knots{t0, th};
+  const double mid = 0.5 * (t0 + th);
+  for (const auto& piece : chain) {
+    for (const Vec2& v : {piece.start_m, piece.end_m}) {
+      double a = -std::atan2(v.y() - o.y(), v.x() - o.x());
+      while (a < mid - std::numbers::pi) a += 2.0 * std::numbers::pi;
+      while (a > mid + std::numbers::pi) a -= 2.0 * std::numbers::pi;
+      if (a > t0 + 1e-12 && a < th - 1e-12) knots.push_back(a);
+    }
+  }
+  std::sort(knots.begin(), knots.end());
+  PolarBlock out;
+  using GK = boost::math::quadrature::gauss_kronrod<double, 61>;
+  using G30 = boost::math::quadrature::gauss<double, 30>;
+  auto integrate = [&](auto f, double a, double b) {
+    return adaptive ? GK::integrate(f, a, b, 10, 1e-13) : G30::integrate(f, a, b);
+  };
+  for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
+    const double a = knots[i];
+    const double b = knots[i + 1];
+    if (b - a < 1e-15) continue;
+    out.area_m2 += integrate(
+        [&](double t) {
+          const double r = m.spiral.radius_m(t);
+          const double q = rho_profile(t);
+          return 0.5 * (r * r - q * q);
+        },
+        a, b);
+    out.first_moment_m3 += integrate(
+        [&](double t) {
+          const double r = m.spiral.radius_m(t);
+          const double q = rho_profile(t);
+          return std::cos(t) * (r * r * r - q * q * q) / 3.0;
+        },
+        a, b);
+    out.dissipation_m2 += integrate(
+        [&](double t) {
+          const double r = m.spiral.radius_m(t);
+          return r * r;
+        },
+        a, b);
+  }
+  return out;
+}
+
+// "Is this point in the soil?" for a profile, by casting a ray straight down and counting
+// the profile pieces it crosses (the soil is below the chain; far below, everything is soil).
+// Arcs are split where x(sigma) turns (tan sigma = tan phi, every pi), and each monotone part
+// is solved by bisection. Built once per profile.
+class SoilTest {
+ public:
+  explicit SoilTest(const la::Profile& p) : p_(p) {
+    for (const la::Piece& piece : p.pieces()) {
+      Part part;
+      part.piece = &piece;
+      if (piece.kind == la::Piece::Kind::segment) {
+        part.knots = {0.0, 1.0};
+      } else {
+        const double lo = std::min(piece.theta_start_rad, piece.theta_end_rad);
+        const double hi = std::max(piece.theta_start_rad, piece.theta_end_rad);
+        part.knots.push_back(lo);
+        const double base = std::atan(piece.spiral.tan_phi);
+        for (double t = base + std::ceil((lo - base) / std::numbers::pi) * std::numbers::pi; t < hi;
+             t += std::numbers::pi)
+          part.knots.push_back(t);
+        part.knots.push_back(hi);
+      }
+      for (double k : part.knots) part.x_at_knot.push_back(piece.point_m(k).x());
+      parts_.push_back(part);
+    }
+  }
+
+  bool inside(const Vec2& q) const {
+    int crossings = 0;
+    for (const Part& part : parts_) {
+      for (std::size_t i = 0; i + 1 < part.knots.size(); ++i) {
+        double a = part.knots[i];
+        double b = part.knots[i + 1];
+        double fa = part.x_at_knot[i] - q.x();
+        double fb = part.x_at_knot[i + 1] - q.x();
+        if ((fa < 0.0) == (fb < 0.0)) continue;  // half-open: a vertex counts once
+        if (part.piece->kind == la::Piece::Kind::segment) {
+          const Vec2 p0 = part.piece->start_m;
+          const Vec2 p1 = part.piece->end_m;
+          const double y = p0.y() + (p1.y() - p0.y()) * (q.x() - p0.x()) / (p1.x() - p0.x());
+          if (y < q.y()) ++crossings;
+          continue;
+        }
+        for (int it = 0; it < 60; ++it) {
+          const double m = 0.5 * (a + b);
+          const double fm = part.piece->point_m(m).x() - q.x();
+          if ((fm < 0.0) == (fa < 0.0)) {
+            a = m;
+            fa = fm;
+          } else {
+            b = m;
+          }
+        }
+        if (part.piece->point_m(0.5 * (a + b)).y() < q.y()) ++crossings;
+      }
+    }
+    return crossings % 2 == 0;
+  }
+
+  // Distance from q to the profile, by fine sampling of the pieces near q.
+  double distance(const Vec2& q) const {
+    double d = std::numeric_limits<double>::infinity();
+    for (const la::Piece& piece : p_.pieces()) {
+      const int n = piece.kind == la::Piece::Kind::segment ? 1 : 4000;
+      la::Vec2 prev = piece.point_m(piece.start_param());
+      for (int i = 1; i <= n; ++i) {
+        const la::Vec2 cur = piece.point_m(piece.start_param() + (piece.end_param() - piece.start_param()) * i / n);
+        const la::Vec2 ab = cur - prev;
+        const double t = ab.squaredNorm() > 0 ? std::clamp((q - prev).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+        d = std::min(d, (prev + t * ab - q).norm());
+        prev = cur;
+      }
+    }
+    return d;
+  }
+
+ private:
+  struct Part {
+    const la::Piece* piece = nullptr;
+    std::vector<double> knots;
+    std::vector<double> x_at_knot;
+  };
+  const la::Profile& p_;
+  std::vector<Part> parts_;
+};
+
+// How far (metres) the open spiral of m gets outside the soil: 0 when it stays inside
+// (points within touch_m of the profile count as on it). n samples; with stop_at_first the
+// scan ends at the first point found outside (enough to prove a rejection).
+inline double worst_excursion_outside(const SoilTest& soil, const la::Mechanism& m, int n, double touch_m,
+                                      bool stop_at_first = false) {
+  double worst = 0.0;
+  for (int i = 1; i < n; ++i) {
+    const double t = m.theta0_rad + (m.thetah_rad - m.theta0_rad) * i / n;
+    const Vec2 q = m.spiral.point_m(t);
+    if (!soil.inside(q)) {
+      const double d = soil.distance(q);
+      if (d > touch_m) {
+        worst = std::max(worst, d);
+        if (stop_at_first) break;
+      }
+    }
+  }
+  return worst;
+}
+
+inline double worst_excursion_outside(const la::Profile& p, const la::Mechanism& m, int n = 2000,
+                                      double touch_m = 1e-9) {
+  return worst_excursion_outside(SoilTest(p), m, n, touch_m);
+}
+
+}  // namespace demla::test

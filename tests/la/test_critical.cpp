@@ -1,0 +1,216 @@
+// Critical mechanisms of straight slopes: Chen's vertical-cliff table (CSV), inclined slopes
+// against an independent brute-force search (dense grids over Chen's two angles, blocks
+// integrated by polar quadrature, admissibility by dense sampling), continuity at phi -> 0,
+// the below-toe family where it governs, and the reports of the search.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "demla/la/critical.hpp"
+#include "demla/la/sequence.hpp"
+#include "demla_test/tolerance.hpp"
+#include "la_reference.hpp"
+
+namespace demla::la {
+namespace {
+
+constexpr double deg = std::numbers::pi / 180.0;
+
+Profile slope(double beta_deg) {
+  SequenceScene s;
+  s.beta_deg = beta_deg;
+  s.phi_deg = 0.0;
+  s.height_m = 1.0;
+  return initial_profile(s);
+}
+
+struct ChenRow {
+  double phi, n, c, l, t0, th;
+};
+
+std::vector<ChenRow> read_chen() {
+  std::ifstream in(test::data_path("reference/chen_vertical_cliff.csv"));
+  std::vector<ChenRow> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("phi_deg", 0) == 0) continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    ChenRow r{};
+    ss >> r.phi >> r.n >> r.c >> r.l >> r.t0 >> r.th;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+TEST(Critical, ChenVerticalCliffTable) {
+  const auto rows = read_chen();
+  ASSERT_EQ(rows.size(), 6u);
+  for (const ChenRow& row : rows) {
+    const CriticalResult r = find_critical_mechanism(slope(90.0), std::tan(row.phi * deg), 1.0, SearchOptions{});
+    ASSERT_TRUE(r.found) << row.phi;
+    const Mechanism& m = r.mechanism;
+    EXPECT_REL_NEAR(1.0 / r.c_over_gammaH, row.n, 1e-3) << "phi " << row.phi;
+    EXPECT_REL_NEAR(r.c_over_gammaH, row.c, 1e-3) << "phi " << row.phi;
+    EXPECT_REL_NEAR(m.upper_exit.point_m.x(), row.l, 1e-3) << "phi " << row.phi;
+    EXPECT_NEAR(m.theta0_rad / deg, row.t0, 0.02) << "phi " << row.phi;
+    EXPECT_NEAR(m.thetah_rad / deg, row.th, 0.02) << "phi " << row.phi;
+    EXPECT_EQ(m.lower_exit.point_m, Vec2(0.0, 0.0)) << "a toe mechanism";
+    EXPECT_EQ(r.pass, "toe");
+    EXPECT_FALSE(r.at_search_bound);
+  }
+}
+
+// Brute force over toe mechanisms of a straight slope, parametrised as Chen does by
+// (theta0, thetah) with the height fixing r0: c/(gamma H) = M / (H D) by polar quadrature.
+struct Brute {
+  double c = -1.0, t0 = 0.0, th = 0.0;
+};
+
+double brute_value(const Profile& p, double a, double t0, double th) {
+  if (!(th > t0)) return -1.0;
+  const double h = p.height_m();
+  const double k = std::exp(a * (th - t0));
+  const double den = k * std::sin(th) - std::sin(t0);
+  if (!(den > 0.0)) return -1.0;
+  Mechanism m;
+  m.spiral.r0_m = h / den;
+  m.spiral.theta0_rad = t0;
+  m.spiral.tan_phi = a;
+  // Put the spiral's lower end on the toe.
+  m.spiral.centre_m = Vec2(0.0, 0.0) - m.spiral.radius_m(th) * Vec2(std::cos(th), -std::sin(th));
+  m.theta0_rad = t0;
+  m.thetah_rad = th;
+  const Vec2 upper = m.spiral.point_m(t0);
+  if (!(upper.x() > p.crest_m().x() + 1e-9)) return -1.0;
+  m.lower_exit = p.face_point(0.0);
+  m.upper_exit = p.top_point(upper.x());
+  if (test::worst_excursion_outside(p, m, 300, 1e-9) > 0.0) return -1.0;
+  try {
+    const test::PolarBlock b = test::polar_block(p, m, false);
+    if (!(b.area_m2 > 0.0) || !(b.first_moment_m3 > 0.0)) return -1.0;
+    return b.first_moment_m3 / (h * b.dissipation_m2);
+  } catch (const std::runtime_error&) {
+    return -1.0;
+  }
+}
+
+Brute brute_force(const Profile& p, double a) {
+  Brute best;
+  // Coarse grid, then three zooms of a 21 x 21 grid around the best point.
+  double step = 1.0 * deg;
+  double c0 = 45.0 * deg;
+  double ch = 90.0 * deg;
+  int half = 45;
+  for (int level = 0; level < 4; ++level) {
+    const double b0 = best.c > 0 ? best.t0 : c0;
+    const double bh = best.c > 0 ? best.th : ch;
+    for (int i = -half; i <= half; ++i) {
+      for (int j = -half; j <= half; ++j) {
+        const double t0 = b0 + i * step;
+        const double th = bh + j * step;
+        if (th - t0 > 2.0) continue;  // the library's span range
+        const double v = brute_value(p, a, t0, th);
+        if (v > best.c) best = {v, t0, th};
+      }
+    }
+    step /= 10.0;
+    half = 10;
+  }
+  return best;
+}
+
+TEST(Critical, InclinedSlopesMatchABruteForceSearch) {
+  // (beta, phi): toe mechanisms govern in all of these (Chen's steep-slope range).
+  for (auto [beta, phi] : {std::pair{60.0, 20.0}, std::pair{75.0, 10.0}, std::pair{45.0, 20.0},
+                           std::pair{60.0, 0.0}, std::pair{90.0, 45.0}}) {
+    const Profile p = slope(beta);
+    const double a = std::tan(phi * deg);
+    const CriticalResult r = find_critical_mechanism(p, a, 1.0, SearchOptions{});
+    ASSERT_TRUE(r.found);
+    const Brute b = brute_force(p, a);
+    ASSERT_GT(b.c, 0.0);
+    EXPECT_REL_NEAR(r.toe.c_over_gammaH, b.c, 2e-6) << "beta " << beta << " phi " << phi;
+    EXPECT_NEAR(r.toe.mechanism.theta0_rad / deg, b.t0 / deg, 0.05) << "beta " << beta << " phi " << phi;
+    EXPECT_NEAR(r.toe.mechanism.thetah_rad / deg, b.th / deg, 0.05) << "beta " << beta << " phi " << phi;
+    // The library's answer is the maximum: nothing in the brute-force grid beats it.
+    EXPECT_GE(r.c_over_gammaH, b.c * (1.0 - 1e-9));
+  }
+}
+
+TEST(Critical, ContinuousAtZeroFriction) {
+  const Profile p = slope(90.0);
+  const double c0 = find_critical_mechanism(p, 0.0, 1.0, SearchOptions{}).c_over_gammaH;
+  EXPECT_REL_NEAR(c0, 0.26101, 1e-4);  // the circle: Chen's 3.83
+  double prev = c0;
+  for (double phi : {1e-9, 1e-6, 1e-3, 0.1, 1.0}) {
+    const double c = find_critical_mechanism(p, std::tan(phi * deg), 1.0, SearchOptions{}).c_over_gammaH;
+    EXPECT_TRUE(std::isfinite(c));
+    EXPECT_LT(c, prev + 1e-12) << phi;  // friction only helps
+    // d(c/gamma H)/d(phi) is about -0.0043 per degree near 0 (CSV: 0.26101 -> 0.21821 over 10 deg).
+    EXPECT_NEAR(c, c0, 0.006 * phi + 1e-9) << phi;
+    prev = c;
+  }
+}
+
+TEST(Critical, BelowToeMechanismGovernsGentleSlopesWithSmallFriction) {
+  // beta = 30, phi = 5: the spiral passing under the toe needs more cohesion than any toe one.
+  const Profile p = slope(30.0);
+  const double a = std::tan(5.0 * deg);
+  const CriticalResult r = find_critical_mechanism(p, a, 1.0, SearchOptions{});
+  ASSERT_TRUE(r.found && r.below_toe.found && r.toe.found);
+  EXPECT_EQ(r.pass, "below_toe");
+  EXPECT_GT(r.below_toe.c_over_gammaH, r.toe.c_over_gammaH);
+  EXPECT_LT(r.mechanism.lower_exit.point_m.x(), -1e-3);  // in front of the toe
+  EXPECT_FALSE(r.at_search_bound);
+  // The block and the admissibility, independently.
+  const test::PolarBlock b = test::polar_block(p, r.mechanism);
+  EXPECT_REL_NEAR(r.mechanism.first_moment_m3, b.first_moment_m3, 1e-9);
+  EXPECT_REL_NEAR(r.mechanism.area_m2, b.area_m2, 1e-9);
+  EXPECT_EQ(test::worst_excursion_outside(p, r.mechanism, 4000, 1e-9), 0.0);
+  // Steep slopes: the toe governs.
+  EXPECT_EQ(find_critical_mechanism(slope(75.0), a, 1.0, SearchOptions{}).pass, "toe");
+}
+
+TEST(Critical, CohesiveGentleSlopeGoesDeepToTheSearchBound) {
+  // phi = 0, beta = 30: the below-toe circle keeps improving as it deepens (Taylor's
+  // unbounded-depth limit gamma H / c -> 5.52); the result must say it sits on the box bound.
+  const CriticalResult r = find_critical_mechanism(slope(30.0), 0.0, 1.0, SearchOptions{});
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.pass, "below_toe");
+  EXPECT_TRUE(r.at_search_bound);
+  EXPECT_GT(1.0 / r.c_over_gammaH, 5.52);
+  EXPECT_LT(1.0 / r.c_over_gammaH, 6.0);
+}
+
+TEST(Critical, ReportsTheSearch) {
+  const CriticalResult r = find_critical_mechanism(slope(90.0), std::tan(34.0 * deg), 1.0, SearchOptions{});
+  EXPECT_TRUE(r.toe.searched);
+  EXPECT_FALSE(r.face.searched);  // straight face: a toe mechanism governs by similarity
+  EXPECT_TRUE(r.below_toe.searched);
+  EXPECT_EQ(r.toe.global.global.algorithm, "GN_DIRECT_L");
+  EXPECT_EQ(r.toe.local.local.algorithm, "LN_BOBYQA");
+  EXPECT_FALSE(r.toe.global.global.status.empty());
+  EXPECT_FALSE(r.toe.local.local.status.empty());
+  EXPECT_EQ(r.evaluations, r.toe.evaluations() + r.below_toe.evaluations());
+  EXPECT_GT(r.evaluations, SearchOptions{}.toe_global_evaluations);
+  EXPECT_FALSE(r.optimizer_failed());
+}
+
+TEST(Critical, InputsAreValidated) {
+  SearchOptions o;
+  o.max_span_rad = 4.0;
+  EXPECT_THROW(find_critical_mechanism(slope(90.0), 0.5, 1.0, o), std::invalid_argument);
+  EXPECT_THROW(find_critical_mechanism(slope(90.0), -0.5, 1.0, SearchOptions{}), std::invalid_argument);
+  EXPECT_THROW(find_critical_mechanism(slope(90.0), 0.5, 0.0, SearchOptions{}), std::invalid_argument);
+  EXPECT_THROW(find_critical_mechanism(slope(90.0), std::nan(""), 1.0, SearchOptions{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace demla::la

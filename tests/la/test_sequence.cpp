@@ -1,0 +1,248 @@
+// Successive failures under uniform weathering with strong erosion: the paper's cliff (first
+// failure against the CSV, c non-increasing with cascades at equal c, L increasing, every
+// spiral inside the soil it cuts), invariance under H and gamma, the long-run trend towards
+// the angle phi, the extreme corners, clean stops with reasons, and scene validation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "demla/la/sequence.hpp"
+#include "demla_test/tolerance.hpp"
+#include "la_reference.hpp"
+
+namespace demla::la {
+namespace {
+
+constexpr double deg = std::numbers::pi / 180.0;
+
+double chord_angle_deg(const Profile& p) {
+  const Vec2 d = p.crest_m() - p.toe_m();
+  return std::atan2(d.y(), d.x()) / deg;
+}
+
+// Every invariant a sequence must keep, whatever its inputs.
+void check_sequence(const SequenceResult& r) {
+  const double h = r.scene.height_m;
+  ASSERT_EQ(r.profiles.size(), r.failures.size() + 1);
+  EXPECT_FALSE(r.stop_message.empty());
+  double c_prev = 1e300;
+  double l_prev = 0.0;
+  for (std::size_t k = 0; k < r.failures.size(); ++k) {
+    const FailureRecord& f = r.failures[k];
+    SCOPED_TRACE("failure " + std::to_string(f.index));
+    EXPECT_EQ(f.index, static_cast<int>(k) + 1);
+    ASSERT_TRUE(std::isfinite(f.c_over_gammaH) && std::isfinite(f.L_over_H) && std::isfinite(f.cohesion_Pa));
+    EXPECT_GT(f.c_over_gammaH, 0.0);
+    EXPECT_LE(f.c_over_gammaH, c_prev);
+    if (f.cascade) {
+      EXPECT_EQ(f.c_over_gammaH, c_prev);
+      EXPECT_GE(f.critical_c_over_gammaH, c_prev);
+    } else {
+      EXPECT_EQ(f.c_over_gammaH, f.critical_c_over_gammaH);
+      EXPECT_LT(f.c_over_gammaH, c_prev);
+    }
+    EXPECT_GT(f.L_over_H, l_prev);
+    EXPECT_DOUBLE_EQ(f.gammaH_over_c, 1.0 / f.c_over_gammaH);
+    EXPECT_REL_NEAR(f.cohesion_Pa, f.c_over_gammaH * r.scene.unit_weight_N_per_m3 * h, 1e-14);
+    EXPECT_REL_NEAR(f.critical_c_over_gammaH, f.mechanism.c_over_gamma_m / h, 1e-14);
+    EXPECT_NEAR(f.L_over_H, (r.profiles[k + 1].crest_m().x() - r.profiles[0].crest_m().x()) / h, 1e-12);
+    EXPECT_GT(f.block_area_over_H2, 0.0);
+    // The spiral lies in the soil of the profile it cuts (independent dense check).
+    EXPECT_EQ(test::worst_excursion_outside(r.profiles[k], f.mechanism, 3000, 1e-7 * h), 0.0);
+    c_prev = f.c_over_gammaH;
+    l_prev = f.L_over_H;
+  }
+}
+
+TEST(Sequence, PaperCliffTenFailures) {
+  SequenceScene s;  // H = 40 m, gamma = 20 kN/m3, phi = 34 deg, vertical, 10 failures
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_EQ(r.failures.size(), 10u) << r.stop_message;
+  EXPECT_EQ(r.stop, StopReason::completed);
+  check_sequence(r);
+  const FailureRecord& f1 = r.failures.front();
+  EXPECT_REL_NEAR(f1.gammaH_over_c, 7.264, 1e-3);
+  EXPECT_REL_NEAR(f1.L_over_H, 0.4622, 1e-3);
+  EXPECT_REL_NEAR(f1.cohesion_Pa, 0.13766 * 20e3 * 40.0, 1e-3);  // 110.1 kPa
+  // The paper's figure 24: LA values fall well below 0.05 within ten failures, L/H past 1.
+  EXPECT_LT(r.failures.back().c_over_gammaH, 0.01);
+  EXPECT_GT(r.failures.back().L_over_H, 1.0);
+  EXPECT_LT(r.failures.back().L_over_H, 2.0);
+  EXPECT_GT(r.evaluations, 0);
+  EXPECT_GT(r.wall_time_s, 0.0);
+}
+
+// The search is posed in the units of H, so only rounding (and through it the optimiser's
+// path) differs between scales. Each optimum is located to about sqrt(machine epsilon) ~ 1e-8
+// in its coordinates (c is flat to rounding there), and the profile a failure leaves depends
+// on those coordinates to first order: later failures agree to ~1e-8, not to rounding.
+void check_invariance(const SearchOptions& search, double c_tol, double l_tol) {
+  SequenceScene a;
+  a.failures = 4;
+  a.search = search;
+  SequenceScene b = a;
+  b.height_m = 1.0;
+  b.unit_weight_N_per_m3 = 1.0;
+  SequenceScene c = a;
+  c.height_m = 123.4;
+  c.unit_weight_N_per_m3 = 17.5e3;
+  const SequenceResult ra = run_failure_sequence(a);
+  const SequenceResult rb = run_failure_sequence(b);
+  const SequenceResult rc = run_failure_sequence(c);
+  ASSERT_EQ(ra.failures.size(), 4u);
+  ASSERT_EQ(rb.failures.size(), 4u);
+  ASSERT_EQ(rc.failures.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_REL_NEAR(rb.failures[k].c_over_gammaH, ra.failures[k].c_over_gammaH, c_tol);
+    EXPECT_REL_NEAR(rc.failures[k].c_over_gammaH, ra.failures[k].c_over_gammaH, c_tol);
+    EXPECT_REL_NEAR(rb.failures[k].L_over_H, ra.failures[k].L_over_H, l_tol);
+    EXPECT_REL_NEAR(rc.failures[k].L_over_H, ra.failures[k].L_over_H, l_tol);
+    // Cohesion itself scales with gamma H.
+    EXPECT_REL_NEAR(rc.failures[k].cohesion_Pa / ra.failures[k].cohesion_Pa, (123.4 * 17.5e3) / (40.0 * 20e3), c_tol);
+  }
+}
+
+TEST(Sequence, DimensionlessResultsDoNotDependOnHeightOrUnitWeight) {
+  check_invariance(SearchOptions{}, 1e-6, 1e-5);  // default tolerances
+  SearchOptions tight;
+  tight.optimizer.local_xtol_rel = 1e-12;
+  tight.optimizer.local_ftol_rel = 0.0;
+  tight.optimizer.local_max_evaluations = 3000;
+  check_invariance(tight, 1e-7, 1e-7);
+}
+
+TEST(Sequence, ProfileTendsTowardsThePhiAngleAsCohesionFalls) {
+  // Run until the blocks become negligible; the slope from toe to crest flattens from 90 deg
+  // towards phi = 34 deg and ends within a few degrees of it, while c/(gamma H) -> 0.
+  SequenceScene s;
+  s.height_m = 1.0;
+  s.failures = 200;
+  s.min_block_area_over_H2 = 1e-5;
+  const SequenceResult r = run_failure_sequence(s);
+  EXPECT_EQ(r.stop, StopReason::block_too_small) << r.stop_message;
+  check_sequence(r);
+  ASSERT_GT(r.failures.size(), 15u);
+  double prev = 90.0;
+  for (const Profile& p : r.profiles) {
+    const double a = chord_angle_deg(p);
+    EXPECT_LE(a, prev + 1e-9);
+    prev = a;
+  }
+  EXPECT_LT(r.failures.back().c_over_gammaH, 0.002);
+  EXPECT_NEAR(chord_angle_deg(r.profiles.back()), 34.0, 4.0);
+  // When cohesion has dropped to ~2 % of gamma H the chord is already within 2 degrees of phi.
+  for (std::size_t k = 0; k < r.failures.size(); ++k) {
+    if (r.failures[k].c_over_gammaH < 0.005) {
+      EXPECT_NEAR(chord_angle_deg(r.profiles[k + 1]), 34.0, 4.0);
+      break;
+    }
+  }
+}
+
+TEST(Sequence, ZeroFrictionCorner) {
+  SequenceScene s;
+  s.phi_deg = 0.0;
+  s.failures = 4;
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_GE(r.failures.size(), 2u) << r.stop_message;
+  check_sequence(r);
+  EXPECT_REL_NEAR(r.failures[0].gammaH_over_c, 3.831, 1e-3);
+}
+
+TEST(Sequence, FrictionNearTheFaceAngleCorner) {
+  for (auto [phi, beta] : {std::pair{89.0, 90.0}, std::pair{33.9, 34.0}}) {
+    SequenceScene s;
+    s.phi_deg = phi;
+    s.beta_deg = beta;
+    s.failures = 4;
+    const SequenceResult r = run_failure_sequence(s);
+    SCOPED_TRACE("phi " + std::to_string(phi) + " beta " + std::to_string(beta) + ": " + r.stop_message);
+    ASSERT_GE(r.failures.size(), 1u);
+    check_sequence(r);
+    // A thin sliver along the face needs very little cohesion.
+    EXPECT_LT(r.failures[0].c_over_gammaH, 0.01);
+    if (r.failures.size() < 4u) {
+      EXPECT_NE(r.stop, StopReason::completed);
+    }
+  }
+}
+
+TEST(Sequence, VerticalCliffWithPhi45) {
+  SequenceScene s;
+  s.phi_deg = 45.0;
+  s.failures = 10;
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_EQ(r.failures.size(), 10u) << r.stop_message;
+  check_sequence(r);
+  EXPECT_LT(r.failures[0].c_over_gammaH, 0.12066);  // below the phi = 40 value of the CSV
+}
+
+TEST(Sequence, TinyBlocksLateInTheSequenceStopCleanly) {
+  SequenceScene s;
+  s.failures = 1000;
+  s.min_block_area_over_H2 = 1e-4;
+  const SequenceResult r = run_failure_sequence(s);
+  EXPECT_EQ(r.stop, StopReason::block_too_small);
+  EXPECT_NE(r.stop_message.find("block area"), std::string::npos) << r.stop_message;
+  check_sequence(r);
+  for (const FailureRecord& f : r.failures) EXPECT_GE(f.block_area_over_H2, 1e-4);
+
+  s.min_block_area_over_H2 = 0.0;
+  s.min_c_over_gammaH = 0.01;
+  const SequenceResult rc = run_failure_sequence(s);
+  EXPECT_EQ(rc.stop, StopReason::cohesion_too_small) << rc.stop_message;
+  check_sequence(rc);
+  for (const FailureRecord& f : rc.failures) EXPECT_GE(f.critical_c_over_gammaH, 0.01);
+}
+
+TEST(Sequence, SceneValidationNamesTheFieldAndRange) {
+  auto expect_bad = [](SequenceScene s, const std::string& field) {
+    try {
+      s.validate();
+      ADD_FAILURE() << "accepted bad " << field;
+    } catch (const std::invalid_argument& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind(field + " = ", 0), 0u) << msg;
+      EXPECT_NE(msg.find("must be"), std::string::npos) << msg;
+    }
+  };
+  SequenceScene s;
+  s.phi_deg = 90.0;
+  expect_bad(s, "phi_deg");
+  s = {};
+  s.phi_deg = -1.0;
+  expect_bad(s, "phi_deg");
+  s = {};
+  s.phi_deg = std::nan("");
+  expect_bad(s, "phi_deg");
+  s = {};
+  s.beta_deg = 34.0;  // not steeper than phi = 34
+  expect_bad(s, "beta_deg");
+  s = {};
+  s.beta_deg = 91.0;
+  expect_bad(s, "beta_deg");
+  s = {};
+  s.height_m = 0.0;
+  expect_bad(s, "height_m");
+  s = {};
+  s.height_m = std::numeric_limits<double>::infinity();
+  expect_bad(s, "height_m");
+  s = {};
+  s.unit_weight_N_per_m3 = -20.0;
+  expect_bad(s, "unit_weight_N_per_m3");
+  s = {};
+  s.failures = 0;
+  expect_bad(s, "failures");
+  s = {};
+  s.search.max_span_rad = 3.5;
+  expect_bad(s, "search.max_span_rad");
+  EXPECT_THROW(run_failure_sequence(s), std::invalid_argument);
+  EXPECT_EQ(to_string(StopReason::block_too_small), "block_too_small");
+}
+
+}  // namespace
+}  // namespace demla::la
