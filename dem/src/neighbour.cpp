@@ -71,25 +71,38 @@ void build_grid(const State& s, Grid& g) {
   for (std::uint32_t p = 0; p < n; ++p) g.items[fill[g.cell_of[p]]++] = p;
 }
 
-// Calls f(j) for every j > i within r_i + r_j + skin of disc i, cells in a fixed order.
-template <class F>
-inline void for_candidates(const ParticleStore& P, const Grid& g, double skin, std::uint32_t i, F&& f) {
+// Appends to out every j > i within r_i + r_j + skin of disc i (cells in a fixed order),
+// without data-dependent branches in the inner loop (the j > i and distance tests would
+// mispredict about half the time): every item is written, the cursor advances on a match.
+inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, std::uint32_t i,
+                           std::vector<std::uint32_t>& out) {
   const double xi = P.x_m[i], yi = P.y_m[i], ri = P.radius_m[i] + skin;
   const std::uint32_t c = g.cell_of[i];
   const std::uint32_t cx = c % g.nx, cy = c / g.nx;
   const std::uint32_t y_lo = cy > 0 ? cy - 1 : 0, y_hi = std::min(cy + 1, g.ny - 1);
   const std::uint32_t x_lo = cx > 0 ? cx - 1 : 0, x_hi = std::min(cx + 1, g.nx - 1);
+  std::size_t room = 0;
   for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
-    for (std::uint32_t xx = x_lo; xx <= x_hi; ++xx) {
-      const std::uint32_t cc = yy * g.nx + xx;
-      for (std::uint32_t k = g.cell_start[cc]; k < g.cell_start[cc + 1]; ++k) {
-        const std::uint32_t j = g.items[k];
-        if (j <= i) continue;
-        const double dx = P.x_m[j] - xi, dy = P.y_m[j] - yi, rr = ri + P.radius_m[j];
-        if (dx * dx + dy * dy < rr * rr) f(j);
-      }
+    room += g.cell_start[yy * g.nx + x_hi + 1] - g.cell_start[yy * g.nx + x_lo];
+  }
+  const std::size_t base = out.size();
+  out.resize(base + room);
+  std::uint32_t* w = out.data() + base;
+  std::size_t k = 0;
+  const double* __restrict x = P.x_m.data();
+  const double* __restrict y = P.y_m.data();
+  const double* __restrict r = P.radius_m.data();
+  for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
+    // Cells x_lo..x_hi of a grid row are contiguous in the cell-sorted item list.
+    const std::uint32_t k0 = g.cell_start[yy * g.nx + x_lo], k1 = g.cell_start[yy * g.nx + x_hi + 1];
+    for (std::uint32_t q = k0; q < k1; ++q) {
+      const std::uint32_t j = g.items[q];
+      const double dx = x[j] - xi, dy = y[j] - yi, rr = ri + r[j];
+      w[k] = j;
+      k += static_cast<std::size_t>((j > i) & (dx * dx + dy * dy < rr * rr));
     }
   }
+  out.resize(base + k);
 }
 
 // Sorts a short row of indices (insertion sort: rows hold a handful of entries).
@@ -310,24 +323,31 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   }
   row_offsets(C.i, n, C.row_start);  // the old list's rows (it may have been edited)
 
-  // Candidate rows: count, prefix sum, fill, sort each row by j.
+  // Candidate rows in ONE scan: the discs are cut into nb contiguous blocks; each block
+  // collects its rows (sorted by j) into its own buffer. Blocks are fixed by (n, nb) only,
+  // and rows are independent of the blocking, so everything downstream is thread-count
+  // independent.
   const ParticleStore& P = s.particles;
   const double skin = s.neighbour.skin_m;
   const int nt = threads_for(scene.threads, static_cast<long>(n), 1024);
-  std::vector<std::uint32_t> cand_start(static_cast<std::size_t>(n) + 1, 0);
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
-  for (std::uint32_t i = 0; i < n; ++i) {
-    std::uint32_t cnt = 0;
-    for_candidates(P, g, skin, i, [&](std::uint32_t) { ++cnt; });
-    cand_start[i + 1] = cnt;
-  }
-  for (std::uint32_t p = 0; p < n; ++p) cand_start[p + 1] += cand_start[p];
-  std::vector<std::uint32_t> cand_j(cand_start[n]);
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
-  for (std::uint32_t i = 0; i < n; ++i) {
-    std::uint32_t k = cand_start[i];
-    for_candidates(P, g, skin, i, [&](std::uint32_t j) { cand_j[k++] = j; });
-    sort_row(cand_j.data() + cand_start[i], cand_start[i + 1] - cand_start[i]);
+  const std::uint32_t nb = static_cast<std::uint32_t>(nt);
+  auto block_lo = [n, nb](std::uint32_t b) {
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
+  };
+  std::vector<std::vector<std::uint32_t>> cand(nb);
+  std::vector<std::uint32_t> cand_count(n);  // candidates of row i
+  const double per_disc = n > 0 ? 1.25 * static_cast<double>(C.size()) / n + 0.5 : 2.0;
+  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
+  for (std::uint32_t b = 0; b < nb; ++b) {
+    const std::uint32_t lo = block_lo(b), hi = block_lo(b + 1);
+    std::vector<std::uint32_t>& v = cand[b];
+    v.reserve(static_cast<std::size_t>(per_disc * (hi - lo)) + 64);
+    for (std::uint32_t i = lo; i < hi; ++i) {
+      const std::size_t s0 = v.size();
+      row_candidates(P, g, skin, i, v);
+      cand_count[i] = static_cast<std::uint32_t>(v.size() - s0);
+      sort_row(v.data() + s0, static_cast<std::uint32_t>(v.size() - s0));
+    }
   }
   release(g.cell_of);
   release(g.items);
@@ -336,13 +356,12 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   // Merge row by row with the old list (sorted by (i, j)): the union of the candidates and
   // the old intact bonded pairs; history (fs, bond, cohesion) copied for pairs in both.
   const std::vector<std::uint32_t>& orow = C.row_start;
-  auto merge_row = [&](std::uint32_t i, auto&& emit) {
-    std::uint32_t a = cand_start[i];
-    const std::uint32_t ae = cand_start[i + 1];
+  auto merge_row = [&](std::uint32_t i, const std::uint32_t* cj_row, std::uint32_t nrow, auto&& emit) {
+    std::uint32_t a = 0;
     std::uint32_t o = orow[i];
     const std::uint32_t oe = orow[i + 1];
-    while (a < ae || o < oe) {
-      const std::uint32_t ja = a < ae ? cand_j[a] : std::numeric_limits<std::uint32_t>::max();
+    while (a < nrow || o < oe) {
+      const std::uint32_t ja = a < nrow ? cj_row[a] : std::numeric_limits<std::uint32_t>::max();
       const std::uint32_t jo = o < oe ? C.j[o] : std::numeric_limits<std::uint32_t>::max();
       if (ja < jo) {
         emit(ja, std::numeric_limits<std::uint32_t>::max());
@@ -358,11 +377,15 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
     }
   };
   std::vector<std::uint32_t> new_start(static_cast<std::size_t>(n) + 1, 0);
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
-  for (std::uint32_t i = 0; i < n; ++i) {
-    std::uint32_t cnt = 0;
-    merge_row(i, [&](std::uint32_t, std::uint32_t) { ++cnt; });
-    new_start[i + 1] = cnt;
+  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
+  for (std::uint32_t b = 0; b < nb; ++b) {
+    const std::uint32_t* row = cand[b].data();
+    for (std::uint32_t i = block_lo(b); i < block_lo(b + 1); ++i) {
+      std::uint32_t cnt = 0;
+      merge_row(i, row, cand_count[i], [&](std::uint32_t, std::uint32_t) { ++cnt; });
+      new_start[i + 1] = cnt;
+      row += cand_count[i];
+    }
   }
   for (std::uint32_t p = 0; p < n; ++p) new_start[p + 1] += new_start[p];
   const std::uint32_t nc = new_start[n];
@@ -370,30 +393,34 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   std::vector<double> nfs(nc);
   std::vector<std::uint8_t> nbond(bonds ? nc : 0);
   std::vector<double> ncoh(bonds ? nc : 0);
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
-  for (std::uint32_t i = 0; i < n; ++i) {
-    std::uint32_t k = new_start[i];
-    merge_row(i, [&](std::uint32_t j, std::uint32_t o) {
-      ni[k] = i;
-      nj[k] = j;
-      if (o != std::numeric_limits<std::uint32_t>::max()) {
-        nfs[k] = C.fs_N[o];
-        if (bonds) {
-          nbond[k] = C.bond[o];
-          ncoh[k] = C.cohesion_N[o];
+  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
+  for (std::uint32_t b = 0; b < nb; ++b) {
+    const std::uint32_t* row = cand[b].data();
+    for (std::uint32_t i = block_lo(b); i < block_lo(b + 1); ++i) {
+      std::uint32_t k = new_start[i];
+      merge_row(i, row, cand_count[i], [&](std::uint32_t j, std::uint32_t o) {
+        ni[k] = i;
+        nj[k] = j;
+        if (o != std::numeric_limits<std::uint32_t>::max()) {
+          nfs[k] = C.fs_N[o];
+          if (bonds) {
+            nbond[k] = C.bond[o];
+            ncoh[k] = C.cohesion_N[o];
+          }
+        } else {
+          nfs[k] = 0.0;
+          if (bonds) {
+            nbond[k] = 0;
+            ncoh[k] = 0.0;
+          }
         }
-      } else {
-        nfs[k] = 0.0;
-        if (bonds) {
-          nbond[k] = 0;
-          ncoh[k] = 0.0;
-        }
-      }
-      ++k;
-    });
+        ++k;
+      });
+      row += cand_count[i];
+    }
   }
-  release(cand_j);
-  release(cand_start);
+  std::vector<std::vector<std::uint32_t>>().swap(cand);
+  release(cand_count);
   C.i.swap(ni);
   C.j.swap(nj);
   C.fs_N.swap(nfs);
