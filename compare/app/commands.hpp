@@ -11,5 +11,6 @@ struct CommandError : std::runtime_error {
 };
 
 void add_dem_command(CLI::App& app);  // cmd_dem.cpp: demla dem run SCENE.toml ...
+void add_bound_command(CLI::App& app);  // cmd_bound.cpp: demla bound --phi-deg PHI ...
 
 }  // namespace demla::app

@@ -12,6 +12,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", DEMLA_VERSION);
   app.require_subcommand(1);
   demla::app::add_dem_command(app);
+  demla::app::add_bound_command(app);
+  // One line per parse error (CLI11's default adds a second "Run with --help" line).
+  app.failure_message([](const CLI::App*, const CLI::Error& e) { return std::string(e.what()) + "\n"; });
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,352 @@
+// `demla bound --phi-deg PHI [--beta-deg 90] [--height-m H] [--unit-weight-kN-m3 G]
+//              [--failures N] [--json] [--out DIR]`:
+// the standalone log-spiral upper-bound calculator. It computes the first failure of a
+// straight slope and, with --failures N, the successive failures under uniform weathering
+// with strong erosion (demla::la::run_failure_sequence).
+//
+// Output: a table on stdout, or with --json one JSON object (key "failures": one object per
+// failure in order). --out DIR writes DIR/bound.json (the same object), DIR/bound.csv, and a
+// figure of the successive profiles and spirals like the paper's figure 19 (bound.png,
+// bound.svg, from bound.gp and its .dat files, via gnuplot; without gnuplot one line says so
+// and the JSON/CSV stay). Bad input: one line naming the option and its range, non-zero exit.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "demla/la/sequence.hpp"
+
+namespace demla::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr double deg = std::numbers::pi / 180.0;
+
+struct BoundOptions {
+  double phi_deg = std::numeric_limits<double>::quiet_NaN();
+  double beta_deg = 90.0;
+  std::optional<double> height_m;
+  std::optional<double> unit_weight_kN_m3;
+  int failures = 1;
+  bool json = false;
+  std::string out;
+};
+
+std::string fmt_g(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// A finite number in a range with open or closed ends; the message names the range, so
+// "nan", "abc" and out-of-range values all get the same one-line answer.
+CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open) {
+  const std::string range = std::string(lo_open ? "(" : "[") + fmt_g(lo) + ", " +
+                            (std::isinf(hi) ? std::string("inf") : fmt_g(hi)) + (hi_open ? ")" : "]");
+  return CLI::Validator(
+      [=](std::string& s) -> std::string {
+        const std::string msg = "value '" + s + "' is not a finite number in " + range;
+        std::size_t used = 0;
+        double v = 0.0;
+        try {
+          v = std::stod(s, &used);
+        } catch (const std::exception&) {
+          return msg;
+        }
+        if (used != s.size() || !std::isfinite(v)) return msg;
+        if (lo_open ? !(v > lo) : !(v >= lo)) return msg;
+        if (hi_open ? !(v < hi) : !(v <= hi)) return msg;
+        return {};
+      },
+      "NUMBER in " + range);
+}
+
+CLI::Validator integer_in(int lo, int hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& s) -> std::string {
+        const std::string msg = "value '" + s + "' is not an integer in " + range;
+        std::size_t used = 0;
+        long v = 0;
+        try {
+          v = std::stol(s, &used);
+        } catch (const std::exception&) {
+          return msg;
+        }
+        if (used != s.size() || v < lo || v > hi) return msg;
+        return {};
+      },
+      "INT in " + range);
+}
+
+json xy(const la::Vec2& p, double scale) { return json::array({p.x() / scale, p.y() / scale}); }
+
+json pass_json(const la::OptimizerPass& p) {
+  return {{"algorithm", p.algorithm}, {"status", p.status}, {"status_code", p.status_code},
+          {"evaluations", p.evaluations}};
+}
+
+// Where the lower exit sits: at the toe, up the face, or in front of the toe.
+std::string lower_exit_kind(const la::Profile& before, const la::Mechanism& m) {
+  if (m.lower_exit.piece < before.toe_piece()) return "in_front_of_toe";
+  if ((m.lower_exit.point_m - before.toe_m()).norm() <= 1e-9 * before.height_m()) return "toe";
+  return "face";
+}
+
+json to_json(const BoundOptions& o, const la::SequenceScene& scene, const la::SequenceResult& r) {
+  const bool dimensional = o.height_m && o.unit_weight_kN_m3;
+  const double h = scene.height_m;
+  json inputs = {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"failures_requested", o.failures}};
+  inputs["height_m"] = o.height_m ? json(*o.height_m) : json(nullptr);
+  inputs["unit_weight_kN_m3"] = o.unit_weight_kN_m3 ? json(*o.unit_weight_kN_m3) : json(nullptr);
+  const auto& so = scene.search;
+  json optimizer = {{"global_algorithm", so.optimizer.global_algorithm},
+                    {"global_max_evaluations", so.optimizer.global_max_evaluations},
+                    {"toe_global_evaluations", so.toe_global_evaluations},
+                    {"local_algorithm", so.optimizer.local_algorithm},
+                    {"local_max_evaluations", so.optimizer.local_max_evaluations},
+                    {"local_xtol_rel", so.optimizer.local_xtol_rel},
+                    {"local_ftol_rel", so.optimizer.local_ftol_rel}};
+  json failures = json::array();
+  json notes = json::array();
+  for (const la::FailureRecord& f : r.failures) {
+    const la::Mechanism& m = f.mechanism;
+    const la::Profile& before = r.profiles[static_cast<std::size_t>(f.index - 1)];
+    json mech = {{"centre_over_H", xy(m.spiral.centre_m, h)},
+                 {"r0_over_H", m.spiral.r0_m / h},
+                 {"theta0_deg", m.theta0_rad / deg},
+                 {"thetah_deg", m.thetah_rad / deg},
+                 {"tan_phi", m.spiral.tan_phi},
+                 {"upper_exit_over_H", xy(m.upper_exit.point_m, h)},
+                 {"lower_exit_over_H", xy(m.lower_exit.point_m, h)},
+                 {"lower_exit_at", lower_exit_kind(before, m)}};
+    if (o.height_m) {
+      mech["centre_m"] = xy(m.spiral.centre_m, 1.0);
+      mech["r0_m"] = m.spiral.r0_m;
+      mech["upper_exit_m"] = xy(m.upper_exit.point_m, 1.0);
+      mech["lower_exit_m"] = xy(m.lower_exit.point_m, 1.0);
+    }
+    json fj = {{"index", f.index},
+               {"c_over_gammaH", f.c_over_gammaH},
+               {"gammaH_over_c", f.gammaH_over_c},
+               {"critical_c_over_gammaH", f.critical_c_over_gammaH},
+               {"cascade", f.cascade},
+               {"L_over_H", f.L_over_H},
+               {"block_area_over_H2", f.block_area_over_H2},
+               {"at_search_bound", f.at_search_bound},
+               {"mechanism", mech},
+               {"search",
+                {{"pass", f.search.pass},
+                 {"global", pass_json(f.search.global.global)},
+                 {"local", pass_json(f.search.local.local)},
+                 {"evaluations_all_passes", f.evaluations}}}};
+    if (dimensional) fj["cohesion_kPa"] = f.cohesion_Pa / 1e3;
+    if (o.height_m) fj["L_m"] = f.L_over_H * h;
+    failures.push_back(fj);
+    if (f.at_search_bound)
+      notes.push_back("failure " + std::to_string(f.index) +
+                      ": the optimum lies on an outer bound of the search box; a mechanism outside it may be more "
+                      "critical");
+  }
+  return {{"command", "bound"},
+          {"inputs", inputs},
+          {"optimizer", optimizer},
+          {"failures", failures},
+          {"stop_reason", std::string(la::to_string(r.stop))},
+          {"stop_message", r.stop_message},
+          {"evaluations", r.evaluations},
+          {"wall_time_s", r.wall_time_s},
+          {"notes", notes}};
+}
+
+void print_table(const BoundOptions& o, const la::SequenceResult& r) {
+  const bool dimensional = o.height_m && o.unit_weight_kN_m3;
+  std::printf("demla bound: log-spiral upper bound, uniform weathering with strong erosion\n");
+  std::printf("  phi = %g deg, beta = %g deg", o.phi_deg, o.beta_deg);
+  if (o.height_m) std::printf(", H = %g m", *o.height_m);
+  if (o.unit_weight_kN_m3) std::printf(", gamma = %g kN/m3", *o.unit_weight_kN_m3);
+  std::printf("\n\n");
+  std::printf("  %3s  %11s  %10s  %7s", "#", "c/(gamma H)", "gamma H/c", "L/H");
+  if (dimensional) std::printf("  %9s", "c (kPa)");
+  std::printf("  %7s  %-17s  %8s  %8s  %6s\n", "cascade", "lower exit x/H,y/H", "theta0", "thetah", "evals");
+  for (const la::FailureRecord& f : r.failures) {
+    const la::Mechanism& m = f.mechanism;
+    const double h = r.scene.height_m;
+    std::printf("  %3d  %11.6f  %10.4f  %7.4f", f.index, f.c_over_gammaH, f.gammaH_over_c, f.L_over_H);
+    if (dimensional) std::printf("  %9.3f", f.cohesion_Pa / 1e3);
+    char exit_xy[40];
+    std::snprintf(exit_xy, sizeof exit_xy, "%.4f,%.4f", m.lower_exit.point_m.x() / h, m.lower_exit.point_m.y() / h);
+    std::printf("  %7s  %-17s  %8.3f  %8.3f  %6d%s\n", f.cascade ? "yes" : "no", exit_xy, m.theta0_rad / deg,
+                m.thetah_rad / deg, f.evaluations, f.at_search_bound ? "  (at search bound)" : "");
+  }
+  std::printf("\n  stop: %s (%s); %.1f ms, %d evaluations\n", std::string(la::to_string(r.stop)).c_str(),
+              r.stop_message.c_str(), r.wall_time_s * 1e3, r.evaluations);
+}
+
+void write_csv(const fs::path& file, const BoundOptions& o, const la::SequenceResult& r) {
+  std::ofstream out(file);
+  if (!out) throw CommandError("cannot write " + file.string());
+  const bool dimensional = o.height_m && o.unit_weight_kN_m3;
+  const double h = r.scene.height_m;
+  out << "index,c_over_gammaH,gammaH_over_c,critical_c_over_gammaH,cascade,L_over_H,cohesion_kPa,"
+         "block_area_over_H2,centre_x_over_H,centre_y_over_H,r0_over_H,theta0_deg,thetah_deg,"
+         "lower_exit_x_over_H,lower_exit_y_over_H,upper_exit_x_over_H,at_search_bound,evaluations,"
+         "global_status,local_status\n";
+  out.precision(10);
+  for (const la::FailureRecord& f : r.failures) {
+    const la::Mechanism& m = f.mechanism;
+    out << f.index << ',' << f.c_over_gammaH << ',' << f.gammaH_over_c << ',' << f.critical_c_over_gammaH << ','
+        << (f.cascade ? 1 : 0) << ',' << f.L_over_H << ',';
+    if (dimensional) out << f.cohesion_Pa / 1e3;
+    out << ',' << f.block_area_over_H2 << ',' << m.spiral.centre_m.x() / h << ',' << m.spiral.centre_m.y() / h << ','
+        << m.spiral.r0_m / h << ',' << m.theta0_rad / deg << ',' << m.thetah_rad / deg << ','
+        << m.lower_exit.point_m.x() / h << ',' << m.lower_exit.point_m.y() / h << ','
+        << m.upper_exit.point_m.x() / h << ',' << (f.at_search_bound ? 1 : 0) << ',' << f.evaluations << ','
+        << f.search.global.global.status << ',' << f.search.local.local.status << '\n';
+  }
+  if (!out) throw CommandError("error writing " + file.string());
+}
+
+// Data files and the gnuplot script of the figure; returns false when gnuplot is missing.
+bool write_figure(const fs::path& dir, const BoundOptions& o, const la::SequenceResult& r) {
+  const double h = r.scene.height_m;
+  const la::Profile& last = r.profiles.back();
+  const double x_lo = std::min(-0.2, last.toe_m().x() / h - 0.2);
+  const double x_hi = last.crest_m().x() / h + 0.4;
+  double y_lo = -0.05;
+  auto clip = [&](const la::Vec2& p) { return p.x() / h >= x_lo && p.x() / h <= x_hi; };
+  {
+    std::ofstream out(dir / "bound_profiles.dat");
+    out << "# x/H y/H; one block per profile (index 0 intact, k after failure k)\n";
+    for (const la::Profile& p : r.profiles) {
+      for (const la::Vec2& q : p.sample(0.005)) {
+        if (!clip(q)) continue;
+        out << q.x() / h << ' ' << q.y() / h << '\n';
+        y_lo = std::min(y_lo, q.y() / h - 0.05);
+      }
+      out << "\n\n";
+    }
+  }
+  {
+    std::ofstream out(dir / "bound_spirals.dat");
+    out << "# x/H y/H; one block per failure spiral, upper exit to lower exit\n";
+    for (const la::FailureRecord& f : r.failures) {
+      const la::Mechanism& m = f.mechanism;
+      const int n = 200;
+      for (int i = 0; i <= n; ++i) {
+        const la::Vec2 q = m.spiral.point_m(m.theta0_rad + (m.thetah_rad - m.theta0_rad) * i / n);
+        out << q.x() / h << ' ' << q.y() / h << '\n';
+      }
+      out << "\n\n";
+    }
+  }
+  const std::size_t last_index = r.profiles.size() - 1;
+  {
+    std::ofstream gp(dir / "bound.gp");
+    gp << "# Successive failures by the log-spiral upper bound (cf. Utili & Nova 2008, figure 19).\n"
+       << "# Run in this folder: gnuplot bound.gp\n"
+       << "phi = " << o.phi_deg << "\n"
+       << "set title sprintf('Log-spiral upper bound, uniform weathering, strong erosion: phi = %g deg, beta = "
+       << o.beta_deg << " deg, " << r.failures.size() << " failures', phi)\n"
+       << "set xlabel 'x / H'\nset ylabel 'y / H'\nset size ratio -1\nset key bottom right\n"
+       << "set xrange [" << x_lo << ":" << x_hi << "]\nset yrange [" << y_lo << ":1.15]\n"
+       << "set grid lc rgb '#e0e0e0'\n"
+       << "plot 'bound_spirals.dat' using 1:2 with lines lc rgb '#909090' lw 1 title 'failure spirals', \\\n"
+       << "     'bound_profiles.dat' index 0 using 1:2 with lines lc rgb '#606060' dt 2 lw 1 title 'intact slope', \\\n"
+       << "     'bound_profiles.dat' index " << last_index
+       << " using 1:2 with lines lc rgb 'black' lw 2.5 title 'final profile', \\\n"
+       << "     (x >= 0 && x * tan(phi * pi / 180) <= 1 ? x * tan(phi * pi / 180) : 1/0) with lines lc rgb "
+          "'#3070c0' dt 4 title 'angle phi from the toe'\n";
+  }
+  {
+    std::ofstream gp(dir / "bound_render.gp");
+    gp << "# Renders bound.gp to PNG and SVG.\n"
+       << "set terminal pngcairo size 1200,700 enhanced font 'sans,11'\nset output 'bound.png'\nload 'bound.gp'\n"
+       << "set terminal svg size 1200,700 enhanced font 'sans,11'\nset output 'bound.svg'\nreplot\nset output\n";
+  }
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) return false;
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot bound_render.gp > bound_gnuplot.log 2>&1";
+  if (std::system(cmd.c_str()) != 0) throw CommandError("gnuplot failed; see " + (dir / "bound_gnuplot.log").string());
+  return true;
+}
+
+void run_bound(const BoundOptions& o) {
+  // Cross-field check the validators cannot do alone.
+  if (!(o.beta_deg > o.phi_deg))
+    throw CLI::ValidationError("--beta-deg", "value " + fmt_g(o.beta_deg) + " must be steeper than --phi-deg " +
+                                                 fmt_g(o.phi_deg) + ": in (" + fmt_g(o.phi_deg) + ", 90]");
+  la::SequenceScene scene;
+  scene.phi_deg = o.phi_deg;
+  scene.beta_deg = o.beta_deg;
+  scene.height_m = o.height_m.value_or(1.0);  // without H the geometry is in units of H
+  scene.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
+  scene.failures = o.failures;
+  try {
+    scene.validate();
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(std::string("invalid input: ") + e.what());
+  }
+  const la::SequenceResult r = la::run_failure_sequence(scene);
+  const json j = to_json(o, scene, r);
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    print_table(o, r);
+  }
+  if (!o.out.empty()) {
+    const fs::path dir(o.out);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw CommandError("cannot create " + dir.string() + ": " + ec.message());
+    {
+      std::ofstream out(dir / "bound.json");
+      out << j.dump(2) << '\n';
+      if (!out) throw CommandError("error writing " + (dir / "bound.json").string());
+    }
+    write_csv(dir / "bound.csv", o, r);
+    const bool fig = write_figure(dir, o, r);
+    if (!fig) std::fprintf(stderr, "demla bound: gnuplot not found; wrote bound.json and bound.csv, no figure\n");
+    if (!o.json) {
+      std::printf("  wrote %s/bound.json, bound.csv%s\n", dir.string().c_str(),
+                  fig ? ", bound.png, bound.svg (bound.gp)" : "");
+    }
+  }
+  if (r.stop != la::StopReason::completed && !o.json) {
+    std::fprintf(stderr, "demla bound: stopped after %zu of %d failures: %s\n", r.failures.size(), o.failures,
+                 r.stop_message.c_str());
+  }
+}
+
+}  // namespace
+
+void add_bound_command(CLI::App& app) {
+  auto opts = std::make_shared<BoundOptions>();
+  CLI::App* sub = app.add_subcommand("bound", "Log-spiral upper bound of a slope and its successive failures");
+  sub->add_option("--phi-deg", opts->phi_deg, "Friction angle (deg)")->required()->check(finite_in(0, false, 90, true));
+  sub->add_option("--beta-deg", opts->beta_deg, "Face angle (deg), steeper than phi")
+      ->capture_default_str()
+      ->check(finite_in(0, true, 90, false));
+  sub->add_option("--height-m", opts->height_m, "Cliff height H (m): with the unit weight, gives c in kPa")
+      ->check(finite_in(0, true, std::numeric_limits<double>::infinity(), true));
+  sub->add_option("--unit-weight-kN-m3", opts->unit_weight_kN_m3, "Unit weight gamma (kN/m3)")
+      ->check(finite_in(0, true, std::numeric_limits<double>::infinity(), true));
+  sub->add_option("--failures", opts->failures, "Number of successive failures")
+      ->capture_default_str()
+      ->check(integer_in(1, 1000));
+  sub->add_flag("--json", opts->json, "Print one JSON object instead of the table");
+  sub->add_option("--out", opts->out, "Folder for bound.json, bound.csv and the figure (PNG, SVG)");
+  sub->callback([opts]() { run_bound(*opts); });
+}
+
+}  // namespace demla::app
