@@ -4,3 +4,8 @@ find_package(benchmark QUIET)
 # DEM step loop: ns per particle-step per component, 1 and 2 threads; bytes per disc at 1e6.
 add_executable(demla_bench_dem_step dem_step.cpp)
 target_link_libraries(demla_bench_dem_step PRIVATE demla::dem demla::options)
+
+# Limit analysis: the paper's 10-failure sequence under several optimiser settings (errors
+# against a tight reference, evaluations, wall times).
+add_executable(demla_bench_la la_sequence.cpp)
+target_link_libraries(demla_bench_la PRIVATE demla::la demla::options)
