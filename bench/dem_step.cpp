@@ -5,11 +5,15 @@
 // 2. From that bed, runs the same number of steps with the same dt for: the base scene
 //    (gravity + walls + friction), then bonds, local damping and free rotation switched on
 //    one at a time, on 1 and 2 threads; prints ns per particle-step and the 2-thread speed-up.
-// 3. In a child process (its own peak RSS): the bed tiled to about 1e6 discs, run with
+// 3. In a child process (its own peak RSS; started with posix_spawn, not fork, because the
+//    OpenMP runtime does not survive a fork): the bed tiled to about 1e6 discs, run with
 //    neighbour rebuilds and a re-sort; prints the peak resident memory per disc (VmHWM from
 //    /proc/self/status, reset by /proc/self/clear_refs after set-up) and ns per particle-step.
+// Each timing is the best of --repeat runs (the machine may be shared); the load average is
+// printed before and after.
 //
-// Usage: demla_bench_dem_step [--n N] [--steps S] [--big N_BIG] [--no-big]
+// Usage: demla_bench_dem_step [--n N] [--steps S] [--repeat R] [--big N_BIG] [--no-big]
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,6 +24,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -46,6 +51,13 @@ long status_kb(const char* key) {
   return -1;
 }
 
+std::string loadavg() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
 bool reset_peak_rss() {
   std::ofstream f("/proc/self/clear_refs");
   f << "5";
@@ -68,27 +80,74 @@ struct Variant {
   bool bonds, damping, rotation;
 };
 
-// ns per particle-step of `steps` steps of `scene` started from the bed's discs.
-double time_variant(const Scene& scene, std::uint64_t steps, std::uint32_t* contacts_out) {
-  State st = make_state(scene);
-  if (scene.bonds) bond_contacts(scene, st, scene.bonds->cohesion_N);
-  const RunResult warm = run(scene, st, after_steps(st, std::max<std::uint64_t>(steps / 10, 10)));
-  if (is_trouble(warm.status)) {
-    std::fprintf(stderr, "warm-up failed: %s\n", warm.message.c_str());
-    std::exit(1);
+// ns per particle-step of `steps` steps of `scene` started from the bed's discs (positions
+// only, no contact history: as a peer code reading the same data file), best of `repeat`.
+double time_variant(const Scene& scene, std::uint64_t steps, int repeat, std::uint32_t* contacts_out) {
+  double best = 1e300;
+  for (int rep = 0; rep < repeat; ++rep) {
+    State st = make_state(scene);
+    if (scene.bonds) bond_contacts(scene, st, scene.bonds->cohesion_N);
+    const RunResult warm = run(scene, st, after_steps(st, std::max<std::uint64_t>(steps / 10, 10)));
+    if (is_trouble(warm.status)) {
+      std::fprintf(stderr, "warm-up failed: %s\n", warm.message.c_str());
+      std::exit(1);
+    }
+    const double t0 = now_s();
+    for (std::uint64_t k = 0; k < steps; ++k) step(scene, st);
+    const double t1 = now_s();
+    best = std::min(best, (t1 - t0) * 1e9 / (static_cast<double>(steps) * st.particles.size()));
+    if (contacts_out) *contacts_out = compute_monitors(scene, st).contacts_active;
   }
-  const double t0 = now_s();
-  for (std::uint64_t k = 0; k < steps; ++k) step(scene, st);
-  const double t1 = now_s();
-  if (contacts_out) *contacts_out = compute_monitors(scene, st).contacts_active;
-  return (t1 - t0) * 1e9 / (static_cast<double>(steps) * st.particles.size());
+  return best;
 }
 
-int big_child(const Bed& bed, std::uint32_t n_big, double dt) {
-  // Tile the settled bed side by side (copies do not overlap: each keeps its own width).
-  const Scene& base = bed.scene;
-  const double width = base.walls[0].p1_m.x - base.walls[0].p0_m.x;
-  const std::uint32_t n0 = bed.state.particles.size();
+// The settled bed's discs and box, in a small binary file for the child process.
+void write_bed(const std::string& path, const Bed& bed) {
+  std::ofstream f(path, std::ios::binary);
+  const std::uint32_t n = bed.state.particles.size();
+  const double width = bed.scene.walls[0].p1_m.x, top = bed.scene.walls[1].p0_m.y;
+  f.write(reinterpret_cast<const char*>(&n), sizeof n);
+  f.write(reinterpret_cast<const char*>(&width), sizeof width);
+  f.write(reinterpret_cast<const char*>(&top), sizeof top);
+  for (const auto* v : {&bed.state.particles.x_m, &bed.state.particles.y_m, &bed.state.particles.radius_m}) {
+    f.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
+  }
+}
+
+// Reads a bed written by write_bed() for the same spec (count); false if absent or different.
+bool read_bed(const std::string& path, const BedSpec& spec, Bed& bed) {
+  std::ifstream f(path, std::ios::binary);
+  std::uint32_t n = 0;
+  double width = 0.0, top = 0.0;
+  f.read(reinterpret_cast<char*>(&n), sizeof n);
+  f.read(reinterpret_cast<char*>(&width), sizeof width);
+  f.read(reinterpret_cast<char*>(&top), sizeof top);
+  if (!f || n != spec.count) return false;
+  bed.scene = bed_scene(spec, width, top);
+  for (auto* v : {&bed.scene.particles.x_m, &bed.scene.particles.y_m, &bed.scene.particles.radius_m}) {
+    v->resize(n);
+    f.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
+  }
+  if (!f) return false;
+  bed.state = make_state(bed.scene);
+  return true;
+}
+
+int big_child(const std::string& path, std::uint32_t n_big, double dt) {
+  // Read the settled bed, tile it side by side (copies do not overlap: each keeps its width).
+  std::ifstream f(path, std::ios::binary);
+  std::uint32_t n0 = 0;
+  double width = 0.0, top = 0.0;
+  f.read(reinterpret_cast<char*>(&n0), sizeof n0);
+  f.read(reinterpret_cast<char*>(&width), sizeof width);
+  f.read(reinterpret_cast<char*>(&top), sizeof top);
+  std::vector<double> bx(n0), by(n0), br(n0);
+  for (auto* v : {&bx, &by, &br}) f.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n0 * sizeof(double)));
+  if (!f) {
+    std::fprintf(stderr, "cannot read %s\n", path.c_str());
+    return 1;
+  }
+  const Scene base = bed_scene(BedSpec{}, width, top);
   const std::uint32_t copies = (n_big + n0 - 1) / n0;
   Scene sc = base;
   sc.particles = ParticleInit{};
@@ -98,12 +157,15 @@ int big_child(const Bed& bed, std::uint32_t n_big, double dt) {
   double ymax = 0.0;
   for (std::uint32_t k = 0; k < copies; ++k) {
     for (std::uint32_t p = 0; p < n0; ++p) {
-      sc.particles.x_m.push_back(bed.state.particles.x_m[p] + k * width * 1.001);
-      sc.particles.y_m.push_back(bed.state.particles.y_m[p]);
-      sc.particles.radius_m.push_back(bed.state.particles.radius_m[p]);
-      ymax = std::max(ymax, bed.state.particles.y_m[p]);
+      sc.particles.x_m.push_back(bx[p] + k * width * 1.001);
+      sc.particles.y_m.push_back(by[p]);
+      sc.particles.radius_m.push_back(br[p]);
+      ymax = std::max(ymax, by[p]);
     }
   }
+  std::vector<double>().swap(bx);
+  std::vector<double>().swap(by);
+  std::vector<double>().swap(br);
   const double total_w = copies * width * 1.001;
   sc.walls[0].p1_m.x = total_w;
   sc.walls[2].p0_m.x = total_w;
@@ -151,28 +213,52 @@ int big_child(const Bed& bed, std::uint32_t n_big, double dt) {
 int main(int argc, char** argv) {
   std::uint32_t n = 20000, n_big = 1000000;
   std::uint64_t steps = 2000;
+  int repeat = 3;
   bool big = true;
   for (int a = 1; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--big-child") && a + 3 < argc) {  // internal: the 1e6 child
+      return big_child(argv[a + 1], static_cast<std::uint32_t>(std::atol(argv[a + 2])), std::atof(argv[a + 3]));
+    }
     if (!std::strcmp(argv[a], "--n") && a + 1 < argc) n = static_cast<std::uint32_t>(std::atol(argv[++a]));
     else if (!std::strcmp(argv[a], "--steps") && a + 1 < argc) steps = static_cast<std::uint64_t>(std::atoll(argv[++a]));
+    else if (!std::strcmp(argv[a], "--repeat") && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else if (!std::strcmp(argv[a], "--big") && a + 1 < argc) n_big = static_cast<std::uint32_t>(std::atol(argv[++a]));
     else if (!std::strcmp(argv[a], "--no-big")) big = false;
     else {
-      std::fprintf(stderr, "usage: %s [--n N] [--steps S] [--big N_BIG] [--no-big]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--n N] [--steps S] [--repeat R] [--big N_BIG] [--no-big]\n", argv[0]);
       return 2;
     }
   }
+  std::printf("load average at start: %s (2 cores; figures are best of %d runs)\n", loadavg().c_str(), repeat);
+  // The bed is settled WITH free rotation, so that every variant (rotation locked or free)
+  // starts from a configuration in equilibrium; it is cached next to the executable.
   BedSpec spec;
   spec.count = n;
   spec.threads = 2;
+  spec.free_rotation = true;
+  char exe[4096] = {0};
+  const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  std::string dir = len > 0 ? std::string(exe, static_cast<std::size_t>(len)) : std::string("./x");
+  dir = dir.substr(0, dir.find_last_of('/'));
+  const std::string cache = dir + "/dem_step_bed_n" + std::to_string(n) + "_seed" + std::to_string(spec.seed) + ".bin";
+  Bed bed;
   const double t0 = now_s();
-  Bed bed = make_settled_bed(spec);
-  const double t1 = now_s();
-  std::printf("settled bed: %u discs, radii [%g, %g] m, kn = ks = %g N/m, tan_phi_mu = %g; settled in %llu steps "
-              "(%.1f s, unbalanced-force ratio %.2g, %s)\n",
-              bed.state.particles.size(), spec.r_min_m, spec.r_max_m, spec.k_normal_N_per_m, spec.tan_phi_mu,
-              static_cast<unsigned long long>(bed.settle_steps), t1 - t0, bed.settle_ratio_reached,
-              to_string(bed.settle_status));
+  if (!read_bed(cache, spec, bed)) {
+    bed = make_settled_bed(spec);
+    std::printf("settled bed: %u discs, radii [%g, %g] m, kn = ks = %g N/m, tan_phi_mu = %g, free rotation; settled "
+                "in %llu steps (%.1f s, unbalanced-force ratio %.2g, %s); cached in %s\n",
+                bed.state.particles.size(), spec.r_min_m, spec.r_max_m, spec.k_normal_N_per_m, spec.tan_phi_mu,
+                static_cast<unsigned long long>(bed.settle_steps), now_s() - t0, bed.settle_ratio_reached,
+                to_string(bed.settle_status), cache.c_str());
+    write_bed(cache, bed);
+  } else {
+    std::printf("settled bed: %u discs, radii [%g, %g] m, kn = ks = %g N/m, tan_phi_mu = %g, free rotation; read from "
+                "%s\n",
+                bed.state.particles.size(), spec.r_min_m, spec.r_max_m, spec.k_normal_N_per_m, spec.tan_phi_mu,
+                cache.c_str());
+  }
+  bed.scene.free_rotation = false;  // the base scene locks rotation (the paper's choice)
+  conform_state(bed.scene, bed.state);
 
   // One dt for every variant: half the smallest critical step over the variants (rotation
   // has the smallest), so the variants differ only by the work per step.
@@ -180,8 +266,8 @@ int main(int argc, char** argv) {
   rot.free_rotation = true;
   const State srot = make_state(rot);
   const double dt = 0.5 * std::min(bed.state.dt_critical_s, srot.dt_critical_s);
-  std::printf("dt = %.4g s (critical: %.4g s locked rotation, %.4g s free rotation)\n", dt, bed.state.dt_critical_s,
-              srot.dt_critical_s);
+  std::printf("dt = %.4g s (critical: %.4g s locked rotation, %.4g s free rotation); %llu timed steps per run\n", dt,
+              bed.state.dt_critical_s, srot.dt_critical_s, static_cast<unsigned long long>(steps));
 
   const Variant variants[] = {
       {"base (gravity+walls+friction)", false, false, false},
@@ -194,34 +280,49 @@ int main(int argc, char** argv) {
   for (const Variant& v : variants) {
     Scene sc = bed.scene;
     sc.time_step.dt_s = dt;
-    if (v.bonds) sc.bonds = Bonds{BondModel::DF, 1.0e3, false};
+    if (v.bonds) sc.bonds = Bonds{BondModel::DF, 1.0e3, false};  // strong: none break
     if (v.damping) sc.damping = LocalDamping{0.05};
     sc.free_rotation = v.rotation;
     std::uint32_t nc = 0;
     sc.threads = 1;
-    const double t_1 = time_variant(sc, steps, &nc);
+    const double t_1 = time_variant(sc, steps, repeat, &nc);
     sc.threads = 2;
-    const double t_2 = time_variant(sc, steps, nullptr);
+    const double t_2 = time_variant(sc, steps, repeat, nullptr);
     if (&v == &variants[0]) {
       base1 = t_1;
       base2 = t_2;
     }
     std::printf("%-32s %12.2f %12.2f %10.2f %10u\n", v.name, t_1, t_2, t_1 / t_2, nc);
+    std::fflush(stdout);
   }
   std::printf("demla_ns_per_particle_step_1thread=%.2f demla_ns_per_particle_step_2threads=%.2f speedup_2threads=%.2f\n",
               base1, base2, base1 / base2);
+  std::printf("load average after the timings: %s\n", loadavg().c_str());
 
   if (big) {
-    std::fflush(stdout);
-    const pid_t pid = fork();
-    if (pid == 0) {
-      const int rc = big_child(bed, n_big, dt);
-      std::fflush(stdout);
-      _exit(rc);
+    char tmpl[] = "/tmp/demla_bench_bed_XXXXXX";
+    const int fd = mkstemp(tmpl);
+    if (fd < 0) {
+      std::fprintf(stderr, "mkstemp failed\n");
+      return 1;
     }
+    close(fd);
+    write_bed(tmpl, bed);
+    std::fflush(stdout);
+    const std::string nb = std::to_string(n_big);
+    std::ostringstream dts;
+    dts.precision(17);
+    dts << dt;
+    const std::string dt_s = dts.str();
+    char* args[] = {argv[0], const_cast<char*>("--big-child"), tmpl, const_cast<char*>(nb.c_str()),
+                    const_cast<char*>(dt_s.c_str()), nullptr};
+    pid_t pid = 0;
+    extern char** environ;
+    const int rc = posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, args, environ);
     int status = 0;
-    waitpid(pid, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (rc == 0) waitpid(pid, &status, 0);
+    std::remove(tmpl);
+    if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       std::fprintf(stderr, "big-bed child failed\n");
       return 1;
     }

@@ -216,6 +216,33 @@ Scene scene_from_state(const Scene& base, const State& s) {
   return sc;
 }
 
+Scene bed_scene(const BedSpec& b, double width, double top) {
+  Scene sc;
+  sc.name = "settled_bed";
+  sc.material.density_kg_per_m3 = b.density_kg_per_m3;
+  sc.material.k_normal_N_per_m = b.k_normal_N_per_m;
+  sc.material.k_shear_N_per_m = b.k_shear_N_per_m;
+  sc.material.tan_phi_mu = b.tan_phi_mu;
+  sc.gravity_m_per_s2 = Vec2{0.0, -b.gravity_m_per_s2};
+  sc.threads = b.threads;
+  sc.free_rotation = b.free_rotation;
+  Wall bottom;
+  bottom.name = "bottom";
+  bottom.p0_m = {0.0, 0.0};
+  bottom.p1_m = {width, 0.0};
+  Wall left;
+  left.name = "left";
+  left.p0_m = {0.0, top};
+  left.p1_m = {0.0, 0.0};
+  Wall right;
+  right.name = "right";
+  right.p0_m = {width, 0.0};
+  right.p1_m = {width, top};
+  sc.walls = {bottom, left, right};
+  sc.guards.domain = Box{-0.5 * width, -0.5 * width, 1.5 * width, 2.0 * top};
+  return sc;
+}
+
 Bed make_settled_bed(const BedSpec& b) {
   if (b.count == 0 || !(b.r_min_m > 0.0) || !(b.r_max_m >= b.r_min_m)) {
     throw std::invalid_argument("make_settled_bed: need count >= 1 and 0 < r_min_m <= r_max_m");
@@ -230,29 +257,7 @@ Bed make_settled_bed(const BedSpec& b) {
   const double width = b.width_m > 0.0 ? b.width_m : std::sqrt(solid / 0.82);
   const double loose_h = solid / (b.loose_solid_fraction * width);
 
-  Scene sc;
-  sc.name = "settled_bed";
-  sc.material.density_kg_per_m3 = b.density_kg_per_m3;
-  sc.material.k_normal_N_per_m = b.k_normal_N_per_m;
-  sc.material.k_shear_N_per_m = b.k_shear_N_per_m;
-  sc.material.tan_phi_mu = b.tan_phi_mu;
-  sc.gravity_m_per_s2 = Vec2{0.0, -b.gravity_m_per_s2};
-  sc.threads = b.threads;
-  sc.free_rotation = b.free_rotation;
-  const double top = 1.5 * loose_h;
-  Wall bottom;
-  bottom.name = "bottom";
-  bottom.p0_m = {0.0, 0.0};
-  bottom.p1_m = {width, 0.0};
-  Wall left;
-  left.name = "left";
-  left.p0_m = {0.0, top};
-  left.p1_m = {0.0, 0.0};
-  Wall right;
-  right.name = "right";
-  right.p0_m = {width, 0.0};
-  right.p1_m = {width, top};
-  sc.walls = {bottom, left, right};
+  Scene sc = bed_scene(b, width, 1.5 * loose_h);
   Generation g;
   g.box = {0.0, 0.0, width, loose_h};
   g.r_min_m = b.r_min_m;
@@ -260,7 +265,6 @@ Bed make_settled_bed(const BedSpec& b) {
   g.seed = b.seed;
   g.count = b.count;
   sc.particles.generate = g;
-  sc.guards.domain = Box{-0.5 * width, -0.5 * width, 1.5 * width, 2.0 * top};
   sc.time_step.recompute_every_steps = 1000;  // the bed stiffens as it packs
 
   Scene settle = sc;

@@ -86,4 +86,9 @@ struct Bed {
 
 Bed make_settled_bed(const BedSpec& spec);
 
+// The bed's scene without discs: material, gravity, rotation switch and the three fixed
+// walls (bottom y = 0 from x = 0 to width, left x = 0 and right x = width up to wall_top),
+// a guard domain around them. make_settled_bed() uses it; so can code that reloads a bed.
+Scene bed_scene(const BedSpec& spec, double width_m, double wall_top_m);
+
 }  // namespace demla::dem
