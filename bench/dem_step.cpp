@@ -229,13 +229,15 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress shows when piped
   std::printf("load average at start: %s (2 cores; figures are best of %d runs)\n", loadavg().c_str(), repeat);
   // The bed is settled WITH free rotation, so that every variant (rotation locked or free)
   // starts from a configuration in equilibrium; it is cached next to the executable.
   BedSpec spec;
   spec.count = n;
-  spec.threads = 2;
+  spec.threads = 1;  // settling is a one-off (cached); one thread is robust on a shared machine
   spec.free_rotation = true;
+  spec.settle_ratio = 3.0e-3;  // a bed with free rotation creeps on: 1e-3 is reached very late
   char exe[4096] = {0};
   const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
   std::string dir = len > 0 ? std::string(exe, static_cast<std::size_t>(len)) : std::string("./x");

@@ -128,18 +128,19 @@ void row_offsets(const std::vector<std::uint32_t>& ci, std::uint32_t n, std::vec
 void release(std::vector<double>& v) { std::vector<double>().swap(v); }
 void release(std::vector<std::uint32_t>& v) { std::vector<std::uint32_t>().swap(v); }
 
-// Disc-wall candidates: discs within radius + skin of a wall, sorted by (wall, disc).
+// Disc-wall candidates: discs within radius + skin of a wall, sorted by (disc, wall).
 void build_wall_candidates(State& s) {
   WallContactStore& W = s.wall_contacts;
   W.particle.clear();
   W.wall.clear();
   const ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
-  for (std::uint32_t w = 0; w < s.walls.size(); ++w) {
-    const detail::WallGeom g = detail::wall_geom(s.walls[w]);
-    for (std::uint32_t p = 0; p < n; ++p) {
+  std::vector<detail::WallGeom> geom;
+  for (const WallState& w : s.walls) geom.push_back(detail::wall_geom(w));
+  for (std::uint32_t p = 0; p < n; ++p) {
+    for (std::uint32_t w = 0; w < geom.size(); ++w) {
       double dx = 0.0, dy = 0.0;
-      if (detail::wall_gap(g, P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < s.neighbour.skin_m) {
+      if (detail::wall_gap(geom[w], P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < s.neighbour.skin_m) {
         W.particle.push_back(p);
         W.wall.push_back(w);
       }
@@ -262,13 +263,13 @@ void permute_particles(State& s, const std::vector<std::uint32_t>& new_to_old) {
     for (std::uint32_t k = 0; k < nc; ++k) t[k] = C.bond[order[k]];
     C.bond.swap(t);
   }
-  // Disc-wall candidates: remap, keep the (wall, disc) order.
+  // Disc-wall candidates: remap, restore the (disc, wall) order.
   WallContactStore& W = s.wall_contacts;
   for (std::uint32_t& p : W.particle) p = old_to_new[p];
   std::vector<std::uint32_t> wo(W.size());
   std::iota(wo.begin(), wo.end(), 0u);
   std::sort(wo.begin(), wo.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return W.wall[a] != W.wall[b] ? W.wall[a] < W.wall[b] : W.particle[a] < W.particle[b];
+    return W.particle[a] != W.particle[b] ? W.particle[a] < W.particle[b] : W.wall[a] < W.wall[b];
   });
   {
     std::vector<std::uint32_t> pp(W.size()), ww(W.size());

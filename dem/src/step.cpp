@@ -240,10 +240,12 @@ FinishParams finish_params(const Scene& scene, const State& s) {
   return fp;
 }
 
-// ---- Pass 3: gather each disc's contact forces in a fixed order (its adjacency: all its
-// contacts in increasing contact index, one loop). kFinish: also apply body force, damping
-// and the closing half kick (scenes without walls); else store the sums only.
-template <bool kRot, bool kFinish, bool kGravity, bool kDamping, bool kKick>
+// ---- Pass 3: gather each disc's forces in a fixed order: its contacts (adjacency, in
+// increasing contact index), then its wall contacts (list order), then body force and
+// damping; kKick closes the step with the second half kick. The discs are cut into fixed
+// contiguous blocks so each block walks its share of the wall-contact list (sorted by disc)
+// with a cursor; the sums do not depend on the blocking.
+template <bool kRot, bool kWalls, bool kGravity, bool kDamping, bool kKick>
 void gather(const Scene& scene, State& s, int threads) {
   ParticleStore& P = s.particles;
   const ContactStore& C = s.contacts;
@@ -260,68 +262,66 @@ void gather(const Scene& scene, State& s, int threads) {
   double* __restrict pfy = P.fy_N.data();
   const double* __restrict im = P.inv_mass_per_kg.data();
   const double* __restrict r = P.radius_m.data();
+  [[maybe_unused]] const double* __restrict px = P.x_m.data();
+  [[maybe_unused]] const double* __restrict py = P.y_m.data();
   double* __restrict w = P.omega_rad_per_s.data();
   double* __restrict ptq = P.torque_N_m.data();
-  const int nt = threads_for(threads, static_cast<long>(n));
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
-  for (std::uint32_t p = 0; p < n; ++p) {
-    double fx = 0.0, fy = 0.0, tq = 0.0;
-    for (std::uint32_t k = as[p]; k < as[p + 1]; ++k) {
-      const std::uint32_t e = ad[k];
-      const std::uint32_t c = e >> 1;
-      const double sg = 1.0 - 2.0 * static_cast<double>(e & 1u);  // -1 as i, +1 as j (exact)
-      fx += sg * cfx[c];
-      fy += sg * cfy[c];
-      if constexpr (kRot) tq -= fs[c];
+  const WallContactStore& W = s.wall_contacts;
+  const std::uint32_t nw = W.size();
+  [[maybe_unused]] const std::uint32_t* __restrict wp = W.particle.data();
+  [[maybe_unused]] const std::uint32_t* __restrict ww = W.wall.data();
+  std::vector<detail::WallGeom> geom;
+  std::vector<double> wall_k;
+  if constexpr (kWalls) {
+    for (const WallState& ws : s.walls) {
+      geom.push_back(detail::wall_geom(ws));
+      wall_k.push_back(ws.k_normal_N_per_m);
     }
-    if constexpr (kRot) tq *= r[p];
-    if constexpr (kFinish) {
+  }
+  const int nt = threads_for(threads, static_cast<long>(n));
+  const std::uint32_t nb = static_cast<std::uint32_t>(nt);
+  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
+  for (std::uint32_t b = 0; b < nb; ++b) {
+    const std::uint32_t lo = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
+    const std::uint32_t hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * (b + 1) / nb);
+    [[maybe_unused]] std::uint32_t cur = 0;
+    if constexpr (kWalls) cur = static_cast<std::uint32_t>(std::lower_bound(wp, wp + nw, lo) - wp);
+    for (std::uint32_t p = lo; p < hi; ++p) {
+      double fx = 0.0, fy = 0.0, tq = 0.0;
+      for (std::uint32_t k = as[p]; k < as[p + 1]; ++k) {
+        const std::uint32_t e = ad[k];
+        const std::uint32_t c = e >> 1;
+        const double sg = 1.0 - 2.0 * static_cast<double>(e & 1u);  // -1 as i, +1 as j (exact)
+        fx += sg * cfx[c];
+        fy += sg * cfy[c];
+        if constexpr (kRot) tq -= fs[c];
+      }
+      if constexpr (kRot) tq *= r[p];
+      if constexpr (kWalls) {
+        for (; cur < nw && wp[cur] == p; ++cur) {
+          double dx = 0.0, dy = 0.0;
+          const double gap = detail::wall_gap(geom[ww[cur]], px[p], py[p], r[p], dx, dy);
+          const double f = gap < 0.0 ? -wall_k[ww[cur]] * gap : 0.0;
+          fx += f * dx;
+          fy += f * dy;
+        }
+      }
       finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, fx, fy, tq, vx, vy, pfx, pfy, im, r, w, ptq);
-    } else {
-      pfx[p] = fx;
-      pfy[p] = fy;
-      if constexpr (kRot) ptq[p] = tq;
     }
   }
 }
 
-// ---- Pass 4 (scenes with walls): body force, damping, closing half kick on the stored sums.
-template <bool kGravity, bool kDamping, bool kRot, bool kKick>
-void finish(const Scene& scene, State& s, int threads) {
-  ParticleStore& P = s.particles;
-  const std::uint32_t n = P.size();
-  const FinishParams fp = finish_params(scene, s);
-  double* __restrict vx = P.vx_m_per_s.data();
-  double* __restrict vy = P.vy_m_per_s.data();
-  double* __restrict pfx = P.fx_N.data();
-  double* __restrict pfy = P.fy_N.data();
-  const double* __restrict im = P.inv_mass_per_kg.data();
-  const double* __restrict r = P.radius_m.data();
-  double* __restrict w = P.omega_rad_per_s.data();
-  double* __restrict ptq = P.torque_N_m.data();
-  const int nt = threads_for(threads, static_cast<long>(n));
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt))
-  for (std::uint32_t p = 0; p < n; ++p) {
-    const double tq = kRot ? ptq[p] : 0.0;
-    finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, pfx[p], pfy[p], tq, vx, vy, pfx, pfy, im, r, w, ptq);
-  }
-}
-
-// Gathers contact (and wall) forces, adds body force and damping; kKick closes the step.
+// Gathers contact and wall forces, adds body force and damping; kKick closes the step.
+// Then the walls' read-out (force, stress, contacts), serially in list order.
 template <bool kKick>
 void dispatch_gather(const Scene& scene, State& s) {
   const bool walls = !s.walls.empty();
   with_flags(
       [&]<bool kRot, bool kWalls, bool kGravity, bool kDamping>() {
-        if constexpr (kWalls) {
-          gather<kRot, false, false, false, false>(scene, s, scene.threads);
-          detail::wall_forces(s);
-          finish<kGravity, kDamping, kRot, kKick>(scene, s, scene.threads);
-        } else {
-          gather<kRot, true, kGravity, kDamping, kKick>(scene, s, scene.threads);
-        }
+        gather<kRot, kWalls, kGravity, kDamping, kKick>(scene, s, scene.threads);
       },
       scene.free_rotation, walls, scene.gravity_m_per_s2.has_value(), scene.damping.has_value());
+  if (walls) detail::wall_readout(s);
 }
 
 void check_state_matches(const Scene& scene, const State& s) {

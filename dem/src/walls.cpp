@@ -46,58 +46,36 @@ void move_walls(State& state) {
   }
 }
 
-namespace {
-
-template <bool kApply>
-void wall_pass(State& state) {
-  ParticleStore& P = state.particles;
+void wall_readout(State& state) {
+  const ParticleStore& P = state.particles;
   const WallContactStore& W = state.wall_contacts;
+  std::vector<WallGeom> geom;
+  geom.reserve(state.walls.size());
   for (WallState& w : state.walls) {
     w.force_N = {};
     w.normal_force_N = 0.0;
     w.n_contacts = 0;
     w.spring_energy_J = 0.0;
+    geom.push_back(wall_geom(w));
   }
-  if (state.walls.empty()) return;
-  // Candidates are sorted by wall: one geometry per run of equal wall index.
-  std::uint32_t cur = ~0u;
-  WallGeom g{};
-  WallState* ws = nullptr;
   for (std::uint32_t c = 0; c < W.size(); ++c) {
     const std::uint32_t wi = W.wall[c];
-    if (wi != cur) {
-      cur = wi;
-      ws = &state.walls[wi];
-      g = wall_geom(*ws);
-    }
+    WallState& ws = state.walls[wi];
+    const WallGeom& g = geom[wi];
     const std::uint32_t p = W.particle[c];
     double dx = 0.0;
     double dy = 0.0;
     const double gap = wall_gap(g, P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy);
     if (!(gap < 0.0)) continue;
-    const double f = -ws->k_normal_N_per_m * gap;
-    const double fx = f * dx;
-    const double fy = f * dy;
-    if constexpr (kApply) {
-      P.fx_N[p] += fx;
-      P.fy_N[p] += fy;
-    }
-    ws->force_N.x -= fx;
-    ws->force_N.y -= fy;
-    ws->normal_force_N += f * (dx * g.nx + dy * g.ny);
-    ws->n_contacts += 1;
-    ws->spring_energy_J += 0.5 * ws->k_normal_N_per_m * gap * gap;
+    const double f = -ws.k_normal_N_per_m * gap;  // the force the gather applied to the disc
+    ws.force_N.x -= f * dx;
+    ws.force_N.y -= f * dy;
+    ws.normal_force_N += f * (dx * g.nx + dy * g.ny);
+    ws.n_contacts += 1;
+    ws.spring_energy_J += 0.5 * ws.k_normal_N_per_m * gap * gap;
   }
-  for (WallState& w : state.walls) {
-    const double len = std::hypot(w.p1_m.x - w.p0_m.x, w.p1_m.y - w.p0_m.y);
-    w.stress_Pa = w.normal_force_N / len;
-  }
+  for (std::size_t w = 0; w < state.walls.size(); ++w) state.walls[w].stress_Pa = state.walls[w].normal_force_N / geom[w].length_m;
 }
-
-}  // namespace
-
-void wall_forces(State& state) { wall_pass<true>(state); }
-void wall_readout(State& state) { wall_pass<false>(state); }
 
 void update_servos(State& state) {
   const double dt = state.dt_s;

@@ -65,11 +65,9 @@ std::vector<WallState> init_walls(const Scene& scene);
 // Translates the walls by velocity * dt and adds the work of their motion to the counters.
 void move_walls(State& state);
 
-// Disc-wall forces over the candidates in list order (fixed order), added to the discs'
-// fx_N / fy_N; fills each wall's read-out (force, stress, contact count, spring energy).
-void wall_forces(State& state);
-
-// Recomputes each wall's read-out only (no disc forces), e.g. after a checkpoint load.
+// Each wall's read-out (force, stress, contact count, spring energy) from the current
+// positions, over the disc-wall candidates in list order (serial: fixed order). The disc
+// side of these forces is added by the step's gather pass.
 void wall_readout(State& state);
 
 // Servo walls: next velocity v = G (sigma - sigma_target) along the outward normal,

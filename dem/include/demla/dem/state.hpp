@@ -85,7 +85,7 @@ struct ContactStore {
 
 // Disc-wall candidate pairs (discs within radius + skin of a wall at the last rebuild).
 // Walls are frictionless, so these carry no history. Primary (they depend on the positions
-// at the last rebuild); sorted by (wall, particle).
+// at the last rebuild); sorted by (particle, wall), which the gather walks per disc.
 struct WallContactStore {
   std::vector<std::uint32_t> particle;  // [nw] disc index
   std::vector<std::uint32_t> wall;      // [nw] wall index
