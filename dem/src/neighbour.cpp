@@ -71,11 +71,12 @@ void build_grid(const State& s, Grid& g) {
   for (std::uint32_t p = 0; p < n; ++p) g.items[fill[g.cell_of[p]]++] = p;
 }
 
-// Appends to out every j > i within r_i + r_j + skin of disc i (cells in a fixed order),
-// without data-dependent branches in the inner loop (the j > i and distance tests would
-// mispredict about half the time): every item is written, the cursor advances on a match.
+// Writes at out[len..] every j > i within r_i + r_j + skin of disc i (cells in a fixed
+// order) and advances len, without data-dependent branches in the inner loop (the j > i and
+// distance tests would mispredict about half the time): every item is written, the cursor
+// advances on a match. out only grows (no clearing of the tail).
 inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, std::uint32_t i,
-                           std::vector<std::uint32_t>& out) {
+                           std::vector<std::uint32_t>& out, std::size_t& len) {
   const double xi = P.x_m[i], yi = P.y_m[i], ri = P.radius_m[i] + skin;
   const std::uint32_t c = g.cell_of[i];
   const std::uint32_t cx = c % g.nx, cy = c / g.nx;
@@ -85,9 +86,8 @@ inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, s
   for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
     room += g.cell_start[yy * g.nx + x_hi + 1] - g.cell_start[yy * g.nx + x_lo];
   }
-  const std::size_t base = out.size();
-  out.resize(base + room);
-  std::uint32_t* w = out.data() + base;
+  if (out.size() < len + room) out.resize(2 * (len + room));
+  std::uint32_t* w = out.data() + len;
   std::size_t k = 0;
   const double* __restrict x = P.x_m.data();
   const double* __restrict y = P.y_m.data();
@@ -102,7 +102,7 @@ inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, s
       k += static_cast<std::size_t>((j > i) & (dx * dx + dy * dy < rr * rr));
     }
   }
-  out.resize(base + k);
+  len += k;
 }
 
 // Sorts a short row of indices (insertion sort: rows hold a handful of entries).
@@ -342,13 +342,15 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   for (std::uint32_t b = 0; b < nb; ++b) {
     const std::uint32_t lo = block_lo(b), hi = block_lo(b + 1);
     std::vector<std::uint32_t>& v = cand[b];
-    v.reserve(static_cast<std::size_t>(per_disc * (hi - lo)) + 64);
+    v.resize(static_cast<std::size_t>(per_disc * (hi - lo)) + 256);
+    std::size_t len = 0;
     for (std::uint32_t i = lo; i < hi; ++i) {
-      const std::size_t s0 = v.size();
-      row_candidates(P, g, skin, i, v);
-      cand_count[i] = static_cast<std::uint32_t>(v.size() - s0);
-      sort_row(v.data() + s0, static_cast<std::uint32_t>(v.size() - s0));
+      const std::size_t s0 = len;
+      row_candidates(P, g, skin, i, v, len);
+      cand_count[i] = static_cast<std::uint32_t>(len - s0);
+      sort_row(v.data() + s0, static_cast<std::uint32_t>(len - s0));
     }
+    v.resize(len);
   }
   release(g.cell_of);
   release(g.items);
