@@ -4,10 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/step.hpp"
+#include "demla_test/dem_fixtures.hpp"
 #include "demla_test/tolerance.hpp"
 
 using namespace demla::dem;
@@ -101,4 +105,40 @@ TEST(Generate, ExpansionMethodReachesThePapersPorosity) {
   EXPECT_NEAR(porosity(d.radius_m, g.box), 0.16, 0.01);
   EXPECT_GE(min_gap(d, 0.65), 0.0);  // placed without overlap at the reduced radii
   EXPECT_LT(min_gap(d, 1.0), 0.0);   // overlapping once grown
+}
+
+// The paper's biaxial specimen (section 2.1): expansion to n = 0.16 in a 0.2 m box of four
+// frictionless walls, k = 5e4 kN/m; the large overlaps after growth relax (damped) into an
+// isotropic, confined packing.
+TEST(Generate, ExpansionSpecimenRelaxesIntoAnIsotropicPacking) {
+  Scene s;
+  s.material.k_normal_N_per_m = 5.0e7;
+  s.material.k_shear_N_per_m = 5.0e7;
+  Generation g = spec();
+  g.count.reset();
+  g.porosity = 0.16;
+  g.method = GenerationMethod::expansion;
+  g.expansion_factor = 0.65;
+  s.particles.generate = g;
+  s.walls = demla::test::box_walls(0.2, 0.2, 0.01);
+  s.damping = LocalDamping{0.3};
+  s.guards.max_overlap_over_diameter = 1.0;  // the grown discs overlap a lot at first
+  s.time_step.recompute_every_steps = 200;
+  State st = make_state(s);
+  StopCondition stop;
+  stop.end_step = 60000;
+  stop.check_every_steps = 200;
+  stop.monitor = MonitorStop{MonitorId::unbalanced_force_ratio, 0, Crossing::falls_below, 1e-2, 1000};
+  const RunResult r = run(s, st, stop);
+  ASSERT_EQ(r.status, RunStatus::monitor_crossed) << r.message;
+  const Monitors m = compute_monitors(s, st);
+  EXPECT_NEAR(porosity(st.particles.radius_m, g.box), 0.16, 0.01);
+  EXPECT_LT(m.max_overlap_over_diameter, 0.05);
+  double lo = 1e300, hi = 0.0;
+  for (double sig : m.wall_stress_Pa) {
+    lo = std::min(lo, sig);
+    hi = std::max(hi, sig);
+  }
+  EXPECT_GT(lo, 1.0e4);       // confined: the packing pushes on every wall
+  EXPECT_LT(hi / lo, 1.25);   // and about isotropically
 }
