@@ -103,7 +103,7 @@ MechanismTrial mechanism_at(const Profile& profile, double tan_phi, const Search
                        std::pow(opt.max_exit_offset_over_depth / opt.min_exit_offset_over_depth, x[1]);
   const double room_top = profile.top_end_x_m() - profile.crest_m().x();
   const double upper_x = profile.crest_m().x() + std::min(ratio * depth, 0.999 * room_top);
-  const double span = opt.min_span_rad + x[2] * (opt.max_span_rad - opt.min_span_rad);
+  const double span = opt.min_span_rad * std::pow(opt.max_span_rad / opt.min_span_rad, x[2]);
   return make_mechanism(profile, lower, upper_x, span, tan_phi);
 }
 

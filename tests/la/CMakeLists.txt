@@ -13,7 +13,7 @@ demla_add_test(demla_la_tests
   LIBS demla::la Boost::headers
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/limit_analysis/src)
 
-if(TARGET demla AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cmd_bound.cpp)
+if(TARGET demla)
   demla_add_test(demla_bound_cli_tests
     SOURCES test_cmd_bound.cpp
     LIBS nlohmann_json::nlohmann_json)

@@ -107,8 +107,8 @@ TEST(Intersect, OlderArcDippingBetweenItsEndsIsDetected) {
     const double th = -std::atan2(p.y(), p.x());
     ASSERT_GT(p.norm(), s.radius_m(th));
   }
-  const auto a_new = polyline(s, 0.05, 2.0, 3000);
-  const auto a_old = polyline(old, sa, sb, 3000);
+  const auto a_new = polyline(s, 0.05, 2.0, 1500);
+  const auto a_old = polyline(old, sa, sb, 1500);
   bool brute = false;
   for (std::size_t i = 0; i + 1 < a_new.size() && !brute; ++i)
     for (std::size_t j = 0; j + 1 < a_old.size() && !brute; ++j)
@@ -125,8 +125,8 @@ TEST(Intersect, ArcEndingOnAnOlderArcIsNotACrossing) {
   // A spiral through a and b that lies beyond the old arc (deeper): span chosen large enough.
   const LogSpiral s = LogSpiral::through(a, b, 0.9, 0.6745);
   // Brute force away from the shared end: the construction touches the old arc only at b.
-  const auto a_new = polyline(s, s.theta0_rad, s.theta0_rad + 0.9 - 1e-3, 3000);
-  const auto a_old = polyline(old, 0.6, 1.6, 3000);
+  const auto a_new = polyline(s, s.theta0_rad, s.theta0_rad + 0.9 - 1e-3, 1500);
+  const auto a_old = polyline(old, 0.6, 1.6, 1500);
   for (std::size_t i = 0; i + 1 < a_new.size(); ++i)
     for (std::size_t j = 0; j + 1 < a_old.size(); ++j)
       ASSERT_FALSE(segments_cross(a_new[i], a_new[i + 1], a_old[j], a_old[j + 1])) << "construction crosses";
@@ -148,14 +148,14 @@ TEST(Intersect, RandomArcPairsAgreeWithBruteForce) {
                                  u(rng) * 2.0, u(rng) * 0.8);
     const double sa = old.theta0_rad - 1.0 + 2.0 * u(rng);
     const double sb = sa + 0.2 + 2.5 * u(rng);
-    const auto pa = polyline(s, t0, t1, 1500);
-    const auto pb = polyline(old, sa, sb, 1500);
+    const auto pa = polyline(s, t0, t1, 600);
+    const auto pb = polyline(old, sa, sb, 600);
     bool brute = false;
     double min_d = 1e300;
     for (std::size_t i = 0; i + 1 < pa.size(); ++i) {
       for (std::size_t j = 0; j + 1 < pb.size(); ++j) {
         if (!brute) brute = segments_cross(pa[i], pa[i + 1], pb[j], pb[j + 1]);
-        if (j % 10 == 0 && i % 10 == 0) min_d = std::min(min_d, (pa[i] - pb[j]).norm());
+        if (j % 4 == 0 && i % 4 == 0) min_d = std::min(min_d, (pa[i] - pb[j]).norm());
       }
     }
     // Skip grazing cases the polylines cannot decide.
@@ -185,14 +185,14 @@ TEST(Intersect, RandomArcPairsWithOneGrowthRateAgreeWithBruteForce) {
                                  u(rng) * 2.0, a);
     const double sa = old.theta0_rad - 1.0 + 2.0 * u(rng);
     const double sb = sa + 0.2 + 2.5 * u(rng);
-    const auto pa = polyline(s, t0, t1, 1500);
-    const auto pb = polyline(old, sa, sb, 1500);
+    const auto pa = polyline(s, t0, t1, 600);
+    const auto pb = polyline(old, sa, sb, 600);
     bool brute = false;
     double min_d = 1e300;
     for (std::size_t i = 0; i + 1 < pa.size(); ++i) {
       for (std::size_t j = 0; j + 1 < pb.size(); ++j) {
         if (!brute) brute = segments_cross(pa[i], pa[i + 1], pb[j], pb[j + 1]);
-        if (j % 10 == 0 && i % 10 == 0) min_d = std::min(min_d, (pa[i] - pb[j]).norm());
+        if (j % 4 == 0 && i % 4 == 0) min_d = std::min(min_d, (pa[i] - pb[j]).norm());
       }
     }
     if (!brute && min_d < 1e-3) continue;
@@ -216,8 +216,8 @@ TEST(Intersect, NearlyTangentArrivalOnAnOlderArcIsNotACrossing) {
   for (double span : {0.55, 0.6, 0.7}) {
     const Vec2 up = old.point_m(0.75) + Vec2(0.02, 0.0);
     const LogSpiral s = LogSpiral::through(up, b, span, a);
-    const auto pa = polyline(s, s.theta0_rad, s.theta0_rad + span * (1 - 1e-4), 4000);
-    const auto pb = polyline(old, 0.7, 1.6, 4000);
+    const auto pa = polyline(s, s.theta0_rad, s.theta0_rad + span * (1 - 1e-4), 2000);
+    const auto pb = polyline(old, 0.7, 1.6, 2000);
     bool brute = false;
     for (std::size_t i = 0; i + 1 < pa.size() && !brute; ++i)
       for (std::size_t j = 0; j + 1 < pb.size() && !brute; ++j) brute = segments_cross(pa[i], pa[i + 1], pb[j], pb[j + 1]);

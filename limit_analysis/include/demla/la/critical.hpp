@@ -10,11 +10,13 @@
 //       min_front_offset_over_H * H (x0 = 0) to max_front_offset_over_H * H (x0 = 1);
 //   x1  upper exit: its distance behind the crest over the lower exit's depth below the top,
 //       min_exit_offset_over_depth * (max/min)^x1 (log-scaled: mechanisms of every size);
-//   x2  the angle the spiral turns between the exits, min_span_rad + x2 (max - min).
+//   x2  the angle the spiral turns between the exits, min_span_rad * (max/min)^x2 (log-scaled:
+//       thin slivers along a face near phi = beta turn by a few milliradians).
 // Passes: "toe" (global over x1, x2 with the lower exit at the toe), "face" (global over all
 // three; skipped on a straight face, where a toe mechanism always governs by similarity) and
 // "below_toe" (on request); each pass's best is polished locally over all three coordinates.
 // Inadmissible mechanisms get a penalty (-1) below every admissible value (> 0).
+#include <span>
 #include <string>
 
 #include "demla/la/mechanism.hpp"
