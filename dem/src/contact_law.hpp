@@ -28,11 +28,9 @@ enum class BondEvent : std::uint8_t { none = 0, broke_tension = 1, broke_shear =
 // Fn = kn overlap, incremental Fs clamped to |Fs| <= Fn mu. Written without branches (the
 // force pass runs it on every candidate pair, touching or not).
 inline void slip_law(double overlap, double du_t, const LawParams& p, double& fn, double& fs) {
-  const bool touch = overlap > 0.0;
-  fn = touch ? p.kn_N_per_m * overlap : 0.0;
-  const double lim = p.mu * fn;
-  const double f = touch ? fs - p.ks_N_per_m * du_t : 0.0;
-  fs = std::min(std::max(f, -lim), lim);  // apart: +0.0
+  fn = p.kn_N_per_m * std::max(overlap, 0.0);  // apart: 0
+  const double lim = p.mu * fn;                // apart: 0, so the clamp resets fs to (+-)0
+  fs = std::min(std::max(fs - p.ks_N_per_m * du_t, -lim), lim);
 }
 
 // Intact bond (bond == intact on entry), Mohr-Coulomb in the (Fn, Fs) plane with cohesion c.

@@ -145,9 +145,10 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     const double dx = x[j] - x[i], dy = y[j] - y[i];
     const double d2 = dx * dx + dy * dy;
     const double rsum = r[i] + r[j];
-    // Unit normal from i to j (coincident centres give n = 0: no force, still finite).
-    const double d = std::sqrt(d2);
-    const double inv = 1.0 / std::max(d, 1e-300);
+    // Unit normal from i to j. The 1e-300 is below the rounding of any real d2 (so d is
+    // exact) and keeps coincident centres finite (n = 0, no force); no branch.
+    const double d = std::sqrt(d2 + 1e-300);
+    const double inv = 1.0 / d;
     const double nx = dx * inv;
     const double ny = dy * inv;
     const double overlap = rsum - d;
