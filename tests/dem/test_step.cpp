@@ -456,3 +456,30 @@ TEST(Step, ComponentsLeftOutAllocateNothing) {
   EXPECT_TRUE(st.contacts.cohesion_N.empty());
   EXPECT_TRUE(st.particles.bonds_broken.empty());
 }
+
+// The restart invariant: the primary arrays and scalars of the State are everything that
+// determines the future. Copy only those into a fresh State (derived arrays dropped),
+// rebuild_derived(), continue: bit-identical to the uninterrupted run.
+TEST(Step, RestartFromPrimaryArraysIsBitIdentical) {
+  const Scene s = busy_scene(400, 1);
+  State a = make_state(s);
+  for (int k = 0; k < 700; ++k) step(s, a);
+  bond_contacts(s, a, 5.0);
+  for (int k = 0; k < 100; ++k) step(s, a);
+  State b = a;  // the "checkpoint"
+  // Drop every derived array, as a checkpoint holding only primary data would.
+  for (auto* v : {&b.contacts.fn_N, &b.contacts.fx_N, &b.contacts.fy_N}) std::vector<double>().swap(*v);
+  for (auto* v : {&b.contacts.row_start, &b.contacts.adj_start, &b.contacts.adj}) std::vector<std::uint32_t>().swap(*v);
+  for (WallState& w : b.walls) {
+    w.force_N = {};
+    w.normal_force_N = w.stress_Pa = w.spring_energy_J = 0.0;
+    w.n_contacts = 0;
+  }
+  rebuild_derived(s, b);
+  for (int k = 0; k < 500; ++k) {
+    step(s, a);
+    step(s, b);
+  }
+  EXPECT_GT(a.neighbour.rebuilds, 3u);
+  EXPECT_TRUE(demla::test::states_bit_identical(a, b));
+}
