@@ -82,7 +82,8 @@ struct Variant {
 
 // ns per particle-step of `steps` steps of `scene` started from the bed's discs (positions
 // only, no contact history: as a peer code reading the same data file), best of `repeat`.
-double time_variant(const Scene& scene, std::uint64_t steps, int repeat, std::uint32_t* contacts_out) {
+double time_variant(const Scene& scene, std::uint64_t steps, int repeat, std::uint32_t* contacts_out,
+                    std::uint64_t* rebuilds_out) {
   double best = 1e300;
   for (int rep = 0; rep < repeat; ++rep) {
     State st = make_state(scene);
@@ -92,9 +93,11 @@ double time_variant(const Scene& scene, std::uint64_t steps, int repeat, std::ui
       std::fprintf(stderr, "warm-up failed: %s\n", warm.message.c_str());
       std::exit(1);
     }
+    const std::uint64_t r0 = st.neighbour.rebuilds;
     const double t0 = now_s();
     for (std::uint64_t k = 0; k < steps; ++k) step(scene, st);
     const double t1 = now_s();
+    if (rebuilds_out) *rebuilds_out = st.neighbour.rebuilds - r0;
     best = std::min(best, (t1 - t0) * 1e9 / (static_cast<double>(steps) * st.particles.size()));
     if (contacts_out) *contacts_out = compute_monitors(scene, st).contacts_active;
   }
@@ -278,7 +281,9 @@ int main(int argc, char** argv) {
       {"+ free rotation", false, false, true},
   };
   double base1 = 0.0, base2 = 0.0;
-  std::printf("%-32s %12s %12s %10s %10s\n", "variant", "1 thr ns/ps", "2 thr ns/ps", "speed-up", "contacts");
+  std::printf("(contacts: touching or bonded at the end; rebuilds: neighbour rebuilds in the timed steps)\n");
+  std::printf("%-32s %12s %12s %10s %10s %10s\n", "variant", "1 thr ns/ps", "2 thr ns/ps", "speed-up", "contacts",
+              "rebuilds");
   for (const Variant& v : variants) {
     Scene sc = bed.scene;
     sc.time_step.dt_s = dt;
@@ -286,15 +291,17 @@ int main(int argc, char** argv) {
     if (v.damping) sc.damping = LocalDamping{0.05};
     sc.free_rotation = v.rotation;
     std::uint32_t nc = 0;
+    std::uint64_t nr = 0;
     sc.threads = 1;
-    const double t_1 = time_variant(sc, steps, repeat, &nc);
+    const double t_1 = time_variant(sc, steps, repeat, &nc, &nr);
     sc.threads = 2;
-    const double t_2 = time_variant(sc, steps, repeat, nullptr);
+    const double t_2 = time_variant(sc, steps, repeat, nullptr, nullptr);
     if (&v == &variants[0]) {
       base1 = t_1;
       base2 = t_2;
     }
-    std::printf("%-32s %12.2f %12.2f %10.2f %10u\n", v.name, t_1, t_2, t_1 / t_2, nc);
+    std::printf("%-32s %12.2f %12.2f %10.2f %10u %10llu\n", v.name, t_1, t_2, t_1 / t_2, nc,
+                static_cast<unsigned long long>(nr));
     std::fflush(stdout);
   }
   std::printf("demla_ns_per_particle_step_1thread=%.2f demla_ns_per_particle_step_2threads=%.2f speedup_2threads=%.2f\n",
