@@ -9,3 +9,7 @@ target_link_libraries(demla_bench_dem_step PRIVATE demla::dem demla::options)
 # against a tight reference, evaluations, wall times).
 add_executable(demla_bench_la la_sequence.cpp)
 target_link_libraries(demla_bench_la PRIVATE demla::la demla::options)
+
+# Peer benchmark against LAMMPS: the demla side (bench/peer_lammps.sh drives it).
+add_executable(demla_bench_peer peer_demla.cpp)
+target_link_libraries(demla_bench_peer PRIVATE demla::dem demla::options)
