@@ -160,9 +160,10 @@ void scale_radii(const Scene& scene, State& s, double factor) {
     P.radius_m[p] *= factor;
     if (P.inv_mass_per_kg[p] > 0.0) P.inv_mass_per_kg[p] = 1.0 / (rho_pi * P.radius_m[p] * P.radius_m[p]);
   }
-  // Contact candidates were chosen for the old radii: rebuild before the next force pass.
-  s.neighbour.rebuild_requested = true;
+  // Contact candidates were chosen for the old radii: rebuild now, then re-evaluate the
+  // forces of the next half kick for the new overlaps.
   rebuild_neighbours(scene, s, Resort::never);
+  evaluate_forces(scene, s);
 }
 
 void conform_state(const Scene& scene, State& s) {

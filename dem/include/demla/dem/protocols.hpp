@@ -32,8 +32,8 @@ void set_cohesion_by(State& state, const std::function<double(std::uint32_t, dou
 // and order. Returns the number removed.
 std::uint32_t remove_particles(State& state, const std::vector<std::uint8_t>& remove);
 
-// Multiplies every radius by factor (> 0), updating masses; the contact list is rebuilt
-// before the next force pass. Used by the expansion method to grow discs in stages.
+// Multiplies every radius by factor (> 0), updating masses; rebuilds the contact list and
+// re-evaluates the forces. Used by the expansion method to grow discs in stages.
 void scale_radii(const Scene& scene, State& state, double factor);
 
 // Makes a State fit a changed scene (a protocol's next phase, a benchmark variant) while
