@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <numbers>
 #include <stdexcept>
@@ -39,6 +40,14 @@ namespace {
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// CPU time of the whole process (all threads), s: on a shared machine it shows how much of
+// the wall time the process actually ran.
+double cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // A field of /proc/self/status in kB ("VmHWM:", "VmRSS:"), -1 if absent.
@@ -286,7 +295,7 @@ int cmd_time(const std::string& dir, std::uint32_t n, const std::string& variant
     return 2;
   }
   const std::vector<double> x0 = sc.particles.x_m, y0 = sc.particles.y_m;  // index = id at make_state
-  double best = 1e300;
+  double best = 1e300, best_cpu = 1e300, rebuild_ns = 1e300;
   std::vector<double> all;
   Aggregates agg;
   std::uint64_t rebuilds = 0, bonds0 = 0, broken = 0;
@@ -295,13 +304,23 @@ int cmd_time(const std::string& dir, std::uint32_t n, const std::string& variant
     State st = make_state(sc);  // positions only, at rest, no history: as LAMMPS reads the data file
     const std::uint64_t rb0 = st.neighbour.rebuilds;
     if (rep == 0 && sc.bonds) bonds0 = compute_monitors(sc, st).bonds_intact;
-    const double t0 = now_s();
+    const double c0 = cpu_s(), t0 = now_s();
     for (std::uint64_t k = 0; k < steps; ++k) step(sc, st);
-    const double t1 = now_s();
-    const double ns = (t1 - t0) * 1e9 / (static_cast<double>(steps) * st.particles.size());
+    const double t1 = now_s(), c1 = cpu_s();
+    const double per = 1e9 / (static_cast<double>(steps) * st.particles.size());
+    const double ns = (t1 - t0) * per;
     all.push_back(ns);
     best = std::min(best, ns);
+    best_cpu = std::min(best_cpu, (c1 - c0) * per);
     if (rep == 0) {
+      // Cost of one neighbour rebuild on this state (after the timed steps, best of 3; a
+      // rebuild keeps the history, so it changes nothing): the variants differ in how often
+      // they rebuild (a bonded bed barely moves), this separates that from the per-step cost.
+      for (int k = 0; k < 3; ++k) {
+        const double r0 = now_s();
+        rebuild_neighbours(sc, st, Resort::never);
+        rebuild_ns = std::min(rebuild_ns, (now_s() - r0) * 1e9 / st.particles.size());
+      }
       agg = aggregates(sc, st, x0, y0);
       rebuilds = st.neighbour.rebuilds - rb0;
       broken = st.counters.bonds_broken_tension + st.counters.bonds_broken_shear;
@@ -314,12 +333,12 @@ int cmd_time(const std::string& dir, std::uint32_t n, const std::string& variant
     std::snprintf(buf, sizeof buf, "%s%.2f", runs.empty() ? "" : ",", v);
     runs.append(buf);
   }
-  std::printf("RESULT variant=%s threads=%d steps=%llu n=%u ns_per_particle_step=%.3f runs=%s dt=%.9g ke=%.9g "
+  std::printf("RESULT variant=%s threads=%d steps=%llu n=%u ns_per_particle_step=%.3f cpu_ns_per_particle_step=%.3f runs=%s dt=%.9g ke=%.9g "
               "ke_rot=%.9g contacts=%llu fn_mean=%.9g fs_mean=%.9g fres_mean=%.9g msd=%.9g max_disp=%.9g "
-              "rebuilds=%llu list=%u bonds=%llu bonds_broken=%llu\n",
-              variant.c_str(), threads, static_cast<unsigned long long>(steps), n, best, runs.c_str(), dt.dt_s,
+              "rebuilds=%llu rebuild_ns_per_particle=%.1f list=%u bonds=%llu bonds_broken=%llu\n",
+              variant.c_str(), threads, static_cast<unsigned long long>(steps), n, best, best_cpu, runs.c_str(), dt.dt_s,
               agg.ke_J, agg.ke_rot_J, static_cast<unsigned long long>(agg.touching), agg.fn_mean_N, agg.fs_mean_N,
-              agg.fres_mean_N, agg.msd_m2, agg.max_disp_m, static_cast<unsigned long long>(rebuilds), list_size,
+              agg.fres_mean_N, agg.msd_m2, agg.max_disp_m, static_cast<unsigned long long>(rebuilds), rebuild_ns, list_size,
               static_cast<unsigned long long>(bonds0), static_cast<unsigned long long>(broken));
   return 0;
 }

@@ -100,29 +100,40 @@ lammps_ns() {
   [ -n "$loop" ] || die "no Loop time in $log"
   calc "%.3f" "($loop - ${outp:-0}) * 1e9 / ($steps * $n)"
 }
+# The same scaled by LAMMPS's "% CPU use" of the loop: the CPU time it actually got.
+lammps_cpu_ns() {
+  local cpu
+  cpu=$(sed -n 's/^\([0-9.]*\)% CPU use.*/\1/p' "$1")
+  calc "%.3f" "$(lammps_ns "$1") * ${cpu:-100} / 100"
+}
 # The last thermo row (step = steps): step mmin mmax ke kerot nc fnsum fssum fres msd
 lammps_row() { awk -v s="$steps" '$1 == s && NF == 10 { row = $0 } END { print row }' "$1"; }
 
 best() { printf '%s\n' "$@" | sort -g | head -1; }
-declare -A t
+declare -A t c
 variants=(base bonds damping rotation)
 for r in $(seq 1 "$repeat"); do
   say "round $r/$repeat (load $(loadavg))"
   run_lammps 0 "$tmp/lmp_base_$r.log"
   t[lmp_base]+=" $(lammps_ns "$tmp/lmp_base_$r.log")"
+  c[lmp_base]+=" $(lammps_cpu_ns "$tmp/lmp_base_$r.log")"
   for v in "${variants[@]}"; do
     line=$("$peer" time --dir "$out" --n "$n" --variant "$v" --threads 1 --steps "$steps" --repeat 1 | grep '^RESULT')
     t[demla_$v]+=" $(kv ns_per_particle_step "$line")"
+    c[demla_$v]+=" $(kv cpu_ns_per_particle_step "$line")"
     if [ "$r" = 1 ]; then printf '%s\n' "$line" >"$tmp/demla_$v.res"; fi
   done
   line=$("$peer" time --dir "$out" --n "$n" --variant base --threads 2 --steps "$steps" --repeat 1 | grep '^RESULT')
   t[demla_base_2]+=" $(kv ns_per_particle_step "$line")"
+  c[demla_base_2]+=" $(kv cpu_ns_per_particle_step "$line")"
   if [ "$r" = 1 ]; then printf '%s\n' "$line" >"$tmp/demla_base_2.res"; fi
   run_lammps 1 "$tmp/lmp_rotation_$r.log"
   t[lmp_rotation]+=" $(lammps_ns "$tmp/lmp_rotation_$r.log")"
+  c[lmp_rotation]+=" $(lammps_cpu_ns "$tmp/lmp_rotation_$r.log")"
   if [ "$lammps_omp" = yes ]; then
     run_lammps 0 "$tmp/lmp_omp_$r.log" -sf omp -pk omp 1
     t[lmp_omp]+=" $(lammps_ns "$tmp/lmp_omp_$r.log")"
+    c[lmp_omp]+=" $(lammps_cpu_ns "$tmp/lmp_omp_$r.log")"
   fi
 done
 echo "load average after the timings: $(loadavg)"
@@ -147,31 +158,32 @@ b2=$(best ${t[demla_base_2]})
 lb=$(best ${t[lmp_base]})
 lr=$(best ${t[lmp_rotation]})
 echo
-echo "== speed: ns per particle-step, best of $repeat rounds (all rounds in brackets), $steps steps, 1 thread unless noted"
-printf '%-34s %12s %10s   %s\n' "variant" "ns/p-step" "vs base" "rounds"
-for v in "${variants[@]}"; do
-  bv=$(best ${t[demla_$v]})
-  label="demla $v"
-  case $v in
-    base) label="demla base (gravity+walls+friction)" ;;
-    bonds) label="demla + bonds (DF, all initial contacts)" ;;
-    damping) label="demla + local damping (0.05)" ;;
-    rotation) label="demla + free rotation" ;;
-  esac
-  printf '%-34s %12.2f %+9.1f%%   [%s ]\n' "$label" "$bv" "$(calc %.2f "($bv - $b1) / $b1 * 100")" "${t[demla_$v]}"
-done
-printf '%-34s %12.2f %10s   [%s ]\n' "demla base, 2 threads" "$b2" "" "${t[demla_base_2]}"
-printf '%-34s %12.2f %10s   [%s ]\n' "LAMMPS base (fix nve)" "$lb" "" "${t[lmp_base]}"
-printf '%-34s %12.2f %+9.1f%%   [%s ]\n' "LAMMPS + free rotation (nve/sphere)" "$lr" "$(calc %.2f "($lr - $lb) / $lb * 100")" "${t[lmp_rotation]}"
+echo "== speed: ns per particle-step, $steps steps, 1 thread unless noted; best of $repeat rounds of wall time (all"
+echo "   rounds in brackets); 'CPU' = best CPU time the process got (all threads), shown because the machine is shared"
+printf '%-42s %10s %10s %9s   %s\n' "variant" "wall" "CPU" "vs base" "rounds (wall)"
+row() {  # row LABEL KEY [BASEKEY]
+  local bv cv rel=""
+  bv=$(best ${t[$2]})
+  cv=$(best ${c[$2]})
+  [ -n "${3:-}" ] && rel=$(calc %+.1f%% "($bv - $(best ${t[$3]})) / $(best ${t[$3]}) * 100")
+  printf '%-42s %10.2f %10.2f %9s   [%s ]\n' "$1" "$bv" "$cv" "$rel" "${t[$2]}"
+}
+row "demla base (gravity+walls+friction)" demla_base demla_base
+row "demla + bonds (DF, every initial contact)" demla_bonds demla_base
+row "demla + local damping (alpha 0.05)" demla_damping demla_base
+row "demla + free rotation" demla_rotation demla_base
+row "demla base, 2 threads" demla_base_2
+row "LAMMPS base (fix nve: rotation locked)" lmp_base lmp_base
+row "LAMMPS + free rotation (fix nve/sphere disc)" lmp_rotation lmp_base
 if [ "$lammps_omp" = yes ]; then
-  printf '%-34s %12.2f %10s   [%s ]\n' "LAMMPS base, -sf omp -pk omp 1" "$(best ${t[lmp_omp]})" "" "${t[lmp_omp]}"
+  row "LAMMPS base, -sf omp -pk omp 1" lmp_omp lmp_base
 else
-  echo "(LAMMPS OPENMP package not in this lmp build: no -sf omp variant; the ratio uses plain serial LAMMPS)"
+  echo "(the OPENMP package is not in this lmp build: no -sf omp line; the ratio uses plain serial LAMMPS either way)"
 fi
 echo "bonds variant: $(kv bonds "$(cat "$tmp/demla_bonds.res")") bonds, $(kv bonds_broken "$(cat "$tmp/demla_bonds.res")") broken during the run"
 echo "LAMMPS timing breakdown (base, round 1): $(awk '$1 ~ /^(Pair|Neigh|Modify|Output)$/ && $2 == "|" { printf "%s %s%% ", $1, $NF }' "$log1")"
 echo "demla 2-thread speed-up (base scene, same run): $(calc %.2f "$b1 / $b2") (OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-default})"
-echo "speed ratio LAMMPS / demla: base $(calc %.2f "$lb / $b1"), free rotation $(calc %.2f "$lr / $(best ${t[demla_rotation]})")"
+echo "speed ratio LAMMPS / demla (1 thread, wall): base $(calc %.2f "$lb / $b1"), free rotation $(calc %.2f "$lr / $(best ${t[demla_rotation]})"); on CPU time: base $(calc %.2f "$(best ${c[lmp_base]}) / $(best ${c[demla_base]})")"
 
 # ---- 7. Physics cross-check: aggregates after the same steps from the same start.
 echo
