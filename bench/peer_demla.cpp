@@ -313,18 +313,18 @@ int cmd_time(const std::string& dir, std::uint32_t n, const std::string& variant
     best = std::min(best, ns);
     best_cpu = std::min(best_cpu, (c1 - c0) * per);
     if (rep == 0) {
-      // Cost of one neighbour rebuild on this state (after the timed steps, best of 3; a
-      // rebuild keeps the history, so it changes nothing): the variants differ in how often
-      // they rebuild (a bonded bed barely moves), this separates that from the per-step cost.
+      agg = aggregates(sc, st, x0, y0);
+      rebuilds = st.neighbour.rebuilds - rb0;
+      broken = st.counters.bonds_broken_tension + st.counters.bonds_broken_shear;
+      list_size = st.contacts.size();
+      // Then the cost of one neighbour rebuild on this state (best of 3; a rebuild keeps the
+      // history, and nothing is stepped after it): the variants differ in how often they
+      // rebuild (a bonded bed barely moves), this separates that from the per-step cost.
       for (int k = 0; k < 3; ++k) {
         const double r0 = now_s();
         rebuild_neighbours(sc, st, Resort::never);
         rebuild_ns = std::min(rebuild_ns, (now_s() - r0) * 1e9 / st.particles.size());
       }
-      agg = aggregates(sc, st, x0, y0);
-      rebuilds = st.neighbour.rebuilds - rb0;
-      broken = st.counters.bonds_broken_tension + st.counters.bonds_broken_shear;
-      list_size = st.contacts.size();
     }
   }
   std::string runs;

@@ -160,13 +160,20 @@ lr=$(best ${t[lmp_rotation]})
 echo
 echo "== speed: ns per particle-step, $steps steps, 1 thread unless noted; best of $repeat rounds of wall time (all"
 echo "   rounds in brackets); 'CPU' = best CPU time the process got (all threads), shown because the machine is shared"
-printf '%-42s %10s %10s %9s   %s\n' "variant" "wall" "CPU" "vs base" "rounds (wall)"
+echo "   'rebuilds' = neighbour-list rebuilds in the run (the variants move differently: a bonded bed barely moves)"
+printf '%-44s %8s %8s %9s %8s   %s\n' "variant" "wall" "CPU" "vs base" "rebuilds" "rounds (wall)"
+rebuilds_of() {  # rebuilds_of KEY: from round 1
+  case $1 in
+    lmp_*) sed -n 's/^Neighbor list builds = //p' "$tmp/${1}_1.log" ;;
+    *) kv rebuilds "$(cat "$tmp/$1.res")" ;;
+  esac
+}
 row() {  # row LABEL KEY [BASEKEY]
   local bv cv rel=""
   bv=$(best ${t[$2]})
   cv=$(best ${c[$2]})
   [ -n "${3:-}" ] && rel=$(calc %+.1f%% "($bv - $(best ${t[$3]})) / $(best ${t[$3]}) * 100")
-  printf '%-42s %10.2f %10.2f %9s   [%s ]\n' "$1" "$bv" "$cv" "$rel" "${t[$2]}"
+  printf '%-44s %8.2f %8.2f %9s %8s   [%s ]\n' "$1" "$bv" "$cv" "$rel" "$(rebuilds_of "$2")" "${t[$2]}"
 }
 row "demla base (gravity+walls+friction)" demla_base demla_base
 row "demla + bonds (DF, every initial contact)" demla_bonds demla_base
@@ -181,6 +188,7 @@ else
   echo "(the OPENMP package is not in this lmp build: no -sf omp line; the ratio uses plain serial LAMMPS either way)"
 fi
 echo "bonds variant: $(kv bonds "$(cat "$tmp/demla_bonds.res")") bonds, $(kv bonds_broken "$(cat "$tmp/demla_bonds.res")") broken during the run"
+echo "one demla neighbour rebuild costs $(kv rebuild_ns_per_particle "$(cat "$tmp/demla_base.res")") ns per disc (base state, best of 3), i.e. $(calc %.1f "$(kv rebuild_ns_per_particle "$(cat "$tmp/demla_base.res")") * $(kv rebuilds "$(cat "$tmp/demla_base.res")") / $steps") ns/particle-step of the base run"
 echo "LAMMPS timing breakdown (base, round 1): $(awk '$1 ~ /^(Pair|Neigh|Modify|Output)$/ && $2 == "|" { printf "%s %s%% ", $1, $NF }' "$log1")"
 echo "demla 2-thread speed-up (base scene, same run): $(calc %.2f "$b1 / $b2") (OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-default})"
 echo "speed ratio LAMMPS / demla (1 thread, wall): base $(calc %.2f "$lb / $b1"), free rotation $(calc %.2f "$lr / $(best ${t[demla_rotation]})"); on CPU time: base $(calc %.2f "$(best ${c[lmp_base]}) / $(best ${c[demla_base]})")"
