@@ -270,5 +270,5 @@ echo
 echo "== targets (load average now $(loadavg))"
 echo "ratio LAMMPS/demla >= 3:       $ratio ($(verdict "$ratio >= 3"))"
 echo "2-thread speed-up >= 1.7:      $sp ($(verdict "$sp >= 1.7"))"
-echo "peak bytes/disc at 1e6 <= 300: $peak_b ($(verdict "$peak_b <= 300"))"
+echo "peak bytes/disc at $big_n <= 300: $peak_b ($(verdict "$peak_b <= 300"))"
 echo "demla_ns_per_particle_step=$b1 lammps_ns_per_particle_step=$lb ratio=$ratio"
