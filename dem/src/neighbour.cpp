@@ -169,8 +169,6 @@ void rebuild_adjacency(State& s) {
     C.adj[fill[C.i[c]]++] = (c << 1) | 1u;
     C.adj[fill[C.j[c]]++] = c << 1;
   }
-  std::vector<std::uint32_t>().swap(C.jrow_start);
-  std::vector<std::uint32_t>().swap(C.jlist);
 }
 
 void permute_particles(State& s, const std::vector<std::uint32_t>& new_to_old) {

@@ -171,8 +171,8 @@ void expect_identical(const State& a, const State& b) {
   DEMLA_SAME(contacts.fx_N);
   DEMLA_SAME(contacts.fy_N);
   DEMLA_SAME(contacts.row_start);
-  DEMLA_SAME(contacts.jrow_start);
-  DEMLA_SAME(contacts.jlist);
+  DEMLA_SAME(contacts.adj_start);
+  DEMLA_SAME(contacts.adj);
   DEMLA_SAME(wall_contacts.particle);
   DEMLA_SAME(wall_contacts.wall);
   DEMLA_SAME(neighbour.x_ref_m);

@@ -75,10 +75,6 @@ struct ContactStore {
   std::vector<std::uint32_t> adj;        // [2 nc] ... the contacts of disc p in increasing contact
                                          // index, each as (c << 1) | (p == i[c]): the fixed order
                                          // of the force gather (p == i takes minus the force)
-  // Deprecated (always empty; the gather uses adj): kept one round so that code listing the
-  // old arrays still compiles.
-  std::vector<std::uint32_t> jrow_start;
-  std::vector<std::uint32_t> jlist;
 
   std::uint32_t size() const { return static_cast<std::uint32_t>(i.size()); }
 };
