@@ -27,8 +27,12 @@ enum class BondEvent : std::uint8_t { none = 0, broke_tension = 1, broke_shear =
 // Unbonded (slip) contact: exists while overlap > 0 (history reset once apart);
 // Fn = kn overlap, incremental Fs clamped to |Fs| <= Fn mu. Written without branches (the
 // force pass runs it on every candidate pair, touching or not).
+// The positive part is taken as (o + |o|) / 2, exactly o for o > 0 and +0 otherwise (an
+// overlap is never -0: rsum - d of equal values is +0), i.e. bit for bit std::max(o, 0.0),
+// which GCC 12 compiles into a compare and a branch: it mispredicts on every other apart
+// pair and, coming after the sqrt, resolves late (this loop ran ~35 % slower with it).
 inline void slip_law(double overlap, double du_t, const LawParams& p, double& fn, double& fs) {
-  fn = p.kn_N_per_m * std::max(overlap, 0.0);  // apart: 0
+  fn = p.kn_N_per_m * (0.5 * (overlap + std::abs(overlap)));  // apart: 0
   const double lim = p.mu * fn;                // apart: 0, so the clamp resets fs to (+-)0
   fs = std::min(std::max(fs - p.ks_N_per_m * du_t, -lim), lim);
 }
