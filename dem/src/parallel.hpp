@@ -13,6 +13,15 @@
 
 namespace demla::dem::detail {
 
+// Inside a parallel region: this thread's number and the team size (0 and 1 without OpenMP).
+#if defined(DEMLA_HAVE_OPENMP)
+inline unsigned thread_num() { return static_cast<unsigned>(omp_get_thread_num()); }
+inline unsigned team_size() { return static_cast<unsigned>(omp_get_num_threads()); }
+#else
+inline unsigned thread_num() { return 0u; }
+inline unsigned team_size() { return 1u; }
+#endif
+
 // Threads a loop of `work` items should use: 1 for small loops (fork/join would cost more).
 inline int threads_for(int requested, long work, long min_per_thread = 2048) {
   if (requested <= 1 || work < 2 * min_per_thread) return 1;

@@ -113,35 +113,62 @@ struct BreakCounts {
   std::uint64_t shear = 0;
 };
 
-// ---- Pass 2: contact forces, one contact at a time. shear_dt is the time over which the
-// relative tangential velocity accumulates into fs: dt in a step, 0 for a pure evaluation
-// (initial forces, rebuild_derived), which leaves fs and bonds unchanged.
+// ---- Pass 2: contact forces, one contact at a time, summed straight into the discs.
+// shear_dt is the time over which the relative tangential velocity accumulates into fs: dt
+// in a step, 0 for a pure evaluation (initial forces, rebuild_derived), which leaves fs and
+// bonds unchanged. Every contact also leaves its fn, fx, fy in the (derived) contact arrays.
+//
+// kScatter: the contact sums of each disc go into P.fx_N / fy_N (and, with rotation, the sum
+// of -fs into P.torque_N_m, scaled by r in pass 3), in a FIXED order: 0, then the disc's
+// contacts in increasing contact index (the order of a gather through its adjacency), so the
+// sums do not depend on the thread count. The list is sorted by (i, j), so a disc's contacts
+// as j all come before its own row, and a row ends with its largest j. The discs are cut into
+// nb contiguous blocks, block b taking the rows of its discs; a "cross" contact of block b
+// has j beyond the block (at the end of its row, rare once the discs are sorted by cell):
+//  1. each block evaluates its cross contacts (into the contact arrays); barrier;
+//  2. each block zeroes its discs' sums, adds the cross contacts of the earlier blocks that
+//     end in it (their contact indices are below all of its own), walks its rows scattering
+//     every non-cross contact to both discs, and ends with its own cross contacts' i side
+//     (nothing else reaches a disc i after its row).
+// Each disc thus sums exactly the sequence of a serial pass, for any nb.
+// The force of one contact (pass 2's kernel). Each thread works on its own copy, so that
+// the pointers and constants stay in registers (nothing the loop stores can alias them).
 template <bool kBonds, BondModel kModel, bool kRot>
-BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int threads) {
-  const ParticleStore& P = s.particles;
-  ContactStore& C = s.contacts;
-  const std::uint32_t nc = C.size();
-  const LawParams law{scene.material.k_normal_N_per_m, scene.material.k_shear_N_per_m, scene.material.tan_phi_mu};
-  const double* __restrict x = P.x_m.data();
-  const double* __restrict y = P.y_m.data();
-  const double* __restrict vx = P.vx_m_per_s.data();
-  const double* __restrict vy = P.vy_m_per_s.data();
-  const double* __restrict r = P.radius_m.data();
-  [[maybe_unused]] const double* __restrict w = P.omega_rad_per_s.data();
-  const std::uint32_t* __restrict ci = C.i.data();
-  const std::uint32_t* __restrict cj = C.j.data();
-  double* __restrict fs = C.fs_N.data();
-  double* __restrict fn = C.fn_N.data();
-  double* __restrict cfx = C.fx_N.data();
-  double* __restrict cfy = C.fy_N.data();
-  [[maybe_unused]] std::uint8_t* __restrict bond = C.bond.data();
-  [[maybe_unused]] const double* __restrict coh = C.cohesion_N.data();
-  std::uint64_t n_tension = 0, n_shear = 0;
-  const int nt = threads_for(threads, static_cast<long>(nc));
-  // firstprivate: the law constants live in registers in the outlined loop body.
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt) reduction(+ : n_tension, n_shear) firstprivate(law, shear_dt))
-  for (std::uint32_t c = 0; c < nc; ++c) {
-    const std::uint32_t i = ci[c], j = cj[c];
+struct ContactKernel {
+  const double* x;
+  const double* y;
+  const double* vx;
+  const double* vy;
+  const double* r;
+  const double* w;
+  double* fs;
+  double* fn;
+  double* cfx;
+  double* cfy;
+  std::uint8_t* bond;
+  const double* coh;
+  LawParams law;
+  double shear_dt;
+
+  ContactKernel(const Scene& scene, State& s, double shear_dt_s)
+      : x(s.particles.x_m.data()),
+        y(s.particles.y_m.data()),
+        vx(s.particles.vx_m_per_s.data()),
+        vy(s.particles.vy_m_per_s.data()),
+        r(s.particles.radius_m.data()),
+        w(s.particles.omega_rad_per_s.data()),
+        fs(s.contacts.fs_N.data()),
+        fn(s.contacts.fn_N.data()),
+        cfx(s.contacts.fx_N.data()),
+        cfy(s.contacts.fy_N.data()),
+        bond(s.contacts.bond.data()),
+        coh(s.contacts.cohesion_N.data()),
+        law{scene.material.k_normal_N_per_m, scene.material.k_shear_N_per_m, scene.material.tan_phi_mu},
+        shear_dt(shear_dt_s) {}
+
+  // Contact c = (i, j): its force on j (Fx, Fy) and shear force Fs; fs written back, fn, fx,
+  // fy stored; returns what happened to its bond (counted by the caller).
+  BondEvent operator()(std::uint32_t c, std::uint32_t i, std::uint32_t j, double& Fx, double& Fy, double& Fs) const {
     const double dx = x[j] - x[i], dy = y[j] - y[i];
     const double d2 = dx * dx + dy * dy;
     const double rsum = r[i] + r[j];
@@ -156,26 +183,136 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     if constexpr (kRot) vt -= w[i] * r[i] + w[j] * r[j];
     const double du_t = vt * shear_dt;
     double f_n = 0.0, f_s = fs[c];
+    BondEvent ev = BondEvent::none;
     bool bonded = false;
     if constexpr (kBonds) bonded = bond[c] == kIntact;
     if (bonded) {
       if constexpr (kBonds) {
-        const BondEvent ev = detail::bonded_law<kModel>(overlap, du_t, law, coh[c], f_n, f_s, bond[c]);
-        n_tension += ev == BondEvent::broke_tension;
-        n_shear += ev == BondEvent::broke_shear;
+        ev = detail::bonded_law<kModel>(overlap, du_t, law, coh[c], f_n, f_s, bond[c]);
         if (ev != BondEvent::none) bond[c] |= kJustBroke;  // cleared by count_breaks_per_disc
       }
     } else {
       detail::slip_law(overlap, du_t, law, f_n, f_s);  // branch-free: apart gives zeros
     }
+    Fx = f_n * nx - f_s * ny;
+    Fy = f_n * ny + f_s * nx;
+    Fs = f_s;
     fs[c] = f_s;
     fn[c] = f_n;
-    cfx[c] = f_n * nx - f_s * ny;
-    cfy[c] = f_n * ny + f_s * nx;
+    cfx[c] = Fx;
+    cfy[c] = Fy;
+    return ev;
+  }
+};
+
+template <bool kBonds, BondModel kModel, bool kRot, bool kScatter>
+BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int threads) {
+  ParticleStore& P = s.particles;
+  ContactStore& C = s.contacts;
+  const std::uint32_t n = P.size();
+  const std::uint32_t nc = C.size();
+  using Kernel = ContactKernel<kBonds, kModel, kRot>;
+  const Kernel kernel(scene, s, shear_dt);
+  double* __restrict pfx = P.fx_N.data();
+  double* __restrict pfy = P.fy_N.data();
+  [[maybe_unused]] double* __restrict ptq = P.torque_N_m.data();
+  const std::uint32_t* __restrict ci = C.i.data();
+  const std::uint32_t* __restrict cj = C.j.data();
+  const double* __restrict fs = C.fs_N.data();
+  const double* __restrict cfx = C.fx_N.data();
+  const double* __restrict cfy = C.fy_N.data();
+  std::uint64_t n_tension = 0, n_shear = 0;
+  auto count = [](BondEvent ev, std::uint64_t& tension, std::uint64_t& shear) {
+    if constexpr (kBonds) {
+      tension += ev == BondEvent::broke_tension;
+      shear += ev == BondEvent::broke_shear;
+    }
+  };
+
+  if constexpr (!kScatter) {
+    const int nt = threads_for(threads, static_cast<long>(nc));
+    DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
+    {
+      const Kernel eval = kernel;
+      DEMLA_OMP(for schedule(static))
+      for (std::uint32_t c = 0; c < nc; ++c) {
+        double Fx, Fy, Fs;
+        count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
+      }
+    }
+    return {n_tension, n_shear};
+  }
+
+  const int nt = threads_for(threads, static_cast<long>(nc));
+  const std::uint32_t nb = static_cast<std::uint32_t>(nt);
+  auto disc_lo = [n, nb](std::uint32_t b) {
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
+  };
+  auto contact_lo = [ci, nc](std::uint32_t p) {  // first contact with i >= p
+    return static_cast<std::uint32_t>(std::lower_bound(ci, ci + nc, p) - ci);
+  };
+  std::vector<std::vector<std::uint32_t>> cross(nb);  // cross contacts of each block, increasing
+  DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
+  {
+    const Kernel eval = kernel;
+    const std::uint32_t tid = detail::thread_num(), team = detail::team_size();
+    // 1. Cross contacts (none in the last block: j < n).
+    for (std::uint32_t b = tid; b + 1 < nb; b += team) {
+      const std::uint32_t hi = disc_lo(b + 1);
+      std::vector<std::uint32_t>& out = cross[b];
+      for (std::uint32_t c = contact_lo(disc_lo(b)), ce = contact_lo(hi); c < ce; ++c) {
+        if (cj[c] >= hi) {
+          double Fx, Fy, Fs;
+          count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
+          out.push_back(c);
+        }
+      }
+    }
+    DEMLA_OMP(barrier)
+    // 2. Each block's discs.
+    for (std::uint32_t b = tid; b < nb; b += team) {
+      const std::uint32_t lo = disc_lo(b), hi = disc_lo(b + 1);
+      for (std::uint32_t p = lo; p < hi; ++p) {
+        pfx[p] = 0.0;
+        pfy[p] = 0.0;
+        if constexpr (kRot) ptq[p] = 0.0;
+      }
+      for (std::uint32_t e = 0; e < b; ++e) {
+        for (const std::uint32_t c : cross[e]) {
+          const std::uint32_t j = cj[c];
+          if (j >= lo && j < hi) {
+            pfx[j] += cfx[c];
+            pfy[j] += cfy[c];
+            if constexpr (kRot) ptq[j] -= fs[c];
+          }
+        }
+      }
+      for (std::uint32_t c = contact_lo(lo), ce = contact_lo(hi); c < ce; ++c) {
+        const std::uint32_t i = ci[c], j = cj[c];
+        if (j >= hi) continue;  // a cross contact: done in 1, its i side below
+        double Fx, Fy, Fs;
+        count(eval(c, i, j, Fx, Fy, Fs), n_tension, n_shear);
+        pfx[i] -= Fx;
+        pfy[i] -= Fy;
+        pfx[j] += Fx;
+        pfy[j] += Fy;
+        if constexpr (kRot) {
+          ptq[i] -= Fs;
+          ptq[j] -= Fs;
+        }
+      }
+      for (const std::uint32_t c : cross[b]) {
+        const std::uint32_t i = ci[c];
+        pfx[i] -= cfx[c];
+        pfy[i] -= cfy[c];
+        if constexpr (kRot) ptq[i] -= fs[c];
+      }
+    }
   }
   return {n_tension, n_shear};
 }
 
+template <bool kScatter>
 BreakCounts dispatch_contact_forces(const Scene& scene, State& s, double shear_dt) {
   BreakCounts out;
   const bool bonds = scene.bonds.has_value();
@@ -184,12 +321,12 @@ BreakCounts dispatch_contact_forces(const Scene& scene, State& s, double shear_d
       [&]<bool kBonds, bool kRot>() {
         if constexpr (kBonds) {
           switch (model) {
-            case BondModel::DF: out = contact_forces<true, BondModel::DF, kRot>(scene, s, shear_dt, scene.threads); break;
-            case BondModel::FF: out = contact_forces<true, BondModel::FF, kRot>(scene, s, shear_dt, scene.threads); break;
-            case BondModel::DD: out = contact_forces<true, BondModel::DD, kRot>(scene, s, shear_dt, scene.threads); break;
+            case BondModel::DF: out = contact_forces<true, BondModel::DF, kRot, kScatter>(scene, s, shear_dt, scene.threads); break;
+            case BondModel::FF: out = contact_forces<true, BondModel::FF, kRot, kScatter>(scene, s, shear_dt, scene.threads); break;
+            case BondModel::DD: out = contact_forces<true, BondModel::DD, kRot, kScatter>(scene, s, shear_dt, scene.threads); break;
           }
         } else {
-          out = contact_forces<false, BondModel::DF, kRot>(scene, s, shear_dt, scene.threads);
+          out = contact_forces<false, BondModel::DF, kRot, kScatter>(scene, s, shear_dt, scene.threads);
         }
       },
       bonds, scene.free_rotation);
@@ -241,22 +378,16 @@ FinishParams finish_params(const Scene& scene, const State& s) {
   return fp;
 }
 
-// ---- Pass 3: gather each disc's forces in a fixed order: its contacts (adjacency, in
-// increasing contact index), then its wall contacts (list order), then body force and
-// damping; kKick closes the step with the second half kick. The discs are cut into fixed
-// contiguous blocks so each block walks its share of the wall-contact list (sorted by disc)
-// with a cursor; the sums do not depend on the blocking.
+// ---- Pass 3: completes each disc's force in a fixed order: its contact sum (pass 2), then
+// its wall contacts (list order), then body force and damping; kKick closes the step with
+// the second half kick. The discs are cut into fixed contiguous blocks so each block walks
+// its share of the wall-contact list (sorted by disc) with a cursor; the sums do not depend
+// on the blocking.
 template <bool kRot, bool kWalls, bool kGravity, bool kDamping, bool kKick>
-void gather(const Scene& scene, State& s, int threads) {
+void finish(const Scene& scene, State& s, int threads) {
   ParticleStore& P = s.particles;
-  const ContactStore& C = s.contacts;
   const std::uint32_t n = P.size();
   const FinishParams fp = finish_params(scene, s);
-  const std::uint32_t* __restrict as = C.adj_start.data();
-  const std::uint32_t* __restrict ad = C.adj.data();
-  const double* __restrict cfx = C.fx_N.data();
-  const double* __restrict cfy = C.fy_N.data();
-  [[maybe_unused]] const double* __restrict fs = C.fs_N.data();
   double* __restrict vx = P.vx_m_per_s.data();
   double* __restrict vy = P.vy_m_per_s.data();
   double* __restrict pfx = P.fx_N.data();
@@ -288,16 +419,8 @@ void gather(const Scene& scene, State& s, int threads) {
     [[maybe_unused]] std::uint32_t cur = 0;
     if constexpr (kWalls) cur = static_cast<std::uint32_t>(std::lower_bound(wp, wp + nw, lo) - wp);
     for (std::uint32_t p = lo; p < hi; ++p) {
-      double fx = 0.0, fy = 0.0, tq = 0.0;
-      for (std::uint32_t k = as[p]; k < as[p + 1]; ++k) {
-        const std::uint32_t e = ad[k];
-        const std::uint32_t c = e >> 1;
-        const double sg = 1.0 - 2.0 * static_cast<double>(e & 1u);  // -1 as i, +1 as j (exact)
-        fx += sg * cfx[c];
-        fy += sg * cfy[c];
-        if constexpr (kRot) tq -= fs[c];
-      }
-      if constexpr (kRot) tq *= r[p];
+      double fx = pfx[p], fy = pfy[p], tq = 0.0;
+      if constexpr (kRot) tq = ptq[p] * r[p];
       if constexpr (kWalls) {
         for (; cur < nw && wp[cur] == p; ++cur) {
           double dx = 0.0, dy = 0.0;
@@ -312,17 +435,20 @@ void gather(const Scene& scene, State& s, int threads) {
   }
 }
 
-// Gathers contact and wall forces, adds body force and damping; kKick closes the step.
-// Then the walls' read-out (force, stress, contacts), serially in list order.
+// Contact forces into the discs (pass 2), then walls, body force, damping and, kKick, the
+// closing half kick (pass 3); then the walls' read-out (force, stress, contacts), serially
+// in list order. Returns the bonds broken in pass 2.
 template <bool kKick>
-void dispatch_gather(const Scene& scene, State& s) {
+BreakCounts forces_and_kick(const Scene& scene, State& s, double shear_dt) {
+  const BreakCounts br = dispatch_contact_forces<true>(scene, s, shear_dt);
   const bool walls = !s.walls.empty();
   with_flags(
       [&]<bool kRot, bool kWalls, bool kGravity, bool kDamping>() {
-        gather<kRot, kWalls, kGravity, kDamping, kKick>(scene, s, scene.threads);
+        finish<kRot, kWalls, kGravity, kDamping, kKick>(scene, s, scene.threads);
       },
       scene.free_rotation, walls, scene.gravity_m_per_s2.has_value(), scene.damping.has_value());
   if (walls) detail::wall_readout(s);
+  return br;
 }
 
 void check_state_matches(const Scene& scene, const State& s) {
@@ -424,7 +550,7 @@ void rebuild_derived(const Scene& scene, State& s) {
   s.contacts.fn_N.assign(nc, 0.0);
   s.contacts.fx_N.assign(nc, 0.0);
   s.contacts.fy_N.assign(nc, 0.0);
-  dispatch_contact_forces(scene, s, 0.0);  // pure evaluation: fs and bonds unchanged
+  dispatch_contact_forces<false>(scene, s, 0.0);  // pure evaluation: fs, bonds, disc forces unchanged
   detail::wall_readout(s);
 }
 
@@ -502,8 +628,7 @@ State make_state(const Scene& scene) {
 
 void evaluate_forces(const Scene& scene, State& s) {
   check_state_matches(scene, s);
-  dispatch_contact_forces(scene, s, 0.0);  // pure evaluation: fs and bonds unchanged
-  dispatch_gather<false>(scene, s);
+  forces_and_kick<false>(scene, s, 0.0);  // pure evaluation: fs and bonds unchanged
   if (!s.walls.empty()) detail::update_servos(s);
 }
 
@@ -533,11 +658,10 @@ void step(const Scene& scene, State& s) {
     rebuild_neighbours(scene, s, Resort::when_due);
   }
   // 3. Contact forces; 4. gather, walls, body force, damping, closing half kick.
-  const BreakCounts br = dispatch_contact_forces(scene, s, s.dt_s);
+  const BreakCounts br = forces_and_kick<true>(scene, s, s.dt_s);
   s.counters.bonds_broken_tension += br.tension;
   s.counters.bonds_broken_shear += br.shear;
   if (br.tension + br.shear > 0) count_breaks_per_disc(s);
-  dispatch_gather<true>(scene, s);
   // 5. Servo walls choose their next velocity.
   if (!s.walls.empty()) detail::update_servos(s);
   s.time_s += s.dt_s;
