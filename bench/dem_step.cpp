@@ -71,7 +71,7 @@ std::size_t state_bytes(const State& s) {
   return b(P.x_m) + b(P.y_m) + b(P.vx_m_per_s) + b(P.vy_m_per_s) + b(P.fx_N) + b(P.fy_N) + b(P.radius_m) +
          b(P.inv_mass_per_kg) + b(P.omega_rad_per_s) + b(P.torque_N_m) + b(P.theta_rad) + b(P.id) +
          b(P.bonds_broken) + b(C.i) + b(C.j) + b(C.fs_N) + b(C.bond) + b(C.cohesion_N) + b(C.fn_N) + b(C.fx_N) +
-         b(C.fy_N) + b(C.row_start) + b(C.adj_start) + b(C.adj) + b(s.wall_contacts.particle) +
+         b(C.fy_N) + b(C.row_start) + b(s.wall_contacts.particle) +
          b(s.wall_contacts.wall) + b(s.neighbour.x_ref_m) + b(s.neighbour.y_ref_m);
 }
 

@@ -364,7 +364,7 @@ std::vector<ArrayBytes> state_arrays(const State& s) {
   add("contacts i,j,fs", C.i, C.j, C.fs_N);
   add("contacts fn,fx,fy (derived)", C.fn_N, C.fx_N, C.fy_N);
   add("contacts bond,cohesion", C.bond, C.cohesion_N);
-  add("adjacency row_start,adj_start,adj", C.row_start, C.adj_start, C.adj);
+  add("contact rows row_start", C.row_start);
   add("wall candidates", s.wall_contacts.particle, s.wall_contacts.wall);
   return out;
 }

@@ -128,6 +128,21 @@ void row_offsets(const std::vector<std::uint32_t>& ci, std::uint32_t n, std::vec
 void release(std::vector<double>& v) { std::vector<double>().swap(v); }
 void release(std::vector<std::uint32_t>& v) { std::vector<std::uint32_t>().swap(v); }
 
+// Sizes a derived per-contact array whose values the next force pass overwrites: kept in
+// place while it fits, else freed first and reallocated with 1/16 headroom (not the 2x of
+// vector growth: these arrays are a large share of the memory of a big scene), and shrunk
+// the same way if the list has become much shorter.
+void resize_derived(std::vector<double>& v, std::size_t size) {
+  const std::size_t cap = v.capacity();
+  if (size <= cap && cap <= size + size / 4 + 64) {
+    v.resize(size);
+    return;
+  }
+  release(v);
+  v.reserve(size + size / 16 + 16);
+  v.resize(size);
+}
+
 // Disc-wall candidates: discs within radius + skin of a wall, sorted by (disc, wall).
 void build_wall_candidates(State& s) {
   WallContactStore& W = s.wall_contacts;
@@ -153,22 +168,8 @@ void build_wall_candidates(State& s) {
 void rebuild_adjacency(State& s) {
   ContactStore& C = s.contacts;
   const std::uint32_t n = s.particles.size();
-  const std::uint32_t nc = C.size();
-  if (nc > (std::numeric_limits<std::uint32_t>::max() >> 1)) throw std::length_error("too many contacts (>= 2^31)");
+  if (C.i.size() >= std::numeric_limits<std::uint32_t>::max()) throw std::length_error("too many contacts (>= 2^32)");
   row_offsets(C.i, n, C.row_start);
-  // Both ends of every contact, per disc, in increasing contact index (counting sort).
-  C.adj_start.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::uint32_t c = 0; c < nc; ++c) {
-    C.adj_start[C.i[c] + 1] += 1;
-    C.adj_start[C.j[c] + 1] += 1;
-  }
-  for (std::uint32_t p = 0; p < n; ++p) C.adj_start[p + 1] += C.adj_start[p];
-  C.adj.resize(2 * static_cast<std::size_t>(nc));
-  std::vector<std::uint32_t> fill(C.adj_start.begin(), C.adj_start.end() - 1);
-  for (std::uint32_t c = 0; c < nc; ++c) {
-    C.adj[fill[C.i[c]]++] = (c << 1) | 1u;
-    C.adj[fill[C.j[c]]++] = c << 1;
-  }
 }
 
 void permute_particles(State& s, const std::vector<std::uint32_t>& new_to_old) {
@@ -434,11 +435,11 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   release(ncoh);
   release(new_start);
   rebuild_adjacency(s);
-  // Derived per-contact forces: sized only (capacity kept across rebuilds, no clearing);
-  // their values are unspecified until the next force pass, which writes every entry.
-  C.fn_N.resize(nc);
-  C.fx_N.resize(nc);
-  C.fy_N.resize(nc);
+  // Derived per-contact forces: sized only (capacity kept across rebuilds while it fits, no
+  // clearing); their values are unspecified until the next force pass, which writes every entry.
+  resize_derived(C.fn_N, nc);
+  resize_derived(C.fx_N, nc);
+  resize_derived(C.fy_N, nc);
 
   build_wall_candidates(s);
   s.neighbour.x_ref_m = s.particles.x_m;

@@ -61,8 +61,6 @@ void for_each_array(St& s, F&& f) {
   f("contacts/fx_N", c.fx_N);
   f("contacts/fy_N", c.fy_N);
   f("contacts/row_start", c.row_start);
-  f("contacts/adj_start", c.adj_start);
-  f("contacts/adj", c.adj);
   f("wall_contacts/particle", s.wall_contacts.particle);
   f("wall_contacts/wall", s.wall_contacts.wall);
   f("neighbour/x_ref_m", s.neighbour.x_ref_m);

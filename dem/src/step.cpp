@@ -4,9 +4,9 @@
 // Component dispatch: step() turns the scene's runtime switches (gravity, damping, bonds and
 // their model, rotation, walls) into template arguments ONCE per step, so each pass runs a
 // loop compiled for exactly the components in use; a component left out costs nothing.
-// Fixed-order accumulation: contact forces are computed per contact (in parallel) into the
-// contact arrays; each disc then sums its contacts through the CSR adjacency in increasing
-// contact order. Every floating-point result is therefore independent of the thread count.
+// Fixed-order accumulation: contact forces are computed per contact and added to both discs
+// so that each disc sums its contacts in increasing contact order whatever the number of
+// threads (see pass 2). Every floating-point result is therefore independent of it.
 #include "demla/dem/step.hpp"
 
 #include <algorithm>
@@ -633,9 +633,9 @@ void evaluate_forces(const Scene& scene, State& s) {
 }
 
 void step(const Scene& scene, State& s) {
-  // The gather's adjacency is derived: rebuild it if a loader or protocol left it stale.
-  if (s.contacts.adj_start.size() != static_cast<std::size_t>(s.particles.size()) + 1 ||
-      s.contacts.adj.size() != 2 * static_cast<std::size_t>(s.contacts.size())) {
+  // The row offsets are derived: rebuild them if a loader or protocol left them stale.
+  if (s.contacts.row_start.size() != static_cast<std::size_t>(s.particles.size()) + 1 ||
+      s.contacts.row_start.back() != s.contacts.size()) {
     rebuild_adjacency(s);
   }
   // 1. Half kick and drift.
@@ -657,7 +657,7 @@ void step(const Scene& scene, State& s) {
   if (s.neighbour.rebuild_requested || 2.0 * dmax > s.neighbour.skin_m || dmax + wmax > s.neighbour.skin_m) {
     rebuild_neighbours(scene, s, Resort::when_due);
   }
-  // 3. Contact forces; 4. gather, walls, body force, damping, closing half kick.
+  // 3. Contact forces into the discs; 4. walls, body force, damping, closing half kick.
   const BreakCounts br = forces_and_kick<true>(scene, s, s.dt_s);
   s.counters.bonds_broken_tension += br.tension;
   s.counters.bonds_broken_shear += br.shear;

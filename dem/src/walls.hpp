@@ -67,7 +67,7 @@ void move_walls(State& state);
 
 // Each wall's read-out (force, stress, contact count, spring energy) from the current
 // positions, over the disc-wall candidates in list order (serial: fixed order). The disc
-// side of these forces is added by the step's gather pass.
+// side of these forces is added by the step's per-disc force pass.
 void wall_readout(State& state);
 
 // Servo walls: next velocity v = G (sigma - sigma_target) along the outward normal,

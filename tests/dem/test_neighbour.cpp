@@ -69,14 +69,8 @@ std::map<Key, History> history_by_ids(const State& s) {
     for (std::uint32_t c = C.row_start[p]; c < C.row_start[p + 1]; ++c) {
       if (C.i[c] != p) return ::testing::AssertionFailure() << "row_start wrong for " << p;
     }
-    for (std::uint32_t k = C.adj_start[p]; k < C.adj_start[p + 1]; ++k) {
-      const std::uint32_t c = C.adj[k] >> 1;
-      const bool as_i = (C.adj[k] & 1u) != 0;
-      if ((as_i ? C.i[c] : C.j[c]) != p) return ::testing::AssertionFailure() << "adj wrong for " << p;
-      if (k > C.adj_start[p] && !((C.adj[k - 1] >> 1) < c)) return ::testing::AssertionFailure() << "adj order";
-    }
   }
-  if (C.row_start[n] != C.size() || C.adj_start[n] != 2 * C.size()) return ::testing::AssertionFailure() << "CSR size";
+  if (C.row_start[n] != C.size()) return ::testing::AssertionFailure() << "CSR size";
   return ::testing::AssertionSuccess();
 }
 

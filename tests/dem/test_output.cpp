@@ -171,8 +171,6 @@ void expect_identical(const State& a, const State& b) {
   DEMLA_SAME(contacts.fx_N);
   DEMLA_SAME(contacts.fy_N);
   DEMLA_SAME(contacts.row_start);
-  DEMLA_SAME(contacts.adj_start);
-  DEMLA_SAME(contacts.adj);
   DEMLA_SAME(wall_contacts.particle);
   DEMLA_SAME(wall_contacts.wall);
   DEMLA_SAME(neighbour.x_ref_m);
@@ -333,7 +331,7 @@ TEST(Output, CheckpointCoversEveryStateField) {
   // If one of these fails, a field was added to the State: add it to output.cpp's checkpoint
   // (for_each_array / the wall tables / the scalar attributes) and to expect_identical above.
   EXPECT_EQ(sizeof(ParticleStore), 13 * sizeof(std::vector<double>));
-  EXPECT_EQ(sizeof(ContactStore), 11 * sizeof(std::vector<double>));
+  EXPECT_EQ(sizeof(ContactStore), 9 * sizeof(std::vector<double>));
   EXPECT_EQ(sizeof(WallContactStore), 2 * sizeof(std::vector<double>));
   EXPECT_EQ(sizeof(NeighbourState), sizeof(double) + 2 * sizeof(std::vector<double>) + 8 + 8);
   EXPECT_EQ(sizeof(Counters), 4 * 8u);

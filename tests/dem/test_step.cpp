@@ -469,7 +469,7 @@ TEST(Step, RestartFromPrimaryArraysIsBitIdentical) {
   State b = a;  // the "checkpoint"
   // Drop every derived array, as a checkpoint holding only primary data would.
   for (auto* v : {&b.contacts.fn_N, &b.contacts.fx_N, &b.contacts.fy_N}) std::vector<double>().swap(*v);
-  for (auto* v : {&b.contacts.row_start, &b.contacts.adj_start, &b.contacts.adj}) std::vector<std::uint32_t>().swap(*v);
+  std::vector<std::uint32_t>().swap(b.contacts.row_start);
   for (WallState& w : b.walls) {
     w.force_N = {};
     w.normal_force_N = w.stress_Pa = w.spring_energy_J = 0.0;

@@ -19,7 +19,7 @@ enum class Resort : std::uint8_t {
   now = 2,       // re-sort in this rebuild
 };
 
-// Rebuilds the contact list, the disc-wall candidates, the CSR adjacency and the skin
+// Rebuilds the contact list, the disc-wall candidates, the row offsets and the skin
 // references from the current positions (see the header comment). Deterministic: the result
 // does not depend on the thread count.
 void rebuild_neighbours(const Scene& scene, State& state, Resort resort = Resort::when_due);
@@ -28,7 +28,7 @@ void rebuild_neighbours(const Scene& scene, State& state, Resort resort = Resort
 // last rebuild, or disc plus wall displacement more than the skin, or a protocol asked).
 bool needs_rebuild(const State& state);
 
-// Rebuilds ContactStore::row_start / adj_start / adj from (i, j).
+// Rebuilds ContactStore::row_start from i.
 void rebuild_adjacency(State& state);
 
 // Reorders the discs: new index k holds the disc that had index new_to_old[k] (a

@@ -69,19 +69,15 @@ struct ContactStore {
   std::vector<double> fn_N;        // [nc] normal force, compression positive, N per m
   std::vector<double> fx_N;        // [nc] force on j (x), N per m
   std::vector<double> fy_N;        // [nc] force on j (y), N per m
-  // Derived from (i, j) by the neighbour search (rebuild_adjacency()): CSR adjacencies.
+  // Derived from i by the neighbour search (rebuild_adjacency()): the rows of the list.
   std::vector<std::uint32_t> row_start;  // [n+1] contacts with i == p: [row_start[p], row_start[p+1])
-  std::vector<std::uint32_t> adj_start;  // [n+1] adj[adj_start[p] .. adj_start[p+1]) are ...
-  std::vector<std::uint32_t> adj;        // [2 nc] ... the contacts of disc p in increasing contact
-                                         // index, each as (c << 1) | (p == i[c]): the fixed order
-                                         // of the force gather (p == i takes minus the force)
 
   std::uint32_t size() const { return static_cast<std::uint32_t>(i.size()); }
 };
 
 // Disc-wall candidate pairs (discs within radius + skin of a wall at the last rebuild).
 // Walls are frictionless, so these carry no history. Primary (they depend on the positions
-// at the last rebuild); sorted by (particle, wall), which the gather walks per disc.
+// at the last rebuild); sorted by (particle, wall), which the force pass walks per disc.
 struct WallContactStore {
   std::vector<std::uint32_t> particle;  // [nw] disc index
   std::vector<std::uint32_t> wall;      // [nw] wall index

@@ -5,9 +5,9 @@
 // One step (velocity Verlet = central differences with synchronous velocities):
 //   1. kick-drift: v += dt/2 F/m; x += dt v (kinematic discs: x += dt v only)
 //   2. walls move (prescribed velocity or servo output); skin test; rebuild if needed
-//   3. contact forces, one contact at a time, into the contact arrays (parallel)
-//   4. gather per disc through its adjacency in a FIXED order (parallel, deterministic),
-//      wall forces, body force, local damping; kick: v += dt/2 F/m
+//   3. contact forces, one contact at a time, into the contact arrays and summed into both
+//      discs in a FIXED order: increasing contact index (parallel, deterministic)
+//   4. per disc: wall forces, body force, local damping; kick: v += dt/2 F/m
 //   5. servo walls compute their next velocity from the measured stress
 // The components the scene uses (gravity, damping, bonds and their model, rotation, walls)
 // select one template instantiation per step; those it leaves out cost nothing.
@@ -28,7 +28,7 @@ State make_state(const Scene& scene);
 // One time step of size state.dt_s.
 void step(const Scene& scene, State& state);
 
-// Recomputes the derived arrays (contact CSR adjacency, contact forces, wall read-out) from
+// Recomputes the derived arrays (contact row offsets, contact forces, wall read-out) from
 // the primary ones, e.g. after loading a checkpoint; the run then continues bit-identically.
 void rebuild_derived(const Scene& scene, State& state);
 
