@@ -3,6 +3,7 @@
 // configurations checked against a brute-force polyline intersection.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -135,75 +136,95 @@ TEST(Intersect, ArcEndingOnAnOlderArcIsNotACrossing) {
   EXPECT_TRUE(spiral_crosses_arc(s, s.theta0_rad, s.theta0_rad + 1.3, old, 0.6, 1.6));
 }
 
-TEST(Intersect, RandomArcPairsAgreeWithBruteForce) {
-  std::mt19937 rng(12345);
+// Brute-force verdict on two polylines: whether any two segments cross, and the smallest
+// distance between every 4th vertex of each (to skip grazing pairs the polylines cannot
+// decide). Segments are tested only where the bounding boxes of their 16-segment chunks
+// overlap: exact pruning (segments in disjoint boxes cannot cross), which keeps the test
+// fast under the sanitizers.
+struct BruteVerdict {
+  bool cross = false;
+  double min_distance = 1e300;
+};
+
+BruteVerdict brute_force(const std::vector<Vec2>& pa, const std::vector<Vec2>& pb) {
+  constexpr std::size_t kChunk = 16;
+  auto chunk_boxes = [](const std::vector<Vec2>& p) {
+    std::vector<Box> boxes;
+    for (std::size_t i = 0; i + 1 < p.size(); i += kChunk) {
+      Box b{1e300, -1e300, 1e300, -1e300};
+      for (std::size_t k = i; k <= std::min(i + kChunk, p.size() - 1); ++k) {
+        b.x_min = std::min(b.x_min, p[k].x());
+        b.x_max = std::max(b.x_max, p[k].x());
+        b.y_min = std::min(b.y_min, p[k].y());
+        b.y_max = std::max(b.y_max, p[k].y());
+      }
+      boxes.push_back(b);
+    }
+    return boxes;
+  };
+  const std::vector<Box> ba = chunk_boxes(pa), bb = chunk_boxes(pb);
+  BruteVerdict v;
+  for (std::size_t ca = 0; ca < ba.size() && !v.cross; ++ca) {
+    for (std::size_t cb = 0; cb < bb.size() && !v.cross; ++cb) {
+      if (!ba[ca].overlaps(bb[cb], 0.0)) continue;
+      for (std::size_t i = ca * kChunk; i < std::min((ca + 1) * kChunk, pa.size() - 1) && !v.cross; ++i) {
+        for (std::size_t j = cb * kChunk; j < std::min((cb + 1) * kChunk, pb.size() - 1); ++j) {
+          if (segments_cross(pa[i], pa[i + 1], pb[j], pb[j + 1])) {
+            v.cross = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+  for (std::size_t i = 0; i + 1 < pa.size(); i += 4) {
+    for (std::size_t j = 0; j + 1 < pb.size(); j += 4) v.min_distance = std::min(v.min_distance, (pa[i] - pb[j]).norm());
+  }
+  return v;
+}
+
+// Random pairs (new spiral, older arc) checked against the brute-force verdict. With
+// one_growth_rate both arcs share tan phi (as all arcs of one failure sequence do: the exact
+// monotone-piece path); otherwise the growth rates differ.
+void check_random_arc_pairs(unsigned seed, bool one_growth_rate) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int checked = 0;
   int crossings = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const LogSpiral s = spiral(Vec2(0, 0), 1.0, u(rng) * 0.5, u(rng) * 0.8);
+    double a = 0.0;
+    LogSpiral s;
+    if (one_growth_rate) {
+      a = trial % 3 == 0 ? 0.0 : u(rng) * 0.9;
+      s = spiral(Vec2(0, 0), 1.0, u(rng) * 0.5, a);
+    } else {
+      s = spiral(Vec2(0, 0), 1.0, u(rng) * 0.5, u(rng) * 0.8);
+    }
     const double t0 = s.theta0_rad;
     const double t1 = t0 + 0.2 + 2.0 * u(rng);
-    const LogSpiral old = spiral(Vec2(-1.0 + 2.0 * u(rng), -0.5 + 2.0 * u(rng)), 0.5 + 1.5 * u(rng),
-                                 u(rng) * 2.0, u(rng) * 0.8);
+    const LogSpiral old =
+        one_growth_rate
+            ? spiral(Vec2(-1.0 + 2.0 * u(rng), -0.5 + 2.0 * u(rng)), 0.5 + 1.5 * u(rng), u(rng) * 2.0, a)
+            : spiral(Vec2(-1.0 + 2.0 * u(rng), -0.5 + 2.0 * u(rng)), 0.5 + 1.5 * u(rng), u(rng) * 2.0,
+                     u(rng) * 0.8);
     const double sa = old.theta0_rad - 1.0 + 2.0 * u(rng);
     const double sb = sa + 0.2 + 2.5 * u(rng);
-    const auto pa = polyline(s, t0, t1, 600);
-    const auto pb = polyline(old, sa, sb, 600);
-    bool brute = false;
-    double min_d = 1e300;
-    for (std::size_t i = 0; i + 1 < pa.size(); ++i) {
-      for (std::size_t j = 0; j + 1 < pb.size(); ++j) {
-        if (!brute) brute = segments_cross(pa[i], pa[i + 1], pb[j], pb[j + 1]);
-        if (j % 4 == 0 && i % 4 == 0) min_d = std::min(min_d, (pa[i] - pb[j]).norm());
-      }
-    }
+    const BruteVerdict brute = brute_force(polyline(s, t0, t1, 600), polyline(old, sa, sb, 600));
     // Skip grazing cases the polylines cannot decide.
-    if (!brute && min_d < 1e-3) continue;
+    if (!brute.cross && brute.min_distance < 1e-3) continue;
     ++checked;
-    crossings += brute ? 1 : 0;
-    EXPECT_EQ(spiral_crosses_arc(s, t0, t1, old, sa, sb), brute) << "trial " << trial;
+    crossings += brute.cross ? 1 : 0;
+    EXPECT_EQ(spiral_crosses_arc(s, t0, t1, old, sa, sb), brute.cross) << "trial " << trial;
   }
   EXPECT_GT(checked, 200);
-  // Both verdicts are exercised (about 24 crossings among 250 decided pairs with this seed).
+  // Both verdicts are exercised (about 24 crossings among 250 decided pairs with seed 12345).
   EXPECT_GT(crossings, 15);
   EXPECT_LT(crossings, checked - 15);
 }
 
-TEST(Intersect, RandomArcPairsWithOneGrowthRateAgreeWithBruteForce) {
-  // All arcs of one failure sequence share tan phi: the exact monotone-piece path.
-  std::mt19937 rng(2024);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  int checked = 0;
-  int crossings = 0;
-  for (int trial = 0; trial < 300; ++trial) {
-    const double a = trial % 3 == 0 ? 0.0 : u(rng) * 0.9;
-    const LogSpiral s = spiral(Vec2(0, 0), 1.0, u(rng) * 0.5, a);
-    const double t0 = s.theta0_rad;
-    const double t1 = t0 + 0.2 + 2.0 * u(rng);
-    const LogSpiral old = spiral(Vec2(-1.0 + 2.0 * u(rng), -0.5 + 2.0 * u(rng)), 0.5 + 1.5 * u(rng),
-                                 u(rng) * 2.0, a);
-    const double sa = old.theta0_rad - 1.0 + 2.0 * u(rng);
-    const double sb = sa + 0.2 + 2.5 * u(rng);
-    const auto pa = polyline(s, t0, t1, 600);
-    const auto pb = polyline(old, sa, sb, 600);
-    bool brute = false;
-    double min_d = 1e300;
-    for (std::size_t i = 0; i + 1 < pa.size(); ++i) {
-      for (std::size_t j = 0; j + 1 < pb.size(); ++j) {
-        if (!brute) brute = segments_cross(pa[i], pa[i + 1], pb[j], pb[j + 1]);
-        if (j % 4 == 0 && i % 4 == 0) min_d = std::min(min_d, (pa[i] - pb[j]).norm());
-      }
-    }
-    if (!brute && min_d < 1e-3) continue;
-    ++checked;
-    crossings += brute ? 1 : 0;
-    EXPECT_EQ(spiral_crosses_arc(s, t0, t1, old, sa, sb), brute) << "trial " << trial;
-  }
-  EXPECT_GT(checked, 200);
-  EXPECT_GT(crossings, 15);
-  EXPECT_LT(crossings, checked - 15);
-}
+TEST(Intersect, RandomArcPairsAgreeWithBruteForce) { check_random_arc_pairs(12345, false); }
+
+TEST(Intersect, RandomArcPairsWithOneGrowthRateAgreeWithBruteForce) { check_random_arc_pairs(2024, true); }
 
 TEST(Intersect, NearlyTangentArrivalOnAnOlderArcIsNotACrossing) {
   // A new spiral that ends on an older arc almost tangentially (F ~ distance^2 near the end):
