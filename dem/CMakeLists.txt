@@ -24,7 +24,9 @@ demla_add_library(demla_dem ALIAS demla::dem
   SOURCES ${DEMLA_DEM_CORE_SOURCES} ${DEMLA_DEM_IO_SOURCES})
 set_target_properties(demla_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # std::sqrt without errno bookkeeping: lets the force loops stay branch-free (no value changes).
-target_compile_options(demla_dem PRIVATE -fno-math-errno)
+# No contraction of a * b + c into fused multiply-adds (GCC's default under -march with FMA):
+# the force pass's scalar and two-lane paths then give the same bits on every x86-64.
+target_compile_options(demla_dem PRIVATE -fno-math-errno -ffp-contract=off)
 target_link_libraries(demla_dem PRIVATE hdf5::hdf5 tomlplusplus::tomlplusplus)
 if(DEMLA_OPENMP)
   target_link_libraries(demla_dem PRIVATE OpenMP::OpenMP_CXX)

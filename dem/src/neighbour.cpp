@@ -329,7 +329,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   // independent.
   const ParticleStore& P = s.particles;
   const double skin = s.neighbour.skin_m;
-  const int nt = threads_for(scene.threads, static_cast<long>(n), 1024);
+  [[maybe_unused]] const int nt = threads_for(scene.threads, static_cast<long>(n), 1024);
   const std::uint32_t nb = static_cast<std::uint32_t>(nt);
   auto block_lo = [n, nb](std::uint32_t b) {
     return static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);

@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "contact_law.hpp"
+#include "simd.hpp"
 #include "demla/dem/generate.hpp"
 #include "demla/dem/neighbour.hpp"
 #include "demla/dem/protocols.hpp"
@@ -85,7 +86,7 @@ double kick_drift(State& s, int threads) {
   [[maybe_unused]] double* __restrict th = P.theta_rad.data();
   [[maybe_unused]] const double* __restrict tq = P.torque_N_m.data();
   double d2max = 0.0;
-  const int nt = threads_for(threads, static_cast<long>(n));
+  [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(n));
   DEMLA_OMP(parallel for schedule(static) num_threads(nt) reduction(max : d2max))
   for (std::uint32_t p = 0; p < n; ++p) {
     const double ivx = vx[p] + hdt * fx[p] * im[p];
@@ -203,6 +204,45 @@ struct ContactKernel {
     cfy[c] = Fy;
     return ev;
   }
+
+#if DEMLA_DEM_SSE2
+  // Two slip contacts c, c + 1 at once in the two lanes of SSE2 registers (baseline x86-64):
+  // every lane performs exactly the operations of operator() and slip_law() in the same
+  // order (IEEE: the same bits; the library is built with -ffp-contract=off so neither path
+  // fuses a multiply-add), half the sqrt/div issue slots. Forces on j into Fx, Fy, shear
+  // forces into Fs, per lane.
+  void pair(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1, double* Fx,
+            double* Fy, double* Fs) const
+    requires(!kBonds)
+  {
+    using namespace detail::simd;
+    const V2 dx = lanes(x, j0, j1) - lanes(x, i0, i1);
+    const V2 dy = lanes(y, j0, j1) - lanes(y, i0, i1);
+    const V2 d2 = dx * dx + dy * dy;
+    const V2 rsum = lanes(r, i0, i1) + lanes(r, j0, j1);
+    const V2 d = sqrt(d2 + V2(1e-300));
+    const V2 inv = V2(1.0) / d;
+    const V2 nx = dx * inv;
+    const V2 ny = dy * inv;
+    const V2 overlap = rsum - d;
+    V2 vt = (lanes(vy, j0, j1) - lanes(vy, i0, i1)) * nx - (lanes(vx, j0, j1) - lanes(vx, i0, i1)) * ny;
+    if constexpr (kRot) vt = vt - (lanes(w, i0, i1) * lanes(r, i0, i1) + lanes(w, j0, j1) * lanes(r, j0, j1));
+    const V2 du_t = vt * V2(shear_dt);
+    // slip_law(), lane by lane: fn = kn (o + |o|) / 2, fs = min(max(fs - ks du, -lim), lim).
+    const V2 f_n = V2(law.kn_N_per_m) * (V2(0.5) * (overlap + abs(overlap)));
+    const V2 lim = V2(law.mu) * f_n;
+    const V2 f_s = std_min(std_max(load2(fs + c) - V2(law.ks_N_per_m) * du_t, -lim), lim);
+    const V2 fx = f_n * nx - f_s * ny;
+    const V2 fy = f_n * ny + f_s * nx;
+    store2(fs + c, f_s);
+    store2(fn + c, f_n);
+    store2(cfx + c, fx);
+    store2(cfy + c, fy);
+    fx.store(Fx);
+    fy.store(Fy);
+    f_s.store(Fs);
+  }
+#endif
 };
 
 template <bool kBonds, BondModel kModel, bool kRot, bool kScatter>
@@ -230,7 +270,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   };
 
   if constexpr (!kScatter) {
-    const int nt = threads_for(threads, static_cast<long>(nc));
+    [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(nc));
     DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
     {
       const Kernel eval = kernel;
@@ -243,7 +283,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     return {n_tension, n_shear};
   }
 
-  const int nt = threads_for(threads, static_cast<long>(nc));
+  [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(nc));
   const std::uint32_t nb = static_cast<std::uint32_t>(nt);
   auto disc_lo = [n, nb](std::uint32_t b) {
     return static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
@@ -287,11 +327,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
           }
         }
       }
-      for (std::uint32_t c = contact_lo(lo), ce = contact_lo(hi); c < ce; ++c) {
-        const std::uint32_t i = ci[c], j = cj[c];
-        if (j >= hi) continue;  // a cross contact: done in 1, its i side below
-        double Fx, Fy, Fs;
-        count(eval(c, i, j, Fx, Fy, Fs), n_tension, n_shear);
+      auto scatter = [&](std::uint32_t i, std::uint32_t j, double Fx, double Fy, [[maybe_unused]] double Fs) {
         pfx[i] -= Fx;
         pfy[i] -= Fy;
         pfx[j] += Fx;
@@ -300,12 +336,44 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
           ptq[i] -= Fs;
           ptq[j] -= Fs;
         }
+      };
+      const std::uint32_t ce = contact_lo(hi);
+      std::uint32_t c = contact_lo(lo);
+#if DEMLA_DEM_SSE2
+      if constexpr (!kBonds) {
+        // Two contacts at a time (one when the pair holds a cross contact, rare: the test is
+        // predictable); the scatter keeps the contact order.
+        while (c + 1 < ce) {
+          const std::uint32_t i0 = ci[c], j0 = cj[c], i1 = ci[c + 1], j1 = cj[c + 1];
+          if ((j0 < hi) & (j1 < hi)) {
+            alignas(16) double Fx[2], Fy[2], Fs[2];
+            eval.pair(c, i0, j0, i1, j1, Fx, Fy, Fs);
+            scatter(i0, j0, Fx[0], Fy[0], Fs[0]);
+            scatter(i1, j1, Fx[1], Fy[1], Fs[1]);
+            c += 2;
+          } else {
+            if (j0 < hi) {
+              double Fx, Fy, Fs;
+              eval(c, i0, j0, Fx, Fy, Fs);
+              scatter(i0, j0, Fx, Fy, Fs);
+            }
+            c += 1;
+          }
+        }
       }
-      for (const std::uint32_t c : cross[b]) {
-        const std::uint32_t i = ci[c];
-        pfx[i] -= cfx[c];
-        pfy[i] -= cfy[c];
-        if constexpr (kRot) ptq[i] -= fs[c];
+#endif
+      for (; c < ce; ++c) {
+        const std::uint32_t i = ci[c], j = cj[c];
+        if (j >= hi) continue;  // a cross contact: done in 1, its i side below
+        double Fx, Fy, Fs;
+        count(eval(c, i, j, Fx, Fy, Fs), n_tension, n_shear);
+        scatter(i, j, Fx, Fy, Fs);
+      }
+      for (const std::uint32_t k : cross[b]) {
+        const std::uint32_t i = ci[k];
+        pfx[i] -= cfx[k];
+        pfy[i] -= cfy[k];
+        if constexpr (kRot) ptq[i] -= fs[k];
       }
     }
   }
@@ -410,7 +478,7 @@ void finish(const Scene& scene, State& s, int threads) {
       wall_k.push_back(ws.k_normal_N_per_m);
     }
   }
-  const int nt = threads_for(threads, static_cast<long>(n));
+  [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(n));
   const std::uint32_t nb = static_cast<std::uint32_t>(nt);
   DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
   for (std::uint32_t b = 0; b < nb; ++b) {

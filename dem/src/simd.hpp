@@ -1,0 +1,43 @@
+#pragma once
+// Two-lane double vectors over SSE2 (part of baseline x86-64, so no -march flag is needed),
+// for the force pass's pairs of contacts. Each operation is the IEEE operation of the scalar
+// code lane by lane, so a lane gives the same bits as the scalar expression written the same
+// way; the helpers that mirror std::max / std::min keep their exact semantics (operand order
+// matters for NaN and signed zeros). DEMLA_DEM_SSE2 is 0 elsewhere: the scalar code is used.
+#if defined(__SSE2__) && !defined(DEMLA_DEM_NO_SIMD)
+#define DEMLA_DEM_SSE2 1
+#include <emmintrin.h>
+
+#include <cstdint>
+
+namespace demla::dem::detail::simd {
+
+struct V2 {
+  __m128d v;
+  V2() = default;
+  explicit V2(__m128d a) : v(a) {}
+  explicit V2(double a) : v(_mm_set1_pd(a)) {}
+  void store(double* p) const { _mm_storeu_pd(p, v); }
+};
+
+inline V2 operator+(V2 a, V2 b) { return V2(_mm_add_pd(a.v, b.v)); }
+inline V2 operator-(V2 a, V2 b) { return V2(_mm_sub_pd(a.v, b.v)); }
+inline V2 operator*(V2 a, V2 b) { return V2(_mm_mul_pd(a.v, b.v)); }
+inline V2 operator/(V2 a, V2 b) { return V2(_mm_div_pd(a.v, b.v)); }
+inline V2 operator-(V2 a) { return V2(_mm_xor_pd(a.v, _mm_set1_pd(-0.0))); }  // sign flip, as -x
+inline V2 sqrt(V2 a) { return V2(_mm_sqrt_pd(a.v)); }                       // correctly rounded
+inline V2 abs(V2 a) { return V2(_mm_andnot_pd(_mm_set1_pd(-0.0), a.v)); }   // as std::abs
+// std::max(a, b) = a < b ? b : a; maxpd(x, y) = x > y ? x : y, so maxpd(b, a).
+inline V2 std_max(V2 a, V2 b) { return V2(_mm_max_pd(b.v, a.v)); }
+// std::min(a, b) = b < a ? b : a; minpd(x, y) = x < y ? x : y, so minpd(b, a).
+inline V2 std_min(V2 a, V2 b) { return V2(_mm_min_pd(b.v, a.v)); }
+
+// {p[k0], p[k1]} (an indexed pair) and {p[k], p[k + 1]} (a contiguous pair).
+inline V2 lanes(const double* p, std::uint32_t k0, std::uint32_t k1) { return V2(_mm_loadh_pd(_mm_load_sd(p + k0), p + k1)); }
+inline V2 load2(const double* p) { return V2(_mm_loadu_pd(p)); }
+inline void store2(double* p, V2 a) { _mm_storeu_pd(p, a.v); }
+
+}  // namespace demla::dem::detail::simd
+#else
+#define DEMLA_DEM_SSE2 0
+#endif
