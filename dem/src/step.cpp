@@ -452,7 +452,7 @@ FinishParams finish_params(const Scene& scene, const State& s) {
 // its share of the wall-contact list (sorted by disc) with a cursor; the sums do not depend
 // on the blocking.
 template <bool kRot, bool kWalls, bool kGravity, bool kDamping, bool kKick>
-void finish(const Scene& scene, State& s, int threads) {
+void finish(const Scene& scene, State& s, int threads, std::vector<detail::WallHit>& hits) {
   ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
   const FinishParams fp = finish_params(scene, s);
@@ -493,6 +493,7 @@ void finish(const Scene& scene, State& s, int threads) {
         for (; cur < nw && wp[cur] == p; ++cur) {
           double dx = 0.0, dy = 0.0;
           const double gap = detail::wall_gap(geom[ww[cur]], px[p], py[p], r[p], dx, dy);
+          hits[cur] = {gap, dx, dy};  // for the read-out
           const double f = gap < 0.0 ? -wall_k[ww[cur]] * gap : 0.0;
           fx += f * dx;
           fy += f * dy;
@@ -510,12 +511,13 @@ template <bool kKick>
 BreakCounts forces_and_kick(const Scene& scene, State& s, double shear_dt) {
   const BreakCounts br = dispatch_contact_forces<true>(scene, s, shear_dt);
   const bool walls = !s.walls.empty();
+  std::vector<detail::WallHit> hits(walls ? s.wall_contacts.size() : 0);
   with_flags(
       [&]<bool kRot, bool kWalls, bool kGravity, bool kDamping>() {
-        finish<kRot, kWalls, kGravity, kDamping, kKick>(scene, s, scene.threads);
+        finish<kRot, kWalls, kGravity, kDamping, kKick>(scene, s, scene.threads, hits);
       },
       scene.free_rotation, walls, scene.gravity_m_per_s2.has_value(), scene.damping.has_value());
-  if (walls) detail::wall_readout(s);
+  if (walls) detail::wall_readout(s, hits);
   return br;
 }
 

@@ -51,6 +51,22 @@ void wall_readout(State& state) {
   const WallContactStore& W = state.wall_contacts;
   std::vector<WallGeom> geom;
   geom.reserve(state.walls.size());
+  for (const WallState& w : state.walls) geom.push_back(wall_geom(w));
+  std::vector<WallHit> hits(W.size());
+  for (std::uint32_t c = 0; c < W.size(); ++c) {
+    const std::uint32_t p = W.particle[c];
+    WallHit& h = hits[c];
+    h.dx = 0.0;
+    h.dy = 0.0;
+    h.gap_m = wall_gap(geom[W.wall[c]], P.x_m[p], P.y_m[p], P.radius_m[p], h.dx, h.dy);
+  }
+  wall_readout(state, hits);
+}
+
+void wall_readout(State& state, const std::vector<WallHit>& hits) {
+  const WallContactStore& W = state.wall_contacts;
+  std::vector<WallGeom> geom;
+  geom.reserve(state.walls.size());
   for (WallState& w : state.walls) {
     w.force_N = {};
     w.normal_force_N = 0.0;
@@ -62,10 +78,7 @@ void wall_readout(State& state) {
     const std::uint32_t wi = W.wall[c];
     WallState& ws = state.walls[wi];
     const WallGeom& g = geom[wi];
-    const std::uint32_t p = W.particle[c];
-    double dx = 0.0;
-    double dy = 0.0;
-    const double gap = wall_gap(g, P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy);
+    const double gap = hits[c].gap_m, dx = hits[c].dx, dy = hits[c].dy;
     if (!(gap < 0.0)) continue;
     const double f = -ws.k_normal_N_per_m * gap;  // the force the gather applied to the disc
     ws.force_N.x -= f * dx;

@@ -65,10 +65,22 @@ std::vector<WallState> init_walls(const Scene& scene);
 // Translates the walls by velocity * dt and adds the work of their motion to the counters.
 void move_walls(State& state);
 
+// One disc-wall candidate at the current positions: gap (m, negative = touching) and the unit
+// direction of the wall's push on the disc (wall_gap()).
+struct WallHit {
+  double gap_m;
+  double dx, dy;
+};
+
 // Each wall's read-out (force, stress, contact count, spring energy) from the current
 // positions, over the disc-wall candidates in list order (serial: fixed order). The disc
 // side of these forces is added by the step's per-disc force pass.
 void wall_readout(State& state);
+
+// The same from the candidates' hits as the force pass found them (hits[k] for candidate k):
+// the serial read-out then reads this compact array instead of the discs' positions (which
+// would pull the other threads' cache lines to this core every step).
+void wall_readout(State& state, const std::vector<WallHit>& hits);
 
 // Servo walls: next velocity v = G (sigma - sigma_target) along the outward normal,
 // G = alpha L / (k max(N_contacts, 1) dt), capped at the wall's max speed.
