@@ -41,3 +41,36 @@ inline void store2(double* p, V2 a) { _mm_storeu_pd(p, a.v); }
 #else
 #define DEMLA_DEM_SSE2 0
 #endif
+
+#include <cstdint>
+
+namespace demla::dem::detail {
+
+// Calls f(k) for every k in [begin, end) with a[k] >= bound, in increasing k. Meant for a
+// rare match in a long array (the cross contacts of a block): four entries per compare.
+template <class F>
+inline void for_each_at_least(const std::uint32_t* a, std::uint32_t begin, std::uint32_t end, std::uint32_t bound,
+                              F&& f) {
+  std::uint32_t k = begin;
+#if DEMLA_DEM_SSE2
+  if (bound > 0) {
+    // Unsigned a >= bound as signed (a ^ 2^31) > ((bound - 1) ^ 2^31).
+    const __m128i flip = _mm_set1_epi32(static_cast<int>(0x80000000u));
+    const __m128i lim = _mm_set1_epi32(static_cast<int>((bound - 1) ^ 0x80000000u));
+    for (; k + 4 <= end; k += 4) {
+      const __m128i v = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a + k)), flip);
+      const int m = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(v, lim)));
+      if (m != 0) {
+        for (int l = 0; l < 4; ++l) {
+          if (m & (1 << l)) f(k + static_cast<std::uint32_t>(l));
+        }
+      }
+    }
+  }
+#endif
+  for (; k < end; ++k) {
+    if (a[k] >= bound) f(k);
+  }
+}
+
+}  // namespace demla::dem::detail

@@ -114,6 +114,105 @@ struct BreakCounts {
   std::uint64_t shear = 0;
 };
 
+// Body force, local damping and (kKick) the closing half kick of one disc.
+struct FinishParams {
+  double hdt;
+  double gx, gy;        // gravity, m/s^2
+  double mass_per_r2;   // density * pi * 1 m, kg/m^2
+  double alpha;         // local damping
+};
+
+template <bool kGravity, bool kDamping, bool kRot, bool kKick>
+inline void finish_disc(const FinishParams& fp, std::uint32_t p, double fx, double fy, double tq, double* __restrict vx,
+                        double* __restrict vy, double* __restrict pfx, double* __restrict pfy,
+                        const double* __restrict im, const double* __restrict r, double* __restrict w,
+                        double* __restrict ptq) {
+  if constexpr (kGravity) {
+    const double m = fp.mass_per_r2 * r[p] * r[p];
+    fx += m * fp.gx;
+    fy += m * fp.gy;
+  }
+  if constexpr (kDamping) {
+    fx -= fp.alpha * std::abs(fx) * sgn(vx[p]);
+    fy -= fp.alpha * std::abs(fy) * sgn(vy[p]);
+    if constexpr (kRot) tq -= fp.alpha * std::abs(tq) * sgn(w[p]);
+  }
+  pfx[p] = fx;
+  pfy[p] = fy;
+  if constexpr (kRot) ptq[p] = tq;
+  if constexpr (kKick) {
+    vx[p] += fp.hdt * fx * im[p];
+    vy[p] += fp.hdt * fy * im[p];
+    if constexpr (kRot) w[p] += fp.hdt * tq * (2.0 * im[p] / (r[p] * r[p]));
+  }
+}
+
+FinishParams finish_params(const Scene& scene, const State& s) {
+  FinishParams fp{};
+  fp.hdt = 0.5 * s.dt_s;
+  if (scene.gravity_m_per_s2) {
+    fp.gx = scene.gravity_m_per_s2->x;
+    fp.gy = scene.gravity_m_per_s2->y;
+  }
+  fp.mass_per_r2 = scene.material.density_kg_per_m3 * std::numbers::pi;
+  fp.alpha = scene.damping ? scene.damping->alpha : 0.0;
+  return fp;
+}
+
+// ---- Pass 3: completes each disc's force in a fixed order: its contact sum (pass 2), then
+// its wall contacts (list order), then body force and damping; kKick closes the step with
+// the second half kick. Runs per block of discs right after pass 2 of that block (same
+// thread, data still in its cache); each block finds its share of the wall-contact list
+// (sorted by disc) and walks it with a cursor, so the sums do not depend on the blocking.
+struct FinishCtx {
+  FinishParams fp;
+  ParticleStore* P;
+  const WallContactStore* W;
+  std::vector<detail::WallGeom> geom;  // per wall
+  std::vector<double> wall_k;          // per wall
+  detail::WallHit* hits;               // [nw] out: each candidate's gap and direction
+};
+using FinishFn = void (*)(const FinishCtx&, std::uint32_t lo, std::uint32_t hi);
+
+template <bool kRot, bool kWalls, bool kGravity, bool kDamping, bool kKick>
+void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
+  ParticleStore& P = *ctx.P;
+  const FinishParams fp = ctx.fp;
+  double* __restrict vx = P.vx_m_per_s.data();
+  double* __restrict vy = P.vy_m_per_s.data();
+  double* __restrict pfx = P.fx_N.data();
+  double* __restrict pfy = P.fy_N.data();
+  const double* __restrict im = P.inv_mass_per_kg.data();
+  const double* __restrict r = P.radius_m.data();
+  [[maybe_unused]] const double* __restrict px = P.x_m.data();
+  [[maybe_unused]] const double* __restrict py = P.y_m.data();
+  double* __restrict w = P.omega_rad_per_s.data();
+  double* __restrict ptq = P.torque_N_m.data();
+  [[maybe_unused]] const std::uint32_t nw = ctx.W->size();
+  [[maybe_unused]] const std::uint32_t* __restrict wp = ctx.W->particle.data();
+  [[maybe_unused]] const std::uint32_t* __restrict ww = ctx.W->wall.data();
+  [[maybe_unused]] const detail::WallGeom* geom = ctx.geom.data();
+  [[maybe_unused]] const double* wall_k = ctx.wall_k.data();
+  [[maybe_unused]] detail::WallHit* hits = ctx.hits;
+  [[maybe_unused]] std::uint32_t cur = 0;
+  if constexpr (kWalls) cur = static_cast<std::uint32_t>(std::lower_bound(wp, wp + nw, lo) - wp);
+  for (std::uint32_t p = lo; p < hi; ++p) {
+    double fx = pfx[p], fy = pfy[p], tq = 0.0;
+    if constexpr (kRot) tq = ptq[p] * r[p];
+    if constexpr (kWalls) {
+      for (; cur < nw && wp[cur] == p; ++cur) {
+        double dx = 0.0, dy = 0.0;
+        const double gap = detail::wall_gap(geom[ww[cur]], px[p], py[p], r[p], dx, dy);
+        hits[cur] = {gap, dx, dy};  // for the read-out
+        const double f = gap < 0.0 ? -wall_k[ww[cur]] * gap : 0.0;
+        fx += f * dx;
+        fy += f * dy;
+      }
+    }
+    finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, fx, fy, tq, vx, vy, pfx, pfy, im, r, w, ptq);
+  }
+}
+
 // ---- Pass 2: contact forces, one contact at a time, summed straight into the discs.
 // shear_dt is the time over which the relative tangential velocity accumulates into fs: dt
 // in a step, 0 for a pure evaluation (initial forces, rebuild_derived), which leaves fs and
@@ -246,7 +345,8 @@ struct ContactKernel {
 };
 
 template <bool kBonds, BondModel kModel, bool kRot, bool kScatter>
-BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int threads) {
+BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int threads, FinishFn finish,
+                           const FinishCtx* finish_ctx) {
   ParticleStore& P = s.particles;
   ContactStore& C = s.contacts;
   const std::uint32_t n = P.size();
@@ -258,9 +358,6 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   [[maybe_unused]] double* __restrict ptq = P.torque_N_m.data();
   const std::uint32_t* __restrict ci = C.i.data();
   const std::uint32_t* __restrict cj = C.j.data();
-  const double* __restrict fs = C.fs_N.data();
-  const double* __restrict cfx = C.fx_N.data();
-  const double* __restrict cfy = C.fy_N.data();
   std::uint64_t n_tension = 0, n_shear = 0;
   auto count = [](BondEvent ev, std::uint64_t& tension, std::uint64_t& shear) {
     if constexpr (kBonds) {
@@ -291,7 +388,13 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   auto contact_lo = [ci, nc](std::uint32_t p) {  // first contact with i >= p
     return static_cast<std::uint32_t>(std::lower_bound(ci, ci + nc, p) - ci);
   };
-  std::vector<std::vector<std::uint32_t>> cross(nb);  // cross contacts of each block, increasing
+  // Cross contacts of each block in increasing index, with their forces: a compact buffer, so
+  // that the block that receives them reads a few cache lines written by the other thread.
+  struct Cross {
+    std::uint32_t c;
+    double fx, fy, fs;
+  };
+  std::vector<std::vector<Cross>> cross(nb);
   DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
   {
     const Kernel eval = kernel;
@@ -299,16 +402,16 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     // 1. Cross contacts (none in the last block: j < n).
     for (std::uint32_t b = tid; b + 1 < nb; b += team) {
       const std::uint32_t hi = disc_lo(b + 1);
-      std::vector<std::uint32_t>& out = cross[b];
-      for (std::uint32_t c = contact_lo(disc_lo(b)), ce = contact_lo(hi); c < ce; ++c) {
-        if (cj[c] >= hi) {
-          double Fx, Fy, Fs;
-          count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
-          out.push_back(c);
-        }
-      }
+      std::vector<Cross>& out = cross[b];
+      detail::for_each_at_least(cj, contact_lo(disc_lo(b)), contact_lo(hi), hi, [&](std::uint32_t c) {
+        Cross x{c, 0.0, 0.0, 0.0};
+        count(eval(c, ci[c], cj[c], x.fx, x.fy, x.fs), n_tension, n_shear);
+        out.push_back(x);
+      });
     }
-    DEMLA_OMP(barrier)
+    if (nb > 1) {
+      DEMLA_OMP(barrier)
+    }
     // 2. Each block's discs.
     for (std::uint32_t b = tid; b < nb; b += team) {
       const std::uint32_t lo = disc_lo(b), hi = disc_lo(b + 1);
@@ -318,12 +421,12 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         if constexpr (kRot) ptq[p] = 0.0;
       }
       for (std::uint32_t e = 0; e < b; ++e) {
-        for (const std::uint32_t c : cross[e]) {
-          const std::uint32_t j = cj[c];
+        for (const Cross& x : cross[e]) {
+          const std::uint32_t j = cj[x.c];
           if (j >= lo && j < hi) {
-            pfx[j] += cfx[c];
-            pfy[j] += cfy[c];
-            if constexpr (kRot) ptq[j] -= fs[c];
+            pfx[j] += x.fx;
+            pfy[j] += x.fy;
+            if constexpr (kRot) ptq[j] -= x.fs;
           }
         }
       }
@@ -369,19 +472,22 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         count(eval(c, i, j, Fx, Fy, Fs), n_tension, n_shear);
         scatter(i, j, Fx, Fy, Fs);
       }
-      for (const std::uint32_t k : cross[b]) {
-        const std::uint32_t i = ci[k];
-        pfx[i] -= cfx[k];
-        pfy[i] -= cfy[k];
-        if constexpr (kRot) ptq[i] -= fs[k];
+      for (const Cross& x : cross[b]) {
+        const std::uint32_t i = ci[x.c];
+        pfx[i] -= x.fx;
+        pfy[i] -= x.fy;
+        if constexpr (kRot) ptq[i] -= x.fs;
       }
+      // 3. This block's discs are complete: walls, body force, damping, kick.
+      if (finish) finish(*finish_ctx, lo, hi);
     }
   }
   return {n_tension, n_shear};
 }
 
 template <bool kScatter>
-BreakCounts dispatch_contact_forces(const Scene& scene, State& s, double shear_dt) {
+BreakCounts dispatch_contact_forces(const Scene& scene, State& s, double shear_dt, FinishFn finish = nullptr,
+                                    const FinishCtx* finish_ctx = nullptr) {
   BreakCounts out;
   const bool bonds = scene.bonds.has_value();
   const BondModel model = bonds ? scene.bonds->model : BondModel::DF;
@@ -389,119 +495,16 @@ BreakCounts dispatch_contact_forces(const Scene& scene, State& s, double shear_d
       [&]<bool kBonds, bool kRot>() {
         if constexpr (kBonds) {
           switch (model) {
-            case BondModel::DF: out = contact_forces<true, BondModel::DF, kRot, kScatter>(scene, s, shear_dt, scene.threads); break;
-            case BondModel::FF: out = contact_forces<true, BondModel::FF, kRot, kScatter>(scene, s, shear_dt, scene.threads); break;
-            case BondModel::DD: out = contact_forces<true, BondModel::DD, kRot, kScatter>(scene, s, shear_dt, scene.threads); break;
+            case BondModel::DF: out = contact_forces<true, BondModel::DF, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx); break;
+            case BondModel::FF: out = contact_forces<true, BondModel::FF, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx); break;
+            case BondModel::DD: out = contact_forces<true, BondModel::DD, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx); break;
           }
         } else {
-          out = contact_forces<false, BondModel::DF, kRot, kScatter>(scene, s, shear_dt, scene.threads);
+          out = contact_forces<false, BondModel::DF, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx);
         }
       },
       bonds, scene.free_rotation);
   return out;
-}
-
-// Body force, local damping and (kKick) the closing half kick of one disc.
-struct FinishParams {
-  double hdt;
-  double gx, gy;        // gravity, m/s^2
-  double mass_per_r2;   // density * pi * 1 m, kg/m^2
-  double alpha;         // local damping
-};
-
-template <bool kGravity, bool kDamping, bool kRot, bool kKick>
-inline void finish_disc(const FinishParams& fp, std::uint32_t p, double fx, double fy, double tq, double* __restrict vx,
-                        double* __restrict vy, double* __restrict pfx, double* __restrict pfy,
-                        const double* __restrict im, const double* __restrict r, double* __restrict w,
-                        double* __restrict ptq) {
-  if constexpr (kGravity) {
-    const double m = fp.mass_per_r2 * r[p] * r[p];
-    fx += m * fp.gx;
-    fy += m * fp.gy;
-  }
-  if constexpr (kDamping) {
-    fx -= fp.alpha * std::abs(fx) * sgn(vx[p]);
-    fy -= fp.alpha * std::abs(fy) * sgn(vy[p]);
-    if constexpr (kRot) tq -= fp.alpha * std::abs(tq) * sgn(w[p]);
-  }
-  pfx[p] = fx;
-  pfy[p] = fy;
-  if constexpr (kRot) ptq[p] = tq;
-  if constexpr (kKick) {
-    vx[p] += fp.hdt * fx * im[p];
-    vy[p] += fp.hdt * fy * im[p];
-    if constexpr (kRot) w[p] += fp.hdt * tq * (2.0 * im[p] / (r[p] * r[p]));
-  }
-}
-
-FinishParams finish_params(const Scene& scene, const State& s) {
-  FinishParams fp{};
-  fp.hdt = 0.5 * s.dt_s;
-  if (scene.gravity_m_per_s2) {
-    fp.gx = scene.gravity_m_per_s2->x;
-    fp.gy = scene.gravity_m_per_s2->y;
-  }
-  fp.mass_per_r2 = scene.material.density_kg_per_m3 * std::numbers::pi;
-  fp.alpha = scene.damping ? scene.damping->alpha : 0.0;
-  return fp;
-}
-
-// ---- Pass 3: completes each disc's force in a fixed order: its contact sum (pass 2), then
-// its wall contacts (list order), then body force and damping; kKick closes the step with
-// the second half kick. The discs are cut into fixed contiguous blocks so each block walks
-// its share of the wall-contact list (sorted by disc) with a cursor; the sums do not depend
-// on the blocking.
-template <bool kRot, bool kWalls, bool kGravity, bool kDamping, bool kKick>
-void finish(const Scene& scene, State& s, int threads, std::vector<detail::WallHit>& hits) {
-  ParticleStore& P = s.particles;
-  const std::uint32_t n = P.size();
-  const FinishParams fp = finish_params(scene, s);
-  double* __restrict vx = P.vx_m_per_s.data();
-  double* __restrict vy = P.vy_m_per_s.data();
-  double* __restrict pfx = P.fx_N.data();
-  double* __restrict pfy = P.fy_N.data();
-  const double* __restrict im = P.inv_mass_per_kg.data();
-  const double* __restrict r = P.radius_m.data();
-  [[maybe_unused]] const double* __restrict px = P.x_m.data();
-  [[maybe_unused]] const double* __restrict py = P.y_m.data();
-  double* __restrict w = P.omega_rad_per_s.data();
-  double* __restrict ptq = P.torque_N_m.data();
-  const WallContactStore& W = s.wall_contacts;
-  const std::uint32_t nw = W.size();
-  [[maybe_unused]] const std::uint32_t* __restrict wp = W.particle.data();
-  [[maybe_unused]] const std::uint32_t* __restrict ww = W.wall.data();
-  std::vector<detail::WallGeom> geom;
-  std::vector<double> wall_k;
-  if constexpr (kWalls) {
-    for (const WallState& ws : s.walls) {
-      geom.push_back(detail::wall_geom(ws));
-      wall_k.push_back(ws.k_normal_N_per_m);
-    }
-  }
-  [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(n));
-  const std::uint32_t nb = static_cast<std::uint32_t>(nt);
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
-  for (std::uint32_t b = 0; b < nb; ++b) {
-    const std::uint32_t lo = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
-    const std::uint32_t hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * (b + 1) / nb);
-    [[maybe_unused]] std::uint32_t cur = 0;
-    if constexpr (kWalls) cur = static_cast<std::uint32_t>(std::lower_bound(wp, wp + nw, lo) - wp);
-    for (std::uint32_t p = lo; p < hi; ++p) {
-      double fx = pfx[p], fy = pfy[p], tq = 0.0;
-      if constexpr (kRot) tq = ptq[p] * r[p];
-      if constexpr (kWalls) {
-        for (; cur < nw && wp[cur] == p; ++cur) {
-          double dx = 0.0, dy = 0.0;
-          const double gap = detail::wall_gap(geom[ww[cur]], px[p], py[p], r[p], dx, dy);
-          hits[cur] = {gap, dx, dy};  // for the read-out
-          const double f = gap < 0.0 ? -wall_k[ww[cur]] * gap : 0.0;
-          fx += f * dx;
-          fy += f * dy;
-        }
-      }
-      finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, fx, fy, tq, vx, vy, pfx, pfy, im, r, w, ptq);
-    }
-  }
 }
 
 // Contact forces into the discs (pass 2), then walls, body force, damping and, kKick, the
@@ -509,14 +512,19 @@ void finish(const Scene& scene, State& s, int threads, std::vector<detail::WallH
 // in list order. Returns the bonds broken in pass 2.
 template <bool kKick>
 BreakCounts forces_and_kick(const Scene& scene, State& s, double shear_dt) {
-  const BreakCounts br = dispatch_contact_forces<true>(scene, s, shear_dt);
   const bool walls = !s.walls.empty();
   std::vector<detail::WallHit> hits(walls ? s.wall_contacts.size() : 0);
-  with_flags(
-      [&]<bool kRot, bool kWalls, bool kGravity, bool kDamping>() {
-        finish<kRot, kWalls, kGravity, kDamping, kKick>(scene, s, scene.threads, hits);
-      },
-      scene.free_rotation, walls, scene.gravity_m_per_s2.has_value(), scene.damping.has_value());
+  FinishCtx ctx{finish_params(scene, s), &s.particles, &s.wall_contacts, {}, {}, hits.data()};
+  if (walls) {
+    for (const WallState& ws : s.walls) {
+      ctx.geom.push_back(detail::wall_geom(ws));
+      ctx.wall_k.push_back(ws.k_normal_N_per_m);
+    }
+  }
+  FinishFn fn = nullptr;
+  with_flags([&]<bool kRot, bool kWalls, bool kGravity, bool kDamping>() { fn = &finish_block<kRot, kWalls, kGravity, kDamping, kKick>; },
+             scene.free_rotation, walls, scene.gravity_m_per_s2.has_value(), scene.damping.has_value());
+  const BreakCounts br = dispatch_contact_forces<true>(scene, s, shear_dt, fn, &ctx);
   if (walls) detail::wall_readout(s, hits);
   return br;
 }
