@@ -31,16 +31,51 @@ struct Grid {
   std::vector<std::uint32_t> items;       // [n] discs sorted by cell
 };
 
-void build_grid(const State& s, Grid& g) {
+// The discs cut into nb = threads_for(threads, n) contiguous blocks [n b / nb, n (b+1) / nb),
+// one per thread: the same cut as the step's passes, so that each thread reads and writes
+// the discs whose cache lines it already holds (a line moved between the two cores of the
+// test machine costs ~230 ns).
+struct DiscBlocks {
+  std::uint32_t n = 0, nb = 1;
+  std::uint32_t lo(std::uint32_t b) const {
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
+  }
+};
+DiscBlocks disc_blocks(int threads, std::uint32_t n) {
+  return {n, static_cast<std::uint32_t>(threads_for(threads, static_cast<long>(n)))};
+}
+
+void build_grid(const State& s, Grid& g, int threads) {
   const ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
+  const DiscBlocks db = disc_blocks(threads, n);
+  // Bounding box: per-block std::min / std::max, combined in block order (the same values as
+  // one serial scan, NaN positions ignored alike).
+  struct Box4 {
+    double xmin = std::numeric_limits<double>::infinity(), xmax = -std::numeric_limits<double>::infinity();
+    double ymin = std::numeric_limits<double>::infinity(), ymax = -std::numeric_limits<double>::infinity();
+    double rmax = 0.0;
+  };
+  std::vector<Box4> part(db.nb);
+  DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
+  for (std::uint32_t b = 0; b < db.nb; ++b) {
+    Box4 q;
+    for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
+      q.xmin = std::min(q.xmin, P.x_m[p]);
+      q.xmax = std::max(q.xmax, P.x_m[p]);
+      q.ymin = std::min(q.ymin, P.y_m[p]);
+      q.ymax = std::max(q.ymax, P.y_m[p]);
+      q.rmax = std::max(q.rmax, P.radius_m[p]);
+    }
+    part[b] = q;
+  }
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin, rmax = 0.0;
-  for (std::uint32_t p = 0; p < n; ++p) {
-    xmin = std::min(xmin, P.x_m[p]);
-    xmax = std::max(xmax, P.x_m[p]);
-    ymin = std::min(ymin, P.y_m[p]);
-    ymax = std::max(ymax, P.y_m[p]);
-    rmax = std::max(rmax, P.radius_m[p]);
+  for (const Box4& q : part) {
+    xmin = std::min(xmin, q.xmin);
+    xmax = std::max(xmax, q.xmax);
+    ymin = std::min(ymin, q.ymin);
+    ymax = std::max(ymax, q.ymax);
+    rmax = std::max(rmax, q.rmax);
   }
   if (!(xmax >= xmin && ymax >= ymin && std::isfinite(xmax - xmin) && std::isfinite(ymax - ymin))) {
     throw std::runtime_error("neighbour search: non-finite disc positions");
@@ -58,13 +93,17 @@ void build_grid(const State& s, Grid& g) {
   const std::uint32_t cells = g.nx * g.ny;
   g.cell_of.resize(n);
   g.cell_start.assign(cells + 1, 0);
-  for (std::uint32_t p = 0; p < n; ++p) {
-    const std::uint32_t cx = std::min(g.nx - 1, static_cast<std::uint32_t>((P.x_m[p] - g.x0) * g.inv_h));
-    const std::uint32_t cy = std::min(g.ny - 1, static_cast<std::uint32_t>((P.y_m[p] - g.y0) * g.inv_h));
-    const std::uint32_t c = cy * g.nx + cx;
-    g.cell_of[p] = c;
-    g.cell_start[c + 1] += 1;
+  std::uint32_t* cell_of = g.cell_of.data();
+  const Grid& cg = g;
+  DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
+  for (std::uint32_t b = 0; b < db.nb; ++b) {
+    for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
+      const std::uint32_t cx = std::min(cg.nx - 1, static_cast<std::uint32_t>((P.x_m[p] - cg.x0) * cg.inv_h));
+      const std::uint32_t cy = std::min(cg.ny - 1, static_cast<std::uint32_t>((P.y_m[p] - cg.y0) * cg.inv_h));
+      cell_of[p] = cy * cg.nx + cx;
+    }
   }
+  for (std::uint32_t p = 0; p < n; ++p) g.cell_start[cell_of[p] + 1] += 1;
   for (std::uint32_t c = 0; c < cells; ++c) g.cell_start[c + 1] += g.cell_start[c];
   g.items.resize(n);
   std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
@@ -128,6 +167,17 @@ void row_offsets(const std::vector<std::uint32_t>& ci, std::uint32_t n, std::vec
 void release(std::vector<double>& v) { std::vector<double>().swap(v); }
 void release(std::vector<std::uint32_t>& v) { std::vector<std::uint32_t>().swap(v); }
 
+// v sized to `size` for overwriting (its old values are dead): kept in place while it fits
+// (std::vector::resize then keeps the capacity), else reallocated with 1/16 headroom.
+template <class T>
+void size_dead(std::vector<T>& v, std::size_t size) {
+  if (size > v.capacity()) {
+    std::vector<T>().swap(v);
+    v.reserve(size + size / 16 + 16);
+  }
+  v.resize(size);
+}
+
 // Sizes a derived per-contact array whose values the next force pass overwrites: kept in
 // place while it fits, else freed first and reallocated with 1/16 headroom (not the 2x of
 // vector growth: these arrays are a large share of the memory of a big scene), and shrunk
@@ -143,22 +193,44 @@ void resize_derived(std::vector<double>& v, std::size_t size) {
   v.resize(size);
 }
 
-// Disc-wall candidates: discs within radius + skin of a wall, sorted by (disc, wall).
-void build_wall_candidates(State& s) {
+// Disc-wall candidates: discs within radius + skin of a wall, sorted by (disc, wall): each
+// block of discs collects its own, concatenated in block order. Also sets the skin
+// reference positions (same blocks).
+void build_wall_candidates_and_refs(State& s, int threads) {
   WallContactStore& W = s.wall_contacts;
   W.particle.clear();
   W.wall.clear();
   const ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
+  const DiscBlocks db = disc_blocks(threads, n);
   std::vector<detail::WallGeom> geom;
   for (const WallState& w : s.walls) geom.push_back(detail::wall_geom(w));
-  for (std::uint32_t p = 0; p < n; ++p) {
-    for (std::uint32_t w = 0; w < geom.size(); ++w) {
-      double dx = 0.0, dy = 0.0;
-      if (detail::wall_gap(geom[w], P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < s.neighbour.skin_m) {
-        W.particle.push_back(p);
-        W.wall.push_back(w);
+  const std::uint32_t nwall = static_cast<std::uint32_t>(geom.size());
+  const double skin = s.neighbour.skin_m;
+  s.neighbour.x_ref_m.resize(n);
+  s.neighbour.y_ref_m.resize(n);
+  double* xr = s.neighbour.x_ref_m.data();
+  double* yr = s.neighbour.y_ref_m.data();
+  std::vector<std::vector<std::uint32_t>> part(db.nb);  // (disc, wall) pairs of each block
+  DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
+  for (std::uint32_t b = 0; b < db.nb; ++b) {
+    std::vector<std::uint32_t>& out = part[b];
+    for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
+      xr[p] = P.x_m[p];
+      yr[p] = P.y_m[p];
+      for (std::uint32_t w = 0; w < nwall; ++w) {
+        double dx = 0.0, dy = 0.0;
+        if (detail::wall_gap(geom[w], P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < skin) {
+          out.push_back(p);
+          out.push_back(w);
+        }
       }
+    }
+  }
+  for (const std::vector<std::uint32_t>& v : part) {
+    for (std::size_t k = 0; k < v.size(); k += 2) {
+      W.particle.push_back(v[k]);
+      W.wall.push_back(v[k + 1]);
     }
   }
 }
@@ -313,10 +385,10 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   }
 
   Grid g;
-  build_grid(s, g);
+  build_grid(s, g, scene.threads);
   if (do_resort && n > 0) {
     permute_particles(s, g.items);  // cell order; contacts remapped and re-sorted
-    build_grid(s, g);
+    build_grid(s, g, scene.threads);
     s.neighbour.rebuilds_since_resort = 0;
   } else {
     s.neighbour.rebuilds_since_resort += 1;
@@ -378,23 +450,37 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
       }
     }
   };
+  // New row lengths: without bonds a row is exactly its candidates (old pairs that are no
+  // longer candidates are dropped), so only a scene with bonds runs the merge to count.
   std::vector<std::uint32_t> new_start(static_cast<std::size_t>(n) + 1, 0);
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
-  for (std::uint32_t b = 0; b < nb; ++b) {
-    const std::uint32_t* row = cand[b].data();
-    for (std::uint32_t i = block_lo(b); i < block_lo(b + 1); ++i) {
-      std::uint32_t cnt = 0;
-      merge_row(i, row, cand_count[i], [&](std::uint32_t, std::uint32_t) { ++cnt; });
-      new_start[i + 1] = cnt;
-      row += cand_count[i];
+  if (bonds) {
+    DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
+    for (std::uint32_t b = 0; b < nb; ++b) {
+      const std::uint32_t* row = cand[b].data();
+      for (std::uint32_t i = block_lo(b); i < block_lo(b + 1); ++i) {
+        std::uint32_t cnt = 0;
+        merge_row(i, row, cand_count[i], [&](std::uint32_t, std::uint32_t) { ++cnt; });
+        new_start[i + 1] = cnt;
+        row += cand_count[i];
+      }
     }
+  } else {
+    for (std::uint32_t p = 0; p < n; ++p) new_start[p + 1] = cand_count[p];
   }
   for (std::uint32_t p = 0; p < n; ++p) new_start[p + 1] += new_start[p];
   const std::uint32_t nc = new_start[n];
   std::vector<std::uint32_t> ni(nc), nj(nc);
-  std::vector<double> nfs(nc);
+  // The new fs and cohesion go into the buffers of the derived fn_N / fx_N (dead until the
+  // next force pass), the old fs and cohesion buffers then become fn_N / fx_N: two arrays of
+  // nc doubles fewer to allocate (and page in) per rebuild.
+  std::vector<double> nfs, ncoh;
+  nfs.swap(C.fn_N);
+  size_dead(nfs, nc);
   std::vector<std::uint8_t> nbond(bonds ? nc : 0);
-  std::vector<double> ncoh(bonds ? nc : 0);
+  if (bonds) {
+    ncoh.swap(C.fx_N);
+    size_dead(ncoh, nc);
+  }
   DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
   for (std::uint32_t b = 0; b < nb; ++b) {
     const std::uint32_t* row = cand[b].data();
@@ -426,8 +512,12 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   C.i.swap(ni);
   C.j.swap(nj);
   C.fs_N.swap(nfs);
+  C.fn_N.swap(nfs);  // the old fs buffer
   C.bond.swap(nbond);
-  C.cohesion_N.swap(ncoh);
+  if (bonds) {
+    C.cohesion_N.swap(ncoh);
+    C.fx_N.swap(ncoh);  // the old cohesion buffer
+  }
   release(ni);
   release(nj);
   release(nfs);
@@ -441,9 +531,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   resize_derived(C.fx_N, nc);
   resize_derived(C.fy_N, nc);
 
-  build_wall_candidates(s);
-  s.neighbour.x_ref_m = s.particles.x_m;
-  s.neighbour.y_ref_m = s.particles.y_m;
+  build_wall_candidates_and_refs(s, scene.threads);
   for (WallState& w : s.walls) w.ref_p0_m = w.p0_m;
   s.neighbour.rebuilds += 1;
   s.neighbour.rebuild_requested = false;
