@@ -213,24 +213,28 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
   }
 }
 
-// ---- Pass 2: contact forces, one contact at a time, summed straight into the discs.
+// ---- Pass 2: contact forces, one contact at a time, then summed into the discs.
 // shear_dt is the time over which the relative tangential velocity accumulates into fs: dt
 // in a step, 0 for a pure evaluation (initial forces, rebuild_derived), which leaves fs and
-// bonds unchanged. Every contact also leaves its fn, fx, fy in the (derived) contact arrays.
+// bonds unchanged. Every contact leaves its fs, fn, fx, fy in the contact arrays.
 //
 // kScatter: the contact sums of each disc go into P.fx_N / fy_N (and, with rotation, the sum
 // of -fs into P.torque_N_m, scaled by r in pass 3), in a FIXED order: 0, then the disc's
 // contacts in increasing contact index (the order of a gather through its adjacency), so the
 // sums do not depend on the thread count. The list is sorted by (i, j), so a disc's contacts
 // as j all come before its own row, and a row ends with its largest j. The discs are cut into
-// nb contiguous blocks, block b taking the rows of its discs; a "cross" contact of block b
-// has j beyond the block (at the end of its row, rare once the discs are sorted by cell):
-//  1. each block evaluates its cross contacts (into the contact arrays); barrier;
-//  2. each block zeroes its discs' sums, adds the cross contacts of the earlier blocks that
-//     end in it (their contact indices are below all of its own), walks its rows scattering
-//     every non-cross contact to both discs, and ends with its own cross contacts' i side
-//     (nothing else reaches a disc i after its row).
-// Each disc thus sums exactly the sequence of a serial pass, for any nb.
+// nb contiguous blocks (one per thread), block b taking the rows of its discs; a "cross"
+// contact of block b has j beyond the block (at the end of its row; rare once the discs are
+// sorted by cell):
+//  A. each block evaluates all its contacts into the contact arrays and lists its cross
+//     contacts with their forces; barrier;
+//  B. each block zeroes its discs' sums, adds the cross contacts of the earlier blocks that
+//     end in it (their indices are below all of its own), adds its non-cross contacts to
+//     both discs in contact order, ends with its cross contacts' i side (nothing else reaches
+//     a disc i after its row) and completes its discs (pass 3).
+// Each disc thus sums exactly the sequence of a serial pass, for any nb; no thread waits for
+// another's share of the work before the barrier (evaluating then summing costs the same as
+// doing both per contact: measured).
 // The force of one contact (pass 2's kernel). Each thread works on its own copy, so that
 // the pointers and constants stay in registers (nothing the loop stores can alias them).
 template <bool kBonds, BondModel kModel, bool kRot>
@@ -308,10 +312,8 @@ struct ContactKernel {
   // Two slip contacts c, c + 1 at once in the two lanes of SSE2 registers (baseline x86-64):
   // every lane performs exactly the operations of operator() and slip_law() in the same
   // order (IEEE: the same bits; the library is built with -ffp-contract=off so neither path
-  // fuses a multiply-add), half the sqrt/div issue slots. Forces on j into Fx, Fy, shear
-  // forces into Fs, per lane.
-  void pair(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1, double* Fx,
-            double* Fy, double* Fs) const
+  // fuses a multiply-add), half the sqrt/div issue slots; results into the contact arrays.
+  void pair(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1) const
     requires(!kBonds)
   {
     using namespace detail::simd;
@@ -337,9 +339,6 @@ struct ContactKernel {
     store2(fn + c, f_n);
     store2(cfx + c, fx);
     store2(cfy + c, fy);
-    fx.store(Fx);
-    fy.store(Fy);
-    f_s.store(Fs);
   }
 #endif
 };
@@ -358,6 +357,9 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   [[maybe_unused]] double* __restrict ptq = P.torque_N_m.data();
   const std::uint32_t* __restrict ci = C.i.data();
   const std::uint32_t* __restrict cj = C.j.data();
+  [[maybe_unused]] const double* __restrict fs = C.fs_N.data();
+  const double* __restrict cfx = C.fx_N.data();
+  const double* __restrict cfy = C.fy_N.data();
   std::uint64_t n_tension = 0, n_shear = 0;
   auto count = [](BondEvent ev, std::uint64_t& tension, std::uint64_t& shear) {
     if constexpr (kBonds) {
@@ -365,20 +367,6 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
       shear += ev == BondEvent::broke_shear;
     }
   };
-
-  if constexpr (!kScatter) {
-    [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(nc));
-    DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
-    {
-      const Kernel eval = kernel;
-      DEMLA_OMP(for schedule(static))
-      for (std::uint32_t c = 0; c < nc; ++c) {
-        double Fx, Fy, Fs;
-        count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
-      }
-    }
-    return {n_tension, n_shear};
-  }
 
   [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(nc));
   const std::uint32_t nb = static_cast<std::uint32_t>(nt);
@@ -394,92 +382,75 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     std::uint32_t c;
     double fx, fy, fs;
   };
-  std::vector<std::vector<Cross>> cross(nb);
+  std::vector<std::vector<Cross>> cross(kScatter ? nb : 0);
   DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
   {
     const Kernel eval = kernel;
     const std::uint32_t tid = detail::thread_num(), team = detail::team_size();
-    // 1. Cross contacts (none in the last block: j < n).
-    for (std::uint32_t b = tid; b + 1 < nb; b += team) {
-      const std::uint32_t hi = disc_lo(b + 1);
-      std::vector<Cross>& out = cross[b];
-      detail::for_each_at_least(cj, contact_lo(disc_lo(b)), contact_lo(hi), hi, [&](std::uint32_t c) {
-        Cross x{c, 0.0, 0.0, 0.0};
-        count(eval(c, ci[c], cj[c], x.fx, x.fy, x.fs), n_tension, n_shear);
-        out.push_back(x);
-      });
-    }
-    if (nb > 1) {
-      DEMLA_OMP(barrier)
-    }
-    // 2. Each block's discs.
+    // A. Every contact of the block (two at a time where the kernel has a two-lane form).
     for (std::uint32_t b = tid; b < nb; b += team) {
-      const std::uint32_t lo = disc_lo(b), hi = disc_lo(b + 1);
-      for (std::uint32_t p = lo; p < hi; ++p) {
-        pfx[p] = 0.0;
-        pfy[p] = 0.0;
-        if constexpr (kRot) ptq[p] = 0.0;
-      }
-      for (std::uint32_t e = 0; e < b; ++e) {
-        for (const Cross& x : cross[e]) {
-          const std::uint32_t j = cj[x.c];
-          if (j >= lo && j < hi) {
-            pfx[j] += x.fx;
-            pfy[j] += x.fy;
-            if constexpr (kRot) ptq[j] -= x.fs;
-          }
-        }
-      }
-      auto scatter = [&](std::uint32_t i, std::uint32_t j, double Fx, double Fy, [[maybe_unused]] double Fs) {
-        pfx[i] -= Fx;
-        pfy[i] -= Fy;
-        pfx[j] += Fx;
-        pfy[j] += Fy;
-        if constexpr (kRot) {
-          ptq[i] -= Fs;
-          ptq[j] -= Fs;
-        }
-      };
+      const std::uint32_t hi = disc_lo(b + 1);
       const std::uint32_t ce = contact_lo(hi);
-      std::uint32_t c = contact_lo(lo);
+      std::uint32_t c = contact_lo(disc_lo(b));
+      double Fx, Fy, Fs;
 #if DEMLA_DEM_SSE2
       if constexpr (!kBonds) {
-        // Two contacts at a time (one when the pair holds a cross contact, rare: the test is
-        // predictable); the scatter keeps the contact order.
-        while (c + 1 < ce) {
-          const std::uint32_t i0 = ci[c], j0 = cj[c], i1 = ci[c + 1], j1 = cj[c + 1];
-          if ((j0 < hi) & (j1 < hi)) {
-            alignas(16) double Fx[2], Fy[2], Fs[2];
-            eval.pair(c, i0, j0, i1, j1, Fx, Fy, Fs);
-            scatter(i0, j0, Fx[0], Fy[0], Fs[0]);
-            scatter(i1, j1, Fx[1], Fy[1], Fs[1]);
-            c += 2;
-          } else {
-            if (j0 < hi) {
-              double Fx, Fy, Fs;
-              eval(c, i0, j0, Fx, Fy, Fs);
-              scatter(i0, j0, Fx, Fy, Fs);
-            }
-            c += 1;
-          }
-        }
+        for (; c + 1 < ce; c += 2) eval.pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
       }
 #endif
-      for (; c < ce; ++c) {
-        const std::uint32_t i = ci[c], j = cj[c];
-        if (j >= hi) continue;  // a cross contact: done in 1, its i side below
-        double Fx, Fy, Fs;
-        count(eval(c, i, j, Fx, Fy, Fs), n_tension, n_shear);
-        scatter(i, j, Fx, Fy, Fs);
+      for (; c < ce; ++c) count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
+      if constexpr (kScatter) {
+        if (b + 1 < nb) {  // the last block has none: j < n
+          std::vector<Cross>& out = cross[b];
+          detail::for_each_at_least(cj, contact_lo(disc_lo(b)), ce, hi, [&](std::uint32_t k) {
+            out.push_back({k, cfx[k], cfy[k], fs[k]});
+          });
+        }
       }
-      for (const Cross& x : cross[b]) {
-        const std::uint32_t i = ci[x.c];
-        pfx[i] -= x.fx;
-        pfy[i] -= x.fy;
-        if constexpr (kRot) ptq[i] -= x.fs;
+    }
+    if constexpr (kScatter) {
+      if (nb > 1) {
+        DEMLA_OMP(barrier)
       }
-      // 3. This block's discs are complete: walls, body force, damping, kick.
-      if (finish) finish(*finish_ctx, lo, hi);
+      // B. Each block's sums, in contact order, then its discs' completion.
+      for (std::uint32_t b = tid; b < nb; b += team) {
+        const std::uint32_t lo = disc_lo(b), hi = disc_lo(b + 1);
+        for (std::uint32_t p = lo; p < hi; ++p) {
+          pfx[p] = 0.0;
+          pfy[p] = 0.0;
+          if constexpr (kRot) ptq[p] = 0.0;
+        }
+        for (std::uint32_t e = 0; e < b; ++e) {
+          for (const Cross& x : cross[e]) {
+            const std::uint32_t j = cj[x.c];
+            if (j >= lo && j < hi) {
+              pfx[j] += x.fx;
+              pfy[j] += x.fy;
+              if constexpr (kRot) ptq[j] -= x.fs;
+            }
+          }
+        }
+        for (std::uint32_t c = contact_lo(lo), ce = contact_lo(hi); c < ce; ++c) {
+          const std::uint32_t i = ci[c], j = cj[c];
+          if (j >= hi) continue;  // a cross contact: its i side below
+          const double Fx = cfx[c], Fy = cfy[c];
+          pfx[i] -= Fx;
+          pfy[i] -= Fy;
+          pfx[j] += Fx;
+          pfy[j] += Fy;
+          if constexpr (kRot) {
+            ptq[i] -= fs[c];
+            ptq[j] -= fs[c];
+          }
+        }
+        for (const Cross& x : cross[b]) {
+          const std::uint32_t i = ci[x.c];
+          pfx[i] -= x.fx;
+          pfy[i] -= x.fy;
+          if constexpr (kRot) ptq[i] -= x.fs;
+        }
+        if (finish) finish(*finish_ctx, lo, hi);  // pass 3 on the completed block
+      }
     }
   }
   return {n_tension, n_shear};
