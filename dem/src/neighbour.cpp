@@ -469,10 +469,14 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   }
   for (std::uint32_t p = 0; p < n; ++p) new_start[p + 1] += new_start[p];
   const std::uint32_t nc = new_start[n];
-  std::vector<std::uint32_t> ni(nc), nj(nc);
-  // The new fs and cohesion go into the buffers of the derived fn_N / fx_N (dead until the
-  // next force pass), the old fs and cohesion buffers then become fn_N / fx_N: two arrays of
-  // nc doubles fewer to allocate (and page in) per rebuild.
+  // The merge reads the old list through orow (its row offsets) and old j, fs, bond,
+  // cohesion, never old i: the new i is written over the old i's buffer. The new fs and
+  // cohesion go into the buffers of the derived fn_N / fx_N (dead until the next force
+  // pass), and the old fs and cohesion buffers then become fn_N / fx_N. Fewer fresh arrays
+  // to allocate (and page in: a fault per 4 KiB) per rebuild.
+  std::vector<std::uint32_t> ni, nj(nc);
+  ni.swap(C.i);
+  size_dead(ni, nc);
   std::vector<double> nfs, ncoh;
   nfs.swap(C.fn_N);
   size_dead(nfs, nc);
