@@ -303,43 +303,43 @@ class Reader {
     fail(k, *t_.get(k), "unknown value '" + *s + "' (allowed: " + enum_names(table) + ")");
   }
 
-  // A physical quantity given as <base>_<suffix> for one of `units`, converted to SI.
-  // Two spellings of the same quantity are refused. `field` defaults to <path>.<base>_<SI>.
-  std::optional<double> quantity(std::string_view base, Units units, const std::string& field = {}) {
-    const toml::node* found = nullptr;
-    std::string found_key;
+  // The key <base>_<suffix> present for one of `units` (node == nullptr when none is), recorded
+  // for error messages under `field` (default <path>.<base>_<first suffix>). Two spellings of
+  // the same quantity are refused.
+  struct UnitKey {
+    const toml::node* node = nullptr;
+    std::string key;
     const Unit* unit = nullptr;
+  };
+  UnitKey unit_key(std::string_view base, Units units, const std::string& field) {
+    UnitKey q;
     for (const Unit& u : units) {
       const std::string k = std::string(base) + "_" + u.suffix;
       const toml::node* n = find(k);
       if (n == nullptr) continue;
-      if (found != nullptr) fail(k, *n, "the same quantity is also given as '" + key(found_key) + "'");
-      found = n;
-      found_key = k;
-      unit = &u;
+      if (q.node != nullptr) fail(k, *n, "the same quantity is also given as '" + key(q.key) + "'");
+      q = UnitKey{n, k, &u};
     }
-    if (found == nullptr) return std::nullopt;
-    record(field.empty() ? key(std::string(base) + "_" + units[0].suffix) : field, found_key, *found);
-    return to_si(number_of(found_key, *found), *unit);
+    if (q.node != nullptr) record(field.empty() ? key(std::string(base) + "_" + units[0].suffix) : field, q.key, *q.node);
+    return q;
+  }
+
+  // A physical quantity given as <base>_<suffix> for one of `units`, converted to SI.
+  // Two spellings of the same quantity are refused. `field` defaults to <path>.<base>_<SI>.
+  std::optional<double> quantity(std::string_view base, Units units, const std::string& field = {}) {
+    const UnitKey q = unit_key(base, units, field);
+    if (q.node == nullptr) return std::nullopt;
+    return to_si(number_of(q.key, *q.node), *q.unit);
   }
 
   // An array of `count` numbers in a unit (vectors, boxes), converted to SI.
   std::optional<std::vector<double>> quantity_array(std::string_view base, Units units, std::size_t count,
                                                     const std::string& what, const std::string& field = {}) {
-    const toml::node* found = nullptr;
-    std::string found_key;
-    const Unit* unit = nullptr;
-    for (const Unit& u : units) {
-      const std::string k = std::string(base) + "_" + u.suffix;
-      const toml::node* n = find(k);
-      if (n == nullptr) continue;
-      if (found != nullptr) fail(k, *n, "the same quantity is also given as '" + key(found_key) + "'");
-      found = n;
-      found_key = k;
-      unit = &u;
-    }
-    if (found == nullptr) return std::nullopt;
-    record(field.empty() ? key(std::string(base) + "_" + units[0].suffix) : field, found_key, *found);
+    const UnitKey q = unit_key(base, units, field);
+    if (q.node == nullptr) return std::nullopt;
+    const toml::node* found = q.node;
+    const std::string& found_key = q.key;
+    const Unit* unit = q.unit;
     auto arr = found->as_array();
     if (!arr || (count > 0 && arr->size() != count)) {
       fail(found_key, *found,
