@@ -537,7 +537,7 @@ double critical_time_step(const Scene& scene, const State& s) {
   const ContactStore& C = s.contacts;
   const std::uint32_t n = P.size();
   const double kn = scene.material.k_normal_N_per_m, ks = scene.material.k_shear_N_per_m;
-  std::vector<double> kx(n, 0.0), ky(n, 0.0), kr(n, 0.0);
+  std::vector<double> kx(n, 0.0), ky(n, 0.0), kr(scene.free_rotation ? n : 0, 0.0);  // kr: rotation only
   for (std::uint32_t c = 0; c < C.size(); ++c) {
     const std::uint32_t i = C.i[c], j = C.j[c];
     const double dx = P.x_m[j] - P.x_m[i], dy = P.y_m[j] - P.y_m[i];
@@ -550,8 +550,10 @@ double critical_time_step(const Scene& scene, const State& s) {
     kx[j] += ax;
     ky[i] += ay;
     ky[j] += ay;
-    kr[i] += ks;
-    kr[j] += ks;
+    if (scene.free_rotation) {
+      kr[i] += ks;
+      kr[j] += ks;
+    }
   }
   const WallContactStore& W = s.wall_contacts;
   for (std::uint32_t c = 0; c < W.size(); ++c) {
