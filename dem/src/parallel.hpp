@@ -22,6 +22,13 @@ inline unsigned thread_num() { return 0u; }
 inline unsigned team_size() { return 1u; }
 #endif
 
+// Wall-clock seconds, for the step's load balance (ThreadSplit) only.
+#if defined(DEMLA_HAVE_OPENMP)
+inline double wtime() { return omp_get_wtime(); }
+#else
+inline double wtime() { return 0.0; }
+#endif
+
 // Threads a loop of `work` items should use: 1 for small loops (fork/join would cost more).
 inline int threads_for(int requested, long work, long min_per_thread = 2048) {
   if (requested <= 1 || work < 2 * min_per_thread) return 1;

@@ -65,6 +65,50 @@ void with_flags(F&& f, bool b, Rest... rest) {
 
 inline double sgn(double v) { return static_cast<double>((v > 0.0) - (v < 0.0)); }
 
+// ---- The thread cut (State::split): thread b of nb takes the discs [lo(b), lo(b + 1)).
+// A cut of another thread count reads as the even cut. Any cut gives the same results.
+struct DiscCut {
+  const std::vector<double>* cut;
+  std::uint32_t n, nb;
+  std::uint32_t lo(std::uint32_t b) const {
+    if (b == 0) return 0;
+    if (b >= nb) return n;
+    const double f = cut->size() == nb + 1u ? (*cut)[b] : static_cast<double>(b) / nb;
+    return std::min(n, static_cast<std::uint32_t>(f * n));
+  }
+};
+
+// After a force pass: move the cut towards the threads' measured rates (discs per busy
+// second), a fifth of the way per step so that one noisy step moves it little; each thread
+// keeps at least a quarter of an even share. INVARIANT: 0 = cut[0] < ... < cut[nb] = 1.
+void balance_split(ThreadSplit& split, std::uint32_t nb, const double* busy_s) {
+  std::vector<double>& cut = split.cut;
+  if (cut.size() != nb + 1u) {
+    cut.resize(nb + 1u);
+    for (std::uint32_t b = 0; b <= nb; ++b) cut[b] = static_cast<double>(b) / nb;
+  }
+  std::vector<double> share(nb), rate(nb);
+  double rate_sum = 0.0;
+  for (std::uint32_t b = 0; b < nb; ++b) {
+    share[b] = cut[b + 1] - cut[b];
+    rate[b] = share[b] / std::max(busy_s[b], 1e-9);
+    rate_sum += rate[b];
+  }
+  if (!(rate_sum > 0.0) || !std::isfinite(rate_sum)) return;
+  const double floor = 0.25 / nb;
+  double total = 0.0;
+  for (std::uint32_t b = 0; b < nb; ++b) {
+    share[b] = std::max(floor, share[b] + 0.2 * (rate[b] / rate_sum - share[b]));
+    total += share[b];
+  }
+  double acc = 0.0;
+  for (std::uint32_t b = 0; b < nb; ++b) {
+    cut[b] = acc;
+    acc += share[b] / total;
+  }
+  cut[nb] = 1.0;
+}
+
 // ---- Pass 1: half kick and drift; returns the largest squared displacement since the last
 // neighbour rebuild (an exact max reduction: thread-count independent).
 template <bool kRot>
@@ -87,23 +131,26 @@ double kick_drift(State& s, int threads) {
   [[maybe_unused]] const double* __restrict tq = P.torque_N_m.data();
   double d2max = 0.0;
   [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(n));
-  DEMLA_OMP(parallel for schedule(static) num_threads(nt) reduction(max : d2max))
-  for (std::uint32_t p = 0; p < n; ++p) {
-    const double ivx = vx[p] + hdt * fx[p] * im[p];
-    const double ivy = vy[p] + hdt * fy[p] * im[p];
-    vx[p] = ivx;
-    vy[p] = ivy;
-    const double nxp = x[p] + dt * ivx;
-    const double nyp = y[p] + dt * ivy;
-    x[p] = nxp;
-    y[p] = nyp;
-    const double dx = nxp - xr[p], dy = nyp - yr[p];
-    d2max = std::max(d2max, dx * dx + dy * dy);
-    if constexpr (kRot) {
-      const double ii = 2.0 * im[p] / (r[p] * r[p]);
-      const double iw = w[p] + hdt * tq[p] * ii;
-      w[p] = iw;
-      th[p] += dt * iw;
+  const DiscCut dc{&s.split.cut, n, static_cast<std::uint32_t>(nt)};
+  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt) reduction(max : d2max))
+  for (std::uint32_t b = 0; b < dc.nb; ++b) {
+    for (std::uint32_t p = dc.lo(b), pe = dc.lo(b + 1); p < pe; ++p) {
+      const double ivx = vx[p] + hdt * fx[p] * im[p];
+      const double ivy = vy[p] + hdt * fy[p] * im[p];
+      vx[p] = ivx;
+      vy[p] = ivy;
+      const double nxp = x[p] + dt * ivx;
+      const double nyp = y[p] + dt * ivy;
+      x[p] = nxp;
+      y[p] = nyp;
+      const double dx = nxp - xr[p], dy = nyp - yr[p];
+      d2max = std::max(d2max, dx * dx + dy * dy);
+      if constexpr (kRot) {
+        const double ii = 2.0 * im[p] / (r[p] * r[p]);
+        const double iw = w[p] + hdt * tq[p] * ii;
+        w[p] = iw;
+        th[p] += dt * iw;
+      }
     }
   }
   return d2max;
@@ -223,7 +270,8 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
 // contacts in increasing contact index (the order of a gather through its adjacency), so the
 // sums do not depend on the thread count. The list is sorted by (i, j), so a disc's contacts
 // as j all come before its own row, and a row ends with its largest j. The discs are cut into
-// nb contiguous blocks (one per thread), block b taking the rows of its discs; a "cross"
+// nb contiguous blocks (one per thread, at State::split's cut), block b taking the rows of
+// its discs; a "cross"
 // contact of block b has j beyond the block (at the end of its row; rare once the discs are
 // sorted by cell):
 //  A. each block evaluates all its contacts into the contact arrays and lists its cross
@@ -232,7 +280,7 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
 //     end in it (their indices are below all of its own), adds its non-cross contacts to
 //     both discs in contact order, ends with its cross contacts' i side (nothing else reaches
 //     a disc i after its row) and completes its discs (pass 3).
-// Each disc thus sums exactly the sequence of a serial pass, for any nb; no thread waits for
+// Each disc thus sums exactly the sequence of a serial pass, for any nb and any cut; no thread waits for
 // another's share of the work before the barrier (evaluating then summing costs the same as
 // doing both per contact: measured).
 // The force of one contact (pass 2's kernel). Each thread works on its own copy, so that
@@ -370,9 +418,9 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
 
   [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(nc));
   const std::uint32_t nb = static_cast<std::uint32_t>(nt);
-  auto disc_lo = [n, nb](std::uint32_t b) {
-    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
-  };
+  const DiscCut dc{&s.split.cut, n, nb};
+  auto disc_lo = [&dc](std::uint32_t b) { return dc.lo(b); };
+  std::vector<double> busy_s(kScatter ? nb : 0, 0.0);  // each block's busy time (load balance)
   auto contact_lo = [ci, nc](std::uint32_t p) {  // first contact with i >= p
     return static_cast<std::uint32_t>(std::lower_bound(ci, ci + nc, p) - ci);
   };
@@ -387,6 +435,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   {
     const Kernel eval = kernel;
     const std::uint32_t tid = detail::thread_num(), team = detail::team_size();
+    double t0 = detail::wtime();
     // A. Every contact of the block (two at a time where the kernel has a two-lane form).
     for (std::uint32_t b = tid; b < nb; b += team) {
       const std::uint32_t hi = disc_lo(b + 1);
@@ -410,7 +459,9 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     }
     if constexpr (kScatter) {
       if (nb > 1) {
+        if (tid < nb) busy_s[tid] = detail::wtime() - t0;
         DEMLA_OMP(barrier)
+        t0 = detail::wtime();
       }
       // B. Each block's sums, in contact order, then its discs' completion.
       for (std::uint32_t b = tid; b < nb; b += team) {
@@ -451,7 +502,11 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         }
         if (finish) finish(*finish_ctx, lo, hi);  // pass 3 on the completed block
       }
+      if (nb > 1 && tid < nb) busy_s[tid] += detail::wtime() - t0;
     }
+  }
+  if constexpr (kScatter) {
+    if (nb > 1) balance_split(s.split, nb, busy_s.data());
   }
   return {n_tension, n_shear};
 }

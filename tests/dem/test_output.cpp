@@ -338,7 +338,8 @@ TEST(Output, CheckpointCoversEveryStateField) {
   EXPECT_EQ(sizeof(WallState), 6 * sizeof(Vec2) + 7 * sizeof(double) + 8 /* motion, padded */ + 8 /* n_contacts, padded */);
   EXPECT_EQ(sizeof(State), sizeof(ParticleStore) + sizeof(ContactStore) + sizeof(std::vector<WallState>) +
                                sizeof(WallContactStore) + sizeof(NeighbourState) + sizeof(Counters) +
-                               4 * sizeof(double) + 8 + sizeof(Box) + sizeof(double));
+                               4 * sizeof(double) + 8 + sizeof(Box) + sizeof(double) +
+                               sizeof(ThreadSplit) /* scheduling hint, not saved: no effect on results */);
 }
 
 TEST(Output, RestartIsBitIdenticalGravityBed) { check_restart("restart_bed", kBed, 1500, 1500); }

@@ -447,6 +447,32 @@ TEST(Step, OneAndTwoThreadsGiveBitIdenticalResults) {
   EXPECT_TRUE(demla::test::states_bit_identical(a, b));
 }
 
+TEST(Step, AnyThreadCutGivesBitIdenticalResults) {
+  // The load balance moves the cut between the threads' blocks (State::split) with their
+  // measured speed; the results must not depend on where it lies. Force very uneven cuts,
+  // changed every step, against the serial run.
+  const Scene s1 = busy_scene(4400, 1), s2 = busy_scene(4400, 2);
+  State a = make_state(s1), b = make_state(s2);
+  const double cuts[] = {0.07, 0.5, 0.93, 0.3, 0.71};
+  for (int k = 0; k < 60; ++k) {
+    b.split.cut = {0.0, cuts[k % 5], 1.0};
+    step(s1, a);
+    step(s2, b);
+    if (k == 30) {
+      bond_contacts(s1, a, 5.0);
+      bond_contacts(s2, b, 5.0);
+    }
+  }
+  EXPECT_TRUE(demla::test::states_bit_identical(a, b));
+  // The balancer leaves a valid cut: 0 = cut[0] < cut[1] < cut[2] = 1.
+  for (int k = 0; k < 20; ++k) step(s2, b);
+  ASSERT_EQ(b.split.cut.size(), 3u);
+  EXPECT_EQ(b.split.cut[0], 0.0);
+  EXPECT_EQ(b.split.cut[2], 1.0);
+  EXPECT_GT(b.split.cut[1], 0.0);
+  EXPECT_LT(b.split.cut[1], 1.0);
+}
+
 TEST(Step, ComponentsLeftOutAllocateNothing) {
   const Scene s = discs_scene({0.0, 0.0199}, {0.0, 0.0}, {0.01, 0.01});
   const State st = make_state(s);

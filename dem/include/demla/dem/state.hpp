@@ -124,6 +124,16 @@ struct Counters {
   double work_by_walls_J = 0.0;            // work the walls' motion did on the discs, J per m
 };
 
+// Scheduling, not physics: where the step's parallel passes cut the discs among the threads
+// (contiguous blocks, thread t taking [n cut[t], n cut[t+1])). Every cut gives bit-identical
+// results (the force sums run in a fixed order, see step.cpp), so the cut only moves work
+// between cores: step() moves it towards each thread's measured speed, because the cores of
+// a shared machine do not run equally fast (seen: one core 30 % slower than the other for
+// minutes). Not saved in checkpoints; empty = an even cut.
+struct ThreadSplit {
+  std::vector<double> cut;  // [threads + 1] fractions of n: 0 = cut[0] < cut[1] < ... < cut[nt] = 1
+};
+
 // The whole mutable state of a run.
 struct State {
   ParticleStore particles;
@@ -142,6 +152,7 @@ struct State {
                                     // guard: total energy when the first run() started, J per m
   double energy_scale_J = std::numeric_limits<double>::quiet_NaN();  // its scale: max(|total|,
                                     // kinetic + elastic) at that moment, J per m
+  ThreadSplit split;                // scheduling hint (above); no effect on results
 };
 
 }  // namespace demla::dem
