@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/neighbour.hpp"
 #include "demla/dem/protocols.hpp"
@@ -37,26 +38,9 @@ using namespace demla::dem;
 
 namespace {
 
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-long status_kb(const char* key) {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  const std::size_t len = std::strlen(key);
-  while (std::getline(f, line)) {
-    if (line.compare(0, len, key) == 0) return std::atol(line.c_str() + len + 1);
-  }
-  return -1;
-}
-
-std::string loadavg() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  f >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
+using demla::bench::now_s;
+using demla::bench::status_kb;
+using demla::bench::loadavg;
 
 bool reset_peak_rss() {
   std::ofstream f("/proc/self/clear_refs");

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/neighbour.hpp"
 #include "demla/dem/protocols.hpp"
@@ -38,28 +39,9 @@ using namespace demla::dem;
 
 namespace {
 
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-// CPU time of the whole process (all threads), s: on a shared machine it shows how much of
-// the wall time the process actually ran.
-double cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// A field of /proc/self/status in kB ("VmHWM:", "VmRSS:"), -1 if absent.
-long status_kb(const char* key) {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  const std::size_t len = std::strlen(key);
-  while (std::getline(f, line)) {
-    if (line.compare(0, len, key) == 0) return std::atol(line.c_str() + len + 1);
-  }
-  return -1;
-}
+using demla::bench::now_s;
+using demla::bench::cpu_s;
+using demla::bench::status_kb;
 
 // ---- The bed: one spec for every subcommand (the cache records it and is refused if it differs).
 BedSpec peer_spec(std::uint32_t n) {

@@ -1,5 +1,6 @@
 // Tests of the HDF5 RAII wrapper (dem/src/h5.cpp): round-trips of every element type and
 // shape, extendible series, attributes, atomic create/commit/abandon, error messages.
+#include "demla_test/scratch.hpp"
 #include "h5.hpp"
 
 #include <gtest/gtest.h>
@@ -18,13 +19,7 @@ namespace h5 = demla::dem::h5;
 
 namespace {
 
-// A fresh, empty directory per test under the build tree.
-fs::path scratch_dir(const std::string& name) {
-  fs::path dir = fs::path(DEMLA_BINARY_DIR) / "test_scratch" / "h5" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir(const std::string& name) { return demla::test::scratch_dir("h5", name); }
 
 template <class T>
 void expect_round_trip(const std::vector<T>& values) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "demla_test/scratch.hpp"
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/scene_io.hpp"
@@ -31,12 +32,7 @@ namespace h5 = demla::dem::h5;
 
 namespace {
 
-fs::path scratch_dir(const std::string& name) {
-  fs::path dir = fs::path(DEMLA_BINARY_DIR) / "test_scratch" / "output" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir(const std::string& name) { return demla::test::scratch_dir("output", name); }
 
 // A gravity bed in a box: friction, damping, walls; frequent rebuilds and re-sorts.
 const char* kBed = R"(name = "restart bed"

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "demla_test/scratch.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/tolerance.hpp"
@@ -22,12 +23,7 @@ using namespace demla::dem;
 
 namespace {
 
-fs::path scratch_dir(const std::string& name) {
-  fs::path dir = fs::path(DEMLA_BINARY_DIR) / "test_scratch" / "scene_toml" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir(const std::string& name) { return demla::test::scratch_dir("scene_toml", name); }
 
 std::size_t files_in(const fs::path& dir) {
   return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}));
