@@ -505,6 +505,10 @@ bool Group::contains(std::string_view name) const {
   return !prefix.empty();
 }
 
+void Group::remove(std::string_view name) const {
+  if (H5Ldelete(id_, std::string(name).c_str(), H5P_DEFAULT) < 0) fail_hdf5("remove link", child_path(name), file_);
+}
+
 bool Group::is_group(std::string_view name) const {
   if (!contains(name)) return false;
   Id obj(H5Oopen(id_, std::string(name).c_str(), H5P_DEFAULT));

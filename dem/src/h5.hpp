@@ -139,6 +139,7 @@ class Group : public Object {
   Group open_group(std::string_view name) const;
   Group require_group(std::string_view name) const;  // open, or create if absent
   bool contains(std::string_view name) const;        // a link of that name exists
+  void remove(std::string_view name) const;          // unlinks a child (its space is not reclaimed)
   bool is_group(std::string_view name) const;
   std::vector<std::string> members() const;  // child names, sorted
 

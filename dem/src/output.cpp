@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <numeric>
 #include <set>
@@ -84,6 +85,37 @@ constexpr std::pair<const char*, double WallState::*> kWallDouble[] = {
     {"stress_Pa", &WallState::stress_Pa},
     {"spring_energy_J", &WallState::spring_energy_J},
 };
+
+// A 64-bit hash (FNV-1a over 8-byte words) of everything a checkpoint holds, so that
+// RunOutput can tell whether the state changed without a step (a protocol removed discs or
+// lowered cohesions after the snapshot of this step): same step and same fingerprint =
+// already written. Word-wise: ~1 ms at 75 000 discs, less than compute_monitors().
+std::uint64_t state_fingerprint(const State& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto bytes = [&h](const void* data, std::size_t len) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    std::size_t k = 0;
+    for (; k + 8 <= len; k += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, b + k, 8);
+      h = (h ^ w) * 1099511628211ull;
+    }
+    for (; k < len; ++k) h = (h ^ b[k]) * 1099511628211ull;
+  };
+  for_each_array(s, [&](const char*, const auto& v) {
+    const std::uint64_t len = v.size();
+    bytes(&len, sizeof len);
+    bytes(v.data(), v.size() * sizeof(v[0]));
+  });
+  for (const WallState& w : s.walls) {
+    for (const auto& [name, member] : kWallVec2) bytes(&(w.*member), sizeof(Vec2));
+    for (const auto& [name, member] : kWallDouble) bytes(&(w.*member), sizeof(double));
+    bytes(&w.motion, sizeof w.motion);
+  }
+  bytes(&s.counters, sizeof s.counters);
+  for (double v : {s.time_s, s.dt_s}) bytes(&v, sizeof v);
+  return h;
+}
 
 void write_state(const h5::Group& g, const State& s) {
   for_each_array(s, [&](const char* name, const auto& v) { g.write(name, v); });
@@ -323,9 +355,11 @@ struct RunOutput::Impl {
   std::vector<h5::Dataset> series;  // kSeries order
   h5::Dataset wall_stress;          // rows x walls (walls > 0)
   std::set<std::uint64_t> vertex_sets;
-  std::uint64_t last_series = UINT64_MAX;
-  std::uint64_t last_snapshot = UINT64_MAX;
-  std::uint64_t last_checkpoint = UINT64_MAX;
+  // Step and state_fingerprint() of the last series row, snapshot and checkpoint: a write at
+  // the same step is skipped if the state is unchanged, and replaces the old one otherwise.
+  std::uint64_t last_series = UINT64_MAX, last_series_fp = 0;
+  std::uint64_t last_snapshot = UINT64_MAX, last_snapshot_fp = 0;
+  std::uint64_t last_checkpoint = UINT64_MAX, last_checkpoint_fp = 0;
   std::uint64_t snapshots = 0;
   std::uint64_t checkpoints = 0;
   bool finished = false;
@@ -370,7 +404,10 @@ std::uint64_t RunOutput::checkpoints_written() const { return impl_->checkpoints
 void RunOutput::write_series(const State& state) {
   Impl& m = *impl_;
   if (m.finished) throw std::logic_error("RunOutput: write after finish()");
-  if (m.last_series == state.step) return;
+  // Same step, changed state (a protocol acted between steps): a second row at this step
+  // records the jump; the series is append-only.
+  const std::uint64_t fp = state_fingerprint(state);
+  if (m.last_series == state.step && m.last_series_fp == fp) return;
   const Monitors mon = compute_monitors(m.scene, state);
   std::size_t c = 0;
   append1<std::uint64_t>(m.series[c++], state.step);
@@ -397,16 +434,23 @@ void RunOutput::write_series(const State& state) {
     m.wall_stress.append<double>(row);
   }
   m.last_series = state.step;
+  m.last_series_fp = fp;
 }
 
 void RunOutput::write_snapshot(const State& state) {
   Impl& m = *impl_;
   if (m.finished) throw std::logic_error("RunOutput: write after finish()");
-  if (m.last_snapshot == state.step) return;
+  const std::uint64_t fp = state_fingerprint(state);
+  if (m.last_snapshot == state.step && m.last_snapshot_fp == fp) return;
   const Scene& sc = m.scene;
   const ParticleStore& p = state.particles;
   const std::uint64_t n = p.size();
-  const h5::Group g = m.file.open_group("snapshots").create_group(step_name(state.step));
+  const h5::Group snaps = m.file.open_group("snapshots");
+  if (m.last_snapshot == state.step) {  // changed since this step's snapshot: replace it
+    snaps.remove(step_name(state.step));
+    --m.snapshots;
+  }
+  const h5::Group g = snaps.create_group(step_name(state.step));
   g.set_attr("step", state.step);
   g.set_attr("time_s", state.time_s);
   g.set_attr("n_particles", n);
@@ -473,16 +517,24 @@ void RunOutput::write_snapshot(const State& state) {
   }
   g.set_attr("n_contacts", n_active);
   m.last_snapshot = state.step;
+  m.last_snapshot_fp = fp;
   ++m.snapshots;
 }
 
 void RunOutput::write_checkpoint(const State& state) {
   Impl& m = *impl_;
   if (m.finished) throw std::logic_error("RunOutput: write after finish()");
-  if (m.last_checkpoint == state.step) return;
-  write_state(m.file.open_group("checkpoints").create_group(step_name(state.step)), state);
+  const std::uint64_t fp = state_fingerprint(state);
+  if (m.last_checkpoint == state.step && m.last_checkpoint_fp == fp) return;
+  const h5::Group cps = m.file.open_group("checkpoints");
+  if (m.last_checkpoint == state.step) {  // changed since this step's checkpoint: replace it
+    cps.remove(step_name(state.step));
+    --m.checkpoints;
+  }
+  write_state(cps.create_group(step_name(state.step)), state);
   m.file.flush();  // a killed run's .tmp then holds every checkpoint so far
   m.last_checkpoint = state.step;
+  m.last_checkpoint_fp = fp;
   ++m.checkpoints;
 }
 

@@ -22,6 +22,7 @@
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/dem/protocols.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/tolerance.hpp"
 #include "h5.hpp"
@@ -516,6 +517,52 @@ TEST(Output, XdmfIsWellFormedAndMatchesTheHdf5File) {
   EXPECT_FALSE(well_formed_xml("<a x=1></a>", nullptr));
   EXPECT_FALSE(well_formed_xml("<a></a><b/>", nullptr));
   EXPECT_TRUE(well_formed_xml("<?xml version=\"1.0\" ?>\n<a x=\"1\"><b/>t</a>\n", nullptr));
+}
+
+TEST(Output, XdmfFollowsParticleRemoval) {
+  // The cliff's erosion deletes discs mid-run: each snapshot's particle grid must declare its
+  // own count, with position and field arrays of that length, and the ids of the survivors.
+  const fs::path dir = scratch_dir("xdmf_removal");
+  const Scene scene = parse_scene(kBed, "bed.toml");
+  State state = make_state(scene);
+  RunOutput out(dir / "removal.h5", scene);
+  std::vector<std::uint32_t> counts;
+  for (int phase = 0; phase < 3; ++phase) {
+    for (int k = 0; k < 500; ++k) step(scene, state);
+    out.write_snapshot(state);
+    counts.push_back(state.particles.size());
+    std::vector<std::uint8_t> remove(state.particles.size(), 0);
+    for (std::uint32_t p = 0; p < remove.size(); p += 7) remove[p] = 1;  // every 7th disc
+    ASSERT_GT(remove_particles(state, remove), 0u);
+  }
+  out.finish(state, RunResult{});
+  const std::string text = read_text(dir / "removal.xmf");
+  ASSERT_TRUE(well_formed_xml(text, nullptr));
+  static const std::regex grid(R"re(<Grid Name="particles_(\d+)" GridType="Uniform">\s*<Time Value="[^"]+"/>\s*<Topology TopologyType="Polyvertex" NumberOfElements="(\d+)")re");
+  std::vector<std::uint32_t> declared;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), grid); it != std::sregex_iterator(); ++it) {
+    declared.push_back(static_cast<std::uint32_t>(std::stoul((*it)[2].str())));
+  }
+  // Snapshots at steps 500 and 1000 with their counts; the one at 1500 was taken before that
+  // step's removal, and finish() (same step, changed state) replaced it by the final state.
+  ASSERT_EQ(declared.size(), 3u);
+  EXPECT_EQ(declared[0], counts[0]);
+  EXPECT_EQ(declared[1], counts[1]);
+  EXPECT_LT(declared[1], declared[0]);
+  EXPECT_LT(declared[2], counts[2]);
+  EXPECT_EQ(out.snapshots_written(), 3u);
+  // The last listed snapshot is the final state: its ids are the survivors'.
+  const h5::File f = h5::File::open(dir / "removal.h5");
+  const auto snaps = f.open_group("snapshots").members();
+  const std::vector<std::uint32_t> ids = f.read_vector<std::uint32_t>("snapshots/" + snaps.back() + "/id");
+  EXPECT_EQ(ids, state.particles.id);
+  EXPECT_EQ(declared.back(), state.particles.size());
+  // The final checkpoint (same step as the last snapshot before the removal) is the state
+  // after it: a restart must not bring the removed discs back.
+  Scene loaded;
+  const State back = load_checkpoint(dir / "removal.h5", loaded);
+  EXPECT_EQ(back.particles.id, state.particles.id);
+  EXPECT_EQ(back.counters.particles_removed, state.counters.particles_removed);
 }
 
 // --- atomicity and trouble ---------------------------------------------------------------

@@ -54,9 +54,12 @@ class RunOutput {
 
   // One row of monitors (computed from the state).
   void write_series(const State& state);
-  // A snapshot of the fields the scene asks for (positions always). Once per step.
+  // A snapshot of the fields the scene asks for (positions always). Once per step: a second
+  // call at the same step writes only if the state changed meanwhile (a protocol removed
+  // discs or lowered cohesions without stepping), and then replaces the first.
   void write_snapshot(const State& state);
-  // The whole state. Once per step.
+  // The whole state. Once per step, replaced in the same way. (A series row at the same step
+  // with a changed state is appended: the series records the jump.)
   void write_checkpoint(const State& state);
 
   // Writes what is due at state.step: series / snapshot / checkpoint at multiples of the
@@ -68,7 +71,7 @@ class RunOutput {
   Observer observer(std::function<bool(const State&)> also = {}, std::uint64_t also_every_steps = 0);
 
   // Ends the run: on a clean stop writes the final series row, snapshot and checkpoint (if
-  // the scene asks for them and they are not already there for this step); on trouble
+  // the scene asks for them and not already written for this step and state); on trouble
   // writes /failure instead and keeps the last good checkpoint. Records the status, commits
   // the .h5 and writes the .xmf. After finish() the object only answers path queries.
   void finish(const State& final_state, const RunResult& result);
