@@ -79,8 +79,9 @@ struct DiscCut {
 };
 
 // After a force pass: move the cut towards the threads' measured rates (discs per busy
-// second), a fifth of the way per step so that one noisy step moves it little; each thread
-// keeps at least a quarter of an even share. INVARIANT: 0 = cut[0] < ... < cut[nb] = 1.
+// second), a fifth of the way per step and at most 1 % of the discs per share, so that one
+// noisy step (a thread preempted for a moment) moves it little; each thread keeps at least a
+// quarter of an even share. INVARIANT: 0 = cut[0] < ... < cut[nb] = 1.
 void balance_split(ThreadSplit& split, std::uint32_t nb, const double* busy_s) {
   std::vector<double>& cut = split.cut;
   if (cut.size() != nb + 1u) {
@@ -98,7 +99,8 @@ void balance_split(ThreadSplit& split, std::uint32_t nb, const double* busy_s) {
   const double floor = 0.25 / nb;
   double total = 0.0;
   for (std::uint32_t b = 0; b < nb; ++b) {
-    share[b] = std::max(floor, share[b] + 0.2 * (rate[b] / rate_sum - share[b]));
+    const double move = std::clamp(0.2 * (rate[b] / rate_sum - share[b]), -0.01, 0.01);
+    share[b] = std::max(floor, share[b] + move);
     total += share[b];
   }
   double acc = 0.0;
