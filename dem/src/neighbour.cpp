@@ -17,6 +17,7 @@ namespace demla::dem {
 
 namespace {
 
+using detail::DiscCut;
 using detail::threads_for;
 constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
 
@@ -31,24 +32,16 @@ struct Grid {
   std::vector<std::uint32_t> items;       // [n] discs sorted by cell
 };
 
-// The discs cut into nb = threads_for(threads, n) contiguous blocks [n b / nb, n (b+1) / nb),
-// one per thread: the same cut as the step's passes, so that each thread reads and writes
-// the discs whose cache lines it already holds (a line moved between the two cores of the
-// test machine costs ~230 ns).
-struct DiscBlocks {
-  std::uint32_t n = 0, nb = 1;
-  std::uint32_t lo(std::uint32_t b) const {
-    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
-  }
-};
-DiscBlocks disc_blocks(int threads, std::uint32_t n) {
-  return {n, static_cast<std::uint32_t>(threads_for(threads, static_cast<long>(n)))};
+// The step's thread cut (detail::DiscCut) for a pass over the discs.
+DiscCut disc_blocks(const State& s, int threads) {
+  const std::uint32_t n = s.particles.size();
+  return {&s.split.cut, n, static_cast<std::uint32_t>(threads_for(threads, static_cast<long>(n)))};
 }
 
 void build_grid(const State& s, Grid& g, int threads) {
   const ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
-  const DiscBlocks db = disc_blocks(threads, n);
+  const DiscCut db = disc_blocks(s, threads);
   // Bounding box: per-block std::min / std::max, combined in block order (the same values as
   // one serial scan, NaN positions ignored alike).
   struct Box4 {
@@ -202,7 +195,7 @@ void build_wall_candidates_and_refs(State& s, int threads) {
   W.wall.clear();
   const ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
-  const DiscBlocks db = disc_blocks(threads, n);
+  const DiscCut db = disc_blocks(s, threads);
   std::vector<detail::WallGeom> geom;
   for (const WallState& w : s.walls) geom.push_back(detail::wall_geom(w));
   const std::uint32_t nwall = static_cast<std::uint32_t>(geom.size());
@@ -395,23 +388,21 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   }
   row_offsets(C.i, n, C.row_start);  // the old list's rows (it may have been edited)
 
-  // Candidate rows in ONE scan: the discs are cut into nb contiguous blocks; each block
-  // collects its rows (sorted by j) into its own buffer. Blocks are fixed by (n, nb) only,
-  // and rows are independent of the blocking, so everything downstream is thread-count
-  // independent.
+  // Candidate rows in ONE scan: the discs are cut into nb contiguous blocks (the step's
+  // cut); each block collects its rows (sorted by j) into its own buffer. Rows are
+  // independent of the blocking, so everything downstream is independent of the thread
+  // count and of the cut.
   const ParticleStore& P = s.particles;
   const double skin = s.neighbour.skin_m;
   [[maybe_unused]] const int nt = threads_for(scene.threads, static_cast<long>(n), 1024);
   const std::uint32_t nb = static_cast<std::uint32_t>(nt);
-  auto block_lo = [n, nb](std::uint32_t b) {
-    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * b / nb);
-  };
+  const DiscCut cut{&s.split.cut, n, nb};  // block b: discs [cut.lo(b), cut.lo(b + 1))
   std::vector<std::vector<std::uint32_t>> cand(nb);
   std::vector<std::uint32_t> cand_count(n);  // candidates of row i
   const double per_disc = n > 0 ? 1.25 * static_cast<double>(C.size()) / n + 0.5 : 2.0;
   DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
   for (std::uint32_t b = 0; b < nb; ++b) {
-    const std::uint32_t lo = block_lo(b), hi = block_lo(b + 1);
+    const std::uint32_t lo = cut.lo(b), hi = cut.lo(b + 1);
     std::vector<std::uint32_t>& v = cand[b];
     v.resize(static_cast<std::size_t>(per_disc * (hi - lo)) + 256);
     std::size_t len = 0;
@@ -457,7 +448,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
     DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
     for (std::uint32_t b = 0; b < nb; ++b) {
       const std::uint32_t* row = cand[b].data();
-      for (std::uint32_t i = block_lo(b); i < block_lo(b + 1); ++i) {
+      for (std::uint32_t i = cut.lo(b); i < cut.lo(b + 1); ++i) {
         std::uint32_t cnt = 0;
         merge_row(i, row, cand_count[i], [&](std::uint32_t, std::uint32_t) { ++cnt; });
         new_start[i + 1] = cnt;
@@ -488,7 +479,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
   for (std::uint32_t b = 0; b < nb; ++b) {
     const std::uint32_t* row = cand[b].data();
-    for (std::uint32_t i = block_lo(b); i < block_lo(b + 1); ++i) {
+    for (std::uint32_t i = cut.lo(b); i < cut.lo(b + 1); ++i) {
       std::uint32_t k = new_start[i];
       merge_row(i, row, cand_count[i], [&](std::uint32_t j, std::uint32_t o) {
         ni[k] = i;

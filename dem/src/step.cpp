@@ -31,6 +31,7 @@ namespace {
 
 using detail::BondEvent;
 using detail::LawParams;
+using detail::DiscCut;
 using detail::threads_for;
 
 constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
@@ -64,19 +65,6 @@ void with_flags(F&& f, bool b, Rest... rest) {
 }
 
 inline double sgn(double v) { return static_cast<double>((v > 0.0) - (v < 0.0)); }
-
-// ---- The thread cut (State::split): thread b of nb takes the discs [lo(b), lo(b + 1)).
-// A cut of another thread count reads as the even cut. Any cut gives the same results.
-struct DiscCut {
-  const std::vector<double>* cut;
-  std::uint32_t n, nb;
-  std::uint32_t lo(std::uint32_t b) const {
-    if (b == 0) return 0;
-    if (b >= nb) return n;
-    const double f = cut->size() == nb + 1u ? (*cut)[b] : static_cast<double>(b) / nb;
-    return std::min(n, static_cast<std::uint32_t>(f * n));
-  }
-};
 
 // After a force pass: move the cut towards the threads' measured rates (discs per busy
 // second), a fifth of the way per step and at most 1 % of the discs per share, so that one
@@ -420,8 +408,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
 
   [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(nc));
   const std::uint32_t nb = static_cast<std::uint32_t>(nt);
-  const DiscCut dc{&s.split.cut, n, nb};
-  auto disc_lo = [&dc](std::uint32_t b) { return dc.lo(b); };
+  const DiscCut dc{&s.split.cut, n, nb};  // block b: discs [dc.lo(b), dc.lo(b + 1))
   std::vector<double> busy_s(kScatter ? nb : 0, 0.0);  // each block's busy time (load balance)
   auto contact_lo = [ci, nc](std::uint32_t p) {  // first contact with i >= p
     return static_cast<std::uint32_t>(std::lower_bound(ci, ci + nc, p) - ci);
@@ -440,9 +427,9 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     double t0 = detail::wtime();
     // A. Every contact of the block (two at a time where the kernel has a two-lane form).
     for (std::uint32_t b = tid; b < nb; b += team) {
-      const std::uint32_t hi = disc_lo(b + 1);
+      const std::uint32_t hi = dc.lo(b + 1);
       const std::uint32_t ce = contact_lo(hi);
-      std::uint32_t c = contact_lo(disc_lo(b));
+      std::uint32_t c = contact_lo(dc.lo(b));
       double Fx, Fy, Fs;
 #if DEMLA_DEM_SSE2
       if constexpr (!kBonds) {
@@ -453,7 +440,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
       if constexpr (kScatter) {
         if (b + 1 < nb) {  // the last block has none: j < n
           std::vector<Cross>& out = cross[b];
-          detail::for_each_at_least(cj, contact_lo(disc_lo(b)), ce, hi, [&](std::uint32_t k) {
+          detail::for_each_at_least(cj, contact_lo(dc.lo(b)), ce, hi, [&](std::uint32_t k) {
             out.push_back({k, cfx[k], cfy[k], fs[k]});
           });
         }
@@ -467,7 +454,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
       }
       // B. Each block's sums, in contact order, then its discs' completion.
       for (std::uint32_t b = tid; b < nb; b += team) {
-        const std::uint32_t lo = disc_lo(b), hi = disc_lo(b + 1);
+        const std::uint32_t lo = dc.lo(b), hi = dc.lo(b + 1);
         for (std::uint32_t p = lo; p < hi; ++p) {
           pfx[p] = 0.0;
           pfy[p] = 0.0;

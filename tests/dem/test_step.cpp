@@ -449,8 +449,9 @@ TEST(Step, OneAndTwoThreadsGiveBitIdenticalResults) {
 
 TEST(Step, AnyThreadCutGivesBitIdenticalResults) {
   // The load balance moves the cut between the threads' blocks (State::split) with their
-  // measured speed; the results must not depend on where it lies. Force very uneven cuts,
-  // changed every step, against the serial run.
+  // measured speed (the step's passes and the neighbour rebuild); the results must not
+  // depend on where it lies. Force very uneven cuts, changed every step, against the serial
+  // run, with rebuilds among the steps.
   const Scene s1 = busy_scene(4400, 1), s2 = busy_scene(4400, 2);
   State a = make_state(s1), b = make_state(s2);
   const double cuts[] = {0.07, 0.5, 0.93, 0.3, 0.71};
@@ -463,6 +464,7 @@ TEST(Step, AnyThreadCutGivesBitIdenticalResults) {
       bond_contacts(s2, b, 5.0);
     }
   }
+  EXPECT_GT(b.neighbour.rebuilds, 2u);
   EXPECT_TRUE(demla::test::states_bit_identical(a, b));
   // The balancer leaves a valid cut: 0 = cut[0] < cut[1] < cut[2] = 1.
   for (int k = 0; k < 20; ++k) step(s2, b);
