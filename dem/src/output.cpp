@@ -89,7 +89,7 @@ constexpr std::pair<const char*, double WallState::*> kWallDouble[] = {
 // A 64-bit hash (FNV-1a over 8-byte words) of everything a checkpoint holds, so that
 // RunOutput can tell whether the state changed without a step (a protocol removed discs or
 // lowered cohesions after the snapshot of this step): same step and same fingerprint =
-// already written. Word-wise: ~1 ms at 75 000 discs, less than compute_monitors().
+// already written. Word-wise: measured 1.7 ms at 71 000 discs (compute_monitors: 10 ms).
 std::uint64_t state_fingerprint(const State& s) {
   std::uint64_t h = 1469598103934665603ull;
   auto bytes = [&h](const void* data, std::size_t len) {
@@ -363,6 +363,15 @@ struct RunOutput::Impl {
   std::uint64_t snapshots = 0;
   std::uint64_t checkpoints = 0;
   bool finished = false;
+
+  void check_open() const {
+    if (finished) throw std::logic_error("RunOutput: write after finish()");
+  }
+  // The writers behind write_series / write_snapshot / write_checkpoint, given the state's
+  // fingerprint, which observe() and finish() compute once for all they write of a state.
+  void series_row(const State& state, std::uint64_t fp);
+  void snapshot(const State& state, std::uint64_t fp);
+  void checkpoint(const State& state, std::uint64_t fp);
 };
 
 RunOutput::RunOutput(const fs::path& h5_path, const Scene& scene) : impl_(std::make_unique<Impl>()) {
@@ -402,11 +411,14 @@ std::uint64_t RunOutput::snapshots_written() const { return impl_->snapshots; }
 std::uint64_t RunOutput::checkpoints_written() const { return impl_->checkpoints; }
 
 void RunOutput::write_series(const State& state) {
-  Impl& m = *impl_;
-  if (m.finished) throw std::logic_error("RunOutput: write after finish()");
+  impl_->check_open();
+  impl_->series_row(state, state_fingerprint(state));
+}
+
+void RunOutput::Impl::series_row(const State& state, std::uint64_t fp) {
+  Impl& m = *this;
   // Same step, changed state (a protocol acted between steps): a second row at this step
   // records the jump; the series is append-only.
-  const std::uint64_t fp = state_fingerprint(state);
   if (m.last_series == state.step && m.last_series_fp == fp) return;
   const Monitors mon = compute_monitors(m.scene, state);
   std::size_t c = 0;
@@ -438,9 +450,12 @@ void RunOutput::write_series(const State& state) {
 }
 
 void RunOutput::write_snapshot(const State& state) {
-  Impl& m = *impl_;
-  if (m.finished) throw std::logic_error("RunOutput: write after finish()");
-  const std::uint64_t fp = state_fingerprint(state);
+  impl_->check_open();
+  impl_->snapshot(state, state_fingerprint(state));
+}
+
+void RunOutput::Impl::snapshot(const State& state, std::uint64_t fp) {
+  Impl& m = *this;
   if (m.last_snapshot == state.step && m.last_snapshot_fp == fp) return;
   const Scene& sc = m.scene;
   const ParticleStore& p = state.particles;
@@ -522,9 +537,12 @@ void RunOutput::write_snapshot(const State& state) {
 }
 
 void RunOutput::write_checkpoint(const State& state) {
-  Impl& m = *impl_;
-  if (m.finished) throw std::logic_error("RunOutput: write after finish()");
-  const std::uint64_t fp = state_fingerprint(state);
+  impl_->check_open();
+  impl_->checkpoint(state, state_fingerprint(state));
+}
+
+void RunOutput::Impl::checkpoint(const State& state, std::uint64_t fp) {
+  Impl& m = *this;
   if (m.last_checkpoint == state.step && m.last_checkpoint_fp == fp) return;
   const h5::Group cps = m.file.open_group("checkpoints");
   if (m.last_checkpoint == state.step) {  // changed since this step's checkpoint: replace it
@@ -539,10 +557,17 @@ void RunOutput::write_checkpoint(const State& state) {
 }
 
 void RunOutput::observe(const State& state) {
-  const OutputRequest& o = impl_->scene.output;
-  if (o.series_every_steps > 0 && state.step % o.series_every_steps == 0) write_series(state);
-  if (o.snapshot_every_steps > 0 && state.step % o.snapshot_every_steps == 0) write_snapshot(state);
-  if (o.checkpoint_every_steps > 0 && state.step % o.checkpoint_every_steps == 0) write_checkpoint(state);
+  Impl& m = *impl_;
+  const OutputRequest& o = m.scene.output;
+  auto due = [&state](std::uint64_t every) { return every > 0 && state.step % every == 0; };
+  const bool series = due(o.series_every_steps), snapshot = due(o.snapshot_every_steps),
+             checkpoint = due(o.checkpoint_every_steps);
+  if (!series && !snapshot && !checkpoint) return;
+  m.check_open();
+  const std::uint64_t fp = state_fingerprint(state);  // once for all that is due
+  if (series) m.series_row(state, fp);
+  if (snapshot) m.snapshot(state, fp);
+  if (checkpoint) m.checkpoint(state, fp);
 }
 
 Observer RunOutput::observer(std::function<bool(const State&)> also, std::uint64_t also_every_steps) {
@@ -564,9 +589,10 @@ void RunOutput::finish(const State& final_state, const RunResult& result) {
   if (m.finished) throw std::logic_error("RunOutput: finish() called twice");
   const OutputRequest& o = m.scene.output;
   if (!is_trouble(result.status)) {
-    write_series(final_state);
-    if (!o.snapshot_fields.empty() || o.snapshot_every_steps > 0) write_snapshot(final_state);
-    write_checkpoint(final_state);
+    const std::uint64_t fp = state_fingerprint(final_state);
+    m.series_row(final_state, fp);
+    if (!o.snapshot_fields.empty() || o.snapshot_every_steps > 0) m.snapshot(final_state, fp);
+    m.checkpoint(final_state, fp);
   } else {
     // The state that tripped a guard: its discs, to see what went wrong; not a checkpoint.
     const h5::Group g = m.file.create_group("failure");
