@@ -9,7 +9,9 @@
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+#include <type_traits>
 
+#include "disc_arrays.hpp"
 #include "parallel.hpp"
 #include "walls.hpp"
 
@@ -241,36 +243,13 @@ void permute_particles(State& s, const std::vector<std::uint32_t>& new_to_old) {
   ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
   if (new_to_old.size() != n) throw std::invalid_argument("permute_particles: permutation size mismatch");
-  std::vector<double> tmp(n);
-  auto apply = [&](std::vector<double>& v) {
+  // Every per-disc array (those of left-out components are empty and stay so).
+  detail::for_each_disc_array(s, [&](const char*, auto& v) {
     if (v.empty()) return;
-    for (std::uint32_t k = 0; k < n; ++k) tmp[k] = v[new_to_old[k]];
-    v.swap(tmp);
-  };
-  apply(P.x_m);
-  apply(P.y_m);
-  apply(P.vx_m_per_s);
-  apply(P.vy_m_per_s);
-  apply(P.fx_N);
-  apply(P.fy_N);
-  apply(P.radius_m);
-  apply(P.inv_mass_per_kg);
-  apply(P.omega_rad_per_s);
-  apply(P.torque_N_m);
-  apply(P.theta_rad);
-  apply(s.neighbour.x_ref_m);
-  apply(s.neighbour.y_ref_m);
-  release(tmp);
-  {
-    std::vector<std::uint32_t> ids(n);
-    for (std::uint32_t k = 0; k < n; ++k) ids[k] = P.id[new_to_old[k]];
-    P.id.swap(ids);
-  }
-  if (!P.bonds_broken.empty()) {
-    std::vector<std::uint16_t> nb(n);
-    for (std::uint32_t k = 0; k < n; ++k) nb[k] = P.bonds_broken[new_to_old[k]];
-    P.bonds_broken.swap(nb);
-  }
+    std::remove_reference_t<decltype(v)> t(n);
+    for (std::uint32_t k = 0; k < n; ++k) t[k] = v[new_to_old[k]];
+    v.swap(t);
+  });
   std::vector<std::uint32_t> old_to_new(n);
   for (std::uint32_t k = 0; k < n; ++k) old_to_new[new_to_old[k]] = k;
 

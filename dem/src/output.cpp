@@ -15,6 +15,7 @@
 
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "disc_arrays.hpp"
 #include "h5.hpp"
 
 namespace demla::dem {
@@ -38,20 +39,7 @@ std::string step_name(std::uint64_t step) {
 
 template <class St, class F>
 void for_each_array(St& s, F&& f) {
-  auto& p = s.particles;
-  f("particles/x_m", p.x_m);
-  f("particles/y_m", p.y_m);
-  f("particles/vx_m_per_s", p.vx_m_per_s);
-  f("particles/vy_m_per_s", p.vy_m_per_s);
-  f("particles/fx_N", p.fx_N);
-  f("particles/fy_N", p.fy_N);
-  f("particles/radius_m", p.radius_m);
-  f("particles/inv_mass_per_kg", p.inv_mass_per_kg);
-  f("particles/omega_rad_per_s", p.omega_rad_per_s);
-  f("particles/torque_N_m", p.torque_N_m);
-  f("particles/theta_rad", p.theta_rad);
-  f("particles/id", p.id);
-  f("particles/bonds_broken", p.bonds_broken);
+  detail::for_each_disc_array(s, f);
   auto& c = s.contacts;
   f("contacts/i", c.i);
   f("contacts/j", c.j);
@@ -64,8 +52,6 @@ void for_each_array(St& s, F&& f) {
   f("contacts/row_start", c.row_start);
   f("wall_contacts/particle", s.wall_contacts.particle);
   f("wall_contacts/wall", s.wall_contacts.wall);
-  f("neighbour/x_ref_m", s.neighbour.x_ref_m);
-  f("neighbour/y_ref_m", s.neighbour.y_ref_m);
 }
 
 constexpr std::pair<const char*, Vec2 WallState::*> kWallVec2[] = {

@@ -10,6 +10,7 @@
 
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/neighbour.hpp"
+#include "disc_arrays.hpp"
 
 namespace demla::dem {
 
@@ -88,21 +89,7 @@ std::uint32_t remove_particles(State& s, const std::vector<std::uint8_t>& remove
     }
     v.resize(kept);
   };
-  compact(P.x_m);
-  compact(P.y_m);
-  compact(P.vx_m_per_s);
-  compact(P.vy_m_per_s);
-  compact(P.fx_N);
-  compact(P.fy_N);
-  compact(P.radius_m);
-  compact(P.inv_mass_per_kg);
-  compact(P.omega_rad_per_s);
-  compact(P.torque_N_m);
-  compact(P.theta_rad);
-  compact(P.id);
-  compact(P.bonds_broken);
-  compact(s.neighbour.x_ref_m);
-  compact(s.neighbour.y_ref_m);
+  detail::for_each_disc_array(s, [&](const char*, auto& v) { compact(v); });
 
   ContactStore& C = s.contacts;
   const std::uint32_t nc = C.size();
