@@ -1,12 +1,18 @@
 #pragma once
-// Clocks and /proc read-outs the benchmarks share (Linux only).
+// Clocks, /proc read-outs and the settled-bed cache the DEM benchmarks share (Linux only).
 #include <time.h>
 
 #include <chrono>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <stdexcept>
 #include <string>
+
+#include "demla/dem/protocols.hpp"
 
 namespace demla::bench {
 
@@ -40,6 +46,57 @@ inline std::string loadavg() {
   std::string a, b, c;
   f >> a >> b >> c;
   return a + " " + b + " " + c;
+}
+
+// ---- The settled bed (make_settled_bed), cached on disk: settling takes minutes.
+inline constexpr std::uint64_t kBedCacheMagic = 0x31646562616c6d64ULL;  // "dmlabed1"
+
+inline std::string bed_cache_path(const std::string& dir, const demla::dem::BedSpec& s) {
+  return dir + "/bed_n" + std::to_string(s.count) + "_seed" + std::to_string(s.seed) + ".bin";
+}
+
+// Cache: magic, the spec fields that define the bed, width, wall top, then x, y, r.
+inline void write_bed_cache(const std::string& path, const demla::dem::BedSpec& s, const demla::dem::Scene& sc) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    const std::uint32_t n = static_cast<std::uint32_t>(sc.particles.x_m.size());
+    const double hdr[] = {s.r_min_m, s.r_max_m, s.density_kg_per_m3, s.k_normal_N_per_m, s.k_shear_N_per_m,
+                          s.tan_phi_mu, s.gravity_m_per_s2, s.settle_ratio, s.free_rotation ? 1.0 : 0.0,
+                          sc.walls[0].p1_m.x, sc.walls[1].p0_m.y};
+    f.write(reinterpret_cast<const char*>(&kBedCacheMagic), sizeof kBedCacheMagic);
+    f.write(reinterpret_cast<const char*>(&n), sizeof n);
+    f.write(reinterpret_cast<const char*>(hdr), sizeof hdr);
+    for (const auto* v : {&sc.particles.x_m, &sc.particles.y_m, &sc.particles.radius_m}) {
+      f.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
+    }
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp);
+}
+
+// The bed's scene (bed_scene() of the spec, no damping, the cached discs at rest); false if
+// the cache is absent or was written for another spec.
+inline bool read_bed_cache(const std::string& path, const demla::dem::BedSpec& s, demla::dem::Scene& sc) {
+  std::ifstream f(path, std::ios::binary);
+  std::uint64_t magic = 0;
+  std::uint32_t n = 0;
+  double hdr[11] = {};
+  f.read(reinterpret_cast<char*>(&magic), sizeof magic);
+  f.read(reinterpret_cast<char*>(&n), sizeof n);
+  f.read(reinterpret_cast<char*>(hdr), sizeof hdr);
+  if (!f || magic != kBedCacheMagic || n != s.count) return false;
+  const double want[] = {s.r_min_m, s.r_max_m, s.density_kg_per_m3, s.k_normal_N_per_m, s.k_shear_N_per_m,
+                         s.tan_phi_mu, s.gravity_m_per_s2, s.settle_ratio, s.free_rotation ? 1.0 : 0.0};
+  for (std::size_t k = 0; k < std::size(want); ++k) {
+    if (hdr[k] != want[k]) return false;
+  }
+  sc = demla::dem::bed_scene(s, hdr[9], hdr[10]);
+  for (auto* v : {&sc.particles.x_m, &sc.particles.y_m, &sc.particles.radius_m}) {
+    v->resize(n);
+    f.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
+  }
+  return static_cast<bool>(f);
 }
 
 }  // namespace demla::bench

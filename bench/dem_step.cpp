@@ -38,9 +38,11 @@ using namespace demla::dem;
 
 namespace {
 
-using demla::bench::now_s;
-using demla::bench::status_kb;
 using demla::bench::loadavg;
+using demla::bench::now_s;
+using demla::bench::read_bed_cache;
+using demla::bench::status_kb;
+using demla::bench::write_bed_cache;
 
 bool reset_peak_rss() {
   std::ofstream f("/proc/self/clear_refs");
@@ -88,53 +90,39 @@ double time_variant(const Scene& scene, std::uint64_t steps, int repeat, std::ui
   return best;
 }
 
-// The settled bed's discs and box, in a small binary file for the child process.
-void write_bed(const std::string& path, const Bed& bed) {
-  std::ofstream f(path, std::ios::binary);
-  const std::uint32_t n = bed.state.particles.size();
-  const double width = bed.scene.walls[0].p1_m.x, top = bed.scene.walls[1].p0_m.y;
-  f.write(reinterpret_cast<const char*>(&n), sizeof n);
-  f.write(reinterpret_cast<const char*>(&width), sizeof width);
-  f.write(reinterpret_cast<const char*>(&top), sizeof top);
-  for (const auto* v : {&bed.state.particles.x_m, &bed.state.particles.y_m, &bed.state.particles.radius_m}) {
-    f.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
-  }
+// The bed's spec (radii, material; settled WITH free rotation so that every variant, rotation
+// locked or free, starts from a configuration in equilibrium); the parent and the 1e6 child
+// read the same cache file format (bench_util.hpp) with it.
+BedSpec step_bench_spec(std::uint32_t n) {
+  BedSpec spec;
+  spec.count = n;
+  spec.threads = 1;  // settling is a one-off (cached); one thread is robust on a shared machine
+  spec.free_rotation = true;
+  spec.settle_ratio = 3.0e-3;  // a bed with free rotation creeps on: 1e-3 is reached very late
+  return spec;
 }
 
-// Reads a bed written by write_bed() for the same spec (count); false if absent or different.
+// The cached bed: its scene and make_state() of it (positions only, no contact history);
+// false if absent or of another spec.
 bool read_bed(const std::string& path, const BedSpec& spec, Bed& bed) {
-  std::ifstream f(path, std::ios::binary);
-  std::uint32_t n = 0;
-  double width = 0.0, top = 0.0;
-  f.read(reinterpret_cast<char*>(&n), sizeof n);
-  f.read(reinterpret_cast<char*>(&width), sizeof width);
-  f.read(reinterpret_cast<char*>(&top), sizeof top);
-  if (!f || n != spec.count) return false;
-  bed.scene = bed_scene(spec, width, top);
-  for (auto* v : {&bed.scene.particles.x_m, &bed.scene.particles.y_m, &bed.scene.particles.radius_m}) {
-    v->resize(n);
-    f.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
-  }
-  if (!f) return false;
+  if (!read_bed_cache(path, spec, bed.scene)) return false;
   bed.state = make_state(bed.scene);
   return true;
 }
 
-int big_child(const std::string& path, std::uint32_t n_big, double dt) {
+int big_child(const std::string& path, std::uint32_t n0, std::uint32_t n_big, double dt) {
   // Read the settled bed, tile it side by side (copies do not overlap: each keeps its width).
-  std::ifstream f(path, std::ios::binary);
-  std::uint32_t n0 = 0;
-  double width = 0.0, top = 0.0;
-  f.read(reinterpret_cast<char*>(&n0), sizeof n0);
-  f.read(reinterpret_cast<char*>(&width), sizeof width);
-  f.read(reinterpret_cast<char*>(&top), sizeof top);
-  std::vector<double> bx(n0), by(n0), br(n0);
-  for (auto* v : {&bx, &by, &br}) f.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n0 * sizeof(double)));
-  if (!f) {
+  Scene base;
+  if (!read_bed_cache(path, step_bench_spec(n0), base)) {
     std::fprintf(stderr, "cannot read %s\n", path.c_str());
     return 1;
   }
-  const Scene base = bed_scene(BedSpec{}, width, top);
+  base.free_rotation = false;  // the base scene locks rotation (the paper's choice)
+  std::vector<double> bx, by, br;
+  bx.swap(base.particles.x_m);
+  by.swap(base.particles.y_m);
+  br.swap(base.particles.radius_m);
+  const double width = base.walls[0].p1_m.x;
   const std::uint32_t copies = (n_big + n0 - 1) / n0;
   Scene sc = base;
   sc.particles = ParticleInit{};
@@ -203,8 +191,9 @@ int main(int argc, char** argv) {
   int repeat = 3;
   bool big = true;
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--big-child") && a + 3 < argc) {  // internal: the 1e6 child
-      return big_child(argv[a + 1], static_cast<std::uint32_t>(std::atol(argv[a + 2])), std::atof(argv[a + 3]));
+    if (!std::strcmp(argv[a], "--big-child") && a + 4 < argc) {  // internal: the 1e6 child
+      return big_child(argv[a + 1], static_cast<std::uint32_t>(std::atol(argv[a + 2])),
+                       static_cast<std::uint32_t>(std::atol(argv[a + 3])), std::atof(argv[a + 4]));
     }
     if (!std::strcmp(argv[a], "--n") && a + 1 < argc) n = static_cast<std::uint32_t>(std::atol(argv[++a]));
     else if (!std::strcmp(argv[a], "--steps") && a + 1 < argc) steps = static_cast<std::uint64_t>(std::atoll(argv[++a]));
@@ -218,13 +207,8 @@ int main(int argc, char** argv) {
   }
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress shows when piped
   std::printf("load average at start: %s (2 cores; figures are best of %d runs)\n", loadavg().c_str(), repeat);
-  // The bed is settled WITH free rotation, so that every variant (rotation locked or free)
-  // starts from a configuration in equilibrium; it is cached next to the executable.
-  BedSpec spec;
-  spec.count = n;
-  spec.threads = 1;  // settling is a one-off (cached); one thread is robust on a shared machine
-  spec.free_rotation = true;
-  spec.settle_ratio = 3.0e-3;  // a bed with free rotation creeps on: 1e-3 is reached very late
+  // The bed is cached next to the executable.
+  const BedSpec spec = step_bench_spec(n);
   char exe[4096] = {0};
   const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
   std::string dir = len > 0 ? std::string(exe, static_cast<std::size_t>(len)) : std::string("./x");
@@ -239,7 +223,7 @@ int main(int argc, char** argv) {
                 bed.state.particles.size(), spec.r_min_m, spec.r_max_m, spec.k_normal_N_per_m, spec.tan_phi_mu,
                 static_cast<unsigned long long>(bed.settle_steps), now_s() - t0, bed.settle_ratio_reached,
                 to_string(bed.settle_status), cache.c_str());
-    write_bed(cache, bed);
+    write_bed_cache(cache, spec, bed.scene);
   } else {
     std::printf("settled bed: %u discs, radii [%g, %g] m, kn = ks = %g N/m, tan_phi_mu = %g, free rotation; read from "
                 "%s\n",
@@ -300,14 +284,14 @@ int main(int argc, char** argv) {
       return 1;
     }
     close(fd);
-    write_bed(tmpl, bed);
+    write_bed_cache(tmpl, spec, bed.scene);
     std::fflush(stdout);
-    const std::string nb = std::to_string(n_big);
+    const std::string n0 = std::to_string(n), nb = std::to_string(n_big);
     std::ostringstream dts;
     dts.precision(17);
     dts << dt;
     const std::string dt_s = dts.str();
-    char* args[] = {argv[0], const_cast<char*>("--big-child"), tmpl, const_cast<char*>(nb.c_str()),
+    char* args[] = {argv[0], const_cast<char*>("--big-child"), tmpl, const_cast<char*>(n0.c_str()), const_cast<char*>(nb.c_str()),
                     const_cast<char*>(dt_s.c_str()), nullptr};
     pid_t pid = 0;
     extern char** environ;

@@ -23,7 +23,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
-#include <fstream>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -39,9 +38,12 @@ using namespace demla::dem;
 
 namespace {
 
-using demla::bench::now_s;
+using demla::bench::bed_cache_path;
 using demla::bench::cpu_s;
+using demla::bench::now_s;
+using demla::bench::read_bed_cache;
 using demla::bench::status_kb;
+using demla::bench::write_bed_cache;
 
 // ---- The bed: one spec for every subcommand (the cache records it and is refused if it differs).
 BedSpec peer_spec(std::uint32_t n) {
@@ -62,61 +64,17 @@ BedSpec peer_spec(std::uint32_t n) {
   return spec;
 }
 
-constexpr std::uint64_t kCacheMagic = 0x31646562616c6d64ULL;  // "dmlabed1"
-
-std::string cache_path(const std::string& dir, const BedSpec& s) {
-  return dir + "/bed_n" + std::to_string(s.count) + "_seed" + std::to_string(s.seed) + ".bin";
-}
-
-// Cache: magic, the spec fields that define the bed, width, wall top, then x, y, r.
-void write_cache(const std::string& path, const BedSpec& s, const Scene& sc) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    const std::uint32_t n = static_cast<std::uint32_t>(sc.particles.x_m.size());
-    const double hdr[] = {s.r_min_m, s.r_max_m, s.density_kg_per_m3, s.k_normal_N_per_m, s.k_shear_N_per_m,
-                          s.tan_phi_mu, s.gravity_m_per_s2, s.settle_ratio, s.free_rotation ? 1.0 : 0.0,
-                          sc.walls[0].p1_m.x, sc.walls[1].p0_m.y};
-    f.write(reinterpret_cast<const char*>(&kCacheMagic), sizeof kCacheMagic);
-    f.write(reinterpret_cast<const char*>(&n), sizeof n);
-    f.write(reinterpret_cast<const char*>(hdr), sizeof hdr);
-    for (const auto* v : {&sc.particles.x_m, &sc.particles.y_m, &sc.particles.radius_m}) {
-      f.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
-    }
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp);
-}
-
-// The bed's scene (rotation locked, no damping, discs at rest) read from the cache; false if
-// the cache is absent or was written for another spec.
+// The cached bed with rotation locked (the base scene); false if absent or of another spec.
 bool read_cache(const std::string& path, const BedSpec& s, Scene& sc) {
-  std::ifstream f(path, std::ios::binary);
-  std::uint64_t magic = 0;
-  std::uint32_t n = 0;
-  double hdr[11] = {};
-  f.read(reinterpret_cast<char*>(&magic), sizeof magic);
-  f.read(reinterpret_cast<char*>(&n), sizeof n);
-  f.read(reinterpret_cast<char*>(hdr), sizeof hdr);
-  if (!f || magic != kCacheMagic || n != s.count) return false;
-  const double want[] = {s.r_min_m, s.r_max_m, s.density_kg_per_m3, s.k_normal_N_per_m, s.k_shear_N_per_m,
-                         s.tan_phi_mu, s.gravity_m_per_s2, s.settle_ratio, s.free_rotation ? 1.0 : 0.0};
-  for (std::size_t k = 0; k < std::size(want); ++k) {
-    if (hdr[k] != want[k]) return false;
-  }
-  sc = bed_scene(s, hdr[9], hdr[10]);
+  if (!read_bed_cache(path, s, sc)) return false;
   sc.free_rotation = false;
-  for (auto* v : {&sc.particles.x_m, &sc.particles.y_m, &sc.particles.radius_m}) {
-    v->resize(n);
-    f.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
-  }
-  return static_cast<bool>(f);
+  return true;
 }
 
 Scene load_bed(const std::string& dir, std::uint32_t n) {
   Scene sc;
   const BedSpec spec = peer_spec(n);
-  if (!read_cache(cache_path(dir, spec), spec, sc)) {
+  if (!read_cache(bed_cache_path(dir, spec), spec, sc)) {
     throw std::runtime_error("no settled bed of " + std::to_string(n) + " discs in " + dir +
                              " (run `demla_bench_peer bed --n N --out DIR` first)");
   }
@@ -138,7 +96,7 @@ DtChoice choose_dt(const Scene& bed) {
 
 int cmd_bed(std::uint32_t n, const std::string& dir) {
   const BedSpec spec = peer_spec(n);
-  const std::string cache = cache_path(dir, spec);
+  const std::string cache = bed_cache_path(dir, spec);
   Scene sc;
   if (read_cache(cache, spec, sc)) {
     std::printf("bed: %u discs read from %s\n", n, cache.c_str());
@@ -150,7 +108,7 @@ int cmd_bed(std::uint32_t n, const std::string& dir) {
     std::printf("bed: %u discs settled in %llu steps, %.1f s (unbalanced-force ratio %.2g, %s); cached in %s\n", n,
                 static_cast<unsigned long long>(bed.settle_steps), now_s() - t0, bed.settle_ratio_reached,
                 to_string(bed.settle_status), cache.c_str());
-    write_cache(cache, spec, sc);
+    write_bed_cache(cache, spec, sc);
   }
   const DtChoice dt = choose_dt(sc);
   const double width = sc.walls[0].p1_m.x, top = sc.walls[1].p0_m.y;
