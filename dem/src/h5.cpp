@@ -67,6 +67,25 @@ std::string hdf5_cause() {
   fail(what, path, file, hdf5_cause());
 }
 
+// The names of the `count` attributes or links of `id` in name order, through an HDF5
+// get-name-by-index call (H5Aget_name_by_idx, H5Lget_name_by_idx share the signature): the
+// first call gives the length, the second fills the name. `what` names the failure.
+using NameByIndex = ssize_t (*)(hid_t, const char*, H5_index_t, H5_iter_order_t, hsize_t, char*, size_t, hid_t);
+std::vector<std::string> names_by_index(hid_t id, hsize_t count, NameByIndex get, std::string_view what,
+                                        std::string_view path, std::string_view file) {
+  std::vector<std::string> names;
+  names.reserve(count);
+  for (hsize_t i = 0; i < count; ++i) {
+    const ssize_t len = get(id, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) fail_hdf5(what, path, file);
+    std::string name(static_cast<std::size_t>(len) + 1, '\0');
+    get(id, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(len));
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
 // File-level failures name only the file.
 [[noreturn]] void fail_file(std::string_view what, std::string_view file, std::string_view cause) {
   throw Error("HDF5: cannot " + std::string(what) + " '" + std::string(file) + "': " + std::string(cause));
@@ -331,16 +350,7 @@ bool Object::has_attr(std::string_view name) const {
 std::vector<std::string> Object::attr_names() const {
   H5O_info_t info;
   if (H5Oget_info2(id_, &info, H5O_INFO_NUM_ATTRS) < 0) fail_hdf5("list attributes of", path_, file_);
-  std::vector<std::string> names;
-  for (hsize_t i = 0; i < info.num_attrs; ++i) {
-    const ssize_t len = H5Aget_name_by_idx(id_, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    if (len < 0) fail_hdf5("list attributes of", path_, file_);
-    std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    H5Aget_name_by_idx(id_, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
-    name.resize(static_cast<std::size_t>(len));
-    names.push_back(std::move(name));
-  }
-  return names;
+  return names_by_index(id_, info.num_attrs, &H5Aget_name_by_idx, "list attributes of", path_, file_);
 }
 
 double Object::attr_double(std::string_view name) const {
@@ -519,16 +529,8 @@ bool Group::is_group(std::string_view name) const {
 std::vector<std::string> Group::members() const {
   H5G_info_t info;
   if (H5Gget_info(id_, &info) < 0) fail_hdf5("list members of group", path_, file_);
-  std::vector<std::string> names;
-  names.reserve(info.nlinks);
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t len = H5Lget_name_by_idx(id_, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    if (len < 0) fail_hdf5("list members of group", path_, file_);
-    std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    H5Lget_name_by_idx(id_, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
-    name.resize(static_cast<std::size_t>(len));
-    names.push_back(std::move(name));
-  }
+  std::vector<std::string> names =
+      names_by_index(id_, info.nlinks, &H5Lget_name_by_idx, "list members of group", path_, file_);
   std::sort(names.begin(), names.end());
   return names;
 }
