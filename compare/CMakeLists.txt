@@ -1,6 +1,9 @@
 # demla::compare — DEM-vs-LA pairing, tolerance gates and reports; and the `demla` app.
-demla_add_library(demla_compare ALIAS demla::compare)
-target_link_libraries(demla_compare INTERFACE demla::la demla::dem)
+# For now it holds the shell-free process runner (src/process.cpp) the app and reports use.
+demla_add_library(demla_compare ALIAS demla::compare
+  SOURCES
+    src/process.cpp)
+target_link_libraries(demla_compare PUBLIC demla::la demla::dem)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.
 file(GLOB DEMLA_APP_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/cmd_*.cpp)

@@ -16,7 +16,7 @@ demla_add_test(demla_la_tests
 if(TARGET demla)
   demla_add_test(demla_bound_cli_tests
     SOURCES test_cmd_bound.cpp
-    LIBS nlohmann_json::nlohmann_json)
+    LIBS nlohmann_json::nlohmann_json demla::compare)
   target_compile_definitions(demla_bound_cli_tests PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
   add_dependencies(demla_bound_cli_tests demla)
 endif()

@@ -3,15 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstdlib>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "demla/compare/process.hpp"
 
 namespace {
 
@@ -30,17 +31,32 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-CliRun run(const std::string& args) {
+// Runs `demla bound ARGS...` without a shell (the arguments reach demla verbatim);
+// `prefix` goes before the binary (e.g. env PATH=... to hide gnuplot).
+CliRun run(const std::vector<std::string>& args, const std::vector<std::string>& prefix = {}) {
   const fs::path dir = fs::temp_directory_path() / ("demla_bound_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const std::string cmd = std::string(DEMLA_BINARY) + " bound " + args + " > " + (dir / "out").string() + " 2> " +
-                          (dir / "err").string();
+  std::vector<std::string> argv = prefix;
+  argv.push_back(DEMLA_BINARY);
+  argv.push_back("bound");
+  argv.insert(argv.end(), args.begin(), args.end());
+  demla::compare::ProcessOptions po;
+  po.stdout_file = dir / "out";
+  po.stderr_file = dir / "err";
+  const demla::compare::ProcessResult pr = demla::compare::run_program(argv, po);
   CliRun r;
-  const int status = std::system(cmd.c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.code = pr.started && pr.signal == 0 ? pr.exit_code : -1;
   r.out = slurp(dir / "out");
   r.err = slurp(dir / "err");
   return r;
+}
+
+// The same with the arguments as one string split at spaces (no quoting: plain words only).
+CliRun run(const std::string& args) {
+  std::vector<std::string> words;
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
+  return run(words);
 }
 
 int lines(const std::string& s) {
@@ -113,7 +129,7 @@ TEST(CmdBound, OutFolderHoldsJsonCsvAndFigure) {
   EXPECT_TRUE(fs::exists(dir / "bound.gp"));
   EXPECT_TRUE(fs::exists(dir / "bound_profiles.dat"));
   EXPECT_TRUE(fs::exists(dir / "bound_spirals.dat"));
-  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+  if (demla::compare::find_program("gnuplot")) {
     EXPECT_GT(fs::file_size(dir / "bound.png"), 1000u);
     EXPECT_GT(fs::file_size(dir / "bound.svg"), 1000u);
   } else {
@@ -155,6 +171,78 @@ TEST(CmdBound, BadInputIsOneLineNamingTheOptionAndRange) {
     EXPECT_NE(r.err.find(c.option), std::string::npos) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.range), std::string::npos) << c.args << ": " << r.err;
   }
+}
+
+// Issue 7 item 19: --out is a folder name, never shell text. A name built to break out of
+// single quotes must not run its command, and the figure lands in the folder so named.
+TEST(CmdBound, OutFolderNameIsNeverRunAsAShellCommand) {
+  const fs::path base = fs::temp_directory_path() / ("demla_bound_inject_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path marker = base / "PWNED";
+  const fs::path out = base / ("x'; touch " + marker.string() + "; echo '");
+  const CliRun r = run({"--phi-deg", "34", "--out", out.string()});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(marker)) << "the --out value was run as a shell command";
+  EXPECT_TRUE(fs::exists(out / "bound.json"));
+  if (demla::compare::find_program("gnuplot")) {
+    EXPECT_GT(fs::file_size(out / "bound.png"), 1000u) << r.err;
+  }
+  fs::remove_all(base);
+}
+
+TEST(CmdBound, OutFolderWithAnApostropheGetsItsFigure) {
+  if (!demla::compare::find_program("gnuplot")) GTEST_SKIP() << "gnuplot not installed";
+  const fs::path base = fs::temp_directory_path() / ("demla_bound_quote_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  const fs::path out = base / "O'Brien's cliff";
+  const CliRun r = run({"--phi-deg", "34", "--failures", "2", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(fs::file_size(out / "bound.png"), 1000u);
+  EXPECT_GT(fs::file_size(out / "bound.svg"), 1000u);
+  fs::remove_all(base);
+}
+
+// Issue 7 item 20: an --out that cannot be written is refused before anything is computed or
+// printed; the error names the option.
+TEST(CmdBound, UnwritableOutIsRefusedBeforeTheRun) {
+  const fs::path base = fs::temp_directory_path() / ("demla_bound_unwritable_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  { std::ofstream(base / "a_file") << "not a folder\n"; }
+  const CliRun r = run({"--phi-deg", "34", "--failures", "3", "--out", (base / "a_file" / "sub").string()});
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(r.out.empty()) << "results were printed before --out was checked: " << r.out;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  fs::remove_all(base);
+}
+
+// Issue 7 item 20: without gnuplot, no figure of an earlier run stays beside the new JSON.
+TEST(CmdBound, NoStaleFigureWhenGnuplotIsMissing) {
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_stale_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* f : {"bound.png", "bound.svg", "bound_gnuplot.log"}) std::ofstream(dir / f) << "stale\n";
+  const fs::path empty_path = dir / "empty_path";
+  fs::create_directories(empty_path);
+  const CliRun r = run({"--phi-deg", "34", "--out", dir.string()}, {"/usr/bin/env", "PATH=" + empty_path.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("gnuplot not found"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "bound.json"));
+  EXPECT_FALSE(fs::exists(dir / "bound.png")) << "a figure of an earlier run was left beside the new results";
+  EXPECT_FALSE(fs::exists(dir / "bound.svg"));
+  EXPECT_FALSE(fs::exists(dir / "bound_gnuplot.log"));
+  fs::remove_all(dir);
+}
+
+// Issue 7 item 20: a unit weight whose SI value overflows is refused naming the option.
+TEST(CmdBound, OverflowingUnitWeightNamesTheOption) {
+  const CliRun r = run("--phi-deg 34 --height-m 40 --unit-weight-kN-m3 1e306");
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--unit-weight-kN-m3"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("unit_weight_N_per_m3"), std::string::npos) << r.err;
 }
 
 }  // namespace
