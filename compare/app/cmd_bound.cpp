@@ -11,7 +11,6 @@
 // and the JSON/CSV stay). Bad input: one line naming the option and its range, non-zero exit.
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -22,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "demla/compare/process.hpp"
 #include "demla/la/sequence.hpp"
 
 namespace demla::app {
@@ -275,17 +275,52 @@ bool write_figure(const fs::path& dir, const BoundOptions& o, const la::Sequence
        << "set terminal pngcairo size 1200,700 enhanced font 'sans,11'\nset output 'bound.png'\nload 'bound.gp'\n"
        << "set terminal svg size 1200,700 enhanced font 'sans,11'\nset output 'bound.svg'\nreplot\nset output\n";
   }
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) return false;
-  const std::string cmd = "cd '" + dir.string() + "' && gnuplot bound_render.gp > bound_gnuplot.log 2>&1";
-  if (std::system(cmd.c_str()) != 0) throw CommandError("gnuplot failed; see " + (dir / "bound_gnuplot.log").string());
+  // gnuplot runs without a shell (compare/process.hpp): the folder name is never shell text.
+  if (!compare::find_program("gnuplot")) return false;
+  compare::ProcessOptions po;
+  po.working_dir = dir;
+  po.output_log = dir / "bound_gnuplot.log";
+  const compare::ProcessResult pr = compare::run_program({"gnuplot", "bound_render.gp"}, po);
+  if (!pr.ok())
+    throw CommandError("gnuplot failed" + (pr.error.empty() ? std::string() : " (" + pr.error + ")") + "; see " +
+                       (dir / "bound_gnuplot.log").string());
   return true;
 }
 
+// Every file `demla bound --out DIR` writes. A run removes them all first, so nothing of an
+// earlier run (a figure when gnuplot is now missing, say) stays beside the new results.
+constexpr const char* kOutFiles[] = {"bound.json",         "bound.csv",        "bound.gp",
+                                     "bound_render.gp",    "bound_profiles.dat", "bound_spirals.dat",
+                                     "bound.png",          "bound.svg",        "bound_gnuplot.log"};
+
+// Checked before anything is computed: the folder exists (or is made) and takes a file.
+void prepare_out_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw CLI::ValidationError("--out", "cannot create folder " + dir.string() + ": " +
+                                            (ec ? ec.message() : std::string("not a folder")));
+  const fs::path probe = dir / ".demla_write_probe";
+  {
+    std::ofstream p(probe);
+    if (!(p << "probe\n")) throw CLI::ValidationError("--out", "cannot write in folder " + dir.string());
+  }
+  fs::remove(probe, ec);
+  for (const char* name : kOutFiles) {
+    fs::remove(dir / name, ec);
+    if (ec) throw CLI::ValidationError("--out", "cannot replace " + (dir / name).string() + ": " + ec.message());
+  }
+}
+
 void run_bound(const BoundOptions& o) {
-  // Cross-field check the validators cannot do alone.
+  // Cross-field checks the validators cannot do alone, each naming its option.
   if (!(o.beta_deg > o.phi_deg))
     throw CLI::ValidationError("--beta-deg", "value " + fmt_g(o.beta_deg) + " must be steeper than --phi-deg " +
                                                  fmt_g(o.phi_deg) + ": in (" + fmt_g(o.phi_deg) + ", 90]");
+  if (o.unit_weight_kN_m3 && !std::isfinite(*o.unit_weight_kN_m3 * 1e3))
+    throw CLI::ValidationError("--unit-weight-kN-m3", "value " + fmt_g(*o.unit_weight_kN_m3) +
+                                                          " overflows in N/m3: in (0, " +
+                                                          fmt_g(std::numeric_limits<double>::max() / 1e3) + "]");
   la::SequenceScene scene;
   scene.phi_deg = o.phi_deg;
   scene.beta_deg = o.beta_deg;
@@ -297,7 +332,12 @@ void run_bound(const BoundOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw CommandError(std::string("invalid input: ") + e.what());
   }
+  const fs::path dir(o.out);
+  if (!o.out.empty()) prepare_out_dir(dir);
   const la::SequenceResult r = la::run_failure_sequence(scene);
+  // A run that computed nothing is a failed run (exit 1), whatever it printed.
+  if (r.failures.empty())
+    throw CommandError("no failure computed: " + std::string(la::to_string(r.stop)) + " (" + r.stop_message + ")");
   const json j = to_json(o, scene, r);
   if (o.json) {
     std::printf("%s\n", j.dump(2).c_str());
@@ -305,10 +345,6 @@ void run_bound(const BoundOptions& o) {
     print_table(o, r);
   }
   if (!o.out.empty()) {
-    const fs::path dir(o.out);
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw CommandError("cannot create " + dir.string() + ": " + ec.message());
     {
       std::ofstream out(dir / "bound.json");
       out << j.dump(2) << '\n';
