@@ -7,7 +7,7 @@ target_link_libraries(demla_compare PUBLIC demla::la demla::dem)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.
 file(GLOB DEMLA_APP_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/cmd_*.cpp)
-add_executable(demla app/main.cpp ${DEMLA_APP_COMMANDS})
+add_executable(demla app/main.cpp app/cli_util.cpp ${DEMLA_APP_COMMANDS})
 target_link_libraries(demla PRIVATE demla::compare CLI11::CLI11 nlohmann_json::nlohmann_json
                       demla::options)
 target_compile_definitions(demla PRIVATE DEMLA_VERSION="${PROJECT_VERSION}")

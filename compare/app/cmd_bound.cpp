@@ -43,53 +43,6 @@ struct BoundOptions {
   std::string out;
 };
 
-std::string fmt_g(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-// A finite number in a range with open or closed ends; the message names the range, so
-// "nan", "abc" and out-of-range values all get the same one-line answer.
-CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open) {
-  const std::string range = std::string(lo_open ? "(" : "[") + fmt_g(lo) + ", " +
-                            (std::isinf(hi) ? std::string("inf") : fmt_g(hi)) + (hi_open ? ")" : "]");
-  return CLI::Validator(
-      [=](std::string& s) -> std::string {
-        const std::string msg = "value '" + s + "' is not a finite number in " + range;
-        std::size_t used = 0;
-        double v = 0.0;
-        try {
-          v = std::stod(s, &used);
-        } catch (const std::exception&) {
-          return msg;
-        }
-        if (used != s.size() || !std::isfinite(v)) return msg;
-        if (lo_open ? !(v > lo) : !(v >= lo)) return msg;
-        if (hi_open ? !(v < hi) : !(v <= hi)) return msg;
-        return {};
-      },
-      "NUMBER in " + range);
-}
-
-CLI::Validator integer_in(int lo, int hi) {
-  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  return CLI::Validator(
-      [=](std::string& s) -> std::string {
-        const std::string msg = "value '" + s + "' is not an integer in " + range;
-        std::size_t used = 0;
-        long v = 0;
-        try {
-          v = std::stol(s, &used);
-        } catch (const std::exception&) {
-          return msg;
-        }
-        if (used != s.size() || v < lo || v > hi) return msg;
-        return {};
-      },
-      "INT in " + range);
-}
-
 json xy(const la::Vec2& p, double scale) { return json::array({p.x() / scale, p.y() / scale}); }
 
 json pass_json(const la::OptimizerPass& p) {
@@ -334,6 +287,9 @@ void run_bound(const BoundOptions& o) {
   }
   const fs::path dir(o.out);
   if (!o.out.empty()) prepare_out_dir(dir);
+  if (o.height_m.has_value() != o.unit_weight_kN_m3.has_value() && !global_options().quiet)
+    std::fprintf(stderr, "demla bound: note: the kPa column needs both --height-m and --unit-weight-kN-m3; "
+                         "it is left out\n");
   const la::SequenceResult r = la::run_failure_sequence(scene);
   // A run that computed nothing is a failed run (exit 1), whatever it printed.
   if (r.failures.empty())

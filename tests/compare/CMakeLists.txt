@@ -1,5 +1,14 @@
-# Tests of demla::compare: one file per source file of compare/src.
+# Tests of demla::compare: one file per source file of compare/src, plus the conventions of
+# the `demla` command line (test_cli.cpp, run as the built binary).
 demla_add_test(demla_compare_tests
   SOURCES
     test_process.cpp
   LIBS demla::compare)
+
+if(TARGET demla)
+  demla_add_test(demla_cli_tests
+    SOURCES test_cli.cpp
+    LIBS demla::compare)
+  target_compile_definitions(demla_cli_tests PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
+  add_dependencies(demla_cli_tests demla)
+endif()

@@ -13,57 +13,25 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/process.hpp"
+#include "demla_test/cli.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
+using demla::test::CliRun;
+using demla::test::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs `demla bound ARGS...` without a shell (the arguments reach demla verbatim);
-// `prefix` goes before the binary (e.g. env PATH=... to hide gnuplot).
+// `demla bound ARGS...` (arguments verbatim, no shell); `prefix` goes before the binary.
 CliRun run(const std::vector<std::string>& args, const std::vector<std::string>& prefix = {}) {
-  const fs::path dir = fs::temp_directory_path() / ("demla_bound_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::vector<std::string> argv = prefix;
-  argv.push_back(DEMLA_BINARY);
-  argv.push_back("bound");
+  std::vector<std::string> argv = {"bound"};
   argv.insert(argv.end(), args.begin(), args.end());
-  demla::compare::ProcessOptions po;
-  po.stdout_file = dir / "out";
-  po.stderr_file = dir / "err";
-  const demla::compare::ProcessResult pr = demla::compare::run_program(argv, po);
-  CliRun r;
-  r.code = pr.started && pr.signal == 0 ? pr.exit_code : -1;
-  r.out = slurp(dir / "out");
-  r.err = slurp(dir / "err");
-  return r;
+  return demla::test::run_demla(argv, prefix);
 }
 
-// The same with the arguments as one string split at spaces (no quoting: plain words only).
-CliRun run(const std::string& args) {
-  std::vector<std::string> words;
-  std::istringstream in(args);
-  for (std::string w; in >> w;) words.push_back(w);
-  return run(words);
-}
+CliRun run(const std::string& args) { return run(demla::test::words(args)); }
 
-int lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+int lines(const std::string& s) { return demla::test::count_lines(s); }
 
 TEST(CmdBound, JsonForThePapersCliff) {
   const CliRun r = run("--phi-deg 34 --beta-deg 90 --height-m 40 --unit-weight-kN-m3 20 --failures 3 --json");

@@ -1,0 +1,61 @@
+#pragma once
+// Conventions every `demla` subcommand shares: exit codes, error types, option validators
+// that print their range one way ("[0, 90)", "(0, inf)", "[1, 1000]"), the global --quiet
+// switch, and the "did you mean" suggestion for a mistyped command or option.
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace demla::app {
+
+// Exit codes of the `demla` command (documented in `demla --help` and README.md).
+enum ExitCode : int {
+  kExitOk = 0,           // done; every gate held
+  kExitRunFailed = 1,    // a run failed (numerical trouble, nothing computed, a tool failed) or a gate failed
+  kExitBadInput = 2,     // bad input: an option, a scene or gate file, an output folder that cannot be used
+  kExitInterrupted = 130,  // stopped by Ctrl-C (SIGINT); what was done so far is kept
+};
+
+// The exit-code table as printed in --help.
+const char* exit_code_help();
+
+// A run-time failure a subcommand reports as one line and exit code 1.
+struct CommandError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Input that cannot be used (a scene file, a restart file, an output folder): one line,
+// exit code 2. Parse errors of options (CLI::ParseError) also exit 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Interrupted by the user: one line, exit code 130.
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Options of the root command every subcommand may read.
+struct GlobalOptions {
+  bool quiet = false;  // --quiet: no progress, notes or status lines; results and errors only
+};
+GlobalOptions& global_options();
+
+// Shortest text of a double that reads back the same ("0.1", "1e+306").
+std::string fmt_g(double v);
+
+// A finite number in a range with open or closed ends ("nan", "abc" and values outside all
+// get one line naming the range). hi = +inf prints as "inf".
+CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open);
+
+// An integer in [lo, hi]; the range is printed as "[lo, hi]".
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi);
+
+// When the command line names a command or an option that does not exist, one line saying
+// so with the nearest existing name ("unknown command 'bond' for 'demla'; did you mean
+// 'bound'?"); empty when every word is known.
+std::string unknown_word_message(const CLI::App& root, int argc, const char* const* argv);
+
+}  // namespace demla::app

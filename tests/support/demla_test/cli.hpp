@@ -1,0 +1,63 @@
+#pragma once
+// Runs the built `demla` binary without a shell (arguments verbatim) and captures its exit
+// code, stdout and stderr. Needs DEMLA_BINARY (the executable's path) and links
+// demla::compare (the process runner).
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "demla/compare/process.hpp"
+
+namespace demla::test {
+
+struct CliRun {
+  int code = -1;  // exit code; -1 when it did not start or died by a signal
+  std::string out;
+  std::string err;
+};
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// `demla ARGS...`; `prefix` goes before the binary (e.g. {"/usr/bin/env", "PATH=/x"}).
+inline CliRun run_demla(const std::vector<std::string>& args, const std::vector<std::string>& prefix = {}) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("demla_cli_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> argv = prefix;
+  argv.push_back(DEMLA_BINARY);
+  argv.insert(argv.end(), args.begin(), args.end());
+  demla::compare::ProcessOptions po;
+  po.stdout_file = dir / "out";
+  po.stderr_file = dir / "err";
+  const demla::compare::ProcessResult pr = demla::compare::run_program(argv, po);
+  CliRun r;
+  r.code = pr.started && pr.signal == 0 ? pr.exit_code : -1;
+  r.out = slurp(dir / "out");
+  r.err = slurp(dir / "err");
+  return r;
+}
+
+// Words of a plain command line split at spaces (no quoting).
+inline std::vector<std::string> words(const std::string& line) {
+  std::vector<std::string> w;
+  std::istringstream in(line);
+  for (std::string s; in >> s;) w.push_back(s);
+  return w;
+}
+
+inline int count_lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+}  // namespace demla::test
