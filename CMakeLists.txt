@@ -36,6 +36,7 @@ include(cmake/DemlaOptions.cmake)
 add_subdirectory(limit_analysis)
 add_subdirectory(dem)
 add_subdirectory(compare)
+include(cmake/DemlaInstall.cmake)
 
 if(DEMLA_BUILD_TESTS)
   enable_testing()

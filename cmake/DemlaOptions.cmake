@@ -1,3 +1,5 @@
+include(GNUInstallDirs)
+
 # demla_options: an interface target every demla target links privately; it carries the
 # warning flags, warnings-as-errors under CI, sanitizers and the native-arch switch.
 add_library(demla_options INTERFACE)
@@ -24,12 +26,13 @@ function(demla_add_library name)
   if(ARG_SOURCES)
     add_library(${name} ${ARG_SOURCES})
     target_include_directories(${name}
-      PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+      PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
     target_link_libraries(${name} PRIVATE demla::options)
   else()
     add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+    target_include_directories(${name} INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   endif()
   add_library(${ARG_ALIAS} ALIAS ${name})
 endfunction()

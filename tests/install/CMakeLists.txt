@@ -1,0 +1,9 @@
+# The install rules (cmake/DemlaInstall.cmake) checked end to end: install into a fresh
+# prefix, then build and run a consumer project that uses find_package(demla). Not under
+# the sanitizers (the consumer is built without them).
+if(NOT DEMLA_SANITIZE AND TARGET demla)
+  add_test(NAME Install.ConsumerBuildsAgainstTheInstalledTree
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
+  set_tests_properties(Install.ConsumerBuildsAgainstTheInstalledTree PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,30 @@
+# Install test: installs the build tree into a fresh prefix, checks the installed `demla`
+# runs, then configures, builds and runs tests/install/consumer against the prefix with
+# find_package(demla). Run by ctest as: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -P this file.
+set(work ${BUILD_DIR}/test_scratch/install)
+file(REMOVE_RECURSE ${work})
+set(prefix ${work}/prefix)
+
+function(run_step what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${what} failed (${rc}):\n${out}\n${err}")
+  endif()
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+
+run_step("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+foreach(f bin/demla include/demla/la/sequence.hpp include/demla/dem/step.hpp include/demla/compare/process.hpp
+          lib/cmake/demla/demlaConfig.cmake lib/cmake/demla/demlaTargets.cmake)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "not installed: ${prefix}/${f}")
+  endif()
+endforeach()
+run_step("installed demla --version" ${prefix}/bin/demla --version)
+message(STATUS "installed demla --version: ${step_output}")
+
+run_step("configure consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${work}/consumer
+         -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+run_step("build consumer" ${CMAKE_COMMAND} --build ${work}/consumer)
+run_step("run consumer" ${work}/consumer/consumer)
+message(STATUS "${step_output}")
