@@ -9,5 +9,6 @@ demla_add_library(demla_la ALIAS demla::la SOURCES
   src/mechanism.cpp
   src/optimizer_nlopt.cpp
   src/critical.cpp
-  src/sequence.cpp)
-target_link_libraries(demla_la PUBLIC Eigen3::Eigen PRIVATE Boost::headers NLopt::nlopt)
+  src/sequence.cpp
+  src/practice.cpp)
+target_link_libraries(demla_la PUBLIC Eigen3::Eigen PRIVATE Boost::headers NLopt::nlopt Threads::Threads)

@@ -10,6 +10,7 @@ demla_add_test(demla_la_tests
     test_optimizer_nlopt.cpp
     test_critical.cpp
     test_sequence.cpp
+    test_practice.cpp
   LIBS demla::la Boost::headers
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/limit_analysis/src)
 

@@ -259,4 +259,65 @@ inline double worst_excursion_outside(const la::Profile& p, const la::Mechanism&
   return worst_excursion_outside(SoilTest(p), m, n, touch_m);
 }
 
+// Brute force over toe mechanisms of a straight slope of height p.height_m(), parametrised
+// as Chen does by (theta0, thetah) with the height fixing r0: c/(gamma H) = M / (H D) by polar
+// quadrature, on a 1-degree grid then three 21 x 21 zooms around the best point. Shares no
+// code with the library's search or integrals.
+struct BruteToe {
+  double c = -1.0, t0 = 0.0, th = 0.0;
+};
+
+inline double brute_toe_value(const la::Profile& p, double a, double t0, double th) {
+  if (!(th > t0)) return -1.0;
+  const double h = p.height_m();
+  const double k = std::exp(a * (th - t0));
+  const double den = k * std::sin(th) - std::sin(t0);
+  if (!(den > 0.0)) return -1.0;
+  la::Mechanism m;
+  m.spiral.r0_m = h / den;
+  m.spiral.theta0_rad = t0;
+  m.spiral.tan_phi = a;
+  // Put the spiral's lower end on the toe.
+  m.spiral.centre_m = Vec2(0.0, 0.0) - m.spiral.radius_m(th) * Vec2(std::cos(th), -std::sin(th));
+  m.theta0_rad = t0;
+  m.thetah_rad = th;
+  const Vec2 upper = m.spiral.point_m(t0);
+  if (!(upper.x() > p.crest_m().x() + 1e-9)) return -1.0;
+  m.lower_exit = p.face_point(0.0);
+  m.upper_exit = p.top_point(upper.x());
+  if (worst_excursion_outside(p, m, 300, 1e-9) > 0.0) return -1.0;
+  try {
+    const PolarBlock b = polar_block(p, m, false);
+    if (!(b.area_m2 > 0.0) || !(b.first_moment_m3 > 0.0)) return -1.0;
+    return b.first_moment_m3 / (h * b.dissipation_m2);
+  } catch (const std::runtime_error&) {
+    return -1.0;
+  }
+}
+
+inline BruteToe brute_force_toe(const la::Profile& p, double a) {
+  constexpr double deg = std::numbers::pi / 180.0;
+  BruteToe best;
+  double step = 1.0 * deg;
+  const double c0 = 45.0 * deg;
+  const double ch = 90.0 * deg;
+  int half = 45;
+  for (int level = 0; level < 4; ++level) {
+    const double b0 = best.c > 0 ? best.t0 : c0;
+    const double bh = best.c > 0 ? best.th : ch;
+    for (int i = -half; i <= half; ++i) {
+      for (int j = -half; j <= half; ++j) {
+        const double t0 = b0 + i * step;
+        const double th = bh + j * step;
+        if (th - t0 > 2.0) continue;  // the library's span range
+        const double v = brute_toe_value(p, a, t0, th);
+        if (v > best.c) best = {v, t0, th};
+      }
+    }
+    step /= 10.0;
+    half = 10;
+  }
+  return best;
+}
+
 }  // namespace demla::test

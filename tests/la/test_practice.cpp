@@ -1,0 +1,142 @@
+// Factor of safety, critical height and stability charts (limit_analysis/src/practice.cpp),
+// against their definitions and an independent brute-force search (la_reference.hpp: Chen's
+// two angles on a grid, blocks integrated by polar quadrature).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "demla/la/practice.hpp"
+#include "demla_test/tolerance.hpp"
+#include "la_reference.hpp"
+
+namespace demla::la {
+namespace {
+
+constexpr double deg = std::numbers::pi / 180.0;
+
+Profile unit_slope(double beta_deg) {
+  SequenceScene s;
+  s.beta_deg = beta_deg;
+  s.phi_deg = 0.0;
+  s.height_m = 1.0;
+  return initial_profile(s);
+}
+
+SlopeInput slope(double c_kPa, double phi, double beta, double h = 10.0, double gamma_kN = 20.0) {
+  SlopeInput in;
+  in.cohesion_Pa = c_kPa * 1e3;
+  in.phi_deg = phi;
+  in.beta_deg = beta;
+  in.height_m = h;
+  in.unit_weight_N_per_m3 = gamma_kN * 1e3;
+  return in;
+}
+
+TEST(Practice, FactorOfSafetyIsOneAtTheCriticalCohesion) {
+  const FirstFailure f = first_failure(34.0, 90.0);
+  ASSERT_TRUE(f.found);
+  SlopeInput in = slope(0.0, 34.0, 90.0, 40.0, 20.0);
+  in.cohesion_Pa = f.c_over_gammaH * in.unit_weight_N_per_m3 * in.height_m;
+  const FactorOfSafetyResult r = factor_of_safety(in);
+  ASSERT_TRUE(r.found) << r.message;
+  EXPECT_EQ(r.factor, 1.0) << r.message;
+  EXPECT_EQ(r.phi_reduced_deg, 34.0);
+  EXPECT_REL_NEAR(r.critical_cohesion_Pa, 110.127e3, 1e-5);
+  // A little more cohesion: F > 1 and found by root finding; a little less: F < 1.
+  in.cohesion_Pa *= 1.05;
+  const FactorOfSafetyResult up = factor_of_safety(in);
+  ASSERT_TRUE(up.found) << up.message;
+  EXPECT_GT(up.factor, 1.0);
+  in.cohesion_Pa /= 1.05 * 1.05;
+  const FactorOfSafetyResult down = factor_of_safety(in);
+  ASSERT_TRUE(down.found) << down.message;
+  EXPECT_LT(down.factor, 1.0);
+}
+
+TEST(Practice, FactorOfSafetyMatchesABruteForceSearch) {
+  // At the library's F the reduced strengths are just critical by the independent search,
+  // and 0.1 % either side of F they are clearly not: the brute force brackets the root.
+  for (const SlopeInput& in : {slope(50.0, 20.0, 60.0), slope(30.0, 30.0, 90.0), slope(80.0, 10.0, 75.0, 20.0)}) {
+    const FactorOfSafetyResult r = factor_of_safety(in);
+    ASSERT_TRUE(r.found) << r.message;
+    ASSERT_EQ(r.critical.pass, "toe");  // the brute force searches toe mechanisms
+    const Profile p = unit_slope(in.beta_deg);
+    const double gamma_h = in.unit_weight_N_per_m3 * in.height_m;
+    auto brute_n = [&](double f) { return test::brute_force_toe(p, std::tan(in.phi_deg * deg) / f).c; };
+    const double n = brute_n(r.factor);
+    ASSERT_GT(n, 0.0);
+    EXPECT_REL_NEAR(in.cohesion_Pa / (r.factor * gamma_h), n, 2e-6) << "phi " << in.phi_deg << " beta " << in.beta_deg;
+    EXPECT_GT(in.cohesion_Pa / (r.factor * 0.999 * gamma_h), brute_n(r.factor * 0.999));
+    EXPECT_LT(in.cohesion_Pa / (r.factor * 1.001 * gamma_h), brute_n(r.factor * 1.001));
+    EXPECT_NEAR(r.phi_reduced_deg, std::atan(std::tan(in.phi_deg * deg) / r.factor) / deg, 1e-12);
+    EXPECT_DOUBLE_EQ(r.cohesion_reduced_Pa, in.cohesion_Pa / r.factor);
+  }
+}
+
+TEST(Practice, FactorOfSafetyWithoutFrictionIsLinearInCohesion) {
+  // phi = 0: N does not depend on F, so F = c / (gamma H N(0, beta)) exactly.
+  const FirstFailure f = first_failure(0.0, 70.0);
+  ASSERT_TRUE(f.found);
+  const SlopeInput in = slope(40.0, 0.0, 70.0);
+  const FactorOfSafetyResult r = factor_of_safety(in);
+  ASSERT_TRUE(r.found) << r.message;
+  EXPECT_REL_NEAR(r.factor, 40e3 / (200e3 * f.c_over_gammaH), 1e-9);
+}
+
+TEST(Practice, CohesionlessFactorIsTheInfiniteSlopeValue) {
+  const FactorOfSafetyResult r = factor_of_safety(slope(0.0, 30.0, 40.0));
+  ASSERT_TRUE(r.found);
+  EXPECT_DOUBLE_EQ(r.factor, std::tan(30.0 * deg) / std::tan(40.0 * deg));
+  const FactorOfSafetyResult cut = factor_of_safety(slope(0.0, 30.0, 90.0));
+  ASSERT_TRUE(cut.found);
+  EXPECT_EQ(cut.factor, 0.0);
+}
+
+TEST(Practice, CriticalHeightScalesWithCohesionOverUnitWeight) {
+  const CriticalHeightResult a = critical_height(slope(50.0, 34.0, 90.0));
+  const CriticalHeightResult b = critical_height(slope(100.0, 34.0, 90.0));
+  const CriticalHeightResult c = critical_height(slope(50.0, 34.0, 90.0, 10.0, 40.0));
+  ASSERT_TRUE(a.found && b.found && c.found);
+  EXPECT_REL_NEAR(b.height_m, 2.0 * a.height_m, 1e-14);
+  EXPECT_REL_NEAR(c.height_m, 0.5 * a.height_m, 1e-14);
+  EXPECT_REL_NEAR(a.gammaH_over_c, 7.264, 1e-3);  // Chen, phi = 34 deg, vertical
+  EXPECT_REL_NEAR(a.height_m, 7.2643 * 50e3 / 20e3, 1e-4);
+  // The slope at its critical height has F = 1.
+  const FactorOfSafetyResult f = factor_of_safety(slope(50.0, 34.0, 90.0, a.height_m));
+  ASSERT_TRUE(f.found);
+  EXPECT_NEAR(f.factor, 1.0, 1e-9);
+}
+
+TEST(Practice, ChartPointsEqualSingleRunsWhateverTheThreadCount) {
+  ChartGrid g;
+  g.phi_deg = {0.0, 20.0, 40.0};
+  g.beta_deg = {30.0, 60.0, 90.0};
+  g.threads = 1;
+  const ChartResult one = stability_chart(g);
+  g.threads = 2;
+  const ChartResult two = stability_chart(g);
+  ASSERT_EQ(one.points.size(), 9u);
+  for (std::size_t k = 0; k < one.points.size(); ++k) {
+    const ChartPoint& p = one.points[k];
+    EXPECT_EQ(p.applicable, p.beta_deg > p.phi_deg);
+    EXPECT_EQ(p.first.c_over_gammaH, two.points[k].first.c_over_gammaH);
+    if (!p.applicable) continue;
+    const FirstFailure single = first_failure(p.phi_deg, p.beta_deg);
+    EXPECT_EQ(p.first.c_over_gammaH, single.c_over_gammaH) << p.phi_deg << " " << p.beta_deg;
+  }
+  // phi 20, beta 90: Chen's table.
+  EXPECT_REL_NEAR(one.points[1 * 3 + 2].gammaH_over_c(), 5.505, 1e-3);
+}
+
+TEST(Practice, InputsAreValidated) {
+  EXPECT_THROW(factor_of_safety(slope(-1.0, 30.0, 60.0)), std::invalid_argument);
+  EXPECT_THROW(factor_of_safety(slope(10.0, 90.0, 60.0)), std::invalid_argument);
+  EXPECT_THROW(critical_height(slope(10.0, 30.0, 0.0)), std::invalid_argument);
+  ChartGrid g;
+  g.phi_deg = {10.0};
+  EXPECT_THROW(stability_chart(g), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace demla::la
