@@ -1,8 +1,13 @@
 // `demla bound --phi-deg PHI [--beta-deg 90] [--height-m H] [--unit-weight-kN-m3 G]
-//              [--failures N] [--json] [--out DIR]`:
+//              [--cohesion-kPa C] [--solve cohesion|factor|height] [--failures N]
+//              [--chart] [--threads T] [--json] [--out DIR]`:
 // the standalone log-spiral upper-bound calculator. It computes the first failure of a
 // straight slope and, with --failures N, the successive failures under uniform weathering
-// with strong erosion (demla::la::run_failure_sequence).
+// with strong erosion (demla::la::run_failure_sequence). For practice (la/practice.hpp):
+// --cohesion-kPa C gives the factor of safety F (strength reduction: c/F and tan(phi)/F just
+// critical) and the cohesion drop the first failure needs; --solve height the critical
+// height H_cr for C and gamma; --chart with --phi-deg A:B:STEP and --beta-deg A:B:STEP the
+// stability chart gamma H / c over the grid (CSV, JSON, figure like Chen's).
 //
 // Output: a table on stdout, or with --json one JSON object (key "failures": one object per
 // failure in order). --out DIR writes DIR/bound.json (the same object), DIR/bound.csv, and a
@@ -17,11 +22,13 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "demla/compare/process.hpp"
+#include "demla/la/practice.hpp"
 #include "demla/la/sequence.hpp"
 
 namespace demla::app {
@@ -34,8 +41,14 @@ using nlohmann::json;
 constexpr double deg = std::numbers::pi / 180.0;
 
 struct BoundOptions {
-  double phi_deg = std::numeric_limits<double>::quiet_NaN();
+  std::string phi_text;           // --phi-deg: a number, or A:B:STEP with --chart
+  std::string beta_text = "90";   // --beta-deg: likewise
+  double phi_deg = std::numeric_limits<double>::quiet_NaN();  // parsed (single mode)
   double beta_deg = 90.0;
+  std::optional<double> cohesion_kPa;
+  std::string solve;              // "", "cohesion", "factor", "height"
+  bool chart = false;
+  int threads = 0;
   std::optional<double> height_m;
   std::optional<double> unit_weight_kN_m3;
   int failures = 1;
@@ -246,8 +259,10 @@ constexpr const char* kOutFiles[] = {"bound.json",         "bound.csv",        "
                                      "bound_render.gp",    "bound_profiles.dat", "bound_spirals.dat",
                                      "bound.png",          "bound.svg",        "bound_gnuplot.log"};
 
-// Checked before anything is computed: the folder exists (or is made) and takes a file.
-void prepare_out_dir(const fs::path& dir) {
+// Checked before anything is computed: the folder exists (or is made) and takes a file; the
+// files this run writes are removed first.
+template <std::size_t N>
+void prepare_out_dir(const fs::path& dir, const char* const (&files)[N]) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
@@ -259,13 +274,200 @@ void prepare_out_dir(const fs::path& dir) {
     if (!(p << "probe\n")) throw CLI::ValidationError("--out", "cannot write in folder " + dir.string());
   }
   fs::remove(probe, ec);
-  for (const char* name : kOutFiles) {
+  for (const char* name : files) {
     fs::remove(dir / name, ec);
     if (ec) throw CLI::ValidationError("--out", "cannot replace " + (dir / name).string() + ": " + ec.message());
   }
 }
 
-void run_bound(const BoundOptions& o) {
+// --phi-deg / --beta-deg text: one number, or A:B:STEP (with --chart) = A, A+STEP, ... <= B.
+std::vector<double> parse_angles(const std::string& option, const std::string& text, bool allow_range) {
+  const std::string range = option == "--phi-deg" ? "[0, 90)" : "(0, 90]";
+  const auto number = [&](const std::string& t) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(t, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != t.size() || t.empty() || !std::isfinite(v))
+      throw CLI::ValidationError(option, "value '" + text + "' is not a finite number in " + range +
+                                             std::string(allow_range ? " (or A:B:STEP)" : ""));
+    return v;
+  };
+  if (text.find(':') == std::string::npos) return {number(text)};
+  if (!allow_range) throw CLI::ValidationError(option, "a range A:B:STEP ('" + text + "') needs --chart");
+  const std::size_t c1 = text.find(':');
+  const std::size_t c2 = text.find(':', c1 + 1);
+  if (c2 == std::string::npos) throw CLI::ValidationError(option, "value '" + text + "' is not A:B:STEP");
+  const double a = number(text.substr(0, c1));
+  const double b = number(text.substr(c1 + 1, c2 - c1 - 1));
+  const double step = number(text.substr(c2 + 1));
+  if (!(step > 0.0) || !(b >= a) || (b - a) / step > 10000.0)
+    throw CLI::ValidationError(option, "range '" + text + "' must have A <= B, STEP > 0 and at most 10001 values");
+  std::vector<double> v;
+  const auto n = static_cast<long>(std::floor((b - a) / step * (1.0 + 1e-12)));
+  for (long i = 0; i <= n; ++i) v.push_back(a + static_cast<double>(i) * step);
+  return v;
+}
+
+void check_angle_ranges(const std::vector<double>& phis, const std::vector<double>& betas) {
+  for (double p : phis)
+    if (!(p >= 0.0 && p < 90.0))
+      throw CLI::ValidationError("--phi-deg", "value " + fmt_g(p) + " is not a finite number in [0, 90)");
+  for (double b : betas)
+    if (!(b > 0.0 && b <= 90.0))
+      throw CLI::ValidationError("--beta-deg", "value " + fmt_g(b) + " is not a finite number in (0, 90]");
+}
+
+// A mechanism in units of H (the practice results are computed with H = 1).
+json mechanism_json(const la::Mechanism& m, double h) {
+  json mech = {{"centre_over_H", xy(m.spiral.centre_m, h)},
+               {"r0_over_H", m.spiral.r0_m / h},
+               {"theta0_deg", m.theta0_rad / deg},
+               {"thetah_deg", m.thetah_rad / deg},
+               {"upper_exit_over_H", xy(m.upper_exit.point_m, h)},
+               {"lower_exit_over_H", xy(m.lower_exit.point_m, h)}};
+  return mech;
+}
+
+// The chart: gamma H / c over the grid, table or JSON on stdout, CSV / JSON / figure in --out.
+constexpr const char* kChartFiles[] = {"chart.json", "chart.csv",     "chart.gp",  "chart_render.gp", "chart.dat",
+                                       "chart.png",  "chart.svg",     "chart_gnuplot.log"};
+
+void run_chart(const BoundOptions& o) {
+  const std::vector<double> phis = parse_angles("--phi-deg", o.phi_text, true);
+  const std::vector<double> betas = parse_angles("--beta-deg", o.beta_text, true);
+  check_angle_ranges(phis, betas);
+  if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures != 1)
+    throw CLI::ValidationError("--chart", "takes --phi-deg, --beta-deg, --threads, --json and --out only");
+  const fs::path dir(o.out);
+  if (!o.out.empty()) prepare_out_dir(dir, kChartFiles);
+  la::ChartGrid grid;
+  grid.phi_deg = phis;
+  grid.beta_deg = betas;
+  grid.threads = o.threads;
+  const la::ChartResult r = la::stability_chart(grid);
+  std::size_t computed = 0;
+  json points = json::array();
+  for (const la::ChartPoint& p : r.points) {
+    json pj = {{"phi_deg", p.phi_deg}, {"beta_deg", p.beta_deg}, {"applicable", p.applicable}};
+    if (p.first.found) {
+      ++computed;
+      pj["gammaH_over_c"] = p.gammaH_over_c();
+      pj["c_over_gammaH"] = p.first.c_over_gammaH;
+      pj["L_over_H"] = p.first.L_over_H;
+      pj["pass"] = p.first.pass;
+      pj["at_search_bound"] = p.first.at_search_bound;
+      pj["mechanism"] = mechanism_json(p.first.mechanism, 1.0);
+    } else {
+      pj["gammaH_over_c"] = nullptr;
+      pj["reason"] = p.applicable ? p.first.message : "beta <= phi: stands without cohesion";
+    }
+    points.push_back(pj);
+  }
+  std::size_t applicable = 0;
+  for (const la::ChartPoint& p : r.points) applicable += p.applicable ? 1 : 0;
+  const double rate = r.wall_time_s > 0 ? double(computed) / r.wall_time_s : 0.0;
+  const json j = {{"command", "bound"},         {"mode", "chart"},
+                  {"phi_deg", phis},            {"beta_deg", betas},
+                  {"points", points},           {"points_computed", computed},
+                  {"wall_time_s", r.wall_time_s}, {"threads", r.threads_used},
+                  {"first_failures_per_s", rate}, {"evaluations", r.evaluations}};
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("demla bound --chart: stability number gamma H / c of straight slopes (log-spiral upper bound)\n\n");
+    std::printf("  %8s", "beta\\phi");
+    for (double p : phis) std::printf("  %8g", p);
+    std::printf("\n");
+    for (std::size_t jb = 0; jb < betas.size(); ++jb) {
+      std::printf("  %8g", betas[jb]);
+      for (std::size_t ip = 0; ip < phis.size(); ++ip) {
+        const la::ChartPoint& p = r.points[ip * betas.size() + jb];
+        if (p.first.found) std::printf("  %8.4f", p.gammaH_over_c());
+        else std::printf("  %8s", p.applicable ? "none" : "-");
+      }
+      std::printf("\n");
+    }
+    std::printf("\n  %zu points (%zu with beta > phi) in %.3f s on %d threads: %.0f first failures per second\n",
+                r.points.size(), applicable, r.wall_time_s, r.threads_used, rate);
+  }
+  if (computed < applicable)
+    std::fprintf(stderr, "demla bound: %zu of %zu points found no admissible mechanism (see the JSON)\n",
+                 applicable - computed, applicable);
+  if (o.out.empty()) return;
+  {
+    std::ofstream out(dir / "chart.json");
+    out << j.dump(2) << '\n';
+    if (!out) throw CommandError("error writing " + (dir / "chart.json").string());
+  }
+  {
+    std::ofstream out(dir / "chart.csv");
+    out << "phi_deg,beta_deg,gammaH_over_c,c_over_gammaH,L_over_H,pass,at_search_bound\n";
+    out.precision(10);
+    for (const la::ChartPoint& p : r.points) {
+      out << p.phi_deg << ',' << p.beta_deg << ',';
+      if (p.first.found)
+        out << p.gammaH_over_c() << ',' << p.first.c_over_gammaH << ',' << p.first.L_over_H << ',' << p.first.pass
+            << ',' << (p.first.at_search_bound ? 1 : 0);
+      else
+        out << ",,,,";
+      out << '\n';
+    }
+    if (!out) throw CommandError("error writing " + (dir / "chart.csv").string());
+  }
+  {
+    // One block per phi: beta, gamma H / c (points without a value left out).
+    std::ofstream out(dir / "chart.dat");
+    out << "# beta_deg gammaH_over_c; one block per phi\n";
+    for (std::size_t ip = 0; ip < phis.size(); ++ip) {
+      out << "# phi = " << phis[ip] << "\n";
+      for (std::size_t jb = 0; jb < betas.size(); ++jb) {
+        const la::ChartPoint& p = r.points[ip * betas.size() + jb];
+        if (p.first.found) out << p.beta_deg << ' ' << p.gammaH_over_c() << '\n';
+      }
+      out << "\n\n";
+    }
+  }
+  {
+    std::ofstream gp(dir / "chart.gp");
+    gp << "# Stability chart by the log-spiral upper bound (cf. Chen 1975). Run here: gnuplot chart.gp\n"
+       << "set title 'Stability number of straight slopes, log-spiral upper bound'\n"
+       << "set xlabel 'slope angle beta (deg)'\nset ylabel 'gamma H / c'\nset logscale y\n"
+       << "set grid lc rgb '#e0e0e0'\nset key outside right title 'phi (deg)'\nplot \\\n";
+    for (std::size_t ip = 0; ip < phis.size(); ++ip)
+      gp << "  'chart.dat' index " << ip << " using 1:2 with linespoints pt 7 ps 0.5 lt " << ip % 8 + 1
+         << (ip >= 8 ? " dt 2" : "") << " title '" << phis[ip] << "'"
+         << (ip + 1 < phis.size() ? ", \\\n" : "\n");
+  }
+  {
+    std::ofstream gp(dir / "chart_render.gp");
+    gp << "set terminal pngcairo size 1100,700 enhanced font 'sans,11'\nset output 'chart.png'\nload 'chart.gp'\n"
+       << "set terminal svg size 1100,700 enhanced font 'sans,11'\nset output 'chart.svg'\nreplot\nset output\n";
+  }
+  bool fig = false;
+  if (compare::find_program("gnuplot")) {
+    compare::ProcessOptions po;
+    po.working_dir = dir;
+    po.output_log = dir / "chart_gnuplot.log";
+    const compare::ProcessResult pr = compare::run_program({"gnuplot", "chart_render.gp"}, po);
+    if (!pr.ok()) throw CommandError("gnuplot failed; see " + (dir / "chart_gnuplot.log").string());
+    fig = true;
+  } else {
+    std::fprintf(stderr, "demla bound: gnuplot not found; wrote chart.json and chart.csv, no figure\n");
+  }
+  if (!o.json && !global_options().quiet)
+    std::printf("  wrote %s/chart.json, chart.csv%s\n", dir.string().c_str(), fig ? ", chart.png, chart.svg" : "");
+}
+
+void run_bound(const BoundOptions& in) {
+  if (in.chart) return run_chart(in);
+  BoundOptions o = in;
+  o.phi_deg = parse_angles("--phi-deg", o.phi_text, false).front();
+  o.beta_deg = parse_angles("--beta-deg", o.beta_text, false).front();
+  check_angle_ranges({o.phi_deg}, {o.beta_deg});
   // Cross-field checks the validators cannot do alone, each naming its option.
   if (!(o.beta_deg > o.phi_deg))
     throw CLI::ValidationError("--beta-deg", "value " + fmt_g(o.beta_deg) + " must be steeper than --phi-deg " +
@@ -274,6 +476,44 @@ void run_bound(const BoundOptions& o) {
     throw CLI::ValidationError("--unit-weight-kN-m3", "value " + fmt_g(*o.unit_weight_kN_m3) +
                                                           " overflows in N/m3: in (0, " +
                                                           fmt_g(std::numeric_limits<double>::max() / 1e3) + "]");
+  if (o.cohesion_kPa && !std::isfinite(*o.cohesion_kPa * 1e3))
+    throw CLI::ValidationError("--cohesion-kPa", "value " + fmt_g(*o.cohesion_kPa) + " overflows in Pa");
+  const std::string solve = !o.solve.empty() ? o.solve : o.cohesion_kPa ? "factor" : "cohesion";
+  if (solve == "factor" || solve == "height") {
+    if (!o.cohesion_kPa) throw CLI::ValidationError("--solve", "'" + solve + "' needs --cohesion-kPa");
+    if (!o.unit_weight_kN_m3) throw CLI::ValidationError("--solve", "'" + solve + "' needs --unit-weight-kN-m3");
+  }
+  if (solve == "factor" && !o.height_m) throw CLI::ValidationError("--solve", "'factor' needs --height-m");
+  if (solve == "height" && o.height_m)
+    throw CLI::ValidationError("--height-m", "is what --solve height computes: leave it out");
+  if (solve == "cohesion" && o.cohesion_kPa)
+    throw CLI::ValidationError("--cohesion-kPa", "is what --solve cohesion computes: leave it out");
+
+  la::SlopeInput slope;
+  slope.phi_deg = o.phi_deg;
+  slope.beta_deg = o.beta_deg;
+  slope.height_m = o.height_m.value_or(1.0);
+  slope.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
+  slope.cohesion_Pa = o.cohesion_kPa.value_or(0.0) * 1e3;
+
+  const fs::path dir(o.out);
+  if (!o.out.empty()) prepare_out_dir(dir, kOutFiles);
+  if (solve == "cohesion" && o.height_m.has_value() != o.unit_weight_kN_m3.has_value() && !global_options().quiet)
+    std::fprintf(stderr, "demla bound: note: the kPa column needs both --height-m and --unit-weight-kN-m3; "
+                         "it is left out\n");
+
+  // Practice answers first: they may set H (the critical height) for the sequence.
+  std::optional<la::FactorOfSafetyResult> fos;
+  std::optional<la::CriticalHeightResult> hcr;
+  if (solve == "factor") {
+    fos = la::factor_of_safety(slope);
+    if (!fos->found) throw CommandError("no factor of safety: " + fos->message);
+  } else if (solve == "height") {
+    hcr = la::critical_height(slope);
+    if (!hcr->found) throw CommandError("no critical height: " + hcr->message);
+    o.height_m = hcr->height_m;
+  }
+
   la::SequenceScene scene;
   scene.phi_deg = o.phi_deg;
   scene.beta_deg = o.beta_deg;
@@ -285,19 +525,59 @@ void run_bound(const BoundOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw CommandError(std::string("invalid input: ") + e.what());
   }
-  const fs::path dir(o.out);
-  if (!o.out.empty()) prepare_out_dir(dir);
-  if (o.height_m.has_value() != o.unit_weight_kN_m3.has_value() && !global_options().quiet)
-    std::fprintf(stderr, "demla bound: note: the kPa column needs both --height-m and --unit-weight-kN-m3; "
-                         "it is left out\n");
   const la::SequenceResult r = la::run_failure_sequence(scene);
   // A run that computed nothing is a failed run (exit 1), whatever it printed.
   if (r.failures.empty())
     throw CommandError("no failure computed: " + std::string(la::to_string(r.stop)) + " (" + r.stop_message + ")");
-  const json j = to_json(o, scene, r);
+  json j = to_json(o, scene, r);
+  if (fos) {
+    const double c_pa = slope.cohesion_Pa;
+    const double drop = c_pa - r.failures.front().cohesion_Pa;
+    j["inputs"]["cohesion_kPa"] = *o.cohesion_kPa;
+    j["factor_of_safety"] = fos->factor;
+    j["factor_of_safety_details"] = {
+        {"definition", "strength reduction: c/F and tan(phi)/F just critical"},
+        {"phi_reduced_deg", fos->phi_reduced_deg},
+        {"cohesion_reduced_kPa", fos->cohesion_reduced_Pa / 1e3},
+        {"mechanism", fos->critical.found ? mechanism_json(fos->critical.mechanism, 1.0) : json(nullptr)},
+        {"critical_cohesion_kPa", r.failures.front().cohesion_Pa / 1e3},
+        {"cohesion_drop_to_first_failure_kPa", drop / 1e3},
+        {"cohesion_drop_fraction", c_pa > 0 ? drop / c_pa : 0.0},
+        {"searches", fos->iterations},
+        {"evaluations", fos->evaluations},
+        {"message", fos->message}};
+  }
+  if (hcr) {
+    j["inputs"]["cohesion_kPa"] = *o.cohesion_kPa;
+    j["critical_height_m"] = hcr->height_m;
+    j["critical_height_details"] = {{"gammaH_over_c", hcr->gammaH_over_c}, {"message", hcr->message}};
+  }
   if (o.json) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
+    if (fos) {
+      const double c_pa = slope.cohesion_Pa;
+      const double drop = c_pa - r.failures.front().cohesion_Pa;
+      std::printf("demla bound: factor of safety (strength reduction: c/F and tan(phi)/F just critical)\n");
+      std::printf("  c = %g kPa, phi = %g deg, beta = %g deg, H = %g m, gamma = %g kN/m3\n", *o.cohesion_kPa, o.phi_deg,
+                  o.beta_deg, *o.height_m, *o.unit_weight_kN_m3);
+      std::printf("  F = %.6f  (reduced: c = %.4f kPa, phi = %.4f deg)", fos->factor, fos->cohesion_reduced_Pa / 1e3,
+                  fos->phi_reduced_deg);
+      if (fos->critical.found)
+        std::printf("; mechanism theta0 = %.3f, thetah = %.3f deg, L/H = %.4f", fos->critical.mechanism.theta0_rad / deg,
+                    fos->critical.mechanism.thetah_rad / deg, fos->critical.L_over_H);
+      std::printf("\n");
+      if (drop >= 0)
+        std::printf("  uniform weathering (phi kept): first failure at c = %.3f kPa, a drop of %.3f kPa (%.2f %% of c)\n\n",
+                    r.failures.front().cohesion_Pa / 1e3, drop / 1e3, 100.0 * drop / c_pa);
+      else
+        std::printf("  already unstable at its own phi: first failure needs c = %.3f kPa, %.3f kPa more than c\n\n",
+                    r.failures.front().cohesion_Pa / 1e3, -drop / 1e3);
+    }
+    if (hcr) {
+      std::printf("demla bound: critical height H_cr = %.6g m (gamma H/c = %.4f) for c = %g kPa, gamma = %g kN/m3\n\n",
+                  hcr->height_m, hcr->gammaH_over_c, *o.cohesion_kPa, *o.unit_weight_kN_m3);
+    }
     print_table(o, r);
   }
   if (!o.out.empty()) {
@@ -309,7 +589,7 @@ void run_bound(const BoundOptions& o) {
     write_csv(dir / "bound.csv", o, r);
     const bool fig = write_figure(dir, o, r);
     if (!fig) std::fprintf(stderr, "demla bound: gnuplot not found; wrote bound.json and bound.csv, no figure\n");
-    if (!o.json) {
+    if (!o.json && !global_options().quiet) {
       std::printf("  wrote %s/bound.json, bound.csv%s\n", dir.string().c_str(),
                   fig ? ", bound.png, bound.svg (bound.gp)" : "");
     }
@@ -324,20 +604,34 @@ void run_bound(const BoundOptions& o) {
 
 void add_bound_command(CLI::App& app) {
   auto opts = std::make_shared<BoundOptions>();
-  CLI::App* sub = app.add_subcommand("bound", "Log-spiral upper bound of a slope and its successive failures");
-  sub->add_option("--phi-deg", opts->phi_deg, "Friction angle (deg)")->required()->check(finite_in(0, false, 90, true));
-  sub->add_option("--beta-deg", opts->beta_deg, "Face angle (deg), steeper than phi")
+  CLI::App* sub = app.add_subcommand("bound", "Log-spiral upper bound of a slope: critical cohesion and successive "
+                                              "failures, factor of safety, critical height, stability charts");
+  sub->add_option("--phi-deg", opts->phi_text, "Friction angle (deg), in [0, 90); A:B:STEP with --chart")
+      ->required()
+      ->type_name("NUMBER in [0, 90)");
+  sub->add_option("--beta-deg", opts->beta_text, "Face angle (deg), in (phi, 90]; A:B:STEP with --chart")
       ->capture_default_str()
-      ->check(finite_in(0, true, 90, false));
+      ->type_name("NUMBER in (0, 90]");
   sub->add_option("--height-m", opts->height_m, "Cliff height H (m): with the unit weight, gives c in kPa")
       ->check(finite_in(0, true, std::numeric_limits<double>::infinity(), true));
   sub->add_option("--unit-weight-kN-m3", opts->unit_weight_kN_m3, "Unit weight gamma (kN/m3)")
       ->check(finite_in(0, true, std::numeric_limits<double>::infinity(), true));
+  sub->add_option("--cohesion-kPa", opts->cohesion_kPa,
+                  "Cohesion c (kPa) of the slope: gives its factor of safety (or, with --solve height, H_cr)")
+      ->check(finite_in(0, false, std::numeric_limits<double>::infinity(), true));
+  sub->add_option("--solve", opts->solve,
+                  "What to compute: cohesion (the critical c, default), factor (of safety; default with "
+                  "--cohesion-kPa), height (H_cr)")
+      ->check(CLI::IsMember({"cohesion", "factor", "height"}));
   sub->add_option("--failures", opts->failures, "Number of successive failures")
       ->capture_default_str()
       ->check(integer_in(1, 1000));
+  sub->add_flag("--chart", opts->chart, "Stability chart gamma H / c over --phi-deg A:B:STEP x --beta-deg A:B:STEP");
+  sub->add_option("--threads", opts->threads, "Worker threads for --chart (0 = every core)")
+      ->capture_default_str()
+      ->check(integer_in(0, 1024));
   sub->add_flag("--json", opts->json, "Print one JSON object instead of the table");
-  sub->add_option("--out", opts->out, "Folder for bound.json, bound.csv and the figure (PNG, SVG)");
+  sub->add_option("--out", opts->out, "Folder for the JSON, CSV and the figure (PNG, SVG)");
   sub->callback([opts]() { run_bound(*opts); });
 }
 

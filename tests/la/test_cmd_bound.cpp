@@ -213,4 +213,92 @@ TEST(CmdBound, OverflowingUnitWeightNamesTheOption) {
   EXPECT_EQ(r.err.find("unit_weight_N_per_m3"), std::string::npos) << r.err;
 }
 
+// Issue 11: the factor of safety on the command line. Its reduced strengths are just critical
+// by an independent `demla bound` run at the reduced friction.
+TEST(CmdBound, FactorOfSafetyModeAndItsReducedStrengthsAreCritical) {
+  const CliRun r = run("--phi-deg 20 --beta-deg 60 --height-m 10 --unit-weight-kN-m3 20 --cohesion-kPa 50 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("factor_of_safety"));
+  const double f = j["factor_of_safety"].get<double>();
+  EXPECT_GT(f, 1.0);
+  const auto& d = j["factor_of_safety_details"];
+  const double phi_f = d["phi_reduced_deg"].get<double>();
+  EXPECT_NEAR(d["cohesion_reduced_kPa"].get<double>(), 50.0 / f, 1e-12);
+  char args[128];
+  std::snprintf(args, sizeof args, "--phi-deg %.17g --beta-deg 60 --json", phi_f);
+  const CliRun at = run(args);
+  ASSERT_EQ(at.code, 0) << at.err;
+  const double n = nlohmann::json::parse(at.out)["failures"][0]["c_over_gammaH"].get<double>();
+  EXPECT_NEAR(50.0 / f / (20.0 * 10.0), n, 1e-6 * n);
+  // The cohesion drop to the first failure at the slope's own phi.
+  const double c1 = j["failures"][0]["cohesion_kPa"].get<double>();
+  EXPECT_NEAR(d["cohesion_drop_to_first_failure_kPa"].get<double>(), 50.0 - c1, 1e-9);
+  EXPECT_NEAR(d["cohesion_drop_fraction"].get<double>(), (50.0 - c1) / 50.0, 1e-12);
+  // The table says the same.
+  const CliRun t = run("--phi-deg 20 --beta-deg 60 --height-m 10 --unit-weight-kN-m3 20 --cohesion-kPa 50");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("F = "), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("first failure at c = "), std::string::npos) << t.out;
+}
+
+TEST(CmdBound, CriticalHeightOfThePapersCliff) {
+  const CliRun r = run("--phi-deg 34 --cohesion-kPa 110.127 --unit-weight-kN-m3 20 --solve height --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["critical_height_m"].get<double>(), 40.0, 40.0 * 1e-5);
+  EXPECT_NEAR(j["failures"][0]["cohesion_kPa"].get<double>(), 110.127, 1e-6);  // fails at its own c
+}
+
+TEST(CmdBound, ChartPointsEqualSingleRuns) {
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_chart_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const CliRun r = run("--chart --phi-deg 0:40:20 --beta-deg 30:90:30 --json --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["points"].size(), 9u);
+  for (const auto& p : j["points"]) {
+    const double phi = p["phi_deg"].get<double>(), beta = p["beta_deg"].get<double>();
+    if (!(beta > phi)) {
+      EXPECT_TRUE(p["gammaH_over_c"].is_null());
+      continue;
+    }
+    char args[96];
+    std::snprintf(args, sizeof args, "--phi-deg %g --beta-deg %g --json", phi, beta);
+    const CliRun one = run(args);
+    ASSERT_EQ(one.code, 0) << one.err;
+    EXPECT_EQ(p["gammaH_over_c"].get<double>(),
+              nlohmann::json::parse(one.out)["failures"][0]["gammaH_over_c"].get<double>())
+        << phi << " " << beta;
+  }
+  EXPECT_EQ(lines(slurp(dir / "chart.csv")), 10);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir / "chart.json"))["points"], j["points"]);
+  if (demla::compare::find_program("gnuplot")) {
+    EXPECT_GT(fs::file_size(dir / "chart.png"), 1000u);
+    EXPECT_GT(fs::file_size(dir / "chart.svg"), 1000u);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CmdBound, PracticeModesRefuseInputsThatDoNotFit) {
+  struct Case {
+    const char* args;
+    const char* names;
+  };
+  for (const Case& c : {Case{"--phi-deg 0:40:5", "needs --chart"},
+                        Case{"--chart --phi-deg 0:40:5 --cohesion-kPa 10", "--chart"},
+                        Case{"--phi-deg 30 --cohesion-kPa 10 --unit-weight-kN-m3 20 --solve height --height-m 5",
+                             "--height-m"},
+                        Case{"--phi-deg 30 --cohesion-kPa 10 --height-m 5", "--unit-weight-kN-m3"},
+                        Case{"--phi-deg 30 --solve factor", "--cohesion-kPa"},
+                        Case{"--phi-deg 30 --solve nonsense", "--solve"},
+                        Case{"--chart --phi-deg 10:0:5", "--phi-deg"}}) {
+    const CliRun r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.args;
+  }
+}
+
 }  // namespace
