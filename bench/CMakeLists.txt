@@ -13,3 +13,7 @@ target_link_libraries(demla_bench_la PRIVATE demla::la demla::options)
 # Peer benchmark against LAMMPS: the demla side (bench/peer_lammps.sh drives it).
 add_executable(demla_bench_peer peer_demla.cpp)
 target_link_libraries(demla_bench_peer PRIVATE demla::dem demla::options)
+
+# Stability charts (`demla bound --chart`): first failures per second, 1 thread and every core.
+add_executable(demla_bench_la_chart la_chart.cpp)
+target_link_libraries(demla_bench_la_chart PRIVATE demla::la demla::options)
