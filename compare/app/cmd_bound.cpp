@@ -15,6 +15,8 @@
 // bound.svg, from bound.gp and its .dat files, via gnuplot; without gnuplot one line says so
 // and the JSON/CSV stay). Bad input: one line naming the option and its range, non-zero exit.
 #include <cmath>
+#include <functional>
+#include <variant>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +30,7 @@
 
 #include "commands.hpp"
 #include "demla/compare/process.hpp"
+#include "demla/dem/scene_io.hpp"
 #include "demla/la/practice.hpp"
 #include "demla/la/sequence.hpp"
 
@@ -49,6 +52,7 @@ struct BoundOptions {
   std::string solve;              // "", "cohesion", "factor", "height"
   bool chart = false;
   int threads = 0;
+  std::string scene;              // --scene FILE (TOML): the same inputs as keys
   std::optional<double> height_m;
   std::optional<double> unit_weight_kN_m3;
   int failures = 1;
@@ -600,39 +604,130 @@ void run_bound(const BoundOptions& in) {
   }
 }
 
+// The inputs of `demla bound`, one row each: the option, the key of a --scene file, the
+// validator both go through, and how a text value is stored. The options, the scene-file
+// reader and the help text are all made from this one table.
+struct BoundKey {
+  const char* option;  // command-line option
+  const char* key;     // TOML key in a --scene file
+  const char* help;
+  std::function<CLI::Option*(CLI::App&, BoundOptions&, const std::string& help)> add;  // registers the option
+  std::function<void(BoundOptions&, const std::string&)> set;  // stores a (validated) text value
+  std::optional<CLI::Validator> check;                        // none: any text
+};
+
+double to_double(const std::string& t) { return std::stod(t); }
+
+const std::vector<BoundKey>& bound_keys() {
+  const double inf = std::numeric_limits<double>::infinity();
+  static const std::vector<BoundKey> keys = {
+      {"--phi-deg", "phi_deg", "Friction angle (deg), in [0, 90); A:B:STEP with --chart",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--phi-deg", o.phi_text, h)->type_name("NUMBER in [0, 90)");
+       },
+       [](BoundOptions& o, const std::string& t) { o.phi_text = t; }, {}},
+      {"--beta-deg", "beta_deg", "Face angle (deg), in (phi, 90]; A:B:STEP with --chart",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--beta-deg", o.beta_text, h)->capture_default_str()->type_name("NUMBER in (0, 90]");
+       },
+       [](BoundOptions& o, const std::string& t) { o.beta_text = t; }, {}},
+      {"--height-m", "height_m", "Cliff height H (m): with the unit weight, gives c in kPa",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--height-m", o.height_m, h); },
+       [](BoundOptions& o, const std::string& t) { o.height_m = to_double(t); }, finite_in(0, true, inf, true)},
+      {"--unit-weight-kN-m3", "unit_weight_kN_m3", "Unit weight gamma (kN/m3)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--unit-weight-kN-m3", o.unit_weight_kN_m3, h);
+       },
+       [](BoundOptions& o, const std::string& t) { o.unit_weight_kN_m3 = to_double(t); }, finite_in(0, true, inf, true)},
+      {"--cohesion-kPa", "cohesion_kPa",
+       "Cohesion c (kPa) of the slope: gives its factor of safety (or, with --solve height, H_cr)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--cohesion-kPa", o.cohesion_kPa, h); },
+       [](BoundOptions& o, const std::string& t) { o.cohesion_kPa = to_double(t); }, finite_in(0, false, inf, true)},
+      {"--solve", "solve",
+       "What to compute: cohesion (the critical c, default), factor (of safety; default with --cohesion-kPa), "
+       "height (H_cr)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--solve", o.solve, h); },
+       [](BoundOptions& o, const std::string& t) { o.solve = t; }, CLI::IsMember({"cohesion", "factor", "height"})},
+      {"--failures", "failures", "Number of successive failures",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--failures", o.failures, h)->capture_default_str();
+       },
+       [](BoundOptions& o, const std::string& t) { o.failures = std::stoi(t); }, integer_in(1, 1000)},
+      {"--chart", "chart", "Stability chart gamma H / c over --phi-deg A:B:STEP x --beta-deg A:B:STEP",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_flag("--chart", o.chart, h); },
+       [](BoundOptions& o, const std::string& t) { o.chart = t == "true"; }, CLI::IsMember({"true", "false"})},
+      {"--threads", "threads", "Worker threads for --chart (0 = every core)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--threads", o.threads, h)->capture_default_str();
+       },
+       [](BoundOptions& o, const std::string& t) { o.threads = std::stoi(t); }, integer_in(0, 1024)},
+      {"--out", "out", "Folder for the JSON, CSV and the figure (PNG, SVG)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--out", o.out, h); },
+       [](BoundOptions& o, const std::string& t) { o.out = t; }, {}},
+  };
+  return keys;
+}
+
+// Reads a --scene file through the key table: every key must be known and its value pass the
+// option's validator (refused with file:line:column and the key); an option given on the
+// command line wins over the file.
+void apply_scene_file(BoundOptions& o, const CLI::App& sub) {
+  std::vector<dem::TomlEntry> entries;
+  try {
+    entries = dem::read_toml_entries(o.scene);
+  } catch (const dem::SceneFileError& e) {
+    throw InputError(e.what());
+  }
+  for (const dem::TomlEntry& e : entries) {
+    const auto where = o.scene + ":" + std::to_string(e.line) + ":" + std::to_string(e.column) + ": key '" + e.key + "': ";
+    const BoundKey* row = nullptr;
+    for (const BoundKey& k : bound_keys())
+      if (e.key == k.key) row = &k;
+    if (!row) {
+      std::string known;
+      for (const BoundKey& k : bound_keys()) known += (known.empty() ? "" : ", ") + std::string(k.key);
+      throw InputError(where + "unknown key; keys: " + known);
+    }
+    std::string text;
+    if (const auto* d = std::get_if<double>(&e.value)) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.17g", *d);
+      text = buf;
+    } else if (const auto* i = std::get_if<std::int64_t>(&e.value)) {
+      text = std::to_string(*i);
+    } else if (const auto* b = std::get_if<bool>(&e.value)) {
+      text = *b ? "true" : "false";
+    } else {
+      text = std::get<std::string>(e.value);
+    }
+    if (row->check) {
+      std::string checked = text;
+      const std::string err = (*row->check)(checked);
+      if (!err.empty()) throw InputError(where + err);
+    }
+    if (sub.count(row->option) == 0) row->set(o, text);
+  }
+}
+
 }  // namespace
 
 void add_bound_command(CLI::App& app) {
   auto opts = std::make_shared<BoundOptions>();
   CLI::App* sub = app.add_subcommand("bound", "Log-spiral upper bound of a slope: critical cohesion and successive "
                                               "failures, factor of safety, critical height, stability charts");
-  sub->add_option("--phi-deg", opts->phi_text, "Friction angle (deg), in [0, 90); A:B:STEP with --chart")
-      ->required()
-      ->type_name("NUMBER in [0, 90)");
-  sub->add_option("--beta-deg", opts->beta_text, "Face angle (deg), in (phi, 90]; A:B:STEP with --chart")
-      ->capture_default_str()
-      ->type_name("NUMBER in (0, 90]");
-  sub->add_option("--height-m", opts->height_m, "Cliff height H (m): with the unit weight, gives c in kPa")
-      ->check(finite_in(0, true, std::numeric_limits<double>::infinity(), true));
-  sub->add_option("--unit-weight-kN-m3", opts->unit_weight_kN_m3, "Unit weight gamma (kN/m3)")
-      ->check(finite_in(0, true, std::numeric_limits<double>::infinity(), true));
-  sub->add_option("--cohesion-kPa", opts->cohesion_kPa,
-                  "Cohesion c (kPa) of the slope: gives its factor of safety (or, with --solve height, H_cr)")
-      ->check(finite_in(0, false, std::numeric_limits<double>::infinity(), true));
-  sub->add_option("--solve", opts->solve,
-                  "What to compute: cohesion (the critical c, default), factor (of safety; default with "
-                  "--cohesion-kPa), height (H_cr)")
-      ->check(CLI::IsMember({"cohesion", "factor", "height"}));
-  sub->add_option("--failures", opts->failures, "Number of successive failures")
-      ->capture_default_str()
-      ->check(integer_in(1, 1000));
-  sub->add_flag("--chart", opts->chart, "Stability chart gamma H / c over --phi-deg A:B:STEP x --beta-deg A:B:STEP");
-  sub->add_option("--threads", opts->threads, "Worker threads for --chart (0 = every core)")
-      ->capture_default_str()
-      ->check(integer_in(0, 1024));
+  for (const BoundKey& k : bound_keys()) {
+    CLI::Option* opt = k.add(*sub, *opts, std::string(k.help) + " [scene key " + k.key + "]");
+    if (k.check) opt->check(*k.check);
+  }
+  sub->add_option("--scene", opts->scene, "TOML file with any of the inputs above (keys in brackets); options win")
+      ->check(CLI::ExistingFile);
   sub->add_flag("--json", opts->json, "Print one JSON object instead of the table");
-  sub->add_option("--out", opts->out, "Folder for the JSON, CSV and the figure (PNG, SVG)");
-  sub->callback([opts]() { run_bound(*opts); });
+  sub->callback([opts, sub]() {
+    BoundOptions o = *opts;
+    if (!o.scene.empty()) apply_scene_file(o, *sub);
+    if (o.phi_text.empty()) throw CLI::ValidationError("--phi-deg", "is required (or phi_deg in a --scene file)");
+    run_bound(o);
+  });
 }
 
 }  // namespace demla::app

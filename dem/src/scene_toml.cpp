@@ -1199,4 +1199,51 @@ std::vector<SceneField> flatten_scene(const Scene& scene) {
   return f.fields;
 }
 
+// --- flat TOML entries for other commands' config files (scene_io.hpp) ---------------
+
+namespace {
+
+void flatten_node(const toml::node& n, const std::string& key, const std::string& file, std::vector<TomlEntry>& out) {
+  const auto line = static_cast<std::uint32_t>(n.source().begin.line);
+  const auto column = static_cast<std::uint32_t>(n.source().begin.column);
+  if (const toml::table* t = n.as_table()) {
+    for (const auto& [k, v] : *t) flatten_node(v, key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()), file, out);
+  } else if (const toml::array* a = n.as_array()) {
+    for (std::size_t i = 0; i < a->size(); ++i) flatten_node(*a->get(i), key + "[" + std::to_string(i) + "]", file, out);
+  } else if (const auto* f = n.as_floating_point()) {
+    out.push_back({key, f->get(), line, column});
+  } else if (const auto* i = n.as_integer()) {
+    out.push_back({key, i->get(), line, column});
+  } else if (const auto* b = n.as_boolean()) {
+    out.push_back({key, b->get(), line, column});
+  } else if (const auto* s = n.as_string()) {
+    out.push_back({key, s->get(), line, column});
+  } else {
+    throw SceneFileError(file, key, line, column, "a date/time value is not accepted here");
+  }
+}
+
+}  // namespace
+
+std::vector<TomlEntry> read_toml_entries(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneFileError(path.string(), "", 0, 0, "cannot open the file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  toml::table root;
+  try {
+    root = toml::parse(buf.str(), path.string());
+  } catch (const toml::parse_error& e) {
+    throw SceneFileError(path.string(), "", static_cast<std::uint32_t>(e.source().begin.line),
+                         static_cast<std::uint32_t>(e.source().begin.column),
+                         "TOML syntax error: " + std::string(e.description()));
+  }
+  std::vector<TomlEntry> out;
+  flatten_node(root, "", path.string(), out);
+  std::sort(out.begin(), out.end(), [](const TomlEntry& a, const TomlEntry& b) {
+    return a.line != b.line ? a.line < b.line : a.column < b.column;
+  });
+  return out;
+}
+
 }  // namespace demla::dem

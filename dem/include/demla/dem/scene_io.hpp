@@ -69,4 +69,17 @@ std::string format_double(double v);
 // Write a text file atomically: <path>.tmp, then rename; the .tmp is removed on failure.
 void write_text_atomically(const std::filesystem::path& path, std::string_view text);
 
+// A small TOML file read as flat entries, for the config files of other commands (`demla
+// bound --scene`), so that toml++ stays inside scene_toml.cpp. Tables are flattened to
+// dotted keys ("slope.phi_deg"); an array of scalars becomes one entry per element
+// ("phi_deg[0]", ...). Throws SceneFileError (file, line, column) on a syntax error, an
+// unreadable file or a date/time value.
+struct TomlEntry {
+  std::string key;
+  std::variant<double, std::int64_t, bool, std::string> value;
+  std::uint32_t line = 0;
+  std::uint32_t column = 0;
+};
+std::vector<TomlEntry> read_toml_entries(const std::filesystem::path& path);
+
 }  // namespace demla::dem
