@@ -37,7 +37,9 @@ inline double contact_fn(const Scene& scene, const State& s, std::uint32_t c, do
 
 }  // namespace
 
-Energies compute_energies(const Scene& scene, const State& s) {
+Energies compute_energies(const Scene& scene, const State& s) { return compute_energies(scene, s, Vec2{}); }
+
+Energies compute_energies(const Scene& scene, const State& s, Vec2 datum) {
   Energies e;
   const ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
@@ -48,7 +50,7 @@ Energies compute_energies(const Scene& scene, const State& s) {
     const double m = 1.0 / P.inv_mass_per_kg[p];
     e.kinetic_J += 0.5 * m * (P.vx_m_per_s[p] * P.vx_m_per_s[p] + P.vy_m_per_s[p] * P.vy_m_per_s[p]);
     if (rot) e.rotational_J += 0.25 * m * P.radius_m[p] * P.radius_m[p] * P.omega_rad_per_s[p] * P.omega_rad_per_s[p];
-    e.gravity_potential_J -= m * (g.x * P.x_m[p] + g.y * P.y_m[p]);
+    e.gravity_potential_J -= m * (g.x * (P.x_m[p] - datum.x) + g.y * (P.y_m[p] - datum.y));
   }
   const ContactStore& C = s.contacts;
   const double kn = scene.material.k_normal_N_per_m, ks = scene.material.k_shear_N_per_m;

@@ -2,7 +2,9 @@
 // a disc leaving the domain, overlap beyond the limit, energy growth) stop it cleanly with a
 // status and a one-line message. Every State handed to the observer has passed the guards,
 // so a checkpoint written there is always a good one.
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -46,6 +48,36 @@ const char* monitor_name(MonitorId id) {
     case MonitorId::wall_stress_Pa: return "wall_stress_Pa";
   }
   return "unknown";
+}
+
+// Energy-growth guard, origin-free. The guard's energy is kinetic + elastic + the gravity
+// potential measured from the guard domain's corner lowest along g (the domain is fixed for
+// a State): translating a scene (discs, walls and domain) changes nothing, and since every
+// disc lies inside the domain its potential is >= 0, so removing discs never raises it.
+// The guard trips when that energy exceeds its value at the first run() by
+// max_energy_growth_rel times a scale: the larger of the kinetic + elastic energy at that
+// moment and the gravity potential of the discs above the bottom of the lowest disc (what
+// the assembly can release by settling; with gravity measured from y = 0 this scale used
+// to depend on the origin, e.g. 1000x less sensitive 1000 m up).
+Vec2 guard_datum(const Scene& scene, const State& s) {
+  const Vec2 g = scene.gravity_m_per_s2.value_or(Vec2{});
+  return Vec2{g.x > 0.0 ? s.domain.x_max_m : s.domain.x_min_m, g.y > 0.0 ? s.domain.y_max_m : s.domain.y_min_m};
+}
+
+double gravity_scale_J(const Scene& scene, const State& s) {
+  const Vec2 g = scene.gravity_m_per_s2.value_or(Vec2{});
+  const double g_abs = std::hypot(g.x, g.y);
+  const ParticleStore& P = s.particles;
+  if (!(g_abs > 0.0) || P.size() == 0) return 0.0;
+  const double ux = g.x / g_abs, uy = g.y / g_abs;  // downwards
+  double lowest = -std::numeric_limits<double>::infinity();  // max of (x . u + r): the bottom
+  for (std::uint32_t p = 0; p < P.size(); ++p) lowest = std::max(lowest, ux * P.x_m[p] + uy * P.y_m[p] + P.radius_m[p]);
+  double sum = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (!(P.inv_mass_per_kg[p] > 0.0)) continue;
+    sum += g_abs / P.inv_mass_per_kg[p] * (lowest - (ux * P.x_m[p] + uy * P.y_m[p]));
+  }
+  return sum;
 }
 
 std::optional<Trouble> check_guards(const Scene& scene, const State& s) {
@@ -93,7 +125,7 @@ std::optional<Trouble> check_guards(const Scene& scene, const State& s) {
     }
   }
   if (scene.guards.max_energy_growth_rel && std::isfinite(s.energy_reference_J)) {
-    const double e = compute_energies(scene, s).total_J;
+    const double e = compute_energies(scene, s, guard_datum(scene, s)).total_J;
     const double growth = e - s.energy_reference_J;
     if (!std::isfinite(e) || growth > *scene.guards.max_energy_growth_rel * s.energy_scale_J) {
       os << "numerical trouble at step " << s.step << " (t = " << s.time_s << " s): total energy " << e
@@ -114,10 +146,10 @@ RunResult run(const Scene& scene, State& s, const StopCondition& stop, const Obs
   }
   if (stop.check_every_steps == 0) throw std::invalid_argument("run: stop.check_every_steps must be >= 1");
   if (scene.guards.max_energy_growth_rel && !std::isfinite(s.energy_reference_J)) {
-    const Energies e = compute_energies(scene, s);
+    const Energies e = compute_energies(scene, s, guard_datum(scene, s));
     s.energy_reference_J = e.total_J;
     const double elastic = e.kinetic_J + e.rotational_J + e.normal_spring_J + e.shear_spring_J + e.wall_spring_J;
-    s.energy_scale_J = std::max({std::abs(e.total_J), elastic, 1e-300});
+    s.energy_scale_J = std::max({elastic, gravity_scale_J(scene, s), 1e-300});
   }
   RunResult res;
   res.last_good_step = s.step;

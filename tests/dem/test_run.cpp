@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "demla/dem/monitors.hpp"
+#include "demla/dem/protocols.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
 #include "demla_test/tolerance.hpp"
@@ -140,4 +141,67 @@ TEST(Run, EnergyGrowthStops) {
   EXPECT_TRUE(r.status == RunStatus::energy_growth || r.status == RunStatus::overlap_limit) << to_string(r.status);
   EXPECT_EQ(r.status, RunStatus::energy_growth) << r.message;
   EXPECT_LT(r.steps_run, 100u);
+}
+
+namespace {
+
+// The bonded pair of EnergyGrowthStops under gravity, its centres at height y0.
+RunResult blow_up_at_height(double y0, std::uint64_t& step_out) {
+  Scene s = discs_scene({0.0, 0.0199}, {y0, y0}, {0.01, 0.01}, 1.0e6);
+  s.bonds = Bonds{BondModel::DF, 1.0e9, true};
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  s.particles.vx_m_per_s = {0.01, -0.01};
+  s.particles.vy_m_per_s = {0.0, 0.0};
+  s.guards.max_energy_growth_rel = 0.01;
+  s.guards.check_every_steps = 1;
+  State st = make_state(s);
+  st.dt_s = 2.5 * st.dt_critical_s;
+  const RunResult r = run(s, st, after_steps(st, 10000));
+  step_out = st.step;
+  return r;
+}
+
+// Three discs at rest in a row on a floor wall at height y0 (undamped, energy guard on).
+Scene row_on_floor(double y0) {
+  Scene s = discs_scene({0.0, 0.02, 0.04}, {y0 + 0.01, y0 + 0.01, y0 + 0.01}, {0.01, 0.01, 0.01}, 1.0e6);
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  Wall floor = demla::test::floor_wall();
+  floor.p0_m.y = floor.p1_m.y = y0;
+  s.walls = {floor};
+  s.guards.max_energy_growth_rel = 0.01;
+  s.guards.check_every_steps = 1;
+  return s;
+}
+
+}  // namespace
+
+TEST(Run, EnergyGuardDoesNotDependOnTheOrigin) {
+  // The same blow-up 1000 m higher (or lower) trips the same guard at the same step: the
+  // guard's energy scale and its gravity potential do not depend on where y = 0 is.
+  std::uint64_t at0 = 0, up = 0, down = 0;
+  const RunResult r0 = blow_up_at_height(0.0, at0);
+  const RunResult r1 = blow_up_at_height(1000.0, up);
+  const RunResult r2 = blow_up_at_height(-1000.0, down);
+  ASSERT_EQ(r0.status, RunStatus::energy_growth) << r0.message;
+  EXPECT_LT(at0, 100u);
+  EXPECT_EQ(r1.status, RunStatus::energy_growth) << r1.message;
+  EXPECT_EQ(r2.status, RunStatus::energy_growth) << r2.message;
+  EXPECT_EQ(up, at0);
+  EXPECT_EQ(down, at0);
+}
+
+TEST(Run, RemovingDiscsDoesNotTripTheEnergyGuardWhereverTheOriginIs) {
+  // Removing a disc takes its energy away; with the gravity potential measured from y = 0 a
+  // disc far below the origin carried a large negative potential, and removing it looked
+  // like an energy gain. The guard's potential is measured from the bottom of the guard
+  // domain, so a removal never raises the guard's energy.
+  for (double y0 : {0.0, -1000.0, 1000.0}) {
+    const Scene s = row_on_floor(y0);
+    State st = make_state(s);
+    RunResult r = run(s, st, after_steps(st, 300));
+    ASSERT_EQ(r.status, RunStatus::reached_end_step) << "y0 = " << y0 << ": " << r.message;
+    ASSERT_EQ(remove_particles(st, {0, 1, 0}), 1u);
+    r = run(s, st, after_steps(st, 300));
+    EXPECT_EQ(r.status, RunStatus::reached_end_step) << "y0 = " << y0 << ": " << r.message;
+  }
 }

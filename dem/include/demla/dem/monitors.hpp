@@ -18,7 +18,8 @@ struct Energies {
   double normal_spring_J = 0.0;      // sum kn delta^2 / 2 over touching or bonded contacts
   double shear_spring_J = 0.0;       // sum fs^2 / (2 ks)
   double wall_spring_J = 0.0;        // sum k_wall delta^2 / 2
-  double gravity_potential_J = 0.0;  // - sum m g . x (zero without gravity)
+  double gravity_potential_J = 0.0;  // - sum m g . (x - datum), datum = the origin unless
+                                     // given (zero without gravity)
   double total_J = 0.0;              // sum of the above
 };
 
@@ -41,6 +42,10 @@ struct Monitors {
 
 Monitors compute_monitors(const Scene& scene, const State& state);
 Energies compute_energies(const Scene& scene, const State& state);
+// The same with the gravity potential measured from `potential_datum_m` (a point, m): the
+// energy-growth guard measures it from the guard domain's lowest corner, so that its
+// verdict does not depend on where the origin is (run.cpp).
+Energies compute_energies(const Scene& scene, const State& state, Vec2 potential_datum_m);
 
 // The value a MonitorStop watches.
 double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall);

@@ -193,8 +193,10 @@ struct Guards {
                               // its own size and 100 largest radii
   double max_overlap_over_diameter = 0.5;  // overlap / smaller diameter limit; > 0
   std::optional<double> max_energy_growth_rel;  // for undamped elastic scenes with fixed
-      // walls: stop when total energy exceeds its start value by this fraction of the start
-      // energy; none = off; > 0
+      // walls: stop when the energy (gravity potential measured from the domain's lowest
+      // corner, so independent of the origin) exceeds its start value by this fraction of
+      // the start kinetic + elastic energy or of the gravity potential above the lowest
+      // disc, whichever is larger (run.cpp); none = off; > 0
   std::uint64_t check_every_steps = 100;  // NaN / domain / overlap / energy checks; > 0
 };
 

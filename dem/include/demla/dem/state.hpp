@@ -149,9 +149,11 @@ struct State {
   Box domain;                       // guard domain: discs must stay inside (scene's, or
                                     // the default computed by make_state), m
   double energy_reference_J = std::numeric_limits<double>::quiet_NaN();  // energy-growth
-                                    // guard: total energy when the first run() started, J per m
-  double energy_scale_J = std::numeric_limits<double>::quiet_NaN();  // its scale: max(|total|,
-                                    // kinetic + elastic) at that moment, J per m
+                                    // guard: its energy (gravity potential from the domain's
+                                    // lowest corner) when the first run() started, J per m
+  double energy_scale_J = std::numeric_limits<double>::quiet_NaN();  // its scale: max(kinetic
+                                    // + elastic, gravity potential above the lowest disc) at
+                                    // that moment, J per m (run.cpp)
   ThreadSplit split;                // scheduling hint (above); no effect on results
 };
 
