@@ -178,9 +178,12 @@ void run_dem(const DemRunOptions& o) {
               static_cast<unsigned long long>(out.snapshots_written()),
               static_cast<unsigned long long>(out.checkpoints_written()), out.xdmf_path().string().c_str());
   if (is_trouble(result.status)) {
+    // Name the checkpoint the file holds (RunOutput always keeps one: the start state at
+    // least), not the last step that passed the guards, which need not be checkpointed.
+    const auto cp = out.last_checkpoint_step();
     throw CommandError("run stopped at step " + std::to_string(state.step) + ": " + result.message +
-                       " (last good checkpoint: step " + std::to_string(result.last_good_step) + " in " +
-                       out.path().string() + ")");
+                       (cp ? " (last good checkpoint: step " + std::to_string(*cp) + " in " + out.path().string() + ")"
+                           : " (no checkpoint was written; the run so far is in " + out.path().string() + ")"));
   }
   if (result.status == RunStatus::stopped_by_observer && g_interrupted) {
     throw CommandError("interrupted at step " + std::to_string(state.step) + "; the run so far is in " +

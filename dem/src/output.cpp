@@ -395,6 +395,10 @@ fs::path RunOutput::xdmf_path() const {
 }
 std::uint64_t RunOutput::snapshots_written() const { return impl_->snapshots; }
 std::uint64_t RunOutput::checkpoints_written() const { return impl_->checkpoints; }
+std::optional<std::uint64_t> RunOutput::last_checkpoint_step() const {
+  if (impl_->last_checkpoint == UINT64_MAX) return std::nullopt;
+  return impl_->last_checkpoint;
+}
 
 void RunOutput::write_series(const State& state) {
   impl_->check_open();
@@ -546,8 +550,11 @@ void RunOutput::observe(const State& state) {
   Impl& m = *impl_;
   const OutputRequest& o = m.scene.output;
   auto due = [&state](std::uint64_t every) { return every > 0 && state.step % every == 0; };
+  // The first state observed is checkpointed whatever the interval (0 = none included), so
+  // a run file always holds a good checkpoint to name and restart from, even when the run
+  // stops on numerical trouble before the first due checkpoint.
   const bool series = due(o.series_every_steps), snapshot = due(o.snapshot_every_steps),
-             checkpoint = due(o.checkpoint_every_steps);
+             checkpoint = due(o.checkpoint_every_steps) || m.last_checkpoint == UINT64_MAX;
   if (!series && !snapshot && !checkpoint) return;
   m.check_open();
   const std::uint64_t fp = state_fingerprint(state);  // once for all that is due
@@ -594,6 +601,7 @@ void RunOutput::finish(const State& final_state, const RunResult& result) {
   m.file.set_attr("steps_run", result.steps_run);
   m.file.set_attr("last_good_step", result.last_good_step);
   m.file.set_attr("final_step", final_state.step);
+  if (m.last_checkpoint != UINT64_MAX) m.file.set_attr("last_checkpoint_step", m.last_checkpoint);
   m.series.clear();
   m.wall_stress = h5::Dataset();
   m.file.commit();

@@ -427,8 +427,8 @@ TEST(Output, RunFileHoldsSceneSeriesAndOnlyTheRequestedFields) {
     ASSERT_EQ(pos[2 * p], again.particles.x_m[p]);
     ASSERT_EQ(pos[2 * p + 1], again.particles.y_m[p]);
   }
-  // Only the final checkpoint (interval 0).
-  EXPECT_EQ(list_checkpoints(h5_path), (std::vector<std::uint64_t>{3000}));
+  // Interval 0: the start state (a file always holds a good checkpoint) and the final one.
+  EXPECT_EQ(list_checkpoints(h5_path), (std::vector<std::uint64_t>{0, 3000}));
 }
 
 TEST(Output, ContactSnapshotsHoldTheContactNetwork) {
@@ -636,6 +636,57 @@ TEST(OutputCli, RestartInFreshProcessesIsBitIdentical) {
   const auto steps = h5::File::open(dir / "second" / "bed.h5").read_vector<std::uint64_t>("series/step");
   ASSERT_FALSE(steps.empty());
   EXPECT_EQ(steps.front(), 1000u);
+}
+
+// One disc flying out of a small guard domain at 10 m/s (about step 550), a second at rest.
+std::string flyer_scene(std::uint64_t checkpoint_every) {
+  return std::string(R"(name = "flyer"
+[material]
+stiffness_N_per_m = 1.0e6
+[particles]
+x_m = [0.0, 0.5]
+y_m = [0.0, 0.5]
+radius_m = [0.01, 0.01]
+vx_m_per_s = [10.0, 0.0]
+vy_m_per_s = [0.0, 0.0]
+[guards]
+domain_m = [-1.0, -1.0, 1.0, 1.0]
+check_every_steps = 1
+[stop]
+end_step = 100000
+[output]
+series_every_steps = 100
+checkpoint_every_steps = )") + std::to_string(checkpoint_every) + "\n";
+}
+
+TEST(OutputCli, TroubleStopNamesACheckpointThatIsInTheFile) {
+  // The stop message names "last good checkpoint: step N in FILE": N must be a checkpoint
+  // the file holds (seen before: the last step that passed the guards, with no checkpoint
+  // there, or none at all with checkpoint_every_steps = 0), and it must be a good state.
+  for (std::uint64_t every : {std::uint64_t{0}, std::uint64_t{200}}) {
+    const fs::path dir = scratch_dir("cli_trouble_" + std::to_string(every));
+    const fs::path scene_file = dir / "flyer.toml";
+    std::ofstream(scene_file) << flyer_scene(every);
+    const int rc = run_demla("dem run '" + scene_file.string() + "' --out '" + (dir / "out").string() + "'", dir / "log");
+    const std::string log = read_text(dir / "log");
+    ASSERT_EQ(rc, 1) << log;
+    EXPECT_NE(log.find("left_domain"), std::string::npos) << log;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(log, m, std::regex("last good checkpoint: step (\\d+) in ([^)]+)\\)"))) << log;
+    const std::uint64_t named = std::stoull(m[1].str());
+    const fs::path file = dir / "out" / "flyer.h5";
+    EXPECT_EQ(fs::path(m[2].str()), file) << log;
+    const auto cps = list_checkpoints(file);
+    ASSERT_FALSE(cps.empty()) << "every = " << every;
+    EXPECT_EQ(cps.back(), named) << "every = " << every << ": " << log;
+    EXPECT_EQ(h5::File::open(file).attr_uint("last_checkpoint_step"), named);
+    Scene s;
+    const State good = load_checkpoint(file, s, named);
+    EXPECT_LT(good.particles.x_m[0], 1.0);  // inside the domain
+    if (every == 200) {
+      EXPECT_EQ(named, 400u) << log;  // the disc leaves at step ~550
+    }
+  }
 }
 
 TEST(OutputCli, BadSceneIsOneLineNonZeroAndWritesNothing) {

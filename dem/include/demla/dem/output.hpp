@@ -3,7 +3,9 @@
 //
 // File layout (all arrays row-major; units in the names and in a "units" attribute):
 //   /                      attrs format = "demla-dem-run", format_version, status, message,
-//                          steps_run, last_good_step, scene_name
+//                          steps_run, last_good_step (last step that passed the guards; not
+//                          necessarily checkpointed), final_step, last_checkpoint_step (the
+//                          latest checkpoint in the file), scene_name
 //   /scene                 attrs: every scene field (flatten_scene keys, SI units);
 //                          dataset toml (the scene as TOML text, exact round trip);
 //                          particles/{x_m,y_m,radius_m,...} for a scene with explicit discs
@@ -63,7 +65,9 @@ class RunOutput {
   void write_checkpoint(const State& state);
 
   // Writes what is due at state.step: series / snapshot / checkpoint at multiples of the
-  // scene's intervals.
+  // scene's intervals, and a checkpoint of the first state it sees whatever the interval
+  // (checkpoint_every_steps = 0 included): a file that observe() saw always holds a good
+  // checkpoint, which a numerical-trouble stop can name.
   void observe(const State& state);
   // An Observer for run(): calls observe() at the right steps, then `also` (e.g. progress
   // display) every `also_every_steps` steps if given; `also` returning false stops the run.
@@ -80,6 +84,9 @@ class RunOutput {
   std::filesystem::path xdmf_path() const;    // the .xmf beside it
   std::uint64_t snapshots_written() const;
   std::uint64_t checkpoints_written() const;
+  // Step of the latest checkpoint written (none before the first observe() or
+  // write_checkpoint()).
+  std::optional<std::uint64_t> last_checkpoint_step() const;
 
  private:
   struct Impl;
