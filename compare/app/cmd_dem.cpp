@@ -1,8 +1,10 @@
-// `demla dem run SCENE.toml [--out DIR] [--steps N] [--threads T] [--restart CHECKPOINT.h5]`:
+// `demla dem run SCENE.toml [--out DIR] [--steps N] [--threads T] [--restart RUN.h5] [--force]`:
 // runs a DEM scene file and writes its run file (HDF5) and the XDMF file beside it.
 //
 // Output: DIR/<name>.h5 and DIR/<name>.xmf, <name> = the scene's output.path (without
-// extension) or the scene file's stem; DIR defaults to out/<scene file stem>. Progress goes
+// extension) or the scene file's stem; DIR defaults to out/<scene file stem>. An existing
+// DIR/<name>.h5 (or .h5.tmp) is refused unless --force. A restart writes DIR/<name>.h5 if it
+// is free, else DIR/<name>.restart-K.h5 (K = 1, 2, ...), and never its source. Progress goes
 // to stderr: a line updated in place on a terminal, a status line every 10 s otherwise.
 // Errors are one line and a non-zero exit; nothing half-written is left (the .h5 is written
 // as .h5.tmp and renamed at the end; a run stopped by numerical trouble still gets its file,
@@ -37,6 +39,7 @@ struct DemRunOptions {
   std::optional<std::uint64_t> steps;
   std::optional<int> threads;
   std::string restart;
+  bool force = false;
 };
 
 // Ctrl-C: finish the current step, write the file, exit non-zero.
@@ -149,13 +152,28 @@ void run_dem(const DemRunOptions& o) {
   const fs::path scene_path(o.scene);
   std::string name = scene.output.path.empty() ? scene_path.stem().string() : fs::path(scene.output.path).stem().string();
   const fs::path dir = o.out.empty() ? fs::path("out") / scene_path.stem() : fs::path(o.out);
+  // Earlier runs are kept: a run refuses an existing DIR/<name>.h5 (or a killed run's
+  // .h5.tmp) unless --force; a restart writes a new file, DIR/<name>.restart-K.h5 when
+  // DIR/<name>.h5 is taken, and never writes over its source, --force or not.
+  const fs::path wanted = dir / (name + ".h5");
+  const IfExists if_exists = o.force ? IfExists::overwrite : IfExists::refuse;
+  fs::path h5_path = wanted;
+  if (!o.restart.empty()) {
+    h5_path = restart_run_path(wanted, o.restart, if_exists);
+  } else if (!o.force) {
+    try {
+      refuse_existing_run_file(wanted);
+    } catch (const std::runtime_error& e) {
+      throw CommandError(std::string(e.what()) + "; give --force to overwrite it, or --out DIR for another folder");
+    }
+  }
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw CommandError("cannot create the output folder '" + dir.string() + "': " + ec.message());
-  const fs::path h5_path = dir / (name + ".h5");
 
   // 2. The run. The output object deletes its .tmp if anything below throws.
-  RunOutput out(h5_path, scene);
+  RunOutput out(h5_path, scene, if_exists);
+  if (!o.restart.empty()) out.set_restart_source(o.restart, state.step);
   out.observe(state);  // step 0 (or the restart step): series, snapshot, checkpoint as due
   Progress progress(scene, stop, state.step, state.time_s);
   const std::uint64_t progress_every = 100;
@@ -203,8 +221,12 @@ void add_dem_command(CLI::App& app) {
   run_cmd->add_option("--steps", o->steps, "run N steps from the start (or restart) step, overriding [stop] end_step/end_time")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 62));
   run_cmd->add_option("--threads", o->threads, "OpenMP threads (overrides the scene's threads)")->check(CLI::Range(1, 1024));
-  run_cmd->add_option("--restart", o->restart, "continue from the last checkpoint in this run or checkpoint file")
+  run_cmd->add_option("--restart", o->restart,
+                      "continue from the last checkpoint in this run or checkpoint file (kept: the restart writes "
+                      "DIR/<name>.h5 if free, else DIR/<name>.restart-K.h5)")
       ->check(CLI::ExistingFile);
+  run_cmd->add_flag("--force", o->force,
+                    "overwrite an earlier run's DIR/<name>.h5 (never the file a restart continues)");
   run_cmd->callback([o] { run_dem(*o); });
 }
 

@@ -360,7 +360,40 @@ struct RunOutput::Impl {
   void checkpoint(const State& state, std::uint64_t fp);
 };
 
-RunOutput::RunOutput(const fs::path& h5_path, const Scene& scene) : impl_(std::make_unique<Impl>()) {
+void refuse_existing_run_file(const fs::path& h5_path) {
+  fs::path tmp = h5_path;
+  tmp += ".tmp";
+  std::error_code ec;
+  if (fs::exists(h5_path, ec)) {
+    throw std::runtime_error("'" + h5_path.string() + "' exists (an earlier run's file) and is kept");
+  }
+  if (fs::exists(tmp, ec)) {
+    throw std::runtime_error("'" + tmp.string() +
+                             "' exists (the partial file of a killed run, holding its checkpoints so far) and is kept");
+  }
+}
+
+fs::path restart_run_path(const fs::path& wanted, const fs::path& source, IfExists if_exists) {
+  std::error_code ec;
+  auto free = [](const fs::path& p) {
+    fs::path tmp = p;
+    tmp += ".tmp";
+    std::error_code e;
+    return !fs::exists(p, e) && !fs::exists(tmp, e);
+  };
+  const bool is_source = fs::exists(wanted, ec) && fs::exists(source, ec) && fs::equivalent(wanted, source, ec);
+  if (!is_source && (free(wanted) || if_exists == IfExists::overwrite)) return wanted;
+  const fs::path stem = wanted.parent_path() / wanted.stem();
+  for (std::uint64_t k = 1;; ++k) {
+    fs::path p = stem;
+    p += ".restart-" + std::to_string(k) + ".h5";
+    if (free(p)) return p;
+  }
+}
+
+RunOutput::RunOutput(const fs::path& h5_path, const Scene& scene, IfExists if_exists)
+    : impl_(std::make_unique<Impl>()) {
+  if (if_exists == IfExists::refuse) refuse_existing_run_file(h5_path);
   Impl& m = *impl_;
   m.scene = scene;
   m.final_path = h5_path;
@@ -398,6 +431,12 @@ std::uint64_t RunOutput::checkpoints_written() const { return impl_->checkpoints
 std::optional<std::uint64_t> RunOutput::last_checkpoint_step() const {
   if (impl_->last_checkpoint == UINT64_MAX) return std::nullopt;
   return impl_->last_checkpoint;
+}
+
+void RunOutput::set_restart_source(const fs::path& source, std::uint64_t step) {
+  impl_->check_open();
+  impl_->file.set_attr("restart_source", std::string_view(source.string()));
+  impl_->file.set_attr("restart_step", step);
 }
 
 void RunOutput::write_series(const State& state) {

@@ -689,6 +689,78 @@ TEST(OutputCli, TroubleStopNamesACheckpointThatIsInTheFile) {
   }
 }
 
+TEST(OutputCli, RestartKeepsItsSourceAndContinuesBitIdentically) {
+  // README's restart example: the scene x.toml, the run file out/x/x.h5, a restart from it
+  // into the same folder. Seen before: the restart rewrote x.h5 from the restart step on
+  // (the checkpoints before it were gone).
+  const fs::path dir = scratch_dir("cli_restart_source");
+  const fs::path scene_file = dir / "bed.toml";
+  std::ofstream(scene_file) << kBed;
+  const std::string sf = "'" + scene_file.string() + "'";
+  const fs::path out = dir / "out";
+  const fs::path source = out / "bed.h5";
+  ASSERT_EQ(run_demla("dem run " + sf + " --out '" + out.string() + "'", dir / "a.log"), 0) << read_text(dir / "a.log");
+  const std::vector<std::uint64_t> before{0, 1000, 2000, 3000};
+  ASSERT_EQ(list_checkpoints(source), before);
+  const std::string source_bytes = read_text(source);
+  const std::string restart = "dem run " + sf + " --steps 2000 --restart '" + source.string() + "' --out '" + out.string() + "'";
+  ASSERT_EQ(run_demla(restart, dir / "b.log"), 0) << read_text(dir / "b.log");
+  // The source is untouched, byte for byte; the restart went to a new file.
+  EXPECT_EQ(list_checkpoints(source), before);
+  EXPECT_TRUE(read_text(source) == source_bytes) << "the restart source was rewritten";
+  const fs::path first = out / "bed.restart-1.h5";
+  ASSERT_TRUE(fs::exists(first)) << read_text(dir / "b.log");
+  EXPECT_TRUE(fs::exists(out / "bed.restart-1.xmf"));
+  EXPECT_NE(read_text(dir / "b.log").find(first.string()), std::string::npos) << read_text(dir / "b.log");
+  EXPECT_EQ(list_checkpoints(first), (std::vector<std::uint64_t>{3000, 4000, 5000}));
+  const h5::File f = h5::File::open(first);
+  EXPECT_EQ(fs::path(f.attr_string("restart_source")), source);
+  EXPECT_EQ(f.attr_uint("restart_step"), 3000u);
+  // A second restart from the same source takes the next free name; neither earlier file changes.
+  const std::string first_bytes = read_text(first);
+  ASSERT_EQ(run_demla(restart, dir / "c.log"), 0) << read_text(dir / "c.log");
+  EXPECT_TRUE(fs::exists(out / "bed.restart-2.h5"));
+  EXPECT_TRUE(read_text(source) == source_bytes);
+  EXPECT_TRUE(read_text(first) == first_bytes);
+  // The history continues bit-identically: a straight 5000-step run ends in the same state.
+  ASSERT_EQ(run_demla("dem run " + sf + " --steps 5000 --out '" + (dir / "straight").string() + "'", dir / "d.log"), 0)
+      << read_text(dir / "d.log");
+  Scene s1, s2;
+  const State a = load_checkpoint(dir / "straight" / "bed.h5", s1);
+  const State b = load_checkpoint(first, s2);
+  ASSERT_EQ(a.step, 5000u);
+  expect_identical(a, b);
+  for (std::uint64_t k : before) expect_identical(load_checkpoint(dir / "straight" / "bed.h5", s1, k), load_checkpoint(source, s2, k));
+}
+
+TEST(OutputCli, ARunNeverOverwritesAnEarlierRunsFileUnlessForced) {
+  const fs::path dir = scratch_dir("cli_no_overwrite");
+  const fs::path scene_file = dir / "bed.toml";
+  std::ofstream(scene_file) << kBed;
+  const std::string run = "dem run '" + scene_file.string() + "' --out '" + (dir / "out").string() + "'";
+  const fs::path file = dir / "out" / "bed.h5";
+  ASSERT_EQ(run_demla(run + " --steps 200", dir / "a.log"), 0) << read_text(dir / "a.log");
+  const std::string bytes = read_text(file);
+  // Again into the same folder: refused in one line naming the file and --force; untouched.
+  EXPECT_NE(run_demla(run + " --steps 100", dir / "b.log"), 0);
+  const std::string log = read_text(dir / "b.log");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_NE(log.find(file.string()), std::string::npos) << log;
+  EXPECT_NE(log.find("--force"), std::string::npos) << log;
+  EXPECT_TRUE(read_text(file) == bytes) << "an earlier run's file was overwritten";
+  // A killed run's partial file (.h5.tmp, holding its checkpoints so far) is kept too.
+  fs::remove(file);
+  std::ofstream(dir / "out" / "bed.h5.tmp") << "partial";
+  EXPECT_NE(run_demla(run + " --steps 100", dir / "c.log"), 0);
+  EXPECT_NE(read_text(dir / "c.log").find("bed.h5.tmp"), std::string::npos) << read_text(dir / "c.log");
+  EXPECT_EQ(read_text(dir / "out" / "bed.h5.tmp"), "partial");
+  EXPECT_FALSE(fs::exists(file));
+  // Asked with --force: overwritten.
+  ASSERT_EQ(run_demla(run + " --steps 100 --force", dir / "d.log"), 0) << read_text(dir / "d.log");
+  EXPECT_EQ(h5::File::open(file).attr_uint("final_step"), 100u);
+  EXPECT_FALSE(fs::exists(dir / "out" / "bed.h5.tmp"));
+}
+
 TEST(OutputCli, BadSceneIsOneLineNonZeroAndWritesNothing) {
   const fs::path dir = scratch_dir("cli_bad");
   const fs::path scene_file = dir / "bad.toml";

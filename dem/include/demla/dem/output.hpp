@@ -26,6 +26,11 @@
 //                          run bit-identically (load_checkpoint)
 //   /failure               on numerical trouble: the offending state's discs, for diagnosis
 //
+// Earlier runs are kept: a RunOutput refuses a path where a run file (<path>) or a killed
+// run's partial file (<path>.tmp) exists, unless asked to overwrite (IfExists::overwrite,
+// the command line's --force). A restart writes a new file (restart_run_path): never its
+// source, and its root records restart_source and restart_step.
+//
 // Atomicity: the file is written as <path>.tmp and renamed to <path> by finish(); the XDMF
 // file is written (atomically) after that. A RunOutput destroyed without finish() (an
 // exception) deletes its .tmp: a failed run never leaves a half-written file.
@@ -43,11 +48,27 @@
 
 namespace demla::dem {
 
+// What to do when a run's file already exists.
+enum class IfExists : std::uint8_t {
+  refuse = 0,     // throw (refuse_existing_run_file), the default: earlier runs are kept
+  overwrite = 1,  // replace it (asked for explicitly)
+};
+
+// Throws std::runtime_error naming the file if `h5_path` or `h5_path`.tmp exists.
+void refuse_existing_run_file(const std::filesystem::path& h5_path);
+
+// The file a restart from `source` writes when asked for `wanted`: `wanted` itself if no
+// file is there (or if_exists == overwrite and it is not `source`), otherwise the first
+// free <stem>.restart-K.h5 (K = 1, 2, ...) beside it, free meaning neither it nor its .tmp
+// exists. Never `source`: a restart keeps the history it continues.
+std::filesystem::path restart_run_path(const std::filesystem::path& wanted, const std::filesystem::path& source,
+                                       IfExists if_exists = IfExists::refuse);
+
 class RunOutput {
  public:
   // Creates <h5_path>.tmp and writes the scene. Throws std::runtime_error (HDF5 errors name
-  // the file and object).
-  RunOutput(const std::filesystem::path& h5_path, const Scene& scene);
+  // the file and object; an existing run file unless if_exists == overwrite).
+  RunOutput(const std::filesystem::path& h5_path, const Scene& scene, IfExists if_exists = IfExists::refuse);
   ~RunOutput();
   RunOutput(RunOutput&&) noexcept;
   RunOutput& operator=(RunOutput&&) noexcept;
@@ -63,6 +84,10 @@ class RunOutput {
   // The whole state. Once per step, replaced in the same way. (A series row at the same step
   // with a changed state is appended: the series records the jump.)
   void write_checkpoint(const State& state);
+
+  // Records that this run continues `source` from its checkpoint at `step` (root attributes
+  // restart_source and restart_step).
+  void set_restart_source(const std::filesystem::path& source, std::uint64_t step);
 
   // Writes what is due at state.step: series / snapshot / checkpoint at multiples of the
   // scene's intervals, and a checkpoint of the first state it sees whatever the interval
