@@ -1,6 +1,9 @@
 // `demla dem run SCENE.toml [--out DIR] [--steps N] [--threads T] [--restart RUN.h5] [--force]`:
 // runs a DEM scene file and writes its run file (HDF5) and the XDMF file beside it.
 //
+// A run first prints one banner line on stdout (describe_setup: discs, contacts, bonds
+// formed, dt and its source, components on, the file it writes) and its warnings on stderr.
+//
 // Output: DIR/<name>.h5 and DIR/<name>.xmf, <name> = the scene's output.path (without
 // extension) or the scene file's stem; DIR defaults to out/<scene file stem>. An existing
 // DIR/<name>.h5 (or .h5.tmp) is refused unless --force. A restart writes DIR/<name>.h5 if it
@@ -171,7 +174,15 @@ void run_dem(const DemRunOptions& o) {
   fs::create_directories(dir, ec);
   if (ec) throw CommandError("cannot create the output folder '" + dir.string() + "': " + ec.message());
 
-  // 2. The run. The output object deletes its .tmp if anything below throws.
+  // 2. The banner: one line saying what the run does (stdout), then warnings (stderr).
+  const SetupSummary setup = describe_setup(scene, state);
+  std::string origin;
+  if (!o.restart.empty()) origin = " | restart at step " + std::to_string(state.step) + " of " + o.restart;
+  std::printf("%s: %s%s | writing %s\n", o.scene.c_str(), setup.line.c_str(), origin.c_str(), h5_path.string().c_str());
+  std::fflush(stdout);
+  for (const std::string& w : setup.warnings) std::fprintf(stderr, "demla dem: warning: %s\n", w.c_str());
+
+  // 3. The run. The output object deletes its .tmp if anything below throws.
   RunOutput out(h5_path, scene, if_exists);
   if (!o.restart.empty()) out.set_restart_source(o.restart, state.step);
   out.observe(state);  // step 0 (or the restart step): series, snapshot, checkpoint as due

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -162,6 +163,102 @@ double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall) {
       return m.wall_stress_Pa[wall];
   }
   throw std::invalid_argument("monitor_value: unknown monitor");
+}
+
+// --- the set-up banner ---------------------------------------------------------------
+
+namespace {
+
+std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+const char* model_name(BondModel m) {
+  switch (m) {
+    case BondModel::DF: return "DF";
+    case BondModel::FF: return "FF";
+    case BondModel::DD: return "DD";
+  }
+  return "?";
+}
+
+}  // namespace
+
+SetupSummary describe_setup(const Scene& scene, const State& s) {
+  SetupSummary out;
+  const ParticleStore& P = s.particles;
+  const std::uint32_t n = P.size();
+  std::uint32_t fixed = 0;
+  for (std::uint32_t p = 0; p < n; ++p) fixed += P.inv_mass_per_kg[p] > 0.0 ? 0u : 1u;
+  // Contacts: touching or bonded pairs, and discs touching a wall (same geometry as the
+  // monitors), counted from the State so the line is right after a restart too.
+  const Monitors m = compute_monitors(scene, s);
+  std::uint32_t on_walls = 0;
+  const WallContactStore& W = s.wall_contacts;
+  for (std::uint32_t c = 0; c < W.size(); ++c) {
+    double dx = 0.0, dy = 0.0;
+    const std::uint32_t p = W.particle[c];
+    if (detail::wall_gap(detail::wall_geom(s.walls[W.wall[c]]), P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < 0.0) ++on_walls;
+  }
+  std::string line = std::to_string(n) + " discs";
+  if (fixed > 0) line += " (" + std::to_string(fixed) + " fixed)";
+  line += " | " + std::to_string(m.contacts_active) + " contacts, " + std::to_string(on_walls) + " on walls";
+  const bool bonded_at_start = scene.bonds && scene.bonds->bond_initial_contacts && s.step == 0;
+  if (scene.bonds) {
+    line += " | " + std::to_string(m.bonds_intact) +
+            (bonded_at_start ? " bonds formed (bonds.bond_initial_contacts)" : " bonds intact");
+  }
+  // The time step and where it came from.
+  if (scene.time_step.dt_s) {
+    line += " | dt " + g3(s.dt_s) + " s (time_step.dt_s; critical " + g3(s.dt_critical_s) + " s)";
+  } else {
+    line += " | dt " + g3(s.dt_s) + " s = " + g3(scene.time_step.safety) + " x critical " + g3(s.dt_critical_s) +
+            " s (time_step.safety";
+    if (scene.time_step.recompute_every_steps > 0) {
+      line += "; recomputed every " + std::to_string(scene.time_step.recompute_every_steps) + " steps";
+    }
+    line += ")";
+  }
+  // The components switched on.
+  std::vector<std::string> on;
+  if (scene.gravity_m_per_s2) {
+    on.push_back("gravity [" + g3(scene.gravity_m_per_s2->x) + ", " + g3(scene.gravity_m_per_s2->y) + "] m/s2");
+  }
+  if (scene.bonds) on.push_back(std::string(model_name(scene.bonds->model)) + " bonds c_mu " + g3(scene.bonds->cohesion_N) + " N/m");
+  if (scene.damping) on.push_back("damping " + g3(scene.damping->alpha));
+  if (scene.free_rotation) on.push_back("free rotation");
+  if (!scene.walls.empty()) {
+    std::size_t servo = 0, moving = 0;
+    for (const Wall& w : scene.walls) {
+      servo += w.motion == WallMotion::servo ? 1 : 0;
+      moving += w.motion == WallMotion::velocity ? 1 : 0;
+    }
+    std::string walls = std::to_string(scene.walls.size()) + " walls";
+    std::string kinds;
+    if (servo > 0) kinds += std::to_string(servo) + " servo";
+    if (moving > 0) kinds += (kinds.empty() ? "" : ", ") + std::to_string(moving) + " velocity";
+    if (!kinds.empty()) walls += " (" + kinds + ")";
+    on.push_back(walls);
+  }
+  line += " | on: ";
+  if (on.empty()) line += "nothing";
+  for (std::size_t k = 0; k < on.size(); ++k) line += (k > 0 ? ", " : "") + on[k];
+  line += " | threads " + std::to_string(scene.threads);
+  out.line = std::move(line);
+
+  // Asked for but did not happen.
+  if (bonded_at_start && m.bonds_intact == 0 && n >= 2) {
+    std::string w = "bonds.bond_initial_contacts = true formed 0 bonds: no two discs touch at t = 0";
+    const auto& gen = scene.particles.generate;
+    if (gen && gen->method == GenerationMethod::random_no_overlap) {
+      w += " (particles.generate.method = \"random_no_overlap\" places them apart; \"expansion\" makes them touch, "
+           "or bond them once the assembly has settled)";
+    }
+    out.warnings.push_back(std::move(w));
+  }
+  return out;
 }
 
 }  // namespace demla::dem

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 #include "demla/dem/protocols.hpp"
 #include "demla/dem/step.hpp"
@@ -65,4 +67,81 @@ TEST(Monitors, BondCountsAndMonitorValue) {
   m = compute_monitors(s, st);
   EXPECT_EQ(monitor_value(m, MonitorId::bonds_broken_tension, 0), 3.0);
   EXPECT_THROW(monitor_value(m, MonitorId::wall_stress_Pa, 0), std::invalid_argument);
+}
+
+// --- the set-up banner (describe_setup) ------------------------------------------------
+
+namespace {
+
+bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+std::string fmt3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+}  // namespace
+
+TEST(Setup, BannerSaysWhatTheRunDoes) {
+  // A bonded pair pressed together on a floor, with gravity, damping, rotation, a servo wall.
+  const double r = 0.01;
+  Scene s = discs_scene({0.0, 2 * r - 1e-4, 0.5}, {r - 1e-5, r - 1e-5, r - 1e-5}, {r, r, r}, 1.0e6);
+  s.bonds = Bonds{BondModel::DF, 1.0e3, true};
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  s.damping = LocalDamping{0.05};
+  s.free_rotation = true;
+  s.walls = {demla::test::floor_wall()};
+  Wall top;
+  top.p0_m = {1.0, 0.1};
+  top.p1_m = {-1.0, 0.1};
+  top.motion = WallMotion::servo;
+  s.walls.push_back(top);
+  s.particles.fixed = {0, 0, 1};
+  const State st = make_state(s);
+  const SetupSummary d = describe_setup(s, st);
+  EXPECT_EQ(d.line.find('\n'), std::string::npos) << d.line;
+  EXPECT_TRUE(has(d.line, "3 discs (1 fixed)")) << d.line;
+  EXPECT_TRUE(has(d.line, "1 contacts, 3 on walls")) << d.line;
+  EXPECT_TRUE(has(d.line, "1 bonds formed (bonds.bond_initial_contacts)")) << d.line;
+  EXPECT_TRUE(has(d.line, "dt " + fmt3(st.dt_s) + " s = 0.2 x critical " + fmt3(st.dt_critical_s) + " s (time_step.safety)"))
+      << d.line;
+  EXPECT_TRUE(has(d.line, "gravity [0, -9.81] m/s2")) << d.line;
+  EXPECT_TRUE(has(d.line, "DF bonds c_mu 1e+03 N/m")) << d.line;
+  EXPECT_TRUE(has(d.line, "damping 0.05")) << d.line;
+  EXPECT_TRUE(has(d.line, "free rotation")) << d.line;
+  EXPECT_TRUE(has(d.line, "2 walls (1 servo)")) << d.line;
+  EXPECT_TRUE(d.warnings.empty());
+
+  // The bare minimum: a user dt, nothing switched on.
+  Scene bare = discs_scene({0.0}, {0.0}, {r}, 1.0e6, 1.0e-5);
+  const SetupSummary b = describe_setup(bare, make_state(bare));
+  EXPECT_TRUE(has(b.line, "1 discs")) << b.line;
+  EXPECT_TRUE(has(b.line, "dt 1e-05 s (time_step.dt_s; critical ")) << b.line;
+  EXPECT_TRUE(has(b.line, "on: nothing")) << b.line;
+  EXPECT_FALSE(has(b.line, "bonds")) << b.line;
+}
+
+TEST(Setup, BondingDiscsThatDoNotTouchWarns) {
+  // Generated without overlap, the discs do not touch: bond_initial_contacts forms 0 bonds,
+  // which used to pass in silence.
+  Scene s;
+  s.bonds = Bonds{BondModel::DF, 1.0e3, true};
+  Generation g;
+  g.box = Box{0.0, 0.0, 0.05, 0.05};
+  g.r_min_m = 1.5e-3;
+  g.r_max_m = 3e-3;
+  g.count = 40;
+  s.particles.generate = g;
+  const State st = make_state(s);
+  const SetupSummary d = describe_setup(s, st);
+  EXPECT_TRUE(has(d.line, "0 bonds formed")) << d.line;
+  ASSERT_EQ(d.warnings.size(), 1u);
+  EXPECT_TRUE(has(d.warnings[0], "bonds.bond_initial_contacts")) << d.warnings[0];
+  EXPECT_TRUE(has(d.warnings[0], "0 bonds")) << d.warnings[0];
+  EXPECT_TRUE(has(d.warnings[0], "random_no_overlap")) << d.warnings[0];
+  // Touching discs bond and do not warn.
+  Scene pair = discs_scene({0.0, 0.0199}, {0.0, 0.0}, {0.01, 0.01}, 1.0e6);
+  pair.bonds = Bonds{BondModel::DF, 1.0e3, true};
+  EXPECT_TRUE(describe_setup(pair, make_state(pair)).warnings.empty());
 }

@@ -761,6 +761,46 @@ TEST(OutputCli, ARunNeverOverwritesAnEarlierRunsFileUnlessForced) {
   EXPECT_FALSE(fs::exists(dir / "out" / "bed.h5.tmp"));
 }
 
+TEST(OutputCli, ARunStartsWithABannerAndWarnsAboutBondsThatDidNotForm) {
+  // Discs generated apart with bond_initial_contacts = true: 0 bonds form. Seen before: no
+  // word of it. The run prints one banner line (describe_setup) and a warning on stderr.
+  const fs::path dir = scratch_dir("cli_banner");
+  const fs::path scene_file = dir / "loose.toml";
+  std::ofstream(scene_file) << std::regex_replace(std::string(kBed), std::regex("\\[neighbour\\]"),
+                                                  "[bonds]\nmodel = \"DF\"\ncohesion_kN = 1.0\nbond_initial_contacts = true\n[neighbour]");
+  const std::string base = "dem run '" + scene_file.string() + "' --steps 10 --out '" + (dir / "out").string() + "'";
+  ASSERT_EQ(run_demla(base + " > '" + (dir / "stdout").string() + "' 2> '" + (dir / "stderr").string() + "' #", dir / "log"), 0)
+      << read_text(dir / "stderr");
+  const std::string out = read_text(dir / "stdout");
+  const std::string err = read_text(dir / "stderr");
+  const std::string first = out.substr(0, out.find('\n'));
+  EXPECT_NE(first.find("120 discs | 0 contacts, "), std::string::npos) << out;
+  EXPECT_NE(first.find("0 bonds formed (bonds.bond_initial_contacts)"), std::string::npos) << out;
+  EXPECT_NE(first.find("(time_step.safety)"), std::string::npos) << out;
+  EXPECT_NE(first.find("gravity [0, -9.81] m/s2, DF bonds c_mu 1e+03 N/m, damping 0.05, 3 walls"), std::string::npos) << out;
+  EXPECT_NE(first.find((dir / "out" / "loose.h5").string()), std::string::npos) << out;
+  EXPECT_NE(err.find("warning: bonds.bond_initial_contacts = true formed 0 bonds"), std::string::npos) << err;
+  // A scene whose discs bond prints no warning.
+  const fs::path pair_file = dir / "pair.toml";
+  std::ofstream(pair_file) << R"(name = "pair"
+[material]
+stiffness_N_per_m = 1.0e6
+[bonds]
+cohesion_N = 100.0
+bond_initial_contacts = true
+[particles]
+x_m = [0.0, 0.0199]
+y_m = [0.0, 0.0]
+radius_m = [0.01, 0.01]
+[stop]
+end_step = 10
+)";
+  ASSERT_EQ(run_demla("dem run '" + pair_file.string() + "' --out '" + (dir / "pair").string() + "'", dir / "pair.log"), 0);
+  const std::string log = read_text(dir / "pair.log");
+  EXPECT_NE(log.find("2 discs | 1 contacts, 0 on walls | 1 bonds formed"), std::string::npos) << log;
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+}
+
 TEST(OutputCli, BadSceneIsOneLineNonZeroAndWritesNothing) {
   const fs::path dir = scratch_dir("cli_bad");
   const fs::path scene_file = dir / "bad.toml";

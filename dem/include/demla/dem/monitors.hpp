@@ -4,6 +4,7 @@
 // tests. Computed on demand (not in the step loop), serially in a fixed order, so the
 // values are the same whatever the thread count.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "demla/dem/scene.hpp"
@@ -49,5 +50,20 @@ Energies compute_energies(const Scene& scene, const State& state, Vec2 potential
 
 // The value a MonitorStop watches.
 double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall);
+
+// What a run is about to do, for the one banner line a run command prints before it starts
+// (as LAMMPS prints its set-up), and the things the scene asked for that did not happen.
+struct SetupSummary {
+  // "N discs (F fixed) | C contacts, W on walls | B bonds formed (bonds.bond_initial_contacts)
+  //  | dt X s = S x critical Y s (time_step.safety) | on: gravity [gx, gy] m/s2, DF bonds
+  //  c_mu Z N/m, damping A, free rotation, K walls (1 servo) | threads T": contacts are
+  // touching or bonded pairs; "bonds intact" instead of "formed" after step 0; a user dt
+  // reads "dt X s (time_step.dt_s; critical Y s)"; "on: nothing" when no component is on.
+  std::string line;
+  // One sentence each, naming the scene key: bonds.bond_initial_contacts forming 0 bonds
+  // (the discs do not touch at t = 0).
+  std::vector<std::string> warnings;
+};
+SetupSummary describe_setup(const Scene& scene, const State& state);
 
 }  // namespace demla::dem
