@@ -1,8 +1,13 @@
-// `demla dem run SCENE.toml [--out DIR] [--steps N] [--threads T] [--restart CHECKPOINT.h5]`:
+// `demla dem run SCENE.toml [--out DIR] [--steps N] [--threads T] [--restart RUN.h5] [--force]`:
 // runs a DEM scene file and writes its run file (HDF5) and the XDMF file beside it.
 //
+// A run first prints one banner line on stdout (describe_setup: discs, contacts, bonds
+// formed, dt and its source, components on, the file it writes) and its warnings on stderr.
+//
 // Output: DIR/<name>.h5 and DIR/<name>.xmf, <name> = the scene's output.path (without
-// extension) or the scene file's stem; DIR defaults to out/<scene file stem>. Progress goes
+// extension) or the scene file's stem; DIR defaults to out/<scene file stem>. An existing
+// DIR/<name>.h5 (or .h5.tmp) is refused unless --force. A restart writes DIR/<name>.h5 if it
+// is free, else DIR/<name>.restart-K.h5 (K = 1, 2, ...), and never its source. Progress goes
 // to stderr: a line updated in place on a terminal, a status line every 10 s otherwise.
 // Errors are one line and a non-zero exit; nothing half-written is left (the .h5 is written
 // as .h5.tmp and renamed at the end; a run stopped by numerical trouble still gets its file,
@@ -37,6 +42,7 @@ struct DemRunOptions {
   std::optional<std::uint64_t> steps;
   std::optional<int> threads;
   std::string restart;
+  bool force = false;
 };
 
 // Ctrl-C: finish the current step, write the file, exit non-zero.
@@ -149,13 +155,36 @@ void run_dem(const DemRunOptions& o) {
   const fs::path scene_path(o.scene);
   std::string name = scene.output.path.empty() ? scene_path.stem().string() : fs::path(scene.output.path).stem().string();
   const fs::path dir = o.out.empty() ? fs::path("out") / scene_path.stem() : fs::path(o.out);
+  // Earlier runs are kept: a run refuses an existing DIR/<name>.h5 (or a killed run's
+  // .h5.tmp) unless --force; a restart writes a new file, DIR/<name>.restart-K.h5 when
+  // DIR/<name>.h5 is taken, and never writes over its source, --force or not.
+  const fs::path wanted = dir / (name + ".h5");
+  const IfExists if_exists = o.force ? IfExists::overwrite : IfExists::refuse;
+  fs::path h5_path = wanted;
+  if (!o.restart.empty()) {
+    h5_path = restart_run_path(wanted, o.restart, if_exists);
+  } else if (!o.force) {
+    try {
+      refuse_existing_run_file(wanted);
+    } catch (const std::runtime_error& e) {
+      throw CommandError(std::string(e.what()) + "; give --force to overwrite it, or --out DIR for another folder");
+    }
+  }
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw CommandError("cannot create the output folder '" + dir.string() + "': " + ec.message());
-  const fs::path h5_path = dir / (name + ".h5");
 
-  // 2. The run. The output object deletes its .tmp if anything below throws.
-  RunOutput out(h5_path, scene);
+  // 2. The banner: one line saying what the run does (stdout), then warnings (stderr).
+  const SetupSummary setup = describe_setup(scene, state);
+  std::string origin;
+  if (!o.restart.empty()) origin = " | restart at step " + std::to_string(state.step) + " of " + o.restart;
+  std::printf("%s: %s%s | writing %s\n", o.scene.c_str(), setup.line.c_str(), origin.c_str(), h5_path.string().c_str());
+  std::fflush(stdout);
+  for (const std::string& w : setup.warnings) std::fprintf(stderr, "demla dem: warning: %s\n", w.c_str());
+
+  // 3. The run. The output object deletes its .tmp if anything below throws.
+  RunOutput out(h5_path, scene, if_exists);
+  if (!o.restart.empty()) out.set_restart_source(o.restart, state.step);
   out.observe(state);  // step 0 (or the restart step): series, snapshot, checkpoint as due
   Progress progress(scene, stop, state.step, state.time_s);
   const std::uint64_t progress_every = 100;
@@ -178,9 +207,12 @@ void run_dem(const DemRunOptions& o) {
               static_cast<unsigned long long>(out.snapshots_written()),
               static_cast<unsigned long long>(out.checkpoints_written()), out.xdmf_path().string().c_str());
   if (is_trouble(result.status)) {
+    // Name the checkpoint the file holds (RunOutput always keeps one: the start state at
+    // least), not the last step that passed the guards, which need not be checkpointed.
+    const auto cp = out.last_checkpoint_step();
     throw CommandError("run stopped at step " + std::to_string(state.step) + ": " + result.message +
-                       " (last good checkpoint: step " + std::to_string(result.last_good_step) + " in " +
-                       out.path().string() + ")");
+                       (cp ? " (last good checkpoint: step " + std::to_string(*cp) + " in " + out.path().string() + ")"
+                           : " (no checkpoint was written; the run so far is in " + out.path().string() + ")"));
   }
   if (result.status == RunStatus::stopped_by_observer && g_interrupted) {
     throw CommandError("interrupted at step " + std::to_string(state.step) + "; the run so far is in " +
@@ -200,8 +232,12 @@ void add_dem_command(CLI::App& app) {
   run_cmd->add_option("--steps", o->steps, "run N steps from the start (or restart) step, overriding [stop] end_step/end_time")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 62));
   run_cmd->add_option("--threads", o->threads, "OpenMP threads (overrides the scene's threads)")->check(CLI::Range(1, 1024));
-  run_cmd->add_option("--restart", o->restart, "continue from the last checkpoint in this run or checkpoint file")
+  run_cmd->add_option("--restart", o->restart,
+                      "continue from the last checkpoint in this run or checkpoint file (kept: the restart writes "
+                      "DIR/<name>.h5 if free, else DIR/<name>.restart-K.h5)")
       ->check(CLI::ExistingFile);
+  run_cmd->add_flag("--force", o->force,
+                    "overwrite an earlier run's DIR/<name>.h5 (never the file a restart continues)");
   run_cmd->callback([o] { run_dem(*o); });
 }
 

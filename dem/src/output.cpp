@@ -360,7 +360,40 @@ struct RunOutput::Impl {
   void checkpoint(const State& state, std::uint64_t fp);
 };
 
-RunOutput::RunOutput(const fs::path& h5_path, const Scene& scene) : impl_(std::make_unique<Impl>()) {
+void refuse_existing_run_file(const fs::path& h5_path) {
+  fs::path tmp = h5_path;
+  tmp += ".tmp";
+  std::error_code ec;
+  if (fs::exists(h5_path, ec)) {
+    throw std::runtime_error("'" + h5_path.string() + "' exists (an earlier run's file) and is kept");
+  }
+  if (fs::exists(tmp, ec)) {
+    throw std::runtime_error("'" + tmp.string() +
+                             "' exists (the partial file of a killed run, holding its checkpoints so far) and is kept");
+  }
+}
+
+fs::path restart_run_path(const fs::path& wanted, const fs::path& source, IfExists if_exists) {
+  std::error_code ec;
+  auto free = [](const fs::path& p) {
+    fs::path tmp = p;
+    tmp += ".tmp";
+    std::error_code e;
+    return !fs::exists(p, e) && !fs::exists(tmp, e);
+  };
+  const bool is_source = fs::exists(wanted, ec) && fs::exists(source, ec) && fs::equivalent(wanted, source, ec);
+  if (!is_source && (free(wanted) || if_exists == IfExists::overwrite)) return wanted;
+  const fs::path stem = wanted.parent_path() / wanted.stem();
+  for (std::uint64_t k = 1;; ++k) {
+    fs::path p = stem;
+    p += ".restart-" + std::to_string(k) + ".h5";
+    if (free(p)) return p;
+  }
+}
+
+RunOutput::RunOutput(const fs::path& h5_path, const Scene& scene, IfExists if_exists)
+    : impl_(std::make_unique<Impl>()) {
+  if (if_exists == IfExists::refuse) refuse_existing_run_file(h5_path);
   Impl& m = *impl_;
   m.scene = scene;
   m.final_path = h5_path;
@@ -395,6 +428,16 @@ fs::path RunOutput::xdmf_path() const {
 }
 std::uint64_t RunOutput::snapshots_written() const { return impl_->snapshots; }
 std::uint64_t RunOutput::checkpoints_written() const { return impl_->checkpoints; }
+std::optional<std::uint64_t> RunOutput::last_checkpoint_step() const {
+  if (impl_->last_checkpoint == UINT64_MAX) return std::nullopt;
+  return impl_->last_checkpoint;
+}
+
+void RunOutput::set_restart_source(const fs::path& source, std::uint64_t step) {
+  impl_->check_open();
+  impl_->file.set_attr("restart_source", std::string_view(source.string()));
+  impl_->file.set_attr("restart_step", step);
+}
 
 void RunOutput::write_series(const State& state) {
   impl_->check_open();
@@ -546,8 +589,11 @@ void RunOutput::observe(const State& state) {
   Impl& m = *impl_;
   const OutputRequest& o = m.scene.output;
   auto due = [&state](std::uint64_t every) { return every > 0 && state.step % every == 0; };
+  // The first state observed is checkpointed whatever the interval (0 = none included), so
+  // a run file always holds a good checkpoint to name and restart from, even when the run
+  // stops on numerical trouble before the first due checkpoint.
   const bool series = due(o.series_every_steps), snapshot = due(o.snapshot_every_steps),
-             checkpoint = due(o.checkpoint_every_steps);
+             checkpoint = due(o.checkpoint_every_steps) || m.last_checkpoint == UINT64_MAX;
   if (!series && !snapshot && !checkpoint) return;
   m.check_open();
   const std::uint64_t fp = state_fingerprint(state);  // once for all that is due
@@ -594,6 +640,7 @@ void RunOutput::finish(const State& final_state, const RunResult& result) {
   m.file.set_attr("steps_run", result.steps_run);
   m.file.set_attr("last_good_step", result.last_good_step);
   m.file.set_attr("final_step", final_state.step);
+  if (m.last_checkpoint != UINT64_MAX) m.file.set_attr("last_checkpoint_step", m.last_checkpoint);
   m.series.clear();
   m.wall_stress = h5::Dataset();
   m.file.commit();

@@ -427,8 +427,8 @@ TEST(Output, RunFileHoldsSceneSeriesAndOnlyTheRequestedFields) {
     ASSERT_EQ(pos[2 * p], again.particles.x_m[p]);
     ASSERT_EQ(pos[2 * p + 1], again.particles.y_m[p]);
   }
-  // Only the final checkpoint (interval 0).
-  EXPECT_EQ(list_checkpoints(h5_path), (std::vector<std::uint64_t>{3000}));
+  // Interval 0: the start state (a file always holds a good checkpoint) and the final one.
+  EXPECT_EQ(list_checkpoints(h5_path), (std::vector<std::uint64_t>{0, 3000}));
 }
 
 TEST(Output, ContactSnapshotsHoldTheContactNetwork) {
@@ -636,6 +636,169 @@ TEST(OutputCli, RestartInFreshProcessesIsBitIdentical) {
   const auto steps = h5::File::open(dir / "second" / "bed.h5").read_vector<std::uint64_t>("series/step");
   ASSERT_FALSE(steps.empty());
   EXPECT_EQ(steps.front(), 1000u);
+}
+
+// One disc flying out of a small guard domain at 10 m/s (about step 550), a second at rest.
+std::string flyer_scene(std::uint64_t checkpoint_every) {
+  return std::string(R"(name = "flyer"
+[material]
+stiffness_N_per_m = 1.0e6
+[particles]
+x_m = [0.0, 0.5]
+y_m = [0.0, 0.5]
+radius_m = [0.01, 0.01]
+vx_m_per_s = [10.0, 0.0]
+vy_m_per_s = [0.0, 0.0]
+[guards]
+domain_m = [-1.0, -1.0, 1.0, 1.0]
+check_every_steps = 1
+[stop]
+end_step = 100000
+[output]
+series_every_steps = 100
+checkpoint_every_steps = )") + std::to_string(checkpoint_every) + "\n";
+}
+
+TEST(OutputCli, TroubleStopNamesACheckpointThatIsInTheFile) {
+  // The stop message names "last good checkpoint: step N in FILE": N must be a checkpoint
+  // the file holds (seen before: the last step that passed the guards, with no checkpoint
+  // there, or none at all with checkpoint_every_steps = 0), and it must be a good state.
+  for (std::uint64_t every : {std::uint64_t{0}, std::uint64_t{200}}) {
+    const fs::path dir = scratch_dir("cli_trouble_" + std::to_string(every));
+    const fs::path scene_file = dir / "flyer.toml";
+    std::ofstream(scene_file) << flyer_scene(every);
+    const int rc = run_demla("dem run '" + scene_file.string() + "' --out '" + (dir / "out").string() + "'", dir / "log");
+    const std::string log = read_text(dir / "log");
+    ASSERT_EQ(rc, 1) << log;
+    EXPECT_NE(log.find("left_domain"), std::string::npos) << log;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(log, m, std::regex("last good checkpoint: step (\\d+) in ([^)]+)\\)"))) << log;
+    const std::uint64_t named = std::stoull(m[1].str());
+    const fs::path file = dir / "out" / "flyer.h5";
+    EXPECT_EQ(fs::path(m[2].str()), file) << log;
+    const auto cps = list_checkpoints(file);
+    ASSERT_FALSE(cps.empty()) << "every = " << every;
+    EXPECT_EQ(cps.back(), named) << "every = " << every << ": " << log;
+    EXPECT_EQ(h5::File::open(file).attr_uint("last_checkpoint_step"), named);
+    Scene s;
+    const State good = load_checkpoint(file, s, named);
+    EXPECT_LT(good.particles.x_m[0], 1.0);  // inside the domain
+    if (every == 200) {
+      EXPECT_EQ(named, 400u) << log;  // the disc leaves at step ~550
+    }
+  }
+}
+
+TEST(OutputCli, RestartKeepsItsSourceAndContinuesBitIdentically) {
+  // README's restart example: the scene x.toml, the run file out/x/x.h5, a restart from it
+  // into the same folder. Seen before: the restart rewrote x.h5 from the restart step on
+  // (the checkpoints before it were gone).
+  const fs::path dir = scratch_dir("cli_restart_source");
+  const fs::path scene_file = dir / "bed.toml";
+  std::ofstream(scene_file) << kBed;
+  const std::string sf = "'" + scene_file.string() + "'";
+  const fs::path out = dir / "out";
+  const fs::path source = out / "bed.h5";
+  ASSERT_EQ(run_demla("dem run " + sf + " --out '" + out.string() + "'", dir / "a.log"), 0) << read_text(dir / "a.log");
+  const std::vector<std::uint64_t> before{0, 1000, 2000, 3000};
+  ASSERT_EQ(list_checkpoints(source), before);
+  const std::string source_bytes = read_text(source);
+  const std::string restart = "dem run " + sf + " --steps 2000 --restart '" + source.string() + "' --out '" + out.string() + "'";
+  ASSERT_EQ(run_demla(restart, dir / "b.log"), 0) << read_text(dir / "b.log");
+  // The source is untouched, byte for byte; the restart went to a new file.
+  EXPECT_EQ(list_checkpoints(source), before);
+  EXPECT_TRUE(read_text(source) == source_bytes) << "the restart source was rewritten";
+  const fs::path first = out / "bed.restart-1.h5";
+  ASSERT_TRUE(fs::exists(first)) << read_text(dir / "b.log");
+  EXPECT_TRUE(fs::exists(out / "bed.restart-1.xmf"));
+  EXPECT_NE(read_text(dir / "b.log").find(first.string()), std::string::npos) << read_text(dir / "b.log");
+  EXPECT_EQ(list_checkpoints(first), (std::vector<std::uint64_t>{3000, 4000, 5000}));
+  const h5::File f = h5::File::open(first);
+  EXPECT_EQ(fs::path(f.attr_string("restart_source")), source);
+  EXPECT_EQ(f.attr_uint("restart_step"), 3000u);
+  // A second restart from the same source takes the next free name; neither earlier file changes.
+  const std::string first_bytes = read_text(first);
+  ASSERT_EQ(run_demla(restart, dir / "c.log"), 0) << read_text(dir / "c.log");
+  EXPECT_TRUE(fs::exists(out / "bed.restart-2.h5"));
+  EXPECT_TRUE(read_text(source) == source_bytes);
+  EXPECT_TRUE(read_text(first) == first_bytes);
+  // The history continues bit-identically: a straight 5000-step run ends in the same state.
+  ASSERT_EQ(run_demla("dem run " + sf + " --steps 5000 --out '" + (dir / "straight").string() + "'", dir / "d.log"), 0)
+      << read_text(dir / "d.log");
+  Scene s1, s2;
+  const State a = load_checkpoint(dir / "straight" / "bed.h5", s1);
+  const State b = load_checkpoint(first, s2);
+  ASSERT_EQ(a.step, 5000u);
+  expect_identical(a, b);
+  for (std::uint64_t k : before) expect_identical(load_checkpoint(dir / "straight" / "bed.h5", s1, k), load_checkpoint(source, s2, k));
+}
+
+TEST(OutputCli, ARunNeverOverwritesAnEarlierRunsFileUnlessForced) {
+  const fs::path dir = scratch_dir("cli_no_overwrite");
+  const fs::path scene_file = dir / "bed.toml";
+  std::ofstream(scene_file) << kBed;
+  const std::string run = "dem run '" + scene_file.string() + "' --out '" + (dir / "out").string() + "'";
+  const fs::path file = dir / "out" / "bed.h5";
+  ASSERT_EQ(run_demla(run + " --steps 200", dir / "a.log"), 0) << read_text(dir / "a.log");
+  const std::string bytes = read_text(file);
+  // Again into the same folder: refused in one line naming the file and --force; untouched.
+  EXPECT_NE(run_demla(run + " --steps 100", dir / "b.log"), 0);
+  const std::string log = read_text(dir / "b.log");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_NE(log.find(file.string()), std::string::npos) << log;
+  EXPECT_NE(log.find("--force"), std::string::npos) << log;
+  EXPECT_TRUE(read_text(file) == bytes) << "an earlier run's file was overwritten";
+  // A killed run's partial file (.h5.tmp, holding its checkpoints so far) is kept too.
+  fs::remove(file);
+  std::ofstream(dir / "out" / "bed.h5.tmp") << "partial";
+  EXPECT_NE(run_demla(run + " --steps 100", dir / "c.log"), 0);
+  EXPECT_NE(read_text(dir / "c.log").find("bed.h5.tmp"), std::string::npos) << read_text(dir / "c.log");
+  EXPECT_EQ(read_text(dir / "out" / "bed.h5.tmp"), "partial");
+  EXPECT_FALSE(fs::exists(file));
+  // Asked with --force: overwritten.
+  ASSERT_EQ(run_demla(run + " --steps 100 --force", dir / "d.log"), 0) << read_text(dir / "d.log");
+  EXPECT_EQ(h5::File::open(file).attr_uint("final_step"), 100u);
+  EXPECT_FALSE(fs::exists(dir / "out" / "bed.h5.tmp"));
+}
+
+TEST(OutputCli, ARunStartsWithABannerAndWarnsAboutBondsThatDidNotForm) {
+  // Discs generated apart with bond_initial_contacts = true: 0 bonds form. Seen before: no
+  // word of it. The run prints one banner line (describe_setup) and a warning on stderr.
+  const fs::path dir = scratch_dir("cli_banner");
+  const fs::path scene_file = dir / "loose.toml";
+  std::ofstream(scene_file) << std::regex_replace(std::string(kBed), std::regex("\\[neighbour\\]"),
+                                                  "[bonds]\nmodel = \"DF\"\ncohesion_kN = 1.0\nbond_initial_contacts = true\n[neighbour]");
+  const std::string base = "dem run '" + scene_file.string() + "' --steps 10 --out '" + (dir / "out").string() + "'";
+  ASSERT_EQ(run_demla(base + " > '" + (dir / "stdout").string() + "' 2> '" + (dir / "stderr").string() + "' #", dir / "log"), 0)
+      << read_text(dir / "stderr");
+  const std::string out = read_text(dir / "stdout");
+  const std::string err = read_text(dir / "stderr");
+  const std::string first = out.substr(0, out.find('\n'));
+  EXPECT_NE(first.find("120 discs | 0 contacts, "), std::string::npos) << out;
+  EXPECT_NE(first.find("0 bonds formed (bonds.bond_initial_contacts)"), std::string::npos) << out;
+  EXPECT_NE(first.find("(time_step.safety)"), std::string::npos) << out;
+  EXPECT_NE(first.find("gravity [0, -9.81] m/s2, DF bonds c_mu 1e+03 N/m, damping 0.05, 3 walls"), std::string::npos) << out;
+  EXPECT_NE(first.find((dir / "out" / "loose.h5").string()), std::string::npos) << out;
+  EXPECT_NE(err.find("warning: bonds.bond_initial_contacts = true formed 0 bonds"), std::string::npos) << err;
+  // A scene whose discs bond prints no warning.
+  const fs::path pair_file = dir / "pair.toml";
+  std::ofstream(pair_file) << R"(name = "pair"
+[material]
+stiffness_N_per_m = 1.0e6
+[bonds]
+cohesion_N = 100.0
+bond_initial_contacts = true
+[particles]
+x_m = [0.0, 0.0199]
+y_m = [0.0, 0.0]
+radius_m = [0.01, 0.01]
+[stop]
+end_step = 10
+)";
+  ASSERT_EQ(run_demla("dem run '" + pair_file.string() + "' --out '" + (dir / "pair").string() + "'", dir / "pair.log"), 0);
+  const std::string log = read_text(dir / "pair.log");
+  EXPECT_NE(log.find("2 discs | 1 contacts, 0 on walls | 1 bonds formed"), std::string::npos) << log;
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
 }
 
 TEST(OutputCli, BadSceneIsOneLineNonZeroAndWritesNothing) {

@@ -4,6 +4,7 @@
 // tests. Computed on demand (not in the step loop), serially in a fixed order, so the
 // values are the same whatever the thread count.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "demla/dem/scene.hpp"
@@ -18,7 +19,8 @@ struct Energies {
   double normal_spring_J = 0.0;      // sum kn delta^2 / 2 over touching or bonded contacts
   double shear_spring_J = 0.0;       // sum fs^2 / (2 ks)
   double wall_spring_J = 0.0;        // sum k_wall delta^2 / 2
-  double gravity_potential_J = 0.0;  // - sum m g . x (zero without gravity)
+  double gravity_potential_J = 0.0;  // - sum m g . (x - datum), datum = the origin unless
+                                     // given (zero without gravity)
   double total_J = 0.0;              // sum of the above
 };
 
@@ -41,8 +43,27 @@ struct Monitors {
 
 Monitors compute_monitors(const Scene& scene, const State& state);
 Energies compute_energies(const Scene& scene, const State& state);
+// The same with the gravity potential measured from `potential_datum_m` (a point, m): the
+// energy-growth guard measures it from the guard domain's lowest corner, so that its
+// verdict does not depend on where the origin is (run.cpp).
+Energies compute_energies(const Scene& scene, const State& state, Vec2 potential_datum_m);
 
 // The value a MonitorStop watches.
 double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall);
+
+// What a run is about to do, for the one banner line a run command prints before it starts
+// (as LAMMPS prints its set-up), and the things the scene asked for that did not happen.
+struct SetupSummary {
+  // "N discs (F fixed) | C contacts, W on walls | B bonds formed (bonds.bond_initial_contacts)
+  //  | dt X s = S x critical Y s (time_step.safety) | on: gravity [gx, gy] m/s2, DF bonds
+  //  c_mu Z N/m, damping A, free rotation, K walls (1 servo) | threads T": contacts are
+  // touching or bonded pairs; "bonds intact" instead of "formed" after step 0; a user dt
+  // reads "dt X s (time_step.dt_s; critical Y s)"; "on: nothing" when no component is on.
+  std::string line;
+  // One sentence each, naming the scene key: bonds.bond_initial_contacts forming 0 bonds
+  // (the discs do not touch at t = 0).
+  std::vector<std::string> warnings;
+};
+SetupSummary describe_setup(const Scene& scene, const State& state);
 
 }  // namespace demla::dem

@@ -3,7 +3,9 @@
 //
 // File layout (all arrays row-major; units in the names and in a "units" attribute):
 //   /                      attrs format = "demla-dem-run", format_version, status, message,
-//                          steps_run, last_good_step, scene_name
+//                          steps_run, last_good_step (last step that passed the guards; not
+//                          necessarily checkpointed), final_step, last_checkpoint_step (the
+//                          latest checkpoint in the file), scene_name
 //   /scene                 attrs: every scene field (flatten_scene keys, SI units);
 //                          dataset toml (the scene as TOML text, exact round trip);
 //                          particles/{x_m,y_m,radius_m,...} for a scene with explicit discs
@@ -24,6 +26,11 @@
 //                          run bit-identically (load_checkpoint)
 //   /failure               on numerical trouble: the offending state's discs, for diagnosis
 //
+// Earlier runs are kept: a RunOutput refuses a path where a run file (<path>) or a killed
+// run's partial file (<path>.tmp) exists, unless asked to overwrite (IfExists::overwrite,
+// the command line's --force). A restart writes a new file (restart_run_path): never its
+// source, and its root records restart_source and restart_step.
+//
 // Atomicity: the file is written as <path>.tmp and renamed to <path> by finish(); the XDMF
 // file is written (atomically) after that. A RunOutput destroyed without finish() (an
 // exception) deletes its .tmp: a failed run never leaves a half-written file.
@@ -41,11 +48,27 @@
 
 namespace demla::dem {
 
+// What to do when a run's file already exists.
+enum class IfExists : std::uint8_t {
+  refuse = 0,     // throw (refuse_existing_run_file), the default: earlier runs are kept
+  overwrite = 1,  // replace it (asked for explicitly)
+};
+
+// Throws std::runtime_error naming the file if `h5_path` or `h5_path`.tmp exists.
+void refuse_existing_run_file(const std::filesystem::path& h5_path);
+
+// The file a restart from `source` writes when asked for `wanted`: `wanted` itself if no
+// file is there (or if_exists == overwrite and it is not `source`), otherwise the first
+// free <stem>.restart-K.h5 (K = 1, 2, ...) beside it, free meaning neither it nor its .tmp
+// exists. Never `source`: a restart keeps the history it continues.
+std::filesystem::path restart_run_path(const std::filesystem::path& wanted, const std::filesystem::path& source,
+                                       IfExists if_exists = IfExists::refuse);
+
 class RunOutput {
  public:
   // Creates <h5_path>.tmp and writes the scene. Throws std::runtime_error (HDF5 errors name
-  // the file and object).
-  RunOutput(const std::filesystem::path& h5_path, const Scene& scene);
+  // the file and object; an existing run file unless if_exists == overwrite).
+  RunOutput(const std::filesystem::path& h5_path, const Scene& scene, IfExists if_exists = IfExists::refuse);
   ~RunOutput();
   RunOutput(RunOutput&&) noexcept;
   RunOutput& operator=(RunOutput&&) noexcept;
@@ -62,8 +85,14 @@ class RunOutput {
   // with a changed state is appended: the series records the jump.)
   void write_checkpoint(const State& state);
 
+  // Records that this run continues `source` from its checkpoint at `step` (root attributes
+  // restart_source and restart_step).
+  void set_restart_source(const std::filesystem::path& source, std::uint64_t step);
+
   // Writes what is due at state.step: series / snapshot / checkpoint at multiples of the
-  // scene's intervals.
+  // scene's intervals, and a checkpoint of the first state it sees whatever the interval
+  // (checkpoint_every_steps = 0 included): a file that observe() saw always holds a good
+  // checkpoint, which a numerical-trouble stop can name.
   void observe(const State& state);
   // An Observer for run(): calls observe() at the right steps, then `also` (e.g. progress
   // display) every `also_every_steps` steps if given; `also` returning false stops the run.
@@ -80,6 +109,9 @@ class RunOutput {
   std::filesystem::path xdmf_path() const;    // the .xmf beside it
   std::uint64_t snapshots_written() const;
   std::uint64_t checkpoints_written() const;
+  // Step of the latest checkpoint written (none before the first observe() or
+  // write_checkpoint()).
+  std::optional<std::uint64_t> last_checkpoint_step() const;
 
  private:
   struct Impl;
