@@ -238,12 +238,11 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
     if constexpr (kRot) tq = ptq[p] * r[p];
     if constexpr (kWalls) {
       for (; cur < nw && wp[cur] == p; ++cur) {
-        double dx = 0.0, dy = 0.0;
-        const double gap = detail::wall_gap(geom[ww[cur]], px[p], py[p], r[p], dx, dy);
-        hits[cur] = {gap, dx, dy};  // for the read-out
-        const double f = gap < 0.0 ? -wall_k[ww[cur]] * gap : 0.0;
-        fx += f * dx;
-        fy += f * dy;
+        const detail::WallHit h = detail::wall_hit(geom[ww[cur]], px[p], py[p], r[p]);
+        hits[cur] = h;  // for the read-out
+        const double f = h.gap_m < 0.0 ? -wall_k[ww[cur]] * h.gap_m : 0.0;
+        fx += f * h.dx;
+        fy += f * h.dy;
       }
     }
     finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, fx, fy, tq, vx, vy, pfx, pfy, im, r, w, ptq);

@@ -55,10 +55,7 @@ void wall_readout(State& state) {
   std::vector<WallHit> hits(W.size());
   for (std::uint32_t c = 0; c < W.size(); ++c) {
     const std::uint32_t p = W.particle[c];
-    WallHit& h = hits[c];
-    h.dx = 0.0;
-    h.dy = 0.0;
-    h.gap_m = wall_gap(geom[W.wall[c]], P.x_m[p], P.y_m[p], P.radius_m[p], h.dx, h.dy);
+    hits[c] = wall_hit(geom[W.wall[c]], P.x_m[p], P.y_m[p], P.radius_m[p]);
   }
   wall_readout(state, hits);
 }

@@ -1,9 +1,23 @@
 #pragma once
 // Walls: rigid frictionless segments with a linear normal spring (internal API).
-// A disc whose centre projects inside the segment is pushed along the inward normal with
-// overlap = r - h (h = signed distance of the centre on the particle side, so a disc that
-// crossed the wall is pushed back). Past an endpoint the wall acts as a rounded end: the
-// force is along the line from the endpoint to the centre.
+//
+// THE CONTACT RULE (issue 7, item 10): a wall is a thin rigid plate with two faces and
+// rounded ends. A disc interacts with it through the distance d from the disc's centre to
+// the nearest point of the segment: overlap = r - d when d < r, force k * overlap along the
+// line from that nearest point to the centre (so along +-normal when the centre projects
+// inside the segment, radially from the endpoint past it). Whichever side a disc is on, it is
+// pushed back to that side; the particle side (WallState::normal) matters only for the
+// read-out's sign and the servo's direction.
+//  - A disc pressed into either face gets exactly k * overlap; the overlap, hence the force,
+//    never exceeds k r (reached only with the centre on the wall).
+//  - The spring energy k max(0, r - d)^2 / 2 is continuous in the disc and wall positions, so
+//    a wall moving past a disc, withdrawn from the specimen or slid along its line past
+//    debris, only does the work F . v of a spring it compresses gradually: no disc is ever
+//    catapulted through or out of a wall.
+// Why not a one-sided wall (discs behind it feel nothing): a disc crossing its plane from
+// behind, as when a withdrawn wall sweeps through the debris on its back, would meet the full
+// overlap r in one step and be thrown with k r^2 / 2. Two faces need no per-contact state
+// (a latched side would behave the same below an overlap of r, and needs history).
 #include <cmath>
 #include <vector>
 
@@ -33,30 +47,41 @@ inline WallGeom wall_geom(const WallState& w) {
   return g;
 }
 
-// Gap between a disc and the wall (m, negative = overlap) and the unit direction of the
-// wall's push on the disc.
-inline double wall_gap(const WallGeom& g, double x, double y, double r, double& dirx, double& diry) {
+// One disc-wall pair at the current positions: the gap (m, negative = overlap), the unit
+// direction of the wall's push on the disc, and where along the wall the centre projects.
+struct WallHit {
+  double gap_m;  // d - r (the rule above)
+  double dx, dy;  // unit direction of the push on the disc
+  double s_m;     // position of the centre's projection along p0 -> p1, m (may be outside
+                  // [0, length]: past an end)
+};
+
+inline WallHit wall_hit(const WallGeom& g, double x, double y, double r) {
   const double rx = x - g.ax;
   const double ry = y - g.ay;
   const double s = rx * g.ux + ry * g.uy;
   if (s >= 0.0 && s <= g.length_m) {
-    dirx = g.nx;
-    diry = g.ny;
-    return rx * g.nx + ry * g.ny - r;
+    // Either face: pushed along the normal towards the side the centre is on.
+    const double h = rx * g.nx + ry * g.ny;
+    return h >= 0.0 ? WallHit{h - r, g.nx, g.ny, s} : WallHit{-h - r, -g.nx, -g.ny, s};
   }
+  // Past an end: the rounded end.
   const double qx = s < 0.0 ? g.ax : g.ax + g.length_m * g.ux;
   const double qy = s < 0.0 ? g.ay : g.ay + g.length_m * g.uy;
   const double dx = x - qx;
   const double dy = y - qy;
   const double d = std::sqrt(dx * dx + dy * dy);
-  if (d > 0.0) {
-    dirx = dx / d;
-    diry = dy / d;
-  } else {
-    dirx = g.nx;
-    diry = g.ny;
-  }
-  return d - r;
+  if (d > 0.0) return WallHit{d - r, dx / d, dy / d, s};
+  return WallHit{-r, g.nx, g.ny, s};
+}
+
+// The gap (m, negative = overlap) and the unit direction of the wall's push on the disc
+// (wall_hit() without the position along the wall).
+inline double wall_gap(const WallGeom& g, double x, double y, double r, double& dirx, double& diry) {
+  const WallHit h = wall_hit(g, x, y, r);
+  dirx = h.dx;
+  diry = h.dy;
+  return h.gap_m;
 }
 
 // WallState of each scene wall at t = 0.
@@ -64,13 +89,6 @@ std::vector<WallState> init_walls(const Scene& scene);
 
 // Translates the walls by velocity * dt and adds the work of their motion to the counters.
 void move_walls(State& state);
-
-// One disc-wall candidate at the current positions: gap (m, negative = touching) and the unit
-// direction of the wall's push on the disc (wall_gap()).
-struct WallHit {
-  double gap_m;
-  double dx, dy;
-};
 
 // Each wall's read-out (force, stress, contact count, spring energy) from the current
 // positions, over the disc-wall candidates in list order (serial: fixed order). The disc
