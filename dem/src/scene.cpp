@@ -3,11 +3,13 @@
 #include "demla/dem/scene.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace demla::dem {
 
@@ -82,6 +84,24 @@ void check_walls(const Scene& s) {
       if (wall.servo.max_speed_m_per_s) positive(f + ".servo.max_speed_m_per_s", *wall.servo.max_speed_m_per_s);
     }
     if (static_cast<unsigned>(wall.motion) > 2u) fail(f + ".motion", "unknown wall motion");
+    // Loaded length (the stress and servo gain divide by it).
+    if (static_cast<unsigned>(wall.loaded_length) > 2u) fail(f + ".loaded_length", "unknown loaded length");
+    if (wall.loaded_length == LoadedLength::given) positive(f + ".loaded_length_m", wall.loaded_length_m);
+  }
+  // Opposite walls exist and are apart (checked once every wall's geometry is known good).
+  for (std::size_t w = 0; w < s.walls.size(); ++w) {
+    if (s.walls[w].loaded_length != LoadedLength::opposite_walls) continue;
+    const auto ab = opposite_walls_of(s, w);
+    const Wall& me = s.walls[w];
+    const double len = std::hypot(me.p1_m.x - me.p0_m.x, me.p1_m.y - me.p0_m.y);
+    const Vec2 u{(me.p1_m.x - me.p0_m.x) / len, (me.p1_m.y - me.p0_m.y) / len};
+    const Wall& A = s.walls[ab[0]];
+    const Wall& B = s.walls[ab[1]];
+    const double d = std::abs(u.x * (A.p0_m.x - B.p0_m.x) + u.y * (A.p0_m.y - B.p0_m.y));
+    if (!(d > 0.0)) {
+      fail(wall_field(w, me) + ".loaded_length", "its opposite walls " + wall_field(ab[0], A) + " and " +
+                                                     wall_field(ab[1], B) + " are at distance 0");
+    }
   }
   // Overlapping walls: two collinear segments sharing a stretch of positive length.
   for (std::size_t a = 0; a < s.walls.size(); ++a) {
@@ -105,6 +125,19 @@ void check_walls(const Scene& s) {
       }
     }
   }
+}
+
+// Unit tangent of a wall of positive length.
+Vec2 tangent(const Wall& w) {
+  const double ex = w.p1_m.x - w.p0_m.x, ey = w.p1_m.y - w.p0_m.y;
+  const double len = std::hypot(ex, ey);
+  return {ex / len, ey / len};
+}
+
+// Perpendicular to within a cosine of 1e-9 (box walls given by exact coordinates are exactly).
+bool perpendicular(const Wall& a, const Wall& b) {
+  const Vec2 ua = tangent(a), ub = tangent(b);
+  return std::abs(ua.x * ub.x + ua.y * ub.y) <= 1e-9;
 }
 
 void check_particles(const Scene& s) {
@@ -166,6 +199,51 @@ void check_particles(const Scene& s) {
 }
 
 }  // namespace
+
+std::array<std::size_t, 2> opposite_walls_of(const Scene& scene, std::size_t w) {
+  // Called by every wall read-out: no allocation unless it fails.
+  const Wall& me = scene.walls.at(w);
+  auto bad = [&](const std::string& what) { fail(wall_field(w, me) + ".loaded_length", what); };
+  const std::array<std::string, 2>& names = me.opposite_walls;
+  std::array<std::size_t, 2> out{};
+  if (names[0].empty() && names[1].empty()) {
+    // The only two walls perpendicular to this one.
+    std::size_t count = 0;
+    for (std::size_t o = 0; o < scene.walls.size(); ++o) {
+      if (o == w || !perpendicular(me, scene.walls[o])) continue;
+      if (count < 2) out[count] = o;
+      ++count;
+    }
+    if (count != 2) {
+      std::string list;
+      for (std::size_t o = 0; o < scene.walls.size(); ++o) {
+        if (o != w && perpendicular(me, scene.walls[o])) list += (list.empty() ? "" : ", ") + wall_field(o, scene.walls[o]);
+      }
+      bad("\"opposite_walls\" needs exactly two walls perpendicular to this one, found " + std::to_string(count) +
+          (list.empty() ? std::string() : " (" + list + ")") +
+          "; name the two (Wall::opposite_walls in C++, loaded_length = [\"a\", \"b\"] in a scene file)");
+    }
+    return out;
+  }
+  for (int k = 0; k < 2; ++k) {
+    const std::string& name = names[k];
+    if (name.empty()) bad("names one opposite wall, give both");
+    std::size_t found = scene.walls.size(), count = 0;
+    for (std::size_t o = 0; o < scene.walls.size(); ++o) {
+      if (scene.walls[o].name == name) {
+        found = o;
+        ++count;
+      }
+    }
+    if (count == 0) bad("no wall named '" + name + "'");
+    if (count > 1) bad("the wall name '" + name + "' is not unique (" + std::to_string(count) + " walls)");
+    if (found == w) bad("names the wall itself ('" + name + "') as an opposite wall");
+    if (!perpendicular(me, scene.walls[found])) bad("the opposite wall '" + name + "' is not perpendicular to this one");
+    out[k] = found;
+  }
+  if (out[0] == out[1]) bad("names the same wall '" + names[0] + "' twice");
+  return out;
+}
 
 double tensile_strength_N(double cohesion_N, double tan_phi_mu) {
   if (tan_phi_mu <= 0.0) return std::numeric_limits<double>::infinity();

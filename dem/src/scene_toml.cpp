@@ -716,6 +716,42 @@ void read_wall(Reader r, Wall& w, std::size_t index) {
     }
   }
   if (servo) read_servo(*servo, w.servo);  // fields walls[i].servo.*, as validate() names them
+  // Loaded length: "touching_discs" | "opposite_walls" | ["name", "name"] | loaded_length_*.
+  const toml::node* ll = r.find("loaded_length");
+  auto ll_m = r.quantity("loaded_length", kLength, field + ".loaded_length_m");
+  if (ll != nullptr && ll_m) {
+    r.fail("loaded_length", *ll, "give either loaded_length or loaded_length_m / _mm, not both");
+  }
+  if (ll_m) {
+    w.loaded_length = LoadedLength::given;
+    w.loaded_length_m = *ll_m;
+  }
+  if (ll != nullptr) {
+    r.record(field + ".loaded_length", "loaded_length", *ll);
+    const std::string expected =
+        "must be \"touching_discs\", \"opposite_walls\" or the names of the two opposite walls "
+        "[\"a\", \"b\"] (a fixed length: loaded_length_m)";
+    if (auto v = ll->as_string()) {
+      if (v->get() == "touching_discs") {
+        w.loaded_length = LoadedLength::touching_discs;
+      } else if (v->get() == "opposite_walls") {
+        w.loaded_length = LoadedLength::opposite_walls;
+      } else {
+        r.fail("loaded_length", *ll, "unknown value '" + v->get() + "': " + expected);
+      }
+    } else if (auto arr = ll->as_array()) {
+      if (arr->size() != 2) r.fail("loaded_length", *ll, expected + ", got an array of " + std::to_string(arr->size()));
+      for (std::size_t k = 0; k < 2; ++k) {
+        const toml::node& e = (*arr)[k];
+        auto name = e.as_string();
+        if (!name || name->get().empty()) r.fail("loaded_length", e, "entry " + std::to_string(k) + " must be a wall name");
+        w.opposite_walls[k] = name->get();
+      }
+      w.loaded_length = LoadedLength::opposite_walls;
+    } else {
+      r.fail("loaded_length", *ll, expected + ", got " + type_of_node(*ll));
+    }
+  }
   r.finish();
 }
 
@@ -1047,6 +1083,18 @@ void visit(const Scene& s, Visitor& v) {
     v.put("motion", std::string(enum_name(kWallMotions, w.motion)));
     if (w.motion == WallMotion::velocity) {
       v.put("velocity_m_per_s", std::vector<double>{w.velocity_m_per_s.x, w.velocity_m_per_s.y});
+    }
+    // Loaded length (before the [walls.servo] sub-table, which ends the wall's own table).
+    switch (w.loaded_length) {
+      case LoadedLength::touching_discs: v.put("loaded_length", std::string("touching_discs")); break;
+      case LoadedLength::opposite_walls:
+        if (w.opposite_walls[0].empty() && w.opposite_walls[1].empty()) {
+          v.put("loaded_length", std::string("opposite_walls"));
+        } else {
+          v.put("loaded_length", std::vector<std::string>{w.opposite_walls[0], w.opposite_walls[1]});
+        }
+        break;
+      case LoadedLength::given: v.put("loaded_length_m", w.loaded_length_m); break;
     }
     if (w.motion == WallMotion::servo) {
       v.table("walls.servo", false);

@@ -539,7 +539,7 @@ BreakCounts forces_and_kick(const Scene& scene, State& s, double shear_dt) {
   with_flags([&]<bool kRot, bool kWalls, bool kGravity, bool kDamping>() { fn = &finish_block<kRot, kWalls, kGravity, kDamping, kKick>; },
              scene.free_rotation, walls, scene.gravity_m_per_s2.has_value(), scene.damping.has_value());
   const BreakCounts br = dispatch_contact_forces<true>(scene, s, shear_dt, fn, &ctx);
-  if (walls) detail::wall_readout(s, hits);
+  if (walls) detail::wall_readout(scene, s, hits);
   return br;
 }
 
@@ -645,7 +645,7 @@ void rebuild_derived(const Scene& scene, State& s) {
   s.contacts.fx_N.assign(nc, 0.0);
   s.contacts.fy_N.assign(nc, 0.0);
   dispatch_contact_forces<false>(scene, s, 0.0);  // pure evaluation: fs, bonds, disc forces unchanged
-  detail::wall_readout(s);
+  detail::wall_readout(scene, s);
 }
 
 State make_state(const Scene& scene) {

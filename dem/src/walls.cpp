@@ -1,8 +1,9 @@
-// Walls: initial state, motion, disc-wall forces and read-out, PFC servo control.
+// Walls: initial state, motion, disc-wall read-out (force, loaded length, stress), PFC servo.
 #include "walls.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace demla::dem::detail {
 
@@ -46,7 +47,7 @@ void move_walls(State& state) {
   }
 }
 
-void wall_readout(State& state) {
+void wall_readout(const Scene& scene, State& state) {
   const ParticleStore& P = state.particles;
   const WallContactStore& W = state.wall_contacts;
   std::vector<WallGeom> geom;
@@ -57,13 +58,18 @@ void wall_readout(State& state) {
     const std::uint32_t p = W.particle[c];
     hits[c] = wall_hit(geom[W.wall[c]], P.x_m[p], P.y_m[p], P.radius_m[p]);
   }
-  wall_readout(state, hits);
+  wall_readout(scene, state, hits);
 }
 
-void wall_readout(State& state, const std::vector<WallHit>& hits) {
+void wall_readout(const Scene& scene, State& state, const std::vector<WallHit>& hits) {
   const WallContactStore& W = state.wall_contacts;
+  const std::vector<double>& radius = state.particles.radius_m;
+  const std::size_t nw = state.walls.size();
   std::vector<WallGeom> geom;
-  geom.reserve(state.walls.size());
+  geom.reserve(nw);
+  // Extent [lo, hi] along each wall of the discs pressing on its particle side.
+  std::vector<double> lo(nw, std::numeric_limits<double>::infinity());
+  std::vector<double> hi(nw, -std::numeric_limits<double>::infinity());
   for (WallState& w : state.walls) {
     w.force_N = {};
     w.normal_force_N = 0.0;
@@ -75,25 +81,49 @@ void wall_readout(State& state, const std::vector<WallHit>& hits) {
     const std::uint32_t wi = W.wall[c];
     WallState& ws = state.walls[wi];
     const WallGeom& g = geom[wi];
-    const double gap = hits[c].gap_m, dx = hits[c].dx, dy = hits[c].dy;
-    if (!(gap < 0.0)) continue;
-    const double f = -ws.k_normal_N_per_m * gap;  // the force the gather applied to the disc
-    ws.force_N.x -= f * dx;
-    ws.force_N.y -= f * dy;
-    ws.normal_force_N += f * (dx * g.nx + dy * g.ny);
+    const WallHit& h = hits[c];
+    if (!(h.gap_m < 0.0)) continue;
+    const double f = -ws.k_normal_N_per_m * h.gap_m;  // the force the gather applied to the disc
+    const double along_normal = h.dx * g.nx + h.dy * g.ny;
+    ws.force_N.x -= f * h.dx;
+    ws.force_N.y -= f * h.dy;
+    ws.normal_force_N += f * along_normal;
     ws.n_contacts += 1;
-    ws.spring_energy_J += 0.5 * ws.k_normal_N_per_m * gap * gap;
+    ws.spring_energy_J += 0.5 * ws.k_normal_N_per_m * h.gap_m * h.gap_m;
+    if (along_normal > 0.0 && scene.walls[wi].loaded_length == LoadedLength::touching_discs) {
+      const double r = radius[W.particle[c]];
+      lo[wi] = std::min(lo[wi], h.s_m - r);
+      hi[wi] = std::max(hi[wi], h.s_m + r);
+    }
   }
-  for (std::size_t w = 0; w < state.walls.size(); ++w) state.walls[w].stress_Pa = state.walls[w].normal_force_N / geom[w].length_m;
+  // Loaded length (scene.hpp, LoadedLength) and the stress over it.
+  for (std::size_t w = 0; w < nw; ++w) {
+    WallState& ws = state.walls[w];
+    const Wall& spec = scene.walls[w];
+    double len = geom[w].length_m;
+    switch (spec.loaded_length) {
+      case LoadedLength::touching_discs:
+        if (hi[w] > lo[w]) len = std::min(hi[w], geom[w].length_m) - std::max(lo[w], 0.0);
+        break;
+      case LoadedLength::opposite_walls: {
+        const auto ab = opposite_walls_of(scene, w);
+        const Vec2 a = state.walls[ab[0]].p0_m, b = state.walls[ab[1]].p0_m;
+        len = std::abs((a.x - b.x) * geom[w].ux + (a.y - b.y) * geom[w].uy);
+        break;
+      }
+      case LoadedLength::given: len = spec.loaded_length_m; break;
+    }
+    ws.loaded_length_m = len;
+    ws.stress_Pa = ws.normal_force_N / len;
+  }
 }
 
 void update_servos(State& state) {
   const double dt = state.dt_s;
   for (WallState& w : state.walls) {
     if (w.motion != WallMotion::servo) continue;
-    const double len = std::hypot(w.p1_m.x - w.p0_m.x, w.p1_m.y - w.p0_m.y);
     const double nc = std::max<double>(w.n_contacts, 1.0);
-    const double gain = w.gain_alpha * len / (w.k_normal_N_per_m * nc * dt);
+    const double gain = w.gain_alpha * w.loaded_length_m / (w.k_normal_N_per_m * nc * dt);
     double speed = gain * (w.stress_Pa - w.target_stress_Pa);  // > 0: move outward
     speed = std::clamp(speed, -w.max_speed_m_per_s, w.max_speed_m_per_s);
     w.velocity_m_per_s = {-speed * w.normal.x, -speed * w.normal.y};

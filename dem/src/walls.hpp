@@ -90,18 +90,24 @@ std::vector<WallState> init_walls(const Scene& scene);
 // Translates the walls by velocity * dt and adds the work of their motion to the counters.
 void move_walls(State& state);
 
-// Each wall's read-out (force, stress, contact count, spring energy) from the current
-// positions, over the disc-wall candidates in list order (serial: fixed order). The disc
-// side of these forces is added by the step's per-disc force pass.
-void wall_readout(State& state);
+// Each wall's read-out (force, stress, contact count, spring energy, loaded length) from the
+// current positions, over the disc-wall candidates in list order (serial: fixed order). The
+// disc side of these forces is added by the step's per-disc force pass.
+// The stress is the normal force (compressive positive; a disc pressing on the back face
+// counts negative) over the loaded length of scene.walls[w].loaded_length (scene.hpp,
+// LoadedLength): touching_discs takes the extent of the discs pressing on the particle side
+// (reads their radii), opposite_walls the current distance between the two walls
+// perpendicular to it, given the scene's length.
+void wall_readout(const Scene& scene, State& state);
 
 // The same from the candidates' hits as the force pass found them (hits[k] for candidate k):
 // the serial read-out then reads this compact array instead of the discs' positions (which
 // would pull the other threads' cache lines to this core every step).
-void wall_readout(State& state, const std::vector<WallHit>& hits);
+void wall_readout(const Scene& scene, State& state, const std::vector<WallHit>& hits);
 
 // Servo walls: next velocity v = G (sigma - sigma_target) along the outward normal,
-// G = alpha L / (k max(N_contacts, 1) dt), capped at the wall's max speed.
+// G = alpha L / (k max(N_contacts, 1) dt) with L the loaded length of the last read-out (the
+// length the stress is over), capped at the wall's max speed.
 void update_servos(State& state);
 
 }  // namespace demla::dem::detail

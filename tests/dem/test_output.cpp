@@ -332,7 +332,8 @@ TEST(Output, CheckpointCoversEveryStateField) {
   EXPECT_EQ(sizeof(WallContactStore), 2 * sizeof(std::vector<double>));
   EXPECT_EQ(sizeof(NeighbourState), sizeof(double) + 2 * sizeof(std::vector<double>) + 8 + 8);
   EXPECT_EQ(sizeof(Counters), 4 * 8u);
-  EXPECT_EQ(sizeof(WallState), 6 * sizeof(Vec2) + 7 * sizeof(double) + 8 /* motion, padded */ + 8 /* n_contacts, padded */);
+  EXPECT_EQ(sizeof(WallState), 6 * sizeof(Vec2) + 8 * sizeof(double) + 8 /* motion, padded */ + 8 /* n_contacts, padded */);
+  // (of the 8 doubles, loaded_length_m is not saved: every force pass sets it before use)
   EXPECT_EQ(sizeof(State), sizeof(ParticleStore) + sizeof(ContactStore) + sizeof(std::vector<WallState>) +
                                sizeof(WallContactStore) + sizeof(NeighbourState) + sizeof(Counters) +
                                4 * sizeof(double) + 8 + sizeof(Box) + sizeof(double) +

@@ -486,3 +486,69 @@ TEST(SceneTomlRefuses, MissingFileIsNamed) {
     expect_has(e.what(), "/nonexistent/dir/scene.toml");
   }
 }
+
+// --- wall loaded length (issue 7, item 1) --------------------------------------------------
+
+namespace {
+// A box of four named walls around kBase's discs; `extra[i]` is added to wall i's table.
+std::string box_scene(const std::vector<std::string>& extra) {
+  const char* walls[4][3] = {{"bottom", "[-0.01, 0.0]", "[0.11, 0.0]"},
+                             {"right", "[0.1, -0.01]", "[0.1, 0.11]"},
+                             {"top", "[0.11, 0.1]", "[-0.01, 0.1]"},
+                             {"left", "[0.0, 0.11]", "[0.0, -0.01]"}};
+  std::string s = kBase;
+  for (int i = 0; i < 4; ++i) {
+    s += std::string("[[walls]]\nname = \"") + walls[i][0] + "\"\np0_m = " + walls[i][1] + "\np1_m = " + walls[i][2] + "\n";
+    if (i < static_cast<int>(extra.size())) s += extra[i];
+  }
+  return s;
+}
+}  // namespace
+
+TEST(SceneToml, WallLoadedLengthKeysReadAndRoundTrip) {
+  const Scene s = parse_scene(box_scene({"loaded_length = \"opposite_walls\"\n", "loaded_length = [\"top\", \"bottom\"]\n",
+                                         "loaded_length_mm = 50.0\n", ""}),
+                              "box.toml");
+  EXPECT_EQ(s.walls[0].loaded_length, LoadedLength::opposite_walls);
+  EXPECT_TRUE(s.walls[0].opposite_walls[0].empty());
+  EXPECT_EQ(s.walls[1].loaded_length, LoadedLength::opposite_walls);
+  EXPECT_EQ(s.walls[1].opposite_walls[0], "top");
+  EXPECT_EQ(s.walls[1].opposite_walls[1], "bottom");
+  EXPECT_EQ(s.walls[2].loaded_length, LoadedLength::given);
+  EXPECT_EQ(s.walls[2].loaded_length_m, 0.05);
+  EXPECT_EQ(s.walls[3].loaded_length, LoadedLength::touching_discs);  // the default
+  const std::string text = scene_to_toml(s);
+  const Scene b = parse_scene(text, "roundtrip.toml");
+  EXPECT_EQ(scene_to_toml(b), text);
+  for (std::size_t w = 0; w < 4; ++w) {
+    EXPECT_EQ(b.walls[w].loaded_length, s.walls[w].loaded_length);
+    EXPECT_EQ(b.walls[w].opposite_walls, s.walls[w].opposite_walls);
+    EXPECT_EQ(b.walls[w].loaded_length_m, s.walls[w].loaded_length_m);
+  }
+  // The example servo scene loads its box walls' stress over the opposite walls' distance.
+  const Scene ex = load_scene(demla::test::data_path("scenes/servo_compression.toml"));
+  for (const Wall& w : ex.walls) EXPECT_EQ(w.loaded_length, LoadedLength::opposite_walls) << w.name;
+}
+
+TEST(SceneTomlRefuses, BadWallLoadedLength) {
+  const auto r = refuse("ll_both", box_scene({"loaded_length = \"opposite_walls\"\nloaded_length_m = 0.1\n"}));
+  EXPECT_EQ(r.key, "walls[0].loaded_length");
+  expect_has(r.what, "not both");
+  const auto r2 = refuse("ll_value", box_scene({"loaded_length = \"segment\"\n"}));
+  EXPECT_EQ(r2.key, "walls[0].loaded_length");
+  expect_has(r2.what, "touching_discs");
+  const auto r3 = refuse("ll_name", box_scene({"loaded_length = [\"left\", \"rihgt\"]\n"}));
+  EXPECT_EQ(r3.key, "walls[0].loaded_length");
+  EXPECT_EQ(r3.line, 18u);
+  expect_has(r3.what, "no wall named 'rihgt'");
+  const auto r4 = refuse("ll_parallel", box_scene({"loaded_length = [\"left\", \"top\"]\n"}));
+  expect_has(r4.what, "'top' is not perpendicular");
+  const auto r5 = refuse("ll_neg", box_scene({"", "", "loaded_length_m = -0.1\n"}));
+  EXPECT_EQ(r5.key, "walls[2].loaded_length_m");
+  expect_has(r5.what, "> 0");
+  // Two walls only: "opposite_walls" has nothing to measure between.
+  const auto r6 = refuse("ll_alone", std::string(kBase) + "[[walls]]\np0_m = [0.0, 0.0]\np1_m = [0.1, 0.0]\n"
+                                                          "loaded_length = \"opposite_walls\"\n");
+  EXPECT_EQ(r6.key, "walls[0].loaded_length");
+  expect_has(r6.what, "needs exactly two walls perpendicular to this one, found 0");
+}

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "demla/dem/monitors.hpp"
@@ -72,19 +74,115 @@ TEST(Walls, DiscOnWallOscillatesWithPeriodTwoPiSqrtMOverK) {
   EXPECT_EQ(st.walls[0].n_contacts, 1u);
 }
 
-TEST(Walls, StressIsNormalForceOverLength) {
-  // Three discs pressed into a 2 m floor by gravity; at rest the floor carries their weight.
+TEST(Walls, StressIsNormalForceOverLoadedLength) {
+  // Three discs pressed into a 2 m floor by gravity; at rest the floor carries their weight,
+  // over the length the scene names (here 0.5 m).
   const double r = 0.01, k = 1.0e6, g = 9.81, m = disc_mass(1000.0, r);
   Scene s = discs_scene({-0.5, 0.0, 0.5}, {r - m * g / k, r - m * g / k, r - m * g / k}, {r, r, r}, k);
   s.walls = {demla::test::floor_wall(1.0)};
+  s.walls[0].loaded_length = LoadedLength::given;
+  s.walls[0].loaded_length_m = 0.5;
   s.gravity_m_per_s2 = Vec2{0.0, -g};
   const State st = make_state(s);
   EXPECT_EQ(st.walls[0].n_contacts, 3u);
   EXPECT_REL_NEAR(st.walls[0].normal_force_N, 3.0 * m * g, 1e-12);
-  EXPECT_REL_NEAR(st.walls[0].stress_Pa, 3.0 * m * g / 2.0, 1e-12);
+  EXPECT_EQ(st.walls[0].loaded_length_m, 0.5);
+  EXPECT_REL_NEAR(st.walls[0].stress_Pa, 3.0 * m * g / 0.5, 1e-12);
   EXPECT_REL_NEAR(st.walls[0].force_N.y, -3.0 * m * g, 1e-12);  // the discs push the floor down
-  EXPECT_REL_NEAR(compute_monitors(s, st).wall_stress_Pa[0], 3.0 * m * g / 2.0, 1e-12);
+  EXPECT_REL_NEAR(compute_monitors(s, st).wall_stress_Pa[0], 3.0 * m * g / 0.5, 1e-12);
   EXPECT_REL_NEAR(compute_monitors(s, st).unbalanced_force_ratio + 1.0, 1.0, 1e-12);  // in equilibrium
+}
+
+// opposite_walls: the floor of a box loads the current distance between the side walls
+// (named, or found as the only two walls perpendicular to it), whatever its segment.
+TEST(Walls, OppositeWallsLoadedLengthIsTheDistanceBetweenThePerpendicularWalls) {
+  const double r = 0.01, k = 1.0e6, g = 9.81, m = disc_mass(1000.0, r);
+  Scene s = discs_scene({-0.5, 0.0, 0.5}, {r - m * g / k, r - m * g / k, r - m * g / k}, {r, r, r}, k);
+  s.walls = {demla::test::floor_wall(1.0)};
+  Wall left, right;
+  left.name = "left";
+  left.p0_m = {-0.8, 1.0};
+  left.p1_m = {-0.8, 0.0};
+  right.name = "right";
+  right.p0_m = {0.7, 0.0};
+  right.p1_m = {0.7, 1.0};
+  right.motion = WallMotion::velocity;
+  right.velocity_m_per_s = {0.1, 0.0};
+  s.walls.push_back(left);
+  s.walls.push_back(right);
+  s.walls[0].loaded_length = LoadedLength::opposite_walls;
+  s.gravity_m_per_s2 = Vec2{0.0, -g};
+  State st = make_state(s);
+  EXPECT_REL_NEAR(st.walls[0].loaded_length_m, 1.5, 1e-15);
+  EXPECT_REL_NEAR(st.walls[0].stress_Pa, 3.0 * m * g / 1.5, 1e-12);
+  for (int n = 0; n < 100; ++n) step(s, st);  // the right wall moves away
+  EXPECT_REL_NEAR(st.walls[0].loaded_length_m, 1.5 + 0.1 * st.time_s, 1e-12);
+  s.walls[0].opposite_walls = {"right", "left"};
+  EXPECT_REL_NEAR(make_state(s).walls[0].loaded_length_m, 1.5, 1e-15);
+}
+
+// Scenes that name an impossible loaded length are refused, naming the field.
+TEST(Walls, BadLoadedLengthIsRefused) {
+  Scene s = discs_scene({0.0}, {0.5}, {0.1});
+  s.walls = demla::test::box_walls(1.0, 1.0, 0.1);
+  auto refused = [](const Scene& sc, const std::string& part) {
+    try {
+      validate(sc);
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+      return true;
+    }
+    return false;
+  };
+  Scene a = s;
+  a.walls[2].loaded_length = LoadedLength::given;  // no length
+  EXPECT_TRUE(refused(a, "walls[2] ('top').loaded_length_m"));
+  Scene b = s;
+  b.walls[2].loaded_length = LoadedLength::opposite_walls;
+  b.walls[2].opposite_walls = {"left", "bottom"};  // bottom is parallel to the top
+  EXPECT_TRUE(refused(b, "'bottom' is not perpendicular"));
+  b.walls[2].opposite_walls = {"left", "nowhere"};
+  EXPECT_TRUE(refused(b, "no wall named 'nowhere'"));
+  b.walls[2].opposite_walls = {"left", "left"};
+  EXPECT_TRUE(refused(b, "twice"));
+  b.walls[2].opposite_walls = {"left", "right"};
+  EXPECT_FALSE(refused(b, ""));
+  Scene c = s;  // three walls perpendicular to the top: which two is ambiguous
+  c.walls[2].loaded_length = LoadedLength::opposite_walls;
+  Wall mid;
+  mid.name = "mid";
+  mid.p0_m = {0.5, 0.0};
+  mid.p1_m = {0.5, 0.2};
+  c.walls.push_back(mid);
+  EXPECT_TRUE(refused(c, "walls[2] ('top').loaded_length': \"opposite_walls\" needs exactly two walls"));
+}
+
+// The servo gain uses the loaded length too: with a length the scene names (0.05 m, the
+// segment is 0.2 m), each step still removes exactly alpha of the stress error. (With the
+// segment length in the gain the error would shrink by 1 - alpha * 0.2 / 0.05 and overshoot.)
+TEST(Walls, ServoGainUsesTheLoadedLength) {
+  const double r = 0.01, L = 0.2;
+  Scene s = discs_scene({0.0}, {0.0}, {r}, 1.0e6, 1e-5);
+  s.particles.fixed = {1};
+  Wall top;
+  top.p0_m = {0.5 * L, r - 1e-6};
+  top.p1_m = {-0.5 * L, r - 1e-6};
+  top.motion = WallMotion::servo;
+  top.servo.target_stress_Pa = 5.0e4;
+  top.servo.gain_alpha = 0.5;
+  top.loaded_length = LoadedLength::given;
+  top.loaded_length_m = 0.05;
+  s.walls = {top};
+  State st = make_state(s);
+  double prev = st.walls[0].stress_Pa;
+  for (int k = 0; k < 40; ++k) {
+    step(s, st);
+    const double sig = st.walls[0].stress_Pa;
+    EXPECT_NEAR(5.0e4 - sig, 0.5 * (5.0e4 - prev), 1e-9 * 5.0e4) << "step " << k;
+    prev = sig;
+  }
+  EXPECT_REL_NEAR(st.walls[0].stress_Pa, 5.0e4, 1e-9);
+  EXPECT_REL_NEAR(st.walls[0].normal_force_N, 5.0e4 * 0.05, 1e-9);
 }
 
 TEST(Walls, PrescribedVelocityMovesTheWall) {

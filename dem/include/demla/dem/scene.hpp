@@ -5,7 +5,8 @@
 // Conventions (../../../../../shared/DESIGN.md): SI inside; 2D with unit thickness (1 m) out
 // of plane, so a disc of radius r has mass density * pi r^2 * 1 m, a contact force is in N
 // (per metre of thickness), a stiffness in N/m (per metre of thickness) and a wall stress is
-// force / wall length in Pa. A component the scene leaves out (std::nullopt, false, empty)
+// its normal force over the length of specimen face it loads in Pa (LoadedLength below; not
+// over its segment, which may overhang the specimen). A component the scene leaves out (std::nullopt, false, empty)
 // costs nothing in the time-step loop.
 #include <array>
 #include <cstddef>
@@ -66,7 +67,24 @@ enum class WallMotion : std::uint8_t {
   velocity = 1,  // prescribed constant velocity (Wall::velocity_m_per_s)
   servo = 2,     // PFC servo along its normal: v = G (sigma_measured - sigma_target), moving
                  // away from the particles when the stress is above target,
-                 // G = gain_alpha * length / (k_wall * N_contacts * dt)
+                 // G = gain_alpha * L / (k_wall * max(N_contacts, 1) * dt), L the wall's
+                 // loaded length (LoadedLength), the same length its stress is taken over
+};
+
+// The length of specimen face a wall loads. The stress a wall applies is its normal force
+// over this length, and a servo wall's gain uses the same length. The segment's own length
+// is not used: box walls usually overhang the specimen (a 0.08 m segment on a 0.039 m face
+// would halve the stress).
+enum class LoadedLength : std::uint8_t {
+  touching_discs = 0,  // the default: the extent along the wall of the discs pressing on its
+                       // particle side, from the lowest s - r to the highest s + r over them (s
+                       // where the centre projects along the wall), clipped to the segment;
+                       // while no disc touches it, the segment's length (the servo's approach)
+  opposite_walls = 1,  // the current distance, measured along the wall, between the two walls
+                       // perpendicular to it: the specimen's width or height in a biaxial box,
+                       // as PFC's biaxial procedure and YADE's TriaxialStressController take it
+                       // (walls translate only, so they stay perpendicular)
+  given = 2,           // Wall::loaded_length_m, a fixed length the scene names
 };
 
 struct Servo {
@@ -75,7 +93,10 @@ struct Servo {
   std::optional<double> max_speed_m_per_s;  // cap on |v|; none = uncapped; > 0
 };
 
-// A rigid frictionless line segment with a linear normal spring.
+// A rigid frictionless line segment with a linear normal spring, two faces and rounded ends:
+// a disc whose centre is closer than its radius r to the segment is pushed away from it, back
+// to the side its centre is on, with k (r - distance); so never with more than k r, and never
+// through or out of the wall, however the wall moves past it (dem/src/walls.hpp).
 struct Wall {
   std::string name;  // label for output and messages ("top", "left", ...); may be empty
   Vec2 p0_m;         // first endpoint, m
@@ -86,6 +107,12 @@ struct Wall {
   WallMotion motion = WallMotion::fixed;
   Vec2 velocity_m_per_s;  // used when motion == velocity
   Servo servo;            // used when motion == servo
+  LoadedLength loaded_length = LoadedLength::touching_discs;  // the length its stress is over
+  std::array<std::string, 2> opposite_walls;  // opposite_walls: the names of the two walls (each
+                                              // perpendicular to this one, each name unique);
+                                              // both empty = the only two walls perpendicular
+                                              // to this one (refused unless there are exactly 2)
+  double loaded_length_m = 0.0;  // used when loaded_length == given, m; > 0
 };
 
 // Random generation of the initial discs.
@@ -219,6 +246,11 @@ struct Scene {
 // Checks every field; throws std::invalid_argument naming the field (e.g.
 // "material.k_normal_N_per_m") with the offending value and the allowed range.
 void validate(const Scene& scene);
+
+// The two walls (indices into scene.walls) whose distance is wall w's loaded length under
+// LoadedLength::opposite_walls: the named ones, or the only two perpendicular to it. Throws
+// std::invalid_argument naming "walls[w].loaded_length" when they do not exist.
+std::array<std::size_t, 2> opposite_walls_of(const Scene& scene, std::size_t w);
 
 // Tensile strength t_mu = c_mu / tan_phi_mu (N per m); +infinity when tan_phi_mu == 0.
 double tensile_strength_N(double cohesion_N, double tan_phi_mu);

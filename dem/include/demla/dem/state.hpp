@@ -100,7 +100,10 @@ struct WallState {
   // Read-out of the last force pass (derived).
   Vec2 force_N;                // total force the discs exert on the wall, N per m
   double normal_force_N = 0.0;  // sum of the spring forces (compressive positive), N per m
-  double stress_Pa = 0.0;       // normal_force / length, Pa
+  double stress_Pa = 0.0;       // normal_force / loaded_length, Pa
+  double loaded_length_m = 0.0;  // the length of specimen face it loads (Wall::loaded_length),
+                                 // m; also the servo gain's; not in checkpoints (every force
+                                 // pass sets it before a servo reads it)
   std::uint32_t n_contacts = 0;  // discs touching the wall
   double spring_energy_J = 0.0;  // sum of k delta^2 / 2 over its contacts, J per m
 };
