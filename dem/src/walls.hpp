@@ -9,7 +9,10 @@
 // pushed back to that side; the particle side (WallState::normal) matters only for the
 // read-out's sign and the servo's direction.
 //  - A disc pressed into either face gets exactly k * overlap; the overlap, hence the force,
-//    never exceeds k r (reached only with the centre on the wall).
+//    never exceeds k r (reached only with the centre on the wall). A disc can cross a wall
+//    only by being crushed through it, past an overlap of r = half its diameter; the overlap
+//    guard (guards.max_overlap_over_diameter, checked on walls too) catches that only when
+//    it is set below 0.5.
 //  - The spring energy k max(0, r - d)^2 / 2 is continuous in the disc and wall positions, so
 //    a wall moving past a disc, withdrawn from the specimen or slid along its line past
 //    debris, only does the work F . v of a spring it compresses gradually: no disc is ever
