@@ -238,12 +238,11 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
     if constexpr (kRot) tq = ptq[p] * r[p];
     if constexpr (kWalls) {
       for (; cur < nw && wp[cur] == p; ++cur) {
-        double dx = 0.0, dy = 0.0;
-        const double gap = detail::wall_gap(geom[ww[cur]], px[p], py[p], r[p], dx, dy);
-        hits[cur] = {gap, dx, dy};  // for the read-out
-        const double f = gap < 0.0 ? -wall_k[ww[cur]] * gap : 0.0;
-        fx += f * dx;
-        fy += f * dy;
+        const detail::WallHit h = detail::wall_hit(geom[ww[cur]], px[p], py[p], r[p]);
+        hits[cur] = h;  // for the read-out
+        const double f = h.gap_m < 0.0 ? -wall_k[ww[cur]] * h.gap_m : 0.0;
+        fx += f * h.dx;
+        fy += f * h.dy;
       }
     }
     finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, fx, fy, tq, vx, vy, pfx, pfy, im, r, w, ptq);
@@ -540,7 +539,7 @@ BreakCounts forces_and_kick(const Scene& scene, State& s, double shear_dt) {
   with_flags([&]<bool kRot, bool kWalls, bool kGravity, bool kDamping>() { fn = &finish_block<kRot, kWalls, kGravity, kDamping, kKick>; },
              scene.free_rotation, walls, scene.gravity_m_per_s2.has_value(), scene.damping.has_value());
   const BreakCounts br = dispatch_contact_forces<true>(scene, s, shear_dt, fn, &ctx);
-  if (walls) detail::wall_readout(s, hits);
+  if (walls) detail::wall_readout(scene, s, hits);
   return br;
 }
 
@@ -646,7 +645,7 @@ void rebuild_derived(const Scene& scene, State& s) {
   s.contacts.fx_N.assign(nc, 0.0);
   s.contacts.fy_N.assign(nc, 0.0);
   dispatch_contact_forces<false>(scene, s, 0.0);  // pure evaluation: fs, bonds, disc forces unchanged
-  detail::wall_readout(s);
+  detail::wall_readout(scene, s);
 }
 
 State make_state(const Scene& scene) {
