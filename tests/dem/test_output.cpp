@@ -3,6 +3,8 @@
 // requested fields, series rows, scene attributes, XDMF well-formedness and consistency with
 // the HDF5 file, atomic files, and the command line refusing bad scenes without writing.
 #include <gtest/gtest.h>
+
+#include "demla/compare/process.hpp"
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -313,11 +315,22 @@ fs::path run_with_output(const fs::path& dir, const Scene& scene, const std::str
   return out.path();
 }
 
-int run_demla(const std::string& args, const fs::path& log) {
-  const fs::path exe = fs::path(DEMLA_BINARY_DIR) / "compare" / "demla";
-  const std::string cmd = "'" + exe.string() + "' " + args + " > '" + log.string() + "' 2>&1";
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+// Runs `demla ARGS...` without a shell (arguments verbatim: paths need no quoting), stdout
+// and stderr both into `log`, or apart into out_file / err_file when given.
+using Args = std::vector<std::string>;
+int run_demla(const Args& args, const fs::path& log, const fs::path& out_file = {}, const fs::path& err_file = {}) {
+  Args argv{(fs::path(DEMLA_BINARY_DIR) / "compare" / "demla").string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  demla::compare::ProcessOptions po;
+  po.output_log = log;
+  po.stdout_file = out_file;
+  po.stderr_file = err_file;
+  const demla::compare::ProcessResult r = demla::compare::run_program(argv, po);
+  return r.started && r.signal == 0 ? r.exit_code : -1;
+}
+Args operator+(Args a, const Args& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
 }
 
 }  // namespace
@@ -617,13 +630,13 @@ TEST(OutputCli, RestartInFreshProcessesIsBitIdentical) {
   const fs::path dir = scratch_dir("cli_restart");
   const fs::path scene_file = dir / "bed.toml";
   std::ofstream(scene_file) << kBed;
-  const std::string sf = "'" + scene_file.string() + "'";
-  ASSERT_EQ(run_demla("dem run " + sf + " --steps 2400 --out '" + (dir / "straight").string() + "'", dir / "a.log"), 0)
+  const std::string sf = scene_file.string();
+  ASSERT_EQ(run_demla({"dem", "run", sf, "--steps", "2400", "--out", (dir / "straight").string()}, dir / "a.log"), 0)
       << read_text(dir / "a.log");
-  ASSERT_EQ(run_demla("dem run " + sf + " --steps 1000 --out '" + (dir / "first").string() + "'", dir / "b.log"), 0)
+  ASSERT_EQ(run_demla({"dem", "run", sf, "--steps", "1000", "--out", (dir / "first").string()}, dir / "b.log"), 0)
       << read_text(dir / "b.log");
-  ASSERT_EQ(run_demla("dem run " + sf + " --steps 1400 --restart '" + (dir / "first" / "bed.h5").string() + "' --out '" +
-                          (dir / "second").string() + "'",
+  ASSERT_EQ(run_demla({"dem", "run", sf, "--steps", "1400", "--restart", (dir / "first" / "bed.h5").string(), "--out",
+                       (dir / "second").string()},
                       dir / "c.log"),
             0)
       << read_text(dir / "c.log");
@@ -668,7 +681,7 @@ TEST(OutputCli, TroubleStopNamesACheckpointThatIsInTheFile) {
     const fs::path dir = scratch_dir("cli_trouble_" + std::to_string(every));
     const fs::path scene_file = dir / "flyer.toml";
     std::ofstream(scene_file) << flyer_scene(every);
-    const int rc = run_demla("dem run '" + scene_file.string() + "' --out '" + (dir / "out").string() + "'", dir / "log");
+    const int rc = run_demla({"dem", "run", scene_file.string(), "--out", (dir / "out").string()}, dir / "log");
     const std::string log = read_text(dir / "log");
     ASSERT_EQ(rc, 1) << log;
     EXPECT_NE(log.find("left_domain"), std::string::npos) << log;
@@ -697,14 +710,14 @@ TEST(OutputCli, RestartKeepsItsSourceAndContinuesBitIdentically) {
   const fs::path dir = scratch_dir("cli_restart_source");
   const fs::path scene_file = dir / "bed.toml";
   std::ofstream(scene_file) << kBed;
-  const std::string sf = "'" + scene_file.string() + "'";
+  const std::string sf = scene_file.string();
   const fs::path out = dir / "out";
   const fs::path source = out / "bed.h5";
-  ASSERT_EQ(run_demla("dem run " + sf + " --out '" + out.string() + "'", dir / "a.log"), 0) << read_text(dir / "a.log");
+  ASSERT_EQ(run_demla({"dem", "run", sf, "--out", out.string()}, dir / "a.log"), 0) << read_text(dir / "a.log");
   const std::vector<std::uint64_t> before{0, 1000, 2000, 3000};
   ASSERT_EQ(list_checkpoints(source), before);
   const std::string source_bytes = read_text(source);
-  const std::string restart = "dem run " + sf + " --steps 2000 --restart '" + source.string() + "' --out '" + out.string() + "'";
+  const Args restart{"dem", "run", sf, "--steps", "2000", "--restart", source.string(), "--out", out.string()};
   ASSERT_EQ(run_demla(restart, dir / "b.log"), 0) << read_text(dir / "b.log");
   // The source is untouched, byte for byte; the restart went to a new file.
   EXPECT_EQ(list_checkpoints(source), before);
@@ -724,7 +737,7 @@ TEST(OutputCli, RestartKeepsItsSourceAndContinuesBitIdentically) {
   EXPECT_TRUE(read_text(source) == source_bytes);
   EXPECT_TRUE(read_text(first) == first_bytes);
   // The history continues bit-identically: a straight 5000-step run ends in the same state.
-  ASSERT_EQ(run_demla("dem run " + sf + " --steps 5000 --out '" + (dir / "straight").string() + "'", dir / "d.log"), 0)
+  ASSERT_EQ(run_demla({"dem", "run", sf, "--steps", "5000", "--out", (dir / "straight").string()}, dir / "d.log"), 0)
       << read_text(dir / "d.log");
   Scene s1, s2;
   const State a = load_checkpoint(dir / "straight" / "bed.h5", s1);
@@ -738,12 +751,12 @@ TEST(OutputCli, ARunNeverOverwritesAnEarlierRunsFileUnlessForced) {
   const fs::path dir = scratch_dir("cli_no_overwrite");
   const fs::path scene_file = dir / "bed.toml";
   std::ofstream(scene_file) << kBed;
-  const std::string run = "dem run '" + scene_file.string() + "' --out '" + (dir / "out").string() + "'";
+  const Args run{"dem", "run", scene_file.string(), "--out", (dir / "out").string()};
   const fs::path file = dir / "out" / "bed.h5";
-  ASSERT_EQ(run_demla(run + " --steps 200", dir / "a.log"), 0) << read_text(dir / "a.log");
+  ASSERT_EQ(run_demla(run + Args{"--steps", "200"}, dir / "a.log"), 0) << read_text(dir / "a.log");
   const std::string bytes = read_text(file);
   // Again into the same folder: refused in one line naming the file and --force; untouched.
-  EXPECT_NE(run_demla(run + " --steps 100", dir / "b.log"), 0);
+  EXPECT_NE(run_demla(run + Args{"--steps", "100"}, dir / "b.log"), 0);
   const std::string log = read_text(dir / "b.log");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
   EXPECT_NE(log.find(file.string()), std::string::npos) << log;
@@ -752,12 +765,12 @@ TEST(OutputCli, ARunNeverOverwritesAnEarlierRunsFileUnlessForced) {
   // A killed run's partial file (.h5.tmp, holding its checkpoints so far) is kept too.
   fs::remove(file);
   std::ofstream(dir / "out" / "bed.h5.tmp") << "partial";
-  EXPECT_NE(run_demla(run + " --steps 100", dir / "c.log"), 0);
+  EXPECT_NE(run_demla(run + Args{"--steps", "100"}, dir / "c.log"), 0);
   EXPECT_NE(read_text(dir / "c.log").find("bed.h5.tmp"), std::string::npos) << read_text(dir / "c.log");
   EXPECT_EQ(read_text(dir / "out" / "bed.h5.tmp"), "partial");
   EXPECT_FALSE(fs::exists(file));
   // Asked with --force: overwritten.
-  ASSERT_EQ(run_demla(run + " --steps 100 --force", dir / "d.log"), 0) << read_text(dir / "d.log");
+  ASSERT_EQ(run_demla(run + Args{"--steps", "100", "--force"}, dir / "d.log"), 0) << read_text(dir / "d.log");
   EXPECT_EQ(h5::File::open(file).attr_uint("final_step"), 100u);
   EXPECT_FALSE(fs::exists(dir / "out" / "bed.h5.tmp"));
 }
@@ -769,8 +782,8 @@ TEST(OutputCli, ARunStartsWithABannerAndWarnsAboutBondsThatDidNotForm) {
   const fs::path scene_file = dir / "loose.toml";
   std::ofstream(scene_file) << std::regex_replace(std::string(kBed), std::regex("\\[neighbour\\]"),
                                                   "[bonds]\nmodel = \"DF\"\ncohesion_kN = 1.0\nbond_initial_contacts = true\n[neighbour]");
-  const std::string base = "dem run '" + scene_file.string() + "' --steps 10 --out '" + (dir / "out").string() + "'";
-  ASSERT_EQ(run_demla(base + " > '" + (dir / "stdout").string() + "' 2> '" + (dir / "stderr").string() + "' #", dir / "log"), 0)
+  const Args base{"dem", "run", scene_file.string(), "--steps", "10", "--out", (dir / "out").string()};
+  ASSERT_EQ(run_demla(base, dir / "log", dir / "stdout", dir / "stderr"), 0)
       << read_text(dir / "stderr");
   const std::string out = read_text(dir / "stdout");
   const std::string err = read_text(dir / "stderr");
@@ -796,7 +809,7 @@ radius_m = [0.01, 0.01]
 [stop]
 end_step = 10
 )";
-  ASSERT_EQ(run_demla("dem run '" + pair_file.string() + "' --out '" + (dir / "pair").string() + "'", dir / "pair.log"), 0);
+  ASSERT_EQ(run_demla({"dem", "run", pair_file.string(), "--out", (dir / "pair").string()}, dir / "pair.log"), 0);
   const std::string log = read_text(dir / "pair.log");
   EXPECT_NE(log.find("2 discs | 1 contacts, 0 on walls | 1 bonds formed"), std::string::npos) << log;
   EXPECT_EQ(log.find("warning"), std::string::npos) << log;
@@ -807,7 +820,7 @@ TEST(OutputCli, BadSceneIsOneLineNonZeroAndWritesNothing) {
   const fs::path scene_file = dir / "bad.toml";
   std::ofstream(scene_file) << std::regex_replace(std::string(kBed), std::regex("r_min_mm = 1.5"), "r_min_mm = -1.5");
   const fs::path out = dir / "out";
-  const int rc = run_demla("dem run '" + scene_file.string() + "' --out '" + out.string() + "'", dir / "log");
+  const int rc = run_demla({"dem", "run", scene_file.string(), "--out", out.string()}, dir / "log");
   EXPECT_NE(rc, 0);
   const std::string log = read_text(dir / "log");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
@@ -817,6 +830,6 @@ TEST(OutputCli, BadSceneIsOneLineNonZeroAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out)) << "nothing may be written for a refused scene";
 
   // A missing scene file is a parse error naming the argument (CLI11's non-zero exit code).
-  EXPECT_NE(run_demla("dem run '" + (dir / "absent.toml").string() + "'", dir / "log2"), 0);
+  EXPECT_NE(run_demla({"dem", "run", (dir / "absent.toml").string()}, dir / "log2"), 0);
   EXPECT_NE(read_text(dir / "log2").find("absent.toml"), std::string::npos);
 }
