@@ -53,6 +53,7 @@ std::string_view to_string(StopReason r) {
   switch (r) {
     case StopReason::completed: return "completed";
     case StopReason::no_admissible_mechanism: return "no_admissible_mechanism";
+    case StopReason::search_gave_up: return "search_gave_up";
     case StopReason::block_too_small: return "block_too_small";
     case StopReason::cohesion_too_small: return "cohesion_too_small";
     case StopReason::optimizer_failure: return "optimizer_failure";

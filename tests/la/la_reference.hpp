@@ -260,3 +260,73 @@ inline double worst_excursion_outside(const la::Profile& p, const la::Mechanism&
 }
 
 }  // namespace demla::test
+
+namespace demla::test {
+
+// Brute-force search over phi = 0 circles on a straight slope of height 1 and face angle
+// beta (toe at the origin, front ground y = 0, top y = 1), independent of the library: the
+// lower exit on the front ground at x = -D (0 <= D <= max_front), the upper exit on the top
+// at x = U, the centre at height yc >= 1 on the chord's bisector (so the arc between the
+// exits is the lower branch y = yc - sqrt(R^2 - (x - xc)^2)). The block {arc < y < ground}
+// is integrated in x (30-point Gauss per smooth piece); the arc must stay below the ground
+// (checked on 400 points). c/(gamma H) = first moment about the centre / (R^2 span).
+struct CircleBrute {
+  double c_over_gammaH = -1.0;
+  double front_D = 0.0, upper_U = 0.0, centre_y = 0.0;
+};
+
+inline double circle_value(double beta_rad, double D, double U, double yc) {
+  const double cotb = beta_rad >= 0.5 * std::numbers::pi - 1e-12 ? 0.0 : 1.0 / std::tan(beta_rad);
+  if (!(U > cotb) || D < 0.0 || yc < 1.0) return -1.0;
+  const auto ground = [&](double x) { return x <= 0.0 ? 0.0 : x >= cotb ? 1.0 : x * std::tan(beta_rad); };
+  const double xc = (U * U - D * D + 1.0 - 2.0 * yc) / (2.0 * (U + D));
+  const double r = std::hypot(xc + D, yc);
+  const auto arc = [&](double x) { return yc - std::sqrt(std::max(r * r - (x - xc) * (x - xc), 0.0)); };
+  for (int i = 1; i < 400; ++i) {
+    const double x = -D + (U + D) * i / 400.0;
+    if (ground(x) - arc(x) < -1e-12) return -1.0;
+  }
+  using G30 = boost::math::quadrature::gauss<double, 30>;
+  const auto f = [&](double x) { return (x - xc) * (ground(x) - arc(x)); };
+  const double knots[4] = {-D, 0.0, cotb, U};
+  double work = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    if (knots[i + 1] > knots[i]) work += G30::integrate(f, knots[i], knots[i + 1]);
+  }
+  const double span = std::atan2(1.0 - yc, U - xc) - std::atan2(-yc, -D - xc);
+  if (!(span > 0.0) || !(work > 0.0)) return -1.0;
+  return work / (r * r * span);
+}
+
+inline CircleBrute circle_brute_force(double beta_rad, double max_front) {
+  const double cotb = beta_rad >= 0.5 * std::numbers::pi - 1e-12 ? 0.0 : 1.0 / std::tan(beta_rad);
+  CircleBrute best;
+  auto consider = [&](double D, double U, double yc) {
+    const double v = circle_value(beta_rad, D, U, yc);
+    if (v > best.c_over_gammaH) best = {v, D, U, yc};
+  };
+  // Log-spaced grid (D = 0 included), then six zooms of a 21^3 grid around the best point.
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 40; ++j)
+      for (int k = 0; k <= 40; ++k)
+        consider(i == 0 ? 0.0 : max_front * std::pow(1e-3, 1.0 - i / 40.0), cotb + 20.0 * std::pow(1e-3, 1.0 - j / 40.0),
+                 1.0 + 30.0 * std::pow(1e-3, 1.0 - k / 40.0));
+  for (int level = 0; level < 6; ++level) {
+    const double s = 0.1 * std::pow(0.3, level);
+    const CircleBrute b = best;
+    for (int i = -10; i <= 10; ++i)
+      for (int j = -10; j <= 10; ++j)
+        for (int k = -10; k <= 10; ++k) {
+          const double D = b.front_D == 0.0 ? (i <= 0 ? 0.0 : 1e-3 * std::exp(s * i)) : std::min(max_front, b.front_D * std::exp(s * i));
+          consider(D, cotb + (b.upper_U - cotb) * std::exp(s * j), 1.0 + (b.centre_y - 1.0) * std::exp(s * k));
+        }
+  }
+  return best;
+}
+
+// Culmann's plane wedge through the toe of a straight slope: gamma H / c.
+inline double culmann_gammaH_over_c(double phi_rad, double beta_rad) {
+  return 4.0 * std::sin(beta_rad) * std::cos(phi_rad) / (1.0 - std::cos(beta_rad - phi_rad));
+}
+
+}  // namespace demla::test

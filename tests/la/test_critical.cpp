@@ -189,6 +189,69 @@ TEST(Critical, CohesiveGentleSlopeGoesDeepToTheSearchBound) {
   EXPECT_LT(1.0 / r.c_over_gammaH, 6.0);
 }
 
+TEST(Critical, ZeroFrictionSlope45FindsTheDeepCircleOfABruteForceSearch) {
+  // phi = 0, beta = 45: a circle passing under the toe needs more cohesion than the toe
+  // circle (gamma H / c = 5.870); the deeper, the more (Taylor's unbounded-depth limit 5.52).
+  // Against an independent brute-force search over circles whose front exit lies within the
+  // library's box (max_front_offset_over_H): the same optimum, on that bound.
+  const SearchOptions o;
+  const CriticalResult r = find_critical_mechanism(slope(45.0), 0.0, 1.0, o);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.pass, "below_toe");
+  EXPECT_TRUE(r.at_search_bound);
+  const test::CircleBrute b = test::circle_brute_force(45.0 * deg, o.max_front_offset_over_H);
+  ASSERT_GT(b.c_over_gammaH, 0.0);
+  EXPECT_REL_NEAR(r.c_over_gammaH, b.c_over_gammaH, 2e-4);
+  EXPECT_GE(r.c_over_gammaH, b.c_over_gammaH * (1.0 - 1e-6));
+  EXPECT_LT(1.0 / r.c_over_gammaH, 5.546);  // the review's deep circle is inside the box
+  EXPECT_GT(1.0 / r.c_over_gammaH, 5.50);   // Taylor's limit (5.52), with chart-reading slack
+  // The block, independently.
+  const test::PolarBlock pb = test::polar_block(slope(45.0), r.mechanism);
+  EXPECT_REL_NEAR(r.mechanism.first_moment_m3, pb.first_moment_m3, 1e-8);
+  EXPECT_EQ(test::worst_excursion_outside(slope(45.0), r.mechanism, 4000, 1e-9), 0.0);
+  // Where the toe circle governs (beta = 60), the brute force and the library agree on it.
+  const CriticalResult r60 = find_critical_mechanism(slope(60.0), 0.0, 1.0, o);
+  const test::CircleBrute b60 = test::circle_brute_force(60.0 * deg, o.max_front_offset_over_H);
+  EXPECT_EQ(r60.pass, "toe");
+  EXPECT_REL_NEAR(r60.c_over_gammaH, b60.c_over_gammaH, 1e-5);
+}
+
+TEST(Critical, FrictionNearTheFaceAngleFindsAtLeastCulmannsWedge) {
+  // phi -> beta: the critical block is a sliver along the face, and Culmann's plane wedge
+  // (the zero-span limit of the spirals) is admissible: the search must find at least it.
+  for (auto [phi, beta] : {std::pair{89.9, 90.0}, std::pair{44.99, 45.0}, std::pair{59.99, 60.0},
+                           std::pair{89.0, 90.0}, std::pair{33.9, 34.0}}) {
+    SCOPED_TRACE("phi " + std::to_string(phi) + " beta " + std::to_string(beta));
+    const Profile p = slope(beta);
+    const CriticalResult r = find_critical_mechanism(p, std::tan(phi * deg), 1.0, SearchOptions{});
+    ASSERT_TRUE(r.found);
+    const double culmann = 1.0 / test::culmann_gammaH_over_c(phi * deg, beta * deg);
+    EXPECT_GE(r.c_over_gammaH, culmann * (1.0 - 1e-6));
+    EXPECT_LT(r.c_over_gammaH, culmann * 1.1);
+    const test::PolarBlock pb = test::polar_block(p, r.mechanism);
+    EXPECT_REL_NEAR(r.mechanism.first_moment_m3 / r.mechanism.dissipation_m2,
+                    pb.first_moment_m3 / pb.dissipation_m2, 1e-6);
+    EXPECT_EQ(test::worst_excursion_outside(p, r.mechanism, 4000, 1e-12), 0.0);
+  }
+}
+
+TEST(Critical, ResultsAreInvariantUnderExtremeHeights) {
+  // The search works in units of the reference height: H = 1e160 (moments ~ H^3 overflow in
+  // metres) and 1e-160 (they underflow) give the H = 1 answers.
+  const double a = std::tan(34.0 * deg);
+  const auto unit = find_critical_mechanism(Profile::straight_slope(1.0, 90.0 * deg, 5.0, 10.0), a, 1.0, SearchOptions{});
+  ASSERT_TRUE(unit.found);
+  for (double h : {1e160, 1e-160, 40.0}) {
+    SCOPED_TRACE(h);
+    const auto r = find_critical_mechanism(Profile::straight_slope(h, 90.0 * deg, 5.0 * h, 10.0 * h), a, h, SearchOptions{});
+    ASSERT_TRUE(r.found);
+    EXPECT_REL_NEAR(r.c_over_gammaH, unit.c_over_gammaH, 1e-9);
+    EXPECT_REL_NEAR(r.mechanism.upper_exit.point_m.x() / h, unit.mechanism.upper_exit.point_m.x(), 1e-6);
+    EXPECT_REL_NEAR(r.block_area_over_H2, unit.block_area_over_H2, 1e-6);
+    EXPECT_REL_NEAR(r.mechanism.c_over_gamma_m / h, unit.c_over_gammaH, 1e-9);
+  }
+}
+
 TEST(Critical, ReportsTheSearch) {
   const CriticalResult r = find_critical_mechanism(slope(90.0), std::tan(34.0 * deg), 1.0, SearchOptions{});
   EXPECT_TRUE(r.toe.searched);

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "demla/la/sequence.hpp"
 #include "demla_test/tolerance.hpp"
@@ -197,6 +198,127 @@ TEST(Sequence, TinyBlocksLateInTheSequenceStopCleanly) {
   EXPECT_EQ(rc.stop, StopReason::cohesion_too_small) << rc.stop_message;
   check_sequence(rc);
   for (const FailureRecord& f : rc.failures) EXPECT_GE(f.critical_c_over_gammaH, 0.01);
+}
+
+TEST(Sequence, LowerExitsNeverBelowTheToe) {
+  // DESIGN.md: each later mechanism leaves from the current profile "the toe or higher". At
+  // low phi a failure spiral dips below the toe level and leaves a pit: no later lower exit
+  // may lie in it (seen before: y/H = -0.08 ... -1.75 at phi = 0, -0.11 at phi = 5).
+  for (auto [phi, beta, n] : {std::tuple{0.0, 90.0, 6}, std::tuple{5.0, 60.0, 4}, std::tuple{0.0, 60.0, 4}}) {
+    SequenceScene s;
+    s.phi_deg = phi;
+    s.beta_deg = beta;
+    s.height_m = 1.0;
+    s.failures = n;
+    const SequenceResult r = run_failure_sequence(s);
+    SCOPED_TRACE("phi " + std::to_string(phi) + " beta " + std::to_string(beta) + ": " + r.stop_message);
+    ASSERT_EQ(r.failures.size(), static_cast<std::size_t>(n));
+    check_sequence(r);
+    for (const FailureRecord& f : r.failures) {
+      EXPECT_GE(f.mechanism.lower_exit.point_m.y(), -1e-9) << "failure " << f.index;
+    }
+  }
+}
+
+TEST(Sequence, BelowToeMechanismsAreSearchedAfterTheFirstFailure) {
+  // phi = 0, beta = 60: the toe circle governs failure 1; on the profile it leaves, a
+  // mechanism passing under the toe needs c/(gamma H) = 0.1805 (the review's brute force),
+  // more than any mechanism from the face (0.1704).
+  SequenceScene s;
+  s.phi_deg = 0.0;
+  s.beta_deg = 60.0;
+  s.height_m = 1.0;
+  s.failures = 2;
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_EQ(r.failures.size(), 2u) << r.stop_message;
+  check_sequence(r);
+  EXPECT_EQ(r.failures[1].search.pass, "below_toe");
+  EXPECT_GE(r.failures[1].critical_c_over_gammaH, 0.1805);
+  const test::PolarBlock pb = test::polar_block(r.profiles[1], r.failures[1].mechanism);
+  EXPECT_REL_NEAR(r.failures[1].mechanism.first_moment_m3, pb.first_moment_m3, 1e-8);
+}
+
+TEST(Sequence, FrictionAtTheFaceAngleGivesCulmannsWedge) {
+  // phi = beta - 0.1 and - 0.01 deg: the first failure is at least Culmann's plane wedge,
+  // never "no admissible mechanism".
+  for (auto [phi, beta] : {std::pair{89.9, 90.0}, std::pair{44.99, 45.0}, std::pair{59.99, 60.0}}) {
+    SequenceScene s;
+    s.phi_deg = phi;
+    s.beta_deg = beta;
+    s.failures = 2;
+    const SequenceResult r = run_failure_sequence(s);
+    SCOPED_TRACE("phi " + std::to_string(phi) + " beta " + std::to_string(beta) + ": " + r.stop_message);
+    ASSERT_GE(r.failures.size(), 1u);
+    check_sequence(r);
+    const double culmann = test::culmann_gammaH_over_c(phi * deg, beta * deg);
+    EXPECT_LE(r.failures[0].gammaH_over_c, culmann * (1.0 + 1e-6));
+  }
+}
+
+TEST(Sequence, LongSequencesDoNotStopFalsely) {
+  // phi = 10, beta = 50: the blocks shrink towards the crest; a stop at failure 110 with "no
+  // admissible mechanism" was false (a wider search goes on: failure 113 at 4.4e-4).
+  SequenceScene s;
+  s.phi_deg = 10.0;
+  s.beta_deg = 50.0;
+  s.height_m = 1.0;
+  s.failures = 113;
+  const SequenceResult r = run_failure_sequence(s);
+  EXPECT_EQ(r.failures.size(), 113u) << r.stop_message;
+  EXPECT_EQ(r.stop, StopReason::completed) << r.stop_message;
+  EXPECT_FALSE(r.computed_nothing());
+  check_sequence(r);
+}
+
+TEST(Sequence, ExtremeHeightsGiveTheSameDimensionlessSequence) {
+  // Lengths enter only through H: the sequence is computed in units of H, so H = 1e160 (the
+  // moments would overflow as H^3 in metres) and 1e-160 give the H = 1 results.
+  SequenceScene a;
+  a.height_m = 1.0;
+  a.unit_weight_N_per_m3 = 1.0;
+  a.failures = 3;
+  const SequenceResult ra = run_failure_sequence(a);
+  ASSERT_EQ(ra.failures.size(), 3u);
+  for (double h : {1e160, 1e-160}) {
+    SequenceScene b = a;
+    b.height_m = h;
+    const SequenceResult rb = run_failure_sequence(b);
+    SCOPED_TRACE(std::to_string(h) + ": " + rb.stop_message);
+    ASSERT_EQ(rb.failures.size(), 3u);
+    EXPECT_EQ(rb.stop, StopReason::completed);
+    for (std::size_t k = 0; k < 3; ++k) {
+      EXPECT_REL_NEAR(rb.failures[k].c_over_gammaH, ra.failures[k].c_over_gammaH, 1e-12);
+      EXPECT_REL_NEAR(rb.failures[k].L_over_H, ra.failures[k].L_over_H, 1e-12);
+      EXPECT_REL_NEAR(rb.failures[k].block_area_over_H2, ra.failures[k].block_area_over_H2, 1e-12);
+      EXPECT_REL_NEAR(rb.failures[k].cohesion_Pa, ra.failures[k].c_over_gammaH * h, 1e-12);
+      EXPECT_REL_NEAR(rb.failures[k].mechanism.spiral.r0_m / h, ra.failures[k].mechanism.spiral.r0_m, 1e-12);
+    }
+  }
+}
+
+TEST(Sequence, StopReasonsSayWhetherTheSearchGaveUp) {
+  // A stop never claims that no mechanism exists: the search can only give up. The result
+  // says whether anything was computed.
+  EXPECT_EQ(to_string(StopReason::search_gave_up), "search_gave_up");
+  SequenceScene s;
+  s.failures = 1;
+  const SequenceResult r = run_failure_sequence(s);
+  EXPECT_FALSE(r.computed_nothing());
+  EXPECT_FALSE(r.gave_up());
+  // A budget of one evaluation per pass, no local polish, no widening: the box centre of a
+  // vertical cliff at phi = 0 is not admissible, so the search gives up at failure 1.
+  s.search.optimizer.global_algorithm = "none";
+  s.search.optimizer.local_algorithm = "none";
+  s.search.max_widenings = 0;
+  s.search.min_span_rad = 1.0;
+  s.search.max_span_rad = 3.0;
+  s.search.below_toe = BelowToe::never;
+  s.phi_deg = 0.0;
+  const SequenceResult g = run_failure_sequence(s);
+  EXPECT_TRUE(g.computed_nothing()) << g.stop_message;
+  EXPECT_TRUE(g.gave_up());
+  EXPECT_EQ(g.stop, StopReason::search_gave_up);
+  EXPECT_NE(g.stop_message.find("gave up"), std::string::npos) << g.stop_message;
 }
 
 TEST(Sequence, SceneValidationNamesTheFieldAndRange) {

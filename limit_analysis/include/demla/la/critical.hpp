@@ -41,6 +41,7 @@ struct SearchOptions {
   double min_span_rad = 1e-3;              // spiral turn angle range, 0 < min < max < pi
   double max_span_rad = 2.0;
   BelowToe below_toe = BelowToe::straight_only;
+  int max_widenings = 3;
 
   void validate() const;  // throws std::invalid_argument naming the field and range
 };
@@ -62,6 +63,7 @@ struct CriticalResult {
   bool found = false;
   Mechanism mechanism;             // the governing mechanism
   double c_over_gammaH = 0.0;      // its critical c / (gamma H)
+  double block_area_over_H2 = 0.0;
   std::string pass;                // which pass found it
   bool at_search_bound = false;    // the governing optimum is on an outer search bound
   PassResult toe;

@@ -32,6 +32,7 @@ struct SequenceScene {
 enum class StopReason {
   completed,                // the requested number of failures
   no_admissible_mechanism,  // the search found no admissible mechanism
+  search_gave_up,
   block_too_small,          // the next block is below min_block_area_over_H2
   cohesion_too_small,       // the next critical c / (gamma H) is below min_c_over_gammaH
   optimizer_failure,        // the optimiser reported an error
@@ -62,6 +63,8 @@ struct SequenceResult {
   std::string stop_message;       // one line: what stopped the run
   double wall_time_s = 0.0;
   int evaluations = 0;
+  bool computed_nothing() const { return failures.empty(); }
+  bool gave_up() const { return stop == StopReason::search_gave_up; }
 };
 
 // Validates the scene, then runs failures until the requested count or a clean stop. Never
