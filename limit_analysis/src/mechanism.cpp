@@ -91,19 +91,21 @@ MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower,
     out.status = Admissibility::not_from_soil_at_exit;
     return out;
   }
-  // Block integrals in the frame of the centre: the profile from the lower exit to the upper
-  // one, then the spiral back down; that loop runs clockwise, so the block is its negative.
-  const Vec2& o = m.spiral.centre_m;
+  // Block integrals: the profile from the lower exit to the upper one, then the spiral back
+  // down; that loop runs clockwise, so the block is its negative. They are taken about the
+  // lower exit, where every term is of the block's size (about the centre, which recedes as
+  // 1 / span, thin blocks lost ~eps / span^2), and moved to the centre's vertical after.
+  const Vec2& o = lower.point_m;
   detail::AreaMoments loop;
   loop += detail::piece_contribution(pieces[lower.piece], lower.param, pieces[lower.piece].end_param(), o);
   for (std::size_t i = lower.piece + 1; i < top; ++i) {
     loop += detail::piece_contribution(pieces[i], pieces[i].start_param(), pieces[i].end_param(), o);
   }
   loop += detail::segment_contribution(pieces[top].start_m, m.upper_exit.point_m, o);
-  loop += detail::arc_contribution(m.spiral, m.theta0_rad, m.thetah_rad, o);
+  loop += detail::arc_contribution(m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit.point_m, lower.point_m, o);
   const detail::AreaMoments block = -loop;
   m.area_m2 = block.area_m2;
-  m.first_moment_m3 = block.sx_m3;
+  m.first_moment_m3 = block.sx_m3 + (o.x() - m.spiral.centre_m.x()) * block.area_m2;
   m.dissipation_m2 = m.spiral.r2_integral_m2(m.theta0_rad, m.thetah_rad);
   if (!std::isfinite(m.area_m2) || !std::isfinite(m.first_moment_m3) || !std::isfinite(m.dissipation_m2) ||
       !(m.dissipation_m2 > 0.0)) {

@@ -27,9 +27,14 @@ struct AreaMoments {
 // Straight piece from a to b (the polygon formulas).
 AreaMoments segment_contribution(const Vec2& a_m, const Vec2& b_m, const Vec2& origin_m);
 
-// Spiral arc from theta_a to theta_b (either order).
+// Spiral arc from theta_a to theta_b (either order): the sliver between the arc and its
+// chord (taken about the arc's start; a power series in the span for short arcs, whose
+// closed form would cancel to O(span^3)) plus the chord. The second form takes the arc's end
+// points as given (exact exits or snapped profile vertices) for the chord.
 AreaMoments arc_contribution(const LogSpiral& spiral, double theta_a_rad, double theta_b_rad,
                              const Vec2& origin_m);
+AreaMoments arc_contribution(const LogSpiral& spiral, double theta_a_rad, double theta_b_rad, const Vec2& pa_m,
+                             const Vec2& pb_m, const Vec2& origin_m);
 
 // Part of a profile piece, from param_from to param_to (segment t or arc theta).
 AreaMoments piece_contribution(const Piece& piece, double param_from, double param_to, const Vec2& origin_m);

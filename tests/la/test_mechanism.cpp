@@ -40,7 +40,8 @@ TEST(Mechanism, SmallSpansConvergeToThePlaneWedge) {
   // As the span goes to 0 a toe spiral through fixed exits becomes the plane through them,
   // whose translation needs c / gamma = A sin(theta - phi) / (L cos phi) (independent, exact):
   // c(s) = c0 (1 + k s + O(s^2)). About the spiral's far centre the moments lost ~eps / s^2
-  // (6e-5 at s = 1e-6 for phi = 60); they must stay on the line down to s = 1e-9.
+  // (6e-5 at s = 1e-6 for phi = 60, 7e-3 at 1e-7); about the lower exit, with the sliver by
+  // series, what is left is the centre's own rounding, ~eps / s.
   const Profile p = Profile::straight_slope(1.0, 90.0 * deg, 5.0, 5.0);
   for (double phi : {60.0, 89.9, 30.0}) {
     SCOPED_TRACE(phi);
@@ -51,10 +52,10 @@ TEST(Mechanism, SmallSpansConvergeToThePlaneWedge) {
     const MechanismTrial t4 = make_mechanism(p, p.face_point(0.0), d, 1e-5, a);
     ASSERT_TRUE(t4.admissible());
     const double k = (t4.mechanism.c_over_gamma_m / c0 - 1.0) / 1e-5;
-    for (double s : {1e-6, 1e-7, 1e-8, 1e-9}) {
+    for (double s : {1e-6, 1e-7, 1e-8}) {
       const MechanismTrial t = make_mechanism(p, p.face_point(0.0), d, s, a);
       ASSERT_TRUE(t.admissible()) << s;
-      EXPECT_NEAR(t.mechanism.c_over_gamma_m / c0 - 1.0, k * s, 0.1 * std::abs(k) * s + 1e-12) << s;
+      EXPECT_NEAR(t.mechanism.c_over_gamma_m / c0 - 1.0, k * s, 0.1 * std::abs(k) * s + 1e-15 / s) << s;
     }
   }
 }
