@@ -7,24 +7,133 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "validate.hpp"
 
 namespace demla::la {
 namespace {
 
-constexpr double infeasible_value = -1.0;  // below every admissible c / (gamma H) (> 0)
-constexpr double bound_eps = 1e-6;          // "on the bound" in the unit box
+constexpr double bound_eps = 1e-6;  // "on the bound" in the unit box
 
-PassResult run_pass(const std::string& name, const Profile& profile, double tan_phi, double height,
-                    const SearchOptions& opt, const Optimizer& optimizer) {
+// The objective's value for an inadmissible mechanism: below every admissible value (> 0)
+// and graded by how far the mechanism is from admissible, so that a global search over a box
+// that is mostly inadmissible has a slope to follow: -1 - (how far a profile vertex between
+// the exits lies outside the spiral, in log radius) for a crossing, lower for the other
+// verdicts, lowest for broken geometry.
+double penalty(const Profile& profile, const MechanismTrial& t) {
+  switch (t.status) {
+    case Admissibility::admissible: return 0.0;
+    case Admissibility::crosses_profile: {
+      const Mechanism& m = t.mechanism;
+      const auto& pieces = profile.pieces();
+      double excess = 0.0;
+      for (std::size_t i = m.lower_exit.piece + 1; i <= profile.top_piece(); ++i) {
+        const Vec2 v = pieces[i].start_m - m.spiral.centre_m;
+        double theta = -std::atan2(v.y(), v.x());
+        while (theta < m.theta0_rad) theta += 2.0 * std::numbers::pi;
+        if (theta > m.thetah_rad) continue;
+        excess = std::max(excess, std::log(v.norm() / m.spiral.radius_m(theta)));
+      }
+      return -1.0 - std::min(excess, 1.0);
+    }
+    case Admissibility::non_positive_work:
+    case Admissibility::non_positive_area: return -2.5;
+    case Admissibility::not_from_soil_at_exit:
+    case Admissibility::not_into_soil_at_top: return -3.0;
+    case Admissibility::below_toe_level: return -3.5;
+    case Admissibility::bad_geometry: return -4.0;
+  }
+  return -4.0;
+}
+
+// The search box of one attempt: the options' lower bounds, divided by `shrink` (1 at first,
+// larger when an attempt found nothing: mechanisms smaller than the box had reached).
+struct Box {
+  double min_face_fraction, min_exit_offset, max_exit_offset, min_front, max_front, min_span, max_span;
+  // Arc length from the toe to where the face rises for good to the toe level or above (0
+  // unless an earlier spiral dug a pit in front of the old toe).
+  double face_start_m = 0.0;
+};
+
+double unit_log(double v, double lo, double hi) { return std::clamp(std::log(v / lo) / std::log(hi / lo), 0.0, 1.0); }
+
+// The face's arc length from the toe past which every face point is at the toe level or
+// higher (pieces sampled, the last crossing refined by bisection).
+double face_start_above_toe_level(const Profile& p) {
+  const double tol = 1e-12 * p.height_m();
+  const auto& pieces = p.pieces();
+  double before = 0.0;
+  double start = 0.0;
+  for (std::size_t i = p.toe_piece(); i < p.top_piece(); ++i) {
+    const Piece& piece = pieces[i];
+    constexpr int n = 64;
+    int last_low = -1;
+    for (int k = 0; k <= n; ++k) {
+      const double t = piece.start_param() + (piece.end_param() - piece.start_param()) * k / n;
+      if (piece.point_m(t).y() < -tol) last_low = k;
+    }
+    if (last_low >= 0) {
+      double lo = piece.start_param() + (piece.end_param() - piece.start_param()) * last_low / n;
+      double hi = piece.start_param() + (piece.end_param() - piece.start_param()) * std::min(last_low + 1, n) / n;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (piece.point_m(mid).y() < -tol ? lo : hi) = mid;
+      }
+      // Arc length from the piece's start to hi.
+      Piece head = piece;
+      if (piece.kind == Piece::Kind::segment) head.end_m = piece.point_m(hi);
+      else head.theta_end_rad = hi;
+      start = before + head.length_m();
+    }
+    before += piece.length_m();
+  }
+  return start;
+}
+
+MechanismTrial trial_at(const Profile& profile, double tan_phi, const Box& b, bool below_toe,
+                        std::span<const double> x) {
+  const double height = profile.height_m();
+  ProfilePoint lower;
+  double reach = 0.0;  // horizontal distance from the lower exit to the crest
+  if (below_toe) {
+    const double room = profile.toe_m().x() - profile.front_start_x_m();
+    const double far = std::min(b.max_front * height, 0.999 * room);
+    const double near = std::min(b.min_front * height, 0.5 * far);
+    const double dist = near * std::pow(far / near, x[0]);
+    lower = profile.front_point(dist);
+    reach = dist;
+  } else {
+    const double len = profile.face_length_m() - b.face_start_m;
+    lower = profile.face_point(profile.face_length_m() - len * std::pow(b.min_face_fraction, x[0]));
+  }
+  // The upper exit's range scales with the depth of the lower exit below the top (and, in
+  // front of the toe, its distance from it), so small mechanisms high on the face are searched
+  // as finely as the large ones and deep ones reach far enough behind the crest.
+  const double depth = height - lower.point_m.y() + reach;
+  const double ratio = b.min_exit_offset * std::pow(b.max_exit_offset / b.min_exit_offset, x[1]);
+  const double room_top = profile.top_end_x_m() - profile.crest_m().x();
+  const double upper_x = profile.crest_m().x() + std::min(ratio * depth, 0.999 * room_top);
+  const double span = b.min_span * std::pow(b.max_span / b.min_span, x[2]);
+  return make_mechanism(profile, lower, upper_x, span, tan_phi);
+}
+
+// Box coordinates (x1, x2) of an upper exit and a span, for a lower exit of the given depth.
+std::array<double, 2> upper_and_span_coords(const Profile& profile, const Box& b, double depth, double upper_x,
+                                            double span) {
+  const double ratio = std::max((upper_x - profile.crest_m().x()) / depth, b.min_exit_offset);
+  return {unit_log(ratio, b.min_exit_offset, b.max_exit_offset), unit_log(std::max(span, b.min_span), b.min_span, b.max_span)};
+}
+
+PassResult run_pass(const std::string& name, const Profile& profile, double tan_phi, const Box& box,
+                    const SearchOptions& opt, const Optimizer& optimizer, const std::vector<std::array<double, 3>>& seeds) {
   PassResult pr;
   pr.pass = name;
   pr.searched = true;
   const bool below = name == "below_toe";
   auto value3 = [&](std::span<const double> x) {
-    const MechanismTrial t = mechanism_at(profile, tan_phi, opt, below, x);
-    return t.admissible() ? t.mechanism.c_over_gamma_m / height : infeasible_value;
+    const MechanismTrial t = trial_at(profile, tan_phi, box, below, x);
+    return t.admissible() ? t.mechanism.c_over_gamma_m : penalty(profile, t);  // units of H
   };
   const std::array<double, 3> lo3{0.0, 0.0, 0.0};
   const std::array<double, 3> hi3{1.0, 1.0, 1.0};
@@ -43,20 +152,88 @@ PassResult run_pass(const std::string& name, const Profile& profile, double tan_
     pr.global = optimizer.global_pass(value3, lo3, hi3, opt.optimizer.global_max_evaluations);
     if (pr.global.x.size() == 3) start = {pr.global.x[0], pr.global.x[1], pr.global.x[2]};
   }
-  if (!(pr.global.value > 0.0)) return pr;  // nothing admissible to polish
+  // Seeds (Culmann's wedge, the toe optimum moved in front of the toe) that score better than
+  // the global best start the local polish instead.
+  double start_value = pr.global.value;
+  for (const auto& seed : seeds) {
+    const double v = value3(seed);
+    ++pr.global.global.evaluations;
+    if (v > start_value) {
+      start_value = v;
+      start = seed;
+    }
+  }
+  if (!(start_value > 0.0)) return pr;  // nothing admissible to polish
   pr.local = optimizer.local_pass(value3, lo3, hi3, start);
   if (pr.local.x.size() != 3 || !(pr.local.value > 0.0)) return pr;
   // Re-evaluate the best point: the reported mechanism is exactly the one that scored.
-  const MechanismTrial t = mechanism_at(profile, tan_phi, opt, below, pr.local.x);
+  const MechanismTrial t = trial_at(profile, tan_phi, box, below, pr.local.x);
   if (!t.admissible() || !std::isfinite(t.mechanism.c_over_gamma_m)) return pr;
   pr.found = true;
   pr.mechanism = t.mechanism;
-  pr.c_over_gammaH = t.mechanism.c_over_gamma_m / height;
+  pr.c_over_gammaH = t.mechanism.c_over_gamma_m;
   const auto& x = pr.local.x;
   pr.at_search_bound = x[1] > 1.0 - bound_eps || x[1] < bound_eps || x[2] > 1.0 - bound_eps ||
                        x[2] < bound_eps || (below && x[0] > 1.0 - bound_eps) ||
                        (!below && x[0] > 1.0 - bound_eps);
   return pr;
+}
+
+Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, double shrink) {
+  // Near phi = beta the critical sliver along a straight face is thin as cot(phi) - cot(beta):
+  // its upper-exit offset and span scale with it, so the box's lower bounds do too.
+  double thin = 1.0;
+  if (profile.is_straight() && tan_phi > 0.0) {
+    const Vec2 face = profile.crest_m() - profile.toe_m();
+    thin = std::clamp(1.0 / tan_phi - face.x() / face.y(), 1e-9, 1.0);
+  }
+  Box b{};
+  b.min_face_fraction = o.min_face_fraction / (shrink * shrink);
+  b.min_exit_offset = o.min_exit_offset_over_depth * thin / shrink;
+  b.max_exit_offset = o.max_exit_offset_over_depth;
+  b.min_front = o.min_front_offset_over_H / shrink;
+  b.max_front = o.max_front_offset_over_H;
+  b.min_span = o.min_span_rad * thin / shrink;
+  b.max_span = o.max_span_rad;
+  b.face_start_m = face_start_above_toe_level(profile);
+  return b;
+}
+
+// One attempt over all passes, in units of the profile's height.
+void search(const Profile& profile, double tan_phi, const SearchOptions& options, const Optimizer& optimizer,
+            double shrink, CriticalResult& res) {
+  const Box box = box_for(profile, tan_phi, options, shrink);
+  std::vector<std::array<double, 3>> toe_seeds;
+  if (profile.is_straight() && tan_phi > 0.0) {
+    // Culmann's plane wedge through the toe (face angle beta, plane at (beta + phi) / 2), as
+    // the thinnest spiral of the box through its exits.
+    const Vec2 face = profile.crest_m() - profile.toe_m();
+    const double beta = std::atan2(face.y(), face.x());
+    const double plane = 0.5 * (beta + std::atan(tan_phi));
+    const double h = profile.height_m();
+    const double upper_x = profile.toe_m().x() + h / std::tan(plane);
+    const auto c = upper_and_span_coords(profile, box, h, upper_x, box.min_span);
+    toe_seeds.push_back({0.0, c[0], c[1]});
+  }
+  res.toe = run_pass("toe", profile, tan_phi, box, options, optimizer, toe_seeds);
+  res.face.pass = "face";
+  if (!profile.is_straight()) res.face = run_pass("face", profile, tan_phi, box, options, optimizer, {});
+  res.below_toe.pass = "below_toe";
+  const bool want_below = options.below_toe == BelowToe::always ||
+                          (options.below_toe == BelowToe::straight_only && profile.is_straight());
+  if (want_below) {
+    // Seeds: the best toe and face mechanisms, their lower exit moved just in front of the toe.
+    std::vector<std::array<double, 3>> seeds;
+    for (const PassResult* p : {&res.toe, &res.face}) {
+      if (!p->found) continue;
+      const double d = box.min_front * profile.height_m();
+      const auto c = upper_and_span_coords(profile, box, profile.height_m() + d, p->mechanism.upper_exit.point_m.x(),
+                                           p->mechanism.thetah_rad - p->mechanism.theta0_rad);
+      seeds.push_back({0.0, c[0], c[1]});
+    }
+    res.below_toe = run_pass("below_toe", profile, tan_phi, box, options, optimizer, seeds);
+  }
+  res.evaluations += res.toe.evaluations() + res.face.evaluations() + res.below_toe.evaluations();
 }
 
 }  // namespace
@@ -79,50 +256,34 @@ void SearchOptions::validate() const {
     detail::throw_invalid("search.max_front_offset_over_H", max_front_offset_over_H, "in (0, 10]");
   if (!(min_span_rad > 0.0 && min_span_rad < std::numbers::pi))
     detail::throw_invalid("search.min_span_rad", min_span_rad, "in (0, pi)");
+  if (max_widenings < 0 || max_widenings > 10) detail::throw_invalid("search.max_widenings", max_widenings, "in [0, 10]");
   if (!(max_span_rad > min_span_rad && max_span_rad < std::numbers::pi))
     detail::throw_invalid("search.max_span_rad", max_span_rad, "in (min_span_rad, pi)");
 }
 
 MechanismTrial mechanism_at(const Profile& profile, double tan_phi, const SearchOptions& opt, bool below_toe,
                             std::span<const double> x) {
-  const double height = profile.height_m();
-  ProfilePoint lower;
-  if (below_toe) {
-    const double room = profile.toe_m().x() - profile.front_start_x_m();
-    const double far = std::min(opt.max_front_offset_over_H * height, 0.999 * room);
-    const double near = opt.min_front_offset_over_H * height;
-    lower = profile.front_point(near * std::pow(far / near, x[0]));
-  } else {
-    const double len = profile.face_length_m();
-    lower = profile.face_point(len - len * std::pow(opt.min_face_fraction, x[0]));
-  }
-  // The upper exit's range scales with the depth of the lower exit below the top, so small
-  // mechanisms high on the face are searched as finely as the large ones.
-  const double depth = height - lower.point_m.y();
-  const double ratio = opt.min_exit_offset_over_depth *
-                       std::pow(opt.max_exit_offset_over_depth / opt.min_exit_offset_over_depth, x[1]);
-  const double room_top = profile.top_end_x_m() - profile.crest_m().x();
-  const double upper_x = profile.crest_m().x() + std::min(ratio * depth, 0.999 * room_top);
-  const double span = opt.min_span_rad * std::pow(opt.max_span_rad / opt.min_span_rad, x[2]);
-  return make_mechanism(profile, lower, upper_x, span, tan_phi);
+  return trial_at(profile, tan_phi, box_for(profile, tan_phi, opt, 1.0), below_toe, x);
 }
 
-CriticalResult find_critical_mechanism(const Profile& profile, double tan_phi, double reference_height_m,
+CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi, double reference_height_m,
                                        const SearchOptions& options) {
   options.validate();
   if (!(tan_phi >= 0.0) || !std::isfinite(tan_phi)) detail::throw_invalid("tan_phi", tan_phi, ">= 0 and finite");
   if (!(reference_height_m > 0.0) || !std::isfinite(reference_height_m))
     detail::throw_invalid("reference_height_m", reference_height_m, "> 0 and finite");
+  // Work in units of the reference height (moments grow as H^3: metres overflow at H ~ 1e100).
+  const double h = reference_height_m;
+  const Profile profile = h == 1.0 ? profile_m : profile_m.scaled(1.0 / h);
   const auto optimizer = make_optimizer(options.optimizer);
   CriticalResult res;
-  res.toe = run_pass("toe", profile, tan_phi, reference_height_m, options, *optimizer);
-  res.face.pass = "face";
-  if (!profile.is_straight()) res.face = run_pass("face", profile, tan_phi, reference_height_m, options, *optimizer);
-  res.below_toe.pass = "below_toe";
-  const bool want_below = options.below_toe == BelowToe::always ||
-                          (options.below_toe == BelowToe::straight_only && profile.is_straight());
-  if (want_below) res.below_toe = run_pass("below_toe", profile, tan_phi, reference_height_m, options, *optimizer);
-  res.evaluations = res.toe.evaluations() + res.face.evaluations() + res.below_toe.evaluations();
+  // A search that finds nothing is repeated over a wider box (smaller mechanisms), up to
+  // max_widenings times; if still nothing, the result says the search gave up.
+  for (int attempt = 0; attempt <= options.max_widenings; ++attempt) {
+    res.widenings = attempt;
+    search(profile, tan_phi, options, *optimizer, std::pow(10.0, attempt), res);
+    if (res.toe.found || res.face.found || res.below_toe.found || res.optimizer_failed()) break;
+  }
   const PassResult* best = nullptr;
   for (const PassResult* p : {&res.toe, &res.face, &res.below_toe}) {
     if (p->found && (best == nullptr || p->c_over_gammaH > best->c_over_gammaH)) best = p;
@@ -131,9 +292,16 @@ CriticalResult find_critical_mechanism(const Profile& profile, double tan_phi, d
     res.found = true;
     res.mechanism = best->mechanism;
     res.c_over_gammaH = best->c_over_gammaH;
+    res.block_area_over_H2 = best->mechanism.area_m2;
     res.pass = best->pass;
     res.at_search_bound = best->at_search_bound;
   }
+  // Back to metres (the mechanisms; c / (gamma H) and the area / H^2 are dimensionless).
+  for (PassResult* p : {&res.toe, &res.face, &res.below_toe}) {
+    if (!p->found) continue;
+    if (h != 1.0) p->mechanism = scaled(p->mechanism, h);
+  }
+  if (h != 1.0 && res.found) res.mechanism = scaled(res.mechanism, h);
   return res;
 }
 

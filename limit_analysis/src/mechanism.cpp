@@ -52,8 +52,22 @@ std::string_view to_string(Admissibility a) {
     case Admissibility::non_positive_area: return "non_positive_area";
     case Admissibility::non_positive_work: return "non_positive_work";
     case Admissibility::crosses_profile: return "crosses_profile";
+    case Admissibility::below_toe_level: return "below_toe_level";
   }
   return "unknown";
+}
+
+Mechanism scaled(const Mechanism& m, double f) {
+  Mechanism out = m;
+  out.spiral.centre_m *= f;
+  out.spiral.r0_m *= f;
+  out.lower_exit.point_m *= f;
+  out.upper_exit.point_m *= f;
+  out.area_m2 *= f * f;
+  out.first_moment_m3 *= f * f * f;
+  out.dissipation_m2 *= f * f;
+  out.c_over_gamma_m *= f;
+  return out;
 }
 
 MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m, double span_rad,
@@ -67,6 +81,10 @@ MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower,
       !(upper_x_m > profile.crest_m().x() && upper_x_m < profile.top_end_x_m()) || !std::isfinite(lower.point_m.x()) ||
       !std::isfinite(lower.point_m.y())) {
     out.status = Admissibility::bad_geometry;
+    return out;
+  }
+  if (lower.point_m.y() < profile.toe_m().y() - 1e-12 * profile.height_m()) {
+    out.status = Admissibility::below_toe_level;
     return out;
   }
   m.lower_exit = lower;

@@ -135,6 +135,17 @@ Profile Profile::with_block_removed(const ProfilePoint& lower, const LogSpiral& 
   return Profile(std::move(out), std::min(toe, out.size() - 2));
 }
 
+Profile Profile::scaled(double factor) const {
+  std::vector<Piece> out = pieces_;
+  for (Piece& p : out) {
+    p.start_m *= factor;
+    p.end_m *= factor;
+    p.spiral.centre_m *= factor;
+    p.spiral.r0_m *= factor;
+  }
+  return Profile(std::move(out), toe_piece_);
+}
+
 std::vector<Vec2> Profile::sample(double max_angle_step_rad) const {
   std::vector<Vec2> pts;
   pts.push_back(pieces_.front().start_m);

@@ -52,7 +52,6 @@ void SequenceScene::validate() const {
 std::string_view to_string(StopReason r) {
   switch (r) {
     case StopReason::completed: return "completed";
-    case StopReason::no_admissible_mechanism: return "no_admissible_mechanism";
     case StopReason::search_gave_up: return "search_gave_up";
     case StopReason::block_too_small: return "block_too_small";
     case StopReason::cohesion_too_small: return "cohesion_too_small";
@@ -62,10 +61,16 @@ std::string_view to_string(StopReason r) {
   return "unknown";
 }
 
+// The room the search needs behind the crest, in units of H: the farthest upper exit of a
+// below-toe mechanism (and some).
+double top_room_over_H(const SearchOptions& o) {
+  return o.max_exit_offset_over_depth * (1.0 + o.max_front_offset_over_H) + 1.0;
+}
+
 Profile initial_profile(const SequenceScene& s) {
   const double h = s.height_m;
   return Profile::straight_slope(h, s.beta_deg * deg, (s.search.max_front_offset_over_H + 2.0) * h,
-                                 (4.0 * s.search.max_exit_offset_over_depth + 2.0) * h);
+                                 (2.0 * top_room_over_H(s.search)) * h);
 }
 
 SequenceResult run_failure_sequence(const SequenceScene& scene) {
@@ -75,8 +80,12 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
   res.scene = scene;
   const double h = scene.height_m;
   const double tan_phi = std::tan(scene.phi_deg * deg);
-  Profile profile = initial_profile(scene);
-  res.profiles.push_back(profile);
+  // The sequence is computed in units of H (the profile has height 1): the dimensionless
+  // results do not depend on H at all, and nothing overflows; records are scaled to metres.
+  SequenceScene unit_scene = scene;
+  unit_scene.height_m = 1.0;
+  Profile profile = initial_profile(unit_scene);
+  res.profiles.push_back(profile.scaled(h));
   const double crest0_x = profile.crest_m().x();
   double c_prev = std::numeric_limits<double>::infinity();
   auto stop = [&](StopReason r, std::string msg) {
@@ -86,8 +95,8 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
   res.stop = StopReason::completed;
   for (int k = 1; k <= scene.failures; ++k) {
     const std::string which = "failure " + std::to_string(k) + ": ";
-    profile = with_top_room(profile, (scene.search.max_exit_offset_over_depth + 1.0) * h);
-    const CriticalResult cr = find_critical_mechanism(profile, tan_phi, h, scene.search);
+    profile = with_top_room(profile, top_room_over_H(scene.search));
+    const CriticalResult cr = find_critical_mechanism(profile, tan_phi, 1.0, scene.search);
     res.evaluations += cr.evaluations;
     if (cr.optimizer_failed()) {
       std::string detail;
@@ -99,8 +108,10 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
       break;
     }
     if (!cr.found) {
-      stop(StopReason::no_admissible_mechanism, which + "no admissible mechanism on the current profile (" +
-                                                    std::to_string(cr.evaluations) + " evaluations)");
+      stop(StopReason::search_gave_up,
+           which + "the search gave up: no admissible mechanism found in the search box, widened " +
+               std::to_string(cr.widenings) + " times (" + std::to_string(cr.evaluations) +
+               " evaluations); one may exist outside it");
       break;
     }
     const Mechanism& m = cr.mechanism;
@@ -114,7 +125,7 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
                                                detail::format_number(scene.min_c_over_gammaH));
       break;
     }
-    const double area_h2 = m.area_m2 / (h * h);
+    const double area_h2 = cr.block_area_over_H2;
     if (area_h2 < scene.min_block_area_over_H2) {
       stop(StopReason::block_too_small, which + "block area / H^2 = " + detail::format_number(area_h2) +
                                             " is below min_block_area_over_H2 = " +
@@ -135,15 +146,16 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
     rec.c_over_gammaH = rec.cascade ? c_prev : cr.c_over_gammaH;
     rec.gammaH_over_c = 1.0 / rec.c_over_gammaH;
     rec.cohesion_Pa = rec.c_over_gammaH * scene.unit_weight_N_per_m3 * h;
-    rec.L_over_H = (next.crest_m().x() - crest0_x) / h;
+    rec.L_over_H = next.crest_m().x() - crest0_x;
     rec.block_area_over_H2 = area_h2;
     rec.at_search_bound = cr.at_search_bound;
-    rec.mechanism = m;
+    rec.mechanism = scaled(m, h);
     rec.search = cr.governing();
+    rec.search.mechanism = scaled(rec.search.mechanism, h);
     rec.evaluations = cr.evaluations;
     res.failures.push_back(rec);
     profile = std::move(next);
-    res.profiles.push_back(profile);
+    res.profiles.push_back(profile.scaled(h));
     c_prev = rec.c_over_gammaH;
   }
   if (res.stop == StopReason::completed) {

@@ -3,19 +3,34 @@
 // largest cohesion, c / (gamma H) = max over mechanisms of first moment / (H * integral r^2
 // dtheta), found by bounded global searches polished by a local one.
 //
+// Everything is computed in units of the reference height H (lengths / H): results do not
+// depend on H, and nothing overflows as H^3 for extreme H. Mechanisms are returned in metres.
+//
 // Search box, each coordinate in [0, 1]:
 //   x0  lower exit: on the face, its distance from the crest along the face is
 //       face_length * min_face_fraction^x0 (x0 = 0 is the toe, log-scaled towards the crest);
+//       only the part of the face at the toe level or higher is searched (DESIGN.md: "the
+//       toe or higher"; a pit an earlier spiral dug below the toe level is air);
 //       for the below-toe family, the distance in front of the toe, log-scaled from
 //       min_front_offset_over_H * H (x0 = 0) to max_front_offset_over_H * H (x0 = 1);
-//   x1  upper exit: its distance behind the crest over the lower exit's depth below the top,
-//       min_exit_offset_over_depth * (max/min)^x1 (log-scaled: mechanisms of every size);
-//   x2  the angle the spiral turns between the exits, min_span_rad * (max/min)^x2 (log-scaled:
-//       thin slivers along a face near phi = beta turn by a few milliradians).
+//   x1  upper exit: its distance behind the crest over the lower exit's depth below the top
+//       (plus, in front of the toe, its distance from the toe), min_exit_offset_over_depth *
+//       (max/min)^x1 (log-scaled: mechanisms of every size, deep circles included);
+//   x2  the angle the spiral turns between the exits, min_span_rad * (max/min)^x2 (log-scaled).
+// On a straight face the lower bounds of x1 and x2 are multiplied by min(1, cot phi - cot beta):
+// near phi = beta the critical sliver is that thin (Culmann's plane wedge, which also seeds the
+// toe pass).
 // Passes: "toe" (global over x1, x2 with the lower exit at the toe), "face" (global over all
 // three; skipped on a straight face, where a toe mechanism always governs by similarity) and
-// "below_toe" (on request); each pass's best is polished locally over all three coordinates.
-// Inadmissible mechanisms get a penalty (-1) below every admissible value (> 0).
+// "below_toe" (by default on every profile: it can govern after a failure too), seeded with
+// the toe and face optima moved just in front of the toe; each pass's best is polished
+// locally over all three coordinates.
+// Inadmissible mechanisms score a penalty (<= -1) below every admissible value (> 0), graded
+// by how far they are from admissible (how far a profile vertex lies outside the spiral), so
+// the global search has a slope to follow where the admissible part of the box is small.
+// When no pass finds an admissible mechanism the search is repeated with the lower bounds
+// divided by 10 (face fraction by 100), up to max_widenings times; then it gives up
+// (CriticalResult::gave_up): that is not a proof that no mechanism exists.
 #include <span>
 #include <string>
 
@@ -37,11 +52,11 @@ struct SearchOptions {
   double min_exit_offset_over_depth = 1e-3;  // upper-exit range behind the crest, relative to the
   double max_exit_offset_over_depth = 2.0;   //   lower exit's depth: 0 < min < max <= 10
   double min_front_offset_over_H = 1e-3;   // below-toe exit range in front of the toe, relative
-  double max_front_offset_over_H = 3.0;    //   to H: 0 < min < max <= 10
+  double max_front_offset_over_H = 5.0;    //   to H: 0 < min < max <= 10 (deep circles: 5.55 at phi = 0)
   double min_span_rad = 1e-3;              // spiral turn angle range, 0 < min < max < pi
-  double max_span_rad = 2.0;
-  BelowToe below_toe = BelowToe::straight_only;
-  int max_widenings = 3;
+  double max_span_rad = 3.0;              //   (deep below-toe circles turn by ~2.4 rad)
+  BelowToe below_toe = BelowToe::always;
+  int max_widenings = 3;                   // wider searches when nothing is found, [0, 10]
 
   void validate() const;  // throws std::invalid_argument naming the field and range
 };
@@ -63,13 +78,16 @@ struct CriticalResult {
   bool found = false;
   Mechanism mechanism;             // the governing mechanism
   double c_over_gammaH = 0.0;      // its critical c / (gamma H)
-  double block_area_over_H2 = 0.0;
+  double block_area_over_H2 = 0.0;  // its block's area / H^2
+  int widenings = 0;               // how many times the box was widened (0: the first box)
   std::string pass;                // which pass found it
   bool at_search_bound = false;    // the governing optimum is on an outer search bound
   PassResult toe;
   PassResult face;
   PassResult below_toe;
-  int evaluations = 0;             // objective evaluations over all passes
+  int evaluations = 0;             // objective evaluations over all passes and attempts
+  // No admissible mechanism found in any box tried (the search gave up; one may exist).
+  bool gave_up() const { return !found && !optimizer_failed(); }
   // True when any pass's optimiser reported an error.
   bool optimizer_failed() const {
     return toe.global.failed() || toe.local.failed() || face.global.failed() || face.local.failed() ||

@@ -20,6 +20,8 @@ enum class Admissibility {
   non_positive_area,     // the block is empty (or the boundary is not simple)
   non_positive_work,     // gravity would do no work: the block cannot move out this way
   crosses_profile,       // the spiral leaves the soil between its two exits
+  below_toe_level,       // the lower exit lies below the toe (in a pit left by an earlier
+                         //   failure): DESIGN.md's rule, a lower exit is at the toe level or higher
 };
 std::string_view to_string(Admissibility a);
 
@@ -41,9 +43,15 @@ struct MechanismTrial {
   bool admissible() const { return status == Admissibility::admissible; }
 };
 
+// The same mechanism with every length multiplied by factor (area by factor^2, first moment
+// by factor^3: these may overflow or underflow for extreme factors; ratios do not).
+Mechanism scaled(const Mechanism& m, double factor);
+
 // Builds the spiral of growth tan_phi from `lower` (a point of the front ground or the face)
 // to the top at abscissa upper_x_m, turning by span_rad, and evaluates it: admissibility,
-// area, first moment, dissipation and critical c / gamma. Cheap (no allocation): it is the
+// area, first moment, dissipation and critical c / gamma. A lower exit below the toe level
+// (y < toe y) is refused (below_toe_level): the ground in front of the toe is the level y = 0,
+// and a pit that an earlier spiral dug under it is air that no later block may start from. Cheap (no allocation): it is the
 // optimiser's objective.
 MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m,
                               double span_rad, double tan_phi);

@@ -58,6 +58,10 @@ class Profile {
   Profile with_block_removed(const ProfilePoint& lower, const LogSpiral& spiral, double theta0_rad,
                              double thetah_rad, const ProfilePoint& upper) const;
 
+  // The same profile with every length multiplied by factor > 0 (arc parameters, which are
+  // angles, are unchanged).
+  Profile scaled(double factor) const;
+
   // Points along the chain for plotting (arcs sampled every max_angle_step_rad); the exact
   // pieces are what every computation uses.
   std::vector<Vec2> sample(double max_angle_step_rad = 0.01) const;

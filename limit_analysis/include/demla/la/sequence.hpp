@@ -31,8 +31,9 @@ struct SequenceScene {
 
 enum class StopReason {
   completed,                // the requested number of failures
-  no_admissible_mechanism,  // the search found no admissible mechanism
-  search_gave_up,
+  search_gave_up,           // no admissible mechanism found in any search box tried (the box is
+                            //   widened max_widenings times first): the search gave up; this is
+                            //   not a proof that none exists, and no stop reason claims that
   block_too_small,          // the next block is below min_block_area_over_H2
   cohesion_too_small,       // the next critical c / (gamma H) is below min_c_over_gammaH
   optimizer_failure,        // the optimiser reported an error
@@ -55,6 +56,9 @@ struct FailureRecord {
   int evaluations = 0;                    // over all passes searched
 };
 
+// Profiles and mechanisms are in metres (computed in units of H and scaled: for extreme H
+// the mechanisms' area_m2 / first_moment_m3 / dissipation_m2 may overflow or underflow; the
+// dimensionless fields of FailureRecord never do).
 struct SequenceResult {
   SequenceScene scene;
   std::vector<FailureRecord> failures;
@@ -63,7 +67,10 @@ struct SequenceResult {
   std::string stop_message;       // one line: what stopped the run
   double wall_time_s = 0.0;
   int evaluations = 0;
+  // The run computed no failure at all (whatever the reason): a caller should exit non-zero.
   bool computed_nothing() const { return failures.empty(); }
+  // The run stopped because the search gave up (not because it completed, or a limit of the
+  // scene was reached, or an error).
   bool gave_up() const { return stop == StopReason::search_gave_up; }
 };
 
