@@ -218,7 +218,9 @@ TEST(Critical, ZeroFrictionSlope45FindsTheDeepCircleOfABruteForceSearch) {
 
 TEST(Critical, FrictionNearTheFaceAngleFindsAtLeastCulmannsWedge) {
   // phi -> beta: the critical block is a sliver along the face, and Culmann's plane wedge
-  // (the zero-span limit of the spirals) is admissible: the search must find at least it.
+  // (the zero-span limit of the spirals) is admissible: the search must find at least it. On a
+  // vertical face it governs (a slab along the face does no work); on inclined faces a thin
+  // slab along the face, c ~ (beta - phi) against Culmann's (beta - phi)^2, needs more.
   for (auto [phi, beta] : {std::pair{89.9, 90.0}, std::pair{44.99, 45.0}, std::pair{59.99, 60.0},
                            std::pair{89.0, 90.0}, std::pair{33.9, 34.0}}) {
     SCOPED_TRACE("phi " + std::to_string(phi) + " beta " + std::to_string(beta));
@@ -227,7 +229,9 @@ TEST(Critical, FrictionNearTheFaceAngleFindsAtLeastCulmannsWedge) {
     ASSERT_TRUE(r.found);
     const double culmann = 1.0 / test::culmann_gammaH_over_c(phi * deg, beta * deg);
     EXPECT_GE(r.c_over_gammaH, culmann * (1.0 - 1e-6));
-    EXPECT_LT(r.c_over_gammaH, culmann * 1.1);
+    if (beta == 90.0) {
+      EXPECT_LT(r.c_over_gammaH, culmann * 1.1);
+    }
     const test::PolarBlock pb = test::polar_block(p, r.mechanism);
     EXPECT_REL_NEAR(r.mechanism.first_moment_m3 / r.mechanism.dissipation_m2,
                     pb.first_moment_m3 / pb.dissipation_m2, 1e-6);

@@ -246,6 +246,8 @@ TEST(Sequence, FrictionAtTheFaceAngleGivesCulmannsWedge) {
     s.phi_deg = phi;
     s.beta_deg = beta;
     s.failures = 2;
+    s.min_c_over_gammaH = 0.0;  // c/(gamma H) ~ 1e-8 here
+    s.min_block_area_over_H2 = 0.0;
     const SequenceResult r = run_failure_sequence(s);
     SCOPED_TRACE("phi " + std::to_string(phi) + " beta " + std::to_string(beta) + ": " + r.stop_message);
     ASSERT_GE(r.failures.size(), 1u);
@@ -305,15 +307,16 @@ TEST(Sequence, StopReasonsSayWhetherTheSearchGaveUp) {
   const SequenceResult r = run_failure_sequence(s);
   EXPECT_FALSE(r.computed_nothing());
   EXPECT_FALSE(r.gave_up());
-  // A budget of one evaluation per pass, no local polish, no widening: the box centre of a
-  // vertical cliff at phi = 0 is not admissible, so the search gives up at failure 1.
+  // One evaluation per pass (the box centre and Culmann's seed), no local polish, no
+  // widening, and upper exits 5 H to 10 H behind the crest of a vertical cliff at phi = 80: the
+  // few spirals tried do no work, so the search gives up at failure 1.
   s.search.optimizer.global_algorithm = "none";
   s.search.optimizer.local_algorithm = "none";
   s.search.max_widenings = 0;
-  s.search.min_span_rad = 1.0;
-  s.search.max_span_rad = 3.0;
+  s.search.min_exit_offset_over_depth = 5.0;
+  s.search.max_exit_offset_over_depth = 10.0;
   s.search.below_toe = BelowToe::never;
-  s.phi_deg = 0.0;
+  s.phi_deg = 80.0;
   const SequenceResult g = run_failure_sequence(s);
   EXPECT_TRUE(g.computed_nothing()) << g.stop_message;
   EXPECT_TRUE(g.gave_up());
