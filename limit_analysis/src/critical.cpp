@@ -222,14 +222,18 @@ void search(const Profile& profile, double tan_phi, const SearchOptions& options
   const bool want_below = options.below_toe == BelowToe::always ||
                           (options.below_toe == BelowToe::straight_only && profile.is_straight());
   if (want_below) {
-    // Seeds: the best toe and face mechanisms, their lower exit moved just in front of the toe.
+    // Seeds: the best toe and face mechanisms with their lower exit moved in front of the toe
+    // (just in front, and half-way and all the way across the box in log distance: deep
+    // circles at phi = 0 improve all the way to the bound).
     std::vector<std::array<double, 3>> seeds;
     for (const PassResult* p : {&res.toe, &res.face}) {
       if (!p->found) continue;
-      const double d = box.min_front * profile.height_m();
-      const auto c = upper_and_span_coords(profile, box, profile.height_m() + d, p->mechanism.upper_exit.point_m.x(),
-                                           p->mechanism.thetah_rad - p->mechanism.theta0_rad);
-      seeds.push_back({0.0, c[0], c[1]});
+      for (const double x0 : {0.0, 0.5, 1.0}) {
+        const double d = box.min_front * std::pow(box.max_front / box.min_front, x0) * profile.height_m();
+        const auto c = upper_and_span_coords(profile, box, profile.height_m() + d, p->mechanism.upper_exit.point_m.x(),
+                                             p->mechanism.thetah_rad - p->mechanism.theta0_rad);
+        seeds.push_back({x0, c[0], c[1]});
+      }
     }
     res.below_toe = run_pass("below_toe", profile, tan_phi, box, options, optimizer, seeds);
   }

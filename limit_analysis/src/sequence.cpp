@@ -24,6 +24,15 @@ Profile with_top_room(const Profile& p, double needed_m) {
   return Profile(std::move(pieces), p.toe_piece());
 }
 
+// Lengthens the front ground so that the below-toe search box stays on it (the toe moves
+// forwards when a below-toe failure removes ground in front of it).
+Profile with_front_room(const Profile& p, double needed_m) {
+  if (p.toe_m().x() - p.front_start_x_m() >= needed_m) return p;
+  std::vector<Piece> pieces = p.pieces();
+  pieces.front().start_m = Vec2(p.toe_m().x() - 2.0 * needed_m, 0.0);
+  return Profile(std::move(pieces), p.toe_piece());
+}
+
 bool finite_mechanism(const Mechanism& m) {
   return std::isfinite(m.spiral.centre_m.x()) && std::isfinite(m.spiral.centre_m.y()) && std::isfinite(m.spiral.r0_m) &&
          std::isfinite(m.theta0_rad) && std::isfinite(m.thetah_rad) && std::isfinite(m.area_m2) &&
@@ -95,7 +104,8 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
   res.stop = StopReason::completed;
   for (int k = 1; k <= scene.failures; ++k) {
     const std::string which = "failure " + std::to_string(k) + ": ";
-    profile = with_top_room(profile, top_room_over_H(scene.search));
+    profile = with_front_room(with_top_room(profile, top_room_over_H(scene.search)),
+                              scene.search.max_front_offset_over_H + 1.0);
     const CriticalResult cr = find_critical_mechanism(profile, tan_phi, 1.0, scene.search);
     res.evaluations += cr.evaluations;
     if (cr.optimizer_failed()) {
@@ -153,6 +163,7 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
     rec.search = cr.governing();
     rec.search.mechanism = scaled(rec.search.mechanism, h);
     rec.evaluations = cr.evaluations;
+    rec.widenings = cr.widenings;
     res.failures.push_back(rec);
     profile = std::move(next);
     res.profiles.push_back(profile.scaled(h));

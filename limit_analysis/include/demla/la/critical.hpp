@@ -100,7 +100,8 @@ struct CriticalResult {
 CriticalResult find_critical_mechanism(const Profile& profile, double tan_phi, double reference_height_m,
                                        const SearchOptions& options);
 
-// The mechanism at a point of the search box (for diagnostics and independent checks).
+// The mechanism at a point of the first search box (for diagnostics and independent checks),
+// on the profile as given (in metres: its moments grow as H^3).
 MechanismTrial mechanism_at(const Profile& profile, double tan_phi, const SearchOptions& options, bool below_toe,
                             std::span<const double> x);
 

@@ -5,6 +5,12 @@
 // next critical mechanism of the new profile gives the next failure. A new profile already
 // unstable at the current cohesion (critical c >= last c) fails at once, at the same c (a
 // cascade).
+//
+// The ground in front of the toe is soil to any depth below the level y = 0 (the front
+// ground line); a later mechanism leaves from the toe level or higher, never from a pit an
+// earlier spiral dug below it (Admissibility::below_toe_level). At phi = 0 this makes deep
+// circles under the toe govern after the first failure: they grow to the search box's bound
+// (FailureRecord::at_search_bound), c/(gamma H) staying near Taylor's 1/5.52.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -54,6 +60,7 @@ struct FailureRecord {
   Mechanism mechanism;                    // on the profile before this failure
   PassResult search;                      // the governing search pass (name, optimiser reports)
   int evaluations = 0;                    // over all passes searched
+  int widenings = 0;                      // how often the search box was widened to find it
 };
 
 // Profiles and mechanisms are in metres (computed in units of H and scaled: for extreme H
