@@ -23,8 +23,8 @@
 // Passes: "toe" (global over x1, x2 with the lower exit at the toe), "face" (global over all
 // three; skipped on a straight face, where a toe mechanism always governs by similarity) and
 // "below_toe" (by default on every profile: it can govern after a failure too), seeded with
-// the toe and face optima moved just in front of the toe; each pass's best is polished
-// locally over all three coordinates.
+// the toe and face optima with their lower exit moved in front of the toe (near, half-way and
+// far across the box); each pass's best is polished locally over all three coordinates.
 // Inadmissible mechanisms score a penalty (<= -1) below every admissible value (> 0), graded
 // by how far they are from admissible (how far a profile vertex lies outside the spiral), so
 // the global search has a slope to follow where the admissible part of the box is small.

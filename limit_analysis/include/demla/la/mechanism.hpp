@@ -51,8 +51,8 @@ Mechanism scaled(const Mechanism& m, double factor);
 // to the top at abscissa upper_x_m, turning by span_rad, and evaluates it: admissibility,
 // area, first moment, dissipation and critical c / gamma. A lower exit below the toe level
 // (y < toe y) is refused (below_toe_level): the ground in front of the toe is the level y = 0,
-// and a pit that an earlier spiral dug under it is air that no later block may start from. Cheap (no allocation): it is the
-// optimiser's objective.
+// and a pit that an earlier spiral dug under it is air that no later block may start from.
+// Cheap (no allocation): it is the optimiser's objective.
 MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m,
                               double span_rad, double tan_phi);
 
