@@ -257,6 +257,24 @@ TEST(Sequence, FrictionAtTheFaceAngleGivesCulmannsWedge) {
   }
 }
 
+TEST(Sequence, TheFirstFailureIsReportedHoweverSmallItsCohesion) {
+  // The scene's minimum c and block area end a sequence; they never hide the first failure
+  // (phi = 44.99, beta = 45: c/(gamma H) = 4.7e-7, below the default 1e-6).
+  SequenceScene s;
+  s.phi_deg = 44.99;
+  s.beta_deg = 45.0;
+  s.failures = 3;
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_GE(r.failures.size(), 1u) << r.stop_message;
+  EXPECT_FALSE(r.computed_nothing());
+  EXPECT_LT(r.failures[0].c_over_gammaH, s.min_c_over_gammaH);
+  EXPECT_LE(r.failures[0].gammaH_over_c, test::culmann_gammaH_over_c(44.99 * deg, 45.0 * deg) * (1.0 + 1e-6));
+  if (r.failures.size() < 3u) {
+    EXPECT_EQ(r.stop, StopReason::cohesion_too_small) << r.stop_message;
+  }
+  check_sequence(r);
+}
+
 TEST(Sequence, LongSequencesDoNotStopFalsely) {
   // phi = 10, beta = 50: the blocks shrink towards the crest; a stop at failure 110 with "no
   // admissible mechanism" was false (a wider search goes on: failure 113 at 4.4e-4).
