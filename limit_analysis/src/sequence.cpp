@@ -129,14 +129,15 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
       stop(StopReason::numerical_trouble, which + "non-finite mechanism");
       break;
     }
-    if (cr.c_over_gammaH < scene.min_c_over_gammaH) {
+    // The scene's minima end a sequence; they never hide its first failure.
+    if (k > 1 && cr.c_over_gammaH < scene.min_c_over_gammaH) {
       stop(StopReason::cohesion_too_small, which + "critical c/(gamma H) = " + detail::format_number(cr.c_over_gammaH) +
                                                " is below min_c_over_gammaH = " +
                                                detail::format_number(scene.min_c_over_gammaH));
       break;
     }
     const double area_h2 = cr.block_area_over_H2;
-    if (area_h2 < scene.min_block_area_over_H2) {
+    if (k > 1 && area_h2 < scene.min_block_area_over_H2) {
       stop(StopReason::block_too_small, which + "block area / H^2 = " + detail::format_number(area_h2) +
                                             " is below min_block_area_over_H2 = " +
                                             detail::format_number(scene.min_block_area_over_H2));

@@ -27,8 +27,10 @@ struct SequenceScene {
   double height_m = 40.0;                // cliff height H, > 0 (reference length)
   double unit_weight_N_per_m3 = 20.0e3;  // gamma, > 0
   int failures = 10;                     // failures requested, [1, 1000]
-  double min_block_area_over_H2 = 1e-6;  // stop when a block is smaller, [0, 1)
-  double min_c_over_gammaH = 1e-6;       // stop when the critical c / (gamma H) is smaller, [0, 1)
+  // The sequence stops when a later block or critical c / (gamma H) is smaller (from failure 2
+  // on: the first failure is always reported, e.g. c / (gamma H) ~ 1e-8 for phi -> beta).
+  double min_block_area_over_H2 = 1e-6;  // [0, 1)
+  double min_c_over_gammaH = 1e-6;       // [0, 1)
   SearchOptions search;
 
   // Throws std::invalid_argument("<field> = <value>: must be in <range>").
