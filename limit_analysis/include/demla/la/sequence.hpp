@@ -5,6 +5,12 @@
 // next critical mechanism of the new profile gives the next failure. A new profile already
 // unstable at the current cohesion (critical c >= last c) fails at once, at the same c (a
 // cascade).
+//
+// The ground in front of the toe is soil to any depth below the level y = 0 (the front
+// ground line); a later mechanism leaves from the toe level or higher, never from a pit an
+// earlier spiral dug below it (Admissibility::below_toe_level). At phi = 0 this makes deep
+// circles under the toe govern after the first failure: they grow to the search box's bound
+// (FailureRecord::at_search_bound), c/(gamma H) staying near Taylor's 1/5.52.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,8 +27,10 @@ struct SequenceScene {
   double height_m = 40.0;                // cliff height H, > 0 (reference length)
   double unit_weight_N_per_m3 = 20.0e3;  // gamma, > 0
   int failures = 10;                     // failures requested, [1, 1000]
-  double min_block_area_over_H2 = 1e-6;  // stop when a block is smaller, [0, 1)
-  double min_c_over_gammaH = 1e-6;       // stop when the critical c / (gamma H) is smaller, [0, 1)
+  // The sequence stops when a later block or critical c / (gamma H) is smaller (from failure 2
+  // on: the first failure is always reported, e.g. c / (gamma H) ~ 1e-8 for phi -> beta).
+  double min_block_area_over_H2 = 1e-6;  // [0, 1)
+  double min_c_over_gammaH = 1e-6;       // [0, 1)
   SearchOptions search;
 
   // Throws std::invalid_argument("<field> = <value>: must be in <range>").
@@ -31,7 +39,9 @@ struct SequenceScene {
 
 enum class StopReason {
   completed,                // the requested number of failures
-  no_admissible_mechanism,  // the search found no admissible mechanism
+  search_gave_up,           // no admissible mechanism found in any search box tried (the box is
+                            //   widened max_widenings times first): the search gave up; this is
+                            //   not a proof that none exists, and no stop reason claims that
   block_too_small,          // the next block is below min_block_area_over_H2
   cohesion_too_small,       // the next critical c / (gamma H) is below min_c_over_gammaH
   optimizer_failure,        // the optimiser reported an error
@@ -52,8 +62,12 @@ struct FailureRecord {
   Mechanism mechanism;                    // on the profile before this failure
   PassResult search;                      // the governing search pass (name, optimiser reports)
   int evaluations = 0;                    // over all passes searched
+  int widenings = 0;                      // how often the search box was widened to find it
 };
 
+// Profiles and mechanisms are in metres (computed in units of H and scaled: for extreme H
+// the mechanisms' area_m2 / first_moment_m3 / dissipation_m2 may overflow or underflow; the
+// dimensionless fields of FailureRecord never do).
 struct SequenceResult {
   SequenceScene scene;
   std::vector<FailureRecord> failures;
@@ -62,6 +76,11 @@ struct SequenceResult {
   std::string stop_message;       // one line: what stopped the run
   double wall_time_s = 0.0;
   int evaluations = 0;
+  // The run computed no failure at all (whatever the reason): a caller should exit non-zero.
+  bool computed_nothing() const { return failures.empty(); }
+  // The run stopped because the search gave up (not because it completed, or a limit of the
+  // scene was reached, or an error).
+  bool gave_up() const { return stop == StopReason::search_gave_up; }
 };
 
 // Validates the scene, then runs failures until the requested count or a clean stop. Never
