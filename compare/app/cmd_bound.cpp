@@ -153,12 +153,14 @@ void print_table(const BoundOptions& o, const la::SequenceResult& r) {
   for (const la::FailureRecord& f : r.failures) {
     const la::Mechanism& m = f.mechanism;
     const double h = r.scene.height_m;
-    std::printf("  %3d  %11.6f  %10.4f  %7.4f", f.index, f.c_over_gammaH, f.gammaH_over_c, f.L_over_H);
-    if (dimensional) std::printf("  %9.3f", f.cohesion_Pa / 1e3);
+    // %g: c/(gamma H) reaches 1e-8 for phi near beta, c in kPa any size with H.
+    std::printf("  %3d  %11.6g  %10.5g  %7.4f", f.index, f.c_over_gammaH, f.gammaH_over_c, f.L_over_H);
+    if (dimensional) std::printf("  %9.4g", f.cohesion_Pa / 1e3);
     char exit_xy[40];
     std::snprintf(exit_xy, sizeof exit_xy, "%.4f,%.4f", m.lower_exit.point_m.x() / h, m.lower_exit.point_m.y() / h);
-    std::printf("  %7s  %-17s  %8.3f  %8.3f  %6d%s\n", f.cascade ? "yes" : "no", exit_xy, m.theta0_rad / deg,
-                m.thetah_rad / deg, f.evaluations, f.at_search_bound ? "  (at search bound)" : "");
+    std::printf("  %7s  %-17s  %8.3f  %8.3f  %6d%s%s\n", f.cascade ? "yes" : "no", exit_xy, m.theta0_rad / deg,
+                m.thetah_rad / deg, f.evaluations, f.at_search_bound ? "  (at search bound)" : "",
+                f.widenings > 0 ? ("  (search box widened " + std::to_string(f.widenings) + "x)").c_str() : "");
   }
   std::printf("\n  stop: %s (%s); %.1f ms, %d evaluations\n", std::string(la::to_string(r.stop)).c_str(),
               r.stop_message.c_str(), r.wall_time_s * 1e3, r.evaluations);
@@ -531,7 +533,7 @@ void run_bound(const BoundOptions& in) {
   }
   const la::SequenceResult r = la::run_failure_sequence(scene);
   // A run that computed nothing is a failed run (exit 1), whatever it printed.
-  if (r.failures.empty())
+  if (r.computed_nothing())
     throw CommandError("no failure computed: " + std::string(la::to_string(r.stop)) + " (" + r.stop_message + ")");
   json j = to_json(o, scene, r);
   if (fos) {
@@ -602,6 +604,16 @@ void run_bound(const BoundOptions& in) {
     std::fprintf(stderr, "demla bound: stopped after %zu of %d failures: %s\n", r.failures.size(), o.failures,
                  r.stop_message.c_str());
   }
+  // An optimum on the search box's outer bound is an upper bound of that box only: say so.
+  std::string on_bound;
+  for (const la::FailureRecord& f : r.failures)
+    if (f.at_search_bound) on_bound += (on_bound.empty() ? "" : ", ") + std::to_string(f.index);
+  if (!on_bound.empty())
+    std::fprintf(stderr,
+                 "demla bound: warning: failure%s %s lie%s on an outer bound of the search box: a mechanism outside "
+                 "it may need more cohesion (deep circles at low phi)\n",
+                 on_bound.find(',') == std::string::npos ? "" : "s", on_bound.c_str(),
+                 on_bound.find(',') == std::string::npos ? "s" : "");
 }
 
 // The inputs of `demla bound`, one row each: the option, the key of a --scene file, the
