@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "demla/dem/generate.hpp"
+
 namespace demla::dem {
 
 namespace {
@@ -138,6 +140,14 @@ void check_particles(const Scene& s) {
     in_range("particles.generate.expansion_factor", g.expansion_factor, 0.0, 1.0, true, true);
     if (g.max_attempts_per_disc == 0) fail("particles.generate.max_attempts_per_disc", "value 0 must be >= 1");
     if (static_cast<unsigned>(g.method) > 1u) fail("particles.generate.method", "unknown generation method");
+    if (g.expansion_stages > 10000) {
+      fail("particles.generate.expansion_stages", "value " + std::to_string(g.expansion_stages) + " must be in [0, 10000]");
+    }
+    in_range("particles.generate.expansion_stage_ratio", g.expansion_stage_ratio, 0.0, 1.0, true, false);
+    in_range("particles.generate.expansion_final_ratio", g.expansion_final_ratio, 0.0, 1.0, true, false);
+    in_range("particles.generate.expansion_damping", g.expansion_damping, 0.0, 1.0, false, false);
+    if (g.expansion_max_steps_per_stage == 0) fail("particles.generate.expansion_max_steps_per_stage", "value 0 must be >= 1");
+    check_generation_memory(g);  // a huge count: refused with the memory it would need
     return;
   }
   const std::size_t n = p.x_m.size();

@@ -25,6 +25,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "demla/dem/generate.hpp"
 #include "h5.hpp"
 
 namespace demla::dem {
@@ -597,6 +598,12 @@ void read_generate(Reader r, Generation& g) {
   if (auto v = r.enumeration("method", kMethods)) g.method = *v;
   if (auto v = r.number("expansion_factor")) g.expansion_factor = *v;
   if (auto v = r.count("max_attempts_per_disc", 1)) g.max_attempts_per_disc = static_cast<std::size_t>(*v);
+  // The expansion's stages and equilibrium criteria (Generation in scene.hpp).
+  if (auto v = r.count("expansion_stages", 0, 10000)) g.expansion_stages = static_cast<std::uint32_t>(*v);
+  if (auto v = r.number("expansion_stage_ratio")) g.expansion_stage_ratio = *v;
+  if (auto v = r.number("expansion_final_ratio")) g.expansion_final_ratio = *v;
+  if (auto v = r.number("expansion_damping")) g.expansion_damping = *v;
+  if (auto v = r.count("expansion_max_steps_per_stage", 1)) g.expansion_max_steps_per_stage = *v;
   r.finish();
 }
 
@@ -920,6 +927,12 @@ Scene read_scene(const toml::table& root, Context& ctx) {
 
   try {
     validate(s);
+    // Given discs a run cannot start from (overlap beyond the guard, coincident centres, a
+    // disc on or behind a wall) are refused here, before anything is written (generate.hpp).
+    if (!s.particles.generate) {
+      const char* field = ctx.fields.count("particles.file") > 0 ? "particles.file" : "particles.x_m";
+      check_initial_discs(s, s.particles.x_m, s.particles.y_m, s.particles.radius_m, field);
+    }
   } catch (const std::invalid_argument& e) {
     rethrow_validation(e, ctx);
   }
@@ -992,6 +1005,12 @@ void visit(const Scene& s, Visitor& v) {
     v.put("method", std::string(enum_name(kMethods, g.method)));
     v.put("expansion_factor", g.expansion_factor);
     v.put("max_attempts_per_disc", as_int(g.max_attempts_per_disc, "particles.generate.max_attempts_per_disc"));
+    v.put("expansion_stages", static_cast<std::int64_t>(g.expansion_stages));
+    v.put("expansion_stage_ratio", g.expansion_stage_ratio);
+    v.put("expansion_final_ratio", g.expansion_final_ratio);
+    v.put("expansion_damping", g.expansion_damping);
+    v.put("expansion_max_steps_per_stage",
+          as_int(g.expansion_max_steps_per_stage, "particles.generate.expansion_max_steps_per_stage"));
   } else {
     v.table("particles", false);
     v.particle_arrays(s.particles);

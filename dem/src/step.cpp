@@ -653,16 +653,13 @@ State make_state(const Scene& scene) {
   validate(scene);
   State s;
   ParticleStore& P = s.particles;
-  // Discs: given or generated.
-  if (scene.particles.generate) {
-    Discs d = generate_discs(*scene.particles.generate);
+  // Discs: given or generated (expansion: grown in stages to equilibrium), refused when a
+  // run cannot start from them (generate.hpp).
+  {
+    Discs d = initial_discs(scene);
     P.x_m = std::move(d.x_m);
     P.y_m = std::move(d.y_m);
     P.radius_m = std::move(d.radius_m);
-  } else {
-    P.x_m = scene.particles.x_m;
-    P.y_m = scene.particles.y_m;
-    P.radius_m = scene.particles.radius_m;
   }
   const std::uint32_t n = P.size();
   P.vx_m_per_s = scene.particles.vx_m_per_s.empty() ? std::vector<double>(n, 0.0) : scene.particles.vx_m_per_s;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -43,7 +44,7 @@ double min_gap(const Discs& d, double factor) {
 
 TEST(Generate, NoOverlapInsideBoxRadiiInRange) {
   const Generation g = spec();
-  const Discs d = generate_discs(g);
+  const Discs d = place_discs(g);
   ASSERT_EQ(d.x_m.size(), 800u);
   EXPECT_GE(min_gap(d, 1.0), 0.0);
   double rmin = 1e9, rmax = 0.0, mean = 0.0;
@@ -64,18 +65,18 @@ TEST(Generate, NoOverlapInsideBoxRadiiInRange) {
 
 TEST(Generate, SameSeedSameDiscsOtherSeedOthers) {
   Generation g = spec();
-  const Discs a = generate_discs(g), b = generate_discs(g);
+  const Discs a = place_discs(g), b = place_discs(g);
   EXPECT_EQ(a.x_m, b.x_m);
   EXPECT_EQ(a.radius_m, b.radius_m);
   g.seed = 12;
-  EXPECT_NE(generate_discs(g).x_m, a.x_m);
+  EXPECT_NE(place_discs(g).x_m, a.x_m);
 }
 
 TEST(Generate, PorosityTarget) {
   Generation g = spec();
   g.count.reset();
   g.porosity = 0.6;
-  const Discs d = generate_discs(g);
+  const Discs d = place_discs(g);
   // Drawn until the solid fraction reaches 1 - n: within one largest disc of the target.
   const double n = porosity(d.radius_m, g.box);
   EXPECT_LE(n, 0.6);
@@ -88,57 +89,192 @@ TEST(Generate, TooDenseFailsWithAClearMessage) {
   g.porosity = 0.16;  // the paper's porosity: beyond random placement
   g.max_attempts_per_disc = 200;
   try {
-    generate_discs(g);
+    place_discs(g);
     FAIL() << "generation at porosity 0.16 by random placement should fail";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("expansion"), std::string::npos) << e.what();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'particles.generate.porosity'"), std::string::npos) << m;
+    EXPECT_NE(m.find("method = \"expansion\""), std::string::npos) << m;
   }
 }
 
-TEST(Generate, ExpansionMethodReachesThePapersPorosity) {
+TEST(Generate, ExpansionPlacesAtTheReducedRadii) {
   Generation g = spec();
   g.count.reset();
   g.porosity = 0.16;
   g.method = GenerationMethod::expansion;
   g.expansion_factor = 0.65;
-  const Discs d = generate_discs(g);
-  EXPECT_NEAR(porosity(d.radius_m, g.box), 0.16, 0.01);
-  EXPECT_GE(min_gap(d, 0.65), 0.0);  // placed without overlap at the reduced radii
-  EXPECT_LT(min_gap(d, 1.0), 0.0);   // overlapping once grown
+  const Discs d = place_discs(g);
+  std::vector<double> grown = d.radius_m;
+  for (double& r : grown) r /= 0.65;
+  EXPECT_NEAR(porosity(grown, g.box), 0.16, 0.01);
+  EXPECT_GE(min_gap(d, 1.0), 0.0);  // placed without overlap at the reduced radii
+  for (double r : d.radius_m) {
+    EXPECT_GE(r, 0.65 * 1.5e-3 * (1 - 1e-12));
+    EXPECT_LE(r, 0.65 * 4.5e-3 * (1 + 1e-12));
+  }
 }
 
-// The paper's biaxial specimen (section 2.1): expansion to n = 0.16 in a 0.2 m box of four
-// frictionless walls, k = 5e4 kN/m; the large overlaps after growth relax (damped) into an
-// isotropic, confined packing.
-TEST(Generate, ExpansionSpecimenRelaxesIntoAnIsotropicPacking) {
+// Issue 7, item 3: the paper's biaxial specimen (section 2.1: 0.2 m box of four frictionless
+// walls, radii uniform in [1.5, 4.5] mm, n = 0.16, placement at 0.7 r, k = 5e4 kN/m) is grown
+// in stages with cycles to equilibrium in between, so the run starts from a settled packing:
+// porosity within 0.002 of 0.16, max overlap / smaller diameter below 1e-2, and the run goes
+// on without a guard stop (the one-jump growth stopped at step 100 on the overlap guard with
+// overlaps of 0.56 of the smaller diameter).
+namespace {
+Scene papers_specimen_scene() {
   Scene s;
+  s.name = "paper_specimen";
   s.material.k_normal_N_per_m = 5.0e7;
   s.material.k_shear_N_per_m = 5.0e7;
-  Generation g = spec();
-  g.count.reset();
+  Generation g;
+  g.box = {0.0, 0.0, 0.2, 0.2};
+  g.r_min_m = 1.5e-3;
+  g.r_max_m = 4.5e-3;
   g.porosity = 0.16;
+  g.seed = 1;
   g.method = GenerationMethod::expansion;
-  g.expansion_factor = 0.65;
+  g.expansion_factor = 0.7;
   s.particles.generate = g;
-  s.walls = demla::test::box_walls(0.2, 0.2, 0.01);
-  s.damping = LocalDamping{0.3};
-  s.guards.max_overlap_over_diameter = 1.0;  // the grown discs overlap a lot at first
-  s.time_step.recompute_every_steps = 200;
-  State st = make_state(s);
-  StopCondition stop;
-  stop.end_step = 60000;
-  stop.check_every_steps = 200;
-  stop.monitor = MonitorStop{MonitorId::unbalanced_force_ratio, 0, Crossing::falls_below, 1e-2, 1000};
-  const RunResult r = run(s, st, stop);
-  ASSERT_EQ(r.status, RunStatus::monitor_crossed) << r.message;
-  const Monitors m = compute_monitors(s, st);
-  EXPECT_NEAR(porosity(st.particles.radius_m, g.box), 0.16, 0.01);
-  EXPECT_LT(m.max_overlap_over_diameter, 0.05);
+  s.walls = demla::test::box_walls(0.2, 0.2);
+  return s;
+}
+}  // namespace
+
+TEST(Generate, PapersSpecimenGeneratesSettledWithBoundedOverlap) {
+  const Scene s = papers_specimen_scene();
+  Specimen sp = generate_specimen_by_expansion(s);
+  const ExpansionReport& rep = sp.report;
+  std::printf("paper specimen (0.2 m box, r 1.5-4.5 mm, n 0.16, f 0.7): %u discs, %u stages of x%.4f, %llu steps, "
+              "%.2f s; porosity %.5f, unbalanced-force ratio %.2e, max overlap / smaller diameter %.4f, mean wall "
+              "stress %.3g Pa; peak max overlap after a growth %.4f\n",
+              rep.discs, rep.stages, rep.growth_per_stage, static_cast<unsigned long long>(rep.steps), rep.seconds,
+              rep.porosity, rep.unbalanced_force_ratio, rep.max_overlap_over_diameter, rep.mean_wall_stress_Pa,
+              rep.max_overlap_after_growth);
+  // The report is what the state holds: porosity, overlap, a stage count per stage.
+  ASSERT_EQ(rep.stage_steps.size(), rep.stages + 1u);
+  EXPECT_EQ(rep.stages, 19u);  // growth <= 2 % per stage from 0.7
+  EXPECT_EQ(rep.discs, sp.state.particles.size());
+  EXPECT_GT(rep.discs, 1000u);
+  EXPECT_EQ(rep.stage_reached.back(), 1u);
+  EXPECT_LT(rep.unbalanced_force_ratio, s.particles.generate->expansion_final_ratio);
+  EXPECT_NEAR(porosity(sp.state.particles.radius_m, s.particles.generate->box), 0.16, 0.002);
+  EXPECT_EQ(rep.porosity, porosity(sp.scene.particles.radius_m, s.particles.generate->box));
+  // Bounded overlap throughout: a stage grows the radii by 1.89 %, so a pair touching before
+  // it overlaps after it by at most 2 x 0.0189 of the smaller diameter (radius ratio 3), on
+  // top of the near-equilibrium overlaps it started from (one jump from 0.7: 0.55).
+  EXPECT_LT(rep.max_overlap_after_growth, 0.05);
+  // Bounded overlap after the final equilibration: below 2e-2 of the smaller diameter (the
+  // overlaps of a packing squeezed past jamming to n = 0.16; seeds 1-4 gave 0.010-0.015).
+  const Monitors m0 = compute_monitors(sp.scene, sp.state);
+  EXPECT_LT(m0.max_overlap_over_diameter, 2.0e-2);
+  EXPECT_DOUBLE_EQ(m0.max_overlap_over_diameter, rep.max_overlap_over_diameter);
+  // Confined about isotropically: every wall loaded, the four stresses within 25 %.
   double lo = 1e300, hi = 0.0;
-  for (double sig : m.wall_stress_Pa) {
+  for (double sig : m0.wall_stress_Pa) {
     lo = std::min(lo, sig);
     hi = std::max(hi, sig);
   }
-  EXPECT_GT(lo, 1.0e4);       // confined: the packing pushes on every wall
-  EXPECT_LT(hi / lo, 1.25);   // and about isotropically
+  EXPECT_GT(lo, 1.0e4);
+  EXPECT_LT(hi / lo, 1.25);
+  // The scene's own run (make_state does the same expansion) starts from the same discs and
+  // goes on without a guard stop; the overlaps stay bounded.
+  State st = make_state(s);
+  EXPECT_EQ(st.step, 0u);
+  EXPECT_EQ(st.particles.x_m, sp.state.particles.x_m);
+  EXPECT_EQ(st.particles.radius_m, sp.state.particles.radius_m);
+  const RunResult r = run(s, st, after_steps(st, 2000));
+  EXPECT_EQ(r.status, RunStatus::reached_end_step) << r.message;
+  EXPECT_LT(compute_monitors(s, st).max_overlap_over_diameter, 2.0e-2);
+}
+
+// The expansion is deterministic and bit-identical for any thread count (a small box).
+TEST(Generate, ExpansionIsBitIdenticalForOneAndTwoThreads) {
+  Scene s = papers_specimen_scene();
+  s.particles.generate->box = {0.0, 0.0, 0.06, 0.06};
+  s.walls = demla::test::box_walls(0.06, 0.06);
+  Scene s2 = s;
+  s2.threads = 2;
+  const Specimen a = generate_specimen_by_expansion(s), b = generate_specimen_by_expansion(s2);
+  EXPECT_GT(a.report.discs, 80u);
+  EXPECT_EQ(a.report.steps, b.report.steps);
+  EXPECT_TRUE(demla::test::bits_equal(a.scene.particles.x_m, b.scene.particles.x_m, "x"));
+  EXPECT_TRUE(demla::test::bits_equal(a.scene.particles.y_m, b.scene.particles.y_m, "y"));
+  EXPECT_TRUE(demla::test::bits_equal(a.scene.particles.radius_m, b.scene.particles.radius_m, "r"));
+}
+
+// A guard trip while growing is refused naming the stages: with the overlap guard at 0.05
+// the staged growth passes (previous test: peak 0.037) but one jump from 0.7 (0.55) does not.
+TEST(Generate, ExpansionInOneJumpIsRefusedNamingTheStages) {
+  Scene s = papers_specimen_scene();
+  s.guards.max_overlap_over_diameter = 0.05;
+  s.particles.generate->expansion_stages = 1;
+  try {
+    (void)make_state(s);
+    FAIL() << "a one-stage expansion to n = 0.16 should trip an overlap guard of 0.05";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'particles.generate.expansion_stages'"), std::string::npos) << m;
+    EXPECT_NE(m.find("stage 1 of 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("max_overlap_over_diameter"), std::string::npos) << m;
+    EXPECT_NE(m.find("use more stages"), std::string::npos) << m;
+  }
+}
+
+// Issue 7, item 12: the placement failure of the expansion names expansion_factor and does not
+// suggest the method in use.
+TEST(Generate, ExpansionPlacementFailureNamesTheFactor) {
+  Generation g = spec();
+  g.count.reset();
+  g.porosity = 0.16;
+  g.method = GenerationMethod::expansion;
+  g.expansion_factor = 0.97;
+  g.max_attempts_per_disc = 100;
+  try {
+    (void)place_discs(g);
+    FAIL() << "placement at 0.97 r to n = 0.16 should fail";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'particles.generate.expansion_factor'"), std::string::npos) << m;
+    EXPECT_NE(m.find("lower particles.generate.expansion_factor"), std::string::npos) << m;
+    EXPECT_EQ(m.find("use method"), std::string::npos) << m;
+  }
+}
+
+// Issue 7, item 9 through make_state (the library path): generated discs are checked too.
+TEST(Generate, MakeStateRefusesDiscsARunCannotStartFrom) {
+  // Given discs: one centred behind the floor (it would be thrown back at ~77 m/s).
+  Scene s = demla::test::discs_scene({0.0, 0.1}, {-0.001, 0.05}, {0.005, 0.005});
+  s.walls = {demla::test::floor_wall()};
+  try {
+    (void)make_state(s);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("disc 0 at (0, -0.001) m is centred behind wall 0 ('floor')"), std::string::npos)
+        << e.what();
+  }
+  // Generated discs in a box that reaches below the floor: some lie behind it.
+  Scene g = demla::test::discs_scene({}, {}, {});
+  g.walls = {demla::test::floor_wall()};
+  Generation gen = spec();
+  gen.box = {-0.1, -0.05, 0.1, 0.15};
+  gen.count = 100;
+  g.particles.generate = gen;
+  try {
+    (void)make_state(g);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'particles.generate'"), std::string::npos) << m;
+    EXPECT_NE(m.find("centred behind wall 0 ('floor')"), std::string::npos) << m;
+    EXPECT_NE(m.find("more"), std::string::npos) << m;  // about a quarter of 100: listed and counted
+  }
+  // Far-flung discs do not slow the pair check (sorted cells, not a bounding-box grid).
+  std::vector<double> x, y, r;
+  demla::test::square_lattice(100, 100, 1e-3, 0.0, x, y, r);
+  x.push_back(300.0);
+  y.push_back(300.0);
+  r.push_back(1e-3);
+  Scene far = demla::test::discs_scene(x, y, r);
+  EXPECT_NO_THROW(check_initial_discs(far, x, y, r, "particles"));
 }

@@ -92,7 +92,7 @@ free = true
 box_m = [0.0, 0.0, 0.05, 0.05]
 r_min_mm = 1.5
 r_max_mm = 3.0
-porosity = 0.3
+porosity = 0.16
 seed = 11
 method = "expansion"
 expansion_factor = 0.8
@@ -123,8 +123,8 @@ p0_m = [0.05, 0.05]
 p1_m = [0.0, 0.05]
 motion = "servo"
 [walls.servo]
-target_stress_kPa = 20.0
-max_speed_m_per_s = 0.05
+target_stress_kPa = 2000.0
+max_speed_m_per_s = 0.5
 )";
 
 template <class T>

@@ -88,6 +88,27 @@ TEST(Scene, GenerationSpec) {
   EXPECT_TRUE(refused(s, {"particles.generate.porosity", "(0, 1)"}));
   s.particles.generate->porosity = 0.3;
   EXPECT_NO_THROW(validate(s));
+  // The expansion's stages and criteria (issue 7, item 3).
+  Scene e = s;
+  e.particles.generate->expansion_stages = 10001;
+  EXPECT_TRUE(refused(e, {"particles.generate.expansion_stages", "[0, 10000]"}));
+  e = s;
+  e.particles.generate->expansion_stage_ratio = 0.0;
+  EXPECT_TRUE(refused(e, {"particles.generate.expansion_stage_ratio", "(0, 1)"}));
+  e = s;
+  e.particles.generate->expansion_final_ratio = 1.0;
+  EXPECT_TRUE(refused(e, {"particles.generate.expansion_final_ratio", "(0, 1)"}));
+  e = s;
+  e.particles.generate->expansion_damping = 1.0;
+  EXPECT_TRUE(refused(e, {"particles.generate.expansion_damping", "[0, 1)"}));
+  e = s;
+  e.particles.generate->expansion_max_steps_per_stage = 0;
+  EXPECT_TRUE(refused(e, {"particles.generate.expansion_max_steps_per_stage", ">= 1"}));
+  // A huge count is refused with the memory it would need (was a bare std::bad_alloc).
+  e = s;
+  e.particles.generate->porosity.reset();
+  e.particles.generate->count = std::size_t{2000000000};
+  EXPECT_TRUE(refused(e, {"particles.generate.count", "would need about 1200 GB", "600 bytes per disc"}));
 }
 
 TEST(Scene, WallsZeroLengthAndOverlapping) {

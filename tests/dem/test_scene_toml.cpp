@@ -2,13 +2,16 @@
 // key names convert to SI, a written scene reads back bit-identically, and every kind of bad
 // file is refused at load with the file, the key, the line and the reason, writing nothing.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -203,8 +206,9 @@ TEST(SceneToml, WrittenSceneReadsBackIdentically) {
   }
   const std::size_t n = 100;
   for (std::size_t k = 0; k < n; ++k) {
-    s.particles.x_m.push_back(u(rng) * 0.3 - 0.1);
-    s.particles.y_m.push_back(u(rng) * 0.3);
+    // A jittered grid left of the walls: no overlap, none behind a wall (check_initial_discs).
+    s.particles.x_m.push_back(-0.8 + 0.02 * static_cast<double>(k % 10) + 0.004 * u(rng));
+    s.particles.y_m.push_back(0.02 * static_cast<double>(k / 10) + 0.004 * u(rng));
     s.particles.radius_m.push_back(0.001 + 0.003 * u(rng));
     s.particles.vx_m_per_s.push_back((u(rng) - 0.5) * std::pow(10.0, static_cast<int>(k % 601) - 300));
     s.particles.vy_m_per_s.push_back(-u(rng));
@@ -485,4 +489,139 @@ TEST(SceneTomlRefuses, MissingFileIsNamed) {
   } catch (const SceneFileError& e) {
     expect_has(e.what(), "/nonexistent/dir/scene.toml");
   }
+}
+
+// --- initial state (issue 7, item 9) -------------------------------------------------------
+// Given discs a run cannot start from are refused at load with the file, the disc ids and
+// the reason, and `demla dem run` writes nothing for them. Before, each of these loaded and
+// ran on (a disc centred on the floor left the domain at about 77 m/s).
+
+namespace {
+
+// Two discs of r = 5 mm above a floor wall, at the given centres.
+std::string two_discs(const std::string& x, const std::string& y) {
+  return "name = \"initial\"\n[material]\nstiffness_kN_per_m = 5.0e4\n[particles]\nx_m = " + x + "\ny_m = " + y +
+         "\nradius_m = [0.005, 0.005]\n[stop]\nend_step = 10\n[[walls]]\nname = \"floor\"\np0_m = [0.0, 0.0]\n"
+         "p1_m = [0.1, 0.0]\n";
+}
+
+int run_demla(const std::string& args, const fs::path& log) {
+  const fs::path exe = fs::path(DEMLA_BINARY_DIR) / "compare" / "demla";
+  const std::string cmd = "'" + exe.string() + "' " + args + " > '" + log.string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The command line refuses the scene too, before creating its output folder.
+void expect_cli_refuses(const std::string& test, const std::string& text, const std::string& part) {
+  const fs::path dir = scratch_dir(test + "_cli");
+  std::ofstream(dir / "scene.toml") << text;
+  const fs::path log = dir.parent_path() / (test + "_cli.log");
+  const int rc = run_demla("dem run '" + (dir / "scene.toml").string() + "' --out '" + (dir / "out").string() + "'", log);
+  const std::string said = read_text(log);
+  EXPECT_NE(rc, 0) << said;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "a refused scene must write nothing";
+  EXPECT_EQ(files_in(dir), 1u);
+  expect_has(said, (dir / "scene.toml").string());
+  expect_has(said, part);
+}
+
+}  // namespace
+
+TEST(SceneTomlRefuses, InitialOverlapAboveTheGuardLimit) {
+  // Centres 4 mm apart: overlap 6 mm = 0.6 of the diameter, above the default limit 0.5.
+  const std::string text = two_discs("[0.05, 0.054]", "[0.05, 0.05]");
+  const auto r = refuse("init_overlap", text);
+  EXPECT_EQ(r.key, "particles.x_m");
+  expect_has(r.what, "discs 0 and 1 overlap by 0.6 of the smaller diameter");
+  expect_has(r.what, "guards.max_overlap_over_diameter = 0.5");
+  expect_cli_refuses("init_overlap", text, "discs 0 and 1 overlap");
+  // Within a raised limit the same pair loads.
+  EXPECT_NO_THROW(parse_scene(text + "[guards]\nmax_overlap_over_diameter = 0.7\n", "ok.toml"));
+}
+
+TEST(SceneTomlRefuses, InitialCoincidentCentres) {
+  const std::string text = two_discs("[0.05, 0.05]", "[0.05, 0.05]") + "[guards]\nmax_overlap_over_diameter = 2.0\n";
+  const auto r = refuse("init_coincident", text);
+  expect_has(r.what, "discs 0 and 1 have coincident centres at (0.05, 0.05) m");
+  expect_cli_refuses("init_coincident", text, "coincident centres");
+}
+
+TEST(SceneTomlRefuses, InitialDiscCentredOnAWall) {
+  const std::string text = two_discs("[0.05, 0.02]", "[0.05, 0.0]");
+  const auto r = refuse("init_on_wall", text);
+  expect_has(r.what, "disc 1 at (0.02, 0) m is centred on wall 0 ('floor')");
+  expect_cli_refuses("init_on_wall", text, "centred on wall 0");
+}
+
+TEST(SceneTomlRefuses, InitialDiscBehindAWall) {
+  const std::string text = two_discs("[0.05, 0.02]", "[0.05, -0.0005]");
+  const auto r = refuse("init_behind", text);
+  expect_has(r.what, "disc 1 at (0.02, -0.0005) m is centred behind wall 0 ('floor'), 0.0005 m on the side without particles");
+  expect_cli_refuses("init_behind", text, "centred behind wall 0");
+  // From a particle file: the message names the file key; several problems are all counted.
+  const fs::path dir = scratch_dir("init_behind_csv");
+  std::ofstream(dir / "discs.csv") << "x_m, y_m, radius_m\n0.05,0.05,0.005\n0.02,-0.001,0.005\n0.08,-0.002,0.005\n";
+  std::ofstream(dir / "scene.toml") << "[particles]\nfile = \"discs.csv\"\n[[walls]]\nname = \"floor\"\n"
+                                       "p0_m = [0.0, 0.0]\np1_m = [0.1, 0.0]\n";
+  try {
+    (void)load_scene(dir / "scene.toml");
+    ADD_FAILURE() << "discs behind the floor were accepted";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "particles.file");
+    expect_has(e.what(), (dir / "scene.toml").string());
+    expect_has(e.what(), "2 problems");
+    expect_has(e.what(), "disc 1 at (0.02, -0.001) m is centred behind wall 0");
+    expect_has(e.what(), "disc 2 at (0.08, -0.002) m is centred behind wall 0");
+  }
+  EXPECT_EQ(files_in(dir), 2u);
+}
+
+// --- generation messages (issue 7, item 12) ------------------------------------------------
+
+TEST(SceneTomlRefuses, HugeCountWithTheMemoryItWouldNeed) {
+  // Was accepted, then ended in a bare std::bad_alloc when make_state drew the radii.
+  const auto r = refuse("huge_count", replace(kBase, "count = 50", "count = 2000000000"));
+  EXPECT_EQ(r.key, "particles.generate.count");
+  expect_has(r.what, "would need about 1200 GB");
+  expect_has(r.what, "of memory");
+  // A porosity that implies as many discs (tiny radii in a large box) likewise.
+  const auto r2 = refuse("huge_porosity", replace(replace(replace(kBase, "count = 50", "porosity = 0.5"), "r_min_mm = 1.5",
+                                                                 "r_min_mm = 0.001"), "r_max_mm = 4.5", "r_max_mm = 0.002"));
+  EXPECT_EQ(r2.key, "particles.generate.porosity");
+  expect_has(r2.what, "implies about");
+}
+
+TEST(SceneTomlRefuses, GenerationFailureNamesTheFileTheKeyAndTheMethodInUse) {
+  // Too dense for random placement at the expansion's placement radii: the message names the
+  // file and expansion_factor, and does not suggest the method already in use.
+  const std::string dense = replace(replace(kBase, "count = 50", "porosity = 0.2\nmethod = \"expansion\"\n"
+                                                                 "expansion_factor = 0.97\nmax_attempts_per_disc = 50"),
+                                    "tan_phi_mu = 0.3", "tan_phi_mu = 0.0");
+  const fs::path dir = scratch_dir("gen_fail_cli");
+  std::ofstream(dir / "scene.toml") << dense;
+  const fs::path log = dir.parent_path() / "gen_fail_cli.log";
+  const int rc = run_demla("dem run '" + (dir / "scene.toml").string() + "' --out '" + (dir / "out").string() + "'", log);
+  const std::string said = read_text(log);
+  EXPECT_NE(rc, 0) << said;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  expect_has(said, (dir / "scene.toml").string());
+  expect_has(said, "particles.generate.expansion_factor");
+  expect_has(said, "lower particles.generate.expansion_factor");
+  EXPECT_EQ(said.find("use method"), std::string::npos) << said;
+  // Random placement: names its key and suggests the expansion method.
+  const std::string dense2 = replace(kBase, "count = 50", "porosity = 0.2\nmax_attempts_per_disc = 50");
+  std::ofstream(dir / "scene.toml") << dense2;
+  EXPECT_NE(run_demla("dem run '" + (dir / "scene.toml").string() + "' --out '" + (dir / "out").string() + "'", log), 0);
+  const std::string said2 = read_text(log);
+  expect_has(said2, (dir / "scene.toml").string());
+  expect_has(said2, "particles.generate.porosity");
+  expect_has(said2, "use method = \"expansion\"");
 }

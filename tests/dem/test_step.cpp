@@ -12,6 +12,7 @@
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/neighbour.hpp"
 #include "demla/dem/protocols.hpp"
+#include "demla/dem/generate.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
 #include "demla_test/tolerance.hpp"
@@ -383,8 +384,10 @@ TEST(Step, UserTimeStepAboveCriticalIsRefused) {
 
 namespace {
 
-// A generated dense packing (expansion method: large overlaps that relax), gravity-loaded,
-// bonded, damped, rotating, in a box: every component on.
+// A generated dense packing (placed at 0.8 r and grown back in one jump: large overlaps that
+// relax), gravity-loaded, bonded, damped, rotating, in a box: every component on. The discs
+// are given as arrays: the expansion method of make_state now grows them in stages to
+// equilibrium (generate.hpp), which would leave nothing moving.
 Scene busy_scene(std::size_t count, int threads) {
   Scene s;
   s.material.k_normal_N_per_m = 1.0e6;
@@ -399,7 +402,11 @@ Scene busy_scene(std::size_t count, int threads) {
   g.method = GenerationMethod::expansion;
   g.expansion_factor = 0.8;
   g.seed = 42;
-  s.particles.generate = g;
+  const Discs placed = place_discs(g);
+  s.particles.x_m = placed.x_m;
+  s.particles.y_m = placed.y_m;
+  for (double r : placed.radius_m) s.particles.radius_m.push_back(r / g.expansion_factor);
+  s.guards.max_overlap_over_diameter = 1.0;  // the one-jump overlaps reach about 0.5
   s.walls = demla::test::box_walls(side, side, 0.01);
   s.gravity_m_per_s2 = Vec2{0.0, -9.81};
   s.bonds = Bonds{BondModel::DF, 5.0, false};

@@ -1,26 +1,100 @@
 #pragma once
-// Random generation of initial discs (paper, section 2.1): radii uniform in [r_min, r_max],
-// centres placed at random without overlap inside a box (random sequential addition over a
-// cell grid), and the expansion method (placement at reduced radii, then growth back).
+// The initial discs of a run: random generation (paper, section 2.1), the expansion method
+// with staged growth and cycles to equilibrium, and the checks every initial set of discs
+// passes before a run may start from it.
+//
+// Random placement: radii uniform in [r_min, r_max], centres placed at random without
+// overlap inside a box (random sequential addition over a cell grid, largest disc first).
 // Deterministic: the same Generation (seed included) gives the same discs on every machine
-// (own uniform-deviate mapping of std::mt19937_64, no std:: distributions).
+// (own uniform-deviate mapping of std::mt19937_64, no std:: distributions), and the
+// expansion's cycles are bit-identical for any thread count (step.hpp).
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "demla/dem/scene.hpp"
+#include "demla/dem/state.hpp"
 
 namespace demla::dem {
 
 struct Discs {
   std::vector<double> x_m;       // [n] centre x, m
   std::vector<double> y_m;       // [n] centre y, m
-  std::vector<double> radius_m;  // [n] radius, m (for the expansion method: the grown radii)
+  std::vector<double> radius_m;  // [n] radius, m
 };
 
-// Generates the discs of a Generation spec. Throws std::invalid_argument (naming the field)
-// for a bad spec, and std::runtime_error when a disc cannot be placed within
-// max_attempts_per_disc tries (too dense for random placement: use the expansion method).
-Discs generate_discs(const Generation& spec);
+// Random sequential placement of a Generation spec at the placement radii: the drawn radii
+// for random_no_overlap, expansion_factor * the drawn radii for expansion (radius_m holds
+// the placement radii). Throws std::invalid_argument naming the scene field for a bad spec,
+// and when a disc cannot be placed within max_attempts_per_disc tries (too dense for random
+// placement): 'particles.generate.porosity' / '.count' for random_no_overlap (use the
+// expansion method), 'particles.generate.expansion_factor' for expansion (lower it).
+Discs place_discs(const Generation& spec);
+
+// What an expansion cost and reached.
+struct ExpansionReport {
+  std::uint32_t stages = 0;                 // growth stages run
+  double growth_per_stage = 1.0;            // radius factor of each stage
+  std::vector<std::uint64_t> stage_steps;   // cycles after each stage; the last entry is
+                                            // the final equilibration ([stages + 1])
+  std::vector<std::uint8_t> stage_reached;  // 1 = that stage reached its ratio ([stages + 1])
+  std::uint64_t steps = 0;                  // cycles in all
+  double seconds = 0.0;                     // wall-clock time of the whole generation, s
+  std::uint32_t discs = 0;
+  double porosity = 0.0;                    // of the grown discs in the box
+  double unbalanced_force_ratio = 0.0;      // at the end
+  double max_overlap_over_diameter = 0.0;   // at the end (discs and box walls)
+  double max_overlap_after_growth = 0.0;    // largest max overlap / smaller diameter right
+                                            // after a growth, where the overlaps peak
+  double mean_wall_stress_Pa = 0.0;         // mean stress on the four box sides at the end
+};
+
+// The paper's specimen generation (section 2.1, Generation in scene.hpp for the procedure):
+// scene.particles.generate must be set with method = expansion. Returns the scene with the
+// settled discs as arrays (at rest; contact history is not needed: friction is 0 while
+// growing), a State made from it (make_state: t = 0, the scene's own walls and components)
+// and the report. Throws std::invalid_argument naming the scene field when the scene is bad,
+// when the placement fails, when a guard trips while growing (too few stages) or when the
+// final equilibrium is not reached within expansion_max_steps_per_stage cycles.
+struct Specimen {
+  Scene scene;
+  State state;
+  ExpansionReport report;
+};
+Specimen generate_specimen_by_expansion(const Scene& scene);
+
+// The discs a run of `scene` starts from (make_state uses it): the arrays it gives, or the
+// discs it generates (random placement, or the staged expansion above; `report`, if given,
+// receives the expansion's report). Every set is checked by check_initial_discs().
+Discs initial_discs(const Scene& scene, ExpansionReport* report = nullptr);
+
+// Refuses initial discs a run cannot start from (issue 7, item 9), which would otherwise run
+// on and end later as left_domain or overlap_limit. Disc ids are indices into the arrays (the
+// ids make_state gives). Refused:
+//   - two discs whose centres coincide (closer than 1e-9 of the sum of their radii: the
+//     contact direction is undefined);
+//   - two discs overlapping by more than guards.max_overlap_over_diameter of the smaller
+//     diameter (the run's overlap guard);
+//   - a disc whose centre lies on a wall (within 1e-9 r of the segment, ends included) or
+//     behind it: on the side opposite to the one particles_on_left names, where the centre
+//     projects inside the segment, at any depth (the wall would throw it back);
+//   - a disc overlapping a wall by more than guards.max_overlap_over_diameter of its diameter;
+//   - a disc centred outside guards.domain, when the scene gives one.
+// Throws std::invalid_argument "scene field '<field>': ..." listing the first few problems
+// (disc ids, wall index and name, the amount) and how many there are. O(n log n + n walls).
+void check_initial_discs(const Scene& scene, const std::vector<double>& x_m, const std::vector<double>& y_m,
+                         const std::vector<double>& radius_m, const std::string& field);
+
+// Memory a generation needs, estimated from the number of discs it makes (count, or porosity
+// * box area / mean disc area) at kGenerationBytesPerDisc each. validate(Scene) refuses a spec
+// whose estimate exceeds the machine's physical memory, naming 'particles.generate.count' or
+// '.porosity' and the bytes it would need (a bare std::bad_alloc otherwise).
+inline constexpr double kGenerationBytesPerDisc = 600.0;  // placement arrays (~60 B), the
+    // generating State with its contacts (~240 B, bench/results/peer_lammps.txt) and the
+    // run's State made from the result (~240 B), rounded up
+double generation_disc_estimate(const Generation& spec);
+double generation_memory_bytes(const Generation& spec);
+void check_generation_memory(const Generation& spec);  // throws std::invalid_argument
 
 // Porosity of discs in a box: 1 - (sum pi r^2) / box area.
 double porosity(const std::vector<double>& radius_m, const Box& box);

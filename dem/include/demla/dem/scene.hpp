@@ -88,14 +88,26 @@ struct Wall {
   Servo servo;            // used when motion == servo
 };
 
-// Random generation of the initial discs.
+// Random generation of the initial discs (generate.hpp).
 enum class GenerationMethod : std::uint8_t {
   random_no_overlap = 0,  // random sequential placement without overlap at the final radii
-  expansion = 1,          // paper, section 2.1: place without overlap at radii reduced by
-                          // Generation::expansion_factor, then grow them back to the drawn
-                          // radii (the large overlaps are relaxed by running the scene)
+  expansion = 1,          // paper, section 2.1: placed without overlap at radii reduced by
+                          // Generation::expansion_factor, then grown back to the drawn radii
+                          // in stages, cycling to equilibrium between stages (below)
 };
 
+// The expansion method (paper, section 2.1), as generate.hpp runs it: the discs are placed at
+// expansion_factor * r inside the box, whose four sides act as frictionless walls of the
+// material's normal stiffness; friction, bonds and gravity are off and local damping
+// expansion_damping is on. The radii then grow back to r in expansion_stages stages of equal
+// ratio (protocols.hpp scale_radii); after each stage cycles run until the unbalanced-force
+// ratio (monitors.hpp) falls below expansion_stage_ratio, at most expansion_max_steps_per_stage
+// cycles (a stage that does not get there hands on to the next), and after the last stage
+// until it falls below expansion_final_ratio (at most expansion_max_steps_per_stage cycles
+// again; not reaching it refuses the scene). The settled discs, at rest, are the scene's
+// initial discs; the run itself starts from them at t = 0 with the scene's own walls and
+// components. A stage grows the radii by (1 / expansion_factor)^(1 / stages), so a pair
+// touching before it overlaps after it by at most that growth - 1 of the radius sum.
 struct Generation {
   Box box;                       // the discs lie wholly inside; positive size
   double r_min_m = 0.0;          // radii uniform in [r_min, r_max]; 0 < r_min <= r_max
@@ -107,6 +119,15 @@ struct Generation {
   GenerationMethod method = GenerationMethod::random_no_overlap;
   double expansion_factor = 0.7;     // expansion: placement radii = factor * radii, (0, 1]
   std::size_t max_attempts_per_disc = 2000;  // placement tries before generation fails; > 0
+  std::uint32_t expansion_stages = 0;        // growth stages, <= 10000; 0 = as many as keep
+                                             // each stage's growth <= 2 %
+  double expansion_stage_ratio = 1.0e-2;     // equilibrium after a stage: unbalanced-force
+                                             // ratio below this, (0, 1)
+  double expansion_final_ratio = 1.0e-3;     // equilibrium after the last stage, (0, 1)
+  double expansion_damping = 0.5;            // local damping while growing, [0, 1) (on the
+                                             // paper's specimen 0.5 took 0.6-0.8x the cycles
+                                             // of PFC's usual 0.7, seeds 1-4)
+  std::uint64_t expansion_max_steps_per_stage = 50000;  // cycles per stage at most; > 0
 };
 
 // The initial discs: either given arrays (all the same length) or a generation spec.
