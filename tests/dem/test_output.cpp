@@ -92,7 +92,7 @@ free = true
 box_m = [0.0, 0.0, 0.05, 0.05]
 r_min_mm = 1.5
 r_max_mm = 3.0
-porosity = 0.16
+porosity = 0.16   # jammed once grown (staged expansion): the initial contacts bond
 seed = 11
 method = "expansion"
 expansion_factor = 0.8
@@ -123,7 +123,7 @@ p0_m = [0.05, 0.05]
 p1_m = [0.0, 0.05]
 motion = "servo"
 [walls.servo]
-target_stress_kPa = 2000.0
+target_stress_kPa = 2000.0   # above the grown packing's stress: the wall moves in
 max_speed_m_per_s = 0.5
 )";
 
