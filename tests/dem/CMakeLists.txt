@@ -7,6 +7,7 @@ demla_add_test(demla_dem_io_tests
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
 # test_output.cpp also runs the `demla` binary (restart in fresh processes, CLI errors).
 add_dependencies(demla_dem_io_tests demla)
+target_compile_definitions(demla_dem_io_tests PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
 
 # DEM engine core: physics against analytic results, determinism, neighbour search.
 demla_add_test(demla_dem_tests

@@ -4,7 +4,7 @@
 // the HDF5 file, atomic files, and the command line refusing bad scenes without writing.
 #include <gtest/gtest.h>
 
-#include "demla/compare/process.hpp"
+#include "demla_test/cli.hpp"
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -94,7 +94,7 @@ free = true
 box_m = [0.0, 0.0, 0.05, 0.05]
 r_min_mm = 1.5
 r_max_mm = 3.0
-porosity = 0.3
+porosity = 0.16   # jammed once grown (staged expansion): the initial contacts bond
 seed = 11
 method = "expansion"
 expansion_factor = 0.8
@@ -125,8 +125,8 @@ p0_m = [0.05, 0.05]
 p1_m = [0.0, 0.05]
 motion = "servo"
 [walls.servo]
-target_stress_kPa = 20.0
-max_speed_m_per_s = 0.05
+target_stress_kPa = 2000.0   # above the grown packing's stress: the wall moves in
+max_speed_m_per_s = 0.5
 )";
 
 template <class T>
@@ -315,18 +315,10 @@ fs::path run_with_output(const fs::path& dir, const Scene& scene, const std::str
   return out.path();
 }
 
-// Runs `demla ARGS...` without a shell (arguments verbatim: paths need no quoting), stdout
-// and stderr both into `log`, or apart into out_file / err_file when given.
+// `demla ARGS...` without a shell (arguments verbatim: paths need no quoting).
 using Args = std::vector<std::string>;
 int run_demla(const Args& args, const fs::path& log, const fs::path& out_file = {}, const fs::path& err_file = {}) {
-  Args argv{(fs::path(DEMLA_BINARY_DIR) / "compare" / "demla").string()};
-  argv.insert(argv.end(), args.begin(), args.end());
-  demla::compare::ProcessOptions po;
-  po.output_log = log;
-  po.stdout_file = out_file;
-  po.stderr_file = err_file;
-  const demla::compare::ProcessResult r = demla::compare::run_program(argv, po);
-  return r.started && r.signal == 0 ? r.exit_code : -1;
+  return demla::test::run_demla_logged(args, log, out_file, err_file);
 }
 Args operator+(Args a, const Args& b) {
   a.insert(a.end(), b.begin(), b.end());

@@ -46,6 +46,20 @@ inline CliRun run_demla(const std::vector<std::string>& args, const std::vector<
   return r;
 }
 
+// `demla ARGS...` with stdout and stderr both into `log`, or apart into out_file / err_file
+// when given; returns the exit code (-1 when it did not start or died by a signal).
+inline int run_demla_logged(const std::vector<std::string>& args, const std::filesystem::path& log,
+                            const std::filesystem::path& out_file = {}, const std::filesystem::path& err_file = {}) {
+  std::vector<std::string> argv{DEMLA_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  demla::compare::ProcessOptions po;
+  po.output_log = log;
+  po.stdout_file = out_file;
+  po.stderr_file = err_file;
+  const demla::compare::ProcessResult r = demla::compare::run_program(argv, po);
+  return r.started && r.signal == 0 ? r.exit_code : -1;
+}
+
 // Words of a plain command line split at spaces (no quoting).
 inline std::vector<std::string> words(const std::string& line) {
   std::vector<std::string> w;
