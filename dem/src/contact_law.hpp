@@ -39,7 +39,9 @@ inline void slip_law(double overlap, double du_t, const LawParams& p, double& fn
 
 // Intact bond (bond == intact on entry), Mohr-Coulomb in the (Fn, Fs) plane with cohesion c.
 // Elastic trial Fn = kn overlap (negative in tension), Fs -= ks du_t; then, in this order:
-//  1. tension: Fn < -t_mu (t_mu = c / mu, tested as Fn mu < -c so mu = 0 means infinite):
+//  1. tension: Fn < -t_mu (t_mu = c / mu, tested as Fn mu < -c so mu = 0 means infinite
+//     strength when c > 0; c = 0 means t_mu = 0 whatever mu, tested as Fn < 0: a bond of
+//     zero cohesion carries no tension, issue 7 item 5, where Fn mu < -c read 0 < -0):
 //     DF, FF: the bond breaks, Fn = Fs = 0, from now on a slip contact;
 //     DD: Fn = -t_mu, Fs = 0, the bond stays.
 //  2. shear: |Fs| > Fn mu + c:
@@ -51,9 +53,10 @@ inline BondEvent bonded_law(double overlap, double du_t, const LawParams& p, dou
                             double& fs, std::uint8_t& bond) {
   fn = p.kn_N_per_m * overlap;
   fs -= p.ks_N_per_m * du_t;
-  if (fn * p.mu < -cohesion_N) {
+  const bool too_tense = cohesion_N > 0.0 ? fn * p.mu < -cohesion_N : fn < 0.0;
+  if (too_tense) {
     if constexpr (kModel == BondModel::DD) {
-      fn = -cohesion_N / p.mu;  // mu > 0 here: fn mu < -c <= 0 needs mu > 0
+      fn = cohesion_N > 0.0 ? -cohesion_N / p.mu : 0.0;  // c > 0 here needs mu > 0 (fn mu < -c < 0)
       fs = 0.0;
       return BondEvent::none;
     } else {

@@ -110,3 +110,39 @@ TEST(BondedLaw, ZeroFrictionMeansInfiniteTensileStrength) {
   EXPECT_DOUBLE_EQ(fs, -10.0);
   EXPECT_EQ(bond, kIntact);
 }
+
+// Issue 7, item 5: t_mu = c / mu is 0 for c = 0 whatever mu (0 / 0 included): a bond of zero
+// cohesion carries no tension. With c = 0 and mu = 0 the old test fn mu < -c read 0 < -0
+// (false) and held any tension, so a frictionless phase or weathering down to c = 0 glued
+// the discs together.
+TEST(BondedLaw, ZeroCohesionCarriesNoTensionWhateverTheFriction) {
+  for (const double mu : {0.0, 0.2}) {
+    const LawParams law{1.0e6, 1.0e6, mu};
+    for (const double overlap : {-1e-12, -1e-6, -1.0}) {
+      std::uint8_t bond = kIntact;
+      double fn = 0.0, fs = 0.0;
+      EXPECT_EQ(detail::bonded_law<BondModel::DF>(overlap, 0.0, law, 0.0, fn, fs, bond), BondEvent::broke_tension)
+          << "mu " << mu << " overlap " << overlap;
+      EXPECT_EQ(bond, static_cast<std::uint8_t>(BondState::broken_tension));
+      EXPECT_EQ(fn, 0.0);
+      EXPECT_EQ(fs, 0.0);
+      bond = kIntact;
+      EXPECT_EQ(detail::bonded_law<BondModel::FF>(overlap, 0.0, law, 0.0, fn, fs, bond), BondEvent::broke_tension);
+      EXPECT_EQ(fn, 0.0);
+      // DD is ductile in tension: it stays bonded but at t_mu = 0 it carries nothing.
+      bond = kIntact;
+      fs = 3.0;
+      EXPECT_EQ(detail::bonded_law<BondModel::DD>(overlap, 0.0, law, 0.0, fn, fs, bond), BondEvent::none);
+      EXPECT_EQ(bond, kIntact);
+      EXPECT_EQ(fn, 0.0);
+      EXPECT_EQ(fs, 0.0);
+    }
+    // In compression a zero-cohesion bond is a friction contact: |fs| <= fn mu, no break.
+    std::uint8_t bond = kIntact;
+    double fn = 0.0, fs = 0.0;
+    for (int k = 0; k < 20; ++k) detail::bonded_law<BondModel::DF>(5e-5, 1e-5, law, 0.0, fn, fs, bond);
+    EXPECT_EQ(bond, kIntact);
+    EXPECT_DOUBLE_EQ(fn, 50.0);
+    EXPECT_DOUBLE_EQ(fs, -50.0 * mu);
+  }
+}
