@@ -151,6 +151,16 @@ struct BreakCounts {
   std::uint64_t shear = 0;
 };
 
+// Every evaluation of the bond law (a step, evaluate_forces, rebuild_derived, and through
+// them conform_state and scale_radii) ends here: the breaks it made are counted once, in the
+// run's counters and per disc, and the transient flag is cleared, so no bond byte is left
+// outside BondState (issue 7, item 6: breaks outside step() were never counted).
+void record_breaks(State& s, const BreakCounts& br) {
+  s.counters.bonds_broken_tension += br.tension;
+  s.counters.bonds_broken_shear += br.shear;
+  if (br.tension + br.shear > 0) count_breaks_per_disc(s);
+}
+
 // Body force, local damping and (kKick) the closing half kick of one disc.
 struct FinishParams {
   double hdt;
@@ -252,8 +262,10 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
 
 // ---- Pass 2: contact forces, one contact at a time, then summed into the discs.
 // shear_dt is the time over which the relative tangential velocity accumulates into fs: dt
-// in a step, 0 for a pure evaluation (initial forces, rebuild_derived), which leaves fs and
-// bonds unchanged. Every contact leaves its fs, fn, fx, fy in the contact arrays.
+// in a step, 0 for an evaluation (initial forces, rebuild_derived), which leaves fs unchanged
+// and breaks only the bonds an edit of the state (cohesion, radii, positions) put beyond
+// their strength; the caller counts the breaks (record_breaks). Every contact leaves its fs,
+// fn, fx, fy in the contact arrays.
 //
 // kScatter: the contact sums of each disc go into P.fx_N / fy_N (and, with rotation, the sum
 // of -fs into P.torque_N_m, scaled by r in pass 3), in a FIXED order: 0, then the disc's
@@ -645,7 +657,9 @@ void rebuild_derived(const Scene& scene, State& s) {
   s.contacts.fn_N.assign(nc, 0.0);
   s.contacts.fx_N.assign(nc, 0.0);
   s.contacts.fy_N.assign(nc, 0.0);
-  dispatch_contact_forces<false>(scene, s, 0.0);  // pure evaluation: fs, bonds, disc forces unchanged
+  // No shear increment: fs and the disc forces are unchanged; a bond breaks only if the state
+  // was edited since its last evaluation (a checkpoint is not), and is then counted.
+  record_breaks(s, dispatch_contact_forces<false>(scene, s, 0.0));
   detail::wall_readout(s);
 }
 
@@ -723,7 +737,9 @@ State make_state(const Scene& scene) {
 
 void evaluate_forces(const Scene& scene, State& s) {
   check_state_matches(scene, s);
-  forces_and_kick<false>(scene, s, 0.0);  // pure evaluation: fs and bonds unchanged
+  // No shear increment: fs is unchanged; bonds the edits put beyond their strength break
+  // here, and are counted (as in a step).
+  record_breaks(s, forces_and_kick<false>(scene, s, 0.0));
   if (!s.walls.empty()) detail::update_servos(s);
 }
 
@@ -753,10 +769,7 @@ void step(const Scene& scene, State& s) {
     rebuild_neighbours(scene, s, Resort::when_due);
   }
   // 3. Contact forces into the discs; 4. walls, body force, damping, closing half kick.
-  const BreakCounts br = forces_and_kick<true>(scene, s, s.dt_s);
-  s.counters.bonds_broken_tension += br.tension;
-  s.counters.bonds_broken_shear += br.shear;
-  if (br.tension + br.shear > 0) count_breaks_per_disc(s);
+  record_breaks(s, forces_and_kick<true>(scene, s, s.dt_s));
   // 5. Servo walls choose their next velocity.
   if (!s.walls.empty()) detail::update_servos(s);
   s.time_s += s.dt_s;

@@ -511,3 +511,86 @@ TEST(Step, RestartFromPrimaryArraysIsBitIdentical) {
   EXPECT_GT(a.neighbour.rebuilds, 3u);
   EXPECT_TRUE(demla::test::states_bit_identical(a, b));
 }
+
+// Issue 7, item 6: a bond broken by whichever function evaluates the law (a step,
+// evaluate_forces, rebuild_derived, conform_state, scale_radii) is counted once: the
+// counters rise by the number of bonds that left the intact state, every bond byte is a
+// BondState again, and each disc's bonds_broken counts its broken bonds.
+namespace {
+
+// A 3 x 3 block of bonded discs (c = 50 N, mu = 0.5: t_mu = 100 N) pulled apart by 1e-5 m
+// per gap: 10 N of tension in each of its 12 bonds, which holds until the cohesion drops.
+struct PulledBlock {
+  Scene scene;
+  State state;
+};
+
+PulledBlock pulled_block() {
+  std::vector<double> x, y, r;
+  demla::test::square_lattice(3, 3, 0.01, 1e-6, x, y, r);
+  Scene s = discs_scene(x, y, r, 1.0e6);
+  s.material.tan_phi_mu = 0.5;
+  s.bonds = Bonds{BondModel::DF, 50.0, true};
+  State st = make_state(s);
+  for (std::uint32_t p = 0; p < st.particles.size(); ++p) {
+    const std::uint32_t id = st.particles.id[p];
+    st.particles.x_m[p] += (id % 3) * 1.0e-5 + (id % 3) * 2e-8;  // from touching (2e-8) to 1e-5 apart
+    st.particles.y_m[p] += (id / 3) * 1.0e-5 + (id / 3) * 2e-8;
+  }
+  return {s, std::move(st)};
+}
+
+std::uint32_t intact_bonds(const State& st) {
+  std::uint32_t n = 0;
+  for (std::uint8_t b : st.contacts.bond) n += b == static_cast<std::uint8_t>(BondState::intact);
+  return n;
+}
+
+void expect_breaks_counted(const State& st, std::uint32_t intact_before, const char* who) {
+  const std::uint32_t left = intact_before - intact_bonds(st);
+  EXPECT_GT(left, 0u) << who << ": the test must break bonds";
+  EXPECT_EQ(st.counters.bonds_broken_tension + st.counters.bonds_broken_shear, left) << who;
+  std::uint64_t per_disc = 0;
+  for (std::uint16_t b : st.particles.bonds_broken) per_disc += b;
+  EXPECT_EQ(per_disc, 2u * left) << who;
+  for (std::uint8_t b : st.contacts.bond) EXPECT_LE(b, static_cast<std::uint8_t>(BondState::broken_shear)) << who;
+}
+
+}  // namespace
+
+TEST(Step, BondBreaksAreCountedWhicheverFunctionEvaluatesTheLaw) {
+  {
+    PulledBlock b = pulled_block();
+    evaluate_forces(b.scene, b.state);
+    ASSERT_EQ(intact_bonds(b.state), 12u);  // 10 N < t_mu: all hold
+    set_cohesion(b.state, 2.0);             // t_mu = 4 N < 10 N
+    evaluate_forces(b.scene, b.state);
+    expect_breaks_counted(b.state, 12, "evaluate_forces");
+    EXPECT_EQ(b.state.counters.bonds_broken_tension, 12u);
+  }
+  {
+    PulledBlock b = pulled_block();
+    set_cohesion(b.state, 2.0);
+    rebuild_derived(b.scene, b.state);
+    expect_breaks_counted(b.state, 12, "rebuild_derived");
+  }
+  {
+    PulledBlock b = pulled_block();
+    set_cohesion(b.state, 2.0);
+    conform_state(b.scene, b.state);
+    expect_breaks_counted(b.state, 12, "conform_state");
+  }
+  {
+    PulledBlock b = pulled_block();
+    scale_radii(b.scene, b.state, 0.999);  // 2e-5 m more per gap: 30 N
+    set_cohesion(b.state, 10.0);           // t_mu = 20 N: breaks at the next evaluation
+    scale_radii(b.scene, b.state, 1.0);
+    expect_breaks_counted(b.state, 12, "scale_radii");
+  }
+  {
+    PulledBlock b = pulled_block();
+    set_cohesion(b.state, 2.0);
+    step(b.scene, b.state);
+    expect_breaks_counted(b.state, 12, "step");
+  }
+}

@@ -30,12 +30,15 @@ void step(const Scene& scene, State& state);
 
 // Recomputes the derived arrays (contact row offsets, contact forces, wall read-out) from
 // the primary ones, e.g. after loading a checkpoint; the run then continues bit-identically.
+// A bond that an edit of the state put beyond its strength breaks here and is counted
+// (counters and per disc), as in a step; a checkpoint breaks none.
 void rebuild_derived(const Scene& scene, State& state);
 
 // Evaluates every force at the current configuration without advancing (contact forces with
 // no shear increment, walls, body force, damping) into the disc forces of the next half
 // kick, and the servo walls' next velocity. make_state() ends with it; protocols that edit
-// positions or velocities between steps call it (conform_state() does).
+// positions or velocities between steps call it (conform_state() does). Bonds the edits put
+// beyond their strength break here and are counted, as in a step.
 void evaluate_forces(const Scene& scene, State& state);
 
 // Critical time step of the current configuration, s (see TimeStep in scene.hpp).
