@@ -245,7 +245,7 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
   if constexpr (kWalls) cur = static_cast<std::uint32_t>(std::lower_bound(wp, wp + nw, lo) - wp);
   for (std::uint32_t p = lo; p < hi; ++p) {
     double fx = pfx[p], fy = pfy[p], tq = 0.0;
-    if constexpr (kRot) tq = ptq[p] * r[p];
+    if constexpr (kRot) tq = ptq[p];
     if constexpr (kWalls) {
       for (; cur < nw && wp[cur] == p; ++cur) {
         double dx = 0.0, dy = 0.0;
@@ -268,7 +268,7 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
 // fn, fx, fy in the contact arrays.
 //
 // kScatter: the contact sums of each disc go into P.fx_N / fy_N (and, with rotation, the sum
-// of -fs into P.torque_N_m, scaled by r in pass 3), in a FIXED order: 0, then the disc's
+// of -fs times the branch-vector lengths into P.torque_N_m), in a FIXED order: 0, then the disc's
 // contacts in increasing contact index (the order of a gather through its adjacency), so the
 // sums do not depend on the thread count. The list is sorted by (i, j), so a disc's contacts
 // as j all come before its own row, and a row ends with its largest j. The discs are cut into
@@ -334,7 +334,13 @@ struct ContactKernel {
     const double ny = dy * inv;
     const double overlap = rsum - d;
     double vt = (vy[j] - vy[i]) * nx - (vx[j] - vx[i]) * ny;  // along t = (-ny, nx)
-    if constexpr (kRot) vt -= w[i] * r[i] + w[j] * r[j];
+    // Spins act through the branch vectors to the contact point (PFC), of lengths
+    // r_i - overlap / 2 and r_j - overlap / 2: two discs in rigid co-rotation then have vt = 0
+    // (with the full radii it was -omega overlap). Pass 2B uses the same arms for the torques.
+    if constexpr (kRot) {
+      const double h = 0.5 * overlap;
+      vt -= w[i] * (r[i] - h) + w[j] * (r[j] - h);
+    }
     const double du_t = vt * shear_dt;
     double f_n = 0.0, f_s = fs[c];
     BondEvent ev = BondEvent::none;
@@ -377,7 +383,10 @@ struct ContactKernel {
     const V2 ny = dy * inv;
     const V2 overlap = rsum - d;
     V2 vt = (lanes(vy, j0, j1) - lanes(vy, i0, i1)) * nx - (lanes(vx, j0, j1) - lanes(vx, i0, i1)) * ny;
-    if constexpr (kRot) vt = vt - (lanes(w, i0, i1) * lanes(r, i0, i1) + lanes(w, j0, j1) * lanes(r, j0, j1));
+    if constexpr (kRot) {
+      const V2 h = V2(0.5) * overlap;
+      vt = vt - (lanes(w, i0, i1) * (lanes(r, i0, i1) - h) + lanes(w, j0, j1) * (lanes(r, j0, j1) - h));
+    }
     const V2 du_t = vt * V2(shear_dt);
     // slip_law(), lane by lane: fn = kn (o + |o|) / 2, fs = min(max(fs - ks du, -lim), lim).
     const V2 f_n = V2(law.kn_N_per_m) * (V2(0.5) * (overlap + abs(overlap)));
@@ -410,6 +419,17 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   [[maybe_unused]] const double* __restrict fs = C.fs_N.data();
   const double* __restrict cfx = C.fx_N.data();
   const double* __restrict cfy = C.fy_N.data();
+  [[maybe_unused]] const double* __restrict cfn = C.fn_N.data();
+  [[maybe_unused]] const double* __restrict rad = P.radius_m.data();
+  [[maybe_unused]] const double half_over_kn = 0.5 / scene.material.k_normal_N_per_m;
+  // Torques of contact c on i and j: -fs times the branch-vector lengths r - overlap / 2 (the
+  // kernel's arms), with overlap = fn / kn, exact wherever fs != 0 (fs is 0 apart, and the
+  // only fn that is not kn overlap, DD's tension clamp, comes with fs = 0).
+  [[maybe_unused]] auto torques = [&](std::uint32_t c, std::uint32_t i, std::uint32_t j, double& ti, double& tj) {
+    const double h = cfn[c] * half_over_kn;
+    ti = -((rad[i] - h) * fs[c]);
+    tj = -((rad[j] - h) * fs[c]);
+  };
   std::uint64_t n_tension = 0, n_shear = 0;
   auto count = [](BondEvent ev, std::uint64_t& tension, std::uint64_t& shear) {
     if constexpr (kBonds) {
@@ -429,7 +449,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   // that the block that receives them reads a few cache lines written by the other thread.
   struct Cross {
     std::uint32_t c;
-    double fx, fy, fs;
+    double fx, fy, ti, tj;  // force on j; torques on i and j (rotation only)
   };
   std::vector<std::vector<Cross>> cross(kScatter ? nb : 0);
   DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
@@ -453,7 +473,9 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         if (b + 1 < nb) {  // the last block has none: j < n
           std::vector<Cross>& out = cross[b];
           detail::for_each_at_least(cj, contact_lo(dc.lo(b)), ce, hi, [&](std::uint32_t k) {
-            out.push_back({k, cfx[k], cfy[k], fs[k]});
+            Cross x{k, cfx[k], cfy[k], 0.0, 0.0};
+            if constexpr (kRot) torques(k, ci[k], cj[k], x.ti, x.tj);
+            out.push_back(x);
           });
         }
       }
@@ -478,7 +500,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
             if (j >= lo && j < hi) {
               pfx[j] += x.fx;
               pfy[j] += x.fy;
-              if constexpr (kRot) ptq[j] -= x.fs;
+              if constexpr (kRot) ptq[j] += x.tj;
             }
           }
         }
@@ -491,15 +513,17 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
           pfx[j] += Fx;
           pfy[j] += Fy;
           if constexpr (kRot) {
-            ptq[i] -= fs[c];
-            ptq[j] -= fs[c];
+            double ti, tj;
+            torques(c, i, j, ti, tj);
+            ptq[i] += ti;
+            ptq[j] += tj;
           }
         }
         for (const Cross& x : cross[b]) {
           const std::uint32_t i = ci[x.c];
           pfx[i] -= x.fx;
           pfy[i] -= x.fy;
-          if constexpr (kRot) ptq[i] -= x.fs;
+          if constexpr (kRot) ptq[i] += x.ti;
         }
         if (finish) finish(*finish_ctx, lo, hi);  // pass 3 on the completed block
       }

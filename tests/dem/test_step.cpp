@@ -176,13 +176,14 @@ TEST(Step, StiffElasticAssemblyKeepsEnergyOver1e5Steps) {
 }
 
 // A kinematic pair held at fixed overlap; disc 1 spins at a constant rate (rotation on), so
-// the shear spring loads at ks omega r per unit time with Fn fixed.
+// the shear spring loads at ks omega l per unit time with Fn fixed, l = r - overlap / 2 the
+// branch vector from the centre to the contact point.
 namespace {
 
 struct ShearRig {
   Scene scene;
   State state;
-  double fn, rate;  // N, N per step
+  double fn, rate, arm;  // N, N per step, m
 };
 
 ShearRig shear_rig(std::optional<BondModel> model, double cohesion) {
@@ -192,7 +193,8 @@ ShearRig shear_rig(std::optional<BondModel> model, double cohesion) {
   s.particles.fixed = {1, 1};
   s.free_rotation = true;
   if (model) s.bonds = Bonds{*model, cohesion, true};
-  ShearRig rig{s, make_state(s), k * overlap, k * omega * r * 1e-5};
+  const double arm = r - 0.5 * overlap;
+  ShearRig rig{s, make_state(s), k * overlap, k * omega * arm * 1e-5, arm};
   rig.state.particles.omega_rad_per_s[index_of(rig.state, 1)] = omega;
   return rig;
 }
@@ -207,7 +209,7 @@ TEST(Step, UnbondedPairSlidesAtFnTanPhi) {
   for (int k = 1; k <= 200; ++k) {
     step(rig.scene, rig.state);
     const double fs = rig.state.contacts.fs_N[c];
-    const double elastic = k * rig.rate;  // |fs| grows by ks omega r dt each step
+    const double elastic = k * rig.rate;  // |fs| grows by ks omega l dt each step
     if (elastic < limit * (1 - 1e-9)) {
       EXPECT_REL_NEAR(std::abs(fs), elastic, 1e-9) << "step " << k;
     } else {
@@ -215,10 +217,10 @@ TEST(Step, UnbondedPairSlidesAtFnTanPhi) {
     }
   }
   EXPECT_REL_NEAR(rig.state.contacts.fn_N[c], rig.fn, 1e-9);
-  // The torque on the spinning disc (-r fs) opposes its spin.
+  // The torque on the spinning disc (-l fs) opposes its spin.
   const std::uint32_t p = index_of(rig.state, 1);
   EXPECT_LT(rig.state.particles.torque_N_m[p] * rig.state.particles.omega_rad_per_s[p], 0.0);
-  EXPECT_REL_NEAR(std::abs(rig.state.particles.torque_N_m[p]), 0.01 * limit, 1e-9);
+  EXPECT_REL_NEAR(std::abs(rig.state.particles.torque_N_m[p]), rig.arm * limit, 1e-9);
 }
 
 TEST(Step, BondedPairDFYieldsAtFnTanPhiPlusCAndKeepsBond) {
@@ -338,8 +340,9 @@ TEST(Step, BondedBlockDDClampsAtTmuWithoutBreaking) {
 
 TEST(Step, FrictionalSpinDownKeepsAngularMomentum) {
   // Two free discs touching; disc 1 spins. Friction spins disc 0 up and disc 1 down; the
-  // total angular momentum about the origin is kept (to the overlap / radius, since torque
-  // arms are the radii, as in LAMMPS gran/hooke/history).
+  // total angular momentum about the origin is kept to rounding: both torque arms end at the
+  // one contact point (branch vectors r - overlap / 2, issue 7 item 4). With the full radii
+  // as arms (LAMMPS gran/hooke/history) it drifted by about overlap / radius (~1e-4 here).
   const double r = 0.01;
   Scene s = discs_scene({0.0, 2 * r - 1e-5}, {0.0, 0.0}, {r, r}, 1.0e6);
   s.material.tan_phi_mu = 0.5;
@@ -360,7 +363,7 @@ TEST(Step, FrictionalSpinDownKeepsAngularMomentum) {
   const double e0 = compute_energies(s, st).total_J;
   for (int k = 0; k < 2000; ++k) step(s, st);
   EXPECT_GT(std::abs(st.particles.omega_rad_per_s[index_of(st, 0)]), 0.5);  // friction acted
-  EXPECT_NEAR(ang(st), L0, 1e-3 * std::abs(L0));
+  EXPECT_NEAR(ang(st), L0, 1e-12 * std::abs(L0));
   EXPECT_LE(compute_energies(s, st).total_J, e0 * (1 + 1e-6));  // friction does not create energy
 }
 
@@ -593,4 +596,77 @@ TEST(Step, BondBreaksAreCountedWhicheverFunctionEvaluatesTheLaw) {
     step(b.scene, b.state);
     expect_breaks_counted(b.state, 12, "step");
   }
+}
+
+// Issue 7, item 4: the contact's lever arms are the branch vectors from each centre to the
+// contact point (PFC: x_c = x_i + (r_i - overlap / 2) n), not the full radii. Two equal discs
+// in rigid rotation at Omega (orbiting their common centre, each spinning at Omega) have a
+// relative velocity 0 at the contact point (analytic), so the shear spring must stay
+// unloaded. With the full radii vt = -Omega overlap loaded it by ks Omega overlap dt per step.
+namespace {
+
+struct CoRotation {
+  Scene scene;
+  State state;
+  double omega;     // rad/s
+  double old_rate;  // |fs| per step with the full radii as arms: ks Omega |overlap| dt, N
+};
+
+// Centres d = 2 r - overlap apart on the x axis (overlap < 0: a gap), velocities v = Omega z x x
+// about the midpoint, spins Omega. With bonds, the pair is bonded touching, then moved.
+CoRotation co_rotation(double overlap, double omega, std::optional<Bonds> bonds) {
+  const double r = 0.01, kn = 1.0e6, dt = 1e-6, d = 2.0 * r - overlap;
+  Scene s = discs_scene({-r + 1e-9, r - 1e-9}, {0.0, 0.0}, {r, r}, kn, dt);
+  s.material.tan_phi_mu = 0.5;
+  s.free_rotation = true;
+  s.bonds = bonds;
+  State st = make_state(s);
+  for (std::uint32_t p = 0; p < 2; ++p) {
+    const double side = st.particles.id[p] == 0 ? -1.0 : 1.0;
+    st.particles.x_m[p] = side * 0.5 * d;
+    st.particles.vx_m_per_s[p] = 0.0;
+    st.particles.vy_m_per_s[p] = side * omega * 0.5 * d;
+    st.particles.omega_rad_per_s[p] = omega;
+  }
+  evaluate_forces(s, st);
+  return {s, std::move(st), omega, kn * omega * std::abs(overlap) * dt};
+}
+
+}  // namespace
+
+TEST(Step, RigidCoRotationOfOverlappingDiscsHasNoTangentialSlip) {
+  // One step of two overlapping discs (1e-4 m) in rigid rotation at 100 rad/s: the shear
+  // increment is 0 up to the turn of the contact frame within the step, O((Omega dt)^2).
+  CoRotation cr = co_rotation(1e-4, 100.0, std::nullopt);
+  const long c = contact_of(cr.state, 0, 1);
+  ASSERT_GE(c, 0);
+  step(cr.scene, cr.state);
+  EXPECT_LT(std::abs(cr.state.contacts.fs_N[c]), 1e-4 * cr.old_rate)
+      << cr.state.contacts.fs_N[c] << " N; the full radii give " << cr.old_rate << " N";
+}
+
+TEST(Step, RigidlyCoRotatingBondedPairKeepsItsShearUnloaded) {
+  // A bonded pair 1e-4 m apart held in orbit by its bond's tension (kn gap = m Omega^2 d / 2):
+  // over a quarter turn it stays rigid, the shear force near 0 and the spins at Omega. With
+  // the full radii the spurious slip (Omega gap) loaded fs to ~4 N and changed the spins.
+  const double r = 0.01, gap = 1e-4, kn = 1.0e6;
+  const double m = disc_mass(1000.0, r);
+  const double omega = std::sqrt(kn * gap / (m * (r + 0.5 * gap)));  // ~178 rad/s
+  CoRotation cr = co_rotation(-gap, omega, Bonds{BondModel::DF, 1.0e4, true});
+  const long c = contact_of(cr.state, 0, 1);
+  ASSERT_GE(c, 0);
+  ASSERT_EQ(cr.state.contacts.bond[c], static_cast<std::uint8_t>(BondState::intact));
+  const double fn = kn * gap;  // 100 N of tension
+  const auto quarter = static_cast<int>(0.5 * std::numbers::pi / omega / cr.scene.time_step.dt_s.value());
+  double worst_fs = 0.0;
+  for (int k = 0; k < quarter; ++k) {
+    step(cr.scene, cr.state);
+    worst_fs = std::max(worst_fs, std::abs(cr.state.contacts.fs_N[c]));
+  }
+  EXPECT_LT(worst_fs, 1e-4 * fn);
+  for (double w : cr.state.particles.omega_rad_per_s) EXPECT_REL_NEAR(w, omega, 1e-6);
+  const ParticleStore& P = cr.state.particles;
+  const double d = std::hypot(P.x_m[1] - P.x_m[0], P.y_m[1] - P.y_m[0]);
+  EXPECT_NEAR(d, 2.0 * r + gap, 1e-2 * gap);                          // the orbit holds its gap
+  EXPECT_NEAR(P.y_m[index_of(cr.state, 1)], r + 0.5 * gap, 1e-3 * r);  // and has turned by 90 degrees
 }

@@ -53,7 +53,8 @@ struct ParticleStore {
 
 // Contacts (pairs within the Verlet skin plus bonded pairs at any gap), struct of arrays.
 // Sign conventions: n = (x_j - x_i) / |x_j - x_i| points from i to j, t = (-n_y, n_x);
-// the contact force on j is fn n + fs t, on i its opposite; torques -r_i fs on i, -r_j fs on j.
+// the contact force on j is fn n + fs t, on i its opposite; torques -l_i fs on i, -l_j fs on j,
+// l = r - overlap / 2 the branch-vector length from a centre to the contact point (PFC).
 // INVARIANT: i[c] < j[c], and the list is sorted by (i, j) without duplicates.
 struct ContactStore {
   // Primary.
