@@ -24,6 +24,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::left_domain: return "left_domain";
     case RunStatus::overlap_limit: return "overlap_limit";
     case RunStatus::energy_growth: return "energy_growth";
+    case RunStatus::dt_above_critical: return "dt_above_critical";
   }
   return "unknown";
 }
@@ -138,6 +139,11 @@ RunResult run(const Scene& scene, State& s, const StopCondition& stop, const Obs
       os.precision(9);
       os << "reached t = " << s.time_s << " s at step " << s.step;
       return finish(RunStatus::reached_end_time, os.str());
+    }
+    if (std::string m = check_time_step(scene, s); !m.empty()) {  // a user dt the contacts outgrew
+      res.status = RunStatus::dt_above_critical;
+      res.message = "stopped at step " + std::to_string(s.step) + ": " + m;
+      return res;
     }
     try {
       step(scene, s);

@@ -610,68 +610,82 @@ void check_state_matches(const Scene& scene, const State& s) {
 
 // ---------------------------------------------------------------------------------------
 double critical_time_step(const Scene& scene, const State& s) {
-  // Per disc: translational stiffness per axis K_x = sum kn n_x^2 + ks n_y^2 (and K_y), as
-  // YADE's GlobalStiffnessTimeStepper, over touching or bonded contacts and touching walls,
-  // at least kn; dt_i = sqrt(m_i / max(K_x, K_y)). With rotation also sqrt(I_i / sum ks r_i^2).
+  // Over what can touch a disc before the next neighbour rebuild: its entries in the contact
+  // list (every pair within r_i + r_j + skin at the last rebuild, and bonded pairs at any gap:
+  // the rebuild comes before any other pair can close its gap) and its wall candidates
+  // (within r + skin of the wall), touching yet or not. K_i = N_i max(kn, ks) + the sum of its
+  // candidate walls' k, at least kn; dt_i = sqrt(m_i / K_i). With free rotation also
+  // sqrt(I_i / (N_i ks r_i^2)) = sqrt(m_i / (2 N_i ks)) (arms <= r_i; a bonded pair pulled
+  // apart has r + gap / 2, gap << r below any finite tensile strength).
+  // Why this is stable (velocity Verlet needs dt < 2 / omega_max): a contact stores at most
+  // max(kn, ks) |u_j - u_i|^2 / 2 <= max(kn, ks) (|u_i|^2 + |u_j|^2), a wall k |u_i|^2 / 2,
+  // so the Rayleigh quotient bounds omega_max^2 <= max_i 2 K_i / m_i and dt_i = sqrt(m_i / K_i)
+  // is below the limit by sqrt(2) (locked rotation); with rotation the same bound with the
+  // shear split over translation and spin gives exactly the two dt_i above. The bound needs
+  // only counts and masses (no directions), so it is the same whenever it is evaluated
+  // between two rebuilds, for any thread count, and after a restart (the lists are saved).
   const ParticleStore& P = s.particles;
   const ContactStore& C = s.contacts;
   const std::uint32_t n = P.size();
   const double kn = scene.material.k_normal_N_per_m, ks = scene.material.k_shear_N_per_m;
-  std::vector<double> kx(n, 0.0), ky(n, 0.0), kr(scene.free_rotation ? n : 0, 0.0);  // kr: rotation only
+  const double kappa = std::max(kn, ks);
+  std::vector<std::uint32_t> count(n, 0);  // list entries per disc (integers: any order)
   for (std::uint32_t c = 0; c < C.size(); ++c) {
-    const std::uint32_t i = C.i[c], j = C.j[c];
-    const double dx = P.x_m[j] - P.x_m[i], dy = P.y_m[j] - P.y_m[i];
-    const double d = std::sqrt(dx * dx + dy * dy);
-    const bool bonded = !C.bond.empty() && C.bond[c] == kIntact;
-    if (!bonded && !(d < P.radius_m[i] + P.radius_m[j])) continue;
-    const double nx = d > 0.0 ? dx / d : 1.0, ny = d > 0.0 ? dy / d : 0.0;
-    const double ax = kn * nx * nx + ks * ny * ny, ay = kn * ny * ny + ks * nx * nx;
-    kx[i] += ax;
-    kx[j] += ax;
-    ky[i] += ay;
-    ky[j] += ay;
-    if (scene.free_rotation) {
-      kr[i] += ks;
-      kr[j] += ks;
-    }
+    count[C.i[c]] += 1;
+    count[C.j[c]] += 1;
   }
+  std::vector<double> k_walls(n, 0.0);  // in the wall-candidate list's order
   const WallContactStore& W = s.wall_contacts;
-  for (std::uint32_t c = 0; c < W.size(); ++c) {
-    const WallState& w = s.walls[W.wall[c]];
-    const std::uint32_t p = W.particle[c];
-    double dx = 0.0, dy = 0.0;
-    if (detail::wall_gap(detail::wall_geom(w), P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < 0.0) {
-      kx[p] += w.k_normal_N_per_m * dx * dx;
-      ky[p] += w.k_normal_N_per_m * dy * dy;
-    }
-  }
+  for (std::uint32_t c = 0; c < W.size(); ++c) k_walls[W.particle[c]] += s.walls[W.wall[c]].k_normal_N_per_m;
   double dt = std::numeric_limits<double>::infinity();
   for (std::uint32_t p = 0; p < n; ++p) {
     if (!(P.inv_mass_per_kg[p] > 0.0)) continue;  // kinematic
     const double m = 1.0 / P.inv_mass_per_kg[p];
-    dt = std::min(dt, std::sqrt(m / std::max({kx[p], ky[p], kn})));
-    if (scene.free_rotation) dt = std::min(dt, std::sqrt(0.5 * m / std::max(kr[p], ks)));
+    dt = std::min(dt, std::sqrt(m / std::max(kappa * count[p] + k_walls[p], kn)));
+    if (scene.free_rotation) dt = std::min(dt, std::sqrt(0.5 * m / (ks * std::max<std::uint32_t>(count[p], 1))));
   }
   return dt;
 }
 
-void update_time_step(const Scene& scene, State& s) {
+namespace {
+
+std::string dt_above_message(double dt_s, double crit_s, const char* when) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "scene field 'time_step.dt_s': value " << dt_s << " s is above the critical time step " << crit_s << " s "
+     << when
+     << " (min over discs of sqrt(m / K), K = max(kn, ks) per contact that can form before the next neighbour "
+        "rebuild + the k of each wall it can reach); use a value <= that, or leave dt_s out to use safety * critical";
+  return os.str();
+}
+
+// The critical step of the current lists into the state, and the dt of the next steps: the
+// user's (kept even when above: run() stops on it, check_time_step()), or safety * critical.
+void refresh_time_step(const Scene& scene, State& s) {
   const double crit = critical_time_step(scene, s);
   s.dt_critical_s = crit;
   if (scene.time_step.dt_s) {
-    if (*scene.time_step.dt_s > crit) {
-      std::ostringstream os;
-      os.precision(6);
-      os << "scene field 'time_step.dt_s': value " << *scene.time_step.dt_s
-         << " s is above the critical time step " << crit
-         << " s (min over discs of sqrt(m / sum of contact stiffnesses)); use a value <= that, or leave "
-            "dt_s out to use safety * critical";
-      throw std::invalid_argument(os.str());
-    }
     s.dt_s = *scene.time_step.dt_s;
   } else {
     s.dt_s = std::isfinite(crit) ? scene.time_step.safety * crit : 1.0;  // no free disc: any dt
   }
+}
+
+}  // namespace
+
+void update_time_step(const Scene& scene, State& s) {
+  refresh_time_step(scene, s);
+  if (scene.time_step.dt_s && *scene.time_step.dt_s > s.dt_critical_s) {
+    throw std::invalid_argument(dt_above_message(*scene.time_step.dt_s, s.dt_critical_s, "at the start"));
+  }
+}
+
+std::string check_time_step(const Scene& scene, const State& s) {
+  if (!scene.time_step.dt_s || !(s.dt_s > s.dt_critical_s)) return {};
+  std::ostringstream when;
+  when.precision(9);
+  when << "of the contacts formed by step " << s.step << " (t = " << s.time_s << " s)";
+  return dt_above_message(s.dt_s, s.dt_critical_s, when.str().c_str());
 }
 
 void rebuild_derived(const Scene& scene, State& s) {
@@ -761,6 +775,7 @@ State make_state(const Scene& scene) {
 
 void evaluate_forces(const Scene& scene, State& s) {
   check_state_matches(scene, s);
+  refresh_time_step(scene, s);  // the lists, radii or masses may have changed (scale_radii)
   // No shear increment: fs is unchanged; bonds the edits put beyond their strength break
   // here, and are counted (as in a step).
   record_breaks(s, forces_and_kick<false>(scene, s, 0.0));
@@ -789,20 +804,20 @@ void step(const Scene& scene, State& s) {
     }
   }
   const double dmax = std::sqrt(d2max);
-  if (s.neighbour.rebuild_requested || 2.0 * dmax > s.neighbour.skin_m || dmax + wmax > s.neighbour.skin_m) {
-    rebuild_neighbours(scene, s, Resort::when_due);
-  }
+  const bool rebuild =
+      s.neighbour.rebuild_requested || 2.0 * dmax > s.neighbour.skin_m || dmax + wmax > s.neighbour.skin_m;
+  if (rebuild) rebuild_neighbours(scene, s, Resort::when_due);
   // 3. Contact forces into the discs; 4. walls, body force, damping, closing half kick.
-  record_breaks(s, forces_and_kick<true>(scene, s, s.dt_s));
-  // 5. Servo walls choose their next velocity.
+  const double dt = s.dt_s;  // this step's, for both half kicks
+  record_breaks(s, forces_and_kick<true>(scene, s, dt));
+  // The next steps' dt, from the new lists (critical_time_step: it covers every contact and
+  // wall contact that can form before the next rebuild). A user dt above it is kept; run()
+  // stops on it before the next step (check_time_step).
+  if (rebuild) refresh_time_step(scene, s);
+  // 5. Servo walls choose their next velocity (for the next step's dt).
   if (!s.walls.empty()) detail::update_servos(s);
-  s.time_s += s.dt_s;
+  s.time_s += dt;
   s.step += 1;
-  // Periodic re-evaluation of the computed dt (a user dt is checked once, by make_state).
-  if (!scene.time_step.dt_s && scene.time_step.recompute_every_steps > 0 &&
-      s.step % scene.time_step.recompute_every_steps == 0) {
-    update_time_step(scene, s);
-  }
 }
 
 StopCondition after_steps(const State& state, std::uint64_t n) {

@@ -339,7 +339,7 @@ TEST(Output, CheckpointCoversEveryStateField) {
                                sizeof(ThreadSplit) /* scheduling hint, not saved: no effect on results */);
 }
 
-TEST(Output, RestartIsBitIdenticalGravityBed) { check_restart("restart_bed", kBed, 1500, 1500); }
+TEST(Output, RestartIsBitIdenticalGravityBed) { check_restart("restart_bed", kBed, 2500, 2500); }
 
 TEST(Output, RestartIsBitIdenticalBondsRotationServo) {
   const Scene scene = parse_scene(kBondedServo, "bonded.toml");

@@ -12,6 +12,7 @@
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/neighbour.hpp"
 #include "demla/dem/protocols.hpp"
+#include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
 #include "demla_test/tolerance.hpp"
@@ -669,4 +670,112 @@ TEST(Step, RigidlyCoRotatingBondedPairKeepsItsShearUnloaded) {
   const double d = std::hypot(P.x_m[1] - P.x_m[0], P.y_m[1] - P.y_m[0]);
   EXPECT_NEAR(d, 2.0 * r + gap, 1e-2 * gap);                          // the orbit holds its gap
   EXPECT_NEAR(P.y_m[index_of(cr.state, 1)], r + 0.5 * gap, 1e-3 * r);  // and has turned by 90 degrees
+}
+
+// Issue 7, item 2: the time step covers every contact a disc can form before the next
+// neighbour rebuild (the candidate list) and every wall it can reach (its wall candidates,
+// with the wall's stiffness); it is re-evaluated at each rebuild; a user dt above it is
+// refused at load, or stops run() cleanly naming time_step.dt_s.
+namespace {
+
+// A hexagonal lattice of equal discs (r = 1 cm, kn = ks = 1e6 N/m, tan phi_mu 0.5), centres
+// a apart, the lowest row `lift` above a floor, in a box of four walls (the side walls a hair
+// beyond the lattice), under gravity, with small random velocities (amplitude 1 mm/s).
+Scene hex_pile(int rows, int cols, double a, double lift, double dt) {
+  const double r = 0.01;
+  std::vector<double> x, y, rad;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols - (i % 2); ++j) {
+      x.push_back(r + j * a + (i % 2) * 0.5 * a);
+      y.push_back(r + lift + i * a * std::sqrt(3.0) / 2.0);
+      rad.push_back(r);
+    }
+  }
+  Scene s = discs_scene(x, y, rad, 1.0e6, dt);
+  s.material.tan_phi_mu = 0.5;
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  s.walls = demla::test::box_walls(2.0 * r + (cols - 1) * a + 1e-8, 2.0 * y.back(), 0.01);
+  s.guards.max_energy_growth_rel = 0.5;  // a blow-up shows as energy growth (the box holds the discs)
+  std::mt19937_64 rng(11);
+  auto u = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    s.particles.vx_m_per_s.push_back(1e-3 * u());
+    s.particles.vy_m_per_s.push_back(1e-3 * u());
+  }
+  return s;
+}
+
+double sqrt_m_over_kn() { return std::sqrt(disc_mass(1000.0, 0.01) / 1.0e6); }
+
+}  // namespace
+
+TEST(Step, UserDtAboveTheContactsThatCanFormIsRefusedAtLoad) {
+  // Seen: a lattice a hair apart with dt = 0.95 sqrt(m / kn) was accepted (no contact at
+  // t = 0) and blew up once each disc had its six contacts (stable only below 2/3 sqrt(m/kn)).
+  const Scene s = hex_pile(8, 8, 0.02 * (1.0 + 1e-6), 1e-8, 0.95 * sqrt_m_over_kn());
+  try {
+    State st = make_state(s);
+    const RunResult rr = run(s, st, after_steps(st, 300));
+    ADD_FAILURE() << "accepted; then: " << to_string(rr.status) << ": " << rr.message;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("time_step.dt_s"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Step, UserDtAtTheCriticalStepIsStableOnceEveryContactFormed) {
+  // The accepted bound is a stable step: the same lattice, rotation and friction on (the
+  // coupled case), at 0.999 of the critical step, runs on without trouble.
+  Scene s = hex_pile(8, 8, 0.02 * (1.0 + 1e-6), 1e-8, 0.0);
+  s.free_rotation = true;
+  s.material.tan_phi_mu = 0.5;
+  const double crit = make_state(s).dt_critical_s;
+  s.time_step.dt_s = 0.999 * crit;
+  State st = make_state(s);
+  const double e0 = compute_energies(s, st).total_J;
+  const RunResult rr = run(s, st, after_steps(st, 3000));
+  EXPECT_EQ(rr.status, RunStatus::reached_end_step);
+  EXPECT_FALSE(is_trouble(rr.status)) << rr.message;
+  EXPECT_GT(compute_monitors(s, st).contacts_active, 100u);  // a pile, not a gas
+  EXPECT_LT(compute_energies(s, st).total_J, e0 + 1e-3 * std::abs(e0));  // no growth (friction dissipates)
+  // Weight of 8 rows: overlap ~ 8 m g / kn = 1.2e-3 of a diameter at rest; no blow-up.
+  EXPECT_LT(compute_monitors(s, st).max_overlap_over_diameter, 5e-3);
+}
+
+TEST(Step, UserDtStopsTheRunCleanlyWhenContactsFormAboveIt) {
+  // The lattice 5 mm apart and above the floor (beyond the 3 mm skin) falling into a pile:
+  // dt = 0.95 sqrt(m / kn) is valid at load (no contact can form before the next rebuild),
+  // not once the discs pile up.
+  const Scene s = hex_pile(8, 8, 0.025, 0.005, 0.95 * sqrt_m_over_kn());
+  State st = make_state(s);
+  StopCondition stop = after_steps(st, 2000);
+  const RunResult rr = run(s, st, stop);
+  EXPECT_NE(rr.status, RunStatus::overlap_limit) << rr.message;
+  EXPECT_NE(rr.message.find("time_step.dt_s"), std::string::npos) << to_string(rr.status) << ": " << rr.message;
+  EXPECT_LT(rr.steps_run, 2000u);
+  EXPECT_GT(rr.steps_run, 20u);  // accepted at load
+  EXPECT_EQ(rr.status, RunStatus::dt_above_critical);
+  EXPECT_TRUE(is_trouble(rr.status));
+}
+
+TEST(Step, StiffWallCountsInTheTimeStepBeforeItIsTouched) {
+  // Seen: settling_bed.toml with a bottom wall 1000x stiffer than the discs, computed dt at
+  // safety 0.2, ejected a disc at step 3300 (dt from the disc contacts; no disc touched the
+  // wall at t = 0).
+  Scene s = load_scene(std::string(DEMLA_SOURCE_DIR) + "/data/scenes/settling_bed.toml");
+  s.output = OutputRequest{};
+  ASSERT_EQ(s.walls[0].name, "bottom");
+  s.walls[0].k_normal_N_per_m = 5.0e10;  // 5e7 kN/m
+  s.time_step.safety = 0.2;
+  State st = make_state(s);
+  StopCondition stop;
+  stop.end_time_s = 0.016;  // the old dt ejected a disc at t = 0.0128 s
+  std::uint32_t most_on_wall = 0;
+  const Observer obs{50, [&](const State& z) {
+                       most_on_wall = std::max(most_on_wall, z.walls[0].n_contacts);
+                       return true;
+                     }};
+  const RunResult rr = run(s, st, stop, obs);
+  EXPECT_FALSE(is_trouble(rr.status)) << "at step " << st.step << ": " << rr.message;
+  EXPECT_GE(most_on_wall, 1u) << "the bed must reach the wall";
+  RecordProperty("steps", std::to_string(st.step));
 }

@@ -121,17 +121,22 @@ struct ParticleInit {
   std::optional<Generation> generate;  // set = generate (the arrays must then be empty)
 };
 
-// Time-step control. dt_critical = min over discs of sqrt(m_i / K_i), K_i the sum of the
-// stiffnesses of its contacts and walls (at least one kn), as YADE's
-// GlobalStiffnessTimeStepper; with free rotation also min sqrt(I_i / (sum ks r_i^2)).
+// Time-step control. dt_critical = min over discs of sqrt(m_i / K_i), K_i the stiffness of
+// everything the disc can touch before the next neighbour rebuild, touching yet or not:
+// max(kn, ks) per entry in the contact list (pairs within the skin, bonded pairs) plus the k
+// of each wall within its skin (at least one kn), as YADE's GlobalStiffnessTimeStepper but
+// over the contacts that can form; with free rotation also min sqrt(I_i / (N_i ks r_i^2)).
+// Re-evaluated at every neighbour rebuild (critical_time_step in step.hpp).
 struct TimeStep {
   double safety = 0.2;            // dt = safety * dt_critical; in (0, 1). Velocity Verlet's
                                   // energy error grows as dt^2: at 0.2 a dense undamped
                                   // assembly keeps its energy within ~6e-4 over 1e5 steps
                                   // (tests/dem/test_step.cpp), at 0.5 within ~6e-3
-  std::optional<double> dt_s;     // user time step, s; > 0; refused if above dt_critical
-  std::uint64_t recompute_every_steps = 0;  // re-evaluate the computed dt every N steps
-                                            // (dense packings stiffen); 0 = once, at start
+  std::optional<double> dt_s;     // user time step, s; > 0; refused at load if above
+                                  // dt_critical; run() stops (RunStatus::dt_above_critical)
+                                  // if contacts that form later put it above
+  std::uint64_t recompute_every_steps = 0;  // no effect (kept so that older scene files load):
+                                            // dt follows every neighbour rebuild
 };
 
 // Neighbour search: cell grid plus a Verlet skin.

@@ -8,7 +8,8 @@
 //   3. contact forces, one contact at a time, into the contact arrays and summed into both
 //      discs in a FIXED order: increasing contact index (parallel, deterministic)
 //   4. per disc: wall forces, body force, local damping; kick: v += dt/2 F/m
-//   5. servo walls compute their next velocity from the measured stress
+//   5. after a rebuild: the dt of the next steps from the new lists (critical_time_step);
+//      servo walls compute their next velocity from the measured stress
 // The components the scene uses (gravity, damping, bonds and their model, rotation, walls)
 // select one template instantiation per step; those it leaves out cost nothing.
 #include <cstdint>
@@ -22,10 +23,14 @@ namespace demla::dem {
 
 // Validates the scene, generates or copies the discs, builds the contact list, bonds the
 // initial contacts if the scene asks, evaluates the time step. Throws std::invalid_argument
-// on a bad scene, on a user dt above the critical one, or when generation fails.
+// on a bad scene, on a user dt above the critical one (of the contacts and walls the discs can
+// reach before the first rebuild, critical_time_step), or when generation fails.
 State make_state(const Scene& scene);
 
-// One time step of size state.dt_s.
+// One time step of size state.dt_s. A step that rebuilt the neighbour lists then sets the dt
+// of the next steps (critical_time_step of the new lists: safety * critical, or the user's);
+// it never throws on a user dt that the new lists put above the critical one: run() stops
+// on it (check_time_step), a caller of step() checks it there.
 void step(const Scene& scene, State& state);
 
 // Recomputes the derived arrays (contact row offsets, contact forces, wall read-out) from
@@ -36,17 +41,29 @@ void rebuild_derived(const Scene& scene, State& state);
 
 // Evaluates every force at the current configuration without advancing (contact forces with
 // no shear increment, walls, body force, damping) into the disc forces of the next half
-// kick, and the servo walls' next velocity. make_state() ends with it; protocols that edit
+// kick, the servo walls' next velocity, and the time step of the current lists (as a step
+// after a rebuild does: scale_radii rebuilds them and changes the masses). make_state() ends with it; protocols that edit
 // positions or velocities between steps call it (conform_state() does). Bonds the edits put
 // beyond their strength break here and are counted, as in a step.
 void evaluate_forces(const Scene& scene, State& state);
 
-// Critical time step of the current configuration, s (see TimeStep in scene.hpp).
+// Critical time step, s, of everything a disc can touch before the next neighbour rebuild:
+// its entries in the contact list (pairs within the skin, bonded pairs) and its wall
+// candidates, touching or not: min over discs of sqrt(m_i / K_i), K_i = N_i max(kn, ks) +
+// the sum of its candidate walls' k (at least kn); with rotation also sqrt(m_i / (2 N_i ks)).
+// A stable step for the linear contact laws (the proof is in step.cpp). A pure function of
+// the lists, masses and wall stiffnesses, so the same at any thread count and after a restart.
 double critical_time_step(const Scene& scene, const State& state);
 
-// Re-evaluates dt from the current contacts: the user dt if the scene gives one (throws
-// std::invalid_argument if it is above the critical time step), else safety * critical.
+// Re-evaluates dt from the current lists: the user dt if the scene gives one (throws
+// std::invalid_argument naming time_step.dt_s if it is above the critical time step: the
+// refusal at load), else safety * critical.
 void update_time_step(const Scene& scene, State& state);
+
+// Empty while the dt in use is valid; else a one-line message naming time_step.dt_s, the
+// value and the critical step: the scene's user dt is above the critical step of the lists
+// of the last rebuild (contacts formed since the start). run() stops on it before a step.
+std::string check_time_step(const Scene& scene, const State& state);
 
 enum class RunStatus : std::uint8_t {
   reached_end_time = 0,
@@ -58,6 +75,8 @@ enum class RunStatus : std::uint8_t {
   left_domain = 5,
   overlap_limit = 6,
   energy_growth = 7,
+  dt_above_critical = 8,  // the user's time_step.dt_s is above the critical step of the contacts
+                          // formed since the start (check_time_step); stopped before a step
 };
 inline bool is_trouble(RunStatus s) { return static_cast<unsigned>(s) >= 4u; }
 const char* to_string(RunStatus s);
