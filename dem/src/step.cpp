@@ -624,27 +624,31 @@ double critical_time_step(const Scene& scene, const State& s) {
   // shear split over translation and spin gives exactly the two dt_i above. The bound needs
   // only counts and masses (no directions), so it is the same whenever it is evaluated
   // between two rebuilds, for any thread count, and after a restart (the lists are saved).
+  // Cheap (it runs at rebuilds only): integer counts (exact in any order), one pass over the
+  // discs with the wall candidates walked by a cursor (the list is sorted by disc), and the
+  // min of sqrt(m / K) taken as sqrt(1 / max(inv_m K)) (sqrt is monotone: one sqrt).
   const ParticleStore& P = s.particles;
   const ContactStore& C = s.contacts;
+  const WallContactStore& W = s.wall_contacts;
   const std::uint32_t n = P.size();
   const double kn = scene.material.k_normal_N_per_m, ks = scene.material.k_shear_N_per_m;
   const double kappa = std::max(kn, ks);
-  std::vector<std::uint32_t> count(n, 0);  // list entries per disc (integers: any order)
+  std::vector<std::uint32_t> count(n, 0);  // list entries per disc
   for (std::uint32_t c = 0; c < C.size(); ++c) {
     count[C.i[c]] += 1;
     count[C.j[c]] += 1;
   }
-  std::vector<double> k_walls(n, 0.0);  // in the wall-candidate list's order
-  const WallContactStore& W = s.wall_contacts;
-  for (std::uint32_t c = 0; c < W.size(); ++c) k_walls[W.particle[c]] += s.walls[W.wall[c]].k_normal_N_per_m;
-  double dt = std::numeric_limits<double>::infinity();
+  double q = 0.0;  // max over free discs of K / m, 1/s^2
+  std::uint32_t cur = 0;
   for (std::uint32_t p = 0; p < n; ++p) {
-    if (!(P.inv_mass_per_kg[p] > 0.0)) continue;  // kinematic
-    const double m = 1.0 / P.inv_mass_per_kg[p];
-    dt = std::min(dt, std::sqrt(m / std::max(kappa * count[p] + k_walls[p], kn)));
-    if (scene.free_rotation) dt = std::min(dt, std::sqrt(0.5 * m / (ks * std::max<std::uint32_t>(count[p], 1))));
+    double k_walls = 0.0;
+    for (; cur < W.size() && W.particle[cur] == p; ++cur) k_walls += s.walls[W.wall[cur]].k_normal_N_per_m;
+    const double im = P.inv_mass_per_kg[p];
+    if (!(im > 0.0)) continue;  // kinematic
+    q = std::max(q, im * std::max(kappa * count[p] + k_walls, kn));
+    if (scene.free_rotation) q = std::max(q, 2.0 * im * (ks * std::max<std::uint32_t>(count[p], 1)));
   }
-  return dt;
+  return q > 0.0 ? std::sqrt(1.0 / q) : std::numeric_limits<double>::infinity();
 }
 
 namespace {
