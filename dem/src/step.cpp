@@ -151,6 +151,16 @@ struct BreakCounts {
   std::uint64_t shear = 0;
 };
 
+// Every evaluation of the bond law (a step, evaluate_forces, rebuild_derived, and through
+// them conform_state and scale_radii) ends here: the breaks it made are counted once, in the
+// run's counters and per disc, and the transient flag is cleared, so no bond byte is left
+// outside BondState (issue 7, item 6: breaks outside step() were never counted).
+void record_breaks(State& s, const BreakCounts& br) {
+  s.counters.bonds_broken_tension += br.tension;
+  s.counters.bonds_broken_shear += br.shear;
+  if (br.tension + br.shear > 0) count_breaks_per_disc(s);
+}
+
 // Body force, local damping and (kKick) the closing half kick of one disc.
 struct FinishParams {
   double hdt;
@@ -235,7 +245,7 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
   if constexpr (kWalls) cur = static_cast<std::uint32_t>(std::lower_bound(wp, wp + nw, lo) - wp);
   for (std::uint32_t p = lo; p < hi; ++p) {
     double fx = pfx[p], fy = pfy[p], tq = 0.0;
-    if constexpr (kRot) tq = ptq[p] * r[p];
+    if constexpr (kRot) tq = ptq[p];
     if constexpr (kWalls) {
       for (; cur < nw && wp[cur] == p; ++cur) {
         const detail::WallHit h = detail::wall_hit(geom[ww[cur]], px[p], py[p], r[p]);
@@ -251,11 +261,13 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
 
 // ---- Pass 2: contact forces, one contact at a time, then summed into the discs.
 // shear_dt is the time over which the relative tangential velocity accumulates into fs: dt
-// in a step, 0 for a pure evaluation (initial forces, rebuild_derived), which leaves fs and
-// bonds unchanged. Every contact leaves its fs, fn, fx, fy in the contact arrays.
+// in a step, 0 for an evaluation (initial forces, rebuild_derived), which leaves fs unchanged
+// and breaks only the bonds an edit of the state (cohesion, radii, positions) put beyond
+// their strength; the caller counts the breaks (record_breaks). Every contact leaves its fs,
+// fn, fx, fy in the contact arrays.
 //
 // kScatter: the contact sums of each disc go into P.fx_N / fy_N (and, with rotation, the sum
-// of -fs into P.torque_N_m, scaled by r in pass 3), in a FIXED order: 0, then the disc's
+// of -fs times the branch-vector lengths into P.torque_N_m), in a FIXED order: 0, then the disc's
 // contacts in increasing contact index (the order of a gather through its adjacency), so the
 // sums do not depend on the thread count. The list is sorted by (i, j), so a disc's contacts
 // as j all come before its own row, and a row ends with its largest j. The discs are cut into
@@ -321,7 +333,13 @@ struct ContactKernel {
     const double ny = dy * inv;
     const double overlap = rsum - d;
     double vt = (vy[j] - vy[i]) * nx - (vx[j] - vx[i]) * ny;  // along t = (-ny, nx)
-    if constexpr (kRot) vt -= w[i] * r[i] + w[j] * r[j];
+    // Spins act through the branch vectors to the contact point (PFC), of lengths
+    // r_i - overlap / 2 and r_j - overlap / 2: two discs in rigid co-rotation then have vt = 0
+    // (with the full radii it was -omega overlap). Pass 2B uses the same arms for the torques.
+    if constexpr (kRot) {
+      const double h = 0.5 * overlap;
+      vt -= w[i] * (r[i] - h) + w[j] * (r[j] - h);
+    }
     const double du_t = vt * shear_dt;
     double f_n = 0.0, f_s = fs[c];
     BondEvent ev = BondEvent::none;
@@ -364,7 +382,10 @@ struct ContactKernel {
     const V2 ny = dy * inv;
     const V2 overlap = rsum - d;
     V2 vt = (lanes(vy, j0, j1) - lanes(vy, i0, i1)) * nx - (lanes(vx, j0, j1) - lanes(vx, i0, i1)) * ny;
-    if constexpr (kRot) vt = vt - (lanes(w, i0, i1) * lanes(r, i0, i1) + lanes(w, j0, j1) * lanes(r, j0, j1));
+    if constexpr (kRot) {
+      const V2 h = V2(0.5) * overlap;
+      vt = vt - (lanes(w, i0, i1) * (lanes(r, i0, i1) - h) + lanes(w, j0, j1) * (lanes(r, j0, j1) - h));
+    }
     const V2 du_t = vt * V2(shear_dt);
     // slip_law(), lane by lane: fn = kn (o + |o|) / 2, fs = min(max(fs - ks du, -lim), lim).
     const V2 f_n = V2(law.kn_N_per_m) * (V2(0.5) * (overlap + abs(overlap)));
@@ -397,6 +418,17 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   [[maybe_unused]] const double* __restrict fs = C.fs_N.data();
   const double* __restrict cfx = C.fx_N.data();
   const double* __restrict cfy = C.fy_N.data();
+  [[maybe_unused]] const double* __restrict cfn = C.fn_N.data();
+  [[maybe_unused]] const double* __restrict rad = P.radius_m.data();
+  [[maybe_unused]] const double half_over_kn = 0.5 / scene.material.k_normal_N_per_m;
+  // Torques of contact c on i and j: -fs times the branch-vector lengths r - overlap / 2 (the
+  // kernel's arms), with overlap = fn / kn, exact wherever fs != 0 (fs is 0 apart, and the
+  // only fn that is not kn overlap, DD's tension clamp, comes with fs = 0).
+  [[maybe_unused]] auto torques = [&](std::uint32_t c, std::uint32_t i, std::uint32_t j, double& ti, double& tj) {
+    const double h = cfn[c] * half_over_kn;
+    ti = -((rad[i] - h) * fs[c]);
+    tj = -((rad[j] - h) * fs[c]);
+  };
   std::uint64_t n_tension = 0, n_shear = 0;
   auto count = [](BondEvent ev, std::uint64_t& tension, std::uint64_t& shear) {
     if constexpr (kBonds) {
@@ -416,7 +448,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   // that the block that receives them reads a few cache lines written by the other thread.
   struct Cross {
     std::uint32_t c;
-    double fx, fy, fs;
+    double fx, fy, ti, tj;  // force on j; torques on i and j (rotation only)
   };
   std::vector<std::vector<Cross>> cross(kScatter ? nb : 0);
   DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
@@ -440,7 +472,9 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         if (b + 1 < nb) {  // the last block has none: j < n
           std::vector<Cross>& out = cross[b];
           detail::for_each_at_least(cj, contact_lo(dc.lo(b)), ce, hi, [&](std::uint32_t k) {
-            out.push_back({k, cfx[k], cfy[k], fs[k]});
+            Cross x{k, cfx[k], cfy[k], 0.0, 0.0};
+            if constexpr (kRot) torques(k, ci[k], cj[k], x.ti, x.tj);
+            out.push_back(x);
           });
         }
       }
@@ -465,7 +499,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
             if (j >= lo && j < hi) {
               pfx[j] += x.fx;
               pfy[j] += x.fy;
-              if constexpr (kRot) ptq[j] -= x.fs;
+              if constexpr (kRot) ptq[j] += x.tj;
             }
           }
         }
@@ -478,15 +512,17 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
           pfx[j] += Fx;
           pfy[j] += Fy;
           if constexpr (kRot) {
-            ptq[i] -= fs[c];
-            ptq[j] -= fs[c];
+            double ti, tj;
+            torques(c, i, j, ti, tj);
+            ptq[i] += ti;
+            ptq[j] += tj;
           }
         }
         for (const Cross& x : cross[b]) {
           const std::uint32_t i = ci[x.c];
           pfx[i] -= x.fx;
           pfy[i] -= x.fy;
-          if constexpr (kRot) ptq[i] -= x.fs;
+          if constexpr (kRot) ptq[i] += x.ti;
         }
         if (finish) finish(*finish_ctx, lo, hi);  // pass 3 on the completed block
       }
@@ -573,68 +609,86 @@ void check_state_matches(const Scene& scene, const State& s) {
 
 // ---------------------------------------------------------------------------------------
 double critical_time_step(const Scene& scene, const State& s) {
-  // Per disc: translational stiffness per axis K_x = sum kn n_x^2 + ks n_y^2 (and K_y), as
-  // YADE's GlobalStiffnessTimeStepper, over touching or bonded contacts and touching walls,
-  // at least kn; dt_i = sqrt(m_i / max(K_x, K_y)). With rotation also sqrt(I_i / sum ks r_i^2).
+  // Over what can touch a disc before the next neighbour rebuild: its entries in the contact
+  // list (every pair within r_i + r_j + skin at the last rebuild, and bonded pairs at any gap:
+  // the rebuild comes before any other pair can close its gap) and its wall candidates
+  // (within r + skin of the wall), touching yet or not. K_i = N_i max(kn, ks) + the sum of its
+  // candidate walls' k, at least kn; dt_i = sqrt(m_i / K_i). With free rotation also
+  // sqrt(I_i / (N_i ks r_i^2)) = sqrt(m_i / (2 N_i ks)) (arms <= r_i; a bonded pair pulled
+  // apart has r + gap / 2, gap << r below any finite tensile strength).
+  // Why this is stable (velocity Verlet needs dt < 2 / omega_max): a contact stores at most
+  // max(kn, ks) |u_j - u_i|^2 / 2 <= max(kn, ks) (|u_i|^2 + |u_j|^2), a wall k |u_i|^2 / 2,
+  // so the Rayleigh quotient bounds omega_max^2 <= max_i 2 K_i / m_i and dt_i = sqrt(m_i / K_i)
+  // is below the limit by sqrt(2) (locked rotation); with rotation the same bound with the
+  // shear split over translation and spin gives exactly the two dt_i above. The bound needs
+  // only counts and masses (no directions), so it is the same whenever it is evaluated
+  // between two rebuilds, for any thread count, and after a restart (the lists are saved).
+  // Cheap (it runs at rebuilds only): integer counts (exact in any order), one pass over the
+  // discs with the wall candidates walked by a cursor (the list is sorted by disc), and the
+  // min of sqrt(m / K) taken as sqrt(1 / max(inv_m K)) (sqrt is monotone: one sqrt).
   const ParticleStore& P = s.particles;
   const ContactStore& C = s.contacts;
+  const WallContactStore& W = s.wall_contacts;
   const std::uint32_t n = P.size();
   const double kn = scene.material.k_normal_N_per_m, ks = scene.material.k_shear_N_per_m;
-  std::vector<double> kx(n, 0.0), ky(n, 0.0), kr(scene.free_rotation ? n : 0, 0.0);  // kr: rotation only
+  const double kappa = std::max(kn, ks);
+  std::vector<std::uint32_t> count(n, 0);  // list entries per disc
   for (std::uint32_t c = 0; c < C.size(); ++c) {
-    const std::uint32_t i = C.i[c], j = C.j[c];
-    const double dx = P.x_m[j] - P.x_m[i], dy = P.y_m[j] - P.y_m[i];
-    const double d = std::sqrt(dx * dx + dy * dy);
-    const bool bonded = !C.bond.empty() && C.bond[c] == kIntact;
-    if (!bonded && !(d < P.radius_m[i] + P.radius_m[j])) continue;
-    const double nx = d > 0.0 ? dx / d : 1.0, ny = d > 0.0 ? dy / d : 0.0;
-    const double ax = kn * nx * nx + ks * ny * ny, ay = kn * ny * ny + ks * nx * nx;
-    kx[i] += ax;
-    kx[j] += ax;
-    ky[i] += ay;
-    ky[j] += ay;
-    if (scene.free_rotation) {
-      kr[i] += ks;
-      kr[j] += ks;
-    }
+    count[C.i[c]] += 1;
+    count[C.j[c]] += 1;
   }
-  const WallContactStore& W = s.wall_contacts;
-  for (std::uint32_t c = 0; c < W.size(); ++c) {
-    const WallState& w = s.walls[W.wall[c]];
-    const std::uint32_t p = W.particle[c];
-    double dx = 0.0, dy = 0.0;
-    if (detail::wall_gap(detail::wall_geom(w), P.x_m[p], P.y_m[p], P.radius_m[p], dx, dy) < 0.0) {
-      kx[p] += w.k_normal_N_per_m * dx * dx;
-      ky[p] += w.k_normal_N_per_m * dy * dy;
-    }
-  }
-  double dt = std::numeric_limits<double>::infinity();
+  double q = 0.0;  // max over free discs of K / m, 1/s^2
+  std::uint32_t cur = 0;
   for (std::uint32_t p = 0; p < n; ++p) {
-    if (!(P.inv_mass_per_kg[p] > 0.0)) continue;  // kinematic
-    const double m = 1.0 / P.inv_mass_per_kg[p];
-    dt = std::min(dt, std::sqrt(m / std::max({kx[p], ky[p], kn})));
-    if (scene.free_rotation) dt = std::min(dt, std::sqrt(0.5 * m / std::max(kr[p], ks)));
+    double k_walls = 0.0;
+    for (; cur < W.size() && W.particle[cur] == p; ++cur) k_walls += s.walls[W.wall[cur]].k_normal_N_per_m;
+    const double im = P.inv_mass_per_kg[p];
+    if (!(im > 0.0)) continue;  // kinematic
+    q = std::max(q, im * std::max(kappa * count[p] + k_walls, kn));
+    if (scene.free_rotation) q = std::max(q, 2.0 * im * (ks * std::max<std::uint32_t>(count[p], 1)));
   }
-  return dt;
+  return q > 0.0 ? std::sqrt(1.0 / q) : std::numeric_limits<double>::infinity();
 }
 
-void update_time_step(const Scene& scene, State& s) {
+namespace {
+
+std::string dt_above_message(double dt_s, double crit_s, const char* when) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "scene field 'time_step.dt_s': value " << dt_s << " s is above the critical time step " << crit_s << " s "
+     << when
+     << " (min over discs of sqrt(m / K), K = max(kn, ks) per contact that can form before the next neighbour "
+        "rebuild + the k of each wall it can reach); use a value <= that, or leave dt_s out to use safety * critical";
+  return os.str();
+}
+
+// The critical step of the current lists into the state, and the dt of the next steps: the
+// user's (kept even when above: run() stops on it, check_time_step()), or safety * critical.
+void refresh_time_step(const Scene& scene, State& s) {
   const double crit = critical_time_step(scene, s);
   s.dt_critical_s = crit;
   if (scene.time_step.dt_s) {
-    if (*scene.time_step.dt_s > crit) {
-      std::ostringstream os;
-      os.precision(6);
-      os << "scene field 'time_step.dt_s': value " << *scene.time_step.dt_s
-         << " s is above the critical time step " << crit
-         << " s (min over discs of sqrt(m / sum of contact stiffnesses)); use a value <= that, or leave "
-            "dt_s out to use safety * critical";
-      throw std::invalid_argument(os.str());
-    }
     s.dt_s = *scene.time_step.dt_s;
   } else {
     s.dt_s = std::isfinite(crit) ? scene.time_step.safety * crit : 1.0;  // no free disc: any dt
   }
+}
+
+}  // namespace
+
+void update_time_step(const Scene& scene, State& s) {
+  refresh_time_step(scene, s);
+  if (scene.time_step.dt_s && *scene.time_step.dt_s > s.dt_critical_s) {
+    throw std::invalid_argument(dt_above_message(*scene.time_step.dt_s, s.dt_critical_s, "at the start"));
+  }
+}
+
+std::string check_time_step(const Scene& scene, const State& s) {
+  if (!scene.time_step.dt_s || !(s.dt_s > s.dt_critical_s)) return {};
+  std::ostringstream when;
+  when.precision(9);
+  when << "of the contacts formed by step " << s.step << " (t = " << s.time_s << " s)";
+  return dt_above_message(s.dt_s, s.dt_critical_s, when.str().c_str());
 }
 
 void rebuild_derived(const Scene& scene, State& s) {
@@ -644,7 +698,9 @@ void rebuild_derived(const Scene& scene, State& s) {
   s.contacts.fn_N.assign(nc, 0.0);
   s.contacts.fx_N.assign(nc, 0.0);
   s.contacts.fy_N.assign(nc, 0.0);
-  dispatch_contact_forces<false>(scene, s, 0.0);  // pure evaluation: fs, bonds, disc forces unchanged
+  // No shear increment: fs and the disc forces are unchanged; a bond breaks only if the state
+  // was edited since its last evaluation (a checkpoint is not), and is then counted.
+  record_breaks(s, dispatch_contact_forces<false>(scene, s, 0.0));
   detail::wall_readout(scene, s);
 }
 
@@ -719,7 +775,10 @@ State make_state(const Scene& scene) {
 
 void evaluate_forces(const Scene& scene, State& s) {
   check_state_matches(scene, s);
-  forces_and_kick<false>(scene, s, 0.0);  // pure evaluation: fs and bonds unchanged
+  refresh_time_step(scene, s);  // the lists, radii or masses may have changed (scale_radii)
+  // No shear increment: fs is unchanged; bonds the edits put beyond their strength break
+  // here, and are counted (as in a step).
+  record_breaks(s, forces_and_kick<false>(scene, s, 0.0));
   if (!s.walls.empty()) detail::update_servos(s);
 }
 
@@ -745,23 +804,20 @@ void step(const Scene& scene, State& s) {
     }
   }
   const double dmax = std::sqrt(d2max);
-  if (s.neighbour.rebuild_requested || 2.0 * dmax > s.neighbour.skin_m || dmax + wmax > s.neighbour.skin_m) {
-    rebuild_neighbours(scene, s, Resort::when_due);
-  }
+  const bool rebuild =
+      s.neighbour.rebuild_requested || 2.0 * dmax > s.neighbour.skin_m || dmax + wmax > s.neighbour.skin_m;
+  if (rebuild) rebuild_neighbours(scene, s, Resort::when_due);
   // 3. Contact forces into the discs; 4. walls, body force, damping, closing half kick.
-  const BreakCounts br = forces_and_kick<true>(scene, s, s.dt_s);
-  s.counters.bonds_broken_tension += br.tension;
-  s.counters.bonds_broken_shear += br.shear;
-  if (br.tension + br.shear > 0) count_breaks_per_disc(s);
-  // 5. Servo walls choose their next velocity.
+  const double dt = s.dt_s;  // this step's, for both half kicks
+  record_breaks(s, forces_and_kick<true>(scene, s, dt));
+  // The next steps' dt, from the new lists (critical_time_step: it covers every contact and
+  // wall contact that can form before the next rebuild). A user dt above it is kept; run()
+  // stops on it before the next step (check_time_step).
+  if (rebuild) refresh_time_step(scene, s);
+  // 5. Servo walls choose their next velocity (for the next step's dt).
   if (!s.walls.empty()) detail::update_servos(s);
-  s.time_s += s.dt_s;
+  s.time_s += dt;
   s.step += 1;
-  // Periodic re-evaluation of the computed dt (a user dt is checked once, by make_state).
-  if (!scene.time_step.dt_s && scene.time_step.recompute_every_steps > 0 &&
-      s.step % scene.time_step.recompute_every_steps == 0) {
-    update_time_step(scene, s);
-  }
 }
 
 StopCondition after_steps(const State& state, std::uint64_t n) {

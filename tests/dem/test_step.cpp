@@ -13,6 +13,7 @@
 #include "demla/dem/neighbour.hpp"
 #include "demla/dem/protocols.hpp"
 #include "demla/dem/generate.hpp"
+#include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
 #include "demla_test/tolerance.hpp"
@@ -177,13 +178,14 @@ TEST(Step, StiffElasticAssemblyKeepsEnergyOver1e5Steps) {
 }
 
 // A kinematic pair held at fixed overlap; disc 1 spins at a constant rate (rotation on), so
-// the shear spring loads at ks omega r per unit time with Fn fixed.
+// the shear spring loads at ks omega l per unit time with Fn fixed, l = r - overlap / 2 the
+// branch vector from the centre to the contact point.
 namespace {
 
 struct ShearRig {
   Scene scene;
   State state;
-  double fn, rate;  // N, N per step
+  double fn, rate, arm;  // N, N per step, m
 };
 
 ShearRig shear_rig(std::optional<BondModel> model, double cohesion) {
@@ -193,7 +195,8 @@ ShearRig shear_rig(std::optional<BondModel> model, double cohesion) {
   s.particles.fixed = {1, 1};
   s.free_rotation = true;
   if (model) s.bonds = Bonds{*model, cohesion, true};
-  ShearRig rig{s, make_state(s), k * overlap, k * omega * r * 1e-5};
+  const double arm = r - 0.5 * overlap;
+  ShearRig rig{s, make_state(s), k * overlap, k * omega * arm * 1e-5, arm};
   rig.state.particles.omega_rad_per_s[index_of(rig.state, 1)] = omega;
   return rig;
 }
@@ -208,7 +211,7 @@ TEST(Step, UnbondedPairSlidesAtFnTanPhi) {
   for (int k = 1; k <= 200; ++k) {
     step(rig.scene, rig.state);
     const double fs = rig.state.contacts.fs_N[c];
-    const double elastic = k * rig.rate;  // |fs| grows by ks omega r dt each step
+    const double elastic = k * rig.rate;  // |fs| grows by ks omega l dt each step
     if (elastic < limit * (1 - 1e-9)) {
       EXPECT_REL_NEAR(std::abs(fs), elastic, 1e-9) << "step " << k;
     } else {
@@ -216,10 +219,10 @@ TEST(Step, UnbondedPairSlidesAtFnTanPhi) {
     }
   }
   EXPECT_REL_NEAR(rig.state.contacts.fn_N[c], rig.fn, 1e-9);
-  // The torque on the spinning disc (-r fs) opposes its spin.
+  // The torque on the spinning disc (-l fs) opposes its spin.
   const std::uint32_t p = index_of(rig.state, 1);
   EXPECT_LT(rig.state.particles.torque_N_m[p] * rig.state.particles.omega_rad_per_s[p], 0.0);
-  EXPECT_REL_NEAR(std::abs(rig.state.particles.torque_N_m[p]), 0.01 * limit, 1e-9);
+  EXPECT_REL_NEAR(std::abs(rig.state.particles.torque_N_m[p]), rig.arm * limit, 1e-9);
 }
 
 TEST(Step, BondedPairDFYieldsAtFnTanPhiPlusCAndKeepsBond) {
@@ -339,8 +342,9 @@ TEST(Step, BondedBlockDDClampsAtTmuWithoutBreaking) {
 
 TEST(Step, FrictionalSpinDownKeepsAngularMomentum) {
   // Two free discs touching; disc 1 spins. Friction spins disc 0 up and disc 1 down; the
-  // total angular momentum about the origin is kept (to the overlap / radius, since torque
-  // arms are the radii, as in LAMMPS gran/hooke/history).
+  // total angular momentum about the origin is kept to rounding: both torque arms end at the
+  // one contact point (branch vectors r - overlap / 2, issue 7 item 4). With the full radii
+  // as arms (LAMMPS gran/hooke/history) it drifted by about overlap / radius (~1e-4 here).
   const double r = 0.01;
   Scene s = discs_scene({0.0, 2 * r - 1e-5}, {0.0, 0.0}, {r, r}, 1.0e6);
   s.material.tan_phi_mu = 0.5;
@@ -361,7 +365,7 @@ TEST(Step, FrictionalSpinDownKeepsAngularMomentum) {
   const double e0 = compute_energies(s, st).total_J;
   for (int k = 0; k < 2000; ++k) step(s, st);
   EXPECT_GT(std::abs(st.particles.omega_rad_per_s[index_of(st, 0)]), 0.5);  // friction acted
-  EXPECT_NEAR(ang(st), L0, 1e-3 * std::abs(L0));
+  EXPECT_NEAR(ang(st), L0, 1e-12 * std::abs(L0));
   EXPECT_LE(compute_energies(s, st).total_J, e0 * (1 + 1e-6));  // friction does not create energy
 }
 
@@ -517,4 +521,268 @@ TEST(Step, RestartFromPrimaryArraysIsBitIdentical) {
   }
   EXPECT_GT(a.neighbour.rebuilds, 3u);
   EXPECT_TRUE(demla::test::states_bit_identical(a, b));
+}
+
+// Issue 7, item 6: a bond broken by whichever function evaluates the law (a step,
+// evaluate_forces, rebuild_derived, conform_state, scale_radii) is counted once: the
+// counters rise by the number of bonds that left the intact state, every bond byte is a
+// BondState again, and each disc's bonds_broken counts its broken bonds.
+namespace {
+
+// A 3 x 3 block of bonded discs (c = 50 N, mu = 0.5: t_mu = 100 N) pulled apart by 1e-5 m
+// per gap: 10 N of tension in each of its 12 bonds, which holds until the cohesion drops.
+struct PulledBlock {
+  Scene scene;
+  State state;
+};
+
+PulledBlock pulled_block() {
+  std::vector<double> x, y, r;
+  demla::test::square_lattice(3, 3, 0.01, 1e-6, x, y, r);
+  Scene s = discs_scene(x, y, r, 1.0e6);
+  s.material.tan_phi_mu = 0.5;
+  s.bonds = Bonds{BondModel::DF, 50.0, true};
+  State st = make_state(s);
+  for (std::uint32_t p = 0; p < st.particles.size(); ++p) {
+    const std::uint32_t id = st.particles.id[p];
+    st.particles.x_m[p] += (id % 3) * 1.0e-5 + (id % 3) * 2e-8;  // from touching (2e-8) to 1e-5 apart
+    st.particles.y_m[p] += (id / 3) * 1.0e-5 + (id / 3) * 2e-8;
+  }
+  return {s, std::move(st)};
+}
+
+std::uint32_t intact_bonds(const State& st) {
+  std::uint32_t n = 0;
+  for (std::uint8_t b : st.contacts.bond) n += b == static_cast<std::uint8_t>(BondState::intact);
+  return n;
+}
+
+void expect_breaks_counted(const State& st, std::uint32_t intact_before, const char* who) {
+  const std::uint32_t left = intact_before - intact_bonds(st);
+  EXPECT_GT(left, 0u) << who << ": the test must break bonds";
+  EXPECT_EQ(st.counters.bonds_broken_tension + st.counters.bonds_broken_shear, left) << who;
+  std::uint64_t per_disc = 0;
+  for (std::uint16_t b : st.particles.bonds_broken) per_disc += b;
+  EXPECT_EQ(per_disc, 2u * left) << who;
+  for (std::uint8_t b : st.contacts.bond) EXPECT_LE(b, static_cast<std::uint8_t>(BondState::broken_shear)) << who;
+}
+
+}  // namespace
+
+TEST(Step, BondBreaksAreCountedWhicheverFunctionEvaluatesTheLaw) {
+  {
+    PulledBlock b = pulled_block();
+    evaluate_forces(b.scene, b.state);
+    ASSERT_EQ(intact_bonds(b.state), 12u);  // 10 N < t_mu: all hold
+    set_cohesion(b.state, 2.0);             // t_mu = 4 N < 10 N
+    evaluate_forces(b.scene, b.state);
+    expect_breaks_counted(b.state, 12, "evaluate_forces");
+    EXPECT_EQ(b.state.counters.bonds_broken_tension, 12u);
+  }
+  {
+    PulledBlock b = pulled_block();
+    set_cohesion(b.state, 2.0);
+    rebuild_derived(b.scene, b.state);
+    expect_breaks_counted(b.state, 12, "rebuild_derived");
+  }
+  {
+    PulledBlock b = pulled_block();
+    set_cohesion(b.state, 2.0);
+    conform_state(b.scene, b.state);
+    expect_breaks_counted(b.state, 12, "conform_state");
+  }
+  {
+    PulledBlock b = pulled_block();
+    scale_radii(b.scene, b.state, 0.999);  // 2e-5 m more per gap: 30 N
+    set_cohesion(b.state, 10.0);           // t_mu = 20 N: breaks at the next evaluation
+    scale_radii(b.scene, b.state, 1.0);
+    expect_breaks_counted(b.state, 12, "scale_radii");
+  }
+  {
+    PulledBlock b = pulled_block();
+    set_cohesion(b.state, 2.0);
+    step(b.scene, b.state);
+    expect_breaks_counted(b.state, 12, "step");
+  }
+}
+
+// Issue 7, item 4: the contact's lever arms are the branch vectors from each centre to the
+// contact point (PFC: x_c = x_i + (r_i - overlap / 2) n), not the full radii. Two equal discs
+// in rigid rotation at Omega (orbiting their common centre, each spinning at Omega) have a
+// relative velocity 0 at the contact point (analytic), so the shear spring must stay
+// unloaded. With the full radii vt = -Omega overlap loaded it by ks Omega overlap dt per step.
+namespace {
+
+struct CoRotation {
+  Scene scene;
+  State state;
+  double omega;     // rad/s
+  double old_rate;  // |fs| per step with the full radii as arms: ks Omega |overlap| dt, N
+};
+
+// Centres d = 2 r - overlap apart on the x axis (overlap < 0: a gap), velocities v = Omega z x x
+// about the midpoint, spins Omega. With bonds, the pair is bonded touching, then moved.
+CoRotation co_rotation(double overlap, double omega, std::optional<Bonds> bonds) {
+  const double r = 0.01, kn = 1.0e6, dt = 1e-6, d = 2.0 * r - overlap;
+  Scene s = discs_scene({-r + 1e-9, r - 1e-9}, {0.0, 0.0}, {r, r}, kn, dt);
+  s.material.tan_phi_mu = 0.5;
+  s.free_rotation = true;
+  s.bonds = bonds;
+  State st = make_state(s);
+  for (std::uint32_t p = 0; p < 2; ++p) {
+    const double side = st.particles.id[p] == 0 ? -1.0 : 1.0;
+    st.particles.x_m[p] = side * 0.5 * d;
+    st.particles.vx_m_per_s[p] = 0.0;
+    st.particles.vy_m_per_s[p] = side * omega * 0.5 * d;
+    st.particles.omega_rad_per_s[p] = omega;
+  }
+  evaluate_forces(s, st);
+  return {s, std::move(st), omega, kn * omega * std::abs(overlap) * dt};
+}
+
+}  // namespace
+
+TEST(Step, RigidCoRotationOfOverlappingDiscsHasNoTangentialSlip) {
+  // One step of two overlapping discs (1e-4 m) in rigid rotation at 100 rad/s: the shear
+  // increment is 0 up to the turn of the contact frame within the step, O((Omega dt)^2).
+  CoRotation cr = co_rotation(1e-4, 100.0, std::nullopt);
+  const long c = contact_of(cr.state, 0, 1);
+  ASSERT_GE(c, 0);
+  step(cr.scene, cr.state);
+  EXPECT_LT(std::abs(cr.state.contacts.fs_N[c]), 1e-4 * cr.old_rate)
+      << cr.state.contacts.fs_N[c] << " N; the full radii give " << cr.old_rate << " N";
+}
+
+TEST(Step, RigidlyCoRotatingBondedPairKeepsItsShearUnloaded) {
+  // A bonded pair 1e-4 m apart held in orbit by its bond's tension (kn gap = m Omega^2 d / 2):
+  // over a quarter turn it stays rigid, the shear force near 0 and the spins at Omega. With
+  // the full radii the spurious slip (Omega gap) loaded fs to ~4 N and changed the spins.
+  const double r = 0.01, gap = 1e-4, kn = 1.0e6;
+  const double m = disc_mass(1000.0, r);
+  const double omega = std::sqrt(kn * gap / (m * (r + 0.5 * gap)));  // ~178 rad/s
+  CoRotation cr = co_rotation(-gap, omega, Bonds{BondModel::DF, 1.0e4, true});
+  const long c = contact_of(cr.state, 0, 1);
+  ASSERT_GE(c, 0);
+  ASSERT_EQ(cr.state.contacts.bond[c], static_cast<std::uint8_t>(BondState::intact));
+  const double fn = kn * gap;  // 100 N of tension
+  const auto quarter = static_cast<int>(0.5 * std::numbers::pi / omega / cr.scene.time_step.dt_s.value());
+  double worst_fs = 0.0;
+  for (int k = 0; k < quarter; ++k) {
+    step(cr.scene, cr.state);
+    worst_fs = std::max(worst_fs, std::abs(cr.state.contacts.fs_N[c]));
+  }
+  EXPECT_LT(worst_fs, 1e-4 * fn);
+  for (double w : cr.state.particles.omega_rad_per_s) EXPECT_REL_NEAR(w, omega, 1e-6);
+  const ParticleStore& P = cr.state.particles;
+  const double d = std::hypot(P.x_m[1] - P.x_m[0], P.y_m[1] - P.y_m[0]);
+  EXPECT_NEAR(d, 2.0 * r + gap, 1e-2 * gap);                          // the orbit holds its gap
+  EXPECT_NEAR(P.y_m[index_of(cr.state, 1)], r + 0.5 * gap, 1e-3 * r);  // and has turned by 90 degrees
+}
+
+// Issue 7, item 2: the time step covers every contact a disc can form before the next
+// neighbour rebuild (the candidate list) and every wall it can reach (its wall candidates,
+// with the wall's stiffness); it is re-evaluated at each rebuild; a user dt above it is
+// refused at load, or stops run() cleanly naming time_step.dt_s.
+namespace {
+
+// A hexagonal lattice of equal discs (r = 1 cm, kn = ks = 1e6 N/m, tan phi_mu 0.5), centres
+// a apart, the lowest row `lift` above a floor, in a box of four walls (the side walls a hair
+// beyond the lattice), under gravity, with small random velocities (amplitude 1 mm/s).
+Scene hex_pile(int rows, int cols, double a, double lift, double dt) {
+  const double r = 0.01;
+  std::vector<double> x, y, rad;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols - (i % 2); ++j) {
+      x.push_back(r + j * a + (i % 2) * 0.5 * a);
+      y.push_back(r + lift + i * a * std::sqrt(3.0) / 2.0);
+      rad.push_back(r);
+    }
+  }
+  Scene s = discs_scene(x, y, rad, 1.0e6, dt);
+  s.material.tan_phi_mu = 0.5;
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  s.walls = demla::test::box_walls(2.0 * r + (cols - 1) * a + 1e-8, 2.0 * y.back(), 0.01);
+  s.guards.max_energy_growth_rel = 0.5;  // a blow-up shows as energy growth (the box holds the discs)
+  std::mt19937_64 rng(11);
+  auto u = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    s.particles.vx_m_per_s.push_back(1e-3 * u());
+    s.particles.vy_m_per_s.push_back(1e-3 * u());
+  }
+  return s;
+}
+
+double sqrt_m_over_kn() { return std::sqrt(disc_mass(1000.0, 0.01) / 1.0e6); }
+
+}  // namespace
+
+TEST(Step, UserDtAboveTheContactsThatCanFormIsRefusedAtLoad) {
+  // Seen: a lattice a hair apart with dt = 0.95 sqrt(m / kn) was accepted (no contact at
+  // t = 0) and blew up once each disc had its six contacts (stable only below 2/3 sqrt(m/kn)).
+  const Scene s = hex_pile(8, 8, 0.02 * (1.0 + 1e-6), 1e-8, 0.95 * sqrt_m_over_kn());
+  try {
+    State st = make_state(s);
+    const RunResult rr = run(s, st, after_steps(st, 300));
+    ADD_FAILURE() << "accepted; then: " << to_string(rr.status) << ": " << rr.message;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("time_step.dt_s"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Step, UserDtAtTheCriticalStepIsStableOnceEveryContactFormed) {
+  // The accepted bound is a stable step: the same lattice, rotation and friction on (the
+  // coupled case), at 0.999 of the critical step, runs on without trouble.
+  Scene s = hex_pile(8, 8, 0.02 * (1.0 + 1e-6), 1e-8, 0.0);
+  s.free_rotation = true;
+  s.material.tan_phi_mu = 0.5;
+  const double crit = make_state(s).dt_critical_s;
+  s.time_step.dt_s = 0.999 * crit;
+  State st = make_state(s);
+  const double e0 = compute_energies(s, st).total_J;
+  const RunResult rr = run(s, st, after_steps(st, 3000));
+  EXPECT_EQ(rr.status, RunStatus::reached_end_step);
+  EXPECT_FALSE(is_trouble(rr.status)) << rr.message;
+  EXPECT_GT(compute_monitors(s, st).contacts_active, 100u);  // a pile, not a gas
+  EXPECT_LT(compute_energies(s, st).total_J, e0 + 1e-3 * std::abs(e0));  // no growth (friction dissipates)
+  // Weight of 8 rows: overlap ~ 8 m g / kn = 1.2e-3 of a diameter at rest; no blow-up.
+  EXPECT_LT(compute_monitors(s, st).max_overlap_over_diameter, 5e-3);
+}
+
+TEST(Step, UserDtStopsTheRunCleanlyWhenContactsFormAboveIt) {
+  // The lattice 5 mm apart and above the floor (beyond the 3 mm skin) falling into a pile:
+  // dt = 0.95 sqrt(m / kn) is valid at load (no contact can form before the next rebuild),
+  // not once the discs pile up.
+  const Scene s = hex_pile(8, 8, 0.025, 0.005, 0.95 * sqrt_m_over_kn());
+  State st = make_state(s);
+  StopCondition stop = after_steps(st, 2000);
+  const RunResult rr = run(s, st, stop);
+  EXPECT_NE(rr.status, RunStatus::overlap_limit) << rr.message;
+  EXPECT_NE(rr.message.find("time_step.dt_s"), std::string::npos) << to_string(rr.status) << ": " << rr.message;
+  EXPECT_LT(rr.steps_run, 2000u);
+  EXPECT_GT(rr.steps_run, 20u);  // accepted at load
+  EXPECT_EQ(rr.status, RunStatus::dt_above_critical);
+  EXPECT_TRUE(is_trouble(rr.status));
+}
+
+TEST(Step, StiffWallCountsInTheTimeStepBeforeItIsTouched) {
+  // Seen: settling_bed.toml with a bottom wall 1000x stiffer than the discs, computed dt at
+  // safety 0.2, ejected a disc at step 3300 (dt from the disc contacts; no disc touched the
+  // wall at t = 0).
+  Scene s = load_scene(std::string(DEMLA_SOURCE_DIR) + "/data/scenes/settling_bed.toml");
+  s.output = OutputRequest{};
+  ASSERT_EQ(s.walls[0].name, "bottom");
+  s.walls[0].k_normal_N_per_m = 5.0e10;  // 5e7 kN/m
+  s.time_step.safety = 0.2;
+  State st = make_state(s);
+  StopCondition stop;
+  stop.end_time_s = 0.016;  // the old dt ejected a disc at t = 0.0128 s
+  std::uint32_t most_on_wall = 0;
+  const Observer obs{50, [&](const State& z) {
+                       most_on_wall = std::max(most_on_wall, z.walls[0].n_contacts);
+                       return true;
+                     }};
+  const RunResult rr = run(s, st, stop, obs);
+  EXPECT_FALSE(is_trouble(rr.status)) << "at step " << st.step << ": " << rr.message;
+  EXPECT_GE(most_on_wall, 1u) << "the bed must reach the wall";
+  RecordProperty("steps", std::to_string(st.step));
 }
