@@ -21,7 +21,7 @@ namespace {
 
 using detail::DiscCut;
 using detail::threads_for;
-constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
+constexpr std::uint8_t kNever = static_cast<std::uint8_t>(BondState::never_bonded);
 
 // A uniform cell grid over the discs' bounding box, cell side >= 2 r_max + skin, so every
 // candidate pair lies in the same or an adjacent cell. Discs listed per cell by counting
@@ -398,7 +398,8 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   release(g.cell_start);
 
   // Merge row by row with the old list (sorted by (i, j)): the union of the candidates and
-  // the old intact bonded pairs; history (fs, bond, cohesion) copied for pairs in both.
+  // the old pairs ever bonded (intact or broken: a broken bond stays on record, so that
+  // bond_contacts() never heals it); history (fs, bond, cohesion) copied for pairs in both.
   const std::vector<std::uint32_t>& orow = C.row_start;
   auto merge_row = [&](std::uint32_t i, const std::uint32_t* cj_row, std::uint32_t nrow, auto&& emit) {
     std::uint32_t a = 0;
@@ -411,7 +412,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
         emit(ja, std::numeric_limits<std::uint32_t>::max());
         ++a;
       } else if (jo < ja) {
-        if (bonds && C.bond[o] == kIntact) emit(jo, o);
+        if (bonds && C.bond[o] != kNever) emit(jo, o);
         ++o;
       } else {
         emit(ja, o);

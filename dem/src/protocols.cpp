@@ -16,9 +16,10 @@ namespace demla::dem {
 
 namespace {
 constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
+constexpr std::uint8_t kNever = static_cast<std::uint8_t>(BondState::never_bonded);
 }
 
-std::uint32_t bond_contacts(const Scene& scene, State& s, double cohesion_N) {
+std::uint32_t bond_contacts(const Scene& scene, State& s, double cohesion_N, BondAgain again) {
   if (!scene.bonds) throw std::invalid_argument("bond_contacts: the scene has no bonds component (scene.bonds)");
   if (!(cohesion_N >= 0.0) || !std::isfinite(cohesion_N)) {
     throw std::invalid_argument("bond_contacts: cohesion_N must be >= 0 and finite");
@@ -26,8 +27,14 @@ std::uint32_t bond_contacts(const Scene& scene, State& s, double cohesion_N) {
   ContactStore& C = s.contacts;
   const ParticleStore& P = s.particles;
   std::uint32_t bonded = 0;
+  constexpr std::uint8_t kTension = static_cast<std::uint8_t>(BondState::broken_tension);
+  constexpr std::uint8_t kShear = static_cast<std::uint8_t>(BondState::broken_shear);
   for (std::uint32_t c = 0; c < C.size(); ++c) {
-    if (C.bond[c] == kIntact) continue;
+    // Never-bonded pairs, and broken ones only when asked (a bond byte carrying the
+    // evaluation's just-broke flag is not yet counted: left alone).
+    const std::uint8_t b = C.bond[c];
+    const bool may = b == kNever || (again == BondAgain::broken && (b == kTension || b == kShear));
+    if (!may) continue;
     const std::uint32_t i = C.i[c], j = C.j[c];
     const double d = std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]);
     if (d < P.radius_m[i] + P.radius_m[j]) {
@@ -68,7 +75,7 @@ void set_cohesion_by(State& s, const std::function<double(std::uint32_t, double,
   }
 }
 
-std::uint32_t remove_particles(State& s, const std::vector<std::uint8_t>& remove) {
+std::uint32_t remove_particles(const Scene& scene, State& s, const std::vector<std::uint8_t>& remove) {
   ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
   if (remove.size() != n) throw std::invalid_argument("remove_particles: mask size differs from the number of discs");
@@ -136,6 +143,9 @@ std::uint32_t remove_particles(State& s, const std::vector<std::uint8_t>& remove
   W.wall.resize(kw);
   rebuild_adjacency(s);
   s.counters.particles_removed += removed;
+  // The disc forces (and walls' read-out) still hold the removed discs' contacts: evaluate
+  // them afresh for the next half kick (positions unchanged, so no contact law changes).
+  evaluate_forces(scene, s);
   return removed;
 }
 

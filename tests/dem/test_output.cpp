@@ -533,7 +533,7 @@ TEST(Output, XdmfFollowsParticleRemoval) {
     counts.push_back(state.particles.size());
     std::vector<std::uint8_t> remove(state.particles.size(), 0);
     for (std::uint32_t p = 0; p < remove.size(); p += 7) remove[p] = 1;  // every 7th disc
-    ASSERT_GT(remove_particles(state, remove), 0u);
+    ASSERT_GT(remove_particles(scene, state, remove), 0u);
   }
   out.finish(state, RunResult{});
   const std::string text = read_text(dir / "removal.xmf");

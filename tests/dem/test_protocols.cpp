@@ -76,6 +76,107 @@ TEST(Protocols, BondContactsAndCohesion) {
   EXPECT_THROW(bond_contacts(unbonded, st, 1.0), std::invalid_argument);
 }
 
+// Item 7 of issue 7: a broken bond stays broken. Two kinematic discs bonded (DF), pulled
+// apart until the bond breaks in tension, carried `away_steps` steps of 10 um outwards (1 mm:
+// inside the 3 mm skin, the pair stays listed; 30 mm: ten skins, through rebuilds), then
+// brought back into contact: bond_contacts() leaves the pair broken; asked explicitly
+// (BondAgain::broken) it bonds it again.
+TEST(Protocols, BondContactsNeverHealsABrokenBond) {
+  const double r = 0.01;
+  for (int away_steps : {100, 3000}) {
+    SCOPED_TRACE(away_steps);
+    Scene s = demla::test::discs_scene({0.0, 2 * r - 1e-6}, {0.0, 0.0}, {r, r}, 1.0e6, 1e-4);
+    s.material.tan_phi_mu = 0.5;
+    s.bonds = Bonds{BondModel::DF, 10.0, false};  // t_mu = 20 N: breaks at a 20 um gap
+    s.particles.fixed = {1, 1};
+    s.particles.vx_m_per_s = {0.0, 0.1};  // 1e-5 m per step
+    s.particles.vy_m_per_s = {0.0, 0.0};
+    State st = make_state(s);
+    ASSERT_EQ(bond_contacts(s, st, 10.0), 1u);
+    for (int k = 0; k < away_steps; ++k) step(s, st);
+    ASSERT_EQ(st.counters.bonds_broken_tension, 1u);
+    const std::uint64_t rebuilds_away = st.neighbour.rebuilds;
+    st.particles.vx_m_per_s[1] = -0.1;
+    auto touching = [&] { return st.particles.x_m[1] - st.particles.x_m[0] < 2 * r; };
+    for (int k = 0; k < away_steps + 10 && !touching(); ++k) step(s, st);
+    ASSERT_TRUE(touching());
+    step(s, st);  // in contact, a slip contact now
+    if (away_steps > 1000) {
+      EXPECT_GT(st.neighbour.rebuilds, rebuilds_away);
+    }
+    ASSERT_EQ(st.contacts.size(), 1u);
+    EXPECT_GT(st.contacts.fn_N[0], 0.0);
+    EXPECT_EQ(bond_contacts(s, st, 10.0), 0u);
+    EXPECT_EQ(st.contacts.bond[0], static_cast<std::uint8_t>(BondState::broken_tension));
+    EXPECT_EQ(compute_monitors(s, st).bonds_intact, 0u);
+    // Asked: bonded again, with the new cohesion.
+    EXPECT_EQ(bond_contacts(s, st, 7.0, BondAgain::broken), 1u);
+    EXPECT_EQ(st.contacts.bond[0], static_cast<std::uint8_t>(BondState::intact));
+    EXPECT_EQ(st.contacts.cohesion_N[0], 7.0);
+    // An intact bond is never bonded twice (its weathered cohesion stays).
+    EXPECT_EQ(bond_contacts(s, st, 9.0, BondAgain::broken), 0u);
+    EXPECT_EQ(st.contacts.cohesion_N[0], 7.0);
+  }
+}
+
+// Item 8 of issue 7: after remove_particles() the remaining discs' forces are those of the
+// configuration without the removed discs: bitwise a fresh evaluate_forces() of the result,
+// and (independently) the old force minus the removed contacts' forces (the bed has no
+// damping, so a disc's force is the plain sum of its contacts, walls and gravity).
+TEST(Protocols, RemovingDiscsLeavesNoStaleForces) {
+  auto [s, st] = bonded_packing();
+  bond_contacts(s, st, 2.0);
+  for (int k = 0; k < 100; ++k) step(s, st);
+  ASSERT_FALSE(s.damping.has_value());
+  const State before = st;
+  const std::uint32_t n0 = st.particles.size();
+  double ytop = 0.0;
+  for (double y : st.particles.y_m) ytop = std::max(ytop, y);
+  std::vector<std::uint8_t> rm(n0, 0);
+  for (std::uint32_t p = 0; p < n0; ++p) rm[p] = st.particles.y_m[p] > 0.6 * ytop;
+  // Independent expectation, by id: old force minus the removed neighbours' contact forces.
+  std::map<std::uint32_t, std::pair<double, double>> expect;
+  std::map<std::uint32_t, double> scale;  // sum of |contributions| (rounding scale)
+  for (std::uint32_t p = 0; p < n0; ++p) {
+    if (rm[p]) continue;
+    expect[before.particles.id[p]] = {before.particles.fx_N[p], before.particles.fy_N[p]};
+    scale[before.particles.id[p]] = std::abs(before.particles.fx_N[p]) + std::abs(before.particles.fy_N[p]);
+  }
+  std::size_t touched = 0;
+  const ContactStore& C = before.contacts;
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    const std::uint32_t i = C.i[c], j = C.j[c];
+    if (rm[i] == rm[j]) continue;
+    const std::uint32_t kept = rm[i] ? j : i;
+    const double sign = kept == j ? 1.0 : -1.0;  // fx_N, fy_N: the force on j
+    auto& e = expect[before.particles.id[kept]];
+    e.first -= sign * C.fx_N[c];
+    e.second -= sign * C.fy_N[c];
+    scale[before.particles.id[kept]] += std::abs(C.fx_N[c]) + std::abs(C.fy_N[c]);
+    touched += C.fx_N[c] != 0.0 || C.fy_N[c] != 0.0;
+  }
+  ASSERT_GT(touched, 10u);  // removed neighbours that did push on kept discs
+  ASSERT_GT(remove_particles(s, st, rm), 10u);
+  State fresh = st;
+  evaluate_forces(s, fresh);
+  std::size_t changed = 0;
+  for (std::uint32_t p = 0; p < st.particles.size(); ++p) {
+    EXPECT_EQ(st.particles.fx_N[p], fresh.particles.fx_N[p]) << "disc " << st.particles.id[p];
+    EXPECT_EQ(st.particles.fy_N[p], fresh.particles.fy_N[p]) << "disc " << st.particles.id[p];
+    const auto& e = expect.at(st.particles.id[p]);
+    const double tol = 1e-12 * scale.at(st.particles.id[p]);
+    EXPECT_NEAR(st.particles.fx_N[p], e.first, tol) << "disc " << st.particles.id[p];
+    EXPECT_NEAR(st.particles.fy_N[p], e.second, tol) << "disc " << st.particles.id[p];
+    const std::uint32_t p0 = static_cast<std::uint32_t>(std::find(before.particles.id.begin(), before.particles.id.end(),
+                                                                  st.particles.id[p]) -
+                                                        before.particles.id.begin());
+    changed += std::abs(before.particles.fy_N[p0] - e.second) > 1e-6 * scale.at(st.particles.id[p]);
+  }
+  EXPECT_GT(changed, 10u);
+  // The walls' read-out is of the configuration without the removed discs too.
+  for (std::size_t w = 0; w < st.walls.size(); ++w) EXPECT_EQ(st.walls[w].normal_force_N, fresh.walls[w].normal_force_N);
+}
+
 TEST(Protocols, RemovingDiscsKeepsTheOtherContactsHistory) {
   auto [s, st] = bonded_packing();
   bond_contacts(s, st, 2.0);
@@ -96,7 +197,7 @@ TEST(Protocols, RemovingDiscsKeepsTheOtherContactsHistory) {
   ASSERT_GT(removed_ids.size(), 10u);
   ASSERT_LT(removed_ids.size(), n0 - 10u);
   std::sort(removed_ids.begin(), removed_ids.end());
-  EXPECT_EQ(remove_particles(st, rm), removed_ids.size());
+  EXPECT_EQ(remove_particles(s, st, rm), removed_ids.size());
   EXPECT_EQ(st.particles.size(), n0 - removed_ids.size());
   EXPECT_EQ(st.counters.particles_removed, removed_ids.size());
   const auto after = by_ids(st);

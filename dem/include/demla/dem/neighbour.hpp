@@ -1,6 +1,10 @@
 #pragma once
 // Neighbour search: a cell grid plus a Verlet skin. The contact list holds every pair within
-// r_i + r_j + skin at the last rebuild plus every intact bonded pair at any gap; it is rebuilt
+// r_i + r_j + skin at the last rebuild plus every pair ever bonded (intact or broken) at any
+// gap: an intact bond acts at any gap, and a broken one stays on record so that a pair that
+// broke, separated and touches again is still known as broken (bond_contacts() never heals
+// it unless asked). Cost: a broken pair that flew apart stays one list entry (evaluated each
+// step as a pair at a gap) until one of its discs is removed. The list is rebuilt
 // only when some disc has moved more than half the skin since then (walls count too). A
 // rebuild merges the new pair list with the old one, so shear-force history, bond states
 // and cohesions carry over. Every few rebuilds the discs are re-sorted by cell for memory

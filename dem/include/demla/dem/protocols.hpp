@@ -12,10 +12,20 @@
 
 namespace demla::dem {
 
-// Bonds every contact that touches now (overlap > 0) and is not already bonded, with
-// cohesion c_mu = cohesion_N. Requires scene.bonds (throws std::invalid_argument otherwise).
-// Returns the number of contacts bonded by this call.
-std::uint32_t bond_contacts(const Scene& scene, State& state, double cohesion_N);
+// Whether bond_contacts() may bond a pair whose bond broke earlier.
+enum class BondAgain : std::uint8_t {
+  never = 0,   // a broken bond stays broken (weathering never heals; the default)
+  broken = 1,  // broken bonds that touch again are bonded anew (asked for explicitly)
+};
+
+// Bonds every contact that touches now (overlap > 0) and was never bonded, with cohesion
+// c_mu = cohesion_N. RULE: a broken bond is never healed unless `again` says so (then broken
+// pairs that touch are bonded again); an intact bond is never bonded twice (its cohesion,
+// maybe weathered, stays). Pairs once bonded stay in the contact list at any gap (see
+// neighbour.hpp), so a pair that broke, flew apart and came back is still known as broken.
+// Requires scene.bonds (throws std::invalid_argument otherwise). Returns the number of
+// contacts bonded by this call.
+std::uint32_t bond_contacts(const Scene& scene, State& state, double cohesion_N, BondAgain again = BondAgain::never);
 
 // Sets the cohesion of every intact bond to cohesion_N (uniform weathering).
 void set_cohesion(State& state, double cohesion_N);
@@ -29,8 +39,10 @@ void set_cohesion_by(State& state, const std::function<double(std::uint32_t, dou
 
 // Deletes the discs with remove[p] != 0 (remove has one entry per disc). The other discs keep
 // their order and ids, the other contacts keep their history (shear force, bond, cohesion)
-// and order. Returns the number removed.
-std::uint32_t remove_particles(State& state, const std::vector<std::uint8_t>& remove);
+// and order. Then re-evaluates every force (evaluate_forces(): discs, contacts, walls' read-
+// out, servo velocities), so the next half kick uses the forces of the configuration without
+// the removed discs, not stale sums that still hold their contacts. Returns the number removed.
+std::uint32_t remove_particles(const Scene& scene, State& state, const std::vector<std::uint8_t>& remove);
 
 // Multiplies every radius by factor (> 0), updating masses; rebuilds the contact list and
 // re-evaluates the forces. Used by the expansion method to grow discs in stages.
