@@ -9,10 +9,15 @@
 //    OpenMP runtime does not survive a fork): the bed tiled to about 1e6 discs, run with
 //    neighbour rebuilds and a re-sort; prints the peak resident memory per disc (VmHWM from
 //    /proc/self/status, reset by /proc/self/clear_refs after set-up) and ns per particle-step.
+// 4. The neighbour rebuild alone on the bed (1 thread, without and with a re-sort), then the
+//    same with one more disc 300 m above the bed (far-flung debris: the rebuild must stay
+//    O(n) whatever the spread, issue 7 item 11): ms per rebuild.
 // Each timing is the best of --repeat runs (the machine may be shared); the load average is
-// printed before and after.
+// printed before and after. --skin-over-rmin S sets the Verlet skin of every timed variant to
+// S r_min (default: the scene's 0.3 r_min); a small skin makes a rebuild-heavy run.
 //
-// Usage: demla_bench_dem_step [--n N] [--steps S] [--repeat R] [--big N_BIG] [--no-big]
+// Usage: demla_bench_dem_step [--n N] [--steps S] [--repeat R] [--skin-over-rmin S] [--big N_BIG]
+//                             [--no-big] [--no-rebuild]
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -86,6 +91,19 @@ double time_variant(const Scene& scene, std::uint64_t steps, int repeat, std::ui
     if (rebuilds_out) *rebuilds_out = st.neighbour.rebuilds - r0;
     best = std::min(best, (t1 - t0) * 1e9 / (static_cast<double>(steps) * st.particles.size()));
     if (contacts_out) *contacts_out = compute_monitors(scene, st).contacts_active;
+  }
+  return best;
+}
+
+// ms per rebuild_neighbours() of `scene` (1 thread), best of `repeat` (at least 5).
+double time_rebuild(Scene scene, Resort resort, int repeat) {
+  scene.threads = 1;
+  State st = make_state(scene);
+  double best = 1e300;
+  for (int rep = 0; rep < std::max(repeat, 5); ++rep) {
+    const double t0 = now_s();
+    rebuild_neighbours(scene, st, resort);
+    best = std::min(best, (now_s() - t0) * 1e3);
   }
   return best;
 }
@@ -189,7 +207,8 @@ int main(int argc, char** argv) {
   std::uint32_t n = 20000, n_big = 1000000;
   std::uint64_t steps = 2000;
   int repeat = 3;
-  bool big = true;
+  double skin_over_rmin = 0.0;  // 0 = the scene's default skin
+  bool big = true, rebuild = true;
   for (int a = 1; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--big-child") && a + 4 < argc) {  // internal: the 1e6 child
       return big_child(argv[a + 1], static_cast<std::uint32_t>(std::atol(argv[a + 2])),
@@ -199,9 +218,14 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[a], "--steps") && a + 1 < argc) steps = static_cast<std::uint64_t>(std::atoll(argv[++a]));
     else if (!std::strcmp(argv[a], "--repeat") && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else if (!std::strcmp(argv[a], "--big") && a + 1 < argc) n_big = static_cast<std::uint32_t>(std::atol(argv[++a]));
+    else if (!std::strcmp(argv[a], "--skin-over-rmin") && a + 1 < argc) skin_over_rmin = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--no-big")) big = false;
+    else if (!std::strcmp(argv[a], "--no-rebuild")) rebuild = false;
     else {
-      std::fprintf(stderr, "usage: %s [--n N] [--steps S] [--repeat R] [--big N_BIG] [--no-big]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--n N] [--steps S] [--repeat R] [--skin-over-rmin S] [--big N_BIG] [--no-big] "
+                   "[--no-rebuild]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -255,6 +279,7 @@ int main(int argc, char** argv) {
   for (const Variant& v : variants) {
     Scene sc = bed.scene;
     sc.time_step.dt_s = dt;
+    if (skin_over_rmin > 0.0) sc.neighbour.skin_m = skin_over_rmin * spec.r_min_m;
     if (v.bonds) sc.bonds = Bonds{BondModel::DF, 1.0e3, false};  // strong: none break
     if (v.damping) sc.damping = LocalDamping{0.05};
     sc.free_rotation = v.rotation;
@@ -275,6 +300,28 @@ int main(int argc, char** argv) {
   std::printf("demla_ns_per_particle_step_1thread=%.2f demla_ns_per_particle_step_2threads=%.2f speedup_2threads=%.2f\n",
               base1, base2, base1 / base2);
   std::printf("load average after the timings: %s\n", loadavg().c_str());
+
+  if (rebuild) {
+    // The rebuild alone, then with one disc 300 m above the bed (outside every wall's span).
+    Scene far = bed.scene;
+    const double width = far.walls[0].p1_m.x;
+    far.particles.x_m.push_back(0.5 * width);
+    far.particles.y_m.push_back(300.0);
+    far.particles.radius_m.push_back(spec.r_min_m);
+    if (!far.particles.vx_m_per_s.empty()) far.particles.vx_m_per_s.push_back(0.0);
+    if (!far.particles.vy_m_per_s.empty()) far.particles.vy_m_per_s.push_back(0.0);
+    if (!far.particles.fixed.empty()) far.particles.fixed.push_back(0);
+    if (far.guards.domain) far.guards.domain->y_max_m = std::max(far.guards.domain->y_max_m, 301.0);
+    const double r_never = time_rebuild(bed.scene, Resort::never, repeat);
+    const double r_now = time_rebuild(bed.scene, Resort::now, repeat);
+    const double f_never = time_rebuild(far, Resort::never, repeat);
+    const double f_now = time_rebuild(far, Resort::now, repeat);
+    std::printf("rebuild (1 thread): %u discs %.3f ms (%.1f ns/disc), with re-sort %.3f ms; plus one disc 300 m "
+                "above the bed: %.3f ms, with re-sort %.3f ms\n",
+                bed.state.particles.size(), r_never, r_never * 1e6 / bed.state.particles.size(), r_now, f_never,
+                f_now);
+    std::printf("rebuild_ms=%.3f rebuild_far_disc_ms=%.3f\n", r_never, f_never);
+  }
 
   if (big) {
     char tmpl[] = "/tmp/demla_bench_bed_XXXXXX";

@@ -110,7 +110,7 @@ void build_grid(const State& s, Grid& g, int threads) {
 // distance tests would mispredict about half the time): every item is written, the cursor
 // advances on a match. out only grows (no clearing of the tail).
 inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, std::uint32_t i,
-                           std::vector<std::uint32_t>& out, std::size_t& len) {
+                           std::vector<std::uint32_t>& out, std::size_t& len, std::uint64_t& tested) {
   const double xi = P.x_m[i], yi = P.y_m[i], ri = P.radius_m[i] + skin;
   const std::uint32_t c = g.cell_of[i];
   const std::uint32_t cx = c % g.nx, cy = c / g.nx;
@@ -120,6 +120,7 @@ inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, s
   for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
     room += g.cell_start[yy * g.nx + x_hi + 1] - g.cell_start[yy * g.nx + x_lo];
   }
+  tested += room;
   if (out.size() < len + room) out.resize(2 * (len + room));
   std::uint32_t* w = out.data() + len;
   std::size_t k = 0;
@@ -345,7 +346,7 @@ bool needs_rebuild(const State& s) {
   return 2.0 * dmax > skin || dmax + wmax > skin;
 }
 
-void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
+RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   const std::uint32_t n = s.particles.size();
   const bool due = scene.neighbour.resort_every_rebuilds > 0 &&
                    s.neighbour.rebuilds_since_resort + 1 >= scene.neighbour.resort_every_rebuilds;
@@ -378,6 +379,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   const DiscCut cut{&s.split.cut, n, nb};  // block b: discs [cut.lo(b), cut.lo(b + 1))
   std::vector<std::vector<std::uint32_t>> cand(nb);
   std::vector<std::uint32_t> cand_count(n);  // candidates of row i
+  std::vector<std::uint64_t> tested(nb, 0);  // distance tests of each block
   const double per_disc = n > 0 ? 1.25 * static_cast<double>(C.size()) / n + 0.5 : 2.0;
   DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
   for (std::uint32_t b = 0; b < nb; ++b) {
@@ -385,14 +387,20 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
     std::vector<std::uint32_t>& v = cand[b];
     v.resize(static_cast<std::size_t>(per_disc * (hi - lo)) + 256);
     std::size_t len = 0;
+    std::uint64_t tb = 0;
     for (std::uint32_t i = lo; i < hi; ++i) {
       const std::size_t s0 = len;
-      row_candidates(P, g, skin, i, v, len);
+      row_candidates(P, g, skin, i, v, len, tb);
       cand_count[i] = static_cast<std::uint32_t>(len - s0);
       sort_row(v.data() + s0, static_cast<std::uint32_t>(len - s0));
     }
     v.resize(len);
+    tested[b] = tb;
   }
+  RebuildStats stats;
+  stats.cell_size_m = 1.0 / g.inv_h;
+  stats.grid_cells = static_cast<std::uint64_t>(g.nx) * g.ny;
+  for (std::uint64_t t : tested) stats.pairs_tested += t;
   release(g.cell_of);
   release(g.items);
   release(g.cell_start);
@@ -510,6 +518,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   for (WallState& w : s.walls) w.ref_p0_m = w.p0_m;
   s.neighbour.rebuilds += 1;
   s.neighbour.rebuild_requested = false;
+  return stats;
 }
 
 }  // namespace demla::dem

@@ -197,3 +197,53 @@ TEST(Neighbour, RebuildsOnlyWhenADiscMovedHalfTheSkin) {
   EXPECT_EQ(st.neighbour.rebuilds, r0 + 1);
   EXPECT_FALSE(needs_rebuild(st));
 }
+
+// Item 11 of issue 7: far-flung discs. A lattice of 6400 discs (r = 1 mm, 2.1 mm apart) and
+// the same lattice with debris hundreds of metres away: the cells stay sized by the discs
+// (2 r_max + skin), the grid stores O(n) cells and a rebuild makes O(n) distance tests,
+// whatever the spread. (The old grid coarsened to fit the bounding box: with one disc at
+// 300 m each disc tested thousands of pairs.)
+TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
+  const double r = 1.0e-3, a = 2.1e-3;
+  std::vector<double> x, y, rad;
+  for (int row = 0; row < 80; ++row) {
+    for (int col = 0; col < 80; ++col) {
+      x.push_back(col * a);
+      y.push_back(row * a);
+      rad.push_back(r);
+    }
+  }
+  const std::uint64_t n = x.size();
+  const Scene near = demla::test::discs_scene(x, y, rad);
+  State sn = make_state(near);
+  const RebuildStats ref = rebuild_neighbours(near, sn, Resort::never);
+  const double h = 2.0 * r + sn.neighbour.skin_m;
+  EXPECT_DOUBLE_EQ(ref.cell_size_m, h);
+  EXPECT_LE(ref.pairs_tested, 40 * n);
+  const std::vector<std::vector<std::pair<double, double>>> debris = {
+      {{300.0, 0.05}},                                     // one disc 300 m away (same origin)
+      {{-300.0, 0.05}, {0.05, 300.0}, {300.0, -300.0}},    // spread in x and y, both signs
+  };
+  for (const auto& far : debris) {
+    SCOPED_TRACE(far.size());
+    Scene f = near;
+    for (const auto& [fx, fy] : far) {
+      f.particles.x_m.push_back(fx);
+      f.particles.y_m.push_back(fy);
+      f.particles.radius_m.push_back(r);
+    }
+    State sf = make_state(f);
+    const std::uint64_t nf = sf.particles.size();
+    for (Resort rs : {Resort::never, Resort::now}) {
+      const RebuildStats st = rebuild_neighbours(f, sf, rs);
+      ASSERT_TRUE(list_invariants(sf));
+      EXPECT_DOUBLE_EQ(st.cell_size_m, h);              // bounded by the disc size
+      EXPECT_LE(st.grid_cells, 2 * nf + 16);            // memory O(n)
+      EXPECT_LE(st.pairs_tested, 40 * nf);              // work O(n)
+      if (far.size() == 1) {
+        EXPECT_LE(st.pairs_tested, ref.pairs_tested + 16);  // same cells
+      }
+      EXPECT_EQ(sf.contacts.size(), sn.contacts.size());  // the debris has no neighbours
+    }
+  }
+}

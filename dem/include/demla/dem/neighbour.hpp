@@ -23,10 +23,17 @@ enum class Resort : std::uint8_t {
   now = 2,       // re-sort in this rebuild
 };
 
+// What one rebuild's cell grid cost (read-out for tests and benchmarks; no effect on results).
+struct RebuildStats {
+  double cell_size_m = 0.0;        // side of the grid's square cells, m
+  std::uint64_t grid_cells = 0;    // cells the grid stored (its memory is O(this + n))
+  std::uint64_t pairs_tested = 0;  // (i, j) distance tests over all rows (its work)
+};
+
 // Rebuilds the contact list, the disc-wall candidates, the row offsets and the skin
 // references from the current positions (see the header comment). Deterministic: the result
 // does not depend on the thread count.
-void rebuild_neighbours(const Scene& scene, State& state, Resort resort = Resort::when_due);
+RebuildStats rebuild_neighbours(const Scene& scene, State& state, Resort resort = Resort::when_due);
 
 // True when the skin test asks for a rebuild (a disc moved more than skin / 2 since the
 // last rebuild, or disc plus wall displacement more than the skin, or a protocol asked).
