@@ -23,16 +23,32 @@ using detail::DiscCut;
 using detail::threads_for;
 constexpr std::uint8_t kNever = static_cast<std::uint8_t>(BondState::never_bonded);
 
-// A uniform cell grid over the discs' bounding box, cell side >= 2 r_max + skin, so every
-// candidate pair lies in the same or an adjacent cell. Discs listed per cell by counting
-// sort (stable: increasing index within a cell).
+// A sparse cell grid: square cells of side h = 2 r_max + skin (so every candidate pair lies
+// in the same or an adjacent cell), whatever the spread of the discs: only the occupied
+// cells are stored, so memory and time stay O(n) even with debris far away (a grid sized to
+// the bounding box would coarsen its cells to fit and test O(n^2) pairs). Each disc gets the
+// key (cy << bx) | cx of its cell (cx, cy >= 1 counted from the bounding box's corner, so
+// the neighbours cx - 1, cx + 1, cy - 1, cy + 1 are valid keys); the discs are sorted by key
+// with a stable LSD radix sort (increasing index within a cell), the occupied cells are the
+// runs of equal keys, and each cell lists, for the rows cy - 1, cy, cy + 1, the item range
+// of its three neighbouring cells in that row (contiguous in key order), found by two-pointer
+// sweeps (the targets grow with the key). The item order is the row-major cell order, as a
+// dense grid over the bounding box would give: the re-sort permutation.
 struct Grid {
   double x0 = 0.0, y0 = 0.0, inv_h = 0.0;
-  std::uint32_t nx = 1, ny = 1;
-  std::vector<std::uint32_t> cell_of;     // [n] cell of each disc
-  std::vector<std::uint32_t> cell_start;  // [cells + 1]
-  std::vector<std::uint32_t> items;       // [n] discs sorted by cell
+  std::vector<std::uint32_t> cell_of;     // [n] occupied cell of each disc
+  std::vector<std::uint32_t> cell_start;  // [m + 1] items of occupied cell c
+  std::vector<std::uint32_t> items;       // [n] discs sorted by cell key, then index
+  std::vector<std::uint32_t> nbr;         // [6 m] per cell: rows cy - 1, cy, cy + 1: [lo, hi) in items
+  std::uint64_t sort_buckets = 0;         // counting buckets of one radix pass (stats)
 };
+
+// Bits needed to write v.
+int bit_width(std::uint64_t v) {
+  int b = 0;
+  while (v >> b) ++b;
+  return b;
+}
 
 // The step's thread cut (detail::DiscCut) for a pass over the discs.
 DiscCut disc_blocks(const State& s, int threads) {
@@ -76,33 +92,79 @@ void build_grid(const State& s, Grid& g, int threads) {
     throw std::runtime_error("neighbour search: non-finite disc positions");
   }
   double h = 2.0 * rmax + s.neighbour.skin_m;
-  // Keep the grid at most ~2 cells per disc (a few far-flung discs must not blow it up).
+  // Cell counts per axis must fit the key (2^30 each): only beyond ~1e9 cells across (some
+  // thousand km for mm discs, far outside any guard domain) are the cells made coarser.
   const double w = xmax - xmin, hh = ymax - ymin;
-  const double max_cells = 2.0 * n + 16.0;
-  while ((std::floor(w / h) + 1.0) * (std::floor(hh / h) + 1.0) > max_cells) h *= 1.5;
+  while (std::max(w, hh) / h > 1.0e9) h *= 2.0;
   g.x0 = xmin;
   g.y0 = ymin;
   g.inv_h = 1.0 / h;
-  g.nx = static_cast<std::uint32_t>(std::floor(w * g.inv_h)) + 1;
-  g.ny = static_cast<std::uint32_t>(std::floor(hh * g.inv_h)) + 1;
-  const std::uint32_t cells = g.nx * g.ny;
-  g.cell_of.resize(n);
-  g.cell_start.assign(cells + 1, 0);
-  std::uint32_t* cell_of = g.cell_of.data();
+  const std::uint64_t nx = static_cast<std::uint64_t>(std::floor(w * g.inv_h)) + 1;
+  const std::uint64_t ny = static_cast<std::uint64_t>(std::floor(hh * g.inv_h)) + 1;
+  const int bx = bit_width(nx + 1);  // cx in [1, nx]: cx + 1 < 2^bx
+  const int bits = bx + bit_width(ny + 1);
+  // Cell keys (parallel, per disc).
+  std::vector<std::uint64_t> key(n);
+  std::uint64_t* kp = key.data();
   const Grid& cg = g;
   DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
   for (std::uint32_t b = 0; b < db.nb; ++b) {
     for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
-      const std::uint32_t cx = std::min(cg.nx - 1, static_cast<std::uint32_t>((P.x_m[p] - cg.x0) * cg.inv_h));
-      const std::uint32_t cy = std::min(cg.ny - 1, static_cast<std::uint32_t>((P.y_m[p] - cg.y0) * cg.inv_h));
-      cell_of[p] = cy * cg.nx + cx;
+      const std::uint64_t cx = std::min<std::uint64_t>(nx - 1, static_cast<std::uint64_t>((P.x_m[p] - cg.x0) * cg.inv_h));
+      const std::uint64_t cy = std::min<std::uint64_t>(ny - 1, static_cast<std::uint64_t>((P.y_m[p] - cg.y0) * cg.inv_h));
+      kp[p] = ((cy + 1) << bx) | (cx + 1);
     }
   }
-  for (std::uint32_t p = 0; p < n; ++p) g.cell_start[cell_of[p] + 1] += 1;
-  for (std::uint32_t c = 0; c < cells; ++c) g.cell_start[c + 1] += g.cell_start[c];
-  g.items.resize(n);
-  std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
-  for (std::uint32_t p = 0; p < n; ++p) g.items[fill[g.cell_of[p]]++] = p;
+  // Stable LSD radix sort of the discs by key: passes of at most ~log2(n) + 2 bits, so each
+  // pass's buckets are O(n) (one pass for an ordinary bed, as a dense counting sort).
+  const int dmax = std::clamp(bit_width(n) + 2, 8, 22);
+  const int passes = (bits + dmax - 1) / dmax;
+  const int d = (bits + passes - 1) / passes;
+  const std::uint64_t buckets = std::uint64_t{1} << d;
+  g.sort_buckets = buckets;
+  {
+    std::vector<std::uint32_t> a(n), b(n), fill(buckets + 1);
+    std::iota(a.begin(), a.end(), 0u);
+    for (int pass = 0; pass < passes; ++pass) {
+      const int shift = pass * d;
+      std::fill(fill.begin(), fill.end(), 0u);
+      for (std::uint32_t q = 0; q < n; ++q) fill[((kp[a[q]] >> shift) & (buckets - 1)) + 1] += 1;
+      for (std::uint64_t k = 0; k < buckets; ++k) fill[k + 1] += fill[k];
+      for (std::uint32_t q = 0; q < n; ++q) b[fill[(kp[a[q]] >> shift) & (buckets - 1)]++] = a[q];
+      a.swap(b);
+    }
+    g.items.swap(a);
+  }
+  // Occupied cells: the runs of equal keys.
+  g.cell_of.resize(n);
+  g.cell_start.clear();
+  std::vector<std::uint64_t> ckey;
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const std::uint64_t k = kp[g.items[q]];
+    if (ckey.empty() || ckey.back() != k) {
+      ckey.push_back(k);
+      g.cell_start.push_back(q);
+    }
+    g.cell_of[g.items[q]] = static_cast<std::uint32_t>(ckey.size() - 1);
+  }
+  const std::uint32_t m = static_cast<std::uint32_t>(ckey.size());
+  g.cell_start.push_back(n);
+  std::vector<std::uint64_t>().swap(key);
+  // Neighbour ranges: in row cy + dy, cells cx - 1 .. cx + 1 are the keys [k + dy 2^bx - 1,
+  // k + dy 2^bx + 2): the first occupied cells at or above both ends, by sweeps.
+  g.nbr.resize(6 * static_cast<std::size_t>(m));
+  const std::uint64_t row = std::uint64_t{1} << bx;
+  for (int dy = -1; dy <= 1; ++dy) {
+    std::uint32_t pa = 0, pb = 0;
+    for (std::uint32_t c = 0; c < m; ++c) {
+      const std::uint64_t base = dy < 0 ? ckey[c] - row : dy > 0 ? ckey[c] + row : ckey[c];
+      const std::uint64_t ka = base - 1, kb = base + 2;
+      while (pa < m && ckey[pa] < ka) ++pa;
+      while (pb < m && ckey[pb] < kb) ++pb;
+      g.nbr[6 * static_cast<std::size_t>(c) + 2 * (dy + 1)] = g.cell_start[pa];
+      g.nbr[6 * static_cast<std::size_t>(c) + 2 * (dy + 1) + 1] = g.cell_start[pb];
+    }
+  }
 }
 
 // Writes at out[len..] every j > i within r_i + r_j + skin of disc i (cells in a fixed
@@ -112,14 +174,8 @@ void build_grid(const State& s, Grid& g, int threads) {
 inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, std::uint32_t i,
                            std::vector<std::uint32_t>& out, std::size_t& len, std::uint64_t& tested) {
   const double xi = P.x_m[i], yi = P.y_m[i], ri = P.radius_m[i] + skin;
-  const std::uint32_t c = g.cell_of[i];
-  const std::uint32_t cx = c % g.nx, cy = c / g.nx;
-  const std::uint32_t y_lo = cy > 0 ? cy - 1 : 0, y_hi = std::min(cy + 1, g.ny - 1);
-  const std::uint32_t x_lo = cx > 0 ? cx - 1 : 0, x_hi = std::min(cx + 1, g.nx - 1);
-  std::size_t room = 0;
-  for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
-    room += g.cell_start[yy * g.nx + x_hi + 1] - g.cell_start[yy * g.nx + x_lo];
-  }
+  const std::uint32_t* nb = g.nbr.data() + 6 * static_cast<std::size_t>(g.cell_of[i]);
+  const std::size_t room = (nb[1] - nb[0]) + (nb[3] - nb[2]) + (nb[5] - nb[4]);
   tested += room;
   if (out.size() < len + room) out.resize(2 * (len + room));
   std::uint32_t* w = out.data() + len;
@@ -127,9 +183,9 @@ inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, s
   const double* __restrict x = P.x_m.data();
   const double* __restrict y = P.y_m.data();
   const double* __restrict r = P.radius_m.data();
-  for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
-    // Cells x_lo..x_hi of a grid row are contiguous in the cell-sorted item list.
-    const std::uint32_t k0 = g.cell_start[yy * g.nx + x_lo], k1 = g.cell_start[yy * g.nx + x_hi + 1];
+  for (int row = 0; row < 3; ++row) {
+    // The three cells of a grid row around the disc's are contiguous in the item list.
+    const std::uint32_t k0 = nb[2 * row], k1 = nb[2 * row + 1];
     for (std::uint32_t q = k0; q < k1; ++q) {
       const std::uint32_t j = g.items[q];
       const double dx = x[j] - xi, dy = y[j] - yi, rr = ri + r[j];
@@ -399,11 +455,13 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   }
   RebuildStats stats;
   stats.cell_size_m = 1.0 / g.inv_h;
-  stats.grid_cells = static_cast<std::uint64_t>(g.nx) * g.ny;
+  stats.grid_cells = g.cell_start.size() - 1;
+  stats.sort_buckets = g.sort_buckets;
   for (std::uint64_t t : tested) stats.pairs_tested += t;
   release(g.cell_of);
   release(g.items);
   release(g.cell_start);
+  release(g.nbr);
 
   // Merge row by row with the old list (sorted by (i, j)): the union of the candidates and
   // the old pairs ever bonded (intact or broken: a broken bond stays on record, so that

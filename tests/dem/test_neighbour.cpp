@@ -239,6 +239,7 @@ TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
       ASSERT_TRUE(list_invariants(sf));
       EXPECT_DOUBLE_EQ(st.cell_size_m, h);              // bounded by the disc size
       EXPECT_LE(st.grid_cells, 2 * nf + 16);            // memory O(n)
+      EXPECT_LE(st.sort_buckets, 8 * nf + 256);
       EXPECT_LE(st.pairs_tested, 40 * nf);              // work O(n)
       if (far.size() == 1) {
         EXPECT_LE(st.pairs_tested, ref.pairs_tested + 16);  // same cells

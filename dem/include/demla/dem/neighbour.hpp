@@ -26,7 +26,8 @@ enum class Resort : std::uint8_t {
 // What one rebuild's cell grid cost (read-out for tests and benchmarks; no effect on results).
 struct RebuildStats {
   double cell_size_m = 0.0;        // side of the grid's square cells, m
-  std::uint64_t grid_cells = 0;    // cells the grid stored (its memory is O(this + n))
+  std::uint64_t grid_cells = 0;    // cells the grid stored (its memory is O(this + buckets + n))
+  std::uint64_t sort_buckets = 0;  // counting buckets of a pass of its radix sort by cell
   std::uint64_t pairs_tested = 0;  // (i, j) distance tests over all rows (its work)
 };
 
