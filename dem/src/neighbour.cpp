@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <stdexcept>
 #include <type_traits>
@@ -29,11 +30,15 @@ constexpr std::uint8_t kNever = static_cast<std::uint8_t>(BondState::never_bonde
 // the bounding box would coarsen its cells to fit and test O(n^2) pairs). Each disc gets the
 // key (cy << bx) | cx of its cell (cx, cy >= 1 counted from the bounding box's corner, so
 // the neighbours cx - 1, cx + 1, cy - 1, cy + 1 are valid keys); the discs are sorted by key
-// with a stable LSD radix sort (increasing index within a cell), the occupied cells are the
-// runs of equal keys, and each cell lists, for the rows cy - 1, cy, cy + 1, the item range
-// of its three neighbouring cells in that row (contiguous in key order), found by two-pointer
-// sweeps (the targets grow with the key). The item order is the row-major cell order, as a
-// dense grid over the bounding box would give: the re-sort permutation.
+// with a stable LSD radix sort (increasing index within a cell; passes of <= log2(n) + 2
+// bits, so O(n) buckets), the occupied cells are the runs of equal keys, and each cell lists,
+// for the rows cy - 1, cy, cy + 1, the item range of its three neighbouring cells in that row
+// (contiguous in key order). With one radix pass (an ordinary bed: the keys span O(n)
+// buckets) the buckets are a dense grid and the ranges are read off their starts; discs
+// spread far apart take several passes and the ranges come from two-pointer sweeps over the
+// occupied cells (the targets grow with the key). The item order is the row-major cell
+// order a dense grid over the bounding box gives: the re-sort permutation (unchanged from
+// the dense grid whenever that one did not have to coarsen).
 struct Grid {
   double x0 = 0.0, y0 = 0.0, inv_h = 0.0;
   std::vector<std::uint32_t> cell_of;     // [n] occupied cell of each disc
@@ -103,25 +108,73 @@ void build_grid(const State& s, Grid& g, int threads) {
   const std::uint64_t ny = static_cast<std::uint64_t>(std::floor(hh * g.inv_h)) + 1;
   const int bx = bit_width(nx + 1);  // cx in [1, nx]: cx + 1 < 2^bx
   const int bits = bx + bit_width(ny + 1);
-  // Cell keys (parallel, per disc).
-  std::vector<std::uint64_t> key(n);
-  std::uint64_t* kp = key.data();
-  const Grid& cg = g;
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
-  for (std::uint32_t b = 0; b < db.nb; ++b) {
-    for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
-      const std::uint64_t cx = std::min<std::uint64_t>(nx - 1, static_cast<std::uint64_t>((P.x_m[p] - cg.x0) * cg.inv_h));
-      const std::uint64_t cy = std::min<std::uint64_t>(ny - 1, static_cast<std::uint64_t>((P.y_m[p] - cg.y0) * cg.inv_h));
-      kp[p] = ((cy + 1) << bx) | (cx + 1);
-    }
-  }
-  // Stable LSD radix sort of the discs by key: passes of at most ~log2(n) + 2 bits, so each
-  // pass's buckets are O(n) (one pass for an ordinary bed, as a dense counting sort).
+  // Stable LSD radix sort of the discs by cell key: passes of at most ~log2(n) + 2 bits, so
+  // each pass's buckets are O(n); then the occupied cells (runs of equal keys) and their starts.
   const int dmax = std::clamp(bit_width(n) + 2, 8, 22);
   const int passes = (bits + dmax - 1) / dmax;
   const int d = (bits + passes - 1) / passes;
   const std::uint64_t buckets = std::uint64_t{1} << d;
   g.sort_buckets = buckets;
+  // Cell keys, in parallel per disc, into `out`.
+  const Grid& cg = g;
+  auto cell_keys = [&](auto* out) {
+    DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
+    for (std::uint32_t b = 0; b < db.nb; ++b) {
+      for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
+        const std::uint64_t cx = std::min<std::uint64_t>(nx - 1, static_cast<std::uint64_t>((P.x_m[p] - cg.x0) * cg.inv_h));
+        const std::uint64_t cy = std::min<std::uint64_t>(ny - 1, static_cast<std::uint64_t>((P.y_m[p] - cg.y0) * cg.inv_h));
+        out[p] = static_cast<std::remove_reference_t<decltype(*out)>>(((cy + 1) << bx) | (cx + 1));
+      }
+    }
+  };
+  g.items.resize(n);
+  g.cell_of.resize(n);
+  g.cell_start.clear();
+  std::vector<std::uint64_t> ckey;  // [m] key of each occupied cell
+  ckey.reserve(std::min<std::uint64_t>(n, buckets));
+  g.cell_start.reserve(std::min<std::uint64_t>(n, buckets) + 1);
+  const std::uint64_t row = std::uint64_t{1} << bx;  // key step of one cell row
+  if (passes == 1) {
+    // One counting sort: the buckets are the cells. The keys (< 2^22) go into cell_of, then
+    // are replaced by the occupied cells' indices (no extra array).
+    std::uint32_t* kp = g.cell_of.data();
+    cell_keys(kp);
+    std::vector<std::uint32_t> fill(buckets + 1, 0u);
+    for (std::uint32_t p = 0; p < n; ++p) fill[kp[p] + 1] += 1;
+    for (std::uint64_t k = 0; k < buckets; ++k) {
+      if (fill[k + 1] != 0) {
+        ckey.push_back(k);
+        g.cell_start.push_back(fill[k]);  // = the items of buckets below k (prefix so far)
+      }
+      fill[k + 1] += fill[k];
+    }
+    // Neighbour ranges (fill holds each bucket's start now): in row cy + dy, cells cx - 1 ..
+    // cx + 1 are the buckets [k + dy row - 1, k + dy row + 2), all inside [0, buckets]
+    // (cx, cy >= 1, 2^bx >= nx + 2 and 2^by >= ny + 2).
+    const std::uint32_t m = static_cast<std::uint32_t>(ckey.size());
+    g.cell_start.push_back(n);
+    g.nbr.resize(6 * static_cast<std::size_t>(m));
+    for (std::uint32_t c = 0; c < m; ++c) {
+      std::uint32_t* o = g.nbr.data() + 6 * static_cast<std::size_t>(c);
+      const std::uint64_t k = ckey[c];
+      o[0] = fill[k - row - 1];
+      o[1] = fill[k - row + 2];
+      o[2] = fill[k - 1];
+      o[3] = fill[k + 2];
+      o[4] = fill[k + row - 1];
+      o[5] = fill[k + row + 2];
+    }
+    // Scatter (stable), then cell_of: the keys become the occupied cells' indices.
+    for (std::uint32_t p = 0; p < n; ++p) g.items[fill[kp[p]]++] = p;
+    for (std::uint32_t c = 0; c < m; ++c) {
+      for (std::uint32_t q = g.cell_start[c]; q < g.cell_start[c + 1]; ++q) kp[g.items[q]] = c;
+    }
+    return;
+  }
+  // Several passes (discs spread far apart): 64-bit keys.
+  const auto key = std::make_unique_for_overwrite<std::uint64_t[]>(n);
+  std::uint64_t* kp = key.get();
+  cell_keys(kp);
   {
     std::vector<std::uint32_t> a(n), b(n), fill(buckets + 1);
     std::iota(a.begin(), a.end(), 0u);
@@ -135,10 +188,6 @@ void build_grid(const State& s, Grid& g, int threads) {
     }
     g.items.swap(a);
   }
-  // Occupied cells: the runs of equal keys.
-  g.cell_of.resize(n);
-  g.cell_start.clear();
-  std::vector<std::uint64_t> ckey;
   for (std::uint32_t q = 0; q < n; ++q) {
     const std::uint64_t k = kp[g.items[q]];
     if (ckey.empty() || ckey.back() != k) {
@@ -149,11 +198,10 @@ void build_grid(const State& s, Grid& g, int threads) {
   }
   const std::uint32_t m = static_cast<std::uint32_t>(ckey.size());
   g.cell_start.push_back(n);
-  std::vector<std::uint64_t>().swap(key);
-  // Neighbour ranges: in row cy + dy, cells cx - 1 .. cx + 1 are the keys [k + dy 2^bx - 1,
-  // k + dy 2^bx + 2): the first occupied cells at or above both ends, by sweeps.
+  // Neighbour ranges: the cells of row cy + dy around cx are the keys [k + dy row - 1,
+  // k + dy row + 2): the first occupied cells at or above both ends, found by sweeps (the
+  // targets grow with the key).
   g.nbr.resize(6 * static_cast<std::size_t>(m));
-  const std::uint64_t row = std::uint64_t{1} << bx;
   for (int dy = -1; dy <= 1; ++dy) {
     std::uint32_t pa = 0, pb = 0;
     for (std::uint32_t c = 0; c < m; ++c) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -223,6 +224,7 @@ TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
   const std::vector<std::vector<std::pair<double, double>>> debris = {
       {{300.0, 0.05}},                                     // one disc 300 m away (same origin)
       {{-300.0, 0.05}, {0.05, 300.0}, {300.0, -300.0}},    // spread in x and y, both signs
+      {},                                                  // + a far 3 x 3 cluster (below)
   };
   for (const auto& far : debris) {
     SCOPED_TRACE(far.size());
@@ -230,6 +232,14 @@ TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
     for (const auto& [fx, fy] : far) {
       f.particles.x_m.push_back(fx);
       f.particles.y_m.push_back(fy);
+      f.particles.radius_m.push_back(r);
+    }
+    // A debris cluster 3 x 3 at the lattice spacing, 250 m left and 200 m up: 12 pairs in
+    // rows and columns across the sparse cells (none on the diagonals: 2.97 mm > 2.3 mm).
+    const bool cluster = far.empty();
+    for (int k = 0; cluster && k < 9; ++k) {
+      f.particles.x_m.push_back(-250.0 + (k % 3) * a);
+      f.particles.y_m.push_back(200.0 + (k / 3) * a);
       f.particles.radius_m.push_back(r);
     }
     State sf = make_state(f);
@@ -241,10 +251,29 @@ TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
       EXPECT_LE(st.grid_cells, 2 * nf + 16);            // memory O(n)
       EXPECT_LE(st.sort_buckets, 8 * nf + 256);
       EXPECT_LE(st.pairs_tested, 40 * nf);              // work O(n)
+      EXPECT_GT(st.sort_buckets, 0u);
       if (far.size() == 1) {
         EXPECT_LE(st.pairs_tested, ref.pairs_tested + 16);  // same cells
       }
-      EXPECT_EQ(sf.contacts.size(), sn.contacts.size());  // the debris has no neighbours
+      // The same pairs as without the debris, plus the cluster's: ids are the indices at
+      // make_state, the lattice's first.
+      ASSERT_EQ(sf.contacts.size(), sn.contacts.size() + (cluster ? 12u : 0u));
+      auto pairs_f = history_by_ids(sf);
+      const auto pairs_n = history_by_ids(sn);
+      for (std::uint32_t k = 0; cluster && k < 9; ++k) {  // the cluster's own pairs (ids n + k)
+        const std::uint32_t id = static_cast<std::uint32_t>(n) + k;
+        if (k % 3 < 2) {
+          EXPECT_EQ(pairs_f.erase({id, id + 1}), 1u) << k;
+        }
+        if (k / 3 < 2) {
+          EXPECT_EQ(pairs_f.erase({id, id + 3}), 1u) << k;
+        }
+      }
+      auto same_keys = [](const auto& u, const auto& v) {
+        return u.size() == v.size() &&
+               std::equal(u.begin(), u.end(), v.begin(), [](const auto& p, const auto& q) { return p.first == q.first; });
+      };
+      EXPECT_TRUE(same_keys(pairs_f, pairs_n));
     }
   }
 }
