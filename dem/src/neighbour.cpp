@@ -24,28 +24,31 @@ using detail::DiscCut;
 using detail::threads_for;
 constexpr std::uint8_t kNever = static_cast<std::uint8_t>(BondState::never_bonded);
 
-// A sparse cell grid: square cells of side h = 2 r_max + skin (so every candidate pair lies
-// in the same or an adjacent cell), whatever the spread of the discs: only the occupied
-// cells are stored, so memory and time stay O(n) even with debris far away (a grid sized to
-// the bounding box would coarsen its cells to fit and test O(n^2) pairs). Each disc gets the
-// key (cy << bx) | cx of its cell (cx, cy >= 1 counted from the bounding box's corner, so
-// the neighbours cx - 1, cx + 1, cy - 1, cy + 1 are valid keys); the discs are sorted by key
-// with a stable LSD radix sort (increasing index within a cell; passes of <= log2(n) + 2
-// bits, so O(n) buckets), the occupied cells are the runs of equal keys, and each cell lists,
-// for the rows cy - 1, cy, cy + 1, the item range of its three neighbouring cells in that row
-// (contiguous in key order). With one radix pass (an ordinary bed: the keys span O(n)
-// buckets) the buckets are a dense grid and the ranges are read off their starts; discs
-// spread far apart take several passes and the ranges come from two-pointer sweeps over the
-// occupied cells (the targets grow with the key). The item order is the row-major cell
-// order a dense grid over the bounding box gives: the re-sort permutation (unchanged from
-// the dense grid whenever that one did not have to coarsen).
+// The cell grid: square cells of side h = 2 r_max + skin (so every candidate pair lies in the
+// same or an adjacent cell) whatever the spread of the discs, so that memory and time stay
+// O(n) even with debris far away (a grid that coarsened its cells to fit the bounding box
+// tested O(n^2) pairs with one disc 300 m away). Each disc's cell (cx, cy), counted from the
+// bounding box's corner from 1 (so cx - 1, cy - 1 are valid), has the key cy W + cx with
+// W = nx + 2 (so cx + 1 and the row above are valid too); the discs are listed by key, stably
+// (increasing index within a cell): the row-major cell order, which the re-sort uses.
+//  - dense (the key range K = W (ny + 2) is at most 2 n + 16, as in an ordinary bed): one
+//    counting sort over all K cells; a disc's neighbour ranges are read off the cell starts
+//    (cells cx - 1 .. cx + 1 of a row are contiguous). Memory: K + 1 starts.
+//  - sparse (discs spread far apart): a stable LSD radix sort of 64-bit keys (passes of at
+//    most log2(n) + 2 bits: O(n) buckets each); only the occupied cells (runs of equal keys)
+//    are stored, each with the item ranges of its three neighbouring cells in the rows
+//    cy - 1, cy, cy + 1, found by two-pointer sweeps (the targets grow with the key).
 struct Grid {
   double x0 = 0.0, y0 = 0.0, inv_h = 0.0;
-  std::vector<std::uint32_t> cell_of;     // [n] occupied cell of each disc
-  std::vector<std::uint32_t> cell_start;  // [m + 1] items of occupied cell c
-  std::vector<std::uint32_t> items;       // [n] discs sorted by cell key, then index
-  std::vector<std::uint32_t> nbr;         // [6 m] per cell: rows cy - 1, cy, cy + 1: [lo, hi) in items
-  std::uint64_t sort_buckets = 0;         // counting buckets of one radix pass (stats)
+  bool dense = true;
+  std::uint64_t row = 0;                  // W: key step of one cell row
+  std::vector<std::uint32_t> cell_of;     // [n] dense: the disc's key; sparse: its occupied cell
+  std::vector<std::uint32_t> cell_start;  // dense [K + 1] items before each key; sparse [m + 1]
+                                          // items of each occupied cell
+  std::vector<std::uint32_t> items;       // [n] discs sorted by key, then index
+  std::vector<std::uint32_t> nbr;         // sparse [6 m] per cell: rows cy - 1, cy, cy + 1:
+                                          // [lo, hi) in items
+  std::uint64_t sort_buckets = 0;         // counting buckets of one sort pass (stats)
 };
 
 // Bits needed to write v.
@@ -97,8 +100,8 @@ void build_grid(const State& s, Grid& g, int threads) {
     throw std::runtime_error("neighbour search: non-finite disc positions");
   }
   double h = 2.0 * rmax + s.neighbour.skin_m;
-  // Cell counts per axis must fit the key (2^30 each): only beyond ~1e9 cells across (some
-  // thousand km for mm discs, far outside any guard domain) are the cells made coarser.
+  // Cells per axis below 1e9 (keys below 2^60): only a spread of some thousand km for mm
+  // discs, far outside any guard domain, makes the cells coarser.
   const double w = xmax - xmin, hh = ymax - ymin;
   while (std::max(w, hh) / h > 1.0e9) h *= 2.0;
   g.x0 = xmin;
@@ -106,15 +109,9 @@ void build_grid(const State& s, Grid& g, int threads) {
   g.inv_h = 1.0 / h;
   const std::uint64_t nx = static_cast<std::uint64_t>(std::floor(w * g.inv_h)) + 1;
   const std::uint64_t ny = static_cast<std::uint64_t>(std::floor(hh * g.inv_h)) + 1;
-  const int bx = bit_width(nx + 1);  // cx in [1, nx]: cx + 1 < 2^bx
-  const int bits = bx + bit_width(ny + 1);
-  // Stable LSD radix sort of the discs by cell key: passes of at most ~log2(n) + 2 bits, so
-  // each pass's buckets are O(n); then the occupied cells (runs of equal keys) and their starts.
-  const int dmax = std::clamp(bit_width(n) + 2, 8, 22);
-  const int passes = (bits + dmax - 1) / dmax;
-  const int d = (bits + passes - 1) / passes;
-  const std::uint64_t buckets = std::uint64_t{1} << d;
-  g.sort_buckets = buckets;
+  const std::uint64_t W = nx + 2, K = W * (ny + 2);  // keys in [W + 1, K - W - 2]
+  g.row = W;
+  g.dense = K <= 2.0 * n + 16.0;
   // Cell keys, in parallel per disc, into `out`.
   const Grid& cg = g;
   auto cell_keys = [&](auto* out) {
@@ -123,58 +120,34 @@ void build_grid(const State& s, Grid& g, int threads) {
       for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
         const std::uint64_t cx = std::min<std::uint64_t>(nx - 1, static_cast<std::uint64_t>((P.x_m[p] - cg.x0) * cg.inv_h));
         const std::uint64_t cy = std::min<std::uint64_t>(ny - 1, static_cast<std::uint64_t>((P.y_m[p] - cg.y0) * cg.inv_h));
-        out[p] = static_cast<std::remove_reference_t<decltype(*out)>>(((cy + 1) << bx) | (cx + 1));
+        out[p] = static_cast<std::remove_reference_t<decltype(*out)>>((cy + 1) * W + cx + 1);
       }
     }
   };
   g.items.resize(n);
   g.cell_of.resize(n);
-  g.cell_start.clear();
-  std::vector<std::uint64_t> ckey;  // [m] key of each occupied cell
-  ckey.reserve(std::min<std::uint64_t>(n, buckets));
-  g.cell_start.reserve(std::min<std::uint64_t>(n, buckets) + 1);
-  const std::uint64_t row = std::uint64_t{1} << bx;  // key step of one cell row
-  if (passes == 1) {
-    // One counting sort: the buckets are the cells. The keys (< 2^22) go into cell_of, then
-    // are replaced by the occupied cells' indices (no extra array).
+  if (g.dense) {
+    // One counting sort over the K cells (stable); cell_of keeps the keys.
     std::uint32_t* kp = g.cell_of.data();
     cell_keys(kp);
-    std::vector<std::uint32_t> fill(buckets + 1, 0u);
-    for (std::uint32_t p = 0; p < n; ++p) fill[kp[p] + 1] += 1;
-    for (std::uint64_t k = 0; k < buckets; ++k) {
-      if (fill[k + 1] != 0) {
-        ckey.push_back(k);
-        g.cell_start.push_back(fill[k]);  // = the items of buckets below k (prefix so far)
-      }
-      fill[k + 1] += fill[k];
-    }
-    // Neighbour ranges (fill holds each bucket's start now): in row cy + dy, cells cx - 1 ..
-    // cx + 1 are the buckets [k + dy row - 1, k + dy row + 2), all inside [0, buckets]
-    // (cx, cy >= 1, 2^bx >= nx + 2 and 2^by >= ny + 2).
-    const std::uint32_t m = static_cast<std::uint32_t>(ckey.size());
-    g.cell_start.push_back(n);
-    g.nbr.resize(6 * static_cast<std::size_t>(m));
-    for (std::uint32_t c = 0; c < m; ++c) {
-      std::uint32_t* o = g.nbr.data() + 6 * static_cast<std::size_t>(c);
-      const std::uint64_t k = ckey[c];
-      o[0] = fill[k - row - 1];
-      o[1] = fill[k - row + 2];
-      o[2] = fill[k - 1];
-      o[3] = fill[k + 2];
-      o[4] = fill[k + row - 1];
-      o[5] = fill[k + row + 2];
-    }
-    // Scatter (stable), then cell_of: the keys become the occupied cells' indices.
+    g.sort_buckets = K;
+    g.cell_start.assign(K + 1, 0u);
+    for (std::uint32_t p = 0; p < n; ++p) g.cell_start[kp[p] + 1] += 1;
+    for (std::uint64_t k = 0; k < K; ++k) g.cell_start[k + 1] += g.cell_start[k];
+    std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
     for (std::uint32_t p = 0; p < n; ++p) g.items[fill[kp[p]]++] = p;
-    for (std::uint32_t c = 0; c < m; ++c) {
-      for (std::uint32_t q = g.cell_start[c]; q < g.cell_start[c + 1]; ++q) kp[g.items[q]] = c;
-    }
     return;
   }
-  // Several passes (discs spread far apart): 64-bit keys.
+  // Sparse: 64-bit keys, stable LSD radix sort.
   const auto key = std::make_unique_for_overwrite<std::uint64_t[]>(n);
   std::uint64_t* kp = key.get();
   cell_keys(kp);
+  const int bits = bit_width(K);
+  const int dmax = std::clamp(bit_width(n) + 2, 8, 22);
+  const int passes = (bits + dmax - 1) / dmax;
+  const int d = (bits + passes - 1) / passes;
+  const std::uint64_t buckets = std::uint64_t{1} << d;
+  g.sort_buckets = buckets;
   {
     std::vector<std::uint32_t> a(n), b(n), fill(buckets + 1);
     std::iota(a.begin(), a.end(), 0u);
@@ -188,6 +161,9 @@ void build_grid(const State& s, Grid& g, int threads) {
     }
     g.items.swap(a);
   }
+  // Occupied cells: the runs of equal keys.
+  std::vector<std::uint64_t> ckey;  // [m] key of each occupied cell
+  g.cell_start.clear();
   for (std::uint32_t q = 0; q < n; ++q) {
     const std::uint64_t k = kp[g.items[q]];
     if (ckey.empty() || ckey.back() != k) {
@@ -198,14 +174,13 @@ void build_grid(const State& s, Grid& g, int threads) {
   }
   const std::uint32_t m = static_cast<std::uint32_t>(ckey.size());
   g.cell_start.push_back(n);
-  // Neighbour ranges: the cells of row cy + dy around cx are the keys [k + dy row - 1,
-  // k + dy row + 2): the first occupied cells at or above both ends, found by sweeps (the
-  // targets grow with the key).
+  // Neighbour ranges: the cells of row cy + dy around cx are the keys [k + dy W - 1,
+  // k + dy W + 2): the first occupied cells at or above both ends, by sweeps.
   g.nbr.resize(6 * static_cast<std::size_t>(m));
   for (int dy = -1; dy <= 1; ++dy) {
     std::uint32_t pa = 0, pb = 0;
     for (std::uint32_t c = 0; c < m; ++c) {
-      const std::uint64_t base = dy < 0 ? ckey[c] - row : dy > 0 ? ckey[c] + row : ckey[c];
+      const std::uint64_t base = dy < 0 ? ckey[c] - W : dy > 0 ? ckey[c] + W : ckey[c];
       const std::uint64_t ka = base - 1, kb = base + 2;
       while (pa < m && ckey[pa] < ka) ++pa;
       while (pb < m && ckey[pb] < kb) ++pb;
@@ -222,7 +197,23 @@ void build_grid(const State& s, Grid& g, int threads) {
 inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, std::uint32_t i,
                            std::vector<std::uint32_t>& out, std::size_t& len, std::uint64_t& tested) {
   const double xi = P.x_m[i], yi = P.y_m[i], ri = P.radius_m[i] + skin;
-  const std::uint32_t* nb = g.nbr.data() + 6 * static_cast<std::size_t>(g.cell_of[i]);
+  // The item ranges [nb[2 r], nb[2 r + 1]) of cells cx - 1 .. cx + 1 in rows cy - 1, cy, cy + 1
+  // (contiguous in the item list).
+  std::uint32_t dense_nb[6];
+  const std::uint32_t* nb;
+  if (g.dense) {
+    const std::uint32_t* cs = g.cell_start.data();
+    const std::uint64_t k = g.cell_of[i], W = g.row;
+    dense_nb[0] = cs[k - W - 1];
+    dense_nb[1] = cs[k - W + 2];
+    dense_nb[2] = cs[k - 1];
+    dense_nb[3] = cs[k + 2];
+    dense_nb[4] = cs[k + W - 1];
+    dense_nb[5] = cs[k + W + 2];
+    nb = dense_nb;
+  } else {
+    nb = g.nbr.data() + 6 * static_cast<std::size_t>(g.cell_of[i]);
+  }
   const std::size_t room = (nb[1] - nb[0]) + (nb[3] - nb[2]) + (nb[5] - nb[4]);
   tested += room;
   if (out.size() < len + room) out.resize(2 * (len + room));
@@ -232,7 +223,6 @@ inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, s
   const double* __restrict y = P.y_m.data();
   const double* __restrict r = P.radius_m.data();
   for (int row = 0; row < 3; ++row) {
-    // The three cells of a grid row around the disc's are contiguous in the item list.
     const std::uint32_t k0 = nb[2 * row], k1 = nb[2 * row + 1];
     for (std::uint32_t q = k0; q < k1; ++q) {
       const std::uint32_t j = g.items[q];
@@ -503,7 +493,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   }
   RebuildStats stats;
   stats.cell_size_m = 1.0 / g.inv_h;
-  stats.grid_cells = g.cell_start.size() - 1;
+  stats.grid_cells = g.dense ? g.cell_start.size() - 1 : g.nbr.size() / 6;
   stats.sort_buckets = g.sort_buckets;
   for (std::uint64_t t : tested) stats.pairs_tested += t;
   release(g.cell_of);
