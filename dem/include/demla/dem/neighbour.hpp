@@ -7,7 +7,10 @@
 // step as a pair at a gap) until one of its discs is removed. The list is rebuilt
 // only when some disc has moved more than half the skin since then (walls count too). A
 // rebuild merges the new pair list with the old one, so shear-force history, bond states
-// and cohesions carry over. Every few rebuilds the discs are re-sorted by cell for memory
+// and cohesions carry over. RULE (cell grid): cells of side 2 r_max + skin whatever the
+// spread of the discs, stored densely while the bounding box spans at most 2 n + 16 of them
+// and sparsely (occupied cells only) beyond, so a rebuild takes O(n) time and memory even
+// with debris far away (see neighbour.cpp). Every few rebuilds the discs are re-sorted by cell for memory
 // locality: one permutation applied to the disc arrays and, remapped, to the contacts.
 #include <cstdint>
 #include <vector>
@@ -26,8 +29,9 @@ enum class Resort : std::uint8_t {
 // What one rebuild's cell grid cost (read-out for tests and benchmarks; no effect on results).
 struct RebuildStats {
   double cell_size_m = 0.0;        // side of the grid's square cells, m
-  std::uint64_t grid_cells = 0;    // cells the grid stored (its memory is O(this + buckets + n))
-  std::uint64_t sort_buckets = 0;  // counting buckets of a pass of its radix sort by cell
+  std::uint64_t grid_cells = 0;    // cells the grid stored: dense all, sparse the occupied ones
+  std::uint64_t sort_buckets = 0;  // counting buckets of one pass of its sort by cell (memory
+                                   // of the grid: O(grid_cells + sort_buckets + n))
   std::uint64_t pairs_tested = 0;  // (i, j) distance tests over all rows (its work)
 };
 
