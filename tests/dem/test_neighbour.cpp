@@ -244,6 +244,16 @@ TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
     }
     State sf = make_state(f);
     const std::uint64_t nf = sf.particles.size();
+    // Two threads (the rebuild cuts 6400+ discs in two blocks): the same list, the same order.
+    Scene f2 = f;
+    f2.threads = 2;
+    State s2 = make_state(f2);
+    rebuild_neighbours(f2, s2, Resort::now);
+    State s1 = sf;
+    rebuild_neighbours(f, s1, Resort::now);
+    EXPECT_EQ(s1.particles.id, s2.particles.id);
+    EXPECT_EQ(s1.contacts.i, s2.contacts.i);
+    EXPECT_EQ(s1.contacts.j, s2.contacts.j);
     for (Resort rs : {Resort::never, Resort::now}) {
       const RebuildStats st = rebuild_neighbours(f, sf, rs);
       ASSERT_TRUE(list_invariants(sf));
