@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <stdexcept>
 #include <type_traits>
@@ -21,18 +22,41 @@ namespace {
 
 using detail::DiscCut;
 using detail::threads_for;
-constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
+constexpr std::uint8_t kNever = static_cast<std::uint8_t>(BondState::never_bonded);
 
-// A uniform cell grid over the discs' bounding box, cell side >= 2 r_max + skin, so every
-// candidate pair lies in the same or an adjacent cell. Discs listed per cell by counting
-// sort (stable: increasing index within a cell).
+// The cell grid: square cells of side h = 2 r_max + skin (so every candidate pair lies in the
+// same or an adjacent cell) whatever the spread of the discs, so that memory and time stay
+// O(n) even with debris far away (a grid that coarsened its cells to fit the bounding box
+// tested O(n^2) pairs with one disc 300 m away). Each disc's cell (cx, cy), counted from the
+// bounding box's corner from 1 (so cx - 1, cy - 1 are valid), has the key cy W + cx with
+// W = nx + 2 (so cx + 1 and the row above are valid too); the discs are listed by key, stably
+// (increasing index within a cell): the row-major cell order, which the re-sort uses.
+//  - dense (the key range K = W (ny + 2) is at most 2 n + 16, as in an ordinary bed): one
+//    counting sort over all K cells; a disc's neighbour ranges are read off the cell starts
+//    (cells cx - 1 .. cx + 1 of a row are contiguous). Memory: K + 1 starts.
+//  - sparse (discs spread far apart): a stable LSD radix sort of 64-bit keys (passes of at
+//    most log2(n) + 2 bits: O(n) buckets each); only the occupied cells (runs of equal keys)
+//    are stored, each with the item ranges of its three neighbouring cells in the rows
+//    cy - 1, cy, cy + 1, found by two-pointer sweeps (the targets grow with the key).
 struct Grid {
   double x0 = 0.0, y0 = 0.0, inv_h = 0.0;
-  std::uint32_t nx = 1, ny = 1;
-  std::vector<std::uint32_t> cell_of;     // [n] cell of each disc
-  std::vector<std::uint32_t> cell_start;  // [cells + 1]
-  std::vector<std::uint32_t> items;       // [n] discs sorted by cell
+  bool dense = true;
+  std::uint64_t row = 0;                  // W: key step of one cell row
+  std::vector<std::uint32_t> cell_of;     // [n] dense: the disc's key; sparse: its occupied cell
+  std::vector<std::uint32_t> cell_start;  // dense [K + 1] items before each key; sparse [m + 1]
+                                          // items of each occupied cell
+  std::vector<std::uint32_t> items;       // [n] discs sorted by key, then index
+  std::vector<std::uint32_t> nbr;         // sparse [6 m] per cell: rows cy - 1, cy, cy + 1:
+                                          // [lo, hi) in items
+  std::uint64_t sort_buckets = 0;         // counting buckets of one sort pass (stats)
 };
+
+// Bits needed to write v.
+int bit_width(std::uint64_t v) {
+  int b = 0;
+  while (v >> b) ++b;
+  return b;
+}
 
 // The step's thread cut (detail::DiscCut) for a pass over the discs.
 DiscCut disc_blocks(const State& s, int threads) {
@@ -76,33 +100,94 @@ void build_grid(const State& s, Grid& g, int threads) {
     throw std::runtime_error("neighbour search: non-finite disc positions");
   }
   double h = 2.0 * rmax + s.neighbour.skin_m;
-  // Keep the grid at most ~2 cells per disc (a few far-flung discs must not blow it up).
+  // Cells per axis below 1e9 (keys below 2^60): only a spread of some thousand km for mm
+  // discs, far outside any guard domain, makes the cells coarser.
   const double w = xmax - xmin, hh = ymax - ymin;
-  const double max_cells = 2.0 * n + 16.0;
-  while ((std::floor(w / h) + 1.0) * (std::floor(hh / h) + 1.0) > max_cells) h *= 1.5;
+  while (std::max(w, hh) / h > 1.0e9) h *= 2.0;
   g.x0 = xmin;
   g.y0 = ymin;
   g.inv_h = 1.0 / h;
-  g.nx = static_cast<std::uint32_t>(std::floor(w * g.inv_h)) + 1;
-  g.ny = static_cast<std::uint32_t>(std::floor(hh * g.inv_h)) + 1;
-  const std::uint32_t cells = g.nx * g.ny;
-  g.cell_of.resize(n);
-  g.cell_start.assign(cells + 1, 0);
-  std::uint32_t* cell_of = g.cell_of.data();
+  const std::uint64_t nx = static_cast<std::uint64_t>(std::floor(w * g.inv_h)) + 1;
+  const std::uint64_t ny = static_cast<std::uint64_t>(std::floor(hh * g.inv_h)) + 1;
+  const std::uint64_t W = nx + 2, K = W * (ny + 2);  // keys in [W + 1, K - W - 2]
+  g.row = W;
+  g.dense = K <= 2.0 * n + 16.0;
+  // Cell keys, in parallel per disc, into `out`.
   const Grid& cg = g;
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
-  for (std::uint32_t b = 0; b < db.nb; ++b) {
-    for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
-      const std::uint32_t cx = std::min(cg.nx - 1, static_cast<std::uint32_t>((P.x_m[p] - cg.x0) * cg.inv_h));
-      const std::uint32_t cy = std::min(cg.ny - 1, static_cast<std::uint32_t>((P.y_m[p] - cg.y0) * cg.inv_h));
-      cell_of[p] = cy * cg.nx + cx;
+  auto cell_keys = [&](auto* out) {
+    DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
+    for (std::uint32_t b = 0; b < db.nb; ++b) {
+      for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
+        const std::uint64_t cx = std::min<std::uint64_t>(nx - 1, static_cast<std::uint64_t>((P.x_m[p] - cg.x0) * cg.inv_h));
+        const std::uint64_t cy = std::min<std::uint64_t>(ny - 1, static_cast<std::uint64_t>((P.y_m[p] - cg.y0) * cg.inv_h));
+        out[p] = static_cast<std::remove_reference_t<decltype(*out)>>((cy + 1) * W + cx + 1);
+      }
+    }
+  };
+  g.items.resize(n);
+  g.cell_of.resize(n);
+  if (g.dense) {
+    // One counting sort over the K cells (stable); cell_of keeps the keys.
+    std::uint32_t* kp = g.cell_of.data();
+    cell_keys(kp);
+    g.sort_buckets = K;
+    g.cell_start.assign(K + 1, 0u);
+    for (std::uint32_t p = 0; p < n; ++p) g.cell_start[kp[p] + 1] += 1;
+    for (std::uint64_t k = 0; k < K; ++k) g.cell_start[k + 1] += g.cell_start[k];
+    std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
+    for (std::uint32_t p = 0; p < n; ++p) g.items[fill[kp[p]]++] = p;
+    return;
+  }
+  // Sparse: 64-bit keys, stable LSD radix sort.
+  const auto key = std::make_unique_for_overwrite<std::uint64_t[]>(n);
+  std::uint64_t* kp = key.get();
+  cell_keys(kp);
+  const int bits = bit_width(K);
+  const int dmax = std::clamp(bit_width(n) + 2, 8, 22);
+  const int passes = (bits + dmax - 1) / dmax;
+  const int d = (bits + passes - 1) / passes;
+  const std::uint64_t buckets = std::uint64_t{1} << d;
+  g.sort_buckets = buckets;
+  {
+    std::vector<std::uint32_t> a(n), b(n), fill(buckets + 1);
+    std::iota(a.begin(), a.end(), 0u);
+    for (int pass = 0; pass < passes; ++pass) {
+      const int shift = pass * d;
+      std::fill(fill.begin(), fill.end(), 0u);
+      for (std::uint32_t q = 0; q < n; ++q) fill[((kp[a[q]] >> shift) & (buckets - 1)) + 1] += 1;
+      for (std::uint64_t k = 0; k < buckets; ++k) fill[k + 1] += fill[k];
+      for (std::uint32_t q = 0; q < n; ++q) b[fill[(kp[a[q]] >> shift) & (buckets - 1)]++] = a[q];
+      a.swap(b);
+    }
+    g.items.swap(a);
+  }
+  // Occupied cells: the runs of equal keys.
+  std::vector<std::uint64_t> ckey;  // [m] key of each occupied cell
+  g.cell_start.clear();
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const std::uint64_t k = kp[g.items[q]];
+    if (ckey.empty() || ckey.back() != k) {
+      ckey.push_back(k);
+      g.cell_start.push_back(q);
+    }
+    g.cell_of[g.items[q]] = static_cast<std::uint32_t>(ckey.size() - 1);
+  }
+  const std::uint32_t m = static_cast<std::uint32_t>(ckey.size());
+  g.cell_start.push_back(n);
+  // Neighbour ranges: the cells of row cy + dy around cx are the keys [k + dy W - 1,
+  // k + dy W + 2): the first occupied cells at or above both ends, by sweeps.
+  g.nbr.resize(6 * static_cast<std::size_t>(m));
+  for (int dy = -1; dy <= 1; ++dy) {
+    std::uint32_t pa = 0, pb = 0;
+    for (std::uint32_t c = 0; c < m; ++c) {
+      const std::uint64_t base = dy < 0 ? ckey[c] - W : dy > 0 ? ckey[c] + W : ckey[c];
+      const std::uint64_t ka = base - 1, kb = base + 2;
+      while (pa < m && ckey[pa] < ka) ++pa;
+      while (pb < m && ckey[pb] < kb) ++pb;
+      g.nbr[6 * static_cast<std::size_t>(c) + 2 * (dy + 1)] = g.cell_start[pa];
+      g.nbr[6 * static_cast<std::size_t>(c) + 2 * (dy + 1) + 1] = g.cell_start[pb];
     }
   }
-  for (std::uint32_t p = 0; p < n; ++p) g.cell_start[cell_of[p] + 1] += 1;
-  for (std::uint32_t c = 0; c < cells; ++c) g.cell_start[c + 1] += g.cell_start[c];
-  g.items.resize(n);
-  std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
-  for (std::uint32_t p = 0; p < n; ++p) g.items[fill[g.cell_of[p]]++] = p;
 }
 
 // Writes at out[len..] every j > i within r_i + r_j + skin of disc i (cells in a fixed
@@ -110,25 +195,35 @@ void build_grid(const State& s, Grid& g, int threads) {
 // distance tests would mispredict about half the time): every item is written, the cursor
 // advances on a match. out only grows (no clearing of the tail).
 inline void row_candidates(const ParticleStore& P, const Grid& g, double skin, std::uint32_t i,
-                           std::vector<std::uint32_t>& out, std::size_t& len) {
+                           std::vector<std::uint32_t>& out, std::size_t& len, std::uint64_t& tested) {
   const double xi = P.x_m[i], yi = P.y_m[i], ri = P.radius_m[i] + skin;
-  const std::uint32_t c = g.cell_of[i];
-  const std::uint32_t cx = c % g.nx, cy = c / g.nx;
-  const std::uint32_t y_lo = cy > 0 ? cy - 1 : 0, y_hi = std::min(cy + 1, g.ny - 1);
-  const std::uint32_t x_lo = cx > 0 ? cx - 1 : 0, x_hi = std::min(cx + 1, g.nx - 1);
-  std::size_t room = 0;
-  for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
-    room += g.cell_start[yy * g.nx + x_hi + 1] - g.cell_start[yy * g.nx + x_lo];
+  // The item ranges [nb[2 r], nb[2 r + 1]) of cells cx - 1 .. cx + 1 in rows cy - 1, cy, cy + 1
+  // (contiguous in the item list).
+  std::uint32_t dense_nb[6];
+  const std::uint32_t* nb;
+  if (g.dense) {
+    const std::uint32_t* cs = g.cell_start.data();
+    const std::uint64_t k = g.cell_of[i], W = g.row;
+    dense_nb[0] = cs[k - W - 1];
+    dense_nb[1] = cs[k - W + 2];
+    dense_nb[2] = cs[k - 1];
+    dense_nb[3] = cs[k + 2];
+    dense_nb[4] = cs[k + W - 1];
+    dense_nb[5] = cs[k + W + 2];
+    nb = dense_nb;
+  } else {
+    nb = g.nbr.data() + 6 * static_cast<std::size_t>(g.cell_of[i]);
   }
+  const std::size_t room = (nb[1] - nb[0]) + (nb[3] - nb[2]) + (nb[5] - nb[4]);
+  tested += room;
   if (out.size() < len + room) out.resize(2 * (len + room));
   std::uint32_t* w = out.data() + len;
   std::size_t k = 0;
   const double* __restrict x = P.x_m.data();
   const double* __restrict y = P.y_m.data();
   const double* __restrict r = P.radius_m.data();
-  for (std::uint32_t yy = y_lo; yy <= y_hi; ++yy) {
-    // Cells x_lo..x_hi of a grid row are contiguous in the cell-sorted item list.
-    const std::uint32_t k0 = g.cell_start[yy * g.nx + x_lo], k1 = g.cell_start[yy * g.nx + x_hi + 1];
+  for (int row = 0; row < 3; ++row) {
+    const std::uint32_t k0 = nb[2 * row], k1 = nb[2 * row + 1];
     for (std::uint32_t q = k0; q < k1; ++q) {
       const std::uint32_t j = g.items[q];
       const double dx = x[j] - xi, dy = y[j] - yi, rr = ri + r[j];
@@ -345,7 +440,7 @@ bool needs_rebuild(const State& s) {
   return 2.0 * dmax > skin || dmax + wmax > skin;
 }
 
-void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
+RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   const std::uint32_t n = s.particles.size();
   const bool due = scene.neighbour.resort_every_rebuilds > 0 &&
                    s.neighbour.rebuilds_since_resort + 1 >= scene.neighbour.resort_every_rebuilds;
@@ -378,6 +473,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   const DiscCut cut{&s.split.cut, n, nb};  // block b: discs [cut.lo(b), cut.lo(b + 1))
   std::vector<std::vector<std::uint32_t>> cand(nb);
   std::vector<std::uint32_t> cand_count(n);  // candidates of row i
+  std::vector<std::uint64_t> tested(nb, 0);  // distance tests of each block
   const double per_disc = n > 0 ? 1.25 * static_cast<double>(C.size()) / n + 0.5 : 2.0;
   DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
   for (std::uint32_t b = 0; b < nb; ++b) {
@@ -385,20 +481,29 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
     std::vector<std::uint32_t>& v = cand[b];
     v.resize(static_cast<std::size_t>(per_disc * (hi - lo)) + 256);
     std::size_t len = 0;
+    std::uint64_t tb = 0;
     for (std::uint32_t i = lo; i < hi; ++i) {
       const std::size_t s0 = len;
-      row_candidates(P, g, skin, i, v, len);
+      row_candidates(P, g, skin, i, v, len, tb);
       cand_count[i] = static_cast<std::uint32_t>(len - s0);
       sort_row(v.data() + s0, static_cast<std::uint32_t>(len - s0));
     }
     v.resize(len);
+    tested[b] = tb;
   }
+  RebuildStats stats;
+  stats.cell_size_m = 1.0 / g.inv_h;
+  stats.grid_cells = g.dense ? g.cell_start.size() - 1 : g.nbr.size() / 6;
+  stats.sort_buckets = g.sort_buckets;
+  for (std::uint64_t t : tested) stats.pairs_tested += t;
   release(g.cell_of);
   release(g.items);
   release(g.cell_start);
+  release(g.nbr);
 
   // Merge row by row with the old list (sorted by (i, j)): the union of the candidates and
-  // the old intact bonded pairs; history (fs, bond, cohesion) copied for pairs in both.
+  // the old pairs ever bonded (intact or broken: a broken bond stays on record, so that
+  // bond_contacts() never heals it); history (fs, bond, cohesion) copied for pairs in both.
   const std::vector<std::uint32_t>& orow = C.row_start;
   auto merge_row = [&](std::uint32_t i, const std::uint32_t* cj_row, std::uint32_t nrow, auto&& emit) {
     std::uint32_t a = 0;
@@ -411,7 +516,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
         emit(ja, std::numeric_limits<std::uint32_t>::max());
         ++a;
       } else if (jo < ja) {
-        if (bonds && C.bond[o] == kIntact) emit(jo, o);
+        if (bonds && C.bond[o] != kNever) emit(jo, o);
         ++o;
       } else {
         emit(ja, o);
@@ -509,6 +614,7 @@ void rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   for (WallState& w : s.walls) w.ref_p0_m = w.p0_m;
   s.neighbour.rebuilds += 1;
   s.neighbour.rebuild_requested = false;
+  return stats;
 }
 
 }  // namespace demla::dem

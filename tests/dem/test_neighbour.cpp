@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -196,4 +197,93 @@ TEST(Neighbour, RebuildsOnlyWhenADiscMovedHalfTheSkin) {
   step(s, st);
   EXPECT_EQ(st.neighbour.rebuilds, r0 + 1);
   EXPECT_FALSE(needs_rebuild(st));
+}
+
+// Item 11 of issue 7: far-flung discs. A lattice of 6400 discs (r = 1 mm, 2.1 mm apart) and
+// the same lattice with debris hundreds of metres away: the cells stay sized by the discs
+// (2 r_max + skin), the grid stores O(n) cells and a rebuild makes O(n) distance tests,
+// whatever the spread. (The old grid coarsened to fit the bounding box: with one disc at
+// 300 m each disc tested thousands of pairs.)
+TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
+  const double r = 1.0e-3, a = 2.1e-3;
+  std::vector<double> x, y, rad;
+  for (int row = 0; row < 80; ++row) {
+    for (int col = 0; col < 80; ++col) {
+      x.push_back(col * a);
+      y.push_back(row * a);
+      rad.push_back(r);
+    }
+  }
+  const std::uint64_t n = x.size();
+  const Scene near = demla::test::discs_scene(x, y, rad);
+  State sn = make_state(near);
+  const RebuildStats ref = rebuild_neighbours(near, sn, Resort::never);
+  const double h = 2.0 * r + sn.neighbour.skin_m;
+  EXPECT_DOUBLE_EQ(ref.cell_size_m, h);
+  EXPECT_LE(ref.pairs_tested, 40 * n);
+  const std::vector<std::vector<std::pair<double, double>>> debris = {
+      {{300.0, 0.05}},                                     // one disc 300 m away (same origin)
+      {{-300.0, 0.05}, {0.05, 300.0}, {300.0, -300.0}},    // spread in x and y, both signs
+      {},                                                  // + a far 3 x 3 cluster (below)
+  };
+  for (const auto& far : debris) {
+    SCOPED_TRACE(far.size());
+    Scene f = near;
+    for (const auto& [fx, fy] : far) {
+      f.particles.x_m.push_back(fx);
+      f.particles.y_m.push_back(fy);
+      f.particles.radius_m.push_back(r);
+    }
+    // A debris cluster 3 x 3 at the lattice spacing, 250 m left and 200 m up: 12 pairs in
+    // rows and columns across the sparse cells (none on the diagonals: 2.97 mm > 2.3 mm).
+    const bool cluster = far.empty();
+    for (int k = 0; cluster && k < 9; ++k) {
+      f.particles.x_m.push_back(-250.0 + (k % 3) * a);
+      f.particles.y_m.push_back(200.0 + (k / 3) * a);
+      f.particles.radius_m.push_back(r);
+    }
+    State sf = make_state(f);
+    const std::uint64_t nf = sf.particles.size();
+    // Two threads (the rebuild cuts 6400+ discs in two blocks): the same list, the same order.
+    Scene f2 = f;
+    f2.threads = 2;
+    State s2 = make_state(f2);
+    rebuild_neighbours(f2, s2, Resort::now);
+    State s1 = sf;
+    rebuild_neighbours(f, s1, Resort::now);
+    EXPECT_EQ(s1.particles.id, s2.particles.id);
+    EXPECT_EQ(s1.contacts.i, s2.contacts.i);
+    EXPECT_EQ(s1.contacts.j, s2.contacts.j);
+    for (Resort rs : {Resort::never, Resort::now}) {
+      const RebuildStats st = rebuild_neighbours(f, sf, rs);
+      ASSERT_TRUE(list_invariants(sf));
+      EXPECT_DOUBLE_EQ(st.cell_size_m, h);              // bounded by the disc size
+      EXPECT_LE(st.grid_cells, 2 * nf + 16);            // memory O(n)
+      EXPECT_LE(st.sort_buckets, 8 * nf + 256);
+      EXPECT_LE(st.pairs_tested, 40 * nf);              // work O(n)
+      EXPECT_GT(st.sort_buckets, 0u);
+      if (far.size() == 1) {
+        EXPECT_LE(st.pairs_tested, ref.pairs_tested + 16);  // same cells
+      }
+      // The same pairs as without the debris, plus the cluster's: ids are the indices at
+      // make_state, the lattice's first.
+      ASSERT_EQ(sf.contacts.size(), sn.contacts.size() + (cluster ? 12u : 0u));
+      auto pairs_f = history_by_ids(sf);
+      const auto pairs_n = history_by_ids(sn);
+      for (std::uint32_t k = 0; cluster && k < 9; ++k) {  // the cluster's own pairs (ids n + k)
+        const std::uint32_t id = static_cast<std::uint32_t>(n) + k;
+        if (k % 3 < 2) {
+          EXPECT_EQ(pairs_f.erase({id, id + 1}), 1u) << k;
+        }
+        if (k / 3 < 2) {
+          EXPECT_EQ(pairs_f.erase({id, id + 3}), 1u) << k;
+        }
+      }
+      auto same_keys = [](const auto& u, const auto& v) {
+        return u.size() == v.size() &&
+               std::equal(u.begin(), u.end(), v.begin(), [](const auto& p, const auto& q) { return p.first == q.first; });
+      };
+      EXPECT_TRUE(same_keys(pairs_f, pairs_n));
+    }
+  }
 }

@@ -1,9 +1,16 @@
 #pragma once
 // Neighbour search: a cell grid plus a Verlet skin. The contact list holds every pair within
-// r_i + r_j + skin at the last rebuild plus every intact bonded pair at any gap; it is rebuilt
+// r_i + r_j + skin at the last rebuild plus every pair ever bonded (intact or broken) at any
+// gap: an intact bond acts at any gap, and a broken one stays on record so that a pair that
+// broke, separated and touches again is still known as broken (bond_contacts() never heals
+// it unless asked). Cost: a broken pair that flew apart stays one list entry (evaluated each
+// step as a pair at a gap) until one of its discs is removed. The list is rebuilt
 // only when some disc has moved more than half the skin since then (walls count too). A
 // rebuild merges the new pair list with the old one, so shear-force history, bond states
-// and cohesions carry over. Every few rebuilds the discs are re-sorted by cell for memory
+// and cohesions carry over. RULE (cell grid): cells of side 2 r_max + skin whatever the
+// spread of the discs, stored densely while the bounding box spans at most 2 n + 16 of them
+// and sparsely (occupied cells only) beyond, so a rebuild takes O(n) time and memory even
+// with debris far away (see neighbour.cpp). Every few rebuilds the discs are re-sorted by cell for memory
 // locality: one permutation applied to the disc arrays and, remapped, to the contacts.
 #include <cstdint>
 #include <vector>
@@ -19,10 +26,19 @@ enum class Resort : std::uint8_t {
   now = 2,       // re-sort in this rebuild
 };
 
+// What one rebuild's cell grid cost (read-out for tests and benchmarks; no effect on results).
+struct RebuildStats {
+  double cell_size_m = 0.0;        // side of the grid's square cells, m
+  std::uint64_t grid_cells = 0;    // cells the grid stored: dense all, sparse the occupied ones
+  std::uint64_t sort_buckets = 0;  // counting buckets of one pass of its sort by cell (memory
+                                   // of the grid: O(grid_cells + sort_buckets + n))
+  std::uint64_t pairs_tested = 0;  // (i, j) distance tests over all rows (its work)
+};
+
 // Rebuilds the contact list, the disc-wall candidates, the row offsets and the skin
 // references from the current positions (see the header comment). Deterministic: the result
 // does not depend on the thread count.
-void rebuild_neighbours(const Scene& scene, State& state, Resort resort = Resort::when_due);
+RebuildStats rebuild_neighbours(const Scene& scene, State& state, Resort resort = Resort::when_due);
 
 // True when the skin test asks for a rebuild (a disc moved more than skin / 2 since the
 // last rebuild, or disc plus wall displacement more than the skin, or a protocol asked).
