@@ -200,7 +200,7 @@ TEST(Run, RemovingDiscsDoesNotTripTheEnergyGuardWhereverTheOriginIs) {
     State st = make_state(s);
     RunResult r = run(s, st, after_steps(st, 300));
     ASSERT_EQ(r.status, RunStatus::reached_end_step) << "y0 = " << y0 << ": " << r.message;
-    ASSERT_EQ(remove_particles(st, {0, 1, 0}), 1u);
+    ASSERT_EQ(remove_particles(s, st, {0, 1, 0}), 1u);
     r = run(s, st, after_steps(st, 300));
     EXPECT_EQ(r.status, RunStatus::reached_end_step) << "y0 = " << y0 << ": " << r.message;
   }
