@@ -49,6 +49,7 @@ struct BoundOptions {
   double phi_deg = std::numeric_limits<double>::quiet_NaN();  // parsed (single mode)
   double beta_deg = 90.0;
   std::optional<double> cohesion_kPa;
+  double kh = 0.0;                // pseudo-static seismic coefficient
   std::string solve;              // "", "cohesion", "factor", "height"
   bool chart = false;
   int threads = 0;
@@ -77,7 +78,7 @@ std::string lower_exit_kind(const la::Profile& before, const la::Mechanism& m) {
 json to_json(const BoundOptions& o, const la::SequenceScene& scene, const la::SequenceResult& r) {
   const bool dimensional = o.height_m && o.unit_weight_kN_m3;
   const double h = scene.height_m;
-  json inputs = {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"failures_requested", o.failures}};
+  json inputs = {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"kh", o.kh}, {"failures_requested", o.failures}};
   inputs["height_m"] = o.height_m ? json(*o.height_m) : json(nullptr);
   inputs["unit_weight_kN_m3"] = o.unit_weight_kN_m3 ? json(*o.unit_weight_kN_m3) : json(nullptr);
   const auto& so = scene.search;
@@ -146,6 +147,7 @@ void print_table(const BoundOptions& o, const la::SequenceResult& r) {
   std::printf("  phi = %g deg, beta = %g deg", o.phi_deg, o.beta_deg);
   if (o.height_m) std::printf(", H = %g m", *o.height_m);
   if (o.unit_weight_kN_m3) std::printf(", gamma = %g kN/m3", *o.unit_weight_kN_m3);
+  if (o.kh != 0.0) std::printf(", kh = %g (pseudo-static)", o.kh);
   std::printf("\n\n");
   std::printf("  %3s  %11s  %10s  %7s", "#", "c/(gamma H)", "gamma H/c", "L/H");
   if (dimensional) std::printf("  %9s", "c (kPa)");
@@ -347,13 +349,14 @@ void run_chart(const BoundOptions& o) {
   const std::vector<double> betas = parse_angles("--beta-deg", o.beta_text, true);
   check_angle_ranges(phis, betas);
   if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures != 1)
-    throw CLI::ValidationError("--chart", "takes --phi-deg, --beta-deg, --threads, --json and --out only");
+    throw CLI::ValidationError("--chart", "takes --phi-deg, --beta-deg, --kh, --threads, --json and --out only");
   const fs::path dir(o.out);
   if (!o.out.empty()) prepare_out_dir(dir, kChartFiles);
   la::ChartGrid grid;
   grid.phi_deg = phis;
   grid.beta_deg = betas;
   grid.threads = o.threads;
+  grid.search.kh = o.kh;
   const la::ChartResult r = la::stability_chart(grid);
   std::size_t computed = 0;
   json points = json::array();
@@ -377,7 +380,7 @@ void run_chart(const BoundOptions& o) {
   for (const la::ChartPoint& p : r.points) applicable += p.applicable ? 1 : 0;
   const double rate = r.wall_time_s > 0 ? double(computed) / r.wall_time_s : 0.0;
   const json j = {{"command", "bound"},         {"mode", "chart"},
-                  {"phi_deg", phis},            {"beta_deg", betas},
+                  {"phi_deg", phis},            {"beta_deg", betas}, {"kh", o.kh},
                   {"points", points},           {"points_computed", computed},
                   {"wall_time_s", r.wall_time_s}, {"threads", r.threads_used},
                   {"first_failures_per_s", rate}, {"evaluations", r.evaluations}};
@@ -501,6 +504,7 @@ void run_bound(const BoundOptions& in) {
   slope.height_m = o.height_m.value_or(1.0);
   slope.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
   slope.cohesion_Pa = o.cohesion_kPa.value_or(0.0) * 1e3;
+  slope.search.kh = o.kh;
 
   const fs::path dir(o.out);
   if (!o.out.empty()) prepare_out_dir(dir, kOutFiles);
@@ -526,6 +530,7 @@ void run_bound(const BoundOptions& in) {
   scene.height_m = o.height_m.value_or(1.0);  // without H the geometry is in units of H
   scene.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
   scene.failures = o.failures;
+  scene.search.kh = o.kh;
   try {
     scene.validate();
   } catch (const std::invalid_argument& e) {
@@ -655,6 +660,12 @@ const std::vector<BoundKey>& bound_keys() {
        "Cohesion c (kPa) of the slope: gives its factor of safety (or, with --solve height, H_cr)",
        [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--cohesion-kPa", o.cohesion_kPa, h); },
        [](BoundOptions& o, const std::string& t) { o.cohesion_kPa = to_double(t); }, finite_in(0, false, inf, true)},
+      {"--kh", "kh",
+       "Pseudo-static seismic coefficient: horizontal body force kh gamma towards the face, in [0, 1)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--kh", o.kh, h)->capture_default_str();
+       },
+       [](BoundOptions& o, const std::string& t) { o.kh = to_double(t); }, finite_in(0, false, 1, true)},
       {"--solve", "solve",
        "What to compute: cohesion (the critical c, default), factor (of safety; default with --cohesion-kPa), "
        "height (H_cr)",

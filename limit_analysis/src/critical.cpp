@@ -54,6 +54,7 @@ struct Box {
   // Arc length from the toe to where the face rises for good to the toe level or above (0
   // unless an earlier spiral dug a pit in front of the old toe).
   double face_start_m = 0.0;
+  double kh = 0.0;  // the seismic coefficient the mechanisms are evaluated with
 };
 
 double unit_log(double v, double lo, double hi) { return std::clamp(std::log(v / lo) / std::log(hi / lo), 0.0, 1.0); }
@@ -115,7 +116,7 @@ MechanismTrial trial_at(const Profile& profile, double tan_phi, const Box& b, bo
   const double room_top = profile.top_end_x_m() - profile.crest_m().x();
   const double upper_x = profile.crest_m().x() + std::min(ratio * depth, 0.999 * room_top);
   const double span = b.min_span * std::pow(b.max_span / b.min_span, x[2]);
-  return make_mechanism(profile, lower, upper_x, span, tan_phi);
+  return make_mechanism(profile, lower, upper_x, span, tan_phi, b.kh);
 }
 
 // Box coordinates (x1, x2) of an upper exit and a span, for a lower exit of the given depth.
@@ -196,6 +197,7 @@ Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, doub
   b.min_span = o.min_span_rad * thin / shrink;
   b.max_span = o.max_span_rad;
   b.face_start_m = face_start_above_toe_level(profile);
+  b.kh = o.kh;
   return b;
 }
 
@@ -261,6 +263,7 @@ void SearchOptions::validate() const {
   if (!(min_span_rad > 0.0 && min_span_rad < std::numbers::pi))
     detail::throw_invalid("search.min_span_rad", min_span_rad, "in (0, pi)");
   if (max_widenings < 0 || max_widenings > 10) detail::throw_invalid("search.max_widenings", max_widenings, "in [0, 10]");
+  if (!(kh >= 0.0 && kh < 1.0)) detail::throw_invalid("search.kh", kh, "in [0, 1)");
   if (!(max_span_rad > min_span_rad && max_span_rad < std::numbers::pi))
     detail::throw_invalid("search.max_span_rad", max_span_rad, "in (min_span_rad, pi)");
 }

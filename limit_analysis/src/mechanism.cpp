@@ -65,13 +65,15 @@ Mechanism scaled(const Mechanism& m, double f) {
   out.upper_exit.point_m *= f;
   out.area_m2 *= f * f;
   out.first_moment_m3 *= f * f * f;
+  out.vertical_moment_m3 *= f * f * f;
+  out.work_moment_m3 *= f * f * f;
   out.dissipation_m2 *= f * f;
   out.c_over_gamma_m *= f;
   return out;
 }
 
 MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m, double span_rad,
-                              double tan_phi) {
+                              double tan_phi, double kh) {
   MechanismTrial out;
   Mechanism& m = out.mechanism;
   const auto& pieces = profile.pieces();
@@ -124,8 +126,11 @@ MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower,
   const detail::AreaMoments block = -loop;
   m.area_m2 = block.area_m2;
   m.first_moment_m3 = block.sx_m3 + (o.x() - m.spiral.centre_m.x()) * block.area_m2;
+  m.vertical_moment_m3 = block.sy_m3 + (o.y() - m.spiral.centre_m.y()) * block.area_m2;
+  // kh = 0 takes the first moment itself (no 0 * vertical term: bit for bit the static value).
+  m.work_moment_m3 = kh == 0.0 ? m.first_moment_m3 : m.first_moment_m3 - kh * m.vertical_moment_m3;
   m.dissipation_m2 = m.spiral.r2_integral_m2(m.theta0_rad, m.thetah_rad);
-  if (!std::isfinite(m.area_m2) || !std::isfinite(m.first_moment_m3) || !std::isfinite(m.dissipation_m2) ||
+  if (!std::isfinite(m.area_m2) || !std::isfinite(m.work_moment_m3) || !std::isfinite(m.dissipation_m2) ||
       !(m.dissipation_m2 > 0.0)) {
     out.status = Admissibility::bad_geometry;
     return out;
@@ -134,7 +139,7 @@ MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower,
     out.status = Admissibility::non_positive_area;
     return out;
   }
-  if (!(m.first_moment_m3 > 0.0)) {
+  if (!(m.work_moment_m3 > 0.0)) {
     out.status = Admissibility::non_positive_work;
     return out;
   }
@@ -148,7 +153,7 @@ MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower,
       return out;
     }
   }
-  m.c_over_gamma_m = m.first_moment_m3 / m.dissipation_m2;
+  m.c_over_gamma_m = m.work_moment_m3 / m.dissipation_m2;
   out.status = Admissibility::admissible;
   return out;
 }

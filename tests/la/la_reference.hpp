@@ -69,6 +69,7 @@ struct PolarBlock {
   double area_m2 = 0.0;
   double first_moment_m3 = 0.0;  // about the vertical through the centre
   double dissipation_m2 = 0.0;   // integral of r^2 dtheta
+  double vertical_moment_m3 = 0.0;  // integral of (y - y_centre) dA (when asked for)
 };
 
 // The block of mechanism m on profile p, integrated as {theta0 < theta < thetah,
@@ -76,7 +77,8 @@ struct PolarBlock {
 // (one profile crossing per ray), else throws: the reference never silently guesses.
 // adaptive: Gauss-Kronrod with error control (tests of the integrals); otherwise a fixed
 // 30-point Gauss rule per smooth sub-interval (fast enough for brute-force searches).
-inline PolarBlock polar_block(const la::Profile& p, const la::Mechanism& m, bool adaptive = true) {
+inline PolarBlock polar_block(const la::Profile& p, const la::Mechanism& m, bool adaptive = true,
+                              bool vertical = false) {
   const Vec2 o = m.spiral.centre_m;
   const double t0 = m.theta0_rad;
   const double th = m.thetah_rad;
@@ -144,6 +146,16 @@ inline PolarBlock polar_block(const la::Profile& p, const la::Mechanism& m, bool
           return r * r;
         },
         a, b);
+    // A point at angle t and distance rho from the centre has y - y_centre = -rho sin t.
+    if (vertical) {
+      out.vertical_moment_m3 += integrate(
+          [&](double t) {
+            const double r = m.spiral.radius_m(t);
+            const double q = rho_profile(t);
+            return -std::sin(t) * (r * r * r - q * q * q) / 3.0;
+          },
+          a, b);
+    }
   }
   return out;
 }
@@ -267,7 +279,9 @@ struct BruteToe {
   double c = -1.0, t0 = 0.0, th = 0.0;
 };
 
-inline double brute_toe_value(const la::Profile& p, double a, double t0, double th) {
+// kh: pseudo-static seismic coefficient (horizontal body force kh gamma towards the face):
+// c/(gamma H) = (M - kh V) / (H D), V the vertical moment about the centre.
+inline double brute_toe_value(const la::Profile& p, double a, double t0, double th, double kh = 0.0) {
   if (!(th > t0)) return -1.0;
   const double h = p.height_m();
   const double k = std::exp(a * (th - t0));
@@ -287,15 +301,16 @@ inline double brute_toe_value(const la::Profile& p, double a, double t0, double 
   m.upper_exit = p.top_point(upper.x());
   if (worst_excursion_outside(p, m, 300, 1e-9) > 0.0) return -1.0;
   try {
-    const PolarBlock b = polar_block(p, m, false);
-    if (!(b.area_m2 > 0.0) || !(b.first_moment_m3 > 0.0)) return -1.0;
-    return b.first_moment_m3 / (h * b.dissipation_m2);
+    const PolarBlock b = polar_block(p, m, false, kh != 0.0);
+    const double work = b.first_moment_m3 - kh * b.vertical_moment_m3;
+    if (!(b.area_m2 > 0.0) || !(work > 0.0)) return -1.0;
+    return work / (h * b.dissipation_m2);
   } catch (const std::runtime_error&) {
     return -1.0;
   }
 }
 
-inline BruteToe brute_force_toe(const la::Profile& p, double a) {
+inline BruteToe brute_force_toe(const la::Profile& p, double a, double kh = 0.0) {
   constexpr double deg = std::numbers::pi / 180.0;
   BruteToe best;
   double step = 1.0 * deg;
@@ -310,7 +325,7 @@ inline BruteToe brute_force_toe(const la::Profile& p, double a) {
         const double t0 = b0 + i * step;
         const double th = bh + j * step;
         if (th - t0 > 2.0) continue;  // the library's span range
-        const double v = brute_toe_value(p, a, t0, th);
+        const double v = brute_toe_value(p, a, t0, th, kh);
         if (v > best.c) best = {v, t0, th};
       }
     }

@@ -301,4 +301,67 @@ TEST(CmdBound, PracticeModesRefuseInputsThatDoNotFit) {
   }
 }
 
+// Issue 11: --kh, the pseudo-static seismic coefficient: 0 is today's result, more lowers
+// gamma H / c; out of range refused naming the option and the range; charts take it too.
+TEST(CmdBound, SeismicCoefficient) {
+  const auto first = [](const CliRun& r) { return nlohmann::json::parse(r.out)["failures"][0]; };
+  const CliRun none = run("--phi-deg 34 --json");
+  const CliRun zero = run("--phi-deg 34 --kh 0 --json");
+  const CliRun some = run("--phi-deg 34 --kh 0.15 --json");
+  ASSERT_EQ(none.code, 0);
+  ASSERT_EQ(zero.code, 0);
+  ASSERT_EQ(some.code, 0) << some.err;
+  EXPECT_EQ(first(zero)["gammaH_over_c"], first(none)["gammaH_over_c"]);
+  EXPECT_LT(first(some)["gammaH_over_c"].get<double>(), first(zero)["gammaH_over_c"].get<double>());
+  EXPECT_EQ(nlohmann::json::parse(some.out)["inputs"]["kh"].get<double>(), 0.15);
+  const CliRun bad = run("--phi-deg 34 --kh 1");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--kh"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("[0, 1)"), std::string::npos) << bad.err;
+  const CliRun chart = run("--chart --phi-deg 34 --beta-deg 90 --kh 0.15 --json");
+  ASSERT_EQ(chart.code, 0) << chart.err;
+  EXPECT_EQ(nlohmann::json::parse(chart.out)["points"][0]["gammaH_over_c"], first(some)["gammaH_over_c"]);
+}
+
+// Issue 11: the same inputs from a TOML file (--scene); options win; bad keys refused with
+// the file, line and key.
+TEST(CmdBound, SceneFileGivesTheSameInputs) {
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_scene_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "slope.toml") << "# a slope\nphi_deg = 20\nbeta_deg = 60.0\nheight_m = 10\n"
+                                       "unit_weight_kN_m3 = 20\ncohesion_kPa = 50\nfailures = 2\n";
+  const CliRun file = run({"--scene", (dir / "slope.toml").string(), "--json"});
+  const CliRun opts = run("--phi-deg 20 --beta-deg 60 --height-m 10 --unit-weight-kN-m3 20 --cohesion-kPa 50 "
+                          "--failures 2 --json");
+  ASSERT_EQ(file.code, 0) << file.err;
+  ASSERT_EQ(opts.code, 0) << opts.err;
+  const auto jf = nlohmann::json::parse(file.out), jo = nlohmann::json::parse(opts.out);
+  EXPECT_EQ(jf["factor_of_safety"], jo["factor_of_safety"]);
+  EXPECT_EQ(jf["failures"].size(), 2u);
+  EXPECT_EQ(jf["failures"][1]["c_over_gammaH"], jo["failures"][1]["c_over_gammaH"]);
+  // An option wins over the file.
+  const CliRun over = run({"--scene", (dir / "slope.toml").string(), "--failures", "1", "--json"});
+  ASSERT_EQ(over.code, 0) << over.err;
+  EXPECT_EQ(nlohmann::json::parse(over.out)["failures"].size(), 1u);
+  // Refusals name the file, line, column and key.
+  std::ofstream(dir / "bad_key.toml") << "phi_deg = 20\nbeta = 60\n";
+  const CliRun k = run({"--scene", (dir / "bad_key.toml").string()});
+  EXPECT_EQ(k.code, 2);
+  EXPECT_NE(k.err.find((dir / "bad_key.toml").string() + ":2:"), std::string::npos) << k.err;
+  EXPECT_NE(k.err.find("key 'beta': unknown key"), std::string::npos) << k.err;
+  std::ofstream(dir / "bad_value.toml") << "phi_deg = 20\n\nfailures = 0\n";
+  const CliRun v = run({"--scene", (dir / "bad_value.toml").string()});
+  EXPECT_EQ(v.code, 2);
+  EXPECT_NE(v.err.find(":3:"), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("key 'failures'"), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("[1, 1000]"), std::string::npos) << v.err;
+  std::ofstream(dir / "syntax.toml") << "phi_deg = = 20\n";
+  const CliRun y = run({"--scene", (dir / "syntax.toml").string()});
+  EXPECT_EQ(y.code, 2);
+  EXPECT_NE(y.err.find("syntax.toml:1:"), std::string::npos) << y.err;
+  EXPECT_EQ(lines(y.err), 1) << y.err;
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -67,64 +67,9 @@ TEST(Critical, ChenVerticalCliffTable) {
   }
 }
 
-// Brute force over toe mechanisms of a straight slope, parametrised as Chen does by
-// (theta0, thetah) with the height fixing r0: c/(gamma H) = M / (H D) by polar quadrature.
-struct Brute {
-  double c = -1.0, t0 = 0.0, th = 0.0;
-};
-
-double brute_value(const Profile& p, double a, double t0, double th) {
-  if (!(th > t0)) return -1.0;
-  const double h = p.height_m();
-  const double k = std::exp(a * (th - t0));
-  const double den = k * std::sin(th) - std::sin(t0);
-  if (!(den > 0.0)) return -1.0;
-  Mechanism m;
-  m.spiral.r0_m = h / den;
-  m.spiral.theta0_rad = t0;
-  m.spiral.tan_phi = a;
-  // Put the spiral's lower end on the toe.
-  m.spiral.centre_m = Vec2(0.0, 0.0) - m.spiral.radius_m(th) * Vec2(std::cos(th), -std::sin(th));
-  m.theta0_rad = t0;
-  m.thetah_rad = th;
-  const Vec2 upper = m.spiral.point_m(t0);
-  if (!(upper.x() > p.crest_m().x() + 1e-9)) return -1.0;
-  m.lower_exit = p.face_point(0.0);
-  m.upper_exit = p.top_point(upper.x());
-  if (test::worst_excursion_outside(p, m, 300, 1e-9) > 0.0) return -1.0;
-  try {
-    const test::PolarBlock b = test::polar_block(p, m, false);
-    if (!(b.area_m2 > 0.0) || !(b.first_moment_m3 > 0.0)) return -1.0;
-    return b.first_moment_m3 / (h * b.dissipation_m2);
-  } catch (const std::runtime_error&) {
-    return -1.0;
-  }
-}
-
-Brute brute_force(const Profile& p, double a) {
-  Brute best;
-  // Coarse grid, then three zooms of a 21 x 21 grid around the best point.
-  double step = 1.0 * deg;
-  double c0 = 45.0 * deg;
-  double ch = 90.0 * deg;
-  int half = 45;
-  for (int level = 0; level < 4; ++level) {
-    const double b0 = best.c > 0 ? best.t0 : c0;
-    const double bh = best.c > 0 ? best.th : ch;
-    for (int i = -half; i <= half; ++i) {
-      for (int j = -half; j <= half; ++j) {
-        const double t0 = b0 + i * step;
-        const double th = bh + j * step;
-        if (th - t0 > 2.0) continue;  // the library's span range
-        const double v = brute_value(p, a, t0, th);
-        if (v > best.c) best = {v, t0, th};
-      }
-    }
-    step /= 10.0;
-    half = 10;
-  }
-  return best;
-}
+// Brute force over toe mechanisms (la_reference.hpp): Chen's two angles on a grid, blocks by
+// polar quadrature.
+using test::brute_force_toe;
 
 TEST(Critical, InclinedSlopesMatchABruteForceSearch) {
   // (beta, phi): toe mechanisms govern in all of these (Chen's steep-slope range).
@@ -134,7 +79,7 @@ TEST(Critical, InclinedSlopesMatchABruteForceSearch) {
     const double a = std::tan(phi * deg);
     const CriticalResult r = find_critical_mechanism(p, a, 1.0, SearchOptions{});
     ASSERT_TRUE(r.found);
-    const Brute b = brute_force(p, a);
+    const test::BruteToe b = brute_force_toe(p, a);
     ASSERT_GT(b.c, 0.0);
     EXPECT_REL_NEAR(r.toe.c_over_gammaH, b.c, 2e-6) << "beta " << beta << " phi " << phi;
     EXPECT_NEAR(r.toe.mechanism.theta0_rad / deg, b.t0 / deg, 0.05) << "beta " << beta << " phi " << phi;
@@ -277,6 +222,83 @@ TEST(Critical, InputsAreValidated) {
   EXPECT_THROW(find_critical_mechanism(slope(90.0), -0.5, 1.0, SearchOptions{}), std::invalid_argument);
   EXPECT_THROW(find_critical_mechanism(slope(90.0), 0.5, 0.0, SearchOptions{}), std::invalid_argument);
   EXPECT_THROW(find_critical_mechanism(slope(90.0), std::nan(""), 1.0, SearchOptions{}), std::invalid_argument);
+}
+
+// --- pseudo-static seismic coefficient kh (issue 11) ------------------------------------
+
+TEST(Critical, SeismicCoefficientZeroIsTheStaticResultBitForBit) {
+  // Printed by `demla bound --json` before kh existed (commit 1a1fae7), full precision.
+  SequenceScene s;
+  s.phi_deg = 34.0;
+  s.failures = 4;
+  s.height_m = 1.0;
+  s.unit_weight_N_per_m3 = 1.0;
+  const double c34[] = {0.13765873524912758, 0.05706691767105883, 0.03422567639699573, 0.023291308472737512};
+  const double l34[] = {0.46224577214842316, 0.7312857275504179, 0.9285061182112009, 1.0623483809936713};
+  for (double kh : {0.0, -0.0}) {
+    s.search.kh = kh;
+    const SequenceResult r = run_failure_sequence(s);
+    ASSERT_EQ(r.failures.size(), 4u);
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_EQ(r.failures[k].c_over_gammaH, c34[k]) << k;
+      EXPECT_EQ(r.failures[k].L_over_H, l34[k]) << k;
+    }
+  }
+  s.phi_deg = 20.0;
+  s.beta_deg = 60.0;
+  s.failures = 3;
+  s.search.kh = 0.0;
+  const SequenceResult r = run_failure_sequence(s);
+  const double c20[] = {0.09624017313435364, 0.06128942437045149, 0.05033163788528886};
+  ASSERT_EQ(r.failures.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(r.failures[k].c_over_gammaH, c20[k]) << k;
+}
+
+TEST(Critical, SeismicWorkIsTheVerticalMomentOfAPolarQuadrature) {
+  // One toe mechanism: the library's vertical moment against the independent polar
+  // quadrature, and c / gamma = (M - kh V) / D.
+  const Profile p = slope(75.0);
+  const ProfilePoint toe = p.face_point(0.0);
+  for (double kh : {0.1, 0.3}) {
+    const MechanismTrial t0 = make_mechanism(p, toe, p.crest_m().x() + 0.5, 1.0, std::tan(25.0 * deg));
+    const MechanismTrial t = make_mechanism(p, toe, p.crest_m().x() + 0.5, 1.0, std::tan(25.0 * deg), kh);
+    ASSERT_TRUE(t.admissible() && t0.admissible());
+    const test::PolarBlock b = test::polar_block(p, t.mechanism, true, true);
+    EXPECT_REL_NEAR(t.mechanism.vertical_moment_m3, b.vertical_moment_m3, 1e-9);
+    EXPECT_LT(t.mechanism.vertical_moment_m3, 0.0);  // the block lies below the centre
+    EXPECT_REL_NEAR(t.mechanism.c_over_gamma_m, (b.first_moment_m3 - kh * b.vertical_moment_m3) / b.dissipation_m2,
+                    1e-9);
+    EXPECT_GT(t.mechanism.c_over_gamma_m, t0.mechanism.c_over_gamma_m);
+  }
+}
+
+TEST(Critical, SeismicCoefficientLowersTheStabilityNumberAsABruteForceSearchDoes) {
+  for (auto [beta, phi] : {std::pair{90.0, 34.0}, std::pair{60.0, 20.0}}) {
+    const Profile p = slope(beta);
+    const double a = std::tan(phi * deg);
+    double last = 0.0;
+    for (double kh : {0.0, 0.1, 0.2, 0.3}) {
+      SearchOptions o;
+      o.kh = kh;
+      const CriticalResult r = find_critical_mechanism(p, a, 1.0, o);
+      ASSERT_TRUE(r.found) << kh;
+      EXPECT_GT(r.c_over_gammaH, last) << "beta " << beta << " phi " << phi << " kh " << kh;  // gamma H / c falls
+      last = r.c_over_gammaH;
+      if (kh == 0.0 || r.pass != "toe") continue;
+      const test::BruteToe b = brute_force_toe(p, a, kh);
+      ASSERT_GT(b.c, 0.0);
+      EXPECT_REL_NEAR(r.c_over_gammaH, b.c, 2e-6) << "beta " << beta << " phi " << phi << " kh " << kh;
+      EXPECT_GE(r.c_over_gammaH, b.c * (1.0 - 1e-9));
+    }
+  }
+}
+
+TEST(Critical, SeismicCoefficientIsValidated) {
+  SearchOptions o;
+  o.kh = 1.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.kh = -0.1;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
 }  // namespace

@@ -57,6 +57,11 @@ struct SearchOptions {
   double max_span_rad = 3.0;              //   (deep below-toe circles turn by ~2.4 rad)
   BelowToe below_toe = BelowToe::always;
   int max_widenings = 3;                   // wider searches when nothing is found, [0, 10]
+  // Pseudo-static seismic coefficient: a horizontal body force kh * gamma per unit volume,
+  // towards the face (-x), in every mechanism's work equation; [0, 1). Not a search setting
+  // but a load: it is here because every evaluation of the search needs it. kh = 0 gives
+  // the static results bit for bit.
+  double kh = 0.0;
 
   void validate() const;  // throws std::invalid_argument naming the field and range
 };

@@ -33,8 +33,10 @@ struct Mechanism {
   ProfilePoint upper_exit;   // where it reaches the top (old profile)
   double area_m2 = 0.0;             // block area (per metre of thickness)
   double first_moment_m3 = 0.0;     // integral of (x - x_centre) dA over the block
+  double vertical_moment_m3 = 0.0;  // integral of (y - y_centre) dA (< 0: block below the centre)
+  double work_moment_m3 = 0.0;      // work / (gamma omega) = first_moment - kh * vertical_moment
   double dissipation_m2 = 0.0;      // integral of r^2 dtheta from theta0 to thetah
-  double c_over_gamma_m = 0.0;      // critical cohesion / unit weight = first moment / dissipation
+  double c_over_gamma_m = 0.0;      // critical cohesion / unit weight = work moment / dissipation
 };
 
 struct MechanismTrial {
@@ -53,7 +55,12 @@ Mechanism scaled(const Mechanism& m, double factor);
 // (y < toe y) is refused (below_toe_level): the ground in front of the toe is the level y = 0,
 // and a pit that an earlier spiral dug under it is air that no later block may start from.
 // Cheap (no allocation): it is the optimiser's objective.
+// kh: pseudo-static seismic coefficient, a horizontal body force kh gamma towards the face
+// (-x). The block rotates about the centre (clockwise, out of the face), so that force does
+// work -kh gamma omega int (y - y_centre) dA, positive for a block below its centre: the
+// critical c / gamma = (first_moment - kh vertical_moment) / dissipation. kh = 0: exactly the
+// static value.
 MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m,
-                              double span_rad, double tan_phi);
+                              double span_rad, double tan_phi, double kh = 0.0);
 
 }  // namespace demla::la
