@@ -118,7 +118,7 @@ void run_dem(const DemRunOptions& o) {
   try {
     scene = load_scene(o.scene);
   } catch (const SceneFileError& e) {
-    throw CommandError(e.what());
+    throw InputError(e.what());
   }
   if (o.threads) scene.threads = *o.threads;
 
@@ -129,7 +129,7 @@ void run_dem(const DemRunOptions& o) {
       state = load_checkpoint(o.restart, saved);
       check_restart_compatible(scene, state);
     } catch (const std::exception& e) {
-      throw CommandError("--restart " + o.restart + ": " + e.what());
+      throw InputError("--restart " + o.restart + ": " + e.what());
     }
     if (scene_to_toml(saved) != scene_to_toml(scene)) {
       std::fprintf(stderr, "demla dem: note: the scene differs from the one stored in %s; continuing with %s\n",
@@ -139,7 +139,7 @@ void run_dem(const DemRunOptions& o) {
     try {
       state = make_state(scene);
     } catch (const std::invalid_argument& e) {
-      throw CommandError(o.scene + ": " + e.what());
+      throw InputError(o.scene + ": " + e.what());
     }
   }
 
@@ -149,7 +149,7 @@ void run_dem(const DemRunOptions& o) {
     stop.end_time_s.reset();
   }
   if (!stop.end_step && !stop.end_time_s && !stop.monitor) {
-    throw CommandError(o.scene + ": the scene has no [stop] end_time_s, end_step or monitor; give --steps N");
+    throw InputError(o.scene + ": the scene has no [stop] end_time_s, end_step or monitor; give --steps N");
   }
 
   const fs::path scene_path(o.scene);
@@ -167,12 +167,12 @@ void run_dem(const DemRunOptions& o) {
     try {
       refuse_existing_run_file(wanted);
     } catch (const std::runtime_error& e) {
-      throw CommandError(std::string(e.what()) + "; give --force to overwrite it, or --out DIR for another folder");
+      throw InputError(std::string(e.what()) + "; give --force to overwrite it, or --out DIR for another folder");
     }
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw CommandError("cannot create the output folder '" + dir.string() + "': " + ec.message());
+  if (ec) throw InputError("cannot create the output folder '" + dir.string() + "': " + ec.message());
 
   // 2. The banner: one line saying what the run does (stdout), then warnings (stderr).
   const SetupSummary setup = describe_setup(scene, state);
@@ -215,7 +215,7 @@ void run_dem(const DemRunOptions& o) {
                            : " (no checkpoint was written; the run so far is in " + out.path().string() + ")"));
   }
   if (result.status == RunStatus::stopped_by_observer && g_interrupted) {
-    throw CommandError("interrupted at step " + std::to_string(state.step) + "; the run so far is in " +
+    throw Interrupted("interrupted at step " + std::to_string(state.step) + "; the run so far is in " +
                        out.path().string());
   }
 }
@@ -230,8 +230,8 @@ void add_dem_command(CLI::App& app) {
   run_cmd->add_option("SCENE", o->scene, "scene file (TOML, see data/scenes/README.md)")->required()->check(CLI::ExistingFile);
   run_cmd->add_option("--out", o->out, "output folder (default out/<scene file stem>)");
   run_cmd->add_option("--steps", o->steps, "run N steps from the start (or restart) step, overriding [stop] end_step/end_time")
-      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 62));
-  run_cmd->add_option("--threads", o->threads, "OpenMP threads (overrides the scene's threads)")->check(CLI::Range(1, 1024));
+      ->check(integer_in(1, std::int64_t{1} << 62));
+  run_cmd->add_option("--threads", o->threads, "OpenMP threads (overrides the scene's threads)")->check(integer_in(1, 1024));
   run_cmd->add_option("--restart", o->restart,
                       "continue from the last checkpoint in this run or checkpoint file (kept: the restart writes "
                       "DIR/<name>.h5 if free, else DIR/<name>.restart-K.h5)")

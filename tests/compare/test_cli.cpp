@@ -74,4 +74,17 @@ TEST(Cli, QuietKeepsResultsAndDropsNotes) {
   }
 }
 
+TEST(Cli, RangesAreWrittenOneWayAndBadScenesAreBadInput) {
+  const auto steps = run_demla(words("dem run " DEMLA_SOURCE_DIR "/data/scenes/settling_bed.toml --steps 0"));
+  EXPECT_EQ(steps.code, 2);
+  EXPECT_NE(steps.err.find("--steps: value '0' is not an integer in [1, "), std::string::npos) << steps.err;
+  const auto threads = run_demla(words("dem run " DEMLA_SOURCE_DIR "/data/scenes/settling_bed.toml --threads 0"));
+  EXPECT_EQ(threads.code, 2);
+  EXPECT_NE(threads.err.find("in [1, 1024]"), std::string::npos) << threads.err;
+  EXPECT_EQ(threads.err.find(" - "), std::string::npos) << threads.err;  // not CLI11's "[1 - 1024]"
+  const auto scene = run_demla(words("dem run " DEMLA_SOURCE_DIR "/data/reference/chen_vertical_cliff.csv"));
+  EXPECT_EQ(scene.code, 2) << scene.err;
+  EXPECT_EQ(scene.err.rfind("demla: error: ", 0), 0u) << scene.err;
+}
+
 }  // namespace
