@@ -17,10 +17,20 @@
 
 #include "demla/la/mechanism.hpp"
 #include "demla/la/profile.hpp"
+#include "demla/la/sequence.hpp"
 
 namespace demla::test {
 
 using la::Vec2;
+
+// The intact straight slope of face angle beta_deg and height 1, as the library builds it.
+inline la::Profile unit_slope(double beta_deg) {
+  la::SequenceScene s;
+  s.beta_deg = beta_deg;
+  s.phi_deg = 0.0;
+  s.height_m = 1.0;
+  return la::initial_profile(s);
+}
 
 inline Vec2 ray_dir(double theta) { return {std::cos(theta), -std::sin(theta)}; }
 inline double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }

@@ -22,13 +22,7 @@ namespace {
 
 constexpr double deg = std::numbers::pi / 180.0;
 
-Profile slope(double beta_deg) {
-  SequenceScene s;
-  s.beta_deg = beta_deg;
-  s.phi_deg = 0.0;
-  s.height_m = 1.0;
-  return initial_profile(s);
-}
+Profile slope(double beta_deg) { return test::unit_slope(beta_deg); }
 
 struct ChenRow {
   double phi, n, c, l, t0, th;

@@ -15,13 +15,7 @@ namespace {
 
 constexpr double deg = std::numbers::pi / 180.0;
 
-Profile unit_slope(double beta_deg) {
-  SequenceScene s;
-  s.beta_deg = beta_deg;
-  s.phi_deg = 0.0;
-  s.height_m = 1.0;
-  return initial_profile(s);
-}
+using test::unit_slope;
 
 SlopeInput slope(double c_kPa, double phi, double beta, double h = 10.0, double gamma_kN = 20.0) {
   SlopeInput in;
