@@ -2,7 +2,8 @@
 # For now it holds the shell-free process runner (src/process.cpp) the app and reports use.
 demla_add_library(demla_compare ALIAS demla::compare
   SOURCES
-    src/process.cpp)
+    src/process.cpp
+    src/jobs.cpp)
 target_link_libraries(demla_compare PUBLIC demla::la demla::dem)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.

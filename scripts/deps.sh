@@ -5,7 +5,7 @@
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev libnlopt-cxx-dev libboost-math-dev libhdf5-dev
           libgtest-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libomp-dev
-          hdf5-tools gnuplot-nox "$@")
+          hdf5-tools gnuplot-nox parallel "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -3,6 +3,7 @@
 demla_add_test(demla_compare_tests
   SOURCES
     test_process.cpp
+    test_jobs.cpp
   LIBS demla::compare)
 
 if(TARGET demla)

@@ -1,0 +1,78 @@
+#pragma once
+// Sweeps as independent jobs (calibration sweeps, the compare ladder): each job is one
+// program run (argv, never a shell) that writes one result file. A job whose result file
+// exists is done: a repeated sweep reruns nothing, an interrupted one resumes. Jobs run on a
+// local pool of workers (one per core by default), or are written out as a job list that GNU
+// parallel (Debian `parallel`) or a Slurm job array runs unchanged; the results are the same
+// files either way, so the collecting step does not know which route ran them.
+//
+// Invariant (enforced by the jobs themselves, checked here): a job writes its result
+// atomically (to a temporary name, then rename), so an existing result file is complete.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace demla::compare {
+
+// 128-bit FNV-1a of the text, as 32 hex digits: the cache key of a job's input (e.g. a scene
+// file's text). Not cryptographic; collisions between distinct scenes are not a practical
+// concern for a cache of this size.
+std::string content_hash(std::string_view text);
+
+struct Job {
+  std::string id;                     // unique within a sweep; names the log file
+  std::vector<std::string> argv;      // the program and its arguments
+  std::filesystem::path result_file;  // written by the job when it succeeds
+};
+
+enum class JobOutcome : std::uint8_t {
+  cached = 0,     // the result existed: not run
+  done = 1,       // ran and wrote its result
+  failed = 2,     // ran and exited non-zero, or wrote no result
+  not_started = 3,  // could not be started (missing program), or the pool stopped first
+};
+const char* to_string(JobOutcome o);
+
+struct JobStatus {
+  std::string id;
+  JobOutcome outcome = JobOutcome::not_started;
+  int exit_code = -1;
+  double wall_time_s = 0.0;
+  std::filesystem::path log_file;  // the job's stdout and stderr
+  std::string message;             // why it failed, when it did
+};
+
+struct PoolOptions {
+  int workers = 0;                       // 0 = one per core
+  std::filesystem::path log_dir;         // <log_dir>/<id>.log; empty = beside each result file
+  bool stop_on_failure = false;          // stop starting new jobs after a failure
+  // Called after each job ends (from the worker's thread, serialised): done count, total.
+  std::function<void(const JobStatus&, std::size_t finished, std::size_t total)> on_job_end;
+};
+
+struct PoolReport {
+  std::vector<JobStatus> jobs;  // in the order given
+  std::size_t cached = 0, done = 0, failed = 0, not_started = 0;
+  double wall_time_s = 0.0;
+  int workers = 1;
+  bool all_ok() const { return failed == 0 && not_started == 0; }
+};
+
+// Runs the jobs whose result does not exist yet on a pool of workers. Throws
+// std::invalid_argument for duplicate ids or an empty argv.
+PoolReport run_jobs(const std::vector<Job>& jobs, const PoolOptions& options = {});
+
+// Writes the jobs as DIR/jobs.txt (one shell command per line, every argument single-quoted;
+// a job whose result exists is skipped by its own line: `test -e RESULT || COMMAND`) for
+// `parallel --jobs N < jobs.txt`, and DIR/slurm_array.sh (an sbatch script: task k runs line
+// k). Returns the number of lines written.
+std::size_t write_job_list(const std::filesystem::path& dir, const std::vector<Job>& jobs);
+
+// One argument quoted for a POSIX shell ('...' with each ' written as '\''): for the job
+// list only, which a shell reads; demla itself never runs a shell.
+std::string shell_quote(std::string_view arg);
+
+}  // namespace demla::compare

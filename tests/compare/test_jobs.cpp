@@ -1,0 +1,156 @@
+// Sweeps as independent jobs (compare/src/jobs.cpp): the content hash against the FNV spec's
+// vectors, the pool runs each job once and a cached result is never rerun, failures are
+// named, and the GNU parallel and Slurm job lists give the same results as the local pool.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "demla/compare/jobs.hpp"
+#include "demla/compare/process.hpp"
+#include "demla_test/scratch.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace demla::compare;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int count_lines(const fs::path& p) {
+  std::ifstream in(p);
+  int n = 0;
+  for (std::string l; std::getline(in, l);) ++n;
+  return n;
+}
+
+// A job that records that it ran (one line in `runs`), then writes `text` and its extra
+// argument atomically to `result`.
+Job make_job(const std::string& id, const fs::path& dir, const std::string& text, const std::string& extra = "x") {
+  const fs::path result = dir / (id + ".result");
+  return Job{id,
+             {"sh", "-c", "echo ran >> \"$1\"; printf '%s|%s' \"$2\" \"$3\" > \"$4.tmp\" && mv \"$4.tmp\" \"$4\"", "job",
+              (dir / "runs").string(), text, extra, result.string()},
+             result};
+}
+
+TEST(Jobs, ContentHashIsFnv1a128) {
+  // FNV-1a 128-bit test vectors (the offset basis, "a", "foobar"), computed independently.
+  EXPECT_EQ(content_hash(""), "6c62272e07bb014262b821756295c58d");
+  EXPECT_EQ(content_hash("a"), "d228cb696f1a8caf78912b704e4a8964");
+  EXPECT_EQ(content_hash("foobar"), "343e1662793c64bf6f0d3597ba446f18");
+  EXPECT_NE(content_hash("phi = 20"), content_hash("phi = 21"));
+}
+
+TEST(Jobs, PoolRunsEachJobOnceAndACachedJobIsNeverRerun) {
+  const fs::path dir = demla::test::scratch_dir("jobs", "pool");
+  std::vector<Job> jobs;
+  for (int i = 0; i < 6; ++i) jobs.push_back(make_job("j" + std::to_string(i), dir, "value " + std::to_string(i)));
+  PoolOptions o;
+  o.workers = 2;
+  o.log_dir = dir / "logs";
+  std::size_t callbacks = 0;
+  o.on_job_end = [&](const JobStatus&, std::size_t finished, std::size_t total) {
+    ++callbacks;
+    EXPECT_LE(finished, total);
+  };
+  const PoolReport first = run_jobs(jobs, o);
+  EXPECT_TRUE(first.all_ok());
+  EXPECT_EQ(first.done, 6u);
+  EXPECT_EQ(first.workers, 2);
+  EXPECT_EQ(callbacks, 6u);
+  EXPECT_EQ(count_lines(dir / "runs"), 6);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(slurp(dir / ("j" + std::to_string(i) + ".result")), "value " + std::to_string(i) + "|x");
+  // Again: everything cached, nothing runs.
+  const PoolReport again = run_jobs(jobs, o);
+  EXPECT_EQ(again.cached, 6u);
+  EXPECT_EQ(again.done, 0u);
+  EXPECT_EQ(count_lines(dir / "runs"), 6);
+  // One result removed (an interrupted sweep): only that job runs.
+  fs::remove(dir / "j3.result");
+  const PoolReport resumed = run_jobs(jobs, o);
+  EXPECT_EQ(resumed.cached, 5u);
+  EXPECT_EQ(resumed.done, 1u);
+  EXPECT_EQ(resumed.jobs[3].outcome, JobOutcome::done);
+  EXPECT_EQ(count_lines(dir / "runs"), 7);
+}
+
+TEST(Jobs, FailuresAreNamed) {
+  const fs::path dir = demla::test::scratch_dir("jobs", "failures");
+  std::vector<Job> jobs = {Job{"exit3", {"sh", "-c", "echo boom; exit 3"}, dir / "exit3.result"},
+                           Job{"no_result", {"true"}, dir / "no_result.result"},
+                           Job{"missing", {"demla-no-such-program-xyz"}, dir / "missing.result"}};
+  PoolOptions o;
+  o.workers = 1;
+  const PoolReport r = run_jobs(jobs, o);
+  EXPECT_FALSE(r.all_ok());
+  EXPECT_EQ(r.jobs[0].outcome, JobOutcome::failed);
+  EXPECT_EQ(r.jobs[0].exit_code, 3);
+  EXPECT_NE(r.jobs[0].message.find("exit code 3"), std::string::npos) << r.jobs[0].message;
+  EXPECT_EQ(slurp(r.jobs[0].log_file), "boom\n");
+  EXPECT_EQ(r.jobs[1].outcome, JobOutcome::failed);
+  EXPECT_NE(r.jobs[1].message.find("wrote no"), std::string::npos);
+  EXPECT_EQ(r.jobs[2].outcome, JobOutcome::not_started);
+  // Stop on failure: the jobs after the first failure are not started.
+  o.stop_on_failure = true;
+  const PoolReport s = run_jobs(jobs, o);
+  EXPECT_EQ(s.jobs[1].outcome, JobOutcome::not_started);
+  EXPECT_THROW(run_jobs({jobs[0], jobs[0]}), std::invalid_argument);
+  EXPECT_THROW(run_jobs({Job{"empty", {}, dir / "e"}}), std::invalid_argument);
+}
+
+TEST(Jobs, ShellQuoteSurvivesAShell) {
+  const std::string nasty = "it's a \"test\" $(touch PWNED) `x` \\ ; *";
+  const fs::path dir = demla::test::scratch_dir("jobs", "quote");
+  ProcessOptions po;
+  po.output_log = dir / "out";
+  ASSERT_TRUE(run_program({"sh", "-c", "printf '%s' " + shell_quote(nasty)}, po).ok());
+  EXPECT_EQ(slurp(dir / "out"), nasty);
+  EXPECT_FALSE(fs::exists(dir / "PWNED"));
+}
+
+TEST(Jobs, GnuParallelAndSlurmListsGiveTheSameResultsAsThePool) {
+  const fs::path dir = demla::test::scratch_dir("jobs", "lists");
+  const std::string odd = "it's $HOME; `not run`";
+  std::vector<Job> pool_jobs, list_jobs;
+  for (int i = 0; i < 4; ++i) {
+    pool_jobs.push_back(make_job("p" + std::to_string(i), dir / "pool", "v" + std::to_string(i), odd));
+    list_jobs.push_back(make_job("p" + std::to_string(i), dir / "list", "v" + std::to_string(i), odd));
+  }
+  fs::create_directories(dir / "pool");
+  fs::create_directories(dir / "list");
+  ASSERT_TRUE(run_jobs(pool_jobs).all_ok());
+  ASSERT_EQ(write_job_list(dir / "list", list_jobs), 4u);
+  // Slurm: array task 2 runs line 2 alone.
+  ProcessOptions po;
+  po.output_log = dir / "slurm.log";
+  po.env_set = {"SLURM_ARRAY_TASK_ID=2"};
+  ASSERT_TRUE(run_program({"bash", (dir / "list" / "slurm_array.sh").string()}, po).ok()) << slurp(dir / "slurm.log");
+  EXPECT_TRUE(fs::exists(dir / "list" / "p1.result"));
+  EXPECT_FALSE(fs::exists(dir / "list" / "p0.result"));
+  // GNU parallel runs the rest (the line of p1 skips itself: its result exists).
+  if (!find_program("parallel")) GTEST_SKIP() << "GNU parallel not installed (scripts/deps.sh installs it)";
+  po.output_log = dir / "parallel.log";
+  po.env_set = {};
+  const ProcessResult pr =
+      run_program({"parallel", "--will-cite", "--jobs", "2", "-a", (dir / "list" / "jobs.txt").string()}, po);
+  ASSERT_TRUE(pr.ok()) << slurp(dir / "parallel.log");
+  for (int i = 0; i < 4; ++i) {
+    const std::string name = "p" + std::to_string(i) + ".result";
+    EXPECT_EQ(slurp(dir / "list" / name), slurp(dir / "pool" / name)) << name;
+  }
+  EXPECT_EQ(slurp(dir / "pool" / "p0.result"), "v0|" + odd);
+  EXPECT_EQ(count_lines(dir / "list" / "runs"), 4);  // each job ran exactly once across both routes
+  // And the pool now finds every result of the list route cached.
+  EXPECT_EQ(run_jobs(list_jobs).cached, 4u);
+}
+
+}  // namespace
