@@ -7,6 +7,7 @@
 // errors; `demla help [COMMAND...]` prints the help of demla or of that command.
 #include <cstdio>
 #include <exception>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,15 @@
 namespace {
 
 using namespace demla::app;
+
+// Help text whose usage line names the whole command ("demla dem run", not "run").
+class DemlaFormatter : public CLI::Formatter {
+ public:
+  std::string make_usage(const CLI::App* app, std::string name) const override {
+    for (const CLI::App* p = app->get_parent(); p; p = p->get_parent()) name = p->get_name() + " " + name;
+    return CLI::Formatter::make_usage(app, name);
+  }
+};
 
 int print_error(const std::string& message, int code) {
   std::fprintf(stderr, "demla: error: %s\n", message.c_str());
@@ -50,6 +60,7 @@ void add_help_command(CLI::App& app, std::vector<std::string>& words) {
 int main(int argc, char** argv) {
   CLI::App app{"demla: bonded DEM validated against log-spiral limit analysis for cliffs", "demla"};
   app.set_version_flag("--version", DEMLA_VERSION);
+  app.formatter(std::make_shared<DemlaFormatter>());  // before the subcommands: they copy it
   app.footer(exit_code_help());
   app.add_flag("-q,--quiet", global_options().quiet, "Only results and errors: no progress, notes or status lines");
   app.require_subcommand(1);

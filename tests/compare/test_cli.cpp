@@ -57,6 +57,8 @@ TEST(Cli, HelpCommandAndExitCodesInHelp) {
   const auto dem_run = run_demla({"help", "dem", "run"});
   EXPECT_EQ(dem_run.code, 0);
   EXPECT_NE(dem_run.out.find("--restart"), std::string::npos) << dem_run.out;
+  EXPECT_NE(dem_run.out.find("Usage: demla dem run [OPTIONS] SCENE"), std::string::npos) << dem_run.out;
+  EXPECT_NE(bound.out.find("Usage: demla bound [OPTIONS]"), std::string::npos) << bound.out;
 }
 
 TEST(Cli, QuietKeepsResultsAndDropsNotes) {
