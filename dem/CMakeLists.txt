@@ -18,6 +18,7 @@ set(DEMLA_DEM_IO_SOURCES
   src/h5.cpp          # the only file including HDF5
   src/scene_toml.cpp  # the only file including toml++
   src/output.cpp      # run files: series, snapshots, checkpoints, XDMF
+  src/run_file.cpp    # run files read back: summary, series as CSV
 )
 
 demla_add_library(demla_dem ALIAS demla::dem

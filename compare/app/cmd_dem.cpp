@@ -239,6 +239,7 @@ void add_dem_command(CLI::App& app) {
   run_cmd->add_flag("--force", o->force,
                     "overwrite an earlier run's DIR/<name>.h5 (never the file a restart continues)");
   run_cmd->callback([o] { run_dem(*o); });
+  add_dem_info_commands(*dem);
 }
 
 }  // namespace demla::app

@@ -9,6 +9,7 @@
 namespace demla::app {
 
 void add_dem_command(CLI::App& app);  // cmd_dem.cpp: demla dem run SCENE.toml ...
+void add_dem_info_commands(CLI::App& dem);  // cmd_dem_info.cpp: demla dem info / export RUN.h5
 void add_bound_command(CLI::App& app);  // cmd_bound.cpp: demla bound --phi-deg PHI ...
 
 }  // namespace demla::app
