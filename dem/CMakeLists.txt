@@ -32,3 +32,8 @@ if(DEMLA_OPENMP)
   target_link_libraries(demla_dem PRIVATE OpenMP::OpenMP_CXX)
   target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_OPENMP=1)
 endif()
+
+# Micro-macro calibration mathematics (fits, laws, c_lim, inverse map; no DEM runs).
+# Boost.Math (Student t quantiles) stays out of the public header.
+target_sources(demla_dem PRIVATE src/calibration.cpp)
+target_link_libraries(demla_dem PRIVATE Boost::headers)

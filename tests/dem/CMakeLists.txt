@@ -15,3 +15,8 @@ demla_add_test(demla_dem_tests
           test_step.cpp test_run.cpp test_monitors.cpp test_protocols.cpp
   LIBS demla::dem
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
+
+# Calibration mathematics: fits against closed forms, Eigen's QR and Monte-Carlo coverage.
+demla_add_test(demla_dem_calibration_tests
+  SOURCES test_calibration.cpp
+  LIBS demla::dem Eigen3::Eigen)

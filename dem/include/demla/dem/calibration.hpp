@@ -1,0 +1,271 @@
+#pragma once
+// Micro-macro calibration mathematics of the bonded DEM (Utili & Nova 2008, sections 3-4):
+// no DEM runs here, only the statistics over the biaxial tests' failure points.
+//
+//   1. fit_envelope:        one micro set's failure points (s, t) -> t = s sin(phi) + c cos(phi)
+//   2. fit_friction_law:    phi = K1 + K2 phi_mu               (degrees; phi_mu = atan(tan_phi_mu))
+//      fit_cohesion_law:    c = K3 c_mu / tan(phi_mu)^K4
+//   3. find_c_lim:          the cohesion above which the envelopes stop being parallel
+//   4. micro_from_macro:    the inverse map (phi, c) -> (tan_phi_mu, c_mu) the cliff uses
+//      macro_from_micro:    the forward laws
+//   5. key_values / to_text / from_text: a documented key = value form of a Calibration
+//
+// Outcomes of fits and of the map are result structs with a status and a message (never a
+// throw); only from_text throws (bad input at load, naming the line and the key).
+//
+// UNITS (SI inside, as everywhere in demla). s, t, c in Pa. c_mu is the contact cohesion in
+// N per metre of thickness (a 2D contact force, DESIGN.md "unit thickness"). Hence K3 is in
+// 1/m (K3_per_m): c [Pa] = K3 [1/m] * c_mu [N/m] / tan(phi_mu)^K4.
+// The paper writes K3 = 775 m^-2 with c in kPa and c_mu in kN: its c_mu is the force on a disc
+// of unit (1 m) thickness, so kPa / kN = m^-2 there. The number is the same in both
+// conventions: c [Pa] = 775 c_mu [N] / tan^K4 = 775 [1/m] * c_mu [N/m] * 1 m / tan^K4, i.e.
+// K3_per_m here == the paper's K3 in m^-2 == the value issue 8's JSON key `K3_per_m2` holds
+// (that key names the paper's convention; a writer may emit the same number under it).
+// Check with Table III: phi = 33 deg, c = 100 kPa -> phi_mu = 11.47 deg, c_mu = 100e3 Pa *
+// 0.2029^0.6 / 775 = 49.5 N/m (paper: 49e-3 kN).
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace demla::dem::calibration {
+
+// ---------------------------------------------------------------------------------------
+// Status of a fit.
+enum class FitStatus {
+  ok = 0,
+  too_few_points,      // fewer than 2 points (a line needs 2)
+  invalid_point,       // a non-finite value (or, for the cohesion law, c, c_mu, tan <= 0)
+  degenerate,          // all abscissae equal: the slope is not determined
+  slope_out_of_range,  // envelope only: sin(phi) = slope outside (0, 1)
+};
+const char* to_string(FitStatus status);
+
+// A closed interval [lo, hi].
+struct Interval {
+  double lo = 0.0;
+  double hi = 0.0;
+  bool contains(double v) const { return lo <= v && v <= hi; }
+};
+
+// Two-sided Student-t quantile: the q with P(|T_dof| <= q) = level (Boost.Math).
+// dof >= 1, level in (0, 1); dof <= 0 gives +infinity (nothing is known of the spread).
+double student_t_quantile(double level, int dof);
+
+// Ordinary least squares y = intercept + slope x, with the classical (homoscedastic, normal
+// errors) standard errors: sigma^2 = SSR / (n - 2), var(slope) = sigma^2 / Sxx,
+// var(intercept) = sigma^2 (1/n + xbar^2 / Sxx), cov = -xbar sigma^2 / Sxx, with centred sums
+// (two passes, so large offsets in x do not cancel). With n = 2 (dof = 0) the line is exact and
+// the standard errors are +infinity (the intervals are the whole line).
+// Intervals: estimate +- student_t_quantile(level, n - 2) * se.
+struct LineFit {
+  FitStatus status = FitStatus::too_few_points;
+  std::string message;
+  std::size_t n = 0;
+  int dof = 0;                  // n - 2
+  double level = 0.95;          // confidence level of the intervals
+  double slope = 0.0, slope_se = 0.0;
+  double intercept = 0.0, intercept_se = 0.0;
+  double cov_slope_intercept = 0.0;
+  double residual_sd = 0.0;     // sqrt(SSR / dof) (0 for dof = 0)
+  double r2 = 0.0;              // 1 - SSR / Syy (1 if Syy = 0 and the fit is exact)
+  Interval slope_ci, intercept_ci;
+  std::vector<double> residuals;  // y_i - (intercept + slope x_i), in the input order
+};
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y, double level = 0.95);
+
+// ---------------------------------------------------------------------------------------
+// 1. Failure envelope of one micro set (one tan_phi_mu, one c_mu, several confining p).
+// s = (sy + sx)/2, t = (sy - sx)/2 at the peak of t, both in Pa (compression positive).
+struct FailurePoint {
+  double s_Pa = 0.0;
+  double t_Pa = 0.0;
+};
+
+// t = s sin(phi) + c cos(phi) by least squares in t: slope a = sin(phi), intercept
+// b = c cos(phi). phi = asin(a), c = b / sqrt(1 - a^2). Standard errors of phi and c by the
+// delta method from the covariance of (a, b):
+//   dphi/da = 1/sqrt(1 - a^2);  dc/db = 1/sqrt(1 - a^2);  dc/da = a b / (1 - a^2)^(3/2),
+// and their intervals are estimate +- t_q se (t_q = student_t_quantile(level, n - 2)).
+// Refusals (status): fewer than 2 points, a non-finite value, all s equal, a slope outside
+// (0, 1) (no friction angle; `line` is still filled for diagnosis). c may come out negative
+// (a cohesionless set with scatter): it is reported as fitted, not clipped.
+struct Envelope {
+  FitStatus status = FitStatus::too_few_points;
+  std::string message;
+  LineFit line;                  // t = line.intercept + line.slope * s
+  double phi_deg = 0.0, phi_se_deg = 0.0;
+  double cohesion_Pa = 0.0, cohesion_se_Pa = 0.0;
+  Interval phi_ci_deg, cohesion_ci_Pa;
+};
+Envelope fit_envelope(const std::vector<FailurePoint>& points, double level = 0.95);
+
+// ---------------------------------------------------------------------------------------
+// 2. The laws across micro sets.
+
+// phi = K1 + K2 phi_mu, phi_mu = atan(tan_phi_mu) in degrees, by OLS of phi_deg on phi_mu.
+// The caller passes one (tan_phi_mu, phi_deg) per micro set (the paper: the cohesionless
+// envelopes, figure 8b). Refusals: fewer than 2 points, non-finite or negative tan_phi_mu,
+// all tan_phi_mu equal.
+struct FrictionLaw {
+  FitStatus status = FitStatus::too_few_points;
+  std::string message;
+  LineFit line;                  // x = phi_mu_deg, y = phi_deg
+  double K1_deg = 0.0, K1_se_deg = 0.0;
+  double K2 = 0.0, K2_se = 0.0;
+  Interval K1_ci_deg, K2_ci;
+};
+FrictionLaw fit_friction_law(const std::vector<double>& tan_phi_mu, const std::vector<double>& phi_deg,
+                             double level = 0.95);
+
+// c = K3 c_mu / tan(phi_mu)^K4, fitted in logs: ln(c / c_mu) = ln K3 - K4 ln tan(phi_mu)
+// (OLS of y = ln(c/c_mu) on x = ln tan(phi_mu): K4 = -slope, ln K3 = intercept).
+// K4's interval is minus the slope's; K3 = exp(ln K3), its interval exp() of ln K3's interval
+// (not symmetric), its standard error by the delta method K3 * se(ln K3). The multiplicative
+// noise model (constant relative scatter) is the one the log fit assumes.
+// One point per cohesive micro set below c_lim (the caller drops sets above c_lim and
+// unbonded ones). Refusals: fewer than 2 points, c, c_mu or tan_phi_mu <= 0 or non-finite,
+// all tan_phi_mu equal (K4 not determined).
+struct CohesionPoint {
+  double tan_phi_mu = 0.0;
+  double c_mu_N_per_m = 0.0;
+  double cohesion_Pa = 0.0;      // the macro c of that set's envelope
+};
+struct CohesionLaw {
+  FitStatus status = FitStatus::too_few_points;
+  std::string message;
+  LineFit line;                  // x = ln tan(phi_mu), y = ln(c / c_mu) with c_mu in N/m
+  double K3_per_m = 0.0, K3_se_per_m = 0.0;
+  double ln_K3 = 0.0, ln_K3_se = 0.0;
+  double K4 = 0.0, K4_se = 0.0;
+  Interval K3_ci_per_m, ln_K3_ci, K4_ci;
+};
+CohesionLaw fit_cohesion_law(const std::vector<CohesionPoint>& points, double level = 0.95);
+
+// ---------------------------------------------------------------------------------------
+// 3. c_lim at one tan_phi_mu.
+// Input: the envelopes of several c_mu at the same tan_phi_mu. The reference is the envelope
+// of the smallest c_mu (the paper: unbonded, c_mu = 0). CRITERION: the envelope of c_mu_j is
+// parallel to the reference when
+//     z_j = |a_j - a_ref| / sqrt(se(a_j)^2 + se(a_ref)^2) <= z_max        (default z_max = 2),
+// a the envelope slope sin(phi) and se its standard error (the tests of different sets are
+// independent, so the variances add). Sets are scanned in increasing c_mu; the first set that
+// is not parallel, or whose envelope fit was refused, ends the range. c_lim is the fitted macro
+// cohesion of the last parallel set (Pa), c_mu_lim its c_mu; the first non-parallel set's
+// cohesion is an upper bracket (c_lim lies between the two). An envelope with infinite se
+// (2 points) is never significantly different: give each set 3 or more confining pressures.
+// The paper takes the smallest c_lim over the tan_phi_mu values (conservative): see
+// conservative_c_lim.
+struct EnvelopeAtCohesion {
+  double c_mu_N_per_m = 0.0;
+  Envelope envelope;
+};
+enum class CLimStatus {
+  ok = 0,                // bracketed: a parallel set followed by a non-parallel one
+  all_parallel,          // every set parallel: c_lim is a lower bound (the largest tested)
+  none_parallel,         // the first cohesive set already differs: c_lim = the reference's c
+  bad_reference,         // fewer than 2 envelopes or the reference envelope was refused
+};
+const char* to_string(CLimStatus status);
+struct CLim {
+  CLimStatus status = CLimStatus::bad_reference;
+  std::string message;
+  double z_max = 2.0;
+  double c_lim_Pa = 0.0;              // cohesion of the last parallel set
+  double c_mu_lim_N_per_m = 0.0;      // its c_mu
+  double c_first_nonparallel_Pa = 0.0;     // upper bracket (0 when status is all_parallel)
+  double c_mu_first_nonparallel_N_per_m = 0.0;
+  std::vector<double> z;              // z_j per input set in increasing c_mu (reference: 0,
+                                      // a refused envelope: +infinity)
+};
+CLim find_c_lim(std::vector<EnvelopeAtCohesion> sets, double z_max = 2.0);
+
+// The smallest c_lim over several friction sets (the paper's "conservatively taken").
+// Sets with status bad_reference are skipped; returns 0 when none is left.
+double conservative_c_lim(const std::vector<CLim>& per_friction_set);
+
+// ---------------------------------------------------------------------------------------
+// 4. The calibration the cliff uses, and the map between micro and macro parameters.
+struct Calibration {
+  double K1_deg = 0.0;
+  double K2 = 0.0;
+  double K3_per_m = 0.0;         // see UNITS above (== the paper's K3 in m^-2)
+  double K4 = 0.0;
+  double c_lim_Pa = 0.0;         // largest macro cohesion the laws are valid for
+  double tan_phi_mu_max = 0.0;   // largest tan_phi_mu the laws were fitted over
+  double level = 0.95;           // confidence level of the intervals
+  Interval K1_ci_deg, K2_ci, K3_ci_per_m, K4_ci;
+  Interval c_lim_bracket_Pa;     // [last parallel, first non-parallel] (hi = lo if unbracketed)
+  std::string commit;            // provenance: the commit that produced it
+  std::string settings;          // provenance: the sweep's settings (one line)
+};
+
+// The paper's constants (K1 = 11.2 deg, K2 = 1.90, K3 = 775, K4 = 0.6, c_lim = 220 kPa,
+// tan_phi_mu_max = 0.3 the largest tan_phi_mu of its figures 8 and 16), intervals of zero
+// width (the paper gives none), commit "paper", settings naming the source.
+Calibration paper_calibration();
+
+// Builds a Calibration from fitted laws (intervals copied; c_lim from find_c_lim /
+// conservative_c_lim). Provenance strings as given.
+Calibration make_calibration(const FrictionLaw& friction, const CohesionLaw& cohesion, double c_lim_Pa,
+                             Interval c_lim_bracket_Pa, double tan_phi_mu_max, std::string commit,
+                             std::string settings);
+
+enum class MapStatus {
+  ok = 0,
+  invalid_input,          // non-finite value, negative c or c_mu, radius_scale <= 0
+  friction_below_K1,      // phi < K1: needs phi_mu < 0
+  friction_above_range,   // needs tan_phi_mu > tan_phi_mu_max
+  cohesion_above_c_lim,   // c > c_lim: the laws no longer hold
+  cohesion_at_zero_friction,  // c > 0 with phi_mu = 0: the law's asymptote (any c_mu > 0 gives
+                              // infinite strength, paper section 4.1)
+};
+const char* to_string(MapStatus status);
+
+// radius_scale lambda: discs lambda times the calibration specimen's (the paper's cliff).
+// Geometrically similar assemblies keep c / (c_mu / d) fixed, so c_mu scales with lambda:
+// c_mu = lambda c tan(phi_mu)^K4 / K3 (the paper's c_cont).
+struct MicroParameters {
+  MapStatus status = MapStatus::invalid_input;
+  std::string message;
+  double phi_mu_deg = 0.0;
+  double tan_phi_mu = 0.0;
+  double c_mu_N_per_m = 0.0;
+};
+// phi_mu = (phi - K1) / K2, tan_phi_mu = tan(phi_mu), c_mu = lambda c tan^K4 / K3.
+MicroParameters micro_from_macro(const Calibration& cal, double phi_deg, double cohesion_Pa,
+                                 double radius_scale = 1.0);
+
+struct MacroParameters {
+  MapStatus status = MapStatus::invalid_input;
+  std::string message;
+  double phi_deg = 0.0;
+  double cohesion_Pa = 0.0;
+};
+// phi = K1 + K2 atan(tan_phi_mu), c = K3 (c_mu / lambda) / tan^K4. Refusals as above
+// (tan_phi_mu < 0 is invalid_input, above tan_phi_mu_max friction_above_range, c above c_lim
+// cohesion_above_c_lim, c_mu > 0 at tan_phi_mu = 0 cohesion_at_zero_friction); the values are
+// still filled where they are finite.
+MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, double c_mu_N_per_m,
+                                 double radius_scale = 1.0);
+
+// ---------------------------------------------------------------------------------------
+// 5. Text form. key_values lists (key, value) in a fixed order, numbers in the shortest form
+// that reads back to the same double (std::to_chars; inf as "inf"), so the lead can write them to TOML or JSON. to_text writes
+//     # comment lines and blank lines are ignored
+//     format = demla-calibration-1
+//     K1_deg = 11.2
+//     K1_deg_lo = ...      K1_deg_hi = ...   (each interval as <name>_lo / <name>_hi)
+//     ...
+//     commit = <rest of the line>
+//     settings = <rest of the line>
+// one `key = value` a line (spaces around '=' optional; the value runs to the end of the line,
+// trailing spaces removed). from_text requires every key exactly once and the format line,
+// and throws std::invalid_argument naming the line number and the key for an unknown,
+// duplicate or missing key, a malformed line or a bad number. to_text throws
+// std::invalid_argument when commit or settings holds a line break.
+std::vector<std::pair<std::string, std::string>> key_values(const Calibration& cal);
+std::string to_text(const Calibration& cal);
+Calibration from_text(const std::string& text);
+
+}  // namespace demla::dem::calibration
