@@ -167,6 +167,22 @@ TEST(Calibration, EnvelopeWithNoiseHasTheTruthInItsInterval) {
   EXPECT_LT(std::abs(e.cohesion_Pa - c), 4.0 * e.cohesion_se_Pa);
   EXPECT_GT(e.phi_se_deg, 0.0);
   EXPECT_GT(e.cohesion_se_Pa, 0.0);
+
+  // The delta method against a central-difference Jacobian of (phi, c)(a, b) and the line's
+  // covariance matrix.
+  const double a = e.line.slope, b = e.line.intercept;
+  auto phi_ab = [](double sa, double) { return std::asin(sa) / kDeg; };
+  auto c_ab = [](double sa, double sb) { return sb / std::sqrt(1.0 - sa * sa); };
+  const double ha = 1e-6, hb = 1e-3;
+  const double jpa = (phi_ab(a + ha, b) - phi_ab(a - ha, b)) / (2 * ha);
+  const double jca = (c_ab(a + ha, b) - c_ab(a - ha, b)) / (2 * ha);
+  const double jcb = (c_ab(a, b + hb) - c_ab(a, b - hb)) / (2 * hb);
+  const double va = e.line.slope_se * e.line.slope_se, vb = e.line.intercept_se * e.line.intercept_se;
+  const double cab = e.line.cov_slope_intercept;
+  EXPECT_REL_NEAR(e.phi_se_deg, std::abs(jpa) * e.line.slope_se, 1e-7);
+  EXPECT_REL_NEAR(e.cohesion_se_Pa, std::sqrt(jca * jca * va + jcb * jcb * vb + 2 * jca * jcb * cab), 1e-7);
+  const double q = student_t_quantile(0.95, static_cast<int>(kPressures.size()) - 2);
+  EXPECT_REL_NEAR(e.cohesion_ci_Pa.hi, e.cohesion_Pa + q * e.cohesion_se_Pa, 1e-12);
 }
 
 // The delta-method standard errors of phi and c against a Monte Carlo of many noisy
