@@ -173,7 +173,8 @@ struct CLim {
   double z_max = 2.0;
   double c_lim_Pa = 0.0;              // cohesion of the last parallel set
   double c_mu_lim_N_per_m = 0.0;      // its c_mu
-  double c_first_nonparallel_Pa = 0.0;     // upper bracket (0 when status is all_parallel)
+  double c_first_nonparallel_Pa = 0.0;     // upper bracket (0 when all_parallel, +inf when
+                                           // the first non-parallel set was refused)
   double c_mu_first_nonparallel_N_per_m = 0.0;
   std::vector<double> z;              // z_j per input set in increasing c_mu (reference: 0,
                                       // a refused envelope: +infinity)
@@ -251,12 +252,13 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
 
 // ---------------------------------------------------------------------------------------
 // 5. Text form. key_values lists (key, value) in a fixed order, numbers in the shortest form
-// that reads back to the same double (std::to_chars; inf as "inf"), so the lead can write them to TOML or JSON. to_text writes
+// that reads back to the same double (std::to_chars; inf as "inf"), so the lead can write
+// them to TOML or JSON. to_text writes
 //     # comment lines and blank lines are ignored
 //     format = demla-calibration-1
-//     K1_deg = 11.2
-//     K1_deg_lo = ...      K1_deg_hi = ...   (each interval as <name>_lo / <name>_hi)
-//     ...
+//     K1_deg, K1_deg_ci_lo, K1_deg_ci_hi, K2, K2_ci_lo, K2_ci_hi,
+//     K3_per_m, K3_per_m_ci_lo, K3_per_m_ci_hi, K4, K4_ci_lo, K4_ci_hi,
+//     c_lim_Pa, c_lim_Pa_bracket_lo, c_lim_Pa_bracket_hi, tan_phi_mu_max, level   (numbers)
 //     commit = <rest of the line>
 //     settings = <rest of the line>
 // one `key = value` a line (spaces around '=' optional; the value runs to the end of the line,
