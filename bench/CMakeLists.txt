@@ -17,3 +17,7 @@ target_link_libraries(demla_bench_peer PRIVATE demla::dem demla::options)
 # Stability charts (`demla bound --chart`): first failures per second, 1 thread and every core.
 add_executable(demla_bench_la_chart la_chart.cpp)
 target_link_libraries(demla_bench_la_chart PRIVATE demla::la demla::options)
+
+# The biaxial test (paper, section 2.2): wall time, steps, peak t and phi at a few rates.
+add_executable(demla_bench_biaxial biaxial.cpp)
+target_link_libraries(demla_bench_biaxial PRIVATE demla::dem)

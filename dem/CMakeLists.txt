@@ -11,6 +11,7 @@ set(DEMLA_DEM_CORE_SOURCES
   src/run.cpp
   src/monitors.cpp
   src/protocols.cpp
+  src/biaxial.cpp     # the biaxial test: read-outs and loading phases (public API only)
 )
 
 # I/O: TOML scene files, HDF5 output, XDMF, checkpoints (added by the I/O work).

@@ -1,0 +1,224 @@
+#pragma once
+// The numerical biaxial test of the paper (Utili & Nova 2008, section 2.2): its read-outs of a
+// box state and its two loading phases, as plain functions over the engine's public API
+// (Scene, State, run(), protocols), so that each phase maps onto one scene stage later.
+//
+// The box: four frictionless walls named "bottom", "right", "top", "left" (find_biaxial_walls),
+// each with loaded_length = opposite_walls (its stress is its normal force over the specimen's
+// current width or height). Bottom and left stay fixed; top and right move (servo or velocity).
+//
+// Conventions of the read-outs (measure()), compressive positive throughout:
+//   sy = (sigma_top + sigma_bottom) / 2, sx = (sigma_right + sigma_left) / 2: the walls' own
+//     stresses on the loaded faces (WallState::stress_Pa), averaged over opposite walls;
+//     the opposite-wall difference |sigma_top - sigma_bottom| / sy (and likewise for x) is
+//     reported: with one wall moving per direction it is the inertial part (paper, 2.2);
+//   s = (sy + sx) / 2, t = (sy - sx) / 2 (paper, section 2);
+//   strains: ENGINEERING strains from the wall positions relative to the reference box
+//     (the box at the end of isotropic compression): ey = (H0 - H) / H0, ex = (W0 - W) / W0,
+//     H = y_top - y_bottom, W = x_right - x_left (the walls' lines; a disc touches a wall when
+//     its centre is closer than its radius to the line, so these are the specimen's size).
+//     The paper computes the strains "directly from wall displacements" and defines
+//     ev = ex + ey (volumetric), ed = ey - ex (deviatoric), so that dW = s dev + t ded;
+//   the inertial number I = ed_rate * d * sqrt(rho / p): ed_rate the deviatoric strain rate,
+//     d the MEAN disc diameter (number mean of 2 r), rho the disc density, p the confining
+//     pressure of the reference (the mean stress s when the reference's p is 0). measure()
+//     takes ed_rate from the walls' current velocities (instantaneous); the test's
+//     quasi-static check (BiaxialResult) takes it from the change of ed between records;
+//   unbalanced-force ratio, bond counts and max overlap / diameter: monitors.hpp.
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "demla/dem/generate.hpp"
+#include "demla/dem/scene.hpp"
+#include "demla/dem/state.hpp"
+#include "demla/dem/step.hpp"
+
+namespace demla::dem {
+
+// Indices into scene.walls of the four box walls.
+struct BiaxialWalls {
+  std::size_t bottom = 0;
+  std::size_t right = 1;
+  std::size_t top = 2;
+  std::size_t left = 3;
+};
+
+// The walls named "bottom", "right", "top", "left". Throws std::invalid_argument naming
+// "walls" when one is missing, named twice, or not horizontal (bottom, top) / vertical (left,
+// right).
+BiaxialWalls find_biaxial_walls(const Scene& scene);
+
+// What the strains and the inertial number are measured against: the box after isotropic
+// compression (make_biaxial_reference).
+struct BiaxialReference {
+  double height_m = 0.0;               // H0 = y_top - y_bottom, m; > 0
+  double width_m = 0.0;                // W0 = x_right - x_left, m; > 0
+  double confining_pressure_Pa = 0.0;  // p, the inertial number's pressure (0: use s)
+  double mean_diameter_m = 0.0;        // number mean of 2 r over the discs, m
+  std::uint64_t step = 0;              // the step it was taken at
+  double time_s = 0.0;                 // and the time, s
+};
+BiaxialReference make_biaxial_reference(const Scene& scene, const State& state, double confining_pressure_Pa);
+
+// The read-outs of one box state (conventions in the header comment).
+struct BiaxialReadout {
+  std::uint64_t step = 0;
+  double time_s = 0.0;
+  double sigma_bottom_Pa = 0.0, sigma_right_Pa = 0.0, sigma_top_Pa = 0.0, sigma_left_Pa = 0.0;
+  double sx_Pa = 0.0;  // (sigma_right + sigma_left) / 2
+  double sy_Pa = 0.0;  // (sigma_top + sigma_bottom) / 2
+  double sx_difference_rel = 0.0;  // |sigma_right - sigma_left| / sx (0 when sx == 0)
+  double sy_difference_rel = 0.0;  // |sigma_top - sigma_bottom| / sy (0 when sy == 0)
+  double s_Pa = 0.0;   // (sy + sx) / 2
+  double t_Pa = 0.0;   // (sy - sx) / 2
+  double height_m = 0.0, width_m = 0.0;  // H, W
+  double ex = 0.0, ey = 0.0;  // engineering strains, compressive positive
+  double ev = 0.0;            // ex + ey
+  double ed = 0.0;            // ey - ex
+  double ed_rate_per_s = 0.0;     // from the walls' current velocities
+  double inertial_number = 0.0;   // ed_rate d_mean sqrt(rho / p), with |ed_rate|
+  double unbalanced_force_ratio = 0.0;
+  std::uint64_t bonds_intact = 0, bonds_broken_tension = 0, bonds_broken_shear = 0;
+  double max_overlap_over_diameter = 0.0;
+  std::uint32_t contacts_active = 0;
+};
+BiaxialReadout measure(const Scene& scene, const State& state, const BiaxialReference& ref);
+
+// ---- The protocol --------------------------------------------------------------------------
+
+// Everything one biaxial test needs; the defaults are the paper's (sections 2-3).
+struct BiaxialSpec {
+  // Specimen (paper, 2.1): a square box of four frictionless walls, radii uniform in
+  // [r_min, r_max], porosity n by the expansion method (generate.hpp; friction 0 while
+  // growing), k = kn = ks, local damping, no gravity, rotations locked.
+  double box_side_m = 0.2;
+  double r_min_m = 1.5e-3;
+  double r_max_m = 4.5e-3;
+  double porosity = 0.16;
+  std::uint64_t seed = 1;
+  double density_kg_per_m3 = 2650.0;
+  double k_N_per_m = 5.0e7;  // 5e4 kN/m
+  double damping_alpha = 0.05;
+  bool free_rotation = false;
+  int threads = 1;
+  // The walls overhang the box by this fraction of its side at each end, so that the moving
+  // top and right walls keep closing the corners (their stress is over the opposite walls'
+  // distance, so the overhang does not change it).
+  double wall_overhang_fraction = 0.25;
+
+  // Isotropic compression: top and right walls on servo to p, bottom and left fixed, until
+  // both servo walls' stresses are within iso_stress_tolerance_rel * p (+ iso_stress_tolerance_Pa)
+  // of p and the unbalanced-force ratio is below iso_unbalanced_ratio, checked every
+  // iso_check_every_steps, at most iso_max_steps.
+  double confining_pressure_Pa = 100.0e3;
+  double servo_gain_alpha = 0.5;
+  std::optional<double> servo_max_speed_m_per_s;  // servo speed cap; none = uncapped
+  double iso_stress_tolerance_rel = 5.0e-3;
+  double iso_stress_tolerance_Pa = 0.0;  // absolute part (needed for p = 0)
+  double iso_unbalanced_ratio = 1.0e-3;
+  std::uint64_t iso_check_every_steps = 100;
+  std::uint64_t iso_max_steps = 400000;
+
+  // Biaxial loading: friction tan_phi_mu; bonds (if set) with bonds->cohesion_N on the
+  // contacts present at its start; top wall down at v = axial_strain_rate * H0; right wall
+  // servo at p; a read-out every record_every_steps until ed >= ed_max (or max_steps).
+  double tan_phi_mu = 0.0;
+  std::optional<Bonds> bonds;  // model (DF default) and c_mu; none = unbonded
+  double axial_strain_rate_per_s = 0.5;  // dey/dt of the top wall's motion, 1/s; > 0
+  double ed_max = 0.1;
+  std::uint64_t record_every_steps = 200;
+  std::uint64_t loading_max_steps = 5000000;
+
+  // Quasi-static limits the test is checked against (printed, flagged; never a refusal).
+  double max_inertial_number = 1.0e-3;    // maximum; GDR MiDi's quasi-static regime
+  double max_unbalanced_ratio = 1.0e-2;   // on the mean over the records
+  double max_wall_difference_rel = 0.02;  // on the means of |top - bottom| / sy, |right - left| / sx
+};
+
+// The specimen scene: the paper's box, walls named bottom/right/top/left with loaded_length
+// = opposite_walls (all fixed), friction 0, no bonds, damping, generation by expansion.
+// Throws std::invalid_argument (via validate) on a bad spec.
+Scene biaxial_specimen_scene(const BiaxialSpec& spec);
+
+// Generates the specimen (generate_specimen_by_expansion of biaxial_specimen_scene).
+Specimen build_biaxial_specimen(const BiaxialSpec& spec);
+
+// Sets wall w's motion in both the scene and the state (the scene then describes what the
+// state does, as a stage would): fixed; velocity (velocity_m_per_s); servo (target, alpha,
+// max speed).
+void set_wall_fixed(Scene& scene, State& state, std::size_t w);
+void set_wall_velocity(Scene& scene, State& state, std::size_t w, Vec2 velocity_m_per_s);
+void set_wall_servo(Scene& scene, State& state, std::size_t w, const Servo& servo);
+
+struct IsotropicResult {
+  bool reached = false;            // the equilibrium criterion held before iso_max_steps
+  RunStatus status = RunStatus::reached_end_step;  // of the run (trouble: stopped cleanly)
+  std::string message;
+  std::uint64_t steps = 0;         // steps of this phase
+  double seconds = 0.0;            // wall-clock time, s
+  BiaxialReadout final;            // read-out at its end (strains against the start box)
+  BiaxialReference reference;      // the box at its end: the biaxial loading's reference
+};
+
+// Phase 1: top and right walls servo to spec.confining_pressure_Pa (bottom, left fixed),
+// until the equilibrium criterion of BiaxialSpec holds. Leaves the servos on.
+IsotropicResult compress_isotropically(Scene& scene, State& state, const BiaxialSpec& spec);
+
+// The quasi-static check of one loading phase, against the BiaxialSpec limits, over the
+// records after the first (the first is the isotropic state). The inertial number is checked
+// at its MAXIMUM (ed rate between records: the imposed rate plus the servo wall's response);
+// the unbalanced-force ratio and the opposite walls' differences at their MEAN over the
+// records: a frictionless or brittle assembly rearranges in bursts (a few records with a ratio
+// of 0.1-0.3 while a force chain collapses, then back to ~5e-3), which any rate shows; the
+// maxima are printed beside the means.
+struct QuasiStaticCheck {
+  double max_inertial_number = 0.0;
+  double mean_unbalanced_ratio = 0.0, max_unbalanced_ratio = 0.0;
+  double mean_sx_difference_rel = 0.0, max_sx_difference_rel = 0.0;  // |right - left| / sx
+  double mean_sy_difference_rel = 0.0, max_sy_difference_rel = 0.0;  // |top - bottom| / sy
+  bool inertial_ok = false, unbalanced_ok = false, walls_ok = false;
+  bool ok() const { return inertial_ok && unbalanced_ok && walls_ok; }
+  std::string summary;  // one line: the figures, the limits, "quasi-static" or what failed
+};
+
+struct BiaxialResult {
+  RunStatus status = RunStatus::reached_end_step;  // trouble: stopped cleanly, series kept
+  std::string message;
+  bool reached_ed_max = false;
+  std::vector<BiaxialReadout> series;  // every record_every_steps, the first at the start
+  // Failure = the peak of t over the series. A test whose t is still at its maximum at the
+  // last record (no clear peak by ed_max: hardening or a ductile plateau still creeping up)
+  // reports the t at ed_max and sets peak_at_end; drop_after_peak_rel says how clear a peak
+  // is: (t_peak - t_last) / t_peak.
+  std::size_t peak_index = 0;
+  BiaxialReadout peak;
+  bool peak_at_end = false;
+  double drop_after_peak_rel = 0.0;
+  double phi_deg = 0.0;  // asin(t / s) at the peak: the macro friction angle if c = 0
+  QuasiStaticCheck quasi_static;
+  std::uint64_t steps = 0;
+  double seconds = 0.0;
+  std::uint32_t bonds_formed = 0;
+};
+
+// Phase 2: friction spec.tan_phi_mu, bonds (spec.bonds) on the contacts present, top wall
+// down at axial_strain_rate * ref.height_m, right wall servo at spec.confining_pressure_Pa,
+// bottom and left fixed; a read-out every spec.record_every_steps up to ed >= spec.ed_max.
+BiaxialResult load_biaxially(Scene& scene, State& state, const BiaxialReference& ref, const BiaxialSpec& spec);
+
+// Peak, flags and quasi-static check of a series (load_biaxially ends with it).
+void evaluate_biaxial_series(BiaxialResult& result, const BiaxialReference& ref, const BiaxialSpec& spec,
+                             double density_kg_per_m3);
+
+// The whole test: specimen, isotropic compression, biaxial loading.
+struct BiaxialTest {
+  ExpansionReport generation;
+  IsotropicResult isotropic;
+  BiaxialResult loading;
+};
+BiaxialTest run_biaxial_test(const BiaxialSpec& spec);
+
+}  // namespace demla::dem

@@ -1,0 +1,257 @@
+// Tests of the biaxial test's read-outs and loading phases (dem/src/biaxial.cpp): the
+// read-outs against hand-computed values on a few discs pressed into four walls, the inertial
+// number and the peak logic on a synthetic series, the servo holding p after isotropic
+// compression, and the shape of a short biaxial test on a small specimen.
+#include "demla/dem/biaxial.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/step.hpp"
+#include "demla_test/dem_fixtures.hpp"
+
+using namespace demla::dem;
+
+namespace {
+
+// Four discs of radius 1 cm, one pressed into each wall of a 0.1 x 0.08 m box by a known
+// overlap, none touching another: each wall's force is k * overlap, its stress that force over
+// the opposite walls' distance (W for bottom/top, H for left/right).
+constexpr double kW = 0.1, kH = 0.08, kR = 0.01, kK = 1.0e6;
+constexpr double kDb = 5.0e-4, kDt = 2.0e-4, kDl = 3.0e-4, kDr = 4.0e-4;  // overlaps, m
+
+Scene hand_box(Vec2 v_top, Vec2 v_right) {
+  Scene s = demla::test::discs_scene({0.05, 0.05, kR - kDl, kW - kR + kDr}, {kR - kDb, kH - kR + kDt, 0.04, 0.04},
+                                     {kR, kR, kR, kR}, kK);
+  s.walls = demla::test::box_walls(kW, kH, 0.02);  // bottom, right, top, left
+  for (Wall& w : s.walls) w.loaded_length = LoadedLength::opposite_walls;
+  s.walls[2].motion = WallMotion::velocity;
+  s.walls[2].velocity_m_per_s = v_top;
+  s.walls[1].motion = WallMotion::velocity;
+  s.walls[1].velocity_m_per_s = v_right;
+  return s;
+}
+
+}  // namespace
+
+TEST(Biaxial, FindsTheFourWallsByName) {
+  Scene s = hand_box({}, {});
+  std::swap(s.walls[0], s.walls[3]);  // left first, bottom last
+  const BiaxialWalls bw = find_biaxial_walls(s);
+  EXPECT_EQ(bw.left, 0u);
+  EXPECT_EQ(bw.bottom, 3u);
+  EXPECT_EQ(bw.right, 1u);
+  EXPECT_EQ(bw.top, 2u);
+  s.walls[1].name = "east";
+  EXPECT_THROW(find_biaxial_walls(s), std::invalid_argument);
+}
+
+TEST(Biaxial, ReadoutsMatchHandComputedValues) {
+  const Vec2 v_top{0.0, -1.0e-3}, v_right{5.0e-4, 0.0};
+  const Scene s = hand_box(v_top, v_right);
+  const State st = make_state(s);
+  // A reference box other than the current one, so that every strain is non-zero.
+  BiaxialReference ref;
+  ref.height_m = 0.082;
+  ref.width_m = 0.098;
+  ref.confining_pressure_Pa = 4000.0;
+  ref.mean_diameter_m = 2.0 * kR;
+  const BiaxialReadout r = measure(s, st, ref);
+
+  // Stresses by hand: k delta / (loaded length).
+  const double sb = kK * kDb / kW, st_ = kK * kDt / kW, sl = kK * kDl / kH, sr = kK * kDr / kH;
+  EXPECT_DOUBLE_EQ(sb, 5000.0);
+  const double tol = 1e-9 * sb;
+  EXPECT_NEAR(r.sigma_bottom_Pa, sb, tol);
+  EXPECT_NEAR(r.sigma_top_Pa, st_, tol);
+  EXPECT_NEAR(r.sigma_left_Pa, sl, tol);
+  EXPECT_NEAR(r.sigma_right_Pa, sr, tol);
+  const double sy = 0.5 * (5000.0 + 2000.0), sx = 0.5 * (3750.0 + 5000.0);
+  EXPECT_NEAR(r.sy_Pa, sy, tol);
+  EXPECT_NEAR(r.sx_Pa, sx, tol);
+  EXPECT_NEAR(r.s_Pa, 0.5 * (sy + sx), tol);   // 3937.5
+  EXPECT_NEAR(r.t_Pa, 0.5 * (sy - sx), tol);   // -437.5
+  EXPECT_NEAR(r.sy_difference_rel, 3000.0 / 3500.0, 1e-9);
+  EXPECT_NEAR(r.sx_difference_rel, 1250.0 / 4375.0, 1e-9);
+
+  // Engineering strains against the reference box, compressive positive.
+  EXPECT_NEAR(r.height_m, kH, 1e-15);
+  EXPECT_NEAR(r.width_m, kW, 1e-15);
+  const double ey = (0.082 - 0.08) / 0.082, ex = (0.098 - 0.1) / 0.098;
+  EXPECT_NEAR(r.ey, ey, 1e-12);
+  EXPECT_NEAR(r.ex, ex, 1e-12);
+  EXPECT_NEAR(r.ev, ey + ex, 1e-12);
+  EXPECT_NEAR(r.ed, ey - ex, 1e-12);
+
+  // Rates from the wall velocities: the top moving down shortens H (ey grows), the right
+  // moving out widens W (ex falls); I = ed_rate d sqrt(rho / p) = ... * 0.02 * sqrt(1000 / 4000).
+  const double ed_rate = 1.0e-3 / 0.082 + 5.0e-4 / 0.098;
+  EXPECT_NEAR(r.ed_rate_per_s, ed_rate, 1e-12);
+  EXPECT_NEAR(r.inertial_number, ed_rate * 0.02 * 0.5, 1e-14);
+
+  // Each disc feels only its wall's force: mean |resultant| / mean |contact force| = 1.
+  EXPECT_NEAR(r.unbalanced_force_ratio, 1.0, 1e-12);
+  EXPECT_NEAR(r.max_overlap_over_diameter, kDb / (2.0 * kR), 1e-12);
+  EXPECT_EQ(r.bonds_intact + r.bonds_broken_tension + r.bonds_broken_shear, 0u);
+  EXPECT_EQ(r.contacts_active, 0u);  // disc-disc contacts: none touch
+
+  // The reference of this state: its own box, the number-mean diameter.
+  const BiaxialReference own = make_biaxial_reference(s, st, 4000.0);
+  EXPECT_NEAR(own.height_m, kH, 1e-15);
+  EXPECT_NEAR(own.width_m, kW, 1e-15);
+  EXPECT_NEAR(own.mean_diameter_m, 2.0 * kR, 1e-15);
+  const BiaxialReadout r0 = measure(s, st, own);
+  EXPECT_EQ(r0.ex, 0.0);
+  EXPECT_EQ(r0.ey, 0.0);
+}
+
+// The inertial number of the quasi-static check (ed rate between records), the peak of t and
+// its flags, on a synthetic series.
+TEST(Biaxial, SeriesPeakFlagsAndInertialNumberByHand) {
+  BiaxialSpec spec;
+  BiaxialReference ref;
+  ref.confining_pressure_Pa = 1.0e5;
+  ref.mean_diameter_m = 6.0e-3;
+  const double rho = 2650.0;
+  BiaxialResult res;
+  // ed grows by 1e-3 every 1e-3 s (rate 1 /s); t rises, peaks at record 3, drops by 20 %.
+  const double t_Pa[6] = {0.0, 1.0e4, 1.8e4, 2.0e4, 1.7e4, 1.6e4};
+  for (int k = 0; k < 6; ++k) {
+    BiaxialReadout r;
+    r.time_s = 1.0e-3 * k;
+    r.ed = 1.0e-3 * k;
+    r.t_Pa = t_Pa[k];
+    r.s_Pa = 1.0e5 + t_Pa[k];
+    res.series.push_back(r);
+  }
+  evaluate_biaxial_series(res, ref, spec, rho);
+  EXPECT_EQ(res.peak_index, 3u);
+  EXPECT_FALSE(res.peak_at_end);
+  EXPECT_NEAR(res.drop_after_peak_rel, 0.2, 1e-12);
+  EXPECT_NEAR(res.phi_deg, std::asin(2.0e4 / 1.2e5) * 180.0 / std::numbers::pi, 1e-12);
+  // I = 1 /s * 6 mm * sqrt(2650 / 1e5) = 9.767e-4: below the 1e-3 limit.
+  const double I = 1.0 * 6.0e-3 * std::sqrt(rho / 1.0e5);
+  EXPECT_NEAR(res.quasi_static.max_inertial_number, I, 1e-12 * I);
+  EXPECT_TRUE(res.quasi_static.inertial_ok);
+  // Twice the rate: 1.95e-3, flagged.
+  for (auto& r : res.series) r.ed *= 2.0;
+  evaluate_biaxial_series(res, ref, spec, rho);
+  EXPECT_NEAR(res.quasi_static.max_inertial_number, 2.0 * I, 1e-12 * I);
+  EXPECT_FALSE(res.quasi_static.inertial_ok);
+  EXPECT_FALSE(res.quasi_static.ok());
+  EXPECT_NE(res.quasi_static.summary.find("NOT quasi-static"), std::string::npos);
+  // Still rising at the last record: the t at ed_max, flagged as no clear peak.
+  res.series.back().t_Pa = 2.5e4;
+  evaluate_biaxial_series(res, ref, spec, rho);
+  EXPECT_EQ(res.peak_index, 5u);
+  EXPECT_TRUE(res.peak_at_end);
+  EXPECT_EQ(res.drop_after_peak_rel, 0.0);
+}
+
+namespace {
+
+// A small specimen of the paper's material: a 0.06 m box (about 90 discs) or 0.1 m (about 280).
+BiaxialSpec small_spec(double side_m) {
+  BiaxialSpec spec;
+  spec.box_side_m = side_m;
+  spec.confining_pressure_Pa = 1.0e5;
+  return spec;
+}
+
+}  // namespace
+
+// Isotropic compression ends with both servo walls at p; held on, the servo keeps the stress
+// on each loaded face (the walls' normal force over the opposite walls' distance) within 1 %
+// of p, and the fixed walls opposite agree with it within 2 % (at an unbalanced-force ratio
+// below 1e-3 the walls' force difference, bounded by the sum of the discs' resultants, is at
+// most n 1e-3 mean contact force: about 1 % of a wall's force here).
+TEST(Biaxial, ServoHoldsConfiningPressureOnTheLoadedFace) {
+  const BiaxialSpec spec = small_spec(0.06);
+  Specimen sp = build_biaxial_specimen(spec);
+  ASSERT_GT(sp.state.particles.size(), 60u);
+  const double p = spec.confining_pressure_Pa;
+  const IsotropicResult iso = compress_isotropically(sp.scene, sp.state, spec);
+  ASSERT_TRUE(iso.reached) << iso.message;
+  std::printf("isotropic compression of %u discs to %.0f Pa: %llu steps, sigma top %.2f right %.2f bottom %.2f left "
+              "%.2f Pa, unbalanced-force ratio %.2e\n",
+              sp.state.particles.size(), p, static_cast<unsigned long long>(iso.steps), iso.final.sigma_top_Pa,
+              iso.final.sigma_right_Pa, iso.final.sigma_bottom_Pa, iso.final.sigma_left_Pa,
+              iso.final.unbalanced_force_ratio);
+  EXPECT_NEAR(iso.final.sigma_top_Pa, p, spec.iso_stress_tolerance_rel * p);
+  EXPECT_NEAR(iso.final.sigma_right_Pa, p, spec.iso_stress_tolerance_rel * p);
+  EXPECT_LT(iso.final.unbalanced_force_ratio, spec.iso_unbalanced_ratio);
+  // The stress is over the loaded face: the walls' read-out equals force / width (height).
+  const BiaxialWalls bw = find_biaxial_walls(sp.scene);
+  EXPECT_NEAR(sp.state.walls[bw.top].stress_Pa * iso.reference.width_m, sp.state.walls[bw.top].normal_force_N,
+              1e-9 * sp.state.walls[bw.top].normal_force_N);
+  EXPECT_NEAR(sp.state.walls[bw.right].stress_Pa * iso.reference.height_m, sp.state.walls[bw.right].normal_force_N,
+              1e-9 * sp.state.walls[bw.right].normal_force_N);
+  // Held for 20 000 more steps, checked every 100.
+  double worst_servo = 0.0, worst_fixed = 0.0;
+  Observer obs;
+  obs.every_steps = 100;
+  obs.on_state = [&](const State& st) {
+    const BiaxialReadout r = measure(sp.scene, st, iso.reference);
+    worst_servo = std::max({worst_servo, std::abs(r.sigma_top_Pa - p) / p, std::abs(r.sigma_right_Pa - p) / p});
+    worst_fixed = std::max({worst_fixed, std::abs(r.sigma_bottom_Pa - p) / p, std::abs(r.sigma_left_Pa - p) / p});
+    return true;
+  };
+  const RunResult rr = run(sp.scene, sp.state, after_steps(sp.state, 20000), obs);
+  ASSERT_EQ(rr.status, RunStatus::reached_end_step) << rr.message;
+  std::printf("held 20000 steps: servo walls within %.2e of p, fixed walls within %.2e\n", worst_servo, worst_fixed);
+  EXPECT_LT(worst_servo, 0.01);
+  EXPECT_LT(worst_fixed, 0.02);
+}
+
+// A short biaxial test on about 280 discs. Its shape: t starts from ~0 (the isotropic state,
+// within the servo tolerance), rises, and peaks; the right wall keeps sx near p; friction
+// raises the strength. Printed: the peak phi of frictionless discs (the literature reports
+// ~10 deg for frictionless 2D assemblies, the paper's intercept is 11.2 deg) and with
+// tan phi_mu = 0.2 (the paper's law gives 1.90 x 11.3 + 11.2 = 32.7 deg).
+TEST(Biaxial, ShortBiaxialTestRisesToAPeak) {
+  BiaxialSpec spec = small_spec(0.1);
+  spec.axial_strain_rate_per_s = 0.3;
+  spec.ed_max = 0.06;
+  spec.record_every_steps = 1000;
+  Specimen sp = build_biaxial_specimen(spec);
+  const IsotropicResult iso = compress_isotropically(sp.scene, sp.state, spec);
+  ASSERT_TRUE(iso.reached) << iso.message;
+  double phi_deg[2] = {0.0, 0.0};
+  const double tan_phi_mu[2] = {0.0, 0.2};
+  for (int c = 0; c < 2; ++c) {
+    Scene sc = sp.scene;
+    State st = sp.state;
+    spec.tan_phi_mu = tan_phi_mu[c];
+    const BiaxialResult r = load_biaxially(sc, st, iso.reference, spec);
+    ASSERT_TRUE(r.reached_ed_max) << r.message;
+    EXPECT_EQ(sc.material.tan_phi_mu, tan_phi_mu[c]);
+    std::printf("tan phi_mu %.2f, %u discs, p %.0f kPa, axial rate %.2f /s: %llu steps, %.2f s; peak t %.2f kPa at ed "
+                "%.4f, s %.2f kPa, phi %.2f deg%s, drop after peak %.3f\n  %s\n",
+                tan_phi_mu[c], st.particles.size(), spec.confining_pressure_Pa / 1e3, spec.axial_strain_rate_per_s,
+                static_cast<unsigned long long>(r.steps), r.seconds, r.peak.t_Pa / 1e3, r.peak.ed, r.peak.s_Pa / 1e3,
+                r.phi_deg, r.peak_at_end ? " (no clear peak: t at ed_max)" : "", r.drop_after_peak_rel,
+                r.quasi_static.summary.c_str());
+    const double p = spec.confining_pressure_Pa;
+    ASSERT_GT(r.series.size(), 10u);
+    EXPECT_EQ(r.series.front().ed, 0.0);
+    EXPECT_LT(std::abs(r.series.front().t_Pa), 0.01 * p);  // from the isotropic state
+    EXPECT_GE(r.series.back().ed, spec.ed_max);
+    EXPECT_GT(r.peak.t_Pa, 0.05 * p);                        // it rose
+    EXPECT_GT(r.peak.ed, 0.0);
+    EXPECT_GT(r.phi_deg, 0.0);
+    EXPECT_LT(r.phi_deg, 90.0);
+    phi_deg[c] = r.phi_deg;
+    // The dense frictional specimen peaks before ed_max and softens after (the frictionless
+    // one, rearranging in bursts, may still be at its maximum at ed_max: flagged, not failed).
+    if (tan_phi_mu[c] > 0.0) {
+      EXPECT_FALSE(r.peak_at_end);
+      EXPECT_GT(r.drop_after_peak_rel, 0.0);
+      EXPECT_TRUE(r.quasi_static.ok()) << r.quasi_static.summary;
+    }
+  }
+  EXPECT_GT(phi_deg[1], phi_deg[0]);  // friction raises the strength
+}
