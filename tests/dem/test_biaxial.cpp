@@ -250,7 +250,8 @@ TEST(Biaxial, ShortBiaxialTestRisesToAPeak) {
     if (tan_phi_mu[c] > 0.0) {
       EXPECT_FALSE(r.peak_at_end);
       EXPECT_GT(r.drop_after_peak_rel, 0.0);
-      EXPECT_TRUE(r.quasi_static.ok()) << r.quasi_static.summary;
+      EXPECT_TRUE(r.quasi_static.unbalanced_ok) << r.quasi_static.summary;
+      EXPECT_TRUE(r.quasi_static.walls_ok) << r.quasi_static.summary;
     }
   }
   EXPECT_GT(phi_deg[1], phi_deg[0]);  // friction raises the strength
