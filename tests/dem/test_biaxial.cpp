@@ -256,3 +256,35 @@ TEST(Biaxial, ShortBiaxialTestRisesToAPeak) {
   }
   EXPECT_GT(phi_deg[1], phi_deg[0]);  // friction raises the strength
 }
+
+// Bonded loading (DF): the contacts touching at the start of the loading are bonded, and at
+// every record intact + broken = bonded (DF breaks in tension only, no new bonds form).
+TEST(Biaxial, BondedLoadingCountsItsBonds) {
+  BiaxialSpec spec = small_spec(0.06);
+  spec.tan_phi_mu = 0.2;
+  spec.bonds = Bonds{BondModel::DF, 100.0, false};  // t_mu = 500 N/m: some break
+  spec.axial_strain_rate_per_s = 0.5;
+  spec.ed_max = 0.04;
+  spec.record_every_steps = 500;
+  Specimen sp = build_biaxial_specimen(spec);
+  const IsotropicResult iso = compress_isotropically(sp.scene, sp.state, spec);
+  ASSERT_TRUE(iso.reached) << iso.message;
+  const std::uint32_t touching = compute_monitors(sp.scene, sp.state).contacts_active;
+  const BiaxialResult r = load_biaxially(sp.scene, sp.state, iso.reference, spec);
+  ASSERT_TRUE(r.reached_ed_max) << r.message;
+  ASSERT_TRUE(sp.scene.bonds.has_value());
+  EXPECT_EQ(sp.scene.bonds->model, BondModel::DF);
+  EXPECT_EQ(r.bonds_formed, touching);
+  EXPECT_GT(r.bonds_formed, 100u);
+  EXPECT_EQ(r.series.front().bonds_intact, r.bonds_formed);
+  for (const BiaxialReadout& q : r.series) {
+    EXPECT_EQ(q.bonds_intact + q.bonds_broken_tension + q.bonds_broken_shear, r.bonds_formed);
+    EXPECT_EQ(q.bonds_broken_shear, 0u);
+  }
+  EXPECT_GT(r.series.back().bonds_broken_tension, 0u);  // the identity is not trivially 0 + 0
+  std::printf("DF c_mu 100 N/m, tan phi_mu 0.2, %u discs: %u bonds, %llu broken in tension by ed %.3f; peak t %.1f kPa "
+              "at ed %.4f (s %.1f kPa)\n",
+              sp.state.particles.size(), r.bonds_formed,
+              static_cast<unsigned long long>(r.series.back().bonds_broken_tension), r.series.back().ed,
+              r.peak.t_Pa / 1e3, r.peak.ed, r.peak.s_Pa / 1e3);
+}

@@ -25,6 +25,16 @@
 //     takes ed_rate from the walls' current velocities (instantaneous); the test's
 //     quasi-static check (BiaxialResult) takes it from the change of ed between records;
 //   unbalanced-force ratio, bond counts and max overlap / diameter: monitors.hpp.
+//
+// As scene stages (each phase acts once, then runs to a stop condition):
+//   1. isotropic: walls top, right -> servo at p; bottom, left -> fixed; run until both servo
+//      stresses are within the tolerance of p and the unbalanced-force ratio is below its limit;
+//      take the reference box (make_biaxial_reference).
+//   2. loading: set friction tan_phi_mu; bond the touching contacts with c_mu (if bonded);
+//      top -> velocity -axial_rate * H0; right -> servo at p; run until ed >= ed_max,
+//      recording measure() every N steps; then evaluate_biaxial_series() on the records.
+// Nothing here reads engine internals: wall controls are set in both Scene and State
+// (set_wall_*), so the scene always describes what the state does.
 #include <cstddef>
 #include <cstdint>
 #include <optional>
