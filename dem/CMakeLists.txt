@@ -11,6 +11,7 @@ set(DEMLA_DEM_CORE_SOURCES
   src/run.cpp
   src/monitors.cpp
   src/protocols.cpp
+  src/stages.cpp      # the stage runner (protocols as stages of a scene file)
 )
 
 # I/O: TOML scene files, HDF5 output, XDMF, checkpoints (added by the I/O work).

@@ -312,6 +312,69 @@ void validate(const Scene& s) {
   positive("guards.max_overlap_over_diameter", s.guards.max_overlap_over_diameter);
   if (s.guards.max_energy_growth_rel) positive("guards.max_energy_growth_rel", *s.guards.max_energy_growth_rel);
   if (s.guards.check_every_steps == 0) fail("guards.check_every_steps", "value 0 must be >= 1");
+
+  // Stages (stages.hpp): each action and stop checked here, fields named stages[k].*.
+  if (!s.stages.empty() && (s.stop.end_time_s || s.stop.end_step || s.stop.monitor)) {
+    fail("stop", "a scene with stages stops by its stages' until; leave [stop] end_time_s, end_step and monitor unset");
+  }
+  for (std::size_t k = 0; k < s.stages.size(); ++k) {
+    const Stage& st = s.stages[k];
+    const std::string f = "stages[" + std::to_string(k) + "]";
+    const StageActions& a = st.actions;
+    if (a.tan_phi_mu) non_negative(f + ".tan_phi_mu", *a.tan_phi_mu);
+    for (std::size_t w = 0; w < a.walls.size(); ++w) {
+      const StageWallAction& wa = a.walls[w];
+      const std::string fw = f + ".walls";
+      if (wa.wall >= s.walls.size()) {
+        fail(fw, "wall index " + std::to_string(wa.wall) + " must be < the number of walls " + std::to_string(s.walls.size()));
+      }
+      for (std::size_t o = 0; o < w; ++o) {
+        if (a.walls[o].wall == wa.wall) fail(fw, "wall " + std::to_string(wa.wall) + " is given twice");
+      }
+      if (static_cast<unsigned>(wa.motion) > 2u) fail(fw, "unknown wall motion");
+      finite(fw + ".velocity_m_per_s", wa.velocity_m_per_s.x);
+      finite(fw + ".velocity_m_per_s", wa.velocity_m_per_s.y);
+      if (wa.target_stress_Pa) {
+        if (wa.motion != WallMotion::servo) fail(fw, "a servo target needs motion = servo");
+        non_negative(fw + ".target_stress_Pa", *wa.target_stress_Pa);
+      }
+    }
+    if (a.remove_in_box) check_box(f + ".remove_in_box_m", *a.remove_in_box);
+    if (a.scale_radii) positive(f + ".scale_radii", *a.scale_radii);
+    if (!a.bond && (a.bond_in_box || a.bond_cohesion_N)) fail(f + ".bond", "bond_in_box / bond_cohesion need bond");
+    if (a.bond_in_box) check_box(f + ".bond_in_box_m", *a.bond_in_box);
+    if (a.bond_cohesion_N) non_negative(f + ".bond_cohesion_N", *a.bond_cohesion_N);
+    if (a.set_cohesion_N) non_negative(f + ".set_cohesion_N", *a.set_cohesion_N);
+    if (a.scale_cohesion) non_negative(f + ".scale_cohesion", *a.scale_cohesion);
+    if (!s.bonds && (a.bond || a.set_cohesion_N || a.scale_cohesion)) {
+      fail(f + ".bond", "bonding or changing cohesion needs the [bonds] component");
+    }
+    const StageStop& u = st.until;
+    const std::string fu = f + ".until";
+    if (u.steps && *u.steps == 0) fail(fu + ".steps", "value 0 must be >= 1");
+    if (u.time_s) positive(fu + ".time_s", *u.time_s);
+    if (u.max_steps && *u.max_steps == 0) fail(fu + ".max_steps", "value 0 must be >= 1");
+    if (u.check_every_steps == 0) fail(fu + ".check_every_steps", "value 0 must be >= 1");
+    if (u.monitor) {
+      const MonitorStop& m = *u.monitor;
+      if (static_cast<unsigned>(m.monitor) > 6u) fail(fu + ".monitor.monitor", "unknown monitor");
+      finite(fu + ".monitor.value", m.value);
+      if (m.monitor == MonitorId::wall_stress_Pa && m.wall >= s.walls.size()) {
+        fail(fu + ".monitor.wall", "index " + std::to_string(m.wall) + " must be < the number of walls " +
+                                       std::to_string(s.walls.size()));
+      }
+    }
+    if (u.equilibrium) {
+      if (static_cast<unsigned>(u.equilibrium->criterion) > 1u) fail(fu + ".equilibrium", "unknown criterion");
+      positive(fu + ".equilibrium_value", u.equilibrium->value);
+    }
+    const bool waits = u.monitor || u.equilibrium;
+    if (!u.steps && !u.time_s && !waits) fail(fu, "sets none of steps, time_s, monitor, equilibrium");
+    if (waits && !u.steps && !u.time_s && !u.max_steps) {
+      fail(fu + ".max_steps", "a stage waiting for a monitor or equilibrium needs max_steps (or steps / time_s)");
+    }
+    if (u.max_steps && !waits) fail(fu + ".max_steps", "caps a monitor or equilibrium; this stage has neither");
+  }
 }
 
 }  // namespace demla::dem

@@ -12,6 +12,6 @@ target_compile_definitions(demla_dem_io_tests PRIVATE DEMLA_BINARY="$<TARGET_FIL
 # DEM engine core: physics against analytic results, determinism, neighbour search.
 demla_add_test(demla_dem_tests
   SOURCES test_scene.cpp test_contact_law.cpp test_generate.cpp test_neighbour.cpp test_walls.cpp
-          test_step.cpp test_run.cpp test_monitors.cpp test_protocols.cpp
+          test_step.cpp test_run.cpp test_monitors.cpp test_protocols.cpp test_stages.cpp
   LIBS demla::dem
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)

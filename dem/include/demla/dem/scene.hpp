@@ -253,6 +253,80 @@ struct Guards {
   std::uint64_t check_every_steps = 100;  // NaN / domain / overlap / energy checks; > 0
 };
 
+
+// ---------------------------------------------------------------------------------------
+// Protocols as stages (stages.hpp runs them). A scene with stages runs them in order; its
+// [stop] end_time_s / end_step / monitor must then be unset (each stage has its own).
+
+// A wall's new control at a stage's start (the State's wall control changes; its position
+// stays where the previous stage left it).
+struct StageWallAction {
+  std::uint32_t wall = 0;             // index into Scene::walls
+  WallMotion motion = WallMotion::fixed;
+  Vec2 velocity_m_per_s;              // used when motion == velocity
+  std::optional<double> target_stress_Pa;  // motion == servo: the new servo target (compressive
+                                           // positive, >= 0); none = keep the current target
+};
+
+// What a stage does at its start, ONCE, before its first step, always in this order:
+//   1. tan_phi_mu: the material's friction from this stage on (a scene edit)
+//   2. walls: each listed wall's new motion (fixed / velocity / servo and its target)
+//   3. remove_in_box: delete every disc whose centre lies in the box (closed) (protocols.hpp
+//      remove_particles; the others keep order, ids and contact history)
+//   4. scale_radii: multiply every radius by this factor (> 0; masses follow)
+//   5. bond: bond the touching, never-bonded contacts (bond_contacts; needs [bonds]) whose
+//      contact midpoint (half-way between the centres) lies in bond_in_box, or all of them
+//      when bond_in_box is unset; cohesion bond_cohesion_N, default bonds.cohesion_N
+//   6. set_cohesion_N: every intact bond's cohesion set to this (>= 0)
+//   7. scale_cohesion: every intact bond's cohesion multiplied by this (>= 0)
+struct StageActions {
+  std::optional<double> tan_phi_mu;       // >= 0
+  std::vector<StageWallAction> walls;     // each wall at most once
+  std::optional<Box> remove_in_box;       // m
+  std::optional<double> scale_radii;      // > 0
+  bool bond = false;
+  std::optional<Box> bond_in_box;         // m; only with bond
+  std::optional<double> bond_cohesion_N;  // only with bond; >= 0
+  std::optional<double> set_cohesion_N;   // >= 0; needs [bonds]
+  std::optional<double> scale_cohesion;   // >= 0; needs [bonds]
+};
+
+// Equilibrium criteria a stage can wait for (evaluated every check_every_steps).
+enum class EquilibriumCriterion : std::uint8_t {
+  unbalanced_force_ratio = 0,      // Monitors::unbalanced_force_ratio below the value
+  kinetic_to_elastic_energy = 1,   // kinetic energy (with rotation) / elastic energy stored in
+                                   // the contact and wall springs below the value (+inf while
+                                   // nothing is stored)
+};
+
+struct Equilibrium {
+  EquilibriumCriterion criterion = EquilibriumCriterion::unbalanced_force_ratio;
+  double value = 1.0e-3;  // > 0
+};
+
+// When a stage ends: the first of its conditions that holds. steps and time_s count from the
+// stage's start (its step and time are kept, so a restart inside it stops where the run
+// would have); monitor.not_before_step too (ignore the monitor for the stage's first steps).
+// max_steps caps a stage waiting for a monitor or equilibrium: reaching it ends the staged
+// run cleanly (StageStatus::max_steps_reached) and the later stages do not run.
+// At least one of steps, time_s, monitor, equilibrium; a monitor or equilibrium needs
+// steps, time_s or max_steps (no stage can run forever); max_steps only with one of them.
+struct StageStop {
+  std::optional<std::uint64_t> steps;      // > 0
+  std::optional<double> time_s;            // > 0, s
+  std::optional<MonitorStop> monitor;
+  std::optional<Equilibrium> equilibrium;
+  std::optional<std::uint64_t> max_steps;  // > 0
+  std::uint64_t check_every_steps = 100;   // monitor and equilibrium checked at absolute steps
+                                           // that are multiples; > 0
+};
+
+struct Stage {
+  std::string name;  // label for progress and the run file; may be empty
+  StageActions actions;
+  StageStop until;
+};
+
 // A whole DEM scene.
 struct Scene {
   std::string name;  // label for output and messages
@@ -269,6 +343,7 @@ struct Scene {
   OutputRequest output;
   StopCondition stop;
   Guards guards;
+  std::vector<Stage> stages;              // empty = one run until [stop] (stages.hpp)
 };
 
 // Checks every field; throws std::invalid_argument naming the field (e.g.

@@ -1,0 +1,408 @@
+// The stage runner (dem/src/stages.cpp): each action does what it says (against hand-computed
+// or analytic values), each stop condition ends the stage where it should, scene_for_stage
+// composes the edits in order, and a staged run resumed from a state taken between or inside
+// stages equals the uninterrupted run bit for bit.
+#include "demla/dem/stages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <optional>
+#include <set>
+#include <vector>
+
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/protocols.hpp"
+#include "demla/dem/step.hpp"
+#include "demla_test/dem_fixtures.hpp"
+
+using namespace demla::dem;
+
+namespace {
+
+// A loose column of ~150 discs in a box open at the top, under gravity, with bonds available
+// (none formed) and damping, to settle.
+Scene column_scene() {
+  BedSpec b;
+  b.tan_phi_mu = 0.5;
+  Scene sc = bed_scene(b, 0.05, 0.2);
+  Generation g;
+  g.box = Box{0.0, 0.0, 0.05, 0.12};
+  g.r_min_m = 1.5e-3;
+  g.r_max_m = 2.5e-3;
+  g.count = 150;
+  g.seed = 3;
+  sc.particles.generate = g;
+  sc.damping = LocalDamping{0.3};
+  sc.bonds = Bonds{BondModel::DF, 10.0, false};
+  return sc;
+}
+
+Stage settle_stage(double ratio, std::uint64_t max_steps) {
+  Stage st;
+  st.name = "settle";
+  st.until.equilibrium = Equilibrium{EquilibriumCriterion::unbalanced_force_ratio, ratio};
+  st.until.max_steps = max_steps;
+  return st;
+}
+
+Stage steps_stage(std::uint64_t n) {
+  Stage st;
+  st.until.steps = n;
+  return st;
+}
+
+bool touching(const State& s, std::uint32_t c) {
+  const ParticleStore& P = s.particles;
+  const std::uint32_t i = s.contacts.i[c], j = s.contacts.j[c];
+  return std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]) < P.radius_m[i] + P.radius_m[j];
+}
+
+}  // namespace
+
+// A disc sliding on a (locally flat) kinematic disc of radius 1000 m, rotation locked: with
+// friction 0 it keeps its speed; once a stage sets tan_phi_mu = mu it decelerates at mu g.
+// (The floor's curvature adds a tangential g x / R, x < 0.03 m: 3e-5 g, below the tolerances.)
+TEST(Stages, SetFrictionDeceleratesASlidingDiscAtMuG) {
+  const double R = 1000.0, r = 0.01, g = 10.0, k = 1.0e6, mu = 0.4, v0 = 0.5;
+  const double m = demla::test::disc_mass(1000.0, r);
+  const double delta = m * g / k;  // static overlap: no normal oscillation
+  Scene sc = demla::test::discs_scene({0.0, 0.0}, {-R, r - delta}, {R, r}, k);
+  sc.particles.fixed = {1, 0};
+  sc.particles.vx_m_per_s = {0.0, v0};
+  sc.particles.vy_m_per_s = {0.0, 0.0};
+  sc.gravity_m_per_s2 = Vec2{0.0, -g};
+  sc.stages = {steps_stage(100), steps_stage(500)};
+  sc.stages[1].actions.tan_phi_mu = mu;
+  State s = make_state(sc);
+  std::vector<double> v_end, t_end;
+  StageObserver obs;
+  obs.on_stage_end = [&](const State& x, const StageResult&) {
+    v_end.push_back(x.particles.vx_m_per_s[1]);
+    t_end.push_back(x.time_s);
+  };
+  const auto res = run_stages(sc, s, obs);
+  ASSERT_EQ(res.size(), 2u);
+  EXPECT_EQ(res[0].status, StageStatus::reached_steps);
+  EXPECT_EQ(res[1].status, StageStatus::reached_steps);
+  EXPECT_EQ(res[1].end_step - res[1].start_step, 500u);
+  EXPECT_NEAR(v_end[0], v0, 1e-6);  // frictionless stage
+  const double expected_dv = mu * g * (t_end[1] - t_end[0]);
+  ASSERT_LT(expected_dv, v0);  // still sliding at the end
+  EXPECT_NEAR(v0 - v_end[1], expected_dv, 2e-3 * expected_dv);
+  EXPECT_EQ(scene_for_stage(sc, 1).material.tan_phi_mu, mu);
+}
+
+// Equilibrium: the stage stops at the first check with the ratio below the value; the
+// result says so and the state indeed has it below. max_steps: a cap that is too short
+// ends the staged run cleanly (named reason) and the later stages do not run.
+TEST(Stages, EquilibriumStopsBelowTheRatioAndMaxStepsStopsCleanly) {
+  Scene sc = column_scene();
+  sc.stages = {settle_stage(2e-3, 200000), steps_stage(10)};
+  State s = make_state(sc);
+  auto res = run_stages(sc, s);
+  ASSERT_EQ(res.size(), 2u);
+  EXPECT_EQ(res[0].status, StageStatus::equilibrium) << res[0].reason;
+  EXPECT_EQ(res[0].end_step % sc.stages[0].until.check_every_steps, 0u);
+  EXPECT_GT(res[0].end_step, 1000u);  // it did settle (starts loose)
+  // The ratio at the end of stage 0 (stage 1 only took 10 steps: recompute on a rerun).
+  State s2 = make_state(sc);
+  Scene one = sc;
+  one.stages.resize(1);
+  auto r1 = run_stages(one, s2);
+  ASSERT_EQ(r1.size(), 1u);
+  EXPECT_EQ(r1[0].end_step, res[0].end_step);
+  EXPECT_LT(compute_monitors(scene_for_stage(one, 0), s2).unbalanced_force_ratio, 2e-3);
+
+  Scene capped = sc;
+  capped.stages[0].until.max_steps = 300;
+  State s3 = make_state(capped);
+  auto rc = run_stages(capped, s3);
+  ASSERT_EQ(rc.size(), 1u);  // stage 1 not run
+  EXPECT_EQ(rc[0].status, StageStatus::max_steps_reached);
+  EXPECT_FALSE(is_trouble(rc[0].run.status));
+  EXPECT_EQ(s3.step, 300u);
+  EXPECT_NE(rc[0].reason.find("max_steps = 300"), std::string::npos) << rc[0].reason;
+}
+
+// The kinetic-to-elastic criterion: stops at the first check where KE / elastic < value.
+TEST(Stages, KineticToElasticEquilibriumStopsBelowItsValue) {
+  Scene sc = column_scene();
+  Stage st;
+  st.until.equilibrium = Equilibrium{EquilibriumCriterion::kinetic_to_elastic_energy, 1e-4};
+  st.until.max_steps = 200000;
+  st.until.check_every_steps = 50;
+  sc.stages = {st};
+  State s = make_state(sc);
+  auto res = run_stages(sc, s);
+  ASSERT_EQ(res.size(), 1u);
+  EXPECT_EQ(res[0].status, StageStatus::equilibrium) << res[0].reason;
+  const Energies e = compute_energies(sc, s);
+  const double ratio = (e.kinetic_J + e.rotational_J) / (e.normal_spring_J + e.shear_spring_J + e.wall_spring_J);
+  EXPECT_LT(ratio, 1e-4);
+  EXPECT_EQ(s.step % 50, 0u);
+}
+
+// A monitor stop counts not_before_step from the stage's start.
+TEST(Stages, MonitorStopCountsFromTheStageStart) {
+  Scene sc = column_scene();
+  Stage st;
+  MonitorStop ms;
+  ms.monitor = MonitorId::kinetic_energy_J;
+  ms.crossing = Crossing::rises_above;
+  ms.value = -1.0;  // always true: stops at the first check allowed
+  ms.not_before_step = 250;
+  st.until.monitor = ms;
+  st.until.max_steps = 10000;
+  sc.stages = {steps_stage(130), st};
+  State s = make_state(sc);
+  auto res = run_stages(sc, s);
+  ASSERT_EQ(res.size(), 2u);
+  EXPECT_EQ(res[1].status, StageStatus::monitor_crossed);
+  EXPECT_EQ(res[1].start_step, 130u);
+  EXPECT_EQ(res[1].end_step, 400u);  // first multiple of 100 at or after 130 + 250
+}
+
+// remove_in_box removes exactly the discs whose centre lies in the box, nothing else.
+TEST(Stages, RemoveInBoxRemovesExactlyTheDiscsInTheBox) {
+  Scene sc = column_scene();
+  sc.stages = {steps_stage(1), steps_stage(1)};
+  const Box box{0.0, 0.03, 0.05, 0.05};
+  sc.stages[1].actions.remove_in_box = box;
+  State s = make_state(sc);
+  // The state at the start of stage 1 (before its actions) names the discs to remove.
+  std::set<std::uint32_t> expected_gone, all;
+  StageObserver obs;
+  obs.on_stage_end = [&](const State& x, const StageResult& r) {
+    if (r.stage != 0) return;
+    for (std::uint32_t p = 0; p < x.particles.size(); ++p) {
+      all.insert(x.particles.id[p]);
+      const double px = x.particles.x_m[p], py = x.particles.y_m[p];
+      if (px >= box.x_min_m && px <= box.x_max_m && py >= box.y_min_m && py <= box.y_max_m) {
+        expected_gone.insert(x.particles.id[p]);
+      }
+    }
+  };
+  auto res = run_stages(sc, s, obs);
+  ASSERT_EQ(res.size(), 2u);
+  ASSERT_GT(expected_gone.size(), 10u);
+  EXPECT_EQ(res[1].discs_removed, expected_gone.size());
+  std::set<std::uint32_t> left(s.particles.id.begin(), s.particles.id.end());
+  EXPECT_EQ(left.size() + expected_gone.size(), all.size());
+  for (std::uint32_t id : expected_gone) EXPECT_EQ(left.count(id), 0u) << id;
+  EXPECT_EQ(s.counters.particles_removed, expected_gone.size());
+}
+
+// bond with bond_in_box bonds the touching contacts whose midpoint is in the box and no other;
+// then set_cohesion_N and scale_cohesion (same stage, in that order) give c = 3 * 0.5.
+TEST(Stages, BondInBoxOnlyThenSetAndScaleCohesion) {
+  Scene sc = column_scene();
+  sc.stages = {settle_stage(5e-3, 200000), steps_stage(1)};
+  const Box box{0.0, 0.0, 0.025, 0.1};
+  StageActions& a = sc.stages[1].actions;
+  a.bond = true;
+  a.bond_in_box = box;
+  a.bond_cohesion_N = 7.0;
+  State s = make_state(sc);
+  std::uint32_t touching_in = 0, touching_out = 0;
+  StageObserver obs;
+  obs.on_stage_start = [&](const State& x, const StageCursor& c, const Stage&) {
+    if (c.stage != 1) return;
+    // Right after the actions: every intact bond in the box, every touching pair in it bonded.
+    const ContactStore& C = x.contacts;
+    for (std::uint32_t k = 0; k < C.size(); ++k) {
+      const double xm = 0.5 * (x.particles.x_m[C.i[k]] + x.particles.x_m[C.j[k]]);
+      const double ym = 0.5 * (x.particles.y_m[C.i[k]] + x.particles.y_m[C.j[k]]);
+      const bool in = xm >= box.x_min_m && xm <= box.x_max_m && ym >= box.y_min_m && ym <= box.y_max_m;
+      const bool bonded = C.bond[k] == static_cast<std::uint8_t>(BondState::intact);
+      if (in && touching(x, k)) {
+        ++touching_in;
+        EXPECT_TRUE(bonded);
+        EXPECT_EQ(C.cohesion_N[k], 7.0);
+      } else {
+        if (touching(x, k)) ++touching_out;
+        EXPECT_FALSE(bonded);
+      }
+    }
+  };
+  auto res = run_stages(sc, s, obs);
+  ASSERT_EQ(res.size(), 2u);
+  EXPECT_GT(touching_in, 30u);
+  EXPECT_GT(touching_out, 30u);
+  EXPECT_EQ(res[1].bonds_formed, touching_in);
+
+  // Bond all, set 3, scale 0.5.
+  Scene sc2 = column_scene();
+  sc2.stages = {settle_stage(5e-3, 200000), steps_stage(1)};
+  sc2.stages[1].actions.bond = true;
+  sc2.stages[1].actions.set_cohesion_N = 3.0;
+  sc2.stages[1].actions.scale_cohesion = 0.5;
+  State s2 = make_state(sc2);
+  auto res2 = run_stages(sc2, s2);
+  ASSERT_EQ(res2.size(), 2u);
+  EXPECT_GT(res2[1].bonds_formed, touching_in);
+  std::uint32_t intact = 0;
+  for (std::uint32_t k = 0; k < s2.contacts.size(); ++k) {
+    if (s2.contacts.bond[k] != static_cast<std::uint8_t>(BondState::intact)) continue;
+    ++intact;
+    EXPECT_EQ(s2.contacts.cohesion_N[k], 1.5);
+  }
+  EXPECT_EQ(intact, res2[1].bonds_formed);  // none broke in one step at rest
+}
+
+// scale_radii multiplies every radius (hand-checked on each disc); a wall given a velocity
+// moves by v * (time of the stage).
+TEST(Stages, ScaleRadiiAndWallVelocity) {
+  Scene sc = column_scene();
+  sc.stages = {steps_stage(5), steps_stage(200)};
+  sc.stages[1].actions.scale_radii = 0.98;
+  StageWallAction wa;
+  wa.wall = 2;  // the right wall of bed_scene (bottom, left, right)
+  wa.motion = WallMotion::velocity;
+  wa.velocity_m_per_s = Vec2{0.01, 0.0};
+  sc.stages[1].actions.walls = {wa};
+  ASSERT_EQ(sc.walls[2].name, "right");
+  State s = make_state(sc);
+  std::vector<double> r0;
+  double x0 = 0.0, t0 = 0.0;
+  StageObserver obs;
+  obs.on_stage_end = [&](const State& x, const StageResult& r) {
+    if (r.stage != 0) return;
+    r0 = x.particles.radius_m;
+    x0 = x.walls[2].p0_m.x;
+    t0 = x.time_s;
+  };
+  run_stages(sc, s, obs);
+  ASSERT_EQ(r0.size(), s.particles.size());
+  for (std::size_t p = 0; p < r0.size(); ++p) EXPECT_EQ(s.particles.radius_m[p], r0[p] * 0.98);
+  EXPECT_NEAR(s.walls[2].p0_m.x - x0, 0.01 * (s.time_s - t0), 1e-12);
+  EXPECT_EQ(s.walls[0].p0_m.x, sc.walls[0].p0_m.x);  // the others stay
+}
+
+// scene_for_stage applies the edits of stages 0..k in order, later ones winning.
+TEST(Stages, SceneForStageComposesTheEditsInOrder) {
+  Scene sc = column_scene();
+  sc.stages = {steps_stage(1), steps_stage(1), steps_stage(1)};
+  sc.stages[0].actions.tan_phi_mu = 0.3;
+  StageWallAction wa;
+  wa.wall = 1;
+  wa.motion = WallMotion::servo;
+  wa.target_stress_Pa = 5.0e4;
+  sc.stages[1].actions.walls = {wa};
+  sc.stages[2].actions.tan_phi_mu = 0.6;
+  EXPECT_EQ(scene_for_stage(sc, 0).material.tan_phi_mu, 0.3);
+  EXPECT_EQ(scene_for_stage(sc, 0).walls[1].motion, WallMotion::fixed);
+  const Scene s1 = scene_for_stage(sc, 1);
+  EXPECT_EQ(s1.material.tan_phi_mu, 0.3);
+  EXPECT_EQ(s1.walls[1].motion, WallMotion::servo);
+  EXPECT_EQ(s1.walls[1].servo.target_stress_Pa, 5.0e4);
+  const Scene s2 = scene_for_stage(sc, 2);
+  EXPECT_EQ(s2.material.tan_phi_mu, 0.6);
+  EXPECT_EQ(s2.walls[1].motion, WallMotion::servo);
+  EXPECT_THROW(scene_for_stage(sc, 3), std::out_of_range);
+  validate(sc);
+}
+
+// validate() refuses bad stages, naming the field.
+TEST(Stages, ValidateRefusesBadStages) {
+  auto refused = [](const Scene& sc, const std::string& field) {
+    try {
+      validate(sc);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what()).find(field) != std::string::npos ? ::testing::AssertionSuccess()
+                                                                     : ::testing::AssertionFailure() << e.what();
+    }
+    return ::testing::AssertionFailure() << "not refused";
+  };
+  Scene base = column_scene();
+  {
+    Scene sc = base;
+    sc.stages = {Stage{}};
+    EXPECT_TRUE(refused(sc, "stages[0].until"));
+  }
+  {
+    Scene sc = base;
+    sc.stages = {settle_stage(1e-3, 100)};
+    sc.stages[0].until.max_steps.reset();
+    EXPECT_TRUE(refused(sc, "stages[0].until.max_steps"));
+  }
+  {
+    Scene sc = base;
+    sc.stages = {steps_stage(1)};
+    sc.stages[0].actions.tan_phi_mu = -1.0;
+    EXPECT_TRUE(refused(sc, "stages[0].tan_phi_mu"));
+  }
+  {
+    Scene sc = base;
+    sc.bonds.reset();
+    sc.stages = {steps_stage(1)};
+    sc.stages[0].actions.bond = true;
+    EXPECT_TRUE(refused(sc, "stages[0].bond"));
+  }
+  {
+    Scene sc = base;
+    sc.stages = {steps_stage(1)};
+    sc.stop.end_step = 10;
+    EXPECT_TRUE(refused(sc, "stop"));
+  }
+  {
+    Scene sc = base;
+    sc.stages = {steps_stage(1)};
+    StageWallAction wa;
+    wa.wall = 7;
+    sc.stages[0].actions.walls = {wa};
+    EXPECT_TRUE(refused(sc, "stages[0].walls"));
+  }
+}
+
+// Settle to equilibrium, bond all, lower the cohesion, load by a wall: resumed from a state
+// taken inside a stage, or between stages, with the cursor of that moment, the run ends bit
+// for bit as the uninterrupted one.
+TEST(Stages, RestartBetweenOrInsideStagesIsBitIdentical) {
+  Scene sc = column_scene();
+  sc.stages = {settle_stage(5e-3, 200000), steps_stage(300), steps_stage(400)};
+  sc.stages[1].actions.bond = true;
+  sc.stages[1].actions.tan_phi_mu = 0.3;
+  sc.stages[2].actions.scale_cohesion = 0.1;
+  StageWallAction wa;
+  wa.wall = 2;
+  wa.motion = WallMotion::velocity;
+  wa.velocity_m_per_s = Vec2{-0.02, 0.0};
+  sc.stages[2].actions.walls = {wa};
+
+  struct Taken {
+    State state;
+    StageCursor cursor;
+  };
+  std::vector<Taken> taken;
+  StageObserver obs;
+  obs.every_steps = 250;
+  obs.on_state = [&](const State& x, const StageCursor& c) {
+    taken.push_back({x, c});
+    return true;
+  };
+  State full = make_state(sc);
+  const auto res = run_stages(sc, full, obs);
+  ASSERT_EQ(res.size(), 3u);
+  for (const auto& r : res) EXPECT_TRUE(stage_done(r.status)) << r.reason;
+
+  // One state inside stage 1, one inside stage 2, and the state between stages 0 and 1
+  // (handed over at the end of stage 0 with the cursor of stage 1, not started).
+  std::optional<std::size_t> in1, in2, between;
+  for (std::size_t k = 0; k < taken.size(); ++k) {
+    const StageCursor& c = taken[k].cursor;
+    if (c.stage == 1 && c.started && !in1) in1 = k;
+    if (c.stage == 2 && c.started && !in2) in2 = k;
+    if (c.stage == 1 && !c.started) between = k;
+  }
+  ASSERT_TRUE(in1 && in2 && between);
+  EXPECT_EQ(taken[*between].state.step, res[0].end_step);
+  for (std::size_t k : {*in1, *in2, *between}) {
+    State s = taken[k].state;
+    const auto rr = run_stages(sc, s, {}, taken[k].cursor);
+    ASSERT_FALSE(rr.empty());
+    EXPECT_EQ(rr.back().status, res.back().status);
+    EXPECT_TRUE(demla::test::states_bit_identical(s, full)) << "resumed from step " << taken[k].state.step;
+  }
+}
