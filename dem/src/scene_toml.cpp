@@ -138,6 +138,9 @@ constexpr EnumName<MonitorId> kMonitors[] = {
     {MonitorId::bonds_broken_shear, "bonds_broken_shear"},
     {MonitorId::max_overlap_over_diameter, "max_overlap_over_diameter"},
     {MonitorId::wall_stress_Pa, "wall_stress_Pa"}};
+constexpr EnumName<EquilibriumCriterion> kCriteria[] = {
+    {EquilibriumCriterion::unbalanced_force_ratio, "unbalanced_force_ratio"},
+    {EquilibriumCriterion::kinetic_to_elastic_energy, "kinetic_to_elastic_energy"}};
 constexpr EnumName<Crossing> kCrossings[] = {{Crossing::rises_above, "rises_above"},
                                              {Crossing::falls_below, "falls_below"}};
 
@@ -158,7 +161,8 @@ std::string enum_names(const EnumName<E> (&table)[N]) {
 
 // Known top-level tables ("components") and keys.
 constexpr const char* kComponents[] = {"material", "particles", "walls", "gravity", "bonds", "damping",
-                                       "rotation", "time_step", "neighbour", "output", "stop", "guards"};
+                                       "rotation", "time_step", "neighbour", "output", "stop", "guards",
+                                       "stages"};
 
 // ---------------------------------------------------------------------------------------
 // Reading
@@ -808,41 +812,110 @@ void read_output(Reader r, OutputRequest& o) {
   r.finish();
 }
 
+// A [.monitor] table (of [stop] or of a stage's [stages.until]); `field` is the scene
+// field it fills ("stop.monitor", "stages[k].until.monitor").
+MonitorStop read_monitor(Reader& m, const std::vector<Wall>& walls, const std::string& field) {
+  MonitorStop ms;
+  auto id = m.enumeration("monitor", kMonitors);
+  if (!id) m.fail_missing("monitor", "one of " + enum_names(kMonitors));
+  ms.monitor = *id;
+  if (const toml::node* w = m.find("wall")) {
+    m.record(field + ".wall", "wall", *w);
+    if (auto i = w->as_integer()) {
+      if (i->get() < 0 || static_cast<std::size_t>(i->get()) >= walls.size()) {
+        m.fail("wall", *w, "wall index " + std::to_string(i->get()) + " must be in [0, " +
+                               std::to_string(walls.size()) + ")");
+      }
+      ms.wall = static_cast<std::uint32_t>(i->get());
+    } else if (auto name = w->as_string()) {
+      auto it = std::find_if(walls.begin(), walls.end(), [&](const Wall& x) { return x.name == name->get(); });
+      if (it == walls.end()) m.fail("wall", *w, "no wall named '" + name->get() + "'");
+      ms.wall = static_cast<std::uint32_t>(it - walls.begin());
+    } else {
+      m.fail("wall", *w, "must be a wall index or a wall name, got " + type_of_node(*w));
+    }
+  } else if (ms.monitor == MonitorId::wall_stress_Pa) {
+    m.fail_missing("wall", "the wall whose stress is watched (index or name)");
+  }
+  if (auto v = m.enumeration("crossing", kCrossings)) ms.crossing = *v;
+  auto value = m.number("value");
+  if (!value) m.fail_missing("value", "threshold in the monitor's unit");
+  ms.value = *value;
+  if (auto v = m.count("not_before_step")) ms.not_before_step = *v;
+  m.finish();
+  return ms;
+}
+
 void read_stop(Reader r, StopCondition& s, const std::vector<Wall>& walls) {
   if (auto v = r.quantity("end_time", kTime)) s.end_time_s = *v;
   if (auto v = r.count("end_step")) s.end_step = *v;
   if (auto v = r.count("check_every_steps", 1)) s.check_every_steps = *v;
-  if (auto m = r.table("monitor")) {
-    MonitorStop ms;
-    auto id = m->enumeration("monitor", kMonitors);
-    if (!id) m->fail_missing("monitor", "one of " + enum_names(kMonitors));
-    ms.monitor = *id;
-    if (const toml::node* w = m->find("wall")) {
-      m->record("stop.monitor.wall", "wall", *w);
-      if (auto i = w->as_integer()) {
-        if (i->get() < 0 || static_cast<std::size_t>(i->get()) >= walls.size()) {
-          m->fail("wall", *w, "wall index " + std::to_string(i->get()) + " must be in [0, " +
-                                  std::to_string(walls.size()) + ")");
-        }
-        ms.wall = static_cast<std::uint32_t>(i->get());
-      } else if (auto name = w->as_string()) {
-        auto it = std::find_if(walls.begin(), walls.end(), [&](const Wall& x) { return x.name == name->get(); });
-        if (it == walls.end()) m->fail("wall", *w, "no wall named '" + name->get() + "'");
-        ms.wall = static_cast<std::uint32_t>(it - walls.begin());
+  if (auto m = r.table("monitor")) s.monitor = read_monitor(*m, walls, "stop.monitor");
+  r.finish();
+}
+
+// One [[stages]] table: its actions (keys of the table, one [stages.walls.<name>] table per
+// wall) and its [stages.until] (data/scenes/README.md, "Stages").
+void read_stage(Reader r, Stage& st, const std::vector<Wall>& walls) {
+  if (auto v = r.string("name")) st.name = *v;
+  StageActions& a = st.actions;
+  if (auto v = r.number("tan_phi_mu")) a.tan_phi_mu = *v;
+  if (auto t = r.table("walls")) {
+    for (auto&& [k, node] : t->raw()) {
+      const std::string wname(k.str());
+      const toml::node* n = t->find(wname);
+      auto wt = n->as_table();
+      if (!wt) t->fail(wname, *n, "must be a table of the wall's new motion, got " + type_of_node(*n));
+      StageWallAction wa;
+      auto it = std::find_if(walls.begin(), walls.end(), [&](const Wall& x) { return x.name == wname; });
+      if (it != walls.end()) {
+        wa.wall = static_cast<std::uint32_t>(it - walls.begin());
+      } else if (!wname.empty() && wname.find_first_not_of("0123456789") == std::string::npos && wname.size() < 9 &&
+                 std::stoul(wname) < walls.size()) {
+        wa.wall = static_cast<std::uint32_t>(std::stoul(wname));
       } else {
-        m->fail("wall", *w, "must be a wall index or a wall name, got " + type_of_node(*w));
+        t->fail(wname, *n, "no wall named '" + wname + "' (nor a wall index below " + std::to_string(walls.size()) + ")");
       }
-    } else if (ms.monitor == MonitorId::wall_stress_Pa) {
-      m->fail_missing("wall", "the wall whose stress is watched (index or name)");
+      Reader w(*wt, t->key(wname), r.ctx(), n->source());
+      auto motion = w.enumeration("motion", kWallMotions);
+      if (!motion) w.fail_missing("motion", enum_names(kWallMotions));
+      wa.motion = *motion;
+      if (auto v = w.vec2("velocity", kVelocity)) {
+        if (wa.motion != WallMotion::velocity) w.fail_missing("motion", "velocity_* needs motion = \"velocity\"");
+        wa.velocity_m_per_s = *v;
+      } else if (wa.motion == WallMotion::velocity) {
+        w.fail_missing("velocity_m_per_s", "motion = \"velocity\" needs velocity_m_per_s = [vx, vy]");
+      }
+      if (auto v = w.quantity("target_stress", kStress, r.key("walls.target_stress_Pa"))) {
+        if (wa.motion != WallMotion::servo) w.fail_missing("motion", "target_stress_* needs motion = \"servo\"");
+        wa.target_stress_Pa = *v;
+      }
+      w.finish();
+      a.walls.push_back(wa);
     }
-    if (auto v = m->enumeration("crossing", kCrossings)) ms.crossing = *v;
-    auto value = m->number("value");
-    if (!value) m->fail_missing("value", "threshold in the monitor's unit");
-    ms.value = *value;
-    if (auto v = m->count("not_before_step")) ms.not_before_step = *v;
-    m->finish();
-    s.monitor = ms;
+    t->finish();
   }
+  if (auto v = r.box("remove_in_box")) a.remove_in_box = *v;
+  if (auto v = r.number("scale_radii")) a.scale_radii = *v;
+  if (auto v = r.boolean("bond")) a.bond = *v;
+  if (auto v = r.box("bond_in_box")) a.bond_in_box = *v;
+  if (auto v = r.quantity("bond_cohesion", kForce)) a.bond_cohesion_N = *v;
+  if (auto v = r.quantity("set_cohesion", kForce)) a.set_cohesion_N = *v;
+  if (auto v = r.number("scale_cohesion")) a.scale_cohesion = *v;
+  auto u = r.table("until");
+  if (!u) r.fail_missing("until", "a [stages.until] table: steps, time_s, monitor or equilibrium");
+  StageStop& stop = st.until;
+  if (auto v = u->count("steps")) stop.steps = *v;
+  if (auto v = u->quantity("time", kTime)) stop.time_s = *v;
+  if (auto v = u->count("max_steps")) stop.max_steps = *v;
+  if (auto v = u->count("check_every_steps")) stop.check_every_steps = *v;
+  auto crit = u->enumeration("equilibrium", kCriteria);
+  auto value = u->number("equilibrium_value");
+  if (crit && !value) u->fail_missing("equilibrium_value", "the criterion's threshold, e.g. 1e-3");
+  if (value && !crit) u->fail_missing("equilibrium", enum_names(kCriteria));
+  if (crit) stop.equilibrium = Equilibrium{*crit, *value};
+  if (auto m = u->table("monitor")) stop.monitor = read_monitor(*m, walls, u->key("monitor"));
+  u->finish();
   r.finish();
 }
 
@@ -959,6 +1032,21 @@ Scene read_scene(const toml::table& root, Context& ctx) {
   if (auto t = r.table("output")) read_output(*t, s.output);
   if (auto t = r.table("stop")) read_stop(*t, s.stop, s.walls);
   if (auto t = r.table("guards")) read_guards(*t, s.guards);
+  if (const toml::node* st = r.find("stages")) {
+    auto arr = st->as_array();
+    if (!arr || !arr->is_array_of_tables()) {
+      r.fail("stages", *st, "must be an array of tables ([[stages]]), got " + type_of_node(*st));
+    }
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::table& t = *arr->get(i)->as_table();
+      const std::string key = "stages[" + std::to_string(i) + "]";
+      ctx.fields[key] = Where{key, static_cast<std::uint32_t>(t.source().begin.line),
+                              static_cast<std::uint32_t>(t.source().begin.column)};
+      Stage stage;
+      read_stage(Reader(t, key, ctx, t.source()), stage, s.walls);
+      s.stages.push_back(std::move(stage));
+    }
+  }
   r.finish();
 
   try {
@@ -1120,6 +1208,63 @@ void visit(const Scene& s, Visitor& v) {
       v.put("target_stress_Pa", w.servo.target_stress_Pa);
       v.put("gain_alpha", w.servo.gain_alpha);
       if (w.servo.max_speed_m_per_s) v.put("max_speed_m_per_s", *w.servo.max_speed_m_per_s);
+    }
+  }
+
+  // Stages after the walls: [[stages]] with [stages.walls.<name>], [stages.until] and
+  // [stages.until.monitor] sub-tables.
+  for (std::size_t k = 0; k < s.stages.size(); ++k) {
+    const Stage& st = s.stages[k];
+    const StageActions& a = st.actions;
+    v.table("stages", true);
+    v.put("name", st.name);
+    if (a.tan_phi_mu) v.put("tan_phi_mu", *a.tan_phi_mu);
+    if (a.remove_in_box) {
+      const Box& b = *a.remove_in_box;
+      v.put("remove_in_box_m", std::vector<double>{b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m});
+    }
+    if (a.scale_radii) v.put("scale_radii", *a.scale_radii);
+    if (a.bond) v.put("bond", true);
+    if (a.bond_in_box) {
+      const Box& b = *a.bond_in_box;
+      v.put("bond_in_box_m", std::vector<double>{b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m});
+    }
+    if (a.bond_cohesion_N) v.put("bond_cohesion_N", *a.bond_cohesion_N);
+    if (a.set_cohesion_N) v.put("set_cohesion_N", *a.set_cohesion_N);
+    if (a.scale_cohesion) v.put("scale_cohesion", *a.scale_cohesion);
+    for (const StageWallAction& wa : a.walls) {
+      const std::string& name = wa.wall < s.walls.size() ? s.walls[wa.wall].name : std::string();
+      bool unique = !name.empty();
+      for (const Wall& w : s.walls) unique = unique && (&w == &s.walls[wa.wall] || w.name != name);
+      // The wall's name as a TOML key when it is unique and a bare key, else its index.
+      const bool bare = unique && name.find_first_not_of(
+                                      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos &&
+                        name.find_first_not_of("0123456789") != std::string::npos;
+      v.table("stages.walls." + (bare ? name : std::to_string(wa.wall)), false);
+      v.put("motion", std::string(enum_name(kWallMotions, wa.motion)));
+      if (wa.motion == WallMotion::velocity) {
+        v.put("velocity_m_per_s", std::vector<double>{wa.velocity_m_per_s.x, wa.velocity_m_per_s.y});
+      }
+      if (wa.target_stress_Pa) v.put("target_stress_Pa", *wa.target_stress_Pa);
+    }
+    const StageStop& u = st.until;
+    v.table("stages.until", false);
+    if (u.steps) v.put("steps", as_int(*u.steps, "stages.until.steps"));
+    if (u.time_s) v.put("time_s", *u.time_s);
+    if (u.max_steps) v.put("max_steps", as_int(*u.max_steps, "stages.until.max_steps"));
+    v.put("check_every_steps", as_int(u.check_every_steps, "stages.until.check_every_steps"));
+    if (u.equilibrium) {
+      v.put("equilibrium", std::string(enum_name(kCriteria, u.equilibrium->criterion)));
+      v.put("equilibrium_value", u.equilibrium->value);
+    }
+    if (u.monitor) {
+      const MonitorStop& m = *u.monitor;
+      v.table("stages.until.monitor", false);
+      v.put("monitor", std::string(enum_name(kMonitors, m.monitor)));
+      if (m.monitor == MonitorId::wall_stress_Pa || m.wall != 0) v.put("wall", std::int64_t{m.wall});
+      v.put("crossing", std::string(enum_name(kCrossings, m.crossing)));
+      v.put("value", m.value);
+      v.put("not_before_step", as_int(m.not_before_step, "stages.until.monitor.not_before_step"));
     }
   }
 }

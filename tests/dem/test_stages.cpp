@@ -14,6 +14,7 @@
 
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/protocols.hpp"
+#include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
 
@@ -405,4 +406,170 @@ TEST(Stages, RestartBetweenOrInsideStagesIsBitIdentical) {
     EXPECT_EQ(rr.back().status, res.back().status);
     EXPECT_TRUE(demla::test::states_bit_identical(s, full)) << "resumed from step " << taken[k].state.step;
   }
+}
+
+// --- scene files: [[stages]] (dem/src/scene_toml.cpp) ----------------------------------
+
+namespace {
+
+const char* kStaged = R"(name = "staged"
+[material]
+stiffness_kN_per_m = 5.0e4
+tan_phi_mu = 0.0
+[bonds]
+cohesion_N = 20.0
+[particles.generate]
+box_m = [0.0, 0.0, 0.1, 0.1]
+r_min_mm = 1.5
+r_max_mm = 4.5
+count = 50
+[[walls]]
+name = "bottom"
+p0_m = [0.0, 0.0]
+p1_m = [0.1, 0.0]
+[[walls]]
+name = "top"
+p0_m = [0.1, 0.1]
+p1_m = [0.0, 0.1]
+
+[[stages]]
+name = "settle"
+[stages.until]
+equilibrium = "unbalanced_force_ratio"
+equilibrium_value = 1e-3
+max_steps = 5000
+check_every_steps = 50
+
+[[stages]]
+name = "bond and load"
+tan_phi_mu = 0.5
+bond = true
+bond_in_box_mm = [0.0, 0.0, 100.0, 50.0]
+bond_cohesion_kN = 0.03
+scale_cohesion = 0.5
+remove_in_box_m = [0.0, 0.09, 0.1, 0.1]
+scale_radii = 0.99
+[stages.walls.top]
+motion = "velocity"
+velocity_mm_per_s = [0.0, -10.0]
+[stages.until]
+time_ms = 20.0
+[stages.until.monitor]
+monitor = "wall_stress_Pa"
+wall = "top"
+value = 1e5
+
+[[stages]]
+set_cohesion_kN = 0.001
+[stages.walls.1]
+motion = "servo"
+target_stress_kPa = 50.0
+[stages.until]
+steps = 100
+)";
+
+Scene parse(const std::string& text) { return parse_scene(text, "staged.toml"); }
+
+std::string refusal(const std::string& text, std::string* key = nullptr, std::uint32_t* line = nullptr) {
+  try {
+    (void)parse(text);
+  } catch (const SceneFileError& e) {
+    if (key) *key = e.key;
+    if (line) *line = e.line;
+    return e.what();
+  }
+  ADD_FAILURE() << "accepted:\n" << text;
+  return {};
+}
+
+std::string with(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) s.replace(pos, from.size(), to);
+  return s;
+}
+
+}  // namespace
+
+TEST(StagesToml, ReadsEveryKeyInSIAndRoundTrips) {
+  const Scene s = parse(kStaged);
+  ASSERT_EQ(s.stages.size(), 3u);
+  const Stage& a = s.stages[0];
+  EXPECT_EQ(a.name, "settle");
+  ASSERT_TRUE(a.until.equilibrium);
+  EXPECT_EQ(a.until.equilibrium->criterion, EquilibriumCriterion::unbalanced_force_ratio);
+  EXPECT_EQ(a.until.equilibrium->value, 1e-3);
+  EXPECT_EQ(a.until.max_steps, 5000u);
+  EXPECT_EQ(a.until.check_every_steps, 50u);
+  const Stage& b = s.stages[1];
+  EXPECT_EQ(b.actions.tan_phi_mu, 0.5);
+  EXPECT_TRUE(b.actions.bond);
+  ASSERT_TRUE(b.actions.bond_in_box);
+  EXPECT_EQ(b.actions.bond_in_box->x_max_m, 0.1);
+  EXPECT_EQ(b.actions.bond_in_box->y_max_m, 0.05);
+  EXPECT_EQ(b.actions.bond_cohesion_N, 30.0);
+  EXPECT_EQ(b.actions.scale_cohesion, 0.5);
+  ASSERT_TRUE(b.actions.remove_in_box);
+  EXPECT_EQ(b.actions.remove_in_box->y_min_m, 0.09);
+  EXPECT_EQ(b.actions.scale_radii, 0.99);
+  ASSERT_EQ(b.actions.walls.size(), 1u);
+  EXPECT_EQ(b.actions.walls[0].wall, 1u);
+  EXPECT_EQ(b.actions.walls[0].motion, WallMotion::velocity);
+  EXPECT_EQ(b.actions.walls[0].velocity_m_per_s.y, -0.01);
+  EXPECT_EQ(b.until.time_s, 0.02);
+  ASSERT_TRUE(b.until.monitor);
+  EXPECT_EQ(b.until.monitor->monitor, MonitorId::wall_stress_Pa);
+  EXPECT_EQ(b.until.monitor->wall, 1u);
+  EXPECT_EQ(b.until.monitor->value, 1e5);
+  const Stage& c = s.stages[2];
+  EXPECT_EQ(c.actions.set_cohesion_N, 1.0);
+  ASSERT_EQ(c.actions.walls.size(), 1u);
+  EXPECT_EQ(c.actions.walls[0].motion, WallMotion::servo);
+  EXPECT_EQ(c.actions.walls[0].target_stress_Pa, 5.0e4);
+  EXPECT_EQ(c.until.steps, 100u);
+
+  // Written and read back: the same scene (the text is a fixed point).
+  const std::string text = scene_to_toml(s);
+  const Scene back = parse(text);
+  EXPECT_EQ(scene_to_toml(back), text);
+  ASSERT_EQ(back.stages.size(), 3u);
+  EXPECT_EQ(back.stages[1].actions.walls[0].velocity_m_per_s.y, -0.01);
+  EXPECT_EQ(back.stages[2].actions.walls[0].target_stress_Pa, 5.0e4);
+  EXPECT_EQ(back.stages[1].until.monitor->wall, 1u);
+  EXPECT_EQ(back.stages[0].until.equilibrium->value, 1e-3);
+  // Every stage key is flattened for the run file's /scene attributes.
+  bool found = false;
+  for (const SceneField& f : flatten_scene(s)) found = found || f.key == "stages[1].walls.top.velocity_m_per_s";
+  EXPECT_TRUE(found);
+}
+
+TEST(StagesToml, RefusalsNameTheKeyAndLine) {
+  std::string key;
+  std::uint32_t line = 0;
+  // An unknown key lists the allowed ones.
+  std::string w = refusal(with(kStaged, "scale_radii = 0.99", "scale_radius = 0.99"), &key);
+  EXPECT_EQ(key, "stages[1].scale_radius");
+  EXPECT_NE(w.find("scale_radii"), std::string::npos) << w;
+  // No until.
+  w = refusal(with(kStaged, "[stages.until]\nsteps = 100\n", ""), &key);
+  EXPECT_EQ(key, "stages[2].until");
+  // A wall that does not exist.
+  w = refusal(with(kStaged, "[stages.walls.top]", "[stages.walls.roof]"), &key);
+  EXPECT_EQ(key, "stages[1].walls.roof");
+  // An equilibrium criterion without its value, an unknown criterion.
+  w = refusal(with(kStaged, "equilibrium_value = 1e-3\n", ""), &key);
+  EXPECT_EQ(key, "stages[0].until.equilibrium_value");
+  w = refusal(with(kStaged, "\"unbalanced_force_ratio\"", "\"calm\""), &key);
+  EXPECT_EQ(key, "stages[0].until.equilibrium");
+  // Ranges from validate(), with the TOML key and its line.
+  w = refusal(with(kStaged, "scale_radii = 0.99", "scale_radii = -0.99"), &key, &line);
+  EXPECT_EQ(key, "stages[1].scale_radii");
+  EXPECT_EQ(line, 37u);
+  w = refusal(with(kStaged, "max_steps = 5000\n", ""), &key);
+  EXPECT_EQ(key, "stages[0].until") << w;
+  // A wall velocity with a servo motion; a staged scene with a [stop] end.
+  w = refusal(with(kStaged, "motion = \"velocity\"", "motion = \"servo\""), &key);
+  EXPECT_EQ(key, "stages[1].walls.top.motion");
+  w = refusal(std::string(kStaged) + "[stop]\nend_step = 10\n", &key);
+  EXPECT_EQ(key, "stop");
 }
