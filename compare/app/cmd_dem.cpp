@@ -9,6 +9,12 @@
 // DIR/<name>.h5 (or .h5.tmp) is refused unless --force. A restart writes DIR/<name>.h5 if it
 // is free, else DIR/<name>.restart-K.h5 (K = 1, 2, ...), and never its source. Progress goes
 // to stderr: a line updated in place on a terminal, a status line every 10 s otherwise.
+// A scene with [[stages]] runs them in order (stages.hpp): a line on stderr at each stage's
+// start and end, progress within a stage, and /stages/<k> in the run file (output.hpp); a
+// stage that reaches its max_steps without its monitor or equilibrium ends the run with
+// exit 1 (like numerical trouble: the file holds everything up to there). --steps is refused
+// for a staged scene; --restart resumes at the stage the checkpoint lies in (from the stage
+// records of the file it continues), bit-identically.
 // Errors are one line and a non-zero exit; nothing half-written is left (the .h5 is written
 // as .h5.tmp and renamed at the end; a run stopped by numerical trouble still gets its file,
 // with status, the last good checkpoint and the failing state, and exits 1).
@@ -22,11 +28,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/dem/stages.hpp"
 #include "demla/dem/step.hpp"
 
 namespace demla::app {
@@ -112,6 +120,75 @@ class Progress {
   Clock::time_point last_;
 };
 
+// The stages of a staged scene from `cursor`: a line per stage start and end on stderr,
+// progress within each stage, /stages/<k> records; returns the RunResult the file records
+// (the last stage's, its message naming the stage; steps_run summed).
+RunResult run_staged(const Scene& scene, State& state, const StageCursor& cursor, RunOutput& out,
+                     std::uint64_t progress_every, std::optional<StageResult>& last) {
+  const std::size_t n = scene.stages.size();
+  std::vector<Scene> scenes;
+  for (std::size_t k = 0; k < n; ++k) scenes.push_back(scene_for_stage(scene, k));
+  std::optional<Progress> progress;
+  std::vector<StopCondition> stops(n);
+  Observer writer = out.observer([&](const State& s) { return progress ? (*progress)(s) : !g_interrupted; }, progress_every);
+  StageObserver obs;
+  obs.every_steps = writer.every_steps;
+  obs.on_state = [&](const State& s, const StageCursor&) { return writer.on_state(s); };
+  auto label = [&](std::size_t k) {
+    const std::string& name = scene.stages[k].name;
+    return "stage " + std::to_string(k + 1) + "/" + std::to_string(n) + (name.empty() ? "" : " '" + name + "'");
+  };
+  obs.on_stage_start = [&](const State& s, const StageCursor& c, const Stage& st) {
+    const StageStop& u = st.until;
+    StopCondition& sc = stops[c.stage];
+    if (u.steps) sc.end_step = c.start_step + *u.steps;
+    else if (u.max_steps) sc.end_step = c.start_step + *u.max_steps;
+    if (u.time_s) sc.end_time_s = c.start_time_s + *u.time_s;
+    std::fprintf(stderr, "demla dem: %s %s at step %llu (t = %.6g s)\n", label(c.stage).c_str(),
+                 s.step == c.start_step ? "starts" : "resumes", static_cast<unsigned long long>(s.step), s.time_s);
+    std::fflush(stderr);
+    StageRecord r;
+    r.stage = c.stage;
+    r.name = st.name;
+    r.start_step = c.start_step;
+    r.start_time_s = c.start_time_s;
+    out.write_stage(r);
+    progress.emplace(scenes[c.stage], sc, s.step, s.time_s);
+  };
+  obs.on_stage_end = [&](const State& s, const StageResult& r) {
+    if (progress) progress->done(s);
+    progress.reset();
+    std::string did;
+    if (r.bonds_formed > 0) did += ", " + std::to_string(r.bonds_formed) + " bonds formed";
+    if (r.discs_removed > 0) did += ", " + std::to_string(r.discs_removed) + " discs removed";
+    std::fprintf(stderr, "demla dem: %s ends at step %llu (t = %.6g s%s): %s: %s\n", label(r.stage).c_str(),
+                 static_cast<unsigned long long>(s.step), s.time_s, did.c_str(), to_string(r.status), r.reason.c_str());
+    std::fflush(stderr);
+    StageRecord rec;
+    rec.stage = r.stage;
+    rec.name = r.name;
+    rec.start_step = r.start_step;
+    rec.start_time_s = r.start_time_s;
+    rec.end_step = r.end_step;
+    rec.end_time_s = s.time_s;
+    rec.status = to_string(r.status);
+    rec.reason = r.reason;
+    rec.discs_removed = r.discs_removed;
+    rec.bonds_formed = r.bonds_formed;
+    out.write_stage(rec);
+  };
+  const std::vector<StageResult> results = run_stages(scene, state, obs, cursor);
+  RunResult res;
+  for (const StageResult& r : results) res.steps_run += r.run.steps_run;
+  if (results.empty()) return res;
+  last = results.back();
+  res.status = last->run.status;
+  res.last_good_step = last->run.last_good_step;
+  res.message = label(last->stage) + ": " + to_string(last->status) + ": " + last->reason;
+  if (last->status == StageStatus::stopped_by_observer) res.status = RunStatus::stopped_by_observer;
+  return res;
+}
+
 void run_dem(const DemRunOptions& o) {
   // 1. Everything that can be refused is checked before any file is created.
   Scene scene;
@@ -143,12 +220,23 @@ void run_dem(const DemRunOptions& o) {
     }
   }
 
+  const bool staged = !scene.stages.empty();
+  StageCursor cursor;
+  if (staged && o.steps) throw InputError(o.scene + ": --steps does not apply to a scene with [[stages]] (each stage has its until)");
+  if (staged && !o.restart.empty()) {
+    try {
+      cursor = stage_cursor_at(read_stage_records(o.restart), state.step);
+    } catch (const std::exception& e) {
+      throw InputError("--restart " + o.restart + ": " + e.what());
+    }
+  }
+
   StopCondition stop = scene.stop;
   if (o.steps) {
     stop.end_step = state.step + *o.steps;
     stop.end_time_s.reset();
   }
-  if (!stop.end_step && !stop.end_time_s && !stop.monitor) {
+  if (!staged && !stop.end_step && !stop.end_time_s && !stop.monitor) {
     throw InputError(o.scene + ": the scene has no [stop] end_time_s, end_step or monitor; give --steps N");
   }
 
@@ -186,19 +274,24 @@ void run_dem(const DemRunOptions& o) {
   RunOutput out(h5_path, scene, if_exists);
   if (!o.restart.empty()) out.set_restart_source(o.restart, state.step);
   out.observe(state);  // step 0 (or the restart step): series, snapshot, checkpoint as due
-  Progress progress(scene, stop, state.step, state.time_s);
   const std::uint64_t progress_every = 100;
   g_interrupted = 0;
   const auto previous = std::signal(SIGINT, on_sigint);
   RunResult result;
+  std::optional<StageResult> last_stage;
   try {
-    result = run(scene, state, stop, out.observer([&](const State& s) { return progress(s); }, progress_every));
+    if (!staged) {
+      Progress progress(scene, stop, state.step, state.time_s);
+      result = run(scene, state, stop, out.observer([&](const State& s) { return progress(s); }, progress_every));
+      progress.done(state);
+    } else {
+      result = run_staged(scene, state, cursor, out, progress_every, last_stage);
+    }
   } catch (...) {
     std::signal(SIGINT, previous);
     throw;
   }
   std::signal(SIGINT, previous);
-  progress.done(state);
   out.finish(state, result);
 
   std::printf("%s: %s at step %llu (t = %.6g s): %s\n", o.scene.c_str(), to_string(result.status),
@@ -213,6 +306,10 @@ void run_dem(const DemRunOptions& o) {
     throw CommandError("run stopped at step " + std::to_string(state.step) + ": " + result.message +
                        (cp ? " (last good checkpoint: step " + std::to_string(*cp) + " in " + out.path().string() + ")"
                            : " (no checkpoint was written; the run so far is in " + out.path().string() + ")"));
+  }
+  if (last_stage && last_stage->status == StageStatus::max_steps_reached) {
+    throw CommandError("stage " + std::to_string(last_stage->stage) + " '" + last_stage->name + "': " +
+                       last_stage->reason + "; the run so far is in " + out.path().string());
   }
   if (result.status == RunStatus::stopped_by_observer && g_interrupted) {
     throw Interrupted("interrupted at step " + std::to_string(state.step) + "; the run so far is in " +

@@ -433,6 +433,70 @@ std::optional<std::uint64_t> RunOutput::last_checkpoint_step() const {
   return impl_->last_checkpoint;
 }
 
+void RunOutput::write_stage(const StageRecord& r) {
+  impl_->check_open();
+  const h5::Group& root = impl_->file;
+  const h5::Group stages = root.contains("stages") ? root.open_group("stages") : root.create_group("stages");
+  char name[16];
+  std::snprintf(name, sizeof name, "%03zu", r.stage);
+  const h5::Group g = stages.contains(name) ? stages.open_group(name) : stages.create_group(name);
+  g.set_attr("stage", std::uint64_t{r.stage});
+  g.set_attr("name", std::string_view(r.name));
+  g.set_attr("start_step", r.start_step);
+  g.set_attr("start_time_s", r.start_time_s);
+  if (r.end_step) {
+    g.set_attr("end_step", *r.end_step);
+    g.set_attr("end_time_s", r.end_time_s);
+    g.set_attr("status", std::string_view(r.status));
+    g.set_attr("reason", std::string_view(r.reason));
+    g.set_attr("discs_removed", std::uint64_t{r.discs_removed});
+    g.set_attr("bonds_formed", std::uint64_t{r.bonds_formed});
+  }
+}
+
+std::vector<StageRecord> read_stage_records(const fs::path& h5_path) {
+  const h5::File f = h5::File::open(h5_path);
+  std::vector<StageRecord> out;
+  if (!f.contains("stages")) return out;
+  const h5::Group stages = f.open_group("stages");
+  for (std::size_t k = 0;; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%03zu", k);
+    if (!stages.contains(name)) {
+      // A restart's file starts at the stage it resumed: skip the absent leading ones.
+      if (out.empty() && k < 1000) continue;
+      break;
+    }
+    const h5::Group g = stages.open_group(name);
+    StageRecord r;
+    r.stage = static_cast<std::size_t>(g.attr_uint("stage"));
+    r.name = g.attr_string("name");
+    r.start_step = g.attr_uint("start_step");
+    r.start_time_s = g.attr_double("start_time_s");
+    if (g.has_attr("end_step")) {
+      r.end_step = g.attr_uint("end_step");
+      r.end_time_s = g.attr_double("end_time_s");
+      r.status = g.attr_string("status");
+      r.reason = g.attr_string("reason");
+      r.discs_removed = static_cast<std::uint32_t>(g.attr_uint("discs_removed"));
+      r.bonds_formed = static_cast<std::uint32_t>(g.attr_uint("bonds_formed"));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+StageCursor stage_cursor_at(const std::vector<StageRecord>& records, std::uint64_t step) {
+  for (const StageRecord& r : records) {
+    if (step == r.start_step) return StageCursor{r.stage, false, 0, 0.0};
+    if (r.end_step && step == *r.end_step) return StageCursor{r.stage + 1, false, 0, 0.0};
+    if (step > r.start_step && (!r.end_step || step < *r.end_step)) {
+      return StageCursor{r.stage, true, r.start_step, r.start_time_s};
+    }
+  }
+  throw std::runtime_error("no stage recorded in the run file covers step " + std::to_string(step));
+}
+
 void RunOutput::set_restart_source(const fs::path& source, std::uint64_t step) {
   impl_->check_open();
   impl_->file.set_attr("restart_source", std::string_view(source.string()));

@@ -25,6 +25,12 @@
 //   /checkpoints/<step>    the whole State (every array and scalar), enough to continue the
 //                          run bit-identically (load_checkpoint)
 //   /failure               on numerical trouble: the offending state's discs, for diagnosis
+//   /stages/<k>            a staged run (stages.hpp): one group per stage it ran, k 3-digit
+//                          zero-padded; attrs stage, name, start_step, start_time_s, and once
+//                          it ended end_step, end_time_s, status (StageStatus), reason,
+//                          discs_removed, bonds_formed. The series rows of stage k are those
+//                          with start_step <= step <= end_step (a row at a boundary step is the
+//                          state between the stages: the end of k, before k + 1's actions).
 //
 // Earlier runs are kept: a RunOutput refuses a path where a run file (<path>) or a killed
 // run's partial file (<path>.tmp) exists, unless asked to overwrite (IfExists::overwrite,
@@ -43,6 +49,7 @@
 #include <vector>
 
 #include "demla/dem/scene.hpp"
+#include "demla/dem/stages.hpp"
 #include "demla/dem/state.hpp"
 #include "demla/dem/step.hpp"
 
@@ -64,6 +71,30 @@ void refuse_existing_run_file(const std::filesystem::path& h5_path);
 std::filesystem::path restart_run_path(const std::filesystem::path& wanted, const std::filesystem::path& source,
                                        IfExists if_exists = IfExists::refuse);
 
+// One stage of a staged run as its run file records it (/stages/<k>).
+struct StageRecord {
+  std::size_t stage = 0;
+  std::string name;
+  std::uint64_t start_step = 0;
+  double start_time_s = 0.0;
+  std::optional<std::uint64_t> end_step;  // none while it runs
+  double end_time_s = 0.0;
+  std::string status;  // to_string(StageStatus) once ended
+  std::string reason;
+  std::uint32_t discs_removed = 0;
+  std::uint32_t bonds_formed = 0;
+};
+
+// The stages recorded in a run file, by stage index (empty for an unstaged run).
+std::vector<StageRecord> read_stage_records(const std::filesystem::path& h5_path);
+
+// Where a staged run is at a checkpoint of step `step`, from its file's stage records: at a
+// stage's start step or another's end step, before the (next) stage's actions (a checkpoint
+// at a stage boundary always holds that state: each stage runs at least one step, the
+// actions' state is never handed to the writer); strictly inside a stage, that stage with
+// its start. Throws std::runtime_error when no record covers the step.
+StageCursor stage_cursor_at(const std::vector<StageRecord>& records, std::uint64_t step);
+
 class RunOutput {
  public:
   // Creates <h5_path>.tmp and writes the scene. Throws std::runtime_error (HDF5 errors name
@@ -84,6 +115,10 @@ class RunOutput {
   // The whole state. Once per step, replaced in the same way. (A series row at the same step
   // with a changed state is appended: the series records the jump.)
   void write_checkpoint(const State& state);
+
+  // Records a stage of a staged run in /stages/<k> (at its start: end_step absent; again at
+  // its end, replacing the attributes).
+  void write_stage(const StageRecord& record);
 
   // Records that this run continues `source` from its checkpoint at `step` (root attributes
   // restart_source and restart_step).
