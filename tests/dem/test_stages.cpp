@@ -13,10 +13,12 @@
 #include <vector>
 
 #include "demla/dem/monitors.hpp"
+#include "demla/dem/output.hpp"
 #include "demla/dem/protocols.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
+#include "demla_test/scratch.hpp"
 
 using namespace demla::dem;
 
@@ -572,4 +574,53 @@ TEST(StagesToml, RefusalsNameTheKeyAndLine) {
   EXPECT_EQ(key, "stages[1].walls.top.motion");
   w = refusal(std::string(kStaged) + "[stop]\nend_step = 10\n", &key);
   EXPECT_EQ(key, "stop");
+}
+
+// The route `demla dem run --restart` takes: a run file with checkpoints and /stages/<k>
+// records; a checkpoint inside a stage or at a boundary, loaded and resumed at the cursor the
+// records give, ends bit for bit as the uninterrupted run.
+TEST(Stages, RestartFromARunFileCheckpointIsBitIdentical) {
+  Scene sc = column_scene();
+  sc.stages = {settle_stage(5e-3, 200000), steps_stage(300), steps_stage(400)};
+  sc.stages[1].actions.bond = true;
+  sc.stages[1].actions.tan_phi_mu = 0.3;
+  sc.stages[2].actions.scale_cohesion = 0.1;
+  sc.output.checkpoint_every_steps = 100;
+  const auto path = demla::test::scratch_dir("stages", "restart_file") / "run.h5";
+  State full = make_state(sc);
+  {
+    RunOutput out(path, sc, IfExists::overwrite);
+    const Observer w = out.observer();
+    StageObserver obs;
+    obs.every_steps = w.every_steps;
+    obs.on_state = [&](const State& s, const StageCursor&) { return w.on_state(s); };
+    obs.on_stage_start = [&](const State&, const StageCursor& c, const Stage& st) {
+      out.write_stage(StageRecord{c.stage, st.name, c.start_step, c.start_time_s, std::nullopt, 0.0, "", "", 0, 0});
+    };
+    obs.on_stage_end = [&](const State& s, const StageResult& r) {
+      out.write_stage(StageRecord{r.stage, r.name, r.start_step, r.start_time_s, r.end_step, s.time_s,
+                                  to_string(r.status), r.reason, r.discs_removed, r.bonds_formed});
+    };
+    out.observe(full);
+    const auto res = run_stages(sc, full, obs);
+    ASSERT_EQ(res.size(), 3u);
+    out.finish(full, res.back().run);
+  }
+  const auto recs = read_stage_records(path);
+  ASSERT_EQ(recs.size(), 3u);
+  ASSERT_TRUE(recs[0].end_step);
+  EXPECT_EQ(recs[0].status, "equilibrium");
+  EXPECT_EQ(recs[1].start_step, *recs[0].end_step);
+  const std::uint64_t b0 = *recs[0].end_step;
+  // Inside stage 0, at the boundary 0 -> 1, inside stage 1, inside stage 2.
+  for (std::uint64_t step : {b0 / 200 * 100, b0, b0 + 100, b0 + 300 + 200}) {
+    SCOPED_TRACE(step);
+    Scene saved;
+    State s = load_checkpoint(path, saved, step);
+    const StageCursor c = stage_cursor_at(recs, step);
+    EXPECT_EQ(c.stage, step < b0 ? 0u : step == b0 ? 1u : step < b0 + 300 ? 1u : 2u);
+    EXPECT_EQ(c.started, step != b0);
+    run_stages(saved, s, {}, c);
+    EXPECT_TRUE(demla::test::states_bit_identical(s, full));
+  }
 }
