@@ -180,7 +180,10 @@ RunResult run_staged(const Scene& scene, State& state, const StageCursor& cursor
   const std::vector<StageResult> results = run_stages(scene, state, obs, cursor);
   RunResult res;
   for (const StageResult& r : results) res.steps_run += r.run.steps_run;
-  if (results.empty()) return res;
+  if (results.empty()) {
+    res.message = "all " + std::to_string(n) + " stages were done at step " + std::to_string(state.step);
+    return res;
+  }
   last = results.back();
   res.status = last->run.status;
   res.last_good_step = last->run.last_good_step;
@@ -222,10 +225,12 @@ void run_dem(const DemRunOptions& o) {
 
   const bool staged = !scene.stages.empty();
   StageCursor cursor;
+  std::vector<StageRecord> prior;  // the stages the restart's source recorded
   if (staged && o.steps) throw InputError(o.scene + ": --steps does not apply to a scene with [[stages]] (each stage has its until)");
   if (staged && !o.restart.empty()) {
     try {
-      cursor = stage_cursor_at(read_stage_records(o.restart), state.step);
+      prior = read_stage_records(o.restart);
+      cursor = stage_cursor_at(prior, state.step);
     } catch (const std::exception& e) {
       throw InputError("--restart " + o.restart + ": " + e.what());
     }
@@ -285,6 +290,11 @@ void run_dem(const DemRunOptions& o) {
       result = run(scene, state, stop, out.observer([&](const State& s) { return progress(s); }, progress_every));
       progress.done(state);
     } else {
+      // The stages done before the restart point keep their records in the new file, so that
+      // it can be restarted in turn.
+      for (const StageRecord& r : prior) {
+        if (r.stage < cursor.stage) out.write_stage(r);
+      }
       result = run_staged(scene, state, cursor, out, progress_every, last_stage);
     }
   } catch (...) {

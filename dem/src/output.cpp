@@ -488,9 +488,12 @@ std::vector<StageRecord> read_stage_records(const fs::path& h5_path) {
 
 StageCursor stage_cursor_at(const std::vector<StageRecord>& records, std::uint64_t step) {
   for (const StageRecord& r : records) {
+    // A stage stopped by the observer (Ctrl-C) or by trouble did not end: its end step is
+    // inside it. One that reached max_steps did end (a restart goes on with the next stage).
+    const bool ended = r.end_step && r.status != "stopped_by_observer" && r.status != "trouble";
     if (step == r.start_step) return StageCursor{r.stage, false, 0, 0.0};
-    if (r.end_step && step == *r.end_step) return StageCursor{r.stage + 1, false, 0, 0.0};
-    if (step > r.start_step && (!r.end_step || step < *r.end_step)) {
+    if (ended && step == *r.end_step) return StageCursor{r.stage + 1, false, 0, 0.0};
+    if (step > r.start_step && (!ended || step < *r.end_step)) {
       return StageCursor{r.stage, true, r.start_step, r.start_time_s};
     }
   }

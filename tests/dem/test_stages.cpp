@@ -624,3 +624,24 @@ TEST(Stages, RestartFromARunFileCheckpointIsBitIdentical) {
     EXPECT_TRUE(demla::test::states_bit_identical(s, full));
   }
 }
+
+// The cursor of a checkpoint from the run file's stage records: a stage stopped by Ctrl-C
+// (stopped_by_observer) at step S is resumed inside, not skipped.
+TEST(Stages, CursorFromRecordsResumesAnInterruptedStageInside) {
+  std::vector<StageRecord> recs(2);
+  recs[0] = StageRecord{0, "a", 0, 0.0, 500, 0.5, "equilibrium", "", 0, 0};
+  recs[1] = StageRecord{1, "b", 500, 0.5, 800, 0.8, "stopped_by_observer", "", 0, 0};
+  EXPECT_FALSE(stage_cursor_at(recs, 0).started);
+  EXPECT_EQ(stage_cursor_at(recs, 0).stage, 0u);
+  EXPECT_TRUE(stage_cursor_at(recs, 300).started);
+  EXPECT_EQ(stage_cursor_at(recs, 500).stage, 1u);  // boundary: before stage 1's actions
+  EXPECT_FALSE(stage_cursor_at(recs, 500).started);
+  const StageCursor c = stage_cursor_at(recs, 800);  // the Ctrl-C checkpoint
+  EXPECT_EQ(c.stage, 1u);
+  EXPECT_TRUE(c.started);
+  EXPECT_EQ(c.start_step, 500u);
+  EXPECT_EQ(c.start_time_s, 0.5);
+  recs[1].status = "reached_steps";
+  EXPECT_EQ(stage_cursor_at(recs, 800).stage, 2u);
+  EXPECT_THROW(stage_cursor_at(recs, 900), std::runtime_error);
+}

@@ -92,7 +92,9 @@ std::vector<StageRecord> read_stage_records(const std::filesystem::path& h5_path
 // stage's start step or another's end step, before the (next) stage's actions (a checkpoint
 // at a stage boundary always holds that state: each stage runs at least one step, the
 // actions' state is never handed to the writer); strictly inside a stage, that stage with
-// its start. Throws std::runtime_error when no record covers the step.
+// its start. A stage recorded as stopped_by_observer or trouble did not end: a checkpoint at
+// its end step is inside it. After max_steps_reached the restart goes on with the next
+// stage. Throws std::runtime_error when no record covers the step.
 StageCursor stage_cursor_at(const std::vector<StageRecord>& records, std::uint64_t step);
 
 class RunOutput {
