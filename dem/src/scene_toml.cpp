@@ -1235,7 +1235,7 @@ void visit(const Scene& s, Visitor& v) {
     for (const StageWallAction& wa : a.walls) {
       const std::string& name = wa.wall < s.walls.size() ? s.walls[wa.wall].name : std::string();
       bool unique = !name.empty();
-      for (const Wall& w : s.walls) unique = unique && (&w == &s.walls[wa.wall] || w.name != name);
+      for (std::size_t o = 0; o < s.walls.size(); ++o) unique = unique && (o == wa.wall || s.walls[o].name != name);
       // The wall's name as a TOML key when it is unique and a bare key, else its index.
       const bool bare = unique && name.find_first_not_of(
                                       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos &&

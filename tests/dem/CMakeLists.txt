@@ -2,7 +2,7 @@
 
 # DEM I/O tests (HDF5 wrapper, output, TOML scenes); private include path for dem/src.
 demla_add_test(demla_dem_io_tests
-  SOURCES test_h5.cpp test_scene_toml.cpp test_output.cpp
+  SOURCES test_h5.cpp test_scene_toml.cpp test_output.cpp test_stages_cli.cpp
   LIBS demla::dem demla::compare
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
 # test_output.cpp also runs the `demla` binary (restart in fresh processes, CLI errors).

@@ -1,0 +1,93 @@
+// `demla dem run` on scenes with [[stages]] (compare/app/cmd_dem.cpp, the stage runner of
+// dem/src/stages.cpp): a line per stage start and end, /stages/<k> records in the run file,
+// --steps refused, a max_steps cap exiting 1, and a restart at a stage boundary in a fresh
+// process ending bit for bit as the uninterrupted run.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "demla/dem/output.hpp"
+#include "demla/dem/stages.hpp"
+#include "demla_test/cli.hpp"
+#include "demla_test/dem_fixtures.hpp"
+#include "demla_test/scratch.hpp"
+#include "demla_test/tolerance.hpp"
+
+namespace fs = std::filesystem;
+using namespace demla::dem;
+
+namespace {
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) s.replace(pos, from.size(), to);
+  return s;
+}
+
+}  // namespace
+
+TEST(StagesCli, ExampleRunsItsStagesAndRecordsThem) {
+  const fs::path dir = demla::test::scratch_dir("stages_cli", "example");
+  const std::string scene = demla::test::data_path("scenes/staged_settle_bond.toml").string();
+  const auto r = demla::test::run_demla({"dem", "run", scene, "--out", (dir / "out").string(), "--force"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("stage 1/4 'settle' starts at step 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stage 4/4 'withdraw right wall' ends at step"), std::string::npos) << r.err;
+  const auto recs = read_stage_records(dir / "out" / "staged_settle_bond.h5");
+  ASSERT_EQ(recs.size(), 4u);
+  EXPECT_EQ(recs[0].status, "equilibrium");
+  EXPECT_EQ(recs[1].status, "reached_steps");
+  EXPECT_EQ(recs[2].status, "reached_steps");
+  EXPECT_EQ(recs[3].status, "monitor_crossed");
+  EXPECT_GT(recs[1].bonds_formed, 100u);
+  for (std::size_t k = 0; k + 1 < recs.size(); ++k) {
+    ASSERT_TRUE(recs[k].end_step);
+    EXPECT_EQ(recs[k + 1].start_step, *recs[k].end_step);
+  }
+  EXPECT_EQ(*recs[1].end_step - recs[1].start_step, 1000u);
+
+  const auto steps = demla::test::run_demla({"dem", "run", scene, "--steps", "10", "--out", (dir / "s").string()});
+  EXPECT_EQ(steps.code, 2) << steps.err;
+  EXPECT_NE(steps.err.find("--steps"), std::string::npos) << steps.err;
+}
+
+// Stage 0 capped by max_steps = 300 stops the run (exit 1, named reason); restarted from its
+// file, the run goes on with stage 1, and ends bit for bit as a run whose stage 0 is
+// "steps = 300" (the equilibrium checks do not touch the state).
+TEST(StagesCli, MaxStepsExitsOneAndARestartAtTheBoundaryIsBitIdentical) {
+  const fs::path dir = demla::test::scratch_dir("stages_cli", "boundary");
+  const std::string base = demla::test::slurp(demla::test::data_path("scenes/staged_settle_bond.toml"));
+  const std::string capped = replaced(base, "max_steps = 100000", "max_steps = 300");
+  const std::string straight =
+      replaced(replaced(replaced(base, "equilibrium = \"unbalanced_force_ratio\"\n", ""), "equilibrium_value = 1.0e-3\n", ""),
+               "max_steps = 100000", "steps = 300");
+  std::ofstream(dir / "capped.toml") << capped;
+  std::ofstream(dir / "straight.toml") << straight;
+
+  const auto a = demla::test::run_demla({"dem", "run", (dir / "capped.toml").string(), "--out", (dir / "a").string(), "--force"});
+  EXPECT_EQ(a.code, 1) << a.err;
+  EXPECT_NE(a.err.find("max_steps = 300 reached at step 300"), std::string::npos) << a.err;
+  const auto ra = read_stage_records(dir / "a" / "capped.h5");
+  ASSERT_EQ(ra.size(), 1u);
+  EXPECT_EQ(ra[0].status, "max_steps_reached");
+
+  const auto b = demla::test::run_demla({"dem", "run", (dir / "capped.toml").string(), "--out", (dir / "a").string(),
+                                         "--restart", (dir / "a" / "capped.h5").string()});
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.err.find("stage 2/4 'bond' starts at step 300"), std::string::npos) << b.err;
+  const auto c = demla::test::run_demla({"dem", "run", (dir / "straight.toml").string(), "--out", (dir / "c").string(), "--force"});
+  ASSERT_EQ(c.code, 0) << c.err;
+
+  Scene s1, s2;
+  const State restarted = load_checkpoint(dir / "a" / "capped.restart-1.h5", s1);
+  const State whole = load_checkpoint(dir / "c" / "straight.h5", s2);
+  EXPECT_GT(restarted.step, 2300u);
+  EXPECT_TRUE(demla::test::states_bit_identical(restarted, whole));
+  // The restart's file keeps stage 0's record and adds the rest.
+  const auto rb = read_stage_records(dir / "a" / "capped.restart-1.h5");
+  ASSERT_EQ(rb.size(), 4u);
+  EXPECT_EQ(rb[0].status, "max_steps_reached");
+}
