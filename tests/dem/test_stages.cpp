@@ -645,3 +645,44 @@ TEST(Stages, CursorFromRecordsResumesAnInterruptedStageInside) {
   EXPECT_EQ(stage_cursor_at(recs, 800).stage, 2u);
   EXPECT_THROW(stage_cursor_at(recs, 900), std::runtime_error);
 }
+
+// A wall switched to servo with a target above its stress: the State's control changes
+// (motion, target) and the wall moves towards the discs (inward normal), as the PFC servo
+// v = G (sigma - target) says for sigma < target; back to fixed, it stops where it is.
+TEST(Stages, WallToServoMovesItTowardsItsTargetThenFixedStopsIt) {
+  Scene sc = column_scene();
+  sc.stages = {settle_stage(5e-3, 200000), steps_stage(200), steps_stage(50)};
+  StageWallAction servo;
+  servo.wall = 2;  // right wall, inward normal -x
+  servo.motion = WallMotion::servo;
+  servo.target_stress_Pa = 2.0e4;
+  sc.stages[1].actions.walls = {servo};
+  StageWallAction fixed;
+  fixed.wall = 2;
+  fixed.motion = WallMotion::fixed;
+  sc.stages[2].actions.walls = {fixed};
+  State s = make_state(sc);
+  std::vector<double> x_end, stress_end;
+  StageObserver obs;
+  obs.on_stage_end = [&](const State& x, const StageResult&) {
+    x_end.push_back(x.walls[2].p0_m.x);
+    stress_end.push_back(x.walls[2].stress_Pa);
+  };
+  obs.on_stage_start = [&](const State& x, const StageCursor& c, const Stage&) {
+    if (c.stage == 1) {
+      EXPECT_EQ(x.walls[2].motion, WallMotion::servo);
+      EXPECT_EQ(x.walls[2].target_stress_Pa, 2.0e4);
+      EXPECT_LT(x.walls[2].velocity_m_per_s.x, 0.0);  // the servo's first output: inward
+    }
+    if (c.stage == 2) {
+      EXPECT_EQ(x.walls[2].velocity_m_per_s.x, 0.0);
+    }
+  };
+  const auto res = run_stages(sc, s, obs);
+  ASSERT_EQ(res.size(), 3u);
+  ASSERT_LT(stress_end[0], 2.0e4);             // the settled column presses less than the target
+  EXPECT_LT(x_end[1], x_end[0]);               // so the servo pushed the wall in
+  EXPECT_GT(stress_end[1], stress_end[0]);     // and the stress rose
+  EXPECT_EQ(x_end[2], x_end[1]);               // fixed again: it did not move
+  EXPECT_EQ(s.walls[2].motion, WallMotion::fixed);
+}
