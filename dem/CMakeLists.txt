@@ -12,6 +12,7 @@ set(DEMLA_DEM_CORE_SOURCES
   src/monitors.cpp
   src/protocols.cpp
   src/biaxial.cpp     # the biaxial test: read-outs and loading phases (public API only)
+  src/stages.cpp      # the stage runner (protocols as stages of a scene file)
 )
 
 # I/O: TOML scene files, HDF5 output, XDMF, checkpoints (added by the I/O work).
