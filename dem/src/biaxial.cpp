@@ -136,6 +136,23 @@ BiaxialReadout measure(const Scene& scene, const State& state, const BiaxialRefe
 
 // ---- Specimen --------------------------------------------------------------------------------
 
+std::vector<Wall> box_walls(double w, double h, double e) {
+  Wall bottom, right, top, left;
+  bottom.name = "bottom";
+  bottom.p0_m = {-e, 0.0};
+  bottom.p1_m = {w + e, 0.0};
+  right.name = "right";
+  right.p0_m = {w, -e};
+  right.p1_m = {w, h + e};
+  top.name = "top";
+  top.p0_m = {w + e, h};
+  top.p1_m = {-e, h};
+  left.name = "left";
+  left.p0_m = {0.0, h + e};
+  left.p1_m = {0.0, -e};
+  return {bottom, right, top, left};
+}
+
 Scene biaxial_specimen_scene(const BiaxialSpec& spec) {
   Scene s;
   s.name = "biaxial specimen";
@@ -156,21 +173,7 @@ Scene biaxial_specimen_scene(const BiaxialSpec& spec) {
   s.particles.generate = g;
   // Four walls on the box sides, overhanging the corners; stresses over the opposite walls'
   // distance (the specimen's current width or height).
-  const double L = spec.box_side_m, e = spec.wall_overhang_fraction * spec.box_side_m;
-  Wall bottom, right, top, left;
-  bottom.name = "bottom";
-  bottom.p0_m = {-e, 0.0};
-  bottom.p1_m = {L + e, 0.0};
-  right.name = "right";
-  right.p0_m = {L, -e};
-  right.p1_m = {L, L + e};
-  top.name = "top";
-  top.p0_m = {L + e, L};
-  top.p1_m = {-e, L};
-  left.name = "left";
-  left.p0_m = {0.0, L + e};
-  left.p1_m = {0.0, -e};
-  s.walls = {bottom, right, top, left};
+  s.walls = box_walls(spec.box_side_m, spec.box_side_m, spec.wall_overhang_fraction * spec.box_side_m);
   for (Wall& w : s.walls) w.loaded_length = LoadedLength::opposite_walls;
   validate(s);
   return s;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "demla/dem/biaxial.hpp"
 #include "demla/dem/scene.hpp"
 #include "demla/dem/state.hpp"
 
@@ -41,24 +42,9 @@ inline dem::Wall floor_wall(double half_length = 1.0) {
   return w;
 }
 
-// A box of four fixed walls [0, w] x [0, h], particles inside; walls extend by `ext` past
-// the corners so moving walls keep closing the box.
-inline std::vector<dem::Wall> box_walls(double w, double h, double ext = 0.0) {
-  dem::Wall bottom, right, top, left;
-  bottom.name = "bottom";
-  bottom.p0_m = {-ext, 0.0};
-  bottom.p1_m = {w + ext, 0.0};
-  right.name = "right";
-  right.p0_m = {w, -ext};
-  right.p1_m = {w, h + ext};
-  top.name = "top";
-  top.p0_m = {w + ext, h};
-  top.p1_m = {-ext, h};
-  left.name = "left";
-  left.p0_m = {0.0, h + ext};
-  left.p1_m = {0.0, -ext};
-  return {bottom, right, top, left};
-}
+// A box of four fixed walls [0, w] x [0, h] (bottom, right, top, left), particles inside;
+// walls extend by `ext` past the corners so moving walls keep closing the box.
+inline std::vector<dem::Wall> box_walls(double w, double h, double ext = 0.0) { return dem::box_walls(w, h, ext); }
 
 // A square lattice of equal discs (rows x cols), centre spacing 2 r (1 - overlap_frac),
 // lower-left centre at (r, r).

@@ -148,6 +148,11 @@ struct BiaxialSpec {
   double max_wall_difference_rel = 0.02;  // on the means of |top - bottom| / sy, |right - left| / sx
 };
 
+// Four fixed walls on the sides of [0, width] x [0, height], named bottom, right, top, left
+// (in that order), the particles inside; each extends by overhang_m past the corners so that
+// moving walls keep closing the box. loaded_length is left at its default.
+std::vector<Wall> box_walls(double width_m, double height_m, double overhang_m = 0.0);
+
 // The specimen scene: the paper's box, walls named bottom/right/top/left with loaded_length
 // = opposite_walls (all fixed), friction 0, no bonds, damping, generation by expansion.
 // Throws std::invalid_argument (via validate) on a bad spec.
