@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   add_help_command(app, help_words);
   add_dem_command(app);
   add_bound_command(app);
+  add_biaxial_command(app);
 
   try {
     app.parse(argc, argv);

@@ -1,5 +1,6 @@
 # Tests of demla::compare: one file per source file of compare/src, plus the conventions of
-# the `demla` command line (test_cli.cpp, run as the built binary).
+# the `demla` command line (test_cli.cpp) and its commands (test_cmd_<name>.cpp), run as the
+# built binary.
 demla_add_test(demla_compare_tests
   SOURCES
     test_process.cpp
@@ -8,8 +9,8 @@ demla_add_test(demla_compare_tests
 
 if(TARGET demla)
   demla_add_test(demla_cli_tests
-    SOURCES test_cli.cpp
-    LIBS demla::compare)
+    SOURCES test_cli.cpp test_cmd_biaxial.cpp
+    LIBS demla::compare nlohmann_json::nlohmann_json)
   target_compile_definitions(demla_cli_tests PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
   add_dependencies(demla_cli_tests demla)
 endif()

@@ -1,0 +1,401 @@
+// `demla biaxial [--tan-phi-mu X] [--cohesion-N C] [--bond-model DF|FF|DD|none] [--p-kPa P]
+//                [--rate-per-s R] [--ed-max E] [--side-m L] [--seed N] [--threads T]
+//                [--json] [--out DIR] [--result FILE]`:
+// one numerical biaxial test of the paper (Utili & Nova 2008, 2.2) by the protocol library
+// (dem/biaxial.hpp): the options fill a BiaxialSpec whose defaults are the paper's specimen
+// (0.2 m box, radii 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa), then the
+// three phases of run_biaxial_test (specimen, isotropic compression, biaxial loading) run in
+// the same order and on the same spec, so the numbers are those of run_biaxial_test(spec).
+//
+// Output: a table on stdout, or with --json one JSON object; --result FILE writes the same
+// object atomically (FILE.tmp, then rename: a job pool may take an existing FILE as done);
+// --out DIR writes biaxial.json, series.csv (one row per record) and the figures t-ed and
+// ev-ed (PNG, SVG) via gnuplot started without a shell; without gnuplot one stderr line says
+// so. On a terminal, one status line per phase on stderr (not with --quiet).
+// Exit codes: 0 done (a failed quasi-static check is a stderr warning and passed: false);
+// 1 the run failed (isotropic phase did not reach equilibrium, a guard tripped: the results
+// obtained are still printed, --result is not written); 2 bad input (naming the option).
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "demla/compare/process.hpp"
+#include "demla/dem/biaxial.hpp"
+
+namespace demla::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct BiaxialOptions {
+  double tan_phi_mu = dem::BiaxialSpec{}.tan_phi_mu;
+  std::optional<double> cohesion_N;
+  std::string bond_model;  // "" = DF when --cohesion-N is given, else none
+  double p_kPa = dem::BiaxialSpec{}.confining_pressure_Pa / 1e3;
+  double rate_per_s = dem::BiaxialSpec{}.axial_strain_rate_per_s;
+  double ed_max = dem::BiaxialSpec{}.ed_max;
+  double side_m = dem::BiaxialSpec{}.box_side_m;
+  std::int64_t seed = static_cast<std::int64_t>(dem::BiaxialSpec{}.seed);
+  int threads = 1;
+  bool json = false;
+  std::string out;
+  std::string result;
+};
+
+// Every file `--out DIR` writes; removed first so nothing of an earlier run stays.
+constexpr const char* kOutFiles[] = {"biaxial.json",     "series.csv",       "biaxial.gp",
+                                     "biaxial_render.gp", "biaxial_t_ed.png", "biaxial_t_ed.svg",
+                                     "biaxial_ev_ed.png", "biaxial_ev_ed.svg", "biaxial_gnuplot.log"};
+
+// The folder exists (or is made) and takes a file; this run's files are removed first.
+void prepare_out_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw CLI::ValidationError("--out", "cannot create folder " + dir.string() + ": " +
+                                            (ec ? ec.message() : std::string("not a folder")));
+  const fs::path probe = dir / ".demla_write_probe";
+  {
+    std::ofstream p(probe);
+    if (!(p << "probe\n")) throw CLI::ValidationError("--out", "cannot write in folder " + dir.string());
+  }
+  fs::remove(probe, ec);
+  for (const char* name : kOutFiles) {
+    fs::remove(dir / name, ec);
+    if (ec) throw CLI::ValidationError("--out", "cannot replace " + (dir / name).string() + ": " + ec.message());
+  }
+}
+
+// --result FILE: its folder must exist and take a file (checked before the run).
+void check_result_path(const fs::path& file) {
+  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir)) throw CLI::ValidationError("--result", "folder " + dir.string() + " does not exist");
+  if (fs::is_directory(file)) throw CLI::ValidationError("--result", file.string() + " is a folder");
+  const fs::path probe = fs::path(file.string() + ".tmp");
+  {
+    std::ofstream p(probe);
+    if (!(p << "probe\n")) throw CLI::ValidationError("--result", "cannot write " + probe.string());
+  }
+  std::error_code ec;
+  fs::remove(probe, ec);
+}
+
+// Writes `text` to FILE.tmp, then renames it to FILE (a reader never sees a partial FILE).
+void write_atomically(const fs::path& file, const std::string& text) {
+  const fs::path tmp = fs::path(file.string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw CommandError("error writing " + tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  if (ec) throw CommandError("cannot rename " + tmp.string() + " to " + file.string() + ": " + ec.message());
+}
+
+const char* bond_model_name(const std::optional<dem::Bonds>& b) {
+  if (!b) return "none";
+  switch (b->model) {
+    case dem::BondModel::DF: return "DF";
+    case dem::BondModel::FF: return "FF";
+    case dem::BondModel::DD: return "DD";
+  }
+  return "none";
+}
+
+// The spec the options describe (the rest: BiaxialSpec's defaults, the paper's).
+dem::BiaxialSpec make_spec(const BiaxialOptions& o) {
+  dem::BiaxialSpec spec;
+  spec.tan_phi_mu = o.tan_phi_mu;
+  spec.confining_pressure_Pa = o.p_kPa * 1e3;
+  spec.axial_strain_rate_per_s = o.rate_per_s;
+  spec.ed_max = o.ed_max;
+  spec.box_side_m = o.side_m;
+  spec.seed = static_cast<std::uint64_t>(o.seed);
+  spec.threads = o.threads;
+  std::string model = o.bond_model;
+  if (model.empty()) model = o.cohesion_N ? "DF" : "none";
+  if (model == "none") {
+    if (o.cohesion_N)
+      throw CLI::ValidationError("--cohesion-N", "needs bonds: leave out --bond-model none (or give DF, FF, DD)");
+  } else {
+    dem::Bonds b;
+    b.model = model == "FF" ? dem::BondModel::FF : model == "DD" ? dem::BondModel::DD : dem::BondModel::DF;
+    b.cohesion_N = o.cohesion_N.value_or(0.0);
+    spec.bonds = b;
+  }
+  return spec;
+}
+
+// The JSON object of one test (also what the tests compare with a direct library call).
+json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, double wall_time_s) {
+  const dem::BiaxialResult& l = t.loading;
+  const dem::QuasiStaticCheck& q = l.quasi_static;
+  const dem::BiaxialReadout& pk = l.peak;
+  json micro = {{"tan_phi_mu", spec.tan_phi_mu},
+                {"cohesion_N", spec.bonds ? spec.bonds->cohesion_N : 0.0},
+                {"bond_model", bond_model_name(spec.bonds)},
+                {"p_kPa", spec.confining_pressure_Pa / 1e3},
+                {"k_N_per_m", spec.k_N_per_m},
+                {"damping_alpha", spec.damping_alpha}};
+  json specimen = {{"discs", t.generation.discs},
+                   {"porosity", t.generation.porosity},
+                   {"side_m", spec.box_side_m},
+                   {"r_min_m", spec.r_min_m},
+                   {"r_max_m", spec.r_max_m},
+                   {"seed", spec.seed},
+                   {"generation_steps", t.generation.steps}};
+  json iso = {{"reached", t.isotropic.reached},
+              {"steps", t.isotropic.steps},
+              {"time_s", t.isotropic.reference.time_s},
+              {"message", t.isotropic.message},
+              {"height_m", t.isotropic.reference.height_m},
+              {"width_m", t.isotropic.reference.width_m}};
+  json loading = {{"status", dem::to_string(l.status)},
+                  {"message", l.message},
+                  {"reached_ed_max", l.reached_ed_max},
+                  {"steps", l.steps},
+                  {"time_s", l.series.empty() ? 0.0 : l.series.back().time_s - l.series.front().time_s},
+                  {"records", l.series.size()},
+                  {"bonds_formed", l.bonds_formed},
+                  {"rate_per_s", spec.axial_strain_rate_per_s},
+                  {"ed_max", spec.ed_max}};
+  json failure = {{"s_kPa", pk.s_Pa / 1e3},
+                  {"t_kPa", pk.t_Pa / 1e3},
+                  {"ed", pk.ed},
+                  {"ev", pk.ev},
+                  {"phi_deg", l.phi_deg},
+                  {"peak_at_end", l.peak_at_end},
+                  {"peak_index", l.peak_index},
+                  {"drop_after_peak_rel", l.drop_after_peak_rel}};
+  json quasi = {{"inertial_number_max", q.max_inertial_number},
+                {"limit", spec.max_inertial_number},
+                {"unbalanced_force_ratio_mean", q.mean_unbalanced_ratio},
+                {"unbalanced_force_ratio_max", q.max_unbalanced_ratio},
+                {"unbalanced_force_ratio_limit", spec.max_unbalanced_ratio},
+                {"wall_difference_x", q.mean_sx_difference_rel},
+                {"wall_difference_y", q.mean_sy_difference_rel},
+                {"wall_difference_limit", spec.max_wall_difference_rel},
+                {"passed", q.ok()},
+                {"summary", q.summary}};
+  return {{"command", "biaxial"},
+          {"micro", micro},
+          {"specimen", specimen},
+          {"isotropic", iso},
+          {"loading", loading},
+          {"failure", failure},
+          {"quasi_static", quasi},
+          {"steps", t.generation.steps + t.isotropic.steps + l.steps},
+          {"wall_time_s", wall_time_s}};
+}
+
+void print_table(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, double wall_time_s) {
+  const dem::BiaxialResult& l = t.loading;
+  const dem::BiaxialReadout& pk = l.peak;
+  const dem::QuasiStaticCheck& q = l.quasi_static;
+  std::printf("demla biaxial: numerical biaxial test (Utili & Nova 2008, 2.2)\n");
+  std::printf("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N, p = %g kPa, k = %g kN/m, damping %g\n",
+              spec.tan_phi_mu, bond_model_name(spec.bonds), spec.bonds ? spec.bonds->cohesion_N : 0.0,
+              spec.confining_pressure_Pa / 1e3, spec.k_N_per_m / 1e3, spec.damping_alpha);
+  std::printf("  specimen:  %u discs, porosity %.4f, side %g m, radii %g-%g mm, seed %llu (%llu steps)\n",
+              t.generation.discs, t.generation.porosity, spec.box_side_m, spec.r_min_m * 1e3, spec.r_max_m * 1e3,
+              static_cast<unsigned long long>(spec.seed), static_cast<unsigned long long>(t.generation.steps));
+  std::printf("  isotropic: %s, %llu steps, t = %.6g s\n", t.isotropic.reached ? "reached" : "NOT reached",
+              static_cast<unsigned long long>(t.isotropic.steps), t.isotropic.reference.time_s);
+  const double load_time = l.series.empty() ? 0.0 : l.series.back().time_s - l.series.front().time_s;
+  std::printf("  loading:   %llu steps, %.6g s, %zu records, rate %g /s to ed = %g (%s)\n",
+              static_cast<unsigned long long>(l.steps), load_time, l.series.size(), spec.axial_strain_rate_per_s,
+              spec.ed_max, l.reached_ed_max ? "reached" : dem::to_string(l.status));
+  std::printf("  failure:   s = %.4f kPa, t = %.4f kPa, ed = %.5f, ev = %.5f, phi = asin(t/s) = %.3f deg (if c = 0)\n",
+              pk.s_Pa / 1e3, pk.t_Pa / 1e3, pk.ed, pk.ev, l.phi_deg);
+  std::printf("             peak %s, drop after peak %.2f %%\n",
+              l.peak_at_end ? "AT END (no clear peak by ed_max)" : "inside the series", 100.0 * l.drop_after_peak_rel);
+  std::printf("  quasi-static: I max %.3g vs %g, unbalanced ratio mean %.3g (max %.3g) vs %g, walls |dx| %.3g "
+              "|dy| %.3g vs %g: %s\n",
+              q.max_inertial_number, spec.max_inertial_number, q.mean_unbalanced_ratio, q.max_unbalanced_ratio,
+              spec.max_unbalanced_ratio, q.mean_sx_difference_rel, q.mean_sy_difference_rel,
+              spec.max_wall_difference_rel, q.ok() ? "passed" : "FAILED");
+  std::printf("  %llu steps in %.2f s\n",
+              static_cast<unsigned long long>(t.generation.steps + t.isotropic.steps + l.steps), wall_time_s);
+}
+
+void write_series(const fs::path& file, const dem::BiaxialResult& l) {
+  std::ofstream out(file);
+  if (!out) throw CommandError("cannot write " + file.string());
+  out << "step,time_s,ed,ev,s_kPa,t_kPa,sx_kPa,sy_kPa,inertial_number,unbalanced_force_ratio,bonds_intact,"
+         "bonds_broken_tension,bonds_broken_shear,max_overlap_over_diameter\n";
+  out.precision(17);
+  for (const dem::BiaxialReadout& r : l.series)
+    out << r.step << ',' << r.time_s << ',' << r.ed << ',' << r.ev << ',' << r.s_Pa / 1e3 << ',' << r.t_Pa / 1e3 << ','
+        << r.sx_Pa / 1e3 << ',' << r.sy_Pa / 1e3 << ',' << r.inertial_number << ',' << r.unbalanced_force_ratio << ','
+        << r.bonds_intact << ',' << r.bonds_broken_tension << ',' << r.bonds_broken_shear << ','
+        << r.max_overlap_over_diameter << '\n';
+  if (!out) throw CommandError("error writing " + file.string());
+}
+
+// The two figures (t-ed, ev-ed) from series.csv; false when gnuplot is missing.
+bool write_figures(const fs::path& dir, const dem::BiaxialSpec& spec, const dem::BiaxialResult& l) {
+  {
+    std::ofstream gp(dir / "biaxial.gp");
+    gp << "# Biaxial test: t against ed (FIG = 't') or ev against ed (FIG = 'ev'), from series.csv.\n"
+       << "# Run in this folder: gnuplot -e \"FIG='t'\" biaxial.gp\n"
+       << "if (!exists('FIG')) FIG = 't'\n"
+       << "set datafile separator ','\nset key autotitle columnhead\nset grid lc rgb '#e0e0e0'\n"
+       << "set xlabel 'e_d = e_y - e_x'\nset key top left\n"
+       << "set title sprintf('Biaxial test: tan(phi_mu) = %g, bonds " << bond_model_name(spec.bonds)
+       << ", c_mu = %g N, p = %g kPa; peak t = %.2f kPa, phi = %.2f deg', " << spec.tan_phi_mu << ", "
+       << (spec.bonds ? spec.bonds->cohesion_N : 0.0) << ", " << spec.confining_pressure_Pa / 1e3 << ", "
+       << l.peak.t_Pa / 1e3 << ", " << l.phi_deg << ")\n"
+       << "if (FIG eq 't') {\n  set ylabel 't = (s_y - s_x)/2 (kPa)'\n"
+       << "  plot 'series.csv' using 3:6 with lines lw 2 lc rgb 'black' title 't'\n"
+       << "} else {\n  set ylabel 'e_v = e_x + e_y (compression > 0)'\n"
+       << "  plot 'series.csv' using 3:4 with lines lw 2 lc rgb 'black' title 'e_v'\n}\n";
+  }
+  {
+    std::ofstream gp(dir / "biaxial_render.gp");
+    gp << "# Renders biaxial.gp to PNG and SVG.\n";
+    for (const char* fig : {"t", "ev"}) {
+      const std::string base = std::string("biaxial_") + fig + "_ed";
+      gp << "FIG = '" << fig << "'\n"
+         << "set terminal pngcairo size 1000,700 enhanced font 'sans,11'\nset output '" << base << ".png'\n"
+         << "load 'biaxial.gp'\n"
+         << "set terminal svg size 1000,700 enhanced font 'sans,11'\nset output '" << base << ".svg'\n"
+         << "replot\nset output\nreset\n";
+    }
+  }
+  // gnuplot runs without a shell (compare/process.hpp): the folder name is never shell text.
+  if (!compare::find_program("gnuplot")) return false;
+  compare::ProcessOptions po;
+  po.working_dir = dir;
+  po.output_log = dir / "biaxial_gnuplot.log";
+  const compare::ProcessResult pr = compare::run_program({"gnuplot", "biaxial_render.gp"}, po);
+  if (!pr.ok())
+    throw CommandError("gnuplot failed" + (pr.error.empty() ? std::string() : " (" + pr.error + ")") + "; see " +
+                       (dir / "biaxial_gnuplot.log").string());
+  return true;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void run_biaxial(const BiaxialOptions& o) {
+  const dem::BiaxialSpec spec = make_spec(o);
+  // A spec the library refuses is bad input (exit 2), found before any file is touched.
+  try {
+    (void)dem::biaxial_specimen_scene(spec);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("invalid biaxial specimen (check --side-m): ") + e.what());
+  }
+  const fs::path dir(o.out);
+  if (!o.out.empty()) prepare_out_dir(dir);
+  if (!o.result.empty()) check_result_path(o.result);
+  const bool progress = !global_options().quiet && ::isatty(STDERR_FILENO) != 0;
+
+  // The phases of run_biaxial_test(spec), in its order, with a status line after each.
+  const auto t0 = std::chrono::steady_clock::now();
+  dem::BiaxialTest t;
+  dem::Specimen sp = dem::build_biaxial_specimen(spec);
+  t.generation = sp.report;
+  if (progress)
+    std::fprintf(stderr, "demla biaxial: specimen: %u discs, porosity %.4f, %llu steps, %.1f s\n", sp.report.discs,
+                 sp.report.porosity, static_cast<unsigned long long>(sp.report.steps), seconds_since(t0));
+  t.isotropic = dem::compress_isotropically(sp.scene, sp.state, spec);
+  if (progress)
+    std::fprintf(stderr, "demla biaxial: isotropic compression to %g kPa: %s, %llu steps, %.1f s\n",
+                 spec.confining_pressure_Pa / 1e3, t.isotropic.reached ? "reached" : "NOT reached",
+                 static_cast<unsigned long long>(t.isotropic.steps), seconds_since(t0));
+  if (!t.isotropic.reached) {
+    t.loading.status = t.isotropic.status;
+    t.loading.message = "not loaded: " + t.isotropic.message;
+  } else {
+    t.loading = dem::load_biaxially(sp.scene, sp.state, t.isotropic.reference, spec);
+    if (progress)
+      std::fprintf(stderr, "demla biaxial: loading to ed = %g: %s, %llu steps, %.1f s\n", spec.ed_max,
+                   t.loading.reached_ed_max ? "reached" : dem::to_string(t.loading.status),
+                   static_cast<unsigned long long>(t.loading.steps), seconds_since(t0));
+  }
+  const double wall_time_s = seconds_since(t0);
+
+  const json j = biaxial_json(spec, t, wall_time_s);
+  if (o.json) std::printf("%s\n", j.dump(2).c_str());
+  else print_table(spec, t, wall_time_s);
+  std::fflush(stdout);
+
+  if (!t.isotropic.reached)
+    throw CommandError("isotropic compression did not reach equilibrium: " + t.isotropic.message);
+  if (dem::is_trouble(t.loading.status) || !t.loading.reached_ed_max)
+    throw CommandError("biaxial loading stopped before ed_max: " + std::string(dem::to_string(t.loading.status)) +
+                       (t.loading.message.empty() ? "" : " (" + t.loading.message + ")"));
+
+  if (!o.out.empty()) {
+    {
+      std::ofstream out(dir / "biaxial.json");
+      out << j.dump(2) << '\n';
+      if (!out) throw CommandError("error writing " + (dir / "biaxial.json").string());
+    }
+    write_series(dir / "series.csv", t.loading);
+    const bool fig = write_figures(dir, spec, t.loading);
+    if (!fig) std::fprintf(stderr, "demla biaxial: gnuplot not found; wrote biaxial.json and series.csv, no figure\n");
+  }
+  if (!o.result.empty()) write_atomically(o.result, j.dump(2) + "\n");
+  if (!t.loading.quasi_static.ok())
+    std::fprintf(stderr, "demla biaxial: warning: quasi-static check failed: %s\n",
+                 t.loading.quasi_static.summary.c_str());
+}
+
+}  // namespace
+
+void add_biaxial_command(CLI::App& app) {
+  auto o = std::make_shared<BiaxialOptions>();
+  const double inf = std::numeric_limits<double>::infinity();
+  CLI::App* sub = app.add_subcommand(
+      "biaxial", "One numerical biaxial test (the paper's specimen by default): peak s, t, phi and the "
+                 "quasi-static check");
+  sub->add_option("--tan-phi-mu", o->tan_phi_mu, "Contact friction tan(phi_mu)")
+      ->capture_default_str()
+      ->check(finite_in(0, false, inf, true));
+  sub->add_option("--cohesion-N", o->cohesion_N, "Contact bond strength c_mu (N per m); bonds DF unless --bond-model")
+      ->check(finite_in(0, false, inf, true));
+  sub->add_option("--bond-model", o->bond_model, "Bond model: DF, FF, DD or none (default: DF with --cohesion-N, "
+                                                 "else none)")
+      ->check(CLI::IsMember({"DF", "FF", "DD", "none"}));
+  sub->add_option("--p-kPa", o->p_kPa, "Confining pressure p (kPa)")
+      ->capture_default_str()
+      ->check(finite_in(0, true, 1e9, false));
+  sub->add_option("--rate-per-s", o->rate_per_s, "Axial strain rate of the top wall (1/s)")
+      ->capture_default_str()
+      ->check(finite_in(0, true, 1e3, false));
+  sub->add_option("--ed-max", o->ed_max, "Deviatoric strain ed = ey - ex at which loading stops")
+      ->capture_default_str()
+      ->check(finite_in(0, true, 0.5, false));
+  sub->add_option("--side-m", o->side_m, "Side of the square specimen (m)")
+      ->capture_default_str()
+      ->check(finite_in(0, true, 10, false));
+  sub->add_option("--seed", o->seed, "Seed of the specimen's generation")
+      ->capture_default_str()
+      ->check(integer_in(0, std::numeric_limits<std::int64_t>::max()));
+  sub->add_option("--threads", o->threads, "Threads of the step loop (results identical for any count)")
+      ->capture_default_str()
+      ->check(integer_in(1, 1024));
+  sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
+  sub->add_option("--out", o->out, "Folder for biaxial.json, series.csv and the figures (PNG, SVG)");
+  sub->add_option("--result", o->result, "Also write the JSON object to FILE atomically (FILE.tmp, then rename)");
+  sub->callback([o]() { run_biaxial(*o); });
+}
+
+}  // namespace demla::app
