@@ -3,7 +3,8 @@
 //                [--json] [--out DIR] [--result FILE]`:
 // one numerical biaxial test of the paper (Utili & Nova 2008, 2.2) by the protocol library
 // (dem/biaxial.hpp): the options fill a BiaxialSpec whose defaults are the paper's specimen
-// (0.2 m box, radii 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa), then the
+// (0.2 m box, radii 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa; the
+// axial strain rate 0.1 /s, quasi-static on that specimen, see BiaxialOptions), then the
 // three phases of run_biaxial_test (specimen, isotropic compression, biaxial loading) run in
 // the same order and on the same spec, so the numbers are those of run_biaxial_test(spec).
 //
@@ -45,7 +46,10 @@ struct BiaxialOptions {
   std::optional<double> cohesion_N;
   std::string bond_model;  // "" = DF when --cohesion-N is given, else none
   double p_kPa = dem::BiaxialSpec{}.confining_pressure_Pa / 1e3;
-  double rate_per_s = dem::BiaxialSpec{}.axial_strain_rate_per_s;
+  // 0.1 /s, not the library's 0.5 /s: on the paper's 0.2 m specimen with tan(phi_mu) = 0.5,
+  // 0.5 /s and 0.2 /s fail the quasi-static check (I max 2.8e-3, 1.4e-3), 0.1 /s passes it
+  // (I max 7.2e-4, walls 0.4 %), measured with this command.
+  double rate_per_s = 0.1;
   double ed_max = dem::BiaxialSpec{}.ed_max;
   double side_m = dem::BiaxialSpec{}.box_side_m;
   std::int64_t seed = static_cast<std::int64_t>(dem::BiaxialSpec{}.seed);
@@ -259,7 +263,7 @@ bool write_figures(const fs::path& dir, const dem::BiaxialSpec& spec, const dem:
        << "set title sprintf('Biaxial test: tan(phi_mu) = %g, bonds " << bond_model_name(spec.bonds)
        << ", c_mu = %g N, p = %g kPa; peak t = %.2f kPa, phi = %.2f deg', " << spec.tan_phi_mu << ", "
        << (spec.bonds ? spec.bonds->cohesion_N : 0.0) << ", " << spec.confining_pressure_Pa / 1e3 << ", "
-       << l.peak.t_Pa / 1e3 << ", " << l.phi_deg << ")\n"
+       << l.peak.t_Pa / 1e3 << ", " << l.phi_deg << ") noenhanced\n"
        << "if (FIG eq 't') {\n  set ylabel 't = (s_y - s_x)/2 (kPa)'\n"
        << "  plot 'series.csv' using 3:6 with lines lw 2 lc rgb 'black' title 't'\n"
        << "} else {\n  set ylabel 'e_v = e_x + e_y (compression > 0)'\n"

@@ -27,7 +27,7 @@ using demla::test::slurp;
 using demla::test::words;
 using nlohmann::json;
 
-const std::string kSmall = "biaxial --side-m 0.06 --ed-max 0.01 --tan-phi-mu 0.5";
+const std::string kSmall = "biaxial --side-m 0.06 --ed-max 0.01 --tan-phi-mu 0.5 --rate-per-s 0.5";
 
 // The JSON without the one field that differs run to run.
 json without_time(json j) {
@@ -36,7 +36,7 @@ json without_time(json j) {
 }
 
 TEST(CmdBiaxial, JsonEqualsADirectLibraryCallOnTheSameSpec) {
-  const auto r = run_demla(words(kSmall + " --cohesion-N 20 --bond-model FF --p-kPa 80 --rate-per-s 1 --seed 3 --json"));
+  const auto r = run_demla(words(kSmall + " --cohesion-N 20 --bond-model FF --p-kPa 80 --seed 3 --json"));
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
 
@@ -45,7 +45,7 @@ TEST(CmdBiaxial, JsonEqualsADirectLibraryCallOnTheSameSpec) {
   spec.ed_max = 0.01;
   spec.tan_phi_mu = 0.5;
   spec.confining_pressure_Pa = 80e3;
-  spec.axial_strain_rate_per_s = 1.0;
+  spec.axial_strain_rate_per_s = 0.5;
   spec.seed = 3;
   spec.bonds = demla::dem::Bonds{demla::dem::BondModel::FF, 20.0, false};
   const demla::dem::BiaxialTest t = demla::dem::run_biaxial_test(spec);
