@@ -120,7 +120,7 @@ std::string unknown_word_message(const CLI::App& root, int argc, const char* con
       const CLI::Option* opt = cur->get_option_no_throw(name);
       if (!opt && cur->get_parent()) opt = root.get_option_no_throw(name);  // a root option after the command
       if (opt) {
-        skip_value = opt->get_type_size() != 0 && word.find('=') == std::string::npos;
+        skip_value = opt->get_items_expected_min() > 0 && word.find('=') == std::string::npos;  // flags take none
         continue;
       }
       std::vector<std::string> names;

@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <numbers>
@@ -66,12 +67,13 @@ struct Sweep {
 Sweep make_sweep(const CalibrateOptions& o) {
   Sweep s;
   if (o.quick) {
-    // A few minutes on 2 cores: three friction sets, one cohesion, three pressures, on a
-    // 0.1 m specimen (about 270 discs) at 0.25 /s (quasi-static with friction, measured).
+    // A few minutes on 2 cores: three friction sets, two cohesions and the unbonded set, three
+    // pressures (27 tests), on the paper's 0.2 m specimen at 0.25 /s (quasi-static with
+    // tan_phi_mu = 0.2 at that rate, measured: I max 7.4e-4).
     s.tan_phi_mu = {0.1, 0.2, 0.3};
-    s.c_mu_N = {0.0, 20.0};
+    s.c_mu_N = {0.0, 40.0, 80.0};
     s.p_kPa = {50.0, 150.0, 300.0};
-    s.side_m = 0.1;
+    s.side_m = 0.2;
     s.rate_per_s = 0.25;
     s.name = "quick";
   } else {
@@ -107,9 +109,10 @@ std::vector<compare::Job> make_jobs(const Sweep& s, const fs::path& results_dir)
   for (double tan : s.tan_phi_mu)
     for (double c : s.c_mu_N)
       for (double p : s.p_kPa) {
-        std::vector<std::string> args = {"biaxial",     "--tan-phi-mu", num(tan),          "--cohesion-N", num(c),
-                                         "--bond-model", c > 0 ? "DF" : "none", "--p-kPa", num(p), "--side-m",
-                                         num(s.side_m), "--rate-per-s", num(s.rate_per_s), "--threads", "1"};
+        std::vector<std::string> args = {"biaxial", "--tan-phi-mu", num(tan)};
+        if (c > 0) args.insert(args.end(), {"--cohesion-N", num(c), "--bond-model", "DF"});  // else unbonded
+        args.insert(args.end(), {"--p-kPa", num(p), "--side-m", num(s.side_m), "--rate-per-s", num(s.rate_per_s),
+                                 "--threads", "1"});
         std::string key;
         for (const std::string& a : args) key += a + '\n';
         const std::string hash = compare::content_hash(key);
@@ -170,6 +173,7 @@ struct Fit {
   cal::FrictionLaw friction;
   std::vector<cal::CLim> c_lims;
   double c_lim_Pa = 0;
+  bool c_lim_is_lower_bound = false;  // no friction set bracketed it: at least c_lim_Pa
   cal::CohesionLaw cohesion;
   cal::Calibration calibration;
   bool cohesion_fitted = false;
@@ -201,11 +205,20 @@ Fit fit(const std::vector<Point>& pts, const std::string& settings) {
   std::map<double, std::vector<cal::EnvelopeAtCohesion>> by_tan;
   for (const Fit::Set& s : f.sets) by_tan[s.tan_phi_mu].push_back({s.c_mu_N, s.envelope});
   for (auto& [tan, v] : by_tan) f.c_lims.push_back(cal::find_c_lim(v));
-  f.c_lim_Pa = cal::conservative_c_lim(f.c_lims);
+  // A friction set whose envelopes all stay parallel gives only a lower bound of c_lim (the
+  // largest cohesion tested); the sets that bracket it give the limit. The smallest bracketed
+  // limit bounds the cohesion law's data; without one, c_lim is reported as a lower bound
+  // and every cohesive set enters the law.
+  double bracketed = std::numeric_limits<double>::infinity();
+  for (const cal::CLim& cl : f.c_lims)
+    if (cl.status == cal::CLimStatus::ok || cl.status == cal::CLimStatus::none_parallel)
+      bracketed = std::min(bracketed, cl.c_lim_Pa);
+  f.c_lim_is_lower_bound = !std::isfinite(bracketed);
+  f.c_lim_Pa = f.c_lim_is_lower_bound ? cal::conservative_c_lim(f.c_lims) : bracketed;
   std::vector<cal::CohesionPoint> cps;
   for (const Fit::Set& s : f.sets)
     if (s.c_mu_N > 0 && s.tan_phi_mu > 0 && s.envelope.status == cal::FitStatus::ok && s.envelope.cohesion_Pa > 0 &&
-        (f.c_lim_Pa <= 0 || s.envelope.cohesion_Pa <= f.c_lim_Pa))
+        (f.c_lim_is_lower_bound || s.envelope.cohesion_Pa <= f.c_lim_Pa))
       cps.push_back({s.tan_phi_mu, s.c_mu_N, s.envelope.cohesion_Pa});
   f.cohesion = cal::fit_cohesion_law(cps);
   f.cohesion_fitted = f.cohesion.status == cal::FitStatus::ok;
@@ -260,6 +273,7 @@ json to_json(const Fit& f, const Sweep* sweep, const compare::PoolReport* pool) 
             {"K4", f.cohesion_fitted ? json(c.K4) : json(nullptr)},
             {"K4_ci", f.cohesion_fitted ? interval(c.K4_ci) : json(nullptr)},
             {"c_lim_kPa", c.c_lim_Pa / 1e3},
+            {"c_lim_is_lower_bound", f.c_lim_is_lower_bound},
             {"friction_law_status", cal::to_string(f.friction.status)},
             {"cohesion_law_status", cal::to_string(f.cohesion.status)},
             {"cohesion_law_message", f.cohesion.message},
@@ -288,7 +302,8 @@ void print_table(const Fit& f) {
                 c.K3_per_m, c.K3_ci_per_m.lo, c.K3_ci_per_m.hi, c.K4, c.K4_ci.lo, c.K4_ci.hi);
   else
     std::printf("  c = K3 c_mu / tan(phi_mu)^K4: not fitted (%s)\n", f.cohesion.message.c_str());
-  std::printf("  c_lim = %.3f kPa (paper: 220)\n", c.c_lim_Pa / 1e3);
+  std::printf("  c_lim %s %.3f kPa (paper: 220)%s\n", f.c_lim_is_lower_bound ? ">=" : "=", c.c_lim_Pa / 1e3,
+              f.c_lim_is_lower_bound ? ": every envelope stayed parallel, the largest cohesion tested" : "");
 }
 
 void write_outputs(const fs::path& dir, const Fit& f, const json& j) {
@@ -412,7 +427,7 @@ void add_calibrate_command(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* sub = app.add_subcommand("calibrate", "Micro-macro calibration sweep of biaxial tests: the laws phi(phi_mu), "
                                                   "c(c_mu), c_lim");
-  sub->add_flag("--quick", o->quick, "A reduced sweep (18 tests on a 0.1 m specimen, a few minutes on 2 cores)");
+  sub->add_flag("--quick", o->quick, "A reduced sweep (27 tests on the paper's specimen, a few minutes on 2 cores)");
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
   sub->add_option("--out", o->out, "Folder for the results, logs, calibration.json/.txt and figures")->capture_default_str();
   sub->add_option("--workers", o->workers, "Tests run at once (0 = one per core)")->capture_default_str()->check(integer_in(0, 1024));

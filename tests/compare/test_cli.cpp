@@ -26,6 +26,13 @@ TEST(Cli, MistypedCommandGetsTheNearestName) {
   EXPECT_NE(far.err.find("bound"), std::string::npos) << far.err;
 }
 
+TEST(Cli, AFlagBeforeTheCommandIsNotTakenForAValue) {
+  // --quiet takes no value: the word after it is the command, so a bad option is named for it.
+  const auto r = run_demla(words("--quiet bound --phi-dge 34"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("for 'demla bound'; did you mean '--phi-deg'?"), std::string::npos) << r.err;
+}
+
 TEST(Cli, MistypedOptionGetsTheNearestName) {
   const auto r = run_demla(words("bound --phi-dge 34"));
   EXPECT_EQ(r.code, 2);

@@ -50,7 +50,9 @@ TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
   EXPECT_NEAR(j["K4"].get<double>(), 0.6, 1e-9);
   EXPECT_EQ(j["sets"].size(), 9u);
   for (const auto& s : j["sets"]) EXPECT_EQ(s["failure_points"].size(), 3u);
-  EXPECT_GT(j["c_lim_kPa"].get<double>(), 0.0);
+  // The synthetic envelopes are all parallel: c_lim is a lower bound, the largest c tested.
+  EXPECT_TRUE(j["c_lim_is_lower_bound"].get<bool>());
+  EXPECT_NEAR(j["c_lim_kPa"].get<double>(), 775.0 * 40.0 / std::pow(0.3, 0.6) / 1e3, 1e-6);
   // The calibration file and the figures' data are written.
   EXPECT_NE(demla::test::slurp(dir / "out" / "calibration.txt").find("format = demla-calibration-1"), std::string::npos);
   EXPECT_EQ(json::parse(demla::test::slurp(dir / "out" / "calibration.json"))["K2"], j["K2"]);
@@ -62,7 +64,7 @@ TEST(CmdCalibrate, EmitJobsWritesOneJobPerTest) {
   const auto r = demla::test::run_demla({"calibrate", "--quick", "--emit-jobs", (dir / "jobs").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string list = demla::test::slurp(dir / "jobs" / "jobs.txt");
-  EXPECT_EQ(demla::test::count_lines(list), 18);  // 3 friction x 2 cohesion x 3 pressures
+  EXPECT_EQ(demla::test::count_lines(list), 27);  // 3 friction x 3 cohesion x 3 pressures
   EXPECT_NE(list.find("'biaxial'"), std::string::npos);
   EXPECT_NE(list.find("'--result'"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "jobs" / "slurm_array.sh"));
