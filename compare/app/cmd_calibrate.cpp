@@ -338,14 +338,14 @@ void write_outputs(const fs::path& dir, const Fit& f, const json& j) {
       if (s.c_mu_N == 0.0 && s.envelope.status == cal::FitStatus::ok)
         laws << std::atan(s.tan_phi_mu) * 180.0 / std::numbers::pi << ' ' << s.envelope.phi_deg << '\n';
     std::ofstream gp(dir / "calibration.gp");
-    gp << "set terminal pngcairo size 1200,500 font 'sans,10'\nset output 'calibration.png'\n"
+    gp << "set terminal pngcairo size 1200,500 font 'sans,10' noenhanced\nset output 'calibration.png'\n"
        << "set multiplot layout 1,2\nset xlabel 's (kPa)'\nset ylabel 't (kPa)'\nset key top left\nset title "
           "'failure envelopes'\nplot for [i=0:" << (f.sets.empty() ? 0 : f.sets.size() - 1)
        << "] 'envelopes.dat' index i with linespoints pt 7 title sprintf('set %d', i+1)\n"
        << "set xlabel 'phi_mu (deg)'\nset ylabel 'phi (deg)'\nset title 'friction law'\n"
        << "plot 'phi_law.dat' with points pt 7 title 'DEM', " << f.calibration.K1_deg << " + " << f.calibration.K2
        << " * x title 'fit', 11.2 + 1.90 * x dt 2 title 'paper'\nunset multiplot\n"
-       << "set terminal svg size 1200,500\nset output 'calibration.svg'\nset multiplot layout 1,2\n"
+       << "set terminal svg size 1200,500 noenhanced\nset output 'calibration.svg'\nset multiplot layout 1,2\n"
        << "set xlabel 's (kPa)'\nset ylabel 't (kPa)'\nset title 'failure envelopes'\nplot for [i=0:"
        << (f.sets.empty() ? 0 : f.sets.size() - 1)
        << "] 'envelopes.dat' index i with linespoints pt 7 title sprintf('set %d', i+1)\n"
