@@ -337,27 +337,26 @@ void write_outputs(const fs::path& dir, const Fit& f, const json& j) {
     for (const Fit::Set& s : f.sets)
       if (s.c_mu_N == 0.0 && s.envelope.status == cal::FitStatus::ok)
         laws << std::atan(s.tan_phi_mu) * 180.0 / std::numbers::pi << ' ' << s.envelope.phi_deg << '\n';
+    // calibration.gp draws both panels; calibration_render.gp renders it to PNG and SVG.
+    const std::size_t last_set = f.sets.empty() ? 0 : f.sets.size() - 1;
     std::ofstream gp(dir / "calibration.gp");
-    gp << "set terminal pngcairo size 1200,500 font 'sans,10' noenhanced\nset output 'calibration.png'\n"
-       << "set multiplot layout 1,2\nset xlabel 's (kPa)'\nset ylabel 't (kPa)'\nset key top left\nset title "
-          "'failure envelopes'\nplot for [i=0:" << (f.sets.empty() ? 0 : f.sets.size() - 1)
-       << "] 'envelopes.dat' index i with linespoints pt 7 title sprintf('set %d', i+1)\n"
-       << "set xlabel 'phi_mu (deg)'\nset ylabel 'phi (deg)'\nset title 'friction law'\n"
-       << "plot 'phi_law.dat' with points pt 7 title 'DEM', " << f.calibration.K1_deg << " + " << f.calibration.K2
-       << " * x title 'fit', 11.2 + 1.90 * x dt 2 title 'paper'\nunset multiplot\n"
-       << "set terminal svg size 1200,500 noenhanced\nset output 'calibration.svg'\nset multiplot layout 1,2\n"
-       << "set xlabel 's (kPa)'\nset ylabel 't (kPa)'\nset title 'failure envelopes'\nplot for [i=0:"
-       << (f.sets.empty() ? 0 : f.sets.size() - 1)
-       << "] 'envelopes.dat' index i with linespoints pt 7 title sprintf('set %d', i+1)\n"
+    gp << "# demla calibrate: failure envelopes and the friction law. Run here: gnuplot calibration_render.gp\n"
+       << "set multiplot layout 1,2\nset xlabel 's (kPa)'\nset ylabel 't (kPa)'\nset key top left\n"
+       << "set title 'failure envelopes (one per micro set, in points.csv order)'\n"
+       << "plot for [i=0:" << last_set << "] 'envelopes.dat' index i with linespoints pt 7 title sprintf('set %d', i+1)\n"
        << "set xlabel 'phi_mu (deg)'\nset ylabel 'phi (deg)'\nset title 'friction law'\n"
        << "plot 'phi_law.dat' with points pt 7 title 'DEM', " << f.calibration.K1_deg << " + " << f.calibration.K2
        << " * x title 'fit', 11.2 + 1.90 * x dt 2 title 'paper'\nunset multiplot\n";
+    std::ofstream render(dir / "calibration_render.gp");
+    render << "set terminal pngcairo size 1200,500 font 'sans,10' noenhanced\nset output 'calibration.png'\n"
+           << "load 'calibration.gp'\nset terminal svg size 1200,500 noenhanced\nset output 'calibration.svg'\n"
+           << "load 'calibration.gp'\nset output\n";
   }
   if (compare::find_program("gnuplot")) {
     compare::ProcessOptions po;
     po.working_dir = dir;
     po.output_log = dir / "gnuplot.log";
-    if (!compare::run_program({"gnuplot", "calibration.gp"}, po).ok())
+    if (!compare::run_program({"gnuplot", "calibration_render.gp"}, po).ok())
       std::fprintf(stderr, "demla calibrate: gnuplot failed; see %s\n", (dir / "gnuplot.log").string().c_str());
   } else {
     std::fprintf(stderr, "demla calibrate: gnuplot not found: no figures\n");

@@ -57,6 +57,10 @@ TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
   EXPECT_NE(demla::test::slurp(dir / "out" / "calibration.txt").find("format = demla-calibration-1"), std::string::npos);
   EXPECT_EQ(json::parse(demla::test::slurp(dir / "out" / "calibration.json"))["K2"], j["K2"]);
   EXPECT_EQ(demla::test::count_lines(demla::test::slurp(dir / "out" / "points.csv")), 28);
+  if (demla::compare::find_program("gnuplot")) {
+    EXPECT_GT(fs::file_size(dir / "out" / "calibration.png"), 1000u);
+    EXPECT_GT(fs::file_size(dir / "out" / "calibration.svg"), 1000u);
+  }
 }
 
 TEST(CmdCalibrate, EmitJobsWritesOneJobPerTest) {
