@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <vector>
+
+#include "demla/compare/process.hpp"
 
 namespace demla::app {
 
@@ -64,6 +67,36 @@ CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
         return {};
       },
       "INT in " + range);
+}
+
+void prepare_out_dir(const std::filesystem::path& dir, std::span<const char* const> files, const std::string& option) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw CLI::ValidationError(option, "cannot create folder " + dir.string() + ": " +
+                                           (ec ? ec.message() : std::string("not a folder")));
+  const std::filesystem::path probe = dir / ".demla_write_probe";
+  {
+    std::ofstream p(probe);
+    if (!(p << "probe\n")) throw CLI::ValidationError(option, "cannot write in folder " + dir.string());
+  }
+  std::filesystem::remove(probe, ec);
+  for (const char* name : files) {
+    std::filesystem::remove(dir / name, ec);
+    if (ec) throw CLI::ValidationError(option, "cannot replace " + (dir / name).string() + ": " + ec.message());
+  }
+}
+
+bool render_gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log) {
+  if (!compare::find_program("gnuplot")) return false;
+  compare::ProcessOptions po;
+  po.working_dir = dir;
+  po.output_log = dir / log;
+  const compare::ProcessResult pr = compare::run_program({"gnuplot", script}, po);
+  if (!pr.ok())
+    throw CommandError("gnuplot failed" + (pr.error.empty() ? std::string() : " (" + pr.error + ")") + "; see " +
+                       (dir / log).string());
+  return true;
 }
 
 namespace {

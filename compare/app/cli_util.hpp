@@ -3,7 +3,9 @@
 // that print their range one way ("[0, 90)", "(0, inf)", "[1, 1000]"), the global --quiet
 // switch, and the "did you mean" suggestion for a mistyped command or option.
 #include <cstdint>
+#include <filesystem>
 #include <limits>
+#include <span>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -52,6 +54,16 @@ CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open);
 
 // An integer in [lo, hi]; the range is printed as "[lo, hi]".
 CLI::Validator integer_in(std::int64_t lo, std::int64_t hi);
+
+// An output folder, checked before anything is computed: it exists (or is made) and takes a
+// file, and the files a run writes there (`files`) are removed first, so nothing of an
+// earlier run stays beside the new results. Refusals are parse errors of `option` (exit 2).
+void prepare_out_dir(const std::filesystem::path& dir, std::span<const char* const> files,
+                     const std::string& option = "--out");
+
+// Runs `gnuplot SCRIPT` in `dir` without a shell (compare/process.hpp), its output in
+// dir/LOG. Returns false when gnuplot is not installed; throws CommandError when it fails.
+bool render_gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log);
 
 // When the command line names a command or an option that does not exist, one line saying
 // so with the nearest existing name ("unknown command 'bond' for 'demla'; did you mean

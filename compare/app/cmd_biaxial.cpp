@@ -33,6 +33,7 @@
 #include "commands.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/dem/biaxial.hpp"
+#include "demla/dem/scene_io.hpp"
 
 namespace demla::app {
 
@@ -64,25 +65,6 @@ constexpr const char* kOutFiles[] = {"biaxial.json",     "series.csv",       "bi
                                      "biaxial_render.gp", "biaxial_t_ed.png", "biaxial_t_ed.svg",
                                      "biaxial_ev_ed.png", "biaxial_ev_ed.svg", "biaxial_gnuplot.log"};
 
-// The folder exists (or is made) and takes a file; this run's files are removed first.
-void prepare_out_dir(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw CLI::ValidationError("--out", "cannot create folder " + dir.string() + ": " +
-                                            (ec ? ec.message() : std::string("not a folder")));
-  const fs::path probe = dir / ".demla_write_probe";
-  {
-    std::ofstream p(probe);
-    if (!(p << "probe\n")) throw CLI::ValidationError("--out", "cannot write in folder " + dir.string());
-  }
-  fs::remove(probe, ec);
-  for (const char* name : kOutFiles) {
-    fs::remove(dir / name, ec);
-    if (ec) throw CLI::ValidationError("--out", "cannot replace " + (dir / name).string() + ": " + ec.message());
-  }
-}
-
 // --result FILE: its folder must exist and take a file (checked before the run).
 void check_result_path(const fs::path& file) {
   const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
@@ -95,20 +77,6 @@ void check_result_path(const fs::path& file) {
   }
   std::error_code ec;
   fs::remove(probe, ec);
-}
-
-// Writes `text` to FILE.tmp, then renames it to FILE (a reader never sees a partial FILE).
-void write_atomically(const fs::path& file, const std::string& text) {
-  const fs::path tmp = fs::path(file.string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw CommandError("error writing " + tmp.string());
-  }
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  if (ec) throw CommandError("cannot rename " + tmp.string() + " to " + file.string() + ": " + ec.message());
 }
 
 const char* bond_model_name(const std::optional<dem::Bonds>& b) {
@@ -281,16 +249,7 @@ bool write_figures(const fs::path& dir, const dem::BiaxialSpec& spec, const dem:
          << "replot\nset output\nreset\n";
     }
   }
-  // gnuplot runs without a shell (compare/process.hpp): the folder name is never shell text.
-  if (!compare::find_program("gnuplot")) return false;
-  compare::ProcessOptions po;
-  po.working_dir = dir;
-  po.output_log = dir / "biaxial_gnuplot.log";
-  const compare::ProcessResult pr = compare::run_program({"gnuplot", "biaxial_render.gp"}, po);
-  if (!pr.ok())
-    throw CommandError("gnuplot failed" + (pr.error.empty() ? std::string() : " (" + pr.error + ")") + "; see " +
-                       (dir / "biaxial_gnuplot.log").string());
-  return true;
+  return render_gnuplot(dir, "biaxial_render.gp", "biaxial_gnuplot.log");
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -306,7 +265,7 @@ void run_biaxial(const BiaxialOptions& o) {
     throw InputError(std::string("invalid biaxial specimen (check --side-m): ") + e.what());
   }
   const fs::path dir(o.out);
-  if (!o.out.empty()) prepare_out_dir(dir);
+  if (!o.out.empty()) prepare_out_dir(dir, kOutFiles);
   if (!o.result.empty()) check_result_path(o.result);
   const bool progress = !global_options().quiet && ::isatty(STDERR_FILENO) != 0;
 
@@ -356,7 +315,7 @@ void run_biaxial(const BiaxialOptions& o) {
     const bool fig = write_figures(dir, spec, t.loading);
     if (!fig) std::fprintf(stderr, "demla biaxial: gnuplot not found; wrote biaxial.json and series.csv, no figure\n");
   }
-  if (!o.result.empty()) write_atomically(o.result, j.dump(2) + "\n");
+  if (!o.result.empty()) dem::write_text_atomically(o.result, j.dump(2) + "\n");  // a reader never sees a partial file
   if (!t.loading.quasi_static.ok())
     std::fprintf(stderr, "demla biaxial: warning: quasi-static check failed: %s\n",
                  t.loading.quasi_static.summary.c_str());

@@ -249,16 +249,7 @@ bool write_figure(const fs::path& dir, const BoundOptions& o, const la::Sequence
        << "set terminal pngcairo size 1200,700 enhanced font 'sans,11'\nset output 'bound.png'\nload 'bound.gp'\n"
        << "set terminal svg size 1200,700 enhanced font 'sans,11'\nset output 'bound.svg'\nreplot\nset output\n";
   }
-  // gnuplot runs without a shell (compare/process.hpp): the folder name is never shell text.
-  if (!compare::find_program("gnuplot")) return false;
-  compare::ProcessOptions po;
-  po.working_dir = dir;
-  po.output_log = dir / "bound_gnuplot.log";
-  const compare::ProcessResult pr = compare::run_program({"gnuplot", "bound_render.gp"}, po);
-  if (!pr.ok())
-    throw CommandError("gnuplot failed" + (pr.error.empty() ? std::string() : " (" + pr.error + ")") + "; see " +
-                       (dir / "bound_gnuplot.log").string());
-  return true;
+  return render_gnuplot(dir, "bound_render.gp", "bound_gnuplot.log");
 }
 
 // Every file `demla bound --out DIR` writes. A run removes them all first, so nothing of an
@@ -266,27 +257,6 @@ bool write_figure(const fs::path& dir, const BoundOptions& o, const la::Sequence
 constexpr const char* kOutFiles[] = {"bound.json",         "bound.csv",        "bound.gp",
                                      "bound_render.gp",    "bound_profiles.dat", "bound_spirals.dat",
                                      "bound.png",          "bound.svg",        "bound_gnuplot.log"};
-
-// Checked before anything is computed: the folder exists (or is made) and takes a file; the
-// files this run writes are removed first.
-template <std::size_t N>
-void prepare_out_dir(const fs::path& dir, const char* const (&files)[N]) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw CLI::ValidationError("--out", "cannot create folder " + dir.string() + ": " +
-                                            (ec ? ec.message() : std::string("not a folder")));
-  const fs::path probe = dir / ".demla_write_probe";
-  {
-    std::ofstream p(probe);
-    if (!(p << "probe\n")) throw CLI::ValidationError("--out", "cannot write in folder " + dir.string());
-  }
-  fs::remove(probe, ec);
-  for (const char* name : files) {
-    fs::remove(dir / name, ec);
-    if (ec) throw CLI::ValidationError("--out", "cannot replace " + (dir / name).string() + ": " + ec.message());
-  }
-}
 
 // --phi-deg / --beta-deg text: one number, or A:B:STEP (with --chart) = A, A+STEP, ... <= B.
 std::vector<double> parse_angles(const std::string& option, const std::string& text, bool allow_range) {
@@ -456,17 +426,8 @@ void run_chart(const BoundOptions& o) {
     gp << "set terminal pngcairo size 1100,700 enhanced font 'sans,11'\nset output 'chart.png'\nload 'chart.gp'\n"
        << "set terminal svg size 1100,700 enhanced font 'sans,11'\nset output 'chart.svg'\nreplot\nset output\n";
   }
-  bool fig = false;
-  if (compare::find_program("gnuplot")) {
-    compare::ProcessOptions po;
-    po.working_dir = dir;
-    po.output_log = dir / "chart_gnuplot.log";
-    const compare::ProcessResult pr = compare::run_program({"gnuplot", "chart_render.gp"}, po);
-    if (!pr.ok()) throw CommandError("gnuplot failed; see " + (dir / "chart_gnuplot.log").string());
-    fig = true;
-  } else {
-    std::fprintf(stderr, "demla bound: gnuplot not found; wrote chart.json and chart.csv, no figure\n");
-  }
+  const bool fig = render_gnuplot(dir, "chart_render.gp", "chart_gnuplot.log");
+  if (!fig) std::fprintf(stderr, "demla bound: gnuplot not found; wrote chart.json and chart.csv, no figure\n");
   if (!o.json && !global_options().quiet)
     std::printf("  wrote %s/chart.json, chart.csv%s\n", dir.string().c_str(), fig ? ", chart.png, chart.svg" : "");
 }

@@ -352,14 +352,12 @@ void write_outputs(const fs::path& dir, const Fit& f, const json& j) {
            << "load 'calibration.gp'\nset terminal svg size 1200,500 noenhanced\nset output 'calibration.svg'\n"
            << "load 'calibration.gp'\nset output\n";
   }
-  if (compare::find_program("gnuplot")) {
-    compare::ProcessOptions po;
-    po.working_dir = dir;
-    po.output_log = dir / "gnuplot.log";
-    if (!compare::run_program({"gnuplot", "calibration_render.gp"}, po).ok())
-      std::fprintf(stderr, "demla calibrate: gnuplot failed; see %s\n", (dir / "gnuplot.log").string().c_str());
-  } else {
-    std::fprintf(stderr, "demla calibrate: gnuplot not found: no figures\n");
+  // A failed figure is a warning here: the fitted laws are the result.
+  try {
+    if (!render_gnuplot(dir, "calibration_render.gp", "gnuplot.log"))
+      std::fprintf(stderr, "demla calibrate: gnuplot not found: no figures\n");
+  } catch (const CommandError& e) {
+    std::fprintf(stderr, "demla calibrate: %s\n", e.what());
   }
 }
 
