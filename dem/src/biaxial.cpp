@@ -3,6 +3,7 @@
 #include "demla/dem/biaxial.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -170,6 +171,8 @@ Scene biaxial_specimen_scene(const BiaxialSpec& spec) {
   g.porosity = spec.porosity;
   g.seed = spec.seed;
   g.method = GenerationMethod::expansion;
+  g.expansion_max_steps_per_stage =
+      spec.expansion_max_steps_per_stage > 0 ? spec.expansion_max_steps_per_stage : biaxial_expansion_budget(spec);
   s.particles.generate = g;
   // Four walls on the box sides, overhanging the corners; stresses over the opposite walls'
   // distance (the specimen's current width or height).
@@ -386,7 +389,7 @@ BiaxialResult load_biaxially(Scene& scene, State& state, const BiaxialReference&
   return res;
 }
 
-BiaxialTest run_biaxial_test(const BiaxialSpec& spec) {
+BiaxialTest run_biaxial_phases(const BiaxialSpec& spec) {
   BiaxialTest test;
   Specimen sp = build_biaxial_specimen(spec);
   test.generation = sp.report;
@@ -399,5 +402,295 @@ BiaxialTest run_biaxial_test(const BiaxialSpec& spec) {
   test.loading = load_biaxially(sp.scene, sp.state, test.isotropic.reference, spec);
   return test;
 }
+
+}  // namespace demla::dem
+
+namespace demla::dem {
+
+// ---- The test as a staged scene ---------------------------------------------------------------
+
+std::uint64_t biaxial_expansion_budget(const BiaxialSpec& spec) {
+  constexpr std::uint64_t kBase = 50000;            // Generation's default, enough at 0.2 m
+  constexpr double kPaperWidthInDiameters = 0.2 / 6.0e-3;
+  const double d_mean = spec.r_min_m + spec.r_max_m;  // mean diameter of radii uniform in [r_min, r_max]
+  const double width = d_mean > 0.0 ? spec.box_side_m / d_mean : 0.0;
+  const double scale = std::max(1.0, width / kPaperWidthInDiameters);
+  if (!std::isfinite(scale) || scale > 1e6) return kBase;  // a bad spec: validate() says what
+  return static_cast<std::uint64_t>(std::ceil(static_cast<double>(kBase) * scale));
+}
+
+Scene biaxial_scene(const BiaxialSpec& spec) {
+  if (!(spec.axial_strain_rate_per_s > 0.0)) {
+    throw std::invalid_argument("biaxial spec 'axial_strain_rate_per_s' must be > 0");
+  }
+  Scene s = biaxial_specimen_scene(spec);
+  s.name = "biaxial test";
+  const BiaxialWalls bw = find_biaxial_walls(s);
+  if (spec.bonds) {
+    Bonds b = *spec.bonds;
+    b.bond_initial_contacts = false;  // bonded by the loading stage, not at t = 0
+    s.bonds = b;
+  }
+  Servo servo;
+  servo.target_stress_Pa = spec.confining_pressure_Pa;
+  servo.gain_alpha = spec.servo_gain_alpha;
+  servo.max_speed_m_per_s = spec.servo_max_speed_m_per_s;
+  for (std::size_t w : {bw.top, bw.right}) {
+    s.walls[w].motion = WallMotion::servo;
+    s.walls[w].servo = servo;
+  }
+  auto action = [](std::size_t w, WallMotion m) {
+    StageWallAction a;
+    a.wall = static_cast<std::uint32_t>(w);
+    a.motion = m;
+    return a;
+  };
+  // 1. Isotropic compression: top and right on servo at p to equilibrium.
+  Stage iso;
+  iso.name = "isotropic";
+  StageWallAction top_servo = action(bw.top, WallMotion::servo), right_servo = action(bw.right, WallMotion::servo);
+  top_servo.target_stress_Pa = spec.confining_pressure_Pa;
+  right_servo.target_stress_Pa = spec.confining_pressure_Pa;
+  // (Listed in the order a scene file's [stages.walls.<name>] tables are read: by name.)
+  iso.actions.walls = {action(bw.bottom, WallMotion::fixed), action(bw.left, WallMotion::fixed), right_servo, top_servo};
+  Equilibrium eq;
+  eq.criterion = EquilibriumCriterion::unbalanced_force_ratio;
+  eq.value = spec.iso_unbalanced_ratio;
+  eq.servo_stress_tolerance_rel = spec.iso_stress_tolerance_rel;
+  eq.servo_stress_tolerance_Pa = spec.iso_stress_tolerance_Pa;
+  iso.until.equilibrium = eq;
+  iso.until.check_every_steps = std::max<std::uint64_t>(spec.iso_check_every_steps, 1);
+  iso.until.max_steps = spec.iso_max_steps;
+  // 2. Biaxial loading: friction, bonds, top at the axial strain rate, right on servo at p.
+  Stage load;
+  load.name = kBiaxialLoadingStage;
+  load.actions.tan_phi_mu = spec.tan_phi_mu;
+  if (spec.bonds) {
+    load.actions.bond = true;
+    load.actions.bond_cohesion_N = spec.bonds->cohesion_N;
+  }
+  StageWallAction top_down = action(bw.top, WallMotion::velocity);
+  top_down.strain_rate_per_s = spec.axial_strain_rate_per_s;
+  top_down.strain_rate_towards = static_cast<std::uint32_t>(bw.bottom);
+  load.actions.walls = {action(bw.bottom, WallMotion::fixed), action(bw.left, WallMotion::fixed), right_servo, top_down};
+  StrainStop ed;
+  ed.walls = {static_cast<std::uint32_t>(bw.bottom), static_cast<std::uint32_t>(bw.top)};
+  ed.minus_walls = std::array<std::uint32_t, 2>{static_cast<std::uint32_t>(bw.left), static_cast<std::uint32_t>(bw.right)};
+  ed.crossing = Crossing::rises_above;
+  ed.value = spec.ed_max;
+  load.until.strain = ed;
+  load.until.check_every_steps = std::max<std::uint64_t>(spec.record_every_steps, 1);
+  load.until.max_steps = spec.loading_max_steps;
+  s.stages = {iso, load};
+  validate(s);
+  return s;
+}
+
+std::size_t biaxial_loading_stage(const Scene& scene) {
+  if (scene.stages.empty()) throw std::invalid_argument("scene field 'stages': a biaxial scene needs stages (the last, or the one named \"loading\", loads)");
+  for (std::size_t k = 0; k < scene.stages.size(); ++k) {
+    if (scene.stages[k].name == kBiaxialLoadingStage) return k;
+  }
+  return scene.stages.size() - 1;
+}
+
+namespace {
+
+// The mean servo target of the box walls on servo in a scene (0 when none is).
+double servo_pressure(const Scene& sc, const BiaxialWalls& bw) {
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t w : {bw.bottom, bw.right, bw.top, bw.left}) {
+    if (sc.walls[w].motion != WallMotion::servo) continue;
+    sum += sc.walls[w].servo.target_stress_Pa;
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+const StageWallAction* wall_action(const Stage& st, std::size_t w) {
+  for (const StageWallAction& a : st.actions.walls) {
+    if (a.wall == w) return &a;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+BiaxialSpec biaxial_spec_of_scene(const Scene& scene) {
+  const BiaxialWalls bw = find_biaxial_walls(scene);
+  const std::size_t L = biaxial_loading_stage(scene);
+  const Scene sl = scene_for_stage(scene, L);
+  BiaxialSpec spec;
+  if (const auto& g = scene.particles.generate) {
+    spec.box_side_m = g->box.x_max_m - g->box.x_min_m;
+    spec.r_min_m = g->r_min_m;
+    spec.r_max_m = g->r_max_m;
+    spec.porosity = g->porosity.value_or(0.0);
+    spec.seed = g->seed;
+    spec.expansion_max_steps_per_stage = g->expansion_max_steps_per_stage;
+  } else {
+    spec.box_side_m = scene.walls[bw.right].p0_m.x - scene.walls[bw.left].p0_m.x;
+    const auto& r = scene.particles.radius_m;
+    spec.r_min_m = r.empty() ? 0.0 : *std::min_element(r.begin(), r.end());
+    spec.r_max_m = r.empty() ? 0.0 : *std::max_element(r.begin(), r.end());
+    spec.porosity = 0.0;
+    spec.seed = 0;
+  }
+  spec.density_kg_per_m3 = scene.material.density_kg_per_m3;
+  spec.k_N_per_m = scene.material.k_normal_N_per_m;
+  spec.damping_alpha = scene.damping ? scene.damping->alpha : 0.0;
+  spec.free_rotation = scene.free_rotation;
+  spec.threads = scene.threads;
+  const Wall& servo_wall = sl.walls[bw.right].motion == WallMotion::servo ? sl.walls[bw.right] : sl.walls[bw.top];
+  spec.servo_gain_alpha = servo_wall.servo.gain_alpha;
+  spec.servo_max_speed_m_per_s = servo_wall.servo.max_speed_m_per_s;
+  spec.confining_pressure_Pa = servo_pressure(sl, bw);
+  // The stage before loading: its equilibrium settings.
+  if (L > 0) {
+    const StageStop& u = scene.stages[L - 1].until;
+    if (u.equilibrium) {
+      spec.iso_unbalanced_ratio = u.equilibrium->value;
+      spec.iso_stress_tolerance_rel = u.equilibrium->servo_stress_tolerance_rel.value_or(0.0);
+      spec.iso_stress_tolerance_Pa = u.equilibrium->servo_stress_tolerance_Pa.value_or(0.0);
+    }
+    spec.iso_check_every_steps = u.check_every_steps;
+    if (u.max_steps) spec.iso_max_steps = *u.max_steps;
+  }
+  // The loading stage.
+  const Stage& ls = scene.stages[L];
+  spec.tan_phi_mu = sl.material.tan_phi_mu;
+  spec.bonds.reset();
+  if (scene.bonds) {
+    for (std::size_t k = 0; k <= L; ++k) {
+      const StageActions& a = scene.stages[k].actions;
+      if (!a.bond) continue;
+      Bonds b = *scene.bonds;
+      b.cohesion_N = a.bond_cohesion_N.value_or(scene.bonds->cohesion_N);
+      spec.bonds = b;
+    }
+    if (scene.bonds->bond_initial_contacts && !spec.bonds) spec.bonds = *scene.bonds;
+  }
+  const StageWallAction* top = wall_action(ls, bw.top);
+  spec.axial_strain_rate_per_s = top && top->strain_rate_per_s && top->strain_rate_towards == bw.bottom
+                                     ? *top->strain_rate_per_s
+                                     : std::numeric_limits<double>::quiet_NaN();
+  spec.ed_max = ls.until.strain ? ls.until.strain->value : std::numeric_limits<double>::quiet_NaN();
+  spec.record_every_steps = ls.until.check_every_steps;
+  if (ls.until.max_steps) spec.loading_max_steps = *ls.until.max_steps;
+  return spec;
+}
+
+BiaxialTest run_biaxial_scene(const Scene& scene, const BiaxialSpec& limits,
+                              const std::function<void(const std::string&)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  validate(scene);
+  const BiaxialWalls bw = find_biaxial_walls(scene);
+  const std::size_t L = biaxial_loading_stage(scene);
+  BiaxialTest test;
+  test.loading_stage = L;
+  char buf[320];
+
+  // The specimen: the expansion (with its report), or the scene's own discs.
+  Scene base;
+  State state;
+  if (scene.particles.generate && scene.particles.generate->method == GenerationMethod::expansion) {
+    Specimen sp = generate_specimen_by_expansion(scene);
+    base = std::move(sp.scene);
+    state = std::move(sp.state);
+    test.generation = sp.report;
+  } else {
+    base = scene;
+    state = make_state(scene);
+    test.generation.discs = state.particles.size();
+    const Box box{state.walls[bw.left].p0_m.x, state.walls[bw.bottom].p0_m.y, state.walls[bw.right].p0_m.x,
+                  state.walls[bw.top].p0_m.y};
+    test.generation.porosity = porosity(state.particles.radius_m, box);
+  }
+  if (progress) {
+    std::snprintf(buf, sizeof buf, "specimen: %u discs, porosity %.4f, %llu steps, %.1f s", test.generation.discs,
+                  test.generation.porosity, static_cast<unsigned long long>(test.generation.steps), seconds_since(t0));
+    progress(buf);
+  }
+
+  // The stages, with the read-outs of the loading stage.
+  const Scene sl = scene_for_stage(base, L);
+  BiaxialSpec spec = biaxial_spec_of_scene(base);
+  BiaxialReference first;   // the box at the first stage's start
+  BiaxialReference ref;     // at the loading stage's start
+  bool recording = false, have_first = false;
+  BiaxialResult& res = test.loading;
+  StageObserver obs;
+  obs.every_steps = std::max<std::uint64_t>(sl.stages[L].until.check_every_steps, 1);
+  obs.on_stage_start = [&](const State& st, const StageCursor& c, const Stage&) {
+    const Scene sc = scene_for_stage(base, c.stage);
+    if (!have_first) {
+      first = make_biaxial_reference(sc, st, servo_pressure(sc, bw));
+      have_first = true;
+    }
+    if (c.stage != L) return;
+    ref = make_biaxial_reference(sl, st, servo_pressure(sl, bw));
+    res.series.push_back(measure(sl, st, ref));
+    recording = true;
+  };
+  obs.on_state = [&](const State& st, const StageCursor&) {
+    if (recording && st.step != res.series.back().step) res.series.push_back(measure(sl, st, ref));
+    return true;
+  };
+  obs.on_stage_end = [&](const State& st, const StageResult& r) {
+    recording = false;
+    if (progress) {
+      std::snprintf(buf, sizeof buf, "stage %zu '%s': %s, %llu steps, %.1f s", r.stage, r.name.c_str(),
+                    to_string(r.status), static_cast<unsigned long long>(r.end_step - r.start_step), seconds_since(t0));
+      progress(buf);
+    }
+    if (r.stage + 1 == L) test.isotropic.final = measure(scene_for_stage(base, r.stage), st, first);
+  };
+  const auto t_stages = std::chrono::steady_clock::now();
+  test.stages = run_stages(base, state, obs);
+
+  // The isotropic phase: the stages before the loading stage.
+  IsotropicResult& iso = test.isotropic;
+  iso.reached = true;
+  for (const StageResult& r : test.stages) {
+    if (r.stage >= L) break;
+    iso.steps += r.end_step - r.start_step;
+    iso.status = r.run.status;
+    iso.message = r.reason;
+    if (!stage_done(r.status)) iso.reached = false;
+  }
+  if (test.stages.size() < L) iso.reached = false;  // (run_stages stops at the first failure)
+  iso.reference = ref;
+  if (L == 0) iso.final = res.series.empty() ? BiaxialReadout{} : res.series.front();
+  if (!iso.reached) {
+    res.status = iso.status;
+    res.message = "not loaded: " + iso.message;
+    iso.seconds = seconds_since(t_stages);
+    test.spec = spec;
+    return test;
+  }
+  // The loading stage.
+  const StageResult& lr = test.stages.back();
+  res.status = lr.run.status;
+  res.message = lr.reason;
+  res.steps = lr.end_step - lr.start_step;
+  res.bonds_formed = lr.bonds_formed;
+  res.reached_ed_max = lr.stage == L && stage_done(lr.status);
+  if (!(spec.axial_strain_rate_per_s > 0.0) && ref.height_m > 0.0) {
+    // No strain-rate action: the rate from the top wall's velocity at the loading start.
+    const double v = res.series.size() > 1 ? (res.series[1].height_m - res.series[0].height_m) /
+                                                 (res.series[1].time_s - res.series[0].time_s)
+                                           : 0.0;
+    spec.axial_strain_rate_per_s = -v / ref.height_m;
+  }
+  BiaxialSpec lim = limits;
+  lim.confining_pressure_Pa = spec.confining_pressure_Pa;
+  evaluate_biaxial_series(res, ref, lim, sl.material.density_kg_per_m3);
+  res.seconds = seconds_since(t_stages);
+  test.spec = spec;
+  return test;
+}
+
+BiaxialTest run_biaxial_test(const BiaxialSpec& spec) { return run_biaxial_scene(biaxial_scene(spec), spec); }
 
 }  // namespace demla::dem

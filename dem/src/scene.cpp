@@ -50,6 +50,14 @@ void in_range(const std::string& field, double v, double lo, double hi, bool ope
   }
 }
 
+// Two walls whose segments are parallel (cross product of the directions within 1e-9 of the
+// product of their lengths): a strain or strain rate between them measures one gap.
+bool parallel_walls(const Wall& a, const Wall& b) {
+  const double ax = a.p1_m.x - a.p0_m.x, ay = a.p1_m.y - a.p0_m.y;
+  const double bx = b.p1_m.x - b.p0_m.x, by = b.p1_m.y - b.p0_m.y;
+  return std::abs(ax * by - ay * bx) <= 1e-9 * std::hypot(ax, ay) * std::hypot(bx, by);
+}
+
 void check_box(const std::string& field, const Box& b) {
   finite(field + ".x_min_m", b.x_min_m);
   finite(field + ".y_min_m", b.y_min_m);
@@ -338,6 +346,20 @@ void validate(const Scene& s) {
         if (wa.motion != WallMotion::servo) fail(fw, "a servo target needs motion = servo");
         non_negative(fw + ".target_stress_Pa", *wa.target_stress_Pa);
       }
+      if (wa.strain_rate_per_s) {
+        if (wa.motion != WallMotion::velocity) fail(fw + ".strain_rate_per_s", "a strain rate needs motion = velocity");
+        finite(fw + ".strain_rate_per_s", *wa.strain_rate_per_s);
+        if (wa.velocity_m_per_s.x != 0.0 || wa.velocity_m_per_s.y != 0.0) {
+          fail(fw + ".strain_rate_per_s", "give either velocity_m_per_s or strain_rate_per_s, not both");
+        }
+        if (wa.strain_rate_towards >= s.walls.size() || wa.strain_rate_towards == wa.wall) {
+          fail(fw + ".strain_rate_towards", "must name another wall (index " + std::to_string(wa.strain_rate_towards) +
+                                                ", " + std::to_string(s.walls.size()) + " walls)");
+        }
+        if (!parallel_walls(s.walls[wa.wall], s.walls[wa.strain_rate_towards])) {
+          fail(fw + ".strain_rate_towards", "the wall it moves towards must be parallel to it");
+        }
+      }
     }
     if (a.remove_in_box) check_box(f + ".remove_in_box_m", *a.remove_in_box);
     if (a.scale_radii) positive(f + ".scale_radii", *a.scale_radii);
@@ -367,13 +389,36 @@ void validate(const Scene& s) {
     if (u.equilibrium) {
       if (static_cast<unsigned>(u.equilibrium->criterion) > 1u) fail(fu + ".equilibrium", "unknown criterion");
       positive(fu + ".equilibrium_value", u.equilibrium->value);
+      if (u.equilibrium->servo_stress_tolerance_rel) {
+        non_negative(fu + ".servo_stress_tolerance_rel", *u.equilibrium->servo_stress_tolerance_rel);
+      }
+      if (u.equilibrium->servo_stress_tolerance_Pa) {
+        non_negative(fu + ".servo_stress_tolerance_Pa", *u.equilibrium->servo_stress_tolerance_Pa);
+      }
     }
-    const bool waits = u.monitor || u.equilibrium;
-    if (!u.steps && !u.time_s && !waits) fail(fu, "sets none of steps, time_s, monitor, equilibrium");
+    if (u.strain) {
+      const StrainStop& e = *u.strain;
+      finite(fu + ".strain.value", e.value);
+      if (static_cast<unsigned>(e.crossing) > 1u) fail(fu + ".strain.crossing", "unknown crossing");
+      auto check_pair = [&](const std::array<std::uint32_t, 2>& p, const std::string& key) {
+        for (std::uint32_t w : p) {
+          if (w >= s.walls.size()) {
+            fail(fu + ".strain." + key, "wall index " + std::to_string(w) + " must be < the number of walls " +
+                                            std::to_string(s.walls.size()));
+          }
+        }
+        if (p[0] == p[1]) fail(fu + ".strain." + key, "needs two different walls");
+        if (!parallel_walls(s.walls[p[0]], s.walls[p[1]])) fail(fu + ".strain." + key, "the two walls must be parallel");
+      };
+      check_pair(e.walls, "walls");
+      if (e.minus_walls) check_pair(*e.minus_walls, "minus_walls");
+    }
+    const bool waits = u.monitor || u.equilibrium || u.strain;
+    if (!u.steps && !u.time_s && !waits) fail(fu, "sets none of steps, time_s, monitor, equilibrium, strain");
     if (waits && !u.steps && !u.time_s && !u.max_steps) {
-      fail(fu + ".max_steps", "a stage waiting for a monitor or equilibrium needs max_steps (or steps / time_s)");
+      fail(fu + ".max_steps", "a stage waiting for a monitor, equilibrium or strain needs max_steps (or steps / time_s)");
     }
-    if (u.max_steps && !waits) fail(fu + ".max_steps", "caps a monitor or equilibrium; this stage has neither");
+    if (u.max_steps && !waits) fail(fu + ".max_steps", "caps a monitor, equilibrium or strain; this stage has none");
   }
 }
 

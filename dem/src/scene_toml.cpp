@@ -854,6 +854,42 @@ void read_stop(Reader r, StopCondition& s, const std::vector<Wall>& walls) {
   r.finish();
 }
 
+// A wall named by its name or its index (a stage's strain walls, strain_rate_towards).
+std::uint32_t wall_of_node(Reader& r, std::string_view k, const toml::node& n, const std::vector<Wall>& walls) {
+  if (auto i = n.as_integer()) {
+    if (i->get() < 0 || static_cast<std::size_t>(i->get()) >= walls.size()) {
+      r.fail(k, n, "wall index " + std::to_string(i->get()) + " must be in [0, " + std::to_string(walls.size()) + ")");
+    }
+    return static_cast<std::uint32_t>(i->get());
+  }
+  if (auto name = n.as_string()) {
+    const std::string& nm = name->get();
+    auto it = std::find_if(walls.begin(), walls.end(), [&](const Wall& x) { return x.name == nm; });
+    if (it != walls.end()) return static_cast<std::uint32_t>(it - walls.begin());
+    // An unnamed wall by its index as text (as [stages.walls.<index>]; the writer's form).
+    if (!nm.empty() && nm.size() < 9 && nm.find_first_not_of("0123456789") == std::string::npos &&
+        std::stoul(nm) < walls.size()) {
+      return static_cast<std::uint32_t>(std::stoul(nm));
+    }
+    r.fail(k, n, "no wall named '" + nm + "' (nor a wall index below " + std::to_string(walls.size()) + ")");
+  }
+  r.fail(k, n, "must be a wall index or a wall name, got " + type_of_node(n));
+}
+
+// Two walls [a, b] (names or indices), recorded under `field`.
+std::optional<std::array<std::uint32_t, 2>> wall_pair(Reader& r, std::string_view k, const std::vector<Wall>& walls,
+                                                      const std::string& field) {
+  const toml::node* n = r.find(k);
+  if (n == nullptr) return std::nullopt;
+  r.record(field, k, *n);
+  auto arr = n->as_array();
+  if (!arr || arr->size() != 2) {
+    r.fail(k, *n, "must be two walls [a, b] (names or indices), got " +
+                      (arr ? "an array of " + std::to_string(arr->size()) : type_of_node(*n)));
+  }
+  return std::array<std::uint32_t, 2>{wall_of_node(r, k, *arr->get(0), walls), wall_of_node(r, k, *arr->get(1), walls)};
+}
+
 // One [[stages]] table: its actions (keys of the table, one [stages.walls.<name>] table per
 // wall) and its [stages.until] (data/scenes/README.md, "Stages").
 void read_stage(Reader r, Stage& st, const std::vector<Wall>& walls) {
@@ -883,12 +919,25 @@ void read_stage(Reader r, Stage& st, const std::vector<Wall>& walls) {
       if (auto v = w.vec2("velocity", kVelocity)) {
         if (wa.motion != WallMotion::velocity) w.fail_missing("motion", "velocity_* needs motion = \"velocity\"");
         wa.velocity_m_per_s = *v;
-      } else if (wa.motion == WallMotion::velocity) {
+      } else if (wa.motion == WallMotion::velocity && !w.has("strain_rate_per_s")) {
         w.fail_missing("velocity_m_per_s", "motion = \"velocity\" needs velocity_m_per_s = [vx, vy]");
       }
       if (auto v = w.quantity("target_stress", kStress, r.key("walls.target_stress_Pa"))) {
         if (wa.motion != WallMotion::servo) w.fail_missing("motion", "target_stress_* needs motion = \"servo\"");
         wa.target_stress_Pa = *v;
+      }
+      if (auto v = w.number("strain_rate_per_s", r.key("walls.strain_rate_per_s"))) {
+        if (wa.motion != WallMotion::velocity) w.fail_missing("motion", "strain_rate_per_s needs motion = \"velocity\"");
+        if (w.has("velocity_m_per_s") || w.has("velocity_mm_per_s")) {
+          w.fail("strain_rate_per_s", *wt->get("strain_rate_per_s"), "give either velocity_* or strain_rate_per_s, not both");
+        }
+        wa.strain_rate_per_s = *v;
+        const toml::node* tw = w.find("strain_rate_towards");
+        if (tw == nullptr) w.fail_missing("strain_rate_towards", "the parallel wall whose gap the strain rate is of");
+        w.record(r.key("walls.strain_rate_towards"), "strain_rate_towards", *tw);
+        wa.strain_rate_towards = wall_of_node(w, "strain_rate_towards", *tw, walls);
+      } else if (w.has("strain_rate_towards")) {
+        w.fail_missing("strain_rate_per_s", "strain_rate_towards needs strain_rate_per_s");
       }
       w.finish();
       a.walls.push_back(wa);
@@ -913,8 +962,31 @@ void read_stage(Reader r, Stage& st, const std::vector<Wall>& walls) {
   auto value = u->number("equilibrium_value");
   if (crit && !value) u->fail_missing("equilibrium_value", "the criterion's threshold, e.g. 1e-3");
   if (value && !crit) u->fail_missing("equilibrium", enum_names(kCriteria));
-  if (crit) stop.equilibrium = Equilibrium{*crit, *value};
+  if (crit) stop.equilibrium = Equilibrium{*crit, *value, std::nullopt, std::nullopt};
+  // The servo walls' stress tolerance, part of the equilibrium (Equilibrium in scene.hpp).
+  auto tol_rel = u->number("servo_stress_tolerance_rel", u->key("servo_stress_tolerance_rel"));
+  auto tol_abs = u->quantity("servo_stress_tolerance", kStress, u->key("servo_stress_tolerance_Pa"));
+  if ((tol_rel || tol_abs) && !crit) {
+    u->fail_missing("equilibrium", "servo_stress_tolerance_* is part of an equilibrium: " + enum_names(kCriteria));
+  }
+  if (crit) {
+    stop.equilibrium->servo_stress_tolerance_rel = tol_rel;
+    stop.equilibrium->servo_stress_tolerance_Pa = tol_abs;
+  }
   if (auto m = u->table("monitor")) stop.monitor = read_monitor(*m, walls, u->key("monitor"));
+  if (auto e = u->table("strain")) {
+    StrainStop ss;
+    auto pair = wall_pair(*e, "walls", walls, e->key("walls"));
+    if (!pair) e->fail_missing("walls", "the two parallel walls whose gap the strain is of, e.g. [\"bottom\", \"top\"]");
+    ss.walls = *pair;
+    ss.minus_walls = wall_pair(*e, "minus_walls", walls, e->key("minus_walls"));
+    if (auto c = e->enumeration("crossing", kCrossings)) ss.crossing = *c;
+    auto v = e->number("value");
+    if (!v) e->fail_missing("value", "the strain that ends the stage, e.g. 0.1");
+    ss.value = *v;
+    e->finish();
+    stop.strain = ss;
+  }
   u->finish();
   r.finish();
 }
@@ -1213,6 +1285,13 @@ void visit(const Scene& s, Visitor& v) {
 
   // Stages after the walls: [[stages]] with [stages.walls.<name>], [stages.until] and
   // [stages.until.monitor] sub-tables.
+  // A wall as a stage names it: its name when unique and not all digits, else its index.
+  auto wall_ref = [&s](std::uint32_t w) {
+    const std::string& name = w < s.walls.size() ? s.walls[w].name : std::string();
+    bool unique = !name.empty() && name.find_first_not_of("0123456789") != std::string::npos;
+    for (std::size_t o = 0; o < s.walls.size(); ++o) unique = unique && (o == w || s.walls[o].name != name);
+    return unique ? name : std::to_string(w);
+  };
   for (std::size_t k = 0; k < s.stages.size(); ++k) {
     const Stage& st = s.stages[k];
     const StageActions& a = st.actions;
@@ -1242,10 +1321,14 @@ void visit(const Scene& s, Visitor& v) {
                         name.find_first_not_of("0123456789") != std::string::npos;
       v.table("stages.walls." + (bare ? name : std::to_string(wa.wall)), false);
       v.put("motion", std::string(enum_name(kWallMotions, wa.motion)));
-      if (wa.motion == WallMotion::velocity) {
+      if (wa.motion == WallMotion::velocity && !wa.strain_rate_per_s) {
         v.put("velocity_m_per_s", std::vector<double>{wa.velocity_m_per_s.x, wa.velocity_m_per_s.y});
       }
       if (wa.target_stress_Pa) v.put("target_stress_Pa", *wa.target_stress_Pa);
+      if (wa.strain_rate_per_s) {
+        v.put("strain_rate_per_s", *wa.strain_rate_per_s);
+        v.put("strain_rate_towards", wall_ref(wa.strain_rate_towards));
+      }
     }
     const StageStop& u = st.until;
     v.table("stages.until", false);
@@ -1256,6 +1339,12 @@ void visit(const Scene& s, Visitor& v) {
     if (u.equilibrium) {
       v.put("equilibrium", std::string(enum_name(kCriteria, u.equilibrium->criterion)));
       v.put("equilibrium_value", u.equilibrium->value);
+      if (u.equilibrium->servo_stress_tolerance_rel) {
+        v.put("servo_stress_tolerance_rel", *u.equilibrium->servo_stress_tolerance_rel);
+      }
+      if (u.equilibrium->servo_stress_tolerance_Pa) {
+        v.put("servo_stress_tolerance_Pa", *u.equilibrium->servo_stress_tolerance_Pa);
+      }
     }
     if (u.monitor) {
       const MonitorStop& m = *u.monitor;
@@ -1265,6 +1354,16 @@ void visit(const Scene& s, Visitor& v) {
       v.put("crossing", std::string(enum_name(kCrossings, m.crossing)));
       v.put("value", m.value);
       v.put("not_before_step", as_int(m.not_before_step, "stages.until.monitor.not_before_step"));
+    }
+    if (u.strain) {
+      const StrainStop& e = *u.strain;
+      v.table("stages.until.strain", false);
+      v.put("walls", std::vector<std::string>{wall_ref(e.walls[0]), wall_ref(e.walls[1])});
+      if (e.minus_walls) {
+        v.put("minus_walls", std::vector<std::string>{wall_ref((*e.minus_walls)[0]), wall_ref((*e.minus_walls)[1])});
+      }
+      v.put("crossing", std::string(enum_name(kCrossings, e.crossing)));
+      v.put("value", e.value);
     }
   }
 }

@@ -2,6 +2,8 @@
 // one run() per stage with its stop condition, equilibrium checks through the observer.
 #include "demla/dem/stages.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -71,12 +73,26 @@ std::uint32_t bond_in_box(State& s, const Box& box, double cohesion_N) {
   return bonded;
 }
 
+// The distance from wall a's line to wall b's first endpoint, along a's inward normal (|.|):
+// the gap a strain (StrainStop) or a strain rate (StageWallAction) is taken of. For axis-
+// aligned walls it is exactly the difference of the two coordinates.
+double wall_gap_m(const State& s, std::uint32_t a, std::uint32_t b) {
+  const WallState& wa = s.walls[a];
+  const WallState& wb = s.walls[b];
+  return std::abs((wb.p0_m.x - wa.p0_m.x) * wa.normal.x + (wb.p0_m.y - wa.p0_m.y) * wa.normal.y);
+}
+
 // The stage's actions on the State, in the StageActions order (friction is in the scene).
 void apply_actions(const Scene& sc, State& s, const StageActions& a, StageResult& r) {
   for (const StageWallAction& wa : a.walls) {
     WallState& w = s.walls.at(wa.wall);
     w.motion = wa.motion;
     w.velocity_m_per_s = wa.motion == WallMotion::velocity ? wa.velocity_m_per_s : Vec2{};
+    if (wa.motion == WallMotion::velocity && wa.strain_rate_per_s) {
+      // v = rate * L0 along the inward normal: -dL/dt / L0 = rate (walls translate only).
+      const double speed = *wa.strain_rate_per_s * wall_gap_m(s, wa.wall, wa.strain_rate_towards);
+      w.velocity_m_per_s = {speed * w.normal.x, speed * w.normal.y};
+    }
     if (wa.target_stress_Pa) w.target_stress_Pa = *wa.target_stress_Pa;
   }
   if (a.remove_in_box) {
@@ -110,6 +126,31 @@ const char* criterion_name(EquilibriumCriterion c) {
   return c == EquilibriumCriterion::unbalanced_force_ratio ? "unbalanced_force_ratio" : "kinetic_to_elastic_energy";
 }
 
+// Whether every wall on servo is within the equilibrium's stress tolerance of its target
+// (true when the equilibrium sets no tolerance); `worst` receives the largest |stress -
+// target| - tolerance over them (Pa, > 0 when outside) for the reason line.
+bool servos_within(const State& s, const Equilibrium& e, double* worst = nullptr) {
+  if (!e.servo_stress_tolerance_rel && !e.servo_stress_tolerance_Pa) return true;
+  bool ok = true;
+  double excess = -std::numeric_limits<double>::infinity();
+  for (const WallState& w : s.walls) {
+    if (w.motion != WallMotion::servo) continue;
+    const double tol = e.servo_stress_tolerance_rel.value_or(0.0) * w.target_stress_Pa +
+                       e.servo_stress_tolerance_Pa.value_or(0.0);
+    const double off = std::abs(w.stress_Pa - w.target_stress_Pa);
+    if (off > tol) ok = false;
+    excess = std::max(excess, off - tol);
+    if (!ok && !worst) return false;
+  }
+  if (worst) *worst = excess;
+  return ok;
+}
+
+// Engineering strain of the gap between two walls against its length at the stage's start.
+double gap_strain(const State& s, const std::array<std::uint32_t, 2>& p, double l0) {
+  return (l0 - wall_gap_m(s, p[0], p[1])) / l0;
+}
+
 // One stage from its (already applied) start to its stop condition.
 void run_one(const Scene& sc, State& s, const Stage& st, const StageObserver& obs, StageCursor cur, StageResult& r) {
   const StageStop& u = st.until;
@@ -126,21 +167,45 @@ void run_one(const Scene& sc, State& s, const Stage& st, const StageObserver& ob
   }
   stop.check_every_steps = u.check_every_steps;
 
-  StageCursor next{cur.stage + 1, false, 0, 0.0};
+  StageCursor next;
+  next.stage = cur.stage + 1;
   // Whether run() is about to end the stage at this state by steps or time (run()'s tests).
   auto ends_here = [&](const State& x) {
     return (stop.end_step && x.step >= *stop.end_step) ||
            (stop.end_time_s && x.time_s >= *stop.end_time_s - 1e-6 * x.dt_s);
   };
   const std::uint64_t user_every = obs.on_state ? obs.every_steps : 0;
-  bool eq_hit = false, user_stopped = false;
-  double eq_value = 0.0;
+  bool eq_hit = false, strain_hit = false, user_stopped = false;
+  double eq_value = 0.0, strain_value = 0.0;
+  // The strain's gaps at the stage's start (a restart inside the stage takes them from the
+  // stage's start state again: see strain_reference below).
+  double l0_plus = 0.0, l0_minus = 0.0;
+  if (u.strain) {
+    l0_plus = cur.strain_gap0_m[0];
+    l0_minus = cur.strain_gap0_m[1];
+  }
+  auto strain_of = [&](const State& x) {
+    double e = gap_strain(x, u.strain->walls, l0_plus);
+    if (u.strain->minus_walls) e -= gap_strain(x, *u.strain->minus_walls, l0_minus);
+    return e;
+  };
   std::uint64_t last_user = std::numeric_limits<std::uint64_t>::max();
   Observer o;
   o.every_steps = user_every;
-  if (u.equilibrium) o.every_steps = user_every > 0 ? std::gcd(user_every, u.check_every_steps) : u.check_every_steps;
+  if (u.equilibrium || u.strain) {
+    o.every_steps = user_every > 0 ? std::gcd(user_every, u.check_every_steps) : u.check_every_steps;
+  }
   o.on_state = [&](const State& x) -> bool {
-    if (u.equilibrium && x.step % u.check_every_steps == 0 && x.step > cur.start_step) {
+    const bool check_now = x.step % u.check_every_steps == 0 && x.step > cur.start_step;
+    if (u.strain && check_now) {
+      strain_value = strain_of(x);
+      if (u.strain->crossing == Crossing::rises_above ? strain_value >= u.strain->value
+                                                      : strain_value <= u.strain->value) {
+        strain_hit = true;
+        return false;  // as for the equilibrium below
+      }
+    }
+    if (u.equilibrium && check_now && servos_within(x, *u.equilibrium)) {
       eq_value = criterion_value(sc, x, u.equilibrium->criterion);
       if (eq_value < u.equilibrium->value) {
         eq_hit = true;
@@ -166,10 +231,18 @@ void run_one(const Scene& sc, State& s, const Stage& st, const StageObserver& ob
     r.reason = r.run.message;
     return;
   }
-  if (rs == RunStatus::stopped_by_observer && eq_hit && !user_stopped) {
+  if (rs == RunStatus::stopped_by_observer && strain_hit && !user_stopped) {
+    r.status = StageStatus::monitor_crossed;
+    os << "strain = " << strain_value << (u.strain->crossing == Crossing::rises_above ? " reached " : " fell to ")
+       << u.strain->value << " at step " << s.step;
+    r.reason = os.str();
+  } else if (rs == RunStatus::stopped_by_observer && eq_hit && !user_stopped) {
     r.status = StageStatus::equilibrium;
-    os << criterion_name(u.equilibrium->criterion) << " = " << eq_value << " fell below " << u.equilibrium->value
-       << " at step " << s.step;
+    os << criterion_name(u.equilibrium->criterion) << " = " << eq_value << " fell below " << u.equilibrium->value;
+    if (u.equilibrium->servo_stress_tolerance_rel || u.equilibrium->servo_stress_tolerance_Pa) {
+      os << " with every servo wall within its stress tolerance";
+    }
+    os << " at step " << s.step;
     r.reason = os.str();
   } else if (rs == RunStatus::stopped_by_observer) {
     r.status = StageStatus::stopped_by_observer;
@@ -186,11 +259,15 @@ void run_one(const Scene& sc, State& s, const Stage& st, const StageObserver& ob
   } else {
     r.status = StageStatus::max_steps_reached;
     os << "max_steps = " << *u.max_steps << " reached at step " << s.step << " without the stage's "
-       << (u.equilibrium ? "equilibrium" : "monitor");
+       << (u.equilibrium ? "equilibrium" : u.strain ? "strain" : "monitor");
     if (u.equilibrium) {
       os << " (" << criterion_name(u.equilibrium->criterion) << " = " << criterion_value(sc, s, u.equilibrium->criterion)
-         << ", wanted below " << u.equilibrium->value << ")";
+         << ", wanted below " << u.equilibrium->value;
+      double worst = 0.0;
+      if (!servos_within(s, *u.equilibrium, &worst)) os << "; a servo wall is " << worst << " Pa outside its tolerance";
+      os << ")";
     }
+    if (u.strain) os << " (strain = " << strain_of(s) << ", wanted " << u.strain->value << ")";
     r.reason = os.str();
   }
   // The state that ends the stage, handed over once (as run() hands its last state).
@@ -226,6 +303,22 @@ std::vector<StageResult> run_stages(const Scene& scene, State& s, const StageObs
       cur.started = true;
       cur.start_step = s.step;
       cur.start_time_s = s.time_s;
+      if (const auto& e = st.until.strain) {
+        cur.strain_gap0_m[0] = wall_gap_m(s, e->walls[0], e->walls[1]);
+        cur.strain_gap0_m[1] = e->minus_walls ? wall_gap_m(s, (*e->minus_walls)[0], (*e->minus_walls)[1]) : 0.0;
+      }
+    }
+    if (const auto& e = st.until.strain) {
+      const bool known = std::isfinite(cur.strain_gap0_m[0]) && std::isfinite(cur.strain_gap0_m[1]);
+      if (!known) {
+        throw std::invalid_argument("run_stages: resuming inside stage " + std::to_string(cur.stage) +
+                                    ", which stops on a strain, needs the cursor's strain_gap0_m (the gaps at its "
+                                    "start); restart from a checkpoint at a stage boundary");
+      }
+      if (!(cur.strain_gap0_m[0] > 0.0) || (e->minus_walls && !(cur.strain_gap0_m[1] > 0.0))) {
+        throw std::invalid_argument("scene field 'stages[" + std::to_string(cur.stage) +
+                                    "].until.strain': a wall pair has no gap at the stage's start");
+      }
     }
     r.start_step = cur.start_step;
     r.start_time_s = cur.start_time_s;
@@ -235,7 +328,9 @@ std::vector<StageResult> run_stages(const Scene& scene, State& s, const StageObs
     const bool go_on = stage_done(r.status);
     out.push_back(std::move(r));
     if (!go_on) break;
-    cur = StageCursor{cur.stage + 1, false, 0, 0.0};
+    const std::size_t next_stage = cur.stage + 1;
+    cur = StageCursor{};
+    cur.stage = next_stage;
   }
   return out;
 }

@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "demla/dem/monitors.hpp"
+#include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
 
@@ -287,4 +288,143 @@ TEST(Biaxial, BondedLoadingCountsItsBonds) {
               sp.state.particles.size(), r.bonds_formed,
               static_cast<unsigned long long>(r.series.back().bonds_broken_tension), r.series.back().ed,
               r.peak.t_Pa / 1e3, r.peak.ed, r.peak.s_Pa / 1e3);
+}
+
+// ---- The test as a staged scene -------------------------------------------------------------
+
+namespace {
+
+// The command's small case (tests/compare/test_cmd_biaxial.cpp): about 90 discs, ed to 0.01.
+BiaxialSpec staged_small_spec() {
+  BiaxialSpec spec = small_spec(0.06);
+  spec.tan_phi_mu = 0.5;
+  spec.axial_strain_rate_per_s = 0.5;
+  spec.ed_max = 0.01;
+  return spec;
+}
+
+void expect_same_test(const BiaxialTest& a, const BiaxialTest& b) {
+  EXPECT_EQ(a.generation.discs, b.generation.discs);
+  EXPECT_EQ(a.generation.steps, b.generation.steps);
+  EXPECT_EQ(a.isotropic.reached, b.isotropic.reached);
+  EXPECT_EQ(a.isotropic.steps, b.isotropic.steps);
+  EXPECT_EQ(a.isotropic.reference.height_m, b.isotropic.reference.height_m);
+  EXPECT_EQ(a.isotropic.reference.width_m, b.isotropic.reference.width_m);
+  EXPECT_EQ(a.loading.reached_ed_max, b.loading.reached_ed_max);
+  EXPECT_EQ(a.loading.steps, b.loading.steps);
+  EXPECT_EQ(a.loading.bonds_formed, b.loading.bonds_formed);
+  ASSERT_EQ(a.loading.series.size(), b.loading.series.size());
+  for (std::size_t k = 0; k < a.loading.series.size(); ++k) {
+    EXPECT_EQ(a.loading.series[k].step, b.loading.series[k].step) << k;
+    EXPECT_EQ(a.loading.series[k].t_Pa, b.loading.series[k].t_Pa) << k;
+    EXPECT_EQ(a.loading.series[k].ed, b.loading.series[k].ed) << k;
+  }
+  EXPECT_EQ(a.loading.peak.t_Pa, b.loading.peak.t_Pa);  // bit for bit
+  EXPECT_EQ(a.loading.peak.s_Pa, b.loading.peak.s_Pa);
+  EXPECT_EQ(a.loading.phi_deg, b.loading.phi_deg);
+  EXPECT_EQ(a.loading.quasi_static.max_inertial_number, b.loading.quasi_static.max_inertial_number);
+}
+
+}  // namespace
+
+// The staged path (biaxial_scene + run_stages) reproduces the C++ phases (compress_isotropically,
+// load_biaxially) bit for bit: the same steps, records and peak, unbonded and bonded (FF).
+TEST(BiaxialScene, StagedPathReproducesTheCppPhasesBitForBit) {
+  for (int bonded = 0; bonded < 2; ++bonded) {
+    BiaxialSpec spec = staged_small_spec();
+    if (bonded) spec.bonds = Bonds{BondModel::FF, 20.0, false};
+    const BiaxialTest phases = run_biaxial_phases(spec);
+    const BiaxialTest staged = run_biaxial_scene(biaxial_scene(spec), spec);
+    ASSERT_TRUE(phases.loading.reached_ed_max) << phases.loading.message;
+    ASSERT_TRUE(staged.loading.reached_ed_max) << staged.loading.message;
+    ASSERT_EQ(staged.stages.size(), 2u);
+    EXPECT_EQ(staged.loading_stage, 1u);
+    if (bonded) {
+      EXPECT_GT(staged.loading.bonds_formed, 50u);
+    }
+    std::printf("%s: peak t %.17g Pa (phases) %.17g Pa (staged), %zu records\n", bonded ? "FF c_mu 20" : "unbonded",
+                phases.loading.peak.t_Pa, staged.loading.peak.t_Pa, staged.loading.series.size());
+    expect_same_test(phases, staged);
+  }
+}
+
+// The preset written to TOML and read back is the same scene (text fixed point), and runs to
+// the same result bit for bit; the spec read off the scene is the spec.
+TEST(BiaxialScene, PresetSceneRoundTripsThroughTomlAndGivesTheSameRun) {
+  BiaxialSpec spec = staged_small_spec();
+  spec.bonds = Bonds{BondModel::DF, 30.0, false};
+  spec.k_N_per_m = 4.0e7;
+  spec.damping_alpha = 0.07;
+  const Scene sc = biaxial_scene(spec);
+  const std::string text = scene_to_toml(sc);
+  const Scene back = parse_scene(text, "biaxial.toml");
+  EXPECT_EQ(scene_to_toml(back), text);
+  const BiaxialSpec read = biaxial_spec_of_scene(back);
+  EXPECT_EQ(read.box_side_m, spec.box_side_m);
+  EXPECT_EQ(read.r_min_m, spec.r_min_m);
+  EXPECT_EQ(read.r_max_m, spec.r_max_m);
+  EXPECT_EQ(read.seed, spec.seed);
+  EXPECT_EQ(read.k_N_per_m, spec.k_N_per_m);
+  EXPECT_EQ(read.damping_alpha, spec.damping_alpha);
+  EXPECT_EQ(read.tan_phi_mu, spec.tan_phi_mu);
+  ASSERT_TRUE(read.bonds);
+  EXPECT_EQ(read.bonds->model, BondModel::DF);
+  EXPECT_EQ(read.bonds->cohesion_N, 30.0);
+  EXPECT_EQ(read.confining_pressure_Pa, spec.confining_pressure_Pa);
+  EXPECT_EQ(read.axial_strain_rate_per_s, spec.axial_strain_rate_per_s);
+  EXPECT_EQ(read.ed_max, spec.ed_max);
+  EXPECT_EQ(read.record_every_steps, spec.record_every_steps);
+  EXPECT_EQ(read.iso_stress_tolerance_rel, spec.iso_stress_tolerance_rel);
+  EXPECT_EQ(read.iso_unbalanced_ratio, spec.iso_unbalanced_ratio);
+  const BiaxialTest a = run_biaxial_scene(sc, spec);
+  const BiaxialTest b = run_biaxial_scene(back, spec);
+  ASSERT_TRUE(a.loading.reached_ed_max) << a.loading.message;
+  expect_same_test(a, b);
+}
+
+// data/scenes/biaxial.toml is the preset of `demla biaxial` with its default options (the
+// paper's specimen, p = 100 kPa, the command's rate 0.1 /s, unbonded, tan phi_mu 0).
+TEST(BiaxialScene, DataSceneIsTheCommandsDefaultPreset) {
+  BiaxialSpec spec;
+  spec.axial_strain_rate_per_s = 0.1;  // the command's default (cmd_biaxial.cpp)
+  const Scene file = load_scene(DEMLA_SOURCE_DIR "/data/scenes/biaxial.toml");
+  Scene preset = biaxial_scene(spec);
+  preset.name = file.name;
+  EXPECT_EQ(scene_to_toml(file), scene_to_toml(preset));
+  EXPECT_EQ(biaxial_loading_stage(file), 1u);
+}
+
+// The loading stage: the one named "loading", else the last.
+TEST(BiaxialScene, LoadingStageIsNamedLoadingOrTheLast) {
+  Scene sc = biaxial_scene(staged_small_spec());
+  EXPECT_EQ(biaxial_loading_stage(sc), 1u);
+  sc.stages[1].name = "shear";
+  EXPECT_EQ(biaxial_loading_stage(sc), 1u);
+  sc.stages[0].name = "loading";
+  EXPECT_EQ(biaxial_loading_stage(sc), 0u);
+  sc.stages.clear();
+  EXPECT_THROW(biaxial_loading_stage(sc), std::invalid_argument);
+}
+
+// The expansion's cycle budget grows with the specimen's width in diameters: the paper's 0.2 m
+// keeps the generation default 50000, a smaller one too, 0.4 m (four times the discs) doubles
+// it, 0.4 m with doubled radii is back at 50000. (A 0.4 m specimen's final equilibration
+// needed more than 50000 cycles: `demla biaxial --side-m 0.4` was refused.)
+TEST(BiaxialScene, ExpansionBudgetScalesWithTheSpecimen) {
+  auto budget = [](double side, double r_min, double r_max) {
+    BiaxialSpec spec;
+    spec.box_side_m = side;
+    spec.r_min_m = r_min;
+    spec.r_max_m = r_max;
+    return biaxial_specimen_scene(spec).particles.generate->expansion_max_steps_per_stage;
+  };
+  EXPECT_EQ(budget(0.2, 1.5e-3, 4.5e-3), 50000u);
+  EXPECT_EQ(budget(0.06, 1.5e-3, 4.5e-3), 50000u);
+  EXPECT_EQ(budget(0.4, 1.5e-3, 4.5e-3), 100000u);
+  EXPECT_EQ(budget(0.8, 1.5e-3, 4.5e-3), 200000u);
+  EXPECT_EQ(budget(0.4, 3.0e-3, 9.0e-3), 50000u);
+  BiaxialSpec fixed;
+  fixed.box_side_m = 0.4;
+  fixed.expansion_max_steps_per_stage = 1234;
+  EXPECT_EQ(biaxial_scene(fixed).particles.generate->expansion_max_steps_per_stage, 1234u);
 }

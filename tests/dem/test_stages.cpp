@@ -686,3 +686,222 @@ TEST(Stages, WallToServoMovesItTowardsItsTargetThenFixedStopsIt) {
   EXPECT_EQ(x_end[2], x_end[1]);               // fixed again: it did not move
   EXPECT_EQ(s.walls[2].motion, WallMotion::fixed);
 }
+
+// An equilibrium with a servo stress tolerance holds only when BOTH hold: with a criterion
+// value no state misses (1e9), the stage without a tolerance ends at its first check, the one
+// with it only once the servo wall is within 2 % of its target.
+TEST(Stages, ServoStressToleranceMustHoldWithTheEquilibrium) {
+  Scene sc = column_scene();
+  sc.stages = {settle_stage(5e-3, 200000), Stage{}};
+  StageWallAction servo;
+  servo.wall = 2;  // right wall
+  servo.motion = WallMotion::servo;
+  servo.target_stress_Pa = 2.0e4;
+  Stage& st = sc.stages[1];
+  st.actions.walls = {servo};
+  st.until.equilibrium = Equilibrium{EquilibriumCriterion::unbalanced_force_ratio, 1.0e9, std::nullopt, std::nullopt};
+  st.until.check_every_steps = 100;
+  st.until.max_steps = 200000;
+  Scene without = sc;
+  st.until.equilibrium->servo_stress_tolerance_rel = 0.02;
+  validate(sc);
+  State s0 = make_state(sc);
+  const auto r0 = run_stages(without, s0);
+  ASSERT_EQ(r0.size(), 2u);
+  EXPECT_EQ(r0[1].status, StageStatus::equilibrium);
+  EXPECT_EQ(r0[1].end_step, (r0[1].start_step / 100 + 1) * 100);  // the first check
+  const double off0 = std::abs(s0.walls[2].stress_Pa - 2.0e4);
+  State s = make_state(sc);
+  const auto r = run_stages(sc, s);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[1].status, StageStatus::equilibrium) << r[1].reason;
+  EXPECT_NE(r[1].reason.find("servo"), std::string::npos) << r[1].reason;
+  EXPECT_LE(std::abs(s.walls[2].stress_Pa - 2.0e4), 0.02 * 2.0e4);
+  EXPECT_GT(off0, 0.02 * 2.0e4);            // the first check was outside the tolerance
+  EXPECT_GT(r[1].end_step, r0[1].end_step);  // so the stage ran on
+  EXPECT_EQ(r[1].end_step % 100, 0u);
+  // An absolute tolerance alone works the same way (target 0: only |stress| <= tolerance).
+  Scene abs_only = sc;
+  abs_only.stages[1].until.equilibrium->servo_stress_tolerance_rel.reset();
+  abs_only.stages[1].until.equilibrium->servo_stress_tolerance_Pa = 0.02 * 2.0e4;
+  State sa = make_state(abs_only);
+  const auto ra = run_stages(abs_only, sa);
+  EXPECT_EQ(ra[1].end_step, r[1].end_step);
+}
+
+// A wall moved at a strain rate of its gap to a parallel wall: v = rate * L0 along its inward
+// normal (hand value); a strain stop on ed = e(bottom, top) - e(left, right) ends the stage at
+// the first check with ed >= value, ed read here from the wall positions.
+TEST(Stages, StrainRateWallAndStrainStopEndAtTheStrain) {
+  constexpr double W = 0.1, H = 0.08, rate = 2.0, v_right = 0.05, value = 0.01;
+  Scene sc = demla::test::discs_scene({0.05}, {0.04}, {0.01}, 1.0e6);
+  sc.walls = demla::test::box_walls(W, H, 0.02);  // bottom, right, top, left
+  Stage st;
+  StageWallAction top;
+  top.wall = 2;
+  top.motion = WallMotion::velocity;
+  top.strain_rate_per_s = rate;
+  top.strain_rate_towards = 0;
+  StageWallAction right;
+  right.wall = 1;
+  right.motion = WallMotion::velocity;
+  right.velocity_m_per_s = {v_right, 0.0};
+  st.actions.walls = {top, right};
+  StrainStop e;
+  e.walls = {0, 2};
+  e.minus_walls = std::array<std::uint32_t, 2>{3, 1};
+  e.value = value;
+  st.until.strain = e;
+  st.until.check_every_steps = 10;
+  st.until.max_steps = 100000;
+  sc.stages = {st};
+  validate(sc);
+  State s = make_state(sc);
+  auto ed_of = [&](const State& x) {
+    const double h = x.walls[2].p0_m.y - x.walls[0].p0_m.y, w = x.walls[1].p0_m.x - x.walls[3].p0_m.x;
+    return (H - h) / H - (W - w) / W;
+  };
+  std::vector<std::pair<std::uint64_t, double>> seen;
+  StageObserver obs;
+  obs.every_steps = 10;
+  obs.on_stage_start = [&](const State& x, const StageCursor&, const Stage&) {
+    EXPECT_EQ(x.walls[2].velocity_m_per_s.y, -rate * H);  // 0.16 m/s down, exactly
+    EXPECT_EQ(x.walls[2].velocity_m_per_s.x, 0.0);
+    EXPECT_EQ(x.walls[1].velocity_m_per_s.x, v_right);
+  };
+  obs.on_state = [&](const State& x, const StageCursor&) {
+    seen.emplace_back(x.step, ed_of(x));
+    return true;
+  };
+  const auto r = run_stages(sc, s, obs);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].status, StageStatus::monitor_crossed) << r[0].reason;
+  EXPECT_NE(r[0].reason.find("strain"), std::string::npos) << r[0].reason;
+  ASSERT_GE(seen.size(), 2u);
+  EXPECT_EQ(seen.back().first, s.step);
+  EXPECT_GE(seen.back().second, value);
+  for (std::size_t k = 0; k + 1 < seen.size(); ++k) EXPECT_LT(seen[k].second, value) << seen[k].first;
+  // ed = (rate + v_right / W) t from the two walls' motions.
+  EXPECT_NEAR(ed_of(s), (rate + v_right / W) * s.time_s, 1e-9);
+  EXPECT_GT(s.step, 20u);
+  // Resuming inside this stage needs the gaps at its start: refused without them.
+  StageCursor inside;
+  inside.stage = 0;
+  inside.started = true;
+  inside.start_step = 0;
+  State s2 = make_state(sc);
+  EXPECT_THROW(run_stages(sc, s2, {}, inside), std::invalid_argument);
+}
+
+namespace {
+
+const char* kStrainStaged = R"(
+name = "strain stages"
+[material]
+stiffness_N_per_m = 1.0e6
+[particles]
+x_m = [0.05]
+y_m = [0.04]
+radius_m = [0.01]
+[[walls]]
+name = "bottom"
+p0_m = [-0.02, 0.0]
+p1_m = [0.12, 0.0]
+[[walls]]
+name = "right"
+p0_m = [0.1, -0.02]
+p1_m = [0.1, 0.1]
+[[walls]]
+name = "top"
+p0_m = [0.12, 0.08]
+p1_m = [-0.02, 0.08]
+[[walls]]
+p0_m = [0.0, 0.1]
+p1_m = [0.0, -0.02]
+
+[[stages]]
+name = "isotropic"
+[stages.walls.top]
+motion = "servo"
+target_stress_kPa = 10.0
+[stages.until]
+equilibrium = "unbalanced_force_ratio"
+equilibrium_value = 1e-3
+servo_stress_tolerance_rel = 0.005
+servo_stress_tolerance_kPa = 0.1
+max_steps = 1000
+
+[[stages]]
+name = "loading"
+[stages.walls.top]
+motion = "velocity"
+strain_rate_per_s = 0.5
+strain_rate_towards = "bottom"
+[stages.until]
+max_steps = 1000
+[stages.until.strain]
+walls = ["bottom", "top"]
+minus_walls = ["3", "right"]
+value = 0.1
+)";
+
+}  // namespace
+
+TEST(StagesToml, ServoToleranceStrainRateAndStrainStopReadAndRoundTrip) {
+  const Scene s = parse(kStrainStaged);
+  ASSERT_EQ(s.stages.size(), 2u);
+  const Equilibrium& eq = *s.stages[0].until.equilibrium;
+  EXPECT_EQ(eq.servo_stress_tolerance_rel, 0.005);
+  EXPECT_EQ(eq.servo_stress_tolerance_Pa, 100.0);
+  const StageWallAction& top = s.stages[1].actions.walls.at(0);
+  EXPECT_EQ(top.wall, 2u);
+  EXPECT_EQ(top.strain_rate_per_s, 0.5);
+  EXPECT_EQ(top.strain_rate_towards, 0u);
+  ASSERT_TRUE(s.stages[1].until.strain);
+  const StrainStop& e = *s.stages[1].until.strain;
+  EXPECT_EQ(e.walls[0], 0u);
+  EXPECT_EQ(e.walls[1], 2u);
+  ASSERT_TRUE(e.minus_walls);
+  EXPECT_EQ((*e.minus_walls)[0], 3u);  // the unnamed wall by its index
+  EXPECT_EQ((*e.minus_walls)[1], 1u);
+  EXPECT_EQ(e.crossing, Crossing::rises_above);
+  EXPECT_EQ(e.value, 0.1);
+  const std::string text = scene_to_toml(s);
+  const Scene back = parse(text);
+  EXPECT_EQ(scene_to_toml(back), text);
+  EXPECT_EQ(back.stages[1].until.strain->minus_walls->at(0), 3u);
+  EXPECT_EQ(back.stages[1].actions.walls[0].strain_rate_towards, 0u);
+  EXPECT_EQ(back.stages[0].until.equilibrium->servo_stress_tolerance_Pa, 100.0);
+}
+
+TEST(StagesToml, ServoToleranceStrainRateAndStrainRefusalsNameTheKey) {
+  std::string key;
+  // A tolerance without an equilibrium.
+  std::string w = refusal(with(kStrainStaged, "equilibrium = \"unbalanced_force_ratio\"\nequilibrium_value = 1e-3\n", ""),
+                          &key);
+  EXPECT_EQ(key, "stages[0].until.equilibrium") << w;
+  // A negative tolerance (validate, mapped to the TOML key).
+  w = refusal(with(kStrainStaged, "servo_stress_tolerance_rel = 0.005", "servo_stress_tolerance_rel = -0.005"), &key);
+  EXPECT_EQ(key, "stages[0].until.servo_stress_tolerance_rel") << w;
+  // A strain rate without its wall, towards a wall that is not parallel, with a velocity.
+  w = refusal(with(kStrainStaged, "strain_rate_towards = \"bottom\"\n", ""), &key);
+  EXPECT_EQ(key, "stages[1].walls.top.strain_rate_towards") << w;
+  w = refusal(with(kStrainStaged, "strain_rate_towards = \"bottom\"", "strain_rate_towards = \"right\""), &key);
+  EXPECT_EQ(key, "stages[1].walls.top.strain_rate_towards") << w;
+  w = refusal(with(kStrainStaged, "strain_rate_per_s = 0.5", "strain_rate_per_s = 0.5\nvelocity_m_per_s = [0.0, -1.0]"),
+              &key);
+  EXPECT_EQ(key, "stages[1].walls.top.strain_rate_per_s") << w;
+  // Strain walls: not parallel, unknown, one wall, no value.
+  w = refusal(with(kStrainStaged, "walls = [\"bottom\", \"top\"]", "walls = [\"bottom\", \"right\"]"), &key);
+  EXPECT_EQ(key, "stages[1].until.strain.walls") << w;
+  w = refusal(with(kStrainStaged, "walls = [\"bottom\", \"top\"]", "walls = [\"bottom\", \"roof\"]"), &key);
+  EXPECT_EQ(key, "stages[1].until.strain.walls") << w;
+  EXPECT_NE(w.find("roof"), std::string::npos) << w;
+  w = refusal(with(kStrainStaged, "walls = [\"bottom\", \"top\"]", "walls = [\"bottom\"]"), &key);
+  EXPECT_EQ(key, "stages[1].until.strain.walls") << w;
+  w = refusal(with(kStrainStaged, "value = 0.1\n", ""), &key);
+  EXPECT_EQ(key, "stages[1].until.strain.value") << w;
+  // A strain stop caps by max_steps like a monitor.
+  w = refusal(with(kStrainStaged, "max_steps = 1000\n[stages.until.strain]", "[stages.until.strain]"), &key);
+  EXPECT_EQ(key, "stages[1].until") << w;
+}

@@ -37,12 +37,14 @@
 // (set_wall_*), so the scene always describes what the state does.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "demla/dem/generate.hpp"
 #include "demla/dem/scene.hpp"
+#include "demla/dem/stages.hpp"
 #include "demla/dem/state.hpp"
 #include "demla/dem/step.hpp"
 
@@ -114,6 +116,9 @@ struct BiaxialSpec {
   double damping_alpha = 0.05;
   bool free_rotation = false;
   int threads = 1;
+  // The expansion's per-stage cycle budget (Generation::expansion_max_steps_per_stage);
+  // 0 = scaled with the specimen: biaxial_expansion_budget().
+  std::uint64_t expansion_max_steps_per_stage = 0;
   // The walls overhang the box by this fraction of its side at each end, so that the moving
   // top and right walls keep closing the corners (their stress is over the opposite walls'
   // distance, so the overhang does not change it).
@@ -228,12 +233,78 @@ BiaxialResult load_biaxially(Scene& scene, State& state, const BiaxialReference&
 void evaluate_biaxial_series(BiaxialResult& result, const BiaxialReference& ref, const BiaxialSpec& spec,
                              double density_kg_per_m3);
 
+// ---- The test as a staged scene (issue 8: one code path for presets and scene files) -------
+//
+// biaxial_scene(spec) writes the protocol above as a Scene with [[stages]] (stages.hpp runs
+// it); data/scenes/biaxial.toml is the same scene as a file. run_biaxial_scene() runs any
+// such scene and reads it out:
+//   - the box: four walls named bottom, right, top, left (find_biaxial_walls);
+//   - the LOADING stage is the stage named "loading", or the last stage when none is (rule of
+//     biaxial_loading_stage); the stages before it are the isotropic phase (however many);
+//   - the reference box (strains, inertial number) is the box at the loading stage's start,
+//     after its actions; p (the inertial number's pressure) the mean servo target of the box
+//     walls on servo during the loading stage (0 when none: then s is used);
+//   - one read-out (measure()) at the loading stage's start, then every check_every_steps of
+//     the loading stage and at its end; evaluate_biaxial_series() on them with the limits
+//     (max_inertial_number, ...) of the BiaxialSpec passed in.
+
+// The cycle budget per expansion stage the preset gives: the generation default (50000) on
+// the paper's specimen, scaled with the specimen's width in mean diameters (waves cross it
+// in proportionally more steps): 50000 * max(1, (side / (r_min + r_max)) / (0.2 / 6 mm)).
+std::uint64_t biaxial_expansion_budget(const BiaxialSpec& spec);
+
+inline constexpr const char* kBiaxialLoadingStage = "loading";
+
+// The test as one staged scene: biaxial_specimen_scene(spec) (expansion budget above unless
+// spec.expansion_max_steps_per_stage is set), [bonds] = spec.bonds (none bonded before the
+// loading stage), top and right walls on servo at p with spec's gain and speed cap, and
+//   stage "isotropic": bottom, left fixed; top, right servo at p; until the unbalanced-force
+//     ratio < iso_unbalanced_ratio with both servo walls within iso_stress_tolerance_rel * p +
+//     iso_stress_tolerance_Pa of p, checked every iso_check_every_steps, max iso_max_steps;
+//   stage "loading": tan_phi_mu; bond (with spec.bonds); bottom, left fixed; right servo at p;
+//     top at the strain rate axial_strain_rate_per_s of its gap to bottom; until the strain
+//     [bottom, top] minus [left, right] (= ed) >= ed_max, checked every record_every_steps,
+//     max loading_max_steps.
+// Throws std::invalid_argument (validate) on a bad spec.
+Scene biaxial_scene(const BiaxialSpec& spec);
+
+// The index of the loading stage (rule above). Throws std::invalid_argument without stages.
+std::size_t biaxial_loading_stage(const Scene& scene);
+
+// What a staged biaxial scene describes, as a BiaxialSpec (for print-outs): specimen from its
+// generation (or the box walls), material, damping, rotation, threads; from the loading
+// stage: friction, bonds (when a stage up to it bonds: the scene's model, the stage's c_mu),
+// p (as above), the top wall's strain rate (its strain_rate_per_s; else NaN: run_biaxial_scene
+// fills it from the velocity), ed_max (the strain stop's value; else NaN), record interval
+// and cap; from the stage before it, the equilibrium settings. The quasi-static limits are
+// left at their defaults. biaxial_spec_of_scene(biaxial_scene(spec)) gives spec's values.
+BiaxialSpec biaxial_spec_of_scene(const Scene& scene);
+
 // The whole test: specimen, isotropic compression, biaxial loading.
 struct BiaxialTest {
-  ExpansionReport generation;
-  IsotropicResult isotropic;
+  ExpansionReport generation;   // discs and porosity also when the scene gives its discs
+  IsotropicResult isotropic;    // the stages before the loading stage, together
   BiaxialResult loading;
+  std::vector<StageResult> stages;  // every stage run
+  std::size_t loading_stage = 0;
+  BiaxialSpec spec;  // what the scene describes (biaxial_spec_of_scene; a rate read off the
+                     // top wall's velocity when the scene gives no strain rate)
 };
+
+// Runs a staged biaxial scene (rules above): its generation (expansion: the report), the
+// stages by run_stages, the read-outs. `limits` gives the quasi-static limits (and, when the
+// scene has no strain stop / strain rate, nothing else is taken from it). `progress`, if set,
+// gets one line after the generation and after each stage. Throws std::invalid_argument for
+// a scene that is no biaxial box or has no stages.
+BiaxialTest run_biaxial_scene(const Scene& scene, const BiaxialSpec& limits,
+                              const std::function<void(const std::string&)>& progress = {});
+
+// run_biaxial_scene(biaxial_scene(spec), spec): the preset through the staged path.
 BiaxialTest run_biaxial_test(const BiaxialSpec& spec);
+
+// The same protocol by the C++ phases above (compress_isotropically, load_biaxially) on
+// build_biaxial_specimen(spec): kept as the independent reference the staged path is tested
+// against (tests/dem/test_biaxial.cpp) and for the benchmark.
+BiaxialTest run_biaxial_phases(const BiaxialSpec& spec);
 
 }  // namespace demla::dem

@@ -263,7 +263,15 @@ struct Guards {
 struct StageWallAction {
   std::uint32_t wall = 0;             // index into Scene::walls
   WallMotion motion = WallMotion::fixed;
-  Vec2 velocity_m_per_s;              // used when motion == velocity
+  Vec2 velocity_m_per_s;              // used when motion == velocity (and no strain rate)
+  // motion == velocity, instead of velocity_m_per_s: the velocity strain_rate_per_s * L0 along
+  // the wall's inward normal (towards its particles), L0 the distance at the stage's start
+  // from this wall's line to the first endpoint of wall `strain_rate_towards` (a wall
+  // parallel to it, its specimen side facing this one): an engineering strain rate
+  // -dL/dt / L0 of the gap between the two walls (> 0 closes it, < 0 opens it). Fixed for
+  // the stage once computed (a State value: scene_for_stage leaves the scene's velocity 0).
+  std::optional<double> strain_rate_per_s;
+  std::uint32_t strain_rate_towards = 0;  // index into Scene::walls; used with strain_rate_per_s
   std::optional<double> target_stress_Pa;  // motion == servo: the new servo target (compressive
                                            // positive, >= 0); none = keep the current target
 };
@@ -299,9 +307,29 @@ enum class EquilibriumCriterion : std::uint8_t {
                                    // nothing is stored)
 };
 
+// Optionally with the servo walls at their targets: the equilibrium then holds only when the
+// criterion is below its value AND every wall on servo in the stage has |stress - target| <=
+// servo_stress_tolerance_rel * target + servo_stress_tolerance_Pa (either may be left out:
+// 0); with neither set, the servo walls are not looked at.
 struct Equilibrium {
   EquilibriumCriterion criterion = EquilibriumCriterion::unbalanced_force_ratio;
   double value = 1.0e-3;  // > 0
+  std::optional<double> servo_stress_tolerance_rel = std::nullopt;  // >= 0 (default members:
+  std::optional<double> servo_stress_tolerance_Pa = std::nullopt;   // Equilibrium{c, v} still
+                                                                    // compiles); >= 0, Pa (a target of 0 needs it)
+};
+
+// A strain between walls (engineering, compressive positive), from the walls' current
+// positions against those at the stage's start: e(a, b) = (L0 - L) / L0, L the distance from
+// wall a's line to wall b's first endpoint along a's normal (|.|; a and b parallel). The
+// strain is e(walls) or, with minus_walls, e(walls) - e(minus_walls): in a biaxial box
+// walls = [bottom, top], minus_walls = [left, right] gives ed = ey - ex (biaxial.hpp).
+struct StrainStop {
+  std::array<std::uint32_t, 2> walls{};                      // indices into Scene::walls
+  std::optional<std::array<std::uint32_t, 2>> minus_walls;   // indices; none = e(walls) alone
+  Crossing crossing = Crossing::rises_above;  // rises_above: ends once strain >= value;
+                                              // falls_below: once strain <= value
+  double value = 0.0;                         // finite
 };
 
 // When a stage ends: the first of its conditions that holds. steps and time_s count from the
@@ -309,13 +337,16 @@ struct Equilibrium {
 // would have); monitor.not_before_step too (ignore the monitor for the stage's first steps).
 // max_steps caps a stage waiting for a monitor or equilibrium: reaching it ends the staged
 // run cleanly (StageStatus::max_steps_reached) and the later stages do not run.
-// At least one of steps, time_s, monitor, equilibrium; a monitor or equilibrium needs
-// steps, time_s or max_steps (no stage can run forever); max_steps only with one of them.
+// At least one of steps, time_s, monitor, equilibrium, strain; a monitor, equilibrium or
+// strain needs steps, time_s or max_steps (no stage can run forever); max_steps only with
+// one of them. Strain and equilibrium are checked at multiples of check_every_steps after
+// the stage's first step (a strain stop ends the stage with StageStatus::monitor_crossed).
 struct StageStop {
   std::optional<std::uint64_t> steps;      // > 0
   std::optional<double> time_s;            // > 0, s
   std::optional<MonitorStop> monitor;
   std::optional<Equilibrium> equilibrium;
+  std::optional<StrainStop> strain;
   std::optional<std::uint64_t> max_steps;  // > 0
   std::uint64_t check_every_steps = 100;   // monitor and equilibrium checked at absolute steps
                                            // that are multiples; > 0

@@ -18,9 +18,11 @@
 // stages (cursor {k + 1, not started}) the next stage's actions run as they would have;
 // inside stage k (cursor {k, started, its start}) nothing is redone. run_stages() reports
 // the cursor to the observer with every state, so a checkpoint writer can store both.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,6 +42,13 @@ struct StageCursor {
   bool started = false;         // its actions ran, its start is below
   std::uint64_t start_step = 0; // State::step when its actions ran
   double start_time_s = 0.0;    // State::time_s then
+  // A stage with a strain stop (StageStop::strain): the gaps of its wall pairs (walls,
+  // minus_walls) at its start, m, which the strain is taken against (set with the start).
+  // NaN = unknown: resuming inside such a stage without them is refused (the run file's
+  // stage records do not hold them yet: restart such a run from a checkpoint at a stage
+  // boundary, or keep the cursor the observer hands over).
+  std::array<double, 2> strain_gap0_m{std::numeric_limits<double>::quiet_NaN(),
+                                      std::numeric_limits<double>::quiet_NaN()};
 };
 
 enum class StageStatus : std::uint8_t {
