@@ -1,12 +1,15 @@
-// `demla biaxial [--tan-phi-mu X] [--cohesion-N C] [--bond-model DF|FF|DD|none] [--p-kPa P]
-//                [--rate-per-s R] [--ed-max E] [--side-m L] [--seed N] [--threads T]
+// `demla biaxial [SCENE.toml] [--tan-phi-mu X] [--cohesion-N C] [--bond-model DF|FF|DD|none]
+//                [--p-kPa P] [--rate-per-s R] [--ed-max E] [--side-m L] [--seed N] [--threads T]
 //                [--json] [--out DIR] [--result FILE]`:
-// one numerical biaxial test of the paper (Utili & Nova 2008, 2.2) by the protocol library
-// (dem/biaxial.hpp): the options fill a BiaxialSpec whose defaults are the paper's specimen
-// (0.2 m box, radii 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa; the
-// axial strain rate 0.1 /s, quasi-static on that specimen, see BiaxialOptions), then the
-// three phases of run_biaxial_test (specimen, isotropic compression, biaxial loading) run in
-// the same order and on the same spec, so the numbers are those of run_biaxial_test(spec).
+// one numerical biaxial test of the paper (Utili & Nova 2008, 2.2) as a staged scene
+// (dem/biaxial.hpp, "The test as a staged scene"). ONE code path: SCENE.toml is loaded, or,
+// without it, the options fill a BiaxialSpec (defaults: the paper's specimen, 0.2 m box, radii
+// 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa; the axial strain rate 0.1 /s,
+// quasi-static on that specimen, see BiaxialOptions) that biaxial_scene() turns into the same
+// kind of scene (the "preset"; data/scenes/biaxial.toml is the default one written out); then
+// run_biaxial_scene() runs it (generation, stages isotropic and loading) and reads it out, so
+// the numbers are those of run_biaxial_test(spec). With SCENE.toml the preset's options are
+// refused (the file gives them); --threads overrides the file's threads.
 //
 // Output: a table on stdout, or with --json one JSON object; --result FILE writes the same
 // object atomically (FILE.tmp, then rename: a job pool may take an existing FILE as done);
@@ -23,10 +26,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -43,6 +48,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct BiaxialOptions {
+  std::string scene;  // SCENE.toml; empty = the preset from the options
   double tan_phi_mu = dem::BiaxialSpec{}.tan_phi_mu;
   std::optional<double> cohesion_N;
   std::string bond_model;  // "" = DF when --cohesion-N is given, else none
@@ -256,42 +262,53 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void run_biaxial(const BiaxialOptions& o) {
-  const dem::BiaxialSpec spec = make_spec(o);
-  // A spec the library refuses is bad input (exit 2), found before any file is touched.
-  try {
-    (void)dem::biaxial_specimen_scene(spec);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(std::string("invalid biaxial specimen (check --side-m): ") + e.what());
+// The scene the command runs: SCENE.toml, or the preset the options describe. Bad input
+// (exit 2) is found here, before any file is touched.
+dem::Scene scene_to_run(const BiaxialOptions& o, const std::vector<CLI::Option*>& preset_options,
+                        const CLI::Option* threads) {
+  if (o.scene.empty()) {
+    try {
+      return dem::biaxial_scene(make_spec(o));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("invalid biaxial specimen (check --side-m): ") + e.what());
+    }
   }
+  for (const CLI::Option* opt : preset_options) {
+    if (opt->count() > 0) {
+      throw InputError(opt->get_name() + ": not with a scene file (" + o.scene +
+                       " gives it; edit the file, or leave out SCENE.toml)");
+    }
+  }
+  dem::Scene scene;
+  try {
+    scene = dem::load_scene(o.scene);
+  } catch (const dem::SceneFileError& e) {
+    throw InputError(e.what());
+  }
+  if (threads->count() > 0) scene.threads = o.threads;
+  try {
+    (void)dem::find_biaxial_walls(scene);
+    (void)dem::biaxial_loading_stage(scene);
+    dem::validate(scene);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(o.scene + ": not a biaxial scene: " + e.what());
+  }
+  return scene;
+}
+
+void run_biaxial(const BiaxialOptions& o, const std::vector<CLI::Option*>& preset_options, const CLI::Option* threads) {
+  const dem::Scene scene = scene_to_run(o, preset_options, threads);
   const fs::path dir(o.out);
   if (!o.out.empty()) prepare_out_dir(dir, kOutFiles);
   if (!o.result.empty()) check_result_path(o.result);
   const bool progress = !global_options().quiet && ::isatty(STDERR_FILENO) != 0;
 
-  // The phases of run_biaxial_test(spec), in its order, with a status line after each.
+  // Generation, stages and read-outs, with a status line after each phase on a terminal.
   const auto t0 = std::chrono::steady_clock::now();
-  dem::BiaxialTest t;
-  dem::Specimen sp = dem::build_biaxial_specimen(spec);
-  t.generation = sp.report;
-  if (progress)
-    std::fprintf(stderr, "demla biaxial: specimen: %u discs, porosity %.4f, %llu steps, %.1f s\n", sp.report.discs,
-                 sp.report.porosity, static_cast<unsigned long long>(sp.report.steps), seconds_since(t0));
-  t.isotropic = dem::compress_isotropically(sp.scene, sp.state, spec);
-  if (progress)
-    std::fprintf(stderr, "demla biaxial: isotropic compression to %g kPa: %s, %llu steps, %.1f s\n",
-                 spec.confining_pressure_Pa / 1e3, t.isotropic.reached ? "reached" : "NOT reached",
-                 static_cast<unsigned long long>(t.isotropic.steps), seconds_since(t0));
-  if (!t.isotropic.reached) {
-    t.loading.status = t.isotropic.status;
-    t.loading.message = "not loaded: " + t.isotropic.message;
-  } else {
-    t.loading = dem::load_biaxially(sp.scene, sp.state, t.isotropic.reference, spec);
-    if (progress)
-      std::fprintf(stderr, "demla biaxial: loading to ed = %g: %s, %llu steps, %.1f s\n", spec.ed_max,
-                   t.loading.reached_ed_max ? "reached" : dem::to_string(t.loading.status),
-                   static_cast<unsigned long long>(t.loading.steps), seconds_since(t0));
-  }
+  std::function<void(const std::string&)> status;
+  if (progress) status = [](const std::string& line) { std::fprintf(stderr, "demla biaxial: %s\n", line.c_str()); };
+  const dem::BiaxialTest t = dem::run_biaxial_scene(scene, dem::BiaxialSpec{}, status);
+  const dem::BiaxialSpec& spec = t.spec;  // what the scene describes (the options' spec for the preset)
   const double wall_time_s = seconds_since(t0);
 
   const json j = biaxial_json(spec, t, wall_time_s);
@@ -327,8 +344,12 @@ void add_biaxial_command(CLI::App& app) {
   auto o = std::make_shared<BiaxialOptions>();
   const double inf = std::numeric_limits<double>::infinity();
   CLI::App* sub = app.add_subcommand(
-      "biaxial", "One numerical biaxial test (the paper's specimen by default): peak s, t, phi and the "
-                 "quasi-static check");
+      "biaxial", "One numerical biaxial test (the paper's specimen by default, or a staged SCENE.toml): peak s, t, "
+                 "phi and the quasi-static check");
+  sub->add_option("SCENE", o->scene,
+                  "Staged biaxial scene (TOML, e.g. data/scenes/biaxial.toml); without it the options below build "
+                  "the paper's test")
+      ->check(CLI::ExistingFile);
   sub->add_option("--tan-phi-mu", o->tan_phi_mu, "Contact friction tan(phi_mu)")
       ->capture_default_str()
       ->check(finite_in(0, false, inf, true));
@@ -358,7 +379,19 @@ void add_biaxial_command(CLI::App& app) {
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
   sub->add_option("--out", o->out, "Folder for biaxial.json, series.csv and the figures (PNG, SVG)");
   sub->add_option("--result", o->result, "Also write the JSON object to FILE atomically (FILE.tmp, then rename)");
-  sub->callback([o]() { run_biaxial(*o); });
+  sub->callback([o, sub]() {
+    // With SCENE.toml every option that describes the test is refused (the file gives it):
+    // all but the output options and --threads (and any option added later, by this rule).
+    std::vector<CLI::Option*> preset;
+    for (CLI::Option* opt : sub->get_options()) {
+      const std::string n = opt->get_name();
+      if (opt->get_positional() || n == "--help" || n == "--json" || n == "--out" || n == "--result" ||
+          n == "--threads" || n.rfind("-h", 0) == 0)
+        continue;
+      preset.push_back(opt);
+    }
+    run_biaxial(*o, preset, sub->get_option("--threads"));
+  });
 }
 
 }  // namespace demla::app

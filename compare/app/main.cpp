@@ -17,11 +17,15 @@ namespace {
 
 using namespace demla::app;
 
-// Help text whose usage line names the whole command ("demla dem run", not "run").
+// Help text whose usage line names the whole command ("demla dem run", not "run"). CLI11
+// passes the bare name from App::help() ("demla help dem run") but the whole path from
+// --help ("demla dem run"): only a bare name gets its parents in front.
 class DemlaFormatter : public CLI::Formatter {
  public:
   std::string make_usage(const CLI::App* app, std::string name) const override {
-    for (const CLI::App* p = app->get_parent(); p; p = p->get_parent()) name = p->get_name() + " " + name;
+    if (name == app->get_name()) {
+      for (const CLI::App* p = app->get_parent(); p; p = p->get_parent()) name = p->get_name() + " " + name;
+    }
     return CLI::Formatter::make_usage(app, name);
   }
 };

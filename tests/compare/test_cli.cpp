@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "demla_test/cli.hpp"
 
@@ -66,6 +68,25 @@ TEST(Cli, HelpCommandAndExitCodesInHelp) {
   EXPECT_NE(dem_run.out.find("--restart"), std::string::npos) << dem_run.out;
   EXPECT_NE(dem_run.out.find("Usage: demla dem run [OPTIONS] SCENE"), std::string::npos) << dem_run.out;
   EXPECT_NE(bound.out.find("Usage: demla bound [OPTIONS]"), std::string::npos) << bound.out;
+}
+
+// The usage line names the command once, whether the help comes from --help (CLI11 passes the
+// whole path) or from `demla help` (the bare name): "demla biaxial", never "demla demla biaxial".
+TEST(Cli, UsageLineNamesTheCommandOnceFromHelpFlagAndHelpCommand) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"biaxial --help", "Usage: demla biaxial [OPTIONS] [SCENE]"},
+      {"help biaxial", "Usage: demla biaxial [OPTIONS] [SCENE]"},
+      {"bound --help", "Usage: demla bound [OPTIONS]"},
+      {"dem run --help", "Usage: demla dem run [OPTIONS] SCENE"},
+      {"help dem run", "Usage: demla dem run [OPTIONS] SCENE"},
+      {"calibrate --help", "Usage: demla calibrate [OPTIONS]"},
+  };
+  for (const auto& [line, usage] : cases) {
+    const auto r = run_demla(words(line));
+    EXPECT_EQ(r.code, 0) << line << ": " << r.err;
+    EXPECT_NE(r.out.find(usage), std::string::npos) << line << ":\n" << r.out;
+    EXPECT_EQ(r.out.find("demla demla"), std::string::npos) << line << ":\n" << r.out;
+  }
 }
 
 TEST(Cli, QuietKeepsResultsAndDropsNotes) {

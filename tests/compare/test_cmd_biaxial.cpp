@@ -10,12 +10,14 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/process.hpp"
 #include "demla/dem/biaxial.hpp"
+#include "demla/dem/scene_io.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
 
@@ -158,6 +160,55 @@ TEST(CmdBiaxial, BadOptionsExit2NamingTheOption) {
     const auto r = run_demla(words(line));
     EXPECT_EQ(r.code, 2) << line << ": " << r.err;
     EXPECT_NE(r.err.find(option), std::string::npos) << line << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << line << ": " << r.out;
+  }
+}
+
+// The preset and the same scene as a file take one code path: `demla biaxial SCENE.toml` on
+// the preset of kSmall written out (scene_to_toml) prints the JSON of the options form, bit
+// for bit (the peak t included) but for the wall time.
+TEST(CmdBiaxial, SceneFileGivesTheSameResultAsTheOptions) {
+  const fs::path dir = demla::test::scratch_dir("cmd_biaxial", "scene");
+  demla::dem::BiaxialSpec spec;
+  spec.box_side_m = 0.06;
+  spec.ed_max = 0.01;
+  spec.tan_phi_mu = 0.5;
+  spec.axial_strain_rate_per_s = 0.5;
+  spec.bonds = demla::dem::Bonds{demla::dem::BondModel::DF, 20.0, false};
+  const fs::path file = dir / "small_biaxial.toml";
+  demla::dem::save_scene(file, demla::dem::biaxial_scene(spec));
+  const auto opts = run_demla(words(kSmall + " --cohesion-N 20 --json"));
+  const auto scene = run_demla(words("biaxial " + file.string() + " --json"));
+  ASSERT_EQ(opts.code, 0) << opts.err;
+  ASSERT_EQ(scene.code, 0) << scene.err;
+  const json a = json::parse(opts.out), b = json::parse(scene.out);
+  EXPECT_EQ(a["failure"]["t_kPa"].get<double>(), b["failure"]["t_kPa"].get<double>());
+  EXPECT_EQ(without_time(a), without_time(b));
+  EXPECT_EQ(b["micro"]["bond_model"], "DF");
+  EXPECT_EQ(b["loading"]["rate_per_s"].get<double>(), 0.5);
+  EXPECT_EQ(b["loading"]["ed_max"].get<double>(), 0.01);
+  // --threads overrides the file's; the result stays the same.
+  const auto two = run_demla(words("biaxial " + file.string() + " --json --threads 2"));
+  ASSERT_EQ(two.code, 0) << two.err;
+  EXPECT_EQ(without_time(json::parse(two.out)), without_time(b));
+}
+
+// With a scene file the options that describe the test are refused (the file gives them);
+// a missing file, a scene that is no biaxial box, are bad input.
+TEST(CmdBiaxial, SceneFileRefusesPresetOptionsAndNonBiaxialScenes) {
+  const std::string data = DEMLA_SOURCE_DIR "/data/scenes/";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"biaxial " + data + "biaxial.toml --tan-phi-mu 0.3", "--tan-phi-mu"},
+      {"biaxial " + data + "biaxial.toml --side-m 0.1", "--side-m"},
+      {"biaxial " + data + "biaxial.toml --cohesion-N 5", "--cohesion-N"},
+      {"biaxial /no/such/scene.toml", "SCENE"},
+      {"biaxial " + data + "settling_bed.toml", "not a biaxial scene"},
+      {"biaxial " + data + "biaxial_specimen.toml", "not a biaxial scene"},
+  };
+  for (const auto& [line, what] : cases) {
+    const auto r = run_demla(words(line));
+    EXPECT_EQ(r.code, 2) << line << ": " << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << line << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << line << ": " << r.out;
   }
 }
