@@ -615,7 +615,7 @@ BiaxialTest run_biaxial_scene(const Scene& scene, const BiaxialSpec& limits,
 
   // The stages, with the read-outs of the loading stage.
   const Scene sl = scene_for_stage(base, L);
-  BiaxialSpec spec = biaxial_spec_of_scene(base);
+  BiaxialSpec spec = biaxial_spec_of_scene(scene);  // the scene as given: its generation spec
   BiaxialReference first;   // the box at the first stage's start
   BiaxialReference ref;     // at the loading stage's start
   bool recording = false, have_first = false;

@@ -61,6 +61,10 @@ TEST(CmdBiaxial, JsonEqualsADirectLibraryCallOnTheSameSpec) {
   EXPECT_EQ(j["micro"]["p_kPa"].get<double>(), 80.0);
   EXPECT_EQ(j["specimen"]["discs"].get<std::uint32_t>(), t.generation.discs);
   EXPECT_EQ(j["specimen"]["porosity"].get<double>(), t.generation.porosity);
+  EXPECT_EQ(j["specimen"]["seed"].get<std::uint64_t>(), 3u);  // the generation's, not the discs'
+  EXPECT_EQ(j["specimen"]["r_min_m"].get<double>(), 1.5e-3);
+  EXPECT_EQ(j["specimen"]["r_max_m"].get<double>(), 4.5e-3);
+  EXPECT_EQ(j["specimen"]["side_m"].get<double>(), 0.06);
   EXPECT_EQ(j["isotropic"]["steps"].get<std::uint64_t>(), t.isotropic.steps);
   EXPECT_EQ(j["loading"]["steps"].get<std::uint64_t>(), l.steps);
   EXPECT_EQ(j["loading"]["records"].get<std::size_t>(), l.series.size());
