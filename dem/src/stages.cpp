@@ -177,8 +177,8 @@ void run_one(const Scene& sc, State& s, const Stage& st, const StageObserver& ob
   const std::uint64_t user_every = obs.on_state ? obs.every_steps : 0;
   bool eq_hit = false, strain_hit = false, user_stopped = false;
   double eq_value = 0.0, strain_value = 0.0;
-  // The strain's gaps at the stage's start (a restart inside the stage takes them from the
-  // stage's start state again: see strain_reference below).
+  // The strain's gaps at the stage's start, from the cursor (run_stages sets them when the
+  // stage starts; a resumed cursor must carry them).
   double l0_plus = 0.0, l0_minus = 0.0;
   if (u.strain) {
     l0_plus = cur.strain_gap0_m[0];

@@ -905,3 +905,54 @@ TEST(StagesToml, ServoToleranceStrainRateAndStrainRefusalsNameTheKey) {
   w = refusal(with(kStrainStaged, "max_steps = 1000\n[stages.until.strain]", "[stages.until.strain]"), &key);
   EXPECT_EQ(key, "stages[1].until") << w;
 }
+
+// Resumed inside a strain stage from a state and the cursor the observer handed over (which
+// carries the gaps at the stage's start), the run ends bit for bit as the uninterrupted one.
+TEST(Stages, RestartInsideAStrainStageWithTheObserversCursorIsBitIdentical) {
+  Scene sc = demla::test::discs_scene({0.03, 0.07}, {0.04, 0.04}, {0.012, 0.012}, 1.0e6);
+  sc.walls = demla::test::box_walls(0.1, 0.08, 0.02);
+  sc.particles.vx_m_per_s = {0.5, -0.3};  // the discs collide with each other and the walls
+  sc.particles.vy_m_per_s = {0.2, -0.4};
+  Stage st;
+  StageWallAction top;
+  top.wall = 2;
+  top.motion = WallMotion::velocity;
+  top.strain_rate_per_s = 5.0;
+  top.strain_rate_towards = 0;
+  st.actions.walls = {top};
+  StrainStop e;
+  e.walls = {0, 2};
+  e.value = 0.5;
+  st.until.strain = e;
+  st.until.check_every_steps = 10;
+  st.until.max_steps = 1000000;
+  sc.stages = {steps_stage(50), st};
+  State full = make_state(sc);
+  std::optional<State> mid;
+  StageCursor mid_cursor;
+  StageObserver obs;
+  obs.every_steps = 100;
+  obs.on_state = [&](const State& x, const StageCursor& c) {
+    if (!mid && c.stage == 1 && c.started && x.step >= 400) {
+      mid = x;
+      mid_cursor = c;
+    }
+    return true;
+  };
+  const auto r = run_stages(sc, full, obs);
+  ASSERT_EQ(r.size(), 2u);
+  ASSERT_EQ(r[1].status, StageStatus::monitor_crossed) << r[1].reason;
+  ASSERT_TRUE(mid);
+  ASSERT_GT(full.step, mid->step);
+  EXPECT_TRUE(std::isfinite(mid_cursor.strain_gap0_m[0]));
+  State resumed = *mid;
+  const auto rr = run_stages(sc, resumed, {}, mid_cursor);
+  ASSERT_EQ(rr.size(), 1u);
+  EXPECT_EQ(rr[0].status, StageStatus::monitor_crossed);
+  EXPECT_EQ(resumed.step, full.step);
+  EXPECT_EQ(resumed.walls[2].p0_m.y, full.walls[2].p0_m.y);
+  for (std::uint32_t p = 0; p < full.particles.size(); ++p) {
+    EXPECT_EQ(resumed.particles.x_m[p], full.particles.x_m[p]);
+    EXPECT_EQ(resumed.particles.y_m[p], full.particles.y_m[p]);
+  }
+}
