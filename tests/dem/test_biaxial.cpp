@@ -428,3 +428,27 @@ TEST(BiaxialScene, ExpansionBudgetScalesWithTheSpecimen) {
   fixed.expansion_max_steps_per_stage = 1234;
   EXPECT_EQ(biaxial_scene(fixed).particles.generate->expansion_max_steps_per_stage, 1234u);
 }
+
+// A scene of its own discs (no generation) and a top wall at a plain velocity: the read-out
+// takes the discs as they are (porosity in the walls' box) and the axial rate from the
+// velocity over the loading stage's reference height.
+TEST(BiaxialScene, GivenDiscsAndAPlainVelocityAreReadOut) {
+  const BiaxialSpec spec = staged_small_spec();
+  const Specimen sp = build_biaxial_specimen(spec);  // the discs, as arrays
+  Scene sc = biaxial_scene(spec);
+  sc.particles = sp.scene.particles;
+  for (StageWallAction& a : sc.stages[1].actions.walls) {
+    if (a.wall != find_biaxial_walls(sc).top) continue;
+    a.strain_rate_per_s.reset();
+    a.velocity_m_per_s = {0.0, -0.03};
+  }
+  validate(sc);
+  const BiaxialTest t = run_biaxial_scene(sc, spec);
+  ASSERT_TRUE(t.loading.reached_ed_max) << t.loading.message;
+  EXPECT_EQ(t.generation.discs, sp.state.particles.size());
+  EXPECT_EQ(t.generation.steps, 0u);
+  EXPECT_NEAR(t.generation.porosity, porosity(sp.scene.particles.radius_m, Box{0.0, 0.0, 0.06, 0.06}), 1e-15);
+  EXPECT_NEAR(t.spec.axial_strain_rate_per_s, 0.03 / t.isotropic.reference.height_m, 1e-9);
+  EXPECT_EQ(t.spec.ed_max, spec.ed_max);
+  EXPECT_GE(t.loading.series.back().ed, spec.ed_max);
+}

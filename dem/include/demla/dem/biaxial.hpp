@@ -1,7 +1,9 @@
 #pragma once
 // The numerical biaxial test of the paper (Utili & Nova 2008, section 2.2): its read-outs of a
-// box state and its two loading phases, as plain functions over the engine's public API
-// (Scene, State, run(), protocols), so that each phase maps onto one scene stage later.
+// box state and its two loading phases, written as a staged scene (biaxial_scene: the path
+// `demla biaxial` and run_biaxial_test take) and, as the independent reference it is tested
+// against, as plain C++ phases over the engine's public API (compress_isotropically,
+// load_biaxially: bit-identical results, tests/dem/test_biaxial.cpp).
 //
 // The box: four frictionless walls named "bottom", "right", "top", "left" (find_biaxial_walls),
 // each with loaded_length = opposite_walls (its stress is its normal force over the specimen's
@@ -26,7 +28,7 @@
 //     quasi-static check (BiaxialResult) takes it from the change of ed between records;
 //   unbalanced-force ratio, bond counts and max overlap / diameter: monitors.hpp.
 //
-// As scene stages (each phase acts once, then runs to a stop condition):
+// As scene stages (each phase acts once, then runs to a stop condition; biaxial_scene below):
 //   1. isotropic: walls top, right -> servo at p; bottom, left -> fixed; run until both servo
 //      stresses are within the tolerance of p and the unbalanced-force ratio is below its limit;
 //      take the reference box (make_biaxial_reference).
