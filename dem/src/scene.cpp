@@ -322,6 +322,13 @@ void validate(const Scene& s) {
     const std::string f = "stages[" + std::to_string(k) + "]";
     const StageActions& a = st.actions;
     if (a.tan_phi_mu) non_negative(f + ".tan_phi_mu", *a.tan_phi_mu);
+    if (a.gravity_m_per_s2) {
+      finite(f + ".gravity_m_per_s2", a.gravity_m_per_s2->x);
+      finite(f + ".gravity_m_per_s2", a.gravity_m_per_s2->y);
+    }
+    if (a.damping_alpha && !(*a.damping_alpha >= 0.0 && *a.damping_alpha < 1.0)) {
+      fail(f + ".damping_alpha", "value " + num(*a.damping_alpha) + " must be in [0, 1)");
+    }
     for (std::size_t w = 0; w < a.walls.size(); ++w) {
       const StageWallAction& wa = a.walls[w];
       const std::string fw = f + ".walls";

@@ -860,6 +860,8 @@ void read_stage(Reader r, Stage& st, const std::vector<Wall>& walls) {
   if (auto v = r.string("name")) st.name = *v;
   StageActions& a = st.actions;
   if (auto v = r.number("tan_phi_mu")) a.tan_phi_mu = *v;
+  if (auto v = r.vec2("gravity", kAcceleration)) a.gravity_m_per_s2 = *v;
+  if (auto v = r.number("damping_alpha")) a.damping_alpha = *v;
   if (auto t = r.table("walls")) {
     for (auto&& [k, node] : t->raw()) {
       const std::string wname(k.str());
@@ -1219,6 +1221,8 @@ void visit(const Scene& s, Visitor& v) {
     v.table("stages", true);
     v.put("name", st.name);
     if (a.tan_phi_mu) v.put("tan_phi_mu", *a.tan_phi_mu);
+    if (a.gravity_m_per_s2) v.put("gravity_m_per_s2", std::vector<double>{a.gravity_m_per_s2->x, a.gravity_m_per_s2->y});
+    if (a.damping_alpha) v.put("damping_alpha", *a.damping_alpha);
     if (a.remove_in_box) {
       const Box& b = *a.remove_in_box;
       v.put("remove_in_box_m", std::vector<double>{b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m});

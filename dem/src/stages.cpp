@@ -35,6 +35,13 @@ Scene scene_for_stage(const Scene& base, std::size_t k) {
   for (std::size_t j = 0; j <= k; ++j) {
     const StageActions& a = base.stages[j].actions;
     if (a.tan_phi_mu) sc.material.tan_phi_mu = *a.tan_phi_mu;
+    if (a.gravity_m_per_s2) {
+      const Vec2 g = *a.gravity_m_per_s2;
+      sc.gravity_m_per_s2 = g.x == 0.0 && g.y == 0.0 ? std::nullopt : std::optional<Vec2>(g);
+    }
+    if (a.damping_alpha) {
+      sc.damping = *a.damping_alpha == 0.0 ? std::nullopt : std::optional<LocalDamping>(LocalDamping{*a.damping_alpha});
+    }
     for (const StageWallAction& wa : a.walls) {
       Wall& w = sc.walls.at(wa.wall);
       w.motion = wa.motion;

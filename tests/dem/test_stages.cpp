@@ -686,3 +686,44 @@ TEST(Stages, WallToServoMovesItTowardsItsTargetThenFixedStopsIt) {
   EXPECT_EQ(x_end[2], x_end[1]);               // fixed again: it did not move
   EXPECT_EQ(s.walls[2].motion, WallMotion::fixed);
 }
+
+// Gravity and damping as stage edits (scene_for_stage): a free disc at rest stays at rest
+// without gravity; a stage switching gravity on makes it fall at g; one adding local damping
+// alpha at (1 - alpha) g (PFC damping of the weight: F = -m g + alpha m g while it falls);
+// one switching both off ([0, 0] and 0) leaves its velocity constant. Read from TOML too.
+TEST(Stages, GravityAndDampingSwitchedByStages) {
+  const double g = 9.0, alpha = 0.25;
+  Scene sc = demla::test::discs_scene({0.0}, {0.0}, {0.01}, 1.0e6);
+  sc.stages = {steps_stage(50), steps_stage(200), steps_stage(200), steps_stage(100)};
+  sc.stages[1].actions.gravity_m_per_s2 = Vec2{0.0, -g};
+  sc.stages[2].actions.damping_alpha = alpha;
+  sc.stages[3].actions.gravity_m_per_s2 = Vec2{0.0, 0.0};
+  sc.stages[3].actions.damping_alpha = 0.0;
+  State s = make_state(sc);
+  std::vector<double> v_end, t_end;
+  StageObserver obs;
+  obs.on_stage_end = [&](const State& x, const StageResult&) {
+    v_end.push_back(x.particles.vy_m_per_s[0]);
+    t_end.push_back(x.time_s);
+  };
+  ASSERT_EQ(run_stages(sc, s, obs).size(), 4u);
+  EXPECT_EQ(v_end[0], 0.0);
+  EXPECT_NEAR(v_end[1], -g * (t_end[1] - t_end[0]), 1e-12);
+  EXPECT_NEAR(v_end[2] - v_end[1], -(1.0 - alpha) * g * (t_end[2] - t_end[1]), 1e-12);
+  EXPECT_EQ(v_end[3], v_end[2]);
+  EXPECT_FALSE(scene_for_stage(sc, 0).gravity_m_per_s2);
+  EXPECT_TRUE(scene_for_stage(sc, 2).damping);
+  EXPECT_FALSE(scene_for_stage(sc, 3).gravity_m_per_s2);
+  EXPECT_FALSE(scene_for_stage(sc, 3).damping);
+
+  // The TOML keys, their round trip and a refusal.
+  const std::string text = scene_to_toml(sc);
+  EXPECT_NE(text.find("gravity_m_per_s2 = [0.0, -9.0]"), std::string::npos) << text;
+  EXPECT_NE(text.find("damping_alpha = 0.25"), std::string::npos) << text;
+  const Scene back = parse_scene(text, "g.toml");
+  EXPECT_EQ(scene_to_toml(back), text);
+  EXPECT_EQ(back.stages[1].actions.gravity_m_per_s2->y, -g);
+  Scene bad = sc;
+  bad.stages[2].actions.damping_alpha = 1.0;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
+}

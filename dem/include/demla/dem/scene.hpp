@@ -279,8 +279,13 @@ struct StageWallAction {
 //      when bond_in_box is unset; cohesion bond_cohesion_N, default bonds.cohesion_N
 //   6. set_cohesion_N: every intact bond's cohesion set to this (>= 0)
 //   7. scale_cohesion: every intact bond's cohesion multiplied by this (>= 0)
+// gravity_m_per_s2 and damping_alpha are scene edits like tan_phi_mu (applied with it, in
+// step 1): the body acceleration / local damping from this stage on (later stages keep it);
+// gravity [0, 0] and damping 0 switch the component off (it then costs nothing).
 struct StageActions {
   std::optional<double> tan_phi_mu;       // >= 0
+  std::optional<Vec2> gravity_m_per_s2;   // m/s^2, finite
+  std::optional<double> damping_alpha;    // [0, 1)
   std::vector<StageWallAction> walls;     // each wall at most once
   std::optional<Box> remove_in_box;       // m
   std::optional<double> scale_radii;      // > 0
