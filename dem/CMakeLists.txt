@@ -21,6 +21,7 @@ set(DEMLA_DEM_IO_SOURCES
   src/scene_toml.cpp  # the only file including toml++
   src/output.cpp      # run files: series, snapshots, checkpoints, XDMF
   src/run_file.cpp    # run files read back: summary, series as CSV
+  src/cliff.cpp       # the cliff of figure 20 as a staged scene (public API only)
 )
 
 demla_add_library(demla_dem ALIAS demla::dem

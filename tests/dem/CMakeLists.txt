@@ -16,6 +16,11 @@ demla_add_test(demla_dem_tests
   LIBS demla::dem
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
 
+# The cliff of figure 20 on the small scene (one preparation of ~15 s shared by its tests).
+demla_add_test(demla_dem_cliff_tests
+  SOURCES test_cliff.cpp
+  LIBS demla::dem)
+
 # Calibration mathematics: fits against closed forms, Eigen's QR and Monte-Carlo coverage.
 demla_add_test(demla_dem_calibration_tests
   SOURCES test_calibration.cpp

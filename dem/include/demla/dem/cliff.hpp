@@ -1,0 +1,226 @@
+#pragma once
+// The cliff of Utili & Nova (2008), section 5.2 and figure 20, as a protocol over the engine's
+// public API: a CliffSpec (the cliff's physical keys, its scale factor lambda and the
+// preparation's settings) is expanded into an ordinary staged Scene (scene.hpp, stages.hpp),
+// which run_stages() and the run-file output run like any other. The engine knows nothing of
+// cliffs. Read-outs of a cliff state (porosity, geostatic stress, slope angle) live here too.
+//
+// GEOMETRY (figure 20; origin at the foundation's bottom-left corner, x to the right, y up):
+// a foundation layer of thickness F = foundation_over_H H under the whole width
+// W = front + behind, the cliff of height H standing on it from x_face = front to W, with
+// front = front_over_H H of free ground before the face and behind = behind_over_H H of soil
+// behind it. Six walls, named (the paper's numbers in brackets):
+//   foundation [1]  y = 0,      0 <= x <= W       (fixed)
+//   back [2]        x = W,      0 <= y <= F + H   (fixed)
+//   top [3]         y = F + H,  x_face <= x <= W  (fixed)
+//   face [4]        x = x_face, F <= y <= F + H   (withdrawn)
+//   front_ground [5] y = F,     0 <= x <= x_face  (withdrawn)
+//   left [6]        x = 0,      0 <= y <= F + H   (fixed; the paper's wall ends at y = F: here
+//                   it runs up to the cliff top so that debris cannot spill past the domain's
+//                   left end; the soil touches only its lower part)
+//
+// MATERIAL: disc density rho = gamma / (g (1 - n)) (so the bulk unit weight is gamma at the
+// target porosity n), kn = ks = k, rotations locked (paper); the friction tan(phi_mu) and the
+// contact cohesion from the calibration: micro_from_macro(cal, phi, c, lambda), i.e.
+// phi_mu = (phi - K1) / K2 and c_cont = lambda c tan(phi_mu)^K4 / K3 (the paper's eq. (3)),
+// with c = first_failure_c_over_gammaH gamma H (the limit analysis's first failure,
+// 0.1377 for phi = 34 deg); the bonds get bond_cohesion_factor times that c_cont.
+// Radii uniform in [lambda r_min, lambda r_max] (r_min, r_max: the biaxial specimen's).
+//
+// THE PREPARATION as stages (cliff_scene(); one Stage each, in this order):
+//   expand k/N   (k = 1..N) radii grown by g = (1 / expansion_factor)^(1/N) (N such that
+//                g <= 1.02), then cycles until the unbalanced-force ratio is below
+//                expansion_stage_ratio or expansion_max_steps_per_stage cycles (then on);
+//                no gravity, friction 0, local damping expansion_damping (paper, 2.1:
+//                the biaxial specimen's procedure in six walls). The discs start placed
+//                without overlap at expansion_factor times their radii, in two rectangles
+//                (foundation, cliff) each at the target solid fraction, so the grown discs
+//                fill the L-shaped domain at porosity n (to one disc).
+//   expanded     cycles until the ratio is below expansion_final_ratio (max_steps: the
+//                run stops, naming the stage, if not reached).
+//   gravity      gravity (0, -g) on, friction tan(phi_mu), local damping `damping`; static
+//                equilibrium = the unbalanced-force ratio below settle_ratio (mean
+//                resultant force / mean contact force, monitors.hpp), at most
+//                settle_max_steps.
+//   bond         every touching contact bonded (DF) with bond_cohesion_factor c_cont
+//                (skipped when the factor is 0: a cohesionless cliff), then 100 cycles.
+//   withdraw     walls face and front_ground move together away from the soil, along
+//                (-1, +1)/sqrt(2) (each slides along the soil surface it held, frictionless,
+//                and neither sweeps through the other), by withdraw_distance_over_r_max
+//                times the largest radius (beyond the face's elastic rebound), over
+//                withdraw_crossings P-wave crossing times of the cliff, H / c_p with
+//                c_p = 2 sqrt(k / (pi rho)) (a chain of discs: 2 r sqrt(k / m)). QUASI-STATIC
+//                CRITERION: the withdrawal lasts >= 20 crossing times (the default), i.e.
+//                the wall speed is <= distance c_p / (20 H), so the soil follows the
+//                unloading in equilibrium (the speed and its ratio to c_p are reported).
+//   clear        the two walls then leave, each sliding along its own line (frictionless:
+//                it pushes no disc), in the same time: the face upwards by H + 2 r_max (past
+//                the cliff top), the front ground to the left by front + 2 r_max (past the
+//                left wall). A cohesive cliff has detached from them by then; a cliff too
+//                weak to stand (it followed the withdrawing face) is released and collapses.
+//   rest         cycles until the unbalanced-force ratio is below rest_ratio (at most
+//                rest_max_steps): the geostatic state the weathering starts from.
+// DAMPING: local damping expansion_damping while growing, `damping` from gravity to rest
+// (cycles to equilibrium; the transient does not matter). The paper uses none during the
+// weathering: a weathering stage switches it off (StageActions::damping_alpha = 0).
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "demla/dem/calibration.hpp"
+#include "demla/dem/scene.hpp"
+#include "demla/dem/state.hpp"
+
+namespace demla::dem {
+
+// Wall indices of cliff_scene()'s scene (the paper's wall k is index k - 1).
+enum CliffWall : std::size_t {
+  kCliffFoundation = 0,
+  kCliffBack = 1,
+  kCliffTop = 2,
+  kCliffFace = 3,
+  kCliffFrontGround = 4,
+  kCliffLeft = 5,
+};
+
+struct CliffSpec {
+  std::string name = "cliff";
+  // The cliff (paper, 5.2).
+  double height_m = 40.0;                // H; > 0
+  double unit_weight_N_per_m3 = 20.0e3;  // gamma (bulk, at porosity n); > 0
+  double phi_deg = 34.0;                 // macro friction angle, (0, 90)
+  double porosity = 0.16;                // n, (0, 1)
+  double lambda = 200.0;                 // radius scale factor; > 0
+  double r_min_m = 1.5e-3;               // radii at lambda = 1 (the biaxial specimen's), m
+  double r_max_m = 4.5e-3;
+  double k_N_per_m = 5.0e7;              // kn = ks (paper: 5e4 kN/m); > 0
+  double gravity_m_per_s2 = 9.81;        // g; > 0
+  double front_over_H = 1.0;             // free ground before the face / H; > 0
+  double behind_over_H = 3.0;            // soil behind the face / H; > 0
+  double foundation_over_H = 1.0;        // foundation thickness / H; > 0
+  double first_failure_c_over_gammaH = 0.137659;  // LA first failure, phi = 34 deg (demla bound)
+  double bond_cohesion_factor = 10.0;    // bonds' c_mu = this x c_cont at first failure; >= 0
+  calibration::Calibration calibration = calibration::paper_calibration();
+  std::string calibration_source = "paper";  // "paper" or the calibration file read
+  std::uint64_t seed = 1;
+  int threads = 1;
+  // The preparation (header comment).
+  double expansion_factor = 0.7;             // (0, 1)
+  double expansion_damping = 0.5;            // [0, 1)
+  double expansion_stage_ratio = 1.0e-2;     // (0, 1)
+  double expansion_final_ratio = 1.0e-3;     // (0, 1)
+  std::uint64_t expansion_max_steps_per_stage = 50000;
+  double damping = 0.2;                      // gravity .. rest, [0, 1)
+  double settle_ratio = 1.0e-3;              // (0, 1)
+  std::uint64_t settle_max_steps = 1000000;
+  double withdraw_distance_over_r_max = 2.0;  // > 0
+  double withdraw_crossings = 20.0;          // >= 1
+  double rest_ratio = 1.0e-3;                // (0, 1)
+  std::uint64_t rest_max_steps = 1000000;
+  double time_step_safety = 0.3;             // (0, 1)
+  // Output of the run file (OutputRequest).
+  std::uint64_t series_every_steps = 500;
+  std::uint64_t snapshot_every_steps = 10000;
+  std::uint64_t checkpoint_every_steps = 5000;
+};
+
+// Throws std::invalid_argument naming the field ("cliff.porosity", ...) and its range.
+void validate(const CliffSpec& spec);
+
+// Reads a cliff file (TOML; keys in data/scenes/README.md, "Cliff files"): top-level `name`,
+// `threads`; tables [cliff], [preparation], [output]. `calibration` = "paper", "auto" (the
+// default: <file's folder>/../calibration/demla.txt when it exists, else the paper's laws) or
+// a calibration file (calibration::from_text; relative to the file's folder). Throws
+// SceneFileError (scene_io.hpp) naming the file, line and key.
+CliffSpec load_cliff_spec(const std::filesystem::path& path);
+
+// What the spec implies.
+struct CliffDerived {
+  double x_face_m = 0.0, width_m = 0.0;      // face position, domain width W
+  double y_ground_m = 0.0, y_top_m = 0.0;    // foundation top F, cliff top F + H
+  double domain_area_m2 = 0.0;               // the L: W F + behind H
+  double density_kg_per_m3 = 0.0;            // gamma / (g (1 - n))
+  double r_min_m = 0.0, r_max_m = 0.0;       // lambda times the spec's
+  double tan_phi_mu = 0.0, phi_mu_deg = 0.0;
+  double first_failure_cohesion_Pa = 0.0;    // c1 = c/(gamma H) gamma H
+  double first_failure_c_mu_N_per_m = 0.0;   // c_cont of c1
+  double bond_cohesion_N_per_m = 0.0;        // factor x that
+  double wave_speed_m_per_s = 0.0;           // c_p = 2 sqrt(k / (pi rho))
+  double withdraw_speed_m_per_s = 0.0;       // distance / (crossings H / c_p)
+  double withdraw_time_s = 0.0;
+  double clear_distance_face_m = 0.0;          // H + 2 r_max (stage clear)
+  double clear_distance_front_ground_m = 0.0;  // front + 2 r_max
+  std::uint32_t expansion_stages = 0;        // N
+  double expansion_growth = 1.0;             // g
+};
+// Throws std::invalid_argument naming "cliff.calibration" when the calibration cannot map
+// (phi, c1) (MapStatus other than ok), or a bad spec.
+CliffDerived derive(const CliffSpec& spec);
+
+// The staged Scene of the preparation (header comment): placed discs as arrays, six walls,
+// the stages. Deterministic in the spec (seed).
+Scene cliff_scene(const CliffSpec& spec);
+
+// Index of the first stage named `name` in a cliff scene ("gravity", "bond", "withdraw",
+// "rest", "expanded"); throws std::out_of_range.
+std::size_t cliff_stage(const Scene& scene, const std::string& name);
+
+// ---- Read-outs -----------------------------------------------------------------------------
+
+// 1 - (disc area) / (L-shaped domain area).
+double cliff_porosity(const CliffSpec& spec, const State& state);
+
+// Solid fraction of the discs in a window, by sampling a square grid of points of spacing
+// `spacing_m` (a point counts when it lies in a disc).
+double solid_fraction_in_box(const State& state, const Box& window, double spacing_m);
+
+// Top of the soil: the mean over strips of width 2 r_max in [x_min, x_max] of the highest
+// disc top (y + r) of the discs centred in the strip (strips without disc are skipped).
+double surface_height_m(const State& state, double x_min_m, double x_max_m, double strip_m);
+
+// The vertical and horizontal stress of the soil behind the cliff against gamma times depth,
+// by a Love-Weber average in horizontal bands (compression positive):
+//   sigma_ab = (1 / A) sum over discs p centred in the band, over their contacts c, of
+//              l_p n_a f_b,  l_p = r_p - overlap / 2 (centre to contact point), n the unit
+//              vector from the other disc to p's contact side and f the contact force,
+// i.e. every contact between two discs of the band counts |x_j - x_i| n (x) f once. The
+// region: x from x_face + H (one height behind the face) to the back wall minus 2 r_max;
+// bands of equal height from 2 r_max above the foundation wall to 2 r_max below the surface
+// (disc-wall contacts are left out, so bands touching a wall are not used). Depth z = the
+// surface height (surface_height_m over the region) minus the band's mid height.
+struct GeostaticBand {
+  double y_mid_m = 0.0;
+  double depth_m = 0.0;
+  double sigma_v_Pa = 0.0;    // sigma_yy
+  double sigma_h_Pa = 0.0;    // sigma_xx
+  double gamma_z_Pa = 0.0;    // gamma z
+  double rel_error = 0.0;     // (sigma_v - gamma z) / (gamma z)
+  std::uint32_t discs = 0;
+};
+struct GeostaticCheck {
+  double x_min_m = 0.0, x_max_m = 0.0;
+  double surface_y_m = 0.0;
+  std::vector<GeostaticBand> bands;
+  double max_abs_rel_error = 0.0;   // over the bands
+  double mean_k0 = 0.0;             // mean over the bands of sigma_h / sigma_v
+};
+GeostaticCheck geostatic_check(const CliffSpec& spec, const State& state, std::size_t bands = 6);
+
+// The slope of the soil surface in front of the crest: the surface (highest disc top per
+// strip of width 2 r_max over the whole width) fitted by least squares over the strips whose
+// height lies between 25 % and 75 % of the way from the front ground (y_ground) to the
+// surface at the back (surface_height_m over the last H before the back wall). Degrees from
+// the horizontal (90 = a vertical face); `points` = strips used (0: no slope, angle 90).
+struct SlopeFit {
+  double angle_deg = 90.0;
+  std::uint32_t points = 0;
+  double back_surface_y_m = 0.0;
+};
+SlopeFit surface_slope(const CliffSpec& spec, const State& state);
+
+// Kinetic-energy scale of the cliff: M g H, M the mass of all discs (J per m).
+double cliff_energy_scale_J(const CliffSpec& spec, const State& state);
+
+}  // namespace demla::dem

@@ -1,0 +1,552 @@
+// The cliff of figure 20 as a staged scene, and its read-outs (cliff.hpp). Public API only.
+#include "demla/dem/cliff.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <variant>
+
+#include "demla/dem/generate.hpp"
+#include "demla/dem/scene_io.hpp"
+
+namespace demla::dem {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& what) {
+  throw std::invalid_argument("cliff field '" + field + "': " + what);
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(9);
+  os << v;
+  return os.str();
+}
+
+void in_open(const std::string& f, double v, double lo, double hi) {
+  if (!(v > lo && v < hi)) fail(f, "value " + num(v) + " must be in (" + num(lo) + ", " + num(hi) + ")");
+}
+void positive(const std::string& f, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) fail(f, "value " + num(v) + " must be > 0 and finite");
+}
+void damping_range(const std::string& f, double v) {
+  if (!(v >= 0.0 && v < 1.0)) fail(f, "value " + num(v) + " must be in [0, 1)");
+}
+
+}  // namespace
+
+void validate(const CliffSpec& s) {
+  positive("cliff.height_m", s.height_m);
+  positive("cliff.unit_weight_kN_m3", s.unit_weight_N_per_m3);
+  in_open("cliff.phi_deg", s.phi_deg, 0.0, 90.0);
+  in_open("cliff.porosity", s.porosity, 0.0, 1.0);
+  positive("cliff.lambda", s.lambda);
+  positive("cliff.r_min_mm", s.r_min_m);
+  positive("cliff.r_max_mm", s.r_max_m);
+  if (s.r_max_m < s.r_min_m) fail("cliff.r_max_mm", "must be >= r_min");
+  positive("cliff.stiffness_kN_per_m", s.k_N_per_m);
+  positive("cliff.gravity_m_per_s2", s.gravity_m_per_s2);
+  positive("cliff.front_over_H", s.front_over_H);
+  positive("cliff.behind_over_H", s.behind_over_H);
+  positive("cliff.foundation_over_H", s.foundation_over_H);
+  positive("cliff.first_failure_c_over_gammaH", s.first_failure_c_over_gammaH);
+  if (!(s.bond_cohesion_factor >= 0.0) || !std::isfinite(s.bond_cohesion_factor)) {
+    fail("cliff.bond_cohesion_factor", "value " + num(s.bond_cohesion_factor) + " must be >= 0");
+  }
+  if (s.threads < 1 || s.threads > 1024) fail("threads", "value " + std::to_string(s.threads) + " must be in [1, 1024]");
+  in_open("preparation.expansion_factor", s.expansion_factor, 0.0, 1.0);
+  damping_range("preparation.expansion_damping", s.expansion_damping);
+  in_open("preparation.expansion_stage_ratio", s.expansion_stage_ratio, 0.0, 1.0);
+  in_open("preparation.expansion_final_ratio", s.expansion_final_ratio, 0.0, 1.0);
+  if (s.expansion_max_steps_per_stage == 0) fail("preparation.expansion_max_steps_per_stage", "must be >= 1");
+  damping_range("preparation.damping", s.damping);
+  in_open("preparation.settle_ratio", s.settle_ratio, 0.0, 1.0);
+  if (s.settle_max_steps == 0) fail("preparation.settle_max_steps", "must be >= 1");
+  positive("preparation.withdraw_distance_over_r_max", s.withdraw_distance_over_r_max);
+  if (!(s.withdraw_crossings >= 1.0) || !std::isfinite(s.withdraw_crossings)) {
+    fail("preparation.withdraw_crossings", "value " + num(s.withdraw_crossings) + " must be >= 1");
+  }
+  in_open("preparation.rest_ratio", s.rest_ratio, 0.0, 1.0);
+  if (s.rest_max_steps == 0) fail("preparation.rest_max_steps", "must be >= 1");
+  in_open("preparation.time_step_safety", s.time_step_safety, 0.0, 1.0);
+}
+
+// ---- The cliff file ------------------------------------------------------------------------
+
+CliffSpec load_cliff_spec(const std::filesystem::path& path) {
+  const std::vector<TomlEntry> entries = read_toml_entries(path);
+  const std::string file = path.string();
+  CliffSpec s;
+  std::string calibration = "auto";
+  const TomlEntry* calibration_entry = nullptr;
+  auto error = [&](const TomlEntry& e, const std::string& reason) -> SceneFileError {
+    return SceneFileError(file, e.key, e.line, e.column, reason);
+  };
+  auto number = [&](const TomlEntry& e) {
+    if (const double* d = std::get_if<double>(&e.value)) return *d;
+    if (const std::int64_t* i = std::get_if<std::int64_t>(&e.value)) return static_cast<double>(*i);
+    throw error(e, "must be a number");
+  };
+  auto count = [&](const TomlEntry& e) -> std::uint64_t {
+    const std::int64_t* i = std::get_if<std::int64_t>(&e.value);
+    if (!i || *i < 0) throw error(e, "must be an integer >= 0");
+    return static_cast<std::uint64_t>(*i);
+  };
+  // Every key: its field and a scale to SI.
+  using Setter = std::function<void(const TomlEntry&)>;
+  auto dbl = [&](double& field, double scale = 1.0) -> Setter {
+    return [&field, scale, &number](const TomlEntry& e) { field = number(e) * scale; };
+  };
+  auto u64 = [&](std::uint64_t& field) -> Setter { return [&field, &count](const TomlEntry& e) { field = count(e); }; };
+  const std::map<std::string, Setter> keys = {
+      {"name", [&](const TomlEntry& e) {
+         const std::string* v = std::get_if<std::string>(&e.value);
+         if (!v) throw error(e, "must be a string");
+         s.name = *v;
+       }},
+      {"threads", [&](const TomlEntry& e) { s.threads = static_cast<int>(std::min<std::uint64_t>(count(e), 1u << 20)); }},
+      {"cliff.height_m", dbl(s.height_m)},
+      {"cliff.unit_weight_kN_m3", dbl(s.unit_weight_N_per_m3, 1e3)},
+      {"cliff.phi_deg", dbl(s.phi_deg)},
+      {"cliff.porosity", dbl(s.porosity)},
+      {"cliff.lambda", dbl(s.lambda)},
+      {"cliff.r_min_mm", dbl(s.r_min_m, 1e-3)},
+      {"cliff.r_max_mm", dbl(s.r_max_m, 1e-3)},
+      {"cliff.stiffness_kN_per_m", dbl(s.k_N_per_m, 1e3)},
+      {"cliff.gravity_m_per_s2", dbl(s.gravity_m_per_s2)},
+      {"cliff.front_over_H", dbl(s.front_over_H)},
+      {"cliff.behind_over_H", dbl(s.behind_over_H)},
+      {"cliff.foundation_over_H", dbl(s.foundation_over_H)},
+      {"cliff.first_failure_c_over_gammaH", dbl(s.first_failure_c_over_gammaH)},
+      {"cliff.bond_cohesion_factor", dbl(s.bond_cohesion_factor)},
+      {"cliff.seed", u64(s.seed)},
+      {"cliff.calibration", [&](const TomlEntry& e) {
+         const std::string* v = std::get_if<std::string>(&e.value);
+         if (!v) throw error(e, "must be a string: \"paper\", \"auto\" or a calibration file");
+         calibration = *v;
+         calibration_entry = &e;
+       }},
+      {"preparation.expansion_factor", dbl(s.expansion_factor)},
+      {"preparation.expansion_damping", dbl(s.expansion_damping)},
+      {"preparation.expansion_stage_ratio", dbl(s.expansion_stage_ratio)},
+      {"preparation.expansion_final_ratio", dbl(s.expansion_final_ratio)},
+      {"preparation.expansion_max_steps_per_stage", u64(s.expansion_max_steps_per_stage)},
+      {"preparation.damping", dbl(s.damping)},
+      {"preparation.settle_ratio", dbl(s.settle_ratio)},
+      {"preparation.settle_max_steps", u64(s.settle_max_steps)},
+      {"preparation.withdraw_distance_over_r_max", dbl(s.withdraw_distance_over_r_max)},
+      {"preparation.withdraw_crossings", dbl(s.withdraw_crossings)},
+      {"preparation.rest_ratio", dbl(s.rest_ratio)},
+      {"preparation.rest_max_steps", u64(s.rest_max_steps)},
+      {"preparation.time_step_safety", dbl(s.time_step_safety)},
+      {"output.series_every_steps", u64(s.series_every_steps)},
+      {"output.snapshot_every_steps", u64(s.snapshot_every_steps)},
+      {"output.checkpoint_every_steps", u64(s.checkpoint_every_steps)},
+  };
+  std::map<std::string, const TomlEntry*> seen;
+  for (const TomlEntry& e : entries) {
+    auto it = keys.find(e.key);
+    if (it == keys.end()) {
+      std::string allowed;
+      for (const auto& [k, v] : keys) allowed += (allowed.empty() ? "" : ", ") + k;
+      throw error(e, "unknown key (allowed: " + allowed + ")");
+    }
+    if (seen.count(e.key)) throw error(e, "given twice");
+    seen[e.key] = &e;
+    it->second(e);
+  }
+  // Checks of the values, named by the file's key.
+  try {
+    validate(s);
+  } catch (const std::invalid_argument& ex) {
+    std::string msg = ex.what();
+    std::string key;
+    const auto a = msg.find('\''), b = msg.find('\'', a + 1);
+    if (a != std::string::npos && b != std::string::npos) key = msg.substr(a + 1, b - a - 1);
+    const TomlEntry* e = seen.count(key) ? seen[key] : nullptr;
+    throw SceneFileError(file, key, e ? e->line : 0, e ? e->column : 0, msg);
+  }
+  // The calibration: the paper's laws, or a calibration file (calibration.hpp text form).
+  const std::filesystem::path dir = path.parent_path();
+  std::filesystem::path cal_path;
+  if (calibration == "auto") {
+    const std::filesystem::path p = dir / ".." / "calibration" / "demla.txt";
+    if (std::filesystem::exists(p)) cal_path = p;
+  } else if (calibration != "paper") {
+    cal_path = std::filesystem::path(calibration).is_absolute() ? std::filesystem::path(calibration) : dir / calibration;
+    if (!std::filesystem::exists(cal_path)) {
+      throw SceneFileError(file, "cliff.calibration", calibration_entry->line, calibration_entry->column,
+                           "no calibration file " + cal_path.string());
+    }
+  }
+  if (!cal_path.empty()) {
+    std::ifstream in(cal_path);
+    std::stringstream text;
+    text << in.rdbuf();
+    try {
+      s.calibration = calibration::from_text(text.str());
+    } catch (const std::invalid_argument& ex) {
+      throw SceneFileError(file, "cliff.calibration", calibration_entry ? calibration_entry->line : 0,
+                           calibration_entry ? calibration_entry->column : 0,
+                           cal_path.string() + ": " + ex.what());
+    }
+    s.calibration_source = cal_path.lexically_normal().string();
+  }
+  return s;
+}
+
+// ---- What the spec implies -----------------------------------------------------------------
+
+CliffDerived derive(const CliffSpec& s) {
+  validate(s);
+  CliffDerived d;
+  const double H = s.height_m;
+  d.x_face_m = s.front_over_H * H;
+  d.width_m = d.x_face_m + s.behind_over_H * H;
+  d.y_ground_m = s.foundation_over_H * H;
+  d.y_top_m = d.y_ground_m + H;
+  d.domain_area_m2 = d.width_m * d.y_ground_m + s.behind_over_H * H * H;
+  d.density_kg_per_m3 = s.unit_weight_N_per_m3 / (s.gravity_m_per_s2 * (1.0 - s.porosity));
+  d.r_min_m = s.lambda * s.r_min_m;
+  d.r_max_m = s.lambda * s.r_max_m;
+  d.first_failure_cohesion_Pa = s.first_failure_c_over_gammaH * s.unit_weight_N_per_m3 * H;
+  const calibration::MicroParameters m =
+      calibration::micro_from_macro(s.calibration, s.phi_deg, d.first_failure_cohesion_Pa, s.lambda);
+  if (m.status != calibration::MapStatus::ok) {
+    fail("cliff.calibration", "the calibration (" + s.calibration_source + ") cannot map phi = " + num(s.phi_deg) +
+                                  " deg, c = " + num(d.first_failure_cohesion_Pa) + " Pa: " + to_string(m.status) +
+                                  ": " + m.message);
+  }
+  d.tan_phi_mu = m.tan_phi_mu;
+  d.phi_mu_deg = m.phi_mu_deg;
+  d.first_failure_c_mu_N_per_m = m.c_mu_N_per_m;
+  d.bond_cohesion_N_per_m = s.bond_cohesion_factor * m.c_mu_N_per_m;
+  d.wave_speed_m_per_s = 2.0 * std::sqrt(s.k_N_per_m / (std::numbers::pi * d.density_kg_per_m3));
+  const double distance = s.withdraw_distance_over_r_max * d.r_max_m;
+  d.withdraw_time_s = s.withdraw_crossings * H / d.wave_speed_m_per_s;
+  d.withdraw_speed_m_per_s = distance / d.withdraw_time_s;
+  d.clear_distance_face_m = H + 2.0 * d.r_max_m;
+  d.clear_distance_front_ground_m = d.x_face_m + 2.0 * d.r_max_m;
+  d.expansion_stages = std::max<std::uint32_t>(
+      1, static_cast<std::uint32_t>(std::ceil(std::log(1.0 / s.expansion_factor) / std::log(1.02) - 1e-9)));
+  d.expansion_growth = std::pow(1.0 / s.expansion_factor, 1.0 / d.expansion_stages);
+  return d;
+}
+
+// ---- The staged scene ----------------------------------------------------------------------
+
+namespace {
+
+Wall wall(const char* name, Vec2 p0, Vec2 p1) {
+  Wall w;
+  w.name = name;
+  w.p0_m = p0;
+  w.p1_m = p1;
+  w.particles_on_left = true;
+  return w;
+}
+
+Stage equilibrium_stage(std::string name, double ratio, std::uint64_t max_steps, bool cap_hands_on) {
+  Stage st;
+  st.name = std::move(name);
+  st.until.equilibrium = Equilibrium{EquilibriumCriterion::unbalanced_force_ratio, ratio};
+  // A cap that hands on to the next stage is `steps`; one that stops the run is max_steps.
+  if (cap_hands_on) {
+    st.until.steps = max_steps;
+  } else {
+    st.until.max_steps = max_steps;
+  }
+  st.until.check_every_steps = 50;
+  return st;
+}
+
+}  // namespace
+
+Scene cliff_scene(const CliffSpec& spec) {
+  const CliffDerived d = derive(spec);
+  Scene sc;
+  sc.name = spec.name;
+  sc.threads = spec.threads;
+  sc.material.density_kg_per_m3 = d.density_kg_per_m3;
+  sc.material.k_normal_N_per_m = spec.k_N_per_m;
+  sc.material.k_shear_N_per_m = spec.k_N_per_m;
+  sc.material.tan_phi_mu = 0.0;  // friction 0 while growing (paper, 2.1)
+  sc.bonds = Bonds{BondModel::DF, d.bond_cohesion_N_per_m, false};
+  sc.damping = LocalDamping{spec.expansion_damping};
+  if (spec.expansion_damping == 0.0) sc.damping.reset();
+  sc.time_step.safety = spec.time_step_safety;
+  const double W = d.width_m, F = d.y_ground_m, T = d.y_top_m, xf = d.x_face_m;
+  sc.walls = {wall("foundation", {0.0, 0.0}, {W, 0.0}), wall("back", {W, 0.0}, {W, T}),
+              wall("top", {W, T}, {xf, T}),           wall("face", {xf, T}, {xf, F}),
+              wall("front_ground", {xf, F}, {0.0, F}), wall("left", {0.0, T}, {0.0, 0.0})};
+
+  // The discs: placed without overlap at expansion_factor times their radii in the
+  // foundation rectangle and the cliff rectangle, each at the target solid fraction.
+  auto place = [&](Box box, std::uint64_t seed) {
+    Generation g;
+    g.box = box;
+    g.r_min_m = d.r_min_m;
+    g.r_max_m = d.r_max_m;
+    g.seed = seed;
+    g.porosity = spec.porosity;
+    g.method = GenerationMethod::expansion;
+    g.expansion_factor = spec.expansion_factor;
+    return place_discs(g);
+  };
+  const Discs lower = place(Box{0.0, 0.0, W, F}, spec.seed);
+  const Discs upper = place(Box{xf, F, W, T}, spec.seed + 0x9E3779B97F4A7C15ull);
+  for (const Discs* part : {&lower, &upper}) {
+    sc.particles.x_m.insert(sc.particles.x_m.end(), part->x_m.begin(), part->x_m.end());
+    sc.particles.y_m.insert(sc.particles.y_m.end(), part->y_m.begin(), part->y_m.end());
+    sc.particles.radius_m.insert(sc.particles.radius_m.end(), part->radius_m.begin(), part->radius_m.end());
+  }
+
+  sc.output.snapshot_fields = {"x_m",          "y_m",        "radius_m",    "id",
+                               "vx_m_per_s",   "vy_m_per_s", "bonds_broken", "contact_ij",
+                               "contact_bond"};
+  sc.output.series_every_steps = spec.series_every_steps;
+  sc.output.snapshot_every_steps = spec.snapshot_every_steps;
+  sc.output.checkpoint_every_steps = spec.checkpoint_every_steps;
+
+  // The stages (cliff.hpp).
+  const std::uint32_t N = d.expansion_stages;
+  for (std::uint32_t k = 1; k <= N; ++k) {
+    Stage st = equilibrium_stage("expand " + std::to_string(k) + "/" + std::to_string(N), spec.expansion_stage_ratio,
+                                 spec.expansion_max_steps_per_stage, true);
+    st.actions.scale_radii = d.expansion_growth;
+    sc.stages.push_back(std::move(st));
+  }
+  sc.stages.push_back(equilibrium_stage("expanded", spec.expansion_final_ratio, spec.expansion_max_steps_per_stage, false));
+  {
+    Stage st = equilibrium_stage("gravity", spec.settle_ratio, spec.settle_max_steps, false);
+    st.actions.gravity_m_per_s2 = Vec2{0.0, -spec.gravity_m_per_s2};
+    st.actions.tan_phi_mu = d.tan_phi_mu;
+    st.actions.damping_alpha = spec.damping;
+    sc.stages.push_back(std::move(st));
+  }
+  {
+    Stage st;
+    st.name = "bond";
+    st.actions.bond = d.bond_cohesion_N_per_m > 0.0;
+    st.until.steps = 100;
+    sc.stages.push_back(std::move(st));
+  }
+  {
+    Stage st;
+    st.name = "withdraw";
+    const double v = d.withdraw_speed_m_per_s / std::numbers::sqrt2;
+    for (std::size_t w : {std::size_t{kCliffFace}, std::size_t{kCliffFrontGround}}) {
+      StageWallAction a;
+      a.wall = static_cast<std::uint32_t>(w);
+      a.motion = WallMotion::velocity;
+      a.velocity_m_per_s = Vec2{-v, v};
+      st.actions.walls.push_back(a);
+    }
+    st.until.time_s = d.withdraw_time_s;
+    sc.stages.push_back(std::move(st));
+  }
+  {
+    // Out of the way, each sliding along its own line (frictionless: it pushes nothing):
+    // the face up past the cliff top, the front ground left past the left wall.
+    Stage st;
+    st.name = "clear";
+    StageWallAction face;
+    face.wall = kCliffFace;
+    face.motion = WallMotion::velocity;
+    face.velocity_m_per_s = Vec2{0.0, d.clear_distance_face_m / d.withdraw_time_s};
+    StageWallAction ground;
+    ground.wall = kCliffFrontGround;
+    ground.motion = WallMotion::velocity;
+    ground.velocity_m_per_s = Vec2{-d.clear_distance_front_ground_m / d.withdraw_time_s, 0.0};
+    st.actions.walls = {face, ground};
+    st.until.time_s = d.withdraw_time_s;
+    sc.stages.push_back(std::move(st));
+  }
+  {
+    Stage st = equilibrium_stage("rest", spec.rest_ratio, spec.rest_max_steps, false);
+    for (std::size_t w : {std::size_t{kCliffFace}, std::size_t{kCliffFrontGround}}) {
+      StageWallAction a;
+      a.wall = static_cast<std::uint32_t>(w);
+      a.motion = WallMotion::fixed;
+      st.actions.walls.push_back(a);
+    }
+    sc.stages.push_back(std::move(st));
+  }
+  validate(sc);
+  return sc;
+}
+
+std::size_t cliff_stage(const Scene& scene, const std::string& name) {
+  for (std::size_t k = 0; k < scene.stages.size(); ++k) {
+    if (scene.stages[k].name == name) return k;
+  }
+  throw std::out_of_range("cliff scene has no stage '" + name + "'");
+}
+
+// ---- Read-outs -----------------------------------------------------------------------------
+
+double cliff_porosity(const CliffSpec& spec, const State& state) {
+  const CliffDerived d = derive(spec);
+  double a = 0.0;
+  for (double r : state.particles.radius_m) a += std::numbers::pi * r * r;
+  return 1.0 - a / d.domain_area_m2;
+}
+
+double solid_fraction_in_box(const State& state, const Box& b, double h) {
+  const ParticleStore& P = state.particles;
+  const std::size_t nx = static_cast<std::size_t>(std::floor((b.x_max_m - b.x_min_m) / h));
+  const std::size_t ny = static_cast<std::size_t>(std::floor((b.y_max_m - b.y_min_m) / h));
+  if (nx == 0 || ny == 0) return 0.0;
+  std::vector<std::uint8_t> hit(nx * ny, 0);
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    const double r = P.radius_m[p], x = P.x_m[p], y = P.y_m[p];
+    // Grid points (i + 1/2) h from the window's corner within the disc's bounding box.
+    const double i0 = std::ceil((x - r - b.x_min_m) / h - 0.5), i1 = std::floor((x + r - b.x_min_m) / h - 0.5);
+    const double j0 = std::ceil((y - r - b.y_min_m) / h - 0.5), j1 = std::floor((y + r - b.y_min_m) / h - 0.5);
+    for (double j = std::max(0.0, j0); j <= std::min(double(ny) - 1, j1); ++j) {
+      const double py = b.y_min_m + (j + 0.5) * h;
+      for (double i = std::max(0.0, i0); i <= std::min(double(nx) - 1, i1); ++i) {
+        const double px = b.x_min_m + (i + 0.5) * h;
+        if ((px - x) * (px - x) + (py - y) * (py - y) <= r * r) hit[std::size_t(j) * nx + std::size_t(i)] = 1;
+      }
+    }
+  }
+  std::size_t in = 0;
+  for (std::uint8_t v : hit) in += v;
+  return double(in) / double(hit.size());
+}
+
+namespace {
+
+// Highest disc top (y + r) per strip of width `strip` over [x0, x1] (NaN: no disc centred in it).
+std::vector<double> strip_tops(const State& s, double x0, double x1, double strip) {
+  const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor((x1 - x0) / strip)));
+  const double w = (x1 - x0) / double(n);
+  std::vector<double> top(n, std::numeric_limits<double>::quiet_NaN());
+  const ParticleStore& P = s.particles;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (P.x_m[p] < x0 || P.x_m[p] >= x1) continue;
+    const std::size_t k = std::min(n - 1, static_cast<std::size_t>((P.x_m[p] - x0) / w));
+    const double t = P.y_m[p] + P.radius_m[p];
+    if (!(top[k] >= t)) top[k] = t;
+  }
+  return top;
+}
+
+}  // namespace
+
+double surface_height_m(const State& state, double x0, double x1, double strip) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (double t : strip_tops(state, x0, x1, strip)) {
+    if (std::isnan(t)) continue;
+    sum += t;
+    ++n;
+  }
+  return n > 0 ? sum / double(n) : std::numeric_limits<double>::quiet_NaN();
+}
+
+GeostaticCheck geostatic_check(const CliffSpec& spec, const State& s, std::size_t nbands) {
+  const CliffDerived d = derive(spec);
+  GeostaticCheck g;
+  g.x_min_m = d.x_face_m + spec.height_m;
+  g.x_max_m = d.width_m - 2.0 * d.r_max_m;
+  g.surface_y_m = surface_height_m(s, g.x_min_m, g.x_max_m, 2.0 * d.r_max_m);
+  const double y0 = 2.0 * d.r_max_m, y1 = g.surface_y_m - 2.0 * d.r_max_m;
+  if (nbands == 0 || !(y1 > y0)) return g;
+  const double h = (y1 - y0) / double(nbands);
+  std::vector<double> syy(nbands, 0.0), sxx(nbands, 0.0);
+  std::vector<std::uint32_t> discs(nbands, 0);
+  const ParticleStore& P = s.particles;
+  auto band_of = [&](std::uint32_t p) -> std::ptrdiff_t {
+    if (P.x_m[p] < g.x_min_m || P.x_m[p] >= g.x_max_m || P.y_m[p] < y0 || P.y_m[p] >= y1) return -1;
+    return std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(nbands) - 1,
+                                    static_cast<std::ptrdiff_t>((P.y_m[p] - y0) / h));
+  };
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    const std::ptrdiff_t b = band_of(p);
+    if (b >= 0) ++discs[std::size_t(b)];
+  }
+  const ContactStore& C = s.contacts;
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    const std::uint32_t i = C.i[c], j = C.j[c];
+    const double fx = C.fx_N[c], fy = C.fy_N[c];  // force on j
+    if (fx == 0.0 && fy == 0.0) continue;
+    const double dx = P.x_m[j] - P.x_m[i], dy = P.y_m[j] - P.y_m[i];
+    const double dist = std::hypot(dx, dy);
+    if (!(dist > 0.0)) continue;
+    const double nx = dx / dist, ny = dy / dist;
+    const double overlap = P.radius_m[i] + P.radius_m[j] - dist;
+    // Disc i's share: l_i n (x) f_j; disc j's: l_j n (x) f_j (cliff.hpp).
+    for (const auto& [p, l] : {std::pair{i, P.radius_m[i] - 0.5 * overlap}, std::pair{j, P.radius_m[j] - 0.5 * overlap}}) {
+      const std::ptrdiff_t b = band_of(p);
+      if (b < 0) continue;
+      syy[std::size_t(b)] += l * ny * fy;
+      sxx[std::size_t(b)] += l * nx * fx;
+    }
+  }
+  const double area = (g.x_max_m - g.x_min_m) * h;
+  double k0 = 0.0;
+  for (std::size_t b = 0; b < nbands; ++b) {
+    GeostaticBand band;
+    band.y_mid_m = y0 + (double(b) + 0.5) * h;
+    band.depth_m = g.surface_y_m - band.y_mid_m;
+    band.sigma_v_Pa = syy[b] / area;
+    band.sigma_h_Pa = sxx[b] / area;
+    band.gamma_z_Pa = spec.unit_weight_N_per_m3 * band.depth_m;
+    band.rel_error = (band.sigma_v_Pa - band.gamma_z_Pa) / band.gamma_z_Pa;
+    band.discs = discs[b];
+    g.max_abs_rel_error = std::max(g.max_abs_rel_error, std::abs(band.rel_error));
+    k0 += band.sigma_h_Pa / band.sigma_v_Pa / double(nbands);
+    g.bands.push_back(band);
+  }
+  g.mean_k0 = k0;
+  return g;
+}
+
+SlopeFit surface_slope(const CliffSpec& spec, const State& s) {
+  const CliffDerived d = derive(spec);
+  SlopeFit f;
+  const double strip = 2.0 * d.r_max_m;
+  f.back_surface_y_m = surface_height_m(s, d.width_m - spec.height_m, d.width_m, strip);
+  const std::vector<double> top = strip_tops(s, 0.0, d.width_m, strip);
+  const double w = d.width_m / double(top.size());
+  const double lo = d.y_ground_m + 0.25 * (f.back_surface_y_m - d.y_ground_m);
+  const double hi = d.y_ground_m + 0.75 * (f.back_surface_y_m - d.y_ground_m);
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::uint32_t n = 0;
+  for (std::size_t k = 0; k < top.size(); ++k) {
+    if (!(top[k] >= lo && top[k] <= hi)) continue;
+    const double x = (double(k) + 0.5) * w;
+    sx += x;
+    sy += top[k];
+    sxx += x * x;
+    sxy += x * top[k];
+    ++n;
+  }
+  f.points = n;
+  if (n >= 2) {
+    const double den = double(n) * sxx - sx * sx;
+    const double slope = den != 0.0 ? (double(n) * sxy - sx * sy) / den : std::numeric_limits<double>::infinity();
+    f.angle_deg = std::atan(std::abs(slope)) * 180.0 / std::numbers::pi;
+  }
+  return f;
+}
+
+double cliff_energy_scale_J(const CliffSpec& spec, const State& s) {
+  double m = 0.0;
+  for (double im : s.particles.inv_mass_per_kg) {
+    if (im > 0.0) m += 1.0 / im;
+  }
+  return m * spec.gravity_m_per_s2 * spec.height_m;
+}
+
+}  // namespace demla::dem

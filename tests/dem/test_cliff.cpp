@@ -1,0 +1,249 @@
+// The cliff of figure 20 (dem/src/cliff.cpp) on the small scene (data/scenes/
+// cliff-uniform-small.toml, lambda = 400, about 1 900 discs): the scene against hand-computed
+// values, and the preparation's outcomes against what it must reach: the target porosity,
+// geostatic stress gamma z, a cohesive cliff that stands undamped, a cohesionless one that
+// collapses to a slope near phi. The preparation runs once (about 15 s) for all tests.
+#include "demla/dem/cliff.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <optional>
+
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/protocols.hpp"
+#include "demla/dem/scene_io.hpp"
+#include "demla/dem/stages.hpp"
+#include "demla/dem/step.hpp"
+#include "demla_test/scratch.hpp"
+
+using namespace demla::dem;
+
+namespace {
+
+const std::filesystem::path kSmall = std::filesystem::path(DEMLA_SOURCE_DIR) / "data/scenes/cliff-uniform-small.toml";
+
+// The small cliff with the paper's laws (whatever calibration file the repository holds).
+CliffSpec small_spec() {
+  CliffSpec s = load_cliff_spec(kSmall);
+  s.calibration = calibration::paper_calibration();
+  s.calibration_source = "paper";
+  return s;
+}
+
+struct Prepared {
+  CliffSpec spec;
+  Scene scene;
+  std::optional<State> expanded, settled;
+  State final;
+  std::vector<StageResult> results;
+};
+
+// The preparation of the small cliff, run once; the states after "expanded" and "gravity" kept.
+const Prepared& prepared() {
+  static const Prepared p = [] {
+    Prepared q;
+    q.spec = small_spec();
+    q.scene = cliff_scene(q.spec);
+    State s = make_state(q.scene);
+    StageObserver obs;
+    obs.on_stage_end = [&](const State& x, const StageResult& r) {
+      if (r.name == "expanded") q.expanded = x;
+      if (r.name == "gravity") q.settled = x;
+    };
+    q.results = run_stages(q.scene, s, obs);
+    q.final = std::move(s);
+    return q;
+  }();
+  return p;
+}
+
+}  // namespace
+
+// The scene against figure 20 and the hand-computed micro parameters (paper's laws: phi_mu =
+// (34 - 11.2) / 1.9 deg, c_cont = lambda c tan^0.6 / 775 with c = 0.137659 x 20 kN/m^3 x 40 m).
+TEST(Cliff, SceneIsFigure20WithTheCalibratedMicroParameters) {
+  const CliffSpec spec = small_spec();
+  EXPECT_EQ(spec.lambda, 400.0);
+  EXPECT_EQ(spec.height_m, 40.0);
+  const CliffDerived d = derive(spec);
+  const double H = 40.0;
+  EXPECT_DOUBLE_EQ(d.density_kg_per_m3, 20.0e3 / (9.81 * 0.84));
+  const double tan_mu = std::tan((34.0 - 11.2) / 1.90 * std::numbers::pi / 180.0);
+  EXPECT_NEAR(d.tan_phi_mu, tan_mu, 1e-12);
+  EXPECT_NEAR(d.tan_phi_mu, 0.214, 0.002);  // the paper's rounded value
+  const double c1 = 0.137659 * 20.0e3 * H;
+  EXPECT_NEAR(d.first_failure_c_mu_N_per_m, 400.0 * c1 * std::pow(tan_mu, 0.6) / 775.0, 1e-9 * c1);
+  EXPECT_DOUBLE_EQ(d.bond_cohesion_N_per_m, 10.0 * d.first_failure_c_mu_N_per_m);
+  EXPECT_DOUBLE_EQ(d.r_min_m, 0.6);
+  EXPECT_DOUBLE_EQ(d.r_max_m, 1.8);
+
+  const Scene sc = cliff_scene(spec);
+  ASSERT_EQ(sc.walls.size(), 6u);
+  // Foundation y = 0 over 4H, back x = 4H up to 2H, top y = 2H from the face, face x = H,
+  // front ground y = H over [0, H], left x = 0.
+  EXPECT_EQ(sc.walls[kCliffFoundation].p1_m.x, 4 * H);
+  EXPECT_EQ(sc.walls[kCliffBack].p1_m.y, 2 * H);
+  EXPECT_EQ(sc.walls[kCliffTop].p1_m.x, H);
+  EXPECT_EQ(sc.walls[kCliffFace].p0_m.x, H);
+  EXPECT_EQ(sc.walls[kCliffFace].p1_m.y, H);
+  EXPECT_EQ(sc.walls[kCliffFrontGround].p0_m.y, H);
+  EXPECT_EQ(sc.walls[kCliffFrontGround].p1_m.x, 0.0);
+  EXPECT_EQ(sc.walls[kCliffLeft].p1_m.y, 0.0);
+  // The disc count: (1 - n) of the L's area 7 H^2 over the mean disc area pi (a^2 + ab + b^2) / 3.
+  const double mean_area = std::numbers::pi * (0.36 + 0.6 * 1.8 + 3.24) / 3.0;
+  const double expected = 0.84 * 7 * H * H / mean_area;
+  EXPECT_NEAR(double(sc.particles.radius_m.size()), expected, 0.05 * expected);
+  EXPECT_EQ(sc.stages.front().name, "expand 1/19");
+  EXPECT_NO_THROW(cliff_stage(sc, "withdraw"));
+  EXPECT_EQ(sc.stages[cliff_stage(sc, "gravity")].actions.tan_phi_mu, d.tan_phi_mu);
+  EXPECT_EQ(sc.stages[cliff_stage(sc, "gravity")].actions.gravity_m_per_s2->y, -9.81);
+}
+
+// calibration = "auto" reads <folder>/../calibration/demla.txt when present (and names it),
+// the paper's laws otherwise; a bad key is refused naming it.
+TEST(Cliff, CalibrationFileIsUsedWhenPresentAndKeysAreChecked) {
+  const auto dir = demla::test::scratch_dir("cliff", "calibration");
+  std::filesystem::create_directories(dir / "scenes");
+  std::filesystem::remove_all(dir / "calibration");
+  std::filesystem::copy_file(kSmall, dir / "scenes" / "c.toml", std::filesystem::copy_options::overwrite_existing);
+  EXPECT_EQ(load_cliff_spec(dir / "scenes" / "c.toml").calibration_source, "paper");
+  calibration::Calibration cal = calibration::paper_calibration();
+  cal.K1_deg = 10.0;
+  cal.commit = "test";
+  std::filesystem::create_directories(dir / "calibration");
+  std::ofstream(dir / "calibration" / "demla.txt") << calibration::to_text(cal);
+  const CliffSpec s = load_cliff_spec(dir / "scenes" / "c.toml");
+  EXPECT_NE(s.calibration_source.find("demla.txt"), std::string::npos);
+  EXPECT_EQ(s.calibration.K1_deg, 10.0);
+  EXPECT_NEAR(derive(s).tan_phi_mu, std::tan(24.0 / 1.9 * std::numbers::pi / 180.0), 1e-12);
+
+  std::ofstream(dir / "scenes" / "bad.toml") << "[cliff]\nporosity = 1.5\n";
+  try {
+    load_cliff_spec(dir / "scenes" / "bad.toml");
+    FAIL() << "porosity 1.5 accepted";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "cliff.porosity");
+    EXPECT_EQ(e.line, 2u);
+  }
+  std::ofstream(dir / "scenes" / "bad2.toml") << "[cliff]\nlamda = 3\n";
+  EXPECT_THROW(load_cliff_spec(dir / "scenes" / "bad2.toml"), SceneFileError);
+}
+
+// Generation: after the staged expansion the discs fill the L at the target porosity: the
+// disc area over the domain area is 1 - n to within one disc (the placement's guarantee,
+// kept by the growth), the solid fraction sampled in windows inside the foundation and the
+// cliff is 1 - n within 0.02 (no void, no crowding), every centre lies inside the L, the
+// final equilibrium was reached and the overlaps are small (< 2 % of the smaller diameter).
+TEST(Cliff, ExpansionReachesTheTargetPorosity) {
+  const Prepared& p = prepared();
+  ASSERT_TRUE(p.expanded);
+  const std::size_t k = cliff_stage(p.scene, "expanded");
+  ASSERT_GT(p.results.size(), k);
+  EXPECT_EQ(p.results[k].status, StageStatus::equilibrium);
+  const State& s = *p.expanded;
+  const CliffDerived d = derive(p.spec);
+  const double one_disc = std::numbers::pi * d.r_max_m * d.r_max_m / d.domain_area_m2;
+  EXPECT_NEAR(cliff_porosity(p.spec, s), 0.16, 2.0 * one_disc);
+  const double h = 0.1;  // sampling grid, m (r_min / 6)
+  EXPECT_NEAR(solid_fraction_in_box(s, Box{5.0, 5.0, 155.0, 35.0}, h), 0.84, 0.02);   // foundation
+  EXPECT_NEAR(solid_fraction_in_box(s, Box{45.0, 45.0, 155.0, 75.0}, h), 0.84, 0.02);  // cliff
+  const ParticleStore& P = s.particles;
+  for (std::uint32_t q = 0; q < P.size(); ++q) {
+    const bool in_foundation = P.x_m[q] > 0 && P.x_m[q] < d.width_m && P.y_m[q] > 0 && P.y_m[q] < d.y_ground_m;
+    const bool in_cliff = P.x_m[q] > d.x_face_m && P.x_m[q] < d.width_m && P.y_m[q] >= d.y_ground_m && P.y_m[q] < d.y_top_m;
+    ASSERT_TRUE(in_foundation || in_cliff) << "disc " << q << " at " << P.x_m[q] << ", " << P.y_m[q];
+  }
+  EXPECT_LT(compute_monitors(p.scene, s).max_overlap_over_diameter, 0.02);
+}
+
+// Geostatic check: after the preparation every Love-Weber band behind the face (x from 2H
+// to the back wall) carries sigma_v within 10 % of gamma times its depth below the surface.
+TEST(Cliff, GeostaticStressIsGammaTimesDepth) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  for (const StageResult& r : p.results) EXPECT_TRUE(stage_done(r.status)) << r.name << ": " << r.reason;
+  const GeostaticCheck g = geostatic_check(p.spec, p.final);
+  ASSERT_EQ(g.bands.size(), 6u);
+  for (const GeostaticBand& b : g.bands) {
+    EXPECT_GT(b.discs, 100u);
+    EXPECT_NEAR(b.sigma_v_Pa / b.gamma_z_Pa, 1.0, 0.10) << "depth " << b.depth_m << " m";
+    EXPECT_GT(b.sigma_h_Pa, 0.0);
+    EXPECT_LT(b.sigma_h_Pa, b.sigma_v_Pa);  // K0 < 1 under gravity
+  }
+  EXPECT_LT(g.max_abs_rel_error, 0.10);
+  // The surface: the cliff top (2H) less the settlement under gravity (< 1 largest diameter).
+  EXPECT_LT(g.surface_y_m, 80.0);
+  EXPECT_GT(g.surface_y_m, 80.0 - 2 * 1.8);
+}
+
+// A cliff bonded with 10x the first failure's cohesion stands once the walls are gone: run
+// on undamped (as the weathering will) for 20 000 steps (about 22 s, some 90 crossing times
+// of H): the kinetic energy stays below 1e-6 of M g H (a failing wedge of a few % of the mass
+// moving at 0.5 m/s has ~1e-5), no bond breaks, and no disc of the cliff (above the front
+// ground) moves by more than 1 % of the smallest radius.
+TEST(Cliff, HighCohesionCliffStandsAfterTheWallsAreWithdrawn) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  const CliffDerived d = derive(p.spec);
+  State s = p.final;
+  // The walls held nothing at the end: the face is free.
+  EXPECT_EQ(s.walls[kCliffFace].n_contacts, 0u);
+  EXPECT_EQ(s.walls[kCliffFrontGround].n_contacts, 0u);
+  Scene sc = scene_for_stage(p.scene, p.scene.stages.size() - 1);
+  sc.stages.clear();
+  sc.damping.reset();
+  conform_state(sc, s);
+  const std::vector<double> x0 = s.particles.x_m, y0 = s.particles.y_m;
+  const std::uint64_t broken0 = s.counters.bonds_broken_tension + s.counters.bonds_broken_shear;
+  double ke_max = 0.0;
+  StopCondition stop;
+  stop.end_step = s.step + 20000;
+  Observer o;
+  o.every_steps = 100;
+  o.on_state = [&](const State& x) {
+    ke_max = std::max(ke_max, compute_monitors(sc, x).kinetic_energy_J);
+    return true;
+  };
+  ASSERT_EQ(run(sc, s, stop, o).status, RunStatus::reached_end_step);
+  EXPECT_LT(ke_max / cliff_energy_scale_J(p.spec, s), 1e-6);
+  EXPECT_EQ(s.counters.bonds_broken_tension + s.counters.bonds_broken_shear, broken0);
+  double dmax = 0.0;
+  for (std::uint32_t q = 0; q < s.particles.size(); ++q) {
+    if (y0[q] < d.y_ground_m) continue;
+    dmax = std::max(dmax, std::hypot(s.particles.x_m[q] - x0[q], s.particles.y_m[q] - y0[q]));
+  }
+  EXPECT_LT(dmax, 0.01 * d.r_min_m);
+  // Still a vertical face: no slope in front of the crest.
+  EXPECT_GT(surface_slope(p.spec, s).angle_deg, 80.0);
+}
+
+// Without cohesion the same cliff (from the same settled state, bond stage forming no bond)
+// cannot stand: it follows the withdrawing face, collapses once the walls have left and comes
+// to rest as a slope. The slope of its surface between 25 % and 75 % of the height is phi =
+// 34 deg within 6 deg: the calibration's phi is the biaxial peak angle at 0-500 kPa, the
+// heap's is an angle of repose after a (damped, 0.2) collapse of rotation-locked discs, and
+// the fit spans a few strips of 2 r_max at lambda = 400. Measured: 38.1 deg.
+TEST(Cliff, CohesionlessCliffCollapsesToASlopeNearPhi) {
+  const Prepared& p = prepared();
+  ASSERT_TRUE(p.settled);
+  CliffSpec spec = p.spec;
+  spec.bond_cohesion_factor = 0.0;
+  const Scene sc = cliff_scene(spec);
+  State s = *p.settled;
+  const std::size_t k = cliff_stage(sc, "bond");
+  const std::vector<StageResult> res = run_stages(sc, s, {}, StageCursor{k, false, 0, 0.0});
+  ASSERT_EQ(res.size(), sc.stages.size() - k);
+  for (const StageResult& r : res) EXPECT_TRUE(stage_done(r.status)) << r.name << ": " << r.reason;
+  EXPECT_EQ(compute_monitors(sc, s).bonds_intact, 0u);
+  const SlopeFit f = surface_slope(spec, s);
+  EXPECT_GE(f.points, 4u);
+  EXPECT_NEAR(f.angle_deg, 34.0, 6.0);
+  // The debris stays in the domain: no disc left of the left wall or below the foundation.
+  for (std::uint32_t q = 0; q < s.particles.size(); ++q) {
+    EXPECT_GT(s.particles.x_m[q], 0.0);
+    EXPECT_GT(s.particles.y_m[q], 0.0);
+  }
+}
