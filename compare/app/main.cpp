@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
   add_bound_command(app);
   add_biaxial_command(app);
   add_calibrate_command(app);
+  add_cliff_command(app);
 
   try {
     app.parse(argc, argv);

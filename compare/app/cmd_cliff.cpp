@@ -1,0 +1,453 @@
+// `demla cliff SCENE.toml [--lambda L] [--json] [--out DIR] [--resume] [--force]
+//  [--threads T] [--stop-at-step N]`: the DEM cliff of Utili & Nova (2008), figure 20 (a cliff
+// file, data/scenes/README.md "Cliff files"), prepared by its stages (dem/cliff.hpp:
+// expansion, gravity, bonding, withdrawal of the face and front-ground walls, rest), then the
+// geostatic check. Weathering (failures) is not done yet: `failures` is empty.
+//
+// Output: DIR/<name>.h5 and .xmf (the run file, output.hpp: series, snapshots, checkpoints,
+// one /stages/<k> record per stage), DIR/cliff.json (the JSON below, written atomically);
+// DIR defaults to out/<cliff file stem>. stdout: a table, or with --json one JSON object with
+// particles, wall_time_s (this invocation), lambda, failures ([] for now), the calibration
+// used, the micro parameters, porosity, the stages with their steps, and the geostatic check.
+// Progress on stderr: a line in place on a terminal, a status line every 10 s otherwise, and
+// a line per stage start and end.
+//
+// Resume: a killed run's DIR/<name>.h5.tmp (or a finished, stopped one) holds checkpoints
+// (flushed as written). --resume continues the newest file of the run in DIR (<name>.h5[.tmp],
+// <name>.restart-K.h5[.tmp]: the one with the latest checkpoint) from its last checkpoint,
+// bit for bit as the uninterrupted run, into the next free <name>.restart-K.h5; without a file
+// to resume it starts afresh. The cliff (after --lambda) must be the one the file was made
+// with. --stop-at-step N stops cleanly at the first state at or after step N (as Ctrl-C, for
+// splitting a run into jobs and for tests), exit 0 with "complete": false.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "demla/dem/cliff.hpp"
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/output.hpp"
+#include "demla/dem/scene_io.hpp"
+#include "demla/dem/stages.hpp"
+#include "demla/dem/step.hpp"
+
+namespace demla::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace demla::dem;
+using nlohmann::json;
+
+struct CliffOptions {
+  std::string scene;
+  std::optional<double> lambda;
+  bool json = false;
+  std::string out;
+  bool resume = false;
+  bool force = false;
+  std::optional<int> threads;
+  std::optional<std::uint64_t> stop_at_step;
+};
+
+volatile std::sig_atomic_t g_cliff_interrupted = 0;
+extern "C" void on_cliff_sigint(int /*sig*/) { g_cliff_interrupted = 1; }
+
+bool quiet() { return global_options().quiet; }
+
+// Progress on stderr: in place on a terminal, a line every 10 s otherwise.
+class StageProgress {
+ public:
+  StageProgress(const Scene& scene, std::string label, std::uint64_t start_step)
+      : scene_(scene), label_(std::move(label)), start_step_(start_step), tty_(isatty(fileno(stderr)) != 0),
+        t0_(Clock::now()), last_(t0_) {}
+  void tick(const State& s) {
+    if (quiet()) return;
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < (tty_ ? 0.25 : 10.0)) return;
+    last_ = now;
+    print(s, false);
+  }
+  void done(const State& s) {
+    if (!quiet() && tty_) print(s, true);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void print(const State& s, bool final) {
+    const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
+    const Monitors m = compute_monitors(scene_, s);
+    char line[320];
+    std::snprintf(line, sizeof line, "%s: step %llu  t = %.5g s  KE = %.4g J  unbalanced %.3g  %.0f steps/s",
+                  label_.c_str(), static_cast<unsigned long long>(s.step), s.time_s, m.kinetic_energy_J,
+                  m.unbalanced_force_ratio, wall > 0 ? double(s.step - start_step_) / wall : 0.0);
+    if (tty_) {
+      std::fprintf(stderr, "\r\033[K%s%s", line, final ? "\n" : "");
+    } else {
+      std::fprintf(stderr, "demla cliff: %s\n", line);
+    }
+    std::fflush(stderr);
+  }
+  const Scene& scene_;
+  std::string label_;
+  std::uint64_t start_step_;
+  bool tty_;
+  Clock::time_point t0_, last_;
+};
+
+// The files of a run named `name` in `dir` that a resume may continue, with their latest
+// checkpoint step; the newest (largest step) first.
+std::optional<fs::path> newest_run_file(const fs::path& dir, const std::string& name) {
+  std::optional<fs::path> best;
+  std::uint64_t best_step = 0;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return best;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string f = e.path().filename().string();
+    const bool base = f == name + ".h5" || f == name + ".h5.tmp";
+    const bool restart = f.rfind(name + ".restart-", 0) == 0 &&
+                         (f.size() > 3 && (f.ends_with(".h5") || f.ends_with(".h5.tmp")));
+    if (!base && !restart) continue;
+    try {
+      const std::vector<std::uint64_t> cps = list_checkpoints(e.path());
+      if (cps.empty()) continue;
+      if (!best || cps.back() > best_step) {
+        best = e.path();
+        best_step = cps.back();
+      }
+    } catch (const std::exception&) {
+      // unreadable (killed before its first flush): not a candidate
+    }
+  }
+  return best;
+}
+
+StageRecord record_of(const StageResult& r, double end_time_s) {
+  StageRecord rec;
+  rec.stage = r.stage;
+  rec.name = r.name;
+  rec.start_step = r.start_step;
+  rec.start_time_s = r.start_time_s;
+  rec.end_step = r.end_step;
+  rec.end_time_s = end_time_s;
+  rec.status = to_string(r.status);
+  rec.reason = r.reason;
+  rec.discs_removed = r.discs_removed;
+  rec.bonds_formed = r.bonds_formed;
+  return rec;
+}
+
+json summary_json(const CliffSpec& spec, const Scene& scene, const State& state, const std::vector<StageRecord>& records,
+                  bool complete, double wall_s, const std::string& run_file) {
+  const CliffDerived d = derive(spec);
+  json j;
+  j["cliff"] = spec.name;
+  j["complete"] = complete;
+  j["particles"] = state.particles.size();
+  j["wall_time_s"] = wall_s;
+  j["lambda"] = spec.lambda;
+  j["failures"] = json::array();  // weathering: not done yet
+  j["run_file"] = run_file;
+  j["step"] = state.step;
+  j["time_s"] = state.time_s;
+  j["calibration"] = spec.calibration_source;
+  j["height_m"] = spec.height_m;
+  j["unit_weight_kN_m3"] = spec.unit_weight_N_per_m3 / 1e3;
+  j["phi_deg"] = spec.phi_deg;
+  j["tan_phi_mu"] = d.tan_phi_mu;
+  j["density_kg_per_m3"] = d.density_kg_per_m3;
+  j["radii_m"] = {d.r_min_m, d.r_max_m};
+  j["first_failure_cohesion_kPa"] = d.first_failure_cohesion_Pa / 1e3;
+  j["first_failure_c_cont_N"] = d.first_failure_c_mu_N_per_m;
+  j["bond_cohesion_N"] = d.bond_cohesion_N_per_m;
+  j["withdraw_speed_m_per_s"] = d.withdraw_speed_m_per_s;
+  j["withdraw_speed_over_wave_speed"] = d.withdraw_speed_m_per_s / d.wave_speed_m_per_s;
+  j["porosity"] = cliff_porosity(spec, state);
+  json stages = json::array();
+  for (const StageRecord& r : records) {
+    json s;
+    s["name"] = r.name;
+    s["start_step"] = r.start_step;
+    if (r.end_step) {
+      s["steps"] = *r.end_step - r.start_step;
+      s["status"] = r.status;
+    }
+    stages.push_back(s);
+  }
+  j["stages"] = stages;
+  const Monitors m = compute_monitors(scene_for_stage(scene, scene.stages.size() - 1), state);
+  j["bonds_intact"] = m.bonds_intact;
+  j["bonds_broken_tension"] = m.bonds_broken_tension;
+  j["kinetic_energy_over_MgH"] = m.kinetic_energy_J / cliff_energy_scale_J(spec, state);
+  if (complete) {
+    const GeostaticCheck g = geostatic_check(spec, state);
+    json geo;
+    geo["x_range_m"] = {g.x_min_m, g.x_max_m};
+    geo["surface_y_m"] = g.surface_y_m;
+    geo["max_abs_rel_error"] = g.max_abs_rel_error;
+    geo["mean_K0"] = g.mean_k0;
+    json bands = json::array();
+    for (const GeostaticBand& b : g.bands) {
+      bands.push_back({{"depth_m", b.depth_m}, {"sigma_v_kPa", b.sigma_v_Pa / 1e3}, {"gamma_z_kPa", b.gamma_z_Pa / 1e3},
+                       {"rel_error", b.rel_error}, {"sigma_h_kPa", b.sigma_h_Pa / 1e3}});
+    }
+    geo["bands"] = bands;
+    j["geostatic"] = geo;
+    const SlopeFit f = surface_slope(spec, state);
+    j["slope_angle_deg"] = f.angle_deg;
+  }
+  return j;
+}
+
+void print_table(const json& j) {
+  std::printf("cliff %s: %s, %llu discs (lambda %g), calibration %s (tan phi_mu %.6g)\n",
+              j["cliff"].get<std::string>().c_str(), j["complete"].get<bool>() ? "prepared" : "not complete",
+              static_cast<unsigned long long>(j["particles"].get<std::uint64_t>()), j["lambda"].get<double>(),
+              j["calibration"].get<std::string>().c_str(), j["tan_phi_mu"].get<double>());
+  std::printf("  bonds c_mu %.6g N (%.3g x c_cont %.6g N of the first failure, c = %.6g kPa); porosity %.4f\n",
+              j["bond_cohesion_N"].get<double>(),
+              j["first_failure_c_cont_N"].get<double>() > 0
+                  ? j["bond_cohesion_N"].get<double>() / j["first_failure_c_cont_N"].get<double>()
+                  : 0.0,
+              j["first_failure_c_cont_N"].get<double>(), j["first_failure_cohesion_kPa"].get<double>(),
+              j["porosity"].get<double>());
+  std::printf("  %-14s %10s  %s\n", "stage", "steps", "status");
+  for (const json& s : j["stages"]) {
+    std::printf("  %-14s %10s  %s\n", s["name"].get<std::string>().c_str(),
+                s.contains("steps") ? std::to_string(s["steps"].get<std::uint64_t>()).c_str() : "-",
+                s.contains("status") ? s["status"].get<std::string>().c_str() : "running");
+  }
+  if (j.contains("geostatic")) {
+    const json& g = j["geostatic"];
+    std::printf("  geostatic check (Love-Weber bands behind the face): max |sigma_v / gamma z - 1| = %.4f, mean K0 %.3f\n",
+                g["max_abs_rel_error"].get<double>(), g["mean_K0"].get<double>());
+    for (const json& b : g["bands"]) {
+      std::printf("    z = %6.2f m  sigma_v = %9.2f kPa  gamma z = %9.2f kPa  (%+.3f)  sigma_h = %9.2f kPa\n",
+                  b["depth_m"].get<double>(), b["sigma_v_kPa"].get<double>(), b["gamma_z_kPa"].get<double>(),
+                  b["rel_error"].get<double>(), b["sigma_h_kPa"].get<double>());
+    }
+    std::printf("  surface slope %.2f deg\n", j["slope_angle_deg"].get<double>());
+  }
+  std::printf("  wall time %.2f s; failures: none computed (weathering not implemented yet)\n",
+              j["wall_time_s"].get<double>());
+}
+
+void run_cliff(const CliffOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // 1. The cliff and its scene; refusals before any file is made.
+  CliffSpec spec;
+  try {
+    spec = load_cliff_spec(o.scene);
+  } catch (const SceneFileError& e) {
+    throw InputError(e.what());
+  }
+  if (o.lambda) spec.lambda = *o.lambda;
+  if (o.threads) spec.threads = *o.threads;
+  Scene scene;
+  try {
+    scene = cliff_scene(spec);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(o.scene + ": " + e.what());
+  }
+  const fs::path dir = o.out.empty() ? fs::path("out") / fs::path(o.scene).stem() : fs::path(o.out);
+  const std::string name = spec.name;
+  const fs::path wanted = dir / (name + ".h5");
+  const IfExists if_exists = o.force ? IfExists::overwrite : IfExists::refuse;
+
+  State state;
+  StageCursor cursor;
+  std::vector<StageRecord> prior;
+  std::optional<fs::path> source;
+  if (o.resume) source = newest_run_file(dir, name);
+  if (source) {
+    Scene saved;
+    try {
+      state = load_checkpoint(*source, saved);
+      prior = read_stage_records(*source);
+      cursor = stage_cursor_at(prior, state.step);
+    } catch (const std::exception& e) {
+      throw InputError("--resume " + source->string() + ": " + e.what());
+    }
+    // The scene is the cliff's except the thread count (same results for any count).
+    Scene a = saved, b = scene;
+    a.threads = b.threads = 1;
+    if (scene_to_toml(a) != scene_to_toml(b)) {
+      throw InputError("--resume: " + source->string() + " was made from another cliff (a different file, --lambda or "
+                       "key); give the same ones, or --out DIR for a new run");
+    }
+    try {
+      check_restart_compatible(scene, state);
+    } catch (const std::exception& e) {
+      throw InputError("--resume " + source->string() + ": " + e.what());
+    }
+  } else {
+    if (!o.force) {
+      try {
+        refuse_existing_run_file(wanted);
+      } catch (const std::runtime_error& e) {
+        throw InputError(std::string(e.what()) + "; give --resume to continue it, --force to overwrite it, or --out DIR");
+      }
+    }
+    try {
+      state = make_state(scene);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(o.scene + ": " + e.what());
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError("cannot create the output folder '" + dir.string() + "': " + ec.message());
+
+  const std::size_t n = scene.stages.size();
+  std::vector<StageRecord> records;
+  for (const StageRecord& r : prior) {
+    if (r.stage < cursor.stage) records.push_back(r);
+  }
+  std::string run_file = source ? source->string() : wanted.string();
+  bool complete = cursor.stage >= n;
+  bool stopped = false;
+  if (!complete) {
+    const fs::path h5_path = source ? restart_run_path(wanted, *source, if_exists) : wanted;
+    run_file = h5_path.string();
+    if (!quiet()) {
+      const CliffDerived d = derive(spec);
+      std::fprintf(stderr,
+                   "demla cliff: %s: %u discs, lambda %g, tan phi_mu %.6g (calibration %s), bonds %.6g N, dt %.4g s%s"
+                   " | writing %s\n",
+                   o.scene.c_str(), state.particles.size(), spec.lambda, d.tan_phi_mu, spec.calibration_source.c_str(),
+                   d.bond_cohesion_N_per_m, state.dt_s,
+                   source ? (" | resuming " + source->string() + " at step " + std::to_string(state.step)).c_str() : "",
+                   h5_path.string().c_str());
+    }
+    RunOutput out(h5_path, scene, if_exists);
+    if (source) out.set_restart_source(*source, state.step);
+    for (const StageRecord& r : records) out.write_stage(r);
+    out.observe(state);
+    std::vector<Scene> scenes;
+    for (std::size_t k = 0; k < n; ++k) scenes.push_back(scene_for_stage(scene, k));
+    std::optional<StageProgress> progress;
+    auto label = [&](std::size_t k) {
+      return "stage " + std::to_string(k + 1) + "/" + std::to_string(n) + " '" + scene.stages[k].name + "'";
+    };
+    Observer writer = out.observer(
+        [&](const State& s) {
+          if (progress) progress->tick(s);
+          if (o.stop_at_step && s.step >= *o.stop_at_step) return false;
+          return !g_cliff_interrupted;
+        },
+        100);
+    StageObserver obs;
+    obs.every_steps = writer.every_steps;
+    obs.on_state = [&](const State& s, const StageCursor&) { return writer.on_state(s); };
+    obs.on_stage_start = [&](const State& s, const StageCursor& c, const Stage& st) {
+      if (!quiet() && !o.json) {
+        std::fprintf(stderr, "demla cliff: %s %s at step %llu\n", label(c.stage).c_str(),
+                     s.step == c.start_step ? "starts" : "resumes", static_cast<unsigned long long>(s.step));
+      }
+      StageRecord r;
+      r.stage = c.stage;
+      r.name = st.name;
+      r.start_step = c.start_step;
+      r.start_time_s = c.start_time_s;
+      out.write_stage(r);
+      progress.emplace(scenes[c.stage], label(c.stage), s.step);
+    };
+    obs.on_stage_end = [&](const State& s, const StageResult& r) {
+      if (progress) progress->done(s);
+      progress.reset();
+      if (!quiet() && !o.json) {
+        std::fprintf(stderr, "demla cliff: %s ends at step %llu (%llu steps): %s: %s\n", label(r.stage).c_str(),
+                     static_cast<unsigned long long>(s.step), static_cast<unsigned long long>(r.end_step - r.start_step),
+                     to_string(r.status), r.reason.c_str());
+      }
+      const StageRecord rec = record_of(r, s.time_s);
+      out.write_stage(rec);
+      records.push_back(rec);
+    };
+    g_cliff_interrupted = 0;
+    const auto previous = std::signal(SIGINT, on_cliff_sigint);
+    std::vector<StageResult> results;
+    try {
+      results = run_stages(scene, state, obs, cursor);
+    } catch (...) {
+      std::signal(SIGINT, previous);
+      throw;
+    }
+    std::signal(SIGINT, previous);
+    RunResult res;
+    for (const StageResult& r : results) res.steps_run += r.run.steps_run;
+    if (!results.empty()) {
+      const StageResult& last = results.back();
+      res.status = last.run.status;
+      res.last_good_step = last.run.last_good_step;
+      res.message = label(last.stage) + ": " + to_string(last.status) + ": " + last.reason;
+      if (last.status == StageStatus::stopped_by_observer) res.status = RunStatus::stopped_by_observer;
+    }
+    out.finish(state, res);
+    if (!results.empty()) {
+      const StageResult& last = results.back();
+      if (is_trouble(res.status)) {
+        const auto cp = out.last_checkpoint_step();
+        throw CommandError("cliff run stopped at step " + std::to_string(state.step) + ": " + res.message +
+                           (cp ? " (last good checkpoint: step " + std::to_string(*cp) + " in " + out.path().string() + ")" : ""));
+      }
+      if (last.status == StageStatus::max_steps_reached) {
+        throw CommandError(label(last.stage) + ": " + last.reason + "; the run so far is in " + out.path().string());
+      }
+      if (last.status == StageStatus::stopped_by_observer) {
+        if (g_cliff_interrupted) {
+          throw Interrupted("interrupted at step " + std::to_string(state.step) + "; resume with --resume (the run so far is in " +
+                            out.path().string() + ")");
+        }
+        stopped = true;
+      }
+    }
+    complete = !stopped;
+    run_file = out.path().string();
+  }
+
+  // 2. The summary: stdout, and DIR/cliff.json.
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const json j = summary_json(spec, scene, state, records, complete, wall, run_file);
+  write_text_atomically(dir / "cliff.json", j.dump(2) + "\n");
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    print_table(j);
+    if (stopped) std::printf("  stopped at step %llu (--stop-at-step); continue with --resume\n",
+                             static_cast<unsigned long long>(state.step));
+  }
+}
+
+}  // namespace
+
+void add_cliff_command(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "cliff", "The DEM cliff of Utili & Nova (2008), figure 20: preparation (and, later, weathering) of a cliff file");
+  auto o = std::make_shared<CliffOptions>();
+  cmd->add_option("SCENE", o->scene, "cliff file (TOML, see data/scenes/README.md, \"Cliff files\")")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--lambda", o->lambda, "radius scale factor (overrides the file's cliff.lambda)")
+      ->check(finite_in(0.0, true, 1e6, false));
+  cmd->add_flag("--json", o->json, "print one JSON object instead of the table");
+  cmd->add_option("--out", o->out, "output folder (default out/<cliff file stem>)");
+  cmd->add_flag("--resume", o->resume, "continue the newest run file of this cliff in the output folder from its last checkpoint");
+  cmd->add_flag("--force", o->force, "overwrite an earlier run's file (not with --resume)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (same results for any count)")->check(integer_in(1, 1024));
+  cmd->add_option("--stop-at-step", o->stop_at_step, "stop cleanly at the first state at or after step N (resume later)")
+      ->check(integer_in(1, std::int64_t{1} << 62));
+  cmd->callback([o] { run_cliff(*o); });
+}
+
+}  // namespace demla::app

@@ -1,0 +1,191 @@
+// `demla cliff` (compare/app/cmd_cliff.cpp) on the small cliff: the preparation runs as the
+// built binary, its JSON says what the run file holds, and a run stopped (--stop-at-step) or
+// killed (SIGKILL) and continued with --resume ends in the same state as the uninterrupted
+// run, bit for bit. The uninterrupted run is made once (about 20 s) for the comparisons.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "demla/dem/output.hpp"
+#include "demla/dem/state.hpp"
+#include "demla_test/cli.hpp"
+#include "demla_test/scratch.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using demla::test::run_demla;
+using nlohmann::json;
+
+const std::string kSmall = DEMLA_SOURCE_DIR "/data/scenes/cliff-uniform-small.toml";
+const std::string kName = "cliff-uniform-small";
+
+// The uninterrupted run (once): its folder and JSON.
+const fs::path& full_run_dir() {
+  static const fs::path dir = [] {
+    const fs::path d = demla::test::scratch_dir("cmd_cliff", "full");
+    fs::remove_all(d);
+    const auto r = run_demla({"cliff", kSmall, "--out", d.string(), "--json"});
+    EXPECT_EQ(r.code, 0) << r.err;
+    return d;
+  }();
+  return dir;
+}
+
+// The last checkpoint of a run file.
+demla::dem::State final_state(const fs::path& h5) {
+  demla::dem::Scene sc;
+  return demla::dem::load_checkpoint(h5, sc);
+}
+
+// Every primary array and scalar of two states equal bit for bit.
+void expect_same_state(const demla::dem::State& a, const demla::dem::State& b) {
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time_s, b.time_s);
+  EXPECT_EQ(a.dt_s, b.dt_s);
+  EXPECT_EQ(a.particles.x_m, b.particles.x_m);
+  EXPECT_EQ(a.particles.y_m, b.particles.y_m);
+  EXPECT_EQ(a.particles.vx_m_per_s, b.particles.vx_m_per_s);
+  EXPECT_EQ(a.particles.vy_m_per_s, b.particles.vy_m_per_s);
+  EXPECT_EQ(a.particles.fx_N, b.particles.fx_N);
+  EXPECT_EQ(a.particles.radius_m, b.particles.radius_m);
+  EXPECT_EQ(a.particles.id, b.particles.id);
+  EXPECT_EQ(a.contacts.i, b.contacts.i);
+  EXPECT_EQ(a.contacts.j, b.contacts.j);
+  EXPECT_EQ(a.contacts.fs_N, b.contacts.fs_N);
+  EXPECT_EQ(a.contacts.bond, b.contacts.bond);
+  EXPECT_EQ(a.contacts.cohesion_N, b.contacts.cohesion_N);
+  ASSERT_EQ(a.walls.size(), b.walls.size());
+  for (std::size_t w = 0; w < a.walls.size(); ++w) {
+    EXPECT_EQ(a.walls[w].p0_m.x, b.walls[w].p0_m.x);
+    EXPECT_EQ(a.walls[w].p0_m.y, b.walls[w].p0_m.y);
+  }
+  EXPECT_EQ(a.counters.bonds_broken_tension, b.counters.bonds_broken_tension);
+}
+
+}  // namespace
+
+// The whole preparation: exit 0, the JSON's keys (particles, wall_time_s, lambda, failures,
+// the stages with their steps, the geostatic check) agree with the run file and the
+// geostatic check passes; cliff.json holds the same object.
+TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
+  const fs::path& dir = full_run_dir();
+  const json j = json::parse(demla::test::slurp(dir / "cliff.json"));
+  EXPECT_TRUE(j["complete"].get<bool>());
+  EXPECT_EQ(j["lambda"].get<double>(), 400.0);
+  EXPECT_TRUE(j["failures"].is_array());
+  EXPECT_TRUE(j["failures"].empty());
+  EXPECT_GT(j["wall_time_s"].get<double>(), 0.0);
+  EXPECT_TRUE(j.contains("calibration"));
+  const demla::dem::State s = final_state(dir / (kName + ".h5"));
+  EXPECT_EQ(j["particles"].get<std::uint32_t>(), s.particles.size());
+  EXPECT_EQ(j["step"].get<std::uint64_t>(), s.step);
+  // One entry per stage; their steps add up to the run's.
+  ASSERT_EQ(j["stages"].size(), 25u);
+  std::uint64_t steps = 0;
+  for (const json& st : j["stages"]) steps += st["steps"].get<std::uint64_t>();
+  EXPECT_EQ(steps, s.step);
+  EXPECT_EQ(j["stages"].back()["name"], "rest");
+  const auto records = demla::dem::read_stage_records(dir / (kName + ".h5"));
+  ASSERT_EQ(records.size(), 25u);
+  EXPECT_EQ(*records.back().end_step, s.step);
+  EXPECT_LT(j["geostatic"]["max_abs_rel_error"].get<double>(), 0.10);
+  EXPECT_EQ(j["geostatic"]["bands"].size(), 6u);
+  EXPECT_TRUE(fs::exists(dir / (kName + ".xmf")));
+  // A second run into the same folder is refused (the first is kept) and names --resume.
+  const auto again = run_demla({"cliff", kSmall, "--out", dir.string()});
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.err.find("--resume"), std::string::npos) << again.err;
+}
+
+// Stopped at step 30 000 (inside an expansion stage), then resumed: the same final state as
+// the uninterrupted run, bit for bit, in <name>.restart-1.h5.
+TEST(CliffCommand, StoppedAndResumedRunEqualsTheUninterruptedOne) {
+  const fs::path& full = full_run_dir();
+  const fs::path dir = demla::test::scratch_dir("cmd_cliff", "stopped");
+  fs::remove_all(dir);
+  const auto first = run_demla({"cliff", kSmall, "--out", dir.string(), "--stop-at-step", "30000", "--json"});
+  ASSERT_EQ(first.code, 0) << first.err;
+  const json j1 = json::parse(first.out);
+  EXPECT_FALSE(j1["complete"].get<bool>());
+  EXPECT_GE(j1["step"].get<std::uint64_t>(), 30000u);
+  EXPECT_LT(j1["step"].get<std::uint64_t>(), 30100u);
+  const auto second = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--json"});
+  ASSERT_EQ(second.code, 0) << second.err;
+  const json j2 = json::parse(second.out);
+  EXPECT_TRUE(j2["complete"].get<bool>());
+  ASSERT_TRUE(fs::exists(dir / (kName + ".restart-1.h5")));
+  expect_same_state(final_state(dir / (kName + ".restart-1.h5")), final_state(full / (kName + ".h5")));
+  const json jf = json::parse(demla::test::slurp(full / "cliff.json"));
+  EXPECT_EQ(j2["stages"], jf["stages"]);
+  EXPECT_EQ(j2["geostatic"], jf["geostatic"]);
+  // A resume with another lambda is refused: the file holds another cliff.
+  const auto other = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--lambda", "500"});
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("another cliff"), std::string::npos) << other.err;
+}
+
+// Killed by SIGKILL part-way (its <name>.h5.tmp holds the checkpoints flushed so far), then
+// resumed: again the uninterrupted run's final state, bit for bit.
+TEST(CliffCommand, KilledRunResumesBitForBit) {
+  const fs::path& full = full_run_dir();
+  const fs::path dir = demla::test::scratch_dir("cmd_cliff", "killed");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string out = dir.string();
+  std::vector<std::string> args = {DEMLA_BINARY, "--quiet", "cliff", kSmall, "--out", out};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, DEMLA_BINARY, nullptr, nullptr, argv.data(), environ), 0);
+  // Kill it once its file holds a checkpoint past the start (checkpoints every 5000 steps).
+  const fs::path tmp = dir / (kName + ".h5.tmp");
+  const auto t0 = std::chrono::steady_clock::now();
+  bool killed = false;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) break;  // finished before: nothing to kill
+    std::error_code ec;
+    if (fs::exists(tmp, ec) && fs::file_size(tmp, ec) > 3'000'000) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      killed = WIFSIGNALED(status);
+      break;
+    }
+  }
+  ASSERT_TRUE(killed) << "the run was not killed part-way";
+  ASSERT_TRUE(fs::exists(tmp));
+  const auto resumed = run_demla({"cliff", kSmall, "--out", out, "--resume", "--json"});
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("resuming"), std::string::npos) << resumed.err;
+  expect_same_state(final_state(dir / (kName + ".restart-1.h5")), final_state(full / (kName + ".h5")));
+}
+
+// --lambda overrides the file (a quarter of the discs at twice the radii); bad values are
+// refused with exit 2.
+TEST(CliffCommand, LambdaOptionAndRefusals) {
+  const fs::path dir = demla::test::scratch_dir("cmd_cliff", "lambda");
+  fs::remove_all(dir);
+  const auto r = run_demla({"cliff", kSmall, "--out", dir.string(), "--lambda", "800", "--stop-at-step", "1", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["lambda"].get<double>(), 800.0);
+  EXPECT_NEAR(j["particles"].get<double>(), 1894.0 / 4.0, 0.1 * 1894.0 / 4.0);
+  EXPECT_EQ(run_demla({"cliff", kSmall, "--lambda", "0"}).code, 2);
+  EXPECT_EQ(run_demla({"cliff", kSmall, "--lambda", "abc"}).code, 2);
+}
