@@ -2,6 +2,7 @@
 #include "demla/dem/cliff.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -14,7 +15,11 @@
 #include <variant>
 
 #include "demla/dem/generate.hpp"
+#include "demla/dem/monitors.hpp"
+#include "demla/dem/protocols.hpp"
+#include "demla/dem/step.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/dem/stages.hpp"
 
 namespace demla::dem {
 
@@ -324,7 +329,7 @@ Scene cliff_scene(const CliffSpec& spec) {
     st.actions.scale_radii = d.expansion_growth;
     sc.stages.push_back(std::move(st));
   }
-  sc.stages.push_back(equilibrium_stage("expanded", spec.expansion_final_ratio, spec.expansion_max_steps_per_stage, false));
+  sc.stages.push_back(equilibrium_stage("expanded", spec.expansion_final_ratio, spec.expansion_max_steps_per_stage, true));
   {
     Stage st = equilibrium_stage("gravity", spec.settle_ratio, spec.settle_max_steps, false);
     st.actions.gravity_m_per_s2 = Vec2{0.0, -spec.gravity_m_per_s2};
@@ -547,6 +552,111 @@ double cliff_energy_scale_J(const CliffSpec& spec, const State& s) {
     if (im > 0.0) m += 1.0 / im;
   }
   return m * spec.gravity_m_per_s2 * spec.height_m;
+}
+
+// ---- Uniform weathering to the first failure ------------------------------------------------
+
+FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepared, const State& start,
+                                      const WeatheringSpec& w) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!(w.step_fraction > 0.0 && w.step_fraction < 1.0)) fail("weathering.step_fraction", "must be in (0, 1)");
+  if (!(w.settle_crossings > 0.0)) fail("weathering.settle_crossings", "must be > 0");
+  if (!(w.onset_ke_ratio > 0.0)) fail("weathering.onset_ke_ratio", "must be > 0");
+  if (!(w.tolerance_rel > 0.0 && w.tolerance_rel < 1.0)) fail("weathering.tolerance_rel", "must be in (0, 1)");
+  const CliffDerived d = derive(spec);
+  FirstFailure out;
+  // Undamped, walls as the last stage left them.
+  Scene sc = prepared.stages.empty() ? prepared : scene_for_stage(prepared, prepared.stages.size() - 1);
+  sc.stages.clear();
+  sc.damping.reset();
+  State s = start;
+  conform_state(sc, s);
+  const double threshold_J = w.onset_ke_ratio * cliff_energy_scale_J(spec, s);
+  const double settle_time_s = w.settle_crossings * spec.height_m / d.wave_speed_m_per_s;
+  auto to_macro = [&](double c_mu) {
+    return calibration::macro_from_micro(spec.calibration, d.tan_phi_mu, c_mu, spec.lambda).cohesion_Pa;
+  };
+
+  // One trial: every intact bond at cohesion c, then settle_time_s of cycles; false (and the
+  // state at detection) when the kinetic energy rises above the threshold.
+  auto trial = [&](State& x, double c) {
+    set_cohesion(x, c);
+    evaluate_forces(sc, x);
+    StopCondition stop;
+    stop.end_time_s = x.time_s + settle_time_s;
+    stop.check_every_steps = 50;
+    stop.monitor = MonitorStop{MonitorId::kinetic_energy_J, 0, Crossing::rises_above, threshold_J, 0};
+    const std::uint64_t s0 = x.step;
+    const RunResult r = run(sc, x, stop);
+    out.dem_steps += x.step - s0;
+    if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + num(c) + " N: " + r.message);
+    return r.status != RunStatus::monitor_crossed;
+  };
+
+  // 1. Finite steps until one fails.
+  double c_stand = d.bond_cohesion_N_per_m;
+  double c_fail = -1.0;
+  State failed;
+  for (std::uint32_t k = 0; k < w.max_steps; ++k) {
+    const double c = c_stand * (1.0 - w.step_fraction);
+    State x = s;
+    ++out.lowering_steps;
+    if (trial(x, c)) {
+      c_stand = c;
+      s = std::move(x);
+    } else {
+      c_fail = c;
+      failed = std::move(x);
+      break;
+    }
+  }
+  if (c_fail < 0.0) {
+    out.message = "no failure within " + std::to_string(w.max_steps) + " steps (c_mu down to " + num(c_stand) + " N)";
+    return out;
+  }
+  // 2. Bisection of (c_fail, c_stand], each trial from the state that stood at c_stand.
+  while (c_stand - c_fail > w.tolerance_rel * c_stand) {
+    const double c = 0.5 * (c_stand + c_fail);
+    State x = s;
+    ++out.bisections;
+    if (trial(x, c)) {
+      c_stand = c;
+      s = std::move(x);
+    } else {
+      c_fail = c;
+      failed = std::move(x);
+    }
+  }
+  out.found = true;
+  out.c_stand_N = c_stand;
+  out.c_fail_N = c_fail;
+  out.c_stand_Pa = to_macro(c_stand);
+  out.c_fail_Pa = to_macro(c_fail);
+  const double gH = spec.unit_weight_N_per_m3 * spec.height_m;
+  out.c_over_gammaH = out.c_stand_Pa / gH;
+  out.c_fail_over_gammaH = out.c_fail_Pa / gH;
+
+  // 3. What moves at the onset, and where the failure surface meets the top.
+  const ParticleStore& P = failed.particles;
+  double vmax = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) vmax = std::max(vmax, std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]));
+  const double surface = surface_height_m(failed, d.x_face_m, d.width_m, 2.0 * d.r_max_m);
+  double x_rear = d.x_face_m;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]) <= 0.1 * vmax) continue;
+    ++out.moving_particles;
+    if (P.y_m[p] + P.radius_m[p] > surface - 2.0 * d.r_max_m) x_rear = std::max(x_rear, P.x_m[p]);
+  }
+  out.L_over_H = (x_rear - d.x_face_m) / spec.height_m;
+  out.onset_state = std::move(failed);
+  std::ostringstream os;
+  os.precision(6);
+  os << "onset between c_mu = " << c_fail << " and " << c_stand << " N (c/(gamma H) " << out.c_fail_over_gammaH << " - "
+     << out.c_over_gammaH << ") after " << out.lowering_steps << " steps of " << w.step_fraction << " and "
+     << out.bisections << " bisections";
+  out.message = os.str();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
 }
 
 }  // namespace demla::dem

@@ -241,9 +241,35 @@ TEST(Cliff, CohesionlessCliffCollapsesToASlopeNearPhi) {
   const SlopeFit f = surface_slope(spec, s);
   EXPECT_GE(f.points, 4u);
   EXPECT_NEAR(f.angle_deg, 34.0, 6.0);
+  std::printf("collapsed slope: %.2f deg over %u strips\n", f.angle_deg, f.points);
   // The debris stays in the domain: no disc left of the left wall or below the foundation.
   for (std::uint32_t q = 0; q < s.particles.size(); ++q) {
     EXPECT_GT(s.particles.x_m[q], 0.0);
     EXPECT_GT(s.particles.y_m[q], 0.0);
   }
+}
+
+// Uniform weathering to the first failure (undamped, steps of 10 %, onset at a kinetic
+// energy of 1e-5 M g H): the onset is bracketed to 1 % of c (c_fail < c_stand <= 1.01
+// c_fail), the bracket is reproducible (a second search gives the same doubles, the same
+// onset state), something moves at onset. The value is printed, not checked: on this coarse
+// cliff (H = 11 mean diameters) it is 0.7367, 5.4 times the limit analysis's 0.1377 (an open
+// question, see the report; the accuracy targets are for lambda <= 200).
+TEST(Cliff, WeatheringBracketsTheFirstFailureTo1PercentReproducibly) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  const FirstFailure a = weather_to_first_failure(p.spec, p.scene, p.final);
+  ASSERT_TRUE(a.found) << a.message;
+  EXPECT_LT(a.c_fail_N, a.c_stand_N);
+  EXPECT_LE(a.c_stand_N - a.c_fail_N, 0.01 * a.c_stand_N);
+  EXPECT_GT(a.moving_particles, 0u);
+  EXPECT_GT(a.c_over_gammaH, 0.0);
+  EXPECT_GE(a.L_over_H, 0.0);
+  std::printf("first failure: %s; c/(gamma H) = %.4f, L/H = %.3f, %u moving, %llu DEM steps, %.2f s\n", a.message.c_str(),
+              a.c_over_gammaH, a.L_over_H, a.moving_particles, static_cast<unsigned long long>(a.dem_steps), a.seconds);
+  const FirstFailure b = weather_to_first_failure(p.spec, p.scene, p.final);
+  EXPECT_EQ(a.c_stand_N, b.c_stand_N);
+  EXPECT_EQ(a.c_fail_N, b.c_fail_N);
+  EXPECT_EQ(a.moving_particles, b.moving_particles);
+  EXPECT_EQ(a.onset_state.particles.x_m, b.onset_state.particles.x_m);
 }

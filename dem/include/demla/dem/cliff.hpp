@@ -36,8 +36,11 @@
 //                without overlap at expansion_factor times their radii, in two rectangles
 //                (foundation, cliff) each at the target solid fraction, so the grown discs
 //                fill the L-shaped domain at porosity n (to one disc).
-//   expanded     cycles until the ratio is below expansion_final_ratio (max_steps: the
-//                run stops, naming the stage, if not reached).
+//   expanded     cycles until the ratio is below expansion_final_ratio (default 5e-3), at
+//                most expansion_max_steps_per_stage (then on: the static equilibrium that
+//                matters is the gravity stage's, with friction). A frictionless packing of
+//                10^4 discs relaxes slowly: at lambda = 200 the ratio was still 7.9e-3
+//                after 5e4 cycles (1e-3 is out of reach at a reasonable cost).
 //   gravity      gravity (0, -g) on, friction tan(phi_mu), local damping `damping`; static
 //                equilibrium = the unbalanced-force ratio below settle_ratio (mean
 //                resultant force / mean contact force, monitors.hpp), at most
@@ -110,7 +113,7 @@ struct CliffSpec {
   double expansion_factor = 0.7;             // (0, 1)
   double expansion_damping = 0.5;            // [0, 1)
   double expansion_stage_ratio = 1.0e-2;     // (0, 1)
-  double expansion_final_ratio = 1.0e-3;     // (0, 1)
+  double expansion_final_ratio = 5.0e-3;     // (0, 1)
   std::uint64_t expansion_max_steps_per_stage = 50000;
   double damping = 0.2;                      // gravity .. rest, [0, 1)
   double settle_ratio = 1.0e-3;              // (0, 1)
@@ -222,5 +225,59 @@ SlopeFit surface_slope(const CliffSpec& spec, const State& state);
 
 // Kinetic-energy scale of the cliff: M g H, M the mass of all discs (J per m).
 double cliff_energy_scale_J(const CliffSpec& spec, const State& state);
+
+}  // namespace demla::dem
+
+namespace demla::dem {
+
+// ---- Uniform weathering to the first failure ------------------------------------------------
+//
+// From the prepared cliff (at rest, after stage rest), undamped (the paper: no damping during
+// weathering, it would delay the detection and lower c at onset): the cohesion of every
+// intact bond is lowered in finite steps c_{k+1} = (1 - step_fraction) c_k from the bonding
+// value; after each step the run goes on for settle_crossings P-wave crossing times of H
+// (H / c_p). ONSET: the kinetic energy rises above onset_ke_ratio M g H (M the discs' mass;
+// a standing cliff stays below 1e-9 M g H, a wedge of a few % of M moving at 0.5 m/s has
+// about 1e-5). Not yet: successive failures, erosion, following a failure to rest; and
+// the `demla cliff` command does not run this yet. BRACKET: the first step that fails, from c_stand to c_fail, is bisected: each
+// trial restarts from the state that stood at c_stand (in memory: runs are deterministic)
+// with the mid value; a trial that stands becomes the new c_stand and its end state the new
+// start. Until (c_stand - c_fail) <= tolerance_rel c_stand. The onset lies in (c_fail,
+// c_stand]; c at onset is reported as c_stand (the lowest cohesion that stood) with the
+// bracket. Macro values through the calibration's cohesion law (macro_from_micro, lambda).
+// At the failing trial's detection: moving discs = speed above 10 % of the largest; crest
+// retreat L = the rearmost moving disc of the top layer (top within 2 r_max of the surface)
+// minus the original face x (horizontal distance from the original crest to where the
+// failure surface meets the top).
+struct WeatheringSpec {
+  double step_fraction = 0.1;      // c lowered by this fraction per step, (0, 1)
+  double settle_crossings = 10.0;  // cycles after each step, in crossing times H / c_p; > 0
+  double onset_ke_ratio = 1.0e-5;  // onset: kinetic energy / (M g H) above this; > 0. On a
+                                   // small cliff (prepared with expansion_final_ratio 1e-3)
+                                   // 1e-6 caught a local slip at the toe (c/(gamma H) 1.07)
+                                   // before the failure that 1e-5 and 1e-4 both put at the
+                                   // same bracket (0.8185)
+  double tolerance_rel = 0.01;     // bracket width / c_stand at the end; (0, 1)
+  std::uint32_t max_steps = 200;   // lowering steps at most
+};
+
+struct FirstFailure {
+  bool found = false;
+  std::string message;
+  double c_stand_N = 0.0, c_fail_N = 0.0;          // contact cohesion bracket, N per m
+  double c_stand_Pa = 0.0, c_fail_Pa = 0.0;        // macro cohesion, Pa
+  double c_over_gammaH = 0.0, c_fail_over_gammaH = 0.0;  // c_stand / (gamma H), c_fail / (gamma H)
+  double L_over_H = 0.0;                           // crest retreat at onset / H
+  std::uint32_t moving_particles = 0;
+  std::uint32_t lowering_steps = 0;                // steps of step_fraction before the bracket
+  std::uint32_t bisections = 0;
+  std::uint64_t dem_steps = 0;                     // DEM cycles of the whole search
+  double seconds = 0.0;
+  State onset_state;                               // the failing trial at detection
+};
+
+// `prepared` is the scene of cliff_scene(spec) and a state after its last stage.
+FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepared, const State& state,
+                                      const WeatheringSpec& w = {});
 
 }  // namespace demla::dem
