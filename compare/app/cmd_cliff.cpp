@@ -2,12 +2,14 @@
 //  [--threads T] [--stop-at-step N]`: the DEM cliff of Utili & Nova (2008), figure 20 (a cliff
 // file, data/scenes/README.md "Cliff files"), prepared by its stages (dem/cliff.hpp:
 // expansion, gravity, bonding, withdrawal of the face and front-ground walls, rest), then the
-// geostatic check. Weathering (failures) is not done yet: `failures` is empty.
+// geostatic check; with --first-failure, uniform weathering to the first failure (cliff.hpp
+// weather_to_first_failure: its onset bracketed to 1 % of c) fills `failures` with one entry.
+// Not yet: successive failures, erosion, snapshots at onset.
 //
 // Output: DIR/<name>.h5 and .xmf (the run file, output.hpp: series, snapshots, checkpoints,
 // one /stages/<k> record per stage), DIR/cliff.json (the JSON below, written atomically);
 // DIR defaults to out/<cliff file stem>. stdout: a table, or with --json one JSON object with
-// particles, wall_time_s (this invocation), lambda, failures ([] for now), the calibration
+// particles, wall_time_s (this invocation), lambda, failures, the calibration
 // used, the micro parameters, porosity, the stages with their steps, and the geostatic check.
 // Progress on stderr: a line in place on a terminal, a status line every 10 s otherwise, and
 // a line per stage start and end.
@@ -58,6 +60,7 @@ struct CliffOptions {
   bool force = false;
   std::optional<int> threads;
   std::optional<std::uint64_t> stop_at_step;
+  bool first_failure = false;
 };
 
 volatile std::sig_atomic_t g_cliff_interrupted = 0;
@@ -238,8 +241,14 @@ void print_table(const json& j) {
     }
     std::printf("  surface slope %.2f deg\n", j["slope_angle_deg"].get<double>());
   }
-  std::printf("  wall time %.2f s; failures: none computed (weathering not implemented yet)\n",
-              j["wall_time_s"].get<double>());
+  for (const json& f : j["failures"]) {
+    std::printf("  first failure: c/(gamma H) = %.4f (bracket %.4f - %.4f), c = %.2f kPa, L/H = %.3f, %u discs moving\n",
+                f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][0].get<double>(),
+                f["onset_bracket"]["c_over_gammaH"][1].get<double>(), f["cohesion_kPa"].get<double>(),
+                f["L_over_H"].get<double>(), f["moving_particles"].get<unsigned>());
+  }
+  std::printf("  wall time %.2f s%s\n", j["wall_time_s"].get<double>(),
+              j["failures"].empty() ? "; failures: none computed (give --first-failure)" : "");
 }
 
 void run_cliff(const CliffOptions& o) {
@@ -416,9 +425,37 @@ void run_cliff(const CliffOptions& o) {
     run_file = out.path().string();
   }
 
-  // 2. The summary: stdout, and DIR/cliff.json.
+  // 2. Weathering to the first failure (--first-failure), from the prepared state; not
+  // checkpointed: a resumed run redoes it from the preparation's last checkpoint (it is
+  // deterministic, so the same bracket comes out).
+  std::optional<FirstFailure> first;
+  if (o.first_failure && complete) {
+    if (!quiet() && !o.json) std::fprintf(stderr, "demla cliff: weathering to the first failure ...\n");
+    first = weather_to_first_failure(spec, scene, state);
+    if (!first->found) throw CommandError("weathering: " + first->message);
+    if (!quiet() && !o.json) std::fprintf(stderr, "demla cliff: %s\n", first->message.c_str());
+  }
+
+  // 3. The summary: stdout, and DIR/cliff.json.
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const json j = summary_json(spec, scene, state, records, complete, wall, run_file);
+  json j = summary_json(spec, scene, state, records, complete, wall, run_file);
+  if (first) {
+    const FirstFailure& f = *first;
+    const WeatheringSpec w;
+    j["failures"].push_back({{"c_over_gammaH", f.c_over_gammaH},
+                             {"L_over_H", f.L_over_H},
+                             {"cohesion_kPa", f.c_stand_Pa / 1e3},
+                             {"moving_particles", f.moving_particles},
+                             {"onset_bracket",
+                              {{"c_over_gammaH", {f.c_fail_over_gammaH, f.c_over_gammaH}},
+                               {"c_cont_N", {f.c_fail_N, f.c_stand_N}},
+                               {"tolerance_rel", w.tolerance_rel}}},
+                             {"lowering_steps", f.lowering_steps},
+                             {"step_fraction", w.step_fraction},
+                             {"bisections", f.bisections},
+                             {"dem_steps", f.dem_steps},
+                             {"wall_time_s", f.seconds}});
+  }
   write_text_atomically(dir / "cliff.json", j.dump(2) + "\n");
   if (o.json) {
     std::printf("%s\n", j.dump(2).c_str());
@@ -447,6 +484,8 @@ void add_cliff_command(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "OpenMP threads (same results for any count)")->check(integer_in(1, 1024));
   cmd->add_option("--stop-at-step", o->stop_at_step, "stop cleanly at the first state at or after step N (resume later)")
       ->check(integer_in(1, std::int64_t{1} << 62));
+  cmd->add_flag("--first-failure", o->first_failure,
+                "after the preparation, weather uniformly to the first failure and bracket its onset to 1 % of c");
   cmd->callback([o] { run_cliff(*o); });
 }
 

@@ -189,3 +189,25 @@ TEST(CliffCommand, LambdaOptionAndRefusals) {
   EXPECT_EQ(run_demla({"cliff", kSmall, "--lambda", "0"}).code, 2);
   EXPECT_EQ(run_demla({"cliff", kSmall, "--lambda", "abc"}).code, 2);
 }
+
+// --first-failure on the prepared run (--resume: nothing left to prepare, the weathering runs
+// from its last checkpoint): one failure with the keys the issue names, its onset bracketed
+// to 1 % of c; again: the same bracket (deterministic).
+TEST(CliffCommand, FirstFailureFillsTheFailuresList) {
+  const fs::path& full = full_run_dir();
+  const auto r = run_demla({"cliff", kSmall, "--out", full.string(), "--resume", "--first-failure", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["failures"].size(), 1u);
+  const json& f = j["failures"][0];
+  for (const char* k : {"c_over_gammaH", "L_over_H", "cohesion_kPa", "moving_particles", "onset_bracket"}) {
+    EXPECT_TRUE(f.contains(k)) << k;
+  }
+  const double lo = f["onset_bracket"]["c_cont_N"][0].get<double>(), hi = f["onset_bracket"]["c_cont_N"][1].get<double>();
+  EXPECT_LT(lo, hi);
+  EXPECT_LE(hi - lo, 0.01 * hi);
+  EXPECT_EQ(f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][1].get<double>());
+  const auto again = run_demla({"cliff", kSmall, "--out", full.string(), "--resume", "--first-failure", "--json"});
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(json::parse(again.out)["failures"][0]["onset_bracket"], f["onset_bracket"]);
+}
