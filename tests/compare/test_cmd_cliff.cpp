@@ -1,7 +1,9 @@
 // `demla cliff` (compare/app/cmd_cliff.cpp) on the small cliff: the preparation runs as the
 // built binary, its JSON says what the run file holds, and a run stopped (--stop-at-step) or
 // killed (SIGKILL) and continued with --resume ends in the same state as the uninterrupted
-// run, bit for bit. The uninterrupted run is made once (about 20 s) for the comparisons.
+// run, bit for bit (the runs compared all stop at step 60 000, inside the expansion, so that
+// each test takes seconds). ctest runs each test in a process of its own, in parallel: every
+// test works in folders named by its process id.
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -33,16 +35,19 @@ using nlohmann::json;
 const std::string kSmall = DEMLA_SOURCE_DIR "/data/scenes/cliff-uniform-small.toml";
 const std::string kName = "cliff-uniform-small";
 
-// The uninterrupted run (once): its folder and JSON.
-const fs::path& full_run_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = demla::test::scratch_dir("cmd_cliff", "full");
-    fs::remove_all(d);
-    const auto r = run_demla({"cliff", kSmall, "--out", d.string(), "--json"});
-    EXPECT_EQ(r.code, 0) << r.err;
-    return d;
-  }();
-  return dir;
+// A scratch folder of this process (ctest runs tests in parallel processes).
+fs::path own_dir(const std::string& name) {
+  const fs::path d = demla::test::scratch_dir("cmd_cliff", name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+// The uninterrupted run up to step 60 000 (the reference of the resume tests).
+fs::path reference_run() {
+  const fs::path d = own_dir("reference");
+  const auto r = run_demla({"cliff", kSmall, "--out", d.string(), "--stop-at-step", "60000", "--quiet"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  return d;
 }
 
 // The last checkpoint of a run file.
@@ -82,8 +87,11 @@ void expect_same_state(const demla::dem::State& a, const demla::dem::State& b) {
 // the stages with their steps, the geostatic check) agree with the run file and the
 // geostatic check passes; cliff.json holds the same object.
 TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
-  const fs::path& dir = full_run_dir();
+  const fs::path dir = own_dir("full");
+  const auto run = run_demla({"cliff", kSmall, "--out", dir.string(), "--json"});
+  ASSERT_EQ(run.code, 0) << run.err;
   const json j = json::parse(demla::test::slurp(dir / "cliff.json"));
+  EXPECT_EQ(json::parse(run.out), j);
   EXPECT_TRUE(j["complete"].get<bool>());
   EXPECT_EQ(j["lambda"].get<double>(), 400.0);
   EXPECT_TRUE(j["failures"].is_array());
@@ -109,29 +117,44 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   const auto again = run_demla({"cliff", kSmall, "--out", dir.string()});
   EXPECT_EQ(again.code, 2);
   EXPECT_NE(again.err.find("--resume"), std::string::npos) << again.err;
+
+  // --first-failure on the prepared run (--resume: nothing is left to prepare; the weathering
+  // runs from its last checkpoint): one failure with the keys the issue names, its onset
+  // bracketed to 1 % of c (reproducibility: Cliff.WeatheringBrackets... in test_cliff.cpp).
+  const auto ff = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--first-failure", "--json"});
+  ASSERT_EQ(ff.code, 0) << ff.err;
+  const json jf = json::parse(ff.out);
+  ASSERT_EQ(jf["failures"].size(), 1u);
+  const json& f = jf["failures"][0];
+  for (const char* k : {"c_over_gammaH", "L_over_H", "cohesion_kPa", "moving_particles", "onset_bracket"}) {
+    EXPECT_TRUE(f.contains(k)) << k;
+  }
+  const double lo = f["onset_bracket"]["c_cont_N"][0].get<double>(), hi = f["onset_bracket"]["c_cont_N"][1].get<double>();
+  EXPECT_LT(lo, hi);
+  EXPECT_LE(hi - lo, 0.01 * hi);
+  EXPECT_EQ(f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][1].get<double>());
+  EXPECT_EQ(jf["stages"], j["stages"]);  // the preparation was not redone
 }
 
-// Stopped at step 30 000 (inside an expansion stage), then resumed: the same final state as
-// the uninterrupted run, bit for bit, in <name>.restart-1.h5.
+// Stopped at step 30 000 (inside an expansion stage), then resumed to step 60 000: the same
+// state as the uninterrupted run to 60 000, bit for bit, in <name>.restart-1.h5.
 TEST(CliffCommand, StoppedAndResumedRunEqualsTheUninterruptedOne) {
-  const fs::path& full = full_run_dir();
-  const fs::path dir = demla::test::scratch_dir("cmd_cliff", "stopped");
-  fs::remove_all(dir);
+  const fs::path ref = reference_run();
+  const fs::path dir = own_dir("stopped");
   const auto first = run_demla({"cliff", kSmall, "--out", dir.string(), "--stop-at-step", "30000", "--json"});
   ASSERT_EQ(first.code, 0) << first.err;
   const json j1 = json::parse(first.out);
   EXPECT_FALSE(j1["complete"].get<bool>());
-  EXPECT_GE(j1["step"].get<std::uint64_t>(), 30000u);
-  EXPECT_LT(j1["step"].get<std::uint64_t>(), 30100u);
-  const auto second = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--json"});
+  EXPECT_EQ(j1["step"].get<std::uint64_t>(), 30000u);
+  const auto second =
+      run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--stop-at-step", "60000", "--json"});
   ASSERT_EQ(second.code, 0) << second.err;
   const json j2 = json::parse(second.out);
-  EXPECT_TRUE(j2["complete"].get<bool>());
+  EXPECT_EQ(j2["step"].get<std::uint64_t>(), 60000u);
   ASSERT_TRUE(fs::exists(dir / (kName + ".restart-1.h5")));
-  expect_same_state(final_state(dir / (kName + ".restart-1.h5")), final_state(full / (kName + ".h5")));
-  const json jf = json::parse(demla::test::slurp(full / "cliff.json"));
-  EXPECT_EQ(j2["stages"], jf["stages"]);
-  EXPECT_EQ(j2["geostatic"], jf["geostatic"]);
+  expect_same_state(final_state(dir / (kName + ".restart-1.h5")), final_state(ref / (kName + ".h5")));
+  const json jr = json::parse(demla::test::slurp(ref / "cliff.json"));
+  EXPECT_EQ(j2["stages"], jr["stages"]);
   // A resume with another lambda is refused: the file holds another cliff.
   const auto other = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--lambda", "500"});
   EXPECT_EQ(other.code, 2);
@@ -139,20 +162,20 @@ TEST(CliffCommand, StoppedAndResumedRunEqualsTheUninterruptedOne) {
 }
 
 // Killed by SIGKILL part-way (its <name>.h5.tmp holds the checkpoints flushed so far), then
-// resumed: again the uninterrupted run's final state, bit for bit.
+// resumed to step 60 000: again the uninterrupted run's state, bit for bit.
 TEST(CliffCommand, KilledRunResumesBitForBit) {
-  const fs::path& full = full_run_dir();
-  const fs::path dir = demla::test::scratch_dir("cmd_cliff", "killed");
-  fs::remove_all(dir);
+  const fs::path ref = reference_run();
+  const fs::path dir = own_dir("killed");
   fs::create_directories(dir);
   const std::string out = dir.string();
-  std::vector<std::string> args = {DEMLA_BINARY, "--quiet", "cliff", kSmall, "--out", out};
+  std::vector<std::string> args = {DEMLA_BINARY, "--quiet", "cliff", kSmall, "--out", out, "--stop-at-step", "60000"};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
   ASSERT_EQ(posix_spawn(&pid, DEMLA_BINARY, nullptr, nullptr, argv.data(), environ), 0);
-  // Kill it once its file holds a checkpoint past the start (checkpoints every 5000 steps).
+  // Kill it once its file holds a few checkpoints (every 5000 steps; about 80 kB per 1000
+  // steps of series, snapshots and checkpoints).
   const fs::path tmp = dir / (kName + ".h5.tmp");
   const auto t0 = std::chrono::steady_clock::now();
   bool killed = false;
@@ -161,7 +184,7 @@ TEST(CliffCommand, KilledRunResumesBitForBit) {
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) break;  // finished before: nothing to kill
     std::error_code ec;
-    if (fs::exists(tmp, ec) && fs::file_size(tmp, ec) > 3'000'000) {
+    if (fs::exists(tmp, ec) && fs::file_size(tmp, ec) > 1'500'000) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
       killed = WIFSIGNALED(status);
@@ -170,17 +193,17 @@ TEST(CliffCommand, KilledRunResumesBitForBit) {
   }
   ASSERT_TRUE(killed) << "the run was not killed part-way";
   ASSERT_TRUE(fs::exists(tmp));
-  const auto resumed = run_demla({"cliff", kSmall, "--out", out, "--resume", "--json"});
+  const auto resumed = run_demla({"cliff", kSmall, "--out", out, "--resume", "--stop-at-step", "60000", "--json"});
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   EXPECT_NE(resumed.err.find("resuming"), std::string::npos) << resumed.err;
-  expect_same_state(final_state(dir / (kName + ".restart-1.h5")), final_state(full / (kName + ".h5")));
+  EXPECT_EQ(json::parse(resumed.out)["step"].get<std::uint64_t>(), 60000u);
+  expect_same_state(final_state(dir / (kName + ".restart-1.h5")), final_state(ref / (kName + ".h5")));
 }
 
 // --lambda overrides the file (a quarter of the discs at twice the radii); bad values are
 // refused with exit 2.
 TEST(CliffCommand, LambdaOptionAndRefusals) {
-  const fs::path dir = demla::test::scratch_dir("cmd_cliff", "lambda");
-  fs::remove_all(dir);
+  const fs::path dir = own_dir("lambda");
   const auto r = run_demla({"cliff", kSmall, "--out", dir.string(), "--lambda", "800", "--stop-at-step", "1", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
@@ -190,24 +213,3 @@ TEST(CliffCommand, LambdaOptionAndRefusals) {
   EXPECT_EQ(run_demla({"cliff", kSmall, "--lambda", "abc"}).code, 2);
 }
 
-// --first-failure on the prepared run (--resume: nothing left to prepare, the weathering runs
-// from its last checkpoint): one failure with the keys the issue names, its onset bracketed
-// to 1 % of c; again: the same bracket (deterministic).
-TEST(CliffCommand, FirstFailureFillsTheFailuresList) {
-  const fs::path& full = full_run_dir();
-  const auto r = run_demla({"cliff", kSmall, "--out", full.string(), "--resume", "--first-failure", "--json"});
-  ASSERT_EQ(r.code, 0) << r.err;
-  const json j = json::parse(r.out);
-  ASSERT_EQ(j["failures"].size(), 1u);
-  const json& f = j["failures"][0];
-  for (const char* k : {"c_over_gammaH", "L_over_H", "cohesion_kPa", "moving_particles", "onset_bracket"}) {
-    EXPECT_TRUE(f.contains(k)) << k;
-  }
-  const double lo = f["onset_bracket"]["c_cont_N"][0].get<double>(), hi = f["onset_bracket"]["c_cont_N"][1].get<double>();
-  EXPECT_LT(lo, hi);
-  EXPECT_LE(hi - lo, 0.01 * hi);
-  EXPECT_EQ(f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][1].get<double>());
-  const auto again = run_demla({"cliff", kSmall, "--out", full.string(), "--resume", "--first-failure", "--json"});
-  ASSERT_EQ(again.code, 0) << again.err;
-  EXPECT_EQ(json::parse(again.out)["failures"][0]["onset_bracket"], f["onset_bracket"]);
-}

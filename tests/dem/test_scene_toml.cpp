@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "demla_test/scratch.hpp"
+#include "demla/dem/cliff.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/tolerance.hpp"
@@ -123,7 +124,10 @@ TEST(SceneToml, EveryExampleSceneLoadsAndRuns) {
     if (entry.path().extension() != ".toml") continue;
     ++scenes;
     SCOPED_TRACE(entry.path().string());
-    const Scene s = load_scene(entry.path());
+    // Cliff files (cliff-*.toml, data/scenes/README.md "Cliff files") are read by the cliff
+    // protocol, which expands them into a staged scene (dem/cliff.hpp).
+    const bool cliff = entry.path().filename().string().rfind("cliff-", 0) == 0;
+    const Scene s = cliff ? cliff_scene(load_cliff_spec(entry.path())) : load_scene(entry.path());
     State state = make_state(s);
     const RunResult r = run(s, state, after_steps(state, 200));
     EXPECT_FALSE(is_trouble(r.status)) << r.message;
