@@ -225,7 +225,9 @@ TEST(Cliff, HighCohesionCliffStandsAfterTheWallsAreWithdrawn) {
 // to rest as a slope. The slope of its surface between 25 % and 75 % of the height is phi =
 // 34 deg within 6 deg: the calibration's phi is the biaxial peak angle at 0-500 kPa, the
 // heap's is an angle of repose after a (damped, 0.2) collapse of rotation-locked discs, and
-// the fit spans a few strips of 2 r_max at lambda = 400. Measured: 38.1 deg.
+// the fit spans a few strips of 2 r_max at lambda = 400. Measured: 31.3 deg over 9 strips
+// (38.1 deg over 7 with an earlier preparation whose final expansion went on to a ratio of
+// 1e-3: the angle of one coarse heap scatters by a few degrees).
 TEST(Cliff, CohesionlessCliffCollapsesToASlopeNearPhi) {
   const Prepared& p = prepared();
   ASSERT_TRUE(p.settled);
