@@ -30,6 +30,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibrate_jobs.hpp"
 #include "commands.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
@@ -37,59 +38,11 @@
 
 namespace demla::app {
 
-namespace {
-
 namespace fs = std::filesystem;
-namespace cal = dem::calibration;
 using nlohmann::json;
 
-struct CalibrateOptions {
-  bool quick = false;
-  bool json = false;
-  std::string out = "out/calibrate";
-  int workers = 0;
-  std::string emit_jobs;
-  std::string collect;
-  double side_m = 0.0;       // 0: the sweep's default
-  double rate_per_s = 0.0;   // 0: the sweep's default
-};
-
-// The sweep: every (tan_phi_mu, c_mu) set at every confining pressure.
-struct Sweep {
-  std::vector<double> tan_phi_mu;
-  std::vector<double> c_mu_N;       // 0 = unbonded
-  std::vector<double> p_kPa;
-  double side_m = 0.2;
-  double rate_per_s = 0.1;
-  std::string name;
-};
-
-Sweep make_sweep(const CalibrateOptions& o) {
-  Sweep s;
-  if (o.quick) {
-    // A few minutes on 2 cores: three friction sets, two cohesions and the unbonded set, three
-    // pressures (27 tests), on the paper's 0.2 m specimen at 0.25 /s (quasi-static with
-    // tan_phi_mu = 0.2 at that rate, measured: I max 7.4e-4).
-    s.tan_phi_mu = {0.1, 0.2, 0.3};
-    s.c_mu_N = {0.0, 40.0, 80.0};
-    s.p_kPa = {50.0, 150.0, 300.0};
-    s.side_m = 0.2;
-    s.rate_per_s = 0.25;
-    s.name = "quick";
-  } else {
-    // The paper's ranges (tan_phi_mu to 0.3, c_mu giving c up to c_lim, p 0-500 kPa), on the
-    // paper's 0.2 m specimen.
-    s.tan_phi_mu = {0.1, 0.15, 0.2, 0.3};
-    s.c_mu_N = {0.0, 10.0, 20.0, 40.0, 80.0};
-    s.p_kPa = {50.0, 100.0, 200.0, 300.0, 500.0};
-    s.side_m = 0.2;
-    s.rate_per_s = 0.1;
-    s.name = "full";
-  }
-  if (o.side_m > 0) s.side_m = o.side_m;
-  if (o.rate_per_s > 0) s.rate_per_s = o.rate_per_s;
-  return s;
-}
+// ---- The reusable pieces (calibrate_jobs.hpp).
+namespace calibrate {
 
 std::string num(double v) {
   char b[32];
@@ -103,64 +56,184 @@ std::string self_exe() {
   return ec ? std::string("demla") : p.string();
 }
 
+std::string git_commit() {
+  std::string commit = "unknown";
+  const fs::path log = fs::temp_directory_path() / ("demla_git_" + std::to_string(::getpid()));
+  compare::ProcessOptions po;
+  po.stdout_file = log;
+  po.stderr_file = log.string() + ".err";
+  if (compare::run_program({"git", "rev-parse", "--short", "HEAD"}, po).ok()) {
+    std::ifstream in(log);
+    std::getline(in, commit);
+    if (commit.empty()) commit = "unknown";
+  }
+  std::error_code ec;
+  fs::remove(log, ec);
+  fs::remove(log.string() + ".err", ec);
+  return commit;
+}
+
+compare::Job biaxial_job(const std::vector<std::string>& args, const fs::path& results_dir) {
+  if (args.empty() || args.front() != "biaxial")
+    throw std::invalid_argument("biaxial_job: the arguments must start with 'biaxial'");
+  std::string key;
+  for (const std::string& a : args) key += a + '\n';
+  const std::string hash = compare::content_hash(key);
+  std::vector<std::string> argv = {self_exe(), "--quiet"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  argv.push_back("--result");
+  argv.push_back((results_dir / (hash + ".json")).string());
+  return {hash, argv, results_dir / (hash + ".json")};
+}
+
 std::vector<compare::Job> make_jobs(const Sweep& s, const fs::path& results_dir) {
   std::vector<compare::Job> jobs;
-  const std::string exe = self_exe();
-  for (double tan : s.tan_phi_mu)
-    for (double c : s.c_mu_N)
-      for (double p : s.p_kPa) {
-        std::vector<std::string> args = {"biaxial", "--tan-phi-mu", num(tan)};
-        if (c > 0) args.insert(args.end(), {"--cohesion-N", num(c), "--bond-model", "DF"});  // else unbonded
-        args.insert(args.end(), {"--p-kPa", num(p), "--side-m", num(s.side_m), "--rate-per-s", num(s.rate_per_s),
-                                 "--threads", "1"});
-        std::string key;
-        for (const std::string& a : args) key += a + '\n';
-        const std::string hash = compare::content_hash(key);
-        std::vector<std::string> argv = {exe, "--quiet"};
-        argv.insert(argv.end(), args.begin(), args.end());
-        argv.push_back("--result");
-        argv.push_back((results_dir / (hash + ".json")).string());
-        jobs.push_back({hash, argv, results_dir / (hash + ".json")});
-      }
+  for (const MicroSet& m : s.sets)
+    for (double p : s.p_kPa) {
+      std::vector<std::string> args = {"biaxial", "--tan-phi-mu", num(m.tan_phi_mu)};
+      if (m.c_mu_N > 0) args.insert(args.end(), {"--cohesion-N", num(m.c_mu_N), "--bond-model", "DF"});  // else unbonded
+      args.insert(args.end(), {"--p-kPa", num(p), "--side-m", num(s.side_m), "--rate-per-s", num(s.rate_per_s),
+                               "--threads", "1"});
+      jobs.push_back(biaxial_job(args, results_dir));
+    }
   return jobs;
 }
 
-// One biaxial result, as the fit reads it.
-struct Point {
-  double tan_phi_mu = 0, c_mu_N = 0, p_kPa = 0;
-  double s_kPa = 0, t_kPa = 0, phi_deg = 0;
-  bool peak_at_end = false, quasi_static = false;
-  std::string file;
-};
+compare::PoolReport run_pool(const std::vector<compare::Job>& jobs, int workers, const fs::path& log_dir,
+                             const std::string& label) {
+  const bool quiet = global_options().quiet;
+  compare::PoolOptions po;
+  po.workers = workers;
+  po.log_dir = log_dir;
+  const bool tty = isatty(fileno(stderr)) != 0;
+  po.on_job_end = [&](const compare::JobStatus& st, std::size_t done, std::size_t total) {
+    if (quiet) return;
+    if (tty)
+      std::fprintf(stderr, "\r\033[K%s: %zu / %zu biaxial tests (%s)", label.c_str(), done, total, to_string(st.outcome));
+    else
+      std::fprintf(stderr, "%s: %zu / %zu %s %s %.1f s\n", label.c_str(), done, total, st.id.c_str(),
+                   to_string(st.outcome), st.wall_time_s);
+    if (tty && done == total) std::fprintf(stderr, "\n");
+  };
+  const compare::PoolReport rep = compare::run_jobs(jobs, po);
+  if (!rep.all_ok()) {
+    for (const compare::JobStatus& s : rep.jobs)
+      if (s.outcome == compare::JobOutcome::failed || s.outcome == compare::JobOutcome::not_started)
+        std::fprintf(stderr, "%s: job %s %s: %s\n", label.c_str(), s.id.c_str(), to_string(s.outcome), s.message.c_str());
+    throw CommandError(std::to_string(rep.failed + rep.not_started) + " of " + std::to_string(jobs.size()) +
+                       " biaxial tests failed (logs in " + log_dir.string() + ")");
+  }
+  return rep;
+}
+
+Point read_result(const fs::path& f) {
+  std::ifstream in(f);
+  try {
+    json j;
+    in >> j;
+    Point p;
+    p.tan_phi_mu = j.at("micro").at("tan_phi_mu").get<double>();
+    p.c_mu_N = j.at("micro").at("cohesion_N").get<double>();
+    p.p_kPa = j.at("micro").at("p_kPa").get<double>();
+    p.s_kPa = j.at("failure").at("s_kPa").get<double>();
+    p.t_kPa = j.at("failure").at("t_kPa").get<double>();
+    p.phi_deg = j.at("failure").at("phi_deg").get<double>();
+    p.peak_at_end = j.at("failure").at("peak_at_end").get<bool>();
+    p.quasi_static = j.at("quasi_static").at("passed").get<bool>();
+    p.file = f.string();
+    p.raw = std::move(j);
+    return p;
+  } catch (const std::exception& e) {
+    throw InputError(f.string() + ": not a demla biaxial result (" + e.what() + ")");
+  }
+}
 
 std::vector<Point> read_results(const fs::path& dir) {
-  std::vector<Point> pts;
   if (!fs::is_directory(dir)) throw InputError("--collect: no folder " + dir.string());
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".json") files.push_back(e.path());
   std::sort(files.begin(), files.end());
-  for (const fs::path& f : files) {
-    std::ifstream in(f);
-    json j;
-    try {
-      in >> j;
-      Point p;
-      p.tan_phi_mu = j.at("micro").at("tan_phi_mu").get<double>();
-      p.c_mu_N = j.at("micro").at("cohesion_N").get<double>();
-      p.p_kPa = j.at("micro").at("p_kPa").get<double>();
-      p.s_kPa = j.at("failure").at("s_kPa").get<double>();
-      p.t_kPa = j.at("failure").at("t_kPa").get<double>();
-      p.phi_deg = j.at("failure").at("phi_deg").get<double>();
-      p.peak_at_end = j.at("failure").at("peak_at_end").get<bool>();
-      p.quasi_static = j.at("quasi_static").at("passed").get<bool>();
-      p.file = f.string();
-      pts.push_back(p);
-    } catch (const std::exception& e) {
-      throw InputError(f.string() + ": not a demla biaxial result (" + e.what() + ")");
-    }
-  }
+  std::vector<Point> pts;
+  for (const fs::path& f : files) pts.push_back(read_result(f));
   return pts;
+}
+
+std::vector<Point> read_results(const std::vector<compare::Job>& jobs) {
+  std::vector<Point> pts;
+  for (const compare::Job& j : jobs) pts.push_back(read_result(j.result_file));
+  return pts;
+}
+
+bool write_figure(const fs::path& dir, const std::string& name, const std::string& body, int width, int height) {
+  {
+    std::ofstream gp(dir / (name + ".gp"));
+    gp << "# demla: figure " << name << ". Run here: gnuplot " << name << "_render.gp\n" << body;
+    std::ofstream render(dir / (name + "_render.gp"));
+    render << "set terminal pngcairo size " << width << ',' << height << " font 'sans,10' noenhanced\n"
+           << "set output '" << name << ".png'\nload '" << name << ".gp'\n"
+           << "set terminal svg size " << width << ',' << height << " noenhanced\nset output '" << name
+           << ".svg'\nload '" << name << ".gp'\nset output\n";
+  }
+  try {
+    if (!render_gnuplot(dir, name + "_render.gp", name + "_gnuplot.log")) {
+      std::fprintf(stderr, "demla: gnuplot not found: no figure %s\n", name.c_str());
+      return false;
+    }
+  } catch (const CommandError& e) {
+    std::fprintf(stderr, "demla: figure %s: %s\n", name.c_str(), e.what());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace calibrate
+
+namespace {
+
+namespace cal = dem::calibration;
+
+struct CalibrateOptions {
+  bool quick = false;
+  bool json = false;
+  std::string out = "out/calibrate";
+  int workers = 0;
+  std::string emit_jobs;
+  std::string collect;
+  double side_m = 0.0;       // 0: the sweep's default
+  double rate_per_s = 0.0;   // 0: the sweep's default
+};
+
+using calibrate::MicroSet;
+using calibrate::Point;
+using calibrate::Sweep;
+using calibrate::num;
+
+Sweep make_sweep(const CalibrateOptions& o) {
+  Sweep s;
+  if (o.quick) {
+    // A few minutes on 2 cores: three friction sets, two cohesions and the unbonded set, three
+    // pressures (27 tests), on the paper's 0.2 m specimen at 0.25 /s (quasi-static with
+    // tan_phi_mu = 0.2 at that rate, measured: I max 7.4e-4).
+    for (double tan : {0.1, 0.2, 0.3})
+      for (double c : {0.0, 40.0, 80.0}) s.sets.push_back({tan, c});
+    s.p_kPa = {50.0, 150.0, 300.0};
+    s.side_m = 0.2;
+    s.rate_per_s = 0.25;
+    s.name = "quick";
+  } else {
+    // The paper's ranges (tan_phi_mu to 0.3, c_mu giving c up to c_lim, p 0-500 kPa), on the
+    // paper's 0.2 m specimen.
+    for (double tan : {0.1, 0.15, 0.2, 0.3})
+      for (double c : {0.0, 10.0, 20.0, 40.0, 80.0}) s.sets.push_back({tan, c});
+    s.p_kPa = {50.0, 100.0, 200.0, 300.0, 500.0};
+    s.side_m = 0.2;
+    s.rate_per_s = 0.1;
+    s.name = "full";
+  }
+  if (o.side_m > 0) s.side_m = o.side_m;
+  if (o.rate_per_s > 0) s.rate_per_s = o.rate_per_s;
+  return s;
 }
 
 struct Fit {
@@ -224,20 +297,7 @@ Fit fit(const std::vector<Point>& pts, const std::string& settings) {
   f.cohesion_fitted = f.cohesion.status == cal::FitStatus::ok;
   double tan_max = 0;
   for (const Fit::Set& s : f.sets) tan_max = std::max(tan_max, s.tan_phi_mu);
-  std::string commit = "unknown";
-  {
-    const fs::path log = fs::temp_directory_path() / ("demla_git_" + std::to_string(::getpid()));
-    compare::ProcessOptions po;
-    po.stdout_file = log;
-    po.stderr_file = log.string() + ".err";
-    if (compare::run_program({"git", "rev-parse", "--short", "HEAD"}, po).ok()) {
-      std::ifstream in(log);
-      std::getline(in, commit);
-    }
-    std::error_code ec;
-    fs::remove(log, ec);
-    fs::remove(log.string() + ".err", ec);
-  }
+  const std::string commit = calibrate::git_commit();
   f.calibration = cal::make_calibration(f.friction, f.cohesion, f.c_lim_Pa, {f.c_lim_Pa, f.c_lim_Pa}, tan_max,
                                         commit, settings);
   return f;
@@ -280,8 +340,12 @@ json to_json(const Fit& f, const Sweep* sweep, const compare::PoolReport* pool) 
             {"sets", sets},
             {"commit", c.commit},
             {"settings", c.settings}};
-  if (sweep) j["sweep"] = {{"name", sweep->name}, {"tan_phi_mu", sweep->tan_phi_mu}, {"c_mu_N", sweep->c_mu_N},
-                           {"p_kPa", sweep->p_kPa}, {"side_m", sweep->side_m}, {"rate_per_s", sweep->rate_per_s}};
+  if (sweep) {
+    json micro_sets = json::array();
+    for (const MicroSet& m : sweep->sets) micro_sets.push_back({{"tan_phi_mu", m.tan_phi_mu}, {"c_mu_N", m.c_mu_N}});
+    j["sweep"] = {{"name", sweep->name}, {"sets", micro_sets}, {"p_kPa", sweep->p_kPa}, {"side_m", sweep->side_m},
+                  {"rate_per_s", sweep->rate_per_s}, {"tests", sweep->tests()}};
+  }
   if (pool)
     j["jobs"] = {{"total", pool->jobs.size()}, {"cached", pool->cached}, {"done", pool->done},
                  {"failed", pool->failed}, {"wall_time_s", pool->wall_time_s}, {"workers", pool->workers}};
@@ -362,9 +426,8 @@ void write_outputs(const fs::path& dir, const Fit& f, const json& j) {
 }
 
 void run_calibrate(const CalibrateOptions& o) {
-  const bool quiet = global_options().quiet;
   if (!o.collect.empty()) {
-    const std::vector<Point> pts = read_results(fs::path(o.collect) / "results");
+    const std::vector<Point> pts = calibrate::read_results(fs::path(o.collect) / "results");
     if (pts.empty()) throw InputError("--collect: no result files in " + (fs::path(o.collect) / "results").string());
     const Fit f = fit(pts, "collected from " + o.collect);
     const json j = to_json(f, nullptr, nullptr);
@@ -377,7 +440,7 @@ void run_calibrate(const CalibrateOptions& o) {
   const fs::path root = o.emit_jobs.empty() ? fs::path(o.out) : fs::path(o.emit_jobs);
   const fs::path results = root / "results";
   fs::create_directories(results);
-  const std::vector<compare::Job> jobs = make_jobs(sweep, results);
+  const std::vector<compare::Job> jobs = calibrate::make_jobs(sweep, results);
   if (!o.emit_jobs.empty()) {
     const std::size_t n = compare::write_job_list(root, jobs);
     std::printf("wrote %zu jobs to %s/jobs.txt and slurm_array.sh; run them with\n"
@@ -386,25 +449,8 @@ void run_calibrate(const CalibrateOptions& o) {
                 n, root.string().c_str(), root.string().c_str(), n, root.string().c_str(), root.string().c_str());
     return;
   }
-  compare::PoolOptions po;
-  po.workers = o.workers;
-  po.log_dir = root / "logs";
-  const bool tty = isatty(fileno(stderr)) != 0;
-  po.on_job_end = [&](const compare::JobStatus& st, std::size_t done, std::size_t total) {
-    if (quiet) return;
-    if (tty) std::fprintf(stderr, "\r\033[Kdemla calibrate: %zu / %zu biaxial tests (%s)", done, total, to_string(st.outcome));
-    else std::fprintf(stderr, "demla calibrate: %zu / %zu %s %s %.1f s\n", done, total, st.id.c_str(), to_string(st.outcome), st.wall_time_s);
-    if (tty && done == total) std::fprintf(stderr, "\n");
-  };
-  const compare::PoolReport rep = compare::run_jobs(jobs, po);
-  if (!rep.all_ok()) {
-    for (const compare::JobStatus& s : rep.jobs)
-      if (s.outcome == compare::JobOutcome::failed || s.outcome == compare::JobOutcome::not_started)
-        std::fprintf(stderr, "demla calibrate: job %s %s: %s\n", s.id.c_str(), to_string(s.outcome), s.message.c_str());
-    throw CommandError(std::to_string(rep.failed + rep.not_started) + " of " + std::to_string(jobs.size()) +
-                       " biaxial tests failed (logs in " + po.log_dir.string() + ")");
-  }
-  const std::vector<Point> pts = read_results(results);
+  const compare::PoolReport rep = calibrate::run_pool(jobs, o.workers, root / "logs", "demla calibrate");
+  const std::vector<Point> pts = calibrate::read_results(jobs);
   const std::string settings = "sweep " + sweep.name + ", side " + num(sweep.side_m) + " m, rate " +
                                num(sweep.rate_per_s) + " /s, " + std::to_string(jobs.size()) + " tests";
   const Fit f = fit(pts, settings);
