@@ -15,7 +15,7 @@
 
 namespace demla::app::calibrate {
 
-// Shortest-exact text of a double for a command line ("%.17g").
+// Shortest text of a double that reads back the same (fmt_g), for a command line.
 std::string num(double v);
 
 // The running `demla` binary (/proc/self/exe), or "demla" if it cannot be read.

@@ -44,11 +44,7 @@ using nlohmann::json;
 // ---- The reusable pieces (calibrate_jobs.hpp).
 namespace calibrate {
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
+std::string num(double v) { return fmt_g(v); }
 
 std::string self_exe() {
   std::error_code ec;
@@ -209,26 +205,44 @@ using calibrate::Point;
 using calibrate::Sweep;
 using calibrate::num;
 
+// The sweeps. Rate 0.2 /s for both: measured converged on the paper's specimen (tan_phi_mu
+// 0.2, p 500 kPa, unbonded: peak phi 27.69 deg at 0.2 /s, 27.74 at 0.1, 27.42 at 0.05).
+//
+// COHESIONS. Our macro c per unit c_mu is about 8 times smaller than the paper's (measured:
+// tan_phi_mu 0.2, p 100 kPa, c_mu 400 N/m raises the peak t from 112 to 297 kPa, i.e.
+// c ~ 100 kPa, 0.26 kPa per N/m against the paper's 775 / 0.2^0.6 = 2.0), so the paper's c_mu
+// (25-100 N, 5-25 N at tan 0.04) would give c of 2-25 kPa, within the unbonded envelopes'
+// scatter, and never reach the paper's c_lim = 220 kPa. We keep the paper's doubling steps but
+// start at 100 N/m (25 N/m at tan 0.04, where the paper looks for c_lim at small c_mu) and go
+// to 800-1600 N/m so that c reaches 200-400 kPa: at least one friction set (0.2) then has
+// cohesions above any c_lim near the paper's.
+// FRICTION. tan 0.04-0.4: our phi(phi_mu) is lower than the paper's (phi ~ 37 deg at tan 0.3),
+// so phi = 42-45 deg (Table III's last column) needs tan ~ 0.4: the 0.4 set keeps that inside
+// the fitted range instead of extrapolating.
 Sweep make_sweep(const CalibrateOptions& o) {
   Sweep s;
+  s.side_m = 0.2;
+  s.rate_per_s = 0.2;
   if (o.quick) {
-    // A few minutes on 2 cores: three friction sets, two cohesions and the unbonded set, three
-    // pressures (27 tests), on the paper's 0.2 m specimen at 0.25 /s (quasi-static with
-    // tan_phi_mu = 0.2 at that rate, measured: I max 7.4e-4).
+    // A few minutes on 2 cores: three friction sets, the unbonded set and two cohesions, three
+    // pressures (27 tests).
     for (double tan : {0.1, 0.2, 0.3})
-      for (double c : {0.0, 40.0, 80.0}) s.sets.push_back({tan, c});
+      for (double c : {0.0, 100.0, 400.0}) s.sets.push_back({tan, c});
     s.p_kPa = {50.0, 150.0, 300.0};
-    s.side_m = 0.2;
-    s.rate_per_s = 0.25;
     s.name = "quick";
   } else {
-    // The paper's ranges (tan_phi_mu to 0.3, c_mu giving c up to c_lim, p 0-500 kPa), on the
-    // paper's 0.2 m specimen.
-    for (double tan : {0.1, 0.15, 0.2, 0.3})
-      for (double c : {0.0, 10.0, 20.0, 40.0, 80.0}) s.sets.push_back({tan, c});
+    // The paper's 130 tests: 26 micro sets x 5 confining pressures.
+    const std::vector<std::pair<double, std::vector<double>>> plan = {
+        {0.04, {0.0, 25.0, 50.0, 100.0, 200.0, 400.0}},
+        {0.1, {0.0, 100.0, 200.0, 400.0, 800.0}},
+        {0.15, {0.0}},
+        {0.2, {0.0, 100.0, 200.0, 400.0, 800.0, 1600.0}},
+        {0.3, {0.0, 100.0, 200.0, 400.0, 800.0}},
+        {0.4, {0.0, 200.0, 800.0}},
+    };
+    for (const auto& [tan, cs] : plan)
+      for (double c : cs) s.sets.push_back({tan, c});
     s.p_kPa = {50.0, 100.0, 200.0, 300.0, 500.0};
-    s.side_m = 0.2;
-    s.rate_per_s = 0.1;
     s.name = "full";
   }
   if (o.side_m > 0) s.side_m = o.side_m;
