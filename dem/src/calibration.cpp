@@ -7,6 +7,7 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -567,6 +568,50 @@ Calibration from_text(const std::string& text) {
   }
   cal.commit = found.at("commit").first;
   cal.settings = found.at("settings").first;
+  return cal;
+}
+
+Calibration load_calibration_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(path + ": cannot open the calibration file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  if (in.bad()) throw std::invalid_argument(path + ": cannot read the calibration file");
+  const std::string text = buf.str();
+  Calibration cal;
+  try {
+    cal = from_text(text);
+  } catch (const std::invalid_argument& e) {
+    // from_text names the line and key as "calibration text, line N: ..."; name the file instead.
+    std::string msg = e.what();
+    const std::string prefix = "calibration text";
+    if (msg.compare(0, prefix.size(), prefix) == 0) msg = msg.substr(prefix.size());
+    throw std::invalid_argument(path + msg);
+  }
+  // The values the maps divide by or compare with, refused at load with the key's line.
+  auto line_of = [&](const std::string& key) {
+    std::istringstream lines(text);
+    std::string raw;
+    int n = 0;
+    while (std::getline(lines, raw)) {
+      ++n;
+      const std::string s = trim(raw);
+      const auto eq = s.find('=');
+      if (eq != std::string::npos && trim(s.substr(0, eq)) == key) return n;
+    }
+    return 0;
+  };
+  auto refuse = [&](const std::string& key, double v, const char* rule) {
+    throw std::invalid_argument(path + ", line " + std::to_string(line_of(key)) + ": key '" + key + "' = " +
+                                number_text(v) + " must be " + rule);
+  };
+  if (!std::isfinite(cal.K1_deg)) refuse("K1_deg", cal.K1_deg, "finite");
+  if (!(std::isfinite(cal.K2) && cal.K2 > 0.0)) refuse("K2", cal.K2, "finite and > 0");
+  if (!(std::isfinite(cal.K3_per_m) && cal.K3_per_m > 0.0)) refuse("K3_per_m", cal.K3_per_m, "finite and > 0");
+  if (!std::isfinite(cal.K4)) refuse("K4", cal.K4, "finite");
+  if (!(cal.c_lim_Pa >= 0.0)) refuse("c_lim_Pa", cal.c_lim_Pa, ">= 0");
+  if (!(std::isfinite(cal.tan_phi_mu_max) && cal.tan_phi_mu_max > 0.0))
+    refuse("tan_phi_mu_max", cal.tan_phi_mu_max, "finite and > 0");
   return cal;
 }
 

@@ -1,20 +1,23 @@
 // Calibration mathematics (dem/src/calibration.cpp): least squares against Eigen's QR,
 // Student-t quantiles against tables, recovery of the paper's laws from synthetic failure
 // points (exact without noise, within the intervals with noise), Monte-Carlo coverage of the
-// 95 % intervals, c_lim, the micro <-> macro map (inverse of each other, Table III) and the
-// text form.
+// 95 % intervals, c_lim, the micro <-> macro map (inverse of each other, Table III), the
+// text form and the calibration file (load_calibration_file).
 #include "demla/dem/calibration.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "demla_test/scratch.hpp"
 #include "demla_test/tolerance.hpp"
 
 using namespace demla::dem::calibration;
@@ -560,4 +563,53 @@ TEST(Calibration, TextRefusesBadInputNamingTheKey) {
   Calibration cal = paper_calibration();
   cal.settings = "two\nlines";
   EXPECT_THROW((void)to_text(cal), std::invalid_argument);
+}
+
+// load_calibration_file: a file in to_text form reads back; bad input names the file, and for
+// a bad value its line and key; a missing file names the file.
+TEST(Calibration, LoadCalibrationFileNamesTheFileAndTheLine) {
+  const std::filesystem::path dir = demla::test::scratch_dir("calibration", "load");
+  const std::string good = to_text(paper_calibration());
+  auto write = [&](const std::string& name, const std::string& text) {
+    const std::filesystem::path p = dir / name;
+    std::ofstream(p) << text;
+    return p.string();
+  };
+  auto line_of = [&](const std::string& text, const std::string& key) {
+    int n = 1;
+    for (std::size_t i = 0; i < text.find(key + " = "); ++i) n += text[i] == '\n';
+    return n;
+  };
+  const Calibration back = load_calibration_file(write("good.txt", good));
+  EXPECT_EQ(back.K3_per_m, 775.0);
+  EXPECT_EQ(back.K4, 0.6);
+  EXPECT_EQ(to_text(back), good);
+  auto expect_error = [](const std::string& path, const std::vector<std::string>& needles) {
+    try {
+      (void)load_calibration_file(path);
+      ADD_FAILURE() << "no error for " << path;
+    } catch (const std::invalid_argument& e) {
+      for (const std::string& n : needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
+    }
+  };
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string t = good;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  // A bad number (from_text's refusal, with the file's name in place of "calibration text").
+  const std::string bad_number = replaced("K4 = 0.6", "K4 = zero.six");
+  const std::string p1 = write("bad_number.txt", bad_number);
+  expect_error(p1, {p1 + ", line " + std::to_string(line_of(bad_number, "K4")), "'K4'"});
+  // A value the maps cannot use: K2 = 0 (phi_mu = (phi - K1) / K2) and K3 < 0.
+  const std::string zero_k2 = replaced("K2 = 1.9\n", "K2 = 0\n");
+  const std::string p2 = write("zero_k2.txt", zero_k2);
+  expect_error(p2, {p2 + ", line " + std::to_string(line_of(zero_k2, "K2")), "'K2'", "> 0"});
+  const std::string p3 = write("neg_k3.txt", replaced("K3_per_m = 775\n", "K3_per_m = -775\n"));
+  expect_error(p3, {p3, "'K3_per_m'"});
+  // A missing key, and a missing file.
+  const std::string p4 = write("missing.txt", replaced("K4 = 0.6\n", ""));
+  expect_error(p4, {p4, "missing key 'K4'"});
+  const std::string p5 = (dir / "nothing_here.txt").string();
+  expect_error(p5, {p5, "cannot open"});
 }

@@ -8,7 +8,8 @@
 //   3. find_c_lim:          the cohesion above which the envelopes stop being parallel
 //   4. micro_from_macro:    the inverse map (phi, c) -> (tan_phi_mu, c_mu) the cliff uses
 //      macro_from_micro:    the forward laws
-//   5. key_values / to_text / from_text: a documented key = value form of a Calibration
+//   5. key_values / to_text / from_text: a documented key = value form of a Calibration;
+//      load_calibration_file: that form read from a file, checked (the cliff's entry point)
 //
 // Outcomes of fits and of the map are result structs with a status and a message (never a
 // throw); only from_text throws (bad input at load, naming the line and the key).
@@ -269,5 +270,13 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
 std::vector<std::pair<std::string, std::string>> key_values(const Calibration& cal);
 std::string to_text(const Calibration& cal);
 Calibration from_text(const std::string& text);
+
+// The calibration file the cliff reads (data/calibration/demla.txt, written by
+// `demla calibrate --write-data DIR`): from_text of the file's contents, then the values the
+// maps need: K1_deg, K4 finite, K2 > 0, K3_per_m > 0, c_lim_Pa >= 0, tan_phi_mu_max > 0.
+// Throws std::invalid_argument naming the file, and for a bad line or value its line number
+// and key ("data/calibration/demla.txt, line 7: key 'K2' ..."); a missing or unreadable file
+// names the file.
+Calibration load_calibration_file(const std::string& path);
 
 }  // namespace demla::dem::calibration
