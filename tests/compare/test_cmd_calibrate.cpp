@@ -1,6 +1,7 @@
 // `demla calibrate`: the fit from result files (--collect) recovers the laws that made them
-// (synthetic biaxial results built from the paper's laws, exact), the job list route writes
-// runnable jobs, and bad input is refused. The real sweep (--quick) is the benchmark's job.
+// (synthetic biaxial results built from the paper's laws, exact), with its flag rule, per
+// friction set slopes and Table III; --write-data writes the calibration file; the job list
+// route writes runnable jobs; bad input is refused. The real sweep (--quick) is the benchmark's job.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "demla/dem/calibration.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
 
@@ -22,14 +24,14 @@ constexpr double deg = std::numbers::pi / 180.0;
 
 // A biaxial result as `demla biaxial --result` writes it, at failure on the paper's laws:
 // sx = p, t = (p sin(phi) + c cos(phi)) / (1 - sin(phi)), s = p + t.
-void write_result(const fs::path& file, double tan, double c_mu, double p_kPa) {
+void write_result(const fs::path& file, double tan, double c_mu, double p_kPa, bool quasi_static = true) {
   const double phi = (11.2 + 1.90 * std::atan(tan) / deg) * deg;
   const double c_kPa = c_mu > 0 ? 775.0 * c_mu / std::pow(tan, 0.6) / 1e3 : 0.0;
   const double t = (p_kPa * std::sin(phi) + c_kPa * std::cos(phi)) / (1.0 - std::sin(phi));
   const json j = {{"micro", {{"tan_phi_mu", tan}, {"cohesion_N", c_mu}, {"p_kPa", p_kPa}}},
                   {"failure", {{"s_kPa", p_kPa + t}, {"t_kPa", t}, {"phi_deg", std::asin(t / (p_kPa + t)) / deg},
                                {"peak_at_end", false}}},
-                  {"quasi_static", {{"passed", true}}}};
+                  {"quasi_static", {{"passed", quasi_static}}}};
   std::ofstream(file) << j.dump() << '\n';
 }
 
@@ -39,7 +41,11 @@ TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
   int k = 0;
   for (double tan : {0.1, 0.2, 0.3})
     for (double c_mu : {0.0, 20.0, 40.0})
-      for (double p : {50.0, 150.0, 300.0}) write_result(dir / "sweep" / "results" / (std::to_string(k++) + ".json"), tan, c_mu, p);
+      for (double p : {50.0, 150.0, 300.0}) {
+        // One test flagged not quasi-static (the rule: it stays in its envelope, flagged).
+        const bool qs = !(tan == 0.2 && c_mu == 20.0 && p == 150.0);
+        write_result(dir / "sweep" / "results" / (std::to_string(k++) + ".json"), tan, c_mu, p, qs);
+      }
   const auto r = demla::test::run_demla(
       {"calibrate", "--collect", (dir / "sweep").string(), "--out", (dir / "out").string(), "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -53,14 +59,70 @@ TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
   // The synthetic envelopes are all parallel: c_lim is a lower bound, the largest c tested.
   EXPECT_TRUE(j["c_lim_is_lower_bound"].get<bool>());
   EXPECT_NEAR(j["c_lim_kPa"].get<double>(), 775.0 * 40.0 / std::pow(0.3, 0.6) / 1e3, 1e-6);
+  // The flagged test is counted and kept; its set's quasi-static-only envelope (2 points) agrees.
+  EXPECT_EQ(j["tests_not_quasi_static"].get<int>(), 1);
+  for (const auto& s : j["sets"])
+    if (s["tan_phi_mu"] == 0.2 && s["c_mu_N"] == 20.0) {
+      EXPECT_EQ(s["not_quasi_static"].get<int>(), 1);
+      EXPECT_NEAR(s["phi_qs_deg"].get<double>(), s["phi_deg"].get<double>(), 1e-9);
+    }
+  // Per friction set, the c - c_mu slope is the law's K3 / tan^K4 (exact data).
+  ASSERT_EQ(j["friction_sets"].size(), 3u);
+  for (const auto& fr : j["friction_sets"])
+    EXPECT_NEAR(fr["c_slope_Pa_per_N_per_m"].get<double>(), 775.0 / std::pow(fr["tan_phi_mu"].get<double>(), 0.6), 1e-6);
+  // Table III: 16 targets; ours (here the paper's laws) against an independent evaluation,
+  // e.g. phi 33, c 20 kPa: phi_mu = (33 - 11.2) / 1.9, c_mu = 20e3 tan(phi_mu)^0.6 / 775.
+  ASSERT_EQ(j["table_iii"].size(), 16u);
+  for (const auto& row : j["table_iii"]) {
+    const double phi_mu = (row["phi_deg"].get<double>() - 11.2) / 1.90;
+    EXPECT_NEAR(row["phi_mu_deg"].get<double>(), phi_mu, 1e-9);
+    EXPECT_NEAR(row["paper_law_phi_mu_deg"].get<double>(), phi_mu, 1e-9);
+    const double c_mu = row["c_kPa"].get<double>() * 1e3 * std::pow(std::tan(phi_mu * deg), 0.6) / 775.0;
+    EXPECT_NEAR(row["c_mu_extrapolated_N_per_m"].get<double>(), c_mu, 1e-9 * c_mu);
+    if (row["c_kPa"].get<double>() <= j["c_lim_kPa"].get<double>()) {
+      EXPECT_EQ(row["status"], "ok");
+      EXPECT_NEAR(row["c_mu_N_per_m"].get<double>(), c_mu, 1e-9 * c_mu);
+    } else {
+      EXPECT_EQ(row["status"], "cohesion_above_c_lim");
+      EXPECT_TRUE(row["c_mu_N_per_m"].is_null());
+    }
+  }
+  EXPECT_DOUBLE_EQ(j["table_iii"][2]["paper_c_mu_N_per_m"].get<double>(), 9.7);  // phi 33, c 20 kPa: 9.7e-3 kN
+  EXPECT_EQ(demla::test::count_lines(demla::test::slurp(dir / "out" / "table_iii.csv")), 17);
   // The calibration file and the figures' data are written.
   EXPECT_NE(demla::test::slurp(dir / "out" / "calibration.txt").find("format = demla-calibration-1"), std::string::npos);
   EXPECT_EQ(json::parse(demla::test::slurp(dir / "out" / "calibration.json"))["K2"], j["K2"]);
   EXPECT_EQ(demla::test::count_lines(demla::test::slurp(dir / "out" / "points.csv")), 28);
   if (demla::compare::find_program("gnuplot")) {
-    EXPECT_GT(fs::file_size(dir / "out" / "calibration.png"), 1000u);
-    EXPECT_GT(fs::file_size(dir / "out" / "calibration.svg"), 1000u);
+    for (const char* fig : {"calibration_envelopes", "calibration_phi", "calibration_c", "calibration_slope"}) {
+      EXPECT_GT(fs::file_size(dir / "out" / (std::string(fig) + ".png")), 1000u) << fig;
+      EXPECT_GT(fs::file_size(dir / "out" / (std::string(fig) + ".svg")), 1000u) << fig;
+    }
   }
+}
+
+// --write-data DIR writes the calibration file the cliff reads (load_calibration_file) and its
+// JSON; it is refused with the reduced or resized sweeps.
+TEST(CmdCalibrate, WriteDataWritesTheCalibrationFile) {
+  const fs::path dir = demla::test::scratch_dir("calibrate", "write_data");
+  fs::create_directories(dir / "sweep" / "results");
+  int k = 0;
+  for (double tan : {0.1, 0.3})
+    for (double c_mu : {0.0, 40.0})
+      for (double p : {50.0, 150.0, 300.0}) write_result(dir / "sweep" / "results" / (std::to_string(k++) + ".json"), tan, c_mu, p);
+  const auto r = demla::test::run_demla({"calibrate", "--collect", (dir / "sweep").string(), "--out",
+                                         (dir / "out").string(), "--write-data", (dir / "data").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto cal = demla::dem::calibration::load_calibration_file((dir / "data" / "demla.txt").string());
+  EXPECT_NEAR(cal.K2, 1.90, 1e-9);
+  EXPECT_NEAR(cal.K3_per_m, 775.0, 1e-6);
+  EXPECT_NE(cal.settings.find("collected from"), std::string::npos) << cal.settings;
+  EXPECT_FALSE(cal.commit.empty());
+  EXPECT_EQ(json::parse(demla::test::slurp(dir / "data" / "demla.json"))["K4"].get<double>(), cal.K4);
+  const auto quick = demla::test::run_demla({"calibrate", "--quick", "--write-data", (dir / "q").string()});
+  EXPECT_EQ(quick.code, 2) << quick.err;
+  EXPECT_NE(quick.err.find("--write-data"), std::string::npos) << quick.err;
+  EXPECT_FALSE(fs::exists(dir / "q"));
 }
 
 TEST(CmdCalibrate, EmitJobsWritesOneJobPerTest) {
