@@ -21,3 +21,13 @@ target_link_libraries(demla_bench_la_chart PRIVATE demla::la demla::options)
 # The biaxial test (paper, section 2.2): wall time, steps, peak t and phi at a few rates.
 add_executable(demla_bench_biaxial biaxial.cpp)
 target_link_libraries(demla_bench_biaxial PRIVATE demla::dem)
+
+# The calibration sweep (`demla calibrate`): one paper-sized test with its micromechanics, the
+# disc count for other radius distributions, the --quick sweep and (--full) the 130-test sweep,
+# against the targets (one test < 10 s, quick < 3 min, full < 10 min on 2 cores).
+if(TARGET demla)
+  add_executable(demla_bench_calibrate calibrate.cpp)
+  target_link_libraries(demla_bench_calibrate PRIVATE demla::dem demla::compare)
+  target_compile_definitions(demla_bench_calibrate PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
+  add_dependencies(demla_bench_calibrate demla)
+endif()
