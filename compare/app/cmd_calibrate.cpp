@@ -105,6 +105,9 @@ compare::PoolReport run_pool(const std::vector<compare::Job>& jobs, int workers,
   const bool tty = isatty(fileno(stderr)) != 0;
   po.on_job_end = [&](const compare::JobStatus& st, std::size_t done, std::size_t total) {
     if (quiet) return;
+    // Cached tests get no status line of their own (a rerun sweep would print 130 of them):
+    // the final line, and the JSON's jobs.cached, count them.
+    if (!tty && st.outcome == compare::JobOutcome::cached && done < total) return;
     if (tty)
       std::fprintf(stderr, "\r\033[K%s: %zu / %zu biaxial tests (%s)", label.c_str(), done, total, to_string(st.outcome));
     else
@@ -725,9 +728,14 @@ void write_figures(const fs::path& dir, const Fit& f) {
       gp << "'c_law.dat' index " << i << " using 1:($5 == 1 ? $2 : 1/0):3:4 with yerrorbars pt 7 lc " << i + 1
          << " title 'tan(phi_mu) = " << fr.tan_phi_mu << "', '' index " << i
          << " using 1:($5 == 0 ? $2 : 1/0) with points pt 6 ps 1.5 lc " << i + 1 << " notitle";
-      if (fr.slope_ok)
-        gp << ", " << fr.c_of_c_mu.intercept / 1e3 << " + " << fr.c_of_c_mu.slope / 1e3 << " * x with lines lc " << i + 1
-           << " notitle";
+      if (fr.slope_ok) {
+        // The line over the c_mu range it was fitted on.
+        double xmax = 0;
+        for (const Fit::Set& s : f.sets)
+          if (s.tan_phi_mu == fr.tan_phi_mu && s.in_cohesion_law) xmax = std::max(xmax, s.c_mu_N);
+        gp << ", (x <= " << xmax << " ? " << fr.c_of_c_mu.intercept / 1e3 << " + " << fr.c_of_c_mu.slope / 1e3
+           << " * x : 1/0) with lines lc " << i + 1 << " notitle";
+      }
     }
     gp << ", " << c.c_lim_Pa / 1e3 << " with lines dt 2 lc 'black' title 'c_lim'\n";
     calibrate::write_figure(dir, "calibration_c", gp.str(), 900, 600);
@@ -742,8 +750,9 @@ void write_figures(const fs::path& dir, const Fit& f) {
     sl.close();
     std::ostringstream g2;
     g2 << "set xlabel 'tan(phi_mu)'\nset ylabel 'slope of c - c_mu (Pa per N/m = the paper''s kPa/kN)'\n"
-       << "set key top right\nset xrange [0:" << std::max(0.45, c.tan_phi_mu_max + 0.05) << "]\nset yrange [0:*]\n"
-       << "set title 'slope of the c - c_mu lines against tan(phi_mu): power laws K3 / tan^K4'\nplot "
+       << "set key top right\nset logscale xy\nset xrange [0.03:" << std::max(0.5, c.tan_phi_mu_max + 0.1)
+       << "]\nset samples 200\n"
+       << "set title 'slope of the c - c_mu lines against tan(phi_mu) (log-log): power laws K3 / tan^K4'\nplot "
        << "'c_slope.dat' using 1:2:3:4 with yerrorbars pt 7 lc 1 title 'DEM (95 % intervals)'";
     if (f.cohesion_fitted)
       g2 << ", " << c.K3_per_m << " / x**" << c.K4 << " with lines lc 2 title sprintf('ours: %.0f / tan^%.2f', "
