@@ -213,14 +213,14 @@ using calibrate::num;
 // The sweeps. Rate 0.2 /s for both: measured converged on the paper's specimen (tan_phi_mu
 // 0.2, p 500 kPa, unbonded: peak phi 27.69 deg at 0.2 /s, 27.74 at 0.1, 27.42 at 0.05).
 //
-// COHESIONS. Our macro c per unit c_mu is about 8 times smaller than the paper's (measured:
-// tan_phi_mu 0.2, p 100 kPa, c_mu 400 N/m raises the peak t from 112 to 297 kPa, i.e.
-// c ~ 100 kPa, 0.26 kPa per N/m against the paper's 775 / 0.2^0.6 = 2.0), so the paper's c_mu
-// (25-100 N, 5-25 N at tan 0.04) would give c of 2-25 kPa, within the unbonded envelopes'
-// scatter, and never reach the paper's c_lim = 220 kPa. We keep the paper's doubling steps but
-// start at 100 N/m (25 N/m at tan 0.04, where the paper looks for c_lim at small c_mu) and go
-// to 800-1600 N/m so that c reaches 200-400 kPa: at least one friction set (0.2) then has
-// cohesions above any c_lim near the paper's.
+// COHESIONS. Our macro c per unit c_mu is 5-7 times smaller than the paper's (measured by this
+// sweep: slopes of c against c_mu of 808, 431, 317, 280, 265 Pa per N/m at tan_phi_mu 0.04, 0.1,
+// 0.2, 0.3, 0.4, against the paper's 775 / tan^0.6 = 5.1k, 3.1k, 2.0k, 1.6k, 1.3k), so the
+// paper's c_mu (25-100 N, 5-25 N at tan 0.04) would give c of 2-30 kPa, within the unbonded
+// envelopes' scatter, and never reach the paper's c_lim = 220 kPa. We keep the paper's doubling
+// steps but start at 100 N/m (25 N/m at tan 0.04, where the paper finds c_lim at small c_mu)
+// and go to 800-1600 N/m so that c reaches 250-520 kPa: every friction set has cohesions above
+// the paper's c_lim, and tan 0.04 brackets ours.
 // FRICTION. tan 0.04-0.4: our phi(phi_mu) is lower than the paper's (phi ~ 37 deg at tan 0.3),
 // so phi = 42-45 deg (Table III's last column) needs tan ~ 0.4: the 0.4 set keeps that inside
 // the fitted range instead of extrapolating.
