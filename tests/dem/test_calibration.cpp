@@ -613,3 +613,34 @@ TEST(Calibration, LoadCalibrationFileNamesTheFileAndTheLine) {
   const std::string p5 = (dir / "nothing_here.txt").string();
   expect_error(p5, {p5, "cannot open"});
 }
+
+// The committed calibration file (data/calibration/demla.txt, `demla calibrate --write-data`)
+// parses, says where it came from (the full sweep, a commit), and maps the paper's cliff
+// (phi = 34 deg, section 5) inside its range: tan(phi_mu) = tan((34 - K1) / K2) evaluated
+// here independently, and the micro set maps back to phi = 34 deg. The paper's laws give
+// tan(phi_mu) = 0.214 (section 5) for the same phi; ours is larger (our phi(phi_mu) is lower).
+TEST(Calibration, CommittedCalibrationFileMapsThePapersCliff) {
+  const std::string path = std::string(DEMLA_SOURCE_DIR) + "/data/calibration/demla.txt";
+  const Calibration cal = load_calibration_file(path);
+  EXPECT_NE(cal.settings.find("sweep full"), std::string::npos) << cal.settings;
+  EXPECT_NE(cal.settings.find("130 tests"), std::string::npos) << cal.settings;
+  EXPECT_FALSE(cal.commit.empty());
+  EXPECT_NE(cal.commit, "unknown");
+  EXPECT_LE(cal.K1_ci_deg.lo, cal.K1_deg);
+  EXPECT_GE(cal.K1_ci_deg.hi, cal.K1_deg);
+  EXPECT_LE(cal.c_lim_bracket_Pa.lo, cal.c_lim_bracket_Pa.hi);
+
+  const MicroParameters cliff = micro_from_macro(cal, 34.0, 0.0);
+  ASSERT_EQ(cliff.status, MapStatus::ok) << cliff.message;
+  const double tan_expected = std::tan((34.0 - cal.K1_deg) / cal.K2 * kDeg);
+  EXPECT_NEAR(cliff.tan_phi_mu, tan_expected, 1e-12);
+  EXPECT_GT(cliff.tan_phi_mu, 0.214);  // the paper's, from its steeper law
+  EXPECT_LE(cliff.tan_phi_mu, cal.tan_phi_mu_max);
+  const MacroParameters back = macro_from_micro(cal, cliff.tan_phi_mu, 0.0);
+  EXPECT_NEAR(back.phi_deg, 34.0, 1e-9);
+  // With cohesion (Table III-style): c = 50 kPa at phi = 34 deg -> c_mu = c tan^K4 / K3.
+  const MicroParameters bonded = micro_from_macro(cal, 34.0, 50e3);
+  ASSERT_EQ(bonded.status, MapStatus::ok) << bonded.message;
+  EXPECT_NEAR(bonded.c_mu_N_per_m, 50e3 * std::pow(tan_expected, cal.K4) / cal.K3_per_m, 1e-9 * bonded.c_mu_N_per_m);
+  EXPECT_NEAR(macro_from_micro(cal, bonded.tan_phi_mu, bonded.c_mu_N_per_m).cohesion_Pa, 50e3, 1e-6);
+}
