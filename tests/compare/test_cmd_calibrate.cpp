@@ -101,6 +101,57 @@ TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
   }
 }
 
+// c_lim and the cohesion law per friction set: at tan 0.1 the c_mu = 80 set is made
+// non-parallel (phi 8 deg above the law), so that friction set brackets c_lim between its
+// c_mu = 40 and 80 envelopes and its slope of c against c_mu uses c_mu 0-40 only; tan 0.2 stays
+// parallel. Four pressures with a residual pattern (+d, -d, -d, +d) on t, orthogonal to the
+// envelope's regressors, leave the fitted lines exact but their standard errors finite.
+TEST(CmdCalibrate, CLimIsBracketedAndItsSetLeavesTheCohesionLaw) {
+  const fs::path dir = demla::test::scratch_dir("calibrate", "c_lim");
+  fs::create_directories(dir / "sweep" / "results");
+  int k = 0;
+  const double pattern[] = {1.0, -1.0, -1.0, 1.0};
+  for (double tan : {0.1, 0.2})
+    for (double c_mu : {0.0, 20.0, 40.0, 80.0})
+      for (int ip = 0; ip < 4; ++ip) {
+        const double p = 50.0 + 100.0 * ip;
+        const bool off = tan == 0.1 && c_mu == 80.0;
+        const double phi = (11.2 + 1.90 * std::atan(tan) / deg + (off ? 8.0 : 0.0)) * deg;
+        const double c_kPa = c_mu > 0 ? 775.0 * c_mu / std::pow(tan, 0.6) / 1e3 : 0.0;
+        const double t = (p * std::sin(phi) + c_kPa * std::cos(phi)) / (1.0 - std::sin(phi));
+        const json j = {{"micro", {{"tan_phi_mu", tan}, {"cohesion_N", c_mu}, {"p_kPa", p}}},
+                        {"failure", {{"s_kPa", p + t}, {"t_kPa", t + 0.5 * pattern[ip]}, {"phi_deg", 0.0},
+                                     {"peak_at_end", false}}},
+                        {"quasi_static", {{"passed", true}}}};
+        std::ofstream(dir / "sweep" / "results" / (std::to_string(k++) + ".json")) << j.dump() << '\n';
+      }
+  const auto r = demla::test::run_demla(
+      {"calibrate", "--collect", (dir / "sweep").string(), "--out", (dir / "out").string(), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  auto set_c_kPa = [&](double tan, double c_mu) {
+    for (const auto& s : j["sets"])
+      if (s["tan_phi_mu"] == tan && s["c_mu_N"] == c_mu) return s["c_kPa"].get<double>();
+    ADD_FAILURE() << "no set " << tan << " " << c_mu;
+    return 0.0;
+  };
+  EXPECT_FALSE(j["c_lim_is_lower_bound"].get<bool>());
+  EXPECT_EQ(j["c_lim_tan_phi_mu"].get<double>(), 0.1);
+  EXPECT_NEAR(j["c_lim_kPa"].get<double>(), set_c_kPa(0.1, 40.0), 1e-9);
+  EXPECT_NEAR(j["c_lim_bracket_kPa"][1].get<double>(), set_c_kPa(0.1, 80.0), 1e-9);
+  EXPECT_NEAR(set_c_kPa(0.1, 40.0), 775.0 * 40.0 / std::pow(0.1, 0.6) / 1e3, 1e-6);  // the lines are exact
+  ASSERT_EQ(j["friction_sets"].size(), 2u);
+  EXPECT_EQ(j["friction_sets"][0]["c_lim_status"], "ok");
+  EXPECT_EQ(j["friction_sets"][1]["c_lim_status"], "all_parallel");
+  EXPECT_EQ(j["friction_sets"][0]["c_slope_points"].get<int>(), 3);  // c_mu 0, 20, 40
+  EXPECT_EQ(j["friction_sets"][1]["c_slope_points"].get<int>(), 4);
+  for (const auto& s : j["sets"])
+    EXPECT_EQ(s["in_cohesion_law"].get<bool>(), !(s["tan_phi_mu"] == 0.1 && s["c_mu_N"] == 80.0)) << s["c_mu_N"];
+  // The law through the two slopes is the paper's, exactly (the non-parallel set left out).
+  EXPECT_NEAR(j["K3_per_m2"].get<double>(), 775.0, 1e-6);
+  EXPECT_NEAR(j["K4"].get<double>(), 0.6, 1e-9);
+}
+
 // --write-data DIR writes the calibration file the cliff reads (load_calibration_file) and its
 // JSON; it is refused with the reduced or resized sweeps.
 TEST(CmdCalibrate, WriteDataWritesTheCalibrationFile) {
