@@ -13,6 +13,7 @@
 //      `demla calibrate --out DIR --write-data data/calibration` afterwards reruns nothing.
 //
 //   demla_bench_calibrate [--full] [--full-out DIR] [--workers N] [--no-sweeps] [--demla PATH]
+//                         [--tan T] [--p-kPa P] [--r-mm LO,HI]      (the one test of part 1)
 // Targets are for 2 cores; the load average is printed beside the figures (a shared machine
 // slows every figure).
 #include <unistd.h>
@@ -125,6 +126,11 @@ int main(int argc, char** argv) {
   bool sweeps = true;
   std::string full_out, demla_exe = DEMLA_BINARY;
   int workers = 2;
+  BiaxialSpec spec;
+  spec.tan_phi_mu = 0.2;
+  spec.confining_pressure_Pa = 100e3;
+  spec.axial_strain_rate_per_s = 0.2;
+  spec.ed_max = 0.1;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
     auto val = [&]() -> const char* {
@@ -139,6 +145,18 @@ int main(int argc, char** argv) {
     else if (k == "--workers") workers = std::atoi(val());
     else if (k == "--no-sweeps") sweeps = false;
     else if (k == "--demla") demla_exe = val();
+    else if (k == "--tan") spec.tan_phi_mu = std::atof(val());
+    else if (k == "--p-kPa") spec.confining_pressure_Pa = 1e3 * std::atof(val());
+    else if (k == "--r-mm") {
+      const std::string v = val();
+      const auto comma = v.find(',');
+      if (comma == std::string::npos) {
+        std::fprintf(stderr, "--r-mm needs LO,HI\n");
+        return 2;
+      }
+      spec.r_min_m = 1e-3 * std::atof(v.substr(0, comma).c_str());
+      spec.r_max_m = 1e-3 * std::atof(v.substr(comma + 1).c_str());
+    }
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -148,11 +166,6 @@ int main(int argc, char** argv) {
               demla::bench::loadavg().c_str(), sysconf(_SC_NPROCESSORS_ONLN), workers);
 
   // 1. One paper-sized test, the sweep's settings.
-  BiaxialSpec spec;
-  spec.tan_phi_mu = 0.2;
-  spec.confining_pressure_Pa = 100e3;
-  spec.axial_strain_rate_per_s = 0.2;
-  spec.ed_max = 0.1;
   const double t0 = demla::bench::now_s();
   Specimen sp = build_biaxial_specimen(spec);
   const IsotropicResult iso = compress_isotropically(sp.scene, sp.state, spec);
