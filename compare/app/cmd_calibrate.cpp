@@ -259,10 +259,12 @@ Sweep make_sweep(const CalibrateOptions& o) {
 //
 // FLAGGED TESTS (the rule). Every test of a set enters its envelope, flagged where:
 //  - its quasi-static check failed ('q' in the table, `quasi_static: false` in the JSON): the
-//    check spans the whole loading, and a bonded specimen's post-peak collapse (bonds breaking
-//    in tension in bursts) trips it at any rate while the peak, which comes before, is not
-//    affected; every set therefore also reports its envelope from its quasi-static tests alone
-//    (`phi_qs_deg`, `c_qs_kPa`, null with fewer than 2), so the effect of the rule is visible;
+//    check spans the whole loading, the post-peak part included (bonds breaking in bursts),
+//    and its inertial number uses p, which for a bonded specimen at low p is several times
+//    below s (the full sweep: 53 of its 54 failed checks are cohesive tests, 39 at p <= 100
+//    kPa); dropping them would leave the high-p points of curved envelopes, so they stay, and
+//    every set also reports its envelope from its quasi-static tests alone (`phi_qs_deg`,
+//    `c_qs_kPa`, null with fewer than 2), so the effect of the rule is visible;
 //  - its peak is at the end ('e', `peak_at_end`): no clear peak by ed_max (0.1), the t at
 //    ed_max is taken (the strength at 10 % deviatoric strain, the range of the paper's figure
 //    14): a lower bound of the peak.
