@@ -1,6 +1,7 @@
 // `demla biaxial [--tan-phi-mu X] [--cohesion-N C] [--bond-model DF|FF|DD|none] [--p-kPa P]
 //                [--rate-per-s R] [--ed-max E] [--side-m L] [--seed N] [--threads T]
-//                [--json] [--out DIR] [--result FILE]`:
+//                [--json] [--out DIR] [--result FILE] [--k-kN-per-m K] [--free-rotation]
+//                [--damping A] [--series FILE] [--snapshot-at-peak FILE]`:
 // one numerical biaxial test of the paper (Utili & Nova 2008, 2.2) by the protocol library
 // (dem/biaxial.hpp): the options fill a BiaxialSpec whose defaults are the paper's specimen
 // (0.2 m box, radii 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa; the
@@ -12,7 +13,10 @@
 // object atomically (FILE.tmp, then rename: a job pool may take an existing FILE as done);
 // --out DIR writes biaxial.json, series.csv (one row per record) and the figures t-ed and
 // ev-ed (PNG, SVG) via gnuplot started without a shell; without gnuplot one stderr line says
-// so. On a terminal, one status line per phase on stderr (not with --quiet).
+// so. --series FILE writes series.csv alone to FILE, --snapshot-at-peak FILE the discs and
+// bonds at the peak of t (both before --result, so an existing result has them beside it).
+// The study options (demla calibrate --study): --k-kN-per-m (k = kn = ks), --free-rotation,
+// --damping (local damping alpha) fill the BiaxialSpec fields of those names. On a terminal, one status line per phase on stderr (not with --quiet).
 // Exit codes: 0 done (a failed quasi-static check is a stderr warning and passed: false);
 // 1 the run failed (isotropic phase did not reach equilibrium, a guard tripped: the results
 // obtained are still printed, --result is not written); 2 bad input (naming the option).
@@ -26,7 +30,9 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -58,6 +64,12 @@ struct BiaxialOptions {
   bool json = false;
   std::string out;
   std::string result;
+  // Study options (demla calibrate --study), mapped onto BiaxialSpec fields.
+  double k_kN_per_m = dem::BiaxialSpec{}.k_N_per_m / 1e3;
+  bool free_rotation = dem::BiaxialSpec{}.free_rotation;
+  double damping_alpha = dem::BiaxialSpec{}.damping_alpha;
+  std::string series;    // series.csv to this file
+  std::string snapshot;  // discs and bonds at the peak of t to this file
 };
 
 // Every file `--out DIR` writes; removed first so nothing of an earlier run stays.
@@ -65,15 +77,16 @@ constexpr const char* kOutFiles[] = {"biaxial.json",     "series.csv",       "bi
                                      "biaxial_render.gp", "biaxial_t_ed.png", "biaxial_t_ed.svg",
                                      "biaxial_ev_ed.png", "biaxial_ev_ed.svg", "biaxial_gnuplot.log"};
 
-// --result FILE: its folder must exist and take a file (checked before the run).
-void check_result_path(const fs::path& file) {
+// --result FILE (and --series, --snapshot-at-peak): its folder must exist and take a file
+// (checked before the run).
+void check_result_path(const fs::path& file, const std::string& option = "--result") {
   const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) throw CLI::ValidationError("--result", "folder " + dir.string() + " does not exist");
-  if (fs::is_directory(file)) throw CLI::ValidationError("--result", file.string() + " is a folder");
+  if (!fs::is_directory(dir)) throw CLI::ValidationError(option, "folder " + dir.string() + " does not exist");
+  if (fs::is_directory(file)) throw CLI::ValidationError(option, file.string() + " is a folder");
   const fs::path probe = fs::path(file.string() + ".tmp");
   {
     std::ofstream p(probe);
-    if (!(p << "probe\n")) throw CLI::ValidationError("--result", "cannot write " + probe.string());
+    if (!(p << "probe\n")) throw CLI::ValidationError(option, "cannot write " + probe.string());
   }
   std::error_code ec;
   fs::remove(probe, ec);
@@ -99,6 +112,9 @@ dem::BiaxialSpec make_spec(const BiaxialOptions& o) {
   spec.box_side_m = o.side_m;
   spec.seed = static_cast<std::uint64_t>(o.seed);
   spec.threads = o.threads;
+  spec.k_N_per_m = o.k_kN_per_m * 1e3;
+  spec.free_rotation = o.free_rotation;
+  spec.damping_alpha = o.damping_alpha;
   std::string model = o.bond_model;
   if (model.empty()) model = o.cohesion_N ? "DF" : "none";
   if (model == "none") {
@@ -123,7 +139,8 @@ json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, doubl
                 {"bond_model", bond_model_name(spec.bonds)},
                 {"p_kPa", spec.confining_pressure_Pa / 1e3},
                 {"k_N_per_m", spec.k_N_per_m},
-                {"damping_alpha", spec.damping_alpha}};
+                {"damping_alpha", spec.damping_alpha},
+                {"free_rotation", spec.free_rotation}};
   json specimen = {{"discs", t.generation.discs},
                    {"porosity", t.generation.porosity},
                    {"side_m", spec.box_side_m},
@@ -180,9 +197,11 @@ void print_table(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, double
   const dem::BiaxialReadout& pk = l.peak;
   const dem::QuasiStaticCheck& q = l.quasi_static;
   std::printf("demla biaxial: numerical biaxial test (Utili & Nova 2008, 2.2)\n");
-  std::printf("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N, p = %g kPa, k = %g kN/m, damping %g\n",
+  std::printf("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N, p = %g kPa, k = %g kN/m, damping %g, "
+              "rotation %s\n",
               spec.tan_phi_mu, bond_model_name(spec.bonds), spec.bonds ? spec.bonds->cohesion_N : 0.0,
-              spec.confining_pressure_Pa / 1e3, spec.k_N_per_m / 1e3, spec.damping_alpha);
+              spec.confining_pressure_Pa / 1e3, spec.k_N_per_m / 1e3, spec.damping_alpha,
+              spec.free_rotation ? "free" : "locked");
   std::printf("  specimen:  %u discs, porosity %.4f, side %g m, radii %g-%g mm, seed %llu (%llu steps)\n",
               t.generation.discs, t.generation.porosity, spec.box_side_m, spec.r_min_m * 1e3, spec.r_max_m * 1e3,
               static_cast<unsigned long long>(spec.seed), static_cast<unsigned long long>(t.generation.steps));
@@ -205,9 +224,7 @@ void print_table(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, double
               static_cast<unsigned long long>(t.generation.steps + t.isotropic.steps + l.steps), wall_time_s);
 }
 
-void write_series(const fs::path& file, const dem::BiaxialResult& l) {
-  std::ofstream out(file);
-  if (!out) throw CommandError("cannot write " + file.string());
+void write_series(std::ostream& out, const dem::BiaxialResult& l) {
   out << "step,time_s,ed,ev,s_kPa,t_kPa,sx_kPa,sy_kPa,inertial_number,unbalanced_force_ratio,bonds_intact,"
          "bonds_broken_tension,bonds_broken_shear,max_overlap_over_diameter\n";
   out.precision(17);
@@ -216,7 +233,54 @@ void write_series(const fs::path& file, const dem::BiaxialResult& l) {
         << r.sx_Pa / 1e3 << ',' << r.sy_Pa / 1e3 << ',' << r.inertial_number << ',' << r.unbalanced_force_ratio << ','
         << r.bonds_intact << ',' << r.bonds_broken_tension << ',' << r.bonds_broken_shear << ','
         << r.max_overlap_over_diameter << '\n';
+}
+
+void write_series(const fs::path& file, const dem::BiaxialResult& l) {
+  std::ofstream out(file);
+  if (!out) throw CommandError("cannot write " + file.string());
+  write_series(out, l);
   if (!out) throw CommandError("error writing " + file.string());
+}
+
+// --snapshot-at-peak FILE: the discs and the bond network at the record of the peak of t
+// (figure 11 of the paper). The loading does not keep states, so the loading phase is run
+// again from a copy of the isotropic state up to the peak's step (deterministic: the same
+// steps give the same state); the rerun must end at that step with the same t, bit for
+// bit, or the command fails. Once bonded, a pair stays in the contact list at any gap
+// (protocols.hpp), so every bond formed is a row, intact or broken (tension, shear).
+// CSV: a '#' line, then "kind,id,x_m,y_m,r_m,id_j,x_j_m,y_j_m,state": kind "disc" (the
+// disc's id, centre, radius; the rest empty) or "bond" (disc i: id, centre, radius; disc j:
+// id, centre; state intact|tension|shear).
+void write_peak_snapshot(const fs::path& file, dem::Scene scene, dem::State state, const dem::BiaxialReference& ref,
+                         const dem::BiaxialSpec& spec, const dem::BiaxialResult& l) {
+  const dem::BiaxialReadout& pk = l.peak;
+  const std::uint64_t step0 = l.series.front().step;
+  dem::BiaxialSpec to_peak = spec;
+  to_peak.loading_max_steps = pk.step - step0;
+  to_peak.ed_max = std::numeric_limits<double>::max();
+  const dem::BiaxialResult r = dem::load_biaxially(scene, state, ref, to_peak);  // 0 steps: bonds only
+  if (state.step != pk.step || r.series.empty() || r.series.back().t_Pa != pk.t_Pa)
+    throw CommandError("--snapshot-at-peak: the rerun to the peak's step " + std::to_string(pk.step) +
+                       " did not reproduce it (ended at step " + std::to_string(state.step) + ")");
+  std::ostringstream out;
+  out.precision(17);
+  out << "# demla biaxial: discs and bonds at the peak of t: step " << pk.step << ", ed " << pk.ed << ", t_kPa "
+      << pk.t_Pa / 1e3 << ", bonds intact " << pk.bonds_intact << ", broken in tension " << pk.bonds_broken_tension
+      << ", in shear " << pk.bonds_broken_shear << "\n";
+  out << "kind,id,x_m,y_m,r_m,id_j,x_j_m,y_j_m,state\n";
+  const dem::ParticleStore& ps = state.particles;
+  for (std::uint32_t p = 0; p < ps.size(); ++p)
+    out << "disc," << ps.id[p] << ',' << ps.x_m[p] << ',' << ps.y_m[p] << ',' << ps.radius_m[p] << ",,,,\n";
+  const dem::ContactStore& cs = state.contacts;
+  for (std::uint32_t c = 0; c < cs.bond.size(); ++c) {
+    const auto b = static_cast<dem::BondState>(cs.bond[c]);
+    if (b == dem::BondState::never_bonded) continue;
+    const std::uint32_t i = cs.i[c], j = cs.j[c];
+    out << "bond," << ps.id[i] << ',' << ps.x_m[i] << ',' << ps.y_m[i] << ',' << ps.radius_m[i] << ',' << ps.id[j]
+        << ',' << ps.x_m[j] << ',' << ps.y_m[j] << ','
+        << (b == dem::BondState::intact ? "intact" : b == dem::BondState::broken_tension ? "tension" : "shear") << '\n';
+  }
+  dem::write_text_atomically(file, out.str());
 }
 
 // The two figures (t-ed, ev-ed) from series.csv; false when gnuplot is missing.
@@ -267,6 +331,8 @@ void run_biaxial(const BiaxialOptions& o) {
   const fs::path dir(o.out);
   if (!o.out.empty()) prepare_out_dir(dir, kOutFiles);
   if (!o.result.empty()) check_result_path(o.result);
+  if (!o.series.empty()) check_result_path(o.series, "--series");
+  if (!o.snapshot.empty()) check_result_path(o.snapshot, "--snapshot-at-peak");
   const bool progress = !global_options().quiet && ::isatty(STDERR_FILENO) != 0;
 
   // The phases of run_biaxial_test(spec), in its order, with a status line after each.
@@ -278,6 +344,8 @@ void run_biaxial(const BiaxialOptions& o) {
     std::fprintf(stderr, "demla biaxial: specimen: %u discs, porosity %.4f, %llu steps, %.1f s\n", sp.report.discs,
                  sp.report.porosity, static_cast<unsigned long long>(sp.report.steps), seconds_since(t0));
   t.isotropic = dem::compress_isotropically(sp.scene, sp.state, spec);
+  std::optional<std::pair<dem::Scene, dem::State>> isotropic_state;  // for --snapshot-at-peak
+  if (!o.snapshot.empty() && t.isotropic.reached) isotropic_state.emplace(sp.scene, sp.state);
   if (progress)
     std::fprintf(stderr, "demla biaxial: isotropic compression to %g kPa: %s, %llu steps, %.1f s\n",
                  spec.confining_pressure_Pa / 1e3, t.isotropic.reached ? "reached" : "NOT reached",
@@ -315,6 +383,14 @@ void run_biaxial(const BiaxialOptions& o) {
     const bool fig = write_figures(dir, spec, t.loading);
     if (!fig) std::fprintf(stderr, "demla biaxial: gnuplot not found; wrote biaxial.json and series.csv, no figure\n");
   }
+  if (!o.series.empty()) {
+    std::ostringstream csv;
+    write_series(csv, t.loading);
+    dem::write_text_atomically(o.series, csv.str());
+  }
+  if (isotropic_state)
+    write_peak_snapshot(o.snapshot, isotropic_state->first, isotropic_state->second, t.isotropic.reference, spec,
+                        t.loading);
   if (!o.result.empty()) dem::write_text_atomically(o.result, j.dump(2) + "\n");  // a reader never sees a partial file
   if (!t.loading.quasi_static.ok())
     std::fprintf(stderr, "demla biaxial: warning: quasi-static check failed: %s\n",
@@ -358,6 +434,17 @@ void add_biaxial_command(CLI::App& app) {
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
   sub->add_option("--out", o->out, "Folder for biaxial.json, series.csv and the figures (PNG, SVG)");
   sub->add_option("--result", o->result, "Also write the JSON object to FILE atomically (FILE.tmp, then rename)");
+  // Study options (demla calibrate --study), at the end: each fills one BiaxialSpec field.
+  sub->add_option("--k-kN-per-m", o->k_kN_per_m, "Contact stiffness k = kn = ks (kN/m per m)")
+      ->capture_default_str()
+      ->check(finite_in(0, true, 1e12, false));
+  sub->add_flag("--free-rotation", o->free_rotation, "Let the discs rotate (default: rotations locked, as the paper)");
+  sub->add_option("--damping", o->damping_alpha, "Local damping alpha")
+      ->capture_default_str()
+      ->check(finite_in(0, false, 1, true));
+  sub->add_option("--series", o->series, "Write the series (series.csv's columns) to FILE atomically");
+  sub->add_option("--snapshot-at-peak", o->snapshot,
+                  "Write the discs and bonds (intact, broken in tension, in shear) at the peak of t to FILE as CSV");
   sub->callback([o]() { run_biaxial(*o); });
 }
 
