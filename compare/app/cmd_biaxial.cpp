@@ -7,7 +7,8 @@
 // (0.2 m box, radii 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa; the
 // axial strain rate 0.1 /s, quasi-static on that specimen, see BiaxialOptions), then the
 // three phases of run_biaxial_test (specimen, isotropic compression, biaxial loading) run in
-// the same order and on the same spec, so the numbers are those of run_biaxial_test(spec).
+// the same order and on the same spec, so the numbers are those of run_biaxial_test(spec)
+// (but for --free-rotation and --dt-s, below).
 //
 // Output: a table on stdout, or with --json one JSON object; --result FILE writes the same
 // object atomically (FILE.tmp, then rename: a job pool may take an existing FILE as done);
@@ -16,7 +17,13 @@
 // so. --series FILE writes series.csv alone to FILE, --snapshot-at-peak FILE the discs and
 // bonds at the peak of t (both before --result, so an existing result has them beside it).
 // The study options (demla calibrate --study): --k-kN-per-m (k = kn = ks), --free-rotation,
-// --damping (local damping alpha) fill the BiaxialSpec fields of those names. On a terminal, one status line per phase on stderr (not with --quiet).
+// --damping (local damping alpha) fill the BiaxialSpec fields of those names; --dt-s sets
+// the loading phase's time step (scene time_step.dt_s; refused when above the critical one).
+// With --free-rotation the discs rotate during the LOADING phase only: generation and
+// isotropic compression are frictionless (friction is assigned at loading), so no torque
+// acts there and locked rotation is the same physics, but the critical time step of free
+// rotation is smaller (step.hpp) and would give another specimen; so locked and free tests
+// of one seed start loading from the same specimen, bit for bit. On a terminal, one status line per phase on stderr (not with --quiet).
 // Exit codes: 0 done (a failed quasi-static check is a stderr warning and passed: false);
 // 1 the run failed (isotropic phase did not reach equilibrium, a guard tripped: the results
 // obtained are still printed, --result is not written); 2 bad input (naming the option).
@@ -68,6 +75,7 @@ struct BiaxialOptions {
   double k_kN_per_m = dem::BiaxialSpec{}.k_N_per_m / 1e3;
   bool free_rotation = dem::BiaxialSpec{}.free_rotation;
   double damping_alpha = dem::BiaxialSpec{}.damping_alpha;
+  std::optional<double> dt_s;  // user time step of the loading phase (scene time_step.dt_s)
   std::string series;    // series.csv to this file
   std::string snapshot;  // discs and bonds at the peak of t to this file
 };
@@ -130,7 +138,8 @@ dem::BiaxialSpec make_spec(const BiaxialOptions& o) {
 }
 
 // The JSON object of one test (also what the tests compare with a direct library call).
-json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, double wall_time_s) {
+json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, double wall_time_s,
+                 std::optional<double> dt_s = std::nullopt) {
   const dem::BiaxialResult& l = t.loading;
   const dem::QuasiStaticCheck& q = l.quasi_static;
   const dem::BiaxialReadout& pk = l.peak;
@@ -140,7 +149,8 @@ json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, doubl
                 {"p_kPa", spec.confining_pressure_Pa / 1e3},
                 {"k_N_per_m", spec.k_N_per_m},
                 {"damping_alpha", spec.damping_alpha},
-                {"free_rotation", spec.free_rotation}};
+                {"free_rotation", spec.free_rotation},
+                {"loading_dt_s", dt_s ? json(*dt_s) : json(nullptr)}};
   json specimen = {{"discs", t.generation.discs},
                    {"porosity", t.generation.porosity},
                    {"side_m", spec.box_side_m},
@@ -338,12 +348,17 @@ void run_biaxial(const BiaxialOptions& o) {
   // The phases of run_biaxial_test(spec), in its order, with a status line after each.
   const auto t0 = std::chrono::steady_clock::now();
   dem::BiaxialTest t;
-  dem::Specimen sp = dem::build_biaxial_specimen(spec);
+  // Generation and isotropic compression with rotations locked (see the header comment).
+  dem::BiaxialSpec frictionless_phases = spec;
+  frictionless_phases.free_rotation = false;
+  dem::Specimen sp = dem::build_biaxial_specimen(frictionless_phases);
   t.generation = sp.report;
   if (progress)
     std::fprintf(stderr, "demla biaxial: specimen: %u discs, porosity %.4f, %llu steps, %.1f s\n", sp.report.discs,
                  sp.report.porosity, static_cast<unsigned long long>(sp.report.steps), seconds_since(t0));
-  t.isotropic = dem::compress_isotropically(sp.scene, sp.state, spec);
+  t.isotropic = dem::compress_isotropically(sp.scene, sp.state, frictionless_phases);
+  sp.scene.free_rotation = spec.free_rotation;  // load_biaxially's conform_state fits the state
+  if (o.dt_s) sp.scene.time_step.dt_s = *o.dt_s;
   std::optional<std::pair<dem::Scene, dem::State>> isotropic_state;  // for --snapshot-at-peak
   if (!o.snapshot.empty() && t.isotropic.reached) isotropic_state.emplace(sp.scene, sp.state);
   if (progress)
@@ -354,7 +369,12 @@ void run_biaxial(const BiaxialOptions& o) {
     t.loading.status = t.isotropic.status;
     t.loading.message = "not loaded: " + t.isotropic.message;
   } else {
-    t.loading = dem::load_biaxially(sp.scene, sp.state, t.isotropic.reference, spec);
+    try {
+      t.loading = dem::load_biaxially(sp.scene, sp.state, t.isotropic.reference, spec);
+    } catch (const std::invalid_argument& e) {
+      if (!o.dt_s) throw;
+      throw InputError(std::string("--dt-s: ") + e.what());
+    }
     if (progress)
       std::fprintf(stderr, "demla biaxial: loading to ed = %g: %s, %llu steps, %.1f s\n", spec.ed_max,
                    t.loading.reached_ed_max ? "reached" : dem::to_string(t.loading.status),
@@ -362,7 +382,7 @@ void run_biaxial(const BiaxialOptions& o) {
   }
   const double wall_time_s = seconds_since(t0);
 
-  const json j = biaxial_json(spec, t, wall_time_s);
+  const json j = biaxial_json(spec, t, wall_time_s, o.dt_s);
   if (o.json) std::printf("%s\n", j.dump(2).c_str());
   else print_table(spec, t, wall_time_s);
   std::fflush(stdout);
@@ -442,6 +462,8 @@ void add_biaxial_command(CLI::App& app) {
   sub->add_option("--damping", o->damping_alpha, "Local damping alpha")
       ->capture_default_str()
       ->check(finite_in(0, false, 1, true));
+  sub->add_option("--dt-s", o->dt_s, "Time step of the loading phase (s; default: safety x the critical one)")
+      ->check(finite_in(0, true, 1, false));
   sub->add_option("--series", o->series, "Write the series (series.csv's columns) to FILE atomically");
   sub->add_option("--snapshot-at-peak", o->snapshot,
                   "Write the discs and bonds (intact, broken in tension, in shear) at the peak of t to FILE as CSV");

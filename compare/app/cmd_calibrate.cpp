@@ -30,6 +30,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibrate_study.hpp"
 #include "commands.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
@@ -52,6 +53,9 @@ struct CalibrateOptions {
   std::string collect;
   double side_m = 0.0;       // 0: the sweep's default
   double rate_per_s = 0.0;   // 0: the sweep's default
+  std::string study;         // --study NAME: a side study instead (cmd_calibrate_study.cpp)
+  double ed_max = 0.0;       // --ed-max (studies only); 0: the study's
+  bool out_given = false;    // --out on the command line (else a study writes to out/calibrate/study-NAME)
 };
 
 // The sweep: every (tan_phi_mu, c_mu) set at every confining pressure.
@@ -363,6 +367,11 @@ void write_outputs(const fs::path& dir, const Fit& f, const json& j) {
 
 void run_calibrate(const CalibrateOptions& o) {
   const bool quiet = global_options().quiet;
+  if (!o.study.empty()) {  // the side studies and convergence checks (cmd_calibrate_study.cpp)
+    run_calibrate_study({o.study, o.out_given ? o.out : "out/calibrate/study-" + o.study, o.json, o.workers,
+                         o.emit_jobs, o.collect, o.side_m, o.rate_per_s, o.ed_max});
+    return;
+  }
   if (!o.collect.empty()) {
     const std::vector<Point> pts = read_results(fs::path(o.collect) / "results");
     if (pts.empty()) throw InputError("--collect: no result files in " + (fs::path(o.collect) / "results").string());
@@ -432,7 +441,15 @@ void add_calibrate_command(CLI::App& app) {
   sub->add_option("--collect", o->collect, "Fit from the result files of DIR/results (an emitted sweep) without running");
   sub->add_option("--side-m", o->side_m, "Specimen side (m) instead of the sweep's")->check(finite_in(0, true, 10, false));
   sub->add_option("--rate-per-s", o->rate_per_s, "Axial strain rate (1/s) instead of the sweep's")->check(finite_in(0, true, 1e3, false));
-  sub->callback([o]() { run_calibrate(*o); });
+  sub->add_option("--study", o->study, "Run a side study instead of the sweep: stiffness, kp, bond-models, rotation, "
+                                       "rate, size")
+      ->check(CLI::IsMember(study_names()));
+  sub->add_option("--ed-max", o->ed_max, "With --study: loading stops at this ed instead of the study's")
+      ->check(finite_in(0, true, 0.5, false));
+  sub->callback([o, sub]() {
+    o->out_given = sub->count("--out") > 0;
+    run_calibrate(*o);
+  });
 }
 
 }  // namespace demla::app

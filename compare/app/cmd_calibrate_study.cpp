@@ -1,0 +1,948 @@
+// `demla calibrate --study NAME [--out DIR] [--json] [--workers N] [--emit-jobs DIR]
+//                  [--collect DIR] [--side-m L] [--rate-per-s R] [--ed-max E]`:
+// the paper's side studies (Utili & Nova 2008, sections 3-4) and the convergence checks of
+// the calibration sweep (issue 8), each a set of independent biaxial tests:
+//   stiffness    k = 5e3 ... 5e6 kN/m at p = 500 kPa, tan(phi_mu) = 0.2: the max overlap /
+//                diameter at the end against Table I and the peak phi against figure 5;
+//   kp           the K/p similarity (figure 6): pairs (k, p) with the same k/p give the same
+//                t/p - ed curves (the max difference of t/p between them);
+//   bond-models  DD, DF, FF and unbonded at c_mu = 100 N, p = 500 kPa, tan 0.2 (figure 12),
+//                where FF leaves DF, the fraction of bonds broken at the DF peak, and the
+//                specimen with its bond network at the DF peak (figure 11);
+//   rotation     free against locked rotation over tan(phi_mu) = 0 ... 0.8 (the free-rotation
+//                cap near 25 deg; at phi_mu = 0 both the same);
+//   rate         the loading rates r, r/2, r/4 on a few micro sets (peak phi within 0.5 deg);
+//   size         specimens of side L and 2L (4x the discs), several seeds each: the mean phi
+//                of the larger within the scatter of the smaller.
+// Each test is one `demla --quiet biaxial ... --result FILE --series FILE` job (compare/
+// jobs.hpp) named by the hash of its arguments: a repeated study reruns nothing, an
+// interrupted one resumes; --emit-jobs DIR writes the job list (GNU parallel, Slurm) and
+// `--study NAME --collect DIR` (or the same --study run with --out DIR) reads its results.
+// Output in DIR (default out/calibrate/study-NAME): study.txt (the table printed), study.json
+// (printed with --json), one data file per test's curve, and the figures (PNG, SVG, gnuplot
+// started without a shell; a missing gnuplot is a warning).
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "calibrate_study.hpp"
+#include "commands.hpp"
+#include "demla/compare/jobs.hpp"
+#include "demla/compare/process.hpp"
+
+namespace demla::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---- The tests of a study ------------------------------------------------------------------
+
+// One biaxial test: the options of `demla biaxial` it runs with (every one given explicitly,
+// so the job's hash names the whole test, not the defaults of the binary that ran it).
+struct TestSpec {
+  std::string label;  // names it in tables and figure keys
+  double tan_phi_mu = 0.2;
+  double cohesion_N = 0.0;
+  std::string bond_model = "none";
+  double p_kPa = 500.0;
+  double k_kN_per_m = 5.0e4;
+  bool free_rotation = false;
+  double damping = 0.05;
+  double rate_per_s = 0.2;
+  double ed_max = 0.1;
+  double side_m = 0.2;
+  int seed = 1;
+  bool snapshot = false;  // --snapshot-at-peak (figure 11)
+};
+
+struct Study {
+  std::string name;
+  std::string title;
+  std::vector<TestSpec> tests;
+  std::string note;  // the choices made (rates, ranges), printed under the table
+};
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char* f, ...) {
+  va_list ap, ap2;
+  va_start(ap, f);
+  va_copy(ap2, ap);
+  const int n = std::vsnprintf(nullptr, 0, f, ap);
+  va_end(ap);
+  std::string out(n > 0 ? static_cast<std::size_t>(n) : 0, '\0');
+  if (n > 0) std::vsnprintf(out.data(), out.size() + 1, f, ap2);
+  va_end(ap2);
+  return out;
+}
+
+const std::vector<std::string> kStudies = {"stiffness", "kp", "bond-models", "rotation", "rate", "size"};
+
+// The studies. Rates: the inertial number I = ed_rate d sqrt(rho / p) does not depend on k,
+// so a stiffer contact needs no slower loading, only more steps (dt ~ 1/sqrt(k)); at p = 500
+// kPa, 0.2 /s keeps I max below 1e-3 on the paper's specimen and moves phi by 0.05 deg
+// against 0.1 /s (the rate study); at p = 50-100 kPa I is sqrt(5-10) times larger for the
+// same rate, hence 0.1 /s there.
+Study make_study(const StudyOptions& o) {
+  Study s;
+  s.name = o.name;
+  const double side = o.side_m > 0 ? o.side_m : 0.2;
+  auto base = [&](double rate, double ed_max) {
+    TestSpec t;
+    t.side_m = side;
+    t.rate_per_s = o.rate_per_s > 0 ? o.rate_per_s : rate;
+    t.ed_max = o.ed_max > 0 ? o.ed_max : ed_max;
+    return t;
+  };
+  if (o.name == "stiffness") {
+    s.title = "contact stiffness (Table I, figure 5): p = 500 kPa, tan(phi_mu) = 0.2, unbonded";
+    for (double k : {5e3, 5e4, 5e5, 5e6}) {
+      TestSpec t = base(0.2, 0.1);
+      t.k_kN_per_m = k;
+      t.label = "k=" + fmt("%g", k);
+      s.tests.push_back(t);
+    }
+    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) +
+             " /s for every k: I does not depend on k; k = 5e6 costs 10x the steps of 5e5 (dt ~ 1/sqrt(k))";
+  } else if (o.name == "kp") {
+    s.title = "K/p similarity (figure 6): tan(phi_mu) = 0.2, unbonded; pairs of equal k/p";
+    for (auto [k, p] : {std::pair{5e5, 500.0}, {5e4, 50.0}, {5e4, 500.0}, {5e3, 50.0}}) {
+      TestSpec t = base(0.1, 0.1);
+      t.k_kN_per_m = k;
+      t.p_kPa = p;
+      t.label = fmt("k=%g,p=%g", k, p);
+      s.tests.push_back(t);
+    }
+    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s for all (p = 50 kPa needs it)";
+  } else if (o.name == "bond-models") {
+    s.title = "bond models (figures 11, 12): c_mu = 100 N, p = 500 kPa, tan(phi_mu) = 0.2";
+    for (const char* m : {"DD", "DF", "FF", "none"}) {
+      TestSpec t = base(0.2, 0.08);
+      t.bond_model = m;
+      t.cohesion_N = std::string(m) == "none" ? 0.0 : 100.0;
+      t.snapshot = std::string(m) == "DF";
+      t.label = std::string(m) == "none" ? "UN" : m;
+      s.tests.push_back(t);
+    }
+    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s; the DF test also writes the specimen at its peak";
+  } else if (o.name == "rotation") {
+    s.title = "free against locked rotation: unbonded, tan(phi_mu) 0-0.8, p = 100 and 500 kPa";
+    for (double p : {100.0, 500.0})
+      for (double tan : {0.0, 0.1, 0.2, 0.4, 0.8})
+        for (bool free : {false, true}) {
+          // Frictionless: the assembly rearranges in bursts; at 0.1 /s its mean unbalanced-force
+          // ratio is 0.05 (limit 0.01); the slower rate below is the one measured to pass.
+          TestSpec t = base(0.1, 0.1);
+          if (tan == 0.0 && o.rate_per_s <= 0) t.rate_per_s = 0.025;
+          t.tan_phi_mu = tan;
+          t.p_kPa = p;
+          t.free_rotation = free;
+          t.label = fmt("tan=%g,p=%g,%s", tan, p, free ? "free" : "locked");
+          s.tests.push_back(t);
+        }
+    s.note = "rate " + fmt("%g", s.tests[2].rate_per_s) + " /s, frictionless " + fmt("%g", s.tests[0].rate_per_s) +
+             " /s (bursts of rearrangement)";
+  } else if (o.name == "rate") {
+    s.title = "loading rate: r, r/2, r/4 on three micro sets";
+    struct Set { double tan, c, p; };
+    for (const Set& m : {Set{0.2, 0.0, 500.0}, Set{0.5, 0.0, 100.0}, Set{0.2, 50.0, 500.0}}) {
+      const double r = base(0.2, 0.1).rate_per_s;
+      for (double f : {1.0, 0.5, 0.25}) {
+        TestSpec t = base(0.2, 0.1);
+        t.tan_phi_mu = m.tan;
+        t.cohesion_N = m.c;
+        t.bond_model = m.c > 0 ? "DF" : "none";
+        t.p_kPa = m.p;
+        t.rate_per_s = r * f;
+        t.label = fmt("tan=%g,c=%g,p=%g,rate=%g", m.tan, m.c, m.p, t.rate_per_s);
+        s.tests.push_back(t);
+      }
+    }
+    s.note = "r = " + fmt("%g", s.tests[0].rate_per_s) + " /s";
+  } else if (o.name == "size") {
+    s.title = "specimen size: side L and 2L (4x the discs), seeds 1-4; tan(phi_mu) = 0.2, p = 500 kPa, unbonded";
+    for (double f : {1.0, 2.0})
+      for (int seed = 1; seed <= 4; ++seed) {
+        TestSpec t = base(0.2, 0.1);
+        t.side_m = side * f;
+        t.seed = seed;
+        t.label = fmt("side=%g,seed=%d", t.side_m, seed);
+        s.tests.push_back(t);
+      }
+    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s (a strain rate: the same I for both sizes)";
+  } else {
+    std::string names;
+    for (const std::string& n : kStudies) names += (names.empty() ? "" : ", ") + n;
+    throw InputError("--study: unknown study '" + o.name + "' (one of " + names + ")");
+  }
+  return s;
+}
+
+std::vector<std::string> biaxial_args(const TestSpec& t) {
+  std::vector<std::string> a = {"biaxial",       "--tan-phi-mu", num(t.tan_phi_mu), "--bond-model", t.bond_model,
+                                "--p-kPa",       num(t.p_kPa),   "--k-kN-per-m",    num(t.k_kN_per_m),
+                                "--damping",     num(t.damping), "--rate-per-s",    num(t.rate_per_s),
+                                "--ed-max",      num(t.ed_max),  "--side-m",        num(t.side_m),
+                                "--seed",        std::to_string(t.seed), "--threads", "1"};
+  if (t.cohesion_N > 0) a.insert(a.begin() + 3, {"--cohesion-N", num(t.cohesion_N)});
+  if (t.free_rotation) a.push_back("--free-rotation");
+  return a;
+}
+
+std::string self_exe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("demla") : p.string();
+}
+
+struct Files {
+  std::string hash;
+  fs::path result, series, snapshot;
+};
+
+Files files_of(const TestSpec& t, const fs::path& results) {
+  std::string key;
+  for (const std::string& a : biaxial_args(t)) key += a + '\n';
+  if (t.snapshot) key += "--snapshot-at-peak\n";
+  Files f;
+  f.hash = compare::content_hash(key);
+  f.result = results / (f.hash + ".json");
+  f.series = results / (f.hash + ".series.csv");
+  if (t.snapshot) f.snapshot = results / (f.hash + ".snapshot.csv");
+  return f;
+}
+
+std::vector<compare::Job> make_jobs(const Study& s, const fs::path& results) {
+  std::vector<compare::Job> jobs;
+  const std::string exe = self_exe();
+  for (const TestSpec& t : s.tests) {
+    const Files f = files_of(t, results);
+    std::vector<std::string> argv = {exe, "--quiet"};
+    for (const std::string& a : biaxial_args(t)) argv.push_back(a);
+    // The series and the snapshot are written before the result: an existing result has them.
+    argv.insert(argv.end(), {"--series", f.series.string()});
+    if (t.snapshot) argv.insert(argv.end(), {"--snapshot-at-peak", f.snapshot.string()});
+    argv.insert(argv.end(), {"--result", f.result.string()});
+    jobs.push_back({f.hash, argv, f.result});
+  }
+  return jobs;
+}
+
+// ---- Reading the results -------------------------------------------------------------------
+
+// The columns of series.csv a study uses.
+struct Series {
+  std::vector<double> ed, ev, s_kPa, t_kPa, overlap;
+  std::vector<double> intact, tension, shear;
+};
+
+Series read_series(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw CommandError("missing series " + file.string());
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) head.push_back(c);
+  }
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    if (it == head.end()) throw CommandError(file.string() + ": no column " + name);
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  const std::size_t ced = col("ed"), cev = col("ev"), cs = col("s_kPa"), ct = col("t_kPa"),
+                    co = col("max_overlap_over_diameter"), ci = col("bonds_intact"), cbt = col("bonds_broken_tension"),
+                    cbs = col("bonds_broken_shear");
+  Series s;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) v.push_back(std::strtod(c.c_str(), nullptr));
+    if (v.size() < head.size()) throw CommandError(file.string() + ": short row");
+    s.ed.push_back(v[ced]);
+    s.ev.push_back(v[cev]);
+    s.s_kPa.push_back(v[cs]);
+    s.t_kPa.push_back(v[ct]);
+    s.overlap.push_back(v[co]);
+    s.intact.push_back(v[ci]);
+    s.tension.push_back(v[cbt]);
+    s.shear.push_back(v[cbs]);
+  }
+  if (s.ed.empty()) throw CommandError(file.string() + ": no records");
+  return s;
+}
+
+struct Run {
+  TestSpec spec;
+  Files files;
+  json result;
+  Series series;
+  double phi_deg() const { return result.at("failure").at("phi_deg").get<double>(); }
+  double t_peak_kPa() const { return result.at("failure").at("t_kPa").get<double>(); }
+  double ed_peak() const { return result.at("failure").at("ed").get<double>(); }
+  bool peak_at_end() const { return result.at("failure").at("peak_at_end").get<bool>(); }
+  bool quasi_static() const { return result.at("quasi_static").at("passed").get<bool>(); }
+  double i_max() const { return result.at("quasi_static").at("inertial_number_max").get<double>(); }
+  double unbalanced_mean() const { return result.at("quasi_static").at("unbalanced_force_ratio_mean").get<double>(); }
+  unsigned discs() const { return result.at("specimen").at("discs").get<unsigned>(); }
+  std::uint64_t bonds_formed() const { return result.at("loading").at("bonds_formed").get<std::uint64_t>(); }
+};
+
+std::vector<Run> read_runs(const Study& s, const fs::path& results) {
+  std::vector<Run> runs;
+  std::vector<std::string> missing;
+  for (const TestSpec& t : s.tests) {
+    Run r;
+    r.spec = t;
+    r.files = files_of(t, results);
+    if (!fs::exists(r.files.result)) {
+      missing.push_back(r.files.result.filename().string() + " (" + t.label + ")");
+      continue;
+    }
+    try {
+      std::ifstream in(r.files.result);
+      in >> r.result;
+      (void)r.phi_deg();
+    } catch (const std::exception& e) {
+      throw CommandError(r.files.result.string() + ": not a demla biaxial result (" + e.what() + ")");
+    }
+    r.series = read_series(r.files.series);
+    runs.push_back(std::move(r));
+  }
+  if (!missing.empty()) {
+    std::string m;
+    for (const std::string& x : missing) m += "\n  " + x;
+    throw CommandError(std::to_string(missing.size()) + " of " + std::to_string(s.tests.size()) +
+                       " results missing in " + results.string() + ":" + m);
+  }
+  return runs;
+}
+
+// y(x) by linear interpolation over the records (x increasing; NaN outside).
+double interp(const std::vector<double>& x, const std::vector<double>& y, double xq) {
+  if (x.empty() || xq < x.front() || xq > x.back()) return kNaN;
+  const auto it = std::lower_bound(x.begin(), x.end(), xq);
+  const std::size_t k = static_cast<std::size_t>(it - x.begin());
+  if (k == 0) return y[0];
+  const double w = (xq - x[k - 1]) / (x[k] - x[k - 1]);
+  return y[k - 1] + w * (y[k] - y[k - 1]);
+}
+
+// Monotone copies of (ed, y): ed can step back by a hair when the servo wall moves out; the
+// records whose ed is not above the last kept one are left out of interpolation.
+std::pair<std::vector<double>, std::vector<double>> monotone(const std::vector<double>& ed,
+                                                             const std::vector<double>& y) {
+  std::pair<std::vector<double>, std::vector<double>> m;
+  for (std::size_t k = 0; k < ed.size(); ++k)
+    if (m.first.empty() || ed[k] > m.first.back()) {
+      m.first.push_back(ed[k]);
+      m.second.push_back(y[k]);
+    }
+  return m;
+}
+
+// ---- Output: table, JSON, figures ----------------------------------------------------------
+
+struct Report {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> summary;  // lines under the table
+  json summary_json = json::object();
+  // Figures: base name -> gnuplot commands drawing it (run in the study folder).
+  std::vector<std::pair<std::string, std::string>> figures;
+};
+
+std::string table_text(const Study& s, const Report& r) {
+  std::vector<std::size_t> w(r.header.size(), 0);
+  for (std::size_t c = 0; c < r.header.size(); ++c) w[c] = r.header[c].size();
+  for (const auto& row : r.rows)
+    for (std::size_t c = 0; c < row.size() && c < w.size(); ++c) w[c] = std::max(w[c], row[c].size());
+  std::ostringstream o;
+  o << "demla calibrate --study " << s.name << ": " << s.title << "\n\n";
+  auto line = [&](const std::vector<std::string>& cells) {
+    o << ' ';
+    for (std::size_t c = 0; c < cells.size(); ++c) o << ' ' << std::string(w[c] - cells[c].size(), ' ') << cells[c];
+    o << '\n';
+  };
+  line(r.header);
+  for (const auto& row : r.rows) line(row);
+  o << '\n';
+  for (const std::string& l : r.summary) o << "  " << l << '\n';
+  if (!s.note.empty()) o << "  (" << s.note << ")\n";
+  return o.str();
+}
+
+// Writes one curve of a run: ed, t_kPa, ev, t/p, s_kPa, bonds broken / formed.
+std::string write_curve(const fs::path& dir, std::size_t k, const Run& r) {
+  const std::string name = "curve_" + std::to_string(k) + ".dat";
+  std::ofstream o(dir / name);
+  o.precision(10);
+  o << "# " << r.spec.label << ": ed t_kPa ev t_over_p s_kPa broken_fraction\n";
+  const double formed = static_cast<double>(r.bonds_formed());
+  for (std::size_t i = 0; i < r.series.ed.size(); ++i)
+    o << r.series.ed[i] << ' ' << r.series.t_kPa[i] << ' ' << r.series.ev[i] << ' ' << r.series.t_kPa[i] / r.spec.p_kPa
+      << ' ' << r.series.s_kPa[i] << ' '
+      << (formed > 0 ? (r.series.tension[i] + r.series.shear[i]) / formed : 0.0) << '\n';
+  return name;
+}
+
+std::string plot_curves(const std::vector<Run>& runs, const std::vector<std::string>& curves, const std::string& cols,
+                        const std::vector<std::size_t>& which) {
+  std::string p = "plot ";
+  for (std::size_t n = 0; n < which.size(); ++n) {
+    const std::size_t k = which[n];
+    p += (n ? ", " : "") + ("'" + curves[k] + "' using " + cols + " with lines lw 2 title '" + runs[k].spec.label + "'");
+  }
+  return p + "\n";
+}
+
+const char* kGnuplotHead = "set grid lc rgb '#e0e0e0'\nset key top left\n";
+
+// ---- The studies' analyses -----------------------------------------------------------------
+
+std::string yes(bool b) { return b ? "yes" : "no"; }
+
+Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::string>& curves) {
+  Report r;
+  // Table I and figure 5(b) of the paper.
+  const std::map<double, std::pair<double, double>> paper = {
+      {5e3, {1.2, 29.0}}, {5e4, {35.0, 33.0}}, {5e5, {188.0, 34.3}}, {5e6, {3075.0, 34.4}}};
+  r.header = {"k (kN/m)", "discs", "U/D end", "= 1/x", "paper 1/x", "phi (deg)", "paper", "ed peak", "peak at end",
+              "I max", "quasi-static"};
+  json rows = json::array();
+  for (const Run& run : runs) {
+    const double k = run.spec.k_kN_per_m;
+    const double u = run.series.overlap.back();
+    const auto pv = paper.count(k) ? paper.at(k) : std::pair{kNaN, kNaN};
+    r.rows.push_back({fmt("%g", k), fmt("%u", run.discs()), fmt("%.4g", u), fmt("1/%.4g", 1.0 / u),
+                      fmt("1/%g", pv.first), fmt("%.2f", run.phi_deg()), fmt("%.1f", pv.second),
+                      fmt("%.4f", run.ed_peak()), yes(run.peak_at_end()), fmt("%.2g", run.i_max()),
+                      yes(run.quasi_static())});
+    rows.push_back({{"k_kN_per_m", k}, {"overlap_over_diameter_end", u}, {"paper_overlap_over_diameter", 1.0 / pv.first},
+                    {"phi_deg", run.phi_deg()}, {"paper_phi_deg", pv.second}, {"ed_peak", run.ed_peak()},
+                    {"peak_at_end", run.peak_at_end()}, {"quasi_static", run.quasi_static()}, {"discs", run.discs()}});
+  }
+  r.summary_json["tests"] = rows;
+  // Independence above k_lim = 5e5 kN/m: the change of phi from 5e5 to 5e6 against 5e4 to 5e5.
+  auto phi_at = [&](double k) {
+    for (const Run& run : runs)
+      if (run.spec.k_kN_per_m == k) return run.phi_deg();
+    return kNaN;
+  };
+  const double d_hi = phi_at(5e6) - phi_at(5e5), d_lo = phi_at(5e5) - phi_at(5e4);
+  r.summary.push_back(fmt("phi(5e6) - phi(5e5) = %+.2f deg (paper +0.1), phi(5e5) - phi(5e4) = %+.2f deg (paper +1.3)",
+                          d_hi, d_lo));
+  r.summary_json["phi_change_5e5_to_5e6_deg"] = d_hi;
+  r.summary_json["phi_change_5e4_to_5e5_deg"] = d_lo;
+  std::string phi_dat;
+  for (const Run& run : runs) phi_dat += fmt("%g %.6f\n", run.spec.k_kN_per_m, run.phi_deg());
+  std::string paper_dat;
+  for (const auto& [k, v] : paper) paper_dat += fmt("%g %g\n", k, v.second);
+  r.figures.push_back(
+      {"stiffness_phi_k",
+       std::string(kGnuplotHead) + "set logscale x\nset xlabel 'contact stiffness k (kN/m)'\nset ylabel 'phi (deg)'\n"
+           "set title 'figure 5(b): peak phi against k (p = 500 kPa, tan(phi_mu) = 0.2)'\n"
+           "$dem << EOD\n" + phi_dat + "EOD\n$paper << EOD\n" + paper_dat + "EOD\n"
+           "plot $dem with linespoints pt 7 lw 2 title 'demla', $paper with linespoints pt 6 dt 2 title 'paper'\n"});
+  std::vector<std::size_t> all(runs.size());
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  r.figures.push_back({"stiffness_t_ed", std::string(kGnuplotHead) +
+                                             "set xlabel 'e_d'\nset ylabel 't (kPa)'\n"
+                                             "set title 'figure 5(a): t against e_d for each k'\n" +
+                                             plot_curves(runs, curves, "1:2", all)});
+  return r;
+}
+
+// The max |difference| of t/p between two runs over their common ed range (at the first's records).
+double max_t_over_p_difference(const Run& a, const Run& b) {
+  const auto ma = monotone(a.series.ed, a.series.t_kPa);
+  const auto mb = monotone(b.series.ed, b.series.t_kPa);
+  double d = 0.0;
+  for (std::size_t k = 0; k < ma.first.size(); ++k) {
+    const double tb = interp(mb.first, mb.second, ma.first[k]);
+    if (std::isnan(tb)) continue;
+    d = std::max(d, std::abs(ma.second[k] / a.spec.p_kPa - tb / b.spec.p_kPa));
+  }
+  return d;
+}
+
+Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& curves) {
+  Report r;
+  r.header = {"k (kN/m)", "p (kPa)", "k/p", "peak t/p", "phi (deg)", "ed peak", "ev end",
+              "quasi-static"};
+  for (const Run& run : runs)
+    r.rows.push_back({fmt("%g", run.spec.k_kN_per_m), fmt("%g", run.spec.p_kPa),
+                      fmt("%g", run.spec.k_kN_per_m / run.spec.p_kPa), fmt("%.4f", run.t_peak_kPa() / run.spec.p_kPa),
+                      fmt("%.2f", run.phi_deg()), fmt("%.4f", run.ed_peak()), fmt("%.5f", run.series.ev.back()),
+                      yes(run.quasi_static())});
+  json pairs = json::array();
+  // Runs come in pairs of equal k/p: (0, 1), (2, 3).
+  for (std::size_t k = 0; k + 1 < runs.size(); k += 2) {
+    const Run& a = runs[k];
+    const Run& b = runs[k + 1];
+    const double d = max_t_over_p_difference(a, b);
+    const double peak = std::max(a.t_peak_kPa() / a.spec.p_kPa, b.t_peak_kPa() / b.spec.p_kPa);
+    r.summary.push_back(fmt("k/p = %g: %s vs %s: max |t/p difference| = %.4f (%.1f %% of the peak t/p), peak phi %.2f vs "
+                            "%.2f deg",
+                            a.spec.k_kN_per_m / a.spec.p_kPa, a.spec.label.c_str(), b.spec.label.c_str(), d,
+                            100.0 * d / peak, a.phi_deg(), b.phi_deg()));
+    pairs.push_back({{"k_over_p", a.spec.k_kN_per_m / a.spec.p_kPa}, {"a", a.spec.label}, {"b", b.spec.label},
+                     {"max_t_over_p_difference", d}, {"peak_t_over_p", peak}, {"phi_a_deg", a.phi_deg()},
+                     {"phi_b_deg", b.phi_deg()}});
+  }
+  // The runs with different k/p at the same p, for contrast: how much the ratio matters.
+  if (runs.size() >= 4) {
+    const double d = max_t_over_p_difference(runs[0], runs[2]);
+    r.summary.push_back(fmt("for contrast, different k/p at p = 500 kPa (%s vs %s): max |t/p difference| = %.4f",
+                            runs[0].spec.label.c_str(), runs[2].spec.label.c_str(), d));
+    r.summary_json["contrast_max_t_over_p_difference"] = d;
+  }
+  r.summary_json["pairs"] = pairs;
+  std::vector<std::size_t> all(runs.size());
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  r.figures.push_back({"kp_t_over_p", std::string(kGnuplotHead) +
+                                          "set xlabel 'e_d'\nset ylabel 't / p'\n"
+                                          "set title 'figure 6(a): t/p against e_d, pairs of equal k/p'\n" +
+                                          plot_curves(runs, curves, "1:4", all)});
+  r.figures.push_back({"kp_ev_ed", std::string(kGnuplotHead) +
+                                       "set xlabel 'e_d'\nset ylabel 'e_v (compression > 0)'\n"
+                                       "set title 'figure 6(b): e_v against e_d'\n" +
+                                       plot_curves(runs, curves, "1:3", all)});
+  return r;
+}
+
+// Figure 11 from a snapshot file: discs, bonds intact / broken in tension / in shear.
+std::string figure11(const fs::path& dir, const fs::path& snapshot, json& counts) {
+  std::ifstream in(snapshot);
+  if (!in) throw CommandError("missing snapshot " + snapshot.string());
+  std::ofstream discs(dir / "fig11_discs.dat"), intact(dir / "fig11_bonds_intact.dat"),
+      tension(dir / "fig11_bonds_tension.dat"), shear(dir / "fig11_bonds_shear.dat");
+  for (std::ofstream* o : {&discs, &intact, &tension, &shear}) o->precision(10);
+  std::string line;
+  std::uint64_t n_discs = 0, n_intact = 0, n_tension = 0, n_shear = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("kind,", 0) == 0) continue;
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) c.push_back(x);
+    auto d = [&](std::size_t k) { return std::strtod(c.at(k).c_str(), nullptr); };
+    if (c.at(0) == "disc") {
+      discs << d(2) << ' ' << d(3) << ' ' << d(4) << '\n';
+      ++n_discs;
+    } else if (c.at(0) == "bond") {
+      std::ofstream& o = c.at(8) == "intact" ? intact : c.at(8) == "tension" ? tension : shear;
+      (c.at(8) == "intact" ? n_intact : c.at(8) == "tension" ? n_tension : n_shear)++;
+      o << d(2) << ' ' << d(3) << ' ' << d(6) - d(2) << ' ' << d(7) - d(3) << '\n';
+    }
+  }
+  // gnuplot refuses an empty data file in a plot: one point outside the view stands in.
+  for (auto [o, n] : {std::pair{&intact, n_intact}, {&tension, n_tension}, {&shear, n_shear}})
+    if (n == 0) *o << "NaN NaN 0 0\n";
+  counts = {{"discs", n_discs}, {"bonds_intact", n_intact}, {"bonds_broken_tension", n_tension},
+            {"bonds_broken_shear", n_shear}};
+  return fmt("set size ratio -1\nunset key\nset key outside right\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+             "set title 'figure 11: DF specimen at its peak: %llu discs, %llu bonds intact, %llu broken in tension, "
+             "%llu in shear'\n"
+             "plot 'fig11_discs.dat' using 1:2:3 with circles lc rgb '#b0b0b0' title 'discs', "
+             "'fig11_bonds_intact.dat' using 1:2:3:4 with vectors nohead lw 1.5 lc rgb '#1f5fbf' title 'intact', "
+             "'fig11_bonds_tension.dat' using 1:2:3:4 with vectors nohead lw 2.5 lc rgb '#d62020' title 'broken in "
+             "tension', "
+             "'fig11_bonds_shear.dat' using 1:2:3:4 with vectors nohead lw 2.5 lc rgb '#f0a000' title 'broken in shear'\n",
+             static_cast<unsigned long long>(n_discs), static_cast<unsigned long long>(n_intact),
+             static_cast<unsigned long long>(n_tension), static_cast<unsigned long long>(n_shear));
+}
+
+Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, const std::vector<std::string>& curves) {
+  Report r;
+  r.header = {"model", "bonds", "peak t (kPa)", "ed peak", "peak at end", "t end (kPa)", "broken at peak", "tension",
+              "shear", "quasi-static"};
+  const Run* df = nullptr;
+  const Run* ff = nullptr;
+  const Run* un = nullptr;
+  json rows = json::array();
+  for (const Run& run : runs) {
+    const auto& pk = run.result.at("failure");
+    const std::size_t i = pk.at("peak_index").get<std::size_t>();
+    const double formed = static_cast<double>(run.bonds_formed());
+    const double bt = run.series.tension.at(i), bs = run.series.shear.at(i);
+    const double frac = formed > 0 ? (bt + bs) / formed : 0.0;
+    r.rows.push_back({run.spec.label, fmt("%llu", static_cast<unsigned long long>(run.bonds_formed())),
+                      fmt("%.2f", run.t_peak_kPa()), fmt("%.4f", run.ed_peak()), yes(run.peak_at_end()),
+                      fmt("%.2f", run.series.t_kPa.back()), fmt("%.1f %%", 100.0 * frac), fmt("%.0f", bt),
+                      fmt("%.0f", bs), yes(run.quasi_static())});
+    rows.push_back({{"model", run.spec.label}, {"bonds_formed", run.bonds_formed()}, {"t_peak_kPa", run.t_peak_kPa()},
+                    {"ed_peak", run.ed_peak()}, {"peak_at_end", run.peak_at_end()}, {"t_end_kPa", run.series.t_kPa.back()},
+                    {"broken_fraction_at_peak", frac}, {"quasi_static", run.quasi_static()}});
+    if (run.spec.label == "DF") df = &run;
+    if (run.spec.label == "FF") ff = &run;
+    if (run.spec.label == "UN") un = &run;
+  }
+  r.summary_json["tests"] = rows;
+  if (df) {
+    const std::size_t i = df->result.at("failure").at("peak_index").get<std::size_t>();
+    const double frac = (df->series.tension.at(i) + df->series.shear.at(i)) / static_cast<double>(df->bonds_formed());
+    r.summary.push_back(fmt("DF: peak t = %.2f kPa at ed = %.4f (paper 4.5e-2)%s; bonds broken at the peak: %.1f %% "
+                            "(paper 11.5 %%)",
+                            df->t_peak_kPa(), df->ed_peak(), df->peak_at_end() ? " (AT END: no clear peak)" : "",
+                            100.0 * frac));
+    r.summary_json["DF_broken_fraction_at_peak"] = frac;
+    r.summary_json["DF_ed_peak"] = df->ed_peak();
+  }
+  if (df && ff) {
+    // FF leaves DF: the first ed where |t_FF - t_DF| exceeds 1 % of t_DF (at DF's records,
+    // FF interpolated), and FF's shear breaks by then (paper: ed = 7e-4, about 10 bonds).
+    const auto mf = monotone(ff->series.ed, ff->series.t_kPa);
+    const auto ms = monotone(ff->series.ed, ff->series.shear);
+    double ed_fork = kNaN, shear_at_fork = kNaN;
+    for (std::size_t k = 1; k < df->series.ed.size(); ++k) {
+      const double e = df->series.ed[k], td = df->series.t_kPa[k];
+      const double tf = interp(mf.first, mf.second, e);
+      if (!std::isnan(tf) && td > 0 && std::abs(tf - td) > 0.01 * td) {
+        ed_fork = e;
+        shear_at_fork = interp(ms.first, ms.second, e);
+        break;
+      }
+    }
+    double ed_10 = kNaN;
+    for (std::size_t k = 0; k < ff->series.ed.size(); ++k)
+      if (ff->series.shear[k] >= 10) {
+        ed_10 = ff->series.ed[k];
+        break;
+      }
+    r.summary.push_back(fmt("FF leaves DF (|t_FF - t_DF| > 1 %% of t_DF) at ed = %.2e with %.0f bonds broken in shear "
+                            "(paper 7e-4, about 10); FF's 10th shear break at ed = %.2e",
+                            ed_fork, shear_at_fork, ed_10));
+    r.summary_json["FF_leaves_DF_ed"] = ed_fork;
+    r.summary_json["FF_shear_breaks_at_fork"] = shear_at_fork;
+    r.summary_json["FF_tenth_shear_break_ed"] = ed_10;
+  }
+  if (ff && un) {
+    const double d = (ff->t_peak_kPa() - un->t_peak_kPa()) / un->t_peak_kPa();
+    r.summary.push_back(fmt("FF peak t against unbonded: %+.1f %% (paper: FF ends at the unbonded strength)", 100.0 * d));
+    r.summary_json["FF_over_unbonded_peak_rel"] = d;
+  }
+  std::vector<std::size_t> all(runs.size());
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  const std::string curvesplot = plot_curves(runs, curves, "1:2", all);
+  r.figures.push_back({"bond_models_t_ed",
+                       std::string(kGnuplotHead) +
+                           "set multiplot layout 1,2\nset xlabel 'e_d'\nset ylabel 't (kPa)'\n"
+                           "set title 'figure 12(a): small strains'\nset xrange [0:0.01]\n" +
+                           curvesplot + "set title 'figure 12(b): whole test'\nset xrange [*:*]\n" + curvesplot +
+                           "unset multiplot\n"});
+  if (df && !df->files.snapshot.empty()) {
+    json counts;
+    r.figures.push_back({"bond_network_df_peak", figure11(dir, df->files.snapshot, counts)});
+    r.summary_json["figure11"] = counts;
+    r.summary.push_back(fmt("figure 11 (DF at its peak): %llu bond segments drawn (%llu intact, %llu tension, %llu shear) "
+                            "of %llu bonds formed",
+                            counts["bonds_intact"].get<unsigned long long>() +
+                                counts["bonds_broken_tension"].get<unsigned long long>() +
+                                counts["bonds_broken_shear"].get<unsigned long long>(),
+                            counts["bonds_intact"].get<unsigned long long>(),
+                            counts["bonds_broken_tension"].get<unsigned long long>(),
+                            counts["bonds_broken_shear"].get<unsigned long long>(),
+                            static_cast<unsigned long long>(df->bonds_formed())));
+  }
+  return r;
+}
+
+Report report_rotation(const std::vector<Run>& runs) {
+  Report r;
+  r.header = {"tan(phi_mu)", "phi_mu (deg)", "p (kPa)", "phi locked", "phi free", "paper law", "qs locked", "qs free",
+              "unbal. free"};
+  json rows = json::array();
+  double free_max = -1.0;
+  std::string locked_dat, free_dat;
+  // Runs come as (locked, free) pairs.
+  for (std::size_t k = 0; k + 1 < runs.size(); k += 2) {
+    const Run& l = runs[k];
+    const Run& f = runs[k + 1];
+    const double phi_mu = std::atan(l.spec.tan_phi_mu) * 180.0 / std::numbers::pi;
+    r.rows.push_back({fmt("%g", l.spec.tan_phi_mu), fmt("%.2f", phi_mu), fmt("%g", l.spec.p_kPa),
+                      fmt("%.2f", l.phi_deg()), fmt("%.2f", f.phi_deg()), fmt("%.1f", 11.2 + 1.90 * phi_mu),
+                      yes(l.quasi_static()), yes(f.quasi_static()), fmt("%.3g", f.unbalanced_mean())});
+    rows.push_back({{"tan_phi_mu", l.spec.tan_phi_mu}, {"p_kPa", l.spec.p_kPa}, {"phi_locked_deg", l.phi_deg()},
+                    {"phi_free_deg", f.phi_deg()}, {"quasi_static_locked", l.quasi_static()},
+                    {"quasi_static_free", f.quasi_static()}, {"rate_per_s", l.spec.rate_per_s}});
+    free_max = std::max(free_max, f.phi_deg());
+    locked_dat += fmt("%.6f %.6f\n", phi_mu, l.phi_deg());
+    free_dat += fmt("%.6f %.6f\n", phi_mu, f.phi_deg());
+    if (l.spec.tan_phi_mu == 0.0) {
+      const bool same = l.t_peak_kPa() == f.t_peak_kPa() && l.ed_peak() == f.ed_peak();
+      r.summary.push_back(fmt("phi_mu = 0, p = %g kPa: locked %.3f deg, free %.3f deg: %s (frictionless 2D assemblies: "
+                              "about 10 deg; the paper's intercept 11.2)",
+                              l.spec.p_kPa, l.phi_deg(), f.phi_deg(),
+                              same ? "bit-identical peak" : fmt("differ by %.3g deg", f.phi_deg() - l.phi_deg()).c_str()));
+      r.summary_json["frictionless"].push_back({{"p_kPa", l.spec.p_kPa}, {"phi_locked_deg", l.phi_deg()},
+                                                {"phi_free_deg", f.phi_deg()}, {"bit_identical", same},
+                                                {"quasi_static_locked", l.quasi_static()},
+                                                {"unbalanced_mean_locked", l.unbalanced_mean()}});
+    }
+  }
+  r.summary.push_back(fmt("free rotation: largest phi %.2f deg (paper: no larger than about 25 deg)", free_max));
+  r.summary_json["phi_free_max_deg"] = free_max;
+  r.summary_json["tests"] = rows;
+  r.figures.push_back({"rotation_phi",
+                       std::string(kGnuplotHead) +
+                           "set xlabel 'phi_mu (deg)'\nset ylabel 'peak phi (deg)'\n"
+                           "set title 'peak phi against phi_mu, rotations locked and free (p = 100, 500 kPa)'\n"
+                           "$locked << EOD\n" + locked_dat + "EOD\n$free << EOD\n" + free_dat +
+                           "EOD\nplot $locked with points pt 7 ps 1.3 title 'locked', $free with points pt 5 ps 1.3 "
+                           "title 'free', 11.2 + 1.90 * x dt 2 lc rgb 'black' title 'paper: 11.2 + 1.90 phi_mu', 25 dt 3 "
+                           "lc rgb 'gray40' title 'paper: free-rotation cap 25 deg'\n"});
+  return r;
+}
+
+Report report_rate(const std::vector<Run>& runs) {
+  Report r;
+  r.header = {"tan(phi_mu)", "c_mu (N)", "p (kPa)", "rate (1/s)", "phi (deg)", "change (deg)", "ed peak", "I max",
+              "unbal. mean", "quasi-static"};
+  json sets = json::array();
+  std::string dat;
+  double worst = 0.0;
+  // Runs come in threes per micro set: r, r/2, r/4.
+  for (std::size_t k = 0; k + 2 < runs.size(); k += 3) {
+    json set = {{"tan_phi_mu", runs[k].spec.tan_phi_mu}, {"c_mu_N", runs[k].spec.cohesion_N},
+                {"p_kPa", runs[k].spec.p_kPa}, {"rates", json::array()}};
+    for (std::size_t m = k; m < k + 3; ++m) {
+      const Run& run = runs[m];
+      const double change = m > k ? run.phi_deg() - runs[m - 1].phi_deg() : kNaN;
+      if (m > k) worst = std::max(worst, std::abs(change));
+      r.rows.push_back({fmt("%g", run.spec.tan_phi_mu), fmt("%g", run.spec.cohesion_N), fmt("%g", run.spec.p_kPa),
+                        fmt("%g", run.spec.rate_per_s), fmt("%.3f", run.phi_deg()),
+                        m > k ? fmt("%+.3f", change) : std::string("-"), fmt("%.4f", run.ed_peak()),
+                        fmt("%.2g", run.i_max()), fmt("%.3g", run.unbalanced_mean()), yes(run.quasi_static())});
+      set["rates"].push_back({{"rate_per_s", run.spec.rate_per_s}, {"phi_deg", run.phi_deg()},
+                              {"quasi_static", run.quasi_static()}, {"inertial_number_max", run.i_max()}});
+      dat += fmt("%g %.6f\n", run.spec.rate_per_s, run.phi_deg());
+    }
+    dat += "\n\n";
+    sets.push_back(set);
+  }
+  r.summary.push_back(fmt("largest change of the peak phi when the rate halves: %.3f deg (criterion < 0.5 deg: %s)",
+                          worst, worst < 0.5 ? "met" : "NOT met"));
+  r.summary_json["sets"] = sets;
+  r.summary_json["max_phi_change_per_halving_deg"] = worst;
+  r.summary_json["converged"] = worst < 0.5;
+  std::string plot = "plot ";
+  for (std::size_t k = 0; k * 3 < runs.size(); ++k)
+    plot += (k ? ", " : "") + fmt("$d index %zu with linespoints pt 7 lw 2 title '%s'", k,
+                                  runs[3 * k].spec.label.substr(0, runs[3 * k].spec.label.rfind(",rate")).c_str());
+  r.figures.push_back({"rate_phi", std::string(kGnuplotHead) +
+                                       "set logscale x\nset xlabel 'axial strain rate (1/s)'\nset ylabel 'peak phi (deg)'\n"
+                                       "set title 'peak phi against the loading rate'\n$d << EOD\n" +
+                                       dat + "EOD\n" + plot + "\n"});
+  return r;
+}
+
+struct MeanSd {
+  double mean = kNaN, sd = kNaN;
+  std::size_t n = 0;
+};
+MeanSd mean_sd(const std::vector<double>& v) {
+  MeanSd m;
+  m.n = v.size();
+  if (v.empty()) return m;
+  double s = 0;
+  for (double x : v) s += x;
+  m.mean = s / static_cast<double>(v.size());
+  if (v.size() > 1) {
+    double q = 0;
+    for (double x : v) q += (x - m.mean) * (x - m.mean);
+    m.sd = std::sqrt(q / static_cast<double>(v.size() - 1));
+  }
+  return m;
+}
+
+Report report_size(const std::vector<Run>& runs) {
+  Report r;
+  r.header = {"side (m)", "seed", "discs", "phi (deg)", "peak t (kPa)", "ed peak", "peak at end", "quasi-static"};
+  std::map<double, std::vector<double>> by_side;
+  std::string dat;
+  for (const Run& run : runs) {
+    r.rows.push_back({fmt("%g", run.spec.side_m), fmt("%d", run.spec.seed), fmt("%u", run.discs()),
+                      fmt("%.3f", run.phi_deg()), fmt("%.2f", run.t_peak_kPa()), fmt("%.4f", run.ed_peak()),
+                      yes(run.peak_at_end()), yes(run.quasi_static())});
+    by_side[run.spec.side_m].push_back(run.phi_deg());
+    dat += fmt("%g %.6f\n", run.spec.side_m, run.phi_deg());
+  }
+  json sides = json::array();
+  for (const auto& [side, v] : by_side) {
+    const MeanSd m = mean_sd(v);
+    r.summary.push_back(fmt("side %g m: phi = %.3f +- %.3f deg (mean +- sd over %zu seeds)", side, m.mean, m.sd, m.n));
+    sides.push_back({{"side_m", side}, {"phi_mean_deg", m.mean}, {"phi_sd_deg", m.sd}, {"seeds", m.n}});
+  }
+  if (by_side.size() == 2) {
+    const MeanSd small = mean_sd(by_side.begin()->second), large = mean_sd(by_side.rbegin()->second);
+    const double d = large.mean - small.mean;
+    // The sweep runs one seed per test on the smaller specimen: its scatter is that of one
+    // test, the sd over the seeds; agreement = the means within 2 such sd.
+    const bool agree = std::abs(d) <= 2.0 * small.sd;
+    r.summary.push_back(fmt("larger - smaller: %+.3f deg against the scatter of one test (sd %.3f deg): %s (criterion "
+                            "|difference| <= 2 sd)",
+                            d, small.sd, agree ? "agree" : "DO NOT agree"));
+    r.summary_json["difference_deg"] = d;
+    r.summary_json["scatter_sd_deg"] = small.sd;
+    r.summary_json["agree"] = agree;
+  }
+  r.summary_json["sides"] = sides;
+  r.figures.push_back({"size_phi", std::string(kGnuplotHead) +
+                                       "set xlabel 'specimen side (m)'\nset ylabel 'peak phi (deg)'\nset offsets 0.02, 0.02, 0, 0\n"
+                                       "set title 'peak phi per seed, two specimen sizes'\n$d << EOD\n" +
+                                       dat + "EOD\nplot $d with points pt 7 ps 1.5 title 'one seed'\n"});
+  return r;
+}
+
+// gnuplot: each figure's script, and one render script drawing them all to PNG and SVG.
+void write_figures(const fs::path& dir, const Report& r) {
+  if (r.figures.empty()) return;
+  std::ofstream render(dir / "study_render.gp");
+  render << "# Renders the study's figures to PNG and SVG. Run here: gnuplot study_render.gp\n";
+  for (const auto& [base, body] : r.figures) {
+    {
+      std::ofstream gp(dir / (base + ".gp"));
+      gp << "# demla calibrate --study: " << base << " (run here: gnuplot -p " << base << ".gp)\n" << body;
+    }
+    render << "set terminal pngcairo size 1100,750 font 'sans,10' noenhanced\nset output '" << base << ".png'\n"
+           << "load '" << base << ".gp'\nset output\nreset\n"
+           << "set terminal svg size 1100,750 font 'sans,10' noenhanced\nset output '" << base << ".svg'\n"
+           << "load '" << base << ".gp'\nset output\nreset\n";
+  }
+  render.close();
+  try {
+    if (!render_gnuplot(dir, "study_render.gp", "study_gnuplot.log"))
+      std::fprintf(stderr, "demla calibrate: gnuplot not found: no figures\n");
+  } catch (const CommandError& e) {
+    std::fprintf(stderr, "demla calibrate: %s\n", e.what());
+  }
+}
+
+json tests_json(const std::vector<Run>& runs) {
+  json a = json::array();
+  for (const Run& r : runs)
+    a.push_back({{"label", r.spec.label},
+                 {"args", biaxial_args(r.spec)},
+                 {"result_file", r.files.result.filename().string()},
+                 {"phi_deg", r.phi_deg()},
+                 {"t_peak_kPa", r.t_peak_kPa()},
+                 {"ed_peak", r.ed_peak()},
+                 {"peak_at_end", r.peak_at_end()},
+                 {"quasi_static", r.quasi_static()},
+                 {"quasi_static_summary", r.result.at("quasi_static").at("summary")},
+                 {"discs", r.discs()},
+                 {"wall_time_s", r.result.value("wall_time_s", 0.0)}});
+  return a;
+}
+
+}  // namespace
+
+const std::vector<std::string>& study_names() { return kStudies; }
+
+void run_calibrate_study(const StudyOptions& o) {
+  const bool quiet = global_options().quiet;
+  const Study study = make_study(o);
+  const fs::path root = !o.emit_jobs.empty() ? fs::path(o.emit_jobs) : !o.collect.empty() ? fs::path(o.collect)
+                                                                                            : fs::path(o.out);
+  const fs::path results = root / "results";
+  fs::create_directories(results);
+  const std::vector<compare::Job> jobs = make_jobs(study, results);
+  if (!o.emit_jobs.empty()) {
+    const std::size_t n = compare::write_job_list(root, jobs);
+    std::printf("wrote %zu jobs of study %s to %s/jobs.txt and slurm_array.sh; run them with\n"
+                "  parallel --will-cite --jobs N -a %s/jobs.txt      (or sbatch --array=1-%zu %s/slurm_array.sh)\n"
+                "then: demla calibrate --study %s --collect %s\n",
+                n, study.name.c_str(), root.string().c_str(), root.string().c_str(), n, root.string().c_str(),
+                study.name.c_str(), root.string().c_str());
+    return;
+  }
+  compare::PoolReport rep;
+  if (o.collect.empty()) {
+    compare::PoolOptions po;
+    po.workers = o.workers;
+    po.log_dir = root / "logs";
+    const bool tty = isatty(fileno(stderr)) != 0;
+    po.on_job_end = [&](const compare::JobStatus& st, std::size_t done, std::size_t total) {
+      if (quiet) return;
+      if (tty)
+        std::fprintf(stderr, "\r\033[Kdemla calibrate --study %s: %zu / %zu biaxial tests (%s)", study.name.c_str(), done,
+                     total, to_string(st.outcome));
+      else
+        std::fprintf(stderr, "demla calibrate --study %s: %zu / %zu %s %s %.1f s\n", study.name.c_str(), done, total,
+                     st.id.c_str(), to_string(st.outcome), st.wall_time_s);
+      if (tty && done == total) std::fprintf(stderr, "\n");
+    };
+    rep = compare::run_jobs(jobs, po);
+    if (!rep.all_ok()) {
+      for (const compare::JobStatus& s : rep.jobs)
+        if (s.outcome == compare::JobOutcome::failed || s.outcome == compare::JobOutcome::not_started)
+          std::fprintf(stderr, "demla calibrate: job %s %s: %s\n", s.id.c_str(), to_string(s.outcome), s.message.c_str());
+      throw CommandError(std::to_string(rep.failed + rep.not_started) + " of " + std::to_string(jobs.size()) +
+                         " biaxial tests failed (logs in " + po.log_dir.string() + ")");
+    }
+  }
+  const std::vector<Run> runs = read_runs(study, results);
+  std::vector<std::string> curves;
+  for (std::size_t k = 0; k < runs.size(); ++k) curves.push_back(write_curve(root, k, runs[k]));
+  // The analyses write their figure data beside the curves (relative names): run them in root.
+  Report rpt;
+  if (study.name == "stiffness") rpt = report_stiffness(runs, curves);
+  else if (study.name == "kp") rpt = report_kp(runs, curves);
+  else if (study.name == "bond-models") rpt = report_bond_models(root, runs, curves);
+  else if (study.name == "rotation") rpt = report_rotation(runs);
+  else if (study.name == "rate") rpt = report_rate(runs);
+  else rpt = report_size(runs);
+
+  json j = {{"command", "calibrate"},
+            {"study", study.name},
+            {"title", study.title},
+            {"note", study.note},
+            {"summary", rpt.summary_json},
+            {"tests", tests_json(runs)}};
+  if (o.collect.empty())
+    j["jobs"] = {{"total", rep.jobs.size()}, {"cached", rep.cached}, {"done", rep.done}, {"failed", rep.failed},
+                 {"wall_time_s", rep.wall_time_s}, {"workers", rep.workers}};
+  std::string text = table_text(study, rpt);
+  if (o.collect.empty())
+    text += fmt("  %zu tests (%zu cached) in %.1f s on %d workers; results in %s\n", jobs.size(), rep.cached,
+                rep.wall_time_s, rep.workers, results.string().c_str());
+  {
+    std::ofstream out(root / "study.json");
+    out << j.dump(2) << '\n';
+    std::ofstream txt(root / "study.txt");
+    txt << text;
+  }
+  if (o.json) std::printf("%s\n", j.dump(2).c_str());
+  else std::printf("%s", text.c_str());
+  std::fflush(stdout);
+  write_figures(root, rpt);
+}
+
+}  // namespace demla::app
