@@ -70,6 +70,8 @@ struct TestSpec {
   double side_m = 0.2;
   int seed = 1;
   bool snapshot = false;  // --snapshot-at-peak (figure 11)
+  double dt_s = 0.0;      // --dt-s of the loading phase; 0 = the default (safety x critical)
+  bool extra = false;     // not part of the study's pattern (the rotation study's frictionless variants)
 };
 
 struct Study {
@@ -152,18 +154,33 @@ Study make_study(const StudyOptions& o) {
     for (double p : {100.0, 500.0})
       for (double tan : {0.0, 0.1, 0.2, 0.4, 0.8})
         for (bool free : {false, true}) {
-          // Frictionless: the assembly rearranges in bursts; at 0.1 /s its mean unbalanced-force
-          // ratio is 0.05 (limit 0.01); the slower rate below is the one measured to pass.
           TestSpec t = base(0.1, 0.1);
-          if (tan == 0.0 && o.rate_per_s <= 0) t.rate_per_s = 0.025;
           t.tan_phi_mu = tan;
+          // Frictionless: no tangential force, no torque, so free rotation is locked rotation
+          // but for the time step, whose critical value is smaller with free rotation (step
+          // .hpp); one dt for both (below both critical ones) makes them comparable bit for bit.
+          if (tan == 0.0) t.dt_s = 1e-6;
           t.p_kPa = p;
           t.free_rotation = free;
           t.label = fmt("tan=%g,p=%g,%s", tan, p, free ? "free" : "locked");
           s.tests.push_back(t);
         }
-    s.note = "rate " + fmt("%g", s.tests[2].rate_per_s) + " /s, frictionless " + fmt("%g", s.tests[0].rate_per_s) +
-             " /s (bursts of rearrangement)";
+    // The frictionless assembly rearranges in bursts: at 0.1 /s its mean unbalanced-force ratio
+    // is above the 1e-2 limit. Two variants of the locked frictionless test at p = 100 kPa say
+    // what passes: 4x slower loading, and 6x the local damping.
+    TestSpec slow = s.tests[0], damped = s.tests[0];
+    slow.rate_per_s /= 4.0;
+    slow.ed_max /= 2.0;  // the frictionless plateau is reached by then; halves the cost
+    slow.dt_s = 0.0;
+    slow.extra = true;
+    slow.label = fmt("tan=0,p=100,locked,rate=%g,ed_max=%g", slow.rate_per_s, slow.ed_max);
+    damped.damping = 0.3;
+    damped.dt_s = 0.0;
+    damped.extra = true;
+    damped.label = "tan=0,p=100,locked,damping=0.3";
+    s.tests.push_back(slow);
+    s.tests.push_back(damped);
+    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s; the frictionless pairs with dt = 1e-6 s for both";
   } else if (o.name == "rate") {
     s.title = "loading rate: r, r/2, r/4 on three micro sets";
     struct Set { double tan, c, p; };
@@ -208,6 +225,7 @@ std::vector<std::string> biaxial_args(const TestSpec& t) {
                                 "--seed",        std::to_string(t.seed), "--threads", "1"};
   if (t.cohesion_N > 0) a.insert(a.begin() + 3, {"--cohesion-N", num(t.cohesion_N)});
   if (t.free_rotation) a.push_back("--free-rotation");
+  if (t.dt_s > 0) a.insert(a.end(), {"--dt-s", num(t.dt_s)});
   return a;
 }
 
@@ -681,8 +699,10 @@ Report report_rotation(const std::vector<Run>& runs) {
   json rows = json::array();
   double free_max = -1.0;
   std::string locked_dat, free_dat;
-  // Runs come as (locked, free) pairs.
-  for (std::size_t k = 0; k + 1 < runs.size(); k += 2) {
+  // Runs come as (locked, free) pairs, then the extra frictionless variants.
+  std::size_t pairs_end = 0;
+  while (pairs_end < runs.size() && !runs[pairs_end].spec.extra) ++pairs_end;
+  for (std::size_t k = 0; k + 1 < pairs_end; k += 2) {
     const Run& l = runs[k];
     const Run& f = runs[k + 1];
     const double phi_mu = std::atan(l.spec.tan_phi_mu) * 180.0 / std::numbers::pi;
@@ -706,6 +726,16 @@ Report report_rotation(const std::vector<Run>& runs) {
                                                 {"quasi_static_locked", l.quasi_static()},
                                                 {"unbalanced_mean_locked", l.unbalanced_mean()}});
     }
+  }
+  for (std::size_t k = pairs_end; k < runs.size(); ++k) {
+    const Run& x = runs[k];
+    r.summary.push_back(fmt("frictionless variant %s: phi %.2f deg, I max %.3g, unbalanced ratio mean %.3g: %s",
+                            x.spec.label.c_str(), x.phi_deg(), x.i_max(), x.unbalanced_mean(),
+                            x.quasi_static() ? "quasi-static" : "NOT quasi-static"));
+    r.summary_json["frictionless_variants"].push_back({{"label", x.spec.label}, {"phi_deg", x.phi_deg()},
+                                                       {"quasi_static", x.quasi_static()},
+                                                       {"unbalanced_mean", x.unbalanced_mean()},
+                                                       {"inertial_number_max", x.i_max()}});
   }
   r.summary.push_back(fmt("free rotation: largest phi %.2f deg (paper: no larger than about 25 deg)", free_max));
   r.summary_json["phi_free_max_deg"] = free_max;
