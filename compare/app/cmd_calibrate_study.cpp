@@ -316,6 +316,20 @@ Series read_series(const fs::path& file) {
   return s;
 }
 
+// asin(mean t / mean s) over the records with ed >= ed_from: the friction angle of the
+// plateau, steadier than the peak when the response is jagged (stiff contacts: stick-slip).
+double plateau_phi_deg(const Series& s, double ed_from) {
+  double t = 0.0, sm = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < s.ed.size(); ++k)
+    if (s.ed[k] >= ed_from) {
+      t += s.t_kPa[k];
+      sm += s.s_kPa[k];
+      ++n;
+    }
+  return n == 0 || !(sm > 0) ? kNaN : std::asin(t / sm) * 180.0 / std::numbers::pi;
+}
+
 struct Run {
   TestSpec spec;
   Files files;
@@ -452,7 +466,7 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
   const std::map<double, std::pair<double, double>> paper = {
       {5e3, {1.2, 29.0}}, {5e4, {35.0, 33.0}}, {5e5, {188.0, 34.3}}, {5e6, {3075.0, 34.4}}};
   r.header = {"k (kN/m)", "discs", "U/D end", "= 1/x", "paper 1/x", "phi (deg)", "paper", "ed peak", "peak at end",
-              "I max", "quasi-static"};
+              "phi plateau", "I max", "quasi-static"};
   json rows = json::array();
   for (const Run& run : runs) {
     const double k = run.spec.k_kN_per_m;
@@ -460,9 +474,10 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
     const auto pv = paper.count(k) ? paper.at(k) : std::pair{kNaN, kNaN};
     r.rows.push_back({fmt("%g", k), fmt("%u", run.discs()), fmt("%.4g", u), fmt("1/%.4g", 1.0 / u),
                       fmt("1/%g", pv.first), fmt("%.2f", run.phi_deg()), fmt("%.1f", pv.second),
-                      fmt("%.4f", run.ed_peak()), yes(run.peak_at_end()), fmt("%.2g", run.i_max()),
+                      fmt("%.4f", run.ed_peak()), yes(run.peak_at_end()),
+                      fmt("%.2f", plateau_phi_deg(run.series, run.spec.ed_max / 2)), fmt("%.2g", run.i_max()),
                       yes(run.quasi_static())});
-    rows.push_back({{"k_kN_per_m", k}, {"overlap_over_diameter_end", u}, {"paper_overlap_over_diameter", 1.0 / pv.first},
+    rows.push_back({{"k_kN_per_m", k}, {"phi_plateau_deg", plateau_phi_deg(run.series, run.spec.ed_max / 2)}, {"overlap_over_diameter_end", u}, {"paper_overlap_over_diameter", 1.0 / pv.first},
                     {"phi_deg", run.phi_deg()}, {"paper_phi_deg", pv.second}, {"ed_peak", run.ed_peak()},
                     {"peak_at_end", run.peak_at_end()}, {"quasi_static", run.quasi_static()}, {"discs", run.discs()}});
   }
@@ -478,6 +493,8 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
                           d_hi, d_lo));
   r.summary_json["phi_change_5e5_to_5e6_deg"] = d_hi;
   r.summary_json["phi_change_5e4_to_5e5_deg"] = d_lo;
+  r.summary.push_back("phi plateau = asin(mean t / mean s) over ed >= ed_max / 2 (the peak of a jagged response is a "
+                      "spike)");
   std::string phi_dat;
   for (const Run& run : runs) phi_dat += fmt("%g %.6f\n", run.spec.k_kN_per_m, run.phi_deg());
   std::string paper_dat;
@@ -497,12 +514,14 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
   return r;
 }
 
-// The max |difference| of t/p between two runs over their common ed range (at the first's records).
-double max_t_over_p_difference(const Run& a, const Run& b) {
+// The max |difference| of t/p between two runs over their common ed range up to ed_to (at
+// the first's records, the second interpolated).
+double max_t_over_p_difference(const Run& a, const Run& b,
+                               double ed_to = std::numeric_limits<double>::infinity()) {
   const auto ma = monotone(a.series.ed, a.series.t_kPa);
   const auto mb = monotone(b.series.ed, b.series.t_kPa);
   double d = 0.0;
-  for (std::size_t k = 0; k < ma.first.size(); ++k) {
+  for (std::size_t k = 0; k < ma.first.size() && ma.first[k] <= ed_to; ++k) {
     const double tb = interp(mb.first, mb.second, ma.first[k]);
     if (std::isnan(tb)) continue;
     d = std::max(d, std::abs(ma.second[k] / a.spec.p_kPa - tb / b.spec.p_kPa));
@@ -525,13 +544,16 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
     const Run& a = runs[k];
     const Run& b = runs[k + 1];
     const double d = max_t_over_p_difference(a, b);
+    const double ed_first_peak = std::min(a.ed_peak(), b.ed_peak());
+    const double d_pre = max_t_over_p_difference(a, b, ed_first_peak);
     const double peak = std::max(a.t_peak_kPa() / a.spec.p_kPa, b.t_peak_kPa() / b.spec.p_kPa);
-    r.summary.push_back(fmt("k/p = %g: %s vs %s: max |t/p difference| = %.4f (%.1f %% of the peak t/p), peak phi %.2f vs "
-                            "%.2f deg",
+    r.summary.push_back(fmt("k/p = %g: %s vs %s: max |t/p difference| = %.4f (%.1f %% of the peak t/p), %.4f up to the "
+                            "first peak (ed = %.4f); peak phi %.2f vs %.2f deg",
                             a.spec.k_kN_per_m / a.spec.p_kPa, a.spec.label.c_str(), b.spec.label.c_str(), d,
-                            100.0 * d / peak, a.phi_deg(), b.phi_deg()));
+                            100.0 * d / peak, d_pre, ed_first_peak, a.phi_deg(), b.phi_deg()));
     pairs.push_back({{"k_over_p", a.spec.k_kN_per_m / a.spec.p_kPa}, {"a", a.spec.label}, {"b", b.spec.label},
-                     {"max_t_over_p_difference", d}, {"peak_t_over_p", peak}, {"phi_a_deg", a.phi_deg()},
+                     {"max_t_over_p_difference", d}, {"max_t_over_p_difference_to_first_peak", d_pre},
+                     {"ed_first_peak", ed_first_peak}, {"peak_t_over_p", peak}, {"phi_a_deg", a.phi_deg()},
                      {"phi_b_deg", b.phi_deg()}});
   }
   // The runs with different k/p at the same p, for contrast: how much the ratio matters.
@@ -542,16 +564,24 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
     r.summary_json["contrast_max_t_over_p_difference"] = d;
   }
   r.summary_json["pairs"] = pairs;
-  std::vector<std::size_t> all(runs.size());
-  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  // One colour per pair, solid and dashed for its two members.
+  auto pair_plot = [&](const std::string& cols) {
+    const char* colour[] = {"#1f5fbf", "#d62020", "#209020", "#a0a000"};
+    std::string p = "plot ";
+    for (std::size_t k = 0; k < runs.size(); ++k)
+      p += (k ? ", " : "") + fmt("'%s' using %s with lines lw 2 dt %d lc rgb '%s' title '%s (k/p = %g)'",
+                                 curves[k].c_str(), cols.c_str(), k % 2 == 0 ? 1 : 2, colour[(k / 2) % 4],
+                                 runs[k].spec.label.c_str(), runs[k].spec.k_kN_per_m / runs[k].spec.p_kPa);
+    return p + "\n";
+  };
   r.figures.push_back({"kp_t_over_p", std::string(kGnuplotHead) +
                                           "set xlabel 'e_d'\nset ylabel 't / p'\n"
                                           "set title 'figure 6(a): t/p against e_d, pairs of equal k/p'\n" +
-                                          plot_curves(runs, curves, "1:4", all)});
+                                          pair_plot("1:4")});
   r.figures.push_back({"kp_ev_ed", std::string(kGnuplotHead) +
                                        "set xlabel 'e_d'\nset ylabel 'e_v (compression > 0)'\n"
                                        "set title 'figure 6(b): e_v against e_d'\n" +
-                                       plot_curves(runs, curves, "1:3", all)});
+                                       pair_plot("1:3")});
   return r;
 }
 
