@@ -103,7 +103,8 @@ std::string fmt(const char* f, ...) {
 const std::vector<std::string> kStudies = {"stiffness", "kp", "bond-models", "rotation", "rate", "size"};
 
 // The studies. Rates: the inertial number I = ed_rate d sqrt(rho / p) does not depend on k,
-// so a stiffer contact needs no slower loading, only more steps (dt ~ 1/sqrt(k)); at p = 500
+// so a stiffer contact needs no slower loading, only more steps (dt ~ 1/sqrt(k): 3.2x per
+// decade of k; measured: 2.9x the loading steps from 5e5 to 5e6 kN/m, 66 s for that test); at p = 500
 // kPa, 0.2 /s keeps I max below 1e-3 on the paper's specimen and moves phi by 0.05 deg
 // against 0.1 /s (the rate study); at p = 50-100 kPa I is sqrt(5-10) times larger for the
 // same rate, hence 0.1 /s there.
@@ -127,7 +128,8 @@ Study make_study(const StudyOptions& o) {
       s.tests.push_back(t);
     }
     s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) +
-             " /s for every k: I does not depend on k; k = 5e6 costs 10x the steps of 5e5 (dt ~ 1/sqrt(k))";
+             " /s for every k: I does not depend on k; dt ~ 1/sqrt(k), so each decade of k costs sqrt(10) = 3.2x the "
+             "steps";
   } else if (o.name == "kp") {
     s.title = "K/p similarity (figure 6): tan(phi_mu) = 0.2, unbonded; pairs of equal k/p";
     for (auto [k, p] : {std::pair{5e5, 500.0}, {5e4, 50.0}, {5e4, 500.0}, {5e3, 50.0}}) {
