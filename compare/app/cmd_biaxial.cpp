@@ -1,14 +1,16 @@
-// `demla biaxial [--tan-phi-mu X] [--cohesion-N C] [--bond-model DF|FF|DD|none] [--p-kPa P]
-//                [--rate-per-s R] [--ed-max E] [--side-m L] [--seed N] [--threads T]
+// `demla biaxial [SCENE.toml] [--tan-phi-mu X] [--cohesion-N C] [--bond-model DF|FF|DD|none]
+//                [--p-kPa P] [--rate-per-s R] [--ed-max E] [--side-m L] [--seed N] [--threads T]
 //                [--json] [--out DIR] [--result FILE] [--k-kN-per-m K] [--free-rotation]
-//                [--damping A] [--series FILE] [--snapshot-at-peak FILE]`:
-// one numerical biaxial test of the paper (Utili & Nova 2008, 2.2) by the protocol library
-// (dem/biaxial.hpp): the options fill a BiaxialSpec whose defaults are the paper's specimen
-// (0.2 m box, radii 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa; the
-// axial strain rate 0.1 /s, quasi-static on that specimen, see BiaxialOptions), then the
-// three phases of run_biaxial_test (specimen, isotropic compression, biaxial loading) run in
-// the same order and on the same spec, so the numbers are those of run_biaxial_test(spec)
-// (but for --free-rotation and --dt-s, below).
+//                [--damping A] [--dt-s DT] [--series FILE] [--snapshot-at-peak FILE]`:
+// one numerical biaxial test of the paper (Utili & Nova 2008, 2.2) as a staged scene
+// (dem/biaxial.hpp, "The test as a staged scene"). ONE code path: SCENE.toml is loaded, or,
+// without it, the options fill a BiaxialSpec (defaults: the paper's specimen, 0.2 m box, radii
+// 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa; the axial strain rate 0.1 /s,
+// quasi-static on that specimen, see BiaxialOptions) that biaxial_scene() turns into the same
+// kind of scene (the "preset"; data/scenes/biaxial.toml is the default one written out); then
+// run_biaxial_scene() runs it (generation, stages isotropic and loading) and reads it out, so
+// the numbers are those of run_biaxial_test(spec). With SCENE.toml the preset's options are
+// refused (the file gives them); --threads overrides the file's threads.
 //
 // Output: a table on stdout, or with --json one JSON object; --result FILE writes the same
 // object atomically (FILE.tmp, then rename: a job pool may take an existing FILE as done);
@@ -16,14 +18,13 @@
 // ev-ed (PNG, SVG) via gnuplot started without a shell; without gnuplot one stderr line says
 // so. --series FILE writes series.csv alone to FILE, --snapshot-at-peak FILE the discs and
 // bonds at the peak of t (both before --result, so an existing result has them beside it).
-// The study options (demla calibrate --study): --k-kN-per-m (k = kn = ks), --free-rotation,
-// --damping (local damping alpha) fill the BiaxialSpec fields of those names; --dt-s sets
-// the loading phase's time step (scene time_step.dt_s; refused when above the critical one).
-// With --free-rotation the discs rotate during the LOADING phase only: generation and
-// isotropic compression are frictionless (friction is assigned at loading), so no torque
-// acts there and locked rotation is the same physics, but the critical time step of free
-// rotation is smaller (step.hpp) and would give another specimen; so locked and free tests
-// of one seed start loading from the same specimen, bit for bit. On a terminal, one status line per phase on stderr (not with --quiet).
+// On a terminal, one status line per phase on stderr (not with --quiet).
+// The study options (demla calibrate --study; preset only): --k-kN-per-m (k = kn = ks),
+// --free-rotation, --damping (local damping alpha) fill the BiaxialSpec fields of those
+// names; --dt-s sets the scene's time step (time_step.dt_s, the isotropic and loading stages;
+// the expansion has its own) and is refused (exit 2) when above the critical one. Free
+// rotation's critical step is smaller than locked rotation's, so only with one --dt-s can a
+// locked and a free test be compared bit for bit (frictionless: no torque, the same test).
 // Exit codes: 0 done (a failed quasi-static check is a stderr warning and passed: false);
 // 1 the run failed (isotropic phase did not reach equilibrium, a guard tripped: the results
 // obtained are still printed, --result is not written); 2 bad input (naming the option).
@@ -34,12 +35,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
 #include <string>
-#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -56,6 +58,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct BiaxialOptions {
+  std::string scene;  // SCENE.toml; empty = the preset from the options
   double tan_phi_mu = dem::BiaxialSpec{}.tan_phi_mu;
   std::optional<double> cohesion_N;
   std::string bond_model;  // "" = DF when --cohesion-N is given, else none
@@ -71,11 +74,11 @@ struct BiaxialOptions {
   bool json = false;
   std::string out;
   std::string result;
-  // Study options (demla calibrate --study), mapped onto BiaxialSpec fields.
+  // Study options (demla calibrate --study), mapped onto BiaxialSpec fields and the scene.
   double k_kN_per_m = dem::BiaxialSpec{}.k_N_per_m / 1e3;
   bool free_rotation = dem::BiaxialSpec{}.free_rotation;
   double damping_alpha = dem::BiaxialSpec{}.damping_alpha;
-  std::optional<double> dt_s;  // user time step of the loading phase (scene time_step.dt_s)
+  std::optional<double> dt_s;  // scene time_step.dt_s
   std::string series;    // series.csv to this file
   std::string snapshot;  // discs and bonds at the peak of t to this file
 };
@@ -150,7 +153,7 @@ json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, doubl
                 {"k_N_per_m", spec.k_N_per_m},
                 {"damping_alpha", spec.damping_alpha},
                 {"free_rotation", spec.free_rotation},
-                {"loading_dt_s", dt_s ? json(*dt_s) : json(nullptr)}};
+                {"dt_s", dt_s ? json(*dt_s) : json(nullptr)}};
   json specimen = {{"discs", t.generation.discs},
                    {"porosity", t.generation.porosity},
                    {"side_m", spec.box_side_m},
@@ -253,23 +256,36 @@ void write_series(const fs::path& file, const dem::BiaxialResult& l) {
 }
 
 // --snapshot-at-peak FILE: the discs and the bond network at the record of the peak of t
-// (figure 11 of the paper). The loading does not keep states, so the loading phase is run
-// again from a copy of the isotropic state up to the peak's step (deterministic: the same
-// steps give the same state); the rerun must end at that step with the same t, bit for
-// bit, or the command fails. Once bonded, a pair stays in the contact list at any gap
-// (protocols.hpp), so every bond formed is a row, intact or broken (tension, shear).
+// (figure 11 of the paper). The stages keep no states, so the scene is run again with its
+// loading stage stopped after as many steps as the peak is from the stage's start
+// (deterministic: the same steps give the same state); the rerun must end at the peak's step
+// with the peak's bond counts, or the command fails. Once bonded, a pair stays in the contact
+// list at any gap (protocols.hpp), so every bond formed is a row, intact or broken.
 // CSV: a '#' line, then "kind,id,x_m,y_m,r_m,id_j,x_j_m,y_j_m,state": kind "disc" (the
 // disc's id, centre, radius; the rest empty) or "bond" (disc i: id, centre, radius; disc j:
 // id, centre; state intact|tension|shear).
-void write_peak_snapshot(const fs::path& file, dem::Scene scene, dem::State state, const dem::BiaxialReference& ref,
-                         const dem::BiaxialSpec& spec, const dem::BiaxialResult& l) {
+void write_peak_snapshot(const fs::path& file, const dem::Scene& scene, const dem::BiaxialTest& t) {
+  const dem::BiaxialResult& l = t.loading;
   const dem::BiaxialReadout& pk = l.peak;
-  const std::uint64_t step0 = l.series.front().step;
-  dem::BiaxialSpec to_peak = spec;
-  to_peak.loading_max_steps = pk.step - step0;
-  to_peak.ed_max = std::numeric_limits<double>::max();
-  const dem::BiaxialResult r = dem::load_biaxially(scene, state, ref, to_peak);  // 0 steps: bonds only
-  if (state.step != pk.step || r.series.empty() || r.series.back().t_Pa != pk.t_Pa)
+  const std::uint64_t steps = pk.step - l.series.front().step;
+  if (steps == 0) throw CommandError("--snapshot-at-peak: the peak is the loading stage's first record (no snapshot)");
+  dem::Scene to_peak = scene;
+  dem::StageStop stop;
+  stop.steps = steps;
+  stop.check_every_steps = to_peak.stages.at(t.loading_stage).until.check_every_steps;
+  to_peak.stages.at(t.loading_stage).until = stop;
+  to_peak.stages.resize(t.loading_stage + 1);
+  dem::Specimen sp = dem::generate_specimen_by_expansion(to_peak);
+  (void)dem::run_stages(sp.scene, sp.state, {});
+  const dem::State& state = sp.state;
+  std::uint64_t intact = 0, tension = 0, shear = 0;
+  for (const std::uint8_t b : state.contacts.bond) {
+    intact += b == static_cast<std::uint8_t>(dem::BondState::intact);
+    tension += b == static_cast<std::uint8_t>(dem::BondState::broken_tension);
+    shear += b == static_cast<std::uint8_t>(dem::BondState::broken_shear);
+  }
+  if (state.step != pk.step || intact != pk.bonds_intact || tension != pk.bonds_broken_tension ||
+      shear != pk.bonds_broken_shear)
     throw CommandError("--snapshot-at-peak: the rerun to the peak's step " + std::to_string(pk.step) +
                        " did not reproduce it (ended at step " + std::to_string(state.step) + ")");
   std::ostringstream out;
@@ -330,14 +346,44 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void run_biaxial(const BiaxialOptions& o) {
-  const dem::BiaxialSpec spec = make_spec(o);
-  // A spec the library refuses is bad input (exit 2), found before any file is touched.
-  try {
-    (void)dem::biaxial_specimen_scene(spec);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(std::string("invalid biaxial specimen (check --side-m): ") + e.what());
+// The scene the command runs: SCENE.toml, or the preset the options describe. Bad input
+// (exit 2) is found here, before any file is touched.
+dem::Scene scene_to_run(const BiaxialOptions& o, const std::vector<CLI::Option*>& preset_options,
+                        const CLI::Option* threads) {
+  if (o.scene.empty()) {
+    try {
+      dem::Scene s = dem::biaxial_scene(make_spec(o));
+      if (o.dt_s) s.time_step.dt_s = *o.dt_s;
+      return s;
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("invalid biaxial specimen (check --side-m): ") + e.what());
+    }
   }
+  for (const CLI::Option* opt : preset_options) {
+    if (opt->count() > 0) {
+      throw InputError(opt->get_name() + ": not with a scene file (" + o.scene +
+                       " gives it; edit the file, or leave out SCENE.toml)");
+    }
+  }
+  dem::Scene scene;
+  try {
+    scene = dem::load_scene(o.scene);
+  } catch (const dem::SceneFileError& e) {
+    throw InputError(e.what());
+  }
+  if (threads->count() > 0) scene.threads = o.threads;
+  try {
+    (void)dem::find_biaxial_walls(scene);
+    (void)dem::biaxial_loading_stage(scene);
+    dem::validate(scene);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(o.scene + ": not a biaxial scene: " + e.what());
+  }
+  return scene;
+}
+
+void run_biaxial(const BiaxialOptions& o, const std::vector<CLI::Option*>& preset_options, const CLI::Option* threads) {
+  const dem::Scene scene = scene_to_run(o, preset_options, threads);
   const fs::path dir(o.out);
   if (!o.out.empty()) prepare_out_dir(dir, kOutFiles);
   if (!o.result.empty()) check_result_path(o.result);
@@ -345,41 +391,18 @@ void run_biaxial(const BiaxialOptions& o) {
   if (!o.snapshot.empty()) check_result_path(o.snapshot, "--snapshot-at-peak");
   const bool progress = !global_options().quiet && ::isatty(STDERR_FILENO) != 0;
 
-  // The phases of run_biaxial_test(spec), in its order, with a status line after each.
+  // Generation, stages and read-outs, with a status line after each phase on a terminal.
   const auto t0 = std::chrono::steady_clock::now();
+  std::function<void(const std::string&)> status;
+  if (progress) status = [](const std::string& line) { std::fprintf(stderr, "demla biaxial: %s\n", line.c_str()); };
   dem::BiaxialTest t;
-  // Generation and isotropic compression with rotations locked (see the header comment).
-  dem::BiaxialSpec frictionless_phases = spec;
-  frictionless_phases.free_rotation = false;
-  dem::Specimen sp = dem::build_biaxial_specimen(frictionless_phases);
-  t.generation = sp.report;
-  if (progress)
-    std::fprintf(stderr, "demla biaxial: specimen: %u discs, porosity %.4f, %llu steps, %.1f s\n", sp.report.discs,
-                 sp.report.porosity, static_cast<unsigned long long>(sp.report.steps), seconds_since(t0));
-  t.isotropic = dem::compress_isotropically(sp.scene, sp.state, frictionless_phases);
-  sp.scene.free_rotation = spec.free_rotation;  // load_biaxially's conform_state fits the state
-  if (o.dt_s) sp.scene.time_step.dt_s = *o.dt_s;
-  std::optional<std::pair<dem::Scene, dem::State>> isotropic_state;  // for --snapshot-at-peak
-  if (!o.snapshot.empty() && t.isotropic.reached) isotropic_state.emplace(sp.scene, sp.state);
-  if (progress)
-    std::fprintf(stderr, "demla biaxial: isotropic compression to %g kPa: %s, %llu steps, %.1f s\n",
-                 spec.confining_pressure_Pa / 1e3, t.isotropic.reached ? "reached" : "NOT reached",
-                 static_cast<unsigned long long>(t.isotropic.steps), seconds_since(t0));
-  if (!t.isotropic.reached) {
-    t.loading.status = t.isotropic.status;
-    t.loading.message = "not loaded: " + t.isotropic.message;
-  } else {
-    try {
-      t.loading = dem::load_biaxially(sp.scene, sp.state, t.isotropic.reference, spec);
-    } catch (const std::invalid_argument& e) {
-      if (!o.dt_s) throw;
-      throw InputError(std::string("--dt-s: ") + e.what());
-    }
-    if (progress)
-      std::fprintf(stderr, "demla biaxial: loading to ed = %g: %s, %llu steps, %.1f s\n", spec.ed_max,
-                   t.loading.reached_ed_max ? "reached" : dem::to_string(t.loading.status),
-                   static_cast<unsigned long long>(t.loading.steps), seconds_since(t0));
+  try {
+    t = dem::run_biaxial_scene(scene, dem::BiaxialSpec{}, status);
+  } catch (const std::invalid_argument& e) {
+    if (!o.dt_s) throw;
+    throw InputError(std::string("--dt-s: ") + e.what());  // above the critical time step
   }
+  const dem::BiaxialSpec& spec = t.spec;  // what the scene describes (the options' spec for the preset)
   const double wall_time_s = seconds_since(t0);
 
   const json j = biaxial_json(spec, t, wall_time_s, o.dt_s);
@@ -408,9 +431,7 @@ void run_biaxial(const BiaxialOptions& o) {
     write_series(csv, t.loading);
     dem::write_text_atomically(o.series, csv.str());
   }
-  if (isotropic_state)
-    write_peak_snapshot(o.snapshot, isotropic_state->first, isotropic_state->second, t.isotropic.reference, spec,
-                        t.loading);
+  if (!o.snapshot.empty()) write_peak_snapshot(o.snapshot, scene, t);
   if (!o.result.empty()) dem::write_text_atomically(o.result, j.dump(2) + "\n");  // a reader never sees a partial file
   if (!t.loading.quasi_static.ok())
     std::fprintf(stderr, "demla biaxial: warning: quasi-static check failed: %s\n",
@@ -423,8 +444,12 @@ void add_biaxial_command(CLI::App& app) {
   auto o = std::make_shared<BiaxialOptions>();
   const double inf = std::numeric_limits<double>::infinity();
   CLI::App* sub = app.add_subcommand(
-      "biaxial", "One numerical biaxial test (the paper's specimen by default): peak s, t, phi and the "
-                 "quasi-static check");
+      "biaxial", "One numerical biaxial test (the paper's specimen by default, or a staged SCENE.toml): peak s, t, "
+                 "phi and the quasi-static check");
+  sub->add_option("SCENE", o->scene,
+                  "Staged biaxial scene (TOML, e.g. data/scenes/biaxial.toml); without it the options below build "
+                  "the paper's test")
+      ->check(CLI::ExistingFile);
   sub->add_option("--tan-phi-mu", o->tan_phi_mu, "Contact friction tan(phi_mu)")
       ->capture_default_str()
       ->check(finite_in(0, false, inf, true));
@@ -454,7 +479,8 @@ void add_biaxial_command(CLI::App& app) {
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
   sub->add_option("--out", o->out, "Folder for biaxial.json, series.csv and the figures (PNG, SVG)");
   sub->add_option("--result", o->result, "Also write the JSON object to FILE atomically (FILE.tmp, then rename)");
-  // Study options (demla calibrate --study), at the end: each fills one BiaxialSpec field.
+  // Study options (demla calibrate --study), at the end: each fills one BiaxialSpec field (or
+  // the scene's time step), or names an output.
   sub->add_option("--k-kN-per-m", o->k_kN_per_m, "Contact stiffness k = kn = ks (kN/m per m)")
       ->capture_default_str()
       ->check(finite_in(0, true, 1e12, false));
@@ -462,12 +488,25 @@ void add_biaxial_command(CLI::App& app) {
   sub->add_option("--damping", o->damping_alpha, "Local damping alpha")
       ->capture_default_str()
       ->check(finite_in(0, false, 1, true));
-  sub->add_option("--dt-s", o->dt_s, "Time step of the loading phase (s; default: safety x the critical one)")
+  sub->add_option("--dt-s", o->dt_s, "Time step of the isotropic and loading stages (s; default: safety x critical)")
       ->check(finite_in(0, true, 1, false));
   sub->add_option("--series", o->series, "Write the series (series.csv's columns) to FILE atomically");
   sub->add_option("--snapshot-at-peak", o->snapshot,
                   "Write the discs and bonds (intact, broken in tension, in shear) at the peak of t to FILE as CSV");
-  sub->callback([o]() { run_biaxial(*o); });
+  sub->callback([o, sub]() {
+    // With SCENE.toml every option that describes the test is refused (the file gives it):
+    // all but the output options and --threads (and any option added later, by this rule).
+    std::vector<CLI::Option*> preset;
+    for (CLI::Option* opt : sub->get_options()) {
+      const std::string n = opt->get_name();
+      if (opt->get_positional() || n == "--help" || n == "--json" || n == "--out" || n == "--result" ||
+          n == "--series" || n == "--snapshot-at-peak" ||
+          n == "--threads" || n.rfind("-h", 0) == 0)
+        continue;
+      preset.push_back(opt);
+    }
+    run_biaxial(*o, preset, sub->get_option("--threads"));
+  });
 }
 
 }  // namespace demla::app
