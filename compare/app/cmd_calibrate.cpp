@@ -1,5 +1,6 @@
 // `demla calibrate [--quick] [--json] [--out DIR] [--workers N] [--emit-jobs DIR] [--collect DIR]`:
-// the micro-macro calibration sweep of the bonded DEM (paper, sections 3-4).
+// the micro-macro calibration sweep of the bonded DEM (paper, sections 3-4). With `--study NAME`
+// one of the side studies or convergence checks instead (cmd_calibrate_study.cpp).
 //
 // The sweep is a set of independent jobs (compare/jobs.hpp), each one `demla biaxial ...
 // --result FILE` run; a job's result file is named by the hash of its arguments, so a
