@@ -498,7 +498,8 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
   r.summary.push_back("phi plateau = asin(mean t / mean s) over ed >= ed_max / 2 (the peak of a jagged response is a "
                       "spike)");
   std::string phi_dat;
-  for (const Run& run : runs) phi_dat += fmt("%g %.6f\n", run.spec.k_kN_per_m, run.phi_deg());
+  for (const Run& run : runs)
+    phi_dat += fmt("%g %.6f %.6f\n", run.spec.k_kN_per_m, run.phi_deg(), plateau_phi_deg(run.series, run.spec.ed_max / 2));
   std::string paper_dat;
   for (const auto& [k, v] : paper) paper_dat += fmt("%g %g\n", k, v.second);
   r.figures.push_back(
@@ -506,7 +507,8 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
        std::string(kGnuplotHead) + "set logscale x\nset xlabel 'contact stiffness k (kN/m)'\nset ylabel 'phi (deg)'\n"
            "set title 'figure 5(b): peak phi against k (p = 500 kPa, tan(phi_mu) = 0.2)'\n"
            "$dem << EOD\n" + phi_dat + "EOD\n$paper << EOD\n" + paper_dat + "EOD\n"
-           "plot $dem with linespoints pt 7 lw 2 title 'demla', $paper with linespoints pt 6 dt 2 title 'paper'\n"});
+           "plot $dem using 1:2 with linespoints pt 7 lw 2 title 'demla: peak', $dem using 1:3 with linespoints pt 5 "
+           "lw 2 title 'demla: plateau (ed >= ed_max / 2)', $paper with linespoints pt 6 dt 2 title 'paper'\n"});
   std::vector<std::size_t> all(runs.size());
   for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
   r.figures.push_back({"stiffness_t_ed", std::string(kGnuplotHead) +
