@@ -1,5 +1,6 @@
 // `demla calibrate [--quick] [--json] [--out DIR] [--workers N] [--emit-jobs DIR] [--collect DIR]`:
-// the micro-macro calibration sweep of the bonded DEM (paper, sections 3-4).
+// the micro-macro calibration sweep of the bonded DEM (paper, sections 3-4). With `--study NAME`
+// one of the side studies or convergence checks instead (cmd_calibrate_study.cpp).
 //
 // The sweep is a set of independent jobs (compare/jobs.hpp), each one `demla biaxial ...
 // --result FILE` run; a job's result file is named by the hash of its arguments, so a
@@ -31,6 +32,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calibrate_jobs.hpp"
+#include "calibrate_study.hpp"
 #include "commands.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
@@ -203,6 +205,9 @@ struct CalibrateOptions {
   double side_m = 0.0;       // 0: the sweep's default
   double rate_per_s = 0.0;   // 0: the sweep's default
   std::string write_data;    // --write-data DIR: the calibration file the cliff uses
+  std::string study;         // --study NAME: a side study instead (cmd_calibrate_study.cpp)
+  double ed_max = 0.0;       // --ed-max (studies only); 0: the study's
+  bool out_given = false;    // --out on the command line (else a study writes to out/calibrate/study-NAME)
 };
 
 using calibrate::MicroSet;
@@ -800,6 +805,11 @@ void write_data(const fs::path& dir, const Fit& f, const json& j) {
 }
 
 void run_calibrate(const CalibrateOptions& o) {
+  if (!o.study.empty()) {  // the side studies and convergence checks (cmd_calibrate_study.cpp)
+    run_calibrate_study({o.study, o.out_given ? o.out : "out/calibrate/study-" + o.study, o.json, o.workers,
+                         o.emit_jobs, o.collect, o.side_m, o.rate_per_s, o.ed_max});
+    return;
+  }
   if (!o.write_data.empty() && (o.quick || o.side_m > 0 || o.rate_per_s > 0))
     throw CLI::ValidationError("--write-data", "the calibration file comes from the full sweep: not with --quick, "
                                                "--side-m or --rate-per-s");
@@ -868,7 +878,15 @@ void add_calibrate_command(CLI::App& app) {
   sub->add_option("--rate-per-s", o->rate_per_s, "Axial strain rate (1/s) instead of the sweep's")->check(finite_in(0, true, 1e3, false));
   sub->add_option("--write-data", o->write_data, "Also write the calibration the cliff uses as DIR/demla.txt and "
                                                  "DIR/demla.json (full sweep only; e.g. data/calibration)");
-  sub->callback([o]() { run_calibrate(*o); });
+  sub->add_option("--study", o->study, "Run a side study instead of the sweep: stiffness, kp, bond-models, rotation, "
+                                       "rate, size")
+      ->check(CLI::IsMember(study_names()));
+  sub->add_option("--ed-max", o->ed_max, "With --study: loading stops at this ed instead of the study's")
+      ->check(finite_in(0, true, 0.5, false));
+  sub->callback([o, sub]() {
+    o->out_given = sub->count("--out") > 0;
+    run_calibrate(*o);
+  });
 }
 
 }  // namespace demla::app
