@@ -1,10 +1,13 @@
 // `demla cliff SCENE.toml [--lambda L] [--json] [--out DIR] [--resume] [--force]
-//  [--threads T] [--stop-at-step N]`: the DEM cliff of Utili & Nova (2008), figure 20 (a cliff
-// file, data/scenes/README.md "Cliff files"), prepared by its stages (dem/cliff.hpp:
-// expansion, gravity, bonding, withdrawal of the face and front-ground walls, rest), then the
-// geostatic check; with --first-failure, uniform weathering to the first failure (cliff.hpp
-// weather_to_first_failure: its onset bracketed to 1 % of c) fills `failures` with one entry.
-// Not yet: successive failures, erosion, snapshots at onset.
+//  [--threads T] [--stop-at-step N] [--failures N] [--first-failure] [--erosion strong|none]
+//  [--no-figures]`: the DEM cliff of Utili & Nova (2008), figure 20 (a cliff file,
+// data/scenes/README.md "Cliff files"), prepared by its stages (dem/cliff.hpp: expansion,
+// gravity, bonding, withdrawal of the face and front-ground walls, rest), then the geostatic
+// check, then uniform weathering to N failures (default 5; 0: preparation only;
+// --first-failure = 1; cliff.hpp weather_successive: each onset bracketed to 1 % of c, the
+// failure followed to rest, strong erosion by default) filling `failures`, with snapshots at
+// each onset and rest in DIR/<name>.weathering.h5, a figure per onset and rest and the
+// sequence against limit analysis (la::run_failure_sequence) in DIR (cliff_figures.hpp).
 //
 // Output: DIR/<name>.h5 and .xmf (the run file, output.hpp: series, snapshots, checkpoints,
 // one /stages/<k> record per stage), DIR/cliff.json (the JSON below, written atomically);
@@ -35,7 +38,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cliff_figures.hpp"
 #include "commands.hpp"
+#include "demla/la/sequence.hpp"
 #include "demla/dem/cliff.hpp"
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/output.hpp"
@@ -61,6 +66,9 @@ struct CliffOptions {
   std::optional<int> threads;
   std::optional<std::uint64_t> stop_at_step;
   bool first_failure = false;
+  std::uint32_t failures = 5;
+  std::string erosion = "strong";
+  bool figures = true;
 };
 
 volatile std::sig_atomic_t g_cliff_interrupted = 0;
@@ -159,7 +167,7 @@ json summary_json(const CliffSpec& spec, const Scene& scene, const State& state,
   j["particles"] = state.particles.size();
   j["wall_time_s"] = wall_s;
   j["lambda"] = spec.lambda;
-  j["failures"] = json::array();  // weathering: not done yet
+  j["failures"] = json::array();  // filled by the weathering
   j["run_file"] = run_file;
   j["step"] = state.step;
   j["time_s"] = state.time_s;
@@ -242,13 +250,23 @@ void print_table(const json& j) {
     std::printf("  surface slope %.2f deg\n", j["slope_angle_deg"].get<double>());
   }
   for (const json& f : j["failures"]) {
-    std::printf("  first failure: c/(gamma H) = %.4f (bracket %.4f - %.4f), c = %.2f kPa, L/H = %.3f, %u discs moving\n",
-                f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][0].get<double>(),
+    std::printf("  failure %d: c/(gamma H) = %.4f (bracket %.4f - %.4f), c = %.2f kPa, L/H = %.3f, %u discs moving; "
+                "at rest: crest %.3f H, %u removed, surface slope %.1f deg\n",
+                f["index"].get<int>(), f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][0].get<double>(),
                 f["onset_bracket"]["c_over_gammaH"][1].get<double>(), f["cohesion_kPa"].get<double>(),
-                f["L_over_H"].get<double>(), f["moving_particles"].get<unsigned>());
+                f["L_over_H"].get<double>(), f["moving_particles"].get<unsigned>(),
+                f["crest_at_rest_over_H"].get<double>(), f["removed_particles"].get<unsigned>(),
+                f["surface_slope_at_rest_deg"].get<double>());
   }
+  if (j.contains("limit_analysis")) {
+    for (const json& f : j["limit_analysis"]["failures"]) {
+      std::printf("  limit analysis failure %d: c/(gamma H) = %.4f, L/H = %.3f\n", f["index"].get<int>(),
+                  f["c_over_gammaH"].get<double>(), f["L_over_H"].get<double>());
+    }
+  }
+  if (j.contains("weathering")) std::printf("  weathering: %s\n", j["weathering"]["stop"].get<std::string>().c_str());
   std::printf("  wall time %.2f s%s\n", j["wall_time_s"].get<double>(),
-              j["failures"].empty() ? "; failures: none computed (give --first-failure)" : "");
+              j["failures"].empty() ? "; failures: none computed (--failures 0)" : "");
 }
 
 void run_cliff(const CliffOptions& o) {
@@ -425,36 +443,133 @@ void run_cliff(const CliffOptions& o) {
     run_file = out.path().string();
   }
 
-  // 2. Weathering to the first failure (--first-failure), from the prepared state; not
-  // checkpointed: a resumed run redoes it from the preparation's last checkpoint (it is
-  // deterministic, so the same bracket comes out).
-  std::optional<FirstFailure> first;
-  if (o.first_failure && complete) {
-    if (!quiet() && !o.json) std::fprintf(stderr, "demla cliff: weathering to the first failure ...\n");
-    first = weather_to_first_failure(spec, scene, state);
-    if (!first->found) throw CommandError("weathering: " + first->message);
-    if (!quiet() && !o.json) std::fprintf(stderr, "demla cliff: %s\n", first->message.c_str());
+  // 2. Uniform weathering, failure after failure (cliff.hpp weather_successive), from the
+  // prepared state; not checkpointed: a resumed run redoes it from the preparation's last
+  // checkpoint (it is deterministic, so the same failures come out). Snapshots (discs,
+  // velocities, bonds) and a checkpoint at each onset and rest go to DIR/<name>.weathering.h5
+  // (+ .xmf); a figure per onset and per rest (failure-K-onset, failure-K-rest) and the
+  // sequence against limit analysis (sequence) in DIR.
+  const std::uint32_t n_failures = o.first_failure ? 1u : o.failures;
+  std::optional<SuccessiveResult> weathered;
+  SuccessiveSpec ws;
+  ws.failures = std::max<std::uint32_t>(1, n_failures);
+  ws.erosion = o.erosion == "none" ? Erosion::none : Erosion::strong;
+  std::optional<la::SequenceResult> la_seq;
+  json figures = json::array();  // the figures rendered (PNG + SVG beside each)
+  if (n_failures > 0 && complete) {
+    if (!quiet() && !o.json) {
+      std::fprintf(stderr, "demla cliff: uniform weathering to %u failures, %s erosion ...\n", n_failures,
+                   to_string(ws.erosion).c_str());
+    }
+    const CliffDerived d = derive(spec);
+    // An earlier run's figures in DIR go first (a shorter sequence would leave stale ones).
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string f = e.path().filename().string();
+      if (f.rfind("failure-", 0) == 0 || f.rfind("sequence", 0) == 0) fs::remove(e.path(), ec);
+    }
+    const fs::path wpath = dir / (name + ".weathering.h5");
+    const Scene wscene = weathering_scene(scene);
+    RunOutput wout(wpath, wscene, IfExists::overwrite);
+    const auto on_event = [&](const char* what, const SuccessiveFailure& f, const State& s) {
+      wout.write_snapshot(s);
+      wout.write_checkpoint(s);
+      char line[400];
+      if (std::string(what) == "onset") {
+        std::snprintf(line, sizeof line,
+                      "failure %d onset at step %llu: c/(gamma H) = %.4f (bracket %.4f - %.4f), rearmost moving top disc at %.3f H, "
+                      "%u discs moving",
+                      f.index, static_cast<unsigned long long>(s.step), f.c_over_gammaH, f.c_fail_over_gammaH,
+                      f.c_over_gammaH, f.L_onset_over_H, f.moving_particles);
+      } else {
+        std::snprintf(line, sizeof line, "failure %d at rest at step %llu: crest at %.3f H, %u discs removed, %u left", f.index,
+                      static_cast<unsigned long long>(s.step), f.crest_at_rest_over_H, f.removed_particles,
+                      f.particles_at_rest);
+      }
+      if (!quiet() && !o.json) std::fprintf(stderr, "demla cliff: %s\n", line);
+      if (o.figures) {
+        char title[200];
+        std::snprintf(title, sizeof title, "%s: failure %d %s, c/(gamma H) = %.4f%s", name.c_str(), f.index, what,
+                      f.c_over_gammaH,
+                      std::string(what) == "rest" ? (", L/H = " + std::to_string(f.L_over_H).substr(0, 5)).c_str() : "");
+        const std::string fig = "failure-" + std::to_string(f.index) + "-" + what;
+        if (cliff_state_figure(dir, fig, title, s, d.x_face_m, d.y_top_m)) figures.push_back(fig + ".png");
+      }
+    };
+    weathered = weather_successive(spec, scene, state, ws, on_event);
+    RunResult rr;
+    rr.status = RunStatus::reached_end_step;
+    rr.message = weathered->stop_message;
+    wout.finish(weathered->final_state, rr);
+    if (weathered->failures.empty()) throw CommandError("weathering: " + weathered->stop_message);
+    if (!quiet() && !o.json) std::fprintf(stderr, "demla cliff: weathering: %s\n", weathered->stop_message.c_str());
+    // The limit-analysis sequence of the same cliff (strong erosion), for the figure and JSON.
+    la::SequenceScene ls;
+    ls.phi_deg = spec.phi_deg;
+    ls.height_m = spec.height_m;
+    ls.unit_weight_N_per_m3 = spec.unit_weight_N_per_m3;
+    ls.failures = static_cast<int>(std::max<std::size_t>(weathered->failures.size(), 3));
+    la_seq = la::run_failure_sequence(ls);
+    if (o.figures) {
+      SequenceCurve la_curve{"limit analysis (strong erosion)", {}};
+      for (const la::FailureRecord& r : la_seq->failures) la_curve.points.push_back({r.L_over_H, r.c_over_gammaH});
+      char label[160];
+      std::snprintf(label, sizeof label, "DEM lambda = %g, %s erosion", spec.lambda,
+                    ws.erosion == Erosion::strong ? "strong" : "no");
+      SequenceCurve dem_curve{label, {}};
+      for (const SuccessiveFailure& f : weathered->failures) dem_curve.points.push_back({f.L_over_H, f.c_over_gammaH});
+      if (failure_sequence_figure(dir, "sequence", name + ": c/(gamma H) against crest retreat L/H", {la_curve, dem_curve})) {
+        figures.push_back("sequence.png");
+      }
+    }
   }
 
   // 3. The summary: stdout, and DIR/cliff.json.
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   json j = summary_json(spec, scene, state, records, complete, wall, run_file);
-  if (first) {
-    const FirstFailure& f = *first;
-    const WeatheringSpec w;
-    j["failures"].push_back({{"c_over_gammaH", f.c_over_gammaH},
-                             {"L_over_H", f.L_over_H},
-                             {"cohesion_kPa", f.c_stand_Pa / 1e3},
-                             {"moving_particles", f.moving_particles},
-                             {"onset_bracket",
-                              {{"c_over_gammaH", {f.c_fail_over_gammaH, f.c_over_gammaH}},
-                               {"c_cont_N", {f.c_fail_N, f.c_stand_N}},
-                               {"tolerance_rel", w.tolerance_rel}}},
-                             {"lowering_steps", f.lowering_steps},
-                             {"step_fraction", w.step_fraction},
-                             {"bisections", f.bisections},
-                             {"dem_steps", f.dem_steps},
-                             {"wall_time_s", f.seconds}});
+  if (weathered) {
+    for (const SuccessiveFailure& f : weathered->failures) {
+      j["failures"].push_back({{"index", f.index},
+                               {"c_over_gammaH", f.c_over_gammaH},
+                               {"L_over_H", f.L_over_H},
+                               {"cohesion_kPa", f.c_stand_Pa / 1e3},
+                               {"moving_particles", f.moving_particles},
+                               {"onset_bracket",
+                                {{"c_over_gammaH", {f.c_fail_over_gammaH, f.c_over_gammaH}},
+                                 {"c_cont_N", {f.c_fail_N, f.c_stand_N}},
+                                 {"tolerance_rel", ws.weathering.tolerance_rel}}},
+                               {"crest_at_rest_over_H", f.crest_at_rest_over_H},
+                               {"L_onset_over_H", f.L_onset_over_H},
+                               {"removed_particles", f.removed_particles},
+                               {"particles_at_rest", f.particles_at_rest},
+                               {"surface_slope_at_rest_deg", f.debris_slope_deg},
+                               {"surface_slope_points", f.debris_slope_points},
+                               {"onset_step", f.onset_step},
+                               {"rest_step", f.rest_step},
+                               {"follow_steps", f.follow_steps},
+                               {"lowering_steps", f.lowering_steps},
+                               {"step_fraction", ws.weathering.step_fraction},
+                               {"bisections", f.bisections},
+                               {"wall_time_bracket_s", f.seconds_bracket},
+                               {"wall_time_follow_s", f.seconds_follow}});
+    }
+    j["weathering"] = {{"erosion", to_string(ws.erosion)},
+                       {"failures_requested", ws.failures},
+                       {"stop", weathered->stop_message},
+                       {"dem_steps", weathered->dem_steps},
+                       {"wall_time_s", weathered->seconds},
+                       {"snapshots", (dir / (name + ".weathering.h5")).string()},
+                       {"erosion_distance_over_r_max", ws.erosion_distance_over_r_max},
+                       {"onset_ke_ratio", ws.weathering.onset_ke_ratio},
+                       {"rest_ke_fraction", ws.rest_ke_fraction},
+                       {"figures", figures}};
+    if (ws.erosion == Erosion::none) j["weathering"]["debris_slope_deg"] = weathered->failures.back().debris_slope_deg;
+  }
+  if (la_seq) {
+    json la = json::array();
+    for (const la::FailureRecord& r : la_seq->failures) {
+      la.push_back({{"index", r.index}, {"c_over_gammaH", r.c_over_gammaH}, {"L_over_H", r.L_over_H}, {"cascade", r.cascade}});
+    }
+    j["limit_analysis"] = {{"failures", la}, {"stop", la_seq->stop_message}};
   }
   write_text_atomically(dir / "cliff.json", j.dump(2) + "\n");
   if (o.json) {
@@ -470,7 +585,7 @@ void run_cliff(const CliffOptions& o) {
 
 void add_cliff_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
-      "cliff", "The DEM cliff of Utili & Nova (2008), figure 20: preparation (and, later, weathering) of a cliff file");
+      "cliff", "The DEM cliff of Utili & Nova (2008), figure 20: preparation and uniform weathering of a cliff file");
   auto o = std::make_shared<CliffOptions>();
   cmd->add_option("SCENE", o->scene, "cliff file (TOML, see data/scenes/README.md, \"Cliff files\")")
       ->required()
@@ -484,8 +599,14 @@ void add_cliff_command(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "OpenMP threads (same results for any count)")->check(integer_in(1, 1024));
   cmd->add_option("--stop-at-step", o->stop_at_step, "stop cleanly at the first state at or after step N (resume later)")
       ->check(integer_in(1, std::int64_t{1} << 62));
-  cmd->add_flag("--first-failure", o->first_failure,
-                "after the preparation, weather uniformly to the first failure and bracket its onset to 1 % of c");
+  cmd->add_flag("--first-failure", o->first_failure, "weather to the first failure only (as --failures 1)");
+  cmd->add_option("--failures", o->failures,
+                  "after the preparation, weather uniformly to N failures, each onset bracketed to 1 % of c (0: "
+                  "preparation only)")
+      ->check(CLI::Range(0u, 1000u));
+  cmd->add_option("--erosion", o->erosion, "strong (detached discs deleted, the paper's) or none (debris kept)")
+      ->check(CLI::IsMember({"strong", "none"}));
+  cmd->add_flag("!--no-figures", o->figures, "no gnuplot figures");
   cmd->callback([o] { run_cliff(*o); });
 }
 

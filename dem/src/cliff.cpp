@@ -659,4 +659,224 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
   return out;
 }
 
+// ---- Successive failures under uniform weathering -------------------------------------------
+
+std::string to_string(Erosion e) { return e == Erosion::strong ? "strong" : "none"; }
+
+Scene weathering_scene(const Scene& prepared) {
+  Scene sc = prepared.stages.empty() ? prepared : scene_for_stage(prepared, prepared.stages.size() - 1);
+  sc.stages.clear();
+  sc.damping.reset();
+  return sc;
+}
+
+namespace {
+
+// Per disc: 1 when it has at least one intact bond.
+std::vector<std::uint8_t> has_intact_bond(const State& s) {
+  std::vector<std::uint8_t> out(s.particles.size(), 0);
+  const ContactStore& C = s.contacts;
+  if (C.bond.empty()) return out;
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    if (C.bond[c] == static_cast<std::uint8_t>(BondState::intact)) out[C.i[c]] = out[C.j[c]] = 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& start,
+                                    const SuccessiveSpec& w, const SuccessiveEvent& on_event) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const WeatheringSpec& ws = w.weathering;
+  if (!(ws.step_fraction > 0.0 && ws.step_fraction < 1.0)) fail("weathering.step_fraction", "must be in (0, 1)");
+  if (!(ws.settle_crossings > 0.0)) fail("weathering.settle_crossings", "must be > 0");
+  if (!(ws.onset_ke_ratio > 0.0)) fail("weathering.onset_ke_ratio", "must be > 0");
+  if (!(ws.tolerance_rel > 0.0 && ws.tolerance_rel < 1.0)) fail("weathering.tolerance_rel", "must be in (0, 1)");
+  if (w.failures < 1) fail("weathering.failures", "must be >= 1");
+  if (!(w.erosion_distance_over_r_max > 0.0)) fail("weathering.erosion_distance_over_r_max", "must be > 0");
+  if (!(w.rest_ke_fraction > 0.0 && w.rest_ke_fraction <= 1.0)) fail("weathering.rest_ke_fraction", "must be in (0, 1]");
+  if (!(w.min_c_over_gammaH >= 0.0)) fail("weathering.min_c_over_gammaH", "must be >= 0");
+  if (!(w.min_follow_crossings >= 0.0 && w.max_follow_crossings > w.min_follow_crossings)) {
+    fail("weathering.max_follow_crossings", "must be > min_follow_crossings >= 0");
+  }
+  const CliffDerived d = derive(spec);
+  const Scene sc = weathering_scene(prepared);
+  SuccessiveResult out;
+  State s = start;
+  conform_state(sc, s);
+  const double crossing_s = spec.height_m / d.wave_speed_m_per_s;
+  const double gH = spec.unit_weight_N_per_m3 * spec.height_m;
+  auto to_macro = [&](double c_mu) {
+    return calibration::macro_from_micro(spec.calibration, d.tan_phi_mu, c_mu, spec.lambda).cohesion_Pa;
+  };
+  auto threshold_of = [&](const State& x) { return ws.onset_ke_ratio * cliff_energy_scale_J(spec, x); };
+
+  // One trial: every intact bond at cohesion c, then settle_crossings of cycles; false (and
+  // the state at detection) when the kinetic energy rises above the threshold.
+  auto trial = [&](State& x, double c) {
+    set_cohesion(x, c);
+    evaluate_forces(sc, x);
+    StopCondition stop;
+    stop.end_time_s = x.time_s + ws.settle_crossings * crossing_s;
+    stop.check_every_steps = 50;
+    stop.monitor = MonitorStop{MonitorId::kinetic_energy_J, 0, Crossing::rises_above, threshold_of(x), 0};
+    const std::uint64_t s0 = x.step;
+    const RunResult r = run(sc, x, stop);
+    out.dem_steps += x.step - s0;
+    if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + num(c) + " N: " + r.message);
+    return r.status != RunStatus::monitor_crossed;
+  };
+
+  double c_stand = d.bond_cohesion_N_per_m;  // the cohesion the current state stands at
+  for (std::uint32_t k = 1; k <= w.failures; ++k) {
+    SuccessiveFailure f;
+    f.index = static_cast<int>(k);
+    const auto tb = std::chrono::steady_clock::now();
+    // 1. Finite steps until one fails, then bisection (weather_to_first_failure).
+    double c_fail = -1.0;
+    State failed;
+    bool too_small = false;
+    for (std::uint32_t q = 0; q < ws.max_steps; ++q) {
+      const double c = c_stand * (1.0 - ws.step_fraction);
+      if (to_macro(c) < w.min_c_over_gammaH * gH) {
+        too_small = true;
+        break;
+      }
+      State x = s;
+      ++f.lowering_steps;
+      if (trial(x, c)) {
+        c_stand = c;
+        s = std::move(x);
+      } else {
+        c_fail = c;
+        failed = std::move(x);
+        break;
+      }
+    }
+    if (c_fail < 0.0 && too_small) {
+      out.stop_message = "failure " + std::to_string(k) + ": none down to c/(gamma H) = " + num(w.min_c_over_gammaH) +
+                         " (c_mu " + num(c_stand) + " N): the slope left stands";
+      break;
+    }
+    if (c_fail < 0.0) {
+      out.stop_message = "failure " + std::to_string(k) + ": none within " + std::to_string(ws.max_steps) +
+                         " lowering steps (c_mu down to " + num(c_stand) + " N)";
+      break;
+    }
+    while (c_stand - c_fail > ws.tolerance_rel * c_stand) {
+      const double c = 0.5 * (c_stand + c_fail);
+      State x = s;
+      ++f.bisections;
+      if (trial(x, c)) {
+        c_stand = c;
+        s = std::move(x);
+      } else {
+        c_fail = c;
+        failed = std::move(x);
+      }
+    }
+    f.c_stand_N = c_stand;
+    f.c_fail_N = c_fail;
+    f.c_stand_Pa = to_macro(c_stand);
+    f.c_fail_Pa = to_macro(c_fail);
+    f.c_over_gammaH = f.c_stand_Pa / gH;
+    f.c_fail_over_gammaH = f.c_fail_Pa / gH;
+    f.onset_step = failed.step;
+    // What moves at the onset, and where the failure surface meets the top.
+    {
+      const ParticleStore& P = failed.particles;
+      double vmax = 0.0;
+      for (std::uint32_t p = 0; p < P.size(); ++p) vmax = std::max(vmax, std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]));
+      const double surface = surface_height_m(failed, d.x_face_m, d.width_m, 2.0 * d.r_max_m);
+      double x_rear = -std::numeric_limits<double>::infinity();
+      for (std::uint32_t p = 0; p < P.size(); ++p) {
+        if (std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]) <= 0.1 * vmax) continue;
+        ++f.moving_particles;
+        if (P.y_m[p] + P.radius_m[p] > surface - 2.0 * d.r_max_m) x_rear = std::max(x_rear, P.x_m[p]);
+      }
+      // No moving disc in the top layer (a slip low in the face): the crest has not moved
+      // from where the previous failure left it.
+      if (!std::isfinite(x_rear)) {
+        x_rear = d.x_face_m + (out.failures.empty() ? 0.0 : out.failures.back().crest_at_rest_over_H * spec.height_m);
+      }
+      f.L_onset_over_H = std::max(0.0, (x_rear - d.x_face_m) / spec.height_m);
+    }
+    f.seconds_bracket = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
+    if (on_event) on_event("onset", f, failed);
+
+    // 2. Follow to rest at c_fail, undamped; strong erosion deletes what has left the cliff.
+    const auto tf = std::chrono::steady_clock::now();
+    State x = std::move(failed);
+    // Positions at the onset by disc id (the engine may reorder the arrays; ids stay).
+    std::map<std::uint64_t, std::pair<double, double>> ref;
+    for (std::uint32_t p = 0; p < x.particles.size(); ++p) ref[x.particles.id[p]] = {x.particles.x_m[p], x.particles.y_m[p]};
+    const double t_start = x.time_s;
+    const double erode_m = w.erosion_distance_over_r_max * d.r_max_m;
+    bool rested = false;
+    while (x.time_s - t_start < w.max_follow_crossings * crossing_s) {
+      StopCondition stop;
+      stop.end_step = x.step + 50;
+      const std::uint64_t s0 = x.step;
+      const RunResult r = run(sc, x, stop);
+      out.dem_steps += x.step - s0;
+      f.follow_steps += x.step - s0;
+      if (is_trouble(r.status)) {
+        throw std::runtime_error("following failure " + std::to_string(k) + " at c_mu = " + num(c_fail) + " N: " + r.message);
+      }
+      if (w.erosion == Erosion::strong) {
+        const ParticleStore& P = x.particles;
+        std::vector<std::uint8_t> remove(P.size(), 0);
+        bool any = false;
+        for (std::uint32_t p = 0; p < P.size(); ++p) {
+          const auto& [x0, y0] = ref.at(P.id[p]);
+          if (std::hypot(P.x_m[p] - x0, P.y_m[p] - y0) > erode_m) remove[p] = 1, any = true;
+        }
+        if (any) f.removed_particles += remove_particles(sc, x, remove);
+      }
+      if (x.time_s - t_start >= w.min_follow_crossings * crossing_s &&
+          compute_monitors(sc, x).kinetic_energy_J < w.rest_ke_fraction * threshold_of(x)) {
+        rested = true;
+        break;
+      }
+    }
+    f.rest_step = x.step;
+    f.particles_at_rest = x.particles.size();
+    // The crest of intact material at rest.
+    {
+      const ParticleStore& P = x.particles;
+      const std::vector<std::uint8_t> bonded = has_intact_bond(x);
+      const double top = surface_height_m(x, d.width_m - spec.height_m, d.width_m, 2.0 * d.r_max_m);
+      double x_crest = d.width_m;
+      for (std::uint32_t p = 0; p < P.size(); ++p) {
+        if (bonded[p] && P.y_m[p] + P.radius_m[p] > top - 2.0 * d.r_max_m) x_crest = std::min(x_crest, P.x_m[p]);
+      }
+      f.crest_at_rest_over_H = (x_crest - d.x_face_m) / spec.height_m;
+      f.L_over_H = f.crest_at_rest_over_H;
+      const SlopeFit sl = surface_slope(spec, x);
+      f.debris_slope_deg = sl.angle_deg;
+      f.debris_slope_points = sl.points;
+    }
+    f.seconds_follow = std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
+    if (on_event) on_event("rest", f, x);
+    out.failures.push_back(f);
+    // The next failure starts from the rest state, which stood at c_fail.
+    s = std::move(x);
+    c_stand = c_fail;
+    if (!rested) {
+      out.stop_message = "failure " + std::to_string(k) + " not at rest after " + num(w.max_follow_crossings) +
+                         " crossing times (kinetic energy still above " + num(w.rest_ke_fraction) + " x the onset threshold)";
+      break;
+    }
+    if (f.crest_at_rest_over_H * spec.height_m > d.width_m - d.x_face_m - spec.height_m) {
+      out.stop_message = "the cliff is gone: the crest is less than H from the back wall after failure " + std::to_string(k);
+      break;
+    }
+  }
+  if (out.stop_message.empty()) out.stop_message = "completed: " + std::to_string(out.failures.size()) + " failures";
+  out.final_state = std::move(s);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
 }  // namespace demla::dem

@@ -88,7 +88,7 @@ void expect_same_state(const demla::dem::State& a, const demla::dem::State& b) {
 // geostatic check passes; cliff.json holds the same object.
 TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   const fs::path dir = own_dir("full");
-  const auto run = run_demla({"cliff", kSmall, "--out", dir.string(), "--json"});
+  const auto run = run_demla({"cliff", kSmall, "--out", dir.string(), "--json", "--failures", "0"});
   ASSERT_EQ(run.code, 0) << run.err;
   const json j = json::parse(demla::test::slurp(dir / "cliff.json"));
   EXPECT_EQ(json::parse(run.out), j);
@@ -118,21 +118,38 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   EXPECT_EQ(again.code, 2);
   EXPECT_NE(again.err.find("--resume"), std::string::npos) << again.err;
 
-  // --first-failure on the prepared run (--resume: nothing is left to prepare; the weathering
-  // runs from its last checkpoint): one failure with the keys the issue names, its onset
-  // bracketed to 1 % of c (reproducibility: Cliff.WeatheringBrackets... in test_cliff.cpp).
-  const auto ff = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--first-failure", "--json"});
+  // --failures 2 on the prepared run (--resume: nothing is left to prepare; the weathering
+  // runs from its last checkpoint): two failures with the keys the issue names, each onset
+  // bracketed to 1 % of c, c falling and L growing (strong erosion, the default); a snapshot
+  // and a checkpoint at each onset and rest in <name>.weathering.h5 (+ .xmf); the figures
+  // (when gnuplot renders them) and their scripts; the limit-analysis sequence beside.
+  const auto ff = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--failures", "2", "--json"});
   ASSERT_EQ(ff.code, 0) << ff.err;
   const json jf = json::parse(ff.out);
-  ASSERT_EQ(jf["failures"].size(), 1u);
-  const json& f = jf["failures"][0];
-  for (const char* k : {"c_over_gammaH", "L_over_H", "cohesion_kPa", "moving_particles", "onset_bracket"}) {
-    EXPECT_TRUE(f.contains(k)) << k;
+  ASSERT_EQ(jf["failures"].size(), 2u) << jf["weathering"].dump();
+  for (const json& f : jf["failures"]) {
+    for (const char* k : {"c_over_gammaH", "L_over_H", "cohesion_kPa", "moving_particles", "onset_bracket"}) {
+      EXPECT_TRUE(f.contains(k)) << k;
+    }
+    const double lo = f["onset_bracket"]["c_cont_N"][0].get<double>(), hi = f["onset_bracket"]["c_cont_N"][1].get<double>();
+    EXPECT_LT(lo, hi);
+    EXPECT_LE(hi - lo, 0.01 * hi);
+    EXPECT_EQ(f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][1].get<double>());
   }
-  const double lo = f["onset_bracket"]["c_cont_N"][0].get<double>(), hi = f["onset_bracket"]["c_cont_N"][1].get<double>();
-  EXPECT_LT(lo, hi);
-  EXPECT_LE(hi - lo, 0.01 * hi);
-  EXPECT_EQ(f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][1].get<double>());
+  EXPECT_LT(jf["failures"][1]["c_over_gammaH"].get<double>(), jf["failures"][0]["c_over_gammaH"].get<double>());
+  EXPECT_GT(jf["failures"][1]["L_over_H"].get<double>(), jf["failures"][0]["L_over_H"].get<double>());
+  EXPECT_EQ(jf["weathering"]["erosion"], "strong");
+  EXPECT_GT(jf["failures"][0]["removed_particles"].get<unsigned>(), 0u);
+  const fs::path wh5 = dir / (kName + ".weathering.h5");
+  EXPECT_EQ(demla::dem::list_checkpoints(wh5).size(), 4u);
+  EXPECT_TRUE(fs::exists(dir / (kName + ".weathering.xmf")));
+  for (const char* f : {"failure-1-onset.gp", "failure-1-rest.gp", "failure-2-onset.gp", "sequence.gp"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  for (const json& f : jf["weathering"]["figures"]) EXPECT_TRUE(fs::exists(dir / f.get<std::string>())) << f;
+  ASSERT_GE(jf["limit_analysis"]["failures"].size(), 2u);
+  EXPECT_NEAR(jf["limit_analysis"]["failures"][0]["c_over_gammaH"].get<double>(), 0.1377, 5e-4);
+  EXPECT_NEAR(jf["limit_analysis"]["failures"][0]["L_over_H"].get<double>(), 0.462, 2e-3);
   EXPECT_EQ(jf["stages"], j["stages"]);  // the preparation was not redone
 }
 
@@ -213,3 +230,22 @@ TEST(CliffCommand, LambdaOptionAndRefusals) {
   EXPECT_EQ(run_demla({"cliff", kSmall, "--lambda", "abc"}).code, 2);
 }
 
+
+// --erosion none: the debris is kept (no disc removed) and, after the second failure, lies as a
+// slope at phi = 34 deg within 6 deg (the paper: 34 deg; the tolerance and its reasons as in
+// Cliff.CohesionlessCliffCollapsesToASlopeNearPhi: one coarse heap's angle over a few strips
+// of 2 r_max scatters by a few degrees). With the repository's calibration (tan(phi_mu) from
+// demla's own laws). Measured: 34.4 deg (32.6 after the first failure).
+TEST(CliffCommand, NoErosionKeepsTheDebrisAtASlopeNearPhi) {
+  const fs::path dir = own_dir("no-erosion");
+  const auto r = run_demla({"cliff", kSmall, "--out", dir.string(), "--failures", "2", "--erosion", "none", "--no-figures", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["failures"].size(), 2u) << j["weathering"].dump();
+  EXPECT_EQ(j["weathering"]["erosion"], "none");
+  for (const json& f : j["failures"]) EXPECT_EQ(f["removed_particles"].get<unsigned>(), 0u);
+  EXPECT_EQ(j["failures"][1]["particles_at_rest"].get<std::uint32_t>(), j["particles"].get<std::uint32_t>());
+  EXPECT_GE(j["failures"][1]["surface_slope_points"].get<unsigned>(), 4u);
+  EXPECT_NEAR(j["weathering"]["debris_slope_deg"].get<double>(), 34.0, 6.0);
+  EXPECT_LT(j["failures"][1]["c_over_gammaH"].get<double>(), j["failures"][0]["c_over_gammaH"].get<double>());
+}

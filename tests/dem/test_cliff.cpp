@@ -275,3 +275,97 @@ TEST(Cliff, WeatheringBracketsTheFirstFailureTo1PercentReproducibly) {
   EXPECT_EQ(a.moving_particles, b.moving_particles);
   EXPECT_EQ(a.onset_state.particles.x_m, b.onset_state.particles.x_m);
 }
+
+namespace {
+
+// Discs centred in front of the original face by more than r_max, above the front ground:
+// debris that reached the ground before the face (strong erosion deletes it before).
+std::uint32_t debris_in_front(const CliffSpec& spec, const State& s) {
+  const CliffDerived d = derive(spec);
+  std::uint32_t n = 0;
+  for (std::uint32_t q = 0; q < s.particles.size(); ++q) {
+    if (s.particles.x_m[q] < d.x_face_m - d.r_max_m && s.particles.y_m[q] > d.y_ground_m) ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+// Successive failures under uniform weathering with strong erosion (weather_successive): at
+// least two failures, each bracketed to 1 % of c, c falling and the crest retreating (L/H
+// growing) from one to the next; the first one's bracket is the one weather_to_first_failure
+// finds (same doubles: the same deterministic search). Strong erosion: the first failure
+// deletes discs, and at every rest no disc lies in front of the face above the front ground
+// (the counterpart, NoErosion... below, finds debris there); the discs at rest are the
+// previous count less those deleted; the events come as onset, rest, onset, ... in step order.
+// Measured (paper's laws, lambda 400): c/(gamma H) 0.7367, 0.4800, 0.2693 at L/H 0.399, 0.486,
+// 0.898, 67, 27, 58 discs removed.
+TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  SuccessiveSpec w;
+  w.failures = 3;
+  std::vector<std::string> events;
+  std::vector<std::uint64_t> steps;
+  std::vector<std::uint32_t> in_front_at_rest;
+  const SuccessiveResult r = weather_successive(p.spec, p.scene, p.final, w,
+                                                [&](const char* what, const SuccessiveFailure&, const State& s) {
+                                                  events.push_back(what);
+                                                  steps.push_back(s.step);
+                                                  if (events.back() == "rest") in_front_at_rest.push_back(debris_in_front(p.spec, s));
+                                                });
+  std::printf("%s\n", r.stop_message.c_str());
+  ASSERT_GE(r.failures.size(), 2u) << r.stop_message;
+  std::uint32_t particles = p.final.particles.size();
+  for (std::size_t k = 0; k < r.failures.size(); ++k) {
+    const SuccessiveFailure& f = r.failures[k];
+    std::printf("failure %d: c/(gamma H) = %.4f (%.4f), L/H = %.3f (onset %.3f), %u moving, %u removed, %llu follow steps\n",
+                f.index, f.c_over_gammaH, f.c_fail_over_gammaH, f.L_over_H, f.L_onset_over_H, f.moving_particles,
+                f.removed_particles, static_cast<unsigned long long>(f.follow_steps));
+    EXPECT_LT(f.c_fail_N, f.c_stand_N);
+    EXPECT_LE(f.c_stand_N - f.c_fail_N, 0.01 * f.c_stand_N);
+    EXPECT_GT(f.moving_particles, 0u);
+    EXPECT_EQ(f.particles_at_rest, particles - f.removed_particles);
+    particles = f.particles_at_rest;
+    if (k > 0) {
+      EXPECT_LT(f.c_stand_N, r.failures[k - 1].c_fail_N);
+      EXPECT_LT(f.c_over_gammaH, r.failures[k - 1].c_over_gammaH);
+      EXPECT_GT(f.L_over_H, r.failures[k - 1].L_over_H);
+    }
+  }
+  EXPECT_GT(r.failures[0].removed_particles, 0u);
+  ASSERT_EQ(in_front_at_rest.size(), r.failures.size());
+  for (std::uint32_t n : in_front_at_rest) EXPECT_EQ(n, 0u);
+  ASSERT_EQ(events.size(), 2 * r.failures.size());
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    EXPECT_EQ(events[e], e % 2 == 0 ? "onset" : "rest");
+    if (e > 0) {
+      EXPECT_GT(steps[e], steps[e - 1]);
+    }
+  }
+  const FirstFailure first = weather_to_first_failure(p.spec, p.scene, p.final);
+  EXPECT_EQ(first.c_stand_N, r.failures[0].c_stand_N);
+  EXPECT_EQ(first.c_fail_N, r.failures[0].c_fail_N);
+}
+
+// No erosion: the debris stays (no disc deleted, debris in front of the face above the front
+// ground after the first failure, the contrast of the strong-erosion test's check). The
+// surface's angle at rest is printed, not checked here: with the paper's laws (tan(phi_mu)
+// 0.214, which gives our contacts less than phi = 34 deg) it is 26.0 deg after the first
+// failure; the angle near phi is checked with demla's calibration in test_cmd_cliff.cpp
+// (CliffCommand.NoErosionKeepsTheDebris...).
+TEST(Cliff, NoErosionKeepsTheDebris) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  SuccessiveSpec w;
+  w.failures = 1;
+  w.erosion = Erosion::none;
+  const SuccessiveResult r = weather_successive(p.spec, p.scene, p.final, w);
+  ASSERT_EQ(r.failures.size(), 1u) << r.stop_message;
+  const SuccessiveFailure& f = r.failures[0];
+  EXPECT_EQ(f.removed_particles, 0u);
+  EXPECT_EQ(r.final_state.particles.size(), p.final.particles.size());
+  EXPECT_GT(debris_in_front(p.spec, r.final_state), 0u);
+  std::printf("no erosion: c/(gamma H) = %.4f, L/H = %.3f, debris slope %.2f deg over %u strips\n", f.c_over_gammaH,
+              f.L_over_H, f.debris_slope_deg, f.debris_slope_points);
+}

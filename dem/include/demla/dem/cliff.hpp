@@ -69,6 +69,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -238,13 +239,13 @@ namespace demla::dem {
 // value; after each step the run goes on for settle_crossings P-wave crossing times of H
 // (H / c_p). ONSET: the kinetic energy rises above onset_ke_ratio M g H (M the discs' mass;
 // a standing cliff stays below 1e-9 M g H, a wedge of a few % of M moving at 0.5 m/s has
-// about 1e-5). Not yet: successive failures, erosion, following a failure to rest; and
-// the `demla cliff` command does not run this yet. BRACKET: the first step that fails, from c_stand to c_fail, is bisected: each
+// about 1e-5). BRACKET: the first step that fails, from c_stand to c_fail, is bisected: each
 // trial restarts from the state that stood at c_stand (in memory: runs are deterministic)
 // with the mid value; a trial that stands becomes the new c_stand and its end state the new
 // start. Until (c_stand - c_fail) <= tolerance_rel c_stand. The onset lies in (c_fail,
 // c_stand]; c at onset is reported as c_stand (the lowest cohesion that stood) with the
 // bracket. Macro values through the calibration's cohesion law (macro_from_micro, lambda).
+// (Successive failures, erosion and the follow to rest: weather_successive() below.)
 // At the failing trial's detection: moving discs = speed above 10 % of the largest; crest
 // retreat L = the rearmost moving disc of the top layer (top within 2 r_max of the surface)
 // minus the original face x (horizontal distance from the original crest to where the
@@ -279,5 +280,90 @@ struct FirstFailure {
 // `prepared` is the scene of cliff_scene(spec) and a state after its last stage.
 FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepared, const State& state,
                                       const WeatheringSpec& w = {});
+
+// ---- Successive failures under uniform weathering -------------------------------------------
+//
+// weather_successive() runs failure after failure from the prepared cliff, each as follows:
+// 1. ONSET, bracketed as weather_to_first_failure() does (steps of step_fraction from the
+//    cohesion that last stood, then bisection to tolerance_rel): the first failure starts
+//    from the bonding cohesion, failure k + 1 from the cohesion at which failure k ran
+//    (c_fail of its bracket: the rest state stood at it). The energy scale M g H uses the
+//    mass of the discs present (erosion removes some).
+// 2. FOLLOW TO REST, undamped, at the failing cohesion c_fail, from the failing trial's state
+//    at detection. REST: the kinetic energy below rest_ke_fraction x the onset threshold at
+//    a check (every 50 steps) after at least min_follow_crossings crossing times; at most
+//    max_follow_crossings (then the sequence stops, stop_message says so). A cascade (the new
+//    profile failing at once at c_fail) happens inside the follow, as in limit analysis.
+// 3. STRONG EROSION (Erosion::strong, the paper's): every 50 steps of the follow a disc is
+//    deleted (remove_particles) when it has moved more than erosion_distance_over_r_max x
+//    r_max from where it was at the onset: the falling wedge goes long before it reaches
+//    the ground (it falls H), the cliff that stands moves by << r_min (the high-cohesion test
+//    of test_cliff.cpp: < 1 % of r_min). A wedge that stops moving before that distance
+//    stays. Erosion::none keeps the debris; the slope of the debris at rest is
+//    surface_slope() (its angle in SuccessiveFailure::debris_slope_deg).
+// L/H (the crest retreat of failure k, as limit analysis's FailureRecord::L_over_H): the
+// horizontal distance from the original crest to the new crest of intact material after the
+// failure, over H: at rest, the leftmost disc with an intact bond whose top lies within 2 r_max
+// of the top surface (surface_height_m over the last H before the back wall), minus the
+// original face x. Also L_onset_over_H, at the onset as for the first failure (the rearmost
+// moving disc of the top layer minus the face x: where the failure surface meets the top;
+// at the first detection the motion is small, and a disc vibrating at the back can set it).
+// The sequence stops after `failures` failures, or when the cliff is gone (the crest at rest
+// less than H from the back wall), or when the next step would take c/(gamma H) below
+// min_c_over_gammaH with no failure (the slope left stands), or when no failure comes within
+// max_steps lowering steps.
+enum class Erosion { strong, none };
+std::string to_string(Erosion e);
+
+struct SuccessiveSpec {
+  WeatheringSpec weathering;
+  Erosion erosion = Erosion::strong;
+  std::uint32_t failures = 5;                 // >= 1
+  double erosion_distance_over_r_max = 1.0;   // > 0
+  double rest_ke_fraction = 0.1;              // rest: KE < this x the onset threshold; (0, 1]
+  double min_follow_crossings = 10.0;         // >= 0
+  double max_follow_crossings = 400.0;        // > min_follow_crossings
+  double min_c_over_gammaH = 1.0e-3;          // >= 0
+};
+
+struct SuccessiveFailure {
+  int index = 0;                                  // 1, 2, ...
+  double c_stand_N = 0.0, c_fail_N = 0.0;          // contact cohesion bracket, N per m
+  double c_stand_Pa = 0.0, c_fail_Pa = 0.0;        // macro cohesion
+  double c_over_gammaH = 0.0, c_fail_over_gammaH = 0.0;
+  double L_over_H = 0.0;                          // = crest_at_rest_over_H (header comment)
+  double crest_at_rest_over_H = 0.0;              // at rest
+  double L_onset_over_H = 0.0;                    // at onset, from the moving discs
+  std::uint32_t moving_particles = 0;             // at onset
+  std::uint32_t lowering_steps = 0, bisections = 0;
+  std::uint32_t removed_particles = 0;            // by erosion during the follow
+  std::uint32_t particles_at_rest = 0;
+  double debris_slope_deg = 90.0;                 // surface_slope() at rest (Erosion::none)
+  std::uint32_t debris_slope_points = 0;
+  std::uint64_t onset_step = 0, rest_step = 0;
+  std::uint64_t follow_steps = 0;
+  double seconds_bracket = 0.0, seconds_follow = 0.0;
+};
+
+struct SuccessiveResult {
+  std::vector<SuccessiveFailure> failures;
+  std::string stop_message;
+  std::uint64_t dem_steps = 0;
+  double seconds = 0.0;
+  State final_state;
+};
+
+// Called at each onset ("onset", the failing trial at detection) and rest ("rest"), with the
+// failure's record so far and the state (for snapshots and figures).
+using SuccessiveEvent = std::function<void(const char* what, const SuccessiveFailure& f, const State& s)>;
+
+// `prepared` is the scene of cliff_scene(spec) and a state after its last stage. The scene the
+// weathering runs in is weathering_scene(prepared). Throws std::invalid_argument naming a bad
+// field of `w`, std::runtime_error on numerical trouble (naming the trial).
+SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& state,
+                                    const SuccessiveSpec& w = {}, const SuccessiveEvent& on_event = {});
+
+// The scene of the weathering: the last stage's walls, no stages, undamped.
+Scene weathering_scene(const Scene& prepared);
 
 }  // namespace demla::dem

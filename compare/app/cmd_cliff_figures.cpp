@@ -1,0 +1,109 @@
+// Figures of the DEM cliff (cliff_figures.hpp): gnuplot scripts + data, rendered without a shell.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "cli_util.hpp"
+#include "cliff_figures.hpp"
+#include "commands.hpp"
+
+namespace demla::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// NAME.gp (the plot) and NAME_render.gp (PNG then SVG), then gnuplot in dir.
+bool render(const fs::path& dir, const std::string& name, const std::string& body, int width, int height) {
+  {
+    std::ofstream gp(dir / (name + ".gp"));
+    gp << "# demla cliff: figure " << name << ". Run here: gnuplot " << name << "_render.gp\n" << body;
+    std::ofstream r(dir / (name + "_render.gp"));
+    r << "set terminal pngcairo size " << width << ',' << height << " font 'sans,10' noenhanced\n"
+      << "set output '" << name << ".png'\nload '" << name << ".gp'\n"
+      << "set terminal svg size " << width << ',' << height << " noenhanced\nset output '" << name
+      << ".svg'\nload '" << name << ".gp'\nset output\n";
+  }
+  try {
+    if (!render_gnuplot(dir, name + "_render.gp", name + "_gnuplot.log")) {
+      std::fprintf(stderr, "demla cliff: gnuplot not found: no figure %s\n", name.c_str());
+      return false;
+    }
+  } catch (const CommandError& e) {
+    std::fprintf(stderr, "demla cliff: figure %s: %s\n", name.c_str(), e.what());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool cliff_state_figure(const fs::path& dir, const std::string& name, const std::string& title, const dem::State& s,
+                        double x_face_m, double y_top_m) {
+  const dem::ParticleStore& P = s.particles;
+  // Bond state per disc: 1 = at least one broken bond.
+  std::vector<int> broken(P.size(), 0);
+  const dem::ContactStore& C = s.contacts;
+  if (!C.bond.empty()) {
+    for (std::uint32_t c = 0; c < C.size(); ++c) {
+      const auto b = static_cast<dem::BondState>(C.bond[c]);
+      if (b == dem::BondState::broken_tension || b == dem::BondState::broken_shear) broken[C.i[c]] = broken[C.j[c]] = 1;
+    }
+  }
+  if (!P.bonds_broken.empty()) {
+    for (std::uint32_t p = 0; p < P.size(); ++p) {
+      if (P.bonds_broken[p] > 0) broken[p] = 1;
+    }
+  }
+  double vmax = 0.0, rmax = 0.0, xmax = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    vmax = std::max(vmax, std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]));
+    rmax = std::max(rmax, P.radius_m[p]);
+    xmax = std::max(xmax, P.x_m[p] + P.radius_m[p]);
+  }
+  // Arrows: the fastest disc's arrow is 4 r_max long.
+  const double scale = vmax > 0.0 ? 4.0 * rmax / vmax : 0.0;
+  {
+    std::ofstream d(dir / (name + "_discs.dat"));
+    d << "# x_m y_m radius_m broken(0/1)\n";
+    std::ofstream a(dir / (name + "_arrows.dat"));
+    a << "# x_m y_m dx dy (velocity x " << scale << " s; the largest speed " << vmax << " m/s)\n";
+    for (std::uint32_t p = 0; p < P.size(); ++p) {
+      d << P.x_m[p] << ' ' << P.y_m[p] << ' ' << P.radius_m[p] << ' ' << broken[p] << '\n';
+      const double v = std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]);
+      if (v > 0.1 * vmax) a << P.x_m[p] << ' ' << P.y_m[p] << ' ' << P.vx_m_per_s[p] * scale << ' ' << P.vy_m_per_s[p] * scale << '\n';
+    }
+  }
+  std::string body;
+  body += "set title '" + title + "'\nset size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n";
+  body += "set xrange [0:" + std::to_string(xmax) + "]\nset yrange [0:" + std::to_string(y_top_m + 4.0 * rmax) + "]\n";
+  body += "set style fill solid 0.8 noborder\nset key outside top center horizontal\n";
+  body += "set arrow from " + std::to_string(x_face_m) + ",graph 0 to " + std::to_string(x_face_m) +
+          ",graph 1 nohead dt 2 lc rgb 'gray50'\n";
+  body += "plot '" + name + "_discs.dat' using 1:2:3:($4==0?0x4a90d9:0xd0021b) with circles lc rgb variable notitle, \\\n";
+  body += "     1/0 with points pt 7 lc rgb '#4a90d9' title 'bonds intact', 1/0 with points pt 7 lc rgb '#d0021b' title 'a bond broken', \\\n";
+  body += "     '" + name + "_arrows.dat' using 1:2:3:4 with vectors head size screen 0.006,20 lc rgb 'black' title 'velocity (largest = 4 r_max)'\n";
+  return render(dir, name, body, 1400, 700);
+}
+
+bool failure_sequence_figure(const fs::path& dir, const std::string& name, const std::string& title,
+                             const std::vector<SequenceCurve>& curves) {
+  std::string body = "set title '" + title + "'\nset xlabel 'L/H'\nset ylabel 'c/(gamma H)'\nset key top right\n";
+  body += "set xrange [0:*]\nset yrange [0:*]\nset grid\n";
+  const int pts[] = {6, 8, 4, 10, 12};
+  std::string plot = "plot ";
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const std::string file = name + "_" + std::to_string(k) + ".dat";
+    std::ofstream d(dir / file);
+    d << "# " << curves[k].label << "\n# L_over_H c_over_gammaH\n";
+    for (const SequencePoint& p : curves[k].points) d << p.L_over_H << ' ' << p.c_over_gammaH << '\n';
+    if (k) plot += ", \\\n     ";
+    plot += "'" + file + "' using 1:2 with linespoints pt " + std::to_string(pts[k % 5]) + " ps 1.5 title '" +
+            curves[k].label + "'";
+  }
+  body += plot + "\n";
+  return render(dir, name, body, 800, 600);
+}
+
+}  // namespace demla::app
