@@ -365,6 +365,7 @@ Fit fit(const std::vector<Point>& pts, const std::string& settings) {
   std::map<double, std::vector<cal::EnvelopeAtCohesion>> by_tan;
   for (const Fit::Set& s : f.sets) by_tan[s.tan_phi_mu].push_back({s.c_mu_N, s.envelope});
   double bracketed = std::numeric_limits<double>::infinity(), lower = std::numeric_limits<double>::infinity();
+  std::vector<cal::FrictionSetCLim> c_lim_sets;  // in increasing tan_phi_mu (std::map order)
   for (auto& [tan, v] : by_tan) {
     Fit::FrictionSet fs_;
     fs_.tan_phi_mu = tan;
@@ -378,6 +379,8 @@ Fit fit(const std::vector<Point>& pts, const std::string& settings) {
       f.c_lim_tan_phi_mu = tan;
     }
     if (has_cohesive && cl.status == cal::CLimStatus::all_parallel) lower = std::min(lower, cl.c_lim_Pa);
+    // The calibration keeps each set's own c_lim (the maps use the one at the cliff's friction).
+    if (has_cohesive) c_lim_sets.push_back({tan, cl.c_lim_Pa, cl.status == cal::CLimStatus::all_parallel});
     f.friction_sets.push_back(fs_);
   }
   f.c_lim_is_lower_bound = !std::isfinite(bracketed);
@@ -412,6 +415,7 @@ Fit fit(const std::vector<Point>& pts, const std::string& settings) {
   for (const Fit::Set& s : f.sets) tan_max = std::max(tan_max, s.tan_phi_mu);
   f.calibration = cal::make_calibration(f.friction, f.cohesion, f.c_lim_Pa, f.c_lim_bracket_Pa, tan_max,
                                         calibrate::git_commit(), settings);
+  f.calibration.c_lim_by_friction = c_lim_sets;
   // Table III: our (phi_mu, c_mu) for the paper's targets beside the paper's.
   const cal::Calibration paper = cal::paper_calibration();
   for (int ic = 0; ic < 4; ++ic)

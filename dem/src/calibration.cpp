@@ -382,6 +382,22 @@ Calibration make_calibration(const FrictionLaw& friction, const CohesionLaw& coh
   return c;
 }
 
+double c_lim_at(const Calibration& cal, double tan_phi_mu) {
+  const std::vector<FrictionSetCLim>& sets = cal.c_lim_by_friction;
+  if (sets.empty()) return cal.c_lim_Pa;
+  // The nearest tested set at or below tan_phi_mu and the nearest at or above (sets are in
+  // increasing tan_phi_mu); outside the range only one of them exists.
+  const FrictionSetCLim* below = nullptr;
+  const FrictionSetCLim* above = nullptr;
+  for (const FrictionSetCLim& f : sets) {
+    if (f.tan_phi_mu <= tan_phi_mu) below = &f;
+    if (f.tan_phi_mu >= tan_phi_mu && !above) above = &f;
+  }
+  if (!below) return above->c_lim_Pa;
+  if (!above) return below->c_lim_Pa;
+  return std::min(below->c_lim_Pa, above->c_lim_Pa);
+}
+
 MicroParameters micro_from_macro(const Calibration& cal, double phi_deg, double cohesion_Pa, double radius_scale) {
   MicroParameters m;
   if (!(std::isfinite(phi_deg) && std::isfinite(cohesion_Pa) && cohesion_Pa >= 0.0 && std::isfinite(radius_scale) &&
@@ -404,9 +420,10 @@ MicroParameters micro_from_macro(const Calibration& cal, double phi_deg, double 
                 " above the calibrated " + number_text(cal.tan_phi_mu_max);
     return m;
   }
-  if (cohesion_Pa > cal.c_lim_Pa) {
+  if (const double c_lim = c_lim_at(cal, m.tan_phi_mu); cohesion_Pa > c_lim) {
     m.status = MapStatus::cohesion_above_c_lim;
-    m.message = "c = " + number_text(cohesion_Pa) + " Pa is above c_lim = " + number_text(cal.c_lim_Pa) + " Pa";
+    m.message = "c = " + number_text(cohesion_Pa) + " Pa is above c_lim = " + number_text(c_lim) + " Pa at tan_phi_mu = " +
+                number_text(m.tan_phi_mu);
     return m;
   }
   if (cohesion_Pa > 0.0 && m.tan_phi_mu == 0.0) {
@@ -440,9 +457,10 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
     m.message = "tan_phi_mu = " + number_text(tan_phi_mu) + " above the calibrated " + number_text(cal.tan_phi_mu_max);
     return m;
   }
-  if (m.cohesion_Pa > cal.c_lim_Pa) {
+  if (const double c_lim = c_lim_at(cal, tan_phi_mu); m.cohesion_Pa > c_lim) {
     m.status = MapStatus::cohesion_above_c_lim;
-    m.message = "c = " + number_text(m.cohesion_Pa) + " Pa is above c_lim = " + number_text(cal.c_lim_Pa) + " Pa";
+    m.message = "c = " + number_text(m.cohesion_Pa) + " Pa is above c_lim = " + number_text(c_lim) +
+                " Pa at tan_phi_mu = " + number_text(tan_phi_mu);
     return m;
   }
   m.status = MapStatus::ok;
@@ -454,6 +472,7 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
 namespace {
 
 constexpr const char* kFormat = "demla-calibration-1";
+constexpr const char* kCLimSetKey = "c_lim_at_tan_phi_mu";  // optional, repeated (header, 5.)
 
 // The numeric fields, in file order, with their member pointers.
 struct NumberKey {
@@ -524,6 +543,9 @@ std::string to_text(const Calibration& cal) {
          "# (c in Pa, c_mu in N per metre of thickness, K3 in 1/m), valid for c <= c_lim and\n"
          "# tan_phi_mu <= tan_phi_mu_max; intervals at the confidence `level`.\n";
   for (const auto& [key, value] : key_values(cal)) out << key << " = " << value << '\n';
+  for (const FrictionSetCLim& f : cal.c_lim_by_friction)
+    out << kCLimSetKey << " = " << number_text(f.tan_phi_mu) << ' ' << number_text(f.c_lim_Pa) << ' '
+        << (f.lower_bound ? "lower_bound" : "bracketed") << '\n';
   return out.str();
 }
 
@@ -531,6 +553,7 @@ Calibration from_text(const std::string& text) {
   // Collect key = value lines, refusing malformed, unknown and duplicate keys.
   const auto expected = key_values(Calibration{});
   std::map<std::string, std::pair<std::string, int>> found;
+  std::vector<FrictionSetCLim> sets;
   std::istringstream in(text);
   std::string raw;
   int line = 0;
@@ -543,6 +566,25 @@ Calibration from_text(const std::string& text) {
       throw std::invalid_argument("calibration text, line " + std::to_string(line) + ": expected key = value, got '" + s + "'");
     const std::string key = trim(s.substr(0, eq));
     const std::string value = trim(s.substr(eq + 1));
+    if (key == kCLimSetKey) {  // optional, repeated: <tan_phi_mu> <c_lim_Pa> <bracketed | lower_bound>
+      std::istringstream words(value);
+      std::string tan_text, c_text, kind, extra;
+      words >> tan_text >> c_text >> kind;
+      const bool three = !kind.empty() && !(words >> extra);
+      if (!three || (kind != "bracketed" && kind != "lower_bound"))
+        throw std::invalid_argument("calibration text, line " + std::to_string(line) + ": key '" + key +
+                                    "' needs '<tan_phi_mu> <c_lim_Pa> <bracketed | lower_bound>', got '" + value + "'");
+      FrictionSetCLim f;
+      f.tan_phi_mu = parse_number(tan_text, key, line);
+      f.c_lim_Pa = parse_number(c_text, key, line);
+      f.lower_bound = kind == "lower_bound";
+      if (!(f.tan_phi_mu >= 0.0 && f.c_lim_Pa >= 0.0) ||
+          (!sets.empty() && !(f.tan_phi_mu > sets.back().tan_phi_mu)))
+        throw std::invalid_argument("calibration text, line " + std::to_string(line) + ": key '" + key +
+                                    "': tan_phi_mu and c_lim_Pa must be >= 0, tan_phi_mu increasing from line to line");
+      sets.push_back(f);
+      continue;
+    }
     const bool known = std::any_of(expected.begin(), expected.end(), [&](const auto& kv) { return kv.first == key; });
     if (!known) throw std::invalid_argument("calibration text, line " + std::to_string(line) + ": unknown key '" + key + "'");
     if (!found.emplace(key, std::make_pair(value, line)).second)
@@ -568,6 +610,7 @@ Calibration from_text(const std::string& text) {
   }
   cal.commit = found.at("commit").first;
   cal.settings = found.at("settings").first;
+  cal.c_lim_by_friction = std::move(sets);
   return cal;
 }
 

@@ -79,7 +79,19 @@ TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
     EXPECT_NEAR(row["paper_law_phi_mu_deg"].get<double>(), phi_mu, 1e-9);
     const double c_mu = row["c_kPa"].get<double>() * 1e3 * std::pow(std::tan(phi_mu * deg), 0.6) / 775.0;
     EXPECT_NEAR(row["c_mu_extrapolated_N_per_m"].get<double>(), c_mu, 1e-9 * c_mu);
-    if (row["c_kPa"].get<double>() <= j["c_lim_kPa"].get<double>()) {
+    // c_lim at the row's friction: the smaller of the two friction sets around it (the nearest
+    // outside 0.1-0.3), each set's own c_lim its largest c (all parallel): 775 * 40 / tan^0.6.
+    const double tan_mu = std::tan(phi_mu * deg);
+    auto set_c_lim_kPa = [](double t) { return 775.0 * 40.0 / std::pow(t, 0.6) / 1e3; };
+    double lo = 0.1, hi = 0.3;  // largest set at or below tan_mu, smallest at or above
+    for (double t : {0.1, 0.2, 0.3})
+      if (t <= tan_mu) lo = t;
+    for (double t : {0.3, 0.2, 0.1})
+      if (t >= tan_mu) hi = t;
+    if (tan_mu > 0.3) lo = hi = 0.3;
+    if (tan_mu < 0.1) lo = hi = 0.1;
+    const double c_lim_kPa = std::min(set_c_lim_kPa(lo), set_c_lim_kPa(hi));
+    if (row["c_kPa"].get<double>() <= c_lim_kPa) {
       EXPECT_EQ(row["status"], "ok");
       EXPECT_NEAR(row["c_mu_N_per_m"].get<double>(), c_mu, 1e-9 * c_mu);
     } else {

@@ -644,3 +644,68 @@ TEST(Calibration, CommittedCalibrationFileMapsThePapersCliff) {
   EXPECT_NEAR(bonded.c_mu_N_per_m, 50e3 * std::pow(tan_expected, cal.K4) / cal.K3_per_m, 1e-9 * bonded.c_mu_N_per_m);
   EXPECT_NEAR(macro_from_micro(cal, bonded.tan_phi_mu, bonded.c_mu_N_per_m).cohesion_Pa, 50e3, 1e-6);
 }
+
+// c_lim per friction set. The sweep's friction sets do not share one c_lim: the envelopes of a
+// low friction stop being parallel at a small cohesion, those of a higher friction stay parallel
+// much further. The map uses the c_lim at the asked friction: the smaller c_lim of the two tested
+// friction sets around it (the nearest one outside their range); without per-set values, the
+// single conservative c_lim_Pa.
+TEST(Calibration, CLimAtFrictionIsTheSmallerOfTheTwoSetsAroundIt) {
+  Calibration cal = paper_calibration();
+  cal.c_lim_Pa = 80e3;  // the conservative minimum over the sets below
+  EXPECT_EQ(c_lim_at(cal, 0.3), 80e3);  // no per-set values: the single c_lim
+  cal.c_lim_by_friction = {{0.04, 80e3, false}, {0.1, 350e3, true}, {0.3, 250e3, true}};
+  EXPECT_EQ(c_lim_at(cal, 0.02), 80e3);   // below the range: the nearest set
+  EXPECT_EQ(c_lim_at(cal, 0.04), 80e3);   // a tested set: its own (both neighbours are it)
+  EXPECT_EQ(c_lim_at(cal, 0.07), 80e3);   // between 0.04 and 0.1: the smaller
+  EXPECT_EQ(c_lim_at(cal, 0.1), 350e3);
+  EXPECT_EQ(c_lim_at(cal, 0.2), 250e3);   // between 0.1 and 0.3
+  EXPECT_EQ(c_lim_at(cal, 0.35), 250e3);  // above the range: the nearest set
+  // The maps use it: 110 kPa at the friction of the 0.3 set maps, at that of the 0.04 set not.
+  const double phi_03 = cal.K1_deg + cal.K2 * std::atan(0.3) / kDeg;
+  const MicroParameters hi = micro_from_macro(cal, phi_03, 110e3);
+  EXPECT_EQ(hi.status, MapStatus::ok) << hi.message;
+  const double phi_004 = cal.K1_deg + cal.K2 * std::atan(0.04) / kDeg;
+  const MicroParameters lo = micro_from_macro(cal, phi_004, 110e3);
+  EXPECT_EQ(lo.status, MapStatus::cohesion_above_c_lim);
+  EXPECT_NE(lo.message.find("80000"), std::string::npos) << lo.message;
+  const MacroParameters back = macro_from_micro(cal, hi.tan_phi_mu, hi.c_mu_N_per_m);
+  EXPECT_EQ(back.status, MapStatus::ok) << back.message;
+  EXPECT_NEAR(back.cohesion_Pa, 110e3, 1e-6);
+}
+
+// The per-set values are optional, repeated `c_lim_at_tan_phi_mu = <tan> <c_lim_Pa>
+// <bracketed|lower_bound>` lines: they round-trip exactly, an old file without them still reads,
+// and a malformed one is refused naming the line.
+TEST(Calibration, CLimPerFrictionSetRoundTripsAndIsOptional) {
+  Calibration cal = paper_calibration();
+  cal.c_lim_by_friction = {{0.04, 80775.06563127533, false}, {0.3, 247853.04760079802, true}};
+  const Calibration back = from_text(to_text(cal));
+  ASSERT_EQ(back.c_lim_by_friction.size(), 2u);
+  EXPECT_EQ(back.c_lim_by_friction[0].tan_phi_mu, 0.04);
+  EXPECT_EQ(back.c_lim_by_friction[0].c_lim_Pa, 80775.06563127533);
+  EXPECT_FALSE(back.c_lim_by_friction[0].lower_bound);
+  EXPECT_EQ(back.c_lim_by_friction[1].c_lim_Pa, 247853.04760079802);
+  EXPECT_TRUE(back.c_lim_by_friction[1].lower_bound);
+  EXPECT_TRUE(from_text(to_text(paper_calibration())).c_lim_by_friction.empty());
+  std::string bad = to_text(cal);
+  bad += "c_lim_at_tan_phi_mu = 0.5 nonsense bracketed\n";
+  try {
+    (void)from_text(bad);
+    FAIL() << "accepted a malformed c_lim_at_tan_phi_mu line";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("c_lim_at_tan_phi_mu"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("line"), std::string::npos) << e.what();
+  }
+}
+
+// The committed calibration maps the cliff's first failure (c / (gamma H) = 0.1377 with
+// H = 40 m, gamma = 20 kN/m^3: 110 kPa) at the cliff's friction: the sweep's friction sets
+// around tan(phi_mu) = 0.30 stay parallel beyond it.
+TEST(Calibration, CommittedCalibrationMapsTheCliffsFirstFailure) {
+  const Calibration cal = load_calibration_file(std::string(DEMLA_SOURCE_DIR) + "/data/calibration/demla.txt");
+  ASSERT_FALSE(cal.c_lim_by_friction.empty());
+  const MicroParameters m = micro_from_macro(cal, 34.0, 0.137659 * 20e3 * 40.0);
+  EXPECT_EQ(m.status, MapStatus::ok) << m.message;
+  EXPECT_GE(c_lim_at(cal, m.tan_phi_mu), cal.c_lim_Pa);
+}

@@ -955,6 +955,7 @@ TEST(Stages, RestartInsideAStrainStageWithTheObserversCursorIsBitIdentical) {
     EXPECT_EQ(resumed.particles.x_m[p], full.particles.x_m[p]);
     EXPECT_EQ(resumed.particles.y_m[p], full.particles.y_m[p]);
   }
+}
 
 // Gravity and damping as stage edits (scene_for_stage): a free disc at rest stays at rest
 // without gravity; a stage switching gravity on makes it fall at g; one adding local damping

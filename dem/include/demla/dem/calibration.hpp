@@ -188,6 +188,15 @@ double conservative_c_lim(const std::vector<CLim>& per_friction_set);
 
 // ---------------------------------------------------------------------------------------
 // 4. The calibration the cliff uses, and the map between micro and macro parameters.
+
+// c_lim of one friction set of the sweep (find_c_lim): bracketed (a parallel set followed by a
+// non-parallel one, or none parallel) or a lower bound (every set parallel: the largest c tested).
+struct FrictionSetCLim {
+  double tan_phi_mu = 0.0;
+  double c_lim_Pa = 0.0;
+  bool lower_bound = false;
+};
+
 struct Calibration {
   double K1_deg = 0.0;
   double K2 = 0.0;
@@ -198,6 +207,10 @@ struct Calibration {
   double level = 0.95;           // confidence level of the intervals
   Interval K1_ci_deg, K2_ci, K3_ci_per_m, K4_ci;
   Interval c_lim_bracket_Pa;     // [last parallel, first non-parallel] (hi = lo if unbracketed)
+  // c_lim per friction set, in increasing tan_phi_mu (optional; empty = c_lim_Pa everywhere).
+  // c_lim_Pa is then their minimum (the paper's conservative value) and c_lim_at() the one the
+  // maps use at a given friction.
+  std::vector<FrictionSetCLim> c_lim_by_friction;
   std::string commit;            // provenance: the commit that produced it
   std::string settings;          // provenance: the sweep's settings (one line)
 };
@@ -213,12 +226,19 @@ Calibration make_calibration(const FrictionLaw& friction, const CohesionLaw& coh
                              Interval c_lim_bracket_Pa, double tan_phi_mu_max, std::string commit,
                              std::string settings);
 
+// The c_lim the maps use at tan_phi_mu: without per-set values, c_lim_Pa; else the smaller c_lim
+// of the two tested friction sets around tan_phi_mu (the set itself when it was tested; the
+// nearest set outside their range). A cohesion validated against the low-friction sets' limit
+// is not refused at a friction whose envelopes stay parallel further (the sweep's tan 0.04 set
+// stops at 81 kPa, its tan 0.3 set is parallel to >= 248 kPa).
+double c_lim_at(const Calibration& cal, double tan_phi_mu);
+
 enum class MapStatus {
   ok = 0,
   invalid_input,          // non-finite value, negative c or c_mu, radius_scale <= 0
   friction_below_K1,      // phi < K1: needs phi_mu < 0
   friction_above_range,   // needs tan_phi_mu > tan_phi_mu_max
-  cohesion_above_c_lim,   // c > c_lim: the laws no longer hold
+  cohesion_above_c_lim,   // c > c_lim_at(tan_phi_mu): the laws no longer hold
   cohesion_at_zero_friction,  // c > 0 with phi_mu = 0: the law's asymptote (any c_mu > 0 gives
                               // infinite strength, paper section 4.1)
 };
@@ -262,8 +282,10 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
 //     c_lim_Pa, c_lim_Pa_bracket_lo, c_lim_Pa_bracket_hi, tan_phi_mu_max, level   (numbers)
 //     commit = <rest of the line>
 //     settings = <rest of the line>
+// and, optional and repeated, one line per friction set of c_lim_by_friction:
+//     c_lim_at_tan_phi_mu = <tan_phi_mu> <c_lim_Pa> <bracketed | lower_bound>
 // one `key = value` a line (spaces around '=' optional; the value runs to the end of the line,
-// trailing spaces removed). from_text requires every key exactly once and the format line,
+// trailing spaces removed). from_text requires every other key exactly once and the format line,
 // and throws std::invalid_argument naming the line number and the key for an unknown,
 // duplicate or missing key, a malformed line or a bad number. to_text throws
 // std::invalid_argument when commit or settings holds a line break.
