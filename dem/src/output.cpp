@@ -341,6 +341,7 @@ struct RunOutput::Impl {
   std::vector<h5::Dataset> series;  // kSeries order
   h5::Dataset wall_stress;          // rows x walls (walls > 0)
   std::set<std::uint64_t> vertex_sets;
+  std::set<std::uint64_t> wall_sets;  // wall counts whose /xdmf/wall_* index arrays exist
   // Step and state_fingerprint() of the last series row, snapshot and checkpoint: a write at
   // the same step is skipped if the state is unchanged, and replaces the old one otherwise.
   std::uint64_t last_series = UINT64_MAX, last_series_fp = 0;
@@ -627,6 +628,39 @@ void RunOutput::Impl::snapshot(const State& state, std::uint64_t fp) {
     }
   }
   g.set_attr("n_contacts", n_active);
+
+  // Walls: always, when there are any (servo, velocity and staged walls move; a few numbers
+  // per wall). wall_position_m rows: p0 and p1 of wall 0, of wall 1, ... (the XDMF walls
+  // block's geometry); per wall its motion, velocity and stress (the XDMF's cell data).
+  const std::size_t nw = state.walls.size();
+  if (nw > 0) {
+    std::vector<double> xy(4 * nw), v(2 * nw), stress(nw);
+    std::vector<std::uint8_t> motion(nw);
+    for (std::size_t k = 0; k < nw; ++k) {
+      const WallState& w = state.walls[k];
+      xy[4 * k] = w.p0_m.x;
+      xy[4 * k + 1] = w.p0_m.y;
+      xy[4 * k + 2] = w.p1_m.x;
+      xy[4 * k + 3] = w.p1_m.y;
+      v[2 * k] = w.velocity_m_per_s.x;
+      v[2 * k + 1] = w.velocity_m_per_s.y;
+      stress[k] = w.stress_Pa;
+      motion[k] = static_cast<std::uint8_t>(w.motion);
+    }
+    g.write<double>("wall_position_m", std::span<const double>(xy), 2 * nw, 2)
+        .set_attr("units", "m; rows p0, p1 of wall 0, p0, p1 of wall 1, ...");
+    g.write("wall_motion", motion).set_attr("units", "0 fixed, 1 velocity, 2 servo");
+    g.write<double>("wall_velocity_m_per_s", std::span<const double>(v), nw, 2).set_attr("units", "m/s");
+    g.write("wall_stress_Pa", stress).set_attr("units", "Pa, compressive positive (last force pass)");
+    // Segment connectivity and wall index for the XDMF, shared by every snapshot.
+    if (m.wall_sets.insert(nw).second) {
+      std::vector<std::uint32_t> seg(2 * nw), index(nw);
+      std::iota(seg.begin(), seg.end(), 0u);
+      std::iota(index.begin(), index.end(), 0u);
+      m.file.write<std::uint32_t>("xdmf/wall_segments_" + std::to_string(nw), std::span<const std::uint32_t>(seg), nw, 2);
+      m.file.write("xdmf/wall_index_" + std::to_string(nw), index).set_attr("units", "index of the wall in the scene");
+    }
+  }
   m.last_snapshot = state.step;
   m.last_snapshot_fp = fp;
   ++m.snapshots;
@@ -834,8 +868,9 @@ void write_xdmf(const fs::path& h5_path, const fs::path& xmf_path) {
 
   x.os << "<?xml version=\"1.0\" ?>\n"
        << "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
-       << "<!-- demla DEM run: open this file in ParaView (XDMF reader), then apply a Glyph filter\n"
-       << "     (2D Glyph circle or Sphere, Scale Array radius_m, Scale Factor 2) to see the discs. -->\n"
+       << "<!-- demla DEM run: blocks particles (discs as points), contacts (2-node lines), walls\n"
+       << "     (segments). View: pvpython scripts/paraview_view.py THIS.xmf [--field F] [--png P]\n"
+       << "     (extract the particles block, then Glyph it: 2D circle, Scale Array radius_m, Scale Factor 2). -->\n"
        << "<Xdmf Version=\"3.0\">\n"
        << "  <Domain>\n";
   // Discs: one Polyvertex grid per snapshot; every per-disc dataset is a point attribute.
@@ -858,7 +893,7 @@ void write_xdmf(const fs::path& h5_path, const fs::path& xmf_path) {
     x.data_item(g.open_dataset("position_m"), "          ");
     x.os << "        </Geometry>\n";
     for (const auto& ds_name : g.members()) {
-      if (ds_name == "position_m" || ds_name.rfind("contact_", 0) == 0) continue;
+      if (ds_name == "position_m" || ds_name.rfind("contact_", 0) == 0 || ds_name.rfind("wall_", 0) == 0) continue;
       const h5::Dataset d = g.open_dataset(ds_name);
       const h5::Dims dims = d.dims();
       if (dims.empty() || dims[0] != n) continue;
@@ -894,6 +929,54 @@ void write_xdmf(const fs::path& h5_path, const fs::path& xmf_path) {
         x.os << "        <Attribute Name=\"" << xml_escape(ds_name) << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
         x.data_item(d, "          ");
         x.os << "        </Attribute>\n";
+      }
+      x.os << "      </Grid>\n";
+    }
+    x.os << "    </Grid>\n";
+  }
+  // Walls: 2-node Polyline cells over each snapshot's wall endpoints; per-wall cell data (its
+  // index in the scene, motion, velocity, stress). Run files written before the snapshots
+  // held the walls have none: no walls block.
+  std::vector<std::string> wall_steps;
+  for (const auto& name : steps) {
+    if (snaps.open_group(name).contains("wall_position_m")) wall_steps.push_back(name);
+  }
+  if (!wall_steps.empty()) {
+    x.os << "    <Grid Name=\"walls\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    const h5::Group scene = f.is_group("scene") ? f.open_group("scene") : h5::Group();
+    for (std::size_t k = 0; scene.valid(); ++k) {  // the names of the walls, by wall_index
+      const std::string key = "walls[" + std::to_string(k) + "].name";
+      if (!scene.has_attr(key)) break;
+      x.os << "      <Information Name=\"wall_" << k << "\" Value=\"" << xml_escape(scene.attr_string(key)) << "\"/>\n";
+    }
+    for (const auto& name : wall_steps) {
+      const h5::Group g = snaps.open_group(name);
+      const h5::Dataset pos = g.open_dataset("wall_position_m");
+      const std::uint64_t nw = pos.dims().empty() ? 0 : pos.dims()[0] / 2;
+      const std::string segments = "xdmf/wall_segments_" + std::to_string(nw);
+      const std::string index = "xdmf/wall_index_" + std::to_string(nw);
+      if (!f.contains(segments) || !f.contains(index)) {
+        throw std::runtime_error("'" + h5_path.string() + "' lacks /" + segments + " (not written by demla?)");
+      }
+      x.os << "      <Grid Name=\"walls_" << name << "\" GridType=\"Uniform\">\n"
+           << "        <Time Value=\"" << format_double(g.attr_double("time_s")) << "\"/>\n"
+           << "        <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << nw << "\" NodesPerElement=\"2\">\n";
+      x.data_item(f.open_dataset(segments), "          ");
+      x.os << "        </Topology>\n"
+           << "        <Geometry GeometryType=\"XY\">\n";
+      x.data_item(pos, "          ");
+      x.os << "        </Geometry>\n";
+      auto cell = [&](const std::string& label, const h5::Dataset& d) {
+        const h5::Dims dims = d.dims();
+        if (dims.empty() || dims[0] != nw) return;
+        x.os << "        <Attribute Name=\"" << label << "\" AttributeType=\"" << (dims.size() == 2 ? "Vector" : "Scalar")
+             << "\" Center=\"Cell\">\n";
+        x.data_item(d, "          ");
+        x.os << "        </Attribute>\n";
+      };
+      cell("wall_index", f.open_dataset(index));
+      for (const auto& ds_name : g.members()) {
+        if (ds_name.rfind("wall_", 0) == 0 && ds_name != "wall_position_m") cell(xml_escape(ds_name), g.open_dataset(ds_name));
       }
       x.os << "      </Grid>\n";
     }

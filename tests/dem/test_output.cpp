@@ -413,7 +413,7 @@ TEST(Output, RunFileHoldsSceneSeriesAndOnlyTheRequestedFields) {
   EXPECT_EQ(ke.front(), 0.0);  // generated at rest
   EXPECT_GT(*std::max_element(ke.begin(), ke.end()), 0.0);
 
-  // Snapshots: exactly position_m and radius_m, at 0, 500, ..., 3000.
+  // Snapshots: exactly position_m, radius_m and the walls', at 0, 500, ..., 3000.
   const h5::Group snaps = f.open_group("snapshots");
   const auto names = snaps.members();
   ASSERT_EQ(names.size(), 7u);
@@ -421,7 +421,9 @@ TEST(Output, RunFileHoldsSceneSeriesAndOnlyTheRequestedFields) {
   EXPECT_EQ(names.back(), "000000003000");
   for (const auto& n : names) {
     const h5::Group g = snaps.open_group(n);
-    EXPECT_EQ(g.members(), (std::vector<std::string>{"position_m", "radius_m"})) << n;
+    EXPECT_EQ(g.members(), (std::vector<std::string>{"position_m", "radius_m", "wall_motion", "wall_position_m",
+                                                     "wall_stress_Pa", "wall_velocity_m_per_s"}))
+        << n;  // the walls' are always written (the scene has walls)
     EXPECT_EQ(g.read<double>("position_m").dims, (h5::Dims{120, 2}));
   }
   // The last snapshot's positions are the final state's (checkpoint-free run: compare to
@@ -569,6 +571,132 @@ TEST(Output, XdmfFollowsParticleRemoval) {
   const State back = load_checkpoint(dir / "removal.h5", loaded);
   EXPECT_EQ(back.particles.id, state.particles.id);
   EXPECT_EQ(back.counters.particles_removed, state.counters.particles_removed);
+}
+
+// The walls block: one 2-node Polyline grid per snapshot, each wall a segment at the
+// position the snapshot stored, against the prescribed motion p(t) = p0 + v t.
+namespace {
+
+// kBed with a fixed time step and a fourth wall, "top", moving at a constant velocity.
+std::string moving_wall_scene() {
+  return std::string(kBed) + R"([time_step]
+dt_s = 4.0e-6
+[[walls]]
+name = "top"
+p0_m = [0.06, 0.1]
+p1_m = [0.0, 0.1]
+motion = "velocity"
+velocity_m_per_s = [0.2, -1.0]
+)";
+}
+
+struct XmfWallGrid {
+  std::string snapshot;  // 12-digit step
+  double time_s = 0.0;
+  std::uint64_t cells = 0;
+  std::string topology, geometry;         // dataset paths in the .h5
+  std::map<std::string, std::string> cell_data;  // name -> dataset path
+};
+
+// The walls grids of an .xmf, parsed from its text.
+std::vector<XmfWallGrid> xmf_wall_grids(const std::string& text) {
+  std::vector<XmfWallGrid> out;
+  const std::size_t start = text.find("<Grid Name=\"walls\"");
+  if (start == std::string::npos) return out;
+  static const std::regex grid(
+      R"re(<Grid Name="walls_(\d+)" GridType="Uniform">\s*<Time Value="([^"]+)"/>\s*<Topology TopologyType="Polyline" NumberOfElements="(\d+)" NodesPerElement="2">\s*<DataItem[^>]*>[^:<]+:([^<]+)</DataItem>\s*</Topology>\s*<Geometry GeometryType="XY">\s*<DataItem[^>]*>[^:<]+:([^<]+)</DataItem>\s*</Geometry>((\s*<Attribute [^>]*>\s*<DataItem[^>]*>[^<]*</DataItem>\s*</Attribute>)*))re");
+  static const std::regex attr(R"re(<Attribute Name="([^"]+)" AttributeType="\w+" Center="Cell">\s*<DataItem[^>]*>[^:<]+:([^<]+)</DataItem>)re");
+  const std::string rest = text.substr(start);
+  for (auto it = std::sregex_iterator(rest.begin(), rest.end(), grid); it != std::sregex_iterator(); ++it) {
+    const std::smatch& m = *it;
+    XmfWallGrid g{m[1].str(), std::stod(m[2].str()), std::stoull(m[3].str()), m[4].str(), m[5].str(), {}};
+    const std::string attrs = m[6].str();
+    for (auto a = std::sregex_iterator(attrs.begin(), attrs.end(), attr); a != std::sregex_iterator(); ++a) {
+      g.cell_data[(*a)[1].str()] = (*a)[2].str();
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Output, XdmfWallsBlockFollowsAMovingWall) {
+  const fs::path dir = scratch_dir("xdmf_walls");
+  const Scene scene = parse_scene(moving_wall_scene(), "walls.toml");
+  ASSERT_EQ(scene.walls.size(), 4u);
+  const fs::path h5_path = run_with_output(dir, scene, "walls");
+  const std::string text = read_text(dir / "walls.xmf");
+  ASSERT_TRUE(well_formed_xml(text, nullptr));
+  const std::vector<XmfWallGrid> grids = xmf_wall_grids(text);
+  ASSERT_EQ(grids.size(), 7u);  // a walls grid per snapshot (0, 500, ..., 3000)
+  const h5::File f = h5::File::open(h5_path);
+  // Hand-computed: fixed walls where the scene put them; "top" at p0 + v t, t = step dt.
+  const double dt = 4.0e-6;
+  const double p_fixed[3][4] = {{0.0, 0.0, 0.06, 0.0}, {0.0, 0.1, 0.0, 0.0}, {0.06, 0.0, 0.06, 0.1}};
+  std::size_t checked = 0;
+  for (const XmfWallGrid& g : grids) {
+    const std::uint64_t step = std::stoull(g.snapshot);
+    if (step != 1000 && step != 3000) continue;  // two snapshots, the wall moved between them
+    ++checked;
+    const double t = static_cast<double>(step) * dt;
+    EXPECT_NEAR(g.time_s, t, 1e-15) << g.snapshot;
+    EXPECT_EQ(g.cells, 4u);
+    EXPECT_EQ(g.geometry, "/snapshots/" + g.snapshot + "/wall_position_m");
+    const h5::Array<double> xy = f.read<double>(g.geometry.substr(1));
+    ASSERT_EQ(xy.dims, (h5::Dims{8, 2})) << g.snapshot;  // p0, p1 of each wall
+    const h5::Array<std::uint32_t> seg = f.read<std::uint32_t>(g.topology.substr(1));
+    EXPECT_EQ(seg.dims, (h5::Dims{4, 2}));
+    EXPECT_EQ(seg.data, (std::vector<std::uint32_t>{0, 1, 2, 3, 4, 5, 6, 7}));
+    for (int w = 0; w < 3; ++w) {
+      for (int c = 0; c < 4; ++c) EXPECT_EQ(xy.data[4 * w + c], p_fixed[w][c]) << "wall " << w << " at " << step;
+    }
+    const double top[4] = {0.06 + 0.2 * t, 0.1 - 1.0 * t, 0.0 + 0.2 * t, 0.1 - 1.0 * t};
+    for (int c = 0; c < 4; ++c) EXPECT_NEAR(xy.data[12 + c], top[c], 1e-12) << "top wall, coordinate " << c << " at " << step;
+    // Cell data: the wall's index in the scene (names in the Information elements), its
+    // motion (WallMotion), its velocity.
+    ASSERT_EQ(g.cell_data.count("wall_index"), 1u);
+    ASSERT_EQ(g.cell_data.count("wall_motion"), 1u);
+    ASSERT_EQ(g.cell_data.count("wall_velocity_m_per_s"), 1u);
+    EXPECT_EQ(f.read_vector<std::uint32_t>(g.cell_data.at("wall_index").substr(1)), (std::vector<std::uint32_t>{0, 1, 2, 3}));
+    EXPECT_EQ(f.read_vector<std::uint8_t>(g.cell_data.at("wall_motion").substr(1)), (std::vector<std::uint8_t>{0, 0, 0, 1}));
+    EXPECT_EQ(f.read_vector<double>(g.cell_data.at("wall_velocity_m_per_s").substr(1)),
+              (std::vector<double>{0, 0, 0, 0, 0, 0, 0.2, -1.0}));
+  }
+  EXPECT_EQ(checked, 2u);
+  EXPECT_NE(text.find("<Information Name=\"wall_3\" Value=\"top\"/>"), std::string::npos);
+  // The wall arrays are not disc attributes (8 wall points could equal a disc count).
+  const std::size_t walls_at = text.find("<Grid Name=\"walls\"");
+  EXPECT_EQ(text.substr(0, walls_at).find("wall_"), std::string::npos);
+}
+
+TEST(Output, XdmfOfARunFileWithoutWallPositionsHasNoWallsBlock) {
+  // Run files written before the walls were stored in the snapshots still give an XDMF file:
+  // discs and contacts as before, no walls block.
+  const fs::path dir = scratch_dir("xdmf_old");
+  const Scene scene = parse_scene(kBondedServo, "bonded.toml");
+  const fs::path h5_path = run_with_output(dir, scene, "old");
+  {
+    h5::File f = h5::File::open(h5_path, h5::File::Access::read_write);
+    const h5::Group snaps = f.open_group("snapshots");
+    for (const auto& name : snaps.members()) {
+      const h5::Group g = snaps.open_group(name);
+      for (const auto& ds : g.members()) {
+        if (ds.rfind("wall_", 0) == 0) g.remove(ds);
+      }
+    }
+  }
+  {
+    const h5::File f = h5::File::open(h5_path);
+    EXPECT_FALSE(f.contains("snapshots/000000002000/wall_position_m"));
+  }
+  write_xdmf(h5_path, dir / "old.xmf");
+  const std::string text = read_text(dir / "old.xmf");
+  ASSERT_TRUE(well_formed_xml(text, nullptr));
+  EXPECT_EQ(text.find("<Grid Name=\"walls\""), std::string::npos);
+  EXPECT_NE(text.find("<Grid Name=\"contacts\""), std::string::npos);
+  static const std::regex grid(R"re(<Grid Name="particles_(\d+)" GridType="Uniform">)re");
+  EXPECT_EQ(std::distance(std::sregex_iterator(text.begin(), text.end(), grid), std::sregex_iterator()), 6);
 }
 
 // --- atomicity and trouble ---------------------------------------------------------------

@@ -21,7 +21,12 @@
 //                          bonds_broken [n] (bonds of each disc broken so far); for the
 //                          contacts (touching or bonded pairs only): contact_ij [nc x 2]
 //                          (rows of this snapshot), contact_fn_N, contact_fs_N, contact_bond
-//                          (BondState)
+//                          (BondState); for a scene with walls, always: wall_position_m
+//                          [2 nw x 2] (rows p0, p1 of wall 0, then of wall 1, ...),
+//                          wall_motion [nw] (WallMotion), wall_velocity_m_per_s [nw x 2],
+//                          wall_stress_Pa [nw] (run files before these have none)
+//   /xdmf/                 index arrays the XDMF file points to: vertices_<n> [n],
+//                          wall_segments_<nw> [nw x 2], wall_index_<nw> [nw]
 //   /checkpoints/<step>    the whole State (every array and scalar), enough to continue the
 //                          run bit-identically (load_checkpoint)
 //   /failure               on numerical trouble: the offending state's discs, for diagnosis
@@ -172,10 +177,13 @@ void check_restart_compatible(const Scene& scene, const State& state);
 void write_checkpoint_file(const std::filesystem::path& h5_path, const Scene& scene, const State& state);
 
 // Writes the XDMF (.xmf) description of the snapshots of a run file: a temporal collection
-// of Polyvertex grids (the discs; radius, velocity, ... as point-cell attributes) and, when
-// the snapshots hold contacts, a second temporal collection of 2-node Polyline grids (the
-// contact network). Data stay in the HDF5 file, referenced by its file name (the .xmf must
-// sit beside it). Written atomically.
+// "particles" of Polyvertex grids (the discs; radius, velocity, ... as point-cell
+// attributes); when the snapshots hold contacts, a temporal collection "contacts" of 2-node
+// Polyline grids (the contact network); when they hold walls, a temporal collection "walls"
+// of 2-node Polyline grids over wall_position_m (one segment per wall, as the snapshot found
+// it; cell data wall_index, wall_motion, wall_velocity_m_per_s, wall_stress_Pa; the wall
+// names as <Information Name="wall_K" Value="NAME"/>). Data stay in the HDF5 file,
+// referenced by its file name (the .xmf must sit beside it). Written atomically.
 void write_xdmf(const std::filesystem::path& h5_path, const std::filesystem::path& xmf_path);
 
 }  // namespace demla::dem
