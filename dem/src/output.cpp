@@ -868,9 +868,11 @@ void write_xdmf(const fs::path& h5_path, const fs::path& xmf_path) {
 
   x.os << "<?xml version=\"1.0\" ?>\n"
        << "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
-       << "<!-- demla DEM run: blocks particles (discs as points), contacts (2-node lines), walls\n"
-       << "     (segments). View: pvpython scripts/paraview_view.py THIS.xmf [--field F] [--png P]\n"
-       << "     (extract the particles block, then Glyph it: 2D circle, Scale Array radius_m, Scale Factor 2). -->\n"
+       // (no double hyphen inside an XML comment: ParaView's reader refuses the whole file)
+       << "<!-- demla DEM run: blocks particles (discs as points), contacts (2-node lines) and walls\n"
+       << "     (segments). One-command view: pvpython scripts/paraview_view.py THIS.xmf (see its help).\n"
+       << "     By hand: extract the particles block, then Glyph it (2D circle, Scale Array radius_m,\n"
+       << "     Scale Factor 2); a Glyph on the whole file also glyphs the contacts and walls. -->\n"
        << "<Xdmf Version=\"3.0\">\n"
        << "  <Domain>\n";
   // Discs: one Polyvertex grid per snapshot; every per-disc dataset is a point attribute.

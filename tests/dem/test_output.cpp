@@ -262,6 +262,9 @@ State check_restart(const std::string& test, const char* toml, std::uint64_t n, 
     if (text.compare(lt, 4, "<!--") == 0) {
       const std::size_t end = text.find("-->", lt);
       if (end == std::string::npos) return ::testing::AssertionFailure() << "unterminated comment";
+      if (text.substr(lt + 4, end - lt - 4).find("--") != std::string::npos) {
+        return ::testing::AssertionFailure() << "'--' inside a comment (XML forbids it; ParaView's reader refuses the file)";
+      }
       pos = end + 3;
       continue;
     }
@@ -524,6 +527,7 @@ TEST(Output, XdmfIsWellFormedAndMatchesTheHdf5File) {
   EXPECT_FALSE(well_formed_xml("<a><b></a></b>", nullptr));
   EXPECT_FALSE(well_formed_xml("<a x=1></a>", nullptr));
   EXPECT_FALSE(well_formed_xml("<a></a><b/>", nullptr));
+  EXPECT_FALSE(well_formed_xml("<!-- a --b --><a/>", nullptr));
   EXPECT_TRUE(well_formed_xml("<?xml version=\"1.0\" ?>\n<a x=\"1\"><b/>t</a>\n", nullptr));
 }
 
