@@ -1,6 +1,7 @@
 # Opens a demla run's .xmf in ParaView's XDMF reader (pvpython) and checks what ParaView sees
 # against the HDF5 file, read independently with h5dump: one time step per snapshot, the
-# disc count, positions, radii and ids of each snapshot, the contact count.
+# disc count, positions, radii and ids of each snapshot, the contact count, the walls'
+# segments (count and end points).
 # Usage: pvpython scripts/paraview_check.py RUN.xmf [RUN.xmf ...]   (exit 1 on a mismatch)
 import os
 import re
@@ -73,6 +74,14 @@ def check(xmf):
             want = h5_values(h5, base + "/" + name)
             if len(got) != len(want) or any(float(a) != b for a, b in zip(got, want)):
                 problems.append("%s: %s differs" % (snap, name))
+        walls = blocks.get("walls")
+        if walls is not None:  # one segment per wall, at the snapshot's wall positions
+            wxy = h5_values(h5, base + "/wall_position_m")
+            wpts = vtk_to_numpy(walls.GetPoints().GetData())
+            if walls.GetNumberOfCells() != len(wxy) // 4 or len(wpts) != len(wxy) // 2:
+                problems.append("%s: %d wall segments in ParaView, %d in the file" % (snap, walls.GetNumberOfCells(), len(wxy) // 4))
+            elif max(max(abs(wpts[k][0] - wxy[2 * k]), abs(wpts[k][1] - wxy[2 * k + 1])) for k in range(len(wpts))) > 0.0:
+                problems.append("%s: wall positions differ from wall_position_m" % snap)
         contacts = blocks.get("contacts")
         if contacts is not None:
             nc = int(h5_attr(h5, base + "/n_contacts"))
@@ -92,5 +101,6 @@ def check(xmf):
     return not problems
 
 
-ok = all([check(x) for x in sys.argv[1:]])
-sys.exit(0 if ok else 1)
+if __name__ == "__main__":
+    ok = all([check(x) for x in sys.argv[1:]])
+    sys.exit(0 if ok else 1)

@@ -27,10 +27,11 @@ import os
 import re
 import sys
 
-from paraview.simple import (ColorBy, ExtractBlock, GetActiveViewOrCreate, GetColorTransferFunction,
+from paraview.simple import (ColorBy, ExtractBlock, GetActiveViewOrCreate, GetAnimationScene, GetColorTransferFunction,
                              GetScalarBar, Glyph, Render, SaveScreenshot, SaveState, Show, Transform,
-                             XDMFReader)
+                             XDMFReader, _DisableFirstRenderCameraReset)
 
+BAR_PX = 170  # width of the colour bars' column, pixels
 ALIASES = {"speed": ("velocity_m_per_s", "Magnitude"), "force": ("force_N", "Magnitude")}
 
 
@@ -133,6 +134,7 @@ def categorical_bonds(view, name):
 
 def build_view(a):
     """Builds the view of parse_args' options `a`; returns (view, t, times, size). Writes nothing."""
+    _DisableFirstRenderCameraReset()  # else the first Render() replaces our camera
     reader = XDMFReader(FileNames=[os.path.abspath(a.xmf)])
     times = list(reader.TimestepValues or [])
     if a.time is not None and times:
@@ -142,6 +144,10 @@ def build_view(a):
     reader.UpdatePipeline(t)
     names = block_names(a.xmf)
 
+    # The time as the animation scene's (a .pvsm records that, not the view's time).
+    animation = GetAnimationScene()
+    animation.UpdateAnimationUsingDataTimeSteps()
+    animation.AnimationTime = t
     view = GetActiveViewOrCreate("RenderView")
     view.ViewTime = t
     if hasattr(view, "UseColorPaletteForBackground"):
@@ -218,18 +224,25 @@ def build_view(a):
     if walls is not None:
         w0, w1, v0, v1, _, _ = walls.GetDataInformation().GetBounds()
         x0, x1, y0, y1 = min(x0, w0), max(x1, w1), min(y0, v0), max(y1, v1)
-    if a.size:
-        size = a.size
+    if a.size:  # the whole picture, colour bars' column included
+        size = [max(a.size[0] - BAR_PX, 50), a.size[1]]
     else:
         aspect = (y1 - y0) / max(x1 - x0, 1e-300)  # the longer side 1200 pixels, the other >= 300
         size = [1200, max(300, int(1200 * aspect))] if aspect <= 1 else [max(300, int(1200 / aspect)), 1200]
+    # A column on the right for the colour bars (BAR_PX), outside the picture of the run.
+    scale = 0.515 * max(y1 - y0, (x1 - x0) * size[1] / size[0])  # half height, 3 % margin
+    shift = 0.5 * BAR_PX * (2.0 * scale / size[1])  # metres the column takes, halved
+    size = [size[0] + BAR_PX, size[1]]
     view.ViewSize = size
     view.InteractionMode = "2D"
     view.CameraParallelProjection = 1
-    view.CameraPosition = [(x0 + x1) / 2, (y0 + y1) / 2, 10.0 * max(x1 - x0, y1 - y0, dz)]
-    view.CameraFocalPoint = [(x0 + x1) / 2, (y0 + y1) / 2, 0.0]
+    cx, cy = (x0 + x1) / 2 + shift, (y0 + y1) / 2
+    view.CameraPosition = [cx, cy, 10.0 * max(x1 - x0, y1 - y0, dz)]
+    view.CameraFocalPoint = [cx, cy, 0.0]
     view.CameraViewUp = [0.0, 1.0, 0.0]
-    view.ResetCamera()
+    # No ResetCamera (it fits the bounding sphere, a loose frame); the clipping range follows
+    # at each render.
+    view.CameraParallelScale = scale
     Render(view)
     return view, t, times, size
 
