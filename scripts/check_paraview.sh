@@ -32,7 +32,7 @@ cmake --build "$build_dir" -j2 --target demla demla_dem_io_tests >/dev/null
 out=out/check_paraview
 rm -rf "$out"
 "$build_dir/compare/demla" dem run data/scenes/settling_bed.toml --out "$out/settling_bed" >/dev/null
-"$build_dir/compare/demla" dem run data/scenes/staged_settle_bond.toml --out "$out/staged" >/dev/null
+"$build_dir/compare/demla" dem run data/scenes/staged_settle_bond.toml --out "$out/staged" >/dev/null 2>&1
 "$build_dir/tests/dem/demla_dem_io_tests" --gtest_filter=Output.XdmfFollowsParticleRemoval >/dev/null
 
 # One Xvfb server of our own for every pvpython below (xvfb-run per call now and then failed
@@ -45,9 +45,22 @@ for _ in $(seq 100); do [ -s "$display_file" ] && break; sleep 0.1; done
 [ -s "$display_file" ] || { say "Xvfb did not start"; exit 1; }
 export DISPLAY=":$(cat "$display_file")"
 
+# pvpython, again (twice at most) if it aborts: on a loaded machine ParaView 5.11 now and then
+# fails to connect to Xvfb ("bad X server connection", SIGABRT); said on stderr.
+pv() {
+  local attempt rc=0
+  for attempt in 1 2 3; do
+    rc=0
+    pvpython "$@" 2>"$out/pvpython.err" || rc=$?
+    [ "$rc" -ne 134 ] && return "$rc"
+    say "pvpython aborted ($(grep -o 'bad X server connection' "$out/pvpython.err" | head -1)), attempt $attempt of 3"
+  done
+  return "$rc"
+}
+
 echo "ParaView: $(pvpython --version 2>/dev/null | head -1)"
 status=0
-pvpython scripts/paraview_check.py "$out/settling_bed/settling_bed.xmf" "$out/staged/staged_settle_bond.xmf" \
-  "$build_dir/test_scratch/output/xdmf_removal/removal.xmf" 2>/dev/null | grep -v '^$' || status=1
-pvpython scripts/paraview_check_view.py "$out/staged/staged_settle_bond.xmf" "$out/view" 2>/dev/null | grep -v '^$' || status=1
+pv scripts/paraview_check.py "$out/settling_bed/settling_bed.xmf" "$out/staged/staged_settle_bond.xmf" \
+  "$build_dir/test_scratch/output/xdmf_removal/removal.xmf" || status=1
+pv scripts/paraview_check_view.py "$out/staged/staged_settle_bond.xmf" "$out/view" || status=1
 exit "$status"

@@ -62,10 +62,18 @@ def leave():
 
 
 def render(*args):
-    """Runs this script in a fresh pvpython with `args` (a --render-* mode); its CAMERA line."""
-    out = subprocess.run(["pvpython", os.path.abspath(__file__)] + list(args), check=True,
-                         capture_output=True, text=True).stdout
-    lines = [ln for ln in out.splitlines() if ln.startswith("CAMERA ")]
+    """Runs this script in a fresh pvpython with `args` (a --render-* mode); its CAMERA line.
+    An abort (SIGABRT: on a loaded machine ParaView 5.11 now and then fails to connect to
+    Xvfb, "bad X server connection") is retried, twice at most, and said."""
+    for attempt in range(3):
+        p = subprocess.run(["pvpython", os.path.abspath(__file__)] + list(args), capture_output=True, text=True)
+        if p.returncode not in (-6, 134):
+            break
+        print("  (pvpython %s aborted, %s; again)" % (args[0], "bad X server connection" if "bad X server" in p.stderr
+                                                      else "SIGABRT"), file=sys.stderr)
+    if p.returncode != 0:
+        raise RuntimeError("pvpython %s failed (exit %d): %s" % (" ".join(args), p.returncode, p.stderr[-2000:]))
+    lines = [ln for ln in p.stdout.splitlines() if ln.startswith("CAMERA ")]
     return lines[0] if lines else None
 
 

@@ -215,6 +215,9 @@ def build_view(a):
             colour(cd, view, "CELLS", colour_spec(a.contacts, arrays(contacts, "CELLS")), a.contacts)
             if a.contacts == "contact_bond":
                 categorical_bonds(view, "contact_bond")
+            else:  # another colour map than the discs'
+                GetColorTransferFunction(colour_spec(a.contacts, arrays(contacts, "CELLS"))[0]).ApplyPreset(
+                    "Viridis (matplotlib)", True)
         else:
             cd.ColorArrayName = ["POINTS", ""]  # solid colour
             cd.AmbientColor = cd.DiffuseColor = [0.1, 0.1, 0.1]
