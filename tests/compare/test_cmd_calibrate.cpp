@@ -7,11 +7,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "demla/compare/process.hpp"
 #include "demla/dem/calibration.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
@@ -197,6 +200,61 @@ TEST(CmdCalibrate, EmitJobsWritesOneJobPerTest) {
   EXPECT_NE(list.find("'biaxial'"), std::string::npos);
   EXPECT_NE(list.find("'--result'"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "jobs" / "slurm_array.sh"));
+}
+
+// The GNU parallel route gives the same fit as the local pool (issue 8): a real --quick sweep on a
+// tiny specimen (0.04 m, 1 /s: seconds) run once by `demla calibrate` itself and once as an
+// emitted job list run by GNU parallel, then --collect: the same tests, bit-identical results
+// and laws (the runs are deterministic and the result files are named by their arguments).
+TEST(CmdCalibrate, GnuParallelRouteGivesTheSameFitAsTheLocalPool) {
+  if (!demla::compare::find_program("parallel")) GTEST_SKIP() << "GNU parallel not installed (scripts/deps.sh installs it)";
+  const fs::path dir = demla::test::scratch_dir("calibrate", "parallel_route");
+  const std::vector<std::string> sweep = {"calibrate", "--quick", "--side-m", "0.04", "--rate-per-s", "1"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = sweep;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const auto pool = demla::test::run_demla(with({"--out", (dir / "pool").string(), "--json", "--workers", "2"}));
+  ASSERT_EQ(pool.code, 0) << pool.err;
+  const auto emit = demla::test::run_demla(with({"--emit-jobs", (dir / "list").string()}));
+  ASSERT_EQ(emit.code, 0) << emit.err;
+  demla::compare::ProcessOptions po;
+  po.output_log = dir / "parallel.log";
+  const auto pr = demla::compare::run_program(
+      {"parallel", "--will-cite", "--jobs", "2", "-a", (dir / "list" / "jobs.txt").string()}, po);
+  ASSERT_TRUE(pr.ok()) << demla::test::slurp(dir / "parallel.log");
+  const auto collect = demla::test::run_demla(
+      {"calibrate", "--collect", (dir / "list").string(), "--out", (dir / "collected").string(), "--json"});
+  ASSERT_EQ(collect.code, 0) << collect.err;
+  // Everything but the wall-clock times (wall_time_s), which no two runs share.
+  std::function<void(json&)> drop_times = [&](json& j) {
+    if (j.is_object()) {
+      j.erase("wall_time_s");
+      for (auto& [k, v] : j.items()) drop_times(v);
+    } else if (j.is_array()) {
+      for (auto& v : j) drop_times(v);
+    }
+  };
+  json a = json::parse(pool.out), b = json::parse(collect.out);
+  drop_times(a);
+  drop_times(b);
+  for (const char* key : {"K1_deg", "K2", "K3_per_m2", "K4", "c_lim_kPa", "K1_ci_deg", "K2_ci"})
+    EXPECT_EQ(a[key], b[key]) << key;
+  ASSERT_EQ(a["sets"].size(), 9u);
+  EXPECT_EQ(a["sets"], b["sets"]);  // every envelope and failure point, bit for bit
+  // Each route ran each of the 27 tests once: 27 result files each, pairwise identical.
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir / "list" / "results")) {
+    if (e.path().extension() != ".json") continue;
+    ++n;
+    json x = json::parse(demla::test::slurp(e.path()));
+    json y = json::parse(demla::test::slurp(dir / "pool" / "results" / e.path().filename()));
+    drop_times(x);
+    drop_times(y);
+    EXPECT_EQ(x, y) << e.path().filename();
+  }
+  EXPECT_EQ(n, 27u);
 }
 
 TEST(CmdCalibrate, BadInputIsRefused) {
