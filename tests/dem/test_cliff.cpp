@@ -297,7 +297,8 @@ std::uint32_t debris_in_front(const CliffSpec& spec, const State& s) {
 // finds (same doubles: the same deterministic search). Strong erosion: the first failure
 // deletes discs, and at every rest no disc lies in front of the face above the front ground
 // (the counterpart, NoErosion... below, finds debris there); the discs at rest are the
-// previous count less those deleted; the events come as onset, rest, onset, ... in step order.
+// previous count less those deleted; the events come as onset, rest, onset, ... in step order;
+// a second run of two failures reproduces them (brackets, removals, rest steps, L).
 // Measured (paper's laws, lambda 400): c/(gamma H) 0.7367, 0.4800, 0.2693 at L/H 0.399, 0.486,
 // 0.898, 67, 27, 58 discs removed.
 TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
@@ -346,6 +347,19 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
   const FirstFailure first = weather_to_first_failure(p.spec, p.scene, p.final);
   EXPECT_EQ(first.c_stand_N, r.failures[0].c_stand_N);
   EXPECT_EQ(first.c_fail_N, r.failures[0].c_fail_N);
+  // Reproducible: a second sequence of two failures gives the same brackets, the same discs
+  // removed and the same rest states (positions bit for bit).
+  SuccessiveSpec w2 = w;
+  w2.failures = 2;
+  const SuccessiveResult again = weather_successive(p.spec, p.scene, p.final, w2);
+  ASSERT_EQ(again.failures.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(again.failures[k].c_stand_N, r.failures[k].c_stand_N);
+    EXPECT_EQ(again.failures[k].c_fail_N, r.failures[k].c_fail_N);
+    EXPECT_EQ(again.failures[k].removed_particles, r.failures[k].removed_particles);
+    EXPECT_EQ(again.failures[k].rest_step, r.failures[k].rest_step);
+    EXPECT_EQ(again.failures[k].L_over_H, r.failures[k].L_over_H);
+  }
 }
 
 // No erosion: the debris stays (no disc deleted, debris in front of the face above the front
