@@ -554,21 +554,98 @@ double cliff_energy_scale_J(const CliffSpec& spec, const State& s) {
   return m * spec.gravity_m_per_s2 * spec.height_m;
 }
 
+// ---- Uniform weathering: what the first failure and the successive failures share ----------
+
+namespace {
+
+void check_weathering(const WeatheringSpec& w) {
+  if (!(w.step_fraction > 0.0 && w.step_fraction < 1.0)) fail("weathering.step_fraction", "must be in (0, 1)");
+  if (!(w.settle_crossings > 0.0)) fail("weathering.settle_crossings", "must be > 0");
+  if (!(w.onset_ke_ratio > 0.0)) fail("weathering.onset_ke_ratio", "must be > 0");
+  if (!(w.tolerance_rel > 0.0 && w.tolerance_rel < 1.0)) fail("weathering.tolerance_rel", "must be in (0, 1)");
+}
+
+// One trial: every intact bond of x at cohesion c, then settle_time_s of cycles; false (and x
+// the state at detection) when the kinetic energy rises above threshold_J.
+bool weathering_trial(const Scene& sc, State& x, double c, double settle_time_s, double threshold_J,
+                      std::uint64_t& dem_steps) {
+  set_cohesion(x, c);
+  evaluate_forces(sc, x);
+  StopCondition stop;
+  stop.end_time_s = x.time_s + settle_time_s;
+  stop.check_every_steps = 50;
+  stop.monitor = MonitorStop{MonitorId::kinetic_energy_J, 0, Crossing::rises_above, threshold_J, 0};
+  const std::uint64_t s0 = x.step;
+  const RunResult r = run(sc, x, stop);
+  dem_steps += x.step - s0;
+  if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + num(c) + " N: " + r.message);
+  return r.status != RunStatus::monitor_crossed;
+}
+
+// The onset's bracket: finite steps of step_fraction from c_stand (the cohesion `s` stands
+// at) until one fails, each trial from the state that last stood; then bisection of
+// (c_fail, c_stand] to tolerance_rel. `s` ends as the last state that stood. below_floor(c)
+// ends the lowering before a trial at c (found stays false, floor_reached true).
+struct OnsetBracket {
+  bool found = false;
+  bool floor_reached = false;
+  double c_stand_N = 0.0;
+  double c_fail_N = -1.0;
+  State failed;  // the failing trial at detection
+  std::uint32_t lowering_steps = 0;
+  std::uint32_t bisections = 0;
+};
+OnsetBracket bracket_onset(State& s, double c_stand, const WeatheringSpec& w,
+                           const std::function<bool(State&, double)>& trial,
+                           const std::function<bool(double)>& below_floor) {
+  OnsetBracket b;
+  for (std::uint32_t k = 0; k < w.max_steps; ++k) {
+    const double c = c_stand * (1.0 - w.step_fraction);
+    if (below_floor(c)) {
+      b.floor_reached = true;
+      break;
+    }
+    State x = s;
+    ++b.lowering_steps;
+    if (trial(x, c)) {
+      c_stand = c;
+      s = std::move(x);
+    } else {
+      b.c_fail_N = c;
+      b.failed = std::move(x);
+      break;
+    }
+  }
+  b.c_stand_N = c_stand;
+  if (b.c_fail_N < 0.0) return b;
+  while (b.c_stand_N - b.c_fail_N > w.tolerance_rel * b.c_stand_N) {
+    const double c = 0.5 * (b.c_stand_N + b.c_fail_N);
+    State x = s;
+    ++b.bisections;
+    if (trial(x, c)) {
+      b.c_stand_N = c;
+      s = std::move(x);
+    } else {
+      b.c_fail_N = c;
+      b.failed = std::move(x);
+    }
+  }
+  b.found = true;
+  return b;
+}
+
+}  // namespace
+
 // ---- Uniform weathering to the first failure ------------------------------------------------
 
 FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepared, const State& start,
                                       const WeatheringSpec& w) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!(w.step_fraction > 0.0 && w.step_fraction < 1.0)) fail("weathering.step_fraction", "must be in (0, 1)");
-  if (!(w.settle_crossings > 0.0)) fail("weathering.settle_crossings", "must be > 0");
-  if (!(w.onset_ke_ratio > 0.0)) fail("weathering.onset_ke_ratio", "must be > 0");
-  if (!(w.tolerance_rel > 0.0 && w.tolerance_rel < 1.0)) fail("weathering.tolerance_rel", "must be in (0, 1)");
+  check_weathering(w);
   const CliffDerived d = derive(spec);
   FirstFailure out;
   // Undamped, walls as the last stage left them.
-  Scene sc = prepared.stages.empty() ? prepared : scene_for_stage(prepared, prepared.stages.size() - 1);
-  sc.stages.clear();
-  sc.damping.reset();
+  const Scene sc = weathering_scene(prepared);
   State s = start;
   conform_state(sc, s);
   const double threshold_J = w.onset_ke_ratio * cliff_energy_scale_J(spec, s);
@@ -577,56 +654,19 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
     return calibration::macro_from_micro(spec.calibration, d.tan_phi_mu, c_mu, spec.lambda).cohesion_Pa;
   };
 
-  // One trial: every intact bond at cohesion c, then settle_time_s of cycles; false (and the
-  // state at detection) when the kinetic energy rises above the threshold.
-  auto trial = [&](State& x, double c) {
-    set_cohesion(x, c);
-    evaluate_forces(sc, x);
-    StopCondition stop;
-    stop.end_time_s = x.time_s + settle_time_s;
-    stop.check_every_steps = 50;
-    stop.monitor = MonitorStop{MonitorId::kinetic_energy_J, 0, Crossing::rises_above, threshold_J, 0};
-    const std::uint64_t s0 = x.step;
-    const RunResult r = run(sc, x, stop);
-    out.dem_steps += x.step - s0;
-    if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + num(c) + " N: " + r.message);
-    return r.status != RunStatus::monitor_crossed;
-  };
-
-  // 1. Finite steps until one fails.
-  double c_stand = d.bond_cohesion_N_per_m;
-  double c_fail = -1.0;
-  State failed;
-  for (std::uint32_t k = 0; k < w.max_steps; ++k) {
-    const double c = c_stand * (1.0 - w.step_fraction);
-    State x = s;
-    ++out.lowering_steps;
-    if (trial(x, c)) {
-      c_stand = c;
-      s = std::move(x);
-    } else {
-      c_fail = c;
-      failed = std::move(x);
-      break;
-    }
-  }
-  if (c_fail < 0.0) {
+  // 1. Finite steps until one fails, 2. bisection of (c_fail, c_stand] (bracket_onset).
+  OnsetBracket b = bracket_onset(
+      s, d.bond_cohesion_N_per_m, w,
+      [&](State& x, double c) { return weathering_trial(sc, x, c, settle_time_s, threshold_J, out.dem_steps); },
+      [](double) { return false; });
+  out.lowering_steps = b.lowering_steps;
+  out.bisections = b.bisections;
+  const double c_stand = b.c_stand_N, c_fail = b.c_fail_N;
+  if (!b.found) {
     out.message = "no failure within " + std::to_string(w.max_steps) + " steps (c_mu down to " + num(c_stand) + " N)";
     return out;
   }
-  // 2. Bisection of (c_fail, c_stand], each trial from the state that stood at c_stand.
-  while (c_stand - c_fail > w.tolerance_rel * c_stand) {
-    const double c = 0.5 * (c_stand + c_fail);
-    State x = s;
-    ++out.bisections;
-    if (trial(x, c)) {
-      c_stand = c;
-      s = std::move(x);
-    } else {
-      c_fail = c;
-      failed = std::move(x);
-    }
-  }
+  State failed = std::move(b.failed);
   out.found = true;
   out.c_stand_N = c_stand;
   out.c_fail_N = c_fail;
@@ -689,10 +729,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
                                     const SuccessiveSpec& w, const SuccessiveEvent& on_event) {
   const auto t0 = std::chrono::steady_clock::now();
   const WeatheringSpec& ws = w.weathering;
-  if (!(ws.step_fraction > 0.0 && ws.step_fraction < 1.0)) fail("weathering.step_fraction", "must be in (0, 1)");
-  if (!(ws.settle_crossings > 0.0)) fail("weathering.settle_crossings", "must be > 0");
-  if (!(ws.onset_ke_ratio > 0.0)) fail("weathering.onset_ke_ratio", "must be > 0");
-  if (!(ws.tolerance_rel > 0.0 && ws.tolerance_rel < 1.0)) fail("weathering.tolerance_rel", "must be in (0, 1)");
+  check_weathering(ws);
   if (w.failures < 1) fail("weathering.failures", "must be >= 1");
   if (!(w.erosion_distance_over_r_max > 0.0)) fail("weathering.erosion_distance_over_r_max", "must be > 0");
   if (!(w.rest_ke_fraction > 0.0 && w.rest_ke_fraction <= 1.0)) fail("weathering.rest_ke_fraction", "must be in (0, 1]");
@@ -712,20 +749,9 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   };
   auto threshold_of = [&](const State& x) { return ws.onset_ke_ratio * cliff_energy_scale_J(spec, x); };
 
-  // One trial: every intact bond at cohesion c, then settle_crossings of cycles; false (and
-  // the state at detection) when the kinetic energy rises above the threshold.
+  // One trial from the state x (weathering_trial), its threshold from the discs x holds.
   auto trial = [&](State& x, double c) {
-    set_cohesion(x, c);
-    evaluate_forces(sc, x);
-    StopCondition stop;
-    stop.end_time_s = x.time_s + ws.settle_crossings * crossing_s;
-    stop.check_every_steps = 50;
-    stop.monitor = MonitorStop{MonitorId::kinetic_energy_J, 0, Crossing::rises_above, threshold_of(x), 0};
-    const std::uint64_t s0 = x.step;
-    const RunResult r = run(sc, x, stop);
-    out.dem_steps += x.step - s0;
-    if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + num(c) + " N: " + r.message);
-    return r.status != RunStatus::monitor_crossed;
+    return weathering_trial(sc, x, c, ws.settle_crossings * crossing_s, threshold_of(x), out.dem_steps);
   };
 
   double c_stand = d.bond_cohesion_N_per_m;  // the cohesion the current state stands at
@@ -733,49 +759,25 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     SuccessiveFailure f;
     f.index = static_cast<int>(k);
     const auto tb = std::chrono::steady_clock::now();
-    // 1. Finite steps until one fails, then bisection (weather_to_first_failure).
-    double c_fail = -1.0;
-    State failed;
-    bool too_small = false;
-    for (std::uint32_t q = 0; q < ws.max_steps; ++q) {
-      const double c = c_stand * (1.0 - ws.step_fraction);
-      if (to_macro(c) < w.min_c_over_gammaH * gH) {
-        too_small = true;
-        break;
-      }
-      State x = s;
-      ++f.lowering_steps;
-      if (trial(x, c)) {
-        c_stand = c;
-        s = std::move(x);
-      } else {
-        c_fail = c;
-        failed = std::move(x);
-        break;
-      }
-    }
-    if (c_fail < 0.0 && too_small) {
+    // 1. Finite steps until one fails, then bisection (bracket_onset, as the first failure),
+    //    no lower than min_c_over_gammaH.
+    OnsetBracket b = bracket_onset(s, c_stand, ws, trial,
+                                   [&](double c) { return to_macro(c) < w.min_c_over_gammaH * gH; });
+    f.lowering_steps = b.lowering_steps;
+    f.bisections = b.bisections;
+    c_stand = b.c_stand_N;
+    const double c_fail = b.c_fail_N;
+    if (!b.found && b.floor_reached) {
       out.stop_message = "failure " + std::to_string(k) + ": none down to c/(gamma H) = " + num(w.min_c_over_gammaH) +
                          " (c_mu " + num(c_stand) + " N): the slope left stands";
       break;
     }
-    if (c_fail < 0.0) {
+    if (!b.found) {
       out.stop_message = "failure " + std::to_string(k) + ": none within " + std::to_string(ws.max_steps) +
                          " lowering steps (c_mu down to " + num(c_stand) + " N)";
       break;
     }
-    while (c_stand - c_fail > ws.tolerance_rel * c_stand) {
-      const double c = 0.5 * (c_stand + c_fail);
-      State x = s;
-      ++f.bisections;
-      if (trial(x, c)) {
-        c_stand = c;
-        s = std::move(x);
-      } else {
-        c_fail = c;
-        failed = std::move(x);
-      }
-    }
+    State failed = std::move(b.failed);
     f.c_stand_N = c_stand;
     f.c_fail_N = c_fail;
     f.c_stand_Pa = to_macro(c_stand);
