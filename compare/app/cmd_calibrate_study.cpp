@@ -21,7 +21,6 @@
 // Output in DIR (default out/calibrate/study-NAME): study.txt (the table printed), study.json
 // (printed with --json), one data file per test's curve, and the figures (PNG, SVG, gnuplot
 // started without a shell; a missing gnuplot is a warning).
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -39,6 +38,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibrate_jobs.hpp"
 #include "calibrate_study.hpp"
 #include "commands.hpp"
 #include "demla/compare/jobs.hpp"
@@ -931,7 +931,6 @@ json tests_json(const std::vector<Run>& runs) {
 const std::vector<std::string>& study_names() { return kStudies; }
 
 void run_calibrate_study(const StudyOptions& o) {
-  const bool quiet = global_options().quiet;
   const Study study = make_study(o);
   const fs::path root = !o.emit_jobs.empty() ? fs::path(o.emit_jobs) : !o.collect.empty() ? fs::path(o.collect)
                                                                                             : fs::path(o.out);
@@ -947,31 +946,9 @@ void run_calibrate_study(const StudyOptions& o) {
                 study.name.c_str(), root.string().c_str());
     return;
   }
+  // The same local pool, progress and failure report as the sweep (calibrate_jobs.hpp).
   compare::PoolReport rep;
-  if (o.collect.empty()) {
-    compare::PoolOptions po;
-    po.workers = o.workers;
-    po.log_dir = root / "logs";
-    const bool tty = isatty(fileno(stderr)) != 0;
-    po.on_job_end = [&](const compare::JobStatus& st, std::size_t done, std::size_t total) {
-      if (quiet) return;
-      if (tty)
-        std::fprintf(stderr, "\r\033[Kdemla calibrate --study %s: %zu / %zu biaxial tests (%s)", study.name.c_str(), done,
-                     total, to_string(st.outcome));
-      else
-        std::fprintf(stderr, "demla calibrate --study %s: %zu / %zu %s %s %.1f s\n", study.name.c_str(), done, total,
-                     st.id.c_str(), to_string(st.outcome), st.wall_time_s);
-      if (tty && done == total) std::fprintf(stderr, "\n");
-    };
-    rep = compare::run_jobs(jobs, po);
-    if (!rep.all_ok()) {
-      for (const compare::JobStatus& s : rep.jobs)
-        if (s.outcome == compare::JobOutcome::failed || s.outcome == compare::JobOutcome::not_started)
-          std::fprintf(stderr, "demla calibrate: job %s %s: %s\n", s.id.c_str(), to_string(s.outcome), s.message.c_str());
-      throw CommandError(std::to_string(rep.failed + rep.not_started) + " of " + std::to_string(jobs.size()) +
-                         " biaxial tests failed (logs in " + po.log_dir.string() + ")");
-    }
-  }
+  if (o.collect.empty()) rep = calibrate::run_pool(jobs, o.workers, root / "logs", "demla calibrate --study " + study.name);
   const std::vector<Run> runs = read_runs(study, results);
   std::vector<std::string> curves;
   for (std::size_t k = 0; k < runs.size(); ++k) curves.push_back(write_curve(root, k, runs[k]));
