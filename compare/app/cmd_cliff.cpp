@@ -143,21 +143,6 @@ std::optional<fs::path> newest_run_file(const fs::path& dir, const std::string& 
   return best;
 }
 
-StageRecord record_of(const StageResult& r, double end_time_s) {
-  StageRecord rec;
-  rec.stage = r.stage;
-  rec.name = r.name;
-  rec.start_step = r.start_step;
-  rec.start_time_s = r.start_time_s;
-  rec.end_step = r.end_step;
-  rec.end_time_s = end_time_s;
-  rec.status = to_string(r.status);
-  rec.reason = r.reason;
-  rec.discs_removed = r.discs_removed;
-  rec.bonds_formed = r.bonds_formed;
-  return rec;
-}
-
 json summary_json(const CliffSpec& spec, const Scene& scene, const State& state, const std::vector<StageRecord>& records,
                   bool complete, double wall_s, const std::string& run_file) {
   const CliffDerived d = derive(spec);
@@ -397,7 +382,7 @@ void run_cliff(const CliffOptions& o) {
                      static_cast<unsigned long long>(s.step), static_cast<unsigned long long>(r.end_step - r.start_step),
                      to_string(r.status), r.reason.c_str());
       }
-      const StageRecord rec = record_of(r, s.time_s);
+      const StageRecord rec = stage_record(r, s.time_s);
       out.write_stage(rec);
       records.push_back(rec);
     };

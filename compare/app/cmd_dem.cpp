@@ -164,17 +164,7 @@ RunResult run_staged(const Scene& scene, State& state, const StageCursor& cursor
     std::fprintf(stderr, "demla dem: %s ends at step %llu (t = %.6g s%s): %s: %s\n", label(r.stage).c_str(),
                  static_cast<unsigned long long>(s.step), s.time_s, did.c_str(), to_string(r.status), r.reason.c_str());
     std::fflush(stderr);
-    StageRecord rec;
-    rec.stage = r.stage;
-    rec.name = r.name;
-    rec.start_step = r.start_step;
-    rec.start_time_s = r.start_time_s;
-    rec.end_step = r.end_step;
-    rec.end_time_s = s.time_s;
-    rec.status = to_string(r.status);
-    rec.reason = r.reason;
-    rec.discs_removed = r.discs_removed;
-    rec.bonds_formed = r.bonds_formed;
+    const StageRecord rec = stage_record(r, s.time_s);
     out.write_stage(rec);
   };
   const std::vector<StageResult> results = run_stages(scene, state, obs, cursor);

@@ -455,6 +455,21 @@ void RunOutput::write_stage(const StageRecord& r) {
   }
 }
 
+StageRecord stage_record(const StageResult& r, double end_time_s) {
+  StageRecord rec;
+  rec.stage = r.stage;
+  rec.name = r.name;
+  rec.start_step = r.start_step;
+  rec.start_time_s = r.start_time_s;
+  rec.end_step = r.end_step;
+  rec.end_time_s = end_time_s;
+  rec.status = to_string(r.status);
+  rec.reason = r.reason;
+  rec.discs_removed = r.discs_removed;
+  rec.bonds_formed = r.bonds_formed;
+  return rec;
+}
+
 std::vector<StageRecord> read_stage_records(const fs::path& h5_path) {
   const h5::File f = h5::File::open(h5_path);
   std::vector<StageRecord> out;

@@ -90,6 +90,9 @@ struct StageRecord {
   std::uint32_t bonds_formed = 0;
 };
 
+// The record of an ended stage (run_stages' result), ended at end_time_s.
+StageRecord stage_record(const StageResult& r, double end_time_s);
+
 // The stages recorded in a run file, by stage index (empty for an unstaged run).
 std::vector<StageRecord> read_stage_records(const std::filesystem::path& h5_path);
 
