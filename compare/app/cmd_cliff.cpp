@@ -66,8 +66,9 @@ struct CliffOptions {
   std::optional<int> threads;
   std::optional<std::uint64_t> stop_at_step;
   bool first_failure = false;
-  std::uint32_t failures = 5;
-  std::string erosion = "strong";
+  std::optional<std::uint32_t> failures;  // default: the file's weathering.failures
+  std::optional<std::string> erosion;     // default: the file's weathering.erosion
+  std::vector<std::string> set;           // --set KEY=VALUE overrides of the file's keys
   bool figures = true;
 };
 
@@ -259,7 +260,7 @@ void run_cliff(const CliffOptions& o) {
   // 1. The cliff and its scene; refusals before any file is made.
   CliffSpec spec;
   try {
-    spec = load_cliff_spec(o.scene);
+    spec = load_cliff_spec(o.scene, o.set);
   } catch (const SceneFileError& e) {
     throw InputError(e.what());
   }
@@ -434,11 +435,11 @@ void run_cliff(const CliffOptions& o) {
   // velocities, bonds) and a checkpoint at each onset and rest go to DIR/<name>.weathering.h5
   // (+ .xmf); a figure per onset and per rest (failure-K-onset, failure-K-rest) and the
   // sequence against limit analysis (sequence) in DIR.
-  const std::uint32_t n_failures = o.first_failure ? 1u : o.failures;
+  const std::uint32_t n_failures = o.first_failure ? 1u : o.failures.value_or(spec.weathering.failures);
   std::optional<SuccessiveResult> weathered;
-  SuccessiveSpec ws;
+  SuccessiveSpec ws = spec.weathering;  // the file's [weathering], then the options
   ws.failures = std::max<std::uint32_t>(1, n_failures);
-  ws.erosion = o.erosion == "none" ? Erosion::none : Erosion::strong;
+  if (o.erosion) ws.erosion = *o.erosion == "none" ? Erosion::none : Erosion::strong;
   std::optional<la::SequenceResult> la_seq;
   json figures = json::array();  // the figures rendered (PNG + SVG beside each)
   if (n_failures > 0 && complete) {
@@ -545,6 +546,11 @@ void run_cliff(const CliffOptions& o) {
                        {"snapshots", (dir / (name + ".weathering.h5")).string()},
                        {"erosion_distance_over_r_max", ws.erosion_distance_over_r_max},
                        {"onset_ke_ratio", ws.weathering.onset_ke_ratio},
+                       {"step_fraction", ws.weathering.step_fraction},
+                       {"settle_crossings", ws.weathering.settle_crossings},
+                       {"tolerance_rel", ws.weathering.tolerance_rel},
+                       {"min_follow_crossings", ws.min_follow_crossings},
+                       {"max_follow_crossings", ws.max_follow_crossings},
                        {"rest_ke_fraction", ws.rest_ke_fraction},
                        {"figures", figures}};
     if (ws.erosion == Erosion::none) j["weathering"]["debris_slope_deg"] = weathered->failures.back().debris_slope_deg;
@@ -586,11 +592,17 @@ void add_cliff_command(CLI::App& app) {
       ->check(integer_in(1, std::int64_t{1} << 62));
   cmd->add_flag("--first-failure", o->first_failure, "weather to the first failure only (as --failures 1)");
   cmd->add_option("--failures", o->failures,
-                  "after the preparation, weather uniformly to N failures, each onset bracketed to 1 % of c (0: "
-                  "preparation only)")
+                  "after the preparation, weather uniformly to N failures (default: the file's weathering.failures, "
+                  "5; 0: preparation only)")
       ->check(CLI::Range(0u, 1000u));
-  cmd->add_option("--erosion", o->erosion, "strong (detached discs deleted, the paper's) or none (debris kept)")
+  cmd->add_option("--erosion", o->erosion,
+                  "strong (detached discs deleted, the paper's) or none (debris kept); default: the file's weathering.erosion")
       ->check(CLI::IsMember({"strong", "none"}));
+  cmd->add_option("--set", o->set,
+                  "KEY=VALUE: override a key of the cliff file (e.g. weathering.tolerance_rel=0.005, "
+                  "preparation.time_step_safety=0.2); repeatable")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
   cmd->add_flag("!--no-figures", o->figures, "no gnuplot figures");
   cmd->callback([o] { run_cliff(*o); });
 }

@@ -82,17 +82,83 @@ void validate(const CliffSpec& s) {
   in_open("preparation.rest_ratio", s.rest_ratio, 0.0, 1.0);
   if (s.rest_max_steps == 0) fail("preparation.rest_max_steps", "must be >= 1");
   in_open("preparation.time_step_safety", s.time_step_safety, 0.0, 1.0);
+  validate(s.weathering);
+}
+
+void validate(const SuccessiveSpec& w) {
+  const WeatheringSpec& ws = w.weathering;
+  if (!(ws.step_fraction > 0.0 && ws.step_fraction < 1.0)) fail("weathering.step_fraction", "must be in (0, 1)");
+  if (!(ws.settle_crossings > 0.0) || !std::isfinite(ws.settle_crossings)) {
+    fail("weathering.settle_crossings", "must be > 0 and finite");
+  }
+  if (!(ws.onset_ke_ratio > 0.0) || !std::isfinite(ws.onset_ke_ratio)) {
+    fail("weathering.onset_ke_ratio", "must be > 0 and finite");
+  }
+  if (!(ws.tolerance_rel > 0.0 && ws.tolerance_rel < 1.0)) fail("weathering.tolerance_rel", "must be in (0, 1)");
+  if (ws.max_steps < 1) fail("weathering.max_steps", "must be >= 1");
+  if (w.failures < 1) fail("weathering.failures", "must be >= 1");
+  if (!(w.erosion_distance_over_r_max > 0.0) || !std::isfinite(w.erosion_distance_over_r_max)) {
+    fail("weathering.erosion_distance_over_r_max", "must be > 0 and finite");
+  }
+  if (!(w.rest_ke_fraction > 0.0 && w.rest_ke_fraction <= 1.0)) fail("weathering.rest_ke_fraction", "must be in (0, 1]");
+  if (!(w.min_c_over_gammaH >= 0.0) || !std::isfinite(w.min_c_over_gammaH)) {
+    fail("weathering.min_c_over_gammaH", "must be >= 0 and finite");
+  }
+  if (!(w.min_follow_crossings >= 0.0 && w.max_follow_crossings > w.min_follow_crossings) ||
+      !std::isfinite(w.max_follow_crossings)) {
+    fail("weathering.max_follow_crossings", "must be > min_follow_crossings >= 0 and finite");
+  }
 }
 
 // ---- The cliff file ------------------------------------------------------------------------
 
-CliffSpec load_cliff_spec(const std::filesystem::path& path) {
-  const std::vector<TomlEntry> entries = read_toml_entries(path);
+// An override "KEY=VALUE" as the entry the file would have held (line 0: not from the file):
+// an integer, a number, true / false, or else a string (quotes optional).
+TomlEntry override_entry(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw SceneFileError("--set", text, 0, 0, "must be KEY=VALUE (e.g. weathering.tolerance_rel=0.005)");
+  }
+  TomlEntry e;
+  e.key = text.substr(0, eq);
+  std::string v = text.substr(eq + 1);
+  char* end = nullptr;
+  const long long i = std::strtoll(v.c_str(), &end, 10);
+  if (!v.empty() && end && *end == '\0') {
+    e.value = static_cast<std::int64_t>(i);
+    return e;
+  }
+  const double d = std::strtod(v.c_str(), &end);
+  if (!v.empty() && end && *end == '\0') {
+    e.value = d;
+  } else if (v == "true" || v == "false") {
+    e.value = v == "true";
+  } else {
+    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+    e.value = v;
+  }
+  return e;
+}
+
+CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  std::vector<TomlEntry> entries = read_toml_entries(path);
+  // Overrides replace the file's entry of the same key (or add one); they are read, checked
+  // and named like the file's own keys (as "--set KEY=VALUE").
+  for (const std::string& o : overrides) {
+    TomlEntry e = override_entry(o);
+    auto it = std::find_if(entries.begin(), entries.end(), [&](const TomlEntry& x) { return x.key == e.key; });
+    if (it != entries.end()) {
+      *it = e;
+    } else {
+      entries.push_back(e);
+    }
+  }
   const std::string file = path.string();
   CliffSpec s;
   std::string calibration = "auto";
   const TomlEntry* calibration_entry = nullptr;
   auto error = [&](const TomlEntry& e, const std::string& reason) -> SceneFileError {
+    if (e.line == 0) return SceneFileError("--set", e.key, 0, 0, reason);
     return SceneFileError(file, e.key, e.line, e.column, reason);
   };
   auto number = [&](const TomlEntry& e) {
@@ -155,6 +221,26 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path) {
       {"output.series_every_steps", u64(s.series_every_steps)},
       {"output.snapshot_every_steps", u64(s.snapshot_every_steps)},
       {"output.checkpoint_every_steps", u64(s.checkpoint_every_steps)},
+      {"weathering.step_fraction", dbl(s.weathering.weathering.step_fraction)},
+      {"weathering.settle_crossings", dbl(s.weathering.weathering.settle_crossings)},
+      {"weathering.onset_ke_ratio", dbl(s.weathering.weathering.onset_ke_ratio)},
+      {"weathering.tolerance_rel", dbl(s.weathering.weathering.tolerance_rel)},
+      {"weathering.max_steps", [&](const TomlEntry& e) {
+         s.weathering.weathering.max_steps = static_cast<std::uint32_t>(std::min<std::uint64_t>(count(e), 1u << 30));
+       }},
+      {"weathering.failures", [&](const TomlEntry& e) {
+         s.weathering.failures = static_cast<std::uint32_t>(std::min<std::uint64_t>(count(e), 1u << 30));
+       }},
+      {"weathering.erosion", [&](const TomlEntry& e) {
+         const std::string* v = std::get_if<std::string>(&e.value);
+         if (!v || (*v != "strong" && *v != "none")) throw error(e, "must be \"strong\" or \"none\"");
+         s.weathering.erosion = *v == "none" ? Erosion::none : Erosion::strong;
+       }},
+      {"weathering.erosion_distance_over_r_max", dbl(s.weathering.erosion_distance_over_r_max)},
+      {"weathering.rest_ke_fraction", dbl(s.weathering.rest_ke_fraction)},
+      {"weathering.min_follow_crossings", dbl(s.weathering.min_follow_crossings)},
+      {"weathering.max_follow_crossings", dbl(s.weathering.max_follow_crossings)},
+      {"weathering.min_c_over_gammaH", dbl(s.weathering.min_c_over_gammaH)},
   };
   std::map<std::string, const TomlEntry*> seen;
   for (const TomlEntry& e : entries) {
@@ -177,6 +263,7 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path) {
     const auto a = msg.find('\''), b = msg.find('\'', a + 1);
     if (a != std::string::npos && b != std::string::npos) key = msg.substr(a + 1, b - a - 1);
     const TomlEntry* e = seen.count(key) ? seen[key] : nullptr;
+    if (e && e->line == 0) throw SceneFileError("--set", key, 0, 0, msg);
     throw SceneFileError(file, key, e ? e->line : 0, e ? e->column : 0, msg);
   }
   // The calibration: the paper's laws, or a calibration file (calibration.hpp text form).
@@ -558,12 +645,6 @@ double cliff_energy_scale_J(const CliffSpec& spec, const State& s) {
 
 namespace {
 
-void check_weathering(const WeatheringSpec& w) {
-  if (!(w.step_fraction > 0.0 && w.step_fraction < 1.0)) fail("weathering.step_fraction", "must be in (0, 1)");
-  if (!(w.settle_crossings > 0.0)) fail("weathering.settle_crossings", "must be > 0");
-  if (!(w.onset_ke_ratio > 0.0)) fail("weathering.onset_ke_ratio", "must be > 0");
-  if (!(w.tolerance_rel > 0.0 && w.tolerance_rel < 1.0)) fail("weathering.tolerance_rel", "must be in (0, 1)");
-}
 
 // One trial: every intact bond of x at cohesion c, then settle_time_s of cycles; false (and x
 // the state at detection) when the kinetic energy rises above threshold_J.
@@ -641,7 +722,11 @@ OnsetBracket bracket_onset(State& s, double c_stand, const WeatheringSpec& w,
 FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepared, const State& start,
                                       const WeatheringSpec& w) {
   const auto t0 = std::chrono::steady_clock::now();
-  check_weathering(w);
+  {
+    SuccessiveSpec all;
+    all.weathering = w;
+    validate(all);
+  }
   const CliffDerived d = derive(spec);
   FirstFailure out;
   // Undamped, walls as the last stage left them.
@@ -729,14 +814,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
                                     const SuccessiveSpec& w, const SuccessiveEvent& on_event) {
   const auto t0 = std::chrono::steady_clock::now();
   const WeatheringSpec& ws = w.weathering;
-  check_weathering(ws);
-  if (w.failures < 1) fail("weathering.failures", "must be >= 1");
-  if (!(w.erosion_distance_over_r_max > 0.0)) fail("weathering.erosion_distance_over_r_max", "must be > 0");
-  if (!(w.rest_ke_fraction > 0.0 && w.rest_ke_fraction <= 1.0)) fail("weathering.rest_ke_fraction", "must be in (0, 1]");
-  if (!(w.min_c_over_gammaH >= 0.0)) fail("weathering.min_c_over_gammaH", "must be >= 0");
-  if (!(w.min_follow_crossings >= 0.0 && w.max_follow_crossings > w.min_follow_crossings)) {
-    fail("weathering.max_follow_crossings", "must be > min_follow_crossings >= 0");
-  }
+  validate(w);
   const CliffDerived d = derive(spec);
   const Scene sc = weathering_scene(prepared);
   SuccessiveResult out;

@@ -132,6 +132,52 @@ TEST(Cliff, CalibrationFileIsUsedWhenPresentAndKeysAreChecked) {
   EXPECT_THROW(load_cliff_spec(dir / "scenes" / "bad2.toml"), SceneFileError);
 }
 
+// The weathering's settings are keys of the file ([weathering]) and can be overridden like any
+// key (`demla cliff --set KEY=VALUE`); bad values are refused naming the key (and "--set").
+TEST(Cliff, WeatheringKeysAndOverridesAreReadAndChecked) {
+  const auto dir = demla::test::scratch_dir("cliff", "weathering_keys");
+  std::ofstream(dir / "w.toml") << "[weathering]\nstep_fraction = 0.2\ntolerance_rel = 0.005\n"
+                                   "failures = 3\nerosion = \"none\"\nonset_ke_ratio = 2e-5\n";
+  const CliffSpec s = load_cliff_spec(dir / "w.toml");
+  EXPECT_EQ(s.weathering.weathering.step_fraction, 0.2);
+  EXPECT_EQ(s.weathering.weathering.tolerance_rel, 0.005);
+  EXPECT_EQ(s.weathering.weathering.onset_ke_ratio, 2e-5);
+  EXPECT_EQ(s.weathering.failures, 3u);
+  EXPECT_EQ(s.weathering.erosion, Erosion::none);
+  // The committed scenes state the defaults.
+  const CliffSpec small = load_cliff_spec(kSmall);
+  const SuccessiveSpec def;
+  EXPECT_EQ(small.weathering.weathering.tolerance_rel, def.weathering.tolerance_rel);
+  EXPECT_EQ(small.weathering.erosion, Erosion::strong);
+  EXPECT_EQ(small.weathering.failures, def.failures);
+
+  const CliffSpec o = load_cliff_spec(dir / "w.toml", {"weathering.tolerance_rel=0.02", "cliff.lambda=300",
+                                                       "weathering.erosion=strong"});
+  EXPECT_EQ(o.weathering.weathering.tolerance_rel, 0.02);
+  EXPECT_EQ(o.lambda, 300.0);
+  EXPECT_EQ(o.weathering.erosion, Erosion::strong);
+  EXPECT_EQ(o.weathering.weathering.step_fraction, 0.2);  // untouched keys stay the file's
+
+  std::ofstream(dir / "bad.toml") << "[weathering]\n\ntolerance_rel = 1.5\n";
+  try {
+    load_cliff_spec(dir / "bad.toml");
+    FAIL() << "tolerance_rel 1.5 accepted";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "weathering.tolerance_rel");
+    EXPECT_EQ(e.line, 3u);
+  }
+  try {
+    load_cliff_spec(dir / "w.toml", {"weathering.step_fraction=0"});
+    FAIL() << "step_fraction 0 accepted";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "weathering.step_fraction");
+    EXPECT_EQ(e.file, "--set");
+  }
+  EXPECT_THROW(load_cliff_spec(dir / "w.toml", {"weathering.tolerence_rel=0.1"}), SceneFileError);
+  EXPECT_THROW(load_cliff_spec(dir / "w.toml", {"weathering.erosion=weak"}), SceneFileError);
+  EXPECT_THROW(load_cliff_spec(dir / "w.toml", {"no_equals_sign"}), SceneFileError);
+}
+
 // Generation: after the staged expansion the discs fill the L at the target porosity: the
 // disc area over the domain area is 1 - n to within one disc (the placement's guarantee,
 // kept by the growth), the solid fraction sampled in windows inside the foundation and the

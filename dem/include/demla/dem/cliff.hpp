@@ -89,6 +89,34 @@ enum CliffWall : std::size_t {
   kCliffLeft = 5,
 };
 
+// ---- Weathering settings (the [weathering] table of a cliff file; what they mean: the
+// comments of weather_to_first_failure() and weather_successive() below) ----
+struct WeatheringSpec {
+  double step_fraction = 0.1;      // c lowered by this fraction per step, (0, 1)
+  double settle_crossings = 10.0;  // cycles after each step, in crossing times H / c_p; > 0
+  double onset_ke_ratio = 1.0e-5;  // onset: kinetic energy / (M g H) above this; > 0. On a
+                                   // small cliff (prepared with expansion_final_ratio 1e-3)
+                                   // 1e-6 caught a local slip at the toe (c/(gamma H) 1.07)
+                                   // before the failure that 1e-5 and 1e-4 both put at the
+                                   // same bracket (0.8185)
+  double tolerance_rel = 0.01;     // bracket width / c_stand at the end; (0, 1)
+  std::uint32_t max_steps = 200;   // lowering steps at most
+};
+
+enum class Erosion { strong, none };
+std::string to_string(Erosion e);
+
+struct SuccessiveSpec {
+  WeatheringSpec weathering;
+  Erosion erosion = Erosion::strong;
+  std::uint32_t failures = 5;                 // >= 1
+  double erosion_distance_over_r_max = 1.0;   // > 0
+  double rest_ke_fraction = 0.1;              // rest: KE < this x the onset threshold; (0, 1]
+  double min_follow_crossings = 10.0;         // >= 0
+  double max_follow_crossings = 400.0;        // > min_follow_crossings
+  double min_c_over_gammaH = 1.0e-3;          // >= 0
+};
+
 struct CliffSpec {
   std::string name = "cliff";
   // The cliff (paper, 5.2).
@@ -128,17 +156,29 @@ struct CliffSpec {
   std::uint64_t series_every_steps = 500;
   std::uint64_t snapshot_every_steps = 10000;
   std::uint64_t checkpoint_every_steps = 5000;
+  // The uniform weathering after the preparation ([weathering] of a cliff file; `demla cliff
+  // --failures / --erosion` override failures and erosion).
+  SuccessiveSpec weathering;
 };
 
-// Throws std::invalid_argument naming the field ("cliff.porosity", ...) and its range.
+// Throws std::invalid_argument naming the field ("cliff.porosity", ...,
+// "weathering.tolerance_rel") and its range.
 void validate(const CliffSpec& spec);
+// The weathering settings alone (the same names).
+void validate(const SuccessiveSpec& w);
 
 // Reads a cliff file (TOML; keys in data/scenes/README.md, "Cliff files"): top-level `name`,
-// `threads`; tables [cliff], [preparation], [output]. `calibration` = "paper", "auto" (the
+// `threads`; tables [cliff], [preparation], [output],
+// [weathering] (the SuccessiveSpec: step_fraction, settle_crossings, onset_ke_ratio,
+// tolerance_rel, max_steps, failures, erosion, erosion_distance_over_r_max, rest_ke_fraction,
+// min_follow_crossings, max_follow_crossings, min_c_over_gammaH). `calibration` = "paper", "auto" (the
 // default: <file's folder>/../calibration/demla.txt when it exists, else the paper's laws) or
 // a calibration file (calibration::from_text; relative to the file's folder). Throws
 // SceneFileError (scene_io.hpp) naming the file, line and key.
-CliffSpec load_cliff_spec(const std::filesystem::path& path);
+// `overrides`: "KEY=VALUE" texts (`demla cliff --set`), each replacing the file's key of that
+// name or adding it (VALUE: an integer, a number, true/false, else a string); named "--set" in
+// errors.
+CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
 
 // What the spec implies.
 struct CliffDerived {
@@ -250,17 +290,6 @@ namespace demla::dem {
 // retreat L = the rearmost moving disc of the top layer (top within 2 r_max of the surface)
 // minus the original face x (horizontal distance from the original crest to where the
 // failure surface meets the top).
-struct WeatheringSpec {
-  double step_fraction = 0.1;      // c lowered by this fraction per step, (0, 1)
-  double settle_crossings = 10.0;  // cycles after each step, in crossing times H / c_p; > 0
-  double onset_ke_ratio = 1.0e-5;  // onset: kinetic energy / (M g H) above this; > 0. On a
-                                   // small cliff (prepared with expansion_final_ratio 1e-3)
-                                   // 1e-6 caught a local slip at the toe (c/(gamma H) 1.07)
-                                   // before the failure that 1e-5 and 1e-4 both put at the
-                                   // same bracket (0.8185)
-  double tolerance_rel = 0.01;     // bracket width / c_stand at the end; (0, 1)
-  std::uint32_t max_steps = 200;   // lowering steps at most
-};
 
 struct FirstFailure {
   bool found = false;
@@ -312,19 +341,7 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
 // less than H from the back wall), or when the next step would take c/(gamma H) below
 // min_c_over_gammaH with no failure (the slope left stands), or when no failure comes within
 // max_steps lowering steps.
-enum class Erosion { strong, none };
-std::string to_string(Erosion e);
 
-struct SuccessiveSpec {
-  WeatheringSpec weathering;
-  Erosion erosion = Erosion::strong;
-  std::uint32_t failures = 5;                 // >= 1
-  double erosion_distance_over_r_max = 1.0;   // > 0
-  double rest_ke_fraction = 0.1;              // rest: KE < this x the onset threshold; (0, 1]
-  double min_follow_crossings = 10.0;         // >= 0
-  double max_follow_crossings = 400.0;        // > min_follow_crossings
-  double min_c_over_gammaH = 1.0e-3;          // >= 0
-};
 
 struct SuccessiveFailure {
   int index = 0;                                  // 1, 2, ...
