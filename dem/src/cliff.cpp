@@ -82,6 +82,24 @@ void validate(const CliffSpec& s) {
   in_open("preparation.rest_ratio", s.rest_ratio, 0.0, 1.0);
   if (s.rest_max_steps == 0) fail("preparation.rest_max_steps", "must be >= 1");
   in_open("preparation.time_step_safety", s.time_step_safety, 0.0, 1.0);
+  if (s.max_particles < 1) fail("cliff.max_particles", "must be >= 1");
+  // The resolution lambda: the cliff must be several discs high (a cliff of a few discs is no
+  // continuum), and the disc count (1 - n) A / (mean disc area) within max_particles (a small
+  // lambda would otherwise allocate ~lambda^-2 discs: 3e8 at lambda = 1).
+  const double a = s.lambda * s.r_min_m, b = s.lambda * s.r_max_m;
+  if (s.height_m < 10.0 * b) {
+    fail("cliff.lambda", "value " + num(s.lambda) + " makes the largest disc radius " + num(b) +
+                             " m: the cliff must be at least 10 r_max high (lambda <= " +
+                             num(s.height_m / (10.0 * s.r_max_m)) + ")");
+  }
+  const double H = s.height_m;
+  const double area = (s.front_over_H + s.behind_over_H) * H * s.foundation_over_H * H + s.behind_over_H * H * H;
+  const double count = (1.0 - s.porosity) * area / (std::numbers::pi * (a * a + a * b + b * b) / 3.0);
+  if (count > static_cast<double>(s.max_particles)) {
+    fail("cliff.lambda", "value " + num(s.lambda) + " gives about " + num(std::round(count)) +
+                             " discs, above cliff.max_particles = " + std::to_string(s.max_particles) + " (lambda >= " +
+                             num(s.lambda * std::sqrt(count / static_cast<double>(s.max_particles))) + ")");
+  }
   validate(s.weathering);
 }
 
@@ -199,6 +217,7 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
       {"cliff.first_failure_c_over_gammaH", dbl(s.first_failure_c_over_gammaH)},
       {"cliff.bond_cohesion_factor", dbl(s.bond_cohesion_factor)},
       {"cliff.seed", u64(s.seed)},
+      {"cliff.max_particles", u64(s.max_particles)},
       {"cliff.calibration", [&](const TomlEntry& e) {
          const std::string* v = std::get_if<std::string>(&e.value);
          if (!v) throw error(e, "must be a string: \"paper\", \"auto\" or a calibration file");

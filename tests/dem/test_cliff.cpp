@@ -178,6 +178,25 @@ TEST(Cliff, WeatheringKeysAndOverridesAreReadAndChecked) {
   EXPECT_THROW(load_cliff_spec(dir / "w.toml", {"no_equals_sign"}), SceneFileError);
 }
 
+// The resolution is bounded both ways at load, naming cliff.lambda: lambda = 1 would place
+// about 3e8 discs (allocating tens of GB before the first step), lambda = 2000 a cliff 4.4
+// largest radii high. The default scene's lambda and the paper's 66.7 pass.
+TEST(Cliff, LambdaOutsideWhatTheCliffCanHoldIsRefusedNamingIt) {
+  for (const char* bad : {"cliff.lambda=1", "cliff.lambda=2000"}) {
+    try {
+      load_cliff_spec(kSmall, {bad});
+      FAIL() << bad << " accepted";
+    } catch (const SceneFileError& e) {
+      EXPECT_EQ(e.key, "cliff.lambda") << bad;
+      EXPECT_EQ(e.file, "--set");
+    }
+  }
+  EXPECT_NO_THROW(load_cliff_spec(kSmall, {"cliff.lambda=66.7"}));
+  EXPECT_NO_THROW(load_cliff_spec(kSmall, {"cliff.lambda=880"}));  // H / (10 r_max) = 888.9
+  // max_particles raises the floor: 7 623 discs at lambda = 200 is above 5000.
+  EXPECT_THROW(load_cliff_spec(kSmall, {"cliff.lambda=200", "cliff.max_particles=5000"}), SceneFileError);
+}
+
 // Generation: after the staged expansion the discs fill the L at the target porosity: the
 // disc area over the domain area is 1 - n to within one disc (the placement's guarantee,
 // kept by the growth), the solid fraction sampled in windows inside the foundation and the

@@ -137,6 +137,7 @@ struct CliffSpec {
   calibration::Calibration calibration = calibration::paper_calibration();
   std::string calibration_source = "paper";  // "paper" or the calibration file read
   std::uint64_t seed = 1;
+  std::uint64_t max_particles = 2000000;   // refuse a lambda giving more discs (validate)
   int threads = 1;
   // The preparation (header comment).
   double expansion_factor = 0.7;             // (0, 1)
