@@ -31,3 +31,8 @@ if(TARGET demla)
   target_compile_definitions(demla_bench_calibrate PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
   add_dependencies(demla_bench_calibrate demla)
 endif()
+
+# The DEM cliff (issue 9): a finished run's wall time, steps per phase and disc-steps per
+# second, and the 2-thread speed-up of the bonded cliff from its prepared checkpoint.
+add_executable(demla_bench_cliff cliff.cpp)
+target_link_libraries(demla_bench_cliff PRIVATE demla::dem demla::options nlohmann_json::nlohmann_json)

@@ -826,4 +826,26 @@ StopCondition after_steps(const State& state, std::uint64_t n) {
   return sc;
 }
 
+StepComponents step_components(const Scene& scene) {
+  // The same switches as the dispatch in dispatch_contact_forces() and forces_and_kick().
+  StepComponents c;
+  c.bonds = scene.bonds.has_value();
+  if (c.bonds) c.bond_model = scene.bonds->model;
+  c.free_rotation = scene.free_rotation;
+  c.walls = !scene.walls.empty();
+  c.gravity = scene.gravity_m_per_s2.has_value();
+  c.damping = scene.damping.has_value();
+  return c;
+}
+
+std::string describe(const StepComponents& c) {
+  std::string s = "contacts";
+  if (c.bonds) s += std::string(", bonds (") + (c.bond_model == BondModel::DF ? "DF" : c.bond_model == BondModel::FF ? "FF" : "DD") + ")";
+  if (c.free_rotation) s += ", free rotation";
+  if (c.walls) s += ", walls";
+  if (c.gravity) s += ", gravity";
+  if (c.damping) s += ", local damping";
+  return s;
+}
+
 }  // namespace demla::dem

@@ -786,3 +786,22 @@ TEST(Step, StiffWallCountsInTheTimeStepBeforeItIsTouched) {
   EXPECT_GE(most_on_wall, 1u) << "the bed must reach the wall";
   RecordProperty("steps", std::to_string(st.step));
 }
+
+// The components a scene's loop is compiled for follow the scene's switches exactly (the
+// compare report lists them per run): nothing on by default but contacts.
+TEST(Step, StepComponentsFollowTheScenesSwitches) {
+  Scene sc;
+  StepComponents c = step_components(sc);
+  EXPECT_FALSE(c.bonds || c.free_rotation || c.walls || c.gravity || c.damping);
+  EXPECT_EQ(describe(c), "contacts");
+  sc.bonds = Bonds{};
+  sc.bonds->model = BondModel::FF;
+  sc.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  sc.damping = LocalDamping{};
+  sc.walls.push_back(Wall{});
+  sc.free_rotation = true;
+  c = step_components(sc);
+  EXPECT_TRUE(c.bonds && c.free_rotation && c.walls && c.gravity && c.damping);
+  EXPECT_EQ(c.bond_model, BondModel::FF);
+  EXPECT_EQ(describe(c), "contacts, bonds (FF), free rotation, walls, gravity, local damping");
+}

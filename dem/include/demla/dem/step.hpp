@@ -104,4 +104,19 @@ RunResult run(const Scene& scene, State& state, const StopCondition& stop, const
 // Stop condition "n more steps from now".
 StopCondition after_steps(const State& state, std::uint64_t n);
 
+// The components a scene's step loop is compiled for: step.cpp turns these switches into
+// template arguments once per step (one loop instantiation per combination), so what a scene
+// leaves out is not in its loop at all. Contacts (the linear law) are always in.
+struct StepComponents {
+  bool bonds = false;          // scene.bonds present (the bond law), with its model
+  BondModel bond_model = BondModel::DF;
+  bool free_rotation = false;  // rotational degrees of freedom and torques
+  bool walls = false;          // wall contacts and read-out
+  bool gravity = false;        // body force
+  bool damping = false;        // local damping
+};
+StepComponents step_components(const Scene& scene);
+// "contacts, bonds (DF), walls, gravity" (the components on, in loop order).
+std::string describe(const StepComponents& c);
+
 }  // namespace demla::dem
