@@ -3,8 +3,9 @@
 demla_add_library(demla_compare ALIAS demla::compare
   SOURCES
     src/process.cpp
-    src/jobs.cpp)
-target_link_libraries(demla_compare PUBLIC demla::la demla::dem)
+    src/jobs.cpp
+    src/gates.cpp)
+target_link_libraries(demla_compare PUBLIC demla::la demla::dem nlohmann_json::nlohmann_json)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.
 file(GLOB DEMLA_APP_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/cmd_*.cpp)
