@@ -569,6 +569,24 @@ bool all_passed(const std::vector<GateOutcome>& outcomes) {
   return std::all_of(outcomes.begin(), outcomes.end(), [](const GateOutcome& o) { return o.passed; });
 }
 
+std::string gates_summary(const std::vector<GateOutcome>& outcomes) {
+  if (outcomes.empty()) return "no gates";
+  std::size_t passed = 0, failed = 0, skipped = 0;
+  for (const GateOutcome& o : outcomes) {
+    if (o.skipped) {
+      ++skipped;
+    } else if (o.passed) {
+      ++passed;
+    } else {
+      ++failed;
+    }
+  }
+  std::string s = std::to_string(outcomes.size()) + (outcomes.size() == 1 ? " gate: " : " gates: ") +
+                  std::to_string(passed) + " passed, " + std::to_string(failed) + " failed";
+  if (skipped > 0) s += ", " + std::to_string(skipped) + " skipped";
+  return s;
+}
+
 json to_json(const GateOutcome& o) {
   json j = {{"file", o.file}, {"tier", std::string(to_string(o.tier))}, {"name", o.name},
             {"passed", o.passed}, {"skipped", o.skipped}};

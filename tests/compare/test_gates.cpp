@@ -165,6 +165,8 @@ required = false
   // Neither side has failure 4, and the gate is not required: skipped, passed.
   EXPECT_TRUE(o[3].passed);
   EXPECT_TRUE(o[3].skipped);
+  EXPECT_EQ(gates_summary(o), "4 gates: 2 passed, 1 failed, 1 skipped");
+  EXPECT_EQ(gates_summary({}), "no gates");
   EXPECT_NE(o[3].message.find("optional fourth: failure 4 c/(gamma H): no DEM failure 4"), std::string::npos);
   EXPECT_NE(o[3].message.find("no LA failure 4 in the report"), std::string::npos);
   EXPECT_NE(o[3].message.find("(not required: skipped)"), std::string::npos);

@@ -114,6 +114,8 @@ struct GateOutcome {
 std::vector<GateOutcome> evaluate_gates(const GateFile& file, const nlohmann::json& report);
 
 bool all_passed(const std::vector<GateOutcome>& outcomes);
+// One line for the terminal: "7 gates: 5 passed, 1 failed, 1 skipped" ("no gates" when empty).
+std::string gates_summary(const std::vector<GateOutcome>& outcomes);
 
 // The report's "gates" entries: {file, tier, name, passed, skipped, value, reference, error,
 // tolerance, error_kind, [tolerance_abs], message, and failure / quantity / against
