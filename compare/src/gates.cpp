@@ -526,6 +526,26 @@ GateOutcome evaluate_physics(const GateFile& file, const Gate& g, const json& re
   return o;
 }
 
+// The number at an RFC 6901 pointer of the report, or why there is none.
+std::optional<double> number_at_pointer(const json& report, const std::string& pointer, std::string& why) {
+  try {
+    const json::json_pointer ptr(pointer);
+    if (!report.contains(ptr)) {
+      why = "not in the report";
+      return std::nullopt;
+    }
+    const json& v = report.at(ptr);
+    if (!v.is_number()) {
+      why = std::string("not a number (") + v.type_name() + ")";
+      return std::nullopt;
+    }
+    return v.get<double>();
+  } catch (const json::exception&) {
+    why = "not in the report";
+    return std::nullopt;
+  }
+}
+
 GateOutcome evaluate_regression(const GateFile& file, const Gate& g, const json& report) {
   GateOutcome o;
   o.file = file.path.string();
@@ -534,20 +554,15 @@ GateOutcome evaluate_regression(const GateFile& file, const Gate& g, const json&
   o.pointer = g.pointer;
   o.reference = g.value;
   const std::string head = g.name + " (" + g.pointer + "): ";
-  const json::json_pointer ptr(g.pointer);
   std::string why;
-  if (!report.contains(ptr)) {
-    why = "not in the report";
-  } else if (!report.at(ptr).is_number()) {
-    why = std::string("not a number (") + report.at(ptr).type_name() + ")";
-  }
-  if (!why.empty()) {
+  const std::optional<double> found = number_at_pointer(report, g.pointer, why);
+  if (!found) {
     o.passed = !g.required;
     o.skipped = !g.required;
     o.message = head + why + (g.required ? "" : " (not required: skipped)");
     return o;
   }
-  const double v = report.at(ptr).get<double>();
+  const double v = *found;
   const std::string by = judge(g, v, g.value, false, "", o);
   o.message = head + dem::format_double(v) + " against stored " + dem::format_double(g.value) + ": " + by;
   return o;
@@ -734,12 +749,13 @@ GateRefresh refresh_regression(const GateFile& file, const json& report) {
   std::vector<Edit> edits;
   GateRefresh out;
   for (const Gate& g : file.gates) {
-    const json::json_pointer ptr(g.pointer);
-    if (!report.contains(ptr) || !report.at(ptr).is_number()) {
-      out.missing.push_back(g.name + " (" + g.pointer + "): no number in the report; value kept");
+    std::string why;
+    const std::optional<double> found = number_at_pointer(report, g.pointer, why);
+    if (!found) {
+      out.missing.push_back(g.name + " (" + g.pointer + "): " + why + "; value kept");
       continue;
     }
-    const double v = report.at(ptr).get<double>();
+    const double v = *found;
     // The number's token: from its column (toml++ counts code points from 1) to the next
     // space, comma, brace, bracket or comment.
     std::size_t pos = line_start(file.text, g.value_line);
