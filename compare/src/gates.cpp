@@ -293,7 +293,13 @@ GateFile load_gate_file(const fs::path& path) {
         g.failures.push_back(&e);
       } else if (rest == "failures") {
         g.failures_scalar = &e;
-      } else if (rest.find('.') != std::string::npos || rest.find('[') != std::string::npos) {
+      } else if (rest.find('[') != std::string::npos && rest.find('[') < rest.find('.')) {
+        static const std::set<std::string> scalars = {"name", "pointer", "value", "failure", "quantity", "reference",
+                                                      "tolerance_rel", "tolerance_abs", "required"};
+        if (scalars.count(rest.substr(0, rest.find('[')))) throw ld.error(e, "must be a single value, not an array");
+        throw ld.error(e, "unknown key (a gate's keys are plain values: name, pointer, value, failure, failures, "
+                          "quantity, reference, tolerance_rel, tolerance_abs, required)");
+      } else if (rest.find('.') != std::string::npos) {
         throw ld.error(e, "unknown key (a gate's keys are plain values: name, pointer, value, failure, failures, "
                           "quantity, reference, tolerance_rel, tolerance_abs, required)");
       } else {

@@ -420,6 +420,8 @@ TEST(GatesMalformed, EachKindNamesFileLineAndKey) {
   expect_malformed("regression_key_in_physics", phys + "tolerance_rel = 0.1\npointer = \"/a\"\n", 7, "gates[0].pointer",
                    "unknown key in a physics tier gate");
   expect_malformed("wrong_type", phys + "tolerance_rel = \"10 %\"\n", 6, "gates[0].tolerance_rel", "must be a number");
+  expect_malformed("array_for_scalar", phys + "tolerance_rel = [0.1, 0.2]\n", 6, "gates[0].tolerance_rel[0]",
+                   "must be a single value, not an array");
   expect_malformed("wrong_type_required", phys + "tolerance_rel = 0.1\nrequired = 1\n", 7, "gates[0].required",
                    "must be true or false");
   expect_malformed("missing_tolerance", phys, 3, "gates[0].tolerance_rel", "missing: give tolerance_rel and/or");
