@@ -3,8 +3,12 @@
 demla_add_library(demla_compare ALIAS demla::compare
   SOURCES
     src/process.cpp
-    src/jobs.cpp)
+    src/jobs.cpp
+    src/report.cpp
+    src/figures.cpp)
 target_link_libraries(demla_compare PUBLIC demla::la demla::dem)
+# report.hpp and figures.hpp take and give nlohmann::json.
+target_link_libraries(demla_compare PUBLIC nlohmann_json::nlohmann_json)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.
 file(GLOB DEMLA_APP_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/cmd_*.cpp)

@@ -1,0 +1,77 @@
+#pragma once
+// Figures of `demla compare` (issue 10), written as gnuplot scripts plus data files and
+// rendered to NAME.png and NAME.svg by gnuplot through run_program (process.hpp: no shell).
+//  - sequence_figure: c/(gamma H) against L/H of the pure limit-analysis sequence, the limit
+//    analysis on the DEM's own profile and the DEM (the paper's figure 24), with the paper's
+//    reading beside ours. The paper's text prints no point of figure 24 (only its axes and
+//    legend); what it states is drawn: DEM (lambda = 66.7) within 20 % of LA in c/(gamma H)
+//    and 14 % in L/H (a box around each LA point), and the second failure under strong
+//    erosion at c/(gamma H) = 0.049 (section 5.3.3; lambda not stated; a horizontal line).
+//    paper_figure24_caption() says so, for the report under the figure.
+//  - error_time_figure: for the ladder, each rung's |relative error| of c/(gamma H) (first
+//    failure, and the mean over failures) against its wall time (log x), the Pareto front of
+//    each marked (pareto_front, below) and joined as a staircase.
+// Each returns true when both files were made. Before rendering, NAME.png and NAME.svg are
+// removed, and again when gnuplot is missing or fails, so no stale figure of an earlier run
+// survives; the reason goes to *note (when given) and the data and scripts stay for a rerun
+// by hand (`gnuplot NAME_render.gp` in dir).
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace demla::compare {
+
+struct SequencePointLH {
+  double L_over_H = 0.0;
+  double c_over_gammaH = 0.0;
+};
+struct SequenceSeries {
+  std::string label;                    // legend
+  std::vector<SequencePointLH> points;  // failures in order
+};
+struct SequenceFigureInput {
+  std::string title;
+  SequenceSeries la;                 // pure limit-analysis sequence (the paper's boxes go round these)
+  SequenceSeries la_on_dem_profile;  // LA on the DEM's profile before each DEM failure
+  std::vector<SequenceSeries> dem;   // one or more DEM sequences
+  bool paper_reading = true;         // draw the paper's statements (see above)
+};
+// The figure's input from report.json: la.failures, la_on_dem_profile.failures (found ones),
+// dem.failures; the DEM label names lambda when scene.lambda is given.
+SequenceFigureInput sequence_figure_input(const nlohmann::json& report);
+bool sequence_figure(const std::filesystem::path& dir, const std::string& name, const SequenceFigureInput& input,
+                     std::string* note = nullptr);
+// What the paper's text gives of figure 24, for the caption.
+std::string paper_figure24_caption();
+
+// Pareto set of (time, error) points, both minimised: the indices (ascending) of the points no
+// other point dominates (another is no worse in both and better in one). Equal points are all
+// kept. Points with a NaN coordinate are never on the front.
+struct TimeErrorPoint {
+  double wall_time_s = 0.0;
+  double error = 0.0;
+};
+std::vector<std::size_t> pareto_front(const std::vector<TimeErrorPoint>& points);
+
+struct LadderRungPoint {
+  std::string name;
+  double wall_time_s = 0.0;
+  double abs_error_c_first = 0.0;  // |relative error| of c/(gamma H), first failure
+  double abs_error_c_mean = 0.0;   // mean |relative error| over the failures paired
+};
+// The rungs of report["ladder"]["rungs"] that have a wall time and errors: error_c_first
+// (or error_c_rel[0]) and the mean of |error_c_rel|.
+std::vector<LadderRungPoint> ladder_points(const nlohmann::json& report);
+bool error_time_figure(const std::filesystem::path& dir, const std::string& name, const std::string& title,
+                       const std::vector<LadderRungPoint>& rungs, std::string* note = nullptr);
+
+// Makes the figures report.json has the data for (sequence.png/svg when LA or DEM failures
+// are present, error_time.png/svg when the ladder is) in dir, and returns the entries for
+// report["figures"]: {"file", "svg", "title", "caption"} and, when a figure could not be made,
+// "note" with the reason (write_report then says the file is missing and why).
+nlohmann::json make_report_figures(const std::filesystem::path& dir, const nlohmann::json& report);
+
+}  // namespace demla::compare

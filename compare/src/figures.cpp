@@ -1,0 +1,333 @@
+// Figures of `demla compare` (figures.hpp): gnuplot scripts + data, rendered without a shell.
+#include "demla/compare/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <system_error>
+
+#include "demla/compare/process.hpp"
+#include "demla/dem/scene_io.hpp"
+
+namespace demla::compare {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A number for a data file: shortest text that reads back to the same double.
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// A gnuplot single-quoted string: a quote inside is doubled; line breaks become spaces.
+std::string gp_quote(const std::string& text) {
+  std::string out = "'";
+  for (const char ch : text) {
+    if (ch == '\'')
+      out += "''";
+    else if (ch == '\n' || ch == '\r')
+      out += ' ';
+    else
+      out += ch;
+  }
+  return out + "'";
+}
+
+void remove_quietly(const fs::path& p) {
+  std::error_code ec;
+  fs::remove(p, ec);
+}
+
+bool non_empty_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec) && fs::file_size(p, ec) > 0;
+}
+
+// NAME.gp (the plot) and NAME_render.gp (PNG then SVG), then gnuplot in dir. The old PNG and
+// SVG go first, and again on any failure: a figure on disk is always this run's.
+bool render(const fs::path& dir, const std::string& name, const std::string& body, int width, int height,
+            std::string* note) {
+  const fs::path png = dir / (name + ".png"), svg = dir / (name + ".svg");
+  remove_quietly(png);
+  remove_quietly(svg);
+  const auto fail = [&](const std::string& why) {
+    remove_quietly(png);
+    remove_quietly(svg);
+    if (note) *note = why;
+    return false;
+  };
+  dem::write_text_atomically(dir / (name + ".gp"),
+                             "# demla compare: figure " + name + ". Run here: gnuplot " + name + "_render.gp\n" + body);
+  const std::string size = std::to_string(width) + ',' + std::to_string(height);
+  dem::write_text_atomically(dir / (name + "_render.gp"),
+                             "set terminal pngcairo size " + size + " font 'sans,10' noenhanced\nset output '" + name +
+                                 ".png'\nload '" + name + ".gp'\nset terminal svg size " + size +
+                                 " noenhanced\nset output '" + name + ".svg'\nload '" + name + ".gp'\nset output\n");
+  if (!find_program("gnuplot")) return fail("gnuplot not found: figure " + name + " not made");
+  ProcessOptions po;
+  po.working_dir = dir;
+  po.output_log = dir / (name + "_gnuplot.log");
+  const ProcessResult pr = run_program({"gnuplot", name + "_render.gp"}, po);
+  if (!pr.ok())
+    return fail("gnuplot failed" + (pr.error.empty() ? std::string() : " (" + pr.error + ")") + ": figure " + name +
+                " not made; see " + (name + "_gnuplot.log"));
+  if (!non_empty_file(png) || !non_empty_file(svg))
+    return fail("gnuplot wrote no " + name + ".png or .svg; see " + name + "_gnuplot.log");
+  return true;
+}
+
+double number_or_nan(const nlohmann::json& j, const char* key) {
+  if (!j.is_object()) return std::nan("");
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number() ? it->get<double>() : std::nan("");
+}
+
+// The (L/H, c/(gamma H)) points of one failures array; entries with found == false or a
+// missing number are skipped.
+SequenceSeries series_of(const nlohmann::json& failures, std::string label) {
+  SequenceSeries s;
+  s.label = std::move(label);
+  if (!failures.is_array()) return s;
+  for (const nlohmann::json& f : failures) {
+    if (f.is_object() && f.contains("found") && f["found"].is_boolean() && !f["found"].get<bool>()) continue;
+    const double L = number_or_nan(f, "L_over_H"), c = number_or_nan(f, "c_over_gammaH");
+    if (std::isfinite(L) && std::isfinite(c)) s.points.push_back({L, c});
+  }
+  return s;
+}
+
+const nlohmann::json& section(const nlohmann::json& j, const char* key) {
+  static const nlohmann::json none;
+  if (!j.is_object()) return none;
+  const auto it = j.find(key);
+  return it != j.end() ? *it : none;
+}
+
+}  // namespace
+
+// The paper's statements on figure 24 (Utili & Nova 2008, section 5.3.2 and 5.3.3), the only
+// figures its text gives for it.
+constexpr double kPaperCohesionWithin = 0.20;     // DEM lambda = 66.7 vs LA, c/(gamma H)
+constexpr double kPaperRetreatWithin = 0.14;      // same, L/H
+constexpr double kPaperSecondFailureC = 0.049;    // strong erosion, failure 2, c/(gamma H)
+
+std::string paper_figure24_caption() {
+  return "The paper's text prints no point of its figure 24 (only the axes and the legend: L.A., lambda = 66.7, "
+         "lambda = 200). It states that the DEM with lambda = 66.7 lies within 20 % of the limit analysis in "
+         "c/(gamma H) and within 14 % in L/H (drawn as a box around each of our LA points), that lambda = 66.7 is "
+         "closer to the limit analysis than lambda = 200, and that under strong erosion the second failure occurs "
+         "at c/(gamma H) = 0.049 (section 5.3.3, lambda not stated; drawn as a dotted line).";
+}
+
+SequenceFigureInput sequence_figure_input(const nlohmann::json& report) {
+  SequenceFigureInput in;
+  const nlohmann::json& scene = section(report, "scene");
+  std::string scene_name = scene.is_object() && scene.contains("name") && scene["name"].is_string()
+                               ? scene["name"].get<std::string>()
+                               : std::string();
+  in.title = "Failure sequence: c/(gamma H) against L/H" + (scene_name.empty() ? "" : " (" + scene_name + ")");
+  in.la = series_of(section(section(report, "la"), "failures"), "limit analysis (sequence)");
+  in.la_on_dem_profile =
+      series_of(section(section(report, "la_on_dem_profile"), "failures"), "limit analysis on the DEM profile");
+  const double lambda = number_or_nan(scene, "lambda");
+  std::string dem_label = "DEM";
+  if (std::isfinite(lambda)) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, " lambda = %g", lambda);
+    dem_label += buf;
+  }
+  const nlohmann::json& dem = section(report, "dem");
+  if (dem.is_object() && dem.contains("erosion") && dem["erosion"].is_string())
+    dem_label += ", " + dem["erosion"].get<std::string>() + " erosion";
+  SequenceSeries d = series_of(section(dem, "failures"), dem_label);
+  if (!d.points.empty()) in.dem.push_back(std::move(d));
+  return in;
+}
+
+bool sequence_figure(const fs::path& dir, const std::string& name, const SequenceFigureInput& input,
+                     std::string* note) {
+  fs::create_directories(dir);
+  std::string plot;
+  const auto add = [&](const std::string& clause) { plot += (plot.empty() ? "plot " : ", \\\n     ") + clause; };
+  const auto write_series = [&](const SequenceSeries& s, const std::string& file) {
+    std::string text = "# " + s.label + "\n# L_over_H c_over_gammaH\n";
+    for (const SequencePointLH& p : s.points) text += num(p.L_over_H) + ' ' + num(p.c_over_gammaH) + '\n';
+    dem::write_text_atomically(dir / file, text);
+  };
+  if (!input.la.points.empty()) {
+    const std::string file = name + "_la.dat";
+    write_series(input.la, file);
+    add("'" + file + "' using 1:2 with linespoints pt 6 ps 1.6 lw 1.5 lc rgb '#1f4e9e' title " + gp_quote(input.la.label));
+    if (input.paper_reading) {
+      // boxxyerror: x y xlow xhigh ylow yhigh.
+      add("'" + file + "' using 1:2:($1*" + num(1.0 - kPaperRetreatWithin) + "):($1*" + num(1.0 + kPaperRetreatWithin) +
+          "):($2*" + num(1.0 - kPaperCohesionWithin) + "):($2*" + num(1.0 + kPaperCohesionWithin) +
+          ") with boxxyerror fs empty border lc rgb '#9ab3dd' dt 2 title "
+          "'paper: DEM lambda = 66.7 within 20 % (c) and 14 % (L) of LA'");
+    }
+  }
+  if (!input.la_on_dem_profile.points.empty()) {
+    const std::string file = name + "_la_profile.dat";
+    write_series(input.la_on_dem_profile, file);
+    add("'" + file + "' using 1:2 with points pt 12 ps 1.6 lc rgb '#2a9d3a' title " +
+        gp_quote(input.la_on_dem_profile.label));
+  }
+  const int pts[] = {8, 4, 10, 14};
+  const char* colours[] = {"#d0021b", "#e67e00", "#7b3fa0", "#444444"};
+  for (std::size_t k = 0; k < input.dem.size(); ++k) {
+    if (input.dem[k].points.empty()) continue;
+    const std::string file = name + "_dem" + std::to_string(k) + ".dat";
+    write_series(input.dem[k], file);
+    add("'" + file + "' using 1:2 with linespoints pt " + std::to_string(pts[k % 4]) + " ps 1.6 lw 1.5 lc rgb '" +
+        colours[k % 4] + "' title " + gp_quote(input.dem[k].label));
+  }
+  if (plot.empty()) {
+    remove_quietly(dir / (name + ".png"));
+    remove_quietly(dir / (name + ".svg"));
+    if (note) *note = "no failure of either method to plot: figure " + name + " not made";
+    return false;
+  }
+  if (input.paper_reading)
+    add(num(kPaperSecondFailureC) +
+        " with lines dt 3 lw 1.5 lc rgb 'gray40' title 'paper: 2nd failure, strong erosion, c/(gamma H) = 0.049'");
+  std::string body = "set title " + gp_quote(input.title) +
+                     "\nset xlabel 'L/H (crest retreat)'\nset ylabel 'c/(gamma H)'\nset key top right box opaque\n"
+                     "set xrange [0:*]\nset yrange [0:*]\nset grid\n";
+  body += plot + "\n";
+  return render(dir, name, body, 900, 650, note);
+}
+
+std::vector<std::size_t> pareto_front(const std::vector<TimeErrorPoint>& points) {
+  std::vector<std::size_t> front;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const TimeErrorPoint& p = points[i];
+    if (std::isnan(p.wall_time_s) || std::isnan(p.error)) continue;
+    bool dominated = false;
+    for (std::size_t j = 0; j < points.size() && !dominated; ++j) {
+      const TimeErrorPoint& q = points[j];
+      if (j == i || std::isnan(q.wall_time_s) || std::isnan(q.error)) continue;
+      dominated = q.wall_time_s <= p.wall_time_s && q.error <= p.error &&
+                  (q.wall_time_s < p.wall_time_s || q.error < p.error);
+    }
+    if (!dominated) front.push_back(i);
+  }
+  return front;
+}
+
+std::vector<LadderRungPoint> ladder_points(const nlohmann::json& report) {
+  std::vector<LadderRungPoint> out;
+  const nlohmann::json& rungs = section(section(report, "ladder"), "rungs");
+  if (!rungs.is_array()) return out;
+  for (const nlohmann::json& r : rungs) {
+    if (!r.is_object()) continue;
+    LadderRungPoint p;
+    p.name = r.contains("name") && r["name"].is_string() ? r["name"].get<std::string>() : std::string("rung");
+    p.wall_time_s = number_or_nan(r, "wall_time_s");
+    double sum = 0.0;
+    std::size_t n = 0;
+    const nlohmann::json& rel = section(r, "error_c_rel");
+    if (rel.is_array()) {
+      for (const nlohmann::json& e : rel) {
+        if (e.is_number() && std::isfinite(e.get<double>())) {
+          sum += std::fabs(e.get<double>());
+          ++n;
+        }
+      }
+    }
+    double first = number_or_nan(r, "error_c_first");
+    if (!std::isfinite(first) && rel.is_array() && !rel.empty() && rel[0].is_number()) first = rel[0].get<double>();
+    p.abs_error_c_first = std::fabs(first);
+    p.abs_error_c_mean = n ? sum / static_cast<double>(n) : std::nan("");
+    if (std::isfinite(p.wall_time_s) && std::isfinite(p.abs_error_c_first)) out.push_back(p);
+  }
+  return out;
+}
+
+bool error_time_figure(const fs::path& dir, const std::string& name, const std::string& title,
+                       const std::vector<LadderRungPoint>& rungs, std::string* note) {
+  fs::create_directories(dir);
+  // Log x: only positive times can be drawn.
+  std::vector<LadderRungPoint> r;
+  for (const LadderRungPoint& p : rungs)
+    if (p.wall_time_s > 0.0 && std::isfinite(p.abs_error_c_first)) r.push_back(p);
+  if (r.empty()) {
+    remove_quietly(dir / (name + ".png"));
+    remove_quietly(dir / (name + ".svg"));
+    if (note) *note = "no ladder rung with a positive wall time and an error: figure " + name + " not made";
+    return false;
+  }
+  std::vector<TimeErrorPoint> first, mean;
+  for (const LadderRungPoint& p : r) {
+    first.push_back({p.wall_time_s, p.abs_error_c_first});
+    mean.push_back({p.wall_time_s, p.abs_error_c_mean});
+  }
+  // One data file of every rung, and one per front sorted by time (a staircase).
+  std::string text = "# wall_time_s abs_error_c_first abs_error_c_mean name\n";
+  for (const LadderRungPoint& p : r) {
+    std::string label = p.name;
+    std::replace(label.begin(), label.end(), '"', '\'');
+    std::replace(label.begin(), label.end(), '\n', ' ');
+    text += num(p.wall_time_s) + ' ' + num(p.abs_error_c_first) + ' ' +
+            (std::isfinite(p.abs_error_c_mean) ? num(p.abs_error_c_mean) : std::string("NaN")) + " \"" + label + "\"\n";
+  }
+  dem::write_text_atomically(dir / (name + "_rungs.dat"), text);
+  const auto write_front = [&](const std::vector<TimeErrorPoint>& pts, const std::string& file) {
+    std::vector<std::size_t> idx = pareto_front(pts);
+    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return pts[a].wall_time_s < pts[b].wall_time_s; });
+    std::string t = "# Pareto front (wall_time_s, |error|), sorted by time\n";
+    for (const std::size_t i : idx) t += num(pts[i].wall_time_s) + ' ' + num(pts[i].error) + '\n';
+    dem::write_text_atomically(dir / file, t);
+    return !idx.empty();
+  };
+  const bool has_first = write_front(first, name + "_front_first.dat");
+  const bool has_mean = write_front(mean, name + "_front_mean.dat");
+  std::string body = "set title " + gp_quote(title) +
+                     "\nset logscale x\nset xlabel 'wall time (s)'\nset ylabel '|relative error| of c/(gamma H)'\n"
+                     "set yrange [0:*]\nset grid\nset key top right box opaque\nset datafile missing 'NaN'\n";
+  const std::string rf = "'" + name + "_rungs.dat'";
+  body += "plot " + rf + " using 1:2 with points pt 7 ps 1.5 lc rgb '#d0021b' title 'first failure', \\\n";
+  body += "     " + rf + " using 1:3 with points pt 5 ps 1.5 lc rgb '#1f4e9e' title 'mean over failures', \\\n";
+  if (has_first)
+    body += "     '" + name + "_front_first.dat' using 1:2 with steps dt 2 lc rgb '#d0021b' notitle, '" + name +
+            "_front_first.dat' using 1:2 with points pt 6 ps 3 lc rgb '#d0021b' title 'Pareto front (first failure)', \\\n";
+  if (has_mean)
+    body += "     '" + name + "_front_mean.dat' using 1:2 with steps dt 2 lc rgb '#1f4e9e' notitle, '" + name +
+            "_front_mean.dat' using 1:2 with points pt 4 ps 3 lc rgb '#1f4e9e' title 'Pareto front (mean)', \\\n";
+  body += "     " + rf + " using 1:2:4 with labels offset 1,1 left notitle\n";
+  return render(dir, name, body, 900, 600, note);
+}
+
+nlohmann::json make_report_figures(const fs::path& dir, const nlohmann::json& report) {
+  nlohmann::json figures = nlohmann::json::array();
+  const SequenceFigureInput seq = sequence_figure_input(report);
+  if (!seq.la.points.empty() || !seq.dem.empty() || !seq.la_on_dem_profile.points.empty()) {
+    std::string note;
+    const bool made = sequence_figure(dir, "sequence", seq, &note);
+    nlohmann::json e = {{"file", "sequence.png"},
+                        {"svg", "sequence.svg"},
+                        {"title", seq.title + " (the paper's figure 24)"},
+                        {"caption", paper_figure24_caption()}};
+    if (!made) e["note"] = note;
+    figures.push_back(e);
+  }
+  const std::vector<LadderRungPoint> rungs = ladder_points(report);
+  if (!rungs.empty()) {
+    std::string note;
+    const bool made = error_time_figure(dir, "error_time", "Error against run time (ladder)", rungs, &note);
+    nlohmann::json e = {{"file", "error_time.png"},
+                        {"svg", "error_time.svg"},
+                        {"title", "Error against run time (ladder)"},
+                        {"caption",
+                         "Each rung's |relative error| of the DEM's c/(gamma H) against the limit analysis (first "
+                         "failure, and mean over failures) against its wall time (log scale). Large open markers: "
+                         "the Pareto front (no other rung is both faster and more accurate), joined as a staircase."}};
+    if (!made) e["note"] = note;
+    figures.push_back(e);
+  }
+  return figures;
+}
+
+}  // namespace demla::compare

@@ -1,0 +1,740 @@
+// The report of `demla compare` (report.hpp): report.json -> a list of blocks -> report.md,
+// index.html and the CSVs. Both documents render the same blocks, so their content matches.
+#include "demla/compare/report.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "demla/compare/figures.hpp"
+#include "demla/dem/scene_io.hpp"
+
+namespace demla::compare {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---- Text helpers -----------------------------------------------------------------------
+
+std::string html_escape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    switch (ch) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
+std::string markdown_escape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    switch (ch) {
+      case '\\': case '`': case '*': case '_': case '[': case ']': case '<': case '>': case '|': case '&': case '#':
+        out += '\\';
+        out += ch;
+        break;
+      case '\n': case '\r': out += ' '; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
+std::string csv_field(std::string_view text) {
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  std::string out = "\"";
+  for (const char ch : text) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+std::string base64_encode(std::string_view bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) | (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += kAlphabet[(v >> 6) & 63];
+    out += kAlphabet[v & 63];
+  }
+  if (i + 1 == bytes.size()) {
+    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += "==";
+  } else if (i + 2 == bytes.size()) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) | (static_cast<unsigned char>(bytes[i + 1]) << 8);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += kAlphabet[(v >> 6) & 63];
+    out += '=';
+  }
+  return out;
+}
+
+namespace {
+
+// ---- The document: blocks both renderers share -------------------------------------------
+
+struct Cell {
+  std::string text;  // as shown in report.md and index.html
+  std::string csv;   // the CSV field (full precision numbers; empty when absent)
+};
+struct Table {
+  std::string csv_name;  // "failures.csv", or empty: no CSV for this table
+  std::string caption;
+  std::vector<std::string> header;
+  std::vector<std::vector<Cell>> rows;
+};
+struct Figure {
+  std::string title, caption, file, svg;
+  std::string embedded;      // the file embedded (file, else svg)
+  std::string data_uri;      // the embedded image; empty when missing
+  std::string missing_text;  // what the report says instead of the image
+};
+struct Block {
+  enum class Kind { heading, paragraph, table, figure } kind = Kind::paragraph;
+  int level = 2;
+  std::string text;
+  Table table;
+  Figure figure;
+};
+
+Block heading(int level, std::string text) {
+  Block b;
+  b.kind = Block::Kind::heading;
+  b.level = level;
+  b.text = std::move(text);
+  return b;
+}
+Block paragraph(std::string text) {
+  Block b;
+  b.kind = Block::Kind::paragraph;
+  b.text = std::move(text);
+  return b;
+}
+
+// ---- json access --------------------------------------------------------------------------
+
+const json& at(const json& j, const char* key) {
+  static const json none;
+  if (!j.is_object()) return none;
+  const auto it = j.find(key);
+  return it != j.end() ? *it : none;
+}
+bool has(const json& j, const char* key) { return !at(j, key).is_null(); }
+
+std::string text_of(const json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  if (v.is_number_integer()) return std::to_string(v.get<long long>());
+  if (v.is_number_unsigned()) return std::to_string(v.get<unsigned long long>());
+  if (v.is_number_float()) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", v.get<double>());
+    return buf;
+  }
+  return v.dump();
+}
+
+// Number cells: the shown text at fixed decimals, the CSV at full precision.
+constexpr const char* kAbsent = "-";
+// Fmt: decimals after the point (fixed), or significant digits (general, %g).
+struct Fmt {
+  int digits = 4;
+  bool general = false;
+};
+constexpr Fmt fixed(int d) { return {d, false}; }
+constexpr Fmt general(int d) { return {d, true}; }
+Cell number_cell(const json& v, Fmt f) {
+  if (!v.is_number()) return v.is_null() ? Cell{kAbsent, ""} : Cell{text_of(v), text_of(v)};
+  char buf[64];
+  if (f.general)
+    std::snprintf(buf, sizeof buf, "%.*g", f.digits, v.get<double>());
+  else
+    std::snprintf(buf, sizeof buf, "%.*f", f.digits, v.get<double>());
+  return {buf, text_of(v)};
+}
+// A relative error (signed fraction) shown in percent.
+Cell percent_cell(const json& v) {
+  if (!v.is_number()) return v.is_null() ? Cell{kAbsent, ""} : Cell{text_of(v), text_of(v)};
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%+.1f %%", 100.0 * v.get<double>());
+  return {buf, text_of(v)};
+}
+Cell text_cell(const json& v) {
+  if (v.is_null()) return {kAbsent, ""};
+  const std::string t = text_of(v);
+  return {t, t};
+}
+Cell plain(const std::string& t) { return {t, t}; }
+
+// The failures of a section by index (the "index" key, else 1-based position).
+std::map<long long, const json*> by_index(const json& failures) {
+  std::map<long long, const json*> out;
+  if (!failures.is_array()) return out;
+  long long pos = 0;
+  for (const json& f : failures) {
+    ++pos;
+    const json& idx = at(f, "index");
+    out[idx.is_number_integer() ? idx.get<long long>() : pos] = &f;
+  }
+  return out;
+}
+const json& entry(const std::map<long long, const json*>& m, long long k) {
+  static const json none;
+  const auto it = m.find(k);
+  return it == m.end() ? none : *it->second;
+}
+
+// ---- Sections -------------------------------------------------------------------------------
+
+void run_section(const json& r, std::vector<Block>& doc) {
+  const json& scene = at(r, "scene");
+  Table t;
+  t.caption = "The run";
+  t.header = {"item", "value"};
+  const auto row = [&](const std::string& k, const json& v, std::optional<Fmt> format = std::nullopt) {
+    if (v.is_null()) return;
+    t.rows.push_back({plain(k), format ? number_cell(v, *format) : text_cell(v)});
+  };
+  row("scene", at(scene, "name"));
+  row("scene file", at(scene, "file"));
+  row("scene sha256", at(scene, "sha256"));
+  row("commit", at(r, "commit"));
+  row("demla version", at(r, "demla_version"));
+  row("generated (UTC)", at(r, "generated_utc"));
+  row("calibration", at(scene, "calibration"));
+  const json& m = at(r, "machine");
+  if (m.is_object()) {
+    std::string s = text_of(at(m, "host"));
+    if (has(m, "cpu")) s += (s.empty() ? "" : ", ") + text_of(at(m, "cpu"));
+    if (has(m, "cores")) s += (s.empty() ? "" : ", ") + text_of(at(m, "cores")) + " cores";
+    t.rows.push_back({plain("machine"), plain(s)});
+  } else {
+    row("machine", m);
+  }
+  row("threads", at(r, "threads"));
+  row("lambda (radius scale)", at(scene, "lambda"));
+  row("particles", at(scene, "particles"));
+  row("H (m)", at(scene, "height_m"));
+  row("unit weight (kN/m3)", at(scene, "unit_weight_kN_m3"));
+  row("phi (deg)", at(scene, "phi_deg"));
+  row("beta (deg)", at(scene, "beta_deg"));
+  row("tan(phi_mu)", at(scene, "tan_phi_mu"));
+  const json& dem = at(r, "dem");
+  row("DEM erosion", at(dem, "erosion"));
+  row("DEM wall time (s)", at(dem, "wall_time_s"), fixed(1));
+  row("DEM stop", at(dem, "stop"));
+  row("DEM run folder", at(dem, "run_dir"));
+  const json& la = at(r, "la");
+  row("LA sequence wall time (s)", at(la, "wall_time_s"), fixed(2));
+  row("LA sequence stop", at(la, "stop"));
+  row("LA on the DEM profile wall time (s)", at(at(r, "la_on_dem_profile"), "wall_time_s"), fixed(2));
+  row("report schema", at(r, "schema"));
+  if (!t.rows.empty()) {
+    Block b;
+    b.kind = Block::Kind::table;
+    b.table = std::move(t);
+    doc.push_back(std::move(b));
+  }
+}
+
+// Gates: the verdict text, or empty when no gate is listed.
+std::string verdict(const json& gates, ReportWritten& w) {
+  if (!gates.is_array() || gates.empty()) return "";
+  w.gates_present = true;
+  std::size_t failed = 0;
+  std::string names;
+  for (const json& g : gates) {
+    const json& p = at(g, "passed");
+    if (!(p.is_boolean() && p.get<bool>())) {
+      ++failed;
+      names += (names.empty() ? "" : ", ") + text_of(at(g, "name"));
+    }
+  }
+  w.all_gates_passed = failed == 0;
+  if (failed == 0) return "Verdict: PASSED: every gate holds (" + std::to_string(gates.size()) + " gates).";
+  return "Verdict: FAILED: " + std::to_string(failed) + " of " + std::to_string(gates.size()) +
+         " gates failed: " + names + ".";
+}
+
+void failures_section(const json& r, std::vector<Block>& doc) {
+  const auto dem = by_index(at(at(r, "dem"), "failures"));
+  const auto la = by_index(at(at(r, "la"), "failures"));
+  const auto prof = by_index(at(at(r, "la_on_dem_profile"), "failures"));
+  const auto pairs = by_index(at(r, "pairs"));
+  std::set<long long> idx;
+  for (const auto* m : {&dem, &la, &prof, &pairs})
+    for (const auto& [k, v] : *m) idx.insert(k);
+  if (idx.empty()) return;
+  Table t;
+  t.csv_name = "failures.csv";
+  t.caption = "Failures: DEM against the limit analysis (LA: the pure sequence; LA on DEM profile: the LA "
+              "mechanism on the DEM's own profile before that failure). Relative errors are (DEM - LA) / LA.";
+  t.header = {"failure",
+              "DEM c/(gamma H)",
+              "DEM c/(gamma H) bracket",
+              "LA c/(gamma H)",
+              "LA on DEM profile c/(gamma H)",
+              "c error vs LA",
+              "c error vs LA on DEM profile",
+              "DEM L/H",
+              "LA L/H",
+              "LA on DEM profile L/H",
+              "L error vs LA",
+              "L error vs LA on DEM profile",
+              "DEM moving particles",
+              "DEM cohesion (kPa)",
+              "DEM wall time (s)",
+              "LA cascade",
+              "LA on DEM profile note"};
+  for (const long long k : idx) {
+    const json& d = entry(dem, k);
+    const json& l = entry(la, k);
+    const json& p = entry(prof, k);
+    const json& e = at(entry(pairs, k), "errors");
+    Cell bracket{kAbsent, ""};
+    const json& b = at(d, "c_bracket");
+    if (b.is_array() && b.size() == 2 && b[0].is_number() && b[1].is_number()) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "[%.4f, %.4f]", b[0].get<double>(), b[1].get<double>());
+      bracket = {buf, text_of(b[0]) + " " + text_of(b[1])};
+    }
+    std::string note = text_of(at(p, "message"));
+    if (at(p, "found").is_boolean() && !at(p, "found").get<bool>())
+      note = "not found" + (note.empty() ? std::string() : ": " + note);
+    t.rows.push_back({plain(std::to_string(k)), number_cell(at(d, "c_over_gammaH"), fixed(4)), bracket,
+                      number_cell(at(l, "c_over_gammaH"), fixed(4)), number_cell(at(p, "c_over_gammaH"), fixed(4)),
+                      percent_cell(at(e, "c_over_gammaH_vs_la")),
+                      percent_cell(at(e, "c_over_gammaH_vs_la_on_dem_profile")),
+                      number_cell(at(d, "L_over_H"), fixed(3)), number_cell(at(l, "L_over_H"), fixed(3)),
+                      number_cell(at(p, "L_over_H"), fixed(3)), percent_cell(at(e, "L_over_H_vs_la")),
+                      percent_cell(at(e, "L_over_H_vs_la_on_dem_profile")), text_cell(at(d, "moving_particles")),
+                      number_cell(at(d, "cohesion_kPa"), fixed(1)), number_cell(at(d, "wall_time_s"), fixed(1)),
+                      text_cell(at(l, "cascade")), note.empty() ? Cell{kAbsent, ""} : plain(note)});
+  }
+  doc.push_back(heading(2, "Failures"));
+  Block bl;
+  bl.kind = Block::Kind::table;
+  bl.table = std::move(t);
+  doc.push_back(std::move(bl));
+}
+
+void spirals_section(const json& r, std::vector<Block>& doc) {
+  const auto dem = by_index(at(at(r, "dem"), "failures"));
+  const auto la = by_index(at(at(r, "la"), "failures"));
+  const auto prof = by_index(at(at(r, "la_on_dem_profile"), "failures"));
+  const auto pairs = by_index(at(r, "pairs"));
+  std::set<long long> idx;
+  for (const auto& [k, v] : dem)
+    if (has(*v, "spiral_fit")) idx.insert(k);
+  for (const auto* m : {&la, &prof})
+    for (const auto& [k, v] : *m)
+      if (has(*v, "mechanism")) idx.insert(k);
+  if (idx.empty()) return;
+  Table t;
+  t.csv_name = "spirals.csv";
+  t.caption = "Log spirals: the spiral fitted to the DEM velocity field at onset against the LA mechanisms (LA frame: "
+              "origin at the toe of the original cliff, lengths over H, angles in radians).";
+  t.header = {"failure", "source", "centre x/H", "centre y/H", "r0/H", "theta0 (rad)", "thetah (rad)", "tan(phi)",
+              "r0 error vs LA", "fit rms/H", "fit points", "note"};
+  const auto add = [&](long long k, const std::string& source, const json& m, const json& r0_error, bool fit) {
+    if (m.is_null()) return;
+    const json& c = at(m, "centre_over_H");
+    const json cx = c.is_array() && c.size() == 2 ? c[0] : json();
+    const json cy = c.is_array() && c.size() == 2 ? c[1] : json();
+    std::string note = text_of(at(m, "message"));
+    if (fit && at(m, "ok").is_boolean() && !at(m, "ok").get<bool>())
+      note = "fit failed" + (note.empty() ? std::string() : ": " + note);
+    t.rows.push_back({plain(std::to_string(k)), plain(source), number_cell(cx, fixed(3)), number_cell(cy, fixed(3)),
+                      number_cell(at(m, "r0_over_H"), fixed(3)), number_cell(at(m, "theta0_rad"), fixed(3)),
+                      number_cell(at(m, "thetah_rad"), fixed(3)), number_cell(at(m, "tan_phi"), fixed(3)),
+                      percent_cell(r0_error), fit ? number_cell(at(m, "rms_over_H"), fixed(4)) : Cell{kAbsent, ""},
+                      fit ? text_cell(at(m, "points")) : Cell{kAbsent, ""},
+                      note.empty() ? Cell{kAbsent, ""} : plain(note)});
+  };
+  for (const long long k : idx) {
+    add(k, "DEM fit", at(entry(dem, k), "spiral_fit"), at(at(entry(pairs, k), "errors"), "spiral_r0_vs_la"), true);
+    add(k, "LA", at(entry(la, k), "mechanism"), json(), false);
+    add(k, "LA on DEM profile", at(entry(prof, k), "mechanism"), json(), false);
+  }
+  doc.push_back(heading(2, "Spiral fit against the LA mechanism"));
+  Block bl;
+  bl.kind = Block::Kind::table;
+  bl.table = std::move(t);
+  doc.push_back(std::move(bl));
+}
+
+void gates_section(const json& r, const std::string& verdict_text, std::vector<Block>& doc) {
+  const json& gates = at(r, "gates");
+  if (!gates.is_array() || gates.empty()) return;
+  Table t;
+  t.csv_name = "gates.csv";
+  t.caption = "Gates (error = (value - reference) / reference unless the gate file says otherwise).";
+  t.header = {"gate", "file", "tier", "result", "value", "reference", "error", "tolerance", "message"};
+  for (const json& g : gates) {
+    const json& p = at(g, "passed");
+    const bool passed = p.is_boolean() && p.get<bool>();
+    t.rows.push_back({text_cell(at(g, "name")), text_cell(at(g, "file")), text_cell(at(g, "tier")),
+                      plain(passed ? "passed" : "FAILED"), number_cell(at(g, "value"), general(6)),
+                      number_cell(at(g, "reference"), general(6)), number_cell(at(g, "error"), general(4)),
+                      number_cell(at(g, "tolerance"), general(4)), text_cell(at(g, "message"))});
+  }
+  doc.push_back(heading(2, "Gates"));
+  doc.push_back(paragraph(verdict_text));
+  Block bl;
+  bl.kind = Block::Kind::table;
+  bl.table = std::move(t);
+  doc.push_back(std::move(bl));
+}
+
+double mean_abs(const json& a) {
+  if (!a.is_array()) return std::nan("");
+  double s = 0.0;
+  std::size_t n = 0;
+  for (const json& v : a)
+    if (v.is_number() && std::isfinite(v.get<double>())) {
+      s += std::fabs(v.get<double>());
+      ++n;
+    }
+  return n ? s / static_cast<double>(n) : std::nan("");
+}
+
+void ladder_section(const json& r, std::vector<Block>& doc) {
+  const json& rungs = at(at(r, "ladder"), "rungs");
+  if (!rungs.is_array() || rungs.empty()) return;
+  // Pareto membership when the rung does not say: on (wall time, |first-failure c error|).
+  std::vector<TimeErrorPoint> pts;
+  for (const json& g : rungs) {
+    double e = at(g, "error_c_first").is_number() ? at(g, "error_c_first").get<double>() : std::nan("");
+    const json& rel = at(g, "error_c_rel");
+    if (std::isnan(e) && rel.is_array() && !rel.empty() && rel[0].is_number()) e = rel[0].get<double>();
+    const double time = at(g, "wall_time_s").is_number() ? at(g, "wall_time_s").get<double>() : std::nan("");
+    pts.push_back({time, std::fabs(e)});
+  }
+  const std::vector<std::size_t> front = pareto_front(pts);
+  const std::set<std::size_t> on_front(front.begin(), front.end());
+  Table t;
+  t.csv_name = "ladder.csv";
+  t.caption = "Error against run time: one rung per resolution or setting. Errors are the DEM's relative errors "
+              "against the pure LA sequence; Pareto: no other rung is both faster and more accurate (first failure).";
+  t.header = {"rung", "lambda", "particles", "wall time (s)", "c error, first failure", "mean |c error|",
+              "mean |L error|", "c errors per failure", "Pareto front", "settings"};
+  for (std::size_t i = 0; i < rungs.size(); ++i) {
+    const json& g = rungs[i];
+    std::string per_text, per_csv;
+    const json& rel = at(g, "error_c_rel");
+    if (rel.is_array()) {
+      for (const json& v : rel) {
+        const Cell c = percent_cell(v);
+        per_text += (per_text.empty() ? "" : "; ") + c.text;
+        per_csv += (per_csv.empty() ? "" : " ") + c.csv;
+      }
+    }
+    const double mc = mean_abs(rel), ml = mean_abs(at(g, "error_L_rel"));
+    const json& p = at(g, "pareto");
+    const bool pareto = p.is_boolean() ? p.get<bool>() : on_front.count(i) > 0;
+    json first = at(g, "error_c_first");
+    if (first.is_null() && rel.is_array() && !rel.empty()) first = rel[0];
+    t.rows.push_back({text_cell(at(g, "name")), text_cell(at(g, "lambda")), text_cell(at(g, "particles")),
+                      number_cell(at(g, "wall_time_s"), fixed(1)), percent_cell(first),
+                      std::isnan(mc) ? Cell{kAbsent, ""} : percent_cell(json(mc)),
+                      std::isnan(ml) ? Cell{kAbsent, ""} : percent_cell(json(ml)),
+                      per_text.empty() ? Cell{kAbsent, ""} : Cell{per_text, per_csv}, plain(pareto ? "yes" : "no"),
+                      has(g, "settings") ? plain(at(g, "settings").dump()) : Cell{kAbsent, ""}});
+  }
+  doc.push_back(heading(2, "Error against run time (ladder)"));
+  Block bl;
+  bl.kind = Block::Kind::table;
+  bl.table = std::move(t);
+  doc.push_back(std::move(bl));
+}
+
+void stability_section(const json& r, std::vector<Block>& doc) {
+  const json& cases = at(at(r, "stability"), "cases");
+  if (!cases.is_array() || cases.empty()) return;
+  Table t;
+  t.csv_name = "stability.csv";
+  t.caption = "Stability on stiff and extreme cases: each case runs clean or stops with a named reason.";
+  t.header = {"side", "case", "status", "reason", "wall time (s)", "detail"};
+  std::size_t clean = 0;
+  for (const json& c : cases) {
+    if (text_of(at(c, "status")) == "clean") ++clean;
+    t.rows.push_back({text_cell(at(c, "side")), text_cell(at(c, "name")), text_cell(at(c, "status")),
+                      text_cell(at(c, "reason")), number_cell(at(c, "wall_time_s"), fixed(2)),
+                      text_cell(at(c, "detail"))});
+  }
+  doc.push_back(heading(2, "Stability"));
+  doc.push_back(paragraph(std::to_string(clean) + " of " + std::to_string(cases.size()) +
+                          " cases ran clean; the others stopped with the reason given."));
+  Block bl;
+  bl.kind = Block::Kind::table;
+  bl.table = std::move(t);
+  doc.push_back(std::move(bl));
+}
+
+std::string read_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string mime_of(const fs::path& p) {
+  std::string ext = p.extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext == ".png") return "image/png";
+  if (ext == ".svg") return "image/svg+xml";
+  if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+  return "application/octet-stream";
+}
+
+bool usable_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec) && fs::file_size(p, ec) > 0;
+}
+
+void figures_section(const fs::path& dir, const json& r, std::vector<Block>& doc, ReportWritten& w) {
+  const json& figs = at(r, "figures");
+  if (!figs.is_array() || figs.empty()) return;
+  doc.push_back(heading(2, "Figures"));
+  for (const json& f : figs) {
+    Figure fig;
+    fig.file = text_of(at(f, "file"));
+    fig.svg = text_of(at(f, "svg"));
+    fig.title = text_of(at(f, "title"));
+    if (fig.title.empty()) fig.title = fig.file.empty() ? fig.svg : fig.file;
+    fig.caption = text_of(at(f, "caption"));
+    const auto path_of = [&](const std::string& name) {
+      const fs::path p(name);
+      return p.is_absolute() ? p : dir / p;
+    };
+    // The PNG (or whatever "file" names) first, else the SVG: the one embedded.
+    for (const std::string& name : {fig.file, fig.svg}) {
+      if (name.empty() || !usable_file(path_of(name))) continue;
+      fig.data_uri = "data:" + mime_of(name) + ";base64," + base64_encode(read_bytes(path_of(name)));
+      fig.embedded = name;
+      break;
+    }
+    if (fig.data_uri.empty()) {
+      const std::string listed = fig.file.empty() ? fig.svg : fig.file;
+      w.missing_figures.push_back(listed);
+      fig.missing_text = "Figure missing: the file " + (listed.empty() ? std::string("(none named)") : listed) +
+                         " is not in the report folder";
+      const std::string note = text_of(at(f, "note"));
+      fig.missing_text += note.empty() ? std::string(".") : " (" + note + ").";
+    }
+    Block b;
+    b.kind = Block::Kind::figure;
+    b.figure = std::move(fig);
+    doc.push_back(std::move(b));
+  }
+}
+
+// ---- Renderers -------------------------------------------------------------------------------
+
+// A relative file name as a URL path: bytes outside [A-Za-z0-9._~/-] percent-encoded.
+std::string url_path(const std::string& name) {
+  std::string out;
+  for (const char ch : name) {
+    const unsigned char u = static_cast<unsigned char>(ch);
+    if (std::isalnum(u) || ch == '.' || ch == '_' || ch == '~' || ch == '/' || ch == '-') {
+      out += ch;
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", u);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+std::string render_markdown(const std::vector<Block>& doc) {
+  std::string md;
+  for (const Block& b : doc) {
+    switch (b.kind) {
+      case Block::Kind::heading: md += std::string(static_cast<std::size_t>(b.level), '#') + ' ' + markdown_escape(b.text) + "\n\n"; break;
+      case Block::Kind::paragraph: md += markdown_escape(b.text) + "\n\n"; break;
+      case Block::Kind::table: {
+        const Table& t = b.table;
+        md += "**" + markdown_escape(t.caption) + "**";
+        if (!t.csv_name.empty()) md += " (CSV: [" + markdown_escape(t.csv_name) + "](" + url_path(t.csv_name) + "))";
+        md += "\n\n|";
+        for (const std::string& h : t.header) md += ' ' + markdown_escape(h) + " |";
+        md += "\n|";
+        for (std::size_t i = 0; i < t.header.size(); ++i) md += "---|";
+        md += '\n';
+        for (const auto& row : t.rows) {
+          md += '|';
+          for (const Cell& c : row) md += ' ' + markdown_escape(c.text) + " |";
+          md += '\n';
+        }
+        md += '\n';
+        break;
+      }
+      case Block::Kind::figure: {
+        const Figure& f = b.figure;
+        md += "### " + markdown_escape(f.title) + "\n\n";
+        if (f.missing_text.empty()) {
+          md += "![" + markdown_escape(f.title) + "](" + url_path(f.embedded) + ")\n\n";
+        } else {
+          md += markdown_escape(f.missing_text) + "\n\n";
+        }
+        if (!f.caption.empty()) md += markdown_escape(f.caption) + "\n\n";
+        if (!f.svg.empty() && f.missing_text.empty())
+          md += "SVG: [" + markdown_escape(f.svg) + "](" + url_path(f.svg) + ")\n\n";
+        break;
+      }
+    }
+  }
+  return md;
+}
+
+constexpr const char* kStyle =
+    "body{font-family:sans-serif;margin:1.5em;max-width:110em;color:#222}"
+    "table{border-collapse:collapse;margin:0.5em 0 1.5em 0;font-size:0.9em}"
+    "caption{text-align:left;font-weight:bold;padding:0.3em 0}"
+    "th,td{border:1px solid #bbb;padding:0.25em 0.5em;text-align:left;vertical-align:top}"
+    "th{background:#eef}tr:nth-child(even) td{background:#f8f8f8}"
+    "figure{margin:1em 0 2em 0}figure img{max-width:100%;border:1px solid #ddd}"
+    ".missing{color:#a00;font-weight:bold}figcaption{max-width:60em}";
+
+// Marks each image once the page has loaded (see report.hpp); a broken one is also a console
+// error, so a browser's log shows it.
+constexpr const char* kScript =
+    "window.addEventListener('load',function(){var im=document.images,ok=0;"
+    "for(var i=0;i<im.length;++i){var g=im[i].complete&&im[i].naturalWidth>0;"
+    "im[i].setAttribute('data-ok',g?'1':'0');if(g)++ok;"
+    "else console.error('demla report: figure not rendered: '+im[i].alt);}"
+    "document.body.setAttribute('data-images-ok',ok+'/'+im.length);});";
+
+std::string render_html(const std::vector<Block>& doc, const std::string& title) {
+  std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
+                  html_escape(title) + "</title>\n<style>" + kStyle + "</style>\n<script>" + kScript +
+                  "</script>\n</head>\n<body>\n";
+  for (const Block& b : doc) {
+    switch (b.kind) {
+      case Block::Kind::heading: {
+        const std::string tag = "h" + std::to_string(b.level);
+        h += "<" + tag + ">" + html_escape(b.text) + "</" + tag + ">\n";
+        break;
+      }
+      case Block::Kind::paragraph: h += "<p>" + html_escape(b.text) + "</p>\n"; break;
+      case Block::Kind::table: {
+        const Table& t = b.table;
+        h += "<table";
+        if (!t.csv_name.empty()) h += " id=\"" + html_escape(fs::path(t.csv_name).stem().string()) + "\"";
+        h += ">\n<caption>" + html_escape(t.caption);
+        if (!t.csv_name.empty())
+          h += " (CSV: <a href=\"" + html_escape(url_path(t.csv_name)) + "\">" + html_escape(t.csv_name) + "</a>)";
+        h += "</caption>\n<thead><tr>";
+        for (const std::string& c : t.header) h += "<th>" + html_escape(c) + "</th>";
+        h += "</tr></thead>\n<tbody>\n";
+        for (const auto& row : t.rows) {
+          h += "<tr>";
+          for (const Cell& c : row) h += "<td>" + html_escape(c.text) + "</td>";
+          h += "</tr>\n";
+        }
+        h += "</tbody>\n</table>\n";
+        break;
+      }
+      case Block::Kind::figure: {
+        const Figure& f = b.figure;
+        h += "<h3>" + html_escape(f.title) + "</h3>\n<figure>\n";
+        if (f.missing_text.empty())
+          h += "<img src=\"" + f.data_uri + "\" alt=\"" + html_escape(f.title) + "\">\n";
+        else
+          h += "<p class=\"missing\">" + html_escape(f.missing_text) + "</p>\n";
+        if (!f.caption.empty()) h += "<figcaption>" + html_escape(f.caption) + "</figcaption>\n";
+        h += "</figure>\n";
+        if (!f.svg.empty() && f.missing_text.empty())
+          h += "<p>SVG: <a href=\"" + html_escape(url_path(f.svg)) + "\">" + html_escape(f.svg) + "</a></p>\n";
+        break;
+      }
+    }
+  }
+  return h + "</body>\n</html>\n";
+}
+
+std::string render_csv(const Table& t) {
+  std::string out;
+  for (std::size_t i = 0; i < t.header.size(); ++i) {
+    if (i) out += ',';
+    out += csv_field(t.header[i]);
+  }
+  out += '\n';
+  for (const auto& row : t.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) out += ',';
+      out += csv_field(row[i].csv);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace
+
+ReportWritten write_report(const fs::path& dir, const json& report) {
+  fs::create_directories(dir);
+  ReportWritten w;
+  std::vector<Block> doc;
+  const std::string name = text_of(at(at(report, "scene"), "name"));
+  const std::string title = "demla compare" + (name.empty() ? std::string() : ": " + name);
+  doc.push_back(heading(1, title));
+  const std::string verdict_text = verdict(at(report, "gates"), w);
+  if (!verdict_text.empty()) doc.push_back(paragraph(verdict_text));
+  run_section(report, doc);
+  failures_section(report, doc);
+  spirals_section(report, doc);
+  gates_section(report, verdict_text, doc);
+  ladder_section(report, doc);
+  stability_section(report, doc);
+  figures_section(dir, report, doc, w);
+
+  const auto put = [&](const std::string& file, const std::string& text) {
+    dem::write_text_atomically(dir / file, text);
+    w.files.push_back(dir / file);
+  };
+  put("report.json", report.dump(2) + "\n");
+  put("report.md", render_markdown(doc));
+  put("index.html", render_html(doc, title));
+  std::set<std::string> written_csv;
+  for (const Block& b : doc) {
+    if (b.kind != Block::Kind::table || b.table.csv_name.empty()) continue;
+    put(b.table.csv_name, render_csv(b.table));
+    written_csv.insert(b.table.csv_name);
+  }
+  // No CSV of an earlier run stays beside a report without that table.
+  for (const char* csv : {"failures.csv", "spirals.csv", "gates.csv", "ladder.csv", "stability.csv"}) {
+    if (written_csv.count(csv)) continue;
+    std::error_code ec;
+    fs::remove(dir / csv, ec);
+  }
+  return w;
+}
+
+}  // namespace demla::compare
