@@ -165,7 +165,7 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
       // boxxyerror: x y xlow xhigh ylow yhigh.
       add("'" + file + "' using 1:2:($1*" + num(1.0 - kPaperRetreatWithin) + "):($1*" + num(1.0 + kPaperRetreatWithin) +
           "):($2*" + num(1.0 - kPaperCohesionWithin) + "):($2*" + num(1.0 + kPaperCohesionWithin) +
-          ") with boxxyerror fs empty border lc rgb '#9ab3dd' dt 2 title "
+          ") with boxxyerror lc rgb '#6f8fc8' dt 2 fs empty title "
           "'paper: DEM lambda = 66.7 within 20 % (c) and 14 % (L) of LA'");
     }
   }
@@ -194,8 +194,8 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
     add(num(kPaperSecondFailureC) +
         " with lines dt 3 lw 1.5 lc rgb 'gray40' title 'paper: 2nd failure, strong erosion, c/(gamma H) = 0.049'");
   std::string body = "set title " + gp_quote(input.title) +
-                     "\nset xlabel 'L/H (crest retreat)'\nset ylabel 'c/(gamma H)'\nset key top right box opaque\n"
-                     "set xrange [0:*]\nset yrange [0:*]\nset grid\n";
+                     "\nset xlabel 'L/H (crest retreat)'\nset ylabel 'c/(gamma H)'\nset key below\n"
+                     "set xrange [0:*]\nset yrange [0:*]\nset offsets 0, graph 0.05, graph 0.05, 0\nset grid\n";
   body += plot + "\n";
   return render(dir, name, body, 900, 650, note);
 }
@@ -286,7 +286,8 @@ bool error_time_figure(const fs::path& dir, const std::string& name, const std::
   const bool has_mean = write_front(mean, name + "_front_mean.dat");
   std::string body = "set title " + gp_quote(title) +
                      "\nset logscale x\nset xlabel 'wall time (s)'\nset ylabel '|relative error| of c/(gamma H)'\n"
-                     "set yrange [0:*]\nset grid\nset key top right box opaque\nset datafile missing 'NaN'\n";
+                     "set yrange [0:*]\nset offsets graph 0.05, graph 0.15, graph 0.12, 0\nset grid\nset key below\n"
+                     "set datafile missing 'NaN'\n";
   const std::string rf = "'" + name + "_rungs.dat'";
   body += "plot " + rf + " using 1:2 with points pt 7 ps 1.5 lc rgb '#d0021b' title 'first failure', \\\n";
   body += "     " + rf + " using 1:3 with points pt 5 ps 1.5 lc rgb '#1f4e9e' title 'mean over failures', \\\n";

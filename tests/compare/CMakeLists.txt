@@ -5,6 +5,8 @@ demla_add_test(demla_compare_tests
   SOURCES
     test_process.cpp
     test_jobs.cpp
+    test_report.cpp
+    test_figures.cpp
   LIBS demla::compare)
 
 if(TARGET demla)

@@ -1,0 +1,143 @@
+// Figures of `demla compare` (figures.hpp): the Pareto set on hand-made points, the figures'
+// inputs read from report.json, PNG + SVG made when gnuplot is present, and no stale figure
+// but a note when it is missing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "demla/compare/figures.hpp"
+#include "demla/compare/process.hpp"
+#include "demla/compare/report.hpp"
+#include "demla_test/compare_report.hpp"
+#include "demla_test/scratch.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace demla::compare;
+using nlohmann::json;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(ParetoFront, HandMadeSet) {
+  const double nan = std::nan("");
+  const std::vector<TimeErrorPoint> pts = {
+      {1.0, 0.50},  // 0: fastest: on the front
+      {2.0, 0.30},  // 1: on
+      {3.0, 0.35},  // 2: dominated by 1
+      {4.0, 0.10},  // 3: on
+      {2.0, 0.30},  // 4: equal to 1: kept too
+      {5.0, 0.10},  // 5: same error as 3, slower: dominated
+      {4.0, 0.20},  // 6: same time as 3, worse: dominated
+      {nan, 0.01},  // 7: NaN: never on the front
+      {9.0, 0.05},  // 8: slowest but most accurate: on
+  };
+  EXPECT_EQ(pareto_front(pts), (std::vector<std::size_t>{0, 1, 3, 4, 8}));
+  EXPECT_TRUE(pareto_front({}).empty());
+  EXPECT_EQ(pareto_front({{3.0, 0.2}}), (std::vector<std::size_t>{0}));
+}
+
+TEST(Figures, InputsFromReportJson) {
+  const json r = demla::test::sample_report();
+  const SequenceFigureInput in = sequence_figure_input(r);
+  ASSERT_EQ(in.la.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(in.la.points[1].L_over_H, 0.733);
+  EXPECT_DOUBLE_EQ(in.la.points[1].c_over_gammaH, 0.0701);
+  ASSERT_EQ(in.la_on_dem_profile.points.size(), 1u);  // failure 2 not found: left out
+  ASSERT_EQ(in.dem.size(), 1u);
+  EXPECT_EQ(in.dem[0].label, "DEM lambda = 400, strong erosion");
+  EXPECT_DOUBLE_EQ(in.dem[0].points[0].c_over_gammaH, 0.0896);
+  const std::vector<LadderRungPoint> rungs = ladder_points(r);
+  ASSERT_EQ(rungs.size(), 3u);
+  EXPECT_EQ(rungs[1].name, "lambda-200");
+  EXPECT_DOUBLE_EQ(rungs[1].wall_time_s, 155.0);
+  EXPECT_DOUBLE_EQ(rungs[1].abs_error_c_first, 0.21);
+  EXPECT_DOUBLE_EQ(rungs[1].abs_error_c_mean, 0.18);
+  // error_c_first absent: the first of error_c_rel.
+  json r2 = r;
+  r2["ladder"]["rungs"][0].erase("error_c_first");
+  EXPECT_DOUBLE_EQ(ladder_points(r2)[0].abs_error_c_first, 0.35);
+  EXPECT_NE(paper_figure24_caption().find("prints no point"), std::string::npos);
+}
+
+bool png_and_svg(const fs::path& dir, const std::string& name) {
+  const std::string png = slurp(dir / (name + ".png")), svg = slurp(dir / (name + ".svg"));
+  return png.size() > 8 && png.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 && svg.find("<svg") != std::string::npos;
+}
+
+TEST(Figures, SequenceAndErrorTimeMadeWithGnuplot) {
+  if (!find_program("gnuplot")) GTEST_SKIP() << "gnuplot not installed (Debian gnuplot-nox)";
+  const fs::path dir = demla::test::scratch_dir("figures", "made");
+  const json r = demla::test::sample_report();
+  std::string note;
+  EXPECT_TRUE(sequence_figure(dir, "sequence", sequence_figure_input(r), &note)) << note;
+  EXPECT_TRUE(png_and_svg(dir, "sequence"));
+  // The paper's reading is drawn: the boxes and the 0.049 line are in the script.
+  const std::string gp = slurp(dir / "sequence.gp");
+  EXPECT_NE(gp.find("boxxyerror"), std::string::npos);
+  EXPECT_NE(gp.find("0.049"), std::string::npos);
+  EXPECT_TRUE(error_time_figure(dir, "error_time", "Error 'against' time", ladder_points(r), &note)) << note;
+  EXPECT_TRUE(png_and_svg(dir, "error_time"));
+  // The front file holds the front rungs (lambda-400 at 61 s, lambda-200 at 155 s) in time order.
+  EXPECT_EQ(slurp(dir / "error_time_front_first.dat"),
+            "# Pareto front (wall_time_s, |error|), sorted by time\n61 0.34999999999999998\n155 0.20999999999999999\n");
+  // make_report_figures + write_report: both embedded, nothing missing.
+  json with = r;
+  with["figures"] = make_report_figures(dir, r);
+  ASSERT_EQ(with["figures"].size(), 2u);
+  EXPECT_FALSE(with["figures"][0].contains("note"));
+  const ReportWritten w = write_report(dir, with);
+  EXPECT_TRUE(w.missing_figures.empty());
+}
+
+// gnuplot missing (PATH without it): false, a note, and no figure of an earlier run left.
+TEST(Figures, NoGnuplotNoStaleFigureButANote) {
+  const fs::path dir = demla::test::scratch_dir("figures", "no_gnuplot");
+  demla::test::write_file(dir / "sequence.png", "stale");
+  demla::test::write_file(dir / "sequence.svg", "stale");
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  const fs::path empty = demla::test::scratch_dir("figures", "empty_path");
+  ::setenv("PATH", empty.c_str(), 1);
+  std::string note;
+  const json r = demla::test::sample_report();
+  const bool made = sequence_figure(dir, "sequence", sequence_figure_input(r), &note);
+  json figs = make_report_figures(dir, r);
+  ::setenv("PATH", saved.c_str(), 1);
+  EXPECT_FALSE(made);
+  EXPECT_NE(note.find("gnuplot not found"), std::string::npos) << note;
+  EXPECT_FALSE(fs::exists(dir / "sequence.png"));
+  EXPECT_FALSE(fs::exists(dir / "sequence.svg"));
+  EXPECT_TRUE(fs::exists(dir / "sequence.gp"));  // the script stays, for a run by hand
+  ASSERT_EQ(figs.size(), 2u);
+  EXPECT_NE(figs[0].value("note", "").find("gnuplot not found"), std::string::npos);
+  json with = r;
+  with["figures"] = figs;
+  const ReportWritten w = write_report(dir, with);
+  EXPECT_EQ(w.missing_figures, (std::vector<std::string>{"sequence.png", "error_time.png"}));
+  EXPECT_NE(slurp(dir / "index.html").find("Figure missing: the file sequence.png is not in the report folder "
+                                           "(gnuplot not found: figure sequence not made)."),
+            std::string::npos);
+}
+
+TEST(Figures, NothingToPlotIsNotAFigure) {
+  const fs::path dir = demla::test::scratch_dir("figures", "nothing");
+  demla::test::write_file(dir / "sequence.png", "stale");
+  std::string note;
+  EXPECT_FALSE(sequence_figure(dir, "sequence", SequenceFigureInput{}, &note));
+  EXPECT_FALSE(fs::exists(dir / "sequence.png"));
+  EXPECT_FALSE(note.empty());
+  EXPECT_FALSE(error_time_figure(dir, "error_time", "t", {}, &note));
+  EXPECT_TRUE(make_report_figures(dir, json::object()).empty());
+}
+
+}  // namespace

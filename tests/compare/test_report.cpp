@@ -1,0 +1,372 @@
+// write_report (report.hpp) on a synthetic report.json with every section: every file is
+// written; report.md and index.html hold the same table cells; index.html is self-contained
+// and its text escaped; the CSVs hold the tables at full precision; a missing figure is said.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "demla/compare/report.hpp"
+#include "demla_test/compare_report.hpp"
+#include "demla_test/scratch.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using demla::compare::write_report;
+using nlohmann::json;
+using Table = std::vector<std::vector<std::string>>;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The report folder of one test: the sample report with a PNG and an SVG figure present and
+// one listed figure absent.
+json report_with_figures(const fs::path& dir) {
+  json r = demla::test::sample_report();
+  demla::test::write_file(dir / "sequence.png", demla::test::base64_decode(demla::test::tiny_png_base64()));
+  demla::test::write_file(dir / "only.svg", demla::test::tiny_svg());
+  r["figures"] = json::array({
+      {{"file", "sequence.png"}, {"svg", "sequence.svg"}, {"title", "Sequence <fig> 24"}, {"caption", "c & L"}},
+      {{"svg", "only.svg"}, {"title", "An SVG figure"}},
+      {{"file", "absent.png"}, {"svg", "absent.svg"}, {"title", "Error against run time"},
+       {"note", "gnuplot not found: figure absent not made"}},
+  });
+  return r;
+}
+
+// Markdown tables: runs of lines starting with '|', the separator row dropped, cells split on
+// unescaped '|' and backslash escapes undone.
+std::vector<Table> markdown_tables(const std::string& md) {
+  std::vector<Table> tables;
+  std::istringstream in(md);
+  std::string line;
+  bool in_table = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] != '|') {
+      in_table = false;
+      continue;
+    }
+    if (line.rfind("|---", 0) == 0) continue;
+    if (!in_table) tables.emplace_back();
+    in_table = true;
+    std::vector<std::string> cells;
+    std::string cell;
+    for (std::size_t i = 1; i < line.size(); ++i) {
+      if (line[i] == '\\' && i + 1 < line.size()) {
+        cell += line[++i];
+      } else if (line[i] == '|') {
+        // Cells are written as "| text |": strip the one space each side.
+        if (cell.size() >= 2 && cell.front() == ' ' && cell.back() == ' ') cell = cell.substr(1, cell.size() - 2);
+        cells.push_back(cell);
+        cell.clear();
+      } else {
+        cell += line[i];
+      }
+    }
+    tables.back().push_back(cells);
+  }
+  return tables;
+}
+
+std::string html_unescape(std::string s) {
+  const std::pair<const char*, const char*> entities[] = {
+      {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&#39;", "'"}, {"&amp;", "&"}};
+  for (const auto& [from, to] : entities) {
+    std::string out;
+    std::size_t pos = 0, hit;
+    while ((hit = s.find(from, pos)) != std::string::npos) {
+      out += s.substr(pos, hit - pos) + to;
+      pos = hit + std::string(from).size();
+    }
+    s = out + s.substr(pos);
+  }
+  return s;
+}
+
+std::vector<Table> html_tables(const std::string& html) {
+  std::vector<Table> tables;
+  const std::regex table_re("<table[^>]*>([\\s\\S]*?)</table>"), row_re("<tr>([\\s\\S]*?)</tr>"),
+      cell_re("<t[hd]>([\\s\\S]*?)</t[hd]>");
+  for (auto t = std::sregex_iterator(html.begin(), html.end(), table_re); t != std::sregex_iterator(); ++t) {
+    tables.emplace_back();
+    const std::string body = (*t)[1];
+    for (auto r = std::sregex_iterator(body.begin(), body.end(), row_re); r != std::sregex_iterator(); ++r) {
+      const std::string row = (*r)[1];
+      std::vector<std::string> cells;
+      for (auto c = std::sregex_iterator(row.begin(), row.end(), cell_re); c != std::sregex_iterator(); ++c)
+        cells.push_back(html_unescape((*c)[1]));
+      tables.back().push_back(cells);
+    }
+  }
+  return tables;
+}
+
+// CSV rows (RFC 4180: quoted fields may hold , " and line breaks).
+Table parse_csv(const std::string& text) {
+  Table rows(1);
+  std::string field;
+  bool quoted = false, any = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (quoted) {
+      if (ch == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (ch == '"') {
+        quoted = false;
+      } else {
+        field += ch;
+      }
+    } else if (ch == '"') {
+      quoted = true;
+    } else if (ch == ',') {
+      rows.back().push_back(field);
+      field.clear();
+    } else if (ch == '\n') {
+      rows.back().push_back(field);
+      field.clear();
+      rows.emplace_back();
+    } else {
+      field += ch;
+    }
+    any = true;
+  }
+  if (any && rows.back().empty()) rows.pop_back();
+  return rows;
+}
+
+// The row of `table` whose first cells are `key` (a failure index, a rung name).
+const std::vector<std::string>* row_of(const Table& t, const std::vector<std::string>& key) {
+  for (const auto& row : t)
+    if (row.size() >= key.size() && std::equal(key.begin(), key.end(), row.begin())) return &row;
+  return nullptr;
+}
+std::size_t column_of(const Table& t, const std::string& header) {
+  const auto it = std::find(t.at(0).begin(), t.at(0).end(), header);
+  EXPECT_NE(it, t.at(0).end()) << header;
+  return static_cast<std::size_t>(it - t.at(0).begin());
+}
+
+TEST(Report, WritesEveryFileAndReportJsonReadsBack) {
+  const fs::path dir = demla::test::scratch_dir("report", "every_file");
+  const json r = report_with_figures(dir);
+  const demla::compare::ReportWritten w = write_report(dir, r);
+  for (const char* f : {"report.json", "report.md", "index.html", "failures.csv", "spirals.csv", "gates.csv",
+                        "ladder.csv", "stability.csv"}) {
+    EXPECT_TRUE(fs::is_regular_file(dir / f)) << f;
+    EXPECT_GT(fs::file_size(dir / f), 0u) << f;
+    EXPECT_NE(std::find(w.files.begin(), w.files.end(), dir / f), w.files.end()) << f;
+  }
+  EXPECT_EQ(json::parse(slurp(dir / "report.json")), r);
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+  EXPECT_TRUE(w.gates_present);
+  EXPECT_FALSE(w.all_gates_passed);
+}
+
+TEST(Report, MarkdownAndHtmlHoldTheSameTableCells) {
+  const fs::path dir = demla::test::scratch_dir("report", "same_cells");
+  write_report(dir, report_with_figures(dir));
+  const std::vector<Table> md = markdown_tables(slurp(dir / "report.md"));
+  const std::vector<Table> html = html_tables(slurp(dir / "index.html"));
+  // The run, failures, spirals, gates, ladder and stability tables.
+  ASSERT_EQ(md.size(), 6u);
+  ASSERT_EQ(html.size(), md.size());
+  for (std::size_t t = 0; t < md.size(); ++t) {
+    ASSERT_EQ(md[t].size(), html[t].size()) << "table " << t;
+    for (std::size_t r = 0; r < md[t].size(); ++r) EXPECT_EQ(md[t][r], html[t][r]) << "table " << t << " row " << r;
+  }
+  // The numbers are the json's (failures table, failure 1 and 2).
+  const Table& f = html[1];
+  const auto* row1 = row_of(f, {"1"});
+  const auto* row2 = row_of(f, {"2"});
+  ASSERT_TRUE(row1 && row2);
+  EXPECT_EQ((*row1)[column_of(f, "DEM c/(gamma H)")], "0.0896");
+  EXPECT_EQ((*row1)[column_of(f, "DEM c/(gamma H) bracket")], "[0.0889, 0.0896]");
+  EXPECT_EQ((*row1)[column_of(f, "LA c/(gamma H)")], "0.1377");
+  EXPECT_EQ((*row1)[column_of(f, "LA on DEM profile c/(gamma H)")], "0.1302");
+  EXPECT_EQ((*row1)[column_of(f, "c error vs LA")], "-34.9 %");
+  EXPECT_EQ((*row1)[column_of(f, "L error vs LA on DEM profile")], "-16.2 %");
+  EXPECT_EQ((*row1)[column_of(f, "DEM L/H")], "0.378");
+  EXPECT_EQ((*row1)[column_of(f, "LA L/H")], "0.462");
+  EXPECT_EQ((*row1)[column_of(f, "DEM wall time (s)")], "9.1");
+  EXPECT_EQ((*row2)[column_of(f, "LA cascade")], "true");
+  EXPECT_EQ((*row2)[column_of(f, "LA on DEM profile c/(gamma H)")], "-");
+  EXPECT_EQ((*row2)[column_of(f, "LA on DEM profile note")], "not found: no admissible spiral");
+  // The run table names commit, hash, calibration, machine, threads, time.
+  const Table& run = html[0];
+  EXPECT_TRUE(row_of(run, {"commit", "fd0cd83abc"}));
+  EXPECT_TRUE(row_of(run, {"scene sha256", "0123456789abcdef"}));
+  EXPECT_TRUE(row_of(run, {"calibration", "data/calibration/demla.txt"}));
+  EXPECT_TRUE(row_of(run, {"machine", "ci-runner, Test CPU @ 2 GHz, 2 cores"}));
+  EXPECT_TRUE(row_of(run, {"threads", "1"}));
+  EXPECT_TRUE(row_of(run, {"generated (UTC)", "2026-12-16T11:00:00Z"}));
+  EXPECT_TRUE(row_of(run, {"scene", "cliff <b>&amp; \"q\" 'a'"}));
+  // Spirals: the DEM fit, LA and LA on the profile, each its row.
+  const Table& s = html[2];
+  const auto* fit1 = row_of(s, {"1", "DEM fit"});
+  ASSERT_TRUE(fit1);
+  EXPECT_EQ((*fit1)[column_of(s, "r0/H")], "1.290");
+  EXPECT_EQ((*fit1)[column_of(s, "r0 error vs LA")], "+4.9 %");
+  ASSERT_TRUE(row_of(s, {"1", "LA", "0.610", "1.420", "1.230"}));
+  ASSERT_TRUE(row_of(s, {"2", "LA", "0.720"}));
+  const auto* fit2 = row_of(s, {"2", "DEM fit"});
+  ASSERT_TRUE(fit2);
+  EXPECT_EQ((*fit2)[column_of(s, "note")], "fit failed: too few moving discs");
+  // Gates, ladder, stability.
+  EXPECT_TRUE(row_of(html[3], {"failure 2 L <tight>", "data/gates/small.toml", "regression", "FAILED"}));
+  EXPECT_TRUE(row_of(html[3], {"failure 1 c", "data/gates/small.toml", "physics", "passed"}));
+  const Table& lad = html[4];
+  const auto* r200 = row_of(lad, {"lambda-200"});
+  ASSERT_TRUE(r200);
+  EXPECT_EQ((*r200)[column_of(lad, "mean |c error|")], "+18.0 %");
+  EXPECT_EQ((*r200)[column_of(lad, "c errors per failure")], "-21.0 %; -15.0 %");
+  EXPECT_EQ((*r200)[column_of(lad, "Pareto front")], "yes");
+  EXPECT_EQ((*row_of(lad, {"lambda-200-slow"}))[column_of(lad, "Pareto front")], "no");
+  EXPECT_EQ((*row_of(lad, {"lambda-400"}))[column_of(lad, "Pareto front")], "yes");
+  EXPECT_TRUE(row_of(html[5], {"dem", "tan(phi_mu) = 0", "stopped", "energy, unbounded", "2.50"}));
+}
+
+TEST(Report, VerdictNamesTheFailedGates) {
+  const fs::path dir = demla::test::scratch_dir("report", "verdict");
+  write_report(dir, demla::test::sample_report());
+  const std::string md = slurp(dir / "report.md");
+  EXPECT_NE(md.find("Verdict: FAILED: 1 of 2 gates failed: failure 2 L \\<tight\\>."), std::string::npos);
+  json r = demla::test::sample_report();
+  r["gates"][1]["passed"] = true;
+  const demla::compare::ReportWritten w = write_report(dir, r);
+  EXPECT_TRUE(w.all_gates_passed);
+  EXPECT_NE(slurp(dir / "index.html").find("Verdict: PASSED: every gate holds (2 gates)."), std::string::npos);
+}
+
+TEST(Report, HtmlIsSelfContained) {
+  const fs::path dir = demla::test::scratch_dir("report", "self_contained");
+  write_report(dir, report_with_figures(dir));
+  const std::string html = slurp(dir / "index.html");
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(html.find("<script src"), std::string::npos);
+  // Every image is a data: URI, and it decodes to the figure file's bytes.
+  const std::regex img_re("<img ([^>]*)>"), src_re("src=\"([^\"]*)\"");
+  std::vector<std::string> srcs;
+  for (auto m = std::sregex_iterator(html.begin(), html.end(), img_re); m != std::sregex_iterator(); ++m) {
+    const std::string attrs = (*m)[1];
+    std::smatch s;
+    ASSERT_TRUE(std::regex_search(attrs, s, src_re)) << attrs;
+    srcs.push_back(s[1]);
+  }
+  ASSERT_EQ(srcs.size(), 2u);  // the PNG and the SVG; the missing one has no <img>
+  const std::string png_prefix = "data:image/png;base64,", svg_prefix = "data:image/svg+xml;base64,";
+  ASSERT_EQ(srcs[0].rfind(png_prefix, 0), 0u);
+  EXPECT_EQ(demla::test::base64_decode(srcs[0].substr(png_prefix.size())), slurp(dir / "sequence.png"));
+  ASSERT_EQ(srcs[1].rfind(svg_prefix, 0), 0u);
+  EXPECT_EQ(demla::test::base64_decode(srcs[1].substr(svg_prefix.size())), demla::test::tiny_svg());
+  // Copied alone, it still holds the images.
+  const fs::path alone = demla::test::scratch_dir("report", "self_contained_copy");
+  fs::copy_file(dir / "index.html", alone / "index.html");
+  EXPECT_NE(slurp(alone / "index.html").find(png_prefix), std::string::npos);
+}
+
+TEST(Report, TextIsEscaped) {
+  const fs::path dir = demla::test::scratch_dir("report", "escaped");
+  write_report(dir, report_with_figures(dir));
+  const std::string html = slurp(dir / "index.html"), md = slurp(dir / "report.md");
+  EXPECT_EQ(html.find("<b>"), std::string::npos);
+  EXPECT_EQ(html.find("<script>alert"), std::string::npos);
+  EXPECT_EQ(html.find("<tight>"), std::string::npos);
+  EXPECT_NE(html.find("<title>demla compare: cliff &lt;b&gt;&amp;amp; &quot;q&quot; &#39;a&#39;</title>"),
+            std::string::npos);
+  EXPECT_NE(html.find("&lt;script&gt;alert(1)&lt;/script&gt;"), std::string::npos);
+  EXPECT_NE(md.find("# demla compare: cliff \\<b\\>\\&amp; \"q\" 'a'"), std::string::npos);
+  EXPECT_EQ(md.find("<script>"), std::string::npos);
+  EXPECT_EQ(demla::compare::html_escape("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&#39;");
+  EXPECT_EQ(demla::compare::markdown_escape("a|b*c_d\n[e]"), "a\\|b\\*c\\_d \\[e\\]");
+  EXPECT_EQ(demla::compare::csv_field("plain"), "plain");
+  EXPECT_EQ(demla::compare::csv_field("a,b"), "\"a,b\"");
+  EXPECT_EQ(demla::compare::csv_field("say \"x\""), "\"say \"\"x\"\"\"");
+}
+
+TEST(Report, Base64MatchesRfc4648) {
+  using demla::compare::base64_encode;
+  EXPECT_EQ(base64_encode(""), "");
+  EXPECT_EQ(base64_encode("f"), "Zg==");
+  EXPECT_EQ(base64_encode("fo"), "Zm8=");
+  EXPECT_EQ(base64_encode("foo"), "Zm9v");
+  EXPECT_EQ(base64_encode("foob"), "Zm9vYg==");
+  EXPECT_EQ(base64_encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(base64_encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(base64_encode(demla::test::base64_decode(demla::test::tiny_png_base64())), demla::test::tiny_png_base64());
+  EXPECT_EQ(base64_encode(std::string("\xff\xfe\x00", 3)), "//4A");
+}
+
+TEST(Report, CsvHoldsEachTable) {
+  const fs::path dir = demla::test::scratch_dir("report", "csv");
+  write_report(dir, report_with_figures(dir));
+  const Table f = parse_csv(slurp(dir / "failures.csv"));
+  ASSERT_EQ(f.size(), 3u);  // header + 2 failures
+  for (const auto& row : f) EXPECT_EQ(row.size(), f[0].size());
+  EXPECT_EQ(f[0][0], "failure");
+  EXPECT_EQ(f[0][1], "DEM c/(gamma H)");
+  EXPECT_EQ(f[1][column_of(f, "c error vs LA")], "-0.3493");  // full precision, a fraction
+  EXPECT_EQ(f[1][column_of(f, "DEM c/(gamma H) bracket")], "0.0889 0.0896");
+  EXPECT_EQ(f[2][column_of(f, "LA on DEM profile c/(gamma H)")], "");  // absent: empty
+  const Table g = parse_csv(slurp(dir / "gates.csv"));
+  ASSERT_EQ(g.size(), 3u);
+  EXPECT_EQ(g[0].size(), 9u);
+  EXPECT_EQ(g[2][column_of(g, "message")], "failure 2 L/H: 0.611, reference 0.6, \"1.8 %\" > 1 % <script>alert(1)</script>");
+  EXPECT_EQ(g[2][column_of(g, "result")], "FAILED");
+  const Table l = parse_csv(slurp(dir / "ladder.csv"));
+  ASSERT_EQ(l.size(), 4u);
+  EXPECT_EQ(l[1][column_of(l, "wall time (s)")], "61");
+  EXPECT_EQ(l[2][column_of(l, "mean |c error|")], "0.18");
+  const Table st = parse_csv(slurp(dir / "stability.csv"));
+  ASSERT_EQ(st.size(), 3u);
+  EXPECT_EQ(st[2][column_of(st, "reason")], "energy, unbounded");
+  const Table sp = parse_csv(slurp(dir / "spirals.csv"));
+  ASSERT_EQ(sp.size(), 1u + 5u);  // failure 1: fit, LA, LA on profile; failure 2: fit, LA
+  for (const auto& row : sp) EXPECT_EQ(row.size(), sp[0].size());
+}
+
+TEST(Report, MissingFigureIsSaidNotABrokenImage) {
+  const fs::path dir = demla::test::scratch_dir("report", "missing_figure");
+  const demla::compare::ReportWritten w = write_report(dir, report_with_figures(dir));
+  ASSERT_EQ(w.missing_figures.size(), 1u);
+  EXPECT_EQ(w.missing_figures[0], "absent.png");
+  const std::string said =
+      "Figure missing: the file absent.png is not in the report folder (gnuplot not found: figure absent not made).";
+  EXPECT_NE(slurp(dir / "index.html").find("<p class=\"missing\">" + said + "</p>"), std::string::npos);
+  EXPECT_NE(slurp(dir / "report.md").find(demla::compare::markdown_escape(said)), std::string::npos);
+  EXPECT_EQ(slurp(dir / "report.md").find("(absent.png)"), std::string::npos);  // no image link to it
+  EXPECT_NE(slurp(dir / "report.md").find("![Sequence \\<fig\\> 24](sequence.png)"), std::string::npos);
+}
+
+TEST(Report, SectionsAreOptionalAndStaleCsvGoes) {
+  const fs::path dir = demla::test::scratch_dir("report", "optional");
+  write_report(dir, demla::test::sample_report());
+  ASSERT_TRUE(fs::exists(dir / "gates.csv"));
+  const json only_la = {{"schema", "demla.compare/1"},
+                        {"la", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.1377}, {"L_over_H", 0.462}}}}}}};
+  const demla::compare::ReportWritten w = write_report(dir, only_la);
+  EXPECT_TRUE(fs::exists(dir / "failures.csv"));
+  for (const char* f : {"gates.csv", "ladder.csv", "stability.csv", "spirals.csv"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
+  EXPECT_FALSE(w.gates_present);
+  const std::string md = slurp(dir / "report.md");
+  EXPECT_EQ(md.find("Verdict"), std::string::npos);
+  EXPECT_EQ(md.find("## Gates"), std::string::npos);
+  const std::vector<Table> t = markdown_tables(md);
+  ASSERT_EQ(t.size(), 2u);  // the run (schema) and the failures
+  EXPECT_TRUE(row_of(t[1], {"1", "-", "-", "0.1377"}));
+  // An empty json is a report with only its title.
+  write_report(dir, json::object());
+  EXPECT_EQ(markdown_tables(slurp(dir / "report.md")).size(), 0u);
+  EXPECT_NE(slurp(dir / "index.html").find("<h1>demla compare</h1>"), std::string::npos);
+}
+
+}  // namespace
