@@ -7,6 +7,7 @@ demla_add_test(demla_compare_tests
     test_jobs.cpp
     test_report.cpp
     test_figures.cpp
+    test_report_browser.cpp
   LIBS demla::compare)
 
 if(TARGET demla)

@@ -254,13 +254,14 @@ TEST(Report, HtmlIsSelfContained) {
   EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(html.find("<script src"), std::string::npos);
   // Every image is a data: URI, and it decodes to the figure file's bytes.
-  const std::regex img_re("<img ([^>]*)>"), src_re("src=\"([^\"]*)\"");
+  // Each <img ...> tag's src (found by hand: std::regex recurses per character and would
+  // overflow the stack on a large data: URI).
   std::vector<std::string> srcs;
-  for (auto m = std::sregex_iterator(html.begin(), html.end(), img_re); m != std::sregex_iterator(); ++m) {
-    const std::string attrs = (*m)[1];
-    std::smatch s;
-    ASSERT_TRUE(std::regex_search(attrs, s, src_re)) << attrs;
-    srcs.push_back(s[1]);
+  for (std::size_t at = html.find("<img "); at != std::string::npos; at = html.find("<img ", at + 1)) {
+    const std::string tag = html.substr(at, html.find('>', at) - at);
+    const std::size_t src = tag.find("src=\"");
+    ASSERT_NE(src, std::string::npos) << tag;
+    srcs.push_back(tag.substr(src + 5, tag.find('"', src + 5) - (src + 5)));
   }
   ASSERT_EQ(srcs.size(), 2u);  // the PNG and the SVG; the missing one has no <img>
   const std::string png_prefix = "data:image/png;base64,", svg_prefix = "data:image/svg+xml;base64,";
