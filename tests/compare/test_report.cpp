@@ -182,6 +182,24 @@ TEST(Report, MarkdownAndHtmlHoldTheSameTableCells) {
     ASSERT_EQ(md[t].size(), html[t].size()) << "table " << t;
     for (std::size_t r = 0; r < md[t].size(); ++r) EXPECT_EQ(md[t][r], html[t][r]) << "table " << t << " row " << r;
   }
+  // The headings too (sections and figure titles), in order.
+  std::vector<std::string> md_h, html_h;
+  {
+    std::istringstream in(slurp(dir / "report.md"));
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] != '#') continue;
+      std::string text = line.substr(line.find(' ') + 1), plain;
+      for (std::size_t i = 0; i < text.size(); ++i) plain += text[i] == '\\' && i + 1 < text.size() ? text[++i] : text[i];
+      md_h.push_back(plain);
+    }
+    const std::string h = slurp(dir / "index.html");
+    const std::regex h_re("<h[1-3]>([^<]*)</h[1-3]>");
+    for (auto m = std::sregex_iterator(h.begin(), h.end(), h_re); m != std::sregex_iterator(); ++m)
+      html_h.push_back(html_unescape((*m)[1]));
+  }
+  EXPECT_EQ(md_h, html_h);
+  EXPECT_EQ(md_h.size(), 10u);  // title; failures, spirals, gates, ladder, stability; figures and its 3
   // The numbers are the json's (failures table, failure 1 and 2).
   const Table& f = html[1];
   const auto* row1 = row_of(f, {"1"});
