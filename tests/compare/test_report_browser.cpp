@@ -72,7 +72,7 @@ BrowserPage open_in_chromium(const fs::path& html, const fs::path& screenshot, c
   for (const std::string& a :
        {std::string("chromium"), std::string("--headless"), std::string("--no-sandbox"), std::string("--disable-gpu"),
         "--user-data-dir=" + profile.string(), std::string("--no-first-run"), std::string("--virtual-time-budget=5000"),
-        std::string("--window-size=1400,3000"), "--screenshot=" + fs::absolute(screenshot).string(),
+        std::string("--window-size=1400,4500"), "--screenshot=" + fs::absolute(screenshot).string(),
         std::string("--enable-logging=stderr"), std::string("--v=0"), std::string("--dump-dom"), file_url(html)})
     argv.push_back(a);
   ProcessOptions po;
