@@ -4,7 +4,10 @@ demla_add_library(demla_compare ALIAS demla::compare
   SOURCES
     src/process.cpp
     src/jobs.cpp
-    src/gates.cpp)
+    src/gates.cpp
+    src/report.cpp
+    src/figures.cpp)
+# gates.hpp, report.hpp and figures.hpp take and give nlohmann::json.
 target_link_libraries(demla_compare PUBLIC demla::la demla::dem nlohmann_json::nlohmann_json)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.

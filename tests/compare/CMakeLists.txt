@@ -6,6 +6,9 @@ demla_add_test(demla_compare_tests
     test_process.cpp
     test_jobs.cpp
     test_gates.cpp
+    test_report.cpp
+    test_figures.cpp
+    test_report_browser.cpp
   LIBS demla::compare)
 
 if(TARGET demla)
