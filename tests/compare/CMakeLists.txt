@@ -5,6 +5,7 @@ demla_add_test(demla_compare_tests
   SOURCES
     test_process.cpp
     test_jobs.cpp
+    test_dem_profile.cpp
   LIBS demla::compare)
 
 if(TARGET demla)
