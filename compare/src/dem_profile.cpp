@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -313,6 +314,10 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
     f.message = std::move(msg);
     f.moving_particles = out.moving_particles;
     f.points = out.points;
+    // What was found before the failure (finite by construction), for the message's reader.
+    f.omega_rad_per_s = out.omega_rad_per_s;
+    f.rotation_centre_over_H = out.rotation_centre_over_H;
+    f.rotation_rms_rel = out.rotation_rms_rel;
     return f;
   };
   if (!(tan_phi >= 0.0) || !std::isfinite(tan_phi)) return fail("tan_phi = " + num(tan_phi) + ": must be finite and >= 0");
@@ -333,121 +338,218 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
   if (!(vmax > 0.0)) return fail("no disc moves: no velocity field to fit");
   std::vector<std::uint8_t> moving(n, 0);
   for (std::uint32_t p = 0; p < n; ++p) moving[p] = vel[p].norm() > o.moving_fraction * vmax && pos[p].allFinite();
-  // 2. Rigid rotation: vx = -y w + b, vy = x w - a (a = w cx, b = w cy), least squares.
+  // 1b. The failing block: the connected group of moving discs (two are neighbours when their
+  // gap is below r_min) with the largest sum of r^2 v^2 (kinetic energy). At an onset the
+  // elastic waves of the bond breakage shake discs all over the cliff above 10 % of the
+  // largest speed (at the small cliff's first onset: about 80 of 175 moving discs, far
+  // behind the block); they would spoil the rigid fit. They count neither as moving nor as
+  // still (`ignored`).
+  std::vector<std::uint8_t> ignored(n, 0);
+  {
+    std::vector<std::uint32_t> parent(n);
+    for (std::uint32_t p = 0; p < n; ++p) parent[p] = p;
+    const auto find = [&](std::uint32_t p) {
+      while (parent[p] != p) p = parent[p] = parent[parent[p]];
+      return p;
+    };
+    const double gap = d.r_min_m / H, cell = 2.0 * d.r_max_m / H + gap;
+    std::map<std::pair<long, long>, std::vector<std::uint32_t>> grid;
+    for (std::uint32_t p = 0; p < n; ++p) {
+      if (moving[p]) grid[{long(std::floor(pos[p].x() / cell)), long(std::floor(pos[p].y() / cell))}].push_back(p);
+    }
+    for (const auto& [key, list] : grid) {
+      for (long gx = key.first - 1; gx <= key.first + 1; ++gx) {
+        for (long gy = key.second - 1; gy <= key.second + 1; ++gy) {
+          const auto it = grid.find({gx, gy});
+          if (it == grid.end()) continue;
+          for (std::uint32_t a : list) {
+            for (std::uint32_t b : it->second) {
+              if (a < b && (pos[a] - pos[b]).norm() < (P.radius_m[a] + P.radius_m[b]) / H + gap) parent[find(a)] = find(b);
+            }
+          }
+        }
+      }
+    }
+    std::map<std::uint32_t, double> energy;
+    for (std::uint32_t p = 0; p < n; ++p) {
+      if (moving[p]) energy[find(p)] += P.radius_m[p] * P.radius_m[p] * vel[p].squaredNorm();
+    }
+    std::uint32_t best = 0;
+    double best_e = -1.0;
+    for (const auto& [root, e] : energy) {
+      if (e > best_e) best_e = e, best = root;
+    }
+    for (std::uint32_t p = 0; p < n; ++p) {
+      if (moving[p] && find(p) != best) moving[p] = 0, ignored[p] = 1;
+    }
+  }
+  // 2. Rigid rotation: vx = -y w + b, vy = x w - a (a = w cx, b = w cy), least squares. A
+  // centre farther than max_centre_over_H from the moving discs' mean is no centre (a block
+  // that slides: a translation, the limit of a rotation about a centre at infinity): the
+  // reference motion is then the mean velocity.
   double w = 0.0;
   Vec2 c(0.0, 0.0);
+  bool rotation = false;
+  Vec2 mean_pos(0.0, 0.0);
   for (int pass = 0; pass < 2; ++pass) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     std::uint32_t m = 0;
+    Vec2 mean_vel(0.0, 0.0);
+    mean_pos = Vec2(0.0, 0.0);
+    double vrms = 0.0;
     for (std::uint32_t p = 0; p < n; ++p) {
       if (!moving[p]) continue;
       ++m;
       const Eigen::Vector3d gx(-pos[p].y(), 0.0, 1.0), gy(pos[p].x(), -1.0, 0.0);  // unknowns (w, a, b)
       A += gx * gx.transpose() + gy * gy.transpose();
       rhs += gx * vel[p].x() + gy * vel[p].y();
+      mean_vel += vel[p];
+      mean_pos += pos[p];
+      vrms += vel[p].squaredNorm();
     }
     out.moving_particles = m;
     if (m < o.min_moving)
       return fail(std::to_string(m) + " moving discs (speed above " + num(o.moving_fraction) +
-                  " of the largest): fewer than " + std::to_string(o.min_moving));
+                  " of the largest, in the block): fewer than " + std::to_string(o.min_moving));
+    mean_vel /= double(m);
+    mean_pos /= double(m);
+    vrms = std::sqrt(vrms / double(m));
     const Eigen::Vector3d sol = A.ldlt().solve(rhs);
     w = sol(0);
-    // A translation (or a rotation about a centre far beyond the moving discs) has no centre.
-    double extent = 0.0, vrms = 0.0;
-    Vec2 mean(0.0, 0.0);
-    for (std::uint32_t p = 0; p < n; ++p) {
-      if (moving[p]) mean += pos[p] / m, vrms += vel[p].squaredNorm() / m;
+    rotation = sol.allFinite() && w != 0.0;
+    if (rotation) {
+      c = Vec2(sol(1) / w, sol(2) / w);
+      rotation = c.allFinite() && (c - mean_pos).norm() <= o.max_centre_over_H;
     }
-    for (std::uint32_t p = 0; p < n; ++p) {
-      if (moving[p]) extent = std::max(extent, (pos[p] - mean).norm());
-    }
-    vrms = std::sqrt(vrms);
-    if (!sol.allFinite() || !(std::abs(w) * std::max(extent, 1e-6) > 1e-3 * vrms) ||
-        !(std::abs(w) * 100.0 > vrms))  // the centre within 100 H of the moving discs
-      return fail("the moving discs translate (omega = " + num(sol(0)) + " rad/s): no centre of rotation");
-    c = Vec2(sol(1) / w, sol(2) / w);
     double res = 0.0;
     for (std::uint32_t p = 0; p < n; ++p) {
       if (!moving[p]) continue;
-      const Vec2 r = pos[p] - c;
-      const Vec2 vf(-w * r.y(), w * r.x());
+      const Vec2 vf = rotation ? Vec2(-w * (pos[p] - c).y(), w * (pos[p] - c).x()) : mean_vel;
       res += (vel[p] - vf).squaredNorm() / m;
-      if (pass == 0 && (vel[p] - vf).norm() > o.outlier_fraction * vel[p].norm()) moving[p] = 0;
+      if (pass == 0 && (vel[p] - vf).norm() > o.outlier_fraction * vel[p].norm()) moving[p] = 0, ignored[p] = 1;
     }
     out.rotation_rms_rel = std::sqrt(res) / vrms;
   }
-  out.omega_rad_per_s = w;
-  out.centre_over_H = c;
-  // 3. Boundary points per angular bin about the centre.
-  double mean_r = 0.0, mean_theta_x = 0.0, mean_theta_y = 0.0;
-  for (std::uint32_t p = 0; p < n; ++p) {
-    if (!moving[p]) continue;
-    const Vec2 r = pos[p] - c;
-    mean_r += r.norm() / out.moving_particles;
-    mean_theta_x += r.x() / r.norm(), mean_theta_y += r.y() / r.norm();
+  if (rotation) {
+    out.omega_rad_per_s = w;
+    out.rotation_centre_over_H = c;
   }
-  const double ref = cw_angle(Vec2(mean_theta_x, mean_theta_y));
-  // The LA's angles of a failure block below its centre lie in (0, pi): keep ref there.
-  const double width = std::max(1e-6, 2.0 * d.r_max_m / H / std::max(mean_r, 1e-12));
-  struct Bin {
-    double r_move = -1.0, t_move = 0.0;
-    double r_still = std::numeric_limits<double>::infinity(), t_still = 0.0;
-  };
-  const int nbins = static_cast<int>(std::ceil(2.0 * std::numbers::pi / width));
-  std::vector<Bin> bins(static_cast<std::size_t>(nbins));
-  auto bin_of = [&](double t) {
-    const int k = static_cast<int>(std::floor((t - (ref - std::numbers::pi)) / width));
-    return std::clamp(k, 0, nbins - 1);
-  };
-  std::vector<double> rad(n), ang(n);
-  for (std::uint32_t p = 0; p < n; ++p) {
-    const Vec2 r = pos[p] - c;
-    rad[p] = r.norm();
-    ang[p] = unwrap(cw_angle(r), ref);
-    if (!moving[p]) continue;
-    Bin& b = bins[std::size_t(bin_of(ang[p]))];
-    if (rad[p] > b.r_move) b.r_move = rad[p], b.t_move = ang[p];
+  // 3. The interface: a point between each moving disc and each still disc it touches (gap
+  // below r_min), at the contact point (weighted by the radii).
+  std::vector<Vec2> iface;
+  {
+    const double gap = d.r_min_m / H, cell = 2.0 * d.r_max_m / H + gap;
+    std::map<std::pair<long, long>, std::vector<std::uint32_t>> still;
+    for (std::uint32_t p = 0; p < n; ++p) {
+      if (!moving[p] && !ignored[p] && pos[p].allFinite() && vel[p].norm() <= o.moving_fraction * vmax)
+        still[{long(std::floor(pos[p].x() / cell)), long(std::floor(pos[p].y() / cell))}].push_back(p);
+    }
+    for (std::uint32_t p = 0; p < n; ++p) {
+      if (!moving[p]) continue;
+      const long gx0 = long(std::floor(pos[p].x() / cell)), gy0 = long(std::floor(pos[p].y() / cell));
+      for (long gx = gx0 - 1; gx <= gx0 + 1; ++gx) {
+        for (long gy = gy0 - 1; gy <= gy0 + 1; ++gy) {
+          const auto it = still.find({gx, gy});
+          if (it == still.end()) continue;
+          for (std::uint32_t q : it->second) {
+            const double ri = P.radius_m[p] / H, rj = P.radius_m[q] / H;
+            if ((pos[q] - pos[p]).norm() < ri + rj + gap) iface.push_back(pos[p] + (pos[q] - pos[p]) * (ri / (ri + rj)));
+          }
+        }
+      }
+    }
   }
-  const double v_still = o.moving_fraction * vmax;
-  for (std::uint32_t p = 0; p < n; ++p) {
-    if (moving[p] || !pos[p].allFinite() || vel[p].norm() > v_still) continue;  // outliers are neither
-    Bin& b = bins[std::size_t(bin_of(ang[p]))];
-    if (b.r_move > 0.0 && rad[p] > b.r_move && rad[p] < b.r_still) b.r_still = rad[p], b.t_still = ang[p];
-  }
-  std::vector<std::pair<double, double>> pts;  // (theta, r)
-  for (const Bin& b : bins) {
-    if (b.r_move > 0.0 && std::isfinite(b.r_still)) pts.emplace_back(0.5 * (b.t_move + b.t_still), 0.5 * (b.r_move + b.r_still));
-  }
-  out.points = static_cast<std::uint32_t>(pts.size());
-  if (pts.size() < o.min_points)
-    return fail(std::to_string(pts.size()) + " boundary points between moving and still discs: fewer than " +
+  out.points = static_cast<std::uint32_t>(iface.size());
+  out.boundary_over_H = iface;
+  if (iface.size() < o.min_points)
+    return fail(std::to_string(iface.size()) + " interface points between moving and still discs: fewer than " +
                 std::to_string(o.min_points));
-  // 4. ln r = ln A + theta tan_phi with the slope fixed.
-  double lnA = 0.0;
-  for (const auto& [t, r] : pts) lnA += (std::log(r) - t * tan_phi) / double(pts.size());
+  // 4. The spiral about a centre: ln r = ln A + theta tan_phi (slope fixed); angles unwrapped
+  // about the direction of the interface's mean, so a block below its centre has theta in
+  // (0, pi) as la::LogSpiral's.
+  struct About {
+    double lnA = 0.0, var = std::numeric_limits<double>::infinity(), ref = 0.0;
+    double inside = 0.0;  // fraction of the moving discs inside the spiral (the block side)
+  };
+  Vec2 iface_mean(0.0, 0.0);
+  for (const Vec2& q : iface) iface_mean += q / double(iface.size());
+  const auto about = [&](const Vec2& cc) {
+    About a;
+    a.ref = cw_angle(iface_mean - cc);
+    double s1 = 0.0, s2 = 0.0;
+    for (const Vec2& q : iface) {
+      const double r = (q - cc).norm();
+      if (!(r > 0.0)) return a;
+      const double v = std::log(r) - unwrap(cw_angle(q - cc), a.ref) * tan_phi;
+      s1 += v;
+      s2 += v * v;
+    }
+    const double nn = double(iface.size());
+    a.lnA = s1 / nn;
+    a.var = std::max(0.0, s2 / nn - a.lnA * a.lnA);
+    std::uint32_t in = 0, all = 0;
+    for (std::uint32_t p = 0; p < n; ++p) {
+      if (!moving[p]) continue;
+      ++all;
+      const Vec2 q = pos[p] - cc;
+      if (q.norm() < std::exp(a.lnA + unwrap(cw_angle(q), a.ref) * tan_phi)) ++in;
+    }
+    a.inside = all ? double(in) / all : 0.0;
+    return a;
+  };
+  About best;
+  if (rotation) {
+    const About a = about(c);
+    if (a.inside >= 0.5) best = a, out.centre_from = "rotation";
+  }
+  if (out.centre_from.empty()) {
+    // Geometric fit: the centre minimising the variance of ln r - theta tan_phi over the
+    // interface, with the block inside the spiral; grids shrinking by 5 about the best, from a
+    // box of +-max_centre_over_H about the interface's mean.
+    Vec2 bc = iface_mean;
+    double span = o.max_centre_over_H;
+    bool any = false;
+    for (int round = 0; round < 6; ++round) {
+      const Vec2 centre0 = bc;
+      for (int i = -10; i <= 10; ++i) {
+        for (int j = -10; j <= 10; ++j) {
+          const Vec2 cc = centre0 + span * Vec2(i / 10.0, j / 10.0);
+          if ((cc - iface_mean).norm() > o.max_centre_over_H) continue;
+          const About a = about(cc);
+          if (a.inside >= 0.5 && a.var < best.var) best = a, bc = cc, any = true;
+        }
+      }
+      span /= 5.0;
+    }
+    if (!any) return fail("no spiral centre within " + num(o.max_centre_over_H) + " H keeps the block inside the spiral");
+    c = bc;
+    out.centre_from = "geometry";
+  }
+  out.centre_over_H = c;
+  const double lnA = best.lnA, ref = best.ref;
   const auto radius = [&](double t) { return std::exp(lnA + t * tan_phi); };
-  double rms = 0.0;
-  double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
-  for (const auto& [t, r] : pts) {
-    rms += (r - radius(t)) * (r - radius(t)) / double(pts.size());
+  double rms = 0.0, t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo, t_mid = 0.0;
+  for (const Vec2& q : iface) {
+    const double t = unwrap(cw_angle(q - c), ref);
+    const double e = (q - c).norm() - radius(t);
+    rms += e * e / double(iface.size());
     t_lo = std::min(t_lo, t);
     t_hi = std::max(t_hi, t);
+    t_mid += t / double(iface.size());
   }
   out.rms_over_H = std::sqrt(rms);
-  for (const auto& [t, r] : pts) out.boundary_over_H.push_back(c + r * Vec2(std::cos(t), -std::sin(t)));
   // 5. The exits: where the spiral leaves the soil of the onset state's envelope.
   const DemSurface surf = dem_surface(spec, s, o.surface);
   if (surf.envelope_over_H.empty()) return fail("no surface to find the exits on: " + surf.message);
   const auto point = [&](double t) { return Vec2(c + radius(t) * Vec2(std::cos(t), -std::sin(t))); };
   // The block ends at the toe level unless the DEM block itself reaches below it (a failure
   // under the toe): the spiral through the toe runs on into the foundation, which is soil but
-  // does not move. Floor: the lowest moving disc's bottom (or the toe level), less r_max.
-  double y_low = 0.0;
+  // does not move. Floor: the lowest moving disc's bottom, or the toe level if higher.
+  double floor_y = 0.0;
   for (std::uint32_t p = 0; p < n; ++p) {
-    if (moving[p]) y_low = std::min(y_low, pos[p].y() - P.radius_m[p] / H);
+    if (moving[p]) floor_y = std::min(floor_y, pos[p].y() - P.radius_m[p] / H);
   }
-  const double floor_y = y_low - d.r_max_m / H;
   const auto in_soil = [&](double t) {
     const Vec2 q = point(t);
     const double y = surf.height_at(q.x());
@@ -461,8 +563,8 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
       double b = t_start + dir * step * i;
       if (!in_soil(b)) {  // bisect between a (soil) and b (air)
         for (int j = 0; j < 40; ++j) {
-          const double m = 0.5 * (a + b);
-          (in_soil(m) ? a : b) = m;
+          const double mid = 0.5 * (a + b);
+          (in_soil(mid) ? a : b) = mid;
         }
         t_exit = 0.5 * (a + b);
         return true;
@@ -471,9 +573,7 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
     }
     return false;
   };
-  // Start from the mean boundary angle when an extreme boundary point's spiral point is in the air.
-  double t_mid = 0.0;
-  for (const auto& pt : pts) t_mid += pt.first / double(pts.size());
+  // Start from the mean interface angle when an extreme one's spiral point is in the air.
   double th0 = 0.0, thh = 0.0;
   const double s0 = in_soil(t_lo) ? t_lo : t_mid, s1 = in_soil(t_hi) ? t_hi : t_mid;
   if (!exit_from(s0, -1.0, th0) || !exit_from(s1, +1.0, thh))
@@ -481,6 +581,8 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
   out.theta0_rad = th0;
   out.thetah_rad = thh;
   out.r0_over_H = radius(th0);
+  out.upper_exit_over_H = point(th0);
+  out.lower_exit_over_H = point(thh);
   if (!std::isfinite(out.r0_over_H) || !out.centre_over_H.allFinite()) return fail("non-finite spiral");
   out.ok = true;
   return out;

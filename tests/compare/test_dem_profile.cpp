@@ -224,6 +224,7 @@ TEST(DemProfile, FitRecoversSyntheticRotationOfLaBlock) {
   EXPECT_NEAR(fit.centre_over_H.y(), la_f.centre_over_H.y(), 1e-9);
   EXPECT_NEAR(fit.omega_rad_per_s, omega, 1e-12);
   EXPECT_LT(fit.rotation_rms_rel, 1e-9);
+  EXPECT_EQ(fit.centre_from, "rotation");
   // The boundary: midway between the last moving and the first still lattice disc, so each
   // point lies within one spacing s = 2r = 0.021 H of the spiral: r0 within s, and the exits
   // (where the spiral meets the top and the face) within s / r0 of angle, with a factor 2 for
@@ -234,11 +235,54 @@ TEST(DemProfile, FitRecoversSyntheticRotationOfLaBlock) {
   EXPECT_NEAR(fit.thetah_rad, la_f.thetah_rad, 2.0 * spacing / la_f.r0_over_H);
   EXPECT_LT(fit.rms_over_H, spacing);
   EXPECT_GE(fit.points, 20u);
+  EXPECT_NEAR(fit.upper_exit_over_H.y(), 1.0, spacing);
   std::printf("fit: centre (%.4f, %.4f) r0 %.4f theta0 %.4f thetah %.4f rms %.4f, %u points; LA: centre (%.4f, %.4f) "
               "r0 %.4f theta0 %.4f thetah %.4f\n",
               fit.centre_over_H.x(), fit.centre_over_H.y(), fit.r0_over_H, fit.theta0_rad, fit.thetah_rad, fit.rms_over_H,
               fit.points, la_f.centre_over_H.x(), la_f.centre_over_H.y(), la_f.r0_over_H, la_f.theta0_rad,
               la_f.thetah_rad);
+}
+
+// (c') The same block sliding (every disc of it at one velocity, no rotation): the rigid fit
+// finds no centre (omega = 0), the spiral's centre comes from the interface's geometry.
+TEST(DemProfile, FitOfSlidingLaBlockUsesGeometry) {
+  const dem::CliffSpec spec = spec_at(100.0);
+  const dem::CliffDerived d = dem::derive(spec);
+  const double H = spec.height_m, r = H / 96.0;
+  const la::SequenceResult seq = la_sequence(spec, 1);
+  ASSERT_EQ(seq.failures.size(), 1u);
+  const compare::SpiralFields la_f = compare::spiral_fields(seq.failures[0].mechanism, H);
+  const la::LogSpiral sp{la_f.centre_over_H, la_f.r0_over_H, la_f.theta0_rad, la_f.tan_phi};
+  auto in_block = [&](const Vec2& p_m) {
+    const Vec2 q = (p_m - Vec2(d.x_face_m, d.y_ground_m)) / H - sp.centre_m;
+    double t = std::atan2(-q.y(), q.x());
+    while (t < la_f.theta0_rad - std::numbers::pi) t += 2.0 * std::numbers::pi;
+    return intact_cliff((p_m - Vec2(d.x_face_m, d.y_ground_m)) / H) && t > la_f.theta0_rad && t < la_f.thetah_rad &&
+           q.norm() < sp.radius_m(t);
+  };
+  const dem::State s = discs_state(lattice(spec, r, intact_cliff), r,
+                                   [&](const Vec2& p) { return in_block(p) ? Vec2(-0.3, -0.3) : Vec2(0.0, 0.0); });
+  const compare::SpiralFit fit = compare::fit_log_spiral(spec, s, std::tan(spec.phi_deg * deg));
+  ASSERT_TRUE(fit.ok) << fit.message;
+  EXPECT_EQ(fit.centre_from, "geometry");
+  EXPECT_EQ(fit.omega_rad_per_s, 0.0);
+  // The interface is the lattice's staircase along the spiral (within one spacing s = 2r): the
+  // fitted curve lies within s of it, and its exits within 2 s of the LA's (the top exit moves
+  // along the top, the lower one stays at the toe). The centre and r0 are ill-conditioned by
+  // a short arc (0.36 rad): not checked beyond the exits.
+  const double spacing = 2.0 * r / H;
+  EXPECT_LT(fit.rms_over_H, spacing);
+  const Vec2 up = sp.point_m(la_f.theta0_rad), low = sp.point_m(la_f.thetah_rad);
+  EXPECT_NEAR(fit.upper_exit_over_H.x(), up.x(), 2.0 * spacing);
+  EXPECT_NEAR(fit.upper_exit_over_H.y(), up.y(), 2.0 * spacing);
+  EXPECT_NEAR(fit.lower_exit_over_H.x(), low.x(), 2.0 * spacing);
+  EXPECT_NEAR(fit.lower_exit_over_H.y(), low.y(), 2.0 * spacing);
+  std::printf("sliding fit: centre (%.4f, %.4f) r0 %.4f theta0 %.4f thetah %.4f rms %.4f, %u points, exits (%.4f %.4f) "
+              "(%.4f %.4f); LA: centre (%.4f, %.4f) r0 %.4f theta0 %.4f thetah %.4f exits (%.4f %.4f) (%.4f %.4f)\n",
+              fit.centre_over_H.x(), fit.centre_over_H.y(), fit.r0_over_H, fit.theta0_rad, fit.thetah_rad, fit.rms_over_H,
+              fit.points, fit.upper_exit_over_H.x(), fit.upper_exit_over_H.y(), fit.lower_exit_over_H.x(),
+              fit.lower_exit_over_H.y(), la_f.centre_over_H.x(), la_f.centre_over_H.y(), la_f.r0_over_H, la_f.theta0_rad,
+              la_f.thetah_rad, up.x(), up.y(), low.x(), low.y());
 }
 
 void expect_clean(const compare::SpiralFit& f) {
@@ -272,20 +316,15 @@ TEST(DemProfile, BadInputGivesMessageNotThrowOrNan) {
   EXPECT_NO_THROW(f = compare::fit_log_spiral(spec, discs_state(c, r), tan_phi));
   expect_clean(f);
   EXPECT_NE(f.message.find("no disc moves"), std::string::npos) << f.message;
-  // Every disc in front of x_face + H/2 sliding at the same velocity: no centre.
-  const dem::CliffDerived d = dem::derive(spec);
-  EXPECT_NO_THROW(f = compare::fit_log_spiral(spec, discs_state(c, r, [&](const Vec2& p) {
-                                                return p.x() < d.x_face_m + 0.5 * H && p.y() > d.y_ground_m ? Vec2(-0.1, -0.1)
-                                                                                                          : Vec2(0.0, 0.0);
-                                              }),
-                                              tan_phi));
-  expect_clean(f);
-  EXPECT_NE(f.message.find("translate"), std::string::npos) << f.message;
   // A single moving disc: too few.
   EXPECT_NO_THROW(f = compare::fit_log_spiral(spec, discs_state(c, r, [&](const Vec2& p) {
                                                 return (p - c[100]).norm() < 1e-9 ? Vec2(1.0, 0.0) : Vec2(0.0, 0.0);
                                               }),
                                               tan_phi));
+  expect_clean(f);
+  EXPECT_NE(f.message.find("moving discs"), std::string::npos) << f.message;
+  // A negative tan_phi.
+  EXPECT_NO_THROW(f = compare::fit_log_spiral(spec, discs_state(c, r), -0.1));
   expect_clean(f);
 }
 

@@ -138,50 +138,68 @@ struct SpiralFields {
 SpiralFields spiral_fields(const la::Mechanism& m, double length_unit_m = 1.0);
 
 // FIT OF THE DEM FAILURE SURFACE AT AN ONSET (fit_log_spiral):
-//  1. Moving discs: speed above moving_fraction (10 %) of the largest (as cliff.hpp's onset).
-//  2. Rigid rotation v = omega z x (p - c) fitted by least squares to their velocities (linear
-//     in omega, omega c_x, omega c_y); the moving discs whose velocity differs from the fit by
-//     more than outlier_fraction of their own speed (a disc vibrating elsewhere) are dropped
-//     and the fit done again once. omega < 0 is a clockwise rotation (a block leaving the face).
-//  3. Boundary points: about the centre, angular bins of width 2 r_max / (mean distance of the
-//     moving discs); in a bin, the moving disc farthest from the centre and the still disc
-//     nearest beyond it; the boundary point is midway between them (radius and angle). Bins
-//     without a still disc beyond (the spiral leaves the soil there) give no point.
-//  4. The spiral of growth tan_phi (the macro phi: the LA's normality) through them: ln r =
-//     ln A + theta tan_phi, ln A the mean of ln r_i - theta_i tan_phi (least squares with the
-//     slope fixed); rms_over_H = rms of r_i - r(theta_i).
-//  5. theta0: where the spiral, followed from the boundary points' smallest angle towards
-//     smaller angles, leaves the soil (the onset state's envelope, dem_surface's rule): the
-//     upper exit on the top; thetah: from the largest angle towards larger ones (the face, the
-//     toe or the ground in front). r0 = A exp(theta0 tan_phi). Below the toe level the
-//     foundation is soil that does not move: a spiral through the toe would run on in it, so
-//     the walk also stops at a floor, the lowest moving disc's bottom (at most the toe level)
-//     less r_max (thetah of a toe spiral is then late by the angle the spiral takes to fall
-//     r_max: ~ r_max / r(thetah), 0.004 rad at lambda = 100).
+//  1. Moving discs: speed above moving_fraction (10 %) of the largest (as cliff.hpp's onset);
+//     of them, the failing block: the connected group (neighbours: gap below r_min) with the
+//     largest sum of r^2 v^2. At an onset the bond breakage shakes discs all over the cliff
+//     above 10 % of the largest speed (the small cliff's first onset: ~80 of 175 "moving"
+//     discs, far behind the block); they would spoil the fit and count neither as moving nor
+//     as still.
+//  2. Rigid rotation v = omega z x (p - c) fitted by least squares to the block's velocities
+//     (linear in omega, omega c_x, omega c_y); the discs whose velocity differs from the fit
+//     by more than outlier_fraction of their own speed are dropped and the fit done again
+//     once. omega < 0 is a clockwise rotation (a block leaving the face). A centre farther
+//     than max_centre_over_H from the block is no centre: the block slides (a translation,
+//     the limit of a rotation about a centre at infinity; the small cliff's first onset at
+//     lambda = 400 is such a sliding wedge), omega = 0 is reported and the reference motion
+//     of the outlier test is the mean velocity.
+//  3. The interface: one point per pair (moving disc, still disc touching it: gap below
+//     r_min), at their contact point. It is the failure surface (and, at the top and the toe,
+//     a disc or two of the surfaces beside it).
+//  4. The spiral of growth tan_phi (the macro phi: the LA's normality) about a centre C:
+//     ln r = ln A + theta tan_phi, ln A the mean of ln r_i - theta_i tan_phi over the
+//     interface (least squares with the slope fixed). C = the rotation centre when there is
+//     one and at least half the block's discs lie inside that spiral (centre_from =
+//     "rotation"); else the centre within max_centre_over_H of the interface that minimises
+//     the variance of ln r_i - theta_i tan_phi with at least half the block inside (shrinking
+//     grids; centre_from = "geometry"). rms_over_H = rms of r_i - r(theta_i).
+//  5. theta0: where the spiral, followed from the interface's smallest angle towards smaller
+//     angles, leaves the soil (the onset state's envelope, dem_surface's rule): the upper exit
+//     on the top; thetah: from the largest angle towards larger ones (the face, the toe or the
+//     ground in front). r0 = A exp(theta0 tan_phi). Below the toe level the foundation is
+//     soil that does not move: a spiral through the toe would run on in it, so the walk also
+//     stops at a floor, the lowest moving disc's bottom or the toe level, whichever is lower
+//     (a DEM block reaching under the toe: its spiral is cut at its lowest moving disc).
+//     The exits use SurfaceMaterial::all by default: at an onset nothing has been eroded yet,
+//     and the discs of the slip surface whose bonds all broke are still soil there.
 // ok = false with a message (never a throw, never NaN in the fields) when: no disc, no motion,
-// fewer than min_moving moving discs, no rotation (a translation: the centre is at infinity),
-// fewer than min_points boundary points, or no exit found.
+// fewer than min_moving moving discs in the block, fewer than min_points interface points, no
+// centre keeping the block inside, or no exit found.
 struct SpiralFitOptions {
   double moving_fraction = 0.1;
   double outlier_fraction = 0.5;
+  double max_centre_over_H = 5.0;
   std::uint32_t min_moving = 5;
   std::uint32_t min_points = 5;
-  SurfaceOptions surface;  // for the exits (step 5)
+  SurfaceOptions surface{SurfaceMaterial::all};  // for the exits (step 5)
 };
 struct SpiralFit {
   bool ok = false;
   std::string message;
-  la::Vec2 centre_over_H{0.0, 0.0};
+  la::Vec2 centre_over_H{0.0, 0.0};  // the spiral's centre
   double r0_over_H = 0.0;
   double theta0_rad = 0.0;
   double thetah_rad = 0.0;
   double tan_phi = 0.0;
   double rms_over_H = 0.0;
-  std::uint32_t points = 0;            // boundary points fitted
-  double omega_rad_per_s = 0.0;        // rigid rotation rate (< 0: clockwise)
+  std::uint32_t points = 0;            // interface points fitted
+  std::string centre_from;             // "rotation" or "geometry" (step 4)
+  la::Vec2 upper_exit_over_H{0.0, 0.0};  // the spiral at theta0 (on the top)
+  la::Vec2 lower_exit_over_H{0.0, 0.0};  // the spiral at thetah
+  double omega_rad_per_s = 0.0;        // rigid rotation rate (< 0: clockwise; 0: a translation)
+  la::Vec2 rotation_centre_over_H{0.0, 0.0};  // its centre (0, 0 for a translation)
   double rotation_rms_rel = 0.0;       // rms velocity residual of the rigid fit / rms speed
-  std::uint32_t moving_particles = 0;  // moving discs used in the rigid fit
-  std::vector<la::Vec2> boundary_over_H;  // the boundary points (LA frame)
+  std::uint32_t moving_particles = 0;  // the block's moving discs used in the rigid fit
+  std::vector<la::Vec2> boundary_over_H;  // the interface points (LA frame)
   SpiralFields fields() const { return {centre_over_H, r0_over_H, theta0_rad, thetah_rad, tan_phi}; }
 };
 SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& onset_state, double tan_phi,
