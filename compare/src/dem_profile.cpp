@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -150,13 +151,27 @@ DemSurface dem_surface(const dem::CliffSpec& spec, const dem::State& state, cons
   // pores between neighbouring discs (V-shaped dips up to r deep) and keeps every step of the
   // envelope where it is: a face stays vertical, a crest and a toe stay sharp.
   const double w = o.closing_over_r_max * d.r_max_m / H;
-  out.envelope_over_H.resize(raw.size());
-  for (std::size_t k = 0; k < raw.size(); ++k) {
-    double left = raw[k].y(), right = raw[k].y();
-    for (std::size_t j = k; j-- > 0 && raw[k].x() - raw[j].x() <= w;) left = std::max(left, raw[j].y());
-    for (std::size_t j = k + 1; j < raw.size() && raw[j].x() - raw[k].x() <= w; ++j) right = std::max(right, raw[j].y());
-    out.envelope_over_H[k] = Vec2(raw[k].x(), std::min(left, right));
+  // Sliding maxima over [x - w, x] and [x, x + w] (monotone deques: linear in the samples).
+  const std::size_t nr = raw.size();
+  std::vector<double> left(nr), right(nr);
+  {
+    std::deque<std::size_t> q;
+    for (std::size_t k = 0; k < nr; ++k) {
+      while (!q.empty() && raw[q.back()].y() <= raw[k].y()) q.pop_back();
+      q.push_back(k);
+      while (raw[k].x() - raw[q.front()].x() > w) q.pop_front();
+      left[k] = raw[q.front()].y();
+    }
+    q.clear();
+    for (std::size_t k = nr; k-- > 0;) {
+      while (!q.empty() && raw[q.back()].y() <= raw[k].y()) q.pop_back();
+      q.push_back(k);
+      while (raw[q.front()].x() - raw[k].x() > w) q.pop_front();
+      right[k] = raw[q.front()].y();
+    }
   }
+  out.envelope_over_H.resize(nr);
+  for (std::size_t k = 0; k < nr; ++k) out.envelope_over_H[k] = Vec2(raw[k].x(), std::min(left[k], right[k]));
   const auto& env = out.envelope_over_H;
   if (env.empty()) {
     out.message = "no disc counts as material (" + std::string(o.material == SurfaceMaterial::bonded ? "bonded" : "all") +
