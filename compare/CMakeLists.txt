@@ -4,7 +4,8 @@ demla_add_library(demla_compare ALIAS demla::compare
   SOURCES
     src/process.cpp
     src/jobs.cpp
-    src/dem_profile.cpp)
+    src/dem_profile.cpp
+    src/dem_profile_figure.cpp)
 target_link_libraries(demla_compare PUBLIC demla::la demla::dem)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.

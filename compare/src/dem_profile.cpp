@@ -106,7 +106,7 @@ DemSurface dem_surface(const dem::CliffSpec& spec, const dem::State& state, cons
   if (!(o.sample_over_r_min > 0.0) || !(o.simplify_over_r_max >= 0.0) || !(o.top_band_over_r_max > 0.0) ||
       !(o.ground_band_over_r_max > 0.0) || !(o.closing_over_r_max >= 0.0))
     throw std::invalid_argument("SurfaceOptions: sample_over_r_min, top_band_over_r_max, ground_band_over_r_max > 0, "
-                                "simplify_over_r_max >= 0");
+                                "simplify_over_r_max, closing_over_r_max >= 0");
   DemSurface out;
   const double H = spec.height_m;
   const dem::ParticleStore& P = state.particles;

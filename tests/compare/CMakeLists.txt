@@ -6,6 +6,7 @@ demla_add_test(demla_compare_tests
     test_process.cpp
     test_jobs.cpp
     test_dem_profile.cpp
+    test_dem_profile_figure.cpp
   LIBS demla::compare)
 
 if(TARGET demla)

@@ -13,71 +13,16 @@
 #include <numbers>
 
 #include "demla/la/sequence.hpp"
+#include "demla_test/cliff_lattice.hpp"
 #include "demla_test/tolerance.hpp"
 
 namespace {
 
 using namespace demla;
+using namespace demla::test;
 using la::Vec2;
 
 constexpr double deg = std::numbers::pi / 180.0;
-
-dem::CliffSpec spec_at(double lambda) {
-  dem::CliffSpec s;  // H = 40 m, phi = 34 deg, front H, behind 3H, foundation H
-  s.lambda = lambda;
-  return s;
-}
-
-// A state of discs of radius r at the given DEM-frame centres, velocities v(p) (m/s).
-dem::State discs_state(const std::vector<Vec2>& centres, double r,
-                       const std::function<Vec2(const Vec2&)>& v = {}) {
-  dem::State s;
-  dem::ParticleStore& P = s.particles;
-  for (std::size_t k = 0; k < centres.size(); ++k) {
-    const Vec2 vel = v ? v(centres[k]) : Vec2(0.0, 0.0);
-    P.x_m.push_back(centres[k].x());
-    P.y_m.push_back(centres[k].y());
-    P.vx_m_per_s.push_back(vel.x());
-    P.vy_m_per_s.push_back(vel.y());
-    P.fx_N.push_back(0.0);
-    P.fy_N.push_back(0.0);
-    P.radius_m.push_back(r);
-    P.inv_mass_per_kg.push_back(1.0);
-    P.id.push_back(static_cast<std::uint32_t>(k));
-  }
-  return s;
-}
-
-// Centres of a square lattice of spacing 2r aligned on the original toe (x_face, y_ground),
-// over the whole domain [0, W] x [0, F + H], kept where soil(x_la, y_la) holds (LA frame, H).
-std::vector<Vec2> lattice(const dem::CliffSpec& spec, double r, const std::function<bool(const Vec2&)>& soil) {
-  const dem::CliffDerived d = dem::derive(spec);
-  const double H = spec.height_m;
-  std::vector<Vec2> out;
-  const int i0 = -static_cast<int>(std::floor(d.x_face_m / (2.0 * r)));
-  const int i1 = static_cast<int>(std::floor((d.width_m - d.x_face_m) / (2.0 * r)));
-  const int j0 = -static_cast<int>(std::floor(d.y_ground_m / (2.0 * r)));
-  const int j1 = static_cast<int>(std::floor((d.y_top_m - d.y_ground_m) / (2.0 * r)));
-  for (int i = i0; i < i1; ++i) {
-    for (int j = j0; j < j1; ++j) {
-      const Vec2 c(d.x_face_m + r + 2.0 * r * i, d.y_ground_m + r + 2.0 * r * j);
-      if (soil(Vec2((c.x() - d.x_face_m) / H, (c.y() - d.y_ground_m) / H))) out.push_back(c);
-    }
-  }
-  return out;
-}
-
-bool intact_cliff(const Vec2& p) { return p.y() < 0.0 || (p.x() > 0.0 && p.y() < 1.0); }
-
-// The pure LA sequence of the spec's cliff (vertical face), in metres.
-la::SequenceResult la_sequence(const dem::CliffSpec& spec, int failures) {
-  la::SequenceScene sc;
-  sc.phi_deg = spec.phi_deg;
-  sc.height_m = spec.height_m;
-  sc.unit_weight_N_per_m3 = spec.unit_weight_N_per_m3;
-  sc.failures = failures;
-  return la::run_failure_sequence(sc);
-}
 
 // Is p (LA frame, H units) inside the soil below profile (H units)? Ray casting on the closed
 // polygon: the sampled chain, then down and back under it.
@@ -205,11 +150,7 @@ TEST(DemProfile, FitRecoversSyntheticRotationOfLaBlock) {
   const double omega = -0.05;  // rad/s, clockwise: out of the face
   const Vec2 centre_m = la_f.centre_over_H * H + Vec2(d.x_face_m, d.y_ground_m);
   auto in_block = [&](const Vec2& p_m) {
-    const Vec2 q = (p_m - Vec2(d.x_face_m, d.y_ground_m)) / H - sp.centre_m;
-    double t = std::atan2(-q.y(), q.x());
-    while (t < la_f.theta0_rad - std::numbers::pi) t += 2.0 * std::numbers::pi;
-    return intact_cliff((p_m - Vec2(d.x_face_m, d.y_ground_m)) / H) && t > la_f.theta0_rad && t < la_f.thetah_rad &&
-           q.norm() < sp.radius_m(t);
+    return in_spiral_block(sp, la_f.theta0_rad, la_f.thetah_rad, (p_m - Vec2(d.x_face_m, d.y_ground_m)) / H);
   };
   const dem::State s = discs_state(lattice(spec, r, intact_cliff), r, [&](const Vec2& p) {
     if (!in_block(p)) return Vec2(0.0, 0.0);
@@ -254,11 +195,7 @@ TEST(DemProfile, FitOfSlidingLaBlockUsesGeometry) {
   const compare::SpiralFields la_f = compare::spiral_fields(seq.failures[0].mechanism, H);
   const la::LogSpiral sp{la_f.centre_over_H, la_f.r0_over_H, la_f.theta0_rad, la_f.tan_phi};
   auto in_block = [&](const Vec2& p_m) {
-    const Vec2 q = (p_m - Vec2(d.x_face_m, d.y_ground_m)) / H - sp.centre_m;
-    double t = std::atan2(-q.y(), q.x());
-    while (t < la_f.theta0_rad - std::numbers::pi) t += 2.0 * std::numbers::pi;
-    return intact_cliff((p_m - Vec2(d.x_face_m, d.y_ground_m)) / H) && t > la_f.theta0_rad && t < la_f.thetah_rad &&
-           q.norm() < sp.radius_m(t);
+    return in_spiral_block(sp, la_f.theta0_rad, la_f.thetah_rad, (p_m - Vec2(d.x_face_m, d.y_ground_m)) / H);
   };
   const dem::State s = discs_state(lattice(spec, r, intact_cliff), r,
                                    [&](const Vec2& p) { return in_block(p) ? Vec2(-0.3, -0.3) : Vec2(0.0, 0.0); });

@@ -46,7 +46,9 @@
 //     top_band_over_r_max * r_max (the crest of intact material within 2 r_max of the top, as
 //     the cliff's L at rest). Toe: the largest sample x in front of the crest such that every
 //     sample in front of it lies below ground_band_over_r_max * r_max. A pit below y = 0
-//     between the toe and the crest (a failure that dug under the toe) is part of the face.
+//     between the toe and the crest (a failure that dug under the toe) is part of the face;
+//     in front of the toe the ground is the level y = 0 whatever the discs there (the LA's
+//     front ground: soil to any depth below that level).
 //  5. The face = (toe, 0), the samples between, (crest, y_top); each y clamped to <= y_top
 //     (a lip above the top level is cut to it); simplified by Douglas-Peucker to
 //     simplify_over_r_max * r_max (the envelope's pores are r deep: they carry no information
@@ -204,5 +206,26 @@ struct SpiralFit {
 };
 SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& onset_state, double tan_phi,
                          const SpiralFitOptions& options = {});
+
+// ---- The onset figure (the paper's figure 21; compare/src/dem_profile_figure.cpp) ----------
+// onset_spiral_figure writes, in dir: <stem>_discs.dat (x y r broken, LA frame, H units),
+// <stem>_arrows.dat (the moving discs' velocities, the largest drawn 4 r_max long),
+// <stem>_la.dat and <stem>_fit.dat (the two spirals from theta0 to thetah),
+// <stem>_interface.dat (the fit's interface points), <stem>.gp (the plot) and
+// <stem>_render.gp (PNG then SVG), then runs gnuplot on it (compare::run_program: no shell).
+// The discs are coloured by bond state (intact: every bond of the disc intact or never
+// bonded; broken: at least one of its bonds broken), the window is the cliff near the face.
+// la_spiral: the limit-analysis mechanism's spiral (spiral_fields(FailureRecord::mechanism,
+// H), or of DemBound::mechanism); drawn when r0_over_H > 0. fit: drawn when fit.ok.
+// ok = false (with a message; the data and scripts are written anyway) when gnuplot is
+// missing or fails; throws std::runtime_error when dir cannot be written.
+struct FigureResult {
+  bool ok = false;
+  std::string message;
+  std::filesystem::path png, svg;
+};
+FigureResult onset_spiral_figure(const std::filesystem::path& dir, const std::string& stem, const std::string& title,
+                                 const dem::CliffSpec& spec, const dem::State& state, const SpiralFields& la_spiral,
+                                 const SpiralFit& fit);
 
 }  // namespace demla::compare
