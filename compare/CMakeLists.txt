@@ -6,7 +6,9 @@ demla_add_library(demla_compare ALIAS demla::compare
     src/jobs.cpp
     src/gates.cpp
     src/report.cpp
-    src/figures.cpp)
+    src/figures.cpp
+    src/dem_profile.cpp
+    src/dem_profile_figure.cpp)
 # gates.hpp, report.hpp and figures.hpp take and give nlohmann::json.
 target_link_libraries(demla_compare PUBLIC demla::la demla::dem nlohmann_json::nlohmann_json)
 

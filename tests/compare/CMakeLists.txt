@@ -9,6 +9,8 @@ demla_add_test(demla_compare_tests
     test_report.cpp
     test_figures.cpp
     test_report_browser.cpp
+    test_dem_profile.cpp
+    test_dem_profile_figure.cpp
   LIBS demla::compare)
 
 if(TARGET demla)
