@@ -111,6 +111,12 @@ la::Profile dem_profile(const DemSurface& surface, const la::SearchOptions& opti
 // and admissibility rules as la::run_failure_sequence (a lower exit at the toe level or
 // higher, Admissibility::below_toe_level). L_over_H as la::FailureRecord::L_over_H: the upper
 // exit's x (the new crest) minus the original face x (0), over H.
+// WHICH STATE: before failure 1, the prepared cliff (the run file's last checkpoint; the first
+// onset's state has nearly the same surface); before failure k > 1, the REST checkpoint of
+// failure k - 1. Not an onset: there the block's bonds are breaking and the bonded rule
+// already drops discs of the moving block (at the small cliff's second onset the profile
+// has a notch where the block is). The DEM cliff's top settles under gravity (0.958 H at
+// lambda = 400), so the bound before failure 1 is below LA's 0.1377 by about that much.
 struct DemBound {
   bool found = false;
   std::string message;            // why not found, or empty
