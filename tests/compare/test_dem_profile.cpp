@@ -184,6 +184,44 @@ TEST(DemProfile, FitRecoversSyntheticRotationOfLaBlock) {
               la_f.thetah_rad);
 }
 
+// (c'') As (c), with discs shaken far behind the block (the elastic waves of an onset: here
+// every 7th disc beyond 1.5 H behind the face at 40 % of the block's largest speed, in turning
+// directions): they form no connected group with the block, and the fit stays exact.
+TEST(DemProfile, FitIgnoresDiscsShakenFarFromTheBlock) {
+  const dem::CliffSpec spec = spec_at(100.0);
+  const dem::CliffDerived d = dem::derive(spec);
+  const double H = spec.height_m, r = H / 96.0;
+  const la::SequenceResult seq = la_sequence(spec, 1);
+  ASSERT_EQ(seq.failures.size(), 1u);
+  const compare::SpiralFields la_f = compare::spiral_fields(seq.failures[0].mechanism, H);
+  const la::LogSpiral sp{la_f.centre_over_H, la_f.r0_over_H, la_f.theta0_rad, la_f.tan_phi};
+  const double omega = -0.05;
+  const Vec2 centre_m = la_f.centre_over_H * H + Vec2(d.x_face_m, d.y_ground_m);
+  const double v_block = std::abs(omega) * (sp.point_m(la_f.thetah_rad) - sp.centre_m).norm() * H;
+  std::vector<Vec2> c = lattice(spec, r, intact_cliff);
+  std::vector<Vec2> v(c.size(), Vec2(0.0, 0.0));
+  std::size_t shaken = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const Vec2 p_la = (c[k] - Vec2(d.x_face_m, d.y_ground_m)) / H;
+    if (in_spiral_block(sp, la_f.theta0_rad, la_f.thetah_rad, p_la)) {
+      v[k] = omega * Vec2(-(c[k] - centre_m).y(), (c[k] - centre_m).x());
+    } else if (p_la.x() > 1.5 && k % 7 == 0) {
+      v[k] = 0.4 * v_block * Vec2(std::cos(0.1 * double(k)), std::sin(0.1 * double(k)));
+      ++shaken;
+    }
+  }
+  ASSERT_GT(shaken, 100u);
+  dem::State s = discs_state(c, r);
+  for (std::size_t i = 0; i < c.size(); ++i) s.particles.vx_m_per_s[i] = v[i].x(), s.particles.vy_m_per_s[i] = v[i].y();
+  const compare::SpiralFit fit = compare::fit_log_spiral(spec, s, std::tan(spec.phi_deg * deg));
+  ASSERT_TRUE(fit.ok) << fit.message;
+  EXPECT_EQ(fit.centre_from, "rotation");
+  EXPECT_NEAR(fit.centre_over_H.x(), la_f.centre_over_H.x(), 1e-9);
+  EXPECT_NEAR(fit.centre_over_H.y(), la_f.centre_over_H.y(), 1e-9);
+  EXPECT_NEAR(fit.omega_rad_per_s, omega, 1e-12);
+  EXPECT_NEAR(fit.r0_over_H, la_f.r0_over_H, 2.0 * r / H);
+}
+
 // (c') The same block sliding (every disc of it at one velocity, no rotation): the rigid fit
 // finds no centre (omega = 0), the spiral's centre comes from the interface's geometry.
 TEST(DemProfile, FitOfSlidingLaBlockUsesGeometry) {
