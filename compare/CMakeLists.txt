@@ -1,5 +1,5 @@
 # demla::compare — DEM-vs-LA pairing, tolerance gates and reports; and the `demla` app.
-# For now it holds the shell-free process runner (src/process.cpp) the app and reports use.
+# The library: process runner, jobs, comparison, ladder, stability suite, gates, report, figures.
 demla_add_library(demla_compare ALIAS demla::compare
   SOURCES
     src/process.cpp
@@ -8,8 +8,10 @@ demla_add_library(demla_compare ALIAS demla::compare
     src/report.cpp
     src/figures.cpp
     src/dem_profile.cpp
-    src/dem_profile_figure.cpp)
-# gates.hpp, report.hpp and figures.hpp take and give nlohmann::json.
+    src/dem_profile_figure.cpp
+    src/comparison.cpp
+    src/ladder.cpp
+    src/stability.cpp)
 target_link_libraries(demla_compare PUBLIC demla::la demla::dem nlohmann_json::nlohmann_json)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.

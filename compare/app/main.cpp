@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
   add_biaxial_command(app);
   add_calibrate_command(app);
   add_cliff_command(app);
+  add_compare_command(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,365 @@
+// `demla compare [SCENE.toml] [--gates G.toml ...] [--out DIR] [--json] [--junit FILE]
+//  [--refresh-gates G.toml] [--set KEY=VALUE ...] [--lambda L] [--failures N] [--threads T]
+//  [--cache DIR] [--no-figures] [--ladder [--ladder-lambda L ...] [--no-ladder-settings]
+//  [--workers N] [--emit-jobs DIR]] [--stability]`: the DEM cliff against limit analysis
+// (comparison.hpp), the report (report.hpp, figures.hpp) and the accuracy gates (gates.hpp).
+//
+// A thin layer: inputs are checked first (the cliff file, every gate file, the output folder:
+// exit 2 naming the file, line and key), then the DEM run is a job (`demla cliff`, cached in
+// --cache by its inputs: a second compare reruns nothing), then the library builds the report,
+// evaluates the gates and writes DIR/index.html, report.md, report.json, the CSVs and figures.
+// Exit 0 when every gate holds, 1 when one fails (stderr names each, by how much) or a run
+// could not finish, 2 for bad input.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "calibrate_jobs.hpp"
+#include "cli_util.hpp"
+#include "commands.hpp"
+#include "demla/compare/comparison.hpp"
+#include "demla/compare/dem_profile.hpp"
+#include "demla/compare/figures.hpp"
+#include "demla/compare/gates.hpp"
+#include "demla/compare/jobs.hpp"
+#include "demla/compare/ladder.hpp"
+#include "demla/compare/report.hpp"
+#include "demla/compare/stability.hpp"
+#include "demla/dem/scene_io.hpp"
+
+namespace demla::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct CompareOptions {
+  std::string scene = "data/scenes/cliff-uniform-small.toml";
+  std::vector<std::string> gates;
+  std::string out = "out/compare";
+  std::string cache;  // default <out>/runs
+  bool json = false;
+  std::string junit;
+  std::string refresh_gates;
+  std::vector<std::string> set;
+  std::optional<double> lambda;
+  std::optional<std::uint32_t> failures;
+  int threads = 1;
+  bool figures = true;
+  bool ladder = false;
+  std::vector<double> ladder_lambdas;
+  bool ladder_settings = true;
+  int workers = 1;
+  std::string emit_jobs;
+  bool stability = false;
+};
+
+bool quiet() { return global_options().quiet; }
+
+// Runs jobs on a pool in the background and, meanwhile, echoes the newest line of each running
+// job's log every few seconds (the DEM runs print status lines), so a long run shows progress.
+compare::PoolReport run_with_progress(const std::vector<compare::Job>& jobs, int workers, const fs::path& log_dir,
+                                      const char* what) {
+  compare::PoolOptions po;
+  po.workers = workers;
+  po.log_dir = log_dir;
+  po.on_job_end = [&](const compare::JobStatus& st, std::size_t done, std::size_t total) {
+    if (!quiet()) {
+      std::fprintf(stderr, "demla compare: %s %zu / %zu: %s %s (%.1f s)\n", what, done, total, st.id.c_str(),
+                   compare::to_string(st.outcome), st.wall_time_s);
+    }
+  };
+  std::atomic<bool> finished{false};
+  compare::PoolReport rep;
+  std::thread worker([&] {
+    rep = compare::run_jobs(jobs, po);
+    finished = true;
+  });
+  const bool tty = isatty(fileno(stderr)) != 0;
+  auto last_print = std::chrono::steady_clock::now();
+  while (!finished) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const auto now = std::chrono::steady_clock::now();
+    if (quiet() || now - last_print < std::chrono::seconds(tty ? 2 : 30)) continue;
+    last_print = now;
+    for (const compare::Job& j : jobs) {
+      std::ifstream in(log_dir / (j.id + ".log"));
+      std::string line, last;
+      while (std::getline(in, line)) {
+        const auto cr = line.find_last_of('\r');
+        if (cr != std::string::npos) line = line.substr(cr + 1);
+        if (!line.empty()) last = line;
+      }
+      if (!last.empty()) std::fprintf(stderr, "  %s: %s\n", j.id.c_str(), last.c_str());
+    }
+  }
+  worker.join();
+  if (!rep.all_ok()) {
+    std::string why;
+    for (const compare::JobStatus& s : rep.jobs) {
+      if (s.outcome == compare::JobOutcome::failed || s.outcome == compare::JobOutcome::not_started) {
+        why += (why.empty() ? "" : "; ") + s.id + ": " + s.message + " (log " + s.log_file.string() + ")";
+      }
+    }
+    throw CommandError(std::string(what) + " failed: " + why);
+  }
+  return rep;
+}
+
+compare::RunSpec base_run(const CompareOptions& o) {
+  compare::RunSpec r;
+  r.scene = o.scene;
+  r.set = o.set;
+  if (o.lambda) r.set.push_back("cliff.lambda=" + fmt_g(*o.lambda));
+  r.failures = o.failures;
+  r.threads = o.threads;
+  return r;
+}
+
+// A run's folder in the cache: <cache>/<scene stem>-<key>.
+fs::path run_dir(const fs::path& cache, const compare::RunSpec& r) {
+  return cache / (r.scene.stem().string() + "-" + compare::run_key(r).substr(0, 16));
+}
+
+void print_summary(const json& report) {
+  const json& sc = report["scene"];
+  std::printf("demla compare: %s, lambda %g, %d discs (calibration %s)\n", sc["name"].get<std::string>().c_str(),
+              sc["lambda"].get<double>(), sc["particles"].get<int>(), sc["calibration"].get<std::string>().c_str());
+  std::printf("  %-3s %-26s %-26s %-22s %-18s\n", "k", "DEM c/(gH) [bracket]", "LA c/(gH) (err)", "LA on DEM prof. (err)",
+              "L/H DEM / LA");
+  const json& d = report["dem"]["failures"];
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const json& f = d[k];
+    const json* la = k < report["la"]["failures"].size() ? &report["la"]["failures"][k] : nullptr;
+    const json* lp = report.contains("la_on_dem_profile") && k < report["la_on_dem_profile"]["failures"].size()
+                         ? &report["la_on_dem_profile"]["failures"][k]
+                         : nullptr;
+    const json& e = report["pairs"][k]["errors"];
+    char c_dem[64], c_la[64] = "-", c_lp[64] = "-", lh[64];
+    std::snprintf(c_dem, sizeof c_dem, "%.4f [%.4f, %.4f]", f["c_over_gammaH"].get<double>(),
+                  f["c_bracket"].size() == 2 ? f["c_bracket"][0].get<double>() : std::nan(""),
+                  f["c_bracket"].size() == 2 ? f["c_bracket"][1].get<double>() : std::nan(""));
+    if (la && e.contains("c_over_gammaH_vs_la") && e["c_over_gammaH_vs_la"].is_number()) {
+      std::snprintf(c_la, sizeof c_la, "%.4f (%+.1f %%)", (*la)["c_over_gammaH"].get<double>(),
+                    100 * e["c_over_gammaH_vs_la"].get<double>());
+    }
+    if (lp && lp->value("found", false)) {
+      std::snprintf(c_lp, sizeof c_lp, "%.4f (%+.1f %%)", (*lp)["c_over_gammaH"].get<double>(),
+                    100 * e["c_over_gammaH_vs_la_on_dem_profile"].get<double>());
+    }
+    std::snprintf(lh, sizeof lh, "%.3f / %.3f", f["L_over_H"].get<double>(),
+                  la ? (*la)["L_over_H"].get<double>() : std::nan(""));
+    std::printf("  %-3zu %-26s %-26s %-22s %-18s\n", k + 1, c_dem, c_la, c_lp, lh);
+  }
+  std::printf("  run time: DEM %.1f s, LA %.2f s, LA on the DEM profiles %.2f s\n", report["dem"]["wall_time_s"].get<double>(),
+              report["la"]["wall_time_s"].get<double>(),
+              report.contains("la_on_dem_profile") ? report["la_on_dem_profile"]["wall_time_s"].get<double>() : 0.0);
+}
+
+void run_compare(const CompareOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // 1. Every input checked before anything runs (exit 2 naming the file, line and key).
+  compare::RunSpec run = base_run(o);
+  try {
+    compare::load_run_spec(run);
+  } catch (const dem::SceneFileError& e) {
+    throw InputError(e.what());
+  }
+  std::vector<compare::GateFile> gate_files;
+  for (const std::string& g : o.gates) {
+    try {
+      gate_files.push_back(compare::load_gate_file(g));
+      compare::check_gate_scene(gate_files.back(), run.scene);
+    } catch (const dem::SceneFileError& e) {
+      throw InputError(e.what());
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+  }
+  std::optional<compare::GateFile> refresh;
+  if (!o.refresh_gates.empty()) {
+    try {
+      refresh = compare::load_gate_file(o.refresh_gates);
+      compare::check_gate_scene(*refresh, run.scene);
+    } catch (const std::exception& e) {
+      throw InputError(e.what());
+    }
+    if (refresh->tier != compare::GateTier::regression) {
+      throw InputError(o.refresh_gates + ": --refresh-gates takes a regression-tier gate file (tier = \"regression\")");
+    }
+  }
+  static const char* const kFiles[] = {"index.html", "report.md", "report.json", "failures.csv", "gates.csv",
+                                       "ladder.csv", "stability.csv", "spirals.csv"};
+  prepare_out_dir(o.out, kFiles);
+  const fs::path out = o.out;
+  const fs::path cache = o.cache.empty() ? out / "runs" : fs::path(o.cache);
+  fs::create_directories(cache);
+
+  // 2. The rungs: the one comparison, or the ladder's.
+  std::vector<compare::Rung> rungs;
+  if (o.ladder) {
+    compare::LadderOptions lo;
+    if (!o.ladder_lambdas.empty()) lo.lambdas = o.ladder_lambdas;
+    lo.settings_rungs = o.ladder_settings;
+    rungs = compare::ladder_rungs(run, lo);
+  } else {
+    compare::Rung r;
+    r.name = "compare";
+    r.run = run;
+    rungs.push_back(r);
+  }
+  std::vector<compare::Job> jobs;
+  for (const compare::Rung& r : rungs) {
+    try {
+      compare::load_run_spec(r.run);
+    } catch (const dem::SceneFileError& e) {
+      throw InputError(r.name + ": " + e.what());
+    }
+    jobs.push_back(compare::cliff_job(calibrate::self_exe(), r.run, run_dir(cache, r.run), r.name));
+  }
+  if (!o.emit_jobs.empty()) {
+    const std::size_t n = compare::write_job_list(o.emit_jobs, jobs);
+    std::printf("demla compare: %zu DEM runs written to %s/jobs.txt (GNU parallel) and slurm_array.sh; run them, then "
+                "demla compare again with the same options (the finished runs are reused from %s)\n",
+                n, o.emit_jobs.c_str(), cache.string().c_str());
+    return;
+  }
+  if (!quiet()) {
+    for (const compare::Job& j : jobs) {
+      std::fprintf(stderr, "demla compare: DEM run %s in %s\n", j.id.c_str(), j.result_file.parent_path().string().c_str());
+    }
+  }
+  run_with_progress(jobs, o.ladder ? o.workers : 1, cache / "logs", "DEM run");
+
+  // 3. The reports of the rungs (the first is the comparison the report shows in full).
+  compare::CompareSettings cs;
+  json report;
+  json ladder_rows = json::array();
+  for (std::size_t i = 0; i < rungs.size(); ++i) {
+    json r;
+    try {
+      r = compare::build_report(rungs[i].run, jobs[i].result_file.parent_path(), cs);
+    } catch (const std::exception& e) {
+      throw CommandError(rungs[i].name + ": " + e.what());
+    }
+    if (o.ladder) ladder_rows.push_back(compare::rung_row(rungs[i], r));
+    if (i == 0) report = r;
+  }
+  compare::add_provenance(report, compare::current_provenance(DEMLA_VERSION, o.threads));
+  if (o.ladder) {
+    compare::mark_pareto(ladder_rows);
+    report["ladder"] = {{"rungs", ladder_rows}};
+  }
+  if (o.stability) {
+    if (!quiet()) std::fprintf(stderr, "demla compare: stability suite ...\n");
+    report["stability"] = compare::run_stability_suite(calibrate::self_exe(), run, cache / "stability",
+                                                       [](const std::string& line) {
+                                                         if (!quiet()) std::fprintf(stderr, "  %s\n", line.c_str());
+                                                       });
+  }
+
+  // 4. Gates.
+  std::vector<compare::GateOutcome> outcomes;
+  for (const compare::GateFile& g : gate_files) {
+    std::vector<compare::GateOutcome> v = compare::evaluate_gates(g, report);
+    outcomes.insert(outcomes.end(), v.begin(), v.end());
+  }
+  report["gates"] = compare::gates_to_json(outcomes);
+
+  // 5. Figures and the report.
+  if (o.figures) {
+    report["figures"] = compare::make_report_figures(out, report);
+    // The paper's figure 21 per onset: the DEM velocity field and broken bonds with the LA
+    // spiral of the same failure (on the DEM's profile) and the fitted spiral drawn over it.
+    json extra = compare::onset_figures(rungs[0].run, jobs[0].result_file.parent_path(), out, report);
+    for (const json& f : extra) report["figures"].push_back(f);
+  }
+  compare::write_report(out, report);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!o.junit.empty()) compare::write_junit(o.junit, outcomes, "demla compare " + run.scene.stem().string(), wall);
+  if (refresh) {
+    const compare::GateRefresh rf = compare::refresh_regression(*refresh, report);
+    dem::write_text_atomically(o.refresh_gates, rf.text);
+    std::printf("demla compare: refreshed %s: %zu value(s) changed\n", o.refresh_gates.c_str(), rf.changes.size());
+    for (const std::string& c : rf.changes) std::printf("  %s\n", c.c_str());
+    for (const std::string& m : rf.missing) std::printf("  not in this report (left as it was): %s\n", m.c_str());
+  }
+
+  // 6. stdout, then the verdict.
+  if (o.json) {
+    std::printf("%s\n", report.dump(2).c_str());
+  } else {
+    print_summary(report);
+    if (o.ladder) {
+      std::printf("  ladder (error of the first failure's c/(gamma H) against LA, wall time of the DEM run):\n");
+      for (const json& r : report["ladder"]["rungs"]) {
+        std::printf("    %-34s %7d discs %9.1f s  %s%s\n", r["name"].get<std::string>().c_str(), r["particles"].get<int>(),
+                    r["wall_time_s"].get<double>(),
+                    r["error_c_first"].is_number() ? (fmt_g(std::round(1000 * r["error_c_first"].get<double>()) / 10) + " %").c_str() : "-",
+                    r["pareto"].get<bool>() ? "  (Pareto front)" : "");
+      }
+    }
+    for (const compare::GateOutcome& g : outcomes) {
+      std::printf("  gate %s: %s\n", g.passed ? "passed" : "FAILED", g.message.c_str());
+    }
+    std::printf("  report: %s\n", (out / "index.html").string().c_str());
+  }
+  std::size_t failed = 0;
+  for (const compare::GateOutcome& g : outcomes) {
+    if (!g.passed) {
+      ++failed;
+      std::fprintf(stderr, "demla compare: gate failed: %s\n", g.message.c_str());
+    }
+  }
+  if (failed > 0) {
+    throw CommandError(std::to_string(failed) + " of " + std::to_string(outcomes.size()) +
+                       " gates failed (report: " + (out / "index.html").string() + ")");
+  }
+}
+
+}  // namespace
+
+void add_compare_command(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "compare", "DEM cliff against limit analysis under uniform weathering: report, accuracy gates, error against run time");
+  auto o = std::make_shared<CompareOptions>();
+  cmd->add_option("SCENE", o->scene, "cliff file (default data/scenes/cliff-uniform-small.toml)")->check(CLI::ExistingFile);
+  cmd->add_option("--gates", o->gates, "gate file (data/gates/*.toml); repeatable")->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "report folder (default out/compare)");
+  cmd->add_option("--cache", o->cache, "folder of the DEM runs, reused by their inputs (default OUT/runs)");
+  cmd->add_flag("--json", o->json, "print the report as one JSON object");
+  cmd->add_option("--junit", o->junit, "also write the gates as JUnit XML to FILE");
+  cmd->add_option("--refresh-gates", o->refresh_gates,
+                  "rewrite the stored values of this regression-tier gate file from the run, saying what changed")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", o->set, "KEY=VALUE: override a key of the cliff file (as demla cliff --set); repeatable")
+      ->type_name("KEY=VALUE");
+  cmd->add_option("--lambda", o->lambda, "radius scale factor (as --set cliff.lambda=L)")->check(finite_in(0.0, true, 1e6, false));
+  cmd->add_option("--failures", o->failures, "DEM failures (default: the file's weathering.failures)")->check(CLI::Range(1u, 1000u));
+  cmd->add_option("--threads", o->threads, "OpenMP threads of each DEM run")->check(integer_in(1, 1024));
+  cmd->add_flag("!--no-figures", o->figures, "no gnuplot figures");
+  cmd->add_flag("--ladder", o->ladder, "error against run time over a ladder of resolutions and settings");
+  cmd->add_option("--ladder-lambda", o->ladder_lambdas, "a lambda of the ladder (repeatable; default 400 200 133 100 66.7)")
+      ->check(finite_in(0.0, true, 1e6, false));
+  cmd->add_flag("!--no-ladder-settings", o->ladder_settings, "only the lambda rungs (no settings rungs)");
+  cmd->add_option("--workers", o->workers, "ladder runs at once (default 1)")->check(integer_in(1, 1024));
+  cmd->add_option("--emit-jobs", o->emit_jobs, "write the DEM runs as a job list (GNU parallel, Slurm array) instead of running them");
+  cmd->add_flag("--stability", o->stability, "also run the stability suite (stiff and extreme cases) into the report");
+  cmd->callback([o] { run_compare(*o); });
+}
+
+}  // namespace demla::app

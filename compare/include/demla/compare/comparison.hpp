@@ -1,0 +1,108 @@
+#pragma once
+// The DEM-against-limit-analysis comparison of a cliff under uniform weathering (issue 10,
+// `demla compare`): one DEM run of a cliff file (`demla cliff`, a job whose result is
+// DIR/cliff.json, like a calibration test), the limit-analysis sequence of the same cliff
+// (la::run_failure_sequence: same H, gamma, phi, beta = 90 deg, strong erosion), and the
+// limit analysis recomputed on the DEM's own profile before each DEM failure
+// (dem_profile.hpp), paired failure k with failure k in a report document (report.json; the
+// schema is written in build_report() below and in data/gates/README.md's pointers).
+//
+// Relative errors are signed, (DEM - reference) / reference. The DEM run is a separate
+// process so that a run is cached by its inputs (run_key) and the ladder's rungs are
+// independent jobs (local pool, GNU parallel or a Slurm array: jobs.hpp).
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "demla/compare/jobs.hpp"
+#include "demla/dem/cliff.hpp"
+#include "demla/la/critical.hpp"
+#include "demla/la/sequence.hpp"
+
+namespace demla::compare {
+
+// One DEM run of a comparison (a rung of the ladder): a cliff file and what overrides it.
+struct RunSpec {
+  std::filesystem::path scene;            // a cliff file (data/scenes/README.md, "Cliff files")
+  std::vector<std::string> set;           // KEY=VALUE overrides (dem::load_cliff_spec), e.g.
+                                          //   "cliff.lambda=200", "weathering.tolerance_rel=0.005"
+  std::optional<std::uint32_t> failures;  // default: the file's weathering.failures
+  int threads = 1;                        // OpenMP threads of the run (same results for any)
+};
+
+// The cliff of a run (the file with its overrides). Throws dem::SceneFileError.
+dem::CliffSpec load_run_spec(const RunSpec& run);
+
+// The cache key of a run: content_hash over the cliff file's text, the calibration file's
+// text (when the cliff reads one), the overrides and the failure count (not the thread count:
+// results are the same for any). Two runs with the same key give the same numbers.
+std::string run_key(const RunSpec& run);
+
+// The job of a run: `EXE cliff SCENE --out DIR --json --no-figures --resume --threads T
+// [--failures N] [--set KEY=VALUE ...]`, result DIR/cliff.json (written atomically).
+Job cliff_job(const std::string& exe, const RunSpec& run, const std::filesystem::path& run_dir, const std::string& id);
+
+// SHA-256 of a text / of a file's bytes, as 64 hex digits (FIPS 180-4; the scene's identity in
+// the report, checkable with sha256sum). Throws std::runtime_error when the file cannot be read.
+std::string sha256_hex(std::string_view bytes);
+std::string sha256_file(const std::filesystem::path& path);
+
+// (value - reference) / reference; NaN when the reference is 0 or either is not finite.
+double rel_error(double value, double reference);
+
+// The machine, commit and time of a report ("machine", "commit", "generated_utc",
+// "demla_version", "threads").
+struct Provenance {
+  std::string commit = "unknown";        // git rev-parse --short HEAD of the working folder
+  std::string demla_version = "unknown";
+  std::string generated_utc;             // ISO 8601
+  std::string host, cpu;
+  unsigned cores = 0;
+  int threads = 1;
+};
+Provenance current_provenance(const std::string& demla_version, int threads);
+
+// The limit-analysis sequence of the cliff of `spec` (beta = 90 deg) with at least `failures`
+// failures.
+la::SequenceResult la_sequence_of(const dem::CliffSpec& spec, int failures);
+
+// A mechanism's spiral in the LA frame in units of H (origin at the original toe):
+// {"centre_over_H": [x, y], "r0_over_H", "theta0_rad", "thetah_rad", "tan_phi"}.
+nlohmann::json mechanism_json(const la::Mechanism& m, double height_m);
+
+struct CompareSettings {
+  bool la_on_dem_profile = true;  // the LA reference on the DEM's own profile
+  bool spiral_fit = true;         // a log spiral fitted to each DEM onset's velocity field
+  la::SearchOptions search;       // of both LA references
+};
+
+// The report document of a finished run in run_dir (DIR/cliff.json, the run file and
+// DIR/<name>.weathering.h5): "schema", "scene" (file, name, sha256, lambda, particles, H,
+// gamma, phi, beta, calibration, tan_phi_mu, overrides), "dem" (wall time, stop, erosion,
+// failures with c/(gamma H), bracket, L/H, moving discs, steps, wall times, spiral_fit), "la"
+// (wall time, stop, failures with c/(gamma H), L/H, cascade, mechanism), "la_on_dem_profile"
+// and "pairs" (per DEM failure: the relative errors of c/(gamma H) and L/H against each LA
+// reference, and of the fitted spiral's r0 against the LA mechanism's). Provenance is added
+// by the caller (add_provenance). Throws std::runtime_error naming the file that is missing
+// or malformed.
+nlohmann::json build_report(const RunSpec& run, const std::filesystem::path& run_dir, const CompareSettings& settings);
+
+// The "pairs" array of a report from its "dem", "la" and "la_on_dem_profile" sections.
+nlohmann::json pair_failures(const nlohmann::json& report);
+
+void add_provenance(nlohmann::json& report, const Provenance& p);
+
+// The paper's figure 21 for each DEM onset of a report built from run_dir: the discs by bond
+// state with the moving discs' velocity arrows, the limit-analysis spiral of that failure (on
+// the DEM's own profile when found, else the pure sequence's) and the spiral fitted to the
+// velocity field (dem_profile.hpp onset_spiral_figure), as out/failure-K-spiral.png/.svg.
+// Returns the report's "figures" entries of those made (a missing gnuplot: none, with a note).
+nlohmann::json onset_figures(const RunSpec& run, const std::filesystem::path& run_dir, const std::filesystem::path& out,
+                             const nlohmann::json& report);
+
+}  // namespace demla::compare

@@ -1,0 +1,415 @@
+// The DEM-against-limit-analysis comparison (comparison.hpp).
+#include "demla/compare/comparison.hpp"
+
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "demla/compare/dem_profile.hpp"
+#include "demla/compare/process.hpp"
+#include "demla/dem/output.hpp"
+#include "demla/dem/scene_io.hpp"
+
+namespace demla::compare {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+// ---- Runs ----------------------------------------------------------------------------------
+
+dem::CliffSpec load_run_spec(const RunSpec& run) { return dem::load_cliff_spec(run.scene, run.set); }
+
+std::string run_key(const RunSpec& run) {
+  // Every input that changes the numbers, one per line.
+  std::string text = "demla.cliff-run/1\n" + read_file(run.scene) + "\n";
+  const dem::CliffSpec spec = load_run_spec(run);
+  if (spec.calibration_source != "paper") text += "calibration:" + read_file(spec.calibration_source) + "\n";
+  for (const std::string& s : run.set) text += "set:" + s + "\n";
+  text += "failures:" + (run.failures ? std::to_string(*run.failures) : std::string("file")) + "\n";
+  return content_hash(text);
+}
+
+Job cliff_job(const std::string& exe, const RunSpec& run, const fs::path& run_dir, const std::string& id) {
+  Job j;
+  j.id = id;
+  // Not --quiet: the job's log gets the run's status lines (progress of a long run); --resume:
+  // a run killed half-way continues from its last checkpoint (a fresh folder starts afresh).
+  j.argv = {exe, "cliff", fs::absolute(run.scene).lexically_normal().string(), "--out", fs::absolute(run_dir).lexically_normal().string(), "--json", "--no-figures", "--resume",
+            "--threads", std::to_string(run.threads)};
+  if (run.failures) {
+    j.argv.push_back("--failures");
+    j.argv.push_back(std::to_string(*run.failures));
+  }
+  for (const std::string& s : run.set) {
+    j.argv.push_back("--set");
+    j.argv.push_back(s);
+  }
+  j.result_file = run_dir / "cliff.json";
+  return j;
+}
+
+// ---- SHA-256 (FIPS 180-4) ------------------------------------------------------------------
+
+std::string sha256_hex(std::string_view bytes) {
+  static constexpr std::array<std::uint32_t, 64> k = {
+      0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
+      0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
+      0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
+      0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
+      0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
+      0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
+      0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
+      0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
+  std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
+                                    0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+  auto rotr = [](std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); };
+  // The message padded: a 1 bit, zeros to 56 mod 64 bytes, the bit length big-endian.
+  std::string m(bytes);
+  const std::uint64_t bit_len = static_cast<std::uint64_t>(bytes.size()) * 8u;
+  m.push_back(static_cast<char>(0x80));
+  while (m.size() % 64 != 56) m.push_back('\0');
+  for (int i = 7; i >= 0; --i) m.push_back(static_cast<char>((bit_len >> (8 * i)) & 0xff));
+  for (std::size_t off = 0; off < m.size(); off += 64) {
+    std::array<std::uint32_t, 64> w{};
+    for (int t = 0; t < 16; ++t) {
+      const auto* p = reinterpret_cast<const unsigned char*>(m.data() + off + 4 * static_cast<std::size_t>(t));
+      w[t] = (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
+    }
+    for (int t = 16; t < 64; ++t) {
+      const std::uint32_t s0 = rotr(w[t - 15], 7) ^ rotr(w[t - 15], 18) ^ (w[t - 15] >> 3);
+      const std::uint32_t s1 = rotr(w[t - 2], 17) ^ rotr(w[t - 2], 19) ^ (w[t - 2] >> 10);
+      w[t] = w[t - 16] + s0 + w[t - 7] + s1;
+    }
+    std::uint32_t a = h[0], b = h[1], c = h[2], d = h[3], e = h[4], f = h[5], g = h[6], hh = h[7];
+    for (int t = 0; t < 64; ++t) {
+      const std::uint32_t S1 = rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25);
+      const std::uint32_t ch = (e & f) ^ (~e & g);
+      const std::uint32_t t1 = hh + S1 + ch + k[t] + w[t];
+      const std::uint32_t S0 = rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22);
+      const std::uint32_t maj = (a & b) ^ (a & c) ^ (b & c);
+      const std::uint32_t t2 = S0 + maj;
+      hh = g;
+      g = f;
+      f = e;
+      e = d + t1;
+      d = c;
+      c = b;
+      b = a;
+      a = t1 + t2;
+    }
+    h[0] += a, h[1] += b, h[2] += c, h[3] += d, h[4] += e, h[5] += f, h[6] += g, h[7] += hh;
+  }
+  char out[65];
+  for (int i = 0; i < 8; ++i) std::snprintf(out + 8 * i, 9, "%08x", h[i]);
+  return std::string(out, 64);
+}
+
+std::string sha256_file(const fs::path& path) { return sha256_hex(read_file(path)); }
+
+double rel_error(double value, double reference) {
+  if (!std::isfinite(value) || !std::isfinite(reference) || reference == 0.0) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return (value - reference) / reference;
+}
+
+// ---- Provenance ----------------------------------------------------------------------------
+
+Provenance current_provenance(const std::string& demla_version, int threads) {
+  Provenance p;
+  p.demla_version = demla_version;
+  p.threads = threads;
+  // The commit of the working folder (git rev-parse, no shell); "unknown" outside a clone.
+  const fs::path log = fs::temp_directory_path() / ("demla_commit_" + std::to_string(::getpid()));
+  ProcessOptions po;
+  po.stdout_file = log;
+  po.stderr_file = log.string() + ".err";
+  if (run_program({"git", "rev-parse", "--short", "HEAD"}, po).ok()) {
+    std::ifstream in(log);
+    std::getline(in, p.commit);
+    if (p.commit.empty()) p.commit = "unknown";
+  }
+  std::error_code ec;
+  fs::remove(log, ec);
+  fs::remove(log.string() + ".err", ec);
+  // UTC time, host, CPU model, cores.
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  p.generated_utc = buf;
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) == 0) p.host = host;
+  std::ifstream cpu("/proc/cpuinfo");
+  for (std::string line; std::getline(cpu, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) p.cpu = line.substr(colon + 2);
+      break;
+    }
+  }
+  p.cores = std::thread::hardware_concurrency();
+  return p;
+}
+
+void add_provenance(json& report, const Provenance& p) {
+  report["commit"] = p.commit;
+  report["demla_version"] = p.demla_version;
+  report["generated_utc"] = p.generated_utc;
+  report["machine"] = {{"host", p.host}, {"cpu", p.cpu}, {"cores", p.cores}};
+  report["threads"] = p.threads;
+}
+
+// ---- Limit analysis ------------------------------------------------------------------------
+
+la::SequenceResult la_sequence_of(const dem::CliffSpec& spec, int failures) {
+  la::SequenceScene ls;
+  ls.phi_deg = spec.phi_deg;
+  ls.beta_deg = 90.0;
+  ls.height_m = spec.height_m;
+  ls.unit_weight_N_per_m3 = spec.unit_weight_N_per_m3;
+  ls.failures = std::max(1, failures);
+  return la::run_failure_sequence(ls);
+}
+
+json mechanism_json(const la::Mechanism& m, double H) {
+  return {{"centre_over_H", {m.spiral.centre_m.x() / H, m.spiral.centre_m.y() / H}},
+          {"r0_over_H", m.spiral.r0_m / H},
+          {"theta0_rad", m.theta0_rad},
+          {"thetah_rad", m.thetah_rad},
+          {"tan_phi", m.spiral.tan_phi}};
+}
+
+// ---- The report ----------------------------------------------------------------------------
+
+namespace {
+
+double num_or_nan(const json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return std::numeric_limits<double>::quiet_NaN();
+  return j[key].get<double>();
+}
+
+json error_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json spiral_fit_json(const SpiralFit& f) {
+  json j = {{"ok", f.ok}, {"message", f.message}, {"points", f.points}, {"moving_particles", f.moving_particles}};
+  if (f.ok) {
+    j["centre_over_H"] = {f.centre_over_H.x(), f.centre_over_H.y()};
+    j["r0_over_H"] = f.r0_over_H;
+    j["theta0_rad"] = f.theta0_rad;
+    j["thetah_rad"] = f.thetah_rad;
+    j["tan_phi"] = f.tan_phi;
+    j["rms_over_H"] = f.rms_over_H;
+    j["omega_rad_per_s"] = f.omega_rad_per_s;
+    j["rotation_rms_rel"] = f.rotation_rms_rel;
+  }
+  return j;
+}
+
+}  // namespace
+
+json pair_failures(const json& report) {
+  json pairs = json::array();
+  if (!report.contains("dem")) return pairs;
+  const json& dem_f = report["dem"]["failures"];
+  for (std::size_t k = 0; k < dem_f.size(); ++k) {
+    const json& d = dem_f[k];
+    json e = json::object();
+    auto pick = [&](const char* section) -> const json* {
+      if (!report.contains(section) || !report[section].contains("failures")) return nullptr;
+      const json& f = report[section]["failures"];
+      return k < f.size() ? &f[k] : nullptr;
+    };
+    if (const json* la = pick("la")) {
+      e["c_over_gammaH_vs_la"] = error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(*la, "c_over_gammaH")));
+      e["L_over_H_vs_la"] = error_or_null(rel_error(num_or_nan(d, "L_over_H"), num_or_nan(*la, "L_over_H")));
+      if (d.contains("spiral_fit") && d["spiral_fit"].value("ok", false) && la->contains("mechanism")) {
+        e["spiral_r0_vs_la"] =
+            error_or_null(rel_error(num_or_nan(d["spiral_fit"], "r0_over_H"), num_or_nan((*la)["mechanism"], "r0_over_H")));
+      }
+    }
+    if (const json* lp = pick("la_on_dem_profile"); lp && lp->value("found", false)) {
+      e["c_over_gammaH_vs_la_on_dem_profile"] =
+          error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(*lp, "c_over_gammaH")));
+      e["L_over_H_vs_la_on_dem_profile"] = error_or_null(rel_error(num_or_nan(d, "L_over_H"), num_or_nan(*lp, "L_over_H")));
+    }
+    pairs.push_back({{"index", d.value("index", static_cast<int>(k) + 1)}, {"errors", e}});
+  }
+  return pairs;
+}
+
+json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSettings& settings) {
+  const dem::CliffSpec spec = load_run_spec(run);
+  const fs::path cliff_file = run_dir / "cliff.json";
+  json cliff;
+  try {
+    cliff = json::parse(read_file(cliff_file));
+  } catch (const json::exception& e) {
+    throw std::runtime_error(cliff_file.string() + ": not a demla cliff result: " + e.what());
+  }
+  if (!cliff.contains("failures") || !cliff["failures"].is_array()) {
+    throw std::runtime_error(cliff_file.string() + ": no \"failures\" list (not a demla cliff result)");
+  }
+  const double H = spec.height_m;
+  json report;
+  report["schema"] = "demla.compare/1";
+  report["scene"] = {{"file", run.scene.string()},
+                     {"name", spec.name},
+                     {"sha256", sha256_file(run.scene)},
+                     {"overrides", run.set},
+                     {"lambda", spec.lambda},
+                     {"particles", cliff.value("particles", 0)},
+                     {"height_m", H},
+                     {"unit_weight_kN_m3", spec.unit_weight_N_per_m3 / 1e3},
+                     {"phi_deg", spec.phi_deg},
+                     {"beta_deg", 90.0},
+                     {"calibration", spec.calibration_source},
+                     {"tan_phi_mu", cliff.value("tan_phi_mu", 0.0)},
+                     {"run_key", run_key(run)}};
+
+  // The DEM side, from the run's result.
+  json dem_failures = json::array();
+  for (const json& f : cliff["failures"]) {
+    json d = {{"index", f.value("index", 0)},
+              {"c_over_gammaH", f.value("c_over_gammaH", 0.0)},
+              {"c_bracket", f.contains("onset_bracket") ? f["onset_bracket"]["c_over_gammaH"] : json::array()},
+              {"L_over_H", f.value("L_over_H", 0.0)},
+              {"L_onset_over_H", f.value("L_onset_over_H", 0.0)},
+              {"moving_particles", f.value("moving_particles", 0)},
+              {"removed_particles", f.value("removed_particles", 0)},
+              {"cohesion_kPa", f.value("cohesion_kPa", 0.0)},
+              {"onset_step", f.value("onset_step", std::uint64_t{0})},
+              {"rest_step", f.value("rest_step", std::uint64_t{0})},
+              {"wall_time_s", f.value("wall_time_bracket_s", 0.0) + f.value("wall_time_follow_s", 0.0)}};
+    dem_failures.push_back(d);
+  }
+  const json& w = cliff.contains("weathering") ? cliff["weathering"] : json::object();
+  report["dem"] = {{"wall_time_s", cliff.value("wall_time_s", 0.0)},
+                   {"weathering_wall_time_s", w.value("wall_time_s", 0.0)},
+                   {"dem_steps", w.value("dem_steps", std::uint64_t{0})},
+                   {"stop", w.value("stop", std::string("no weathering"))},
+                   {"erosion", w.value("erosion", std::string("strong"))},
+                   {"run_dir", run_dir.string()},
+                   {"failures", dem_failures}};
+
+  // The pure LA sequence of the same cliff.
+  const int n_dem = static_cast<int>(dem_failures.size());
+  const la::SequenceResult seq = la_sequence_of(spec, std::max(n_dem, 3));
+  json la_f = json::array();
+  for (const la::FailureRecord& r : seq.failures) {
+    la_f.push_back({{"index", r.index},
+                    {"c_over_gammaH", r.c_over_gammaH},
+                    {"L_over_H", r.L_over_H},
+                    {"cascade", r.cascade},
+                    {"mechanism", mechanism_json(r.mechanism, H)}});
+  }
+  report["la"] = {{"wall_time_s", seq.wall_time_s}, {"stop", seq.stop_message}, {"failures", la_f}};
+
+  // The LA on the DEM's own profile before each DEM failure, and the spiral fitted to each
+  // DEM onset: states from the run file (the prepared cliff) and the weathering file (a
+  // checkpoint at each onset and rest).
+  if ((settings.la_on_dem_profile || settings.spiral_fit) && n_dem > 0) {
+    const fs::path run_file = cliff.value("run_file", std::string());
+    const fs::path wfile = run_dir / (spec.name + ".weathering.h5");
+    // By file name in run_dir (a run folder may have been moved or copied since).
+    const fs::path prepared_file = run_dir / run_file.filename();
+    const auto t0 = std::chrono::steady_clock::now();
+    json lap = json::array();
+    dem::Scene scene;
+    dem::State before = dem::load_checkpoint(prepared_file, scene);
+    for (int k = 0; k < n_dem; ++k) {
+      json& d = report["dem"]["failures"][static_cast<std::size_t>(k)];
+      if (k > 0) before = dem::load_checkpoint(wfile, scene, dem_failures[static_cast<std::size_t>(k - 1)]["rest_step"].get<std::uint64_t>());
+      if (settings.la_on_dem_profile) {
+        const DemBound b = bound_on_dem_profile(spec, before, settings.search);
+        json r = {{"index", k + 1},
+                  {"found", b.found},
+                  {"message", b.message},
+                  {"profile_points", b.profile_points},
+                  {"evaluations", b.evaluations},
+                  {"wall_time_s", b.seconds}};
+        if (b.found) {
+          r["c_over_gammaH"] = b.c_over_gammaH;
+          r["L_over_H"] = b.L_over_H;
+          r["mechanism"] = mechanism_json(b.mechanism, 1.0);  // already in units of H
+        }
+        lap.push_back(r);
+      }
+      if (settings.spiral_fit) {
+        const dem::State onset = dem::load_checkpoint(wfile, scene, d["onset_step"].get<std::uint64_t>());
+        const SpiralFit f = fit_log_spiral(spec, onset, std::tan(spec.phi_deg * std::numbers::pi / 180.0));
+        d["spiral_fit"] = spiral_fit_json(f);
+      }
+    }
+    if (settings.la_on_dem_profile) {
+      report["la_on_dem_profile"] = {
+          {"wall_time_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+          {"failures", lap}};
+    }
+  }
+  report["pairs"] = pair_failures(report);
+  return report;
+}
+
+json onset_figures(const RunSpec& run, const fs::path& run_dir, const fs::path& out, const json& report) {
+  json figures = json::array();
+  if (!report.contains("dem") || report["dem"]["failures"].empty()) return figures;
+  const dem::CliffSpec spec = load_run_spec(run);
+  const fs::path wfile = run_dir / (spec.name + ".weathering.h5");
+  const double tan_phi = std::tan(spec.phi_deg * std::numbers::pi / 180.0);
+  dem::Scene scene;
+  const json& d = report["dem"]["failures"];
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const dem::State onset = dem::load_checkpoint(wfile, scene, d[k]["onset_step"].get<std::uint64_t>());
+    // The LA spiral of this failure: on the DEM's own profile when that search found one.
+    SpiralFields la{};
+    std::string which = "no LA spiral";
+    const json* lp = report.contains("la_on_dem_profile") && k < report["la_on_dem_profile"]["failures"].size()
+                         ? &report["la_on_dem_profile"]["failures"][k]
+                         : nullptr;
+    const json* ls = k < report["la"]["failures"].size() ? &report["la"]["failures"][k] : nullptr;
+    const json* m = lp && lp->value("found", false) ? &(*lp)["mechanism"] : ls ? &(*ls)["mechanism"] : nullptr;
+    if (m) {
+      la.centre_over_H = la::Vec2((*m)["centre_over_H"][0].get<double>(), (*m)["centre_over_H"][1].get<double>());
+      la.r0_over_H = (*m)["r0_over_H"].get<double>();
+      la.theta0_rad = (*m)["theta0_rad"].get<double>();
+      la.thetah_rad = (*m)["thetah_rad"].get<double>();
+      la.tan_phi = (*m)["tan_phi"].get<double>();
+      which = lp && lp->value("found", false) ? "LA on the DEM profile" : "LA sequence";
+    }
+    const SpiralFit fit = fit_log_spiral(spec, onset, tan_phi);
+    const std::string stem = "failure-" + std::to_string(k + 1) + "-spiral";
+    const std::string title = "failure " + std::to_string(k + 1) + " onset: DEM velocities and bonds, " + which +
+                              " spiral and the spiral fitted to the velocities";
+    const FigureResult r = onset_spiral_figure(out, stem, title, spec, onset, la, fit);
+    json e = {{"file", stem + ".png"}, {"svg", stem + ".svg"}, {"title", title}};
+    if (!r.ok) e["note"] = r.message;
+    figures.push_back(e);
+  }
+  return figures;
+}
+
+}  // namespace demla::compare

@@ -1,0 +1,117 @@
+// `demla compare` (compare/app/cmd_compare.cpp) on the small cliff, as the built binary: the
+// project's gate file passes (exit 0) with the whole report and every figure; a gate with an
+// impossible tolerance fails (exit 1) naming the gate and by how much; a malformed gate file
+// exits 2 naming the file, line and key before anything runs; JUnit XML; the regression tier's
+// refresh. One DEM run (about a minute) serves every step: the runs are cached by their inputs.
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "demla_test/cli.hpp"
+#include "demla_test/scratch.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using demla::test::run_demla;
+using demla::test::slurp;
+using nlohmann::json;
+
+const std::string kSource = DEMLA_SOURCE_DIR;
+const std::string kSmall = kSource + "/data/scenes/cliff-uniform-small.toml";
+const std::string kPhysics = kSource + "/data/gates/cliff-uniform-small.physics.toml";
+const std::string kRegression = kSource + "/data/gates/cliff-uniform-small.regression.toml";
+
+// A malformed gate file is refused before any run, naming the file, the line and the key.
+TEST(CmdCompare, MalformedGateFileExits2NamingTheKey) {
+  const fs::path dir = demla::test::scratch_dir("cmd_compare", "malformed-" + std::to_string(::getpid()));
+  std::ofstream(dir / "bad.toml") << "tier = \"physics\"\n[[gates]]\nfailure = 1\nquantity = \"c_over_gammaH\"\n"
+                                     "reference = \"la\"\ntolerence_rel = 0.1\n";
+  const auto r = run_demla({"compare", kSmall, "--gates", (dir / "bad.toml").string(), "--out", (dir / "out").string()});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("bad.toml:6"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tolerence_rel"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "runs" / "logs")) << "a run was started";
+}
+
+TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
+  const fs::path dir = demla::test::scratch_dir("cmd_compare", "small-" + std::to_string(::getpid()));
+  const fs::path cache = dir / "cache", out = dir / "out";
+  // 1. The project's physics gates pass: exit 0, the whole report.
+  auto r = run_demla({"compare", kSmall, "--gates", kPhysics, "--out", out.string(), "--cache", cache.string(), "--junit",
+                      (dir / "gates.xml").string(), "--threads", "2"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  for (const char* f : {"index.html", "report.md", "report.json", "failures.csv", "gates.csv"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const json rep = json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(rep["scene"]["particles"].get<int>(), 1894);
+  ASSERT_GE(rep["dem"]["failures"].size(), 2u);
+  ASSERT_GE(rep["la"]["failures"].size(), 2u);
+  EXPECT_NEAR(rep["la"]["failures"][0]["c_over_gammaH"].get<double>(), 0.137659, 1e-5);
+  ASSERT_TRUE(rep.contains("la_on_dem_profile"));
+  EXPECT_TRUE(rep["la_on_dem_profile"]["failures"][0]["found"].get<bool>());
+  EXPECT_EQ(rep["gates"].size(), 4u);
+  for (const json& g : rep["gates"]) EXPECT_TRUE(g["passed"].get<bool>()) << g.dump();
+  // Every figure listed exists (PNG and SVG) when gnuplot is installed.
+  if (!rep["figures"].empty()) {
+    for (const json& f : rep["figures"]) {
+      EXPECT_TRUE(fs::exists(out / f["file"].get<std::string>())) << f.dump();
+    }
+  }
+  const std::string xml = slurp(dir / "gates.xml");
+  EXPECT_NE(xml.find("<testsuites"), std::string::npos);
+  EXPECT_EQ(xml.find("<failure"), std::string::npos) << xml;
+
+  // 2. An impossible tolerance fails: exit 1, the gate named on stderr with its figures; the
+  // DEM run is reused from the cache (no second run).
+  std::ofstream(dir / "tight.toml") << "tier = \"physics\"\n[[gates]]\nname = \"impossible\"\nfailure = 1\n"
+                                       "quantity = \"c_over_gammaH\"\nreference = \"la\"\ntolerance_rel = 1e-6\n";
+  r = run_demla({"compare", kSmall, "--gates", (dir / "tight.toml").string(), "--out", (dir / "out2").string(), "--cache",
+                 cache.string(), "--no-figures", "--junit", (dir / "tight.xml").string()});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("impossible"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("against LA"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cached"), std::string::npos) << r.err;
+  EXPECT_NE(slurp(dir / "tight.xml").find("<failure"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "out2" / "index.html"));  // the report is written all the same
+
+  // 3. The regression tier: a copy with placeholders fails, a refresh says what changed and
+  // then it passes.
+  fs::copy_file(kRegression, dir / "regression.toml");
+  {
+    // The copy's scene path is relative to its folder: point it at the project's scene.
+    std::string t = slurp(dir / "regression.toml");
+    const std::string from = "scene = \"../scenes/cliff-uniform-small.toml\"";
+    const auto at = t.find(from);
+    ASSERT_NE(at, std::string::npos);
+    t.replace(at, from.size(), "scene = \"" + kSmall + "\"");
+    std::string zeroed;
+    std::istringstream in(t);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("value = ", 0) == 0) line = "value = 0            # placeholder";
+      zeroed += line + "\n";
+    }
+    std::ofstream(dir / "regression.toml") << zeroed;
+  }
+  r = run_demla({"compare", kSmall, "--gates", (dir / "regression.toml").string(), "--out", (dir / "out3").string(),
+                 "--cache", cache.string(), "--no-figures"});
+  EXPECT_EQ(r.code, 1) << r.err;
+  r = run_demla({"compare", kSmall, "--refresh-gates", (dir / "regression.toml").string(), "--out", (dir / "out3").string(),
+                 "--cache", cache.string(), "--no-figures"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("changed"), std::string::npos) << r.out;
+  EXPECT_NE(slurp(dir / "regression.toml").find("# placeholder"), std::string::npos);  // comments kept
+  r = run_demla({"compare", kSmall, "--gates", (dir / "regression.toml").string(), "--out", (dir / "out3").string(),
+                 "--cache", cache.string(), "--no-figures"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+}
+
+}  // namespace

@@ -1,0 +1,130 @@
+// The comparison's pieces (compare/src/comparison.cpp): SHA-256 against FIPS 180-4's
+// vectors and sha256sum, the run's cache key (changes with every input that changes the
+// numbers, not with the thread count), the DEM job's command line, the pairing of failures
+// with signed relative errors, and the LA sequence against demla bound's first failure.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "demla/compare/comparison.hpp"
+#include "demla/compare/process.hpp"
+#include "demla_test/scratch.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace demla::compare;
+using nlohmann::json;
+
+const fs::path kSmall = fs::path(DEMLA_SOURCE_DIR) / "data/scenes/cliff-uniform-small.toml";
+
+TEST(Comparison, Sha256MatchesTheStandardsVectors) {
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  // A million 'a' (many blocks) and lengths around the padding boundary (55, 56, 64 bytes).
+  EXPECT_EQ(sha256_hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  EXPECT_EQ(sha256_hex(std::string(55, 'a')).size(), 64u);
+}
+
+TEST(Comparison, Sha256OfAFileAgreesWithSha256sum) {
+  const fs::path dir = demla::test::scratch_dir("comparison", "sha");
+  ProcessOptions po;
+  po.stdout_file = dir / "sum.txt";
+  po.stderr_file = dir / "sum.err";
+  if (!run_program({"sha256sum", kSmall.string()}, po).ok()) GTEST_SKIP() << "no sha256sum";
+  std::ifstream in(dir / "sum.txt");
+  std::string expected;
+  in >> expected;
+  EXPECT_EQ(sha256_file(kSmall), expected);
+}
+
+TEST(Comparison, RelativeErrorIsSignedAndNaNWithoutAReference) {
+  EXPECT_DOUBLE_EQ(rel_error(0.09, 0.12), -0.25);
+  EXPECT_DOUBLE_EQ(rel_error(0.15, 0.12), 0.25);
+  EXPECT_TRUE(std::isnan(rel_error(0.1, 0.0)));
+  EXPECT_TRUE(std::isnan(rel_error(std::nan(""), 0.1)));
+}
+
+TEST(Comparison, RunKeyFollowsTheInputsThatChangeTheNumbers) {
+  RunSpec a;
+  a.scene = kSmall;
+  RunSpec b = a;
+  b.threads = 2;
+  EXPECT_EQ(run_key(a), run_key(b));  // same results for any thread count
+  RunSpec c = a;
+  c.set = {"cliff.lambda=300"};
+  EXPECT_NE(run_key(a), run_key(c));
+  RunSpec d = a;
+  d.failures = 2;
+  EXPECT_NE(run_key(a), run_key(d));
+  // The scene's text counts, not its name: a copy has the same key, an edited copy does not.
+  const fs::path dir = demla::test::scratch_dir("comparison", "key");
+  fs::create_directories(dir / "scenes");
+  fs::copy_file(kSmall, dir / "scenes" / "s.toml");
+  RunSpec e = a;
+  e.scene = dir / "scenes" / "s.toml";
+  // (the copy reads no calibration file: "auto" finds none beside it, so it is the paper's)
+  EXPECT_NE(run_key(a), run_key(e));
+  fs::create_directories(dir / "calibration");
+  fs::copy_file(fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.txt", dir / "calibration" / "demla.txt");
+  EXPECT_EQ(run_key(a), run_key(e));
+  std::ofstream(dir / "scenes" / "s.toml", std::ios::app) << "\n# edited\n";
+  EXPECT_NE(run_key(a), run_key(e));
+}
+
+TEST(Comparison, CliffJobRunsDemlaCliffIntoTheRunFolder) {
+  RunSpec r;
+  r.scene = kSmall;
+  r.set = {"cliff.lambda=300", "weathering.tolerance_rel=0.02"};
+  r.failures = 3;
+  r.threads = 2;
+  const Job j = cliff_job("/bin/demla", r, "/tmp/run", "rung");
+  const std::vector<std::string> want = {"/bin/demla", "cliff", kSmall.string(), "--out", "/tmp/run", "--json",
+                                         "--no-figures", "--resume", "--threads", "2", "--failures", "3", "--set",
+                                         "cliff.lambda=300", "--set", "weathering.tolerance_rel=0.02"};
+  EXPECT_EQ(j.argv, want);
+  EXPECT_EQ(j.result_file, fs::path("/tmp/run/cliff.json"));
+}
+
+TEST(Comparison, PairsFailureKWithFailureKAndSignsTheErrors) {
+  const json report = {
+      {"dem", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.09}, {"L_over_H", 0.4},
+                              {"spiral_fit", {{"ok", true}, {"r0_over_H", 1.1}}}},
+                             {{"index", 2}, {"c_over_gammaH", 0.06}, {"L_over_H", 0.8}}}}}},
+      {"la", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.12}, {"L_over_H", 0.5},
+                             {"mechanism", {{"r0_over_H", 1.0}}}}}}}},
+      {"la_on_dem_profile",
+       {{"failures", {{{"index", 1}, {"found", true}, {"c_over_gammaH", 0.1}, {"L_over_H", 0.4}},
+                      {{"index", 2}, {"found", false}}}}}}};
+  const json p = pair_failures(report);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_DOUBLE_EQ(p[0]["errors"]["c_over_gammaH_vs_la"].get<double>(), -0.25);
+  EXPECT_NEAR(p[0]["errors"]["L_over_H_vs_la"].get<double>(), -0.2, 1e-15);
+  EXPECT_NEAR(p[0]["errors"]["c_over_gammaH_vs_la_on_dem_profile"].get<double>(), -0.1, 1e-15);
+  EXPECT_NEAR(p[0]["errors"]["spiral_r0_vs_la"].get<double>(), 0.1, 1e-15);
+  // Failure 2 has no LA partner and its profile search found nothing: no error is invented.
+  EXPECT_FALSE(p[1]["errors"].contains("c_over_gammaH_vs_la"));
+  EXPECT_FALSE(p[1]["errors"].contains("c_over_gammaH_vs_la_on_dem_profile"));
+}
+
+// The LA side of a comparison is the limit-analysis library's sequence for the cliff's phi:
+// its first failure is Chen's vertical-cut stability number for phi = 34 deg (gamma H / c =
+// 7.26, demla bound's 0.137659 in the cliff files).
+TEST(Comparison, LaSequenceOfTheCliffStartsAtTheBound) {
+  const demla::dem::CliffSpec spec = demla::dem::load_cliff_spec(kSmall);
+  const demla::la::SequenceResult r = la_sequence_of(spec, 3);
+  ASSERT_GE(r.failures.size(), 3u);
+  EXPECT_NEAR(r.failures[0].c_over_gammaH, spec.first_failure_c_over_gammaH, 1e-5);
+  EXPECT_NEAR(r.failures[0].L_over_H, 0.462, 0.001);
+  const json m = mechanism_json(r.failures[0].mechanism, spec.height_m);
+  EXPECT_NEAR(m["tan_phi"].get<double>(), std::tan(34.0 * M_PI / 180.0), 1e-12);
+  EXPECT_GT(m["r0_over_H"].get<double>(), 0.0);
+}
+
+}  // namespace

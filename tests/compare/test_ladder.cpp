@@ -1,0 +1,69 @@
+// The ladder of error against run time (compare/src/ladder.cpp): its rungs, a rung's row from a
+// report, and the Pareto front.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "demla/compare/ladder.hpp"
+
+namespace {
+
+using namespace demla::compare;
+using nlohmann::json;
+
+TEST(Ladder, RungsAreTheLambdasThenTheSettingsAtTheCoarsest) {
+  RunSpec base;
+  base.scene = "s.toml";
+  base.set = {"weathering.failures=3"};
+  LadderOptions o;
+  o.lambdas = {400, 200};
+  const std::vector<Rung> r = ladder_rungs(base, o);
+  ASSERT_EQ(r.size(), 2u + 6u);
+  EXPECT_EQ(r[0].name, "lambda-400");
+  EXPECT_EQ(r[1].name, "lambda-200");
+  EXPECT_EQ(r[1].run.set, (std::vector<std::string>{"weathering.failures=3", "cliff.lambda=200"}));
+  EXPECT_EQ(r[2].name, "lambda-400-tolerance-0.05");
+  EXPECT_EQ(r[2].run.set.back(), "weathering.tolerance_rel=0.05");
+  EXPECT_EQ(r[2].settings["weathering.tolerance_rel"].get<double>(), 0.05);
+  EXPECT_EQ(r[7].run.set.back(), "preparation.time_step_safety=0.5");
+  o.settings_rungs = false;
+  EXPECT_EQ(ladder_rungs(base, o).size(), 2u);
+  o.lambdas = {0.0};
+  EXPECT_THROW(ladder_rungs(base, o), std::invalid_argument);
+}
+
+TEST(Ladder, RowHoldsTheErrorsAgainstTheLaSequence) {
+  const json report = {{"scene", {{"particles", 1894}}},
+                       {"dem", {{"wall_time_s", 61.0}, {"failures", json::array({1, 2})}}},
+                       {"pairs", {{{"errors", {{"c_over_gammaH_vs_la", -0.3}, {"L_over_H_vs_la", -0.1}}}},
+                                  {{"errors", {{"c_over_gammaH_vs_la", 0.1}, {"L_over_H_vs_la", 0.2}}}}}}};
+  Rung rung;
+  rung.name = "lambda-400";
+  rung.lambda = 400;
+  const json row = rung_row(rung, report);
+  EXPECT_EQ(row["particles"].get<int>(), 1894);
+  EXPECT_EQ(row["wall_time_s"].get<double>(), 61.0);
+  EXPECT_EQ(row["error_c_first"].get<double>(), -0.3);
+  EXPECT_NEAR(row["mean_abs_error_c"].get<double>(), 0.2, 1e-15);
+  EXPECT_EQ(row["error_L_rel"][1].get<double>(), 0.2);
+}
+
+TEST(Ladder, ParetoFrontHoldsTheRungsNoOtherBeatsOnBoth) {
+  // (time, |error|): a (10, 0.3), b (20, 0.1), c (30, 0.2) dominated by b, d (40, 0.05),
+  // e (5, null): no error, never on the front.
+  json rows = json::array();
+  auto add = [&](double t, json e) { rows.push_back({{"wall_time_s", t}, {"error_c_first", e}}); };
+  add(10, -0.3);
+  add(20, 0.1);
+  add(30, -0.2);
+  add(40, 0.05);
+  add(5, nullptr);
+  mark_pareto(rows);
+  EXPECT_TRUE(rows[0]["pareto"].get<bool>());
+  EXPECT_TRUE(rows[1]["pareto"].get<bool>());
+  EXPECT_FALSE(rows[2]["pareto"].get<bool>());
+  EXPECT_TRUE(rows[3]["pareto"].get<bool>());
+  EXPECT_FALSE(rows[4]["pareto"].get<bool>());
+}
+
+}  // namespace
