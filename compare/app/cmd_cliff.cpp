@@ -443,7 +443,7 @@ void run_cliff(const CliffOptions& o) {
   std::optional<la::SequenceResult> la_seq;
   json figures = json::array();  // the figures rendered (PNG + SVG beside each)
   if (n_failures > 0 && complete) {
-    if (!quiet() && !o.json) {
+    if (!quiet()) {
       std::fprintf(stderr, "demla cliff: uniform weathering to %u failures, %s erosion ...\n", n_failures,
                    to_string(ws.erosion).c_str());
     }
@@ -471,7 +471,8 @@ void run_cliff(const CliffOptions& o) {
                       static_cast<unsigned long long>(s.step), f.crest_at_rest_over_H, f.removed_particles,
                       f.particles_at_rest);
       }
-      if (!quiet() && !o.json) std::fprintf(stderr, "demla cliff: %s\n", line);
+      // On stderr whatever --json (stdout): the progress of a long weathering.
+      if (!quiet()) std::fprintf(stderr, "demla cliff: %s\n", line);
       if (o.figures) {
         char title[200];
         std::snprintf(title, sizeof title, "%s: failure %d %s, c/(gamma H) = %.4f%s", name.c_str(), f.index, what,
@@ -487,7 +488,7 @@ void run_cliff(const CliffOptions& o) {
     rr.message = weathered->stop_message;
     wout.finish(weathered->final_state, rr);
     if (weathered->failures.empty()) throw CommandError("weathering: " + weathered->stop_message);
-    if (!quiet() && !o.json) std::fprintf(stderr, "demla cliff: weathering: %s\n", weathered->stop_message.c_str());
+    if (!quiet()) std::fprintf(stderr, "demla cliff: weathering: %s\n", weathered->stop_message.c_str());
     // The limit-analysis sequence of the same cliff (strong erosion), for the figure and JSON.
     la::SequenceScene ls;
     ls.phi_deg = spec.phi_deg;

@@ -19,6 +19,8 @@
 #include "demla/compare/process.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/dem/stages.hpp"
+#include "demla/dem/step.hpp"
 
 namespace demla::compare {
 
@@ -340,6 +342,24 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
     json lap = json::array();
     dem::Scene scene;
     dem::State before = dem::load_checkpoint(prepared_file, scene);
+    // The components the step loop was compiled for, per phase: the preparation's stages
+    // (consecutive stages with the same components in one line) and the weathering.
+    {
+      json comp = json::object();
+      std::string last;
+      std::size_t first = 0;
+      for (std::size_t k = 0; k <= scene.stages.size(); ++k) {
+        const std::string c = k < scene.stages.size() ? dem::describe(dem::step_components(dem::scene_for_stage(scene, k))) : "";
+        if (k > 0 && (k == scene.stages.size() || c != last)) {
+          const std::string names = scene.stages[first].name + (k - 1 > first ? " .. " + scene.stages[k - 1].name : "");
+          comp["preparation: " + names] = last;
+          first = k;
+        }
+        last = c;
+      }
+      comp["weathering"] = dem::describe(dem::step_components(dem::weathering_scene(scene)));
+      report["scene"]["components"] = comp;
+    }
     for (int k = 0; k < n_dem; ++k) {
       json& d = report["dem"]["failures"][static_cast<std::size_t>(k)];
       if (k > 0) before = dem::load_checkpoint(wfile, scene, dem_failures[static_cast<std::size_t>(k - 1)]["rest_step"].get<std::uint64_t>());

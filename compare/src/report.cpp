@@ -249,6 +249,11 @@ void run_section(const json& r, std::vector<Block>& doc) {
   row("DEM wall time (s)", at(dem, "wall_time_s"), fixed(1));
   row("DEM stop", at(dem, "stop"));
   row("DEM run folder", at(dem, "run_dir"));
+  // The components each phase's step loop was compiled for (dem::step_components).
+  const json& comp = at(scene, "components");
+  if (comp.is_object()) {
+    for (auto it = comp.begin(); it != comp.end(); ++it) row("DEM step loop, " + it.key(), it.value());
+  }
   const json& la = at(r, "la");
   row("LA sequence wall time (s)", at(la, "wall_time_s"), fixed(2));
   row("LA sequence stop", at(la, "stop"));
