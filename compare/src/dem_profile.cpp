@@ -208,8 +208,16 @@ DemSurface dem_surface(const dem::CliffSpec& spec, const dem::State& state, cons
   // 4. Crest: every sample behind it above y_top - band; toe: every sample before it below band.
   const double top_band = o.top_band_over_r_max * d.r_max_m / H;
   const double ground_band = o.ground_band_over_r_max * d.r_max_m / H;
+  // The scan starts 2 r_max + the closing width before the back end: the discs against the
+  // back wall pack lower (a wall layer), and the closing has nothing beyond the last disc to
+  // fill its edge with, so the last samples can sit below the band (seen at lambda = 66.7: "no
+  // crest" on a standing cliff).
+  const double skip = 2.0 * d.r_max_m / H + w;
+  std::size_t start = env.size();
+  while (start > 0 && env[start - 1].x() > env.back().x() - skip) --start;
+  if (start == 0) start = env.size();
   std::size_t crest = env.size();
-  for (std::size_t k = env.size(); k-- > 0;) {
+  for (std::size_t k = start; k-- > 0;) {
     if (env[k].y() < y_top - top_band) break;
     crest = k;
   }

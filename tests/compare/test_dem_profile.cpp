@@ -72,6 +72,25 @@ TEST(DemProfile, IntactLatticeCliffGivesLaFirstFailure) {
               b.profile_points, b.seconds);
 }
 
+// (a'') Discs against the back wall that sit lower (a wall layer; here the top two discs of
+// the last column missing) do not hide the crest: the scan for it starts 2 r_max plus the
+// closing width before the back end. Before, this standing cliff had "no crest" (as the
+// lambda = 66.7 cliff of demla compare did).
+TEST(DemProfile, LowerDiscsAtTheBackWallDoNotHideTheCrest) {
+  const dem::CliffSpec spec = spec_at(400.0);
+  const double H = spec.height_m, r = H / 24.0;
+  const auto notched = [&](const Vec2& p) {
+    return intact_cliff(p) && !(p.x() > 3.0 - 2.0 * r / H && p.y() > 1.0 - 4.0 * r / H);
+  };
+  const dem::State s = discs_state(lattice(spec, r, notched), r);
+  const compare::DemSurface surf = compare::dem_surface(spec, s);
+  ASSERT_TRUE(surf.ok) << surf.message;
+  EXPECT_NEAR(surf.crest_over_H().x(), 0.0, 2.0 * r / H);
+  const compare::DemBound b = compare::bound_on_dem_profile(spec, s);
+  ASSERT_TRUE(b.found) << b.message;
+  EXPECT_REL_NEAR(b.c_over_gammaH, la_sequence(spec, 1).failures[0].c_over_gammaH, 0.01);
+}
+
 // (a') The material rule: a heap of unbonded debris at the toe is not soil under the default
 // rule (bonded), and is under SurfaceMaterial::all.
 TEST(DemProfile, UnbondedDebrisIsNotSoilByDefault) {
