@@ -218,8 +218,8 @@ void run_compare(const CompareOptions& o) {
     rungs = compare::ladder_rungs(run, lo);
   } else {
     compare::Rung r;
-    r.name = "compare";
     r.run = run;
+    r.name = run_dir(cache, run).filename().string();  // names the job's log: unique per run in a shared cache
     rungs.push_back(r);
   }
   std::vector<compare::Job> jobs;

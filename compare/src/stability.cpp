@@ -127,7 +127,8 @@ json stability_dem_cases(const std::string& exe, const RunSpec& run, const fs::p
     RunSpec r = run;
     r.set.insert(r.set.end(), c.set.begin(), c.set.end());
     r.failures = 1;
-    Job j = cliff_job(exe, r, dir / c.id, c.id);
+    // The folder is named by the case and its budget: another budget is another run.
+    Job j = cliff_job(exe, r, dir / (c.id + "-" + std::to_string(c.budget)), c.id);
     j.argv.push_back("--stop-at-step");
     j.argv.push_back(std::to_string(c.budget));
     jobs.push_back(j);

@@ -23,7 +23,8 @@
 namespace demla::compare {
 
 struct StabilityOptions {
-  std::uint64_t dem_step_budget = 60000;  // --stop-at-step of each DEM case
+  std::uint64_t dem_step_budget = 400000;  // --stop-at-step of each DEM case (the small cliff's whole
+                                          // run is 340 000 steps at the default stiffness)
   bool dem = true;
   bool la = true;
 };
