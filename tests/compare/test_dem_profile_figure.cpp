@@ -10,6 +10,7 @@
 
 #include "demla/compare/dem_profile.hpp"
 #include "demla/compare/process.hpp"
+#include "demla_test/files.hpp"
 #include "demla_test/cliff_lattice.hpp"
 #include "demla_test/scratch.hpp"
 
@@ -18,12 +19,7 @@ namespace {
 using namespace demla;
 using namespace demla::test;
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using demla::test::slurp;
 
 TEST(DemProfileFigure, OnsetFigureDrawsBothSpirals) {
   const dem::CliffSpec spec = spec_at(400.0);

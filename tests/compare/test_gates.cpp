@@ -18,6 +18,7 @@
 
 #include "demla/compare/gates.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla_test/files.hpp"
 #include "demla_test/scratch.hpp"
 #include "demla_test/tolerance.hpp"
 
@@ -28,12 +29,7 @@ using namespace demla::compare;
 using demla::dem::SceneFileError;
 using nlohmann::json;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using demla::test::slurp;
 
 fs::path write(const std::string& test, const std::string& file, const std::string& text) {
   const fs::path dir = demla::test::scratch_dir("gates", test);

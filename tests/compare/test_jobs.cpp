@@ -11,6 +11,7 @@
 
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
+#include "demla_test/files.hpp"
 #include "demla_test/scratch.hpp"
 
 namespace {
@@ -18,12 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace demla::compare;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using demla::test::slurp;
 
 int count_lines(const fs::path& p) {
   std::ifstream in(p);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "demla/compare/process.hpp"
+#include "demla_test/files.hpp"
 #include "demla_test/scratch.hpp"
 
 namespace {
@@ -17,12 +18,7 @@ using demla::compare::find_program;
 using demla::compare::ProcessOptions;
 using demla::compare::run_program;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using demla::test::slurp;
 
 TEST(Process, FindsProgramsOnPathAndNotOthers) {
   ASSERT_TRUE(find_program("sh").has_value());

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "demla/compare/report.hpp"
+#include "demla_test/files.hpp"
 #include "demla_test/compare_report.hpp"
 #include "demla_test/scratch.hpp"
 
@@ -19,12 +20,7 @@ using demla::compare::write_report;
 using nlohmann::json;
 using Table = std::vector<std::vector<std::string>>;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using demla::test::slurp;
 
 // The report folder of one test: the sample report with a PNG and an SVG figure present and
 // one listed figure absent.

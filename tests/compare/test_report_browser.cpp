@@ -20,6 +20,7 @@
 #include "demla/compare/figures.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/compare/report.hpp"
+#include "demla_test/files.hpp"
 #include "demla_test/compare_report.hpp"
 #include "demla_test/scratch.hpp"
 
@@ -29,12 +30,7 @@ namespace fs = std::filesystem;
 using namespace demla::compare;
 using nlohmann::json;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using demla::test::slurp;
 
 bool browser_required() {
   const char* v = std::getenv("DEMLA_REQUIRE_BROWSER");

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "demla/compare/process.hpp"
+#include "demla_test/files.hpp"
 
 namespace demla::test {
 
@@ -19,13 +20,6 @@ struct CliRun {
   std::string out;
   std::string err;
 };
-
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // `demla ARGS...`; `prefix` goes before the binary (e.g. {"/usr/bin/env", "PATH=/x"}).
 inline CliRun run_demla(const std::vector<std::string>& args, const std::vector<std::string>& prefix = {}) {
