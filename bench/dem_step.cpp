@@ -4,7 +4,10 @@
 //    [r, 3r], three fixed walls), as the LAMMPS peer benchmark uses.
 // 2. From that bed, runs the same number of steps with the same dt for: the base scene
 //    (gravity + walls + friction), then bonds, local damping and free rotation switched on
-//    one at a time, on 1 and 2 threads; prints ns per particle-step and the 2-thread speed-up.
+//    one at a time, on 1 and 2 threads; prints ns per particle-step and the 2-thread speed-up;
+//    then bonds and damping switched on but inert (no contact bonded; alpha = 0): the cost a
+//    component has when a scene switches it on without needing it (left out, it is compiled
+//    out of the loop: the base variant).
 // 3. In a child process (its own peak RSS; started with posix_spawn, not fork, because the
 //    OpenMP runtime does not survive a fork): the bed tiled to about 1e6 discs, run with
 //    neighbour rebuilds and a re-sort; prints the peak resident memory per disc (VmHWM from
@@ -69,6 +72,7 @@ std::size_t state_bytes(const State& s) {
 struct Variant {
   const char* name;
   bool bonds, damping, rotation;
+  bool inert = false;  // the component switched on but doing nothing: no contact bonded, alpha = 0
 };
 
 // ns per particle-step of `steps` steps of `scene` started from the bed's discs (positions
@@ -78,7 +82,7 @@ double time_variant(const Scene& scene, std::uint64_t steps, int repeat, std::ui
   double best = 1e300;
   for (int rep = 0; rep < repeat; ++rep) {
     State st = make_state(scene);
-    if (scene.bonds) bond_contacts(scene, st, scene.bonds->cohesion_N);
+    if (scene.bonds && scene.bonds->cohesion_N > 0.0) bond_contacts(scene, st, scene.bonds->cohesion_N);
     const RunResult warm = run(scene, st, after_steps(st, std::max<std::uint64_t>(steps / 10, 10)));
     if (is_trouble(warm.status)) {
       std::fprintf(stderr, "warm-up failed: %s\n", warm.message.c_str());
@@ -271,6 +275,12 @@ int main(int argc, char** argv) {
       {"+ bonds (DF)", true, false, false},
       {"+ local damping", false, true, false},
       {"+ free rotation", false, false, true},
+      // What a scene leaves out is compiled out of its loop (step.cpp): the base scene is the
+      // loop without the component. The same components switched on but doing nothing show
+      // what that saves (the cliff's expansion stages run with the bond law on, no bond yet).
+      {"+ bonds on, none bonded (inert)", true, false, false, true},
+      {"+ damping on, alpha = 0 (inert)", false, true, false, true},
+      {"base again (drift check)", false, false, false},
   };
   double base1 = 0.0, base2 = 0.0;
   std::printf("(contacts: touching or bonded at the end; rebuilds: neighbour rebuilds in the timed steps)\n");
@@ -280,8 +290,8 @@ int main(int argc, char** argv) {
     Scene sc = bed.scene;
     sc.time_step.dt_s = dt;
     if (skin_over_rmin > 0.0) sc.neighbour.skin_m = skin_over_rmin * spec.r_min_m;
-    if (v.bonds) sc.bonds = Bonds{BondModel::DF, 1.0e3, false};  // strong: none break
-    if (v.damping) sc.damping = LocalDamping{0.05};
+    if (v.bonds) sc.bonds = Bonds{BondModel::DF, v.inert ? 0.0 : 1.0e3, false};  // strong: none break
+    if (v.damping) sc.damping = LocalDamping{v.inert ? 0.0 : 0.05};
     sc.free_rotation = v.rotation;
     std::uint32_t nc = 0;
     std::uint64_t nr = 0;
