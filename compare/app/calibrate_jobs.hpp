@@ -21,10 +21,6 @@ std::string num(double v);
 // The running `demla` binary (/proc/self/exe), or "demla" if it cannot be read.
 std::string self_exe();
 
-// The short commit of the working directory's git checkout (`git rev-parse --short HEAD`,
-// no shell), "unknown" when git or the checkout is missing.
-std::string git_commit();
-
 // One biaxial test as a job: `demla --quiet biaxial ARGS... --result DIR/<hash>.json`, ARGS the
 // `demla biaxial` options without --result (e.g. {"biaxial", "--tan-phi-mu", "0.2", ...}: the
 // first word must be "biaxial"). The id and result name are the content hash of ARGS, so the

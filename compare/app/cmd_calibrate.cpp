@@ -34,6 +34,7 @@
 #include "calibrate_jobs.hpp"
 #include "calibrate_study.hpp"
 #include "commands.hpp"
+#include "demla/compare/comparison.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/dem/calibration.hpp"
@@ -53,23 +54,6 @@ std::string self_exe() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
   return ec ? std::string("demla") : p.string();
-}
-
-std::string git_commit() {
-  std::string commit = "unknown";
-  const fs::path log = fs::temp_directory_path() / ("demla_git_" + std::to_string(::getpid()));
-  compare::ProcessOptions po;
-  po.stdout_file = log;
-  po.stderr_file = log.string() + ".err";
-  if (compare::run_program({"git", "rev-parse", "--short", "HEAD"}, po).ok()) {
-    std::ifstream in(log);
-    std::getline(in, commit);
-    if (commit.empty()) commit = "unknown";
-  }
-  std::error_code ec;
-  fs::remove(log, ec);
-  fs::remove(log.string() + ".err", ec);
-  return commit;
 }
 
 compare::Job biaxial_job(const std::vector<std::string>& args, const fs::path& results_dir) {
@@ -414,7 +398,7 @@ Fit fit(const std::vector<Point>& pts, const std::string& settings) {
   double tan_max = 0;
   for (const Fit::Set& s : f.sets) tan_max = std::max(tan_max, s.tan_phi_mu);
   f.calibration = cal::make_calibration(f.friction, f.cohesion, f.c_lim_Pa, f.c_lim_bracket_Pa, tan_max,
-                                        calibrate::git_commit(), settings);
+                                        compare::git_commit(), settings);
   f.calibration.c_lim_by_friction = c_lim_sets;
   // Table III: our (phi_mu, c_mu) for the paper's targets beside the paper's.
   const cal::Calibration paper = cal::paper_calibration();

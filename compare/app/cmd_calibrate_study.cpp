@@ -231,12 +231,6 @@ std::vector<std::string> biaxial_args(const TestSpec& t) {
   return a;
 }
 
-std::string self_exe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("demla") : p.string();
-}
-
 struct Files {
   std::string hash;
   fs::path result, series, snapshot;
@@ -256,7 +250,7 @@ Files files_of(const TestSpec& t, const fs::path& results) {
 
 std::vector<compare::Job> make_jobs(const Study& s, const fs::path& results) {
   std::vector<compare::Job> jobs;
-  const std::string exe = self_exe();
+  const std::string exe = calibrate::self_exe();
   for (const TestSpec& t : s.tests) {
     const Files f = files_of(t, results);
     std::vector<std::string> argv = {exe, "--quiet"};

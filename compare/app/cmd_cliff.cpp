@@ -40,6 +40,7 @@
 
 #include "cliff_figures.hpp"
 #include "commands.hpp"
+#include "demla/compare/comparison.hpp"
 #include "demla/la/sequence.hpp"
 #include "demla/dem/cliff.hpp"
 #include "demla/dem/monitors.hpp"
@@ -490,12 +491,7 @@ void run_cliff(const CliffOptions& o) {
     if (weathered->failures.empty()) throw CommandError("weathering: " + weathered->stop_message);
     if (!quiet()) std::fprintf(stderr, "demla cliff: weathering: %s\n", weathered->stop_message.c_str());
     // The limit-analysis sequence of the same cliff (strong erosion), for the figure and JSON.
-    la::SequenceScene ls;
-    ls.phi_deg = spec.phi_deg;
-    ls.height_m = spec.height_m;
-    ls.unit_weight_N_per_m3 = spec.unit_weight_N_per_m3;
-    ls.failures = static_cast<int>(std::max<std::size_t>(weathered->failures.size(), 3));
-    la_seq = la::run_failure_sequence(ls);
+    la_seq = compare::la_sequence_of(spec, static_cast<int>(std::max<std::size_t>(weathered->failures.size(), 3)));
     if (o.figures) {
       SequenceCurve la_curve{"limit analysis (strong erosion)", {}};
       for (const la::FailureRecord& r : la_seq->failures) la_curve.points.push_back({r.L_over_H, r.c_over_gammaH});

@@ -97,13 +97,7 @@ compare::PoolReport run_with_progress(const std::vector<compare::Job>& jobs, int
     if (quiet() || now - last_print < std::chrono::seconds(tty ? 2 : 30)) continue;
     last_print = now;
     for (const compare::Job& j : jobs) {
-      std::ifstream in(log_dir / (j.id + ".log"));
-      std::string line, last;
-      while (std::getline(in, line)) {
-        const auto cr = line.find_last_of('\r');
-        if (cr != std::string::npos) line = line.substr(cr + 1);
-        if (!line.empty()) last = line;
-      }
+      const std::string last = compare::last_log_line(log_dir / (j.id + ".log"));
       if (!last.empty()) std::fprintf(stderr, "  %s: %s\n", j.id.c_str(), last.c_str());
     }
   }

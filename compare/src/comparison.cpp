@@ -139,23 +139,28 @@ double rel_error(double value, double reference) {
 
 // ---- Provenance ----------------------------------------------------------------------------
 
-Provenance current_provenance(const std::string& demla_version, int threads) {
-  Provenance p;
-  p.demla_version = demla_version;
-  p.threads = threads;
-  // The commit of the working folder (git rev-parse, no shell); "unknown" outside a clone.
+std::string git_commit() {
+  std::string commit = "unknown";
   const fs::path log = fs::temp_directory_path() / ("demla_commit_" + std::to_string(::getpid()));
   ProcessOptions po;
   po.stdout_file = log;
   po.stderr_file = log.string() + ".err";
   if (run_program({"git", "rev-parse", "--short", "HEAD"}, po).ok()) {
     std::ifstream in(log);
-    std::getline(in, p.commit);
-    if (p.commit.empty()) p.commit = "unknown";
+    std::getline(in, commit);
+    if (commit.empty()) commit = "unknown";
   }
   std::error_code ec;
   fs::remove(log, ec);
   fs::remove(log.string() + ".err", ec);
+  return commit;
+}
+
+Provenance current_provenance(const std::string& demla_version, int threads) {
+  Provenance p;
+  p.demla_version = demla_version;
+  p.threads = threads;
+  p.commit = git_commit();
   // UTC time, host, CPU model, cores.
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm tm{};

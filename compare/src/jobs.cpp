@@ -166,4 +166,15 @@ std::size_t write_job_list(const fs::path& dir, const std::vector<Job>& jobs) {
   return n;
 }
 
+std::string last_log_line(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    const auto cr = line.find_last_of('\r');
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
 }  // namespace demla::compare

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <numbers>
 #include <sstream>
 
 #include "demla/compare/jobs.hpp"
@@ -67,18 +66,6 @@ json la_case(const std::string& name, const la::SequenceScene& sc) {
   return row;
 }
 
-// The last non-empty line of a log (a refusal's "demla: error: ..." line).
-std::string last_line(const fs::path& log) {
-  std::ifstream in(log);
-  std::string line, last;
-  while (std::getline(in, line)) {
-    const auto cr = line.find_last_of('\r');
-    if (cr != std::string::npos) line = line.substr(cr + 1);
-    if (!line.empty()) last = line;
-  }
-  return last;
-}
-
 }  // namespace
 
 json stability_la_cases() {
@@ -101,12 +88,10 @@ json stability_la_cases() {
 json stability_dem_cases(const std::string& exe, const RunSpec& run, const fs::path& dir, const StabilityOptions& o,
                          const std::function<void(const std::string&)>& log) {
   const dem::CliffSpec spec = load_run_spec(run);
-  // The lambdas at the cliff's limits (cliff.cpp validate()): the disc count is C / lambda^2.
-  const double a = spec.r_min_m, b = spec.r_max_m, H = spec.height_m;
-  const double area = (spec.front_over_H + spec.behind_over_H) * H * spec.foundation_over_H * H + spec.behind_over_H * H * H;
-  const double C = (1.0 - spec.porosity) * area / (std::numbers::pi * (a * a + a * b + b * b) / 3.0);
-  const double lambda_min = 1.001 * std::sqrt(C / static_cast<double>(spec.max_particles));
-  const double lambda_max = 0.999 * H / (10.0 * b);
+  // Just inside the lambdas the cliff accepts (cliff.hpp accepted_lambda_range).
+  const dem::LambdaRange range = dem::accepted_lambda_range(spec);
+  const double lambda_min = 1.001 * range.min;
+  const double lambda_max = 0.999 * range.max;
   struct Case {
     std::string id, name;
     std::vector<std::string> set;
@@ -170,7 +155,7 @@ json stability_dem_cases(const std::string& exe, const RunSpec& run, const fs::p
     } else {
       // A refusal (exit 2) or a numerical-trouble stop (exit 1) names its reason on its last
       // line; a signal (a crash) is a failure of the suite.
-      const std::string why = last_line(st.log_file);
+      const std::string why = last_log_line(st.log_file);
       const bool named = st.exit_code == 1 || st.exit_code == 2;
       row["status"] = named ? "stopped" : "failed";
       row["reason"] = why.empty() ? st.message : why;

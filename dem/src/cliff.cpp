@@ -86,21 +86,29 @@ void validate(const CliffSpec& s) {
   // The resolution lambda: the cliff must be several discs high (a cliff of a few discs is no
   // continuum), and the disc count (1 - n) A / (mean disc area) within max_particles (a small
   // lambda would otherwise allocate ~lambda^-2 discs: 3e8 at lambda = 1).
-  const double a = s.lambda * s.r_min_m, b = s.lambda * s.r_max_m;
-  if (s.height_m < 10.0 * b) {
-    fail("cliff.lambda", "value " + num(s.lambda) + " makes the largest disc radius " + num(b) +
-                             " m: the cliff must be at least 10 r_max high (lambda <= " +
-                             num(s.height_m / (10.0 * s.r_max_m)) + ")");
+  const LambdaRange range = accepted_lambda_range(s);
+  if (s.lambda > range.max) {
+    fail("cliff.lambda", "value " + num(s.lambda) + " makes the largest disc radius " + num(s.lambda * s.r_max_m) +
+                             " m: the cliff must be at least 10 r_max high (lambda <= " + num(range.max) + ")");
   }
-  const double H = s.height_m;
-  const double area = (s.front_over_H + s.behind_over_H) * H * s.foundation_over_H * H + s.behind_over_H * H * H;
-  const double count = (1.0 - s.porosity) * area / (std::numbers::pi * (a * a + a * b + b * b) / 3.0);
-  if (count > static_cast<double>(s.max_particles)) {
-    fail("cliff.lambda", "value " + num(s.lambda) + " gives about " + num(std::round(count)) +
+  if (s.lambda < range.min) {
+    fail("cliff.lambda", "value " + num(s.lambda) + " gives about " + num(std::round(cliff_disc_count_estimate(s))) +
                              " discs, above cliff.max_particles = " + std::to_string(s.max_particles) + " (lambda >= " +
-                             num(s.lambda * std::sqrt(count / static_cast<double>(s.max_particles))) + ")");
+                             num(range.min) + ")");
   }
   validate(s.weathering);
+}
+
+double cliff_disc_count_estimate(const CliffSpec& s) {
+  const double a = s.lambda * s.r_min_m, b = s.lambda * s.r_max_m, H = s.height_m;
+  const double area = (s.front_over_H + s.behind_over_H) * H * s.foundation_over_H * H + s.behind_over_H * H * H;
+  return (1.0 - s.porosity) * area / (std::numbers::pi * (a * a + a * b + b * b) / 3.0);
+}
+
+LambdaRange accepted_lambda_range(const CliffSpec& s) {
+  // The count goes as lambda^-2: the smallest lambda holds max_particles discs.
+  const double count = cliff_disc_count_estimate(s);
+  return {s.lambda * std::sqrt(count / static_cast<double>(s.max_particles)), s.height_m / (10.0 * s.r_max_m)};
 }
 
 void validate(const SuccessiveSpec& w) {

@@ -150,3 +150,18 @@ TEST(Jobs, GnuParallelAndSlurmListsGiveTheSameResultsAsThePool) {
 }
 
 }  // namespace
+
+namespace {
+
+// A job's last log line: the newest progress line (after the last carriage return) or the
+// refusal line; "" for a missing log.
+TEST(Jobs, LastLogLineIsTheNewestLineRedrawnInPlace) {
+  const fs::path dir = demla::test::scratch_dir("jobs", "last_line");
+  std::ofstream(dir / "a.log") << "start\nstep 1\rstep 2\rstep 3\n\ndemla: error: bad key\n\n";
+  EXPECT_EQ(last_log_line(dir / "a.log"), "demla: error: bad key");
+  std::ofstream(dir / "b.log") << "start\nstep 1\rstep 2";
+  EXPECT_EQ(last_log_line(dir / "b.log"), "step 2");
+  EXPECT_EQ(last_log_line(dir / "missing.log"), "");
+}
+
+}  // namespace

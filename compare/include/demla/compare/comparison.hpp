@@ -55,6 +55,10 @@ std::string sha256_file(const std::filesystem::path& path);
 // (value - reference) / reference; NaN when the reference is 0 or either is not finite.
 double rel_error(double value, double reference);
 
+// The short commit of the working folder's git checkout (`git rev-parse --short HEAD`, no
+// shell), "unknown" when git or the checkout is missing.
+std::string git_commit();
+
 // The machine, commit and time of a report ("machine", "commit", "generated_utc",
 // "demla_version", "threads").
 struct Provenance {

@@ -71,6 +71,11 @@ PoolReport run_jobs(const std::vector<Job>& jobs, const PoolOptions& options = {
 // k). Returns the number of lines written.
 std::size_t write_job_list(const std::filesystem::path& dir, const std::vector<Job>& jobs);
 
+// The last non-empty line of a job's log (the text after the last carriage return of that line:
+// a progress line redrawn in place), or "" when the log is missing or empty. Progress of a
+// running job, and a refused job's "demla: error: ..." line.
+std::string last_log_line(const std::filesystem::path& log);
+
 // One argument quoted for a POSIX shell ('...' with each ' written as '\''): for the job
 // list only, which a shell reads; demla itself never runs a shell.
 std::string shell_quote(std::string_view arg);

@@ -168,6 +168,16 @@ void validate(const CliffSpec& spec);
 // The weathering settings alone (the same names).
 void validate(const SuccessiveSpec& w);
 
+// About how many discs the cliff holds: (1 - n) A / (mean disc area pi (a^2 + ab + b^2) / 3),
+// A the L-shaped domain's area, radii uniform in [a, b] = lambda [r_min, r_max]. No checks.
+double cliff_disc_count_estimate(const CliffSpec& spec);
+// The lambdas validate() accepts with the spec's other keys: at most max_particles discs
+// (smallest lambda) and a cliff at least 10 r_max high (largest lambda).
+struct LambdaRange {
+  double min = 0.0, max = 0.0;
+};
+LambdaRange accepted_lambda_range(const CliffSpec& spec);
+
 // Reads a cliff file (TOML; keys in data/scenes/README.md, "Cliff files"): top-level `name`,
 // `threads`; tables [cliff], [preparation], [output],
 // [weathering] (the SuccessiveSpec: step_fraction, settle_crossings, onset_ke_ratio,
