@@ -468,9 +468,14 @@ void run_cliff(const CliffOptions& o) {
                       f.index, static_cast<unsigned long long>(s.step), f.c_over_gammaH, f.c_fail_over_gammaH,
                       f.c_over_gammaH, f.L_onset_over_H, f.moving_particles);
       } else {
-        std::snprintf(line, sizeof line, "failure %d at rest at step %llu: crest at %.3f H, %u discs removed, %u left", f.index,
-                      static_cast<unsigned long long>(s.step), f.crest_at_rest_over_H, f.removed_particles,
-                      f.particles_at_rest);
+        std::snprintf(line, sizeof line,
+                      "failure %d at rest at step %llu (%s): crest at %.3f H, %u discs removed, %u left%s", f.index,
+                      static_cast<unsigned long long>(s.step), f.rest_by.empty() ? "not at rest" : f.rest_by.c_str(),
+                      f.crest_at_rest_over_H, f.removed_particles, f.particles_at_rest,
+                      f.quiet_steps ? (", quiet phase " + std::to_string(f.quiet_steps) + " damped steps moved discs by up to " +
+                                       std::to_string(f.quiet_move_over_r_max).substr(0, 6) + " r_max")
+                                          .c_str()
+                                    : "");
       }
       // On stderr whatever --json (stdout): the progress of a long weathering.
       if (!quiet()) std::fprintf(stderr, "demla cliff: %s\n", line);
@@ -529,6 +534,9 @@ void run_cliff(const CliffOptions& o) {
                                {"onset_step", f.onset_step},
                                {"rest_step", f.rest_step},
                                {"follow_steps", f.follow_steps},
+                               {"quiet_steps", f.quiet_steps},
+                               {"quiet_move_over_r_max", f.quiet_move_over_r_max},
+                               {"rest_by", f.rest_by},
                                {"lowering_steps", f.lowering_steps},
                                {"step_fraction", ws.weathering.step_fraction},
                                {"bisections", f.bisections},
@@ -549,6 +557,10 @@ void run_cliff(const CliffOptions& o) {
                        {"min_follow_crossings", ws.min_follow_crossings},
                        {"max_follow_crossings", ws.max_follow_crossings},
                        {"rest_ke_fraction", ws.rest_ke_fraction},
+                       {"rest_window_crossings", ws.rest_window_crossings},
+                       {"rest_move_over_r_max", ws.rest_move_over_r_max},
+                       {"rest_damping", ws.rest_damping},
+                       {"max_quiet_crossings", ws.max_quiet_crossings},
                        {"figures", figures}};
     if (ws.erosion == Erosion::none) j["weathering"]["debris_slope_deg"] = weathered->failures.back().debris_slope_deg;
   }

@@ -127,6 +127,16 @@ void validate(const SuccessiveSpec& w) {
     fail("weathering.erosion_distance_over_r_max", "must be > 0 and finite");
   }
   if (!(w.rest_ke_fraction > 0.0 && w.rest_ke_fraction <= 1.0)) fail("weathering.rest_ke_fraction", "must be in (0, 1]");
+  if (!(w.rest_window_crossings > 0.0) || !std::isfinite(w.rest_window_crossings)) {
+    fail("weathering.rest_window_crossings", "must be > 0 and finite");
+  }
+  if (!(w.rest_move_over_r_max > 0.0) || !std::isfinite(w.rest_move_over_r_max)) {
+    fail("weathering.rest_move_over_r_max", "must be > 0 and finite");
+  }
+  if (!(w.rest_damping >= 0.0 && w.rest_damping < 1.0)) fail("weathering.rest_damping", "must be in [0, 1)");
+  if (!(w.max_quiet_crossings > 0.0) || !std::isfinite(w.max_quiet_crossings)) {
+    fail("weathering.max_quiet_crossings", "must be > 0 and finite");
+  }
   if (!(w.min_c_over_gammaH >= 0.0) || !std::isfinite(w.min_c_over_gammaH)) {
     fail("weathering.min_c_over_gammaH", "must be >= 0 and finite");
   }
@@ -267,6 +277,10 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
       {"weathering.rest_ke_fraction", dbl(s.weathering.rest_ke_fraction)},
       {"weathering.min_follow_crossings", dbl(s.weathering.min_follow_crossings)},
       {"weathering.max_follow_crossings", dbl(s.weathering.max_follow_crossings)},
+      {"weathering.rest_window_crossings", dbl(s.weathering.rest_window_crossings)},
+      {"weathering.rest_move_over_r_max", dbl(s.weathering.rest_move_over_r_max)},
+      {"weathering.rest_damping", dbl(s.weathering.rest_damping)},
+      {"weathering.max_quiet_crossings", dbl(s.weathering.max_quiet_crossings)},
       {"weathering.min_c_over_gammaH", dbl(s.weathering.min_c_over_gammaH)},
   };
   std::map<std::string, const TomlEntry*> seen;
@@ -837,6 +851,116 @@ std::vector<std::uint8_t> has_intact_bond(const State& s) {
 
 }  // namespace
 
+// ---- Following a failure to rest ------------------------------------------------------------
+
+namespace {
+
+// Positions of the tracked discs by id (NaN = not tracked): every disc, or those with an
+// intact bond.
+std::vector<double> tracked_positions(const State& x, bool track_all) {
+  const ParticleStore& P = x.particles;
+  std::uint32_t n_ids = 0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) n_ids = std::max(n_ids, P.id[p] + 1);
+  std::vector<double> pos(2 * static_cast<std::size_t>(n_ids), std::numeric_limits<double>::quiet_NaN());
+  const std::vector<std::uint8_t> bonded = track_all ? std::vector<std::uint8_t>() : has_intact_bond(x);
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (!track_all && !bonded[p]) continue;
+    pos[2 * P.id[p]] = P.x_m[p];
+    pos[2 * P.id[p] + 1] = P.y_m[p];
+  }
+  return pos;
+}
+
+// The largest displacement since `pos` of the tracked discs still present, m.
+double largest_move_m(const State& x, const std::vector<double>& pos) {
+  const ParticleStore& P = x.particles;
+  double m = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    const std::size_t k = 2 * static_cast<std::size_t>(P.id[p]);
+    if (k + 1 >= pos.size() || std::isnan(pos[k])) continue;
+    m = std::max(m, std::hypot(P.x_m[p] - pos[k], P.y_m[p] - pos[k + 1]));
+  }
+  return m;
+}
+
+}  // namespace
+
+RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, const std::function<void(State&)>& every_chunk) {
+  if (!(r.min_follow_s >= 0.0 && r.max_follow_s > r.min_follow_s)) throw std::invalid_argument("follow_to_rest: need max_follow_s > min_follow_s >= 0");
+  if (!(r.rest_ke_J > 0.0 && r.window_s > 0.0 && r.move_m > 0.0)) throw std::invalid_argument("follow_to_rest: rest_ke_J, window_s and move_m must be > 0");
+  if (!(r.quiet_damping >= 0.0 && r.quiet_damping < 1.0) || (r.quiet_damping > 0.0 && !(r.max_quiet_s > 0.0))) {
+    throw std::invalid_argument("follow_to_rest: quiet_damping in [0, 1), max_quiet_s > 0 with it");
+  }
+  RestOutcome o;
+  constexpr std::uint64_t chunk = 50;
+  // Runs `chunk` steps of scene sc, then every_chunk; the steps counted in `count`.
+  auto advance = [&](const Scene& sc, std::uint64_t& count) {
+    StopCondition stop;
+    stop.end_step = x.step + chunk;
+    const std::uint64_t s0 = x.step;
+    const RunResult res = run(sc, x, stop);
+    count += x.step - s0;
+    if (is_trouble(res.status)) throw std::runtime_error(res.message);
+    if (every_chunk) every_chunk(x);
+  };
+  auto ke = [&] { return compute_monitors(scene, x).kinetic_energy_J; };
+
+  // 1. Undamped: rest by kinetic energy, or stopped over a window.
+  const double t_start = x.time_s;
+  std::vector<double> window_ref;
+  double window_t0 = 0.0;
+  bool stopped = false;
+  while (x.time_s - t_start < r.max_follow_s) {
+    advance(scene, o.follow_steps);
+    if (x.time_s - t_start < r.min_follow_s) continue;
+    if (ke() < r.rest_ke_J) {
+      o.rested = true;
+      o.rest_by = "kinetic energy";
+      return o;
+    }
+    if (window_ref.empty()) {
+      window_ref = tracked_positions(x, r.track_all);
+      window_t0 = x.time_s;
+    } else if (x.time_s - window_t0 >= r.window_s) {
+      o.window_move_m = largest_move_m(x, window_ref);
+      if (o.window_move_m <= r.move_m && r.quiet_damping > 0.0) {
+        stopped = true;
+        break;
+      }
+      window_ref = tracked_positions(x, r.track_all);
+      window_t0 = x.time_s;
+    }
+  }
+  if (!stopped) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "kinetic energy " << ke() << " J still above the rest level " << r.rest_ke_J << " J";
+    if (o.window_move_m > 0.0) os << ", discs still moving by up to " << o.window_move_m << " m per window (limit " << r.move_m << " m)";
+    o.reason = os.str();
+    return o;
+  }
+  // 2. The quiet phase: local damping until the rest level; what it moves is measured.
+  Scene damped = scene;
+  damped.damping = LocalDamping{r.quiet_damping};
+  const std::vector<double> quiet_ref = tracked_positions(x, r.track_all);
+  const double t_quiet = x.time_s;
+  while (x.time_s - t_quiet < r.max_quiet_s) {
+    advance(damped, o.quiet_steps);
+    o.quiet_move_m = std::max(o.quiet_move_m, largest_move_m(x, quiet_ref));
+    if (ke() < r.rest_ke_J) {
+      o.rested = true;
+      o.rest_by = "quiet phase";
+      return o;
+    }
+  }
+  std::ostringstream os;
+  os.precision(3);
+  os << "kinetic energy " << ke() << " J still above the rest level " << r.rest_ke_J << " J after the quiet phase (damping "
+     << r.quiet_damping << ")";
+  o.reason = os.str();
+  return o;
+}
+
 SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& start,
                                     const SuccessiveSpec& w, const SuccessiveEvent& on_event) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -918,35 +1042,39 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     // Positions at the onset by disc id (the engine may reorder the arrays; ids stay).
     std::map<std::uint64_t, std::pair<double, double>> ref;
     for (std::uint32_t p = 0; p < x.particles.size(); ++p) ref[x.particles.id[p]] = {x.particles.x_m[p], x.particles.y_m[p]};
-    const double t_start = x.time_s;
     const double erode_m = w.erosion_distance_over_r_max * d.r_max_m;
-    bool rested = false;
-    while (x.time_s - t_start < w.max_follow_crossings * crossing_s) {
-      StopCondition stop;
-      stop.end_step = x.step + 50;
-      const std::uint64_t s0 = x.step;
-      const RunResult r = run(sc, x, stop);
-      out.dem_steps += x.step - s0;
-      f.follow_steps += x.step - s0;
-      if (is_trouble(r.status)) {
-        throw std::runtime_error("following failure " + std::to_string(k) + " at c_mu = " + num(c_fail) + " N: " + r.message);
+    RestSpec rs;
+    rs.min_follow_s = w.min_follow_crossings * crossing_s;
+    rs.max_follow_s = w.max_follow_crossings * crossing_s;
+    rs.rest_ke_J = w.rest_ke_fraction * threshold_of(x);
+    rs.window_s = w.rest_window_crossings * crossing_s;
+    rs.move_m = w.rest_move_over_r_max * d.r_max_m;
+    rs.track_all = w.erosion == Erosion::none;
+    rs.quiet_damping = w.rest_damping;
+    rs.max_quiet_s = w.max_quiet_crossings * crossing_s;
+    auto erode = [&](State& y) {
+      if (w.erosion != Erosion::strong) return;
+      const ParticleStore& P = y.particles;
+      std::vector<std::uint8_t> remove(P.size(), 0);
+      bool any = false;
+      for (std::uint32_t p = 0; p < P.size(); ++p) {
+        const auto& [x0, y0] = ref.at(P.id[p]);
+        if (std::hypot(P.x_m[p] - x0, P.y_m[p] - y0) > erode_m) remove[p] = 1, any = true;
       }
-      if (w.erosion == Erosion::strong) {
-        const ParticleStore& P = x.particles;
-        std::vector<std::uint8_t> remove(P.size(), 0);
-        bool any = false;
-        for (std::uint32_t p = 0; p < P.size(); ++p) {
-          const auto& [x0, y0] = ref.at(P.id[p]);
-          if (std::hypot(P.x_m[p] - x0, P.y_m[p] - y0) > erode_m) remove[p] = 1, any = true;
-        }
-        if (any) f.removed_particles += remove_particles(sc, x, remove);
-      }
-      if (x.time_s - t_start >= w.min_follow_crossings * crossing_s &&
-          compute_monitors(sc, x).kinetic_energy_J < w.rest_ke_fraction * threshold_of(x)) {
-        rested = true;
-        break;
-      }
+      if (any) f.removed_particles += remove_particles(sc, y, remove);
+    };
+    RestOutcome ro;
+    try {
+      ro = follow_to_rest(sc, x, rs, erode);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error("following failure " + std::to_string(k) + " at c_mu = " + num(c_fail) + " N: " + e.what());
     }
+    out.dem_steps += ro.follow_steps + ro.quiet_steps;
+    f.follow_steps = ro.follow_steps;
+    f.quiet_steps = ro.quiet_steps;
+    f.quiet_move_over_r_max = ro.quiet_move_m / d.r_max_m;
+    f.rest_by = ro.rest_by;
+    const bool rested = ro.rested;
     f.rest_step = x.step;
     f.particles_at_rest = x.particles.size();
     // The crest of intact material at rest.
@@ -972,7 +1100,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     c_stand = c_fail;
     if (!rested) {
       out.stop_message = "failure " + std::to_string(k) + " not at rest after " + num(w.max_follow_crossings) +
-                         " crossing times (kinetic energy still above " + num(w.rest_ke_fraction) + " x the onset threshold)";
+                         " crossing times: " + ro.reason;
       break;
     }
     if (f.crest_at_rest_over_H * spec.height_m > d.width_m - d.x_face_m - spec.height_m) {

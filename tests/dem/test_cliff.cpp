@@ -17,6 +17,7 @@
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/stages.hpp"
 #include "demla/dem/step.hpp"
+#include "demla_test/dem_fixtures.hpp"
 #include "demla_test/scratch.hpp"
 
 using namespace demla::dem;
@@ -447,4 +448,94 @@ TEST(Cliff, NoErosionKeepsTheDebris) {
   EXPECT_GT(debris_in_front(p.spec, r.final_state), 0u);
   std::printf("no erosion: c/(gamma H) = %.4f, L/H = %.3f, debris slope %.2f deg over %u strips\n", f.c_over_gammaH,
               f.L_over_H, f.debris_slope_deg, f.debris_slope_points);
+}
+
+// ---- follow_to_rest: elastic ringing is quieted, a flow is not ------------------------------
+//
+// A free block of 8 x 8 bonded discs (no gravity, no walls), made with 1 % overlap: released,
+// it breathes, and undamped (no friction sliding, no bond breaking: every contact is a linear
+// spring) the breathing never decays: its kinetic energy oscillates about half the initial
+// spring energy, forever. That is the ringing the lambda = 66.7 cliff kept after its first
+// failure (the comment over RestSpec). The rest level is put at 1e-3 of the spring energy:
+// the old criterion (kinetic energy only, quiet_damping = 0) never reaches it; the quiet phase
+// does, and moves no disc by more than the ringing's amplitude. The same block drifting
+// at a uniform velocity (a flow) is never "stopped": it is not at rest, and says why.
+namespace {
+
+struct BreathingBlock {
+  Scene scene;
+  State state;
+  RestSpec rest;
+  double r_m = 0.05;
+};
+
+BreathingBlock breathing_block(double drift_m_per_s) {
+  BreathingBlock b;
+  std::vector<double> x, y, r;
+  demla::test::square_lattice(8, 8, b.r_m, 0.01, x, y, r);
+  b.scene = demla::test::discs_scene(x, y, r, 1.0e6);
+  b.scene.bonds = Bonds{};
+  b.scene.bonds->cohesion_N = 1.0e9;
+  b.scene.bonds->bond_initial_contacts = true;
+  b.scene.material.tan_phi_mu = 0.5;
+  b.state = make_state(b.scene);
+  for (double& v : b.state.particles.vx_m_per_s) v = drift_m_per_s;
+  // Crossing time of the block: 8 contacts of stiffness k between discs of mass m.
+  const double m = demla::test::disc_mass(1000.0, b.r_m);
+  const double crossing_s = 8.0 / std::sqrt(1.0e6 / m);
+  double spring_J = 0.0;  // the initial spring energy: 112 contacts of overlap 2 r 1 %
+  spring_J = 112.0 * 0.5 * 1.0e6 * std::pow(0.02 * b.r_m, 2);
+  b.rest.min_follow_s = 2.0 * crossing_s;
+  b.rest.max_follow_s = 200.0 * crossing_s;
+  b.rest.rest_ke_J = 1.0e-3 * spring_J;
+  b.rest.window_s = 5.0 * crossing_s;
+  b.rest.move_m = b.r_m;
+  b.rest.quiet_damping = 0.2;
+  b.rest.max_quiet_s = 50.0 * crossing_s;
+  return b;
+}
+
+}  // namespace
+
+TEST(CliffRest, ElasticRingingIsQuietedWithoutMovingTheDiscs) {
+  // Undamped only (the criterion before the quiet phase): never at rest.
+  {
+    BreathingBlock b = breathing_block(0.0);
+    ASSERT_EQ(b.state.contacts.size(), 112u);
+    b.rest.quiet_damping = 0.0;
+    const RestOutcome o = follow_to_rest(b.scene, b.state, b.rest);
+    EXPECT_FALSE(o.rested);
+    EXPECT_NE(o.reason.find("kinetic energy"), std::string::npos) << o.reason;
+    EXPECT_EQ(o.quiet_steps, 0u);
+  }
+  BreathingBlock b = breathing_block(0.0);
+  const std::vector<double> x0 = b.state.particles.x_m, y0 = b.state.particles.y_m;
+  const RestOutcome o = follow_to_rest(b.scene, b.state, b.rest);
+  ASSERT_TRUE(o.rested) << o.reason;
+  EXPECT_EQ(o.rest_by, "quiet phase");
+  EXPECT_GT(o.quiet_steps, 0u);
+  EXPECT_LT(compute_monitors(b.scene, b.state).kinetic_energy_J, b.rest.rest_ke_J);
+  EXPECT_LE(o.window_move_m, b.rest.move_m);
+  // Damping moves the discs no more than the ringing's own amplitude, what the released
+  // overlap allows: a corner disc is 3.5 gaps of 2 r 1 % from the centre in x and in y.
+  EXPECT_LT(o.quiet_move_m, 3.5 * std::sqrt(2.0) * 0.02 * b.r_m);
+  // The block's centre has not moved (breathing has no net motion), and no bond broke.
+  double cx = 0.0, cy = 0.0, cx0 = 0.0, cy0 = 0.0;
+  for (std::size_t p = 0; p < x0.size(); ++p) {
+    cx += b.state.particles.x_m[p], cy += b.state.particles.y_m[p], cx0 += x0[p], cy0 += y0[p];
+  }
+  EXPECT_LT(std::hypot(cx - cx0, cy - cy0) / x0.size(), 1e-3 * b.r_m);
+  EXPECT_EQ(b.state.counters.bonds_broken_tension + b.state.counters.bonds_broken_shear, 0u);
+}
+
+TEST(CliffRest, ADriftingBlockIsNeverAtRest) {
+  BreathingBlock b0 = breathing_block(0.0);
+  // Drift: 4 radii per window, beyond move_m = 1 radius.
+  BreathingBlock b = breathing_block(4.0 * b0.r_m / b0.rest.window_s);
+  b.rest.max_follow_s = 6.0 * b.rest.window_s;  // 24 radii of travel, inside the domain
+  const RestOutcome o = follow_to_rest(b.scene, b.state, b.rest);
+  EXPECT_FALSE(o.rested);
+  EXPECT_EQ(o.quiet_steps, 0u);
+  EXPECT_GT(o.window_move_m, 3.0 * b.r_m);
+  EXPECT_NE(o.reason.find("still moving"), std::string::npos) << o.reason;
 }

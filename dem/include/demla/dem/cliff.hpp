@@ -114,6 +114,16 @@ struct SuccessiveSpec {
   double rest_ke_fraction = 0.1;              // rest: KE < this x the onset threshold; (0, 1]
   double min_follow_crossings = 10.0;         // >= 0
   double max_follow_crossings = 400.0;        // > min_follow_crossings
+  // The quiet phase of the follow (follow_to_rest below): when, after min_follow_crossings,
+  // no tracked disc has moved more than rest_move_over_r_max x r_max over the last
+  // rest_window_crossings crossing times but the kinetic energy stays above the rest level
+  // (the elastic ringing an undamped cliff keeps), local damping rest_damping runs for at
+  // most max_quiet_crossings until the rest level is reached. rest_damping = 0: no quiet
+  // phase (rest by kinetic energy only).
+  double rest_window_crossings = 10.0;        // > 0
+  double rest_move_over_r_max = 1.0;          // > 0
+  double rest_damping = 0.2;                  // [0, 1)
+  double max_quiet_crossings = 50.0;          // > 0
   double min_c_over_gammaH = 1.0e-3;          // >= 0
 };
 
@@ -329,10 +339,13 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
 //    from the bonding cohesion, failure k + 1 from the cohesion at which failure k ran
 //    (c_fail of its bracket: the rest state stood at it). The energy scale M g H uses the
 //    mass of the discs present (erosion removes some).
-// 2. FOLLOW TO REST, undamped, at the failing cohesion c_fail, from the failing trial's state
-//    at detection. REST: the kinetic energy below rest_ke_fraction x the onset threshold at
-//    a check (every 50 steps) after at least min_follow_crossings crossing times; at most
-//    max_follow_crossings (then the sequence stops, stop_message says so). A cascade (the new
+// 2. FOLLOW TO REST (follow_to_rest below), undamped, at the failing cohesion c_fail, from
+//    the failing trial's state at detection. REST: the kinetic energy below rest_ke_fraction
+//    x the onset threshold at a check (every 50 steps) after at least min_follow_crossings
+//    crossing times, or, once nothing has moved by more than rest_move_over_r_max r_max over
+//    rest_window_crossings (discs with an intact bond; every disc without erosion, whose
+//    debris is a result), the damped quiet phase to that level; at most max_follow_crossings
+//    (then the sequence stops, stop_message says so). A cascade (the new
 //    profile failing at once at c_fail) happens inside the follow, as in limit analysis.
 // 3. STRONG EROSION (Erosion::strong, the paper's): every 50 steps of the follow a disc is
 //    deleted (remove_particles) when it has moved more than erosion_distance_over_r_max x
@@ -369,7 +382,10 @@ struct SuccessiveFailure {
   double debris_slope_deg = 90.0;                 // surface_slope() at rest (Erosion::none)
   std::uint32_t debris_slope_points = 0;
   std::uint64_t onset_step = 0, rest_step = 0;
-  std::uint64_t follow_steps = 0;
+  std::uint64_t follow_steps = 0;                 // undamped (follow_to_rest)
+  std::uint64_t quiet_steps = 0;                  // damped, in the quiet phase
+  double quiet_move_over_r_max = 0.0;             // largest tracked move in the quiet phase / r_max
+  std::string rest_by;                            // RestOutcome::rest_by ("" when not at rest)
   double seconds_bracket = 0.0, seconds_follow = 0.0;
 };
 
@@ -393,5 +409,48 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
 
 // The scene of the weathering: the last stage's walls, no stages, undamped.
 Scene weathering_scene(const Scene& prepared);
+
+// ---- Following a failure to rest (step 2 of weather_successive) -----------------------------
+//
+// The state runs undamped in `scene`, 50 steps at a time (after each chunk `every_chunk`, e.g.
+// the erosion, may edit the state), for at least min_follow_s and at most max_follow_s of
+// simulated time. After min_follow_s, at each chunk:
+//  - REST by kinetic energy: below rest_ke_J: at rest, undamped (rest_by = "kinetic energy").
+//  - STOPPED: at the end of each window of window_s, the largest displacement over the window
+//    of the tracked discs (those with an intact bond at the window's start, or every disc
+//    when track_all) is at most move_m: nothing flows, what is left is elastic ringing,
+//    which undamped never decays (seen at lambda = 66.7: after 400 crossing times the
+//    kinetic energy still oscillated between 1.4e-6 and 1.1e-5 M g H, every disc moving by
+//    up to one r_min and back). Then the QUIET PHASE: local damping quiet_damping until the
+//    kinetic energy is below rest_ke_J, at most max_quiet_s (rest_by = "quiet phase"); the
+//    largest displacement of the tracked discs during it is quiet_move_m. quiet_damping = 0
+//    turns the quiet phase off.
+// Damping acts only once nothing moves by more than move_m per window, so it removes the
+// ringing, not a failure's flow (the paper's reason for none: damping would delay the onset
+// and move the debris); the onsets themselves are always detected undamped.
+struct RestSpec {
+  double min_follow_s = 0.0;    // >= 0
+  double max_follow_s = 0.0;    // > min_follow_s
+  double rest_ke_J = 0.0;       // > 0
+  double window_s = 0.0;        // > 0
+  double move_m = 0.0;          // > 0
+  bool track_all = false;       // false: only discs with an intact bond
+  double quiet_damping = 0.0;   // [0, 1); 0 = no quiet phase
+  double max_quiet_s = 0.0;     // > 0 when quiet_damping > 0
+};
+
+struct RestOutcome {
+  bool rested = false;
+  std::string rest_by;               // "kinetic energy" or "quiet phase" when rested
+  std::string reason;                // why not rested, when not
+  std::uint64_t follow_steps = 0;    // undamped
+  std::uint64_t quiet_steps = 0;     // damped, in the quiet phase
+  double window_move_m = 0.0;        // largest displacement over the last full window
+  double quiet_move_m = 0.0;         // largest displacement during the quiet phase
+};
+
+// Throws std::runtime_error on numerical trouble in the run.
+RestOutcome follow_to_rest(const Scene& scene, State& state, const RestSpec& r,
+                           const std::function<void(State&)>& every_chunk = {});
 
 }  // namespace demla::dem
