@@ -26,11 +26,13 @@
 // splitting a run into jobs and for tests), exit 0 with "complete": false.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -117,6 +119,80 @@ class StageProgress {
   bool tty_;
   Clock::time_point t0_, last_;
 };
+
+// A failure's whole record, every field exactly (JSON doubles read back bit for bit), for
+// the weathering's progress file; and back.
+json failure_record(const SuccessiveFailure& f) {
+  return {{"index", f.index},
+          {"c_stand_N", f.c_stand_N},
+          {"c_fail_N", f.c_fail_N},
+          {"c_stand_Pa", f.c_stand_Pa},
+          {"c_fail_Pa", f.c_fail_Pa},
+          {"c_over_gammaH", f.c_over_gammaH},
+          {"c_fail_over_gammaH", f.c_fail_over_gammaH},
+          {"L_over_H", f.L_over_H},
+          {"crest_at_rest_over_H", f.crest_at_rest_over_H},
+          {"L_onset_over_H", f.L_onset_over_H},
+          {"moving_particles", f.moving_particles},
+          {"lowering_steps", f.lowering_steps},
+          {"bisections", f.bisections},
+          {"removed_particles", f.removed_particles},
+          {"particles_at_rest", f.particles_at_rest},
+          {"debris_slope_deg", f.debris_slope_deg},
+          {"debris_slope_points", f.debris_slope_points},
+          {"onset_step", f.onset_step},
+          {"rest_step", f.rest_step},
+          {"follow_steps", f.follow_steps},
+          {"quiet_steps", f.quiet_steps},
+          {"quiet_move_over_r_max", f.quiet_move_over_r_max},
+          {"rest_by", f.rest_by},
+          {"seconds_bracket", f.seconds_bracket},
+          {"seconds_follow", f.seconds_follow}};
+}
+
+SuccessiveFailure failure_from_record(const json& j) {
+  SuccessiveFailure f;
+  f.index = j.at("index").get<int>();
+  f.c_stand_N = j.at("c_stand_N").get<double>();
+  f.c_fail_N = j.at("c_fail_N").get<double>();
+  f.c_stand_Pa = j.at("c_stand_Pa").get<double>();
+  f.c_fail_Pa = j.at("c_fail_Pa").get<double>();
+  f.c_over_gammaH = j.at("c_over_gammaH").get<double>();
+  f.c_fail_over_gammaH = j.at("c_fail_over_gammaH").get<double>();
+  f.L_over_H = j.at("L_over_H").get<double>();
+  f.crest_at_rest_over_H = j.at("crest_at_rest_over_H").get<double>();
+  f.L_onset_over_H = j.at("L_onset_over_H").get<double>();
+  f.moving_particles = j.at("moving_particles").get<std::uint32_t>();
+  f.lowering_steps = j.at("lowering_steps").get<std::uint32_t>();
+  f.bisections = j.at("bisections").get<std::uint32_t>();
+  f.removed_particles = j.at("removed_particles").get<std::uint32_t>();
+  f.particles_at_rest = j.at("particles_at_rest").get<std::uint32_t>();
+  f.debris_slope_deg = j.at("debris_slope_deg").get<double>();
+  f.debris_slope_points = j.at("debris_slope_points").get<std::uint32_t>();
+  f.onset_step = j.at("onset_step").get<std::uint64_t>();
+  f.rest_step = j.at("rest_step").get<std::uint64_t>();
+  f.follow_steps = j.at("follow_steps").get<std::uint64_t>();
+  f.quiet_steps = j.at("quiet_steps").get<std::uint64_t>();
+  f.quiet_move_over_r_max = j.at("quiet_move_over_r_max").get<double>();
+  f.rest_by = j.at("rest_by").get<std::string>();
+  f.seconds_bracket = j.at("seconds_bracket").get<double>();
+  f.seconds_follow = j.at("seconds_follow").get<double>();
+  return f;
+}
+
+// What a weathering's progress file must match to be resumed: the weathering scene (threads
+// aside), the prepared state it started from (its step) and every weathering setting but the
+// failure count.
+std::string weathering_key(const Scene& wscene, std::uint64_t prepared_step, const SuccessiveSpec& ws) {
+  Scene a = wscene;
+  a.threads = 1;
+  const WeatheringSpec& w = ws.weathering;
+  const json settings = {w.step_fraction, w.settle_crossings, w.onset_ke_ratio, w.tolerance_rel, w.max_steps,
+                         to_string(ws.erosion), ws.erosion_distance_over_r_max, ws.rest_ke_fraction,
+                         ws.min_follow_crossings, ws.max_follow_crossings, ws.rest_window_crossings,
+                         ws.rest_move_over_r_max, ws.rest_damping, ws.max_quiet_crossings, ws.min_c_over_gammaH};
+  return compare::sha256_hex(scene_to_toml(a) + "\n" + std::to_string(prepared_step) + "\n" + settings.dump());
+}
 
 // The files of a run named `name` in `dir` that a resume may continue, with their latest
 // checkpoint step; the newest (largest step) first.
@@ -431,13 +507,15 @@ void run_cliff(const CliffOptions& o) {
   }
 
   // 2. Uniform weathering, failure after failure (cliff.hpp weather_successive), from the
-  // prepared state; not checkpointed: a resumed run redoes it from the preparation's last
-  // checkpoint (it is deterministic, so the same failures come out). Snapshots (discs,
+  // prepared state, checkpointed at each rest: a resumed run goes on after the last failure
+  // at rest (bit for bit as the uninterrupted run: weather_successive's SuccessiveStart). Snapshots (discs,
   // velocities, bonds) and a checkpoint at each onset and rest go to DIR/<name>.weathering.h5
   // (+ .xmf); a figure per onset and per rest (failure-K-onset, failure-K-rest) and the
   // sequence against limit analysis (sequence) in DIR.
   const std::uint32_t n_failures = o.first_failure ? 1u : o.failures.value_or(spec.weathering.failures);
   std::optional<SuccessiveResult> weathered;
+  fs::path weathering_file = dir / (name + ".weathering.h5");  // where this invocation's snapshots went
+  int weathering_resumed_after = 0;                            // failures a resumed weathering kept
   SuccessiveSpec ws = spec.weathering;  // the file's [weathering], then the options
   ws.failures = std::max<std::uint32_t>(1, n_failures);
   if (o.erosion) ws.erosion = *o.erosion == "none" ? Erosion::none : Erosion::strong;
@@ -449,17 +527,97 @@ void run_cliff(const CliffOptions& o) {
                    to_string(ws.erosion).c_str());
     }
     const CliffDerived d = derive(spec);
-    // An earlier run's figures in DIR go first (a shorter sequence would leave stale ones).
+    const Scene wscene = weathering_scene(scene);
+    const fs::path wpath = dir / (name + ".weathering.h5");
+    const fs::path progress_path = dir / (name + ".weathering.json");
+    const std::string wkey = weathering_key(wscene, state.step, ws);
+    // --resume: the weathering goes on from the rest checkpoint of the last failure done (the
+    // progress file DIR/<name>.weathering.json, rewritten at each rest), when that file was
+    // made from this cliff, preparation and weathering settings and holds fewer failures than
+    // asked for; otherwise it starts from the prepared state, and says why.
+    std::optional<SuccessiveStart> wstart;
+    State wstate;
+    fs::path wfile = wpath;
+    if (o.resume && fs::exists(progress_path)) {
+      json pj;
+      try {
+        std::ifstream in(progress_path);
+        pj = json::parse(in);
+      } catch (const std::exception&) {
+        pj = json();
+      }
+      std::string why, key;
+      if (pj.is_object() && pj.contains("key") && pj["key"].is_string()) key = pj["key"].get_ref<const std::string&>();
+      if (!pj.is_object() || !pj.contains("failures") || !pj["failures"].is_array()) {
+        why = "it cannot be read";
+      } else if (key != wkey) {
+        why = "it was made with another cliff, preparation or weathering setting (key " + key + ", this run " + wkey + ")";
+      } else if (pj["failures"].size() >= n_failures) {
+        why = "it holds " + std::to_string(pj["failures"].size()) + " failures, as many as asked for or more";
+      }
+      if (why.empty()) {
+        const fs::path cp = pj.at("checkpoint_file").get<std::string>();
+        const fs::path src = fs::exists(cp) ? cp : fs::path(cp.string() + ".tmp");
+        Scene saved;
+        try {
+          wstate = load_checkpoint(src, saved, pj.at("checkpoint_step").get<std::uint64_t>());
+          check_restart_compatible(wscene, wstate);
+        } catch (const std::exception& e) {
+          throw InputError("--resume " + src.string() + ": " + e.what());
+        }
+        SuccessiveStart st;
+        for (const json& r : pj["failures"]) st.done.push_back(failure_from_record(r));
+        st.c_stand_N = pj.at("c_stand_N").get<double>();
+        wfile = restart_run_path(wpath, src);
+        if (!quiet()) {
+          std::fprintf(stderr, "demla cliff: resuming the weathering after failure %d%s from step %llu of %s, into %s\n",
+                       st.done.back().index, st.done.back().rest_by.empty() ? " (not yet at rest)" : "",
+                       static_cast<unsigned long long>(wstate.step), src.string().c_str(), wfile.string().c_str());
+        }
+        wstart = std::move(st);
+      } else if (!quiet()) {
+        std::fprintf(stderr, "demla cliff: %s not resumed: %s; the weathering starts from the prepared state\n",
+                     progress_path.string().c_str(), why.c_str());
+      }
+    }
+    const int failures_kept = wstart ? wstart->done.back().index : 0;
+    // An earlier run's figures in DIR go first (a shorter sequence would leave stale ones),
+    // but those of the failures a resumed weathering keeps.
     for (const auto& e : fs::directory_iterator(dir)) {
       const std::string f = e.path().filename().string();
-      if (f.rfind("failure-", 0) == 0 || f.rfind("sequence", 0) == 0) fs::remove(e.path(), ec);
+      if (f.rfind("sequence", 0) == 0) fs::remove(e.path(), ec);
+      if (f.rfind("failure-", 0) == 0 && std::atoi(f.c_str() + 8) > failures_kept) fs::remove(e.path(), ec);
     }
-    const fs::path wpath = dir / (name + ".weathering.h5");
-    const Scene wscene = weathering_scene(scene);
-    RunOutput wout(wpath, wscene, IfExists::overwrite);
+    for (int k = 1; k <= failures_kept; ++k) {
+      for (const char* what : {"onset", "rest"}) {
+        const std::string fig = "failure-" + std::to_string(k) + "-" + what + ".png";
+        if (fs::exists(dir / fig)) figures.push_back(fig);
+      }
+    }
+    RunOutput wout(wfile, wscene, IfExists::overwrite);
+    weathering_file = wfile;
+    weathering_resumed_after = failures_kept;
+    std::vector<SuccessiveFailure> done = wstart ? wstart->done : std::vector<SuccessiveFailure>{};
     const auto on_event = [&](const char* what, const SuccessiveFailure& f, const State& s) {
       wout.write_snapshot(s);
       wout.write_checkpoint(s);
+      // The progress file: every failure done and the checkpoint of the last rest.
+      if (std::string(what) == "rest") {
+        if (!done.empty() && done.back().index == f.index) {
+          done.back() = f;
+        } else {
+          done.push_back(f);
+        }
+        json done_json = json::array();
+        for (const SuccessiveFailure& g : done) done_json.push_back(failure_record(g));
+        write_text_atomically(progress_path, json({{"key", wkey},
+                                                   {"failures", done_json},
+                                                   {"c_stand_N", f.c_fail_N},
+                                                   {"checkpoint_step", s.step},
+                                                   {"checkpoint_file", wfile.string()}})
+                                                     .dump(1) +
+                                                 "\n");
+      }
       char line[400];
       if (std::string(what) == "onset") {
         std::snprintf(line, sizeof line,
@@ -485,10 +643,13 @@ void run_cliff(const CliffOptions& o) {
                       f.c_over_gammaH,
                       std::string(what) == "rest" ? (", L/H = " + std::to_string(f.L_over_H).substr(0, 5)).c_str() : "");
         const std::string fig = "failure-" + std::to_string(f.index) + "-" + what;
-        if (cliff_state_figure(dir, fig, title, s, d.x_face_m, d.y_top_m)) figures.push_back(fig + ".png");
+        if (cliff_state_figure(dir, fig, title, s, d.x_face_m, d.y_top_m) &&
+            std::find(figures.begin(), figures.end(), fig + ".png") == figures.end()) {
+          figures.push_back(fig + ".png");
+        }
       }
     };
-    weathered = weather_successive(spec, scene, state, ws, on_event);
+    weathered = weather_successive(spec, scene, wstart ? wstate : state, ws, on_event, wstart ? &*wstart : nullptr);
     RunResult rr;
     rr.status = RunStatus::reached_end_step;
     rr.message = weathered->stop_message;
@@ -548,7 +709,8 @@ void run_cliff(const CliffOptions& o) {
                        {"stop", weathered->stop_message},
                        {"dem_steps", weathered->dem_steps},
                        {"wall_time_s", weathered->seconds},
-                       {"snapshots", (dir / (name + ".weathering.h5")).string()},
+                       {"snapshots", weathering_file.string()},
+                       {"resumed_after_failure", weathering_resumed_after},
                        {"erosion_distance_over_r_max", ws.erosion_distance_over_r_max},
                        {"onset_ke_ratio", ws.weathering.onset_ke_ratio},
                        {"step_fraction", ws.weathering.step_fraction},

@@ -887,7 +887,9 @@ double largest_move_m(const State& x, const std::vector<double>& pos) {
 
 RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, const std::function<void(State&)>& every_chunk) {
   if (!(r.min_follow_s >= 0.0 && r.max_follow_s > r.min_follow_s)) throw std::invalid_argument("follow_to_rest: need max_follow_s > min_follow_s >= 0");
-  if (!(r.rest_ke_J > 0.0 && r.window_s > 0.0 && r.move_m > 0.0)) throw std::invalid_argument("follow_to_rest: rest_ke_J, window_s and move_m must be > 0");
+  if (!(r.rest_ke_J_per_kg > 0.0 && r.window_s > 0.0 && r.move_m > 0.0)) {
+    throw std::invalid_argument("follow_to_rest: rest_ke_J_per_kg, window_s and move_m must be > 0");
+  }
   if (!(r.quiet_damping >= 0.0 && r.quiet_damping < 1.0) || (r.quiet_damping > 0.0 && !(r.max_quiet_s > 0.0))) {
     throw std::invalid_argument("follow_to_rest: quiet_damping in [0, 1), max_quiet_s > 0 with it");
   }
@@ -904,6 +906,14 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
     if (every_chunk) every_chunk(x);
   };
   auto ke = [&] { return compute_monitors(scene, x).kinetic_energy_J; };
+  // The rest level for the discs present.
+  auto rest_ke_J = [&] {
+    double m = 0.0;
+    for (double im : x.particles.inv_mass_per_kg) {
+      if (im > 0.0) m += 1.0 / im;
+    }
+    return r.rest_ke_J_per_kg * m;
+  };
 
   // 1. Undamped: rest by kinetic energy, or stopped over a window.
   const double t_start = x.time_s;
@@ -913,7 +923,7 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
   while (x.time_s - t_start < r.max_follow_s) {
     advance(scene, o.follow_steps);
     if (x.time_s - t_start < r.min_follow_s) continue;
-    if (ke() < r.rest_ke_J) {
+    if (ke() < rest_ke_J()) {
       o.rested = true;
       o.rest_by = "kinetic energy";
       return o;
@@ -934,7 +944,7 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
   if (!stopped) {
     std::ostringstream os;
     os.precision(3);
-    os << "kinetic energy " << ke() << " J still above the rest level " << r.rest_ke_J << " J";
+    os << "kinetic energy " << ke() << " J still above the rest level " << rest_ke_J() << " J";
     if (o.window_move_m > 0.0) os << ", discs still moving by up to " << o.window_move_m << " m per window (limit " << r.move_m << " m)";
     o.reason = os.str();
     return o;
@@ -947,7 +957,7 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
   while (x.time_s - t_quiet < r.max_quiet_s) {
     advance(damped, o.quiet_steps);
     o.quiet_move_m = std::max(o.quiet_move_m, largest_move_m(x, quiet_ref));
-    if (ke() < r.rest_ke_J) {
+    if (ke() < rest_ke_J()) {
       o.rested = true;
       o.rest_by = "quiet phase";
       return o;
@@ -955,14 +965,15 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
   }
   std::ostringstream os;
   os.precision(3);
-  os << "kinetic energy " << ke() << " J still above the rest level " << r.rest_ke_J << " J after the quiet phase (damping "
+  os << "kinetic energy " << ke() << " J still above the rest level " << rest_ke_J() << " J after the quiet phase (damping "
      << r.quiet_damping << ")";
   o.reason = os.str();
   return o;
 }
 
 SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& start,
-                                    const SuccessiveSpec& w, const SuccessiveEvent& on_event) {
+                                    const SuccessiveSpec& w, const SuccessiveEvent& on_event,
+                                    const SuccessiveStart* resume) {
   const auto t0 = std::chrono::steady_clock::now();
   const WeatheringSpec& ws = w.weathering;
   validate(w);
@@ -983,8 +994,89 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     return weathering_trial(sc, x, c, ws.settle_crossings * crossing_s, threshold_of(x), out.dem_steps);
   };
 
+  // 2. Follow failure f to rest from x (its onset state, or a resumed state that was not yet at
+  //    rest) at c_fail, undamped but for the quiet phase; strong erosion deletes what has
+  //    moved more than the erosion distance from where it was in x. Fills f's rest fields and
+  //    returns why the sequence stops after f ("" to go on).
+  auto follow = [&](SuccessiveFailure& f, State& x) -> std::string {
+    const auto tf = std::chrono::steady_clock::now();
+    // Positions at the onset by disc id (the engine may reorder the arrays; ids stay).
+    std::map<std::uint64_t, std::pair<double, double>> ref;
+    for (std::uint32_t p = 0; p < x.particles.size(); ++p) ref[x.particles.id[p]] = {x.particles.x_m[p], x.particles.y_m[p]};
+    const double erode_m = w.erosion_distance_over_r_max * d.r_max_m;
+    RestSpec rs;
+    rs.min_follow_s = w.min_follow_crossings * crossing_s;
+    rs.max_follow_s = w.max_follow_crossings * crossing_s;
+    rs.rest_ke_J_per_kg = w.rest_ke_fraction * ws.onset_ke_ratio * spec.gravity_m_per_s2 * spec.height_m;
+    rs.window_s = w.rest_window_crossings * crossing_s;
+    rs.move_m = w.rest_move_over_r_max * d.r_max_m;
+    rs.track_all = w.erosion == Erosion::none;
+    rs.quiet_damping = w.rest_damping;
+    rs.max_quiet_s = w.max_quiet_crossings * crossing_s;
+    auto erode = [&](State& y) {
+      if (w.erosion != Erosion::strong) return;
+      const ParticleStore& P = y.particles;
+      std::vector<std::uint8_t> remove(P.size(), 0);
+      bool any = false;
+      for (std::uint32_t p = 0; p < P.size(); ++p) {
+        const auto& [x0, y0] = ref.at(P.id[p]);
+        if (std::hypot(P.x_m[p] - x0, P.y_m[p] - y0) > erode_m) remove[p] = 1, any = true;
+      }
+      if (any) f.removed_particles += remove_particles(sc, y, remove);
+    };
+    RestOutcome ro;
+    try {
+      ro = follow_to_rest(sc, x, rs, erode);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error("following failure " + std::to_string(f.index) + " at c_mu = " + num(f.c_fail_N) + " N: " + e.what());
+    }
+    out.dem_steps += ro.follow_steps + ro.quiet_steps;
+    f.follow_steps += ro.follow_steps;
+    f.quiet_steps += ro.quiet_steps;
+    f.quiet_move_over_r_max = ro.quiet_move_m / d.r_max_m;
+    f.rest_by = ro.rest_by;
+    const bool rested = ro.rested;
+    f.rest_step = x.step;
+    f.particles_at_rest = x.particles.size();
+    // The crest of intact material at rest.
+    {
+      const ParticleStore& P = x.particles;
+      const std::vector<std::uint8_t> bonded = has_intact_bond(x);
+      const double top = surface_height_m(x, d.width_m - spec.height_m, d.width_m, 2.0 * d.r_max_m);
+      double x_crest = d.width_m;
+      for (std::uint32_t p = 0; p < P.size(); ++p) {
+        if (bonded[p] && P.y_m[p] + P.radius_m[p] > top - 2.0 * d.r_max_m) x_crest = std::min(x_crest, P.x_m[p]);
+      }
+      f.crest_at_rest_over_H = (x_crest - d.x_face_m) / spec.height_m;
+      f.L_over_H = f.crest_at_rest_over_H;
+      const SlopeFit sl = surface_slope(spec, x);
+      f.debris_slope_deg = sl.angle_deg;
+      f.debris_slope_points = sl.points;
+    }
+    f.seconds_follow += std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
+    if (on_event) on_event("rest", f, x);
+    if (!rested) {
+      return "failure " + std::to_string(f.index) + " not at rest after " + num(w.max_follow_crossings) +
+             " crossing times: " + ro.reason;
+    }
+    if (f.crest_at_rest_over_H * spec.height_m > d.width_m - d.x_face_m - spec.height_m) {
+      return "the cliff is gone: the crest is less than H from the back wall after failure " + std::to_string(f.index);
+    }
+    return "";
+  };
+
   double c_stand = d.bond_cohesion_N_per_m;  // the cohesion the current state stands at
-  for (std::uint32_t k = 1; k <= w.failures; ++k) {
+  std::uint32_t k_first = 1;
+  // A resumed sequence: the failures done, the last one's rest state in `start` (finished
+  // first when it was not yet at rest).
+  if (resume && !resume->done.empty()) {
+    out.failures = resume->done;
+    c_stand = resume->c_stand_N;
+    k_first = static_cast<std::uint32_t>(resume->done.size()) + 1;
+    if (out.failures.back().rest_by.empty()) out.stop_message = follow(out.failures.back(), s);
+    if (!out.stop_message.empty()) k_first = w.failures + 1;
+  }
+  for (std::uint32_t k = k_first; k <= w.failures; ++k) {
     SuccessiveFailure f;
     f.index = static_cast<int>(k);
     const auto tb = std::chrono::steady_clock::now();
@@ -1036,75 +1128,15 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     f.seconds_bracket = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
     if (on_event) on_event("onset", f, failed);
 
-    // 2. Follow to rest at c_fail, undamped; strong erosion deletes what has left the cliff.
-    const auto tf = std::chrono::steady_clock::now();
+    // 2. The follow to rest.
     State x = std::move(failed);
-    // Positions at the onset by disc id (the engine may reorder the arrays; ids stay).
-    std::map<std::uint64_t, std::pair<double, double>> ref;
-    for (std::uint32_t p = 0; p < x.particles.size(); ++p) ref[x.particles.id[p]] = {x.particles.x_m[p], x.particles.y_m[p]};
-    const double erode_m = w.erosion_distance_over_r_max * d.r_max_m;
-    RestSpec rs;
-    rs.min_follow_s = w.min_follow_crossings * crossing_s;
-    rs.max_follow_s = w.max_follow_crossings * crossing_s;
-    rs.rest_ke_J = w.rest_ke_fraction * threshold_of(x);
-    rs.window_s = w.rest_window_crossings * crossing_s;
-    rs.move_m = w.rest_move_over_r_max * d.r_max_m;
-    rs.track_all = w.erosion == Erosion::none;
-    rs.quiet_damping = w.rest_damping;
-    rs.max_quiet_s = w.max_quiet_crossings * crossing_s;
-    auto erode = [&](State& y) {
-      if (w.erosion != Erosion::strong) return;
-      const ParticleStore& P = y.particles;
-      std::vector<std::uint8_t> remove(P.size(), 0);
-      bool any = false;
-      for (std::uint32_t p = 0; p < P.size(); ++p) {
-        const auto& [x0, y0] = ref.at(P.id[p]);
-        if (std::hypot(P.x_m[p] - x0, P.y_m[p] - y0) > erode_m) remove[p] = 1, any = true;
-      }
-      if (any) f.removed_particles += remove_particles(sc, y, remove);
-    };
-    RestOutcome ro;
-    try {
-      ro = follow_to_rest(sc, x, rs, erode);
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error("following failure " + std::to_string(k) + " at c_mu = " + num(c_fail) + " N: " + e.what());
-    }
-    out.dem_steps += ro.follow_steps + ro.quiet_steps;
-    f.follow_steps = ro.follow_steps;
-    f.quiet_steps = ro.quiet_steps;
-    f.quiet_move_over_r_max = ro.quiet_move_m / d.r_max_m;
-    f.rest_by = ro.rest_by;
-    const bool rested = ro.rested;
-    f.rest_step = x.step;
-    f.particles_at_rest = x.particles.size();
-    // The crest of intact material at rest.
-    {
-      const ParticleStore& P = x.particles;
-      const std::vector<std::uint8_t> bonded = has_intact_bond(x);
-      const double top = surface_height_m(x, d.width_m - spec.height_m, d.width_m, 2.0 * d.r_max_m);
-      double x_crest = d.width_m;
-      for (std::uint32_t p = 0; p < P.size(); ++p) {
-        if (bonded[p] && P.y_m[p] + P.radius_m[p] > top - 2.0 * d.r_max_m) x_crest = std::min(x_crest, P.x_m[p]);
-      }
-      f.crest_at_rest_over_H = (x_crest - d.x_face_m) / spec.height_m;
-      f.L_over_H = f.crest_at_rest_over_H;
-      const SlopeFit sl = surface_slope(spec, x);
-      f.debris_slope_deg = sl.angle_deg;
-      f.debris_slope_points = sl.points;
-    }
-    f.seconds_follow = std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
-    if (on_event) on_event("rest", f, x);
+    const std::string stop = follow(f, x);
     out.failures.push_back(f);
     // The next failure starts from the rest state, which stood at c_fail.
     s = std::move(x);
     c_stand = c_fail;
-    if (!rested) {
-      out.stop_message = "failure " + std::to_string(k) + " not at rest after " + num(w.max_follow_crossings) +
-                         " crossing times: " + ro.reason;
-      break;
-    }
-    if (f.crest_at_rest_over_H * spec.height_m > d.width_m - d.x_face_m - spec.height_m) {
-      out.stop_message = "the cliff is gone: the crest is less than H from the back wall after failure " + std::to_string(k);
+    if (!stop.empty()) {
+      out.stop_message = stop;
       break;
     }
   }

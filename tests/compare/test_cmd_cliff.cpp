@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "demla/dem/cliff.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/state.hpp"
 #include "demla_test/cli.hpp"
@@ -151,6 +152,38 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   EXPECT_NEAR(jf["limit_analysis"]["failures"][0]["c_over_gammaH"].get<double>(), 0.1377, 5e-4);
   EXPECT_NEAR(jf["limit_analysis"]["failures"][0]["L_over_H"].get<double>(), 0.462, 2e-3);
   EXPECT_EQ(jf["stages"], j["stages"]);  // the preparation was not redone
+
+  // --resume --failures 3: the weathering goes on after failure 2 from its rest checkpoint
+  // (the progress file <name>.weathering.json), into <name>.weathering.restart-1.h5; failures
+  // 1 and 2 are the earlier run's records, failure 3 and the final state are those of an
+  // uninterrupted three-failure sequence from the same prepared state (weather_successive
+  // here), bit for bit.
+  ASSERT_TRUE(fs::exists(dir / (kName + ".weathering.json")));
+  const auto f3 = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--failures", "3", "--json"});
+  ASSERT_EQ(f3.code, 0) << f3.err;
+  EXPECT_NE(f3.err.find("resuming the weathering after failure 2"), std::string::npos) << f3.err;
+  const json j3 = json::parse(f3.out);
+  ASSERT_EQ(j3["failures"].size(), 3u) << j3["weathering"].dump();
+  EXPECT_EQ(j3["failures"][0], jf["failures"][0]);
+  EXPECT_EQ(j3["failures"][1], jf["failures"][1]);
+  EXPECT_EQ(j3["weathering"]["resumed_after_failure"].get<int>(), 2);
+  const fs::path wh5r = dir / (kName + ".weathering.restart-1.h5");
+  ASSERT_TRUE(fs::exists(wh5r));
+  EXPECT_EQ(demla::dem::list_checkpoints(wh5r).size(), 2u);  // failure 3's onset and rest
+  const demla::dem::CliffSpec spec = demla::dem::load_cliff_spec(kSmall);
+  const demla::dem::Scene scene = demla::dem::cliff_scene(spec);
+  demla::dem::SuccessiveSpec ws = spec.weathering;
+  ws.failures = 3;
+  const demla::dem::SuccessiveResult straight =
+      demla::dem::weather_successive(spec, scene, final_state(dir / (kName + ".h5")), ws);
+  ASSERT_EQ(straight.failures.size(), 3u) << straight.stop_message;
+  const json& g3 = j3["failures"][2];
+  EXPECT_EQ(g3["onset_bracket"]["c_cont_N"][0].get<double>(), straight.failures[2].c_fail_N);
+  EXPECT_EQ(g3["onset_bracket"]["c_cont_N"][1].get<double>(), straight.failures[2].c_stand_N);
+  EXPECT_EQ(g3["L_over_H"].get<double>(), straight.failures[2].L_over_H);
+  EXPECT_EQ(g3["rest_step"].get<std::uint64_t>(), straight.failures[2].rest_step);
+  EXPECT_EQ(g3["removed_particles"].get<std::uint32_t>(), straight.failures[2].removed_particles);
+  expect_same_state(final_state(wh5r), straight.final_state);
 }
 
 // Stopped at step 30 000 (inside an expansion stage), then resumed to step 60 000: the same

@@ -428,6 +428,56 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
   }
 }
 
+// Resumed after failure 1 from its rest state and record (what `demla cliff --resume` does
+// from the weathering's rest checkpoint): failure 2 and the final state are the uninterrupted
+// sequence's, bit for bit. And a failure whose follow ran out of crossing times (not at rest)
+// is finished first by the resumed sequence, its follow steps adding up.
+TEST(Cliff, ResumedSequenceEqualsTheUninterruptedOne) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  SuccessiveSpec w1;
+  w1.failures = 1;
+  const SuccessiveResult one = weather_successive(p.spec, p.scene, p.final, w1);
+  ASSERT_EQ(one.failures.size(), 1u) << one.stop_message;
+  SuccessiveSpec w2 = w1;
+  w2.failures = 2;
+  const SuccessiveResult two = weather_successive(p.spec, p.scene, p.final, w2);
+  ASSERT_EQ(two.failures.size(), 2u) << two.stop_message;
+  SuccessiveStart start;
+  start.done = one.failures;
+  start.c_stand_N = one.failures.back().c_fail_N;
+  std::vector<std::string> events;
+  const SuccessiveResult resumed = weather_successive(
+      p.spec, p.scene, one.final_state, w2, [&](const char* what, const SuccessiveFailure&, const State&) { events.push_back(what); },
+      &start);
+  ASSERT_EQ(resumed.failures.size(), 2u) << resumed.stop_message;
+  EXPECT_EQ(events, (std::vector<std::string>{"onset", "rest"}));  // failure 2 only
+  EXPECT_EQ(resumed.failures[0].c_stand_N, two.failures[0].c_stand_N);
+  EXPECT_EQ(resumed.failures[1].c_stand_N, two.failures[1].c_stand_N);
+  EXPECT_EQ(resumed.failures[1].c_fail_N, two.failures[1].c_fail_N);
+  EXPECT_EQ(resumed.failures[1].rest_step, two.failures[1].rest_step);
+  EXPECT_EQ(resumed.failures[1].L_over_H, two.failures[1].L_over_H);
+  EXPECT_EQ(resumed.failures[1].removed_particles, two.failures[1].removed_particles);
+  EXPECT_TRUE(demla::test::states_bit_identical(resumed.final_state, two.final_state));
+
+  // Not at rest: the follow cut at 1 crossing time (the minimum 0.5), then resumed.
+  SuccessiveSpec cut = w1;
+  cut.min_follow_crossings = 0.5;
+  cut.max_follow_crossings = 1.0;
+  const SuccessiveResult short_follow = weather_successive(p.spec, p.scene, p.final, cut);
+  ASSERT_EQ(short_follow.failures.size(), 1u);
+  ASSERT_TRUE(short_follow.failures[0].rest_by.empty()) << short_follow.stop_message;
+  EXPECT_NE(short_follow.stop_message.find("not at rest"), std::string::npos) << short_follow.stop_message;
+  SuccessiveStart from_cut;
+  from_cut.done = short_follow.failures;
+  from_cut.c_stand_N = short_follow.failures[0].c_fail_N;
+  const SuccessiveResult finished = weather_successive(p.spec, p.scene, short_follow.final_state, w2, {}, &from_cut);
+  ASSERT_GE(finished.failures.size(), 2u) << finished.stop_message;
+  EXPECT_FALSE(finished.failures[0].rest_by.empty());
+  EXPECT_GT(finished.failures[0].follow_steps, short_follow.failures[0].follow_steps);
+  EXPECT_LT(finished.failures[1].c_over_gammaH, finished.failures[0].c_over_gammaH);
+}
+
 // No erosion: the debris stays (no disc deleted, debris in front of the face above the front
 // ground after the first failure, the contrast of the strong-erosion test's check). The
 // surface's angle at rest is printed, not checked here: with the paper's laws (tan(phi_mu)
@@ -487,7 +537,7 @@ BreathingBlock breathing_block(double drift_m_per_s) {
   spring_J = 112.0 * 0.5 * 1.0e6 * std::pow(0.02 * b.r_m, 2);
   b.rest.min_follow_s = 2.0 * crossing_s;
   b.rest.max_follow_s = 200.0 * crossing_s;
-  b.rest.rest_ke_J = 1.0e-3 * spring_J;
+  b.rest.rest_ke_J_per_kg = 1.0e-3 * spring_J / (64.0 * m);
   b.rest.window_s = 5.0 * crossing_s;
   b.rest.move_m = b.r_m;
   b.rest.quiet_damping = 0.2;
@@ -514,7 +564,8 @@ TEST(CliffRest, ElasticRingingIsQuietedWithoutMovingTheDiscs) {
   ASSERT_TRUE(o.rested) << o.reason;
   EXPECT_EQ(o.rest_by, "quiet phase");
   EXPECT_GT(o.quiet_steps, 0u);
-  EXPECT_LT(compute_monitors(b.scene, b.state).kinetic_energy_J, b.rest.rest_ke_J);
+  EXPECT_LT(compute_monitors(b.scene, b.state).kinetic_energy_J,
+            b.rest.rest_ke_J_per_kg * 64.0 * demla::test::disc_mass(1000.0, b.r_m));
   EXPECT_LE(o.window_move_m, b.rest.move_m);
   // Damping moves the discs no more than the ringing's own amplitude, what the released
   // overlap allows: a corner disc is 3.5 gaps of 2 r 1 % from the centre in x and in y.

@@ -401,11 +401,25 @@ struct SuccessiveResult {
 // failure's record so far and the state (for snapshots and figures).
 using SuccessiveEvent = std::function<void(const char* what, const SuccessiveFailure& f, const State& s)>;
 
-// `prepared` is the scene of cliff_scene(spec) and a state after its last stage. The scene the
-// weathering runs in is weathering_scene(prepared). Throws std::invalid_argument naming a bad
-// field of `w`, std::runtime_error on numerical trouble (naming the trial).
+// Where a resumed sequence starts: the failures done (as an earlier weather_successive gave
+// them) and the contact cohesion its state stands at (the last failure's c_fail_N). When the
+// last one is not at rest (rest_by empty: its follow ran out of max_follow_crossings), its
+// follow goes on first (follow_steps and the rest fields updated, erosion counted from the
+// resumed state's positions), then the next failures come.
+struct SuccessiveStart {
+  std::vector<SuccessiveFailure> done;
+  double c_stand_N = 0.0;
+};
+
+// `prepared` is the scene of cliff_scene(spec) and a state after its last stage (or, with
+// `resume`, the rest state of its last failure done). The scene the weathering runs in is
+// weathering_scene(prepared). Throws std::invalid_argument naming a bad field of `w`,
+// std::runtime_error on numerical trouble (naming the trial). Deterministic: a sequence
+// resumed from the rest state of failure k (bit for bit, e.g. a checkpoint) with the records
+// of failures 1..k gives the uninterrupted sequence's failures k + 1, ...
 SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& state,
-                                    const SuccessiveSpec& w = {}, const SuccessiveEvent& on_event = {});
+                                    const SuccessiveSpec& w = {}, const SuccessiveEvent& on_event = {},
+                                    const SuccessiveStart* resume = nullptr);
 
 // The scene of the weathering: the last stage's walls, no stages, undamped.
 Scene weathering_scene(const Scene& prepared);
@@ -415,14 +429,15 @@ Scene weathering_scene(const Scene& prepared);
 // The state runs undamped in `scene`, 50 steps at a time (after each chunk `every_chunk`, e.g.
 // the erosion, may edit the state), for at least min_follow_s and at most max_follow_s of
 // simulated time. After min_follow_s, at each chunk:
-//  - REST by kinetic energy: below rest_ke_J: at rest, undamped (rest_by = "kinetic energy").
+//  - REST by kinetic energy: below the rest level rest_ke_J_per_kg x the mass of the discs
+//    present (erosion removes some): at rest, undamped (rest_by = "kinetic energy").
 //  - STOPPED: at the end of each window of window_s, the largest displacement over the window
 //    of the tracked discs (those with an intact bond at the window's start, or every disc
 //    when track_all) is at most move_m: nothing flows, what is left is elastic ringing,
 //    which undamped never decays (seen at lambda = 66.7: after 400 crossing times the
 //    kinetic energy still oscillated between 1.4e-6 and 1.1e-5 M g H, every disc moving by
 //    up to one r_min and back). Then the QUIET PHASE: local damping quiet_damping until the
-//    kinetic energy is below rest_ke_J, at most max_quiet_s (rest_by = "quiet phase"); the
+//    kinetic energy is below the rest level, at most max_quiet_s (rest_by = "quiet phase"); the
 //    largest displacement of the tracked discs during it is quiet_move_m. quiet_damping = 0
 //    turns the quiet phase off.
 // Damping acts only once nothing moves by more than move_m per window, so it removes the
@@ -431,7 +446,7 @@ Scene weathering_scene(const Scene& prepared);
 struct RestSpec {
   double min_follow_s = 0.0;    // >= 0
   double max_follow_s = 0.0;    // > min_follow_s
-  double rest_ke_J = 0.0;       // > 0
+  double rest_ke_J_per_kg = 0.0;  // > 0
   double window_s = 0.0;        // > 0
   double move_m = 0.0;          // > 0
   bool track_all = false;       // false: only discs with an intact bond
