@@ -636,7 +636,7 @@ void run_cliff(const CliffOptions& o) {
                                     : "");
       }
       // On stderr whatever --json (stdout): the progress of a long weathering.
-      if (!quiet()) std::fprintf(stderr, "demla cliff: %s\n", line);
+      if (!quiet()) std::fprintf(stderr, "%sdemla cliff: %s\n", isatty(fileno(stderr)) ? "\r\033[K" : "", line);
       if (o.figures) {
         char title[200];
         std::snprintf(title, sizeof title, "%s: failure %d %s, c/(gamma H) = %.4f%s", name.c_str(), f.index, what,
@@ -649,7 +649,22 @@ void run_cliff(const CliffOptions& o) {
         }
       }
     };
-    weathered = weather_successive(spec, scene, wstart ? wstate : state, ws, on_event, wstart ? &*wstart : nullptr);
+    // Progress of the brackets: each trial in place on a terminal, a line every 10 s otherwise.
+    const bool tty = isatty(fileno(stderr)) != 0;
+    auto last_trial_line = std::chrono::steady_clock::now();
+    int trials = 0;
+    const auto on_trial = [&](int index, double c_over_gammaH, bool stood, const State& s) {
+      ++trials;
+      const auto now = std::chrono::steady_clock::now();
+      if (quiet() || (!tty && std::chrono::duration<double>(now - last_trial_line).count() < 10.0)) return;
+      last_trial_line = now;
+      std::fprintf(stderr, "%sdemla cliff: failure %d: trial %d at c/(gamma H) = %.5f %s (step %llu)%s", tty ? "\r\033[K" : "",
+                   index, trials, c_over_gammaH, stood ? "stands" : "fails", static_cast<unsigned long long>(s.step),
+                   tty ? "" : "\n");
+      std::fflush(stderr);
+    };
+    weathered = weather_successive(spec, scene, wstart ? wstate : state, ws, on_event, wstart ? &*wstart : nullptr, on_trial);
+    if (tty && !quiet() && trials > 0) std::fprintf(stderr, "\n");
     RunResult rr;
     rr.status = RunStatus::reached_end_step;
     rr.message = weathered->stop_message;

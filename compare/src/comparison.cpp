@@ -44,8 +44,10 @@ std::string read_file(const fs::path& p) {
 dem::CliffSpec load_run_spec(const RunSpec& run) { return dem::load_cliff_spec(run.scene, run.set); }
 
 std::string run_key(const RunSpec& run) {
-  // Every input that changes the numbers, one per line.
-  std::string text = "demla.cliff-run/1\n" + read_file(run.scene) + "\n";
+  // Every input that changes the numbers, one per line; the revision of what the weathering
+  // does first (/2: the follow to rest has its quiet phase, so rests, and the failures after
+  // them, differ from /1's: a run cached by /1 is not reused).
+  std::string text = "demla.cliff-run/2\n" + read_file(run.scene) + "\n";
   const dem::CliffSpec spec = load_run_spec(run);
   if (spec.calibration_source != "paper") text += "calibration:" + read_file(spec.calibration_source) + "\n";
   for (const std::string& s : run.set) text += "set:" + s + "\n";

@@ -973,7 +973,7 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
 
 SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& start,
                                     const SuccessiveSpec& w, const SuccessiveEvent& on_event,
-                                    const SuccessiveStart* resume) {
+                                    const SuccessiveStart* resume, const SuccessiveTrial& on_trial) {
   const auto t0 = std::chrono::steady_clock::now();
   const WeatheringSpec& ws = w.weathering;
   validate(w);
@@ -990,8 +990,11 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   auto threshold_of = [&](const State& x) { return ws.onset_ke_ratio * cliff_energy_scale_J(spec, x); };
 
   // One trial from the state x (weathering_trial), its threshold from the discs x holds.
+  int current = 0;  // the failure being bracketed
   auto trial = [&](State& x, double c) {
-    return weathering_trial(sc, x, c, ws.settle_crossings * crossing_s, threshold_of(x), out.dem_steps);
+    const bool stood = weathering_trial(sc, x, c, ws.settle_crossings * crossing_s, threshold_of(x), out.dem_steps);
+    if (on_trial) on_trial(current, to_macro(c) / gH, stood, x);
+    return stood;
   };
 
   // 2. Follow failure f to rest from x (its onset state, or a resumed state that was not yet at
@@ -1079,6 +1082,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   for (std::uint32_t k = k_first; k <= w.failures; ++k) {
     SuccessiveFailure f;
     f.index = static_cast<int>(k);
+    current = f.index;
     const auto tb = std::chrono::steady_clock::now();
     // 1. Finite steps until one fails, then bisection (bracket_onset, as the first failure),
     //    no lower than min_c_over_gammaH.

@@ -431,14 +431,26 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
 // Resumed after failure 1 from its rest state and record (what `demla cliff --resume` does
 // from the weathering's rest checkpoint): failure 2 and the final state are the uninterrupted
 // sequence's, bit for bit. And a failure whose follow ran out of crossing times (not at rest)
-// is finished first by the resumed sequence, its follow steps adding up.
+// is finished first by the resumed sequence, its follow steps adding up. The trial callback
+// sees every lowering step and bisection, the last standing one at the bracket's top.
 TEST(Cliff, ResumedSequenceEqualsTheUninterruptedOne) {
   const Prepared& p = prepared();
   ASSERT_EQ(p.results.size(), p.scene.stages.size());
   SuccessiveSpec w1;
   w1.failures = 1;
-  const SuccessiveResult one = weather_successive(p.spec, p.scene, p.final, w1);
+  int trials = 0, failed_trials = 0;  // on_trial: one call per lowering step and bisection
+  double c_last_standing = 0.0;
+  const SuccessiveResult one =
+      weather_successive(p.spec, p.scene, p.final, w1, {}, nullptr, [&](int index, double c, bool stood, const State&) {
+        EXPECT_EQ(index, 1);
+        ++trials;
+        failed_trials += !stood;
+        if (stood) c_last_standing = c;
+      });
   ASSERT_EQ(one.failures.size(), 1u) << one.stop_message;
+  EXPECT_EQ(trials, static_cast<int>(one.failures[0].lowering_steps + one.failures[0].bisections));
+  EXPECT_GE(failed_trials, 1);
+  EXPECT_EQ(c_last_standing, one.failures[0].c_over_gammaH);
   SuccessiveSpec w2 = w1;
   w2.failures = 2;
   const SuccessiveResult two = weather_successive(p.spec, p.scene, p.final, w2);

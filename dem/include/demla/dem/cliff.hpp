@@ -417,9 +417,13 @@ struct SuccessiveStart {
 // std::runtime_error on numerical trouble (naming the trial). Deterministic: a sequence
 // resumed from the rest state of failure k (bit for bit, e.g. a checkpoint) with the records
 // of failures 1..k gives the uninterrupted sequence's failures k + 1, ...
+// `on_trial`, when given, is called after each weathering trial (a lowering step or a
+// bisection) of failure `index` with the trial's c/(gamma H), whether the cliff stood, and the
+// state at the trial's end: the progress of a long bracket.
+using SuccessiveTrial = std::function<void(int index, double c_over_gammaH, bool stood, const State& s)>;
 SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& state,
                                     const SuccessiveSpec& w = {}, const SuccessiveEvent& on_event = {},
-                                    const SuccessiveStart* resume = nullptr);
+                                    const SuccessiveStart* resume = nullptr, const SuccessiveTrial& on_trial = {});
 
 // The scene of the weathering: the last stage's walls, no stages, undamped.
 Scene weathering_scene(const Scene& prepared);
