@@ -121,62 +121,45 @@ class StageProgress {
 };
 
 // A failure's whole record, every field exactly (JSON doubles read back bit for bit), for
-// the weathering's progress file; and back.
+// the weathering's progress file: one table of (key, field) drives both directions.
+template <class Record, class Fn>
+void for_each_record_field(Record& f, Fn&& fn) {
+  fn("index", f.index);
+  fn("c_stand_N", f.c_stand_N);
+  fn("c_fail_N", f.c_fail_N);
+  fn("c_stand_Pa", f.c_stand_Pa);
+  fn("c_fail_Pa", f.c_fail_Pa);
+  fn("c_over_gammaH", f.c_over_gammaH);
+  fn("c_fail_over_gammaH", f.c_fail_over_gammaH);
+  fn("L_over_H", f.L_over_H);
+  fn("crest_at_rest_over_H", f.crest_at_rest_over_H);
+  fn("L_onset_over_H", f.L_onset_over_H);
+  fn("moving_particles", f.moving_particles);
+  fn("lowering_steps", f.lowering_steps);
+  fn("bisections", f.bisections);
+  fn("removed_particles", f.removed_particles);
+  fn("particles_at_rest", f.particles_at_rest);
+  fn("debris_slope_deg", f.debris_slope_deg);
+  fn("debris_slope_points", f.debris_slope_points);
+  fn("onset_step", f.onset_step);
+  fn("rest_step", f.rest_step);
+  fn("follow_steps", f.follow_steps);
+  fn("quiet_steps", f.quiet_steps);
+  fn("quiet_move_over_r_max", f.quiet_move_over_r_max);
+  fn("rest_by", f.rest_by);
+  fn("seconds_bracket", f.seconds_bracket);
+  fn("seconds_follow", f.seconds_follow);
+}
+
 json failure_record(const SuccessiveFailure& f) {
-  return {{"index", f.index},
-          {"c_stand_N", f.c_stand_N},
-          {"c_fail_N", f.c_fail_N},
-          {"c_stand_Pa", f.c_stand_Pa},
-          {"c_fail_Pa", f.c_fail_Pa},
-          {"c_over_gammaH", f.c_over_gammaH},
-          {"c_fail_over_gammaH", f.c_fail_over_gammaH},
-          {"L_over_H", f.L_over_H},
-          {"crest_at_rest_over_H", f.crest_at_rest_over_H},
-          {"L_onset_over_H", f.L_onset_over_H},
-          {"moving_particles", f.moving_particles},
-          {"lowering_steps", f.lowering_steps},
-          {"bisections", f.bisections},
-          {"removed_particles", f.removed_particles},
-          {"particles_at_rest", f.particles_at_rest},
-          {"debris_slope_deg", f.debris_slope_deg},
-          {"debris_slope_points", f.debris_slope_points},
-          {"onset_step", f.onset_step},
-          {"rest_step", f.rest_step},
-          {"follow_steps", f.follow_steps},
-          {"quiet_steps", f.quiet_steps},
-          {"quiet_move_over_r_max", f.quiet_move_over_r_max},
-          {"rest_by", f.rest_by},
-          {"seconds_bracket", f.seconds_bracket},
-          {"seconds_follow", f.seconds_follow}};
+  json j;
+  for_each_record_field(f, [&](const char* key, const auto& v) { j[key] = v; });
+  return j;
 }
 
 SuccessiveFailure failure_from_record(const json& j) {
   SuccessiveFailure f;
-  f.index = j.at("index").get<int>();
-  f.c_stand_N = j.at("c_stand_N").get<double>();
-  f.c_fail_N = j.at("c_fail_N").get<double>();
-  f.c_stand_Pa = j.at("c_stand_Pa").get<double>();
-  f.c_fail_Pa = j.at("c_fail_Pa").get<double>();
-  f.c_over_gammaH = j.at("c_over_gammaH").get<double>();
-  f.c_fail_over_gammaH = j.at("c_fail_over_gammaH").get<double>();
-  f.L_over_H = j.at("L_over_H").get<double>();
-  f.crest_at_rest_over_H = j.at("crest_at_rest_over_H").get<double>();
-  f.L_onset_over_H = j.at("L_onset_over_H").get<double>();
-  f.moving_particles = j.at("moving_particles").get<std::uint32_t>();
-  f.lowering_steps = j.at("lowering_steps").get<std::uint32_t>();
-  f.bisections = j.at("bisections").get<std::uint32_t>();
-  f.removed_particles = j.at("removed_particles").get<std::uint32_t>();
-  f.particles_at_rest = j.at("particles_at_rest").get<std::uint32_t>();
-  f.debris_slope_deg = j.at("debris_slope_deg").get<double>();
-  f.debris_slope_points = j.at("debris_slope_points").get<std::uint32_t>();
-  f.onset_step = j.at("onset_step").get<std::uint64_t>();
-  f.rest_step = j.at("rest_step").get<std::uint64_t>();
-  f.follow_steps = j.at("follow_steps").get<std::uint64_t>();
-  f.quiet_steps = j.at("quiet_steps").get<std::uint64_t>();
-  f.quiet_move_over_r_max = j.at("quiet_move_over_r_max").get<double>();
-  f.rest_by = j.at("rest_by").get<std::string>();
-  f.seconds_bracket = j.at("seconds_bracket").get<double>();
-  f.seconds_follow = j.at("seconds_follow").get<double>();
+  for_each_record_field(f, [&](const char* key, auto& v) { v = j.at(key).get<std::decay_t<decltype(v)>>(); });
   return f;
 }
 
