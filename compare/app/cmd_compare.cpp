@@ -1,7 +1,7 @@
 // `demla compare [SCENE.toml] [--gates G.toml ...] [--out DIR] [--json] [--junit FILE]
 //  [--refresh-gates G.toml] [--set KEY=VALUE ...] [--lambda L] [--failures N] [--threads T]
-//  [--cache DIR] [--no-figures] [--ladder [--ladder-lambda L ...] [--no-ladder-settings]
-//  [--workers N] [--emit-jobs DIR]] [--stability]`: the DEM cliff against limit analysis
+//  [--cache DIR] [--no-figures] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
+//  [--no-ladder-settings] [--workers N] [--emit-jobs DIR]] [--stability]`: the DEM cliff against limit analysis
 // (comparison.hpp), the report (report.hpp, figures.hpp) and the accuracy gates (gates.hpp).
 //
 // A thin layer: inputs are checked first (the cliff file, every gate file, the output folder:
@@ -63,6 +63,7 @@ struct CompareOptions {
   bool ladder = false;
   std::vector<double> ladder_lambdas;
   bool ladder_settings = true;
+  int ladder_seeds = 1;
   int workers = 1;
   std::string emit_jobs;
   bool stability = false;
@@ -197,7 +198,7 @@ void run_compare(const CompareOptions& o) {
     }
   }
   static const char* const kFiles[] = {"index.html", "report.md", "report.json", "failures.csv", "gates.csv",
-                                       "ladder.csv", "stability.csv", "spirals.csv"};
+                                       "ladder.csv", "ladder_by_lambda.csv", "stability.csv", "spirals.csv"};
   prepare_out_dir(o.out, kFiles);
   const fs::path out = o.out;
   const fs::path cache = o.cache.empty() ? out / "runs" : fs::path(o.cache);
@@ -209,6 +210,8 @@ void run_compare(const CompareOptions& o) {
     compare::LadderOptions lo;
     if (!o.ladder_lambdas.empty()) lo.lambdas = o.ladder_lambdas;
     lo.settings_rungs = o.ladder_settings;
+    lo.seeds = o.ladder_seeds;
+    lo.first_seed = compare::load_run_spec(run).seed;
     rungs = compare::ladder_rungs(run, lo);
   } else {
     compare::Rung r;
@@ -256,7 +259,7 @@ void run_compare(const CompareOptions& o) {
   compare::add_provenance(report, compare::current_provenance(DEMLA_VERSION, o.threads));
   if (o.ladder) {
     compare::mark_pareto(ladder_rows);
-    report["ladder"] = {{"rungs", ladder_rows}};
+    report["ladder"] = {{"rungs", ladder_rows}, {"by_lambda", compare::ladder_by_lambda(ladder_rows)}};
   }
   if (o.stability) {
     if (!quiet()) std::fprintf(stderr, "demla compare: stability suite ...\n");
@@ -306,6 +309,13 @@ void run_compare(const CompareOptions& o) {
                     r["error_c_first"].is_number() ? (fmt_g(std::round(1000 * r["error_c_first"].get<double>()) / 10) + " %").c_str() : "-",
                     r["pareto"].get<bool>() ? "  (Pareto front)" : "");
       }
+      std::printf("  by lambda (first failure's c/(gamma H) error: mean, sample sd, range over the packings):\n");
+      for (const json& g : report["ladder"]["by_lambda"]) {
+        const auto pc = [](const json& v) { return v.is_number() ? fmt_g(std::round(1000 * v.get<double>()) / 10) + " %" : std::string("-"); };
+        std::printf("    lambda %-8g %2d runs  mean %s  sd %s  range %s .. %s  mean wall time %.1f s\n", g["lambda"].get<double>(),
+                    g["runs"].get<int>(), pc(g["mean_error_c_first"]).c_str(), pc(g["sd_error_c_first"]).c_str(),
+                    pc(g["min_error_c_first"]).c_str(), pc(g["max_error_c_first"]).c_str(), g["mean_wall_time_s"].get<double>());
+      }
     }
     for (const compare::GateOutcome& g : outcomes) {
       std::printf("  gate %s: %s\n", g.passed ? "passed" : "FAILED", g.message.c_str());
@@ -350,6 +360,8 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--ladder-lambda", o->ladder_lambdas, "a lambda of the ladder (repeatable; default 400 200 133 100 66.7)")
       ->check(finite_in(0.0, true, 1e6, false));
   cmd->add_flag("!--no-ladder-settings", o->ladder_settings, "only the lambda rungs (no settings rungs)");
+  cmd->add_option("--ladder-seeds", o->ladder_seeds, "packings per lambda (the file's cliff.seed, then the next ones; default 1)")
+      ->check(integer_in(1, 100));
   cmd->add_option("--workers", o->workers, "ladder runs at once (default 1)")->check(integer_in(1, 1024));
   cmd->add_option("--emit-jobs", o->emit_jobs, "write the DEM runs as a job list (GNU parallel, Slurm array) instead of running them");
   cmd->add_flag("--stability", o->stability, "also run the stability suite (stiff and extreme cases) into the report");

@@ -476,6 +476,25 @@ void ladder_section(const json& r, std::vector<Block>& doc) {
   bl.kind = Block::Kind::table;
   bl.table = std::move(t);
   doc.push_back(std::move(bl));
+  // The scatter over packings per lambda (ladder_by_lambda), when the ladder has it.
+  const json& by = at(at(r, "ladder"), "by_lambda");
+  if (!by.is_array() || by.empty()) return;
+  Table s;
+  s.csv_name = "ladder_by_lambda.csv";
+  s.caption = "The first failure's c/(gamma H) error against the pure LA sequence per lambda, over the packings "
+              "(--ladder-seeds): mean, sample standard deviation, range; and the mean L/H error and DEM wall time.";
+  s.header = {"lambda", "runs", "mean c error", "sd", "min", "max", "mean L error", "mean wall time (s)"};
+  for (const json& g : by) {
+    s.rows.push_back({text_cell(at(g, "lambda")), text_cell(at(g, "runs")), percent_cell(at(g, "mean_error_c_first")),
+                      at(g, "sd_error_c_first").is_number() ? percent_cell(at(g, "sd_error_c_first")) : Cell{kAbsent, ""},
+                      percent_cell(at(g, "min_error_c_first")), percent_cell(at(g, "max_error_c_first")),
+                      at(g, "mean_error_L_first").is_number() ? percent_cell(at(g, "mean_error_L_first")) : Cell{kAbsent, ""},
+                      number_cell(at(g, "mean_wall_time_s"), fixed(1))});
+  }
+  Block sb;
+  sb.kind = Block::Kind::table;
+  sb.table = std::move(s);
+  doc.push_back(std::move(sb));
 }
 
 void stability_section(const json& r, std::vector<Block>& doc) {
@@ -734,7 +753,7 @@ ReportWritten write_report(const fs::path& dir, const json& report) {
     written_csv.insert(b.table.csv_name);
   }
   // No CSV of an earlier run stays beside a report without that table.
-  for (const char* csv : {"failures.csv", "spirals.csv", "gates.csv", "ladder.csv", "stability.csv"}) {
+  for (const char* csv : {"failures.csv", "spirals.csv", "gates.csv", "ladder.csv", "ladder_by_lambda.csv", "stability.csv"}) {
     if (written_csv.count(csv)) continue;
     std::error_code ec;
     fs::remove(dir / csv, ec);

@@ -2,6 +2,8 @@
 // report, and the Pareto front.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/ladder.hpp"
@@ -67,3 +69,53 @@ TEST(Ladder, ParetoFrontHoldsTheRungsNoOtherBeatsOnBoth) {
 }
 
 }  // namespace
+
+// --ladder-seeds: per lambda the file's packing, then cliff.seed = first_seed + 1, ...; the
+// settings rungs stay at the file's seed.
+TEST(Ladder, SeedsGiveOneRungPerPackingAndLambda) {
+  RunSpec base;
+  base.scene = "s.toml";
+  LadderOptions o;
+  o.lambdas = {400, 200};
+  o.settings_rungs = false;
+  o.seeds = 3;
+  o.first_seed = 7;
+  const std::vector<Rung> r = ladder_rungs(base, o);
+  ASSERT_EQ(r.size(), 6u);
+  EXPECT_EQ(r[0].name, "lambda-400");
+  EXPECT_TRUE(r[0].settings.empty());
+  EXPECT_EQ(r[1].name, "lambda-400-seed-8");
+  EXPECT_EQ(r[1].run.set, (std::vector<std::string>{"cliff.lambda=400", "cliff.seed=8"}));
+  EXPECT_EQ(r[2].settings["cliff.seed"].get<int>(), 9);
+  EXPECT_EQ(r[3].name, "lambda-200");
+  EXPECT_EQ(r[5].name, "lambda-200-seed-9");
+  o.seeds = 0;
+  EXPECT_THROW(ladder_rungs(base, o), std::invalid_argument);
+}
+
+// The scatter per lambda against hand-computed statistics: errors +0.10, -0.20, +0.04 at
+// lambda 200 (mean -0.02, sample variance ((0.12)^2 + (0.18)^2 + (0.06)^2) / 2 = 0.0252),
+// one run at 400, and a settings rung and a rung without an error, both left out.
+TEST(Ladder, ByLambdaGivesMeanSampleSdAndRangeOverThePackings) {
+  const json rows = json::parse(R"([
+    {"name": "lambda-400", "lambda": 400, "settings": {}, "error_c_first": -0.3, "error_L_rel": [-0.1], "wall_time_s": 10},
+    {"name": "lambda-200", "lambda": 200, "settings": {}, "error_c_first": 0.10, "error_L_rel": [-0.2], "wall_time_s": 100},
+    {"name": "lambda-200-seed-2", "lambda": 200, "settings": {"cliff.seed": 2}, "error_c_first": -0.20, "error_L_rel": [0.0], "wall_time_s": 120},
+    {"name": "lambda-200-seed-3", "lambda": 200, "settings": {"cliff.seed": 3}, "error_c_first": 0.04, "error_L_rel": [0.1], "wall_time_s": 140},
+    {"name": "lambda-200-seed-4", "lambda": 200, "settings": {"cliff.seed": 4}, "error_c_first": null, "wall_time_s": 5},
+    {"name": "lambda-400-settle-5", "lambda": 400, "settings": {"weathering.settle_crossings": 5}, "error_c_first": 0.5, "wall_time_s": 9}
+  ])");
+  const json g = ladder_by_lambda(rows);
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[0]["lambda"].get<double>(), 400.0);
+  EXPECT_EQ(g[0]["runs"].get<int>(), 1);
+  EXPECT_TRUE(g[0]["sd_error_c_first"].is_null());
+  EXPECT_DOUBLE_EQ(g[0]["mean_error_c_first"].get<double>(), -0.3);
+  EXPECT_EQ(g[1]["runs"].get<int>(), 3);
+  EXPECT_NEAR(g[1]["mean_error_c_first"].get<double>(), -0.02, 1e-15);
+  EXPECT_NEAR(g[1]["sd_error_c_first"].get<double>(), std::sqrt(0.0252), 1e-15);
+  EXPECT_DOUBLE_EQ(g[1]["min_error_c_first"].get<double>(), -0.20);
+  EXPECT_DOUBLE_EQ(g[1]["max_error_c_first"].get<double>(), 0.10);
+  EXPECT_NEAR(g[1]["mean_error_L_first"].get<double>(), -0.1 / 3.0, 1e-15);
+  EXPECT_DOUBLE_EQ(g[1]["mean_wall_time_s"].get<double>(), 120.0);
+}

@@ -385,3 +385,26 @@ TEST(Report, SectionsAreOptionalAndStaleCsvGoes) {
 }
 
 }  // namespace
+
+// A ladder with seeds: its by-lambda table (ladder_by_lambda) in the report, the same cells in
+// Markdown and HTML, and its CSV.
+TEST(Report, LadderByLambdaTableAndCsv) {
+  const fs::path dir = demla::test::scratch_dir("report", "by_lambda");
+  json r = demla::test::sample_report();
+  r["ladder"]["by_lambda"] = json::parse(R"([
+    {"lambda": 200, "runs": 3, "mean_error_c_first": -0.02, "sd_error_c_first": 0.1587, "min_error_c_first": -0.2,
+     "max_error_c_first": 0.1, "mean_error_L_first": -0.0333, "mean_wall_time_s": 120.0},
+    {"lambda": 400, "runs": 1, "mean_error_c_first": -0.35, "sd_error_c_first": null, "min_error_c_first": -0.35,
+     "max_error_c_first": -0.35, "mean_error_L_first": null, "mean_wall_time_s": 61.0}])");
+  write_report(dir, r);
+  const Table b = parse_csv(slurp(dir / "ladder_by_lambda.csv"));
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b[1][column_of(b, "runs")], "3");
+  EXPECT_EQ(b[1][column_of(b, "sd")], "0.1587");
+  EXPECT_EQ(b[2][column_of(b, "sd")], "");  // one run: no standard deviation
+  const std::vector<Table> md = markdown_tables(slurp(dir / "report.md"));
+  const std::vector<Table> html = html_tables(slurp(dir / "index.html"));
+  ASSERT_EQ(md.size(), 7u);  // the six of the sample report and this one
+  ASSERT_EQ(html.size(), md.size());
+  for (std::size_t t = 0; t < md.size(); ++t) EXPECT_EQ(md[t], html[t]) << "table " << t;
+}

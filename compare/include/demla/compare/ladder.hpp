@@ -6,6 +6,7 @@
 // finished rung is never run again and an interrupted ladder resumes. Each rung's error is
 // its DEM against the pure limit-analysis sequence; the Pareto front (no other rung both
 // faster and more accurate) is marked.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,12 +26,23 @@ struct Rung {
 struct LadderOptions {
   std::vector<double> lambdas = {400.0, 200.0, 133.0, 100.0, 66.7};  // resolution rungs
   bool settings_rungs = true;  // also vary the settings at the coarsest lambda
+  int seeds = 1;               // packings per lambda, >= 1: the file's seed, then first_seed + 1, ...
+  std::uint64_t first_seed = 1;  // the file's cliff.seed
 };
 
-// The rungs: one per lambda at the file's settings, then (settings_rungs) at the first lambda
-// weathering.tolerance_rel 0.05 and 0.0025, weathering.settle_crossings 5 and 20,
-// preparation.time_step_safety 0.15 and 0.5. Throws std::invalid_argument for a lambda <= 0.
+// The rungs: per lambda, `seeds` packings at the file's settings (the file's seed, named
+// "lambda-L"; then cliff.seed = first_seed + k, "lambda-L-seed-S", settings {"cliff.seed": S}),
+// then (settings_rungs) at the first lambda weathering.tolerance_rel 0.05 and 0.0025,
+// weathering.settle_crossings 5 and 20, preparation.time_step_safety 0.15 and 0.5. Throws
+// std::invalid_argument for a lambda <= 0 or seeds < 1.
 std::vector<Rung> ladder_rungs(const RunSpec& base, const LadderOptions& options = {});
+
+// The resolution rungs' scatter: rows (rung_row) whose settings are empty or only a seed,
+// grouped by lambda (in the rows' order): {lambda, runs, mean_error_c_first,
+// sd_error_c_first (sample standard deviation; null below 2 runs), min_error_c_first,
+// max_error_c_first, mean_error_L_first, mean_wall_time_s}. Rows without a first-failure error
+// are not counted.
+nlohmann::json ladder_by_lambda(const nlohmann::json& rows);
 
 // One rung's row from its comparison report: lambda, settings, particles, wall_time_s (the
 // DEM run), error_c_rel / error_L_rel per paired failure (against the pure LA sequence),
