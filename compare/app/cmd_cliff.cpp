@@ -170,7 +170,7 @@ std::string weathering_key(const Scene& wscene, std::uint64_t prepared_step, con
   Scene a = wscene;
   a.threads = 1;
   const WeatheringSpec& w = ws.weathering;
-  const json settings = {w.step_fraction, w.settle_crossings, w.onset_ke_ratio, w.tolerance_rel, w.max_steps,
+  const json settings = {w.step_fraction, w.settle_crossings, w.onset_ke_ratio, w.onset_bonded_only, w.tolerance_rel, w.max_steps,
                          to_string(ws.erosion), ws.erosion_distance_over_r_max, ws.rest_ke_fraction,
                          ws.min_follow_crossings, ws.max_follow_crossings, ws.rest_window_crossings,
                          ws.rest_move_over_r_max, ws.rest_damping, ws.max_quiet_crossings, ws.min_c_over_gammaH};
@@ -711,6 +711,7 @@ void run_cliff(const CliffOptions& o) {
                        {"resumed_after_failure", weathering_resumed_after},
                        {"erosion_distance_over_r_max", ws.erosion_distance_over_r_max},
                        {"onset_ke_ratio", ws.weathering.onset_ke_ratio},
+                       {"onset_energy", ws.weathering.onset_bonded_only ? "bonded" : "all"},
                        {"step_fraction", ws.weathering.step_fraction},
                        {"settle_crossings", ws.weathering.settle_crossings},
                        {"tolerance_rel", ws.weathering.tolerance_rel},

@@ -274,6 +274,11 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
          s.weathering.erosion = *v == "none" ? Erosion::none : Erosion::strong;
        }},
       {"weathering.erosion_distance_over_r_max", dbl(s.weathering.erosion_distance_over_r_max)},
+      {"weathering.onset_energy", [&](const TomlEntry& e) {
+         const std::string* v = std::get_if<std::string>(&e.value);
+         if (!v || (*v != "all" && *v != "bonded")) throw error(e, "must be \"all\" or \"bonded\"");
+         s.weathering.weathering.onset_bonded_only = *v == "bonded";
+       }},
       {"weathering.rest_ke_fraction", dbl(s.weathering.rest_ke_fraction)},
       {"weathering.min_follow_crossings", dbl(s.weathering.min_follow_crossings)},
       {"weathering.max_follow_crossings", dbl(s.weathering.max_follow_crossings)},
@@ -689,10 +694,47 @@ namespace {
 
 // One trial: every intact bond of x at cohesion c, then settle_time_s of cycles; false (and x
 // the state at detection) when the kinetic energy rises above threshold_J.
+// The kinetic energy of the cliff's body: discs with an intact bond whose centre is above
+// y_min_m (the front ground's surface), J.
+double body_kinetic_energy_J(const State& x, double y_min_m) {
+  const ParticleStore& P = x.particles;
+  const ContactStore& C = x.contacts;
+  std::vector<std::uint8_t> bonded(P.size(), 0);
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    if (!C.bond.empty() && C.bond[c] == static_cast<std::uint8_t>(BondState::intact)) bonded[C.i[c]] = bonded[C.j[c]] = 1;
+  }
+  const bool rot = !P.omega_rad_per_s.empty();
+  double e = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (!bonded[p] || !(P.y_m[p] > y_min_m) || !(P.inv_mass_per_kg[p] > 0.0)) continue;
+    const double m = 1.0 / P.inv_mass_per_kg[p];
+    e += 0.5 * m * (P.vx_m_per_s[p] * P.vx_m_per_s[p] + P.vy_m_per_s[p] * P.vy_m_per_s[p]);
+    if (rot) e += 0.25 * m * P.radius_m[p] * P.radius_m[p] * P.omega_rad_per_s[p] * P.omega_rad_per_s[p];
+  }
+  return e;
+}
+
+// One trial: cohesion c on every bond, settle_time_s of cycles; false (failed) as soon as the
+// watched kinetic energy rises above threshold_J (checked every 50 steps): every disc's, or
+// (body_y_min_m given, weathering.onset_energy = "bonded") the cliff body's only.
 bool weathering_trial(const Scene& sc, State& x, double c, double settle_time_s, double threshold_J,
-                      std::uint64_t& dem_steps) {
+                      std::optional<double> body_y_min_m, std::uint64_t& dem_steps) {
   set_cohesion(x, c);
   evaluate_forces(sc, x);
+  if (body_y_min_m) {
+    const double t_end = x.time_s + settle_time_s;
+    while (x.time_s < t_end) {
+      StopCondition chunk;
+      chunk.end_step = x.step + 50;
+      chunk.end_time_s = t_end;
+      const std::uint64_t s0 = x.step;
+      const RunResult r = run(sc, x, chunk);
+      dem_steps += x.step - s0;
+      if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + num(c) + " N: " + r.message);
+      if (body_kinetic_energy_J(x, *body_y_min_m) > threshold_J) return false;
+    }
+    return true;
+  }
   StopCondition stop;
   stop.end_time_s = x.time_s + settle_time_s;
   stop.check_every_steps = 50;
@@ -783,7 +825,10 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
   // 1. Finite steps until one fails, 2. bisection of (c_fail, c_stand] (bracket_onset).
   OnsetBracket b = bracket_onset(
       s, d.bond_cohesion_N_per_m, w,
-      [&](State& x, double c) { return weathering_trial(sc, x, c, settle_time_s, threshold_J, out.dem_steps); },
+      [&](State& x, double c) {
+        return weathering_trial(sc, x, c, settle_time_s, threshold_J,
+                                w.onset_bonded_only ? std::optional<double>(d.y_ground_m) : std::nullopt, out.dem_steps);
+      },
       [](double) { return false; });
   out.lowering_steps = b.lowering_steps;
   out.bisections = b.bisections;
@@ -992,7 +1037,9 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   // One trial from the state x (weathering_trial), its threshold from the discs x holds.
   int current = 0;  // the failure being bracketed
   auto trial = [&](State& x, double c) {
-    const bool stood = weathering_trial(sc, x, c, ws.settle_crossings * crossing_s, threshold_of(x), out.dem_steps);
+    const bool stood =
+        weathering_trial(sc, x, c, ws.settle_crossings * crossing_s, threshold_of(x),
+                         ws.onset_bonded_only ? std::optional<double>(d.y_ground_m) : std::nullopt, out.dem_steps);
     if (on_trial) on_trial(current, to_macro(c) / gH, stood, x);
     return stood;
   };

@@ -147,12 +147,29 @@ Monitors compute_monitors(const Scene& scene, const State& s) {
   }
   m.wall_stress_Pa.reserve(s.walls.size());
   for (const WallState& w : s.walls) m.wall_stress_Pa.push_back(w.stress_Pa);
+  // Kinetic energy of the bonded discs, in disc order as compute_energies sums it.
+  if (!C.bond.empty()) {
+    std::vector<std::uint8_t> bonded(n, 0);
+    for (std::uint32_t c = 0; c < C.size(); ++c) {
+      if (C.bond[c] == kIntact) bonded[C.i[c]] = bonded[C.j[c]] = 1;
+    }
+    const bool rot = !P.omega_rad_per_s.empty();
+    double t = 0.0, r = 0.0;
+    for (std::uint32_t p = 0; p < n; ++p) {
+      if (!bonded[p] || !(P.inv_mass_per_kg[p] > 0.0)) continue;
+      const double mass = 1.0 / P.inv_mass_per_kg[p];
+      t += 0.5 * mass * (P.vx_m_per_s[p] * P.vx_m_per_s[p] + P.vy_m_per_s[p] * P.vy_m_per_s[p]);
+      if (rot) r += 0.25 * mass * P.radius_m[p] * P.radius_m[p] * P.omega_rad_per_s[p] * P.omega_rad_per_s[p];
+    }
+    m.kinetic_energy_bonded_J = t + r;
+  }
   return m;
 }
 
 double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall) {
   switch (id) {
     case MonitorId::kinetic_energy_J: return m.kinetic_energy_J;
+    case MonitorId::kinetic_energy_bonded_J: return m.kinetic_energy_bonded_J;
     case MonitorId::unbalanced_force_ratio: return m.unbalanced_force_ratio;
     case MonitorId::bonds_intact: return static_cast<double>(m.bonds_intact);
     case MonitorId::bonds_broken_tension: return static_cast<double>(m.bonds_broken_tension);

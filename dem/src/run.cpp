@@ -41,6 +41,7 @@ struct Trouble {
 const char* monitor_name(MonitorId id) {
   switch (id) {
     case MonitorId::kinetic_energy_J: return "kinetic_energy_J";
+    case MonitorId::kinetic_energy_bonded_J: return "kinetic_energy_bonded_J";
     case MonitorId::unbalanced_force_ratio: return "unbalanced_force_ratio";
     case MonitorId::bonds_intact: return "bonds_intact";
     case MonitorId::bonds_broken_tension: return "bonds_broken_tension";

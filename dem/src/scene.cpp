@@ -308,7 +308,7 @@ void validate(const Scene& s) {
   if (s.stop.check_every_steps == 0) fail("stop.check_every_steps", "value 0 must be >= 1");
   if (s.stop.monitor) {
     const MonitorStop& m = *s.stop.monitor;
-    if (static_cast<unsigned>(m.monitor) > 6u) fail("stop.monitor.monitor", "unknown monitor");
+    if (static_cast<unsigned>(m.monitor) > 7u) fail("stop.monitor.monitor", "unknown monitor");
     finite("stop.monitor.value", m.value);
     if (m.monitor == MonitorId::wall_stress_Pa && m.wall >= s.walls.size()) {
       fail("stop.monitor.wall", "index " + std::to_string(m.wall) + " must be < the number of walls " +
@@ -386,7 +386,7 @@ void validate(const Scene& s) {
     if (u.check_every_steps == 0) fail(fu + ".check_every_steps", "value 0 must be >= 1");
     if (u.monitor) {
       const MonitorStop& m = *u.monitor;
-      if (static_cast<unsigned>(m.monitor) > 6u) fail(fu + ".monitor.monitor", "unknown monitor");
+      if (static_cast<unsigned>(m.monitor) > 7u) fail(fu + ".monitor.monitor", "unknown monitor");
       finite(fu + ".monitor.value", m.value);
       if (m.monitor == MonitorId::wall_stress_Pa && m.wall >= s.walls.size()) {
         fail(fu + ".monitor.wall", "index " + std::to_string(m.wall) + " must be < the number of walls " +

@@ -137,7 +137,8 @@ constexpr EnumName<MonitorId> kMonitors[] = {
     {MonitorId::bonds_broken_tension, "bonds_broken_tension"},
     {MonitorId::bonds_broken_shear, "bonds_broken_shear"},
     {MonitorId::max_overlap_over_diameter, "max_overlap_over_diameter"},
-    {MonitorId::wall_stress_Pa, "wall_stress_Pa"}};
+    {MonitorId::wall_stress_Pa, "wall_stress_Pa"},
+    {MonitorId::kinetic_energy_bonded_J, "kinetic_energy_bonded_J"}};
 constexpr EnumName<EquilibriumCriterion> kCriteria[] = {
     {EquilibriumCriterion::unbalanced_force_ratio, "unbalanced_force_ratio"},
     {EquilibriumCriterion::kinetic_to_elastic_energy, "kinetic_to_elastic_energy"}};

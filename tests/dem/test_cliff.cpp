@@ -602,3 +602,45 @@ TEST(CliffRest, ADriftingBlockIsNeverAtRest) {
   EXPECT_GT(o.window_move_m, 3.0 * b.r_m);
   EXPECT_NE(o.reason.find("still moving"), std::string::npos) << o.reason;
 }
+
+// weathering.onset_energy = "bonded": one crest disc detached (its bonds broken) and put
+// H / 2 above the middle of the front ground, at rest. Watching every disc's kinetic energy
+// (the paper's) the first trial below the bonding cohesion already "fails" (the disc falls):
+// a bogus first failure at the bonding cohesion's 0.9; watching the cliff body's (bonded discs
+// above the ground), that trial stands and the first failure comes at a lower cohesion, with
+// a block of discs moving. (Not at the undisturbed cliff's 0.737: measured 0.978, the cliff
+// having lost its crest disc and taken the impact's waves.)
+TEST(Cliff, OnsetOnTheBondedDiscsIgnoresADetachedDiscFalling) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  const CliffDerived d = derive(p.spec);
+  State s = p.final;
+  // The crest disc: the highest centre within 2 r_max of the face.
+  std::uint32_t crest = 0;
+  for (std::uint32_t q = 0; q < s.particles.size(); ++q) {
+    if (s.particles.x_m[q] > d.x_face_m + 2.0 * d.r_max_m) continue;
+    if (s.particles.y_m[q] > s.particles.y_m[crest] || s.particles.x_m[crest] > d.x_face_m + 2.0 * d.r_max_m) crest = q;
+  }
+  for (std::uint32_t c = 0; c < s.contacts.size(); ++c) {
+    if (s.contacts.i[c] == crest || s.contacts.j[c] == crest) s.contacts.bond[c] = static_cast<std::uint8_t>(BondState::broken_tension);
+  }
+  s.particles.x_m[crest] = d.x_face_m - 0.5 * p.spec.height_m;
+  s.particles.y_m[crest] = d.y_ground_m + 0.5 * p.spec.height_m;
+  s.particles.vx_m_per_s[crest] = s.particles.vy_m_per_s[crest] = 0.0;
+  WeatheringSpec all;
+  const FirstFailure bogus = weather_to_first_failure(p.spec, p.scene, s, all);
+  ASSERT_TRUE(bogus.found) << bogus.message;
+  EXPECT_EQ(bogus.lowering_steps, 1u) << bogus.message;  // the first trial "failed"
+  WeatheringSpec bonded = all;
+  bonded.onset_bonded_only = true;
+  const FirstFailure real = weather_to_first_failure(p.spec, p.scene, s, bonded);
+  const FirstFailure undisturbed = weather_to_first_failure(p.spec, p.scene, p.final, bonded);
+  ASSERT_TRUE(real.found) << real.message;
+  ASSERT_TRUE(undisturbed.found) << undisturbed.message;
+  std::printf("bogus %.4f, bonded %.4f, undisturbed %.4f (c/(gamma H))\n", bogus.c_over_gammaH, real.c_over_gammaH,
+              undisturbed.c_over_gammaH);
+  EXPECT_GT(real.lowering_steps, 1u) << real.message;  // the first trial stood
+  EXPECT_LT(real.c_over_gammaH, 0.9 * bogus.c_over_gammaH);
+  EXPECT_GE(real.c_over_gammaH, undisturbed.c_over_gammaH);
+  EXPECT_GT(real.moving_particles, 10u);
+}

@@ -69,6 +69,41 @@ TEST(Monitors, BondCountsAndMonitorValue) {
   EXPECT_THROW(monitor_value(m, MonitorId::wall_stress_Pa, 0), std::invalid_argument);
 }
 
+// The bonded discs' kinetic energy: three discs in a row, the first two bonded, the third
+// touching the second without a bond; each moving. Only the first two count (translation and
+// rotation), by hand; without bonds at all it is 0; a stop condition can watch it.
+TEST(Monitors, KineticEnergyOfTheBondedDiscsOnly) {
+  const double r = 0.01;
+  Scene s = discs_scene({0.0, 0.0199, 0.0398}, {0.0, 0.0, 0.0}, {r, r, r});
+  s.bonds = Bonds{BondModel::DF, 1.0, true};
+  s.free_rotation = true;
+  State st = make_state(s);
+  ASSERT_EQ(st.contacts.size(), 2u);
+  // The second contact (discs 1-2) is a slip contact: not bonded.
+  for (std::uint32_t c = 0; c < st.contacts.size(); ++c) {
+    if (st.contacts.i[c] + st.contacts.j[c] == 3u) st.contacts.bond[c] = static_cast<std::uint8_t>(BondState::broken_tension);
+  }
+  st.particles.vx_m_per_s = {1.0, 0.0, 5.0};
+  st.particles.vy_m_per_s = {0.0, -2.0, 0.0};
+  st.particles.omega_rad_per_s = {0.0, 4.0, 9.0};
+  const double m = disc_mass(1000.0, r);
+  const double bonded = 0.5 * m * 1.0 + 0.5 * m * 4.0 + 0.5 * (0.5 * m * r * r) * 16.0;
+  const Monitors mon = compute_monitors(s, st);
+  EXPECT_REL_NEAR(mon.kinetic_energy_bonded_J, bonded, 1e-14);
+  EXPECT_REL_NEAR(mon.kinetic_energy_J - mon.kinetic_energy_bonded_J, 0.5 * m * 25.0 + 0.5 * (0.5 * m * r * r) * 81.0, 1e-12);
+  EXPECT_EQ(monitor_value(mon, MonitorId::kinetic_energy_bonded_J, 0), mon.kinetic_energy_bonded_J);
+  Scene unbonded = discs_scene({0.0, 0.0199}, {0.0, 0.0}, {r, r});
+  unbonded.particles.vx_m_per_s = {1.0, 1.0};
+  const State su = make_state(unbonded);
+  EXPECT_EQ(compute_monitors(unbonded, su).kinetic_energy_bonded_J, 0.0);
+  // A stop on it: the free disc's energy alone does not trip a threshold above the bonded one.
+  StopCondition stop;
+  stop.end_step = st.step + 200;
+  stop.check_every_steps = 10;
+  stop.monitor = MonitorStop{MonitorId::kinetic_energy_bonded_J, 0, Crossing::rises_above, 2.0 * bonded, 0};
+  EXPECT_EQ(run(s, st, stop).status, RunStatus::reached_end_step);
+}
+
 // --- the set-up banner (describe_setup) ------------------------------------------------
 
 namespace {

@@ -101,6 +101,13 @@ struct WeatheringSpec {
                                    // same bracket (0.8185)
   double tolerance_rel = 0.01;     // bracket width / c_stand at the end; (0, 1)
   std::uint32_t max_steps = 200;   // lowering steps at most
+  // Whose kinetic energy the onset watches: every disc (the paper's), or only the cliff's
+  // body, the discs with an intact bond whose centre is above the front ground's surface: a
+  // disc that detaches from the face and falls H is worth 1e-5 M g H on its own in a cliff of
+  // up to 1e5 discs (seen at lambda 100-200 as "failures" with 1 to 11 moving discs), and it
+  // shakes the bonded ground it lands on, while a failing block keeps its inner bonds. The
+  // body is checked every 50 steps.
+  bool onset_bonded_only = false;
 };
 
 enum class Erosion { strong, none };

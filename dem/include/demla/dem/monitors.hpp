@@ -30,6 +30,8 @@ struct Monitors {
   std::uint32_t particles = 0;
   std::uint32_t contacts_active = 0;  // touching or bonded contacts
   double kinetic_energy_J = 0.0;      // translational + rotational
+  double kinetic_energy_bonded_J = 0.0;  // the same over the discs with at least one intact
+                                         // bond (the material, not detached debris)
   double unbalanced_force_ratio = 0.0;  // mean |resultant force on a free disc| / mean |contact
                                         // force| (disc-disc and disc-wall); +inf without contacts
   std::uint64_t bonds_intact = 0;

@@ -218,6 +218,7 @@ enum class MonitorId : std::uint8_t {
   bonds_broken_shear = 4,    // cumulative count
   max_overlap_over_diameter = 5,
   wall_stress_Pa = 6,  // of wall MonitorStop::wall
+  kinetic_energy_bonded_J = 7,  // of the discs with at least one intact bond
 };
 
 enum class Crossing : std::uint8_t { rises_above = 0, falls_below = 1 };
