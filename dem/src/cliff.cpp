@@ -694,15 +694,22 @@ namespace {
 
 // One trial: every intact bond of x at cohesion c, then settle_time_s of cycles; false (and x
 // the state at detection) when the kinetic energy rises above threshold_J.
+// Per disc: 1 when it has at least one intact bond.
+std::vector<std::uint8_t> has_intact_bond(const State& s) {
+  std::vector<std::uint8_t> out(s.particles.size(), 0);
+  const ContactStore& C = s.contacts;
+  if (C.bond.empty()) return out;
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    if (C.bond[c] == static_cast<std::uint8_t>(BondState::intact)) out[C.i[c]] = out[C.j[c]] = 1;
+  }
+  return out;
+}
+
 // The kinetic energy of the cliff's body: discs with an intact bond whose centre is above
 // y_min_m (the front ground's surface), J.
 double body_kinetic_energy_J(const State& x, double y_min_m) {
   const ParticleStore& P = x.particles;
-  const ContactStore& C = x.contacts;
-  std::vector<std::uint8_t> bonded(P.size(), 0);
-  for (std::uint32_t c = 0; c < C.size(); ++c) {
-    if (!C.bond.empty() && C.bond[c] == static_cast<std::uint8_t>(BondState::intact)) bonded[C.i[c]] = bonded[C.j[c]] = 1;
-  }
+  const std::vector<std::uint8_t> bonded = has_intact_bond(x);
   const bool rot = !P.omega_rad_per_s.empty();
   double e = 0.0;
   for (std::uint32_t p = 0; p < P.size(); ++p) {
@@ -880,21 +887,6 @@ Scene weathering_scene(const Scene& prepared) {
   sc.damping.reset();
   return sc;
 }
-
-namespace {
-
-// Per disc: 1 when it has at least one intact bond.
-std::vector<std::uint8_t> has_intact_bond(const State& s) {
-  std::vector<std::uint8_t> out(s.particles.size(), 0);
-  const ContactStore& C = s.contacts;
-  if (C.bond.empty()) return out;
-  for (std::uint32_t c = 0; c < C.size(); ++c) {
-    if (C.bond[c] == static_cast<std::uint8_t>(BondState::intact)) out[C.i[c]] = out[C.j[c]] = 1;
-  }
-  return out;
-}
-
-}  // namespace
 
 // ---- Following a failure to rest ------------------------------------------------------------
 
