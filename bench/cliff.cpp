@@ -77,15 +77,23 @@ int main(int argc, char** argv) {
     std::printf("  weathering: %llu steps in %.1f s, %zu failures\n", static_cast<unsigned long long>(weather_steps), weather_s,
                 j["failures"].size());
     for (const json& f : j["failures"]) {
-      std::printf("    failure %d: bracket %u lowering steps + %u bisections %.1f s, follow %llu steps %.1f s\n",
+      std::printf("    failure %d: bracket %u lowering steps + %u bisections %.1f s, follow %llu steps (%llu of them damped, "
+                  "the quiet phase) %.1f s\n",
                   f.value("index", 0), f.value("lowering_steps", 0u), f.value("bisections", 0u), f.value("wall_time_bracket_s", 0.0),
-                  static_cast<unsigned long long>(f.value("follow_steps", std::uint64_t{0})), f.value("wall_time_follow_s", 0.0));
+                  static_cast<unsigned long long>(f.value("follow_steps", std::uint64_t{0}) + f.value("quiet_steps", std::uint64_t{0})),
+                  static_cast<unsigned long long>(f.value("quiet_steps", std::uint64_t{0})), f.value("wall_time_follow_s", 0.0));
+    }
+    if (weather_s > 0) {
+      std::printf("  weathering: %.3g disc-steps per second (%llu steps x %.0f discs / %.1f s; erosion lowers the count late on)\n",
+                  static_cast<double>(weather_steps) * particles / weather_s, static_cast<unsigned long long>(weather_steps), particles,
+                  weather_s);
     }
   }
   const double total_steps = static_cast<double>(prep_steps + weather_steps);
   const double wall = j.value("wall_time_s", 0.0);
   if (wall > 0) {
-    std::printf("  overall: %.3g disc-steps per second (%.0f steps x %.0f discs / %.1f s; erosion lowers the count late on)\n",
+    std::printf("  overall: %.3g disc-steps per second (%.0f steps x %.0f discs / %.1f s, this invocation's wall time: a "
+                "resumed run's earlier preparation is not in it)\n",
                 total_steps * particles / wall, total_steps, particles, wall);
   }
 
