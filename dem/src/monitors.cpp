@@ -40,17 +40,38 @@ inline double contact_fn(const Scene& scene, const State& s, std::uint32_t c, do
 
 Energies compute_energies(const Scene& scene, const State& s) { return compute_energies(scene, s, Vec2{}); }
 
+namespace {
+
+// The discs' translational and rotational kinetic energy, J, summed in disc order: the one
+// loop compute_energies and kinetic_energy_J share, so both give the same bits.
+void add_kinetic(const ParticleStore& P, std::uint32_t p, double& kinetic_J, double& rotational_J) {
+  const double m = 1.0 / P.inv_mass_per_kg[p];
+  kinetic_J += 0.5 * m * (P.vx_m_per_s[p] * P.vx_m_per_s[p] + P.vy_m_per_s[p] * P.vy_m_per_s[p]);
+  if (!P.omega_rad_per_s.empty()) {
+    rotational_J += 0.25 * m * P.radius_m[p] * P.radius_m[p] * P.omega_rad_per_s[p] * P.omega_rad_per_s[p];
+  }
+}
+
+}  // namespace
+
+double kinetic_energy_J(const State& s) {
+  const ParticleStore& P = s.particles;
+  double kinetic = 0.0, rotational = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (P.inv_mass_per_kg[p] > 0.0) add_kinetic(P, p, kinetic, rotational);
+  }
+  return kinetic + rotational;
+}
+
 Energies compute_energies(const Scene& scene, const State& s, Vec2 datum) {
   Energies e;
   const ParticleStore& P = s.particles;
   const std::uint32_t n = P.size();
-  const bool rot = !P.omega_rad_per_s.empty();
   const Vec2 g = scene.gravity_m_per_s2.value_or(Vec2{});
   for (std::uint32_t p = 0; p < n; ++p) {
     if (!(P.inv_mass_per_kg[p] > 0.0)) continue;
     const double m = 1.0 / P.inv_mass_per_kg[p];
-    e.kinetic_J += 0.5 * m * (P.vx_m_per_s[p] * P.vx_m_per_s[p] + P.vy_m_per_s[p] * P.vy_m_per_s[p]);
-    if (rot) e.rotational_J += 0.25 * m * P.radius_m[p] * P.radius_m[p] * P.omega_rad_per_s[p] * P.omega_rad_per_s[p];
+    add_kinetic(P, p, e.kinetic_J, e.rotational_J);
     e.gravity_potential_J -= m * (g.x * (P.x_m[p] - datum.x) + g.y * (P.y_m[p] - datum.y));
   }
   const ContactStore& C = s.contacts;

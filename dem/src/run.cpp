@@ -201,8 +201,10 @@ RunResult run(const Scene& scene, State& s, const StopCondition& stop, const Obs
       res.last_good_step = s.step;
     }
     if (mon_now) {
-      const Monitors m = compute_monitors(scene, s);
-      const double v = monitor_value(m, stop.monitor->monitor, stop.monitor->wall);
+      // A kinetic-energy stop needs one pass over the discs, not every monitor.
+      const double v = stop.monitor->monitor == MonitorId::kinetic_energy_J
+                           ? kinetic_energy_J(s)
+                           : monitor_value(compute_monitors(scene, s), stop.monitor->monitor, stop.monitor->wall);
       const bool crossed = stop.monitor->crossing == Crossing::rises_above ? v > stop.monitor->value : v < stop.monitor->value;
       if (crossed) {
         std::ostringstream os;

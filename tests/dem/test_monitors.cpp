@@ -40,6 +40,7 @@ TEST(Monitors, EnergiesOfAPressedPair) {
   const Monitors mon = compute_monitors(s, st);
   EXPECT_EQ(mon.contacts_active, 1u);
   EXPECT_REL_NEAR(mon.kinetic_energy_J, e.kinetic_J + e.rotational_J, 1e-15);
+  EXPECT_EQ(kinetic_energy_J(st), mon.kinetic_energy_J);  // the stop's one-pass value, the same bits
   EXPECT_REL_NEAR(mon.max_overlap_over_diameter, ov / (2 * r), 1e-6);
 }
 
