@@ -708,17 +708,9 @@ std::vector<std::uint8_t> has_intact_bond(const State& s) {
 // The kinetic energy of the cliff's body: discs with an intact bond whose centre is above
 // y_min_m (the front ground's surface), J.
 double body_kinetic_energy_J(const State& x, double y_min_m) {
-  const ParticleStore& P = x.particles;
-  const std::vector<std::uint8_t> bonded = has_intact_bond(x);
-  const bool rot = !P.omega_rad_per_s.empty();
-  double e = 0.0;
-  for (std::uint32_t p = 0; p < P.size(); ++p) {
-    if (!bonded[p] || !(P.y_m[p] > y_min_m) || !(P.inv_mass_per_kg[p] > 0.0)) continue;
-    const double m = 1.0 / P.inv_mass_per_kg[p];
-    e += 0.5 * m * (P.vx_m_per_s[p] * P.vx_m_per_s[p] + P.vy_m_per_s[p] * P.vy_m_per_s[p]);
-    if (rot) e += 0.25 * m * P.radius_m[p] * P.radius_m[p] * P.omega_rad_per_s[p] * P.omega_rad_per_s[p];
-  }
-  return e;
+  std::vector<std::uint8_t> body = has_intact_bond(x);
+  for (std::uint32_t p = 0; p < x.particles.size(); ++p) body[p] = body[p] && x.particles.y_m[p] > y_min_m;
+  return kinetic_energy_J(x, body);
 }
 
 // One trial: cohesion c on every bond, settle_time_s of cycles; false (failed) as soon as the
@@ -942,7 +934,7 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
     if (is_trouble(res.status)) throw std::runtime_error(res.message);
     if (every_chunk) every_chunk(x);
   };
-  auto ke = [&] { return compute_monitors(scene, x).kinetic_energy_J; };
+  auto ke = [&] { return kinetic_energy_J(x); };
   // The rest level for the discs present.
   auto rest_ke_J = [&] {
     double m = 0.0;
@@ -1043,8 +1035,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   auto follow = [&](SuccessiveFailure& f, State& x) -> std::string {
     const auto tf = std::chrono::steady_clock::now();
     // Positions at the onset by disc id (the engine may reorder the arrays; ids stay).
-    std::map<std::uint64_t, std::pair<double, double>> ref;
-    for (std::uint32_t p = 0; p < x.particles.size(); ++p) ref[x.particles.id[p]] = {x.particles.x_m[p], x.particles.y_m[p]};
+    const std::vector<double> ref = tracked_positions(x, true);
     const double erode_m = w.erosion_distance_over_r_max * d.r_max_m;
     RestSpec rs;
     rs.min_follow_s = w.min_follow_crossings * crossing_s;
@@ -1061,8 +1052,8 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
       std::vector<std::uint8_t> remove(P.size(), 0);
       bool any = false;
       for (std::uint32_t p = 0; p < P.size(); ++p) {
-        const auto& [x0, y0] = ref.at(P.id[p]);
-        if (std::hypot(P.x_m[p] - x0, P.y_m[p] - y0) > erode_m) remove[p] = 1, any = true;
+        const std::size_t k = 2 * static_cast<std::size_t>(P.id[p]);
+        if (std::hypot(P.x_m[p] - ref[k], P.y_m[p] - ref[k + 1]) > erode_m) remove[p] = 1, any = true;
       }
       if (any) f.removed_particles += remove_particles(sc, y, remove);
     };

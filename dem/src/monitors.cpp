@@ -54,11 +54,11 @@ void add_kinetic(const ParticleStore& P, std::uint32_t p, double& kinetic_J, dou
 
 }  // namespace
 
-double kinetic_energy_J(const State& s) {
+double kinetic_energy_J(const State& s, const std::vector<std::uint8_t>& include) {
   const ParticleStore& P = s.particles;
   double kinetic = 0.0, rotational = 0.0;
   for (std::uint32_t p = 0; p < P.size(); ++p) {
-    if (P.inv_mass_per_kg[p] > 0.0) add_kinetic(P, p, kinetic, rotational);
+    if ((include.empty() || include[p]) && P.inv_mass_per_kg[p] > 0.0) add_kinetic(P, p, kinetic, rotational);
   }
   return kinetic + rotational;
 }
@@ -168,21 +168,13 @@ Monitors compute_monitors(const Scene& scene, const State& s) {
   }
   m.wall_stress_Pa.reserve(s.walls.size());
   for (const WallState& w : s.walls) m.wall_stress_Pa.push_back(w.stress_Pa);
-  // Kinetic energy of the bonded discs, in disc order as compute_energies sums it.
+  // Kinetic energy of the bonded discs.
   if (!C.bond.empty()) {
     std::vector<std::uint8_t> bonded(n, 0);
     for (std::uint32_t c = 0; c < C.size(); ++c) {
       if (C.bond[c] == kIntact) bonded[C.i[c]] = bonded[C.j[c]] = 1;
     }
-    const bool rot = !P.omega_rad_per_s.empty();
-    double t = 0.0, r = 0.0;
-    for (std::uint32_t p = 0; p < n; ++p) {
-      if (!bonded[p] || !(P.inv_mass_per_kg[p] > 0.0)) continue;
-      const double mass = 1.0 / P.inv_mass_per_kg[p];
-      t += 0.5 * mass * (P.vx_m_per_s[p] * P.vx_m_per_s[p] + P.vy_m_per_s[p] * P.vy_m_per_s[p]);
-      if (rot) r += 0.25 * mass * P.radius_m[p] * P.radius_m[p] * P.omega_rad_per_s[p] * P.omega_rad_per_s[p];
-    }
-    m.kinetic_energy_bonded_J = t + r;
+    m.kinetic_energy_bonded_J = kinetic_energy_J(s, bonded);
   }
   return m;
 }

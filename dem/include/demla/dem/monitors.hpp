@@ -55,8 +55,10 @@ double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall);
 
 // Monitors::kinetic_energy_J alone (the same bits), in one pass over the discs: what run()
 // evaluates for a kinetic-energy stop instead of every monitor (on the lambda = 66.7 cliff
-// compute_monitors every 50 steps cost a quarter of the step time).
-double kinetic_energy_J(const State& state);
+// compute_monitors every 50 steps cost a quarter of the step time). With `include` (one flag
+// per disc), the same sum over the flagged discs only (Monitors::kinetic_energy_bonded_J, the
+// cliff's body); empty = every disc.
+double kinetic_energy_J(const State& state, const std::vector<std::uint8_t>& include = {});
 
 // What a run is about to do, for the one banner line a run command prints before it starts
 // (as LAMMPS prints its set-up), and the things the scene asked for that did not happen.
