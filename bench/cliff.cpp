@@ -7,7 +7,7 @@
 //     weathering scene on 1 thread and on 2 threads, alternately R times (the machine is shared:
 //     the ratio of one run's interleaved timings, best of R each), printing ns per disc-step
 //     and the speed-up. Results are bit-identical for any thread count (tested elsewhere), so
-//     this measures only time.
+//     this measures only time. `--steps 0` prints part 1 only.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -97,7 +97,9 @@ int main(int argc, char** argv) {
                 total_steps * particles / wall, total_steps, particles, wall);
   }
 
-  // 2. Thread scaling on the prepared, bonded cliff.
+  // 2. Thread scaling on the prepared, bonded cliff (--steps 0 skips it: the run's own figures
+  //    alone, e.g. while another job holds the cores).
+  if (steps == 0) return 0;
   fs::path run_file = j.value("run_file", std::string());
   if (!fs::exists(run_file)) run_file = dir / run_file.filename();
   Scene prepared;
