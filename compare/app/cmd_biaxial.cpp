@@ -160,7 +160,12 @@ json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, doubl
                    {"r_min_m", spec.r_min_m},
                    {"r_max_m", spec.r_max_m},
                    {"seed", spec.seed},
-                   {"generation_steps", t.generation.steps}};
+                   {"generation_steps", t.generation.steps},
+                   // The final equilibration (expansion_final_ratio; the preset goes on
+                   // without it and the isotropic stage below reaches its own).
+                   {"generation_final_reached", t.generation.final_reached},
+                   {"generation_unbalanced_force_ratio", t.generation.unbalanced_force_ratio},
+                   {"generation_mean_wall_stress_kPa", t.generation.mean_wall_stress_Pa / 1e3}};
   json iso = {{"reached", t.isotropic.reached},
               {"steps", t.isotropic.steps},
               {"time_s", t.isotropic.reference.time_s},

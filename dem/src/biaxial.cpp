@@ -173,6 +173,7 @@ Scene biaxial_specimen_scene(const BiaxialSpec& spec) {
   g.method = GenerationMethod::expansion;
   g.expansion_max_steps_per_stage =
       spec.expansion_max_steps_per_stage > 0 ? spec.expansion_max_steps_per_stage : biaxial_expansion_budget(spec);
+  g.expansion_final_required = spec.expansion_final_required;
   s.particles.generate = g;
   // Four walls on the box sides, overhanging the corners; stresses over the opposite walls'
   // distance (the specimen's current width or height).
@@ -529,6 +530,7 @@ BiaxialSpec biaxial_spec_of_scene(const Scene& scene) {
     spec.porosity = g->porosity.value_or(0.0);
     spec.seed = g->seed;
     spec.expansion_max_steps_per_stage = g->expansion_max_steps_per_stage;
+    spec.expansion_final_required = g->expansion_final_required;
   } else {
     spec.box_side_m = scene.walls[bw.right].p0_m.x - scene.walls[bw.left].p0_m.x;
     const auto& r = scene.particles.radius_m;

@@ -151,12 +151,14 @@ Expanded expand(const Scene& scene) {
     rep.max_overlap_after_growth = std::max(rep.max_overlap_after_growth, compute_monitors(gs, st).max_overlap_over_diameter);
     cycle(g.expansion_stage_ratio, k);
   }
-  if (!cycle(g.expansion_final_ratio, stages)) {
+  rep.final_reached = cycle(g.expansion_final_ratio, stages);
+  if (!rep.final_reached && g.expansion_final_required) {
     fail("particles.generate.expansion_max_steps_per_stage",
          "the expansion did not reach equilibrium (unbalanced-force ratio " +
              num(compute_monitors(gs, st).unbalanced_force_ratio) + ", expansion_final_ratio " +
              num(g.expansion_final_ratio) + ") within " + std::to_string(g.expansion_max_steps_per_stage) +
-             " cycles after the last stage; allow more cycles or raise expansion_final_ratio");
+             " cycles after the last stage; allow more cycles, raise expansion_final_ratio, or set "
+             "expansion_final_required = false when a later stage brings the discs to equilibrium");
   }
   const Monitors m = compute_monitors(gs, st);
   rep.steps = st.step;

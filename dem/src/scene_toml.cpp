@@ -607,6 +607,7 @@ void read_generate(Reader r, Generation& g) {
   if (auto v = r.count("expansion_stages", 0, 10000)) g.expansion_stages = static_cast<std::uint32_t>(*v);
   if (auto v = r.number("expansion_stage_ratio")) g.expansion_stage_ratio = *v;
   if (auto v = r.number("expansion_final_ratio")) g.expansion_final_ratio = *v;
+  if (auto v = r.boolean("expansion_final_required")) g.expansion_final_required = *v;
   if (auto v = r.number("expansion_damping")) g.expansion_damping = *v;
   if (auto v = r.count("expansion_max_steps_per_stage", 1)) g.expansion_max_steps_per_stage = *v;
   r.finish();
@@ -1207,6 +1208,8 @@ void visit(const Scene& s, Visitor& v) {
     v.put("expansion_stages", static_cast<std::int64_t>(g.expansion_stages));
     v.put("expansion_stage_ratio", g.expansion_stage_ratio);
     v.put("expansion_final_ratio", g.expansion_final_ratio);
+    // Only when off: scenes written before the key existed stay byte-identical (run keys).
+    if (!g.expansion_final_required) v.put("expansion_final_required", false);
     v.put("expansion_damping", g.expansion_damping);
     v.put("expansion_max_steps_per_stage",
           as_int(g.expansion_max_steps_per_stage, "particles.generate.expansion_max_steps_per_stage"));

@@ -203,6 +203,44 @@ TEST(Generate, ExpansionIsBitIdenticalForOneAndTwoThreads) {
   EXPECT_TRUE(demla::test::bits_equal(a.scene.particles.radius_m, b.scene.particles.radius_m, "r"));
 }
 
+// Issue 8 (size study): a 0.4 m specimen's frictionless packing at n = 0.16 may keep
+// rearranging past the final equilibration's budget (seeds 2-4: unbalanced-force ratio
+// 0.005-0.12 after 100000-400000 cycles), while the biaxial test's isotropic stage reaches its
+// own equilibrium from it. expansion_final_required = false reports the unreached final ratio
+// (final_reached, the ratio) instead of refusing the scene; the default refuses it, naming the
+// key. Here an unreachable final ratio on a small box stands for it.
+TEST(Generate, AnUnreachedFinalEquilibriumIsRefusedOrReportedAsAsked) {
+  Scene s = papers_specimen_scene();
+  s.particles.generate->box = {0.0, 0.0, 0.06, 0.06};
+  s.walls = demla::test::box_walls(0.06, 0.06);
+  s.particles.generate->expansion_final_ratio = 1e-14;
+  s.particles.generate->expansion_max_steps_per_stage = 3000;
+  try {
+    (void)generate_specimen_by_expansion(s);
+    FAIL() << "a final ratio of 1e-14 cannot be reached in 3000 cycles";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'particles.generate.expansion_max_steps_per_stage'"), std::string::npos) << m;
+    EXPECT_NE(m.find("expansion_final_required = false"), std::string::npos) << m;
+  }
+  s.particles.generate->expansion_final_required = false;
+  const Specimen sp = generate_specimen_by_expansion(s);
+  EXPECT_FALSE(sp.report.final_reached);
+  EXPECT_EQ(sp.report.stage_reached.back(), 0u);
+  EXPECT_EQ(sp.report.stage_steps.back(), 3000u);  // the whole budget was spent
+  EXPECT_GT(sp.report.unbalanced_force_ratio, 1e-14);
+  // The default run reaches its final ratio and says so; both have the same discs (the
+  // porosity is the radii's, not the equilibrium's: on this small box 0.158 for 0.16).
+  Scene ok = papers_specimen_scene();
+  ok.particles.generate->box = {0.0, 0.0, 0.06, 0.06};
+  ok.walls = demla::test::box_walls(0.06, 0.06);
+  const Specimen done = generate_specimen_by_expansion(ok);
+  EXPECT_TRUE(done.report.final_reached);
+  EXPECT_EQ(sp.report.discs, done.report.discs);
+  EXPECT_EQ(sp.report.porosity, done.report.porosity);
+  EXPECT_NEAR(sp.report.porosity, 0.16, 0.003);
+}
+
 // A guard trip while growing is refused naming the stages: with the overlap guard at 0.05
 // the staged growth passes (previous test: peak 0.037) but one jump from 0.7 (0.55) does not.
 TEST(Generate, ExpansionInOneJumpIsRefusedNamingTheStages) {

@@ -121,6 +121,10 @@ struct BiaxialSpec {
   // The expansion's per-stage cycle budget (Generation::expansion_max_steps_per_stage);
   // 0 = scaled with the specimen: biaxial_expansion_budget().
   std::uint64_t expansion_max_steps_per_stage = 0;
+  // Generation::expansion_final_required. Off in the preset: the isotropic stage has its own
+  // equilibrium criterion (below), and a frictionless packing of four times the paper's discs
+  // may keep rearranging past the final equilibration's budget (0.4 m, seeds 2-4).
+  bool expansion_final_required = false;
   // The walls overhang the box by this fraction of its side at each end, so that the moving
   // top and right walls keep closing the corners (their stress is over the opposite walls'
   // distance, so the overhang does not change it).

@@ -47,6 +47,8 @@ struct ExpansionReport {
   double max_overlap_after_growth = 0.0;    // largest max overlap / smaller diameter right
                                             // after a growth, where the overlaps peak
   double mean_wall_stress_Pa = 0.0;         // mean stress on the four box sides at the end
+  bool final_reached = false;               // the final equilibration reached
+                                            // expansion_final_ratio (stage_reached.back())
 };
 
 // The paper's specimen generation (section 2.1, Generation in scene.hpp for the procedure):
@@ -55,7 +57,8 @@ struct ExpansionReport {
 // growing), a State made from it (make_state: t = 0, the scene's own walls and components)
 // and the report. Throws std::invalid_argument naming the scene field when the scene is bad,
 // when the placement fails, when a guard trips while growing (too few stages) or when the
-// final equilibrium is not reached within expansion_max_steps_per_stage cycles.
+// final equilibrium is not reached within expansion_max_steps_per_stage cycles (unless
+// expansion_final_required is false: then report.final_reached says so).
 struct Specimen {
   Scene scene;
   State state;

@@ -131,7 +131,7 @@ enum class GenerationMethod : std::uint8_t {
 // ratio (monitors.hpp) falls below expansion_stage_ratio, at most expansion_max_steps_per_stage
 // cycles (a stage that does not get there hands on to the next), and after the last stage
 // until it falls below expansion_final_ratio (at most expansion_max_steps_per_stage cycles
-// again; not reaching it refuses the scene). The settled discs, at rest, are the scene's
+// again; not reaching it refuses the scene unless expansion_final_required is false). The settled discs, at rest, are the scene's
 // initial discs; the run itself starts from them at t = 0 with the scene's own walls and
 // components. A stage grows the radii by (1 / expansion_factor)^(1 / stages), so a pair
 // touching before it overlaps after it by at most that growth - 1 of the radius sum.
@@ -151,6 +151,11 @@ struct Generation {
   double expansion_stage_ratio = 1.0e-2;     // equilibrium after a stage: unbalanced-force
                                              // ratio below this, (0, 1)
   double expansion_final_ratio = 1.0e-3;     // equilibrium after the last stage, (0, 1)
+  bool expansion_final_required = true;      // false: an unreached final ratio is reported
+                                             // (ExpansionReport::final_reached) and the
+                                             // discs handed on as they are, not refused
+                                             // (the biaxial preset: its isotropic stage
+                                             // has its own equilibrium criterion)
   double expansion_damping = 0.5;            // local damping while growing, [0, 1) (on the
                                              // paper's specimen 0.5 took 0.6-0.8x the cycles
                                              // of PFC's usual 0.7, seeds 1-4)
