@@ -73,6 +73,8 @@ struct CliffOptions {
   std::optional<std::string> erosion;     // default: the file's weathering.erosion
   std::vector<std::string> set;           // --set KEY=VALUE overrides of the file's keys
   bool figures = true;
+  double lowering_checkpoint_s = 600.0;           // a standing lowering step's checkpoint at most this often
+  std::optional<std::uint32_t> stop_after_trials;  // stop the weathering after N trials (resume later)
 };
 
 volatile std::sig_atomic_t g_cliff_interrupted = 0;
@@ -551,10 +553,23 @@ void run_cliff(const CliffOptions& o) {
         SuccessiveStart st;
         for (const json& r : pj["failures"]) st.done.push_back(failure_from_record(r));
         st.c_stand_N = pj.at("c_stand_N").get<double>();
+        // Inside a bracket: the checkpoint is a standing lowering step's end.
+        if (pj.contains("lowering")) {
+          const json& lj = pj.at("lowering");
+          st.lowering = BracketStart{lj.at("index").get<int>(), lj.at("c_stand_N").get<double>(),
+                                     lj.at("lowering_steps").get<std::uint32_t>()};
+        }
         wfile = restart_run_path(wpath, src);
         if (!quiet()) {
-          std::fprintf(stderr, "demla cliff: resuming the weathering after failure %d%s from step %llu of %s, into %s\n",
-                       st.done.back().index, st.done.back().rest_by.empty() ? " (not yet at rest)" : "",
+          char what[160];
+          if (st.lowering) {
+            std::snprintf(what, sizeof what, "inside failure %d's bracket (after %u lowering steps)", st.lowering->index,
+                          st.lowering->lowering_steps);
+          } else {
+            std::snprintf(what, sizeof what, "after failure %d%s", st.done.back().index,
+                          st.done.back().rest_by.empty() ? " (not yet at rest)" : "");
+          }
+          std::fprintf(stderr, "demla cliff: resuming the weathering %s from step %llu of %s, into %s\n", what,
                        static_cast<unsigned long long>(wstate.step), src.string().c_str(), wfile.string().c_str());
         }
         wstart = std::move(st);
@@ -563,7 +578,7 @@ void run_cliff(const CliffOptions& o) {
                      progress_path.string().c_str(), why.c_str());
       }
     }
-    const int failures_kept = wstart ? wstart->done.back().index : 0;
+    const int failures_kept = !wstart ? 0 : wstart->lowering ? wstart->lowering->index - 1 : wstart->done.back().index;
     // An earlier run's figures in DIR go first (a shorter sequence would leave stale ones),
     // but those of the failures a resumed weathering keeps.
     for (const auto& e : fs::directory_iterator(dir)) {
@@ -638,6 +653,17 @@ void run_cliff(const CliffOptions& o) {
     int trials = 0;
     const auto on_trial = [&](int index, double c_over_gammaH, bool stood, const State& s) {
       ++trials;
+      // --stop-after-trials: as a kill after that trial (the run file stays .tmp), but clean.
+      if (o.stop_after_trials && trials >= static_cast<int>(*o.stop_after_trials)) {
+        // The weathering file is committed (its checkpoints kept), as the stop of a stage.
+        RunResult rr;
+        rr.status = RunStatus::stopped_by_observer;
+        rr.message = "stopped after " + std::to_string(trials) + " weathering trials (--stop-after-trials)";
+        wout.finish(s, rr);
+        throw Interrupted("stopped after " + std::to_string(trials) +
+                          " weathering trials (--stop-after-trials); continue with --resume (the progress file is " +
+                          progress_path.string() + ")");
+      }
       const auto now = std::chrono::steady_clock::now();
       if (quiet() || (!tty && std::chrono::duration<double>(now - last_trial_line).count() < 10.0)) return;
       last_trial_line = now;
@@ -646,7 +672,29 @@ void run_cliff(const CliffOptions& o) {
                    tty ? "" : "\n");
       std::fflush(stderr);
     };
-    weathered = weather_successive(spec, scene, wstart ? wstate : state, ws, on_event, wstart ? &*wstart : nullptr, on_trial);
+    // Checkpoints inside a bracket: after a lowering step that stood, at most every
+    // --lowering-checkpoint-s seconds, the state and the progress file with where the
+    // bracket stands ("lowering"); a resume goes on from there (SuccessiveStart::lowering).
+    auto last_lowering_checkpoint = std::chrono::steady_clock::now();
+    const auto on_lowering = [&](const BracketStart& at, const State& s) {
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_lowering_checkpoint).count() < o.lowering_checkpoint_s) return;
+      last_lowering_checkpoint = now;
+      wout.write_checkpoint(s);
+      json done_json = json::array();
+      for (const SuccessiveFailure& g : done) done_json.push_back(failure_record(g));
+      write_text_atomically(progress_path,
+                            json({{"key", wkey},
+                                  {"failures", done_json},
+                                  {"c_stand_N", at.c_stand_N},
+                                  {"lowering", {{"index", at.index}, {"c_stand_N", at.c_stand_N}, {"lowering_steps", at.lowering_steps}}},
+                                  {"checkpoint_step", s.step},
+                                  {"checkpoint_file", wfile.string()}})
+                                    .dump(1) +
+                                "\n");
+    };
+    weathered = weather_successive(spec, scene, wstart ? wstate : state, ws, on_event, wstart ? &*wstart : nullptr, on_trial,
+                                   on_lowering);
     if (tty && !quiet() && trials > 0) std::fprintf(stderr, "\n");
     RunResult rr;
     rr.status = RunStatus::reached_end_step;
@@ -760,6 +808,13 @@ void add_cliff_command(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "OpenMP threads (same results for any count)")->check(integer_in(1, 1024));
   cmd->add_option("--stop-at-step", o->stop_at_step, "stop cleanly at the first state at or after step N (resume later)")
       ->check(integer_in(1, std::int64_t{1} << 62));
+  cmd->add_option("--lowering-checkpoint-s", o->lowering_checkpoint_s,
+                  "inside a bracket, checkpoint a lowering step that stood at most every S seconds of wall time "
+                  "(default 600; 0: each), so a killed run resumes inside the bracket")
+      ->check(finite_in(0.0, false, 1e9, false));
+  cmd->add_option("--stop-after-trials", o->stop_after_trials,
+                  "stop the weathering after N trials (lowering steps and bisections), as a kill would, to resume later")
+      ->check(CLI::Range(1u, 1000000u));
   cmd->add_flag("--first-failure", o->first_failure, "weather to the first failure only (as --failures 1)");
   cmd->add_option("--failures", o->failures,
                   "after the preparation, weather uniformly to N failures (default: the file's weathering.failures, "

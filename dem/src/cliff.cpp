@@ -758,11 +758,15 @@ struct OnsetBracket {
   std::uint32_t lowering_steps = 0;
   std::uint32_t bisections = 0;
 };
+// lowering_done: lowering steps already done (a resumed bracket: `s` stood at c_stand after
+// them); after each that stands, stood_lowering(c_stand, lowering_steps, s) when given.
 OnsetBracket bracket_onset(State& s, double c_stand, const WeatheringSpec& w,
                            const std::function<bool(State&, double)>& trial,
-                           const std::function<bool(double)>& below_floor) {
+                           const std::function<bool(double)>& below_floor, std::uint32_t lowering_done = 0,
+                           const std::function<void(double, std::uint32_t, const State&)>& stood_lowering = {}) {
   OnsetBracket b;
-  for (std::uint32_t k = 0; k < w.max_steps; ++k) {
+  b.lowering_steps = lowering_done;
+  for (std::uint32_t k = lowering_done; k < w.max_steps; ++k) {
     const double c = c_stand * (1.0 - w.step_fraction);
     if (below_floor(c)) {
       b.floor_reached = true;
@@ -773,6 +777,7 @@ OnsetBracket bracket_onset(State& s, double c_stand, const WeatheringSpec& w,
     if (trial(x, c)) {
       c_stand = c;
       s = std::move(x);
+      if (stood_lowering) stood_lowering(c_stand, b.lowering_steps, s);
     } else {
       b.c_fail_N = c;
       b.failed = std::move(x);
@@ -1002,7 +1007,8 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
 
 SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& start,
                                     const SuccessiveSpec& w, const SuccessiveEvent& on_event,
-                                    const SuccessiveStart* resume, const SuccessiveTrial& on_trial) {
+                                    const SuccessiveStart* resume, const SuccessiveTrial& on_trial,
+                                    const SuccessiveLowering& on_lowering) {
   const auto t0 = std::chrono::steady_clock::now();
   const WeatheringSpec& ws = w.weathering;
   validate(w);
@@ -1102,7 +1108,21 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   std::uint32_t k_first = 1;
   // A resumed sequence: the failures done, the last one's rest state in `start` (finished
   // first when it was not yet at rest).
-  if (resume && !resume->done.empty()) {
+  std::uint32_t lowering_done = 0;  // a resumed bracket's lowering steps (first failure below)
+  if (resume && resume->lowering) {
+    // Inside failure index's lowering: `start` stood at its c_stand_N.
+    const BracketStart& bs = *resume->lowering;
+    if (bs.index != static_cast<int>(resume->done.size()) + 1 ||
+        (!resume->done.empty() && resume->done.back().rest_by.empty()) || !(bs.c_stand_N > 0.0)) {
+      throw std::invalid_argument("weather_successive: a resumed lowering of failure " + std::to_string(bs.index) +
+                                  " needs the " + std::to_string(bs.index - 1) +
+                                  " failures before it done and at rest, and a cohesion > 0");
+    }
+    out.failures = resume->done;
+    c_stand = bs.c_stand_N;
+    k_first = static_cast<std::uint32_t>(bs.index);
+    lowering_done = bs.lowering_steps;
+  } else if (resume && !resume->done.empty()) {
     out.failures = resume->done;
     c_stand = resume->c_stand_N;
     k_first = static_cast<std::uint32_t>(resume->done.size()) + 1;
@@ -1116,8 +1136,13 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     const auto tb = std::chrono::steady_clock::now();
     // 1. Finite steps until one fails, then bisection (bracket_onset, as the first failure),
     //    no lower than min_c_over_gammaH.
+    std::function<void(double, std::uint32_t, const State&)> stood_lowering;
+    if (on_lowering) {
+      stood_lowering = [&](double c, std::uint32_t n, const State& x) { on_lowering(BracketStart{f.index, c, n}, x); };
+    }
     OnsetBracket b = bracket_onset(s, c_stand, ws, trial,
-                                   [&](double c) { return to_macro(c) < w.min_c_over_gammaH * gH; });
+                                   [&](double c) { return to_macro(c) < w.min_c_over_gammaH * gH; },
+                                   k == k_first ? lowering_done : 0, stood_lowering);
     f.lowering_steps = b.lowering_steps;
     f.bisections = b.bisections;
     c_stand = b.c_stand_N;

@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -158,18 +159,37 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   // 1 and 2 are the earlier run's records, failure 3 and the final state are those of an
   // uninterrupted three-failure sequence from the same prepared state (weather_successive
   // here), bit for bit.
+  // First stopped inside failure 3's bracket, as a kill after its 4th trial would
+  // (--stop-after-trials, exit 130, the run file left .tmp), with a checkpoint after each
+  // lowering step that stood (--lowering-checkpoint-s 0): the progress file then says where
+  // the bracket stands, and the resume goes on from there, into restart-2 (the 1st is the
+  // stopped run's), with the same failure 3 as the uninterrupted sequence.
   ASSERT_TRUE(fs::exists(dir / (kName + ".weathering.json")));
+  const auto s3 = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--failures", "3", "--stop-after-trials",
+                             "4", "--lowering-checkpoint-s", "0", "--json"});
+  ASSERT_EQ(s3.code, 130) << s3.err;
+  EXPECT_NE(s3.err.find("resuming the weathering after failure 2"), std::string::npos) << s3.err;
+  EXPECT_NE(s3.err.find("--stop-after-trials"), std::string::npos) << s3.err;
+  {
+    std::ifstream in(dir / (kName + ".weathering.json"));
+    const json pj = json::parse(in);
+    ASSERT_TRUE(pj.contains("lowering")) << pj.dump();
+    EXPECT_EQ(pj["lowering"]["index"].get<int>(), 3);
+    EXPECT_EQ(pj["lowering"]["lowering_steps"].get<int>(), 3);
+    EXPECT_EQ(pj["failures"].size(), 2u);
+  }
   const auto f3 = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--failures", "3", "--json"});
   ASSERT_EQ(f3.code, 0) << f3.err;
-  EXPECT_NE(f3.err.find("resuming the weathering after failure 2"), std::string::npos) << f3.err;
+  EXPECT_NE(f3.err.find("resuming the weathering inside failure 3's bracket (after 3 lowering steps)"), std::string::npos)
+      << f3.err;
   const json j3 = json::parse(f3.out);
   ASSERT_EQ(j3["failures"].size(), 3u) << j3["weathering"].dump();
   EXPECT_EQ(j3["failures"][0], jf["failures"][0]);
   EXPECT_EQ(j3["failures"][1], jf["failures"][1]);
   EXPECT_EQ(j3["weathering"]["resumed_after_failure"].get<int>(), 2);
-  const fs::path wh5r = dir / (kName + ".weathering.restart-1.h5");
+  const fs::path wh5r = dir / (kName + ".weathering.restart-2.h5");
   ASSERT_TRUE(fs::exists(wh5r));
-  EXPECT_EQ(demla::dem::list_checkpoints(wh5r).size(), 2u);  // failure 3's onset and rest
+  EXPECT_EQ(demla::dem::list_checkpoints(wh5r).size(), 2u);  // failure 3's onset and rest (default: no lowering checkpoint within 600 s)
   const demla::dem::CliffSpec spec = demla::dem::load_cliff_spec(kSmall);
   const demla::dem::Scene scene = demla::dem::cliff_scene(spec);
   demla::dem::SuccessiveSpec ws = spec.weathering;
@@ -182,6 +202,8 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   EXPECT_EQ(g3["onset_bracket"]["c_cont_N"][1].get<double>(), straight.failures[2].c_stand_N);
   EXPECT_EQ(g3["L_over_H"].get<double>(), straight.failures[2].L_over_H);
   EXPECT_EQ(g3["rest_step"].get<std::uint64_t>(), straight.failures[2].rest_step);
+  EXPECT_EQ(g3["onset_step"].get<std::uint64_t>(), straight.failures[2].onset_step);
+  EXPECT_EQ(g3["lowering_steps"].get<std::uint32_t>(), straight.failures[2].lowering_steps);
   EXPECT_EQ(g3["removed_particles"].get<std::uint32_t>(), straight.failures[2].removed_particles);
   expect_same_state(final_state(wh5r), straight.final_state);
 }

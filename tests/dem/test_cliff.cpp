@@ -490,6 +490,53 @@ TEST(Cliff, ResumedSequenceEqualsTheUninterruptedOne) {
   EXPECT_LT(finished.failures[1].c_over_gammaH, finished.failures[0].c_over_gammaH);
 }
 
+// Resumed inside a bracket (issue 9: "checkpoints so a killed run resumes where it stopped";
+// at lambda = 33.3 one bracket is about an hour): from the state and BracketStart that
+// on_lowering reported after a standing lowering step of failure 1, and of failure 2 (with
+// failure 1's record), the sequence equals the uninterrupted one bit for bit, its lowering
+// step counts included. A lowering resumed without the failures before it is refused.
+TEST(Cliff, BracketResumedFromAStandingLoweringStepEqualsTheUninterruptedOne) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  SuccessiveSpec w;
+  w.failures = 2;
+  std::vector<std::pair<BracketStart, State>> stood;
+  const SuccessiveResult whole = weather_successive(p.spec, p.scene, p.final, w, {}, nullptr, {},
+                                                    [&](const BracketStart& at, const State& s) { stood.emplace_back(at, s); });
+  ASSERT_EQ(whole.failures.size(), 2u) << whole.stop_message;
+  // One report per standing lowering step: all but the failing one of each bracket.
+  ASSERT_EQ(stood.size(), whole.failures[0].lowering_steps - 1 + whole.failures[1].lowering_steps - 1);
+  ASSERT_GE(whole.failures[0].lowering_steps, 3u);
+  for (int index : {1, 2}) {
+    // The second-to-last standing lowering step of that bracket.
+    std::size_t pick = stood.size();
+    for (std::size_t i = 0; i < stood.size(); ++i) {
+      if (stood[i].first.index == index && i + 1 < stood.size() && stood[i + 1].first.index == index) pick = i;
+    }
+    ASSERT_LT(pick, stood.size()) << "failure " << index << " has fewer than 2 standing lowering steps";
+    SuccessiveStart start;
+    if (index == 2) start.done = {whole.failures[0]};
+    start.lowering = stood[pick].first;
+    EXPECT_EQ(start.lowering->index, index);
+    const SuccessiveResult resumed = weather_successive(p.spec, p.scene, stood[pick].second, w, {}, &start);
+    ASSERT_EQ(resumed.failures.size(), 2u) << resumed.stop_message;
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(resumed.failures[k].c_stand_N, whole.failures[k].c_stand_N) << "failure " << k + 1;
+      EXPECT_EQ(resumed.failures[k].c_fail_N, whole.failures[k].c_fail_N) << "failure " << k + 1;
+      EXPECT_EQ(resumed.failures[k].lowering_steps, whole.failures[k].lowering_steps) << "failure " << k + 1;
+      EXPECT_EQ(resumed.failures[k].bisections, whole.failures[k].bisections) << "failure " << k + 1;
+      EXPECT_EQ(resumed.failures[k].onset_step, whole.failures[k].onset_step) << "failure " << k + 1;
+      EXPECT_EQ(resumed.failures[k].rest_step, whole.failures[k].rest_step) << "failure " << k + 1;
+      EXPECT_EQ(resumed.failures[k].L_over_H, whole.failures[k].L_over_H) << "failure " << k + 1;
+    }
+    EXPECT_TRUE(demla::test::states_bit_identical(resumed.final_state, whole.final_state)) << "resumed in failure " << index;
+  }
+  // Failure 2's lowering without failure 1's record: refused.
+  SuccessiveStart bad;
+  bad.lowering = BracketStart{2, whole.failures[0].c_fail_N, 1};
+  EXPECT_THROW((void)weather_successive(p.spec, p.scene, p.final, w, {}, &bad), std::invalid_argument);
+}
+
 // No erosion: the debris stays (no disc deleted, debris in front of the face above the front
 // ground after the first failure, the contrast of the strong-erosion test's check). The
 // surface's angle at rest is printed, not checked here: with the paper's laws (tan(phi_mu)

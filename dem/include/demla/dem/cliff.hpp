@@ -70,6 +70,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -413,9 +414,19 @@ using SuccessiveEvent = std::function<void(const char* what, const SuccessiveFai
 // last one is not at rest (rest_by empty: its follow ran out of max_follow_crossings), its
 // follow goes on first (follow_steps and the rest fields updated, erosion counted from the
 // resumed state's positions), then the next failures come.
+// A bracket's lowering resumed (`lowering` set): failure `index`'s lowering had stood at
+// c_stand_N after lowering_steps steps, and the state given is that standing trial's end
+// (what `on_lowering` below reported); `done` then holds failures 1 .. index - 1, all at rest.
+// The lowering goes on from there (its step count too), bit for bit as the uninterrupted one.
+struct BracketStart {
+  int index = 0;                      // the failure being bracketed, done.size() + 1
+  double c_stand_N = 0.0;             // the cohesion the state stood at, N per m
+  std::uint32_t lowering_steps = 0;   // lowering steps of this bracket so far
+};
 struct SuccessiveStart {
   std::vector<SuccessiveFailure> done;
   double c_stand_N = 0.0;
+  std::optional<BracketStart> lowering;
 };
 
 // `prepared` is the scene of cliff_scene(spec) and a state after its last stage (or, with
@@ -427,10 +438,16 @@ struct SuccessiveStart {
 // `on_trial`, when given, is called after each weathering trial (a lowering step or a
 // bisection) of failure `index` with the trial's c/(gamma H), whether the cliff stood, and the
 // state at the trial's end: the progress of a long bracket.
+// `on_lowering`, when given, is called after each lowering step that stood (before the onset's
+// bisection), with where a resumed bracket would start and the state: a checkpoint there
+// resumes inside the bracket (SuccessiveStart::lowering), so a killed run loses at most the
+// trials since (at lambda = 33.3 a bracket is about an hour).
 using SuccessiveTrial = std::function<void(int index, double c_over_gammaH, bool stood, const State& s)>;
+using SuccessiveLowering = std::function<void(const BracketStart& at, const State& s)>;
 SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& state,
                                     const SuccessiveSpec& w = {}, const SuccessiveEvent& on_event = {},
-                                    const SuccessiveStart* resume = nullptr, const SuccessiveTrial& on_trial = {});
+                                    const SuccessiveStart* resume = nullptr, const SuccessiveTrial& on_trial = {},
+                                    const SuccessiveLowering& on_lowering = {});
 
 // The scene of the weathering: the last stage's walls, no stages, undamped.
 Scene weathering_scene(const Scene& prepared);
