@@ -596,6 +596,19 @@ void run_cliff(const CliffOptions& o) {
     weathering_file = wfile;
     weathering_resumed_after = failures_kept;
     std::vector<SuccessiveFailure> done = wstart ? wstart->done : std::vector<SuccessiveFailure>{};
+    // The progress file: every failure done, the cohesion the checkpoint at `step` of wfile
+    // stands at, and, inside a bracket, where its lowering stands (what --resume reads).
+    const auto write_progress = [&](double c_stand_N, std::uint64_t step, const BracketStart* lowering) {
+      json done_json = json::array();
+      for (const SuccessiveFailure& g : done) done_json.push_back(failure_record(g));
+      json pj = {{"key", wkey}, {"failures", done_json}, {"c_stand_N", c_stand_N}};
+      if (lowering) {
+        pj["lowering"] = {{"index", lowering->index}, {"c_stand_N", lowering->c_stand_N}, {"lowering_steps", lowering->lowering_steps}};
+      }
+      pj["checkpoint_step"] = step;
+      pj["checkpoint_file"] = wfile.string();
+      write_text_atomically(progress_path, pj.dump(1) + "\n");
+    };
     const auto on_event = [&](const char* what, const SuccessiveFailure& f, const State& s) {
       wout.write_snapshot(s);
       wout.write_checkpoint(s);
@@ -606,15 +619,7 @@ void run_cliff(const CliffOptions& o) {
         } else {
           done.push_back(f);
         }
-        json done_json = json::array();
-        for (const SuccessiveFailure& g : done) done_json.push_back(failure_record(g));
-        write_text_atomically(progress_path, json({{"key", wkey},
-                                                   {"failures", done_json},
-                                                   {"c_stand_N", f.c_fail_N},
-                                                   {"checkpoint_step", s.step},
-                                                   {"checkpoint_file", wfile.string()}})
-                                                     .dump(1) +
-                                                 "\n");
+        write_progress(f.c_fail_N, s.step, nullptr);
       }
       char line[400];
       if (std::string(what) == "onset") {
@@ -681,17 +686,7 @@ void run_cliff(const CliffOptions& o) {
       if (std::chrono::duration<double>(now - last_lowering_checkpoint).count() < o.lowering_checkpoint_s) return;
       last_lowering_checkpoint = now;
       wout.write_checkpoint(s);
-      json done_json = json::array();
-      for (const SuccessiveFailure& g : done) done_json.push_back(failure_record(g));
-      write_text_atomically(progress_path,
-                            json({{"key", wkey},
-                                  {"failures", done_json},
-                                  {"c_stand_N", at.c_stand_N},
-                                  {"lowering", {{"index", at.index}, {"c_stand_N", at.c_stand_N}, {"lowering_steps", at.lowering_steps}}},
-                                  {"checkpoint_step", s.step},
-                                  {"checkpoint_file", wfile.string()}})
-                                    .dump(1) +
-                                "\n");
+      write_progress(at.c_stand_N, s.step, &at);
     };
     weathered = weather_successive(spec, scene, wstart ? wstate : state, ws, on_event, wstart ? &*wstart : nullptr, on_trial,
                                    on_lowering);
