@@ -163,7 +163,7 @@ json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, doubl
                    {"generation_steps", t.generation.steps},
                    // The final equilibration (expansion_final_ratio; the preset goes on
                    // without it and the isotropic stage below reaches its own).
-                   {"generation_final_reached", t.generation.final_reached},
+                   {"generation_final_reached", t.generation.final_reached()},
                    {"generation_unbalanced_force_ratio", t.generation.unbalanced_force_ratio},
                    {"generation_mean_wall_stress_kPa", t.generation.mean_wall_stress_Pa / 1e3}};
   json iso = {{"reached", t.isotropic.reached},

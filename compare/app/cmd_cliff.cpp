@@ -556,8 +556,7 @@ void run_cliff(const CliffOptions& o) {
         // Inside a bracket: the checkpoint is a standing lowering step's end.
         if (pj.contains("lowering")) {
           const json& lj = pj.at("lowering");
-          st.lowering = BracketStart{lj.at("index").get<int>(), lj.at("c_stand_N").get<double>(),
-                                     lj.at("lowering_steps").get<std::uint32_t>()};
+          st.lowering = BracketStart{lj.at("index").get<int>(), st.c_stand_N, lj.at("lowering_steps").get<std::uint32_t>()};
         }
         wfile = restart_run_path(wpath, src);
         if (!quiet()) {
@@ -603,7 +602,8 @@ void run_cliff(const CliffOptions& o) {
       for (const SuccessiveFailure& g : done) done_json.push_back(failure_record(g));
       json pj = {{"key", wkey}, {"failures", done_json}, {"c_stand_N", c_stand_N}};
       if (lowering) {
-        pj["lowering"] = {{"index", lowering->index}, {"c_stand_N", lowering->c_stand_N}, {"lowering_steps", lowering->lowering_steps}};
+        // (its cohesion is c_stand_N above)
+        pj["lowering"] = {{"index", lowering->index}, {"lowering_steps", lowering->lowering_steps}};
       }
       pj["checkpoint_step"] = step;
       pj["checkpoint_file"] = wfile.string();

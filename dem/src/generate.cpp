@@ -151,8 +151,7 @@ Expanded expand(const Scene& scene) {
     rep.max_overlap_after_growth = std::max(rep.max_overlap_after_growth, compute_monitors(gs, st).max_overlap_over_diameter);
     cycle(g.expansion_stage_ratio, k);
   }
-  rep.final_reached = cycle(g.expansion_final_ratio, stages);
-  if (!rep.final_reached && g.expansion_final_required) {
+  if (!cycle(g.expansion_final_ratio, stages) && g.expansion_final_required) {
     fail("particles.generate.expansion_max_steps_per_stage",
          "the expansion did not reach equilibrium (unbalanced-force ratio " +
              num(compute_monitors(gs, st).unbalanced_force_ratio) + ", expansion_final_ratio " +

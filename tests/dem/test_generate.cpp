@@ -188,11 +188,19 @@ TEST(Generate, PapersSpecimenGeneratesSettledWithBoundedOverlap) {
   EXPECT_LT(compute_monitors(s, st).max_overlap_over_diameter, 2.0e-2);
 }
 
-// The expansion is deterministic and bit-identical for any thread count (a small box).
-TEST(Generate, ExpansionIsBitIdenticalForOneAndTwoThreads) {
+// The paper's specimen in a 0.06 m box (about 95 discs): seconds instead of minutes.
+namespace {
+Scene small_box_specimen_scene() {
   Scene s = papers_specimen_scene();
   s.particles.generate->box = {0.0, 0.0, 0.06, 0.06};
   s.walls = demla::test::box_walls(0.06, 0.06);
+  return s;
+}
+}  // namespace
+
+// The expansion is deterministic and bit-identical for any thread count (a small box).
+TEST(Generate, ExpansionIsBitIdenticalForOneAndTwoThreads) {
+  Scene s = small_box_specimen_scene();
   Scene s2 = s;
   s2.threads = 2;
   const Specimen a = generate_specimen_by_expansion(s), b = generate_specimen_by_expansion(s2);
@@ -207,12 +215,10 @@ TEST(Generate, ExpansionIsBitIdenticalForOneAndTwoThreads) {
 // rearranging past the final equilibration's budget (seeds 2-4: unbalanced-force ratio
 // 0.005-0.12 after 100000-400000 cycles), while the biaxial test's isotropic stage reaches its
 // own equilibrium from it. expansion_final_required = false reports the unreached final ratio
-// (final_reached, the ratio) instead of refusing the scene; the default refuses it, naming the
+// (final_reached(), the ratio) instead of refusing the scene; the default refuses it, naming the
 // key. Here an unreachable final ratio on a small box stands for it.
 TEST(Generate, AnUnreachedFinalEquilibriumIsRefusedOrReportedAsAsked) {
-  Scene s = papers_specimen_scene();
-  s.particles.generate->box = {0.0, 0.0, 0.06, 0.06};
-  s.walls = demla::test::box_walls(0.06, 0.06);
+  Scene s = small_box_specimen_scene();
   s.particles.generate->expansion_final_ratio = 1e-14;
   s.particles.generate->expansion_max_steps_per_stage = 3000;
   try {
@@ -225,17 +231,14 @@ TEST(Generate, AnUnreachedFinalEquilibriumIsRefusedOrReportedAsAsked) {
   }
   s.particles.generate->expansion_final_required = false;
   const Specimen sp = generate_specimen_by_expansion(s);
-  EXPECT_FALSE(sp.report.final_reached);
+  EXPECT_FALSE(sp.report.final_reached());
   EXPECT_EQ(sp.report.stage_reached.back(), 0u);
   EXPECT_EQ(sp.report.stage_steps.back(), 3000u);  // the whole budget was spent
   EXPECT_GT(sp.report.unbalanced_force_ratio, 1e-14);
   // The default run reaches its final ratio and says so; both have the same discs (the
   // porosity is the radii's, not the equilibrium's: on this small box 0.158 for 0.16).
-  Scene ok = papers_specimen_scene();
-  ok.particles.generate->box = {0.0, 0.0, 0.06, 0.06};
-  ok.walls = demla::test::box_walls(0.06, 0.06);
-  const Specimen done = generate_specimen_by_expansion(ok);
-  EXPECT_TRUE(done.report.final_reached);
+  const Specimen done = generate_specimen_by_expansion(small_box_specimen_scene());
+  EXPECT_TRUE(done.report.final_reached());
   EXPECT_EQ(sp.report.discs, done.report.discs);
   EXPECT_EQ(sp.report.porosity, done.report.porosity);
   EXPECT_NEAR(sp.report.porosity, 0.16, 0.003);

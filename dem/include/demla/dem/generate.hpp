@@ -47,8 +47,8 @@ struct ExpansionReport {
   double max_overlap_after_growth = 0.0;    // largest max overlap / smaller diameter right
                                             // after a growth, where the overlaps peak
   double mean_wall_stress_Pa = 0.0;         // mean stress on the four box sides at the end
-  bool final_reached = false;               // the final equilibration reached
-                                            // expansion_final_ratio (stage_reached.back())
+  // The final equilibration reached expansion_final_ratio (false when no expansion ran).
+  bool final_reached() const { return !stage_reached.empty() && stage_reached.back() != 0; }
 };
 
 // The paper's specimen generation (section 2.1, Generation in scene.hpp for the procedure):
@@ -58,7 +58,7 @@ struct ExpansionReport {
 // and the report. Throws std::invalid_argument naming the scene field when the scene is bad,
 // when the placement fails, when a guard trips while growing (too few stages) or when the
 // final equilibrium is not reached within expansion_max_steps_per_stage cycles (unless
-// expansion_final_required is false: then report.final_reached says so).
+// expansion_final_required is false: then report.final_reached() says so).
 struct Specimen {
   Scene scene;
   State state;

@@ -152,7 +152,7 @@ struct Generation {
                                              // ratio below this, (0, 1)
   double expansion_final_ratio = 1.0e-3;     // equilibrium after the last stage, (0, 1)
   bool expansion_final_required = true;      // false: an unreached final ratio is reported
-                                             // (ExpansionReport::final_reached) and the
+                                             // (ExpansionReport::final_reached()) and the
                                              // discs handed on as they are, not refused
                                              // (the biaxial preset: its isotropic stage
                                              // has its own equilibrium criterion)
