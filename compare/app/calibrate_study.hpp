@@ -20,7 +20,7 @@ struct StudyOptions {
   double ed_max = 0.0;    // 0: the study's ed at which loading stops
 };
 
-// "stiffness", "kp", "bond-models", "rotation", "rate", "size".
+// "stiffness", "kp", "bond-models", "rotation", "rate", "size", "friction-stiffness".
 const std::vector<std::string>& study_names();
 
 // Runs (or emits, or collects) one study. Throws InputError / CommandError (cli_util.hpp).

@@ -867,7 +867,7 @@ void add_calibrate_command(CLI::App& app) {
   sub->add_option("--write-data", o->write_data, "Also write the calibration the cliff uses as DIR/demla.txt and "
                                                  "DIR/demla.json (full sweep only; e.g. data/calibration)");
   sub->add_option("--study", o->study, "Run a side study instead of the sweep: stiffness, kp, bond-models, rotation, "
-                                       "rate, size")
+                                       "rate, size, friction-stiffness")
       ->check(CLI::IsMember(study_names()));
   sub->add_option("--ed-max", o->ed_max, "With --study: loading stops at this ed instead of the study's")
       ->check(finite_in(0, true, 0.5, false));

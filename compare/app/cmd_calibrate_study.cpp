@@ -13,7 +13,12 @@
 //                cap near 25 deg; at phi_mu = 0 both the same);
 //   rate         the loading rates r, r/2, r/4 on a few micro sets (peak phi within 0.5 deg);
 //   size         specimens of side L and 2L (4x the discs), several seeds each: the mean phi
-//                of the larger within the scatter of the smaller.
+//                of the larger within the scatter of the smaller;
+//   friction-stiffness
+//                the friction law phi = K1 + K2 phi_mu (unbonded envelopes over p = 100-500
+//                kPa, tan(phi_mu) 0.04-0.4) at k = 5e4, 5e5 and 5e6 kN/m, each against the
+//                paper's 11.2 + 1.90 phi_mu over phi = 15-45 deg, with the overlaps: does
+//                the gap to the paper's law follow the contact stiffness?
 // Each test is one `demla --quiet biaxial ... --result FILE --series FILE` job (compare/
 // jobs.hpp) named by the hash of its arguments: a repeated study reruns nothing, an
 // interrupted one resumes; --emit-jobs DIR writes the job list (GNU parallel, Slurm) and
@@ -43,6 +48,7 @@
 #include "commands.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
+#include "demla/dem/calibration.hpp"
 
 namespace demla::app {
 
@@ -100,7 +106,8 @@ std::string fmt(const char* f, ...) {
   return out;
 }
 
-const std::vector<std::string> kStudies = {"stiffness", "kp", "bond-models", "rotation", "rate", "size"};
+const std::vector<std::string> kStudies = {"stiffness", "kp", "bond-models", "rotation", "rate", "size",
+                                           "friction-stiffness"};
 
 // The studies. Rates: the inertial number I = ed_rate d sqrt(rho / p) does not depend on k,
 // so a stiffer contact needs no slower loading, only more steps (dt ~ 1/sqrt(k): 3.2x per
@@ -211,6 +218,25 @@ Study make_study(const StudyOptions& o) {
         s.tests.push_back(t);
       }
     s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s (a strain rate: the same I for both sizes)";
+  } else if (o.name == "friction-stiffness") {
+    // The calibration sweep's unbonded friction sets (tan 0.04-0.4) on three of its pressures,
+    // at its rate (0.2 /s, converged), at three contact stiffnesses: Table I's 5e4 (ours and
+    // the paper's choice), 5e5 (where our max overlap at p = 500 kPa, 1/45, is nearest the
+    // paper's 1/35 at 5e4) and 5e6. Order: k outer, then tan, then p (the envelope's points).
+    s.title = "the friction law at three contact stiffnesses: unbonded, tan(phi_mu) 0.04-0.4, p = 100-500 kPa";
+    for (double k : {5e4, 5e5, 5e6})
+      for (double tan : {0.04, 0.1, 0.2, 0.3, 0.4})
+        for (double p : {100.0, 300.0, 500.0}) {
+          TestSpec t = base(0.2, 0.1);
+          t.k_kN_per_m = k;
+          t.tan_phi_mu = tan;
+          t.p_kPa = p;
+          t.label = fmt("k=%g,tan=%g,p=%g", k, tan, p);
+          s.tests.push_back(t);
+        }
+    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) +
+             " /s for every k (I does not depend on k); the envelope t = s sin(phi) + c cos(phi) per set over its "
+             "three pressures, as the sweep fits it";
   } else {
     std::string names;
     for (const std::string& n : kStudies) names += (names.empty() ? "" : ", ") + n;
@@ -879,6 +905,91 @@ Report report_size(const std::vector<Run>& runs) {
   return r;
 }
 
+// The friction law per contact stiffness: one envelope per (k, tan) over its pressures, the
+// law phi = K1 + K2 phi_mu per k (dem/calibration.hpp, the sweep's fits), and its distance to
+// the paper's 11.2 + 1.90 phi_mu over the paper's range phi = 15-45 deg (phi_mu = 2.0-17.8
+// deg; both lines, so the largest distance is at an end).
+Report report_friction_stiffness(const std::vector<Run>& runs) {
+  namespace cal = dem::calibration;
+  constexpr double kDeg = 180.0 / std::numbers::pi;
+  auto paper = [](double phi_mu_deg) { return 11.2 + 1.90 * phi_mu_deg; };
+  const double mu_lo = (15.0 - 11.2) / 1.90, mu_hi = (45.0 - 11.2) / 1.90;
+  Report r;
+  r.header = {"k (kN/m)", "tan(phi_mu)", "phi_mu (deg)", "phi (deg)", "c (kPa)", "paper law", "phi - paper",
+              "U/D at 500 kPa", "quasi-static"};
+  // Group: k -> tan -> runs (in the study's order).
+  std::map<double, std::map<double, std::vector<const Run*>>> by;
+  for (const Run& run : runs) by[run.spec.k_kN_per_m][run.spec.tan_phi_mu].push_back(&run);
+  json laws = json::array();
+  std::string dat, plot = "plot ";
+  std::size_t index = 0;
+  for (const auto& [k, sets] : by) {
+    std::vector<double> tans, phis;
+    json set_rows = json::array();
+    for (const auto& [tan, rs] : sets) {
+      std::vector<cal::FailurePoint> pts;
+      double overlap = kNaN, p_max = -1.0;
+      bool qs = true;
+      for (const Run* run : rs) {
+        pts.push_back({run->result.at("failure").at("s_kPa").get<double>() * 1e3, run->t_peak_kPa() * 1e3});
+        qs = qs && run->quasi_static();
+        if (run->spec.p_kPa > p_max) {
+          p_max = run->spec.p_kPa;
+          overlap = run->series.overlap.back();
+        }
+      }
+      const cal::Envelope e = cal::fit_envelope(pts);
+      const double mu = std::atan(tan) * kDeg;
+      const bool ok = e.status == cal::FitStatus::ok;
+      const double phi = ok ? e.phi_deg : kNaN;
+      if (ok) {
+        tans.push_back(tan);
+        phis.push_back(phi);
+      }
+      r.rows.push_back({fmt("%g", k), fmt("%g", tan), fmt("%.2f", mu), ok ? fmt("%.2f", phi) : std::string(cal::to_string(e.status)),
+                        ok ? fmt("%.1f", e.cohesion_Pa / 1e3) : std::string("-"), fmt("%.1f", paper(mu)),
+                        ok ? fmt("%+.2f", phi - paper(mu)) : std::string("-"), fmt("1/%.3g", 1.0 / overlap), yes(qs)});
+      set_rows.push_back({{"tan_phi_mu", tan}, {"phi_mu_deg", mu}, {"envelope_status", cal::to_string(e.status)},
+                          {"phi_deg", ok ? json(phi) : json(nullptr)}, {"cohesion_kPa", ok ? json(e.cohesion_Pa / 1e3) : json(nullptr)},
+                          {"paper_phi_deg", paper(mu)}, {"overlap_over_diameter_at_p_max", overlap},
+                          {"quasi_static", qs}});
+      if (ok) dat += fmt("%.6f %.6f\n", mu, phi);
+    }
+    dat += "\n\n";
+    plot += (index ? ", " : "") + fmt("$d index %zu with points pt %zu ps 1.4 lc %zu title 'demla, k = %g kN/m'", index,
+                                      5 + 2 * index, index + 1, k);
+    ++index;
+    const cal::FrictionLaw law = cal::fit_friction_law(tans, phis);
+    json lj = {{"k_kN_per_m", k}, {"law_status", cal::to_string(law.status)}, {"sets", set_rows}};
+    if (law.status == cal::FitStatus::ok) {
+      const double d_lo = law.K1_deg + law.K2 * mu_lo - paper(mu_lo), d_hi = law.K1_deg + law.K2 * mu_hi - paper(mu_hi);
+      const double worst = std::max(std::abs(d_lo), std::abs(d_hi));
+      r.summary.push_back(fmt("k = %g kN/m: phi = %.2f + %.3f phi_mu (paper 11.2 + 1.90 phi_mu); at phi_mu = %.1f and "
+                              "%.1f deg (the paper's phi = 15 and 45) it is %+.2f and %+.2f deg from the paper's law: "
+                              "within 2 deg %s",
+                              k, law.K1_deg, law.K2, mu_lo, mu_hi, d_lo, d_hi, worst <= 2.0 ? "yes" : "NO"));
+      lj.update({{"K1_deg", law.K1_deg}, {"K1_se_deg", law.K1_se_deg}, {"K2", law.K2}, {"K2_se", law.K2_se},
+                 {"difference_at_phi15_deg", d_lo}, {"difference_at_phi45_deg", d_hi},
+                 {"max_difference_deg", worst}, {"within_2_deg", worst <= 2.0}});
+      plot += fmt(", %.6f + %.6f * x lw 1.5 dt 1 lc %zu notitle", law.K1_deg, law.K2, index);
+    } else {
+      r.summary.push_back(fmt("k = %g kN/m: no friction law (%s)", k, law.message.c_str()));
+    }
+    laws.push_back(lj);
+  }
+  r.summary_json["laws"] = laws;
+  r.summary_json["paper_phi_mu_range_deg"] = {mu_lo, mu_hi};
+  r.summary.push_back("phi, c: the envelope t = s sin(phi) + c cos(phi) of the set's peaks (as the sweep fits it); "
+                      "U/D: the max overlap over the smaller diameter at the end of the p = 500 kPa test (Table I)");
+  r.figures.push_back({"friction_stiffness_phi",
+                       std::string(kGnuplotHead) +
+                           "set xlabel 'phi_mu (deg)'\nset ylabel 'envelope phi (deg)'\n"
+                           "set title 'the friction law at three contact stiffnesses (unbonded, p = 100-500 kPa)'\n"
+                           "$d << EOD\n" + dat + "EOD\n" + plot +
+                           ", 11.2 + 1.90 * x dt 2 lw 2 lc rgb 'black' title 'paper: 11.2 + 1.90 phi_mu'\n"});
+  return r;
+}
+
 // gnuplot: each figure's script, and one render script drawing them all to PNG and SVG.
 void write_figures(const fs::path& dir, const Report& r) {
   if (r.figures.empty()) return;
@@ -953,7 +1064,8 @@ void run_calibrate_study(const StudyOptions& o) {
   else if (study.name == "bond-models") rpt = report_bond_models(root, runs, curves);
   else if (study.name == "rotation") rpt = report_rotation(runs);
   else if (study.name == "rate") rpt = report_rate(runs);
-  else rpt = report_size(runs);
+  else if (study.name == "size") rpt = report_size(runs);
+  else rpt = report_friction_stiffness(runs);
 
   json j = {{"command", "calibrate"},
             {"study", study.name},

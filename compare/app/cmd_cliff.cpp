@@ -655,9 +655,18 @@ void run_cliff(const CliffOptions& o) {
     // Progress of the brackets: each trial in place on a terminal, a line every 10 s otherwise.
     const bool tty = isatty(fileno(stderr)) != 0;
     auto last_trial_line = std::chrono::steady_clock::now();
-    int trials = 0;
+    int trials = 0;  // of this run (--stop-after-trials counts these)
+    // The trial's number inside its failure's bracket, as printed: a resumed bracket goes on
+    // counting after its standing lowering steps.
+    int bracket_index = wstart && wstart->lowering ? wstart->lowering->index : 0;
+    int bracket_trials = wstart && wstart->lowering ? static_cast<int>(wstart->lowering->lowering_steps) : 0;
     const auto on_trial = [&](int index, double c_over_gammaH, bool stood, const State& s) {
       ++trials;
+      if (index != bracket_index) {
+        bracket_index = index;
+        bracket_trials = 0;
+      }
+      ++bracket_trials;
       // --stop-after-trials: as a kill after that trial (the run file stays .tmp), but clean.
       if (o.stop_after_trials && trials >= static_cast<int>(*o.stop_after_trials)) {
         // The weathering file is committed (its checkpoints kept), as the stop of a stage.
@@ -673,7 +682,7 @@ void run_cliff(const CliffOptions& o) {
       if (quiet() || (!tty && std::chrono::duration<double>(now - last_trial_line).count() < 10.0)) return;
       last_trial_line = now;
       std::fprintf(stderr, "%sdemla cliff: failure %d: trial %d at c/(gamma H) = %.5f %s (step %llu)%s", tty ? "\r\033[K" : "",
-                   index, trials, c_over_gammaH, stood ? "stands" : "fails", static_cast<unsigned long long>(s.step),
+                   index, bracket_trials, c_over_gammaH, stood ? "stands" : "fails", static_cast<unsigned long long>(s.step),
                    tty ? "" : "\n");
       std::fflush(stderr);
     };

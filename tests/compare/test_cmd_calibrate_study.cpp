@@ -94,7 +94,8 @@ std::vector<EmittedJob> read_jobs(const fs::path& jobs_txt) {
 TEST(CmdCalibrateStudy, EachStudyEmitsItsJobs) {
   const fs::path dir = demla::test::scratch_dir("calibrate_study", "emit");
   const std::map<std::string, std::size_t> expected = {{"stiffness", 4}, {"kp", 4},   {"bond-models", 4},
-                                                       {"rotation", 22}, {"rate", 9}, {"size", 8}};
+                                                       {"rotation", 22}, {"rate", 9}, {"size", 8},
+                                                       {"friction-stiffness", 45}};
   for (const auto& [name, n] : expected) {
     const auto r = run_demla({"calibrate", "--study", name, "--emit-jobs", (dir / name).string()});
     ASSERT_EQ(r.code, 0) << name << ": " << r.err;
@@ -236,6 +237,61 @@ TEST(CmdCalibrateStudy, SizeStudyComparesTheMeansWithTheScatterOfTheSmaller) {
   EXPECT_NEAR(j["summary"]["difference_deg"].get<double>(), 0.5, 1e-12);
   EXPECT_NEAR(j["summary"]["scatter_sd_deg"].get<double>(), std::sqrt(5.0 / 3.0), 1e-12);
   EXPECT_TRUE(j["summary"]["agree"].get<bool>());
+}
+
+// The friction-stiffness study on synthetic peaks: every test at s = 2p, t = s sin(phi) with phi
+// a known law per k, so each set's envelope is phi with c = 0 and each k's law is recovered;
+// its distance to the paper's 11.2 + 1.90 phi_mu at phi_mu = 2 and 17.79 deg (phi = 15, 45):
+//   5e4: 10 + 1.4 mu   -> -2.2 at 2.0 (15 - 12.8), -8.9 at 17.79: not within 2 deg;
+//   5e5: 11.7 + 1.9 mu -> +0.5 at both ends: within;
+//   5e6: 9 + 2.4 mu    -> -1.2 and +6.7: not within.
+TEST(CmdCalibrateStudy, FrictionStiffnessStudyFitsOneLawPerStiffness) {
+  const fs::path dir = demla::test::scratch_dir("calibrate_study", "friction_stiffness");
+  ASSERT_EQ(run_demla({"calibrate", "--study", "friction-stiffness", "--emit-jobs", dir.string()}).code, 0);
+  const std::vector<EmittedJob> jobs = read_jobs(dir / "jobs.txt");
+  ASSERT_EQ(jobs.size(), 45u);
+  const std::map<double, std::pair<double, double>> law = {{5e4, {10.0, 1.4}}, {5e5, {11.7, 1.9}}, {5e6, {9.0, 2.4}}};
+  for (const EmittedJob& j : jobs) {
+    EXPECT_EQ(j.opt.at("--bond-model"), "none");
+    const double k = std::stod(j.opt.at("--k-kN-per-m")), tan = std::stod(j.opt.at("--tan-phi-mu"));
+    const double p = std::stod(j.opt.at("--p-kPa"));
+    const double mu = std::atan(tan) * 180.0 / std::numbers::pi;
+    const double phi = law.at(k).first + law.at(k).second * mu;
+    const double s = 2.0 * p, t = s * std::sin(phi * std::numbers::pi / 180.0);
+    const json res = {{"micro", {{"p_kPa", p}, {"tan_phi_mu", tan}}},
+                      {"specimen", {{"discs", 100}}},
+                      {"loading", {{"bonds_formed", 0}}},
+                      {"failure", {{"phi_deg", phi}, {"s_kPa", s}, {"t_kPa", t}, {"ed", 0.05}, {"peak_at_end", false},
+                                   {"peak_index", 1}}},
+                      {"quasi_static", {{"passed", true}, {"inertial_number_max", 1e-4},
+                                        {"unbalanced_force_ratio_mean", 1e-3}, {"summary", "synthetic"}}}};
+    std::ofstream(j.result) << res.dump() << '\n';
+    std::ofstream series(j.series);
+    series.precision(17);
+    series << "ed,ev,s_kPa,t_kPa,max_overlap_over_diameter,bonds_intact,bonds_broken_tension,bonds_broken_shear\n"
+           << "0,0,0,0,0,0,0,0\n0.05,0," << s << ',' << t << ',' << 1.0 / (p + k / 1e3) << ",0,0,0\n";
+  }
+  const auto r = run_demla({"calibrate", "--study", "friction-stiffness", "--collect", dir.string(), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  const json& laws = j["summary"]["laws"];
+  ASSERT_EQ(laws.size(), 3u);
+  const double lo = (15.0 - 11.2) / 1.9, hi = (45.0 - 11.2) / 1.9;
+  for (const json& l : laws) {
+    const double k = l["k_kN_per_m"].get<double>();
+    const auto [k1, k2] = law.at(k);
+    EXPECT_NEAR(l["K1_deg"].get<double>(), k1, 1e-9) << k;
+    EXPECT_NEAR(l["K2"].get<double>(), k2, 1e-9) << k;
+    EXPECT_NEAR(l["difference_at_phi15_deg"].get<double>(), k1 + k2 * lo - 15.0, 1e-9) << k;
+    EXPECT_NEAR(l["difference_at_phi45_deg"].get<double>(), k1 + k2 * hi - 45.0, 1e-9) << k;
+    EXPECT_EQ(l["within_2_deg"].get<bool>(), k == 5e5) << k;
+    ASSERT_EQ(l["sets"].size(), 5u);
+    for (const json& set : l["sets"]) {
+      EXPECT_NEAR(set["cohesion_kPa"].get<double>(), 0.0, 1e-9);
+      // The overlap of the set's p = 500 kPa test.
+      EXPECT_NEAR(set["overlap_over_diameter_at_p_max"].get<double>(), 1.0 / (500.0 + k / 1e3), 1e-15);
+    }
+  }
 }
 
 TEST(CmdCalibrateStudy, BondModelsStudyOnATinySpecimenWithItsSnapshotAndCache) {
