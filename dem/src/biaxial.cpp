@@ -245,7 +245,7 @@ IsotropicResult compress_isotropically(Scene& scene, State& state, const Biaxial
   if (at_equilibrium(state)) {
     res.reached = true;
   } else {
-    StopCondition stop = after_steps(state, spec.iso_max_steps);
+    StopCondition stop = after_steps(state, biaxial_iso_budget(spec));
     Observer obs;
     obs.every_steps = std::max<std::uint64_t>(spec.iso_check_every_steps, 1);
     obs.on_state = [&](const State& st) {
@@ -420,6 +420,15 @@ std::uint64_t biaxial_expansion_budget(const BiaxialSpec& spec) {
   return static_cast<std::uint64_t>(std::ceil(static_cast<double>(kBase) * scale));
 }
 
+std::uint64_t biaxial_iso_budget(const BiaxialSpec& spec) {
+  if (spec.iso_max_steps > 0) return spec.iso_max_steps;
+  constexpr double kBase = 400000.0;       // enough at the paper's k (every sweep test reached it)
+  constexpr double kPaperK_N_per_m = 5.0e7;  // 5e4 kN/m
+  const double scale = std::max(1.0, std::sqrt(spec.k_N_per_m / kPaperK_N_per_m));
+  if (!std::isfinite(scale) || scale > 1e6) return static_cast<std::uint64_t>(kBase);  // validate() says what
+  return static_cast<std::uint64_t>(std::ceil(kBase * scale));
+}
+
 Scene biaxial_scene(const BiaxialSpec& spec) {
   if (!(spec.axial_strain_rate_per_s > 0.0)) {
     throw std::invalid_argument("biaxial spec 'axial_strain_rate_per_s' must be > 0");
@@ -461,7 +470,7 @@ Scene biaxial_scene(const BiaxialSpec& spec) {
   eq.servo_stress_tolerance_Pa = spec.iso_stress_tolerance_Pa;
   iso.until.equilibrium = eq;
   iso.until.check_every_steps = std::max<std::uint64_t>(spec.iso_check_every_steps, 1);
-  iso.until.max_steps = spec.iso_max_steps;
+  iso.until.max_steps = biaxial_iso_budget(spec);
   // 2. Biaxial loading: friction, bonds, top at the axial strain rate, right on servo at p.
   Stage load;
   load.name = kBiaxialLoadingStage;

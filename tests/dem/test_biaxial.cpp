@@ -429,6 +429,29 @@ TEST(BiaxialScene, ExpansionBudgetScalesWithTheSpecimen) {
   EXPECT_EQ(biaxial_scene(fixed).particles.generate->expansion_max_steps_per_stage, 1234u);
 }
 
+// The isotropic stage's cycle budget grows as sqrt(k / 5e4 kN/m): the time step is
+// sqrt(m / k), so a stiffer contact needs that many more cycles for the same settling time.
+// (At k = 5e6 kN/m and p = 100-300 kPa, tan 0.04, the fixed 400000 cycles ended the stage at an
+// unbalanced-force ratio of 0.0016 against 0.001: `demla calibrate --study friction-stiffness`
+// failed two tests.) At most k the paper's 5e4 keeps 400000; an explicit budget is kept.
+TEST(BiaxialScene, IsotropicBudgetScalesWithTheTimeStep) {
+  auto budget = [](double k_kN_per_m) {
+    BiaxialSpec spec;
+    spec.k_N_per_m = k_kN_per_m * 1e3;
+    const Scene sc = biaxial_scene(spec);
+    return *sc.stages.at(biaxial_loading_stage(sc) - 1).until.max_steps;
+  };
+  EXPECT_EQ(budget(5e4), 400000u);
+  EXPECT_EQ(budget(5e3), 400000u);
+  EXPECT_EQ(budget(5e6), 4000000u);
+  EXPECT_EQ(budget(5e5), 1264912u);  // ceil(400000 sqrt(10))
+  BiaxialSpec fixed;
+  fixed.k_N_per_m = 5e9;
+  fixed.iso_max_steps = 1234;
+  const Scene sc = biaxial_scene(fixed);
+  EXPECT_EQ(*sc.stages.at(biaxial_loading_stage(sc) - 1).until.max_steps, 1234u);
+}
+
 // A scene of its own discs (no generation) and a top wall at a plain velocity: the read-out
 // takes the discs as they are (porosity in the walls' box) and the axial rate from the
 // velocity over the loading stage's reference height.

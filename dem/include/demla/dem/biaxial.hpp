@@ -133,7 +133,8 @@ struct BiaxialSpec {
   // Isotropic compression: top and right walls on servo to p, bottom and left fixed, until
   // both servo walls' stresses are within iso_stress_tolerance_rel * p (+ iso_stress_tolerance_Pa)
   // of p and the unbalanced-force ratio is below iso_unbalanced_ratio, checked every
-  // iso_check_every_steps, at most iso_max_steps.
+  // iso_check_every_steps, at most iso_max_steps (0 = scaled with the time step:
+  // biaxial_iso_budget()).
   double confining_pressure_Pa = 100.0e3;
   double servo_gain_alpha = 0.5;
   std::optional<double> servo_max_speed_m_per_s;  // servo speed cap; none = uncapped
@@ -141,7 +142,7 @@ struct BiaxialSpec {
   double iso_stress_tolerance_Pa = 0.0;  // absolute part (needed for p = 0)
   double iso_unbalanced_ratio = 1.0e-3;
   std::uint64_t iso_check_every_steps = 100;
-  std::uint64_t iso_max_steps = 400000;
+  std::uint64_t iso_max_steps = 0;
 
   // Biaxial loading: friction tan_phi_mu; bonds (if set) with bonds->cohesion_N on the
   // contacts present at its start; top wall down at v = axial_strain_rate * H0; right wall
@@ -258,6 +259,11 @@ void evaluate_biaxial_series(BiaxialResult& result, const BiaxialReference& ref,
 // the paper's specimen, scaled with the specimen's width in mean diameters (waves cross it
 // in proportionally more steps): 50000 * max(1, (side / (r_min + r_max)) / (0.2 / 6 mm)).
 std::uint64_t biaxial_expansion_budget(const BiaxialSpec& spec);
+
+// The isotropic stage's cycle budget: spec.iso_max_steps when set, else 400000 at the paper's
+// k = 5e4 kN/m, scaled as sqrt(k / 5e4 kN/m) above it (the time step goes as 1/sqrt(k): the
+// same settling time takes that many more cycles): ceil(400000 * max(1, sqrt(k / 5e7 N/m))).
+std::uint64_t biaxial_iso_budget(const BiaxialSpec& spec);
 
 inline constexpr const char* kBiaxialLoadingStage = "loading";
 
