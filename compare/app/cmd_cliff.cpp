@@ -176,7 +176,13 @@ std::string weathering_key(const Scene& wscene, std::uint64_t prepared_step, con
                          to_string(ws.erosion), ws.erosion_distance_over_r_max, ws.rest_ke_fraction,
                          ws.min_follow_crossings, ws.max_follow_crossings, ws.rest_window_crossings,
                          ws.rest_move_over_r_max, ws.rest_damping, ws.max_quiet_crossings, ws.min_c_over_gammaH};
-  return compare::sha256_hex(scene_to_toml(a) + "\n" + std::to_string(prepared_step) + "\n" + settings.dump());
+  // (A setting added later enters only when it is not its default, so the progress files of
+  // runs made before it keep their key.)
+  json later = json::object();
+  if (ws.erosion_min_distance_over_H != SuccessiveSpec{}.erosion_min_distance_over_H)
+    later["erosion_min_distance_over_H"] = ws.erosion_min_distance_over_H;
+  return compare::sha256_hex(scene_to_toml(a) + "\n" + std::to_string(prepared_step) + "\n" + settings.dump() +
+                             (later.empty() ? "" : "\n" + later.dump()));
 }
 
 // The files of a run named `name` in `dir` that a resume may continue, with their latest
@@ -762,6 +768,8 @@ void run_cliff(const CliffOptions& o) {
                        {"snapshots", weathering_file.string()},
                        {"resumed_after_failure", weathering_resumed_after},
                        {"erosion_distance_over_r_max", ws.erosion_distance_over_r_max},
+                       {"erosion_min_distance_over_H", ws.erosion_min_distance_over_H},
+                       {"erosion_distance_m", erosion_distance_m(ws, derive(spec).r_max_m, spec.height_m)},
                        {"onset_ke_ratio", ws.weathering.onset_ke_ratio},
                        {"onset_energy", ws.weathering.onset_bonded_only ? "bonded" : "all"},
                        {"step_fraction", ws.weathering.step_fraction},

@@ -126,6 +126,9 @@ void validate(const SuccessiveSpec& w) {
   if (!(w.erosion_distance_over_r_max > 0.0) || !std::isfinite(w.erosion_distance_over_r_max)) {
     fail("weathering.erosion_distance_over_r_max", "must be > 0 and finite");
   }
+  if (!(w.erosion_min_distance_over_H >= 0.0) || !std::isfinite(w.erosion_min_distance_over_H)) {
+    fail("weathering.erosion_min_distance_over_H", "must be >= 0 and finite");
+  }
   if (!(w.rest_ke_fraction > 0.0 && w.rest_ke_fraction <= 1.0)) fail("weathering.rest_ke_fraction", "must be in (0, 1]");
   if (!(w.rest_window_crossings > 0.0) || !std::isfinite(w.rest_window_crossings)) {
     fail("weathering.rest_window_crossings", "must be > 0 and finite");
@@ -274,6 +277,7 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
          s.weathering.erosion = *v == "none" ? Erosion::none : Erosion::strong;
        }},
       {"weathering.erosion_distance_over_r_max", dbl(s.weathering.erosion_distance_over_r_max)},
+      {"weathering.erosion_min_distance_over_H", dbl(s.weathering.erosion_min_distance_over_H)},
       {"weathering.onset_energy", [&](const TomlEntry& e) {
          const std::string* v = std::get_if<std::string>(&e.value);
          if (!v || (*v != "all" && *v != "bonded")) throw error(e, "must be \"all\" or \"bonded\"");
@@ -919,6 +923,10 @@ double largest_move_m(const State& x, const std::vector<double>& pos) {
 
 }  // namespace
 
+double erosion_distance_m(const SuccessiveSpec& w, double r_max_m, double height_m) {
+  return std::max(w.erosion_distance_over_r_max * r_max_m, w.erosion_min_distance_over_H * height_m);
+}
+
 RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, const std::function<void(State&)>& every_chunk) {
   if (!(r.min_follow_s >= 0.0 && r.max_follow_s > r.min_follow_s)) throw std::invalid_argument("follow_to_rest: need max_follow_s > min_follow_s >= 0");
   if (!(r.rest_ke_J_per_kg > 0.0 && r.window_s > 0.0 && r.move_m > 0.0)) {
@@ -1042,7 +1050,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     const auto tf = std::chrono::steady_clock::now();
     // Positions at the onset by disc id (the engine may reorder the arrays; ids stay).
     const std::vector<double> ref = tracked_positions(x, true);
-    const double erode_m = w.erosion_distance_over_r_max * d.r_max_m;
+    const double erode_m = erosion_distance_m(w, d.r_max_m, spec.height_m);
     RestSpec rs;
     rs.min_follow_s = w.min_follow_crossings * crossing_s;
     rs.max_follow_s = w.max_follow_crossings * crossing_s;

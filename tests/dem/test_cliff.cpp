@@ -179,6 +179,36 @@ TEST(Cliff, WeatheringKeysAndOverridesAreReadAndChecked) {
   EXPECT_THROW(load_cliff_spec(dir / "w.toml", {"no_equals_sign"}), SceneFileError);
 }
 
+// Strong erosion deletes a disc once it moved more than max(erosion_distance_over_r_max r_max,
+// erosion_min_distance_over_H H) since the onset. Why the floor: in 2D the assembly's modulus
+// is about the contact stiffness whatever the disc size, so the cliff's own elastic motion after
+// a failure (the rebound of the ground unloaded by the wedge) is the same in metres at every
+// lambda, while r_max halves with it. At lambda = 33.3 (r_max 0.15 m) the discs of the ground
+// below the toe moved by up to 0.12 m within 0.6 s of the first onset; with 1 r_max the
+// erosion then ate the ground under the wedge, then the ground beside it, until 19 discs of
+// 276 948 were left ("the cliff is gone"). With 0.30 m (the lambda = 66.7 r_max) the wedge
+// went (10 472 discs) and the ground's motion peaked at 0.11 m and decayed.
+TEST(Cliff, ErosionDistanceIsNotBelowAFractionOfTheHeight) {
+  const SuccessiveSpec def;
+  EXPECT_EQ(def.erosion_min_distance_over_H, 0.0075);
+  EXPECT_DOUBLE_EQ(erosion_distance_m(def, 0.15, 40.0), 0.30);     // lambda 33.3: the floor
+  EXPECT_DOUBLE_EQ(erosion_distance_m(def, 0.30015, 40.0), 0.30015);  // lambda 66.7: 1 r_max, as before
+  EXPECT_DOUBLE_EQ(erosion_distance_m(def, 0.9, 40.0), 0.9);       // lambda 200
+  SuccessiveSpec none = def;
+  none.erosion_min_distance_over_H = 0.0;
+  EXPECT_DOUBLE_EQ(erosion_distance_m(none, 0.15, 40.0), 0.15);
+  // The key: read, and refused below 0 naming it.
+  const auto dir = demla::test::scratch_dir("cliff", "erosion_floor");
+  std::ofstream(dir / "e.toml") << "[weathering]\nerosion_min_distance_over_H = 0.02\n";
+  EXPECT_EQ(load_cliff_spec(dir / "e.toml").weathering.erosion_min_distance_over_H, 0.02);
+  try {
+    load_cliff_spec(dir / "e.toml", {"weathering.erosion_min_distance_over_H=-1"});
+    FAIL() << "a negative erosion floor accepted";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "weathering.erosion_min_distance_over_H");
+  }
+}
+
 // The resolution is bounded both ways at load, naming cliff.lambda: lambda = 1 would place
 // about 3e8 discs (allocating tens of GB before the first step), lambda = 2000 a cliff 4.4
 // largest radii high. The default scene's lambda and the paper's 66.7 pass.

@@ -119,6 +119,12 @@ struct SuccessiveSpec {
   Erosion erosion = Erosion::strong;
   std::uint32_t failures = 5;                 // >= 1
   double erosion_distance_over_r_max = 1.0;   // > 0
+  // ... but never below this x H (erosion_distance_m): the cliff's elastic motion after a
+  // failure does not shrink with the discs (in 2D the modulus is about k at any lambda), r_max
+  // does; 0.0075 H = 0.30 m at H = 40 m is the lambda = 66.7 r_max, so lambda >= 66.7 keeps
+  // 1 r_max exactly. At lambda = 33.3 (r_max 0.15 m) 1 r_max ate the whole cliff after its
+  // first failure (the ground moved 0.12 m). 0 = r_max only.
+  double erosion_min_distance_over_H = 0.0075;  // >= 0
   double rest_ke_fraction = 0.1;              // rest: KE < this x the onset threshold; (0, 1]
   double min_follow_crossings = 10.0;         // >= 0
   double max_follow_crossings = 400.0;        // > min_follow_crossings
@@ -199,7 +205,8 @@ LambdaRange accepted_lambda_range(const CliffSpec& spec);
 // Reads a cliff file (TOML; keys in data/scenes/README.md, "Cliff files"): top-level `name`,
 // `threads`; tables [cliff], [preparation], [output],
 // [weathering] (the SuccessiveSpec: step_fraction, settle_crossings, onset_ke_ratio,
-// tolerance_rel, max_steps, failures, erosion, erosion_distance_over_r_max, rest_ke_fraction,
+// tolerance_rel, max_steps, failures, erosion, erosion_distance_over_r_max,
+// erosion_min_distance_over_H, rest_ke_fraction,
 // min_follow_crossings, max_follow_crossings, min_c_over_gammaH). `calibration` = "paper", "auto" (the
 // default: <file's folder>/../calibration/demla.txt when it exists, else the paper's laws) or
 // a calibration file (calibration::from_text; relative to the file's folder). Throws
@@ -356,8 +363,9 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
 //    (then the sequence stops, stop_message says so). A cascade (the new
 //    profile failing at once at c_fail) happens inside the follow, as in limit analysis.
 // 3. STRONG EROSION (Erosion::strong, the paper's): every 50 steps of the follow a disc is
-//    deleted (remove_particles) when it has moved more than erosion_distance_over_r_max x
-//    r_max from where it was at the onset: the falling wedge goes long before it reaches
+//    deleted (remove_particles) when it has moved more than erosion_distance_m() (the larger
+//    of erosion_distance_over_r_max x r_max and erosion_min_distance_over_H x H) from where it
+//    was at the onset: the falling wedge goes long before it reaches
 //    the ground (it falls H), the cliff that stands moves by << r_min (the high-cohesion test
 //    of test_cliff.cpp: < 1 % of r_min). A wedge that stops moving before that distance
 //    stays. Erosion::none keeps the debris; the slope of the debris at rest is
@@ -493,6 +501,10 @@ struct RestOutcome {
 };
 
 // Throws std::runtime_error on numerical trouble in the run.
+// The strong erosion's distance, m: max(erosion_distance_over_r_max r_max,
+// erosion_min_distance_over_H H).
+double erosion_distance_m(const SuccessiveSpec& w, double r_max_m, double height_m);
+
 RestOutcome follow_to_rest(const Scene& scene, State& state, const RestSpec& r,
                            const std::function<void(State&)>& every_chunk = {});
 
