@@ -410,23 +410,29 @@ namespace demla::dem {
 
 // ---- The test as a staged scene ---------------------------------------------------------------
 
+namespace {
+// A preset's cycle budget: base cycles at the paper's specimen, times scale when that is above
+// 1 (never fewer); base for a scale that is not finite or absurd (a bad spec: validate() says
+// what).
+std::uint64_t scaled_budget(std::uint64_t base, double scale) {
+  if (!std::isfinite(scale) || scale > 1e6) return base;
+  return static_cast<std::uint64_t>(std::ceil(static_cast<double>(base) * std::max(1.0, scale)));
+}
+}  // namespace
+
 std::uint64_t biaxial_expansion_budget(const BiaxialSpec& spec) {
   constexpr std::uint64_t kBase = 50000;            // Generation's default, enough at 0.2 m
   constexpr double kPaperWidthInDiameters = 0.2 / 6.0e-3;
   const double d_mean = spec.r_min_m + spec.r_max_m;  // mean diameter of radii uniform in [r_min, r_max]
   const double width = d_mean > 0.0 ? spec.box_side_m / d_mean : 0.0;
-  const double scale = std::max(1.0, width / kPaperWidthInDiameters);
-  if (!std::isfinite(scale) || scale > 1e6) return kBase;  // a bad spec: validate() says what
-  return static_cast<std::uint64_t>(std::ceil(static_cast<double>(kBase) * scale));
+  return scaled_budget(kBase, width / kPaperWidthInDiameters);
 }
 
 std::uint64_t biaxial_iso_budget(const BiaxialSpec& spec) {
   if (spec.iso_max_steps > 0) return spec.iso_max_steps;
-  constexpr double kBase = 400000.0;       // enough at the paper's k (every sweep test reached it)
+  constexpr std::uint64_t kBase = 400000;     // enough at the paper's k (every sweep test reached it)
   constexpr double kPaperK_N_per_m = 5.0e7;  // 5e4 kN/m
-  const double scale = std::max(1.0, std::sqrt(spec.k_N_per_m / kPaperK_N_per_m));
-  if (!std::isfinite(scale) || scale > 1e6) return static_cast<std::uint64_t>(kBase);  // validate() says what
-  return static_cast<std::uint64_t>(std::ceil(kBase * scale));
+  return scaled_budget(kBase, std::sqrt(spec.k_N_per_m / kPaperK_N_per_m));
 }
 
 Scene biaxial_scene(const BiaxialSpec& spec) {

@@ -500,11 +500,11 @@ struct RestOutcome {
   double quiet_move_m = 0.0;         // largest displacement during the quiet phase
 };
 
-// Throws std::runtime_error on numerical trouble in the run.
 // The strong erosion's distance, m: max(erosion_distance_over_r_max r_max,
 // erosion_min_distance_over_H H).
 double erosion_distance_m(const SuccessiveSpec& w, double r_max_m, double height_m);
 
+// Throws std::runtime_error on numerical trouble in the run.
 RestOutcome follow_to_rest(const Scene& scene, State& state, const RestSpec& r,
                            const std::function<void(State&)>& every_chunk = {});
 
