@@ -1,6 +1,6 @@
 // `demla compare [SCENE.toml] [--gates G.toml ...] [--out DIR] [--json] [--junit FILE]
 //  [--refresh-gates G.toml] [--set KEY=VALUE ...] [--lambda L] [--failures N] [--threads T]
-//  [--cache DIR] [--no-figures] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
+//  [--cache DIR] [--run DIR] [--no-figures] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
 //  [--no-ladder-settings] [--workers N] [--emit-jobs DIR]] [--stability]`: the DEM cliff against limit analysis
 // (comparison.hpp), the report (report.hpp, figures.hpp) and the accuracy gates (gates.hpp).
 //
@@ -52,6 +52,7 @@ struct CompareOptions {
   std::vector<std::string> gates;
   std::string out = "out/compare";
   std::string cache;  // default <out>/runs
+  std::string run;    // a run folder made elsewhere (check_run_dir), instead of the cache's
   bool json = false;
   std::string junit;
   std::string refresh_gates;
@@ -174,6 +175,14 @@ void run_compare(const CompareOptions& o) {
   } catch (const dem::SceneFileError& e) {
     throw InputError(e.what());
   }
+  if (!o.run.empty()) {
+    if (o.ladder || !o.emit_jobs.empty()) throw InputError("--run takes one run: not with --ladder or --emit-jobs");
+    try {
+      compare::check_run_dir(run, o.run);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--run: ") + e.what());
+    }
+  }
   std::vector<compare::GateFile> gate_files;
   for (const std::string& g : o.gates) {
     try {
@@ -216,7 +225,8 @@ void run_compare(const CompareOptions& o) {
   } else {
     compare::Rung r;
     r.run = run;
-    r.name = run_dir(cache, run).filename().string();  // names the job's log: unique per run in a shared cache
+    // The job's log is named by the run folder: unique per run in a shared cache.
+    r.name = (o.run.empty() ? run_dir(cache, run) : fs::absolute(o.run).lexically_normal()).filename().string();
     rungs.push_back(r);
   }
   std::vector<compare::Job> jobs;
@@ -226,7 +236,8 @@ void run_compare(const CompareOptions& o) {
     } catch (const dem::SceneFileError& e) {
       throw InputError(r.name + ": " + e.what());
     }
-    jobs.push_back(compare::cliff_job(calibrate::self_exe(), r.run, run_dir(cache, r.run), r.name));
+    const fs::path dir = o.run.empty() ? run_dir(cache, r.run) : fs::absolute(o.run).lexically_normal();
+    jobs.push_back(compare::cliff_job(calibrate::self_exe(), r.run, dir, r.name));
   }
   if (!o.emit_jobs.empty()) {
     const std::size_t n = compare::write_job_list(o.emit_jobs, jobs);
@@ -345,6 +356,10 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--gates", o->gates, "gate file (data/gates/*.toml); repeatable")->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "report folder (default out/compare)");
   cmd->add_option("--cache", o->cache, "folder of the DEM runs, reused by their inputs (default OUT/runs)");
+  cmd->add_option("--run", o->run,
+                  "compare this `demla cliff` run folder (its cliff.json; resumed there when unfinished) instead of one "
+                  "in the cache; refused when it is a run of another cliff")
+      ->check(CLI::ExistingDirectory);
   cmd->add_flag("--json", o->json, "print the report as one JSON object");
   cmd->add_option("--junit", o->junit, "also write the gates as JUnit XML to FILE");
   cmd->add_option("--refresh-gates", o->refresh_gates,

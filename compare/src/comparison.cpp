@@ -74,6 +74,41 @@ Job cliff_job(const std::string& exe, const RunSpec& run, const fs::path& run_di
   return j;
 }
 
+void check_run_dir(const RunSpec& run, const fs::path& run_dir) {
+  const fs::path file = run_dir / "cliff.json";
+  if (!fs::exists(file)) return;
+  const dem::CliffSpec spec = load_run_spec(run);
+  json c;
+  try {
+    c = json::parse(read_file(file));
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(file.string() + ": not a demla cliff result (" + e.what() + ")");
+  }
+  const std::string where = file.string() + ": a run of another cliff than " + run.scene.string() + ": ";
+  const auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.10g", v);
+    return std::string(b);
+  };
+  if (c.value("cliff", std::string()) != spec.name) {
+    throw std::invalid_argument(where + "name is \"" + c.value("cliff", std::string()) + "\", the file's \"" + spec.name + "\"");
+  }
+  // The keys a run's JSON states, against the spec's values (in the JSON's units).
+  const std::pair<const char*, std::pair<const char*, double>> keys[] = {
+      {"lambda", {"cliff.lambda", spec.lambda}},
+      {"height_m", {"cliff.height_m", spec.height_m}},
+      {"unit_weight_kN_m3", {"cliff.unit_weight_kN_m3", spec.unit_weight_N_per_m3 / 1e3}},
+      {"phi_deg", {"cliff.phi_deg", spec.phi_deg}}};
+  for (const auto& [field, key] : keys) {
+    if (!c.contains(field) || !c[field].is_number()) throw std::invalid_argument(file.string() + ": no number " + field);
+    const double v = c[field].get<double>();
+    if (std::abs(v - key.second) > 1e-9 * std::abs(key.second)) {
+      throw std::invalid_argument(where + key.first + " is " + num(v) + " in the run, " + num(key.second) +
+                                  " in the file (with its overrides)");
+    }
+  }
+}
+
 // ---- SHA-256 (FIPS 180-4) ------------------------------------------------------------------
 
 std::string sha256_hex(std::string_view bytes) {

@@ -2,7 +2,8 @@
 // project's gate file passes (exit 0) with the whole report and every figure; a gate with an
 // impossible tolerance fails (exit 1) naming the gate and by how much; a malformed gate file
 // exits 2 naming the file, line and key before anything runs; JUnit XML; the regression tier's
-// refresh. One DEM run (about a minute) serves every step: the runs are cached by their inputs.
+// refresh; --run, a run folder made elsewhere. One DEM run (about a minute) serves every step:
+// the runs are cached by their inputs.
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -112,6 +113,30 @@ TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
   r = run_demla({"compare", kSmall, "--gates", (dir / "regression.toml").string(), "--out", (dir / "out3").string(),
                  "--cache", cache.string(), "--no-figures"});
   EXPECT_EQ(r.code, 0) << r.out << r.err;
+
+  // 4. --run: a run folder made elsewhere (here the cache's own, with an empty cache beside)
+  // is compared as it is, nothing rerun; one of another cliff is refused (exit 2, the key named).
+  fs::path made;
+  for (const auto& e : fs::directory_iterator(cache)) {
+    if (fs::exists(e.path() / "cliff.json")) made = e.path();
+  }
+  ASSERT_FALSE(made.empty());
+  const fs::path empty_cache = dir / "empty-cache";
+  r = run_demla({"compare", kSmall, "--run", made.string(), "--gates", kPhysics, "--out", (dir / "out4").string(),
+                 "--cache", empty_cache.string(), "--no-figures"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.err.find("cached"), std::string::npos) << r.err;
+  const json rep4 = json::parse(slurp(dir / "out4" / "report.json"));
+  EXPECT_EQ(fs::path(rep4["dem"]["run_dir"].get<std::string>()), made);
+  EXPECT_EQ(rep4["dem"]["failures"], rep["dem"]["failures"]);
+  for (const auto& e : fs::directory_iterator(empty_cache)) {
+    EXPECT_FALSE(fs::exists(e.path() / "cliff.json")) << "a run was made in the cache: " << e.path();
+  }
+  r = run_demla({"compare", kSmall, "--run", made.string(), "--lambda", "300", "--out", (dir / "out5").string(),
+                 "--cache", empty_cache.string(), "--no-figures"});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("lambda"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out5" / "report.json"));
 }
 
 }  // namespace

@@ -47,6 +47,13 @@ std::string run_key(const RunSpec& run);
 // [--failures N] [--set KEY=VALUE ...]`, result DIR/cliff.json (written atomically).
 Job cliff_job(const std::string& exe, const RunSpec& run, const std::filesystem::path& run_dir, const std::string& id);
 
+// Whether a run folder made outside the cache (`demla compare --run DIR`, say a `demla cliff`
+// run on a cluster) is a run of this cliff: DIR/cliff.json's cliff name, lambda, H, gamma and
+// phi against the file's with its overrides (relative 1e-9). Throws std::invalid_argument
+// naming the first key that differs, or a cliff.json that cannot be read; nothing when DIR
+// has no cliff.json yet (the job then starts or resumes the run there).
+void check_run_dir(const RunSpec& run, const std::filesystem::path& run_dir);
+
 // SHA-256 of a text / of a file's bytes, as 64 hex digits (FIPS 180-4; the scene's identity in
 // the report, checkable with sha256sum). Throws std::runtime_error when the file cannot be read.
 std::string sha256_hex(std::string_view bytes);
