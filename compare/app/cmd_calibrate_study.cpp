@@ -8,7 +8,9 @@
 //                t/p - ed curves (the max difference of t/p between them);
 //   bond-models  DD, DF, FF and unbonded at c_mu = 100 N, p = 500 kPa, tan 0.2 (figure 12),
 //                where FF leaves DF, the fraction of bonds broken at the DF peak, and the
-//                specimen with its bond network at the DF peak (figure 11);
+//                specimen with its bond network at the DF peak (figure 11); the fixed-network
+//                estimate of what bonds add (dem/calibration.hpp, section 6) from DD's bond
+//                fabric against DD's peak, and the fabric the paper's cohesion law needs;
 //   rotation     free against locked rotation over tan(phi_mu) = 0 ... 0.8 (the free-rotation
 //                cap near 25 deg; at phi_mu = 0 both the same);
 //   rate         the loading rates r, r/2, r/4 on a few micro sets (peak phi within 0.5 deg);
@@ -57,6 +59,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ---- The tests of a study ------------------------------------------------------------------
 
@@ -153,7 +156,8 @@ Study make_study(const StudyOptions& o) {
       TestSpec t = base(0.2, 0.08);
       t.bond_model = m;
       t.cohesion_N = std::string(m) == "none" ? 0.0 : 100.0;
-      t.snapshot = std::string(m) == "DF";
+      // DF's specimen draws figure 11; DD's bond fabric gives the fixed-network estimate.
+      t.snapshot = std::string(m) == "DF" || std::string(m) == "DD";
       t.label = std::string(m) == "none" ? "UN" : m;
       s.tests.push_back(t);
     }
@@ -609,6 +613,41 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
   return r;
 }
 
+// The bonds of a snapshot file (every bond formed: intact and broken) as branch vectors, and
+// the discs' box (x - r .. x + r, y - r .. y + r) as the specimen's area.
+struct SnapshotBonds {
+  std::vector<double> lx_m, ly_m;
+  std::size_t discs = 0;
+  double area_m2 = 0.0;
+};
+SnapshotBonds snapshot_bonds(const fs::path& snapshot) {
+  std::ifstream in(snapshot);
+  if (!in) throw CommandError("missing snapshot " + snapshot.string());
+  SnapshotBonds b;
+  double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("kind,", 0) == 0) continue;
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) c.push_back(x);
+    auto d = [&](std::size_t k) { return std::strtod(c.at(k).c_str(), nullptr); };
+    if (c.at(0) == "disc") {
+      ++b.discs;
+      x0 = std::min(x0, d(2) - d(4));
+      x1 = std::max(x1, d(2) + d(4));
+      y0 = std::min(y0, d(3) - d(4));
+      y1 = std::max(y1, d(3) + d(4));
+    } else if (c.at(0) == "bond") {
+      b.lx_m.push_back(d(6) - d(2));
+      b.ly_m.push_back(d(7) - d(3));
+    }
+  }
+  if (b.discs > 0) b.area_m2 = (x1 - x0) * (y1 - y0);
+  return b;
+}
+
 // Figure 11 from a snapshot file: discs, bonds intact / broken in tension / in shear.
 std::string figure11(const fs::path& dir, const fs::path& snapshot, json& counts) {
   std::ifstream in(snapshot);
@@ -714,6 +753,47 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
     r.summary_json["FF_leaves_DF_ed"] = ed_fork;
     r.summary_json["FF_shear_breaks_at_fork"] = shear_at_fork;
     r.summary_json["FF_tenth_shear_break_ed"] = ed_10;
+  }
+  const Run* dd = nullptr;
+  for (const Run& run : runs)
+    if (run.spec.label == "DD") dd = &run;
+  if (dd && un && !dd->files.snapshot.empty()) {
+    // What bonds can add when none breaks (calibration.hpp, section 6), from DD's own bond
+    // fabric at its peak, against DD's measured peak; and the fabric the paper's cohesion law
+    // would need at the same c_mu and tan(phi_mu) (its phi from its friction law).
+    const SnapshotBonds sb = snapshot_bonds(dd->files.snapshot);
+    const dem::calibration::BondFabric f = dem::calibration::bond_fabric(sb.lx_m, sb.ly_m, sb.area_m2);
+    const double tan_mu = dd->spec.tan_phi_mu, c_mu = dd->spec.cohesion_N;
+    const double t_mu = c_mu / tan_mu, p = dd->spec.p_kPa * 1e3;
+    const double t_est = dem::calibration::fixed_network_peak_t_Pa(un->t_peak_kPa() * 1e3, p, t_mu, f);
+    const dem::calibration::Calibration paper = dem::calibration::paper_calibration();
+    const double phi_paper = paper.K1_deg + paper.K2 * std::atan(tan_mu) * 180.0 / std::numbers::pi;
+    const double c_paper = paper.K3_per_m * c_mu / std::pow(tan_mu, paper.K4);
+    const double need = dem::calibration::fabric_needed_per_m(c_paper, phi_paper, t_mu);
+    const double trace = f.xx_per_m + f.yy_per_m;
+    const double z = sb.discs ? 2.0 * static_cast<double>(f.bonds) / static_cast<double>(sb.discs) : kNaN;
+    r.summary.push_back(fmt("fixed-network estimate (no bond breaks; t_unbonded + t_mu (F_xx Kp - F_yy) / 2 from DD's "
+                            "bond fabric at its peak: %zu bonds on %zu discs, coordination %.2f, mean branch %.2f mm, F_xx "
+                            "%.1f, F_yy %.1f 1/m): t = %.2f kPa; DD measured %.2f kPa (%+.1f %%)",
+                            f.bonds, sb.discs, z, 1e3 * f.mean_branch_m, f.xx_per_m, f.yy_per_m, t_est / 1e3,
+                            dd->t_peak_kPa(), 100.0 * (dd->t_peak_kPa() * 1e3 - t_est) / t_est));
+    r.summary.push_back(fmt("the paper's law at c_mu = %g N, tan(phi_mu) = %g (c = %.1f kPa at phi = %.1f deg) needs a bond "
+                            "fabric F_xx + F_yy = %.0f 1/m even if no bond broke: %.2f times this specimen's %.0f, a coordination "
+                            "of about %.1f at this mean branch (a planar contact network has under 6: E <= 3V - 6)",
+                            c_mu, tan_mu, c_paper / 1e3, phi_paper, need, need / trace, trace, z * need / trace));
+    r.summary_json["fixed_network"] = {{"bonds", f.bonds},
+                                       {"discs", sb.discs},
+                                       {"area_m2", sb.area_m2},
+                                       {"F_xx_per_m", f.xx_per_m},
+                                       {"F_yy_per_m", f.yy_per_m},
+                                       {"F_xy_per_m", f.xy_per_m},
+                                       {"mean_branch_m", f.mean_branch_m},
+                                       {"t_estimate_kPa", t_est / 1e3},
+                                       {"t_DD_kPa", dd->t_peak_kPa()},
+                                       {"paper_cohesion_kPa", c_paper / 1e3},
+                                       {"paper_phi_deg", phi_paper},
+                                       {"paper_fabric_needed_per_m", need},
+                                       {"paper_fabric_over_ours", need / trace}};
   }
   if (ff && un) {
     const double d = (ff->t_peak_kPa() - un->t_peak_kPa()) / un->t_peak_kPa();

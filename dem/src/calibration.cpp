@@ -658,4 +658,40 @@ Calibration load_calibration_file(const std::string& path) {
   return cal;
 }
 
+// ---------------------------------------------------------------------------------------
+// 6. The fixed-network estimate (header, section 6).
+
+BondFabric bond_fabric(const std::vector<double>& lx_m, const std::vector<double>& ly_m, double area_m2) {
+  if (lx_m.size() != ly_m.size()) throw std::invalid_argument("bond_fabric: lx and ly differ in size");
+  if (!(area_m2 > 0.0)) throw std::invalid_argument("bond_fabric: the area must be > 0");
+  BondFabric f;
+  double sum_l = 0.0;
+  for (std::size_t i = 0; i < lx_m.size(); ++i) {
+    const double l = std::hypot(lx_m[i], ly_m[i]);
+    if (!(l > 0.0)) continue;
+    ++f.bonds;
+    sum_l += l;
+    // |l| n n^T = l l^T / |l|
+    f.xx_per_m += lx_m[i] * lx_m[i] / l;
+    f.yy_per_m += ly_m[i] * ly_m[i] / l;
+    f.xy_per_m += lx_m[i] * ly_m[i] / l;
+  }
+  f.xx_per_m /= area_m2;
+  f.yy_per_m /= area_m2;
+  f.xy_per_m /= area_m2;
+  f.mean_branch_m = f.bonds ? sum_l / static_cast<double>(f.bonds) : 0.0;
+  return f;
+}
+
+double fixed_network_peak_t_Pa(double t_unbonded_Pa, double p_Pa, double t_mu_N_per_m, const BondFabric& fabric) {
+  if (!(p_Pa > 0.0) || !(t_unbonded_Pa >= 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  const double sin_phi = t_unbonded_Pa / (p_Pa + t_unbonded_Pa);
+  const double kp = (1.0 + sin_phi) / (1.0 - sin_phi);
+  return t_unbonded_Pa + t_mu_N_per_m * (fabric.xx_per_m * kp - fabric.yy_per_m) / 2.0;
+}
+
+double fabric_needed_per_m(double cohesion_Pa, double phi_deg, double t_mu_N_per_m) {
+  return 2.0 * cohesion_Pa / (t_mu_N_per_m * std::tan(phi_deg * std::numbers::pi / 180.0));
+}
+
 }  // namespace demla::dem::calibration

@@ -116,18 +116,16 @@ TEST(CmdCalibrateStudy, EachStudyEmitsItsJobs) {
     EXPECT_EQ(j.opt.at("--bond-model"), "none");
   }
   EXPECT_EQ(ks, (std::vector<double>{5e3, 5e4, 5e5, 5e6}));
-  // Bond models: DD, DF, FF at c_mu = 100 N and unbonded; only DF writes the snapshot.
-  int snapshots = 0;
+  // Bond models: DD, DF, FF at c_mu = 100 N and unbonded; DF (figure 11) and DD (the
+  // fixed-network estimate) write the snapshot.
+  std::vector<std::string> snapshots;
   for (const EmittedJob& j : read_jobs(dir / "bond-models" / "jobs.txt")) {
     if (j.opt.at("--bond-model") != "none") {
       EXPECT_EQ(j.opt.at("--cohesion-N"), "100");
     }
-    if (!j.snapshot.empty()) {
-      ++snapshots;
-      EXPECT_EQ(j.opt.at("--bond-model"), "DF");
-    }
+    if (!j.snapshot.empty()) snapshots.push_back(j.opt.at("--bond-model"));
   }
-  EXPECT_EQ(snapshots, 1);
+  EXPECT_EQ(snapshots, (std::vector<std::string>{"DD", "DF"}));
   // Rotation: every locked test has its free twin with the same options otherwise.
   const std::vector<EmittedJob> rot = read_jobs(dir / "rotation" / "jobs.txt");
   for (std::size_t i = 0; i + 1 < 20; i += 2) {
@@ -305,13 +303,21 @@ TEST(CmdCalibrateStudy, BondModelsStudyOnATinySpecimenWithItsSnapshotAndCache) {
   ASSERT_EQ(j["tests"].size(), 4u);
   // The snapshot of the DF test: one disc row per disc, one bond row per bond formed, and its
   // counts those of the series at the peak.
-  fs::path snapshot;
-  for (const auto& e : fs::directory_iterator(dir / "results"))
-    if (e.path().string().ends_with(".snapshot.csv")) snapshot = e.path();
+  fs::path snapshot, dd_snapshot;
+  json df, dd;
+  for (const auto& e : fs::directory_iterator(dir / "results")) {
+    if (!e.path().string().ends_with(".snapshot.csv")) continue;
+    const json res = json::parse(slurp(fs::path(e.path().string().substr(0, e.path().string().size() - 13) + ".json")));
+    if (res["micro"]["bond_model"] == "DF") {
+      snapshot = e.path();
+      df = res;
+    } else if (res["micro"]["bond_model"] == "DD") {
+      dd_snapshot = e.path();
+      dd = res;
+    }
+  }
   ASSERT_FALSE(snapshot.empty());
-  const fs::path df_result = fs::path(snapshot.string().substr(0, snapshot.string().size() - 13) + ".json");
-  const json df = json::parse(slurp(df_result));
-  EXPECT_EQ(df["micro"]["bond_model"], "DF");
+  ASSERT_FALSE(dd_snapshot.empty());
   std::istringstream in(slurp(snapshot));
   std::string line;
   int discs = 0, bonds = 0, intact = 0, tension = 0, shear = 0;
@@ -328,6 +334,12 @@ TEST(CmdCalibrateStudy, BondModelsStudyOnATinySpecimenWithItsSnapshotAndCache) {
   EXPECT_EQ(bonds, df["loading"]["bonds_formed"].get<int>());
   EXPECT_GT(bonds, 50);
   EXPECT_EQ(intact + tension + shear, bonds);
+  // The fixed-network estimate is DD's: its bonds, its peak beside it.
+  const json fixed = j["summary"]["fixed_network"];
+  EXPECT_EQ(fixed["bonds"].get<int>(), dd["loading"]["bonds_formed"].get<int>());
+  EXPECT_EQ(fixed["discs"].get<int>(), dd["specimen"]["discs"].get<int>());
+  EXPECT_DOUBLE_EQ(fixed["t_DD_kPa"].get<double>(), dd["failure"]["t_kPa"].get<double>());
+  EXPECT_GT(fixed["t_estimate_kPa"].get<double>(), 0.0);
   const json fig11 = j["summary"]["figure11"];
   EXPECT_EQ(fig11["bonds_intact"].get<int>(), intact);
   EXPECT_EQ(fig11["bonds_broken_tension"].get<int>(), tension);

@@ -280,6 +280,40 @@ TEST(Calibration, FrictionLawWithNoiseAndItsCoverage) {
   EXPECT_EQ(fit_friction_law({0.1, 0.1}, {20.0, 21.0}).status, FitStatus::degenerate);
 }
 
+// The fixed-network estimate (section 6 of calibration.hpp) against hand-computed values:
+// three bonds, l = (6, 0), (0, 4), (3, 4) mm in 1 cm^2: F_xx = (6 + 5 0.36) mm / 1e-4 m^2 = 78,
+// F_yy = (4 + 5 0.64) mm / 1e-4 = 72, F_xy = 5 0.48 mm / 1e-4 = 24 (1/m), mean |l| = 5 mm.
+// t_unbonded = p = 100 kPa: sin(phi) = 1/2, Kp = 3, so t = 100 kPa + 10 N/m (78 3 - 72) / 2 m.
+TEST(Calibration, FixedNetworkEstimateByHand) {
+  const BondFabric f = bond_fabric({6e-3, 0.0, 3e-3, 0.0}, {0.0, 4e-3, 4e-3, 0.0}, 1e-4);
+  EXPECT_EQ(f.bonds, 3u);  // the zero-length branch is skipped
+  EXPECT_NEAR(f.xx_per_m, 78.0, 1e-9);
+  EXPECT_NEAR(f.yy_per_m, 72.0, 1e-9);
+  EXPECT_NEAR(f.xy_per_m, 24.0, 1e-9);
+  EXPECT_NEAR(f.mean_branch_m, 5e-3, 1e-15);
+  EXPECT_NEAR(fixed_network_peak_t_Pa(100e3, 100e3, 10.0, f), 100e3 + 810.0, 1e-6);
+  EXPECT_TRUE(std::isnan(fixed_network_peak_t_Pa(100e3, 0.0, 10.0, f)));
+  EXPECT_THROW(bond_fabric({1e-3}, {}, 1.0), std::invalid_argument);
+  EXPECT_THROW(bond_fabric({1e-3}, {0.0}, 0.0), std::invalid_argument);
+}
+
+// For an isotropic fabric the estimate is the unbonded envelope t = s sin(phi) shifted by the
+// isotropic tension q = t_mu (F_xx + F_yy) / 2: t = (s + q) sin(phi), a cohesion q tan(phi).
+// So the peak at sigma_x = p is t_unbonded (1 + q / p), and fabric_needed_per_m of that
+// cohesion gives the fabric's trace back.
+TEST(Calibration, FixedNetworkEstimateIsTheShiftedEnvelope) {
+  BondFabric iso;
+  iso.xx_per_m = iso.yy_per_m = 180.0;
+  const double t_mu = 500.0, p = 500e3, t_un = 430e3;
+  const double q = t_mu * 180.0;
+  EXPECT_NEAR(fixed_network_peak_t_Pa(t_un, p, t_mu, iso), t_un * (1.0 + q / p), 1e-6);
+  // The peak lies on t = (s + q) sin(phi), s = p + t.
+  const double phi = std::asin(t_un / (p + t_un));
+  const double t = fixed_network_peak_t_Pa(t_un, p, t_mu, iso);
+  EXPECT_NEAR(t, (p + t + q) * std::sin(phi), 1e-6);
+  EXPECT_NEAR(fabric_needed_per_m(q * std::tan(phi), phi * 180.0 / std::numbers::pi, t_mu), 360.0, 1e-9);
+}
+
 // Cohesive sets: failure points from c = K3 c_mu / tan^K4, envelopes, then the law in logs.
 TEST(Calibration, CohesionLawFromEnvelopesExact) {
   std::vector<CohesionPoint> pts;

@@ -272,6 +272,40 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
                                  double radius_scale = 1.0);
 
 // ---------------------------------------------------------------------------------------
+// 6. What bonds can add: the fixed-network estimate (the cohesion law's order of magnitude
+// from the bond model and the specimen's bond fabric alone).
+//
+// A bonded contact (DF, DD) admits the forces |Fs| <= c_mu + Fn tan(phi_mu), Fn >= -t_mu, with
+// t_mu = c_mu / tan(phi_mu), i.e. |Fs| <= tan(phi_mu) (Fn + t_mu): the frictional cone of an
+// unbonded contact with its apex moved to Fn = -t_mu. So the contact forces of a network that
+// keeps its bonds are f = f_c - t_mu n with f_c inside the frictional cone, and (Love-Weber,
+// sigma = (1/A) sum f l^T, compression positive) its stress is sigma_c - t_mu F, with
+//     F = (1/A) sum over the bonds of |l| n n^T   (1/m; l the branch vector, n = l / |l|)
+// the bond fabric. Taking sigma_c at the unbonded assembly's strength (its envelope
+// sigma_y = Kp sigma_x, Kp = (1 + sin phi) / (1 - sin phi), phi from t_unbonded at sigma_x =
+// p), the biaxial test that holds sigma_x = p peaks near
+//     t = t_unbonded + t_mu (F_xx Kp - F_yy) / 2
+// when no bond breaks (DD); bonds that break (DF) give less. For an isotropic fabric this is
+// the unbonded envelope shifted by the isotropic tension q = t_mu (F_xx + F_yy) / 2, a macro
+// cohesion c = q tan(phi): the fabric a cohesion c needs is F_xx + F_yy = 2 c / (t_mu tan phi).
+// Not exact: the frictional part of a network that keeps its contacts is not the unbonded
+// assembly's, whose contacts open and re-form; the README's bond-models study measures how close.
+struct BondFabric {
+  std::size_t bonds = 0;
+  double xx_per_m = 0.0, yy_per_m = 0.0, xy_per_m = 0.0;  // F's components, 1/m
+  double mean_branch_m = 0.0;                             // mean |l| over the bonds
+};
+// F over the branch vectors (lx_m[i], ly_m[i]) of the bonds of a specimen of area area_m2 (> 0;
+// zero-length branches are skipped). Throws std::invalid_argument for an area <= 0 or arrays of
+// different sizes.
+BondFabric bond_fabric(const std::vector<double>& lx_m, const std::vector<double>& ly_m, double area_m2);
+// t_unbonded + t_mu (F_xx Kp - F_yy) / 2, Kp from sin(phi) = t_unbonded / (p + t_unbonded);
+// Pa. NaN unless p > 0 and t_unbonded >= 0.
+double fixed_network_peak_t_Pa(double t_unbonded_Pa, double p_Pa, double t_mu_N_per_m, const BondFabric& fabric);
+// 2 c / (t_mu tan phi): the trace F_xx + F_yy (1/m) a macro cohesion c needs at macro phi.
+double fabric_needed_per_m(double cohesion_Pa, double phi_deg, double t_mu_N_per_m);
+
+// ---------------------------------------------------------------------------------------
 // 5. Text form. key_values lists (key, value) in a fixed order, numbers in the shortest form
 // that reads back to the same double (std::to_chars; inf as "inf"), so the lead can write
 // them to TOML or JSON. to_text writes
