@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -36,6 +37,43 @@ std::string read_file(const fs::path& p) {
   s << in.rdbuf();
   return s.str();
 }
+
+// The weathering files of a run named `name` in run_dir: <name>.weathering.h5 and, after a
+// resume or a kill, <name>.weathering.restart-K.h5 and their .tmp forms (a killed run's file
+// keeps the checkpoints it flushed), each with the steps of its checkpoints; unreadable files
+// (killed before their first flush) are left out.
+class WeatheringFiles {
+ public:
+  WeatheringFiles(const fs::path& run_dir, const std::string& name) : dir_(run_dir) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(run_dir, ec)) {
+      const std::string f = e.path().filename().string();
+      const std::string base = name + ".weathering";
+      const bool first = f == base + ".h5" || f == base + ".h5.tmp";
+      const bool restart = f.rfind(base + ".restart-", 0) == 0 && (f.ends_with(".h5") || f.ends_with(".h5.tmp"));
+      if (!first && !restart) continue;
+      try {
+        files_.push_back({e.path(), dem::list_checkpoints(e.path())});
+      } catch (const std::exception&) {
+      }
+    }
+    std::sort(files_.begin(), files_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  }
+  // The state of the checkpoint at `step` from the first file (by name) that holds it; the
+  // files that hold a step hold the same bits (a restart's first checkpoint is the one it
+  // continued from). Throws std::runtime_error naming the step and the folder when none does.
+  dem::State load(std::uint64_t step, dem::Scene& scene) const {
+    for (const auto& [path, steps] : files_) {
+      if (std::binary_search(steps.begin(), steps.end(), step)) return dem::load_checkpoint(path, scene, step);
+    }
+    throw std::runtime_error("no weathering file in " + dir_.string() + " holds a checkpoint at step " +
+                             std::to_string(step) + " (" + std::to_string(files_.size()) + " file(s) read)");
+  }
+
+ private:
+  fs::path dir_;
+  std::vector<std::pair<fs::path, std::vector<std::uint64_t>>> files_;
+};
 
 }  // namespace
 
@@ -377,7 +415,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
   // checkpoint at each onset and rest).
   if ((settings.la_on_dem_profile || settings.spiral_fit) && n_dem > 0) {
     const fs::path run_file = cliff.value("run_file", std::string());
-    const fs::path wfile = run_dir / (spec.name + ".weathering.h5");
+    const WeatheringFiles wfiles(run_dir, spec.name);
     // By file name in run_dir (a run folder may have been moved or copied since).
     const fs::path prepared_file = run_dir / run_file.filename();
     const auto t0 = std::chrono::steady_clock::now();
@@ -404,7 +442,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
     }
     for (int k = 0; k < n_dem; ++k) {
       json& d = report["dem"]["failures"][static_cast<std::size_t>(k)];
-      if (k > 0) before = dem::load_checkpoint(wfile, scene, dem_failures[static_cast<std::size_t>(k - 1)]["rest_step"].get<std::uint64_t>());
+      if (k > 0) before = wfiles.load(dem_failures[static_cast<std::size_t>(k - 1)]["rest_step"].get<std::uint64_t>(), scene);
       if (settings.la_on_dem_profile) {
         const DemBound b = bound_on_dem_profile(spec, before, settings.search);
         json r = {{"index", k + 1},
@@ -421,7 +459,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
         lap.push_back(r);
       }
       if (settings.spiral_fit) {
-        const dem::State onset = dem::load_checkpoint(wfile, scene, d["onset_step"].get<std::uint64_t>());
+        const dem::State onset = wfiles.load(d["onset_step"].get<std::uint64_t>(), scene);
         const SpiralFit f = fit_log_spiral(spec, onset, std::tan(spec.phi_deg * std::numbers::pi / 180.0));
         d["spiral_fit"] = spiral_fit_json(f);
       }
@@ -440,12 +478,12 @@ json onset_figures(const RunSpec& run, const fs::path& run_dir, const fs::path& 
   json figures = json::array();
   if (!report.contains("dem") || report["dem"]["failures"].empty()) return figures;
   const dem::CliffSpec spec = load_run_spec(run);
-  const fs::path wfile = run_dir / (spec.name + ".weathering.h5");
+  const WeatheringFiles wfiles(run_dir, spec.name);
   const double tan_phi = std::tan(spec.phi_deg * std::numbers::pi / 180.0);
   dem::Scene scene;
   const json& d = report["dem"]["failures"];
   for (std::size_t k = 0; k < d.size(); ++k) {
-    const dem::State onset = dem::load_checkpoint(wfile, scene, d[k]["onset_step"].get<std::uint64_t>());
+    const dem::State onset = wfiles.load(d[k]["onset_step"].get<std::uint64_t>(), scene);
     // The LA spiral of this failure: on the DEM's own profile when that search found one.
     SpiralFields la{};
     std::string which = "no LA spiral";

@@ -139,4 +139,27 @@ TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
   EXPECT_FALSE(fs::exists(dir / "out5" / "report.json"));
 }
 
+// A run resumed for more failures keeps its later onsets and rests in
+// <name>.weathering.restart-K.h5, not in <name>.weathering.h5: the report reads each
+// checkpoint from whichever weathering file holds it (the LA on the DEM profile before
+// failure 2 and the spiral of onset 2 come from the restart file).
+TEST(CmdCompare, ResumedRunReadsItsCheckpointsFromEveryWeatheringFile) {
+  const fs::path dir = demla::test::scratch_dir("cmd_compare", "resumed-" + std::to_string(::getpid()));
+  const fs::path run = dir / "run";
+  auto r = run_demla({"cliff", kSmall, "--out", run.string(), "--failures", "1", "--no-figures", "--threads", "2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_demla({"cliff", kSmall, "--out", run.string(), "--failures", "2", "--resume", "--no-figures", "--threads", "2",
+                 "--quiet", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(run / "cliff-uniform-small.weathering.restart-1.h5"));
+  r = run_demla({"compare", kSmall, "--run", run.string(), "--failures", "2", "--out", (dir / "out").string(), "--cache",
+                 (dir / "cache").string(), "--no-figures"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const json rep = json::parse(slurp(dir / "out" / "report.json"));
+  ASSERT_EQ(rep["dem"]["failures"].size(), 2u);
+  ASSERT_EQ(rep["la_on_dem_profile"]["failures"].size(), 2u);
+  EXPECT_TRUE(rep["la_on_dem_profile"]["failures"][1]["found"].get<bool>()) << rep["la_on_dem_profile"].dump();
+  EXPECT_TRUE(rep["dem"]["failures"][1].contains("spiral_fit"));
+}
+
 }  // namespace
