@@ -613,6 +613,23 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
   return r;
 }
 
+// Each disc and bond row of a snapshot file (`demla biaxial --snapshot-at-peak`: kind, id,
+// x_m, y_m, r_m, id_j, x_j_m, y_j_m, state), split at the commas; comments and the header skipped.
+void for_each_snapshot_row(const fs::path& snapshot, const std::function<void(const std::vector<std::string>&)>& row) {
+  std::ifstream in(snapshot);
+  if (!in) throw CommandError("missing snapshot " + snapshot.string());
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("kind,", 0) == 0) continue;
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) c.push_back(x);
+    row(c);
+  }
+}
+double snapshot_number(const std::vector<std::string>& c, std::size_t k) { return std::strtod(c.at(k).c_str(), nullptr); }
+
 // The bonds of a snapshot file (every bond formed: intact and broken) as branch vectors, and
 // the discs' box (x - r .. x + r, y - r .. y + r) as the specimen's area.
 struct SnapshotBonds {
@@ -621,18 +638,10 @@ struct SnapshotBonds {
   double area_m2 = 0.0;
 };
 SnapshotBonds snapshot_bonds(const fs::path& snapshot) {
-  std::ifstream in(snapshot);
-  if (!in) throw CommandError("missing snapshot " + snapshot.string());
   SnapshotBonds b;
   double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line.rfind("kind,", 0) == 0) continue;
-    std::vector<std::string> c;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) c.push_back(x);
-    auto d = [&](std::size_t k) { return std::strtod(c.at(k).c_str(), nullptr); };
+  for_each_snapshot_row(snapshot, [&](const std::vector<std::string>& c) {
+    auto d = [&](std::size_t k) { return snapshot_number(c, k); };
     if (c.at(0) == "disc") {
       ++b.discs;
       x0 = std::min(x0, d(2) - d(4));
@@ -643,27 +652,19 @@ SnapshotBonds snapshot_bonds(const fs::path& snapshot) {
       b.lx_m.push_back(d(6) - d(2));
       b.ly_m.push_back(d(7) - d(3));
     }
-  }
+  });
   if (b.discs > 0) b.area_m2 = (x1 - x0) * (y1 - y0);
   return b;
 }
 
 // Figure 11 from a snapshot file: discs, bonds intact / broken in tension / in shear.
 std::string figure11(const fs::path& dir, const fs::path& snapshot, json& counts) {
-  std::ifstream in(snapshot);
-  if (!in) throw CommandError("missing snapshot " + snapshot.string());
   std::ofstream discs(dir / "fig11_discs.dat"), intact(dir / "fig11_bonds_intact.dat"),
       tension(dir / "fig11_bonds_tension.dat"), shear(dir / "fig11_bonds_shear.dat");
   for (std::ofstream* o : {&discs, &intact, &tension, &shear}) o->precision(10);
-  std::string line;
   std::uint64_t n_discs = 0, n_intact = 0, n_tension = 0, n_shear = 0;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line.rfind("kind,", 0) == 0) continue;
-    std::vector<std::string> c;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) c.push_back(x);
-    auto d = [&](std::size_t k) { return std::strtod(c.at(k).c_str(), nullptr); };
+  for_each_snapshot_row(snapshot, [&](const std::vector<std::string>& c) {
+    auto d = [&](std::size_t k) { return snapshot_number(c, k); };
     if (c.at(0) == "disc") {
       discs << d(2) << ' ' << d(3) << ' ' << d(4) << '\n';
       ++n_discs;
@@ -672,7 +673,7 @@ std::string figure11(const fs::path& dir, const fs::path& snapshot, json& counts
       (c.at(8) == "intact" ? n_intact : c.at(8) == "tension" ? n_tension : n_shear)++;
       o << d(2) << ' ' << d(3) << ' ' << d(6) - d(2) << ' ' << d(7) - d(3) << '\n';
     }
-  }
+  });
   // gnuplot refuses an empty data file in a plot: one point outside the view stands in.
   for (auto [o, n] : {std::pair{&intact, n_intact}, {&tension, n_tension}, {&shear, n_shear}})
     if (n == 0) *o << "NaN NaN 0 0\n";
