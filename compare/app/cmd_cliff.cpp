@@ -185,28 +185,15 @@ std::string weathering_key(const Scene& wscene, std::uint64_t prepared_step, con
                              (later.empty() ? "" : "\n" + later.dump()));
 }
 
-// The files of a run named `name` in `dir` that a resume may continue, with their latest
-// checkpoint step; the newest (largest step) first.
+// The file of a run named `name` in `dir` that a resume continues: of its run files
+// (run_file_family), the one with the latest checkpoint.
 std::optional<fs::path> newest_run_file(const fs::path& dir, const std::string& name) {
   std::optional<fs::path> best;
   std::uint64_t best_step = 0;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return best;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string f = e.path().filename().string();
-    const bool base = f == name + ".h5" || f == name + ".h5.tmp";
-    const bool restart = f.rfind(name + ".restart-", 0) == 0 &&
-                         (f.size() > 3 && (f.ends_with(".h5") || f.ends_with(".h5.tmp")));
-    if (!base && !restart) continue;
-    try {
-      const std::vector<std::uint64_t> cps = list_checkpoints(e.path());
-      if (cps.empty()) continue;
-      if (!best || cps.back() > best_step) {
-        best = e.path();
-        best_step = cps.back();
-      }
-    } catch (const std::exception&) {
-      // unreadable (killed before its first flush): not a candidate
+  for (const RunFileCheckpoints& f : run_file_family(dir / (name + ".h5"))) {
+    if (!best || f.steps.back() > best_step) {
+      best = f.path;
+      best_step = f.steps.back();
     }
   }
   return best;

@@ -212,6 +212,7 @@ void run_compare(const CompareOptions& o) {
   const fs::path out = o.out;
   const fs::path cache = o.cache.empty() ? out / "runs" : fs::path(o.cache);
   fs::create_directories(cache);
+  const fs::path given_run = o.run.empty() ? fs::path() : fs::absolute(o.run).lexically_normal();  // --run
 
   // 2. The rungs: the one comparison, or the ladder's.
   std::vector<compare::Rung> rungs;
@@ -226,7 +227,7 @@ void run_compare(const CompareOptions& o) {
     compare::Rung r;
     r.run = run;
     // The job's log is named by the run folder: unique per run in a shared cache.
-    r.name = (o.run.empty() ? run_dir(cache, run) : fs::absolute(o.run).lexically_normal()).filename().string();
+    r.name = (given_run.empty() ? run_dir(cache, run) : given_run).filename().string();
     rungs.push_back(r);
   }
   std::vector<compare::Job> jobs;
@@ -236,7 +237,7 @@ void run_compare(const CompareOptions& o) {
     } catch (const dem::SceneFileError& e) {
       throw InputError(r.name + ": " + e.what());
     }
-    const fs::path dir = o.run.empty() ? run_dir(cache, r.run) : fs::absolute(o.run).lexically_normal();
+    const fs::path dir = given_run.empty() ? run_dir(cache, r.run) : given_run;
     jobs.push_back(compare::cliff_job(calibrate::self_exe(), r.run, dir, r.name));
   }
   if (!o.emit_jobs.empty()) {

@@ -39,32 +39,17 @@ std::string read_file(const fs::path& p) {
 }
 
 // The weathering files of a run named `name` in run_dir: <name>.weathering.h5 and, after a
-// resume or a kill, <name>.weathering.restart-K.h5 and their .tmp forms (a killed run's file
-// keeps the checkpoints it flushed), each with the steps of its checkpoints; unreadable files
-// (killed before their first flush) are left out.
+// resume or a kill, its restart files (dem::run_file_family).
 class WeatheringFiles {
  public:
-  WeatheringFiles(const fs::path& run_dir, const std::string& name) : dir_(run_dir) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(run_dir, ec)) {
-      const std::string f = e.path().filename().string();
-      const std::string base = name + ".weathering";
-      const bool first = f == base + ".h5" || f == base + ".h5.tmp";
-      const bool restart = f.rfind(base + ".restart-", 0) == 0 && (f.ends_with(".h5") || f.ends_with(".h5.tmp"));
-      if (!first && !restart) continue;
-      try {
-        files_.push_back({e.path(), dem::list_checkpoints(e.path())});
-      } catch (const std::exception&) {
-      }
-    }
-    std::sort(files_.begin(), files_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  }
+  WeatheringFiles(const fs::path& run_dir, const std::string& name)
+      : dir_(run_dir), files_(dem::run_file_family(run_dir / (name + ".weathering.h5"))) {}
   // The state of the checkpoint at `step` from the first file (by name) that holds it; the
   // files that hold a step hold the same bits (a restart's first checkpoint is the one it
   // continued from). Throws std::runtime_error naming the step and the folder when none does.
   dem::State load(std::uint64_t step, dem::Scene& scene) const {
-    for (const auto& [path, steps] : files_) {
-      if (std::binary_search(steps.begin(), steps.end(), step)) return dem::load_checkpoint(path, scene, step);
+    for (const dem::RunFileCheckpoints& f : files_) {
+      if (std::binary_search(f.steps.begin(), f.steps.end(), step)) return dem::load_checkpoint(f.path, scene, step);
     }
     throw std::runtime_error("no weathering file in " + dir_.string() + " holds a checkpoint at step " +
                              std::to_string(step) + " (" + std::to_string(files_.size()) + " file(s) read)");
@@ -72,7 +57,7 @@ class WeatheringFiles {
 
  private:
   fs::path dir_;
-  std::vector<std::pair<fs::path, std::vector<std::uint64_t>>> files_;
+  std::vector<dem::RunFileCheckpoints> files_;
 };
 
 }  // namespace

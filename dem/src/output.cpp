@@ -392,6 +392,27 @@ fs::path restart_run_path(const fs::path& wanted, const fs::path& source, IfExis
   }
 }
 
+std::vector<RunFileCheckpoints> run_file_family(const fs::path& wanted) {
+  std::vector<RunFileCheckpoints> out;
+  const std::string stem = wanted.stem().string();
+  std::error_code ec;
+  const fs::path dir = wanted.parent_path().empty() ? fs::path(".") : wanted.parent_path();
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string f = e.path().filename().string();
+    const bool first = f == stem + ".h5" || f == stem + ".h5.tmp";
+    const bool restart = f.rfind(stem + ".restart-", 0) == 0 && (f.ends_with(".h5") || f.ends_with(".h5.tmp"));
+    if (!first && !restart) continue;
+    try {
+      std::vector<std::uint64_t> steps = list_checkpoints(e.path());
+      if (!steps.empty()) out.push_back({e.path(), std::move(steps)});
+    } catch (const std::exception&) {
+      // unreadable (killed before its first flush): not part of the run's history
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const RunFileCheckpoints& a, const RunFileCheckpoints& b) { return a.path < b.path; });
+  return out;
+}
+
 RunOutput::RunOutput(const fs::path& h5_path, const Scene& scene, IfExists if_exists)
     : impl_(std::make_unique<Impl>()) {
   if (if_exists == IfExists::refuse) refuse_existing_run_file(h5_path);

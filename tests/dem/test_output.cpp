@@ -387,6 +387,32 @@ TEST(Output, LoadCheckpointPicksAStepAndRefusesMissingOnes) {
   EXPECT_THROW(check_restart_compatible(other, at1000), std::invalid_argument);
 }
 
+// A run's files after kills and restarts: <stem>.h5 and <stem>.restart-K.h5, each also as
+// .tmp, with their checkpoints; an unreadable file, other files and other runs' files are left
+// out (run.weathering.h5 is the run "run.weathering"'s, not "run"'s).
+TEST(Output, RunFileFamilyListsTheRestartsWithTheirCheckpoints) {
+  const fs::path dir = scratch_dir("family");
+  const Scene scene = parse_scene(kBed, "bed.toml");
+  const fs::path h5_path = run_with_output(dir, scene);  // checkpoints 0 .. 3000
+  fs::create_directories(dir / "f");
+  fs::copy_file(h5_path, dir / "f" / "run.h5");
+  State later = make_state(scene);
+  later.step = 4000;
+  write_checkpoint_file(dir / "f" / "run.restart-1.h5.tmp", scene, later);
+  std::ofstream(dir / "f" / "run.restart-2.h5") << "not an HDF5 file";
+  fs::copy_file(h5_path, dir / "f" / "run.weathering.h5");
+  fs::copy_file(h5_path, dir / "f" / "other.h5");
+  std::ofstream(dir / "f" / "run.restart-1.xmf") << "<Xdmf/>";
+  const std::vector<RunFileCheckpoints> fam = run_file_family(dir / "f" / "run.h5");
+  ASSERT_EQ(fam.size(), 2u);
+  EXPECT_EQ(fam[0].path.filename(), "run.h5");
+  EXPECT_EQ(fam[0].steps, (std::vector<std::uint64_t>{0, 1000, 2000, 3000}));
+  EXPECT_EQ(fam[1].path.filename(), "run.restart-1.h5.tmp");
+  EXPECT_EQ(fam[1].steps, (std::vector<std::uint64_t>{4000}));
+  EXPECT_EQ(run_file_family(dir / "f" / "run.weathering.h5").size(), 1u);
+  EXPECT_TRUE(run_file_family(dir / "f" / "none.h5").empty());
+}
+
 // --- run file contents -------------------------------------------------------------------
 
 TEST(Output, RunFileHoldsSceneSeriesAndOnlyTheRequestedFields) {

@@ -76,6 +76,17 @@ void refuse_existing_run_file(const std::filesystem::path& h5_path);
 std::filesystem::path restart_run_path(const std::filesystem::path& wanted, const std::filesystem::path& source,
                                        IfExists if_exists = IfExists::refuse);
 
+// The files a run wanted at `wanted` (<stem>.h5) may have become after kills and restarts:
+// `wanted` and the <stem>.restart-K.h5 of restart_run_path, each also in its .tmp form (a
+// killed run's file keeps the checkpoints it flushed), with their checkpoint steps
+// (list_checkpoints), sorted by path. Files that cannot be read (killed before their first
+// flush) or hold no checkpoint are left out; so is everything else in the folder.
+struct RunFileCheckpoints {
+  std::filesystem::path path;
+  std::vector<std::uint64_t> steps;  // increasing, not empty
+};
+std::vector<RunFileCheckpoints> run_file_family(const std::filesystem::path& wanted);
+
 // One stage of a staged run as its run file records it (/stages/<k>).
 struct StageRecord {
   std::size_t stage = 0;
