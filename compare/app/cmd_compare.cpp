@@ -271,7 +271,9 @@ void run_compare(const CompareOptions& o) {
   compare::add_provenance(report, compare::current_provenance(DEMLA_VERSION, o.threads));
   if (o.ladder) {
     compare::mark_pareto(ladder_rows);
-    report["ladder"] = {{"rungs", ladder_rows}, {"by_lambda", compare::ladder_by_lambda(ladder_rows)}};
+    report["ladder"] = {{"rungs", ladder_rows},
+                        {"by_lambda", compare::ladder_by_lambda(ladder_rows)},
+                        {"trend", compare::ladder_trend(ladder_rows)}};
   }
   if (o.stability) {
     if (!quiet()) std::fprintf(stderr, "demla compare: stability suite ...\n");
@@ -321,13 +323,20 @@ void run_compare(const CompareOptions& o) {
                     r["error_c_first"].is_number() ? (fmt_g(std::round(1000 * r["error_c_first"].get<double>()) / 10) + " %").c_str() : "-",
                     r["pareto"].get<bool>() ? "  (Pareto front)" : "");
       }
-      std::printf("  by lambda (first failure's c/(gamma H) error: mean, sample sd, range over the packings):\n");
+      std::printf("  by lambda (first failure's c/(gamma H) error over the packings: mean [95 %% interval], sample sd, range, rms):\n");
+      const auto pc = [](const json& v) { return v.is_number() ? fmt_g(std::round(1000 * v.get<double>()) / 10) + " %" : std::string("-"); };
       for (const json& g : report["ladder"]["by_lambda"]) {
-        const auto pc = [](const json& v) { return v.is_number() ? fmt_g(std::round(1000 * v.get<double>()) / 10) + " %" : std::string("-"); };
-        std::printf("    lambda %-8g %2d runs  mean %s  sd %s  range %s .. %s  mean wall time %.1f s\n", g["lambda"].get<double>(),
-                    g["runs"].get<int>(), pc(g["mean_error_c_first"]).c_str(), pc(g["sd_error_c_first"]).c_str(),
-                    pc(g["min_error_c_first"]).c_str(), pc(g["max_error_c_first"]).c_str(), g["mean_wall_time_s"].get<double>());
+        std::printf("    lambda %-8g %2d runs  mean %s [%s, %s]  sd %s  range %s .. %s  rms %s  mean wall time %.1f s\n",
+                    g["lambda"].get<double>(), g["runs"].get<int>(), pc(g["mean_error_c_first"]).c_str(),
+                    pc(g["ci95_low_error_c_first"]).c_str(), pc(g["ci95_high_error_c_first"]).c_str(),
+                    pc(g["sd_error_c_first"]).c_str(), pc(g["min_error_c_first"]).c_str(), pc(g["max_error_c_first"]).c_str(),
+                    pc(g["rms_error_c_first"]).c_str(), g["mean_wall_time_s"].get<double>());
       }
+      const json& tr = report["ladder"]["trend"];
+      std::printf("  the error as lambda falls: %s (|first-failure c error| on log10 lambda over %d runs at %d lambdas: "
+                  "slope %s per decade [%s, %s])\n",
+                  tr["verdict"].get<std::string>().c_str(), tr["points"].get<int>(), tr["lambdas"].get<int>(),
+                  pc(tr["slope_per_decade"]).c_str(), pc(tr["slope_ci95_low"]).c_str(), pc(tr["slope_ci95_high"]).c_str());
     }
     for (const compare::GateOutcome& g : outcomes) {
       std::printf("  gate %s: %s\n", g.passed ? "passed" : "FAILED", g.message.c_str());

@@ -4,12 +4,12 @@
 #include "demla/compare/figures.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <stdexcept>
 
+#include <boost/math/distributions/students_t.hpp>
 #include <boost/math/statistics/univariate_statistics.hpp>
 
 namespace demla::compare {
@@ -98,45 +98,110 @@ json rung_row(const Rung& rung, const json& report) {
   return row;
 }
 
-json ladder_by_lambda(const json& rows) {
-  // Groups in the rows' order of first appearance; each a list of (error c, error L, time).
-  std::vector<double> order;
-  std::map<double, std::vector<std::array<double, 3>>> groups;
+namespace {
+
+// One resolution rung's figures: a row whose settings are empty or only a seed, with a
+// first-failure error. L is NaN when the row has no first L/H error.
+struct ResolutionPoint {
+  double lambda, error_c_first, error_L_first, wall_time_s;
+};
+
+std::vector<ResolutionPoint> resolution_points(const json& rows) {
+  std::vector<ResolutionPoint> pts;
   for (const json& r : rows) {
     const json& st = r.contains("settings") ? r["settings"] : json::object();
     const bool resolution = st.empty() || (st.size() == 1 && st.contains("cliff.seed"));
     if (!resolution || !r.contains("error_c_first") || !r["error_c_first"].is_number()) continue;
-    const double lambda = r.value("lambda", 0.0);
-    if (!groups.count(lambda)) order.push_back(lambda);
     const json& el = r.contains("error_L_rel") ? r["error_L_rel"] : json::array();
     const double e_l = el.is_array() && !el.empty() && el[0].is_number() ? el[0].get<double>() : std::nan("");
-    groups[lambda].push_back({r["error_c_first"].get<double>(), e_l, r.value("wall_time_s", 0.0)});
+    pts.push_back({r.value("lambda", 0.0), r["error_c_first"].get<double>(), e_l, r.value("wall_time_s", 0.0)});
+  }
+  return pts;
+}
+
+// The two-sided 95 % quantile of Student's t with `dof` degrees of freedom.
+double t975(double dof) { return boost::math::quantile(boost::math::students_t(dof), 0.975); }
+
+}  // namespace
+
+json ladder_by_lambda(const json& rows) {
+  // Groups in the rows' order of first appearance.
+  std::vector<double> order;
+  std::map<double, std::vector<ResolutionPoint>> groups;
+  for (const ResolutionPoint& p : resolution_points(rows)) {
+    if (!groups.count(p.lambda)) order.push_back(p.lambda);
+    groups[p.lambda].push_back(p);
   }
   json out = json::array();
   for (double lambda : order) {
     const auto& g = groups[lambda];
     std::vector<double> ec, el;
-    double t = 0.0;
-    for (const auto& v : g) {
-      ec.push_back(v[0]);
-      if (std::isfinite(v[1])) el.push_back(v[1]);
-      t += v[2];
+    double t = 0.0, sq = 0.0;
+    for (const ResolutionPoint& v : g) {
+      ec.push_back(v.error_c_first);
+      sq += v.error_c_first * v.error_c_first;
+      if (std::isfinite(v.error_L_first)) el.push_back(v.error_L_first);
+      t += v.wall_time_s;
     }
+    const double n = static_cast<double>(ec.size());
     json row = {{"lambda", lambda}, {"runs", g.size()}};
     if (ec.size() >= 2) {
       const auto [mean, var] = boost::math::statistics::mean_and_sample_variance(ec);
+      const double half = t975(n - 1.0) * std::sqrt(var / n);
       row["mean_error_c_first"] = mean;
       row["sd_error_c_first"] = std::sqrt(var);
+      row["ci95_low_error_c_first"] = mean - half;
+      row["ci95_high_error_c_first"] = mean + half;
     } else {
       row["mean_error_c_first"] = ec[0];
       row["sd_error_c_first"] = nullptr;
+      row["ci95_low_error_c_first"] = nullptr;
+      row["ci95_high_error_c_first"] = nullptr;
     }
     row["min_error_c_first"] = *std::min_element(ec.begin(), ec.end());
     row["max_error_c_first"] = *std::max_element(ec.begin(), ec.end());
+    row["rms_error_c_first"] = std::sqrt(sq / n);
     row["mean_error_L_first"] = el.empty() ? json(nullptr) : json(boost::math::statistics::mean(el));
     row["mean_wall_time_s"] = t / static_cast<double>(g.size());
     out.push_back(row);
   }
+  return out;
+}
+
+json ladder_trend(const json& rows) {
+  // Ordinary least squares y = a + b x, x = log10(lambda), y = |error|; the slope's standard
+  // error s / sqrt(Sxx) with s^2 the residual variance on n - 2 degrees of freedom.
+  const std::vector<ResolutionPoint> pts = resolution_points(rows);
+  std::vector<double> lambdas;
+  for (const ResolutionPoint& p : pts) {
+    if (std::find(lambdas.begin(), lambdas.end(), p.lambda) == lambdas.end()) lambdas.push_back(p.lambda);
+  }
+  json out = {{"points", pts.size()}, {"lambdas", lambdas.size()}, {"slope_per_decade", nullptr},
+              {"slope_ci95_low", nullptr}, {"slope_ci95_high", nullptr}, {"verdict", "too few runs"}};
+  if (pts.size() < 3 || lambdas.size() < 2) return out;
+  const double n = static_cast<double>(pts.size());
+  double mx = 0.0, my = 0.0;
+  for (const ResolutionPoint& p : pts) {
+    mx += std::log10(p.lambda) / n;
+    my += std::abs(p.error_c_first) / n;
+  }
+  double sxx = 0.0, sxy = 0.0;
+  for (const ResolutionPoint& p : pts) {
+    const double dx = std::log10(p.lambda) - mx;
+    sxx += dx * dx;
+    sxy += dx * (std::abs(p.error_c_first) - my);
+  }
+  const double b = sxy / sxx, a = my - b * mx;
+  double sse = 0.0;
+  for (const ResolutionPoint& p : pts) {
+    const double r = std::abs(p.error_c_first) - (a + b * std::log10(p.lambda));
+    sse += r * r;
+  }
+  const double half = t975(n - 2.0) * std::sqrt(sse / (n - 2.0) / sxx);
+  out["slope_per_decade"] = b;
+  out["slope_ci95_low"] = b - half;
+  out["slope_ci95_high"] = b + half;
+  out["verdict"] = b - half > 0.0 ? "falling" : (b + half < 0.0 ? "rising" : "not resolved");
   return out;
 }
 

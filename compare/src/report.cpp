@@ -482,12 +482,16 @@ void ladder_section(const json& r, std::vector<Block>& doc) {
   Table s;
   s.csv_name = "ladder_by_lambda.csv";
   s.caption = "The first failure's c/(gamma H) error against the pure LA sequence per lambda, over the packings "
-              "(--ladder-seeds): mean, sample standard deviation, range; and the mean L/H error and DEM wall time.";
-  s.header = {"lambda", "runs", "mean c error", "sd", "min", "max", "mean L error", "mean wall time (s)"};
+              "(--ladder-seeds): mean with its 95 % Student-t interval, sample standard deviation, range, root mean "
+              "square (what one run is off by); and the mean L/H error and DEM wall time.";
+  s.header = {"lambda", "runs", "mean c error", "95 % low", "95 % high", "sd", "min", "max", "rms",
+              "mean L error", "mean wall time (s)"};
   for (const json& g : by) {
     s.rows.push_back({text_cell(at(g, "lambda")), text_cell(at(g, "runs")), percent_cell(at(g, "mean_error_c_first")),
-                      at(g, "sd_error_c_first").is_number() ? percent_cell(at(g, "sd_error_c_first")) : Cell{kAbsent, ""},
+                      percent_cell(at(g, "ci95_low_error_c_first")), percent_cell(at(g, "ci95_high_error_c_first")),
+                      percent_cell(at(g, "sd_error_c_first")),
                       percent_cell(at(g, "min_error_c_first")), percent_cell(at(g, "max_error_c_first")),
+                      percent_cell(at(g, "rms_error_c_first")),
                       at(g, "mean_error_L_first").is_number() ? percent_cell(at(g, "mean_error_L_first")) : Cell{kAbsent, ""},
                       number_cell(at(g, "mean_wall_time_s"), fixed(1))});
   }
@@ -495,6 +499,18 @@ void ladder_section(const json& r, std::vector<Block>& doc) {
   sb.kind = Block::Kind::table;
   sb.table = std::move(s);
   doc.push_back(std::move(sb));
+  // The trend (ladder_trend) in one sentence under the table.
+  const json& tr = at(at(r, "ladder"), "trend");
+  if (!tr.is_object() || !at(tr, "verdict").is_string()) return;
+  std::string text = "Does the error fall as lambda falls? " + at(tr, "verdict").get<std::string>() + ": the least-squares slope of each "
+                     "packing's |first-failure c/(gamma H) error| on log10(lambda), over " + at(tr, "points").dump() + " runs at " +
+                     at(tr, "lambdas").dump() + " lambdas";
+  if (at(tr, "slope_per_decade").is_number()) {
+    text += ", is " + percent_cell(at(tr, "slope_per_decade")).text + " per decade of lambda (95 % interval " +
+            percent_cell(at(tr, "slope_ci95_low")).text + " to " + percent_cell(at(tr, "slope_ci95_high")).text +
+            "; positive: the error is larger at coarser lambda)";
+  }
+  doc.push_back(paragraph(text + "."));
 }
 
 void stability_section(const json& r, std::vector<Block>& doc) {

@@ -118,4 +118,53 @@ TEST(Ladder, ByLambdaGivesMeanSampleSdAndRangeOverThePackings) {
   EXPECT_DOUBLE_EQ(g[1]["max_error_c_first"].get<double>(), 0.10);
   EXPECT_NEAR(g[1]["mean_error_L_first"].get<double>(), -0.1 / 3.0, 1e-15);
   EXPECT_DOUBLE_EQ(g[1]["mean_wall_time_s"].get<double>(), 120.0);
+  // The mean's 95 % interval: t(0.975, 2 dof) = 4.302652729749464 (tables), times sd / sqrt(3);
+  // the root mean square error sqrt((0.01 + 0.04 + 0.0016) / 3).
+  const double half = 4.302652729749464 * std::sqrt(0.0252 / 3.0);
+  EXPECT_NEAR(g[1]["ci95_low_error_c_first"].get<double>(), -0.02 - half, 1e-12);
+  EXPECT_NEAR(g[1]["ci95_high_error_c_first"].get<double>(), -0.02 + half, 1e-12);
+  EXPECT_NEAR(g[1]["rms_error_c_first"].get<double>(), std::sqrt(0.0516 / 3.0), 1e-15);
+  EXPECT_TRUE(g[0]["ci95_low_error_c_first"].is_null());
+  EXPECT_DOUBLE_EQ(g[0]["rms_error_c_first"].get<double>(), 0.3);
+}
+
+// The trend of |error| on log10(lambda) against a fit by hand: |errors| 0.1, 0.2, 0.4 at
+// lambda 10, 100, 1000 (x = 1, 2, 3): slope Sxy / Sxx = 0.3 / 2 = 0.15 per decade, residuals
+// 1/60, -1/30, 1/60, so SSE = 1/600 on 1 dof and the slope's standard error sqrt(SSE / Sxx) =
+// sqrt(1/1200); t(0.975, 1 dof) = 12.706204736174705: the interval contains 0, not resolved.
+// With the three packings at each of two lambdas below, the interval is clear of 0 one way or
+// the other; a settings rung, a row without an error and too few points are left out.
+TEST(Ladder, TrendOfTheErrorOnLambdaAgainstAFitByHand) {
+  const json rows = json::parse(R"([
+    {"name": "lambda-10", "lambda": 10, "settings": {}, "error_c_first": -0.1},
+    {"name": "lambda-100", "lambda": 100, "settings": {}, "error_c_first": 0.2},
+    {"name": "lambda-1000", "lambda": 1000, "settings": {}, "error_c_first": -0.4},
+    {"name": "lambda-1000-seed-2", "lambda": 1000, "settings": {"cliff.seed": 2}, "error_c_first": null},
+    {"name": "lambda-1000-settle-5", "lambda": 1000, "settings": {"weathering.settle_crossings": 5}, "error_c_first": 0.9}
+  ])");
+  const json t = ladder_trend(rows);
+  EXPECT_EQ(t["points"].get<int>(), 3);
+  EXPECT_EQ(t["lambdas"].get<int>(), 3);
+  const double half = 12.706204736174705 * std::sqrt(1.0 / 1200.0);
+  EXPECT_NEAR(t["slope_per_decade"].get<double>(), 0.15, 1e-14);
+  EXPECT_NEAR(t["slope_ci95_low"].get<double>(), 0.15 - half, 1e-12);
+  EXPECT_NEAR(t["slope_ci95_high"].get<double>(), 0.15 + half, 1e-12);
+  EXPECT_EQ(t["verdict"].get<std::string>(), "not resolved");
+
+  // Coarse errors 0.30, 0.32, 0.28 at lambda 400, fine 0.02, -0.01, 0.03 at 40: falling.
+  const json falling = json::parse(R"([
+    {"lambda": 400, "error_c_first": 0.30}, {"lambda": 400, "error_c_first": -0.32}, {"lambda": 400, "error_c_first": 0.28},
+    {"lambda": 40, "error_c_first": 0.02}, {"lambda": 40, "error_c_first": -0.01}, {"lambda": 40, "error_c_first": 0.03}])");
+  EXPECT_EQ(ladder_trend(falling)["verdict"].get<std::string>(), "falling");
+  EXPECT_NEAR(ladder_trend(falling)["slope_per_decade"].get<double>(), (0.30 - 0.02), 1e-12);
+  // The same with the lambdas swapped: the error grows as lambda falls.
+  json rising = falling;
+  for (json& r : rising) r["lambda"] = r["lambda"].get<double>() == 400 ? 40 : 400;
+  EXPECT_EQ(ladder_trend(rising)["verdict"].get<std::string>(), "rising");
+  // One lambda only, or two points: too few.
+  const json one = json::parse(R"([{"lambda": 200, "error_c_first": 0.1}, {"lambda": 200, "error_c_first": 0.2},
+                                   {"lambda": 200, "error_c_first": 0.3}])");
+  EXPECT_EQ(ladder_trend(one)["verdict"].get<std::string>(), "too few runs");
+  EXPECT_TRUE(ladder_trend(one)["slope_per_decade"].is_null());
+  EXPECT_EQ(ladder_trend(json::array())["verdict"].get<std::string>(), "too few runs");
 }

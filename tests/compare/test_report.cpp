@@ -393,15 +393,29 @@ TEST(Report, LadderByLambdaTableAndCsv) {
   json r = demla::test::sample_report();
   r["ladder"]["by_lambda"] = json::parse(R"([
     {"lambda": 200, "runs": 3, "mean_error_c_first": -0.02, "sd_error_c_first": 0.1587, "min_error_c_first": -0.2,
-     "max_error_c_first": 0.1, "mean_error_L_first": -0.0333, "mean_wall_time_s": 120.0},
+     "max_error_c_first": 0.1, "ci95_low_error_c_first": -0.414, "ci95_high_error_c_first": 0.374,
+     "rms_error_c_first": 0.1311, "mean_error_L_first": -0.0333, "mean_wall_time_s": 120.0},
     {"lambda": 400, "runs": 1, "mean_error_c_first": -0.35, "sd_error_c_first": null, "min_error_c_first": -0.35,
-     "max_error_c_first": -0.35, "mean_error_L_first": null, "mean_wall_time_s": 61.0}])");
+     "max_error_c_first": -0.35, "ci95_low_error_c_first": null, "ci95_high_error_c_first": null,
+     "rms_error_c_first": 0.35, "mean_error_L_first": null, "mean_wall_time_s": 61.0}])");
+  r["ladder"]["trend"] = json::parse(R"({"points": 4, "lambdas": 2, "slope_per_decade": 0.25, "slope_ci95_low": -0.5,
+                                         "slope_ci95_high": 1.0, "verdict": "not resolved"})");
   write_report(dir, r);
   const Table b = parse_csv(slurp(dir / "ladder_by_lambda.csv"));
   ASSERT_EQ(b.size(), 3u);
   EXPECT_EQ(b[1][column_of(b, "runs")], "3");
   EXPECT_EQ(b[1][column_of(b, "sd")], "0.1587");
-  EXPECT_EQ(b[2][column_of(b, "sd")], "");  // one run: no standard deviation
+  EXPECT_EQ(b[1][column_of(b, "95 % low")], "-0.414");
+  EXPECT_EQ(b[1][column_of(b, "95 % high")], "0.374");
+  EXPECT_EQ(b[1][column_of(b, "rms")], "0.1311");
+  EXPECT_EQ(b[2][column_of(b, "sd")], "");  // one run: no standard deviation, no interval
+  EXPECT_EQ(b[2][column_of(b, "95 % low")], "");
+  // The trend's sentence, in both documents.
+  for (const char* doc : {"report.md", "index.html"}) {
+    const std::string text = slurp(dir / doc);
+    EXPECT_NE(text.find("Does the error fall as lambda falls? not resolved"), std::string::npos) << doc;
+    EXPECT_NE(text.find("+25.0 % per decade of lambda (95 % interval -50.0 % to +100.0 %"), std::string::npos) << doc;
+  }
   const std::vector<Table> md = markdown_tables(slurp(dir / "report.md"));
   const std::vector<Table> html = html_tables(slurp(dir / "index.html"));
   ASSERT_EQ(md.size(), 7u);  // the six of the sample report and this one

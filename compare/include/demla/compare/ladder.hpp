@@ -40,9 +40,20 @@ std::vector<Rung> ladder_rungs(const RunSpec& base, const LadderOptions& options
 // The resolution rungs' scatter: rows (rung_row) whose settings are empty or only a seed,
 // grouped by lambda (in the rows' order): {lambda, runs, mean_error_c_first,
 // sd_error_c_first (sample standard deviation; null below 2 runs), min_error_c_first,
-// max_error_c_first, mean_error_L_first, mean_wall_time_s}. Rows without a first-failure error
-// are not counted.
+// max_error_c_first, ci95_low_error_c_first, ci95_high_error_c_first (the mean's 95 % Student-t
+// interval; null below 2 runs), rms_error_c_first (sqrt of the mean squared error: what one run
+// at that lambda is off by, bias and scatter together), mean_error_L_first, mean_wall_time_s}.
+// Rows without a first-failure error are not counted.
 nlohmann::json ladder_by_lambda(const nlohmann::json& rows);
+
+// Does the DEM error fall as lambda falls? Least squares of each packing's |first-failure
+// c/(gamma H) error| on log10(lambda), over the same rows as ladder_by_lambda:
+// {points, lambdas (distinct), slope_per_decade (d|error| / d log10 lambda: > 0 when the
+// error is larger at coarser lambda), slope_ci95_low, slope_ci95_high (Student-t, points - 2
+// degrees of freedom), verdict}. verdict: "falling" when the interval lies above 0, "rising"
+// when below, "not resolved" when it contains 0, "too few runs" below 3 points or 2 lambdas
+// (slope and interval null then).
+nlohmann::json ladder_trend(const nlohmann::json& rows);
 
 // One rung's row from its comparison report: lambda, settings, particles, wall_time_s (the
 // DEM run), error_c_rel / error_L_rel per paired failure (against the pure LA sequence),
