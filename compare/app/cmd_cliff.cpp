@@ -12,7 +12,8 @@
 // Output: DIR/<name>.h5 and .xmf (the run file, output.hpp: series, snapshots, checkpoints,
 // one /stages/<k> record per stage), DIR/cliff.json (the JSON below, written atomically);
 // DIR defaults to out/<cliff file stem>. stdout: a table, or with --json one JSON object with
-// particles, wall_time_s (this invocation), lambda, failures, the calibration
+// particles, wall_time_s (the run's, over its invocations: wall_time_this_invocation_s,
+// invocations), lambda, failures, the calibration
 // used, the micro parameters, porosity, the stages with their steps, and the geostatic check.
 // Progress on stderr: a line in place on a terminal, a status line every 10 s otherwise, and
 // a line per stage start and end.
@@ -306,7 +307,11 @@ void print_table(const json& j) {
     }
   }
   if (j.contains("weathering")) std::printf("  weathering: %s\n", j["weathering"]["stop"].get<std::string>().c_str());
-  std::printf("  wall time %.2f s%s\n", j["wall_time_s"].get<double>(),
+  const int invocations = j.value("invocations", 1);
+  std::printf("  wall time %.2f s%s%s\n", j["wall_time_s"].get<double>(),
+              invocations > 1 ? (" over " + std::to_string(invocations) + " invocations (this one " +
+                                 fmt_g(std::round(100 * j.value("wall_time_this_invocation_s", 0.0)) / 100) + " s)").c_str()
+                              : "",
               j["failures"].empty() ? "; failures: none computed (--failures 0)" : "");
 }
 
@@ -372,6 +377,26 @@ void run_cliff(const CliffOptions& o) {
       throw InputError(o.scene + ": " + e.what());
     }
   }
+  // The run's wall time over its invocations: a resumed run adds this invocation's to what the
+  // earlier ones recorded, in DIR/cliff.json at their end and in the weathering progress file
+  // at each of its checkpoints (below), so an invocation killed in the weathering counts up to
+  // its last checkpoint; one killed in the preparation counts nothing. (A cliff.json from
+  // before this count holds its last invocation's time: counted as one invocation.)
+  double earlier_wall_s = 0.0;
+  int earlier_invocations = 0;
+  if (source && fs::exists(dir / "cliff.json")) {
+    try {
+      std::ifstream in(dir / "cliff.json");
+      const json prev = json::parse(in);
+      if (prev.value("cliff", std::string()) == spec.name && prev.value("lambda", 0.0) == spec.lambda) {
+        earlier_wall_s = prev.value("wall_time_s", 0.0);
+        earlier_invocations = prev.value("invocations", 1);
+      }
+    } catch (const std::exception&) {
+      // an unreadable summary counts nothing; the run itself is in the run files
+    }
+  }
+  const auto elapsed_s = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw InputError("cannot create the output folder '" + dir.string() + "': " + ec.message());
@@ -552,6 +577,11 @@ void run_cliff(const CliffOptions& o) {
           st.lowering = BracketStart{lj.at("index").get<int>(), st.c_stand_N, lj.at("lowering_steps").get<std::uint32_t>()};
         }
         wfile = restart_run_path(wpath, src);
+        // An invocation killed after its last summary counts to its last checkpoint.
+        if (pj.value("wall_time_total_s", 0.0) > earlier_wall_s) {
+          earlier_wall_s = pj["wall_time_total_s"].get<double>();
+          earlier_invocations = std::max(earlier_invocations, pj.value("invocations", 1));
+        }
         if (!quiet()) {
           char what[160];
           if (st.lowering) {
@@ -600,6 +630,8 @@ void run_cliff(const CliffOptions& o) {
       }
       pj["checkpoint_step"] = step;
       pj["checkpoint_file"] = wfile.string();
+      pj["wall_time_total_s"] = earlier_wall_s + elapsed_s();
+      pj["invocations"] = earlier_invocations + 1;
       write_text_atomically(progress_path, pj.dump(1) + "\n");
     };
     const auto on_event = [&](const char* what, const SuccessiveFailure& f, const State& s) {
@@ -716,8 +748,10 @@ void run_cliff(const CliffOptions& o) {
   }
 
   // 3. The summary: stdout, and DIR/cliff.json.
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  json j = summary_json(spec, scene, state, records, complete, wall, run_file);
+  const double wall = elapsed_s();
+  json j = summary_json(spec, scene, state, records, complete, earlier_wall_s + wall, run_file);
+  j["wall_time_this_invocation_s"] = wall;
+  j["invocations"] = earlier_invocations + 1;
   if (weathered) {
     for (const SuccessiveFailure& f : weathered->failures) {
       j["failures"].push_back({{"index", f.index},

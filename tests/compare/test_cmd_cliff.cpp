@@ -99,6 +99,8 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   EXPECT_TRUE(j["failures"].is_array());
   EXPECT_TRUE(j["failures"].empty());
   EXPECT_GT(j["wall_time_s"].get<double>(), 0.0);
+  EXPECT_EQ(j["invocations"].get<int>(), 1);
+  EXPECT_EQ(j["wall_time_s"].get<double>(), j["wall_time_this_invocation_s"].get<double>());
   EXPECT_TRUE(j.contains("calibration"));
   const demla::dem::State s = final_state(dir / (kName + ".h5"));
   EXPECT_EQ(j["particles"].get<std::uint32_t>(), s.particles.size());
@@ -153,6 +155,9 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   EXPECT_NEAR(jf["limit_analysis"]["failures"][0]["c_over_gammaH"].get<double>(), 0.1377, 5e-4);
   EXPECT_NEAR(jf["limit_analysis"]["failures"][0]["L_over_H"].get<double>(), 0.462, 2e-3);
   EXPECT_EQ(jf["stages"], j["stages"]);  // the preparation was not redone
+  // The run's wall time is the preparation's invocation plus this one.
+  EXPECT_EQ(jf["invocations"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(jf["wall_time_s"].get<double>(), j["wall_time_s"].get<double>() + jf["wall_time_this_invocation_s"].get<double>());
 
   // --resume --failures 3: the weathering goes on after failure 2 from its rest checkpoint
   // (the progress file <name>.weathering.json), into <name>.weathering.restart-1.h5; failures
@@ -165,6 +170,7 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   // the bracket stands, and the resume goes on from there, into restart-2 (the 1st is the
   // stopped run's), with the same failure 3 as the uninterrupted sequence.
   ASSERT_TRUE(fs::exists(dir / (kName + ".weathering.json")));
+  double s3_wall_s = 0.0;
   const auto s3 = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--failures", "3", "--stop-after-trials",
                              "4", "--lowering-checkpoint-s", "0", "--json"});
   ASSERT_EQ(s3.code, 130) << s3.err;
@@ -177,6 +183,10 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
     EXPECT_EQ(pj["lowering"]["index"].get<int>(), 3);
     EXPECT_EQ(pj["lowering"]["lowering_steps"].get<int>(), 3);
     EXPECT_EQ(pj["failures"].size(), 2u);
+    // The stopped invocation wrote no cliff.json; its time to the last checkpoint is here.
+    EXPECT_EQ(pj["invocations"].get<int>(), 3);
+    EXPECT_GT(pj["wall_time_total_s"].get<double>(), jf["wall_time_s"].get<double>());
+    s3_wall_s = pj["wall_time_total_s"].get<double>();
   }
   const auto f3 = run_demla({"cliff", kSmall, "--out", dir.string(), "--resume", "--failures", "3", "--json"});
   ASSERT_EQ(f3.code, 0) << f3.err;
@@ -187,6 +197,8 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   EXPECT_EQ(j3["failures"][0], jf["failures"][0]);
   EXPECT_EQ(j3["failures"][1], jf["failures"][1]);
   EXPECT_EQ(j3["weathering"]["resumed_after_failure"].get<int>(), 2);
+  EXPECT_EQ(j3["invocations"].get<int>(), 4);
+  EXPECT_DOUBLE_EQ(j3["wall_time_s"].get<double>(), s3_wall_s + j3["wall_time_this_invocation_s"].get<double>());
   const fs::path wh5r = dir / (kName + ".weathering.restart-2.h5");
   ASSERT_TRUE(fs::exists(wh5r));
   EXPECT_EQ(demla::dem::list_checkpoints(wh5r).size(), 2u);  // failure 3's onset and rest (default: no lowering checkpoint within 600 s)
