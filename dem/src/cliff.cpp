@@ -695,9 +695,6 @@ double cliff_energy_scale_J(const CliffSpec& spec, const State& s) {
 
 namespace {
 
-
-// One trial: every intact bond of x at cohesion c, then settle_time_s of cycles; false (and x
-// the state at detection) when the kinetic energy rises above threshold_J.
 // Per disc: 1 when it has at least one intact bond.
 std::vector<std::uint8_t> has_intact_bond(const State& s) {
   std::vector<std::uint8_t> out(s.particles.size(), 0);
@@ -806,6 +803,29 @@ OnsetBracket bracket_onset(State& s, double c_stand, const WeatheringSpec& w,
   return b;
 }
 
+// What moves at an onset: the discs faster than 0.1 of the fastest, and the rearmost of them
+// (largest x, m) in the top layer (centre-top within 2 r_max of the surface behind the face);
+// none there (a slip low in the face): x_rear_top_m empty. Shared by the first failure and the
+// successive ones, which differ only in where the crest is when no top disc moves.
+struct OnsetMotion {
+  std::uint32_t moving = 0;
+  std::optional<double> x_rear_top_m;
+};
+
+OnsetMotion onset_motion(const State& failed, const CliffDerived& d) {
+  const ParticleStore& P = failed.particles;
+  double vmax = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) vmax = std::max(vmax, std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]));
+  const double surface = surface_height_m(failed, d.x_face_m, d.width_m, 2.0 * d.r_max_m);
+  OnsetMotion m;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]) <= 0.1 * vmax) continue;
+    ++m.moving;
+    if (P.y_m[p] + P.radius_m[p] > surface - 2.0 * d.r_max_m) m.x_rear_top_m = std::max(m.x_rear_top_m.value_or(P.x_m[p]), P.x_m[p]);
+  }
+  return m;
+}
+
 }  // namespace
 
 // ---- Uniform weathering to the first failure ------------------------------------------------
@@ -855,18 +875,11 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
   out.c_over_gammaH = out.c_stand_Pa / gH;
   out.c_fail_over_gammaH = out.c_fail_Pa / gH;
 
-  // 3. What moves at the onset, and where the failure surface meets the top.
-  const ParticleStore& P = failed.particles;
-  double vmax = 0.0;
-  for (std::uint32_t p = 0; p < P.size(); ++p) vmax = std::max(vmax, std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]));
-  const double surface = surface_height_m(failed, d.x_face_m, d.width_m, 2.0 * d.r_max_m);
-  double x_rear = d.x_face_m;
-  for (std::uint32_t p = 0; p < P.size(); ++p) {
-    if (std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]) <= 0.1 * vmax) continue;
-    ++out.moving_particles;
-    if (P.y_m[p] + P.radius_m[p] > surface - 2.0 * d.r_max_m) x_rear = std::max(x_rear, P.x_m[p]);
-  }
-  out.L_over_H = (x_rear - d.x_face_m) / spec.height_m;
+  // 3. What moves at the onset, and where the failure surface meets the top (at the face
+  // when no top disc moves).
+  const OnsetMotion m = onset_motion(failed, d);
+  out.moving_particles = m.moving;
+  out.L_over_H = (std::max(d.x_face_m, m.x_rear_top_m.value_or(d.x_face_m)) - d.x_face_m) / spec.height_m;
   out.onset_state = std::move(failed);
   std::ostringstream os;
   os.precision(6);
@@ -1173,23 +1186,14 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     f.c_over_gammaH = f.c_stand_Pa / gH;
     f.c_fail_over_gammaH = f.c_fail_Pa / gH;
     f.onset_step = failed.step;
-    // What moves at the onset, and where the failure surface meets the top.
+    // What moves at the onset, and where the failure surface meets the top; no moving disc in
+    // the top layer (a slip low in the face): the crest has not moved from where the previous
+    // failure left it.
     {
-      const ParticleStore& P = failed.particles;
-      double vmax = 0.0;
-      for (std::uint32_t p = 0; p < P.size(); ++p) vmax = std::max(vmax, std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]));
-      const double surface = surface_height_m(failed, d.x_face_m, d.width_m, 2.0 * d.r_max_m);
-      double x_rear = -std::numeric_limits<double>::infinity();
-      for (std::uint32_t p = 0; p < P.size(); ++p) {
-        if (std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]) <= 0.1 * vmax) continue;
-        ++f.moving_particles;
-        if (P.y_m[p] + P.radius_m[p] > surface - 2.0 * d.r_max_m) x_rear = std::max(x_rear, P.x_m[p]);
-      }
-      // No moving disc in the top layer (a slip low in the face): the crest has not moved
-      // from where the previous failure left it.
-      if (!std::isfinite(x_rear)) {
-        x_rear = d.x_face_m + (out.failures.empty() ? 0.0 : out.failures.back().crest_at_rest_over_H * spec.height_m);
-      }
+      const OnsetMotion m = onset_motion(failed, d);
+      f.moving_particles = m.moving;
+      const double x_rear = m.x_rear_top_m.value_or(
+          d.x_face_m + (out.failures.empty() ? 0.0 : out.failures.back().crest_at_rest_over_H * spec.height_m));
       f.L_onset_over_H = std::max(0.0, (x_rear - d.x_face_m) / spec.height_m);
     }
     f.seconds_bracket = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
