@@ -192,6 +192,7 @@ struct CalibrateOptions {
   std::string study;         // --study NAME: a side study instead (cmd_calibrate_study.cpp)
   double ed_max = 0.0;       // --ed-max (studies only); 0: the study's
   bool out_given = false;    // --out on the command line (else a study writes to out/calibrate/study-NAME)
+  std::vector<double> at_phi_deg;  // --at PHI: the laws' bands at these macro phi too
 };
 
 using calibrate::MicroSet;
@@ -304,6 +305,7 @@ struct Fit {
   bool cohesion_fitted = false;
   cal::Calibration calibration;
   std::vector<TableRow> table_iii;
+  std::vector<double> band_phi_deg;  // the laws' bands at these macro phi (Table III's and --at)
 };
 
 // The paper's Table III (paper_values.md): phi_mu (deg) per phi, c_mu (kN) per (c, phi).
@@ -417,7 +419,29 @@ Fit fit(const std::vector<Point>& pts, const std::string& settings) {
       r.paper_c_mu_N = kTableCmu_kN[ic][ip] * 1e3;
       f.table_iii.push_back(r);
     }
+  f.band_phi_deg.assign(std::begin(kTablePhi), std::end(kTablePhi));
   return f;
+}
+
+// The laws' 95 % bands (cal::friction_law_band, cal::cohesion_law_band) at a macro phi: the
+// tan(phi_mu) our friction law gives for it, the band of phi there, and of c / c_mu as a
+// factor: what the calibration alone leaves uncertain in a macro c and phi set through it.
+struct LawBandRow {
+  double phi_deg = 0, tan_phi_mu = 0;
+  cal::LawBand phi, c_per_c_mu;
+};
+std::vector<LawBandRow> law_band_rows(const Fit& f) {
+  std::vector<LawBandRow> rows;
+  if (f.friction.status != cal::FitStatus::ok) return rows;
+  for (double phi : f.band_phi_deg) {
+    LawBandRow r;
+    r.phi_deg = phi;
+    r.tan_phi_mu = std::tan((phi - f.friction.K1_deg) / f.friction.K2 * std::numbers::pi / 180.0);
+    r.phi = cal::friction_law_band(f.friction, r.tan_phi_mu);
+    r.c_per_c_mu = cal::cohesion_law_band(f.cohesion, r.tan_phi_mu);
+    rows.push_back(r);
+  }
+  return rows;
 }
 
 json interval(const cal::Interval& i) { return json::array({i.lo, i.hi}); }
@@ -527,6 +551,19 @@ json to_json(const Fit& f, const Sweep* sweep, const compare::PoolReport* pool) 
              }()},
             {"friction_sets", friction_sets},
             {"table_iii", table},
+            {"law_bands", [&] {
+               json bands = json::array();
+               for (const LawBandRow& r : law_band_rows(f)) {
+                 const double v = r.c_per_c_mu.value;
+                 bands.push_back({{"phi_deg", r.phi_deg},
+                                  {"tan_phi_mu", r.tan_phi_mu},
+                                  {"phi_ci_deg", {finite_or_null(r.phi.lo), finite_or_null(r.phi.hi)}},
+                                  {"c_per_c_mu_Pa_per_N_per_m", finite_or_null(v)},
+                                  {"c_per_c_mu_ci", {finite_or_null(r.c_per_c_mu.lo), finite_or_null(r.c_per_c_mu.hi)}},
+                                  {"c_rel_ci", {finite_or_null(r.c_per_c_mu.lo / v - 1.0), finite_or_null(r.c_per_c_mu.hi / v - 1.0)}}});
+               }
+               return bands;
+             }()},
             {"sets", sets},
             {"commit", c.commit},
             {"settings", c.settings}};
@@ -597,6 +634,16 @@ void print_table(const Fit& f) {
                 r.paper_c_mu_N, r.paper_law.phi_mu_deg, r.paper_law.c_mu_N_per_m);
   }
   std::printf("  (values in parentheses: the laws extrapolated past their range, flagged)\n");
+  // The bands of the laws (what the calibration leaves uncertain in a macro phi and c).
+  std::printf("\n  the laws' %g %% bands at a macro phi (the friction law's tan_phi_mu for it): phi, and c per c_mu\n",
+              100.0 * f.friction.line.level);
+  std::printf("  %6s  %10s  %-18s  %-32s\n", "phi", "tan_phi_mu", "phi band (deg)", "c / c_mu (Pa per N/m) band");
+  for (const LawBandRow& r : law_band_rows(f)) {
+    const double v = r.c_per_c_mu.value;
+    std::printf("  %6g  %10.4f  [%6.2f, %6.2f]  %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg, r.tan_phi_mu, r.phi.lo,
+                r.phi.hi, v, r.c_per_c_mu.lo, r.c_per_c_mu.hi, 100.0 * (r.c_per_c_mu.lo / v - 1.0),
+                100.0 * (r.c_per_c_mu.hi / v - 1.0));
+  }
 }
 
 // Files a run writes in --out (removed first, so nothing of an earlier run stays).
@@ -673,15 +720,12 @@ void write_figures(const fs::path& dir, const Fit& f) {
       }
     std::ofstream band(dir / "phi_band.dat");
     band << "# phi_mu_deg band_lo band_hi: 95 % confidence band of K1 + K2 phi_mu\n";
-    const cal::LineFit& L = f.friction.line;
-    const double q = cal::student_t_quantile(L.level, L.dof);
     if (f.friction.status == cal::FitStatus::ok)
       for (int k = 0; k <= 50; ++k) {
         const double x = (xmax + 2.0) * k / 50.0;
-        const double var = L.intercept_se * L.intercept_se + x * x * L.slope_se * L.slope_se + 2 * x * L.cov_slope_intercept;
-        const double h = std::isfinite(q) ? q * std::sqrt(std::max(var, 0.0)) : 0.0;
-        const double y = L.intercept + L.slope * x;
-        band << x << ' ' << y - h << ' ' << y + h << '\n';
+        const cal::LawBand b = cal::friction_law_band(f.friction, std::tan(x / deg));
+        // (no degree of freedom: the band is the whole plane; drawn as the line)
+        band << x << ' ' << (std::isfinite(b.lo) ? b.lo : b.value) << ' ' << (std::isfinite(b.hi) ? b.hi : b.value) << '\n';
       }
     laws.close();
     band.close();
@@ -805,7 +849,8 @@ void run_calibrate(const CalibrateOptions& o) {
     prepare_out_dir(o.out, kOutFiles);
     const std::vector<Point> pts = calibrate::read_results(fs::path(o.collect) / "results");
     if (pts.empty()) throw InputError("--collect: no result files in " + (fs::path(o.collect) / "results").string());
-    const Fit f = fit(pts, "collected from " + o.collect + ", " + std::to_string(pts.size()) + " tests");
+    Fit f = fit(pts, "collected from " + o.collect + ", " + std::to_string(pts.size()) + " tests");
+    f.band_phi_deg.insert(f.band_phi_deg.end(), o.at_phi_deg.begin(), o.at_phi_deg.end());
     const json j = to_json(f, nullptr, nullptr);
     if (o.json) std::printf("%s\n", j.dump(2).c_str());
     else print_table(f);
@@ -833,7 +878,8 @@ void run_calibrate(const CalibrateOptions& o) {
                                std::to_string(sweep.p_kPa.size()) + " pressures = " + std::to_string(jobs.size()) +
                                " tests), side " + num(sweep.side_m) + " m, rate " + num(sweep.rate_per_s) +
                                " /s, DF bonds, seed 1";
-  const Fit f = fit(pts, settings);
+  Fit f = fit(pts, settings);
+  f.band_phi_deg.insert(f.band_phi_deg.end(), o.at_phi_deg.begin(), o.at_phi_deg.end());
   const json j = to_json(f, &sweep, &rep);
   if (o.json) std::printf("%s\n", j.dump(2).c_str());
   else {
@@ -869,6 +915,9 @@ void add_calibrate_command(CLI::App& app) {
   sub->add_option("--study", o->study, "Run a side study instead of the sweep: stiffness, kp, bond-models, rotation, "
                                        "rate, size, friction-stiffness")
       ->check(CLI::IsMember(study_names()));
+  sub->add_option("--at", o->at_phi_deg, "Also give the laws' 95 % bands (phi, and c per c_mu) at this macro phi in deg "
+                                        "(repeatable; the cliff's: 34)")
+      ->check(finite_in(0, true, 90, true));
   sub->add_option("--ed-max", o->ed_max, "With --study: loading stops at this ed instead of the study's")
       ->check(finite_in(0, true, 0.5, false));
   sub->callback([o, sub]() {

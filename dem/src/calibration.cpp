@@ -270,6 +270,35 @@ CohesionLaw fit_cohesion_law(const std::vector<CohesionPoint>& points, double le
   return law;
 }
 
+namespace {
+
+// The fitted line at x0 with its interval (LawBand's doc); NaN for a refused fit.
+LawBand line_band(const LineFit& f, double x0) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (f.status != FitStatus::ok || !std::isfinite(x0)) return {nan, nan, nan};
+  const double y = f.intercept + f.slope * x0;
+  const double inf = std::numeric_limits<double>::infinity();
+  if (f.dof <= 0) return {y, -inf, inf};  // an exact line through 2 points: nothing known of its spread
+  const double var = f.intercept_se * f.intercept_se + x0 * x0 * f.slope_se * f.slope_se + 2.0 * x0 * f.cov_slope_intercept;
+  const double half = student_t_quantile(f.level, f.dof) * std::sqrt(std::max(0.0, var));
+  return {y, y - half, y + half};
+}
+
+}  // namespace
+
+LawBand friction_law_band(const FrictionLaw& law, double tan_phi_mu) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(tan_phi_mu >= 0.0) || law.status != FitStatus::ok) return {nan, nan, nan};
+  return line_band(law.line, std::atan(tan_phi_mu) * kDegPerRad);
+}
+
+LawBand cohesion_law_band(const CohesionLaw& law, double tan_phi_mu) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(tan_phi_mu > 0.0) || law.status != FitStatus::ok) return {nan, nan, nan};
+  const LawBand ln = line_band(law.line, std::log(tan_phi_mu));
+  return {std::exp(ln.value), std::exp(ln.lo), std::exp(ln.hi)};
+}
+
 // ---------------------------------------------------------------------------------------
 // 3. c_lim: scan in increasing c_mu, compare slopes with the reference's.
 CLim find_c_lim(std::vector<EnvelopeAtCohesion> sets, double z_max) {

@@ -50,10 +50,23 @@ TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
         write_result(dir / "sweep" / "results" / (std::to_string(k++) + ".json"), tan, c_mu, p, qs);
       }
   const auto r = demla::test::run_demla(
-      {"calibrate", "--collect", (dir / "sweep").string(), "--out", (dir / "out").string(), "--json"});
+      {"calibrate", "--collect", (dir / "sweep").string(), "--out", (dir / "out").string(), "--json", "--at", "34"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_NEAR(j["K1_deg"].get<double>(), 11.2, 1e-9);
+  // The laws' bands at Table III's phi and at --at 34: the friction law's tan_phi_mu for phi,
+  // the law's c / c_mu there; exact data, so each band is its value (the band's width is
+  // Calibration.LawBandsAgainstTheCentredFormAndTheirCoverage's).
+  ASSERT_EQ(j["law_bands"].size(), 5u);
+  const json& b34 = j["law_bands"][4];
+  EXPECT_EQ(b34["phi_deg"].get<double>(), 34.0);
+  const double tan34 = std::tan((34.0 - 11.2) / 1.90 * deg);
+  EXPECT_NEAR(b34["tan_phi_mu"].get<double>(), tan34, 1e-9);
+  EXPECT_NEAR(b34["phi_ci_deg"][0].get<double>(), 34.0, 1e-6);
+  EXPECT_NEAR(b34["phi_ci_deg"][1].get<double>(), 34.0, 1e-6);
+  EXPECT_NEAR(b34["c_per_c_mu_Pa_per_N_per_m"].get<double>(), 775.0 / std::pow(tan34, 0.6), 1e-6);
+  EXPECT_NEAR(b34["c_rel_ci"][0].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(b34["c_rel_ci"][1].get<double>(), 0.0, 1e-6);
   EXPECT_NEAR(j["K2"].get<double>(), 1.90, 1e-9);
   EXPECT_NEAR(j["K3_per_m2"].get<double>(), 775.0, 1e-6);
   EXPECT_NEAR(j["K4"].get<double>(), 0.6, 1e-9);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -366,6 +367,73 @@ TEST(Calibration, CohesionLawWithNoiseAndItsCoverage) {
   EXPECT_EQ(fit_cohesion_law({{0.1, 10.0, 1e4}, {0.0, 10.0, 1e4}}).status, FitStatus::invalid_point);
   EXPECT_EQ(fit_cohesion_law({{0.1, 10.0, 1e4}, {0.2, 10.0, -1.0}}).status, FitStatus::invalid_point);
   EXPECT_EQ(fit_cohesion_law({{0.1, 10.0, 1e4}, {0.1, 20.0, 2e4}}).status, FitStatus::degenerate);
+}
+
+// The laws' mean-response bands at one friction (friction_law_band, cohesion_law_band):
+// against the centred textbook form sigma^2 (1/n + (x0 - xbar)^2 / Sxx) computed here from the
+// points, and by coverage: over 4000 noisy sweeps, the 95 % band at tan_phi_mu = 0.302 (the
+// cliff's, outside the middle of the data) holds the true phi and c / c_mu about 95 % of the time.
+TEST(Calibration, LawBandsAgainstTheCentredFormAndTheirCoverage) {
+  const std::vector<double> tans = {0.04, 0.1, 0.2, 0.3};
+  const std::vector<double> cmus = {5.0, 10.0, 25.0};
+  const double x0_tan = 0.302;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> rel(0.0, 0.05), deg(0.0, 0.6);
+  auto noisy_c = [&] {
+    std::vector<CohesionPoint> pts;
+    for (double tm : tans)
+      for (double cm : cmus) pts.push_back({tm, cm, c_of(tm, cm) * std::exp(rel(rng))});
+    return pts;
+  };
+  auto noisy_phi = [&] {
+    std::vector<double> phis;
+    for (double tm : tans) phis.push_back(phi_of(tm) + deg(rng));
+    return phis;
+  };
+  // The centred form from the points themselves.
+  const std::vector<CohesionPoint> pts = noisy_c();
+  const CohesionLaw law = fit_cohesion_law(pts);
+  ASSERT_EQ(law.status, FitStatus::ok) << law.message;
+  const double n = static_cast<double>(pts.size());
+  double xbar = 0.0;
+  for (const CohesionPoint& p : pts) xbar += std::log(p.tan_phi_mu) / n;
+  double sxx = 0.0, ssr = 0.0;
+  for (const CohesionPoint& p : pts) {
+    const double x = std::log(p.tan_phi_mu);
+    sxx += (x - xbar) * (x - xbar);
+    const double r = std::log(p.cohesion_Pa / p.c_mu_N_per_m) - (law.ln_K3 - law.K4 * x);
+    ssr += r * r;
+  }
+  const double x0 = std::log(x0_tan);
+  const double se = std::sqrt(ssr / (n - 2.0) * (1.0 / n + (x0 - xbar) * (x0 - xbar) / sxx));
+  const double t = student_t_quantile(0.95, static_cast<int>(n) - 2);
+  const LawBand b = cohesion_law_band(law, x0_tan);
+  EXPECT_REL_NEAR(b.value, law.K3_per_m / std::pow(x0_tan, law.K4), 1e-12);
+  EXPECT_REL_NEAR(b.lo, b.value * std::exp(-t * se), 1e-10);
+  EXPECT_REL_NEAR(b.hi, b.value * std::exp(t * se), 1e-10);
+
+  const int reps = 4000;
+  int cover_c = 0, cover_phi = 0;
+  const double true_c = kK3 / std::pow(x0_tan, kK4), true_phi = phi_of(x0_tan);
+  for (int k = 0; k < reps; ++k) {
+    const LawBand bc = cohesion_law_band(fit_cohesion_law(noisy_c()), x0_tan);
+    const LawBand bp = friction_law_band(fit_friction_law(tans, noisy_phi()), x0_tan);
+    cover_c += bc.lo <= true_c && true_c <= bc.hi;
+    cover_phi += bp.lo <= true_phi && true_phi <= bp.hi;
+  }
+  EXPECT_NEAR(cover_c / double(reps), 0.95, 0.015);
+  EXPECT_NEAR(cover_phi / double(reps), 0.95, 0.015);
+
+  // Refused laws and a friction <= 0 give NaN; two points (no degree of freedom) the whole line.
+  EXPECT_TRUE(std::isnan(cohesion_law_band(CohesionLaw{}, x0_tan).value));
+  EXPECT_TRUE(std::isnan(cohesion_law_band(law, 0.0).value));
+  EXPECT_TRUE(std::isnan(friction_law_band(FrictionLaw{}, x0_tan).value));
+  EXPECT_TRUE(std::isnan(friction_law_band(fit_friction_law(tans, noisy_phi()), -0.1).value));
+  EXPECT_TRUE(std::isfinite(friction_law_band(fit_friction_law(tans, noisy_phi()), 0.0).value));  // phi_mu = 0: K1
+  const LawBand two = friction_law_band(fit_friction_law({0.1, 0.2}, {20.0, 25.0}), 0.15);
+  EXPECT_TRUE(std::isfinite(two.value));
+  EXPECT_EQ(two.lo, -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(two.hi, std::numeric_limits<double>::infinity());
 }
 
 // ---------------------------------------------------------------------------------------

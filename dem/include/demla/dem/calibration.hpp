@@ -143,6 +143,23 @@ struct CohesionLaw {
 };
 CohesionLaw fit_cohesion_law(const std::vector<CohesionPoint>& points, double level = 0.95);
 
+// A law's mean response at one friction, with its interval at the fit's level: the fitted
+// line's value at x0 and value +- t se, se^2 = var(intercept) + x0^2 var(slope)
+// + 2 x0 cov(intercept, slope) (= sigma^2 (1/n + (x0 - xbar)^2 / Sxx)), t =
+// student_t_quantile(level, dof). What the calibration alone leaves uncertain in a macro phi or
+// c that a scene sets through it (the cliff: phi = 34 deg, c at its first failure).
+//   friction_law_band: phi (deg) at tan_phi_mu;
+//   cohesion_law_band: c / c_mu (Pa per N/m) = K3 / tan^K4 at tan_phi_mu, the interval exp()
+//   of ln's (not symmetric).
+// Both NaN when the law was not fitted, or tan_phi_mu < 0 (friction) or <= 0 (cohesion, whose
+// law is in ln tan); the interval is the whole line
+// (+-infinity) when the fit has no degree of freedom.
+struct LawBand {
+  double value = 0.0, lo = 0.0, hi = 0.0;
+};
+LawBand friction_law_band(const FrictionLaw& law, double tan_phi_mu);
+LawBand cohesion_law_band(const CohesionLaw& law, double tan_phi_mu);
+
 // ---------------------------------------------------------------------------------------
 // 3. c_lim at one tan_phi_mu.
 // Input: the envelopes of several c_mu at the same tan_phi_mu. The reference is the envelope
