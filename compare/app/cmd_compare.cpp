@@ -164,6 +164,20 @@ void print_summary(const json& report) {
   std::printf("  run time: DEM %.1f s, LA %.2f s, LA on the DEM profiles %.2f s\n", report["dem"]["wall_time_s"].get<double>(),
               report["la"]["wall_time_s"].get<double>(),
               report.contains("la_on_dem_profile") ? report["la_on_dem_profile"]["wall_time_s"].get<double>() : 0.0);
+  // What the calibration alone leaves uncertain, and where the LA lies in the DEM's band.
+  if (report.contains("calibration_band")) {
+    const json& b = report["calibration_band"];
+    std::string inside;
+    for (const json& p : report["pairs"]) {
+      const json& e = p["errors"];
+      if (!e.contains("la_in_dem_calibration_band")) continue;
+      inside += (inside.empty() ? "" : ", ") + std::to_string(p["index"].get<int>()) + (e["la_in_dem_calibration_band"].get<bool>() ? " yes" : " no");
+    }
+    std::printf("  calibration's 95 %% band at tan phi_mu %.4f: c %+.1f / %+.1f %%, phi %.2f - %.2f deg; the LA in the "
+                "DEM's band, per failure: %s\n",
+                b["tan_phi_mu"].get<double>(), 100 * b["c_rel_ci"][0].get<double>(), 100 * b["c_rel_ci"][1].get<double>(),
+                b["phi_ci_deg"][0].get<double>(), b["phi_ci_deg"][1].get<double>(), inside.empty() ? "-" : inside.c_str());
+  }
 }
 
 void run_compare(const CompareOptions& o) {

@@ -18,6 +18,7 @@
 
 #include "demla/compare/dem_profile.hpp"
 #include "demla/compare/process.hpp"
+#include "demla/dem/calibration.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/stages.hpp"
@@ -270,6 +271,55 @@ json mechanism_json(const la::Mechanism& m, double H) {
           {"tan_phi", m.spiral.tan_phi}};
 }
 
+json calibration_band(const std::string& calibration_source, double tan_phi_mu) {
+  namespace cal = dem::calibration;
+  if (calibration_source == "paper" || !(tan_phi_mu > 0.0)) return nullptr;
+  fs::path fit_file = calibration_source;
+  fit_file.replace_extension(".json");
+  if (!fs::exists(fit_file)) return nullptr;
+  json fit;
+  cal::Calibration file;
+  try {
+    fit = json::parse(read_file(fit_file));
+    file = cal::load_calibration_file(calibration_source);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+  // The two laws as the sweep's fit makes them (compare/app/cmd_calibrate.cpp, fit()).
+  std::vector<double> tans, phis;
+  for (const json& st : fit.value("sets", json::array())) {
+    if (st.value("c_mu_N", -1.0) == 0.0 && st.value("envelope_status", std::string()) == "ok") {
+      tans.push_back(st.at("tan_phi_mu").get<double>());
+      phis.push_back(st.at("phi_deg").get<double>());
+    }
+  }
+  std::vector<cal::CohesionPoint> slopes;
+  for (const json& fr : fit.value("friction_sets", json::array())) {
+    if (fr.contains("c_slope_Pa_per_N_per_m")) {
+      slopes.push_back({fr.at("tan_phi_mu").get<double>(), 1.0, fr["c_slope_Pa_per_N_per_m"].get<double>()});
+    }
+  }
+  const cal::FrictionLaw friction = cal::fit_friction_law(tans, phis);
+  const cal::CohesionLaw cohesion = cal::fit_cohesion_law(slopes);
+  if (friction.status != cal::FitStatus::ok || cohesion.status != cal::FitStatus::ok) return nullptr;
+  const auto same = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); };
+  if (!same(friction.K1_deg, file.K1_deg) || !same(friction.K2, file.K2) || !same(cohesion.K3_per_m, file.K3_per_m) ||
+      !same(cohesion.K4, file.K4)) {
+    return nullptr;
+  }
+  const cal::LawBand phi = cal::friction_law_band(friction, tan_phi_mu);
+  const cal::LawBand c = cal::cohesion_law_band(cohesion, tan_phi_mu);
+  return {{"fit_file", fit_file.string()},
+          {"tan_phi_mu", tan_phi_mu},
+          {"phi_deg", phi.value},
+          {"phi_ci_deg", {phi.lo, phi.hi}},
+          {"c_rel_ci", {c.lo / c.value - 1.0, c.hi / c.value - 1.0}},
+          {"K1_deg", friction.K1_deg},
+          {"K2", friction.K2},
+          {"K3_per_m", cohesion.K3_per_m},
+          {"K4", cohesion.K4}};
+}
+
 // ---- The report ----------------------------------------------------------------------------
 
 namespace {
@@ -313,6 +363,11 @@ json pair_failures(const json& report) {
     if (const json* la = pick("la")) {
       e["c_over_gammaH_vs_la"] = error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(*la, "c_over_gammaH")));
       e["L_over_H_vs_la"] = error_or_null(rel_error(num_or_nan(d, "L_over_H"), num_or_nan(*la, "L_over_H")));
+      if (d.contains("c_over_gammaH_calibration_ci") && la->contains("c_over_gammaH")) {
+        const double c = (*la)["c_over_gammaH"].get<double>();
+        const json& b = d["c_over_gammaH_calibration_ci"];
+        e["la_in_dem_calibration_band"] = b[0].get<double>() <= c && c <= b[1].get<double>();
+      }
       if (d.contains("spiral_fit") && d["spiral_fit"].value("ok", false) && la->contains("mechanism")) {
         e["spiral_r0_vs_la"] =
             error_or_null(rel_error(num_or_nan(d["spiral_fit"], "r0_over_H"), num_or_nan((*la)["mechanism"], "r0_over_H")));
@@ -394,6 +449,27 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
                     {"mechanism", mechanism_json(r.mechanism, H)}});
   }
   report["la"] = {{"wall_time_s", seq.wall_time_s}, {"stop", seq.stop_message}, {"failures", la_f}};
+
+  // The calibration's own band at the cliff's friction: on each DEM c/(gamma H) (mapped from
+  // its contact cohesion through the cohesion law) and, through phi's band, on each LA one.
+  const json band = calibration_band(spec.calibration_source, report["scene"]["tan_phi_mu"].get<double>());
+  if (!band.is_null()) {
+    report["calibration_band"] = band;
+    for (json& d : report["dem"]["failures"]) {
+      const double c = d["c_over_gammaH"].get<double>();
+      d["c_over_gammaH_calibration_ci"] = {c * (1.0 + band["c_rel_ci"][0].get<double>()),
+                                            c * (1.0 + band["c_rel_ci"][1].get<double>())};
+    }
+    dem::CliffSpec lo = spec, hi = spec;
+    lo.phi_deg = band["phi_ci_deg"][0].get<double>();
+    hi.phi_deg = band["phi_ci_deg"][1].get<double>();
+    const la::SequenceResult seq_lo = la_sequence_of(lo, std::max(n_dem, 3)), seq_hi = la_sequence_of(hi, std::max(n_dem, 3));
+    for (std::size_t k = 0; k < report["la"]["failures"].size(); ++k) {
+      if (k >= seq_lo.failures.size() || k >= seq_hi.failures.size()) break;
+      const double a = seq_lo.failures[k].c_over_gammaH, b = seq_hi.failures[k].c_over_gammaH;
+      report["la"]["failures"][k]["c_over_gammaH_phi_ci"] = {std::min(a, b), std::max(a, b)};
+    }
+  }
 
   // The LA on the DEM's own profile before each DEM failure, and the spiral fitted to each
   // DEM onset: states from the run file (the prepared cliff) and the weathering file (a

@@ -306,6 +306,9 @@ void failures_section(const json& r, std::vector<Block>& doc) {
               "LA on DEM profile c/(gamma H)",
               "c error vs LA",
               "c error vs LA on DEM profile",
+              "DEM c/(gamma H) calibration 95 %",
+              "LA c/(gamma H) over the phi band",
+              "LA in the DEM calibration band",
               "DEM L/H",
               "LA L/H",
               "LA on DEM profile L/H",
@@ -321,13 +324,15 @@ void failures_section(const json& r, std::vector<Block>& doc) {
     const json& l = entry(la, k);
     const json& p = entry(prof, k);
     const json& e = at(entry(pairs, k), "errors");
-    Cell bracket{kAbsent, ""};
-    const json& b = at(d, "c_bracket");
-    if (b.is_array() && b.size() == 2 && b[0].is_number() && b[1].is_number()) {
+    // An interval [lo, hi] of c/(gamma H), or absent.
+    const auto range_cell = [](const json& b) {
+      if (!(b.is_array() && b.size() == 2 && b[0].is_number() && b[1].is_number())) return Cell{kAbsent, ""};
       char buf[96];
       std::snprintf(buf, sizeof buf, "[%.4f, %.4f]", b[0].get<double>(), b[1].get<double>());
-      bracket = {buf, text_of(b[0]) + " " + text_of(b[1])};
-    }
+      return Cell{buf, text_of(b[0]) + " " + text_of(b[1])};
+    };
+    const Cell bracket = range_cell(at(d, "c_bracket"));
+    const json& inside = at(e, "la_in_dem_calibration_band");
     std::string note = text_of(at(p, "message"));
     if (at(p, "found").is_boolean() && !at(p, "found").get<bool>())
       note = "not found" + (note.empty() ? std::string() : ": " + note);
@@ -335,6 +340,8 @@ void failures_section(const json& r, std::vector<Block>& doc) {
                       number_cell(at(l, "c_over_gammaH"), fixed(4)), number_cell(at(p, "c_over_gammaH"), fixed(4)),
                       percent_cell(at(e, "c_over_gammaH_vs_la")),
                       percent_cell(at(e, "c_over_gammaH_vs_la_on_dem_profile")),
+                      range_cell(at(d, "c_over_gammaH_calibration_ci")), range_cell(at(l, "c_over_gammaH_phi_ci")),
+                      inside.is_boolean() ? plain(inside.get<bool>() ? "yes" : "no") : Cell{kAbsent, ""},
                       number_cell(at(d, "L_over_H"), fixed(3)), number_cell(at(l, "L_over_H"), fixed(3)),
                       number_cell(at(p, "L_over_H"), fixed(3)), percent_cell(at(e, "L_over_H_vs_la")),
                       percent_cell(at(e, "L_over_H_vs_la_on_dem_profile")), text_cell(at(d, "moving_particles")),
@@ -346,6 +353,21 @@ void failures_section(const json& r, std::vector<Block>& doc) {
   bl.kind = Block::Kind::table;
   bl.table = std::move(t);
   doc.push_back(std::move(bl));
+  // What the calibration alone leaves uncertain (comparison.hpp calibration_band).
+  const json& cb = at(r, "calibration_band");
+  if (cb.is_object() && at(cb, "c_rel_ci").is_array() && at(cb, "phi_ci_deg").is_array()) {
+    const json& c = at(cb, "c_rel_ci");
+    const json& p = at(cb, "phi_ci_deg");
+    char buf[640];
+    std::snprintf(buf, sizeof buf,
+                  "The calibration's own 95 %% bands at this cliff's tan(phi_mu) = %.4f (the laws refitted from %s): "
+                  "c per c_mu %+.1f %% / %+.1f %%, so each DEM c/(gamma H) lies in the band of its column; "
+                  "phi %.2f to %.2f deg, over which the LA's c/(gamma H) spans its column. A DEM-LA difference "
+                  "inside these bands is not resolved by this calibration.",
+                  at(cb, "tan_phi_mu").get<double>(), text_of(at(cb, "fit_file")).c_str(), 100.0 * c[0].get<double>(),
+                  100.0 * c[1].get<double>(), p[0].get<double>(), p[1].get<double>());
+    doc.push_back(paragraph(buf));
+  }
 }
 
 void spirals_section(const json& r, std::vector<Block>& doc) {

@@ -59,6 +59,22 @@ TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
   EXPECT_NEAR(rep["la"]["failures"][0]["c_over_gammaH"].get<double>(), 0.137659, 1e-5);
   ASSERT_TRUE(rep.contains("la_on_dem_profile"));
   EXPECT_TRUE(rep["la_on_dem_profile"]["failures"][0]["found"].get<bool>());
+  // The small cliff uses data/calibration/demla.txt: the calibration's band on each DEM
+  // c/(gamma H) (its factors on c) and on the LA's over phi's band, and the LA's place in it.
+  ASSERT_TRUE(rep.contains("calibration_band")) << rep["scene"].dump();
+  const json& band = rep["calibration_band"];
+  for (std::size_t k = 0; k < 2; ++k) {
+    const double c = rep["dem"]["failures"][k]["c_over_gammaH"].get<double>();
+    const json& ci = rep["dem"]["failures"][k]["c_over_gammaH_calibration_ci"];
+    EXPECT_DOUBLE_EQ(ci[0].get<double>(), c * (1.0 + band["c_rel_ci"][0].get<double>()));
+    EXPECT_DOUBLE_EQ(ci[1].get<double>(), c * (1.0 + band["c_rel_ci"][1].get<double>()));
+    const double la_c = rep["la"]["failures"][k]["c_over_gammaH"].get<double>();
+    const json& la_ci = rep["la"]["failures"][k]["c_over_gammaH_phi_ci"];
+    EXPECT_LT(la_ci[0].get<double>(), la_c);  // a larger phi, a smaller critical c
+    EXPECT_GT(la_ci[1].get<double>(), la_c);
+    EXPECT_EQ(rep["pairs"][k]["errors"]["la_in_dem_calibration_band"].get<bool>(), ci[0] <= la_c && la_c <= ci[1]);
+  }
+  EXPECT_NE(r.out.find("calibration's 95 % band at tan phi_mu"), std::string::npos) << r.out;
   EXPECT_EQ(rep["gates"].size(), 4u);
   for (const json& g : rep["gates"]) EXPECT_TRUE(g["passed"].get<bool>()) << g.dump();
   // Every figure listed exists (PNG and SVG) when gnuplot is installed.

@@ -12,6 +12,7 @@
 
 #include "demla/compare/comparison.hpp"
 #include "demla/compare/process.hpp"
+#include "demla/dem/calibration.hpp"
 #include "demla_test/scratch.hpp"
 
 namespace {
@@ -111,6 +112,49 @@ TEST(Comparison, PairsFailureKWithFailureKAndSignsTheErrors) {
   // Failure 2 has no LA partner and its profile search found nothing: no error is invented.
   EXPECT_FALSE(p[1]["errors"].contains("c_over_gammaH_vs_la"));
   EXPECT_FALSE(p[1]["errors"].contains("c_over_gammaH_vs_la_on_dem_profile"));
+}
+
+// A DEM c/(gamma H) band that holds the LA's: la_in_dem_calibration_band, and not for one outside.
+TEST(Comparison, PairSaysWhetherTheLaLiesInTheDemCalibrationBand) {
+  const json report = {
+      {"dem", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.15}, {"c_over_gammaH_calibration_ci", {0.125, 0.18}}},
+                             {{"index", 2}, {"c_over_gammaH", 0.08}, {"c_over_gammaH_calibration_ci", {0.067, 0.096}}}}}}},
+      {"la", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.1377}}, {{"index", 2}, {"c_over_gammaH", 0.0571}}}}}}};
+  const json p = pair_failures(report);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_TRUE(p[0]["errors"]["la_in_dem_calibration_band"].get<bool>());
+  EXPECT_FALSE(p[1]["errors"]["la_in_dem_calibration_band"].get<bool>());
+}
+
+// The calibration band of the shipped calibration (data/calibration/demla.txt and the whole fit
+// demla.json beside it): the laws refitted from demla.json are the file's, and at the cliff's
+// tan(phi_mu) = 0.3021 the bands are demla calibrate --at 34's (README: phi 32.42-35.58 deg,
+// c per c_mu -16.4 / +19.6 %). A fit file that is not the calibration's (K2 changed) and the
+// paper's laws give none.
+TEST(Comparison, CalibrationBandOfTheShippedCalibration) {
+  const fs::path txt = fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.txt";
+  const demla::dem::calibration::Calibration cal = demla::dem::calibration::load_calibration_file(txt.string());
+  const double tan34 = std::tan((34.0 - cal.K1_deg) / cal.K2 * M_PI / 180.0);
+  const json b = calibration_band(txt.string(), tan34);
+  ASSERT_TRUE(b.is_object());
+  EXPECT_NEAR(b["K1_deg"].get<double>(), cal.K1_deg, 1e-9 * cal.K1_deg);
+  EXPECT_NEAR(b["K4"].get<double>(), cal.K4, 1e-9 * cal.K4);
+  EXPECT_NEAR(b["phi_deg"].get<double>(), 34.0, 1e-9);
+  EXPECT_NEAR(b["phi_ci_deg"][0].get<double>(), 32.42, 0.005);
+  EXPECT_NEAR(b["phi_ci_deg"][1].get<double>(), 35.58, 0.005);
+  EXPECT_NEAR(b["c_rel_ci"][0].get<double>(), -0.164, 0.0005);
+  EXPECT_NEAR(b["c_rel_ci"][1].get<double>(), 0.196, 0.0005);
+  EXPECT_TRUE(calibration_band("paper", tan34).is_null());
+
+  const fs::path dir = demla::test::scratch_dir("comparison", "calibration_band");
+  fs::copy_file(txt, dir / "demla.txt", fs::copy_options::overwrite_existing);
+  EXPECT_TRUE(calibration_band((dir / "demla.txt").string(), tan34).is_null());  // no fit beside
+  std::ifstream in(fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.json");
+  json fit = json::parse(in);
+  for (json& st : fit["sets"])
+    if (st["c_mu_N"] == 0.0) st["phi_deg"] = st["phi_deg"].get<double>() + st["tan_phi_mu"].get<double>();
+  std::ofstream(dir / "demla.json") << fit.dump();
+  EXPECT_TRUE(calibration_band((dir / "demla.txt").string(), tan34).is_null());  // refit is not the file's
 }
 
 // The LA side of a comparison is the limit-analysis library's sequence for the cliff's phi:

@@ -86,6 +86,18 @@ la::SequenceResult la_sequence_of(const dem::CliffSpec& spec, int failures);
 // {"centre_over_H": [x, y], "r0_over_H", "theta0_rad", "thetah_rad", "tan_phi"}.
 nlohmann::json mechanism_json(const la::Mechanism& m, double height_m);
 
+// What the calibration alone leaves uncertain at the cliff's friction: the laws refitted from
+// the whole fit beside the calibration file (<stem>.json next to <stem>.txt, as `demla
+// calibrate --write-data` writes them) the way the sweep's fit does (the friction law from the
+// unbonded sets' envelopes, "sets" with c_mu_N 0 and envelope_status ok; the cohesion law
+// through the friction sets' slopes of c on c_mu, "friction_sets" with c_slope_Pa_per_N_per_m),
+// and their 95 % bands at tan_phi_mu (dem::calibration::friction_law_band, cohesion_law_band):
+// {"fit_file", "tan_phi_mu", "phi_deg", "phi_ci_deg" [lo, hi], "c_rel_ci" [lo, hi] (the
+// factor on c minus 1), "K1_deg", "K2", "K3_per_m", "K4" (refitted)}. Null for the paper's
+// laws ("paper"), when the fit file is missing, or when its refitted laws are not the
+// calibration file's (relative difference above 1e-9: the two were not written together).
+nlohmann::json calibration_band(const std::string& calibration_source, double tan_phi_mu);
+
 struct CompareSettings {
   bool la_on_dem_profile = true;  // the LA reference on the DEM's own profile
   bool spiral_fit = true;         // a log spiral fitted to each DEM onset's velocity field
@@ -98,7 +110,11 @@ struct CompareSettings {
 // failures with c/(gamma H), bracket, L/H, moving discs, steps, wall times, spiral_fit), "la"
 // (wall time, stop, failures with c/(gamma H), L/H, cascade, mechanism), "la_on_dem_profile"
 // and "pairs" (per DEM failure: the relative errors of c/(gamma H) and L/H against each LA
-// reference, and of the fitted spiral's r0 against the LA mechanism's). Provenance is added
+// reference, and of the fitted spiral's r0 against the LA mechanism's). With a calibration band
+// (calibration_band, under "calibration_band"): each DEM failure's
+// "c_over_gammaH_calibration_ci" (its c/(gamma H) times the band's factors), each LA failure's
+// "c_over_gammaH_phi_ci" (the LA sequences at the ends of the phi band), and per pair
+// "la_in_dem_calibration_band" (the LA's c/(gamma H) within the DEM's band). Provenance is added
 // by the caller (add_provenance). Throws std::runtime_error naming the file that is missing
 // or malformed.
 nlohmann::json build_report(const RunSpec& run, const std::filesystem::path& run_dir, const CompareSettings& settings);
