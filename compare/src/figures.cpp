@@ -301,6 +301,52 @@ bool error_time_figure(const fs::path& dir, const std::string& name, const std::
   return render(dir, name, body, 900, 600, note);
 }
 
+bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlohmann::json& ladder, std::string* note) {
+  fs::create_directories(dir);
+  const auto get = [](const nlohmann::json& j, const char* key) {
+    return j.is_object() && j.contains(key) ? j[key] : nlohmann::json();
+  };
+  // The lambdas with two packings or more: their means and intervals; every packing of them.
+  std::string means = "# lambda mean_error_c_first ci95_low ci95_high runs\n", runs = "# lambda error_c_first name\n";
+  std::vector<double> lambdas;
+  for (const nlohmann::json& g : get(ladder, "by_lambda")) {
+    if (g.value("runs", 0) < 2 || !get(g, "ci95_low_error_c_first").is_number()) continue;
+    lambdas.push_back(g["lambda"].get<double>());
+    means += num(g["lambda"].get<double>()) + ' ' + num(g["mean_error_c_first"].get<double>()) + ' ' +
+             num(g["ci95_low_error_c_first"].get<double>()) + ' ' + num(g["ci95_high_error_c_first"].get<double>()) + ' ' +
+             std::to_string(g["runs"].get<int>()) + '\n';
+  }
+  if (lambdas.empty()) {
+    remove_quietly(dir / (name + ".png"));
+    remove_quietly(dir / (name + ".svg"));
+    if (note) *note = "no lambda of the ladder has two packings (--ladder-seeds): figure " + name + " not made";
+    return false;
+  }
+  for (const nlohmann::json& r : get(ladder, "rungs")) {
+    const nlohmann::json st = get(r, "settings");
+    const bool resolution = !st.is_object() || st.empty() || (st.size() == 1 && st.contains("cliff.seed"));
+    const double lambda = r.value("lambda", 0.0);
+    if (!resolution || !get(r, "error_c_first").is_number() ||
+        std::find(lambdas.begin(), lambdas.end(), lambda) == lambdas.end())
+      continue;
+    runs += num(lambda) + ' ' + num(r["error_c_first"].get<double>()) + " \"" + r.value("name", std::string()) + "\"\n";
+  }
+  dem::write_text_atomically(dir / (name + "_means.dat"), means);
+  dem::write_text_atomically(dir / (name + "_runs.dat"), runs);
+  const nlohmann::json tr = get(ladder, "trend");
+  std::string title = "First-failure error of c/(gamma H) against lambda, over the packings";
+  if (tr.is_object() && tr.contains("verdict")) title += " (error falling as lambda falls: " + tr["verdict"].get<std::string>() + ")";
+  const std::string body =
+      "set title " + gp_quote(title) +
+      "\nset logscale x\nset xrange [*:*] reverse\nset xlabel 'lambda (radii scale; finer to the right)'\n"
+      "set ylabel 'relative error of c/(gamma H), first failure'\nset format y '%+.0f %%'\nset grid\nset key below\n"
+      "set offsets graph 0.08, graph 0.08, graph 0.1, graph 0.1\nset xzeroaxis lt -1\n"
+      "plot '" + name + "_runs.dat' using 1:($2*100) with points pt 6 ps 1.2 lc rgb '#888888' title 'one packing', \\\n"
+      "     '" + name + "_means.dat' using 1:($2*100):($3*100):($4*100) with yerrorbars pt 7 ps 1.6 lc rgb '#d0021b' "
+      "title 'mean and its 95 % interval'\n";
+  return render(dir, name, body, 900, 600, note);
+}
+
 nlohmann::json make_report_figures(const fs::path& dir, const nlohmann::json& report) {
   nlohmann::json figures = nlohmann::json::array();
   const SequenceFigureInput seq = sequence_figure_input(report);
@@ -325,6 +371,24 @@ nlohmann::json make_report_figures(const fs::path& dir, const nlohmann::json& re
                          "Each rung's |relative error| of the DEM's c/(gamma H) against the limit analysis (first "
                          "failure, and mean over failures) against its wall time (log scale). Large open markers: "
                          "the Pareto front (no other rung is both faster and more accurate), joined as a staircase."}};
+    if (!made) e["note"] = note;
+    figures.push_back(e);
+  }
+  // The scatter over packings per lambda, when the ladder has packings.
+  const nlohmann::json& ladder = report.contains("ladder") ? report["ladder"] : nlohmann::json();
+  bool packings = false;
+  if (ladder.is_object() && ladder.contains("by_lambda"))
+    for (const nlohmann::json& g : ladder["by_lambda"]) packings = packings || g.value("runs", 0) >= 2;
+  if (packings) {
+    std::string note;
+    const bool made = error_lambda_figure(dir, "error_lambda", ladder, &note);
+    nlohmann::json e = {{"file", "error_lambda.png"},
+                        {"svg", "error_lambda.svg"},
+                        {"title", "First-failure error against lambda (packings)"},
+                        {"caption",
+                         "Each packing's signed relative error of the DEM's first-failure c/(gamma H) against the "
+                         "limit analysis, per lambda (log scale, finer to the right), and each lambda's mean with its "
+                         "95 % Student-t interval; the title gives the trend's verdict (|error| on log10 lambda)."}};
     if (!made) e["note"] = note;
     figures.push_back(e);
   }

@@ -95,6 +95,43 @@ TEST(Figures, SequenceAndErrorTimeMadeWithGnuplot) {
   EXPECT_TRUE(w.missing_figures.empty());
 }
 
+// The first-failure error against lambda over packings: the means with their intervals and
+// every packing of a lambda with two or more (a settings rung and a lambda with one run are
+// left out), the trend's verdict in the title; a ladder without packings makes none.
+TEST(Figures, ErrorLambdaOverThePackings) {
+  if (!find_program("gnuplot")) GTEST_SKIP() << "gnuplot not installed (Debian gnuplot-nox)";
+  const fs::path dir = demla::test::scratch_dir("figures", "error_lambda");
+  const json ladder = json::parse(R"({
+    "rungs": [
+      {"name": "lambda-400", "lambda": 400, "settings": {}, "error_c_first": -0.3},
+      {"name": "lambda-200", "lambda": 200, "settings": {}, "error_c_first": 0.1},
+      {"name": "lambda-200-seed-2", "lambda": 200, "settings": {"cliff.seed": 2}, "error_c_first": -0.2},
+      {"name": "lambda-200-settle-5", "lambda": 200, "settings": {"weathering.settle_crossings": 5}, "error_c_first": 0.9}],
+    "by_lambda": [
+      {"lambda": 400, "runs": 1, "mean_error_c_first": -0.3, "ci95_low_error_c_first": null, "ci95_high_error_c_first": null},
+      {"lambda": 200, "runs": 2, "mean_error_c_first": -0.05, "ci95_low_error_c_first": -1.9, "ci95_high_error_c_first": 1.8}],
+    "trend": {"verdict": "not resolved"}})");
+  std::string note;
+  EXPECT_TRUE(error_lambda_figure(dir, "error_lambda", ladder, &note)) << note;
+  EXPECT_TRUE(png_and_svg(dir, "error_lambda"));
+  EXPECT_EQ(slurp(dir / "error_lambda_means.dat"), "# lambda mean_error_c_first ci95_low ci95_high runs\n200 -0.050000000000000003 -1.8999999999999999 1.8 2\n");
+  EXPECT_EQ(slurp(dir / "error_lambda_runs.dat"),
+            "# lambda error_c_first name\n200 0.10000000000000001 \"lambda-200\"\n200 -0.20000000000000001 \"lambda-200-seed-2\"\n");
+  EXPECT_NE(slurp(dir / "error_lambda.gp").find("error falling as lambda falls: not resolved"), std::string::npos);
+  // make_report_figures adds it to a report whose ladder has packings.
+  json r = demla::test::sample_report();
+  r["ladder"] = ladder;
+  const json figs = make_report_figures(dir, r);
+  ASSERT_FALSE(figs.empty());
+  EXPECT_EQ(figs.back()["file"], "error_lambda.png");
+  // One run per lambda: no figure, a note.
+  json single = ladder;
+  single["by_lambda"][1]["runs"] = 1;
+  EXPECT_FALSE(error_lambda_figure(dir, "error_lambda", single, &note));
+  EXPECT_FALSE(fs::exists(dir / "error_lambda.png"));
+  EXPECT_NE(note.find("two packings"), std::string::npos) << note;
+}
+
 // gnuplot missing (PATH without it): false, a note, and no figure of an earlier run left.
 TEST(Figures, NoGnuplotNoStaleFigureButANote) {
   const fs::path dir = demla::test::scratch_dir("figures", "no_gnuplot");

@@ -11,6 +11,10 @@
 //  - error_time_figure: for the ladder, each rung's |relative error| of c/(gamma H) (first
 //    failure, and the mean over failures) against its wall time (log x), the Pareto front of
 //    each marked (pareto_front, below) and joined as a staircase.
+//  - error_lambda_figure: for a ladder with packings (--ladder-seeds), each packing's signed
+//    relative error of the first failure's c/(gamma H) against lambda (log x, finer to the
+//    right), each lambda's mean with its 95 % interval (ladder_by_lambda), zero marked, and
+//    the trend's verdict (ladder_trend) in the title.
 // Each returns true when both files were made. Before rendering, NAME.png and NAME.svg are
 // removed, and again when gnuplot is missing or fails, so no stale figure of an earlier run
 // survives; the reason goes to *note (when given) and the data and scripts stay for a rerun
@@ -68,8 +72,14 @@ std::vector<LadderRungPoint> ladder_points(const nlohmann::json& report);
 bool error_time_figure(const std::filesystem::path& dir, const std::string& name, const std::string& title,
                        const std::vector<LadderRungPoint>& rungs, std::string* note = nullptr);
 
+// ladder: report["ladder"] ({"rungs", "by_lambda", "trend"}). False (and a note) when no lambda
+// has two packings or more.
+bool error_lambda_figure(const std::filesystem::path& dir, const std::string& name, const nlohmann::json& ladder,
+                         std::string* note = nullptr);
+
 // Makes the figures report.json has the data for (sequence.png/svg when LA or DEM failures
-// are present, error_time.png/svg when the ladder is) in dir, and returns the entries for
+// are present, error_time.png/svg when the ladder is, error_lambda.png/svg when its by_lambda
+// has a lambda with two packings or more) in dir, and returns the entries for
 // report["figures"]: {"file", "svg", "title", "caption"} and, when a figure could not be made,
 // "note" with the reason (write_report then says the file is missing and why).
 nlohmann::json make_report_figures(const std::filesystem::path& dir, const nlohmann::json& report);
