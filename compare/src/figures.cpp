@@ -336,11 +336,15 @@ bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlo
   const nlohmann::json tr = get(ladder, "trend");
   std::string title = "First-failure error of c/(gamma H) against lambda, over the packings";
   if (tr.is_object() && tr.contains("verdict")) title += " (error falling as lambda falls: " + tr["verdict"].get<std::string>() + ")";
+  // x: log lambda from coarse (left) to fine (right), a tic at each lambda plotted.
+  const auto [lmin, lmax] = std::minmax_element(lambdas.begin(), lambdas.end());
+  std::string tics;
+  for (double l : lambdas) tics += (tics.empty() ? "" : ", ") + num(l);
   const std::string body =
-      "set title " + gp_quote(title) +
-      "\nset logscale x\nset xrange [*:*] reverse\nset xlabel 'lambda (radii scale; finer to the right)'\n"
+      "set title " + gp_quote(title) + "\nset logscale x\nset xrange [" + num(*lmax * 1.25) + ":" + num(*lmin / 1.25) +
+      "]\nset xtics (" + tics + ")\nset xlabel 'lambda (radii scale; finer to the right)'\n"
       "set ylabel 'relative error of c/(gamma H), first failure'\nset format y '%+.0f %%'\nset grid\nset key below\n"
-      "set offsets graph 0.08, graph 0.08, graph 0.1, graph 0.1\nset xzeroaxis lt -1\n"
+      "set offsets 0, 0, graph 0.1, graph 0.1\nset xzeroaxis lt -1\n"
       "plot '" + name + "_runs.dat' using 1:($2*100) with points pt 6 ps 1.2 lc rgb '#888888' title 'one packing', \\\n"
       "     '" + name + "_means.dat' using 1:($2*100):($3*100):($4*100) with yerrorbars pt 7 ps 1.6 lc rgb '#d0021b' "
       "title 'mean and its 95 % interval'\n";
