@@ -92,9 +92,10 @@ int main(int argc, char** argv) {
   const double total_steps = static_cast<double>(prep_steps + weather_steps);
   const double wall = j.value("wall_time_s", 0.0);
   if (wall > 0) {
-    std::printf("  overall: %.3g disc-steps per second (%.0f steps x %.0f discs / %.1f s, this invocation's wall time: a "
-                "resumed run's earlier preparation is not in it)\n",
-                total_steps * particles / wall, total_steps, particles, wall);
+    std::printf("  overall: %.3g disc-steps per second (%.0f steps x %.0f discs / %.1f s, the run's wall time over its %d "
+                "invocation(s); a cliff.json without \"invocations\" predates that count and holds its last invocation's "
+                "time only)\n",
+                total_steps * particles / wall, total_steps, particles, wall, j.value("invocations", 1));
   }
 
   // 2. Thread scaling on the prepared, bonded cliff (--steps 0 skips it: the run's own figures
