@@ -65,6 +65,7 @@ struct CompareOptions {
   std::vector<double> ladder_lambdas;
   bool ladder_settings = true;
   int ladder_seeds = 1;
+  std::vector<std::string> ladder_add;  // --ladder-add REPORT.json: comparisons made elsewhere
   int workers = 1;
   std::string emit_jobs;
   bool stability = false;
@@ -220,6 +221,20 @@ void run_compare(const CompareOptions& o) {
       throw InputError(o.refresh_gates + ": --refresh-gates takes a regression-tier gate file (tier = \"regression\")");
     }
   }
+  // --ladder-add: the reports read now (one may sit in the output folder, which is cleared next).
+  if (!o.ladder_add.empty() && !o.ladder) throw InputError("--ladder-add adds rungs to a ladder: give --ladder too");
+  std::vector<std::pair<compare::Rung, json>> added_reports;
+  for (const std::string& f : o.ladder_add) {
+    try {
+      std::ifstream in(f);
+      if (!in) throw std::invalid_argument("cannot open it");
+      json added = json::parse(in);
+      compare::Rung rung = compare::added_rung(added);
+      added_reports.emplace_back(std::move(rung), std::move(added));
+    } catch (const std::exception& e) {
+      throw InputError("--ladder-add " + f + ": " + e.what());
+    }
+  }
   static const char* const kFiles[] = {"index.html", "report.md", "report.json", "failures.csv", "gates.csv",
                                        "ladder.csv", "ladder_by_lambda.csv", "stability.csv", "spirals.csv"};
   prepare_out_dir(o.out, kFiles);
@@ -284,6 +299,8 @@ void run_compare(const CompareOptions& o) {
   }
   compare::add_provenance(report, compare::current_provenance(DEMLA_VERSION, o.threads));
   if (o.ladder) {
+    // Comparisons made elsewhere (a finer lambda on its own scene file, say), as rows.
+    for (const auto& [rung, added] : added_reports) ladder_rows.push_back(compare::rung_row(rung, added));
     compare::mark_pareto(ladder_rows);
     report["ladder"] = {{"rungs", ladder_rows},
                         {"by_lambda", compare::ladder_by_lambda(ladder_rows)},
@@ -399,6 +416,8 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--ladder-lambda", o->ladder_lambdas, "a lambda of the ladder (repeatable; default 400 200 133 100 66.7)")
       ->check(finite_in(0.0, true, 1e6, false));
   cmd->add_flag("!--no-ladder-settings", o->ladder_settings, "only the lambda rungs (no settings rungs)");
+  cmd->add_option("--ladder-add", o->ladder_add, "with --ladder: also a comparison made elsewhere (its report.json; repeatable), "
+                                               "as a rung of its lambda and overrides");
   cmd->add_option("--ladder-seeds", o->ladder_seeds, "packings per lambda (the file's cliff.seed, then the next ones; default 1)")
       ->check(integer_in(1, 100));
   cmd->add_option("--workers", o->workers, "ladder runs at once (default 1)")->check(integer_in(1, 1024));

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <stdexcept>
 
@@ -71,6 +72,34 @@ std::vector<Rung> ladder_rungs(const RunSpec& base, const LadderOptions& options
     }
   }
   return rungs;
+}
+
+Rung added_rung(const json& report) {
+  const json scene = report.is_object() && report.contains("scene") ? report["scene"] : json();
+  if (!scene.is_object() || !scene.contains("lambda") || !scene["lambda"].is_number()) {
+    throw std::invalid_argument("not a demla compare report: no scene.lambda");
+  }
+  Rung r;
+  r.lambda = scene["lambda"].get<double>();
+  r.name = "lambda-" + short_num(r.lambda);
+  for (const json& o : scene.value("overrides", json::array())) {
+    const std::string kv = o.is_string() ? o.get<std::string>() : std::string();
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos) throw std::invalid_argument("override '" + kv + "' is not KEY=VALUE");
+    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+    if (key == "cliff.lambda") continue;
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    const bool number = !value.empty() && end && *end == '\0';
+    if (key == "cliff.seed" && number) {
+      r.settings[key] = static_cast<std::uint64_t>(v);
+      r.name += "-seed-" + value;
+    } else {
+      r.settings[key] = number ? json(v) : json(value);
+      r.name += "-" + key + "-" + value;
+    }
+  }
+  return r;
 }
 
 json rung_row(const Rung& rung, const json& report) {

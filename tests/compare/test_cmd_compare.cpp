@@ -42,6 +42,22 @@ TEST(CmdCompare, MalformedGateFileExits2NamingTheKey) {
   EXPECT_FALSE(fs::exists(dir / "out" / "runs" / "logs")) << "a run was started";
 }
 
+// --ladder-add is refused before any run: without --ladder, and for a file that is not a compare
+// report (named).
+TEST(CmdCompare, LadderAddIsRefusedBeforeAnyRun) {
+  const fs::path dir = demla::test::scratch_dir("cmd_compare", "ladder-add-" + std::to_string(::getpid()));
+  std::ofstream(dir / "not-a-report.json") << "{\"dem\": {}}\n";
+  const auto alone = run_demla({"compare", kSmall, "--ladder-add", (dir / "not-a-report.json").string(), "--out",
+                                (dir / "out").string()});
+  EXPECT_EQ(alone.code, 2) << alone.err;
+  EXPECT_NE(alone.err.find("give --ladder too"), std::string::npos) << alone.err;
+  const auto bad = run_demla({"compare", kSmall, "--ladder", "--ladder-lambda", "400", "--no-ladder-settings", "--ladder-add",
+                              (dir / "not-a-report.json").string(), "--out", (dir / "out").string()});
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("not-a-report.json: not a demla compare report"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "runs" / "logs")) << "a run was started";
+}
+
 TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
   const fs::path dir = demla::test::scratch_dir("cmd_compare", "small-" + std::to_string(::getpid()));
   const fs::path cache = dir / "cache", out = dir / "out";

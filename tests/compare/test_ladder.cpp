@@ -168,3 +168,32 @@ TEST(Ladder, TrendOfTheErrorOnLambdaAgainstAFitByHand) {
   EXPECT_TRUE(ladder_trend(one)["slope_per_decade"].is_null());
   EXPECT_EQ(ladder_trend(json::array())["verdict"].get<std::string>(), "too few runs");
 }
+
+namespace {
+
+// A rung for a comparison made elsewhere (--ladder-add): lambda from the report's scene,
+// settings from its overrides (cliff.lambda left out, numbers as numbers), named like the
+// ladder's own; a report without scene.lambda or with an override without '=' is refused.
+TEST(Ladder, AddedRungFromAReportMadeElsewhere) {
+  const json seed = json::parse(R"({"scene": {"lambda": 66.7, "overrides": ["cliff.seed=3", "cliff.lambda=66.7"]}})");
+  const Rung a = added_rung(seed);
+  EXPECT_EQ(a.name, "lambda-66.7-seed-3");
+  EXPECT_EQ(a.lambda, 66.7);
+  EXPECT_EQ(a.settings, json::parse(R"({"cliff.seed": 3})"));
+  const Rung b = added_rung(json::parse(R"({"scene": {"lambda": 400, "overrides": ["weathering.settle_crossings=5"]}})"));
+  EXPECT_EQ(b.name, "lambda-400-weathering.settle_crossings-5");
+  EXPECT_EQ(b.settings, json::parse(R"({"weathering.settle_crossings": 5.0})"));
+  const Rung c = added_rung(json::parse(R"({"scene": {"lambda": 200, "overrides": []}})"));
+  EXPECT_EQ(c.name, "lambda-200");
+  EXPECT_TRUE(c.settings.empty());
+  // As a row: a resolution row (seed only) that ladder_by_lambda counts.
+  const json report = json::parse(R"({"scene": {"lambda": 66.7, "particles": 69000, "overrides": ["cliff.seed=3"]},
+    "dem": {"wall_time_s": 2000, "failures": [{}]}, "pairs": [{"errors": {"c_over_gammaH_vs_la": 0.05, "L_over_H_vs_la": -0.2}}]})");
+  const json row = rung_row(added_rung(report), report);
+  EXPECT_DOUBLE_EQ(row["error_c_first"].get<double>(), 0.05);
+  EXPECT_EQ(ladder_by_lambda(json::array({row}))[0]["runs"].get<int>(), 1);
+  EXPECT_THROW(added_rung(json::parse(R"({"dem": {}})")), std::invalid_argument);
+  EXPECT_THROW(added_rung(json::parse(R"({"scene": {"lambda": 1, "overrides": ["oops"]}})")), std::invalid_argument);
+}
+
+}  // namespace

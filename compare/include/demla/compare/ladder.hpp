@@ -55,6 +55,14 @@ nlohmann::json ladder_by_lambda(const nlohmann::json& rows);
 // (slope and interval null then).
 nlohmann::json ladder_trend(const nlohmann::json& rows);
 
+// A rung for a comparison made elsewhere (`--ladder-add REPORT.json`: a `demla compare` report,
+// say of a finer lambda run on its own scene file): lambda from its scene, settings from its
+// overrides ("KEY=VALUE", cliff.lambda left out; numbers as numbers), named like the ladder's
+// own ("lambda-66.7", "lambda-66.7-seed-3", "lambda-400-weathering.settle_crossings-5").
+// Throws std::invalid_argument when the report has no scene with a lambda or an override
+// without '='.
+Rung added_rung(const nlohmann::json& report);
+
 // One rung's row from its comparison report: lambda, settings, particles, wall_time_s (the
 // DEM run), error_c_rel / error_L_rel per paired failure (against the pure LA sequence),
 // error_c_first (the first failure's), mean_abs_error_c (over the paired failures).
