@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <system_error>
 
+#include "demla/compare/ladder.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/dem/scene_io.hpp"
 
@@ -323,12 +324,8 @@ bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlo
     return false;
   }
   for (const nlohmann::json& r : get(ladder, "rungs")) {
-    const nlohmann::json st = get(r, "settings");
-    const bool resolution = !st.is_object() || st.empty() || (st.size() == 1 && st.contains("cliff.seed"));
     const double lambda = r.value("lambda", 0.0);
-    if (!resolution || !get(r, "error_c_first").is_number() ||
-        std::find(lambdas.begin(), lambdas.end(), lambda) == lambdas.end())
-      continue;
+    if (!is_resolution_row(r) || std::find(lambdas.begin(), lambdas.end(), lambda) == lambdas.end()) continue;
     runs += num(lambda) + ' ' + num(r["error_c_first"].get<double>()) + " \"" + r.value("name", std::string()) + "\"\n";
   }
   dem::write_text_atomically(dir / (name + "_means.dat"), means);

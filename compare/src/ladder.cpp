@@ -127,6 +127,13 @@ json rung_row(const Rung& rung, const json& report) {
   return row;
 }
 
+bool is_resolution_row(const json& row) {
+  if (!row.is_object()) return false;
+  const json st = row.contains("settings") ? row["settings"] : json::object();
+  const bool resolution = !st.is_object() || st.empty() || (st.size() == 1 && st.contains("cliff.seed"));
+  return resolution && row.contains("error_c_first") && row["error_c_first"].is_number();
+}
+
 namespace {
 
 // One resolution rung's figures: a row whose settings are empty or only a seed, with a
@@ -138,9 +145,7 @@ struct ResolutionPoint {
 std::vector<ResolutionPoint> resolution_points(const json& rows) {
   std::vector<ResolutionPoint> pts;
   for (const json& r : rows) {
-    const json& st = r.contains("settings") ? r["settings"] : json::object();
-    const bool resolution = st.empty() || (st.size() == 1 && st.contains("cliff.seed"));
-    if (!resolution || !r.contains("error_c_first") || !r["error_c_first"].is_number()) continue;
+    if (!is_resolution_row(r)) continue;
     const json& el = r.contains("error_L_rel") ? r["error_L_rel"] : json::array();
     const double e_l = el.is_array() && !el.empty() && el[0].is_number() ? el[0].get<double>() : std::nan("");
     pts.push_back({r.value("lambda", 0.0), r["error_c_first"].get<double>(), e_l, r.value("wall_time_s", 0.0)});

@@ -37,6 +37,11 @@ struct LadderOptions {
 // std::invalid_argument for a lambda <= 0 or seeds < 1.
 std::vector<Rung> ladder_rungs(const RunSpec& base, const LadderOptions& options = {});
 
+// A resolution rung's row (rung_row): its settings empty or only a packing seed (cliff.seed),
+// with a first-failure error. The rows ladder_by_lambda, ladder_trend and the error_lambda
+// figure count.
+bool is_resolution_row(const nlohmann::json& row);
+
 // The resolution rungs' scatter: rows (rung_row) whose settings are empty or only a seed,
 // grouped by lambda (in the rows' order): {lambda, runs, mean_error_c_first,
 // sd_error_c_first (sample standard deviation; null below 2 runs), min_error_c_first,
