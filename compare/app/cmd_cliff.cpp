@@ -425,6 +425,7 @@ void run_cliff(const CliffOptions& o) {
     RunOutput out(h5_path, scene, if_exists);
     if (source) out.set_restart_source(*source, state.step);
     for (const StageRecord& r : records) out.write_stage(r);
+    out.enter_stage(std::min(cursor.stage, n - 1));
     out.observe(state);
     std::vector<Scene> scenes;
     for (std::size_t k = 0; k < n; ++k) scenes.push_back(scene_for_stage(scene, k));
@@ -452,6 +453,7 @@ void run_cliff(const CliffOptions& o) {
       r.name = st.name;
       r.start_step = c.start_step;
       r.start_time_s = c.start_time_s;
+      out.enter_stage(c.stage);
       out.write_stage(r);
       progress.emplace(scenes[c.stage], label(c.stage), s.step);
     };

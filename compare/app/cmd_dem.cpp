@@ -20,6 +20,7 @@
 // with status, the last good checkpoint and the failing state, and exits 1).
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -152,6 +153,7 @@ RunResult run_staged(const Scene& scene, State& state, const StageCursor& cursor
     r.name = st.name;
     r.start_step = c.start_step;
     r.start_time_s = c.start_time_s;
+    out.enter_stage(c.stage);
     out.write_stage(r);
     progress.emplace(scenes[c.stage], sc, s.step, s.time_s);
   };
@@ -268,6 +270,7 @@ void run_dem(const DemRunOptions& o) {
   // 3. The run. The output object deletes its .tmp if anything below throws.
   RunOutput out(h5_path, scene, if_exists);
   if (!o.restart.empty()) out.set_restart_source(o.restart, state.step);
+  if (staged) out.enter_stage(std::min(cursor.stage, scene.stages.size() - 1));
   out.observe(state);  // step 0 (or the restart step): series, snapshot, checkpoint as due
   const std::uint64_t progress_every = 100;
   g_interrupted = 0;

@@ -335,11 +335,14 @@ std::string xml_escape(const std::string& s) {
 // RunOutput
 
 struct RunOutput::Impl {
-  Scene scene;
+  Scene scene;     // the run's scene, as /scene stores it
+  Scene in_force;  // the scene the monitors of a series row use (a stage's, enter_stage)
+  std::uint32_t stage = 0;  // the stage in force, the /series/stage column of a staged scene
   fs::path final_path;
   h5::File file;
   std::vector<h5::Dataset> series;  // kSeries order
   h5::Dataset wall_stress;          // rows x walls (walls > 0)
+  h5::Dataset stage_column;         // stage index per row (scenes with stages)
   std::set<std::uint64_t> vertex_sets;
   std::set<std::uint64_t> wall_sets;  // wall counts whose /xdmf/wall_* index arrays exist
   // Step and state_fingerprint() of the last series row, snapshot and checkpoint: a write at
@@ -418,6 +421,7 @@ RunOutput::RunOutput(const fs::path& h5_path, const Scene& scene, IfExists if_ex
   if (if_exists == IfExists::refuse) refuse_existing_run_file(h5_path);
   Impl& m = *impl_;
   m.scene = scene;
+  m.in_force = scene.stages.empty() ? scene : scene_for_stage(scene, 0);
   m.final_path = h5_path;
   m.file = h5::File::create(h5_path);
   m.file.set_attr("format", kFormat);
@@ -433,6 +437,10 @@ RunOutput::RunOutput(const fs::path& h5_path, const Scene& scene, IfExists if_ex
   if (!scene.walls.empty()) {
     m.wall_stress = s.create_series("wall_stress_Pa", h5::Type::f64, scene.walls.size(), 256);
     m.wall_stress.set_attr("units", "Pa (compressive positive), one column per wall");
+  }
+  if (!scene.stages.empty()) {
+    m.stage_column = s.create_series("stage", h5::Type::u32, 0, 256);
+    m.stage_column.set_attr("units", "1 (index of the stage in force, /stages/<k>)");
   }
   m.file.create_group("snapshots");
   m.file.create_group("checkpoints");
@@ -543,6 +551,17 @@ void RunOutput::set_restart_source(const fs::path& source, std::uint64_t step) {
   impl_->file.set_attr("restart_step", step);
 }
 
+void RunOutput::enter_stage(std::size_t stage) {
+  Impl& m = *impl_;
+  m.check_open();
+  if (stage >= m.scene.stages.size()) {
+    throw std::out_of_range("RunOutput::enter_stage: stage " + std::to_string(stage) + " of a scene with " +
+                            std::to_string(m.scene.stages.size()) + " stages");
+  }
+  m.in_force = scene_for_stage(m.scene, stage);
+  m.stage = static_cast<std::uint32_t>(stage);
+}
+
 void RunOutput::write_series(const State& state) {
   impl_->check_open();
   impl_->series_row(state, state_fingerprint(state));
@@ -553,7 +572,7 @@ void RunOutput::Impl::series_row(const State& state, std::uint64_t fp) {
   // Same step, changed state (a protocol acted between steps): a second row at this step
   // records the jump; the series is append-only.
   if (m.last_series == state.step && m.last_series_fp == fp) return;
-  const Monitors mon = compute_monitors(m.scene, state);
+  const Monitors mon = compute_monitors(m.in_force, state);
   std::size_t c = 0;
   append1<std::uint64_t>(m.series[c++], state.step);
   append1<double>(m.series[c++], state.time_s);
@@ -578,6 +597,7 @@ void RunOutput::Impl::series_row(const State& state, std::uint64_t fp) {
     row.resize(m.scene.walls.size(), 0.0);
     m.wall_stress.append<double>(row);
   }
+  if (m.stage_column.valid()) append1<std::uint32_t>(m.stage_column, m.stage);
   m.last_series = state.step;
   m.last_series_fp = fp;
 }

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "demla/dem/output.hpp"
+#include "demla/dem/run_file.hpp"
 #include "demla/dem/stages.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/dem_fixtures.hpp"
@@ -90,4 +91,71 @@ TEST(StagesCli, MaxStepsExitsOneAndARestartAtTheBoundaryIsBitIdentical) {
   const auto rb = read_stage_records(dir / "a" / "capped.restart-1.h5");
   ASSERT_EQ(rb.size(), 4u);
   EXPECT_EQ(rb[0].status, "max_steps_reached");
+}
+
+// The run file's monitors use the scene in force at each stage: gravity and damping switched
+// on by a stage record the same series as the scene that has them from the start (the
+// unbalanced-force ratio the stage's own equilibrium check read, the gravity energy), not
+// the base scene's (no gravity: ratio of a bed held by nothing, gravity energy 0).
+TEST(StagesCli, SeriesUseTheSceneInForceAtEachStage) {
+  const fs::path dir = demla::test::scratch_dir("stages_cli", "in_force");
+  const std::string head = R"(threads = 1
+[material]
+density_kg_per_m3 = 2650.0
+stiffness_kN_per_m = 5.0e4
+tan_phi_mu = 0.3
+[particles.generate]
+box_m = [0.0, 0.0, 0.1, 0.1]
+r_min_mm = 1.5
+r_max_mm = 4.5
+count = 150
+seed = 7
+[time_step]
+safety = 0.5
+[output]
+series_every_steps = 100
+[[walls]]
+name = "bottom"
+p0_m = [0.0, 0.0]
+p1_m = [0.1, 0.0]
+[[walls]]
+name = "left"
+p0_m = [0.0, 0.2]
+p1_m = [0.0, 0.0]
+[[walls]]
+name = "right"
+p0_m = [0.1, 0.0]
+p1_m = [0.1, 0.2]
+)";
+  const std::string until = R"([stages.until]
+equilibrium = "unbalanced_force_ratio"
+equilibrium_value = 1.0e-3
+max_steps = 100000
+check_every_steps = 100
+)";
+  std::ofstream(dir / "top.toml") << "name = \"top\"\n" << head
+                                  << "[gravity]\nacceleration_m_per_s2 = [0.0, -9.81]\n[damping]\nalpha = 0.1\n"
+                                  << "[[stages]]\nname = \"settle\"\n" << until;
+  std::ofstream(dir / "staged.toml") << "name = \"staged\"\n" << head
+                                     << "[[stages]]\nname = \"settle\"\ngravity_m_per_s2 = [0.0, -9.81]\ndamping_alpha = 0.1\n"
+                                     << until;
+  for (const char* n : {"top", "staged"}) {
+    const auto r = demla::test::run_demla(
+        {"dem", "run", (dir / (std::string(n) + ".toml")).string(), "--out", (dir / n).string(), "--force"});
+    ASSERT_EQ(r.code, 0) << n << ": " << r.err;
+  }
+  const RunFileSummary top = summarize_run_file(dir / "top" / "top.h5");
+  const RunFileSummary staged = summarize_run_file(dir / "staged" / "staged.h5");
+  auto value = [](const RunFileSummary& s, const std::string& col) {
+    for (const auto& [k, v] : s.last_row) {
+      if (k == col) return std::stod(v);
+    }
+    ADD_FAILURE() << "no column " << col;
+    return 0.0;
+  };
+  EXPECT_LT(value(top, "unbalanced_force_ratio"), 1e-3);
+  EXPECT_LT(value(staged, "unbalanced_force_ratio"), 1e-3);
+  EXPECT_GT(value(top, "energy_gravity_potential_J"), 0.0);
+  EXPECT_EQ(value(staged, "energy_gravity_potential_J"), value(top, "energy_gravity_potential_J"));
+  EXPECT_EQ(value(staged, "unbalanced_force_ratio"), value(top, "unbalanced_force_ratio"));
 }

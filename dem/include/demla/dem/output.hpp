@@ -127,7 +127,13 @@ class RunOutput {
   RunOutput(const RunOutput&) = delete;
   RunOutput& operator=(const RunOutput&) = delete;
 
-  // One row of monitors (computed from the state).
+  // A staged run enters stage k (at its start, or when resuming inside it): from now on the
+  // series' monitors use the scene in force, scene_for_stage(scene, k) (its gravity,
+  // friction, damping), and its rows carry k in /series/stage. Until the first call: stage 0.
+  // Throws std::out_of_range for k >= the scene's stages.
+  void enter_stage(std::size_t stage);
+
+  // One row of monitors (computed from the state, with the scene in force).
   void write_series(const State& state);
   // A snapshot of the fields the scene asks for (positions always). Once per step: a second
   // call at the same step writes only if the state changed meanwhile (a protocol removed
