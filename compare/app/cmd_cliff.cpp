@@ -488,7 +488,13 @@ void run_cliff(const CliffOptions& o) {
       res.message = label(last.stage) + ": " + to_string(last.status) + ": " + last.reason;
       if (last.status == StageStatus::stopped_by_observer) res.status = RunStatus::stopped_by_observer;
     }
-    out.finish(state, res);
+    RunOutcome outcome = outcome_of(res);
+    if (!results.empty() && !is_trouble(res.status)) {
+      const StageResult& last = results.back();
+      outcome = stage_done(last.status) && last.stage + 1 == n ? RunOutcome::finished : RunOutcome::stopped;
+      if (last.status == StageStatus::stopped_by_observer && g_cliff_interrupted) outcome = RunOutcome::interrupted;
+    }
+    out.finish(state, res, outcome);
     if (!results.empty()) {
       const StageResult& last = results.back();
       if (is_trouble(res.status)) {

@@ -295,7 +295,14 @@ void run_dem(const DemRunOptions& o) {
     throw;
   }
   std::signal(SIGINT, previous);
-  out.finish(state, result);
+  // How it ended: a staged run finished when its last stage ended as it should.
+  RunOutcome outcome = outcome_of(result);
+  if (last_stage && !is_trouble(result.status)) {
+    const bool all_done = stage_done(last_stage->status) && last_stage->stage + 1 == scene.stages.size();
+    outcome = all_done ? RunOutcome::finished : RunOutcome::stopped;
+  }
+  if (result.status == RunStatus::stopped_by_observer && g_interrupted) outcome = RunOutcome::interrupted;
+  out.finish(state, result, outcome);
 
   std::printf("%s: %s at step %llu (t = %.6g s): %s\n", o.scene.c_str(), to_string(result.status),
               static_cast<unsigned long long>(state.step), state.time_s, result.message.c_str());

@@ -49,9 +49,25 @@ void add_dem_info_commands(CLI::App& dem) {
         for (const auto& [k, v] : s.last_row) last[k] = v;
         nlohmann::json attrs = nlohmann::json::object();
         for (const auto& [k, v] : s.root_attributes) attrs[k] = v;
+        nlohmann::json stages = nlohmann::json::array();
+        for (const dem::StageRecord& r : s.stages) {
+          nlohmann::json st = {{"stage", r.stage}, {"name", r.name}, {"start_step", r.start_step},
+                               {"start_time_s", r.start_time_s}};
+          if (r.end_step) {
+            st["end_step"] = *r.end_step;
+            st["end_time_s"] = r.end_time_s;
+            st["steps"] = *r.end_step - r.start_step;
+            st["status"] = r.status;
+            st["reason"] = r.reason;
+            st["discs_removed"] = r.discs_removed;
+            st["bonds_formed"] = r.bonds_formed;
+          }
+          stages.push_back(st);
+        }
         const nlohmann::json j = {{"file", s.path.string()},       {"format", s.format},
                                   {"format_version", s.format_version}, {"scene_name", s.scene_name},
-                                  {"status", s.status},             {"message", s.message},
+                                  {"outcome", s.outcome},           {"status", s.status},
+                                  {"message", s.message},           {"stages", stages},
                                   {"attributes", attrs},            {"scene_keys", s.scene_keys},
                                   {"snapshots", s.snapshots},       {"checkpoints", s.checkpoints},
                                   {"series_rows", s.series_rows},   {"series_columns", s.series_columns},
@@ -61,11 +77,24 @@ void add_dem_info_commands(CLI::App& dem) {
       }
       std::printf("%s: %s v%lld, scene '%s'\n", s.path.string().c_str(), s.format.c_str(),
                   static_cast<long long>(s.format_version), s.scene_name.c_str());
-      std::printf("  status:      %s%s%s\n", s.status.c_str(), s.message.empty() ? "" : ": ", s.message.c_str());
+      std::printf("  status:      %s%s%s (run status %s)\n", s.outcome.c_str(), s.message.empty() ? "" : ": ",
+                  s.message.c_str(), s.status.c_str());
       for (const auto& [k, v] : s.root_attributes)
-        if (k != "format" && k != "format_version" && k != "scene_name" && k != "status" && k != "message")
+        if (k != "format" && k != "format_version" && k != "scene_name" && k != "status" && k != "message" &&
+            k != "outcome")
           std::printf("  %-12s %s\n", (k + ":").c_str(), v.c_str());
       std::printf("  scene:       %zu keys under /scene (TOML text in /scene/toml)\n", s.scene_keys);
+      if (!s.stages.empty()) {
+        std::printf("  stages:\n    %-3s %-24s %12s %12s %10s  %s\n", "#", "name", "start step", "end step", "steps",
+                    "status: reason");
+        for (const dem::StageRecord& r : s.stages) {
+          const std::string end = r.end_step ? std::to_string(*r.end_step) : "-";
+          const std::string steps = r.end_step ? std::to_string(*r.end_step - r.start_step) : "-";
+          const std::string how = r.end_step ? r.status + ": " + r.reason : "(not ended)";
+          std::printf("    %-3zu %-24s %12llu %12s %10s  %s\n", r.stage + 1, r.name.c_str(),
+                      static_cast<unsigned long long>(r.start_step), end.c_str(), steps.c_str(), how.c_str());
+        }
+      }
       std::printf("  snapshots:   %s\n", steps_text(s.snapshots).c_str());
       std::printf("  checkpoints: %s\n", steps_text(s.checkpoints).c_str());
       std::printf("  series:      %zu rows x %zu columns (demla dem export %s --series FILE.csv)\n", s.series_rows,

@@ -773,7 +773,22 @@ Observer RunOutput::observer(std::function<bool(const State&)> also, std::uint64
   return obs;
 }
 
-void RunOutput::finish(const State& final_state, const RunResult& result) {
+const char* to_string(RunOutcome o) {
+  switch (o) {
+    case RunOutcome::finished: return "finished";
+    case RunOutcome::interrupted: return "interrupted";
+    case RunOutcome::stopped: return "stopped";
+    case RunOutcome::failed: return "failed";
+  }
+  return "unknown";
+}
+
+RunOutcome outcome_of(const RunResult& r) {
+  if (is_trouble(r.status)) return RunOutcome::failed;
+  return r.status == RunStatus::stopped_by_observer ? RunOutcome::stopped : RunOutcome::finished;
+}
+
+void RunOutput::finish(const State& final_state, const RunResult& result, std::optional<RunOutcome> outcome) {
   Impl& m = *impl_;
   if (m.finished) throw std::logic_error("RunOutput: finish() called twice");
   const OutputRequest& o = m.scene.output;
@@ -792,6 +807,7 @@ void RunOutput::finish(const State& final_state, const RunResult& result) {
     g.write<double>("velocity_m_per_s", std::span<const double>(interleave(p.vx_m_per_s, p.vy_m_per_s)), p.size(), 2);
     g.write("radius_m", p.radius_m);
   }
+  m.file.set_attr("outcome", to_string(outcome.value_or(outcome_of(result))));
   m.file.set_attr("status", to_string(result.status));
   m.file.set_attr("message", std::string_view(result.message));
   m.file.set_attr("steps_run", result.steps_run);

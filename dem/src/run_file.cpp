@@ -125,6 +125,18 @@ RunFileSummary summarize_run_file(const fs::path& p) {
   if (f.has_attr("scene_name")) s.scene_name = f.attr_string("scene_name");
   if (f.has_attr("status")) s.status = f.attr_string("status");
   if (f.has_attr("message")) s.message = f.attr_string("message");
+  if (f.has_attr("outcome")) {
+    s.outcome = f.attr_string("outcome");
+  } else if (s.status == "running" || s.status.empty()) {
+    s.outcome = "running";
+  } else {  // a file written before the outcome was recorded: what its status implies
+    RunResult r;
+    for (std::uint8_t k = 0; k <= static_cast<std::uint8_t>(RunStatus::dt_above_critical); ++k) {
+      if (s.status == to_string(static_cast<RunStatus>(k))) r.status = static_cast<RunStatus>(k);
+    }
+    s.outcome = to_string(outcome_of(r));
+  }
+  if (f.contains("stages")) s.stages = read_stage_records(p);
   for (const std::string& n : f.attr_names()) s.root_attributes.emplace_back(n, attr_text(f, n));
   if (f.contains("scene")) s.scene_keys = f.open_group("scene").attr_names().size();
   s.snapshots = steps_of(f, "snapshots");

@@ -159,3 +159,52 @@ check_every_steps = 100
   EXPECT_EQ(value(staged, "energy_gravity_potential_J"), value(top, "energy_gravity_potential_J"));
   EXPECT_EQ(value(staged, "unbalanced_force_ratio"), value(top, "unbalanced_force_ratio"));
 }
+
+// A run file says how its run ended, in words apart: `finished` (every stage, or the stop
+// condition, reached), `interrupted` (Ctrl-C), `stopped` (a stage's max_steps without its
+// condition, with the reason); `demla dem info` shows it with the table of stages (text and
+// --json), and the exported series has the stage of each row.
+TEST(StagesCli, OutcomeSaysFinishedInterruptedOrStoppedAndInfoListsTheStages) {
+  const fs::path dir = demla::test::scratch_dir("stages_cli", "outcome");
+  const std::string base = demla::test::slurp(demla::test::data_path("scenes/staged_settle_bond.toml"));
+  std::ofstream(dir / "done.toml") << base;
+  std::ofstream(dir / "capped.toml") << replaced(base, "max_steps = 100000", "max_steps = 300");
+  // Stage 3 (the bed at rest, weathered) made long enough for a Ctrl-C to land inside it.
+  std::ofstream(dir / "long.toml") << replaced(base, "scale_cohesion = 0.01\n[stages.until]\nsteps = 1000",
+                                               "scale_cohesion = 0.01\n[stages.until]\nsteps = 500000000");
+  ASSERT_EQ(demla::test::run_demla({"dem", "run", (dir / "done.toml").string(), "--out", (dir / "d").string()}).code, 0);
+  ASSERT_EQ(demla::test::run_demla({"dem", "run", (dir / "capped.toml").string(), "--out", (dir / "c").string()}).code, 1);
+  const auto l = demla::test::run_demla({"dem", "run", (dir / "long.toml").string(), "--out", (dir / "l").string()},
+                                        {"/usr/bin/timeout", "--preserve-status", "-s", "INT", "4"});
+  EXPECT_EQ(l.code, 130) << l.err;
+
+  const RunFileSummary done = summarize_run_file(dir / "d" / "done.h5");
+  const RunFileSummary capped = summarize_run_file(dir / "c" / "capped.h5");
+  const RunFileSummary cut = summarize_run_file(dir / "l" / "long.h5");
+  EXPECT_EQ(done.outcome, "finished");
+  EXPECT_EQ(capped.outcome, "stopped");
+  EXPECT_NE(capped.message.find("max_steps = 300"), std::string::npos) << capped.message;
+  EXPECT_EQ(cut.outcome, "interrupted");
+  ASSERT_EQ(done.stages.size(), 4u);
+  EXPECT_EQ(done.stages[0].status, "equilibrium");
+  ASSERT_EQ(capped.stages.size(), 1u);
+  EXPECT_EQ(capped.stages[0].status, "max_steps_reached");
+
+  const auto info = demla::test::run_demla({"dem", "info", (dir / "d" / "done.h5").string()});
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("status:      finished"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("withdraw right wall"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("monitor_crossed"), std::string::npos) << info.out;
+  const auto cut_info = demla::test::run_demla({"dem", "info", (dir / "l" / "long.h5").string()});
+  EXPECT_NE(cut_info.out.find("status:      interrupted"), std::string::npos) << cut_info.out;
+  const auto js = demla::test::run_demla({"dem", "info", (dir / "d" / "done.h5").string(), "--json"});
+  ASSERT_EQ(js.code, 0) << js.err;
+  EXPECT_NE(js.out.find("\"outcome\": \"finished\""), std::string::npos) << js.out;
+  EXPECT_NE(js.out.find("\"stages\": ["), std::string::npos) << js.out;
+  EXPECT_NE(js.out.find("\"name\": \"bond\""), std::string::npos) << js.out;
+
+  const auto csv = demla::test::run_demla({"dem", "export", (dir / "d" / "done.h5").string(), "--series", "-"});
+  ASSERT_EQ(csv.code, 0) << csv.err;
+  const std::string header = csv.out.substr(0, csv.out.find('\n'));
+  EXPECT_NE(header.find(",stage"), std::string::npos) << header;
+}

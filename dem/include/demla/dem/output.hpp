@@ -116,6 +116,16 @@ std::vector<StageRecord> read_stage_records(const std::filesystem::path& h5_path
 // stage. Throws std::runtime_error when no record covers the step.
 StageCursor stage_cursor_at(const std::vector<StageRecord>& records, std::uint64_t step);
 
+// How a run ended, in words a person reads (the run file's `outcome`): finished (its stop
+// condition or every stage reached), interrupted (Ctrl-C: the driver says so), stopped
+// (before its end for another reason: a stage's max_steps, --stop-at-step; the message
+// says which), failed (numerical trouble). `status` beside it keeps the engine's RunStatus.
+enum class RunOutcome : std::uint8_t { finished, interrupted, stopped, failed };
+const char* to_string(RunOutcome o);
+// The outcome a RunResult implies when the driver says nothing more: trouble -> failed,
+// stopped_by_observer -> stopped, else finished.
+RunOutcome outcome_of(const RunResult& r);
+
 class RunOutput {
  public:
   // Creates <h5_path>.tmp and writes the scene. Throws std::runtime_error (HDF5 errors name
@@ -163,9 +173,10 @@ class RunOutput {
 
   // Ends the run: on a clean stop writes the final series row, snapshot and checkpoint (if
   // the scene asks for them and not already written for this step and state); on trouble
-  // writes /failure instead and keeps the last good checkpoint. Records the status, commits
-  // the .h5 and writes the .xmf. After finish() the object only answers path queries.
-  void finish(const State& final_state, const RunResult& result);
+  // writes /failure instead and keeps the last good checkpoint. Records the outcome (default
+  // outcome_of(result)) and the status, commits the .h5 and writes the .xmf. After finish()
+  // the object only answers path queries.
+  void finish(const State& final_state, const RunResult& result, std::optional<RunOutcome> outcome = std::nullopt);
 
   const std::filesystem::path& path() const;  // final .h5 path
   std::filesystem::path xdmf_path() const;    // the .xmf beside it

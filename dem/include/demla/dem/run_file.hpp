@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "demla/dem/output.hpp"
+
 namespace demla::dem {
 
 struct RunFileSummary {
@@ -16,8 +18,11 @@ struct RunFileSummary {
   std::string format;            // "demla-dem-run"
   std::int64_t format_version = 0;
   std::string scene_name;
+  std::string outcome;           // finished, interrupted, stopped, failed (output.hpp RunOutcome);
+                                 // "running" for an unfinished file
   std::string status;            // e.g. "reached_end_step", "overlap_limit", "running" (unfinished)
   std::string message;
+  std::vector<StageRecord> stages;  // a staged run's /stages records, by stage (else empty)
   std::vector<std::pair<std::string, std::string>> root_attributes;  // every root attribute, as text
   std::size_t scene_keys = 0;            // scene fields stored as attributes of /scene
   std::vector<std::uint64_t> snapshots;  // steps, increasing
