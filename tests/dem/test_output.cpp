@@ -983,3 +983,36 @@ TEST(OutputCli, BadSceneIsOneLineNonZeroAndWritesNothing) {
   EXPECT_NE(run_demla({"dem", "run", (dir / "absent.toml").string()}, dir / "log2"), 0);
   EXPECT_NE(read_text(dir / "log2").find("absent.toml"), std::string::npos);
 }
+
+// A restart of a run that reached its stop (its [stop] end_step, or every stage) has nothing
+// to continue: exit 2 saying so and how to run longer, and no file written (it wrote an empty
+// <name>.restart-1.h5 and exited 0). With --steps it goes on.
+TEST(OutputCli, RestartOfAFinishedRunSaysThereIsNothingToContinue) {
+  const fs::path dir = scratch_dir("cli_restart_finished");
+  const fs::path scene_file = dir / "bed.toml";
+  std::ofstream(scene_file) << kBed;
+  const std::string sf = scene_file.string();
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_demla({"dem", "run", sf, "--out", out.string()}, dir / "a.log"), 0) << read_text(dir / "a.log");
+  const int rc = run_demla({"dem", "run", sf, "--restart", (out / "bed.h5").string(), "--out", out.string()}, dir / "b.log");
+  EXPECT_EQ(rc, 2) << read_text(dir / "b.log");
+  EXPECT_NE(read_text(dir / "b.log").find("nothing to continue"), std::string::npos) << read_text(dir / "b.log");
+  EXPECT_NE(read_text(dir / "b.log").find("--steps"), std::string::npos) << read_text(dir / "b.log");
+  EXPECT_FALSE(fs::exists(out / "bed.restart-1.h5"));
+  EXPECT_FALSE(fs::exists(out / "bed.restart-1.h5.tmp"));
+  ASSERT_EQ(run_demla({"dem", "run", sf, "--steps", "100", "--restart", (out / "bed.h5").string(), "--out", out.string()},
+                      dir / "c.log"),
+            0)
+      << read_text(dir / "c.log");
+  EXPECT_TRUE(fs::exists(out / "bed.restart-1.h5"));
+
+  // Every stage done: the same.
+  const std::string staged = demla::test::data_path("scenes/staged_settle_bond.toml").string();
+  ASSERT_EQ(run_demla({"dem", "run", staged, "--out", (dir / "s").string()}, dir / "d.log"), 0) << read_text(dir / "d.log");
+  const int rs = run_demla({"dem", "run", staged, "--restart", (dir / "s" / "staged_settle_bond.h5").string(), "--out",
+                            (dir / "s").string()},
+                           dir / "e.log");
+  EXPECT_EQ(rs, 2) << read_text(dir / "e.log");
+  EXPECT_NE(read_text(dir / "e.log").find("nothing to continue"), std::string::npos) << read_text(dir / "e.log");
+  EXPECT_FALSE(fs::exists(dir / "s" / "staged_settle_bond.restart-1.h5"));
+}
