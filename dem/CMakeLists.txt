@@ -22,6 +22,7 @@ set(DEMLA_DEM_IO_SOURCES
   src/output.cpp      # run files: series, snapshots, checkpoints, XDMF
   src/run_file.cpp    # run files read back: summary, series as CSV
   src/cliff.cpp       # the cliff of figure 20 as a staged scene (public API only)
+  src/data_dir.cpp    # where the project's data (calibration, scenes, gates) is found
 )
 
 demla_add_library(demla_dem ALIAS demla::dem
@@ -32,6 +33,10 @@ set_target_properties(demla_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # the force pass's scalar and two-lane paths then give the same bits on every x86-64.
 target_compile_options(demla_dem PRIVATE -fno-math-errno -ffp-contract=off)
 target_link_libraries(demla_dem PRIVATE hdf5::hdf5 tomlplusplus::tomlplusplus)
+# The project's data: installed as share/demla (DemlaInstall.cmake), else this source tree's.
+include(GNUInstallDirs)
+set_source_files_properties(src/data_dir.cpp PROPERTIES COMPILE_DEFINITIONS
+  "DEMLA_DATA_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/demla\";DEMLA_DATA_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}/data\"")
 if(DEMLA_OPENMP)
   target_link_libraries(demla_dem PRIVATE OpenMP::OpenMP_CXX)
   target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_OPENMP=1)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "demla/compare/process.hpp"
+#include "demla/dem/scene_io.hpp"
 
 namespace demla::app {
 
@@ -185,6 +186,35 @@ std::string unknown_word_message(const CLI::App& root, int argc, const char* con
            (near.empty() ? "; commands: " + list : "; did you mean '" + near + "'?");
   }
   return {};
+}
+
+std::string existing_or_shipped_path(const std::string& path, const char* folder) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) return path;
+  const std::filesystem::path given(path);
+  // A bare name, or a checkout-relative data/<folder>/NAME used outside the checkout.
+  const bool bare = !given.has_parent_path() || given.parent_path() == std::filesystem::path("data") / folder;
+  const std::filesystem::path data = dem::project_data_dir();
+  if (!bare || data.empty()) return path;
+  for (const std::string& name : {given.filename().string(), given.filename().string() + ".toml"}) {
+    const std::filesystem::path p = data / folder / name;
+    if (std::filesystem::is_regular_file(p, ec)) return p.string();
+  }
+  return path;
+}
+
+CLI::Validator existing_or_shipped(const char* folder) {
+  return CLI::Validator(
+      [folder](std::string& value) -> std::string {
+        const std::string found = existing_or_shipped_path(value, folder);
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(found, ec)) {
+          return "no such file '" + value + "' (nor a file demla ships in " + folder + "/)";
+        }
+        value = found;
+        return {};
+      },
+      "FILE");
 }
 
 }  // namespace demla::app

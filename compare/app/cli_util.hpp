@@ -65,6 +65,14 @@ void prepare_out_dir(const std::filesystem::path& dir, std::span<const char* con
 // dir/LOG. Returns false when gnuplot is not installed; throws CommandError when it fails.
 bool render_gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log);
 
+// A file given on the command line, or a file demla ships: a path that exists is taken as
+// it is; a bare name that does not ("cliff-uniform-small", or with .toml) is looked up in the
+// project's data folder (dem::project_data_dir()/<folder>/), so the shipped scenes and gates
+// work outside the checkout. Anything else is refused naming the path (a parse error, exit 2).
+CLI::Validator existing_or_shipped(const char* folder);  // use with ->transform()
+// The same lookup as a function: the path to use, or `path` itself when nothing matches.
+std::string existing_or_shipped_path(const std::string& path, const char* folder);
+
 // When the command line names a command or an option that does not exist, one line saying
 // so with the nearest existing name ("unknown command 'bond' for 'demla'; did you mean
 // 'bound'?"); empty when every word is known.

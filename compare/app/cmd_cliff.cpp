@@ -837,9 +837,9 @@ void add_cliff_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "cliff", "The DEM cliff of Utili & Nova (2008), figure 20: preparation and uniform weathering of a cliff file");
   auto o = std::make_shared<CliffOptions>();
-  cmd->add_option("SCENE", o->scene, "cliff file (TOML, see data/scenes/README.md, \"Cliff files\")")
+  cmd->add_option("SCENE", o->scene, "cliff file (TOML, see data/scenes/README.md, \"Cliff files\"), or the name of a shipped one")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->transform(existing_or_shipped("scenes"));
   cmd->add_option("--lambda", o->lambda, "radius scale factor (overrides the file's cliff.lambda)")
       ->check(finite_in(0.0, true, 1e6, false));
   cmd->add_flag("--json", o->json, "print one JSON object instead of the table");

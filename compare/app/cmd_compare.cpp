@@ -393,8 +393,10 @@ void add_compare_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "compare", "DEM cliff against limit analysis under uniform weathering: report, accuracy gates, error against run time");
   auto o = std::make_shared<CompareOptions>();
-  cmd->add_option("SCENE", o->scene, "cliff file (default data/scenes/cliff-uniform-small.toml)")->check(CLI::ExistingFile);
-  cmd->add_option("--gates", o->gates, "gate file (data/gates/*.toml); repeatable")->check(CLI::ExistingFile);
+  cmd->add_option("SCENE", o->scene, "cliff file, or the name of a shipped one (default cliff-uniform-small)")
+      ->transform(existing_or_shipped("scenes"));
+  cmd->add_option("--gates", o->gates, "gate file, or the name of a shipped one (data/gates/*.toml); repeatable")
+      ->transform(existing_or_shipped("gates"));
   cmd->add_option("--out", o->out, "report folder (default out/compare)");
   cmd->add_option("--cache", o->cache, "folder of the DEM runs, reused by their inputs (default OUT/runs)");
   cmd->add_option("--run", o->run,
@@ -423,7 +425,10 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--workers", o->workers, "ladder runs at once (default 1)")->check(integer_in(1, 1024));
   cmd->add_option("--emit-jobs", o->emit_jobs, "write the DEM runs as a job list (GNU parallel, Slurm array) instead of running them");
   cmd->add_flag("--stability", o->stability, "also run the stability suite (stiff and extreme cases) into the report");
-  cmd->callback([o] { run_compare(*o); });
+  cmd->callback([o] {
+    o->scene = existing_or_shipped_path(o->scene, "scenes");  // the default, outside the checkout too
+    run_compare(*o);
+  });
 }
 
 }  // namespace demla::app

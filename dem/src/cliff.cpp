@@ -53,6 +53,11 @@ void validate(const CliffSpec& s) {
   positive("cliff.unit_weight_kN_m3", s.unit_weight_N_per_m3);
   in_open("cliff.phi_deg", s.phi_deg, 0.0, 90.0);
   in_open("cliff.porosity", s.porosity, 0.0, 1.0);
+  if (s.porosity < kExpansionPorosityMin) {
+    fail("cliff.porosity", "value " + num(s.porosity) + " is below what the expansion reaches without crushing the "
+                           "discs (they jam near 0.15-0.17 and pack denser only by overlap): allowed [" +
+                           num(kExpansionPorosityMin) + ", 1)");
+  }
   positive("cliff.lambda", s.lambda);
   positive("cliff.r_min_mm", s.r_min_m);
   positive("cliff.r_max_mm", s.r_max_m);
@@ -320,8 +325,17 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
   const std::filesystem::path dir = path.parent_path();
   std::filesystem::path cal_path;
   if (calibration == "auto") {
-    const std::filesystem::path p = dir / ".." / "calibration" / "demla.txt";
-    if (std::filesystem::exists(p)) cal_path = p;
+    // The project's calibration, wherever the file lives.
+    const std::filesystem::path data = project_data_dir();
+    if (data.empty()) {
+      std::string looked;
+      for (const auto& d : project_data_dir_candidates()) looked += (looked.empty() ? "" : ", ") + d.string();
+      throw SceneFileError(file, "cliff.calibration", calibration_entry ? calibration_entry->line : 0,
+                           calibration_entry ? calibration_entry->column : 0,
+                           "the project's calibration (calibration/demla.txt) is in none of " + looked +
+                               "; set DEMLA_DATA_DIR to demla's data folder, or name a calibration file (or \"paper\")");
+    }
+    cal_path = data / "calibration" / "demla.txt";
   } else if (calibration != "paper") {
     cal_path = std::filesystem::path(calibration).is_absolute() ? std::filesystem::path(calibration) : dir / calibration;
     if (!std::filesystem::exists(cal_path)) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -178,6 +179,16 @@ void check_particles(const Scene& s) {
       fail("particles.generate.count", "value " + std::to_string(*g.count) + " must be < 2^31");
     }
     if (g.porosity) in_range("particles.generate.porosity", *g.porosity, 0.0, 1.0, true, false);
+    if (g.method == GenerationMethod::expansion) {
+      const double disc_area = std::numbers::pi * (g.r_min_m * g.r_min_m + g.r_min_m * g.r_max_m + g.r_max_m * g.r_max_m) / 3.0;
+      const double n = g.porosity ? *g.porosity : 1.0 - static_cast<double>(*g.count) * disc_area / (w * h);
+      if (n < kExpansionPorosityMin) {
+        const std::string what = g.porosity ? "value " + num(n) : "the count's porosity " + num(n) + " in the box";
+        fail(g.porosity ? "particles.generate.porosity" : "particles.generate.count",
+             what + " is below what the expansion reaches without crushing the discs (they jam near 0.15-0.17 and "
+                    "pack denser only by overlap): allowed porosity [" + num(kExpansionPorosityMin) + ", 1)");
+      }
+    }
     in_range("particles.generate.expansion_factor", g.expansion_factor, 0.0, 1.0, true, true);
     if (g.max_attempts_per_disc == 0) fail("particles.generate.max_attempts_per_disc", "value 0 must be >= 1");
     if (static_cast<unsigned>(g.method) > 1u) fail("particles.generate.method", "unknown generation method");

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -195,3 +196,24 @@ TEST(CmdCompare, ResumedRunReadsItsCheckpointsFromEveryWeatheringFile) {
 }
 
 }  // namespace
+
+// Outside the checkout (another working folder), the shipped scenes and gates are found by
+// name in the project's data, and a cliff runs with the project's calibration: `demla compare`
+// with its default scene lists its DEM run, `demla cliff cliff-uniform-small` starts.
+TEST(CmdCompare, ShippedScenesAndGatesWorkOutsideTheCheckout) {
+  const fs::path dir = demla::test::scratch_dir("cmd_compare", "away-" + std::to_string(::getpid()));
+  const std::vector<std::string> in_dir{"/usr/bin/env", "-C", dir.string()};
+  const auto jobs = run_demla({"compare", "--gates", "cliff-uniform-small.physics", "--emit-jobs", "jobs", "--out", "o"},
+                              in_dir);
+  ASSERT_EQ(jobs.code, 0) << jobs.err;
+  EXPECT_NE(slurp(dir / "jobs" / "jobs.txt").find("cliff-uniform-small"), std::string::npos) << slurp(dir / "jobs" / "jobs.txt");
+  const auto cliff =
+      run_demla({"cliff", "cliff-uniform-small", "--stop-at-step", "1", "--no-figures", "--out", "c"}, in_dir);
+  ASSERT_EQ(cliff.code, 0) << cliff.err;
+  EXPECT_NE(cliff.err.find("(calibration " + fs::path(kSource + "/data/calibration/demla.txt").lexically_normal().string() + ")"),
+            std::string::npos)
+      << cliff.err;
+  const auto none = run_demla({"cliff", "no-such-cliff", "--out", "c"}, in_dir);
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("no such file 'no-such-cliff'"), std::string::npos) << none.err;
+}

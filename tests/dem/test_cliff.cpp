@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <numbers>
 #include <optional>
@@ -110,16 +111,35 @@ TEST(Cliff, CalibrationFileIsUsedWhenPresentAndKeysAreChecked) {
   std::filesystem::create_directories(dir / "scenes");
   std::filesystem::remove_all(dir / "calibration");
   std::filesystem::copy_file(kSmall, dir / "scenes" / "c.toml", std::filesystem::copy_options::overwrite_existing);
-  EXPECT_EQ(load_cliff_spec(dir / "scenes" / "c.toml").calibration_source, "paper");
+  // A cliff file anywhere runs with the project's calibration (it ran with the paper's laws
+  // when no calibration folder sat beside it).
+  const std::filesystem::path project = std::filesystem::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.txt";
+  const CliffSpec away = load_cliff_spec(dir / "scenes" / "c.toml");
+  EXPECT_EQ(std::filesystem::weakly_canonical(away.calibration_source), std::filesystem::weakly_canonical(project));
+  EXPECT_EQ(away.calibration.K2, calibration::load_calibration_file(project).K2);
+  EXPECT_NE(away.calibration.K2, calibration::paper_calibration().K2);
+  // Another calibration only when the file names it: one beside it is not picked up unnamed.
   calibration::Calibration cal = calibration::paper_calibration();
   cal.K1_deg = 10.0;
   cal.commit = "test";
   std::filesystem::create_directories(dir / "calibration");
   std::ofstream(dir / "calibration" / "demla.txt") << calibration::to_text(cal);
-  const CliffSpec s = load_cliff_spec(dir / "scenes" / "c.toml");
+  EXPECT_EQ(load_cliff_spec(dir / "scenes" / "c.toml").calibration.K2, away.calibration.K2);
+  const CliffSpec s = load_cliff_spec(dir / "scenes" / "c.toml", {"cliff.calibration=../calibration/demla.txt"});
   EXPECT_NE(s.calibration_source.find("demla.txt"), std::string::npos);
   EXPECT_EQ(s.calibration.K1_deg, 10.0);
   EXPECT_NEAR(derive(s).tan_phi_mu, std::tan(24.0 / 1.9 * std::numbers::pi / 180.0), 1e-12);
+  EXPECT_EQ(load_cliff_spec(dir / "scenes" / "c.toml", {"cliff.calibration=paper"}).calibration_source, "paper");
+  // The project's calibration that cannot be found is an error naming the key.
+  ::setenv("DEMLA_DATA_DIR", (dir / "nowhere").c_str(), 1);
+  try {
+    load_cliff_spec(dir / "scenes" / "c.toml");
+    ADD_FAILURE() << "a missing project calibration accepted";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "cliff.calibration");
+    EXPECT_NE(std::string(e.what()).find("DEMLA_DATA_DIR"), std::string::npos) << e.what();
+  }
+  ::unsetenv("DEMLA_DATA_DIR");
 
   std::ofstream(dir / "scenes" / "bad.toml") << "[cliff]\nporosity = 1.5\n";
   try {
@@ -128,6 +148,16 @@ TEST(Cliff, CalibrationFileIsUsedWhenPresentAndKeysAreChecked) {
   } catch (const SceneFileError& e) {
     EXPECT_EQ(e.key, "cliff.porosity");
     EXPECT_EQ(e.line, 2u);
+  }
+  // A porosity no packing of discs reaches (it ran, the cliff bulging: c/(gamma H) 1.2, L/H
+  // -0.05) is refused with the range the expansion reaches.
+  std::ofstream(dir / "scenes" / "dense.toml") << "[cliff]\nporosity = 0.05\n";
+  try {
+    load_cliff_spec(dir / "scenes" / "dense.toml");
+    FAIL() << "porosity 0.05 accepted";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "cliff.porosity");
+    EXPECT_NE(std::string(e.what()).find("[0.12, 1)"), std::string::npos) << e.what();
   }
   std::ofstream(dir / "scenes" / "bad2.toml") << "[cliff]\nlamda = 3\n";
   EXPECT_THROW(load_cliff_spec(dir / "scenes" / "bad2.toml"), SceneFileError);

@@ -88,6 +88,20 @@ TEST(Scene, GenerationSpec) {
   EXPECT_TRUE(refused(s, {"particles.generate.porosity", "(0, 1)"}));
   s.particles.generate->porosity = 0.3;
   EXPECT_NO_THROW(validate(s));
+  // The expansion packs discs to their jamming density (porosity about 0.15-0.17 for these
+  // radii) and below it only by overlapping them: a porosity under 0.12 is refused, by
+  // porosity or by count (it was accepted and the packing burst its walls).
+  Scene dense = s;
+  dense.particles.generate->method = GenerationMethod::expansion;
+  dense.particles.generate->porosity = 0.05;
+  EXPECT_TRUE(refused(dense, {"particles.generate.porosity", "[0.12, 1)", "overlap"}));
+  dense.particles.generate->porosity = 0.16;
+  EXPECT_NO_THROW(validate(dense));
+  dense.particles.generate->porosity.reset();
+  dense.particles.generate->count = 460;  // solid fraction 0.915 of the 1 m box at r 0.02-0.03 m
+  EXPECT_TRUE(refused(dense, {"particles.generate.count", "porosity", "[0.12, 1)"}));
+  dense.particles.generate->count = 350;  // 0.70
+  EXPECT_NO_THROW(validate(dense));
   // The expansion's stages and criteria (issue 7, item 3).
   Scene e = s;
   e.particles.generate->expansion_stages = 10001;

@@ -23,6 +23,24 @@ endforeach()
 run_step("installed demla --version" ${prefix}/bin/demla --version)
 message(STATUS "installed demla --version: ${step_output}")
 
+# The installed data, found from the installed program: a shipped cliff file copied out of
+# the checkout runs with the project's calibration (P/share/demla/calibration/demla.txt).
+foreach(f share/demla/calibration/demla.txt share/demla/calibration/demla.json share/demla/scenes/cliff-uniform-small.toml
+          share/demla/gates/cliff-uniform-small.physics.toml)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "not installed: ${prefix}/${f}")
+  endif()
+endforeach()
+file(MAKE_DIRECTORY ${work}/away)
+file(COPY ${prefix}/share/demla/scenes/cliff-uniform-small.toml DESTINATION ${work}/away)
+execute_process(COMMAND ${prefix}/bin/demla cliff ${work}/away/cliff-uniform-small.toml --stop-at-step 1 --no-figures
+                        --out ${work}/away/out
+                WORKING_DIRECTORY ${work}/away RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(FIND "${err}" "(calibration ${prefix}/share/demla/calibration/demla.txt)" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "the installed demla did not use the installed calibration (${rc}):\n${out}\n${err}")
+endif()
+
 run_step("configure consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${work}/consumer
          -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
 run_step("build consumer" ${CMAKE_COMMAND} --build ${work}/consumer)

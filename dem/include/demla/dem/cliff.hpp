@@ -207,9 +207,10 @@ LambdaRange accepted_lambda_range(const CliffSpec& spec);
 // [weathering] (the SuccessiveSpec: step_fraction, settle_crossings, onset_ke_ratio,
 // tolerance_rel, max_steps, failures, erosion, erosion_distance_over_r_max,
 // erosion_min_distance_over_H, rest_ke_fraction,
-// min_follow_crossings, max_follow_crossings, min_c_over_gammaH). `calibration` = "paper", "auto" (the
-// default: <file's folder>/../calibration/demla.txt when it exists, else the paper's laws) or
-// a calibration file (calibration::from_text; relative to the file's folder). Throws
+// min_follow_crossings, max_follow_crossings, min_c_over_gammaH). `calibration` = "auto" (the
+// default: the project's calibration, project_data_dir()/calibration/demla.txt, wherever the
+// file lives; none found is an error naming the key), "paper" (the paper's laws) or a
+// calibration file (calibration::from_text; relative to the file's folder). Throws
 // SceneFileError (scene_io.hpp) naming the file, line and key.
 // `overrides`: "KEY=VALUE" texts (`demla cliff --set`), each replacing the file's key of that
 // name or adding it (VALUE: an integer, a number, true/false, else a string); named "--set" in

@@ -162,6 +162,12 @@ struct Generation {
   std::uint64_t expansion_max_steps_per_stage = 50000;  // cycles per stage at most; > 0
 };
 
+// The lowest porosity the expansion method accepts (by porosity, or by a count's solid
+// fraction in the box): frictionless discs of these radius ratios jam near n = 0.15-0.17,
+// and the expansion packs them denser only by overlapping them (docs/measurements: up to 3 %
+// of a diameter at n = 0.15, 9 % at 0.12, 18 % at 0.05, where the packing bursts its walls).
+inline constexpr double kExpansionPorosityMin = 0.12;
+
 // The initial discs: either given arrays (all the same length) or a generation spec.
 struct ParticleInit {
   std::vector<double> x_m;         // [n] centre x, m

@@ -62,6 +62,13 @@ struct SceneField {
 };
 std::vector<SceneField> flatten_scene(const Scene& scene);
 
+// The project's data folder (scenes/, gates/, calibration/): $DEMLA_DATA_DIR when set (then
+// only it); else <program folder>/../share/demla (an installed demla); else this build's
+// source data/; else the install prefix's share/demla. The first that holds
+// calibration/demla.txt; empty when none does. The candidates, in that order, for messages.
+std::filesystem::path project_data_dir();
+std::vector<std::filesystem::path> project_data_dir_candidates();
+
 // Text helpers shared by the I/O code.
 // Shortest decimal text that reads back to the same double ("0.1", "5e+07"), always with a
 // '.' or an exponent so that TOML reads it as a float.
