@@ -473,6 +473,9 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
   const FirstFailure first = weather_to_first_failure(p.spec, p.scene, p.final);
   EXPECT_EQ(first.c_stand_N, r.failures[0].c_stand_N);
   EXPECT_EQ(first.c_fail_N, r.failures[0].c_fail_N);
+  // The same onset, not only the same bracket: what moves and where the crest is.
+  EXPECT_EQ(first.moving_particles, r.failures[0].moving_particles);
+  EXPECT_EQ(first.L_over_H, r.failures[0].L_onset_over_H);
   // Reproducible: a second sequence of two failures gives the same brackets, the same discs
   // removed and the same rest states (positions bit for bit).
   SuccessiveSpec w2 = w;

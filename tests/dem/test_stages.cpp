@@ -147,6 +147,37 @@ TEST(Stages, KineticToElasticEquilibriumStopsBelowItsValue) {
   EXPECT_EQ(s.step % 50, 0u);
 }
 
+// The kinetic-to-elastic criterion counts the rotational energy: a disc spinning in place on
+// a frictionless floor (at its static overlap, so it does not translate) is not at rest, and
+// the stage runs to its max_steps; locked, the same disc is at rest at the first check.
+TEST(Stages, KineticToElasticEquilibriumCountsTheRotation) {
+  const double r = 0.01, k = 1.0e6, g = 9.81;
+  const double m = demla::test::disc_mass(1000.0, r);
+  Scene sc = demla::test::discs_scene({0.0}, {r - m * g / k}, {r}, k);
+  sc.walls = {demla::test::floor_wall()};
+  sc.gravity_m_per_s2 = Vec2{0.0, -g};
+  sc.free_rotation = true;
+  Stage st;
+  st.until.equilibrium = Equilibrium{EquilibriumCriterion::kinetic_to_elastic_energy, 1e-3};
+  st.until.max_steps = 2000;
+  st.until.check_every_steps = 50;
+  sc.stages = {st};
+  State s = make_state(sc);
+  s.particles.omega_rad_per_s[0] = 10.0;
+  const auto spinning = run_stages(sc, s);
+  ASSERT_EQ(spinning.size(), 1u);
+  EXPECT_EQ(spinning[0].status, StageStatus::max_steps_reached) << spinning[0].reason;
+  const Energies e = compute_energies(sc, s);
+  EXPECT_GT(e.rotational_J, 1e3 * e.kinetic_J);  // it spins, it does not move
+  EXPECT_GT(e.rotational_J, 1e-3 * e.wall_spring_J);
+
+  State still = make_state(sc);  // the same disc, not spinning
+  const auto at_rest = run_stages(sc, still);
+  ASSERT_EQ(at_rest.size(), 1u);
+  EXPECT_EQ(at_rest[0].status, StageStatus::equilibrium) << at_rest[0].reason;
+  EXPECT_EQ(at_rest[0].end_step, 50u);
+}
+
 // A monitor stop counts not_before_step from the stage's start.
 TEST(Stages, MonitorStopCountsFromTheStageStart) {
   Scene sc = column_scene();
