@@ -64,17 +64,18 @@ TEST(Comparison, RunKeyFollowsTheInputsThatChangeTheNumbers) {
   RunSpec d = a;
   d.failures = 2;
   EXPECT_NE(run_key(a), run_key(d));
-  // The scene's text counts, not its name: a copy has the same key, an edited copy does not.
+  // The scene's text and its calibration count, not its name: a copy anywhere (with the
+  // project's calibration) has the same key; the calibration a --set names, or an edited
+  // copy, changes it.
   const fs::path dir = demla::test::scratch_dir("comparison", "key");
   fs::create_directories(dir / "scenes");
-  fs::copy_file(kSmall, dir / "scenes" / "s.toml");
+  fs::copy_file(kSmall, dir / "scenes" / "s.toml", fs::copy_options::overwrite_existing);
   RunSpec e = a;
   e.scene = dir / "scenes" / "s.toml";
-  // (the copy reads no calibration file: "auto" finds none beside it, so it is the paper's)
-  EXPECT_NE(run_key(a), run_key(e));
-  fs::create_directories(dir / "calibration");
-  fs::copy_file(fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.txt", dir / "calibration" / "demla.txt");
   EXPECT_EQ(run_key(a), run_key(e));
+  RunSpec p = e;
+  p.set = {"cliff.calibration=paper"};
+  EXPECT_NE(run_key(e), run_key(p));
   std::ofstream(dir / "scenes" / "s.toml", std::ios::app) << "\n# edited\n";
   EXPECT_NE(run_key(a), run_key(e));
 }

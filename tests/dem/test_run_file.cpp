@@ -124,7 +124,8 @@ TEST(RunFile, InfoAndExportCommands) {
   const fs::path file = write_run(dir, state, last);
   const auto info = demla::test::run_demla({"dem", "info", file.string()});
   ASSERT_EQ(info.code, 0) << info.err;
-  EXPECT_NE(info.out.find("status:      reached_end_step"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("status:      finished"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("(run status reached_end_step)"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("checkpoints: "), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("17 rows"), std::string::npos) << info.out;
   const auto json = demla::test::run_demla({"dem", "info", file.string(), "--json"});
