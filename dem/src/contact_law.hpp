@@ -1,5 +1,5 @@
 #pragma once
-// Force-displacement laws of one disc-disc contact (paper, sections 3-4; DESIGN.md "DEM
+// Force-displacement laws of one disc-disc contact (paper, sections 3-4; docs/design.md "DEM
 // model"). Pure functions of the contact's history (fs, bond) and the kinematics of this
 // step, so they are unit-tested on their own and inlined into the force pass.
 //

@@ -128,9 +128,9 @@ TEST(Comparison, PairSaysWhetherTheLaLiesInTheDemCalibrationBand) {
 
 // The calibration band of the shipped calibration (data/calibration/demla.txt and the whole fit
 // demla.json beside it): the laws refitted from demla.json are the file's, and at the cliff's
-// tan(phi_mu) = 0.3021 the bands are demla calibrate --at 34's (README: phi 32.42-35.58 deg,
-// c per c_mu -16.4 / +19.6 %). A fit file that is not the calibration's (K2 changed) and the
-// paper's laws give none.
+// tan(phi_mu) = 0.3021 the bands are demla calibrate --at 34's (phi 32.42-35.58 deg, c per
+// c_mu -16.4 / +19.6 %; docs/measurements/calibration.md). A fit file that is not the
+// calibration's (K2 changed) and the paper's laws give none.
 TEST(Comparison, CalibrationBandOfTheShippedCalibration) {
   const fs::path txt = fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.txt";
   const demla::dem::calibration::Calibration cal = demla::dem::calibration::load_calibration_file(txt.string());

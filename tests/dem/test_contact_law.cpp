@@ -1,5 +1,5 @@
 // The force-displacement laws of one contact (dem/src/contact_law.hpp) against their
-// definitions (paper, section 4, Table II; DESIGN.md "DEM model").
+// definitions (paper, section 4, Table II; docs/design.md "DEM model").
 #include "contact_law.hpp"
 
 #include <gtest/gtest.h>

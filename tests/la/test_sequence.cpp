@@ -201,7 +201,7 @@ TEST(Sequence, TinyBlocksLateInTheSequenceStopCleanly) {
 }
 
 TEST(Sequence, LowerExitsNeverBelowTheToe) {
-  // DESIGN.md: each later mechanism leaves from the current profile "the toe or higher". At
+  // docs/design.md: each later mechanism leaves from the current profile "the toe or higher". At
   // low phi a failure spiral dips below the toe level and leaves a pit: no later lower exit
   // may lie in it (seen before: y/H = -0.08 ... -1.75 at phi = 0, -0.11 at phi = 5).
   for (auto [phi, beta, n] : {std::tuple{0.0, 90.0, 6}, std::tuple{5.0, 60.0, 4}, std::tuple{0.0, 60.0, 4}}) {

@@ -15,7 +15,7 @@
 // throw); only from_text throws (bad input at load, naming the line and the key).
 //
 // UNITS (SI inside, as everywhere in demla). s, t, c in Pa. c_mu is the contact cohesion in
-// N per metre of thickness (a 2D contact force, DESIGN.md "unit thickness"). Hence K3 is in
+// N per metre of thickness (a 2D contact force, docs/design.md "unit thickness"). Hence K3 is in
 // 1/m (K3_per_m): c [Pa] = K3 [1/m] * c_mu [N/m] / tan(phi_mu)^K4.
 // The paper writes K3 = 775 m^-2 with c in kPa and c_mu in kN: its c_mu is the force on a disc
 // of unit (1 m) thickness, so kPa / kN = m^-2 there. The number is the same in both
@@ -306,7 +306,8 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
 // the unbonded envelope shifted by the isotropic tension q = t_mu (F_xx + F_yy) / 2, a macro
 // cohesion c = q tan(phi): the fabric a cohesion c needs is F_xx + F_yy = 2 c / (t_mu tan phi).
 // Not exact: the frictional part of a network that keeps its contacts is not the unbonded
-// assembly's, whose contacts open and re-form; the README's bond-models study measures how close.
+// assembly's, whose contacts open and re-form; the bond-models study measures how close
+// (docs/measurements/calibration.md).
 struct BondFabric {
   std::size_t bonds = 0;
   double xx_per_m = 0.0, yy_per_m = 0.0, xy_per_m = 0.0;  // F's components, 1/m

@@ -2,7 +2,7 @@
 // The immutable description of a DEM run (MuJoCo's "model"): plain data with defaults,
 // checked once by validate(). The mutable simulation state lives apart (state.hpp).
 //
-// Conventions (../../../../../shared/DESIGN.md): SI inside; 2D with unit thickness (1 m) out
+// Conventions (docs/design.md): SI inside; 2D with unit thickness (1 m) out
 // of plane, so a disc of radius r has mass density * pi r^2 * 1 m, a contact force is in N
 // (per metre of thickness), a stiffness in N/m (per metre of thickness) and a wall stress is
 // its normal force over the length of specimen face it loads in Pa (LoadedLength below; not

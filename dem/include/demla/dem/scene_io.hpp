@@ -3,7 +3,7 @@
 // its line and the reason; write a Scene back to TOML so that a run's scene can be saved
 // and read again to the identical Scene (every double bit for bit).
 //
-// Keys carry their unit when it is not SI (DESIGN.md, "Conventions"): each physical key
+// Keys carry their unit when it is not SI (docs/design.md, "Conventions"): each physical key
 // accepts a few unit suffixes, e.g. `stiffness_kN_per_m`, `r_min_mm`, `cohesion_kN`,
 // `target_stress_kPa`, and is converted to SI on load. The writer always writes SI keys.
 // The file format is described in data/scenes/README.md.

@@ -9,7 +9,7 @@
 // Search box, each coordinate in [0, 1]:
 //   x0  lower exit: on the face, its distance from the crest along the face is
 //       face_length * min_face_fraction^x0 (x0 = 0 is the toe, log-scaled towards the crest);
-//       only the part of the face at the toe level or higher is searched (DESIGN.md: "the
+//       only the part of the face at the toe level or higher is searched (docs/design.md: "the
 //       toe or higher"; a pit an earlier spiral dug below the toe level is air);
 //       for the below-toe family, the distance in front of the toe, log-scaled from
 //       min_front_offset_over_H * H (x0 = 0) to max_front_offset_over_H * H (x0 = 1);

@@ -21,7 +21,7 @@ enum class Admissibility {
   non_positive_work,     // gravity would do no work: the block cannot move out this way
   crosses_profile,       // the spiral leaves the soil between its two exits
   below_toe_level,       // the lower exit lies below the toe (in a pit left by an earlier
-                         //   failure): DESIGN.md's rule, a lower exit is at the toe level or higher
+                         //   failure): docs/design.md's rule, a lower exit is at the toe level or higher
 };
 std::string_view to_string(Admissibility a);
 

@@ -1,6 +1,6 @@
 #pragma once
 // Successive failures of a slope under uniform weathering with strong erosion (Utili & Nova
-// 2008, section 5; DESIGN.md "Limit analysis"): cohesion falls uniformly; each failure removes
+// 2008, section 5; docs/design.md "Limit analysis"): cohesion falls uniformly; each failure removes
 // its block (erosion carries it away), the profile becomes toe + spiral arcs + top, and the
 // next critical mechanism of the new profile gives the next failure. A new profile already
 // unstable at the current cohesion (critical c >= last c) fails at once, at the same c (a
