@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "demla/compare/process.hpp"
+#include "demla/dem/scene_io.hpp"
 
 namespace demla::app {
 
@@ -31,11 +32,13 @@ std::string fmt_g(double v) {
 }
 
 CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open) {
-  const std::string range = std::string(lo_open ? "(" : "[") + fmt_g(lo) + ", " +
-                            (std::isinf(hi) ? std::string("inf") : fmt_g(hi)) + (hi_open ? ")" : "]");
+  // "> 0" / ">= 0" when unbounded above, else "in (lo, hi]".
+  const std::string range = std::isinf(hi) ? std::string(lo_open ? "> " : ">= ") + fmt_g(lo)
+                                           : std::string("in ") + (lo_open ? "(" : "[") + fmt_g(lo) + ", " + fmt_g(hi) +
+                                                 (hi_open ? ")" : "]");
   return CLI::Validator(
       [=](std::string& s) -> std::string {
-        const std::string msg = "value '" + s + "' is not a finite number in " + range;
+        const std::string msg = "value '" + s + "' is not a finite number " + range;
         std::size_t used = 0;
         double v = 0.0;
         try {
@@ -48,14 +51,16 @@ CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open) {
         if (hi_open ? !(v < hi) : !(v <= hi)) return msg;
         return {};
       },
-      "NUMBER in " + range);
+      "NUMBER " + range);
 }
 
 CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
-  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  // ">= lo" when hi is beyond any count a person types (2^53 and up), else "in [lo, hi]".
+  const std::string range = hi >= (std::int64_t{1} << 53) ? ">= " + std::to_string(lo)
+                                                          : "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   return CLI::Validator(
       [=](std::string& s) -> std::string {
-        const std::string msg = "value '" + s + "' is not an integer in " + range;
+        const std::string msg = "value '" + s + "' is not an integer " + range;
         std::size_t used = 0;
         long long v = 0;
         try {
@@ -66,7 +71,18 @@ CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
         if (used != s.size() || v < lo || v > hi) return msg;
         return {};
       },
-      "INT in " + range);
+      "N " + range);
+}
+
+CLI::Validator key_equals_value() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const auto eq = s.find('=');
+        if (eq != std::string::npos && eq > 0) return {};
+        return "'" + s + "' is not KEY=VALUE: write the key, '=' and the value as one word, e.g. --set " +
+               (eq == 0 || s.empty() ? std::string("weathering.tolerance_rel") : s) + "=VALUE";
+      },
+      "");
 }
 
 void prepare_out_dir(const std::filesystem::path& dir, std::span<const char* const> files, const std::string& option) {
@@ -101,33 +117,10 @@ bool render_gnuplot(const std::filesystem::path& dir, const std::string& script,
 
 namespace {
 
-// Edit distance (insertions, deletions, substitutions, adjacent swaps), for suggestions.
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  const std::size_t n = a.size(), m = b.size();
-  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= n; ++i)
-    for (std::size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0u : 1u)});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-    }
-  return d[n][m];
-}
-
-// The nearest candidate within a third of the word's length (at least 2 edits), or a
-// candidate the word is a prefix of; empty when none is near.
+// The nearest candidate (dem::nearest_names' rule), or empty when none is near.
 std::string nearest(const std::string& word, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
-  for (const std::string& c : candidates) {
-    const std::size_t dist = c.rfind(word, 0) == 0 && word.size() >= 3 ? 1 : edit_distance(word, c);
-    if (dist < best_d) {
-      best_d = dist;
-      best = c;
-    }
-  }
-  return best;
+  const std::vector<std::string> near = dem::nearest_names(word, candidates, 1);
+  return near.empty() ? std::string() : near.front();
 }
 
 std::string command_path(const CLI::App* app) {

@@ -1,6 +1,6 @@
 #pragma once
 // Conventions every `demla` subcommand shares: exit codes, error types, option validators
-// that print their range one way ("[0, 90)", "(0, inf)", "[1, 1000]"), the global --quiet
+// that print their range one way ("in [0, 90)", "> 0", "in [1, 1000]"), the global --quiet
 // switch, and the "did you mean" suggestion for a mistyped command or option.
 #include <cstdint>
 #include <filesystem>
@@ -49,11 +49,16 @@ GlobalOptions& global_options();
 std::string fmt_g(double v);
 
 // A finite number in a range with open or closed ends ("nan", "abc" and values outside all
-// get one line naming the range). hi = +inf prints as "inf".
+// get one line naming the range). The range reads "in [0, 90)", or "> 0" / ">= 0" for
+// hi = +inf; the help shows "NUMBER" and the range.
 CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open);
 
-// An integer in [lo, hi]; the range is printed as "[lo, hi]".
+// An integer in [lo, hi]: "in [lo, hi]", or ">= lo" for an hi of 2^53 or more; the help
+// shows "N" and the range.
 CLI::Validator integer_in(std::int64_t lo, std::int64_t hi);
+
+// A --set value: KEY=VALUE as one word ("--set KEY VALUE" is refused saying so).
+CLI::Validator key_equals_value();
 
 // An output folder, checked before anything is computed: it exists (or is made) and takes a
 // file, and the files a run writes there (`files`) are removed first, so nothing of an

@@ -404,8 +404,10 @@ void run_biaxial(const BiaxialOptions& o, const std::vector<CLI::Option*>& prese
   try {
     t = dem::run_biaxial_scene(scene, dem::BiaxialSpec{}, status);
   } catch (const std::invalid_argument& e) {
-    if (!o.dt_s) throw;
-    throw InputError(std::string("--dt-s: ") + e.what());  // above the critical time step
+    // Above the critical time step: the option's, or the scene file's key (file:line:column).
+    if (o.dt_s) throw InputError(std::string("--dt-s: ") + e.what());
+    if (o.scene.empty() || std::string(e.what()).rfind("scene field 'time_step.dt_s'", 0) != 0) throw;
+    throw InputError(dem::scene_field_error(o.scene, e.what()).what());
   }
   const dem::BiaxialSpec& spec = t.spec;  // what the scene describes (the options' spec for the preset)
   const double wall_time_s = seconds_since(t0);
@@ -449,8 +451,8 @@ void add_biaxial_command(CLI::App& app) {
   auto o = std::make_shared<BiaxialOptions>();
   const double inf = std::numeric_limits<double>::infinity();
   CLI::App* sub = app.add_subcommand(
-      "biaxial", "One numerical biaxial test (the paper's specimen by default, or a staged SCENE.toml): peak s, t, "
-                 "phi and the quasi-static check");
+      "biaxial", "One numerical biaxial test: peak s, t, phi and the quasi-static check, on the paper's specimen "
+                 "by default or on a staged SCENE.toml");
   sub->add_option("SCENE", o->scene,
                   "Staged biaxial scene (TOML, e.g. data/scenes/biaxial.toml); without it the options below build "
                   "the paper's test")
@@ -482,8 +484,9 @@ void add_biaxial_command(CLI::App& app) {
       ->capture_default_str()
       ->check(integer_in(1, 1024));
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
-  sub->add_option("--out", o->out, "Folder for biaxial.json, series.csv and the figures (PNG, SVG)");
-  sub->add_option("--result", o->result, "Also write the JSON object to FILE atomically (FILE.tmp, then rename)");
+  sub->add_option("--out", o->out, "Folder for biaxial.json, series.csv and the figures (PNG, SVG)")->type_name("DIR");
+  sub->add_option("--result", o->result, "Also write the JSON object to FILE atomically (FILE.tmp, then rename)")
+      ->type_name("FILE");
   // Study options (demla calibrate --study), at the end: each fills one BiaxialSpec field (or
   // the scene's time step), or names an output.
   sub->add_option("--k-kN-per-m", o->k_kN_per_m, "Contact stiffness k = kn = ks (kN/m per m)")
@@ -495,9 +498,10 @@ void add_biaxial_command(CLI::App& app) {
       ->check(finite_in(0, false, 1, true));
   sub->add_option("--dt-s", o->dt_s, "Time step of the isotropic and loading stages (s; default: safety x critical)")
       ->check(finite_in(0, true, 1, false));
-  sub->add_option("--series", o->series, "Write the series (series.csv's columns) to FILE atomically");
+  sub->add_option("--series", o->series, "Write the series (series.csv's columns) to FILE atomically")->type_name("FILE");
   sub->add_option("--snapshot-at-peak", o->snapshot,
-                  "Write the discs and bonds (intact, broken in tension, in shear) at the peak of t to FILE as CSV");
+                  "Write the discs and bonds (intact, broken in tension, in shear) at the peak of t to FILE as CSV")
+      ->type_name("FILE");
   sub->callback([o, sub]() {
     // With SCENE.toml every option that describes the test is refused (the file gives it):
     // all but the output options and --threads (and any option added later, by this rule).

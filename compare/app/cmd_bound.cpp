@@ -646,7 +646,7 @@ const std::vector<BoundKey>& bound_keys() {
        },
        [](BoundOptions& o, const std::string& t) { o.threads = std::stoi(t); }, integer_in(0, 1024)},
       {"--out", "out", "Folder for the JSON, CSV and the figure (PNG, SVG)",
-       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--out", o.out, h); },
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--out", o.out, h)->type_name("DIR"); },
        [](BoundOptions& o, const std::string& t) { o.out = t; }, {}},
   };
   return keys;
@@ -668,9 +668,14 @@ void apply_scene_file(BoundOptions& o, const CLI::App& sub) {
     for (const BoundKey& k : bound_keys())
       if (e.key == k.key) row = &k;
     if (!row) {
+      std::vector<std::string> keys;
       std::string known;
-      for (const BoundKey& k : bound_keys()) known += (known.empty() ? "" : ", ") + std::string(k.key);
-      throw InputError(where + "unknown key; keys: " + known);
+      for (const BoundKey& k : bound_keys()) {
+        keys.emplace_back(k.key);
+        known += (known.empty() ? "" : ", ") + std::string(k.key);
+      }
+      const auto near = dem::nearest_names(e.key, keys);
+      throw InputError(where + "unknown key; " + (near.empty() ? "keys: " + known : dem::did_you_mean(near)));
     }
     std::string text;
     if (const auto* d = std::get_if<double>(&e.value)) {

@@ -904,14 +904,18 @@ void add_calibrate_command(CLI::App& app) {
   sub->add_flag("--quick", o->quick, "A reduced sweep (27 tests on the paper's specimen, a few minutes on 2 cores)");
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
   sub->add_option("--out", o->out, "Folder for the results, logs, calibration.json/.txt, table_iii.csv and figures")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("DIR");
   sub->add_option("--workers", o->workers, "Tests run at once (0 = one per core)")->capture_default_str()->check(integer_in(0, 1024));
-  sub->add_option("--emit-jobs", o->emit_jobs, "Write the sweep as a job list (GNU parallel, Slurm) in DIR instead of running it");
-  sub->add_option("--collect", o->collect, "Fit from the result files of DIR/results (an emitted sweep) without running");
+  sub->add_option("--emit-jobs", o->emit_jobs, "Write the sweep as a job list (GNU parallel, Slurm) in DIR instead of running it")
+      ->type_name("DIR");
+  sub->add_option("--collect", o->collect, "Fit from the result files of DIR/results (an emitted sweep) without running")
+      ->type_name("DIR");
   sub->add_option("--side-m", o->side_m, "Specimen side (m) instead of the sweep's")->check(finite_in(0, true, 10, false));
   sub->add_option("--rate-per-s", o->rate_per_s, "Axial strain rate (1/s) instead of the sweep's")->check(finite_in(0, true, 1e3, false));
   sub->add_option("--write-data", o->write_data, "Also write the calibration the cliff uses as DIR/demla.txt and "
-                                                 "DIR/demla.json (full sweep only; e.g. data/calibration)");
+                                                 "DIR/demla.json (full sweep only; e.g. data/calibration)")
+      ->type_name("DIR");
   sub->add_option("--study", o->study, "Run a side study instead of the sweep: stiffness, kp, bond-models, rotation, "
                                        "rate, size, friction-stiffness")
       ->check(CLI::IsMember(study_names()));

@@ -835,7 +835,7 @@ void add_cliff_command(CLI::App& app) {
   cmd->add_option("--lambda", o->lambda, "radius scale factor (overrides the file's cliff.lambda)")
       ->check(finite_in(0.0, true, 1e6, false));
   cmd->add_flag("--json", o->json, "print one JSON object instead of the table");
-  cmd->add_option("--out", o->out, "output folder (default out/<cliff file stem>)");
+  cmd->add_option("--out", o->out, "output folder (default out/<cliff file stem>)")->type_name("DIR");
   cmd->add_flag("--resume", o->resume, "continue the newest run file of this cliff in the output folder from its last checkpoint");
   cmd->add_flag("--force", o->force, "overwrite an earlier run's file (not with --resume)");
   cmd->add_option("--threads", o->threads, "OpenMP threads (same results for any count)")->check(integer_in(1, 1024));
@@ -847,12 +847,12 @@ void add_cliff_command(CLI::App& app) {
       ->check(finite_in(0.0, false, 1e9, false));
   cmd->add_option("--stop-after-trials", o->stop_after_trials,
                   "stop the weathering after N trials (lowering steps and bisections), as a kill would, to resume later")
-      ->check(CLI::Range(1u, 1000000u));
+      ->check(integer_in(1, 1000000));
   cmd->add_flag("--first-failure", o->first_failure, "weather to the first failure only (as --failures 1)");
   cmd->add_option("--failures", o->failures,
                   "after the preparation, weather uniformly to N failures (default: the file's weathering.failures, "
                   "5; 0: preparation only)")
-      ->check(CLI::Range(0u, 1000u));
+      ->check(integer_in(0, 1000));
   cmd->add_option("--erosion", o->erosion,
                   "strong (detached discs deleted, the paper's) or none (debris kept); default: the file's weathering.erosion")
       ->check(CLI::IsMember({"strong", "none"}));
@@ -860,6 +860,7 @@ void add_cliff_command(CLI::App& app) {
                   "KEY=VALUE: override a key of the cliff file (e.g. weathering.tolerance_rel=0.005, "
                   "preparation.time_step_safety=0.2); repeatable")
       ->type_name("KEY=VALUE")
+      ->check(key_equals_value())
       ->allow_extra_args(false);
   cmd->add_flag("!--no-figures", o->figures, "no gnuplot figures");
   cmd->callback([o] { run_cliff(*o); });

@@ -395,21 +395,22 @@ void add_compare_command(CLI::App& app) {
   auto o = std::make_shared<CompareOptions>();
   cmd->add_option("SCENE", o->scene, "cliff file (default data/scenes/cliff-uniform-small.toml)")->check(CLI::ExistingFile);
   cmd->add_option("--gates", o->gates, "gate file (data/gates/*.toml); repeatable")->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->out, "report folder (default out/compare)");
-  cmd->add_option("--cache", o->cache, "folder of the DEM runs, reused by their inputs (default OUT/runs)");
+  cmd->add_option("--out", o->out, "report folder (default out/compare)")->type_name("DIR");
+  cmd->add_option("--cache", o->cache, "folder of the DEM runs, reused by their inputs (default OUT/runs)")->type_name("DIR");
   cmd->add_option("--run", o->run,
                   "compare this `demla cliff` run folder (its cliff.json; resumed there when unfinished) instead of one "
                   "in the cache; refused when it is a run of another cliff")
       ->check(CLI::ExistingDirectory);
   cmd->add_flag("--json", o->json, "print the report as one JSON object");
-  cmd->add_option("--junit", o->junit, "also write the gates as JUnit XML to FILE");
+  cmd->add_option("--junit", o->junit, "also write the gates as JUnit XML to FILE")->type_name("FILE");
   cmd->add_option("--refresh-gates", o->refresh_gates,
                   "rewrite the stored values of this regression-tier gate file from the run, saying what changed")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->set, "KEY=VALUE: override a key of the cliff file (as demla cliff --set); repeatable")
-      ->type_name("KEY=VALUE");
+      ->type_name("KEY=VALUE")
+      ->check(key_equals_value());
   cmd->add_option("--lambda", o->lambda, "radius scale factor (as --set cliff.lambda=L)")->check(finite_in(0.0, true, 1e6, false));
-  cmd->add_option("--failures", o->failures, "DEM failures (default: the file's weathering.failures)")->check(CLI::Range(1u, 1000u));
+  cmd->add_option("--failures", o->failures, "DEM failures (default: the file's weathering.failures)")->check(integer_in(1, 1000));
   cmd->add_option("--threads", o->threads, "OpenMP threads of each DEM run")->check(integer_in(1, 1024));
   cmd->add_flag("!--no-figures", o->figures, "no gnuplot figures");
   cmd->add_flag("--ladder", o->ladder, "error against run time over a ladder of resolutions and settings");
@@ -417,11 +418,13 @@ void add_compare_command(CLI::App& app) {
       ->check(finite_in(0.0, true, 1e6, false));
   cmd->add_flag("!--no-ladder-settings", o->ladder_settings, "only the lambda rungs (no settings rungs)");
   cmd->add_option("--ladder-add", o->ladder_add, "with --ladder: also a comparison made elsewhere (its report.json; repeatable), "
-                                               "as a rung of its lambda and overrides");
+                                               "as a rung of its lambda and overrides")
+      ->type_name("FILE");
   cmd->add_option("--ladder-seeds", o->ladder_seeds, "packings per lambda (the file's cliff.seed, then the next ones; default 1)")
       ->check(integer_in(1, 100));
   cmd->add_option("--workers", o->workers, "ladder runs at once (default 1)")->check(integer_in(1, 1024));
-  cmd->add_option("--emit-jobs", o->emit_jobs, "write the DEM runs as a job list (GNU parallel, Slurm array) instead of running them");
+  cmd->add_option("--emit-jobs", o->emit_jobs, "write the DEM runs as a job list (GNU parallel, Slurm array) in DIR instead of running them")
+      ->type_name("DIR");
   cmd->add_flag("--stability", o->stability, "also run the stability suite (stiff and extreme cases) into the report");
   cmd->callback([o] { run_compare(*o); });
 }

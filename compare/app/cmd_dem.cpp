@@ -209,7 +209,7 @@ void run_dem(const DemRunOptions& o) {
     try {
       state = make_state(scene);
     } catch (const std::invalid_argument& e) {
-      throw InputError(o.scene + ": " + e.what());
+      throw InputError(scene_field_error(o.scene, e.what()).what());  // file:line:column of the key (a dt_s)
     }
   }
 
@@ -320,12 +320,12 @@ void run_dem(const DemRunOptions& o) {
 }  // namespace
 
 void add_dem_command(CLI::App& app) {
-  CLI::App* dem = app.add_subcommand("dem", "Bonded DEM: run scene files");
+  CLI::App* dem = app.add_subcommand("dem", "Bonded DEM: run a scene file, summarise or export a run file");
   dem->require_subcommand(1);
   CLI::App* run_cmd = dem->add_subcommand("run", "Run a DEM scene file (TOML); writes DIR/<name>.h5 and .xmf");
   auto o = std::make_shared<DemRunOptions>();
   run_cmd->add_option("SCENE", o->scene, "scene file (TOML, see data/scenes/README.md)")->required()->check(CLI::ExistingFile);
-  run_cmd->add_option("--out", o->out, "output folder (default out/<scene file stem>)");
+  run_cmd->add_option("--out", o->out, "output folder (default out/<scene file stem>)")->type_name("DIR");
   run_cmd->add_option("--steps", o->steps, "run N steps from the start (or restart) step, overriding [stop] end_step/end_time")
       ->check(integer_in(1, std::int64_t{1} << 62));
   run_cmd->add_option("--threads", o->threads, "OpenMP threads (overrides the scene's threads)")->check(integer_in(1, 1024));

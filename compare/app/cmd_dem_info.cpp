@@ -85,7 +85,7 @@ void add_dem_info_commands(CLI::App& dem) {
     auto o = std::make_shared<Opts>();
     CLI::App* ex = dem.add_subcommand("export", "Write a run file's monitor time series as CSV");
     ex->add_option("RUN", o->file, "run file (.h5) written by demla dem run")->required()->check(CLI::ExistingFile);
-    ex->add_option("--series", o->series, "CSV file to write ('-' = standard output)")->required();
+    ex->add_option("--series", o->series, "CSV file to write ('-' = standard output)")->required()->type_name("FILE");
     ex->callback([o]() {
       (void)summary_of(o->file);  // refuses a file that is not a run file, as bad input
       std::size_t rows = 0;

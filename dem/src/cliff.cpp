@@ -179,6 +179,40 @@ TomlEntry override_entry(const std::string& text) {
   return e;
 }
 
+// Why `key` is not a key of a cliff file, with the names it may have meant: a key of a table
+// that is not one is in an unknown table ([weatherin]); else the nearest keys; else, near
+// none, the keys of its own table (or the top-level keys and the tables).
+namespace {
+template <class Keys>
+std::string unknown_key_reason(const std::string& key, const Keys& keys) {
+  std::vector<std::string> names, tables, top;
+  for (const auto& [k, v] : keys) {
+    names.push_back(k);
+    const auto dot = k.find('.');
+    if (dot == std::string::npos) top.push_back(k);
+    else if (std::find(tables.begin(), tables.end(), k.substr(0, dot)) == tables.end()) tables.push_back(k.substr(0, dot));
+  }
+  std::string table_list;
+  for (const std::string& t : tables) table_list += (table_list.empty() ? "" : ", ") + t;
+  const auto dot = key.find('.');
+  const std::string table = dot == std::string::npos ? std::string() : key.substr(0, dot);
+  if (!table.empty() && std::find(tables.begin(), tables.end(), table) == tables.end()) {
+    const auto near = nearest_names(table, tables);
+    return "unknown table [" + table + "]" + (near.empty() ? " (tables: " + table_list + ")" : "; " + did_you_mean(near, "[", "]"));
+  }
+  if (const auto near = nearest_names(key, names); !near.empty()) return "unknown key; " + did_you_mean(near);
+  if (table.empty()) {
+    std::string list;
+    for (const std::string& k : top) list += (list.empty() ? "" : ", ") + k;
+    return "unknown key (top-level keys: " + list + "; tables: " + table_list + ")";
+  }
+  std::string list;
+  for (const std::string& k : names)
+    if (k.rfind(table + ".", 0) == 0) list += (list.empty() ? "" : ", ") + k.substr(table.size() + 1);
+  return "unknown key (keys of [" + table + "]: " + list + ")";
+}
+}  // namespace
+
 CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
   std::vector<TomlEntry> entries = read_toml_entries(path);
   // Overrides replace the file's entry of the same key (or add one); they are read, checked
@@ -295,11 +329,7 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
   std::map<std::string, const TomlEntry*> seen;
   for (const TomlEntry& e : entries) {
     auto it = keys.find(e.key);
-    if (it == keys.end()) {
-      std::string allowed;
-      for (const auto& [k, v] : keys) allowed += (allowed.empty() ? "" : ", ") + k;
-      throw error(e, "unknown key (allowed: " + allowed + ")");
-    }
+    if (it == keys.end()) throw error(e, unknown_key_reason(e.key, keys));
     if (seen.count(e.key)) throw error(e, "given twice");
     seen[e.key] = &e;
     it->second(e);

@@ -2,7 +2,9 @@
 // unit of demla that includes toml++.
 //
 // Reading: every table is read through a Reader that records which keys it asked for; a key
-// left over is "unknown" and refused, naming the keys allowed there. Every value is checked
+// or table left over is "unknown" and refused, naming the nearest keys allowed there (or, near
+// none, all of them); a required table missing while a near name is left over is that name
+// refused as unknown. Every value is checked
 // for its type (and floats for NaN / infinity) where it is read; physical ranges are checked
 // here for the cases a user meets most (radii, radius ratio, counts) and otherwise by
 // validate(scene), whose message is mapped back to the TOML key and line it came from.
@@ -66,6 +68,59 @@ std::string format_double(double v) {
   std::string s(buf, res.ptr);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
+}
+
+namespace {
+
+// Edit distance (insertions, deletions, substitutions, adjacent swaps).
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+std::string_view last_part(std::string_view s) {
+  const auto dot = s.find_last_of('.');
+  return dot == std::string_view::npos ? s : s.substr(dot + 1);
+}
+
+}  // namespace
+
+std::vector<std::string> nearest_names(std::string_view word, const std::vector<std::string>& candidates,
+                                       std::size_t max) {
+  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);  // farthest edit count accepted
+  std::vector<std::pair<std::size_t, std::string>> near;  // (distance, name), candidates' order
+  for (const std::string& c : candidates) {
+    if (c == word || std::any_of(near.begin(), near.end(), [&](const auto& p) { return p.second == c; })) continue;
+    std::size_t dist = edit_distance(word, c);
+    if (word.size() >= 3 && std::string_view(c).substr(0, word.size()) == word) dist = std::min<std::size_t>(dist, 1);
+    if (word.find('.') != std::string_view::npos && last_part(c) == last_part(word)) dist = std::min<std::size_t>(dist, 1);
+    if (dist <= limit) near.emplace_back(dist, c);
+  }
+  std::stable_sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::string> out;
+  for (const auto& [dist, name] : near) {
+    if (out.size() == max || dist > near.front().first) break;
+    out.push_back(name);
+  }
+  return out;
+}
+
+std::string did_you_mean(const std::vector<std::string>& names, std::string_view open, std::string_view close) {
+  if (names.empty()) return {};
+  std::string s = "did you mean ";
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) s += i + 1 == names.size() ? " or " : ", ";
+    s += std::string(open) + names[i] + std::string(close);
+  }
+  return s + "?";
 }
 
 void write_text_atomically(const fs::path& path, std::string_view text) {
@@ -235,6 +290,16 @@ class Reader {
   [[noreturn]] void fail_missing(std::string_view k, const std::string& reason = "") const {
     ctx_.fail(key(k), src_, "missing key" + (reason.empty() ? std::string() : " (" + reason + ")"));
   }
+  // A required sub-table `k` is missing: a table of this one nobody asked for whose name is
+  // near k is refused as the unknown table it is (a misspelt [stages.until]), else missing.
+  [[noreturn]] void fail_missing_table(std::string_view k, const std::string& reason) const {
+    for (auto&& [name, v] : t_) {
+      if (!v.is_table() || used_.count(std::string(name.str())) > 0) continue;
+      const auto near = nearest_names(name.str(), {std::string(k)});
+      if (!near.empty()) ctx_.fail(key(name.str()), name.source(), "unknown table; " + did_you_mean(near));
+    }
+    fail_missing(k, reason);
+  }
 
   void record(const std::string& field, std::string_view k, const toml::node& n) {
     ctx_.fields[field] = Where{key(k), static_cast<std::uint32_t>(n.source().begin.line),
@@ -383,18 +448,21 @@ class Reader {
     return Reader(*t, key(k), ctx_, n->source());
   }
 
-  // Refuse keys nobody asked for.
+  // Refuse keys nobody asked for: with the nearest allowed names, or else all of them.
   void finish() const {
     for (auto&& [k, v] : t_) {
       if (used_.count(std::string(k.str())) > 0) continue;
+      const std::string what = v.is_table() || v.is_array_of_tables() ? "unknown table" : "unknown key";
+      const auto near = nearest_names(k.str(), allowed_);
+      if (!near.empty()) ctx_.fail(key(k.str()), k.source(), what + "; " + did_you_mean(near));
       std::string allowed;
       std::set<std::string> seen;
       for (const auto& a : allowed_) {
         if (seen.insert(a).second) allowed += (allowed.empty() ? "" : ", ") + a;
       }
       ctx_.fail(key(k.str()), k.source(),
-                "unknown key" + (allowed.empty() ? std::string(" (this table takes no keys)")
-                                                 : " (allowed here: " + allowed + ")"));
+                what + (allowed.empty() ? std::string(" (this table takes no keys)")
+                                        : " (allowed here: " + allowed + ")"));
     }
   }
 
@@ -631,7 +699,7 @@ void read_particles(Reader r, ParticleInit& p) {
   const bool arrays = x || y || rad || vx || vy || fixed != nullptr;
   const int sources = (gen ? 1 : 0) + (file ? 1 : 0) + (arrays ? 1 : 0);
   if (sources == 0) {
-    r.fail_missing("generate", "the discs: a [particles.generate] table, a particle file (file = \"discs.csv\") or "
+    r.fail_missing_table("generate", "the discs: a [particles.generate] table, a particle file (file = \"discs.csv\") or "
                                "arrays x_m, y_m, radius_m");
   }
   if (sources > 1) {
@@ -718,7 +786,7 @@ void read_wall(Reader r, Wall& w, std::size_t index) {
   if (auto v = r.vec2("velocity", kVelocity, field + ".velocity_m_per_s")) w.velocity_m_per_s = *v;
   auto servo = r.table("servo");
   if (w.motion == WallMotion::servo && !servo) {
-    r.fail_missing("servo", "motion = \"servo\" needs a [walls.servo] table with target_stress_*");
+    r.fail_missing_table("servo", "motion = \"servo\" needs a [walls.servo] table with target_stress_*");
   }
   if (w.motion != WallMotion::servo && servo) {
     r.ctx().fail(r.key("servo"), servo->source(), "given, but the wall's motion is not \"servo\"");
@@ -956,7 +1024,7 @@ void read_stage(Reader r, Stage& st, const std::vector<Wall>& walls) {
   if (auto v = r.quantity("set_cohesion", kForce)) a.set_cohesion_N = *v;
   if (auto v = r.number("scale_cohesion")) a.scale_cohesion = *v;
   auto u = r.table("until");
-  if (!u) r.fail_missing("until", "a [stages.until] table: steps, time_s, monitor or equilibrium");
+  if (!u) r.fail_missing_table("until", "a [stages.until] table: steps, time_s, monitor or equilibrium");
   StageStop& stop = st.until;
   if (auto v = u->count("steps")) stop.steps = *v;
   if (auto v = u->quantity("time", kTime)) stop.time_s = *v;
@@ -1004,8 +1072,7 @@ void read_guards(Reader r, Guards& g) {
 }
 
 // Translate validate()'s "scene field 'F': reason" to the TOML key and line F came from.
-[[noreturn]] void rethrow_validation(const std::invalid_argument& e, const Context& ctx) {
-  std::string msg = e.what();
+SceneFileError located_error(const std::string& msg, const Context& ctx) {
   const std::string prefix = "scene field '";
   std::string field;
   std::string reason = msg;
@@ -1035,13 +1102,17 @@ void read_guards(Reader r, Guards& g) {
       const std::string key_leaf = key.substr(key.find_last_of('.') + 1);
       const std::string field_leaf = probe.substr(probe.find_last_of('.') + 1);
       if (key_leaf != field_leaf) detail += " (checked in SI units, as scene field '" + probe + "')";
-      ctx.fail(it->second, detail);
+      return SceneFileError(ctx.file, it->second.key, it->second.line, it->second.column, detail);
     }
     const auto cut = probe.find_last_of(".[");
     if (cut == std::string::npos) break;
     probe.resize(cut);
   }
-  throw SceneFileError(ctx.file, field, 0, 0, reason);
+  return SceneFileError(ctx.file, field, 0, 0, reason);
+}
+
+[[noreturn]] void rethrow_validation(const std::invalid_argument& e, const Context& ctx) {
+  throw located_error(e.what(), ctx);
 }
 
 Scene read_scene(const toml::table& root, Context& ctx) {
@@ -1053,6 +1124,8 @@ Scene read_scene(const toml::table& root, Context& ctx) {
     const bool known_component = std::find_if(std::begin(kComponents), std::end(kComponents),
                                               [&](const char* c) { return name == c; }) != std::end(kComponents);
     if ((v.is_table() || v.is_array_of_tables()) && !known_component) {
+      const auto near = nearest_names(name, std::vector<std::string>(std::begin(kComponents), std::end(kComponents)));
+      if (!near.empty()) ctx.fail(name, k.source(), "unknown component; " + did_you_mean(near));
       std::string list;
       for (const char* c : kComponents) list += (list.empty() ? "" : ", ") + std::string(c);
       ctx.fail(name, k.source(), "unknown component (known components: " + list + ")");
@@ -1101,7 +1174,7 @@ Scene read_scene(const toml::table& root, Context& ctx) {
     }
   }
   auto particles = r.table("particles");
-  if (!particles) r.fail_missing("particles", "a [particles] table: [particles.generate], a file, or arrays");
+  if (!particles) r.fail_missing_table("particles", "a [particles] table: [particles.generate], a file, or arrays");
   read_particles(*particles, s.particles);
   if (auto t = r.table("time_step")) read_time_step(*t, s.time_step);
   if (auto t = r.table("neighbour")) read_neighbour(*t, s.neighbour);
@@ -1502,6 +1575,20 @@ Scene load_scene(const fs::path& path) {
   std::ostringstream buf;
   buf << in.rdbuf();
   return parse_scene(buf.str(), path.string(), path.parent_path());
+}
+
+SceneFileError scene_field_error(const fs::path& path, const std::string& message) {
+  // The keys' positions, as a load records them (a load that fails part way keeps those read).
+  Context ctx{path.string(), path.parent_path(), {}};
+  try {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream buf;
+    buf << in.rdbuf();
+    const toml::table root = toml::parse(buf.str(), path.string());
+    (void)read_scene(root, ctx);
+  } catch (const std::exception&) {
+  }
+  return located_error(message, ctx);
 }
 
 std::string scene_to_toml(const Scene& scene) {

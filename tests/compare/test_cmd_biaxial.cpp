@@ -5,6 +5,7 @@
 // the option), and a 2-thread run equal to a 1-thread run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -215,6 +216,23 @@ TEST(CmdBiaxial, SceneFileRefusesPresetOptionsAndNonBiaxialScenes) {
     EXPECT_NE(r.err.find(what), std::string::npos) << line << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << line << ": " << r.out;
   }
+}
+
+// A scene file's dt_s above the critical step (found once the discs exist) is bad input that
+// names the file, line and column of the key, as --dt-s names the option.
+TEST(CmdBiaxial, SceneFileDtAboveTheCriticalStepNamesTheKeysLine) {
+  std::string text = slurp(DEMLA_SOURCE_DIR "/data/scenes/biaxial.toml");
+  const std::size_t at = text.find("\n[damping]\n");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 1, "[time_step]\ndt_s = 1.0e-3\n\n");
+  const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at + 1, '\n')) + 1;
+  const fs::path dir = demla::test::scratch_dir("cmd_biaxial", "scene_dt");
+  std::ofstream(dir / "dt.toml") << text;
+  const auto r = run_demla({"biaxial", (dir / "dt.toml").string()});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find((dir / "dt.toml").string() + ":" + std::to_string(line) + ":8: key 'time_step.dt_s': value 0.001 s is above the critical time step"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST(CmdBiaxial, TwoThreadsGiveTheSameResultAsOne) {

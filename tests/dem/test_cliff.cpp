@@ -179,6 +179,50 @@ TEST(Cliff, WeatheringKeysAndOverridesAreReadAndChecked) {
   EXPECT_THROW(load_cliff_spec(dir / "w.toml", {"no_equals_sign"}), SceneFileError);
 }
 
+// An unknown key, of the file or of --set, gets its nearest names ("did you mean"), as a
+// mistyped command-line option does, not the file's fifty-odd keys; a key given in the wrong
+// table gets the table's that has it; a key of no table is in an unknown table, so named.
+TEST(Cliff, UnknownKeysAndTablesGetTheNearestNames) {
+  const auto dir = demla::test::scratch_dir("cliff", "unknown_keys");
+  // The message of load_cliff_spec's refusal (empty when it loads).
+  const auto refusal = [&](const std::filesystem::path& file, const std::vector<std::string>& set) -> SceneFileError {
+    try {
+      (void)load_cliff_spec(file, set);
+    } catch (const SceneFileError& e) {
+      return e;
+    }
+    ADD_FAILURE() << file << " loaded";
+    return SceneFileError("", "", 0, 0, "");
+  };
+  std::ofstream(dir / "typo.toml") << "[cliff]\nheight_m = 40.0\nstifness_kN_per_m = 5.0e4\n";
+  const SceneFileError typo = refusal(dir / "typo.toml", {});
+  EXPECT_EQ(typo.key, "cliff.stifness_kN_per_m");
+  EXPECT_EQ(typo.line, 3u);
+  EXPECT_EQ(typo.reason, "unknown key; did you mean 'cliff.stiffness_kN_per_m'?");
+
+  std::ofstream(dir / "ok.toml") << "[cliff]\nheight_m = 40.0\n";
+  const SceneFileError set = refusal(dir / "ok.toml", {"weathering.tolerence_rel=0.005"});
+  EXPECT_EQ(set.file, "--set");
+  EXPECT_EQ(set.reason, "unknown key; did you mean 'weathering.tolerance_rel'?");
+  const SceneFileError moved = refusal(dir / "ok.toml", {"cliff.tolerance_rel=0.005"});
+  EXPECT_EQ(moved.reason, "unknown key; did you mean 'weathering.tolerance_rel'?");
+  // Near none: the keys of its own table, not every key.
+  const SceneFileError far = refusal(dir / "ok.toml", {"weathering.zzzz=1"});
+  EXPECT_NE(far.reason.find("unknown key (keys of [weathering]: "), std::string::npos) << far.reason;
+  EXPECT_NE(far.reason.find("tolerance_rel"), std::string::npos) << far.reason;
+  EXPECT_EQ(far.reason.find("height_m"), std::string::npos) << far.reason;
+
+  std::ofstream(dir / "table.toml") << "[cliff]\nheight_m = 40.0\n[weatherin]\nstep_fraction = 0.2\n";
+  const SceneFileError table = refusal(dir / "table.toml", {});
+  EXPECT_EQ(table.key, "weatherin.step_fraction");
+  EXPECT_EQ(table.line, 4u);
+  EXPECT_EQ(table.reason, "unknown table [weatherin]; did you mean [weathering]?");
+  const SceneFileError nowhere = refusal(dir / "ok.toml", {"zzzz.qqqq=1"});
+  EXPECT_EQ(nowhere.reason, "unknown table [zzzz] (tables: cliff, output, preparation, weathering)");
+  const SceneFileError top = refusal(dir / "ok.toml", {"nmae=x"});
+  EXPECT_EQ(top.reason, "unknown key; did you mean 'name'?");
+}
+
 // Strong erosion deletes a disc once it moved more than max(erosion_distance_over_r_max r_max,
 // erosion_min_distance_over_H H) since the onset. Why the floor: in 2D the assembly's modulus
 // is about the contact stiffness whatever the disc size, so the cliff's own elastic motion after

@@ -413,12 +413,62 @@ TEST(SceneTomlRefuses, UnknownComponent) {
   expect_has(r.what, "gravity");  // lists the known ones
 }
 
-TEST(SceneTomlRefuses, UnknownKeyListsTheAllowedOnes) {
+// The "did you mean" rule: within a third of the word's length in edits (at least 2), a name
+// the word begins, or the same last dotted part; only the nearest (ties in the candidates'
+// order, at most `max`); nothing when none is near.
+TEST(SceneToml, NearestNamesKeepOnlyTheNearest) {
+  const std::vector<std::string> keys = {"stiffness_N_per_m", "stiffness_kN_per_m", "stiffness_MN_per_m", "tan_phi_mu"};
+  EXPECT_EQ(nearest_names("stifness_kN_per_m", keys), std::vector<std::string>{"stiffness_kN_per_m"});
+  EXPECT_EQ(nearest_names("stiffness_XN_per_m", keys),
+            (std::vector<std::string>{"stiffness_N_per_m", "stiffness_kN_per_m", "stiffness_MN_per_m"}));  // one edit from each
+  EXPECT_EQ(nearest_names("stiffness_XN_per_m", keys, 1), std::vector<std::string>{"stiffness_N_per_m"});
+  EXPECT_EQ(nearest_names("stiffness_XN_per_m", {"tan_phi_mu", "stiffness_kN_per_m", "stiffness_N"}),
+            std::vector<std::string>{"stiffness_kN_per_m"});  // one edit, not the prefix "stiffness_N" (7 edits)
+  EXPECT_EQ(nearest_names("tan", keys), std::vector<std::string>{"tan_phi_mu"});        // a prefix
+  EXPECT_TRUE(nearest_names("ta", keys).empty());                                       // too short a prefix
+  EXPECT_TRUE(nearest_names("density", keys).empty());
+  EXPECT_EQ(nearest_names("until", {"until"}), std::vector<std::string>{});             // the word itself is no hint
+  EXPECT_EQ(nearest_names("untill", {"steps", "until"}), std::vector<std::string>{"until"});
+  EXPECT_EQ(nearest_names("cliff.tolerance_rel", {"cliff.height_m", "weathering.tolerance_rel"}),
+            std::vector<std::string>{"weathering.tolerance_rel"});  // the key in the wrong table
+  EXPECT_EQ(did_you_mean({}), "");
+  EXPECT_EQ(did_you_mean({"a"}), "did you mean 'a'?");
+  EXPECT_EQ(did_you_mean({"a", "b", "c"}, "[", "]"), "did you mean [a], [b] or [c]?");
+}
+
+// An unknown key gets the nearest allowed key of its table, as a mistyped command-line option
+// does, not the table's whole list; a key near none lists them; so for components.
+TEST(SceneTomlRefuses, UnknownKeyGetsTheNearestKey) {
   const auto r = refuse("key", replace(kBase, "stiffness_kN_per_m", "stifness_kN_per_m"));
   EXPECT_EQ(r.key, "material.stifness_kN_per_m");
   EXPECT_EQ(r.line, 3u);
-  expect_has(r.what, "unknown key");
-  expect_has(r.what, "stiffness_kN_per_m");
+  expect_has(r.what, "key 'material.stifness_kN_per_m': unknown key; did you mean 'stiffness_kN_per_m'?");
+  EXPECT_EQ(r.what.find("density_kg_per_m3"), std::string::npos) << r.what;
+  const auto far = refuse("far_key", replace(kBase, "tan_phi_mu = 0.3", "tan_phi_mu = 0.3\nzzzz = 1"));
+  EXPECT_EQ(far.key, "material.zzzz");
+  expect_has(far.what, "unknown key (allowed here: ");
+  expect_has(far.what, "density_kg_per_m3");
+  const auto comp = refuse("near_component", replace(kBase, "[stop]", "[stpo]"));
+  EXPECT_EQ(comp.key, "stpo");
+  expect_has(comp.what, "unknown component; did you mean 'stop'?");
+}
+
+// An unknown table is called unknown, with the nearest name, also where the table it
+// misspells is required (a [stages.untill] was "missing key stages[0].until").
+TEST(SceneTomlRefuses, UnknownTableIsCalledUnknownWithTheNearestName) {
+  const std::string staged = replace(kBase, "[stop]\nend_step = 10\n", "[[stages]]\nname = \"settle\"\n[stages.until]\nsteps = 10\n");
+  const auto until = refuse("untill", replace(staged, "[stages.until]", "[stages.untill]"));
+  EXPECT_EQ(until.key, "stages[0].untill");
+  EXPECT_EQ(until.line, 14u);
+  expect_has(until.what, "unknown table; did you mean 'until'?");
+  EXPECT_EQ(until.what.find("missing"), std::string::npos) << until.what;
+  const auto generate = refuse("generat", replace(kBase, "[particles.generate]", "[particles.generat]"));
+  EXPECT_EQ(generate.key, "particles.generat");
+  EXPECT_EQ(generate.line, 6u);
+  expect_has(generate.what, "unknown table; did you mean 'generate'?");
+  const auto strain = refuse("strian", staged + "[stages.until.strian]\nvalue = 0.1\n");
+  EXPECT_EQ(strain.key, "stages[0].until.strian");
+  expect_has(strain.what, "unknown table; did you mean 'strain'?");
 }
 
 TEST(SceneTomlRefuses, WrongType) {
@@ -693,4 +743,34 @@ TEST(SceneTomlRefuses, GenerationFailureNamesTheFileTheKeyAndTheMethodInUse) {
   expect_has(said2, (dir / "scene.toml").string());
   expect_has(said2, "particles.generate.porosity");
   expect_has(said2, "use method = \"expansion\"");
+}
+
+// A dt_s above the critical step is found once the discs and their contacts exist (after the
+// load): the refusal names the file, line and column of the key, as every other refusal of a
+// scene file does (scene_field_error), also at the command line (exit 2).
+TEST(SceneTomlRefuses, DtAboveTheCriticalStepNamesFileLineAndColumn) {
+  const fs::path dir = scratch_dir("dt_above");
+  const fs::path file = dir / "scene.toml";
+  std::ofstream(file) << kBase << "[time_step]\ndt_s = 1.0e-3\n";  // dt_s on line 15
+  const Scene s = load_scene(file);
+  std::string message;
+  try {
+    (void)make_state(s);
+    ADD_FAILURE() << "dt_s = 1e-3 s accepted";
+  } catch (const std::invalid_argument& e) {
+    message = e.what();
+  }
+  const SceneFileError located = scene_field_error(file, message);
+  EXPECT_EQ(located.key, "time_step.dt_s");
+  EXPECT_EQ(located.line, 15u);
+  EXPECT_GT(located.column, 0u);
+  expect_has(located.what(), file.string() + ":15:" + std::to_string(located.column) + ": key 'time_step.dt_s': value 0.001 s is above the critical time step");
+  // A message naming no field of the file is kept, after the file's name.
+  EXPECT_EQ(std::string(scene_field_error(file, "no discs").what()), file.string() + ": no discs");
+
+  const fs::path log = dir.parent_path() / "dt_above.log";
+  EXPECT_EQ(run_demla({"dem", "run", file.string(), "--out", (dir / "out").string()}, log), 2);
+  const std::string said = read_text(log);
+  expect_has(said, "demla: error: " + file.string() + ":15:" + std::to_string(located.column) + ": key 'time_step.dt_s': ");
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }

@@ -120,11 +120,11 @@ TEST(CmdBound, BadInputIsOneLineNamingTheOptionAndRange) {
       {"--phi-deg 34 --beta-deg 34", "--beta-deg", "(34, 90]"},
       {"--phi-deg 34 --beta-deg 95", "--beta-deg", "(0, 90]"},
       {"--phi-deg 34 --beta-deg 0", "--beta-deg", "(0, 90]"},
-      {"--phi-deg 34 --height-m 0", "--height-m", "(0, inf)"},
-      {"--phi-deg 34 --height-m -40", "--height-m", "(0, inf)"},
-      {"--phi-deg 34 --height-m inf", "--height-m", "(0, inf)"},
-      {"--phi-deg 34 --unit-weight-kN-m3 0", "--unit-weight-kN-m3", "(0, inf)"},
-      {"--phi-deg 34 --unit-weight-kN-m3 NaN", "--unit-weight-kN-m3", "(0, inf)"},
+      {"--phi-deg 34 --height-m 0", "--height-m", "is not a finite number > 0"},
+      {"--phi-deg 34 --height-m -40", "--height-m", "is not a finite number > 0"},
+      {"--phi-deg 34 --height-m inf", "--height-m", "is not a finite number > 0"},
+      {"--phi-deg 34 --unit-weight-kN-m3 0", "--unit-weight-kN-m3", "is not a finite number > 0"},
+      {"--phi-deg 34 --unit-weight-kN-m3 NaN", "--unit-weight-kN-m3", "is not a finite number > 0"},
       {"--phi-deg 34 --failures 0", "--failures", "[1, 1000]"},
       {"--phi-deg 34 --failures 1.5", "--failures", "[1, 1000]"},
       {"--phi-deg 34 --failures ten", "--failures", "[1, 1000]"},
@@ -349,7 +349,7 @@ TEST(CmdBound, SceneFileGivesTheSameInputs) {
   const CliRun k = run({"--scene", (dir / "bad_key.toml").string()});
   EXPECT_EQ(k.code, 2);
   EXPECT_NE(k.err.find((dir / "bad_key.toml").string() + ":2:"), std::string::npos) << k.err;
-  EXPECT_NE(k.err.find("key 'beta': unknown key"), std::string::npos) << k.err;
+  EXPECT_NE(k.err.find("key 'beta': unknown key; did you mean 'beta_deg'?"), std::string::npos) << k.err;
   std::ofstream(dir / "bad_value.toml") << "phi_deg = 20\n\nfailures = 0\n";
   const CliRun v = run({"--scene", (dir / "bad_value.toml").string()});
   EXPECT_EQ(v.code, 2);

@@ -33,6 +33,12 @@ struct SceneFileError : std::runtime_error {
   std::string reason;
 };
 
+// A message "scene field 'F': reason" about a scene loaded from `path` (validate(), make_state():
+// a dt_s above the critical time step, found once the discs exist) as the refusal of the key
+// F was read from: "<path>:<line>:<column>: key '<key>': reason". A message naming no field
+// of the file keeps its text: "<path>: <message>". Reads the file again; throws nothing.
+SceneFileError scene_field_error(const std::filesystem::path& path, const std::string& message);
+
 // Load and validate a scene file. Relative paths inside it (a particle file) are taken
 // relative to the scene file's folder. Throws SceneFileError; writes nothing.
 Scene load_scene(const std::filesystem::path& path);
@@ -66,6 +72,17 @@ std::vector<SceneField> flatten_scene(const Scene& scene);
 // Shortest decimal text that reads back to the same double ("0.1", "5e+07"), always with a
 // '.' or an exponent so that TOML reads it as a float.
 std::string format_double(double v);
+// The names among `candidates` nearest to a mistyped `word`, for a "did you mean" hint: within
+// a third of the word's length in edits (at least 2; insertions, deletions, substitutions,
+// adjacent swaps), or beginning with the word (3 letters or more), or with the same last
+// dotted part ("cliff.tolerance_rel" -> "weathering.tolerance_rel"). The nearest, and those as
+// near, in the candidates' order, at most `max`; empty when none is near.
+std::vector<std::string> nearest_names(std::string_view word, const std::vector<std::string>& candidates,
+                                       std::size_t max = 3);
+// "did you mean 'a'?", "did you mean 'a' or 'b'?", "did you mean 'a', 'b' or 'c'?"; each
+// name between `open` and `close`; empty for no names.
+std::string did_you_mean(const std::vector<std::string>& names, std::string_view open = "'",
+                         std::string_view close = "'");
 // Write a text file atomically: <path>.tmp, then rename; the .tmp is removed on failure.
 void write_text_atomically(const std::filesystem::path& path, std::string_view text);
 
