@@ -509,8 +509,8 @@ void run_bound(const BoundOptions& in) {
     j["factor_of_safety"] = fos->factor;
     j["factor_of_safety_details"] = {
         {"definition", "strength reduction: c/F and tan(phi)/F just critical"},
-        {"phi_reduced_deg", fos->phi_reduced_deg},
-        {"cohesion_reduced_kPa", fos->cohesion_reduced_Pa / 1e3},
+        {"phi_reduced_deg", fos->phi_factored_deg},
+        {"cohesion_reduced_kPa", fos->cohesion_factored_Pa / 1e3},
         {"mechanism", fos->critical.found ? mechanism_json(fos->critical.mechanism, 1.0) : json(nullptr)},
         {"critical_cohesion_kPa", r.failures.front().cohesion_Pa / 1e3},
         {"cohesion_drop_to_first_failure_kPa", drop / 1e3},
@@ -533,8 +533,8 @@ void run_bound(const BoundOptions& in) {
       std::printf("demla bound: factor of safety (strength reduction: c/F and tan(phi)/F just critical)\n");
       std::printf("  c = %g kPa, phi = %g deg, beta = %g deg, H = %g m, gamma = %g kN/m3\n", *o.cohesion_kPa, o.phi_deg,
                   o.beta_deg, *o.height_m, *o.unit_weight_kN_m3);
-      std::printf("  F = %.6f  (reduced: c = %.4f kPa, phi = %.4f deg)", fos->factor, fos->cohesion_reduced_Pa / 1e3,
-                  fos->phi_reduced_deg);
+      std::printf("  F = %.6f  (reduced: c = %.4f kPa, phi = %.4f deg)", fos->factor, fos->cohesion_factored_Pa / 1e3,
+                  fos->phi_factored_deg);
       if (fos->critical.found)
         std::printf("; mechanism theta0 = %.3f, thetah = %.3f deg, L/H = %.4f", fos->critical.mechanism.theta0_rad / deg,
                     fos->critical.mechanism.thetah_rad / deg, fos->critical.L_over_H);

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -48,13 +50,16 @@ double penalty(const Profile& profile, const MechanismTrial& t) {
 }
 
 // The search box of one attempt: the options' lower bounds, divided by `shrink` (1 at first,
-// larger when an attempt found nothing: mechanisms smaller than the box had reached).
+// larger when an attempt found nothing: mechanisms smaller than the box had reached), and its
+// outer size bounds (the farthest exits) multiplied by `grow` (1 at first, larger while the best
+// mechanism of a pass reaches them: bigger mechanisms may need more cohesion).
 struct Box {
   double min_face_fraction, min_exit_offset, max_exit_offset, min_front, max_front, min_span, max_span;
   // Arc length from the toe to where the face rises for good to the toe level or above (0
   // unless an earlier spiral dug a pit in front of the old toe).
   double face_start_m = 0.0;
   double kh = 0.0;  // the seismic coefficient the mechanisms are evaluated with
+  double grow = 1.0;
 };
 
 double unit_log(double v, double lo, double hi) { return std::clamp(std::log(v / lo) / std::log(hi / lo), 0.0, 1.0); }
@@ -126,6 +131,22 @@ std::array<double, 2> upper_and_span_coords(const Profile& profile, const Box& b
   return {unit_log(ratio, b.min_exit_offset, b.max_exit_offset), unit_log(std::max(span, b.min_span), b.min_span, b.max_span)};
 }
 
+// The best point of a pass on an outer size bound of its box: the farthest upper exit behind
+// the crest, or (below the toe) the farthest lower exit in front of it. A bigger box may hold a
+// more critical mechanism.
+bool at_size_bound(const PassResult& pr) {
+  const auto& x = pr.local.x;
+  return x.size() == 3 && (x[1] > 1.0 - bound_eps || (pr.pass == "below_toe" && x[0] > 1.0 - bound_eps));
+}
+
+// On any other bound: the smallest upper-exit offset, the smallest or largest turn, the lower
+// exit closest to the crest.
+bool at_other_bound(const PassResult& pr) {
+  const auto& x = pr.local.x;
+  return x.size() == 3 && (x[1] < bound_eps || x[2] > 1.0 - bound_eps || x[2] < bound_eps ||
+                           (pr.pass != "below_toe" && x[0] > 1.0 - bound_eps));
+}
+
 PassResult run_pass(const std::string& name, const Profile& profile, double tan_phi, const Box& box,
                     const SearchOptions& opt, const Optimizer& optimizer, const std::vector<std::array<double, 3>>& seeds) {
   PassResult pr;
@@ -173,45 +194,50 @@ PassResult run_pass(const std::string& name, const Profile& profile, double tan_
   pr.found = true;
   pr.mechanism = t.mechanism;
   pr.c_over_gammaH = t.mechanism.c_over_gamma_m;
-  const auto& x = pr.local.x;
-  pr.at_search_bound = x[1] > 1.0 - bound_eps || x[1] < bound_eps || x[2] > 1.0 - bound_eps ||
-                       x[2] < bound_eps || (below && x[0] > 1.0 - bound_eps) ||
-                       (!below && x[0] > 1.0 - bound_eps);
+  pr.at_search_bound = at_size_bound(pr) || at_other_bound(pr);
+  pr.box_growth = box.grow;
   return pr;
 }
 
-Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, double shrink) {
+Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, double shrink, double grow = 1.0) {
   // Near phi = beta the critical sliver along a straight face is thin as cot(phi) - cot(beta):
   // its upper-exit offset and span scale with it, so the box's lower bounds do too.
+  // Under a horizontal load kh the face fails like one atan(kh) steeper (the resultant body
+  // force is turned by that much).
   double thin = 1.0;
   if (profile.is_straight() && tan_phi > 0.0) {
     const Vec2 face = profile.crest_m() - profile.toe_m();
-    thin = std::clamp(1.0 / tan_phi - face.x() / face.y(), 1e-9, 1.0);
+    const double cot_face = o.kh == 0.0 ? face.x() / face.y()
+                                        : 1.0 / std::tan(std::atan2(face.y(), face.x()) + std::atan(o.kh));
+    thin = std::clamp(1.0 / tan_phi - cot_face, 1e-9, 1.0);
   }
   Box b{};
   b.min_face_fraction = o.min_face_fraction / (shrink * shrink);
   b.min_exit_offset = o.min_exit_offset_over_depth * thin / shrink;
-  b.max_exit_offset = o.max_exit_offset_over_depth;
+  b.max_exit_offset = o.max_exit_offset_over_depth * grow;
   b.min_front = o.min_front_offset_over_H / shrink;
-  b.max_front = o.max_front_offset_over_H;
+  b.max_front = o.max_front_offset_over_H * grow;
   b.min_span = o.min_span_rad * thin / shrink;
   b.max_span = o.max_span_rad;
   b.face_start_m = face_start_above_toe_level(profile);
   b.kh = o.kh;
+  b.grow = grow;
   return b;
 }
 
 // One attempt over all passes, in units of the profile's height.
 void search(const Profile& profile, double tan_phi, const SearchOptions& options, const Optimizer& optimizer,
-            double shrink, CriticalResult& res) {
-  const Box box = box_for(profile, tan_phi, options, shrink);
+            double shrink, double grow, CriticalResult& res) {
+  const Box box = box_for(profile, tan_phi, options, shrink, grow);
   std::vector<std::array<double, 3>> toe_seeds;
   if (profile.is_straight() && tan_phi > 0.0) {
-    // Culmann's plane wedge through the toe (face angle beta, plane at (beta + phi) / 2), as
-    // the thinnest spiral of the box through its exits.
+    // Culmann's plane wedge through the toe (face angle beta, plane at (beta + phi) / 2; under
+    // a horizontal load kh, at (beta + phi - atan(kh)) / 2), as the thinnest spiral of the box
+    // through its exits.
     const Vec2 face = profile.crest_m() - profile.toe_m();
     const double beta = std::atan2(face.y(), face.x());
-    const double plane = 0.5 * (beta + std::atan(tan_phi));
+    const double plane = options.kh == 0.0 ? 0.5 * (beta + std::atan(tan_phi))
+                                           : 0.5 * (beta + std::atan(tan_phi) - std::atan(options.kh));
     const double h = profile.height_m();
     const double upper_x = profile.toe_m().x() + h / std::tan(plane);
     const auto c = upper_and_span_coords(profile, box, h, upper_x, box.min_span);
@@ -242,7 +268,44 @@ void search(const Profile& profile, double tan_phi, const SearchOptions& options
   res.evaluations += res.toe.evaluations() + res.face.evaluations() + res.below_toe.evaluations();
 }
 
+// The profile with its front ground and top lengthened (in metres) to hold a box grown by
+// `grow`: the farthest front exit and the farthest upper exit behind the crest; unchanged when
+// they fit.
+Profile lengthened(const Profile& p, const SearchOptions& o, double grow, double h) {
+  const double height = p.height_m() / h;
+  const double front = (o.max_front_offset_over_H * grow * height + height) * h;
+  const double top = (o.max_exit_offset_over_depth * grow * height * (1.0 + o.max_front_offset_over_H * grow) + height) * h;
+  std::vector<Piece> pieces = p.pieces();
+  bool changed = false;
+  if (p.toe_m().x() - p.front_start_x_m() < front) {
+    pieces.front().start_m = Vec2(p.toe_m().x() - 2.0 * front, 0.0);
+    changed = true;
+  }
+  if (p.top_end_x_m() - p.crest_m().x() < top) {
+    pieces.back().end_m = Vec2(p.crest_m().x() + 2.0 * top, pieces.back().start_m.y());
+    changed = true;
+  }
+  return changed ? Profile(std::move(pieces), p.toe_piece()) : p;
+}
+
+// The parameters of a mechanism's exits on a lengthened copy of its profile (only the first
+// and the last piece, both segments, differ).
+void reexpress_on(Mechanism& m, const Profile& p) {
+  const auto t_on = [](const Piece& s, const Vec2& q) { return (q.x() - s.start_m.x()) / (s.end_m.x() - s.start_m.x()); };
+  if (m.lower_exit.piece == 0) m.lower_exit.param = t_on(p.pieces().front(), m.lower_exit.point_m);
+  m.upper_exit.param = t_on(p.pieces().back(), m.upper_exit.point_m);
+}
+
 }  // namespace
+
+std::string_view to_string(Extent e) {
+  switch (e) {
+    case Extent::finite: return "finite";
+    case Extent::infinite_size: return "infinite_size";
+    case Extent::unbounded: return "unbounded";
+  }
+  return "unknown";
+}
 
 void SearchOptions::validate() const {
   optimizer.validate();
@@ -264,6 +327,8 @@ void SearchOptions::validate() const {
     detail::throw_invalid("search.min_span_rad", min_span_rad, "in (0, pi)");
   if (max_widenings < 0 || max_widenings > 10) detail::throw_invalid("search.max_widenings", max_widenings, "in [0, 10]");
   if (!(kh >= 0.0 && kh < 1.0)) detail::throw_invalid("search.kh", kh, "in [0, 1)");
+  if (max_box_growths < 0 || max_box_growths > 8)
+    detail::throw_invalid("search.max_box_growths", max_box_growths, "in [0, 8]");
   if (!(max_span_rad > min_span_rad && max_span_rad < std::numbers::pi))
     detail::throw_invalid("search.max_span_rad", max_span_rad, "in (min_span_rad, pi)");
 }
@@ -279,18 +344,61 @@ CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi,
   if (!(tan_phi >= 0.0) || !std::isfinite(tan_phi)) detail::throw_invalid("tan_phi", tan_phi, ">= 0 and finite");
   if (!(reference_height_m > 0.0) || !std::isfinite(reference_height_m))
     detail::throw_invalid("reference_height_m", reference_height_m, "> 0 and finite");
+  CriticalResult res;
+  // A horizontal body force beyond tan(phi) fails the level ground itself: a mechanism of size R
+  // does work ~ (kh - tan phi) gamma R^3 against a dissipation ~ c R^2, so no cohesion holds.
+  if (options.kh > tan_phi) {
+    res.extent = Extent::unbounded;
+    return res;
+  }
   // Work in units of the reference height (moments grow as H^3: metres overflow at H ~ 1e100).
   const double h = reference_height_m;
-  const Profile profile = h == 1.0 ? profile_m : profile_m.scaled(1.0 / h);
   const auto optimizer = make_optimizer(options.optimizer);
-  CriticalResult res;
   // A search that finds nothing is repeated over a wider box (smaller mechanisms), up to
-  // max_widenings times; if still nothing, the result says the search gave up.
+  // max_widenings times; if still nothing, the result says the search gave up. Within an
+  // attempt, while a pass's best reaches an outer size bound, the passes are repeated over a
+  // box grown tenfold there (on a profile lengthened to hold it), up to max_box_growths times;
+  // each pass keeps its best over the boxes.
+  std::optional<Profile> longest;  // in metres, when lengthened
+  double final_grow = 1.0;
   for (int attempt = 0; attempt <= options.max_widenings; ++attempt) {
     res.widenings = attempt;
-    search(profile, tan_phi, options, *optimizer, std::pow(10.0, attempt), res);
+    CriticalResult best_of;  // per pass, its best over the growths
+    double grow = 1.0;
+    for (int g = 0; g <= options.max_box_growths; ++g, grow *= 10.0) {
+      std::optional<Profile> long_m;
+      if (g > 0) long_m = lengthened(profile_m, options, grow, h);
+      const Profile& base_m = long_m ? *long_m : profile_m;
+      const Profile profile = h == 1.0 ? base_m : base_m.scaled(1.0 / h);
+      CriticalResult level;
+      search(profile, tan_phi, options, *optimizer, std::pow(10.0, attempt), grow, level);
+      res.evaluations += level.evaluations;
+      if (long_m) longest = long_m;
+      final_grow = grow;
+      bool reached = false;
+      for (auto [keep, now] : {std::pair{&best_of.toe, &level.toe}, std::pair{&best_of.face, &level.face},
+                               std::pair{&best_of.below_toe, &level.below_toe}}) {
+        if (now->found && at_size_bound(*now)) reached = true;
+        if (!keep->searched || (now->found && (!keep->found || now->c_over_gammaH > keep->c_over_gammaH)) ||
+            (!keep->found && (now->global.failed() || now->local.failed())))
+          *keep = *now;
+      }
+      if (level.optimizer_failed() || !reached) break;
+    }
+    res.toe = best_of.toe;
+    res.face = best_of.face;
+    res.below_toe = best_of.below_toe;
     if (res.toe.found || res.face.found || res.below_toe.found || res.optimizer_failed()) break;
   }
+  // Every mechanism on the longest profile searched (only its first and last pieces differ);
+  // an outer size bound counts only for the largest box: smaller boxes' bounds lie inside it.
+  for (PassResult* p : {&res.toe, &res.face, &res.below_toe}) {
+    if (!p->found) continue;
+    if (longest) reexpress_on(p->mechanism, h == 1.0 ? *longest : longest->scaled(1.0 / h));
+    p->at_search_bound = at_other_bound(*p) || (at_size_bound(*p) && p->box_growth == final_grow);
+  }
+  res.lengthened_profile = longest;
+  res.box_growth = final_grow;
   const PassResult* best = nullptr;
   for (const PassResult* p : {&res.toe, &res.face, &res.below_toe}) {
     if (p->found && (best == nullptr || p->c_over_gammaH > best->c_over_gammaH)) best = p;
@@ -302,6 +410,18 @@ CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi,
     res.block_area_over_H2 = best->mechanism.area_m2;
     res.pass = best->pass;
     res.at_search_bound = best->at_search_bound;
+    // Without friction or seismic load, circles deepening without bound under any profile tend
+    // to a finite value (deep_circle_c_over_gammaH): when no finite mechanism found needs as
+    // much, that limit is the supremum, approached but never reached. A friction so small that
+    // a spiral grows by less than rounding over half a turn makes circles too.
+    if (tan_phi * std::numbers::pi < std::numeric_limits<double>::epsilon() && options.kh == 0.0) {
+      const double deep = deep_circle_c_over_gammaH(profile_m.height_m() / h);
+      if (deep > res.c_over_gammaH) {
+        res.extent = Extent::infinite_size;
+        res.c_over_gammaH = deep;
+        res.at_search_bound = false;
+      }
+    }
   }
   // Back to metres (the mechanisms; c / (gamma H) and the area / H^2 are dimensionless).
   for (PassResult* p : {&res.toe, &res.face, &res.below_toe}) {
@@ -310,6 +430,20 @@ CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi,
   }
   if (h != 1.0 && res.found) res.mechanism = scaled(res.mechanism, h);
   return res;
+}
+
+double deep_circle_c_over_gammaH(double height_over_H) {
+  // A circle of radius R whose chord on the front ground subtends 2a, centred above the
+  // profile's middle: the soil above the front ground level (height h) adds gamma h R^2 sin^2 a
+  // / 2 to the work as R -> infinity (the segment below it is symmetric: no work), against a
+  // dissipation 2 a R^2 c. The best a solves tan a = 2 a.
+  double a = 1.1;
+  for (int k = 0; k < 60; ++k) {
+    const double c = std::cos(a);
+    a -= (std::tan(a) - 2.0 * a) / (1.0 / (c * c) - 2.0);
+  }
+  const double s = std::sin(a);
+  return height_over_H * s * s / (4.0 * a);
 }
 
 }  // namespace demla::la

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <thread>
 
@@ -29,6 +30,15 @@ void SlopeInput::validate() const {
     detail::throw_invalid("unit_weight_N_per_m3", unit_weight_N_per_m3, "finite and > 0");
   if (!(cohesion_Pa >= 0.0) || !std::isfinite(cohesion_Pa))
     detail::throw_invalid("cohesion_Pa", cohesion_Pa, "finite and >= 0");
+  // The answers are ratios of c and gamma H: both must be normal numbers and so must c / (gamma H).
+  const double gamma_h = unit_weight_N_per_m3 * height_m;
+  if (!std::isfinite(gamma_h) || !(gamma_h >= std::numeric_limits<double>::min()))
+    detail::throw_invalid("unit_weight_N_per_m3 * height_m", gamma_h,
+                          "a normal number in Pa (gamma H overflows or underflows)");
+  const double c_over = cohesion_Pa / gamma_h;
+  if (cohesion_Pa > 0.0 && (!std::isfinite(c_over) || !(c_over >= std::numeric_limits<double>::min())))
+    detail::throw_invalid("cohesion_Pa / (unit_weight_N_per_m3 * height_m)", c_over,
+                          "a normal number (c / (gamma H) overflows or underflows)");
   search.validate();
 }
 
@@ -44,8 +54,16 @@ FirstFailure first_failure(double phi_deg, double beta_deg, const SearchOptions&
   FirstFailure f;
   f.stop = r.stop;
   f.evaluations = r.evaluations;
+  f.message = r.stop_message;
+  if (r.unbounded_failure && r.failures.empty()) {
+    f.found = true;
+    f.extent = Extent::infinite_size;
+    f.c_over_gammaH = r.unbounded_failure->c_over_gammaH;
+    f.pass = "deep_circle";
+    return f;
+  }
   if (r.failures.empty()) {
-    f.message = r.stop_message;
+    if (r.stop == StopReason::unbounded_cohesion) f.extent = Extent::unbounded;
     return f;
   }
   const FailureRecord& rec = r.failures.front();
@@ -63,40 +81,60 @@ FactorOfSafetyResult factor_of_safety(const SlopeInput& in) {
   FactorOfSafetyResult res;
   const double tan_phi = std::tan(in.phi_deg * deg);
   const double gamma_h = in.unit_weight_N_per_m3 * in.height_m;
+  const double kh = in.search.kh;
+  // The resultant body force is turned by psi: the face fails like one psi steeper.
+  const double psi = std::atan(kh);
+  const double beta_eff = in.beta_deg * deg + psi;
 
   // N at the slope's own phi: the first failure of uniform weathering.
-  if (in.beta_deg > in.phi_deg) {
+  if (beta_eff > in.phi_deg * deg) {
     res.at_own_strength = first_failure(in.phi_deg, in.beta_deg, in.search);
     res.evaluations += res.at_own_strength.evaluations;
     ++res.iterations;
     if (res.at_own_strength.found) res.critical_cohesion_Pa = res.at_own_strength.c_over_gammaH * gamma_h;
   }
 
-  // The smallest admissible F: phi_F = beta (an infinite slope at friction beta).
-  const double f_min = in.beta_deg < 90.0 ? tan_phi / std::tan(in.beta_deg * deg) : 0.0;
-  auto finish = [&](double f, const FirstFailure& crit, std::string msg) {
+  // F lies in (f_min, f_max]: f_min where phi_F reaches the face's effective angle (the infinite
+  // slope), f_max where tan(phi_F) falls to kh (the level ground fails beyond).
+  const double f_min = beta_eff < 0.5 * std::numbers::pi ? tan_phi / std::tan(beta_eff) : 0.0;
+  const double f_max = kh > 0.0 ? tan_phi / kh : std::numeric_limits<double>::infinity();
+  auto finish = [&](double f, FactorLimit limit, const FirstFailure& crit, std::string msg) {
     res.found = true;
     res.factor = f;
-    res.phi_reduced_deg = std::atan(tan_phi / f) / deg;
-    res.cohesion_reduced_Pa = in.cohesion_Pa / f;
+    res.limit = limit;
+    res.phi_factored_deg = f > 0.0 ? std::atan(tan_phi / f) / deg : 90.0;
+    res.cohesion_factored_Pa = f > 0.0 ? in.cohesion_Pa / f : 0.0;
     res.critical = crit;
     res.message = std::move(msg);
     return res;
   };
+  const std::string level_ground =
+      "the level ground fails at F = tan(phi) / kh, whatever its cohesion (tan(phi_F) < kh: mechanisms of "
+      "unbounded size)";
+  if (tan_phi == 0.0 && kh > 0.0) {
+    res = finish(0.0, FactorLimit::level_ground, FirstFailure{},
+                 "phi = 0 with kh > 0: " + level_ground + ": F = 0");
+    res.phi_factored_deg = 0.0;
+    return res;
+  }
   if (in.cohesion_Pa == 0.0) {
-    if (!(f_min > 0.0)) {  // a vertical cut without cohesion: no strength reduction helps
-      res.found = true;
-      res.factor = 0.0;
-      res.phi_reduced_deg = in.phi_deg;
-      res.message = "no cohesion: a vertical face cannot stand (F = 0)";
+    if (!(f_min > 0.0)) {  // a face at beta + psi >= 90 deg without cohesion: no strength reduction helps
+      res = finish(0.0, FactorLimit::infinite_slope, FirstFailure{},
+                   kh > 0.0 ? "no cohesion: a face at beta + atan(kh) >= 90 deg cannot stand (F = 0)"
+                            : "no cohesion: a vertical face cannot stand (F = 0)");
+      res.phi_factored_deg = in.phi_deg;
       return res;
     }
-    return finish(f_min, FirstFailure{}, "cohesionless: F = tan(phi) / tan(beta) (infinite slope)");
+    return finish(f_min, FactorLimit::infinite_slope, FirstFailure{},
+                  kh > 0.0 ? "cohesionless: F = tan(phi) / tan(beta + atan(kh)) (infinite slope, pseudo-static)"
+                           : "cohesionless: F = tan(phi) / tan(beta) (infinite slope)");
   }
 
   // g(u) = ln(c / (gamma H)) - u - ln N(phi_F, beta) with F = e^u: falls monotonically in u,
-  // its root is ln F. Each evaluation is one first-failure search at the reduced friction.
+  // its root is ln F. Each evaluation is one first-failure search at the factored friction.
   const double log_c = std::log(in.cohesion_Pa / gamma_h);
+  const double u_min = f_min > 0.0 ? std::log(f_min) : -std::numeric_limits<double>::infinity();
+  const double u_max = std::log(f_max);  // +inf without kh
   FirstFailure last;
   bool failed = false;
   std::string fail_message;
@@ -114,27 +152,43 @@ FactorOfSafetyResult factor_of_safety(const SlopeInput& in) {
     return log_c - u - std::log(ff.c_over_gammaH);
   };
 
-  // F = 1 is where a check usually sits: when c is the critical cohesion itself (to rounding),
-  // F = 1 exactly.
-  const double g0 = res.at_own_strength.found ? log_c - std::log(res.at_own_strength.c_over_gammaH)
-                                              : g(0.0);
+  // The first point: F = 1, where a check usually sits (when c is the critical cohesion itself,
+  // to rounding, F = 1 exactly), unless F = 1 is outside (f_min, f_max).
+  double u0 = 0.0;
+  double g0 = 0.0;
+  if (u_max <= 0.0) {
+    u0 = std::isfinite(u_min) ? 0.5 * (u_min + u_max) : u_max - 0.5;
+    g0 = g(u0);
+  } else if (u_min >= 0.0) {
+    u0 = std::isfinite(u_max) ? 0.5 * (u_min + u_max) : u_min + 0.5;
+    g0 = g(u0);
+  } else {
+    g0 = res.at_own_strength.found ? log_c - std::log(res.at_own_strength.c_over_gammaH) : g(0.0);
+  }
   if (failed) {
     res.message = fail_message;
     return res;
   }
-  if (std::abs(g0) <= 1e-12) return finish(1.0, res.at_own_strength, "c is the critical cohesion: F = 1");
+  if (u0 == 0.0 && std::abs(g0) <= 1e-12)
+    return finish(1.0, FactorLimit::root, res.at_own_strength, "c is the critical cohesion: F = 1");
 
-  // Bracket the root: upwards by doubling steps in u; downwards towards u_min = ln(f_min)
-  // (phi_F -> beta, where N -> 0 and g -> +inf) by halving the distance to it.
-  double ua = 0.0, ga = g0, ub = 0.0, gb = g0;
-  const double u_min = f_min > 0.0 ? std::log(f_min) : -std::numeric_limits<double>::infinity();
+  // Bracket the root: upwards by doubling steps in u (towards u_max by halving the distance
+  // to it; no root before it: F = f_max); downwards towards u_min (phi_F -> beta + psi, where
+  // N -> 0 and g -> +inf) by halving the distance to it.
+  double ua = u0, ga = g0, ub = u0, gb = g0;
   double step = 0.5;
   for (int k = 0; k < 200; ++k) {
     if (g0 > 0.0) {
       ua = ub;
       ga = gb;
-      ub = ua + step;
-      step *= 2.0;
+      if (std::isfinite(u_max)) {
+        if (u_max - ua <= 1e-10 * std::max(1.0, std::abs(u_max)))
+          return finish(f_max, FactorLimit::level_ground, FirstFailure{}, level_ground);
+        ub = ua + 0.5 * (u_max - ua);
+      } else {
+        ub = ua + step;
+        step *= 2.0;
+      }
       gb = g(ub);
       if (failed || gb <= 0.0) break;
     } else {
@@ -154,8 +208,8 @@ FactorOfSafetyResult factor_of_safety(const SlopeInput& in) {
     res.message = "the factor of safety could not be bracketed";
     return res;
   }
-  if (ga == 0.0) return finish(std::exp(ua), last, "root found while bracketing");
-  if (gb == 0.0) return finish(std::exp(ub), last, "root found while bracketing");
+  if (ga == 0.0) return finish(std::exp(ua), FactorLimit::root, last, "root found while bracketing");
+  if (gb == 0.0) return finish(std::exp(ub), FactorLimit::root, last, "root found while bracketing");
 
   // TOMS 748 on the bracket, to 1e-10 in ln F (N itself is known to the optimiser's
   // tolerance, about 1e-7 relative: F is as good as that).
@@ -172,14 +226,16 @@ FactorOfSafetyResult factor_of_safety(const SlopeInput& in) {
     res.message = fail_message;
     return res;
   }
-  return finish(std::exp(u), last, "strength reduction root, " + std::to_string(res.iterations) + " searches");
+  return finish(std::exp(u), FactorLimit::root, last,
+                "strength reduction root, " + std::to_string(res.iterations) + " searches");
 }
 
 CriticalHeightResult critical_height(const SlopeInput& in) {
   in.validate();
   CriticalHeightResult res;
-  if (!(in.beta_deg > in.phi_deg)) {
-    res.message = "beta <= phi: the slope stands at any height without cohesion";
+  if (!(in.beta_deg * deg + std::atan(in.search.kh) > in.phi_deg * deg)) {
+    res.message = in.search.kh > 0.0 ? "beta + atan(kh) <= phi: the slope stands at any height without cohesion"
+                                     : "beta <= phi: the slope stands at any height without cohesion";
     return res;
   }
   res.first = first_failure(in.phi_deg, in.beta_deg, in.search);
@@ -216,16 +272,22 @@ ChartResult stability_chart(const ChartGrid& grid) {
       ChartPoint& p = res.points[i * nb + j];
       p.phi_deg = grid.phi_deg[i];
       p.beta_deg = grid.beta_deg[j];
-      p.applicable = p.beta_deg > p.phi_deg;
+      p.applicable = p.beta_deg * deg + std::atan(grid.search.kh) > p.phi_deg * deg;
     }
   // A pool of workers takes points in turn; each point is independent and deterministic.
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const int threads = static_cast<int>(std::min<std::size_t>(grid.threads > 0 ? grid.threads : hw, res.points.size()));
   std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::mutex progress_mutex;
   auto work = [&]() {
     for (std::size_t k = next++; k < res.points.size(); k = next++) {
       ChartPoint& p = res.points[k];
       if (p.applicable) p.first = first_failure(p.phi_deg, p.beta_deg, grid.search);
+      if (grid.progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        grid.progress(++done, res.points.size());
+      }
     }
   };
   std::vector<std::thread> pool;

@@ -33,6 +33,17 @@ Profile with_front_room(const Profile& p, double needed_m) {
   return Profile(std::move(pieces), p.toe_piece());
 }
 
+// Shortens a front ground and top that a grown search lengthened back to twice the room a
+// first box needs (long pieces cost precision in the points placed on them); the next search
+// lengthens them again if it grows.
+Profile trimmed(const Profile& p, double top_m, double front_m) {
+  std::vector<Piece> pieces = p.pieces();
+  if (p.top_end_x_m() - p.crest_m().x() > 2.0 * top_m) pieces.back().end_m.x() = p.crest_m().x() + 2.0 * top_m;
+  const double front_x = p.toe_m().x() - 2.0 * front_m;
+  if (front_x > p.front_start_x_m() && front_x < pieces.front().end_m.x()) pieces.front().start_m.x() = front_x;
+  return Profile(std::move(pieces), p.toe_piece());
+}
+
 bool finite_mechanism(const Mechanism& m) {
   return std::isfinite(m.spiral.centre_m.x()) && std::isfinite(m.spiral.centre_m.y()) && std::isfinite(m.spiral.r0_m) &&
          std::isfinite(m.theta0_rad) && std::isfinite(m.thetah_rad) && std::isfinite(m.area_m2) &&
@@ -44,12 +55,27 @@ bool finite_mechanism(const Mechanism& m) {
 void SequenceScene::validate() const {
   if (!(phi_deg >= 0.0 && phi_deg < 90.0)) detail::throw_invalid("phi_deg", phi_deg, "in [0, 90)");
   if (!(beta_deg > 0.0 && beta_deg <= 90.0)) detail::throw_invalid("beta_deg", beta_deg, "in (0, 90]");
-  if (!(beta_deg > phi_deg))
-    detail::throw_invalid("beta_deg", beta_deg, "steeper than phi_deg = " + detail::format_number(phi_deg) +
-                                                    ": in (" + detail::format_number(phi_deg) + ", 90]");
+  // A horizontal load kh turns the resultant body force by atan(kh): the face then fails like
+  // one atan(kh) steeper, so it needs cohesion while beta + atan(kh) > phi.
+  const double psi_deg = search.kh > 0.0 && search.kh < 1.0 ? std::atan(search.kh) / deg : 0.0;
+  if (!(beta_deg + psi_deg > phi_deg)) {
+    if (psi_deg == 0.0)
+      detail::throw_invalid("beta_deg", beta_deg, "steeper than phi_deg = " + detail::format_number(phi_deg) +
+                                                      ": in (" + detail::format_number(phi_deg) + ", 90]");
+    const std::string lo = detail::format_number(phi_deg - psi_deg);
+    detail::throw_invalid("beta_deg", beta_deg,
+                          "steeper than phi_deg - atan(kh) = " + lo +
+                              " (else the face stands without cohesion under kh = " +
+                              detail::format_number(search.kh) + "): in (" + lo + ", 90]");
+  }
   if (!(height_m > 0.0) || !std::isfinite(height_m)) detail::throw_invalid("height_m", height_m, "finite and > 0");
   if (!(unit_weight_N_per_m3 > 0.0) || !std::isfinite(unit_weight_N_per_m3))
     detail::throw_invalid("unit_weight_N_per_m3", unit_weight_N_per_m3, "finite and > 0");
+  // Cohesions are c/(gamma H) times gamma H: that product must be a normal number.
+  const double gamma_h = unit_weight_N_per_m3 * height_m;
+  if (!std::isfinite(gamma_h) || !(gamma_h >= std::numeric_limits<double>::min()))
+    detail::throw_invalid("unit_weight_N_per_m3 * height_m", gamma_h,
+                          "a normal number in Pa (gamma H overflows or underflows)");
   if (failures < 1 || failures > 1000) detail::throw_invalid("failures", failures, "an integer in [1, 1000]");
   if (!(min_block_area_over_H2 >= 0.0 && min_block_area_over_H2 < 1.0))
     detail::throw_invalid("min_block_area_over_H2", min_block_area_over_H2, "in [0, 1)");
@@ -66,6 +92,8 @@ std::string_view to_string(StopReason r) {
     case StopReason::cohesion_too_small: return "cohesion_too_small";
     case StopReason::optimizer_failure: return "optimizer_failure";
     case StopReason::numerical_trouble: return "numerical_trouble";
+    case StopReason::infinite_mechanism: return "infinite_mechanism";
+    case StopReason::unbounded_cohesion: return "unbounded_cohesion";
   }
   return "unknown";
 }
@@ -108,6 +136,14 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
                               scene.search.max_front_offset_over_H + 1.0);
     const CriticalResult cr = find_critical_mechanism(profile, tan_phi, 1.0, scene.search);
     res.evaluations += cr.evaluations;
+    if (cr.extent == Extent::unbounded) {
+      stop(StopReason::unbounded_cohesion,
+           which + "kh = " + detail::format_number(scene.search.kh) + " exceeds tan(phi) = " +
+               detail::format_number(tan_phi) +
+               ": the level ground itself fails under this horizontal load, so no cohesion holds the slope (the "
+               "upper bound is unbounded)");
+      break;
+    }
     if (cr.optimizer_failed()) {
       std::string detail;
       for (const PassResult* p : {&cr.toe, &cr.face, &cr.below_toe}) {
@@ -122,6 +158,22 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
            which + "the search gave up: no admissible mechanism found in the search box, widened " +
                std::to_string(cr.widenings) + " times (" + std::to_string(cr.evaluations) +
                " evaluations); one may exist outside it");
+      break;
+    }
+    if (cr.extent == Extent::infinite_size) {
+      UnboundedFailure u;
+      u.index = k;
+      u.critical_c_over_gammaH = cr.c_over_gammaH;
+      u.cascade = cr.c_over_gammaH >= c_prev;
+      u.c_over_gammaH = u.cascade ? c_prev : cr.c_over_gammaH;
+      u.gammaH_over_c = 1.0 / u.c_over_gammaH;
+      u.cohesion_Pa = u.c_over_gammaH * scene.unit_weight_N_per_m3 * h;
+      res.unbounded_failure = u;
+      stop(StopReason::infinite_mechanism,
+           which + "a circle of unbounded depth: c/(gamma H) = " + detail::format_number(cr.c_over_gammaH) +
+               " (gamma H/c = " + detail::format_number(1.0 / cr.c_over_gammaH) +
+               "), approached as it deepens without bound, above every finite mechanism; the ground fails as a "
+               "whole, no finite block: the sequence ends");
       break;
     }
     const Mechanism& m = cr.mechanism;
@@ -143,9 +195,16 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
                                             detail::format_number(scene.min_block_area_over_H2));
       break;
     }
+    // A search grown past the front ground or top lengthened them: its mechanism lies on that
+    // profile, which the record keeps.
+    if (cr.lengthened_profile) {
+      profile = *cr.lengthened_profile;
+      res.profiles.back() = profile.scaled(h);
+    }
     Profile next = profile;
     try {
       next = profile.with_block_removed(m.lower_exit, m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit);
+      if (cr.lengthened_profile) next = trimmed(next, top_room_over_H(scene.search), scene.search.max_front_offset_over_H + 1.0);
     } catch (const std::exception& e) {
       stop(StopReason::numerical_trouble, which + "profile update failed: " + e.what());
       break;

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <limits>
 #include <numbers>
@@ -405,6 +406,98 @@ inline CircleBrute circle_brute_force(double beta_rad, double max_front) {
         for (int k = -10; k <= 10; ++k) {
           const double D = b.front_D == 0.0 ? (i <= 0 ? 0.0 : 1e-3 * std::exp(s * i)) : std::min(max_front, b.front_D * std::exp(s * i));
           consider(D, cotb + (b.upper_U - cotb) * std::exp(s * j), 1.0 + (b.centre_y - 1.0) * std::exp(s * k));
+        }
+  }
+  return best;
+}
+
+// The best circle of circle_value whose front exit lies exactly D in front of the toe: log
+// grids over the upper exit and the centre's height, both scaled with D + cot(beta) (the
+// circle's size), then eight zooms.
+inline double best_circle_at(double beta_rad, double D) {
+  const double cotb = beta_rad >= 0.5 * std::numbers::pi - 1e-12 ? 0.0 : 1.0 / std::tan(beta_rad);
+  const double size = 3.0 * (D + cotb + 1.0);
+  double best = -1.0, bu = 0.0, by = 0.0;
+  for (int j = 0; j <= 60; ++j)
+    for (int k = 0; k <= 60; ++k) {
+      const double u = cotb + size * std::pow(1e-3, 1.0 - j / 60.0);
+      const double yc = 1.0 + size * std::pow(1e-3, 1.0 - k / 60.0);
+      const double v = circle_value(beta_rad, D, u, yc);
+      if (v > best) best = v, bu = u, by = yc;
+    }
+  for (int level = 0; level < 8; ++level) {
+    const double s = 0.1 * std::pow(0.4, level);
+    const double u0 = bu, y0 = by;
+    for (int j = -10; j <= 10; ++j)
+      for (int k = -10; k <= 10; ++k) {
+        const double u = cotb + (u0 - cotb) * std::exp(s * j);
+        const double yc = 1.0 + (y0 - 1.0) * std::exp(s * k);
+        const double v = circle_value(beta_rad, D, u, yc);
+        if (v > best) best = v, bu = u, by = yc;
+      }
+  }
+  return best;
+}
+
+// Brute force over log-spiral mechanisms of a straight slope whose lower exit lies on the
+// front ground D in front of the toe (D = 0: the toe) and whose upper exit is on the top at
+// x = U, turning clockwise by span. The spiral is built here: with z = x + i y and clockwise
+// angles a point is O + r e^{-i theta}, so P_lower - O = e^{a span} e^{-i span} (P_upper - O).
+// The block by polar quadrature, admissibility by dense sampling, kh as in brute_toe_value.
+struct SpiralBrute {
+  double c = -1.0, D = 0.0, U = 0.0, span = 0.0;
+};
+
+inline double spiral_value(const la::Profile& p, double a, double D, double U, double span, double kh = 0.0) {
+  const double h = p.height_m();
+  if (!(U > p.crest_m().x()) || D < 0.0 || !(span > 0.0 && span < std::numbers::pi)) return -1.0;
+  const std::complex<double> pu(U, h), pl(-D, 0.0);
+  const std::complex<double> q = std::exp(a * span) * std::exp(std::complex<double>(0.0, -span));
+  const std::complex<double> o = (q * pu - pl) / (q - 1.0);
+  la::Mechanism m;
+  m.spiral.centre_m = Vec2(o.real(), o.imag());
+  m.spiral.r0_m = std::abs(pu - o);
+  m.spiral.theta0_rad = -std::arg(pu - o);
+  m.spiral.tan_phi = a;
+  m.theta0_rad = m.spiral.theta0_rad;
+  m.thetah_rad = m.theta0_rad + span;
+  m.lower_exit = D == 0.0 ? p.face_point(0.0) : p.front_point(D);
+  m.upper_exit = p.top_point(U);
+  if (worst_excursion_outside(p, m, 400, 1e-9) > 0.0) return -1.0;
+  try {
+    const PolarBlock b = polar_block(p, m, false, kh != 0.0);
+    const double work = b.first_moment_m3 - kh * b.vertical_moment_m3;
+    if (!(b.area_m2 > 0.0) || !(work > 0.0)) return -1.0;
+    return work / (h * b.dissipation_m2);
+  } catch (const std::runtime_error&) {
+    return -1.0;
+  }
+}
+
+// Log grids over D (0 and [1e-3, d_max]) and U - crest ([1e-3, u_max]), a linear one over
+// span ([0.05, 3]), then six zooms around the best point. p must reach d_max in front of the
+// toe and u_max behind the crest.
+inline SpiralBrute spiral_brute_force(const la::Profile& p, double a, double d_max, double u_max, double kh = 0.0) {
+  SpiralBrute best;
+  const double crest = p.crest_m().x();
+  auto consider = [&](double D, double U, double span) {
+    const double v = spiral_value(p, a, D, U, span, kh);
+    if (v > best.c) best = {v, D, U, span};
+  };
+  constexpr int n = 24;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      for (int k = 0; k <= n; ++k)
+        consider(i == 0 ? 0.0 : d_max * std::pow(1e-3, 1.0 - double(i) / n),
+                 crest + u_max * std::pow(1e-3, 1.0 - double(j) / n), 0.05 + 2.95 * k / n);
+  for (int level = 0; level < 6; ++level) {
+    const double s = 0.15 * std::pow(0.35, level);
+    const SpiralBrute b = best;
+    for (int i = -5; i <= 5; ++i)
+      for (int j = -5; j <= 5; ++j)
+        for (int k = -5; k <= 5; ++k) {
+          const double D = b.D == 0.0 ? (i <= 0 ? 0.0 : 1e-3 * std::exp(s * i)) : b.D * std::exp(s * i);
+          consider(D, crest + (b.U - crest) * std::exp(s * j), std::min(3.1, b.span * std::exp(s * k)));
         }
   }
   return best;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <utility>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -117,42 +118,96 @@ TEST(Critical, BelowToeMechanismGovernsGentleSlopesWithSmallFriction) {
   EXPECT_EQ(find_critical_mechanism(slope(75.0), a, 1.0, SearchOptions{}).pass, "toe");
 }
 
-TEST(Critical, CohesiveGentleSlopeGoesDeepToTheSearchBound) {
-  // phi = 0, beta = 30: the below-toe circle keeps improving as it deepens (Taylor's
-  // unbounded-depth limit gamma H / c -> 5.52); the result must say it sits on the box bound.
-  const CriticalResult r = find_critical_mechanism(slope(30.0), 0.0, 1.0, SearchOptions{});
-  ASSERT_TRUE(r.found);
-  EXPECT_EQ(r.pass, "below_toe");
-  EXPECT_TRUE(r.at_search_bound);
-  EXPECT_GT(1.0 / r.c_over_gammaH, 5.52);
-  EXPECT_LT(1.0 / r.c_over_gammaH, 6.0);
+TEST(Critical, ZeroFrictionGentleSlopesTendToTaylorsDeepCircle) {
+  // phi = 0 on a slope gentler than about 53 deg over soil of any depth: circles passing under
+  // the toe need more cohesion the deeper they go, towards Taylor's gamma H / c = 5.52. The
+  // supremum lies at infinity: the search must say so and give that limit, not the value on the
+  // edge of a box sized on H (8.05, 7.41, 5.98, 5.74, 5.60 at beta = 0.1 ... 20.5 before).
+  // The limit independently: the soil above the front ground level (height H) does work
+  // gamma H R^2 sin^2(a) / 2 on a circle of radius R whose chord subtends 2a, the dissipation is
+  // 2 a R^2 c: a dense scan of sin^2(a) / (4 a).
+  double limit = 0.0;
+  for (int k = 0; k <= 2000000; ++k) {
+    const double a = 0.5 + 1.5 * k / 2000000.0;
+    limit = std::max(limit, std::sin(a) * std::sin(a) / (4.0 * a));
+  }
+  EXPECT_NEAR(1.0 / limit, 5.5202, 1e-4);  // Taylor's 5.52
+  EXPECT_REL_NEAR(deep_circle_c_over_gammaH(1.0), limit, 1e-10);
+  EXPECT_REL_NEAR(deep_circle_c_over_gammaH(0.5), 0.5 * limit, 1e-10);
+  for (double beta : {0.1, 0.5, 5.5, 10.5, 20.5, 30.0, 45.0}) {
+    SCOPED_TRACE("beta " + std::to_string(beta));
+    const CriticalResult r = find_critical_mechanism(slope(beta), 0.0, 1.0, SearchOptions{});
+    ASSERT_TRUE(r.found);
+    EXPECT_EQ(r.extent, Extent::infinite_size);
+    EXPECT_REL_NEAR(r.c_over_gammaH, limit, 1e-10);
+    EXPECT_FALSE(r.at_search_bound);
+    EXPECT_LT(r.mechanism.c_over_gamma_m, r.c_over_gammaH);  // the best finite circle needs less
+    // An independent brute force over circles with their front exit 5, 50, 500, 5000 H in front
+    // of the toe: more cohesion the deeper, never more than the limit, and close to it at last.
+    double prev = 0.0;
+    for (double d : {5.0, 50.0, 500.0, 5000.0}) {
+      const double b = test::best_circle_at(beta * deg, d);
+      EXPECT_GT(b, prev * (1.0 - 1e-9)) << "D " << d;
+      EXPECT_LE(b, r.c_over_gammaH * (1.0 + 1e-9)) << "D " << d;
+      prev = b;
+    }
+    EXPECT_GT(prev, r.c_over_gammaH * 0.998);
+  }
 }
 
 TEST(Critical, ZeroFrictionSlope45FindsTheDeepCircleOfABruteForceSearch) {
-  // phi = 0, beta = 45: a circle passing under the toe needs more cohesion than the toe
-  // circle (gamma H / c = 5.870); the deeper, the more (Taylor's unbounded-depth limit 5.52).
+  // phi = 0, beta = 45: a circle passing under the toe needs more cohesion than the toe circle
+  // (gamma H / c = 5.870); the deeper, the more, up to Taylor's unbounded-depth limit 5.52.
   // Against an independent brute-force search over circles whose front exit lies within the
-  // library's box (max_front_offset_over_H): the same optimum, on that bound.
+  // first box (max_front_offset_over_H): the search went past it, and the supremum is the limit.
   const SearchOptions o;
   const CriticalResult r = find_critical_mechanism(slope(45.0), 0.0, 1.0, o);
   ASSERT_TRUE(r.found);
   EXPECT_EQ(r.pass, "below_toe");
-  EXPECT_TRUE(r.at_search_bound);
+  EXPECT_EQ(r.extent, Extent::infinite_size);
+  EXPECT_FALSE(r.at_search_bound);
+  EXPECT_GT(r.box_growth, 1.0);
   const test::CircleBrute b = test::circle_brute_force(45.0 * deg, o.max_front_offset_over_H);
   ASSERT_GT(b.c_over_gammaH, 0.0);
-  EXPECT_REL_NEAR(r.c_over_gammaH, b.c_over_gammaH, 2e-4);
-  EXPECT_GE(r.c_over_gammaH, b.c_over_gammaH * (1.0 - 1e-6));
-  EXPECT_LT(1.0 / r.c_over_gammaH, 5.546);  // the review's deep circle is inside the box
-  EXPECT_GT(1.0 / r.c_over_gammaH, 5.50);   // Taylor's limit (5.52), with chart-reading slack
-  // The block, independently.
-  const test::PolarBlock pb = test::polar_block(slope(45.0), r.mechanism);
+  EXPECT_GE(r.mechanism.c_over_gamma_m, b.c_over_gammaH * (1.0 - 1e-6));
+  EXPECT_GT(r.c_over_gammaH, b.c_over_gammaH);
+  EXPECT_NEAR(1.0 / r.c_over_gammaH, 5.5202, 1e-4);
+  // The best finite mechanism's block, independently, on the profile it lies on (the search
+  // lengthened the front ground to hold its grown box).
+  ASSERT_TRUE(r.lengthened_profile.has_value());
+  const Profile& p = *r.lengthened_profile;
+  EXPECT_LT(p.front_start_x_m(), slope(45.0).front_start_x_m());
+  const test::PolarBlock pb = test::polar_block(p, r.mechanism);
   EXPECT_REL_NEAR(r.mechanism.first_moment_m3, pb.first_moment_m3, 1e-8);
-  EXPECT_EQ(test::worst_excursion_outside(slope(45.0), r.mechanism, 4000, 1e-9), 0.0);
+  EXPECT_EQ(test::worst_excursion_outside(p, r.mechanism, 4000, 1e-9), 0.0);
   // Where the toe circle governs (beta = 60), the brute force and the library agree on it.
   const CriticalResult r60 = find_critical_mechanism(slope(60.0), 0.0, 1.0, o);
   const test::CircleBrute b60 = test::circle_brute_force(60.0 * deg, o.max_front_offset_over_H);
   EXPECT_EQ(r60.pass, "toe");
+  EXPECT_EQ(r60.extent, Extent::finite);
   EXPECT_REL_NEAR(r60.c_over_gammaH, b60.c_over_gammaH, 1e-5);
+}
+
+TEST(Critical, SmallFrictionOnGentleSlopesIsFoundBeyondTheFirstBox) {
+  // phi = 0.1 and 0.5 deg on slopes of 2.1 and 3 deg: the critical spiral exits 25 to 55 H
+  // behind the crest, past the first box (2 x the lower exit's depth): the search grows the box
+  // until the optimum is inside it. Against an independent brute force over spirals (own
+  // construction, polar quadrature, dense admissibility) on a long profile.
+  for (auto [phi, beta] : {std::pair{0.1, 2.1}, std::pair{0.5, 3.0}}) {
+    SCOPED_TRACE("phi " + std::to_string(phi) + " beta " + std::to_string(beta));
+    const double a = std::tan(phi * deg);
+    const CriticalResult r = find_critical_mechanism(slope(beta), a, 1.0, SearchOptions{});
+    ASSERT_TRUE(r.found);
+    EXPECT_EQ(r.extent, Extent::finite);
+    EXPECT_FALSE(r.at_search_bound);
+    EXPECT_GT(r.box_growth, 1.0);
+    const Profile long_slope = Profile::straight_slope(1.0, beta * deg, 2000.0, 4000.0);
+    const test::SpiralBrute b = test::spiral_brute_force(long_slope, a, 200.0, 400.0);
+    ASSERT_GT(b.c, 0.0);
+    EXPECT_REL_NEAR(r.c_over_gammaH, b.c, 1e-5);
+    EXPECT_GE(r.c_over_gammaH, b.c * (1.0 - 1e-9));
+    EXPECT_GT(r.mechanism.upper_exit.point_m.x() - r.mechanism.lower_exit.point_m.x(), 20.0);
+  }
 }
 
 TEST(Critical, FrictionNearTheFaceAngleFindsAtLeastCulmannsWedge) {
@@ -285,6 +340,46 @@ TEST(Critical, SeismicCoefficientLowersTheStabilityNumberAsABruteForceSearchDoes
       EXPECT_GE(r.c_over_gammaH, b.c * (1.0 - 1e-9));
     }
   }
+}
+
+TEST(Critical, SeismicCoefficientAboveTanPhiHasNoFiniteBound) {
+  // kh > tan(phi): the level ground itself fails under the horizontal load, so the critical
+  // cohesion grows without bound with the mechanism's size (before: a finite 5.318 at phi = 5,
+  // beta = 60, kh = 0.1). Independently: spirals in the ground in front of the toe, D = 10,
+  // 100, 1000 H, each the best of a grid over its upper exit and turn, need ever more cohesion
+  // (about in proportion to D), while for kh < tan(phi) they need less and less.
+  const double a = std::tan(5.0 * deg);
+  SearchOptions o;
+  o.kh = 0.1;
+  const CriticalResult r = find_critical_mechanism(slope(60.0), a, 1.0, o);
+  EXPECT_FALSE(r.found);
+  EXPECT_EQ(r.extent, Extent::unbounded);
+  EXPECT_FALSE(r.gave_up());
+  const Profile ground = Profile::straight_slope(1.0, 60.0 * deg, 30000.0, 30000.0);
+  auto best_at = [&](double d, double kh) {
+    double best = -1.0;
+    for (int j = 0; j <= 40; ++j)
+      for (int k = 0; k <= 40; ++k)
+        best = std::max(best, test::spiral_value(ground, a, d, ground.crest_m().x() + d * std::pow(10.0, -2.0 + 3.0 * j / 40.0),
+                                                 0.05 + 2.9 * k / 40.0, kh));
+    return best;
+  };
+  const double c10 = best_at(10.0, 0.1), c100 = best_at(100.0, 0.1), c1000 = best_at(1000.0, 0.1);
+  EXPECT_GT(c100, 3.0 * c10);
+  EXPECT_GT(c1000, 8.0 * c100);
+  EXPECT_LT(best_at(100.0, 0.08), best_at(10.0, 0.08));  // kh < tan(phi): bounded
+  // Just below tan(phi) the bound is finite again, and at kh = tan(phi) the level ground is at
+  // its limit without cohesion: finite too.
+  for (double kh : {0.999 * a, a}) {
+    o.kh = kh;
+    const CriticalResult f = find_critical_mechanism(slope(60.0), a, 1.0, o);
+    ASSERT_TRUE(f.found) << kh;
+    EXPECT_EQ(f.extent, Extent::finite);
+    EXPECT_FALSE(f.at_search_bound);
+  }
+  // phi = 0: any kh > 0 is beyond tan(phi).
+  o.kh = 1e-6;
+  EXPECT_EQ(find_critical_mechanism(slope(60.0), 0.0, 1.0, o).extent, Extent::unbounded);
 }
 
 TEST(Critical, SeismicCoefficientIsValidated) {

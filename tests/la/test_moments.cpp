@@ -129,7 +129,12 @@ TEST(Moments, BlocksCutFromProfilesWithSpiralArcsMatchPolarQuadrature) {
   check_blocks_against_polar(34.0, 4);
 }
 
-TEST(Moments, CohesiveCircleBlocksMatchPolarQuadrature) { check_blocks_against_polar(0.0, 2); }
+TEST(Moments, CohesiveCircleBlocksMatchPolarQuadrature) {
+  // phi = 0: the toe circle (the next failure is a circle of unbounded depth: no block); a
+  // small friction keeps the circles finite and passing under the toe.
+  check_blocks_against_polar(0.0, 1);
+  check_blocks_against_polar(0.5, 3);
+}
 
 }  // namespace
 }  // namespace demla::la

@@ -144,14 +144,80 @@ TEST(Sequence, ProfileTendsTowardsThePhiAngleAsCohesionFalls) {
   }
 }
 
-TEST(Sequence, ZeroFrictionCorner) {
+TEST(Sequence, ZeroFrictionSequencesEndOnACircleOfUnboundedDepth) {
+  // phi = 0: the toe circle of the face fails first (Chen's 3.83 for a vertical face, 5.25 at
+  // 60 deg); on the profile it leaves, circles passing under the toe need more cohesion the
+  // deeper they go, up to Taylor's 5.52 for soil to any depth: the next failure takes the
+  // ground as a whole, no finite block. The run must end there, saying so (before: failures
+  // pinned to the search box's edge, L/H growing by 12 a failure, 991 cascades in 1000).
+  for (auto [beta, first] : {std::pair{90.0, 3.831}, std::pair{60.0, 5.247}}) {
+    SCOPED_TRACE("beta " + std::to_string(beta));
+    SequenceScene s;
+    s.phi_deg = 0.0;
+    s.beta_deg = beta;
+    s.failures = 1000;
+    const SequenceResult r = run_failure_sequence(s);
+    ASSERT_EQ(r.failures.size(), 1u) << r.stop_message;
+    check_sequence(r);
+    EXPECT_REL_NEAR(r.failures[0].gammaH_over_c, first, 1e-3);
+    EXPECT_FALSE(r.failures[0].at_search_bound);
+    EXPECT_EQ(r.stop, StopReason::infinite_mechanism) << r.stop_message;
+    EXPECT_NE(r.stop_message.find("unbounded depth"), std::string::npos) << r.stop_message;
+    EXPECT_FALSE(r.computed_nothing());
+    ASSERT_TRUE(r.unbounded_failure.has_value());
+    const UnboundedFailure& u = *r.unbounded_failure;
+    EXPECT_EQ(u.index, 2);
+    EXPECT_FALSE(u.cascade);  // 1/5.52 is below the first failure's cohesion
+    EXPECT_EQ(u.c_over_gammaH, deep_circle_c_over_gammaH(1.0));
+    EXPECT_EQ(u.critical_c_over_gammaH, u.c_over_gammaH);
+    EXPECT_DOUBLE_EQ(u.gammaH_over_c, 1.0 / u.c_over_gammaH);
+    EXPECT_REL_NEAR(u.cohesion_Pa, u.c_over_gammaH * s.unit_weight_N_per_m3 * s.height_m, 1e-14);
+    EXPECT_EQ(r.profiles.size(), 2u);
+  }
+  // A gentle face: the first failure is the deep circle itself.
+  SequenceScene g;
+  g.phi_deg = 0.0;
+  g.beta_deg = 20.5;
+  g.failures = 3;
+  const SequenceResult rg = run_failure_sequence(g);
+  EXPECT_TRUE(rg.failures.empty());
+  ASSERT_TRUE(rg.unbounded_failure.has_value());
+  EXPECT_EQ(rg.unbounded_failure->index, 1);
+  EXPECT_NEAR(rg.unbounded_failure->gammaH_over_c, 5.5202, 1e-4);
+  EXPECT_FALSE(rg.computed_nothing());
+}
+
+TEST(Sequence, SeismicCoefficientAboveTanPhiStopsBeforeAnyFailure) {
+  // kh > tan(phi): no cohesion holds the level ground; nothing is computed, and the run says why.
   SequenceScene s;
-  s.phi_deg = 0.0;
-  s.failures = 4;
+  s.phi_deg = 5.0;
+  s.beta_deg = 60.0;
+  s.search.kh = 0.1;
   const SequenceResult r = run_failure_sequence(s);
-  ASSERT_GE(r.failures.size(), 2u) << r.stop_message;
+  EXPECT_TRUE(r.computed_nothing());
+  EXPECT_EQ(r.stop, StopReason::unbounded_cohesion);
+  EXPECT_NE(r.stop_message.find("tan(phi)"), std::string::npos) << r.stop_message;
+  EXPECT_EQ(to_string(StopReason::unbounded_cohesion), "unbounded_cohesion");
+  EXPECT_EQ(to_string(StopReason::infinite_mechanism), "infinite_mechanism");
+}
+
+TEST(Sequence, SeismicLoadLetsAFaceFlatterThanPhiFail) {
+  // beta <= phi stands without cohesion statically, but not under kh once beta + atan(kh) > phi.
+  SequenceScene s;
+  s.phi_deg = 35.0;
+  s.beta_deg = 35.0;
+  s.failures = 2;
+  s.search.kh = 0.2;  // atan(0.2) = 11.3 deg
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_GE(r.failures.size(), 1u) << r.stop_message;
   check_sequence(r);
-  EXPECT_REL_NEAR(r.failures[0].gammaH_over_c, 3.831, 1e-3);
+  // Against the brute force over toe mechanisms with the same load.
+  const test::BruteToe b = test::brute_force_toe(test::unit_slope(35.0), std::tan(35.0 * deg), 0.2);
+  ASSERT_GT(b.c, 0.0);
+  EXPECT_GE(r.failures[0].c_over_gammaH, b.c * (1.0 - 1e-6));
+  EXPECT_REL_NEAR(r.failures[0].c_over_gammaH, b.c, 1e-4);
+  s.beta_deg = 23.0;  // 23 + 11.3 < 35: stands
+  EXPECT_THROW(s.validate(), std::invalid_argument);
 }
 
 TEST(Sequence, FrictionNearTheFaceAngleCorner) {
@@ -203,8 +269,9 @@ TEST(Sequence, TinyBlocksLateInTheSequenceStopCleanly) {
 TEST(Sequence, LowerExitsNeverBelowTheToe) {
   // DESIGN.md: each later mechanism leaves from the current profile "the toe or higher". At
   // low phi a failure spiral dips below the toe level and leaves a pit: no later lower exit
-  // may lie in it (seen before: y/H = -0.08 ... -1.75 at phi = 0, -0.11 at phi = 5).
-  for (auto [phi, beta, n] : {std::tuple{0.0, 90.0, 6}, std::tuple{5.0, 60.0, 4}, std::tuple{0.0, 60.0, 4}}) {
+  // may lie in it (seen before: y/H = -0.08 ... -1.75 at phi = 0, -0.11 at phi = 5; phi = 0
+  // sequences now end after the first failure, on a circle of unbounded depth).
+  for (auto [phi, beta, n] : {std::tuple{1.0, 90.0, 6}, std::tuple{5.0, 60.0, 4}, std::tuple{0.5, 60.0, 4}}) {
     SequenceScene s;
     s.phi_deg = phi;
     s.beta_deg = beta;
@@ -222,20 +289,28 @@ TEST(Sequence, LowerExitsNeverBelowTheToe) {
 
 TEST(Sequence, BelowToeMechanismsAreSearchedAfterTheFirstFailure) {
   // phi = 0, beta = 60: the toe circle governs failure 1; on the profile it leaves, a
-  // mechanism passing under the toe needs c/(gamma H) = 0.1805 (the review's brute force),
-  // more than any mechanism from the face (0.1704).
+  // mechanism passing under the toe needs at least c/(gamma H) = 0.1805 (the review's brute
+  // force within 5 H of the toe), more than any mechanism from the face (0.1704): the circle of
+  // unbounded depth, 0.181153.
   SequenceScene s;
   s.phi_deg = 0.0;
   s.beta_deg = 60.0;
   s.height_m = 1.0;
   s.failures = 2;
   const SequenceResult r = run_failure_sequence(s);
-  ASSERT_EQ(r.failures.size(), 2u) << r.stop_message;
+  ASSERT_EQ(r.failures.size(), 1u) << r.stop_message;
   check_sequence(r);
-  EXPECT_EQ(r.failures[1].search.pass, "below_toe");
-  EXPECT_GE(r.failures[1].critical_c_over_gammaH, 0.1805);
-  const test::PolarBlock pb = test::polar_block(r.profiles[1], r.failures[1].mechanism);
-  EXPECT_REL_NEAR(r.failures[1].mechanism.first_moment_m3, pb.first_moment_m3, 1e-8);
+  ASSERT_TRUE(r.unbounded_failure.has_value());
+  EXPECT_GE(r.unbounded_failure->critical_c_over_gammaH, 0.1805);
+  // phi = 0.5: friction bounds the circles; the second failure passes under the toe.
+  s.phi_deg = 0.5;
+  const SequenceResult f = run_failure_sequence(s);
+  ASSERT_EQ(f.failures.size(), 2u) << f.stop_message;
+  check_sequence(f);
+  EXPECT_EQ(f.failures[1].search.pass, "below_toe");
+  EXPECT_LT(f.failures[1].mechanism.lower_exit.point_m.x(), -1e-3);
+  const test::PolarBlock pb = test::polar_block(f.profiles[1], f.failures[1].mechanism);
+  EXPECT_REL_NEAR(f.failures[1].mechanism.first_moment_m3, pb.first_moment_m3, 1e-8);
 }
 
 TEST(Sequence, FrictionAtTheFaceAngleGivesCulmannsWedge) {
@@ -377,6 +452,14 @@ TEST(Sequence, SceneValidationNamesTheFieldAndRange) {
   s = {};
   s.unit_weight_N_per_m3 = -20.0;
   expect_bad(s, "unit_weight_N_per_m3");
+  s = {};
+  s.height_m = 1e300;  // gamma H = 1e303 N/m3 x 1e300 m overflows
+  s.unit_weight_N_per_m3 = 1e303;
+  expect_bad(s, "unit_weight_N_per_m3 * height_m");
+  s = {};
+  s.height_m = 1e-300;
+  s.unit_weight_N_per_m3 = 1e-20;
+  expect_bad(s, "unit_weight_N_per_m3 * height_m");
   s = {};
   s.failures = 0;
   expect_bad(s, "failures");

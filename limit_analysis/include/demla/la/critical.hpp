@@ -31,8 +31,19 @@
 // When no pass finds an admissible mechanism the search is repeated with the lower bounds
 // divided by 10 (face fraction by 100), up to max_widenings times; then it gives up
 // (CriticalResult::gave_up): that is not a proof that no mechanism exists.
+// The box is sized on the mechanism, not on H alone: while a pass's best point sits on an outer
+// size bound (the farthest upper exit behind the crest, or the farthest lower exit in front of
+// the toe) the passes are repeated over a box grown tenfold there, on a profile lengthened to
+// hold it, up to max_box_growths times. A result on an outer bound of the largest box is
+// flagged (at_search_bound), never passed off as the optimum.
+// Where the supremum lies (CriticalResult::extent): at a finite mechanism; at infinity for
+// phi = 0 without seismic load (circles deepening without bound tend to
+// deep_circle_c_over_gammaH, Taylor's gamma H / c = 5.52 for soil to any depth, which governs
+// gentle slopes); or nowhere finite for kh > tan(phi) (the level ground itself fails).
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "demla/la/mechanism.hpp"
 #include "demla/la/optimizer.hpp"
@@ -57,6 +68,7 @@ struct SearchOptions {
   double max_span_rad = 3.0;              //   (deep below-toe circles turn by ~2.4 rad)
   BelowToe below_toe = BelowToe::always;
   int max_widenings = 3;                   // wider searches when nothing is found, [0, 10]
+  int max_box_growths = 6;                 // tenfold growths of the outer size bounds, [0, 8]
   // Pseudo-static seismic coefficient: a horizontal body force kh * gamma per unit volume,
   // towards the face (-x), in every mechanism's work equation; [0, 1). Not a search setting
   // but a load: it is here because every evaluation of the search needs it. kh = 0 gives
@@ -75,14 +87,27 @@ struct PassResult {
   OptimizeResult local;          // the local polish (3 coordinates)
   Mechanism mechanism;
   double c_over_gammaH = 0.0;
-  bool at_search_bound = false;  // the best point sits on an outer bound of the search box
+  bool at_search_bound = false;  // the best point sits on a bound of the search box (an outer size
+                                 //   bound: of the largest box searched)
+  double box_growth = 1.0;       // the outer size bounds of the box it was found in, over the options'
   int evaluations() const { return global.evaluations() + local.evaluations(); }
 };
 
+// Where the supremum of c / (gamma H) over the admissible mechanisms lies.
+enum class Extent {
+  finite,         // at a mechanism of finite size: CriticalResult::mechanism
+  infinite_size,  // approached only as mechanisms grow without bound (phi = 0, kh = 0, when the
+                  //   deep-circle limit exceeds every finite mechanism found): c_over_gammaH is
+                  //   that limit; mechanism is the best finite one found, which needs less
+  unbounded,      // no finite value: kh > tan(phi), the level ground itself fails (nothing searched)
+};
+std::string_view to_string(Extent e);
+
 struct CriticalResult {
   bool found = false;
-  Mechanism mechanism;             // the governing mechanism
-  double c_over_gammaH = 0.0;      // its critical c / (gamma H)
+  Extent extent = Extent::finite;
+  Mechanism mechanism;             // the governing mechanism (see extent)
+  double c_over_gammaH = 0.0;      // its critical c / (gamma H) (extent infinite_size: the limit)
   double block_area_over_H2 = 0.0;  // its block's area / H^2
   int widenings = 0;               // how many times the box was widened (0: the first box)
   std::string pass;                // which pass found it
@@ -91,8 +116,12 @@ struct CriticalResult {
   PassResult face;
   PassResult below_toe;
   int evaluations = 0;             // objective evaluations over all passes and attempts
+  double box_growth = 1.0;         // the largest growth of the outer size bounds searched
+  // The profile the mechanisms lie on, when the search lengthened the input's front ground or
+  // top to hold a grown box (in metres; every other piece is the input's); else the input.
+  std::optional<Profile> lengthened_profile;
   // No admissible mechanism found in any box tried (the search gave up; one may exist).
-  bool gave_up() const { return !found && !optimizer_failed(); }
+  bool gave_up() const { return !found && !optimizer_failed() && extent != Extent::unbounded; }
   // True when any pass's optimiser reported an error.
   bool optimizer_failed() const {
     return toe.global.failed() || toe.local.failed() || face.global.failed() || face.local.failed() ||
@@ -104,6 +133,12 @@ struct CriticalResult {
 // reference_height_m: the H of c / (gamma H) (the original cliff height); tan_phi >= 0.
 CriticalResult find_critical_mechanism(const Profile& profile, double tan_phi, double reference_height_m,
                                        const SearchOptions& options);
+
+// The supremum of c / (gamma H) over circles (phi = 0, kh = 0) growing without bound under a
+// profile whose top lies height_over_H above its front ground: the work of the soil above the
+// front ground level over the dissipation tends to max_a sin^2(a) / (4 a) height_over_H
+// (tan a = 2 a): 0.181153 for a straight slope, gamma H / c = 5.5202 (Taylor's 5.52).
+double deep_circle_c_over_gammaH(double height_over_H);
 
 // The mechanism at a point of the first search box (for diagnostics and independent checks),
 // on the profile as given (in metres: its moments grow as H^3).

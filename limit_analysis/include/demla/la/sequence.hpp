@@ -8,9 +8,12 @@
 //
 // The ground in front of the toe is soil to any depth below the level y = 0 (the front
 // ground line); a later mechanism leaves from the toe level or higher, never from a pit an
-// earlier spiral dug below it (Admissibility::below_toe_level). At phi = 0 this makes deep
-// circles under the toe govern after the first failure: they grow to the search box's bound
-// (FailureRecord::at_search_bound), c/(gamma H) staying near Taylor's 1/5.52.
+// earlier spiral dug below it (Admissibility::below_toe_level). At phi = 0 this makes circles of
+// unbounded depth govern after the first failure of a steep face (and the first failure of a
+// gentle one): c/(gamma H) = 0.181153 (Taylor's gamma H / c = 5.52), approached as the circle
+// deepens without bound. No finite block falls: the ground fails as a whole, and the sequence
+// ends there (StopReason::infinite_mechanism, SequenceResult::unbounded_failure).
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -46,6 +49,9 @@ enum class StopReason {
   cohesion_too_small,       // the next critical c / (gamma H) is below min_c_over_gammaH
   optimizer_failure,        // the optimiser reported an error
   numerical_trouble,        // a non-finite value or a mechanism that failed re-verification
+  infinite_mechanism,       // the next failure is a mechanism of unbounded size (phi = 0: a circle
+                            //   deepening without bound): SequenceResult::unbounded_failure
+  unbounded_cohesion,       // kh > tan(phi): the level ground itself fails, no cohesion holds it
 };
 std::string_view to_string(StopReason reason);
 
@@ -65,19 +71,34 @@ struct FailureRecord {
   int widenings = 0;                      // how often the search box was widened to find it
 };
 
+// A failure by a mechanism of unbounded size (StopReason::infinite_mechanism): the cohesion at
+// which it happens is finite, its block and retreat are not.
+struct UnboundedFailure {
+  int index = 0;                        // the failure it would be: 1, 2, ...
+  double c_over_gammaH = 0.0;           // cohesion at which it happens
+  double gammaH_over_c = 0.0;
+  double critical_c_over_gammaH = 0.0;  // the supremum the mechanisms approach (> c when cascading)
+  bool cascade = false;                 // at the previous failure's cohesion
+  double cohesion_Pa = 0.0;
+};
+
 // Profiles and mechanisms are in metres (computed in units of H and scaled: for extreme H
 // the mechanisms' area_m2 / first_moment_m3 / dissipation_m2 may overflow or underflow; the
 // dimensionless fields of FailureRecord never do).
 struct SequenceResult {
   SequenceScene scene;
   std::vector<FailureRecord> failures;
-  std::vector<Profile> profiles;  // profiles[0] is the intact slope, profiles[k] after failure k
+  std::vector<Profile> profiles;  // profiles[0] is the intact slope, profiles[k] after failure k (the
+                                  //   one failure k + 1's mechanism lies on: lengthened when its
+                                  //   search grew past the front ground or top)
+  std::optional<UnboundedFailure> unbounded_failure;  // the run ended on one
   StopReason stop = StopReason::completed;
   std::string stop_message;       // one line: what stopped the run
   double wall_time_s = 0.0;
   int evaluations = 0;
-  // The run computed no failure at all (whatever the reason): a caller should exit non-zero.
-  bool computed_nothing() const { return failures.empty(); }
+  // The run computed no failure at all, finite or not (whatever the reason): a caller should
+  // exit non-zero.
+  bool computed_nothing() const { return failures.empty() && !unbounded_failure; }
   // The run stopped because the search gave up (not because it completed, or a limit of the
   // scene was reached, or an error).
   bool gave_up() const { return stop == StopReason::search_gave_up; }
