@@ -13,7 +13,16 @@
 // failure in order). --out DIR writes DIR/bound.json (the same object), DIR/bound.csv, and a
 // figure of the successive profiles and spirals like the paper's figure 19 (bound.png,
 // bound.svg, from bound.gp and its .dat files, via gnuplot; without gnuplot one line says so
-// and the JSON/CSV stay). Bad input: one line naming the option and its range, non-zero exit.
+// and the JSON/CSV stay; bound_columns.txt says what each CSV column holds). Bad input: one line
+// naming the option (or the --scene file's line and key) and its range, exit 2.
+// Where the supremum lies: at phi = 0 a gentle face (and, after the first failure, any face)
+// fails by a circle of unbounded depth (Taylor's gamma H / c = 5.52), reported as such
+// ("unbounded_failure"), ending a sequence; kh > tan(phi) fails the level ground itself and is
+// refused (a chart marks those points "unbounded"), except for a factor of safety, which it
+// caps at tan(phi) / kh. A factor-of-safety run prints the weathering table only with --failures.
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <variant>
@@ -21,6 +30,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -57,9 +67,21 @@ struct BoundOptions {
   std::optional<double> height_m;
   std::optional<double> unit_weight_kN_m3;
   int failures = 1;
+  bool failures_given = false;    // --failures (or its scene key) was given
   bool json = false;
   std::string out;
+  // The keys a --scene file set (the command line did not override), each with where it
+  // stands: "FILE:LINE:COL: key 'K': ", so a refused value names its line.
+  std::map<std::string, std::string> scene_at;
 };
+
+// Refuses a value (exit 2) naming where it came from: its line and key in the --scene file
+// when it was taken from there, else the command-line option.
+[[noreturn]] void refuse(const BoundOptions& o, const std::string& option, const std::string& key,
+                         const std::string& message) {
+  if (const auto it = o.scene_at.find(key); it != o.scene_at.end()) throw InputError(it->second + message);
+  throw CLI::ValidationError(option, message);
+}
 
 json xy(const la::Vec2& p, double scale) { return json::array({p.x() / scale, p.y() / scale}); }
 
@@ -127,13 +149,33 @@ json to_json(const BoundOptions& o, const la::SequenceScene& scene, const la::Se
     failures.push_back(fj);
     if (f.at_search_bound)
       notes.push_back("failure " + std::to_string(f.index) +
-                      ": the optimum lies on an outer bound of the search box; a mechanism outside it may be more "
-                      "critical");
+                      ": the optimum lies on an outer bound of the largest search box; a mechanism outside it may be "
+                      "more critical");
   }
+  json unbounded = nullptr;
+  if (r.unbounded_failure) {
+    const la::UnboundedFailure& u = *r.unbounded_failure;
+    unbounded = {{"index", u.index},
+                 {"c_over_gammaH", u.c_over_gammaH},
+                 {"gammaH_over_c", u.gammaH_over_c},
+                 {"critical_c_over_gammaH", u.critical_c_over_gammaH},
+                 {"cascade", u.cascade},
+                 {"mechanism", "a circle of unbounded depth: no finite block, no retreat"}};
+    if (dimensional) unbounded["cohesion_kPa"] = u.cohesion_Pa / 1e3;
+    notes.push_back("failure " + std::to_string(u.index) +
+                    ": a circle of unbounded depth (soil to any depth, phi = 0: Taylor's gamma H/c = 5.52) needs more "
+                    "cohesion than any finite mechanism; its c/(gamma H) is the supremum the circles approach as they "
+                    "deepen, and the sequence ends there");
+  }
+  optimizer["status_help"] =
+      "global status MAXEVAL_REACHED: the global pass spent its evaluation budget (normal for the DIRECT "
+      "algorithms, which have no other stop); local XTOL_REACHED / FTOL_REACHED: the polish converged; "
+      "ROUNDOFF_LIMITED: it stopped at rounding, the point is still usable; any negative status code is an error";
   return {{"command", "bound"},
           {"inputs", inputs},
           {"optimizer", optimizer},
           {"failures", failures},
+          {"unbounded_failure", unbounded},
           {"stop_reason", std::string(la::to_string(r.stop))},
           {"stop_message", r.stop_message},
           {"evaluations", r.evaluations},
@@ -164,6 +206,12 @@ void print_table(const BoundOptions& o, const la::SequenceResult& r) {
                 m.thetah_rad / deg, f.evaluations, f.at_search_bound ? "  (at search bound)" : "",
                 f.widenings > 0 ? ("  (search box widened " + std::to_string(f.widenings) + "x)").c_str() : "");
   }
+  if (r.unbounded_failure) {
+    const la::UnboundedFailure& u = *r.unbounded_failure;
+    std::printf("  %3d  %11.6g  %10.5g  %7s", u.index, u.c_over_gammaH, u.gammaH_over_c, "-");
+    if (dimensional) std::printf("  %9.4g", u.cohesion_Pa / 1e3);
+    std::printf("  %7s  a circle of unbounded depth: no finite block\n", u.cascade ? "yes" : "no");
+  }
   std::printf("\n  stop: %s (%s); %.1f ms, %d evaluations\n", std::string(la::to_string(r.stop)).c_str(),
               r.stop_message.c_str(), r.wall_time_s * 1e3, r.evaluations);
 }
@@ -176,7 +224,7 @@ void write_csv(const fs::path& file, const BoundOptions& o, const la::SequenceRe
   out << "index,c_over_gammaH,gammaH_over_c,critical_c_over_gammaH,cascade,L_over_H,cohesion_kPa,"
          "block_area_over_H2,centre_x_over_H,centre_y_over_H,r0_over_H,theta0_deg,thetah_deg,"
          "lower_exit_x_over_H,lower_exit_y_over_H,upper_exit_x_over_H,at_search_bound,evaluations,"
-         "global_status,local_status\n";
+         "global_status,local_status,extent\n";
   out.precision(10);
   for (const la::FailureRecord& f : r.failures) {
     const la::Mechanism& m = f.mechanism;
@@ -187,8 +235,46 @@ void write_csv(const fs::path& file, const BoundOptions& o, const la::SequenceRe
         << m.spiral.r0_m / h << ',' << m.theta0_rad / deg << ',' << m.thetah_rad / deg << ','
         << m.lower_exit.point_m.x() / h << ',' << m.lower_exit.point_m.y() / h << ','
         << m.upper_exit.point_m.x() / h << ',' << (f.at_search_bound ? 1 : 0) << ',' << f.evaluations << ','
-        << f.search.global.global.status << ',' << f.search.local.local.status << '\n';
+        << f.search.global.global.status << ',' << f.search.local.local.status << ",finite\n";
   }
+  if (r.unbounded_failure) {  // no mechanism: its geometry columns are empty
+    const la::UnboundedFailure& u = *r.unbounded_failure;
+    out << u.index << ',' << u.c_over_gammaH << ',' << u.gammaH_over_c << ',' << u.critical_c_over_gammaH << ','
+        << (u.cascade ? 1 : 0) << ",,";
+    if (dimensional) out << u.cohesion_Pa / 1e3;
+    out << ",,,,,,,,,,0,,,,infinite_size\n";
+  }
+  if (!out) throw CommandError("error writing " + file.string());
+}
+
+// What each column of bound.csv holds, written beside it.
+void write_csv_columns(const fs::path& file) {
+  std::ofstream out(file);
+  out << "bound.csv: one row per failure of `demla bound` (uniform weathering with strong erosion), in order.\n"
+         "Lengths in units of the original height H; angles in degrees, measured clockwise from +x about the\n"
+         "spiral's centre (x into the soil, y up, the original toe at the origin).\n\n"
+         "index                   failure 1, 2, ...\n"
+         "c_over_gammaH           cohesion at which it happens, over gamma H\n"
+         "gammaH_over_c           its inverse, the stability number\n"
+         "critical_c_over_gammaH  the profile's own critical value (above c_over_gammaH in a cascade)\n"
+         "cascade                 1: it fails at once, at the previous failure's cohesion\n"
+         "L_over_H                crest retreat from the original crest (empty: no finite block)\n"
+         "cohesion_kPa            c_over_gammaH x gamma H (empty without --height-m and --unit-weight-kN-m3)\n"
+         "block_area_over_H2      area of the block that falls\n"
+         "centre_x_over_H, centre_y_over_H, r0_over_H   the log spiral's centre and its radius at the upper exit\n"
+         "theta0_deg, thetah_deg  spiral angles of the upper exit (on the top) and the lower exit\n"
+         "lower_exit_x_over_H, lower_exit_y_over_H, upper_exit_x_over_H   the exits\n"
+         "at_search_bound         1: the optimum sits on an outer bound of the largest search box; a larger\n"
+         "                        mechanism may need more cohesion (the value is a lower estimate)\n"
+         "evaluations             objective evaluations of its search, over all passes\n"
+         "global_status           the global pass's NLopt status: MAXEVAL_REACHED means it spent its\n"
+         "                        evaluation budget, which is how the DIRECT algorithms end (normal)\n"
+         "local_status            the local polish's NLopt status: XTOL_REACHED or FTOL_REACHED (converged),\n"
+         "                        MAXEVAL_REACHED (budget spent before converging), ROUNDOFF_LIMITED (stopped\n"
+         "                        at rounding; the point is usable); negative NLopt codes are errors and\n"
+         "                        stop the run\n"
+         "extent                  finite; infinite_size: a circle of unbounded depth (phi = 0) needs more\n"
+         "                        cohesion than any finite mechanism: no block, the sequence ends\n";
   if (!out) throw CommandError("error writing " + file.string());
 }
 
@@ -254,12 +340,15 @@ bool write_figure(const fs::path& dir, const BoundOptions& o, const la::Sequence
 
 // Every file `demla bound --out DIR` writes. A run removes them all first, so nothing of an
 // earlier run (a figure when gnuplot is now missing, say) stays beside the new results.
-constexpr const char* kOutFiles[] = {"bound.json",         "bound.csv",        "bound.gp",
+constexpr const char* kOutFiles[] = {"bound.json",         "bound.csv",        "bound_columns.txt", "bound.gp",
                                      "bound_render.gp",    "bound_profiles.dat", "bound_spirals.dat",
                                      "bound.png",          "bound.svg",        "bound_gnuplot.log"};
 
 // --phi-deg / --beta-deg text: one number, or A:B:STEP (with --chart) = A, A+STEP, ... <= B.
-std::vector<double> parse_angles(const std::string& option, const std::string& text, bool allow_range) {
+// Refusals name the option, or the --scene line and key the text came from.
+std::vector<double> parse_angles(const BoundOptions& o, const std::string& option, const std::string& text,
+                                 bool allow_range) {
+  const std::string key = option == "--phi-deg" ? "phi_deg" : "beta_deg";
   const std::string range = option == "--phi-deg" ? "[0, 90)" : "(0, 90]";
   const auto number = [&](const std::string& t) {
     std::size_t used = 0;
@@ -270,33 +359,33 @@ std::vector<double> parse_angles(const std::string& option, const std::string& t
       used = 0;
     }
     if (used != t.size() || t.empty() || !std::isfinite(v))
-      throw CLI::ValidationError(option, "value '" + text + "' is not a finite number in " + range +
-                                             std::string(allow_range ? " (or A:B:STEP)" : ""));
+      refuse(o, option, key, "value '" + text + "' is not a finite number in " + range +
+                                 std::string(allow_range ? " (or A:B:STEP)" : ""));
     return v;
   };
   if (text.find(':') == std::string::npos) return {number(text)};
-  if (!allow_range) throw CLI::ValidationError(option, "a range A:B:STEP ('" + text + "') needs --chart");
+  if (!allow_range) refuse(o, option, key, "a range A:B:STEP ('" + text + "') needs --chart");
   const std::size_t c1 = text.find(':');
   const std::size_t c2 = text.find(':', c1 + 1);
-  if (c2 == std::string::npos) throw CLI::ValidationError(option, "value '" + text + "' is not A:B:STEP");
+  if (c2 == std::string::npos) refuse(o, option, key, "value '" + text + "' is not A:B:STEP");
   const double a = number(text.substr(0, c1));
   const double b = number(text.substr(c1 + 1, c2 - c1 - 1));
   const double step = number(text.substr(c2 + 1));
   if (!(step > 0.0) || !(b >= a) || (b - a) / step > 10000.0)
-    throw CLI::ValidationError(option, "range '" + text + "' must have A <= B, STEP > 0 and at most 10001 values");
+    refuse(o, option, key, "range '" + text + "' must have A <= B, STEP > 0 and at most 10001 values");
   std::vector<double> v;
   const auto n = static_cast<long>(std::floor((b - a) / step * (1.0 + 1e-12)));
   for (long i = 0; i <= n; ++i) v.push_back(a + static_cast<double>(i) * step);
   return v;
 }
 
-void check_angle_ranges(const std::vector<double>& phis, const std::vector<double>& betas) {
+void check_angle_ranges(const BoundOptions& o, const std::vector<double>& phis, const std::vector<double>& betas) {
   for (double p : phis)
     if (!(p >= 0.0 && p < 90.0))
-      throw CLI::ValidationError("--phi-deg", "value " + fmt_g(p) + " is not a finite number in [0, 90)");
+      refuse(o, "--phi-deg", "phi_deg", "value " + fmt_g(p) + " is not a finite number in [0, 90)");
   for (double b : betas)
     if (!(b > 0.0 && b <= 90.0))
-      throw CLI::ValidationError("--beta-deg", "value " + fmt_g(b) + " is not a finite number in (0, 90]");
+      refuse(o, "--beta-deg", "beta_deg", "value " + fmt_g(b) + " is not a finite number in (0, 90]");
 }
 
 // A mechanism in units of H (the practice results are computed with H = 1).
@@ -310,16 +399,81 @@ json mechanism_json(const la::Mechanism& m, double h) {
   return mech;
 }
 
+// Why a slope has no critical cohesion under kh > tan(phi) (one sentence, no trailing stop).
+std::string beyond_tan_phi(double kh, double phi_deg) {
+  return "kh = " + fmt_g(kh) + " exceeds tan(phi) = " + fmt_g(std::tan(phi_deg * deg)) +
+         ": the level ground itself fails under this horizontal load, so no cohesion holds the slope (the upper "
+         "bound is unbounded)";
+}
+
+// The physical memory available to this process (bytes; 0 when unknown): MemAvailable.
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb = 0.0;
+  std::string unit;
+  while (in >> key >> kb >> unit)
+    if (key == "MemAvailable:") return kb * 1024.0;
+  return 0.0;
+}
+
+// Memory a chart point takes: its result (mechanism, strings), its JSON object and text
+// (5.2 KB measured with --json, from the peak memory of 20 000 and 40 000 points; rounded up).
+constexpr double kChartBytesPerPoint = 6000.0;
+
+// Progress of a long chart on stderr: in place on a terminal, a line every 10 s otherwise;
+// nothing for a chart done within 2 s, nothing with --quiet.
+class ChartProgress {
+ public:
+  explicit ChartProgress(std::size_t total)
+      : total_(total), tty_(isatty(fileno(stderr)) != 0), t0_(Clock::now()), last_(t0_) {}
+  void operator()(std::size_t done, std::size_t total) {
+    if (global_options().quiet) return;
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - t0_).count();
+    const bool final = done == total;
+    if (!final && (since < 2.0 || std::chrono::duration<double>(now - last_).count() < (tty_ ? 0.25 : 10.0))) return;
+    if (final && !shown_ && total_ < 1000) return;  // a small chart: no progress to report
+    last_ = now;
+    shown_ = true;
+    char line[200];
+    std::snprintf(line, sizeof line, "%zu of %zu points (%.0f %%), %.1f s", done, total,
+                  100.0 * double(done) / double(total), since);
+    if (tty_) std::fprintf(stderr, "\r\033[K%s%s", line, final ? "\n" : "");
+    else std::fprintf(stderr, "demla bound --chart: %s\n", line);
+    std::fflush(stderr);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  std::size_t total_;
+  bool tty_;
+  bool shown_ = false;
+  Clock::time_point t0_, last_;
+};
+
 // The chart: gamma H / c over the grid, table or JSON on stdout, CSV / JSON / figure in --out.
 constexpr const char* kChartFiles[] = {"chart.json", "chart.csv",     "chart.gp",  "chart_render.gp", "chart.dat",
                                        "chart.png",  "chart.svg",     "chart_gnuplot.log"};
 
 void run_chart(const BoundOptions& o) {
-  const std::vector<double> phis = parse_angles("--phi-deg", o.phi_text, true);
-  const std::vector<double> betas = parse_angles("--beta-deg", o.beta_text, true);
-  check_angle_ranges(phis, betas);
-  if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures != 1)
+  const std::vector<double> phis = parse_angles(o, "--phi-deg", o.phi_text, true);
+  const std::vector<double> betas = parse_angles(o, "--beta-deg", o.beta_text, true);
+  check_angle_ranges(o, phis, betas);
+  if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures_given)
     throw CLI::ValidationError("--chart", "takes --phi-deg, --beta-deg, --kh, --threads, --json and --out only");
+  // A grid that cannot fit in memory is refused before anything is allocated.
+  const double points_in_all = double(phis.size()) * double(betas.size());
+  const double need = points_in_all * kChartBytesPerPoint;
+  const double have = available_memory_bytes();
+  if (have > 0.0 && need > 0.5 * have) {
+    char msg[300];
+    std::snprintf(msg, sizeof msg,
+                  "%.0f points (%zu phi x %zu beta) need about %.1f GB (%.1f KB each), more than half the %.1f GB "
+                  "of memory available: use coarser steps or fewer values",
+                  points_in_all, phis.size(), betas.size(), need / 1e9, kChartBytesPerPoint / 1e3, have / 1e9);
+    throw CLI::ValidationError("--chart", msg);
+  }
   const fs::path dir(o.out);
   if (!o.out.empty()) prepare_out_dir(dir, kChartFiles);
   la::ChartGrid grid;
@@ -327,22 +481,35 @@ void run_chart(const BoundOptions& o) {
   grid.beta_deg = betas;
   grid.threads = o.threads;
   grid.search.kh = o.kh;
+  ChartProgress progress(phis.size() * betas.size());
+  grid.progress = std::ref(progress);
   const la::ChartResult r = la::stability_chart(grid);
-  std::size_t computed = 0;
+  std::size_t computed = 0, unbounded = 0;
   json points = json::array();
   for (const la::ChartPoint& p : r.points) {
     json pj = {{"phi_deg", p.phi_deg}, {"beta_deg", p.beta_deg}, {"applicable", p.applicable}};
+    if (p.applicable) pj["extent"] = std::string(la::to_string(p.first.extent));
     if (p.first.found) {
       ++computed;
       pj["gammaH_over_c"] = p.gammaH_over_c();
       pj["c_over_gammaH"] = p.first.c_over_gammaH;
-      pj["L_over_H"] = p.first.L_over_H;
       pj["pass"] = p.first.pass;
       pj["at_search_bound"] = p.first.at_search_bound;
-      pj["mechanism"] = mechanism_json(p.first.mechanism, 1.0);
+      if (p.first.extent == la::Extent::finite) {
+        pj["L_over_H"] = p.first.L_over_H;
+        pj["mechanism"] = mechanism_json(p.first.mechanism, 1.0);
+      } else {
+        pj["L_over_H"] = nullptr;
+        pj["mechanism"] = nullptr;
+        pj["reason"] = "the supremum, approached by circles deepening without bound (no finite mechanism)";
+      }
     } else {
       pj["gammaH_over_c"] = nullptr;
-      pj["reason"] = p.applicable ? p.first.message : "beta <= phi: stands without cohesion";
+      if (p.first.extent == la::Extent::unbounded) ++unbounded;
+      pj["reason"] = !p.applicable ? std::string(o.kh > 0.0 ? "beta + atan(kh) <= phi: stands without cohesion"
+                                                            : "beta <= phi: stands without cohesion")
+                     : p.first.extent == la::Extent::unbounded ? beyond_tan_phi(o.kh, p.phi_deg)
+                                                                : p.first.message;
     }
     points.push_back(pj);
   }
@@ -359,23 +526,42 @@ void run_chart(const BoundOptions& o) {
   } else {
     std::printf("demla bound --chart: stability number gamma H / c of straight slopes (log-spiral upper bound)\n\n");
     std::printf("  %8s", "beta\\phi");
-    for (double p : phis) std::printf("  %8g", p);
+    for (double p : phis) std::printf("  %9g", p);
     std::printf("\n");
+    bool starred = false, deep = false;
     for (std::size_t jb = 0; jb < betas.size(); ++jb) {
       std::printf("  %8g", betas[jb]);
       for (std::size_t ip = 0; ip < phis.size(); ++ip) {
         const la::ChartPoint& p = r.points[ip * betas.size() + jb];
-        if (p.first.found) std::printf("  %8.4f", p.gammaH_over_c());
-        else std::printf("  %8s", p.applicable ? "none" : "-");
+        if (p.first.found) {
+          // * on an outer bound of the largest search box (as the CSV's at_search_bound);
+          // ^ the supremum of circles of unbounded depth.
+          const char* mark = p.first.at_search_bound ? "*" : p.first.extent == la::Extent::infinite_size ? "^" : " ";
+          starred = starred || p.first.at_search_bound;
+          deep = deep || p.first.extent == la::Extent::infinite_size;
+          std::printf("  %8.4f%s", p.gammaH_over_c(), mark);
+        } else {
+          std::printf("  %8s ", !p.applicable ? "-" : p.first.extent == la::Extent::unbounded ? "unbounded" : "none");
+        }
       }
       std::printf("\n");
     }
-    std::printf("\n  %zu points (%zu with beta > phi) in %.3f s on %d threads: %.0f first failures per second\n",
+    if (starred)
+      std::printf("\n  * on an outer bound of the largest search box: a larger mechanism may need more cohesion (the "
+                  "value is an upper estimate of gamma H / c)\n");
+    if (deep)
+      std::printf("\n  ^ approached by circles of unbounded depth (phi = 0, soil to any depth: Taylor's 5.52); no "
+                  "finite mechanism reaches it\n");
+    if (unbounded > 0)
+      std::printf("\n  unbounded: kh = %g exceeds tan(phi): the level ground itself fails, no cohesion holds the "
+                  "slope\n",
+                  o.kh);
+    std::printf("\n  %zu points (%zu needing cohesion) in %.3f s on %d threads: %.0f first failures per second\n",
                 r.points.size(), applicable, r.wall_time_s, r.threads_used, rate);
   }
-  if (computed < applicable)
+  if (computed + unbounded < applicable)
     std::fprintf(stderr, "demla bound: %zu of %zu points found no admissible mechanism (see the JSON)\n",
-                 applicable - computed, applicable);
+                 applicable - computed - unbounded, applicable);
   if (o.out.empty()) return;
   {
     std::ofstream out(dir / "chart.json");
@@ -384,16 +570,18 @@ void run_chart(const BoundOptions& o) {
   }
   {
     std::ofstream out(dir / "chart.csv");
-    out << "phi_deg,beta_deg,gammaH_over_c,c_over_gammaH,L_over_H,pass,at_search_bound\n";
+    out << "phi_deg,beta_deg,gammaH_over_c,c_over_gammaH,L_over_H,pass,at_search_bound,extent\n";
     out.precision(10);
     for (const la::ChartPoint& p : r.points) {
       out << p.phi_deg << ',' << p.beta_deg << ',';
-      if (p.first.found)
-        out << p.gammaH_over_c() << ',' << p.first.c_over_gammaH << ',' << p.first.L_over_H << ',' << p.first.pass
-            << ',' << (p.first.at_search_bound ? 1 : 0);
-      else
+      if (p.first.found) {
+        out << p.gammaH_over_c() << ',' << p.first.c_over_gammaH << ',';
+        if (p.first.extent == la::Extent::finite) out << p.first.L_over_H;
+        out << ',' << p.first.pass << ',' << (p.first.at_search_bound ? 1 : 0);
+      } else {
         out << ",,,,";
-      out << '\n';
+      }
+      out << ',' << (p.applicable ? la::to_string(p.first.extent) : "") << '\n';
     }
     if (!out) throw CommandError("error writing " + (dir / "chart.csv").string());
   }
@@ -435,20 +623,48 @@ void run_chart(const BoundOptions& o) {
 void run_bound(const BoundOptions& in) {
   if (in.chart) return run_chart(in);
   BoundOptions o = in;
-  o.phi_deg = parse_angles("--phi-deg", o.phi_text, false).front();
-  o.beta_deg = parse_angles("--beta-deg", o.beta_text, false).front();
-  check_angle_ranges({o.phi_deg}, {o.beta_deg});
-  // Cross-field checks the validators cannot do alone, each naming its option.
-  if (!(o.beta_deg > o.phi_deg))
-    throw CLI::ValidationError("--beta-deg", "value " + fmt_g(o.beta_deg) + " must be steeper than --phi-deg " +
-                                                 fmt_g(o.phi_deg) + ": in (" + fmt_g(o.phi_deg) + ", 90]");
-  if (o.unit_weight_kN_m3 && !std::isfinite(*o.unit_weight_kN_m3 * 1e3))
-    throw CLI::ValidationError("--unit-weight-kN-m3", "value " + fmt_g(*o.unit_weight_kN_m3) +
-                                                          " overflows in N/m3: in (0, " +
-                                                          fmt_g(std::numeric_limits<double>::max() / 1e3) + "]");
-  if (o.cohesion_kPa && !std::isfinite(*o.cohesion_kPa * 1e3))
-    throw CLI::ValidationError("--cohesion-kPa", "value " + fmt_g(*o.cohesion_kPa) + " overflows in Pa");
+  o.phi_deg = parse_angles(o, "--phi-deg", o.phi_text, false).front();
+  o.beta_deg = parse_angles(o, "--beta-deg", o.beta_text, false).front();
+  check_angle_ranges(o, {o.phi_deg}, {o.beta_deg});
   const std::string solve = !o.solve.empty() ? o.solve : o.cohesion_kPa ? "factor" : "cohesion";
+  // Cross-field checks the validators cannot do alone, each naming its option (or its line in
+  // the --scene file). A factor of safety is defined for any face; a critical cohesion or
+  // height only for one that needs cohesion, and only when some cohesion holds it.
+  if (solve != "factor" && !la::face_needs_cohesion(o.phi_deg, o.beta_deg, o.kh)) {
+    if (o.kh == 0.0)
+      refuse(o, "--beta-deg", "beta_deg",
+             "value " + fmt_g(o.beta_deg) + " must be steeper than --phi-deg " + fmt_g(o.phi_deg) + ": in (" +
+                 fmt_g(o.phi_deg) + ", 90]");
+    const std::string lo = fmt_g(o.phi_deg - std::atan(o.kh) / deg);
+    refuse(o, "--beta-deg", "beta_deg",
+           "value " + fmt_g(o.beta_deg) + " must be steeper than --phi-deg minus atan(--kh) = " + lo +
+               " (else the face stands without cohesion): in (" + lo + ", 90]");
+  }
+  if (solve != "factor" && o.kh > std::tan(o.phi_deg * deg))
+    refuse(o, "--kh", "kh", beyond_tan_phi(o.kh, o.phi_deg) + "; a factor of safety (--cohesion-kPa) is still defined");
+  if (o.unit_weight_kN_m3 && !std::isfinite(*o.unit_weight_kN_m3 * 1e3))
+    refuse(o, "--unit-weight-kN-m3", "unit_weight_kN_m3",
+           "value " + fmt_g(*o.unit_weight_kN_m3) + " overflows in N/m3: in (0, " +
+               fmt_g(std::numeric_limits<double>::max() / 1e3) + "]");
+  if (o.cohesion_kPa && !std::isfinite(*o.cohesion_kPa * 1e3))
+    refuse(o, "--cohesion-kPa", "cohesion_kPa", "value " + fmt_g(*o.cohesion_kPa) + " overflows in Pa");
+  // Cohesions are c/(gamma H) times gamma H: gamma H and c/(gamma H) must be normal numbers.
+  if (o.height_m && o.unit_weight_kN_m3) {
+    const double gamma_h = *o.unit_weight_kN_m3 * 1e3 * *o.height_m;
+    if (!std::isfinite(gamma_h) || !(gamma_h >= std::numeric_limits<double>::min()))
+      refuse(o, "--height-m", "height_m",
+             "value " + fmt_g(*o.height_m) + " with --unit-weight-kN-m3 " + fmt_g(*o.unit_weight_kN_m3) +
+                 ": gamma H = " + fmt_g(gamma_h) + " Pa " + (std::isfinite(gamma_h) ? "underflows" : "overflows") +
+                 " (their product must be a normal number of Pa)");
+    if (o.cohesion_kPa && *o.cohesion_kPa > 0.0) {
+      const double ratio = *o.cohesion_kPa * 1e3 / gamma_h;
+      if (!std::isfinite(ratio) || !(ratio >= std::numeric_limits<double>::min()))
+        refuse(o, "--cohesion-kPa", "cohesion_kPa",
+               "value " + fmt_g(*o.cohesion_kPa) + ": c/(gamma H) = " + fmt_g(ratio) + (std::isfinite(ratio) ? " underflows" : " overflows") +
+                   " with --height-m " + fmt_g(*o.height_m) + " and --unit-weight-kN-m3 " +
+                   fmt_g(*o.unit_weight_kN_m3));
+    }
+  }
   if (solve == "factor" || solve == "height") {
     if (!o.cohesion_kPa) throw CLI::ValidationError("--solve", "'" + solve + "' needs --cohesion-kPa");
     if (!o.unit_weight_kN_m3) throw CLI::ValidationError("--solve", "'" + solve + "' needs --unit-weight-kN-m3");
@@ -477,7 +693,11 @@ void run_bound(const BoundOptions& in) {
   std::optional<la::FactorOfSafetyResult> fos;
   std::optional<la::CriticalHeightResult> hcr;
   if (solve == "factor") {
-    fos = la::factor_of_safety(slope);
+    try {
+      fos = la::factor_of_safety(slope);
+    } catch (const std::invalid_argument& e) {
+      throw CommandError(std::string("invalid input: ") + e.what());
+    }
     if (!fos->found) throw CommandError("no factor of safety: " + fos->message);
   } else if (solve == "height") {
     hcr = la::critical_height(slope);
@@ -492,29 +712,63 @@ void run_bound(const BoundOptions& in) {
   scene.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
   scene.failures = o.failures;
   scene.search.kh = o.kh;
-  try {
-    scene.validate();
-  } catch (const std::invalid_argument& e) {
-    throw CommandError(std::string("invalid input: ") + e.what());
+  // The weathering sequence at the slope's own phi; a factor-of-safety run needs it only when
+  // the slope fails under weathering at all (and prints its table only with --failures).
+  std::optional<la::SequenceResult> seq;
+  std::string no_sequence;
+  if (fos && !fos->at_own_strength.found)
+    no_sequence = fos->at_own_strength.extent == la::Extent::unbounded
+                      ? beyond_tan_phi(o.kh, o.phi_deg)
+                      : "the slope stands at its own phi without cohesion (beta + atan(kh) <= phi)";
+  if (no_sequence.empty()) {
+    try {
+      scene.validate();
+    } catch (const std::invalid_argument& e) {
+      throw CommandError(std::string("invalid input: ") + e.what());
+    }
+    seq = la::run_failure_sequence(scene);
+    // A run that computed nothing is a failed run (exit 1), whatever it printed.
+    if (seq->computed_nothing())
+      throw CommandError("no failure computed: " + std::string(la::to_string(seq->stop)) + " (" + seq->stop_message +
+                         ")");
   }
-  const la::SequenceResult r = la::run_failure_sequence(scene);
-  // A run that computed nothing is a failed run (exit 1), whatever it printed.
-  if (r.computed_nothing())
-    throw CommandError("no failure computed: " + std::string(la::to_string(r.stop)) + " (" + r.stop_message + ")");
-  json j = to_json(o, scene, r);
+  json j;
+  if (seq) {
+    j = to_json(o, scene, *seq);
+  } else {
+    j = {{"command", "bound"},
+         {"inputs", {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"kh", o.kh}, {"height_m", *o.height_m},
+                     {"unit_weight_kN_m3", *o.unit_weight_kN_m3}, {"failures_requested", o.failures}}},
+         {"failures", json::array()},
+         {"unbounded_failure", nullptr},
+         {"stop_reason", nullptr},
+         {"stop_message", no_sequence},
+         {"notes", json::array()}};
+  }
   if (fos) {
     const double c_pa = slope.cohesion_Pa;
-    const double drop = c_pa - r.failures.front().cohesion_Pa;
+    const bool has_critical = fos->at_own_strength.found;
+    const double crit_pa = fos->critical_cohesion_Pa;
+    const double f = fos->factor;
+    const char* strengths = f > 1.0 ? "reduced" : f < 1.0 ? "increased" : "unchanged";
+    const char* limit = fos->limit == la::FactorLimit::root             ? "root"
+                        : fos->limit == la::FactorLimit::infinite_slope ? "infinite_slope"
+                                                                         : "level_ground";
     j["inputs"]["cohesion_kPa"] = *o.cohesion_kPa;
-    j["factor_of_safety"] = fos->factor;
+    j["factor_of_safety"] = f;
     j["factor_of_safety_details"] = {
         {"definition", "strength reduction: c/F and tan(phi)/F just critical"},
-        {"phi_reduced_deg", fos->phi_factored_deg},
-        {"cohesion_reduced_kPa", fos->cohesion_factored_Pa / 1e3},
-        {"mechanism", fos->critical.found ? mechanism_json(fos->critical.mechanism, 1.0) : json(nullptr)},
-        {"critical_cohesion_kPa", r.failures.front().cohesion_Pa / 1e3},
-        {"cohesion_drop_to_first_failure_kPa", drop / 1e3},
-        {"cohesion_drop_fraction", c_pa > 0 ? drop / c_pa : 0.0},
+        {"limit", limit},
+        {"phi_factored_deg", fos->phi_factored_deg},
+        {"cohesion_factored_kPa", fos->cohesion_factored_Pa / 1e3},
+        {"strengths", strengths},
+        {"mechanism", fos->critical.found && fos->critical.extent == la::Extent::finite
+                          ? mechanism_json(fos->critical.mechanism, 1.0)
+                          : json(nullptr)},
+        {"critical_cohesion_kPa", has_critical ? json(crit_pa / 1e3) : json(nullptr)},
+        {"cohesion_drop_to_first_failure_kPa", has_critical && c_pa >= crit_pa ? json((c_pa - crit_pa) / 1e3) : json(nullptr)},
+        {"cohesion_drop_fraction", has_critical && c_pa >= crit_pa && c_pa > 0 ? json((c_pa - crit_pa) / c_pa) : json(nullptr)},
+        {"cohesion_shortfall_kPa", has_critical && c_pa < crit_pa ? json((crit_pa - c_pa) / 1e3) : json(nullptr)},
         {"searches", fos->iterations},
         {"evaluations", fos->evaluations},
         {"message", fos->message}};
@@ -529,28 +783,41 @@ void run_bound(const BoundOptions& in) {
   } else {
     if (fos) {
       const double c_pa = slope.cohesion_Pa;
-      const double drop = c_pa - r.failures.front().cohesion_Pa;
+      const double f = fos->factor;
       std::printf("demla bound: factor of safety (strength reduction: c/F and tan(phi)/F just critical)\n");
-      std::printf("  c = %g kPa, phi = %g deg, beta = %g deg, H = %g m, gamma = %g kN/m3\n", *o.cohesion_kPa, o.phi_deg,
+      std::printf("  c = %g kPa, phi = %g deg, beta = %g deg, H = %g m, gamma = %g kN/m3", *o.cohesion_kPa, o.phi_deg,
                   o.beta_deg, *o.height_m, *o.unit_weight_kN_m3);
-      std::printf("  F = %.6f  (reduced: c = %.4f kPa, phi = %.4f deg)", fos->factor, fos->cohesion_factored_Pa / 1e3,
-                  fos->phi_factored_deg);
-      if (fos->critical.found)
-        std::printf("; mechanism theta0 = %.3f, thetah = %.3f deg, L/H = %.4f", fos->critical.mechanism.theta0_rad / deg,
-                    fos->critical.mechanism.thetah_rad / deg, fos->critical.L_over_H);
+      if (o.kh != 0.0) std::printf(", kh = %g (pseudo-static)", o.kh);
+      std::printf("\n  F = %.6f", f);
+      if (f > 0.0) {
+        std::printf(": just critical at c/F = %.4f kPa and phi_F = %.4f deg, ", fos->cohesion_factored_Pa / 1e3,
+                    fos->phi_factored_deg);
+        if (f > 1.0) std::printf("its strengths reduced by F: it stands");
+        else if (f < 1.0) std::printf("its strengths increased by 1/F: it fails at its own");
+        else std::printf("its own strengths");
+      }
       std::printf("\n");
-      if (drop >= 0)
-        std::printf("  uniform weathering (phi kept): first failure at c = %.3f kPa, a drop of %.3f kPa (%.2f %% of c)\n\n",
-                    r.failures.front().cohesion_Pa / 1e3, drop / 1e3, 100.0 * drop / c_pa);
+      if (fos->limit == la::FactorLimit::root && fos->critical.found && fos->critical.extent == la::Extent::finite)
+        std::printf("  mechanism theta0 = %.3f, thetah = %.3f deg, L/H = %.4f\n", fos->critical.mechanism.theta0_rad / deg,
+                    fos->critical.mechanism.thetah_rad / deg, fos->critical.L_over_H);
+      if (fos->limit != la::FactorLimit::root) std::printf("  %s\n", fos->message.c_str());
+      const la::FirstFailure& own = fos->at_own_strength;
+      const double crit_pa = fos->critical_cohesion_Pa;
+      const char* deep = own.extent == la::Extent::infinite_size ? " (a circle of unbounded depth)" : "";
+      if (!own.found)
+        std::printf("  uniform weathering (phi kept): %s\n\n", no_sequence.c_str());
+      else if (c_pa >= crit_pa)
+        std::printf("  uniform weathering (phi kept): first failure at c = %.3f kPa%s, a drop of %.3f kPa (%.2f %% of c)\n\n",
+                    crit_pa / 1e3, deep, (c_pa - crit_pa) / 1e3, 100.0 * (c_pa - crit_pa) / c_pa);
       else
-        std::printf("  already unstable at its own phi: first failure needs c = %.3f kPa, %.3f kPa more than c\n\n",
-                    r.failures.front().cohesion_Pa / 1e3, -drop / 1e3);
+        std::printf("  already unstable at its own phi: the first failure needs c = %.3f kPa%s, %.3f kPa more than c\n\n",
+                    crit_pa / 1e3, deep, (crit_pa - c_pa) / 1e3);
     }
     if (hcr) {
       std::printf("demla bound: critical height H_cr = %.6g m (gamma H/c = %.4f) for c = %g kPa, gamma = %g kN/m3\n\n",
                   hcr->height_m, hcr->gammaH_over_c, *o.cohesion_kPa, *o.unit_weight_kN_m3);
     }
-    print_table(o, r);
+    if (seq && (!fos || o.failures_given)) print_table(o, *seq);
   }
   if (!o.out.empty()) {
     {
@@ -558,16 +825,23 @@ void run_bound(const BoundOptions& in) {
       out << j.dump(2) << '\n';
       if (!out) throw CommandError("error writing " + (dir / "bound.json").string());
     }
-    write_csv(dir / "bound.csv", o, r);
-    const bool fig = write_figure(dir, o, r);
-    if (!fig) std::fprintf(stderr, "demla bound: gnuplot not found; wrote bound.json and bound.csv, no figure\n");
+    la::SequenceResult none;
+    none.scene = scene;
+    write_csv(dir / "bound.csv", o, seq ? *seq : none);
+    write_csv_columns(dir / "bound_columns.txt");
+    const bool fig = seq && write_figure(dir, o, *seq);
+    if (seq && !fig) std::fprintf(stderr, "demla bound: gnuplot not found; wrote bound.json and bound.csv, no figure\n");
     if (!o.json && !global_options().quiet) {
-      std::printf("  wrote %s/bound.json, bound.csv%s\n", dir.string().c_str(),
+      std::printf("  wrote %s/bound.json, bound.csv (columns: bound_columns.txt)%s\n", dir.string().c_str(),
                   fig ? ", bound.png, bound.svg (bound.gp)" : "");
     }
   }
-  if (r.stop != la::StopReason::completed && !o.json) {
-    std::fprintf(stderr, "demla bound: stopped after %zu of %d failures: %s\n", r.failures.size(), o.failures,
+  if (!seq) return;
+  const la::SequenceResult& r = *seq;
+  const std::size_t got = r.failures.size() + (r.unbounded_failure ? 1 : 0);
+  if (r.stop != la::StopReason::completed && got < static_cast<std::size_t>(o.failures) && !o.json &&
+      (!fos || o.failures_given)) {
+    std::fprintf(stderr, "demla bound: stopped after %zu of %d failures: %s\n", got, o.failures,
                  r.stop_message.c_str());
   }
   // An optimum on the search box's outer bound is an upper bound of that box only: say so.
@@ -576,8 +850,8 @@ void run_bound(const BoundOptions& in) {
     if (f.at_search_bound) on_bound += (on_bound.empty() ? "" : ", ") + std::to_string(f.index);
   if (!on_bound.empty())
     std::fprintf(stderr,
-                 "demla bound: warning: failure%s %s lie%s on an outer bound of the search box: a mechanism outside "
-                 "it may need more cohesion (deep circles at low phi)\n",
+                 "demla bound: warning: failure%s %s lie%s on an outer bound of the largest search box: a mechanism "
+                 "outside it may need more cohesion\n",
                  on_bound.find(',') == std::string::npos ? "" : "s", on_bound.c_str(),
                  on_bound.find(',') == std::string::npos ? "s" : "");
 }
@@ -604,7 +878,8 @@ const std::vector<BoundKey>& bound_keys() {
          return a.add_option("--phi-deg", o.phi_text, h)->type_name("NUMBER in [0, 90)");
        },
        [](BoundOptions& o, const std::string& t) { o.phi_text = t; }, {}},
-      {"--beta-deg", "beta_deg", "Face angle (deg), in (phi, 90]; A:B:STEP with --chart",
+      {"--beta-deg", "beta_deg",
+       "Face angle (deg), in (phi - atan(kh), 90] (any, for a factor of safety); A:B:STEP with --chart",
        [](CLI::App& a, BoundOptions& o, const std::string& h) {
          return a.add_option("--beta-deg", o.beta_text, h)->capture_default_str()->type_name("NUMBER in (0, 90]");
        },
@@ -622,7 +897,8 @@ const std::vector<BoundKey>& bound_keys() {
        [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--cohesion-kPa", o.cohesion_kPa, h); },
        [](BoundOptions& o, const std::string& t) { o.cohesion_kPa = to_double(t); }, finite_in(0, false, inf, true)},
       {"--kh", "kh",
-       "Pseudo-static seismic coefficient: horizontal body force kh gamma towards the face, in [0, 1)",
+       "Pseudo-static seismic coefficient: horizontal body force kh gamma towards the face, in [0, 1); above "
+       "tan(phi) the level ground fails (refused, but for a factor of safety)",
        [](CLI::App& a, BoundOptions& o, const std::string& h) {
          return a.add_option("--kh", o.kh, h)->capture_default_str();
        },
@@ -689,7 +965,10 @@ void apply_scene_file(BoundOptions& o, const CLI::App& sub) {
       const std::string err = (*row->check)(checked);
       if (!err.empty()) throw InputError(where + err);
     }
-    if (sub.count(row->option) == 0) row->set(o, text);
+    if (sub.count(row->option) == 0) {
+      row->set(o, text);
+      o.scene_at[e.key] = where;
+    }
   }
 }
 
@@ -709,6 +988,7 @@ void add_bound_command(CLI::App& app) {
   sub->callback([opts, sub]() {
     BoundOptions o = *opts;
     if (!o.scene.empty()) apply_scene_file(o, *sub);
+    o.failures_given = sub->count("--failures") > 0 || o.scene_at.count("failures") > 0;
     if (o.phi_text.empty()) throw CLI::ValidationError("--phi-deg", "is required (or phi_deg in a --scene file)");
     run_bound(o);
   });

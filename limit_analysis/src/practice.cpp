@@ -87,7 +87,7 @@ FactorOfSafetyResult factor_of_safety(const SlopeInput& in) {
   const double beta_eff = in.beta_deg * deg + psi;
 
   // N at the slope's own phi: the first failure of uniform weathering.
-  if (beta_eff > in.phi_deg * deg) {
+  if (face_needs_cohesion(in.phi_deg, in.beta_deg, kh)) {
     res.at_own_strength = first_failure(in.phi_deg, in.beta_deg, in.search);
     res.evaluations += res.at_own_strength.evaluations;
     ++res.iterations;
@@ -140,6 +140,9 @@ FactorOfSafetyResult factor_of_safety(const SlopeInput& in) {
   std::string fail_message;
   auto g = [&](double u) {
     const double phi_f = std::atan(tan_phi * std::exp(-u)) / deg;
+    // At (or, by rounding, past) phi_F = beta + atan(kh) the face stands without cohesion:
+    // N = 0, g = +inf.
+    if (!face_needs_cohesion(phi_f, in.beta_deg, kh)) return std::numeric_limits<double>::max();
     FirstFailure ff = first_failure(phi_f, in.beta_deg, in.search);
     ++res.iterations;
     res.evaluations += ff.evaluations;
@@ -233,7 +236,7 @@ FactorOfSafetyResult factor_of_safety(const SlopeInput& in) {
 CriticalHeightResult critical_height(const SlopeInput& in) {
   in.validate();
   CriticalHeightResult res;
-  if (!(in.beta_deg * deg + std::atan(in.search.kh) > in.phi_deg * deg)) {
+  if (!face_needs_cohesion(in.phi_deg, in.beta_deg, in.search.kh)) {
     res.message = in.search.kh > 0.0 ? "beta + atan(kh) <= phi: the slope stands at any height without cohesion"
                                      : "beta <= phi: the slope stands at any height without cohesion";
     return res;
@@ -272,7 +275,7 @@ ChartResult stability_chart(const ChartGrid& grid) {
       ChartPoint& p = res.points[i * nb + j];
       p.phi_deg = grid.phi_deg[i];
       p.beta_deg = grid.beta_deg[j];
-      p.applicable = p.beta_deg * deg + std::atan(grid.search.kh) > p.phi_deg * deg;
+      p.applicable = face_needs_cohesion(p.phi_deg, p.beta_deg, grid.search.kh);
     }
   // A pool of workers takes points in turn; each point is independent and deterministic.
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());

@@ -52,13 +52,18 @@ bool finite_mechanism(const Mechanism& m) {
 
 }  // namespace
 
+bool face_needs_cohesion(double phi_deg, double beta_deg, double kh) {
+  return beta_deg + std::atan(kh) / deg > phi_deg;
+}
+
 void SequenceScene::validate() const {
   if (!(phi_deg >= 0.0 && phi_deg < 90.0)) detail::throw_invalid("phi_deg", phi_deg, "in [0, 90)");
   if (!(beta_deg > 0.0 && beta_deg <= 90.0)) detail::throw_invalid("beta_deg", beta_deg, "in (0, 90]");
   // A horizontal load kh turns the resultant body force by atan(kh): the face then fails like
   // one atan(kh) steeper, so it needs cohesion while beta + atan(kh) > phi.
-  const double psi_deg = search.kh > 0.0 && search.kh < 1.0 ? std::atan(search.kh) / deg : 0.0;
-  if (!(beta_deg + psi_deg > phi_deg)) {
+  const double kh = search.kh > 0.0 && search.kh < 1.0 ? search.kh : 0.0;  // search.validate() checks it
+  const double psi_deg = std::atan(kh) / deg;
+  if (!face_needs_cohesion(phi_deg, beta_deg, kh)) {
     if (psi_deg == 0.0)
       detail::throw_invalid("beta_deg", beta_deg, "steeper than phi_deg = " + detail::format_number(phi_deg) +
                                                       ": in (" + detail::format_number(phi_deg) + ", 90]");

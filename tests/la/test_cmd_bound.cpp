@@ -2,7 +2,10 @@
 // --out, and one-line errors with a non-zero exit for every kind of bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
@@ -223,8 +226,9 @@ TEST(CmdBound, FactorOfSafetyModeAndItsReducedStrengthsAreCritical) {
   const double f = j["factor_of_safety"].get<double>();
   EXPECT_GT(f, 1.0);
   const auto& d = j["factor_of_safety_details"];
-  const double phi_f = d["phi_reduced_deg"].get<double>();
-  EXPECT_NEAR(d["cohesion_reduced_kPa"].get<double>(), 50.0 / f, 1e-12);
+  const double phi_f = d["phi_factored_deg"].get<double>();
+  EXPECT_NEAR(d["cohesion_factored_kPa"].get<double>(), 50.0 / f, 1e-12);
+  EXPECT_EQ(d["strengths"], "reduced");  // F > 1
   char args[128];
   std::snprintf(args, sizeof args, "--phi-deg %.17g --beta-deg 60 --json", phi_f);
   const CliRun at = run(args);
@@ -267,9 +271,10 @@ TEST(CmdBound, ChartPointsEqualSingleRuns) {
     std::snprintf(args, sizeof args, "--phi-deg %g --beta-deg %g --json", phi, beta);
     const CliRun one = run(args);
     ASSERT_EQ(one.code, 0) << one.err;
-    EXPECT_EQ(p["gammaH_over_c"].get<double>(),
-              nlohmann::json::parse(one.out)["failures"][0]["gammaH_over_c"].get<double>())
-        << phi << " " << beta;
+    // phi = 0 on a gentle face: the single run's first failure is the circle of unbounded depth.
+    const auto single = nlohmann::json::parse(one.out);
+    const auto& first = single["failures"].empty() ? single["unbounded_failure"] : single["failures"][0];
+    EXPECT_EQ(p["gammaH_over_c"].get<double>(), first["gammaH_over_c"].get<double>()) << phi << " " << beta;
   }
   EXPECT_EQ(lines(slurp(dir / "chart.csv")), 10);
   EXPECT_EQ(nlohmann::json::parse(slurp(dir / "chart.json"))["points"], j["points"]);
@@ -361,6 +366,234 @@ TEST(CmdBound, SceneFileGivesTheSameInputs) {
   EXPECT_EQ(y.code, 2);
   EXPECT_NE(y.err.find("syntax.toml:1:"), std::string::npos) << y.err;
   EXPECT_EQ(lines(y.err), 1) << y.err;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+std::string first_line(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+// phi = 0 on gentle slopes: the supremum is Taylor's deep circle, approached as the circle
+// deepens without bound; it is reported as such, never as the value on the edge of a box
+// (before: 8.05 at beta 0.1, 5.60 at 20.5, "(at search bound)"), and a sequence ends there
+// (before: 1000 failures, 991 cascades, L/H = 1110, exit 0).
+TEST(CmdBound, ZeroFrictionGentleSlopeIsTaylorsCircleOfUnboundedDepth) {
+  for (const char* beta : {"0.1", "20.5"}) {
+    const CliRun r = run(std::string("--phi-deg 0 --beta-deg ") + beta + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_TRUE(j["failures"].empty()) << beta;
+    ASSERT_TRUE(j["unbounded_failure"].is_object()) << beta;
+    EXPECT_NEAR(j["unbounded_failure"]["gammaH_over_c"].get<double>(), 5.5202, 1e-4) << beta;
+    EXPECT_EQ(j["unbounded_failure"]["index"], 1);
+    EXPECT_EQ(j["stop_reason"], "infinite_mechanism");
+    EXPECT_EQ(r.err.find("search bound"), std::string::npos) << r.err;
+  }
+  const CliRun t = run("--phi-deg 0 --beta-deg 20.5 --height-m 10 --unit-weight-kN-m3 20");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("5.5202"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("unbounded depth"), std::string::npos) << t.out;
+  EXPECT_EQ(t.out.find("search bound"), std::string::npos) << t.out;
+  const CliRun s = run("--phi-deg 0 --failures 1000 --json");
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto js = nlohmann::json::parse(s.out);
+  ASSERT_EQ(js["failures"].size(), 1u);
+  EXPECT_NEAR(js["failures"][0]["gammaH_over_c"].get<double>(), 3.8313, 1e-4);
+  EXPECT_LT(js["failures"][0]["L_over_H"].get<double>(), 1.0);
+  EXPECT_EQ(js["unbounded_failure"]["index"], 2);
+  EXPECT_EQ(js["stop_reason"], "infinite_mechanism");
+}
+
+// kh > tan(phi): the level ground itself fails, no cohesion holds the slope. A single run
+// refuses with the reason (before: 5.318 at phi 5, kh 0.1; 1.975 at phi 34, kh 0.99, exit 0);
+// a chart says so at those points and computes the others.
+TEST(CmdBound, SeismicCoefficientBeyondTanPhiIsRefusedWithTheReason) {
+  for (const char* args : {"--phi-deg 5 --beta-deg 60 --kh 0.1", "--phi-deg 34 --kh 0.99",
+                           "--phi-deg 5 --beta-deg 60 --kh 0.1 --cohesion-kPa 10 --unit-weight-kN-m3 20 --solve height"}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_TRUE(r.out.empty()) << args << ": " << r.out;
+    EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("--kh"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("tan(phi)"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("level ground"), std::string::npos) << r.err;
+  }
+  const CliRun c = run("--chart --phi-deg 0:10:5 --beta-deg 60 --kh 0.1 --json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  const auto j = nlohmann::json::parse(c.out);
+  ASSERT_EQ(j["points"].size(), 3u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_TRUE(j["points"][k]["gammaH_over_c"].is_null());
+    EXPECT_EQ(j["points"][k]["extent"], "unbounded");
+    EXPECT_NE(j["points"][k]["reason"].get<std::string>().find("tan(phi)"), std::string::npos);
+  }
+  EXPECT_GT(j["points"][2]["gammaH_over_c"].get<double>(), 0.0);
+  const CliRun t = run("--chart --phi-deg 0:10:5 --beta-deg 60 --kh 0.1");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("unbounded"), std::string::npos) << t.out;
+}
+
+// The factor of safety with kh: at c = 0 the pseudo-static infinite slope (before: kh ignored,
+// 0.3333); small cohesions solved (before: "could not be bracketed"); beta <= phi accepted,
+// since the load makes it fail (before: refused).
+TEST(CmdBound, FactorOfSafetyWithSeismicLoad) {
+  const auto fos = [](const std::string& args) {
+    const CliRun r = run(args + " --height-m 10 --unit-weight-kN-m3 20 --json");
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    return r.code == 0 ? nlohmann::json::parse(r.out)["factor_of_safety"].get<double>() : -1.0;
+  };
+  const double b = 60.0 * std::numbers::pi / 180.0, kh = 0.2;
+  const double slab = std::tan(30.0 * std::numbers::pi / 180.0) * (std::cos(b) - kh * std::sin(b)) /
+                      (std::sin(b) + kh * std::cos(b));
+  EXPECT_NEAR(fos("--phi-deg 30 --beta-deg 60 --kh 0.2 --cohesion-kPa 0"), slab, 1e-12);
+  const double f1 = fos("--phi-deg 30 --beta-deg 60 --kh 0.2 --cohesion-kPa 1");
+  EXPECT_GT(f1, slab);
+  EXPECT_LT(f1, 1.0);
+  const double f35 = fos("--phi-deg 35 --beta-deg 35 --kh 0.2 --cohesion-kPa 2");
+  EXPECT_GT(f35, 0.0);
+  EXPECT_LT(f35, 1.0);
+  // Static beta <= phi: the classic cohesionless F = tan(phi) / tan(beta) > 1.
+  EXPECT_NEAR(fos("--phi-deg 35 --beta-deg 30 --cohesion-kPa 0"), std::tan(35.0 * std::numbers::pi / 180.0) /
+                                                                     std::tan(30.0 * std::numbers::pi / 180.0), 1e-12);
+  // A strong slope: F stops where the level ground fails, tan(phi) / kh, and says why.
+  const CliRun strong = run("--phi-deg 30 --beta-deg 60 --kh 0.2 --cohesion-kPa 1000 --height-m 10 --unit-weight-kN-m3 20");
+  ASSERT_EQ(strong.code, 0) << strong.err;
+  EXPECT_NE(strong.out.find("level ground"), std::string::npos) << strong.out;
+}
+
+// gamma H that overflows (or underflows) is refused naming the options (before: "inf" kPa
+// with exit 0, or a leaked "phi_deg = 90: must be in [0, 90)").
+TEST(CmdBound, GammaHOutOfRangeIsRefusedNamingTheOptions) {
+  for (const char* args : {"--phi-deg 34 --height-m 1e300 --unit-weight-kN-m3 1e300",
+                           "--phi-deg 34 --height-m 1e300 --unit-weight-kN-m3 1e300 --cohesion-kPa 100",
+                           "--phi-deg 34 --height-m 1e-300 --unit-weight-kN-m3 1e-300"}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_TRUE(r.out.empty()) << args << ": " << r.out;
+    EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("--height-m"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--unit-weight-kN-m3"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("phi_deg"), std::string::npos) << r.err;
+  }
+  const CliRun c = run("--phi-deg 34 --height-m 1e10 --unit-weight-kN-m3 1e10 --cohesion-kPa 1e-300");
+  EXPECT_EQ(c.code, 2);
+  EXPECT_NE(c.err.find("--cohesion-kPa"), std::string::npos) << c.err;
+}
+
+// A chart too big for the memory is refused before anything is allocated, with the memory it
+// needs (before: std::bad_alloc); a big chart shows its progress on stderr.
+TEST(CmdBound, BigChartsAreRefusedUpFrontOrShowProgress) {
+  const CliRun r = run("--chart --phi-deg 0:89:0.01 --beta-deg 0.01:90:0.01");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--chart"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("GB"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("80109000 points"), std::string::npos) << r.err;  // 8901 x 9000
+  const CliRun big = run("--chart --phi-deg 30:40:1 --beta-deg 45:90:0.5 --json");  // 11 x 91 = 1001 points
+  ASSERT_EQ(big.code, 0) << big.err;
+  EXPECT_EQ(nlohmann::json::parse(big.out)["points"].size(), 1001u);
+  EXPECT_NE(big.err.find("1001 of 1001 points"), std::string::npos) << big.err;
+}
+
+// The terminal chart table marks what the CSV flags: a point on an outer bound of the largest
+// search box (phi = 1e-12 deg on a 0.001 deg slope: the spiral's optimum lies farther than the
+// largest box), and a supremum approached by circles of unbounded depth.
+TEST(CmdBound, ChartTableMarksBoundAndUnboundedDepthPoints) {
+  const CliRun j = run("--chart --phi-deg 1e-12 --beta-deg 0.001 --json");
+  ASSERT_EQ(j.code, 0) << j.err;
+  ASSERT_EQ(nlohmann::json::parse(j.out)["points"][0]["at_search_bound"], true);
+  const CliRun t = run("--chart --phi-deg 1e-12 --beta-deg 0.001");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("*"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("search box"), std::string::npos) << t.out;
+  const CliRun d = run("--chart --phi-deg 0:10:10 --beta-deg 30");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_NE(d.out.find("5.5202^"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("unbounded depth"), std::string::npos) << d.out;
+  EXPECT_EQ(d.out.find("*"), std::string::npos) << d.out;
+}
+
+// A bad value in a --scene file is reported at its FILE:LINE:COL with the key (before: as the
+// command-line option).
+TEST(CmdBound, SceneFileValuesAreRefusedAtTheirLine) {
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_scene_values_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  struct Case {
+    const char* text;
+    const char* at;
+    const char* key;
+  };
+  for (const Case& c : {Case{"phi_deg = 95\n", ":1:", "phi_deg"}, Case{"\nphi_deg = \"abc\"\n", ":2:", "phi_deg"},
+                        Case{"phi_deg = 34\nbeta_deg = 20\n", ":2:", "beta_deg"},
+                        Case{"phi_deg = 34\nkh = 0.9\n", ":2:", "kh"},
+                        Case{"phi_deg = 34\nheight_m = 1e300\nunit_weight_kN_m3 = 1e300\n", ":2:", "height_m"}}) {
+    std::ofstream(dir / "s.toml") << c.text;
+    const CliRun r = run({"--scene", (dir / "s.toml").string()});
+    EXPECT_EQ(r.code, 2) << c.text;
+    EXPECT_EQ(lines(r.err), 1) << c.text << r.err;
+    EXPECT_NE(r.err.find((dir / "s.toml").string() + c.at), std::string::npos) << c.text << r.err;
+    EXPECT_NE(r.err.find(std::string("key '") + c.key + "'"), std::string::npos) << c.text << r.err;
+  }
+  fs::remove_all(dir);
+}
+
+// F < 1: the just-critical strengths are higher than the slope's own; the labels must not say
+// "reduced", and the JSON no negative cohesion drop (before: both).
+TEST(CmdBound, FactorBelowOneIsLabelledAsIncreasedStrengths) {
+  const std::string args = "--phi-deg 20 --beta-deg 60 --height-m 10 --unit-weight-kN-m3 20 --cohesion-kPa 10";
+  const CliRun r = run(args + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double f = j["factor_of_safety"].get<double>();
+  ASSERT_LT(f, 1.0);
+  const auto& d = j["factor_of_safety_details"];
+  EXPECT_NEAR(d["cohesion_factored_kPa"].get<double>(), 10.0 / f, 1e-12);
+  EXPECT_GT(d["phi_factored_deg"].get<double>(), 20.0);
+  EXPECT_EQ(d["strengths"], "increased");
+  EXPECT_TRUE(d["cohesion_drop_to_first_failure_kPa"].is_null());
+  EXPECT_NEAR(d["cohesion_shortfall_kPa"].get<double>(), d["critical_cohesion_kPa"].get<double>() - 10.0, 1e-9);
+  EXPECT_GT(d["cohesion_shortfall_kPa"].get<double>(), 0.0);
+  for (auto it = d.begin(); it != d.end(); ++it) EXPECT_EQ(it.key().find("reduced"), std::string::npos) << it.key();
+  const CliRun t = run(args);
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_EQ(t.out.find("reduced"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("increased"), std::string::npos) << t.out;
+}
+
+// A factor-of-safety run prints the factor, not a weathering table it was not asked for
+// (before: the table of the first failure followed); --failures asks for it.
+TEST(CmdBound, FactorOfSafetyRunPrintsNoUnrequestedWeatheringTable) {
+  const std::string args = "--phi-deg 20 --beta-deg 60 --height-m 10 --unit-weight-kN-m3 20 --cohesion-kPa 50";
+  const CliRun r = run(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("F = "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("c/(gamma H)   gamma H/c"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("stop: "), std::string::npos) << r.out;
+  const CliRun w = run(args + " --failures 2");
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_NE(w.out.find("c/(gamma H)   gamma H/c"), std::string::npos) << w.out;
+}
+
+// The optimiser statuses in bound.csv (MAXEVAL_REACHED: the global pass spent its budget, as
+// designed) are explained beside it (before: not at all).
+TEST(CmdBound, CsvStatusesAreExplained) {
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_columns_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const CliRun r = run("--phi-deg 34 --failures 2 --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = slurp(dir / "bound.csv");
+  ASSERT_NE(csv.find("MAXEVAL_REACHED"), std::string::npos) << csv;
+  const std::string doc = slurp(dir / "bound_columns.txt");
+  EXPECT_NE(doc.find("MAXEVAL_REACHED"), std::string::npos) << doc;
+  const std::string header = first_line(csv);
+  for (std::size_t a = 0, b = 0; a < header.size(); a = b + 1) {
+    b = std::min(header.find(',', a), header.size());
+    EXPECT_NE(doc.find(header.substr(a, b - a)), std::string::npos) << header.substr(a, b - a);
+  }
   fs::remove_all(dir);
 }
 

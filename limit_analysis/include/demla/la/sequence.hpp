@@ -26,7 +26,7 @@ namespace demla::la {
 // Inputs of a sequence run: plain data with defaults (the paper's cliff), validated once.
 struct SequenceScene {
   double phi_deg = 34.0;                 // friction angle, [0, 90)
-  double beta_deg = 90.0;                // face angle, (phi, 90]
+  double beta_deg = 90.0;                // face angle, (phi - atan(kh), 90] (face_needs_cohesion)
   double height_m = 40.0;                // cliff height H, > 0 (reference length)
   double unit_weight_N_per_m3 = 20.0e3;  // gamma, > 0
   int failures = 10;                     // failures requested, [1, 1000]
@@ -103,6 +103,11 @@ struct SequenceResult {
   // scene was reached, or an error).
   bool gave_up() const { return stop == StopReason::search_gave_up; }
 };
+
+// Whether a straight face of angle beta_deg needs cohesion to stand at friction phi_deg under
+// a horizontal seismic coefficient kh (its load turns the resultant body force by atan(kh)):
+// beta + atan(kh) > phi, in degrees.
+bool face_needs_cohesion(double phi_deg, double beta_deg, double kh);
 
 // Validates the scene, then runs failures until the requested count or a clean stop. Never
 // returns a non-finite number or an unverified mechanism.
