@@ -107,6 +107,7 @@ json to_json(const BoundOptions& o, const la::SequenceScene& scene, const la::Se
   json optimizer = {{"global_algorithm", so.optimizer.global_algorithm},
                     {"global_max_evaluations", so.optimizer.global_max_evaluations},
                     {"toe_global_evaluations", so.toe_global_evaluations},
+                    {"max_box_growths", so.max_box_growths},
                     {"local_algorithm", so.optimizer.local_algorithm},
                     {"local_max_evaluations", so.optimizer.local_max_evaluations},
                     {"local_xtol_rel", so.optimizer.local_xtol_rel},
@@ -143,6 +144,7 @@ json to_json(const BoundOptions& o, const la::SequenceScene& scene, const la::Se
                 {{"pass", f.search.pass},
                  {"global", pass_json(f.search.global.global)},
                  {"local", pass_json(f.search.local.local)},
+                 {"box_growth", f.search.box_growth},
                  {"evaluations_all_passes", f.evaluations}}}};
     if (dimensional) fj["cohesion_kPa"] = f.cohesion_Pa / 1e3;
     if (o.height_m) fj["L_m"] = f.L_over_H * h;

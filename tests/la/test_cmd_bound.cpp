@@ -53,6 +53,7 @@ TEST(CmdBound, JsonForThePapersCliff) {
   EXPECT_NEAR(f1["mechanism"]["theta0_deg"].get<double>(), 48.12, 0.02);
   EXPECT_NEAR(f1["mechanism"]["thetah_deg"].get<double>(), 68.67, 0.02);
   EXPECT_EQ(f1["search"]["global"]["algorithm"], "GN_DIRECT_L");
+  EXPECT_EQ(f1["search"]["box_growth"], 1.0);  // the paper's cliff: inside the first box
   EXPECT_GT(f1["search"]["evaluations_all_passes"].get<int>(), 0);
   // Failures in order, cohesion non-increasing, retreat increasing.
   for (std::size_t k = 1; k < 3; ++k) {

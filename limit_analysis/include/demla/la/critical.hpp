@@ -17,9 +17,9 @@
 //       (plus, in front of the toe, its distance from the toe), min_exit_offset_over_depth *
 //       (max/min)^x1 (log-scaled: mechanisms of every size, deep circles included);
 //   x2  the angle the spiral turns between the exits, min_span_rad * (max/min)^x2 (log-scaled).
-// On a straight face the lower bounds of x1 and x2 are multiplied by min(1, cot phi - cot beta):
-// near phi = beta the critical sliver is that thin (Culmann's plane wedge, which also seeds the
-// toe pass).
+// On a straight face the lower bounds of x1 and x2 are multiplied by min(1, cot phi - cot beta)
+// (beta + atan(kh) in place of beta under a seismic coefficient kh): near phi = beta the
+// critical sliver is that thin (Culmann's plane wedge, which also seeds the toe pass).
 // Passes: "toe" (global over x1, x2 with the lower exit at the toe), "face" (global over all
 // three; skipped on a straight face, where a toe mechanism always governs by similarity) and
 // "below_toe" (by default on every profile: it can govern after a failure too), seeded with
