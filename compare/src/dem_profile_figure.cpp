@@ -2,6 +2,7 @@
 // arrows, the LA spiral and the fitted DEM spiral, in the LA frame; rendered by gnuplot.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
@@ -45,6 +46,23 @@ void write_spiral(const fs::path& p, const SpiralFields& s) {
 }
 
 }  // namespace
+
+VelocityArrows velocity_arrows(const dem::CliffSpec& spec) {
+  const dem::CliffDerived d = dem::derive(spec);
+  const double window_s = spec.weathering.rest_window_crossings * spec.height_m / d.wave_speed_m_per_s;
+  VelocityArrows a;
+  a.reference_speed_m_per_s = spec.weathering.rest_move_over_r_max * d.r_max_m / window_s;
+  a.reference_length_m = 2.0 * d.r_max_m;
+  a.min_speed_m_per_s = 0.1 * a.reference_speed_m_per_s;
+  return a;
+}
+
+std::string VelocityArrows::key() const {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "velocity: an arrow of 2 r_max is %.2g m/s (the rest test's limit)",
+                reference_speed_m_per_s);
+  return buf;
+}
 
 FigureResult onset_spiral_figure(const fs::path& dir, const std::string& stem, const std::string& title,
                                  const dem::CliffSpec& spec, const dem::State& state, const SpiralFields& la,

@@ -1,15 +1,24 @@
 // `demla calibrate`: the fit from result files (--collect) recovers the laws that made them
 // (synthetic biaxial results built from the paper's laws, exact), with its flag rule, per
 // friction set slopes and Table III; --write-data writes the calibration file; the job list
-// route writes runnable jobs; bad input is refused. The real sweep (--quick) is the benchmark's job.
+// route writes runnable jobs; Ctrl-C keeps the finished tests and says how to resume; bad
+// input is refused. The real sweep (--quick) is the benchmark's job.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <numbers>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +27,8 @@
 #include "demla/dem/calibration.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
+
+extern char** environ;
 
 namespace {
 
@@ -268,6 +279,76 @@ TEST(CmdCalibrate, GnuParallelRouteGivesTheSameFitAsTheLocalPool) {
     EXPECT_EQ(x, y) << e.path().filename();
   }
   EXPECT_EQ(n, 27u);
+}
+
+// `demla ARGS` in a process group of its own (as a terminal's foreground job), stdout and
+// stderr to files; returns its pid (the group's id).
+pid_t spawn_group(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+  std::vector<std::string> a = {DEMLA_BINARY};
+  a.insert(a.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, DEMLA_BINARY, &fa, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  return rc == 0 ? pid : -1;
+}
+
+std::size_t results_in(const fs::path& dir) {
+  std::size_t n = 0;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec))
+    n += it->path().extension() == ".json";
+  return n;
+}
+
+// Ctrl-C (SIGINT to the foreground group, as a terminal sends it) in the middle of a sweep:
+// exit 130, the finished tests' results kept and said so, with how to resume (the same
+// command); the progress lines carried an ETA. The same command then runs only the rest.
+TEST(CmdCalibrate, CtrlCKeepsTheFinishedTestsAndSaysHowToResume) {
+  const fs::path dir = demla::test::scratch_dir("calibrate", "ctrl_c");
+  const std::vector<std::string> sweep = {"calibrate", "--quick", "--side-m", "0.04", "--rate-per-s", "1",
+                                          "--workers", "1", "--out", (dir / "out").string()};
+  const pid_t pid = spawn_group(sweep, dir / "stdout", dir / "stderr");
+  ASSERT_GT(pid, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  bool exited = false;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120) && results_in(dir / "out" / "results") < 3) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+  }
+  ASSERT_FALSE(exited) << "the sweep ended before it was interrupted";
+  ASSERT_EQ(kill(-pid, SIGINT), 0);
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping cleanly";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string err = demla::test::slurp(dir / "stderr");
+  const std::size_t kept = results_in(dir / "out" / "results");
+  EXPECT_GE(kept, 3u);
+  EXPECT_LT(kept, 27u);
+  EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
+  EXPECT_NE(err.find("kept " + std::to_string(kept) + " of 27 biaxial test results in " + (dir / "out" / "results").string()),
+            std::string::npos) << err;
+  EXPECT_NE(err.find("run the same command again"), std::string::npos) << err;
+  EXPECT_NE(err.find("ETA"), std::string::npos) << err;
+  // The same command: the kept tests are cached, the rest run.
+  const auto again = demla::test::run_demla(sweep);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("27 tests (" + std::to_string(kept) + " cached)"), std::string::npos) << again.out;
 }
 
 TEST(CmdCalibrate, BadInputIsRefused) {

@@ -11,9 +11,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -147,10 +150,40 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
   const fs::path wh5 = dir / (kName + ".weathering.h5");
   EXPECT_EQ(demla::dem::list_checkpoints(wh5).size(), 4u);
   EXPECT_TRUE(fs::exists(dir / (kName + ".weathering.xmf")));
+  // The figures' scripts and data in DIR/gnuplot, the PNG and SVG in DIR.
   for (const char* f : {"failure-1-onset.gp", "failure-1-rest.gp", "failure-2-onset.gp", "sequence.gp"}) {
-    EXPECT_TRUE(fs::exists(dir / f)) << f;
+    EXPECT_TRUE(fs::exists(dir / "gnuplot" / f)) << f;
+    EXPECT_FALSE(fs::exists(dir / f)) << f;
   }
   for (const json& f : jf["weathering"]["figures"]) EXPECT_TRUE(fs::exists(dir / f.get<std::string>())) << f;
+  // The arrows at a fixed speed (compare::velocity_arrows: the rest test's limit is 2 r_max),
+  // said in the key: at rest they are short and few (measured: the fastest disc at rest moves
+  // at 0.15 of that speed), at onset not.
+  {
+    const demla::dem::CliffSpec spec = demla::dem::load_cliff_spec(kSmall);
+    const double r_max = spec.lambda * spec.r_max_m;
+    const auto arrows = [&](const std::string& fig) {
+      std::vector<double> out;
+      std::ifstream in(dir / "gnuplot" / (fig + "_arrows.dat"));
+      for (std::string line; std::getline(in, line);) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream ls(line);
+        double x, y, dx, dy;
+        ls >> x >> y >> dx >> dy;
+        out.push_back(std::hypot(dx, dy));
+      }
+      return out;
+    };
+    const std::vector<double> rest = arrows("failure-1-rest"), onset = arrows("failure-1-onset");
+    EXPECT_LT(rest.size(), jf["failures"][0]["particles_at_rest"].get<std::size_t>() / 10);
+    for (const double l : rest) EXPECT_LT(l, r_max);
+    ASSERT_FALSE(onset.empty());
+    EXPECT_GT(*std::max_element(onset.begin(), onset.end()), r_max);
+    EXPECT_NE(demla::test::slurp(dir / "gnuplot" / "failure-1-rest.gp").find(" m/s"), std::string::npos);
+  }
+  // Its progress: each failure of how many, and the time left.
+  EXPECT_NE(ff.err.find("failure 1 of 2 at rest"), std::string::npos) << ff.err;
+  EXPECT_NE(ff.err.find("ETA"), std::string::npos) << ff.err;
   ASSERT_GE(jf["limit_analysis"]["failures"].size(), 2u);
   EXPECT_NEAR(jf["limit_analysis"]["failures"][0]["c_over_gammaH"].get<double>(), 0.1377, 5e-4);
   EXPECT_NEAR(jf["limit_analysis"]["failures"][0]["L_over_H"].get<double>(), 0.462, 2e-3);

@@ -4,19 +4,29 @@
 // exits 2 naming the file, line and key before anything runs; JUnit XML; the regression tier's
 // refresh; --run, a run folder made elsewhere. One DEM run (about a minute) serves every step:
 // the runs are cached by their inputs.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "demla/dem/output.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
+
+extern char** environ;
 
 namespace {
 
@@ -99,6 +109,13 @@ TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
       EXPECT_TRUE(fs::exists(out / f["file"].get<std::string>())) << f.dump();
     }
   }
+  // The figures' gnuplot scripts, data and logs are in out/gnuplot, not beside index.html.
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string ext = e.path().extension().string();
+    EXPECT_TRUE(ext != ".gp" && ext != ".dat" && ext != ".log") << e.path();
+  }
+  EXPECT_TRUE(fs::exists(out / "gnuplot" / "sequence.gp"));
+  EXPECT_TRUE(fs::exists(out / "gnuplot" / "failure-1-spiral.gp"));
   const std::string xml = slurp(dir / "gates.xml");
   EXPECT_NE(xml.find("<testsuites"), std::string::npos);
   EXPECT_EQ(xml.find("<failure"), std::string::npos) << xml;
@@ -192,6 +209,79 @@ TEST(CmdCompare, ResumedRunReadsItsCheckpointsFromEveryWeatheringFile) {
   ASSERT_EQ(rep["la_on_dem_profile"]["failures"].size(), 2u);
   EXPECT_TRUE(rep["la_on_dem_profile"]["failures"][1]["found"].get<bool>()) << rep["la_on_dem_profile"].dump();
   EXPECT_TRUE(rep["dem"]["failures"][1].contains("spiral_fit"));
+}
+
+// `demla ARGS` in a process group of its own (as a terminal's foreground job), stdout and
+// stderr to files; returns its pid (the group's id).
+pid_t spawn_group(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+  std::vector<std::string> a = {DEMLA_BINARY};
+  a.insert(a.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, DEMLA_BINARY, &fa, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  return rc == 0 ? pid : -1;
+}
+
+// Ctrl-C (SIGINT to the foreground group, as a terminal sends it) during the DEM run: the run
+// checkpoints and stops, compare exits 130 saying what was kept (the run folder, its log) and
+// how to resume (the same command); the kept run resumes from its checkpoint.
+TEST(CmdCompare, CtrlCKeepsTheRunAndSaysHowToResume) {
+  const fs::path dir = demla::test::scratch_dir("cmd_compare", "ctrl-c-" + std::to_string(::getpid()));
+  const fs::path cache = dir / "cache";
+  const pid_t pid = spawn_group({"compare", kSmall, "--out", (dir / "out").string(), "--cache", cache.string(),
+                                 "--no-figures"}, dir / "stdout", dir / "stderr");
+  ASSERT_GT(pid, 0);
+  // Interrupted once the run file holds a few checkpoints (every 5000 steps).
+  fs::path h5_tmp;
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  bool exited = false;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120) && h5_tmp.empty()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(cache, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (it->path().filename() == "cliff-uniform-small.h5.tmp" && it->file_size(ec) > 1'500'000) h5_tmp = it->path();
+    }
+  }
+  ASSERT_FALSE(exited) << "compare ended before it was interrupted";
+  ASSERT_FALSE(h5_tmp.empty()) << "no run file grew";
+  ASSERT_EQ(kill(-pid, SIGINT), 0);
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping cleanly";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string err = slurp(dir / "stderr");
+  const fs::path run_dir = h5_tmp.parent_path();
+  EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
+  EXPECT_NE(err.find("kept " + run_dir.string()), std::string::npos) << err;
+  EXPECT_NE(err.find("run the same command again"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "report.json"));
+  // What was kept resumes: the run file has its checkpoints, and `demla cliff --resume` (the
+  // job compare runs) goes on from the last.
+  // (a run stopped by Ctrl-C commits its file; one killed leaves it .tmp)
+  const fs::path h5 = fs::exists(h5_tmp) ? h5_tmp : run_dir / "cliff-uniform-small.h5";
+  const std::vector<std::uint64_t> cps = demla::dem::list_checkpoints(h5);
+  ASSERT_FALSE(cps.empty());
+  const auto resumed = run_demla({"cliff", kSmall, "--out", run_dir.string(), "--resume", "--stop-at-step",
+                                  std::to_string(cps.back() + 100), "--json"});
+  EXPECT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("resuming " + h5.string() + " at step " + std::to_string(cps.back())), std::string::npos)
+      << resumed.err;
 }
 
 }  // namespace

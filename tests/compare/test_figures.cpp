@@ -78,13 +78,13 @@ TEST(Figures, SequenceAndErrorTimeMadeWithGnuplot) {
   EXPECT_TRUE(sequence_figure(dir, "sequence", sequence_figure_input(r), &note)) << note;
   EXPECT_TRUE(png_and_svg(dir, "sequence"));
   // The paper's reading is drawn: the boxes and the 0.049 line are in the script.
-  const std::string gp = slurp(dir / "sequence.gp");
+  const std::string gp = slurp(dir / "gnuplot" / "sequence.gp");
   EXPECT_NE(gp.find("boxxyerror"), std::string::npos);
   EXPECT_NE(gp.find("0.049"), std::string::npos);
   EXPECT_TRUE(error_time_figure(dir, "error_time", "Error 'against' time", ladder_points(r), &note)) << note;
   EXPECT_TRUE(png_and_svg(dir, "error_time"));
   // The front file holds the front rungs (lambda-400 at 61 s, lambda-200 at 155 s) in time order.
-  EXPECT_EQ(slurp(dir / "error_time_front_first.dat"),
+  EXPECT_EQ(slurp(dir / "gnuplot" / "error_time_front_first.dat"),
             "# Pareto front (wall_time_s, |error|), sorted by time\n61 0.34999999999999998\n155 0.20999999999999999\n");
   // make_report_figures + write_report: both embedded, nothing missing.
   json with = r;
@@ -114,10 +114,10 @@ TEST(Figures, ErrorLambdaOverThePackings) {
   std::string note;
   EXPECT_TRUE(error_lambda_figure(dir, "error_lambda", ladder, &note)) << note;
   EXPECT_TRUE(png_and_svg(dir, "error_lambda"));
-  EXPECT_EQ(slurp(dir / "error_lambda_means.dat"), "# lambda mean_error_c_first ci95_low ci95_high runs\n200 -0.050000000000000003 -1.8999999999999999 1.8 2\n");
-  EXPECT_EQ(slurp(dir / "error_lambda_runs.dat"),
+  EXPECT_EQ(slurp(dir / "gnuplot" / "error_lambda_means.dat"), "# lambda mean_error_c_first ci95_low ci95_high runs\n200 -0.050000000000000003 -1.8999999999999999 1.8 2\n");
+  EXPECT_EQ(slurp(dir / "gnuplot" / "error_lambda_runs.dat"),
             "# lambda error_c_first name\n200 0.10000000000000001 \"lambda-200\"\n200 -0.20000000000000001 \"lambda-200-seed-2\"\n");
-  EXPECT_NE(slurp(dir / "error_lambda.gp").find("error falling as lambda falls: not resolved"), std::string::npos);
+  EXPECT_NE(slurp(dir / "gnuplot" / "error_lambda.gp").find("error falling as lambda falls: not resolved"), std::string::npos);
   // make_report_figures adds it to a report whose ladder has packings.
   json r = demla::test::sample_report();
   r["ladder"] = ladder;
@@ -150,7 +150,7 @@ TEST(Figures, NoGnuplotNoStaleFigureButANote) {
   EXPECT_NE(note.find("gnuplot not found"), std::string::npos) << note;
   EXPECT_FALSE(fs::exists(dir / "sequence.png"));
   EXPECT_FALSE(fs::exists(dir / "sequence.svg"));
-  EXPECT_TRUE(fs::exists(dir / "sequence.gp"));  // the script stays, for a run by hand
+  EXPECT_TRUE(fs::exists(dir / "gnuplot" / "sequence.gp"));  // the script stays, for a run by hand
   ASSERT_EQ(figs.size(), 2u);
   EXPECT_NE(figs[0].value("note", "").find("gnuplot not found"), std::string::npos);
   json with = r;
@@ -160,6 +160,71 @@ TEST(Figures, NoGnuplotNoStaleFigureButANote) {
   EXPECT_NE(slurp(dir / "index.html").find("Figure missing: the file sequence.png is not in the report folder "
                                            "(gnuplot not found: figure sequence not made)."),
             std::string::npos);
+}
+
+// The sequence figure numbers its points (the failure's index) and draws, as error bars, the
+// DEM's onset bracket of c, its calibration band and the LA's band over the calibration's phi
+// band, read from report.json; each series' data file holds them as columns.
+TEST(Figures, SequenceNumbersItsPointsAndDrawsBracketsAndBands) {
+  json r = demla::test::sample_report();
+  r["dem"]["failures"][0]["c_over_gammaH_calibration_ci"] = {0.0749, 0.1071};
+  r["dem"]["failures"][1]["c_over_gammaH_calibration_ci"] = {0.0428, 0.0612};
+  r["la"]["failures"][0]["c_over_gammaH_phi_ci"] = {0.1331, 0.1423};
+  const SequenceFigureInput in = sequence_figure_input(r);
+  ASSERT_EQ(in.dem.size(), 1u);
+  ASSERT_EQ(in.dem[0].points.size(), 2u);
+  const SequencePointLH& d1 = in.dem[0].points[0];
+  EXPECT_EQ(d1.index, 1);
+  EXPECT_EQ(in.dem[0].points[1].index, 2);
+  EXPECT_DOUBLE_EQ(d1.bracket_lo, 0.0889);
+  EXPECT_DOUBLE_EQ(d1.bracket_hi, 0.0896);
+  EXPECT_DOUBLE_EQ(d1.band_lo, 0.0749);
+  EXPECT_DOUBLE_EQ(d1.band_hi, 0.1071);
+  ASSERT_EQ(in.la.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(in.la.points[0].band_lo, 0.1331);
+  EXPECT_TRUE(std::isnan(in.la.points[1].band_lo));  // no band given for failure 2
+  EXPECT_TRUE(std::isnan(in.la.points[0].bracket_lo));  // the LA has no bracket
+  const fs::path dir = demla::test::scratch_dir("figures", "numbered");
+  std::string note;
+  sequence_figure(dir, "sequence", in, &note);
+  // Columns: L/H, c/(gamma H), index, bracket low, high, band low, high (full precision).
+  const std::string dem = slurp(dir / "gnuplot" / "sequence_dem0.dat");
+  EXPECT_NE(dem.find("# L_over_H c_over_gammaH index c_bracket_lo c_bracket_hi c_band_lo c_band_hi"), std::string::npos) << dem;
+  EXPECT_NE(dem.find("\n0.378 0.089599999999999999 1 0.088900000000000007 0.089599999999999999 0.074899999999999994 0.1071\n"), std::string::npos) << dem;
+  const std::string la = slurp(dir / "gnuplot" / "sequence_la.dat");
+  EXPECT_NE(la.find("\n0.73299999999999998 0.070099999999999996 2 NaN NaN NaN NaN\n"), std::string::npos) << la;
+  const std::string gp = slurp(dir / "gnuplot" / "sequence.gp");
+  EXPECT_NE(gp.find("'sequence_dem0.dat' using 1:2:4:5 with yerrorbars"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("'sequence_dem0.dat' using 1:2:6:7 with yerrorbars"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("'sequence_la.dat' using 1:2:6:7 with yerrorbars"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("'sequence_dem0.dat' using 1:2:(sprintf('%d', $3)) with labels"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("'sequence_la.dat' using 1:2:(sprintf('%d', $3)) with labels"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("onset bracket"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("calibration 95 % band"), std::string::npos) << gp;
+  if (!find_program("gnuplot")) GTEST_SKIP() << "gnuplot not installed (Debian gnuplot-nox)";
+  EXPECT_TRUE(png_and_svg(dir, "sequence")) << note;
+}
+
+// The figures' gnuplot scripts, data and logs go to the report's gnuplot/ folder; beside
+// index.html only the PNG and SVG.
+TEST(Figures, IntermediatesGoInAGnuplotSubfolder) {
+  const fs::path dir = demla::test::scratch_dir("figures", "subfolder");
+  fs::remove_all(dir);
+  json r = demla::test::sample_report();
+  r["figures"] = make_report_figures(dir, r);
+  write_report(dir, r);
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string ext = e.path().extension().string();
+    EXPECT_TRUE(ext != ".gp" && ext != ".dat" && ext != ".log") << e.path();
+  }
+  for (const char* f : {"sequence.gp", "sequence_render.gp", "sequence_la.dat", "sequence_dem0.dat", "error_time.gp",
+                        "error_time_rungs.dat"}) {
+    EXPECT_TRUE(fs::exists(dir / "gnuplot" / f)) << f;
+  }
+  if (!find_program("gnuplot")) GTEST_SKIP() << "gnuplot not installed (Debian gnuplot-nox)";
+  EXPECT_TRUE(fs::exists(dir / "gnuplot" / "sequence_gnuplot.log"));
+  EXPECT_TRUE(png_and_svg(dir, "sequence"));
+  EXPECT_TRUE(png_and_svg(dir, "error_time"));
 }
 
 TEST(Figures, NothingToPlotIsNotAFigure) {

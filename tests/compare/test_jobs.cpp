@@ -103,6 +103,36 @@ TEST(Jobs, FailuresAreNamed) {
   EXPECT_THROW(run_jobs({Job{"empty", {}, dir / "e"}}), std::invalid_argument);
 }
 
+// A stop requested (Ctrl-C) after the second job: no further job starts, the others are
+// not_started with the reason and counted; a cached job is still reported cached; the
+// next pool runs only what is left.
+TEST(Jobs, StopRequestedStartsNoFurtherJob) {
+  const fs::path dir = demla::test::scratch_dir("jobs", "stop");
+  std::vector<Job> jobs;
+  for (int i = 0; i < 5; ++i) jobs.push_back(make_job("j" + std::to_string(i), dir, "v"));
+  std::ofstream(dir / "j4.result") << "cached";
+  PoolOptions o;
+  o.workers = 1;
+  std::size_t ended = 0;
+  o.on_job_end = [&](const JobStatus&, std::size_t, std::size_t) { ++ended; };
+  o.stop_requested = [&] { return ended >= 2; };
+  const PoolReport r = run_jobs(jobs, o);
+  EXPECT_EQ(r.done, 2u);
+  EXPECT_EQ(r.not_started, 2u);
+  EXPECT_EQ(r.cached, 1u);
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(r.jobs[2].outcome, JobOutcome::not_started);
+  EXPECT_NE(r.jobs[2].message.find("stop"), std::string::npos) << r.jobs[2].message;
+  EXPECT_EQ(r.jobs[4].outcome, JobOutcome::cached);
+  EXPECT_EQ(count_lines(dir / "runs"), 2);
+  o.stop_requested = nullptr;
+  const PoolReport rest = run_jobs(jobs, o);
+  EXPECT_FALSE(rest.stopped);
+  EXPECT_EQ(rest.done, 2u);
+  EXPECT_EQ(rest.cached, 3u);
+  EXPECT_EQ(count_lines(dir / "runs"), 4);
+}
+
 TEST(Jobs, ShellQuoteSurvivesAShell) {
   const std::string nasty = "it's a \"test\" $(touch PWNED) `x` \\ ; *";
   const fs::path dir = demla::test::scratch_dir("jobs", "quote");

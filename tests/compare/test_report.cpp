@@ -327,26 +327,95 @@ TEST(Report, CsvHoldsEachTable) {
   const Table f = parse_csv(slurp(dir / "failures.csv"));
   ASSERT_EQ(f.size(), 3u);  // header + 2 failures
   for (const auto& row : f) EXPECT_EQ(row.size(), f[0].size());
-  EXPECT_EQ(f[0][0], "failure");
-  EXPECT_EQ(f[0][1], "DEM c/(gamma H)");
-  EXPECT_EQ(f[1][column_of(f, "c error vs LA")], "-0.3493");  // full precision, a fraction
-  EXPECT_EQ(f[1][column_of(f, "DEM c/(gamma H) bracket")], "0.0889 0.0896");
-  EXPECT_EQ(f[2][column_of(f, "LA on DEM profile c/(gamma H)")], "");  // absent: empty
+  EXPECT_EQ(f[0][0], "index");
+  EXPECT_EQ(f[0][1], "dem_c_over_gammaH");
+  EXPECT_EQ(f[1][column_of(f, "error_c_vs_la")], "-0.3493");  // full precision, a fraction
+  // An interval is two fields.
+  EXPECT_EQ(f[1][column_of(f, "dem_c_over_gammaH_bracket_lo")], "0.0889");
+  EXPECT_EQ(f[1][column_of(f, "dem_c_over_gammaH_bracket_hi")], "0.0896");
+  EXPECT_EQ(f[2][column_of(f, "la_on_dem_profile_c_over_gammaH")], "");  // absent: empty
+  EXPECT_EQ(f[2][column_of(f, "la_cascade")], "1");
+  EXPECT_EQ(f[1][column_of(f, "la_cascade")], "0");
   const Table g = parse_csv(slurp(dir / "gates.csv"));
   ASSERT_EQ(g.size(), 3u);
   EXPECT_EQ(g[0].size(), 9u);
   EXPECT_EQ(g[2][column_of(g, "message")], "failure 2 L/H: 0.611, reference 0.6, \"1.8 %\" > 1 % <script>alert(1)</script>");
-  EXPECT_EQ(g[2][column_of(g, "result")], "FAILED");
+  EXPECT_EQ(g[2][column_of(g, "passed")], "0");
+  EXPECT_EQ(g[1][column_of(g, "passed")], "1");
   const Table l = parse_csv(slurp(dir / "ladder.csv"));
   ASSERT_EQ(l.size(), 4u);
-  EXPECT_EQ(l[1][column_of(l, "wall time (s)")], "61");
-  EXPECT_EQ(l[2][column_of(l, "mean |c error|")], "0.18");
+  for (const auto& row : l) EXPECT_EQ(row.size(), l[0].size());
+  EXPECT_EQ(l[1][column_of(l, "wall_time_s")], "61");
+  EXPECT_EQ(l[2][column_of(l, "mean_abs_error_c")], "0.18");
+  // The errors per failure: one column each.
+  EXPECT_EQ(l[2][column_of(l, "error_c_rel_1")], "-0.21");
+  EXPECT_EQ(l[2][column_of(l, "error_c_rel_2")], "-0.15");
+  EXPECT_EQ(l[1][column_of(l, "pareto")], "1");
   const Table st = parse_csv(slurp(dir / "stability.csv"));
   ASSERT_EQ(st.size(), 3u);
   EXPECT_EQ(st[2][column_of(st, "reason")], "energy, unbounded");
   const Table sp = parse_csv(slurp(dir / "spirals.csv"));
   ASSERT_EQ(sp.size(), 1u + 5u);  // failure 1: fit, LA, LA on profile; failure 2: fit, LA
   for (const auto& row : sp) EXPECT_EQ(row.size(), sp[0].size());
+  EXPECT_EQ(sp[1][column_of(sp, "r0_over_H")], "1.29");
+}
+
+// Every CSV of the report: its header fields are identifiers (letters, digits, '_'), and no
+// field holds two numbers, an interval, a percent sign or a unit beside its number.
+TEST(Report, CsvHeadersAreIdentifiersAndEachFieldOneValue) {
+  const fs::path dir = demla::test::scratch_dir("report", "csv_identifiers");
+  json r = report_with_figures(dir);
+  r["dem"]["failures"][0]["c_over_gammaH_calibration_ci"] = {0.0749, 0.1071};
+  r["la"]["failures"][0]["c_over_gammaH_phi_ci"] = {0.1331, 0.1423};
+  r["pairs"][0]["errors"]["la_in_dem_calibration_band"] = false;
+  r["ladder"]["by_lambda"] = json::parse(R"([{"lambda": 200, "runs": 2, "mean_error_c_first": -0.02,
+      "sd_error_c_first": 0.1, "min_error_c_first": -0.1, "max_error_c_first": 0.06, "ci95_low_error_c_first": -0.9,
+      "ci95_high_error_c_first": 0.9, "rms_error_c_first": 0.08, "mean_error_L_first": -0.03, "mean_wall_time_s": 120.0}])");
+  write_report(dir, r);
+  const std::regex identifier("[A-Za-z][A-Za-z0-9_]*");
+  const std::regex two_numbers("[-+]?[0-9.]+(e[-+]?[0-9]+)?[ ;]+[-+]?[0-9.]+.*");
+  const std::regex number_and_unit("[-+]?[0-9.]+(e[-+]?[0-9]+)? *(%|s|m|kPa|deg|rad)");
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".csv") continue;
+    ++files;
+    const Table t = parse_csv(slurp(e.path()));
+    ASSERT_FALSE(t.empty()) << e.path();
+    for (const std::string& h : t[0]) EXPECT_TRUE(std::regex_match(h, identifier)) << e.path().filename() << ": " << h;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      ASSERT_EQ(t[i].size(), t[0].size()) << e.path().filename() << " row " << i;
+      for (std::size_t c = 0; c < t[i].size(); ++c) {
+        const std::string& v = t[i][c];
+        if (t[0][c] == "message" || t[0][c] == "detail" || t[0][c] == "note" || t[0][c] == "settings") continue;  // text
+        EXPECT_FALSE(std::regex_match(v, two_numbers)) << e.path().filename() << " " << t[0][c] << ": " << v;
+        EXPECT_FALSE(std::regex_match(v, number_and_unit)) << e.path().filename() << " " << t[0][c] << ": " << v;
+        EXPECT_EQ(v.find('['), std::string::npos) << e.path().filename() << " " << t[0][c] << ": " << v;
+        EXPECT_EQ(v.find('%'), std::string::npos) << e.path().filename() << " " << t[0][c] << ": " << v;
+      }
+    }
+  }
+  EXPECT_EQ(files, 6u);  // failures, spirals, gates, ladder, ladder_by_lambda, stability
+  const Table f = parse_csv(slurp(dir / "failures.csv"));
+  EXPECT_EQ(f[1][column_of(f, "dem_c_over_gammaH_calibration_ci_lo")], "0.0749");
+  EXPECT_EQ(f[1][column_of(f, "dem_c_over_gammaH_calibration_ci_hi")], "0.1071");
+  EXPECT_EQ(f[1][column_of(f, "la_c_over_gammaH_phi_ci_lo")], "0.1331");
+  EXPECT_EQ(f[1][column_of(f, "la_in_dem_calibration_band")], "0");
+  EXPECT_EQ(f[2][column_of(f, "la_c_over_gammaH_phi_ci_hi")], "");
+}
+
+// Counts in the report's sentences agree in number with their noun.
+TEST(Report, CountsAgreeInNumber) {
+  const fs::path dir = demla::test::scratch_dir("report", "counts");
+  json r = demla::test::sample_report();
+  r["gates"] = json::array({r["gates"][1]});  // the failed gate alone
+  r["stability"]["cases"] = json::array({r["stability"]["cases"][0]});
+  write_report(dir, r);
+  const std::string md = slurp(dir / "report.md");
+  EXPECT_NE(md.find("Verdict: FAILED: 1 of 1 gate failed: failure 2 L \\<tight\\>."), std::string::npos) << md;
+  EXPECT_NE(md.find("1 of 1 case ran clean"), std::string::npos) << md;
+  r["gates"][0]["passed"] = true;
+  write_report(dir, r);
+  EXPECT_NE(slurp(dir / "report.md").find("Verdict: PASSED: every gate holds (1 gate)."), std::string::npos);
 }
 
 TEST(Report, MissingFigureIsSaidNotABrokenImage) {
@@ -404,12 +473,12 @@ TEST(Report, LadderByLambdaTableAndCsv) {
   const Table b = parse_csv(slurp(dir / "ladder_by_lambda.csv"));
   ASSERT_EQ(b.size(), 3u);
   EXPECT_EQ(b[1][column_of(b, "runs")], "3");
-  EXPECT_EQ(b[1][column_of(b, "sd")], "0.1587");
-  EXPECT_EQ(b[1][column_of(b, "95 % low")], "-0.414");
-  EXPECT_EQ(b[1][column_of(b, "95 % high")], "0.374");
-  EXPECT_EQ(b[1][column_of(b, "rms")], "0.1311");
-  EXPECT_EQ(b[2][column_of(b, "sd")], "");  // one run: no standard deviation, no interval
-  EXPECT_EQ(b[2][column_of(b, "95 % low")], "");
+  EXPECT_EQ(b[1][column_of(b, "sd_error_c_first")], "0.1587");
+  EXPECT_EQ(b[1][column_of(b, "ci95_low_error_c_first")], "-0.414");
+  EXPECT_EQ(b[1][column_of(b, "ci95_high_error_c_first")], "0.374");
+  EXPECT_EQ(b[1][column_of(b, "rms_error_c_first")], "0.1311");
+  EXPECT_EQ(b[2][column_of(b, "sd_error_c_first")], "");  // one run: no standard deviation, no interval
+  EXPECT_EQ(b[2][column_of(b, "ci95_low_error_c_first")], "");
   // The trend's sentence, in both documents.
   for (const char* doc : {"report.md", "index.html"}) {
     const std::string text = slurp(dir / doc);

@@ -225,6 +225,23 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& onset_sta
 // H), or of DemBound::mechanism); drawn when r0_over_H > 0. fit: drawn when fit.ok.
 // ok = false (with a message; the data and scripts are written anyway) when gnuplot is
 // missing or fails; throws std::runtime_error when dir cannot be written.
+// The velocity arrows of the cliff's figures (this onset figure and demla cliff's), at one
+// scale fixed by the scene, not by the fastest disc, so a cliff at rest shows short arrows or
+// none: the reference speed is the rest test's limit (cliff.hpp: at rest once no disc moved
+// more than rest_move_over_r_max r_max over rest_window_crossings P-wave crossings of H),
+//   v_ref = rest_move_over_r_max r_max / (rest_window_crossings H / c_p),
+// drawn as an arrow of 2 r_max (a disc's diameter); a disc slower than v_ref / 10 gets none.
+struct VelocityArrows {
+  double reference_speed_m_per_s = 0.0;
+  double reference_length_m = 0.0;  // 2 r_max
+  double min_speed_m_per_s = 0.0;   // reference / 10
+  // The arrow of a velocity v is v x this (s).
+  double seconds() const { return reference_length_m / reference_speed_m_per_s; }
+  // The legend's entry, e.g. "velocity: an arrow of 2 r_max is 0.73 m/s (the rest test's limit)".
+  std::string key() const;
+};
+VelocityArrows velocity_arrows(const dem::CliffSpec& spec);
+
 struct FigureResult {
   bool ok = false;
   std::string message;

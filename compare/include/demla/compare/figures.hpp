@@ -21,6 +21,7 @@
 // by hand (`gnuplot NAME_render.gp` in dir).
 #include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,11 @@ namespace demla::compare {
 struct SequencePointLH {
   double L_over_H = 0.0;
   double c_over_gammaH = 0.0;
+  int index = 0;                                          // the failure's number, drawn beside it
+  double bracket_lo = std::numeric_limits<double>::quiet_NaN();  // the DEM's onset bracket of c/(gamma H)
+  double bracket_hi = std::numeric_limits<double>::quiet_NaN();
+  double band_lo = std::numeric_limits<double>::quiet_NaN();     // the calibration's 95 % band of it
+  double band_hi = std::numeric_limits<double>::quiet_NaN();
 };
 struct SequenceSeries {
   std::string label;                    // legend

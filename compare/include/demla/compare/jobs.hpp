@@ -49,6 +49,9 @@ struct PoolOptions {
   int workers = 0;                       // 0 = one per core
   std::filesystem::path log_dir;         // <log_dir>/<id>.log; empty = beside each result file
   bool stop_on_failure = false;          // stop starting new jobs after a failure
+  // Asked before each job starts (from the workers' threads): true stops the pool as a
+  // failure would (Ctrl-C); the jobs left are not_started and PoolReport::stopped is set.
+  std::function<bool()> stop_requested;
   // Called after each job ends (from the worker's thread, serialised): done count, total.
   std::function<void(const JobStatus&, std::size_t finished, std::size_t total)> on_job_end;
 };
@@ -58,6 +61,7 @@ struct PoolReport {
   std::size_t cached = 0, done = 0, failed = 0, not_started = 0;
   double wall_time_s = 0.0;
   int workers = 1;
+  bool stopped = false;  // stop_requested said stop before every job had its turn
   bool all_ok() const { return failed == 0 && not_started == 0; }
 };
 
