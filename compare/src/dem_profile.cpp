@@ -15,6 +15,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "demla/compare/progress.hpp"
+
 namespace demla::compare {
 
 namespace {
@@ -433,7 +435,7 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
     }
     out.moving_particles = m;
     if (m < o.min_moving)
-      return fail(std::to_string(m) + " moving discs (speed above " + num(o.moving_fraction) +
+      return fail(counted(m, "moving disc") + " (speed above " + num(o.moving_fraction) +
                   " of the largest, in the block): fewer than " + std::to_string(o.min_moving));
     mean_vel /= double(m);
     mean_pos /= double(m);
@@ -486,7 +488,7 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
   out.points = static_cast<std::uint32_t>(iface.size());
   out.boundary_over_H = iface;
   if (iface.size() < o.min_points)
-    return fail(std::to_string(iface.size()) + " interface points between moving and still discs: fewer than " +
+    return fail(counted(iface.size(), "interface point") + " between moving and still discs: fewer than " +
                 std::to_string(o.min_points));
   // 4. The spiral about a centre: ln r = ln A + theta tan_phi (slope fixed); angles unwrapped
   // about the direction of the interface's mean, so a block below its centre has theta in

@@ -1,5 +1,6 @@
 // The onset figure (dem_profile.hpp, onset_spiral_figure): discs by bond state, velocity
-// arrows, the LA spiral and the fitted DEM spiral, in the LA frame; rendered by gnuplot.
+// arrows at the scene's fixed scale (velocity_arrows), the LA spiral and the fitted DEM
+// spiral, in the LA frame; rendered by gnuplot.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -59,7 +60,7 @@ VelocityArrows velocity_arrows(const dem::CliffSpec& spec) {
 
 std::string VelocityArrows::key() const {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "velocity: an arrow of 2 r_max is %.2g m/s (the rest test's limit)",
+  std::snprintf(buf, sizeof buf, "velocity: an arrow of 2 r_max is %.2g m/s, the limit of the rest test",
                 reference_speed_m_per_s);
   return buf;
 }
@@ -85,32 +86,35 @@ FigureResult onset_spiral_figure(const fs::path& dir, const std::string& stem, c
     if (b == dem::BondState::broken_tension || b == dem::BondState::broken_shear) broken[C.i[c]] = broken[C.j[c]] = 1;
   }
   for (std::uint32_t p = 0; p < P.bonds_broken.size(); ++p) broken[p] |= P.bonds_broken[p] > 0;
-  double vmax = 0.0;
-  for (std::uint32_t p = 0; p < P.size(); ++p) vmax = std::max(vmax, std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]));
-  const double scale = vmax > 0.0 ? 4.0 * d.r_max_m / H / vmax : 0.0;  // H per (m/s)
+  // Arrows at the scene's fixed scale (velocity_arrows), for the discs not slower than its floor.
+  const VelocityArrows va = velocity_arrows(spec);
+  const double scale = va.seconds() / H;  // H per (m/s)
+  const fs::path gp = dir / "gnuplot";
+  fs::create_directories(gp);
   {
-    std::ofstream f = open_out(dir / (stem + "_discs.dat"));
-    std::ofstream a = open_out(dir / (stem + "_arrows.dat"));
+    std::ofstream f = open_out(gp / (stem + "_discs.dat"));
+    std::ofstream a = open_out(gp / (stem + "_arrows.dat"));
     f << "# x_over_H y_over_H r_over_H broken(0/1)\n";
-    a << "# x_over_H y_over_H dx dy (velocity x " << scale << " H s/m; the largest speed " << vmax << " m/s)\n";
+    a << "# x_over_H y_over_H dx dy (velocity x " << scale << " H s/m: " << va.key() << "; discs slower than "
+      << va.min_speed_m_per_s << " m/s have none)\n";
     for (std::uint32_t p = 0; p < P.size(); ++p) {
       const double x = (P.x_m[p] - d.x_face_m) / H, y = (P.y_m[p] - d.y_ground_m) / H;
       if (x < x_lo - 0.1 || x > x_hi + 0.1 || y < y_lo - 0.1 || y > y_hi + 0.1) continue;
       f << x << ' ' << y << ' ' << P.radius_m[p] / H << ' ' << int(broken[p]) << '\n';
       const double v = std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]);
-      if (v > 0.1 * vmax) a << x << ' ' << y << ' ' << P.vx_m_per_s[p] * scale << ' ' << P.vy_m_per_s[p] * scale << '\n';
+      if (v >= va.min_speed_m_per_s) a << x << ' ' << y << ' ' << P.vx_m_per_s[p] * scale << ' ' << P.vy_m_per_s[p] * scale << '\n';
     }
   }
   const bool draw_la = la.r0_over_H > 0.0 && std::isfinite(la.r0_over_H);
-  if (draw_la) write_spiral(dir / (stem + "_la.dat"), la);
+  if (draw_la) write_spiral(gp / (stem + "_la.dat"), la);
   if (fit.ok) {
-    write_spiral(dir / (stem + "_fit.dat"), fit.fields());
-    std::ofstream f = open_out(dir / (stem + "_interface.dat"));
+    write_spiral(gp / (stem + "_fit.dat"), fit.fields());
+    std::ofstream f = open_out(gp / (stem + "_interface.dat"));
     f << "# x_over_H y_over_H: contact points of moving and still discs\n";
     for (const la::Vec2& q : fit.boundary_over_H) f << q.x() << ' ' << q.y() << '\n';
   }
   {
-    std::ofstream g = open_out(dir / (stem + ".gp"));
+    std::ofstream g = open_out(gp / (stem + ".gp"));
     g << "# demla compare: onset figure " << stem << " (LA frame, units of H). Run here: gnuplot " << stem << "_render.gp\n";
     g << "set title " << quoted(title) << "\nset size ratio -1\nset xlabel 'x / H (from the original toe)'\n"
       << "set ylabel 'y / H'\nset xrange [" << x_lo << ':' << x_hi << "]\nset yrange [" << y_lo << ':' << y_hi << "]\n"
@@ -120,7 +124,7 @@ FigureResult onset_spiral_figure(const fs::path& dir, const std::string& stem, c
       << "  1/0 with points pt 7 lc rgb '#4a90d9' title 'bonds intact', \\\n"
       << "  1/0 with points pt 7 lc rgb '#d0021b' title 'a bond broken', \\\n"
       << "  " << quoted(stem + "_arrows.dat")
-      << " using 1:2:3:4 with vectors head size screen 0.006,20 lc rgb 'black' title 'velocity (largest = 4 r_max)'";
+      << " using 1:2:3:4 with vectors head size screen 0.006,20 lc rgb 'black' title " << quoted(va.key());
     if (draw_la) g << ", \\\n  " << quoted(stem + "_la.dat") << " using 1:2 with lines lw 2.5 lc rgb '#1a9850' title 'limit analysis'";
     if (fit.ok) {
       g << ", \\\n  " << quoted(stem + "_fit.dat") << " using 1:2 with lines lw 2.5 dt 2 lc rgb '#e66101' title 'DEM fit (" << fit.centre_from
@@ -128,21 +132,21 @@ FigureResult onset_spiral_figure(const fs::path& dir, const std::string& stem, c
         << " using 1:2 with points pt 1 ps 0.6 lc rgb '#5e3c99' title 'moving / still contacts'";
     }
     g << '\n';
-    std::ofstream r = open_out(dir / (stem + "_render.gp"));
-    r << "set terminal pngcairo size 1200,900 font 'sans,10' noenhanced\nset output " << quoted(stem + ".png") << "\nload "
-      << quoted(stem + ".gp") << "\nset terminal svg size 1200,900 noenhanced\nset output " << quoted(stem + ".svg")
+    std::ofstream r = open_out(gp / (stem + "_render.gp"));
+    r << "set terminal pngcairo size 1200,900 font 'sans,10' noenhanced\nset output " << quoted("../" + stem + ".png") << "\nload "
+      << quoted(stem + ".gp") << "\nset terminal svg size 1200,900 noenhanced\nset output " << quoted("../" + stem + ".svg")
       << "\nload " << quoted(stem + ".gp") << "\nset output\n";
   }
   FigureResult out;
   out.png = dir / (stem + ".png");
   out.svg = dir / (stem + ".svg");
   if (!find_program("gnuplot")) {
-    out.message = "gnuplot not found: no figure " + stem + " (data and scripts written in " + dir.string() + ")";
+    out.message = "gnuplot not found: no figure " + stem + " (data and scripts written in " + gp.string() + ")";
     return out;
   }
   ProcessOptions po;
-  po.working_dir = dir;
-  po.output_log = dir / (stem + "_gnuplot.log");
+  po.working_dir = gp;
+  po.output_log = gp / (stem + "_gnuplot.log");
   const ProcessResult pr = run_program({"gnuplot", stem + "_render.gp"}, po);
   if (!pr.ok()) {
     out.message = "gnuplot failed" + (pr.error.empty() ? std::string() : " (" + pr.error + ")") + "; see " +

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <system_error>
+#include <tuple>
+#include <utility>
 
 #include "demla/compare/ladder.hpp"
 #include "demla/compare/process.hpp"
@@ -47,11 +49,15 @@ bool non_empty_file(const fs::path& p) {
   return fs::is_regular_file(p, ec) && fs::file_size(p, ec) > 0;
 }
 
-// NAME.gp (the plot) and NAME_render.gp (PNG then SVG), then gnuplot in dir. The old PNG and
-// SVG go first, and again on any failure: a figure on disk is always this run's.
+// The folder of a report's gnuplot scripts, data and logs: beside index.html only the figures.
+fs::path gnuplot_dir(const fs::path& dir) { return dir / "gnuplot"; }
+
+// NAME.gp (the plot) and NAME_render.gp (PNG then SVG) in dir/gnuplot, then gnuplot there,
+// writing dir/NAME.png and .svg. The old PNG and SVG go first, and again on any failure: a
+// figure on disk is always this run's.
 bool render(const fs::path& dir, const std::string& name, const std::string& body, int width, int height,
             std::string* note) {
-  const fs::path png = dir / (name + ".png"), svg = dir / (name + ".svg");
+  const fs::path png = dir / (name + ".png"), svg = dir / (name + ".svg"), gp = gnuplot_dir(dir);
   remove_quietly(png);
   remove_quietly(svg);
   const auto fail = [&](const std::string& why) {
@@ -60,23 +66,24 @@ bool render(const fs::path& dir, const std::string& name, const std::string& bod
     if (note) *note = why;
     return false;
   };
-  dem::write_text_atomically(dir / (name + ".gp"),
+  fs::create_directories(gp);
+  dem::write_text_atomically(gp / (name + ".gp"),
                              "# demla compare: figure " + name + ". Run here: gnuplot " + name + "_render.gp\n" + body);
   const std::string size = std::to_string(width) + ',' + std::to_string(height);
-  dem::write_text_atomically(dir / (name + "_render.gp"),
-                             "set terminal pngcairo size " + size + " font 'sans,10' noenhanced\nset output '" + name +
+  dem::write_text_atomically(gp / (name + "_render.gp"),
+                             "set terminal pngcairo size " + size + " font 'sans,10' noenhanced\nset output '../" + name +
                                  ".png'\nload '" + name + ".gp'\nset terminal svg size " + size +
-                                 " noenhanced\nset output '" + name + ".svg'\nload '" + name + ".gp'\nset output\n");
+                                 " noenhanced\nset output '../" + name + ".svg'\nload '" + name + ".gp'\nset output\n");
+  const std::string log = "gnuplot/" + name + "_gnuplot.log";
   if (!find_program("gnuplot")) return fail("gnuplot not found: figure " + name + " not made");
   ProcessOptions po;
-  po.working_dir = dir;
-  po.output_log = dir / (name + "_gnuplot.log");
+  po.working_dir = gp;
+  po.output_log = dir / log;
   const ProcessResult pr = run_program({"gnuplot", name + "_render.gp"}, po);
   if (!pr.ok())
     return fail("gnuplot failed" + (pr.error.empty() ? std::string() : " (" + pr.error + ")") + ": figure " + name +
-                " not made; see " + (name + "_gnuplot.log"));
-  if (!non_empty_file(png) || !non_empty_file(svg))
-    return fail("gnuplot wrote no " + name + ".png or .svg; see " + name + "_gnuplot.log");
+                " not made; see " + log);
+  if (!non_empty_file(png) || !non_empty_file(svg)) return fail("gnuplot wrote no " + name + ".png or .svg; see " + log);
   return true;
 }
 
@@ -86,16 +93,36 @@ double number_or_nan(const nlohmann::json& j, const char* key) {
   return it != j.end() && it->is_number() ? it->get<double>() : std::nan("");
 }
 
-// The (L/H, c/(gamma H)) points of one failures array; entries with found == false or a
-// missing number are skipped.
-SequenceSeries series_of(const nlohmann::json& failures, std::string label) {
+// An interval [lo, hi] of a failure's entry, or NaNs.
+std::pair<double, double> interval_of(const nlohmann::json& f, const char* key) {
+  const double nan = std::nan("");
+  if (!f.is_object() || !f.contains(key)) return {nan, nan};
+  const nlohmann::json& b = f[key];
+  if (!(b.is_array() && b.size() == 2 && b[0].is_number() && b[1].is_number())) return {nan, nan};
+  return {b[0].get<double>(), b[1].get<double>()};
+}
+
+// The (L/H, c/(gamma H)) points of one failures array, each with its index ("index", else its
+// 1-based position), its bracket and its band (the entry's bracket_key and band_key
+// intervals, when given); entries with found == false or a missing number are skipped.
+SequenceSeries series_of(const nlohmann::json& failures, std::string label, const char* bracket_key = nullptr,
+                         const char* band_key = nullptr) {
   SequenceSeries s;
   s.label = std::move(label);
   if (!failures.is_array()) return s;
+  int position = 0;
   for (const nlohmann::json& f : failures) {
+    ++position;
     if (f.is_object() && f.contains("found") && f["found"].is_boolean() && !f["found"].get<bool>()) continue;
     const double L = number_or_nan(f, "L_over_H"), c = number_or_nan(f, "c_over_gammaH");
-    if (std::isfinite(L) && std::isfinite(c)) s.points.push_back({L, c});
+    if (!std::isfinite(L) || !std::isfinite(c)) continue;
+    SequencePointLH p;
+    p.L_over_H = L;
+    p.c_over_gammaH = c;
+    p.index = f.is_object() && f.contains("index") && f["index"].is_number_integer() ? f["index"].get<int>() : position;
+    if (bracket_key) std::tie(p.bracket_lo, p.bracket_hi) = interval_of(f, bracket_key);
+    if (band_key) std::tie(p.band_lo, p.band_hi) = interval_of(f, band_key);
+    s.points.push_back(p);
   }
   return s;
 }
@@ -130,7 +157,8 @@ SequenceFigureInput sequence_figure_input(const nlohmann::json& report) {
                                ? scene["name"].get<std::string>()
                                : std::string();
   in.title = "Failure sequence: c/(gamma H) against L/H" + (scene_name.empty() ? "" : " (" + scene_name + ")");
-  in.la = series_of(section(section(report, "la"), "failures"), "limit analysis (sequence)");
+  in.la = series_of(section(section(report, "la"), "failures"), "limit analysis (sequence)", nullptr,
+                    "c_over_gammaH_phi_ci");
   in.la_on_dem_profile =
       series_of(section(section(report, "la_on_dem_profile"), "failures"), "limit analysis on the DEM profile");
   const double lambda = number_or_nan(scene, "lambda");
@@ -143,25 +171,48 @@ SequenceFigureInput sequence_figure_input(const nlohmann::json& report) {
   const nlohmann::json& dem = section(report, "dem");
   if (dem.is_object() && dem.contains("erosion") && dem["erosion"].is_string())
     dem_label += ", " + dem["erosion"].get<std::string>() + " erosion";
-  SequenceSeries d = series_of(section(dem, "failures"), dem_label);
+  SequenceSeries d = series_of(section(dem, "failures"), dem_label, "c_bracket", "c_over_gammaH_calibration_ci");
   if (!d.points.empty()) in.dem.push_back(std::move(d));
   return in;
 }
 
 bool sequence_figure(const fs::path& dir, const std::string& name, const SequenceFigureInput& input,
                      std::string* note) {
-  fs::create_directories(dir);
+  fs::create_directories(gnuplot_dir(dir));
   std::string plot;
   const auto add = [&](const std::string& clause) { plot += (plot.empty() ? "plot " : ", \\\n     ") + clause; };
+  // Columns: 1 L/H, 2 c/(gamma H), 3 the failure's index, 4-5 its bracket, 6-7 its band
+  // (NaN when absent: gnuplot skips the bar).
   const auto write_series = [&](const SequenceSeries& s, const std::string& file) {
-    std::string text = "# " + s.label + "\n# L_over_H c_over_gammaH\n";
-    for (const SequencePointLH& p : s.points) text += num(p.L_over_H) + ' ' + num(p.c_over_gammaH) + '\n';
-    dem::write_text_atomically(dir / file, text);
+    std::string text = "# " + s.label + "\n# L_over_H c_over_gammaH index c_bracket_lo c_bracket_hi c_band_lo c_band_hi\n";
+    const auto field = [](double v) { return std::isfinite(v) ? num(v) : std::string("NaN"); };
+    for (const SequencePointLH& p : s.points)
+      text += num(p.L_over_H) + ' ' + num(p.c_over_gammaH) + ' ' + std::to_string(p.index) + ' ' + field(p.bracket_lo) +
+              ' ' + field(p.bracket_hi) + ' ' + field(p.band_lo) + ' ' + field(p.band_hi) + '\n';
+    dem::write_text_atomically(gnuplot_dir(dir) / file, text);
+  };
+  const auto has = [](const SequenceSeries& s, double SequencePointLH::*lo) {
+    return std::any_of(s.points.begin(), s.points.end(), [&](const SequencePointLH& p) { return std::isfinite(p.*lo); });
+  };
+  // The bands (wide, pale) and brackets (the series' colour) as error bars, then the points
+  // joined in order, then their numbers.
+  const auto bars = [&](const SequenceSeries& s, const std::string& file, const std::string& colour, const std::string& pale,
+                        const std::string& who, const std::string& band_title) {
+    if (has(s, &SequencePointLH::band_lo))
+      add("'" + file + "' using 1:2:6:7 with yerrorbars ps 0 lw 5 lc rgb '" + pale + "' title " + gp_quote(who + band_title));
+    if (has(s, &SequencePointLH::bracket_lo))
+      add("'" + file + "' using 1:2:4:5 with yerrorbars ps 0 lw 1.5 lc rgb '" + colour + "' title " +
+          gp_quote(who + ": onset bracket of c"));
+  };
+  const auto numbers = [&](const std::string& file, const std::string& colour, const std::string& offset) {
+    add("'" + file + "' using 1:2:(sprintf('%d', $3)) with labels offset " + offset + " tc rgb '" + colour + "' notitle");
   };
   if (!input.la.points.empty()) {
     const std::string file = name + "_la.dat";
     write_series(input.la, file);
+    bars(input.la, file, "#1f4e9e", "#b9c9e8", "LA", ": over the calibration's 95 % band of phi");
     add("'" + file + "' using 1:2 with linespoints pt 6 ps 1.6 lw 1.5 lc rgb '#1f4e9e' title " + gp_quote(input.la.label));
+    numbers(file, "#1f4e9e", "char -1.2, char -0.9");
     if (input.paper_reading) {
       // boxxyerror: x y xlow xhigh ylow yhigh.
       add("'" + file + "' using 1:2:($1*" + num(1.0 - kPaperRetreatWithin) + "):($1*" + num(1.0 + kPaperRetreatWithin) +
@@ -175,15 +226,20 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
     write_series(input.la_on_dem_profile, file);
     add("'" + file + "' using 1:2 with points pt 12 ps 1.6 lc rgb '#2a9d3a' title " +
         gp_quote(input.la_on_dem_profile.label));
+    numbers(file, "#2a9d3a", "char 1.2, char -0.9");
   }
   const int pts[] = {8, 4, 10, 14};
   const char* colours[] = {"#d0021b", "#e67e00", "#7b3fa0", "#444444"};
+  const char* pales[] = {"#f4b4bb", "#f6cf99", "#d3bde0", "#bbbbbb"};
   for (std::size_t k = 0; k < input.dem.size(); ++k) {
     if (input.dem[k].points.empty()) continue;
     const std::string file = name + "_dem" + std::to_string(k) + ".dat";
     write_series(input.dem[k], file);
+    const std::string who = input.dem.size() > 1 ? input.dem[k].label : std::string("DEM");
+    bars(input.dem[k], file, colours[k % 4], pales[k % 4], who, ": calibration 95 % band of c");
     add("'" + file + "' using 1:2 with linespoints pt " + std::to_string(pts[k % 4]) + " ps 1.6 lw 1.5 lc rgb '" +
         colours[k % 4] + "' title " + gp_quote(input.dem[k].label));
+    numbers(file, colours[k % 4], "char 1.2, char 0.9");
   }
   if (plot.empty()) {
     remove_quietly(dir / (name + ".png"));
@@ -196,9 +252,10 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
         " with lines dt 3 lw 1.5 lc rgb 'gray40' title 'paper: 2nd failure, strong erosion, c/(gamma H) = 0.049'");
   std::string body = "set title " + gp_quote(input.title) +
                      "\nset xlabel 'L/H (crest retreat)'\nset ylabel 'c/(gamma H)'\nset key below\n"
+                     "set datafile missing 'NaN'\n"
                      "set xrange [0:*]\nset yrange [0:*]\nset offsets 0, graph 0.05, graph 0.05, 0\nset grid\n";
   body += plot + "\n";
-  return render(dir, name, body, 900, 650, note);
+  return render(dir, name, body, 900, 700, note);
 }
 
 std::vector<std::size_t> pareto_front(const std::vector<TimeErrorPoint>& points) {
@@ -249,7 +306,7 @@ std::vector<LadderRungPoint> ladder_points(const nlohmann::json& report) {
 
 bool error_time_figure(const fs::path& dir, const std::string& name, const std::string& title,
                        const std::vector<LadderRungPoint>& rungs, std::string* note) {
-  fs::create_directories(dir);
+  fs::create_directories(gnuplot_dir(dir));
   // Log x: only positive times can be drawn.
   std::vector<LadderRungPoint> r;
   for (const LadderRungPoint& p : rungs)
@@ -274,13 +331,13 @@ bool error_time_figure(const fs::path& dir, const std::string& name, const std::
     text += num(p.wall_time_s) + ' ' + num(p.abs_error_c_first) + ' ' +
             (std::isfinite(p.abs_error_c_mean) ? num(p.abs_error_c_mean) : std::string("NaN")) + " \"" + label + "\"\n";
   }
-  dem::write_text_atomically(dir / (name + "_rungs.dat"), text);
+  dem::write_text_atomically(gnuplot_dir(dir) / (name + "_rungs.dat"), text);
   const auto write_front = [&](const std::vector<TimeErrorPoint>& pts, const std::string& file) {
     std::vector<std::size_t> idx = pareto_front(pts);
     std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return pts[a].wall_time_s < pts[b].wall_time_s; });
     std::string t = "# Pareto front (wall_time_s, |error|), sorted by time\n";
     for (const std::size_t i : idx) t += num(pts[i].wall_time_s) + ' ' + num(pts[i].error) + '\n';
-    dem::write_text_atomically(dir / file, t);
+    dem::write_text_atomically(gnuplot_dir(dir) / file, t);
     return !idx.empty();
   };
   const bool has_first = write_front(first, name + "_front_first.dat");
@@ -303,7 +360,7 @@ bool error_time_figure(const fs::path& dir, const std::string& name, const std::
 }
 
 bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlohmann::json& ladder, std::string* note) {
-  fs::create_directories(dir);
+  fs::create_directories(gnuplot_dir(dir));
   const auto get = [](const nlohmann::json& j, const char* key) {
     return j.is_object() && j.contains(key) ? j[key] : nlohmann::json();
   };
@@ -328,8 +385,8 @@ bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlo
     if (!is_resolution_row(r) || std::find(lambdas.begin(), lambdas.end(), lambda) == lambdas.end()) continue;
     runs += num(lambda) + ' ' + num(r["error_c_first"].get<double>()) + " \"" + r.value("name", std::string()) + "\"\n";
   }
-  dem::write_text_atomically(dir / (name + "_means.dat"), means);
-  dem::write_text_atomically(dir / (name + "_runs.dat"), runs);
+  dem::write_text_atomically(gnuplot_dir(dir) / (name + "_means.dat"), means);
+  dem::write_text_atomically(gnuplot_dir(dir) / (name + "_runs.dat"), runs);
   const nlohmann::json tr = get(ladder, "trend");
   std::string title = "First-failure error of c/(gamma H) against lambda, over the packings";
   if (tr.is_object() && tr.contains("verdict")) title += " (error falling as lambda falls: " + tr["verdict"].get<std::string>() + ")";

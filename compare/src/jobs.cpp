@@ -66,7 +66,7 @@ PoolReport run_jobs(const std::vector<Job>& jobs, const PoolOptions& o) {
   if (!o.log_dir.empty()) fs::create_directories(o.log_dir);
 
   std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
+  std::atomic<bool> stop{false}, requested{false};
   std::mutex mu;
   std::size_t finished = 0;
   auto work = [&]() {
@@ -76,11 +76,15 @@ PoolReport run_jobs(const std::vector<Job>& jobs, const PoolOptions& o) {
       st.id = job.id;
       st.log_file = (o.log_dir.empty() ? job.result_file.parent_path() : o.log_dir) / (job.id + ".log");
       const auto j0 = std::chrono::steady_clock::now();
+      if (!stop && o.stop_requested && o.stop_requested()) {
+        stop = true;
+        requested = true;
+      }
       if (fs::exists(job.result_file)) {
         st.outcome = JobOutcome::cached;
       } else if (stop) {
         st.outcome = JobOutcome::not_started;
-        st.message = "the pool stopped after a failure";
+        st.message = requested ? "not started: the pool was asked to stop" : "the pool stopped after a failure";
       } else {
         std::error_code ec;
         fs::create_directories(st.log_file.parent_path(), ec);
@@ -122,6 +126,7 @@ PoolReport run_jobs(const std::vector<Job>& jobs, const PoolOptions& o) {
       case JobOutcome::not_started: ++rep.not_started; break;
     }
   }
+  rep.stopped = requested;
   rep.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
 }

@@ -2,6 +2,7 @@
 // index.html and the CSVs. Both documents render the same blocks, so their content matches.
 #include "demla/compare/report.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <system_error>
 
 #include "demla/compare/figures.hpp"
+#include "demla/compare/progress.hpp"
 #include "demla/dem/scene_io.hpp"
 
 namespace demla::compare {
@@ -98,13 +100,15 @@ namespace {
 // ---- The document: blocks both renderers share -------------------------------------------
 
 struct Cell {
-  std::string text;  // as shown in report.md and index.html
-  std::string csv;   // the CSV field (full precision numbers; empty when absent)
+  std::string text;              // as shown in report.md and index.html
+  std::vector<std::string> csv;  // its CSV fields: one value each (a full precision number, a
+                                 // 1/0 flag or a text; empty when absent); an interval is two
 };
 struct Table {
   std::string csv_name;  // "failures.csv", or empty: no CSV for this table
   std::string caption;
   std::vector<std::string> header;
+  std::vector<std::string> csv_header;  // identifiers, one per CSV field of a row
   std::vector<std::vector<Cell>> rows;
 };
 struct Figure {
@@ -168,28 +172,41 @@ struct Fmt {
 };
 constexpr Fmt fixed(int d) { return {d, false}; }
 constexpr Fmt general(int d) { return {d, true}; }
+Cell absent() { return {kAbsent, {""}}; }
 Cell number_cell(const json& v, Fmt f) {
-  if (!v.is_number()) return v.is_null() ? Cell{kAbsent, ""} : Cell{text_of(v), text_of(v)};
+  if (!v.is_number()) return v.is_null() ? absent() : Cell{text_of(v), {text_of(v)}};
   char buf[64];
   if (f.general)
     std::snprintf(buf, sizeof buf, "%.*g", f.digits, v.get<double>());
   else
     std::snprintf(buf, sizeof buf, "%.*f", f.digits, v.get<double>());
-  return {buf, text_of(v)};
+  return {buf, {text_of(v)}};
 }
-// A relative error (signed fraction) shown in percent.
+// A relative error (signed fraction) shown in percent; the CSV keeps the fraction.
 Cell percent_cell(const json& v) {
-  if (!v.is_number()) return v.is_null() ? Cell{kAbsent, ""} : Cell{text_of(v), text_of(v)};
+  if (!v.is_number()) return v.is_null() ? absent() : Cell{text_of(v), {text_of(v)}};
   char buf[64];
   std::snprintf(buf, sizeof buf, "%+.1f %%", 100.0 * v.get<double>());
-  return {buf, text_of(v)};
+  return {buf, {text_of(v)}};
 }
 Cell text_cell(const json& v) {
-  if (v.is_null()) return {kAbsent, ""};
+  if (v.is_null()) return absent();
   const std::string t = text_of(v);
-  return {t, t};
+  return {t, {t}};
 }
-Cell plain(const std::string& t) { return {t, t}; }
+Cell plain(const std::string& t) { return {t, {t}}; }
+// A flag: shown as `yes`/`no` (or `true`/`false`), 1/0 in the CSV.
+Cell flag_cell(const json& v, const char* yes = "yes", const char* no = "no") {
+  if (!v.is_boolean()) return v.is_null() ? absent() : text_cell(v);
+  return {v.get<bool>() ? yes : no, {v.get<bool>() ? "1" : "0"}};
+}
+// An interval [lo, hi] of c/(gamma H): "[0.0889, 0.0896]", two CSV fields; or absent.
+Cell range_cell(const json& b) {
+  if (!(b.is_array() && b.size() == 2 && b[0].is_number() && b[1].is_number())) return {kAbsent, {"", ""}};
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "[%.4f, %.4f]", b[0].get<double>(), b[1].get<double>());
+  return {buf, {text_of(b[0]), text_of(b[1])}};
+}
 
 // The failures of a section by index (the "index" key, else 1-based position).
 std::map<long long, const json*> by_index(const json& failures) {
@@ -216,6 +233,7 @@ void run_section(const json& r, std::vector<Block>& doc) {
   Table t;
   t.caption = "The run";
   t.header = {"item", "value"};
+  t.csv_header = {"item", "value"};
   const auto row = [&](const std::string& k, const json& v, std::optional<Fmt> format = std::nullopt) {
     if (v.is_null()) return;
     t.rows.push_back({plain(k), format ? number_cell(v, *format) : text_cell(v)});
@@ -281,9 +299,8 @@ std::string verdict(const json& gates, ReportWritten& w) {
     }
   }
   w.all_gates_passed = failed == 0;
-  if (failed == 0) return "Verdict: PASSED: every gate holds (" + std::to_string(gates.size()) + " gates).";
-  return "Verdict: FAILED: " + std::to_string(failed) + " of " + std::to_string(gates.size()) +
-         " gates failed: " + names + ".";
+  if (failed == 0) return "Verdict: PASSED: every gate holds (" + counted(gates.size(), "gate") + ").";
+  return "Verdict: FAILED: " + std::to_string(failed) + " of " + counted(gates.size(), "gate") + " failed: " + names + ".";
 }
 
 void failures_section(const json& r, std::vector<Block>& doc) {
@@ -319,20 +336,33 @@ void failures_section(const json& r, std::vector<Block>& doc) {
               "DEM wall time (s)",
               "LA cascade",
               "LA on DEM profile note"};
+  // Errors are fractions ((DEM - LA) / LA); intervals are two fields, _lo and _hi.
+  t.csv_header = {"index",
+                  "dem_c_over_gammaH",
+                  "dem_c_over_gammaH_bracket_lo", "dem_c_over_gammaH_bracket_hi",
+                  "la_c_over_gammaH",
+                  "la_on_dem_profile_c_over_gammaH",
+                  "error_c_vs_la",
+                  "error_c_vs_la_on_dem_profile",
+                  "dem_c_over_gammaH_calibration_ci_lo", "dem_c_over_gammaH_calibration_ci_hi",
+                  "la_c_over_gammaH_phi_ci_lo", "la_c_over_gammaH_phi_ci_hi",
+                  "la_in_dem_calibration_band",
+                  "dem_L_over_H",
+                  "la_L_over_H",
+                  "la_on_dem_profile_L_over_H",
+                  "error_L_vs_la",
+                  "error_L_vs_la_on_dem_profile",
+                  "dem_moving_particles",
+                  "dem_cohesion_kPa",
+                  "dem_wall_time_s",
+                  "la_cascade",
+                  "la_on_dem_profile_note"};
   for (const long long k : idx) {
     const json& d = entry(dem, k);
     const json& l = entry(la, k);
     const json& p = entry(prof, k);
     const json& e = at(entry(pairs, k), "errors");
-    // An interval [lo, hi] of c/(gamma H), or absent.
-    const auto range_cell = [](const json& b) {
-      if (!(b.is_array() && b.size() == 2 && b[0].is_number() && b[1].is_number())) return Cell{kAbsent, ""};
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "[%.4f, %.4f]", b[0].get<double>(), b[1].get<double>());
-      return Cell{buf, text_of(b[0]) + " " + text_of(b[1])};
-    };
     const Cell bracket = range_cell(at(d, "c_bracket"));
-    const json& inside = at(e, "la_in_dem_calibration_band");
     std::string note = text_of(at(p, "message"));
     if (at(p, "found").is_boolean() && !at(p, "found").get<bool>())
       note = "not found" + (note.empty() ? std::string() : ": " + note);
@@ -341,12 +371,12 @@ void failures_section(const json& r, std::vector<Block>& doc) {
                       percent_cell(at(e, "c_over_gammaH_vs_la")),
                       percent_cell(at(e, "c_over_gammaH_vs_la_on_dem_profile")),
                       range_cell(at(d, "c_over_gammaH_calibration_ci")), range_cell(at(l, "c_over_gammaH_phi_ci")),
-                      inside.is_boolean() ? plain(inside.get<bool>() ? "yes" : "no") : Cell{kAbsent, ""},
+                      flag_cell(at(e, "la_in_dem_calibration_band")),
                       number_cell(at(d, "L_over_H"), fixed(3)), number_cell(at(l, "L_over_H"), fixed(3)),
                       number_cell(at(p, "L_over_H"), fixed(3)), percent_cell(at(e, "L_over_H_vs_la")),
                       percent_cell(at(e, "L_over_H_vs_la_on_dem_profile")), text_cell(at(d, "moving_particles")),
                       number_cell(at(d, "cohesion_kPa"), fixed(1)), number_cell(at(d, "wall_time_s"), fixed(1)),
-                      text_cell(at(l, "cascade")), note.empty() ? Cell{kAbsent, ""} : plain(note)});
+                      flag_cell(at(l, "cascade"), "true", "false"), note.empty() ? absent() : plain(note)});
   }
   doc.push_back(heading(2, "Failures"));
   Block bl;
@@ -388,6 +418,8 @@ void spirals_section(const json& r, std::vector<Block>& doc) {
               "origin at the toe of the original cliff, lengths over H, angles in radians).";
   t.header = {"failure", "source", "centre x/H", "centre y/H", "r0/H", "theta0 (rad)", "thetah (rad)", "tan(phi)",
               "r0 error vs LA", "fit rms/H", "fit points", "note"};
+  t.csv_header = {"index", "source", "centre_x_over_H", "centre_y_over_H", "r0_over_H", "theta0_rad", "thetah_rad",
+                  "tan_phi", "error_r0_vs_la", "fit_rms_over_H", "fit_points", "note"};
   const auto add = [&](long long k, const std::string& source, const json& m, const json& r0_error, bool fit) {
     if (m.is_null()) return;
     const json& c = at(m, "centre_over_H");
@@ -399,9 +431,8 @@ void spirals_section(const json& r, std::vector<Block>& doc) {
     t.rows.push_back({plain(std::to_string(k)), plain(source), number_cell(cx, fixed(3)), number_cell(cy, fixed(3)),
                       number_cell(at(m, "r0_over_H"), fixed(3)), number_cell(at(m, "theta0_rad"), fixed(3)),
                       number_cell(at(m, "thetah_rad"), fixed(3)), number_cell(at(m, "tan_phi"), fixed(3)),
-                      percent_cell(r0_error), fit ? number_cell(at(m, "rms_over_H"), fixed(4)) : Cell{kAbsent, ""},
-                      fit ? text_cell(at(m, "points")) : Cell{kAbsent, ""},
-                      note.empty() ? Cell{kAbsent, ""} : plain(note)});
+                      percent_cell(r0_error), fit ? number_cell(at(m, "rms_over_H"), fixed(4)) : absent(),
+                      fit ? text_cell(at(m, "points")) : absent(), note.empty() ? absent() : plain(note)});
   };
   for (const long long k : idx) {
     add(k, "DEM fit", at(entry(dem, k), "spiral_fit"), at(at(entry(pairs, k), "errors"), "spiral_r0_vs_la"), true);
@@ -422,11 +453,12 @@ void gates_section(const json& r, const std::string& verdict_text, std::vector<B
   t.csv_name = "gates.csv";
   t.caption = "Gates (error = (value - reference) / reference unless the gate file says otherwise).";
   t.header = {"gate", "file", "tier", "result", "value", "reference", "error", "tolerance", "message"};
+  t.csv_header = {"name", "file", "tier", "passed", "value", "reference", "error", "tolerance", "message"};
   for (const json& g : gates) {
     const json& p = at(g, "passed");
     const bool passed = p.is_boolean() && p.get<bool>();
     t.rows.push_back({text_cell(at(g, "name")), text_cell(at(g, "file")), text_cell(at(g, "tier")),
-                      plain(passed ? "passed" : "FAILED"), number_cell(at(g, "value"), general(6)),
+                      Cell{passed ? "passed" : "FAILED", {passed ? "1" : "0"}}, number_cell(at(g, "value"), general(6)),
                       number_cell(at(g, "reference"), general(6)), number_cell(at(g, "error"), general(4)),
                       number_cell(at(g, "tolerance"), general(4)), text_cell(at(g, "message"))});
   }
@@ -470,17 +502,26 @@ void ladder_section(const json& r, std::vector<Block>& doc) {
               "against the pure LA sequence; Pareto: no other rung is both faster and more accurate (first failure).";
   t.header = {"rung", "lambda", "particles", "wall time (s)", "c error, first failure", "mean |c error|",
               "mean |L error|", "c errors per failure", "Pareto front", "settings"};
+  // The errors per failure: one CSV field each, error_c_rel_1 .. _N over the longest list.
+  std::size_t per_failure = 1;
+  for (const json& g : rungs)
+    if (at(g, "error_c_rel").is_array()) per_failure = std::max(per_failure, at(g, "error_c_rel").size());
+  t.csv_header = {"name", "lambda", "particles", "wall_time_s", "error_c_first", "mean_abs_error_c", "mean_abs_error_L"};
+  for (std::size_t k = 1; k <= per_failure; ++k) t.csv_header.push_back("error_c_rel_" + std::to_string(k));
+  t.csv_header.insert(t.csv_header.end(), {"pareto", "settings"});
   for (std::size_t i = 0; i < rungs.size(); ++i) {
     const json& g = rungs[i];
-    std::string per_text, per_csv;
+    Cell per{"", {}};
     const json& rel = at(g, "error_c_rel");
     if (rel.is_array()) {
       for (const json& v : rel) {
         const Cell c = percent_cell(v);
-        per_text += (per_text.empty() ? "" : "; ") + c.text;
-        per_csv += (per_csv.empty() ? "" : " ") + c.csv;
+        per.text += (per.text.empty() ? "" : "; ") + c.text;
+        per.csv.push_back(c.csv.front());
       }
     }
+    if (per.text.empty()) per.text = kAbsent;
+    per.csv.resize(per_failure);
     const double mc = mean_abs(rel), ml = mean_abs(at(g, "error_L_rel"));
     const json& p = at(g, "pareto");
     const bool pareto = p.is_boolean() ? p.get<bool>() : on_front.count(i) > 0;
@@ -488,10 +529,8 @@ void ladder_section(const json& r, std::vector<Block>& doc) {
     if (first.is_null() && rel.is_array() && !rel.empty()) first = rel[0];
     t.rows.push_back({text_cell(at(g, "name")), text_cell(at(g, "lambda")), text_cell(at(g, "particles")),
                       number_cell(at(g, "wall_time_s"), fixed(1)), percent_cell(first),
-                      std::isnan(mc) ? Cell{kAbsent, ""} : percent_cell(json(mc)),
-                      std::isnan(ml) ? Cell{kAbsent, ""} : percent_cell(json(ml)),
-                      per_text.empty() ? Cell{kAbsent, ""} : Cell{per_text, per_csv}, plain(pareto ? "yes" : "no"),
-                      has(g, "settings") ? plain(at(g, "settings").dump()) : Cell{kAbsent, ""}});
+                      std::isnan(mc) ? absent() : percent_cell(json(mc)), std::isnan(ml) ? absent() : percent_cell(json(ml)),
+                      per, flag_cell(json(pareto)), has(g, "settings") ? plain(at(g, "settings").dump()) : absent()});
   }
   doc.push_back(heading(2, "Error against run time (ladder)"));
   Block bl;
@@ -508,13 +547,16 @@ void ladder_section(const json& r, std::vector<Block>& doc) {
               "square (what one run is off by); and the mean L/H error and DEM wall time.";
   s.header = {"lambda", "runs", "mean c error", "95 % low", "95 % high", "sd", "min", "max", "rms",
               "mean L error", "mean wall time (s)"};
+  s.csv_header = {"lambda", "runs", "mean_error_c_first", "ci95_low_error_c_first", "ci95_high_error_c_first",
+                  "sd_error_c_first", "min_error_c_first", "max_error_c_first", "rms_error_c_first",
+                  "mean_error_L_first", "mean_wall_time_s"};
   for (const json& g : by) {
     s.rows.push_back({text_cell(at(g, "lambda")), text_cell(at(g, "runs")), percent_cell(at(g, "mean_error_c_first")),
                       percent_cell(at(g, "ci95_low_error_c_first")), percent_cell(at(g, "ci95_high_error_c_first")),
                       percent_cell(at(g, "sd_error_c_first")),
                       percent_cell(at(g, "min_error_c_first")), percent_cell(at(g, "max_error_c_first")),
                       percent_cell(at(g, "rms_error_c_first")),
-                      at(g, "mean_error_L_first").is_number() ? percent_cell(at(g, "mean_error_L_first")) : Cell{kAbsent, ""},
+                      at(g, "mean_error_L_first").is_number() ? percent_cell(at(g, "mean_error_L_first")) : absent(),
                       number_cell(at(g, "mean_wall_time_s"), fixed(1))});
   }
   Block sb;
@@ -542,6 +584,7 @@ void stability_section(const json& r, std::vector<Block>& doc) {
   t.csv_name = "stability.csv";
   t.caption = "Stability on stiff and extreme cases: each case runs clean or stops with a named reason.";
   t.header = {"side", "case", "status", "reason", "wall time (s)", "detail"};
+  t.csv_header = {"side", "name", "status", "reason", "wall_time_s", "detail"};
   std::size_t clean = 0;
   for (const json& c : cases) {
     if (text_of(at(c, "status")) == "clean") ++clean;
@@ -550,8 +593,8 @@ void stability_section(const json& r, std::vector<Block>& doc) {
                       text_cell(at(c, "detail"))});
   }
   doc.push_back(heading(2, "Stability"));
-  doc.push_back(paragraph(std::to_string(clean) + " of " + std::to_string(cases.size()) +
-                          " cases ran clean; the others stopped with the reason given."));
+  doc.push_back(paragraph(std::to_string(clean) + " of " + counted(cases.size(), "case ran", "cases ran") +
+                          " clean; the others stopped with the reason given."));
   Block bl;
   bl.kind = Block::Kind::table;
   bl.table = std::move(t);
@@ -741,18 +784,26 @@ std::string render_html(const std::vector<Block>& doc, const std::string& title)
   return h + "</body>\n</html>\n";
 }
 
+// The header's identifiers, then each row's fields (a cell gives as many as its column's
+// identifiers); a row that does not fill the header is a bug of its section.
 std::string render_csv(const Table& t) {
   std::string out;
-  for (std::size_t i = 0; i < t.header.size(); ++i) {
+  for (std::size_t i = 0; i < t.csv_header.size(); ++i) {
     if (i) out += ',';
-    out += csv_field(t.header[i]);
+    out += csv_field(t.csv_header[i]);
   }
   out += '\n';
   for (const auto& row : t.rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (i) out += ',';
-      out += csv_field(row[i].csv);
+    std::size_t n = 0;
+    for (const Cell& c : row) {
+      for (const std::string& f : c.csv) {
+        if (n++) out += ',';
+        out += csv_field(f);
+      }
     }
+    if (n != t.csv_header.size())
+      throw std::logic_error(t.csv_name + ": a row of " + std::to_string(n) + " fields under " +
+                             std::to_string(t.csv_header.size()) + " identifiers");
     out += '\n';
   }
   return out;

@@ -214,11 +214,12 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& onset_sta
                          const SpiralFitOptions& options = {});
 
 // ---- The onset figure (the paper's figure 21; compare/src/dem_profile_figure.cpp) ----------
-// onset_spiral_figure writes, in dir: <stem>_discs.dat (x y r broken, LA frame, H units),
-// <stem>_arrows.dat (the moving discs' velocities, the largest drawn 4 r_max long),
-// <stem>_la.dat and <stem>_fit.dat (the two spirals from theta0 to thetah),
-// <stem>_interface.dat (the fit's interface points), <stem>.gp (the plot) and
-// <stem>_render.gp (PNG then SVG), then runs gnuplot on it (compare::run_program: no shell).
+// onset_spiral_figure writes, in dir/gnuplot: <stem>_discs.dat (x y r broken, LA frame, H
+// units), <stem>_arrows.dat (the velocities at velocity_arrows' fixed scale, of the discs
+// not slower than its floor), <stem>_la.dat and <stem>_fit.dat (the two spirals from theta0
+// to thetah), <stem>_interface.dat (the fit's interface points), <stem>.gp (the plot) and
+// <stem>_render.gp, then runs gnuplot there (compare::run_program: no shell), which writes
+// dir/<stem>.png and dir/<stem>.svg (and its log, dir/gnuplot/<stem>_gnuplot.log).
 // The discs are coloured by bond state (intact: every bond of the disc intact or never
 // bonded; broken: at least one of its bonds broken), the window is the cliff near the face.
 // la_spiral: the limit-analysis mechanism's spiral (spiral_fields(FailureRecord::mechanism,
@@ -237,7 +238,7 @@ struct VelocityArrows {
   double min_speed_m_per_s = 0.0;   // reference / 10
   // The arrow of a velocity v is v x this (s).
   double seconds() const { return reference_length_m / reference_speed_m_per_s; }
-  // The legend's entry, e.g. "velocity: an arrow of 2 r_max is 0.73 m/s (the rest test's limit)".
+  // The legend's entry: "velocity: an arrow of 2 r_max is 0.73 m/s, the limit of the rest test".
   std::string key() const;
 };
 VelocityArrows velocity_arrows(const dem::CliffSpec& spec);

@@ -7,8 +7,14 @@
 //   report.md    and index.html with the SAME content: both are rendered from one list of
 //                blocks (headings, paragraphs, tables, figures) built once from the json, so
 //                a number cannot differ between them;
-//   failures.csv, spirals.csv, gates.csv, ladder.csv, stability.csv: one per table whose
-//                section is present (full precision numbers; an absent value is an empty field).
+//   failures.csv, spirals.csv, gates.csv, ladder.csv, ladder_by_lambda.csv, stability.csv: one
+//                per table whose section is present. Their headers are identifiers (the
+//                report.json keys where there is one: dem_c_over_gammaH, error_c_vs_la, ...)
+//                and each field holds one value: a full precision number (errors as fractions,
+//                units in the identifier: wall_time_s), a 1/0 flag or a text; an interval is
+//                two fields (..._lo, ..._hi), a list one field per entry (error_c_rel_1, ...);
+//                an absent value is an empty field.
+//   The figures (figures.hpp) put their gnuplot scripts, data and logs in dir/gnuplot.
 //
 // Rules, enforced here:
 //  - Every section is optional: a table is written when its section is present.
