@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <vector>
@@ -186,5 +187,17 @@ std::string unknown_word_message(const CLI::App& root, int argc, const char* con
   }
   return {};
 }
+
+namespace {
+volatile std::sig_atomic_t g_sigint_raised = 0;
+extern "C" void on_sigint_flag(int /*sig*/) { g_sigint_raised = 1; }
+}  // namespace
+
+SigintFlag::SigintFlag() {
+  g_sigint_raised = 0;
+  previous_ = std::signal(SIGINT, on_sigint_flag);
+}
+SigintFlag::~SigintFlag() { std::signal(SIGINT, previous_); }
+bool SigintFlag::raised() { return g_sigint_raised != 0; }
 
 }  // namespace demla::app

@@ -65,6 +65,22 @@ void prepare_out_dir(const std::filesystem::path& dir, std::span<const char* con
 // dir/LOG. Returns false when gnuplot is not installed; throws CommandError when it fails.
 bool render_gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log);
 
+// Ctrl-C in a command that runs other programs (calibrate, compare): while one of these lives,
+// SIGINT sets a flag instead of ending demla, so the command can stop starting jobs and say
+// what was kept and how to resume. (A terminal's Ctrl-C reaches the programs it runs too, and
+// they stop as they do: a DEM run at a checkpoint, a biaxial test at once, its result unwritten.)
+class SigintFlag {
+ public:
+  SigintFlag();   // installs the handler, the flag down
+  ~SigintFlag();  // restores the previous handler
+  SigintFlag(const SigintFlag&) = delete;
+  SigintFlag& operator=(const SigintFlag&) = delete;
+  static bool raised();
+
+ private:
+  void (*previous_)(int);
+};
+
 // When the command line names a command or an option that does not exist, one line saying
 // so with the nearest existing name ("unknown command 'bond' for 'demla'; did you mean
 // 'bound'?"); empty when every word is known.

@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -37,6 +38,7 @@
 #include "demla/compare/comparison.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
+#include "demla/compare/progress.hpp"
 #include "demla/dem/calibration.hpp"
 #include "demla/dem/scene_io.hpp"
 
@@ -85,29 +87,54 @@ std::vector<compare::Job> make_jobs(const Sweep& s, const fs::path& results_dir)
 compare::PoolReport run_pool(const std::vector<compare::Job>& jobs, int workers, const fs::path& log_dir,
                              const std::string& label) {
   const bool quiet = global_options().quiet;
+  // The ETA: the tests to run (no result yet) at the pace of those run so far.
+  std::size_t to_run = 0;
+  for (const compare::Job& j : jobs) to_run += fs::exists(j.result_file) ? 0 : 1;
+  std::size_t ran = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SigintFlag sigint;
   compare::PoolOptions po;
   po.workers = workers;
   po.log_dir = log_dir;
+  po.stop_requested = [] { return SigintFlag::raised(); };
   const bool tty = isatty(fileno(stderr)) != 0;
   po.on_job_end = [&](const compare::JobStatus& st, std::size_t done, std::size_t total) {
+    if (st.outcome == compare::JobOutcome::done || st.outcome == compare::JobOutcome::failed) ++ran;
     if (quiet) return;
     // Cached tests get no status line of their own (a rerun sweep would print 130 of them):
     // the final line, and the JSON's jobs.cached, count them.
     if (!tty && st.outcome == compare::JobOutcome::cached && done < total) return;
+    // After Ctrl-C: the tests stopped, none of those not started.
+    const bool stopped = SigintFlag::raised() && st.outcome != compare::JobOutcome::done;
+    if (stopped && st.outcome == compare::JobOutcome::not_started) return;
+    const char* outcome = stopped ? "stopped (Ctrl-C)" : to_string(st.outcome);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string eta = compare::eta_text(compare::eta_from_fraction(double(ran), double(to_run), wall));
     if (tty)
-      std::fprintf(stderr, "\r\033[K%s: %zu / %zu biaxial tests (%s)", label.c_str(), done, total, to_string(st.outcome));
+      std::fprintf(stderr, "\r\033[K%s: %zu / %zu biaxial tests (%s), %s", label.c_str(), done, total, outcome,
+                   eta.c_str());
     else
-      std::fprintf(stderr, "%s: %zu / %zu %s %s %.1f s\n", label.c_str(), done, total, st.id.c_str(),
-                   to_string(st.outcome), st.wall_time_s);
+      std::fprintf(stderr, "%s: %zu / %zu %s %s %.1f s, %s\n", label.c_str(), done, total, st.id.c_str(), outcome,
+                   st.wall_time_s, eta.c_str());
     if (tty && done == total) std::fprintf(stderr, "\n");
   };
   const compare::PoolReport rep = compare::run_jobs(jobs, po);
+  if (SigintFlag::raised()) {
+    if (tty && !quiet) std::fprintf(stderr, "\n");
+    std::size_t kept = 0;
+    for (const compare::Job& j : jobs) kept += fs::exists(j.result_file) ? 1 : 0;
+    const fs::path results = jobs.empty() ? fs::path() : jobs.front().result_file.parent_path();
+    throw Interrupted("interrupted: kept " + std::to_string(kept) + " of " +
+                      compare::counted(jobs.size(), "biaxial test result") + " in " + results.string() +
+                      " (the tests running were stopped, their results not written); run the same command again to "
+                      "resume: the kept results are reused, the other " + std::to_string(jobs.size() - kept) + " run");
+  }
   if (!rep.all_ok()) {
     for (const compare::JobStatus& s : rep.jobs)
       if (s.outcome == compare::JobOutcome::failed || s.outcome == compare::JobOutcome::not_started)
         std::fprintf(stderr, "%s: job %s %s: %s\n", label.c_str(), s.id.c_str(), to_string(s.outcome), s.message.c_str());
-    throw CommandError(std::to_string(rep.failed + rep.not_started) + " of " + std::to_string(jobs.size()) +
-                       " biaxial tests failed (logs in " + log_dir.string() + ")");
+    throw CommandError(std::to_string(rep.failed + rep.not_started) + " of " + compare::counted(jobs.size(), "biaxial test") +
+                       " failed (logs in " + log_dir.string() + ")");
   }
   return rep;
 }

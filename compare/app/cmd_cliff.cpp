@@ -36,6 +36,7 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,8 @@
 #include "cliff_figures.hpp"
 #include "commands.hpp"
 #include "demla/compare/comparison.hpp"
+#include "demla/compare/dem_profile.hpp"
+#include "demla/compare/progress.hpp"
 #include "demla/la/sequence.hpp"
 #include "demla/dem/cliff.hpp"
 #include "demla/dem/monitors.hpp"
@@ -83,11 +86,15 @@ extern "C" void on_cliff_sigint(int /*sig*/) { g_cliff_interrupted = 1; }
 
 bool quiet() { return global_options().quiet; }
 
-// Progress on stderr: in place on a terminal, a line every 10 s otherwise.
+// Progress on stderr: in place on a terminal, a line every 10 s otherwise; each with the
+// stage's ETA (compare/progress.hpp): from the fraction done when the stage ends after a number
+// of steps or a time; from the unbalanced-force ratio's decay since the stage's first line
+// when it waits for equilibrium (else, under a step cap, at most the cap's).
 class StageProgress {
  public:
-  StageProgress(const Scene& scene, std::string label, std::uint64_t start_step)
-      : scene_(scene), label_(std::move(label)), start_step_(start_step), tty_(isatty(fileno(stderr)) != 0),
+  StageProgress(const Scene& scene, std::string label, const State& s, const StageCursor& c, const StageStop& until)
+      : scene_(scene), label_(std::move(label)), start_step_(s.step), start_time_s_(s.time_s), until_(until),
+        stage_start_step_(c.start_step), stage_start_time_s_(c.start_time_s), tty_(isatty(fileno(stderr)) != 0),
         t0_(Clock::now()), last_(t0_) {}
   void tick(const State& s) {
     if (quiet()) return;
@@ -102,13 +109,40 @@ class StageProgress {
 
  private:
   using Clock = std::chrono::steady_clock;
+  std::string eta(const State& s, double unbalanced, double wall) {
+    const double steps_done = double(s.step - start_step_);
+    if (until_.steps && !until_.equilibrium)
+      return compare::eta_text(
+          compare::eta_from_fraction(steps_done, double(stage_start_step_ + *until_.steps) - double(start_step_), wall));
+    if (until_.time_s && !until_.equilibrium)
+      return compare::eta_text(compare::eta_from_fraction(s.time_s - start_time_s_,
+                                                          stage_start_time_s_ + *until_.time_s - start_time_s_, wall));
+    if (until_.equilibrium && until_.equilibrium->criterion == EquilibriumCriterion::unbalanced_force_ratio) {
+      const double target = until_.equilibrium->value;
+      char to[64];
+      std::snprintf(to, sizeof to, " to unbalanced < %.3g", target);
+      if (!first_) {
+        first_ = {unbalanced, wall};
+      } else if (const auto e = compare::eta_to_threshold(first_->first, unbalanced, target, wall - first_->second)) {
+        return compare::eta_text(e) + to;
+      }
+      const std::optional<std::uint64_t> cap = until_.steps ? until_.steps : until_.max_steps;
+      if (cap) {
+        const auto at_most = compare::eta_from_fraction(steps_done, double(stage_start_step_ + *cap) - double(start_step_), wall);
+        if (at_most) return "ETA unknown" + std::string(to) + " (at most " + compare::format_duration(*at_most) + ")";
+      }
+      return "ETA unknown" + std::string(to);
+    }
+    return compare::eta_text(std::nullopt);
+  }
   void print(const State& s, bool final) {
     const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
     const Monitors m = compute_monitors(scene_, s);
-    char line[320];
-    std::snprintf(line, sizeof line, "%s: step %llu  t = %.5g s  KE = %.4g J  unbalanced %.3g  %.0f steps/s",
+    char line[400];
+    std::snprintf(line, sizeof line, "%s: step %llu  t = %.5g s  KE = %.4g J  unbalanced %.3g  %.0f steps/s  %s",
                   label_.c_str(), static_cast<unsigned long long>(s.step), s.time_s, m.kinetic_energy_J,
-                  m.unbalanced_force_ratio, wall > 0 ? double(s.step - start_step_) / wall : 0.0);
+                  m.unbalanced_force_ratio, wall > 0 ? double(s.step - start_step_) / wall : 0.0,
+                  final ? "done" : eta(s, m.unbalanced_force_ratio, wall).c_str());
     if (tty_) {
       std::fprintf(stderr, "\r\033[K%s%s", line, final ? "\n" : "");
     } else {
@@ -119,8 +153,13 @@ class StageProgress {
   const Scene& scene_;
   std::string label_;
   std::uint64_t start_step_;
+  double start_time_s_;
+  StageStop until_;
+  std::uint64_t stage_start_step_;
+  double stage_start_time_s_;
   bool tty_;
   Clock::time_point t0_, last_;
+  std::optional<std::pair<double, double>> first_;  // (unbalanced ratio, wall s) at the first line
 };
 
 // A failure's whole record, every field exactly (JSON doubles read back bit for bit), for
@@ -292,11 +331,11 @@ void print_table(const json& j) {
     std::printf("  surface slope %.2f deg\n", j["slope_angle_deg"].get<double>());
   }
   for (const json& f : j["failures"]) {
-    std::printf("  failure %d: c/(gamma H) = %.4f (bracket %.4f - %.4f), c = %.2f kPa, L/H = %.3f, %u discs moving; "
+    std::printf("  failure %d: c/(gamma H) = %.4f (bracket %.4f - %.4f), c = %.2f kPa, L/H = %.3f, %s moving; "
                 "at rest: crest %.3f H, %u removed, surface slope %.1f deg\n",
                 f["index"].get<int>(), f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][0].get<double>(),
                 f["onset_bracket"]["c_over_gammaH"][1].get<double>(), f["cohesion_kPa"].get<double>(),
-                f["L_over_H"].get<double>(), f["moving_particles"].get<unsigned>(),
+                f["L_over_H"].get<double>(), compare::counted(f["moving_particles"].get<unsigned>(), "disc").c_str(),
                 f["crest_at_rest_over_H"].get<double>(), f["removed_particles"].get<unsigned>(),
                 f["surface_slope_at_rest_deg"].get<double>());
   }
@@ -453,7 +492,7 @@ void run_cliff(const CliffOptions& o) {
       r.start_step = c.start_step;
       r.start_time_s = c.start_time_s;
       out.write_stage(r);
-      progress.emplace(scenes[c.stage], label(c.stage), s.step);
+      progress.emplace(scenes[c.stage], label(c.stage), s, c, st.until);
     };
     obs.on_stage_end = [&](const State& s, const StageResult& r) {
       if (progress) progress->done(s);
@@ -526,8 +565,8 @@ void run_cliff(const CliffOptions& o) {
   json figures = json::array();  // the figures rendered (PNG + SVG beside each)
   if (n_failures > 0 && complete) {
     if (!quiet()) {
-      std::fprintf(stderr, "demla cliff: uniform weathering to %u failures, %s erosion ...\n", n_failures,
-                   to_string(ws.erosion).c_str());
+      std::fprintf(stderr, "demla cliff: uniform weathering to %s, %s erosion ...\n",
+                   compare::counted(n_failures, "failure").c_str(), to_string(ws.erosion).c_str());
     }
     const CliffDerived d = derive(spec);
     const Scene wscene = weathering_scene(scene);
@@ -556,7 +595,7 @@ void run_cliff(const CliffOptions& o) {
       } else if (key != wkey) {
         why = "it was made with another cliff, preparation or weathering setting (key " + key + ", this run " + wkey + ")";
       } else if (pj["failures"].size() >= n_failures) {
-        why = "it holds " + std::to_string(pj["failures"].size()) + " failures, as many as asked for or more";
+        why = "it holds " + compare::counted(pj["failures"].size(), "failure") + ", as many as asked for or more";
       }
       if (why.empty()) {
         const fs::path cp = pj.at("checkpoint_file").get<std::string>();
@@ -585,8 +624,8 @@ void run_cliff(const CliffOptions& o) {
         if (!quiet()) {
           char what[160];
           if (st.lowering) {
-            std::snprintf(what, sizeof what, "inside failure %d's bracket (after %u lowering steps)", st.lowering->index,
-                          st.lowering->lowering_steps);
+            std::snprintf(what, sizeof what, "inside failure %d's bracket (after %s)", st.lowering->index,
+                          compare::counted(st.lowering->lowering_steps, "lowering step").c_str());
           } else {
             std::snprintf(what, sizeof what, "after failure %d%s", st.done.back().index,
                           st.done.back().rest_by.empty() ? " (not yet at rest)" : "");
@@ -603,10 +642,14 @@ void run_cliff(const CliffOptions& o) {
     const int failures_kept = !wstart ? 0 : wstart->lowering ? wstart->lowering->index - 1 : wstart->done.back().index;
     // An earlier run's figures in DIR go first (a shorter sequence would leave stale ones),
     // but those of the failures a resumed weathering keeps.
-    for (const auto& e : fs::directory_iterator(dir)) {
-      const std::string f = e.path().filename().string();
-      if (f.rfind("sequence", 0) == 0) fs::remove(e.path(), ec);
-      if (f.rfind("failure-", 0) == 0 && std::atoi(f.c_str() + 8) > failures_kept) fs::remove(e.path(), ec);
+    for (const fs::path& folder : {dir, dir / "gnuplot"}) {
+      for (auto it = fs::directory_iterator(folder, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+        const std::string f = it->path().filename().string();
+        std::error_code rm;
+        if (f.rfind("sequence", 0) == 0) fs::remove(it->path(), rm);
+        if (f.rfind("failure-", 0) == 0 && std::atoi(f.c_str() + 8) > failures_kept) fs::remove(it->path(), rm);
+      }
+      ec.clear();
     }
     for (int k = 1; k <= failures_kept; ++k) {
       for (const char* what : {"onset", "rest"}) {
@@ -634,6 +677,11 @@ void run_cliff(const CliffOptions& o) {
       pj["invocations"] = earlier_invocations + 1;
       write_text_atomically(progress_path, pj.dump(1) + "\n");
     };
+    // The weathering's ETA: the wall time per failure of this invocation's failures so far.
+    const auto weathering_t0 = std::chrono::steady_clock::now();
+    auto last_rest = weathering_t0;
+    double per_failure_s = 0.0;  // 0: no failure done yet in this invocation
+    const compare::VelocityArrows arrows = compare::velocity_arrows(spec);
     const auto on_event = [&](const char* what, const SuccessiveFailure& f, const State& s) {
       wout.write_snapshot(s);
       wout.write_checkpoint(s);
@@ -646,22 +694,34 @@ void run_cliff(const CliffOptions& o) {
         }
         write_progress(f.c_fail_N, s.step, nullptr);
       }
-      char line[400];
+      char line[480];
       if (std::string(what) == "onset") {
         std::snprintf(line, sizeof line,
-                      "failure %d onset at step %llu: c/(gamma H) = %.4f (bracket %.4f - %.4f), rearmost moving top disc at %.3f H, "
-                      "%u discs moving",
-                      f.index, static_cast<unsigned long long>(s.step), f.c_over_gammaH, f.c_fail_over_gammaH,
-                      f.c_over_gammaH, f.L_onset_over_H, f.moving_particles);
+                      "failure %d of %u onset at step %llu: c/(gamma H) = %.4f (bracket %.4f - %.4f), rearmost moving top disc at %.3f H, "
+                      "%s moving",
+                      f.index, n_failures, static_cast<unsigned long long>(s.step), f.c_over_gammaH, f.c_fail_over_gammaH,
+                      f.c_over_gammaH, f.L_onset_over_H, compare::counted(f.moving_particles, "disc").c_str());
       } else {
+        // The time left at the rate of the failures done in this invocation.
+        last_rest = std::chrono::steady_clock::now();
+        const int done_here = f.index - failures_kept;
+        per_failure_s = std::chrono::duration<double>(last_rest - weathering_t0).count() / std::max(1, done_here);
+        const int left = static_cast<int>(n_failures) - f.index;
+        const std::string eta =
+            left > 0 ? "; " + compare::counted(static_cast<std::size_t>(left), "failure") + " left, " +
+                           compare::eta_text(compare::eta_from_fraction(done_here, done_here + left,
+                                                                        per_failure_s * done_here)) +
+                           " (if each takes as long as those so far)"
+                     : "";
         std::snprintf(line, sizeof line,
-                      "failure %d at rest at step %llu (%s): crest at %.3f H, %u discs removed, %u left%s", f.index,
-                      static_cast<unsigned long long>(s.step), f.rest_by.empty() ? "not at rest" : f.rest_by.c_str(),
-                      f.crest_at_rest_over_H, f.removed_particles, f.particles_at_rest,
+                      "failure %d of %u at rest at step %llu (%s): crest at %.3f H, %s removed, %u left%s%s", f.index,
+                      n_failures, static_cast<unsigned long long>(s.step), f.rest_by.empty() ? "not at rest" : f.rest_by.c_str(),
+                      f.crest_at_rest_over_H, compare::counted(f.removed_particles, "disc").c_str(), f.particles_at_rest,
                       f.quiet_steps ? (", quiet phase " + std::to_string(f.quiet_steps) + " damped steps moved discs by up to " +
                                        std::to_string(f.quiet_move_over_r_max).substr(0, 6) + " r_max")
                                           .c_str()
-                                    : "");
+                                    : "",
+                      eta.c_str());
       }
       // On stderr whatever --json (stdout): the progress of a long weathering.
       if (!quiet()) std::fprintf(stderr, "%sdemla cliff: %s\n", isatty(fileno(stderr)) ? "\r\033[K" : "", line);
@@ -671,7 +731,7 @@ void run_cliff(const CliffOptions& o) {
                       f.c_over_gammaH,
                       std::string(what) == "rest" ? (", L/H = " + std::to_string(f.L_over_H).substr(0, 5)).c_str() : "");
         const std::string fig = "failure-" + std::to_string(f.index) + "-" + what;
-        if (cliff_state_figure(dir, fig, title, s, d.x_face_m, d.y_top_m) &&
+        if (cliff_state_figure(dir, fig, title, s, d.x_face_m, d.y_top_m, arrows) &&
             std::find(figures.begin(), figures.end(), fig + ".png") == figures.end()) {
           figures.push_back(fig + ".png");
         }
@@ -706,9 +766,17 @@ void run_cliff(const CliffOptions& o) {
       const auto now = std::chrono::steady_clock::now();
       if (quiet() || (!tty && std::chrono::duration<double>(now - last_trial_line).count() < 10.0)) return;
       last_trial_line = now;
-      std::fprintf(stderr, "%sdemla cliff: failure %d: trial %d at c/(gamma H) = %.5f %s (step %llu)%s", tty ? "\r\033[K" : "",
-                   index, bracket_trials, c_over_gammaH, stood ? "stands" : "fails", static_cast<unsigned long long>(s.step),
-                   tty ? "" : "\n");
+      // The ETA: the failures from this one on at the time per failure so far, less the time
+      // since the last rest; unknown before a first failure, or once this one runs over.
+      std::optional<double> eta;
+      if (per_failure_s > 0.0) {
+        const double left_s = per_failure_s * (static_cast<int>(n_failures) - index + 1) -
+                              std::chrono::duration<double>(now - last_rest).count();
+        if (left_s > 0.0) eta = left_s;
+      }
+      std::fprintf(stderr, "%sdemla cliff: failure %d of %u: trial %d at c/(gamma H) = %.5f %s (step %llu), %s%s",
+                   tty ? "\r\033[K" : "", index, n_failures, bracket_trials, c_over_gammaH, stood ? "stands" : "fails",
+                   static_cast<unsigned long long>(s.step), compare::eta_text(eta).c_str(), tty ? "" : "\n");
       std::fflush(stderr);
     };
     // Checkpoints inside a bracket: after a lowering step that stood, at most every

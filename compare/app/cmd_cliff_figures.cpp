@@ -7,6 +7,7 @@
 #include "cli_util.hpp"
 #include "cliff_figures.hpp"
 #include "commands.hpp"
+#include "demla/compare/dem_profile.hpp"
 
 namespace demla::app {
 
@@ -14,19 +15,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// NAME.gp (the plot) and NAME_render.gp (PNG then SVG), then gnuplot in dir.
+// NAME.gp (the plot) and NAME_render.gp (PNG then SVG) in dir/gnuplot, then gnuplot there,
+// writing dir/NAME.png and .svg.
 bool render(const fs::path& dir, const std::string& name, const std::string& body, int width, int height) {
+  const fs::path gp = dir / "gnuplot";
   {
-    std::ofstream gp(dir / (name + ".gp"));
-    gp << "# demla cliff: figure " << name << ". Run here: gnuplot " << name << "_render.gp\n" << body;
-    std::ofstream r(dir / (name + "_render.gp"));
+    std::ofstream g(gp / (name + ".gp"));
+    g << "# demla cliff: figure " << name << ". Run here: gnuplot " << name << "_render.gp\n" << body;
+    std::ofstream r(gp / (name + "_render.gp"));
     r << "set terminal pngcairo size " << width << ',' << height << " font 'sans,10' noenhanced\n"
-      << "set output '" << name << ".png'\nload '" << name << ".gp'\n"
-      << "set terminal svg size " << width << ',' << height << " noenhanced\nset output '" << name
+      << "set output '../" << name << ".png'\nload '" << name << ".gp'\n"
+      << "set terminal svg size " << width << ',' << height << " noenhanced\nset output '../" << name
       << ".svg'\nload '" << name << ".gp'\nset output\n";
   }
   try {
-    if (!render_gnuplot(dir, name + "_render.gp", name + "_gnuplot.log")) {
+    if (!render_gnuplot(gp, name + "_render.gp", name + "_gnuplot.log")) {
       std::fprintf(stderr, "demla cliff: gnuplot not found: no figure %s\n", name.c_str());
       return false;
     }
@@ -40,7 +43,7 @@ bool render(const fs::path& dir, const std::string& name, const std::string& bod
 }  // namespace
 
 bool cliff_state_figure(const fs::path& dir, const std::string& name, const std::string& title, const dem::State& s,
-                        double x_face_m, double y_top_m) {
+                        double x_face_m, double y_top_m, const compare::VelocityArrows& arrows) {
   const dem::ParticleStore& P = s.particles;
   // Bond state per disc: 1 = at least one broken bond.
   std::vector<int> broken(P.size(), 0);
@@ -56,23 +59,25 @@ bool cliff_state_figure(const fs::path& dir, const std::string& name, const std:
       if (P.bonds_broken[p] > 0) broken[p] = 1;
     }
   }
-  double vmax = 0.0, rmax = 0.0, xmax = 0.0;
+  double rmax = 0.0, xmax = 0.0;
   for (std::uint32_t p = 0; p < P.size(); ++p) {
-    vmax = std::max(vmax, std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]));
     rmax = std::max(rmax, P.radius_m[p]);
     xmax = std::max(xmax, P.x_m[p] + P.radius_m[p]);
   }
-  // Arrows: the fastest disc's arrow is 4 r_max long.
-  const double scale = vmax > 0.0 ? 4.0 * rmax / vmax : 0.0;
+  // Arrows at the scene's fixed scale, for the discs not slower than its floor.
+  const double scale = arrows.seconds();
+  fs::create_directories(dir / "gnuplot");
   {
-    std::ofstream d(dir / (name + "_discs.dat"));
+    std::ofstream d(dir / "gnuplot" / (name + "_discs.dat"));
     d << "# x_m y_m radius_m broken(0/1)\n";
-    std::ofstream a(dir / (name + "_arrows.dat"));
-    a << "# x_m y_m dx dy (velocity x " << scale << " s; the largest speed " << vmax << " m/s)\n";
+    std::ofstream a(dir / "gnuplot" / (name + "_arrows.dat"));
+    a << "# x_m y_m dx dy (velocity x " << scale << " s: " << arrows.key() << "; discs slower than "
+      << arrows.min_speed_m_per_s << " m/s have none)\n";
     for (std::uint32_t p = 0; p < P.size(); ++p) {
       d << P.x_m[p] << ' ' << P.y_m[p] << ' ' << P.radius_m[p] << ' ' << broken[p] << '\n';
       const double v = std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]);
-      if (v > 0.1 * vmax) a << P.x_m[p] << ' ' << P.y_m[p] << ' ' << P.vx_m_per_s[p] * scale << ' ' << P.vy_m_per_s[p] * scale << '\n';
+      if (v >= arrows.min_speed_m_per_s)
+        a << P.x_m[p] << ' ' << P.y_m[p] << ' ' << P.vx_m_per_s[p] * scale << ' ' << P.vy_m_per_s[p] * scale << '\n';
     }
   }
   std::string body;
@@ -83,7 +88,7 @@ bool cliff_state_figure(const fs::path& dir, const std::string& name, const std:
           ",graph 1 nohead dt 2 lc rgb 'gray50'\n";
   body += "plot '" + name + "_discs.dat' using 1:2:3:($4==0?0x4a90d9:0xd0021b) with circles lc rgb variable notitle, \\\n";
   body += "     1/0 with points pt 7 lc rgb '#4a90d9' title 'bonds intact', 1/0 with points pt 7 lc rgb '#d0021b' title 'a bond broken', \\\n";
-  body += "     '" + name + "_arrows.dat' using 1:2:3:4 with vectors head size screen 0.006,20 lc rgb 'black' title 'velocity (largest = 4 r_max)'\n";
+  body += "     '" + name + "_arrows.dat' using 1:2:3:4 with vectors head size screen 0.006,20 lc rgb 'black' title '" + arrows.key() + "'\n";
   return render(dir, name, body, 1400, 700);
 }
 
@@ -93,14 +98,17 @@ bool failure_sequence_figure(const fs::path& dir, const std::string& name, const
   body += "set xrange [0:*]\nset yrange [0:*]\nset grid\n";
   const int pts[] = {6, 8, 4, 10, 12};
   std::string plot = "plot ";
+  fs::create_directories(dir / "gnuplot");
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const std::string file = name + "_" + std::to_string(k) + ".dat";
-    std::ofstream d(dir / file);
-    d << "# " << curves[k].label << "\n# L_over_H c_over_gammaH\n";
-    for (const SequencePoint& p : curves[k].points) d << p.L_over_H << ' ' << p.c_over_gammaH << '\n';
+    std::ofstream d(dir / "gnuplot" / file);
+    d << "# " << curves[k].label << "\n# L_over_H c_over_gammaH index\n";
+    int index = 0;
+    for (const SequencePoint& p : curves[k].points) d << p.L_over_H << ' ' << p.c_over_gammaH << ' ' << ++index << '\n';
     if (k) plot += ", \\\n     ";
     plot += "'" + file + "' using 1:2 with linespoints pt " + std::to_string(pts[k % 5]) + " ps 1.5 title '" +
-            curves[k].label + "'";
+            curves[k].label + "', '" + file + "' using 1:2:(sprintf('%d', $3)) with labels offset char 1.2, char " +
+            (k % 2 ? "0.9" : "-0.9") + " notitle";
   }
   body += plot + "\n";
   return render(dir, name, body, 800, 600);

@@ -36,6 +36,7 @@
 #include "demla/compare/gates.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/ladder.hpp"
+#include "demla/compare/progress.hpp"
 #include "demla/compare/report.hpp"
 #include "demla/compare/stability.hpp"
 #include "demla/dem/scene_io.hpp"
@@ -74,16 +75,33 @@ struct CompareOptions {
 bool quiet() { return global_options().quiet; }
 
 // Runs jobs on a pool in the background and, meanwhile, echoes the newest line of each running
-// job's log every few seconds (the DEM runs print status lines), so a long run shows progress.
+// job's log every few seconds (the DEM runs print status lines, with their stage's ETA), so a
+// long run shows progress; each job's end line gives the pool's ETA (the runs left at the pace
+// of those run so far). Ctrl-C: no further run starts, the running ones stop at a checkpoint
+// (they get the terminal's SIGINT too), and the command stops (exit 130) saying what was kept
+// and how to resume.
 compare::PoolReport run_with_progress(const std::vector<compare::Job>& jobs, int workers, const fs::path& log_dir,
                                       const char* what) {
+  std::size_t to_run = 0;
+  for (const compare::Job& j : jobs) to_run += fs::exists(j.result_file) ? 0 : 1;
+  std::size_t ran = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SigintFlag sigint;
   compare::PoolOptions po;
   po.workers = workers;
   po.log_dir = log_dir;
+  po.stop_requested = [] { return SigintFlag::raised(); };
   po.on_job_end = [&](const compare::JobStatus& st, std::size_t done, std::size_t total) {
-    if (!quiet()) {
-      std::fprintf(stderr, "demla compare: %s %zu / %zu: %s %s (%.1f s)\n", what, done, total, st.id.c_str(),
-                   compare::to_string(st.outcome), st.wall_time_s);
+    if (st.outcome == compare::JobOutcome::done || st.outcome == compare::JobOutcome::failed) ++ran;
+    // After Ctrl-C: the runs stopped, none of those not started.
+    const bool stopped = SigintFlag::raised() && st.outcome != compare::JobOutcome::done;
+    if (!quiet() && !(stopped && st.outcome == compare::JobOutcome::not_started)) {
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::string eta = done < total && !stopped
+                                  ? ", " + compare::eta_text(compare::eta_from_fraction(double(ran), double(to_run), wall))
+                                  : "";
+      std::fprintf(stderr, "demla compare: %s %zu / %zu: %s %s (%.1f s)%s\n", what, done, total, st.id.c_str(),
+                   stopped ? "stopped (Ctrl-C)" : compare::to_string(st.outcome), st.wall_time_s, eta.c_str());
     }
   };
   std::atomic<bool> finished{false};
@@ -97,7 +115,7 @@ compare::PoolReport run_with_progress(const std::vector<compare::Job>& jobs, int
   while (!finished) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     const auto now = std::chrono::steady_clock::now();
-    if (quiet() || now - last_print < std::chrono::seconds(tty ? 2 : 30)) continue;
+    if (quiet() || SigintFlag::raised() || now - last_print < std::chrono::seconds(tty ? 2 : 30)) continue;
     last_print = now;
     for (const compare::Job& j : jobs) {
       const std::string last = compare::last_log_line(log_dir / (j.id + ".log"));
@@ -105,6 +123,20 @@ compare::PoolReport run_with_progress(const std::vector<compare::Job>& jobs, int
     }
   }
   worker.join();
+  if (SigintFlag::raised()) {
+    // What stays: every run folder made (a finished run, or one stopped at its checkpoint).
+    std::string kept;
+    for (const compare::Job& j : jobs) {
+      const fs::path dir = j.result_file.parent_path();
+      if (!fs::exists(dir)) continue;
+      kept += (kept.empty() ? "" : ", ") + dir.string() +
+              (fs::exists(j.result_file) ? " (finished)"
+                                         : " (stopped at its last checkpoint; log " + (log_dir / (j.id + ".log")).string() + ")");
+    }
+    throw Interrupted(std::string("interrupted: kept ") + (kept.empty() ? "nothing (no run had started)" : kept) +
+                      "; run the same command again to resume: a finished run is reused, a stopped one goes on from its "
+                      "last checkpoint, and the report is written once every run is done");
+  }
   if (!rep.all_ok()) {
     std::string why;
     for (const compare::JobStatus& s : rep.jobs) {
@@ -134,8 +166,9 @@ fs::path run_dir(const fs::path& cache, const compare::RunSpec& r) {
 
 void print_summary(const json& report) {
   const json& sc = report["scene"];
-  std::printf("demla compare: %s, lambda %g, %d discs (calibration %s)\n", sc["name"].get<std::string>().c_str(),
-              sc["lambda"].get<double>(), sc["particles"].get<int>(), sc["calibration"].get<std::string>().c_str());
+  std::printf("demla compare: %s, lambda %g, %s (calibration %s)\n", sc["name"].get<std::string>().c_str(),
+              sc["lambda"].get<double>(), compare::counted(sc["particles"].get<std::size_t>(), "disc").c_str(),
+              sc["calibration"].get<std::string>().c_str());
   std::printf("  %-3s %-26s %-26s %-22s %-18s\n", "k", "DEM c/(gH) [bracket]", "LA c/(gH) (err)", "LA on DEM prof. (err)",
               "L/H DEM / LA");
   const json& d = report["dem"]["failures"];
@@ -271,9 +304,9 @@ void run_compare(const CompareOptions& o) {
   }
   if (!o.emit_jobs.empty()) {
     const std::size_t n = compare::write_job_list(o.emit_jobs, jobs);
-    std::printf("demla compare: %zu DEM runs written to %s/jobs.txt (GNU parallel) and slurm_array.sh; run them, then "
+    std::printf("demla compare: %s written to %s/jobs.txt (GNU parallel) and slurm_array.sh; run them, then "
                 "demla compare again with the same options (the finished runs are reused from %s)\n",
-                n, o.emit_jobs.c_str(), cache.string().c_str());
+                compare::counted(n, "DEM run").c_str(), o.emit_jobs.c_str(), cache.string().c_str());
     return;
   }
   if (!quiet()) {
@@ -336,7 +369,8 @@ void run_compare(const CompareOptions& o) {
   if (refresh) {
     const compare::GateRefresh rf = compare::refresh_regression(*refresh, report);
     dem::write_text_atomically(o.refresh_gates, rf.text);
-    std::printf("demla compare: refreshed %s: %zu value(s) changed\n", o.refresh_gates.c_str(), rf.changes.size());
+    std::printf("demla compare: refreshed %s: %s changed\n", o.refresh_gates.c_str(),
+                compare::counted(rf.changes.size(), "value").c_str());
     for (const std::string& c : rf.changes) std::printf("  %s\n", c.c_str());
     for (const std::string& m : rf.missing) std::printf("  not in this report (left as it was): %s\n", m.c_str());
   }
@@ -349,7 +383,8 @@ void run_compare(const CompareOptions& o) {
     if (o.ladder) {
       std::printf("  ladder (error of the first failure's c/(gamma H) against LA, wall time of the DEM run):\n");
       for (const json& r : report["ladder"]["rungs"]) {
-        std::printf("    %-34s %7d discs %9.1f s  %s%s\n", r["name"].get<std::string>().c_str(), r["particles"].get<int>(),
+        std::printf("    %-34s %13s %9.1f s  %s%s\n", r["name"].get<std::string>().c_str(),
+                    compare::counted(r["particles"].get<std::size_t>(), "disc").c_str(),
                     r["wall_time_s"].get<double>(),
                     r["error_c_first"].is_number() ? (fmt_g(std::round(1000 * r["error_c_first"].get<double>()) / 10) + " %").c_str() : "-",
                     r["pareto"].get<bool>() ? "  (Pareto front)" : "");
@@ -357,16 +392,17 @@ void run_compare(const CompareOptions& o) {
       std::printf("  by lambda (first failure's c/(gamma H) error over the packings: mean [95 %% interval], sample sd, range, rms):\n");
       const auto pc = [](const json& v) { return v.is_number() ? fmt_g(std::round(1000 * v.get<double>()) / 10) + " %" : std::string("-"); };
       for (const json& g : report["ladder"]["by_lambda"]) {
-        std::printf("    lambda %-8g %2d runs  mean %s [%s, %s]  sd %s  range %s .. %s  rms %s  mean wall time %.1f s\n",
-                    g["lambda"].get<double>(), g["runs"].get<int>(), pc(g["mean_error_c_first"]).c_str(),
+        std::printf("    lambda %-8g %7s  mean %s [%s, %s]  sd %s  range %s .. %s  rms %s  mean wall time %.1f s\n",
+                    g["lambda"].get<double>(), compare::counted(g["runs"].get<std::size_t>(), "run").c_str(), pc(g["mean_error_c_first"]).c_str(),
                     pc(g["ci95_low_error_c_first"]).c_str(), pc(g["ci95_high_error_c_first"]).c_str(),
                     pc(g["sd_error_c_first"]).c_str(), pc(g["min_error_c_first"]).c_str(), pc(g["max_error_c_first"]).c_str(),
                     pc(g["rms_error_c_first"]).c_str(), g["mean_wall_time_s"].get<double>());
       }
       const json& tr = report["ladder"]["trend"];
-      std::printf("  the error as lambda falls: %s (|first-failure c error| on log10 lambda over %d runs at %d lambdas: "
+      std::printf("  the error as lambda falls: %s (|first-failure c error| on log10 lambda over %s at %s: "
                   "slope %s per decade [%s, %s])\n",
-                  tr["verdict"].get<std::string>().c_str(), tr["points"].get<int>(), tr["lambdas"].get<int>(),
+                  tr["verdict"].get<std::string>().c_str(), compare::counted(tr["points"].get<std::size_t>(), "run").c_str(),
+                  compare::counted(tr["lambdas"].get<std::size_t>(), "lambda").c_str(),
                   pc(tr["slope_per_decade"]).c_str(), pc(tr["slope_ci95_low"]).c_str(), pc(tr["slope_ci95_high"]).c_str());
     }
     for (const compare::GateOutcome& g : outcomes) {
@@ -382,8 +418,8 @@ void run_compare(const CompareOptions& o) {
     }
   }
   if (failed > 0) {
-    throw CommandError(std::to_string(failed) + " of " + std::to_string(outcomes.size()) +
-                       " gates failed (report: " + (out / "index.html").string() + ")");
+    throw CommandError(std::to_string(failed) + " of " + compare::counted(outcomes.size(), "gate") +
+                       " failed (report: " + (out / "index.html").string() + ")");
   }
 }
 
