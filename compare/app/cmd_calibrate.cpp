@@ -911,9 +911,10 @@ void run_calibrate(const CalibrateOptions& o) {
   if (o.json) std::printf("%s\n", j.dump(2).c_str());
   else {
     print_table(f);
-    std::printf("\n  %zu tests (%zu cached) in %.1f s on %d workers; wrote %s/calibration.json, calibration.txt, "
+    std::printf("\n  %s (%zu cached) in %.1f s on %s; wrote %s/calibration.json, calibration.txt, "
                 "table_iii.csv, figures\n",
-                jobs.size(), rep.cached, rep.wall_time_s, rep.workers, o.out.c_str());
+                compare::counted(jobs.size(), "test").c_str(), rep.cached, rep.wall_time_s,
+                compare::counted(static_cast<std::size_t>(rep.workers), "worker").c_str(), o.out.c_str());
   }
   write_outputs(o.out, f, j);
   if (!o.write_data.empty()) {

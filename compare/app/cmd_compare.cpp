@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -149,6 +150,29 @@ compare::PoolReport run_with_progress(const std::vector<compare::Job>& jobs, int
   return rep;
 }
 
+// The figures of an earlier report in out go (a shorter sequence would leave its later
+// onsets' figures listed nowhere): out/gnuplot, and beside index.html the files of the
+// figures demla compare makes (sequence, error_time, error_lambda, failure-K-spiral), with the
+// scripts and data an earlier version left there.
+void remove_earlier_figures(const fs::path& out) {
+  std::error_code ec;
+  fs::remove_all(out / "gnuplot", ec);
+  const auto ours = [](const std::string& f) {
+    for (const char* prefix : {"sequence", "error_time", "error_lambda"})
+      if (f.rfind(prefix, 0) == 0) return true;
+    std::size_t k = 8;
+    if (f.rfind("failure-", 0) != 0) return false;
+    while (k < f.size() && std::isdigit(static_cast<unsigned char>(f[k]))) ++k;
+    return k > 8 && f.compare(k, 7, "-spiral") == 0;
+  };
+  for (auto it = fs::directory_iterator(out, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string f = it->path().filename().string(), ext = it->path().extension().string();
+    const bool figure_file = ext == ".png" || ext == ".svg" || ext == ".gp" || ext == ".dat" || ext == ".log";
+    std::error_code rm;
+    if (figure_file && it->is_regular_file(rm) && ours(f)) fs::remove(it->path(), rm);
+  }
+}
+
 compare::RunSpec base_run(const CompareOptions& o) {
   compare::RunSpec r;
   r.scene = o.scene;
@@ -272,6 +296,7 @@ void run_compare(const CompareOptions& o) {
                                        "ladder.csv", "ladder_by_lambda.csv", "stability.csv", "spirals.csv"};
   prepare_out_dir(o.out, kFiles);
   const fs::path out = o.out;
+  remove_earlier_figures(out);
   const fs::path cache = o.cache.empty() ? out / "runs" : fs::path(o.cache);
   fs::create_directories(cache);
   const fs::path given_run = o.run.empty() ? fs::path() : fs::absolute(o.run).lexically_normal();  // --run

@@ -195,6 +195,11 @@ Cell text_cell(const json& v) {
   return {t, {t}};
 }
 Cell plain(const std::string& t) { return {t, {t}}; }
+// "3 runs", "1 run" for a count in the json (its text and the plural otherwise).
+std::string count_of(const json& v, const char* noun) {
+  if (v.is_number_integer() && v.get<long long>() >= 0) return counted(v.get<std::size_t>(), noun);
+  return text_of(v) + " " + noun + "s";
+}
 // A flag: shown as `yes`/`no` (or `true`/`false`), 1/0 in the CSV.
 Cell flag_cell(const json& v, const char* yes = "yes", const char* no = "no") {
   if (!v.is_boolean()) return v.is_null() ? absent() : text_cell(v);
@@ -567,8 +572,8 @@ void ladder_section(const json& r, std::vector<Block>& doc) {
   const json& tr = at(at(r, "ladder"), "trend");
   if (!tr.is_object() || !at(tr, "verdict").is_string()) return;
   std::string text = "Does the error fall as lambda falls? " + at(tr, "verdict").get<std::string>() + ": the least-squares slope of each "
-                     "packing's |first-failure c/(gamma H) error| on log10(lambda), over " + at(tr, "points").dump() + " runs at " +
-                     at(tr, "lambdas").dump() + " lambdas";
+                     "packing's |first-failure c/(gamma H) error| on log10(lambda), over " +
+                     count_of(at(tr, "points"), "run") + " at " + count_of(at(tr, "lambdas"), "lambda");
   if (at(tr, "slope_per_decade").is_number()) {
     text += ", is " + percent_cell(at(tr, "slope_per_decade")).text + " per decade of lambda (95 % interval " +
             percent_cell(at(tr, "slope_ci95_low")).text + " to " + percent_cell(at(tr, "slope_ci95_high")).text +

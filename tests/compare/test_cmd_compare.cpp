@@ -71,6 +71,10 @@ TEST(CmdCompare, LadderAddIsRefusedBeforeAnyRun) {
 TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
   const fs::path dir = demla::test::scratch_dir("cmd_compare", "small-" + std::to_string(::getpid()));
   const fs::path cache = dir / "cache", out = dir / "out";
+  // An earlier report's figure files in the folder (a longer sequence's, an older layout's
+  // script beside index.html) go.
+  fs::create_directories(out);
+  for (const char* f : {"failure-9-spiral.png", "sequence.gp", "sequence_la.dat"}) std::ofstream(out / f) << "stale";
   // 1. The project's physics gates pass: exit 0, the whole report.
   auto r = run_demla({"compare", kSmall, "--gates", kPhysics, "--out", out.string(), "--cache", cache.string(), "--junit",
                       (dir / "gates.xml").string(), "--threads", "2"});
@@ -115,6 +119,7 @@ TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
     EXPECT_TRUE(ext != ".gp" && ext != ".dat" && ext != ".log") << e.path();
   }
   EXPECT_TRUE(fs::exists(out / "gnuplot" / "sequence.gp"));
+  EXPECT_FALSE(fs::exists(out / "failure-9-spiral.png"));
   EXPECT_TRUE(fs::exists(out / "gnuplot" / "failure-1-spiral.gp"));
   const std::string xml = slurp(dir / "gates.xml");
   EXPECT_NE(xml.find("<testsuites"), std::string::npos);

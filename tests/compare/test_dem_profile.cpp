@@ -310,13 +310,13 @@ TEST(DemProfile, BadInputGivesMessageNotThrowOrNan) {
   EXPECT_NO_THROW(f = compare::fit_log_spiral(spec, discs_state(c, r), tan_phi));
   expect_clean(f);
   EXPECT_NE(f.message.find("no disc moves"), std::string::npos) << f.message;
-  // A single moving disc: too few.
+  // A single moving disc: too few (said in the singular).
   EXPECT_NO_THROW(f = compare::fit_log_spiral(spec, discs_state(c, r, [&](const Vec2& p) {
                                                 return (p - c[100]).norm() < 1e-9 ? Vec2(1.0, 0.0) : Vec2(0.0, 0.0);
                                               }),
                                               tan_phi));
   expect_clean(f);
-  EXPECT_NE(f.message.find("moving discs"), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find("1 moving disc ("), std::string::npos) << f.message;
   // A negative tan_phi.
   EXPECT_NO_THROW(f = compare::fit_log_spiral(spec, discs_state(c, r), -0.1));
   expect_clean(f);

@@ -2,8 +2,10 @@
 // Figures of `demla compare` (issue 10), written as gnuplot scripts plus data files and
 // rendered to NAME.png and NAME.svg by gnuplot through run_program (process.hpp: no shell).
 //  - sequence_figure: c/(gamma H) against L/H of the pure limit-analysis sequence, the limit
-//    analysis on the DEM's own profile and the DEM (the paper's figure 24), with the paper's
-//    reading beside ours. The paper's text prints no point of figure 24 (only its axes and
+//    analysis on the DEM's own profile and the DEM (the paper's figure 24), each point
+//    numbered by its failure, with error bars: the DEM's onset bracket of c and its
+//    calibration band, the LA's c over the calibration's band of phi; the paper's reading
+//    beside ours. The paper's text prints no point of figure 24 (only its axes and
 //    legend); what it states is drawn: DEM (lambda = 66.7) within 20 % of LA in c/(gamma H)
 //    and 14 % in L/H (a box around each LA point), and the second failure under strong
 //    erosion at c/(gamma H) = 0.049 (section 5.3.3; lambda not stated; a horizontal line).
@@ -15,10 +17,12 @@
 //    relative error of the first failure's c/(gamma H) against lambda (log x, finer to the
 //    right), each lambda's mean with its 95 % interval (ladder_by_lambda), zero marked, and
 //    the trend's verdict (ladder_trend) in the title.
-// Each returns true when both files were made. Before rendering, NAME.png and NAME.svg are
+// Each writes its gnuplot scripts and data, and gnuplot's log, in dir/gnuplot, and the figure
+// as dir/NAME.png and dir/NAME.svg (beside the report's index.html only the figures). Each
+// returns true when both files were made. Before rendering, NAME.png and NAME.svg are
 // removed, and again when gnuplot is missing or fails, so no stale figure of an earlier run
 // survives; the reason goes to *note (when given) and the data and scripts stay for a rerun
-// by hand (`gnuplot NAME_render.gp` in dir).
+// by hand (`gnuplot NAME_render.gp` in dir/gnuplot).
 #include <cstddef>
 #include <filesystem>
 #include <limits>
@@ -49,8 +53,10 @@ struct SequenceFigureInput {
   std::vector<SequenceSeries> dem;   // one or more DEM sequences
   bool paper_reading = true;         // draw the paper's statements (see above)
 };
-// The figure's input from report.json: la.failures, la_on_dem_profile.failures (found ones),
-// dem.failures; the DEM label names lambda when scene.lambda is given.
+// The figure's input from report.json: la.failures (with c_over_gammaH_phi_ci as the band),
+// la_on_dem_profile.failures (found ones), dem.failures (c_bracket as the bracket,
+// c_over_gammaH_calibration_ci as the band); each point's index is the entry's "index" (else
+// its position); the DEM label names lambda when scene.lambda is given.
 SequenceFigureInput sequence_figure_input(const nlohmann::json& report);
 bool sequence_figure(const std::filesystem::path& dir, const std::string& name, const SequenceFigureInput& input,
                      std::string* note = nullptr);
