@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <vector>
@@ -208,5 +209,17 @@ CLI::Validator existing_or_shipped(const char* folder) {
       },
       "FILE");
 }
+
+namespace {
+volatile std::sig_atomic_t g_sigint_raised = 0;
+extern "C" void on_sigint_flag(int /*sig*/) { g_sigint_raised = 1; }
+}  // namespace
+
+SigintFlag::SigintFlag() {
+  g_sigint_raised = 0;
+  previous_ = std::signal(SIGINT, on_sigint_flag);
+}
+SigintFlag::~SigintFlag() { std::signal(SIGINT, previous_); }
+bool SigintFlag::raised() { return g_sigint_raised != 0; }
 
 }  // namespace demla::app

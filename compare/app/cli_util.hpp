@@ -78,6 +78,22 @@ CLI::Validator existing_or_shipped(const char* folder);  // use with ->transform
 // The same lookup as a function: the path to use, or `path` itself when nothing matches.
 std::string existing_or_shipped_path(const std::string& path, const char* folder);
 
+// Ctrl-C in a command that runs other programs (calibrate, compare): while one of these lives,
+// SIGINT sets a flag instead of ending demla, so the command can stop starting jobs and say
+// what was kept and how to resume. (A terminal's Ctrl-C reaches the programs it runs too, and
+// they stop as they do: a DEM run at a checkpoint, a biaxial test at once, its result unwritten.)
+class SigintFlag {
+ public:
+  SigintFlag();   // installs the handler, the flag down
+  ~SigintFlag();  // restores the previous handler
+  SigintFlag(const SigintFlag&) = delete;
+  SigintFlag& operator=(const SigintFlag&) = delete;
+  static bool raised();
+
+ private:
+  void (*previous_)(int);
+};
+
 // When the command line names a command or an option that does not exist, one line saying
 // so with the nearest existing name ("unknown command 'bond' for 'demla'; did you mean
 // 'bound'?"); empty when every word is known.
