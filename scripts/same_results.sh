@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Do two builds of demla give the same results? Runs the same inputs with OLD and NEW and
+# compares what they write, leaving out only what measures the machine (wall times, dates,
+# the paths of the two work folders): `demla bound` (first failure, sequence, factor of
+# safety, critical height, a chart) as JSON; `demla dem run` of the shipped DEM scenes as
+# run files (h5diff, every dataset and attribute but the wall-clock ones); `demla biaxial`'s
+# record; and, unless --quick, the small comparison's report.json and a quick calibration
+# sweep's fit. Prints one line per check and exits 1 if any differs.
+# Usage: scripts/same_results.sh OLD_DEMLA NEW_DEMLA [WORK_DIR] [--quick]
+set -uo pipefail
+old=$(realpath "$1"); new=$(realpath "$2"); shift 2
+work=${1:-/tmp/demla-same-results}; [ $# -gt 0 ] && shift
+quick=0; [ "${1:-}" = "--quick" ] && quick=1
+src=$(cd "$(dirname "$0")/.." && pwd)
+rm -rf "$work"; mkdir -p "$work/old" "$work/new"
+fail=0
+say() { printf '%-60s %s\n' "$1" "$2"; [ "$2" = same ] || fail=1; }
+
+# JSON equal once the keys that measure the machine are dropped (python3 is on every Debian).
+same_json() {
+  python3 - "$1" "$2" <<'EOF'
+import json, sys, re
+skip = re.compile(r"(seconds|wall_time|_s_per_|per_second|_per_s$|date|started|finished_at|host|invocations|elapsed|eta)", re.I)
+def clean(v, path=""):
+    if isinstance(v, dict):
+        return {k: clean(x, path + "/" + k) for k, x in v.items() if not skip.search(k)}
+    if isinstance(v, list):
+        return [clean(x, path) for x in v]
+    if isinstance(v, str) and ("/old/" in v or "/new/" in v):
+        return v.replace("/old/", "/X/").replace("/new/", "/X/")
+    return v
+a, b = (clean(json.load(open(p))) for p in sys.argv[1:3])
+sys.exit(0 if a == b else 1)
+EOF
+}
+
+run_both() {  # NAME ARGS... : runs `demla ARGS` in old/NAME and new/NAME (the word @ is that folder)
+  local name=$1; shift
+  for side in old new; do
+    local exe=$old; [ $side = new ] && exe=$new
+    local dir="$work/$side/$name"; mkdir -p "$dir"
+    local args=(); for a in "$@"; do args+=("${a//@/$dir}"); done
+    (cd "$dir" && "$exe" "${args[@]}" > "$dir/stdout" 2> "$dir/stderr"); echo $? > "$dir/rc"
+  done
+}
+
+# 1. The limit analysis.
+i=0
+while read -r line; do
+  i=$((i + 1)); read -ra a <<< "$line"
+  run_both "bound-$i" bound "${a[@]}" --json
+  if cmp -s "$work/old/bound-$i/rc" "$work/new/bound-$i/rc" &&
+     { [ "$(cat "$work/old/bound-$i/rc")" != 0 ] || same_json "$work/old/bound-$i/stdout" "$work/new/bound-$i/stdout"; }; then
+    say "bound $line" same
+  else
+    say "bound $line" DIFFERS
+  fi
+done <<'EOF'
+--phi-deg 34
+--phi-deg 34 --failures 8
+--phi-deg 20 --beta-deg 60 --failures 4
+--phi-deg 30 --beta-deg 60 --cohesion-kPa 20 --height-m 10 --unit-weight-kN-m3 20
+--phi-deg 30 --beta-deg 70 --cohesion-kPa 20 --unit-weight-kN-m3 20 --solve height
+--phi-deg 25 --beta-deg 60 --kh 0.1 --failures 3
+--phi-deg 0 --beta-deg 30
+--chart --phi-deg 10:40:10 --beta-deg 50:90:20 --threads 1
+EOF
+
+# 2. DEM runs: the run files, h5diff'd (the wall-clock attributes left out).
+for scene in settling_bed bonded_pair servo_compression staged_settle_bond; do
+  run_both "dem-$scene" dem run "$src/data/scenes/$scene.toml" --out @/out --threads 1
+  f_old="$work/old/dem-$scene/out/$scene.h5"; f_new="$work/new/dem-$scene/out/$scene.h5"
+  if [ -f "$f_old" ] && [ -f "$f_new" ] && h5diff -q "$f_old" "$f_new" > /dev/null 2>&1; then
+    say "dem run $scene (h5diff)" same
+  else
+    say "dem run $scene (h5diff)" DIFFERS
+  fi
+done
+
+# 3. One biaxial test's record.
+run_both biaxial biaxial --side-m 0.06 --ed-max 0.01 --tan-phi-mu 0.5 --cohesion-N 50 --json --result @/r.json --out @/o
+if same_json "$work/old/biaxial/r.json" "$work/new/biaxial/r.json"; then say "biaxial record" same; else say "biaxial record" DIFFERS; fi
+
+if [ $quick = 0 ]; then
+  # 4. The small comparison (one DEM run, a few minutes) and a quick calibration sweep.
+  run_both compare compare "$src/data/scenes/cliff-uniform-small.toml" --out @/report --threads 1 --no-figures
+  if same_json "$work/old/compare/report/report.json" "$work/new/compare/report/report.json"; then
+    say "compare small report.json" same
+  else
+    say "compare small report.json" DIFFERS
+  fi
+  run_both calibrate calibrate --quick --out @/cal --workers 2
+  if same_json "$work/old/calibrate/cal/calibration.json" "$work/new/calibrate/cal/calibration.json"; then
+    say "calibrate --quick calibration.json" same
+  else
+    say "calibrate --quick calibration.json" DIFFERS
+  fi
+fi
+[ $fail = 0 ] && echo "same results" || echo "results differ (outputs in $work/old and $work/new)"
+exit $fail
