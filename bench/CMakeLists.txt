@@ -20,7 +20,7 @@ target_link_libraries(demla_bench_la_chart PRIVATE demla::la demla::options)
 
 # The biaxial test (paper, section 2.2): wall time, steps, peak t and phi at a few rates.
 add_executable(demla_bench_biaxial biaxial.cpp)
-target_link_libraries(demla_bench_biaxial PRIVATE demla::dem)
+target_link_libraries(demla_bench_biaxial PRIVATE demla::experiments)
 
 # The calibration sweep (`demla calibrate`): one paper-sized test with its micromechanics, the
 # disc count for other radius distributions, the --quick sweep and (--full) the 130-test sweep,
@@ -35,4 +35,4 @@ endif()
 # The DEM cliff (issue 9): a finished run's wall time, steps per phase and disc-steps per
 # second, and the 2-thread speed-up of the bonded cliff from its prepared checkpoint.
 add_executable(demla_bench_cliff cliff.cpp)
-target_link_libraries(demla_bench_cliff PRIVATE demla::dem demla::options nlohmann_json::nlohmann_json)
+target_link_libraries(demla_bench_cliff PRIVATE demla::experiments demla::options nlohmann_json::nlohmann_json)

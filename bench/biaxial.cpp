@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "bench_util.hpp"
-#include "demla/dem/biaxial.hpp"
+#include "demla/experiments/biaxial.hpp"
 
 using namespace demla::dem;
 

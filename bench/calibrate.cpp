@@ -30,7 +30,7 @@
 
 #include "bench_util.hpp"
 #include "demla/compare/process.hpp"
-#include "demla/dem/biaxial.hpp"
+#include "demla/experiments/biaxial.hpp"
 #include "demla/dem/generate.hpp"
 
 using namespace demla::dem;

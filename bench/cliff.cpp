@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/step.hpp"
 

@@ -1,4 +1,4 @@
-# demla::dem — 2D bonded-disc DEM engine. HDF5 and toml++ are included by one .cpp each;
+# demla::dem — 2D bonded-disc DEM engine (the experiments built on it: experiments/). HDF5 and toml++ are included by one .cpp each;
 # must not depend on demla::la.
 
 # Engine core: data model, contact laws, neighbour search, integrator, monitors, protocols.
@@ -11,7 +11,6 @@ set(DEMLA_DEM_CORE_SOURCES
   src/run.cpp
   src/monitors.cpp
   src/protocols.cpp
-  src/biaxial.cpp     # the biaxial test: read-outs and loading phases (public API only)
   src/stages.cpp      # the stage runner (protocols as stages of a scene file)
 )
 
@@ -21,7 +20,6 @@ set(DEMLA_DEM_IO_SOURCES
   src/scene_toml.cpp  # the only file including toml++
   src/output.cpp      # run files: series, snapshots, checkpoints, XDMF
   src/run_file.cpp    # run files read back: summary, series as CSV
-  src/cliff.cpp       # the cliff of figure 20 as a staged scene (public API only)
   src/data_dir.cpp    # where the project's data (calibration, scenes, gates) is found
 )
 
@@ -42,7 +40,5 @@ if(DEMLA_OPENMP)
   target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_OPENMP=1)
 endif()
 
-# Micro-macro calibration mathematics (fits, laws, c_lim, inverse map; no DEM runs).
-# Boost.Math (Student t quantiles) stays out of the public header.
-target_sources(demla_dem PRIVATE src/calibration.cpp)
-target_link_libraries(demla_dem PRIVATE Boost::headers)
+# The experiments: protocols over the engine's public API (demla::experiments).
+add_subdirectory(experiments)

@@ -16,5 +16,6 @@ endfunction()
 
 add_subdirectory(la)
 add_subdirectory(dem)
+add_subdirectory(experiments)
 add_subdirectory(compare)
 add_subdirectory(install)

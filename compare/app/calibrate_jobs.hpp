@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/jobs.hpp"
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 
 namespace demla::app::calibrate {
 

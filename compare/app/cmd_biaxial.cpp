@@ -47,7 +47,7 @@
 
 #include "commands.hpp"
 #include "demla/compare/process.hpp"
-#include "demla/dem/biaxial.hpp"
+#include "demla/experiments/biaxial.hpp"
 #include "demla/dem/scene_io.hpp"
 
 namespace demla::app {

@@ -39,7 +39,7 @@
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/compare/progress.hpp"
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 #include "demla/dem/scene_io.hpp"
 
 namespace demla::app {

@@ -50,7 +50,7 @@
 #include "commands.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/process.hpp"
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 
 namespace demla::app {
 

@@ -48,7 +48,7 @@
 #include "demla/compare/dem_profile.hpp"
 #include "demla/compare/progress.hpp"
 #include "demla/la/sequence.hpp"
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/scene_io.hpp"

@@ -18,7 +18,7 @@
 
 #include "demla/compare/dem_profile.hpp"
 #include "demla/compare/process.hpp"
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/stages.hpp"

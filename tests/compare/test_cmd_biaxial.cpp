@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/process.hpp"
-#include "demla/dem/biaxial.hpp"
+#include "demla/experiments/biaxial.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"

@@ -24,7 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/process.hpp"
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
 

@@ -23,7 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/state.hpp"
 #include "demla_test/cli.hpp"

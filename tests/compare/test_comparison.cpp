@@ -12,7 +12,7 @@
 
 #include "demla/compare/comparison.hpp"
 #include "demla/compare/process.hpp"
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 #include "demla_test/scratch.hpp"
 
 namespace {

@@ -12,16 +12,7 @@ target_compile_definitions(demla_dem_io_tests PRIVATE DEMLA_BINARY="$<TARGET_FIL
 # DEM engine core: physics against analytic results, determinism, neighbour search.
 demla_add_test(demla_dem_tests
   SOURCES test_scene.cpp test_contact_law.cpp test_generate.cpp test_neighbour.cpp test_walls.cpp
-          test_step.cpp test_run.cpp test_monitors.cpp test_protocols.cpp test_biaxial.cpp test_stages.cpp
-  LIBS demla::dem
+          test_step.cpp test_run.cpp test_monitors.cpp test_protocols.cpp test_stages.cpp
+  LIBS demla::dem demla::experiments
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
 
-# The cliff of figure 20 on the small scene (one preparation of ~15 s shared by its tests).
-demla_add_test(demla_dem_cliff_tests
-  SOURCES test_cliff.cpp
-  LIBS demla::dem)
-
-# Calibration mathematics: fits against closed forms, Eigen's QR and Monte-Carlo coverage.
-demla_add_test(demla_dem_calibration_tests
-  SOURCES test_calibration.cpp
-  LIBS demla::dem Eigen3::Eigen)

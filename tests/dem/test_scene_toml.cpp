@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "demla_test/scratch.hpp"
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/tolerance.hpp"

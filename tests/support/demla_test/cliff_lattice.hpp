@@ -5,7 +5,7 @@
 #include <functional>
 #include <vector>
 
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 #include "demla/dem/state.hpp"
 #include "demla/la/geometry.hpp"
 #include "demla/la/sequence.hpp"

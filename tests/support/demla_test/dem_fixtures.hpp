@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "demla/dem/biaxial.hpp"
+#include "demla/experiments/biaxial.hpp"
 #include "demla/dem/scene.hpp"
 #include "demla/dem/state.hpp"
 

@@ -20,7 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/jobs.hpp"
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 #include "demla/la/critical.hpp"
 #include "demla/la/sequence.hpp"
 

@@ -61,7 +61,7 @@
 #include <string>
 #include <vector>
 
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 #include "demla/dem/state.hpp"
 #include "demla/la/critical.hpp"
 #include "demla/la/mechanism.hpp"

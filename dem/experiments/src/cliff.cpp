@@ -1,5 +1,5 @@
 // The cliff of figure 20 as a staged scene, and its read-outs (cliff.hpp). Public API only.
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 
 #include <algorithm>
 #include <chrono>

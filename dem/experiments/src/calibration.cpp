@@ -1,7 +1,7 @@
 // Micro-macro calibration mathematics: least-squares lines with their standard errors, the
 // failure envelope, the two laws, c_lim, the micro <-> macro map and the text form.
 // See calibration.hpp for the formulas and the rules.
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 
 #include <algorithm>
 #include <boost/math/distributions/students_t.hpp>

@@ -1,8 +1,8 @@
-// Tests of the biaxial test's read-outs and loading phases (dem/src/biaxial.cpp): the
+// Tests of the biaxial test's read-outs and loading phases (dem/experiments/src/biaxial.cpp): the
 // read-outs against hand-computed values on a few discs pressed into four walls, the inertial
 // number and the peak logic on a synthetic series, the servo holding p after isotropic
 // compression, and the shape of a short biaxial test on a small specimen.
-#include "demla/dem/biaxial.hpp"
+#include "demla/experiments/biaxial.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
-// Calibration mathematics (dem/src/calibration.cpp): least squares against Eigen's QR,
+// Calibration mathematics (dem/experiments/src/calibration.cpp): least squares against Eigen's QR,
 // Student-t quantiles against tables, recovery of the paper's laws from synthetic failure
 // points (exact without noise, within the intervals with noise), Monte-Carlo coverage of the
 // 95 % intervals, c_lim, the micro <-> macro map (inverse of each other, Table III), the
 // text form and the calibration file (load_calibration_file).
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
-// The cliff of figure 20 (dem/src/cliff.cpp) on the small scene (data/scenes/
+// The cliff of figure 20 (dem/experiments/src/cliff.cpp) on the small scene (data/scenes/
 // cliff-uniform-small.toml, lambda = 400, about 1 900 discs): the scene against hand-computed
 // values, and the preparation's outcomes against what it must reach: the target porosity,
 // geostatic stress gamma z, a cohesive cliff that stands undamped, a cohesionless one that
 // collapses to a slope near phi. The preparation runs once (about 15 s) for all tests.
-#include "demla/dem/cliff.hpp"
+#include "demla/experiments/cliff.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The numerical biaxial test (paper, section 2.2): read-outs of a box state and the two
 // loading phases over the public API (biaxial.hpp for the conventions).
-#include "demla/dem/biaxial.hpp"
+#include "demla/experiments/biaxial.hpp"
 
 #include <algorithm>
 #include <array>

@@ -74,7 +74,7 @@
 #include <string>
 #include <vector>
 
-#include "demla/dem/calibration.hpp"
+#include "demla/experiments/calibration.hpp"
 #include "demla/dem/scene.hpp"
 #include "demla/dem/state.hpp"
 

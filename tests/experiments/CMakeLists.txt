@@ -1,0 +1,17 @@
+# Tests of demla::experiments: one file per source file of dem/experiments/src.
+
+# The biaxial test's read-outs and loading phases, against closed forms and their own records.
+demla_add_test(demla_experiments_tests
+  SOURCES test_biaxial.cpp
+  LIBS demla::experiments
+  PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
+
+# The cliff of figure 20 on the small scene (one preparation of ~15 s shared by its tests).
+demla_add_test(demla_experiments_cliff_tests
+  SOURCES test_cliff.cpp
+  LIBS demla::experiments)
+
+# Calibration mathematics: fits against closed forms, Eigen's QR and Monte-Carlo coverage.
+demla_add_test(demla_experiments_calibration_tests
+  SOURCES test_calibration.cpp
+  LIBS demla::experiments Eigen3::Eigen)
