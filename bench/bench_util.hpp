@@ -49,6 +49,25 @@ inline std::string loadavg() {
 }
 
 // ---- The settled bed (make_settled_bed), cached on disk: settling takes minutes.
+// The peer benchmark's bed (bench/peer_demla.cpp; bench/threads.cpp uses it too).
+inline demla::dem::BedSpec peer_bed_spec(std::uint32_t n) {
+  demla::dem::BedSpec spec;
+  spec.count = n;
+  spec.r_min_m = 1.0e-3;  // radii uniform in [r, 3r]
+  spec.r_max_m = 3.0e-3;
+  spec.density_kg_per_m3 = 2650.0;
+  spec.k_normal_N_per_m = 1.0e6;
+  spec.k_shear_N_per_m = 1.0e6;  // kn = kt
+  spec.tan_phi_mu = 0.5;
+  spec.gravity_m_per_s2 = 9.81;
+  // Settled WITH free rotation, so that both the locked (base) and the free-rotation
+  // variants start from a configuration in equilibrium (bench/dem_step.cpp does the same).
+  spec.free_rotation = true;
+  spec.settle_ratio = 3.0e-3;
+  spec.threads = 1;  // a one-off (cached); one thread is robust on a shared machine
+  return spec;
+}
+
 inline constexpr std::uint64_t kBedCacheMagic = 0x31646562616c6d64ULL;  // "dmlabed1"
 
 inline std::string bed_cache_path(const std::string& dir, const demla::dem::BedSpec& s) {

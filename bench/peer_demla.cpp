@@ -46,23 +46,7 @@ using demla::bench::status_kb;
 using demla::bench::write_bed_cache;
 
 // ---- The bed: one spec for every subcommand (the cache records it and is refused if it differs).
-BedSpec peer_spec(std::uint32_t n) {
-  BedSpec spec;
-  spec.count = n;
-  spec.r_min_m = 1.0e-3;  // radii uniform in [r, 3r]
-  spec.r_max_m = 3.0e-3;
-  spec.density_kg_per_m3 = 2650.0;
-  spec.k_normal_N_per_m = 1.0e6;
-  spec.k_shear_N_per_m = 1.0e6;  // kn = kt
-  spec.tan_phi_mu = 0.5;
-  spec.gravity_m_per_s2 = 9.81;
-  // Settled WITH free rotation, so that both the locked (base) and the free-rotation
-  // variants start from a configuration in equilibrium (bench/dem_step.cpp does the same).
-  spec.free_rotation = true;
-  spec.settle_ratio = 3.0e-3;
-  spec.threads = 1;  // a one-off (cached); one thread is robust on a shared machine
-  return spec;
-}
+BedSpec peer_spec(std::uint32_t n) { return demla::bench::peer_bed_spec(n); }
 
 // The cached bed with rotation locked (the base scene); false if absent or of another spec.
 bool read_cache(const std::string& path, const BedSpec& s, Scene& sc) {
