@@ -8,7 +8,7 @@ option(DEMLA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DEMLA_BUILD_BENCH "Build the benchmarks under bench/" ON)
 option(DEMLA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on in CI)" OFF)
 option(DEMLA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
-option(DEMLA_OPENMP "Parallelise the DEM step loop with OpenMP" ON)
+option(DEMLA_THREADS "Run the DEM step loop on Scene::threads threads (OFF: always one)" ON)
 option(DEMLA_NATIVE "Compile for the host CPU (-march=native)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -28,9 +28,6 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
-if(DEMLA_OPENMP)
-  find_package(OpenMP REQUIRED)
-endif()
 
 include(cmake/DemlaOptions.cmake)
 

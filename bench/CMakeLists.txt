@@ -38,6 +38,6 @@ add_executable(demla_bench_cliff cliff.cpp)
 target_link_libraries(demla_bench_cliff PRIVATE demla::dem demla::options nlohmann_json::nlohmann_json)
 
 # Thread wait policy: the peer bed and a small bed on 1 and 2 threads, idle and with a busy
-# loop on one core, per OpenMP wait policy; the idle speed-up and the busy ratio side by side.
+# loop on one core, per spin time of the waits; the idle speed-up and the busy ratio side by side.
 add_executable(demla_bench_threads threads.cpp)
 target_link_libraries(demla_bench_threads PRIVATE demla::dem)

@@ -8,6 +8,7 @@ set(DEMLA_DEM_CORE_SOURCES
   src/neighbour.cpp
   src/walls.cpp
   src/step.cpp
+  src/parallel.cpp    # the step's teams of threads and their wait policy
   src/run.cpp
   src/monitors.cpp
   src/protocols.cpp
@@ -32,9 +33,9 @@ set_target_properties(demla_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # the force pass's scalar and two-lane paths then give the same bits on every x86-64.
 target_compile_options(demla_dem PRIVATE -fno-math-errno -ffp-contract=off)
 target_link_libraries(demla_dem PRIVATE hdf5::hdf5 tomlplusplus::tomlplusplus)
-if(DEMLA_OPENMP)
-  target_link_libraries(demla_dem PRIVATE OpenMP::OpenMP_CXX)
-  target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_OPENMP=1)
+target_link_libraries(demla_dem PRIVATE Threads::Threads)
+if(DEMLA_THREADS)
+  target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_THREADS=1)
 endif()
 
 # Micro-macro calibration mathematics (fits, laws, c_lim, inverse map; no DEM runs).

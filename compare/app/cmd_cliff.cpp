@@ -838,7 +838,7 @@ void add_cliff_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "output folder (default out/<cliff file stem>)");
   cmd->add_flag("--resume", o->resume, "continue the newest run file of this cliff in the output folder from its last checkpoint");
   cmd->add_flag("--force", o->force, "overwrite an earlier run's file (not with --resume)");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (same results for any count)")->check(integer_in(1, 1024));
+  cmd->add_option("--threads", o->threads, "Threads of the DEM runs (same results for any count)")->check(integer_in(1, 1024));
   cmd->add_option("--stop-at-step", o->stop_at_step, "stop cleanly at the first state at or after step N (resume later)")
       ->check(integer_in(1, std::int64_t{1} << 62));
   cmd->add_option("--lowering-checkpoint-s", o->lowering_checkpoint_s,

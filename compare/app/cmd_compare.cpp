@@ -410,7 +410,7 @@ void add_compare_command(CLI::App& app) {
       ->type_name("KEY=VALUE");
   cmd->add_option("--lambda", o->lambda, "radius scale factor (as --set cliff.lambda=L)")->check(finite_in(0.0, true, 1e6, false));
   cmd->add_option("--failures", o->failures, "DEM failures (default: the file's weathering.failures)")->check(CLI::Range(1u, 1000u));
-  cmd->add_option("--threads", o->threads, "OpenMP threads of each DEM run")->check(integer_in(1, 1024));
+  cmd->add_option("--threads", o->threads, "Threads of each DEM run (same results for any count)")->check(integer_in(1, 1024));
   cmd->add_flag("!--no-figures", o->figures, "no gnuplot figures");
   cmd->add_flag("--ladder", o->ladder, "error against run time over a ladder of resolutions and settings");
   cmd->add_option("--ladder-lambda", o->ladder_lambdas, "a lambda of the ladder (repeatable; default 400 200 133 100 66.7)")

@@ -328,7 +328,7 @@ void add_dem_command(CLI::App& app) {
   run_cmd->add_option("--out", o->out, "output folder (default out/<scene file stem>)");
   run_cmd->add_option("--steps", o->steps, "run N steps from the start (or restart) step, overriding [stop] end_step/end_time")
       ->check(integer_in(1, std::int64_t{1} << 62));
-  run_cmd->add_option("--threads", o->threads, "OpenMP threads (overrides the scene's threads)")->check(integer_in(1, 1024));
+  run_cmd->add_option("--threads", o->threads, "Threads of the step loop (overrides the scene's threads; same results for any count)")->check(integer_in(1, 1024));
   run_cmd->add_option("--restart", o->restart,
                       "continue from the last checkpoint in this run or checkpoint file (kept: the restart writes "
                       "DIR/<name>.h5 if free, else DIR/<name>.restart-K.h5)")

@@ -76,8 +76,7 @@ void build_grid(const State& s, Grid& g, int threads) {
     double rmax = 0.0;
   };
   std::vector<Box4> part(db.nb);
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
-  for (std::uint32_t b = 0; b < db.nb; ++b) {
+  detail::parallel_blocks(db.nb, [&](std::uint32_t b) {
     Box4 q;
     for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
       q.xmin = std::min(q.xmin, P.x_m[p]);
@@ -87,7 +86,7 @@ void build_grid(const State& s, Grid& g, int threads) {
       q.rmax = std::max(q.rmax, P.radius_m[p]);
     }
     part[b] = q;
-  }
+  });
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin, rmax = 0.0;
   for (const Box4& q : part) {
     xmin = std::min(xmin, q.xmin);
@@ -115,14 +114,13 @@ void build_grid(const State& s, Grid& g, int threads) {
   // Cell keys, in parallel per disc, into `out`.
   const Grid& cg = g;
   auto cell_keys = [&](auto* out) {
-    DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
-    for (std::uint32_t b = 0; b < db.nb; ++b) {
+    detail::parallel_blocks(db.nb, [&](std::uint32_t b) {
       for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
         const std::uint64_t cx = std::min<std::uint64_t>(nx - 1, static_cast<std::uint64_t>((P.x_m[p] - cg.x0) * cg.inv_h));
         const std::uint64_t cy = std::min<std::uint64_t>(ny - 1, static_cast<std::uint64_t>((P.y_m[p] - cg.y0) * cg.inv_h));
         out[p] = static_cast<std::remove_reference_t<decltype(*out)>>((cy + 1) * W + cx + 1);
       }
-    }
+    });
   };
   g.items.resize(n);
   g.cell_of.resize(n);
@@ -302,8 +300,7 @@ void build_wall_candidates_and_refs(State& s, int threads) {
   double* xr = s.neighbour.x_ref_m.data();
   double* yr = s.neighbour.y_ref_m.data();
   std::vector<std::vector<std::uint32_t>> part(db.nb);  // (disc, wall) pairs of each block
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(db.nb))
-  for (std::uint32_t b = 0; b < db.nb; ++b) {
+  detail::parallel_blocks(db.nb, [&](std::uint32_t b) {
     std::vector<std::uint32_t>& out = part[b];
     for (std::uint32_t p = db.lo(b); p < db.lo(b + 1); ++p) {
       xr[p] = P.x_m[p];
@@ -316,7 +313,7 @@ void build_wall_candidates_and_refs(State& s, int threads) {
         }
       }
     }
-  }
+  });
   for (const std::vector<std::uint32_t>& v : part) {
     for (std::size_t k = 0; k < v.size(); k += 2) {
       W.particle.push_back(v[k]);
@@ -475,8 +472,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   std::vector<std::uint32_t> cand_count(n);  // candidates of row i
   std::vector<std::uint64_t> tested(nb, 0);  // distance tests of each block
   const double per_disc = n > 0 ? 1.25 * static_cast<double>(C.size()) / n + 0.5 : 2.0;
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
-  for (std::uint32_t b = 0; b < nb; ++b) {
+  detail::parallel_blocks(nb, [&](std::uint32_t b) {
     const std::uint32_t lo = cut.lo(b), hi = cut.lo(b + 1);
     std::vector<std::uint32_t>& v = cand[b];
     v.resize(static_cast<std::size_t>(per_disc * (hi - lo)) + 256);
@@ -490,7 +486,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
     }
     v.resize(len);
     tested[b] = tb;
-  }
+  });
   RebuildStats stats;
   stats.cell_size_m = 1.0 / g.inv_h;
   stats.grid_cells = g.dense ? g.cell_start.size() - 1 : g.nbr.size() / 6;
@@ -529,8 +525,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   // longer candidates are dropped), so only a scene with bonds runs the merge to count.
   std::vector<std::uint32_t> new_start(static_cast<std::size_t>(n) + 1, 0);
   if (bonds) {
-    DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
-    for (std::uint32_t b = 0; b < nb; ++b) {
+    detail::parallel_blocks(nb, [&](std::uint32_t b) {
       const std::uint32_t* row = cand[b].data();
       for (std::uint32_t i = cut.lo(b); i < cut.lo(b + 1); ++i) {
         std::uint32_t cnt = 0;
@@ -538,7 +533,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
         new_start[i + 1] = cnt;
         row += cand_count[i];
       }
-    }
+    });
   } else {
     for (std::uint32_t p = 0; p < n; ++p) new_start[p + 1] = cand_count[p];
   }
@@ -560,8 +555,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
     ncoh.swap(C.fx_N);
     size_dead(ncoh, nc);
   }
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt))
-  for (std::uint32_t b = 0; b < nb; ++b) {
+  detail::parallel_blocks(nb, [&](std::uint32_t b) {
     const std::uint32_t* row = cand[b].data();
     for (std::uint32_t i = cut.lo(b); i < cut.lo(b + 1); ++i) {
       std::uint32_t k = new_start[i];
@@ -585,7 +579,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
       });
       row += cand_count[i];
     }
-  }
+  });
   std::vector<std::vector<std::uint32_t>>().swap(cand);
   release(cand_count);
   C.i.swap(ni);

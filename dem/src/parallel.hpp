@@ -1,37 +1,55 @@
 #pragma once
-// OpenMP kept behind this header: the engine compiles and gives the same results without it
-// (DEMLA_HAVE_OPENMP undefined = serial). Loops that run in parallel only write
-// per-element outputs (or exact max / integer reductions), so their results do not depend
-// on the thread count.
-#if defined(DEMLA_HAVE_OPENMP)
-#include <omp.h>
-#define DEMLA_PRAGMA(x) _Pragma(#x)
-#define DEMLA_OMP(x) DEMLA_PRAGMA(omp x)
-#else
-#define DEMLA_OMP(x)
-#endif
-
+// The engine's threads kept behind this header: it compiles and gives the same results
+// without them (DEMLA_HAVE_THREADS undefined = serial). Loops that run in parallel only write
+// per-element outputs (or per-block partial results combined in block order), so their
+// results do not depend on the thread count.
+//
+// A parallel pass is parallel_blocks(nb, body): body(b) for the nb blocks at once, block 0 on
+// the calling thread and block b on worker b of the calling thread's team (started on first
+// use and kept; parallel.cpp). A thread waiting for the others (for work, at a barrier, at the
+// end of a pass) spins for at most the spin time (demla/dem/threads.hpp), then sleeps until
+// woken; once a thread of a pass is seen preempted (a shared core), the passes run on one
+// thread for a while: on an idle machine a hand-over costs a cache line, and on a shared one
+// no pass waits for another job's time slice.
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 namespace demla::dem::detail {
 
-// Inside a parallel region: this thread's number and the team size (0 and 1 without OpenMP).
-#if defined(DEMLA_HAVE_OPENMP)
-inline unsigned thread_num() { return static_cast<unsigned>(omp_get_thread_num()); }
-inline unsigned team_size() { return static_cast<unsigned>(omp_get_num_threads()); }
-#else
-inline unsigned thread_num() { return 0u; }
-inline unsigned team_size() { return 1u; }
-#endif
+// Monotonic wall-clock seconds, for the step's load balance (ThreadSplit) only.
+inline double wtime() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
-// Wall-clock seconds, for the step's load balance (ThreadSplit) only.
-#if defined(DEMLA_HAVE_OPENMP)
-inline double wtime() { return omp_get_wtime(); }
-#else
-inline double wtime() { return 0.0; }
-#endif
+using BlockFn = void (*)(void* ctx, std::uint32_t b);
+
+// fn(ctx, b) for b in [0, nb) on nb threads (the caller runs b = 0); returns when all are done.
+// nb >= 2. A body must not throw (as an OpenMP region: the program terminates).
+void run_blocks(std::uint32_t nb, BlockFn fn, void* ctx);
+
+// Inside a body of parallel_blocks: returns once every block of the pass has reached it.
+// Outside one (or in a pass of one block): returns at once.
+void team_barrier();
+
+// True for a while (ThreadWait::back_off_ms) after a thread of a pass was seen preempted:
+// its core is shared, and a pass would wait for its time slice. Passes then run on one
+// thread (the same results).
+bool backing_off();
+
+template <class F>
+void parallel_blocks(std::uint32_t nb, F&& body) {
+  using Body = std::remove_reference_t<F>;
+  if (nb <= 1) {
+    if (nb == 1) body(0u);
+    return;
+  }
+  run_blocks(
+      nb, [](void* ctx, std::uint32_t b) { (*static_cast<Body*>(ctx))(b); },
+      const_cast<void*>(static_cast<const void*>(&body)));
+}
 
 // The discs cut into nb contiguous blocks, one per thread, block b = [lo(b), lo(b + 1)): at
 // the fractions of State::split (the step's load balance) when those cut into nb blocks,
@@ -49,11 +67,8 @@ struct DiscCut {
   }
 };
 
-// Threads a loop of `work` items should use: 1 for small loops (fork/join would cost more).
-inline int threads_for(int requested, long work, long min_per_thread = 2048) {
-  if (requested <= 1 || work < 2 * min_per_thread) return 1;
-  const long cap = work / min_per_thread;
-  return static_cast<int>(cap < requested ? cap : requested);
-}
+// Threads a loop of `work` items should use: 1 for small loops (the hand-overs would cost
+// more), while backing off, and always in a build without threads (DEMLA_HAVE_THREADS).
+int threads_for(int requested, long work, long min_per_thread = 2048);
 
 }  // namespace demla::dem::detail

@@ -119,11 +119,11 @@ double kick_drift(State& s, int threads) {
   [[maybe_unused]] double* __restrict w = P.omega_rad_per_s.data();
   [[maybe_unused]] double* __restrict th = P.theta_rad.data();
   [[maybe_unused]] const double* __restrict tq = P.torque_N_m.data();
-  double d2max = 0.0;
-  [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(n));
+  const int nt = threads_for(threads, static_cast<long>(n));
   const DiscCut dc{&s.split.cut, n, static_cast<std::uint32_t>(nt)};
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt) reduction(max : d2max))
-  for (std::uint32_t b = 0; b < dc.nb; ++b) {
+  std::vector<double> part(dc.nb, 0.0);  // each block's max, combined below (max is exact)
+  detail::parallel_blocks(dc.nb, [&](std::uint32_t b) {
+    double d2max = 0.0;
     for (std::uint32_t p = dc.lo(b), pe = dc.lo(b + 1); p < pe; ++p) {
       const double ivx = vx[p] + hdt * fx[p] * im[p];
       const double ivy = vy[p] + hdt * fy[p] * im[p];
@@ -142,8 +142,9 @@ double kick_drift(State& s, int threads) {
         th[p] += dt * iw;
       }
     }
-  }
-  return d2max;
+    part[b] = d2max;
+  });
+  return *std::max_element(part.begin(), part.end());
 }
 
 struct BreakCounts {
@@ -429,7 +430,6 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     ti = -((rad[i] - h) * fs[c]);
     tj = -((rad[j] - h) * fs[c]);
   };
-  std::uint64_t n_tension = 0, n_shear = 0;
   auto count = [](BondEvent ev, std::uint64_t& tension, std::uint64_t& shear) {
     if constexpr (kBonds) {
       tension += ev == BondEvent::broke_tension;
@@ -437,8 +437,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     }
   };
 
-  [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(nc));
-  const std::uint32_t nb = static_cast<std::uint32_t>(nt);
+  const std::uint32_t nb = static_cast<std::uint32_t>(threads_for(threads, static_cast<long>(nc)));
   const DiscCut dc{&s.split.cut, n, nb};  // block b: discs [dc.lo(b), dc.lo(b + 1))
   std::vector<double> busy_s(kScatter ? nb : 0, 0.0);  // each block's busy time (load balance)
   auto contact_lo = [ci, nc](std::uint32_t p) {  // first contact with i >= p
@@ -451,13 +450,14 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     double fx, fy, ti, tj;  // force on j; torques on i and j (rotation only)
   };
   std::vector<std::vector<Cross>> cross(kScatter ? nb : 0);
-  DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
-  {
+  std::vector<BreakCounts> breaks(nb);  // each block's, summed below (integers: exact)
+  // Block b on thread b: A, barrier, B.
+  detail::parallel_blocks(nb, [&](std::uint32_t b) {
     const Kernel eval = kernel;
-    const std::uint32_t tid = detail::thread_num(), team = detail::team_size();
-    double t0 = detail::wtime();
+    double t0 = nb > 1 ? detail::wtime() : 0.0;
+    std::uint64_t n_tension = 0, n_shear = 0;
     // A. Every contact of the block (two at a time where the kernel has a two-lane form).
-    for (std::uint32_t b = tid; b < nb; b += team) {
+    {
       const std::uint32_t hi = dc.lo(b + 1);
       const std::uint32_t ce = contact_lo(hi);
       std::uint32_t c = contact_lo(dc.lo(b));
@@ -479,14 +479,15 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         }
       }
     }
+    breaks[b] = {n_tension, n_shear};
     if constexpr (kScatter) {
       if (nb > 1) {
-        if (tid < nb) busy_s[tid] = detail::wtime() - t0;
-        DEMLA_OMP(barrier)
+        busy_s[b] = detail::wtime() - t0;
+        detail::team_barrier();
         t0 = detail::wtime();
       }
-      // B. Each block's sums, in contact order, then its discs' completion.
-      for (std::uint32_t b = tid; b < nb; b += team) {
+      // B. The block's sums, in contact order, then its discs' completion.
+      {
         const std::uint32_t lo = dc.lo(b), hi = dc.lo(b + 1);
         for (std::uint32_t p = lo; p < hi; ++p) {
           pfx[p] = 0.0;
@@ -526,8 +527,13 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         }
         if (finish) finish(*finish_ctx, lo, hi);  // pass 3 on the completed block
       }
-      if (nb > 1 && tid < nb) busy_s[tid] += detail::wtime() - t0;
+      if (nb > 1) busy_s[b] += detail::wtime() - t0;
     }
+  });
+  std::uint64_t n_tension = 0, n_shear = 0;
+  for (const BreakCounts& br : breaks) {
+    n_tension += br.tension;
+    n_shear += br.shear;
   }
   if constexpr (kScatter) {
     if (nb > 1) balance_split(s.split, nb, busy_s.data());

@@ -12,9 +12,13 @@ target_compile_definitions(demla_dem_io_tests PRIVATE DEMLA_BINARY="$<TARGET_FIL
 # DEM engine core: physics against analytic results, determinism, neighbour search.
 demla_add_test(demla_dem_tests
   SOURCES test_scene.cpp test_contact_law.cpp test_generate.cpp test_neighbour.cpp test_walls.cpp
-          test_step.cpp test_run.cpp test_monitors.cpp test_protocols.cpp test_biaxial.cpp test_stages.cpp
+          test_step.cpp test_parallel.cpp test_run.cpp test_monitors.cpp test_protocols.cpp test_biaxial.cpp
+          test_stages.cpp
   LIBS demla::dem
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
+if(DEMLA_THREADS)  # as the library: test_parallel.cpp checks what a build without threads does
+  target_compile_definitions(demla_dem_tests PRIVATE DEMLA_HAVE_THREADS=1)
+endif()
 
 # The cliff of figure 20 on the small scene (one preparation of ~15 s shared by its tests).
 demla_add_test(demla_dem_cliff_tests

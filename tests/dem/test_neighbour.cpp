@@ -245,6 +245,7 @@ TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
     State sf = make_state(f);
     const std::uint64_t nf = sf.particles.size();
     // Two threads (the rebuild cuts 6400+ discs in two blocks): the same list, the same order.
+    const demla::test::KeepEveryThread keep;
     Scene f2 = f;
     f2.threads = 2;
     State s2 = make_state(f2);

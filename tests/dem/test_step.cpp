@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "demla/dem/monitors.hpp"
@@ -15,7 +17,9 @@
 #include "demla/dem/generate.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
+#include "demla/dem/threads.hpp"
 #include "demla_test/dem_fixtures.hpp"
+#include "parallel.hpp"
 #include "demla_test/tolerance.hpp"
 
 using namespace demla::dem;
@@ -441,6 +445,7 @@ TEST(Step, SameSceneAndSeedIsBitIdenticalRunToRun) {
 TEST(Step, OneAndTwoThreadsGiveBitIdenticalResults) {
   // Large enough that every pass really splits over two threads (>= 2 x 2048 items); few
   // steps, with a forced rebuild and re-sort, so it stays fast on a loaded machine.
+  const demla::test::KeepEveryThread keep;
   const Scene s1 = busy_scene(4400, 1), s2 = busy_scene(4400, 2);
   State a = make_state(s1), b = make_state(s2);
   for (int k = 0; k < 80; ++k) {
@@ -463,6 +468,7 @@ TEST(Step, AnyThreadCutGivesBitIdenticalResults) {
   // measured speed (the step's passes and the neighbour rebuild); the results must not
   // depend on where it lies. Force very uneven cuts, changed every step, against the serial
   // run, with rebuilds among the steps.
+  const demla::test::KeepEveryThread keep;
   const Scene s1 = busy_scene(4400, 1), s2 = busy_scene(4400, 2);
   State a = make_state(s1), b = make_state(s2);
   const double cuts[] = {0.07, 0.5, 0.93, 0.3, 0.71};
@@ -484,6 +490,48 @@ TEST(Step, AnyThreadCutGivesBitIdenticalResults) {
   EXPECT_EQ(b.split.cut[2], 1.0);
   EXPECT_GT(b.split.cut[1], 0.0);
   EXPECT_LT(b.split.cut[1], 1.0);
+}
+
+TEST(Step, PassesGoingToOneThreadAndBackMidRunGiveBitIdenticalResults) {
+  // A thread seen preempted sends the passes to one thread for the back-off (threads.hpp),
+  // then they return to two: mid-run, with the two-thread cut of the load balance kept
+  // meanwhile. Against the serial run, with rebuilds among the steps.
+  const Scene s1 = busy_scene(4400, 1), s2 = busy_scene(4400, 2);
+  ThreadWait w = thread_wait();
+  const ThreadWait saved = w;
+  w.back_off = true;
+  w.back_off_ms = 60'000.0;  // until cleared below
+  set_thread_wait(w);
+  State a = make_state(s1), b = make_state(s2);
+  bool one_thread_seen = false;
+  for (int k = 0; k < 90; ++k) {
+    if (k == 30) {
+      // A pass whose second block is 20 ms late: as a thread preempted by another job.
+      detail::parallel_blocks(2u, [](std::uint32_t blk) {
+        if (blk == 1) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      });
+    }
+    if (k == 60) {  // two threads again (and kept: without back-off, whatever the load)
+      ThreadWait keep = w;
+      keep.back_off = false;
+      set_thread_wait(keep);
+    }
+    if (k >= 30 && k < 60) one_thread_seen = one_thread_seen || detail::threads_for(s2.threads, 1'000'000) == 1;
+    step(s1, a);
+    step(s2, b);
+    if (k == 45) {
+      bond_contacts(s1, a, 5.0);
+      bond_contacts(s2, b, 5.0);
+    }
+  }
+  const bool two_threads_after = detail::threads_for(s2.threads, 1'000'000) == 2;
+  set_thread_wait(saved);
+  EXPECT_TRUE(one_thread_seen);
+#if defined(DEMLA_HAVE_THREADS)
+  EXPECT_TRUE(two_threads_after);
+#endif
+  EXPECT_GT(b.neighbour.rebuilds, 2u);
+  EXPECT_TRUE(demla::test::states_bit_identical(a, b));
 }
 
 TEST(Step, ComponentsLeftOutAllocateNothing) {

@@ -13,8 +13,24 @@
 #include "demla/dem/biaxial.hpp"
 #include "demla/dem/scene.hpp"
 #include "demla/dem/state.hpp"
+#include "demla/dem/threads.hpp"
 
 namespace demla::test {
+
+// For one scope: the passes keep every thread even after one is seen preempted. A test
+// comparing thread counts uses it: on a loaded machine the back-off (demla/dem/threads.hpp)
+// would run the passes on one thread, and the test would compare one thread with itself.
+struct KeepEveryThread {
+  dem::ThreadWait saved = dem::thread_wait();
+  KeepEveryThread() {
+    dem::ThreadWait w = saved;
+    w.back_off = false;
+    dem::set_thread_wait(w);
+  }
+  ~KeepEveryThread() { dem::set_thread_wait(saved); }
+  KeepEveryThread(const KeepEveryThread&) = delete;
+  KeepEveryThread& operator=(const KeepEveryThread&) = delete;
+};
 
 // Mass of a disc (1 m thick), kg.
 inline double disc_mass(double density, double r) { return density * std::numbers::pi * r * r; }

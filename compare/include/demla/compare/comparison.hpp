@@ -32,7 +32,7 @@ struct RunSpec {
   std::vector<std::string> set;           // KEY=VALUE overrides (dem::load_cliff_spec), e.g.
                                           //   "cliff.lambda=200", "weathering.tolerance_rel=0.005"
   std::optional<std::uint32_t> failures;  // default: the file's weathering.failures
-  int threads = 1;                        // OpenMP threads of the run (same results for any)
+  int threads = 1;                        // threads of the run (same results for any)
 };
 
 // The cliff of a run (the file with its overrides). Throws dem::SceneFileError.

@@ -381,7 +381,7 @@ struct Scene {
   ParticleInit particles;
   TimeStep time_step;
   NeighbourSearch neighbour;
-  int threads = 1;                         // OpenMP threads for the step loop; >= 1
+  int threads = 1;                         // threads of the step loop; >= 1 (demla/dem/threads.hpp)
   OutputRequest output;
   StopCondition stop;
   Guards guards;

@@ -1,0 +1,30 @@
+#pragma once
+// How the DEM engine's threads wait for each other (Scene::threads > 1). Scheduling only:
+// results never depend on it (nor on how many threads a pass runs on).
+//
+// A thread waiting for work, at a barrier or for the end of a pass spins for at most the
+// spin time, then sleeps until woken: while every thread has a core of its own a hand-over
+// then costs a cache line (waking a sleeping thread takes ~15 us on the 2-core test machine,
+// as long as a small bed's whole step), and a thread left without work stops using its core.
+// A shared core is another matter (another user's job, more threads than cores): a pass
+// waits for its slowest thread, and a thread that shares its core runs only in time slices
+// of milliseconds (with OpenMP's spinning waits, 2 threads with one of two cores busy ran 5
+// to 27 x slower than 1 thread). With back_off (the default), once a thread of a pass is
+// seen preempted (a spinning thread finding a gap of 0.1 ms in its clock, or a thread
+// waiting 0.1 ms and longer than its own share of the pass took), the passes run on one
+// thread for back_off_ms, then on all of them again: on a shared machine about one thread's
+// speed, on an idle one the full speed-up. bench/threads.cpp measures the choices.
+namespace demla::dem {
+
+struct ThreadWait {
+  double spin_us = 20.0;       // spin at most this long, microseconds (>= 0; infinity = never sleep)
+  bool back_off = true;        // after a preemption, passes on one thread for back_off_ms
+  double back_off_ms = 200.0;  // >= 0
+};
+
+// Process-wide; takes effect at the next wait (and clears a back-off under way). Throws
+// std::invalid_argument on a negative or NaN time.
+void set_thread_wait(const ThreadWait& wait);
+ThreadWait thread_wait();
+
+}  // namespace demla::dem
