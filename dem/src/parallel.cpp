@@ -6,8 +6,9 @@
 // `pending`; the caller runs block 0, then waits for pending = 0. A barrier is a counter and a
 // generation word. Every wait is wait_for_change(): spin for at most the spin time, then
 // sleep on the word (a futex on Linux) until the thread that changes it wakes the sleepers.
-// A thread of a pass seen preempted (its core is shared: see kPreemptedNs) makes the passes
-// run on one thread for the back-off time (ThreadWait; threads_for() asks backing_off()).
+// When the threads of a pass are seen not running at once (a shared core: note_preemption),
+// the passes run on one thread for the back-off time (ThreadWait; threads_for() asks
+// backing_off()).
 #include "parallel.hpp"
 
 #include <algorithm>
@@ -38,32 +39,72 @@ std::atomic<std::int64_t> g_spin_ns{static_cast<std::int64_t>(ThreadWait{}.spin_
 std::atomic<bool> g_back_off{ThreadWait{}.back_off};
 std::atomic<std::int64_t> g_back_off_ns{static_cast<std::int64_t>(ThreadWait{}.back_off_ms * 1e6)};
 std::atomic<std::int64_t> g_one_thread_until_ns{0};  // steady clock: passes on one thread until then
+std::atomic<int> g_back_off_level{0};                 // the back-off lasts back_off_ns << level
 
-// A thread of a pass counts as preempted (its core is shared: another job's time slice, a
-// millisecond or more; interrupts take microseconds) when a spinning thread sees this gap
-// between two looks at the clock, or when a thread waits this long for the others at a
-// barrier or at the end of a pass, and longer than its own share of the pass took.
-constexpr std::int64_t kPreemptedNs = 100'000;
+// Whether a pass's threads run at once. Each thread of a pass measures its work and its waits
+// (at barriers, and the caller at the end of the pass). They do not (a shared core: another
+// job's time slices, a millisecond or more; or two threads of the pass on one core), and the
+// passes run on one thread for a while, when:
+//  - a spinning thread sees a gap of kPreemptedNs between two looks at the clock (it was
+//    preempted; interrupts take microseconds);
+//  - a thread waits kPreemptedNs at once, and longer than it worked since its last wait;
+//  - over kWindowNs of a thread's passes it waited more than half as long as it worked: two
+//    threads would then beat one by less than 1.33 (they lose to it once waits exceed work).
+// On an idle machine the waits are the imbalance and the hand-overs, a few per cent of the work.
+constexpr std::int64_t kPreemptedNs = 500'000;
+constexpr std::int64_t kWindowNs = 10'000'000;
+// A back-off that follows the end of the previous one within this time (the threads still do
+// not run at once) lasts twice as long, up to 2^kMaxBackOffLevel times back_off_ms.
+constexpr std::int64_t kQuickReturnNs = 100'000'000;
+constexpr int kMaxBackOffLevel = 4;
 
 inline std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// A thread of a pass was preempted at t: with back-off, passes run on one thread for a while.
+// The threads of a pass were seen not running at once at t: with back-off, passes run on one
+// thread for a while.
 void note_preemption(std::int64_t t) {
-  if (g_back_off.load(std::memory_order_relaxed)) {
-    g_one_thread_until_ns.store(t + g_back_off_ns.load(std::memory_order_relaxed), std::memory_order_relaxed);
+  if (!g_back_off.load(std::memory_order_relaxed)) return;
+  const std::int64_t prev_until = g_one_thread_until_ns.load(std::memory_order_relaxed);
+  if (t < prev_until) return;  // already backing off (a pass that started before)
+  int level = g_back_off_level.load(std::memory_order_relaxed);
+  level = prev_until != 0 && t - prev_until < kQuickReturnNs ? std::min(level + 1, kMaxBackOffLevel) : 0;
+  g_back_off_level.store(level, std::memory_order_relaxed);
+  const std::int64_t base = g_back_off_ns.load(std::memory_order_relaxed);  // INT64_MAX: for ever
+  const std::int64_t d = base > (INT64_MAX >> kMaxBackOffLevel) ? INT64_MAX : base << level;
+  g_one_thread_until_ns.store(t > INT64_MAX - d ? INT64_MAX : t + d, std::memory_order_relaxed);
+}
+
+// This thread's clock of its passes' work and waits (see note_preemption).
+struct PassClock {
+  std::int64_t since = 0;   // start of the current stretch of work
+  std::int64_t work = 0;    // over the current window
+  std::int64_t waited = 0;
+
+  void start(std::int64_t t) { since = t; }
+  // Work up to t (the end of this thread's block).
+  void worked_until(std::int64_t t) {
+    work += t - since;
+    since = t;
+    close_window(t);
   }
-}
-
-// A wait of a thread of a pass (at a barrier, at its end) from `arrived` to now, after its own
-// share of the pass took arrived - started.
-void check_wait(std::int64_t started, std::int64_t arrived) {
-  const std::int64_t t = now_ns();
-  if (t - arrived > std::max(kPreemptedNs, arrived - started)) note_preemption(t);
-}
-
-thread_local std::int64_t tl_block_start_ns = 0;  // when this thread began its block of the pass
+  // Work up to `arrived`, then a wait until `done`.
+  void waited_from(std::int64_t arrived, std::int64_t done) {
+    const std::int64_t stretch = arrived - since, wait = done - arrived;
+    work += stretch;
+    waited += wait;
+    since = done;
+    if (wait > std::max(kPreemptedNs, stretch)) note_preemption(done);
+    close_window(done);
+  }
+  void close_window(std::int64_t t) {
+    if (work + waited < kWindowNs) return;
+    if (2 * waited > work) note_preemption(t);
+    work = waited = 0;
+  }
+};
+thread_local PassClock tl_clock;
 
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -84,7 +125,7 @@ struct alignas(64) WaitWord {
   void wait_for_change(std::uint32_t old, std::int64_t t0) {
     if (value.load(std::memory_order_acquire) != old) return;
     std::int64_t last = t0;
-    for (std::uint32_t k = 1;; ++k) {
+    for (std::uint32_t k = 1; g_spin_ns.load(std::memory_order_relaxed) > 0; ++k) {
       cpu_relax();
       if (value.load(std::memory_order_acquire) != old) return;
       if ((k & 15u) != 0) continue;
@@ -150,20 +191,20 @@ class Team {
     go_.value.fetch_add(1, std::memory_order_seq_cst);  // publishes the pass (release)
     go_.wake();
     Team* const outer = tl_team;
-    const std::int64_t outer_start = tl_block_start_ns;
     tl_team = this;
-    tl_block_start_ns = now_ns();
+    tl_clock.start(now_ns());
     call_block(fn, ctx, 0);
     tl_team = outer;
+    const std::int64_t arrived = now_ns();
     std::uint32_t v = pending_.value.load(std::memory_order_acquire);
-    if (v != 0) {
-      const std::int64_t arrived = now_ns();
-      do {
-        pending_.wait_for_change(v, now_ns());
-      } while ((v = pending_.value.load(std::memory_order_acquire)) != 0);
-      check_wait(tl_block_start_ns, arrived);
+    if (v == 0) {
+      tl_clock.worked_until(arrived);
+      return;
     }
-    tl_block_start_ns = outer_start;
+    do {
+      pending_.wait_for_change(v, now_ns());
+    } while ((v = pending_.value.load(std::memory_order_acquire)) != 0);
+    tl_clock.waited_from(arrived, now_ns());
   }
 
   void barrier() {
@@ -175,7 +216,7 @@ class Team {
     } else {
       const std::int64_t arrived = now_ns();
       barrier_.wait_for_change(gen, arrived);
-      check_wait(tl_block_start_ns, arrived);
+      tl_clock.waited_from(arrived, now_ns());
     }
   }
 
@@ -195,9 +236,10 @@ class Team {
       if (stop_.load(std::memory_order_relaxed)) return;
       if (id < nb_) {
         tl_team = this;
-        tl_block_start_ns = now_ns();
+        tl_clock.start(now_ns());
         call_block(fn_, ctx_, id);
         tl_team = nullptr;
+        tl_clock.worked_until(now_ns());
       }
       if (pending_.value.fetch_sub(1, std::memory_order_seq_cst) == 1) pending_.wake();
     }
@@ -227,6 +269,7 @@ void set_thread_wait(const ThreadWait& wait) {
   g_back_off_ns.store(to_ns(wait.back_off_ms * 1e6), std::memory_order_relaxed);
   g_back_off.store(wait.back_off, std::memory_order_relaxed);
   g_one_thread_until_ns.store(0, std::memory_order_relaxed);
+  g_back_off_level.store(0, std::memory_order_relaxed);
 }
 
 ThreadWait thread_wait() {

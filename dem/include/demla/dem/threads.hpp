@@ -9,16 +9,18 @@
 // A shared core is another matter (another user's job, more threads than cores): a pass
 // waits for its slowest thread, and a thread that shares its core runs only in time slices
 // of milliseconds (with OpenMP's spinning waits, 2 threads with one of two cores busy ran 5
-// to 27 x slower than 1 thread). With back_off (the default), once a thread of a pass is
-// seen preempted (a spinning thread finding a gap of 0.1 ms in its clock, or a thread
-// waiting 0.1 ms and longer than its own share of the pass took), the passes run on one
-// thread for back_off_ms, then on all of them again: on a shared machine about one thread's
+// to 27 x slower than 1 thread). With back_off (the default) each thread of a pass measures
+// its work and its waits; once the threads are seen not running at once (a spinning thread
+// finding a gap of 0.5 ms in its clock; a wait of 0.5 ms, longer than the work before it; or,
+// over 10 ms of passes, waits above half the work), the passes run on one thread for
+// back_off_ms (twice as long, up to 16 x, when it happens again within 0.1 s of the end of
+// the last back-off), then on all of them again: on a shared machine about one thread's
 // speed, on an idle one the full speed-up. bench/threads.cpp measures the choices.
 namespace demla::dem {
 
 struct ThreadWait {
   double spin_us = 20.0;       // spin at most this long, microseconds (>= 0; infinity = never sleep)
-  bool back_off = true;        // after a preemption, passes on one thread for back_off_ms
+  bool back_off = true;        // passes on one thread for back_off_ms when threads do not run at once
   double back_off_ms = 200.0;  // >= 0
 };
 
