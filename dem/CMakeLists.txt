@@ -8,6 +8,7 @@ set(DEMLA_DEM_CORE_SOURCES
   src/neighbour.cpp
   src/walls.cpp
   src/step.cpp
+  src/parallel.cpp    # the step's teams of threads and their wait policy
   src/run.cpp
   src/monitors.cpp
   src/protocols.cpp
@@ -35,9 +36,9 @@ target_link_libraries(demla_dem PRIVATE hdf5::hdf5 tomlplusplus::tomlplusplus)
 include(GNUInstallDirs)
 set_source_files_properties(src/data_dir.cpp PROPERTIES COMPILE_DEFINITIONS
   "DEMLA_DATA_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/demla\";DEMLA_DATA_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}/data\"")
-if(DEMLA_OPENMP)
-  target_link_libraries(demla_dem PRIVATE OpenMP::OpenMP_CXX)
-  target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_OPENMP=1)
+target_link_libraries(demla_dem PRIVATE Threads::Threads)
+if(DEMLA_THREADS)
+  target_compile_definitions(demla_dem PRIVATE DEMLA_HAVE_THREADS=1)
 endif()
 
 # The experiments: protocols over the engine's public API (demla::experiments).
