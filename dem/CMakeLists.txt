@@ -5,6 +5,7 @@
 set(DEMLA_DEM_CORE_SOURCES
   src/scene.cpp
   src/generate.cpp
+  src/bonding.cpp
   src/neighbour.cpp
   src/walls.cpp
   src/step.cpp

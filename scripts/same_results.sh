@@ -2,10 +2,11 @@
 # Do two builds of demla give the same results? Runs the same inputs with OLD and NEW and
 # compares what they write, leaving out only what measures the machine (wall times, dates,
 # the paths of the two work folders): `demla bound` (first failure, sequence, factor of
-# safety, critical height, a chart) as JSON; `demla dem run` of the shipped DEM scenes as
-# run files (h5diff, every dataset and attribute but the wall-clock ones); `demla biaxial`'s
-# record; and, unless --quick, the small comparison's report.json and a quick calibration
-# sweep's fit. Prints one line per check and exits 1 if any differs.
+# safety, critical height, a chart) as JSON; `demla dem run` of the shipped DEM scenes (one
+# grown by the expansion method) as run files (h5diff, every dataset and attribute but the
+# wall-clock ones); `demla biaxial`'s record; and, unless --quick, the small comparison's
+# report.json and a quick calibration sweep's fit. Prints one line per check and exits 1 if
+# any differs.
 # Usage: scripts/same_results.sh OLD_DEMLA NEW_DEMLA [WORK_DIR] [--quick]
 set -uo pipefail
 old=$(realpath "$1"); new=$(realpath "$2"); shift 2
@@ -67,7 +68,7 @@ done <<'EOF'
 EOF
 
 # 2. DEM runs: the run files, h5diff'd (the wall-clock attributes left out).
-for scene in settling_bed bonded_pair servo_compression staged_settle_bond; do
+for scene in settling_bed bonded_pair servo_compression staged_settle_bond biaxial_specimen; do
   run_both "dem-$scene" dem run "$src/data/scenes/$scene.toml" --out @/out --threads 1
   f_old="$work/old/dem-$scene/out/$scene.h5"; f_new="$work/new/dem-$scene/out/$scene.h5"
   if [ -f "$f_old" ] && [ -f "$f_new" ] && h5diff -q "$f_old" "$f_new" > /dev/null 2>&1; then

@@ -38,6 +38,7 @@
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/stages.hpp"
 #include "demla/dem/step.hpp"
+#include "demla/experiments/expansion.hpp"
 
 namespace demla::app {
 
@@ -210,7 +211,7 @@ void run_dem(const DemRunOptions& o) {
     }
   } else {
     try {
-      state = make_state(scene);
+      state = make_initial_state(scene);  // the expansion, when the scene asks for it
     } catch (const std::invalid_argument& e) {
       throw InputError(scene_field_error(o.scene, e.what()).what());  // file:line:column of the key (a dt_s)
     }

@@ -5,6 +5,7 @@ demla_add_library(demla_experiments ALIAS demla::experiments
   SOURCES
     src/biaxial.cpp      # the biaxial test: read-outs and loading phases
     src/calibration.cpp  # micro-macro calibration mathematics (fits, laws, c_lim, inverse map)
+    src/expansion.cpp    # the expansion method: discs grown in stages to equilibrium
     src/cliff.cpp        # the cliff of figure 20 as a staged scene, its weathering
 )
 set_target_properties(demla_experiments PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,11 +1,9 @@
 // The initial discs: random placement (radii drawn uniform in [r_min, r_max], placed largest
 // first by random sequential addition without overlap, overlap tests over a cell grid), the
-// expansion method's staged growth with cycles to equilibrium, the initial-state checks and
-// the memory estimate of a generation.
+// initial-state checks and the memory estimate of a generation. Nothing here steps.
 #include "demla/dem/generate.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -19,23 +17,12 @@
 #include <unistd.h>
 #endif
 
-#include "demla/dem/monitors.hpp"
-#include "demla/dem/protocols.hpp"
-#include "demla/dem/step.hpp"
-
 namespace demla::dem {
 
 namespace {
 
 // Uniform deviate in [0, 1) from the top 53 bits (portable, unlike std:: distributions).
 inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 [[noreturn]] void fail(const std::string& field, const std::string& what) {
   throw std::invalid_argument("scene field '" + field + "': " + what);
@@ -67,122 +54,6 @@ std::string bytes_text(double b) {
   }
   os << (b >= 1e9 ? " GB" : " MB");
   return os.str();
-}
-
-// The four sides of a box as fixed frictionless walls, particles inside.
-std::vector<Wall> box_sides(const Box& b) {
-  Wall bottom, right, top, left;
-  bottom.name = "generation box bottom";
-  bottom.p0_m = {b.x_min_m, b.y_min_m};
-  bottom.p1_m = {b.x_max_m, b.y_min_m};
-  right.name = "generation box right";
-  right.p0_m = {b.x_max_m, b.y_min_m};
-  right.p1_m = {b.x_max_m, b.y_max_m};
-  top.name = "generation box top";
-  top.p0_m = {b.x_max_m, b.y_max_m};
-  top.p1_m = {b.x_min_m, b.y_max_m};
-  left.name = "generation box left";
-  left.p0_m = {b.x_min_m, b.y_max_m};
-  left.p1_m = {b.x_min_m, b.y_min_m};
-  return {bottom, right, top, left};
-}
-
-struct Expanded {
-  Discs discs;  // settled discs, id order
-  ExpansionReport report;
-};
-
-// The staged expansion of Generation (scene.hpp): place at f r, grow in stages, cycle to
-// equilibrium between them, in a scene of its own (the box sides as walls, friction 0).
-Expanded expand(const Scene& scene) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Generation& g = *scene.particles.generate;
-  const Discs placed = place_discs(g);
-
-  Scene gs;
-  gs.name = scene.name.empty() ? std::string("expansion") : scene.name + " (expansion)";
-  gs.material = scene.material;
-  gs.material.tan_phi_mu = 0.0;  // paper: friction 0 during generation
-  gs.damping = LocalDamping{g.expansion_damping};
-  gs.walls = box_sides(g.box);
-  gs.particles.x_m = placed.x_m;
-  gs.particles.y_m = placed.y_m;
-  gs.particles.radius_m = placed.radius_m;
-  gs.threads = scene.threads;
-  gs.neighbour.resort_every_rebuilds = scene.neighbour.resort_every_rebuilds;
-  gs.time_step.safety = 0.5;                // damped cycles to equilibrium: the transient's
-  gs.time_step.recompute_every_steps = 100;  // accuracy does not matter; contacts form
-  gs.guards.max_overlap_over_diameter = scene.guards.max_overlap_over_diameter;
-  const double w = g.box.x_max_m - g.box.x_min_m, h = g.box.y_max_m - g.box.y_min_m;
-  gs.guards.domain = Box{g.box.x_min_m - w, g.box.y_min_m - h, g.box.x_max_m + w, g.box.y_max_m + h};
-  State st = make_state(gs);
-
-  const double f = g.expansion_factor;
-  const std::uint32_t stages =
-      g.expansion_stages > 0 ? g.expansion_stages
-                             : std::max<std::uint32_t>(1, static_cast<std::uint32_t>(std::ceil(std::log(1.0 / f) / std::log(1.02) - 1e-9)));
-  const double growth = std::pow(1.0 / f, 1.0 / stages);
-  Expanded out;
-  ExpansionReport& rep = out.report;
-  rep.stages = stages;
-  rep.growth_per_stage = growth;
-
-  // Cycles until the unbalanced-force ratio falls below `ratio` (checked every 50 cycles), at
-  // most expansion_max_steps_per_stage. A guard trip is a refusal of the spec.
-  auto cycle = [&](double ratio, std::uint32_t stage) {
-    StopCondition stop;
-    stop.end_step = st.step + g.expansion_max_steps_per_stage;
-    stop.check_every_steps = 50;
-    stop.monitor = MonitorStop{MonitorId::unbalanced_force_ratio, 0, Crossing::falls_below, ratio, st.step + 1};
-    const RunResult r = run(gs, st, stop);
-    if (is_trouble(r.status)) {
-      fail("particles.generate.expansion_stages",
-           "the expansion stopped in stage " + std::to_string(stage) + " of " + std::to_string(stages) + " (growth " +
-               num(growth) + " per stage): " + r.message + "; use more stages");
-    }
-    rep.stage_steps.push_back(r.steps_run);
-    rep.stage_reached.push_back(r.status == RunStatus::monitor_crossed ? 1 : 0);
-    return r.status == RunStatus::monitor_crossed;
-  };
-  for (std::uint32_t k = 1; k <= stages; ++k) {
-    scale_radii(gs, st, growth);
-    update_time_step(gs, st);
-    // The overlaps peak right after a growth (the cycles then relax them).
-    rep.max_overlap_after_growth = std::max(rep.max_overlap_after_growth, compute_monitors(gs, st).max_overlap_over_diameter);
-    cycle(g.expansion_stage_ratio, k);
-  }
-  if (!cycle(g.expansion_final_ratio, stages) && g.expansion_final_required) {
-    fail("particles.generate.expansion_max_steps_per_stage",
-         "the expansion did not reach equilibrium (unbalanced-force ratio " +
-             num(compute_monitors(gs, st).unbalanced_force_ratio) + ", expansion_final_ratio " +
-             num(g.expansion_final_ratio) + ") within " + std::to_string(g.expansion_max_steps_per_stage) +
-             " cycles after the last stage; allow more cycles, raise expansion_final_ratio, or set "
-             "expansion_final_required = false when a later stage brings the discs to equilibrium");
-  }
-  const Monitors m = compute_monitors(gs, st);
-  rep.steps = st.step;
-  rep.unbalanced_force_ratio = m.unbalanced_force_ratio;
-  rep.max_overlap_over_diameter = m.max_overlap_over_diameter;
-  double sig = 0.0;
-  for (double s : m.wall_stress_Pa) sig += s / static_cast<double>(m.wall_stress_Pa.size());
-  rep.mean_wall_stress_Pa = sig;
-
-  // Back in id order (the neighbour search re-sorts the discs by cell).
-  const ParticleStore& P = st.particles;
-  const std::uint32_t n = P.size();
-  out.discs.x_m.resize(n);
-  out.discs.y_m.resize(n);
-  out.discs.radius_m.resize(n);
-  for (std::uint32_t p = 0; p < n; ++p) {
-    const std::uint32_t id = P.id[p];
-    out.discs.x_m[id] = P.x_m[p];
-    out.discs.y_m[id] = P.y_m[p];
-    out.discs.radius_m[id] = P.radius_m[p];
-  }
-  rep.discs = n;
-  rep.porosity = porosity(out.discs.radius_m, g.box);
-  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return out;
 }
 
 }  // namespace
@@ -324,45 +195,19 @@ Discs place_discs(const Generation& g) {
   return out;
 }
 
-// --- the expansion method and the initial discs ------------------------------------------
+// --- the initial discs --------------------------------------------------------------------
 
-Specimen generate_specimen_by_expansion(const Scene& scene) {
-  validate(scene);
-  if (!scene.particles.generate || scene.particles.generate->method != GenerationMethod::expansion) {
-    fail("particles.generate.method", "generate_specimen_by_expansion needs a generate spec with method = \"expansion\"");
-  }
-  Expanded e = expand(scene);
-  check_initial_discs(scene, e.discs.x_m, e.discs.y_m, e.discs.radius_m, "particles.generate");
-  Specimen sp;
-  sp.scene = scene;
-  sp.scene.particles = ParticleInit{};
-  sp.scene.particles.x_m = std::move(e.discs.x_m);
-  sp.scene.particles.y_m = std::move(e.discs.y_m);
-  sp.scene.particles.radius_m = std::move(e.discs.radius_m);
-  sp.report = std::move(e.report);
-  sp.state = make_state(sp.scene);
-  return sp;
-}
-
-Discs initial_discs(const Scene& scene, ExpansionReport* report) {
-  Discs d;
+Discs initial_discs(const Scene& scene) {
   if (!scene.particles.generate) {
-    d.x_m = scene.particles.x_m;
-    d.y_m = scene.particles.y_m;
-    d.radius_m = scene.particles.radius_m;
-    check_initial_discs(scene, d.x_m, d.y_m, d.radius_m, "particles");
-    return d;
+    return Discs{scene.particles.x_m, scene.particles.y_m, scene.particles.radius_m};
   }
-  const Generation& g = *scene.particles.generate;
-  if (g.method == GenerationMethod::expansion) {
-    Expanded e = expand(scene);
-    if (report != nullptr) *report = e.report;
-    d = std::move(e.discs);
-  } else {
-    d = place_discs(g);
+  if (scene.particles.generate->method == GenerationMethod::expansion) {
+    fail("particles.generate.method",
+         "the expansion grows the discs by running the engine, which make_state does not do: make them first "
+         "(demla/experiments/expansion.hpp: make_initial_state(scene), or expand_discs(scene) then "
+         "make_state(scene, discs))");
   }
-  check_initial_discs(scene, d.x_m, d.y_m, d.radius_m, "particles.generate");
-  return d;
+  return place_discs(*scene.particles.generate);
 }
 
 // --- initial-state checks ----------------------------------------------------------------

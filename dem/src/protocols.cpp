@@ -1,4 +1,4 @@
-// Protocol operations: bonding, cohesion changes, disc removal, radius growth, settled beds.
+// Protocol operations: cohesion changes, disc removal, radius growth, settled beds.
 #include "demla/dem/protocols.hpp"
 
 #include <algorithm>
@@ -16,34 +16,6 @@ namespace demla::dem {
 
 namespace {
 constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
-constexpr std::uint8_t kNever = static_cast<std::uint8_t>(BondState::never_bonded);
-}
-
-std::uint32_t bond_contacts(const Scene& scene, State& s, double cohesion_N, BondAgain again) {
-  if (!scene.bonds) throw std::invalid_argument("bond_contacts: the scene has no bonds component (scene.bonds)");
-  if (!(cohesion_N >= 0.0) || !std::isfinite(cohesion_N)) {
-    throw std::invalid_argument("bond_contacts: cohesion_N must be >= 0 and finite");
-  }
-  ContactStore& C = s.contacts;
-  const ParticleStore& P = s.particles;
-  std::uint32_t bonded = 0;
-  constexpr std::uint8_t kTension = static_cast<std::uint8_t>(BondState::broken_tension);
-  constexpr std::uint8_t kShear = static_cast<std::uint8_t>(BondState::broken_shear);
-  for (std::uint32_t c = 0; c < C.size(); ++c) {
-    // Never-bonded pairs, and broken ones only when asked (a bond byte carrying the
-    // evaluation's just-broke flag is not yet counted: left alone).
-    const std::uint8_t b = C.bond[c];
-    const bool may = b == kNever || (again == BondAgain::broken && (b == kTension || b == kShear));
-    if (!may) continue;
-    const std::uint32_t i = C.i[c], j = C.j[c];
-    const double d = std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]);
-    if (d < P.radius_m[i] + P.radius_m[j]) {
-      C.bond[c] = kIntact;
-      C.cohesion_N[c] = cohesion_N;
-      ++bonded;
-    }
-  }
-  return bonded;
 }
 
 void set_cohesion(State& s, double cohesion_N) {

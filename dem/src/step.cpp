@@ -19,9 +19,9 @@
 
 #include "contact_law.hpp"
 #include "simd.hpp"
+#include "demla/dem/bonding.hpp"
 #include "demla/dem/generate.hpp"
 #include "demla/dem/neighbour.hpp"
-#include "demla/dem/protocols.hpp"
 #include "parallel.hpp"
 #include "walls.hpp"
 
@@ -704,18 +704,26 @@ void rebuild_derived(const Scene& scene, State& s) {
   detail::wall_readout(scene, s);
 }
 
-State make_state(const Scene& scene) {
-  validate(scene);
+namespace {
+
+// make_state of a validated scene: the discs are checked (generate.hpp), then taken.
+State state_from_discs(const Scene& scene, Discs d) {
+  const std::size_t discs = d.x_m.size();
+  const ParticleInit& given = scene.particles;
+  for (const auto& [field, size] : {std::pair{"particles.vx_m_per_s", given.vx_m_per_s.size()},
+                                    std::pair{"particles.vy_m_per_s", given.vy_m_per_s.size()},
+                                    std::pair{"particles.fixed", given.fixed.size()}}) {
+    if (size != 0 && size != discs) {
+      throw std::invalid_argument(std::string("scene field '") + field + "': length " + std::to_string(size) +
+                                  " must be 0 or " + std::to_string(discs) + " (one entry per disc)");
+    }
+  }
+  check_initial_discs(scene, d.x_m, d.y_m, d.radius_m, given.generate ? "particles.generate" : "particles");
   State s;
   ParticleStore& P = s.particles;
-  // Discs: given or generated (expansion: grown in stages to equilibrium), refused when a
-  // run cannot start from them (generate.hpp).
-  {
-    Discs d = initial_discs(scene);
-    P.x_m = std::move(d.x_m);
-    P.y_m = std::move(d.y_m);
-    P.radius_m = std::move(d.radius_m);
-  }
+  P.x_m = std::move(d.x_m);
+  P.y_m = std::move(d.y_m);
+  P.radius_m = std::move(d.radius_m);
   const std::uint32_t n = P.size();
   P.vx_m_per_s = scene.particles.vx_m_per_s.empty() ? std::vector<double>(n, 0.0) : scene.particles.vx_m_per_s;
   P.vy_m_per_s = scene.particles.vy_m_per_s.empty() ? std::vector<double>(n, 0.0) : scene.particles.vy_m_per_s;
@@ -771,6 +779,31 @@ State make_state(const Scene& scene) {
 
   evaluate_forces(scene, s);  // forces at t = 0 for the first half kick
   return s;
+}
+
+}  // namespace
+
+State make_state(const Scene& scene, Discs discs) {
+  validate(scene);
+  const std::size_t n = discs.x_m.size();
+  if (n == 0 || n > std::numeric_limits<std::uint32_t>::max() / 2 || discs.y_m.size() != n || discs.radius_m.size() != n) {
+    throw std::invalid_argument("make_state: the discs' x_m, y_m and radius_m must have the same length in [1, 2^31) (" +
+                                std::to_string(n) + ", " + std::to_string(discs.y_m.size()) + ", " +
+                                std::to_string(discs.radius_m.size()) + ")");
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(discs.x_m[k]) || !std::isfinite(discs.y_m[k]) ||
+        !(discs.radius_m[k] > 0.0 && std::isfinite(discs.radius_m[k]))) {
+      throw std::invalid_argument("make_state: disc " + std::to_string(k) +
+                                  " needs a finite centre and a finite radius > 0");
+    }
+  }
+  return state_from_discs(scene, std::move(discs));
+}
+
+State make_state(const Scene& scene) {
+  validate(scene);
+  return state_from_discs(scene, initial_discs(scene));
 }
 
 void evaluate_forces(const Scene& scene, State& s) {

@@ -1,5 +1,6 @@
 // Disc generation (dem/src/generate.cpp): no overlap, inside the box, radii in range,
-// counts and porosity, determinism, clear failure when too dense, expansion method.
+// counts and porosity, determinism, clear failure when too dense, placement at the
+// expansion's reduced radii, the initial-disc checks and make_state's discs.
 #include "demla/dem/generate.hpp"
 
 #include <gtest/gtest.h>
@@ -115,155 +116,8 @@ TEST(Generate, ExpansionPlacesAtTheReducedRadii) {
   }
 }
 
-// Issue 7, item 3: the paper's biaxial specimen (section 2.1: 0.2 m box of four frictionless
-// walls, radii uniform in [1.5, 4.5] mm, n = 0.16, placement at 0.7 r, k = 5e4 kN/m) is grown
-// in stages with cycles to equilibrium in between, so the run starts from a settled packing:
-// porosity within 0.002 of 0.16, max overlap / smaller diameter below 1e-2, and the run goes
-// on without a guard stop (the one-jump growth stopped at step 100 on the overlap guard with
-// overlaps of 0.56 of the smaller diameter).
-namespace {
-Scene papers_specimen_scene() {
-  Scene s;
-  s.name = "paper_specimen";
-  s.material.k_normal_N_per_m = 5.0e7;
-  s.material.k_shear_N_per_m = 5.0e7;
-  Generation g;
-  g.box = {0.0, 0.0, 0.2, 0.2};
-  g.r_min_m = 1.5e-3;
-  g.r_max_m = 4.5e-3;
-  g.porosity = 0.16;
-  g.seed = 1;
-  g.method = GenerationMethod::expansion;
-  g.expansion_factor = 0.7;
-  s.particles.generate = g;
-  s.walls = demla::test::box_walls(0.2, 0.2);
-  return s;
-}
-}  // namespace
-
-TEST(Generate, PapersSpecimenGeneratesSettledWithBoundedOverlap) {
-  const Scene s = papers_specimen_scene();
-  Specimen sp = generate_specimen_by_expansion(s);
-  const ExpansionReport& rep = sp.report;
-  std::printf("paper specimen (0.2 m box, r 1.5-4.5 mm, n 0.16, f 0.7): %u discs, %u stages of x%.4f, %llu steps, "
-              "%.2f s; porosity %.5f, unbalanced-force ratio %.2e, max overlap / smaller diameter %.4f, mean wall "
-              "stress %.3g Pa; peak max overlap after a growth %.4f\n",
-              rep.discs, rep.stages, rep.growth_per_stage, static_cast<unsigned long long>(rep.steps), rep.seconds,
-              rep.porosity, rep.unbalanced_force_ratio, rep.max_overlap_over_diameter, rep.mean_wall_stress_Pa,
-              rep.max_overlap_after_growth);
-  // The report is what the state holds: porosity, overlap, a stage count per stage.
-  ASSERT_EQ(rep.stage_steps.size(), rep.stages + 1u);
-  EXPECT_EQ(rep.stages, 19u);  // growth <= 2 % per stage from 0.7
-  EXPECT_EQ(rep.discs, sp.state.particles.size());
-  EXPECT_GT(rep.discs, 1000u);
-  EXPECT_EQ(rep.stage_reached.back(), 1u);
-  EXPECT_LT(rep.unbalanced_force_ratio, s.particles.generate->expansion_final_ratio);
-  EXPECT_NEAR(porosity(sp.state.particles.radius_m, s.particles.generate->box), 0.16, 0.002);
-  EXPECT_EQ(rep.porosity, porosity(sp.scene.particles.radius_m, s.particles.generate->box));
-  // Bounded overlap throughout: a stage grows the radii by 1.89 %, so a pair touching before
-  // it overlaps after it by at most 2 x 0.0189 of the smaller diameter (radius ratio 3), on
-  // top of the near-equilibrium overlaps it started from (one jump from 0.7: 0.55).
-  EXPECT_LT(rep.max_overlap_after_growth, 0.05);
-  // Bounded overlap after the final equilibration: below 2e-2 of the smaller diameter (the
-  // overlaps of a packing squeezed past jamming to n = 0.16; seeds 1-4 gave 0.010-0.015).
-  const Monitors m0 = compute_monitors(sp.scene, sp.state);
-  EXPECT_LT(m0.max_overlap_over_diameter, 2.0e-2);
-  EXPECT_DOUBLE_EQ(m0.max_overlap_over_diameter, rep.max_overlap_over_diameter);
-  // Confined about isotropically: every wall loaded, the four stresses within 25 %.
-  double lo = 1e300, hi = 0.0;
-  for (double sig : m0.wall_stress_Pa) {
-    lo = std::min(lo, sig);
-    hi = std::max(hi, sig);
-  }
-  EXPECT_GT(lo, 1.0e4);
-  EXPECT_LT(hi / lo, 1.25);
-  // The scene's own run (make_state does the same expansion) starts from the same discs and
-  // goes on without a guard stop; the overlaps stay bounded.
-  State st = make_state(s);
-  EXPECT_EQ(st.step, 0u);
-  EXPECT_EQ(st.particles.x_m, sp.state.particles.x_m);
-  EXPECT_EQ(st.particles.radius_m, sp.state.particles.radius_m);
-  const RunResult r = run(s, st, after_steps(st, 2000));
-  EXPECT_EQ(r.status, RunStatus::reached_end_step) << r.message;
-  EXPECT_LT(compute_monitors(s, st).max_overlap_over_diameter, 2.0e-2);
-}
-
-// The paper's specimen in a 0.06 m box (about 95 discs): seconds instead of minutes.
-namespace {
-Scene small_box_specimen_scene() {
-  Scene s = papers_specimen_scene();
-  s.particles.generate->box = {0.0, 0.0, 0.06, 0.06};
-  s.walls = demla::test::box_walls(0.06, 0.06);
-  return s;
-}
-}  // namespace
-
-// The expansion is deterministic and bit-identical for any thread count (a small box).
-TEST(Generate, ExpansionIsBitIdenticalForOneAndTwoThreads) {
-  Scene s = small_box_specimen_scene();
-  Scene s2 = s;
-  s2.threads = 2;
-  const Specimen a = generate_specimen_by_expansion(s), b = generate_specimen_by_expansion(s2);
-  EXPECT_GT(a.report.discs, 80u);
-  EXPECT_EQ(a.report.steps, b.report.steps);
-  EXPECT_TRUE(demla::test::bits_equal(a.scene.particles.x_m, b.scene.particles.x_m, "x"));
-  EXPECT_TRUE(demla::test::bits_equal(a.scene.particles.y_m, b.scene.particles.y_m, "y"));
-  EXPECT_TRUE(demla::test::bits_equal(a.scene.particles.radius_m, b.scene.particles.radius_m, "r"));
-}
-
-// Issue 8 (size study): a 0.4 m specimen's frictionless packing at n = 0.16 may keep
-// rearranging past the final equilibration's budget (seeds 2-4: unbalanced-force ratio
-// 0.005-0.12 after 100000-400000 cycles), while the biaxial test's isotropic stage reaches its
-// own equilibrium from it. expansion_final_required = false reports the unreached final ratio
-// (final_reached(), the ratio) instead of refusing the scene; the default refuses it, naming the
-// key. Here an unreachable final ratio on a small box stands for it.
-TEST(Generate, AnUnreachedFinalEquilibriumIsRefusedOrReportedAsAsked) {
-  Scene s = small_box_specimen_scene();
-  s.particles.generate->expansion_final_ratio = 1e-14;
-  s.particles.generate->expansion_max_steps_per_stage = 3000;
-  try {
-    (void)generate_specimen_by_expansion(s);
-    FAIL() << "a final ratio of 1e-14 cannot be reached in 3000 cycles";
-  } catch (const std::invalid_argument& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("'particles.generate.expansion_max_steps_per_stage'"), std::string::npos) << m;
-    EXPECT_NE(m.find("expansion_final_required = false"), std::string::npos) << m;
-  }
-  s.particles.generate->expansion_final_required = false;
-  const Specimen sp = generate_specimen_by_expansion(s);
-  EXPECT_FALSE(sp.report.final_reached());
-  EXPECT_EQ(sp.report.stage_reached.back(), 0u);
-  EXPECT_EQ(sp.report.stage_steps.back(), 3000u);  // the whole budget was spent
-  EXPECT_GT(sp.report.unbalanced_force_ratio, 1e-14);
-  // The default run reaches its final ratio and says so; both have the same discs (the
-  // porosity is the radii's, not the equilibrium's: on this small box 0.158 for 0.16).
-  const Specimen done = generate_specimen_by_expansion(small_box_specimen_scene());
-  EXPECT_TRUE(done.report.final_reached());
-  EXPECT_EQ(sp.report.discs, done.report.discs);
-  EXPECT_EQ(sp.report.porosity, done.report.porosity);
-  EXPECT_NEAR(sp.report.porosity, 0.16, 0.003);
-}
-
-// A guard trip while growing is refused naming the stages: with the overlap guard at 0.05
-// the staged growth passes (previous test: peak 0.037) but one jump from 0.7 (0.55) does not.
-TEST(Generate, ExpansionInOneJumpIsRefusedNamingTheStages) {
-  Scene s = papers_specimen_scene();
-  s.guards.max_overlap_over_diameter = 0.05;
-  s.particles.generate->expansion_stages = 1;
-  try {
-    (void)make_state(s);
-    FAIL() << "a one-stage expansion to n = 0.16 should trip an overlap guard of 0.05";
-  } catch (const std::invalid_argument& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("'particles.generate.expansion_stages'"), std::string::npos) << m;
-    EXPECT_NE(m.find("stage 1 of 1"), std::string::npos) << m;
-    EXPECT_NE(m.find("max_overlap_over_diameter"), std::string::npos) << m;
-    EXPECT_NE(m.find("use more stages"), std::string::npos) << m;
-  }
-}
-
-// Issue 7, item 12: the placement failure of the expansion names expansion_factor and does not
-// suggest the method in use.
+// The placement failure of the expansion names expansion_factor and does not suggest the
+// method in use.
 TEST(Generate, ExpansionPlacementFailureNamesTheFactor) {
   Generation g = spec();
   g.count.reset();
@@ -282,7 +136,7 @@ TEST(Generate, ExpansionPlacementFailureNamesTheFactor) {
   }
 }
 
-// Issue 7, item 9 through make_state (the library path): generated discs are checked too.
+// The initial-disc checks through make_state (the library path): generated discs are checked too.
 TEST(Generate, MakeStateRefusesDiscsARunCannotStartFrom) {
   // Given discs: one centred behind the floor (it would be thrown back at ~77 m/s).
   Scene s = demla::test::discs_scene({0.0, 0.1}, {-0.001, 0.05}, {0.005, 0.005});
@@ -318,4 +172,68 @@ TEST(Generate, MakeStateRefusesDiscsARunCannotStartFrom) {
   r.push_back(1e-3);
   Scene far = demla::test::discs_scene(x, y, r);
   EXPECT_NO_THROW(check_initial_discs(far, x, y, r, "particles"));
+}
+
+// make_state never steps: a scene asking for the expansion (which grows the discs by running
+// the engine) is refused, naming the method and where the expansion lives; it does not run.
+TEST(Generate, MakeStateRefusesTheExpansionMethod) {
+  Scene s = demla::test::discs_scene({}, {}, {});
+  Generation g = spec();
+  g.count.reset();
+  g.porosity = 0.16;
+  g.method = GenerationMethod::expansion;
+  s.particles.generate = g;
+  s.walls = demla::test::box_walls(0.2, 0.2);
+  try {
+    (void)make_state(s);
+    FAIL() << "make_state ran the expansion";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'particles.generate.method'"), std::string::npos) << m;
+    EXPECT_NE(m.find("make_initial_state"), std::string::npos) << m;
+  }
+}
+
+// make_state(scene, discs) starts from the discs it is given: the same state, to the bit, as
+// the scene with those discs as arrays, and the scene's per-disc arrays must fit them.
+TEST(Generate, MakeStateTakesTheDiscsItIsGiven) {
+  Scene gen = demla::test::discs_scene({}, {}, {});
+  gen.walls = demla::test::box_walls(0.2, 0.2);
+  Generation g = spec();
+  g.count = 300;
+  gen.particles.generate = g;
+  gen.bonds = Bonds{BondModel::DF, 5.0, true};
+  const Discs d = place_discs(g);
+  Scene given = gen;
+  given.particles = ParticleInit{};
+  given.particles.x_m = d.x_m;
+  given.particles.y_m = d.y_m;
+  given.particles.radius_m = d.radius_m;
+  const State a = make_state(gen, d), b = make_state(given), c = make_state(gen);
+  EXPECT_TRUE(demla::test::states_bit_identical(a, b));
+  EXPECT_TRUE(demla::test::states_bit_identical(a, c));  // the scene's own placement: the same discs
+  EXPECT_EQ(a.step, 0u);
+  // Given velocities must give one per disc.
+  given.particles.vx_m_per_s.assign(d.x_m.size(), 0.0);
+  Discs fewer = d;
+  for (auto* v : {&fewer.x_m, &fewer.y_m, &fewer.radius_m}) v->pop_back();
+  try {
+    (void)make_state(given, fewer);
+    FAIL() << "velocities for 300 discs taken for 299";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'particles.vx_m_per_s': length 300 must be 0 or 299"), std::string::npos)
+        << e.what();
+  }
+  // Discs with arrays of different lengths, or a radius that is not > 0, are refused.
+  Discs ragged = d;
+  ragged.y_m.pop_back();
+  EXPECT_THROW((void)make_state(gen, ragged), std::invalid_argument);
+  Discs flat = d;
+  flat.radius_m[7] = 0.0;
+  try {
+    (void)make_state(gen, flat);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("disc 7"), std::string::npos) << e.what();
+  }
 }

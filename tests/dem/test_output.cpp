@@ -26,6 +26,7 @@
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/protocols.hpp"
 #include "demla/dem/step.hpp"
+#include "demla/experiments/expansion.hpp"
 #include "demla_test/tolerance.hpp"
 #include "h5.hpp"
 
@@ -216,14 +217,14 @@ void expect_identical(const State& a, const State& b) {
 // N + M steps straight vs N steps, checkpoint file, load into a fresh State, M steps.
 State check_restart(const std::string& test, const char* toml, std::uint64_t n, std::uint64_t m) {
   const Scene scene = parse_scene(toml, test + ".toml");
-  State straight = make_state(scene);
+  State straight = make_initial_state(scene);
   RunResult r1 = run(scene, straight, after_steps(straight, n + m));
   EXPECT_FALSE(is_trouble(r1.status)) << r1.message;
   EXPECT_EQ(straight.step, n + m);
 
   const fs::path file = scratch_dir(test) / "checkpoint.h5";
   {
-    State first = make_state(scene);
+    State first = make_initial_state(scene);
     RunResult r2 = run(scene, first, after_steps(first, n));
     EXPECT_FALSE(is_trouble(r2.status)) << r2.message;
     write_checkpoint_file(file, scene, first);
@@ -310,7 +311,7 @@ std::string read_text(const fs::path& p) {
 
 // Runs a scene through RunOutput the way the command line does.
 fs::path run_with_output(const fs::path& dir, const Scene& scene, const std::string& name = "run") {
-  State state = make_state(scene);
+  State state = make_initial_state(scene);
   RunOutput out(dir / (name + ".h5"), scene);
   out.observe(state);
   const RunResult r = run(scene, state, scene.stop, out.observer());
@@ -352,7 +353,7 @@ TEST(Output, RestartIsBitIdenticalGravityBed) { check_restart("restart_bed", kBe
 
 TEST(Output, RestartIsBitIdenticalBondsRotationServo) {
   const Scene scene = parse_scene(kBondedServo, "bonded.toml");
-  State probe = make_state(scene);
+  State probe = make_initial_state(scene);
   EXPECT_GT(probe.contacts.size(), 0u);
   std::size_t bonded = 0;
   for (auto b : probe.contacts.bond) bonded += b == static_cast<std::uint8_t>(BondState::intact);

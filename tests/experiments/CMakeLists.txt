@@ -6,6 +6,11 @@ demla_add_test(demla_experiments_tests
   LIBS demla::experiments
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
 
+# The expansion method: the paper's specimen, determinism, refusals, the states made from it.
+demla_add_test(demla_experiments_expansion_tests
+  SOURCES test_expansion.cpp
+  LIBS demla::experiments)
+
 # The cliff of figure 20 on the small scene (one preparation of ~15 s shared by its tests).
 demla_add_test(demla_experiments_cliff_tests
   SOURCES test_cliff.cpp

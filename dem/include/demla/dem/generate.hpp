@@ -1,19 +1,18 @@
 #pragma once
-// The initial discs of a run: random generation (paper, section 2.1), the expansion method
-// with staged growth and cycles to equilibrium, and the checks every initial set of discs
-// passes before a run may start from it.
+// The initial discs of a run: random generation (paper, section 2.1) and the checks every
+// initial set of discs passes before a run may start from it. Pure geometry: nothing here
+// steps. The expansion method, which grows the discs by running the engine, is an experiment
+// (demla/experiments/expansion.hpp).
 //
 // Random placement: radii uniform in [r_min, r_max], centres placed at random without
 // overlap inside a box (random sequential addition over a cell grid, largest disc first).
 // Deterministic: the same Generation (seed included) gives the same discs on every machine
-// (own uniform-deviate mapping of std::mt19937_64, no std:: distributions), and the
-// expansion's cycles are bit-identical for any thread count (step.hpp).
+// (own uniform-deviate mapping of std::mt19937_64, no std:: distributions).
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "demla/dem/scene.hpp"
-#include "demla/dem/state.hpp"
 
 namespace demla::dem {
 
@@ -31,49 +30,15 @@ struct Discs {
 // expansion method), 'particles.generate.expansion_factor' for expansion (lower it).
 Discs place_discs(const Generation& spec);
 
-// What an expansion cost and reached.
-struct ExpansionReport {
-  std::uint32_t stages = 0;                 // growth stages run
-  double growth_per_stage = 1.0;            // radius factor of each stage
-  std::vector<std::uint64_t> stage_steps;   // cycles after each stage; the last entry is
-                                            // the final equilibration ([stages + 1])
-  std::vector<std::uint8_t> stage_reached;  // 1 = that stage reached its ratio ([stages + 1])
-  std::uint64_t steps = 0;                  // cycles in all
-  double seconds = 0.0;                     // wall-clock time of the whole generation, s
-  std::uint32_t discs = 0;
-  double porosity = 0.0;                    // of the grown discs in the box
-  double unbalanced_force_ratio = 0.0;      // at the end
-  double max_overlap_over_diameter = 0.0;   // at the end (discs and box walls)
-  double max_overlap_after_growth = 0.0;    // largest max overlap / smaller diameter right
-                                            // after a growth, where the overlaps peak
-  double mean_wall_stress_Pa = 0.0;         // mean stress on the four box sides at the end
-  // The final equilibration reached expansion_final_ratio (false when no expansion ran).
-  bool final_reached() const { return !stage_reached.empty() && stage_reached.back() != 0; }
-};
+// The discs a run of `scene` starts from before they are checked (make_state(scene) uses it):
+// the arrays it gives, or random placement of its generate spec. A spec asking for the
+// expansion is refused (std::invalid_argument naming 'particles.generate.method'): it runs
+// the engine; make its discs with demla/experiments/expansion.hpp, then make_state(scene, discs).
+Discs initial_discs(const Scene& scene);
 
-// The paper's specimen generation (section 2.1, Generation in scene.hpp for the procedure):
-// scene.particles.generate must be set with method = expansion. Returns the scene with the
-// settled discs as arrays (at rest; contact history is not needed: friction is 0 while
-// growing), a State made from it (make_state: t = 0, the scene's own walls and components)
-// and the report. Throws std::invalid_argument naming the scene field when the scene is bad,
-// when the placement fails, when a guard trips while growing (too few stages) or when the
-// final equilibrium is not reached within expansion_max_steps_per_stage cycles (unless
-// expansion_final_required is false: then report.final_reached() says so).
-struct Specimen {
-  Scene scene;
-  State state;
-  ExpansionReport report;
-};
-Specimen generate_specimen_by_expansion(const Scene& scene);
-
-// The discs a run of `scene` starts from (make_state uses it): the arrays it gives, or the
-// discs it generates (random placement, or the staged expansion above; `report`, if given,
-// receives the expansion's report). Every set is checked by check_initial_discs().
-Discs initial_discs(const Scene& scene, ExpansionReport* report = nullptr);
-
-// Refuses initial discs a run cannot start from (issue 7, item 9), which would otherwise run
-// on and end later as left_domain or overlap_limit. Disc ids are indices into the arrays (the
-// ids make_state gives). Refused:
+// Refuses initial discs a run cannot start from, which would otherwise run on and end later
+// as left_domain or overlap_limit. Disc ids are indices into the arrays (the ids make_state
+// gives). Refused:
 //   - two discs whose centres coincide (closer than 1e-9 of the sum of their radii: the
 //     contact direction is undefined);
 //   - two discs overlapping by more than guards.max_overlap_over_diameter of the smaller

@@ -123,18 +123,20 @@ enum class GenerationMethod : std::uint8_t {
                           // in stages, cycling to equilibrium between stages (below)
 };
 
-// The expansion method (paper, section 2.1), as generate.hpp runs it: the discs are placed at
-// expansion_factor * r inside the box, whose four sides act as frictionless walls of the
-// material's normal stiffness; friction, bonds and gravity are off and local damping
-// expansion_damping is on. The radii then grow back to r in expansion_stages stages of equal
-// ratio (protocols.hpp scale_radii); after each stage cycles run until the unbalanced-force
-// ratio (monitors.hpp) falls below expansion_stage_ratio, at most expansion_max_steps_per_stage
-// cycles (a stage that does not get there hands on to the next), and after the last stage
-// until it falls below expansion_final_ratio (at most expansion_max_steps_per_stage cycles
-// again; not reaching it refuses the scene unless expansion_final_required is false). The settled discs, at rest, are the scene's
-// initial discs; the run itself starts from them at t = 0 with the scene's own walls and
-// components. A stage grows the radii by (1 / expansion_factor)^(1 / stages), so a pair
-// touching before it overlaps after it by at most that growth - 1 of the radius sum.
+// The expansion method (paper, section 2.1), an experiment (demla/experiments/expansion.hpp;
+// make_state, which never steps, refuses it): the discs are placed at expansion_factor * r
+// inside the box, whose four sides act as frictionless walls of the material's normal
+// stiffness; friction, bonds and gravity are off and local damping expansion_damping is on.
+// The radii then grow back to r in expansion_stages stages of equal ratio (protocols.hpp
+// scale_radii); after each stage cycles run until the unbalanced-force ratio (monitors.hpp)
+// falls below expansion_stage_ratio, at most expansion_max_steps_per_stage cycles (a stage
+// that does not get there hands on to the next), and after the last stage until it falls
+// below expansion_final_ratio (at most expansion_max_steps_per_stage cycles again; not
+// reaching it refuses the scene unless expansion_final_required is false). The settled discs,
+// at rest, are the scene's initial discs; the run itself starts from them at t = 0 with the
+// scene's own walls and components. A stage grows the radii by (1 / expansion_factor)^(1 /
+// stages), so a pair touching before it overlaps after it by at most that growth - 1 of the
+// radius sum.
 struct Generation {
   Box box;                       // the discs lie wholly inside; positive size
   double r_min_m = 0.0;          // radii uniform in [r_min, r_max]; 0 < r_min <= r_max

@@ -16,15 +16,24 @@
 #include <functional>
 #include <string>
 
+#include "demla/dem/generate.hpp"
 #include "demla/dem/scene.hpp"
 #include "demla/dem/state.hpp"
 
 namespace demla::dem {
 
-// Validates the scene, generates or copies the discs, builds the contact list, bonds the
-// initial contacts if the scene asks, evaluates the time step. Throws std::invalid_argument
-// on a bad scene, on a user dt above the critical one (of the contacts and walls the discs can
-// reach before the first rebuild, critical_time_step), or when generation fails.
+// The State at t = 0 of a scene run from `discs`: validates the scene, checks the discs
+// (check_initial_discs; the scene's per-disc arrays vx_m_per_s, vy_m_per_s, fixed, when
+// given, hold one entry per disc), builds the contact list, bonds the initial contacts if the
+// scene asks, evaluates the time step and the forces at t = 0. Never steps. Throws
+// std::invalid_argument on a bad scene, on discs a run cannot start from, or on a user dt
+// above the critical one (of the contacts and walls the discs can reach before the first
+// rebuild, critical_time_step).
+State make_state(const Scene& scene, Discs discs);
+
+// make_state(scene, initial_discs(scene)): the scene's own discs, given or placed at random
+// (generate.hpp). A scene asking for the expansion is refused: its discs come from
+// demla/experiments/expansion.hpp (make_initial_state).
 State make_state(const Scene& scene);
 
 // One time step of size state.dt_s. A step that rebuilt the neighbour lists then sets the dt

@@ -44,7 +44,7 @@
 #include <string>
 #include <vector>
 
-#include "demla/dem/generate.hpp"
+#include "demla/experiments/expansion.hpp"
 #include "demla/dem/scene.hpp"
 #include "demla/dem/stages.hpp"
 #include "demla/dem/state.hpp"
