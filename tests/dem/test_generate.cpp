@@ -14,6 +14,7 @@
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
+#include "demla_test/refusal.hpp"
 #include "demla_test/tolerance.hpp"
 
 using namespace demla::dem;
@@ -184,14 +185,7 @@ TEST(Generate, MakeStateRefusesTheExpansionMethod) {
   g.method = GenerationMethod::expansion;
   s.particles.generate = g;
   s.walls = demla::test::box_walls(0.2, 0.2);
-  try {
-    (void)make_state(s);
-    FAIL() << "make_state ran the expansion";
-  } catch (const std::invalid_argument& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("'particles.generate.method'"), std::string::npos) << m;
-    EXPECT_NE(m.find("make_initial_state"), std::string::npos) << m;
-  }
+  EXPECT_TRUE(demla::test::refused_with([&] { (void)make_state(s); }, {"'particles.generate.method'", "make_initial_state"}));
 }
 
 // make_state(scene, discs) starts from the discs it is given: the same state, to the bit, as
@@ -217,23 +211,13 @@ TEST(Generate, MakeStateTakesTheDiscsItIsGiven) {
   given.particles.vx_m_per_s.assign(d.x_m.size(), 0.0);
   Discs fewer = d;
   for (auto* v : {&fewer.x_m, &fewer.y_m, &fewer.radius_m}) v->pop_back();
-  try {
-    (void)make_state(given, fewer);
-    FAIL() << "velocities for 300 discs taken for 299";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'particles.vx_m_per_s': length 300 must be 0 or 299"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_TRUE(demla::test::refused_with([&] { (void)make_state(given, fewer); },
+                                        {"'particles.vx_m_per_s': length 300 must be 0 or 299"}));
   // Discs with arrays of different lengths, or a radius that is not > 0, are refused.
   Discs ragged = d;
   ragged.y_m.pop_back();
-  EXPECT_THROW((void)make_state(gen, ragged), std::invalid_argument);
+  EXPECT_TRUE(demla::test::refused_with([&] { (void)make_state(gen, ragged); }, {"same length", "(300, 299, 300)"}));
   Discs flat = d;
   flat.radius_m[7] = 0.0;
-  try {
-    (void)make_state(gen, flat);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("disc 7"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(demla::test::refused_with([&] { (void)make_state(gen, flat); }, {"disc 7", "radius > 0"}));
 }

@@ -8,6 +8,7 @@
 
 #include "demla/dem/scene.hpp"
 #include "demla_test/dem_fixtures.hpp"
+#include "demla_test/refusal.hpp"
 
 using namespace demla::dem;
 
@@ -17,18 +18,7 @@ Scene good_scene() { return demla::test::discs_scene({0.0, 0.01}, {0.0, 0.0}, {0
 
 // validate() throws std::invalid_argument whose message contains every fragment.
 ::testing::AssertionResult refused(const Scene& s, std::initializer_list<const char*> fragments) {
-  try {
-    validate(s);
-  } catch (const std::invalid_argument& e) {
-    const std::string msg = e.what();
-    for (const char* f : fragments) {
-      if (msg.find(f) == std::string::npos) {
-        return ::testing::AssertionFailure() << "message '" << msg << "' lacks '" << f << "'";
-      }
-    }
-    return ::testing::AssertionSuccess();
-  }
-  return ::testing::AssertionFailure() << "validate() accepted the scene";
+  return demla::test::refused_with([&] { validate(s); }, fragments);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 
 #include "demla_test/scratch.hpp"
 #include "demla/experiments/cliff.hpp"
+#include "demla/experiments/expansion.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/tolerance.hpp"
@@ -128,7 +129,7 @@ TEST(SceneToml, EveryExampleSceneLoadsAndRuns) {
     // protocol, which expands them into a staged scene (dem/cliff.hpp).
     const bool cliff = entry.path().filename().string().rfind("cliff-", 0) == 0;
     const Scene s = cliff ? cliff_scene(load_cliff_spec(entry.path())) : load_scene(entry.path());
-    State state = make_state(s);
+    State state = make_initial_state(s);  // biaxial*.toml: the expansion
     const RunResult r = run(s, state, after_steps(state, 200));
     EXPECT_FALSE(is_trouble(r.status)) << r.message;
     EXPECT_EQ(state.step, 200u);

@@ -8,13 +8,13 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/step.hpp"
 #include "demla_test/dem_fixtures.hpp"
+#include "demla_test/refusal.hpp"
 
 using namespace demla::dem;
 
@@ -124,14 +124,9 @@ TEST(Expansion, AnUnreachedFinalEquilibriumIsRefusedOrReportedAsAsked) {
   Scene s = small_box_specimen_scene();
   s.particles.generate->expansion_final_ratio = 1e-14;
   s.particles.generate->expansion_max_steps_per_stage = 3000;
-  try {
-    (void)generate_specimen_by_expansion(s);
-    FAIL() << "a final ratio of 1e-14 cannot be reached in 3000 cycles";
-  } catch (const std::invalid_argument& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("'particles.generate.expansion_max_steps_per_stage'"), std::string::npos) << m;
-    EXPECT_NE(m.find("expansion_final_required = false"), std::string::npos) << m;
-  }
+  EXPECT_TRUE(demla::test::refused_with([&] { (void)generate_specimen_by_expansion(s); },
+                                        {"'particles.generate.expansion_max_steps_per_stage'",
+                                         "expansion_final_required = false"}));
   s.particles.generate->expansion_final_required = false;
   const Specimen sp = generate_specimen_by_expansion(s);
   EXPECT_FALSE(sp.report.final_reached());
@@ -153,16 +148,9 @@ TEST(Expansion, ExpansionInOneJumpIsRefusedNamingTheStages) {
   Scene s = papers_specimen_scene();
   s.guards.max_overlap_over_diameter = 0.05;
   s.particles.generate->expansion_stages = 1;
-  try {
-    (void)make_initial_state(s);
-    FAIL() << "a one-stage expansion to n = 0.16 should trip an overlap guard of 0.05";
-  } catch (const std::invalid_argument& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("'particles.generate.expansion_stages'"), std::string::npos) << m;
-    EXPECT_NE(m.find("stage 1 of 1"), std::string::npos) << m;
-    EXPECT_NE(m.find("max_overlap_over_diameter"), std::string::npos) << m;
-    EXPECT_NE(m.find("use more stages"), std::string::npos) << m;
-  }
+  EXPECT_TRUE(demla::test::refused_with(
+      [&] { (void)make_initial_state(s); },
+      {"'particles.generate.expansion_stages'", "stage 1 of 1", "max_overlap_over_diameter", "use more stages"}));
 }
 
 // make_initial_state is make_state of the expanded discs: the specimen's state to the bit,
@@ -200,10 +188,5 @@ TEST(Expansion, MakeInitialStateIsMakeStateOfTheExpandedDiscs) {
   EXPECT_TRUE(demla::test::states_bit_identical(make_initial_state(placed, &none), make_state(placed)));
   EXPECT_EQ(none.steps, 0u);
   EXPECT_FALSE(none.final_reached());
-  try {
-    (void)expand_discs(placed);
-    FAIL() << "expand_discs of a random placement";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'particles.generate.method'"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(demla::test::refused_with([&] { (void)expand_discs(placed); }, {"'particles.generate.method'"}));
 }

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/protocols.hpp"
@@ -29,22 +31,18 @@ std::string num(double v) {
   throw std::invalid_argument("scene field '" + field + "': " + what);
 }
 
-// The four sides of a box as fixed frictionless walls, particles inside.
+// The four sides of a box as fixed frictionless walls, particles inside: bottom, right,
+// top, left, each from one corner to the next anticlockwise.
 std::vector<Wall> box_sides(const Box& b) {
-  Wall bottom, right, top, left;
-  bottom.name = "generation box bottom";
-  bottom.p0_m = {b.x_min_m, b.y_min_m};
-  bottom.p1_m = {b.x_max_m, b.y_min_m};
-  right.name = "generation box right";
-  right.p0_m = {b.x_max_m, b.y_min_m};
-  right.p1_m = {b.x_max_m, b.y_max_m};
-  top.name = "generation box top";
-  top.p0_m = {b.x_max_m, b.y_max_m};
-  top.p1_m = {b.x_min_m, b.y_max_m};
-  left.name = "generation box left";
-  left.p0_m = {b.x_min_m, b.y_max_m};
-  left.p1_m = {b.x_min_m, b.y_min_m};
-  return {bottom, right, top, left};
+  const Vec2 corner[4] = {{b.x_min_m, b.y_min_m}, {b.x_max_m, b.y_min_m}, {b.x_max_m, b.y_max_m}, {b.x_min_m, b.y_max_m}};
+  const char* const side[4] = {"bottom", "right", "top", "left"};
+  std::vector<Wall> walls(4);
+  for (std::size_t k = 0; k < 4; ++k) {
+    walls[k].name = std::string("generation box ") + side[k];
+    walls[k].p0_m = corner[k];
+    walls[k].p1_m = corner[(k + 1) % 4];
+  }
+  return walls;
 }
 
 // The staged expansion of Generation (scene.hpp): place at f r, grow in stages, cycle to
