@@ -1,5 +1,6 @@
 # demla: bonded DEM validated against upper-bound limit analysis.
-# One project; library targets demla::la, demla::dem, demla::compare and the app `demla`.
+# One project; library targets demla::text (header-only, shared), demla::la, demla::dem, demla::compare
+# and the app `demla`.
 cmake_minimum_required(VERSION 3.25)
 project(demla VERSION 0.1.0 DESCRIPTION "Bonded DEM vs log-spiral limit analysis for cliffs"
         LANGUAGES C CXX)  # C: FindHDF5 probes its C wrapper
@@ -34,6 +35,7 @@ endif()
 
 include(cmake/DemlaOptions.cmake)
 
+add_subdirectory(common)
 add_subdirectory(limit_analysis)
 add_subdirectory(dem)
 add_subdirectory(compare)

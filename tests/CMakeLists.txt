@@ -14,6 +14,7 @@ function(demla_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+add_subdirectory(text)
 add_subdirectory(la)
 add_subdirectory(dem)
 add_subdirectory(experiments)
