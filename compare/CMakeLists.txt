@@ -14,7 +14,7 @@ demla_add_library(demla_compare ALIAS demla::compare
     src/ladder.cpp
     src/stability.cpp
     src/progress.cpp)
-target_link_libraries(demla_compare PUBLIC demla::la demla::dem demla::experiments nlohmann_json::nlohmann_json)
+target_link_libraries(demla_compare PUBLIC demla::la demla::dem demla::io demla::experiments nlohmann_json::nlohmann_json)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.
 file(GLOB DEMLA_APP_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/cmd_*.cpp)

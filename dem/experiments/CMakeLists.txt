@@ -8,6 +8,6 @@ demla_add_library(demla_experiments ALIAS demla::experiments
     src/cliff.cpp        # the cliff of figure 20 as a staged scene, its weathering
 )
 set_target_properties(demla_experiments PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(demla_experiments PUBLIC demla::dem)
+target_link_libraries(demla_experiments PUBLIC demla::dem demla::io)
 # Boost.Math (Student t quantiles) stays out of the public headers.
 target_link_libraries(demla_experiments PRIVATE Boost::headers)

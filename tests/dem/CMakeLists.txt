@@ -1,10 +1,11 @@
 # Tests of demla::dem: one file per source file of dem/src.
 
-# DEM I/O tests (HDF5 wrapper, output, TOML scenes); private include path for dem/src.
+# DEM I/O tests (demla::io: HDF5 wrapper, output, TOML scenes); private include paths for dem/src
+# and dem/io/src.
 demla_add_test(demla_dem_io_tests
   SOURCES test_h5.cpp test_scene_toml.cpp test_output.cpp test_run_file.cpp test_stages_cli.cpp
-  LIBS demla::dem demla::compare
-  PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
+  LIBS demla::dem demla::io demla::compare
+  PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src ${PROJECT_SOURCE_DIR}/dem/io/src)
 # test_output.cpp also runs the `demla` binary (restart in fresh processes, CLI errors).
 add_dependencies(demla_dem_io_tests demla)
 target_compile_definitions(demla_dem_io_tests PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
@@ -13,6 +14,6 @@ target_compile_definitions(demla_dem_io_tests PRIVATE DEMLA_BINARY="$<TARGET_FIL
 demla_add_test(demla_dem_tests
   SOURCES test_scene.cpp test_contact_law.cpp test_generate.cpp test_neighbour.cpp test_walls.cpp
           test_step.cpp test_run.cpp test_monitors.cpp test_protocols.cpp test_stages.cpp
-  LIBS demla::dem demla::experiments
+  LIBS demla::dem demla::io demla::experiments
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/dem/src)
 

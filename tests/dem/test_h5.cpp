@@ -1,4 +1,4 @@
-// Tests of the HDF5 RAII wrapper (dem/src/h5.cpp): round-trips of every element type and
+// Tests of the HDF5 RAII wrapper (dem/io/src/h5.cpp): round-trips of every element type and
 // shape, extendible series, attributes, atomic create/commit/abandon, error messages.
 #include "demla_test/scratch.hpp"
 #include "h5.hpp"

@@ -1,4 +1,4 @@
-// Tests of the run output (dem/src/output.cpp): bit-identical restart from a checkpoint (in
+// Tests of the run output (dem/io/src/output.cpp): bit-identical restart from a checkpoint (in
 // process and through the `demla` binary in fresh processes), snapshots holding only the
 // requested fields, series rows, scene attributes, XDMF well-formedness and consistency with
 // the HDF5 file, atomic files, and the command line refusing bad scenes without writing.

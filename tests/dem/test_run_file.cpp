@@ -14,6 +14,7 @@
 #include "demla/dem/run_file.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/step.hpp"
+#include "demla/text/number.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
 
@@ -105,8 +106,8 @@ TEST(RunFile, SummaryAndSeriesAreWhatTheRunWrote) {
   // The last row holds the final state's monitors, bit for bit (shortest round-trip text).
   const auto& end = rows.back();
   EXPECT_EQ(end[col("particles")], "3");
-  EXPECT_EQ(end[col("kinetic_energy_J")], format_double(last.kinetic_energy_J));
-  EXPECT_EQ(end[col("wall_stress_Pa[floor]")], format_double(last.wall_stress_Pa[0]));
+  EXPECT_EQ(end[col("kinetic_energy_J")], text::number(last.kinetic_energy_J));
+  EXPECT_EQ(end[col("wall_stress_Pa[floor]")], text::number(last.wall_stress_Pa[0]));
   EXPECT_EQ(std::stod(end[col("time_s")]), state.time_s);
 }
 

@@ -1,4 +1,4 @@
-// Tests of the TOML scene files (dem/src/scene_toml.cpp): the example scenes load, units in
+// Tests of the TOML scene files (dem/io/src: toml_reader, scene_writer, particle_files): the example scenes load, units in
 // key names convert to SI, a written scene reads back bit-identically, and every kind of bad
 // file is refused at load with the file, the key, the line and the reason, writing nothing.
 #include <gtest/gtest.h>

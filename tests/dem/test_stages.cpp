@@ -441,7 +441,7 @@ TEST(Stages, RestartBetweenOrInsideStagesIsBitIdentical) {
   }
 }
 
-// --- scene files: [[stages]] (dem/src/scene_toml.cpp) ----------------------------------
+// --- scene files: [[stages]] (dem/io/src/toml_reader.cpp) ----------------------------------
 
 namespace {
 

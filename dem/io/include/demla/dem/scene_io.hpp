@@ -8,7 +8,9 @@
 // `target_stress_kPa`, and is converted to SI on load. The writer always writes SI keys.
 // The file format is described in data/scenes/README.md.
 //
-// toml++ is included by scene_toml.cpp only.
+// Read in toml_reader.cpp (the only file including toml++), written in scene_writer.cpp. Also
+// included here, for the callers of these files: text_files.hpp (atomic writes, "did you mean")
+// and data_dir.hpp (the project's data folder).
 #include <cstdint>
 #include <filesystem>
 #include <stdexcept>
@@ -17,7 +19,9 @@
 #include <variant>
 #include <vector>
 
+#include "demla/dem/data_dir.hpp"
 #include "demla/dem/scene.hpp"
+#include "demla/dem/text_files.hpp"
 
 namespace demla::dem {
 
@@ -68,33 +72,12 @@ struct SceneField {
 };
 std::vector<SceneField> flatten_scene(const Scene& scene);
 
-// The project's data folder (scenes/, gates/, calibration/): $DEMLA_DATA_DIR when set (then
-// only it); else <program folder>/../share/demla (an installed demla); else this build's
-// source data/; else the install prefix's share/demla. The first that holds
-// calibration/demla.txt; empty when none does. The candidates, in that order, for messages.
-std::filesystem::path project_data_dir();
-std::vector<std::filesystem::path> project_data_dir_candidates();
-
-// Text helpers shared by the I/O code.
-// Shortest decimal text that reads back to the same double ("0.1", "5e+07"), always with a
-// '.' or an exponent so that TOML reads it as a float.
+// A double as TOML float text: text::number's shortest round-trip text with a '.' added when it
+// has neither '.' nor exponent ("2650.0", "0.1", "5e+07"), so that TOML reads it as a float.
 std::string format_double(double v);
-// The names among `candidates` nearest to a mistyped `word`, for a "did you mean" hint: within
-// a third of the word's length in edits (at least 2; insertions, deletions, substitutions,
-// adjacent swaps), or beginning with the word (3 letters or more), or with the same last
-// dotted part ("cliff.tolerance_rel" -> "weathering.tolerance_rel"). The nearest, and those as
-// near, in the candidates' order, at most `max`; empty when none is near.
-std::vector<std::string> nearest_names(std::string_view word, const std::vector<std::string>& candidates,
-                                       std::size_t max = 3);
-// "did you mean 'a'?", "did you mean 'a' or 'b'?", "did you mean 'a', 'b' or 'c'?"; each
-// name between `open` and `close`; empty for no names.
-std::string did_you_mean(const std::vector<std::string>& names, std::string_view open = "'",
-                         std::string_view close = "'");
-// Write a text file atomically: <path>.tmp, then rename; the .tmp is removed on failure.
-void write_text_atomically(const std::filesystem::path& path, std::string_view text);
 
-// A small TOML file read as flat entries, for the config files of other commands (`demla
-// bound --scene`), so that toml++ stays inside scene_toml.cpp. Tables are flattened to
+// A small TOML file read as flat entries, for the config files of other commands (cliff files,
+// gates, `demla bound --scene`): the scene reader's parse and error form. Tables are flattened to
 // dotted keys ("slope.phi_deg"); an array of scalars becomes one entry per element
 // ("phi_deg[0]", ...). Throws SceneFileError (file, line, column) on a syntax error, an
 // unreadable file or a date/time value.

@@ -15,6 +15,7 @@
 
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/text/number.hpp"
 #include "disc_arrays.hpp"
 #include "h5.hpp"
 
@@ -959,7 +960,7 @@ void write_xdmf(const fs::path& h5_path, const fs::path& xmf_path) {
       throw std::runtime_error("'" + h5_path.string() + "' lacks " + vertices + " (not written by demla?)");
     }
     x.os << "      <Grid Name=\"particles_" << name << "\" GridType=\"Uniform\">\n"
-         << "        <Time Value=\"" << format_double(g.attr_double("time_s")) << "\"/>\n"
+         << "        <Time Value=\"" << text::number(g.attr_double("time_s")) << "\"/>\n"
          << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">\n";
     x.data_item(f.open_dataset(vertices.substr(1)), "          ");
     x.os << "        </Topology>\n"
@@ -988,7 +989,7 @@ void write_xdmf(const fs::path& h5_path, const fs::path& xmf_path) {
       const std::uint64_t nc = g.attr_uint("n_contacts");
       if (nc == 0 || !g.contains("contact_ij")) continue;
       x.os << "      <Grid Name=\"contacts_" << name << "\" GridType=\"Uniform\">\n"
-           << "        <Time Value=\"" << format_double(g.attr_double("time_s")) << "\"/>\n"
+           << "        <Time Value=\"" << text::number(g.attr_double("time_s")) << "\"/>\n"
            << "        <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << nc << "\" NodesPerElement=\"2\">\n";
       x.data_item(g.open_dataset("contact_ij"), "          ");
       x.os << "        </Topology>\n"
@@ -1033,7 +1034,7 @@ void write_xdmf(const fs::path& h5_path, const fs::path& xmf_path) {
         throw std::runtime_error("'" + h5_path.string() + "' lacks /" + segments + " (not written by demla?)");
       }
       x.os << "      <Grid Name=\"walls_" << name << "\" GridType=\"Uniform\">\n"
-           << "        <Time Value=\"" << format_double(g.attr_double("time_s")) << "\"/>\n"
+           << "        <Time Value=\"" << text::number(g.attr_double("time_s")) << "\"/>\n"
            << "        <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << nw << "\" NodesPerElement=\"2\">\n";
       x.data_item(f.open_dataset(segments), "          ");
       x.os << "        </Topology>\n"

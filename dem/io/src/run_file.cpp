@@ -5,7 +5,7 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "demla/dem/scene_io.hpp"
+#include "demla/text/number.hpp"
 #include "h5.hpp"
 
 namespace demla::dem {
@@ -26,7 +26,7 @@ std::vector<std::string> as_text(const h5::Array<T>& a, std::size_t col, std::si
   out.reserve(static_cast<std::size_t>(a.rows()));
   for (std::size_t r = 0; r < a.rows(); ++r) {
     const T v = a.data[r * cols + col];
-    if constexpr (std::is_floating_point_v<T>) out.push_back(format_double(static_cast<double>(v)));
+    if constexpr (std::is_floating_point_v<T>) out.push_back(text::number(static_cast<double>(v)));
     else out.push_back(std::to_string(v));
   }
   return out;
@@ -100,7 +100,7 @@ std::string attr_text(const h5::Object& o, const std::string& name) {
   } catch (const h5::Error&) {
   }
   try {
-    return format_double(o.attr_double(name));
+    return text::number(o.attr_double(name));
   } catch (const h5::Error&) {
   }
   return "(array)";

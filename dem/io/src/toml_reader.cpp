@@ -1,34 +1,29 @@
-// Scene files in TOML (see scene_io.hpp and data/scenes/README.md). The only translation
-// unit of demla that includes toml++.
+// Scene files read (scene_io.hpp, data/scenes/README.md), and the flat entries of other
+// commands' TOML files (read_toml_entries). The only translation unit of demla that includes
+// toml++: one parse for both, with one form for a file that cannot be read or parsed.
 //
-// Reading: every table is read through a Reader that records which keys it asked for; a key
+// Scenes: every table is read through a Reader that records which keys it asked for; a key
 // or table left over is "unknown" and refused, naming the nearest keys allowed there (or, near
 // none, all of them); a required table missing while a near name is left over is that name
-// refused as unknown. Every value is checked
-// for its type (and floats for NaN / infinity) where it is read; physical ranges are checked
-// here for the cases a user meets most (radii, radius ratio, counts) and otherwise by
-// validate(scene), whose message is mapped back to the TOML key and line it came from.
-//
-// Writing: one visitor walks the Scene's fields in file order; the TOML emitter and the
-// flattener (HDF5 attributes) both use it, so names cannot drift apart.
-#include "demla/dem/scene_io.hpp"
-
+// refused as unknown. Every value is checked for its type (and floats for NaN / infinity) where
+// it is read; physical ranges are checked here for the cases a user meets most (radii, radius
+// ratio, counts) and otherwise by validate(scene), whose message is mapped back to the TOML key
+// and line it came from.
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
 #include <span>
-#include <sstream>
 #include <system_error>
 
 #include "demla/dem/generate.hpp"
-#include "h5.hpp"
+#include "demla/dem/scene_io.hpp"
+#include "demla/text/number.hpp"
+#include "particle_files.hpp"
+#include "scene_keys.hpp"
 
 namespace demla::dem {
 
@@ -60,94 +55,9 @@ SceneFileError::SceneFileError(std::string file_, std::string key_, std::uint32_
       column(column_),
       reason(reason_) {}
 
-std::string format_double(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
-
 namespace {
 
-// Edit distance (insertions, deletions, substitutions, adjacent swaps).
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  const std::size_t n = a.size(), m = b.size();
-  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= n; ++i)
-    for (std::size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0u : 1u)});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-    }
-  return d[n][m];
-}
-
-std::string_view last_part(std::string_view s) {
-  const auto dot = s.find_last_of('.');
-  return dot == std::string_view::npos ? s : s.substr(dot + 1);
-}
-
-}  // namespace
-
-std::vector<std::string> nearest_names(std::string_view word, const std::vector<std::string>& candidates,
-                                       std::size_t max) {
-  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);  // farthest edit count accepted
-  std::vector<std::pair<std::size_t, std::string>> near;  // (distance, name), candidates' order
-  for (const std::string& c : candidates) {
-    if (c == word || std::any_of(near.begin(), near.end(), [&](const auto& p) { return p.second == c; })) continue;
-    std::size_t dist = edit_distance(word, c);
-    if (word.size() >= 3 && std::string_view(c).substr(0, word.size()) == word) dist = std::min<std::size_t>(dist, 1);
-    if (word.find('.') != std::string_view::npos && last_part(c) == last_part(word)) dist = std::min<std::size_t>(dist, 1);
-    if (dist <= limit) near.emplace_back(dist, c);
-  }
-  std::stable_sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<std::string> out;
-  for (const auto& [dist, name] : near) {
-    if (out.size() == max || dist > near.front().first) break;
-    out.push_back(name);
-  }
-  return out;
-}
-
-std::string did_you_mean(const std::vector<std::string>& names, std::string_view open, std::string_view close) {
-  if (names.empty()) return {};
-  std::string s = "did you mean ";
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    if (i > 0) s += i + 1 == names.size() ? " or " : ", ";
-    s += std::string(open) + names[i] + std::string(close);
-  }
-  return s + "?";
-}
-
-void write_text_atomically(const fs::path& path, std::string_view text) {
-  fs::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write '" + tmp.string() + "' (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ec2;
-    fs::remove(tmp, ec2);
-    throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
-  }
-}
-
-namespace {
+using namespace scene_keys;
 
 // ---------------------------------------------------------------------------------------
 // Units: a physical key is <base>_<suffix>; value_SI = value * mul / div (exact integers, so
@@ -173,46 +83,6 @@ double to_si(double v, const Unit& u) {
   if (u.mul != 1) v *= u.mul;
   if (u.div != 1) v /= u.div;
   return v;
-}
-
-template <class E>
-struct EnumName {
-  E value;
-  const char* name;
-};
-constexpr EnumName<BondModel> kBondModels[] = {{BondModel::DF, "DF"}, {BondModel::FF, "FF"}, {BondModel::DD, "DD"}};
-constexpr EnumName<WallMotion> kWallMotions[] = {
-    {WallMotion::fixed, "fixed"}, {WallMotion::velocity, "velocity"}, {WallMotion::servo, "servo"}};
-constexpr EnumName<GenerationMethod> kMethods[] = {{GenerationMethod::random_no_overlap, "random_no_overlap"},
-                                                   {GenerationMethod::expansion, "expansion"}};
-constexpr EnumName<MonitorId> kMonitors[] = {
-    {MonitorId::kinetic_energy_J, "kinetic_energy_J"},
-    {MonitorId::unbalanced_force_ratio, "unbalanced_force_ratio"},
-    {MonitorId::bonds_intact, "bonds_intact"},
-    {MonitorId::bonds_broken_tension, "bonds_broken_tension"},
-    {MonitorId::bonds_broken_shear, "bonds_broken_shear"},
-    {MonitorId::max_overlap_over_diameter, "max_overlap_over_diameter"},
-    {MonitorId::wall_stress_Pa, "wall_stress_Pa"},
-    {MonitorId::kinetic_energy_bonded_J, "kinetic_energy_bonded_J"}};
-constexpr EnumName<EquilibriumCriterion> kCriteria[] = {
-    {EquilibriumCriterion::unbalanced_force_ratio, "unbalanced_force_ratio"},
-    {EquilibriumCriterion::kinetic_to_elastic_energy, "kinetic_to_elastic_energy"}};
-constexpr EnumName<Crossing> kCrossings[] = {{Crossing::rises_above, "rises_above"},
-                                             {Crossing::falls_below, "falls_below"}};
-
-template <class E, std::size_t N>
-const char* enum_name(const EnumName<E> (&table)[N], E v) {
-  for (const auto& e : table) {
-    if (e.value == v) return e.name;
-  }
-  throw std::invalid_argument("scene: enum value " + std::to_string(static_cast<int>(v)) + " has no name");
-}
-
-template <class E, std::size_t N>
-std::string enum_names(const EnumName<E> (&table)[N]) {
-  std::string s;
-  for (const auto& e : table) s += (s.empty() ? "" : ", ") + std::string(e.name);
-  return s;
 }
 
 // Known top-level tables ("components") and keys.
@@ -256,13 +126,6 @@ std::string type_of_node(const toml::node& n) {
     case toml::node_type::date_time: return "a date/time";
     default: return "nothing";
   }
-}
-
-std::string num_text(double v) {
-  std::ostringstream os;
-  os.precision(9);
-  os << v;
-  return os.str();
 }
 
 // One TOML table being read: typed getters that record the keys they accept.
@@ -312,7 +175,7 @@ class Reader {
     if (auto i = n.as_integer()) v = static_cast<double>(i->get());
     else if (auto f = n.as_floating_point()) v = f->get();
     else fail(k, n, "must be a number, got " + type_of_node(n));
-    if (!std::isfinite(v)) fail(k, n, "must be a finite number, got " + num_text(v));
+    if (!std::isfinite(v)) fail(k, n, "must be a finite number, got " + text::number(v));
     return v;
   }
 
@@ -477,114 +340,6 @@ class Reader {
   std::set<std::string> used_;
 };
 
-// --- particle files ---------------------------------------------------------------------
-
-void load_particles_csv(const fs::path& file, ParticleInit& p, const std::string& scene_key, Context& ctx) {
-  std::ifstream in(file);
-  const std::string name = file.string();
-  if (!in) throw SceneFileError(ctx.file, scene_key, 0, 0, "cannot open particle file '" + name + "'");
-  std::string line;
-  std::vector<std::string> columns;
-  std::uint32_t lineno = 0;
-  auto fail = [&](std::uint32_t ln, const std::string& col, const std::string& reason) -> void {
-    throw SceneFileError(name, col, ln, 1, reason + " (particle file of " + ctx.file + ", " + scene_key + ")");
-  };
-  auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::string cur;
-    for (char c : s) {
-      if (c == ',') {
-        out.push_back(cur);
-        cur.clear();
-      } else if (c != ' ' && c != '\t' && c != '\r') {
-        cur += c;
-      }
-    }
-    out.push_back(cur);
-    return out;
-  };
-  const std::set<std::string> known{"x_m", "y_m", "radius_m", "vx_m_per_s", "vy_m_per_s", "fixed"};
-  std::vector<std::vector<double>*> target;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    if (columns.empty()) {
-      columns = split(line);
-      for (const auto& c : columns) {
-        if (known.count(c) == 0) fail(lineno, c, "unknown column (allowed: fixed, radius_m, vx_m_per_s, vy_m_per_s, x_m, y_m)");
-        if (std::count(columns.begin(), columns.end(), c) > 1) fail(lineno, c, "column given twice");
-      }
-      for (const char* req : {"x_m", "y_m", "radius_m"}) {
-        if (std::find(columns.begin(), columns.end(), req) == columns.end()) {
-          fail(lineno, req, "missing column (the header must name x_m, y_m and radius_m)");
-        }
-      }
-      continue;
-    }
-    const auto cells = split(line);
-    if (cells.size() != columns.size()) {
-      fail(lineno, "", "row has " + std::to_string(cells.size()) + " values, the header names " +
-                           std::to_string(columns.size()));
-    }
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      double v = 0;
-      const char* b = cells[c].data();
-      const char* e = b + cells[c].size();
-      const auto res = std::from_chars(b, e, v);
-      if (res.ec != std::errc() || res.ptr != e || !std::isfinite(v)) {
-        fail(lineno, columns[c], "'" + cells[c] + "' is not a finite number");
-      }
-      const std::string& col = columns[c];
-      if (col == "x_m") p.x_m.push_back(v);
-      else if (col == "y_m") p.y_m.push_back(v);
-      else if (col == "radius_m") {
-        if (!(v > 0)) fail(lineno, col, "radius must be > 0, got " + cells[c]);
-        p.radius_m.push_back(v);
-      } else if (col == "vx_m_per_s") p.vx_m_per_s.push_back(v);
-      else if (col == "vy_m_per_s") p.vy_m_per_s.push_back(v);
-      else if (col == "fixed") {
-        if (v != 0 && v != 1) fail(lineno, col, "must be 0 or 1, got " + cells[c]);
-        p.fixed.push_back(static_cast<std::uint8_t>(v));
-      }
-    }
-  }
-  if (columns.empty()) fail(lineno, "", "no header line (expected e.g. 'x_m,y_m,radius_m')");
-  if (p.x_m.empty()) fail(lineno, "", "no particle rows");
-}
-
-void load_particles_h5(const fs::path& file, const std::string& group_name, ParticleInit& p,
-                       const std::string& scene_key, Context& ctx) {
-  try {
-    h5::File f = h5::File::open(file);
-    h5::Group g = group_name.empty() || group_name == "/" ? h5::Group(std::move(f)) : f.open_group(group_name);
-    auto column = [&](const char* name, const char* pair, std::size_t col, std::vector<double>& out, bool required) {
-      if (g.contains(name)) {
-        out = g.read_vector<double>(name);
-      } else if (pair != nullptr && g.contains(pair)) {
-        const auto a = g.read<double>(pair);
-        if (a.dims.size() != 2 || a.dims[1] != 2) {
-          throw SceneFileError(file.string(), pair, 0, 0, "must be an N x 2 array");
-        }
-        out.resize(a.rows());
-        for (std::size_t k = 0; k < out.size(); ++k) out[k] = a.data[2 * k + col];
-      } else if (required) {
-        throw SceneFileError(file.string(), g.path(), 0, 0,
-                             std::string("no dataset '") + name + "'" + (pair ? std::string(" or '") + pair + "'" : "") +
-                                 " (particle file of " + ctx.file + ", " + scene_key + ")");
-      }
-    };
-    column("x_m", "position_m", 0, p.x_m, true);
-    column("y_m", "position_m", 1, p.y_m, true);
-    column("radius_m", nullptr, 0, p.radius_m, true);
-    column("vx_m_per_s", "velocity_m_per_s", 0, p.vx_m_per_s, false);
-    column("vy_m_per_s", "velocity_m_per_s", 1, p.vy_m_per_s, false);
-    if (g.contains("fixed")) p.fixed = g.read_vector<std::uint8_t>("fixed");
-  } catch (const h5::Error& e) {
-    throw SceneFileError(ctx.file, scene_key, 0, 0, std::string("cannot read the particle file: ") + e.what());
-  }
-}
-
 // --- the tables -------------------------------------------------------------------------
 
 void read_material(Reader r, Material& m) {
@@ -610,18 +365,18 @@ void read_material(Reader r, Material& m) {
   if (tan_phi) m.tan_phi_mu = *tan_phi;
   if (phi_deg) {
     if (!(*phi_deg >= 0 && *phi_deg < 90)) {
-      r.fail("phi_mu_deg", *r.raw().get("phi_mu_deg"), "must be in [0, 90), got " + num_text(*phi_deg));
+      r.fail("phi_mu_deg", *r.raw().get("phi_mu_deg"), "must be in [0, 90), got " + text::number(*phi_deg));
     }
     m.tan_phi_mu = std::tan(*phi_deg * std::acos(-1.0) / 180.0);
   }
-  if (m.tan_phi_mu < 0) r.fail("tan_phi_mu", *r.raw().get("tan_phi_mu"), "must be >= 0, got " + num_text(m.tan_phi_mu));
+  if (m.tan_phi_mu < 0) r.fail("tan_phi_mu", *r.raw().get("tan_phi_mu"), "must be >= 0, got " + text::number(m.tan_phi_mu));
   r.finish();
 }
 
 void read_bonds(Reader r, Bonds& b) {
   if (auto v = r.enumeration("model", kBondModels)) b.model = *v;
   if (auto v = r.quantity("cohesion", kForce)) {
-    if (*v < 0) r.ctx().fail(r.ctx().fields.at("bonds.cohesion_N"), "must be >= 0, got " + num_text(*v) + " N");
+    if (*v < 0) r.ctx().fail(r.ctx().fields.at("bonds.cohesion_N"), "must be >= 0, got " + text::number(*v) + " N");
     b.cohesion_N = *v;
   }
   if (auto v = r.boolean("bond_initial_contacts")) b.bond_initial_contacts = *v;
@@ -637,21 +392,21 @@ void read_generate(Reader r, Generation& g) {
   auto rmax = r.quantity("r_max", kLength);
   auto ratio = r.number("radius_ratio", "particles.generate.r_max_m");
   const auto where_of = [&](const char* field) { return r.ctx().fields.at(field); };
-  if (!(*rmin > 0)) r.ctx().fail(where_of("particles.generate.r_min_m"), "radius must be > 0, got " + num_text(*rmin) + " m");
+  if (!(*rmin > 0)) r.ctx().fail(where_of("particles.generate.r_min_m"), "radius must be > 0, got " + text::number(*rmin) + " m");
   if (rmax && ratio) r.ctx().fail(where_of("particles.generate.r_max_m"), "give either r_max_* or radius_ratio, not both");
   if (!rmax && !ratio) r.fail_missing("r_max_m", "largest radius; or r_max_mm, or radius_ratio = r_max / r_min");
   if (ratio) {
     if (!(*ratio >= 1)) {
       r.ctx().fail(where_of("particles.generate.r_max_m"),
-                   "radius ratio r_max / r_min must be >= 1, got " + num_text(*ratio));
+                   "radius ratio r_max / r_min must be >= 1, got " + text::number(*ratio));
     }
     g.r_max_m = *rmin * *ratio;
   } else {
-    if (!(*rmax > 0)) r.ctx().fail(where_of("particles.generate.r_max_m"), "radius must be > 0, got " + num_text(*rmax) + " m");
+    if (!(*rmax > 0)) r.ctx().fail(where_of("particles.generate.r_max_m"), "radius must be > 0, got " + text::number(*rmax) + " m");
     if (*rmax < *rmin) {
       r.ctx().fail(where_of("particles.generate.r_max_m"),
-                   "radius ratio r_max / r_min = " + num_text(*rmax / *rmin) + " is below 1 (r_max " +
-                       num_text(*rmax) + " m < r_min " + num_text(*rmin) + " m)");
+                   "radius ratio r_max / r_min = " + text::significant(*rmax / *rmin) + " is below 1 (r_max " +
+                       text::number(*rmax) + " m < r_min " + text::number(*rmin) + " m)");
     }
     g.r_max_m = *rmax;
   }
@@ -664,7 +419,7 @@ void read_generate(Reader r, Generation& g) {
   if (count) g.count = static_cast<std::size_t>(*count);
   if (porosity) {
     if (!(*porosity > 0 && *porosity < 1)) {
-      r.ctx().fail(where_of("particles.generate.porosity"), "must be in (0, 1), got " + num_text(*porosity));
+      r.ctx().fail(where_of("particles.generate.porosity"), "must be in (0, 1), got " + text::number(*porosity));
     }
     g.porosity = *porosity;
   }
@@ -719,9 +474,9 @@ void read_particles(Reader r, ParticleInit& p) {
     if (!fs::is_regular_file(f, ec)) r.fail("file", *r.raw().get("file"), "no such file '" + f.string() + "'");
     const std::string ext = f.extension().string();
     if (ext == ".csv" || ext == ".txt") {
-      load_particles_csv(f, p, key, r.ctx());
+      load_particles_csv(f, p, r.ctx().file, key);
     } else if (ext == ".h5" || ext == ".hdf5") {
-      load_particles_h5(f, group.value_or("/"), p, key, r.ctx());
+      load_particles_h5(f, group.value_or("/"), p, r.ctx().file, key);
     } else {
       r.fail("file", *r.raw().get("file"), "unknown particle file type '" + ext + "' (allowed: .csv, .h5)");
     }
@@ -748,7 +503,7 @@ void read_particles(Reader r, ParticleInit& p) {
     const auto& rw = r.ctx().fields.at("particles.radius_m");
     for (std::size_t k = 0; k < p.radius_m.size(); ++k) {
       if (!(p.radius_m[k] > 0)) {
-        r.ctx().fail(rw, "radius must be > 0, entry " + std::to_string(k) + " is " + num_text(p.radius_m[k]) + " m");
+        r.ctx().fail(rw, "radius must be > 0, entry " + std::to_string(k) + " is " + text::number(p.radius_m[k]) + " m");
       }
     }
     const std::size_t n = p.x_m.size();
@@ -1213,402 +968,27 @@ Scene read_scene(const toml::table& root, Context& ctx) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Writing: one walk over the fields, two consumers.
+// One parse for every TOML file demla reads (scenes, cliffs, gates, `demla bound --scene`).
 
-struct Visitor {
-  virtual ~Visitor() = default;
-  // Start a table: "material", "walls" (array element: [[walls]]), "walls.servo", ...
-  virtual void table(const std::string& path, bool array_element) = 0;
-  virtual void put(std::string_view key, double v) = 0;
-  virtual void put(std::string_view key, std::int64_t v) = 0;
-  virtual void put(std::string_view key, bool v) = 0;
-  virtual void put(std::string_view key, const std::string& v) = 0;
-  virtual void put(std::string_view key, const std::vector<double>& v) = 0;
-  virtual void put(std::string_view key, const std::vector<std::string>& v) = 0;
-  // Per-disc arrays of explicit particles (only the TOML writer writes them).
-  virtual void particle_arrays(const ParticleInit& p) = 0;
-};
-
-std::int64_t as_int(std::uint64_t v, const char* field) {
-  if (v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
-    throw std::invalid_argument(std::string("scene field '") + field + "': value " + std::to_string(v) +
-                                " does not fit a TOML integer (< 2^63)");
-  }
-  return static_cast<std::int64_t>(v);
+// The file's text; `what` names the file when it cannot be opened.
+std::string file_text(const fs::path& path, const char* what) {
+  std::optional<std::string> text = read_text_file(path);
+  if (!text) throw SceneFileError(path.string(), "", 0, 0, std::string("cannot open ") + what);
+  return std::move(*text);
 }
 
-void visit(const Scene& s, Visitor& v) {
-  v.put("name", s.name);
-  v.put("threads", std::int64_t{s.threads});
-
-  v.table("material", false);
-  v.put("density_kg_per_m3", s.material.density_kg_per_m3);
-  v.put("k_normal_N_per_m", s.material.k_normal_N_per_m);
-  v.put("k_shear_N_per_m", s.material.k_shear_N_per_m);
-  v.put("tan_phi_mu", s.material.tan_phi_mu);
-
-  if (s.bonds) {
-    v.table("bonds", false);
-    v.put("model", std::string(enum_name(kBondModels, s.bonds->model)));
-    v.put("cohesion_N", s.bonds->cohesion_N);
-    v.put("bond_initial_contacts", s.bonds->bond_initial_contacts);
-  }
-  if (s.gravity_m_per_s2) {
-    v.table("gravity", false);
-    v.put("acceleration_m_per_s2", std::vector<double>{s.gravity_m_per_s2->x, s.gravity_m_per_s2->y});
-  }
-  if (s.damping) {
-    v.table("damping", false);
-    v.put("alpha", s.damping->alpha);
-  }
-  if (s.free_rotation) {
-    v.table("rotation", false);
-    v.put("free", true);
-  }
-
-  if (s.particles.generate) {
-    const Generation& g = *s.particles.generate;
-    v.table("particles.generate", false);
-    v.put("box_m", std::vector<double>{g.box.x_min_m, g.box.y_min_m, g.box.x_max_m, g.box.y_max_m});
-    v.put("r_min_m", g.r_min_m);
-    v.put("r_max_m", g.r_max_m);
-    v.put("seed", as_int(g.seed, "particles.generate.seed"));
-    if (g.count) v.put("count", as_int(*g.count, "particles.generate.count"));
-    if (g.porosity) v.put("porosity", *g.porosity);
-    v.put("method", std::string(enum_name(kMethods, g.method)));
-    v.put("expansion_factor", g.expansion_factor);
-    v.put("max_attempts_per_disc", as_int(g.max_attempts_per_disc, "particles.generate.max_attempts_per_disc"));
-    v.put("expansion_stages", static_cast<std::int64_t>(g.expansion_stages));
-    v.put("expansion_stage_ratio", g.expansion_stage_ratio);
-    v.put("expansion_final_ratio", g.expansion_final_ratio);
-    // Only when off: scenes written before the key existed stay byte-identical (run keys).
-    if (!g.expansion_final_required) v.put("expansion_final_required", false);
-    v.put("expansion_damping", g.expansion_damping);
-    v.put("expansion_max_steps_per_stage",
-          as_int(g.expansion_max_steps_per_stage, "particles.generate.expansion_max_steps_per_stage"));
-  } else {
-    v.table("particles", false);
-    v.particle_arrays(s.particles);
-  }
-
-  v.table("time_step", false);
-  v.put("safety", s.time_step.safety);
-  if (s.time_step.dt_s) v.put("dt_s", *s.time_step.dt_s);
-  v.put("recompute_every_steps", as_int(s.time_step.recompute_every_steps, "time_step.recompute_every_steps"));
-
-  v.table("neighbour", false);
-  if (s.neighbour.skin_m) v.put("skin_m", *s.neighbour.skin_m);
-  v.put("resort_every_rebuilds", std::int64_t{s.neighbour.resort_every_rebuilds});
-
-  v.table("output", false);
-  v.put("path", s.output.path);
-  v.put("snapshot_fields", s.output.snapshot_fields);
-  v.put("snapshot_every_steps", as_int(s.output.snapshot_every_steps, "output.snapshot_every_steps"));
-  v.put("series_every_steps", as_int(s.output.series_every_steps, "output.series_every_steps"));
-  v.put("checkpoint_every_steps", as_int(s.output.checkpoint_every_steps, "output.checkpoint_every_steps"));
-
-  v.table("stop", false);
-  if (s.stop.end_time_s) v.put("end_time_s", *s.stop.end_time_s);
-  if (s.stop.end_step) v.put("end_step", as_int(*s.stop.end_step, "stop.end_step"));
-  v.put("check_every_steps", as_int(s.stop.check_every_steps, "stop.check_every_steps"));
-  if (s.stop.monitor) {
-    const MonitorStop& m = *s.stop.monitor;
-    v.table("stop.monitor", false);
-    v.put("monitor", std::string(enum_name(kMonitors, m.monitor)));
-    if (m.monitor == MonitorId::wall_stress_Pa || m.wall != 0) v.put("wall", std::int64_t{m.wall});
-    v.put("crossing", std::string(enum_name(kCrossings, m.crossing)));
-    v.put("value", m.value);
-    v.put("not_before_step", as_int(m.not_before_step, "stop.monitor.not_before_step"));
-  }
-
-  v.table("guards", false);
-  if (s.guards.domain) {
-    const Box& b = *s.guards.domain;
-    v.put("domain_m", std::vector<double>{b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m});
-  }
-  v.put("max_overlap_over_diameter", s.guards.max_overlap_over_diameter);
-  if (s.guards.max_energy_growth_rel) v.put("max_energy_growth_rel", *s.guards.max_energy_growth_rel);
-  v.put("check_every_steps", as_int(s.guards.check_every_steps, "guards.check_every_steps"));
-
-  // Walls last: [[walls]] with their [walls.servo] sub-tables.
-  for (const Wall& w : s.walls) {
-    v.table("walls", true);
-    v.put("name", w.name);
-    v.put("p0_m", std::vector<double>{w.p0_m.x, w.p0_m.y});
-    v.put("p1_m", std::vector<double>{w.p1_m.x, w.p1_m.y});
-    v.put("particles_on_left", w.particles_on_left);
-    if (w.k_normal_N_per_m) v.put("k_normal_N_per_m", *w.k_normal_N_per_m);
-    v.put("motion", std::string(enum_name(kWallMotions, w.motion)));
-    if (w.motion == WallMotion::velocity) {
-      v.put("velocity_m_per_s", std::vector<double>{w.velocity_m_per_s.x, w.velocity_m_per_s.y});
-    }
-    // Loaded length (before the [walls.servo] sub-table, which ends the wall's own table).
-    switch (w.loaded_length) {
-      case LoadedLength::touching_discs: v.put("loaded_length", std::string("touching_discs")); break;
-      case LoadedLength::opposite_walls:
-        if (w.opposite_walls[0].empty() && w.opposite_walls[1].empty()) {
-          v.put("loaded_length", std::string("opposite_walls"));
-        } else {
-          v.put("loaded_length", std::vector<std::string>{w.opposite_walls[0], w.opposite_walls[1]});
-        }
-        break;
-      case LoadedLength::given: v.put("loaded_length_m", w.loaded_length_m); break;
-    }
-    if (w.motion == WallMotion::servo) {
-      v.table("walls.servo", false);
-      v.put("target_stress_Pa", w.servo.target_stress_Pa);
-      v.put("gain_alpha", w.servo.gain_alpha);
-      if (w.servo.max_speed_m_per_s) v.put("max_speed_m_per_s", *w.servo.max_speed_m_per_s);
-    }
-  }
-
-  // Stages after the walls: [[stages]] with [stages.walls.<name>], [stages.until] and
-  // [stages.until.monitor] sub-tables.
-  // A wall as a stage names it: its name when unique and not all digits, else its index.
-  auto wall_ref = [&s](std::uint32_t w) {
-    const std::string& name = w < s.walls.size() ? s.walls[w].name : std::string();
-    bool unique = !name.empty() && name.find_first_not_of("0123456789") != std::string::npos;
-    for (std::size_t o = 0; o < s.walls.size(); ++o) unique = unique && (o == w || s.walls[o].name != name);
-    return unique ? name : std::to_string(w);
-  };
-  for (std::size_t k = 0; k < s.stages.size(); ++k) {
-    const Stage& st = s.stages[k];
-    const StageActions& a = st.actions;
-    v.table("stages", true);
-    v.put("name", st.name);
-    if (a.tan_phi_mu) v.put("tan_phi_mu", *a.tan_phi_mu);
-    if (a.gravity_m_per_s2) v.put("gravity_m_per_s2", std::vector<double>{a.gravity_m_per_s2->x, a.gravity_m_per_s2->y});
-    if (a.damping_alpha) v.put("damping_alpha", *a.damping_alpha);
-    if (a.remove_in_box) {
-      const Box& b = *a.remove_in_box;
-      v.put("remove_in_box_m", std::vector<double>{b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m});
-    }
-    if (a.scale_radii) v.put("scale_radii", *a.scale_radii);
-    if (a.bond) v.put("bond", true);
-    if (a.bond_in_box) {
-      const Box& b = *a.bond_in_box;
-      v.put("bond_in_box_m", std::vector<double>{b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m});
-    }
-    if (a.bond_cohesion_N) v.put("bond_cohesion_N", *a.bond_cohesion_N);
-    if (a.set_cohesion_N) v.put("set_cohesion_N", *a.set_cohesion_N);
-    if (a.scale_cohesion) v.put("scale_cohesion", *a.scale_cohesion);
-    for (const StageWallAction& wa : a.walls) {
-      const std::string& name = wa.wall < s.walls.size() ? s.walls[wa.wall].name : std::string();
-      bool unique = !name.empty();
-      for (std::size_t o = 0; o < s.walls.size(); ++o) unique = unique && (o == wa.wall || s.walls[o].name != name);
-      // The wall's name as a TOML key when it is unique and a bare key, else its index.
-      const bool bare = unique && name.find_first_not_of(
-                                      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos &&
-                        name.find_first_not_of("0123456789") != std::string::npos;
-      v.table("stages.walls." + (bare ? name : std::to_string(wa.wall)), false);
-      v.put("motion", std::string(enum_name(kWallMotions, wa.motion)));
-      if (wa.motion == WallMotion::velocity && !wa.strain_rate_per_s) {
-        v.put("velocity_m_per_s", std::vector<double>{wa.velocity_m_per_s.x, wa.velocity_m_per_s.y});
-      }
-      if (wa.target_stress_Pa) v.put("target_stress_Pa", *wa.target_stress_Pa);
-      if (wa.strain_rate_per_s) {
-        v.put("strain_rate_per_s", *wa.strain_rate_per_s);
-        v.put("strain_rate_towards", wall_ref(wa.strain_rate_towards));
-      }
-    }
-    const StageStop& u = st.until;
-    v.table("stages.until", false);
-    if (u.steps) v.put("steps", as_int(*u.steps, "stages.until.steps"));
-    if (u.time_s) v.put("time_s", *u.time_s);
-    if (u.max_steps) v.put("max_steps", as_int(*u.max_steps, "stages.until.max_steps"));
-    v.put("check_every_steps", as_int(u.check_every_steps, "stages.until.check_every_steps"));
-    if (u.equilibrium) {
-      v.put("equilibrium", std::string(enum_name(kCriteria, u.equilibrium->criterion)));
-      v.put("equilibrium_value", u.equilibrium->value);
-      if (u.equilibrium->servo_stress_tolerance_rel) {
-        v.put("servo_stress_tolerance_rel", *u.equilibrium->servo_stress_tolerance_rel);
-      }
-      if (u.equilibrium->servo_stress_tolerance_Pa) {
-        v.put("servo_stress_tolerance_Pa", *u.equilibrium->servo_stress_tolerance_Pa);
-      }
-    }
-    if (u.monitor) {
-      const MonitorStop& m = *u.monitor;
-      v.table("stages.until.monitor", false);
-      v.put("monitor", std::string(enum_name(kMonitors, m.monitor)));
-      if (m.monitor == MonitorId::wall_stress_Pa || m.wall != 0) v.put("wall", std::int64_t{m.wall});
-      v.put("crossing", std::string(enum_name(kCrossings, m.crossing)));
-      v.put("value", m.value);
-      v.put("not_before_step", as_int(m.not_before_step, "stages.until.monitor.not_before_step"));
-    }
-    if (u.strain) {
-      const StrainStop& e = *u.strain;
-      v.table("stages.until.strain", false);
-      v.put("walls", std::vector<std::string>{wall_ref(e.walls[0]), wall_ref(e.walls[1])});
-      if (e.minus_walls) {
-        v.put("minus_walls", std::vector<std::string>{wall_ref((*e.minus_walls)[0]), wall_ref((*e.minus_walls)[1])});
-      }
-      v.put("crossing", std::string(enum_name(kCrossings, e.crossing)));
-      v.put("value", e.value);
-    }
-  }
-}
-
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (c < 0x20 || c == 0x7f) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
-}
-
-class TomlWriter final : public Visitor {
- public:
-  std::string text =
-      "# demla DEM scene, written by demla (SI units; see data/scenes/README.md)\n";
-
-  void table(const std::string& path, bool array_element) override {
-    text += array_element ? "\n[[" + path + "]]\n" : "\n[" + path + "]\n";
-  }
-  void put(std::string_view key, double v) override { line(key, format_double(v)); }
-  void put(std::string_view key, std::int64_t v) override { line(key, std::to_string(v)); }
-  void put(std::string_view key, bool v) override { line(key, v ? "true" : "false"); }
-  void put(std::string_view key, const std::string& v) override { line(key, quote(v)); }
-  void put(std::string_view key, const std::vector<double>& v) override {
-    std::string s = "[";
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (i > 0) s += (i % 8 == 0) ? ",\n  " : ", ";
-      s += format_double(v[i]);
-    }
-    line(key, s + "]");
-  }
-  void put(std::string_view key, const std::vector<std::string>& v) override {
-    std::string s = "[";
-    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + quote(v[i]);
-    line(key, s + "]");
-  }
-  void particle_arrays(const ParticleInit& p) override {
-    put("x_m", p.x_m);
-    put("y_m", p.y_m);
-    put("radius_m", p.radius_m);
-    if (!p.vx_m_per_s.empty()) put("vx_m_per_s", p.vx_m_per_s);
-    if (!p.vy_m_per_s.empty()) put("vy_m_per_s", p.vy_m_per_s);
-    if (!p.fixed.empty()) {
-      std::string s = "[";
-      for (std::size_t i = 0; i < p.fixed.size(); ++i) {
-        if (i > 0) s += (i % 32 == 0) ? ",\n  " : ", ";
-        s += p.fixed[i] ? "1" : "0";
-      }
-      line("fixed", s + "]");
-    }
-  }
-
- private:
-  void line(std::string_view key, const std::string& value) {
-    text.append(key).append(" = ").append(value).append("\n");
-  }
-};
-
-class Flattener final : public Visitor {
- public:
-  std::vector<SceneField> fields;
-
-  void table(const std::string& path, bool array_element) override {
-    if (array_element) {
-      prefix_ = path + "[" + std::to_string(counts_[path]++) + "]";
-      array_prefix_ = prefix_;
-      array_name_ = path;
-    } else if (!array_name_.empty() && path.rfind(array_name_ + ".", 0) == 0) {
-      prefix_ = array_prefix_ + path.substr(array_name_.size());
-    } else {
-      prefix_ = path;
-      array_name_.clear();
-    }
-  }
-  void put(std::string_view key, double v) override { add(key, v); }
-  void put(std::string_view key, std::int64_t v) override { add(key, v); }
-  void put(std::string_view key, bool v) override { add(key, v); }
-  void put(std::string_view key, const std::string& v) override { add(key, v); }
-  void put(std::string_view key, const std::vector<double>& v) override { add(key, v); }
-  void put(std::string_view key, const std::vector<std::string>& v) override { add(key, v); }
-  void particle_arrays(const ParticleInit& p) override {
-    add("count", static_cast<std::int64_t>(p.x_m.size()));
-  }
-
- private:
-  void add(std::string_view key, SceneValue v) {
-    fields.push_back({prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key), std::move(v)});
-  }
-  std::string prefix_;
-  std::string array_prefix_;
-  std::string array_name_;
-  std::map<std::string, int> counts_;
-};
-
-}  // namespace
-
-Scene parse_scene(std::string_view toml_text, const std::string& source_name, const fs::path& base_dir) {
-  Context ctx{source_name, base_dir, {}};
-  toml::table root;
+// The TOML document; a syntax error as SceneFileError at its line and column.
+toml::table parse_toml(std::string_view text, const std::string& source_name) {
   try {
-    root = toml::parse(toml_text, source_name);
+    return toml::parse(text, source_name);
   } catch (const toml::parse_error& e) {
     throw SceneFileError(source_name, "", static_cast<std::uint32_t>(e.source().begin.line),
                          static_cast<std::uint32_t>(e.source().begin.column),
                          "TOML syntax error: " + std::string(e.description()));
   }
-  return read_scene(root, ctx);
 }
 
-Scene load_scene(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneFileError(path.string(), "", 0, 0, "cannot open the scene file");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return parse_scene(buf.str(), path.string(), path.parent_path());
-}
-
-SceneFileError scene_field_error(const fs::path& path, const std::string& message) {
-  // The keys' positions, as a load records them (a load that fails part way keeps those read).
-  Context ctx{path.string(), path.parent_path(), {}};
-  try {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream buf;
-    buf << in.rdbuf();
-    const toml::table root = toml::parse(buf.str(), path.string());
-    (void)read_scene(root, ctx);
-  } catch (const std::exception&) {
-  }
-  return located_error(message, ctx);
-}
-
-std::string scene_to_toml(const Scene& scene) {
-  TomlWriter w;
-  visit(scene, w);
-  return w.text;
-}
-
-void save_scene(const fs::path& path, const Scene& scene) { write_text_atomically(path, scene_to_toml(scene)); }
-
-std::vector<SceneField> flatten_scene(const Scene& scene) {
-  Flattener f;
-  visit(scene, f);
-  return f.fields;
-}
-
-// --- flat TOML entries for other commands' config files (scene_io.hpp) ---------------
-
-namespace {
-
+// The document's leaves as flat entries, in the document's order of keys (read_toml_entries).
 void flatten_node(const toml::node& n, const std::string& key, const std::string& file, std::vector<TomlEntry>& out) {
   const auto line = static_cast<std::uint32_t>(n.source().begin.line);
   const auto column = static_cast<std::uint32_t>(n.source().begin.column);
@@ -1631,19 +1011,27 @@ void flatten_node(const toml::node& n, const std::string& key, const std::string
 
 }  // namespace
 
-std::vector<TomlEntry> read_toml_entries(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneFileError(path.string(), "", 0, 0, "cannot open the file");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  toml::table root;
+Scene parse_scene(std::string_view toml_text, const std::string& source_name, const fs::path& base_dir) {
+  Context ctx{source_name, base_dir, {}};
+  return read_scene(parse_toml(toml_text, source_name), ctx);
+}
+
+Scene load_scene(const fs::path& path) {
+  return parse_scene(file_text(path, "the scene file"), path.string(), path.parent_path());
+}
+
+SceneFileError scene_field_error(const fs::path& path, const std::string& message) {
+  // The keys' positions, as a load records them (a load that fails part way keeps those read).
+  Context ctx{path.string(), path.parent_path(), {}};
   try {
-    root = toml::parse(buf.str(), path.string());
-  } catch (const toml::parse_error& e) {
-    throw SceneFileError(path.string(), "", static_cast<std::uint32_t>(e.source().begin.line),
-                         static_cast<std::uint32_t>(e.source().begin.column),
-                         "TOML syntax error: " + std::string(e.description()));
+    (void)read_scene(parse_toml(file_text(path, "the scene file"), path.string()), ctx);
+  } catch (const std::exception&) {
   }
+  return located_error(message, ctx);
+}
+
+std::vector<TomlEntry> read_toml_entries(const fs::path& path) {
+  const toml::table root = parse_toml(file_text(path, "the file"), path.string());
   std::vector<TomlEntry> out;
   flatten_node(root, "", path.string(), out);
   std::sort(out.begin(), out.end(), [](const TomlEntry& a, const TomlEntry& b) {

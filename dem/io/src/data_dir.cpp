@@ -1,4 +1,4 @@
-// The project's data folder (scene_io.hpp project_data_dir): the environment, the installed
+// The project's data folder (data_dir.hpp): the environment, the installed
 // program's share/demla, this build's source tree, then the install prefix.
 #include <unistd.h>
 
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <system_error>
 
-#include "demla/dem/scene_io.hpp"
+#include "demla/dem/data_dir.hpp"
 
 namespace demla::dem {
 
