@@ -1,6 +1,7 @@
 # demla::la — log-spiral upper-bound limit analysis of cliffs and slopes.
 # Depends on Eigen (public: points in the API), Boost.Math (root brackets, private) and NLopt
-# (only inside src/optimizer_nlopt.cpp, never in a public header); must not depend on demla::dem.
+# (only inside src/optimizer_nlopt.cpp, never in a public header); must not depend on demla::dem
+# (numbers as text: the shared header-only demla::text).
 demla_add_library(demla_la ALIAS demla::la SOURCES
   src/geometry.cpp
   src/moments.cpp
@@ -11,4 +12,4 @@ demla_add_library(demla_la ALIAS demla::la SOURCES
   src/critical.cpp
   src/sequence.cpp
   src/practice.cpp)
-target_link_libraries(demla_la PUBLIC Eigen3::Eigen PRIVATE Boost::headers NLopt::nlopt Threads::Threads)
+target_link_libraries(demla_la PUBLIC Eigen3::Eigen PRIVATE demla::text Boost::headers NLopt::nlopt Threads::Threads)

@@ -10,6 +10,7 @@
 
 #include "demla/compare/process.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/text/number.hpp"
 
 namespace demla::app {
 
@@ -26,16 +27,10 @@ GlobalOptions& global_options() {
   return g;
 }
 
-std::string fmt_g(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open) {
   // "> 0" / ">= 0" when unbounded above, else "in (lo, hi]".
-  const std::string range = std::isinf(hi) ? std::string(lo_open ? "> " : ">= ") + fmt_g(lo)
-                                           : std::string("in ") + (lo_open ? "(" : "[") + fmt_g(lo) + ", " + fmt_g(hi) +
+  const std::string range = std::isinf(hi) ? std::string(lo_open ? "> " : ">= ") + text::significant(lo)
+                                           : std::string("in ") + (lo_open ? "(" : "[") + text::significant(lo) + ", " + text::significant(hi) +
                                                  (hi_open ? ")" : "]");
   return CLI::Validator(
       [=](std::string& s) -> std::string {

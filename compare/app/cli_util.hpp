@@ -10,6 +10,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "demla/text/number.hpp"  // numbers as text, for every command
+
 namespace demla::app {
 
 // Exit codes of the `demla` command (documented in `demla --help` and README.md).
@@ -44,9 +46,6 @@ struct GlobalOptions {
   bool quiet = false;  // --quiet: no progress, notes or status lines; results and errors only
 };
 GlobalOptions& global_options();
-
-// Shortest text of a double that reads back the same ("0.1", "1e+306").
-std::string fmt_g(double v);
 
 // A finite number in a range with open or closed ends ("nan", "abc" and values outside all
 // get one line naming the range). The range reads "in [0, 90)", or "> 0" / ">= 0" for

@@ -384,10 +384,10 @@ std::vector<double> parse_angles(const BoundOptions& o, const std::string& optio
 void check_angle_ranges(const BoundOptions& o, const std::vector<double>& phis, const std::vector<double>& betas) {
   for (double p : phis)
     if (!(p >= 0.0 && p < 90.0))
-      refuse(o, "--phi-deg", "phi_deg", "value " + fmt_g(p) + " is not a finite number in [0, 90)");
+      refuse(o, "--phi-deg", "phi_deg", "value " + text::significant(p) + " is not a finite number in [0, 90)");
   for (double b : betas)
     if (!(b > 0.0 && b <= 90.0))
-      refuse(o, "--beta-deg", "beta_deg", "value " + fmt_g(b) + " is not a finite number in (0, 90]");
+      refuse(o, "--beta-deg", "beta_deg", "value " + text::significant(b) + " is not a finite number in (0, 90]");
 }
 
 // A mechanism in units of H (the practice results are computed with H = 1).
@@ -403,7 +403,7 @@ json mechanism_json(const la::Mechanism& m, double h) {
 
 // Why a slope has no critical cohesion under kh > tan(phi) (one sentence, no trailing stop).
 std::string beyond_tan_phi(double kh, double phi_deg) {
-  return "kh = " + fmt_g(kh) + " exceeds tan(phi) = " + fmt_g(std::tan(phi_deg * deg)) +
+  return "kh = " + text::significant(kh) + " exceeds tan(phi) = " + text::significant(std::tan(phi_deg * deg)) +
          ": the level ground itself fails under this horizontal load, so no cohesion holds the slope (the upper "
          "bound is unbounded)";
 }
@@ -635,36 +635,36 @@ void run_bound(const BoundOptions& in) {
   if (solve != "factor" && !la::face_needs_cohesion(o.phi_deg, o.beta_deg, o.kh)) {
     if (o.kh == 0.0)
       refuse(o, "--beta-deg", "beta_deg",
-             "value " + fmt_g(o.beta_deg) + " must be steeper than --phi-deg " + fmt_g(o.phi_deg) + ": in (" +
-                 fmt_g(o.phi_deg) + ", 90]");
-    const std::string lo = fmt_g(o.phi_deg - std::atan(o.kh) / deg);
+             "value " + text::significant(o.beta_deg) + " must be steeper than --phi-deg " + text::significant(o.phi_deg) + ": in (" +
+                 text::significant(o.phi_deg) + ", 90]");
+    const std::string lo = text::significant(o.phi_deg - std::atan(o.kh) / deg);
     refuse(o, "--beta-deg", "beta_deg",
-           "value " + fmt_g(o.beta_deg) + " must be steeper than --phi-deg minus atan(--kh) = " + lo +
+           "value " + text::significant(o.beta_deg) + " must be steeper than --phi-deg minus atan(--kh) = " + lo +
                " (else the face stands without cohesion): in (" + lo + ", 90]");
   }
   if (solve != "factor" && o.kh > std::tan(o.phi_deg * deg))
     refuse(o, "--kh", "kh", beyond_tan_phi(o.kh, o.phi_deg) + "; a factor of safety (--cohesion-kPa) is still defined");
   if (o.unit_weight_kN_m3 && !std::isfinite(*o.unit_weight_kN_m3 * 1e3))
     refuse(o, "--unit-weight-kN-m3", "unit_weight_kN_m3",
-           "value " + fmt_g(*o.unit_weight_kN_m3) + " overflows in N/m3: in (0, " +
-               fmt_g(std::numeric_limits<double>::max() / 1e3) + "]");
+           "value " + text::significant(*o.unit_weight_kN_m3) + " overflows in N/m3: in (0, " +
+               text::significant(std::numeric_limits<double>::max() / 1e3) + "]");
   if (o.cohesion_kPa && !std::isfinite(*o.cohesion_kPa * 1e3))
-    refuse(o, "--cohesion-kPa", "cohesion_kPa", "value " + fmt_g(*o.cohesion_kPa) + " overflows in Pa");
+    refuse(o, "--cohesion-kPa", "cohesion_kPa", "value " + text::significant(*o.cohesion_kPa) + " overflows in Pa");
   // Cohesions are c/(gamma H) times gamma H: gamma H and c/(gamma H) must be normal numbers.
   if (o.height_m && o.unit_weight_kN_m3) {
     const double gamma_h = *o.unit_weight_kN_m3 * 1e3 * *o.height_m;
     if (!std::isfinite(gamma_h) || !(gamma_h >= std::numeric_limits<double>::min()))
       refuse(o, "--height-m", "height_m",
-             "value " + fmt_g(*o.height_m) + " with --unit-weight-kN-m3 " + fmt_g(*o.unit_weight_kN_m3) +
-                 ": gamma H = " + fmt_g(gamma_h) + " Pa " + (std::isfinite(gamma_h) ? "underflows" : "overflows") +
+             "value " + text::significant(*o.height_m) + " with --unit-weight-kN-m3 " + text::significant(*o.unit_weight_kN_m3) +
+                 ": gamma H = " + text::significant(gamma_h) + " Pa " + (std::isfinite(gamma_h) ? "underflows" : "overflows") +
                  " (their product must be a normal number of Pa)");
     if (o.cohesion_kPa && *o.cohesion_kPa > 0.0) {
       const double ratio = *o.cohesion_kPa * 1e3 / gamma_h;
       if (!std::isfinite(ratio) || !(ratio >= std::numeric_limits<double>::min()))
         refuse(o, "--cohesion-kPa", "cohesion_kPa",
-               "value " + fmt_g(*o.cohesion_kPa) + ": c/(gamma H) = " + fmt_g(ratio) + (std::isfinite(ratio) ? " underflows" : " overflows") +
-                   " with --height-m " + fmt_g(*o.height_m) + " and --unit-weight-kN-m3 " +
-                   fmt_g(*o.unit_weight_kN_m3));
+               "value " + text::significant(*o.cohesion_kPa) + ": c/(gamma H) = " + text::significant(ratio) + (std::isfinite(ratio) ? " underflows" : " overflows") +
+                   " with --height-m " + text::significant(*o.height_m) + " and --unit-weight-kN-m3 " +
+                   text::significant(*o.unit_weight_kN_m3));
     }
   }
   if (solve == "factor" || solve == "height") {
@@ -957,9 +957,7 @@ void apply_scene_file(BoundOptions& o, const CLI::App& sub) {
     }
     std::string text;
     if (const auto* d = std::get_if<double>(&e.value)) {
-      char buf[40];
-      std::snprintf(buf, sizeof buf, "%.17g", *d);
-      text = buf;
+      text = text::number(*d);
     } else if (const auto* i = std::get_if<std::int64_t>(&e.value)) {
       text = std::to_string(*i);
     } else if (const auto* b = std::get_if<bool>(&e.value)) {

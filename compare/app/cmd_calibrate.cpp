@@ -50,7 +50,7 @@ using nlohmann::json;
 // ---- The reusable pieces (calibrate_jobs.hpp).
 namespace calibrate {
 
-std::string num(double v) { return fmt_g(v); }
+std::string num(double v) { return text::significant(v); }
 
 std::string self_exe() {
   std::error_code ec;
@@ -846,7 +846,7 @@ void write_outputs(const fs::path& dir, const Fit& f, const json& j) {
            "paper_c_mu_N_per_m,paper_law_phi_mu_deg,paper_law_c_mu_N_per_m\n";
     for (const Fit::TableRow& r : f.table_iii)
       out << r.phi_deg << ',' << r.c_kPa << ',' << cal::to_string(r.ours.status) << ',' << r.ours.phi_mu_deg << ','
-          << r.ours.tan_phi_mu << ',' << (r.ours.status == cal::MapStatus::ok ? fmt_g(r.ours.c_mu_N_per_m) : "") << ','
+          << r.ours.tan_phi_mu << ',' << (r.ours.status == cal::MapStatus::ok ? text::significant(r.ours.c_mu_N_per_m) : "") << ','
           << r.ours_extrapolated_c_mu_N << ',' << r.paper_phi_mu_deg << ',' << r.paper_c_mu_N << ','
           << r.paper_law.phi_mu_deg << ',' << r.paper_law.c_mu_N_per_m << '\n';
   }

@@ -349,7 +349,7 @@ void print_table(const json& j) {
   const int invocations = j.value("invocations", 1);
   std::printf("  wall time %.2f s%s%s\n", j["wall_time_s"].get<double>(),
               invocations > 1 ? (" over " + std::to_string(invocations) + " invocations (this one " +
-                                 fmt_g(std::round(100 * j.value("wall_time_this_invocation_s", 0.0)) / 100) + " s)").c_str()
+                                 text::significant(std::round(100 * j.value("wall_time_this_invocation_s", 0.0)) / 100) + " s)").c_str()
                               : "",
               j["failures"].empty() ? "; failures: none computed (--failures 0)" : "");
 }

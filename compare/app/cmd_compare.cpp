@@ -177,7 +177,7 @@ compare::RunSpec base_run(const CompareOptions& o) {
   compare::RunSpec r;
   r.scene = o.scene;
   r.set = o.set;
-  if (o.lambda) r.set.push_back("cliff.lambda=" + fmt_g(*o.lambda));
+  if (o.lambda) r.set.push_back("cliff.lambda=" + text::significant(*o.lambda));
   r.failures = o.failures;
   r.threads = o.threads;
   return r;
@@ -411,11 +411,11 @@ void run_compare(const CompareOptions& o) {
         std::printf("    %-34s %13s %9.1f s  %s%s\n", r["name"].get<std::string>().c_str(),
                     compare::counted(r["particles"].get<std::size_t>(), "disc").c_str(),
                     r["wall_time_s"].get<double>(),
-                    r["error_c_first"].is_number() ? (fmt_g(std::round(1000 * r["error_c_first"].get<double>()) / 10) + " %").c_str() : "-",
+                    r["error_c_first"].is_number() ? (text::significant(std::round(1000 * r["error_c_first"].get<double>()) / 10) + " %").c_str() : "-",
                     r["pareto"].get<bool>() ? "  (Pareto front)" : "");
       }
       std::printf("  by lambda (first failure's c/(gamma H) error over the packings: mean [95 %% interval], sample sd, range, rms):\n");
-      const auto pc = [](const json& v) { return v.is_number() ? fmt_g(std::round(1000 * v.get<double>()) / 10) + " %" : std::string("-"); };
+      const auto pc = [](const json& v) { return v.is_number() ? text::significant(std::round(1000 * v.get<double>()) / 10) + " %" : std::string("-"); };
       for (const json& g : report["ladder"]["by_lambda"]) {
         std::printf("    lambda %-8g %7s  mean %s [%s, %s]  sd %s  range %s .. %s  rms %s  mean wall time %.1f s\n",
                     g["lambda"].get<double>(), compare::counted(g["runs"].get<std::size_t>(), "run").c_str(), pc(g["mean_error_c_first"]).c_str(),

@@ -16,19 +16,13 @@
 #include <Eigen/Cholesky>
 
 #include "demla/compare/progress.hpp"
+#include "demla/text/number.hpp"
 
 namespace demla::compare {
 
 namespace {
 
 using la::Vec2;
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 // Per disc: counts as material under the rule (header comment, 1).
 std::vector<std::uint8_t> material_mask(const dem::State& s, SurfaceMaterial m) {
@@ -204,7 +198,7 @@ DemSurface dem_surface(const dem::CliffSpec& spec, const dem::State& state, cons
   }
   const double y_top = out.top_level_over_H;
   if (!(y_top > o.ground_band_over_r_max * d.r_max_m / H)) {
-    out.message = "the top level " + num(y_top) + " H is at the front ground's: no cliff left";
+    out.message = "the top level " + text::significant(y_top) + " H is at the front ground's: no cliff left";
     return out;
   }
   // 4. Crest: every sample behind it above y_top - band; toe: every sample before it below band.
@@ -345,7 +339,7 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
     f.rotation_rms_rel = out.rotation_rms_rel;
     return f;
   };
-  if (!(tan_phi >= 0.0) || !std::isfinite(tan_phi)) return fail("tan_phi = " + num(tan_phi) + ": must be finite and >= 0");
+  if (!(tan_phi >= 0.0) || !std::isfinite(tan_phi)) return fail("tan_phi = " + text::significant(tan_phi) + ": must be finite and >= 0");
   const dem::CliffDerived d = dem::derive(spec);
   const double H = spec.height_m;
   const dem::ParticleStore& P = s.particles;
@@ -435,7 +429,7 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
     }
     out.moving_particles = m;
     if (m < o.min_moving)
-      return fail(counted(m, "moving disc") + " (speed above " + num(o.moving_fraction) +
+      return fail(counted(m, "moving disc") + " (speed above " + text::significant(o.moving_fraction) +
                   " of the largest, in the block): fewer than " + std::to_string(o.min_moving));
     mean_vel /= double(m);
     mean_pos /= double(m);
@@ -547,7 +541,7 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& s, double
       }
       span /= 5.0;
     }
-    if (!any) return fail("no spiral centre within " + num(o.max_centre_over_H) + " H keeps the block inside the spiral");
+    if (!any) return fail("no spiral centre within " + text::significant(o.max_centre_over_H) + " H keeps the block inside the spiral");
     c = bc;
     out.centre_from = "geometry";
   }

@@ -11,19 +11,13 @@
 #include "demla/compare/ladder.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/text/number.hpp"
 
 namespace demla::compare {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-// A number for a data file: shortest text that reads back to the same double.
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 // A gnuplot single-quoted string: a quote inside is doubled; line breaks become spaces.
 std::string gp_quote(const std::string& text) {
@@ -185,9 +179,9 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
   // (NaN when absent: gnuplot skips the bar).
   const auto write_series = [&](const SequenceSeries& s, const std::string& file) {
     std::string text = "# " + s.label + "\n# L_over_H c_over_gammaH index c_bracket_lo c_bracket_hi c_band_lo c_band_hi\n";
-    const auto field = [](double v) { return std::isfinite(v) ? num(v) : std::string("NaN"); };
+    const auto field = [](double v) { return std::isfinite(v) ? text::number(v) : std::string("NaN"); };
     for (const SequencePointLH& p : s.points)
-      text += num(p.L_over_H) + ' ' + num(p.c_over_gammaH) + ' ' + std::to_string(p.index) + ' ' + field(p.bracket_lo) +
+      text += text::number(p.L_over_H) + ' ' + text::number(p.c_over_gammaH) + ' ' + std::to_string(p.index) + ' ' + field(p.bracket_lo) +
               ' ' + field(p.bracket_hi) + ' ' + field(p.band_lo) + ' ' + field(p.band_hi) + '\n';
     dem::write_text_atomically(gnuplot_dir(dir) / file, text);
   };
@@ -215,8 +209,8 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
     numbers(file, "#1f4e9e", "char -1.2, char -0.9");
     if (input.paper_reading) {
       // boxxyerror: x y xlow xhigh ylow yhigh.
-      add("'" + file + "' using 1:2:($1*" + num(1.0 - kPaperRetreatWithin) + "):($1*" + num(1.0 + kPaperRetreatWithin) +
-          "):($2*" + num(1.0 - kPaperCohesionWithin) + "):($2*" + num(1.0 + kPaperCohesionWithin) +
+      add("'" + file + "' using 1:2:($1*" + text::number(1.0 - kPaperRetreatWithin) + "):($1*" + text::number(1.0 + kPaperRetreatWithin) +
+          "):($2*" + text::number(1.0 - kPaperCohesionWithin) + "):($2*" + text::number(1.0 + kPaperCohesionWithin) +
           ") with boxxyerror lc rgb '#6f8fc8' dt 2 fs empty title "
           "'paper: DEM lambda = 66.7 within 20 % (c) and 14 % (L) of LA'");
     }
@@ -248,7 +242,7 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
     return false;
   }
   if (input.paper_reading)
-    add(num(kPaperSecondFailureC) +
+    add(text::number(kPaperSecondFailureC) +
         " with lines dt 3 lw 1.5 lc rgb 'gray40' title 'paper: 2nd failure, strong erosion, c/(gamma H) = 0.049'");
   std::string body = "set title " + gp_quote(input.title) +
                      "\nset xlabel 'L/H (crest retreat)'\nset ylabel 'c/(gamma H)'\nset key below\n"
@@ -328,15 +322,15 @@ bool error_time_figure(const fs::path& dir, const std::string& name, const std::
     std::string label = p.name;
     std::replace(label.begin(), label.end(), '"', '\'');
     std::replace(label.begin(), label.end(), '\n', ' ');
-    text += num(p.wall_time_s) + ' ' + num(p.abs_error_c_first) + ' ' +
-            (std::isfinite(p.abs_error_c_mean) ? num(p.abs_error_c_mean) : std::string("NaN")) + " \"" + label + "\"\n";
+    text += text::number(p.wall_time_s) + ' ' + text::number(p.abs_error_c_first) + ' ' +
+            (std::isfinite(p.abs_error_c_mean) ? text::number(p.abs_error_c_mean) : std::string("NaN")) + " \"" + label + "\"\n";
   }
   dem::write_text_atomically(gnuplot_dir(dir) / (name + "_rungs.dat"), text);
   const auto write_front = [&](const std::vector<TimeErrorPoint>& pts, const std::string& file) {
     std::vector<std::size_t> idx = pareto_front(pts);
     std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return pts[a].wall_time_s < pts[b].wall_time_s; });
     std::string t = "# Pareto front (wall_time_s, |error|), sorted by time\n";
-    for (const std::size_t i : idx) t += num(pts[i].wall_time_s) + ' ' + num(pts[i].error) + '\n';
+    for (const std::size_t i : idx) t += text::number(pts[i].wall_time_s) + ' ' + text::number(pts[i].error) + '\n';
     dem::write_text_atomically(gnuplot_dir(dir) / file, t);
     return !idx.empty();
   };
@@ -370,8 +364,8 @@ bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlo
   for (const nlohmann::json& g : get(ladder, "by_lambda")) {
     if (g.value("runs", 0) < 2 || !get(g, "ci95_low_error_c_first").is_number()) continue;
     lambdas.push_back(g["lambda"].get<double>());
-    means += num(g["lambda"].get<double>()) + ' ' + num(g["mean_error_c_first"].get<double>()) + ' ' +
-             num(g["ci95_low_error_c_first"].get<double>()) + ' ' + num(g["ci95_high_error_c_first"].get<double>()) + ' ' +
+    means += text::number(g["lambda"].get<double>()) + ' ' + text::number(g["mean_error_c_first"].get<double>()) + ' ' +
+             text::number(g["ci95_low_error_c_first"].get<double>()) + ' ' + text::number(g["ci95_high_error_c_first"].get<double>()) + ' ' +
              std::to_string(g["runs"].get<int>()) + '\n';
   }
   if (lambdas.empty()) {
@@ -383,7 +377,7 @@ bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlo
   for (const nlohmann::json& r : get(ladder, "rungs")) {
     const double lambda = r.value("lambda", 0.0);
     if (!is_resolution_row(r) || std::find(lambdas.begin(), lambdas.end(), lambda) == lambdas.end()) continue;
-    runs += num(lambda) + ' ' + num(r["error_c_first"].get<double>()) + " \"" + r.value("name", std::string()) + "\"\n";
+    runs += text::number(lambda) + ' ' + text::number(r["error_c_first"].get<double>()) + " \"" + r.value("name", std::string()) + "\"\n";
   }
   dem::write_text_atomically(gnuplot_dir(dir) / (name + "_means.dat"), means);
   dem::write_text_atomically(gnuplot_dir(dir) / (name + "_runs.dat"), runs);
@@ -393,9 +387,9 @@ bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlo
   // x: log lambda from coarse (left) to fine (right), a tic at each lambda plotted.
   const auto [lmin, lmax] = std::minmax_element(lambdas.begin(), lambdas.end());
   std::string tics;
-  for (double l : lambdas) tics += (tics.empty() ? "" : ", ") + num(l);
+  for (double l : lambdas) tics += (tics.empty() ? "" : ", ") + text::number(l);
   const std::string body =
-      "set title " + gp_quote(title) + "\nset logscale x\nset xrange [" + num(*lmax * 1.25) + ":" + num(*lmin / 1.25) +
+      "set title " + gp_quote(title) + "\nset logscale x\nset xrange [" + text::number(*lmax * 1.25) + ":" + text::number(*lmin / 1.25) +
       "]\nset xtics (" + tics + ")\nset xlabel 'lambda (radii scale; finer to the right)'\n"
       "set ylabel 'relative error of c/(gamma H), first failure'\nset format y '%+.0f %%'\nset grid\nset key below\n"
       "set offsets 0, 0, graph 0.1, graph 0.1\nset xzeroaxis lt -1\n"

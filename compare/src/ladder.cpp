@@ -2,6 +2,7 @@
 #include "demla/compare/ladder.hpp"
 
 #include "demla/compare/figures.hpp"
+#include "demla/text/number.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,27 +18,17 @@ namespace demla::compare {
 
 using nlohmann::json;
 
-namespace {
-
-std::string short_num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-}  // namespace
-
 std::vector<Rung> ladder_rungs(const RunSpec& base, const LadderOptions& options) {
   if (options.seeds < 1) throw std::invalid_argument("ladder seeds must be >= 1, got " + std::to_string(options.seeds));
   std::vector<Rung> rungs;
   for (double lambda : options.lambdas) {
-    if (!(lambda > 0.0) || !std::isfinite(lambda)) throw std::invalid_argument("ladder lambda " + short_num(lambda) + " must be > 0");
+    if (!(lambda > 0.0) || !std::isfinite(lambda)) throw std::invalid_argument("ladder lambda " + text::significant(lambda) + " must be > 0");
     for (int k = 0; k < options.seeds; ++k) {
       Rung r;
       r.lambda = lambda;
-      r.name = "lambda-" + short_num(lambda);
+      r.name = "lambda-" + text::significant(lambda);
       r.run = base;
-      r.run.set.push_back("cliff.lambda=" + short_num(lambda));
+      r.run.set.push_back("cliff.lambda=" + text::significant(lambda));
       if (k > 0) {
         const std::uint64_t seed = options.first_seed + static_cast<std::uint64_t>(k);
         r.name += "-seed-" + std::to_string(seed);
@@ -63,10 +54,10 @@ std::vector<Rung> ladder_rungs(const RunSpec& base, const LadderOptions& options
     for (const Variant& v : variants) {
       Rung r;
       r.lambda = lambda;
-      r.name = "lambda-" + short_num(lambda) + "-" + v.label + "-" + short_num(v.value);
+      r.name = "lambda-" + text::significant(lambda) + "-" + v.label + "-" + text::significant(v.value);
       r.run = base;
-      r.run.set.push_back("cliff.lambda=" + short_num(lambda));
-      r.run.set.push_back(std::string(v.key) + "=" + short_num(v.value));
+      r.run.set.push_back("cliff.lambda=" + text::significant(lambda));
+      r.run.set.push_back(std::string(v.key) + "=" + text::significant(v.value));
       r.settings[v.key] = v.value;
       rungs.push_back(r);
     }
@@ -81,7 +72,7 @@ Rung added_rung(const json& report) {
   }
   Rung r;
   r.lambda = scene["lambda"].get<double>();
-  r.name = "lambda-" + short_num(r.lambda);
+  r.name = "lambda-" + text::significant(r.lambda);
   for (const json& o : scene.value("overrides", json::array())) {
     const std::string kv = o.is_string() ? o.get<std::string>() : std::string();
     const std::size_t eq = kv.find('=');

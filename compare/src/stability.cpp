@@ -9,6 +9,7 @@
 
 #include "demla/compare/jobs.hpp"
 #include "demla/la/sequence.hpp"
+#include "demla/text/number.hpp"
 
 namespace demla::compare {
 
@@ -26,12 +27,6 @@ bool has_non_finite(const json& j) {
 }
 
 namespace {
-
-std::string g(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
 
 json la_case(const std::string& name, const la::SequenceScene& sc) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -54,9 +49,10 @@ json la_case(const std::string& name, const la::SequenceScene& sc) {
     }
     row["detail"] = std::to_string(r.failures.size()) + " failures" +
                     (r.failures.empty() ? std::string()
-                                        : ", first c/(gamma H) = " + g(r.failures.front().c_over_gammaH) +
-                                              ", last " + g(r.failures.back().c_over_gammaH) + " at L/H " +
-                                              g(r.failures.back().L_over_H));
+                                        : ", first c/(gamma H) = " +
+                                              text::significant(r.failures.front().c_over_gammaH, 4) + ", last " +
+                                              text::significant(r.failures.back().c_over_gammaH, 4) + " at L/H " +
+                                              text::significant(r.failures.back().L_over_H, 4));
   } catch (const std::exception& e) {
     row["status"] = "stopped";
     row["reason"] = std::string("refused: ") + e.what();
@@ -103,9 +99,12 @@ json stability_dem_cases(const std::string& exe, const RunSpec& run, const fs::p
       {"stiffness-5e6", "stiffness 5e6 kN/m", {"cliff.stiffness_kN_per_m=5e6"}, B},
       {"no-bonds", "c = 0 (no bonds)", {"cliff.bond_cohesion_factor=0"}, B},
       {"cohesion-1e6", "bonds 1e6 x the first failure's cohesion", {"cliff.bond_cohesion_factor=1e6"}, B},
-      {"tan-phi-mu-0", "tan(phi_mu) = 0 (phi = K1)", {"cliff.phi_deg=" + g(spec.calibration.K1_deg)}, B},
-      {"lambda-min", "smallest lambda accepted (" + g(lambda_min) + ")", {"cliff.lambda=" + g(lambda_min)}, 100},
-      {"lambda-max", "largest lambda accepted (" + g(lambda_max) + ")", {"cliff.lambda=" + g(lambda_max)}, B},
+      {"tan-phi-mu-0", "tan(phi_mu) = 0 (phi = K1)",
+       {"cliff.phi_deg=" + text::significant(spec.calibration.K1_deg, 4)}, B},
+      {"lambda-min", "smallest lambda accepted (" + text::significant(lambda_min, 4) + ")",
+       {"cliff.lambda=" + text::significant(lambda_min, 4)}, 100},
+      {"lambda-max", "largest lambda accepted (" + text::significant(lambda_max, 4) + ")",
+       {"cliff.lambda=" + text::significant(lambda_max, 4)}, B},
   };
   std::vector<Job> jobs;
   for (const Case& c : cases) {
@@ -147,9 +146,11 @@ json stability_dem_cases(const std::string& exe, const RunSpec& run, const fs::p
         row["reason"] = j.contains("weathering") ? j["weathering"].value("stop", std::string()) : "prepared";
       }
       std::string detail = std::to_string(j.value("particles", 0)) + " discs, step " +
-                           std::to_string(j.value("step", std::uint64_t{0})) + ", KE/(MgH) " + g(ke);
+                           std::to_string(j.value("step", std::uint64_t{0})) + ", KE/(MgH) " +
+                           text::significant(ke, 4);
       if (j.contains("failures") && !j["failures"].empty()) {
-        detail += ", failure 1 at c/(gamma H) " + g(j["failures"][0].value("c_over_gammaH", 0.0));
+        detail += ", failure 1 at c/(gamma H) " +
+                  text::significant(j["failures"][0].value("c_over_gammaH", 0.0), 4);
       }
       row["detail"] = detail;
     } else {

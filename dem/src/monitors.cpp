@@ -3,10 +3,10 @@
 // the shear-force history, not from the derived arrays, so they are valid at any moment
 // (after make_state, a step, a protocol or a checkpoint load).
 #include "demla/dem/monitors.hpp"
+#include "demla/text/number.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -199,12 +199,6 @@ double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall) {
 
 namespace {
 
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
-
 const char* model_name(BondModel m) {
   switch (m) {
     case BondModel::DF: return "DF";
@@ -242,10 +236,11 @@ SetupSummary describe_setup(const Scene& scene, const State& s) {
   }
   // The time step and where it came from.
   if (scene.time_step.dt_s) {
-    line += " | dt " + g3(s.dt_s) + " s (time_step.dt_s; critical " + g3(s.dt_critical_s) + " s)";
+    line += " | dt " + text::significant(s.dt_s, 3) + " s (time_step.dt_s; critical " +
+            text::significant(s.dt_critical_s, 3) + " s)";
   } else {
-    line += " | dt " + g3(s.dt_s) + " s = " + g3(scene.time_step.safety) + " x critical " + g3(s.dt_critical_s) +
-            " s (time_step.safety";
+    line += " | dt " + text::significant(s.dt_s, 3) + " s = " + text::significant(scene.time_step.safety, 3) +
+            " x critical " + text::significant(s.dt_critical_s, 3) + " s (time_step.safety";
     if (scene.time_step.recompute_every_steps > 0) {
       line += "; recomputed every " + std::to_string(scene.time_step.recompute_every_steps) + " steps";
     }
@@ -254,10 +249,14 @@ SetupSummary describe_setup(const Scene& scene, const State& s) {
   // The components switched on.
   std::vector<std::string> on;
   if (scene.gravity_m_per_s2) {
-    on.push_back("gravity [" + g3(scene.gravity_m_per_s2->x) + ", " + g3(scene.gravity_m_per_s2->y) + "] m/s2");
+    on.push_back("gravity [" + text::significant(scene.gravity_m_per_s2->x, 3) + ", " +
+                 text::significant(scene.gravity_m_per_s2->y, 3) + "] m/s2");
   }
-  if (scene.bonds) on.push_back(std::string(model_name(scene.bonds->model)) + " bonds c_mu " + g3(scene.bonds->cohesion_N) + " N/m");
-  if (scene.damping) on.push_back("damping " + g3(scene.damping->alpha));
+  if (scene.bonds) {
+    on.push_back(std::string(model_name(scene.bonds->model)) + " bonds c_mu " +
+                 text::significant(scene.bonds->cohesion_N, 3) + " N/m");
+  }
+  if (scene.damping) on.push_back("damping " + text::significant(scene.damping->alpha, 3));
   if (scene.free_rotation) on.push_back("free rotation");
   if (!scene.walls.empty()) {
     std::size_t servo = 0, moving = 0;

@@ -7,12 +7,12 @@
 #include <cmath>
 #include <numbers>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "demla/dem/generate.hpp"
+#include "demla/text/number.hpp"
 
 namespace demla::dem {
 
@@ -22,23 +22,16 @@ namespace {
   throw std::invalid_argument("scene field '" + field + "': " + what);
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(9);
-  os << v;
-  return os.str();
-}
-
 void finite(const std::string& field, double v) {
-  if (!std::isfinite(v)) fail(field, "value " + num(v) + " is not a finite number");
+  if (!std::isfinite(v)) fail(field, "value " + text::number(v) + " is not a finite number");
 }
 
 void positive(const std::string& field, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) fail(field, "value " + num(v) + " must be > 0 and finite");
+  if (!(v > 0.0) || !std::isfinite(v)) fail(field, "value " + text::number(v) + " must be > 0 and finite");
 }
 
 void non_negative(const std::string& field, double v) {
-  if (!(v >= 0.0) || !std::isfinite(v)) fail(field, "value " + num(v) + " must be >= 0 and finite");
+  if (!(v >= 0.0) || !std::isfinite(v)) fail(field, "value " + text::number(v) + " must be >= 0 and finite");
 }
 
 // v in [lo, hi) or [lo, hi] (closed_hi).
@@ -46,8 +39,8 @@ void in_range(const std::string& field, double v, double lo, double hi, bool ope
   const bool lo_ok = open_lo ? v > lo : v >= lo;
   const bool hi_ok = closed_hi ? v <= hi : v < hi;
   if (!(lo_ok && hi_ok) || !std::isfinite(v)) {
-    fail(field, "value " + num(v) + " must be in " + (open_lo ? "(" : "[") + num(lo) + ", " + num(hi) +
-                    (closed_hi ? "]" : ")"));
+    fail(field, "value " + text::number(v) + " must be in " + (open_lo ? "(" : "[") + text::number(lo) + ", " +
+                    text::number(hi) + (closed_hi ? "]" : ")"));
   }
 }
 
@@ -64,8 +57,8 @@ void check_box(const std::string& field, const Box& b) {
   finite(field + ".y_min_m", b.y_min_m);
   finite(field + ".x_max_m", b.x_max_m);
   finite(field + ".y_max_m", b.y_max_m);
-  if (!(b.x_max_m > b.x_min_m)) fail(field, "x_max_m " + num(b.x_max_m) + " must be > x_min_m " + num(b.x_min_m));
-  if (!(b.y_max_m > b.y_min_m)) fail(field, "y_max_m " + num(b.y_max_m) + " must be > y_min_m " + num(b.y_min_m));
+  if (!(b.x_max_m > b.x_min_m)) fail(field, "x_max_m " + text::number(b.x_max_m) + " must be > x_min_m " + text::number(b.x_min_m));
+  if (!(b.y_max_m > b.y_min_m)) fail(field, "y_max_m " + text::number(b.y_max_m) + " must be > y_min_m " + text::number(b.y_min_m));
 }
 
 double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
@@ -132,7 +125,7 @@ void check_walls(const Scene& s) {
       const double hi = std::min(la, std::max(s0, s1));
       if (hi - lo > tol) {
         fail(wall_field(b, B), "overlaps " + wall_field(a, A) + " (collinear segments sharing a length of " +
-                                   num(hi - lo) + " m)");
+                                   text::significant(hi - lo) + " m)");
       }
     }
   }
@@ -162,14 +155,14 @@ void check_particles(const Scene& s) {
     positive("particles.generate.r_min_m", g.r_min_m);
     positive("particles.generate.r_max_m", g.r_max_m);
     if (g.r_max_m < g.r_min_m) {
-      fail("particles.generate.r_max_m", "value " + num(g.r_max_m) + " must be >= r_min_m = " + num(g.r_min_m) +
+      fail("particles.generate.r_max_m", "value " + text::number(g.r_max_m) + " must be >= r_min_m = " + text::number(g.r_min_m) +
                                              " (radius ratio r_max / r_min must be >= 1)");
     }
     const double w = g.box.x_max_m - g.box.x_min_m;
     const double h = g.box.y_max_m - g.box.y_min_m;
     if (2.0 * g.r_max_m > std::min(w, h)) {
-      fail("particles.generate.r_max_m", "value " + num(g.r_max_m) + " must be <= half the smaller box side " +
-                                             num(0.5 * std::min(w, h)));
+      fail("particles.generate.r_max_m", "value " + text::number(g.r_max_m) + " must be <= half the smaller box side " +
+                                             text::significant(0.5 * std::min(w, h)));
     }
     if (g.count.has_value() == g.porosity.has_value()) {
       fail("particles.generate", "give exactly one of count and porosity");
@@ -183,10 +176,11 @@ void check_particles(const Scene& s) {
       const double disc_area = std::numbers::pi * (g.r_min_m * g.r_min_m + g.r_min_m * g.r_max_m + g.r_max_m * g.r_max_m) / 3.0;
       const double n = g.porosity ? *g.porosity : 1.0 - static_cast<double>(*g.count) * disc_area / (w * h);
       if (n < kExpansionPorosityMin) {
-        const std::string what = g.porosity ? "value " + num(n) : "the count's porosity " + num(n) + " in the box";
+        const std::string what =
+            g.porosity ? "value " + text::number(n) : "the count's porosity " + text::significant(n) + " in the box";
         fail(g.porosity ? "particles.generate.porosity" : "particles.generate.count",
              what + " is below what the expansion reaches without crushing the discs (they jam near 0.15-0.17 and "
-                    "pack denser only by overlap): allowed porosity [" + num(kExpansionPorosityMin) + ", 1)");
+                    "pack denser only by overlap): allowed porosity [" + text::number(kExpansionPorosityMin) + ", 1)");
       }
     }
     in_range("particles.generate.expansion_factor", g.expansion_factor, 0.0, 1.0, true, true);
@@ -346,7 +340,7 @@ void validate(const Scene& s) {
       finite(f + ".gravity_m_per_s2", a.gravity_m_per_s2->y);
     }
     if (a.damping_alpha && !(*a.damping_alpha >= 0.0 && *a.damping_alpha < 1.0)) {
-      fail(f + ".damping_alpha", "value " + num(*a.damping_alpha) + " must be in [0, 1)");
+      fail(f + ".damping_alpha", "value " + text::number(*a.damping_alpha) + " must be in [0, 1)");
     }
     for (std::size_t w = 0; w < a.walls.size(); ++w) {
       const StageWallAction& wa = a.walls[w];

@@ -148,7 +148,7 @@ FactorOfSafetyResult factor_of_safety(const SlopeInput& in) {
     res.evaluations += ff.evaluations;
     if (!ff.found) {
       failed = true;
-      fail_message = "no critical mechanism at phi_F = " + detail::format_number(phi_f) + " deg: " + ff.message;
+      fail_message = "no critical mechanism at phi_F = " + text::significant(phi_f) + " deg: " + ff.message;
       return std::numeric_limits<double>::quiet_NaN();
     }
     last = ff;

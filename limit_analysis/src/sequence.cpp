@@ -65,13 +65,13 @@ void SequenceScene::validate() const {
   const double psi_deg = std::atan(kh) / deg;
   if (!face_needs_cohesion(phi_deg, beta_deg, kh)) {
     if (psi_deg == 0.0)
-      detail::throw_invalid("beta_deg", beta_deg, "steeper than phi_deg = " + detail::format_number(phi_deg) +
-                                                      ": in (" + detail::format_number(phi_deg) + ", 90]");
-    const std::string lo = detail::format_number(phi_deg - psi_deg);
+      detail::throw_invalid("beta_deg", beta_deg, "steeper than phi_deg = " + text::significant(phi_deg) +
+                                                      ": in (" + text::significant(phi_deg) + ", 90]");
+    const std::string lo = text::significant(phi_deg - psi_deg);
     detail::throw_invalid("beta_deg", beta_deg,
                           "steeper than phi_deg - atan(kh) = " + lo +
                               " (else the face stands without cohesion under kh = " +
-                              detail::format_number(search.kh) + "): in (" + lo + ", 90]");
+                              text::significant(search.kh) + "): in (" + lo + ", 90]");
   }
   if (!(height_m > 0.0) || !std::isfinite(height_m)) detail::throw_invalid("height_m", height_m, "finite and > 0");
   if (!(unit_weight_N_per_m3 > 0.0) || !std::isfinite(unit_weight_N_per_m3))
@@ -143,8 +143,8 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
     res.evaluations += cr.evaluations;
     if (cr.extent == Extent::unbounded) {
       stop(StopReason::unbounded_cohesion,
-           which + "kh = " + detail::format_number(scene.search.kh) + " exceeds tan(phi) = " +
-               detail::format_number(tan_phi) +
+           which + "kh = " + text::significant(scene.search.kh) + " exceeds tan(phi) = " +
+               text::significant(tan_phi) +
                ": the level ground itself fails under this horizontal load, so no cohesion holds the slope (the "
                "upper bound is unbounded)");
       break;
@@ -175,8 +175,8 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
       u.cohesion_Pa = u.c_over_gammaH * scene.unit_weight_N_per_m3 * h;
       res.unbounded_failure = u;
       stop(StopReason::infinite_mechanism,
-           which + "a circle of unbounded depth: c/(gamma H) = " + detail::format_number(cr.c_over_gammaH) +
-               " (gamma H/c = " + detail::format_number(1.0 / cr.c_over_gammaH) +
+           which + "a circle of unbounded depth: c/(gamma H) = " + text::significant(cr.c_over_gammaH) +
+               " (gamma H/c = " + text::significant(1.0 / cr.c_over_gammaH) +
                "), approached as it deepens without bound, above every finite mechanism; the ground fails as a "
                "whole, no finite block: the sequence ends");
       break;
@@ -188,16 +188,16 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
     }
     // The scene's minima end a sequence; they never hide its first failure.
     if (k > 1 && cr.c_over_gammaH < scene.min_c_over_gammaH) {
-      stop(StopReason::cohesion_too_small, which + "critical c/(gamma H) = " + detail::format_number(cr.c_over_gammaH) +
+      stop(StopReason::cohesion_too_small, which + "critical c/(gamma H) = " + text::significant(cr.c_over_gammaH) +
                                                " is below min_c_over_gammaH = " +
-                                               detail::format_number(scene.min_c_over_gammaH));
+                                               text::significant(scene.min_c_over_gammaH));
       break;
     }
     const double area_h2 = cr.block_area_over_H2;
     if (k > 1 && area_h2 < scene.min_block_area_over_H2) {
-      stop(StopReason::block_too_small, which + "block area / H^2 = " + detail::format_number(area_h2) +
+      stop(StopReason::block_too_small, which + "block area / H^2 = " + text::significant(area_h2) +
                                             " is below min_block_area_over_H2 = " +
-                                            detail::format_number(scene.min_block_area_over_H2));
+                                            text::significant(scene.min_block_area_over_H2));
       break;
     }
     // A search grown past the front ground or top lengthened them: its mechanism lies on that

@@ -85,7 +85,7 @@ TEST(Figures, SequenceAndErrorTimeMadeWithGnuplot) {
   EXPECT_TRUE(png_and_svg(dir, "error_time"));
   // The front file holds the front rungs (lambda-400 at 61 s, lambda-200 at 155 s) in time order.
   EXPECT_EQ(slurp(dir / "gnuplot" / "error_time_front_first.dat"),
-            "# Pareto front (wall_time_s, |error|), sorted by time\n61 0.34999999999999998\n155 0.20999999999999999\n");
+            "# Pareto front (wall_time_s, |error|), sorted by time\n61 0.35\n155 0.21\n");
   // make_report_figures + write_report: both embedded, nothing missing.
   json with = r;
   with["figures"] = make_report_figures(dir, r);
@@ -114,9 +114,9 @@ TEST(Figures, ErrorLambdaOverThePackings) {
   std::string note;
   EXPECT_TRUE(error_lambda_figure(dir, "error_lambda", ladder, &note)) << note;
   EXPECT_TRUE(png_and_svg(dir, "error_lambda"));
-  EXPECT_EQ(slurp(dir / "gnuplot" / "error_lambda_means.dat"), "# lambda mean_error_c_first ci95_low ci95_high runs\n200 -0.050000000000000003 -1.8999999999999999 1.8 2\n");
+  EXPECT_EQ(slurp(dir / "gnuplot" / "error_lambda_means.dat"), "# lambda mean_error_c_first ci95_low ci95_high runs\n200 -0.05 -1.9 1.8 2\n");
   EXPECT_EQ(slurp(dir / "gnuplot" / "error_lambda_runs.dat"),
-            "# lambda error_c_first name\n200 0.10000000000000001 \"lambda-200\"\n200 -0.20000000000000001 \"lambda-200-seed-2\"\n");
+            "# lambda error_c_first name\n200 0.1 \"lambda-200\"\n200 -0.2 \"lambda-200-seed-2\"\n");
   EXPECT_NE(slurp(dir / "gnuplot" / "error_lambda.gp").find("error falling as lambda falls: not resolved"), std::string::npos);
   // make_report_figures adds it to a report whose ladder has packings.
   json r = demla::test::sample_report();
@@ -190,9 +190,9 @@ TEST(Figures, SequenceNumbersItsPointsAndDrawsBracketsAndBands) {
   // Columns: L/H, c/(gamma H), index, bracket low, high, band low, high (full precision).
   const std::string dem = slurp(dir / "gnuplot" / "sequence_dem0.dat");
   EXPECT_NE(dem.find("# L_over_H c_over_gammaH index c_bracket_lo c_bracket_hi c_band_lo c_band_hi"), std::string::npos) << dem;
-  EXPECT_NE(dem.find("\n0.378 0.089599999999999999 1 0.088900000000000007 0.089599999999999999 0.074899999999999994 0.1071\n"), std::string::npos) << dem;
+  EXPECT_NE(dem.find("\n0.378 0.0896 1 0.0889 0.0896 0.0749 0.1071\n"), std::string::npos) << dem;
   const std::string la = slurp(dir / "gnuplot" / "sequence_la.dat");
-  EXPECT_NE(la.find("\n0.73299999999999998 0.070099999999999996 2 NaN NaN NaN NaN\n"), std::string::npos) << la;
+  EXPECT_NE(la.find("\n0.733 0.0701 2 NaN NaN NaN NaN\n"), std::string::npos) << la;
   const std::string gp = slurp(dir / "gnuplot" / "sequence.gp");
   EXPECT_NE(gp.find("'sequence_dem0.dat' using 1:2:4:5 with yerrorbars"), std::string::npos) << gp;
   EXPECT_NE(gp.find("'sequence_dem0.dat' using 1:2:6:7 with yerrorbars"), std::string::npos) << gp;
