@@ -17,6 +17,7 @@
 #include "demla/compare/figures.hpp"
 #include "demla/compare/progress.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/text/number.hpp"
 
 namespace demla::compare {
 
@@ -155,11 +156,7 @@ std::string text_of(const json& v) {
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   if (v.is_number_integer()) return std::to_string(v.get<long long>());
   if (v.is_number_unsigned()) return std::to_string(v.get<unsigned long long>());
-  if (v.is_number_float()) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.10g", v.get<double>());
-    return buf;
-  }
+  if (v.is_number_float()) return text::number(v.get<double>());
   return v.dump();
 }
 
