@@ -26,6 +26,12 @@ GlobalOptions& global_options() {
   return g;
 }
 
+std::string self_exe() {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("demla") : p.string();
+}
+
 std::string fmt_g(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%g", v);

@@ -45,6 +45,9 @@ struct GlobalOptions {
 };
 GlobalOptions& global_options();
 
+// The running `demla` binary (/proc/self/exe), or "demla" if it cannot be read: what jobs run.
+std::string self_exe();
+
 // Shortest text of a double that reads back the same ("0.1", "1e+306").
 std::string fmt_g(double v);
 

@@ -3,51 +3,34 @@
 //                [--json] [--out DIR] [--result FILE] [--k-kN-per-m K] [--free-rotation]
 //                [--damping A] [--dt-s DT] [--series FILE] [--snapshot-at-peak FILE]`:
 // one numerical biaxial test of the paper (Utili & Nova 2008, 2.2) as a staged scene
-// (dem/biaxial.hpp, "The test as a staged scene"). ONE code path: SCENE.toml is loaded, or,
-// without it, the options fill a BiaxialSpec (defaults: the paper's specimen, 0.2 m box, radii
-// 1.5-4.5 mm, n = 0.16, k = 5e4 kN/m, 5 % damping, p = 100 kPa; the axial strain rate 0.1 /s,
-// quasi-static on that specimen, see BiaxialOptions) that biaxial_scene() turns into the same
-// kind of scene (the "preset"; data/scenes/biaxial.toml is the default one written out); then
-// run_biaxial_scene() runs it (generation, stages isotropic and loading) and reads it out, so
-// the numbers are those of run_biaxial_test(spec). With SCENE.toml the preset's options are
-// refused (the file gives them); --threads overrides the file's threads.
-//
-// Output: a table on stdout, or with --json one JSON object; --result FILE writes the same
-// object atomically (FILE.tmp, then rename: a job pool may take an existing FILE as done);
-// --out DIR writes biaxial.json, series.csv (one row per record) and the figures t-ed and
-// ev-ed (PNG, SVG) via gnuplot started without a shell; without gnuplot one stderr line says
-// so. --series FILE writes series.csv alone to FILE, --snapshot-at-peak FILE the discs and
-// bonds at the peak of t (both before --result, so an existing result has them beside it).
-// On a terminal, one status line per phase on stderr (not with --quiet).
-// The study options (demla calibrate --study; preset only): --k-kN-per-m (k = kn = ks),
-// --free-rotation, --damping (local damping alpha) fill the BiaxialSpec fields of those
-// names; --dt-s sets the scene's time step (time_step.dt_s, the isotropic and loading stages;
-// the expansion has its own) and is refused (exit 2) when above the critical one. Free
-// rotation's critical step is smaller than locked rotation's, so only with one --dt-s can a
-// locked and a free test be compared bit for bit (frictionless: no torque, the same test).
+// (experiments/biaxial.hpp). SCENE.toml is loaded, or the options fill a BiaxialSpec (the
+// paper's specimen; the axial strain rate 0.1 /s, see BiaxialOptions) that biaxial_scene()
+// turns into the same kind of scene; run_biaxial_scene() runs it. With SCENE.toml the options
+// that describe the test are refused; --threads overrides the file's threads.
+// Output (experiments/biaxial_record.hpp): the table, or with --json the record; --result FILE
+// the record atomically; --out DIR biaxial.json, series.csv and the figures t-ed, ev-ed
+// (gnuplot, no shell); --series FILE, --snapshot-at-peak FILE (both before --result, so an
+// existing result has them beside it). On a terminal, one status line per phase on stderr.
+// --dt-s is refused (exit 2) above the critical time step.
 // Exit codes: 0 done (a failed quasi-static check is a stderr warning and passed: false);
-// 1 the run failed (isotropic phase did not reach equilibrium, a guard tripped: the results
-// obtained are still printed, --result is not written); 2 bad input (naming the option).
+// 1 the run failed (the results obtained are still printed, --result is not written); 2 bad
+// input (naming the option).
 #include <unistd.h>
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
-#include <numbers>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/experiments/biaxial.hpp"
+#include "demla/experiments/biaxial_record.hpp"
 #include "demla/dem/scene_io.hpp"
 
 namespace demla::app {
@@ -55,7 +38,6 @@ namespace demla::app {
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 struct BiaxialOptions {
   std::string scene;  // SCENE.toml; empty = the preset from the options
@@ -103,16 +85,6 @@ void check_result_path(const fs::path& file, const std::string& option = "--resu
   fs::remove(probe, ec);
 }
 
-const char* bond_model_name(const std::optional<dem::Bonds>& b) {
-  if (!b) return "none";
-  switch (b->model) {
-    case dem::BondModel::DF: return "DF";
-    case dem::BondModel::FF: return "FF";
-    case dem::BondModel::DD: return "DD";
-  }
-  return "none";
-}
-
 // The spec the options describe (the rest: BiaxialSpec's defaults, the paper's).
 dem::BiaxialSpec make_spec(const BiaxialOptions& o) {
   dem::BiaxialSpec spec;
@@ -138,213 +110,6 @@ dem::BiaxialSpec make_spec(const BiaxialOptions& o) {
     spec.bonds = b;
   }
   return spec;
-}
-
-// The JSON object of one test (also what the tests compare with a direct library call).
-json biaxial_json(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, double wall_time_s,
-                 std::optional<double> dt_s = std::nullopt) {
-  const dem::BiaxialResult& l = t.loading;
-  const dem::QuasiStaticCheck& q = l.quasi_static;
-  const dem::BiaxialReadout& pk = l.peak;
-  json micro = {{"tan_phi_mu", spec.tan_phi_mu},
-                {"cohesion_N", spec.bonds ? spec.bonds->cohesion_N : 0.0},
-                {"bond_model", bond_model_name(spec.bonds)},
-                {"p_kPa", spec.confining_pressure_Pa / 1e3},
-                {"k_N_per_m", spec.k_N_per_m},
-                {"damping_alpha", spec.damping_alpha},
-                {"free_rotation", spec.free_rotation},
-                {"dt_s", dt_s ? json(*dt_s) : json(nullptr)}};
-  json specimen = {{"discs", t.generation.discs},
-                   {"porosity", t.generation.porosity},
-                   {"side_m", spec.box_side_m},
-                   {"r_min_m", spec.r_min_m},
-                   {"r_max_m", spec.r_max_m},
-                   {"seed", spec.seed},
-                   {"generation_steps", t.generation.steps},
-                   // The final equilibration (expansion_final_ratio; the preset goes on
-                   // without it and the isotropic stage below reaches its own).
-                   {"generation_final_reached", t.generation.final_reached()},
-                   {"generation_unbalanced_force_ratio", t.generation.unbalanced_force_ratio},
-                   {"generation_mean_wall_stress_kPa", t.generation.mean_wall_stress_Pa / 1e3}};
-  json iso = {{"reached", t.isotropic.reached},
-              {"steps", t.isotropic.steps},
-              {"time_s", t.isotropic.reference.time_s},
-              {"message", t.isotropic.message},
-              {"height_m", t.isotropic.reference.height_m},
-              {"width_m", t.isotropic.reference.width_m}};
-  json loading = {{"status", dem::to_string(l.status)},
-                  {"message", l.message},
-                  {"reached_ed_max", l.reached_ed_max},
-                  {"steps", l.steps},
-                  {"time_s", l.series.empty() ? 0.0 : l.series.back().time_s - l.series.front().time_s},
-                  {"records", l.series.size()},
-                  {"bonds_formed", l.bonds_formed},
-                  {"rate_per_s", spec.axial_strain_rate_per_s},
-                  {"ed_max", spec.ed_max}};
-  json failure = {{"s_kPa", pk.s_Pa / 1e3},
-                  {"t_kPa", pk.t_Pa / 1e3},
-                  {"ed", pk.ed},
-                  {"ev", pk.ev},
-                  {"phi_deg", l.phi_deg},
-                  {"peak_at_end", l.peak_at_end},
-                  {"peak_index", l.peak_index},
-                  {"drop_after_peak_rel", l.drop_after_peak_rel}};
-  json quasi = {{"inertial_number_max", q.max_inertial_number},
-                {"limit", spec.max_inertial_number},
-                {"unbalanced_force_ratio_mean", q.mean_unbalanced_ratio},
-                {"unbalanced_force_ratio_max", q.max_unbalanced_ratio},
-                {"unbalanced_force_ratio_limit", spec.max_unbalanced_ratio},
-                {"wall_difference_x", q.mean_sx_difference_rel},
-                {"wall_difference_y", q.mean_sy_difference_rel},
-                {"wall_difference_limit", spec.max_wall_difference_rel},
-                {"passed", q.ok()},
-                {"summary", q.summary}};
-  return {{"command", "biaxial"},
-          {"micro", micro},
-          {"specimen", specimen},
-          {"isotropic", iso},
-          {"loading", loading},
-          {"failure", failure},
-          {"quasi_static", quasi},
-          {"steps", t.generation.steps + t.isotropic.steps + l.steps},
-          {"wall_time_s", wall_time_s}};
-}
-
-void print_table(const dem::BiaxialSpec& spec, const dem::BiaxialTest& t, double wall_time_s) {
-  const dem::BiaxialResult& l = t.loading;
-  const dem::BiaxialReadout& pk = l.peak;
-  const dem::QuasiStaticCheck& q = l.quasi_static;
-  std::printf("demla biaxial: numerical biaxial test (Utili & Nova 2008, 2.2)\n");
-  std::printf("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N, p = %g kPa, k = %g kN/m, damping %g, "
-              "rotation %s\n",
-              spec.tan_phi_mu, bond_model_name(spec.bonds), spec.bonds ? spec.bonds->cohesion_N : 0.0,
-              spec.confining_pressure_Pa / 1e3, spec.k_N_per_m / 1e3, spec.damping_alpha,
-              spec.free_rotation ? "free" : "locked");
-  std::printf("  specimen:  %u discs, porosity %.4f, side %g m, radii %g-%g mm, seed %llu (%llu steps)\n",
-              t.generation.discs, t.generation.porosity, spec.box_side_m, spec.r_min_m * 1e3, spec.r_max_m * 1e3,
-              static_cast<unsigned long long>(spec.seed), static_cast<unsigned long long>(t.generation.steps));
-  std::printf("  isotropic: %s, %llu steps, t = %.6g s\n", t.isotropic.reached ? "reached" : "NOT reached",
-              static_cast<unsigned long long>(t.isotropic.steps), t.isotropic.reference.time_s);
-  const double load_time = l.series.empty() ? 0.0 : l.series.back().time_s - l.series.front().time_s;
-  std::printf("  loading:   %llu steps, %.6g s, %zu records, rate %g /s to ed = %g (%s)\n",
-              static_cast<unsigned long long>(l.steps), load_time, l.series.size(), spec.axial_strain_rate_per_s,
-              spec.ed_max, l.reached_ed_max ? "reached" : dem::to_string(l.status));
-  std::printf("  failure:   s = %.4f kPa, t = %.4f kPa, ed = %.5f, ev = %.5f, phi = asin(t/s) = %.3f deg (if c = 0)\n",
-              pk.s_Pa / 1e3, pk.t_Pa / 1e3, pk.ed, pk.ev, l.phi_deg);
-  std::printf("             peak %s, drop after peak %.2f %%\n",
-              l.peak_at_end ? "AT END (no clear peak by ed_max)" : "inside the series", 100.0 * l.drop_after_peak_rel);
-  std::printf("  quasi-static: I max %.3g vs %g, unbalanced ratio mean %.3g (max %.3g) vs %g, walls |dx| %.3g "
-              "|dy| %.3g vs %g: %s\n",
-              q.max_inertial_number, spec.max_inertial_number, q.mean_unbalanced_ratio, q.max_unbalanced_ratio,
-              spec.max_unbalanced_ratio, q.mean_sx_difference_rel, q.mean_sy_difference_rel,
-              spec.max_wall_difference_rel, q.ok() ? "passed" : "FAILED");
-  std::printf("  %llu steps in %.2f s\n",
-              static_cast<unsigned long long>(t.generation.steps + t.isotropic.steps + l.steps), wall_time_s);
-}
-
-void write_series(std::ostream& out, const dem::BiaxialResult& l) {
-  out << "step,time_s,ed,ev,s_kPa,t_kPa,sx_kPa,sy_kPa,inertial_number,unbalanced_force_ratio,bonds_intact,"
-         "bonds_broken_tension,bonds_broken_shear,max_overlap_over_diameter\n";
-  out.precision(17);
-  for (const dem::BiaxialReadout& r : l.series)
-    out << r.step << ',' << r.time_s << ',' << r.ed << ',' << r.ev << ',' << r.s_Pa / 1e3 << ',' << r.t_Pa / 1e3 << ','
-        << r.sx_Pa / 1e3 << ',' << r.sy_Pa / 1e3 << ',' << r.inertial_number << ',' << r.unbalanced_force_ratio << ','
-        << r.bonds_intact << ',' << r.bonds_broken_tension << ',' << r.bonds_broken_shear << ','
-        << r.max_overlap_over_diameter << '\n';
-}
-
-void write_series(const fs::path& file, const dem::BiaxialResult& l) {
-  std::ofstream out(file);
-  if (!out) throw CommandError("cannot write " + file.string());
-  write_series(out, l);
-  if (!out) throw CommandError("error writing " + file.string());
-}
-
-// --snapshot-at-peak FILE: the discs and the bond network at the record of the peak of t
-// (figure 11 of the paper). The stages keep no states, so the scene is run again with its
-// loading stage stopped after as many steps as the peak is from the stage's start
-// (deterministic: the same steps give the same state); the rerun must end at the peak's step
-// with the peak's bond counts, or the command fails. Once bonded, a pair stays in the contact
-// list at any gap (protocols.hpp), so every bond formed is a row, intact or broken.
-// CSV: a '#' line, then "kind,id,x_m,y_m,r_m,id_j,x_j_m,y_j_m,state": kind "disc" (the
-// disc's id, centre, radius; the rest empty) or "bond" (disc i: id, centre, radius; disc j:
-// id, centre; state intact|tension|shear).
-void write_peak_snapshot(const fs::path& file, const dem::Scene& scene, const dem::BiaxialTest& t) {
-  const dem::BiaxialResult& l = t.loading;
-  const dem::BiaxialReadout& pk = l.peak;
-  const std::uint64_t steps = pk.step - l.series.front().step;
-  if (steps == 0) throw CommandError("--snapshot-at-peak: the peak is the loading stage's first record (no snapshot)");
-  dem::Scene to_peak = scene;
-  dem::StageStop stop;
-  stop.steps = steps;
-  stop.check_every_steps = to_peak.stages.at(t.loading_stage).until.check_every_steps;
-  to_peak.stages.at(t.loading_stage).until = stop;
-  to_peak.stages.resize(t.loading_stage + 1);
-  dem::Specimen sp = dem::generate_specimen_by_expansion(to_peak);
-  (void)dem::run_stages(sp.scene, sp.state, {});
-  const dem::State& state = sp.state;
-  std::uint64_t intact = 0, tension = 0, shear = 0;
-  for (const std::uint8_t b : state.contacts.bond) {
-    intact += b == static_cast<std::uint8_t>(dem::BondState::intact);
-    tension += b == static_cast<std::uint8_t>(dem::BondState::broken_tension);
-    shear += b == static_cast<std::uint8_t>(dem::BondState::broken_shear);
-  }
-  if (state.step != pk.step || intact != pk.bonds_intact || tension != pk.bonds_broken_tension ||
-      shear != pk.bonds_broken_shear)
-    throw CommandError("--snapshot-at-peak: the rerun to the peak's step " + std::to_string(pk.step) +
-                       " did not reproduce it (ended at step " + std::to_string(state.step) + ")");
-  std::ostringstream out;
-  out.precision(17);
-  out << "# demla biaxial: discs and bonds at the peak of t: step " << pk.step << ", ed " << pk.ed << ", t_kPa "
-      << pk.t_Pa / 1e3 << ", bonds intact " << pk.bonds_intact << ", broken in tension " << pk.bonds_broken_tension
-      << ", in shear " << pk.bonds_broken_shear << "\n";
-  out << "kind,id,x_m,y_m,r_m,id_j,x_j_m,y_j_m,state\n";
-  const dem::ParticleStore& ps = state.particles;
-  for (std::uint32_t p = 0; p < ps.size(); ++p)
-    out << "disc," << ps.id[p] << ',' << ps.x_m[p] << ',' << ps.y_m[p] << ',' << ps.radius_m[p] << ",,,,\n";
-  const dem::ContactStore& cs = state.contacts;
-  for (std::uint32_t c = 0; c < cs.bond.size(); ++c) {
-    const auto b = static_cast<dem::BondState>(cs.bond[c]);
-    if (b == dem::BondState::never_bonded) continue;
-    const std::uint32_t i = cs.i[c], j = cs.j[c];
-    out << "bond," << ps.id[i] << ',' << ps.x_m[i] << ',' << ps.y_m[i] << ',' << ps.radius_m[i] << ',' << ps.id[j]
-        << ',' << ps.x_m[j] << ',' << ps.y_m[j] << ','
-        << (b == dem::BondState::intact ? "intact" : b == dem::BondState::broken_tension ? "tension" : "shear") << '\n';
-  }
-  dem::write_text_atomically(file, out.str());
-}
-
-// The two figures (t-ed, ev-ed) from series.csv; false when gnuplot is missing.
-bool write_figures(const fs::path& dir, const dem::BiaxialSpec& spec, const dem::BiaxialResult& l) {
-  {
-    std::ofstream gp(dir / "biaxial.gp");
-    gp << "# Biaxial test: t against ed (FIG = 't') or ev against ed (FIG = 'ev'), from series.csv.\n"
-       << "# Run in this folder: gnuplot -e \"FIG='t'\" biaxial.gp\n"
-       << "if (!exists('FIG')) FIG = 't'\n"
-       << "set datafile separator ','\nset key autotitle columnhead\nset grid lc rgb '#e0e0e0'\n"
-       << "set xlabel 'e_d = e_y - e_x'\nset key top left\n"
-       << "set title sprintf('Biaxial test: tan(phi_mu) = %g, bonds " << bond_model_name(spec.bonds)
-       << ", c_mu = %g N, p = %g kPa; peak t = %.2f kPa, phi = %.2f deg', " << spec.tan_phi_mu << ", "
-       << (spec.bonds ? spec.bonds->cohesion_N : 0.0) << ", " << spec.confining_pressure_Pa / 1e3 << ", "
-       << l.peak.t_Pa / 1e3 << ", " << l.phi_deg << ") noenhanced\n"
-       << "if (FIG eq 't') {\n  set ylabel 't = (s_y - s_x)/2 (kPa)'\n"
-       << "  plot 'series.csv' using 3:6 with lines lw 2 lc rgb 'black' title 't'\n"
-       << "} else {\n  set ylabel 'e_v = e_x + e_y (compression > 0)'\n"
-       << "  plot 'series.csv' using 3:4 with lines lw 2 lc rgb 'black' title 'e_v'\n}\n";
-  }
-  {
-    std::ofstream gp(dir / "biaxial_render.gp");
-    gp << "# Renders biaxial.gp to PNG and SVG.\n";
-    for (const char* fig : {"t", "ev"}) {
-      const std::string base = std::string("biaxial_") + fig + "_ed";
-      gp << "FIG = '" << fig << "'\n"
-         << "set terminal pngcairo size 1000,700 enhanced font 'sans,11'\nset output '" << base << ".png'\n"
-         << "load 'biaxial.gp'\n"
-         << "set terminal svg size 1000,700 enhanced font 'sans,11'\nset output '" << base << ".svg'\n"
-         << "replot\nset output\nreset\n";
-    }
-  }
-  return render_gnuplot(dir, "biaxial_render.gp", "biaxial_gnuplot.log");
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -409,12 +174,10 @@ void run_biaxial(const BiaxialOptions& o, const std::vector<CLI::Option*>& prese
     if (o.scene.empty() || std::string(e.what()).rfind("scene field 'time_step.dt_s'", 0) != 0) throw;
     throw InputError(dem::scene_field_error(o.scene, e.what()).what());
   }
-  const dem::BiaxialSpec& spec = t.spec;  // what the scene describes (the options' spec for the preset)
-  const double wall_time_s = seconds_since(t0);
-
-  const json j = biaxial_json(spec, t, wall_time_s, o.dt_s);
-  if (o.json) std::printf("%s\n", j.dump(2).c_str());
-  else print_table(spec, t, wall_time_s);
+  const dem::BiaxialRecord record = dem::make_biaxial_record(t, seconds_since(t0), o.dt_s);
+  const std::string text = dem::biaxial_record_text(record);
+  if (o.json) std::printf("%s", text.c_str());
+  else std::printf("%s", dem::biaxial_record_table(record).c_str());
   std::fflush(stdout);
 
   if (!t.isotropic.reached)
@@ -424,22 +187,15 @@ void run_biaxial(const BiaxialOptions& o, const std::vector<CLI::Option*>& prese
                        (t.loading.message.empty() ? "" : " (" + t.loading.message + ")"));
 
   if (!o.out.empty()) {
-    {
-      std::ofstream out(dir / "biaxial.json");
-      out << j.dump(2) << '\n';
-      if (!out) throw CommandError("error writing " + (dir / "biaxial.json").string());
-    }
-    write_series(dir / "series.csv", t.loading);
-    const bool fig = write_figures(dir, spec, t.loading);
-    if (!fig) std::fprintf(stderr, "demla biaxial: gnuplot not found; wrote biaxial.json and series.csv, no figure\n");
+    dem::write_text_atomically(dir / "biaxial.json", text);
+    dem::write_text_atomically(dir / "series.csv", dem::biaxial_series_csv(t.loading));
+    if (!render_gnuplot(dir, dem::write_biaxial_figure_scripts(dir, record), "biaxial_gnuplot.log"))
+      std::fprintf(stderr, "demla biaxial: gnuplot not found; wrote biaxial.json and series.csv, no figure\n");
   }
-  if (!o.series.empty()) {
-    std::ostringstream csv;
-    write_series(csv, t.loading);
-    dem::write_text_atomically(o.series, csv.str());
-  }
-  if (!o.snapshot.empty()) write_peak_snapshot(o.snapshot, scene, t);
-  if (!o.result.empty()) dem::write_text_atomically(o.result, j.dump(2) + "\n");  // a reader never sees a partial file
+  // The series and the snapshot before the result: a job pool takes an existing result as done.
+  if (!o.series.empty()) dem::write_text_atomically(o.series, dem::biaxial_series_csv(t.loading));
+  if (!o.snapshot.empty()) dem::write_text_atomically(o.snapshot, dem::biaxial_peak_snapshot_csv(scene, t));
+  if (!o.result.empty()) dem::write_text_atomically(o.result, text);  // a reader never sees a partial file
   if (!t.loading.quasi_static.ok())
     std::fprintf(stderr, "demla biaxial: warning: quasi-static check failed: %s\n",
                  t.loading.quasi_static.summary.c_str());

@@ -28,7 +28,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "calibrate_jobs.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "demla/compare/comparison.hpp"
@@ -325,7 +324,7 @@ void run_compare(const CompareOptions& o) {
       throw InputError(r.name + ": " + e.what());
     }
     const fs::path dir = given_run.empty() ? run_dir(cache, r.run) : given_run;
-    jobs.push_back(compare::cliff_job(calibrate::self_exe(), r.run, dir, r.name));
+    jobs.push_back(compare::cliff_job(self_exe(), r.run, dir, r.name));
   }
   if (!o.emit_jobs.empty()) {
     const std::size_t n = compare::write_job_list(o.emit_jobs, jobs);
@@ -366,7 +365,7 @@ void run_compare(const CompareOptions& o) {
   }
   if (o.stability) {
     if (!quiet()) std::fprintf(stderr, "demla compare: stability suite ...\n");
-    report["stability"] = compare::run_stability_suite(calibrate::self_exe(), run, cache / "stability",
+    report["stability"] = compare::run_stability_suite(self_exe(), run, cache / "stability",
                                                        [](const std::string& line) {
                                                          if (!quiet()) std::fprintf(stderr, "  %s\n", line.c_str());
                                                        });

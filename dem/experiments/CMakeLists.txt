@@ -3,11 +3,18 @@
 # knows nothing of them.
 demla_add_library(demla_experiments ALIAS demla::experiments
   SOURCES
-    src/biaxial.cpp      # the biaxial test: read-outs and loading phases
-    src/calibration.cpp  # micro-macro calibration mathematics (fits, laws, c_lim, inverse map)
-    src/cliff.cpp        # the cliff of figure 20 as a staged scene, its weathering
+    src/biaxial.cpp              # the biaxial test: read-outs and loading phases
+    src/biaxial_record.cpp       # its record (JSON), series, peak snapshot and figure scripts
+    src/calibration.cpp          # micro-macro calibration mathematics (fits, laws, c_lim, inverse map)
+    src/calibration_fit.cpp      # the sweep's tests and fit rules, its outputs
+    src/calibration_record.cpp   # the fit's record (calibration.json)
+    src/calibration_studies.cpp  # the side studies: definitions and analyses
+    src/cliff.cpp                # the cliff of figure 20 as a staged scene, its weathering
+    src/record_json.cpp          # strict reading of the records' JSON (internal)
+    src/text_format.cpp          # printf-style text (internal)
 )
 set_target_properties(demla_experiments PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(demla_experiments PUBLIC demla::dem)
-# Boost.Math (Student t quantiles) stays out of the public headers.
-target_link_libraries(demla_experiments PRIVATE Boost::headers)
+# Boost.Math (Student t quantiles) and nlohmann_json (the records' JSON) stay out of the public
+# headers: the records are read and written as text.
+target_link_libraries(demla_experiments PRIVATE Boost::headers nlohmann_json::nlohmann_json)

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/process.hpp"
+#include "demla/experiments/biaxial_record.hpp"
 #include "demla/experiments/calibration.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
@@ -36,17 +37,28 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 constexpr double deg = std::numbers::pi / 180.0;
 
-// A biaxial result as `demla biaxial --result` writes it, at failure on the paper's laws:
-// sx = p, t = (p sin(phi) + c cos(phi)) / (1 - sin(phi)), s = p + t.
+// A biaxial record (the library's writer, as `demla biaxial --result` writes it) with the
+// micro set, the peak and the quasi-static flag given; the rest at the record's defaults.
+void write_record(const fs::path& file, double tan, double c_mu, double p_kPa, double s_kPa, double t_kPa,
+                  double phi_deg, bool quasi_static) {
+  demla::dem::BiaxialRecord r;
+  r.micro.tan_phi_mu = tan;
+  r.micro.cohesion_N = c_mu;
+  r.micro.p_kPa = p_kPa;
+  r.failure.s_kPa = s_kPa;
+  r.failure.t_kPa = t_kPa;
+  r.failure.phi_deg = phi_deg;
+  r.quasi_static.passed = quasi_static;
+  std::ofstream(file) << demla::dem::biaxial_record_text(r);
+}
+
+// A biaxial result at failure on the paper's laws: sx = p, t = (p sin(phi) + c cos(phi)) /
+// (1 - sin(phi)), s = p + t.
 void write_result(const fs::path& file, double tan, double c_mu, double p_kPa, bool quasi_static = true) {
   const double phi = (11.2 + 1.90 * std::atan(tan) / deg) * deg;
   const double c_kPa = c_mu > 0 ? 775.0 * c_mu / std::pow(tan, 0.6) / 1e3 : 0.0;
   const double t = (p_kPa * std::sin(phi) + c_kPa * std::cos(phi)) / (1.0 - std::sin(phi));
-  const json j = {{"micro", {{"tan_phi_mu", tan}, {"cohesion_N", c_mu}, {"p_kPa", p_kPa}}},
-                  {"failure", {{"s_kPa", p_kPa + t}, {"t_kPa", t}, {"phi_deg", std::asin(t / (p_kPa + t)) / deg},
-                               {"peak_at_end", false}}},
-                  {"quasi_static", {{"passed", quasi_static}}}};
-  std::ofstream(file) << j.dump() << '\n';
+  write_record(file, tan, c_mu, p_kPa, p_kPa + t, t, std::asin(t / (p_kPa + t)) / deg, quasi_static);
 }
 
 TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
@@ -158,11 +170,8 @@ TEST(CmdCalibrate, CLimIsBracketedAndItsSetLeavesTheCohesionLaw) {
         const double phi = (11.2 + 1.90 * std::atan(tan) / deg + (off ? 8.0 : 0.0)) * deg;
         const double c_kPa = c_mu > 0 ? 775.0 * c_mu / std::pow(tan, 0.6) / 1e3 : 0.0;
         const double t = (p * std::sin(phi) + c_kPa * std::cos(phi)) / (1.0 - std::sin(phi));
-        const json j = {{"micro", {{"tan_phi_mu", tan}, {"cohesion_N", c_mu}, {"p_kPa", p}}},
-                        {"failure", {{"s_kPa", p + t}, {"t_kPa", t + 0.5 * pattern[ip]}, {"phi_deg", 0.0},
-                                     {"peak_at_end", false}}},
-                        {"quasi_static", {{"passed", true}}}};
-        std::ofstream(dir / "sweep" / "results" / (std::to_string(k++) + ".json")) << j.dump() << '\n';
+        write_record(dir / "sweep" / "results" / (std::to_string(k++) + ".json"), tan, c_mu, p, p + t,
+                     t + 0.5 * pattern[ip], 0.0, true);
       }
   const auto r = demla::test::run_demla(
       {"calibrate", "--collect", (dir / "sweep").string(), "--out", (dir / "out").string(), "--json"});

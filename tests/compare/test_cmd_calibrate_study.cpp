@@ -1,5 +1,5 @@
-// `demla calibrate --study NAME` (compare/app/cmd_calibrate_study.cpp) and the options of
-// `demla biaxial` it uses (--k-kN-per-m, --free-rotation, --dt-s, --series,
+// `demla calibrate --study NAME` (the studies of dem/experiments/calibration_studies.hpp) and
+// the options of `demla biaxial` it uses (--k-kN-per-m, --free-rotation, --dt-s, --series,
 // --snapshot-at-peak), run as the built binary on tiny specimens (0.05 m side, about 70
 // discs, ed up to 0.01): the job lists the studies emit; the analyses against hand-computed
 // values on synthetic results (--collect); a real bond-models study with its figure-11
@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/compare/process.hpp"
+#include "demla/experiments/biaxial_record.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
 
@@ -151,15 +152,16 @@ TEST(CmdCalibrateStudy, EachStudyEmitsItsJobs) {
 // A synthetic result and series for one emitted job (what demla biaxial writes, reduced to
 // the fields the studies read): the peak at the last record.
 void write_synthetic(const EmittedJob& j, double phi_deg, const std::vector<double>& ed, const std::vector<double>& t) {
-  const double t_end = t.back();
-  const json res = {{"micro", {{"p_kPa", std::stod(j.opt.at("--p-kPa"))}}},
-                    {"specimen", {{"discs", 100}}},
-                    {"loading", {{"bonds_formed", 0}}},
-                    {"failure", {{"phi_deg", phi_deg}, {"t_kPa", t_end}, {"ed", ed.back()}, {"peak_at_end", true},
-                                 {"peak_index", ed.size() - 1}}},
-                    {"quasi_static", {{"passed", true}, {"inertial_number_max", 1e-4},
-                                      {"unbalanced_force_ratio_mean", 1e-3}, {"summary", "synthetic"}}}};
-  std::ofstream(j.result) << res.dump() << '\n';
+  demla::dem::BiaxialRecord r;
+  r.micro.p_kPa = std::stod(j.opt.at("--p-kPa"));
+  r.specimen.discs = 100;
+  r.failure.phi_deg = phi_deg;
+  r.failure.t_kPa = t.back();
+  r.failure.ed = ed.back();
+  r.failure.peak_at_end = true;
+  r.failure.peak_index = ed.size() - 1;
+  r.quasi_static = {1e-4, 0.0, 1e-3, 0.0, 0.0, 0.0, 0.0, 0.0, true, "synthetic"};
+  std::ofstream(j.result) << demla::dem::biaxial_record_text(r);
   std::ofstream s(j.series);
   s << "ed,ev,s_kPa,t_kPa,max_overlap_over_diameter,bonds_intact,bonds_broken_tension,bonds_broken_shear\n";
   for (std::size_t k = 0; k < ed.size(); ++k) s << ed[k] << ",0,0," << t[k] << ",0.01,0,0,0\n";
@@ -256,14 +258,13 @@ TEST(CmdCalibrateStudy, FrictionStiffnessStudyFitsOneLawPerStiffness) {
     const double mu = std::atan(tan) * 180.0 / std::numbers::pi;
     const double phi = law.at(k).first + law.at(k).second * mu;
     const double s = 2.0 * p, t = s * std::sin(phi * std::numbers::pi / 180.0);
-    const json res = {{"micro", {{"p_kPa", p}, {"tan_phi_mu", tan}}},
-                      {"specimen", {{"discs", 100}}},
-                      {"loading", {{"bonds_formed", 0}}},
-                      {"failure", {{"phi_deg", phi}, {"s_kPa", s}, {"t_kPa", t}, {"ed", 0.05}, {"peak_at_end", false},
-                                   {"peak_index", 1}}},
-                      {"quasi_static", {{"passed", true}, {"inertial_number_max", 1e-4},
-                                        {"unbalanced_force_ratio_mean", 1e-3}, {"summary", "synthetic"}}}};
-    std::ofstream(j.result) << res.dump() << '\n';
+    demla::dem::BiaxialRecord res;
+    res.micro.p_kPa = p;
+    res.micro.tan_phi_mu = tan;
+    res.specimen.discs = 100;
+    res.failure = {s, t, 0.05, 0.0, phi, false, 1, 0.0};
+    res.quasi_static = {1e-4, 0.0, 1e-3, 0.0, 0.0, 0.0, 0.0, 0.0, true, "synthetic"};
+    std::ofstream(j.result) << demla::dem::biaxial_record_text(res);
     std::ofstream series(j.series);
     series.precision(17);
     series << "ed,ev,s_kPa,t_kPa,max_overlap_over_diameter,bonds_intact,bonds_broken_tension,bonds_broken_shear\n"

@@ -47,6 +47,7 @@ struct Interval {
   double lo = 0.0;
   double hi = 0.0;
   bool contains(double v) const { return lo <= v && v <= hi; }
+  bool operator==(const Interval&) const = default;
 };
 
 // Two-sided Student-t quantile: the q with P(|T_dof| <= q) = level (Boost.Math).

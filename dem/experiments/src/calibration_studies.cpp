@@ -1,94 +1,31 @@
-// `demla calibrate --study NAME [--out DIR] [--json] [--workers N] [--emit-jobs DIR]
-//                  [--collect DIR] [--side-m L] [--rate-per-s R] [--ed-max E]`:
-// the paper's side studies (Utili & Nova 2008, sections 3-4) and the convergence checks of
-// the calibration sweep (issue 8), each a set of independent biaxial tests:
-//   stiffness    k = 5e3 ... 5e6 kN/m at p = 500 kPa, tan(phi_mu) = 0.2: the max overlap /
-//                diameter at the end against Table I and the peak phi against figure 5;
-//   kp           the K/p similarity (figure 6): pairs (k, p) with the same k/p give the same
-//                t/p - ed curves (the max difference of t/p between them);
-//   bond-models  DD, DF, FF and unbonded at c_mu = 100 N, p = 500 kPa, tan 0.2 (figure 12),
-//                where FF leaves DF, the fraction of bonds broken at the DF peak, and the
-//                specimen with its bond network at the DF peak (figure 11); the fixed-network
-//                estimate of what bonds add (dem/calibration.hpp, section 6) from DD's bond
-//                fabric against DD's peak, and the fabric the paper's cohesion law needs;
-//   rotation     free against locked rotation over tan(phi_mu) = 0 ... 0.8 (the free-rotation
-//                cap near 25 deg; at phi_mu = 0 both the same);
-//   rate         the loading rates r, r/2, r/4 on a few micro sets (peak phi within 0.5 deg);
-//   size         specimens of side L and 2L (4x the discs), several seeds each: the mean phi
-//                of the larger within the scatter of the smaller;
-//   friction-stiffness
-//                the friction law phi = K1 + K2 phi_mu (unbonded envelopes over p = 100-500
-//                kPa, tan(phi_mu) 0.04-0.4) at k = 5e4, 5e5 and 5e6 kN/m, each against the
-//                paper's 11.2 + 1.90 phi_mu over phi = 15-45 deg, with the overlaps: does
-//                the gap to the paper's law follow the contact stiffness?
-// Each test is one `demla --quiet biaxial ... --result FILE --series FILE` job (compare/
-// jobs.hpp) named by the hash of its arguments: a repeated study reruns nothing, an
-// interrupted one resumes; --emit-jobs DIR writes the job list (GNU parallel, Slurm) and
-// `--study NAME --collect DIR` (or the same --study run with --out DIR) reads its results.
-// Output in DIR (default out/calibrate/study-NAME): study.txt (the table printed), study.json
-// (printed with --json), one data file per test's curve, and the figures (PNG, SVG, gnuplot
-// started without a shell; a missing gnuplot is a warning).
+#include "demla/experiments/calibration_studies.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <map>
 #include <numbers>
 #include <sstream>
-#include <string>
-#include <vector>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
-#include "calibrate_jobs.hpp"
-#include "calibrate_study.hpp"
-#include "commands.hpp"
-#include "demla/compare/jobs.hpp"
-#include "demla/compare/process.hpp"
-#include "demla/experiments/calibration.hpp"
+#include "text_format.hpp"
 
-namespace demla::app {
+namespace demla::dem::calibration {
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using text::fmt;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ---- The tests of a study ------------------------------------------------------------------
-
-// One biaxial test: the options of `demla biaxial` it runs with (every one given explicitly,
-// so the job's hash names the whole test, not the defaults of the binary that ran it).
-struct TestSpec {
-  std::string label;  // names it in tables and figure keys
-  double tan_phi_mu = 0.2;
-  double cohesion_N = 0.0;
-  std::string bond_model = "none";
-  double p_kPa = 500.0;
-  double k_kN_per_m = 5.0e4;
-  bool free_rotation = false;
-  double damping = 0.05;
-  double rate_per_s = 0.2;
-  double ed_max = 0.1;
-  double side_m = 0.2;
-  int seed = 1;
-  bool snapshot = false;  // --snapshot-at-peak (figure 11)
-  double dt_s = 0.0;      // --dt-s of the loading phase; 0 = the default (safety x critical)
-  bool extra = false;     // not part of the study's pattern (the rotation study's frictionless variants)
-};
-
-struct Study {
-  std::string name;
-  std::string title;
-  std::vector<TestSpec> tests;
-  std::string note;  // the choices made (rates, ranges), printed under the table
-};
 
 std::string num(double v) {
   char b[32];
@@ -96,34 +33,23 @@ std::string num(double v) {
   return b;
 }
 
-std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* f, ...) {
-  va_list ap, ap2;
-  va_start(ap, f);
-  va_copy(ap2, ap);
-  const int n = std::vsnprintf(nullptr, 0, f, ap);
-  va_end(ap);
-  std::string out(n > 0 ? static_cast<std::size_t>(n) : 0, '\0');
-  if (n > 0) std::vsnprintf(out.data(), out.size() + 1, f, ap2);
-  va_end(ap2);
-  return out;
-}
-
 const std::vector<std::string> kStudies = {"stiffness", "kp", "bond-models", "rotation", "rate", "size",
                                            "friction-stiffness"};
 
+}  // namespace
+
 // The studies. Rates: the inertial number I = ed_rate d sqrt(rho / p) does not depend on k,
-// so a stiffer contact needs no slower loading, only more steps (dt ~ 1/sqrt(k): 3.2x per
-// decade of k; measured: 2.9x the loading steps from 5e5 to 5e6 kN/m, 66 s for that test); at p = 500
-// kPa, 0.2 /s keeps I max below 1e-3 on the paper's specimen and moves phi by 0.05 deg
-// against 0.1 /s (the rate study); at p = 50-100 kPa I is sqrt(5-10) times larger for the
-// same rate, hence 0.1 /s there.
-Study make_study(const StudyOptions& o) {
+// so a stiffer contact needs no slower loading, only more steps (dt ~ 1/sqrt(k)); at p = 500
+// kPa 0.2 /s keeps the test quasi-static on the paper's specimen, at p = 50-100 kPa I is
+// sqrt(5-10) times larger for the same rate, hence 0.1 /s there (the rate study,
+// docs/measurements/calibration.md).
+
+Study make_study(const StudySettings& o) {
   Study s;
   s.name = o.name;
   const double side = o.side_m > 0 ? o.side_m : 0.2;
   auto base = [&](double rate, double ed_max) {
-    TestSpec t;
+    StudyTest t;
     t.side_m = side;
     t.rate_per_s = o.rate_per_s > 0 ? o.rate_per_s : rate;
     t.ed_max = o.ed_max > 0 ? o.ed_max : ed_max;
@@ -132,7 +58,7 @@ Study make_study(const StudyOptions& o) {
   if (o.name == "stiffness") {
     s.title = "contact stiffness (Table I, figure 5): p = 500 kPa, tan(phi_mu) = 0.2, unbonded";
     for (double k : {5e3, 5e4, 5e5, 5e6}) {
-      TestSpec t = base(0.2, 0.1);
+      StudyTest t = base(0.2, 0.1);
       t.k_kN_per_m = k;
       t.label = "k=" + fmt("%g", k);
       s.tests.push_back(t);
@@ -143,7 +69,7 @@ Study make_study(const StudyOptions& o) {
   } else if (o.name == "kp") {
     s.title = "K/p similarity (figure 6): tan(phi_mu) = 0.2, unbonded; pairs of equal k/p";
     for (auto [k, p] : {std::pair{5e5, 500.0}, {5e4, 50.0}, {5e4, 500.0}, {5e3, 50.0}}) {
-      TestSpec t = base(0.1, 0.1);
+      StudyTest t = base(0.1, 0.1);
       t.k_kN_per_m = k;
       t.p_kPa = p;
       t.label = fmt("k=%g,p=%g", k, p);
@@ -153,7 +79,7 @@ Study make_study(const StudyOptions& o) {
   } else if (o.name == "bond-models") {
     s.title = "bond models (figures 11, 12): c_mu = 100 N, p = 500 kPa, tan(phi_mu) = 0.2";
     for (const char* m : {"DD", "DF", "FF", "none"}) {
-      TestSpec t = base(0.2, 0.08);
+      StudyTest t = base(0.2, 0.08);
       t.bond_model = m;
       t.cohesion_N = std::string(m) == "none" ? 0.0 : 100.0;
       // DF's specimen draws figure 11; DD's bond fabric gives the fixed-network estimate.
@@ -167,7 +93,7 @@ Study make_study(const StudyOptions& o) {
     for (double p : {100.0, 500.0})
       for (double tan : {0.0, 0.1, 0.2, 0.4, 0.8})
         for (bool free : {false, true}) {
-          TestSpec t = base(0.1, 0.1);
+          StudyTest t = base(0.1, 0.1);
           t.tan_phi_mu = tan;
           // Frictionless: no tangential force, no torque, so free rotation is locked rotation
           // but for the time step, whose critical value is smaller with free rotation (step
@@ -181,7 +107,7 @@ Study make_study(const StudyOptions& o) {
     // The frictionless assembly rearranges in bursts: at 0.1 /s its mean unbalanced-force ratio
     // is above the 1e-2 limit. Two variants of the locked frictionless test at p = 100 kPa say
     // what passes: 4x slower loading, and 6x the local damping.
-    TestSpec slow = s.tests[0], damped = s.tests[0];
+    StudyTest slow = s.tests[0], damped = s.tests[0];
     slow.rate_per_s /= 4.0;
     slow.ed_max /= 2.0;  // the frictionless plateau is reached by then; halves the cost
     slow.dt_s = 0.0;
@@ -200,7 +126,7 @@ Study make_study(const StudyOptions& o) {
     for (const Set& m : {Set{0.2, 0.0, 500.0}, Set{0.5, 0.0, 100.0}, Set{0.2, 50.0, 500.0}}) {
       const double r = base(0.2, 0.1).rate_per_s;
       for (double f : {1.0, 0.5, 0.25}) {
-        TestSpec t = base(0.2, 0.1);
+        StudyTest t = base(0.2, 0.1);
         t.tan_phi_mu = m.tan;
         t.cohesion_N = m.c;
         t.bond_model = m.c > 0 ? "DF" : "none";
@@ -215,7 +141,7 @@ Study make_study(const StudyOptions& o) {
     s.title = "specimen size: side L and 2L (4x the discs), seeds 1-4; tan(phi_mu) = 0.2, p = 500 kPa, unbonded";
     for (double f : {1.0, 2.0})
       for (int seed = 1; seed <= 4; ++seed) {
-        TestSpec t = base(0.2, 0.1);
+        StudyTest t = base(0.2, 0.1);
         t.side_m = side * f;
         t.seed = seed;
         t.label = fmt("side=%g,seed=%d", t.side_m, seed);
@@ -231,7 +157,7 @@ Study make_study(const StudyOptions& o) {
     for (double k : {5e4, 5e5, 5e6})
       for (double tan : {0.04, 0.1, 0.2, 0.3, 0.4})
         for (double p : {100.0, 300.0, 500.0}) {
-          TestSpec t = base(0.2, 0.1);
+          StudyTest t = base(0.2, 0.1);
           t.k_kN_per_m = k;
           t.tan_phi_mu = tan;
           t.p_kPa = p;
@@ -244,12 +170,12 @@ Study make_study(const StudyOptions& o) {
   } else {
     std::string names;
     for (const std::string& n : kStudies) names += (names.empty() ? "" : ", ") + n;
-    throw InputError("--study: unknown study '" + o.name + "' (one of " + names + ")");
+    throw std::invalid_argument("--study: unknown study '" + o.name + "' (one of " + names + ")");
   }
   return s;
 }
 
-std::vector<std::string> biaxial_args(const TestSpec& t) {
+std::vector<std::string> biaxial_args(const StudyTest& t) {
   std::vector<std::string> a = {"biaxial",       "--tan-phi-mu", num(t.tan_phi_mu), "--bond-model", t.bond_model,
                                 "--p-kPa",       num(t.p_kPa),   "--k-kN-per-m",    num(t.k_kN_per_m),
                                 "--damping",     num(t.damping), "--rate-per-s",    num(t.rate_per_s),
@@ -261,90 +187,19 @@ std::vector<std::string> biaxial_args(const TestSpec& t) {
   return a;
 }
 
-struct Files {
-  std::string hash;
-  fs::path result, series, snapshot;
-};
-
-Files files_of(const TestSpec& t, const fs::path& results) {
-  std::string key;
-  for (const std::string& a : biaxial_args(t)) key += a + '\n';
-  if (t.snapshot) key += "--snapshot-at-peak\n";
-  Files f;
-  f.hash = compare::content_hash(key);
-  f.result = results / (f.hash + ".json");
-  f.series = results / (f.hash + ".series.csv");
-  if (t.snapshot) f.snapshot = results / (f.hash + ".snapshot.csv");
-  return f;
+std::vector<BiaxialTestRequest> study_tests(const Study& s) {
+  std::vector<BiaxialTestRequest> tests;
+  for (const StudyTest& t : s.tests) tests.push_back({biaxial_args(t), true, t.snapshot});
+  return tests;
 }
 
-std::vector<compare::Job> make_jobs(const Study& s, const fs::path& results) {
-  std::vector<compare::Job> jobs;
-  const std::string exe = calibrate::self_exe();
-  for (const TestSpec& t : s.tests) {
-    const Files f = files_of(t, results);
-    std::vector<std::string> argv = {exe, "--quiet"};
-    for (const std::string& a : biaxial_args(t)) argv.push_back(a);
-    // The series and the snapshot are written before the result: an existing result has them.
-    argv.insert(argv.end(), {"--series", f.series.string()});
-    if (t.snapshot) argv.insert(argv.end(), {"--snapshot-at-peak", f.snapshot.string()});
-    argv.insert(argv.end(), {"--result", f.result.string()});
-    jobs.push_back({f.hash, argv, f.result});
-  }
-  return jobs;
-}
+namespace {
 
 // ---- Reading the results -------------------------------------------------------------------
 
-// The columns of series.csv a study uses.
-struct Series {
-  std::vector<double> ed, ev, s_kPa, t_kPa, overlap;
-  std::vector<double> intact, tension, shear;
-};
-
-Series read_series(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw CommandError("missing series " + file.string());
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) head.push_back(c);
-  }
-  auto col = [&](const std::string& name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end()) throw CommandError(file.string() + ": no column " + name);
-    return static_cast<std::size_t>(it - head.begin());
-  };
-  const std::size_t ced = col("ed"), cev = col("ev"), cs = col("s_kPa"), ct = col("t_kPa"),
-                    co = col("max_overlap_over_diameter"), ci = col("bonds_intact"), cbt = col("bonds_broken_tension"),
-                    cbs = col("bonds_broken_shear");
-  Series s;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::vector<double> v;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) v.push_back(std::strtod(c.c_str(), nullptr));
-    if (v.size() < head.size()) throw CommandError(file.string() + ": short row");
-    s.ed.push_back(v[ced]);
-    s.ev.push_back(v[cev]);
-    s.s_kPa.push_back(v[cs]);
-    s.t_kPa.push_back(v[ct]);
-    s.overlap.push_back(v[co]);
-    s.intact.push_back(v[ci]);
-    s.tension.push_back(v[cbt]);
-    s.shear.push_back(v[cbs]);
-  }
-  if (s.ed.empty()) throw CommandError(file.string() + ": no records");
-  return s;
-}
-
 // asin(mean t / mean s) over the records with ed >= ed_from: the friction angle of the
 // plateau, steadier than the peak when the response is jagged (stiff contacts: stick-slip).
-double plateau_phi_deg(const Series& s, double ed_from) {
+double plateau_phi_deg(const BiaxialSeries& s, double ed_from) {
   double t = 0.0, sm = 0.0;
   std::size_t n = 0;
   for (std::size_t k = 0; k < s.ed.size(); ++k)
@@ -357,47 +212,46 @@ double plateau_phi_deg(const Series& s, double ed_from) {
 }
 
 struct Run {
-  TestSpec spec;
-  Files files;
-  json result;
-  Series series;
-  double phi_deg() const { return result.at("failure").at("phi_deg").get<double>(); }
-  double t_peak_kPa() const { return result.at("failure").at("t_kPa").get<double>(); }
-  double ed_peak() const { return result.at("failure").at("ed").get<double>(); }
-  bool peak_at_end() const { return result.at("failure").at("peak_at_end").get<bool>(); }
-  bool quasi_static() const { return result.at("quasi_static").at("passed").get<bool>(); }
-  double i_max() const { return result.at("quasi_static").at("inertial_number_max").get<double>(); }
-  double unbalanced_mean() const { return result.at("quasi_static").at("unbalanced_force_ratio_mean").get<double>(); }
-  unsigned discs() const { return result.at("specimen").at("discs").get<unsigned>(); }
-  std::uint64_t bonds_formed() const { return result.at("loading").at("bonds_formed").get<std::uint64_t>(); }
+  StudyTest spec;
+  BiaxialTestFiles files;
+  BiaxialRecord record;
+  BiaxialSeries series;
+  double phi_deg() const { return record.failure.phi_deg; }
+  double t_peak_kPa() const { return record.failure.t_kPa; }
+  double ed_peak() const { return record.failure.ed; }
+  bool peak_at_end() const { return record.failure.peak_at_end; }
+  bool quasi_static() const { return record.quasi_static.passed; }
+  double i_max() const { return record.quasi_static.inertial_number_max; }
+  double unbalanced_mean() const { return record.quasi_static.unbalanced_force_ratio_mean; }
+  unsigned discs() const { return record.specimen.discs; }
+  std::uint64_t bonds_formed() const { return record.loading.bonds_formed; }
 };
 
-std::vector<Run> read_runs(const Study& s, const fs::path& results) {
+// The runs of a study from its tests' files (in the study's order); a missing record is an
+// error naming it (not a study of fewer tests), a bad one a RecordError.
+std::vector<Run> read_runs(const Study& s, const std::vector<BiaxialTestFiles>& files, const fs::path& results) {
+  if (files.size() != s.tests.size())
+    throw std::invalid_argument("study " + s.name + ": " + std::to_string(files.size()) + " test files for " +
+                                std::to_string(s.tests.size()) + " tests");
   std::vector<Run> runs;
   std::vector<std::string> missing;
-  for (const TestSpec& t : s.tests) {
+  for (std::size_t k = 0; k < s.tests.size(); ++k) {
     Run r;
-    r.spec = t;
-    r.files = files_of(t, results);
-    if (!fs::exists(r.files.result)) {
-      missing.push_back(r.files.result.filename().string() + " (" + t.label + ")");
+    r.spec = s.tests[k];
+    r.files = files[k];
+    if (!fs::exists(r.files.record)) {
+      missing.push_back(r.files.record.filename().string() + " (" + r.spec.label + ")");
       continue;
     }
-    try {
-      std::ifstream in(r.files.result);
-      in >> r.result;
-      (void)r.phi_deg();
-    } catch (const std::exception& e) {
-      throw CommandError(r.files.result.string() + ": not a demla biaxial result (" + e.what() + ")");
-    }
-    r.series = read_series(r.files.series);
+    r.record = load_biaxial_record(r.files.record);
+    r.series = load_biaxial_series(r.files.series);
     runs.push_back(std::move(r));
   }
   if (!missing.empty()) {
     std::string m;
     for (const std::string& x : missing) m += "\n  " + x;
-    throw CommandError(std::to_string(missing.size()) + " of " + std::to_string(s.tests.size()) +
-                       " results missing in " + results.string() + ":" + m);
+    throw std::runtime_error(std::to_string(missing.size()) + " of " + std::to_string(s.tests.size()) +
+                             " results missing in " + results.string() + ":" + m);
   }
   return runs;
 }
@@ -613,23 +467,6 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
   return r;
 }
 
-// Each disc and bond row of a snapshot file (`demla biaxial --snapshot-at-peak`: kind, id,
-// x_m, y_m, r_m, id_j, x_j_m, y_j_m, state), split at the commas; comments and the header skipped.
-void for_each_snapshot_row(const fs::path& snapshot, const std::function<void(const std::vector<std::string>&)>& row) {
-  std::ifstream in(snapshot);
-  if (!in) throw CommandError("missing snapshot " + snapshot.string());
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line.rfind("kind,", 0) == 0) continue;
-    std::vector<std::string> c;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) c.push_back(x);
-    row(c);
-  }
-}
-double snapshot_number(const std::vector<std::string>& c, std::size_t k) { return std::strtod(c.at(k).c_str(), nullptr); }
-
 // The bonds of a snapshot file (every bond formed: intact and broken) as branch vectors, and
 // the discs' box (x - r .. x + r, y - r .. y + r) as the specimen's area.
 struct SnapshotBonds {
@@ -640,19 +477,18 @@ struct SnapshotBonds {
 SnapshotBonds snapshot_bonds(const fs::path& snapshot) {
   SnapshotBonds b;
   double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
-  for_each_snapshot_row(snapshot, [&](const std::vector<std::string>& c) {
-    auto d = [&](std::size_t k) { return snapshot_number(c, k); };
-    if (c.at(0) == "disc") {
-      ++b.discs;
-      x0 = std::min(x0, d(2) - d(4));
-      x1 = std::max(x1, d(2) + d(4));
-      y0 = std::min(y0, d(3) - d(4));
-      y1 = std::max(y1, d(3) + d(4));
-    } else if (c.at(0) == "bond") {
-      b.lx_m.push_back(d(6) - d(2));
-      b.ly_m.push_back(d(7) - d(3));
-    }
-  });
+  const BiaxialSnapshot snap = load_biaxial_snapshot(snapshot);
+  for (const BiaxialSnapshot::Disc& d : snap.discs) {
+    ++b.discs;
+    x0 = std::min(x0, d.x_m - d.r_m);
+    x1 = std::max(x1, d.x_m + d.r_m);
+    y0 = std::min(y0, d.y_m - d.r_m);
+    y1 = std::max(y1, d.y_m + d.r_m);
+  }
+  for (const BiaxialSnapshot::Bond& d : snap.bonds) {
+    b.lx_m.push_back(d.x_j_m - d.x_m);
+    b.ly_m.push_back(d.y_j_m - d.y_m);
+  }
   if (b.discs > 0) b.area_m2 = (x1 - x0) * (y1 - y0);
   return b;
 }
@@ -663,17 +499,17 @@ std::string figure11(const fs::path& dir, const fs::path& snapshot, json& counts
       tension(dir / "fig11_bonds_tension.dat"), shear(dir / "fig11_bonds_shear.dat");
   for (std::ofstream* o : {&discs, &intact, &tension, &shear}) o->precision(10);
   std::uint64_t n_discs = 0, n_intact = 0, n_tension = 0, n_shear = 0;
-  for_each_snapshot_row(snapshot, [&](const std::vector<std::string>& c) {
-    auto d = [&](std::size_t k) { return snapshot_number(c, k); };
-    if (c.at(0) == "disc") {
-      discs << d(2) << ' ' << d(3) << ' ' << d(4) << '\n';
-      ++n_discs;
-    } else if (c.at(0) == "bond") {
-      std::ofstream& o = c.at(8) == "intact" ? intact : c.at(8) == "tension" ? tension : shear;
-      (c.at(8) == "intact" ? n_intact : c.at(8) == "tension" ? n_tension : n_shear)++;
-      o << d(2) << ' ' << d(3) << ' ' << d(6) - d(2) << ' ' << d(7) - d(3) << '\n';
-    }
-  });
+  const BiaxialSnapshot snap = load_biaxial_snapshot(snapshot);
+  for (const BiaxialSnapshot::Disc& d : snap.discs) {
+    discs << d.x_m << ' ' << d.y_m << ' ' << d.r_m << '\n';
+    ++n_discs;
+  }
+  for (const BiaxialSnapshot::Bond& d : snap.bonds) {
+    const bool in = d.state == BondState::intact, te = d.state == BondState::broken_tension;
+    std::ofstream& o = in ? intact : te ? tension : shear;
+    (in ? n_intact : te ? n_tension : n_shear)++;
+    o << d.x_m << ' ' << d.y_m << ' ' << d.x_j_m - d.x_m << ' ' << d.y_j_m - d.y_m << '\n';
+  }
   // gnuplot refuses an empty data file in a plot: one point outside the view stands in.
   for (auto [o, n] : {std::pair{&intact, n_intact}, {&tension, n_tension}, {&shear, n_shear}})
     if (n == 0) *o << "NaN NaN 0 0\n";
@@ -700,8 +536,7 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
   const Run* un = nullptr;
   json rows = json::array();
   for (const Run& run : runs) {
-    const auto& pk = run.result.at("failure");
-    const std::size_t i = pk.at("peak_index").get<std::size_t>();
+    const std::size_t i = run.record.failure.peak_index;
     const double formed = static_cast<double>(run.bonds_formed());
     const double bt = run.series.tension.at(i), bs = run.series.shear.at(i);
     const double frac = formed > 0 ? (bt + bs) / formed : 0.0;
@@ -718,7 +553,7 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
   }
   r.summary_json["tests"] = rows;
   if (df) {
-    const std::size_t i = df->result.at("failure").at("peak_index").get<std::size_t>();
+    const std::size_t i = df->record.failure.peak_index;
     const double frac = (df->series.tension.at(i) + df->series.shear.at(i)) / static_cast<double>(df->bonds_formed());
     r.summary.push_back(fmt("DF: peak t = %.2f kPa at ed = %.4f (paper 4.5e-2)%s; bonds broken at the peak: %.1f %% "
                             "(paper 11.5 %%)",
@@ -763,14 +598,14 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
     // fabric at its peak, against DD's measured peak; and the fabric the paper's cohesion law
     // would need at the same c_mu and tan(phi_mu) (its phi from its friction law).
     const SnapshotBonds sb = snapshot_bonds(dd->files.snapshot);
-    const dem::calibration::BondFabric f = dem::calibration::bond_fabric(sb.lx_m, sb.ly_m, sb.area_m2);
+    const BondFabric f = bond_fabric(sb.lx_m, sb.ly_m, sb.area_m2);
     const double tan_mu = dd->spec.tan_phi_mu, c_mu = dd->spec.cohesion_N;
     const double t_mu = c_mu / tan_mu, p = dd->spec.p_kPa * 1e3;
-    const double t_est = dem::calibration::fixed_network_peak_t_Pa(un->t_peak_kPa() * 1e3, p, t_mu, f);
-    const dem::calibration::Calibration paper = dem::calibration::paper_calibration();
+    const double t_est = fixed_network_peak_t_Pa(un->t_peak_kPa() * 1e3, p, t_mu, f);
+    const Calibration paper = paper_calibration();
     const double phi_paper = paper.K1_deg + paper.K2 * std::atan(tan_mu) * 180.0 / std::numbers::pi;
     const double c_paper = paper.K3_per_m * c_mu / std::pow(tan_mu, paper.K4);
-    const double need = dem::calibration::fabric_needed_per_m(c_paper, phi_paper, t_mu);
+    const double need = fabric_needed_per_m(c_paper, phi_paper, t_mu);
     const double trace = f.xx_per_m + f.yy_per_m;
     const double z = sb.discs ? 2.0 * static_cast<double>(f.bonds) / static_cast<double>(sb.discs) : kNaN;
     r.summary.push_back(fmt("fixed-network estimate (no bond breaks; t_unbonded + t_mu (F_xx Kp - F_yy) / 2 from DD's "
@@ -991,7 +826,7 @@ Report report_size(const std::vector<Run>& runs) {
 // the paper's 11.2 + 1.90 phi_mu over the paper's range phi = 15-45 deg (phi_mu = 2.0-17.8
 // deg; both lines, so the largest distance is at an end).
 Report report_friction_stiffness(const std::vector<Run>& runs) {
-  namespace cal = dem::calibration;
+  namespace cal = calibration;
   constexpr double kDeg = 180.0 / std::numbers::pi;
   auto paper = [](double phi_mu_deg) { return 11.2 + 1.90 * phi_mu_deg; };
   const double mu_lo = (15.0 - 11.2) / 1.90, mu_hi = (45.0 - 11.2) / 1.90;
@@ -1012,7 +847,7 @@ Report report_friction_stiffness(const std::vector<Run>& runs) {
       double overlap = kNaN, p_max = -1.0;
       bool qs = true;
       for (const Run* run : rs) {
-        pts.push_back({run->result.at("failure").at("s_kPa").get<double>() * 1e3, run->t_peak_kPa() * 1e3});
+        pts.push_back({run->record.failure.s_kPa * 1e3, run->t_peak_kPa() * 1e3});
         qs = qs && run->quasi_static();
         if (run->spec.p_kPa > p_max) {
           p_max = run->spec.p_kPa;
@@ -1071,9 +906,10 @@ Report report_friction_stiffness(const std::vector<Run>& runs) {
   return r;
 }
 
-// gnuplot: each figure's script, and one render script drawing them all to PNG and SVG.
-void write_figures(const fs::path& dir, const Report& r) {
-  if (r.figures.empty()) return;
+// gnuplot: each figure's script, and one render script drawing them all to PNG and SVG (its
+// name returned; empty when the study draws none).
+std::string write_figures(const fs::path& dir, const Report& r) {
+  if (r.figures.empty()) return {};
   std::ofstream render(dir / "study_render.gp");
   render << "# Renders the study's figures to PNG and SVG. Run here: gnuplot study_render.gp\n";
   for (const auto& [base, body] : r.figures) {
@@ -1086,13 +922,7 @@ void write_figures(const fs::path& dir, const Report& r) {
            << "set terminal svg size 1100,750 font 'sans,10' noenhanced\nset output '" << base << ".svg'\n"
            << "load '" << base << ".gp'\nset output\nreset\n";
   }
-  render.close();
-  try {
-    if (!render_gnuplot(dir, "study_render.gp", "study_gnuplot.log"))
-      std::fprintf(stderr, "demla calibrate: gnuplot not found: no figures\n");
-  } catch (const CommandError& e) {
-    std::fprintf(stderr, "demla calibrate: %s\n", e.what());
-  }
+  return "study_render.gp";
 }
 
 json tests_json(const std::vector<Run>& runs) {
@@ -1100,15 +930,15 @@ json tests_json(const std::vector<Run>& runs) {
   for (const Run& r : runs)
     a.push_back({{"label", r.spec.label},
                  {"args", biaxial_args(r.spec)},
-                 {"result_file", r.files.result.filename().string()},
+                 {"result_file", r.files.record.filename().string()},
                  {"phi_deg", r.phi_deg()},
                  {"t_peak_kPa", r.t_peak_kPa()},
                  {"ed_peak", r.ed_peak()},
                  {"peak_at_end", r.peak_at_end()},
                  {"quasi_static", r.quasi_static()},
-                 {"quasi_static_summary", r.result.at("quasi_static").at("summary")},
+                 {"quasi_static_summary", r.record.quasi_static.summary},
                  {"discs", r.discs()},
-                 {"wall_time_s", r.result.value("wall_time_s", 0.0)}});
+                 {"wall_time_s", r.record.wall_time_s}});
   return a;
 }
 
@@ -1116,33 +946,16 @@ json tests_json(const std::vector<Run>& runs) {
 
 const std::vector<std::string>& study_names() { return kStudies; }
 
-void run_calibrate_study(const StudyOptions& o) {
-  const Study study = make_study(o);
-  const fs::path root = !o.emit_jobs.empty() ? fs::path(o.emit_jobs) : !o.collect.empty() ? fs::path(o.collect)
-                                                                                            : fs::path(o.out);
-  const fs::path results = root / "results";
-  fs::create_directories(results);
-  const std::vector<compare::Job> jobs = make_jobs(study, results);
-  if (!o.emit_jobs.empty()) {
-    const std::size_t n = compare::write_job_list(root, jobs);
-    std::printf("wrote %zu jobs of study %s to %s/jobs.txt and slurm_array.sh; run them with\n"
-                "  parallel --will-cite --jobs N -a %s/jobs.txt      (or sbatch --array=1-%zu %s/slurm_array.sh)\n"
-                "then: demla calibrate --study %s --collect %s\n",
-                n, study.name.c_str(), root.string().c_str(), root.string().c_str(), n, root.string().c_str(),
-                study.name.c_str(), root.string().c_str());
-    return;
-  }
-  // The same local pool, progress and failure report as the sweep (calibrate_jobs.hpp).
-  compare::PoolReport rep;
-  if (o.collect.empty()) rep = calibrate::run_pool(jobs, o.workers, root / "logs", "demla calibrate --study " + study.name);
-  const std::vector<Run> runs = read_runs(study, results);
+StudyOutput write_study(const Study& study, const std::vector<BiaxialTestFiles>& files, const fs::path& dir,
+                        const fs::path& results_dir, const JobsSummary* jobs) {
+  const std::vector<Run> runs = read_runs(study, files, results_dir);
   std::vector<std::string> curves;
-  for (std::size_t k = 0; k < runs.size(); ++k) curves.push_back(write_curve(root, k, runs[k]));
-  // The analyses write their figure data beside the curves (relative names): run them in root.
+  for (std::size_t k = 0; k < runs.size(); ++k) curves.push_back(write_curve(dir, k, runs[k]));
+  // The analyses write their figure data beside the curves (relative names): run them in dir.
   Report rpt;
   if (study.name == "stiffness") rpt = report_stiffness(runs, curves);
   else if (study.name == "kp") rpt = report_kp(runs, curves);
-  else if (study.name == "bond-models") rpt = report_bond_models(root, runs, curves);
+  else if (study.name == "bond-models") rpt = report_bond_models(dir, runs, curves);
   else if (study.name == "rotation") rpt = report_rotation(runs);
   else if (study.name == "rate") rpt = report_rate(runs);
   else if (study.name == "size") rpt = report_size(runs);
@@ -1154,23 +967,23 @@ void run_calibrate_study(const StudyOptions& o) {
             {"note", study.note},
             {"summary", rpt.summary_json},
             {"tests", tests_json(runs)}};
-  if (o.collect.empty())
-    j["jobs"] = {{"total", rep.jobs.size()}, {"cached", rep.cached}, {"done", rep.done}, {"failed", rep.failed},
-                 {"wall_time_s", rep.wall_time_s}, {"workers", rep.workers}};
-  std::string text = table_text(study, rpt);
-  if (o.collect.empty())
-    text += fmt("  %zu tests (%zu cached) in %.1f s on %d workers; results in %s\n", jobs.size(), rep.cached,
-                rep.wall_time_s, rep.workers, results.string().c_str());
+  if (jobs)
+    j["jobs"] = {{"total", jobs->total}, {"cached", jobs->cached}, {"done", jobs->done}, {"failed", jobs->failed},
+                 {"wall_time_s", jobs->wall_time_s}, {"workers", jobs->workers}};
+  StudyOutput out;
+  out.text = table_text(study, rpt);
+  if (jobs)
+    out.text += fmt("  %zu tests (%zu cached) in %.1f s on %d workers; results in %s\n", jobs->total, jobs->cached,
+                    jobs->wall_time_s, jobs->workers, results_dir.string().c_str());
+  out.json_text = j.dump(2) + "\n";
   {
-    std::ofstream out(root / "study.json");
-    out << j.dump(2) << '\n';
-    std::ofstream txt(root / "study.txt");
-    txt << text;
+    std::ofstream o(dir / "study.json");
+    o << out.json_text;
+    std::ofstream txt(dir / "study.txt");
+    txt << out.text;
   }
-  if (o.json) std::printf("%s\n", j.dump(2).c_str());
-  else std::printf("%s", text.c_str());
-  std::fflush(stdout);
-  write_figures(root, rpt);
+  out.render_script = write_figures(dir, rpt);
+  return out;
 }
 
-}  // namespace demla::app
+}  // namespace demla::dem::calibration

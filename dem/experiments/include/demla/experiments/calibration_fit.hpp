@@ -1,0 +1,154 @@
+#pragma once
+// The micro-macro calibration sweep (Utili & Nova 2008, sections 3-4): which biaxial tests it
+// runs, and the rules that turn their records into the laws the cliff uses (the mathematics:
+// calibration.hpp; the record of the fit: calibration_record.hpp).
+//
+// The tests are `demla biaxial` runs (BiaxialTestRequest) that the caller runs, or finds
+// already run, as jobs; the fit reads their records (biaxial_record.hpp).
+//
+// THE RULES (fit_calibration):
+//  - one envelope t = s sin(phi) + c cos(phi) per micro set (tan_phi_mu, c_mu) over all its
+//    tests. FLAGGED tests stay in: a failed quasi-static check (its inertial number uses p, far
+//    below s for bonded specimens at low p) and a peak at the end (t at ed_max: a lower bound
+//    of the peak); each set also reports the envelope of its quasi-static tests alone;
+//  - the friction law phi = K1 + K2 phi_mu through the unbonded sets' envelopes;
+//  - c_lim per friction set (find_c_lim: envelopes parallel to the unbonded one, z <= 2); the
+//    reported c_lim is the smallest over the friction sets that bracket it (a parallel set
+//    followed by a non-parallel one, or none parallel), with its bracket; when none brackets
+//    it, the smallest lower bound (c_lim_is_lower_bound). Each set's own c_lim is kept
+//    (Calibration::c_lim_by_friction);
+//  - the cohesion law the paper's way (figure 16): per friction set the OLS slope of c on c_mu
+//    over the unbonded set and the cohesive sets whose c is within that set's c_lim (all of
+//    them when its envelopes all stay parallel), then c / c_mu = K3 / tan^K4 through the
+//    slopes; the pointwise fit over the cohesive sets is reported beside it;
+//  - Table III: the paper's 16 targets (phi, c) mapped with our laws and with the paper's.
+#include <cstddef>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "demla/experiments/biaxial_record.hpp"
+#include "demla/experiments/calibration.hpp"
+#include "demla/experiments/calibration_record.hpp"
+
+namespace demla::dem::calibration {
+
+// ---- The tests -----------------------------------------------------------------------------
+
+// One biaxial test as `demla biaxial` runs it: its options from the word "biaxial" on, every
+// one given (so that the arguments name the whole test), and the files it also writes.
+struct BiaxialTestRequest {
+  std::vector<std::string> args;
+  bool series = false;    // --series FILE
+  bool snapshot = false;  // --snapshot-at-peak FILE
+};
+// Where one test's files are (empty when not asked for).
+struct BiaxialTestFiles {
+  std::filesystem::path record, series, snapshot;
+};
+
+// The sweep: the full one (the paper's 130 tests: 26 micro sets x 5 pressures, with our
+// cohesions, docs/measurements/calibration.md) or the quick one (27 tests); a side_m or
+// rate_per_s > 0 replaces the sweep's (0.2 m, 0.2 /s).
+Sweep calibration_sweep(bool quick, double side_m = 0.0, double rate_per_s = 0.0);
+// Its tests, micro sets in order, pressures inner: unbonded, or DF bonds at c_mu.
+std::vector<BiaxialTestRequest> sweep_tests(const Sweep& sweep);
+// The provenance line of a sweep run here ("sweep quick (9 micro sets x 3 pressures = 27 tests), ...").
+std::string sweep_settings(const Sweep& sweep);
+
+// One test as the fit reads it.
+struct SweepTest {
+  BiaxialRecord record;
+  std::string file;
+};
+// The records of these files, in order (RecordError naming the file).
+std::vector<SweepTest> load_sweep_tests(const std::vector<std::filesystem::path>& files);
+
+// ---- The fit -------------------------------------------------------------------------------
+
+struct CalibrationFit {
+  struct Set {
+    double tan_phi_mu = 0, c_mu_N = 0;
+    std::vector<SweepTest> tests;  // by p
+    std::size_t not_quasi_static = 0, peak_at_end = 0;
+    Envelope envelope;             // all its tests
+    Envelope envelope_qs;          // its quasi-static tests only
+    bool in_cohesion_law = false;  // enters its friction set's c - c_mu slope
+  };
+  struct FrictionSet {
+    double tan_phi_mu = 0;
+    CLim c_lim;
+    LineFit c_of_c_mu;             // c (Pa) = intercept + slope c_mu (N/m)
+    bool slope_ok = false;
+  };
+  struct TableRow {
+    double phi_deg = 0, c_kPa = 0;
+    MicroParameters ours;
+    double ours_extrapolated_c_mu_N = 0;  // the laws' c_mu even where `ours` is refused
+    MicroParameters paper_law;
+    double paper_phi_mu_deg = 0, paper_c_mu_N = 0;  // as printed in the paper's Table III
+  };
+  std::vector<Set> sets;  // in increasing (tan_phi_mu, c_mu)
+  std::vector<FrictionSet> friction_sets;  // in increasing tan_phi_mu
+  FrictionLaw friction;
+  double c_lim_Pa = 0;
+  Interval c_lim_bracket_Pa;
+  double c_lim_tan_phi_mu = 0;  // the friction set that gave it
+  bool c_lim_is_lower_bound = false;
+  CohesionLaw cohesion;  // through the per-friction-set slopes
+  CohesionLaw cohesion_pointwise;
+  bool cohesion_fitted = false;
+  Calibration calibration;  // commit and settings as given
+  std::vector<TableRow> table_iii;
+  std::vector<double> band_phi_deg;  // the laws' bands at these macro phi: Table III's, then the extra ones
+};
+
+CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::string& commit,
+                               const std::string& settings, const std::vector<double>& extra_band_phi_deg = {});
+
+// The laws' bands (friction_law_band, cohesion_law_band) at each of band_phi_deg: the
+// tan(phi_mu) our friction law gives for it, the band of phi there and of c / c_mu. None
+// without a friction law.
+struct LawBandRow {
+  double phi_deg = 0, tan_phi_mu = 0;
+  LawBand phi, c_per_c_mu;
+};
+std::vector<LawBandRow> law_band_rows(const CalibrationFit& fit);
+
+// The record of a fit; the sweep and the jobs when it ran here.
+CalibrationRecord calibration_record(const CalibrationFit& fit, const Sweep* sweep = nullptr,
+                                     const JobsSummary* jobs = nullptr);
+
+// The two laws as the fit makes them, from a record alone: the friction law through its
+// unbonded sets' envelopes, the cohesion law through its friction sets' slopes.
+struct RecordLaws {
+  FrictionLaw friction;
+  CohesionLaw cohesion;
+};
+RecordLaws laws_of_record(const CalibrationRecord& record);
+
+// ---- Output --------------------------------------------------------------------------------
+
+// The table of a fit: envelopes per set, c_lim and slopes per friction set, the laws, Table
+// III and the bands (what `demla calibrate` prints).
+std::string calibration_table_text(const CalibrationFit& fit);
+
+// The files write_calibration_outputs writes in a folder (also the names of earlier versions):
+// to remove before a run.
+std::span<const char* const> calibration_output_files();
+
+// Writes in dir: calibration.json (record_text), calibration.txt (the calibration file the
+// cliff reads, to_text), points.csv (one row per test), table_iii.csv, and the figures' data
+// and gnuplot scripts: envelopes per friction set (paper figure 15), phi against phi_mu with
+// the law's band (8b), c against c_mu with the per-set lines and c_lim (16a), the slopes
+// against tan(phi_mu) with the power laws (16b). Returns the figures' names: NAME_render.gp
+// renders NAME.png and NAME.svg, run with gnuplot in dir.
+std::vector<std::string> write_calibration_outputs(const std::filesystem::path& dir, const CalibrationFit& fit,
+                                                   const std::string& record_text);
+
+// The calibration the cliff uses (`demla calibrate --write-data DIR`): DIR/demla.txt (to_text,
+// read by load_calibration_file) and DIR/demla.json (record_text), written atomically.
+void write_calibration_data(const std::filesystem::path& dir, const CalibrationFit& fit, const std::string& record_text);
+
+}  // namespace demla::dem::calibration

@@ -1,0 +1,153 @@
+#pragma once
+// The record of a calibration sweep's fit (schema demla.calibrate/1, conventions in
+// record.hpp): calibration.json of `demla calibrate --out DIR`, and data/calibration/demla.json
+// beside the calibration file the cliff reads (demla.txt). One writer, one reader; the members
+// are its keys. What the values mean and how they are fitted: calibration_fit.hpp.
+// Units are in the key names; c_mu_N (and cohesion_N) is the contact cohesion in N per m.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "demla/experiments/calibration.hpp"
+#include "demla/experiments/record.hpp"
+
+namespace demla::dem::calibration {
+
+inline constexpr const char* kCalibrationRecordSchema = "demla.calibrate/1";
+
+// One micro set of a sweep: a friction and a contact cohesion (0 = unbonded; DF bonds else).
+struct MicroSet {
+  double tan_phi_mu = 0.0;
+  double c_mu_N = 0.0;
+  bool operator==(const MicroSet&) const = default;
+};
+
+// A sweep: every micro set at every confining pressure, on one specimen size and rate.
+struct Sweep {
+  std::vector<MicroSet> sets;
+  std::vector<double> p_kPa;
+  double side_m = 0.2;
+  double rate_per_s = 0.2;
+  std::string name;
+  std::size_t tests() const { return sets.size() * p_kPa.size(); }
+  bool operator==(const Sweep&) const = default;
+};
+
+// How the biaxial tests of a sweep or study ran (the job pool's counts).
+struct JobsSummary {
+  std::size_t total = 0, cached = 0, done = 0, failed = 0;
+  double wall_time_s = 0.0;
+  int workers = 1;
+  bool operator==(const JobsSummary&) const = default;
+};
+
+struct CalibrationRecord {
+  // One test of a set: its peak and flags (keys of its biaxial record).
+  struct FailurePoint {
+    double p_kPa = 0.0, s_kPa = 0.0, t_kPa = 0.0, phi_deg = 0.0;
+    bool peak_at_end = false, quasi_static = false;
+    double inertial_number_max = 0.0;
+    std::int64_t discs = 0;
+    double wall_time_s = 0.0;
+    bool operator==(const FailurePoint&) const = default;
+  };
+  // One micro set's envelope t = s sin(phi) + c cos(phi).
+  struct Set {
+    double tan_phi_mu = 0.0, c_mu_N = 0.0;
+    std::string envelope_status;
+    double phi_deg = 0.0;
+    Interval phi_ci_deg;
+    double c_kPa = 0.0;
+    Interval c_ci_kPa;
+    std::size_t not_quasi_static = 0, peak_at_end = 0;  // flagged tests
+    std::optional<double> phi_qs_deg, c_qs_kPa;         // the quasi-static tests' envelope; null: < 2
+    bool in_cohesion_law = false;
+    std::vector<FailurePoint> failure_points;
+    bool operator==(const Set&) const = default;
+  };
+  // c = c0 + slope c_mu over one friction set's sets within its c_lim.
+  struct Slope {
+    double c_slope_Pa_per_N_per_m = 0.0;
+    Interval c_slope_ci;
+    double c0_kPa = 0.0;
+    std::size_t c_slope_points = 0;
+    bool operator==(const Slope&) const = default;
+  };
+  struct FrictionSet {
+    double tan_phi_mu = 0.0;
+    std::string c_lim_status;
+    double c_lim_kPa = 0.0;
+    double c_first_nonparallel_kPa = 0.0;  // upper bracket; +inf (null) when refused
+    std::vector<double> z;                 // per set in increasing c_mu; +inf (null): refused
+    std::optional<Slope> slope;            // when fitted
+    bool operator==(const FrictionSet&) const = default;
+  };
+  // The pointwise cohesion law: values only when status is "ok", a message otherwise.
+  struct PointwiseLaw {
+    std::string status;
+    std::string message;
+    double K3_per_m2 = 0.0;
+    Interval K3_ci_per_m2;
+    double K4 = 0.0;
+    Interval K4_ci;
+    std::size_t points = 0;
+    bool operator==(const PointwiseLaw&) const = default;
+  };
+  // One row of the paper's Table III: (phi, c) -> (phi_mu, c_mu), ours and the paper's.
+  struct TableRow {
+    double phi_deg = 0.0, c_kPa = 0.0;
+    std::string status;  // of our map (to_string(MapStatus))
+    double phi_mu_deg = 0.0, tan_phi_mu = 0.0;
+    std::optional<double> c_mu_N_per_m;               // null unless status is ok
+    std::optional<double> c_mu_extrapolated_N_per_m;  // null when the cohesion law is not fitted
+    double paper_phi_mu_deg = 0.0, paper_c_mu_N_per_m = 0.0;
+    double paper_law_phi_mu_deg = 0.0, paper_law_c_mu_N_per_m = 0.0;
+    bool operator==(const TableRow&) const = default;
+  };
+  // The laws' bands at one macro phi.
+  struct LawBand {
+    double phi_deg = 0.0, tan_phi_mu = 0.0;
+    Interval phi_ci_deg;
+    double c_per_c_mu_Pa_per_N_per_m = 0.0;
+    Interval c_per_c_mu_ci, c_rel_ci;
+    bool operator==(const LawBand&) const = default;
+  };
+
+  double K1_deg = 0.0;
+  Interval K1_ci_deg;
+  double K2 = 0.0;
+  Interval K2_ci;
+  std::optional<double> K3_per_m2;  // null when the cohesion law is not fitted (and the three below)
+  std::optional<Interval> K3_ci_per_m2;
+  std::optional<double> K4;
+  std::optional<Interval> K4_ci;
+  double c_lim_kPa = 0.0;
+  Interval c_lim_bracket_kPa;              // hi +inf (null) when the upper bracket was refused
+  std::optional<double> c_lim_tan_phi_mu;  // null when c_lim is a lower bound
+  bool c_lim_is_lower_bound = false;
+  double tan_phi_mu_max = 0.0;
+  std::string friction_law_status, cohesion_law_status, cohesion_law_message;
+  PointwiseLaw cohesion_law_pointwise;
+  std::size_t tests = 0, tests_not_quasi_static = 0, tests_peak_at_end = 0;
+  std::vector<FrictionSet> friction_sets;
+  std::vector<TableRow> table_iii;
+  std::vector<LawBand> law_bands;  // empty (absent) in records written before the bands
+  std::vector<Set> sets;
+  std::string commit, settings;
+  std::optional<Sweep> sweep;        // from a sweep run here (not from --collect)
+  std::optional<JobsSummary> jobs;
+  bool operator==(const CalibrationRecord&) const = default;
+};
+
+// The writer: JSON, two-space indented, with a final line break. It also writes the texts
+// that say how K3 is meant, how the cohesion law and the flags are made (K3_units,
+// cohesion_law_method, flag_rule); the reader does not keep them.
+std::string calibration_record_text(const CalibrationRecord& record);
+// The reader (RecordError naming `source` and the key, or another schema).
+CalibrationRecord read_calibration_record(const std::string& text, const std::string& source);
+CalibrationRecord load_calibration_record(const std::filesystem::path& file);  // also when unreadable
+
+}  // namespace demla::dem::calibration
