@@ -19,6 +19,7 @@
 #include "demla/compare/dem_profile.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/experiments/calibration.hpp"
+#include "demla/experiments/calibration_fit.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/stages.hpp"
@@ -277,30 +278,16 @@ json calibration_band(const std::string& calibration_source, double tan_phi_mu) 
   fs::path fit_file = calibration_source;
   fit_file.replace_extension(".json");
   if (!fs::exists(fit_file)) return nullptr;
-  json fit;
+  cal::RecordLaws laws;  // the two laws as the sweep's fit makes them, from its record
   cal::Calibration file;
   try {
-    fit = json::parse(read_file(fit_file));
+    laws = cal::laws_of_record(cal::load_calibration_record(fit_file));
     file = cal::load_calibration_file(calibration_source);
   } catch (const std::exception&) {
     return nullptr;
   }
-  // The two laws as the sweep's fit makes them (compare/app/cmd_calibrate.cpp, fit()).
-  std::vector<double> tans, phis;
-  for (const json& st : fit.value("sets", json::array())) {
-    if (st.value("c_mu_N", -1.0) == 0.0 && st.value("envelope_status", std::string()) == "ok") {
-      tans.push_back(st.at("tan_phi_mu").get<double>());
-      phis.push_back(st.at("phi_deg").get<double>());
-    }
-  }
-  std::vector<cal::CohesionPoint> slopes;
-  for (const json& fr : fit.value("friction_sets", json::array())) {
-    if (fr.contains("c_slope_Pa_per_N_per_m")) {
-      slopes.push_back({fr.at("tan_phi_mu").get<double>(), 1.0, fr["c_slope_Pa_per_N_per_m"].get<double>()});
-    }
-  }
-  const cal::FrictionLaw friction = cal::fit_friction_law(tans, phis);
-  const cal::CohesionLaw cohesion = cal::fit_cohesion_law(slopes);
+  const cal::FrictionLaw& friction = laws.friction;
+  const cal::CohesionLaw& cohesion = laws.cohesion;
   if (friction.status != cal::FitStatus::ok || cohesion.status != cal::FitStatus::ok) return nullptr;
   const auto same = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); };
   if (!same(friction.K1_deg, file.K1_deg) || !same(friction.K2, file.K2) || !same(cohesion.K3_per_m, file.K3_per_m) ||
