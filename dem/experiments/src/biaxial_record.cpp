@@ -148,8 +148,7 @@ std::string biaxial_record_text(const BiaxialRecord& r) {
 }
 
 BiaxialRecord read_biaxial_record(const std::string& text, const std::string& source) {
-  const json j = record_json::parse(text, source, kKind);
-  record_json::check_top(j, source, kKind, "biaxial", kBiaxialRecordSchema);
+  const json j = record_json::parse_record(text, source, kKind, "biaxial", kBiaxialRecordSchema);
   const Fields top(j, source, kKind);
   BiaxialRecord r;
   const Fields m = top.object("micro");

@@ -150,8 +150,7 @@ std::string calibration_record_text(const CalibrationRecord& r) {
 }
 
 CalibrationRecord read_calibration_record(const std::string& text, const std::string& source) {
-  const json j = record_json::parse(text, source, kKind);
-  record_json::check_top(j, source, kKind, "calibrate", kCalibrationRecordSchema);
+  const json j = record_json::parse_record(text, source, kKind, "calibrate", kCalibrationRecordSchema);
   const Fields top(j, source, kKind);
   CalibrationRecord r;
   r.K1_deg = top.number("K1_deg");

@@ -19,16 +19,14 @@ std::string read_file(const std::filesystem::path& file, const std::string& kind
   return s.str();
 }
 
-json parse(const std::string& text, const std::string& source, const std::string& kind) {
+json parse_record(const std::string& text, const std::string& source, const std::string& kind, const char* command,
+                  const char* schema) {
+  json j;
   try {
-    return json::parse(text);
+    j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw RecordError(source + ": not a " + kind + " (not JSON: " + e.what() + ")");
   }
-}
-
-void check_top(const json& j, const std::string& source, const std::string& kind, const char* command,
-               const char* schema) {
   const Fields top(j, source, kind);
   if (top.text("command") != command)
     throw RecordError(source + ": not a " + kind + ": key 'command' is '" + top.text("command") + "', not '" + command +
@@ -36,6 +34,7 @@ void check_top(const json& j, const std::string& source, const std::string& kind
   if (top.has("schema") && top.text("schema") != schema)
     throw RecordError(source + ": a " + kind + " of schema '" + top.text("schema") + "'; this demla reads '" + schema +
                       "' (and records without a schema key, written before it)");
+  return j;
 }
 
 Fields::Fields(const json& object, const std::string& source, const std::string& kind, const std::string& path)

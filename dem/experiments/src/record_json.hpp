@@ -21,13 +21,10 @@ using nlohmann::json;
 // The text of a record file; RecordError naming it when it cannot be read.
 std::string read_file(const std::filesystem::path& file, const std::string& kind);
 
-// The text as JSON; a syntax error is a RecordError naming the source.
-json parse(const std::string& text, const std::string& source, const std::string& kind);
-
-// The top of a record: an object whose "command" is `command` and whose "schema", when
-// present, is `schema` (else RecordError naming the schema found and the one read here).
-void check_top(const json& j, const std::string& source, const std::string& kind, const char* command,
-               const char* schema);
+// The text as the JSON object of a record: a syntax error, a "command" other than `command`
+// or a "schema" other than `schema` (when present) is a RecordError naming the source.
+json parse_record(const std::string& text, const std::string& source, const std::string& kind, const char* command,
+                  const char* schema);
 
 // The keys of one JSON object of a record.
 class Fields {

@@ -1,27 +1,8 @@
 #pragma once
-// The micro-macro calibration sweep (Utili & Nova 2008, sections 3-4): which biaxial tests it
-// runs, and the rules that turn their records into the laws the cliff uses (the mathematics:
-// calibration.hpp; the record of the fit: calibration_record.hpp).
-//
-// The tests are `demla biaxial` runs (BiaxialTestRequest) that the caller runs, or finds
-// already run, as jobs; the fit reads their records (biaxial_record.hpp).
-//
-// THE RULES (fit_calibration):
-//  - one envelope t = s sin(phi) + c cos(phi) per micro set (tan_phi_mu, c_mu) over all its
-//    tests. FLAGGED tests stay in: a failed quasi-static check (its inertial number uses p, far
-//    below s for bonded specimens at low p) and a peak at the end (t at ed_max: a lower bound
-//    of the peak); each set also reports the envelope of its quasi-static tests alone;
-//  - the friction law phi = K1 + K2 phi_mu through the unbonded sets' envelopes;
-//  - c_lim per friction set (find_c_lim: envelopes parallel to the unbonded one, z <= 2); the
-//    reported c_lim is the smallest over the friction sets that bracket it (a parallel set
-//    followed by a non-parallel one, or none parallel), with its bracket; when none brackets
-//    it, the smallest lower bound (c_lim_is_lower_bound). Each set's own c_lim is kept
-//    (Calibration::c_lim_by_friction);
-//  - the cohesion law the paper's way (figure 16): per friction set the OLS slope of c on c_mu
-//    over the unbonded set and the cohesive sets whose c is within that set's c_lim (all of
-//    them when its envelopes all stay parallel), then c / c_mu = K3 / tan^K4 through the
-//    slopes; the pointwise fit over the cohesive sets is reported beside it;
-//  - Table III: the paper's 16 targets (phi, c) mapped with our laws and with the paper's.
+// The micro-macro calibration sweep (Utili & Nova 2008, sections 3-4): its biaxial tests (run
+// by the caller as `demla biaxial` jobs) and the rules that turn their records into the laws
+// the cliff uses. Mathematics: calibration.hpp; the fit's record: calibration_record.hpp; why
+// the sweep is what it is: docs/measurements/calibration.md.
 #include <cstddef>
 #include <filesystem>
 #include <span>
@@ -66,7 +47,16 @@ struct SweepTest {
 std::vector<SweepTest> load_sweep_tests(const std::vector<std::filesystem::path>& files);
 
 // ---- The fit -------------------------------------------------------------------------------
-
+// The rules (fit_calibration):
+//  - an envelope per micro set over all its tests, flagged ones in (quasi-static check failed;
+//    peak at the end: t at ed_max), beside the envelope of its quasi-static tests alone;
+//  - phi = K1 + K2 phi_mu through the unbonded envelopes;
+//  - c_lim per friction set (find_c_lim); reported: the smallest that a set brackets, or when
+//    none does the smallest lower bound (c_lim_is_lower_bound); each set's kept in the Calibration;
+//  - per friction set the slope of c on c_mu over the unbonded set and the cohesive sets within
+//    its c_lim (all of them when all stay parallel), then c / c_mu = K3 / tan^K4 through the
+//    slopes (paper figure 16); the pointwise fit over the cohesive sets beside it;
+//  - Table III: the paper's 16 targets (phi, c) mapped with our laws and the paper's.
 struct CalibrationFit {
   struct Set {
     double tan_phi_mu = 0, c_mu_N = 0;
