@@ -12,6 +12,9 @@ old=$(realpath "$1"); new=$(realpath "$2"); shift 2
 work=${1:-/tmp/demla-same-results}; [ $# -gt 0 ] && shift
 quick=0; [ "${1:-}" = "--quick" ] && quick=1
 src=$(cd "$(dirname "$0")/.." && pwd)
+# Both builds read this checkout's data folder (the calibration, shipped scenes), so that the
+# records name the same files whichever checkout each build came from.
+export DEMLA_DATA_DIR="$src/data"
 rm -rf "$work"; mkdir -p "$work/old" "$work/new"
 fail=0
 say() { printf '%-60s %s\n' "$1" "$2"; [ "$2" = same ] || fail=1; }
@@ -20,7 +23,7 @@ say() { printf '%-60s %s\n' "$1" "$2"; [ "$2" = same ] || fail=1; }
 same_json() {
   python3 - "$1" "$2" <<'EOF'
 import json, sys, re
-skip = re.compile(r"(seconds|wall_time|_s_per_|per_second|_per_s$|date|started|finished_at|host|invocations|elapsed|eta)", re.I)
+skip = re.compile(r"(seconds|wall_time|_s_per_|per_second|_per_s$|date|started|finished_at|generated_utc|host|invocations|elapsed|eta)", re.I)
 def clean(v, path=""):
     if isinstance(v, dict):
         return {k: clean(x, path + "/" + k) for k, x in v.items() if not skip.search(k)}
