@@ -235,7 +235,7 @@ TEST(CmdCalibrate, EmitJobsWritesOneJobPerTest) {
   EXPECT_TRUE(fs::exists(dir / "jobs" / "slurm_array.sh"));
 }
 
-// The GNU parallel route gives the same fit as the local pool (issue 8): a real --quick sweep on a
+// The GNU parallel route gives the same fit as the local pool: a real --quick sweep on a
 // tiny specimen (0.04 m, 1 /s: seconds) run once by `demla calibrate` itself and once as an
 // emitted job list run by GNU parallel, then --collect: the same tests, bit-identical results
 // and laws (the runs are deterministic and the result files are named by their arguments).

@@ -240,7 +240,7 @@ BiaxialResult load_biaxially(Scene& scene, State& state, const BiaxialReference&
 void evaluate_biaxial_series(BiaxialResult& result, const BiaxialReference& ref, const BiaxialSpec& spec,
                              double density_kg_per_m3);
 
-// ---- The test as a staged scene (issue 8: one code path for presets and scene files) -------
+// ---- The test as a staged scene (one code path for presets and scene files) ----------------
 //
 // biaxial_scene(spec) writes the protocol above as a Scene with [[stages]] (stages.hpp runs
 // it); data/scenes/biaxial.toml is the same scene as a file. run_biaxial_scene() runs any

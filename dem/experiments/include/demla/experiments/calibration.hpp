@@ -20,8 +20,8 @@
 // The paper writes K3 = 775 m^-2 with c in kPa and c_mu in kN: its c_mu is the force on a disc
 // of unit (1 m) thickness, so kPa / kN = m^-2 there. The number is the same in both
 // conventions: c [Pa] = 775 c_mu [N] / tan^K4 = 775 [1/m] * c_mu [N/m] * 1 m / tan^K4, i.e.
-// K3_per_m here == the paper's K3 in m^-2 == the value issue 8's JSON key `K3_per_m2` holds
-// (that key names the paper's convention; a writer may emit the same number under it).
+// K3_per_m here == the paper's K3 in m^-2 == the value of the calibration record's key
+// `K3_per_m2` (that key names the paper's convention; the number is the same).
 // Check with Table III: phi = 33 deg, c = 100 kPa -> phi_mu = 11.47 deg, c_mu = 100e3 Pa *
 // 0.2029^0.6 / 775 = 49.5 N/m (paper: 49e-3 kN).
 #include <cstddef>
