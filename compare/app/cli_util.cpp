@@ -27,6 +27,12 @@ GlobalOptions& global_options() {
   return g;
 }
 
+std::string self_exe() {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("demla") : p.string();
+}
+
 CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open) {
   // "> 0" / ">= 0" when unbounded above, else "in (lo, hi]".
   const std::string range = std::isinf(hi) ? std::string(lo_open ? "> " : ">= ") + text::significant(lo)

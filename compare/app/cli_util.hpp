@@ -47,6 +47,9 @@ struct GlobalOptions {
 };
 GlobalOptions& global_options();
 
+// The running `demla` binary (/proc/self/exe), or "demla" if it cannot be read: what jobs run.
+std::string self_exe();
+
 // A finite number in a range with open or closed ends ("nan", "abc" and values outside all
 // get one line naming the range). The range reads "in [0, 90)", or "> 0" / ">= 0" for
 // hi = +inf; the help shows "NUMBER" and the range.
