@@ -1,6 +1,6 @@
 # demla::compare — DEM-vs-LA pairing, tolerance gates and reports; and the `demla` app.
 # The library: process runner, jobs, comparison, ladder, stability suite, gates, report, figures,
-# progress lines.
+# progress lines (of long commands, of DEM runs).
 demla_add_library(demla_compare ALIAS demla::compare
   SOURCES
     src/process.cpp
@@ -13,7 +13,8 @@ demla_add_library(demla_compare ALIAS demla::compare
     src/comparison.cpp
     src/ladder.cpp
     src/stability.cpp
-    src/progress.cpp)
+    src/progress.cpp
+    src/run_progress.cpp)
 target_link_libraries(demla_compare PUBLIC demla::la demla::dem demla::experiments nlohmann_json::nlohmann_json)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.

@@ -8,6 +8,7 @@
 //    scale), the original face marked.
 //  - failure_sequence_figure: c/(gamma H) against L/H of one or more DEM failure sequences
 //    beside the limit-analysis sequence (the paper's figure 24), each point numbered.
+//  - CliffFigures: those of a `demla cliff` run, named as its record lists them.
 // The scripts, data and gnuplot's log go to dir/gnuplot, the PNG and SVG to dir. Each returns
 // false (with a line on stderr) when gnuplot is missing or fails: the data and scripts are
 // written anyway.
@@ -17,6 +18,8 @@
 
 #include "demla/compare/dem_profile.hpp"
 #include "demla/dem/state.hpp"
+#include "demla/experiments/cliff.hpp"
+#include "demla/experiments/cliff_record.hpp"
 
 namespace demla::app {
 
@@ -36,5 +39,26 @@ struct SequenceCurve {
 // and squares.
 bool failure_sequence_figure(const std::filesystem::path& dir, const std::string& name, const std::string& title,
                              const std::vector<SequenceCurve>& curves);
+
+// The figures of a `demla cliff` run in its folder, and the list of those made (the record's
+// weathering.figures): a state figure per onset and rest (failure-K-onset, failure-K-rest)
+// and the sequence against limit analysis (sequence), each only when `draw`.
+class CliffFigures {
+ public:
+  CliffFigures(std::filesystem::path dir, const dem::CliffSpec& spec, bool draw);
+  // The weathering starts: an earlier run's figures in the folder go (a shorter sequence would
+  // leave stale ones) but those of the failures a resumed weathering keeps, which are listed.
+  void start(int failures_kept);
+  void state(const char* what, const dem::SuccessiveFailure& f, const dem::State& s);
+  // From the record's failures and limit-analysis sequence.
+  void sequence(const dem::CliffRecord& r);
+  const std::vector<std::string>& files() const { return files_; }
+
+ private:
+  std::filesystem::path dir_;
+  const dem::CliffSpec& spec_;
+  bool draw_;
+  std::vector<std::string> files_;  // PNG names in dir_
+};
 
 }  // namespace demla::app

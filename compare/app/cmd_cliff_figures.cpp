@@ -2,7 +2,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <string>
+#include <utility>
 
 #include "cli_util.hpp"
 #include "cliff_figures.hpp"
@@ -112,6 +115,56 @@ bool failure_sequence_figure(const fs::path& dir, const std::string& name, const
   }
   body += plot + "\n";
   return render(dir, name, body, 800, 600);
+}
+
+CliffFigures::CliffFigures(fs::path dir, const dem::CliffSpec& spec, bool draw)
+    : dir_(std::move(dir)), spec_(spec), draw_(draw) {}
+
+void CliffFigures::start(int failures_kept) {
+  std::error_code ec;
+  for (const fs::path& folder : {dir_, dir_ / "gnuplot"}) {
+    for (auto it = fs::directory_iterator(folder, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+      const std::string f = it->path().filename().string();
+      std::error_code rm;
+      if (f.rfind("sequence", 0) == 0) fs::remove(it->path(), rm);
+      if (f.rfind("failure-", 0) == 0 && std::atoi(f.c_str() + 8) > failures_kept) fs::remove(it->path(), rm);
+    }
+    ec.clear();
+  }
+  for (int k = 1; k <= failures_kept; ++k) {
+    for (const char* what : {"onset", "rest"}) {
+      const std::string fig = "failure-" + std::to_string(k) + "-" + what + ".png";
+      if (fs::exists(dir_ / fig)) files_.push_back(fig);
+    }
+  }
+}
+
+void CliffFigures::state(const char* what, const dem::SuccessiveFailure& f, const dem::State& s) {
+  if (!draw_) return;
+  const bool rest = std::string(what) == "rest";
+  char title[200];
+  std::snprintf(title, sizeof title, "%s: failure %d %s, c/(gamma H) = %.4f%s", spec_.name.c_str(), f.index, what,
+                f.c_over_gammaH, rest ? (", L/H = " + std::to_string(f.L_over_H).substr(0, 5)).c_str() : "");
+  const std::string fig = "failure-" + std::to_string(f.index) + "-" + what;
+  const dem::CliffDerived d = dem::derive(spec_);
+  if (cliff_state_figure(dir_, fig, title, s, d.x_face_m, d.y_top_m, compare::velocity_arrows(spec_)) &&
+      std::find(files_.begin(), files_.end(), fig + ".png") == files_.end()) {
+    files_.push_back(fig + ".png");
+  }
+}
+
+void CliffFigures::sequence(const dem::CliffRecord& r) {
+  if (!draw_ || !r.limit_analysis || !r.weathering) return;
+  SequenceCurve la{"limit analysis (strong erosion)", {}};
+  for (const dem::CliffLaFailureEntry& f : r.limit_analysis->failures) la.points.push_back({f.L_over_H, f.c_over_gammaH});
+  char label[160];
+  std::snprintf(label, sizeof label, "DEM lambda = %g, %s erosion", r.lambda,
+                r.weathering->erosion == "strong" ? "strong" : "no");
+  SequenceCurve dem{label, {}};
+  for (const dem::CliffFailureEntry& f : r.failures) dem.points.push_back({f.L_over_H, f.c_over_gammaH});
+  if (failure_sequence_figure(dir_, "sequence", spec_.name + ": c/(gamma H) against crest retreat L/H", {la, dem})) {
+    files_.push_back("sequence.png");
+  }
 }
 
 }  // namespace demla::app

@@ -7,8 +7,10 @@
 // Output: DIR/<name>.h5 and DIR/<name>.xmf, <name> = the scene's output.path (without
 // extension) or the scene file's stem; DIR defaults to out/<scene file stem>. An existing
 // DIR/<name>.h5 (or .h5.tmp) is refused unless --force. A restart writes DIR/<name>.h5 if it
-// is free, else DIR/<name>.restart-K.h5 (K = 1, 2, ...), and never its source. Progress goes
-// to stderr: a line updated in place on a terminal, a status line every 10 s otherwise.
+// is free, else DIR/<name>.restart-K.h5 (K = 1, 2, ...), and never its source. The run goes
+// through the staged-run driver (demla/experiments/driver.hpp); its progress goes to stderr
+// (compare/run_progress.hpp): a line updated in place on a terminal, a status line every 10 s
+// otherwise, each with the time left. Ctrl-C stops it cleanly (exit 130, the file written).
 // A scene with [[stages]] runs them in order (stages.hpp): a line on stderr at each stage's
 // start and end, progress within a stage, and /stages/<k> in the run file (output.hpp); a
 // stage that reaches its max_steps without its monitor or equilibrium ends the run with
@@ -18,12 +20,7 @@
 // Errors are one line and a non-zero exit; nothing half-written is left (the .h5 is written
 // as .h5.tmp and renamed at the end; a run stopped by numerical trouble still gets its file,
 // with status, the last good checkpoint and the failing state, and exits 1).
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
-#include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -32,12 +29,14 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "demla/compare/run_progress.hpp"
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/run_file.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/dem/stages.hpp"
 #include "demla/dem/step.hpp"
+#include "demla/experiments/driver.hpp"
 
 namespace demla::app {
 
@@ -54,136 +53,6 @@ struct DemRunOptions {
   std::string restart;
   bool force = false;
 };
-
-// Ctrl-C: finish the current step, write the file, exit non-zero.
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void on_sigint(int /*sig*/) { g_interrupted = 1; }
-
-// Progress on stderr: in place on a terminal, periodic lines otherwise.
-class Progress {
- public:
-  Progress(const Scene& scene, const StopCondition& stop, std::uint64_t start_step, double start_time)
-      : scene_(scene), stop_(stop), start_step_(start_step), start_time_(start_time),
-        tty_(isatty(fileno(stderr)) != 0), t0_(Clock::now()), last_(t0_) {}
-
-  bool operator()(const State& s) {
-    if (g_interrupted) return false;
-    const auto now = Clock::now();
-    const double since = std::chrono::duration<double>(now - last_).count();
-    if (since < (tty_ ? 0.25 : 10.0)) return true;
-    last_ = now;
-    print(s, false);
-    return true;
-  }
-
-  void done(const State& s) {
-    print(s, true);
-  }
-
- private:
-  using Clock = std::chrono::steady_clock;
-
-  double fraction(const State& s) const {
-    double f = -1;
-    if (stop_.end_step && *stop_.end_step > start_step_) {
-      f = double(s.step - start_step_) / double(*stop_.end_step - start_step_);
-    }
-    if (stop_.end_time_s && *stop_.end_time_s > start_time_) {
-      f = std::max(f, (s.time_s - start_time_) / (*stop_.end_time_s - start_time_));
-    }
-    return f;
-  }
-
-  void print(const State& s, bool final) {
-    const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
-    const double rate = wall > 0 ? double(s.step - start_step_) / wall : 0.0;
-    const Monitors m = compute_monitors(scene_, s);
-    const double f = fraction(s);
-    char pct[16] = "";
-    if (f >= 0) std::snprintf(pct, sizeof pct, " %5.1f%%", 100.0 * std::min(f, 1.0));
-    char line[256];
-    std::snprintf(line, sizeof line, "step %llu%s  t = %.6g s  KE = %.4g J  contacts %u  %.0f steps/s  %.1f s",
-                  static_cast<unsigned long long>(s.step), pct, s.time_s, m.kinetic_energy_J, m.contacts_active, rate,
-                  wall);
-    if (tty_) {
-      std::fprintf(stderr, "\r\033[K%s%s", line, final ? "\n" : "");
-    } else {
-      std::fprintf(stderr, "demla dem: %s\n", line);
-    }
-    std::fflush(stderr);
-  }
-
-  const Scene& scene_;
-  StopCondition stop_;
-  std::uint64_t start_step_;
-  double start_time_;
-  bool tty_;
-  Clock::time_point t0_;
-  Clock::time_point last_;
-};
-
-// The stages of a staged scene from `cursor`: a line per stage start and end on stderr,
-// progress within each stage, /stages/<k> records; returns the RunResult the file records
-// (the last stage's, its message naming the stage; steps_run summed).
-RunResult run_staged(const Scene& scene, State& state, const StageCursor& cursor, RunOutput& out,
-                     std::uint64_t progress_every, std::optional<StageResult>& last) {
-  const std::size_t n = scene.stages.size();
-  std::vector<Scene> scenes;
-  for (std::size_t k = 0; k < n; ++k) scenes.push_back(scene_for_stage(scene, k));
-  std::optional<Progress> progress;
-  std::vector<StopCondition> stops(n);
-  Observer writer = out.observer([&](const State& s) { return progress ? (*progress)(s) : !g_interrupted; }, progress_every);
-  StageObserver obs;
-  obs.every_steps = writer.every_steps;
-  obs.on_state = [&](const State& s, const StageCursor&) { return writer.on_state(s); };
-  auto label = [&](std::size_t k) {
-    const std::string& name = scene.stages[k].name;
-    return "stage " + std::to_string(k + 1) + "/" + std::to_string(n) + (name.empty() ? "" : " '" + name + "'");
-  };
-  obs.on_stage_start = [&](const State& s, const StageCursor& c, const Stage& st) {
-    const StageStop& u = st.until;
-    StopCondition& sc = stops[c.stage];
-    if (u.steps) sc.end_step = c.start_step + *u.steps;
-    else if (u.max_steps) sc.end_step = c.start_step + *u.max_steps;
-    if (u.time_s) sc.end_time_s = c.start_time_s + *u.time_s;
-    std::fprintf(stderr, "demla dem: %s %s at step %llu (t = %.6g s)\n", label(c.stage).c_str(),
-                 s.step == c.start_step ? "starts" : "resumes", static_cast<unsigned long long>(s.step), s.time_s);
-    std::fflush(stderr);
-    StageRecord r;
-    r.stage = c.stage;
-    r.name = st.name;
-    r.start_step = c.start_step;
-    r.start_time_s = c.start_time_s;
-    out.enter_stage(c.stage);
-    out.write_stage(r);
-    progress.emplace(scenes[c.stage], sc, s.step, s.time_s);
-  };
-  obs.on_stage_end = [&](const State& s, const StageResult& r) {
-    if (progress) progress->done(s);
-    progress.reset();
-    std::string did;
-    if (r.bonds_formed > 0) did += ", " + std::to_string(r.bonds_formed) + " bonds formed";
-    if (r.discs_removed > 0) did += ", " + std::to_string(r.discs_removed) + " discs removed";
-    std::fprintf(stderr, "demla dem: %s ends at step %llu (t = %.6g s%s): %s: %s\n", label(r.stage).c_str(),
-                 static_cast<unsigned long long>(s.step), s.time_s, did.c_str(), to_string(r.status), r.reason.c_str());
-    std::fflush(stderr);
-    const StageRecord rec = stage_record(r, s.time_s);
-    out.write_stage(rec);
-  };
-  const std::vector<StageResult> results = run_stages(scene, state, obs, cursor);
-  RunResult res;
-  for (const StageResult& r : results) res.steps_run += r.run.steps_run;
-  if (results.empty()) {
-    res.message = "all " + std::to_string(n) + " stages were done at step " + std::to_string(state.step);
-    return res;
-  }
-  last = results.back();
-  res.status = last->run.status;
-  res.last_good_step = last->run.last_good_step;
-  res.message = label(last->stage) + ": " + to_string(last->status) + ": " + last->reason;
-  if (last->status == StageStatus::stopped_by_observer) res.status = RunStatus::stopped_by_observer;
-  return res;
-}
 
 void run_dem(const DemRunOptions& o) {
   // 1. Everything that can be refused is checked before any file is created.
@@ -298,43 +167,26 @@ void run_dem(const DemRunOptions& o) {
   std::fflush(stdout);
   for (const std::string& w : setup.warnings) std::fprintf(stderr, "demla dem: warning: %s\n", w.c_str());
 
-  // 3. The run. The output object deletes its .tmp if anything below throws.
+  // 3. The run, through the driver (a staged scene from the restart's stage: the stages done
+  // before keep their records in the new file, so that it can be restarted in turn). The
+  // output object deletes its .tmp if anything below throws; Ctrl-C stops at the next state
+  // handed over and the file is written.
   RunOutput out(h5_path, scene, if_exists);
   if (!o.restart.empty()) out.set_restart_source(o.restart, state.step);
-  if (staged) out.enter_stage(std::min(cursor.stage, scene.stages.size() - 1));
-  out.observe(state);  // step 0 (or the restart step): series, snapshot, checkpoint as due
-  const std::uint64_t progress_every = 100;
-  g_interrupted = 0;
-  const auto previous = std::signal(SIGINT, on_sigint);
-  RunResult result;
-  std::optional<StageResult> last_stage;
-  try {
-    if (!staged) {
-      Progress progress(scene, stop, state.step, state.time_s);
-      result = run(scene, state, stop, out.observer([&](const State& s) { return progress(s); }, progress_every));
-      progress.done(state);
-    } else {
-      // The stages done before the restart point keep their records in the new file, so that
-      // it can be restarted in turn.
-      for (const StageRecord& r : prior) {
-        if (r.stage < cursor.stage) out.write_stage(r);
-      }
-      result = run_staged(scene, state, cursor, out, progress_every, last_stage);
-    }
-  } catch (...) {
-    std::signal(SIGINT, previous);
-    throw;
+  DriverOptions d;
+  d.output = &out;
+  d.from = cursor;
+  d.prior = prior;
+  d.stop = stop;
+  compare::StatusLines lines("demla dem", global_options().quiet);
+  compare::print_stages(lines, [&scene](std::size_t k) { return stage_label(scene, k); }, d.hooks);
+  d.hooks.interrupted = [] { return SigintFlag::raised(); };
+  DriverResult run;
+  {
+    const SigintFlag sigint;
+    run = drive_run(scene, state, d);
   }
-  std::signal(SIGINT, previous);
-  // How it ended: a staged run finished when its last stage ended as it should.
-  RunOutcome outcome = outcome_of(result);
-  if (last_stage && !is_trouble(result.status)) {
-    const bool all_done = stage_done(last_stage->status) && last_stage->stage + 1 == scene.stages.size();
-    outcome = all_done ? RunOutcome::finished : RunOutcome::stopped;
-  }
-  if (result.status == RunStatus::stopped_by_observer && g_interrupted) outcome = RunOutcome::interrupted;
-  out.finish(state, result, outcome);
-
+  const RunResult& result = run.run;
   std::printf("%s: %s at step %llu (t = %.6g s): %s\n", o.scene.c_str(), to_string(result.status),
               static_cast<unsigned long long>(state.step), state.time_s, result.message.c_str());
   std::printf("wrote %s (%llu snapshots, %llu checkpoints) and %s\n", out.path().string().c_str(),
@@ -348,11 +200,12 @@ void run_dem(const DemRunOptions& o) {
                        (cp ? " (last good checkpoint: step " + std::to_string(*cp) + " in " + out.path().string() + ")"
                            : " (no checkpoint was written; the run so far is in " + out.path().string() + ")"));
   }
-  if (last_stage && last_stage->status == StageStatus::max_steps_reached) {
-    throw CommandError("stage " + std::to_string(last_stage->stage) + " '" + last_stage->name + "': " +
-                       last_stage->reason + "; the run so far is in " + out.path().string());
+  if (!run.stages.empty() && run.stages.back().status == StageStatus::max_steps_reached) {
+    const StageResult& last = run.stages.back();
+    throw CommandError("stage " + std::to_string(last.stage) + " '" + last.name + "': " + last.reason +
+                       "; the run so far is in " + out.path().string());
   }
-  if (result.status == RunStatus::stopped_by_observer && g_interrupted) {
+  if (run.outcome == RunOutcome::interrupted) {
     throw Interrupted("interrupted at step " + std::to_string(state.step) + "; the run so far is in " +
                        out.path().string());
   }

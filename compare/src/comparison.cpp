@@ -102,11 +102,11 @@ void check_run_dir(const RunSpec& run, const fs::path& run_dir) {
   const fs::path file = run_dir / "cliff.json";
   if (!fs::exists(file)) return;
   const dem::CliffSpec spec = load_run_spec(run);
-  json c;
+  dem::CliffRecord c;
   try {
-    c = json::parse(read_file(file));
-  } catch (const json::exception& e) {
-    throw std::invalid_argument(file.string() + ": not a demla cliff result (" + e.what() + ")");
+    c = dem::read_cliff_record(file);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
   }
   const std::string where = file.string() + ": a run of another cliff than " + run.scene.string() + ": ";
   const auto num = [](double v) {
@@ -114,79 +114,22 @@ void check_run_dir(const RunSpec& run, const fs::path& run_dir) {
     std::snprintf(b, sizeof b, "%.10g", v);
     return std::string(b);
   };
-  if (c.value("cliff", std::string()) != spec.name) {
-    throw std::invalid_argument(where + "name is \"" + c.value("cliff", std::string()) + "\", the file's \"" + spec.name + "\"");
+  if (c.cliff != spec.name) {
+    throw std::invalid_argument(where + "name is \"" + c.cliff + "\", the file's \"" + spec.name + "\"");
   }
-  // The keys a run's JSON states, against the spec's values (in the JSON's units).
-  const std::pair<const char*, std::pair<const char*, double>> keys[] = {
-      {"lambda", {"cliff.lambda", spec.lambda}},
-      {"height_m", {"cliff.height_m", spec.height_m}},
-      {"unit_weight_kN_m3", {"cliff.unit_weight_kN_m3", spec.unit_weight_N_per_m3 / 1e3}},
-      {"phi_deg", {"cliff.phi_deg", spec.phi_deg}}};
-  for (const auto& [field, key] : keys) {
-    if (!c.contains(field) || !c[field].is_number()) throw std::invalid_argument(file.string() + ": no number " + field);
-    const double v = c[field].get<double>();
-    if (std::abs(v - key.second) > 1e-9 * std::abs(key.second)) {
-      throw std::invalid_argument(where + key.first + " is " + num(v) + " in the run, " + num(key.second) +
+  // The keys a run's record states, against the spec's values (in the record's units).
+  const std::pair<const char*, std::pair<double, double>> keys[] = {
+      {"cliff.lambda", {c.lambda, spec.lambda}},
+      {"cliff.height_m", {c.height_m, spec.height_m}},
+      {"cliff.unit_weight_kN_m3", {c.unit_weight_kN_m3, spec.unit_weight_N_per_m3 / 1e3}},
+      {"cliff.phi_deg", {c.phi_deg, spec.phi_deg}}};
+  for (const auto& [key, values] : keys) {
+    const auto [v, wanted] = values;
+    if (std::abs(v - wanted) > 1e-9 * std::abs(wanted)) {
+      throw std::invalid_argument(where + key + " is " + num(v) + " in the run, " + num(wanted) +
                                   " in the file (with its overrides)");
     }
   }
-}
-
-// ---- SHA-256 (FIPS 180-4) ------------------------------------------------------------------
-
-std::string sha256_hex(std::string_view bytes) {
-  static constexpr std::array<std::uint32_t, 64> k = {
-      0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
-      0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
-      0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
-      0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
-      0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
-      0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
-      0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-      0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
-  std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                    0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-  auto rotr = [](std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); };
-  // The message padded: a 1 bit, zeros to 56 mod 64 bytes, the bit length big-endian.
-  std::string m(bytes);
-  const std::uint64_t bit_len = static_cast<std::uint64_t>(bytes.size()) * 8u;
-  m.push_back(static_cast<char>(0x80));
-  while (m.size() % 64 != 56) m.push_back('\0');
-  for (int i = 7; i >= 0; --i) m.push_back(static_cast<char>((bit_len >> (8 * i)) & 0xff));
-  for (std::size_t off = 0; off < m.size(); off += 64) {
-    std::array<std::uint32_t, 64> w{};
-    for (int t = 0; t < 16; ++t) {
-      const auto* p = reinterpret_cast<const unsigned char*>(m.data() + off + 4 * static_cast<std::size_t>(t));
-      w[t] = (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
-    }
-    for (int t = 16; t < 64; ++t) {
-      const std::uint32_t s0 = rotr(w[t - 15], 7) ^ rotr(w[t - 15], 18) ^ (w[t - 15] >> 3);
-      const std::uint32_t s1 = rotr(w[t - 2], 17) ^ rotr(w[t - 2], 19) ^ (w[t - 2] >> 10);
-      w[t] = w[t - 16] + s0 + w[t - 7] + s1;
-    }
-    std::uint32_t a = h[0], b = h[1], c = h[2], d = h[3], e = h[4], f = h[5], g = h[6], hh = h[7];
-    for (int t = 0; t < 64; ++t) {
-      const std::uint32_t S1 = rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25);
-      const std::uint32_t ch = (e & f) ^ (~e & g);
-      const std::uint32_t t1 = hh + S1 + ch + k[t] + w[t];
-      const std::uint32_t S0 = rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22);
-      const std::uint32_t maj = (a & b) ^ (a & c) ^ (b & c);
-      const std::uint32_t t2 = S0 + maj;
-      hh = g;
-      g = f;
-      f = e;
-      e = d + t1;
-      d = c;
-      c = b;
-      b = a;
-      a = t1 + t2;
-    }
-    h[0] += a, h[1] += b, h[2] += c, h[3] += d, h[4] += e, h[5] += f, h[6] += g, h[7] += hh;
-  }
-  char out[65];
-  for (int i = 0; i < 8; ++i) std::snprintf(out + 8 * i, 9, "%08x", h[i]);
-  return std::string(out, 64);
 }
 
 std::string sha256_file(const fs::path& path) { return sha256_hex(read_file(path)); }
@@ -261,6 +204,17 @@ la::SequenceResult la_sequence_of(const dem::CliffSpec& spec, int failures) {
   ls.unit_weight_N_per_m3 = spec.unit_weight_N_per_m3;
   ls.failures = std::max(1, failures);
   return la::run_failure_sequence(ls);
+}
+
+la::SequenceResult la_sequence_for(const dem::CliffSpec& spec, std::size_t dem_failures) {
+  return la_sequence_of(spec, static_cast<int>(std::max<std::size_t>(dem_failures, 3)));
+}
+
+dem::CliffLaEntry cliff_la_entry(const la::SequenceResult& seq) {
+  dem::CliffLaEntry e;
+  for (const la::FailureRecord& r : seq.failures) e.failures.push_back({r.index, r.c_over_gammaH, r.L_over_H, r.cascade});
+  e.stop = seq.stop_message;
+  return e;
 }
 
 json mechanism_json(const la::Mechanism& m, double H) {
@@ -385,16 +339,7 @@ json pair_failures(const json& report) {
 
 json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSettings& settings) {
   const dem::CliffSpec spec = load_run_spec(run);
-  const fs::path cliff_file = run_dir / "cliff.json";
-  json cliff;
-  try {
-    cliff = json::parse(read_file(cliff_file));
-  } catch (const json::exception& e) {
-    throw std::runtime_error(cliff_file.string() + ": not a demla cliff result: " + e.what());
-  }
-  if (!cliff.contains("failures") || !cliff["failures"].is_array()) {
-    throw std::runtime_error(cliff_file.string() + ": no \"failures\" list (not a demla cliff result)");
-  }
+  const dem::CliffRecord cliff = dem::read_cliff_record(run_dir / "cliff.json");
   const double H = spec.height_m;
   json report;
   report["schema"] = "demla.compare/1";
@@ -403,43 +348,43 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
                      {"sha256", sha256_file(run.scene)},
                      {"overrides", run.set},
                      {"lambda", spec.lambda},
-                     {"particles", cliff.value("particles", 0)},
+                     {"particles", cliff.particles},
                      {"height_m", H},
                      {"unit_weight_kN_m3", spec.unit_weight_N_per_m3 / 1e3},
                      {"phi_deg", spec.phi_deg},
                      {"beta_deg", 90.0},
                      {"calibration", spec.calibration_source},
-                     {"tan_phi_mu", cliff.value("tan_phi_mu", 0.0)},
+                     {"tan_phi_mu", cliff.tan_phi_mu},
                      {"run_key", run_key(run)}};
 
-  // The DEM side, from the run's result.
+  // The DEM side, from the run's record.
   json dem_failures = json::array();
-  for (const json& f : cliff["failures"]) {
-    json d = {{"index", f.value("index", 0)},
-              {"c_over_gammaH", f.value("c_over_gammaH", 0.0)},
-              {"c_bracket", f.contains("onset_bracket") ? f["onset_bracket"]["c_over_gammaH"] : json::array()},
-              {"L_over_H", f.value("L_over_H", 0.0)},
-              {"L_onset_over_H", f.value("L_onset_over_H", 0.0)},
-              {"moving_particles", f.value("moving_particles", 0)},
-              {"removed_particles", f.value("removed_particles", 0)},
-              {"cohesion_kPa", f.value("cohesion_kPa", 0.0)},
-              {"onset_step", f.value("onset_step", std::uint64_t{0})},
-              {"rest_step", f.value("rest_step", std::uint64_t{0})},
-              {"wall_time_s", f.value("wall_time_bracket_s", 0.0) + f.value("wall_time_follow_s", 0.0)}};
+  for (const dem::CliffFailureEntry& f : cliff.failures) {
+    json d = {{"index", f.index},
+              {"c_over_gammaH", f.c_over_gammaH},
+              {"c_bracket", {f.c_fail_over_gammaH, f.c_over_gammaH}},
+              {"L_over_H", f.L_over_H},
+              {"L_onset_over_H", f.L_onset_over_H},
+              {"moving_particles", f.moving_particles},
+              {"removed_particles", f.removed_particles},
+              {"cohesion_kPa", f.cohesion_kPa},
+              {"onset_step", f.onset_step},
+              {"rest_step", f.rest_step},
+              {"wall_time_s", f.wall_time_bracket_s + f.wall_time_follow_s}};
     dem_failures.push_back(d);
   }
-  const json& w = cliff.contains("weathering") ? cliff["weathering"] : json::object();
-  report["dem"] = {{"wall_time_s", cliff.value("wall_time_s", 0.0)},
-                   {"weathering_wall_time_s", w.value("wall_time_s", 0.0)},
-                   {"dem_steps", w.value("dem_steps", std::uint64_t{0})},
-                   {"stop", w.value("stop", std::string("no weathering"))},
-                   {"erosion", w.value("erosion", std::string("strong"))},
+  const dem::CliffWeatheringEntry w = cliff.weathering.value_or(dem::CliffWeatheringEntry{});
+  report["dem"] = {{"wall_time_s", cliff.wall_time_s},
+                   {"weathering_wall_time_s", w.wall_time_s},
+                   {"dem_steps", w.dem_steps},
+                   {"stop", cliff.weathering ? w.stop : std::string("no weathering")},
+                   {"erosion", cliff.weathering ? w.erosion : std::string("strong")},
                    {"run_dir", run_dir.string()},
                    {"failures", dem_failures}};
 
   // The pure LA sequence of the same cliff.
   const int n_dem = static_cast<int>(dem_failures.size());
-  const la::SequenceResult seq = la_sequence_of(spec, std::max(n_dem, 3));
+  const la::SequenceResult seq = la_sequence_for(spec, cliff.failures.size());
   json la_f = json::array();
   for (const la::FailureRecord& r : seq.failures) {
     la_f.push_back({{"index", r.index},
@@ -463,7 +408,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
     dem::CliffSpec lo = spec, hi = spec;
     lo.phi_deg = band["phi_ci_deg"][0].get<double>();
     hi.phi_deg = band["phi_ci_deg"][1].get<double>();
-    const la::SequenceResult seq_lo = la_sequence_of(lo, std::max(n_dem, 3)), seq_hi = la_sequence_of(hi, std::max(n_dem, 3));
+    const la::SequenceResult seq_lo = la_sequence_for(lo, cliff.failures.size()), seq_hi = la_sequence_for(hi, cliff.failures.size());
     for (std::size_t k = 0; k < report["la"]["failures"].size(); ++k) {
       if (k >= seq_lo.failures.size() || k >= seq_hi.failures.size()) break;
       const double a = seq_lo.failures[k].c_over_gammaH, b = seq_hi.failures[k].c_over_gammaH;
@@ -475,7 +420,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
   // DEM onset: states from the run file (the prepared cliff) and the weathering file (a
   // checkpoint at each onset and rest).
   if ((settings.la_on_dem_profile || settings.spiral_fit) && n_dem > 0) {
-    const fs::path run_file = cliff.value("run_file", std::string());
+    const fs::path run_file = cliff.run_file;
     const WeatheringFiles wfiles(run_dir, spec.name);
     // By file name in run_dir (a run folder may have been moved or copied since).
     const fs::path prepared_file = run_dir / run_file.filename();

@@ -21,21 +21,6 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-std::optional<double> eta_from_fraction(double done, double total, double elapsed_s) {
-  if (!std::isfinite(done) || !std::isfinite(total) || !std::isfinite(elapsed_s) || !(done > 0.0)) return std::nullopt;
-  if (done >= total) return 0.0;
-  return elapsed_s * (total - done) / done;
-}
-
-std::optional<double> eta_to_threshold(double value0, double value, double target, double elapsed_s) {
-  for (const double v : {value0, value, target, elapsed_s})
-    if (!std::isfinite(v) || !(v > 0.0)) return std::nullopt;
-  if (value <= target) return 0.0;
-  if (value >= value0) return std::nullopt;
-  const double rate_per_s = std::log(value0 / value) / elapsed_s;
-  return std::log(value / target) / rate_per_s;
-}
-
 std::string eta_text(const std::optional<double>& seconds) {
   return seconds ? "ETA " + format_duration(*seconds) : std::string("ETA unknown");
 }

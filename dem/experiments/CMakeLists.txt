@@ -1,13 +1,18 @@
 # demla::experiments — the experiments over the engine's public API: the biaxial test, the
-# micro-macro calibration, the cliff of figure 20 and its weathering. The engine (demla::dem)
-# knows nothing of them.
+# micro-macro calibration, the cliff of figure 20 and its weathering, and the driver that runs
+# a staged scene with its file, progress and interrupt. The engine (demla::dem) knows nothing
+# of them.
 demla_add_library(demla_experiments ALIAS demla::experiments
   SOURCES
     src/biaxial.cpp      # the biaxial test: read-outs and loading phases
     src/calibration.cpp  # micro-macro calibration mathematics (fits, laws, c_lim, inverse map)
     src/cliff.cpp        # the cliff of figure 20 as a staged scene, its weathering
+    src/cliff_record.cpp # cliff.json and the weathering's progress file: one reader, one writer
+    src/cliff_run.cpp    # a `demla cliff` run in a folder: preparation, weathering, resume
+    src/driver.cpp       # the staged-run driver: run file, progress with ETA, interrupt
+    src/sha256.cpp       # SHA-256 of a text (keys of runs and settings)
 )
 set_target_properties(demla_experiments PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(demla_experiments PUBLIC demla::dem)
-# Boost.Math (Student t quantiles) stays out of the public headers.
-target_link_libraries(demla_experiments PRIVATE Boost::headers)
+# Boost.Math (Student t quantiles) and the JSON of the records stay out of the public headers.
+target_link_libraries(demla_experiments PRIVATE Boost::headers nlohmann_json::nlohmann_json)

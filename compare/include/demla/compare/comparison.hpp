@@ -10,6 +10,7 @@
 // Relative errors are signed, (DEM - reference) / reference. The DEM run is a separate
 // process so that a run is cached by its inputs (run_key) and the ladder's rungs are
 // independent jobs (local pool, GNU parallel or a Slurm array: jobs.hpp).
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -21,6 +22,8 @@
 
 #include "demla/compare/jobs.hpp"
 #include "demla/experiments/cliff.hpp"
+#include "demla/experiments/cliff_record.hpp"
+#include "demla/experiments/sha256.hpp"
 #include "demla/la/critical.hpp"
 #include "demla/la/sequence.hpp"
 
@@ -48,15 +51,15 @@ std::string run_key(const RunSpec& run);
 Job cliff_job(const std::string& exe, const RunSpec& run, const std::filesystem::path& run_dir, const std::string& id);
 
 // Whether a run folder made outside the cache (`demla compare --run DIR`, say a `demla cliff`
-// run on a cluster) is a run of this cliff: DIR/cliff.json's cliff name, lambda, H, gamma and
-// phi against the file's with its overrides (relative 1e-9). Throws std::invalid_argument
-// naming the first key that differs, or a cliff.json that cannot be read; nothing when DIR
-// has no cliff.json yet (the job then starts or resumes the run there).
+// run on a cluster) is a run of this cliff: DIR/cliff.json's (dem::read_cliff_record) cliff
+// name, lambda, H, gamma and phi against the file's with its overrides (relative 1e-9).
+// Throws std::invalid_argument naming the first key that differs, or a cliff.json that cannot
+// be read; nothing when DIR has no cliff.json yet (the job then starts or resumes the run there).
 void check_run_dir(const RunSpec& run, const std::filesystem::path& run_dir);
 
 // SHA-256 of a text / of a file's bytes, as 64 hex digits (FIPS 180-4; the scene's identity in
 // the report, checkable with sha256sum). Throws std::runtime_error when the file cannot be read.
-std::string sha256_hex(std::string_view bytes);
+using dem::sha256_hex;  // demla/experiments/sha256.hpp
 std::string sha256_file(const std::filesystem::path& path);
 
 // (value - reference) / reference; NaN when the reference is 0 or either is not finite.
@@ -81,6 +84,11 @@ Provenance current_provenance(const std::string& demla_version, int threads);
 // The limit-analysis sequence of the cliff of `spec` (beta = 90 deg) with at least `failures`
 // failures.
 la::SequenceResult la_sequence_of(const dem::CliffSpec& spec, int failures);
+// The one a DEM run of `dem_failures` failures is set against: at least that many and 3.
+la::SequenceResult la_sequence_for(const dem::CliffSpec& spec, std::size_t dem_failures);
+// A sequence as the record of a DEM run holds it beside its failures (cliff.json's
+// "limit_analysis").
+dem::CliffLaEntry cliff_la_entry(const la::SequenceResult& seq);
 
 // A mechanism's spiral in the LA frame in units of H (origin at the original toe):
 // {"centre_over_H": [x, y], "r0_over_H", "theta0_rad", "thetah_rad", "tan_phi"}.
@@ -104,7 +112,8 @@ struct CompareSettings {
   la::SearchOptions search;       // of both LA references
 };
 
-// The report document of a finished run in run_dir (DIR/cliff.json, the run file and
+// The report document of a finished run in run_dir (DIR/cliff.json read as a
+// dem::CliffRecord, the run file and
 // DIR/<name>.weathering.h5): "schema", "scene" (file, name, sha256, lambda, particles, H,
 // gamma, phi, beta, calibration, tan_phi_mu, overrides), "dem" (wall time, stop, erosion,
 // failures with c/(gamma H), bracket, L/H, moving discs, steps, wall times, spiral_fit), "la"

@@ -12,19 +12,16 @@
 #include <string>
 #include <string_view>
 
+#include "demla/experiments/driver.hpp"
+
 namespace demla::compare {
 
 // "0 s", "42 s", "3 min 05 s", "2 h 10 min"; "?" for a negative or non-finite time.
 std::string format_duration(double seconds);
 
-// elapsed_s x (total - done) / done; 0 once done >= total; nothing when done <= 0 or an input
-// is not finite.
-std::optional<double> eta_from_fraction(double done, double total, double elapsed_s);
-
-// value(t) = value0 exp(-k t) through (0, value0) and (elapsed_s, value): the time left until
-// it reaches target, ln(value / target) / k; 0 once value <= target; nothing when value has
-// not fallen (value >= value0), elapsed_s <= 0 or an input is not positive and finite.
-std::optional<double> eta_to_threshold(double value0, double value, double target, double elapsed_s);
+// The time left (demla/experiments/driver.hpp, where the staged-run driver uses them).
+using dem::eta_from_fraction;
+using dem::eta_to_threshold;
 
 // "ETA 3 min 05 s", or "ETA unknown" for nothing.
 std::string eta_text(const std::optional<double>& seconds);

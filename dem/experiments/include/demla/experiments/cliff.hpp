@@ -404,6 +404,7 @@ struct SuccessiveFailure {
   double quiet_move_over_r_max = 0.0;             // largest tracked move in the quiet phase / r_max
   std::string rest_by;                            // RestOutcome::rest_by ("" when not at rest)
   double seconds_bracket = 0.0, seconds_follow = 0.0;
+  bool operator==(const SuccessiveFailure&) const = default;
 };
 
 struct SuccessiveResult {
