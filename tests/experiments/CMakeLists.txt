@@ -15,3 +15,13 @@ demla_add_test(demla_experiments_cliff_tests
 demla_add_test(demla_experiments_calibration_tests
   SOURCES test_calibration.cpp
   LIBS demla::experiments Eigen3::Eigen)
+
+# The records of a cliff run (cliff.json, the weathering's progress file): round trips, schema.
+demla_add_test(demla_experiments_cliff_record_tests
+  SOURCES test_cliff_record.cpp
+  LIBS demla::experiments)
+
+# The staged-run driver on the shipped staged scene, against run_stages and run().
+demla_add_test(demla_experiments_driver_tests
+  SOURCES test_driver.cpp
+  LIBS demla::experiments)

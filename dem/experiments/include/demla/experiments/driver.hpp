@@ -95,7 +95,7 @@ struct DriverResult {
   // (numerical trouble).
   RunOutcome outcome = RunOutcome::finished;
   std::vector<StageResult> stages;   // of this call, in order
-  std::vector<StageRecord> records;  // the prior records before `from`, then each stage ended here
+  std::vector<StageRecord> records;  // the prior records before `from`, then each stage run here at its end (or stop)
 };
 
 // Throws what run_stages() / run() throw (a scene without a stop condition, a bad cursor) and
