@@ -78,10 +78,11 @@ CLI::Validator existing_or_shipped(const char* folder);  // use with ->transform
 // The same lookup as a function: the path to use, or `path` itself when nothing matches.
 std::string existing_or_shipped_path(const std::string& path, const char* folder);
 
-// Ctrl-C in a command that runs other programs (calibrate, compare): while one of these lives,
-// SIGINT sets a flag instead of ending demla, so the command can stop starting jobs and say
-// what was kept and how to resume. (A terminal's Ctrl-C reaches the programs it runs too, and
-// they stop as they do: a DEM run at a checkpoint, a biaxial test at once, its result unwritten.)
+// Ctrl-C caught: while one of these lives, SIGINT sets a flag instead of ending demla, so the
+// command can stop cleanly (a DEM run at its next state, its file written; calibrate and
+// compare start no more jobs) and say what was kept and how to resume. (A terminal's Ctrl-C
+// reaches the programs a command runs too, and they stop as they do: a DEM run at a
+// checkpoint, a biaxial test at once, its result unwritten.)
 class SigintFlag {
  public:
   SigintFlag();   // installs the handler, the flag down
