@@ -15,6 +15,7 @@ demla_add_test(demla_compare_tests
     test_ladder.cpp
     test_stability.cpp
     test_progress.cpp
+    test_run_progress.cpp
   LIBS demla::compare nlohmann_json::nlohmann_json)
 
 if(TARGET demla)

@@ -1,12 +1,15 @@
 // The comparison's pieces (compare/src/comparison.cpp): SHA-256 against FIPS 180-4's
 // vectors and sha256sum, the run's cache key (changes with every input that changes the
 // numbers, not with the thread count), the DEM job's command line, the pairing of failures
-// with signed relative errors, and the LA sequence against demla bound's first failure.
+// with signed relative errors, a run folder checked through its record, and the LA sequence
+// against demla bound's first failure.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -92,6 +95,41 @@ TEST(Comparison, CliffJobRunsDemlaCliffIntoTheRunFolder) {
                                          "cliff.lambda=300", "--set", "weathering.tolerance_rel=0.02"};
   EXPECT_EQ(j.argv, want);
   EXPECT_EQ(j.result_file, fs::path("/tmp/run/cliff.json"));
+}
+
+// A run folder is checked through its record (dem::read_cliff_record): one of this cliff
+// passes, one of another lambda is refused naming the key, one of another record schema
+// naming it.
+TEST(Comparison, RunFolderIsCheckedThroughItsRecord) {
+  const fs::path dir = demla::test::scratch_dir("comparison", "run-dir");
+  RunSpec run;
+  run.scene = kSmall;
+  const demla::dem::CliffSpec spec = load_run_spec(run);
+  demla::dem::CliffRecord r;
+  r.cliff = spec.name;
+  r.lambda = spec.lambda;
+  r.height_m = spec.height_m;
+  r.unit_weight_kN_m3 = spec.unit_weight_N_per_m3 / 1e3;
+  r.phi_deg = spec.phi_deg;
+  demla::dem::write_cliff_record(dir / "cliff.json", r);
+  EXPECT_NO_THROW(check_run_dir(run, dir));
+  r.lambda = 1.5 * spec.lambda;
+  demla::dem::write_cliff_record(dir / "cliff.json", r);
+  try {
+    check_run_dir(run, dir);
+    ADD_FAILURE() << "another lambda was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cliff.lambda"), std::string::npos) << e.what();
+  }
+  std::string text = demla::dem::cliff_record_text(r);
+  text.replace(text.find("demla.cliff/1"), 13, "demla.cliff/9");
+  std::ofstream(dir / "cliff.json") << text;
+  try {
+    check_run_dir(run, dir);
+    ADD_FAILURE() << "another schema was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("demla.cliff/9"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Comparison, PairsFailureKWithFailureKAndSignsTheErrors) {
