@@ -20,7 +20,7 @@ say() { printf '%-60s %s\n' "$1" "$2"; [ "$2" = same ] || fail=1; }
 same_json() {
   python3 - "$1" "$2" <<'EOF'
 import json, sys, re
-skip = re.compile(r"(seconds|wall_time|_s_per_|per_second|_per_s$|date|started|finished_at|host|invocations|elapsed|eta)", re.I)
+skip = re.compile(r"(seconds|wall_time|_s_per_|per_second|_per_s$|date|started|finished_at|host|invocations|elapsed|eta|_utc$)", re.I)
 def clean(v, path=""):
     if isinstance(v, dict):
         return {k: clean(x, path + "/" + k) for k, x in v.items() if not skip.search(k)}
