@@ -37,6 +37,7 @@
 #include "demla/dem/stages.hpp"
 #include "demla/dem/step.hpp"
 #include "demla/experiments/driver.hpp"
+#include "demla/experiments/expansion.hpp"
 
 namespace demla::app {
 
@@ -79,7 +80,7 @@ void run_dem(const DemRunOptions& o) {
     }
   } else {
     try {
-      state = make_state(scene);
+      state = make_initial_state(scene);  // the expansion, when the scene asks for it
     } catch (const std::invalid_argument& e) {
       throw InputError(scene_field_error(o.scene, e.what()).what());  // file:line:column of the key (a dt_s)
     }
@@ -222,7 +223,7 @@ void add_dem_command(CLI::App& app) {
   run_cmd->add_option("--out", o->out, "output folder (default out/<scene file stem>)")->type_name("DIR");
   run_cmd->add_option("--steps", o->steps, "run N steps from the start (or restart) step, overriding [stop] end_step/end_time")
       ->check(integer_in(1, std::int64_t{1} << 62));
-  run_cmd->add_option("--threads", o->threads, "OpenMP threads (overrides the scene's threads)")->check(integer_in(1, 1024));
+  run_cmd->add_option("--threads", o->threads, "Threads of the step loop (overrides the scene's threads; same results for any count)")->check(integer_in(1, 1024));
   run_cmd->add_option("--restart", o->restart,
                       "continue from the last checkpoint in this run or checkpoint file (kept: the restart writes "
                       "DIR/<name>.h5 if free, else DIR/<name>.restart-K.h5)")

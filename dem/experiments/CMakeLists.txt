@@ -6,6 +6,7 @@ demla_add_library(demla_experiments ALIAS demla::experiments
   SOURCES
     src/biaxial.cpp      # the biaxial test: read-outs and loading phases
     src/calibration.cpp  # micro-macro calibration mathematics (fits, laws, c_lim, inverse map)
+    src/expansion.cpp    # the expansion method: discs grown in stages to equilibrium
     src/cliff.cpp        # the cliff of figure 20 as a staged scene, its weathering
     src/cliff_record.cpp # cliff.json and the weathering's progress file: one reader, one writer
     src/cliff_run.cpp    # a `demla cliff` run in a folder: preparation, weathering, resume

@@ -19,9 +19,9 @@
 
 #include "contact_law.hpp"
 #include "simd.hpp"
+#include "demla/dem/bonding.hpp"
 #include "demla/dem/generate.hpp"
 #include "demla/dem/neighbour.hpp"
-#include "demla/dem/protocols.hpp"
 #include "parallel.hpp"
 #include "walls.hpp"
 
@@ -119,11 +119,11 @@ double kick_drift(State& s, int threads) {
   [[maybe_unused]] double* __restrict w = P.omega_rad_per_s.data();
   [[maybe_unused]] double* __restrict th = P.theta_rad.data();
   [[maybe_unused]] const double* __restrict tq = P.torque_N_m.data();
-  double d2max = 0.0;
-  [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(n));
+  const int nt = threads_for(threads, static_cast<long>(n));
   const DiscCut dc{&s.split.cut, n, static_cast<std::uint32_t>(nt)};
-  DEMLA_OMP(parallel for schedule(static, 1) num_threads(nt) reduction(max : d2max))
-  for (std::uint32_t b = 0; b < dc.nb; ++b) {
+  std::vector<double> part(dc.nb, 0.0);  // each block's max, combined below (max is exact)
+  detail::parallel_blocks(dc.nb, [&](std::uint32_t b) {
+    double d2max = 0.0;
     for (std::uint32_t p = dc.lo(b), pe = dc.lo(b + 1); p < pe; ++p) {
       const double ivx = vx[p] + hdt * fx[p] * im[p];
       const double ivy = vy[p] + hdt * fy[p] * im[p];
@@ -142,8 +142,9 @@ double kick_drift(State& s, int threads) {
         th[p] += dt * iw;
       }
     }
-  }
-  return d2max;
+    part[b] = d2max;
+  });
+  return *std::max_element(part.begin(), part.end());
 }
 
 struct BreakCounts {
@@ -429,7 +430,6 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     ti = -((rad[i] - h) * fs[c]);
     tj = -((rad[j] - h) * fs[c]);
   };
-  std::uint64_t n_tension = 0, n_shear = 0;
   auto count = [](BondEvent ev, std::uint64_t& tension, std::uint64_t& shear) {
     if constexpr (kBonds) {
       tension += ev == BondEvent::broke_tension;
@@ -437,8 +437,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     }
   };
 
-  [[maybe_unused]] const int nt = threads_for(threads, static_cast<long>(nc));
-  const std::uint32_t nb = static_cast<std::uint32_t>(nt);
+  const std::uint32_t nb = static_cast<std::uint32_t>(threads_for(threads, static_cast<long>(nc)));
   const DiscCut dc{&s.split.cut, n, nb};  // block b: discs [dc.lo(b), dc.lo(b + 1))
   std::vector<double> busy_s(kScatter ? nb : 0, 0.0);  // each block's busy time (load balance)
   auto contact_lo = [ci, nc](std::uint32_t p) {  // first contact with i >= p
@@ -451,13 +450,14 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
     double fx, fy, ti, tj;  // force on j; torques on i and j (rotation only)
   };
   std::vector<std::vector<Cross>> cross(kScatter ? nb : 0);
-  DEMLA_OMP(parallel num_threads(nt) reduction(+ : n_tension, n_shear))
-  {
+  std::vector<BreakCounts> breaks(nb);  // each block's, summed below (integers: exact)
+  // Block b on thread b: A, barrier, B.
+  detail::parallel_blocks(nb, [&](std::uint32_t b) {
     const Kernel eval = kernel;
-    const std::uint32_t tid = detail::thread_num(), team = detail::team_size();
-    double t0 = detail::wtime();
+    double t0 = nb > 1 ? detail::wtime() : 0.0;
+    std::uint64_t n_tension = 0, n_shear = 0;
     // A. Every contact of the block (two at a time where the kernel has a two-lane form).
-    for (std::uint32_t b = tid; b < nb; b += team) {
+    {
       const std::uint32_t hi = dc.lo(b + 1);
       const std::uint32_t ce = contact_lo(hi);
       std::uint32_t c = contact_lo(dc.lo(b));
@@ -479,14 +479,15 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         }
       }
     }
+    breaks[b] = {n_tension, n_shear};
     if constexpr (kScatter) {
       if (nb > 1) {
-        if (tid < nb) busy_s[tid] = detail::wtime() - t0;
-        DEMLA_OMP(barrier)
+        busy_s[b] = detail::wtime() - t0;
+        detail::team_barrier();
         t0 = detail::wtime();
       }
-      // B. Each block's sums, in contact order, then its discs' completion.
-      for (std::uint32_t b = tid; b < nb; b += team) {
+      // B. The block's sums, in contact order, then its discs' completion.
+      {
         const std::uint32_t lo = dc.lo(b), hi = dc.lo(b + 1);
         for (std::uint32_t p = lo; p < hi; ++p) {
           pfx[p] = 0.0;
@@ -526,8 +527,13 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         }
         if (finish) finish(*finish_ctx, lo, hi);  // pass 3 on the completed block
       }
-      if (nb > 1 && tid < nb) busy_s[tid] += detail::wtime() - t0;
+      if (nb > 1) busy_s[b] += detail::wtime() - t0;
     }
+  });
+  std::uint64_t n_tension = 0, n_shear = 0;
+  for (const BreakCounts& br : breaks) {
+    n_tension += br.tension;
+    n_shear += br.shear;
   }
   if constexpr (kScatter) {
     if (nb > 1) balance_split(s.split, nb, busy_s.data());
@@ -704,18 +710,26 @@ void rebuild_derived(const Scene& scene, State& s) {
   detail::wall_readout(scene, s);
 }
 
-State make_state(const Scene& scene) {
-  validate(scene);
+namespace {
+
+// make_state of a validated scene: the discs are checked (generate.hpp), then taken.
+State state_from_discs(const Scene& scene, Discs d) {
+  const std::size_t discs = d.x_m.size();
+  const ParticleInit& given = scene.particles;
+  for (const auto& [field, size] : {std::pair{"particles.vx_m_per_s", given.vx_m_per_s.size()},
+                                    std::pair{"particles.vy_m_per_s", given.vy_m_per_s.size()},
+                                    std::pair{"particles.fixed", given.fixed.size()}}) {
+    if (size != 0 && size != discs) {
+      throw std::invalid_argument(std::string("scene field '") + field + "': length " + std::to_string(size) +
+                                  " must be 0 or " + std::to_string(discs) + " (one entry per disc)");
+    }
+  }
+  check_initial_discs(scene, d.x_m, d.y_m, d.radius_m, given.generate ? "particles.generate" : "particles");
   State s;
   ParticleStore& P = s.particles;
-  // Discs: given or generated (expansion: grown in stages to equilibrium), refused when a
-  // run cannot start from them (generate.hpp).
-  {
-    Discs d = initial_discs(scene);
-    P.x_m = std::move(d.x_m);
-    P.y_m = std::move(d.y_m);
-    P.radius_m = std::move(d.radius_m);
-  }
+  P.x_m = std::move(d.x_m);
+  P.y_m = std::move(d.y_m);
+  P.radius_m = std::move(d.radius_m);
   const std::uint32_t n = P.size();
   P.vx_m_per_s = scene.particles.vx_m_per_s.empty() ? std::vector<double>(n, 0.0) : scene.particles.vx_m_per_s;
   P.vy_m_per_s = scene.particles.vy_m_per_s.empty() ? std::vector<double>(n, 0.0) : scene.particles.vy_m_per_s;
@@ -771,6 +785,31 @@ State make_state(const Scene& scene) {
 
   evaluate_forces(scene, s);  // forces at t = 0 for the first half kick
   return s;
+}
+
+}  // namespace
+
+State make_state(const Scene& scene, Discs discs) {
+  validate(scene);
+  const std::size_t n = discs.x_m.size();
+  if (n == 0 || n > std::numeric_limits<std::uint32_t>::max() / 2 || discs.y_m.size() != n || discs.radius_m.size() != n) {
+    throw std::invalid_argument("make_state: the discs' x_m, y_m and radius_m must have the same length in [1, 2^31) (" +
+                                std::to_string(n) + ", " + std::to_string(discs.y_m.size()) + ", " +
+                                std::to_string(discs.radius_m.size()) + ")");
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(discs.x_m[k]) || !std::isfinite(discs.y_m[k]) ||
+        !(discs.radius_m[k] > 0.0 && std::isfinite(discs.radius_m[k]))) {
+      throw std::invalid_argument("make_state: disc " + std::to_string(k) +
+                                  " needs a finite centre and a finite radius > 0");
+    }
+  }
+  return state_from_discs(scene, std::move(discs));
+}
+
+State make_state(const Scene& scene) {
+  validate(scene);
+  return state_from_discs(scene, initial_discs(scene));
 }
 
 void evaluate_forces(const Scene& scene, State& s) {
