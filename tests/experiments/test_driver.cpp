@@ -1,6 +1,6 @@
 // The staged-run driver (dem/experiments/src/driver.cpp) on the shipped staged scene
-// (data/scenes/staged_settle_bond.toml: settle to equilibrium, bond, weather, withdraw a wall
-// to a monitor): the state it ends in is run_stages' bit for bit, with or without a run file,
+// (data/scenes/staged_settle_bond.toml, settled less far: settle to equilibrium, bond,
+// weather, withdraw a wall to a monitor): the state it ends in is run_stages' bit for bit, with or without a run file,
 // and the file records every stage and the outcome; an interrupt stops it as interrupted; a
 // run stopped inside a stage and resumed from its file's checkpoint and stage records ends as
 // the uninterrupted run bit for bit; its progress reports count the part of a stage done; a
@@ -26,7 +26,13 @@ namespace {
 namespace fs = std::filesystem;
 using namespace demla::dem;
 
-Scene staged_scene() { return load_scene(DEMLA_SOURCE_DIR "/data/scenes/staged_settle_bond.toml"); }
+// Settled to a ratio of 1e-2 instead of the file's 1e-3: a quarter of the steps.
+constexpr double kSettleRatio = 1.0e-2;
+Scene staged_scene() {
+  Scene s = load_scene(DEMLA_SOURCE_DIR "/data/scenes/staged_settle_bond.toml");
+  s.stages.at(0).until.equilibrium.value().value = kSettleRatio;
+  return s;
+}
 
 // The uninterrupted run, by run_stages alone.
 State by_run_stages(const Scene& scene) {
@@ -161,7 +167,7 @@ TEST(Driver, RunResumedInsideAStageEndsBitForBitAsTheUninterruptedOne) {
 
 // Reports every state (progress_every_s 0): within stage 2 (1000 steps) the part done is the
 // steps since its start over 1000 and the time left is known; the settling stage waits for
-// the unbalanced-force ratio below 1e-3; each stage ends with one final report.
+// the unbalanced-force ratio below its value; each stage ends with one final report.
 TEST(Driver, ProgressReportsThePartOfAStageDoneAndWhatItWaitsFor) {
   const Scene scene = staged_scene();
   State s = make_state(scene);
@@ -181,7 +187,7 @@ TEST(Driver, ProgressReportsThePartOfAStageDoneAndWhatItWaitsFor) {
     ++reports[p.stage];
     if (p.stage == 0) {
       ASSERT_TRUE(p.unbalanced_target);
-      EXPECT_EQ(*p.unbalanced_target, 1.0e-3);
+      EXPECT_EQ(*p.unbalanced_target, kSettleRatio);
       EXPECT_EQ(p.fraction, -1.0);
     }
     if (p.stage == 1) {
