@@ -9,7 +9,7 @@
 
 #include "demla/dem/scene_io.hpp"
 #include "record_json.hpp"
-#include "text_format.hpp"
+#include "demla/text/format.hpp"
 
 namespace demla::dem {
 
@@ -199,29 +199,29 @@ std::string biaxial_record_table(const BiaxialRecord& r) {
   const auto& l = r.loading;
   const auto& pk = r.failure;
   const auto& q = r.quasi_static;
-  o += text::fmt("demla biaxial: numerical biaxial test (Utili & Nova 2008, 2.2)\n");
-  o += text::fmt("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N, p = %g kPa, k = %g kN/m, damping %g, "
+  o += text::format("demla biaxial: numerical biaxial test (Utili & Nova 2008, 2.2)\n");
+  o += text::format("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N, p = %g kPa, k = %g kN/m, damping %g, "
               "rotation %s\n",
               m.tan_phi_mu, m.bond_model.c_str(), m.cohesion_N, m.p_kPa, m.k_N_per_m / 1e3, m.damping_alpha,
               m.free_rotation ? "free" : "locked");
-  o += text::fmt("  specimen:  %u discs, porosity %.4f, side %g m, radii %g-%g mm, seed %llu (%llu steps)\n", sp.discs,
+  o += text::format("  specimen:  %u discs, porosity %.4f, side %g m, radii %g-%g mm, seed %llu (%llu steps)\n", sp.discs,
               sp.porosity, sp.side_m, sp.r_min_m * 1e3, sp.r_max_m * 1e3, static_cast<unsigned long long>(sp.seed),
               static_cast<unsigned long long>(sp.generation_steps));
-  o += text::fmt("  isotropic: %s, %llu steps, t = %.6g s\n", r.isotropic.reached ? "reached" : "NOT reached",
+  o += text::format("  isotropic: %s, %llu steps, t = %.6g s\n", r.isotropic.reached ? "reached" : "NOT reached",
               static_cast<unsigned long long>(r.isotropic.steps), r.isotropic.time_s);
-  o += text::fmt("  loading:   %llu steps, %.6g s, %llu records, rate %g /s to ed = %g (%s)\n",
+  o += text::format("  loading:   %llu steps, %.6g s, %llu records, rate %g /s to ed = %g (%s)\n",
               static_cast<unsigned long long>(l.steps), l.time_s, static_cast<unsigned long long>(l.records),
               l.rate_per_s, l.ed_max, l.reached_ed_max ? "reached" : l.status.c_str());
-  o += text::fmt("  failure:   s = %.4f kPa, t = %.4f kPa, ed = %.5f, ev = %.5f, phi = asin(t/s) = %.3f deg (if c = 0)\n",
+  o += text::format("  failure:   s = %.4f kPa, t = %.4f kPa, ed = %.5f, ev = %.5f, phi = asin(t/s) = %.3f deg (if c = 0)\n",
               pk.s_kPa, pk.t_kPa, pk.ed, pk.ev, pk.phi_deg);
-  o += text::fmt("             peak %s, drop after peak %.2f %%\n",
+  o += text::format("             peak %s, drop after peak %.2f %%\n",
               pk.peak_at_end ? "AT END (no clear peak by ed_max)" : "inside the series", 100.0 * pk.drop_after_peak_rel);
-  o += text::fmt("  quasi-static: I max %.3g vs %g, unbalanced ratio mean %.3g (max %.3g) vs %g, walls |dx| %.3g "
+  o += text::format("  quasi-static: I max %.3g vs %g, unbalanced ratio mean %.3g (max %.3g) vs %g, walls |dx| %.3g "
               "|dy| %.3g vs %g: %s\n",
               q.inertial_number_max, q.limit, q.unbalanced_force_ratio_mean, q.unbalanced_force_ratio_max,
               q.unbalanced_force_ratio_limit, q.wall_difference_x, q.wall_difference_y, q.wall_difference_limit,
               q.passed ? "passed" : "FAILED");
-  o += text::fmt("  %llu steps in %.2f s\n", static_cast<unsigned long long>(r.steps), r.wall_time_s);
+  o += text::format("  %llu steps in %.2f s\n", static_cast<unsigned long long>(r.steps), r.wall_time_s);
   return o;
 }
 

@@ -2,6 +2,7 @@
 // failure envelope, the two laws, c_lim, the micro <-> macro map and the text form.
 // See calibration.hpp for the formulas and the rules.
 #include "demla/experiments/calibration.hpp"
+#include "demla/text/number.hpp"
 
 #include <algorithm>
 #include <boost/math/distributions/students_t.hpp>
@@ -32,12 +33,6 @@ Interval symmetric_interval(double estimate, double se, double q) {
 }
 
 // The shortest text that parses back to the same double (0.6, not 0.59999999999999998).
-std::string number_text(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
-
 }  // namespace
 
 const char* to_string(FitStatus status) {
@@ -174,7 +169,7 @@ Envelope fit_envelope(const std::vector<FailurePoint>& points, double level) {
   const double a = e.line.slope, b = e.line.intercept;
   if (!(a > 0.0 && a < 1.0)) {
     e.status = FitStatus::slope_out_of_range;
-    e.message = "envelope: slope sin(phi) = " + number_text(a) + " outside (0, 1)";
+    e.message = "envelope: slope sin(phi) = " + text::number(a) + " outside (0, 1)";
     return e;
   }
   const double cos_phi = std::sqrt(1.0 - a * a);
@@ -212,7 +207,7 @@ FrictionLaw fit_friction_law(const std::vector<double>& tan_phi_mu, const std::v
   for (double tm : tan_phi_mu) {
     if (!(std::isfinite(tm) && tm >= 0.0)) {
       law.status = FitStatus::invalid_point;
-      law.message = "friction law: tan_phi_mu = " + number_text(tm) + " is not a finite value >= 0";
+      law.message = "friction law: tan_phi_mu = " + text::number(tm) + " is not a finite value >= 0";
       return law;
     }
     phi_mu_deg.push_back(std::atan(tm) * kDegPerRad);
@@ -243,8 +238,8 @@ CohesionLaw fit_cohesion_law(const std::vector<CohesionPoint>& points, double le
                     p.tan_phi_mu > 0.0 && p.c_mu_N_per_m > 0.0 && p.cohesion_Pa > 0.0;
     if (!ok) {
       law.status = FitStatus::invalid_point;
-      law.message = "cohesion law: a point with tan_phi_mu = " + number_text(p.tan_phi_mu) +
-                    ", c_mu = " + number_text(p.c_mu_N_per_m) + " N/m, c = " + number_text(p.cohesion_Pa) +
+      law.message = "cohesion law: a point with tan_phi_mu = " + text::number(p.tan_phi_mu) +
+                    ", c_mu = " + text::number(p.c_mu_N_per_m) + " N/m, c = " + text::number(p.cohesion_Pa) +
                     " Pa: all three must be finite and > 0";
       return law;
     }
@@ -315,7 +310,7 @@ CLim find_c_lim(std::vector<EnvelopeAtCohesion> sets, double z_max) {
   const Envelope& ref = sets.front().envelope;
   if (ref.status != FitStatus::ok) {
     r.status = CLimStatus::bad_reference;
-    r.message = "c_lim: the reference envelope (c_mu = " + number_text(sets.front().c_mu_N_per_m) +
+    r.message = "c_lim: the reference envelope (c_mu = " + text::number(sets.front().c_mu_N_per_m) +
                 " N/m) was refused: " + ref.message;
     return r;
   }
@@ -350,14 +345,14 @@ CLim find_c_lim(std::vector<EnvelopeAtCohesion> sets, double z_max) {
   r.c_mu_first_nonparallel_N_per_m = sets[first_bad].c_mu_N_per_m;
   r.c_first_nonparallel_Pa = bad.status == FitStatus::ok ? bad.cohesion_Pa : kInf;
   const std::string why = bad.status == FitStatus::ok
-                              ? "slope differs by z = " + number_text(r.z[first_bad]) + " > " + number_text(z_max)
+                              ? "slope differs by z = " + text::number(r.z[first_bad]) + " > " + text::number(z_max)
                               : std::string("envelope refused: ") + bad.message;
   if (first_bad == 1) {
     r.status = CLimStatus::none_parallel;
-    r.message = "the first cohesive envelope (c_mu = " + number_text(sets[1].c_mu_N_per_m) + " N/m) is not parallel: " + why;
+    r.message = "the first cohesive envelope (c_mu = " + text::number(sets[1].c_mu_N_per_m) + " N/m) is not parallel: " + why;
   } else {
     r.status = CLimStatus::ok;
-    r.message = "first non-parallel envelope at c_mu = " + number_text(r.c_mu_first_nonparallel_N_per_m) + " N/m: " + why;
+    r.message = "first non-parallel envelope at c_mu = " + text::number(r.c_mu_first_nonparallel_N_per_m) + " N/m: " + why;
   }
   return r;
 }
@@ -437,7 +432,7 @@ MicroParameters micro_from_macro(const Calibration& cal, double phi_deg, double 
   }
   if (phi_deg < cal.K1_deg) {
     m.status = MapStatus::friction_below_K1;
-    m.message = "phi = " + number_text(phi_deg) + " deg is below K1 = " + number_text(cal.K1_deg) +
+    m.message = "phi = " + text::number(phi_deg) + " deg is below K1 = " + text::number(cal.K1_deg) +
                 " deg (would need phi_mu < 0)";
     return m;
   }
@@ -445,14 +440,14 @@ MicroParameters micro_from_macro(const Calibration& cal, double phi_deg, double 
   m.tan_phi_mu = std::tan(m.phi_mu_deg / kDegPerRad);
   if (!(m.phi_mu_deg < 90.0) || m.tan_phi_mu > cal.tan_phi_mu_max) {
     m.status = MapStatus::friction_above_range;
-    m.message = "phi = " + number_text(phi_deg) + " deg needs tan_phi_mu = " + number_text(m.tan_phi_mu) +
-                " above the calibrated " + number_text(cal.tan_phi_mu_max);
+    m.message = "phi = " + text::number(phi_deg) + " deg needs tan_phi_mu = " + text::number(m.tan_phi_mu) +
+                " above the calibrated " + text::number(cal.tan_phi_mu_max);
     return m;
   }
   if (const double c_lim = c_lim_at(cal, m.tan_phi_mu); cohesion_Pa > c_lim) {
     m.status = MapStatus::cohesion_above_c_lim;
-    m.message = "c = " + number_text(cohesion_Pa) + " Pa is above c_lim = " + number_text(c_lim) + " Pa at tan_phi_mu = " +
-                number_text(m.tan_phi_mu);
+    m.message = "c = " + text::number(cohesion_Pa) + " Pa is above c_lim = " + text::number(c_lim) + " Pa at tan_phi_mu = " +
+                text::number(m.tan_phi_mu);
     return m;
   }
   if (cohesion_Pa > 0.0 && m.tan_phi_mu == 0.0) {
@@ -483,13 +478,13 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
   m.cohesion_Pa = tan_phi_mu == 0.0 ? 0.0 : cal.K3_per_m * (c_mu_N_per_m / radius_scale) / std::pow(tan_phi_mu, cal.K4);
   if (tan_phi_mu > cal.tan_phi_mu_max) {
     m.status = MapStatus::friction_above_range;
-    m.message = "tan_phi_mu = " + number_text(tan_phi_mu) + " above the calibrated " + number_text(cal.tan_phi_mu_max);
+    m.message = "tan_phi_mu = " + text::number(tan_phi_mu) + " above the calibrated " + text::number(cal.tan_phi_mu_max);
     return m;
   }
   if (const double c_lim = c_lim_at(cal, tan_phi_mu); m.cohesion_Pa > c_lim) {
     m.status = MapStatus::cohesion_above_c_lim;
-    m.message = "c = " + number_text(m.cohesion_Pa) + " Pa is above c_lim = " + number_text(c_lim) +
-                " Pa at tan_phi_mu = " + number_text(tan_phi_mu);
+    m.message = "c = " + text::number(m.cohesion_Pa) + " Pa is above c_lim = " + text::number(c_lim) +
+                " Pa at tan_phi_mu = " + text::number(tan_phi_mu);
     return m;
   }
   m.status = MapStatus::ok;
@@ -551,11 +546,11 @@ std::vector<std::pair<std::string, std::string>> key_values(const Calibration& c
   kv.emplace_back("format", kFormat);
   for (const NumberKey& k : kNumberKeys) {
     if (k.scalar) {
-      kv.emplace_back(k.key, number_text(cal.*(k.scalar)));
+      kv.emplace_back(k.key, text::number(cal.*(k.scalar)));
     } else {
       const Interval& i = cal.*(k.interval);
-      kv.emplace_back(std::string(k.key) + "_lo", number_text(i.lo));
-      kv.emplace_back(std::string(k.key) + "_hi", number_text(i.hi));
+      kv.emplace_back(std::string(k.key) + "_lo", text::number(i.lo));
+      kv.emplace_back(std::string(k.key) + "_hi", text::number(i.hi));
     }
   }
   kv.emplace_back("commit", cal.commit);
@@ -573,7 +568,7 @@ std::string to_text(const Calibration& cal) {
          "# tan_phi_mu <= tan_phi_mu_max; intervals at the confidence `level`.\n";
   for (const auto& [key, value] : key_values(cal)) out << key << " = " << value << '\n';
   for (const FrictionSetCLim& f : cal.c_lim_by_friction)
-    out << kCLimSetKey << " = " << number_text(f.tan_phi_mu) << ' ' << number_text(f.c_lim_Pa) << ' '
+    out << kCLimSetKey << " = " << text::number(f.tan_phi_mu) << ' ' << text::number(f.c_lim_Pa) << ' '
         << (f.lower_bound ? "lower_bound" : "bracketed") << '\n';
   return out.str();
 }
@@ -675,7 +670,7 @@ Calibration load_calibration_file(const std::string& path) {
   };
   auto refuse = [&](const std::string& key, double v, const char* rule) {
     throw std::invalid_argument(path + ", line " + std::to_string(line_of(key)) + ": key '" + key + "' = " +
-                                number_text(v) + " must be " + rule);
+                                text::number(v) + " must be " + rule);
   };
   if (!std::isfinite(cal.K1_deg)) refuse("K1_deg", cal.K1_deg, "finite");
   if (!(std::isfinite(cal.K2) && cal.K2 > 0.0)) refuse("K2", cal.K2, "finite and > 0");

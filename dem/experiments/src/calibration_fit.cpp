@@ -10,12 +10,13 @@
 #include <sstream>
 
 #include "demla/dem/scene_io.hpp"
-#include "text_format.hpp"
+#include "demla/text/format.hpp"
+#include "demla/text/number.hpp"
 
 namespace demla::dem::calibration {
 
 namespace fs = std::filesystem;
-using text::fmt;
+using text::format;
 
 // ---- The tests -----------------------------------------------------------------------------
 
@@ -54,7 +55,7 @@ Sweep calibration_sweep(bool quick, double side_m, double rate_per_s) {
 }
 
 std::vector<BiaxialTestRequest> sweep_tests(const Sweep& s) {
-  auto num = [](double v) { return fmt("%g", v); };
+  auto num = [](double v) { return text::significant(v); };
   std::vector<BiaxialTestRequest> tests;
   for (const MicroSet& m : s.sets)
     for (double p : s.p_kPa) {
@@ -69,8 +70,8 @@ std::vector<BiaxialTestRequest> sweep_tests(const Sweep& s) {
 
 std::string sweep_settings(const Sweep& s) {
   return "sweep " + s.name + " (" + std::to_string(s.sets.size()) + " micro sets x " + std::to_string(s.p_kPa.size()) +
-         " pressures = " + std::to_string(s.tests()) + " tests), side " + fmt("%g", s.side_m) + " m, rate " +
-         fmt("%g", s.rate_per_s) + " /s, DF bonds, seed 1";
+         " pressures = " + std::to_string(s.tests()) + " tests), side " + format("%g", s.side_m) + " m, rate " +
+         format("%g", s.rate_per_s) + " /s, DF bonds, seed 1";
 }
 
 std::vector<SweepTest> load_sweep_tests(const std::vector<fs::path>& files) {
@@ -335,61 +336,61 @@ std::string calibration_table_text(const CalibrationFit& f) {
   std::string o;
   o += "demla calibrate: failure envelopes t = s sin(phi) + c cos(phi) per micro set\n"
        "(flags: q = tests not quasi-static, e = peak at the end (t at ed_max); both kept, see phi_qs)\n\n";
-  o += fmt("  %10s  %8s  %6s  %9s  %9s  %5s  %8s  %s\n", "tan_phi_mu", "c_mu(N/m)", "tests", "phi (deg)", "c (kPa)",
+  o += format("  %10s  %8s  %6s  %9s  %9s  %5s  %8s  %s\n", "tan_phi_mu", "c_mu(N/m)", "tests", "phi (deg)", "c (kPa)",
            "flags", "phi_qs", "status");
   for (const CalibrationFit::Set& s : f.sets) {
-    const std::string flags = fmt("%zuq%zue", s.not_quasi_static, s.peak_at_end);
-    const std::string qs = s.envelope_qs.status == FitStatus::ok ? fmt("%.2f", s.envelope_qs.phi_deg) : "-";
-    o += fmt("  %10g  %8g  %6zu  %9.3f  %9.3f  %5s  %8s  %s%s\n", s.tan_phi_mu, s.c_mu_N, s.tests.size(),
+    const std::string flags = format("%zuq%zue", s.not_quasi_static, s.peak_at_end);
+    const std::string qs = s.envelope_qs.status == FitStatus::ok ? format("%.2f", s.envelope_qs.phi_deg) : "-";
+    o += format("  %10g  %8g  %6zu  %9.3f  %9.3f  %5s  %8s  %s%s\n", s.tan_phi_mu, s.c_mu_N, s.tests.size(),
              s.envelope.phi_deg, s.envelope.cohesion_Pa / 1e3, flags.c_str(), qs.c_str(), to_string(s.envelope.status),
              s.c_mu_N > 0 && !s.in_cohesion_law ? " (above its c_lim)" : "");
   }
   o += "\n  per friction set: c_lim (envelopes parallel to the unbonded one, z <= 2), c = c0 + slope c_mu\n";
   for (const CalibrationFit::FrictionSet& fr : f.friction_sets) {
-    o += fmt("  tan %5g: c_lim %-13s %8.2f kPa", fr.tan_phi_mu, to_string(fr.c_lim.status), fr.c_lim.c_lim_Pa / 1e3);
+    o += format("  tan %5g: c_lim %-13s %8.2f kPa", fr.tan_phi_mu, to_string(fr.c_lim.status), fr.c_lim.c_lim_Pa / 1e3);
     if (fr.c_lim.status == CLimStatus::ok || fr.c_lim.status == CLimStatus::none_parallel)
-      o += fmt(" (first non-parallel %.2f)", fr.c_lim.c_first_nonparallel_Pa / 1e3);
+      o += format(" (first non-parallel %.2f)", fr.c_lim.c_first_nonparallel_Pa / 1e3);
     if (fr.slope_ok)
-      o += fmt("; slope %.4g Pa per N/m [%.4g, %.4g], c0 %.2f kPa, %zu sets", fr.c_of_c_mu.slope,
+      o += format("; slope %.4g Pa per N/m [%.4g, %.4g], c0 %.2f kPa, %zu sets", fr.c_of_c_mu.slope,
                fr.c_of_c_mu.slope_ci.lo, fr.c_of_c_mu.slope_ci.hi, fr.c_of_c_mu.intercept / 1e3, fr.c_of_c_mu.n);
     o += "\n";
   }
   const Calibration& c = f.calibration;
-  o += fmt("\n  phi = K1 + K2 phi_mu: K1 = %.3f deg [%.3f, %.3f], K2 = %.4f [%.4f, %.4f] (%s; paper: 11.2, 1.90)\n",
+  o += format("\n  phi = K1 + K2 phi_mu: K1 = %.3f deg [%.3f, %.3f], K2 = %.4f [%.4f, %.4f] (%s; paper: 11.2, 1.90)\n",
            c.K1_deg, c.K1_ci_deg.lo, c.K1_ci_deg.hi, c.K2, c.K2_ci.lo, c.K2_ci.hi, to_string(f.friction.status));
   if (f.cohesion_fitted)
-    o += fmt("  c = K3 c_mu / tan(phi_mu)^K4: K3 = %.4g [%.4g, %.4g], K4 = %.4f [%.4f, %.4f] (paper: 775, 0.6)\n",
+    o += format("  c = K3 c_mu / tan(phi_mu)^K4: K3 = %.4g [%.4g, %.4g], K4 = %.4f [%.4f, %.4f] (paper: 775, 0.6)\n",
              c.K3_per_m, c.K3_ci_per_m.lo, c.K3_ci_per_m.hi, c.K4, c.K4_ci.lo, c.K4_ci.hi);
   else
-    o += fmt("  c = K3 c_mu / tan(phi_mu)^K4: not fitted (%s)\n", f.cohesion.message.c_str());
+    o += format("  c = K3 c_mu / tan(phi_mu)^K4: not fitted (%s)\n", f.cohesion.message.c_str());
   if (f.cohesion_pointwise.status == FitStatus::ok)
-    o += fmt("  (pointwise fit over the cohesive sets: K3 = %.4g, K4 = %.4f)\n", f.cohesion_pointwise.K3_per_m,
+    o += format("  (pointwise fit over the cohesive sets: K3 = %.4g, K4 = %.4f)\n", f.cohesion_pointwise.K3_per_m,
              f.cohesion_pointwise.K4);
   if (f.c_lim_is_lower_bound)
-    o += fmt("  c_lim >= %.3f kPa (paper: 220): no friction set brackets it\n", c.c_lim_Pa / 1e3);
+    o += format("  c_lim >= %.3f kPa (paper: 220): no friction set brackets it\n", c.c_lim_Pa / 1e3);
   else
-    o += fmt("  c_lim = %.3f kPa, bracket [%.3f, %.3f], from tan_phi_mu %g (paper: 220)\n", c.c_lim_Pa / 1e3,
+    o += format("  c_lim = %.3f kPa, bracket [%.3f, %.3f], from tan_phi_mu %g (paper: 220)\n", c.c_lim_Pa / 1e3,
              c.c_lim_bracket_Pa.lo / 1e3, c.c_lim_bracket_Pa.hi / 1e3, f.c_lim_tan_phi_mu);
   o += "\n  Table III: (phi_mu deg, c_mu N/m) for target (phi, c); ours | paper's table | paper's laws\n";
-  o += fmt("  %5s %6s  %-26s  %-18s  %s\n", "phi", "c kPa", "ours", "paper (table)", "paper (laws)");
+  o += format("  %5s %6s  %-26s  %-18s  %s\n", "phi", "c kPa", "ours", "paper (table)", "paper (laws)");
   for (const CalibrationFit::TableRow& r : f.table_iii) {
     const std::string ours =
         r.ours.status == MapStatus::ok
-            ? fmt("%6.2f %8.1f", r.ours.phi_mu_deg, r.ours.c_mu_N_per_m)
-            : fmt("%6.2f (%6.1f) %s", r.ours.phi_mu_deg, r.ours_extrapolated_c_mu_N,
+            ? format("%6.2f %8.1f", r.ours.phi_mu_deg, r.ours.c_mu_N_per_m)
+            : format("%6.2f (%6.1f) %s", r.ours.phi_mu_deg, r.ours_extrapolated_c_mu_N,
                   r.ours.status == MapStatus::cohesion_above_c_lim   ? "c>c_lim"
                   : r.ours.status == MapStatus::friction_above_range ? "tan>max"
                                                                      : to_string(r.ours.status));
-    o += fmt("  %5g %6g  %-26s  %6.2f %8.1f     %6.2f %8.1f\n", r.phi_deg, r.c_kPa, ours.c_str(), r.paper_phi_mu_deg,
+    o += format("  %5g %6g  %-26s  %6.2f %8.1f     %6.2f %8.1f\n", r.phi_deg, r.c_kPa, ours.c_str(), r.paper_phi_mu_deg,
              r.paper_c_mu_N, r.paper_law.phi_mu_deg, r.paper_law.c_mu_N_per_m);
   }
   o += "  (values in parentheses: the laws extrapolated past their range, flagged)\n";
-  o += fmt("\n  the laws' %g %% bands at a macro phi (the friction law's tan_phi_mu for it): phi, and c per c_mu\n",
+  o += format("\n  the laws' %g %% bands at a macro phi (the friction law's tan_phi_mu for it): phi, and c per c_mu\n",
            100.0 * f.friction.line.level);
-  o += fmt("  %6s  %10s  %-18s  %-32s\n", "phi", "tan_phi_mu", "phi band (deg)", "c / c_mu (Pa per N/m) band");
+  o += format("  %6s  %10s  %-18s  %-32s\n", "phi", "tan_phi_mu", "phi band (deg)", "c / c_mu (Pa per N/m) band");
   for (const LawBandRow& r : law_band_rows(f)) {
     const double v = r.c_per_c_mu.value;
-    o += fmt("  %6g  %10.4f  [%6.2f, %6.2f]  %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg, r.tan_phi_mu,
+    o += format("  %6g  %10.4f  [%6.2f, %6.2f]  %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg, r.tan_phi_mu,
              r.phi.lo, r.phi.hi, v, r.c_per_c_mu.lo, r.c_per_c_mu.hi, 100.0 * (r.c_per_c_mu.lo / v - 1.0),
              100.0 * (r.c_per_c_mu.hi / v - 1.0));
   }
@@ -589,7 +590,7 @@ std::vector<std::string> write_calibration_outputs(const fs::path& dir, const Ca
            "paper_c_mu_N_per_m,paper_law_phi_mu_deg,paper_law_c_mu_N_per_m\n";
     for (const CalibrationFit::TableRow& r : f.table_iii)
       out << r.phi_deg << ',' << r.c_kPa << ',' << to_string(r.ours.status) << ',' << r.ours.phi_mu_deg << ','
-          << r.ours.tan_phi_mu << ',' << (r.ours.status == MapStatus::ok ? fmt("%g", r.ours.c_mu_N_per_m) : "") << ','
+          << r.ours.tan_phi_mu << ',' << (r.ours.status == MapStatus::ok ? format("%g", r.ours.c_mu_N_per_m) : "") << ','
           << r.ours_extrapolated_c_mu_N << ',' << r.paper_phi_mu_deg << ',' << r.paper_c_mu_N << ','
           << r.paper_law.phi_mu_deg << ',' << r.paper_law.c_mu_N_per_m << '\n';
   }

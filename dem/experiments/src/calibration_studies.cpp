@@ -1,4 +1,5 @@
 #include "demla/experiments/calibration_studies.hpp"
+#include "demla/text/number.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "text_format.hpp"
+#include "demla/text/format.hpp"
 
 namespace demla::dem::calibration {
 
@@ -20,17 +21,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using text::fmt;
+using text::format;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ---- The tests of a study ------------------------------------------------------------------
-
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
 
 const std::vector<std::string> kStudies = {"stiffness", "kp", "bond-models", "rotation", "rate", "size",
                                            "friction-stiffness"};
@@ -59,10 +54,10 @@ Study make_study(const StudySettings& o) {
     for (double k : {5e3, 5e4, 5e5, 5e6}) {
       StudyTest t = base(0.2, 0.1);
       t.k_kN_per_m = k;
-      t.label = "k=" + fmt("%g", k);
+      t.label = "k=" + format("%g", k);
       s.tests.push_back(t);
     }
-    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) +
+    s.note = "rate " + format("%g", s.tests[0].rate_per_s) +
              " /s for every k: I does not depend on k; dt ~ 1/sqrt(k), so each decade of k costs sqrt(10) = 3.2x the "
              "steps";
   } else if (o.name == "kp") {
@@ -71,10 +66,10 @@ Study make_study(const StudySettings& o) {
       StudyTest t = base(0.1, 0.1);
       t.k_kN_per_m = k;
       t.p_kPa = p;
-      t.label = fmt("k=%g,p=%g", k, p);
+      t.label = format("k=%g,p=%g", k, p);
       s.tests.push_back(t);
     }
-    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s for all (p = 50 kPa needs it)";
+    s.note = "rate " + format("%g", s.tests[0].rate_per_s) + " /s for all (p = 50 kPa needs it)";
   } else if (o.name == "bond-models") {
     s.title = "bond models (figures 11, 12): c_mu = 100 N, p = 500 kPa, tan(phi_mu) = 0.2";
     for (const char* m : {"DD", "DF", "FF", "none"}) {
@@ -86,7 +81,7 @@ Study make_study(const StudySettings& o) {
       t.label = std::string(m) == "none" ? "UN" : m;
       s.tests.push_back(t);
     }
-    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s; the DF test also writes the specimen at its peak";
+    s.note = "rate " + format("%g", s.tests[0].rate_per_s) + " /s; the DF test also writes the specimen at its peak";
   } else if (o.name == "rotation") {
     s.title = "free against locked rotation: unbonded, tan(phi_mu) 0-0.8, p = 100 and 500 kPa";
     for (double p : {100.0, 500.0})
@@ -100,7 +95,7 @@ Study make_study(const StudySettings& o) {
           if (tan == 0.0) t.dt_s = 1e-6;
           t.p_kPa = p;
           t.free_rotation = free;
-          t.label = fmt("tan=%g,p=%g,%s", tan, p, free ? "free" : "locked");
+          t.label = format("tan=%g,p=%g,%s", tan, p, free ? "free" : "locked");
           s.tests.push_back(t);
         }
     // The frictionless assembly rearranges in bursts: at 0.1 /s its mean unbalanced-force ratio
@@ -111,14 +106,14 @@ Study make_study(const StudySettings& o) {
     slow.ed_max /= 2.0;  // the frictionless plateau is reached by then; halves the cost
     slow.dt_s = 0.0;
     slow.extra = true;
-    slow.label = fmt("tan=0,p=100,locked,rate=%g,ed_max=%g", slow.rate_per_s, slow.ed_max);
+    slow.label = format("tan=0,p=100,locked,rate=%g,ed_max=%g", slow.rate_per_s, slow.ed_max);
     damped.damping = 0.3;
     damped.dt_s = 0.0;
     damped.extra = true;
     damped.label = "tan=0,p=100,locked,damping=0.3";
     s.tests.push_back(slow);
     s.tests.push_back(damped);
-    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s; the frictionless pairs with dt = 1e-6 s for both";
+    s.note = "rate " + format("%g", s.tests[0].rate_per_s) + " /s; the frictionless pairs with dt = 1e-6 s for both";
   } else if (o.name == "rate") {
     s.title = "loading rate: r, r/2, r/4 on three micro sets";
     struct Set { double tan, c, p; };
@@ -131,11 +126,11 @@ Study make_study(const StudySettings& o) {
         t.bond_model = m.c > 0 ? "DF" : "none";
         t.p_kPa = m.p;
         t.rate_per_s = r * f;
-        t.label = fmt("tan=%g,c=%g,p=%g,rate=%g", m.tan, m.c, m.p, t.rate_per_s);
+        t.label = format("tan=%g,c=%g,p=%g,rate=%g", m.tan, m.c, m.p, t.rate_per_s);
         s.tests.push_back(t);
       }
     }
-    s.note = "r = " + fmt("%g", s.tests[0].rate_per_s) + " /s";
+    s.note = "r = " + format("%g", s.tests[0].rate_per_s) + " /s";
   } else if (o.name == "size") {
     s.title = "specimen size: side L and 2L (4x the discs), seeds 1-4; tan(phi_mu) = 0.2, p = 500 kPa, unbonded";
     for (double f : {1.0, 2.0})
@@ -143,10 +138,10 @@ Study make_study(const StudySettings& o) {
         StudyTest t = base(0.2, 0.1);
         t.side_m = side * f;
         t.seed = seed;
-        t.label = fmt("side=%g,seed=%d", t.side_m, seed);
+        t.label = format("side=%g,seed=%d", t.side_m, seed);
         s.tests.push_back(t);
       }
-    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) + " /s (a strain rate: the same I for both sizes)";
+    s.note = "rate " + format("%g", s.tests[0].rate_per_s) + " /s (a strain rate: the same I for both sizes)";
   } else if (o.name == "friction-stiffness") {
     // The calibration sweep's unbonded friction sets (tan 0.04-0.4) on three of its pressures,
     // at its rate (0.2 /s, converged), at three contact stiffnesses: Table I's 5e4 (ours and
@@ -160,10 +155,10 @@ Study make_study(const StudySettings& o) {
           t.k_kN_per_m = k;
           t.tan_phi_mu = tan;
           t.p_kPa = p;
-          t.label = fmt("k=%g,tan=%g,p=%g", k, tan, p);
+          t.label = format("k=%g,tan=%g,p=%g", k, tan, p);
           s.tests.push_back(t);
         }
-    s.note = "rate " + fmt("%g", s.tests[0].rate_per_s) +
+    s.note = "rate " + format("%g", s.tests[0].rate_per_s) +
              " /s for every k (I does not depend on k); the envelope t = s sin(phi) + c cos(phi) per set over its "
              "three pressures, as the sweep fits it";
   } else {
@@ -175,14 +170,14 @@ Study make_study(const StudySettings& o) {
 }
 
 std::vector<std::string> biaxial_args(const StudyTest& t) {
-  std::vector<std::string> a = {"biaxial",       "--tan-phi-mu", num(t.tan_phi_mu), "--bond-model", t.bond_model,
-                                "--p-kPa",       num(t.p_kPa),   "--k-kN-per-m",    num(t.k_kN_per_m),
-                                "--damping",     num(t.damping), "--rate-per-s",    num(t.rate_per_s),
-                                "--ed-max",      num(t.ed_max),  "--side-m",        num(t.side_m),
+  std::vector<std::string> a = {"biaxial",       "--tan-phi-mu", text::number(t.tan_phi_mu), "--bond-model", t.bond_model,
+                                "--p-kPa",       text::number(t.p_kPa),   "--k-kN-per-m",    text::number(t.k_kN_per_m),
+                                "--damping",     text::number(t.damping), "--rate-per-s",    text::number(t.rate_per_s),
+                                "--ed-max",      text::number(t.ed_max),  "--side-m",        text::number(t.side_m),
                                 "--seed",        std::to_string(t.seed), "--threads", "1"};
-  if (t.cohesion_N > 0) a.insert(a.begin() + 3, {"--cohesion-N", num(t.cohesion_N)});
+  if (t.cohesion_N > 0) a.insert(a.begin() + 3, {"--cohesion-N", text::number(t.cohesion_N)});
   if (t.free_rotation) a.push_back("--free-rotation");
-  if (t.dt_s > 0) a.insert(a.end(), {"--dt-s", num(t.dt_s)});
+  if (t.dt_s > 0) a.insert(a.end(), {"--dt-s", text::number(t.dt_s)});
   return a;
 }
 
@@ -351,10 +346,10 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
     const double k = run.spec.k_kN_per_m;
     const double u = run.series.overlap.back();
     const auto pv = paper.count(k) ? paper.at(k) : std::pair{kNaN, kNaN};
-    r.rows.push_back({fmt("%g", k), fmt("%u", run.discs()), fmt("%.4g", u), fmt("1/%.4g", 1.0 / u),
-                      fmt("1/%g", pv.first), fmt("%.2f", run.phi_deg()), fmt("%.1f", pv.second),
-                      fmt("%.4f", run.ed_peak()), yes(run.peak_at_end()),
-                      fmt("%.2f", plateau_phi_deg(run.series, run.spec.ed_max / 2)), fmt("%.2g", run.i_max()),
+    r.rows.push_back({format("%g", k), format("%u", run.discs()), format("%.4g", u), format("1/%.4g", 1.0 / u),
+                      format("1/%g", pv.first), format("%.2f", run.phi_deg()), format("%.1f", pv.second),
+                      format("%.4f", run.ed_peak()), yes(run.peak_at_end()),
+                      format("%.2f", plateau_phi_deg(run.series, run.spec.ed_max / 2)), format("%.2g", run.i_max()),
                       yes(run.quasi_static())});
     rows.push_back({{"k_kN_per_m", k}, {"phi_plateau_deg", plateau_phi_deg(run.series, run.spec.ed_max / 2)}, {"overlap_over_diameter_end", u}, {"paper_overlap_over_diameter", 1.0 / pv.first},
                     {"phi_deg", run.phi_deg()}, {"paper_phi_deg", pv.second}, {"ed_peak", run.ed_peak()},
@@ -368,7 +363,7 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
     return kNaN;
   };
   const double d_hi = phi_at(5e6) - phi_at(5e5), d_lo = phi_at(5e5) - phi_at(5e4);
-  r.summary.push_back(fmt("phi(5e6) - phi(5e5) = %+.2f deg (paper +0.1), phi(5e5) - phi(5e4) = %+.2f deg (paper +1.3)",
+  r.summary.push_back(format("phi(5e6) - phi(5e5) = %+.2f deg (paper +0.1), phi(5e5) - phi(5e4) = %+.2f deg (paper +1.3)",
                           d_hi, d_lo));
   r.summary_json["phi_change_5e5_to_5e6_deg"] = d_hi;
   r.summary_json["phi_change_5e4_to_5e5_deg"] = d_lo;
@@ -376,9 +371,9 @@ Report report_stiffness(const std::vector<Run>& runs, const std::vector<std::str
                       "spike)");
   std::string phi_dat;
   for (const Run& run : runs)
-    phi_dat += fmt("%g %.6f %.6f\n", run.spec.k_kN_per_m, run.phi_deg(), plateau_phi_deg(run.series, run.spec.ed_max / 2));
+    phi_dat += format("%g %.6f %.6f\n", run.spec.k_kN_per_m, run.phi_deg(), plateau_phi_deg(run.series, run.spec.ed_max / 2));
   std::string paper_dat;
-  for (const auto& [k, v] : paper) paper_dat += fmt("%g %g\n", k, v.second);
+  for (const auto& [k, v] : paper) paper_dat += format("%g %g\n", k, v.second);
   r.figures.push_back(
       {"stiffness_phi_k",
        std::string(kGnuplotHead) + "set logscale x\nset xlabel 'contact stiffness k (kN/m)'\nset ylabel 'phi (deg)'\n"
@@ -415,9 +410,9 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
   r.header = {"k (kN/m)", "p (kPa)", "k/p", "peak t/p", "phi (deg)", "ed peak", "ev end",
               "quasi-static"};
   for (const Run& run : runs)
-    r.rows.push_back({fmt("%g", run.spec.k_kN_per_m), fmt("%g", run.spec.p_kPa),
-                      fmt("%g", run.spec.k_kN_per_m / run.spec.p_kPa), fmt("%.4f", run.t_peak_kPa() / run.spec.p_kPa),
-                      fmt("%.2f", run.phi_deg()), fmt("%.4f", run.ed_peak()), fmt("%.5f", run.series.ev.back()),
+    r.rows.push_back({format("%g", run.spec.k_kN_per_m), format("%g", run.spec.p_kPa),
+                      format("%g", run.spec.k_kN_per_m / run.spec.p_kPa), format("%.4f", run.t_peak_kPa() / run.spec.p_kPa),
+                      format("%.2f", run.phi_deg()), format("%.4f", run.ed_peak()), format("%.5f", run.series.ev.back()),
                       yes(run.quasi_static())});
   json pairs = json::array();
   // Runs come in pairs of equal k/p: (0, 1), (2, 3).
@@ -428,7 +423,7 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
     const double ed_first_peak = std::min(a.ed_peak(), b.ed_peak());
     const double d_pre = max_t_over_p_difference(a, b, ed_first_peak);
     const double peak = std::max(a.t_peak_kPa() / a.spec.p_kPa, b.t_peak_kPa() / b.spec.p_kPa);
-    r.summary.push_back(fmt("k/p = %g: %s vs %s: max |t/p difference| = %.4f (%.1f %% of the peak t/p), %.4f up to the "
+    r.summary.push_back(format("k/p = %g: %s vs %s: max |t/p difference| = %.4f (%.1f %% of the peak t/p), %.4f up to the "
                             "first peak (ed = %.4f); peak phi %.2f vs %.2f deg",
                             a.spec.k_kN_per_m / a.spec.p_kPa, a.spec.label.c_str(), b.spec.label.c_str(), d,
                             100.0 * d / peak, d_pre, ed_first_peak, a.phi_deg(), b.phi_deg()));
@@ -440,7 +435,7 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
   // The runs with different k/p at the same p, for contrast: how much the ratio matters.
   if (runs.size() >= 4) {
     const double d = max_t_over_p_difference(runs[0], runs[2]);
-    r.summary.push_back(fmt("for contrast, different k/p at p = 500 kPa (%s vs %s): max |t/p difference| = %.4f",
+    r.summary.push_back(format("for contrast, different k/p at p = 500 kPa (%s vs %s): max |t/p difference| = %.4f",
                             runs[0].spec.label.c_str(), runs[2].spec.label.c_str(), d));
     r.summary_json["contrast_max_t_over_p_difference"] = d;
   }
@@ -450,7 +445,7 @@ Report report_kp(const std::vector<Run>& runs, const std::vector<std::string>& c
     const char* colour[] = {"#1f5fbf", "#d62020", "#209020", "#a0a000"};
     std::string p = "plot ";
     for (std::size_t k = 0; k < runs.size(); ++k)
-      p += (k ? ", " : "") + fmt("'%s' using %s with lines lw 2 dt %d lc rgb '%s' title '%s (k/p = %g)'",
+      p += (k ? ", " : "") + format("'%s' using %s with lines lw 2 dt %d lc rgb '%s' title '%s (k/p = %g)'",
                                  curves[k].c_str(), cols.c_str(), k % 2 == 0 ? 1 : 2, colour[(k / 2) % 4],
                                  runs[k].spec.label.c_str(), runs[k].spec.k_kN_per_m / runs[k].spec.p_kPa);
     return p + "\n";
@@ -514,7 +509,7 @@ std::string figure11(const fs::path& dir, const fs::path& snapshot, json& counts
     if (n == 0) *o << "NaN NaN 0 0\n";
   counts = {{"discs", n_discs}, {"bonds_intact", n_intact}, {"bonds_broken_tension", n_tension},
             {"bonds_broken_shear", n_shear}};
-  return fmt("set size ratio -1\nunset key\nset key outside right\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+  return format("set size ratio -1\nunset key\nset key outside right\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
              "set title 'figure 11: DF specimen at its peak: %llu discs, %llu bonds intact, %llu broken in tension, "
              "%llu in shear'\n"
              "plot 'fig11_discs.dat' using 1:2:3 with circles lc rgb '#b0b0b0' title 'discs', "
@@ -539,10 +534,10 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
     const double formed = static_cast<double>(run.bonds_formed());
     const double bt = run.series.tension.at(i), bs = run.series.shear.at(i);
     const double frac = formed > 0 ? (bt + bs) / formed : 0.0;
-    r.rows.push_back({run.spec.label, fmt("%llu", static_cast<unsigned long long>(run.bonds_formed())),
-                      fmt("%.2f", run.t_peak_kPa()), fmt("%.4f", run.ed_peak()), yes(run.peak_at_end()),
-                      fmt("%.2f", run.series.t_kPa.back()), fmt("%.1f %%", 100.0 * frac), fmt("%.0f", bt),
-                      fmt("%.0f", bs), yes(run.quasi_static())});
+    r.rows.push_back({run.spec.label, format("%llu", static_cast<unsigned long long>(run.bonds_formed())),
+                      format("%.2f", run.t_peak_kPa()), format("%.4f", run.ed_peak()), yes(run.peak_at_end()),
+                      format("%.2f", run.series.t_kPa.back()), format("%.1f %%", 100.0 * frac), format("%.0f", bt),
+                      format("%.0f", bs), yes(run.quasi_static())});
     rows.push_back({{"model", run.spec.label}, {"bonds_formed", run.bonds_formed()}, {"t_peak_kPa", run.t_peak_kPa()},
                     {"ed_peak", run.ed_peak()}, {"peak_at_end", run.peak_at_end()}, {"t_end_kPa", run.series.t_kPa.back()},
                     {"broken_fraction_at_peak", frac}, {"quasi_static", run.quasi_static()}});
@@ -554,7 +549,7 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
   if (df) {
     const std::size_t i = df->record.failure.peak_index;
     const double frac = (df->series.tension.at(i) + df->series.shear.at(i)) / static_cast<double>(df->bonds_formed());
-    r.summary.push_back(fmt("DF: peak t = %.2f kPa at ed = %.4f (paper 4.5e-2)%s; bonds broken at the peak: %.1f %% "
+    r.summary.push_back(format("DF: peak t = %.2f kPa at ed = %.4f (paper 4.5e-2)%s; bonds broken at the peak: %.1f %% "
                             "(paper 11.5 %%)",
                             df->t_peak_kPa(), df->ed_peak(), df->peak_at_end() ? " (AT END: no clear peak)" : "",
                             100.0 * frac));
@@ -582,7 +577,7 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
         ed_10 = ff->series.ed[k];
         break;
       }
-    r.summary.push_back(fmt("FF leaves DF (|t_FF - t_DF| > 1 %% of t_DF) at ed = %.2e with %.0f bonds broken in shear "
+    r.summary.push_back(format("FF leaves DF (|t_FF - t_DF| > 1 %% of t_DF) at ed = %.2e with %.0f bonds broken in shear "
                             "(paper 7e-4, about 10); FF's 10th shear break at ed = %.2e",
                             ed_fork, shear_at_fork, ed_10));
     r.summary_json["FF_leaves_DF_ed"] = ed_fork;
@@ -607,12 +602,12 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
     const double need = fabric_needed_per_m(c_paper, phi_paper, t_mu);
     const double trace = f.xx_per_m + f.yy_per_m;
     const double z = sb.discs ? 2.0 * static_cast<double>(f.bonds) / static_cast<double>(sb.discs) : kNaN;
-    r.summary.push_back(fmt("fixed-network estimate (no bond breaks; t_unbonded + t_mu (F_xx Kp - F_yy) / 2 from DD's "
+    r.summary.push_back(format("fixed-network estimate (no bond breaks; t_unbonded + t_mu (F_xx Kp - F_yy) / 2 from DD's "
                             "bond fabric at its peak: %zu bonds on %zu discs, coordination %.2f, mean branch %.2f mm, F_xx "
                             "%.1f, F_yy %.1f 1/m): t = %.2f kPa; DD measured %.2f kPa (%+.1f %%)",
                             f.bonds, sb.discs, z, 1e3 * f.mean_branch_m, f.xx_per_m, f.yy_per_m, t_est / 1e3,
                             dd->t_peak_kPa(), 100.0 * (dd->t_peak_kPa() * 1e3 - t_est) / t_est));
-    r.summary.push_back(fmt("the paper's law at c_mu = %g N, tan(phi_mu) = %g (c = %.1f kPa at phi = %.1f deg) needs a bond "
+    r.summary.push_back(format("the paper's law at c_mu = %g N, tan(phi_mu) = %g (c = %.1f kPa at phi = %.1f deg) needs a bond "
                             "fabric F_xx + F_yy = %.0f 1/m even if no bond broke: %.2f times this specimen's %.0f, a coordination "
                             "of about %.1f at this mean branch (a planar contact network has under 6: E <= 3V - 6)",
                             c_mu, tan_mu, c_paper / 1e3, phi_paper, need, need / trace, trace, z * need / trace));
@@ -632,7 +627,7 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
   }
   if (ff && un) {
     const double d = (ff->t_peak_kPa() - un->t_peak_kPa()) / un->t_peak_kPa();
-    r.summary.push_back(fmt("FF peak t against unbonded: %+.1f %% (paper: FF ends at the unbonded strength)", 100.0 * d));
+    r.summary.push_back(format("FF peak t against unbonded: %+.1f %% (paper: FF ends at the unbonded strength)", 100.0 * d));
     r.summary_json["FF_over_unbonded_peak_rel"] = d;
   }
   std::vector<std::size_t> all(runs.size());
@@ -648,7 +643,7 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
     json counts;
     r.figures.push_back({"bond_network_df_peak", figure11(dir, df->files.snapshot, counts)});
     r.summary_json["figure11"] = counts;
-    r.summary.push_back(fmt("figure 11 (DF at its peak): %llu bond segments drawn (%llu intact, %llu tension, %llu shear) "
+    r.summary.push_back(format("figure 11 (DF at its peak): %llu bond segments drawn (%llu intact, %llu tension, %llu shear) "
                             "of %llu bonds formed",
                             counts["bonds_intact"].get<unsigned long long>() +
                                 counts["bonds_broken_tension"].get<unsigned long long>() +
@@ -675,21 +670,21 @@ Report report_rotation(const std::vector<Run>& runs) {
     const Run& l = runs[k];
     const Run& f = runs[k + 1];
     const double phi_mu = std::atan(l.spec.tan_phi_mu) * 180.0 / std::numbers::pi;
-    r.rows.push_back({fmt("%g", l.spec.tan_phi_mu), fmt("%.2f", phi_mu), fmt("%g", l.spec.p_kPa),
-                      fmt("%.2f", l.phi_deg()), fmt("%.2f", f.phi_deg()), fmt("%.1f", 11.2 + 1.90 * phi_mu),
-                      yes(l.quasi_static()), yes(f.quasi_static()), fmt("%.3g", f.unbalanced_mean())});
+    r.rows.push_back({format("%g", l.spec.tan_phi_mu), format("%.2f", phi_mu), format("%g", l.spec.p_kPa),
+                      format("%.2f", l.phi_deg()), format("%.2f", f.phi_deg()), format("%.1f", 11.2 + 1.90 * phi_mu),
+                      yes(l.quasi_static()), yes(f.quasi_static()), format("%.3g", f.unbalanced_mean())});
     rows.push_back({{"tan_phi_mu", l.spec.tan_phi_mu}, {"p_kPa", l.spec.p_kPa}, {"phi_locked_deg", l.phi_deg()},
                     {"phi_free_deg", f.phi_deg()}, {"quasi_static_locked", l.quasi_static()},
                     {"quasi_static_free", f.quasi_static()}, {"rate_per_s", l.spec.rate_per_s}});
     free_max = std::max(free_max, f.phi_deg());
-    locked_dat += fmt("%.6f %.6f\n", phi_mu, l.phi_deg());
-    free_dat += fmt("%.6f %.6f\n", phi_mu, f.phi_deg());
+    locked_dat += format("%.6f %.6f\n", phi_mu, l.phi_deg());
+    free_dat += format("%.6f %.6f\n", phi_mu, f.phi_deg());
     if (l.spec.tan_phi_mu == 0.0) {
       const bool same = l.t_peak_kPa() == f.t_peak_kPa() && l.ed_peak() == f.ed_peak();
-      r.summary.push_back(fmt("phi_mu = 0, p = %g kPa: locked %.3f deg, free %.3f deg: %s (frictionless 2D assemblies: "
+      r.summary.push_back(format("phi_mu = 0, p = %g kPa: locked %.3f deg, free %.3f deg: %s (frictionless 2D assemblies: "
                               "about 10 deg; the paper's intercept 11.2)",
                               l.spec.p_kPa, l.phi_deg(), f.phi_deg(),
-                              same ? "bit-identical peak" : fmt("differ by %.3g deg", f.phi_deg() - l.phi_deg()).c_str()));
+                              same ? "bit-identical peak" : format("differ by %.3g deg", f.phi_deg() - l.phi_deg()).c_str()));
       r.summary_json["frictionless"].push_back({{"p_kPa", l.spec.p_kPa}, {"phi_locked_deg", l.phi_deg()},
                                                 {"phi_free_deg", f.phi_deg()}, {"bit_identical", same},
                                                 {"quasi_static_locked", l.quasi_static()},
@@ -698,7 +693,7 @@ Report report_rotation(const std::vector<Run>& runs) {
   }
   for (std::size_t k = pairs_end; k < runs.size(); ++k) {
     const Run& x = runs[k];
-    r.summary.push_back(fmt("frictionless variant %s: phi %.2f deg, I max %.3g, unbalanced ratio mean %.3g: %s",
+    r.summary.push_back(format("frictionless variant %s: phi %.2f deg, I max %.3g, unbalanced ratio mean %.3g: %s",
                             x.spec.label.c_str(), x.phi_deg(), x.i_max(), x.unbalanced_mean(),
                             x.quasi_static() ? "quasi-static" : "NOT quasi-static"));
     r.summary_json["frictionless_variants"].push_back({{"label", x.spec.label}, {"phi_deg", x.phi_deg()},
@@ -706,7 +701,7 @@ Report report_rotation(const std::vector<Run>& runs) {
                                                        {"unbalanced_mean", x.unbalanced_mean()},
                                                        {"inertial_number_max", x.i_max()}});
   }
-  r.summary.push_back(fmt("free rotation: largest phi %.2f deg (paper: no larger than about 25 deg)", free_max));
+  r.summary.push_back(format("free rotation: largest phi %.2f deg (paper: no larger than about 25 deg)", free_max));
   r.summary_json["phi_free_max_deg"] = free_max;
   r.summary_json["tests"] = rows;
   r.figures.push_back({"rotation_phi",
@@ -735,25 +730,25 @@ Report report_rate(const std::vector<Run>& runs) {
       const Run& run = runs[m];
       const double change = m > k ? run.phi_deg() - runs[m - 1].phi_deg() : kNaN;
       if (m > k) worst = std::max(worst, std::abs(change));
-      r.rows.push_back({fmt("%g", run.spec.tan_phi_mu), fmt("%g", run.spec.cohesion_N), fmt("%g", run.spec.p_kPa),
-                        fmt("%g", run.spec.rate_per_s), fmt("%.3f", run.phi_deg()),
-                        m > k ? fmt("%+.3f", change) : std::string("-"), fmt("%.4f", run.ed_peak()),
-                        fmt("%.2g", run.i_max()), fmt("%.3g", run.unbalanced_mean()), yes(run.quasi_static())});
+      r.rows.push_back({format("%g", run.spec.tan_phi_mu), format("%g", run.spec.cohesion_N), format("%g", run.spec.p_kPa),
+                        format("%g", run.spec.rate_per_s), format("%.3f", run.phi_deg()),
+                        m > k ? format("%+.3f", change) : std::string("-"), format("%.4f", run.ed_peak()),
+                        format("%.2g", run.i_max()), format("%.3g", run.unbalanced_mean()), yes(run.quasi_static())});
       set["rates"].push_back({{"rate_per_s", run.spec.rate_per_s}, {"phi_deg", run.phi_deg()},
                               {"quasi_static", run.quasi_static()}, {"inertial_number_max", run.i_max()}});
-      dat += fmt("%g %.6f\n", run.spec.rate_per_s, run.phi_deg());
+      dat += format("%g %.6f\n", run.spec.rate_per_s, run.phi_deg());
     }
     dat += "\n\n";
     sets.push_back(set);
   }
-  r.summary.push_back(fmt("largest change of the peak phi when the rate halves: %.3f deg (criterion < 0.5 deg: %s)",
+  r.summary.push_back(format("largest change of the peak phi when the rate halves: %.3f deg (criterion < 0.5 deg: %s)",
                           worst, worst < 0.5 ? "met" : "NOT met"));
   r.summary_json["sets"] = sets;
   r.summary_json["max_phi_change_per_halving_deg"] = worst;
   r.summary_json["converged"] = worst < 0.5;
   std::string plot = "plot ";
   for (std::size_t k = 0; k * 3 < runs.size(); ++k)
-    plot += (k ? ", " : "") + fmt("$d index %zu with linespoints pt 7 lw 2 title '%s'", k,
+    plot += (k ? ", " : "") + format("$d index %zu with linespoints pt 7 lw 2 title '%s'", k,
                                   runs[3 * k].spec.label.substr(0, runs[3 * k].spec.label.rfind(",rate")).c_str());
   r.figures.push_back({"rate_phi", std::string(kGnuplotHead) +
                                        "set logscale x\nset xlabel 'axial strain rate (1/s)'\nset ylabel 'peak phi (deg)'\n"
@@ -787,16 +782,16 @@ Report report_size(const std::vector<Run>& runs) {
   std::map<double, std::vector<double>> by_side;
   std::string dat;
   for (const Run& run : runs) {
-    r.rows.push_back({fmt("%g", run.spec.side_m), fmt("%d", run.spec.seed), fmt("%u", run.discs()),
-                      fmt("%.3f", run.phi_deg()), fmt("%.2f", run.t_peak_kPa()), fmt("%.4f", run.ed_peak()),
+    r.rows.push_back({format("%g", run.spec.side_m), format("%d", run.spec.seed), format("%u", run.discs()),
+                      format("%.3f", run.phi_deg()), format("%.2f", run.t_peak_kPa()), format("%.4f", run.ed_peak()),
                       yes(run.peak_at_end()), yes(run.quasi_static())});
     by_side[run.spec.side_m].push_back(run.phi_deg());
-    dat += fmt("%g %.6f\n", run.spec.side_m, run.phi_deg());
+    dat += format("%g %.6f\n", run.spec.side_m, run.phi_deg());
   }
   json sides = json::array();
   for (const auto& [side, v] : by_side) {
     const MeanSd m = mean_sd(v);
-    r.summary.push_back(fmt("side %g m: phi = %.3f +- %.3f deg (mean +- sd over %zu seeds)", side, m.mean, m.sd, m.n));
+    r.summary.push_back(format("side %g m: phi = %.3f +- %.3f deg (mean +- sd over %zu seeds)", side, m.mean, m.sd, m.n));
     sides.push_back({{"side_m", side}, {"phi_mean_deg", m.mean}, {"phi_sd_deg", m.sd}, {"seeds", m.n}});
   }
   if (by_side.size() == 2) {
@@ -805,7 +800,7 @@ Report report_size(const std::vector<Run>& runs) {
     // The sweep runs one seed per test on the smaller specimen: its scatter is that of one
     // test, the sd over the seeds; agreement = the means within 2 such sd.
     const bool agree = std::abs(d) <= 2.0 * small.sd;
-    r.summary.push_back(fmt("larger - smaller: %+.3f deg against the scatter of one test (sd %.3f deg): %s (criterion "
+    r.summary.push_back(format("larger - smaller: %+.3f deg against the scatter of one test (sd %.3f deg): %s (criterion "
                             "|difference| <= 2 sd)",
                             d, small.sd, agree ? "agree" : "DO NOT agree"));
     r.summary_json["difference_deg"] = d;
@@ -861,17 +856,17 @@ Report report_friction_stiffness(const std::vector<Run>& runs) {
         tans.push_back(tan);
         phis.push_back(phi);
       }
-      r.rows.push_back({fmt("%g", k), fmt("%g", tan), fmt("%.2f", mu), ok ? fmt("%.2f", phi) : std::string(cal::to_string(e.status)),
-                        ok ? fmt("%.1f", e.cohesion_Pa / 1e3) : std::string("-"), fmt("%.1f", paper(mu)),
-                        ok ? fmt("%+.2f", phi - paper(mu)) : std::string("-"), fmt("1/%.3g", 1.0 / overlap), yes(qs)});
+      r.rows.push_back({format("%g", k), format("%g", tan), format("%.2f", mu), ok ? format("%.2f", phi) : std::string(cal::to_string(e.status)),
+                        ok ? format("%.1f", e.cohesion_Pa / 1e3) : std::string("-"), format("%.1f", paper(mu)),
+                        ok ? format("%+.2f", phi - paper(mu)) : std::string("-"), format("1/%.3g", 1.0 / overlap), yes(qs)});
       set_rows.push_back({{"tan_phi_mu", tan}, {"phi_mu_deg", mu}, {"envelope_status", cal::to_string(e.status)},
                           {"phi_deg", ok ? json(phi) : json(nullptr)}, {"cohesion_kPa", ok ? json(e.cohesion_Pa / 1e3) : json(nullptr)},
                           {"paper_phi_deg", paper(mu)}, {"overlap_over_diameter_at_p_max", overlap},
                           {"quasi_static", qs}});
-      if (ok) dat += fmt("%.6f %.6f\n", mu, phi);
+      if (ok) dat += format("%.6f %.6f\n", mu, phi);
     }
     dat += "\n\n";
-    plot += (index ? ", " : "") + fmt("$d index %zu with points pt %zu ps 1.4 lc %zu title 'demla, k = %g kN/m'", index,
+    plot += (index ? ", " : "") + format("$d index %zu with points pt %zu ps 1.4 lc %zu title 'demla, k = %g kN/m'", index,
                                       5 + 2 * index, index + 1, k);
     ++index;
     const cal::FrictionLaw law = cal::fit_friction_law(tans, phis);
@@ -879,16 +874,16 @@ Report report_friction_stiffness(const std::vector<Run>& runs) {
     if (law.status == cal::FitStatus::ok) {
       const double d_lo = law.K1_deg + law.K2 * mu_lo - paper(mu_lo), d_hi = law.K1_deg + law.K2 * mu_hi - paper(mu_hi);
       const double worst = std::max(std::abs(d_lo), std::abs(d_hi));
-      r.summary.push_back(fmt("k = %g kN/m: phi = %.2f + %.3f phi_mu (paper 11.2 + 1.90 phi_mu); at phi_mu = %.1f and "
+      r.summary.push_back(format("k = %g kN/m: phi = %.2f + %.3f phi_mu (paper 11.2 + 1.90 phi_mu); at phi_mu = %.1f and "
                               "%.1f deg (the paper's phi = 15 and 45) it is %+.2f and %+.2f deg from the paper's law: "
                               "within 2 deg %s",
                               k, law.K1_deg, law.K2, mu_lo, mu_hi, d_lo, d_hi, worst <= 2.0 ? "yes" : "NO"));
       lj.update({{"K1_deg", law.K1_deg}, {"K1_se_deg", law.K1_se_deg}, {"K2", law.K2}, {"K2_se", law.K2_se},
                  {"difference_at_phi15_deg", d_lo}, {"difference_at_phi45_deg", d_hi},
                  {"max_difference_deg", worst}, {"within_2_deg", worst <= 2.0}});
-      plot += fmt(", %.6f + %.6f * x lw 1.5 dt 1 lc %zu notitle", law.K1_deg, law.K2, index);
+      plot += format(", %.6f + %.6f * x lw 1.5 dt 1 lc %zu notitle", law.K1_deg, law.K2, index);
     } else {
-      r.summary.push_back(fmt("k = %g kN/m: no friction law (%s)", k, law.message.c_str()));
+      r.summary.push_back(format("k = %g kN/m: no friction law (%s)", k, law.message.c_str()));
     }
     laws.push_back(lj);
   }
@@ -972,7 +967,7 @@ StudyOutput write_study(const Study& study, const std::vector<BiaxialTestFiles>&
   StudyOutput out;
   out.text = table_text(study, rpt);
   if (jobs)
-    out.text += fmt("  %zu tests (%zu cached) in %.1f s on %d workers; results in %s\n", jobs->total, jobs->cached,
+    out.text += format("  %zu tests (%zu cached) in %.1f s on %d workers; results in %s\n", jobs->total, jobs->cached,
                     jobs->wall_time_s, jobs->workers, results_dir.string().c_str());
   out.json_text = j.dump(2) + "\n";
   {

@@ -1,5 +1,6 @@
 // The cliff of figure 20 as a staged scene, and its read-outs (cliff.hpp). Public API only.
 #include "demla/experiments/cliff.hpp"
+#include "demla/text/number.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -29,21 +30,14 @@ namespace {
   throw std::invalid_argument("cliff field '" + field + "': " + what);
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(9);
-  os << v;
-  return os.str();
-}
-
 void in_open(const std::string& f, double v, double lo, double hi) {
-  if (!(v > lo && v < hi)) fail(f, "value " + num(v) + " must be in (" + num(lo) + ", " + num(hi) + ")");
+  if (!(v > lo && v < hi)) fail(f, "value " + text::number(v) + " must be in (" + text::number(lo) + ", " + text::number(hi) + ")");
 }
 void positive(const std::string& f, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) fail(f, "value " + num(v) + " must be > 0 and finite");
+  if (!(v > 0.0) || !std::isfinite(v)) fail(f, "value " + text::number(v) + " must be > 0 and finite");
 }
 void damping_range(const std::string& f, double v) {
-  if (!(v >= 0.0 && v < 1.0)) fail(f, "value " + num(v) + " must be in [0, 1)");
+  if (!(v >= 0.0 && v < 1.0)) fail(f, "value " + text::number(v) + " must be in [0, 1)");
 }
 
 }  // namespace
@@ -54,9 +48,9 @@ void validate(const CliffSpec& s) {
   in_open("cliff.phi_deg", s.phi_deg, 0.0, 90.0);
   in_open("cliff.porosity", s.porosity, 0.0, 1.0);
   if (s.porosity < kExpansionPorosityMin) {
-    fail("cliff.porosity", "value " + num(s.porosity) + " is below what the expansion reaches without crushing the "
+    fail("cliff.porosity", "value " + text::number(s.porosity) + " is below what the expansion reaches without crushing the "
                            "discs (they jam near 0.15-0.17 and pack denser only by overlap): allowed [" +
-                           num(kExpansionPorosityMin) + ", 1)");
+                           text::number(kExpansionPorosityMin) + ", 1)");
   }
   positive("cliff.lambda", s.lambda);
   positive("cliff.r_min_mm", s.r_min_m);
@@ -69,7 +63,7 @@ void validate(const CliffSpec& s) {
   positive("cliff.foundation_over_H", s.foundation_over_H);
   positive("cliff.first_failure_c_over_gammaH", s.first_failure_c_over_gammaH);
   if (!(s.bond_cohesion_factor >= 0.0) || !std::isfinite(s.bond_cohesion_factor)) {
-    fail("cliff.bond_cohesion_factor", "value " + num(s.bond_cohesion_factor) + " must be >= 0");
+    fail("cliff.bond_cohesion_factor", "value " + text::number(s.bond_cohesion_factor) + " must be >= 0");
   }
   if (s.threads < 1 || s.threads > 1024) fail("threads", "value " + std::to_string(s.threads) + " must be in [1, 1024]");
   in_open("preparation.expansion_factor", s.expansion_factor, 0.0, 1.0);
@@ -82,7 +76,7 @@ void validate(const CliffSpec& s) {
   if (s.settle_max_steps == 0) fail("preparation.settle_max_steps", "must be >= 1");
   positive("preparation.withdraw_distance_over_r_max", s.withdraw_distance_over_r_max);
   if (!(s.withdraw_crossings >= 1.0) || !std::isfinite(s.withdraw_crossings)) {
-    fail("preparation.withdraw_crossings", "value " + num(s.withdraw_crossings) + " must be >= 1");
+    fail("preparation.withdraw_crossings", "value " + text::number(s.withdraw_crossings) + " must be >= 1");
   }
   in_open("preparation.rest_ratio", s.rest_ratio, 0.0, 1.0);
   if (s.rest_max_steps == 0) fail("preparation.rest_max_steps", "must be >= 1");
@@ -93,13 +87,13 @@ void validate(const CliffSpec& s) {
   // lambda would otherwise allocate ~lambda^-2 discs: 3e8 at lambda = 1).
   const LambdaRange range = accepted_lambda_range(s);
   if (s.lambda > range.max) {
-    fail("cliff.lambda", "value " + num(s.lambda) + " makes the largest disc radius " + num(s.lambda * s.r_max_m) +
-                             " m: the cliff must be at least 10 r_max high (lambda <= " + num(range.max) + ")");
+    fail("cliff.lambda", "value " + text::number(s.lambda) + " makes the largest disc radius " + text::number(s.lambda * s.r_max_m) +
+                             " m: the cliff must be at least 10 r_max high (lambda <= " + text::number(range.max) + ")");
   }
   if (s.lambda < range.min) {
-    fail("cliff.lambda", "value " + num(s.lambda) + " gives about " + num(std::round(cliff_disc_count_estimate(s))) +
+    fail("cliff.lambda", "value " + text::number(s.lambda) + " gives about " + text::number(std::round(cliff_disc_count_estimate(s))) +
                              " discs, above cliff.max_particles = " + std::to_string(s.max_particles) + " (lambda >= " +
-                             num(range.min) + ")");
+                             text::number(range.min) + ")");
   }
   validate(s.weathering);
 }
@@ -407,8 +401,8 @@ CliffDerived derive(const CliffSpec& s) {
   const calibration::MicroParameters m =
       calibration::micro_from_macro(s.calibration, s.phi_deg, d.first_failure_cohesion_Pa, s.lambda);
   if (m.status != calibration::MapStatus::ok) {
-    fail("cliff.calibration", "the calibration (" + s.calibration_source + ") cannot map phi = " + num(s.phi_deg) +
-                                  " deg, c = " + num(d.first_failure_cohesion_Pa) + " Pa: " + to_string(m.status) +
+    fail("cliff.calibration", "the calibration (" + s.calibration_source + ") cannot map phi = " + text::number(s.phi_deg) +
+                                  " deg, c = " + text::number(d.first_failure_cohesion_Pa) + " Pa: " + to_string(m.status) +
                                   ": " + m.message);
   }
   d.tan_phi_mu = m.tan_phi_mu;
@@ -774,7 +768,7 @@ bool weathering_trial(const Scene& sc, State& x, double c, double settle_time_s,
       const std::uint64_t s0 = x.step;
       const RunResult r = run(sc, x, chunk);
       dem_steps += x.step - s0;
-      if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + num(c) + " N: " + r.message);
+      if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + text::number(c) + " N: " + r.message);
       if (body_kinetic_energy_J(x, *body_y_min_m) > threshold_J) return false;
     }
     return true;
@@ -786,7 +780,7 @@ bool weathering_trial(const Scene& sc, State& x, double c, double settle_time_s,
   const std::uint64_t s0 = x.step;
   const RunResult r = run(sc, x, stop);
   dem_steps += x.step - s0;
-  if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + num(c) + " N: " + r.message);
+  if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + text::number(c) + " N: " + r.message);
   return r.status != RunStatus::monitor_crossed;
 }
 
@@ -906,7 +900,7 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
   out.bisections = b.bisections;
   const double c_stand = b.c_stand_N, c_fail = b.c_fail_N;
   if (!b.found) {
-    out.message = "no failure within " + std::to_string(w.max_steps) + " steps (c_mu down to " + num(c_stand) + " N)";
+    out.message = "no failure within " + std::to_string(w.max_steps) + " steps (c_mu down to " + text::number(c_stand) + " N)";
     return out;
   }
   State failed = std::move(b.failed);
@@ -1132,7 +1126,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     try {
       ro = follow_to_rest(sc, x, rs, erode);
     } catch (const std::runtime_error& e) {
-      throw std::runtime_error("following failure " + std::to_string(f.index) + " at c_mu = " + num(f.c_fail_N) + " N: " + e.what());
+      throw std::runtime_error("following failure " + std::to_string(f.index) + " at c_mu = " + text::number(f.c_fail_N) + " N: " + e.what());
     }
     out.dem_steps += ro.follow_steps + ro.quiet_steps;
     f.follow_steps += ro.follow_steps;
@@ -1160,7 +1154,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     f.seconds_follow += std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
     if (on_event) on_event("rest", f, x);
     if (!rested) {
-      return "failure " + std::to_string(f.index) + " not at rest after " + num(w.max_follow_crossings) +
+      return "failure " + std::to_string(f.index) + " not at rest after " + text::number(w.max_follow_crossings) +
              " crossing times: " + ro.reason;
     }
     if (f.crest_at_rest_over_H * spec.height_m > d.width_m - d.x_face_m - spec.height_m) {
@@ -1213,13 +1207,13 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     c_stand = b.c_stand_N;
     const double c_fail = b.c_fail_N;
     if (!b.found && b.floor_reached) {
-      out.stop_message = "failure " + std::to_string(k) + ": none down to c/(gamma H) = " + num(w.min_c_over_gammaH) +
-                         " (c_mu " + num(c_stand) + " N): the slope left stands";
+      out.stop_message = "failure " + std::to_string(k) + ": none down to c/(gamma H) = " + text::number(w.min_c_over_gammaH) +
+                         " (c_mu " + text::number(c_stand) + " N): the slope left stands";
       break;
     }
     if (!b.found) {
       out.stop_message = "failure " + std::to_string(k) + ": none within " + std::to_string(ws.max_steps) +
-                         " lowering steps (c_mu down to " + num(c_stand) + " N)";
+                         " lowering steps (c_mu down to " + text::number(c_stand) + " N)";
       break;
     }
     State failed = std::move(b.failed);

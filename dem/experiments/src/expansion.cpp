@@ -1,6 +1,7 @@
 // The expansion method: placement at reduced radii, staged growth with cycles to equilibrium
 // in a scene of its own (the box sides as walls), and the states and specimens made from it.
 #include "demla/experiments/expansion.hpp"
+#include "demla/text/number.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -19,13 +20,6 @@
 namespace demla::dem {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 [[noreturn]] void fail(const std::string& field, const std::string& what) {
   throw std::invalid_argument("scene field '" + field + "': " + what);
@@ -91,7 +85,7 @@ Expansion grow(const Scene& scene) {
     if (is_trouble(r.status)) {
       fail("particles.generate.expansion_stages",
            "the expansion stopped in stage " + std::to_string(stage) + " of " + std::to_string(stages) + " (growth " +
-               num(growth) + " per stage): " + r.message + "; use more stages");
+               text::significant(growth) + " per stage): " + r.message + "; use more stages");
     }
     rep.stage_steps.push_back(r.steps_run);
     rep.stage_reached.push_back(r.status == RunStatus::monitor_crossed ? 1 : 0);
@@ -107,8 +101,8 @@ Expansion grow(const Scene& scene) {
   if (!cycle(g.expansion_final_ratio, stages) && g.expansion_final_required) {
     fail("particles.generate.expansion_max_steps_per_stage",
          "the expansion did not reach equilibrium (unbalanced-force ratio " +
-             num(compute_monitors(gs, st).unbalanced_force_ratio) + ", expansion_final_ratio " +
-             num(g.expansion_final_ratio) + ") within " + std::to_string(g.expansion_max_steps_per_stage) +
+             text::significant(compute_monitors(gs, st).unbalanced_force_ratio) + ", expansion_final_ratio " +
+             text::significant(g.expansion_final_ratio) + ") within " + std::to_string(g.expansion_max_steps_per_stage) +
              " cycles after the last stage; allow more cycles, raise expansion_final_ratio, or set "
              "expansion_final_required = false when a later stage brings the discs to equilibrium");
   }
