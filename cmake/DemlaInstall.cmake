@@ -24,7 +24,7 @@ install(TARGETS demla RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The project's data (scenes, gates, calibration, reference tables) as P/share/demla, which the
 # installed program finds beside itself (dem::project_data_dir).
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demla)
-foreach(lib_dir common limit_analysis dem dem/io dem/experiments compare)
+foreach(lib_dir common limit_analysis dem dem/laws dem/io dem/experiments compare)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${lib_dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 

@@ -34,6 +34,10 @@ def clean(v, path=""):
         return v.replace("/old/", "/X/").replace("/new/", "/X/")
     return v
 a, b = (clean(json.load(open(p))) for p in sys.argv[1:3])
+# A record that gained its schema key ("schema": "demla.<experiment>/1") where the OLD build
+# wrote none is not a difference; a schema both write must agree.
+if isinstance(a, dict) and isinstance(b, dict) and "schema" in b and "schema" not in a:
+    del b["schema"]
 sys.exit(0 if a == b else 1)
 EOF
 }

@@ -102,10 +102,10 @@ dem::BiaxialSpec make_spec(const BiaxialOptions& o) {
   if (model.empty()) model = o.cohesion_N ? "DF" : "none";
   if (model == "none") {
     if (o.cohesion_N)
-      throw CLI::ValidationError("--cohesion-N", "needs bonds: leave out --bond-model none (or give DF, FF, DD)");
+      throw CLI::ValidationError("--cohesion-N", "needs bonds: leave out --bond-model none (or give " + dem::bond_model_names() + ")");
   } else {
     dem::Bonds b;
-    b.model = model == "FF" ? dem::BondModel::FF : model == "DD" ? dem::BondModel::DD : dem::BondModel::DF;
+    b.model = *dem::bond_model_of(model);  // one of the names the option accepts
     b.cohesion_N = o.cohesion_N.value_or(0.0);
     spec.bonds = b;
   }
@@ -218,9 +218,11 @@ void add_biaxial_command(CLI::App& app) {
       ->check(finite_in(0, false, inf, true));
   sub->add_option("--cohesion-N", o->cohesion_N, "Contact bond strength c_mu (N per m); bonds DF unless --bond-model")
       ->check(finite_in(0, false, inf, true));
-  sub->add_option("--bond-model", o->bond_model, "Bond model: DF, FF, DD or none (default: DF with --cohesion-N, "
-                                                 "else none)")
-      ->check(CLI::IsMember({"DF", "FF", "DD", "none"}));
+  std::vector<std::string> models = {"none"};
+  for (const dem::BondModel m : dem::kAllBondModels) models.emplace_back(dem::bond_model_name(m));
+  sub->add_option("--bond-model", o->bond_model, "Bond model: " + dem::bond_model_names() +
+                                                     " or none (default: DF with --cohesion-N, else none)")
+      ->check(CLI::IsMember(models));
   sub->add_option("--p-kPa", o->p_kPa, "Confining pressure p (kPa)")
       ->capture_default_str()
       ->check(finite_in(0, true, 1e9, false));

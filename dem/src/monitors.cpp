@@ -11,6 +11,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "demla/dem/laws/dispatch.hpp"
 #include "walls.hpp"
 
 namespace demla::dem {
@@ -29,11 +30,10 @@ inline double contact_fn(const Scene& scene, const State& s, std::uint32_t c, do
   const bool bonded = !C.bond.empty() && C.bond[c] == kIntact;
   active = bonded || overlap > 0.0;
   if (!active) return 0.0;
-  double fn = scene.material.k_normal_N_per_m * overlap;
-  if (bonded && scene.bonds && scene.bonds->model == BondModel::DD && fn * scene.material.tan_phi_mu < -C.cohesion_N[c]) {
-    fn = -C.cohesion_N[c] / scene.material.tan_phi_mu;
-  }
-  return fn;
+  if (!bonded || !scene.bonds) return scene.material.k_normal_N_per_m * overlap;
+  const laws::LawParams law{scene.material.k_normal_N_per_m, scene.material.k_shear_N_per_m, scene.material.tan_phi_mu};
+  return with_bond_law(scene.bonds->model,
+                       [&]<class Law>() { return Law::intact_fn(overlap, law, C.cohesion_N[c]); });
 }
 
 }  // namespace
@@ -197,19 +197,6 @@ double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall) {
 
 // --- the set-up banner ---------------------------------------------------------------
 
-namespace {
-
-const char* model_name(BondModel m) {
-  switch (m) {
-    case BondModel::DF: return "DF";
-    case BondModel::FF: return "FF";
-    case BondModel::DD: return "DD";
-  }
-  return "?";
-}
-
-}  // namespace
-
 SetupSummary describe_setup(const Scene& scene, const State& s) {
   SetupSummary out;
   const ParticleStore& P = s.particles;
@@ -253,7 +240,7 @@ SetupSummary describe_setup(const Scene& scene, const State& s) {
                  text::significant(scene.gravity_m_per_s2->y, 3) + "] m/s2");
   }
   if (scene.bonds) {
-    on.push_back(std::string(model_name(scene.bonds->model)) + " bonds c_mu " +
+    on.push_back(std::string(bond_model_name(scene.bonds->model)) + " bonds c_mu " +
                  text::significant(scene.bonds->cohesion_N, 3) + " N/m");
   }
   if (scene.damping) on.push_back("damping " + text::significant(scene.damping->alpha, 3));

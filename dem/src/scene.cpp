@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "demla/dem/generate.hpp"
@@ -281,7 +282,8 @@ void validate(const Scene& s) {
 
   if (s.bonds) {
     non_negative("bonds.cohesion_N", s.bonds->cohesion_N);
-    if (static_cast<unsigned>(s.bonds->model) > 2u) fail("bonds.model", "unknown bond model (allowed: DF, FF, DD)");
+    if (std::string_view(bond_model_name(s.bonds->model)) == "?")
+      fail("bonds.model", "unknown bond model (allowed: " + bond_model_names() + ")");
   }
   if (s.gravity_m_per_s2) {
     finite("gravity_m_per_s2.x", s.gravity_m_per_s2->x);

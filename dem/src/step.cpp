@@ -17,7 +17,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "contact_law.hpp"
+#include "demla/dem/laws/dispatch.hpp"
 #include "simd.hpp"
 #include "demla/dem/bonding.hpp"
 #include "demla/dem/generate.hpp"
@@ -29,8 +29,8 @@ namespace demla::dem {
 
 namespace {
 
-using detail::BondEvent;
-using detail::LawParams;
+using laws::BondEvent;
+using laws::LawParams;
 using detail::DiscCut;
 using detail::threads_for;
 
@@ -287,7 +287,7 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
 // doing both per contact: measured).
 // The force of one contact (pass 2's kernel). Each thread works on its own copy, so that
 // the pointers and constants stay in registers (nothing the loop stores can alias them).
-template <bool kBonds, BondModel kModel, bool kRot>
+template <bool kBonds, class Law, bool kRot>
 struct ContactKernel {
   const double* x;
   const double* y;
@@ -348,11 +348,11 @@ struct ContactKernel {
     if constexpr (kBonds) bonded = bond[c] == kIntact;
     if (bonded) {
       if constexpr (kBonds) {
-        ev = detail::bonded_law<kModel>(overlap, du_t, law, coh[c], f_n, f_s, bond[c]);
+        ev = Law::bonded(overlap, du_t, law, coh[c], f_n, f_s, bond[c]);
         if (ev != BondEvent::none) bond[c] |= kJustBroke;  // cleared by count_breaks_per_disc
       }
     } else {
-      detail::slip_law(overlap, du_t, law, f_n, f_s);  // branch-free: apart gives zeros
+      laws::slip_law(overlap, du_t, law, f_n, f_s);  // branch-free: apart gives zeros
     }
     Fx = f_n * nx - f_s * ny;
     Fy = f_n * ny + f_s * nx;
@@ -402,14 +402,14 @@ struct ContactKernel {
 #endif
 };
 
-template <bool kBonds, BondModel kModel, bool kRot, bool kScatter>
+template <bool kBonds, class Law, bool kRot, bool kScatter>
 BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int threads, FinishFn finish,
                            const FinishCtx* finish_ctx) {
   ParticleStore& P = s.particles;
   ContactStore& C = s.contacts;
   const std::uint32_t n = P.size();
   const std::uint32_t nc = C.size();
-  using Kernel = ContactKernel<kBonds, kModel, kRot>;
+  using Kernel = ContactKernel<kBonds, Law, kRot>;
   const Kernel kernel(scene, s, shear_dt);
   double* __restrict pfx = P.fx_N.data();
   double* __restrict pfy = P.fy_N.data();
@@ -550,13 +550,11 @@ BreakCounts dispatch_contact_forces(const Scene& scene, State& s, double shear_d
   with_flags(
       [&]<bool kBonds, bool kRot>() {
         if constexpr (kBonds) {
-          switch (model) {
-            case BondModel::DF: out = contact_forces<true, BondModel::DF, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx); break;
-            case BondModel::FF: out = contact_forces<true, BondModel::FF, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx); break;
-            case BondModel::DD: out = contact_forces<true, BondModel::DD, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx); break;
-          }
+          out = with_bond_law(model, [&]<class Law>() {
+            return contact_forces<true, Law, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx);
+          });
         } else {
-          out = contact_forces<false, BondModel::DF, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx);
+          out = contact_forces<false, laws::DuctileFragile, kRot, kScatter>(scene, s, shear_dt, scene.threads, finish, finish_ctx);
         }
       },
       bonds, scene.free_rotation);
@@ -879,7 +877,7 @@ StepComponents step_components(const Scene& scene) {
 
 std::string describe(const StepComponents& c) {
   std::string s = "contacts";
-  if (c.bonds) s += std::string(", bonds (") + (c.bond_model == BondModel::DF ? "DF" : c.bond_model == BondModel::FF ? "FF" : "DD") + ")";
+  if (c.bonds) s += std::string(", bonds (") + bond_model_name(c.bond_model) + ")";
   if (c.free_rotation) s += ", free rotation";
   if (c.walls) s += ", walls";
   if (c.gravity) s += ", gravity";

@@ -113,7 +113,7 @@ TEST(CmdCalibrateStudy, EachStudyEmitsItsJobs) {
   for (const EmittedJob& j : k) {
     ks.push_back(std::stod(j.opt.at("--k-kN-per-m")));
     EXPECT_EQ(j.opt.at("--p-kPa"), "500");
-    EXPECT_EQ(j.opt.at("--tan-phi-mu"), "0.20000000000000001");
+    EXPECT_EQ(j.opt.at("--tan-phi-mu"), "0.2");
     EXPECT_EQ(j.opt.at("--bond-model"), "none");
   }
   EXPECT_EQ(ks, (std::vector<double>{5e3, 5e4, 5e5, 5e6}));

@@ -22,13 +22,7 @@ using record_json::Fields;
 const char* kKind = "demla biaxial record";
 
 const char* bond_model_name(const std::optional<Bonds>& b) {
-  if (!b) return "none";
-  switch (b->model) {
-    case BondModel::DF: return "DF";
-    case BondModel::FF: return "FF";
-    case BondModel::DD: return "DD";
-  }
-  return "none";
+  return b ? dem::bond_model_name(b->model) : "none";
 }
 
 }  // namespace

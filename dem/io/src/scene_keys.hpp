@@ -14,7 +14,12 @@ struct EnumName {
   E value;
   const char* name;
 };
-inline constexpr EnumName<BondModel> kBondModels[] = {{BondModel::DF, "DF"}, {BondModel::FF, "FF"}, {BondModel::DD, "DD"}};
+// The bond laws' names: the table in demla/dem/laws/bond_models.hpp.
+inline constexpr EnumName<BondModel> kBondModels[] = {
+#define DEMLA_BOND_LAW_KEY(e, name, type) {BondModel::e, name},
+    DEMLA_BOND_LAWS(DEMLA_BOND_LAW_KEY)
+#undef DEMLA_BOND_LAW_KEY
+};
 inline constexpr EnumName<WallMotion> kWallMotions[] = {
     {WallMotion::fixed, "fixed"}, {WallMotion::velocity, "velocity"}, {WallMotion::servo, "servo"}};
 inline constexpr EnumName<GenerationMethod> kMethods[] = {{GenerationMethod::random_no_overlap, "random_no_overlap"},

@@ -16,6 +16,8 @@
 #include <string_view>
 #include <vector>
 
+#include "demla/dem/laws/bond_models.hpp"
+
 namespace demla::dem {
 
 // A 2D vector; its unit is given by the field that holds it.
@@ -40,13 +42,8 @@ struct Material {
   double tan_phi_mu = 0.0;            // tan(phi_mu), inter-particle friction coefficient; >= 0
 };
 
-// Bonded Mohr-Coulomb contact law (paper, section 4, Table II).
-//   DF: fragile in tension (Fn < -t_mu breaks the bond), ductile in shear (|Fs| clamped at
-//       Fn tan_phi_mu + c_mu, the bond stays). The paper's model and the default.
-//   FF: fragile in both: the shear limit breaks the bond and leaves Fs = Fn tan_phi_mu.
-//   DD: ductile in both: Fn is clamped at -t_mu (Fs = 0 there), the bond never breaks.
+// The bonded contact's law (BondModel, its names): the table in demla/dem/laws/bond_models.hpp.
 // t_mu = c_mu / tan_phi_mu; tan_phi_mu = 0 means an infinite tensile strength.
-enum class BondModel : std::uint8_t { DF = 0, FF = 1, DD = 2 };
 
 struct Bonds {
   BondModel model = BondModel::DF;
