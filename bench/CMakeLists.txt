@@ -32,7 +32,7 @@ if(TARGET demla)
   add_dependencies(demla_bench_calibrate demla)
 endif()
 
-# The DEM cliff (issue 9): a finished run's wall time, steps per phase and disc-steps per
+# The DEM cliff: a finished run's wall time, steps per phase and disc-steps per
 # second, and the 2-thread speed-up of the bonded cliff from its prepared checkpoint.
 add_executable(demla_bench_cliff cliff.cpp)
 target_link_libraries(demla_bench_cliff PRIVATE demla::experiments demla::options nlohmann_json::nlohmann_json)

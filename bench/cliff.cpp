@@ -1,4 +1,4 @@
-// The DEM cliff's speed (issue 9): `demla_bench_cliff RUN_DIR [--steps N] [--repeats R]`.
+// The DEM cliff's speed: `demla_bench_cliff RUN_DIR [--steps N] [--repeats R]`.
 //  1. From RUN_DIR/cliff.json (a finished `demla cliff --out RUN_DIR` run): the wall time, the
 //     steps of every preparation stage and of the weathering (per failure: bracket and follow),
 //     and disc-steps per second overall.

@@ -14,7 +14,7 @@
 //    /proc/self/status, reset by /proc/self/clear_refs after set-up) and ns per particle-step.
 // 4. The neighbour rebuild alone on the bed (1 thread, without and with a re-sort), then the
 //    same with one more disc 300 m above the bed (far-flung debris: the rebuild must stay
-//    O(n) whatever the spread, issue 7 item 11): ms per rebuild.
+//    O(n) whatever the spread): ms per rebuild.
 // Each timing is the best of --repeat runs (the machine may be shared); the load average is
 // printed before and after. --skin-over-rmin S sets the Verlet skin of every timed variant to
 // S r_min (default: the scene's 0.3 r_min); a small skin makes a rebuild-heavy run.

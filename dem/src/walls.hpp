@@ -1,7 +1,7 @@
 #pragma once
 // Walls: rigid frictionless segments with a linear normal spring (internal API).
 //
-// THE CONTACT RULE (issue 7, item 10): a wall is a thin rigid plate with two faces and
+// THE CONTACT RULE: a wall is a thin rigid plate with two faces and
 // rounded ends. A disc interacts with it through the distance d from the disc's centre to
 // the nearest point of the segment: overlap = r - d when d < r, force k * overlap along the
 // line from that nearest point to the centre (so along +-normal when the centre projects

@@ -199,10 +199,9 @@ TEST(Neighbour, RebuildsOnlyWhenADiscMovedHalfTheSkin) {
   EXPECT_FALSE(needs_rebuild(st));
 }
 
-// Item 11 of issue 7: far-flung discs. A lattice of 6400 discs (r = 1 mm, 2.1 mm apart) and
-// the same lattice with debris hundreds of metres away: the cells stay sized by the discs
-// (2 r_max + skin), the grid stores O(n) cells and a rebuild makes O(n) distance tests,
-// whatever the spread. (The old grid coarsened to fit the bounding box: with one disc at
+// Far-flung discs. A lattice of 6400 discs (r = 1 mm, 2.1 mm apart) and the same lattice with
+// debris hundreds of metres away: the cells stay sized by the discs (2 r_max + skin), the grid
+// stores O(n) cells and a rebuild makes O(n) distance tests, whatever the spread. (The old grid coarsened to fit the bounding box: with one disc at
 // 300 m each disc tested thousands of pairs.)
 TEST(Neighbour, FarFlungDiscsKeepTheRebuildLinear) {
   const double r = 1.0e-3, a = 2.1e-3;

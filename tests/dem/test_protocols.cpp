@@ -76,7 +76,7 @@ TEST(Protocols, BondContactsAndCohesion) {
   EXPECT_THROW(bond_contacts(unbonded, st, 1.0), std::invalid_argument);
 }
 
-// Item 7 of issue 7: a broken bond stays broken. Two kinematic discs bonded (DF), pulled
+// A broken bond stays broken. Two kinematic discs bonded (DF), pulled
 // apart until the bond breaks in tension, carried `away_steps` steps of 10 um outwards (1 mm:
 // inside the 3 mm skin, the pair stays listed; 30 mm: ten skins, through rebuilds), then
 // brought back into contact: bond_contacts() leaves the pair broken; asked explicitly
@@ -119,7 +119,7 @@ TEST(Protocols, BondContactsNeverHealsABrokenBond) {
   }
 }
 
-// Item 8 of issue 7: after remove_particles() the remaining discs' forces are those of the
+// After remove_particles() the remaining discs' forces are those of the
 // configuration without the removed discs: bitwise a fresh evaluate_forces() of the result,
 // and (independently) the old force minus the removed contacts' forces (the bed has no
 // damping, so a disc's force is the plain sum of its contacts, walls and gravity).

@@ -92,7 +92,7 @@ TEST(Scene, GenerationSpec) {
   EXPECT_TRUE(refused(dense, {"particles.generate.count", "porosity", "[0.12, 1)"}));
   dense.particles.generate->count = 350;  // 0.70
   EXPECT_NO_THROW(validate(dense));
-  // The expansion's stages and criteria (issue 7, item 3).
+  // The expansion's stages and criteria: each out of range is refused naming its key and range.
   Scene e = s;
   e.particles.generate->expansion_stages = 10001;
   EXPECT_TRUE(refused(e, {"particles.generate.expansion_stages", "[0, 10000]"}));

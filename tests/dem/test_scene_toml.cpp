@@ -548,7 +548,7 @@ TEST(SceneTomlRefuses, MissingFileIsNamed) {
   }
 }
 
-// --- wall loaded length (issue 7, item 1) --------------------------------------------------
+// --- wall loaded length -------------------------------------------------------------------
 
 namespace {
 // A box of four named walls around kBase's discs; `extra[i]` is added to wall i's table.
@@ -614,7 +614,7 @@ TEST(SceneTomlRefuses, BadWallLoadedLength) {
   expect_has(r6.what, "needs exactly two walls perpendicular to this one, found 0");
 }
 
-// --- initial state (issue 7, item 9) -------------------------------------------------------
+// --- initial state --------------------------------------------------------------------------
 // Given discs a run cannot start from are refused at load with the file, the disc ids and
 // the reason, and `demla dem run` writes nothing for them. Before, each of these loaded and
 // ran on (a disc centred on the floor left the domain at about 77 m/s).
@@ -704,7 +704,7 @@ TEST(SceneTomlRefuses, InitialDiscBehindAWall) {
   EXPECT_EQ(files_in(dir), 2u);
 }
 
-// --- generation messages (issue 7, item 12) ------------------------------------------------
+// --- generation messages --------------------------------------------------------------------
 
 TEST(SceneTomlRefuses, HugeCountWithTheMemoryItWouldNeed) {
   // Was accepted, then ended in a bare std::bad_alloc when make_state drew the radii.

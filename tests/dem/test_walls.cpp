@@ -254,8 +254,8 @@ TEST(Walls, ServoOnPackingReachesTargetWithoutOvershoot) {
   EXPECT_GT(st.walls[2].n_contacts, 3u);
 }
 
-// ---- Item 1 (issue 7): the stress a wall applies is its normal force over the length of the
-// specimen face it loads, not over its segment (which may overhang the specimen).
+// ---- The stress a wall applies is its normal force over the length of the specimen face it
+// loads, not over its segment (which may overhang the specimen).
 
 // The sum of the disc-wall spring forces k * overlap on an axis-aligned wall, from the disc
 // centres and the wall's line only (independent of detail::wall_gap): `axis` 0 = a vertical
@@ -316,7 +316,7 @@ TEST(Walls, DefaultLoadedLengthIsTheExtentOfTheTouchingDiscs) {
   EXPECT_REL_NEAR(st.walls[0].stress_Pa, 3.0 * m * g / (1.0 + 2.0 * r), 1e-12);
 }
 
-// ---- Item 10 (issue 7): a disc is never catapulted through or out of a wall.
+// ---- A disc is never catapulted through or out of a wall.
 
 // Puts the floor of `s` (wall 0, y = y_wall, x in [x0, x1]) there in the state, as a protocol
 // moving a wall between phases would, and re-evaluates the forces. (The discs are placed

@@ -597,8 +597,8 @@ TEST(Cliff, ResumedSequenceEqualsTheUninterruptedOne) {
   EXPECT_LT(finished.failures[1].c_over_gammaH, finished.failures[0].c_over_gammaH);
 }
 
-// Resumed inside a bracket (issue 9: "checkpoints so a killed run resumes where it stopped";
-// at lambda = 33.3 one bracket is about an hour): from the state and BracketStart that
+// Resumed inside a bracket (a killed run resumes where it stopped, not at the bracket's
+// start: at lambda = 33.3 one bracket is about an hour): from the state and BracketStart that
 // on_lowering reported after a standing lowering step of failure 1, and of failure 2 (with
 // failure 1's record), the sequence equals the uninterrupted one bit for bit, its lowering
 // step counts included. A lowering resumed without the failures before it is refused.

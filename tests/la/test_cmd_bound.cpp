@@ -145,7 +145,7 @@ TEST(CmdBound, BadInputIsOneLineNamingTheOptionAndRange) {
   }
 }
 
-// Issue 7 item 19: --out is a folder name, never shell text. A name built to break out of
+// --out is a folder name, never shell text. A name built to break out of
 // single quotes must not run its command, and the figure lands in the folder so named.
 TEST(CmdBound, OutFolderNameIsNeverRunAsAShellCommand) {
   const fs::path base = fs::temp_directory_path() / ("demla_bound_inject_" + std::to_string(::getpid()));
@@ -175,8 +175,8 @@ TEST(CmdBound, OutFolderWithAnApostropheGetsItsFigure) {
   fs::remove_all(base);
 }
 
-// Issue 7 item 20: an --out that cannot be written is refused before anything is computed or
-// printed; the error names the option.
+// An --out that cannot be written is refused before anything is computed or printed; the
+// error names the option.
 TEST(CmdBound, UnwritableOutIsRefusedBeforeTheRun) {
   const fs::path base = fs::temp_directory_path() / ("demla_bound_unwritable_" + std::to_string(::getpid()));
   fs::remove_all(base);
@@ -190,7 +190,7 @@ TEST(CmdBound, UnwritableOutIsRefusedBeforeTheRun) {
   fs::remove_all(base);
 }
 
-// Issue 7 item 20: without gnuplot, no figure of an earlier run stays beside the new JSON.
+// Without gnuplot, no figure of an earlier run stays beside the new JSON.
 TEST(CmdBound, NoStaleFigureWhenGnuplotIsMissing) {
   const fs::path dir = fs::temp_directory_path() / ("demla_bound_stale_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -208,7 +208,7 @@ TEST(CmdBound, NoStaleFigureWhenGnuplotIsMissing) {
   fs::remove_all(dir);
 }
 
-// Issue 7 item 20: a unit weight whose SI value overflows is refused naming the option.
+// A unit weight whose SI value overflows is refused naming the option.
 TEST(CmdBound, OverflowingUnitWeightNamesTheOption) {
   const CliRun r = run("--phi-deg 34 --height-m 40 --unit-weight-kN-m3 1e306");
   EXPECT_NE(r.code, 0);
@@ -217,7 +217,7 @@ TEST(CmdBound, OverflowingUnitWeightNamesTheOption) {
   EXPECT_EQ(r.err.find("unit_weight_N_per_m3"), std::string::npos) << r.err;
 }
 
-// Issue 11: the factor of safety on the command line. Its reduced strengths are just critical
+// The factor of safety on the command line. Its reduced strengths are just critical
 // by an independent `demla bound` run at the reduced friction.
 TEST(CmdBound, FactorOfSafetyModeAndItsReducedStrengthsAreCritical) {
   const CliRun r = run("--phi-deg 20 --beta-deg 60 --height-m 10 --unit-weight-kN-m3 20 --cohesion-kPa 50 --json");
@@ -307,7 +307,7 @@ TEST(CmdBound, PracticeModesRefuseInputsThatDoNotFit) {
   }
 }
 
-// Issue 11: --kh, the pseudo-static seismic coefficient: 0 is today's result, more lowers
+// --kh, the pseudo-static seismic coefficient: 0 is today's result, more lowers
 // gamma H / c; out of range refused naming the option and the range; charts take it too.
 TEST(CmdBound, SeismicCoefficient) {
   const auto first = [](const CliRun& r) { return nlohmann::json::parse(r.out)["failures"][0]; };
@@ -329,7 +329,7 @@ TEST(CmdBound, SeismicCoefficient) {
   EXPECT_EQ(nlohmann::json::parse(chart.out)["points"][0]["gammaH_over_c"], first(some)["gammaH_over_c"]);
 }
 
-// Issue 11: the same inputs from a TOML file (--scene); options win; bad keys refused with
+// The same inputs from a TOML file (--scene); options win; bad keys refused with
 // the file, line and key.
 TEST(CmdBound, SceneFileGivesTheSameInputs) {
   const fs::path dir = fs::temp_directory_path() / ("demla_bound_scene_" + std::to_string(::getpid()));

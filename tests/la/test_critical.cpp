@@ -273,7 +273,7 @@ TEST(Critical, InputsAreValidated) {
   EXPECT_THROW(find_critical_mechanism(slope(90.0), std::nan(""), 1.0, SearchOptions{}), std::invalid_argument);
 }
 
-// --- pseudo-static seismic coefficient kh (issue 11) ------------------------------------
+// --- pseudo-static seismic coefficient kh ----------------------------------------------
 
 TEST(Critical, SeismicCoefficientZeroIsTheStaticResultBitForBit) {
   // Printed by `demla bound --json` before kh existed (commit 1a1fae7), full precision.

@@ -1,6 +1,6 @@
 #pragma once
-// The DEM-against-limit-analysis comparison of a cliff under uniform weathering (issue 10,
-// `demla compare`): one DEM run of a cliff file (`demla cliff`, a job whose result is
+// The DEM-against-limit-analysis comparison of a cliff under uniform weathering
+// (`demla compare`): one DEM run of a cliff file (`demla cliff`, a job whose result is
 // DIR/cliff.json, like a calibration test), the limit-analysis sequence of the same cliff
 // (la::run_failure_sequence: same H, gamma, phi, beta = 90 deg, strong erosion), and the
 // limit analysis recomputed on the DEM's own profile before each DEM failure

@@ -1,5 +1,5 @@
 #pragma once
-// The geometry that links a DEM cliff state to limit analysis (issue 10, COMPARE_SCHEMA.md):
+// The geometry that links a DEM cliff state to limit analysis (report.json: docs/formats/records.md):
 //  - dem_surface(): the current soil surface of a DEM cliff as a polyline in the LA frame;
 //  - dem_profile(): that polyline as a la::Profile (front ground, face, top);
 //  - bound_on_dem_profile(): the critical log-spiral mechanism of the DEM's own profile;

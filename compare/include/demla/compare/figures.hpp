@@ -1,5 +1,5 @@
 #pragma once
-// Figures of `demla compare` (issue 10), written as gnuplot scripts plus data files and
+// Figures of `demla compare`, written as gnuplot scripts plus data files and
 // rendered to NAME.png and NAME.svg by gnuplot through run_program (process.hpp: no shell).
 //  - sequence_figure: c/(gamma H) against L/H of the pure limit-analysis sequence, the limit
 //    analysis on the DEM's own profile and the DEM (the paper's figure 24), each point

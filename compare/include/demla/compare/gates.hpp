@@ -1,5 +1,5 @@
 #pragma once
-// Accuracy gates of `demla compare` (issue 10): TOML gate files in two tiers, evaluated on a
+// Accuracy gates of `demla compare`: TOML gate files in two tiers, evaluated on a
 // comparison's report.json (COMPARE_SCHEMA.md), written as the report's "gates" array and as
 // JUnit XML, and (regression tier) refreshed from a new report with the list of what changed.
 //

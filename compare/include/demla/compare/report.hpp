@@ -1,6 +1,5 @@
 #pragma once
-// The report of `demla compare` (issue 10; schema "demla.compare/1" in the shared design,
-// COMPARE_SCHEMA.md): from one report.json, the folder a user opens.
+// The report of `demla compare` (schema "demla.compare/1", docs/formats/records.md): from one report.json, the folder a user opens.
 //
 // Files written into dir (each atomically: <file>.tmp, then rename):
 //   report.json  the input, pretty-printed;
