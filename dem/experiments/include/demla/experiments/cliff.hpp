@@ -1,71 +1,13 @@
 #pragma once
 // The cliff of Utili & Nova (2008), section 5.2 and figure 20, as a protocol over the engine's
 // public API: a CliffSpec (the cliff's physical keys, its scale factor lambda and the
-// preparation's settings) is expanded into an ordinary staged Scene (scene.hpp, stages.hpp),
-// which run_stages() and the run-file output run like any other. The engine knows nothing of
-// cliffs. Read-outs of a cliff state (porosity, geostatic stress, slope angle) live here too.
-//
-// GEOMETRY (figure 20; origin at the foundation's bottom-left corner, x to the right, y up):
-// a foundation layer of thickness F = foundation_over_H H under the whole width
-// W = front + behind, the cliff of height H standing on it from x_face = front to W, with
-// front = front_over_H H of free ground before the face and behind = behind_over_H H of soil
-// behind it. Six walls, named (the paper's numbers in brackets):
-//   foundation [1]  y = 0,      0 <= x <= W       (fixed)
-//   back [2]        x = W,      0 <= y <= F + H   (fixed)
-//   top [3]         y = F + H,  x_face <= x <= W  (fixed)
-//   face [4]        x = x_face, F <= y <= F + H   (withdrawn)
-//   front_ground [5] y = F,     0 <= x <= x_face  (withdrawn)
-//   left [6]        x = 0,      0 <= y <= F + H   (fixed; the paper's wall ends at y = F: here
-//                   it runs up to the cliff top so that debris cannot spill past the domain's
-//                   left end; the soil touches only its lower part)
-//
-// MATERIAL: disc density rho = gamma / (g (1 - n)) (so the bulk unit weight is gamma at the
-// target porosity n), kn = ks = k, rotations locked (paper); the friction tan(phi_mu) and the
-// contact cohesion from the calibration: micro_from_macro(cal, phi, c, lambda), i.e.
-// phi_mu = (phi - K1) / K2 and c_cont = lambda c tan(phi_mu)^K4 / K3 (the paper's eq. (3)),
-// with c = first_failure_c_over_gammaH gamma H (the limit analysis's first failure,
-// 0.1377 for phi = 34 deg); the bonds get bond_cohesion_factor times that c_cont.
-// Radii uniform in [lambda r_min, lambda r_max] (r_min, r_max: the biaxial specimen's).
-//
-// THE PREPARATION as stages (cliff_scene(); one Stage each, in this order):
-//   expand k/N   (k = 1..N) radii grown by g = (1 / expansion_factor)^(1/N) (N such that
-//                g <= 1.02), then cycles until the unbalanced-force ratio is below
-//                expansion_stage_ratio or expansion_max_steps_per_stage cycles (then on);
-//                no gravity, friction 0, local damping expansion_damping (paper, 2.1:
-//                the biaxial specimen's procedure in six walls). The discs start placed
-//                without overlap at expansion_factor times their radii, in two rectangles
-//                (foundation, cliff) each at the target solid fraction, so the grown discs
-//                fill the L-shaped domain at porosity n (to one disc).
-//   expanded     cycles until the ratio is below expansion_final_ratio (default 5e-3), at
-//                most expansion_max_steps_per_stage (then on: the static equilibrium that
-//                matters is the gravity stage's, with friction). A frictionless packing of
-//                10^4 discs relaxes slowly: at lambda = 200 the ratio was still 7.9e-3
-//                after 5e4 cycles (1e-3 is out of reach at a reasonable cost).
-//   gravity      gravity (0, -g) on, friction tan(phi_mu), local damping `damping`; static
-//                equilibrium = the unbalanced-force ratio below settle_ratio (mean
-//                resultant force / mean contact force, monitors.hpp), at most
-//                settle_max_steps.
-//   bond         every touching contact bonded (DF) with bond_cohesion_factor c_cont
-//                (skipped when the factor is 0: a cohesionless cliff), then 100 cycles.
-//   withdraw     walls face and front_ground move together away from the soil, along
-//                (-1, +1)/sqrt(2) (each slides along the soil surface it held, frictionless,
-//                and neither sweeps through the other), by withdraw_distance_over_r_max
-//                times the largest radius (beyond the face's elastic rebound), over
-//                withdraw_crossings P-wave crossing times of the cliff, H / c_p with
-//                c_p = 2 sqrt(k / (pi rho)) (a chain of discs: 2 r sqrt(k / m)). QUASI-STATIC
-//                CRITERION: the withdrawal lasts >= 20 crossing times (the default), i.e.
-//                the wall speed is <= distance c_p / (20 H), so the soil follows the
-//                unloading in equilibrium (the speed and its ratio to c_p are reported).
-//   clear        the two walls then leave, each sliding along its own line (frictionless:
-//                it pushes no disc), in the same time: the face upwards by H + 2 r_max (past
-//                the cliff top), the front ground to the left by front + 2 r_max (past the
-//                left wall). A cohesive cliff has detached from them by then; a cliff too
-//                weak to stand (it followed the withdrawing face) is released and collapses.
-//   rest         cycles until the unbalanced-force ratio is below rest_ratio (at most
-//                rest_max_steps): the geostatic state the weathering starts from.
-// DAMPING: local damping expansion_damping while growing, `damping` from gravity to rest
-// (cycles to equilibrium; the transient does not matter). The paper uses none during the
-// weathering: a weathering stage switches it off (StageActions::damping_alpha = 0).
+// preparation's settings) becomes an ordinary staged Scene (cliff_scene: expansion in six
+// walls, gravity, bonding, the face and front ground withdrawn, rest) that run_stages() runs
+// like any other, then the uniform weathering, failure after failure (weather_successive).
+// Read-outs of a cliff state (porosity, geostatic stress, slope angle) live here too. SI units;
+// lengths in the frame of figure 20 (origin at the foundation's bottom-left corner, x to the
+// right, y up). The protocol in full, each stage with its criterion: docs/design.md, "The cliff
+// as built"; what the runs measured: docs/measurements/cliff.md.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -80,7 +22,14 @@
 
 namespace demla::dem {
 
-// Wall indices of cliff_scene()'s scene (the paper's wall k is index k - 1).
+// Wall indices of cliff_scene()'s scene (the paper's wall k is index k - 1), with W = front +
+// behind the width, F the foundation's thickness and x_face = front:
+//   foundation    y = 0,       0 <= x <= W        fixed
+//   back          x = W,       0 <= y <= F + H    fixed
+//   top           y = F + H,   x_face <= x <= W   fixed
+//   face          x = x_face,  F <= y <= F + H    withdrawn, then cleared upwards
+//   front_ground  y = F,       0 <= x <= x_face   withdrawn, then cleared to the left
+//   left          x = 0,       0 <= y <= F + H    fixed (up to the top: no debris spills out)
 enum CliffWall : std::size_t {
   kCliffFoundation = 0,
   kCliffBack = 1,
@@ -95,19 +44,12 @@ enum CliffWall : std::size_t {
 struct WeatheringSpec {
   double step_fraction = 0.1;      // c lowered by this fraction per step, (0, 1)
   double settle_crossings = 10.0;  // cycles after each step, in crossing times H / c_p; > 0
-  double onset_ke_ratio = 1.0e-5;  // onset: kinetic energy / (M g H) above this; > 0. On a
-                                   // small cliff (prepared with expansion_final_ratio 1e-3)
-                                   // 1e-6 caught a local slip at the toe (c/(gamma H) 1.07)
-                                   // before the failure that 1e-5 and 1e-4 both put at the
-                                   // same bracket (0.8185)
+  double onset_ke_ratio = 1.0e-5;  // onset: kinetic energy / (M g H) above this; > 0
   double tolerance_rel = 0.01;     // bracket width / c_stand at the end; (0, 1)
   std::uint32_t max_steps = 200;   // lowering steps at most
-  // Whose kinetic energy the onset watches: every disc (the paper's), or only the cliff's
-  // body, the discs with an intact bond whose centre is above the front ground's surface: a
-  // disc that detaches from the face and falls H is worth 1e-5 M g H on its own in a cliff of
-  // up to 1e5 discs (seen at lambda 100-200 as "failures" with 1 to 11 moving discs), and it
-  // shakes the bonded ground it lands on, while a failing block keeps its inner bonds. The
-  // body is checked every 50 steps.
+  // Whose kinetic energy the onset watches: every disc (false, the paper's), or only the
+  // cliff's body, the discs with an intact bond whose centre is above the front ground's
+  // surface (checked every 50 steps), so that a disc falling off the face is no failure.
   bool onset_bonded_only = false;
 };
 
@@ -120,10 +62,8 @@ struct SuccessiveSpec {
   std::uint32_t failures = 5;                 // >= 1
   double erosion_distance_over_r_max = 1.0;   // > 0
   // ... but never below this x H (erosion_distance_m): the cliff's elastic motion after a
-  // failure does not shrink with the discs (in 2D the modulus is about k at any lambda), r_max
-  // does; 0.0075 H = 0.30 m at H = 40 m is the lambda = 66.7 r_max, so lambda >= 66.7 keeps
-  // 1 r_max exactly. At lambda = 33.3 (r_max 0.15 m) 1 r_max ate the whole cliff after its
-  // first failure (the ground moved 0.12 m). 0 = r_max only.
+  // failure does not shrink with the discs, r_max does. The default is the lambda = 66.7
+  // r_max, so lambda >= 66.7 keeps 1 r_max exactly. 0 = r_max only.
   double erosion_min_distance_over_H = 0.0075;  // >= 0
   double rest_ke_fraction = 0.1;              // rest: KE < this x the onset threshold; (0, 1]
   double min_follow_crossings = 10.0;         // >= 0
@@ -163,7 +103,7 @@ struct CliffSpec {
   std::uint64_t seed = 1;
   std::uint64_t max_particles = 2000000;   // refuse a lambda giving more discs (validate)
   int threads = 1;
-  // The preparation (header comment).
+  // The preparation (docs/design.md, "The cliff as built").
   double expansion_factor = 0.7;             // (0, 1)
   double expansion_damping = 0.5;            // [0, 1)
   double expansion_stage_ratio = 1.0e-2;     // (0, 1)
@@ -202,19 +142,15 @@ struct LambdaRange {
 };
 LambdaRange accepted_lambda_range(const CliffSpec& spec);
 
-// Reads a cliff file (TOML; keys in data/scenes/README.md, "Cliff files"): top-level `name`,
-// `threads`; tables [cliff], [preparation], [output],
-// [weathering] (the SuccessiveSpec: step_fraction, settle_crossings, onset_ke_ratio,
-// tolerance_rel, max_steps, failures, erosion, erosion_distance_over_r_max,
-// erosion_min_distance_over_H, rest_ke_fraction,
-// min_follow_crossings, max_follow_crossings, min_c_over_gammaH). `calibration` = "auto" (the
-// default: the project's calibration, project_data_dir()/calibration/demla.txt, wherever the
-// file lives; none found is an error naming the key), "paper" (the paper's laws) or a
-// calibration file (calibration::from_text; relative to the file's folder). Throws
-// SceneFileError (scene_io.hpp) naming the file, line and key.
-// `overrides`: "KEY=VALUE" texts (`demla cliff --set`), each replacing the file's key of that
-// name or adding it (VALUE: an integer, a number, true/false, else a string); named "--set" in
-// errors.
+// Reads a cliff file (TOML; every key in data/scenes/README.md, "Cliff files"): top-level
+// `name`, `threads`; tables [cliff], [preparation], [output], [weathering] (the
+// SuccessiveSpec). `calibration` = "auto" (the default: the project's calibration,
+// project_data_dir()/calibration/demla.txt, wherever the file lives; none found is an error
+// naming the key), "paper" (the paper's laws) or a calibration file (calibration::from_text;
+// relative to the file's folder). `overrides`: "KEY=VALUE" texts (`demla cliff --set`), each
+// replacing the file's key of that name or adding it (VALUE: an integer, a number,
+// true/false, else a string); named "--set" in errors. Throws SceneFileError (scene_io.hpp)
+// naming the file, line and key.
 CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
 
 // What the spec implies.
@@ -240,8 +176,8 @@ struct CliffDerived {
 // (phi, c1) (MapStatus other than ok), or a bad spec.
 CliffDerived derive(const CliffSpec& spec);
 
-// The staged Scene of the preparation (header comment): placed discs as arrays, six walls,
-// the stages. Deterministic in the spec (seed).
+// The staged Scene of the preparation (docs/design.md, "The cliff as built"): placed discs as
+// arrays, six walls, the stages. Deterministic in the spec (seed).
 Scene cliff_scene(const CliffSpec& spec);
 
 // Index of the first stage named `name` in a cliff scene ("gravity", "bond", "withdraw",
@@ -310,23 +246,15 @@ namespace demla::dem {
 
 // ---- Uniform weathering to the first failure ------------------------------------------------
 //
-// From the prepared cliff (at rest, after stage rest), undamped (the paper: no damping during
-// weathering, it would delay the detection and lower c at onset): the cohesion of every
-// intact bond is lowered in finite steps c_{k+1} = (1 - step_fraction) c_k from the bonding
-// value; after each step the run goes on for settle_crossings P-wave crossing times of H
-// (H / c_p). ONSET: the kinetic energy rises above onset_ke_ratio M g H (M the discs' mass;
-// a standing cliff stays below 1e-9 M g H, a wedge of a few % of M moving at 0.5 m/s has
-// about 1e-5). BRACKET: the first step that fails, from c_stand to c_fail, is bisected: each
-// trial restarts from the state that stood at c_stand (in memory: runs are deterministic)
-// with the mid value; a trial that stands becomes the new c_stand and its end state the new
-// start. Until (c_stand - c_fail) <= tolerance_rel c_stand. The onset lies in (c_fail,
-// c_stand]; c at onset is reported as c_stand (the lowest cohesion that stood) with the
-// bracket. Macro values through the calibration's cohesion law (macro_from_micro, lambda).
-// (Successive failures, erosion and the follow to rest: weather_successive() below.)
-// At the failing trial's detection: moving discs = speed above 10 % of the largest; crest
-// retreat L = the rearmost moving disc of the top layer (top within 2 r_max of the surface)
-// minus the original face x (horizontal distance from the original crest to where the
-// failure surface meets the top).
+// From the prepared cliff, undamped (as the paper): the cohesion of every intact bond is
+// lowered in steps c_{k+1} = (1 - step_fraction) c_k, each followed by settle_crossings P-wave
+// crossing times of H (H / c_p). ONSET: kinetic energy above onset_ke_ratio M g H (M the discs'
+// mass). The first step that fails, c_stand to c_fail, is bisected by restarts from the state
+// that stood (runs are deterministic) until c_stand - c_fail <= tolerance_rel c_stand; c at
+// onset is c_stand, with the bracket; macro values through the calibration's cohesion law. At
+// the failing trial's detection: moving discs = speed above 10 % of the largest; L = the
+// rearmost moving disc of the top layer (within 2 r_max of the surface) minus the original
+// face x. In full: docs/design.md, "The cliff as built".
 
 struct FirstFailure {
   bool found = false;
@@ -349,47 +277,23 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
 
 // ---- Successive failures under uniform weathering -------------------------------------------
 //
-// weather_successive() runs failure after failure from the prepared cliff, each as follows:
-// 1. ONSET, bracketed as weather_to_first_failure() does (steps of step_fraction from the
-//    cohesion that last stood, then bisection to tolerance_rel): the first failure starts
-//    from the bonding cohesion, failure k + 1 from the cohesion at which failure k ran
-//    (c_fail of its bracket: the rest state stood at it). The energy scale M g H uses the
-//    mass of the discs present (erosion removes some).
-// 2. FOLLOW TO REST (follow_to_rest below), undamped, at the failing cohesion c_fail, from
-//    the failing trial's state at detection. REST: the kinetic energy below rest_ke_fraction
-//    x the onset threshold at a check (every 50 steps) after at least min_follow_crossings
-//    crossing times, or, once nothing has moved by more than rest_move_over_r_max r_max over
-//    rest_window_crossings (discs with an intact bond; every disc without erosion, whose
-//    debris is a result), the damped quiet phase to that level; at most max_follow_crossings
-//    (then the sequence stops, stop_message says so). A cascade (the new
-//    profile failing at once at c_fail) happens inside the follow, as in limit analysis.
-// 3. STRONG EROSION (Erosion::strong, the paper's): every 50 steps of the follow a disc is
-//    deleted (remove_particles) when it has moved more than erosion_distance_m() (the larger
-//    of erosion_distance_over_r_max x r_max and erosion_min_distance_over_H x H) from where it
-//    was at the onset: the falling wedge goes long before it reaches
-//    the ground (it falls H), the cliff that stands moves by << r_min (the high-cohesion test
-//    of test_cliff.cpp: < 1 % of r_min). A wedge that stops moving before that distance
-//    stays. Erosion::none keeps the debris; the slope of the debris at rest is
-//    surface_slope() (its angle in SuccessiveFailure::debris_slope_deg).
-// L/H (the crest retreat of failure k, as limit analysis's FailureRecord::L_over_H): the
-// horizontal distance from the original crest to the new crest of intact material after the
-// failure, over H: at rest, the leftmost disc with an intact bond whose top lies within 2 r_max
-// of the top surface (surface_height_m over the last H before the back wall), minus the
-// original face x. Also L_onset_over_H, at the onset as for the first failure (the rearmost
-// moving disc of the top layer minus the face x: where the failure surface meets the top;
-// at the first detection the motion is small, and a disc vibrating at the back can set it).
-// The sequence stops after `failures` failures, or when the cliff is gone (the crest at rest
-// less than H from the back wall), or when the next step would take c/(gamma H) below
-// min_c_over_gammaH with no failure (the slope left stands), or when no failure comes within
-// max_steps lowering steps.
-
+// weather_successive() runs failure after failure from the prepared cliff: each ONSET is
+// bracketed as above (failure k + 1 from failure k's c_fail; M g H over the discs present),
+// then FOLLOWED TO REST undamped at c_fail (follow_to_rest below; a cascade happens inside the
+// follow) under STRONG EROSION (every 50 steps a disc that moved more than erosion_distance_m()
+// from its place at the onset is deleted) or none (the debris stays; its slope at rest is
+// surface_slope()). L/H of failure k: the original crest to the new crest of intact material
+// at rest, over H (as la::FailureRecord::L_over_H); L_onset_over_H as the first failure's L.
+// Stops after `failures` failures, when the cliff is gone (the crest at rest less than H from
+// the back wall), when the next step would go below min_c_over_gammaH with no failure, or
+// after max_steps lowering steps without one. In full: docs/design.md, "The cliff as built".
 
 struct SuccessiveFailure {
   int index = 0;                                  // 1, 2, ...
   double c_stand_N = 0.0, c_fail_N = 0.0;          // contact cohesion bracket, N per m
   double c_stand_Pa = 0.0, c_fail_Pa = 0.0;        // macro cohesion
   double c_over_gammaH = 0.0, c_fail_over_gammaH = 0.0;
-  double L_over_H = 0.0;                          // = crest_at_rest_over_H (header comment)
+  double L_over_H = 0.0;                          // = crest_at_rest_over_H (L/H above)
   double crest_at_rest_over_H = 0.0;              // at rest
   double L_onset_over_H = 0.0;                    // at onset, from the moving discs
   std::uint32_t moving_particles = 0;             // at onset
@@ -439,21 +343,21 @@ struct SuccessiveStart {
   std::optional<BracketStart> lowering;
 };
 
+// `on_trial`, when given, is called after each weathering trial (a lowering step or a
+// bisection) of failure `index` with the trial's c/(gamma H), whether the cliff stood, and the
+// state at the trial's end: the progress of a long bracket.
+using SuccessiveTrial = std::function<void(int index, double c_over_gammaH, bool stood, const State& s)>;
+// `on_lowering`, when given, is called after each lowering step that stood (before the onset's
+// bisection), with where a resumed bracket would start and the state: a checkpoint there
+// resumes inside the bracket (SuccessiveStart::lowering), so a killed run loses at most the
+// trials since.
+using SuccessiveLowering = std::function<void(const BracketStart& at, const State& s)>;
 // `prepared` is the scene of cliff_scene(spec) and a state after its last stage (or, with
 // `resume`, the rest state of its last failure done). The scene the weathering runs in is
 // weathering_scene(prepared). Throws std::invalid_argument naming a bad field of `w`,
 // std::runtime_error on numerical trouble (naming the trial). Deterministic: a sequence
 // resumed from the rest state of failure k (bit for bit, e.g. a checkpoint) with the records
 // of failures 1..k gives the uninterrupted sequence's failures k + 1, ...
-// `on_trial`, when given, is called after each weathering trial (a lowering step or a
-// bisection) of failure `index` with the trial's c/(gamma H), whether the cliff stood, and the
-// state at the trial's end: the progress of a long bracket.
-// `on_lowering`, when given, is called after each lowering step that stood (before the onset's
-// bisection), with where a resumed bracket would start and the state: a checkpoint there
-// resumes inside the bracket (SuccessiveStart::lowering), so a killed run loses at most the
-// trials since (at lambda = 33.3 a bracket is about an hour).
-using SuccessiveTrial = std::function<void(int index, double c_over_gammaH, bool stood, const State& s)>;
-using SuccessiveLowering = std::function<void(const BracketStart& at, const State& s)>;
 SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared, const State& state,
                                     const SuccessiveSpec& w = {}, const SuccessiveEvent& on_event = {},
                                     const SuccessiveStart* resume = nullptr, const SuccessiveTrial& on_trial = {},
@@ -466,21 +370,13 @@ Scene weathering_scene(const Scene& prepared);
 //
 // The state runs undamped in `scene`, 50 steps at a time (after each chunk `every_chunk`, e.g.
 // the erosion, may edit the state), for at least min_follow_s and at most max_follow_s of
-// simulated time. After min_follow_s, at each chunk:
-//  - REST by kinetic energy: below the rest level rest_ke_J_per_kg x the mass of the discs
-//    present (erosion removes some): at rest, undamped (rest_by = "kinetic energy").
-//  - STOPPED: at the end of each window of window_s, the largest displacement over the window
-//    of the tracked discs (those with an intact bond at the window's start, or every disc
-//    when track_all) is at most move_m: nothing flows, what is left is elastic ringing,
-//    which undamped never decays (seen at lambda = 66.7: after 400 crossing times the
-//    kinetic energy still oscillated between 1.4e-6 and 1.1e-5 M g H, every disc moving by
-//    up to one r_min and back). Then the QUIET PHASE: local damping quiet_damping until the
-//    kinetic energy is below the rest level, at most max_quiet_s (rest_by = "quiet phase"); the
-//    largest displacement of the tracked discs during it is quiet_move_m. quiet_damping = 0
-//    turns the quiet phase off.
-// Damping acts only once nothing moves by more than move_m per window, so it removes the
-// ringing, not a failure's flow (the paper's reason for none: damping would delay the onset
-// and move the debris); the onsets themselves are always detected undamped.
+// simulated time. After min_follow_s it is at REST when the kinetic energy is below
+// rest_ke_J_per_kg x the mass of the discs present (rest_by "kinetic energy"); or, once the
+// tracked discs (an intact bond at the window's start, or all when track_all) moved at most
+// move_m over a window of window_s, after the QUIET PHASE: local damping quiet_damping until
+// that level, at most max_quiet_s (rest_by "quiet phase"; its largest move is quiet_move_m;
+// quiet_damping = 0: none). So damping removes only the elastic ringing an undamped cliff
+// keeps, never a failure's flow; onsets are always detected undamped.
 struct RestSpec {
   double min_follow_s = 0.0;    // >= 0
   double max_follow_s = 0.0;    // > min_follow_s

@@ -1,50 +1,14 @@
 #pragma once
-// Run output: one HDF5 file per run plus an XDMF file beside it that ParaView opens.
-//
-// File layout (all arrays row-major; units in the names and in a "units" attribute):
-//   /                      attrs format = "demla-dem-run", format_version, status, message,
-//                          steps_run, last_good_step (last step that passed the guards; not
-//                          necessarily checkpointed), final_step, last_checkpoint_step (the
-//                          latest checkpoint in the file), scene_name
-//   /scene                 attrs: every scene field (flatten_scene keys, SI units);
-//                          dataset toml (the scene as TOML text, exact round trip);
-//                          particles/{x_m,y_m,radius_m,...} for a scene with explicit discs
-//   /series/<monitor>      extendible 1-D datasets, one row per series sample: step, time_s,
-//                          dt_s, particles, contacts_active, kinetic_energy_J,
-//                          unbalanced_force_ratio, bonds_intact, bonds_broken_tension,
-//                          bonds_broken_shear, max_overlap_over_diameter, energy_*_J;
-//                          wall_stress_Pa is rows x walls
-//   /snapshots/<step>      12-digit zero-padded step; attrs step, time_s, n_particles,
-//                          n_contacts. position_m [n x 2] always; then only the fields the
-//                          scene asks for: radius_m, id, velocity_m_per_s [n x 2] (vx/vy),
-//                          force_N [n x 2] (fx/fy), omega_rad_per_s, theta_rad,
-//                          bonds_broken [n] (bonds of each disc broken so far); for the
-//                          contacts (touching or bonded pairs only): contact_ij [nc x 2]
-//                          (rows of this snapshot), contact_fn_N, contact_fs_N, contact_bond
-//                          (BondState); for a scene with walls, always: wall_position_m
-//                          [2 nw x 2] (rows p0, p1 of wall 0, then of wall 1, ...),
-//                          wall_motion [nw] (WallMotion), wall_velocity_m_per_s [nw x 2],
-//                          wall_stress_Pa [nw] (run files before these have none)
-//   /xdmf/                 index arrays the XDMF file points to: vertices_<n> [n],
-//                          wall_segments_<nw> [nw x 2], wall_index_<nw> [nw]
-//   /checkpoints/<step>    the whole State (every array and scalar), enough to continue the
-//                          run bit-identically (load_checkpoint)
-//   /failure               on numerical trouble: the offending state's discs, for diagnosis
-//   /stages/<k>            a staged run (stages.hpp): one group per stage it ran, k 3-digit
-//                          zero-padded; attrs stage, name, start_step, start_time_s, and once
-//                          it ended end_step, end_time_s, status (StageStatus), reason,
-//                          discs_removed, bonds_formed. The series rows of stage k are those
-//                          with start_step <= step <= end_step (a row at a boundary step is the
-//                          state between the stages: the end of k, before k + 1's actions).
+// Run output: one HDF5 file per run plus an XDMF file beside it that ParaView opens. The
+// file's layout (root attributes, /scene, /series, /snapshots, /xdmf, /checkpoints, /failure,
+// /stages; row-major arrays, units in the names and in a "units" attribute) is documented in
+// docs/formats/run-files.md.
 //
 // Earlier runs are kept: a RunOutput refuses a path where a run file (<path>) or a killed
-// run's partial file (<path>.tmp) exists, unless asked to overwrite (IfExists::overwrite,
-// the command line's --force). A restart writes a new file (restart_run_path): never its
-// source, and its root records restart_source and restart_step.
-//
-// Atomicity: the file is written as <path>.tmp and renamed to <path> by finish(); the XDMF
-// file is written (atomically) after that. A RunOutput destroyed without finish() (an
-// exception) deletes its .tmp: a failed run never leaves a half-written file.
+// run's partial file (<path>.tmp) exists, unless asked to overwrite (IfExists::overwrite). A
+// restart writes a new file (restart_run_path), never its source. Atomicity: the file is
+// written as <path>.tmp and renamed by finish(), the XDMF file (atomically) after that; a
+// RunOutput destroyed without finish() deletes its .tmp: no half-written file is left.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
