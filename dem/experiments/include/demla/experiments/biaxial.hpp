@@ -1,42 +1,13 @@
 #pragma once
 // The numerical biaxial test of the paper (Utili & Nova 2008, section 2.2): its read-outs of a
-// box state and its two loading phases, written as a staged scene (biaxial_scene: the path
-// `demla biaxial` and run_biaxial_test take) and, as the independent reference it is tested
-// against, as plain C++ phases over the engine's public API (compress_isotropically,
-// load_biaxially: bit-identical results, tests/dem/test_biaxial.cpp).
-//
-// The box: four frictionless walls named "bottom", "right", "top", "left" (find_biaxial_walls),
-// each with loaded_length = opposite_walls (its stress is its normal force over the specimen's
-// current width or height). Bottom and left stay fixed; top and right move (servo or velocity).
-//
-// Conventions of the read-outs (measure()), compressive positive throughout:
-//   sy = (sigma_top + sigma_bottom) / 2, sx = (sigma_right + sigma_left) / 2: the walls' own
-//     stresses on the loaded faces (WallState::stress_Pa), averaged over opposite walls;
-//     the opposite-wall difference |sigma_top - sigma_bottom| / sy (and likewise for x) is
-//     reported: with one wall moving per direction it is the inertial part (paper, 2.2);
-//   s = (sy + sx) / 2, t = (sy - sx) / 2 (paper, section 2);
-//   strains: ENGINEERING strains from the wall positions relative to the reference box
-//     (the box at the end of isotropic compression): ey = (H0 - H) / H0, ex = (W0 - W) / W0,
-//     H = y_top - y_bottom, W = x_right - x_left (the walls' lines; a disc touches a wall when
-//     its centre is closer than its radius to the line, so these are the specimen's size).
-//     The paper computes the strains "directly from wall displacements" and defines
-//     ev = ex + ey (volumetric), ed = ey - ex (deviatoric), so that dW = s dev + t ded;
-//   the inertial number I = ed_rate * d * sqrt(rho / p): ed_rate the deviatoric strain rate,
-//     d the MEAN disc diameter (number mean of 2 r), rho the disc density, p the confining
-//     pressure of the reference (the mean stress s when the reference's p is 0). measure()
-//     takes ed_rate from the walls' current velocities (instantaneous); the test's
-//     quasi-static check (BiaxialResult) takes it from the change of ed between records;
-//   unbalanced-force ratio, bond counts and max overlap / diameter: monitors.hpp.
-//
-// As scene stages (each phase acts once, then runs to a stop condition; biaxial_scene below):
-//   1. isotropic: walls top, right -> servo at p; bottom, left -> fixed; run until both servo
-//      stresses are within the tolerance of p and the unbalanced-force ratio is below its limit;
-//      take the reference box (make_biaxial_reference).
-//   2. loading: set friction tan_phi_mu; bond the touching contacts with c_mu (if bonded);
-//      top -> velocity -axial_rate * H0; right -> servo at p; run until ed >= ed_max,
-//      recording measure() every N steps; then evaluate_biaxial_series() on the records.
-// Nothing here reads engine internals: wall controls are set in both Scene and State
-// (set_wall_*), so the scene always describes what the state does.
+// box state and its two loading phases (isotropic compression to p, then the top wall down at
+// a constant strain rate with the right wall on servo at p), written as a staged scene
+// (biaxial_scene: the path `demla biaxial` and run_biaxial_test take) and, as the independent
+// reference it is tested against, as plain C++ phases over the engine's public API
+// (compress_isotropically, load_biaxially: bit-identical results). The box: four frictionless
+// walls named "bottom", "right", "top", "left" (find_biaxial_walls), loaded_length =
+// opposite_walls; bottom and left fixed. Stresses in Pa, compressive positive. In full:
+// docs/design.md, "The biaxial test as built".
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -77,7 +48,12 @@ struct BiaxialReference {
 };
 BiaxialReference make_biaxial_reference(const Scene& scene, const State& state, double confining_pressure_Pa);
 
-// The read-outs of one box state (conventions in the header comment).
+// The read-outs of one box state, compressive positive: sy, sx the mean stresses of opposite
+// walls (their difference over the mean: the inertial part); s = (sy + sx) / 2,
+// t = (sy - sx) / 2; ENGINEERING strains against the reference box, ey = (H0 - H) / H0,
+// ex = (W0 - W) / W0 from the walls' lines, ev = ex + ey, ed = ey - ex; the inertial number
+// I = ed_rate d_mean sqrt(rho / p) (p the reference's, else s), ed_rate from the walls'
+// current velocities; the rest as monitors.hpp.
 struct BiaxialReadout {
   std::uint64_t step = 0;
   double time_s = 0.0;
@@ -122,8 +98,8 @@ struct BiaxialSpec {
   // 0 = scaled with the specimen: biaxial_expansion_budget().
   std::uint64_t expansion_max_steps_per_stage = 0;
   // Generation::expansion_final_required. Off in the preset: the isotropic stage has its own
-  // equilibrium criterion (below), and a frictionless packing of four times the paper's discs
-  // may keep rearranging past the final equilibration's budget (0.4 m, seeds 2-4).
+  // equilibrium criterion (below), and a large frictionless packing may keep rearranging past
+  // the final equilibration's budget (docs/measurements/calibration.md, the size study).
   bool expansion_final_required = false;
   // The walls overhang the box by this fraction of its side at each end, so that the moving
   // top and right walls keep closing the corners (their stress is over the opposite walls'
@@ -198,8 +174,7 @@ IsotropicResult compress_isotropically(Scene& scene, State& state, const Biaxial
 // records after the first (the first is the isotropic state). The inertial number is checked
 // at its MAXIMUM (ed rate between records: the imposed rate plus the servo wall's response);
 // the unbalanced-force ratio and the opposite walls' differences at their MEAN over the
-// records: a frictionless or brittle assembly rearranges in bursts (a few records with a ratio
-// of 0.1-0.3 while a force chain collapses, then back to ~5e-3), which any rate shows; the
+// records (a frictionless or brittle assembly rearranges in bursts, which any rate shows); the
 // maxima are printed beside the means.
 struct QuasiStaticCheck {
   double max_inertial_number = 0.0;
@@ -244,16 +219,12 @@ void evaluate_biaxial_series(BiaxialResult& result, const BiaxialReference& ref,
 //
 // biaxial_scene(spec) writes the protocol above as a Scene with [[stages]] (stages.hpp runs
 // it); data/scenes/biaxial.toml is the same scene as a file. run_biaxial_scene() runs any
-// such scene and reads it out:
-//   - the box: four walls named bottom, right, top, left (find_biaxial_walls);
-//   - the LOADING stage is the stage named "loading", or the last stage when none is (rule of
-//     biaxial_loading_stage); the stages before it are the isotropic phase (however many);
-//   - the reference box (strains, inertial number) is the box at the loading stage's start,
-//     after its actions; p (the inertial number's pressure) the mean servo target of the box
-//     walls on servo during the loading stage (0 when none: then s is used);
-//   - one read-out (measure()) at the loading stage's start, then every check_every_steps of
-//     the loading stage and at its end; evaluate_biaxial_series() on them with the limits
-//     (max_inertial_number, ...) of the BiaxialSpec passed in.
+// such scene (four walls named bottom, right, top, left) and reads it out: the LOADING stage
+// is the stage named "loading", else the last (biaxial_loading_stage), the stages before it
+// the isotropic phase; the reference box is the box at the loading stage's start, after its
+// actions; p the mean servo target of the box walls on servo during it (0 when none: then s);
+// one read-out at its start, every check_every_steps and at its end, then
+// evaluate_biaxial_series() with the limits of the BiaxialSpec passed in.
 
 // The cycle budget per expansion stage the preset gives: the generation default (50000) on
 // the paper's specimen, scaled with the specimen's width in mean diameters (waves cross it

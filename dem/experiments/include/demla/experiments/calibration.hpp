@@ -1,29 +1,14 @@
 #pragma once
 // Micro-macro calibration mathematics of the bonded DEM (Utili & Nova 2008, sections 3-4):
-// no DEM runs here, only the statistics over the biaxial tests' failure points.
-//
-//   1. fit_envelope:        one micro set's failure points (s, t) -> t = s sin(phi) + c cos(phi)
-//   2. fit_friction_law:    phi = K1 + K2 phi_mu               (degrees; phi_mu = atan(tan_phi_mu))
-//      fit_cohesion_law:    c = K3 c_mu / tan(phi_mu)^K4
-//   3. find_c_lim:          the cohesion above which the envelopes stop being parallel
-//   4. micro_from_macro:    the inverse map (phi, c) -> (tan_phi_mu, c_mu) the cliff uses
-//      macro_from_micro:    the forward laws
-//   5. key_values / to_text / from_text: a documented key = value form of a Calibration;
-//      load_calibration_file: that form read from a file, checked (the cliff's entry point)
-//
-// Outcomes of fits and of the map are result structs with a status and a message (never a
-// throw); only from_text throws (bad input at load, naming the line and the key).
-//
-// UNITS (SI inside, as everywhere in demla). s, t, c in Pa. c_mu is the contact cohesion in
-// N per metre of thickness (a 2D contact force, docs/design.md "unit thickness"). Hence K3 is in
-// 1/m (K3_per_m): c [Pa] = K3 [1/m] * c_mu [N/m] / tan(phi_mu)^K4.
-// The paper writes K3 = 775 m^-2 with c in kPa and c_mu in kN: its c_mu is the force on a disc
-// of unit (1 m) thickness, so kPa / kN = m^-2 there. The number is the same in both
-// conventions: c [Pa] = 775 c_mu [N] / tan^K4 = 775 [1/m] * c_mu [N/m] * 1 m / tan^K4, i.e.
-// K3_per_m here == the paper's K3 in m^-2 == the value of the calibration record's key
-// `K3_per_m2` (that key names the paper's convention; the number is the same).
-// Check with Table III: phi = 33 deg, c = 100 kPa -> phi_mu = 11.47 deg, c_mu = 100e3 Pa *
-// 0.2029^0.6 / 775 = 49.5 N/m (paper: 49e-3 kN).
+// no DEM runs here, only the statistics over the biaxial tests' failure points. 1. the
+// envelope t = s sin(phi) + c cos(phi) of one micro set; 2. the laws phi = K1 + K2 phi_mu
+// (degrees) and c = K3 c_mu / tan(phi_mu)^K4; 3. c_lim; 4. the map between micro and macro
+// parameters the cliff uses; 5. the calibration file's text form; 6. the fixed-network
+// estimate. Fits and maps return a result struct with a status and a message; only from_text
+// throws (bad input at load, naming the line and the key).
+// UNITS: SI; s, t, c in Pa; c_mu in N per metre of thickness; K3 in 1/m (K3_per_m, the same
+// number as the paper's K3 in m^-2 and as the record's key K3_per_m2). Why, and the fixed-
+// network derivation: docs/design.md, "The calibration's mathematics".
 #include <cstddef>
 #include <string>
 #include <utility>
@@ -146,15 +131,11 @@ CohesionLaw fit_cohesion_law(const std::vector<CohesionPoint>& points, double le
 
 // A law's mean response at one friction, with its interval at the fit's level: the fitted
 // line's value at x0 and value +- t se, se^2 = var(intercept) + x0^2 var(slope)
-// + 2 x0 cov(intercept, slope) (= sigma^2 (1/n + (x0 - xbar)^2 / Sxx)), t =
-// student_t_quantile(level, dof). What the calibration alone leaves uncertain in a macro phi or
-// c that a scene sets through it (the cliff: phi = 34 deg, c at its first failure).
-//   friction_law_band: phi (deg) at tan_phi_mu;
-//   cohesion_law_band: c / c_mu (Pa per N/m) = K3 / tan^K4 at tan_phi_mu, the interval exp()
-//   of ln's (not symmetric).
-// Both NaN when the law was not fitted, or tan_phi_mu < 0 (friction) or <= 0 (cohesion, whose
-// law is in ln tan); the interval is the whole line
-// (+-infinity) when the fit has no degree of freedom.
+// + 2 x0 cov(intercept, slope), t = student_t_quantile(level, dof): what the calibration alone
+// leaves uncertain in a macro phi or c set through it. friction_law_band: phi (deg) at
+// tan_phi_mu; cohesion_law_band: c / c_mu (Pa per N/m) = K3 / tan^K4 at tan_phi_mu, the
+// interval exp() of ln's (not symmetric). Both NaN when the law was not fitted, or tan_phi_mu
+// < 0 (friction) or <= 0 (cohesion); the whole line (+-infinity) with no degree of freedom.
 struct LawBand {
   double value = 0.0, lo = 0.0, hi = 0.0;
 };
@@ -162,19 +143,15 @@ LawBand friction_law_band(const FrictionLaw& law, double tan_phi_mu);
 LawBand cohesion_law_band(const CohesionLaw& law, double tan_phi_mu);
 
 // ---------------------------------------------------------------------------------------
-// 3. c_lim at one tan_phi_mu.
-// Input: the envelopes of several c_mu at the same tan_phi_mu. The reference is the envelope
-// of the smallest c_mu (the paper: unbonded, c_mu = 0). CRITERION: the envelope of c_mu_j is
-// parallel to the reference when
+// 3. c_lim at one tan_phi_mu, from the envelopes of several c_mu at it; the reference is the
+// smallest c_mu's (the paper: unbonded). CRITERION: c_mu_j's envelope is parallel when
 //     z_j = |a_j - a_ref| / sqrt(se(a_j)^2 + se(a_ref)^2) <= z_max        (default z_max = 2),
-// a the envelope slope sin(phi) and se its standard error (the tests of different sets are
-// independent, so the variances add). Sets are scanned in increasing c_mu; the first set that
-// is not parallel, or whose envelope fit was refused, ends the range. c_lim is the fitted macro
-// cohesion of the last parallel set (Pa), c_mu_lim its c_mu; the first non-parallel set's
-// cohesion is an upper bracket (c_lim lies between the two). An envelope with infinite se
-// (2 points) is never significantly different: give each set 3 or more confining pressures.
-// The paper takes the smallest c_lim over the tan_phi_mu values (conservative): see
-// conservative_c_lim.
+// a the envelope slope sin(phi), se its standard error (independent sets: variances add).
+// Scanned in increasing c_mu, the first set not parallel (or whose fit was refused) ends the
+// range: c_lim is the fitted cohesion of the last parallel set (Pa), the first non-parallel
+// one's an upper bracket. An envelope of 2 points (infinite se) is never significantly
+// different: give each set 3 or more pressures. The paper's smallest c_lim over the
+// frictions: conservative_c_lim.
 struct EnvelopeAtCohesion {
   double c_mu_N_per_m = 0.0;
   Envelope envelope;
@@ -218,7 +195,7 @@ struct FrictionSetCLim {
 struct Calibration {
   double K1_deg = 0.0;
   double K2 = 0.0;
-  double K3_per_m = 0.0;         // see UNITS above (== the paper's K3 in m^-2)
+  double K3_per_m = 0.0;         // 1/m, see UNITS above (== the paper's K3 in m^-2)
   double K4 = 0.0;
   double c_lim_Pa = 0.0;         // largest macro cohesion the laws are valid for
   double tan_phi_mu_max = 0.0;   // largest tan_phi_mu the laws were fitted over
@@ -246,9 +223,8 @@ Calibration make_calibration(const FrictionLaw& friction, const CohesionLaw& coh
 
 // The c_lim the maps use at tan_phi_mu: without per-set values, c_lim_Pa; else the smaller c_lim
 // of the two tested friction sets around tan_phi_mu (the set itself when it was tested; the
-// nearest set outside their range). A cohesion validated against the low-friction sets' limit
-// is not refused at a friction whose envelopes stay parallel further (the sweep's tan 0.04 set
-// stops at 81 kPa, its tan 0.3 set is parallel to >= 248 kPa).
+// nearest set outside their range), so a cohesion is not refused at a friction whose
+// envelopes stay parallel further than the low-friction sets' (docs/measurements/calibration.md).
 double c_lim_at(const Calibration& cal, double tan_phi_mu);
 
 enum class MapStatus {
@@ -291,24 +267,12 @@ MacroParameters macro_from_micro(const Calibration& cal, double tan_phi_mu, doub
 
 // ---------------------------------------------------------------------------------------
 // 6. What bonds can add: the fixed-network estimate (the cohesion law's order of magnitude
-// from the bond model and the specimen's bond fabric alone).
-//
-// A bonded contact (DF, DD) admits the forces |Fs| <= c_mu + Fn tan(phi_mu), Fn >= -t_mu, with
-// t_mu = c_mu / tan(phi_mu), i.e. |Fs| <= tan(phi_mu) (Fn + t_mu): the frictional cone of an
-// unbonded contact with its apex moved to Fn = -t_mu. So the contact forces of a network that
-// keeps its bonds are f = f_c - t_mu n with f_c inside the frictional cone, and (Love-Weber,
-// sigma = (1/A) sum f l^T, compression positive) its stress is sigma_c - t_mu F, with
-//     F = (1/A) sum over the bonds of |l| n n^T   (1/m; l the branch vector, n = l / |l|)
-// the bond fabric. Taking sigma_c at the unbonded assembly's strength (its envelope
-// sigma_y = Kp sigma_x, Kp = (1 + sin phi) / (1 - sin phi), phi from t_unbonded at sigma_x =
-// p), the biaxial test that holds sigma_x = p peaks near
-//     t = t_unbonded + t_mu (F_xx Kp - F_yy) / 2
-// when no bond breaks (DD); bonds that break (DF) give less. For an isotropic fabric this is
-// the unbonded envelope shifted by the isotropic tension q = t_mu (F_xx + F_yy) / 2, a macro
-// cohesion c = q tan(phi): the fabric a cohesion c needs is F_xx + F_yy = 2 c / (t_mu tan phi).
-// Not exact: the frictional part of a network that keeps its contacts is not the unbonded
-// assembly's, whose contacts open and re-form; the bond-models study measures how close
-// (docs/measurements/calibration.md).
+// from the bond model and the specimen's bond fabric alone). A network that keeps its bonds
+// carries the unbonded assembly's stress minus t_mu F, F = (1/A) sum over the bonds of
+// |l| n n^T (1/m; l the branch vector, n = l / |l|) its bond fabric, t_mu = c_mu / tan(phi_mu);
+// so a biaxial test at sigma_x = p peaks near t_unbonded + t_mu (F_xx Kp - F_yy) / 2 when no
+// bond breaks (DD). The derivation and its limits: docs/design.md, "The calibration's
+// mathematics".
 struct BondFabric {
   std::size_t bonds = 0;
   double xx_per_m = 0.0, yy_per_m = 0.0, xy_per_m = 0.0;  // F's components, 1/m
@@ -325,23 +289,16 @@ double fixed_network_peak_t_Pa(double t_unbonded_Pa, double p_Pa, double t_mu_N_
 double fabric_needed_per_m(double cohesion_Pa, double phi_deg, double t_mu_N_per_m);
 
 // ---------------------------------------------------------------------------------------
-// 5. Text form. key_values lists (key, value) in a fixed order, numbers in the shortest form
-// that reads back to the same double (std::to_chars; inf as "inf"), so the lead can write
-// them to TOML or JSON. to_text writes
-//     # comment lines and blank lines are ignored
-//     format = demla-calibration-1
-//     K1_deg, K1_deg_ci_lo, K1_deg_ci_hi, K2, K2_ci_lo, K2_ci_hi,
-//     K3_per_m, K3_per_m_ci_lo, K3_per_m_ci_hi, K4, K4_ci_lo, K4_ci_hi,
-//     c_lim_Pa, c_lim_Pa_bracket_lo, c_lim_Pa_bracket_hi, tan_phi_mu_max, level   (numbers)
-//     commit = <rest of the line>
-//     settings = <rest of the line>
-// and, optional and repeated, one line per friction set of c_lim_by_friction:
-//     c_lim_at_tan_phi_mu = <tan_phi_mu> <c_lim_Pa> <bracketed | lower_bound>
-// one `key = value` a line (spaces around '=' optional; the value runs to the end of the line,
-// trailing spaces removed). from_text requires every other key exactly once and the format line,
-// and throws std::invalid_argument naming the line number and the key for an unknown,
-// duplicate or missing key, a malformed line or a bad number. to_text throws
-// std::invalid_argument when commit or settings holds a line break.
+// 5. Text form (the keys: docs/formats/records.md, "the calibration file"). key_values lists
+// (key, value) in a fixed order, numbers in the shortest form that reads back to the same
+// double (std::to_chars; inf as "inf"). to_text writes `format = demla-calibration-1`, then
+// one `key = value` a line (K1_deg ... level, commit, settings), then one
+// `c_lim_at_tan_phi_mu = <tan> <c_lim_Pa> <bracketed | lower_bound>` per c_lim_by_friction
+// entry; it throws std::invalid_argument when commit or settings holds a line break.
+// from_text ignores # comments and blank lines (spaces around '=' optional; a value runs to
+// the end of the line, trailing spaces removed), requires the format line and every other key
+// once, and throws std::invalid_argument naming the line and the key for an unknown,
+// duplicate or missing key, a malformed line or a bad number.
 std::vector<std::pair<std::string, std::string>> key_values(const Calibration& cal);
 std::string to_text(const Calibration& cal);
 Calibration from_text(const std::string& text);
