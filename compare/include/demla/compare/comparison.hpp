@@ -4,8 +4,8 @@
 // DIR/cliff.json, like a calibration test), the limit-analysis sequence of the same cliff
 // (la::run_failure_sequence: same H, gamma, phi, beta = 90 deg, strong erosion), and the
 // limit analysis recomputed on the DEM's own profile before each DEM failure
-// (dem_profile.hpp), paired failure k with failure k in a report document (report.json; the
-// schema is written in build_report() below and in data/gates/README.md's pointers).
+// (dem_profile.hpp), paired failure k with failure k in a report document (report.json; its
+// keys: docs/formats/records.md).
 //
 // Relative errors are signed, (DEM - reference) / reference. The DEM run is a separate
 // process so that a run is cached by its inputs (run_key) and the ladder's rungs are
@@ -113,19 +113,14 @@ struct CompareSettings {
 };
 
 // The report document of a finished run in run_dir (DIR/cliff.json read as a
-// dem::CliffRecord, the run file and
-// DIR/<name>.weathering.h5): "schema", "scene" (file, name, sha256, lambda, particles, H,
-// gamma, phi, beta, calibration, tan_phi_mu, overrides), "dem" (wall time, stop, erosion,
-// failures with c/(gamma H), bracket, L/H, moving discs, steps, wall times, spiral_fit), "la"
-// (wall time, stop, failures with c/(gamma H), L/H, cascade, mechanism), "la_on_dem_profile"
-// and "pairs" (per DEM failure: the relative errors of c/(gamma H) and L/H against each LA
-// reference, and of the fitted spiral's r0 against the LA mechanism's). With a calibration band
-// (calibration_band, under "calibration_band"): each DEM failure's
-// "c_over_gammaH_calibration_ci" (its c/(gamma H) times the band's factors), each LA failure's
-// "c_over_gammaH_phi_ci" (the LA sequences at the ends of the phi band), and per pair
-// "la_in_dem_calibration_band" (the LA's c/(gamma H) within the DEM's band). Provenance is added
-// by the caller (add_provenance). Throws std::runtime_error naming the file that is missing
-// or malformed.
+// dem::CliffRecord, the run file and DIR/<name>.weathering.h5): "schema", "scene", "dem",
+// "la", "la_on_dem_profile" and "pairs" (per DEM failure the signed relative errors against
+// each LA reference); with a calibration band (calibration_band) also each DEM failure's
+// "c_over_gammaH_calibration_ci" (its c/(gamma H) times the band's factors), each LA
+// failure's "c_over_gammaH_phi_ci" (the LA sequences at the ends of the phi band) and per
+// pair "la_in_dem_calibration_band". Every key: docs/formats/records.md, "report.json".
+// Provenance is added by the caller (add_provenance). Throws std::runtime_error naming the
+// file that is missing or malformed.
 nlohmann::json build_report(const RunSpec& run, const std::filesystem::path& run_dir, const CompareSettings& settings);
 
 // The "pairs" array of a report from its "dem", "la" and "la_on_dem_profile" sections.

@@ -1,60 +1,13 @@
 #pragma once
-// The geometry that links a DEM cliff state to limit analysis (report.json: docs/formats/records.md):
-//  - dem_surface(): the current soil surface of a DEM cliff as a polyline in the LA frame;
-//  - dem_profile(): that polyline as a la::Profile (front ground, face, top);
-//  - bound_on_dem_profile(): the critical log-spiral mechanism of the DEM's own profile;
-//  - fit_log_spiral(): the DEM failure surface of an onset's velocity field as a log spiral;
-//  - spiral_fields(): a la::Mechanism's spiral in the same fields, to report both side by side.
-//
-// FRAME AND UNITS (COMPARE_SCHEMA.md): the LA frame, origin at the toe of the ORIGINAL cliff
-// (x_face, y_ground of dem::derive), x into the soil (to the right in the DEM frame: the soil
-// is behind the face at x > x_face, so no mirroring), y up, lengths over H (`_over_H`):
-// x_la = (x - x_face) / H, y_la = (y - y_ground) / H. Angles as la::LogSpiral: theta measured
-// CLOCKWISE from +x about the spiral's centre, point = centre + r (cos theta, -sin theta),
-// r = r0 exp((theta - theta0) tan_phi); a failure spiral runs from theta0 (upper exit, on the
-// top) to thetah > theta0 (lower exit, on the face, the toe or the ground).
-//
-// THE SURFACE RULE (dem_surface):
-//  1. Material: by default (SurfaceMaterial::bonded) only discs with at least one intact bond
-//     (BondState::intact). Why: the limit analysis with strong erosion models the soil left
-//     after each failure as cohesive material only; a disc whose bonds all broke is debris
-//     (strong erosion deletes the falling wedge, but a wedge that stops within the erosion
-//     distance stays, and a loose disc may rest on the face or the front ground), and counting
-//     it would give the LA a cohesive buttress the DEM does not have. A state without bond
-//     arrays (contacts.bond empty: nothing was ever bonded, so nothing detached) counts every
-//     disc. SurfaceMaterial::all counts every disc present.
-//  2. The upper envelope of the union of those discs over the whole width [0, W]: at
-//     abscissa x, the highest point y_c + sqrt(r^2 - (x - x_c)^2) of the discs covering x,
-//     sampled every sample_over_r_min * r_min (lambda-scaled radii) and at every disc's centre
-//     and edges x_c -+ r (and just outside them), so a face, which is a jump of the envelope
-//     at a disc's edge, stays exactly vertical (a regular grid alone tilts it over one sample:
-//     beta = 89.1 deg at r_min = 0.015 H cost 2.4 % of c/(gamma H) on a lattice cliff; a strip
-//     rule of width 2 r_max, as surface_height_m uses, would tilt it over 2 r_max). Samples
-//     covered by no disc are skipped. Then a flat closing of half-width closing_over_r_max *
-//     r_max: y(x) = min(highest envelope point within that distance on the left, on the
-//     right). It fills the V-shaped pores between neighbouring discs (up to r deep: left in,
-//     they notch the face and the LA search rejects the mechanisms that graze them) and keeps
-//     every step where it is (a face stays vertical, a crest and a toe sharp).
-//     OVERHANGS: the envelope is a function y(x): material under an overhang is filled in (the
-//     LA profile is then the overhang's vertical shadow). A bonded overhang of a DEM face is a
-//     few discs at most; the error it makes is the overhang's size.
-//  3. Levels: the top level y_top = the mean over strips of width 2 r_max in the last H before
-//     the back wall of the highest envelope point per strip (the highest disc top, as
-//     dem::surface_height_m; the intact cliff: the top wall). The front ground is the level
-//     y_la = 0 (y_ground, the front-ground wall: the foundation's disc tops touched it).
-//  4. Crest: the smallest sample x such that every sample behind it lies above y_top -
-//     top_band_over_r_max * r_max (the crest of intact material within 2 r_max of the top, as
-//     the cliff's L at rest). Toe: the largest sample x in front of the crest such that every
-//     sample in front of it lies below ground_band_over_r_max * r_max. A pit below y = 0
-//     between the toe and the crest (a failure that dug under the toe) is part of the face;
-//     in front of the toe the ground is the level y = 0 whatever the discs there (the LA's
-//     front ground: soil to any depth below that level).
-//  5. The face = (toe, 0), the samples between, (crest, y_top); each y clamped to <= y_top
-//     (a lip above the top level is cut to it); simplified by Douglas-Peucker to
-//     simplify_over_r_max * r_max (the envelope's pores are r deep: they carry no information
-//     at the scale of the mechanism, and each profile vertex costs the LA search time).
-//  The polyline: the front-ground start (the left wall, x_la = -x_face / H, y = 0), the toe,
-//  the simplified face, the crest, the back end (the back wall, y_top).
+// The geometry that links a DEM cliff state to limit analysis: dem_surface() (the soil
+// surface as a polyline), dem_profile() (that polyline as a la::Profile), bound_on_dem_profile()
+// (the critical mechanism of the DEM's own profile), fit_log_spiral() (an onset's failure
+// surface as a log spiral) and spiral_fields() (a mechanism's spiral in the same fields).
+// FRAME AND UNITS: the LA frame, origin at the toe of the ORIGINAL cliff (x_face, y_ground of
+// dem::derive), x into the soil, y up, lengths over H (`_over_H`); angles as la::LogSpiral
+// (theta clockwise from +x about the centre, r = r0 exp((theta - theta0) tan_phi), theta0 the
+// upper exit, thetah > theta0 the lower). The rules in full: docs/design.md, "The DEM's own
+// profile and the fitted spiral"; the report's fields: docs/formats/records.md.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -80,9 +33,13 @@ struct SurfaceOptions {
   double closing_over_r_max = 1.0;    // pore filling: flat closing half-width / r_max, >= 0
 };
 
-// The soil surface of a state in the LA frame (header comment). ok = false (with a message)
-// when no disc counts, or no crest or toe can be found; never throws for a bad state (a bad
-// spec throws as dem::derive does).
+// The soil surface of a state in the LA frame: the upper envelope of the counted discs (by
+// default those with an intact bond) sampled at every disc's edges, its pores closed over
+// closing_over_r_max, the top level from the last H before the back wall, crest and toe by
+// their bands, the face between simplified by Douglas-Peucker; the polyline runs from the
+// left wall along y = 0 to the toe, up the face to the crest, along y_top to the back wall
+// (docs/design.md, "The surface rule"). ok = false (with a message) when no disc counts, or no
+// crest or toe can be found; never throws for a bad state (a bad spec throws as dem::derive).
 struct DemSurface {
   bool ok = false;
   std::string message;
@@ -110,13 +67,9 @@ la::Profile dem_profile(const DemSurface& surface, const la::SearchOptions& opti
 // tan(phi of the spec: the MACRO phi), reference height 1 (H units), options): the same call
 // and admissibility rules as la::run_failure_sequence (a lower exit at the toe level or
 // higher, Admissibility::below_toe_level). L_over_H as la::FailureRecord::L_over_H: the upper
-// exit's x (the new crest) minus the original face x (0), over H.
-// WHICH STATE: before failure 1, the prepared cliff (the run file's last checkpoint; the first
-// onset's state has nearly the same surface); before failure k > 1, the REST checkpoint of
-// failure k - 1. Not an onset: there the block's bonds are breaking and the bonded rule
-// already drops discs of the moving block (at the small cliff's second onset the profile
-// has a notch where the block is). The DEM cliff's top settles under gravity (0.958 H at
-// lambda = 400), so the bound before failure 1 is below LA's 0.1377 by about that much.
+// exit's x (the new crest) minus the original face x (0), over H. WHICH STATE: before failure
+// 1, the prepared cliff; before failure k > 1, the REST checkpoint of failure k - 1; never an
+// onset (the bonded rule already drops discs of the moving block there).
 struct DemBound {
   bool found = false;
   std::string message;            // why not found, or empty
@@ -133,7 +86,7 @@ struct DemBound {
 DemBound bound_on_dem_profile(const dem::CliffSpec& spec, const dem::State& state,
                               const la::SearchOptions& options = {}, const SurfaceOptions& surface_options = {});
 
-// A log spiral in the report's fields (COMPARE_SCHEMA.md "mechanism" / "spiral_fit").
+// A log spiral in the report's fields (report.json's "mechanism" / "spiral_fit").
 struct SpiralFields {
   la::Vec2 centre_over_H{0.0, 0.0};
   double r0_over_H = 0.0;
@@ -145,51 +98,26 @@ struct SpiralFields {
 // units, as DemBound's; H for la::FailureRecord::mechanism, which is in metres).
 SpiralFields spiral_fields(const la::Mechanism& m, double length_unit_m = 1.0);
 
-// FIT OF THE DEM FAILURE SURFACE AT AN ONSET (fit_log_spiral):
-//  1. Moving discs: speed above moving_fraction (10 %) of the largest (as cliff.hpp's onset);
-//     of them, the failing block: the connected group (neighbours: gap below r_min) with the
-//     largest sum of r^2 v^2. At an onset the bond breakage shakes discs all over the cliff
-//     above 10 % of the largest speed (the small cliff's first onset: ~80 of 175 "moving"
-//     discs, far behind the block); they would spoil the fit and count neither as moving nor
-//     as still.
-//  2. Rigid rotation v = omega z x (p - c) fitted by least squares to the block's velocities
-//     (linear in omega, omega c_x, omega c_y); the discs whose velocity differs from the fit
-//     by more than outlier_fraction of their own speed are dropped and the fit done again
-//     once. omega < 0 is a clockwise rotation (a block leaving the face). A centre farther
-//     than max_centre_over_H from the block is no centre: the block slides (a translation,
-//     the limit of a rotation about a centre at infinity; the small cliff's first onset at
-//     lambda = 400 is such a sliding wedge), omega = 0 is reported and the reference motion
-//     of the outlier test is the mean velocity.
-//  3. The interface: one point per pair (moving disc, still disc touching it: gap below
-//     r_min), at their contact point. It is the failure surface (and, at the top and the toe,
-//     a disc or two of the surfaces beside it).
-//  4. The spiral of growth tan_phi (the macro phi: the LA's normality) about a centre C:
-//     ln r = ln A + theta tan_phi, ln A the mean of ln r_i - theta_i tan_phi over the
-//     interface (least squares with the slope fixed). C = the rotation centre when there is
-//     one and at least half the block's discs lie inside that spiral (centre_from =
-//     "rotation"); else the centre within max_centre_over_H of the interface that minimises
-//     the variance of ln r_i - theta_i tan_phi with at least half the block inside (shrinking
-//     grids; centre_from = "geometry"). rms_over_H = rms of r_i - r(theta_i).
-//  5. theta0: where the spiral, followed from the interface's smallest angle towards smaller
-//     angles, leaves the soil (the onset state's envelope, dem_surface's rule): the upper exit
-//     on the top; thetah: from the largest angle towards larger ones (the face, the toe or the
-//     ground in front). r0 = A exp(theta0 tan_phi). Below the toe level the foundation is
-//     soil that does not move: a spiral through the toe would run on in it, so the walk also
-//     stops at a floor, the lowest moving disc's bottom or the toe level, whichever is lower
-//     (a DEM block reaching under the toe: its spiral is cut at its lowest moving disc).
-//     The exits use SurfaceMaterial::all by default: at an onset nothing has been eroded yet,
-//     and the discs of the slip surface whose bonds all broke are still soil there.
-// ok = false with a message (never a throw, never NaN in the fields) when: no disc, no motion,
-// fewer than min_moving moving discs in the block, fewer than min_points interface points, no
-// centre keeping the block inside, or no exit found.
+// FIT OF THE DEM FAILURE SURFACE AT AN ONSET (fit_log_spiral): the failing block is the
+// connected group of moving discs (speed above moving_fraction of the largest) with the largest
+// sum of r^2 v^2; a rigid rotation fitted to its velocities (outliers dropped once) gives the
+// centre, unless it lies beyond max_centre_over_H (a sliding block: omega = 0); the interface
+// is the contact points of moving and still discs; the spiral of growth tan_phi (the macro phi)
+// is fitted to it in ln r about that centre (centre_from "rotation") or about the centre that
+// fits best with half the block inside ("geometry"); theta0 and thetah where it leaves the
+// soil (SurfaceMaterial::all). Steps in full: docs/design.md, "The DEM's own profile and the
+// fitted spiral".
 struct SpiralFitOptions {
   double moving_fraction = 0.1;
   double outlier_fraction = 0.5;
   double max_centre_over_H = 5.0;
   std::uint32_t min_moving = 5;
   std::uint32_t min_points = 5;
-  SurfaceOptions surface{SurfaceMaterial::all};  // for the exits (step 5)
+  SurfaceOptions surface{SurfaceMaterial::all};  // for the exits (theta0, thetah)
 };
+// ok = false with a message (never a throw, never NaN in the fields) when: no disc, no motion,
+// fewer than min_moving moving discs in the block, fewer than min_points interface points, no
+// centre keeping the block inside, or no exit found.
 struct SpiralFit {
   bool ok = false;
   std::string message;
@@ -200,7 +128,7 @@ struct SpiralFit {
   double tan_phi = 0.0;
   double rms_over_H = 0.0;
   std::uint32_t points = 0;            // interface points fitted
-  std::string centre_from;             // "rotation" or "geometry" (step 4)
+  std::string centre_from;             // "rotation" or "geometry" (above)
   la::Vec2 upper_exit_over_H{0.0, 0.0};  // the spiral at theta0 (on the top)
   la::Vec2 lower_exit_over_H{0.0, 0.0};  // the spiral at thetah
   double omega_rad_per_s = 0.0;        // rigid rotation rate (< 0: clockwise; 0: a translation)
@@ -222,10 +150,7 @@ SpiralFit fit_log_spiral(const dem::CliffSpec& spec, const dem::State& onset_sta
 // dir/<stem>.png and dir/<stem>.svg (and its log, dir/gnuplot/<stem>_gnuplot.log).
 // The discs are coloured by bond state (intact: every bond of the disc intact or never
 // bonded; broken: at least one of its bonds broken), the window is the cliff near the face.
-// la_spiral: the limit-analysis mechanism's spiral (spiral_fields(FailureRecord::mechanism,
-// H), or of DemBound::mechanism); drawn when r0_over_H > 0. fit: drawn when fit.ok.
-// ok = false (with a message; the data and scripts are written anyway) when gnuplot is
-// missing or fails; throws std::runtime_error when dir cannot be written.
+
 // The velocity arrows of the cliff's figures (this onset figure and demla cliff's), at one
 // scale fixed by the scene, not by the fastest disc, so a cliff at rest shows short arrows or
 // none: the reference speed is the rest test's limit (cliff.hpp: at rest once no disc moved
@@ -243,6 +168,10 @@ struct VelocityArrows {
 };
 VelocityArrows velocity_arrows(const dem::CliffSpec& spec);
 
+// la_spiral: the limit-analysis mechanism's spiral (spiral_fields(FailureRecord::mechanism,
+// H), or of DemBound::mechanism); drawn when r0_over_H > 0. fit: drawn when fit.ok.
+// ok = false (with a message; the data and scripts are written anyway) when gnuplot is
+// missing or fails; throws std::runtime_error when dir cannot be written.
 struct FigureResult {
   bool ok = false;
   std::string message;

@@ -1,28 +1,12 @@
 #pragma once
-// Figures of `demla compare`, written as gnuplot scripts plus data files and
-// rendered to NAME.png and NAME.svg by gnuplot through run_program (process.hpp: no shell).
-//  - sequence_figure: c/(gamma H) against L/H of the pure limit-analysis sequence, the limit
-//    analysis on the DEM's own profile and the DEM (the paper's figure 24), each point
-//    numbered by its failure, with error bars: the DEM's onset bracket of c and its
-//    calibration band, the LA's c over the calibration's band of phi; the paper's reading
-//    beside ours. The paper's text prints no point of figure 24 (only its axes and
-//    legend); what it states is drawn: DEM (lambda = 66.7) within 20 % of LA in c/(gamma H)
-//    and 14 % in L/H (a box around each LA point), and the second failure under strong
-//    erosion at c/(gamma H) = 0.049 (section 5.3.3; lambda not stated; a horizontal line).
-//    paper_figure24_caption() says so, for the report under the figure.
-//  - error_time_figure: for the ladder, each rung's |relative error| of c/(gamma H) (first
-//    failure, and the mean over failures) against its wall time (log x), the Pareto front of
-//    each marked (pareto_front, below) and joined as a staircase.
-//  - error_lambda_figure: for a ladder with packings (--ladder-seeds), each packing's signed
-//    relative error of the first failure's c/(gamma H) against lambda (log x, finer to the
-//    right), each lambda's mean with its 95 % interval (ladder_by_lambda), zero marked, and
-//    the trend's verdict (ladder_trend) in the title.
-// Each writes its gnuplot scripts and data, and gnuplot's log, in dir/gnuplot, and the figure
-// as dir/NAME.png and dir/NAME.svg (beside the report's index.html only the figures). Each
-// returns true when both files were made. Before rendering, NAME.png and NAME.svg are
-// removed, and again when gnuplot is missing or fails, so no stale figure of an earlier run
-// survives; the reason goes to *note (when given) and the data and scripts stay for a rerun
-// by hand (`gnuplot NAME_render.gp` in dir/gnuplot).
+// Figures of `demla compare` (sequence_figure, error_time_figure, error_lambda_figure), written
+// as gnuplot scripts plus data files and rendered to NAME.png and NAME.svg by gnuplot through
+// run_program (process.hpp: no shell). Each writes its scripts, data and gnuplot's log in
+// dir/gnuplot and the figure as dir/NAME.png and dir/NAME.svg (beside the report's index.html
+// only the figures), and returns true when both files were made. Before rendering, NAME.png
+// and NAME.svg are removed, and again when gnuplot is missing or fails, so no stale figure of
+// an earlier run survives; the reason goes to *note (when given) and the data and scripts stay
+// for a rerun by hand (`gnuplot NAME_render.gp` in dir/gnuplot).
 #include <cstddef>
 #include <filesystem>
 #include <limits>
@@ -51,13 +35,20 @@ struct SequenceFigureInput {
   SequenceSeries la;                 // pure limit-analysis sequence (the paper's boxes go round these)
   SequenceSeries la_on_dem_profile;  // LA on the DEM's profile before each DEM failure
   std::vector<SequenceSeries> dem;   // one or more DEM sequences
-  bool paper_reading = true;         // draw the paper's statements (see above)
+  bool paper_reading = true;         // draw the paper's statements (see sequence_figure)
 };
 // The figure's input from report.json: la.failures (with c_over_gammaH_phi_ci as the band),
 // la_on_dem_profile.failures (found ones), dem.failures (c_bracket as the bracket,
 // c_over_gammaH_calibration_ci as the band); each point's index is the entry's "index" (else
 // its position); the DEM label names lambda when scene.lambda is given.
 SequenceFigureInput sequence_figure_input(const nlohmann::json& report);
+// c/(gamma H) against L/H of the pure LA sequence, the LA on the DEM's own profile and the DEM
+// (the paper's figure 24), each point numbered by its failure, with error bars: the DEM's onset
+// bracket of c and its calibration band, the LA's c over the calibration's band of phi. The
+// paper's text prints no point of figure 24 (only its axes and legend); what it states is
+// drawn beside ours: DEM (lambda = 66.7) within 20 % of LA in c/(gamma H) and 14 % in L/H (a
+// box around each LA point), and the second failure under strong erosion at c/(gamma H) =
+// 0.049 (section 5.3.3; lambda not stated; a horizontal line). paper_figure24_caption() says so.
 bool sequence_figure(const std::filesystem::path& dir, const std::string& name, const SequenceFigureInput& input,
                      std::string* note = nullptr);
 // What the paper's text gives of figure 24, for the caption.
@@ -81,11 +72,17 @@ struct LadderRungPoint {
 // The rungs of report["ladder"]["rungs"] that have a wall time and errors: error_c_first
 // (or error_c_rel[0]) and the mean of |error_c_rel|.
 std::vector<LadderRungPoint> ladder_points(const nlohmann::json& report);
+// For the ladder: each rung's |relative error| of c/(gamma H) (first failure, and the mean over
+// failures) against its wall time (log x), the Pareto front of each marked (pareto_front) and
+// joined as a staircase.
 bool error_time_figure(const std::filesystem::path& dir, const std::string& name, const std::string& title,
                        const std::vector<LadderRungPoint>& rungs, std::string* note = nullptr);
 
-// ladder: report["ladder"] ({"rungs", "by_lambda", "trend"}). False (and a note) when no lambda
-// has two packings or more.
+// For a ladder with packings (--ladder-seeds): each packing's signed relative error of the
+// first failure's c/(gamma H) against lambda (log x, finer to the right), each lambda's mean
+// with its 95 % interval (ladder_by_lambda), zero marked, and the trend's verdict
+// (ladder_trend) in the title. ladder: report["ladder"] ({"rungs", "by_lambda", "trend"}).
+// False (and a note) when no lambda has two packings or more.
 bool error_lambda_figure(const std::filesystem::path& dir, const std::string& name, const nlohmann::json& ladder,
                          std::string* note = nullptr);
 

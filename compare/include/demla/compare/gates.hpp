@@ -1,26 +1,14 @@
 #pragma once
 // Accuracy gates of `demla compare`: TOML gate files in two tiers, evaluated on a
-// comparison's report.json (COMPARE_SCHEMA.md), written as the report's "gates" array and as
-// JUnit XML, and (regression tier) refreshed from a new report with the list of what changed.
-//
-// - regression tier (`tier = "regression"`): each gate reads one number of report.json by an
-//   RFC 6901 JSON pointer and compares it with the value stored in the file (tight
-//   tolerances: the deterministic figures of a named scene).
-// - physics tier (`tier = "physics"`): each gate compares, for one DEM failure index, a DEM
-//   figure (c/(gamma H), L/H, or the fitted spiral's r0/H, theta0, thetah) with the same
-//   figure of a limit-analysis reference ("la": the pure LA sequence, or "la_on_dem_profile":
-//   LA on the DEM's own profile before that failure).
-// The file format (keys, types, defaults, pass rule) is documented in data/gates/README.md;
-// the loader below enforces it. A malformed file throws dem::SceneFileError naming the file,
-// line and key (the CLI maps it to exit code 2).
-//
-// Pass rule: error_rel = (value - reference) / reference (signed), error_abs = value -
-// reference. A gate with tolerance_rel passes when |error_rel| <= tolerance_rel; with
-// tolerance_abs when |error_abs| <= tolerance_abs; with both when either holds. A NaN never
-// passes. A gate whose value or reference is absent from the report (a DEM failure that did
-// not happen, a spiral fit that failed, LA on the DEM profile that found no mechanism, a
-// pointer that leads nowhere or to a non-number) fails, unless `required = false`: then it is
-// skipped (passed, skipped = true).
+// comparison's report.json (docs/formats/records.md), written as the report's "gates" array
+// and as JUnit XML, and (regression tier) refreshed from a new report with the list of what
+// changed. Regression tier: one number of report.json by an RFC 6901 pointer against the value
+// stored in the file. Physics tier: a DEM figure of one failure (c/(gamma H), L/H, the fitted
+// spiral's r0/H, theta0, thetah) against the same figure of a limit-analysis reference ("la"
+// or "la_on_dem_profile"). Pass rule: |error_rel| <= tolerance_rel or |error_abs| <=
+// tolerance_abs (either, when both are given); a NaN never passes; an absent figure fails
+// unless `required = false` (then skipped). The file format, the pass rule and the messages:
+// data/gates/README.md; a malformed file throws dem::SceneFileError naming the file, line, key.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -110,7 +98,7 @@ struct GateOutcome {
                             // -34.9 % (tolerance 40 %)"
 };
 
-// Evaluate every gate of `file` on a report.json (COMPARE_SCHEMA.md), in file order.
+// Evaluate every gate of `file` on a report.json, in file order.
 std::vector<GateOutcome> evaluate_gates(const GateFile& file, const nlohmann::json& report);
 
 bool all_passed(const std::vector<GateOutcome>& outcomes);

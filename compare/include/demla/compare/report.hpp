@@ -1,35 +1,14 @@
 #pragma once
-// The report of `demla compare` (schema "demla.compare/1", docs/formats/records.md): from one report.json, the folder a user opens.
-//
-// Files written into dir (each atomically: <file>.tmp, then rename):
-//   report.json  the input, pretty-printed;
-//   report.md    and index.html with the SAME content: both are rendered from one list of
-//                blocks (headings, paragraphs, tables, figures) built once from the json, so
-//                a number cannot differ between them;
-//   failures.csv, spirals.csv, gates.csv, ladder.csv, ladder_by_lambda.csv, stability.csv: one
-//                per table whose section is present. Their headers are identifiers (the
-//                report.json keys where there is one: dem_c_over_gammaH, error_c_vs_la, ...)
-//                and each field holds one value: a full precision number (errors as fractions,
-//                units in the identifier: wall_time_s), a 1/0 flag or a text; an interval is
-//                two fields (..._lo, ..._hi), a list one field per entry (error_c_rel_1, ...);
-//                an absent value is an empty field.
-//   The figures (figures.hpp) put their gnuplot scripts, data and logs in dir/gnuplot.
-//
-// Rules, enforced here:
-//  - Every section is optional: a table is written when its section is present.
-//  - index.html is self-contained: it opens from disk with no server and no network; its CSS
-//    and its one script are inline, and every figure is embedded as a data: URI (PNG, or SVG
-//    when the entry names only an SVG), so the single file still works when copied alone.
-//    It holds no http:// or https:// reference.
-//  - All text from the json is escaped (HTML entities in index.html, backslash escapes in
-//    report.md; CSV fields are quoted per RFC 4180 when they hold , " or a line break).
-//  - A figure listed in report["figures"] whose file is missing is said so in both files (a
-//    paragraph naming the file and the figure entry's "note" if any), never a broken image.
-//  - The inline script marks each image once the page has loaded: data-ok="1" when it decoded
-//    (naturalWidth > 0), "0" otherwise, and the body gets data-images-ok="<ok>/<total>": the
-//    headless-browser test reads these from the dumped DOM.
-// figures entries: {"file": "x.png", "svg": "x.svg", "title": "...", "caption": "...",
-// "note": "..."}; "caption" and "note" are optional additions to the schema.
+// The report of `demla compare` (schema "demla.compare/1"): from one report.json, the folder
+// a user opens. Written into dir, each file atomically: report.json (pretty-printed),
+// report.md and index.html (the same content, rendered from one list of blocks), and one CSV
+// per table whose section is present (failures, spirals, gates, ladder, ladder_by_lambda,
+// stability: identifier headers, one value per field). index.html is self-contained (inline
+// CSS and script, figures as data: URIs, no http reference); all text from the json is
+// escaped; a listed figure whose file is missing is said so, never a broken image; the
+// script marks each image data-ok for the headless-browser test. The keys, the CSV form and
+// these rules in full: docs/formats/records.md, "report.json". The figures (figures.hpp) put
+// their gnuplot scripts, data and logs in dir/gnuplot.
 #include <filesystem>
 #include <string>
 #include <string_view>

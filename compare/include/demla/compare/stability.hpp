@@ -3,15 +3,13 @@
 // each of which must either run clean (finite results, no NaN, energy bounded, the guards
 // quiet) or stop with a named reason; none may hang (every DEM case has a step budget).
 //   LA:  phi = 0; phi = 89.9 with beta = 90; beta just above phi (34.01 on 34); 1000 failures.
-//   DEM (the run's cliff with overrides, one failure, a step budget): stiffness 5e3 and 5e6
-//        kN/m (Table I's range of overlap ratios); no bonds (c = 0: the cliff collapses); bonds
-//        1e6 times the first failure's cohesion; tan(phi_mu) = 0 (phi = K1 of the
-//        calibration); the smallest and the largest lambda the cliff accepts (cliff.hpp:
-//        max_particles and H >= 10 r_max).
-// A case's row: {"side", "name", "status" ("clean" | "stopped"), "reason", "wall_time_s",
-// "detail"}. "stopped" means a named stop (a refusal at load, a numerical-trouble stop, the
-// step budget), never a crash: a run that crashed or produced a non-finite number is
-// "failed", which the suite reports and the caller may gate on.
+//   DEM (the run's cliff, one failure): stiffness 5e3 and 5e6 kN/m (Table I's range); no
+//        bonds (the cliff collapses); bonds 1e6 times the first failure's cohesion;
+//        tan(phi_mu) = 0 (phi = K1); the smallest and largest lambda the cliff accepts
+//        (max_particles; H >= 10 r_max).
+// A case's row: {"side", "name", "status", "reason", "wall_time_s", "detail"}: "clean",
+// "stopped" (a named stop: a refusal at load, a numerical-trouble stop, the step budget) or
+// "failed" (a crash or a non-finite number), which the suite reports and the caller may gate on.
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -23,8 +21,8 @@
 namespace demla::compare {
 
 struct StabilityOptions {
-  std::uint64_t dem_step_budget = 400000;  // --stop-at-step of each DEM case (the small cliff's whole
-                                          // run is 340 000 steps at the default stiffness)
+  std::uint64_t dem_step_budget = 400000;  // --stop-at-step of each DEM case (above the small
+                                          // cliff's whole run: docs/measurements/stability.md)
   bool dem = true;
   bool la = true;
 };
