@@ -1,45 +1,14 @@
 #pragma once
 // The critical mechanism of a profile: the admissible log-spiral mechanism that needs the
 // largest cohesion, c / (gamma H) = max over mechanisms of first moment / (H * integral r^2
-// dtheta), found by bounded global searches polished by a local one.
-//
-// Everything is computed in units of the reference height H (lengths / H): results do not
-// depend on H, and nothing overflows as H^3 for extreme H. Mechanisms are returned in metres.
-//
-// Search box, each coordinate in [0, 1]:
-//   x0  lower exit: on the face, its distance from the crest along the face is
-//       face_length * min_face_fraction^x0 (x0 = 0 is the toe, log-scaled towards the crest);
-//       only the part of the face at the toe level or higher is searched (docs/design.md: "the
-//       toe or higher"; a pit an earlier spiral dug below the toe level is air);
-//       for the below-toe family, the distance in front of the toe, log-scaled from
-//       min_front_offset_over_H * H (x0 = 0) to max_front_offset_over_H * H (x0 = 1);
-//   x1  upper exit: its distance behind the crest over the lower exit's depth below the top
-//       (plus, in front of the toe, its distance from the toe), min_exit_offset_over_depth *
-//       (max/min)^x1 (log-scaled: mechanisms of every size, deep circles included);
-//   x2  the angle the spiral turns between the exits, min_span_rad * (max/min)^x2 (log-scaled).
-// On a straight face the lower bounds of x1 and x2 are multiplied by min(1, cot phi - cot beta)
-// (beta + atan(kh) in place of beta under a seismic coefficient kh): near phi = beta the
-// critical sliver is that thin (Culmann's plane wedge, which also seeds the toe pass).
-// Passes: "toe" (global over x1, x2 with the lower exit at the toe), "face" (global over all
-// three; skipped on a straight face, where a toe mechanism always governs by similarity) and
-// "below_toe" (by default on every profile: it can govern after a failure too), seeded with
-// the toe and face optima with their lower exit moved in front of the toe (near, half-way and
-// far across the box); each pass's best is polished locally over all three coordinates.
-// Inadmissible mechanisms score a penalty (<= -1) below every admissible value (> 0), graded
-// by how far they are from admissible (how far a profile vertex lies outside the spiral), so
-// the global search has a slope to follow where the admissible part of the box is small.
-// When no pass finds an admissible mechanism the search is repeated with the lower bounds
-// divided by 10 (face fraction by 100), up to max_widenings times; then it gives up
-// (CriticalResult::gave_up): that is not a proof that no mechanism exists.
-// The box is sized on the mechanism, not on H alone: while a pass's best point sits on an outer
-// size bound (the farthest upper exit behind the crest, or the farthest lower exit in front of
-// the toe) the passes are repeated over a box grown tenfold there, on a profile lengthened to
-// hold it, up to max_box_growths times. A result on an outer bound of the largest box is
-// flagged (at_search_bound), never passed off as the optimum.
-// Where the supremum lies (CriticalResult::extent): at a finite mechanism; at infinity for
-// phi = 0 without seismic load (circles deepening without bound tend to
-// deep_circle_c_over_gammaH, Taylor's gamma H / c = 5.52 for soil to any depth, which governs
-// gentle slopes); or nowhere finite for kh > tan(phi) (the level ground itself fails).
+// dtheta), found by bounded global searches ("toe", "face", "below_toe" passes over a
+// log-scaled box of lower exit, upper exit and turn angle) each polished by a local one.
+// Computed in units of the reference height H (results do not depend on H); mechanisms are
+// returned in metres. Inadmissible mechanisms score a graded penalty <= -1; a search that
+// finds none gave up (not a proof that none exists); an optimum on an outer bound of the
+// largest box is flagged (at_search_bound); the supremum may lie at infinity (phi = 0, kh = 0)
+// or nowhere finite (kh > tan(phi)): Extent. The search in full: docs/design.md, "The
+// critical-mechanism search as built".
 #include <optional>
 #include <span>
 #include <string>

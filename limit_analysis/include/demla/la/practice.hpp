@@ -3,22 +3,6 @@
 // critical height, and stability charts (Chen's gamma H / c against beta for each phi).
 // Built on the first failure of run_failure_sequence (sequence.hpp), so every answer uses
 // the same search as `demla bound` and a chart point equals a single run bit for bit.
-//
-// Factor of safety (strength reduction, the usual definition in slope stability): the F for
-// which the reduced strengths c / F and tan(phi_F) = tan(phi) / F are just critical:
-//     c / (F gamma H) = N(phi_F, beta),   N = critical c / (gamma H) of the intact slope.
-// The left side falls and N rises with F, so the root is unique. F > 1: stable; F < 1: the
-// slope fails at its own strengths.
-// With a horizontal seismic coefficient kh (SearchOptions::kh) the resultant body force is
-// turned by psi = atan(kh), and F lies between two limits:
-//   F >= tan(phi) / tan(beta + psi): the infinite slope, pseudo-static (a slab along the face:
-//        normal force W (cos beta - kh sin beta), driving force W (sin beta + kh cos beta));
-//        with c = 0, F is that value (0 when beta + psi >= 90 deg); phi_F may exceed beta;
-//   F <= tan(phi) / kh: beyond it tan(phi_F) < kh and the level ground itself fails, whatever
-//        its cohesion (mechanisms of unbounded size); at phi = 0 with kh > 0, F = 0.
-//
-// Critical height: H_cr = c / (gamma N(phi, beta)) (N does not depend on H: the bound is
-// similar in H for a straight slope).
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -61,13 +45,25 @@ struct FirstFailure {
 };
 FirstFailure first_failure(double phi_deg, double beta_deg, const SearchOptions& search = {});
 
-// How the factor of safety was fixed.
+// How the factor of safety was fixed. With a horizontal seismic coefficient kh
+// (SearchOptions::kh) the resultant body force is turned by psi = atan(kh), and F lies between
+// two limits:
+//   F >= tan(phi) / tan(beta + psi): the infinite slope, pseudo-static (a slab along the face:
+//        normal force W (cos beta - kh sin beta), driving force W (sin beta + kh cos beta));
+//        with c = 0, F is that value (0 when beta + psi >= 90 deg); phi_F may exceed beta;
+//   F <= tan(phi) / kh: beyond it tan(phi_F) < kh and the level ground itself fails, whatever
+//        its cohesion (mechanisms of unbounded size); at phi = 0 with kh > 0, F = 0.
 enum class FactorLimit {
   root,            // the strength-reduction root (a mechanism of the slope is just critical)
   infinite_slope,  // c = 0: tan(phi) / tan(beta + atan(kh)), a slab along the face
   level_ground,    // kh > 0: tan(phi) / kh, where the level ground fails (mechanisms of unbounded size)
 };
 
+// Factor of safety (strength reduction, the usual definition in slope stability): the F for
+// which the reduced strengths c / F and tan(phi_F) = tan(phi) / F are just critical:
+//     c / (F gamma H) = N(phi_F, beta),   N = critical c / (gamma H) of the intact slope.
+// The left side falls and N rises with F, so the root is unique. F > 1: stable; F < 1: the
+// slope fails at its own strengths.
 struct FactorOfSafetyResult {
   bool found = false;
   double factor = 0.0;                // F
@@ -87,6 +83,8 @@ struct FactorOfSafetyResult {
 };
 FactorOfSafetyResult factor_of_safety(const SlopeInput& input);
 
+// Critical height: H_cr = c / (gamma N(phi, beta)) (N does not depend on H: the bound is
+// similar in H for a straight slope).
 struct CriticalHeightResult {
   bool found = false;
   double height_m = 0.0;       // H_cr

@@ -1,18 +1,14 @@
 #pragma once
 // Successive failures of a slope under uniform weathering with strong erosion (Utili & Nova
-// 2008, section 5; docs/design.md "Limit analysis"): cohesion falls uniformly; each failure removes
-// its block (erosion carries it away), the profile becomes toe + spiral arcs + top, and the
-// next critical mechanism of the new profile gives the next failure. A new profile already
-// unstable at the current cohesion (critical c >= last c) fails at once, at the same c (a
-// cascade).
-//
-// The ground in front of the toe is soil to any depth below the level y = 0 (the front
-// ground line); a later mechanism leaves from the toe level or higher, never from a pit an
-// earlier spiral dug below it (Admissibility::below_toe_level). At phi = 0 this makes circles of
-// unbounded depth govern after the first failure of a steep face (and the first failure of a
-// gentle one): c/(gamma H) = 0.181153 (Taylor's gamma H / c = 5.52), approached as the circle
-// deepens without bound. No finite block falls: the ground fails as a whole, and the sequence
-// ends there (StopReason::infinite_mechanism, SequenceResult::unbounded_failure).
+// 2008, section 5; docs/design.md "Limit analysis"): cohesion falls uniformly; each failure
+// removes its block, the profile becomes toe + spiral arcs + top, and the next critical
+// mechanism of the new profile gives the next failure; one already unstable at the current
+// cohesion fails at once, at the same c (a cascade). The ground in front of the toe is soil to
+// any depth below y = 0; a later mechanism leaves from the toe level or higher
+// (Admissibility::below_toe_level). At phi = 0 circles of unbounded depth then govern after
+// the first failure of a steep face (and the first of a gentle one), approaching c/(gamma H) =
+// 0.181153 (Taylor's gamma H / c = 5.52): no finite block falls, the ground fails as a whole
+// and the sequence ends there (StopReason::infinite_mechanism, unbounded_failure).
 #include <optional>
 #include <string>
 #include <string_view>
