@@ -24,7 +24,7 @@ namespace {
 
 using la::Vec2;
 
-// Per disc: counts as material under the rule (header comment, 1).
+// Per disc: counts as material under the surface rule (docs/design.md, "The surface rule", 1).
 std::vector<std::uint8_t> material_mask(const dem::State& s, SurfaceMaterial m) {
   const std::uint32_t n = s.particles.size();
   const dem::ContactStore& C = s.contacts;

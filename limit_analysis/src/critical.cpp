@@ -1,5 +1,6 @@
 // The critical mechanism of a profile: bounded global searches over the two exits and the
-// spiral's turn angle, each polished locally (see critical.hpp for the search box).
+// spiral's turn angle, each polished locally (the search box: docs/design.md, "The
+// critical-mechanism search as built").
 #include "demla/la/critical.hpp"
 
 #include <algorithm>

@@ -1,5 +1,6 @@
 // The numerical biaxial test (paper, section 2.2): read-outs of a box state and the two
-// loading phases over the public API (biaxial.hpp for the conventions).
+// loading phases over the public API (the conventions: biaxial.hpp, and in full docs/design.md,
+// "The biaxial test as built").
 #include "demla/experiments/biaxial.hpp"
 
 #include <algorithm>

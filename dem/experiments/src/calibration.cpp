@@ -1,6 +1,7 @@
 // Micro-macro calibration mathematics: least-squares lines with their standard errors, the
 // failure envelope, the two laws, c_lim, the micro <-> macro map and the text form.
-// See calibration.hpp for the formulas and the rules.
+// See calibration.hpp for the formulas and the rules (the units of K3 and the fixed-network
+// derivation: docs/design.md, "The calibration's mathematics").
 #include "demla/experiments/calibration.hpp"
 #include "demla/text/number.hpp"
 

@@ -496,7 +496,7 @@ Scene cliff_scene(const CliffSpec& spec) {
   sc.output.snapshot_every_steps = spec.snapshot_every_steps;
   sc.output.checkpoint_every_steps = spec.checkpoint_every_steps;
 
-  // The stages (cliff.hpp).
+  // The stages (docs/design.md, "The cliff as built").
   const std::uint32_t N = d.expansion_stages;
   for (std::uint32_t k = 1; k <= N; ++k) {
     Stage st = equilibrium_stage("expand " + std::to_string(k) + "/" + std::to_string(N), spec.expansion_stage_ratio,

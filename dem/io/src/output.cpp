@@ -1,5 +1,5 @@
 // Run output: HDF5 run file (scene, series, snapshots, checkpoints) and its XDMF companion.
-// See output.hpp for the layout. HDF5 itself is reached only through h5.hpp.
+// The layout: docs/formats/run-files.md. HDF5 itself is reached only through h5.hpp.
 #include "demla/dem/output.hpp"
 
 #include <algorithm>

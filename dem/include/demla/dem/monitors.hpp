@@ -54,10 +54,10 @@ Energies compute_energies(const Scene& scene, const State& state, Vec2 potential
 double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall);
 
 // Monitors::kinetic_energy_J alone (the same bits), in one pass over the discs: what run()
-// evaluates for a kinetic-energy stop instead of every monitor (on the lambda = 66.7 cliff
-// compute_monitors every 50 steps cost a quarter of the step time). With `include` (one flag
-// per disc), the same sum over the flagged discs only (Monitors::kinetic_energy_bonded_J, the
-// cliff's body); empty = every disc.
+// evaluates for a kinetic-energy stop instead of every monitor (which costs far more:
+// docs/measurements/benchmarks.md, "Cliff"). With `include` (one flag per disc), the same sum
+// over the flagged discs only (Monitors::kinetic_energy_bonded_J, the cliff's body); empty =
+// every disc.
 double kinetic_energy_J(const State& state, const std::vector<std::uint8_t>& include = {});
 
 // What a run is about to do, for the one banner line a run command prints before it starts

@@ -1,17 +1,15 @@
 #pragma once
 // Neighbour search: a cell grid plus a Verlet skin. The contact list holds every pair within
 // r_i + r_j + skin at the last rebuild plus every pair ever bonded (intact or broken) at any
-// gap: an intact bond acts at any gap, and a broken one stays on record so that a pair that
-// broke, separated and touches again is still known as broken (bond_contacts() never heals
-// it unless asked). Cost: a broken pair that flew apart stays one list entry (evaluated each
-// step as a pair at a gap) until one of its discs is removed. The list is rebuilt
-// only when some disc has moved more than half the skin since then (walls count too). A
-// rebuild merges the new pair list with the old one, so shear-force history, bond states
-// and cohesions carry over. RULE (cell grid): cells of side 2 r_max + skin whatever the
-// spread of the discs, stored densely while the bounding box spans at most 2 n + 16 of them
-// and sparsely (occupied cells only) beyond, so a rebuild takes O(n) time and memory even
-// with debris far away (see neighbour.cpp). Every few rebuilds the discs are re-sorted by cell for memory
-// locality: one permutation applied to the disc arrays and, remapped, to the contacts.
+// gap: an intact bond acts at any gap, and a broken one stays on record (one list entry,
+// evaluated each step, until a disc is removed) so that a pair that broke, separated and
+// touches again is still known as broken (bond_contacts() never heals it unless asked). The
+// list is rebuilt only when some disc (or wall) has moved more than half the skin; a rebuild
+// merges the new pair list with the old one, so shear-force history, bond states and
+// cohesions carry over. Cells of side 2 r_max + skin whatever the spread of the discs, stored
+// densely while the bounding box spans at most 2 n + 16 of them and sparsely (occupied cells
+// only) beyond: a rebuild takes O(n) time and memory even with debris far away. Every few
+// rebuilds the discs are re-sorted by cell (one permutation of the disc arrays and contacts).
 #include <cstdint>
 #include <vector>
 

@@ -3,21 +3,6 @@
 // the Scene's list of stages (scene.hpp Stage, StageActions, StageStop), each run until its
 // stop condition after its actions. The engine (step.cpp) knows nothing of stages: the
 // runner uses the public API only (run(), protocols.hpp, conform_state()).
-//
-// Scene edits and state edits. A stage's friction (tan_phi_mu) is a scene edit: stage k runs
-// with scene_for_stage(base, k), the base scene with the friction of stages 0..k applied in
-// order (a pure function: a restart inside stage k needs only k). Wall motions are State
-// (WallState holds the control, as in a checkpoint) and scene_for_stage writes them into
-// the scene's walls too, so that the scene of stage k describes what its walls do. The other
-// actions (remove, scale radii, bond, cohesion) act on the State once, at the stage's start.
-//
-// Restart (bit-identical). The State does not know its stage: a StageCursor says where a
-// staged run is (stage index, whether its actions ran, the step and time it started at,
-// which its steps / time_s / not_before_step count from). A run resumed from a checkpoint
-// with the cursor of that moment continues bit for bit as the uninterrupted run: between
-// stages (cursor {k + 1, not started}) the next stage's actions run as they would have;
-// inside stage k (cursor {k, started, its start}) nothing is redone. run_stages() reports
-// the cursor to the observer with every state, so a checkpoint writer can store both.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -32,11 +17,22 @@
 
 namespace demla::dem {
 
-// The base scene with the scene edits (friction, wall motions) of stages 0..k applied in
-// order. k < scene.stages.size() (throws std::out_of_range otherwise).
+// Scene edits and state edits. A stage's friction (tan_phi_mu) is a scene edit: stage k runs
+// with scene_for_stage(base, k), the base scene with the friction of stages 0..k applied in
+// order (a pure function: a restart inside stage k needs only k). Wall motions are State
+// (WallState holds the control, as in a checkpoint) and scene_for_stage writes them into
+// the scene's walls too, so that the scene of stage k describes what its walls do. The other
+// actions (remove, scale radii, bond, cohesion) act on the State once, at the stage's start.
+// k < scene.stages.size() (throws std::out_of_range otherwise).
 Scene scene_for_stage(const Scene& base, std::size_t k);
 
-// Where a staged run is.
+// Where a staged run is (the State does not know its stage): stage index, whether its actions
+// ran, the step and time it started at, which its steps / time_s / not_before_step count
+// from. Restart is bit-identical: a run resumed from a checkpoint with the cursor of that
+// moment continues as the uninterrupted run; between stages (cursor {k + 1, not started}) the
+// next stage's actions run as they would have; inside stage k (cursor {k, started, its
+// start}) nothing is redone. run_stages() reports the cursor to the observer with every
+// state, so a checkpoint writer can store both.
 struct StageCursor {
   std::size_t stage = 0;        // the stage running (== stages.size(): all done)
   bool started = false;         // its actions ran, its start is below

@@ -132,8 +132,8 @@ struct Counters {
 // (contiguous blocks, thread t taking [n cut[t], n cut[t+1])). Every cut gives bit-identical
 // results (the force sums run in a fixed order, see step.cpp), so the cut only moves work
 // between cores: step() moves it towards each thread's measured speed, because the cores of
-// a shared machine do not run equally fast (seen: one core 30 % slower than the other for
-// minutes). Not saved in checkpoints; empty = an even cut.
+// a shared machine do not run equally fast (docs/measurements/benchmarks.md, "Threads"). Not
+// saved in checkpoints; empty = an even cut.
 struct ThreadSplit {
   std::vector<double> cut;  // [threads + 1] fractions of n: 0 = cut[0] < cut[1] < ... < cut[nt] = 1
 };

@@ -3,19 +3,14 @@
 // results never depend on it (nor on how many threads a pass runs on).
 //
 // A thread waiting for work, at a barrier or for the end of a pass spins for at most the
-// spin time, then sleeps until woken: while every thread has a core of its own a hand-over
-// then costs a cache line (waking a sleeping thread takes ~15 us on the 2-core test machine,
-// as long as a small bed's whole step), and a thread left without work stops using its core.
-// A shared core is another matter (another user's job, more threads than cores): a pass
-// waits for its slowest thread, and a thread that shares its core runs only in time slices
-// of milliseconds (with OpenMP's spinning waits, 2 threads with one of two cores busy ran 5
-// to 27 x slower than 1 thread). With back_off (the default) each thread of a pass measures
-// its work and its waits; once the threads are seen not running at once (a spinning thread
-// finding a gap of 0.5 ms in its clock; a wait of 0.5 ms, longer than the work before it; or,
-// over 10 ms of passes, waits above half the work), the passes run on one thread for
-// back_off_ms (twice as long, up to 16 x, when it happens again within 0.1 s of the end of
-// the last back-off), then on all of them again: on a shared machine about one thread's
-// speed, on an idle one the full speed-up. bench/threads.cpp measures the choices.
+// spin time, then sleeps until woken. With back_off (the default) each thread of a pass
+// measures its work and its waits; once the threads are seen not running at once (a spinning
+// thread finding a gap of 0.5 ms in its clock; a wait of 0.5 ms, longer than the work before
+// it; or, over 10 ms of passes, waits above half the work), the passes run on one thread for
+// back_off_ms (twice as long, up to 16 x, when it happens again within 0.1 s of the end of the
+// last back-off), then on all of them again: on a shared machine about one thread's speed, on
+// an idle one the full speed-up. Why, and the figures: docs/measurements/benchmarks.md,
+// "Threads" (bench/threads.cpp measures the choices).
 namespace demla::dem {
 
 struct ThreadWait {

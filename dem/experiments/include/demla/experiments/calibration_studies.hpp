@@ -1,23 +1,13 @@
 #pragma once
 // The paper's side studies (Utili & Nova 2008, sections 3-4) and the convergence checks of the
 // calibration sweep, each a set of independent biaxial tests (`demla calibrate --study NAME`):
-//   stiffness    k = 5e3 ... 5e6 kN/m at p = 500 kPa, tan(phi_mu) = 0.2: the max overlap /
-//                diameter at the end against Table I and the peak phi against figure 5;
-//   kp           the K/p similarity (figure 6): pairs (k, p) with the same k/p give the same
-//                t/p - ed curves (the max difference of t/p between them);
-//   bond-models  DD, DF, FF and unbonded at c_mu = 100 N/m, p = 500 kPa, tan 0.2 (figure 12):
-//                where FF leaves DF, the bonds broken at the DF peak, the specimen with its
-//                bond network at the DF peak (figure 11), and the fixed-network estimate of
-//                what bonds add (calibration.hpp, section 6) from DD's bond fabric;
-//   rotation     free against locked rotation over tan(phi_mu) = 0 ... 0.8;
-//   rate         the loading rates r, r/2, r/4 on a few micro sets (peak phi within 0.5 deg);
-//   size         specimens of side L and 2L, several seeds each: the mean phi of the larger
-//                within the scatter of the smaller;
-//   friction-stiffness
-//                the friction law phi = K1 + K2 phi_mu at k = 5e4, 5e5 and 5e6 kN/m, each
-//                against the paper's 11.2 + 1.90 phi_mu over phi = 15-45 deg.
-// Every test writes its record and series (and, where a study draws the specimen, its snapshot
-// at the peak: biaxial_record.hpp); write_study reads them and writes the study's files.
+// stiffness (k against Table I and figure 5), kp (the K/p similarity, figure 6), bond-models
+// (DD, DF, FF and unbonded, figures 11-12, and the fixed-network estimate, calibration.hpp),
+// rotation (free against locked), rate (r, r/2, r/4), size (sides L and 2L) and
+// friction-stiffness (the friction law at three k). What each runs and compares:
+// docs/guide/calibration.md, "Side studies". Every test writes its record and series (and,
+// where a study draws the specimen, its snapshot at the peak: biaxial_record.hpp); write_study
+// reads them and writes the study's files.
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -1,25 +1,14 @@
 #pragma once
 // A `demla cliff` run in a folder DIR, resumable: the cliff of a CliffSpec prepared by its
 // stages through the driver (driver.hpp), then weathered failure after failure
-// (weather_successive), its record written (cliff_record.hpp). Files, <name> the spec's name:
-//   <name>.h5 (+ .xmf)  the preparation's run file (output.hpp); a resumed preparation writes
-//                       the next free <name>.restart-K.h5 (restart_run_path)
-//   <name>.weathering.h5 (+ .xmf)  a snapshot and a checkpoint at each onset and rest, and
-//                       inside a bracket after a lowering step that stood (at most every
-//                       lowering_checkpoint_s); a resumed weathering writes
-//                       <name>.weathering.restart-K.h5
-//   <name>.weathering.json  the progress file (WeatheringProgress), rewritten at each of
-//                       those checkpoints
-//   cliff.json          the record, at the end of an invocation that prepared the cliff (and
-//                       weathered it) or stopped at stop_at_step
-// RESUME (resume = true): the preparation continues the newest file of the run (run_file_family:
-// the one with the latest checkpoint) from its last checkpoint, bit for bit as the
-// uninterrupted run; the cliff must be the one the file was made with (threads aside). The
-// weathering continues from the progress file when its key (weathering_key) is this run's and
-// it holds fewer failures than asked for: from its checkpoint (a rest, or a standing lowering
-// step inside a bracket), bit for bit; otherwise it starts from the prepared state and
-// CliffWeatheringStart::not_resumed says why. The wall time adds up over the invocations
-// (the earlier cliff.json of this cliff and lambda, or the progress file's when later).
+// (weather_successive), its record written (cliff_record.hpp). Files, <name> the spec's name
+// (docs/formats/run-files.md, "The cliff"): <name>.h5 (+ .xmf), the preparation's run file;
+// <name>.weathering.h5 (+ .xmf), a snapshot and a checkpoint at each onset and rest and, inside
+// a bracket, after a lowering step that stood (at most every lowering_checkpoint_s);
+// <name>.weathering.json, the progress file (WeatheringProgress), rewritten at each of those
+// checkpoints; a resumed run writes the next free <stem>.restart-K.h5 (restart_run_path);
+// cliff.json, the record, at the end of an invocation that prepared the cliff (and weathered
+// it) or stopped at stop_at_step.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -96,6 +85,14 @@ struct CliffRun {
   std::optional<CliffRecord> record;
 };
 
+// RESUME (resume = true): the preparation continues the newest file of the run (run_file_family:
+// the one with the latest checkpoint) from its last checkpoint, bit for bit as the
+// uninterrupted run; the cliff must be the one the file was made with (threads aside). The
+// weathering continues from the progress file when its key (weathering_key) is this run's and
+// it holds fewer failures than asked for: from its checkpoint (a rest, or a standing lowering
+// step inside a bracket), bit for bit; otherwise it starts from the prepared state and
+// CliffWeatheringStart::not_resumed says why. The wall time adds up over the invocations
+// (the earlier cliff.json of this cliff and lambda, or the progress file's when later).
 // Throws CliffRunRefused (above); std::runtime_error on a file that cannot be written or
 // numerical trouble in the weathering.
 CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& options, const CliffRunHooks& hooks = {});

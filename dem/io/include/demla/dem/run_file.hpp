@@ -1,5 +1,5 @@
 #pragma once
-// Reading a run file (output.hpp's layout) back for people and spreadsheets, so nobody needs
+// Reading a run file (docs/formats/run-files.md) back for people and spreadsheets, so nobody needs
 // h5dump: a summary of what the file holds (`demla dem info RUN.h5`) and its monitor time
 // series as CSV (`demla dem export RUN.h5 --series FILE.csv`).
 #include <cstdint>
