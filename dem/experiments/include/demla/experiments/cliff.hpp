@@ -22,8 +22,9 @@
 
 namespace demla::dem {
 
-// Wall indices of cliff_scene()'s scene (the paper's wall k is index k - 1), with W = front +
-// behind the width, F the foundation's thickness and x_face = front:
+// Wall indices of cliff_scene()'s scene (the paper's wall k is index k - 1), with front =
+// front_over_H H, behind = behind_over_H H, F = foundation_over_H H, W = front + behind and
+// x_face = front (m):
 //   foundation    y = 0,       0 <= x <= W        fixed
 //   back          x = W,       0 <= y <= F + H    fixed
 //   top           y = F + H,   x_face <= x <= W   fixed
