@@ -155,7 +155,7 @@ struct BreakCounts {
 // Every evaluation of the bond law (a step, evaluate_forces, rebuild_derived, and through
 // them conform_state and scale_radii) ends here: the breaks it made are counted once, in the
 // run's counters and per disc, and the transient flag is cleared, so no bond byte is left
-// outside BondState (issue 7, item 6: breaks outside step() were never counted).
+// outside BondState (breaks made outside step() are counted too).
 void record_breaks(State& s, const BreakCounts& br) {
   s.counters.bonds_broken_tension += br.tension;
   s.counters.bonds_broken_shear += br.shear;

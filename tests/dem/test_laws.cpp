@@ -111,7 +111,7 @@ TEST(BondedLaw, ZeroFrictionMeansInfiniteTensileStrength) {
   EXPECT_EQ(bond, kIntact);
 }
 
-// Issue 7, item 5: t_mu = c / mu is 0 for c = 0 whatever mu (0 / 0 included): a bond of zero
+// t_mu = c / mu is 0 for c = 0 whatever mu (0 / 0 included): a bond of zero
 // cohesion carries no tension. With c = 0 and mu = 0 the old test fn mu < -c read 0 < -0
 // (false) and held any tension, so a frictionless phase or weathering down to c = 0 glued
 // the discs together.

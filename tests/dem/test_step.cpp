@@ -347,7 +347,7 @@ TEST(Step, BondedBlockDDClampsAtTmuWithoutBreaking) {
 TEST(Step, FrictionalSpinDownKeepsAngularMomentum) {
   // Two free discs touching; disc 1 spins. Friction spins disc 0 up and disc 1 down; the
   // total angular momentum about the origin is kept to rounding: both torque arms end at the
-  // one contact point (branch vectors r - overlap / 2, issue 7 item 4). With the full radii
+  // one contact point (branch vectors r - overlap / 2). With the full radii
   // as arms (LAMMPS gran/hooke/history) it drifted by about overlap / radius (~1e-4 here).
   const double r = 0.01;
   Scene s = discs_scene({0.0, 2 * r - 1e-5}, {0.0, 0.0}, {r, r}, 1.0e6);
@@ -571,7 +571,7 @@ TEST(Step, RestartFromPrimaryArraysIsBitIdentical) {
   EXPECT_TRUE(demla::test::states_bit_identical(a, b));
 }
 
-// Issue 7, item 6: a bond broken by whichever function evaluates the law (a step,
+// A bond broken by whichever function evaluates the law (a step,
 // evaluate_forces, rebuild_derived, conform_state, scale_radii) is counted once: the
 // counters rise by the number of bonds that left the intact state, every bond byte is a
 // BondState again, and each disc's bonds_broken counts its broken bonds.
@@ -654,7 +654,7 @@ TEST(Step, BondBreaksAreCountedWhicheverFunctionEvaluatesTheLaw) {
   }
 }
 
-// Issue 7, item 4: the contact's lever arms are the branch vectors from each centre to the
+// The contact's lever arms are the branch vectors from each centre to the
 // contact point (PFC: x_c = x_i + (r_i - overlap / 2) n), not the full radii. Two equal discs
 // in rigid rotation at Omega (orbiting their common centre, each spinning at Omega) have a
 // relative velocity 0 at the contact point (analytic), so the shear spring must stay
@@ -727,7 +727,7 @@ TEST(Step, RigidlyCoRotatingBondedPairKeepsItsShearUnloaded) {
   EXPECT_NEAR(P.y_m[index_of(cr.state, 1)], r + 0.5 * gap, 1e-3 * r);  // and has turned by 90 degrees
 }
 
-// Issue 7, item 2: the time step covers every contact a disc can form before the next
+// The time step covers every contact a disc can form before the next
 // neighbour rebuild (the candidate list) and every wall it can reach (its wall candidates,
 // with the wall's stiffness); it is re-evaluated at each rebuild; a user dt above it is
 // refused at load, or stops run() cleanly naming time_step.dt_s.
