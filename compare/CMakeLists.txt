@@ -1,6 +1,8 @@
 # demla::compare — DEM-vs-LA pairing, tolerance gates and reports; and the `demla` app.
 # The library: process runner, jobs, comparison, ladder, stability suite, gates, report, figures,
-# progress lines (of long commands, of DEM runs).
+# progress lines (of long commands, of DEM runs), one compare run from its inputs to its report
+# (compare_run), and the limit-analysis calculator `demla bound` with its record (bound_report:
+# demla::la has no JSON and no files of its own).
 demla_add_library(demla_compare ALIAS demla::compare
   SOURCES
     src/process.cpp
@@ -14,7 +16,9 @@ demla_add_library(demla_compare ALIAS demla::compare
     src/ladder.cpp
     src/stability.cpp
     src/progress.cpp
-    src/run_progress.cpp)
+    src/run_progress.cpp
+    src/compare_run.cpp
+    src/bound_report.cpp)
 target_link_libraries(demla_compare PUBLIC demla::la demla::dem demla::io demla::experiments nlohmann_json::nlohmann_json)
 
 # The command line: app/main.cpp plus one app/cmd_<name>.cpp per subcommand.

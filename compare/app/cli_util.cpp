@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <variant>
 #include <vector>
 
 #include "demla/compare/process.hpp"
@@ -103,6 +104,62 @@ void prepare_out_dir(const std::filesystem::path& dir, std::span<const char* con
     std::filesystem::remove(dir / name, ec);
     if (ec) throw CLI::ValidationError(option, "cannot replace " + (dir / name).string() + ": " + ec.message());
   }
+}
+
+void check_out_file(const std::filesystem::path& file, const std::string& option) {
+  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  if (!std::filesystem::is_directory(dir)) throw CLI::ValidationError(option, "folder " + dir.string() + " does not exist");
+  if (std::filesystem::is_directory(file)) throw CLI::ValidationError(option, file.string() + " is a folder");
+  const std::filesystem::path probe = std::filesystem::path(file.string() + ".tmp");
+  {
+    std::ofstream p(probe);
+    if (!(p << "probe\n")) throw CLI::ValidationError(option, "cannot write " + probe.string());
+  }
+  std::error_code ec;
+  std::filesystem::remove(probe, ec);
+}
+
+std::vector<OptionFileEntry> read_option_file(const std::string& file, const std::vector<OptionFileKey>& keys) {
+  std::vector<dem::TomlEntry> entries;
+  try {
+    entries = dem::read_toml_entries(file);
+  } catch (const dem::SceneFileError& e) {
+    throw InputError(e.what());
+  }
+  std::vector<OptionFileEntry> out;
+  for (const dem::TomlEntry& e : entries) {
+    const auto where = file + ":" + std::to_string(e.line) + ":" + std::to_string(e.column) + ": key '" + e.key + "': ";
+    const OptionFileKey* row = nullptr;
+    for (const OptionFileKey& k : keys)
+      if (e.key == k.key) row = &k;
+    if (!row) {
+      std::vector<std::string> names;
+      std::string known;
+      for (const OptionFileKey& k : keys) {
+        names.push_back(k.key);
+        known += (known.empty() ? "" : ", ") + k.key;
+      }
+      const auto near = dem::nearest_names(e.key, names);
+      throw InputError(where + "unknown key; " + (near.empty() ? "keys: " + known : dem::did_you_mean(near)));
+    }
+    std::string text;
+    if (const auto* d = std::get_if<double>(&e.value)) {
+      text = text::number(*d);
+    } else if (const auto* i = std::get_if<std::int64_t>(&e.value)) {
+      text = std::to_string(*i);
+    } else if (const auto* b = std::get_if<bool>(&e.value)) {
+      text = *b ? "true" : "false";
+    } else {
+      text = std::get<std::string>(e.value);
+    }
+    if (row->check) {
+      std::string checked = text;
+      const std::string err = (*row->check)(checked);
+      if (!err.empty()) throw InputError(where + err);
+    }
+    out.push_back({e.key, text, where});
+  }
+  return out;
 }
 
 bool render_gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log) {

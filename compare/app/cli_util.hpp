@@ -5,8 +5,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -68,6 +70,11 @@ CLI::Validator key_equals_value();
 void prepare_out_dir(const std::filesystem::path& dir, std::span<const char* const> files,
                      const std::string& option = "--out");
 
+// An output file (`demla biaxial --result FILE`), checked before anything is computed: its
+// folder exists and takes FILE.tmp (a file is written as FILE.tmp, then renamed), and FILE is
+// not a folder. Refusals are parse errors of `option` (exit 2).
+void check_out_file(const std::filesystem::path& file, const std::string& option);
+
 // Runs `gnuplot SCRIPT` in `dir` without a shell (compare/process.hpp), its output in
 // dir/LOG. Returns false when gnuplot is not installed; throws CommandError when it fails.
 bool render_gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log);
@@ -79,6 +86,20 @@ bool render_gnuplot(const std::filesystem::path& dir, const std::string& script,
 CLI::Validator existing_or_shipped(const char* folder);  // use with ->transform()
 // The same lookup as a function: the path to use, or `path` itself when nothing matches.
 std::string existing_or_shipped_path(const std::string& path, const char* folder);
+
+// A TOML file of option values (`demla bound --scene FILE`): each `key = value` as the text its
+// option takes (a number as text::number, an integer in decimal, a bool as true / false), in
+// file order, with `where` = "FILE:LINE:COL: key 'K': " to name it in a refusal. A key not among
+// `keys` (with the nearest one, or the list) and a value its key's validator refuses are
+// refused naming where (InputError), as is a file that does not parse.
+struct OptionFileKey {
+  std::string key;
+  std::optional<CLI::Validator> check;  // none: any text
+};
+struct OptionFileEntry {
+  std::string key, text, where;
+};
+std::vector<OptionFileEntry> read_option_file(const std::string& file, const std::vector<OptionFileKey>& keys);
 
 // Ctrl-C caught: while one of these lives, SIGINT sets a flag instead of ending demla, so the
 // command can stop cleanly (a DEM run at its next state, its file written; calibrate and

@@ -16,6 +16,8 @@ demla_add_test(demla_compare_tests
     test_stability.cpp
     test_progress.cpp
     test_run_progress.cpp
+    test_compare_run.cpp
+    test_bound_report.cpp
   LIBS demla::compare nlohmann_json::nlohmann_json)
 
 if(TARGET demla)
