@@ -20,7 +20,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -64,26 +63,6 @@ struct BiaxialOptions {
   std::string series;    // series.csv to this file
   std::string snapshot;  // discs and bonds at the peak of t to this file
 };
-
-// Every file `--out DIR` writes; removed first so nothing of an earlier run stays.
-constexpr const char* kOutFiles[] = {"biaxial.json",     "series.csv",       "biaxial.gp",
-                                     "biaxial_render.gp", "biaxial_t_ed.png", "biaxial_t_ed.svg",
-                                     "biaxial_ev_ed.png", "biaxial_ev_ed.svg", "biaxial_gnuplot.log"};
-
-// --result FILE (and --series, --snapshot-at-peak): its folder must exist and take a file
-// (checked before the run).
-void check_result_path(const fs::path& file, const std::string& option = "--result") {
-  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) throw CLI::ValidationError(option, "folder " + dir.string() + " does not exist");
-  if (fs::is_directory(file)) throw CLI::ValidationError(option, file.string() + " is a folder");
-  const fs::path probe = fs::path(file.string() + ".tmp");
-  {
-    std::ofstream p(probe);
-    if (!(p << "probe\n")) throw CLI::ValidationError(option, "cannot write " + probe.string());
-  }
-  std::error_code ec;
-  fs::remove(probe, ec);
-}
 
 // The spec the options describe (the rest: BiaxialSpec's defaults, the paper's).
 dem::BiaxialSpec make_spec(const BiaxialOptions& o) {
@@ -143,9 +122,7 @@ dem::Scene scene_to_run(const BiaxialOptions& o, const std::vector<CLI::Option*>
   }
   if (threads->count() > 0) scene.threads = o.threads;
   try {
-    (void)dem::find_biaxial_walls(scene);
-    (void)dem::biaxial_loading_stage(scene);
-    dem::validate(scene);
+    dem::check_biaxial_scene(scene);
   } catch (const std::invalid_argument& e) {
     throw InputError(o.scene + ": not a biaxial scene: " + e.what());
   }
@@ -155,10 +132,10 @@ dem::Scene scene_to_run(const BiaxialOptions& o, const std::vector<CLI::Option*>
 void run_biaxial(const BiaxialOptions& o, const std::vector<CLI::Option*>& preset_options, const CLI::Option* threads) {
   const dem::Scene scene = scene_to_run(o, preset_options, threads);
   const fs::path dir(o.out);
-  if (!o.out.empty()) prepare_out_dir(dir, kOutFiles);
-  if (!o.result.empty()) check_result_path(o.result);
-  if (!o.series.empty()) check_result_path(o.series, "--series");
-  if (!o.snapshot.empty()) check_result_path(o.snapshot, "--snapshot-at-peak");
+  if (!o.out.empty()) prepare_out_dir(dir, dem::biaxial_output_files());
+  if (!o.result.empty()) check_out_file(o.result, "--result");
+  if (!o.series.empty()) check_out_file(o.series, "--series");
+  if (!o.snapshot.empty()) check_out_file(o.snapshot, "--snapshot-at-peak");
   const bool progress = !global_options().quiet && ::isatty(STDERR_FILENO) != 0;
 
   // Generation, stages and read-outs, with a status line after each phase on a terminal.
@@ -180,16 +157,10 @@ void run_biaxial(const BiaxialOptions& o, const std::vector<CLI::Option*>& prese
   else std::printf("%s", dem::biaxial_record_table(record).c_str());
   std::fflush(stdout);
 
-  if (!t.isotropic.reached)
-    throw CommandError("isotropic compression did not reach equilibrium: " + t.isotropic.message);
-  if (dem::is_trouble(t.loading.status) || !t.loading.reached_ed_max)
-    throw CommandError("biaxial loading stopped before ed_max: " + std::string(dem::to_string(t.loading.status)) +
-                       (t.loading.message.empty() ? "" : " (" + t.loading.message + ")"));
+  if (const std::string failure = dem::biaxial_test_failure(t); !failure.empty()) throw CommandError(failure);
 
   if (!o.out.empty()) {
-    dem::write_text_atomically(dir / "biaxial.json", text);
-    dem::write_text_atomically(dir / "series.csv", dem::biaxial_series_csv(t.loading));
-    if (!render_gnuplot(dir, dem::write_biaxial_figure_scripts(dir, record), "biaxial_gnuplot.log"))
+    if (!render_gnuplot(dir, dem::write_biaxial_outputs(dir, text, record, t.loading), "biaxial_gnuplot.log"))
       std::fprintf(stderr, "demla biaxial: gnuplot not found; wrote biaxial.json and series.csv, no figure\n");
   }
   // The series and the snapshot before the result: a job pool takes an existing result as done.

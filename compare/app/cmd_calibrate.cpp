@@ -4,9 +4,9 @@
 // `--study NAME [--ed-max E]` one of its side studies instead. The tests, the fit rules and the
 // studies are dem/experiments' (calibration_fit.hpp, calibration_studies.hpp); here they run.
 //
-// Each test is one `demla biaxial ... --result FILE` job (compare/jobs.hpp) whose files are
-// named by the hash of its arguments, so a repeated sweep reruns nothing and an interrupted one
-// resumes. By default the jobs run on a local pool (one per core, progress and ETA on stderr,
+// Each test is one `demla biaxial ... --result FILE` job (compare/jobs.hpp biaxial_test_jobs)
+// whose files are named by the hash of its arguments, so a repeated sweep reruns nothing and an
+// interrupted one resumes. By default the jobs run on a local pool (one per core, progress and ETA on stderr,
 // Ctrl-C keeps what finished); --emit-jobs DIR writes them as a job list for GNU parallel or a
 // Slurm array instead, and --collect DIR reads their results, whichever route made them.
 // Output in --out DIR (a study: out/calibrate/study-NAME by default): the table (or --json the
@@ -38,34 +38,6 @@ namespace fs = std::filesystem;
 namespace cal = dem::calibration;
 
 // ---- The tests as jobs ---------------------------------------------------------------------
-
-// The tests as jobs `demla --quiet biaxial ARGS... [--series F] [--snapshot-at-peak F] --result
-// DIR/<hash>.json`: the hash of the arguments (and of --snapshot-at-peak when asked) names the
-// job and its files, so the same test in any sweep is one cached result.
-struct TestJobs {
-  std::vector<compare::Job> jobs;
-  std::vector<cal::BiaxialTestFiles> files;
-};
-TestJobs test_jobs(const std::vector<cal::BiaxialTestRequest>& tests, const fs::path& results) {
-  TestJobs out;
-  const std::string exe = self_exe();
-  for (const cal::BiaxialTestRequest& t : tests) {
-    std::string key;
-    for (const std::string& a : t.args) key += a + '\n';
-    if (t.snapshot) key += "--snapshot-at-peak\n";
-    const std::string hash = compare::content_hash(key);
-    cal::BiaxialTestFiles f{results / (hash + ".json"), {}, {}};
-    std::vector<std::string> argv = {exe, "--quiet"};
-    argv.insert(argv.end(), t.args.begin(), t.args.end());
-    if (t.series) argv.insert(argv.end(), {"--series", (f.series = results / (hash + ".series.csv")).string()});
-    if (t.snapshot)
-      argv.insert(argv.end(), {"--snapshot-at-peak", (f.snapshot = results / (hash + ".snapshot.csv")).string()});
-    argv.insert(argv.end(), {"--result", f.record.string()});
-    out.jobs.push_back({hash, argv, f.record});
-    out.files.push_back(f);
-  }
-  return out;
-}
 
 // Runs the jobs on the local pool (0 workers = one per core) with progress on a terminal or one
 // status line per test otherwise (nothing with --quiet); logs in log_dir. Ctrl-C stops starting
@@ -181,7 +153,7 @@ void run_study(const CalibrateOptions& o) {
                                              : fs::path("out/calibrate/study-" + o.study);
   const fs::path results = root / "results";
   fs::create_directories(results);
-  const TestJobs t = test_jobs(cal::study_tests(study), results);
+  const compare::BiaxialTestJobs t = compare::biaxial_test_jobs(cal::study_tests(study), results, self_exe());
   if (!o.emit_jobs.empty())
     return emit_jobs(root, t.jobs, " of study " + study.name, ": demla calibrate --study " + study.name + " --collect");
   cal::JobsSummary summary;
@@ -215,7 +187,7 @@ void run_calibrate(const CalibrateOptions& o) {
   } else {
     const fs::path root = o.emit_jobs.empty() ? fs::path(o.out) : fs::path(o.emit_jobs);
     fs::create_directories(root / "results");
-    const TestJobs t = test_jobs(cal::sweep_tests(sweep), root / "results");
+    const compare::BiaxialTestJobs t = compare::biaxial_test_jobs(cal::sweep_tests(sweep), root / "results", self_exe());
     if (!o.emit_jobs.empty()) return emit_jobs(root, t.jobs, "", " fit with: demla calibrate --collect");
     prepare_out_dir(o.out, cal::calibration_output_files());
     rep = run_pool(t.jobs, o.workers, root / "logs", "demla calibrate");

@@ -109,32 +109,7 @@ void run_dem(const DemRunOptions& o) {
   }
   // A restart of a run that reached its end has nothing to continue: refused before any file.
   if (!o.restart.empty() && !o.steps) {
-    const std::string at = " at step " + std::to_string(state.step);
-    std::string why;
-    if (staged && cursor.stage >= scene.stages.size()) {
-      why = "all " + std::to_string(scene.stages.size()) + " stages ended" + at +
-            "; add a stage to the scene to run longer (a restart runs the stages after the last one done)";
-    } else if (!staged) {
-      std::string source_status;
-      std::uint64_t source_final = 0;
-      try {
-        const RunFileSummary src = summarize_run_file(o.restart);
-        source_status = src.status;
-        for (const auto& [k, v] : src.root_attributes) {
-          if (k == "final_step") source_final = std::stoull(v);
-        }
-      } catch (const std::exception&) {
-        // a standalone checkpoint file: no status of its own
-      }
-      if (stop.end_step && state.step >= *stop.end_step) {
-        why = "the run reached its end_step = " + std::to_string(*stop.end_step) + at;
-      } else if (stop.end_time_s && state.time_s >= *stop.end_time_s - 1e-6 * state.dt_s) {
-        why = "the run reached its end_time_s = " + format_double(*stop.end_time_s) + at;
-      } else if (stop.monitor && source_status == "monitor_crossed" && source_final == state.step) {
-        why = "its stop monitor crossed" + at;
-      }
-      if (!why.empty()) why += "; give --steps N to run N steps more";
-    }
+    const std::string why = restart_nothing_left(scene, stop, state, cursor, o.restart);
     if (!why.empty()) throw InputError("--restart " + o.restart + ": nothing to continue: " + why);
   }
 

@@ -182,4 +182,25 @@ std::string last_log_line(const fs::path& log) {
   return last;
 }
 
+BiaxialTestJobs biaxial_test_jobs(const std::vector<dem::calibration::BiaxialTestRequest>& tests,
+                                  const std::filesystem::path& results, const std::string& exe) {
+  BiaxialTestJobs out;
+  for (const dem::calibration::BiaxialTestRequest& t : tests) {
+    std::string key;
+    for (const std::string& a : t.args) key += a + '\n';
+    if (t.snapshot) key += "--snapshot-at-peak\n";
+    const std::string hash = content_hash(key);
+    dem::calibration::BiaxialTestFiles f{results / (hash + ".json"), {}, {}};
+    std::vector<std::string> argv = {exe, "--quiet"};
+    argv.insert(argv.end(), t.args.begin(), t.args.end());
+    if (t.series) argv.insert(argv.end(), {"--series", (f.series = results / (hash + ".series.csv")).string()});
+    if (t.snapshot)
+      argv.insert(argv.end(), {"--snapshot-at-peak", (f.snapshot = results / (hash + ".snapshot.csv")).string()});
+    argv.insert(argv.end(), {"--result", f.record.string()});
+    out.jobs.push_back({hash, argv, f.record});
+    out.files.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace demla::compare

@@ -195,3 +195,34 @@ TEST(Jobs, LastLogLineIsTheNewestLineRedrawnInPlace) {
 }
 
 }  // namespace
+
+// A calibration's tests as jobs: named by the hash of their arguments (and of the snapshot
+// asked for), so the same test in two sweeps is one result; the series and snapshot files
+// beside the result when asked for, the result last.
+TEST(Jobs, BiaxialTestJobsAreNamedByTheirArguments) {
+  namespace cal = demla::dem::calibration;
+  const std::vector<cal::BiaxialTestRequest> tests = {
+      {{"biaxial", "--tan-phi-mu", "0.5"}, false, false},
+      {{"biaxial", "--tan-phi-mu", "0.5"}, true, true},
+      {{"biaxial", "--tan-phi-mu", "0.3"}, true, false},
+  };
+  const BiaxialTestJobs t = biaxial_test_jobs(tests, "res", "/bin/demla");
+  ASSERT_EQ(t.jobs.size(), 3u);
+  ASSERT_EQ(t.files.size(), 3u);
+  const std::string h0 = content_hash("biaxial\n--tan-phi-mu\n0.5\n");
+  EXPECT_EQ(t.jobs[0].id, h0);
+  EXPECT_EQ(t.jobs[0].argv, (std::vector<std::string>{"/bin/demla", "--quiet", "biaxial", "--tan-phi-mu", "0.5",
+                                                      "--result", (fs::path("res") / (h0 + ".json")).string()}));
+  EXPECT_EQ(t.jobs[0].result_file, fs::path("res") / (h0 + ".json"));
+  EXPECT_TRUE(t.files[0].series.empty());
+  // A snapshot changes the name (its result holds more files); a series alone does not.
+  const std::string h1 = content_hash("biaxial\n--tan-phi-mu\n0.5\n--snapshot-at-peak\n");
+  EXPECT_EQ(t.jobs[1].id, h1);
+  EXPECT_EQ(t.files[1].series, fs::path("res") / (h1 + ".series.csv"));
+  EXPECT_EQ(t.files[1].snapshot, fs::path("res") / (h1 + ".snapshot.csv"));
+  EXPECT_EQ(t.jobs[1].argv.back(), t.files[1].record.string());
+  EXPECT_EQ(t.jobs[1].argv[t.jobs[1].argv.size() - 2], "--result");
+  EXPECT_EQ(t.jobs[2].id, content_hash("biaxial\n--tan-phi-mu\n0.3\n"));
+  EXPECT_EQ(t.files[2].series, fs::path("res") / (t.jobs[2].id + ".series.csv"));
+  EXPECT_TRUE(t.files[2].snapshot.empty());
+}

@@ -475,3 +475,39 @@ TEST(BiaxialScene, GivenDiscsAndAPlainVelocityAreReadOut) {
   EXPECT_EQ(t.spec.ed_max, spec.ed_max);
   EXPECT_GE(t.loading.series.back().ed, spec.ed_max);
 }
+
+// check_biaxial_scene takes the preset's scene and the shipped biaxial scene, and refuses a
+// scene without the box's walls or without stages saying which.
+TEST(BiaxialScene, CheckTakesABiaxialSceneAndSaysWhatAnotherLacks) {
+  EXPECT_NO_THROW(check_biaxial_scene(biaxial_scene(staged_small_spec())));
+  EXPECT_NO_THROW(check_biaxial_scene(load_scene(DEMLA_SOURCE_DIR "/data/scenes/biaxial.toml")));
+  try {
+    check_biaxial_scene(load_scene(DEMLA_SOURCE_DIR "/data/scenes/settling_bed.toml"));
+    ADD_FAILURE() << "no refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("a biaxial box needs a wall named"), std::string::npos) << e.what();
+  }
+  Scene no_stages = biaxial_scene(staged_small_spec());
+  no_stages.stages.clear();
+  EXPECT_THROW(check_biaxial_scene(no_stages), std::invalid_argument);
+}
+
+// A test is incomplete when its isotropic compression found no equilibrium or its loading
+// stopped before ed_max (trouble, or its cap); a failed quasi-static check is not incomplete.
+TEST(BiaxialScene, IncompleteTestsSayWhichPhaseStopped) {
+  BiaxialTest t;
+  t.isotropic.reached = true;
+  t.loading.status = RunStatus::reached_end_step;
+  t.loading.reached_ed_max = true;
+  EXPECT_EQ(biaxial_test_failure(t), "");
+  t.isotropic.reached = false;
+  t.isotropic.message = "step cap 1000 reached";
+  EXPECT_EQ(biaxial_test_failure(t), "isotropic compression did not reach equilibrium: step cap 1000 reached");
+  t.isotropic.reached = true;
+  t.loading.reached_ed_max = false;
+  EXPECT_EQ(biaxial_test_failure(t), "biaxial loading stopped before ed_max: reached_end_step");
+  t.loading.status = RunStatus::overlap_limit;
+  t.loading.reached_ed_max = true;  // trouble, whatever the strain
+  t.loading.message = "overlap 0.6 of a diameter";
+  EXPECT_EQ(biaxial_test_failure(t), "biaxial loading stopped before ed_max: overlap_limit (overlap 0.6 of a diameter)");
+}

@@ -6,11 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
+#include <vector>
 
+#include "demla_test/files.hpp"
 #include "demla_test/scratch.hpp"
 
 using namespace demla::dem;
@@ -160,3 +164,27 @@ TEST(BiaxialRecord, TheSnapshotReadsItsDiscsAndBonds) {
 }
 
 }  // namespace
+
+// --out DIR: the record, the series and the figure scripts; every file written is one a new
+// run removes first.
+TEST(BiaxialRecord, TheOutputFolderHoldsTheRecordSeriesAndFigureScripts) {
+  const BiaxialRecord record = full_record();
+  const std::string text = biaxial_record_text(record);
+  BiaxialResult l;
+  BiaxialReadout r;
+  r.step = 100;
+  r.ed = 0.01;
+  r.t_Pa = 2.5e4;
+  l.series.push_back(r);
+  const auto dir = demla::test::scratch_dir("biaxial_record", "outputs");
+  EXPECT_EQ(write_biaxial_outputs(dir, text, record, l), "biaxial_render.gp");
+  using demla::test::slurp;
+  EXPECT_EQ(slurp(dir / "biaxial.json"), text);
+  EXPECT_EQ(read_biaxial_record(slurp(dir / "biaxial.json"), "biaxial.json"), record);
+  EXPECT_EQ(slurp(dir / "series.csv"), biaxial_series_csv(l));
+  EXPECT_TRUE(std::filesystem::exists(dir / "biaxial.gp"));
+  std::vector<std::string> listed;
+  for (const char* f : biaxial_output_files()) listed.emplace_back(f);
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_NE(std::find(listed.begin(), listed.end(), e.path().filename().string()), listed.end()) << e.path();
+}

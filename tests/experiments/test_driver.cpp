@@ -221,3 +221,55 @@ TEST(Driver, SceneWithoutStagesEndsAsRunDoes) {
   EXPECT_EQ(rb.outcome, RunOutcome::finished);
   EXPECT_TRUE(rb.stages.empty());
 }
+
+// A restart has nothing left to run when every stage ended, or a run without stages reached
+// its end_step, its end_time_s or (by its file's status at that step) its stop monitor.
+TEST(Driver, RestartWithNothingLeftSaysWhy) {
+  const Scene staged = staged_scene();
+  State s;
+  s.step = 700;
+  s.time_s = 0.25;
+  s.dt_s = 1e-5;
+  const fs::path none = demla::test::scratch_dir("driver", "restart") / "absent.h5";
+  StageCursor c;
+  c.stage = staged.stages.size() - 1;
+  EXPECT_EQ(restart_nothing_left(staged, {}, s, c, none), "");
+  c.stage = staged.stages.size();
+  EXPECT_EQ(restart_nothing_left(staged, {}, s, c, none),
+            "all " + std::to_string(staged.stages.size()) +
+                " stages ended at step 700; add a stage to the scene to run longer (a restart runs the stages after "
+                "the last one done)");
+
+  Scene plain = staged;
+  plain.stages.clear();
+  StopCondition stop;
+  stop.end_step = 701;
+  EXPECT_EQ(restart_nothing_left(plain, stop, s, {}, none), "");
+  stop.end_step = 700;
+  EXPECT_EQ(restart_nothing_left(plain, stop, s, {}, none),
+            "the run reached its end_step = 700 at step 700; give --steps N to run N steps more");
+  stop.end_step.reset();
+  stop.end_time_s = 0.25 + 0.5e-6 * s.dt_s;  // within 1e-6 of a step: reached
+  EXPECT_EQ(restart_nothing_left(plain, stop, s, {}, none).rfind("the run reached its end_time_s = ", 0), 0u);
+  stop.end_time_s = 0.25 + 2e-6 * s.dt_s;
+  EXPECT_EQ(restart_nothing_left(plain, stop, s, {}, none), "");
+
+  // The monitor: crossed at the step of the file's end; a checkpoint file alone says nothing.
+  stop.end_time_s.reset();
+  stop.monitor = MonitorStop{};
+  EXPECT_EQ(restart_nothing_left(plain, stop, s, {}, none), "");
+  const fs::path file = none.parent_path() / "crossed.h5";
+  {
+    State start = make_state(plain);
+    RunOutput out(file, plain);
+    out.observe(start);
+    RunResult r;
+    r.status = RunStatus::monitor_crossed;
+    out.finish(start, r);
+    s.step = start.step;
+  }
+  EXPECT_EQ(restart_nothing_left(plain, stop, s, {}, file),
+            "its stop monitor crossed at step " + std::to_string(s.step) + "; give --steps N to run N steps more");
+  s.step += 100;
+  EXPECT_EQ(restart_nothing_left(plain, stop, s, {}, file), "");
+}

@@ -710,4 +710,18 @@ BiaxialTest run_biaxial_scene(const Scene& scene, const BiaxialSpec& limits,
 
 BiaxialTest run_biaxial_test(const BiaxialSpec& spec) { return run_biaxial_scene(biaxial_scene(spec), spec); }
 
+void check_biaxial_scene(const Scene& scene) {
+  (void)find_biaxial_walls(scene);
+  (void)biaxial_loading_stage(scene);
+  validate(scene);
+}
+
+std::string biaxial_test_failure(const BiaxialTest& t) {
+  if (!t.isotropic.reached) return "isotropic compression did not reach equilibrium: " + t.isotropic.message;
+  if (is_trouble(t.loading.status) || !t.loading.reached_ed_max)
+    return "biaxial loading stopped before ed_max: " + std::string(to_string(t.loading.status)) +
+           (t.loading.message.empty() ? "" : " (" + t.loading.message + ")");
+  return "";
+}
+
 }  // namespace demla::dem

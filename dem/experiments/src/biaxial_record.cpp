@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/dem/scene_io.hpp"
+#include "demla/dem/text_files.hpp"
 #include "record_json.hpp"
 #include "demla/text/format.hpp"
 
@@ -395,6 +396,21 @@ std::string write_biaxial_figure_scripts(const fs::path& dir, const BiaxialRecor
     }
   }
   return "biaxial_render.gp";
+}
+
+namespace {
+constexpr const char* kOutFiles[] = {"biaxial.json",     "series.csv",       "biaxial.gp",
+                                     "biaxial_render.gp", "biaxial_t_ed.png", "biaxial_t_ed.svg",
+                                     "biaxial_ev_ed.png", "biaxial_ev_ed.svg", "biaxial_gnuplot.log"};
+}  // namespace
+
+std::span<const char* const> biaxial_output_files() { return kOutFiles; }
+
+std::string write_biaxial_outputs(const fs::path& dir, const std::string& record_text, const BiaxialRecord& record,
+                                  const BiaxialResult& loading) {
+  write_text_atomically(dir / "biaxial.json", record_text);
+  write_text_atomically(dir / "series.csv", biaxial_series_csv(loading));
+  return write_biaxial_figure_scripts(dir, record);
 }
 
 }  // namespace demla::dem

@@ -7,6 +7,8 @@
 #include <utility>
 
 #include "demla/dem/monitors.hpp"
+#include "demla/dem/run_file.hpp"
+#include "demla/dem/scene_io.hpp"
 
 namespace demla::dem {
 
@@ -236,6 +238,36 @@ DriverResult drive_staged(const Scene& scene, State& state, const DriverOptions&
 }
 
 }  // namespace
+
+std::string restart_nothing_left(const Scene& scene, const StopCondition& stop, const State& state,
+                                 const StageCursor& cursor, const std::filesystem::path& source) {
+  const std::string at = " at step " + std::to_string(state.step);
+  if (!scene.stages.empty()) {
+    if (cursor.stage < scene.stages.size()) return "";
+    return "all " + std::to_string(scene.stages.size()) + " stages ended" + at +
+           "; add a stage to the scene to run longer (a restart runs the stages after the last one done)";
+  }
+  std::string source_status;
+  std::uint64_t source_final = 0;
+  try {
+    const RunFileSummary src = summarize_run_file(source);
+    source_status = src.status;
+    for (const auto& [k, v] : src.root_attributes) {
+      if (k == "final_step") source_final = std::stoull(v);
+    }
+  } catch (const std::exception&) {
+    // a standalone checkpoint file: no status of its own
+  }
+  std::string why;
+  if (stop.end_step && state.step >= *stop.end_step) {
+    why = "the run reached its end_step = " + std::to_string(*stop.end_step) + at;
+  } else if (stop.end_time_s && state.time_s >= *stop.end_time_s - 1e-6 * state.dt_s) {
+    why = "the run reached its end_time_s = " + format_double(*stop.end_time_s) + at;
+  } else if (stop.monitor && source_status == "monitor_crossed" && source_final == state.step) {
+    why = "its stop monitor crossed" + at;
+  }
+  return why.empty() ? why : why + "; give --steps N to run N steps more";
+}
 
 DriverResult drive_run(const Scene& scene, State& state, const DriverOptions& options) {
   return scene.stages.empty() ? drive_unstaged(scene, state, options) : drive_staged(scene, state, options);

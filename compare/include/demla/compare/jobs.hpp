@@ -15,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "demla/experiments/calibration_fit.hpp"
+
 namespace demla::compare {
 
 // 128-bit FNV-1a of the text, as 32 hex digits: the cache key of a job's input (e.g. a scene
@@ -68,6 +70,18 @@ struct PoolReport {
 // Runs the jobs whose result does not exist yet on a pool of workers. Throws
 // std::invalid_argument for duplicate ids or an empty argv.
 PoolReport run_jobs(const std::vector<Job>& jobs, const PoolOptions& options = {});
+
+// The tests of a calibration sweep or study (dem/experiments calibration_fit.hpp) as jobs
+// `EXE --quiet biaxial ARGS... [--series F] [--snapshot-at-peak F] --result DIR/<hash>.json`:
+// the hash (content_hash of the arguments, one a line, and of "--snapshot-at-peak" when a
+// snapshot is asked for) names the job and its files DIR/<hash>.json, .series.csv and
+// .snapshot.csv, so the same test in any sweep is one cached result. files[k] are job k's.
+struct BiaxialTestJobs {
+  std::vector<Job> jobs;
+  std::vector<dem::calibration::BiaxialTestFiles> files;
+};
+BiaxialTestJobs biaxial_test_jobs(const std::vector<dem::calibration::BiaxialTestRequest>& tests,
+                                  const std::filesystem::path& results, const std::string& exe);
 
 // Writes the jobs as DIR/jobs.txt (one shell command per line, every argument single-quoted;
 // a job whose result exists is skipped by its own line: `test -e RESULT || COMMAND`) for

@@ -311,6 +311,17 @@ struct BiaxialTest {
 BiaxialTest run_biaxial_scene(const Scene& scene, const BiaxialSpec& limits,
                               const std::function<void(const std::string&)>& progress = {});
 
+// Whether a scene is a staged biaxial test run_biaxial_scene takes: the box's four walls
+// (find_biaxial_walls), a loading stage (biaxial_loading_stage) and a valid scene (validate).
+// Throws std::invalid_argument saying what is missing.
+void check_biaxial_scene(const Scene& scene);
+
+// Why a test that ran is not a test of the specimen's strength: the isotropic compression did
+// not reach its equilibrium, or the loading stopped (numerical trouble, its step cap) before
+// ed_max; one line, empty when the test is complete. A failed quasi-static check is not one
+// (the record says passed: false).
+std::string biaxial_test_failure(const BiaxialTest& t);
+
 // run_biaxial_scene(biaxial_scene(spec), spec): the preset through the staged path.
 BiaxialTest run_biaxial_test(const BiaxialSpec& spec);
 

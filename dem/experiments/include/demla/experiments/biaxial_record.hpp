@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -138,5 +139,13 @@ BiaxialSnapshot load_biaxial_snapshot(const std::filesystem::path& file);
 // parameters and peak) and dir/biaxial_render.gp (renders both to PNG and SVG); returns the
 // render script's name, to run with gnuplot in dir.
 std::string write_biaxial_figure_scripts(const std::filesystem::path& dir, const BiaxialRecord& record);
+
+// ---- The output folder (--out DIR) --------------------------------------------------------
+// The files it holds (a caller removes them before a run, so nothing of an earlier one stays).
+std::span<const char* const> biaxial_output_files();
+// Writes dir/biaxial.json (record_text: biaxial_record_text(record)), dir/series.csv (of
+// `loading`) atomically and the figure scripts; returns the render script's name.
+std::string write_biaxial_outputs(const std::filesystem::path& dir, const std::string& record_text,
+                                  const BiaxialRecord& record, const BiaxialResult& loading);
 
 }  // namespace demla::dem

@@ -8,6 +8,7 @@
 // alone (the hooks only read it).
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -97,6 +98,16 @@ struct DriverResult {
   std::vector<StageResult> stages;   // of this call, in order
   std::vector<StageRecord> records;  // the prior records before `from`, then each stage run here at its end (or stop)
 };
+
+// ---- A restart ------------------------------------------------------------------------------
+// Why a run continued from `source` (a run file, or a checkpoint file) at `state` has nothing
+// left to run, as one sentence ending with what to do; empty when it has. A staged scene: every
+// stage ended (`cursor`, stage_cursor_at of the source's stage records, past the last). A scene
+// without stages, run to `stop`: its end_step reached, its end_time_s reached (within 1e-6 of
+// a time step), or its stop monitor crossed at the state's step (the source's status
+// "monitor_crossed" at its final_step; a checkpoint file alone has no status).
+std::string restart_nothing_left(const Scene& scene, const StopCondition& stop, const State& state,
+                                 const StageCursor& cursor, const std::filesystem::path& source);
 
 // Throws what run_stages() / run() throw (a scene without a stop condition, a bad cursor) and
 // the RunOutput's errors; the caller's RunOutput then deletes its .tmp.
