@@ -25,8 +25,6 @@ namespace demla::app {
 
 namespace {
 
-namespace fs = std::filesystem;
-
 struct BoundOptions {
   std::string phi_text;           // --phi-deg: a number, or A:B:STEP with --chart
   std::string beta_text = "90";   // --beta-deg: likewise
