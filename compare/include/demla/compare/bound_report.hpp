@@ -57,7 +57,7 @@ struct BoundInputs {
 };
 
 // Input that cannot be used: `key` is the input it concerns (its name in BoundInputs and in a
-// --scene file: phi_deg, beta_deg, kh, height_m, unit_weight_kN_m3, cohesion_kPa), what() the
+// --scene file: phi_deg, beta_deg, kh, height_m, unit_weight_kN_m3, cohesion_kPa, solve), what() the
 // sentence after it ("value 95 is not a finite number in [0, 90)"); a sentence naming another
 // input names it by its command-line option (--phi-deg).
 struct BoundInputError : std::invalid_argument {
