@@ -64,7 +64,7 @@ std::size_t state_bytes(const State& s) {
   const ContactStore& C = s.contacts;
   return b(P.x_m) + b(P.y_m) + b(P.vx_m_per_s) + b(P.vy_m_per_s) + b(P.fx_N) + b(P.fy_N) + b(P.radius_m) +
          b(P.inv_mass_per_kg) + b(P.omega_rad_per_s) + b(P.torque_N_m) + b(P.theta_rad) + b(P.id) +
-         b(P.bonds_broken) + b(C.i) + b(C.j) + b(C.fs_N) + b(C.bond) + b(C.cohesion_N) + b(C.fn_N) + b(C.fx_N) +
+         b(P.bonds_broken) + b(C.i) + b(C.j) + b(C.fs_N) + b(C.bond) + b(C.c_mu_N_per_m) + b(C.fn_N) + b(C.fx_N) +
          b(C.fy_N) + b(C.row_start) + b(s.wall_contacts.particle) +
          b(s.wall_contacts.wall) + b(s.neighbour.x_ref_m) + b(s.neighbour.y_ref_m);
 }
@@ -82,7 +82,7 @@ double time_variant(const Scene& scene, std::uint64_t steps, int repeat, std::ui
   double best = 1e300;
   for (int rep = 0; rep < repeat; ++rep) {
     State st = make_state(scene);
-    if (scene.bonds && scene.bonds->cohesion_N > 0.0) bond_contacts(scene, st, scene.bonds->cohesion_N);
+    if (scene.bonds && scene.bonds->c_mu_N_per_m > 0.0) bond_contacts(scene, st, scene.bonds->c_mu_N_per_m);
     const RunResult warm = run(scene, st, after_steps(st, std::max<std::uint64_t>(steps / 10, 10)));
     if (is_trouble(warm.status)) {
       std::fprintf(stderr, "warm-up failed: %s\n", warm.message.c_str());

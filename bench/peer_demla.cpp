@@ -287,7 +287,7 @@ std::vector<ArrayBytes> state_arrays(const State& s) {
   add("skin references x,y", s.neighbour.x_ref_m, s.neighbour.y_ref_m);
   add("contacts i,j,fs", C.i, C.j, C.fs_N);
   add("contacts fn,fx,fy (derived)", C.fn_N, C.fx_N, C.fy_N);
-  add("contacts bond,cohesion", C.bond, C.cohesion_N);
+  add("contacts bond,cohesion", C.bond, C.c_mu_N_per_m);
   add("contact rows row_start", C.row_start);
   add("wall candidates", s.wall_contacts.particle, s.wall_contacts.wall);
   return out;

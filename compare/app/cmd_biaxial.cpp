@@ -1,4 +1,4 @@
-// `demla biaxial [SCENE.toml] [--tan-phi-mu X] [--cohesion-N C] [--bond-model DF|FF|DD|none]
+// `demla biaxial [SCENE.toml] [--tan-phi-mu X] [--c-mu-N-per-m C] [--bond-model DF|FF|DD|none]
 //                [--p-kPa P] [--rate-per-s R] [--ed-max E] [--side-m L] [--seed N] [--threads T]
 //                [--json] [--out DIR] [--result FILE] [--k-kN-per-m K] [--free-rotation]
 //                [--damping A] [--dt-s DT] [--series FILE] [--snapshot-at-peak FILE]`:
@@ -41,8 +41,8 @@ namespace fs = std::filesystem;
 struct BiaxialOptions {
   std::string scene;  // SCENE.toml; empty = the preset from the options
   double tan_phi_mu = dem::BiaxialSpec{}.tan_phi_mu;
-  std::optional<double> cohesion_N;
-  std::string bond_model;  // "" = DF when --cohesion-N is given, else none
+  std::optional<double> c_mu_N_per_m;
+  std::string bond_model;  // "" = DF when --c-mu-N-per-m is given, else none
   double p_kPa = dem::BiaxialSpec{}.confining_pressure_Pa / 1e3;
   // 0.1 /s, not the library's 0.5 /s: on the paper's 0.2 m specimen with tan(phi_mu) = 0.5,
   // 0.5 /s and 0.2 /s fail the quasi-static check (I max 2.8e-3, 1.4e-3), 0.1 /s passes it
@@ -78,14 +78,14 @@ dem::BiaxialSpec make_spec(const BiaxialOptions& o) {
   spec.free_rotation = o.free_rotation;
   spec.damping_alpha = o.damping_alpha;
   std::string model = o.bond_model;
-  if (model.empty()) model = o.cohesion_N ? "DF" : "none";
+  if (model.empty()) model = o.c_mu_N_per_m ? "DF" : "none";
   if (model == "none") {
-    if (o.cohesion_N)
-      throw CLI::ValidationError("--cohesion-N", "needs bonds: leave out --bond-model none (or give " + dem::bond_model_names() + ")");
+    if (o.c_mu_N_per_m)
+      throw CLI::ValidationError("--c-mu-N-per-m", "needs bonds: leave out --bond-model none (or give " + dem::bond_model_names() + ")");
   } else {
     dem::Bonds b;
     b.model = *dem::bond_model_of(model);  // one of the names the option accepts
-    b.cohesion_N = o.cohesion_N.value_or(0.0);
+    b.c_mu_N_per_m = o.c_mu_N_per_m.value_or(0.0);
     spec.bonds = b;
   }
   return spec;
@@ -116,7 +116,9 @@ dem::Scene scene_to_run(const BiaxialOptions& o, const std::vector<CLI::Option*>
   }
   dem::Scene scene;
   try {
-    scene = dem::load_scene(o.scene);
+    std::vector<std::string> notes;
+    scene = dem::load_scene(o.scene, &notes);
+    for (const std::string& n : notes) std::fprintf(stderr, "note: %s\n", n.c_str());
   } catch (const dem::SceneFileError& e) {
     throw InputError(e.what());
   }
@@ -187,12 +189,22 @@ void add_biaxial_command(CLI::App& app) {
   sub->add_option("--tan-phi-mu", o->tan_phi_mu, "Contact friction tan(phi_mu)")
       ->capture_default_str()
       ->check(finite_in(0, false, inf, true));
-  sub->add_option("--cohesion-N", o->cohesion_N, "Contact bond strength c_mu (N per m); bonds DF unless --bond-model")
-      ->check(finite_in(0, false, inf, true));
+  CLI::Option* c_mu = sub->add_option("--c-mu-N-per-m", o->c_mu_N_per_m,
+                                      "Contact bond strength c_mu (N per m); bonds DF unless --bond-model")
+                          ->check(finite_in(0, false, inf, true));
+  // The option's old name, read until the next version (not in the help).
+  sub->add_option("--cohesion-N", o->c_mu_N_per_m)
+      ->group("")
+      ->check(finite_in(0, false, inf, true))
+      ->excludes(c_mu)
+      ->each([](const std::string&) {
+        std::fprintf(stderr, "note: --cohesion-N is now --c-mu-N-per-m (the same value, N per m); the old name is "
+                             "read until the next version\n");
+      });
   std::vector<std::string> models = {"none"};
   for (const dem::BondModel m : dem::kAllBondModels) models.emplace_back(dem::bond_model_name(m));
   sub->add_option("--bond-model", o->bond_model, "Bond model: " + dem::bond_model_names() +
-                                                     " or none (default: DF with --cohesion-N, else none)")
+                                                     " or none (default: DF with --c-mu-N-per-m, else none)")
       ->check(CLI::IsMember(models));
   sub->add_option("--p-kPa", o->p_kPa, "Confining pressure p (kPa)")
       ->capture_default_str()

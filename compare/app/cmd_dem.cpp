@@ -59,7 +59,9 @@ void run_dem(const DemRunOptions& o) {
   // 1. Everything that can be refused is checked before any file is created.
   Scene scene;
   try {
-    scene = load_scene(o.scene);
+    std::vector<std::string> notes;
+    scene = load_scene(o.scene, &notes);
+    for (const std::string& n : notes) std::fprintf(stderr, "note: %s\n", n.c_str());
   } catch (const SceneFileError& e) {
     throw InputError(e.what());
   }

@@ -120,7 +120,7 @@ void CliffProgress::preparation(const dem::CliffPreparationStart& p) {
   std::snprintf(line, sizeof line,
                 "%s: %u discs, lambda %g, tan phi_mu %.6g (calibration %s), bonds %.6g N, dt %.4g s%s | writing %s",
                 cliff_file_.c_str(), p.state.particles.size(), p.spec.lambda, d.tan_phi_mu,
-                p.spec.calibration_source.c_str(), d.bond_cohesion_N_per_m, p.state.dt_s,
+                p.spec.calibration_source.c_str(), d.bond_c_mu_N_per_m, p.state.dt_s,
                 p.resumed_from ? (" | resuming " + p.resumed_from->string() + " at step " + std::to_string(p.state.step)).c_str()
                                : "",
                 p.run_file.string().c_str());

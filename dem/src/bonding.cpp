@@ -6,10 +6,10 @@
 
 namespace demla::dem {
 
-std::uint32_t bond_contacts(const Scene& scene, State& s, double cohesion_N, BondAgain again) {
+std::uint32_t bond_contacts(const Scene& scene, State& s, double c_mu_N_per_m, BondAgain again) {
   if (!scene.bonds) throw std::invalid_argument("bond_contacts: the scene has no bonds component (scene.bonds)");
-  if (!(cohesion_N >= 0.0) || !std::isfinite(cohesion_N)) {
-    throw std::invalid_argument("bond_contacts: cohesion_N must be >= 0 and finite");
+  if (!(c_mu_N_per_m >= 0.0) || !std::isfinite(c_mu_N_per_m)) {
+    throw std::invalid_argument("bond_contacts: c_mu_N_per_m must be >= 0 and finite");
   }
   ContactStore& C = s.contacts;
   const ParticleStore& P = s.particles;
@@ -28,7 +28,7 @@ std::uint32_t bond_contacts(const Scene& scene, State& s, double cohesion_N, Bon
     const double d = std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]);
     if (d < P.radius_m[i] + P.radius_m[j]) {
       C.bond[c] = kIntact;
-      C.cohesion_N[c] = cohesion_N;
+      C.c_mu_N_per_m[c] = c_mu_N_per_m;
       ++bonded;
     }
   }

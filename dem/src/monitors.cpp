@@ -33,7 +33,7 @@ inline double contact_fn(const Scene& scene, const State& s, std::uint32_t c, do
   if (!bonded || !scene.bonds) return scene.material.k_normal_N_per_m * overlap;
   const laws::LawParams law{scene.material.k_normal_N_per_m, scene.material.k_shear_N_per_m, scene.material.tan_phi_mu};
   return with_bond_law(scene.bonds->model,
-                       [&]<class Law>() { return Law::intact_fn(overlap, law, C.cohesion_N[c]); });
+                       [&]<class Law>() { return Law::intact_fn(overlap, law, C.c_mu_N_per_m[c]); });
 }
 
 }  // namespace
@@ -241,7 +241,7 @@ SetupSummary describe_setup(const Scene& scene, const State& s) {
   }
   if (scene.bonds) {
     on.push_back(std::string(bond_model_name(scene.bonds->model)) + " bonds c_mu " +
-                 text::significant(scene.bonds->cohesion_N, 3) + " N/m");
+                 text::significant(scene.bonds->c_mu_N_per_m, 3) + " N/m");
   }
   if (scene.damping) on.push_back("damping " + text::significant(scene.damping->alpha, 3));
   if (scene.free_rotation) on.push_back("free rotation");

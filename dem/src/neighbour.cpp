@@ -389,7 +389,7 @@ void permute_particles(State& s, const std::vector<std::uint32_t>& new_to_old) {
   apply_c32(C.i);
   apply_c32(C.j);
   apply_cd(C.fs_N);
-  apply_cd(C.cohesion_N);
+  apply_cd(C.c_mu_N_per_m);
   apply_cd(C.fn_N);
   apply_cd(C.fx_N);
   apply_cd(C.fy_N);
@@ -444,7 +444,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   const bool do_resort = resort == Resort::now || (resort == Resort::when_due && due);
   ContactStore& C = s.contacts;
   const bool bonds = scene.bonds.has_value();
-  if (bonds && (C.bond.size() != C.size() || C.cohesion_N.size() != C.size())) {
+  if (bonds && (C.bond.size() != C.size() || C.c_mu_N_per_m.size() != C.size())) {
     throw std::logic_error("rebuild_neighbours: bond arrays not allocated for a scene with bonds");
   }
 
@@ -566,7 +566,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
           nfs[k] = C.fs_N[o];
           if (bonds) {
             nbond[k] = C.bond[o];
-            ncoh[k] = C.cohesion_N[o];
+            ncoh[k] = C.c_mu_N_per_m[o];
           }
         } else {
           nfs[k] = 0.0;
@@ -588,7 +588,7 @@ RebuildStats rebuild_neighbours(const Scene& scene, State& s, Resort resort) {
   C.fn_N.swap(nfs);  // the old fs buffer
   C.bond.swap(nbond);
   if (bonds) {
-    C.cohesion_N.swap(ncoh);
+    C.c_mu_N_per_m.swap(ncoh);
     C.fx_N.swap(ncoh);  // the old cohesion buffer
   }
   release(ni);

@@ -18,11 +18,11 @@ namespace {
 constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
 }
 
-void set_cohesion(State& s, double cohesion_N) {
-  if (!(cohesion_N >= 0.0)) throw std::invalid_argument("set_cohesion: cohesion_N must be >= 0");
+void set_cohesion(State& s, double c_mu_N_per_m) {
+  if (!(c_mu_N_per_m >= 0.0)) throw std::invalid_argument("set_cohesion: c_mu_N_per_m must be >= 0");
   ContactStore& C = s.contacts;
   for (std::uint32_t c = 0; c < C.size() && !C.bond.empty(); ++c) {
-    if (C.bond[c] == kIntact) C.cohesion_N[c] = cohesion_N;
+    if (C.bond[c] == kIntact) C.c_mu_N_per_m[c] = c_mu_N_per_m;
   }
 }
 
@@ -30,7 +30,7 @@ void scale_cohesion(State& s, double factor) {
   if (!(factor >= 0.0)) throw std::invalid_argument("scale_cohesion: factor must be >= 0");
   ContactStore& C = s.contacts;
   for (std::uint32_t c = 0; c < C.size() && !C.bond.empty(); ++c) {
-    if (C.bond[c] == kIntact) C.cohesion_N[c] *= factor;
+    if (C.bond[c] == kIntact) C.c_mu_N_per_m[c] *= factor;
   }
 }
 
@@ -41,9 +41,9 @@ void set_cohesion_by(State& s, const std::function<double(std::uint32_t, double,
     if (C.bond[c] != kIntact) continue;
     const double xm = 0.5 * (P.x_m[C.i[c]] + P.x_m[C.j[c]]);
     const double ym = 0.5 * (P.y_m[C.i[c]] + P.y_m[C.j[c]]);
-    const double v = f(c, xm, ym, C.cohesion_N[c]);
+    const double v = f(c, xm, ym, C.c_mu_N_per_m[c]);
     if (!(v >= 0.0)) throw std::invalid_argument("set_cohesion_by: the function returned a negative or NaN cohesion");
-    C.cohesion_N[c] = v;
+    C.c_mu_N_per_m[c] = v;
   }
 }
 
@@ -81,7 +81,7 @@ std::uint32_t remove_particles(const Scene& scene, State& s, const std::vector<s
     C.fs_N[k] = C.fs_N[c];
     if (!C.bond.empty()) {
       C.bond[k] = C.bond[c];
-      C.cohesion_N[k] = C.cohesion_N[c];
+      C.c_mu_N_per_m[k] = C.c_mu_N_per_m[c];
     }
     if (!C.fn_N.empty()) {
       C.fn_N[k] = C.fn_N[c];
@@ -95,7 +95,7 @@ std::uint32_t remove_particles(const Scene& scene, State& s, const std::vector<s
   C.fs_N.resize(k);
   if (!C.bond.empty()) {
     C.bond.resize(k);
-    C.cohesion_N.resize(k);
+    C.c_mu_N_per_m.resize(k);
   }
   if (!C.fn_N.empty()) {
     C.fn_N.resize(k);
@@ -156,10 +156,10 @@ void conform_state(const Scene& scene, State& s) {
   ContactStore& C = s.contacts;
   if (scene.bonds && C.bond.size() != C.size()) {
     C.bond.assign(C.size(), 0);
-    C.cohesion_N.assign(C.size(), 0.0);
+    C.c_mu_N_per_m.assign(C.size(), 0.0);
   } else if (!scene.bonds) {
     std::vector<std::uint8_t>().swap(C.bond);
-    std::vector<double>().swap(C.cohesion_N);
+    std::vector<double>().swap(C.c_mu_N_per_m);
   }
   if (scene.bonds && P.bonds_broken.size() != n) P.bonds_broken.assign(n, 0);
   if (!scene.bonds) std::vector<std::uint16_t>().swap(P.bonds_broken);

@@ -269,9 +269,9 @@ std::array<std::size_t, 2> opposite_walls_of(const Scene& scene, std::size_t w) 
   return out;
 }
 
-double tensile_strength_N(double cohesion_N, double tan_phi_mu) {
+double tensile_strength_N(double c_mu_N_per_m, double tan_phi_mu) {
   if (tan_phi_mu <= 0.0) return std::numeric_limits<double>::infinity();
-  return cohesion_N / tan_phi_mu;
+  return c_mu_N_per_m / tan_phi_mu;
 }
 
 void validate(const Scene& s) {
@@ -281,7 +281,7 @@ void validate(const Scene& s) {
   non_negative("material.tan_phi_mu", s.material.tan_phi_mu);
 
   if (s.bonds) {
-    non_negative("bonds.cohesion_N", s.bonds->cohesion_N);
+    non_negative("bonds.c_mu_N_per_m", s.bonds->c_mu_N_per_m);
     if (std::string_view(bond_model_name(s.bonds->model)) == "?")
       fail("bonds.model", "unknown bond model (allowed: " + bond_model_names() + ")");
   }
@@ -377,12 +377,12 @@ void validate(const Scene& s) {
     }
     if (a.remove_in_box) check_box(f + ".remove_in_box_m", *a.remove_in_box);
     if (a.scale_radii) positive(f + ".scale_radii", *a.scale_radii);
-    if (!a.bond && (a.bond_in_box || a.bond_cohesion_N)) fail(f + ".bond", "bond_in_box / bond_cohesion need bond");
+    if (!a.bond && (a.bond_in_box || a.bond_c_mu_N_per_m)) fail(f + ".bond", "bond_in_box / bond_cohesion need bond");
     if (a.bond_in_box) check_box(f + ".bond_in_box_m", *a.bond_in_box);
-    if (a.bond_cohesion_N) non_negative(f + ".bond_cohesion_N", *a.bond_cohesion_N);
-    if (a.set_cohesion_N) non_negative(f + ".set_cohesion_N", *a.set_cohesion_N);
+    if (a.bond_c_mu_N_per_m) non_negative(f + ".bond_c_mu_N_per_m", *a.bond_c_mu_N_per_m);
+    if (a.set_c_mu_N_per_m) non_negative(f + ".set_c_mu_N_per_m", *a.set_c_mu_N_per_m);
     if (a.scale_cohesion) non_negative(f + ".scale_cohesion", *a.scale_cohesion);
-    if (!s.bonds && (a.bond || a.set_cohesion_N || a.scale_cohesion)) {
+    if (!s.bonds && (a.bond || a.set_c_mu_N_per_m || a.scale_cohesion)) {
       fail(f + ".bond", "bonding or changing cohesion needs the [bonds] component");
     }
     const StageStop& u = st.until;

@@ -62,7 +62,7 @@ bool in_box(const Box& b, double x, double y) {
 
 // Bonds the touching never-bonded contacts whose midpoint lies in the box (the rule of
 // bond_contacts(), restricted to a region).
-std::uint32_t bond_in_box(State& s, const Box& box, double cohesion_N) {
+std::uint32_t bond_in_box(State& s, const Box& box, double c_mu_N_per_m) {
   ContactStore& C = s.contacts;
   const ParticleStore& P = s.particles;
   std::uint32_t bonded = 0;
@@ -73,7 +73,7 @@ std::uint32_t bond_in_box(State& s, const Box& box, double cohesion_N) {
     const double d = std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]);
     if (d < P.radius_m[i] + P.radius_m[j]) {
       C.bond[c] = static_cast<std::uint8_t>(BondState::intact);
-      C.cohesion_N[c] = cohesion_N;
+      C.c_mu_N_per_m[c] = c_mu_N_per_m;
       ++bonded;
     }
   }
@@ -110,10 +110,10 @@ void apply_actions(const Scene& sc, State& s, const StageActions& a, StageResult
   }
   if (a.scale_radii) scale_radii(sc, s, *a.scale_radii);
   if (a.bond) {
-    const double c = a.bond_cohesion_N.value_or(sc.bonds->cohesion_N);
+    const double c = a.bond_c_mu_N_per_m.value_or(sc.bonds->c_mu_N_per_m);
     r.bonds_formed = a.bond_in_box ? bond_in_box(s, *a.bond_in_box, c) : bond_contacts(sc, s, c);
   }
-  if (a.set_cohesion_N) set_cohesion(s, *a.set_cohesion_N);
+  if (a.set_c_mu_N_per_m) set_cohesion(s, *a.set_c_mu_N_per_m);
   if (a.scale_cohesion) scale_cohesion(s, *a.scale_cohesion);
   // The forces of the next half kick and the servo velocities for the edited state.
   evaluate_forces(sc, s);

@@ -316,7 +316,7 @@ struct ContactKernel {
         cfx(s.contacts.fx_N.data()),
         cfy(s.contacts.fy_N.data()),
         bond(s.contacts.bond.data()),
-        coh(s.contacts.cohesion_N.data()),
+        coh(s.contacts.c_mu_N_per_m.data()),
         law{scene.material.k_normal_N_per_m, scene.material.k_shear_N_per_m, scene.material.tan_phi_mu},
         shear_dt(shear_dt_s) {}
 
@@ -600,7 +600,7 @@ void check_state_matches(const Scene& scene, const State& s) {
     bad("rotation arrays must be allocated exactly when scene.free_rotation is set");
   }
   const std::size_t nb = scene.bonds ? nc : 0;
-  if (s.contacts.bond.size() != nb || s.contacts.cohesion_N.size() != nb ||
+  if (s.contacts.bond.size() != nb || s.contacts.c_mu_N_per_m.size() != nb ||
       s.particles.bonds_broken.size() != (scene.bonds ? n : 0)) {
     bad("bond arrays must be allocated exactly when scene.bonds is set");
   }
@@ -778,7 +778,7 @@ State state_from_discs(const Scene& scene, Discs d) {
   }
 
   rebuild_neighbours(scene, s, scene.neighbour.resort_every_rebuilds > 0 ? Resort::now : Resort::never);
-  if (scene.bonds && scene.bonds->bond_initial_contacts) bond_contacts(scene, s, scene.bonds->cohesion_N);
+  if (scene.bonds && scene.bonds->bond_initial_contacts) bond_contacts(scene, s, scene.bonds->c_mu_N_per_m);
   update_time_step(scene, s);
 
   evaluate_forces(scene, s);  // forces at t = 0 for the first half kick

@@ -39,8 +39,17 @@ json without_time(json j) {
 }
 
 TEST(CmdBiaxial, JsonEqualsADirectLibraryCallOnTheSameSpec) {
-  const auto r = run_demla(words(kSmall + " --cohesion-N 20 --bond-model FF --p-kPa 80 --seed 3 --json"));
+  const auto r = run_demla(words(kSmall + " --c-mu-N-per-m 20 --bond-model FF --p-kPa 80 --seed 3 --json"));
   ASSERT_EQ(r.code, 0) << r.err;
+  // The option's old name (--cohesion-N, read until the next version) gives the same test, with
+  // a note on stderr.
+  const auto old = run_demla(words(kSmall + " --cohesion-N 20 --bond-model FF --p-kPa 80 --seed 3 --json"));
+  ASSERT_EQ(old.code, 0) << old.err;
+  EXPECT_NE(old.err.find("note: --cohesion-N is now --c-mu-N-per-m"), std::string::npos) << old.err;
+  json a = json::parse(r.out), b = json::parse(old.out);
+  a.erase("wall_time_s");
+  b.erase("wall_time_s");
+  EXPECT_EQ(a, b);
   const json j = json::parse(r.out);
 
   demla::dem::BiaxialSpec spec;
@@ -57,7 +66,7 @@ TEST(CmdBiaxial, JsonEqualsADirectLibraryCallOnTheSameSpec) {
   const auto& l = t.loading;
 
   EXPECT_EQ(j["micro"]["tan_phi_mu"].get<double>(), 0.5);
-  EXPECT_EQ(j["micro"]["cohesion_N"].get<double>(), 20.0);
+  EXPECT_EQ(j["micro"]["c_mu_N_per_m"].get<double>(), 20.0);
   EXPECT_EQ(j["micro"]["bond_model"], "FF");
   EXPECT_EQ(j["micro"]["p_kPa"].get<double>(), 80.0);
   EXPECT_EQ(j["specimen"]["discs"].get<std::uint32_t>(), t.generation.discs);
@@ -152,9 +161,10 @@ TEST(CmdBiaxial, BadOptionsExit2NamingTheOption) {
       {"biaxial --p-kPa -5", "--p-kPa"},
       {"biaxial --rate-per-s nan", "--rate-per-s"},
       {"biaxial --tan-phi-mu -0.1", "--tan-phi-mu"},
-      {"biaxial --cohesion-N -1", "--cohesion-N"},
+      {"biaxial --c-mu-N-per-m -1", "--c-mu-N-per-m"},
       {"biaxial --bond-model XY", "--bond-model"},
-      {"biaxial --cohesion-N 5 --bond-model none", "--cohesion-N"},
+      {"biaxial --c-mu-N-per-m 5 --bond-model none", "--c-mu-N-per-m"},
+      {"biaxial --cohesion-N 5 --c-mu-N-per-m 5", "--cohesion-N"},  // the old name and the new
       {"biaxial --threads 0", "--threads"},
       {"biaxial --seed -1", "--seed"},
       {"biaxial --side-m 0", "--side-m"},
@@ -182,7 +192,7 @@ TEST(CmdBiaxial, SceneFileGivesTheSameResultAsTheOptions) {
   spec.bonds = demla::dem::Bonds{demla::dem::BondModel::DF, 20.0, false};
   const fs::path file = dir / "small_biaxial.toml";
   demla::dem::save_scene(file, demla::dem::biaxial_scene(spec));
-  const auto opts = run_demla(words(kSmall + " --cohesion-N 20 --json"));
+  const auto opts = run_demla(words(kSmall + " --c-mu-N-per-m 20 --json"));
   const auto scene = run_demla(words("biaxial " + file.string() + " --json"));
   ASSERT_EQ(opts.code, 0) << opts.err;
   ASSERT_EQ(scene.code, 0) << scene.err;
@@ -205,7 +215,7 @@ TEST(CmdBiaxial, SceneFileRefusesPresetOptionsAndNonBiaxialScenes) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"biaxial " + data + "biaxial.toml --tan-phi-mu 0.3", "--tan-phi-mu"},
       {"biaxial " + data + "biaxial.toml --side-m 0.1", "--side-m"},
-      {"biaxial " + data + "biaxial.toml --cohesion-N 5", "--cohesion-N"},
+      {"biaxial " + data + "biaxial.toml --c-mu-N-per-m 5", "--c-mu-N-per-m"},
       {"biaxial /no/such/scene.toml", "SCENE"},
       {"biaxial " + data + "settling_bed.toml", "not a biaxial scene"},
       {"biaxial " + data + "biaxial_specimen.toml", "not a biaxial scene"},
@@ -236,8 +246,8 @@ TEST(CmdBiaxial, SceneFileDtAboveTheCriticalStepNamesTheKeysLine) {
 }
 
 TEST(CmdBiaxial, TwoThreadsGiveTheSameResultAsOne) {
-  const auto one = run_demla(words(kSmall + " --cohesion-N 20 --json --threads 1"));
-  const auto two = run_demla(words(kSmall + " --cohesion-N 20 --json --threads 2"));
+  const auto one = run_demla(words(kSmall + " --c-mu-N-per-m 20 --json --threads 1"));
+  const auto two = run_demla(words(kSmall + " --c-mu-N-per-m 20 --json --threads 2"));
   ASSERT_EQ(one.code, 0) << one.err;
   ASSERT_EQ(two.code, 0) << two.err;
   EXPECT_EQ(without_time(json::parse(one.out)), without_time(json::parse(two.out)));

@@ -43,7 +43,7 @@ void write_record(const fs::path& file, double tan, double c_mu, double p_kPa, d
                   double phi_deg, bool quasi_static) {
   demla::dem::BiaxialRecord r;
   r.micro.tan_phi_mu = tan;
-  r.micro.cohesion_N = c_mu;
+  r.micro.c_mu_N_per_m = c_mu;
   r.micro.p_kPa = p_kPa;
   r.failure.s_kPa = s_kPa;
   r.failure.t_kPa = t_kPa;
@@ -101,7 +101,7 @@ TEST(CmdCalibrate, CollectRecoversTheLawsOfItsResults) {
   // The flagged test is counted and kept; its set's quasi-static-only envelope (2 points) agrees.
   EXPECT_EQ(j["tests_not_quasi_static"].get<int>(), 1);
   for (const auto& s : j["sets"])
-    if (s["tan_phi_mu"] == 0.2 && s["c_mu_N"] == 20.0) {
+    if (s["tan_phi_mu"] == 0.2 && s["c_mu_N_per_m"] == 20.0) {
       EXPECT_EQ(s["not_quasi_static"].get<int>(), 1);
       EXPECT_NEAR(s["phi_qs_deg"].get<double>(), s["phi_deg"].get<double>(), 1e-9);
     }
@@ -179,7 +179,7 @@ TEST(CmdCalibrate, CLimIsBracketedAndItsSetLeavesTheCohesionLaw) {
   const json j = json::parse(r.out);
   auto set_c_kPa = [&](double tan, double c_mu) {
     for (const auto& s : j["sets"])
-      if (s["tan_phi_mu"] == tan && s["c_mu_N"] == c_mu) return s["c_kPa"].get<double>();
+      if (s["tan_phi_mu"] == tan && s["c_mu_N_per_m"] == c_mu) return s["c_kPa"].get<double>();
     ADD_FAILURE() << "no set " << tan << " " << c_mu;
     return 0.0;
   };
@@ -194,7 +194,7 @@ TEST(CmdCalibrate, CLimIsBracketedAndItsSetLeavesTheCohesionLaw) {
   EXPECT_EQ(j["friction_sets"][0]["c_slope_points"].get<int>(), 3);  // c_mu 0, 20, 40
   EXPECT_EQ(j["friction_sets"][1]["c_slope_points"].get<int>(), 4);
   for (const auto& s : j["sets"])
-    EXPECT_EQ(s["in_cohesion_law"].get<bool>(), !(s["tan_phi_mu"] == 0.1 && s["c_mu_N"] == 80.0)) << s["c_mu_N"];
+    EXPECT_EQ(s["in_cohesion_law"].get<bool>(), !(s["tan_phi_mu"] == 0.1 && s["c_mu_N_per_m"] == 80.0)) << s["c_mu_N_per_m"];
   // The law through the two slopes is the paper's, exactly (the non-parallel set left out).
   EXPECT_NEAR(j["K3_per_m2"].get<double>(), 775.0, 1e-6);
   EXPECT_NEAR(j["K4"].get<double>(), 0.6, 1e-9);

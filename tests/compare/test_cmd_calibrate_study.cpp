@@ -122,7 +122,7 @@ TEST(CmdCalibrateStudy, EachStudyEmitsItsJobs) {
   std::vector<std::string> snapshots;
   for (const EmittedJob& j : read_jobs(dir / "bond-models" / "jobs.txt")) {
     if (j.opt.at("--bond-model") != "none") {
-      EXPECT_EQ(j.opt.at("--cohesion-N"), "100");
+      EXPECT_EQ(j.opt.at("--c-mu-N-per-m"), "100");
     }
     if (!j.snapshot.empty()) snapshots.push_back(j.opt.at("--bond-model"));
   }

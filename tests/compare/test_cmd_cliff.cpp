@@ -77,7 +77,7 @@ void expect_same_state(const demla::dem::State& a, const demla::dem::State& b) {
   EXPECT_EQ(a.contacts.j, b.contacts.j);
   EXPECT_EQ(a.contacts.fs_N, b.contacts.fs_N);
   EXPECT_EQ(a.contacts.bond, b.contacts.bond);
-  EXPECT_EQ(a.contacts.cohesion_N, b.contacts.cohesion_N);
+  EXPECT_EQ(a.contacts.c_mu_N_per_m, b.contacts.c_mu_N_per_m);
   ASSERT_EQ(a.walls.size(), b.walls.size());
   for (std::size_t w = 0; w < a.walls.size(); ++w) {
     EXPECT_EQ(a.walls[w].p0_m.x, b.walls[w].p0_m.x);

@@ -191,7 +191,7 @@ TEST(Comparison, CalibrationBandOfTheShippedCalibration) {
   std::ifstream in(fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.json");
   json fit = json::parse(in);
   for (json& st : fit["sets"])
-    if (st["c_mu_N"] == 0.0) st["phi_deg"] = st["phi_deg"].get<double>() + st["tan_phi_mu"].get<double>();
+    if (st["c_mu_N_per_m"] == 0.0) st["phi_deg"] = st["phi_deg"].get<double>() + st["tan_phi_mu"].get<double>();
   std::ofstream(dir / "demla.json") << fit.dump();
   EXPECT_TRUE(calibration_band((dir / "demla.txt").string(), tan34).is_null());  // refit is not the file's
 }

@@ -109,7 +109,7 @@ TEST(DemProfile, UnbondedDebrisIsNotSoilByDefault) {
     C.j.push_back(j);
     C.fs_N.push_back(0.0);
     C.bond.push_back(static_cast<std::uint8_t>(b));
-    C.cohesion_N.push_back(0.0);
+    C.c_mu_N_per_m.push_back(0.0);
   };
   for (std::uint32_t i = 0; i + 1 < n_soil; ++i) {
     if (std::abs(c[i + 1].x() - c[i].x()) < 1e-9 && std::abs(c[i + 1].y() - c[i].y() - 2.0 * r) < 1e-9)

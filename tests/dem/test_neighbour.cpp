@@ -52,7 +52,7 @@ std::map<Key, History> history_by_ids(const State& s) {
     std::uint32_t a = s.particles.id[s.contacts.i[c]], b = s.particles.id[s.contacts.j[c]];
     if (a > b) std::swap(a, b);
     h[{a, b}] = {s.contacts.fs_N[c], s.contacts.bond.empty() ? std::uint8_t{0} : s.contacts.bond[c],
-                 s.contacts.cohesion_N.empty() ? 0.0 : s.contacts.cohesion_N[c]};
+                 s.contacts.c_mu_N_per_m.empty() ? 0.0 : s.contacts.c_mu_N_per_m[c]};
   }
   return h;
 }

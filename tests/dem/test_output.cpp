@@ -166,7 +166,7 @@ void expect_identical(const State& a, const State& b) {
   DEMLA_SAME(contacts.j);
   DEMLA_SAME(contacts.fs_N);
   DEMLA_SAME(contacts.bond);
-  DEMLA_SAME(contacts.cohesion_N);
+  DEMLA_SAME(contacts.c_mu_N_per_m);
   DEMLA_SAME(contacts.fn_N);
   DEMLA_SAME(contacts.fx_N);
   DEMLA_SAME(contacts.fy_N);
@@ -951,7 +951,7 @@ TEST(OutputCli, ARunStartsWithABannerAndWarnsAboutBondsThatDidNotForm) {
 [material]
 stiffness_N_per_m = 1.0e6
 [bonds]
-cohesion_N = 100.0
+c_mu_N_per_m = 100.0
 bond_initial_contacts = true
 [particles]
 x_m = [0.0, 0.0199]

@@ -44,7 +44,7 @@ std::map<Key, std::pair<double, double>> by_ids(const State& s) {
   for (std::uint32_t c = 0; c < s.contacts.size(); ++c) {
     std::uint32_t a = s.particles.id[s.contacts.i[c]], b = s.particles.id[s.contacts.j[c]];
     if (a > b) std::swap(a, b);
-    h[{a, b}] = {s.contacts.fs_N[c], s.contacts.cohesion_N[c]};
+    h[{a, b}] = {s.contacts.fs_N[c], s.contacts.c_mu_N_per_m[c]};
   }
   return h;
 }
@@ -61,7 +61,7 @@ TEST(Protocols, BondContactsAndCohesion) {
   scale_cohesion(st, 0.5);
   for (std::uint32_t c = 0; c < st.contacts.size(); ++c) {
     if (st.contacts.bond[c] == static_cast<std::uint8_t>(BondState::intact)) {
-      EXPECT_EQ(st.contacts.cohesion_N[c], 1.0);
+      EXPECT_EQ(st.contacts.c_mu_N_per_m[c], 1.0);
     }
   }
   set_cohesion(st, 0.25);
@@ -69,7 +69,7 @@ TEST(Protocols, BondContactsAndCohesion) {
   for (std::uint32_t c = 0; c < st.contacts.size(); ++c) {
     if (st.contacts.bond[c] != static_cast<std::uint8_t>(BondState::intact)) continue;
     const double xm = 0.5 * (st.particles.x_m[st.contacts.i[c]] + st.particles.x_m[st.contacts.j[c]]);
-    EXPECT_EQ(st.contacts.cohesion_N[c], xm < 0.075 ? 0.25 : 0.0);
+    EXPECT_EQ(st.contacts.c_mu_N_per_m[c], xm < 0.075 ? 0.25 : 0.0);
   }
   Scene unbonded = s;
   unbonded.bonds.reset();
@@ -112,10 +112,10 @@ TEST(Protocols, BondContactsNeverHealsABrokenBond) {
     // Asked: bonded again, with the new cohesion.
     EXPECT_EQ(bond_contacts(s, st, 7.0, BondAgain::broken), 1u);
     EXPECT_EQ(st.contacts.bond[0], static_cast<std::uint8_t>(BondState::intact));
-    EXPECT_EQ(st.contacts.cohesion_N[0], 7.0);
+    EXPECT_EQ(st.contacts.c_mu_N_per_m[0], 7.0);
     // An intact bond is never bonded twice (its weathered cohesion stays).
     EXPECT_EQ(bond_contacts(s, st, 9.0, BondAgain::broken), 0u);
-    EXPECT_EQ(st.contacts.cohesion_N[0], 7.0);
+    EXPECT_EQ(st.contacts.c_mu_N_per_m[0], 7.0);
   }
 }
 

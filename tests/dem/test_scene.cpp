@@ -141,7 +141,7 @@ TEST(Scene, ComponentsAndControls) {
   EXPECT_TRUE(refused(s, {"damping.alpha", "[0, 1)"}));
   s = good_scene();
   s.bonds = Bonds{BondModel::DF, -1.0, false};
-  EXPECT_TRUE(refused(s, {"bonds.cohesion_N"}));
+  EXPECT_TRUE(refused(s, {"bonds.c_mu_N_per_m"}));
   s = good_scene();
   s.time_step.safety = 1.0;
   EXPECT_TRUE(refused(s, {"time_step.safety", "(0, 1)"}));

@@ -109,7 +109,7 @@ TEST(SceneToml, ExampleSettlingBedLoadsInSI) {
 TEST(SceneToml, ExampleBondedPairLoads) {
   const Scene s = load_scene(demla::test::data_path("scenes/bonded_pair.toml"));
   ASSERT_TRUE(s.bonds.has_value());
-  EXPECT_EQ(s.bonds->cohesion_N, 1000.0);  // 1 kN
+  EXPECT_EQ(s.bonds->c_mu_N_per_m, 1000.0);  // 1 kN
   EXPECT_EQ(s.bonds->model, BondModel::DF);
   EXPECT_EQ(s.particles.x_m, (std::vector<double>{0.0, 0.019999}));
   EXPECT_EQ(s.particles.vx_m_per_s, (std::vector<double>{0.0, 0.5}));
@@ -153,7 +153,7 @@ target_stress_kPa = 150.0
 max_speed_mm_per_s = 5.0
 )";
   const Scene s = parse_scene(replace(text, "tan_phi_mu = 0.3", "phi_mu_deg = 45.0"), "units.toml");
-  EXPECT_EQ(s.bonds->cohesion_N, 2500.0);
+  EXPECT_EQ(s.bonds->c_mu_N_per_m, 2500.0);
   EXPECT_EQ(*s.time_step.dt_s, 0.002 / 1000);
   EXPECT_EQ(s.walls[0].p1_m.x, 0.1);
   EXPECT_EQ(*s.walls[0].k_normal_N_per_m, 2.0e7);
@@ -247,7 +247,7 @@ TEST(SceneToml, WrittenSceneReadsBackIdentically) {
   EXPECT_EQ(b.material.tan_phi_mu, s.material.tan_phi_mu);
   ASSERT_TRUE(b.bonds);
   EXPECT_EQ(b.bonds->model, s.bonds->model);
-  EXPECT_EQ(b.bonds->cohesion_N, s.bonds->cohesion_N);
+  EXPECT_EQ(b.bonds->c_mu_N_per_m, s.bonds->c_mu_N_per_m);
   EXPECT_EQ(b.bonds->bond_initial_contacts, true);
   EXPECT_EQ(b.gravity_m_per_s2->x, s.gravity_m_per_s2->x);
   EXPECT_EQ(b.gravity_m_per_s2->y, s.gravity_m_per_s2->y);
@@ -774,4 +774,44 @@ TEST(SceneTomlRefuses, DtAboveTheCriticalStepNamesFileLineAndColumn) {
   const std::string said = read_text(log);
   expect_has(said, "demla: error: " + file.string() + ":15:" + std::to_string(located.column) + ": key 'time_step.dt_s': ");
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// --- renamed keys ------------------------------------------------------------------------
+
+// The contact cohesion is c_mu in N per m everywhere: bonds.c_mu_N_per_m (and the stage
+// actions bond_c_mu_N_per_m, set_c_mu_N_per_m). The names of the version before
+// (bonds.cohesion_N, bond_cohesion_N, set_cohesion_N) still load to the same scene, each
+// with a note naming its line; both names at once are refused.
+TEST(SceneToml, RenamedCohesionKeysStillLoadWithANote) {
+  const std::string stages = "[[stages]]\nname = \"a\"\nbond = true\n@BOND = 30.0\n[stages.until]\nsteps = 5\n"
+                             "[[stages]]\nname = \"b\"\n@SET = 1.5\n[stages.until]\nsteps = 5\n";
+  const auto scene_text = [&](const std::string& c_mu, const std::string& bond, const std::string& set) {
+    std::string t = replace(kBase, "[stop]\nend_step = 10\n", "[bonds]\n" + c_mu + " = 40.0\n" + stages);
+    t = replace(t, "@BOND", bond);
+    return replace(t, "@SET", set);
+  };
+  std::vector<std::string> new_notes, old_notes;
+  const Scene now = parse_scene(scene_text("c_mu_N_per_m", "bond_c_mu_N_per_m", "set_c_mu_N_per_m"), "new.toml", {},
+                                &new_notes);
+  const Scene old = parse_scene(scene_text("cohesion_N", "bond_cohesion_N", "set_cohesion_N"), "old.toml", {},
+                                &old_notes);
+  EXPECT_TRUE(new_notes.empty());
+  ASSERT_TRUE(now.bonds && old.bonds);
+  EXPECT_EQ(now.bonds->c_mu_N_per_m, 40.0);
+  EXPECT_EQ(old.bonds->c_mu_N_per_m, 40.0);
+  EXPECT_EQ(old.stages[0].actions.bond_c_mu_N_per_m, 30.0);
+  EXPECT_EQ(old.stages[1].actions.set_c_mu_N_per_m, 1.5);
+  EXPECT_EQ(scene_to_toml(old), scene_to_toml(now));  // the same scene, written under the new names
+  ASSERT_EQ(old_notes.size(), 3u);
+  expect_has(old_notes[0], "old.toml:13:");
+  expect_has(old_notes[0], "key 'bonds.cohesion_N' is now 'bonds.c_mu_N_per_m'");
+  expect_has(old_notes[1], "bond_cohesion_N' is now");
+  expect_has(old_notes[2], "set_cohesion_N' is now");
+  // An old kN value is 1000 N per m.
+  const Scene kn = parse_scene(replace(kBase, "[stop]", "[bonds]\ncohesion_kN = 0.04\n[stop]"), "kn.toml");
+  EXPECT_EQ(kn.bonds->c_mu_N_per_m, 40.0);
+  const Refusal both = refuse("RenamedCohesionKeysStillLoadWithANote",
+                              replace(kBase, "[stop]", "[bonds]\nc_mu_N_per_m = 40.0\ncohesion_N = 40.0\n[stop]"));
+  expect_has(both.what, "the same quantity is also given as 'bonds.c_mu_N_per_m'");
+  EXPECT_EQ(both.key, "bonds.cohesion_N");
 }

@@ -229,7 +229,7 @@ TEST(Stages, RemoveInBoxRemovesExactlyTheDiscsInTheBox) {
 }
 
 // bond with bond_in_box bonds the touching contacts whose midpoint is in the box and no other;
-// then set_cohesion_N and scale_cohesion (same stage, in that order) give c = 3 * 0.5.
+// then set_c_mu_N_per_m and scale_cohesion (same stage, in that order) give c = 3 * 0.5.
 TEST(Stages, BondInBoxOnlyThenSetAndScaleCohesion) {
   Scene sc = column_scene();
   sc.stages = {settle_stage(5e-3, 200000), steps_stage(1)};
@@ -237,7 +237,7 @@ TEST(Stages, BondInBoxOnlyThenSetAndScaleCohesion) {
   StageActions& a = sc.stages[1].actions;
   a.bond = true;
   a.bond_in_box = box;
-  a.bond_cohesion_N = 7.0;
+  a.bond_c_mu_N_per_m = 7.0;
   State s = make_state(sc);
   std::uint32_t touching_in = 0, touching_out = 0;
   StageObserver obs;
@@ -253,7 +253,7 @@ TEST(Stages, BondInBoxOnlyThenSetAndScaleCohesion) {
       if (in && touching(x, k)) {
         ++touching_in;
         EXPECT_TRUE(bonded);
-        EXPECT_EQ(C.cohesion_N[k], 7.0);
+        EXPECT_EQ(C.c_mu_N_per_m[k], 7.0);
       } else {
         if (touching(x, k)) ++touching_out;
         EXPECT_FALSE(bonded);
@@ -270,7 +270,7 @@ TEST(Stages, BondInBoxOnlyThenSetAndScaleCohesion) {
   Scene sc2 = column_scene();
   sc2.stages = {settle_stage(5e-3, 200000), steps_stage(1)};
   sc2.stages[1].actions.bond = true;
-  sc2.stages[1].actions.set_cohesion_N = 3.0;
+  sc2.stages[1].actions.set_c_mu_N_per_m = 3.0;
   sc2.stages[1].actions.scale_cohesion = 0.5;
   State s2 = make_state(sc2);
   auto res2 = run_stages(sc2, s2);
@@ -280,7 +280,7 @@ TEST(Stages, BondInBoxOnlyThenSetAndScaleCohesion) {
   for (std::uint32_t k = 0; k < s2.contacts.size(); ++k) {
     if (s2.contacts.bond[k] != static_cast<std::uint8_t>(BondState::intact)) continue;
     ++intact;
-    EXPECT_EQ(s2.contacts.cohesion_N[k], 1.5);
+    EXPECT_EQ(s2.contacts.c_mu_N_per_m[k], 1.5);
   }
   EXPECT_EQ(intact, res2[1].bonds_formed);  // none broke in one step at rest
 }
@@ -450,7 +450,7 @@ const char* kStaged = R"(name = "staged"
 stiffness_kN_per_m = 5.0e4
 tan_phi_mu = 0.0
 [bonds]
-cohesion_N = 20.0
+c_mu_N_per_m = 20.0
 [particles.generate]
 box_m = [0.0, 0.0, 0.1, 0.1]
 r_min_mm = 1.5
@@ -540,7 +540,7 @@ TEST(StagesToml, ReadsEveryKeyInSIAndRoundTrips) {
   ASSERT_TRUE(b.actions.bond_in_box);
   EXPECT_EQ(b.actions.bond_in_box->x_max_m, 0.1);
   EXPECT_EQ(b.actions.bond_in_box->y_max_m, 0.05);
-  EXPECT_EQ(b.actions.bond_cohesion_N, 30.0);
+  EXPECT_EQ(b.actions.bond_c_mu_N_per_m, 30.0);
   EXPECT_EQ(b.actions.scale_cohesion, 0.5);
   ASSERT_TRUE(b.actions.remove_in_box);
   EXPECT_EQ(b.actions.remove_in_box->y_min_m, 0.09);
@@ -555,7 +555,7 @@ TEST(StagesToml, ReadsEveryKeyInSIAndRoundTrips) {
   EXPECT_EQ(b.until.monitor->wall, 1u);
   EXPECT_EQ(b.until.monitor->value, 1e5);
   const Stage& c = s.stages[2];
-  EXPECT_EQ(c.actions.set_cohesion_N, 1.0);
+  EXPECT_EQ(c.actions.set_c_mu_N_per_m, 1.0);
   ASSERT_EQ(c.actions.walls.size(), 1u);
   EXPECT_EQ(c.actions.walls[0].motion, WallMotion::servo);
   EXPECT_EQ(c.actions.walls[0].target_stress_Pa, 5.0e4);

@@ -540,7 +540,7 @@ TEST(Step, ComponentsLeftOutAllocateNothing) {
   EXPECT_TRUE(st.particles.omega_rad_per_s.empty());
   EXPECT_TRUE(st.particles.torque_N_m.empty());
   EXPECT_TRUE(st.contacts.bond.empty());
-  EXPECT_TRUE(st.contacts.cohesion_N.empty());
+  EXPECT_TRUE(st.contacts.c_mu_N_per_m.empty());
   EXPECT_TRUE(st.particles.bonds_broken.empty());
 }
 

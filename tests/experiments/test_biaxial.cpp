@@ -369,7 +369,7 @@ TEST(BiaxialScene, PresetSceneRoundTripsThroughTomlAndGivesTheSameRun) {
   EXPECT_EQ(read.tan_phi_mu, spec.tan_phi_mu);
   ASSERT_TRUE(read.bonds);
   EXPECT_EQ(read.bonds->model, BondModel::DF);
-  EXPECT_EQ(read.bonds->cohesion_N, 30.0);
+  EXPECT_EQ(read.bonds->c_mu_N_per_m, 30.0);
   EXPECT_EQ(read.confining_pressure_Pa, spec.confining_pressure_Pa);
   EXPECT_EQ(read.axial_strain_rate_per_s, spec.axial_strain_rate_per_s);
   EXPECT_EQ(read.ed_max, spec.ed_max);

@@ -188,3 +188,11 @@ TEST(BiaxialRecord, TheOutputFolderHoldsTheRecordSeriesAndFigureScripts) {
   for (const auto& e : std::filesystem::directory_iterator(dir))
     EXPECT_NE(std::find(listed.begin(), listed.end(), e.path().filename().string()), listed.end()) << e.path();
 }
+
+// The contact cohesion's key is c_mu_N_per_m; a record of the version before (cohesion_N)
+// reads the same.
+TEST(BiaxialRecord, ARecordWithTheOldCohesionKeyReadsTheSame) {
+  const std::string text = biaxial_record_text(full_record());
+  ASSERT_NE(text.find("\"c_mu_N_per_m\""), std::string::npos) << text;
+  EXPECT_EQ(read_biaxial_record(replaced(text, "\"c_mu_N_per_m\"", "\"cohesion_N\""), "old.json"), full_record());
+}

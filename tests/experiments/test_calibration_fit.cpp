@@ -25,7 +25,7 @@ TEST(CalibrationFit, TheQuickSweepsTestsAreItsMicroSetsAtItsPressures) {
   ASSERT_EQ(t.size(), 27u);
   EXPECT_EQ(t[0].args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.1", "--p-kPa", "50", "--side-m", "0.2",
                                                  "--rate-per-s", "0.2", "--threads", "1"}));
-  EXPECT_EQ(t[4].args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.1", "--cohesion-N", "100",
+  EXPECT_EQ(t[4].args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.1", "--c-mu-N-per-m", "100",
                                                  "--bond-model", "DF", "--p-kPa", "150", "--side-m", "0.2",
                                                  "--rate-per-s", "0.2", "--threads", "1"}));
   EXPECT_FALSE(t[0].series || t[0].snapshot);
@@ -46,7 +46,7 @@ std::vector<SweepTest> paper_tests() {
         const double t = (p * std::sin(phi) + c_kPa * std::cos(phi)) / (1.0 - std::sin(phi));
         BiaxialRecord r;
         r.micro.tan_phi_mu = tan;
-        r.micro.cohesion_N = c_mu;
+        r.micro.c_mu_N_per_m = c_mu;
         r.micro.p_kPa = p;
         r.failure.s_kPa = p + t;
         r.failure.t_kPa = t;

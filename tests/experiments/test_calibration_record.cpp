@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <limits>
 #include <string>
@@ -49,7 +51,7 @@ CalibrationRecord full_record() {
   r.law_bands.push_back({34.0, 0.3021, {32.42, 35.58}, 335.5, {280.5, 401.25}, {-0.164, 0.196}});
   CalibrationRecord::Set s;
   s.tan_phi_mu = 0.04;
-  s.c_mu_N = 25.0;
+  s.c_mu_N_per_m = 25.0;
   s.envelope_status = "ok";
   s.phi_deg = 9.5;
   s.phi_ci_deg = {8.5, 10.5};
@@ -152,3 +154,26 @@ TEST(CalibrationRecord, TheShippedFitReadsAndItsLawsAreTheCalibrationFiles) {
 }
 
 }  // namespace
+
+// The sets' contact cohesion is c_mu_N_per_m; a record of the version before (c_mu_N) reads
+// the same. (Table III's rows, the objects with paper_* keys, had c_mu_N_per_m already.)
+TEST(CalibrationRecord, ARecordWithTheOldCohesionKeyReadsTheSame) {
+  const CalibrationRecord r = full_record();
+  const std::string text = calibration_record_text(r);
+  // Object by object (the text from one '{' to the next): c_mu_N_per_m -> c_mu_N but in rows.
+  std::string old;
+  std::size_t renamed = 0;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t next = std::min(text.find('{', at + 1), text.size());
+    std::string chunk = text.substr(at, next - at);
+    const std::size_t k = chunk.find("\"c_mu_N_per_m\"");
+    if (k != std::string::npos && chunk.find("\"paper_") == std::string::npos) {
+      chunk.replace(k, 14, "\"c_mu_N\"");
+      ++renamed;
+    }
+    old += chunk;
+    at = next;
+  }
+  ASSERT_GE(renamed, r.sets.size()) << text;
+  EXPECT_EQ(read_calibration_record(old, "old.json"), r);
+}

@@ -78,7 +78,7 @@ TEST(Cliff, SceneIsFigure20WithTheCalibratedMicroParameters) {
   EXPECT_NEAR(d.tan_phi_mu, 0.214, 0.002);  // the paper's rounded value
   const double c1 = 0.137659 * 20.0e3 * H;
   EXPECT_NEAR(d.first_failure_c_mu_N_per_m, 400.0 * c1 * std::pow(tan_mu, 0.6) / 775.0, 1e-9 * c1);
-  EXPECT_DOUBLE_EQ(d.bond_cohesion_N_per_m, 10.0 * d.first_failure_c_mu_N_per_m);
+  EXPECT_DOUBLE_EQ(d.bond_c_mu_N_per_m, 10.0 * d.first_failure_c_mu_N_per_m);
   EXPECT_DOUBLE_EQ(d.r_min_m, 0.6);
   EXPECT_DOUBLE_EQ(d.r_max_m, 1.8);
 
@@ -691,7 +691,7 @@ BreathingBlock breathing_block(double drift_m_per_s) {
   demla::test::square_lattice(8, 8, b.r_m, 0.01, x, y, r);
   b.scene = demla::test::discs_scene(x, y, r, 1.0e6);
   b.scene.bonds = Bonds{};
-  b.scene.bonds->cohesion_N = 1.0e9;
+  b.scene.bonds->c_mu_N_per_m = 1.0e9;
   b.scene.bonds->bond_initial_contacts = true;
   b.scene.material.tan_phi_mu = 0.5;
   b.state = make_state(b.scene);

@@ -30,7 +30,7 @@ CliffRecord full_record() {
   r.calibration = "/data/calibration/demla.txt";
   r.tan_phi_mu = next(), r.density_kg_per_m3 = next();
   r.radii_m = {next(), next()};
-  r.first_failure_cohesion_kPa = next(), r.first_failure_c_cont_N = next(), r.bond_cohesion_N = next();
+  r.first_failure_cohesion_kPa = next(), r.first_failure_c_mu_N_per_m = next(), r.bond_c_mu_N_per_m = next();
   r.withdraw_speed_m_per_s = next(), r.withdraw_speed_over_wave_speed = next();
   r.complete = true;
   r.particles = 1894;
@@ -197,4 +197,16 @@ TEST(WeatheringProgress, WrittenThenReadIsTheSameAndAnotherSchemaIsRefused) {
   const std::string v1 = "\"demla.cliff-weathering/1\"";
   text.replace(text.find(v1), v1.size(), "\"demla.cliff-weathering/7\"");
   EXPECT_NE(thrown([&] { parse_weathering_progress(text, "p.json"); }).find("demla.cliff-weathering/7"), std::string::npos);
+}
+
+// The contact cohesions' keys are *_c_mu_N_per_m; a record of the version before
+// (first_failure_c_cont_N, bond_cohesion_N) reads the same.
+TEST(CliffRecord, ARecordWithTheOldCohesionKeysReadsTheSame) {
+  std::string text = cliff_record_text(full_record());
+  for (const auto& [now, old] : {std::pair<std::string, std::string>{"\"first_failure_c_mu_N_per_m\"", "\"first_failure_c_cont_N\""},
+                                 {"\"bond_c_mu_N_per_m\"", "\"bond_cohesion_N\""}}) {
+    ASSERT_NE(text.find(now), std::string::npos) << now;
+    text.replace(text.find(now), now.size(), old);
+  }
+  EXPECT_EQ(parse_cliff_record(text, "old"), full_record());
 }

@@ -349,7 +349,7 @@ BiaxialResult load_biaxially(Scene& scene, State& state, const BiaxialReference&
     scene.bonds.reset();
   }
   conform_state(scene, state);
-  if (spec.bonds) res.bonds_formed = bond_contacts(scene, state, spec.bonds->cohesion_N);
+  if (spec.bonds) res.bonds_formed = bond_contacts(scene, state, spec.bonds->c_mu_N_per_m);
   // Walls: top down at the axial rate, right servo at p, bottom and left fixed.
   Servo servo;
   servo.target_stress_Pa = spec.confining_pressure_Pa;
@@ -484,7 +484,7 @@ Scene biaxial_scene(const BiaxialSpec& spec) {
   load.actions.tan_phi_mu = spec.tan_phi_mu;
   if (spec.bonds) {
     load.actions.bond = true;
-    load.actions.bond_cohesion_N = spec.bonds->cohesion_N;
+    load.actions.bond_c_mu_N_per_m = spec.bonds->c_mu_N_per_m;
   }
   StageWallAction top_down = action(bw.top, WallMotion::velocity);
   top_down.strain_rate_per_s = spec.axial_strain_rate_per_s;
@@ -584,7 +584,7 @@ BiaxialSpec biaxial_spec_of_scene(const Scene& scene) {
       const StageActions& a = scene.stages[k].actions;
       if (!a.bond) continue;
       Bonds b = *scene.bonds;
-      b.cohesion_N = a.bond_cohesion_N.value_or(scene.bonds->cohesion_N);
+      b.c_mu_N_per_m = a.bond_c_mu_N_per_m.value_or(scene.bonds->c_mu_N_per_m);
       spec.bonds = b;
     }
     if (scene.bonds->bond_initial_contacts && !spec.bonds) spec.bonds = *scene.bonds;

@@ -34,7 +34,7 @@ BiaxialRecord make_biaxial_record(const BiaxialTest& t, double wall_time_s, std:
   const QuasiStaticCheck& q = l.quasi_static;
   const BiaxialReadout& pk = l.peak;
   BiaxialRecord r;
-  r.micro = {spec.tan_phi_mu,      spec.bonds ? spec.bonds->cohesion_N : 0.0,
+  r.micro = {spec.tan_phi_mu,      spec.bonds ? spec.bonds->c_mu_N_per_m : 0.0,
              bond_model_name(spec.bonds), spec.confining_pressure_Pa / 1e3,
              spec.k_N_per_m,       spec.damping_alpha,
              spec.free_rotation,   dt_s};
@@ -82,7 +82,7 @@ std::string biaxial_record_text(const BiaxialRecord& r) {
       {"command", "biaxial"},
       {"micro",
        {{"tan_phi_mu", m.tan_phi_mu},
-        {"cohesion_N", m.cohesion_N},
+        {"c_mu_N_per_m", m.c_mu_N_per_m},
         {"bond_model", m.bond_model},
         {"p_kPa", m.p_kPa},
         {"k_N_per_m", m.k_N_per_m},
@@ -147,7 +147,7 @@ BiaxialRecord read_biaxial_record(const std::string& text, const std::string& so
   const Fields top(j, source, kKind);
   BiaxialRecord r;
   const Fields m = top.object("micro");
-  r.micro = {m.number("tan_phi_mu"),    m.number("cohesion_N"), m.text("bond_model"),
+  r.micro = {m.number("tan_phi_mu"),    m.number_renamed("c_mu_N_per_m", "cohesion_N"), m.text("bond_model"),
              m.number("p_kPa"),         m.number("k_N_per_m"),  m.number("damping_alpha"),
              m.boolean("free_rotation"), m.number_or_null("dt_s")};
   const Fields s = top.object("specimen");
@@ -197,7 +197,7 @@ std::string biaxial_record_table(const BiaxialRecord& r) {
   o += text::format("demla biaxial: numerical biaxial test (Utili & Nova 2008, 2.2)\n");
   o += text::format("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N, p = %g kPa, k = %g kN/m, damping %g, "
               "rotation %s\n",
-              m.tan_phi_mu, m.bond_model.c_str(), m.cohesion_N, m.p_kPa, m.k_N_per_m / 1e3, m.damping_alpha,
+              m.tan_phi_mu, m.bond_model.c_str(), m.c_mu_N_per_m, m.p_kPa, m.k_N_per_m / 1e3, m.damping_alpha,
               m.free_rotation ? "free" : "locked");
   o += text::format("  specimen:  %u discs, porosity %.4f, side %g m, radii %g-%g mm, seed %llu (%llu steps)\n", sp.discs,
               sp.porosity, sp.side_m, sp.r_min_m * 1e3, sp.r_max_m * 1e3, static_cast<unsigned long long>(sp.seed),
@@ -370,7 +370,7 @@ std::string write_biaxial_figure_scripts(const fs::path& dir, const BiaxialRecor
        << "set xlabel 'e_d = e_y - e_x'\nset key top left\n"
        << "set title sprintf('Biaxial test: tan(phi_mu) = %g, bonds " << r.micro.bond_model
        << ", c_mu = %g N, p = %g kPa; peak t = %.2f kPa, phi = %.2f deg', " << r.micro.tan_phi_mu << ", "
-       << r.micro.cohesion_N << ", " << r.micro.p_kPa << ", " << r.failure.t_kPa << ", " << r.failure.phi_deg
+       << r.micro.c_mu_N_per_m << ", " << r.micro.p_kPa << ", " << r.failure.t_kPa << ", " << r.failure.phi_deg
        << ") noenhanced\n"
        << "if (FIG eq 't') {\n  set ylabel 't = (s_y - s_x)/2 (kPa)'\n"
        << "  plot 'series.csv' using 3:6 with lines lw 2 lc rgb 'black' title 't'\n"

@@ -60,7 +60,7 @@ std::vector<BiaxialTestRequest> sweep_tests(const Sweep& s) {
   for (const MicroSet& m : s.sets)
     for (double p : s.p_kPa) {
       std::vector<std::string> args = {"biaxial", "--tan-phi-mu", num(m.tan_phi_mu)};
-      if (m.c_mu_N > 0) args.insert(args.end(), {"--cohesion-N", num(m.c_mu_N), "--bond-model", "DF"});  // else unbonded
+      if (m.c_mu_N_per_m > 0) args.insert(args.end(), {"--c-mu-N-per-m", num(m.c_mu_N_per_m), "--bond-model", "DF"});  // else unbonded
       args.insert(args.end(), {"--p-kPa", num(p), "--side-m", num(s.side_m), "--rate-per-s", num(s.rate_per_s),
                                "--threads", "1"});
       tests.push_back({args, false, false});
@@ -96,14 +96,14 @@ constexpr double kTableCmu_kN[4][4] = {{3.5e-3, 6.6e-3, 9.7e-3, 12e-3},
 // The friction law through the unbonded sets with an envelope, and the cohesion law through
 // the friction sets' slopes: the two rules laws_of_record reapplies to a record.
 struct UnbondedEnvelope {
-  double tan_phi_mu = 0, c_mu_N = 0;
+  double tan_phi_mu = 0, c_mu_N_per_m = 0;
   bool ok = false;
   double phi_deg = 0;
 };
 FrictionLaw friction_law_of(const std::vector<UnbondedEnvelope>& sets) {
   std::vector<double> tans, phis;
   for (const UnbondedEnvelope& s : sets)
-    if (s.c_mu_N == 0.0 && s.ok) {
+    if (s.c_mu_N_per_m == 0.0 && s.ok) {
       tans.push_back(s.tan_phi_mu);
       phis.push_back(s.phi_deg);
     }
@@ -118,11 +118,11 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
   CalibrationFit f;
   // Envelopes per micro set.
   std::map<std::pair<double, double>, std::vector<SweepTest>> by_set;
-  for (const SweepTest& p : tests) by_set[{p.record.micro.tan_phi_mu, p.record.micro.cohesion_N}].push_back(p);
+  for (const SweepTest& p : tests) by_set[{p.record.micro.tan_phi_mu, p.record.micro.c_mu_N_per_m}].push_back(p);
   for (auto& [key, v] : by_set) {
     CalibrationFit::Set s;
     s.tan_phi_mu = key.first;
-    s.c_mu_N = key.second;
+    s.c_mu_N_per_m = key.second;
     std::sort(v.begin(), v.end(),
               [](const SweepTest& a, const SweepTest& b) { return a.record.micro.p_kPa < b.record.micro.p_kPa; });
     s.tests = v;
@@ -141,11 +141,11 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
   }
   std::vector<UnbondedEnvelope> envelopes;
   for (const CalibrationFit::Set& s : f.sets)
-    envelopes.push_back({s.tan_phi_mu, s.c_mu_N, s.envelope.status == FitStatus::ok, s.envelope.phi_deg});
+    envelopes.push_back({s.tan_phi_mu, s.c_mu_N_per_m, s.envelope.status == FitStatus::ok, s.envelope.phi_deg});
   f.friction = friction_law_of(envelopes);
   // c_lim per friction set (its envelopes in increasing c_mu, the unbonded one first).
   std::map<double, std::vector<EnvelopeAtCohesion>> by_tan;
-  for (const CalibrationFit::Set& s : f.sets) by_tan[s.tan_phi_mu].push_back({s.c_mu_N, s.envelope});
+  for (const CalibrationFit::Set& s : f.sets) by_tan[s.tan_phi_mu].push_back({s.c_mu_N_per_m, s.envelope});
   double bracketed = std::numeric_limits<double>::infinity(), lower = std::numeric_limits<double>::infinity();
   std::vector<FrictionSetCLim> c_lim_sets;  // in increasing tan_phi_mu (std::map order)
   for (auto& [tan, v] : by_tan) {
@@ -176,12 +176,12 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
     std::vector<double> x, y;
     for (CalibrationFit::Set& s : f.sets) {
       if (s.tan_phi_mu != fr.tan_phi_mu || s.envelope.status != FitStatus::ok) continue;
-      if (s.c_mu_N > 0 && !all_parallel && s.envelope.cohesion_Pa > fr.c_lim.c_lim_Pa) continue;
+      if (s.c_mu_N_per_m > 0 && !all_parallel && s.envelope.cohesion_Pa > fr.c_lim.c_lim_Pa) continue;
       s.in_cohesion_law = true;
-      x.push_back(s.c_mu_N);
+      x.push_back(s.c_mu_N_per_m);
       y.push_back(s.envelope.cohesion_Pa);
-      if (s.c_mu_N > 0 && s.tan_phi_mu > 0 && s.envelope.cohesion_Pa > 0)
-        pointwise.push_back({s.tan_phi_mu, s.c_mu_N, s.envelope.cohesion_Pa});
+      if (s.c_mu_N_per_m > 0 && s.tan_phi_mu > 0 && s.envelope.cohesion_Pa > 0)
+        pointwise.push_back({s.tan_phi_mu, s.c_mu_N_per_m, s.envelope.cohesion_Pa});
     }
     const bool has_cohesive = std::any_of(x.begin(), x.end(), [](double c) { return c > 0; });
     if (has_cohesive && x.size() >= 2) {
@@ -207,11 +207,11 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
       r.ours = micro_from_macro(f.calibration, r.phi_deg, r.c_kPa * 1e3);
       const double phi_mu = (r.phi_deg - f.calibration.K1_deg) / f.calibration.K2;
       if (f.cohesion_fitted && phi_mu > 0 && phi_mu < 90)
-        r.ours_extrapolated_c_mu_N = r.c_kPa * 1e3 * std::pow(std::tan(phi_mu * std::numbers::pi / 180.0),
+        r.ours_extrapolated_c_mu_N_per_m = r.c_kPa * 1e3 * std::pow(std::tan(phi_mu * std::numbers::pi / 180.0),
                                                                f.calibration.K4) / f.calibration.K3_per_m;
       r.paper_law = micro_from_macro(paper, r.phi_deg, r.c_kPa * 1e3);
       r.paper_phi_mu_deg = kTablePhiMu[ip];
-      r.paper_c_mu_N = kTableCmu_kN[ic][ip] * 1e3;
+      r.paper_c_mu_N_per_m = kTableCmu_kN[ic][ip] * 1e3;
       f.table_iii.push_back(r);
     }
   f.band_phi_deg.assign(std::begin(kTablePhi), std::end(kTablePhi));
@@ -239,7 +239,7 @@ CalibrationRecord calibration_record(const CalibrationFit& f, const Sweep* sweep
   for (const CalibrationFit::Set& s : f.sets) {
     R::Set o;
     o.tan_phi_mu = s.tan_phi_mu;
-    o.c_mu_N = s.c_mu_N;
+    o.c_mu_N_per_m = s.c_mu_N_per_m;
     o.envelope_status = to_string(s.envelope.status);
     o.phi_deg = s.envelope.phi_deg;
     o.phi_ci_deg = s.envelope.phi_ci_deg;
@@ -272,10 +272,10 @@ CalibrationRecord calibration_record(const CalibrationFit& f, const Sweep* sweep
   }
   for (const CalibrationFit::TableRow& t : f.table_iii) {
     R::TableRow o{t.phi_deg, t.c_kPa, to_string(t.ours.status), t.ours.phi_mu_deg, t.ours.tan_phi_mu,
-                  std::nullopt, std::nullopt, t.paper_phi_mu_deg, t.paper_c_mu_N, t.paper_law.phi_mu_deg,
+                  std::nullopt, std::nullopt, t.paper_phi_mu_deg, t.paper_c_mu_N_per_m, t.paper_law.phi_mu_deg,
                   t.paper_law.c_mu_N_per_m};
     if (t.ours.status == MapStatus::ok) o.c_mu_N_per_m = t.ours.c_mu_N_per_m;
-    if (f.cohesion_fitted) o.c_mu_extrapolated_N_per_m = t.ours_extrapolated_c_mu_N;
+    if (f.cohesion_fitted) o.c_mu_extrapolated_N_per_m = t.ours_extrapolated_c_mu_N_per_m;
     r.table_iii.push_back(o);
   }
   for (const LawBandRow& b : law_band_rows(f)) {
@@ -323,7 +323,7 @@ CalibrationRecord calibration_record(const CalibrationFit& f, const Sweep* sweep
 RecordLaws laws_of_record(const CalibrationRecord& record) {
   std::vector<UnbondedEnvelope> envelopes;
   for (const CalibrationRecord::Set& s : record.sets)
-    envelopes.push_back({s.tan_phi_mu, s.c_mu_N, s.envelope_status == to_string(FitStatus::ok), s.phi_deg});
+    envelopes.push_back({s.tan_phi_mu, s.c_mu_N_per_m, s.envelope_status == to_string(FitStatus::ok), s.phi_deg});
   std::vector<CohesionPoint> slopes;
   for (const CalibrationRecord::FrictionSet& fr : record.friction_sets)
     if (fr.slope) slopes.push_back(slope_point(fr.tan_phi_mu, fr.slope->c_slope_Pa_per_N_per_m));
@@ -341,9 +341,9 @@ std::string calibration_table_text(const CalibrationFit& f) {
   for (const CalibrationFit::Set& s : f.sets) {
     const std::string flags = format("%zuq%zue", s.not_quasi_static, s.peak_at_end);
     const std::string qs = s.envelope_qs.status == FitStatus::ok ? format("%.2f", s.envelope_qs.phi_deg) : "-";
-    o += format("  %10g  %8g  %6zu  %9.3f  %9.3f  %5s  %8s  %s%s\n", s.tan_phi_mu, s.c_mu_N, s.tests.size(),
+    o += format("  %10g  %8g  %6zu  %9.3f  %9.3f  %5s  %8s  %s%s\n", s.tan_phi_mu, s.c_mu_N_per_m, s.tests.size(),
              s.envelope.phi_deg, s.envelope.cohesion_Pa / 1e3, flags.c_str(), qs.c_str(), to_string(s.envelope.status),
-             s.c_mu_N > 0 && !s.in_cohesion_law ? " (above its c_lim)" : "");
+             s.c_mu_N_per_m > 0 && !s.in_cohesion_law ? " (above its c_lim)" : "");
   }
   o += "\n  per friction set: c_lim (envelopes parallel to the unbonded one, z <= 2), c = c0 + slope c_mu\n";
   for (const CalibrationFit::FrictionSet& fr : f.friction_sets) {
@@ -377,12 +377,12 @@ std::string calibration_table_text(const CalibrationFit& f) {
     const std::string ours =
         r.ours.status == MapStatus::ok
             ? format("%6.2f %8.1f", r.ours.phi_mu_deg, r.ours.c_mu_N_per_m)
-            : format("%6.2f (%6.1f) %s", r.ours.phi_mu_deg, r.ours_extrapolated_c_mu_N,
+            : format("%6.2f (%6.1f) %s", r.ours.phi_mu_deg, r.ours_extrapolated_c_mu_N_per_m,
                   r.ours.status == MapStatus::cohesion_above_c_lim   ? "c>c_lim"
                   : r.ours.status == MapStatus::friction_above_range ? "tan>max"
                                                                      : to_string(r.ours.status));
     o += format("  %5g %6g  %-26s  %6.2f %8.1f     %6.2f %8.1f\n", r.phi_deg, r.c_kPa, ours.c_str(), r.paper_phi_mu_deg,
-             r.paper_c_mu_N, r.paper_law.phi_mu_deg, r.paper_law.c_mu_N_per_m);
+             r.paper_c_mu_N_per_m, r.paper_law.phi_mu_deg, r.paper_law.c_mu_N_per_m);
   }
   o += "  (values in parentheses: the laws extrapolated past their range, flagged)\n";
   o += format("\n  the laws' %g %% bands at a macro phi (the friction law's tan_phi_mu for it): phi, and c per c_mu\n",
@@ -437,7 +437,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const CalibrationFit
     std::ofstream dat(dir / "envelopes.dat");
     dat << "# per micro set (one index each, in the order of the sets): s_kPa t_kPa quasi_static peak_at_end\n";
     for (const CalibrationFit::Set& s : f.sets) {
-      dat << "# tan_phi_mu " << s.tan_phi_mu << " c_mu " << s.c_mu_N << "\n";
+      dat << "# tan_phi_mu " << s.tan_phi_mu << " c_mu " << s.c_mu_N_per_m << "\n";
       for (const SweepTest& t : s.tests)
         dat << t.record.failure.s_kPa << ' ' << t.record.failure.t_kPa << ' ' << (t.record.quasi_static.passed ? 1 : 0)
             << ' ' << (t.record.failure.peak_at_end ? 1 : 0) << '\n';
@@ -460,7 +460,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const CalibrationFit
         if (!first) gp << ", ";
         first = false;
         gp << "'envelopes.dat' index " << i << " using 1:2 with points pt 7 lc " << colour << " title 'c_mu "
-           << s.c_mu_N << " N/m'";
+           << s.c_mu_N_per_m << " N/m'";
         gp << ", '' index " << i << " using 1:($3 == 0 ? $2 : 1/0) with points pt 6 ps 2 lc 'black' notitle";
         gp << ", '' index " << i << " using 1:($4 == 1 ? $2 : 1/0) with points pt 4 ps 2 lc 'black' notitle";
         if (s.envelope.status == FitStatus::ok)
@@ -479,7 +479,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const CalibrationFit
     laws << "# phi_mu_deg phi_deg phi_ci_lo phi_ci_hi (unbonded envelopes)\n";
     double xmax = 0;
     for (const CalibrationFit::Set& s : f.sets)
-      if (s.c_mu_N == 0.0 && s.envelope.status == FitStatus::ok) {
+      if (s.c_mu_N_per_m == 0.0 && s.envelope.status == FitStatus::ok) {
         const double x = std::atan(s.tan_phi_mu) * deg;
         xmax = std::max(xmax, x);
         laws << x << ' ' << s.envelope.phi_deg << ' ' << s.envelope.phi_ci_deg.lo << ' ' << s.envelope.phi_ci_deg.hi << '\n';
@@ -513,9 +513,9 @@ std::vector<std::string> write_figures(const fs::path& dir, const CalibrationFit
       dat << "# tan_phi_mu " << fr.tan_phi_mu << "\n";
       for (const CalibrationFit::Set& s : f.sets)
         if (s.tan_phi_mu == fr.tan_phi_mu && s.envelope.status == FitStatus::ok) {
-          dat << s.c_mu_N << ' ' << s.envelope.cohesion_Pa / 1e3 << ' ' << s.envelope.cohesion_ci_Pa.lo / 1e3 << ' '
+          dat << s.c_mu_N_per_m << ' ' << s.envelope.cohesion_Pa / 1e3 << ' ' << s.envelope.cohesion_ci_Pa.lo / 1e3 << ' '
               << s.envelope.cohesion_ci_Pa.hi / 1e3 << ' ' << (s.in_cohesion_law ? 1 : 0) << '\n';
-          cmax = std::max(cmax, s.c_mu_N);
+          cmax = std::max(cmax, s.c_mu_N_per_m);
         }
       dat << "\n\n";
     }
@@ -534,7 +534,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const CalibrationFit
         // The line over the c_mu range it was fitted on.
         double xmax = 0;
         for (const CalibrationFit::Set& s : f.sets)
-          if (s.tan_phi_mu == fr.tan_phi_mu && s.in_cohesion_law) xmax = std::max(xmax, s.c_mu_N);
+          if (s.tan_phi_mu == fr.tan_phi_mu && s.in_cohesion_law) xmax = std::max(xmax, s.c_mu_N_per_m);
         gp << ", (x <= " << xmax << " ? " << fr.c_of_c_mu.intercept / 1e3 << " + " << fr.c_of_c_mu.slope / 1e3
            << " * x : 1/0) with lines lc " << i + 1 << " notitle";
       }
@@ -575,11 +575,11 @@ std::vector<std::string> write_calibration_outputs(const fs::path& dir, const Ca
   std::ofstream(dir / "calibration.txt") << calibration_file_text(f.calibration, "demla calibrate");
   {
     std::ofstream out(dir / "points.csv");
-    out << "tan_phi_mu,c_mu_N,p_kPa,s_kPa,t_kPa,phi_deg,peak_at_end,quasi_static\n";
+    out << "tan_phi_mu,c_mu_N_per_m,p_kPa,s_kPa,t_kPa,phi_deg,peak_at_end,quasi_static\n";
     for (const CalibrationFit::Set& s : f.sets)
       for (const SweepTest& t : s.tests) {
         const BiaxialRecord& p = t.record;
-        out << p.micro.tan_phi_mu << ',' << p.micro.cohesion_N << ',' << p.micro.p_kPa << ',' << p.failure.s_kPa << ','
+        out << p.micro.tan_phi_mu << ',' << p.micro.c_mu_N_per_m << ',' << p.micro.p_kPa << ',' << p.failure.s_kPa << ','
             << p.failure.t_kPa << ',' << p.failure.phi_deg << ',' << p.failure.peak_at_end << ','
             << p.quasi_static.passed << '\n';
       }
@@ -591,7 +591,7 @@ std::vector<std::string> write_calibration_outputs(const fs::path& dir, const Ca
     for (const CalibrationFit::TableRow& r : f.table_iii)
       out << r.phi_deg << ',' << r.c_kPa << ',' << to_string(r.ours.status) << ',' << r.ours.phi_mu_deg << ','
           << r.ours.tan_phi_mu << ',' << (r.ours.status == MapStatus::ok ? format("%g", r.ours.c_mu_N_per_m) : "") << ','
-          << r.ours_extrapolated_c_mu_N << ',' << r.paper_phi_mu_deg << ',' << r.paper_c_mu_N << ','
+          << r.ours_extrapolated_c_mu_N_per_m << ',' << r.paper_phi_mu_deg << ',' << r.paper_c_mu_N_per_m << ','
           << r.paper_law.phi_mu_deg << ',' << r.paper_law.c_mu_N_per_m << '\n';
   }
   return write_figures(dir, f);

@@ -55,7 +55,7 @@ std::string calibration_record_text(const CalibrationRecord& r) {
                      {"inertial_number_max", p.inertial_number_max}, {"discs", p.discs},
                      {"wall_time_s", p.wall_time_s}});
     sets.push_back({{"tan_phi_mu", s.tan_phi_mu},
-                    {"c_mu_N", s.c_mu_N},
+                    {"c_mu_N_per_m", s.c_mu_N_per_m},
                     {"envelope_status", s.envelope_status},
                     {"phi_deg", s.phi_deg},
                     {"phi_ci_deg", interval(s.phi_ci_deg)},
@@ -139,7 +139,7 @@ std::string calibration_record_text(const CalibrationRecord& r) {
             {"settings", r.settings}};
   if (r.sweep) {
     json micro_sets = json::array();
-    for (const MicroSet& m : r.sweep->sets) micro_sets.push_back({{"tan_phi_mu", m.tan_phi_mu}, {"c_mu_N", m.c_mu_N}});
+    for (const MicroSet& m : r.sweep->sets) micro_sets.push_back({{"tan_phi_mu", m.tan_phi_mu}, {"c_mu_N_per_m", m.c_mu_N_per_m}});
     j["sweep"] = {{"name", r.sweep->name}, {"sets", micro_sets}, {"p_kPa", r.sweep->p_kPa},
                   {"side_m", r.sweep->side_m}, {"rate_per_s", r.sweep->rate_per_s}, {"tests", r.sweep->tests()}};
   }
@@ -199,7 +199,7 @@ CalibrationRecord read_calibration_record(const std::string& text, const std::st
   for (const Fields& f : top.objects("sets")) {
     CalibrationRecord::Set s;
     s.tan_phi_mu = f.number("tan_phi_mu");
-    s.c_mu_N = f.number("c_mu_N");
+    s.c_mu_N_per_m = f.number_renamed("c_mu_N_per_m", "c_mu_N");
     s.envelope_status = f.text("envelope_status");
     s.phi_deg = f.number("phi_deg");
     s.phi_ci_deg = f.interval("phi_ci_deg");
@@ -221,7 +221,7 @@ CalibrationRecord read_calibration_record(const std::string& text, const std::st
   if (top.has("sweep")) {
     const Fields s = top.object("sweep");
     Sweep sw;
-    for (const Fields& m : s.objects("sets")) sw.sets.push_back({m.number("tan_phi_mu"), m.number("c_mu_N")});
+    for (const Fields& m : s.objects("sets")) sw.sets.push_back({m.number("tan_phi_mu"), m.number_renamed("c_mu_N_per_m", "c_mu_N")});
     sw.p_kPa = s.numbers("p_kPa", std::numeric_limits<double>::quiet_NaN());
     sw.side_m = s.number("side_m");
     sw.rate_per_s = s.number("rate_per_s");

@@ -75,7 +75,7 @@ Study make_study(const StudySettings& o) {
     for (const char* m : {"DD", "DF", "FF", "none"}) {
       StudyTest t = base(0.2, 0.08);
       t.bond_model = m;
-      t.cohesion_N = std::string(m) == "none" ? 0.0 : 100.0;
+      t.c_mu_N_per_m = std::string(m) == "none" ? 0.0 : 100.0;
       // DF's specimen draws figure 11; DD's bond fabric gives the fixed-network estimate.
       t.snapshot = std::string(m) == "DF" || std::string(m) == "DD";
       t.label = std::string(m) == "none" ? "UN" : m;
@@ -122,7 +122,7 @@ Study make_study(const StudySettings& o) {
       for (double f : {1.0, 0.5, 0.25}) {
         StudyTest t = base(0.2, 0.1);
         t.tan_phi_mu = m.tan;
-        t.cohesion_N = m.c;
+        t.c_mu_N_per_m = m.c;
         t.bond_model = m.c > 0 ? "DF" : "none";
         t.p_kPa = m.p;
         t.rate_per_s = r * f;
@@ -175,7 +175,7 @@ std::vector<std::string> biaxial_args(const StudyTest& t) {
                                 "--damping",     text::number(t.damping), "--rate-per-s",    text::number(t.rate_per_s),
                                 "--ed-max",      text::number(t.ed_max),  "--side-m",        text::number(t.side_m),
                                 "--seed",        std::to_string(t.seed), "--threads", "1"};
-  if (t.cohesion_N > 0) a.insert(a.begin() + 3, {"--cohesion-N", text::number(t.cohesion_N)});
+  if (t.c_mu_N_per_m > 0) a.insert(a.begin() + 3, {"--c-mu-N-per-m", text::number(t.c_mu_N_per_m)});
   if (t.free_rotation) a.push_back("--free-rotation");
   if (t.dt_s > 0) a.insert(a.end(), {"--dt-s", text::number(t.dt_s)});
   return a;
@@ -593,7 +593,7 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
     // would need at the same c_mu and tan(phi_mu) (its phi from its friction law).
     const SnapshotBonds sb = snapshot_bonds(dd->files.snapshot);
     const BondFabric f = bond_fabric(sb.lx_m, sb.ly_m, sb.area_m2);
-    const double tan_mu = dd->spec.tan_phi_mu, c_mu = dd->spec.cohesion_N;
+    const double tan_mu = dd->spec.tan_phi_mu, c_mu = dd->spec.c_mu_N_per_m;
     const double t_mu = c_mu / tan_mu, p = dd->spec.p_kPa * 1e3;
     const double t_est = fixed_network_peak_t_Pa(un->t_peak_kPa() * 1e3, p, t_mu, f);
     const Calibration paper = paper_calibration();
@@ -724,13 +724,13 @@ Report report_rate(const std::vector<Run>& runs) {
   double worst = 0.0;
   // Runs come in threes per micro set: r, r/2, r/4.
   for (std::size_t k = 0; k + 2 < runs.size(); k += 3) {
-    json set = {{"tan_phi_mu", runs[k].spec.tan_phi_mu}, {"c_mu_N", runs[k].spec.cohesion_N},
+    json set = {{"tan_phi_mu", runs[k].spec.tan_phi_mu}, {"c_mu_N_per_m", runs[k].spec.c_mu_N_per_m},
                 {"p_kPa", runs[k].spec.p_kPa}, {"rates", json::array()}};
     for (std::size_t m = k; m < k + 3; ++m) {
       const Run& run = runs[m];
       const double change = m > k ? run.phi_deg() - runs[m - 1].phi_deg() : kNaN;
       if (m > k) worst = std::max(worst, std::abs(change));
-      r.rows.push_back({format("%g", run.spec.tan_phi_mu), format("%g", run.spec.cohesion_N), format("%g", run.spec.p_kPa),
+      r.rows.push_back({format("%g", run.spec.tan_phi_mu), format("%g", run.spec.c_mu_N_per_m), format("%g", run.spec.p_kPa),
                         format("%g", run.spec.rate_per_s), format("%.3f", run.phi_deg()),
                         m > k ? format("%+.3f", change) : std::string("-"), format("%.4f", run.ed_peak()),
                         format("%.2g", run.i_max()), format("%.3g", run.unbalanced_mean()), yes(run.quasi_static())});

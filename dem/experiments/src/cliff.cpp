@@ -408,7 +408,7 @@ CliffDerived derive(const CliffSpec& s) {
   d.tan_phi_mu = m.tan_phi_mu;
   d.phi_mu_deg = m.phi_mu_deg;
   d.first_failure_c_mu_N_per_m = m.c_mu_N_per_m;
-  d.bond_cohesion_N_per_m = s.bond_cohesion_factor * m.c_mu_N_per_m;
+  d.bond_c_mu_N_per_m = s.bond_cohesion_factor * m.c_mu_N_per_m;
   d.wave_speed_m_per_s = 2.0 * std::sqrt(s.k_N_per_m / (std::numbers::pi * d.density_kg_per_m3));
   const double distance = s.withdraw_distance_over_r_max * d.r_max_m;
   d.withdraw_time_s = s.withdraw_crossings * H / d.wave_speed_m_per_s;
@@ -459,7 +459,7 @@ Scene cliff_scene(const CliffSpec& spec) {
   sc.material.k_normal_N_per_m = spec.k_N_per_m;
   sc.material.k_shear_N_per_m = spec.k_N_per_m;
   sc.material.tan_phi_mu = 0.0;  // friction 0 while growing (paper, 2.1)
-  sc.bonds = Bonds{BondModel::DF, d.bond_cohesion_N_per_m, false};
+  sc.bonds = Bonds{BondModel::DF, d.bond_c_mu_N_per_m, false};
   sc.damping = LocalDamping{spec.expansion_damping};
   if (spec.expansion_damping == 0.0) sc.damping.reset();
   sc.time_step.safety = spec.time_step_safety;
@@ -515,7 +515,7 @@ Scene cliff_scene(const CliffSpec& spec) {
   {
     Stage st;
     st.name = "bond";
-    st.actions.bond = d.bond_cohesion_N_per_m > 0.0;
+    st.actions.bond = d.bond_c_mu_N_per_m > 0.0;
     st.until.steps = 100;
     sc.stages.push_back(std::move(st));
   }
@@ -890,7 +890,7 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
 
   // 1. Finite steps until one fails, 2. bisection of (c_fail, c_stand] (bracket_onset).
   OnsetBracket b = bracket_onset(
-      s, d.bond_cohesion_N_per_m, w,
+      s, d.bond_c_mu_N_per_m, w,
       [&](State& x, double c) {
         return weathering_trial(sc, x, c, settle_time_s, threshold_J,
                                 w.onset_bonded_only ? std::optional<double>(d.y_ground_m) : std::nullopt, out.dem_steps);
@@ -1163,7 +1163,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     return "";
   };
 
-  double c_stand = d.bond_cohesion_N_per_m;  // the cohesion the current state stands at
+  double c_stand = d.bond_c_mu_N_per_m;  // the cohesion the current state stands at
   std::uint32_t k_first = 1;
   // A resumed sequence: the failures done, the last one's rest state in `start` (finished
   // first when it was not yet at rest).

@@ -127,8 +127,8 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v("density_kg_per_m3", r.density_kg_per_m3);
   v("radii_m", r.radii_m);
   v("first_failure_cohesion_kPa", r.first_failure_cohesion_kPa);
-  v("first_failure_c_cont_N", r.first_failure_c_cont_N);
-  v("bond_cohesion_N", r.bond_cohesion_N);
+  v.renamed("first_failure_c_mu_N_per_m", "first_failure_c_cont_N", r.first_failure_c_mu_N_per_m);
+  v.renamed("bond_c_mu_N_per_m", "bond_cohesion_N", r.bond_c_mu_N_per_m);
   v("withdraw_speed_m_per_s", r.withdraw_speed_m_per_s);
   v("withdraw_speed_over_wave_speed", r.withdraw_speed_over_wave_speed);
   v("porosity", r.porosity);
@@ -207,6 +207,8 @@ class Writer {
     }
   }
   template <class T> void may_lack(const char* key, const T& x) { (*this)(key, x); }
+  // A key renamed in this version: written under its new name.
+  template <class T> void renamed(const char* key, const char*, const T& x) { (*this)(key, x); }
   void pair(const char* key, double a, double b) { j_[key] = {a, b}; }
   template <class Fn> void object(const char* key, Fn&& fn) {
     json sub = json::object();
@@ -252,6 +254,11 @@ class Reader {
   }
   template <class T> void may_lack(const char* key, T& x) {
     if (j_.contains(key)) (*this)(key, x);
+  }
+  // A key renamed in this version: read under its new name, else its old one (a record of the
+  // earlier version).
+  template <class T> void renamed(const char* key, const char* old_key, T& x) {
+    (*this)(!j_.contains(key) && j_.contains(old_key) ? old_key : key, x);
   }
   void pair(const char* key, double& a, double& b) {
     const std::array<double, 2> p = value<std::array<double, 2>>(at(key), name(key));
@@ -334,8 +341,8 @@ CliffRecord cliff_record(const CliffSpec& spec, const Scene& scene, const State&
   r.density_kg_per_m3 = d.density_kg_per_m3;
   r.radii_m = {d.r_min_m, d.r_max_m};
   r.first_failure_cohesion_kPa = d.first_failure_cohesion_Pa / 1e3;
-  r.first_failure_c_cont_N = d.first_failure_c_mu_N_per_m;
-  r.bond_cohesion_N = d.bond_cohesion_N_per_m;
+  r.first_failure_c_mu_N_per_m = d.first_failure_c_mu_N_per_m;
+  r.bond_c_mu_N_per_m = d.bond_c_mu_N_per_m;
   r.withdraw_speed_m_per_s = d.withdraw_speed_m_per_s;
   r.withdraw_speed_over_wave_speed = d.withdraw_speed_m_per_s / d.wave_speed_m_per_s;
   r.porosity = cliff_porosity(spec, state);

@@ -75,6 +75,10 @@ double Fields::number(const char* key) const {
   return v.get<double>();
 }
 
+double Fields::number_renamed(const char* key, const char* old_key) const {
+  return !has(key) && has(old_key) ? number(old_key) : number(key);
+}
+
 double Fields::upper_bound(const char* key) const {
   return at(key).is_null() ? kInf : number(key);
 }

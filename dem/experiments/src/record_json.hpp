@@ -38,6 +38,9 @@ class Fields {
   std::vector<Fields> objects(const char* key) const;  // an array of objects
 
   double number(const char* key) const;        // a number; null = not finite (NaN)
+  // A number under `key`, else under the name `old_key` it had before (records of the earlier
+  // version stay readable); missing under both names the new one.
+  double number_renamed(const char* key, const char* old_key) const;
   double upper_bound(const char* key) const;   // a number; null = +infinity
   std::optional<double> number_or_null(const char* key) const;  // null = absent (not computed)
   std::vector<double> numbers(const char* key, double null_as) const;  // an array of numbers

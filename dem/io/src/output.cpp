@@ -46,7 +46,7 @@ void for_each_array(St& s, F&& f) {
   f("contacts/j", c.j);
   f("contacts/fs_N", c.fs_N);
   f("contacts/bond", c.bond);
-  f("contacts/cohesion_N", c.cohesion_N);
+  f("contacts/c_mu_N_per_m", c.c_mu_N_per_m);
   f("contacts/fn_N", c.fn_N);
   f("contacts/fx_N", c.fx_N);
   f("contacts/fy_N", c.fy_N);
@@ -158,7 +158,10 @@ State read_state(const h5::Group& g) {
   State s;
   for_each_array(s, [&](const char* name, auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
-    v = g.read_vector<T>(name);
+    // The contacts' cohesion was contacts/cohesion_N before this version: still read.
+    const bool old_name = std::string_view(name) == "contacts/c_mu_N_per_m" && !g.contains(name) &&
+                          g.contains("contacts/cohesion_N");
+    v = g.read_vector<T>(old_name ? "contacts/cohesion_N" : name);
   });
   const h5::Group w = g.open_group("walls");
   const auto motion = w.read_vector<std::uint8_t>("motion");

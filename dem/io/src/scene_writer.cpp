@@ -60,7 +60,7 @@ void visit(const Scene& s, Visitor& v) {
   if (s.bonds) {
     v.table("bonds", false);
     v.put("model", std::string(enum_name(kBondModels, s.bonds->model)));
-    v.put("cohesion_N", s.bonds->cohesion_N);
+    v.put("c_mu_N_per_m", s.bonds->c_mu_N_per_m);
     v.put("bond_initial_contacts", s.bonds->bond_initial_contacts);
   }
   if (s.gravity_m_per_s2) {
@@ -199,8 +199,8 @@ void visit(const Scene& s, Visitor& v) {
       const Box& b = *a.bond_in_box;
       v.put("bond_in_box_m", std::vector<double>{b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m});
     }
-    if (a.bond_cohesion_N) v.put("bond_cohesion_N", *a.bond_cohesion_N);
-    if (a.set_cohesion_N) v.put("set_cohesion_N", *a.set_cohesion_N);
+    if (a.bond_c_mu_N_per_m) v.put("bond_c_mu_N_per_m", *a.bond_c_mu_N_per_m);
+    if (a.set_c_mu_N_per_m) v.put("set_c_mu_N_per_m", *a.set_c_mu_N_per_m);
     if (a.scale_cohesion) v.put("scale_cohesion", *a.scale_cohesion);
     for (const StageWallAction& wa : a.walls) {
       const std::string& name = wa.wall < s.walls.size() ? s.walls[wa.wall].name : std::string();

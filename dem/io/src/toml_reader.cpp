@@ -70,9 +70,17 @@ struct Unit {
 };
 using Units = std::span<const Unit>;
 
+// A unit as people write it: "N_per_m" -> "N/m".
+std::string unit_text(const Unit& u) {
+  const std::string_view s = u.suffix;
+  const std::size_t p = s.find("_per_");
+  return p == std::string_view::npos ? std::string(s) : std::string(s.substr(0, p)) + "/" + std::string(s.substr(p + 5));
+}
+
 constexpr Unit kLength[] = {{"m", 1, 1}, {"mm", 1, 1000}};
 constexpr Unit kStiffness[] = {{"N_per_m", 1, 1}, {"kN_per_m", 1000, 1}, {"MN_per_m", 1e6, 1}};
 constexpr Unit kForce[] = {{"N", 1, 1}, {"kN", 1000, 1}};
+constexpr Unit kForcePerLength[] = {{"N_per_m", 1, 1}, {"kN_per_m", 1000, 1}};  // 2D forces (per m of thickness)
 constexpr Unit kStress[] = {{"Pa", 1, 1}, {"kPa", 1000, 1}, {"MPa", 1e6, 1}};
 constexpr Unit kDensity[] = {{"kg_per_m3", 1, 1}};
 constexpr Unit kVelocity[] = {{"m_per_s", 1, 1}, {"mm_per_s", 1, 1000}};
@@ -103,6 +111,7 @@ struct Context {
   std::string file;
   fs::path base_dir;
   std::map<std::string, Where> fields;  // Scene field path (as validate() names it) -> TOML key
+  std::vector<std::string> notes;       // "FILE:LINE:COL: ..." for keys read under an old name
 
   [[noreturn]] void fail(const std::string& key, const toml::source_region& src, const std::string& reason) const {
     throw SceneFileError(file, key, static_cast<std::uint32_t>(src.begin.line),
@@ -266,6 +275,23 @@ class Reader {
     return to_si(number_of(q.key, *q.node), *q.unit);
   }
 
+  // A quantity renamed in this version: <base>_<suffix> for one of `units`, else the old name
+  // <old_base>_<suffix> for one of `old_units` (same SI value), read for one more version with
+  // a note in ctx().notes. Both given are refused.
+  std::optional<double> renamed_quantity(std::string_view base, Units units, std::string_view old_base,
+                                         Units old_units) {
+    const std::string field = key(std::string(base) + "_" + units[0].suffix);
+    auto v = quantity(base, units);
+    const UnitKey old = unit_key(old_base, old_units, field);
+    if (old.node == nullptr) return v;
+    if (v) fail(old.key, *old.node, "the same quantity is also given as '" + field + "'");
+    const auto& b = old.node->source().begin;
+    ctx_.notes.push_back(ctx_.file + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": key '" +
+                          key(old.key) + "' is now '" + field + "' (the same value in " + unit_text(units[0]) +
+                          "); the old name is read until the next version");
+    return to_si(number_of(old.key, *old.node), *old.unit);
+  }
+
   // An array of `count` numbers in a unit (vectors, boxes), converted to SI.
   std::optional<std::vector<double>> quantity_array(std::string_view base, Units units, std::size_t count,
                                                     const std::string& what, const std::string& field = {}) {
@@ -375,9 +401,9 @@ void read_material(Reader r, Material& m) {
 
 void read_bonds(Reader r, Bonds& b) {
   if (auto v = r.enumeration("model", kBondModels)) b.model = *v;
-  if (auto v = r.quantity("cohesion", kForce)) {
-    if (*v < 0) r.ctx().fail(r.ctx().fields.at("bonds.cohesion_N"), "must be >= 0, got " + text::number(*v) + " N");
-    b.cohesion_N = *v;
+  if (auto v = r.renamed_quantity("c_mu", kForcePerLength, "cohesion", kForce)) {
+    if (*v < 0) r.ctx().fail(r.ctx().fields.at("bonds.c_mu_N_per_m"), "must be >= 0, got " + text::number(*v) + " N/m");
+    b.c_mu_N_per_m = *v;
   }
   if (auto v = r.boolean("bond_initial_contacts")) b.bond_initial_contacts = *v;
   r.finish();
@@ -775,8 +801,8 @@ void read_stage(Reader r, Stage& st, const std::vector<Wall>& walls) {
   if (auto v = r.number("scale_radii")) a.scale_radii = *v;
   if (auto v = r.boolean("bond")) a.bond = *v;
   if (auto v = r.box("bond_in_box")) a.bond_in_box = *v;
-  if (auto v = r.quantity("bond_cohesion", kForce)) a.bond_cohesion_N = *v;
-  if (auto v = r.quantity("set_cohesion", kForce)) a.set_cohesion_N = *v;
+  if (auto v = r.renamed_quantity("bond_c_mu", kForcePerLength, "bond_cohesion", kForce)) a.bond_c_mu_N_per_m = *v;
+  if (auto v = r.renamed_quantity("set_c_mu", kForcePerLength, "set_cohesion", kForce)) a.set_c_mu_N_per_m = *v;
   if (auto v = r.number("scale_cohesion")) a.scale_cohesion = *v;
   auto u = r.table("until");
   if (!u) r.fail_missing_table("until", "a [stages.until] table: steps, time_s, monitor or equilibrium");
@@ -1011,18 +1037,21 @@ void flatten_node(const toml::node& n, const std::string& key, const std::string
 
 }  // namespace
 
-Scene parse_scene(std::string_view toml_text, const std::string& source_name, const fs::path& base_dir) {
-  Context ctx{source_name, base_dir, {}};
-  return read_scene(parse_toml(toml_text, source_name), ctx);
+Scene parse_scene(std::string_view toml_text, const std::string& source_name, const fs::path& base_dir,
+                  std::vector<std::string>* notes) {
+  Context ctx{source_name, base_dir, {}, {}};
+  Scene scene = read_scene(parse_toml(toml_text, source_name), ctx);
+  if (notes) notes->insert(notes->end(), ctx.notes.begin(), ctx.notes.end());
+  return scene;
 }
 
-Scene load_scene(const fs::path& path) {
-  return parse_scene(file_text(path, "the scene file"), path.string(), path.parent_path());
+Scene load_scene(const fs::path& path, std::vector<std::string>* notes) {
+  return parse_scene(file_text(path, "the scene file"), path.string(), path.parent_path(), notes);
 }
 
 SceneFileError scene_field_error(const fs::path& path, const std::string& message) {
   // The keys' positions, as a load records them (a load that fails part way keeps those read).
-  Context ctx{path.string(), path.parent_path(), {}};
+  Context ctx{path.string(), path.parent_path(), {}, {}};
   try {
     (void)read_scene(parse_toml(file_text(path, "the scene file"), path.string()), ctx);
   } catch (const std::exception&) {

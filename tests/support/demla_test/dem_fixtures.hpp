@@ -102,7 +102,7 @@ inline ::testing::AssertionResult states_bit_identical(const dem::State& a, cons
                  bits_equal(P.radius_m, Q.radius_m, "radius"), bits_equal(P.inv_mass_per_kg, Q.inv_mass_per_kg, "inv_mass"),
                  bits_equal(P.omega_rad_per_s, Q.omega_rad_per_s, "omega"), bits_equal(P.torque_N_m, Q.torque_N_m, "torque"),
                  bits_equal(P.theta_rad, Q.theta_rad, "theta"), bits_equal(a.contacts.fs_N, b.contacts.fs_N, "fs"),
-                 bits_equal(a.contacts.cohesion_N, b.contacts.cohesion_N, "cohesion"),
+                 bits_equal(a.contacts.c_mu_N_per_m, b.contacts.c_mu_N_per_m, "cohesion"),
                  bits_equal(a.neighbour.x_ref_m, b.neighbour.x_ref_m, "x_ref"),
                  bits_equal(a.neighbour.y_ref_m, b.neighbour.y_ref_m, "y_ref")}) {
     if (!r) return r;

@@ -97,7 +97,7 @@ nlohmann::json mechanism_json(const la::Mechanism& m, double height_m);
 // What the calibration alone leaves uncertain at the cliff's friction: the laws refitted from
 // the whole fit beside the calibration file (<stem>.json next to <stem>.txt, as `demla
 // calibrate --write-data` writes them) the way the sweep's fit does (the friction law from the
-// unbonded sets' envelopes, "sets" with c_mu_N 0 and envelope_status ok; the cohesion law
+// unbonded sets' envelopes, "sets" with c_mu_N_per_m 0 and envelope_status ok; the cohesion law
 // through the friction sets' slopes of c on c_mu, "friction_sets" with c_slope_Pa_per_N_per_m),
 // and their 95 % bands at tan_phi_mu (dem::calibration::friction_law_band, cohesion_law_band):
 // {"fit_file", "tan_phi_mu", "phi_deg", "phi_ci_deg" [lo, hi], "c_rel_ci" [lo, hi] (the

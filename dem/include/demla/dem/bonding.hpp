@@ -15,12 +15,12 @@ enum class BondAgain : std::uint8_t {
 };
 
 // Bonds every contact that touches now (overlap > 0) and was never bonded, with cohesion
-// c_mu = cohesion_N. RULE: a broken bond is never healed unless `again` says so (then broken
+// c_mu = c_mu_N_per_m. RULE: a broken bond is never healed unless `again` says so (then broken
 // pairs that touch are bonded again); an intact bond is never bonded twice (its cohesion,
 // maybe weathered, stays). Pairs once bonded stay in the contact list at any gap (see
 // neighbour.hpp), so a pair that broke, flew apart and came back is still known as broken.
 // Requires scene.bonds (throws std::invalid_argument otherwise). Returns the number of
 // contacts bonded by this call.
-std::uint32_t bond_contacts(const Scene& scene, State& state, double cohesion_N, BondAgain again = BondAgain::never);
+std::uint32_t bond_contacts(const Scene& scene, State& state, double c_mu_N_per_m, BondAgain again = BondAgain::never);
 
 }  // namespace demla::dem

@@ -13,8 +13,8 @@
 
 namespace demla::dem {
 
-// Sets the cohesion of every intact bond to cohesion_N (uniform weathering).
-void set_cohesion(State& state, double cohesion_N);
+// Sets the cohesion of every intact bond to c_mu_N_per_m (uniform weathering).
+void set_cohesion(State& state, double c_mu_N_per_m);
 
 // Multiplies the cohesion of every intact bond by factor (>= 0).
 void scale_cohesion(State& state, double factor);

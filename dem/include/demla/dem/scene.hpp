@@ -47,7 +47,7 @@ struct Material {
 
 struct Bonds {
   BondModel model = BondModel::DF;
-  double cohesion_N = 0.0;  // c_mu, contact shear strength at Fn = 0 (N per m); >= 0. The
+  double c_mu_N_per_m = 0.0;  // c_mu, contact shear strength at Fn = 0 (N per m); >= 0. The
                             // value bond_contacts() gives by default; per-contact values
                             // live in the State (weathering lowers them).
   bool bond_initial_contacts = false;  // make_state bonds every contact present at t = 0
@@ -295,8 +295,8 @@ struct StageWallAction {
 //   4. scale_radii: multiply every radius by this factor (> 0; masses follow)
 //   5. bond: bond the touching, never-bonded contacts (bond_contacts; needs [bonds]) whose
 //      contact midpoint (half-way between the centres) lies in bond_in_box, or all of them
-//      when bond_in_box is unset; cohesion bond_cohesion_N, default bonds.cohesion_N
-//   6. set_cohesion_N: every intact bond's cohesion set to this (>= 0)
+//      when bond_in_box is unset; cohesion bond_c_mu_N_per_m, default bonds.c_mu_N_per_m
+//   6. set_c_mu_N_per_m: every intact bond's cohesion set to this (>= 0)
 //   7. scale_cohesion: every intact bond's cohesion multiplied by this (>= 0)
 // gravity_m_per_s2 and damping_alpha are scene edits like tan_phi_mu (applied with it, in
 // step 1): the body acceleration / local damping from this stage on (later stages keep it);
@@ -310,8 +310,8 @@ struct StageActions {
   std::optional<double> scale_radii;      // > 0
   bool bond = false;
   std::optional<Box> bond_in_box;         // m; only with bond
-  std::optional<double> bond_cohesion_N;  // only with bond; >= 0
-  std::optional<double> set_cohesion_N;   // >= 0; needs [bonds]
+  std::optional<double> bond_c_mu_N_per_m;  // only with bond; >= 0
+  std::optional<double> set_c_mu_N_per_m;   // >= 0; needs [bonds]
   std::optional<double> scale_cohesion;   // >= 0; needs [bonds]
 };
 
@@ -403,6 +403,6 @@ void validate(const Scene& scene);
 std::array<std::size_t, 2> opposite_walls_of(const Scene& scene, std::size_t w);
 
 // Tensile strength t_mu = c_mu / tan_phi_mu (N per m); +infinity when tan_phi_mu == 0.
-double tensile_strength_N(double cohesion_N, double tan_phi_mu);
+double tensile_strength_N(double c_mu_N_per_m, double tan_phi_mu);
 
 }  // namespace demla::dem

@@ -64,7 +64,7 @@ struct ContactStore {
                                   //      and rebuilds), N per m; 0 while the discs are apart
   // Bonds, primary; allocated ([nc]) only when scene.bonds is set, empty otherwise.
   std::vector<std::uint8_t> bond;  // [nc] BondState
-  std::vector<double> cohesion_N;  // [nc] c_mu of this contact (protocols lower it), N per m
+  std::vector<double> c_mu_N_per_m;  // [nc] c_mu of this contact (protocols lower it), N per m
   // Derived: recomputed by every force pass from positions and fs_N (valid at step
   // boundaries; after a protocol's rebuild_neighbours() only once the next pass ran).
   std::vector<double> fn_N;        // [nc] normal force, compression positive, N per m

@@ -120,7 +120,7 @@ struct BiaxialSpec {
   std::uint64_t iso_check_every_steps = 100;
   std::uint64_t iso_max_steps = 0;
 
-  // Biaxial loading: friction tan_phi_mu; bonds (if set) with bonds->cohesion_N on the
+  // Biaxial loading: friction tan_phi_mu; bonds (if set) with bonds->c_mu_N_per_m on the
   // contacts present at its start; top wall down at v = axial_strain_rate * H0; right wall
   // servo at p; a read-out every record_every_steps until ed >= ed_max (or max_steps).
   double tan_phi_mu = 0.0;

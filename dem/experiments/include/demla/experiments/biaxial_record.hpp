@@ -6,7 +6,7 @@
 //   - the series (series.csv): one row per read-out of the loading stage;
 //   - the snapshot at the peak of t (--snapshot-at-peak): the discs and every bond formed;
 //   - the gnuplot scripts of the figures t-ed and ev-ed (--out DIR).
-// Units are in the key names (kPa, m, s, N per m for the contact cohesion c_mu: cohesion_N).
+// Units are in the key names (kPa, m, s, N per m for the contact cohesion c_mu: c_mu_N_per_m).
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -26,7 +26,7 @@ inline constexpr const char* kBiaxialRecordSchema = "demla.biaxial/1";
 struct BiaxialRecord {
   struct Micro {
     double tan_phi_mu = 0.0;
-    double cohesion_N = 0.0;          // c_mu, N per m (0 when unbonded)
+    double c_mu_N_per_m = 0.0;          // c_mu, N per m (0 when unbonded)
     std::string bond_model = "none";  // DF, FF, DD or none
     double p_kPa = 0.0;               // confining pressure
     double k_N_per_m = 0.0;           // k = kn = ks

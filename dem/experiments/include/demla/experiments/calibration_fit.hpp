@@ -59,7 +59,7 @@ std::vector<SweepTest> load_sweep_tests(const std::vector<std::filesystem::path>
 //  - Table III: the paper's 16 targets (phi, c) mapped with our laws and the paper's.
 struct CalibrationFit {
   struct Set {
-    double tan_phi_mu = 0, c_mu_N = 0;
+    double tan_phi_mu = 0, c_mu_N_per_m = 0;
     std::vector<SweepTest> tests;  // by p
     std::size_t not_quasi_static = 0, peak_at_end = 0;
     Envelope envelope;             // all its tests
@@ -75,9 +75,9 @@ struct CalibrationFit {
   struct TableRow {
     double phi_deg = 0, c_kPa = 0;
     MicroParameters ours;
-    double ours_extrapolated_c_mu_N = 0;  // the laws' c_mu even where `ours` is refused
+    double ours_extrapolated_c_mu_N_per_m = 0;  // the laws' c_mu even where `ours` is refused
     MicroParameters paper_law;
-    double paper_phi_mu_deg = 0, paper_c_mu_N = 0;  // as printed in the paper's Table III
+    double paper_phi_mu_deg = 0, paper_c_mu_N_per_m = 0;  // as printed in the paper's Table III
   };
   std::vector<Set> sets;  // in increasing (tan_phi_mu, c_mu)
   std::vector<FrictionSet> friction_sets;  // in increasing tan_phi_mu

@@ -3,7 +3,7 @@
 // record.hpp): calibration.json of `demla calibrate --out DIR`, and data/calibration/demla.json
 // beside the calibration file the cliff reads (demla.txt). One writer, one reader; the members
 // are its keys. What the values mean and how they are fitted: calibration_fit.hpp.
-// Units are in the key names; c_mu_N (and cohesion_N) is the contact cohesion in N per m.
+// Units are in the key names; c_mu_N_per_m (and c_mu_N_per_m) is the contact cohesion in N per m.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -21,7 +21,7 @@ inline constexpr const char* kCalibrationRecordSchema = "demla.calibrate/1";
 // One micro set of a sweep: a friction and a contact cohesion (0 = unbonded; DF bonds else).
 struct MicroSet {
   double tan_phi_mu = 0.0;
-  double c_mu_N = 0.0;
+  double c_mu_N_per_m = 0.0;
   bool operator==(const MicroSet&) const = default;
 };
 
@@ -56,7 +56,7 @@ struct CalibrationRecord {
   };
   // One micro set's envelope t = s sin(phi) + c cos(phi).
   struct Set {
-    double tan_phi_mu = 0.0, c_mu_N = 0.0;
+    double tan_phi_mu = 0.0, c_mu_N_per_m = 0.0;
     std::string envelope_status;
     double phi_deg = 0.0;
     Interval phi_ci_deg;

@@ -31,7 +31,7 @@ struct StudySettings {
 struct StudyTest {
   std::string label;  // names it in tables and figure keys
   double tan_phi_mu = 0.2;
-  double cohesion_N = 0.0;  // c_mu, N per m
+  double c_mu_N_per_m = 0.0;  // c_mu, N per m
   std::string bond_model = "none";
   double p_kPa = 500.0;
   double k_kN_per_m = 5.0e4;

@@ -164,7 +164,7 @@ struct CliffDerived {
   double tan_phi_mu = 0.0, phi_mu_deg = 0.0;
   double first_failure_cohesion_Pa = 0.0;    // c1 = c/(gamma H) gamma H
   double first_failure_c_mu_N_per_m = 0.0;   // c_cont of c1
-  double bond_cohesion_N_per_m = 0.0;        // factor x that
+  double bond_c_mu_N_per_m = 0.0;        // factor x that
   double wave_speed_m_per_s = 0.0;           // c_p = 2 sqrt(k / (pi rho))
   double withdraw_speed_m_per_s = 0.0;       // distance / (crossings H / c_p)
   double withdraw_time_s = 0.0;

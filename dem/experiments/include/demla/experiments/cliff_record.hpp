@@ -106,8 +106,8 @@ struct CliffRecord {
   double tan_phi_mu = 0.0, density_kg_per_m3 = 0.0;
   std::array<double, 2> radii_m{};
   double first_failure_cohesion_kPa = 0.0;
-  double first_failure_c_cont_N = 0.0;  // its contact cohesion, N per m
-  double bond_cohesion_N = 0.0;         // the bonds' contact cohesion, N per m
+  double first_failure_c_mu_N_per_m = 0.0;  // its contact cohesion, N per m
+  double bond_c_mu_N_per_m = 0.0;         // the bonds' contact cohesion, N per m
   double withdraw_speed_m_per_s = 0.0, withdraw_speed_over_wave_speed = 0.0;
   // The preparation.
   bool complete = false;              // every stage ended as it should

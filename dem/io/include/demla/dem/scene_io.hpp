@@ -44,13 +44,15 @@ struct SceneFileError : std::runtime_error {
 SceneFileError scene_field_error(const std::filesystem::path& path, const std::string& message);
 
 // Load and validate a scene file. Relative paths inside it (a particle file) are taken
-// relative to the scene file's folder. Throws SceneFileError; writes nothing.
-Scene load_scene(const std::filesystem::path& path);
+// relative to the scene file's folder. Throws SceneFileError; writes nothing. Keys read under
+// a name this version renamed (bonds.cohesion_N is bonds.c_mu_N_per_m) add a note
+// "FILE:LINE:COL: key 'old' is now 'new' ..." to `notes` when given.
+Scene load_scene(const std::filesystem::path& path, std::vector<std::string>* notes = nullptr);
 
 // The same from TOML text; `source_name` names it in messages, `base_dir` resolves
 // relative paths.
 Scene parse_scene(std::string_view toml_text, const std::string& source_name,
-                  const std::filesystem::path& base_dir = {});
+                  const std::filesystem::path& base_dir = {}, std::vector<std::string>* notes = nullptr);
 
 // The scene as TOML text (SI keys, shortest round-trip decimal doubles). Loading it gives
 // back an identical Scene. Throws std::invalid_argument for a value TOML cannot hold (a
