@@ -18,7 +18,7 @@ work=${1:-/tmp/demla-same-results}; [ $# -gt 0 ] && shift
 quick=0; [ "${1:-}" = "--quick" ] && quick=1
 src=$(cd "$(dirname "$0")/.." && pwd)
 # The contact cohesion's names before c_mu_N_per_m (JSON keys, scene keys, run-file datasets).
-RENAMES="cohesion_N:c_mu_N_per_m c_mu_N:c_mu_N_per_m bond_cohesion_N:bond_c_mu_N_per_m set_cohesion_N:set_c_mu_N_per_m first_failure_c_cont_N:first_failure_c_mu_N_per_m"
+RENAMES="cohesion_N:c_mu_N_per_m c_mu_N:c_mu_N_per_m bond_cohesion_N:bond_c_mu_N_per_m set_cohesion_N:set_c_mu_N_per_m first_failure_c_cont_N:first_failure_c_mu_N_per_m c_cont_N:c_mu_N_per_m c_stand_N:c_stand_N_per_m c_fail_N:c_fail_N_per_m"
 export RENAMES
 rm -rf "$work"; mkdir -p "$work/old" "$work/new"
 # Both builds read this tree's data (scenes, calibration), OLD through a copy with the old
@@ -58,6 +58,8 @@ def clean(v, path=""):
         return [clean(x, path) for x in v]
     if isinstance(v, str):
         v = v.replace(data[0], data[1])
+        # Messages giving a c_mu now say its unit, N/m (they said N).
+        v = re.sub(r"(c_mu (?:= |down to )?[-+0-9.e]+) N\b(?!/)", r"\1 N/m", v)
         if "/old/" in v or "/new/" in v:
             return v.replace("/old/", "/X/").replace("/new/", "/X/")
     return v

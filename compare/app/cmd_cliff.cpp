@@ -59,7 +59,7 @@ struct CliffOptions {
 void print_table(const CliffRecord& r) {
   std::printf("cliff %s: %s, %u discs (lambda %g), calibration %s (tan phi_mu %.6g)\n", r.cliff.c_str(),
               r.complete ? "prepared" : "not complete", r.particles, r.lambda, r.calibration.c_str(), r.tan_phi_mu);
-  std::printf("  bonds c_mu %.6g N (%.3g x c_cont %.6g N of the first failure, c = %.6g kPa); porosity %.4f\n",
+  std::printf("  bonds c_mu %.6g N/m (%.3g x the first failure's c_mu, %.6g N/m, c = %.6g kPa); porosity %.4f\n",
               r.bond_c_mu_N_per_m, r.first_failure_c_mu_N_per_m > 0 ? r.bond_c_mu_N_per_m / r.first_failure_c_mu_N_per_m : 0.0,
               r.first_failure_c_mu_N_per_m, r.first_failure_cohesion_kPa, r.porosity);
   std::printf("  %-14s %10s  %s\n", "stage", "steps", "status");

@@ -138,7 +138,7 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
     for (const char* k : {"c_over_gammaH", "L_over_H", "cohesion_kPa", "moving_particles", "onset_bracket"}) {
       EXPECT_TRUE(f.contains(k)) << k;
     }
-    const double lo = f["onset_bracket"]["c_cont_N"][0].get<double>(), hi = f["onset_bracket"]["c_cont_N"][1].get<double>();
+    const double lo = f["onset_bracket"]["c_mu_N_per_m"][0].get<double>(), hi = f["onset_bracket"]["c_mu_N_per_m"][1].get<double>();
     EXPECT_LT(lo, hi);
     EXPECT_LE(hi - lo, 0.01 * hi);
     EXPECT_EQ(f["c_over_gammaH"].get<double>(), f["onset_bracket"]["c_over_gammaH"][1].get<double>());
@@ -243,8 +243,8 @@ TEST(CliffCommand, PreparesTheSmallCliffAndSaysWhatItDid) {
       demla::dem::weather_successive(spec, scene, final_state(dir / (kName + ".h5")), ws);
   ASSERT_EQ(straight.failures.size(), 3u) << straight.stop_message;
   const json& g3 = j3["failures"][2];
-  EXPECT_EQ(g3["onset_bracket"]["c_cont_N"][0].get<double>(), straight.failures[2].c_fail_N);
-  EXPECT_EQ(g3["onset_bracket"]["c_cont_N"][1].get<double>(), straight.failures[2].c_stand_N);
+  EXPECT_EQ(g3["onset_bracket"]["c_mu_N_per_m"][0].get<double>(), straight.failures[2].c_fail_N_per_m);
+  EXPECT_EQ(g3["onset_bracket"]["c_mu_N_per_m"][1].get<double>(), straight.failures[2].c_stand_N_per_m);
   EXPECT_EQ(g3["L_over_H"].get<double>(), straight.failures[2].L_over_H);
   EXPECT_EQ(g3["rest_step"].get<std::uint64_t>(), straight.failures[2].rest_step);
   EXPECT_EQ(g3["onset_step"].get<std::uint64_t>(), straight.failures[2].onset_step);

@@ -432,16 +432,16 @@ TEST(Cliff, WeatheringBracketsTheFirstFailureTo1PercentReproducibly) {
   ASSERT_EQ(p.results.size(), p.scene.stages.size());
   const FirstFailure a = weather_to_first_failure(p.spec, p.scene, p.final);
   ASSERT_TRUE(a.found) << a.message;
-  EXPECT_LT(a.c_fail_N, a.c_stand_N);
-  EXPECT_LE(a.c_stand_N - a.c_fail_N, 0.01 * a.c_stand_N);
+  EXPECT_LT(a.c_fail_N_per_m, a.c_stand_N_per_m);
+  EXPECT_LE(a.c_stand_N_per_m - a.c_fail_N_per_m, 0.01 * a.c_stand_N_per_m);
   EXPECT_GT(a.moving_particles, 0u);
   EXPECT_GT(a.c_over_gammaH, 0.0);
   EXPECT_GE(a.L_over_H, 0.0);
   std::printf("first failure: %s; c/(gamma H) = %.4f, L/H = %.3f, %u moving, %llu DEM steps, %.2f s\n", a.message.c_str(),
               a.c_over_gammaH, a.L_over_H, a.moving_particles, static_cast<unsigned long long>(a.dem_steps), a.seconds);
   const FirstFailure b = weather_to_first_failure(p.spec, p.scene, p.final);
-  EXPECT_EQ(a.c_stand_N, b.c_stand_N);
-  EXPECT_EQ(a.c_fail_N, b.c_fail_N);
+  EXPECT_EQ(a.c_stand_N_per_m, b.c_stand_N_per_m);
+  EXPECT_EQ(a.c_fail_N_per_m, b.c_fail_N_per_m);
   EXPECT_EQ(a.moving_particles, b.moving_particles);
   EXPECT_EQ(a.onset_state.particles.x_m, b.onset_state.particles.x_m);
 }
@@ -493,13 +493,13 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
     std::printf("failure %d: c/(gamma H) = %.4f (%.4f), L/H = %.3f (onset %.3f), %u moving, %u removed, %llu follow steps\n",
                 f.index, f.c_over_gammaH, f.c_fail_over_gammaH, f.L_over_H, f.L_onset_over_H, f.moving_particles,
                 f.removed_particles, static_cast<unsigned long long>(f.follow_steps));
-    EXPECT_LT(f.c_fail_N, f.c_stand_N);
-    EXPECT_LE(f.c_stand_N - f.c_fail_N, 0.01 * f.c_stand_N);
+    EXPECT_LT(f.c_fail_N_per_m, f.c_stand_N_per_m);
+    EXPECT_LE(f.c_stand_N_per_m - f.c_fail_N_per_m, 0.01 * f.c_stand_N_per_m);
     EXPECT_GT(f.moving_particles, 0u);
     EXPECT_EQ(f.particles_at_rest, particles - f.removed_particles);
     particles = f.particles_at_rest;
     if (k > 0) {
-      EXPECT_LT(f.c_stand_N, r.failures[k - 1].c_fail_N);
+      EXPECT_LT(f.c_stand_N_per_m, r.failures[k - 1].c_fail_N_per_m);
       EXPECT_LT(f.c_over_gammaH, r.failures[k - 1].c_over_gammaH);
       EXPECT_GT(f.L_over_H, r.failures[k - 1].L_over_H);
     }
@@ -515,8 +515,8 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
     }
   }
   const FirstFailure first = weather_to_first_failure(p.spec, p.scene, p.final);
-  EXPECT_EQ(first.c_stand_N, r.failures[0].c_stand_N);
-  EXPECT_EQ(first.c_fail_N, r.failures[0].c_fail_N);
+  EXPECT_EQ(first.c_stand_N_per_m, r.failures[0].c_stand_N_per_m);
+  EXPECT_EQ(first.c_fail_N_per_m, r.failures[0].c_fail_N_per_m);
   // The same onset, not only the same bracket: what moves and where the crest is.
   EXPECT_EQ(first.moving_particles, r.failures[0].moving_particles);
   EXPECT_EQ(first.L_over_H, r.failures[0].L_onset_over_H);
@@ -527,8 +527,8 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
   const SuccessiveResult again = weather_successive(p.spec, p.scene, p.final, w2);
   ASSERT_EQ(again.failures.size(), 2u);
   for (std::size_t k = 0; k < 2; ++k) {
-    EXPECT_EQ(again.failures[k].c_stand_N, r.failures[k].c_stand_N);
-    EXPECT_EQ(again.failures[k].c_fail_N, r.failures[k].c_fail_N);
+    EXPECT_EQ(again.failures[k].c_stand_N_per_m, r.failures[k].c_stand_N_per_m);
+    EXPECT_EQ(again.failures[k].c_fail_N_per_m, r.failures[k].c_fail_N_per_m);
     EXPECT_EQ(again.failures[k].removed_particles, r.failures[k].removed_particles);
     EXPECT_EQ(again.failures[k].rest_step, r.failures[k].rest_step);
     EXPECT_EQ(again.failures[k].L_over_H, r.failures[k].L_over_H);
@@ -564,16 +564,16 @@ TEST(Cliff, ResumedSequenceEqualsTheUninterruptedOne) {
   ASSERT_EQ(two.failures.size(), 2u) << two.stop_message;
   SuccessiveStart start;
   start.done = one.failures;
-  start.c_stand_N = one.failures.back().c_fail_N;
+  start.c_stand_N_per_m = one.failures.back().c_fail_N_per_m;
   std::vector<std::string> events;
   const SuccessiveResult resumed = weather_successive(
       p.spec, p.scene, one.final_state, w2, [&](const char* what, const SuccessiveFailure&, const State&) { events.push_back(what); },
       &start);
   ASSERT_EQ(resumed.failures.size(), 2u) << resumed.stop_message;
   EXPECT_EQ(events, (std::vector<std::string>{"onset", "rest"}));  // failure 2 only
-  EXPECT_EQ(resumed.failures[0].c_stand_N, two.failures[0].c_stand_N);
-  EXPECT_EQ(resumed.failures[1].c_stand_N, two.failures[1].c_stand_N);
-  EXPECT_EQ(resumed.failures[1].c_fail_N, two.failures[1].c_fail_N);
+  EXPECT_EQ(resumed.failures[0].c_stand_N_per_m, two.failures[0].c_stand_N_per_m);
+  EXPECT_EQ(resumed.failures[1].c_stand_N_per_m, two.failures[1].c_stand_N_per_m);
+  EXPECT_EQ(resumed.failures[1].c_fail_N_per_m, two.failures[1].c_fail_N_per_m);
   EXPECT_EQ(resumed.failures[1].rest_step, two.failures[1].rest_step);
   EXPECT_EQ(resumed.failures[1].L_over_H, two.failures[1].L_over_H);
   EXPECT_EQ(resumed.failures[1].removed_particles, two.failures[1].removed_particles);
@@ -589,7 +589,7 @@ TEST(Cliff, ResumedSequenceEqualsTheUninterruptedOne) {
   EXPECT_NE(short_follow.stop_message.find("not at rest"), std::string::npos) << short_follow.stop_message;
   SuccessiveStart from_cut;
   from_cut.done = short_follow.failures;
-  from_cut.c_stand_N = short_follow.failures[0].c_fail_N;
+  from_cut.c_stand_N_per_m = short_follow.failures[0].c_fail_N_per_m;
   const SuccessiveResult finished = weather_successive(p.spec, p.scene, short_follow.final_state, w2, {}, &from_cut);
   ASSERT_GE(finished.failures.size(), 2u) << finished.stop_message;
   EXPECT_FALSE(finished.failures[0].rest_by.empty());
@@ -628,8 +628,8 @@ TEST(Cliff, BracketResumedFromAStandingLoweringStepEqualsTheUninterruptedOne) {
     const SuccessiveResult resumed = weather_successive(p.spec, p.scene, stood[pick].second, w, {}, &start);
     ASSERT_EQ(resumed.failures.size(), 2u) << resumed.stop_message;
     for (std::size_t k = 0; k < 2; ++k) {
-      EXPECT_EQ(resumed.failures[k].c_stand_N, whole.failures[k].c_stand_N) << "failure " << k + 1;
-      EXPECT_EQ(resumed.failures[k].c_fail_N, whole.failures[k].c_fail_N) << "failure " << k + 1;
+      EXPECT_EQ(resumed.failures[k].c_stand_N_per_m, whole.failures[k].c_stand_N_per_m) << "failure " << k + 1;
+      EXPECT_EQ(resumed.failures[k].c_fail_N_per_m, whole.failures[k].c_fail_N_per_m) << "failure " << k + 1;
       EXPECT_EQ(resumed.failures[k].lowering_steps, whole.failures[k].lowering_steps) << "failure " << k + 1;
       EXPECT_EQ(resumed.failures[k].bisections, whole.failures[k].bisections) << "failure " << k + 1;
       EXPECT_EQ(resumed.failures[k].onset_step, whole.failures[k].onset_step) << "failure " << k + 1;
@@ -640,7 +640,7 @@ TEST(Cliff, BracketResumedFromAStandingLoweringStepEqualsTheUninterruptedOne) {
   }
   // Failure 2's lowering without failure 1's record: refused.
   SuccessiveStart bad;
-  bad.lowering = BracketStart{2, whole.failures[0].c_fail_N, 1};
+  bad.lowering = BracketStart{2, whole.failures[0].c_fail_N_per_m, 1};
   EXPECT_THROW((void)weather_successive(p.spec, p.scene, p.final, w, {}, &bad), std::invalid_argument);
 }
 

@@ -48,7 +48,7 @@ CliffRecord full_record() {
   for (int k = 1; k <= 2; ++k) {
     CliffFailureEntry f;
     f.index = k;
-    f.c_over_gammaH = next(), f.c_fail_over_gammaH = next(), f.c_stand_N = next(), f.c_fail_N = next();
+    f.c_over_gammaH = next(), f.c_fail_over_gammaH = next(), f.c_stand_N_per_m = next(), f.c_fail_N_per_m = next();
     f.tolerance_rel = next(), f.cohesion_kPa = next();
     f.L_over_H = next(), f.crest_at_rest_over_H = next(), f.L_onset_over_H = next();
     f.moving_particles = 40u + k, f.removed_particles = 60u + k, f.particles_at_rest = 1800u + k;
@@ -171,14 +171,14 @@ TEST(WeatheringProgress, WrittenThenReadIsTheSameAndAnotherSchemaIsRefused) {
   p.key = "0123abcd";
   SuccessiveFailure f;
   f.index = 1;
-  f.c_stand_N = 1.0 / 3.0, f.c_fail_N = 2.0 / 7.0, f.c_stand_Pa = 1.0e4 / 3.0, f.c_fail_Pa = 1.0e4 / 7.0;
+  f.c_stand_N_per_m = 1.0 / 3.0, f.c_fail_N_per_m = 2.0 / 7.0, f.c_stand_Pa = 1.0e4 / 3.0, f.c_fail_Pa = 1.0e4 / 7.0;
   f.c_over_gammaH = 0.1 + 0.2, f.c_fail_over_gammaH = 0.3 / 1.1, f.L_over_H = 0.4 / 1.3, f.crest_at_rest_over_H = 0.7 / 1.9;
   f.L_onset_over_H = 0.11 / 0.7, f.moving_particles = 40, f.lowering_steps = 7, f.bisections = 6, f.removed_particles = 9;
   f.particles_at_rest = 1800, f.debris_slope_deg = 33.0 + 1.0 / 9.0, f.debris_slope_points = 4, f.onset_step = 101;
   f.rest_step = 202, f.follow_steps = 303, f.quiet_steps = 44, f.quiet_move_over_r_max = 0.015 / 1.7;
   f.rest_by = "kinetic energy", f.seconds_bracket = 1.0 / 17.0, f.seconds_follow = 2.0 / 19.0;
   p.failures = {f};
-  p.c_stand_N = 5.0 / 11.0;
+  p.c_stand_N_per_m = 5.0 / 11.0;
   p.lowering = WeatheringLowering{2, 3};
   p.checkpoint_step = 999;
   p.checkpoint_file = "out/x.weathering.h5";
@@ -187,7 +187,7 @@ TEST(WeatheringProgress, WrittenThenReadIsTheSameAndAnotherSchemaIsRefused) {
   const WeatheringProgress back = parse_weathering_progress(weathering_progress_text(p), "p");
   EXPECT_EQ(back.key, p.key);
   EXPECT_EQ(back.failures, p.failures);
-  EXPECT_EQ(back.c_stand_N, p.c_stand_N);
+  EXPECT_EQ(back.c_stand_N_per_m, p.c_stand_N_per_m);
   EXPECT_EQ(back.lowering, p.lowering);
   EXPECT_EQ(back.checkpoint_step, p.checkpoint_step);
   EXPECT_EQ(back.checkpoint_file, p.checkpoint_file);

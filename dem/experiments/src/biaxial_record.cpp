@@ -195,7 +195,7 @@ std::string biaxial_record_table(const BiaxialRecord& r) {
   const auto& pk = r.failure;
   const auto& q = r.quasi_static;
   o += text::format("demla biaxial: numerical biaxial test (Utili & Nova 2008, 2.2)\n");
-  o += text::format("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N, p = %g kPa, k = %g kN/m, damping %g, "
+  o += text::format("  micro:     tan(phi_mu) = %g, bonds %s, c_mu = %g N/m, p = %g kPa, k = %g kN/m, damping %g, "
               "rotation %s\n",
               m.tan_phi_mu, m.bond_model.c_str(), m.c_mu_N_per_m, m.p_kPa, m.k_N_per_m / 1e3, m.damping_alpha,
               m.free_rotation ? "free" : "locked");
@@ -369,7 +369,7 @@ std::string write_biaxial_figure_scripts(const fs::path& dir, const BiaxialRecor
        << "set datafile separator ','\nset key autotitle columnhead\nset grid lc rgb '#e0e0e0'\n"
        << "set xlabel 'e_d = e_y - e_x'\nset key top left\n"
        << "set title sprintf('Biaxial test: tan(phi_mu) = %g, bonds " << r.micro.bond_model
-       << ", c_mu = %g N, p = %g kPa; peak t = %.2f kPa, phi = %.2f deg', " << r.micro.tan_phi_mu << ", "
+       << ", c_mu = %g N/m, p = %g kPa; peak t = %.2f kPa, phi = %.2f deg', " << r.micro.tan_phi_mu << ", "
        << r.micro.c_mu_N_per_m << ", " << r.micro.p_kPa << ", " << r.failure.t_kPa << ", " << r.failure.phi_deg
        << ") noenhanced\n"
        << "if (FIG eq 't') {\n  set ylabel 't = (s_y - s_x)/2 (kPa)'\n"

@@ -607,7 +607,7 @@ Report report_bond_models(const fs::path& dir, const std::vector<Run>& runs, con
                             "%.1f, F_yy %.1f 1/m): t = %.2f kPa; DD measured %.2f kPa (%+.1f %%)",
                             f.bonds, sb.discs, z, 1e3 * f.mean_branch_m, f.xx_per_m, f.yy_per_m, t_est / 1e3,
                             dd->t_peak_kPa(), 100.0 * (dd->t_peak_kPa() * 1e3 - t_est) / t_est));
-    r.summary.push_back(format("the paper's law at c_mu = %g N, tan(phi_mu) = %g (c = %.1f kPa at phi = %.1f deg) needs a bond "
+    r.summary.push_back(format("the paper's law at c_mu = %g N/m, tan(phi_mu) = %g (c = %.1f kPa at phi = %.1f deg) needs a bond "
                             "fabric F_xx + F_yy = %.0f 1/m even if no bond broke: %.2f times this specimen's %.0f, a coordination "
                             "of about %.1f at this mean branch (a planar contact network has under 6: E <= 3V - 6)",
                             c_mu, tan_mu, c_paper / 1e3, phi_paper, need, need / trace, trace, z * need / trace));

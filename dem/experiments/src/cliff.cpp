@@ -31,13 +31,13 @@ namespace {
 }
 
 void in_open(const std::string& f, double v, double lo, double hi) {
-  if (!(v > lo && v < hi)) fail(f, "value " + text::number(v) + " must be in (" + text::number(lo) + ", " + text::number(hi) + ")");
+  if (!(v > lo && v < hi)) fail(f, "value " + text::significant(v, 9) + " must be in (" + text::significant(lo, 9) + ", " + text::significant(hi, 9) + ")");
 }
 void positive(const std::string& f, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) fail(f, "value " + text::number(v) + " must be > 0 and finite");
+  if (!(v > 0.0) || !std::isfinite(v)) fail(f, "value " + text::significant(v, 9) + " must be > 0 and finite");
 }
 void damping_range(const std::string& f, double v) {
-  if (!(v >= 0.0 && v < 1.0)) fail(f, "value " + text::number(v) + " must be in [0, 1)");
+  if (!(v >= 0.0 && v < 1.0)) fail(f, "value " + text::significant(v, 9) + " must be in [0, 1)");
 }
 
 }  // namespace
@@ -48,9 +48,9 @@ void validate(const CliffSpec& s) {
   in_open("cliff.phi_deg", s.phi_deg, 0.0, 90.0);
   in_open("cliff.porosity", s.porosity, 0.0, 1.0);
   if (s.porosity < kExpansionPorosityMin) {
-    fail("cliff.porosity", "value " + text::number(s.porosity) + " is below what the expansion reaches without crushing the "
+    fail("cliff.porosity", "value " + text::significant(s.porosity, 9) + " is below what the expansion reaches without crushing the "
                            "discs (they jam near 0.15-0.17 and pack denser only by overlap): allowed [" +
-                           text::number(kExpansionPorosityMin) + ", 1)");
+                           text::significant(kExpansionPorosityMin, 9) + ", 1)");
   }
   positive("cliff.lambda", s.lambda);
   positive("cliff.r_min_mm", s.r_min_m);
@@ -63,7 +63,7 @@ void validate(const CliffSpec& s) {
   positive("cliff.foundation_over_H", s.foundation_over_H);
   positive("cliff.first_failure_c_over_gammaH", s.first_failure_c_over_gammaH);
   if (!(s.bond_cohesion_factor >= 0.0) || !std::isfinite(s.bond_cohesion_factor)) {
-    fail("cliff.bond_cohesion_factor", "value " + text::number(s.bond_cohesion_factor) + " must be >= 0");
+    fail("cliff.bond_cohesion_factor", "value " + text::significant(s.bond_cohesion_factor, 9) + " must be >= 0");
   }
   if (s.threads < 1 || s.threads > 1024) fail("threads", "value " + std::to_string(s.threads) + " must be in [1, 1024]");
   in_open("preparation.expansion_factor", s.expansion_factor, 0.0, 1.0);
@@ -76,7 +76,7 @@ void validate(const CliffSpec& s) {
   if (s.settle_max_steps == 0) fail("preparation.settle_max_steps", "must be >= 1");
   positive("preparation.withdraw_distance_over_r_max", s.withdraw_distance_over_r_max);
   if (!(s.withdraw_crossings >= 1.0) || !std::isfinite(s.withdraw_crossings)) {
-    fail("preparation.withdraw_crossings", "value " + text::number(s.withdraw_crossings) + " must be >= 1");
+    fail("preparation.withdraw_crossings", "value " + text::significant(s.withdraw_crossings, 9) + " must be >= 1");
   }
   in_open("preparation.rest_ratio", s.rest_ratio, 0.0, 1.0);
   if (s.rest_max_steps == 0) fail("preparation.rest_max_steps", "must be >= 1");
@@ -87,13 +87,13 @@ void validate(const CliffSpec& s) {
   // lambda would otherwise allocate ~lambda^-2 discs: 3e8 at lambda = 1).
   const LambdaRange range = accepted_lambda_range(s);
   if (s.lambda > range.max) {
-    fail("cliff.lambda", "value " + text::number(s.lambda) + " makes the largest disc radius " + text::number(s.lambda * s.r_max_m) +
-                             " m: the cliff must be at least 10 r_max high (lambda <= " + text::number(range.max) + ")");
+    fail("cliff.lambda", "value " + text::significant(s.lambda, 9) + " makes the largest disc radius " + text::significant(s.lambda * s.r_max_m, 9) +
+                             " m: the cliff must be at least 10 r_max high (lambda <= " + text::significant(range.max, 9) + ")");
   }
   if (s.lambda < range.min) {
-    fail("cliff.lambda", "value " + text::number(s.lambda) + " gives about " + text::number(std::round(cliff_disc_count_estimate(s))) +
+    fail("cliff.lambda", "value " + text::significant(s.lambda, 9) + " gives about " + text::significant(std::round(cliff_disc_count_estimate(s)), 9) +
                              " discs, above cliff.max_particles = " + std::to_string(s.max_particles) + " (lambda >= " +
-                             text::number(range.min) + ")");
+                             text::significant(range.min, 9) + ")");
   }
   validate(s.weathering);
 }
@@ -401,8 +401,8 @@ CliffDerived derive(const CliffSpec& s) {
   const calibration::MicroParameters m =
       calibration::micro_from_macro(s.calibration, s.phi_deg, d.first_failure_cohesion_Pa, s.lambda);
   if (m.status != calibration::MapStatus::ok) {
-    fail("cliff.calibration", "the calibration (" + s.calibration_source + ") cannot map phi = " + text::number(s.phi_deg) +
-                                  " deg, c = " + text::number(d.first_failure_cohesion_Pa) + " Pa: " + to_string(m.status) +
+    fail("cliff.calibration", "the calibration (" + s.calibration_source + ") cannot map phi = " + text::significant(s.phi_deg, 9) +
+                                  " deg, c = " + text::significant(d.first_failure_cohesion_Pa, 9) + " Pa: " + to_string(m.status) +
                                   ": " + m.message);
   }
   d.tan_phi_mu = m.tan_phi_mu;
@@ -768,7 +768,7 @@ bool weathering_trial(const Scene& sc, State& x, double c, double settle_time_s,
       const std::uint64_t s0 = x.step;
       const RunResult r = run(sc, x, chunk);
       dem_steps += x.step - s0;
-      if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + text::number(c) + " N: " + r.message);
+      if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + text::significant(c, 9) + " N/m: " + r.message);
       if (body_kinetic_energy_J(x, *body_y_min_m) > threshold_J) return false;
     }
     return true;
@@ -780,7 +780,7 @@ bool weathering_trial(const Scene& sc, State& x, double c, double settle_time_s,
   const std::uint64_t s0 = x.step;
   const RunResult r = run(sc, x, stop);
   dem_steps += x.step - s0;
-  if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + text::number(c) + " N: " + r.message);
+  if (is_trouble(r.status)) throw std::runtime_error("weathering trial at c_mu = " + text::significant(c, 9) + " N/m: " + r.message);
   return r.status != RunStatus::monitor_crossed;
 }
 
@@ -791,8 +791,8 @@ bool weathering_trial(const Scene& sc, State& x, double c, double settle_time_s,
 struct OnsetBracket {
   bool found = false;
   bool floor_reached = false;
-  double c_stand_N = 0.0;
-  double c_fail_N = -1.0;
+  double c_stand_N_per_m = 0.0;
+  double c_fail_N_per_m = -1.0;
   State failed;  // the failing trial at detection
   std::uint32_t lowering_steps = 0;
   std::uint32_t bisections = 0;
@@ -818,22 +818,22 @@ OnsetBracket bracket_onset(State& s, double c_stand, const WeatheringSpec& w,
       s = std::move(x);
       if (stood_lowering) stood_lowering(c_stand, b.lowering_steps, s);
     } else {
-      b.c_fail_N = c;
+      b.c_fail_N_per_m = c;
       b.failed = std::move(x);
       break;
     }
   }
-  b.c_stand_N = c_stand;
-  if (b.c_fail_N < 0.0) return b;
-  while (b.c_stand_N - b.c_fail_N > w.tolerance_rel * b.c_stand_N) {
-    const double c = 0.5 * (b.c_stand_N + b.c_fail_N);
+  b.c_stand_N_per_m = c_stand;
+  if (b.c_fail_N_per_m < 0.0) return b;
+  while (b.c_stand_N_per_m - b.c_fail_N_per_m > w.tolerance_rel * b.c_stand_N_per_m) {
+    const double c = 0.5 * (b.c_stand_N_per_m + b.c_fail_N_per_m);
     State x = s;
     ++b.bisections;
     if (trial(x, c)) {
-      b.c_stand_N = c;
+      b.c_stand_N_per_m = c;
       s = std::move(x);
     } else {
-      b.c_fail_N = c;
+      b.c_fail_N_per_m = c;
       b.failed = std::move(x);
     }
   }
@@ -898,15 +898,15 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
       [](double) { return false; });
   out.lowering_steps = b.lowering_steps;
   out.bisections = b.bisections;
-  const double c_stand = b.c_stand_N, c_fail = b.c_fail_N;
+  const double c_stand = b.c_stand_N_per_m, c_fail = b.c_fail_N_per_m;
   if (!b.found) {
-    out.message = "no failure within " + std::to_string(w.max_steps) + " steps (c_mu down to " + text::number(c_stand) + " N)";
+    out.message = "no failure within " + std::to_string(w.max_steps) + " steps (c_mu down to " + text::significant(c_stand, 9) + " N/m)";
     return out;
   }
   State failed = std::move(b.failed);
   out.found = true;
-  out.c_stand_N = c_stand;
-  out.c_fail_N = c_fail;
+  out.c_stand_N_per_m = c_stand;
+  out.c_fail_N_per_m = c_fail;
   out.c_stand_Pa = to_macro(c_stand);
   out.c_fail_Pa = to_macro(c_fail);
   const double gH = spec.unit_weight_N_per_m3 * spec.height_m;
@@ -921,7 +921,7 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
   out.onset_state = std::move(failed);
   std::ostringstream os;
   os.precision(6);
-  os << "onset between c_mu = " << c_fail << " and " << c_stand << " N (c/(gamma H) " << out.c_fail_over_gammaH << " - "
+  os << "onset between c_mu = " << c_fail << " and " << c_stand << " N/m (c/(gamma H) " << out.c_fail_over_gammaH << " - "
      << out.c_over_gammaH << ") after " << out.lowering_steps << " steps of " << w.step_fraction << " and "
      << out.bisections << " bisections";
   out.message = os.str();
@@ -1126,7 +1126,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     try {
       ro = follow_to_rest(sc, x, rs, erode);
     } catch (const std::runtime_error& e) {
-      throw std::runtime_error("following failure " + std::to_string(f.index) + " at c_mu = " + text::number(f.c_fail_N) + " N: " + e.what());
+      throw std::runtime_error("following failure " + std::to_string(f.index) + " at c_mu = " + text::significant(f.c_fail_N_per_m, 9) + " N/m: " + e.what());
     }
     out.dem_steps += ro.follow_steps + ro.quiet_steps;
     f.follow_steps += ro.follow_steps;
@@ -1154,7 +1154,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     f.seconds_follow += std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
     if (on_event) on_event("rest", f, x);
     if (!rested) {
-      return "failure " + std::to_string(f.index) + " not at rest after " + text::number(w.max_follow_crossings) +
+      return "failure " + std::to_string(f.index) + " not at rest after " + text::significant(w.max_follow_crossings, 9) +
              " crossing times: " + ro.reason;
     }
     if (f.crest_at_rest_over_H * spec.height_m > d.width_m - d.x_face_m - spec.height_m) {
@@ -1169,21 +1169,21 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   // first when it was not yet at rest).
   std::uint32_t lowering_done = 0;  // a resumed bracket's lowering steps (first failure below)
   if (resume && resume->lowering) {
-    // Inside failure index's lowering: `start` stood at its c_stand_N.
+    // Inside failure index's lowering: `start` stood at its c_stand_N_per_m.
     const BracketStart& bs = *resume->lowering;
     if (bs.index != static_cast<int>(resume->done.size()) + 1 ||
-        (!resume->done.empty() && resume->done.back().rest_by.empty()) || !(bs.c_stand_N > 0.0)) {
+        (!resume->done.empty() && resume->done.back().rest_by.empty()) || !(bs.c_stand_N_per_m > 0.0)) {
       throw std::invalid_argument("weather_successive: a resumed lowering of failure " + std::to_string(bs.index) +
                                   " needs the " + std::to_string(bs.index - 1) +
                                   " failures before it done and at rest, and a cohesion > 0");
     }
     out.failures = resume->done;
-    c_stand = bs.c_stand_N;
+    c_stand = bs.c_stand_N_per_m;
     k_first = static_cast<std::uint32_t>(bs.index);
     lowering_done = bs.lowering_steps;
   } else if (resume && !resume->done.empty()) {
     out.failures = resume->done;
-    c_stand = resume->c_stand_N;
+    c_stand = resume->c_stand_N_per_m;
     k_first = static_cast<std::uint32_t>(resume->done.size()) + 1;
     if (out.failures.back().rest_by.empty()) out.stop_message = follow(out.failures.back(), s);
     if (!out.stop_message.empty()) k_first = w.failures + 1;
@@ -1204,21 +1204,21 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
                                    k == k_first ? lowering_done : 0, stood_lowering);
     f.lowering_steps = b.lowering_steps;
     f.bisections = b.bisections;
-    c_stand = b.c_stand_N;
-    const double c_fail = b.c_fail_N;
+    c_stand = b.c_stand_N_per_m;
+    const double c_fail = b.c_fail_N_per_m;
     if (!b.found && b.floor_reached) {
-      out.stop_message = "failure " + std::to_string(k) + ": none down to c/(gamma H) = " + text::number(w.min_c_over_gammaH) +
-                         " (c_mu " + text::number(c_stand) + " N): the slope left stands";
+      out.stop_message = "failure " + std::to_string(k) + ": none down to c/(gamma H) = " + text::significant(w.min_c_over_gammaH, 9) +
+                         " (c_mu " + text::significant(c_stand, 9) + " N/m): the slope left stands";
       break;
     }
     if (!b.found) {
       out.stop_message = "failure " + std::to_string(k) + ": none within " + std::to_string(ws.max_steps) +
-                         " lowering steps (c_mu down to " + text::number(c_stand) + " N)";
+                         " lowering steps (c_mu down to " + text::significant(c_stand, 9) + " N/m)";
       break;
     }
     State failed = std::move(b.failed);
-    f.c_stand_N = c_stand;
-    f.c_fail_N = c_fail;
+    f.c_stand_N_per_m = c_stand;
+    f.c_fail_N_per_m = c_fail;
     f.c_stand_Pa = to_macro(c_stand);
     f.c_fail_Pa = to_macro(c_fail);
     f.c_over_gammaH = f.c_stand_Pa / gH;

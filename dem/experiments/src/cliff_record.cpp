@@ -52,7 +52,7 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v("moving_particles", r.moving_particles);
   v.object("onset_bracket", [&](auto& b) {
     b.pair("c_over_gammaH", r.c_fail_over_gammaH, r.c_over_gammaH);  // [failed, stood]
-    b.pair("c_cont_N", r.c_fail_N, r.c_stand_N);
+    b.renamed_pair("c_mu_N_per_m", "c_cont_N", r.c_fail_N_per_m, r.c_stand_N_per_m);
     b("tolerance_rel", r.tolerance_rel);
   });
   v("crest_at_rest_over_H", r.crest_at_rest_over_H);
@@ -148,8 +148,8 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
 
 template <class R, class V> void visit(R& f, V& v) requires std::is_same_v<std::remove_const_t<R>, SuccessiveFailure> {
   v("index", f.index);
-  v("c_stand_N", f.c_stand_N);
-  v("c_fail_N", f.c_fail_N);
+  v.renamed("c_stand_N_per_m", "c_stand_N", f.c_stand_N_per_m);
+  v.renamed("c_fail_N_per_m", "c_fail_N", f.c_fail_N_per_m);
   v("c_stand_Pa", f.c_stand_Pa);
   v("c_fail_Pa", f.c_fail_Pa);
   v("c_over_gammaH", f.c_over_gammaH);
@@ -180,7 +180,7 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
 template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, WeatheringProgress> {
   v("key", r.key);
   v("failures", r.failures);
-  v("c_stand_N", r.c_stand_N);
+  v.renamed("c_stand_N_per_m", "c_stand_N", r.c_stand_N_per_m);
   v("lowering", r.lowering);
   v("checkpoint_step", r.checkpoint_step);
   v("checkpoint_file", r.checkpoint_file);
@@ -210,6 +210,7 @@ class Writer {
   // A key renamed in this version: written under its new name.
   template <class T> void renamed(const char* key, const char*, const T& x) { (*this)(key, x); }
   void pair(const char* key, double a, double b) { j_[key] = {a, b}; }
+  void renamed_pair(const char* key, const char*, double a, double b) { pair(key, a, b); }
   template <class Fn> void object(const char* key, Fn&& fn) {
     json sub = json::object();
     Writer w(sub);
@@ -264,6 +265,9 @@ class Reader {
     const std::array<double, 2> p = value<std::array<double, 2>>(at(key), name(key));
     a = p[0];
     b = p[1];
+  }
+  void renamed_pair(const char* key, const char* old_key, double& a, double& b) {
+    pair(!j_.contains(key) && j_.contains(old_key) ? old_key : key, a, b);
   }
   template <class Fn> void object(const char* key, Fn&& fn) {
     const json& sub = at(key);
@@ -380,8 +384,8 @@ CliffFailureEntry cliff_failure_entry(const SuccessiveFailure& f, const Successi
   e.index = f.index;
   e.c_over_gammaH = f.c_over_gammaH;
   e.c_fail_over_gammaH = f.c_fail_over_gammaH;
-  e.c_stand_N = f.c_stand_N;
-  e.c_fail_N = f.c_fail_N;
+  e.c_stand_N_per_m = f.c_stand_N_per_m;
+  e.c_fail_N_per_m = f.c_fail_N_per_m;
   e.tolerance_rel = w.weathering.tolerance_rel;
   e.cohesion_kPa = f.c_stand_Pa / 1e3;
   e.L_over_H = f.L_over_H;

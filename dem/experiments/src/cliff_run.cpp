@@ -238,9 +238,9 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
         }
         SuccessiveStart st;
         st.done = pf->failures;
-        st.c_stand_N = pf->c_stand_N;
+        st.c_stand_N_per_m = pf->c_stand_N_per_m;
         // Inside a bracket: the checkpoint is a standing lowering step's end.
-        if (pf->lowering) st.lowering = BracketStart{pf->lowering->index, st.c_stand_N, pf->lowering->lowering_steps};
+        if (pf->lowering) st.lowering = BracketStart{pf->lowering->index, st.c_stand_N_per_m, pf->lowering->lowering_steps};
         wfile = restart_run_path(wpath, src);
         // An invocation killed after its last record counts to its last checkpoint.
         if (pf->wall_time_total_s > p.earlier_wall_s) {
@@ -264,11 +264,11 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
     std::vector<SuccessiveFailure> done = wstart ? wstart->done : std::vector<SuccessiveFailure>{};
     // The progress file: every failure done, the cohesion the checkpoint at `step` of wfile
     // stands at, and, inside a bracket, where its lowering stands (what a resume reads).
-    const auto write_progress = [&](double c_stand_N, std::uint64_t step, const BracketStart* lowering) {
+    const auto write_progress = [&](double c_stand_N_per_m, std::uint64_t step, const BracketStart* lowering) {
       WeatheringProgress pf;
       pf.key = wkey;
       pf.failures = done;
-      pf.c_stand_N = c_stand_N;
+      pf.c_stand_N_per_m = c_stand_N_per_m;
       if (lowering) pf.lowering = WeatheringLowering{lowering->index, lowering->lowering_steps};
       pf.checkpoint_step = step;
       pf.checkpoint_file = wfile.string();
@@ -285,7 +285,7 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
         } else {
           done.push_back(f);
         }
-        write_progress(f.c_fail_N, s.step, nullptr);
+        write_progress(f.c_fail_N_per_m, s.step, nullptr);
       }
       if (h.on_event) h.on_event(what, f, s);
     };
@@ -313,7 +313,7 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
       if (std::chrono::duration<double>(now - last_lowering_checkpoint).count() < o.lowering_checkpoint_s) return;
       last_lowering_checkpoint = now;
       wout.write_checkpoint(s);
-      write_progress(at.c_stand_N, s.step, &at);
+      write_progress(at.c_stand_N_per_m, s.step, &at);
     };
     try {
       weathered = weather_successive(spec, scene, wstart ? wstate : state, ws, on_event, wstart ? &*wstart : nullptr,

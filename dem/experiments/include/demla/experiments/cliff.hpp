@@ -260,7 +260,7 @@ namespace demla::dem {
 struct FirstFailure {
   bool found = false;
   std::string message;
-  double c_stand_N = 0.0, c_fail_N = 0.0;          // contact cohesion bracket, N per m
+  double c_stand_N_per_m = 0.0, c_fail_N_per_m = 0.0;          // contact cohesion bracket, N per m
   double c_stand_Pa = 0.0, c_fail_Pa = 0.0;        // macro cohesion, Pa
   double c_over_gammaH = 0.0, c_fail_over_gammaH = 0.0;  // c_stand / (gamma H), c_fail / (gamma H)
   double L_over_H = 0.0;                           // crest retreat at onset / H
@@ -291,7 +291,7 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
 
 struct SuccessiveFailure {
   int index = 0;                                  // 1, 2, ...
-  double c_stand_N = 0.0, c_fail_N = 0.0;          // contact cohesion bracket, N per m
+  double c_stand_N_per_m = 0.0, c_fail_N_per_m = 0.0;          // contact cohesion bracket, N per m
   double c_stand_Pa = 0.0, c_fail_Pa = 0.0;        // macro cohesion
   double c_over_gammaH = 0.0, c_fail_over_gammaH = 0.0;
   double L_over_H = 0.0;                          // = crest_at_rest_over_H (L/H above)
@@ -325,22 +325,22 @@ struct SuccessiveResult {
 using SuccessiveEvent = std::function<void(const char* what, const SuccessiveFailure& f, const State& s)>;
 
 // Where a resumed sequence starts: the failures done (as an earlier weather_successive gave
-// them) and the contact cohesion its state stands at (the last failure's c_fail_N). When the
+// them) and the contact cohesion its state stands at (the last failure's c_fail_N_per_m). When the
 // last one is not at rest (rest_by empty: its follow ran out of max_follow_crossings), its
 // follow goes on first (follow_steps and the rest fields updated, erosion counted from the
 // resumed state's positions), then the next failures come.
 // A bracket's lowering resumed (`lowering` set): failure `index`'s lowering had stood at
-// c_stand_N after lowering_steps steps, and the state given is that standing trial's end
+// c_stand_N_per_m after lowering_steps steps, and the state given is that standing trial's end
 // (what `on_lowering` below reported); `done` then holds failures 1 .. index - 1, all at rest.
 // The lowering goes on from there (its step count too), bit for bit as the uninterrupted one.
 struct BracketStart {
   int index = 0;                      // the failure being bracketed, done.size() + 1
-  double c_stand_N = 0.0;             // the cohesion the state stood at, N per m
+  double c_stand_N_per_m = 0.0;             // the cohesion the state stood at, N per m
   std::uint32_t lowering_steps = 0;   // lowering steps of this bracket so far
 };
 struct SuccessiveStart {
   std::vector<SuccessiveFailure> done;
-  double c_stand_N = 0.0;
+  double c_stand_N_per_m = 0.0;
   std::optional<BracketStart> lowering;
 };
 

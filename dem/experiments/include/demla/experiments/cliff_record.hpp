@@ -50,7 +50,7 @@ struct CliffFailureEntry {
   int index = 0;
   double c_over_gammaH = 0.0;         // the standing end of the onset's bracket
   double c_fail_over_gammaH = 0.0;    // its failing end
-  double c_stand_N = 0.0, c_fail_N = 0.0;  // the bracket as contact cohesion, N per m
+  double c_stand_N_per_m = 0.0, c_fail_N_per_m = 0.0;  // the bracket as contact cohesion, N per m
   double tolerance_rel = 0.0;         // the bracket's width asked for, / c_stand
   double cohesion_kPa = 0.0;          // c_stand as macro cohesion
   double L_over_H = 0.0, crest_at_rest_over_H = 0.0, L_onset_over_H = 0.0;
@@ -143,7 +143,7 @@ struct WeatheringLowering {
 struct WeatheringProgress {
   std::string key;                         // weathering_key() of the run
   std::vector<SuccessiveFailure> failures;  // every failure done, each field exactly
-  double c_stand_N = 0.0;                  // the cohesion the checkpoint stands at, N per m
+  double c_stand_N_per_m = 0.0;                  // the cohesion the checkpoint stands at, N per m
   std::optional<WeatheringLowering> lowering;  // inside a bracket: where its lowering stands
   std::uint64_t checkpoint_step = 0;
   std::string checkpoint_file;             // the weathering file (or its .tmp) holding it

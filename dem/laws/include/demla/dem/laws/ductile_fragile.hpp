@@ -5,8 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "demla/dem/laws/law.hpp"
-#include "demla/dem/state.hpp"
+#include "demla/dem/laws/breaking.hpp"
 
 namespace demla::dem::laws {
 
@@ -14,12 +13,7 @@ struct DuctileFragile {
   static BondEvent bonded(double overlap, double du_t, const LawParams& p, double c_mu_N_per_m, double& fn,
                           double& fs, std::uint8_t& bond) {
     bond_trial(overlap, du_t, p, fn, fs);
-    if (too_tense(fn, p, c_mu_N_per_m)) {
-      fn = 0.0;
-      fs = 0.0;
-      bond = static_cast<std::uint8_t>(BondState::broken_tension);
-      return BondEvent::broke_tension;
-    }
+    if (too_tense(fn, p, c_mu_N_per_m)) return break_bond(BondState::broken_tension, fn, fs, bond);
     const double lim = shear_limit(fn, p, c_mu_N_per_m);
     if (std::abs(fs) > lim) fs = std::copysign(lim, fs);
     return BondEvent::none;

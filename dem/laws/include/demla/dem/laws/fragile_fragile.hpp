@@ -6,8 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "demla/dem/laws/law.hpp"
-#include "demla/dem/state.hpp"
+#include "demla/dem/laws/breaking.hpp"
 
 namespace demla::dem::laws {
 
@@ -15,20 +14,11 @@ struct FragileFragile {
   static BondEvent bonded(double overlap, double du_t, const LawParams& p, double c_mu_N_per_m, double& fn,
                           double& fs, std::uint8_t& bond) {
     bond_trial(overlap, du_t, p, fn, fs);
-    if (too_tense(fn, p, c_mu_N_per_m)) {
-      fn = 0.0;
-      fs = 0.0;
-      bond = static_cast<std::uint8_t>(BondState::broken_tension);
-      return BondEvent::broke_tension;
-    }
+    if (too_tense(fn, p, c_mu_N_per_m)) return break_bond(BondState::broken_tension, fn, fs, bond);
     if (std::abs(fs) > shear_limit(fn, p, c_mu_N_per_m)) {
+      if (overlap <= 0.0) return break_bond(BondState::broken_shear, fn, fs, bond);
       bond = static_cast<std::uint8_t>(BondState::broken_shear);
-      if (overlap > 0.0) {
-        fs = std::copysign(fn * p.mu, fs);
-      } else {
-        fn = 0.0;
-        fs = 0.0;
-      }
+      fs = std::copysign(fn * p.mu, fs);  // a slip contact at its friction limit
       return BondEvent::broke_shear;
     }
     return BondEvent::none;
