@@ -1,6 +1,7 @@
 // Accuracy gates (gates.hpp): loading gate files, evaluating them on report.json, JUnit XML
 // and the refresh of a regression tier. The file format is in data/gates/README.md.
 #include "demla/compare/gates.hpp"
+#include "demla/text/markup.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -642,27 +643,8 @@ json gates_to_json(const std::vector<GateOutcome>& outcomes) {
 
 namespace {
 
-// XML 1.0 text / attribute escaping. Characters XML 1.0 cannot hold (controls other than tab,
-// newline, carriage return; invalid UTF-8 is passed through) become '?'.
-std::string xml_escape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      case '\n': out += "&#10;"; break;
-      case '\r': out += "&#13;"; break;
-      case '\t': out += "&#9;"; break;
-      default:
-        out += static_cast<unsigned char>(c) < 0x20 ? '?' : c;
-    }
-  }
-  return out;
-}
+// XML 1.0 text / attribute escaping (tabs and newlines as references, controls as '?').
+std::string xml_escape(std::string_view s) { return text::escape(s, text::Markup::xml_strict); }
 
 std::string class_name(const GateOutcome& o) {
   std::string stem = fs::path(o.file).stem().string();

@@ -1,6 +1,7 @@
 // The report of `demla compare` (report.hpp): report.json -> a list of blocks -> report.md,
 // index.html and the CSVs. Both documents render the same blocks, so their content matches.
 #include "demla/compare/report.hpp"
+#include "demla/text/markup.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -26,21 +27,7 @@ using nlohmann::json;
 
 // ---- Text helpers -----------------------------------------------------------------------
 
-std::string html_escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char ch : text) {
-    switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += ch;
-    }
-  }
-  return out;
-}
+std::string html_escape(std::string_view s) { return text::escape(s, text::Markup::html); }
 
 std::string markdown_escape(std::string_view text) {
   std::string out;

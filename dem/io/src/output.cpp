@@ -15,6 +15,7 @@
 
 #include "demla/dem/monitors.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/text/markup.hpp"
 #include "demla/text/number.hpp"
 #include "disc_arrays.hpp"
 #include "h5.hpp"
@@ -318,20 +319,7 @@ std::uint64_t gcd_nonzero(std::uint64_t a, std::uint64_t b) {
   return std::gcd(a, b);
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string xml_escape(const std::string& s) { return text::escape(s, text::Markup::xml_text); }
 
 }  // namespace
 
