@@ -282,7 +282,7 @@ void validate(const Scene& s) {
 
   if (s.bonds) {
     non_negative("bonds.c_mu_N_per_m", s.bonds->c_mu_N_per_m);
-    if (std::string_view(bond_model_name(s.bonds->model)) == "?")
+    if (std::ranges::find(kAllBondModels, s.bonds->model) == std::end(kAllBondModels))
       fail("bonds.model", "unknown bond model (allowed: " + bond_model_names() + ")");
   }
   if (s.gravity_m_per_s2) {

@@ -640,9 +640,9 @@ BiaxialTest run_biaxial_scene(const Scene& scene, const BiaxialSpec& limits,
   bool recording = false, have_first = false;
   BiaxialResult& res = test.loading;
   // The stages run by the staged-run driver (no run file): the read-outs through its hooks.
-  DriverOptions run;
-  run.every_steps = std::max<std::uint64_t>(sl.stages[L].until.check_every_steps, 1);
-  DriverHooks& obs = run.hooks;
+  DriverOptions driver;
+  driver.every_steps = std::max<std::uint64_t>(sl.stages[L].until.check_every_steps, 1);
+  DriverHooks& obs = driver.hooks;
   obs.on_stage_start = [&](const State& st, const StageCursor& c, const Stage&) {
     const Scene sc = scene_for_stage(base, c.stage);
     if (!have_first) {
@@ -668,7 +668,7 @@ BiaxialTest run_biaxial_scene(const Scene& scene, const BiaxialSpec& limits,
     if (r.stage + 1 == L) test.isotropic.final = measure(scene_for_stage(base, r.stage), st, first);
   };
   const auto t_stages = std::chrono::steady_clock::now();
-  test.stages = drive_run(base, state, run).stages;
+  test.stages = drive_run(base, state, driver).stages;
 
   // The isotropic phase: the stages before the loading stage.
   IsotropicResult& iso = test.isotropic;
