@@ -11,6 +11,10 @@ option(DEMLA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on in CI)" O
 option(DEMLA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(DEMLA_THREADS "Run the DEM step loop on Scene::threads threads (OFF: always one)" ON)
 option(DEMLA_NATIVE "Compile for the host CPU (-march=native)" OFF)
+option(DEMLA_PYTHON "Build the Python module demla (pybind11) when Python 3 and pybind11 are found" ON)
+# The interpreter the module is built for: Debian's, whose python3-numpy, -h5py and -pandas
+# the module's Python part uses (a pyenv or venv python3 earlier in PATH would not see them).
+set(DEMLA_PYTHON_EXECUTABLE "/usr/bin/python3" CACHE FILEPATH "Python interpreter of the demla module")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -30,12 +34,34 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 
+# The Python module links the static libraries into a shared object: they are compiled as
+# position-independent code (with -fno-semantic-interposition, cmake/DemlaOptions.cmake, so
+# that the engine's calls are inlined as before).
+if(DEMLA_PYTHON)
+  if(EXISTS "${DEMLA_PYTHON_EXECUTABLE}")
+    set(Python3_EXECUTABLE "${DEMLA_PYTHON_EXECUTABLE}")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    message(STATUS "demla: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+  else()
+    message(STATUS "demla: no Python module (needs Debian python3-dev and pybind11-dev)")
+    set(DEMLA_PYTHON OFF)
+  endif()
+endif()
+
 include(cmake/DemlaOptions.cmake)
+
 
 add_subdirectory(common)
 add_subdirectory(limit_analysis)
 add_subdirectory(dem)
 add_subdirectory(compare)
+if(DEMLA_PYTHON)
+  add_subdirectory(python)
+endif()
 include(cmake/DemlaInstall.cmake)
 
 if(DEMLA_BUILD_TESTS)

@@ -38,6 +38,7 @@
 #include "demla/dem/step.hpp"
 #include "demla/experiments/driver.hpp"
 #include "demla/experiments/expansion.hpp"
+#include "demla/experiments/scene_run.hpp"
 
 namespace demla::app {
 
@@ -56,136 +57,66 @@ struct DemRunOptions {
 };
 
 void run_dem(const DemRunOptions& o) {
-  // 1. Everything that can be refused is checked before any file is created.
-  Scene scene;
-  try {
-    std::vector<std::string> notes;
-    scene = load_scene(o.scene, &notes);
-    for (const std::string& n : notes) std::fprintf(stderr, "note: %s\n", n.c_str());
-  } catch (const SceneFileError& e) {
-    throw InputError(e.what());
-  }
-  if (o.threads) scene.threads = *o.threads;
-
-  State state;
-  if (!o.restart.empty()) {
-    Scene saved;
-    try {
-      state = load_checkpoint(o.restart, saved);
-      check_restart_compatible(scene, state);
-    } catch (const std::exception& e) {
-      throw InputError("--restart " + o.restart + ": " + e.what());
-    }
-    if (scene_to_toml(saved) != scene_to_toml(scene)) {
+  SceneRunRequest rq;
+  rq.scene = o.scene;
+  rq.out = o.out;
+  rq.steps = o.steps;
+  rq.threads = o.threads;
+  rq.restart = o.restart;
+  rq.force = o.force;
+  // The banner: one line saying what the run does (stdout), then notes and warnings (stderr).
+  auto banner = [&](const SceneRunStart& st) {
+    for (const std::string& n : st.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
+    if (st.scene_differs_from_restart) {
       std::fprintf(stderr, "demla dem: note: the scene differs from the one stored in %s; continuing with %s\n",
                    o.restart.c_str(), o.scene.c_str());
     }
-  } else {
-    try {
-      state = make_initial_state(scene);  // the expansion, when the scene asks for it
-    } catch (const std::invalid_argument& e) {
-      throw InputError(scene_field_error(o.scene, e.what()).what());  // file:line:column of the key (a dt_s)
-    }
-  }
-
-  const bool staged = !scene.stages.empty();
-  StageCursor cursor;
-  std::vector<StageRecord> prior;  // the stages the restart's source recorded
-  if (staged && o.steps) throw InputError(o.scene + ": --steps does not apply to a scene with [[stages]] (each stage has its until)");
-  if (staged && !o.restart.empty()) {
-    try {
-      prior = read_stage_records(o.restart);
-      cursor = stage_cursor_at(prior, state.step);
-    } catch (const std::exception& e) {
-      throw InputError("--restart " + o.restart + ": " + e.what());
-    }
-  }
-
-  StopCondition stop = scene.stop;
-  if (o.steps) {
-    stop.end_step = state.step + *o.steps;
-    stop.end_time_s.reset();
-  }
-  if (!staged && !stop.end_step && !stop.end_time_s && !stop.monitor) {
-    throw InputError(o.scene + ": the scene has no [stop] end_time_s, end_step or monitor; give --steps N");
-  }
-  // A restart of a run that reached its end has nothing to continue: refused before any file.
-  if (!o.restart.empty() && !o.steps) {
-    const std::string why = restart_nothing_left(scene, stop, state, cursor, o.restart);
-    if (!why.empty()) throw InputError("--restart " + o.restart + ": nothing to continue: " + why);
-  }
-
-  const fs::path scene_path(o.scene);
-  std::string name = scene.output.path.empty() ? scene_path.stem().string() : fs::path(scene.output.path).stem().string();
-  const fs::path dir = o.out.empty() ? fs::path("out") / scene_path.stem() : fs::path(o.out);
-  // Earlier runs are kept: a run refuses an existing DIR/<name>.h5 (or a killed run's
-  // .h5.tmp) unless --force; a restart writes a new file, DIR/<name>.restart-K.h5 when
-  // DIR/<name>.h5 is taken, and never writes over its source, --force or not.
-  const fs::path wanted = dir / (name + ".h5");
-  const IfExists if_exists = o.force ? IfExists::overwrite : IfExists::refuse;
-  fs::path h5_path = wanted;
-  if (!o.restart.empty()) {
-    h5_path = restart_run_path(wanted, o.restart, if_exists);
-  } else if (!o.force) {
-    try {
-      refuse_existing_run_file(wanted);
-    } catch (const std::runtime_error& e) {
-      throw InputError(std::string(e.what()) + "; give --force to overwrite it, or --out DIR for another folder");
-    }
-  }
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError("cannot create the output folder '" + dir.string() + "': " + ec.message());
-
-  // 2. The banner: one line saying what the run does (stdout), then warnings (stderr).
-  const SetupSummary setup = describe_setup(scene, state);
-  std::string origin;
-  if (!o.restart.empty()) origin = " | restart at step " + std::to_string(state.step) + " of " + o.restart;
-  std::printf("%s: %s%s | writing %s\n", o.scene.c_str(), setup.line.c_str(), origin.c_str(), h5_path.string().c_str());
-  std::fflush(stdout);
-  for (const std::string& w : setup.warnings) std::fprintf(stderr, "demla dem: warning: %s\n", w.c_str());
-
-  // 3. The run, through the driver (a staged scene from the restart's stage: the stages done
-  // before keep their records in the new file, so that it can be restarted in turn). The
-  // output object deletes its .tmp if anything below throws; Ctrl-C stops at the next state
-  // handed over and the file is written.
-  RunOutput out(h5_path, scene, if_exists);
-  if (!o.restart.empty()) out.set_restart_source(o.restart, state.step);
-  DriverOptions d;
-  d.output = &out;
-  d.from = cursor;
-  d.prior = prior;
-  d.stop = stop;
+    std::string origin;
+    if (!o.restart.empty()) origin = " | restart at step " + std::to_string(st.state.step) + " of " + o.restart;
+    std::printf("%s: %s%s | writing %s\n", o.scene.c_str(), st.setup_line.c_str(), origin.c_str(),
+                st.run_file.string().c_str());
+    std::fflush(stdout);
+    for (const std::string& w : st.warnings) std::fprintf(stderr, "demla dem: warning: %s\n", w.c_str());
+  };
+  // Progress and stage lines on stderr; Ctrl-C stops at the next state handed over and the
+  // file is written.
+  DriverHooks hooks;
   compare::StatusLines lines("demla dem", global_options().quiet);
-  compare::print_stages(lines, [&scene](std::size_t k) { return stage_label(scene, k); }, d.hooks);
-  d.hooks.interrupted = [] { return SigintFlag::raised(); };
-  DriverResult run;
-  {
+  const Scene* labels = nullptr;  // the scene being run (alive during the run), for its stage labels
+  auto on_start = [&](const SceneRunStart& st) {
+    labels = &st.scene;
+    banner(st);
+  };
+  compare::print_stages(lines, [&labels](std::size_t k) { return stage_label(*labels, k); }, hooks);
+  hooks.interrupted = [] { return SigintFlag::raised(); };
+  SceneRun r;
+  try {
     const SigintFlag sigint;
-    run = drive_run(scene, state, d);
+    r = run_scene_file(rq, hooks, on_start);
+  } catch (const SceneRunRefused& e) {
+    throw InputError(e.what());
   }
-  const RunResult& result = run.run;
+  const RunResult& result = r.run.run;
   std::printf("%s: %s at step %llu (t = %.6g s): %s\n", o.scene.c_str(), to_string(result.status),
-              static_cast<unsigned long long>(state.step), state.time_s, result.message.c_str());
-  std::printf("wrote %s (%llu snapshots, %llu checkpoints) and %s\n", out.path().string().c_str(),
-              static_cast<unsigned long long>(out.snapshots_written()),
-              static_cast<unsigned long long>(out.checkpoints_written()), out.xdmf_path().string().c_str());
+              static_cast<unsigned long long>(r.step), r.time_s, result.message.c_str());
+  std::printf("wrote %s (%llu snapshots, %llu checkpoints) and %s\n", r.run_file.string().c_str(),
+              static_cast<unsigned long long>(r.snapshots), static_cast<unsigned long long>(r.checkpoints),
+              r.xdmf_file.string().c_str());
   if (is_trouble(result.status)) {
-    // Name the checkpoint the file holds (RunOutput always keeps one: the start state at
+    // Name the checkpoint the file holds (the run file always keeps one: the start state at
     // least), not the last step that passed the guards, which need not be checkpointed.
-    const auto cp = out.last_checkpoint_step();
-    throw CommandError("run stopped at step " + std::to_string(state.step) + ": " + result.message +
-                       (cp ? " (last good checkpoint: step " + std::to_string(*cp) + " in " + out.path().string() + ")"
-                           : " (no checkpoint was written; the run so far is in " + out.path().string() + ")"));
+    const auto& cp = r.last_checkpoint_step;
+    throw CommandError("run stopped at step " + std::to_string(r.step) + ": " + result.message +
+                       (cp ? " (last good checkpoint: step " + std::to_string(*cp) + " in " + r.run_file.string() + ")"
+                           : " (no checkpoint was written; the run so far is in " + r.run_file.string() + ")"));
   }
-  if (!run.stages.empty() && run.stages.back().status == StageStatus::max_steps_reached) {
-    const StageResult& last = run.stages.back();
+  if (!r.run.stages.empty() && r.run.stages.back().status == StageStatus::max_steps_reached) {
+    const StageResult& last = r.run.stages.back();
     throw CommandError("stage " + std::to_string(last.stage) + " '" + last.name + "': " + last.reason +
-                       "; the run so far is in " + out.path().string());
+                       "; the run so far is in " + r.run_file.string());
   }
-  if (run.outcome == RunOutcome::interrupted) {
-    throw Interrupted("interrupted at step " + std::to_string(state.step) + "; the run so far is in " +
-                       out.path().string());
+  if (r.run.outcome == RunOutcome::interrupted) {
+    throw Interrupted("interrupted at step " + std::to_string(r.step) + "; the run so far is in " + r.run_file.string());
   }
 }
 

@@ -15,6 +15,7 @@ demla_add_library(demla_experiments ALIAS demla::experiments
     src/cliff_record.cpp         # cliff.json and the weathering's progress file: one reader, one writer
     src/cliff_run.cpp            # a `demla cliff` run in a folder: preparation, weathering, resume
     src/driver.cpp               # the staged-run driver: run file, progress with ETA, interrupt
+    src/scene_run.cpp            # `demla dem run`: a scene file run into a folder (checks, then the driver)
     src/sha256.cpp               # SHA-256 of a text (keys of runs and settings)
     src/record_json.cpp          # strict reading of the records' JSON (internal)
 )

@@ -294,14 +294,16 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
       ++trials;
       // stop_after_trials: as a kill after that trial, but clean: the weathering file is
       // committed with its checkpoints, as the stop of a stage.
-      if (o.stop_after_trials && trials >= *o.stop_after_trials) {
+      // weathering_interrupted: the same stop, on request.
+      const bool asked = o.stop_after_trials && trials >= *o.stop_after_trials;
+      if (asked || (h.weathering_interrupted && h.weathering_interrupted())) {
+        const std::string why = asked ? "stopped after " + std::to_string(trials) + " weathering trials (--stop-after-trials)"
+                                      : "interrupted after " + std::to_string(trials) + " weathering trials";
         RunResult rr;
         rr.status = RunStatus::stopped_by_observer;
-        rr.message = "stopped after " + std::to_string(trials) + " weathering trials (--stop-after-trials)";
+        rr.message = why;
         wout.finish(s, rr);
-        throw TrialsDone{"stopped after " + std::to_string(trials) +
-                         " weathering trials (--stop-after-trials); continue with --resume (the progress file is " +
-                         progress_path.string() + ")"};
+        throw TrialsDone{why + "; continue with --resume (the progress file is " + progress_path.string() + ")"};
       }
       if (h.on_trial) h.on_trial(index, c_over_gammaH, stood, s);
     };

@@ -69,6 +69,10 @@ struct CliffRunHooks {
   std::function<void(const CliffWeatheringStart&)> on_weathering;
   SuccessiveEvent on_event;           // each onset and rest, after its checkpoint and progress file
   SuccessiveTrial on_trial;           // each trial of a bracket
+  // Asked after each trial of a bracket: true stops the weathering cleanly, as
+  // stop_after_trials does (outcome interrupted; the weathering file committed, --resume
+  // continues), e.g. a flag a SIGINT handler raised.
+  std::function<bool()> weathering_interrupted;
   std::function<void(const SuccessiveResult&)> on_weathered;
   // Before cliff.json is written (the weathering's result, nullptr without weathering): what
   // the caller adds, e.g. the limit-analysis sequence and the figures.
