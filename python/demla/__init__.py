@@ -22,8 +22,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core
 from . import _build
+
+# The C++ side looks for the data (the calibration a cliff file's calibration = "auto" reads)
+# beside the running program, which is python3 here: it is told this build's or installation's.
+if not os.environ.get("DEMLA_DATA_DIR") and Path(_build.DATA, "calibration", "demla.txt").is_file():
+    os.environ["DEMLA_DATA_DIR"] = _build.DATA
+
+from . import _core
 from .errors import InputError
 from .record import Record, from_text, load
 from .runfile import RunFile, open_run
@@ -42,8 +48,7 @@ def data_dir():
     env = os.environ.get("DEMLA_DATA_DIR")
     if env:
         return Path(env)
-    found = _core.data_dir()
-    return Path(found) if found else Path(_build.DATA)
+    return Path(_core.data_dir() or _build.DATA)
 
 
 def executable():
@@ -192,12 +197,13 @@ def cliff(scene="cliff-uniform-small", out=None, *, lambda_=None, failures=None,
     return from_text(text)
 
 
-def biaxial(scene=None, *, tan_phi_mu=0.0, c_mu_N_per_m=None, p_kPa=100.0, seed=1, side_m=0.2, ed_max=0.1, threads=1):
+def biaxial(scene=None, *, tan_phi_mu=0.0, c_mu_N_per_m=None, p_kPa=100.0, rate_per_s=0.1, seed=1, side_m=0.2, ed_max=0.1,
+            threads=1):
     """A biaxial test (``demla biaxial``): a staged biaxial scene file, or the paper's preset
     specimen with these micro parameters (tan_phi_mu, c_mu_N_per_m: bonded DF contacts when
-    given, p_kPa the confining pressure, the box's side in m, ed_max the axial strain at the
-    end). Returns biaxial.json's Record (peak and residual strengths, the quasi-static check,
+    given, p_kPa the confining pressure, rate_per_s the axial strain rate, the box's side in
+    m, ed_max the axial strain at the end), the defaults of ``demla biaxial``. Returns biaxial.json's Record (peak and residual strengths, the quasi-static check,
     the series summary)."""
     scene = "" if scene is None else str(shipped(scene))
-    return from_text(_core.biaxial(scene, float(tan_phi_mu), _opt(c_mu_N_per_m), float(p_kPa), int(seed), float(side_m),
+    return from_text(_core.biaxial(scene, float(tan_phi_mu), _opt(c_mu_N_per_m), float(p_kPa), float(rate_per_s), int(seed), float(side_m),
                                    float(ed_max), int(threads)))

@@ -365,7 +365,7 @@ std::string cliff(const fs::path& scene, const std::string& out_text, std::optio
 }
 
 std::string biaxial(const std::string& scene, double tan_phi_mu, std::optional<double> c_mu_N_per_m, double p_kPa,
-                    std::uint64_t seed, double side_m, double ed_max, int threads) {
+                    double rate_per_s, std::uint64_t seed, double side_m, double ed_max, int threads) {
   dem::Scene sc;
   if (!scene.empty()) {
     try {
@@ -378,7 +378,8 @@ std::string biaxial(const std::string& scene, double tan_phi_mu, std::optional<d
     check_finite_in("tan_phi_mu", tan_phi_mu, 0.0, true, 1e3, false);
     check_finite_in("p_kPa", p_kPa, 0.0, true, 1e9, false);
     check_finite_in("side_m", side_m, 0.0, false, 1e3, false);
-    check_finite_in("ed_max", ed_max, 0.0, false, 1.0, false);
+    check_finite_in("ed_max", ed_max, 0.0, false, 0.5, true);
+    check_finite_in("rate_per_s", rate_per_s, 0.0, false, 1000.0, true);
     dem::BiaxialSpec spec;
     spec.tan_phi_mu = tan_phi_mu;
     if (c_mu_N_per_m) {
@@ -388,6 +389,7 @@ std::string biaxial(const std::string& scene, double tan_phi_mu, std::optional<d
       spec.bonds = b;
     }
     spec.confining_pressure_Pa = p_kPa * 1e3;
+    spec.axial_strain_rate_per_s = rate_per_s;
     spec.seed = seed;
     spec.box_side_m = side_m;
     spec.ed_max = ed_max;
@@ -495,7 +497,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("set"), py::arg("erosion"), py::arg("force"), py::arg("resume"), py::arg("progress"),
         py::arg("progress_every_s"));
   m.def("biaxial", &biaxial, py::arg("scene"), py::arg("tan_phi_mu"), py::arg("c_mu_N_per_m"), py::arg("p_kPa"),
-        py::arg("seed"), py::arg("side_m"), py::arg("ed_max"), py::arg("threads"));
+        py::arg("rate_per_s"), py::arg("seed"), py::arg("side_m"), py::arg("ed_max"), py::arg("threads"));
   m.def("compare", &compare_run, py::arg("scene"), py::arg("out"), py::arg("cache"), py::arg("lambda_"),
         py::arg("failures"), py::arg("threads"), py::arg("set"), py::arg("gates"), py::arg("figures"),
         py::arg("ladder"), py::arg("ladder_lambdas"), py::arg("ladder_seeds"), py::arg("ladder_settings"),

@@ -41,6 +41,21 @@ if(at EQUAL -1)
   message(FATAL_ERROR "the installed demla did not use the installed calibration (${rc}):\n${out}\n${err}")
 endif()
 
+# The installed Python module (when built): imported from the prefix alone, it finds the
+# installed program and data, and computes.
+if(PYTHON)
+  set(ENV{PYTHONPATH} ${prefix}/${PYTHON_DIR})
+  unset(ENV{DEMLA_DATA_DIR})
+  run_step("installed python module" ${PYTHON} -c
+           "import demla, sys; from pathlib import Path; p = Path(sys.argv[1]).resolve(); \
+assert Path(demla.__file__).resolve().is_relative_to(p), demla.__file__; \
+assert Path(demla.executable()).resolve() == p / 'bin' / 'demla', demla.executable(); \
+assert demla.data_dir().resolve() == p / 'share' / 'demla', demla.data_dir(); \
+print(demla.bound(34, 90).failures[0].c_over_gammaH)" ${prefix}
+           WORKING_DIRECTORY ${work}/away)
+  message(STATUS "installed python module: c/(gamma H) = ${step_output}")
+endif()
+
 run_step("configure consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${work}/consumer
          -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
 run_step("build consumer" ${CMAKE_COMMAND} --build ${work}/consumer)
