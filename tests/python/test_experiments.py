@@ -71,3 +71,26 @@ def test_a_dask_ladder_equals_the_command_lines_ladder(tmp_path, exe, data):
     rec = demla.load(jobs[0]["result_file"])
     assert rec["lambda"] == 400
     assert len(rec.failures) == 1
+
+
+def test_ctrl_c_in_the_weathering_stops_cleanly_and_a_resume_gives_the_same_failure(tmp_path):
+    import os
+    import signal
+
+    whole = demla.cliff("cliff-uniform-small", tmp_path / "whole", failures=1, threads=2)
+    trials = []
+
+    def interrupt_at_the_second_trial(event):
+        if event["kind"] == "trial":
+            trials.append(event)
+            if len(trials) == 2:
+                os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        demla.cliff("cliff-uniform-small", tmp_path / "cut", failures=1, threads=2,
+                    progress=interrupt_at_the_second_trial)
+    assert len(trials) == 2
+    resumed = demla.cliff("cliff-uniform-small", tmp_path / "cut", failures=1, threads=2, resume=True)
+    a, b = whole.failures[0].to_dict(), resumed.failures[0].to_dict()
+    for k in ("c_over_gammaH", "onset_bracket", "L_over_H", "onset_step", "removed_particles", "rest_step"):
+        assert a[k] == b[k], k
