@@ -105,9 +105,9 @@ void emit_jobs(const fs::path& root, const std::vector<compare::Job>& jobs, cons
                const std::string& then) {
   const std::size_t n = compare::write_job_list(root, jobs);
   std::printf("wrote %zu jobs%s to %s/jobs.txt and slurm_array.sh; run them with\n"
-              "  parallel --will-cite --jobs N -a %s/jobs.txt      (or sbatch --array=1-%zu %s/slurm_array.sh)\n"
+              "  parallel --will-cite --jobs N -a %s/jobs.txt      (or sbatch %s/slurm_array.sh)\n"
               "then%s %s\n",
-              n, what.c_str(), root.string().c_str(), root.string().c_str(), n, root.string().c_str(), then.c_str(),
+              n, what.c_str(), root.string().c_str(), root.string().c_str(), root.string().c_str(), then.c_str(),
               root.string().c_str());
 }
 

@@ -91,9 +91,10 @@ void run_compare(const CompareOptions& o) {
     throw Interrupted(e.what());
   }
   if (r.emitted) {
-    std::printf("demla compare: %s written to %s/jobs.txt (GNU parallel) and slurm_array.sh; run them, then "
-                "demla compare again with the same options (the finished runs are reused from %s)\n",
-                compare::counted(*r.emitted, "DEM run").c_str(), o.emit_jobs.c_str(), r.cache.string().c_str());
+    std::printf("demla compare: %s written to %s/jobs.txt (GNU parallel) and slurm_array.sh (sbatch %s/slurm_array.sh); "
+                "run them, then demla compare again with the same options (the finished runs are reused from %s)\n",
+                compare::counted(*r.emitted, "DEM run").c_str(), o.emit_jobs.c_str(), o.emit_jobs.c_str(),
+                r.cache.string().c_str());
     return;
   }
   if (r.refresh) {

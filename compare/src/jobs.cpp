@@ -140,8 +140,28 @@ std::string shell_quote(std::string_view arg) {
   return out + "'";
 }
 
-std::size_t write_job_list(const fs::path& dir, const std::vector<Job>& jobs) {
-  fs::create_directories(dir);
+namespace {
+
+// A folder as written in an #SBATCH option's value, which is double-quoted (sbatch reads "..."
+// as one word); in a file name pattern (--output) a % is written %% (else it names a
+// replacement). A path with a double quote or a line break cannot be written there.
+std::string sbatch_path(const fs::path& p, bool pattern) {
+  std::string v;
+  for (char c : p.string()) {
+    if (c == '"' || c == '\n' || c == '\r')
+      throw std::invalid_argument("the job folder " + p.string() + " cannot be named in an #SBATCH line (a quote or line break)");
+    v += c;
+    if (pattern && c == '%') v += '%';
+  }
+  return v;
+}
+
+}  // namespace
+
+std::size_t write_job_list(const fs::path& dir_given, const std::vector<Job>& jobs) {
+  const fs::path dir = fs::absolute(dir_given).lexically_normal();
+  const std::string work_dir = sbatch_path(dir, false), log_dir = sbatch_path(dir / "logs", true);
+  fs::create_directories(dir / "logs");  // sbatch does not make the folder of --output
   std::size_t n = 0;
   {
     std::ofstream out(dir / "jobs.txt");
@@ -151,18 +171,29 @@ std::size_t write_job_list(const fs::path& dir, const std::vector<Job>& jobs) {
         if (!cmd.empty()) cmd += ' ';
         cmd += shell_quote(a);
       }
-      out << "test -e " << shell_quote(j.result_file.string()) << " || " << cmd << '\n';
+      out << "test -e " << shell_quote(fs::absolute(j.result_file).lexically_normal().string()) << " || " << cmd << '\n';
       ++n;
     }
     if (!out) throw std::runtime_error("cannot write " + (dir / "jobs.txt").string());
   }
   {
+    // The folder is named by its absolute path: sbatch runs a copy of the script (in slurmd's
+    // spool folder), so the script cannot find jobs.txt beside itself.
+    const std::string list = shell_quote((dir / "jobs.txt").string());
     std::ofstream out(dir / "slurm_array.sh");
     out << "#!/bin/bash\n"
-        << "# One array task per line of jobs.txt: sbatch --array=1-" << n << " slurm_array.sh\n"
-        << "#SBATCH --job-name=demla-sweep\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
-        << "cd \"$(dirname \"$0\")\"\n"
-        << "line=$(sed -n \"${SLURM_ARRAY_TASK_ID}p\" jobs.txt)\n"
+        << "# The " << n << " jobs of jobs.txt as a Slurm job array, task k running line k: sbatch slurm_array.sh\n"
+        << "# from any folder (sbatch --array=K-L slurm_array.sh: some of them). The output of task k:\n"
+        << "# logs/slurm-<job id>_k.log beside this script. A job whose result exists ends at once.\n"
+        << "#SBATCH --job-name=demla-sweep\n";
+    if (n > 0) out << "#SBATCH --array=1-" << n << '\n';
+    out << "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
+        << "#SBATCH --chdir=\"" << work_dir << "\"\n"
+        << "#SBATCH --output=\"" << log_dir << "/slurm-%A_%a.log\"\n"
+        << "set -eu\n"
+        << "list=" << list << '\n'
+        << "line=$(sed -n \"${SLURM_ARRAY_TASK_ID:?not an array task: sbatch slurm_array.sh}p\" \"$list\")\n"
+        << "[ -n \"$line\" ] || { echo \"slurm_array.sh: no line $SLURM_ARRAY_TASK_ID in $list\" >&2; exit 1; }\n"
         << "exec bash -c \"$line\"\n";
     if (!out) throw std::runtime_error("cannot write " + (dir / "slurm_array.sh").string());
   }
@@ -183,7 +214,9 @@ std::string last_log_line(const fs::path& log) {
 }
 
 BiaxialTestJobs biaxial_test_jobs(const std::vector<dem::calibration::BiaxialTestRequest>& tests,
-                                  const std::filesystem::path& results, const std::string& exe) {
+                                  const std::filesystem::path& results_given, const std::string& exe) {
+  // Absolute: a job list runs them from any folder.
+  const fs::path results = fs::absolute(results_given).lexically_normal();
   BiaxialTestJobs out;
   for (const dem::calibration::BiaxialTestRequest& t : tests) {
     std::string key;

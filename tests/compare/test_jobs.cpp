@@ -1,6 +1,7 @@
 // Sweeps as independent jobs (compare/src/jobs.cpp): the content hash against the FNV spec's
 // vectors, the pool runs each job once and a cached result is never rerun, failures are
-// named, and the GNU parallel and Slurm job lists give the same results as the local pool.
+// named, the GNU parallel and Slurm job lists give the same results as the local pool, and the
+// Slurm script runs as sbatch runs it (a copy elsewhere, from any folder).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -179,6 +180,78 @@ TEST(Jobs, GnuParallelAndSlurmListsGiveTheSameResultsAsThePool) {
   EXPECT_EQ(run_jobs(list_jobs).cached, 4u);
 }
 
+// The Slurm script as sbatch runs it: a copy in another folder (slurmd's spool), started from
+// yet another. It names the list and its own folder by absolute paths (a relative DIR made
+// absolute), carries the array range, the working folder and the log pattern as #SBATCH
+// lines (sbatch makes no folder for --output: logs/ exists), and refuses to run without a
+// task id or past the last line instead of running nothing and exiting 0.
+TEST(Jobs, SlurmScriptRunsAsACopyFromAnyFolder) {
+  const fs::path dir = demla::test::scratch_dir("jobs", "slurm");
+  std::vector<Job> jobs;
+  for (int i = 0; i < 3; ++i) jobs.push_back(make_job("s" + std::to_string(i), dir / "list", "v" + std::to_string(i)));
+  // DIR given relative to the working folder (restored before any check can fail).
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  std::size_t n = 0;
+  try {
+    n = write_job_list("list", jobs);
+  } catch (...) {
+    fs::current_path(cwd);
+    throw;
+  }
+  fs::current_path(cwd);
+  ASSERT_EQ(n, 3u);
+  const fs::path list = dir / "list";
+  const std::string script = slurp(list / "slurm_array.sh");
+  EXPECT_NE(script.find("#SBATCH --array=1-3\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("#SBATCH --chdir=\"" + list.string() + "\"\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("#SBATCH --output=\"" + (list / "logs").string() + "/slurm-%A_%a.log\"\n"), std::string::npos)
+      << script;
+  EXPECT_NE(script.find(shell_quote((list / "jobs.txt").string())), std::string::npos) << script;
+  EXPECT_TRUE(fs::is_directory(list / "logs"));
+  // Each line tests its result by its absolute path.
+  std::istringstream lines(slurp(list / "jobs.txt"));
+  std::string first;
+  std::getline(lines, first);
+  EXPECT_EQ(first.rfind("test -e " + shell_quote((list / "s0.result").string()) + " || ", 0), 0u) << first;
+
+  fs::create_directories(dir / "spool");
+  fs::create_directories(dir / "elsewhere");
+  fs::copy_file(list / "slurm_array.sh", dir / "spool" / "slurm_script");
+  ProcessOptions po;
+  po.working_dir = dir / "elsewhere";
+  po.output_log = dir / "task.log";
+  po.env_set = {"SLURM_ARRAY_TASK_ID=3"};
+  ASSERT_TRUE(run_program({"bash", (dir / "spool" / "slurm_script").string()}, po).ok()) << slurp(dir / "task.log");
+  EXPECT_EQ(slurp(list / "s2.result"), "v2|x");
+  EXPECT_FALSE(fs::exists(list / "s0.result"));
+  // Task 3 again: its result exists, the line ends at once.
+  ASSERT_TRUE(run_program({"bash", (dir / "spool" / "slurm_script").string()}, po).ok()) << slurp(dir / "task.log");
+  EXPECT_EQ(count_lines(list / "runs"), 1);
+  // No task id (sbatch without an array), or one past the last line: exit non-zero, nothing run.
+  po.env_set = {"SLURM_ARRAY_TASK_ID="};
+  EXPECT_FALSE(run_program({"bash", (dir / "spool" / "slurm_script").string()}, po).ok());
+  EXPECT_NE(slurp(dir / "task.log").find("not an array task"), std::string::npos) << slurp(dir / "task.log");
+  po.env_set = {"SLURM_ARRAY_TASK_ID=4"};
+  EXPECT_FALSE(run_program({"bash", (dir / "spool" / "slurm_script").string()}, po).ok());
+  EXPECT_NE(slurp(dir / "task.log").find("no line 4"), std::string::npos) << slurp(dir / "task.log");
+  EXPECT_EQ(count_lines(list / "runs"), 1);
+}
+
+// A % in the job folder is written %% in --output (sbatch would read it as a replacement);
+// a double quote cannot be written in an #SBATCH line: refused before anything is written.
+TEST(Jobs, SlurmScriptEscapesItsFolder) {
+  const fs::path dir = demla::test::scratch_dir("jobs", "slurm_names");
+  const std::vector<Job> jobs = {make_job("a", dir, "v")};
+  ASSERT_EQ(write_job_list(dir / "100%", jobs), 1u);
+  const std::string script = slurp(dir / "100%" / "slurm_array.sh");
+  EXPECT_NE(script.find("#SBATCH --output=\"" + (dir / "100%%" / "logs").string() + "/slurm-%A_%a.log\""), std::string::npos)
+      << script;
+  EXPECT_NE(script.find("#SBATCH --chdir=\"" + (dir / "100%").string() + "\""), std::string::npos) << script;
+  EXPECT_THROW(write_job_list(dir / "say \"hi\"", jobs), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir / "say \"hi\""));
+}
+
 }  // namespace
 
 namespace {
@@ -207,22 +280,23 @@ TEST(Jobs, BiaxialTestJobsAreNamedByTheirArguments) {
       {{"biaxial", "--tan-phi-mu", "0.3"}, true, false},
   };
   const BiaxialTestJobs t = biaxial_test_jobs(tests, "res", "/bin/demla");
+  const fs::path res = fs::absolute("res").lexically_normal();  // made absolute: a job list runs from any folder
   ASSERT_EQ(t.jobs.size(), 3u);
   ASSERT_EQ(t.files.size(), 3u);
   const std::string h0 = content_hash("biaxial\n--tan-phi-mu\n0.5\n");
   EXPECT_EQ(t.jobs[0].id, h0);
   EXPECT_EQ(t.jobs[0].argv, (std::vector<std::string>{"/bin/demla", "--quiet", "biaxial", "--tan-phi-mu", "0.5",
-                                                      "--result", (fs::path("res") / (h0 + ".json")).string()}));
-  EXPECT_EQ(t.jobs[0].result_file, fs::path("res") / (h0 + ".json"));
+                                                      "--result", (res / (h0 + ".json")).string()}));
+  EXPECT_EQ(t.jobs[0].result_file, res / (h0 + ".json"));
   EXPECT_TRUE(t.files[0].series.empty());
   // A snapshot changes the name (its result holds more files); a series alone does not.
   const std::string h1 = content_hash("biaxial\n--tan-phi-mu\n0.5\n--snapshot-at-peak\n");
   EXPECT_EQ(t.jobs[1].id, h1);
-  EXPECT_EQ(t.files[1].series, fs::path("res") / (h1 + ".series.csv"));
-  EXPECT_EQ(t.files[1].snapshot, fs::path("res") / (h1 + ".snapshot.csv"));
+  EXPECT_EQ(t.files[1].series, res / (h1 + ".series.csv"));
+  EXPECT_EQ(t.files[1].snapshot, res / (h1 + ".snapshot.csv"));
   EXPECT_EQ(t.jobs[1].argv.back(), t.files[1].record.string());
   EXPECT_EQ(t.jobs[1].argv[t.jobs[1].argv.size() - 2], "--result");
   EXPECT_EQ(t.jobs[2].id, content_hash("biaxial\n--tan-phi-mu\n0.3\n"));
-  EXPECT_EQ(t.files[2].series, fs::path("res") / (t.jobs[2].id + ".series.csv"));
+  EXPECT_EQ(t.files[2].series, res / (t.jobs[2].id + ".series.csv"));
   EXPECT_TRUE(t.files[2].snapshot.empty());
 }

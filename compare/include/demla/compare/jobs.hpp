@@ -76,6 +76,7 @@ PoolReport run_jobs(const std::vector<Job>& jobs, const PoolOptions& options = {
 // the hash (content_hash of the arguments, one a line, and of "--snapshot-at-peak" when a
 // snapshot is asked for) names the job and its files DIR/<hash>.json, .series.csv and
 // .snapshot.csv, so the same test in any sweep is one cached result. files[k] are job k's.
+// DIR is made absolute (a job list runs from any folder).
 struct BiaxialTestJobs {
   std::vector<Job> jobs;
   std::vector<dem::calibration::BiaxialTestFiles> files;
@@ -84,9 +85,16 @@ BiaxialTestJobs biaxial_test_jobs(const std::vector<dem::calibration::BiaxialTes
                                   const std::filesystem::path& results, const std::string& exe);
 
 // Writes the jobs as DIR/jobs.txt (one shell command per line, every argument single-quoted;
-// a job whose result exists is skipped by its own line: `test -e RESULT || COMMAND`) for
-// `parallel --jobs N < jobs.txt`, and DIR/slurm_array.sh (an sbatch script: task k runs line
-// k). Returns the number of lines written.
+// a job whose result exists is skipped by its own line: `test -e RESULT` with RESULT made
+// absolute, `|| COMMAND`) for `parallel --jobs N < jobs.txt`, and DIR/slurm_array.sh, an
+// sbatch script for the whole list (`sbatch DIR/slurm_array.sh` from any folder: its #SBATCH
+// lines give --array=1-N, --chdir=DIR and --output=DIR/logs/slurm-%A_%a.log, and it names
+// DIR/jobs.txt by its absolute path, since sbatch runs a copy of it elsewhere; task k runs
+// line k, and a task without SLURM_ARRAY_TASK_ID or past the last line fails). The jobs'
+// argv should name files by absolute paths (cliff_job and biaxial_test_jobs do), so that a
+// line runs the same from any folder. Makes DIR and DIR/logs. Returns the number of lines
+// written; throws std::invalid_argument, before writing anything, for a DIR that an #SBATCH
+// line cannot name (a double quote or a line break in it).
 std::size_t write_job_list(const std::filesystem::path& dir, const std::vector<Job>& jobs);
 
 // The last non-empty line of a job's log (the text after the last carriage return of that line:
