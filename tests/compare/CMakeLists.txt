@@ -27,3 +27,16 @@ if(TARGET demla)
   target_compile_definitions(demla_cli_tests PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
   add_dependencies(demla_cli_tests demla)
 endif()
+
+# The job lists on a real scheduler (scripts/slurm_ladder.sh): a one-node Slurm started on
+# this machine, the small ladder and a tiny calibration sweep run on the local pool and as
+# Slurm job arrays, the results compared. About 1.5 to 2 minutes on 2 cores, all of them:
+# alone (RUN_SERIAL). Exit 77, a skip, when not root or when slurm-wlm and munge cannot be
+# installed; `ctest -LE slurm` leaves it out. Not under the sanitizers (too slow).
+if(TARGET demla AND NOT DEMLA_SANITIZE)
+  add_test(NAME Slurm.LadderAndSweepGiveTheLocalPoolsResults
+           COMMAND ${CMAKE_COMMAND} -E env DEMLA_BIN=$<TARGET_FILE:demla>
+                   bash ${PROJECT_SOURCE_DIR}/scripts/slurm_ladder.sh ${PROJECT_BINARY_DIR}/test_scratch/slurm_ladder)
+  set_tests_properties(Slurm.LadderAndSweepGiveTheLocalPoolsResults PROPERTIES
+                       LABELS slurm RUN_SERIAL TRUE TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
