@@ -64,6 +64,7 @@ def wrap(value):
 
 
 def from_text(text):
+    """The record in a JSON text."""
     return Record(json.loads(text))
 
 
