@@ -150,11 +150,14 @@ py::dict progress_dict(const dem::RunProgress& p) {
   return d;
 }
 
+// The hooks capture the callback by reference (it outlives the run: the caller's argument), so
+// that the library may copy them without the GIL: a copy of a py::object would touch its
+// reference count.
 void attach_driver_hooks(dem::DriverHooks& h, PythonEvents& events, const py::object& progress, double every_s) {
   h.interrupted = [&events] { return events.interrupted(); };
   h.progress_every_s = every_s;
   if (!progress.is_none()) {
-    h.on_progress = [&events, progress](const dem::State& s, const dem::RunProgress& p) {
+    h.on_progress = [&events, &progress](const dem::State& s, const dem::RunProgress& p) {
       if (events.any()) return;
       py::gil_scoped_acquire gil;
       py::dict d = progress_dict(p);
@@ -163,7 +166,7 @@ void attach_driver_hooks(dem::DriverHooks& h, PythonEvents& events, const py::ob
       d["time_s"] = s.time_s;
       events.call(progress, d);
     };
-    h.on_stage_end = [&events, progress](const dem::State& s, const dem::StageResult& r) {
+    h.on_stage_end = [&events, &progress](const dem::State& s, const dem::StageResult& r) {
       if (events.any()) return;
       py::gil_scoped_acquire gil;
       py::dict d;
@@ -321,7 +324,7 @@ std::string cliff(const fs::path& scene, const std::string& out_text, std::optio
   attach_driver_hooks(h.preparation, events, progress, progress_every_s);
   h.weathering_interrupted = [&events] { return events.interrupted(); };
   if (!progress.is_none()) {
-    h.on_event = [&events, progress](const char* what, const dem::SuccessiveFailure& f, const dem::State& s) {
+    h.on_event = [&events, &progress](const char* what, const dem::SuccessiveFailure& f, const dem::State& s) {
       py::gil_scoped_acquire gil;
       py::dict d;
       d["kind"] = std::string(what);  // "onset" or "rest"
@@ -330,7 +333,7 @@ std::string cliff(const fs::path& scene, const std::string& out_text, std::optio
       d["step"] = s.step;
       events.call(progress, d);
     };
-    h.on_trial = [&events, progress](int index, double c_over_gammaH, bool stood, const dem::State& s) {
+    h.on_trial = [&events, &progress](int index, double c_over_gammaH, bool stood, const dem::State& s) {
       py::gil_scoped_acquire gil;
       py::dict d;
       d["kind"] = "trial";
@@ -434,7 +437,7 @@ std::string compare_run(const fs::path& scene, const fs::path& out, const std::s
   rq.demla_version = version;
   PythonEvents events;
   compare::CompareHooks hooks;
-  if (!progress.is_none()) hooks.status = [&events, progress](const std::string& line) { events.call(progress, line); };
+  if (!progress.is_none()) hooks.status = [&events, &progress](const std::string& line) { events.call(progress, line); };
   hooks.interrupted = [&events] { return events.interrupted(); };
   compare::CompareResult r;
   std::string interrupted;  // CompareInterrupted's message
