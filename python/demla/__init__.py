@@ -57,16 +57,17 @@ def executable():
     return os.environ.get("DEMLA_EXE") or _build.EXE
 
 
-def shipped(name, folder="scenes"):
+def shipped(name, folder="scenes", key="scene"):
     """A file given by path, or the name of one demla ships (``"cliff-uniform-small"`` is
-    data/scenes/cliff-uniform-small.toml), as the command line resolves it."""
+    data/scenes/cliff-uniform-small.toml), as the command line resolves it; InputError naming
+    ``key`` when there is neither."""
     p = Path(name)
     if p.exists():
         return p
     for cand in (data_dir() / folder / p.name, data_dir() / folder / (p.name + ".toml")):
         if cand.is_file():
             return cand
-    raise InputError(f"no such file '{name}' (nor a file demla ships in {folder}/)", "scene")
+    raise InputError(f"no such file '{name}' (nor a file demla ships in {folder}/)", key)
 
 
 # ---- The limit analysis ----------------------------------------------------------------------

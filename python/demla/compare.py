@@ -23,7 +23,7 @@ def run(scene="cliff-uniform-small", out="out/compare", *, cache=None, lambda_=N
     if isinstance(set, str):
         set = [set]
     text = _core.compare(scene, Path(out), str(cache) if cache else "", None if lambda_ is None else float(lambda_),
-                         failures, int(threads), list(set), [shipped(g, "gates") for g in gates], bool(figures),
+                         failures, int(threads), list(set), [shipped(g, "gates", "gates") for g in gates], bool(figures),
                          bool(ladder), [float(v) for v in ladder_lambdas], int(ladder_seeds), bool(ladder_settings),
                          int(workers), str(emit_jobs) if emit_jobs else "", executable(), _build.VERSION, progress)
     import json

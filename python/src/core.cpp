@@ -81,6 +81,15 @@ std::string keyword_names(const std::string& sentence) {
   return out;
 }
 
+// The key of an engine message "scene field 'walls': ..." ("" when it names none).
+std::string scene_field_key(const std::string& message) {
+  const std::string lead = "scene field '";
+  const std::size_t at = message.find(lead);
+  if (at == std::string::npos) return {};
+  const std::size_t end = message.find('\'', at + lead.size());
+  return end == std::string::npos ? std::string{} : message.substr(at + lead.size(), end - at - lead.size());
+}
+
 // The finite-number rules of `demla bound`'s options, with its messages ("value '2' is not a
 // finite number in [0, 1)"), naming the keyword.
 void check_finite_in(const char* key, double v, double lo, bool lo_closed, double hi, bool hi_closed) {
@@ -222,6 +231,8 @@ std::string bound(double phi_deg, double beta_deg, double kh, std::optional<doub
 }
 
 std::string chart(const std::vector<double>& phi_deg, const std::vector<double>& beta_deg, double kh, int threads) {
+  if (phi_deg.empty()) throw KeyedInputError("phi_deg", "phi_deg: must hold at least one value");
+  if (beta_deg.empty()) throw KeyedInputError("beta_deg", "beta_deg: must hold at least one value");
   compare::check_bound_angles(phi_deg, "phi_deg");
   compare::check_bound_angles(beta_deg, "beta_deg");
   check_finite_in("kh", kh, 0.0, true, 1.0, false);
@@ -398,6 +409,12 @@ std::string biaxial(const std::string& scene, double tan_phi_mu, std::optional<d
     spec.ed_max = ed_max;
     spec.threads = threads > 0 ? threads : 1;
     sc = dem::biaxial_scene(spec);
+  }
+  // A scene that is no staged biaxial box: refused naming the scene field at fault.
+  try {
+    dem::check_biaxial_scene(sc);
+  } catch (const std::invalid_argument& e) {
+    throw KeyedInputError(scene_field_key(e.what()), e.what());
   }
   std::string text;
   {

@@ -92,6 +92,13 @@ def test_bad_input_raises_the_command_lines_message_with_the_key(cli_error, kwar
     assert str(e.value) == re.sub(r"--([A-Za-z][A-Za-z0-9-]*)", lambda m: m.group(1).replace("-", "_"), line)
 
 
+def test_bad_chart_grids_raise_input_errors():
+    for phis, betas, key in [([], [90], "phi_deg"), ([34], [], "beta_deg"), ([34], [95], "beta_deg")]:
+        with pytest.raises(demla.InputError) as e:
+            demla.chart(phis, betas)
+        assert e.value.key == key
+
+
 def test_threads_run_bounds_in_parallel_with_the_same_results():
     phis = [20.0, 25.0, 30.0, 34.0, 38.0, 42.0]
     serial = [demla.bound(p).failures[0].c_over_gammaH for p in phis]

@@ -38,6 +38,12 @@ def test_experiment_errors_name_the_key(tmp_path):
         demla.cliff("no-such-cliff", tmp_path)
     with pytest.raises(demla.InputError):
         demla.compare.load(tmp_path)
+    with pytest.raises(demla.InputError) as e:
+        demla.biaxial(scene="bonded_pair")  # a scene, but no biaxial box
+    assert e.value.key == "walls"
+    with pytest.raises(demla.InputError) as e:
+        demla.compare.run("cliff-uniform-small", tmp_path / "c", gates=["no-such-gates"])
+    assert e.value.key == "gates"
 
 
 def test_a_dask_ladder_equals_the_command_lines_ladder(tmp_path, exe, data):
