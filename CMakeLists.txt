@@ -37,6 +37,11 @@ find_package(Threads REQUIRED)
 # The Python module links the static libraries into a shared object: they are compiled as
 # position-independent code (with -fno-semantic-interposition, cmake/DemlaOptions.cmake, so
 # that the engine's calls are inlined as before).
+if(DEMLA_PYTHON AND DEMLA_SANITIZE)
+  # A sanitized extension module cannot be loaded by an uninstrumented python3.
+  message(STATUS "demla: no Python module under DEMLA_SANITIZE")
+  set(DEMLA_PYTHON OFF)
+endif()
 if(DEMLA_PYTHON)
   if(EXISTS "${DEMLA_PYTHON_EXECUTABLE}")
     set(Python3_EXECUTABLE "${DEMLA_PYTHON_EXECUTABLE}")
