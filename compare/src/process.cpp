@@ -90,6 +90,10 @@ ProcessResult run_program(const std::vector<std::string>& argv, const ProcessOpt
       posix_spawn_file_actions_addopen(&actions.fa, STDERR_FILENO, err_abs.c_str(), flags, 0644);
     }
   }
+  // The program gets stdin, stdout and stderr and nothing else of ours: an open run file's
+  // descriptor carries its HDF5 lock, which a program running beside us (a figure drawn in the
+  // background) would otherwise hold.
+  posix_spawn_file_actions_addclosefrom_np(&actions.fa, STDERR_FILENO + 1);
   std::string cwd;
   if (!o.working_dir.empty()) {
     cwd = o.working_dir.string();

@@ -3,9 +3,15 @@
 // error result, never a thrown shell failure.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "demla/compare/process.hpp"
 #include "demla_test/files.hpp"
@@ -64,6 +70,28 @@ TEST(Process, ExitCodeStdoutStderrAndEnvironment) {
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(slurp(dir / "out"), "hello\n");
   EXPECT_EQ(slurp(dir / "err"), "oops\n");
+}
+
+// A program started gets stdin, stdout and stderr only: no descriptor of ours (an open run
+// file holds an HDF5 lock, which a child drawing a figure in the background would otherwise
+// keep, so that reopening the run file failed with "unable to lock file").
+TEST(Process, TheProgramInheritsNoOtherDescriptors) {
+  const fs::path dir = demla::test::scratch_dir("process", "fds");
+  const int opened = ::open((dir / "held").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);  // no O_CLOEXEC
+  ASSERT_GE(opened, 0);
+  const int held = ::fcntl(opened, F_DUPFD, 50);  // a number no program opens by itself
+  ::close(opened);
+  ASSERT_GE(held, 50);
+  ProcessOptions o;
+  o.output_log = dir / "fds.log";
+  const auto r = run_program({"sh", "-c", "ls /proc/self/fd"}, o);
+  ::close(held);
+  ASSERT_TRUE(r.ok()) << r.error;
+  std::istringstream in(slurp(dir / "fds.log"));
+  std::vector<int> fds;
+  for (std::string line; std::getline(in, line);) fds.push_back(std::stoi(line));
+  EXPECT_EQ(std::count(fds.begin(), fds.end(), held), 0) << slurp(dir / "fds.log");
+  EXPECT_EQ(std::count_if(fds.begin(), fds.end(), [](int f) { return f >= 10; }), 0) << slurp(dir / "fds.log");
 }
 
 TEST(Process, MissingProgramOrFolderIsAnErrorResult) {
