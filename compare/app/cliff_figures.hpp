@@ -13,9 +13,7 @@
 // false (with a line on stderr) when gnuplot is missing or fails: the data and scripts are
 // written anyway.
 #include <filesystem>
-#include <future>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "demla/compare/dem_profile.hpp"
@@ -25,14 +23,8 @@
 
 namespace demla::app {
 
-// Renders started in the background: each figure's name and whether gnuplot drew it.
-using RenderQueue = std::vector<std::pair<std::string, std::future<bool>>>;
-
-// queue given: the data and scripts are written now, gnuplot runs in the background (its
-// outcome in the queue; true returned); else gnuplot runs now.
 bool cliff_state_figure(const std::filesystem::path& dir, const std::string& name, const std::string& title,
-                        const dem::State& state, double x_face_m, double y_top_m, const compare::VelocityArrows& arrows,
-                        RenderQueue* queue = nullptr);
+                        const dem::State& state, double x_face_m, double y_top_m, const compare::VelocityArrows& arrows);
 
 struct SequencePoint {
   double L_over_H = 0.0;
@@ -50,17 +42,10 @@ bool failure_sequence_figure(const std::filesystem::path& dir, const std::string
 
 // The figures of a `demla cliff` run in its folder, and the list of those made (the record's
 // weathering.figures): a state figure per onset and rest (failure-K-onset, failure-K-rest)
-// and the sequence against limit analysis (sequence), each only when `draw`. On one DEM thread
-// the state figures are drawn in the background (gnuplot on the other core); sequence() and
-// the destructor wait for them, and files() lists them once drawn, in order.
+// and the sequence against limit analysis (sequence), each only when `draw`.
 class CliffFigures {
  public:
   CliffFigures(std::filesystem::path dir, const dem::CliffSpec& spec, bool draw);
-  ~CliffFigures();
-  CliffFigures(const CliffFigures&) = delete;
-  CliffFigures& operator=(const CliffFigures&) = delete;
-  // Waits for the figures drawn in the background and lists those drawn.
-  void finish();
   // The weathering starts: an earlier run's figures in the folder go (a shorter sequence would
   // leave stale ones) but those of the failures a resumed weathering keeps, which are listed.
   void start(int failures_kept);
@@ -74,7 +59,6 @@ class CliffFigures {
   const dem::CliffSpec& spec_;
   bool draw_;
   std::vector<std::string> files_;  // PNG names in dir_
-  RenderQueue pending_;             // state figures being drawn in the background, in order
 };
 
 }  // namespace demla::app

@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <future>
 #include <string>
 #include <utility>
 
@@ -19,9 +18,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// gnuplot on dir/gnuplot/NAME_render.gp; false (with a line on stderr) when it is missing or fails.
-bool run_render(const fs::path& dir, const std::string& name) {
+// NAME.gp (the plot) and NAME_render.gp (PNG then SVG) in dir/gnuplot, then gnuplot there,
+// writing dir/NAME.png and .svg.
+bool render(const fs::path& dir, const std::string& name, const std::string& body, int width, int height) {
   const fs::path gp = dir / "gnuplot";
+  {
+    std::ofstream g(gp / (name + ".gp"));
+    g << "# demla cliff: figure " << name << ". Run here: gnuplot " << name << "_render.gp\n" << body;
+    std::ofstream r(gp / (name + "_render.gp"));
+    r << "set terminal pngcairo size " << width << ',' << height << " font 'sans,10' noenhanced\n"
+      << "set output '../" << name << ".png'\nload '" << name << ".gp'\n"
+      << "set terminal svg size " << width << ',' << height << " noenhanced\nset output '../" << name
+      << ".svg'\nload '" << name << ".gp'\nset output\n";
+  }
   try {
     if (!render_gnuplot(gp, name + "_render.gp", name + "_gnuplot.log")) {
       std::fprintf(stderr, "demla cliff: gnuplot not found: no figure %s\n", name.c_str());
@@ -34,32 +43,10 @@ bool run_render(const fs::path& dir, const std::string& name) {
   return true;
 }
 
-// NAME.gp (the plot) and NAME_render.gp (PNG then SVG) in dir/gnuplot, then gnuplot there,
-// writing dir/NAME.png and .svg: now, or (queue given) in the background, its outcome in the
-// queue.
-bool render(const fs::path& dir, const std::string& name, const std::string& body, int width, int height,
-            RenderQueue* queue = nullptr) {
-  const fs::path gp = dir / "gnuplot";
-  {
-    std::ofstream g(gp / (name + ".gp"));
-    g << "# demla cliff: figure " << name << ". Run here: gnuplot " << name << "_render.gp\n" << body;
-    std::ofstream r(gp / (name + "_render.gp"));
-    r << "set terminal pngcairo size " << width << ',' << height << " font 'sans,10' noenhanced\n"
-      << "set output '../" << name << ".png'\nload '" << name << ".gp'\n"
-      << "set terminal svg size " << width << ',' << height << " noenhanced\nset output '../" << name
-      << ".svg'\nload '" << name << ".gp'\nset output\n";
-  }
-  if (queue) {
-    queue->emplace_back(name, std::async(std::launch::async, run_render, dir, name));
-    return true;
-  }
-  return run_render(dir, name);
-}
-
 }  // namespace
 
 bool cliff_state_figure(const fs::path& dir, const std::string& name, const std::string& title, const dem::State& s,
-                        double x_face_m, double y_top_m, const compare::VelocityArrows& arrows, RenderQueue* queue) {
+                        double x_face_m, double y_top_m, const compare::VelocityArrows& arrows) {
   const dem::ParticleStore& P = s.particles;
   // Bond state per disc: 1 = at least one broken bond.
   std::vector<int> broken(P.size(), 0);
@@ -105,7 +92,7 @@ bool cliff_state_figure(const fs::path& dir, const std::string& name, const std:
   body += "plot '" + name + "_discs.dat' using 1:2:3:($4==0?0x4a90d9:0xd0021b) with circles lc rgb variable notitle, \\\n";
   body += "     1/0 with points pt 7 lc rgb '#4a90d9' title 'bonds intact', 1/0 with points pt 7 lc rgb '#d0021b' title 'a bond broken', \\\n";
   body += "     '" + name + "_arrows.dat' using 1:2:3:4 with vectors head size screen 0.006,20 lc rgb 'black' title '" + arrows.key() + "'\n";
-  return render(dir, name, body, 1400, 700, queue);
+  return render(dir, name, body, 1400, 700);
 }
 
 bool failure_sequence_figure(const fs::path& dir, const std::string& name, const std::string& title,
@@ -132,15 +119,6 @@ bool failure_sequence_figure(const fs::path& dir, const std::string& name, const
 
 CliffFigures::CliffFigures(fs::path dir, const dem::CliffSpec& spec, bool draw)
     : dir_(std::move(dir)), spec_(spec), draw_(draw) {}
-
-CliffFigures::~CliffFigures() { finish(); }
-
-void CliffFigures::finish() {
-  for (auto& [name, done] : pending_) {
-    if (done.get() && std::find(files_.begin(), files_.end(), name + ".png") == files_.end()) files_.push_back(name + ".png");
-  }
-  pending_.clear();
-}
 
 void CliffFigures::start(int failures_kept) {
   std::error_code ec;
@@ -169,18 +147,13 @@ void CliffFigures::state(const char* what, const dem::SuccessiveFailure& f, cons
                 f.c_over_gammaH, rest ? (", L/H = " + std::to_string(f.L_over_H).substr(0, 5)).c_str() : "");
   const std::string fig = "failure-" + std::to_string(f.index) + "-" + what;
   const dem::CliffDerived d = dem::derive(spec_);
-  // One DEM thread: gnuplot draws on the other core while the run goes on (the figure is listed
-  // once it is drawn, finish()); more threads: in turn, so it takes no core from the run.
-  if (spec_.threads <= 1) {
-    cliff_state_figure(dir_, fig, title, s, d.x_face_m, d.y_top_m, compare::velocity_arrows(spec_), &pending_);
-  } else if (cliff_state_figure(dir_, fig, title, s, d.x_face_m, d.y_top_m, compare::velocity_arrows(spec_)) &&
-             std::find(files_.begin(), files_.end(), fig + ".png") == files_.end()) {
+  if (cliff_state_figure(dir_, fig, title, s, d.x_face_m, d.y_top_m, compare::velocity_arrows(spec_)) &&
+      std::find(files_.begin(), files_.end(), fig + ".png") == files_.end()) {
     files_.push_back(fig + ".png");
   }
 }
 
 void CliffFigures::sequence(const dem::CliffRecord& r) {
-  finish();
   if (!draw_ || !r.limit_analysis || !r.weathering) return;
   SequenceCurve la{"limit analysis (strong erosion)", {}};
   for (const dem::CliffLaFailureEntry& f : r.limit_analysis->failures) la.points.push_back({f.L_over_H, f.c_over_gammaH});

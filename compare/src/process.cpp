@@ -91,8 +91,9 @@ ProcessResult run_program(const std::vector<std::string>& argv, const ProcessOpt
     }
   }
   // The program gets stdin, stdout and stderr and nothing else of ours: an open run file's
-  // descriptor carries its HDF5 lock, which a program running beside us (a figure drawn in the
-  // background) would otherwise hold.
+  // descriptor carries its HDF5 lock, which a program still running would otherwise hold after
+  // we closed the file. (Between the spawn's clone and this close the child still shares the
+  // descriptors: a thread that reopens a run file while another spawns can still meet the lock.)
   posix_spawn_file_actions_addclosefrom_np(&actions.fa, STDERR_FILENO + 1);
   std::string cwd;
   if (!o.working_dir.empty()) {

@@ -73,8 +73,8 @@ TEST(Process, ExitCodeStdoutStderrAndEnvironment) {
 }
 
 // A program started gets stdin, stdout and stderr only: no descriptor of ours (an open run
-// file holds an HDF5 lock, which a child drawing a figure in the background would otherwise
-// keep, so that reopening the run file failed with "unable to lock file").
+// file holds an HDF5 lock, which a child still running would otherwise keep, so that
+// reopening the run file failed with "unable to lock file").
 TEST(Process, TheProgramInheritsNoOtherDescriptors) {
   const fs::path dir = demla::test::scratch_dir("process", "fds");
   const int opened = ::open((dir / "held").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);  // no O_CLOEXEC
