@@ -11,7 +11,9 @@
 
 #include "demla/compare/process.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/dem/text_files.hpp"
 #include "demla/text/number.hpp"
+#include "demla/text/ranges.hpp"
 
 namespace demla::app {
 
@@ -35,10 +37,7 @@ std::string self_exe() {
 }
 
 CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open) {
-  // "> 0" / ">= 0" when unbounded above, else "in (lo, hi]".
-  const std::string range = std::isinf(hi) ? std::string(lo_open ? "> " : ">= ") + text::significant(lo)
-                                           : std::string("in ") + (lo_open ? "(" : "[") + text::significant(lo) + ", " + text::significant(hi) +
-                                                 (hi_open ? ")" : "]");
+  const std::string range = text::finite_range(lo, lo_open, hi, hi_open);
   return CLI::Validator(
       [=](std::string& s) -> std::string {
         const std::string msg = "value '" + s + "' is not a finite number " + range;
@@ -49,18 +48,14 @@ CLI::Validator finite_in(double lo, bool lo_open, double hi, bool hi_open) {
         } catch (const std::exception&) {
           return msg;
         }
-        if (used != s.size() || !std::isfinite(v)) return msg;
-        if (lo_open ? !(v > lo) : !(v >= lo)) return msg;
-        if (hi_open ? !(v < hi) : !(v <= hi)) return msg;
+        if (used != s.size() || !text::in_finite_range(v, lo, lo_open, hi, hi_open)) return msg;
         return {};
       },
       "NUMBER " + range);
 }
 
 CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
-  // ">= lo" when hi is beyond any count a person types (2^53 and up), else "in [lo, hi]".
-  const std::string range = hi >= (std::int64_t{1} << 53) ? ">= " + std::to_string(lo)
-                                                          : "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  const std::string range = text::integer_range(lo, hi);
   return CLI::Validator(
       [=](std::string& s) -> std::string {
         const std::string msg = "value '" + s + "' is not an integer " + range;
@@ -89,20 +84,10 @@ CLI::Validator key_equals_value() {
 }
 
 void prepare_out_dir(const std::filesystem::path& dir, std::span<const char* const> files, const std::string& option) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
-    throw CLI::ValidationError(option, "cannot create folder " + dir.string() + ": " +
-                                           (ec ? ec.message() : std::string("not a folder")));
-  const std::filesystem::path probe = dir / ".demla_write_probe";
-  {
-    std::ofstream p(probe);
-    if (!(p << "probe\n")) throw CLI::ValidationError(option, "cannot write in folder " + dir.string());
-  }
-  std::filesystem::remove(probe, ec);
-  for (const char* name : files) {
-    std::filesystem::remove(dir / name, ec);
-    if (ec) throw CLI::ValidationError(option, "cannot replace " + (dir / name).string() + ": " + ec.message());
+  try {
+    dem::prepare_output_dir(dir, files);
+  } catch (const std::runtime_error& e) {
+    throw CLI::ValidationError(option, e.what());
   }
 }
 

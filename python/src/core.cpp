@@ -33,6 +33,7 @@
 #include "demla/compare/compare_run.hpp"
 #include "demla/dem/data_dir.hpp"
 #include "demla/dem/scene_io.hpp"
+#include "demla/dem/text_files.hpp"
 #include "demla/experiments/biaxial.hpp"
 #include "demla/experiments/biaxial_record.hpp"
 #include "demla/experiments/cliff.hpp"
@@ -41,6 +42,7 @@
 #include "demla/experiments/scene_run.hpp"
 #include "demla/la/practice.hpp"
 #include "demla/text/number.hpp"
+#include "demla/text/ranges.hpp"
 
 namespace py = pybind11;
 namespace fs = std::filesystem;
@@ -90,15 +92,18 @@ std::string scene_field_key(const std::string& message) {
   return end == std::string::npos ? std::string{} : message.substr(at + lead.size(), end - at - lead.size());
 }
 
-// The finite-number rules of `demla bound`'s options, with its messages ("value '2' is not a
-// finite number in [0, 1)"), naming the keyword.
-void check_finite_in(const char* key, double v, double lo, bool lo_closed, double hi, bool hi_closed) {
-  const bool ok = std::isfinite(v) && (lo_closed ? v >= lo : v > lo) && (hi_closed ? v <= hi : v < hi);
-  if (ok) return;
-  std::string range;
-  if (std::isinf(hi)) range = std::string(lo_closed ? ">= " : "> ") + text::number(lo);
-  else range = std::string("in ") + (lo_closed ? "[" : "(") + text::number(lo) + ", " + text::number(hi) + (hi_closed ? "]" : ")");
-  throw KeyedInputError(key, std::string(key) + ": value '" + text::number(v) + "' is not a finite number " + range);
+// The number rules of `demla bound`'s options (compare/app/cli_util.cpp), with their messages
+// ("value '2' is not a finite number in [0, 1)"), naming the keyword; the same convention of
+// open ends as finite_in / integer_in.
+void check_finite_in(const char* key, double v, double lo, bool lo_open, double hi, bool hi_open) {
+  if (text::in_finite_range(v, lo, lo_open, hi, hi_open)) return;
+  throw KeyedInputError(key, std::string(key) + ": value '" + text::number(v) + "' is not a finite number " +
+                                 text::finite_range(lo, lo_open, hi, hi_open));
+}
+void check_integer_in(const char* key, std::int64_t v, std::int64_t lo, std::int64_t hi) {
+  if (v >= lo && v <= hi) return;
+  throw KeyedInputError(key, std::string(key) + ": value '" + std::to_string(v) + "' is not an integer " +
+                                 text::integer_range(lo, hi));
 }
 
 // ---- Ctrl-C and callbacks under a released GIL -------------------------------------------
@@ -199,12 +204,11 @@ std::string bound(double phi_deg, double beta_deg, double kh, std::optional<doub
   compare::BoundInputs in;
   compare::check_bound_angles({phi_deg}, "phi_deg");
   compare::check_bound_angles({beta_deg}, "beta_deg");
-  check_finite_in("kh", kh, 0.0, true, 1.0, false);
-  if (cohesion_kPa) check_finite_in("cohesion_kPa", *cohesion_kPa, 0.0, true, inf, false);
-  if (height_m) check_finite_in("height_m", *height_m, 0.0, false, inf, false);
-  if (unit_weight_kN_m3) check_finite_in("unit_weight_kN_m3", *unit_weight_kN_m3, 0.0, false, inf, false);
-  if (failures && (*failures < 1 || *failures > 1000))
-    throw KeyedInputError("failures", "failures: value '" + std::to_string(*failures) + "' is not an integer in [1, 1000]");
+  check_finite_in("kh", kh, 0.0, false, 1.0, true);
+  if (cohesion_kPa) check_finite_in("cohesion_kPa", *cohesion_kPa, 0.0, false, inf, true);
+  if (height_m) check_finite_in("height_m", *height_m, 0.0, true, inf, true);
+  if (unit_weight_kN_m3) check_finite_in("unit_weight_kN_m3", *unit_weight_kN_m3, 0.0, true, inf, true);
+  if (failures) check_integer_in("failures", *failures, 1, 1000);
   in.phi_deg = phi_deg;
   in.beta_deg = beta_deg;
   in.kh = kh;
@@ -235,8 +239,8 @@ std::string chart(const std::vector<double>& phi_deg, const std::vector<double>&
   if (beta_deg.empty()) throw KeyedInputError("beta_deg", "beta_deg: must hold at least one value");
   compare::check_bound_angles(phi_deg, "phi_deg");
   compare::check_bound_angles(beta_deg, "beta_deg");
-  check_finite_in("kh", kh, 0.0, true, 1.0, false);
-  if (threads < 0) throw KeyedInputError("threads", "threads: value '" + std::to_string(threads) + "' is not an integer >= 0");
+  check_finite_in("kh", kh, 0.0, false, 1.0, true);
+  check_integer_in("threads", threads, 0, std::int64_t{1} << 62);
   if (const std::string why = compare::chart_size_refusal(phi_deg.size(), beta_deg.size(), compare::available_memory_bytes());
       !why.empty())
     throw KeyedInputError("phi_deg", why);
@@ -314,7 +318,7 @@ std::string cliff(const fs::path& scene, const std::string& out_text, std::optio
     throw KeyedInputError(e.key, e.what());
   }
   if (lambda) {
-    check_finite_in("lambda", *lambda, 0.0, false, 1e6, false);
+    check_finite_in("lambda", *lambda, 0.0, true, 1e6, true);
     spec.lambda = *lambda;
   }
   if (threads) spec.threads = *threads;
@@ -389,15 +393,15 @@ std::string biaxial(const std::string& scene, double tan_phi_mu, std::optional<d
     }
     if (threads > 0) sc.threads = threads;
   } else {
-    check_finite_in("tan_phi_mu", tan_phi_mu, 0.0, true, 1e3, false);
-    check_finite_in("p_kPa", p_kPa, 0.0, true, 1e9, false);
-    check_finite_in("side_m", side_m, 0.0, false, 1e3, false);
-    check_finite_in("ed_max", ed_max, 0.0, false, 0.5, true);
-    check_finite_in("rate_per_s", rate_per_s, 0.0, false, 1000.0, true);
+    check_finite_in("tan_phi_mu", tan_phi_mu, 0.0, false, 1e3, true);
+    check_finite_in("p_kPa", p_kPa, 0.0, false, 1e9, true);
+    check_finite_in("side_m", side_m, 0.0, true, 1e3, true);
+    check_finite_in("ed_max", ed_max, 0.0, true, 0.5, false);
+    check_finite_in("rate_per_s", rate_per_s, 0.0, true, 1000.0, false);
     dem::BiaxialSpec spec;
     spec.tan_phi_mu = tan_phi_mu;
     if (c_mu_N_per_m) {
-      check_finite_in("c_mu_N_per_m", *c_mu_N_per_m, 0.0, true, std::numeric_limits<double>::infinity(), false);
+      check_finite_in("c_mu_N_per_m", *c_mu_N_per_m, 0.0, false, std::numeric_limits<double>::infinity(), true);
       dem::Bonds b;
       b.c_mu_N_per_m = *c_mu_N_per_m;
       spec.bonds = b;
@@ -462,10 +466,11 @@ std::string compare_run(const fs::path& scene, const fs::path& out, const std::s
     py::gil_scoped_release nogil;
     try {
       const compare::CompareInputs in = compare::check_compare_inputs(rq);
-      std::error_code ec;
-      fs::create_directories(out, ec);
-      if (ec) throw KeyedInputError("out", "out: cannot create folder " + out.string() + ": " + ec.message());
-      for (const char* name : compare::compare_output_files()) fs::remove(out / name, ec);
+      try {
+        dem::prepare_output_dir(out, compare::compare_output_files());  // as `demla compare --out`
+      } catch (const std::runtime_error& e) {
+        throw KeyedInputError("out", std::string("out: ") + e.what());
+      }
       r = compare::run_compare(rq, in, hooks);
     } catch (const compare::CompareInputError& e) {
       throw KeyedInputError("", e.what());

@@ -34,6 +34,23 @@ std::string_view last_part(std::string_view s) {
 
 }  // namespace
 
+void prepare_output_dir(const fs::path& dir, std::span<const char* const> files) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw std::runtime_error("cannot create folder " + dir.string() + ": " + (ec ? ec.message() : std::string("not a folder")));
+  const fs::path probe = dir / ".demla_write_probe";
+  {
+    std::ofstream p(probe);
+    if (!(p << "probe\n")) throw std::runtime_error("cannot write in folder " + dir.string());
+  }
+  fs::remove(probe, ec);
+  for (const char* name : files) {
+    fs::remove(dir / name, ec);
+    if (ec) throw std::runtime_error("cannot replace " + (dir / name).string() + ": " + ec.message());
+  }
+}
+
 std::vector<std::string> nearest_names(std::string_view word, const std::vector<std::string>& candidates,
                                        std::size_t max) {
   const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);  // farthest edit count accepted

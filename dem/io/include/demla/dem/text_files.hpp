@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,6 +14,12 @@ namespace demla::dem {
 // Write a text file atomically: <path>.tmp, then rename; the .tmp is removed on failure. Throws
 // std::runtime_error naming the file.
 void write_text_atomically(const std::filesystem::path& path, std::string_view text);
+
+// An output folder made ready before anything is computed: it exists (or is made) and takes a
+// file, and the files a run writes there (`files`, an earlier run's) are removed first, so
+// nothing of an earlier run stays beside the new results. Throws std::runtime_error saying what
+// failed: "cannot create folder D: ...", "cannot write in folder D", "cannot replace F: ...".
+void prepare_output_dir(const std::filesystem::path& dir, std::span<const char* const> files);
 
 // The whole file as bytes; nullopt when it cannot be opened.
 std::optional<std::string> read_text_file(const std::filesystem::path& path);
