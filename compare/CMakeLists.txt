@@ -14,6 +14,7 @@ demla_add_library(demla_compare ALIAS demla::compare
     src/dem_profile_figure.cpp
     src/comparison.cpp
     src/ladder.cpp
+    src/verdict.cpp
     src/stability.cpp
     src/progress.cpp
     src/run_progress.cpp

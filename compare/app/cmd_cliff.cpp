@@ -77,11 +77,11 @@ void print_table(const CliffRecord& r) {
   }
   if (r.slope_angle_deg) std::printf("  surface slope %.2f deg\n", *r.slope_angle_deg);
   for (const CliffFailureEntry& f : r.failures) {
-    std::printf("  failure %d: c/(gamma H) = %.4f (bracket %.4f - %.4f), c = %.2f kPa, L/H = %.3f, %s moving; "
-                "at rest: crest %.3f H, %u removed, surface slope %.1f deg\n",
-                f.index, f.c_over_gammaH, f.c_fail_over_gammaH, f.c_over_gammaH, f.cohesion_kPa, f.L_over_H,
-                compare::counted(f.moving_particles, "disc").c_str(), f.crest_at_rest_over_H, f.removed_particles,
-                f.surface_slope_at_rest_deg);
+    std::printf("  event %d (%s): c/(gamma H) = %.4f (bracket %.4f - %.4f), c = %.2f kPa, %s moving; "
+                "at rest: crest L/H = %.3f, detached %.4f H^2 (%.0f %% moved before), %u removed, surface slope %.1f deg\n",
+                f.index, f.kind.empty() ? "failure" : f.kind.c_str(), f.c_over_gammaH, f.c_fail_over_gammaH, f.c_over_gammaH,
+                f.cohesion_kPa, compare::counted(f.moving_particles, "disc").c_str(), f.L_over_H, f.detached_area_over_H2,
+                100.0 * f.remnant_fraction, f.removed_particles, f.surface_slope_at_rest_deg);
   }
   if (r.limit_analysis) {
     for (const CliffLaFailureEntry& f : r.limit_analysis->failures) {

@@ -1,7 +1,7 @@
 // `demla compare [SCENE.toml] [--gates G.toml ...] [--out DIR] [--json] [--junit FILE]
 //  [--refresh-gates G.toml] [--set KEY=VALUE ...] [--lambda L] [--failures N] [--threads T]
-//  [--cache DIR] [--run DIR] [--no-figures] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
-//  [--no-ladder-settings] [--workers N] [--emit-jobs DIR]] [--stability]`: the DEM cliff against limit analysis
+//  [--cache DIR] [--run DIR] [--no-figures] [--packings N] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
+//  [--no-ladder-settings]] [--workers N] [--emit-jobs DIR] [--stability]`: the DEM cliff against limit analysis
 // (compare/compare_run.hpp: the steps, the report, the gates).
 //
 // A thin layer: inputs are checked first (the cliff file, every gate file, the output folder:
@@ -46,6 +46,7 @@ struct CompareOptions {
   bool ladder_settings = true;
   int ladder_seeds = 1;
   std::vector<std::string> ladder_add;  // --ladder-add REPORT.json: comparisons made elsewhere
+  int packings = 1;
   int workers = 1;
   std::string emit_jobs;
   bool stability = false;
@@ -70,6 +71,7 @@ void run_compare(const CompareOptions& o) {
   rq.ladder_settings = o.ladder_settings;
   rq.ladder_seeds = o.ladder_seeds;
   rq.ladder_add.assign(o.ladder_add.begin(), o.ladder_add.end());
+  rq.packings = o.packings;
   rq.workers = o.workers;
   rq.emit_jobs = o.emit_jobs;
   rq.stability = o.stability;
@@ -158,7 +160,12 @@ void add_compare_command(CLI::App& app) {
       ->type_name("FILE");
   cmd->add_option("--ladder-seeds", o->ladder_seeds, "packings per lambda (the file's cliff.seed, then the next ones; default 1)")
       ->check(integer_in(1, 100));
-  cmd->add_option("--workers", o->workers, "ladder runs at once (default 1)")->check(integer_in(1, 1024));
+  cmd->add_option("--packings", o->packings,
+                  "packings of the cliff (seeds: the file's, then the next ones), judged together: per failure the "
+                  "DEM mean, its 95 % interval and the verdict against each LA reference (default 1)")
+      ->check(integer_in(1, 1000))
+      ->excludes("--ladder");
+  cmd->add_option("--workers", o->workers, "ladder or packing runs at once (default 1)")->check(integer_in(1, 1024));
   cmd->add_option("--emit-jobs", o->emit_jobs, "write the DEM runs as a job list (GNU parallel, Slurm array) in DIR instead of running them")
       ->type_name("DIR");
   cmd->add_flag("--stability", o->stability, "also run the stability suite (stiff and extreme cases) into the report");

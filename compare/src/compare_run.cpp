@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr const char* kFiles[] = {"index.html", "report.md", "report.json", "failures.csv", "gates.csv",
-                                  "ladder.csv", "ladder_by_lambda.csv", "stability.csv", "spirals.csv"};
+                                  "ladder.csv", "ladder_by_lambda.csv", "stability.csv", "spirals.csv", "verdicts.csv"};
 
 void say(const CompareHooks& hooks, const std::string& line) {
   if (hooks.status) hooks.status(line);
@@ -153,7 +153,8 @@ CompareInputs check_compare_inputs(const CompareRequest& o) {
     throw CompareInputError(e.what());
   }
   if (!o.run.empty()) {
-    if (o.ladder || !o.emit_jobs.empty()) throw CompareInputError("--run takes one run: not with --ladder or --emit-jobs");
+    if (o.ladder || !o.emit_jobs.empty() || o.packings > 1)
+      throw CompareInputError("--run takes one run: not with --ladder, --packings or --emit-jobs");
     try {
       check_run_dir(in.run, o.run);
     } catch (const std::invalid_argument& e) {
@@ -217,6 +218,14 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
     lo.seeds = o.ladder_seeds;
     lo.first_seed = load_run_spec(run).seed;
     rungs = ladder_rungs(run, lo);
+  } else if (o.packings > 1) {
+    // N packings at the file's settings: the file's seed, then the next ones.
+    LadderOptions lo;
+    lo.lambdas = {load_run_spec(run).lambda};
+    lo.settings_rungs = false;
+    lo.seeds = o.packings;
+    lo.first_seed = load_run_spec(run).seed;
+    rungs = ladder_rungs(run, lo);
   } else {
     Rung r;
     r.run = run;
@@ -239,12 +248,13 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
     return result;
   }
   for (const Job& j : jobs) say(hooks, "demla compare: DEM run " + j.id + " in " + j.result_file.parent_path().string());
-  run_with_progress(jobs, o.ladder ? o.workers : 1, cache / "logs", "DEM run", hooks);
+  run_with_progress(jobs, o.ladder || o.packings > 1 ? o.workers : 1, cache / "logs", "DEM run", hooks);
 
   // The reports of the rungs (the first is the comparison the report shows in full).
   CompareSettings cs;
   json& report = result.report;
   json ladder_rows = json::array();
+  std::vector<json> packing_reports;  // the packings judged together (the ladder's: none)
   for (std::size_t i = 0; i < rungs.size(); ++i) {
     json r;
     try {
@@ -253,7 +263,30 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
       throw std::runtime_error(rungs[i].name + ": " + e.what());
     }
     if (o.ladder) ladder_rows.push_back(rung_row(rungs[i], r));
+    if (!o.ladder) packing_reports.push_back(r);
     if (i == 0) report = r;
+  }
+  // The verdict over the packings (one packing: its own interval, calibration and bracket).
+  if (!o.ladder) {
+    const json v = packing_verdicts(packing_reports);
+    report["verdicts"] = v["verdicts"];
+    json pk = {{"packings", v["packings"]}, {"targets", v["targets"]}, {"method", v["method"]}, {"runs", json::array()}};
+    for (std::size_t i = 0; i < rungs.size(); ++i) {
+      const json& r = packing_reports[i];
+      json events = json::array();
+      for (const json& d : r["dem"]["failures"]) {
+        events.push_back({{"index", d["index"]}, {"kind", d["kind"]}, {"failure", d["failure"]}, {"la_index", d["la_index"]},
+                          {"c_over_gammaH", d["c_over_gammaH"]}, {"L_over_H", d["L_over_H"]},
+                          {"detached_area_over_H2", d.value("detached_area_over_H2", 0.0)}});
+      }
+      pk["runs"].push_back({{"name", rungs[i].name},
+                            {"seed", load_run_spec(rungs[i].run).seed},
+                            {"run_dir", jobs[i].result_file.parent_path().string()},
+                            {"particles", r["scene"]["particles"]},
+                            {"wall_time_s", r["dem"]["wall_time_s"]},
+                            {"events", events}});
+    }
+    report["packings"] = pk;
   }
   add_provenance(report, current_provenance(o.demla_version, o.threads));
   if (o.ladder) {
@@ -302,29 +335,53 @@ std::string compare_summary_text(const json& report, const std::vector<GateOutco
   std::string s = format("demla compare: %s, lambda %g, %s (calibration %s)\n", sc["name"].get<std::string>().c_str(),
                          sc["lambda"].get<double>(), counted(sc["particles"].get<std::size_t>(), "disc").c_str(),
                          sc["calibration"].get<std::string>().c_str());
-  s += format("  %-3s %-26s %-26s %-22s %-18s\n", "k", "DEM c/(gH) [bracket]", "LA c/(gH) (err)",
+  s += format("  %-3s %-8s %-26s %-30s %-22s %-18s\n", "k", "kind", "DEM c/(gH) [bracket]", "LA failure: c/(gH) (err)",
               "LA on DEM prof. (err)", "L/H DEM / LA");
   const json& d = report["dem"]["failures"];
+  // The entry of `section` whose index is i (LA failures, profiles), or none.
+  auto by_index = [&](const char* section, const json& i) -> const json* {
+    if (!i.is_number_integer() || !report.contains(section)) return nullptr;
+    for (const json& e : report[section]["failures"]) {
+      if (e.value("index", -1) == i.get<int>()) return &e;
+    }
+    return nullptr;
+  };
+  auto pct = [](const json& e, const char* key) {
+    return e.contains(key) && e[key].is_number() ? format("%+.1f %%", 100 * e[key].get<double>()) : std::string("-");
+  };
   for (std::size_t k = 0; k < d.size(); ++k) {
     const json& f = d[k];
-    const json* la = k < report["la"]["failures"].size() ? &report["la"]["failures"][k] : nullptr;
-    const json* lp = report.contains("la_on_dem_profile") && k < report["la_on_dem_profile"]["failures"].size()
-                         ? &report["la_on_dem_profile"]["failures"][k]
-                         : nullptr;
-    const json& e = report["pairs"][k]["errors"];
+    const std::string kind = f.value("kind", std::string("failure"));
+    const json* la = by_index("la", f.contains("la_index") ? f["la_index"] : json(static_cast<int>(k) + 1));
+    const json* lp = kind == "failure" ? by_index("la_on_dem_profile", f["index"]) : nullptr;
+    const json& e = k < report["pairs"].size() ? report["pairs"][k]["errors"] : json::object();
     std::string c_la = "-", c_lp = "-";
     const std::string c_dem =
         format("%.4f [%.4f, %.4f]", f["c_over_gammaH"].get<double>(),
                f["c_bracket"].size() == 2 ? f["c_bracket"][0].get<double>() : std::nan(""),
                f["c_bracket"].size() == 2 ? f["c_bracket"][1].get<double>() : std::nan(""));
-    if (la && e.contains("c_over_gammaH_vs_la") && e["c_over_gammaH_vs_la"].is_number())
-      c_la = format("%.4f (%+.1f %%)", (*la)["c_over_gammaH"].get<double>(), 100 * e["c_over_gammaH_vs_la"].get<double>());
+    if (la && kind == "failure")
+      c_la = format("%d: %.4f (%s)", (*la)["index"].get<int>(), (*la)["c_over_gammaH"].get<double>(),
+                    pct(e, "c_over_gammaH_vs_la").c_str());
     if (lp && lp->value("found", false))
-      c_lp = format("%.4f (%+.1f %%)", (*lp)["c_over_gammaH"].get<double>(),
-                    100 * e["c_over_gammaH_vs_la_on_dem_profile"].get<double>());
-    const std::string lh =
-        format("%.3f / %.3f", f["L_over_H"].get<double>(), la ? (*la)["L_over_H"].get<double>() : std::nan(""));
-    s += format("  %-3zu %-26s %-26s %-22s %-18s\n", k + 1, c_dem.c_str(), c_la.c_str(), c_lp.c_str(), lh.c_str());
+      c_lp = format("%.4f (%s)", (*lp)["c_over_gammaH"].get<double>(), pct(e, "c_over_gammaH_vs_la_on_dem_profile").c_str());
+    const std::string lh = format("%.3f / %s", f["L_over_H"].get<double>(),
+                                  la && kind == "failure" ? format("%.3f", (*la)["L_over_H"].get<double>()).c_str() : "-");
+    s += format("  %-3zu %-8s %-26s %-30s %-22s %-18s\n", k + 1, kind.c_str(), c_dem.c_str(), c_la.c_str(), c_lp.c_str(),
+                lh.c_str());
+  }
+  // The verdict: per failure, quantity and reference.
+  if (report.contains("verdicts") && !report["verdicts"].empty()) {
+    const json& pk = report.contains("packings") ? report["packings"] : json::object();
+    s += format("  verdict over %d packing(s) (targets: c %g %%, L/H %g %%; 95 %% intervals):\n", pk.value("packings", 1),
+                100 * pk["targets"].value("c_over_gammaH", 0.1), 100 * pk["targets"].value("L_over_H", 0.1));
+    for (const json& v : report["verdicts"]) {
+      s += format("    failure %d %-13s vs %-17s DEM %.4f [%.4f, %.4f]  ref %.4f  error %+.1f %% [%+.1f, %+.1f]  %s (n = %d)\n",
+                  v["failure"].get<int>(), v["quantity"].get<std::string>().c_str(), v["reference"].get<std::string>().c_str(),
+                  v["dem_mean"].get<double>(), v["ci_lo"].get<double>(), v["ci_hi"].get<double>(),
+                  v["reference_mean"].get<double>(), 100 * v["error"].get<double>(), 100 * v["error_ci"][0].get<double>(),
+                  100 * v["error_ci"][1].get<double>(), v["verdict"].get<std::string>().c_str(), v["packings"].get<int>());
+    }
   }
   s += format("  run time: DEM %.1f s, LA %.2f s, LA on the DEM profiles %.2f s\n",
               report["dem"]["wall_time_s"].get<double>(), report["la"]["wall_time_s"].get<double>(),

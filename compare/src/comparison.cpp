@@ -286,21 +286,65 @@ json spiral_fit_json(const SpiralFit& f) {
 
 }  // namespace
 
-json pair_failures(const json& report) {
+namespace {
+
+// The crest-retreat span (lo, hi] of L/H that an event's or an LA failure's block takes from
+// the top: from the crest before it to the crest after.
+double overlap(double a0, double a1, double b0, double b1) { return std::max(0.0, std::min(a1, b1) - std::max(a0, b0)); }
+
+}  // namespace
+
+json pair_failures(json& report) {
   json pairs = json::array();
   if (!report.contains("dem")) return pairs;
-  const json& dem_f = report["dem"]["failures"];
+  json& dem_f = report["dem"]["failures"];
+  const json* la_f = report.contains("la") && report["la"].contains("failures") ? &report["la"]["failures"] : nullptr;
+  const json* lp_f = report.contains("la_on_dem_profile") && report["la_on_dem_profile"].contains("failures")
+                         ? &report["la_on_dem_profile"]["failures"]
+                         : nullptr;
+  double dem_before = 0.0;  // the crest before the event, L/H
+  int last_la = -1;         // the LA failure the last DEM failure was paired with (pairs keep order)
+  int ordinal = 0;          // DEM failures so far (slips and remnants not counted)
   for (std::size_t k = 0; k < dem_f.size(); ++k) {
-    const json& d = dem_f[k];
+    json& d = dem_f[k];
+    std::string kind = d.value("kind", std::string("failure"));
+    if (kind.empty()) kind = "failure";  // a record from before events were told apart
+    d["kind"] = kind;
+    const double L = num_or_nan(d, "L_over_H");
     json e = json::object();
-    auto pick = [&](const char* section) -> const json* {
-      if (!report.contains(section) || !report[section].contains("failures")) return nullptr;
-      const json& f = report[section]["failures"];
-      return k < f.size() ? &f[k] : nullptr;
-    };
-    if (const json* la = pick("la")) {
+    json p = {{"index", d.value("index", static_cast<int>(k) + 1)}, {"kind", kind}};
+    if (kind != "failure") {
+      d["failure"] = nullptr;
+      d["la_index"] = nullptr;
+      p["failure"] = nullptr;
+      p["la_index"] = nullptr;
+      p["errors"] = e;
+      pairs.push_back(p);
+      if (std::isfinite(L)) dem_before = std::max(dem_before, L);
+      continue;
+    }
+    d["failure"] = ++ordinal;
+    p["failure"] = ordinal;
+    // By mechanism: the later LA failure whose span of crest retreat overlaps this one's most
+    // (the first of equals); none when no later one overlaps it.
+    const json* la = nullptr;
+    if (la_f && std::isfinite(L)) {
+      double best = 0.0, la_before = 0.0;
+      for (std::size_t j = 0; j < la_f->size(); ++j) {
+        const double Lj = num_or_nan((*la_f)[j], "L_over_H");
+        if (static_cast<int>(j) > last_la && std::isfinite(Lj)) {
+          const double o = overlap(dem_before, L, la_before, Lj);
+          if (o > best) best = o, la = &(*la_f)[j];
+        }
+        if (std::isfinite(Lj)) la_before = Lj;
+      }
+      if (la) last_la = static_cast<int>(la - &(*la_f)[0]);
+    }
+    d["la_index"] = la ? json(la->value("index", last_la + 1)) : json(nullptr);
+    p["la_index"] = d["la_index"];
+    if (la) {
       e["c_over_gammaH_vs_la"] = error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(*la, "c_over_gammaH")));
-      e["L_over_H_vs_la"] = error_or_null(rel_error(num_or_nan(d, "L_over_H"), num_or_nan(*la, "L_over_H")));
+      e["L_over_H_vs_la"] = error_or_null(rel_error(L, num_or_nan(*la, "L_over_H")));
       if (d.contains("c_over_gammaH_calibration_ci") && la->contains("c_over_gammaH")) {
         const double c = (*la)["c_over_gammaH"].get<double>();
         const json& b = d["c_over_gammaH_calibration_ci"];
@@ -311,12 +355,15 @@ json pair_failures(const json& report) {
             error_or_null(rel_error(num_or_nan(d["spiral_fit"], "r0_over_H"), num_or_nan((*la)["mechanism"], "r0_over_H")));
       }
     }
-    if (const json* lp = pick("la_on_dem_profile"); lp && lp->value("found", false)) {
-      e["c_over_gammaH_vs_la_on_dem_profile"] =
-          error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(*lp, "c_over_gammaH")));
-      e["L_over_H_vs_la_on_dem_profile"] = error_or_null(rel_error(num_or_nan(d, "L_over_H"), num_or_nan(*lp, "L_over_H")));
+    // The LA on the DEM's profile before this event: the same profile, so the same index.
+    if (lp_f && k < lp_f->size() && (*lp_f)[k].value("found", false)) {
+      const json& lp = (*lp_f)[k];
+      e["c_over_gammaH_vs_la_on_dem_profile"] = error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(lp, "c_over_gammaH")));
+      e["L_over_H_vs_la_on_dem_profile"] = error_or_null(rel_error(L, num_or_nan(lp, "L_over_H")));
     }
-    pairs.push_back({{"index", d.value("index", static_cast<int>(k) + 1)}, {"errors", e}});
+    p["errors"] = e;
+    pairs.push_back(p);
+    if (std::isfinite(L)) dem_before = std::max(dem_before, L);
   }
   return pairs;
 }
@@ -334,6 +381,11 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
                      {"lambda", spec.lambda},
                      {"particles", cliff.particles},
                      {"height_m", H},
+                     {"r_max_m", dem::derive(spec).r_max_m},
+                     // The prepared cliff's height (its surface behind the face over the front
+                     // ground): it settles below H; the LA on the DEM's profile uses it.
+                     {"prepared_height_m", cliff.geostatic ? json(cliff.geostatic->surface_y_m - dem::derive(spec).y_ground_m)
+                                                           : json(nullptr)},
                      {"unit_weight_kN_m3", spec.unit_weight_N_per_m3 / 1e3},
                      {"phi_deg", spec.phi_deg},
                      {"beta_deg", 90.0},
@@ -349,6 +401,12 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
               {"c_bracket", {f.c_fail_over_gammaH, f.c_over_gammaH}},
               {"L_over_H", f.L_over_H},
               {"L_onset_over_H", f.L_onset_over_H},
+              {"crest_at_rest_over_H", f.crest_at_rest_over_H},
+              {"kind", f.kind.empty() ? std::string("failure") : f.kind},
+              {"mechanism_rear_over_H", error_or_null(f.mechanism_rear_over_H)},
+              {"detached_area_over_H2", f.detached_area_over_H2},
+              {"remnant_fraction", f.remnant_fraction},
+              {"moved_particles", f.moved_particles},
               {"moving_particles", f.moving_particles},
               {"removed_particles", f.removed_particles},
               {"cohesion_kPa", f.cohesion_kPa},

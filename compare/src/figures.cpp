@@ -99,14 +99,23 @@ std::pair<double, double> interval_of(const nlohmann::json& f, const char* key) 
 // The (L/H, c/(gamma H)) points of one failures array, each with its index ("index", else its
 // 1-based position), its bracket and its band (the entry's bracket_key and band_key
 // intervals, when given); entries with found == false or a missing number are skipped.
+// Which DEM events a series takes: every entry, the failures (no kind, or "failure"), or the
+// slips and remnants.
+enum class Events { all, failures, others };
+bool is_failure(const nlohmann::json& f) {
+  return !f.is_object() || !f.contains("kind") || !f["kind"].is_string() || f["kind"] == "failure" || f["kind"] == "";
+}
+
 SequenceSeries series_of(const nlohmann::json& failures, std::string label, const char* bracket_key = nullptr,
-                         const char* band_key = nullptr) {
+                         const char* band_key = nullptr, Events events = Events::all) {
   SequenceSeries s;
   s.label = std::move(label);
   if (!failures.is_array()) return s;
   int position = 0;
   for (const nlohmann::json& f : failures) {
     ++position;
+    if (events == Events::failures && !is_failure(f)) continue;
+    if (events == Events::others && is_failure(f)) continue;
     if (f.is_object() && f.contains("found") && f["found"].is_boolean() && !f["found"].get<bool>()) continue;
     const double L = number_or_nan(f, "L_over_H"), c = number_or_nan(f, "c_over_gammaH");
     if (!std::isfinite(L) || !std::isfinite(c)) continue;
@@ -114,6 +123,8 @@ SequenceSeries series_of(const nlohmann::json& failures, std::string label, cons
     p.L_over_H = L;
     p.c_over_gammaH = c;
     p.index = f.is_object() && f.contains("index") && f["index"].is_number_integer() ? f["index"].get<int>() : position;
+    if (events == Events::failures && f.is_object() && f.contains("failure") && f["failure"].is_number_integer())
+      p.index = f["failure"].get<int>();
     if (bracket_key) std::tie(p.bracket_lo, p.bracket_hi) = interval_of(f, bracket_key);
     if (band_key) std::tie(p.band_lo, p.band_hi) = interval_of(f, band_key);
     s.points.push_back(p);
@@ -153,8 +164,22 @@ SequenceFigureInput sequence_figure_input(const nlohmann::json& report) {
   in.title = "Failure sequence: c/(gamma H) against L/H" + (scene_name.empty() ? "" : " (" + scene_name + ")");
   in.la = series_of(section(section(report, "la"), "failures"), "limit analysis (sequence)", nullptr,
                     "c_over_gammaH_phi_ci");
-  in.la_on_dem_profile =
-      series_of(section(section(report, "la_on_dem_profile"), "failures"), "limit analysis on the DEM profile");
+  // The LA on the DEM's profile before each DEM failure (not before a slip).
+  {
+    nlohmann::json before = nlohmann::json::array();
+    const nlohmann::json& prof = section(section(report, "la_on_dem_profile"), "failures");
+    const nlohmann::json& ev = section(section(report, "dem"), "failures");
+    if (prof.is_array()) {
+      for (std::size_t k = 0; k < prof.size(); ++k) {
+        if (ev.is_array() && k < ev.size() && !is_failure(ev[k])) continue;
+        nlohmann::json e = prof[k];
+        if (ev.is_array() && k < ev.size() && ev[k].contains("failure") && ev[k]["failure"].is_number_integer())
+          e["index"] = ev[k]["failure"];
+        before.push_back(e);
+      }
+    }
+    in.la_on_dem_profile = series_of(before, "limit analysis on the DEM profile");
+  }
   const double lambda = number_or_nan(scene, "lambda");
   std::string dem_label = "DEM";
   if (std::isfinite(lambda)) {
@@ -165,8 +190,32 @@ SequenceFigureInput sequence_figure_input(const nlohmann::json& report) {
   const nlohmann::json& dem = section(report, "dem");
   if (dem.is_object() && dem.contains("erosion") && dem["erosion"].is_string())
     dem_label += ", " + dem["erosion"].get<std::string>() + " erosion";
-  SequenceSeries d = series_of(section(dem, "failures"), dem_label, "c_bracket", "c_over_gammaH_calibration_ci");
+  SequenceSeries d =
+      series_of(section(dem, "failures"), dem_label, "c_bracket", "c_over_gammaH_calibration_ci", Events::failures);
   if (!d.points.empty()) in.dem.push_back(std::move(d));
+  in.dem_slips = series_of(section(dem, "failures"), "DEM slips and remnants (not paired)", nullptr, nullptr, Events::others);
+  // The packings' means, per failure: the c and L rows against the pure LA.
+  const nlohmann::json& v = section(report, "verdicts");
+  const nlohmann::json& pk = section(report, "packings");
+  const int n = pk.is_object() && pk.contains("packings") && pk["packings"].is_number_integer() ? pk["packings"].get<int>() : 1;
+  if (v.is_array() && n > 1) {
+    in.dem_mean.label = "DEM mean over " + std::to_string(n) + " packings, 95 % intervals";
+    for (const nlohmann::json& c : v) {
+      if (c.value("reference", "") != "la" || c.value("quantity", "") != "c_over_gammaH") continue;
+      for (const nlohmann::json& l : v) {
+        if (l.value("reference", "") != "la" || l.value("quantity", "") != "L_over_H" || l["failure"] != c["failure"]) continue;
+        SequencePointLH p;
+        p.index = c["failure"].get<int>();
+        p.c_over_gammaH = number_or_nan(c, "dem_mean");
+        p.L_over_H = number_or_nan(l, "dem_mean");
+        p.bracket_lo = number_or_nan(c, "ci_lo");
+        p.bracket_hi = number_or_nan(c, "ci_hi");
+        p.L_lo = number_or_nan(l, "ci_lo");
+        p.L_hi = number_or_nan(l, "ci_hi");
+        in.dem_mean.points.push_back(p);
+      }
+    }
+  }
   return in;
 }
 
@@ -175,14 +224,16 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
   fs::create_directories(gnuplot_dir(dir));
   std::string plot;
   const auto add = [&](const std::string& clause) { plot += (plot.empty() ? "plot " : ", \\\n     ") + clause; };
-  // Columns: 1 L/H, 2 c/(gamma H), 3 the failure's index, 4-5 its bracket, 6-7 its band
-  // (NaN when absent: gnuplot skips the bar).
+  // Columns: 1 L/H, 2 c/(gamma H), 3 the failure's index, 4-5 its bracket, 6-7 its band, 8-9
+  // an interval of L/H (NaN when absent: gnuplot skips the bar).
   const auto write_series = [&](const SequenceSeries& s, const std::string& file) {
-    std::string text = "# " + s.label + "\n# L_over_H c_over_gammaH index c_bracket_lo c_bracket_hi c_band_lo c_band_hi\n";
+    std::string text =
+        "# " + s.label + "\n# L_over_H c_over_gammaH index c_bracket_lo c_bracket_hi c_band_lo c_band_hi L_lo L_hi\n";
     const auto field = [](double v) { return std::isfinite(v) ? text::number(v) : std::string("NaN"); };
     for (const SequencePointLH& p : s.points)
       text += text::number(p.L_over_H) + ' ' + text::number(p.c_over_gammaH) + ' ' + std::to_string(p.index) + ' ' + field(p.bracket_lo) +
-              ' ' + field(p.bracket_hi) + ' ' + field(p.band_lo) + ' ' + field(p.band_hi) + '\n';
+              ' ' + field(p.bracket_hi) + ' ' + field(p.band_lo) + ' ' + field(p.band_hi) + ' ' + field(p.L_lo) + ' ' +
+              field(p.L_hi) + '\n';
     dem::write_text_atomically(gnuplot_dir(dir) / file, text);
   };
   const auto has = [](const SequenceSeries& s, double SequencePointLH::*lo) {
@@ -234,6 +285,18 @@ bool sequence_figure(const fs::path& dir, const std::string& name, const Sequenc
     add("'" + file + "' using 1:2 with linespoints pt " + std::to_string(pts[k % 4]) + " ps 1.6 lw 1.5 lc rgb '" +
         colours[k % 4] + "' title " + gp_quote(input.dem[k].label));
     numbers(file, colours[k % 4], "char 1.2, char 0.9");
+  }
+  if (!input.dem_slips.points.empty()) {
+    const std::string file = name + "_dem_slips.dat";
+    write_series(input.dem_slips, file);
+    add("'" + file + "' using 1:2 with points pt 2 ps 1.4 lw 1.5 lc rgb '#888888' title " + gp_quote(input.dem_slips.label));
+  }
+  if (!input.dem_mean.points.empty()) {
+    const std::string file = name + "_dem_mean.dat";
+    write_series(input.dem_mean, file);
+    add("'" + file + "' using 1:2:8:9:4:5 with xyerrorbars pt 7 ps 1.2 lw 1.5 lc rgb '#111111' title " +
+        gp_quote(input.dem_mean.label));
+    numbers(file, "#111111", "char -1.2, char 0.9");
   }
   if (plot.empty()) {
     remove_quietly(dir / (name + ".png"));

@@ -395,6 +395,23 @@ const json* find_failure(const json& report, const char* side, int k) {
   return nullptr;
 }
 
+// DEM failure k: the entry of report["dem"]["failures"] numbered k among the failures
+// ("failure", comparison.hpp pair_failures: slips and remnants have none); a report from
+// before events were told apart (no entry has "failure"): the one whose index is k.
+const json* find_dem_failure(const json& report, int k) {
+  const json* f = report.is_object() && report.contains("dem") && report["dem"].is_object() && report["dem"].contains("failures")
+                      ? &report["dem"]["failures"]
+                      : nullptr;
+  if (!f || !f->is_array()) return nullptr;
+  bool numbered = false;
+  for (const json& e : *f) {
+    if (!e.is_object() || !e.contains("failure")) continue;
+    numbered = true;
+    if (e["failure"].is_number_integer() && e["failure"].get<std::int64_t>() == k) return &e;
+  }
+  return numbered ? nullptr : find_failure(report, "dem", k);
+}
+
 std::string message_of(const json& obj) {
   if (!obj.is_object()) return "";
   auto it = obj.find("message");
@@ -417,7 +434,7 @@ Figure mechanism_figure(const json& mechanism, GateQuantity q, const std::string
 }
 
 Figure dem_figure(const json& report, const Gate& g) {
-  const json* f = find_failure(report, "dem", g.failure);
+  const json* f = find_dem_failure(report, g.failure);
   const std::string k = std::to_string(g.failure);
   if (!f) return {std::nullopt, "no DEM failure " + k + " in the report (a failure that did not happen counts as failed)"};
   if (g.quantity == GateQuantity::c_over_gammaH || g.quantity == GateQuantity::L_over_H) {
@@ -437,8 +454,19 @@ Figure dem_figure(const json& report, const Gate& g) {
 
 Figure reference_figure(const json& report, const Gate& g) {
   const bool pure = g.reference == GateReference::la;
-  const json* f = find_failure(report, pure ? "la" : "la_on_dem_profile", g.failure);
+  // The reference of DEM failure k: the LA failure paired with it by mechanism ("la_index"),
+  // or the LA on the DEM's profile before the same event ("index"); a report from before the
+  // pairing by mechanism: the reference's failure k.
+  const json* d = find_dem_failure(report, g.failure);
   const std::string k = std::to_string(g.failure);
+  const json* f = nullptr;
+  if (d && d->contains("failure")) {
+    const json& key = pure ? (*d)["la_index"] : (*d)["index"];
+    if (pure && !key.is_number_integer()) return {std::nullopt, "no LA failure is paired with DEM failure " + k + " by mechanism"};
+    if (key.is_number_integer()) f = find_failure(report, pure ? "la" : "la_on_dem_profile", key.get<int>());
+  } else {
+    f = find_failure(report, pure ? "la" : "la_on_dem_profile", g.failure);
+  }
   if (!f) {
     return {std::nullopt, pure ? "no LA failure " + k + " in the report"
                                : "no LA on the DEM profile before DEM failure " + k + " in the report"};

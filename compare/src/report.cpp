@@ -136,6 +136,10 @@ const json& at(const json& j, const char* key) {
   return it != j.end() ? *it : none;
 }
 bool has(const json& j, const char* key) { return !at(j, key).is_null(); }
+const json& nothing() {
+  static const json none;
+  return none;
+}
 
 std::string text_of(const json& v) {
   if (v.is_null()) return "";
@@ -297,15 +301,21 @@ void failures_section(const json& r, std::vector<Block>& doc) {
   const auto la = by_index(at(at(r, "la"), "failures"));
   const auto prof = by_index(at(at(r, "la_on_dem_profile"), "failures"));
   const auto pairs = by_index(at(r, "pairs"));
+  // One row per DEM event (with none, per LA failure).
   std::set<long long> idx;
-  for (const auto* m : {&dem, &la, &prof, &pairs})
+  std::vector<const std::map<long long, const json*>*> sources = {&dem};
+  if (dem.empty()) sources = {&la, &prof, &pairs};
+  for (const auto* m : sources)
     for (const auto& [k, v] : *m) idx.insert(k);
   if (idx.empty()) return;
   Table t;
   t.csv_name = "failures.csv";
-  t.caption = "Failures: DEM against the limit analysis (LA: the pure sequence; LA on DEM profile: the LA "
-              "mechanism on the DEM's own profile before that failure). Relative errors are (DEM - LA) / LA.";
-  t.header = {"failure",
+  t.caption = "DEM events against the limit analysis (LA: the pure sequence's failure paired with the DEM failure "
+              "by mechanism; LA on DEM profile: the LA mechanism on the DEM's own profile before that event; "
+              "slips and remnants are not paired). Relative errors are (DEM - LA) / LA.";
+  t.header = {"event",
+              "kind",
+              "LA failure",
               "DEM c/(gamma H)",
               "DEM c/(gamma H) bracket",
               "LA c/(gamma H)",
@@ -324,9 +334,13 @@ void failures_section(const json& r, std::vector<Block>& doc) {
               "DEM cohesion (kPa)",
               "DEM wall time (s)",
               "LA cascade",
-              "LA on DEM profile note"};
+              "LA on DEM profile note",
+              "DEM detached area / H^2",
+              "DEM crest, older measure (L/H)"};
   // Errors are fractions ((DEM - LA) / LA); intervals are two fields, _lo and _hi.
   t.csv_header = {"index",
+                  "kind",
+                  "la_index",
                   "dem_c_over_gammaH",
                   "dem_c_over_gammaH_bracket_lo", "dem_c_over_gammaH_bracket_hi",
                   "la_c_over_gammaH",
@@ -345,17 +359,24 @@ void failures_section(const json& r, std::vector<Block>& doc) {
                   "dem_cohesion_kPa",
                   "dem_wall_time_s",
                   "la_cascade",
-                  "la_on_dem_profile_note"};
+                  "la_on_dem_profile_note",
+                  "dem_detached_area_over_H2",
+                  "dem_crest_at_rest_over_H"};
   for (const long long k : idx) {
     const json& d = entry(dem, k);
-    const json& l = entry(la, k);
-    const json& p = entry(prof, k);
+    const bool paired = !dem.empty();  // a report with DEM events pairs by mechanism (la_index)
+    const json& li = at(d, "la_index");
+    const json& l = !paired ? entry(la, k) : li.is_number_integer() ? entry(la, li.get<long long>()) : nothing();
+    const std::string kind = !d.is_object() ? std::string() : has(d, "kind") ? text_of(at(d, "kind")) : std::string("failure");
+    const json& p = kind == "failure" || !paired ? entry(prof, k) : nothing();
     const json& e = at(entry(pairs, k), "errors");
     const Cell bracket = range_cell(at(d, "c_bracket"));
     std::string note = text_of(at(p, "message"));
     if (at(p, "found").is_boolean() && !at(p, "found").get<bool>())
       note = "not found" + (note.empty() ? std::string() : ": " + note);
-    t.rows.push_back({plain(std::to_string(k)), number_cell(at(d, "c_over_gammaH"), fixed(4)), bracket,
+    t.rows.push_back({plain(std::to_string(k)), kind.empty() ? absent() : plain(kind),
+                      paired ? text_cell(li) : text_cell(at(l, "index")),
+                      number_cell(at(d, "c_over_gammaH"), fixed(4)), bracket,
                       number_cell(at(l, "c_over_gammaH"), fixed(4)), number_cell(at(p, "c_over_gammaH"), fixed(4)),
                       percent_cell(at(e, "c_over_gammaH_vs_la")),
                       percent_cell(at(e, "c_over_gammaH_vs_la_on_dem_profile")),
@@ -365,7 +386,8 @@ void failures_section(const json& r, std::vector<Block>& doc) {
                       number_cell(at(p, "L_over_H"), fixed(3)), percent_cell(at(e, "L_over_H_vs_la")),
                       percent_cell(at(e, "L_over_H_vs_la_on_dem_profile")), text_cell(at(d, "moving_particles")),
                       number_cell(at(d, "cohesion_kPa"), fixed(1)), number_cell(at(d, "wall_time_s"), fixed(1)),
-                      flag_cell(at(l, "cascade"), "true", "false"), note.empty() ? absent() : plain(note)});
+                      flag_cell(at(l, "cascade"), "true", "false"), note.empty() ? absent() : plain(note),
+                      number_cell(at(d, "detached_area_over_H2"), fixed(4)), number_cell(at(d, "crest_at_rest_over_H"), fixed(3))});
   }
   doc.push_back(heading(2, "Failures"));
   Block bl;
@@ -611,11 +633,52 @@ bool usable_file(const fs::path& p) {
   return fs::is_regular_file(p, ec) && fs::file_size(p, ec) > 0;
 }
 
-void figures_section(const fs::path& dir, const json& r, std::vector<Block>& doc, ReportWritten& w) {
+// The verdict over the packings (verdict.hpp): per failure, quantity and reference, the DEM
+// mean with its interval, the reference, the error with its interval and the word.
+void verdicts_section(const json& r, std::vector<Block>& doc) {
+  const json& v = at(r, "verdicts");
+  if (!v.is_array() || v.empty()) return;
+  const json& pk = at(r, "packings");
+  doc.push_back(heading(2, "Verdict: DEM against limit analysis"));
+  std::string intro = "Over " + count_of(at(pk, "packings"), "packing") + "; targets: c/(gamma H) " +
+                      text_of(at(at(pk, "targets"), "c_over_gammaH")) + ", L/H " +
+                      text_of(at(at(pk, "targets"), "L_over_H")) + " (relative). " + text_of(at(pk, "method")) + ".";
+  doc.push_back(paragraph(intro));
+  Table t;
+  t.caption = "Verdict per DEM failure (slips and remnants not paired)";
+  t.csv_name = "verdicts.csv";
+  t.header = {"failure", "quantity", "reference", "packings", "DEM mean", "DEM 95 % interval", "reference", "error",
+              "error 95 % interval", "verdict"};
+  t.csv_header = {"failure", "quantity", "reference", "packings", "dem_mean", "ci_lo", "ci_hi", "reference_mean",
+                  "error", "error_ci_lo", "error_ci_hi", "verdict"};
+  for (const json& e : v) {
+    const json& ec = at(e, "error_ci");
+    Cell eci{kAbsent, {"", ""}};
+    if (ec.is_array() && ec.size() == 2) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "[%+.1f, %+.1f] %%", 100 * ec[0].get<double>(), 100 * ec[1].get<double>());
+      eci = {buf, {text_of(ec[0]), text_of(ec[1])}};
+    }
+    t.rows.push_back({text_cell(at(e, "failure")), text_cell(at(e, "quantity")), text_cell(at(e, "reference")),
+                      text_cell(at(e, "packings")), number_cell(at(e, "dem_mean"), fixed(4)),
+                      range_cell(json::array({at(e, "ci_lo"), at(e, "ci_hi")})), number_cell(at(e, "reference_mean"), fixed(4)),
+                      percent_cell(at(e, "error")), eci, text_cell(at(e, "verdict"))});
+  }
+  Block b;
+  b.kind = Block::Kind::table;
+  b.table = std::move(t);
+  doc.push_back(std::move(b));
+}
+
+// first_only: the sequence figure (the paper's figure 24) alone, shown under the verdict;
+// else every other figure.
+void figures_section(const fs::path& dir, const json& r, std::vector<Block>& doc, ReportWritten& w, bool first_only = false) {
   const json& figs = at(r, "figures");
   if (!figs.is_array() || figs.empty()) return;
-  doc.push_back(heading(2, "Figures"));
+  auto is_sequence = [](const json& f) { return text_of(at(f, "file")).rfind("sequence.", 0) == 0; };
+  if (!first_only) doc.push_back(heading(2, "Figures"));
   for (const json& f : figs) {
+    if (is_sequence(f) != first_only) continue;
     Figure fig;
     fig.file = text_of(at(f, "file"));
     fig.svg = text_of(at(f, "svg"));
@@ -809,13 +872,17 @@ ReportWritten write_report(const fs::path& dir, const json& report) {
   doc.push_back(heading(1, title));
   const std::string verdict_text = verdict(at(report, "gates"), w);
   if (!verdict_text.empty()) doc.push_back(paragraph(verdict_text));
-  run_section(report, doc);
+  // The answer first: the verdict and the paper's figure 24; the provenance last.
+  verdicts_section(report, doc);
+  figures_section(dir, report, doc, w, true);
   failures_section(report, doc);
   spirals_section(report, doc);
   gates_section(report, verdict_text, doc);
   ladder_section(report, doc);
   stability_section(report, doc);
   figures_section(dir, report, doc, w);
+  doc.push_back(heading(2, "Provenance"));
+  run_section(report, doc);
 
   const auto put = [&](const std::string& file, const std::string& text) {
     dem::write_text_atomically(dir / file, text);
@@ -831,7 +898,8 @@ ReportWritten write_report(const fs::path& dir, const json& report) {
     written_csv.insert(b.table.csv_name);
   }
   // No CSV of an earlier run stays beside a report without that table.
-  for (const char* csv : {"failures.csv", "spirals.csv", "gates.csv", "ladder.csv", "ladder_by_lambda.csv", "stability.csv"}) {
+  for (const char* csv : {"failures.csv", "spirals.csv", "gates.csv", "ladder.csv", "ladder_by_lambda.csv", "stability.csv",
+                          "verdicts.csv"}) {
     if (written_csv.count(csv)) continue;
     std::error_code ec;
     fs::remove(dir / csv, ec);

@@ -174,9 +174,9 @@ void CliffProgress::event(const char* what, const dem::SuccessiveFailure& f, con
         f.quiet_steps ? ", quiet phase " + std::to_string(f.quiet_steps) + " damped steps moved discs by up to " +
                             std::to_string(f.quiet_move_over_r_max).substr(0, 6) + " r_max"
                       : "";
-    std::snprintf(line, sizeof line, "failure %d of %u at rest at step %llu (%s): crest at %.3f H, %s removed, %u left%s%s",
+    std::snprintf(line, sizeof line, "failure %d of %u at rest at step %llu (%s): a %s, crest at %.3f H, %s removed, %u left%s%s",
                   f.index, failures_, static_cast<unsigned long long>(s.step),
-                  f.rest_by.empty() ? "not at rest" : f.rest_by.c_str(), f.crest_at_rest_over_H,
+                  f.rest_by.empty() ? "not at rest" : f.rest_by.c_str(), f.kind.c_str(), f.L_over_H,
                   counted(f.removed_particles, "disc").c_str(), f.particles_at_rest, quiet_phase.c_str(), eta.c_str());
   }
   out_.line(line);

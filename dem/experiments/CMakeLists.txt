@@ -12,6 +12,7 @@ demla_add_library(demla_experiments ALIAS demla::experiments
     src/calibration_studies.cpp  # the side studies: definitions and analyses
     src/expansion.cpp            # the expansion method: discs grown in stages to equilibrium
     src/cliff.cpp                # the cliff of figure 20 as a staged scene, its weathering
+    src/cliff_events.cpp         # what an event did on its rest profile: crest, detached mass, kind
     src/cliff_record.cpp         # cliff.json and the weathering's progress file: one reader, one writer
     src/cliff_run.cpp            # a `demla cliff` run in a folder: preparation, weathering, resume
     src/driver.cpp               # the staged-run driver: run file, progress with ETA, interrupt

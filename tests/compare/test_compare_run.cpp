@@ -62,7 +62,11 @@ TEST(CompareRun, InputsAreRefusedNamingTheOptionOrFile) {
   CompareRequest run_and_ladder = small_request(out);
   run_and_ladder.run = out;
   run_and_ladder.ladder = true;
-  EXPECT_EQ(refusal(run_and_ladder), "--run takes one run: not with --ladder or --emit-jobs");
+  EXPECT_EQ(refusal(run_and_ladder), "--run takes one run: not with --ladder, --packings or --emit-jobs");
+  CompareRequest run_and_packings = small_request(out);
+  run_and_packings.run = out;
+  run_and_packings.packings = 3;
+  EXPECT_EQ(refusal(run_and_packings), "--run takes one run: not with --ladder, --packings or --emit-jobs");
 
   CompareRequest add_alone = small_request(out);
   add_alone.ladder_add = {out / "report.json"};
@@ -164,12 +168,15 @@ TEST(CompareRun, SummaryTextHoldsTheReportsFiguresAsPrinted) {
                     0),
             0u)
       << s;
-  // Failure 1: DEM with its bracket, LA and LA on the DEM profile with their errors, L/H of both.
-  EXPECT_NE(s.find("  1   0.0896 [0.0889, 0.0896]    0.1377 (-34.9 %)           0.1302 (-31.2 %)       0.378 / 0.462     \n"),
+  // Event 1: its kind, DEM with its bracket, the LA failure it is paired with and the LA on the
+  // DEM profile with their errors, L/H of both.
+  EXPECT_NE(s.find("  1   failure  0.0896 [0.0889, 0.0896]    1: 0.1377 (-34.9 %)            0.1302 (-31.2 %)       "
+                   "0.378 / 0.462     \n"),
             std::string::npos)
       << s;
-  // Failure 2: no LA on the DEM profile found.
-  EXPECT_NE(s.find("  2   0.0512 [0.0505, 0.0512]    0.0701 (-27.0 %)           -                      0.611 / 0.733     \n"),
+  // Event 2: no LA on the DEM profile found.
+  EXPECT_NE(s.find("  2   failure  0.0512 [0.0505, 0.0512]    2: 0.0701 (-27.0 %)            -                      "
+                   "0.611 / 0.733     \n"),
             std::string::npos)
       << s;
   EXPECT_NE(s.find("  run time: DEM 61.2 s, LA 0.40 s, LA on the DEM profiles 3.00 s\n"), std::string::npos);

@@ -133,7 +133,7 @@ TEST(Comparison, RunFolderIsCheckedThroughItsRecord) {
 }
 
 TEST(Comparison, PairsFailureKWithFailureKAndSignsTheErrors) {
-  const json report = {
+  json report = {
       {"dem", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.09}, {"L_over_H", 0.4},
                               {"spiral_fit", {{"ok", true}, {"r0_over_H", 1.1}}}},
                              {{"index", 2}, {"c_over_gammaH", 0.06}, {"L_over_H", 0.8}}}}}},
@@ -153,12 +153,62 @@ TEST(Comparison, PairsFailureKWithFailureKAndSignsTheErrors) {
   EXPECT_FALSE(p[1]["errors"].contains("c_over_gammaH_vs_la_on_dem_profile"));
 }
 
+// Pairing by mechanism, not by index: slips and remnants are listed without a pair and not
+// numbered; each DEM failure goes with the later LA failure whose span of crest retreat
+// overlaps its own most. Here DEM failure 1 (0 to 0.30) is LA 1's (0 to 0.46); a slip (the
+// crest where it was) and a remnant follow; DEM failure 2 (0.30 to 0.95) overlaps LA 2 (0.46
+// to 0.73) by 0.27 and LA 3 (0.73 to 0.93) by 0.20: LA 2's; DEM failure 3 (0.95 to 1.0) lies
+// past every LA block's span but LA 4's (0.93 to 1.06): LA 4's, so LA 3 goes unpaired. Paired
+// by index, DEM event 2 (the slip) would have met LA 2.
+TEST(Comparison, PairsFailuresByMechanismAndLeavesSlipsOut) {
+  auto f = [](int i, const char* kind, double c, double L) {
+    return json{{"index", i}, {"kind", kind}, {"c_over_gammaH", c}, {"L_over_H", L}};
+  };
+  json report = {
+      {"dem", {{"failures", {f(1, "failure", 0.12, 0.30), f(2, "slip", 0.08, 0.30), f(3, "remnant", 0.07, 0.30),
+                             f(4, "failure", 0.05, 0.95), f(5, "failure", 0.03, 1.0)}}}},
+      {"la", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.1377}, {"L_over_H", 0.46}},
+                            {{"index", 2}, {"c_over_gammaH", 0.0571}, {"L_over_H", 0.73}},
+                            {{"index", 3}, {"c_over_gammaH", 0.0342}, {"L_over_H", 0.93}},
+                            {{"index", 4}, {"c_over_gammaH", 0.0233}, {"L_over_H", 1.06}}}}}},
+      {"la_on_dem_profile", {{"failures", {{{"index", 1}, {"found", true}, {"c_over_gammaH", 0.13}, {"L_over_H", 0.4}},
+                                           {{"index", 2}, {"found", true}, {"c_over_gammaH", 0.09}, {"L_over_H", 0.5}},
+                                           {{"index", 3}, {"found", true}, {"c_over_gammaH", 0.08}, {"L_over_H", 0.5}},
+                                           {{"index", 4}, {"found", true}, {"c_over_gammaH", 0.05}, {"L_over_H", 0.9}}}}}}};
+  const json p = pair_failures(report);
+  ASSERT_EQ(p.size(), 5u);
+  const json& d = report["dem"]["failures"];
+  EXPECT_EQ(d[0]["failure"], 1);
+  EXPECT_EQ(d[0]["la_index"], 1);
+  EXPECT_TRUE(d[1]["failure"].is_null());
+  EXPECT_TRUE(d[2]["la_index"].is_null());
+  EXPECT_EQ(p[1]["kind"], "slip");
+  EXPECT_TRUE(p[1]["errors"].empty());
+  EXPECT_TRUE(p[2]["errors"].empty());
+  EXPECT_EQ(d[3]["failure"], 2);
+  EXPECT_EQ(d[3]["la_index"], 2);
+  EXPECT_NEAR(p[3]["errors"]["c_over_gammaH_vs_la"].get<double>(), 0.05 / 0.0571 - 1.0, 1e-12);
+  EXPECT_NEAR(p[3]["errors"]["L_over_H_vs_la"].get<double>(), 0.95 / 0.73 - 1.0, 1e-12);
+  // The LA on the DEM profile before the same event (index 4), not before DEM failure 2's index.
+  EXPECT_NEAR(p[3]["errors"]["c_over_gammaH_vs_la_on_dem_profile"].get<double>(), 0.0, 1e-12);
+  EXPECT_EQ(d[4]["failure"], 3);
+  EXPECT_EQ(d[4]["la_index"], 4);
+  EXPECT_FALSE(p[4]["errors"].contains("c_over_gammaH_vs_la_on_dem_profile"));  // no profile entry 5
+  // A record from before events had kinds: every event a failure, in order.
+  json old = {{"dem", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.1}, {"L_over_H", 0.3}}}}}},
+              {"la", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.1377}, {"L_over_H", 0.46}}}}}}};
+  pair_failures(old);
+  EXPECT_EQ(old["dem"]["failures"][0]["kind"], "failure");
+  EXPECT_EQ(old["dem"]["failures"][0]["la_index"], 1);
+}
+
 // A DEM c/(gamma H) band that holds the LA's: la_in_dem_calibration_band, and not for one outside.
 TEST(Comparison, PairSaysWhetherTheLaLiesInTheDemCalibrationBand) {
-  const json report = {
-      {"dem", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.15}, {"c_over_gammaH_calibration_ci", {0.125, 0.18}}},
-                             {{"index", 2}, {"c_over_gammaH", 0.08}, {"c_over_gammaH_calibration_ci", {0.067, 0.096}}}}}}},
-      {"la", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.1377}}, {{"index", 2}, {"c_over_gammaH", 0.0571}}}}}}};
+  json report = {
+      {"dem", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.15}, {"L_over_H", 0.4}, {"c_over_gammaH_calibration_ci", {0.125, 0.18}}},
+                             {{"index", 2}, {"c_over_gammaH", 0.08}, {"L_over_H", 0.7}, {"c_over_gammaH_calibration_ci", {0.067, 0.096}}}}}}},
+      {"la", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.1377}, {"L_over_H", 0.46}},
+                            {{"index", 2}, {"c_over_gammaH", 0.0571}, {"L_over_H", 0.73}}}}}}};
   const json p = pair_failures(report);
   ASSERT_EQ(p.size(), 2u);
   EXPECT_TRUE(p[0]["errors"]["la_in_dem_calibration_band"].get<bool>());

@@ -36,3 +36,9 @@ demla_add_test(demla_experiments_cliff_record_tests
 demla_add_test(demla_experiments_driver_tests
   SOURCES test_driver.cpp
   LIBS demla::experiments)
+
+# What an event of a weathering cliff did (crest on the rest profile, detached mass, kind), on
+# built states.
+demla_add_test(demla_experiments_cliff_events_tests
+  SOURCES test_cliff_events.cpp
+  LIBS demla::experiments)

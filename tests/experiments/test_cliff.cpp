@@ -436,9 +436,9 @@ TEST(Cliff, WeatheringBracketsTheFirstFailureTo1PercentReproducibly) {
   EXPECT_LE(a.c_stand_N_per_m - a.c_fail_N_per_m, 0.01 * a.c_stand_N_per_m);
   EXPECT_GT(a.moving_particles, 0u);
   EXPECT_GT(a.c_over_gammaH, 0.0);
-  EXPECT_GE(a.L_over_H, 0.0);
+  EXPECT_GE(a.L_onset_over_H, 0.0);
   std::printf("first failure: %s; c/(gamma H) = %.4f, L/H = %.3f, %u moving, %llu DEM steps, %.2f s\n", a.message.c_str(),
-              a.c_over_gammaH, a.L_over_H, a.moving_particles, static_cast<unsigned long long>(a.dem_steps), a.seconds);
+              a.c_over_gammaH, a.L_onset_over_H, a.moving_particles, static_cast<unsigned long long>(a.dem_steps), a.seconds);
   const FirstFailure b = weather_to_first_failure(p.spec, p.scene, p.final);
   EXPECT_EQ(a.c_stand_N_per_m, b.c_stand_N_per_m);
   EXPECT_EQ(a.c_fail_N_per_m, b.c_fail_N_per_m);
@@ -519,7 +519,7 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
   EXPECT_EQ(first.c_fail_N_per_m, r.failures[0].c_fail_N_per_m);
   // The same onset, not only the same bracket: what moves and where the crest is.
   EXPECT_EQ(first.moving_particles, r.failures[0].moving_particles);
-  EXPECT_EQ(first.L_over_H, r.failures[0].L_onset_over_H);
+  EXPECT_EQ(first.L_onset_over_H, r.failures[0].L_onset_over_H);
   // Reproducible: a second sequence of two failures gives the same brackets, the same discs
   // removed and the same rest states (positions bit for bit).
   SuccessiveSpec w2 = w;
@@ -533,6 +533,40 @@ TEST(Cliff, SuccessiveFailuresUnderStrongErosionRetreatTheCrest) {
     EXPECT_EQ(again.failures[k].rest_step, r.failures[k].rest_step);
     EXPECT_EQ(again.failures[k].L_over_H, r.failures[k].L_over_H);
   }
+}
+
+// The crest retreat must not depend on when the onset is seen: a seeded fault (the onset's
+// threshold raised tenfold) once moved the test cliff's first-failure L/H from 0.296 to 0.418
+// (the rearmost moving top disc at a later detection) at the same cohesion, and no test
+// failed. L/H is now measured on the rest profile from the failing trial's start
+// (cliff_events.hpp): with the threshold x10 it stays within one strip (2 r_max / H) of the
+// default's, while the onset-based L moves. Each event is classified, and the first one here
+// is a failure that detached discs.
+TEST(Cliff, CrestRetreatDoesNotDependOnWhenTheOnsetIsSeen) {
+  const Prepared& p = prepared();
+  ASSERT_EQ(p.results.size(), p.scene.stages.size());
+  const CliffDerived d = derive(p.spec);
+  SuccessiveSpec w;
+  w.failures = 1;
+  SuccessiveSpec late = w;
+  late.weathering.onset_ke_ratio *= 10.0;
+  const SuccessiveResult a = weather_successive(p.spec, p.scene, p.final, w);
+  const SuccessiveResult b = weather_successive(p.spec, p.scene, p.final, late);
+  ASSERT_EQ(a.failures.size(), 1u) << a.stop_message;
+  ASSERT_EQ(b.failures.size(), 1u) << b.stop_message;
+  const SuccessiveFailure& fa = a.failures[0];
+  const SuccessiveFailure& fb = b.failures[0];
+  std::printf("onset x1: c/(gamma H) %.4f, L/H %.3f (onset %.3f, older %.3f), rear %.3f, detached %.4f H^2, %s\n",
+              fa.c_over_gammaH, fa.L_over_H, fa.L_onset_over_H, fa.crest_at_rest_over_H, fa.mechanism_rear_over_H,
+              fa.detached_area_over_H2, fa.kind.c_str());
+  std::printf("onset x10: c/(gamma H) %.4f, L/H %.3f (onset %.3f, older %.3f), rear %.3f, detached %.4f H^2, %s\n",
+              fb.c_over_gammaH, fb.L_over_H, fb.L_onset_over_H, fb.crest_at_rest_over_H, fb.mechanism_rear_over_H,
+              fb.detached_area_over_H2, fb.kind.c_str());
+  EXPECT_NEAR(fa.L_over_H, fb.L_over_H, 2.0 * d.r_max_m / p.spec.height_m);
+  EXPECT_EQ(fa.kind, "failure");
+  EXPECT_GT(fa.detached_area_over_H2, w.min_failure_area_over_H2);
+  EXPECT_GT(fa.moved_particles, 0u);
+  EXPECT_GE(fa.mechanism_rear_over_H, fa.L_over_H - 2.0 * d.r_max_m / p.spec.height_m);
 }
 
 // Resumed after failure 1 from its rest state and record (what `demla cliff --resume` does

@@ -1,5 +1,6 @@
 // The cliff of figure 20 as a staged scene, and its read-outs (cliff.hpp). Public API only.
 #include "demla/experiments/cliff.hpp"
+#include "demla/experiments/cliff_events.hpp"
 #include "demla/text/number.hpp"
 
 #include <algorithm>
@@ -141,6 +142,15 @@ void validate(const SuccessiveSpec& w) {
   }
   if (!(w.min_c_over_gammaH >= 0.0) || !std::isfinite(w.min_c_over_gammaH)) {
     fail("weathering.min_c_over_gammaH", "must be >= 0 and finite");
+  }
+  if (!(w.crest_move_over_r_max > 0.0) || !std::isfinite(w.crest_move_over_r_max)) {
+    fail("weathering.crest_move_over_r_max", "must be > 0 and finite");
+  }
+  if (!(w.min_failure_area_over_H2 >= 0.0 && w.min_failure_area_over_H2 < 1.0)) {
+    fail("weathering.min_failure_area_over_H2", "must be in [0, 1)");
+  }
+  if (!(w.max_remnant_fraction >= 0.0 && w.max_remnant_fraction <= 1.0)) {
+    fail("weathering.max_remnant_fraction", "must be in [0, 1]");
   }
   if (!(w.min_follow_crossings >= 0.0 && w.max_follow_crossings > w.min_follow_crossings) ||
       !std::isfinite(w.max_follow_crossings)) {
@@ -324,6 +334,9 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
       {"weathering.rest_damping", dbl(s.weathering.rest_damping)},
       {"weathering.max_quiet_crossings", dbl(s.weathering.max_quiet_crossings)},
       {"weathering.min_c_over_gammaH", dbl(s.weathering.min_c_over_gammaH)},
+      {"weathering.crest_move_over_r_max", dbl(s.weathering.crest_move_over_r_max)},
+      {"weathering.min_failure_area_over_H2", dbl(s.weathering.min_failure_area_over_H2)},
+      {"weathering.max_remnant_fraction", dbl(s.weathering.max_remnant_fraction)},
   };
   std::map<std::string, const TomlEntry*> seen;
   for (const TomlEntry& e : entries) {
@@ -733,17 +746,6 @@ double cliff_energy_scale_J(const CliffSpec& spec, const State& s) {
 
 namespace {
 
-// Per disc: 1 when it has at least one intact bond.
-std::vector<std::uint8_t> has_intact_bond(const State& s) {
-  std::vector<std::uint8_t> out(s.particles.size(), 0);
-  const ContactStore& C = s.contacts;
-  if (C.bond.empty()) return out;
-  for (std::uint32_t c = 0; c < C.size(); ++c) {
-    if (C.bond[c] == static_cast<std::uint8_t>(BondState::intact)) out[C.i[c]] = out[C.j[c]] = 1;
-  }
-  return out;
-}
-
 // The kinetic energy of the cliff's body: discs with an intact bond whose centre is above
 // y_min_m (the front ground's surface), J.
 double body_kinetic_energy_J(const State& x, double y_min_m) {
@@ -793,7 +795,8 @@ struct OnsetBracket {
   bool floor_reached = false;
   double c_stand_N_per_m = 0.0;
   double c_fail_N_per_m = -1.0;
-  State failed;  // the failing trial at detection
+  State failed;        // the failing trial at detection
+  State failed_start;  // the state that trial started from (what an event's moves are counted from)
   std::uint32_t lowering_steps = 0;
   std::uint32_t bisections = 0;
 };
@@ -820,6 +823,7 @@ OnsetBracket bracket_onset(State& s, double c_stand, const WeatheringSpec& w,
     } else {
       b.c_fail_N_per_m = c;
       b.failed = std::move(x);
+      b.failed_start = s;
       break;
     }
   }
@@ -835,6 +839,7 @@ OnsetBracket bracket_onset(State& s, double c_stand, const WeatheringSpec& w,
     } else {
       b.c_fail_N_per_m = c;
       b.failed = std::move(x);
+      b.failed_start = s;
     }
   }
   b.found = true;
@@ -917,7 +922,7 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
   // when no top disc moves).
   const OnsetMotion m = onset_motion(failed, d);
   out.moving_particles = m.moving;
-  out.L_over_H = (std::max(d.x_face_m, m.x_rear_top_m.value_or(d.x_face_m)) - d.x_face_m) / spec.height_m;
+  out.L_onset_over_H = (std::max(d.x_face_m, m.x_rear_top_m.value_or(d.x_face_m)) - d.x_face_m) / spec.height_m;
   out.onset_state = std::move(failed);
   std::ostringstream os;
   os.precision(6);
@@ -1097,11 +1102,30 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   //    rest) at c_fail, undamped but for the quiet phase; strong erosion deletes what has
   //    moved more than the erosion distance from where it was in x. Fills f's rest fields and
   //    returns why the sequence stops after f ("" to go on).
-  auto follow = [&](SuccessiveFailure& f, State& x) -> std::string {
+  // The event measures' geometry (cliff_events.hpp) and, per disc id, what moved in an earlier
+  // event and was left in place (from the records of the events done: a resume rebuilds it).
+  EventGeometry eg;
+  eg.x_face_m = d.x_face_m;
+  eg.width_m = d.width_m;
+  eg.height_m = spec.height_m;
+  eg.porosity = spec.porosity;
+  eg.strip_m = 2.0 * d.r_max_m;
+  eg.band_m = 2.0 * d.r_max_m;
+  eg.move_m = w.crest_move_over_r_max * d.r_max_m;
+  const EventKindRule kind_rule{w.min_failure_area_over_H2, w.max_remnant_fraction};
+  std::vector<std::uint8_t> moved_before;
+  auto mark_left_in_place = [&](const SuccessiveFailure& f) {
+    for (std::uint32_t id : f.left_in_place_ids) {
+      if (id >= moved_before.size()) moved_before.resize(id + 1, 0);
+      moved_before[id] = 1;
+    }
+  };
+  auto follow = [&](SuccessiveFailure& f, State& x, const State& trial_start) -> std::string {
     const auto tf = std::chrono::steady_clock::now();
     // Positions at the onset by disc id (the engine may reorder the arrays; ids stay).
     const std::vector<double> ref = tracked_positions(x, true);
     const double erode_m = erosion_distance_m(w, d.r_max_m, spec.height_m);
+    std::vector<std::uint32_t> removed_ids;
     RestSpec rs;
     rs.min_follow_s = w.min_follow_crossings * crossing_s;
     rs.max_follow_s = w.max_follow_crossings * crossing_s;
@@ -1120,7 +1144,11 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
         const std::size_t k = 2 * static_cast<std::size_t>(P.id[p]);
         if (std::hypot(P.x_m[p] - ref[k], P.y_m[p] - ref[k + 1]) > erode_m) remove[p] = 1, any = true;
       }
-      if (any) f.removed_particles += remove_particles(sc, y, remove);
+      if (!any) return;
+      for (std::uint32_t p = 0; p < P.size(); ++p) {
+        if (remove[p]) removed_ids.push_back(P.id[p]);
+      }
+      f.removed_particles += remove_particles(sc, y, remove);
     };
     RestOutcome ro;
     try {
@@ -1146,7 +1174,20 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
         if (bonded[p] && P.y_m[p] + P.radius_m[p] > top - 2.0 * d.r_max_m) x_crest = std::min(x_crest, P.x_m[p]);
       }
       f.crest_at_rest_over_H = (x_crest - d.x_face_m) / spec.height_m;
-      f.L_over_H = f.crest_at_rest_over_H;
+    }
+    // What the event did, on the rest profile (cliff_events.hpp).
+    {
+      const EventMeasure em = measure_event(trial_start, x, removed_ids, moved_before, eg);
+      f.L_over_H = (em.crest_x_m - d.x_face_m) / spec.height_m;
+      f.mechanism_rear_over_H = em.mechanism_rear_x_m ? (*em.mechanism_rear_x_m - d.x_face_m) / spec.height_m
+                                                      : std::numeric_limits<double>::quiet_NaN();
+      f.detached_area_over_H2 = em.detached_area_m2 / (spec.height_m * spec.height_m);
+      f.remnant_fraction = em.detached_area_m2 > 0.0 ? em.remnant_area_m2 / em.detached_area_m2 : 0.0;
+      f.moved_particles = em.moved;
+      f.left_in_place_ids = em.left_in_place_ids;
+      // The crest before: on the trial's start state, without what earlier events moved.
+      f.kind = event_kind(em, crest_x_m(trial_start, moved_before, eg), eg, kind_rule);
+      mark_left_in_place(f);
       const SlopeFit sl = surface_slope(spec, x);
       f.debris_slope_deg = sl.angle_deg;
       f.debris_slope_points = sl.points;
@@ -1178,6 +1219,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
                                   " failures before it done and at rest, and a cohesion > 0");
     }
     out.failures = resume->done;
+    for (const SuccessiveFailure& f : out.failures) mark_left_in_place(f);
     c_stand = bs.c_stand_N_per_m;
     k_first = static_cast<std::uint32_t>(bs.index);
     lowering_done = bs.lowering_steps;
@@ -1185,7 +1227,14 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
     out.failures = resume->done;
     c_stand = resume->c_stand_N_per_m;
     k_first = static_cast<std::uint32_t>(resume->done.size()) + 1;
-    if (out.failures.back().rest_by.empty()) out.stop_message = follow(out.failures.back(), s);
+    // (Its moves are then counted from the resumed state: the trial's start is not kept.)
+    for (std::size_t k = 0; k + 1 < out.failures.size(); ++k) mark_left_in_place(out.failures[k]);
+    if (out.failures.back().rest_by.empty()) {
+      const State resumed = s;
+      out.stop_message = follow(out.failures.back(), s, resumed);
+    } else {
+      mark_left_in_place(out.failures.back());
+    }
     if (!out.stop_message.empty()) k_first = w.failures + 1;
   }
   for (std::uint32_t k = k_first; k <= w.failures; ++k) {
@@ -1239,7 +1288,7 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
 
     // 2. The follow to rest.
     State x = std::move(failed);
-    const std::string stop = follow(f, x);
+    const std::string stop = follow(f, x, b.failed_start);
     out.failures.push_back(f);
     // The next failure starts from the rest state, which stood at c_fail.
     s = std::move(x);

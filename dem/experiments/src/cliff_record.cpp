@@ -72,6 +72,12 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v("bisections", r.bisections);
   v("wall_time_bracket_s", r.wall_time_bracket_s);
   v("wall_time_follow_s", r.wall_time_follow_s);
+  // (Records from before the events were measured on the rest profile have none of these.)
+  v.may_lack("kind", r.kind);
+  v.may_lack("mechanism_rear_over_H", r.mechanism_rear_over_H);
+  v.may_lack("detached_area_over_H2", r.detached_area_over_H2);
+  v.may_lack("remnant_fraction", r.remnant_fraction);
+  v.may_lack("moved_particles", r.moved_particles);
 }
 template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, CliffWeatheringEntry> {
   v("erosion", r.erosion);
@@ -98,6 +104,9 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v("max_quiet_crossings", r.max_quiet_crossings);
   v("figures", r.figures);
   v("debris_slope_deg", r.debris_slope_deg);
+  v.may_lack("crest_move_over_r_max", r.crest_move_over_r_max);
+  v.may_lack("min_failure_area_over_H2", r.min_failure_area_over_H2);
+  v.may_lack("max_remnant_fraction", r.max_remnant_fraction);
 }
 template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, CliffLaFailureEntry> {
   v("index", r.index);
@@ -172,6 +181,12 @@ template <class R, class V> void visit(R& f, V& v) requires std::is_same_v<std::
   v("rest_by", f.rest_by);
   v("seconds_bracket", f.seconds_bracket);
   v("seconds_follow", f.seconds_follow);
+  v.may_lack("kind", f.kind);
+  v.may_lack("mechanism_rear_over_H", f.mechanism_rear_over_H);
+  v.may_lack("detached_area_over_H2", f.detached_area_over_H2);
+  v.may_lack("remnant_fraction", f.remnant_fraction);
+  v.may_lack("moved_particles", f.moved_particles);
+  v.may_lack("left_in_place_ids", f.left_in_place_ids);
 }
 template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, WeatheringLowering> {
   v("index", r.index);
@@ -407,6 +422,11 @@ CliffFailureEntry cliff_failure_entry(const SuccessiveFailure& f, const Successi
   e.bisections = f.bisections;
   e.wall_time_bracket_s = f.seconds_bracket;
   e.wall_time_follow_s = f.seconds_follow;
+  e.kind = f.kind;
+  e.mechanism_rear_over_H = f.mechanism_rear_over_H;
+  e.detached_area_over_H2 = f.detached_area_over_H2;
+  e.remnant_fraction = f.remnant_fraction;
+  e.moved_particles = f.moved_particles;
   return e;
 }
 

@@ -32,8 +32,14 @@ std::string weathering_key(const Scene& wscene, std::uint64_t prepared_step, con
   // (A setting added later enters only when it is not its default, so the progress files of
   // runs made before it keep their key.)
   json later = json::object();
-  if (ws.erosion_min_distance_over_H != SuccessiveSpec{}.erosion_min_distance_over_H)
+  const SuccessiveSpec def;
+  if (ws.erosion_min_distance_over_H != def.erosion_min_distance_over_H)
     later["erosion_min_distance_over_H"] = ws.erosion_min_distance_over_H;
+  // The event measures change no trajectory, but a resumed run must classify as it began.
+  if (ws.crest_move_over_r_max != def.crest_move_over_r_max) later["crest_move_over_r_max"] = ws.crest_move_over_r_max;
+  if (ws.min_failure_area_over_H2 != def.min_failure_area_over_H2)
+    later["min_failure_area_over_H2"] = ws.min_failure_area_over_H2;
+  if (ws.max_remnant_fraction != def.max_remnant_fraction) later["max_remnant_fraction"] = ws.max_remnant_fraction;
   return sha256_hex(scene_to_toml(a) + "\n" + std::to_string(prepared_step) + "\n" + settings.dump() +
                     (later.empty() ? "" : "\n" + later.dump()));
 }
@@ -358,6 +364,9 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
     w.rest_move_over_r_max = ws.rest_move_over_r_max;
     w.rest_damping = ws.rest_damping;
     w.max_quiet_crossings = ws.max_quiet_crossings;
+    w.crest_move_over_r_max = ws.crest_move_over_r_max;
+    w.min_failure_area_over_H2 = ws.min_failure_area_over_H2;
+    w.max_remnant_fraction = ws.max_remnant_fraction;
     if (ws.erosion == Erosion::none) w.debris_slope_deg = weathered->failures.back().debris_slope_deg;
     rec.weathering = std::move(w);
   }

@@ -30,6 +30,7 @@
 #include "demla/compare/gates.hpp"
 #include "demla/compare/jobs.hpp"
 #include "demla/compare/ladder.hpp"
+#include "demla/compare/verdict.hpp"
 
 namespace demla::compare {
 
@@ -52,7 +53,9 @@ struct CompareRequest {
   bool ladder_settings = true;               // the settings rungs too
   int ladder_seeds = 1;                      // packings per lambda
   std::vector<std::filesystem::path> ladder_add;  // reports (report.json) of comparisons made elsewhere, as rungs
-  int workers = 1;                           // ladder runs at once
+  int packings = 1;                          // packings of the cliff (the file's seed, then the next
+                                             //   ones), judged together (verdict.hpp); not with ladder
+  int workers = 1;                           // ladder or packing runs at once
   std::filesystem::path emit_jobs;           // write the DEM runs as a job list here instead of running them
   bool stability = false;                    // the stability suite into the report
   std::string exe;                           // the demla binary the jobs run

@@ -123,8 +123,15 @@ struct CompareSettings {
 // file that is missing or malformed.
 nlohmann::json build_report(const RunSpec& run, const std::filesystem::path& run_dir, const CompareSettings& settings);
 
-// The "pairs" array of a report from its "dem", "la" and "la_on_dem_profile" sections.
-nlohmann::json pair_failures(const nlohmann::json& report);
+// The "pairs" array of a report from its "dem", "la" and "la_on_dem_profile" sections: one
+// entry per DEM event {index, kind, failure, la_index, errors}. Slips and remnants
+// ("kind", dem::event_kind) are listed with no pair and no errors. DEM failures are numbered
+// 1, 2, ... ("failure") and paired BY MECHANISM with the pure LA sequence: each with the later
+// LA failure (pairs keep order) whose span of crest retreat (L/H from the crest before it to
+// the crest after) overlaps its own most, none when none overlaps; with the LA on the DEM's
+// profile before the same event. Also writes "kind", "failure" and "la_index" into each entry
+// of report["dem"]["failures"] (a record without kinds: every event a failure).
+nlohmann::json pair_failures(nlohmann::json& report);
 
 void add_provenance(nlohmann::json& report, const Provenance& p);
 

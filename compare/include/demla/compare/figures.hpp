@@ -25,6 +25,8 @@ struct SequencePointLH {
   double bracket_hi = std::numeric_limits<double>::quiet_NaN();
   double band_lo = std::numeric_limits<double>::quiet_NaN();     // the calibration's 95 % band of it
   double band_hi = std::numeric_limits<double>::quiet_NaN();
+  double L_lo = std::numeric_limits<double>::quiet_NaN();        // an interval of L/H (the packings' mean)
+  double L_hi = std::numeric_limits<double>::quiet_NaN();
 };
 struct SequenceSeries {
   std::string label;                    // legend
@@ -34,13 +36,18 @@ struct SequenceFigureInput {
   std::string title;
   SequenceSeries la;                 // pure limit-analysis sequence (the paper's boxes go round these)
   SequenceSeries la_on_dem_profile;  // LA on the DEM's profile before each DEM failure
-  std::vector<SequenceSeries> dem;   // one or more DEM sequences
+  std::vector<SequenceSeries> dem;   // one or more DEM sequences (their failures)
+  SequenceSeries dem_slips;          // DEM slips and remnants: drawn, not joined, not paired
+  SequenceSeries dem_mean;           // the packings' mean per DEM failure with its 95 % intervals
+                                     //   (in c: bracket_lo/hi; in L: L_lo/hi)
   bool paper_reading = true;         // draw the paper's statements (see sequence_figure)
 };
 // The figure's input from report.json: la.failures (with c_over_gammaH_phi_ci as the band),
-// la_on_dem_profile.failures (found ones), dem.failures (c_bracket as the bracket,
-// c_over_gammaH_calibration_ci as the band); each point's index is the entry's "index" (else
-// its position); the DEM label names lambda when scene.lambda is given.
+// la_on_dem_profile.failures (found ones, before DEM failures), dem.failures of kind failure
+// (c_bracket as the bracket, c_over_gammaH_calibration_ci as the band) and the others as slips;
+// each point's index is the entry's "index" (else its position), a DEM failure's its number
+// among the failures; the DEM label names lambda when scene.lambda is given; with verdicts over
+// two or more packings the mean of each failure (against the pure LA) with its intervals.
 SequenceFigureInput sequence_figure_input(const nlohmann::json& report);
 // c/(gamma H) against L/H of the pure LA sequence, the LA on the DEM's own profile and the DEM
 // (the paper's figure 24), each point numbered by its failure, with error bars: the DEM's onset

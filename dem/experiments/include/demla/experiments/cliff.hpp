@@ -80,6 +80,14 @@ struct SuccessiveSpec {
   double rest_damping = 0.2;                  // [0, 1)
   double max_quiet_crossings = 50.0;          // > 0
   double min_c_over_gammaH = 1.0e-3;          // >= 0
+  // What each event did, on its rest profile (cliff_events.hpp): a disc moved in it when it
+  // lies more than crest_move_over_r_max r_max from where it was at the failing trial's start;
+  // an event is a failure when it detached at least min_failure_area_over_H2 H^2 (bulk) and
+  // moved the crest, a remnant when more than max_remnant_fraction of what it detached had
+  // moved in an earlier event, else a slip. Measures only: the trajectory does not depend on them.
+  double crest_move_over_r_max = 0.25;        // > 0
+  double min_failure_area_over_H2 = 0.01;     // [0, 1)
+  double max_remnant_fraction = 0.5;          // [0, 1]
 };
 
 struct CliffSpec {
@@ -263,7 +271,8 @@ struct FirstFailure {
   double c_stand_N_per_m = 0.0, c_fail_N_per_m = 0.0;          // contact cohesion bracket, N per m
   double c_stand_Pa = 0.0, c_fail_Pa = 0.0;        // macro cohesion, Pa
   double c_over_gammaH = 0.0, c_fail_over_gammaH = 0.0;  // c_stand / (gamma H), c_fail / (gamma H)
-  double L_over_H = 0.0;                           // crest retreat at onset / H
+  double L_onset_over_H = 0.0;                     // the rearmost moving top disc at onset / H (not the
+                                                   //   LA's L: that is measured at rest, weather_successive)
   std::uint32_t moving_particles = 0;
   std::uint32_t lowering_steps = 0;                // steps of step_fraction before the bracket
   std::uint32_t bisections = 0;
@@ -283,8 +292,9 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
 // then FOLLOWED TO REST undamped at c_fail (follow_to_rest below; a cascade happens inside the
 // follow) under STRONG EROSION (every 50 steps a disc that moved more than erosion_distance_m()
 // from its place at the onset is deleted) or none (the debris stays; its slope at rest is
-// surface_slope()). L/H of failure k: the original crest to the new crest of intact material
-// at rest, over H (as la::FailureRecord::L_over_H); L_onset_over_H as the first failure's L.
+// surface_slope()). L/H of event k: the original crest to the crest on the rest profile, over
+// H (as la::FailureRecord::L_over_H), the event's kind (failure, slip, remnant) and what it
+// detached: cliff_events.hpp. `failures` counts events of every kind.
 // Stops after `failures` failures, when the cliff is gone (the crest at rest less than H from
 // the back wall), when the next step would go below min_c_over_gammaH with no failure, or
 // after max_steps lowering steps without one. In full: docs/design.md, "The cliff as built".
@@ -294,9 +304,17 @@ struct SuccessiveFailure {
   double c_stand_N_per_m = 0.0, c_fail_N_per_m = 0.0;          // contact cohesion bracket, N per m
   double c_stand_Pa = 0.0, c_fail_Pa = 0.0;        // macro cohesion
   double c_over_gammaH = 0.0, c_fail_over_gammaH = 0.0;
-  double L_over_H = 0.0;                          // = crest_at_rest_over_H (L/H above)
-  double crest_at_rest_over_H = 0.0;              // at rest
+  double L_over_H = 0.0;                          // the crest on the rest profile (cliff_events.hpp) / H
+  double crest_at_rest_over_H = 0.0;              // the older measure: the front-most bonded disc of the
+                                                  //   top layer at rest, moved or not / H
   double L_onset_over_H = 0.0;                    // at onset, from the moving discs
+  // The event (cliff_events.hpp): what it was and what it detached.
+  std::string kind;                               // "failure", "slip" or "remnant"
+  double mechanism_rear_over_H = 0.0;             // the moved top layer's rear - face / H; NaN: none
+  double detached_area_over_H2 = 0.0;             // bulk area of the moved discs / H^2
+  double remnant_fraction = 0.0;                  // of it, moved in an earlier event
+  std::uint32_t moved_particles = 0;              // moved more than crest_move_over_r_max r_max
+  std::vector<std::uint32_t> left_in_place_ids;   // moved and still present at rest (remnants)
   std::uint32_t moving_particles = 0;             // at onset
   std::uint32_t lowering_steps = 0, bisections = 0;
   std::uint32_t removed_particles = 0;            // by erosion during the follow

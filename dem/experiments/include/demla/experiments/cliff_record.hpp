@@ -63,6 +63,11 @@ struct CliffFailureEntry {
   std::uint32_t lowering_steps = 0, bisections = 0;
   double step_fraction = 0.0;         // of the lowering
   double wall_time_bracket_s = 0.0, wall_time_follow_s = 0.0;
+  // The event on its rest profile (cliff_events.hpp); L_over_H above is its crest.
+  std::string kind;                   // "failure", "slip" or "remnant"; "" in older records
+  double mechanism_rear_over_H = 0.0;  // NaN (null): no moved top layer
+  double detached_area_over_H2 = 0.0, remnant_fraction = 0.0;
+  std::uint32_t moved_particles = 0;
   bool operator==(const CliffFailureEntry&) const = default;
 };
 
@@ -83,6 +88,7 @@ struct CliffWeatheringEntry {
   double rest_window_crossings = 0.0, rest_move_over_r_max = 0.0, rest_damping = 0.0, max_quiet_crossings = 0.0;
   std::vector<std::string> figures;   // PNG files in DIR
   std::optional<double> debris_slope_deg;  // without erosion: the last failure's at rest
+  double crest_move_over_r_max = 0.0, min_failure_area_over_H2 = 0.0, max_remnant_fraction = 0.0;
   bool operator==(const CliffWeatheringEntry&) const = default;
 };
 
