@@ -373,8 +373,9 @@ std::string compare_summary_text(const json& report, const std::vector<GateOutco
   // The verdict: per failure, quantity and reference.
   if (report.contains("verdicts") && !report["verdicts"].empty()) {
     const json& pk = report.contains("packings") ? report["packings"] : json::object();
-    s += format("  verdict over %d packing(s) (targets: c %g %%, L/H %g %%; 95 %% intervals):\n", pk.value("packings", 1),
-                100 * pk["targets"].value("c_over_gammaH", 0.1), 100 * pk["targets"].value("L_over_H", 0.1));
+    s += format("  verdict over %d packing(s) (targets: c %g %%, L/H %g %%; 95 %% intervals%s):\n", pk.value("packings", 1),
+                100 * pk["targets"].value("c_over_gammaH", 0.1), 100 * pk["targets"].value("L_over_H", 0.1),
+                pk.value("packings", 1) == 1 ? "; one packing: no packing scatter in them" : "");
     for (const json& v : report["verdicts"]) {
       s += format("    failure %d %-13s vs %-17s DEM %.4f [%.4f, %.4f]  ref %.4f  error %+.1f %% [%+.1f, %+.1f]  %s (n = %d)\n",
                   v["failure"].get<int>(), v["quantity"].get<std::string>().c_str(), v["reference"].get<std::string>().c_str(),

@@ -72,8 +72,9 @@ dem::CliffSpec load_run_spec(const RunSpec& run) { return dem::load_cliff_spec(r
 std::string run_key(const RunSpec& run) {
   // Every input that changes the numbers, one per line; the revision of what the weathering
   // does first (/2: the follow to rest has its quiet phase, so rests, and the failures after
-  // them, differ from /1's: a run cached by /1 is not reused).
-  std::string text = "demla.cliff-run/2\n" + read_file(run.scene) + "\n";
+  // them, differ from /1's: a run cached by /1 is not reused; /3: each event is measured on its
+  // rest profile and told apart, which a /2 record lacks).
+  std::string text = "demla.cliff-run/3\n" + read_file(run.scene) + "\n";
   const dem::CliffSpec spec = load_run_spec(run);
   if (spec.calibration_source != "paper") text += "calibration:" + read_file(spec.calibration_source) + "\n";
   for (const std::string& s : run.set) text += "set:" + s + "\n";

@@ -217,13 +217,19 @@ std::vector<Gate> read_physics_gates(const Loader& ld, const std::string& table,
       gate.tolerance_rel = ld.tolerance(*e);
     } else if (key == "tolerance_abs") {
       gate.tolerance_abs = ld.tolerance(*e);
+    } else if (key == "expected_error_rel") {
+      const double x = ld.number(*e);
+      if (!std::isfinite(x) || !(x > -1.0)) throw ld.error(*e, "must be a finite number > -1 (a signed relative error)");
+      gate.expected_error_rel = x;
     } else if (key == "required") {
       gate.required = ld.boolean(*e);
     } else {
       throw ld.error(*e, "unknown key in a physics tier gate (allowed: name, failure, failures, quantity, reference, "
-                         "tolerance_rel, tolerance_abs, required)");
+                         "tolerance_rel, tolerance_abs, expected_error_rel, required)");
     }
   }
+  if (gate.expected_error_rel && !gate.tolerance_rel)
+    throw ld.error(*g.keys.at("expected_error_rel"), "goes with tolerance_rel (the half-width around it)");
   if (g.failures_scalar) throw ld.error(*g.failures_scalar, "must be an array of failure indices, e.g. [1, 2, 3]");
   if (!g.failures.empty() && !failures.empty()) {
     throw ld.error(*g.failures.front(), "give either failure or failures, not both");
@@ -296,13 +302,13 @@ GateFile load_gate_file(const fs::path& path) {
         g.failures_scalar = &e;
       } else if (rest.find('[') != std::string::npos && rest.find('[') < rest.find('.')) {
         static const std::set<std::string> scalars = {"name", "pointer", "value", "failure", "quantity", "reference",
-                                                      "tolerance_rel", "tolerance_abs", "required"};
+                                                      "tolerance_rel", "tolerance_abs", "expected_error_rel", "required"};
         if (scalars.count(rest.substr(0, rest.find('[')))) throw ld.error(e, "must be a single value, not an array");
         throw ld.error(e, "unknown key (a gate's keys are plain values: name, pointer, value, failure, failures, "
-                          "quantity, reference, tolerance_rel, tolerance_abs, required)");
+                          "quantity, reference, tolerance_rel, tolerance_abs, expected_error_rel, required)");
       } else if (rest.find('.') != std::string::npos) {
         throw ld.error(e, "unknown key (a gate's keys are plain values: name, pointer, value, failure, failures, "
-                          "quantity, reference, tolerance_rel, tolerance_abs, required)");
+                          "quantity, reference, tolerance_rel, tolerance_abs, expected_error_rel, required)");
       } else {
         g.keys[rest] = &e;
       }
@@ -501,12 +507,15 @@ std::string judge(const Gate& g, double value, double reference, bool pct, const
   auto rel_text = [&](double r) { return pct ? fmt("%+.1f %%", r * 100.0) : "relative error " + fmt("%+.3g", r); };
   auto rel_tol = [&](double t) { return pct ? fmt("%g %%", t * 100.0) : fmt("%g", t) + " relative"; };
   if (g.tolerance_rel) {
-    passed = std::abs(rel) <= *g.tolerance_rel;
+    // Around the error measured over packings (expected_error_rel), else around none.
+    const double centre = g.expected_error_rel.value_or(0.0);
+    passed = std::abs(rel - centre) <= *g.tolerance_rel;
     o.error = rel;
     o.tolerance = *g.tolerance_rel;
     o.error_kind = "relative";
     by = std::isfinite(rel) ? rel_text(rel) : "relative error undefined against a reference of 0";
     tol = rel_tol(*g.tolerance_rel);
+    if (g.expected_error_rel) tol += " around the measured " + rel_text(centre);
   }
   if (g.tolerance_abs) {
     const bool abs_ok = std::abs(d) <= *g.tolerance_abs;

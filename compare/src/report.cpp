@@ -364,7 +364,8 @@ void failures_section(const json& r, std::vector<Block>& doc) {
                   "dem_crest_at_rest_over_H"};
   for (const long long k : idx) {
     const json& d = entry(dem, k);
-    const bool paired = !dem.empty();  // a report with DEM events pairs by mechanism (la_index)
+    // A DEM event paired by mechanism (la_index; null: with none); a report from before: by index.
+    const bool paired = d.is_object() && d.contains("la_index");
     const json& li = at(d, "la_index");
     const json& l = !paired ? entry(la, k) : li.is_number_integer() ? entry(la, li.get<long long>()) : nothing();
     const std::string kind = !d.is_object() ? std::string() : has(d, "kind") ? text_of(at(d, "kind")) : std::string("failure");

@@ -128,7 +128,10 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
         const double hi_h = std::sqrt(pack * pack + cal_up * cal_up + res * res);
         const double e_lo = me - lo_h, e_hi = me + hi_h;
         const double target = is_c ? o.target_c_rel : o.target_L_rel;
-        const std::string verdict = (e_lo > 0.0 || e_hi < 0.0) ? "disagrees"
+        // Of several packings only one has this row: its scatter is unknown, nothing is decided.
+        const bool scatter_unknown = reports.size() > 1 && s.size() < 2;
+        const std::string verdict = scatter_unknown                ? "unresolved"
+                                    : (e_lo > 0.0 || e_hi < 0.0)   ? "disagrees"
                                     : 0.5 * (e_hi - e_lo) > target ? "unresolved"
                                                                    : "agrees";
         auto or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
@@ -149,7 +152,11 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
                           {"calibration", {cal_dn, cal_up}},
                           {"bracket", {br, 0.0}},
                           {"resolution", {res, res}}}},
-                        {"verdict", verdict}});
+                        {"verdict", verdict},
+                        {"note", scatter_unknown     ? json("one packing of " + std::to_string(reports.size()) +
+                                                            " has it: the packing scatter is unknown")
+                                 : reports.size() == 1 ? json("one packing: its interval holds no packing scatter")
+                                                       : json("")}});
       }
     }
   }

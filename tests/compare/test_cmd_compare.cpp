@@ -106,7 +106,7 @@ TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
     EXPECT_EQ(rep["pairs"][k]["errors"]["la_in_dem_calibration_band"].get<bool>(), ci[0] <= la_c && la_c <= ci[1]);
   }
   EXPECT_NE(r.out.find("calibration's 95 % band at tan phi_mu"), std::string::npos) << r.out;
-  EXPECT_EQ(rep["gates"].size(), 4u);
+  EXPECT_EQ(rep["gates"].size(), 3u);  // the physics file: failure 1 c and L, failure 2 L
   for (const json& g : rep["gates"]) EXPECT_TRUE(g["passed"].get<bool>()) << g.dump();
   // Every figure listed exists (PNG and SVG) when gnuplot is installed.
   if (!rep["figures"].empty()) {
@@ -311,4 +311,44 @@ TEST(CmdCompare, ShippedScenesAndGatesWorkOutsideTheCheckout) {
   const auto none = run_demla({"cliff", "no-such-cliff", "--out", "c"}, in_dir);
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.err.find("no such file 'no-such-cliff'"), std::string::npos) << none.err;
+}
+
+// --packings N: N packings (the file's seed, then the next), run as jobs two at once, judged
+// together: report.json's verdicts (per failure, quantity and reference, over the packings that
+// have it, with the word), the packings' runs with their events, verdicts.csv, the report's first
+// section the verdict, and the text's verdict lines. One failure each keeps it short. --run with
+// --packings is refused.
+TEST(CmdCompare, PackingsAreJudgedTogether) {
+  const fs::path dir = demla::test::scratch_dir("cmd_compare", "packings-" + std::to_string(::getpid()));
+  const auto r = run_demla({"compare", kSmall, "--packings", "2", "--workers", "2", "--failures", "1", "--no-figures",
+                            "--out", (dir / "out").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json rep = json::parse(slurp(dir / "out" / "report.json"));
+  ASSERT_EQ(rep["packings"]["packings"], 2);
+  ASSERT_EQ(rep["packings"]["runs"].size(), 2u);
+  EXPECT_EQ(rep["packings"]["runs"][0]["seed"], 1);
+  EXPECT_EQ(rep["packings"]["runs"][1]["seed"], 2);
+  ASSERT_FALSE(rep["verdicts"].empty());
+  bool first_c = false;
+  for (const json& v : rep["verdicts"]) {
+    EXPECT_TRUE(v["verdict"] == "agrees" || v["verdict"] == "disagrees" || v["verdict"] == "unresolved") << v.dump();
+    EXPECT_LE(v["ci_lo"].get<double>(), v["ci_hi"].get<double>());
+    if (v["failure"] == 1 && v["quantity"] == "c_over_gammaH" && v["reference"] == "la") {
+      first_c = true;
+      EXPECT_EQ(v["packings"], 2);
+      EXPECT_FALSE(v["dem_sd"].is_null());
+    }
+  }
+  EXPECT_TRUE(first_c) << rep["verdicts"].dump();
+  EXPECT_TRUE(fs::exists(dir / "out" / "verdicts.csv"));
+  const std::string md = slurp(dir / "out" / "report.md");
+  const auto verdict_at = md.find("## Verdict"), failures_at = md.find("## Failures"), provenance_at = md.find("## Provenance");
+  ASSERT_NE(verdict_at, std::string::npos) << md;
+  EXPECT_LT(verdict_at, failures_at);
+  EXPECT_LT(failures_at, provenance_at);
+  EXPECT_NE(r.out.find("verdict over 2 packing(s)"), std::string::npos) << r.out;
+
+  const auto refused = run_demla({"compare", kSmall, "--packings", "2", "--run", (dir / "out").string()});
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("--packings"), std::string::npos) << refused.err;
 }

@@ -187,12 +187,13 @@ TEST(Figures, SequenceNumbersItsPointsAndDrawsBracketsAndBands) {
   const fs::path dir = demla::test::scratch_dir("figures", "numbered");
   std::string note;
   sequence_figure(dir, "sequence", in, &note);
-  // Columns: L/H, c/(gamma H), index, bracket low, high, band low, high (full precision).
+  // Columns: L/H, c/(gamma H), index, bracket low, high, band low, high, an L/H interval (full
+  // precision).
   const std::string dem = slurp(dir / "gnuplot" / "sequence_dem0.dat");
   EXPECT_NE(dem.find("# L_over_H c_over_gammaH index c_bracket_lo c_bracket_hi c_band_lo c_band_hi"), std::string::npos) << dem;
-  EXPECT_NE(dem.find("\n0.378 0.0896 1 0.0889 0.0896 0.0749 0.1071\n"), std::string::npos) << dem;
+  EXPECT_NE(dem.find("\n0.378 0.0896 1 0.0889 0.0896 0.0749 0.1071 NaN NaN\n"), std::string::npos) << dem;
   const std::string la = slurp(dir / "gnuplot" / "sequence_la.dat");
-  EXPECT_NE(la.find("\n0.733 0.0701 2 NaN NaN NaN NaN\n"), std::string::npos) << la;
+  EXPECT_NE(la.find("\n0.733 0.0701 2 NaN NaN NaN NaN NaN NaN\n"), std::string::npos) << la;
   const std::string gp = slurp(dir / "gnuplot" / "sequence.gp");
   EXPECT_NE(gp.find("'sequence_dem0.dat' using 1:2:4:5 with yerrorbars"), std::string::npos) << gp;
   EXPECT_NE(gp.find("'sequence_dem0.dat' using 1:2:6:7 with yerrorbars"), std::string::npos) << gp;

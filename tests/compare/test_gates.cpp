@@ -133,6 +133,73 @@ tolerance_rel = 0.2
   EXPECT_FALSE(all_passed(o));
 }
 
+// A gate around the error measured over packings: failure 1's c error is -34.9 %; around a
+// measured -25 % with 12 %, it passes (|-34.9 + 25| = 9.9 %); around -10 % it fails although
+// |-34.9 %| is inside 40 %, which a gate around 0 would pass. Without tolerance_rel it is refused.
+TEST(GatesPhysics, ExpectedErrorCentresTheTolerance) {
+  const auto o = evaluate("phys_expected", R"(tier = "physics"
+[[gates]]
+failure = 1
+quantity = "c_over_gammaH"
+reference = "la"
+expected_error_rel = -0.25
+tolerance_rel = 0.12
+[[gates]]
+name = "moved"
+failure = 1
+quantity = "c_over_gammaH"
+reference = "la"
+expected_error_rel = -0.10
+tolerance_rel = 0.12
+)");
+  ASSERT_EQ(o.size(), 2u);
+  EXPECT_TRUE(o[0].passed);
+  EXPECT_EQ(o[0].message,
+            "failure 1 c/(gamma H): DEM 0.0896 against LA 0.1377: -34.9 % (tolerance 12 % around the measured -25.0 %)");
+  EXPECT_FALSE(o[1].passed);
+  try {
+    load_gate_file(write("phys_expected_alone", "g.toml", R"(tier = "physics"
+[[gates]]
+failure = 1
+quantity = "c_over_gammaH"
+reference = "la"
+expected_error_rel = -0.25
+tolerance_abs = 0.01
+)"));
+    ADD_FAILURE() << "expected_error_rel without tolerance_rel was taken";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("expected_error_rel"), std::string::npos) << e.what();
+  }
+}
+
+// DEM failures are numbered among the failures and paired by la_index (pair_failures): a slip
+// between them is skipped, and failure 2 meets the LA failure it was paired with (3), not 2.
+TEST(GatesPhysics, FailuresAreCountedAmongFailuresAndPairedByMechanism) {
+  json r = synthetic_report();
+  r["dem"]["failures"][0]["kind"] = "failure";
+  r["dem"]["failures"][0]["failure"] = 1;
+  r["dem"]["failures"][0]["la_index"] = 1;
+  json slip = {{"index", 2}, {"kind", "slip"}, {"failure", nullptr}, {"la_index", nullptr}, {"c_over_gammaH", 0.07},
+               {"L_over_H", 0.378}};
+  json second = r["dem"]["failures"][1];
+  second["index"] = 3;
+  second["kind"] = "failure";
+  second["failure"] = 2;
+  second["la_index"] = 3;
+  r["dem"]["failures"] = {r["dem"]["failures"][0], slip, second};
+  const GateFile f = load_gate_file(write("phys_by_mechanism", "g.toml", R"(tier = "physics"
+[[gates]]
+failure = 2
+quantity = "c_over_gammaH"
+reference = "la"
+tolerance_rel = 0.5
+)"));
+  const auto o = evaluate_gates(f, r);
+  ASSERT_EQ(o.size(), 1u);
+  EXPECT_DOUBLE_EQ(*o[0].value, 0.05);
+  EXPECT_DOUBLE_EQ(*o[0].reference, 0.03);  // LA failure 3
+}
+
 TEST(GatesPhysics, AbsentFailureFailsUnlessNotRequired) {
   const auto o = evaluate("phys_absent", R"(tier = "physics"
 [[gates]]

@@ -328,7 +328,9 @@ TEST(Report, CsvHoldsEachTable) {
   ASSERT_EQ(f.size(), 3u);  // header + 2 failures
   for (const auto& row : f) EXPECT_EQ(row.size(), f[0].size());
   EXPECT_EQ(f[0][0], "index");
-  EXPECT_EQ(f[0][1], "dem_c_over_gammaH");
+  EXPECT_EQ(f[0][1], "kind");  // the event's kind, then the LA failure paired with it
+  EXPECT_EQ(f[0][2], "la_index");
+  EXPECT_EQ(f[0][3], "dem_c_over_gammaH");
   EXPECT_EQ(f[1][column_of(f, "error_c_vs_la")], "-0.3493");  // full precision, a fraction
   // An interval is two fields.
   EXPECT_EQ(f[1][column_of(f, "dem_c_over_gammaH_bracket_lo")], "0.0889");
@@ -445,8 +447,8 @@ TEST(Report, SectionsAreOptionalAndStaleCsvGoes) {
   EXPECT_EQ(md.find("Verdict"), std::string::npos);
   EXPECT_EQ(md.find("## Gates"), std::string::npos);
   const std::vector<Table> t = markdown_tables(md);
-  ASSERT_EQ(t.size(), 2u);  // the run (schema) and the failures
-  EXPECT_TRUE(row_of(t[1], {"1", "-", "-", "0.1377"}));
+  ASSERT_EQ(t.size(), 2u);  // the failures, then the run (schema) under Provenance, last
+  EXPECT_TRUE(row_of(t[0], {"1", "-", "1", "-", "-", "0.1377"}));  // no DEM event: one row per LA failure
   // An empty json is a report with only its title.
   write_report(dir, json::object());
   EXPECT_EQ(markdown_tables(slurp(dir / "report.md")).size(), 0u);

@@ -101,6 +101,9 @@ TEST(Verdict, OnlyPairedFailuresCount) {
   c["dem"]["failures"][0]["failure"] = nullptr;
   const json v = packing_verdicts({a, b, c});
   EXPECT_EQ((*row(v, "c_over_gammaH", "la"))["packings"], 1);
+  // One of three packings: its scatter is unknown, so nothing is decided.
+  EXPECT_EQ((*row(v, "c_over_gammaH", "la"))["verdict"], "unresolved");
+  EXPECT_NE((*row(v, "c_over_gammaH", "la"))["note"].get<std::string>().find("scatter is unknown"), std::string::npos);
   const json* p = row(v, "c_over_gammaH", "la_on_dem_profile");
   ASSERT_TRUE(p);
   EXPECT_EQ((*p)["packings"], 1);

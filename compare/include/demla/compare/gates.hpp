@@ -47,6 +47,10 @@ struct Gate {
   // both tiers: at least one tolerance (each >= 0 and finite)
   std::optional<double> tolerance_rel;
   std::optional<double> tolerance_abs;
+  // physics tier: the error measured over packings at this lambda (the gate file says from
+  // which runs); the gate passes when |error_rel - expected_error_rel| <= tolerance_rel, so a
+  // change of the DEM is caught on either side of what was measured, not only beyond 0 +- tol.
+  std::optional<double> expected_error_rel;
   bool required = true;
 };
 

@@ -19,6 +19,8 @@
 // The VERDICT: "disagrees" when 0 lies outside error_ci (the reference outside the interval);
 // else "unresolved" when the interval's half-width (hi - lo) / 2 is above the target (it
 // cannot tell an error of the target from none); else "agrees" (then |mean| <= the target).
+// Of two or more packings, a row that only one has is "unresolved" (its scatter is unknown;
+// "note" says so).
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -34,7 +36,7 @@ struct VerdictOptions {
 // {"packings": N, "targets": {...}, "method": "...", "verdicts": [{failure, quantity,
 // reference, packings, dem_mean, dem_sd, reference_mean, error, error_sd, error_ci [lo, hi],
 // ci_lo, ci_hi, parts {packing, calibration, bracket, resolution: [lo, hi] half-widths},
-// verdict}]}, ordered by failure, quantity, reference. A failure k is judged over the packings
+// verdict, note}]}, ordered by failure, quantity, reference. A failure k is judged over the packings
 // that have it (at least one); a reference missing in a packing (no LA failure paired, the
 // profile search found none) leaves that packing out of that row. Keys: docs/formats/records.md.
 nlohmann::json packing_verdicts(const std::vector<nlohmann::json>& reports, const VerdictOptions& options = {});
