@@ -11,5 +11,6 @@ demla_add_library(demla_la ALIAS demla::la SOURCES
   src/optimizer_nlopt.cpp
   src/critical.cpp
   src/sequence.cpp
+  src/window.cpp
   src/practice.cpp)
 target_link_libraries(demla_la PUBLIC Eigen3::Eigen PRIVATE demla::text Boost::headers NLopt::nlopt Threads::Threads)

@@ -1,6 +1,6 @@
 // `demla bound --phi-deg PHI [--beta-deg 90] [--height-m H] [--unit-weight-kN-m3 G]
 //              [--cohesion-kPa C] [--solve cohesion|factor|height] [--failures N] [--kh K]
-//              [--chart] [--threads T] [--scene FILE] [--json] [--out DIR]`:
+//              [--L-window F] [--chart] [--threads T] [--scene FILE] [--json] [--out DIR]`:
 // the standalone log-spiral upper-bound calculator (compare/bound_report.hpp: what it computes
 // and writes). The critical cohesion and, with --failures N, the successive failures under
 // uniform weathering with strong erosion; --cohesion-kPa C gives the factor of safety F and the
@@ -38,6 +38,7 @@ struct BoundOptions {
   std::optional<double> unit_weight_kN_m3;
   int failures = 1;
   bool failures_given = false;    // --failures (or its scene key) was given
+  std::optional<double> L_window;  // --L-window F: each failure's L window within F of the critical c
   bool json = false;
   std::string out;
   // The keys a --scene file set (the command line did not override), each with where it
@@ -102,6 +103,13 @@ const std::vector<BoundKey>& bound_keys() {
          return a.add_option("--failures", o.failures, h)->capture_default_str();
        },
        [](BoundOptions& o, const std::string& t) { o.failures = std::stoi(t); }, integer_in(1, 1000)},
+      {"--L-window", "L_window",
+       "The L window of each failure: the range of L/H of the mechanisms within this fraction of the critical "
+       "c/(gamma H), in (0, 1) (e.g. 0.01)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--L-window", o.L_window, h)->type_name("F in (0, 1)");
+       },
+       [](BoundOptions& o, const std::string& t) { o.L_window = to_double(t); }, finite_in(0, true, 1, true)},
       {"--chart", "chart", "Stability chart gamma H / c over --phi-deg A:B:STEP x --beta-deg A:B:STEP",
        [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_flag("--chart", o.chart, h); },
        [](BoundOptions& o, const std::string& t) { o.chart = t == "true"; }, CLI::IsMember({"true", "false"})},
@@ -165,7 +173,7 @@ void run_chart(const BoundOptions& o) {
     compare::check_bound_angles(grid.phi_deg, "phi_deg");
     compare::check_bound_angles(grid.beta_deg, "beta_deg");
   });
-  if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures_given)
+  if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures_given || o.L_window)
     throw CLI::ValidationError("--chart", "takes --phi-deg, --beta-deg, --kh, --threads, --json and --out only");
   // A grid that cannot fit in memory is refused before anything is allocated.
   const std::string too_big =
@@ -195,6 +203,7 @@ void run_bound(const BoundOptions& o) {
   in.kh = o.kh;
   in.failures = o.failures;
   in.failures_given = o.failures_given;
+  in.L_window = o.L_window;
   const std::string solve = !o.solve.empty() ? o.solve : o.cohesion_kPa ? "factor" : "cohesion";
   in.solve = solve == "factor" ? compare::BoundSolve::factor
              : solve == "height" ? compare::BoundSolve::height

@@ -15,6 +15,7 @@
 
 #include "demla/text/format.hpp"
 #include "demla/text/number.hpp"
+#include "demla/text/ranges.hpp"
 
 namespace demla::compare {
 
@@ -60,9 +61,27 @@ std::string lower_exit_kind(const la::Profile& before, const la::Mechanism& m) {
 bool dimensional(const BoundInputs& in) { return in.height_m && in.unit_weight_kN_m3; }
 
 // The sequence's part of the record.
-json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const la::SequenceResult& r) {
+json window_json(const la::LWindow& w) {
+  return {{"fraction", w.fraction},
+          {"found", w.found},
+          {"L_over_H_critical", w.L_over_H_critical},
+          {"c_over_gammaH_target", w.c_over_gammaH_target},
+          {"c_over_gammaH_at_ends", json::array({w.c_over_gammaH_lo, w.c_over_gammaH_hi})},
+          {"ends", json::array({std::string(la::to_string(w.lo_end)), std::string(la::to_string(w.hi_end))})},
+          {"L_over_H_range_searched", json::array({w.L_over_H_range_lo, w.L_over_H_range_hi})},
+          {"scan_points", w.scan_points},
+          {"second_region", w.second_region},
+          {"second_region_L_over_H", w.second_region ? json(w.second_region_L_over_H) : json(nullptr)},
+          {"profile_evaluations", w.profile_evaluations},
+          {"evaluations", w.evaluations},
+          {"message", w.message}};
+}
+
+json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const la::SequenceResult& r,
+                   const std::vector<la::LWindow>& windows) {
   const double h = scene.height_m;
   json inputs = {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"kh", o.kh}, {"failures_requested", o.failures}};
+  inputs["L_window"] = o.L_window ? json(*o.L_window) : json(nullptr);
   inputs["height_m"] = o.height_m ? json(*o.height_m) : json(nullptr);
   inputs["unit_weight_kN_m3"] = o.unit_weight_kN_m3 ? json(*o.unit_weight_kN_m3) : json(nullptr);
   const auto& so = scene.search;
@@ -110,6 +129,13 @@ json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const l
                  {"evaluations_all_passes", f.evaluations}}}};
     if (dimensional(o)) fj["cohesion_kPa"] = f.cohesion_Pa / 1e3;
     if (o.height_m) fj["L_m"] = f.L_over_H * h;
+    if (const std::size_t k = static_cast<std::size_t>(f.index - 1); k < windows.size()) {
+      const la::LWindow& w = windows[k];
+      fj["L_over_H_window"] = w.found ? json::array({w.L_over_H_lo, w.L_over_H_hi}) : json(nullptr);
+      fj["L_over_H_window_details"] = window_json(w);
+      if (w.found && w.second_region)
+        notes.push_back("failure " + std::to_string(f.index) + ": " + w.message);
+    }
     failures.push_back(fj);
     if (f.at_search_bound)
       notes.push_back("failure " + std::to_string(f.index) +
@@ -147,7 +173,7 @@ json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const l
           {"notes", notes}};
 }
 
-std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r) {
+std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r, const std::vector<la::LWindow>& windows) {
   using text::format;
   const bool dim = dimensional(o);
   std::string s = "demla bound: log-spiral upper bound, uniform weathering with strong erosion\n";
@@ -158,7 +184,9 @@ std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r) {
   s += "\n\n";
   s += format("  %3s  %11s  %10s  %7s", "#", "c/(gamma H)", "gamma H/c", "L/H");
   if (dim) s += format("  %9s", "c (kPa)");
-  s += format("  %7s  %-17s  %8s  %8s  %6s\n", "cascade", "lower exit x/H,y/H", "theta0", "thetah", "evals");
+  s += format("  %7s  %-17s  %8s  %8s  %6s", "cascade", "lower exit x/H,y/H", "theta0", "thetah", "evals");
+  if (o.L_window) s += format("  %-17s", text::format("L/H within %g %%", 100.0 * *o.L_window).c_str());
+  s += "\n";
   for (const la::FailureRecord& f : r.failures) {
     const la::Mechanism& m = f.mechanism;
     const double h = r.scene.height_m;
@@ -168,8 +196,16 @@ std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r) {
     const std::string exit_xy = format("%.4f,%.4f", m.lower_exit.point_m.x() / h, m.lower_exit.point_m.y() / h);
     const std::string widened =
         f.widenings > 0 ? "  (search box widened " + std::to_string(f.widenings) + "x)" : std::string();
-    s += format("  %7s  %-17s  %8.3f  %8.3f  %6d%s%s\n", f.cascade ? "yes" : "no", exit_xy.c_str(), m.theta0_rad / deg,
-                m.thetah_rad / deg, f.evaluations, f.at_search_bound ? "  (at search bound)" : "", widened.c_str());
+    std::string window;
+    if (const std::size_t k = static_cast<std::size_t>(f.index - 1); o.L_window && k < windows.size()) {
+      const la::LWindow& w = windows[k];
+      window = w.found ? format("  [%.4f, %.4f]%s", w.L_over_H_lo, w.L_over_H_hi,
+                                w.second_region ? " (and a second region)" : "")
+                       : "  none (" + w.message + ")";
+    }
+    s += format("  %7s  %-17s  %8.3f  %8.3f  %6d%s%s%s\n", f.cascade ? "yes" : "no", exit_xy.c_str(), m.theta0_rad / deg,
+                m.thetah_rad / deg, f.evaluations, window.c_str(), f.at_search_bound ? "  (at search bound)" : "",
+                widened.c_str());
   }
   if (r.unbounded_failure) {
     const la::UnboundedFailure& u = *r.unbounded_failure;
@@ -388,6 +424,9 @@ void check_bound_inputs(const BoundInputs& o) {
                                                   " and --unit-weight-kN-m3 " + significant(*o.unit_weight_kN_m3));
     }
   }
+  if (o.L_window && !text::in_finite_range(*o.L_window, 0.0, true, 1.0, true))
+    throw BoundInputError("L_window", "value " + significant(*o.L_window) + " is not a finite number " +
+                                          text::finite_range(0.0, true, 1.0, true));
   // Which inputs go with what is solved for.
   const std::string solve = to_string(o.solve);
   if (o.solve != BoundSolve::cohesion) {
@@ -457,6 +496,16 @@ BoundRun run_bound(const BoundInputs& in) {
     return run;
   }
   run.sequence = la::run_failure_sequence(scene);
+  if (o.L_window) {
+    la::WindowOptions wo;
+    wo.fraction = *o.L_window;
+    const la::SequenceResult& r = *run.sequence;
+    const double crest0_x = r.profiles.front().crest_m().x();
+    const double tan_phi = std::tan(scene.phi_deg * deg);
+    for (const la::FailureRecord& f : r.failures)
+      run.windows.push_back(la::l_over_h_window(r.profiles[static_cast<std::size_t>(f.index - 1)], tan_phi,
+                                                scene.height_m, scene.search, f.mechanism, wo, crest0_x));
+  }
   // A run that computed nothing is a failed run, whatever it printed.
   if (run.sequence->computed_nothing())
     run.failure = "no failure computed: " + std::string(la::to_string(run.sequence->stop)) + " (" +
@@ -468,7 +517,7 @@ std::string bound_record_text(const BoundRun& run) {
   const BoundInputs& o = run.inputs;
   json j;
   if (run.sequence) {
-    j = sequence_json(o, run.scene, *run.sequence);
+    j = sequence_json(o, run.scene, *run.sequence, run.windows);
   } else {
     j = {{"command", "bound"},
          {"inputs", {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"kh", o.kh}, {"height_m", *o.height_m},
@@ -584,7 +633,7 @@ std::string bound_table(const BoundRun& run) {
     s += text::format("demla bound: critical height H_cr = %.6g m (gamma H/c = %.4f) for c = %g kPa, gamma = %g kN/m3\n\n",
                       run.height->height_m, run.height->gammaH_over_c, *run.inputs.cohesion_kPa,
                       *run.inputs.unit_weight_kN_m3);
-  if (run.shows_sequence()) s += sequence_table(run.inputs, *run.sequence);
+  if (run.shows_sequence()) s += sequence_table(run.inputs, *run.sequence, run.windows);
   return s;
 }
 

@@ -12,12 +12,17 @@
 #include <stdexcept>
 #include <vector>
 
+#include "search_box.hpp"
 #include "validate.hpp"
 
 namespace demla::la {
 namespace {
 
 constexpr double bound_eps = 1e-6;  // "on the bound" in the unit box
+
+}  // namespace
+
+namespace detail {
 
 // The objective's value for an inadmissible mechanism: below every admissible value (> 0)
 // and graded by how far the mechanism is from admissible, so that a global search over a box
@@ -49,19 +54,6 @@ double penalty(const Profile& profile, const MechanismTrial& t) {
   }
   return -4.0;
 }
-
-// The search box of one attempt: the options' lower bounds, divided by `shrink` (1 at first,
-// larger when an attempt found nothing: mechanisms smaller than the box had reached), and its
-// outer size bounds (the farthest exits) multiplied by `grow` (1 at first, larger while the best
-// mechanism of a pass reaches them: bigger mechanisms may need more cohesion).
-struct Box {
-  double min_face_fraction, min_exit_offset, max_exit_offset, min_front, max_front, min_span, max_span;
-  // Arc length from the toe to where the face rises for good to the toe level or above (0
-  // unless an earlier spiral dug a pit in front of the old toe).
-  double face_start_m = 0.0;
-  double kh = 0.0;  // the seismic coefficient the mechanisms are evaluated with
-  double grow = 1.0;
-};
 
 double unit_log(double v, double lo, double hi) { return std::clamp(std::log(v / lo) / std::log(hi / lo), 0.0, 1.0); }
 
@@ -98,22 +90,26 @@ double face_start_above_toe_level(const Profile& p) {
   return start;
 }
 
-MechanismTrial trial_at(const Profile& profile, double tan_phi, const Box& b, bool below_toe,
-                        std::span<const double> x) {
+ProfilePoint lower_exit_at(const Profile& profile, const Box& b, bool below_toe, double x0, double& reach) {
   const double height = profile.height_m();
-  ProfilePoint lower;
-  double reach = 0.0;  // horizontal distance from the lower exit to the crest
+  reach = 0.0;
   if (below_toe) {
     const double room = profile.toe_m().x() - profile.front_start_x_m();
     const double far = std::min(b.max_front * height, 0.999 * room);
     const double near = std::min(b.min_front * height, 0.5 * far);
-    const double dist = near * std::pow(far / near, x[0]);
-    lower = profile.front_point(dist);
+    const double dist = near * std::pow(far / near, x0);
     reach = dist;
-  } else {
-    const double len = profile.face_length_m() - b.face_start_m;
-    lower = profile.face_point(profile.face_length_m() - len * std::pow(b.min_face_fraction, x[0]));
+    return profile.front_point(dist);
   }
+  const double len = profile.face_length_m() - b.face_start_m;
+  return profile.face_point(profile.face_length_m() - len * std::pow(b.min_face_fraction, x0));
+}
+
+MechanismTrial trial_at(const Profile& profile, double tan_phi, const Box& b, bool below_toe,
+                        std::span<const double> x) {
+  const double height = profile.height_m();
+  double reach = 0.0;  // horizontal distance from the lower exit to the crest
+  const ProfilePoint lower = lower_exit_at(profile, b, below_toe, x[0], reach);
   // The upper exit's range scales with the depth of the lower exit below the top (and, in
   // front of the toe, its distance from it), so small mechanisms high on the face are searched
   // as finely as the large ones and deep ones reach far enough behind the crest.
@@ -124,6 +120,16 @@ MechanismTrial trial_at(const Profile& profile, double tan_phi, const Box& b, bo
   const double span = b.min_span * std::pow(b.max_span / b.min_span, x[2]);
   return make_mechanism(profile, lower, upper_x, span, tan_phi, b.kh);
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::Box;
+using detail::box_for;
+using detail::penalty;
+using detail::trial_at;
+using detail::unit_log;
 
 // Box coordinates (x1, x2) of an upper exit and a span, for a lower exit of the given depth.
 std::array<double, 2> upper_and_span_coords(const Profile& profile, const Box& b, double depth, double upper_x,
@@ -200,7 +206,11 @@ PassResult run_pass(const std::string& name, const Profile& profile, double tan_
   return pr;
 }
 
-Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, double shrink, double grow = 1.0) {
+}  // namespace
+
+namespace detail {
+
+Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, double shrink, double grow) {
   // Near phi = beta the critical sliver along a straight face is thin as cot(phi) - cot(beta):
   // its upper-exit offset and span scale with it, so the box's lower bounds do too.
   // Under a horizontal load kh the face fails like one atan(kh) steeper (the resultant body
@@ -225,6 +235,10 @@ Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, doub
   b.grow = grow;
   return b;
 }
+
+}  // namespace detail
+
+namespace {
 
 // One attempt over all passes, in units of the profile's height.
 void search(const Profile& profile, double tan_phi, const SearchOptions& options, const Optimizer& optimizer,

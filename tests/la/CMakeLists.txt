@@ -11,6 +11,7 @@ demla_add_test(demla_la_tests
     test_critical.cpp
     test_sequence.cpp
     test_practice.cpp
+    test_window.cpp
   LIBS demla::la Boost::headers
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/limit_analysis/src)
 

@@ -599,3 +599,55 @@ TEST(CmdBound, CsvStatusesAreExplained) {
 }
 
 }  // namespace
+
+// --L-window F: each failure's L window in the table and the JSON ("L_over_H_window"), for the
+// first failure and each of a sequence; F outside (0, 1) is refused naming the option, and the
+// scene key L_window sets it.
+TEST(CmdBound, LWindowPerFailureInTheJsonAndTheTable) {
+  const CliRun r = run("--phi-deg 34 --failures 3 --L-window 0.01 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["inputs"]["L_window"].get<double>(), 0.01);
+  ASSERT_EQ(j["failures"].size(), 3u);
+  double prev_lo = 0.0;
+  for (const auto& f : j["failures"]) {
+    ASSERT_TRUE(f["L_over_H_window"].is_array()) << f.dump();
+    const double lo = f["L_over_H_window"][0].get<double>(), hi = f["L_over_H_window"][1].get<double>();
+    EXPECT_LT(lo, f["L_over_H"].get<double>());
+    EXPECT_GT(hi, f["L_over_H"].get<double>());
+    EXPECT_GT(lo, prev_lo);  // each window behind the last one's start
+    EXPECT_EQ(f["L_over_H_window_details"]["ends"][0], "root");
+    EXPECT_FALSE(f["L_over_H_window_details"]["second_region"].get<bool>());
+    prev_lo = lo;
+  }
+  EXPECT_NEAR(j["failures"][0]["L_over_H_window"][0].get<double>(), 0.3932, 1e-4);
+  EXPECT_NEAR(j["failures"][0]["L_over_H_window"][1].get<double>(), 0.5334, 1e-4);
+  const CliRun t = run("--phi-deg 34 --L-window 0.01");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("L/H within 1 %"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("[0.3932, 0.5334]"), std::string::npos) << t.out;
+  // Without it: no window key at all.
+  const auto none = nlohmann::json::parse(run("--phi-deg 34 --json").out);
+  EXPECT_FALSE(none["failures"][0].contains("L_over_H_window"));
+  EXPECT_TRUE(none["inputs"]["L_window"].is_null());
+  for (const char* bad : {"0", "1", "-0.1", "1.5", "abc", "nan"}) {
+    const CliRun b = run({"--phi-deg", "34", "--L-window", bad});
+    EXPECT_EQ(b.code, 2) << bad;
+    EXPECT_EQ(lines(b.err), 1) << bad << b.err;
+    EXPECT_NE(b.err.find("--L-window"), std::string::npos) << bad << b.err;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_L_window_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "w.toml") << "phi_deg = 34\nL_window = 0.05\n";
+  const CliRun s = run({"--scene", (dir / "w.toml").string(), "--json"});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto js = nlohmann::json::parse(s.out);
+  EXPECT_EQ(js["inputs"]["L_window"].get<double>(), 0.05);
+  EXPECT_LT(js["failures"][0]["L_over_H_window"][0].get<double>(), 0.3932);
+  std::ofstream(dir / "w.toml") << "phi_deg = 34\nL_window = 2\n";
+  const CliRun sb = run({"--scene", (dir / "w.toml").string()});
+  EXPECT_EQ(sb.code, 2);
+  EXPECT_NE(sb.err.find("key 'L_window'"), std::string::npos) << sb.err;
+  fs::remove_all(dir);
+}

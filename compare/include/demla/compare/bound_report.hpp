@@ -30,6 +30,7 @@
 
 #include "demla/la/practice.hpp"
 #include "demla/la/sequence.hpp"
+#include "demla/la/window.hpp"
 
 namespace demla::compare {
 
@@ -54,10 +55,13 @@ struct BoundInputs {
   int failures = 1;                         // failures of the sequence, [1, 1000]
   bool failures_given = false;              // asked for: a factor-of-safety table shows the sequence
   BoundSolve solve = BoundSolve::cohesion;
+  // The L window (la/window.hpp) of each failure: the retreats L/H of the mechanisms within
+  // this fraction of the critical c/(gamma H), in (0, 1); absent: not computed.
+  std::optional<double> L_window;
 };
 
 // Input that cannot be used: `key` is the input it concerns (its name in BoundInputs and in a
-// --scene file: phi_deg, beta_deg, kh, height_m, unit_weight_kN_m3, cohesion_kPa, solve), what() the
+// --scene file: phi_deg, beta_deg, kh, height_m, unit_weight_kN_m3, cohesion_kPa, solve, L_window), what() the
 // sentence after it ("value 95 is not a finite number in [0, 90)"); a sentence naming another
 // input names it by its command-line option (--phi-deg).
 struct BoundInputError : std::invalid_argument {
@@ -96,6 +100,7 @@ struct BoundRun {
   la::SequenceScene scene;                         // the weathering sequence's (H = 1 m without a height)
   std::optional<la::SequenceResult> sequence;      // absent when no_sequence says why
   std::string no_sequence;  // a factor of safety of a slope that never fails under weathering at its phi: why
+  std::vector<la::LWindow> windows;  // with inputs.L_window: one per finite failure of the sequence, in order
   bool ok() const { return failure.empty(); }
   // The table shows the weathering sequence (a factor-of-safety run only when failures were asked for).
   bool shows_sequence() const { return sequence && (!factor || inputs.failures_given); }
@@ -103,14 +108,16 @@ struct BoundRun {
 
 // Computes the practice answer first (it may set H: the critical height), then the weathering
 // sequence at the slope's own phi (for a factor of safety only when the slope fails under
-// weathering at all). `in` passed check_bound_inputs. failure is set ("no factor of safety:
+// weathering at all), then with L_window each finite failure's L window (on the profile it
+// lies on, L from the original crest). `in` passed check_bound_inputs. failure is set ("no factor of safety:
 // ...", "no critical height: ...", "no failure computed: <stop> (<message>)", "invalid input:
 // ...") when nothing can be reported.
 BoundRun run_bound(const BoundInputs& in);
 
 // The record (bound.json; --json prints the same): "command", "inputs", "optimizer",
 // "failures" (one object per failure in order, lengths in units of H and, with a height, in m;
-// cohesion_kPa with a height and a unit weight), "unbounded_failure", "stop_reason",
+// cohesion_kPa with a height and a unit weight; with an L window "L_over_H_window": [lo, hi] and
+// "L_over_H_window_details"), "unbounded_failure", "stop_reason",
 // "stop_message", "evaluations", "wall_time_s" (s), "notes"; a factor of safety adds
 // "factor_of_safety" and "factor_of_safety_details" (cohesions in kPa), a critical height
 // "critical_height_m" and "critical_height_details". Two-space indented, a final line break.
