@@ -6,11 +6,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <vector>
+
+#include <boost/math/tools/minima.hpp>
 
 #include "search_box.hpp"
 #include "validate.hpp"
@@ -50,6 +53,9 @@ double penalty(const Profile& profile, const MechanismTrial& t) {
     case Admissibility::not_from_soil_at_exit:
     case Admissibility::not_into_soil_at_top: return -3.0;
     case Admissibility::below_toe_level: return -3.5;
+    case Admissibility::crack_too_deep: return -2.0;
+    case Admissibility::crack_closes:
+    case Admissibility::crack_not_behind_crest: return -3.0;
     case Admissibility::bad_geometry: return -4.0;
   }
   return -4.0;
@@ -118,6 +124,7 @@ MechanismTrial trial_at(const Profile& profile, double tan_phi, const Box& b, bo
   const double room_top = profile.top_end_x_m() - profile.crest_m().x();
   const double upper_x = profile.crest_m().x() + std::min(ratio * depth, 0.999 * room_top);
   const double span = b.min_span * std::pow(b.max_span / b.min_span, x[2]);
+  if (b.cracked) return make_cracked_mechanism(profile, lower, upper_x, span, tan_phi, b.kh, b.crack);
   return make_mechanism(profile, lower, upper_x, span, tan_phi, b.kh);
 }
 
@@ -233,6 +240,13 @@ Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, doub
   b.face_start_m = face_start_above_toe_level(profile);
   b.kh = o.kh;
   b.grow = grow;
+  if (o.crack.mode == CrackMode::given_depth) {
+    // Depths in units of the profile's height (H in the searches, which run on the unit profile).
+    b.cracked = true;
+    b.crack.depth_m = o.crack.depth_over_H * profile.height_m();
+    b.crack.tension_over_c = o.crack.tension_over_c;
+    b.crack.tension_over_gamma_m = o.crack.tension_over_gammaH * profile.height_m();
+  }
   return b;
 }
 
@@ -346,12 +360,86 @@ void SearchOptions::validate() const {
     detail::throw_invalid("search.max_box_growths", max_box_growths, "in [0, 8]");
   if (!(max_span_rad > min_span_rad && max_span_rad < std::numbers::pi))
     detail::throw_invalid("search.max_span_rad", max_span_rad, "in (min_span_rad, pi)");
+  if (!(crack.depth_over_H >= 0.0 && crack.depth_over_H < 1.0))
+    detail::throw_invalid("search.crack.depth_over_H", crack.depth_over_H, "in [0, 1)");
+  if (!(crack.tension_over_c >= 0.0) || !std::isfinite(crack.tension_over_c))
+    detail::throw_invalid("search.crack.tension_over_c", crack.tension_over_c, ">= 0 and finite");
+  if (!(crack.tension_over_gammaH >= 0.0) || !std::isfinite(crack.tension_over_gammaH))
+    detail::throw_invalid("search.crack.tension_over_gammaH", crack.tension_over_gammaH, ">= 0 and finite");
+  if (crack.depth_scan_points < 2 || crack.depth_scan_points > 1000)
+    detail::throw_invalid("search.crack.depth_scan_points", crack.depth_scan_points, "in [2, 1000]");
+}
+
+std::string_view to_string(CrackMode m) {
+  switch (m) {
+    case CrackMode::none: return "none";
+    case CrackMode::given_depth: return "given_depth";
+    case CrackMode::free_depth: return "free_depth";
+  }
+  return "unknown";
 }
 
 MechanismTrial mechanism_at(const Profile& profile, double tan_phi, const SearchOptions& opt, bool below_toe,
                             std::span<const double> x) {
   return trial_at(profile, tan_phi, box_for(profile, tan_phi, opt, 1.0), below_toe, x);
 }
+
+namespace {
+
+// The crack of the most critical depth: the searches at given depths i / n H (i = 0 .. n - 1),
+// then Brent's method on c/(gamma H) between the best one's neighbours (to 1e-6 H in depth);
+// a depth whose search finds nothing scores 0. The result is the search at the best depth, with
+// the evaluations of all.
+CriticalResult critical_over_crack_depths(const Profile& profile_m, double tan_phi, double h,
+                                          const SearchOptions& options) {
+  SearchOptions at = options;
+  at.crack.mode = CrackMode::given_depth;
+  int searches = 0, evaluations = 0;
+  std::optional<CriticalResult> best;
+  double best_depth = 0.0;
+  const auto search_at = [&](double depth) {
+    at.crack.depth_over_H = depth;
+    CriticalResult r = find_critical_mechanism(profile_m, tan_phi, h, at);
+    ++searches;
+    evaluations += r.evaluations;
+    const double v = r.found ? r.c_over_gammaH : 0.0;
+    if (r.found && (!best || v > best->c_over_gammaH)) {
+      best = std::move(r);
+      best_depth = depth;
+    }
+    return v;
+  };
+  const int n = options.crack.depth_scan_points;
+  int best_i = 0;
+  double best_v = -1.0;
+  for (int i = 0; i < n; ++i) {
+    const double v = search_at(double(i) / n);
+    if (v > best_v) {
+      best_v = v;
+      best_i = i;
+    }
+  }
+  const double max_depth = 1.0 - 1e-6;
+  const double lo = std::max(0.0, double(best_i - 1) / n);
+  const double hi = std::min(max_depth, double(best_i + 1) / n);
+  std::uintmax_t iterations = 60;
+  (void)boost::math::tools::brent_find_minima([&](double d) { return -search_at(d); }, lo, hi, 20, iterations);
+  if (!best) {
+    at.crack.depth_over_H = 0.0;
+    CriticalResult r = find_critical_mechanism(profile_m, tan_phi, h, at);
+    r.evaluations = evaluations;
+    r.crack_depth_searches = searches;
+    return r;
+  }
+  CriticalResult r = std::move(*best);
+  r.evaluations = evaluations;
+  r.crack_depth_searches = searches;
+  r.crack_depth_over_H = best_depth;
+  r.crack_depth_at_bound = best_depth >= max_depth - 1e-3;
+  return r;
+}
+
+}  // namespace
 
 CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi, double reference_height_m,
                                        const SearchOptions& options) {
@@ -366,6 +454,7 @@ CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi,
     res.extent = Extent::unbounded;
     return res;
   }
+  if (options.crack.mode == CrackMode::free_depth) return critical_over_crack_depths(profile_m, tan_phi, reference_height_m, options);
   // Work in units of the reference height (moments grow as H^3: metres overflow at H ~ 1e100).
   const double h = reference_height_m;
   const auto optimizer = make_optimizer(options.optimizer);
@@ -444,6 +533,7 @@ CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi,
     if (h != 1.0) p->mechanism = scaled(p->mechanism, h);
   }
   if (h != 1.0 && res.found) res.mechanism = scaled(res.mechanism, h);
+  res.crack_depth_over_H = res.found ? res.mechanism.crack_depth_m / h : 0.0;
   return res;
 }
 

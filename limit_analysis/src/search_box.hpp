@@ -20,6 +20,8 @@ struct Box {
   double face_start_m = 0.0;
   double kh = 0.0;  // the seismic coefficient the mechanisms are evaluated with
   double grow = 1.0;
+  bool cracked = false;  // every mechanism is make_cracked_mechanism's with this crack (metres)
+  CrackSpec crack;
 };
 
 Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, double shrink, double grow = 1.0);

@@ -390,5 +390,172 @@ TEST(Critical, SeismicCoefficientIsValidated) {
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
+// Brute force over toe mechanisms with a crack: upper exit every 0.01 H in (0, 1.2] behind
+// the crest, turn angle every 0.01 rad, then golden sections in each in turn about the best.
+double brute_toe_cracked(const Profile& p, double tan_phi, const CrackSpec& crack) {
+  const auto c_at = [&](double ux, double span) {
+    const MechanismTrial t = make_cracked_mechanism(p, p.face_point(0.0), p.crest_m().x() + ux, span, tan_phi, 0.0, crack);
+    return t.admissible() ? t.mechanism.c_over_gamma_m : 0.0;
+  };
+  double best = 0.0, bu = 0.0, bs = 0.0;
+  for (int i = 1; i <= 120; ++i)
+    for (int j = 1; j <= 160; ++j) {
+      const double v = c_at(0.01 * i, 0.01 * j);
+      if (v > best) { best = v; bu = 0.01 * i; bs = 0.01 * j; }
+    }
+  const auto golden = [](auto f, double a, double b) {
+    const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = b - r * (b - a), x2 = a + r * (b - a), f1 = f(x1), f2 = f(x2);
+    for (int i = 0; i < 60; ++i) {
+      if (f1 < f2) { a = x1; x1 = x2; f1 = f2; x2 = a + r * (b - a); f2 = f(x2); }
+      else { b = x2; x2 = x1; f2 = f1; x1 = b - r * (b - a); f1 = f(x1); }
+    }
+    return 0.5 * (a + b);
+  };
+  double du = 0.01, ds = 0.01;
+  for (int round = 0; round < 12; ++round) {
+    bu = golden([&](double u) { return c_at(u, bs); }, bu - du, bu + du);
+    bs = golden([&](double sp) { return c_at(bu, sp); }, bs - ds, bs + ds);
+    du *= 0.5;
+    ds *= 0.5;
+  }
+  return std::max(best, c_at(bu, bs));
+}
+
+// No crack is today's search: a given crack of zero depth gives the same critical mechanism
+// bit for bit (the default, no crack, is pinned by the tests above and
+// SeismicCoefficientZeroIsTheStaticResultBitForBit).
+TEST(Critical, CrackOfZeroDepthIsTheIntactSearch) {
+  for (double beta : {90.0, 75.0}) {
+    const Profile p = slope(beta);
+    const double a = std::tan(34.0 * deg);
+    SearchOptions o;
+    const CriticalResult intact = find_critical_mechanism(p, a, 1.0, o);
+    o.crack.mode = CrackMode::given_depth;
+    o.crack.depth_over_H = 0.0;
+    const CriticalResult zero = find_critical_mechanism(p, a, 1.0, o);
+    ASSERT_TRUE(intact.found && zero.found);
+    EXPECT_EQ(zero.c_over_gammaH, intact.c_over_gammaH);
+    EXPECT_EQ(zero.mechanism.upper_exit.point_m.x(), intact.mechanism.upper_exit.point_m.x());
+    EXPECT_EQ(zero.evaluations, intact.evaluations);
+    EXPECT_EQ(zero.crack_depth_over_H, 0.0);
+  }
+}
+
+// A crack of given depth (phi = 34, vertical): the optimiser against the brute force, 1e-7.
+TEST(Critical, CrackOfGivenDepthAgreesWithABruteForceSearch) {
+  const Profile p = slope(90.0);
+  const double a = std::tan(34.0 * deg);
+  for (double d : {0.1, 0.3, 0.5}) {
+    SearchOptions o;
+    o.crack.mode = CrackMode::given_depth;
+    o.crack.depth_over_H = d;
+    const CriticalResult r = find_critical_mechanism(p, a, 1.0, o);
+    ASSERT_TRUE(r.found) << d;
+    EXPECT_EQ(r.crack_depth_over_H, d);
+    EXPECT_NEAR(r.mechanism.crack_tip_m.y(), 1.0 - d, 1e-12);
+    const double brute = brute_toe_cracked(p, a, CrackSpec{d, 0.0, 0.0});
+    EXPECT_NEAR(r.c_over_gammaH, brute, 1e-7) << d;
+    EXPECT_GE(r.c_over_gammaH, brute - 1e-12) << d;  // the optimiser finds at least the brute force
+  }
+}
+
+// A free open crack on a vertical cut at phi = 0 degenerates to a thin column at the face: the
+// depth goes to H, the crack to the face, and gamma H / c to 2 tan(45 + phi / 2) = 2 (and at
+// phi = 34 to 2 tan(62 deg) = 3.7614, the same column).
+TEST(Critical, FreeOpenCrackOnAVerticalCutIsAThinColumn) {
+  for (double phi : {0.0, 34.0}) {
+    SearchOptions o;
+    o.crack.mode = CrackMode::free_depth;
+    const CriticalResult r = find_critical_mechanism(slope(90.0), std::tan(phi * deg), 1.0, o);
+    ASSERT_TRUE(r.found) << phi;
+    EXPECT_EQ(r.extent, Extent::finite);
+    EXPECT_NEAR(1.0 / r.c_over_gammaH, 2.0 * std::tan((45.0 + phi / 2.0) * deg), 1e-4) << phi;
+    EXPECT_TRUE(r.crack_depth_at_bound) << phi;
+    EXPECT_GT(r.crack_depth_over_H, 0.999) << phi;
+    EXPECT_LT(r.mechanism.crack_mouth_m.x(), 1e-3) << phi;
+    EXPECT_GT(r.crack_depth_searches, 20);
+  }
+}
+
+// phi = 34, beta = 75: the free open crack's true optimum is inside, at depth 0.4195 H, with
+// gamma H / c = 9.4239, 0.8345 of the intact 11.2926; a brute force over depths (brute-force
+// toe searches at depths every 0.01 H from 0.30 to 0.55) peaks there too.
+TEST(Critical, FreeOpenCrackOnASteepSlopeHasAnInnerOptimum) {
+  const Profile p = slope(75.0);
+  const double a = std::tan(34.0 * deg);
+  const CriticalResult intact = find_critical_mechanism(p, a, 1.0, SearchOptions{});
+  SearchOptions o;
+  o.crack.mode = CrackMode::free_depth;
+  const CriticalResult r = find_critical_mechanism(p, a, 1.0, o);
+  ASSERT_TRUE(r.found);
+  EXPECT_FALSE(r.crack_depth_at_bound);
+  EXPECT_NEAR(r.crack_depth_over_H, 0.4195, 2e-3);
+  EXPECT_NEAR(1.0 / r.c_over_gammaH, 9.4239, 1e-3);
+  EXPECT_NEAR(intact.c_over_gammaH / r.c_over_gammaH, 0.8345, 1e-3);
+  double best = 0.0, best_d = 0.0;
+  for (int i = 30; i <= 55; ++i) {
+    const double v = brute_toe_cracked(p, a, CrackSpec{0.01 * i, 0.0, 0.0});
+    if (v > best) { best = v; best_d = 0.01 * i; }
+  }
+  EXPECT_NEAR(best_d, r.crack_depth_over_H, 0.01);
+  EXPECT_LE(best, r.c_over_gammaH + 1e-9);
+  EXPECT_NEAR(best, r.c_over_gammaH, 1e-5);
+}
+
+// The tension cut-off: T / c = 0 is the open crack bit for bit; a very strong one leaves no
+// crack worth opening (the intact result); in between, in order.
+TEST(Critical, TensionCutOffLiesBetweenTheOpenCrackAndTheIntactSlope) {
+  const Profile p = slope(75.0);
+  const double a = std::tan(34.0 * deg);
+  const CriticalResult intact = find_critical_mechanism(p, a, 1.0, SearchOptions{});
+  SearchOptions o;
+  o.crack.mode = CrackMode::free_depth;
+  const CriticalResult open = find_critical_mechanism(p, a, 1.0, o);
+  o.crack.tension_over_c = 0.0;
+  o.crack.tension_over_gammaH = 0.0;
+  const CriticalResult zero = find_critical_mechanism(p, a, 1.0, o);
+  EXPECT_EQ(zero.c_over_gammaH, open.c_over_gammaH);
+  EXPECT_EQ(zero.crack_depth_over_H, open.crack_depth_over_H);
+  o.crack.tension_over_c = 1e6;
+  const CriticalResult strong = find_critical_mechanism(p, a, 1.0, o);
+  EXPECT_NEAR(strong.c_over_gammaH, intact.c_over_gammaH, 1e-9);
+  EXPECT_LT(strong.crack_depth_over_H, 1e-3);
+  double prev = open.c_over_gammaH;
+  for (double t : {0.1, 0.5, 1.0}) {
+    o.crack.tension_over_c = t;
+    const CriticalResult r = find_critical_mechanism(p, a, 1.0, o);
+    ASSERT_TRUE(r.found) << t;
+    EXPECT_LT(r.c_over_gammaH, prev) << t;
+    EXPECT_GE(r.c_over_gammaH, intact.c_over_gammaH - 1e-12) << t;
+    prev = r.c_over_gammaH;
+  }
+}
+
+TEST(Critical, CrackOptionsAreValidated) {
+  const auto refused = [](SearchOptions o, const std::string& field) {
+    try {
+      (void)find_critical_mechanism(slope(90.0), 0.5, 1.0, o);
+      ADD_FAILURE() << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  SearchOptions o;
+  o.crack.depth_over_H = 1.0;
+  refused(o, "search.crack.depth_over_H");
+  o.crack.depth_over_H = -0.1;
+  refused(o, "search.crack.depth_over_H");
+  o = SearchOptions{};
+  o.crack.tension_over_c = -1.0;
+  refused(o, "search.crack.tension_over_c");
+  o = SearchOptions{};
+  o.crack.tension_over_gammaH = std::nan("");
+  refused(o, "search.crack.tension_over_gammaH");
+  o = SearchOptions{};
+  o.crack.depth_scan_points = 1;
+  refused(o, "search.crack.depth_scan_points");
+}
+
 }  // namespace
 }  // namespace demla::la

@@ -136,5 +136,103 @@ TEST(Mechanism, AdmissibilityAgreesWithDenseSamplingOnEvolvedProfiles) {
   EXPECT_GT(seen[Admissibility::crosses_profile] + seen[Admissibility::not_from_soil_at_exit], 10);
 }
 
+// A crack of zero depth is the intact mechanism bit for bit, and one of depth 1e-13 H within
+// 1e-12, on straight slopes and on a profile left by two failures.
+TEST(Mechanism, CrackOfZeroDepthIsTheIntactMechanism) {
+  SequenceScene s;
+  s.height_m = 1.0;
+  s.failures = 2;
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_EQ(r.profiles.size(), 3u);
+  const double a = std::tan(34.0 * deg);
+  int admissible = 0;
+  for (const Profile& p : {test::unit_slope(90.0), test::unit_slope(70.0), r.profiles[2]}) {
+    for (double f : {0.0, 0.2, 0.5}) {
+      for (double off : {0.2, 0.5, 0.9}) {
+        for (double span : {0.3, 0.6, 1.0}) {
+          const ProfilePoint lower = p.face_point(f * p.face_length_m());
+          const double ux = p.crest_m().x() + off;
+          const MechanismTrial intact = make_mechanism(p, lower, ux, span, a, 0.1);
+          const MechanismTrial zero = make_cracked_mechanism(p, lower, ux, span, a, 0.1, CrackSpec{0.0, 2.0, 0.3});
+          ASSERT_EQ(intact.status, zero.status);
+          if (!intact.admissible()) continue;
+          ++admissible;
+          EXPECT_EQ(zero.mechanism.c_over_gamma_m, intact.mechanism.c_over_gamma_m);
+          EXPECT_EQ(zero.mechanism.area_m2, intact.mechanism.area_m2);
+          EXPECT_EQ(zero.mechanism.work_moment_m3, intact.mechanism.work_moment_m3);
+          EXPECT_EQ(zero.mechanism.dissipation_m2, intact.mechanism.dissipation_m2);
+          EXPECT_FALSE(zero.mechanism.cracked());
+          const MechanismTrial tiny = make_cracked_mechanism(p, lower, ux, span, a, 0.1, CrackSpec{1e-13, 0.0, 0.0});
+          ASSERT_TRUE(tiny.admissible()) << to_string(tiny.status);
+          EXPECT_NEAR(tiny.mechanism.c_over_gamma_m, intact.mechanism.c_over_gamma_m, 1e-12);
+        }
+      }
+    }
+  }
+  EXPECT_GT(admissible, 20);
+}
+
+// The cracked block's area and first moments against a polygon of its boundary (the face, the
+// top to the mouth, the crack, the spiral sampled every 1e-5 rad), sharing no code with the
+// library's integrals; the crack's opening integral against a midpoint sum of omega
+// (y_centre - y), and its sign against a small rotation: the block moves away from the soil
+// behind the crack.
+TEST(Mechanism, CrackedBlockMatchesAPolygonAndOpensTheCrack) {
+  const double a = std::tan(34.0 * deg);
+  const Profile p = test::unit_slope(75.0);
+  const double cot = p.crest_m().x();
+  for (double d : {0.1, 0.3, 0.5}) {
+    const MechanismTrial t = make_cracked_mechanism(p, p.face_point(0.0), cot + 0.55, 0.9, a, 0.0, CrackSpec{d, 0.0, 0.0});
+    ASSERT_TRUE(t.admissible()) << d << " " << to_string(t.status);
+    const Mechanism& m = t.mechanism;
+    EXPECT_NEAR(m.crack_tip_m.y(), 1.0 - d, 1e-12);
+    EXPECT_NEAR(m.spiral.point_m(m.theta_tip_rad).x(), m.crack_tip_m.x(), 1e-12);
+    EXPECT_NEAR(m.spiral.point_m(m.theta_tip_rad).y(), m.crack_tip_m.y(), 1e-12);
+    // Polygon: toe, crest, mouth, tip, spiral back to the toe (counter-clockwise reversed: the
+    // block lies on the right of this path, so its signed area is negative).
+    std::vector<Vec2> poly = {p.toe_m(), p.crest_m(), m.crack_mouth_m};
+    const int n = static_cast<int>((m.thetah_rad - m.theta_tip_rad) / 1e-5);
+    for (int i = 0; i <= n; ++i) poly.push_back(m.spiral.point_m(m.theta_tip_rad + (m.thetah_rad - m.theta_tip_rad) * i / n));
+    double area = 0.0, sx = 0.0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Vec2& u = poly[i];
+      const Vec2& v = poly[(i + 1) % poly.size()];
+      const double c = u.x() * v.y() - v.x() * u.y();
+      area += 0.5 * c;
+      sx += c * (u.x() + v.x()) / 6.0;
+    }
+    area = -area;
+    sx = -sx;
+    EXPECT_REL_NEAR(m.area_m2, area, 1e-8);
+    EXPECT_REL_NEAR(m.first_moment_m3, sx - m.spiral.centre_m.x() * area, 1e-8);
+    double opening = 0.0;
+    const int k = 100000;
+    for (int i = 0; i < k; ++i) {
+      const double y = 1.0 - d + d * (i + 0.5) / k;
+      opening += (m.spiral.centre_m.y() - y) * d / k;
+    }
+    EXPECT_REL_NEAR(m.crack_opening_m2, opening, 1e-9);
+    EXPECT_GT(m.crack_opening_m2, 0.0);
+    // A small clockwise rotation about the centre moves every crack point towards -x (the face).
+    const double w = 1e-6;
+    for (const Vec2& q : {m.crack_tip_m, m.crack_mouth_m}) {
+      const Vec2 r = q - m.spiral.centre_m;
+      const Vec2 moved = m.spiral.centre_m + Vec2(std::cos(w) * r.x() + std::sin(w) * r.y(), -std::sin(w) * r.x() + std::cos(w) * r.y());
+      EXPECT_LT(moved.x(), q.x());
+      EXPECT_NEAR((moved.x() - q.x()) / w, q.y() - m.spiral.centre_m.y(), 1e-5);
+    }
+    // The cut-off's share: c / gamma = work / (int r^2 + (T / c) opening), and T / gamma takes work.
+    const MechanismTrial tc = make_cracked_mechanism(p, p.face_point(0.0), cot + 0.55, 0.9, a, 0.0, CrackSpec{d, 0.5, 0.0});
+    ASSERT_TRUE(tc.admissible());
+    EXPECT_REL_NEAR(tc.mechanism.c_over_gamma_m, m.work_moment_m3 / (m.dissipation_m2 + 0.5 * m.crack_opening_m2), 1e-14);
+    const MechanismTrial tg = make_cracked_mechanism(p, p.face_point(0.0), cot + 0.55, 0.9, a, 0.0, CrackSpec{d, 0.0, 0.01});
+    ASSERT_TRUE(tg.admissible());
+    EXPECT_REL_NEAR(tg.mechanism.c_over_gamma_m, (m.work_moment_m3 - 0.01 * m.crack_opening_m2) / m.dissipation_m2, 1e-14);
+  }
+  // Deeper than the spiral reaches: refused.
+  const MechanismTrial deep = make_cracked_mechanism(p, p.face_point(0.5), cot + 0.3, 0.5, a, 0.0, CrackSpec{0.6, 0.0, 0.0});
+  EXPECT_EQ(deep.status, Admissibility::crack_too_deep);
+}
+
 }  // namespace
 }  // namespace demla::la

@@ -23,6 +23,20 @@ namespace demla::la {
 // When to search the below-toe family (lower exit on the front ground, spiral under the toe).
 enum class BelowToe { never, straight_only, always };
 
+// A vertical crack behind every mechanism (mechanism.hpp, make_cracked_mechanism): its depth is
+// given, or the most critical one is searched for (an outer search over the depth: a scan of
+// depth_scan_points depths in [0, H), then Brent's method about the best); open, or against a
+// tension cut-off T (tension_over_c = T / c, or tension_over_gammaH = T / (gamma H)).
+enum class CrackMode { none, given_depth, free_depth };
+std::string_view to_string(CrackMode m);
+struct CrackSearch {
+  CrackMode mode = CrackMode::none;  // none: today's search, bit for bit
+  double depth_over_H = 0.0;         // given_depth: d / H, [0, 1)
+  double tension_over_c = 0.0;       // T / c, >= 0 (0 and tension_over_gammaH 0: an open crack)
+  double tension_over_gammaH = 0.0;  // T / (gamma H), >= 0
+  int depth_scan_points = 20;        // free_depth: depths i / n H, i = 0 .. n - 1, n in [2, 1000]
+};
+
 struct SearchOptions {
   // Algorithms, tolerances, the local budget, and the global budget of the 3-parameter
   // passes (face, below-toe).
@@ -43,6 +57,8 @@ struct SearchOptions {
   // but a load: it is here because every evaluation of the search needs it. kh = 0 gives
   // the static results bit for bit.
   double kh = 0.0;
+  // A crack behind the mechanisms (a load-free geometry option: none by default).
+  CrackSearch crack;
 
   void validate() const;  // throws std::invalid_argument naming the field and range
 };
@@ -86,6 +102,9 @@ struct CriticalResult {
   PassResult below_toe;
   int evaluations = 0;             // objective evaluations over all passes and attempts
   double box_growth = 1.0;         // the largest growth of the outer size bounds searched
+  double crack_depth_over_H = 0.0;  // the governing mechanism's crack depth / H (0: none)
+  int crack_depth_searches = 0;     // free_depth: searches at a given depth run (scan and Brent)
+  bool crack_depth_at_bound = false;  // free_depth: the best depth is the largest searched (-> H)
   // The profile the mechanisms lie on, when the search lengthened the input's front ground or
   // top to hold a grown box (in metres; every other piece is the input's); else the input.
   std::optional<Profile> lengthened_profile;

@@ -22,6 +22,9 @@ enum class Admissibility {
   crosses_profile,       // the spiral leaves the soil between its two exits
   below_toe_level,       // the lower exit lies below the toe (in a pit left by an earlier
                          //   failure): docs/design.md's rule, a lower exit is at the toe level or higher
+  crack_too_deep,        // (cracked) the spiral does not reach the crack's depth before its lower exit
+  crack_not_behind_crest,  // (cracked) the crack's mouth is not on the top behind the crest
+  crack_closes,          // (cracked) part of the crack would close: the centre lies below its mouth
 };
 std::string_view to_string(Admissibility a);
 
@@ -37,6 +40,19 @@ struct Mechanism {
   double work_moment_m3 = 0.0;      // work / (gamma omega) = first_moment - kh * vertical_moment
   double dissipation_m2 = 0.0;      // integral of r^2 dtheta from theta0 to thetah
   double c_over_gamma_m = 0.0;      // critical cohesion / unit weight = work moment / dissipation
+  // A vertical crack behind the block (make_cracked_mechanism; all zero without one). The
+  // spiral of the block then runs from the crack's tip (theta_tip_rad) to the lower exit;
+  // theta0 and upper_exit stay those of the spiral's continuation up to the top (where it would
+  // have met it), and dissipation_m2 is the spiral's from the tip.
+  double crack_depth_m = 0.0;         // d: from the top down to the tip
+  double theta_tip_rad = 0.0;         // spiral angle of the tip (theta0 without a crack)
+  Vec2 crack_tip_m{0.0, 0.0};         // (crack abscissa, top - d)
+  Vec2 crack_mouth_m{0.0, 0.0};       // (crack abscissa, top)
+  double crack_opening_m2 = 0.0;      // integral over the crack of the opening (y_centre - y) dy,
+                                      //   per unit omega: d (y_centre - top + d / 2)
+  double crack_dissipation_m2 = 0.0;  // the tension cut-off's dissipation / (c omega):
+                                      //   (T / c) crack_opening_m2 (the T / gamma part is in work_moment_m3)
+  bool cracked() const { return crack_depth_m > 0.0; }
 };
 
 struct MechanismTrial {
@@ -62,5 +78,29 @@ Mechanism scaled(const Mechanism& m, double factor);
 // static value.
 MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m,
                               double span_rad, double tan_phi, double kh = 0.0);
+
+// A vertical crack from the top down to the spiral (Utili 2013; Michalowski 2013), and what
+// its opening dissipates under a tension cut-off T (0: an open crack, nothing).
+struct CrackSpec {
+  double depth_m = 0.0;            // d >= 0: top to tip (0: the mechanism of make_mechanism, bit for bit)
+  double tension_over_c = 0.0;     // T / c >= 0: a cut-off proportional to the cohesion
+  double tension_over_gamma_m = 0.0;  // T / gamma >= 0 (m): a cut-off of given strength
+};
+
+// The spiral of make_mechanism (lower exit, upper exit on the top at upper_x_m, turn span_rad)
+// cut by a vertical crack where it first reaches the depth d below the top, going down from
+// its upper exit: the block is the profile from the lower exit up to the crack's mouth, the
+// crack down to its tip, and the spiral from the tip back to the lower exit. Work as
+// make_mechanism's over that block; dissipation c omega int r^2 dtheta along the spiral from
+// the tip only, plus the opening of the crack against the cut-off. Kinematics: the block
+// rotates clockwise about the centre, so a point at height y moves horizontally by
+// omega (y - y_centre): on a crack below the centre, towards the face (-x), away from the soil
+// behind; the crack opens by omega (y_centre - y) >= 0 (a centre below the mouth would close
+// part of it: crack_closes), and the cut-off dissipates T omega int (y_centre - y) dy =
+// T omega crack_opening_m2 (the slip along the crack, omega (x_crack - x_centre), dissipates
+// nothing: the faces are apart). Then
+//   c / gamma = (work_moment - (T / gamma) opening) / (int r^2 dtheta + (T / c) opening).
+MechanismTrial make_cracked_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m,
+                                      double span_rad, double tan_phi, double kh, const CrackSpec& crack);
 
 }  // namespace demla::la
