@@ -1,6 +1,6 @@
 // `demla bound --phi-deg PHI [--beta-deg 90] [--height-m H] [--unit-weight-kN-m3 G]
 //              [--cohesion-kPa C] [--solve cohesion|factor|height] [--failures N] [--kh K]
-//              [--L-window F] [--chart] [--threads T] [--scene FILE] [--json] [--out DIR]`:
+//              [--L-window F] [--crack-depth-over-H D | --crack open] [--tension-cutoff-kPa T] [--chart] [--threads T] [--scene FILE] [--json] [--out DIR]`:
 // the standalone log-spiral upper-bound calculator (compare/bound_report.hpp: what it computes
 // and writes). The critical cohesion and, with --failures N, the successive failures under
 // uniform weathering with strong erosion; --cohesion-kPa C gives the factor of safety F and the
@@ -39,6 +39,9 @@ struct BoundOptions {
   int failures = 1;
   bool failures_given = false;    // --failures (or its scene key) was given
   std::optional<double> L_window;  // --L-window F: each failure's L window within F of the critical c
+  std::optional<double> crack_depth_over_H;  // --crack-depth-over-H D: a crack of that depth
+  std::string crack;                         // --crack open: of the most critical depth
+  std::optional<double> tension_cutoff_kPa;  // --tension-cutoff-kPa T: formed against a cut-off
   bool json = false;
   std::string out;
   // The keys a --scene file set (the command line did not override), each with where it
@@ -110,6 +113,22 @@ const std::vector<BoundKey>& bound_keys() {
          return a.add_option("--L-window", o.L_window, h)->type_name("F in (0, 1)");
        },
        [](BoundOptions& o, const std::string& t) { o.L_window = to_double(t); }, finite_in(0, true, 1, true)},
+      {"--crack-depth-over-H", "crack_depth_over_H",
+       "A vertical open crack of this depth / H behind every mechanism (its position searched), in [0, 1)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--crack-depth-over-H", o.crack_depth_over_H, h)->type_name("D in [0, 1)");
+       },
+       [](BoundOptions& o, const std::string& t) { o.crack_depth_over_H = to_double(t); }, finite_in(0, false, 1, true)},
+      {"--crack", "crack", "open: a vertical open crack of the most critical depth and position behind every mechanism",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--crack", o.crack, h); },
+       [](BoundOptions& o, const std::string& t) { o.crack = t; }, CLI::IsMember({"open"})},
+      {"--tension-cutoff-kPa", "tension_cutoff_kPa",
+       "A crack formed in the failure against a tension cut-off T (kPa, >= 0; its depth searched unless "
+       "--crack-depth-over-H): T / (gamma H) for a critical cohesion, T / c for a factor of safety or H_cr",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--tension-cutoff-kPa", o.tension_cutoff_kPa, h);
+       },
+       [](BoundOptions& o, const std::string& t) { o.tension_cutoff_kPa = to_double(t); }, finite_in(0, false, inf, true)},
       {"--chart", "chart", "Stability chart gamma H / c over --phi-deg A:B:STEP x --beta-deg A:B:STEP",
        [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_flag("--chart", o.chart, h); },
        [](BoundOptions& o, const std::string& t) { o.chart = t == "true"; }, CLI::IsMember({"true", "false"})},
@@ -173,7 +192,8 @@ void run_chart(const BoundOptions& o) {
     compare::check_bound_angles(grid.phi_deg, "phi_deg");
     compare::check_bound_angles(grid.beta_deg, "beta_deg");
   });
-  if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures_given || o.L_window)
+  if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures_given || o.L_window ||
+      o.crack_depth_over_H || !o.crack.empty() || o.tension_cutoff_kPa)
     throw CLI::ValidationError("--chart", "takes --phi-deg, --beta-deg, --kh, --threads, --json and --out only");
   // A grid that cannot fit in memory is refused before anything is allocated.
   const std::string too_big =
@@ -204,6 +224,9 @@ void run_bound(const BoundOptions& o) {
   in.failures = o.failures;
   in.failures_given = o.failures_given;
   in.L_window = o.L_window;
+  in.crack_depth_over_H = o.crack_depth_over_H;
+  in.crack_open = o.crack == "open";
+  in.tension_cutoff_kPa = o.tension_cutoff_kPa;
   const std::string solve = !o.solve.empty() ? o.solve : o.cohesion_kPa ? "factor" : "cohesion";
   in.solve = solve == "factor" ? compare::BoundSolve::factor
              : solve == "height" ? compare::BoundSolve::height

@@ -82,6 +82,12 @@ json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const l
   const double h = scene.height_m;
   json inputs = {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"kh", o.kh}, {"failures_requested", o.failures}};
   inputs["L_window"] = o.L_window ? json(*o.L_window) : json(nullptr);
+  const la::CrackSearch& cs = scene.search.crack;
+  inputs["crack"] = {{"mode", std::string(la::to_string(cs.mode))},
+                     {"depth_over_H", o.crack_depth_over_H ? json(*o.crack_depth_over_H) : json(nullptr)},
+                     {"tension_cutoff_kPa", o.tension_cutoff_kPa ? json(*o.tension_cutoff_kPa) : json(nullptr)},
+                     {"tension_over_c", cs.tension_over_c},
+                     {"tension_over_gammaH", cs.tension_over_gammaH}};
   inputs["height_m"] = o.height_m ? json(*o.height_m) : json(nullptr);
   inputs["unit_weight_kN_m3"] = o.unit_weight_kN_m3 ? json(*o.unit_weight_kN_m3) : json(nullptr);
   const auto& so = scene.search;
@@ -129,6 +135,21 @@ json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const l
                  {"evaluations_all_passes", f.evaluations}}}};
     if (dimensional(o)) fj["cohesion_kPa"] = f.cohesion_Pa / 1e3;
     if (o.height_m) fj["L_m"] = f.L_over_H * h;
+    if (cs.mode != la::CrackMode::none) {
+      fj["crack"] = m.cracked() ? json{{"depth_over_H", f.crack_depth_over_H},
+                                       {"depth_at_search_bound", f.crack_depth_at_bound},
+                                       {"mouth_over_H", xy(m.crack_mouth_m, h)},
+                                       {"tip_over_H", xy(m.crack_tip_m, h)},
+                                       {"theta_tip_deg", m.theta_tip_rad / deg},
+                                       {"opening_over_H2", m.crack_opening_m2 / (h * h)},
+                                       {"spiral_dissipation_over_H2", m.dissipation_m2 / (h * h)},
+                                       {"cutoff_dissipation_over_H2", m.crack_dissipation_m2 / (h * h)}}
+                                : json(nullptr);
+      if (f.crack_depth_at_bound)
+        notes.push_back("failure " + std::to_string(f.index) +
+                        ": the most critical crack is as deep as searched (-> H): the supremum of a block of vanishing "
+                        "width at the face (a thin column), approached, not reached");
+    }
     if (const std::size_t k = static_cast<std::size_t>(f.index - 1); k < windows.size()) {
       const la::LWindow& w = windows[k];
       fj["L_over_H_window"] = w.found ? json::array({w.L_over_H_lo, w.L_over_H_hi}) : json(nullptr);
@@ -181,11 +202,18 @@ std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r, co
   if (o.height_m) s += format(", H = %g m", *o.height_m);
   if (o.unit_weight_kN_m3) s += format(", gamma = %g kN/m3", *o.unit_weight_kN_m3);
   if (o.kh != 0.0) s += format(", kh = %g (pseudo-static)", o.kh);
+  const la::CrackSearch& cs = r.scene.search.crack;
+  if (cs.mode == la::CrackMode::given_depth) s += format(", crack d/H = %g", cs.depth_over_H);
+  if (cs.mode == la::CrackMode::free_depth) s += ", crack of the most critical depth";
+  if (o.tension_cutoff_kPa) s += format(" against a tension cut-off T = %g kPa", *o.tension_cutoff_kPa);
+  else if (cs.mode != la::CrackMode::none) s += " (open)";
   s += "\n\n";
   s += format("  %3s  %11s  %10s  %7s", "#", "c/(gamma H)", "gamma H/c", "L/H");
   if (dim) s += format("  %9s", "c (kPa)");
   s += format("  %7s  %-17s  %8s  %8s  %6s", "cascade", "lower exit x/H,y/H", "theta0", "thetah", "evals");
   if (o.L_window) s += format("  %-17s", text::format("L/H within %g %%", 100.0 * *o.L_window).c_str());
+  const bool cracked = r.scene.search.crack.mode != la::CrackMode::none;
+  if (cracked) s += format("  %9s", "crack d/H");
   s += "\n";
   for (const la::FailureRecord& f : r.failures) {
     const la::Mechanism& m = f.mechanism;
@@ -203,9 +231,11 @@ std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r, co
                                 w.second_region ? " (and a second region)" : "")
                        : "  none (" + w.message + ")";
     }
-    s += format("  %7s  %-17s  %8.3f  %8.3f  %6d%s%s%s\n", f.cascade ? "yes" : "no", exit_xy.c_str(), m.theta0_rad / deg,
-                m.thetah_rad / deg, f.evaluations, window.c_str(), f.at_search_bound ? "  (at search bound)" : "",
-                widened.c_str());
+    std::string crack;
+    if (cracked) crack = format("  %9.4f%s", f.crack_depth_over_H, f.crack_depth_at_bound ? " (-> H: a thin column)" : "");
+    s += format("  %7s  %-17s  %8.3f  %8.3f  %6d%s%s%s%s\n", f.cascade ? "yes" : "no", exit_xy.c_str(), m.theta0_rad / deg,
+                m.thetah_rad / deg, f.evaluations, window.c_str(), crack.c_str(),
+                f.at_search_bound ? "  (at search bound)" : "", widened.c_str());
   }
   if (r.unbounded_failure) {
     const la::UnboundedFailure& u = *r.unbounded_failure;
@@ -229,6 +259,10 @@ std::string factor_table(const BoundRun& run) {
   s += format("  c = %g kPa, phi = %g deg, beta = %g deg, H = %g m, gamma = %g kN/m3", *o.cohesion_kPa, o.phi_deg,
               o.beta_deg, *o.height_m, *o.unit_weight_kN_m3);
   if (o.kh != 0.0) s += format(", kh = %g (pseudo-static)", o.kh);
+  if (o.crack_depth_over_H) s += format(", crack d/H = %g", *o.crack_depth_over_H);
+  else if (o.cracked()) s += ", crack of the most critical depth";
+  if (o.tension_cutoff_kPa) s += format(" against T = %g kPa (T/c kept)", *o.tension_cutoff_kPa);
+  else if (o.cracked()) s += " (open)";
   s += format("\n  F = %.6f", f);
   if (f > 0.0) {
     s += format(": just critical at c/F = %.4f kPa and phi_F = %.4f deg, ", fos.cohesion_factored_Pa / 1e3,
@@ -279,12 +313,14 @@ std::string write_figure(const fs::path& dir, const BoundInputs& o, const la::Se
   }
   {
     std::ostringstream out;
-    out << "# x/H y/H; one block per failure spiral, upper exit to lower exit\n";
+    out << "# x/H y/H; one block per failure spiral, upper exit (or crack mouth, down the crack) to lower exit\n";
     for (const la::FailureRecord& f : r.failures) {
       const la::Mechanism& m = f.mechanism;
       const int n = 200;
+      const double from = m.cracked() ? m.theta_tip_rad : m.theta0_rad;
+      if (m.cracked()) out << m.crack_mouth_m.x() / h << ' ' << m.crack_mouth_m.y() / h << '\n';
       for (int i = 0; i <= n; ++i) {
-        const la::Vec2 q = m.spiral.point_m(m.theta0_rad + (m.thetah_rad - m.theta0_rad) * i / n);
+        const la::Vec2 q = m.spiral.point_m(from + (m.thetah_rad - from) * i / n);
         out << q.x() / h << ' ' << q.y() / h << '\n';
       }
       out << "\n\n";
@@ -427,6 +463,23 @@ void check_bound_inputs(const BoundInputs& o) {
   if (o.L_window && !text::in_finite_range(*o.L_window, 0.0, true, 1.0, true))
     throw BoundInputError("L_window", "value " + significant(*o.L_window) + " is not a finite number " +
                                           text::finite_range(0.0, true, 1.0, true));
+  if (o.crack_depth_over_H && !text::in_finite_range(*o.crack_depth_over_H, 0.0, false, 1.0, true))
+    throw BoundInputError("crack_depth_over_H", "value " + significant(*o.crack_depth_over_H) +
+                                                    " is not a finite number " + text::finite_range(0.0, false, 1.0, true));
+  if (o.crack_depth_over_H && o.crack_open)
+    throw BoundInputError("crack", "'open' searches the crack's depth: leave out --crack-depth-over-H");
+  if (o.tension_cutoff_kPa && !text::in_finite_range(*o.tension_cutoff_kPa, 0.0, false, std::numeric_limits<double>::infinity(), true))
+    throw BoundInputError("tension_cutoff_kPa", "value " + significant(*o.tension_cutoff_kPa) + " is not a finite number " +
+                                                    text::finite_range(0.0, false, std::numeric_limits<double>::infinity(), true));
+  if (o.tension_cutoff_kPa && o.solve == BoundSolve::cohesion && !(o.height_m && o.unit_weight_kN_m3))
+    throw BoundInputError("tension_cutoff_kPa", "a critical cohesion against a cut-off in kPa needs --height-m and "
+                                                "--unit-weight-kN-m3 (T / (gamma H))");
+  if (o.tension_cutoff_kPa && o.solve != BoundSolve::cohesion && o.cohesion_kPa && !(*o.cohesion_kPa > 0.0))
+    throw BoundInputError("tension_cutoff_kPa", "a factor of safety or critical height against a cut-off needs "
+                                                "--cohesion-kPa > 0 (T / c)");
+  if (o.L_window && o.cracked())
+    throw BoundInputError("L_window", "is not computed for cracked mechanisms (their retreat is the crack's, not the "
+                                      "upper exit's): leave out the crack options");
   // Which inputs go with what is solved for.
   const std::string solve = to_string(o.solve);
   if (o.solve != BoundSolve::cohesion) {
@@ -453,6 +506,16 @@ BoundRun run_bound(const BoundInputs& in) {
   slope.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
   slope.cohesion_Pa = o.cohesion_kPa.value_or(0.0) * 1e3;
   slope.search.kh = o.kh;
+  if (o.cracked()) {
+    la::CrackSearch& cs = slope.search.crack;
+    cs.mode = o.crack_depth_over_H ? la::CrackMode::given_depth : la::CrackMode::free_depth;
+    cs.depth_over_H = o.crack_depth_over_H.value_or(0.0);
+    // T / c for a factor of safety or a critical height (reduced with c), T / (gamma H) for a
+    // critical cohesion.
+    if (o.tension_cutoff_kPa && o.solve != BoundSolve::cohesion) cs.tension_over_c = *o.tension_cutoff_kPa / *o.cohesion_kPa;
+    if (o.tension_cutoff_kPa && o.solve == BoundSolve::cohesion)
+      cs.tension_over_gammaH = *o.tension_cutoff_kPa / (*o.unit_weight_kN_m3 * *o.height_m);
+  }
 
   // Practice answers first: they may set H (the critical height) for the sequence.
   if (o.solve == BoundSolve::factor) {
@@ -482,6 +545,12 @@ BoundRun run_bound(const BoundInputs& in) {
   scene.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
   scene.failures = o.failures;
   scene.search.kh = o.kh;
+  scene.search.crack = slope.search.crack;
+  // A cut-off in kPa is T / (gamma H) of the sequence's H (the critical height's, when solved).
+  if (o.tension_cutoff_kPa && o.solve != BoundSolve::cohesion) {
+    scene.search.crack.tension_over_c = 0.0;
+    scene.search.crack.tension_over_gammaH = *o.tension_cutoff_kPa / (*o.unit_weight_kN_m3 * scene.height_m);
+  }
   // The weathering sequence at the slope's own phi; a factor-of-safety run needs it only when
   // the slope fails under weathering at all.
   if (run.factor && !run.factor->at_own_strength.found)
@@ -549,6 +618,9 @@ std::string bound_record_text(const BoundRun& run) {
         {"mechanism", fos.critical.found && fos.critical.extent == la::Extent::finite
                           ? mechanism_over_H_json(fos.critical.mechanism, 1.0)
                           : json(nullptr)},
+        {"crack_depth_over_H", fos.critical.found && fos.critical.extent == la::Extent::finite && o.cracked()
+                                   ? json(fos.critical.mechanism.crack_depth_m)
+                                   : json(nullptr)},
         {"critical_cohesion_kPa", has_critical ? json(crit_pa / 1e3) : json(nullptr)},
         {"cohesion_drop_to_first_failure_kPa", has_critical && c_pa >= crit_pa ? json((c_pa - crit_pa) / 1e3) : json(nullptr)},
         {"cohesion_drop_fraction", has_critical && c_pa >= crit_pa && c_pa > 0 ? json((c_pa - crit_pa) / c_pa) : json(nullptr)},

@@ -135,6 +135,23 @@ Profile Profile::with_block_removed(const ProfilePoint& lower, const LogSpiral& 
   return Profile(std::move(out), std::min(toe, out.size() - 2));
 }
 
+Profile Profile::with_cracked_block_removed(const ProfilePoint& lower, const LogSpiral& spiral, double theta_tip_rad,
+                                            double thetah_rad, const Vec2& tip_m, const ProfilePoint& mouth) const {
+  if (mouth.piece != pieces_.size() - 1)
+    throw std::invalid_argument("with_cracked_block_removed: the crack's mouth must be on the top");
+  // The block removed up to the mouth, as if the spiral reached it; then the arc ends at the
+  // tip and the crack's face rises from there (a crack shorter than the shortest piece kept is
+  // left out: the arc is snapped onto the mouth).
+  Profile p = with_block_removed(lower, spiral, theta_tip_rad, thetah_rad, mouth);
+  const double min_len = min_piece_over_height * height_m();
+  if ((mouth.point_m - tip_m).norm() <= min_len) return p;
+  std::vector<Piece> out = p.pieces();
+  Piece& arc = out[out.size() - 2];
+  arc.end_m = tip_m;
+  out.insert(out.end() - 1, Piece::segment(tip_m, mouth.point_m));
+  return Profile(std::move(out), p.toe_piece());
+}
+
 Profile Profile::scaled(double factor) const {
   std::vector<Piece> out = pieces_;
   for (Piece& p : out) {

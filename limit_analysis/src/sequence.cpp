@@ -208,7 +208,9 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
     }
     Profile next = profile;
     try {
-      next = profile.with_block_removed(m.lower_exit, m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit);
+      next = m.cracked() ? profile.with_cracked_block_removed(m.lower_exit, m.spiral, m.theta_tip_rad, m.thetah_rad,
+                                                              m.crack_tip_m, profile.top_point(m.crack_mouth_m.x()))
+                         : profile.with_block_removed(m.lower_exit, m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit);
       if (cr.lengthened_profile) next = trimmed(next, top_room_over_H(scene.search), scene.search.max_front_offset_over_H + 1.0);
     } catch (const std::exception& e) {
       stop(StopReason::numerical_trouble, which + "profile update failed: " + e.what());
@@ -229,6 +231,8 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
     rec.search.mechanism = scaled(rec.search.mechanism, h);
     rec.evaluations = cr.evaluations;
     rec.widenings = cr.widenings;
+    rec.crack_depth_over_H = cr.crack_depth_over_H;
+    rec.crack_depth_at_bound = cr.crack_depth_at_bound;
     res.failures.push_back(rec);
     profile = std::move(next);
     res.profiles.push_back(profile.scaled(h));

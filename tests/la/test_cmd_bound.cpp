@@ -651,3 +651,52 @@ TEST(CmdBound, LWindowPerFailureInTheJsonAndTheTable) {
   EXPECT_NE(sb.err.find("key 'L_window'"), std::string::npos) << sb.err;
   fs::remove_all(dir);
 }
+
+// Cracks: --crack-depth-over-H 0 is the intact result bit for bit; --crack open at phi = 34,
+// beta = 75 finds the inner optimum (d = 0.4195 H, gamma H/c = 9.4239); a cut-off of 0 kPa is
+// the open crack; the JSON names the crack of each failure; bad or clashing inputs are refused
+// naming the option.
+TEST(CmdBound, CracksInTheTableAndTheJson) {
+  const auto intact = nlohmann::json::parse(run("--phi-deg 34 --failures 2 --json").out);
+  const CliRun zero = run("--phi-deg 34 --failures 2 --crack-depth-over-H 0 --json");
+  ASSERT_EQ(zero.code, 0) << zero.err;
+  const auto jz = nlohmann::json::parse(zero.out);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_EQ(jz["failures"][k]["c_over_gammaH"].get<double>(), intact["failures"][k]["c_over_gammaH"].get<double>());
+  EXPECT_TRUE(jz["failures"][0]["crack"].is_null());
+  EXPECT_FALSE(intact["failures"][0].contains("crack"));
+  EXPECT_EQ(intact["inputs"]["crack"]["mode"], "none");
+  const CliRun open = run("--phi-deg 34 --beta-deg 75 --crack open --json");
+  ASSERT_EQ(open.code, 0) << open.err;
+  const auto jo = nlohmann::json::parse(open.out);
+  EXPECT_EQ(jo["inputs"]["crack"]["mode"], "free_depth");
+  const auto& f = jo["failures"][0];
+  EXPECT_NEAR(f["gammaH_over_c"].get<double>(), 9.4239, 1e-3);
+  EXPECT_NEAR(f["crack"]["depth_over_H"].get<double>(), 0.4195, 2e-3);
+  EXPECT_FALSE(f["crack"]["depth_at_search_bound"].get<bool>());
+  EXPECT_NEAR(f["crack"]["tip_over_H"][1].get<double>(), 1.0 - f["crack"]["depth_over_H"].get<double>(), 1e-9);
+  EXPECT_NEAR(f["L_over_H"].get<double>(), f["crack"]["mouth_over_H"][0].get<double>() - std::tan(15.0 * std::numbers::pi / 180.0), 1e-9);
+  const auto jt = nlohmann::json::parse(
+      run("--phi-deg 34 --beta-deg 75 --tension-cutoff-kPa 0 --height-m 10 --unit-weight-kN-m3 20 --json").out);
+  EXPECT_EQ(jt["failures"][0]["c_over_gammaH"].get<double>(), f["c_over_gammaH"].get<double>());
+  const CliRun table = run("--phi-deg 34 --crack-depth-over-H 0.3");
+  EXPECT_NE(table.out.find("crack d/H = 0.3 (open)"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("5.7388"), std::string::npos) << table.out;
+  struct Bad {
+    const char* args;
+    const char* option;
+  };
+  for (const Bad& b : {Bad{"--phi-deg 34 --crack-depth-over-H 1", "--crack-depth-over-H"},
+                       Bad{"--phi-deg 34 --crack-depth-over-H -0.1", "--crack-depth-over-H"},
+                       Bad{"--phi-deg 34 --crack shut", "--crack"},
+                       Bad{"--phi-deg 34 --crack open --crack-depth-over-H 0.2", "--crack"},
+                       Bad{"--phi-deg 34 --tension-cutoff-kPa 10", "--tension-cutoff-kPa"},
+                       Bad{"--phi-deg 34 --tension-cutoff-kPa -1 --height-m 10 --unit-weight-kN-m3 20", "--tension-cutoff-kPa"},
+                       Bad{"--phi-deg 34 --crack open --L-window 0.01", "--L-window"},
+                       Bad{"--chart --phi-deg 34 --crack open", "--chart"}}) {
+    const CliRun r = run(b.args);
+    EXPECT_EQ(r.code, 2) << b.args;
+    EXPECT_EQ(lines(r.err), 1) << b.args << r.err;
+    EXPECT_NE(r.err.find(b.option), std::string::npos) << b.args << r.err;
+  }
+}

@@ -470,5 +470,58 @@ TEST(Sequence, SceneValidationNamesTheFieldAndRange) {
   EXPECT_EQ(to_string(StopReason::block_too_small), "block_too_small");
 }
 
+// Successive failures with a crack of given depth (phi = 34, vertical, d = 0.3 H): each profile
+// after a failure ends in the crack's face, a vertical segment of that depth from the tip up to
+// the new crest (the mouth), and the retreat is the mouth's; depth 0 is the intact sequence bit
+// for bit.
+TEST(Sequence, CrackedFailuresLeaveTheCracksFace) {
+  SequenceScene s;
+  s.height_m = 1.0;
+  s.failures = 3;
+  const SequenceResult intact = run_failure_sequence(s);
+  s.search.crack.mode = CrackMode::given_depth;
+  s.search.crack.depth_over_H = 0.0;
+  const SequenceResult zero = run_failure_sequence(s);
+  ASSERT_EQ(zero.failures.size(), intact.failures.size());
+  for (std::size_t k = 0; k < zero.failures.size(); ++k) {
+    EXPECT_EQ(zero.failures[k].c_over_gammaH, intact.failures[k].c_over_gammaH) << k;
+    EXPECT_EQ(zero.failures[k].L_over_H, intact.failures[k].L_over_H) << k;
+  }
+  s.search.crack.depth_over_H = 0.3;
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_EQ(r.failures.size(), 3u) << r.stop_message;
+  EXPECT_NEAR(1.0 / r.failures[0].c_over_gammaH, 5.7388, 1e-4);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const FailureRecord& f = r.failures[k];
+    EXPECT_EQ(f.crack_depth_over_H, 0.3) << k;
+    const Profile& after = r.profiles[k + 1];
+    const Piece& face_top = after.pieces()[after.top_piece() - 1];
+    ASSERT_EQ(face_top.kind, Piece::Kind::segment) << k;
+    EXPECT_NEAR(face_top.start_m.x(), face_top.end_m.x(), 1e-12) << k;
+    EXPECT_NEAR(face_top.end_m.y() - face_top.start_m.y(), 0.3, 1e-12) << k;
+    EXPECT_NEAR(after.crest_m().x(), f.mechanism.crack_mouth_m.x(), 1e-12) << k;
+    EXPECT_NEAR(f.L_over_H, f.mechanism.crack_mouth_m.x(), 1e-12) << k;
+    // The block removed is the mechanism's: the area between the two profiles.
+    // int y dx along the chain (signed: overhangs subtract), each polyline step clipped to
+    // x in [-3, 3]: the soil's area above y = 0 there.
+    const auto area_under = [](const Profile& p) {
+      double a = 0.0;
+      const std::vector<Vec2> pts = p.sample(1e-4);
+      for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+        const Vec2 u = pts[i], v = pts[i + 1];
+        if (u.x() == v.x()) continue;
+        const auto y_at = [&](double x) { return u.y() + (v.y() - u.y()) * (x - u.x()) / (v.x() - u.x()); };
+        const double x0 = std::clamp(u.x(), -3.0, 3.0), x1 = std::clamp(v.x(), -3.0, 3.0);
+        a += 0.5 * (y_at(x0) + y_at(x1)) * (x1 - x0);
+      }
+      return a;
+    };
+    EXPECT_NEAR(area_under(r.profiles[k]) - area_under(after), f.block_area_over_H2, 1e-6) << k;
+    if (k > 0) {
+      EXPECT_LT(f.c_over_gammaH, r.failures[k - 1].c_over_gammaH);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace demla::la

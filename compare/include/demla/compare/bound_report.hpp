@@ -58,10 +58,20 @@ struct BoundInputs {
   // The L window (la/window.hpp) of each failure: the retreats L/H of the mechanisms within
   // this fraction of the critical c/(gamma H), in (0, 1); absent: not computed.
   std::optional<double> L_window;
+  // A vertical crack behind every mechanism (la::CrackSearch): of a given depth / H in [0, 1),
+  // or (crack_open) of the most critical depth; a tension cut-off T (kPa, >= 0) makes it a crack
+  // formed in the failure (its depth searched unless given). T is T / (gamma H) for a critical
+  // cohesion (it needs the height and unit weight) and T / c for a factor of safety or a
+  // critical height (strength reduction reduces T with c).
+  std::optional<double> crack_depth_over_H;
+  bool crack_open = false;
+  std::optional<double> tension_cutoff_kPa;
+  bool cracked() const { return crack_depth_over_H || crack_open || tension_cutoff_kPa; }
 };
 
 // Input that cannot be used: `key` is the input it concerns (its name in BoundInputs and in a
-// --scene file: phi_deg, beta_deg, kh, height_m, unit_weight_kN_m3, cohesion_kPa, solve, L_window), what() the
+// --scene file: phi_deg, beta_deg, kh, height_m, unit_weight_kN_m3, cohesion_kPa, solve, L_window,
+// crack_depth_over_H, crack, tension_cutoff_kPa), what() the
 // sentence after it ("value 95 is not a finite number in [0, 90)"); a sentence naming another
 // input names it by its command-line option (--phi-deg).
 struct BoundInputError : std::invalid_argument {

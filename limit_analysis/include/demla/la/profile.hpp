@@ -57,6 +57,11 @@ class Profile {
   // top) is removed: the chain up to lower, the spiral arc, the top from upper on.
   Profile with_block_removed(const ProfilePoint& lower, const LogSpiral& spiral, double theta0_rad,
                              double thetah_rad, const ProfilePoint& upper) const;
+  // The same for a block behind which a vertical crack ran (mechanism.hpp): the spiral from
+  // thetah_rad up to the crack's tip at theta_tip_rad, the crack's face from the tip straight up
+  // to `mouth` (on the top: the new crest), the top from there on.
+  Profile with_cracked_block_removed(const ProfilePoint& lower, const LogSpiral& spiral, double theta_tip_rad,
+                                     double thetah_rad, const Vec2& tip_m, const ProfilePoint& mouth) const;
 
   // The same profile with every length multiplied by factor > 0 (arc parameters, which are
   // angles, are unchanged).

@@ -65,6 +65,8 @@ struct FailureRecord {
   PassResult search;                      // the governing search pass (name, optimiser reports)
   int evaluations = 0;                    // over all passes searched
   int widenings = 0;                      // how often the search box was widened to find it
+  double crack_depth_over_H = 0.0;        // its crack's depth / H (search.crack; 0: none)
+  bool crack_depth_at_bound = false;      // free depth: the best is the deepest searched (-> H)
 };
 
 // A failure by a mechanism of unbounded size (StopReason::infinite_mechanism): the cohesion at
