@@ -143,7 +143,8 @@ json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const l
                                        {"theta_tip_deg", m.theta_tip_rad / deg},
                                        {"opening_over_H2", m.crack_opening_m2 / (h * h)},
                                        {"spiral_dissipation_over_H2", m.dissipation_m2 / (h * h)},
-                                       {"cutoff_dissipation_over_H2", m.crack_dissipation_m2 / (h * h)}}
+                                       {"cutoff_dissipation_over_cH2", m.crack_dissipation_m2 / (h * h)},
+                                       {"cutoff_dissipation_over_gammaH3", m.crack_cutoff_work_m3 / (h * h * h)}}
                                 : json(nullptr);
       if (f.crack_depth_at_bound)
         notes.push_back("failure " + std::to_string(f.index) +

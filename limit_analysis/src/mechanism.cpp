@@ -80,6 +80,7 @@ Mechanism scaled(const Mechanism& m, double f) {
   out.crack_mouth_m *= f;
   out.crack_opening_m2 *= f * f;
   out.crack_dissipation_m2 *= f * f;
+  out.crack_cutoff_work_m3 *= f * f * f;
   return out;
 }
 
@@ -284,6 +285,7 @@ MechanismTrial make_cracked_mechanism(const Profile& profile, const ProfilePoint
   }
   m.crack_dissipation_m2 = d > 0.0 ? crack.tension_over_c * m.crack_opening_m2 : 0.0;
   const double held = d > 0.0 ? crack.tension_over_gamma_m * m.crack_opening_m2 : 0.0;  // work the cut-off takes
+  m.crack_cutoff_work_m3 = held;
   const double dissipation = m.dissipation_m2 + m.crack_dissipation_m2;
   if (!std::isfinite(m.area_m2) || !std::isfinite(m.work_moment_m3) || !std::isfinite(dissipation) ||
       !(m.dissipation_m2 > 0.0)) {

@@ -50,8 +50,10 @@ struct Mechanism {
   Vec2 crack_mouth_m{0.0, 0.0};       // (crack abscissa, top)
   double crack_opening_m2 = 0.0;      // integral over the crack of the opening (y_centre - y) dy,
                                       //   per unit omega: d (y_centre - top + d / 2)
-  double crack_dissipation_m2 = 0.0;  // the tension cut-off's dissipation / (c omega):
-                                      //   (T / c) crack_opening_m2 (the T / gamma part is in work_moment_m3)
+  double crack_dissipation_m2 = 0.0;  // the tension cut-off's dissipation / (c omega) of a cut-off
+                                      //   given as T / c: (T / c) crack_opening_m2
+  double crack_cutoff_work_m3 = 0.0;  // the same / (gamma omega) of one given as T / gamma:
+                                      //   (T / gamma) crack_opening_m2 (taken off the work moment)
   bool cracked() const { return crack_depth_m > 0.0; }
 };
 
