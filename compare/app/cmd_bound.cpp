@@ -193,8 +193,11 @@ void run_chart(const BoundOptions& o) {
     compare::check_bound_angles(grid.beta_deg, "beta_deg");
   });
   if (o.cohesion_kPa || o.height_m || o.unit_weight_kN_m3 || !o.solve.empty() || o.failures_given || o.L_window ||
-      o.crack_depth_over_H || !o.crack.empty() || o.tension_cutoff_kPa)
-    throw CLI::ValidationError("--chart", "takes --phi-deg, --beta-deg, --kh, --threads, --json and --out only");
+      o.tension_cutoff_kPa)
+    throw CLI::ValidationError("--chart", "takes --phi-deg, --beta-deg, --kh, --crack-depth-over-H or --crack, --threads, "
+                                          "--json and --out only");
+  if (o.crack_depth_over_H && !o.crack.empty())
+    throw CLI::ValidationError("--crack", "'open' searches the crack's depth: leave out --crack-depth-over-H");
   // A grid that cannot fit in memory is refused before anything is allocated.
   const std::string too_big =
       compare::chart_size_refusal(grid.phi_deg.size(), grid.beta_deg.size(), compare::available_memory_bytes());
@@ -202,6 +205,12 @@ void run_chart(const BoundOptions& o) {
   if (!o.out.empty()) prepare_out_dir(o.out, compare::bound_chart_output_files());
   grid.threads = o.threads;
   grid.search.kh = o.kh;
+  if (o.crack_depth_over_H) {
+    grid.search.crack.mode = la::CrackMode::given_depth;
+    grid.search.crack.depth_over_H = *o.crack_depth_over_H;
+  } else if (o.crack == "open") {
+    grid.search.crack.mode = la::CrackMode::free_depth;
+  }
   compare::ChartProgress progress(grid.phi_deg.size() * grid.beta_deg.size(), global_options().quiet);
   grid.progress = std::ref(progress);
   const compare::BoundChart chart = compare::run_bound_chart(grid);

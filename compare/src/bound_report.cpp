@@ -812,6 +812,7 @@ std::string bound_chart_record_text(const BoundChart& c) {
       if (p.first.extent == la::Extent::finite) {
         pj["L_over_H"] = p.first.L_over_H;
         pj["mechanism"] = mechanism_over_H_json(p.first.mechanism, 1.0);
+        if (c.grid.search.crack.mode != la::CrackMode::none) pj["crack_depth_over_H"] = p.first.mechanism.crack_depth_m;
       } else {
         pj["L_over_H"] = nullptr;
         pj["mechanism"] = nullptr;
@@ -828,6 +829,8 @@ std::string bound_chart_record_text(const BoundChart& c) {
   }
   const json j = {{"command", "bound"},         {"mode", "chart"},
                   {"phi_deg", c.grid.phi_deg},  {"beta_deg", c.grid.beta_deg}, {"kh", kh},
+                  {"crack", {{"mode", std::string(la::to_string(c.grid.search.crack.mode))},
+                             {"depth_over_H", c.grid.search.crack.depth_over_H}}},
                   {"points", points},           {"points_computed", c.computed},
                   {"wall_time_s", c.result.wall_time_s}, {"threads", c.result.threads_used},
                   {"first_failures_per_s", chart_rate(c)}, {"evaluations", c.result.evaluations}};
@@ -856,7 +859,11 @@ std::string bound_chart_table(const BoundChart& c) {
   using text::format;
   const std::vector<double>& phis = c.grid.phi_deg;
   const std::vector<double>& betas = c.grid.beta_deg;
-  std::string s = "demla bound --chart: stability number gamma H / c of straight slopes (log-spiral upper bound)\n\n";
+  std::string s = "demla bound --chart: stability number gamma H / c of straight slopes (log-spiral upper bound)";
+  const la::CrackSearch& cs = c.grid.search.crack;
+  if (cs.mode == la::CrackMode::given_depth) s += format(", an open crack of depth %g H", cs.depth_over_H);
+  if (cs.mode == la::CrackMode::free_depth) s += ", an open crack of the most critical depth";
+  s += "\n\n";
   s += format("  %8s", "beta\\phi");
   for (double p : phis) s += format("  %9g", p);
   s += "\n";

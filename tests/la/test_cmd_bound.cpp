@@ -693,10 +693,51 @@ TEST(CmdBound, CracksInTheTableAndTheJson) {
                        Bad{"--phi-deg 34 --tension-cutoff-kPa 10", "--tension-cutoff-kPa"},
                        Bad{"--phi-deg 34 --tension-cutoff-kPa -1 --height-m 10 --unit-weight-kN-m3 20", "--tension-cutoff-kPa"},
                        Bad{"--phi-deg 34 --crack open --L-window 0.01", "--L-window"},
-                       Bad{"--chart --phi-deg 34 --crack open", "--chart"}}) {
+                       Bad{"--chart --phi-deg 34 --tension-cutoff-kPa 1", "--chart"}}) {
     const CliRun r = run(b.args);
     EXPECT_EQ(r.code, 2) << b.args;
     EXPECT_EQ(lines(r.err), 1) << b.args << r.err;
     EXPECT_NE(r.err.find(b.option), std::string::npos) << b.args << r.err;
   }
+}
+
+// A chart with a crack: each point equals a single run with the same crack bit for bit.
+TEST(CmdBound, ChartWithACrackEqualsSingleRuns) {
+  for (const std::string crack : {"--crack-depth-over-H 0.3", "--crack open"}) {
+    const CliRun r = run("--chart --phi-deg 20:34:14 --beta-deg 75:90:15 --json " + crack);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["crack"]["mode"], crack == "--crack open" ? "free_depth" : "given_depth");
+    ASSERT_EQ(j["points"].size(), 4u);
+    for (const auto& p : j["points"]) {
+      char args[96];
+      std::snprintf(args, sizeof args, "--phi-deg %g --beta-deg %g --json ", p["phi_deg"].get<double>(),
+                    p["beta_deg"].get<double>());
+      const auto single = nlohmann::json::parse(run(args + crack).out);
+      EXPECT_EQ(p["gammaH_over_c"].get<double>(), single["failures"][0]["gammaH_over_c"].get<double>()) << args << crack;
+      EXPECT_EQ(p["crack_depth_over_H"].get<double>(), single["failures"][0]["crack"]["depth_over_H"].get<double>());
+    }
+  }
+  const CliRun t = run("--chart --phi-deg 34 --beta-deg 75 --crack open");
+  EXPECT_NE(t.out.find("an open crack of the most critical depth"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("9.4239"), std::string::npos) << t.out;
+}
+
+// The factor of safety with a crack: depth 0 is the intact F bit for bit; a crack lowers F, a
+// cut-off (T/c kept) lies between the open crack of free depth and the intact slope.
+TEST(CmdBound, FactorOfSafetyWithACrack) {
+  const std::string slope = "--phi-deg 34 --height-m 40 --unit-weight-kN-m3 20 --cohesion-kPa 150 --json ";
+  const auto fos = [&](const std::string& more) {
+    const CliRun r = run(slope + more);
+    EXPECT_EQ(r.code, 0) << more << r.err;
+    return nlohmann::json::parse(r.out)["factor_of_safety"].get<double>();
+  };
+  const double intact = fos("");
+  EXPECT_EQ(fos("--crack-depth-over-H 0"), intact);
+  const double cracked = fos("--crack-depth-over-H 0.3");
+  EXPECT_LT(cracked, intact);
+  const double open = fos("--crack open");
+  const double cut = fos("--tension-cutoff-kPa 75");
+  EXPECT_LT(open, cut);
+  EXPECT_LT(cut, intact);
 }
