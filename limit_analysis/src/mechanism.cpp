@@ -255,8 +255,15 @@ MechanismTrial make_cracked_mechanism(const Profile& profile, const ProfilePoint
   }
   m.crack_tip_m = tip;
   m.crack_mouth_m = Vec2(tip.x(), top_y);
-  if (!(tip.x() > profile.crest_m().x() && tip.x() < profile.top_end_x_m())) {
+  // A crack and a base shorter than rounding can resolve (1e-9 H: a block whose integrals are
+  // rounding errors, e.g. a crack along a vertical face of its own depth) are refused.
+  const double tiny = 1e-9 * profile.height_m();
+  if (!(tip.x() > profile.crest_m().x() + (d > 0.0 ? tiny : 0.0) && tip.x() < profile.top_end_x_m())) {
     out.status = Admissibility::crack_not_behind_crest;
+    return out;
+  }
+  if (d > 0.0 && !((tip - lower.point_m).norm() > tiny)) {
+    out.status = Admissibility::crack_too_deep;
     return out;
   }
   const ProfilePoint mouth = d > 0.0 ? profile.top_point(tip.x()) : m.upper_exit;

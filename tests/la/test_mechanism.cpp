@@ -234,5 +234,34 @@ TEST(Mechanism, CrackedBlockMatchesAPolygonAndOpensTheCrack) {
   EXPECT_EQ(deep.status, Admissibility::crack_too_deep);
 }
 
+// A crack along a vertical face of its own depth (the face a cracked failure leaves) met a
+// spiral whose tip fell on its own lower exit: a block 1e-14 H wide whose integrals were rounding
+// (c/(gamma H) = 0.8246 from area 2.3e-15, before the guard). Cracks and bases shorter than
+// 1e-9 H are refused; every mechanism of a sweep from that face's foot stays below the
+// full-height column's 1 / (2 tan 62 deg) = 0.2659.
+TEST(Mechanism, CrackAlongAFaceOfItsOwnDepthIsNotARoundingError) {
+  SequenceScene s;
+  s.height_m = 1.0;
+  s.failures = 1;
+  s.search.crack.mode = CrackMode::given_depth;
+  s.search.crack.depth_over_H = 0.3;
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_EQ(r.failures.size(), 1u);
+  const Profile& p = r.profiles[1];
+  const std::size_t face = p.top_piece() - 1;  // the crack's face, from its tip up to the crest
+  ASSERT_NEAR(p.pieces()[face].end_m.y() - p.pieces()[face].start_m.y(), 0.3, 1e-12);
+  const double a = std::tan(34.0 * deg);
+  const ProfilePoint foot{face, 0.0, p.pieces()[face].start_m};
+  const MechanismTrial t = make_cracked_mechanism(p, foot, p.crest_m().x() + 0.00154, 0.0119, a, 0.0, CrackSpec{0.3, 0.0, 0.0});
+  EXPECT_FALSE(t.admissible()) << t.mechanism.c_over_gamma_m;
+  double worst = 0.0;
+  for (double w = 1e-4; w < 0.3; w *= 1.2)
+    for (double span = 1e-3; span < 2.5; span *= 1.1) {
+      const MechanismTrial m = make_cracked_mechanism(p, foot, p.crest_m().x() + w, span, a, 0.0, CrackSpec{0.3, 0.0, 0.0});
+      if (m.admissible()) worst = std::max(worst, m.mechanism.c_over_gamma_m);
+    }
+  EXPECT_LT(worst, 1.0 / (2.0 * std::tan(62.0 * deg)));
+}
+
 }  // namespace
 }  // namespace demla::la
