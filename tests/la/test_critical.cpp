@@ -422,6 +422,61 @@ double brute_toe_cracked(const Profile& p, double tan_phi, const CrackSpec& crac
   return std::max(best, c_at(bu, bs));
 }
 
+// An independent family for the crack of given depth on the unit vertical cliff: the spiral
+// through the crack's tip (x_t, 1 - d) and the toe, turning by span, the block a polygon (face,
+// top to x_t, crack, 400 points of the spiral) inside the soil, the centre above the top (the
+// crack opens); the library parametrises by the spiral's continuation to the top instead.
+// Grid (x_t every 0.005 H, span every 0.01 rad), then golden sections in each in turn.
+double brute_direct_cracked_vertical(double tan_phi, double d) {
+  const auto c_at = [&](double xt, double span) {
+    const Vec2 tip(xt, 1.0 - d), toe(0.0, 0.0);
+    const LogSpiral sp = LogSpiral::through(tip, toe, span, tan_phi);
+    if (!(sp.centre_m.y() >= 1.0) || !(xt > 0.0)) return 0.0;
+    std::vector<Vec2> poly = {toe, Vec2(0.0, 1.0), Vec2(xt, 1.0)};
+    constexpr int n = 400;
+    for (int i = 0; i <= n; ++i) {
+      const Vec2 q = sp.point_m(sp.theta0_rad + span * i / n);
+      if (i > 0 && i < n && (q.x() <= 0.0 || q.y() >= 1.0 || q.y() <= 0.0)) return 0.0;
+      if (i > 0 && q.x() >= xt && q.y() >= 1.0 - d) return 0.0;  // back across the crack
+      poly.push_back(q);
+    }
+    double area = 0.0, sx = 0.0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Vec2& u = poly[i];
+      const Vec2& v = poly[(i + 1) % poly.size()];
+      const double c = u.x() * v.y() - v.x() * u.y();
+      area += 0.5 * c;
+      sx += c * (u.x() + v.x()) / 6.0;
+    }
+    area = -area;
+    const double work = -sx - sp.centre_m.x() * area;
+    return area > 0.0 && work > 0.0 ? work / sp.r2_integral_m2(sp.theta0_rad, sp.theta0_rad + span) : 0.0;
+  };
+  double best = 0.0, bx = 0.0, bs = 0.0;
+  for (int i = 1; i <= 200; ++i)
+    for (int j = 1; j <= 150; ++j) {
+      const double v = c_at(0.005 * i, 0.01 * j);
+      if (v > best) { best = v; bx = 0.005 * i; bs = 0.01 * j; }
+    }
+  const auto golden = [](auto f, double a, double b) {
+    const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = b - r * (b - a), x2 = a + r * (b - a), f1 = f(x1), f2 = f(x2);
+    for (int i = 0; i < 50; ++i) {
+      if (f1 < f2) { a = x1; x1 = x2; f1 = f2; x2 = a + r * (b - a); f2 = f(x2); }
+      else { b = x2; x2 = x1; f2 = f1; x1 = b - r * (b - a); f1 = f(x1); }
+    }
+    return 0.5 * (a + b);
+  };
+  double dx = 0.005, ds = 0.01;
+  for (int round = 0; round < 10; ++round) {
+    bx = golden([&](double x) { return c_at(x, bs); }, bx - dx, bx + dx);
+    bs = golden([&](double sv) { return c_at(bx, sv); }, std::max(1e-4, bs - ds), bs + ds);
+    dx *= 0.5;
+    ds *= 0.5;
+  }
+  return std::max(best, c_at(bx, bs));
+}
+
 // No crack is today's search: a given crack of zero depth gives the same critical mechanism
 // bit for bit (the default, no crack, is pinned by the tests above and
 // SeismicCoefficientZeroIsTheStaticResultBitForBit).
@@ -457,6 +512,8 @@ TEST(Critical, CrackOfGivenDepthAgreesWithABruteForceSearch) {
     const double brute = brute_toe_cracked(p, a, CrackSpec{d, 0.0, 0.0});
     EXPECT_NEAR(r.c_over_gammaH, brute, 1e-7) << d;
     EXPECT_GE(r.c_over_gammaH, brute - 1e-12) << d;  // the optimiser finds at least the brute force
+    // The independent family (measured: within 1e-7, its polygon's sampling error).
+    EXPECT_NEAR(r.c_over_gammaH, brute_direct_cracked_vertical(a, d), 1e-6) << d;
   }
 }
 
