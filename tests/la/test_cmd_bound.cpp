@@ -741,3 +741,28 @@ TEST(CmdBound, FactorOfSafetyWithACrack) {
   EXPECT_LT(open, cut);
   EXPECT_LT(cut, intact);
 }
+
+// The crack options as --scene keys, and a bad one refused at its line.
+TEST(CmdBound, CrackSceneKeys) {
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_crack_scene_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "c.toml") << "phi_deg = 34\ncrack_depth_over_H = 0.3\n";
+  const CliRun given = run({"--scene", (dir / "c.toml").string(), "--json"});
+  ASSERT_EQ(given.code, 0) << given.err;
+  EXPECT_NEAR(nlohmann::json::parse(given.out)["failures"][0]["gammaH_over_c"].get<double>(), 5.7388, 1e-4);
+  std::ofstream(dir / "o.toml") << "phi_deg = 34\nbeta_deg = 75\ncrack = \"open\"\n";
+  const CliRun open = run({"--scene", (dir / "o.toml").string(), "--json"});
+  ASSERT_EQ(open.code, 0) << open.err;
+  EXPECT_EQ(nlohmann::json::parse(open.out)["inputs"]["crack"]["mode"], "free_depth");
+  std::ofstream(dir / "t.toml") << "phi_deg = 34\nheight_m = 40\nunit_weight_kN_m3 = 20\ntension_cutoff_kPa = 11\n";
+  const CliRun cut = run({"--scene", (dir / "t.toml").string(), "--json"});
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_NEAR(nlohmann::json::parse(cut.out)["inputs"]["crack"]["tension_over_gammaH"].get<double>(), 11.0 / 800.0, 1e-15);
+  std::ofstream(dir / "b.toml") << "phi_deg = 34\ncrack = \"closed\"\n";
+  const CliRun bad = run({"--scene", (dir / "b.toml").string()});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find((dir / "b.toml").string() + ":2:"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("key 'crack'"), std::string::npos) << bad.err;
+  fs::remove_all(dir);
+}
