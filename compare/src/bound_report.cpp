@@ -478,9 +478,6 @@ void check_bound_inputs(const BoundInputs& o) {
   if (o.tension_cutoff_kPa && o.solve != BoundSolve::cohesion && o.cohesion_kPa && !(*o.cohesion_kPa > 0.0))
     throw BoundInputError("tension_cutoff_kPa", "a factor of safety or critical height against a cut-off needs "
                                                 "--cohesion-kPa > 0 (T / c)");
-  if (o.L_window && o.cracked())
-    throw BoundInputError("L_window", "is not computed for cracked mechanisms (their retreat is the crack's, not the "
-                                      "upper exit's): leave out the crack options");
   // Which inputs go with what is solved for.
   const std::string solve = to_string(o.solve);
   if (o.solve != BoundSolve::cohesion) {
@@ -572,9 +569,16 @@ BoundRun run_bound(const BoundInputs& in) {
     const la::SequenceResult& r = *run.sequence;
     const double crest0_x = r.profiles.front().crest_m().x();
     const double tan_phi = std::tan(scene.phi_deg * deg);
-    for (const la::FailureRecord& f : r.failures)
+    for (const la::FailureRecord& f : r.failures) {
+      // A crack of free depth: the window at the failure's own depth (L: its mouth).
+      la::SearchOptions at = scene.search;
+      if (at.crack.mode == la::CrackMode::free_depth) {
+        at.crack.mode = la::CrackMode::given_depth;
+        at.crack.depth_over_H = std::min(f.crack_depth_over_H, 1.0 - 1e-12);
+      }
       run.windows.push_back(la::l_over_h_window(r.profiles[static_cast<std::size_t>(f.index - 1)], tan_phi,
-                                                scene.height_m, scene.search, f.mechanism, wo, crest0_x));
+                                                scene.height_m, at, f.mechanism, wo, crest0_x));
+    }
   }
   // A run that computed nothing is a failed run, whatever it printed.
   if (run.sequence->computed_nothing())

@@ -179,6 +179,102 @@ bool segments_cross(const Vec2& a, const Vec2& b, const Vec2& p, const Vec2& q) 
   return ((d1 > 0.0) != (d2 > 0.0) || d1 == 0.0 || d2 == 0.0) && ((d3 > 0.0) != (d4 > 0.0) || d3 == 0.0 || d4 == 0.0);
 }
 
+// The cracked block from its tip on (m.spiral, theta_tip_rad, thetah_rad and the exits set):
+// the crack, the integrals, the opening, the admissibility checks and c / gamma.
+void finish_cracked(MechanismTrial& out, const Profile& profile, const ProfilePoint& lower, const Vec2& tip,
+                    const CrackSpec& crack, double kh) {
+  Mechanism& m = out.mechanism;
+  const auto& pieces = profile.pieces();
+  const std::size_t top = profile.top_piece();
+  const double top_y = profile.height_m();
+  const double d = crack.depth_m;
+  m.crack_tip_m = tip;
+  m.crack_mouth_m = Vec2(tip.x(), top_y);
+  // A crack and a base shorter than rounding can resolve (1e-9 H: a block whose integrals are
+  // rounding errors, e.g. a crack along a vertical face of its own depth) are refused.
+  const double tiny = 1e-9 * profile.height_m();
+  if (!(tip.x() > profile.crest_m().x() + (d > 0.0 ? tiny : 0.0) && tip.x() < profile.top_end_x_m())) {
+    out.status = Admissibility::crack_not_behind_crest;
+    return;
+  }
+  if (d > 0.0 && !((tip - lower.point_m).norm() > tiny)) {
+    out.status = Admissibility::crack_too_deep;
+    return;
+  }
+  const ProfilePoint mouth = d > 0.0 ? profile.top_point(tip.x()) : m.upper_exit;
+  // Block integrals as make_mechanism's: profile from the lower exit to the mouth, the crack
+  // down to the tip, the spiral from the tip to the lower exit (clockwise: the block is minus).
+  const Vec2& o = lower.point_m;
+  detail::AreaMoments loop;
+  loop += detail::piece_contribution(pieces[lower.piece], lower.param, pieces[lower.piece].end_param(), o);
+  for (std::size_t i = lower.piece + 1; i < top; ++i) {
+    loop += detail::piece_contribution(pieces[i], pieces[i].start_param(), pieces[i].end_param(), o);
+  }
+  loop += detail::segment_contribution(pieces[top].start_m, mouth.point_m, o);
+  loop += detail::segment_contribution(mouth.point_m, tip, o);
+  loop += detail::arc_contribution(m.spiral, m.theta_tip_rad, m.thetah_rad, tip, lower.point_m, o);
+  const detail::AreaMoments block = -loop;
+  m.area_m2 = block.area_m2;
+  m.first_moment_m3 = block.sx_m3 + (o.x() - m.spiral.centre_m.x()) * block.area_m2;
+  m.vertical_moment_m3 = block.sy_m3 + (o.y() - m.spiral.centre_m.y()) * block.area_m2;
+  m.work_moment_m3 = kh == 0.0 ? m.first_moment_m3 : m.first_moment_m3 - kh * m.vertical_moment_m3;
+  m.dissipation_m2 = m.spiral.r2_integral_m2(m.theta_tip_rad, m.thetah_rad);
+  // The crack opens by omega (y_centre - y): all of it only with the centre above its mouth.
+  m.crack_opening_m2 = d * (m.spiral.centre_m.y() - top_y + 0.5 * d);
+  if (d > 0.0 && !(m.spiral.centre_m.y() >= top_y)) {
+    out.status = Admissibility::crack_closes;
+    return;
+  }
+  m.crack_dissipation_m2 = d > 0.0 ? crack.tension_over_c * m.crack_opening_m2 : 0.0;
+  const double held = d > 0.0 ? crack.tension_over_gamma_m * m.crack_opening_m2 : 0.0;  // work the cut-off takes
+  m.crack_cutoff_work_m3 = held;
+  const double dissipation = m.dissipation_m2 + m.crack_dissipation_m2;
+  if (!std::isfinite(m.area_m2) || !std::isfinite(m.work_moment_m3) || !std::isfinite(dissipation) ||
+      !(m.dissipation_m2 > 0.0)) {
+    out.status = Admissibility::bad_geometry;
+    return;
+  }
+  if (!(m.area_m2 > 0.0)) {
+    out.status = Admissibility::non_positive_area;
+    return;
+  }
+  if (!(m.work_moment_m3 - held > 0.0)) {
+    out.status = Admissibility::non_positive_work;
+    return;
+  }
+  // The spiral from the tip must stay inside the soil, and the crack too.
+  const detail::Box box = detail::spiral_box(m.spiral, m.theta_tip_rad, m.thetah_rad);
+  const double pad = 1e-9 * profile.height_m();
+  for (const Piece& p : pieces) {
+    if (!box.overlaps(detail::piece_box(p), pad)) continue;
+    if (detail::spiral_crosses_piece(m.spiral, m.theta_tip_rad, m.thetah_rad, p)) {
+      out.status = Admissibility::crosses_profile;
+      return;
+    }
+  }
+  if (d > 0.0) {
+    const Vec2 just_below = m.crack_mouth_m - Vec2(0.0, 1e-9 * profile.height_m());
+    for (std::size_t i = 0; i < top; ++i) {
+      const Piece& p = pieces[i];
+      const bool hit = p.kind == Piece::Kind::segment
+                           ? segments_cross(p.start_m, p.end_m, just_below, tip)
+                           : detail::spiral_crosses_segment(p.spiral, std::min(p.theta_start_rad, p.theta_end_rad),
+                                                            std::max(p.theta_start_rad, p.theta_end_rad), just_below, tip);
+      if (hit) {
+        out.status = Admissibility::crosses_profile;
+        return;
+      }
+    }
+    // The block's own spiral beyond the tip must not come back across the crack.
+    if (detail::spiral_crosses_segment(m.spiral, m.theta_tip_rad + 1e-9, m.thetah_rad, m.crack_mouth_m, tip)) {
+      out.status = Admissibility::crosses_profile;
+      return;
+    }
+  }
+  m.c_over_gamma_m = (m.work_moment_m3 - held) / dissipation;
+  out.status = Admissibility::admissible;
+}
+
 }  // namespace
 
 MechanismTrial make_cracked_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m,
@@ -191,7 +287,6 @@ MechanismTrial make_cracked_mechanism(const Profile& profile, const ProfilePoint
   }
   // The intact mechanism's checks at both exits, then the crack cut out of its spiral.
   Mechanism& m = out.mechanism;
-  const auto& pieces = profile.pieces();
   const std::size_t top = profile.top_piece();
   if (!(span_rad > 0.0 && span_rad < std::numbers::pi) || lower.piece >= top || !(tan_phi >= 0.0) ||
       !(upper_x_m > profile.crest_m().x() && upper_x_m < profile.top_end_x_m()) || !std::isfinite(lower.point_m.x()) ||
@@ -253,91 +348,45 @@ MechanismTrial make_cracked_mechanism(const Profile& profile, const ProfilePoint
     m.theta_tip_rad = th;
     tip = Vec2(m.spiral.point_m(th).x(), top_y - d);
   }
-  m.crack_tip_m = tip;
-  m.crack_mouth_m = Vec2(tip.x(), top_y);
-  // A crack and a base shorter than rounding can resolve (1e-9 H: a block whose integrals are
-  // rounding errors, e.g. a crack along a vertical face of its own depth) are refused.
-  const double tiny = 1e-9 * profile.height_m();
-  if (!(tip.x() > profile.crest_m().x() + (d > 0.0 ? tiny : 0.0) && tip.x() < profile.top_end_x_m())) {
-    out.status = Admissibility::crack_not_behind_crest;
-    return out;
-  }
-  if (d > 0.0 && !((tip - lower.point_m).norm() > tiny)) {
-    out.status = Admissibility::crack_too_deep;
-    return out;
-  }
-  const ProfilePoint mouth = d > 0.0 ? profile.top_point(tip.x()) : m.upper_exit;
-  // Block integrals as make_mechanism's: profile from the lower exit to the mouth, the crack
-  // down to the tip, the spiral from the tip to the lower exit (clockwise: the block is minus).
-  const Vec2& o = lower.point_m;
-  detail::AreaMoments loop;
-  loop += detail::piece_contribution(pieces[lower.piece], lower.param, pieces[lower.piece].end_param(), o);
-  for (std::size_t i = lower.piece + 1; i < top; ++i) {
-    loop += detail::piece_contribution(pieces[i], pieces[i].start_param(), pieces[i].end_param(), o);
-  }
-  loop += detail::segment_contribution(pieces[top].start_m, mouth.point_m, o);
-  loop += detail::segment_contribution(mouth.point_m, tip, o);
-  loop += detail::arc_contribution(m.spiral, m.theta_tip_rad, m.thetah_rad, tip, lower.point_m, o);
-  const detail::AreaMoments block = -loop;
-  m.area_m2 = block.area_m2;
-  m.first_moment_m3 = block.sx_m3 + (o.x() - m.spiral.centre_m.x()) * block.area_m2;
-  m.vertical_moment_m3 = block.sy_m3 + (o.y() - m.spiral.centre_m.y()) * block.area_m2;
-  m.work_moment_m3 = kh == 0.0 ? m.first_moment_m3 : m.first_moment_m3 - kh * m.vertical_moment_m3;
-  m.dissipation_m2 = m.spiral.r2_integral_m2(m.theta_tip_rad, m.thetah_rad);
-  // The crack opens by omega (y_centre - y): all of it only with the centre above its mouth.
-  m.crack_opening_m2 = d * (m.spiral.centre_m.y() - top_y + 0.5 * d);
-  if (d > 0.0 && !(m.spiral.centre_m.y() >= top_y)) {
-    out.status = Admissibility::crack_closes;
-    return out;
-  }
-  m.crack_dissipation_m2 = d > 0.0 ? crack.tension_over_c * m.crack_opening_m2 : 0.0;
-  const double held = d > 0.0 ? crack.tension_over_gamma_m * m.crack_opening_m2 : 0.0;  // work the cut-off takes
-  m.crack_cutoff_work_m3 = held;
-  const double dissipation = m.dissipation_m2 + m.crack_dissipation_m2;
-  if (!std::isfinite(m.area_m2) || !std::isfinite(m.work_moment_m3) || !std::isfinite(dissipation) ||
-      !(m.dissipation_m2 > 0.0)) {
+  finish_cracked(out, profile, lower, tip, crack, kh);
+  return out;
+}
+
+MechanismTrial make_cracked_mechanism_through_tip(const Profile& profile, const ProfilePoint& lower, double crack_x_m,
+                                                  double span_rad, double tan_phi, double kh, const CrackSpec& crack) {
+  MechanismTrial out;
+  Mechanism& m = out.mechanism;
+  const std::size_t top = profile.top_piece();
+  if (!(crack.depth_m > 0.0) || !std::isfinite(crack.depth_m) || !(crack.tension_over_c >= 0.0) ||
+      !(crack.tension_over_gamma_m >= 0.0) || !(span_rad > 0.0 && span_rad < std::numbers::pi) || lower.piece >= top ||
+      !(tan_phi >= 0.0) || !std::isfinite(crack_x_m) || !std::isfinite(lower.point_m.x()) ||
+      !std::isfinite(lower.point_m.y())) {
     out.status = Admissibility::bad_geometry;
     return out;
   }
-  if (!(m.area_m2 > 0.0)) {
-    out.status = Admissibility::non_positive_area;
+  if (lower.point_m.y() < profile.toe_m().y() - 1e-12 * profile.height_m()) {
+    out.status = Admissibility::below_toe_level;
     return out;
   }
-  if (!(m.work_moment_m3 - held > 0.0)) {
-    out.status = Admissibility::non_positive_work;
+  const double top_y = profile.height_m();
+  const Vec2 tip(crack_x_m, top_y - crack.depth_m);
+  m.lower_exit = lower;
+  m.upper_exit = profile.top_point(crack_x_m);
+  m.spiral = LogSpiral::through(tip, lower.point_m, span_rad, tan_phi);
+  m.theta0_rad = m.spiral.theta0_rad;
+  m.theta_tip_rad = m.theta0_rad;
+  m.thetah_rad = m.theta0_rad + span_rad;
+  m.crack_depth_m = crack.depth_m;
+  if (!std::isfinite(m.spiral.r0_m) || !(m.spiral.r0_m > 0.0) || !std::isfinite(m.spiral.centre_m.x()) ||
+      !std::isfinite(m.spiral.centre_m.y())) {
+    out.status = Admissibility::bad_geometry;
     return out;
   }
-  // The spiral from the tip must stay inside the soil, and the crack too.
-  const detail::Box box = detail::spiral_box(m.spiral, m.theta_tip_rad, m.thetah_rad);
-  const double pad = 1e-9 * profile.height_m();
-  for (const Piece& p : pieces) {
-    if (!box.overlaps(detail::piece_box(p), pad)) continue;
-    if (detail::spiral_crosses_piece(m.spiral, m.theta_tip_rad, m.thetah_rad, p)) {
-      out.status = Admissibility::crosses_profile;
-      return out;
-    }
+  if (!points_into_soil(profile, lower, -m.spiral.derivative_m(m.thetah_rad))) {
+    out.status = Admissibility::not_from_soil_at_exit;
+    return out;
   }
-  if (d > 0.0) {
-    const Vec2 just_below = m.crack_mouth_m - Vec2(0.0, 1e-9 * profile.height_m());
-    for (std::size_t i = 0; i < top; ++i) {
-      const Piece& p = pieces[i];
-      const bool hit = p.kind == Piece::Kind::segment
-                           ? segments_cross(p.start_m, p.end_m, just_below, tip)
-                           : detail::spiral_crosses_segment(p.spiral, std::min(p.theta_start_rad, p.theta_end_rad),
-                                                            std::max(p.theta_start_rad, p.theta_end_rad), just_below, tip);
-      if (hit) {
-        out.status = Admissibility::crosses_profile;
-        return out;
-      }
-    }
-    // The block's own spiral beyond the tip must not come back across the crack.
-    if (detail::spiral_crosses_segment(m.spiral, m.theta_tip_rad + 1e-9, m.thetah_rad, m.crack_mouth_m, tip)) {
-      out.status = Admissibility::crosses_profile;
-      return out;
-    }
-  }
-  m.c_over_gamma_m = (m.work_moment_m3 - held) / dissipation;
-  out.status = Admissibility::admissible;
+  finish_cracked(out, profile, lower, tip, crack, kh);
   return out;
 }
 

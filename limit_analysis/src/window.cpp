@@ -29,12 +29,15 @@ struct Best {
 };
 
 // The mechanism with its lower exit at box coordinate x0 (face, or in front of the toe) and
-// turn angle at box coordinate xs, its upper exit at upper_x.
+// turn angle at box coordinate xs, its upper exit (with a crack, the crack) at upper_x.
 MechanismTrial trial(const Profile& p, double tan_phi, const detail::Box& b, bool below, double x0, double xs,
                      double upper_x) {
   double reach = 0.0;
   const ProfilePoint lower = detail::lower_exit_at(p, b, below, x0, reach);
   const double span = b.min_span * std::pow(b.max_span / b.min_span, xs);
+  // With a crack, upper_x is the crack's (the new crest): the spiral through its tip.
+  if (b.cracked && b.crack.depth_m > 0.0)
+    return make_cracked_mechanism_through_tip(p, lower, upper_x, span, tan_phi, b.kh, b.crack);
   return make_mechanism(p, lower, upper_x, span, tan_phi, b.kh);
 }
 
@@ -151,7 +154,7 @@ LWindow l_over_h_window(const Profile& profile_m, double tan_phi, double referen
   w.fraction = window.fraction;
   w.c_over_gammaH_critical = critical.c_over_gamma_m / h;
   w.c_over_gammaH_target = (1.0 - window.fraction) * w.c_over_gammaH_critical;
-  w.L_over_H_critical = critical.upper_exit.point_m.x() / h - crest0;
+  w.L_over_H_critical = (critical.cracked() ? critical.crack_mouth_m.x() : critical.upper_exit.point_m.x()) / h - crest0;
   // The upper-exit range: just behind the current crest to the box's farthest upper exit of a
   // lower exit at the toe (the top's end, if nearer).
   const detail::Box box = detail::box_for(p, tan_phi, search, 1.0);

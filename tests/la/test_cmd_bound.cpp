@@ -679,6 +679,10 @@ TEST(CmdBound, CracksInTheTableAndTheJson) {
   const auto jt = nlohmann::json::parse(
       run("--phi-deg 34 --beta-deg 75 --tension-cutoff-kPa 0 --height-m 10 --unit-weight-kN-m3 20 --json").out);
   EXPECT_EQ(jt["failures"][0]["c_over_gammaH"].get<double>(), f["c_over_gammaH"].get<double>());
+  // The L window of a cracked failure is about its mouth.
+  const auto jw = nlohmann::json::parse(run("--phi-deg 34 --crack-depth-over-H 0.3 --L-window 0.01 --json").out);
+  EXPECT_NEAR(jw["failures"][0]["L_over_H_window"][0].get<double>(), 0.3176, 1e-4);
+  EXPECT_NEAR(jw["failures"][0]["L_over_H_window"][1].get<double>(), 0.4054, 1e-4);
   const CliRun table = run("--phi-deg 34 --crack-depth-over-H 0.3");
   EXPECT_NE(table.out.find("crack d/H = 0.3 (open)"), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("5.7388"), std::string::npos) << table.out;
@@ -692,7 +696,6 @@ TEST(CmdBound, CracksInTheTableAndTheJson) {
                        Bad{"--phi-deg 34 --crack open --crack-depth-over-H 0.2", "--crack"},
                        Bad{"--phi-deg 34 --tension-cutoff-kPa 10", "--tension-cutoff-kPa"},
                        Bad{"--phi-deg 34 --tension-cutoff-kPa -1 --height-m 10 --unit-weight-kN-m3 20", "--tension-cutoff-kPa"},
-                       Bad{"--phi-deg 34 --crack open --L-window 0.01", "--L-window"},
                        Bad{"--chart --phi-deg 34 --tension-cutoff-kPa 1", "--chart"}}) {
     const CliRun r = run(b.args);
     EXPECT_EQ(r.code, 2) << b.args;

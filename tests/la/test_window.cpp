@@ -9,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "demla/la/critical.hpp"
 #include "demla/la/sequence.hpp"
@@ -83,6 +84,92 @@ double brute_end(const Profile& p, double tan_phi, double target, double inside,
     (brute_max_c(p, tan_phi, mid) >= target ? inside : outside) = mid;
   }
   return 0.5 * (inside + outside);
+}
+
+// The largest c/(gamma H) of a block behind a crack at x_t of depth d on the unit vertical
+// cliff, independently of the library: spirals through the tip (x_t, 1 - d) and a lower exit at
+// the toe or up the face (every 0.02 H to 0.2 H), turning by span (grid of 150 in (0, 1.5],
+// then golden sections), the block a polygon (the face from the lower exit, the top to x_t, the
+// crack, 400 points of the spiral) in the soil (x > 0 or y < 0, and y < 1), not back across the
+// crack, the centre above the top.
+double brute_cracked_max_c(double tan_phi, double d, double xt) {
+  const auto c_at = [&](double y0, double span) {
+    const Vec2 tip(xt, 1.0 - d), lower(0.0, y0);
+    const LogSpiral sp = LogSpiral::through(tip, lower, span, tan_phi);
+    if (!(sp.centre_m.y() >= 1.0) || !(xt > 0.0) || !(1.0 - d > y0)) return 0.0;
+    std::vector<Vec2> poly = {lower, Vec2(0.0, 1.0), Vec2(xt, 1.0)};
+    constexpr int n = 400;
+    for (int i = 0; i <= n; ++i) {
+      const Vec2 q = sp.point_m(sp.theta0_rad + span * i / n);
+      if (i > 0 && i < n && ((q.x() <= 0.0 && q.y() >= 0.0) || q.y() >= 1.0)) return 0.0;
+      if (i > 0 && q.x() >= xt && q.y() >= 1.0 - d) return 0.0;
+      poly.push_back(q);
+    }
+    double area = 0.0, sx = 0.0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Vec2& u = poly[i];
+      const Vec2& v = poly[(i + 1) % poly.size()];
+      const double c = u.x() * v.y() - v.x() * u.y();
+      area += 0.5 * c;
+      sx += c * (u.x() + v.x()) / 6.0;
+    }
+    area = -area;
+    const double work = -sx - sp.centre_m.x() * area;
+    return area > 0.0 && work > 0.0 ? work / sp.r2_integral_m2(sp.theta0_rad, sp.theta0_rad + span) : 0.0;
+  };
+  const auto golden = [](auto f, double a, double b) {
+    const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = b - r * (b - a), x2 = a + r * (b - a), f1 = f(x1), f2 = f(x2);
+    for (int i = 0; i < 60; ++i) {
+      if (f1 < f2) { a = x1; x1 = x2; f1 = f2; x2 = a + r * (b - a); f2 = f(x2); }
+      else { b = x2; x2 = x1; f2 = f1; x1 = b - r * (b - a); f1 = f(x1); }
+    }
+    return std::max(f1, f2);
+  };
+  double best = 0.0;
+  for (int j = 0; j <= 10; ++j) {
+    const double y0 = 0.02 * j;
+    double b = 0.0;
+    int at = 1;
+    for (int i = 1; i <= 150; ++i) {
+      const double v = c_at(y0, 0.01 * i);
+      if (v > b) { b = v; at = i; }
+    }
+    if (b > 0.0) b = std::max(b, golden([&](double sv) { return c_at(y0, sv); }, std::max(1e-4, 0.01 * (at - 1)), 0.01 * (at + 1)));
+    best = std::max(best, b);
+  }
+  return best;
+}
+
+// With a crack of depth 0.3 H (phi = 34, vertical): L is the crack's mouth; the window holds the
+// critical 0.3605 and its ends agree with the independent brute force to 1e-4 H (measured:
+// [0.317554, 0.405412], the brute force the same to 6e-7).
+TEST(LWindow, ACrackOfGivenDepthHasItsWindowAboutItsMouth) {
+  const double tan_phi = std::tan(34.0 * deg);
+  const Profile p = demla::test::unit_slope(90.0);
+  SearchOptions o;
+  o.crack.mode = CrackMode::given_depth;
+  o.crack.depth_over_H = 0.3;
+  const CriticalResult c = find_critical_mechanism(p, tan_phi, 1.0, o);
+  ASSERT_TRUE(c.found);
+  WindowOptions wo;
+  const LWindow w = l_over_h_window(p, tan_phi, 1.0, o, c.mechanism, wo, p.crest_m().x());
+  ASSERT_TRUE(w.found) << w.message;
+  EXPECT_NEAR(w.L_over_H_critical, c.mechanism.crack_mouth_m.x(), 1e-15);
+  EXPECT_NEAR(w.c_over_gammaH_at_critical_L, c.c_over_gammaH, 1e-7);
+  EXPECT_LT(w.L_over_H_lo, w.L_over_H_critical);
+  EXPECT_GT(w.L_over_H_hi, w.L_over_H_critical);
+  const double target = w.c_over_gammaH_target;
+  EXPECT_NEAR(brute_cracked_max_c(tan_phi, 0.3, w.L_over_H_critical), c.c_over_gammaH, 1e-6);
+  const auto end = [&](double inside, double outside) {
+    for (int i = 0; i < 24; ++i) {
+      const double mid = 0.5 * (inside + outside);
+      (brute_cracked_max_c(tan_phi, 0.3, mid) >= target ? inside : outside) = mid;
+    }
+    return 0.5 * (inside + outside);
+  };
+  EXPECT_NEAR(w.L_over_H_lo, end(w.L_over_H_critical, 0.2), 1e-4);
+  EXPECT_NEAR(w.L_over_H_hi, end(w.L_over_H_critical, 0.6), 1e-4);
 }
 
 // phi = 34 deg, vertical cliff, f = 1 %: the window holds the critical L/H = 0.4622 and is

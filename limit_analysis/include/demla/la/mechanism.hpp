@@ -105,4 +105,11 @@ struct CrackSpec {
 MechanismTrial make_cracked_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m,
                                       double span_rad, double tan_phi, double kh, const CrackSpec& crack);
 
+// The same block with the crack placed directly: its tip at (crack_x_m, top - d), the spiral
+// through the tip and the lower exit turning by span_rad (theta0 = theta_tip, upper_exit the
+// mouth; no continuation to the top is asked for). depth_m > 0. For the L window at a fixed
+// crack (window.hpp); the searches use make_cracked_mechanism.
+MechanismTrial make_cracked_mechanism_through_tip(const Profile& profile, const ProfilePoint& lower, double crack_x_m,
+                                                  double span_rad, double tan_phi, double kh, const CrackSpec& crack);
+
 }  // namespace demla::la

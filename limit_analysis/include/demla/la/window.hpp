@@ -11,7 +11,10 @@
 // target on one interval around the critical L (g unimodal there). Checked, not assumed: a
 // coarse scan of g over the whole upper-exit range of the search box reports any scan point
 // outside [L_lo, L_hi] that reaches the target (second_region); a region narrower than the
-// scan step can be missed.
+// scan step can be missed. With a crack of given depth (search.crack given_depth) L is the
+// crack's mouth (the new crest) and g is over the spirals through its tip
+// (make_cracked_mechanism_through_tip); for a crack of free depth pass the failure's depth as
+// given: the window at that depth.
 #include <string>
 
 #include "demla/la/critical.hpp"
@@ -70,8 +73,9 @@ LWindow l_over_h_window(const Profile& profile, double tan_phi, double reference
 LWindow l_over_h_window(const Profile& profile, double tan_phi, double reference_height_m,
                         const SearchOptions& search, const Mechanism& critical, double fraction);
 
-// g(L): the largest c / (gamma H) of an admissible mechanism whose upper exit lies at
-// original_crest_x_m + L_over_H * H (0 when none is found), and the mechanism (metres).
+// g(L): the largest c / (gamma H) of an admissible mechanism whose upper exit (with a crack,
+// crack) lies at original_crest_x_m + L_over_H * H (0 when none is found), and the mechanism
+// (metres).
 struct FixedExitBest {
   bool found = false;
   double c_over_gammaH = 0.0;
