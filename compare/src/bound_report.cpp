@@ -15,6 +15,7 @@
 
 #include "demla/text/format.hpp"
 #include "demla/text/number.hpp"
+#include "demla/text/ranges.hpp"
 
 namespace demla::compare {
 
@@ -60,9 +61,33 @@ std::string lower_exit_kind(const la::Profile& before, const la::Mechanism& m) {
 bool dimensional(const BoundInputs& in) { return in.height_m && in.unit_weight_kN_m3; }
 
 // The sequence's part of the record.
-json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const la::SequenceResult& r) {
+json window_json(const la::LWindow& w) {
+  return {{"fraction", w.fraction},
+          {"found", w.found},
+          {"L_over_H_critical", w.L_over_H_critical},
+          {"c_over_gammaH_target", w.c_over_gammaH_target},
+          {"c_over_gammaH_at_ends", json::array({w.c_over_gammaH_lo, w.c_over_gammaH_hi})},
+          {"ends", json::array({std::string(la::to_string(w.lo_end)), std::string(la::to_string(w.hi_end))})},
+          {"L_over_H_range_searched", json::array({w.L_over_H_range_lo, w.L_over_H_range_hi})},
+          {"scan_points", w.scan_points},
+          {"second_region", w.second_region},
+          {"second_region_L_over_H", w.second_region ? json(w.second_region_L_over_H) : json(nullptr)},
+          {"profile_evaluations", w.profile_evaluations},
+          {"evaluations", w.evaluations},
+          {"message", w.message}};
+}
+
+json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const la::SequenceResult& r,
+                   const std::vector<la::LWindow>& windows) {
   const double h = scene.height_m;
   json inputs = {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"kh", o.kh}, {"failures_requested", o.failures}};
+  inputs["L_window"] = o.L_window ? json(*o.L_window) : json(nullptr);
+  const la::CrackSearch& cs = scene.search.crack;
+  inputs["crack"] = {{"mode", std::string(la::to_string(cs.mode))},
+                     {"depth_over_H", o.crack_depth_over_H ? json(*o.crack_depth_over_H) : json(nullptr)},
+                     {"tension_cutoff_kPa", o.tension_cutoff_kPa ? json(*o.tension_cutoff_kPa) : json(nullptr)},
+                     {"tension_over_c", cs.tension_over_c},
+                     {"tension_over_gammaH", cs.tension_over_gammaH}};
   inputs["height_m"] = o.height_m ? json(*o.height_m) : json(nullptr);
   inputs["unit_weight_kN_m3"] = o.unit_weight_kN_m3 ? json(*o.unit_weight_kN_m3) : json(nullptr);
   const auto& so = scene.search;
@@ -110,6 +135,29 @@ json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const l
                  {"evaluations_all_passes", f.evaluations}}}};
     if (dimensional(o)) fj["cohesion_kPa"] = f.cohesion_Pa / 1e3;
     if (o.height_m) fj["L_m"] = f.L_over_H * h;
+    if (cs.mode != la::CrackMode::none) {
+      fj["crack"] = m.cracked() ? json{{"depth_over_H", f.crack_depth_over_H},
+                                       {"depth_at_search_bound", f.crack_depth_at_bound},
+                                       {"mouth_over_H", xy(m.crack_mouth_m, h)},
+                                       {"tip_over_H", xy(m.crack_tip_m, h)},
+                                       {"theta_tip_deg", m.theta_tip_rad / deg},
+                                       {"opening_over_H2", m.crack_opening_m2 / (h * h)},
+                                       {"spiral_dissipation_over_H2", m.dissipation_m2 / (h * h)},
+                                       {"cutoff_dissipation_over_cH2", m.crack_dissipation_m2 / (h * h)},
+                                       {"cutoff_dissipation_over_gammaH3", m.crack_cutoff_work_m3 / (h * h * h)}}
+                                : json(nullptr);
+      if (f.crack_depth_at_bound)
+        notes.push_back("failure " + std::to_string(f.index) +
+                        ": the most critical crack is as deep as searched (-> H): the supremum of a block of vanishing "
+                        "width at the face (a thin column), approached, not reached");
+    }
+    if (const std::size_t k = static_cast<std::size_t>(f.index - 1); k < windows.size()) {
+      const la::LWindow& w = windows[k];
+      fj["L_over_H_window"] = w.found ? json::array({w.L_over_H_lo, w.L_over_H_hi}) : json(nullptr);
+      fj["L_over_H_window_details"] = window_json(w);
+      if (w.found && w.second_region)
+        notes.push_back("failure " + std::to_string(f.index) + ": " + w.message);
+    }
     failures.push_back(fj);
     if (f.at_search_bound)
       notes.push_back("failure " + std::to_string(f.index) +
@@ -147,7 +195,7 @@ json sequence_json(const BoundInputs& o, const la::SequenceScene& scene, const l
           {"notes", notes}};
 }
 
-std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r) {
+std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r, const std::vector<la::LWindow>& windows) {
   using text::format;
   const bool dim = dimensional(o);
   std::string s = "demla bound: log-spiral upper bound, uniform weathering with strong erosion\n";
@@ -155,10 +203,19 @@ std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r) {
   if (o.height_m) s += format(", H = %g m", *o.height_m);
   if (o.unit_weight_kN_m3) s += format(", gamma = %g kN/m3", *o.unit_weight_kN_m3);
   if (o.kh != 0.0) s += format(", kh = %g (pseudo-static)", o.kh);
+  const la::CrackSearch& cs = r.scene.search.crack;
+  if (cs.mode == la::CrackMode::given_depth) s += format(", crack d/H = %g", cs.depth_over_H);
+  if (cs.mode == la::CrackMode::free_depth) s += ", crack of the most critical depth";
+  if (o.tension_cutoff_kPa) s += format(" against a tension cut-off T = %g kPa", *o.tension_cutoff_kPa);
+  else if (cs.mode != la::CrackMode::none) s += " (open)";
   s += "\n\n";
   s += format("  %3s  %11s  %10s  %7s", "#", "c/(gamma H)", "gamma H/c", "L/H");
   if (dim) s += format("  %9s", "c (kPa)");
-  s += format("  %7s  %-17s  %8s  %8s  %6s\n", "cascade", "lower exit x/H,y/H", "theta0", "thetah", "evals");
+  s += format("  %7s  %-17s  %8s  %8s  %6s", "cascade", "lower exit x/H,y/H", "theta0", "thetah", "evals");
+  if (o.L_window) s += format("  %-17s", text::format("L/H within %g %%", 100.0 * *o.L_window).c_str());
+  const bool cracked = r.scene.search.crack.mode != la::CrackMode::none;
+  if (cracked) s += format("  %9s", "crack d/H");
+  s += "\n";
   for (const la::FailureRecord& f : r.failures) {
     const la::Mechanism& m = f.mechanism;
     const double h = r.scene.height_m;
@@ -168,8 +225,18 @@ std::string sequence_table(const BoundInputs& o, const la::SequenceResult& r) {
     const std::string exit_xy = format("%.4f,%.4f", m.lower_exit.point_m.x() / h, m.lower_exit.point_m.y() / h);
     const std::string widened =
         f.widenings > 0 ? "  (search box widened " + std::to_string(f.widenings) + "x)" : std::string();
-    s += format("  %7s  %-17s  %8.3f  %8.3f  %6d%s%s\n", f.cascade ? "yes" : "no", exit_xy.c_str(), m.theta0_rad / deg,
-                m.thetah_rad / deg, f.evaluations, f.at_search_bound ? "  (at search bound)" : "", widened.c_str());
+    std::string window;
+    if (const std::size_t k = static_cast<std::size_t>(f.index - 1); o.L_window && k < windows.size()) {
+      const la::LWindow& w = windows[k];
+      window = w.found ? format("  [%.4f, %.4f]%s", w.L_over_H_lo, w.L_over_H_hi,
+                                w.second_region ? " (and a second region)" : "")
+                       : "  none (" + w.message + ")";
+    }
+    std::string crack;
+    if (cracked) crack = format("  %9.4f%s", f.crack_depth_over_H, f.crack_depth_at_bound ? " (-> H: a thin column)" : "");
+    s += format("  %7s  %-17s  %8.3f  %8.3f  %6d%s%s%s%s\n", f.cascade ? "yes" : "no", exit_xy.c_str(), m.theta0_rad / deg,
+                m.thetah_rad / deg, f.evaluations, window.c_str(), crack.c_str(),
+                f.at_search_bound ? "  (at search bound)" : "", widened.c_str());
   }
   if (r.unbounded_failure) {
     const la::UnboundedFailure& u = *r.unbounded_failure;
@@ -193,6 +260,10 @@ std::string factor_table(const BoundRun& run) {
   s += format("  c = %g kPa, phi = %g deg, beta = %g deg, H = %g m, gamma = %g kN/m3", *o.cohesion_kPa, o.phi_deg,
               o.beta_deg, *o.height_m, *o.unit_weight_kN_m3);
   if (o.kh != 0.0) s += format(", kh = %g (pseudo-static)", o.kh);
+  if (o.crack_depth_over_H) s += format(", crack d/H = %g", *o.crack_depth_over_H);
+  else if (o.cracked()) s += ", crack of the most critical depth";
+  if (o.tension_cutoff_kPa) s += format(" against T = %g kPa (T/c kept)", *o.tension_cutoff_kPa);
+  else if (o.cracked()) s += " (open)";
   s += format("\n  F = %.6f", f);
   if (f > 0.0) {
     s += format(": just critical at c/F = %.4f kPa and phi_F = %.4f deg, ", fos.cohesion_factored_Pa / 1e3,
@@ -243,12 +314,14 @@ std::string write_figure(const fs::path& dir, const BoundInputs& o, const la::Se
   }
   {
     std::ostringstream out;
-    out << "# x/H y/H; one block per failure spiral, upper exit to lower exit\n";
+    out << "# x/H y/H; one block per failure spiral, upper exit (or crack mouth, down the crack) to lower exit\n";
     for (const la::FailureRecord& f : r.failures) {
       const la::Mechanism& m = f.mechanism;
       const int n = 200;
+      const double from = m.cracked() ? m.theta_tip_rad : m.theta0_rad;
+      if (m.cracked()) out << m.crack_mouth_m.x() / h << ' ' << m.crack_mouth_m.y() / h << '\n';
       for (int i = 0; i <= n; ++i) {
-        const la::Vec2 q = m.spiral.point_m(m.theta0_rad + (m.thetah_rad - m.theta0_rad) * i / n);
+        const la::Vec2 q = m.spiral.point_m(from + (m.thetah_rad - from) * i / n);
         out << q.x() / h << ' ' << q.y() / h << '\n';
       }
       out << "\n\n";
@@ -388,6 +461,23 @@ void check_bound_inputs(const BoundInputs& o) {
                                                   " and --unit-weight-kN-m3 " + significant(*o.unit_weight_kN_m3));
     }
   }
+  if (o.L_window && !text::in_finite_range(*o.L_window, 0.0, true, 1.0, true))
+    throw BoundInputError("L_window", "value " + significant(*o.L_window) + " is not a finite number " +
+                                          text::finite_range(0.0, true, 1.0, true));
+  if (o.crack_depth_over_H && !text::in_finite_range(*o.crack_depth_over_H, 0.0, false, 1.0, true))
+    throw BoundInputError("crack_depth_over_H", "value " + significant(*o.crack_depth_over_H) +
+                                                    " is not a finite number " + text::finite_range(0.0, false, 1.0, true));
+  if (o.crack_depth_over_H && o.crack_open)
+    throw BoundInputError("crack", "'open' searches the crack's depth: leave out --crack-depth-over-H");
+  if (o.tension_cutoff_kPa && !text::in_finite_range(*o.tension_cutoff_kPa, 0.0, false, std::numeric_limits<double>::infinity(), true))
+    throw BoundInputError("tension_cutoff_kPa", "value " + significant(*o.tension_cutoff_kPa) + " is not a finite number " +
+                                                    text::finite_range(0.0, false, std::numeric_limits<double>::infinity(), true));
+  if (o.tension_cutoff_kPa && o.solve == BoundSolve::cohesion && !(o.height_m && o.unit_weight_kN_m3))
+    throw BoundInputError("tension_cutoff_kPa", "a critical cohesion against a cut-off in kPa needs --height-m and "
+                                                "--unit-weight-kN-m3 (T / (gamma H))");
+  if (o.tension_cutoff_kPa && o.solve != BoundSolve::cohesion && o.cohesion_kPa && !(*o.cohesion_kPa > 0.0))
+    throw BoundInputError("tension_cutoff_kPa", "a factor of safety or critical height against a cut-off needs "
+                                                "--cohesion-kPa > 0 (T / c)");
   // Which inputs go with what is solved for.
   const std::string solve = to_string(o.solve);
   if (o.solve != BoundSolve::cohesion) {
@@ -414,6 +504,16 @@ BoundRun run_bound(const BoundInputs& in) {
   slope.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
   slope.cohesion_Pa = o.cohesion_kPa.value_or(0.0) * 1e3;
   slope.search.kh = o.kh;
+  if (o.cracked()) {
+    la::CrackSearch& cs = slope.search.crack;
+    cs.mode = o.crack_depth_over_H ? la::CrackMode::given_depth : la::CrackMode::free_depth;
+    cs.depth_over_H = o.crack_depth_over_H.value_or(0.0);
+    // T / c for a factor of safety or a critical height (reduced with c), T / (gamma H) for a
+    // critical cohesion.
+    if (o.tension_cutoff_kPa && o.solve != BoundSolve::cohesion) cs.tension_over_c = *o.tension_cutoff_kPa / *o.cohesion_kPa;
+    if (o.tension_cutoff_kPa && o.solve == BoundSolve::cohesion)
+      cs.tension_over_gammaH = *o.tension_cutoff_kPa / (*o.unit_weight_kN_m3 * *o.height_m);
+  }
 
   // Practice answers first: they may set H (the critical height) for the sequence.
   if (o.solve == BoundSolve::factor) {
@@ -443,6 +543,12 @@ BoundRun run_bound(const BoundInputs& in) {
   scene.unit_weight_N_per_m3 = o.unit_weight_kN_m3.value_or(1.0) * 1e3;
   scene.failures = o.failures;
   scene.search.kh = o.kh;
+  scene.search.crack = slope.search.crack;
+  // A cut-off in kPa is T / (gamma H) of the sequence's H (the critical height's, when solved).
+  if (o.tension_cutoff_kPa && o.solve != BoundSolve::cohesion) {
+    scene.search.crack.tension_over_c = 0.0;
+    scene.search.crack.tension_over_gammaH = *o.tension_cutoff_kPa / (*o.unit_weight_kN_m3 * scene.height_m);
+  }
   // The weathering sequence at the slope's own phi; a factor-of-safety run needs it only when
   // the slope fails under weathering at all.
   if (run.factor && !run.factor->at_own_strength.found)
@@ -457,6 +563,23 @@ BoundRun run_bound(const BoundInputs& in) {
     return run;
   }
   run.sequence = la::run_failure_sequence(scene);
+  if (o.L_window) {
+    la::WindowOptions wo;
+    wo.fraction = *o.L_window;
+    const la::SequenceResult& r = *run.sequence;
+    const double crest0_x = r.profiles.front().crest_m().x();
+    const double tan_phi = std::tan(scene.phi_deg * deg);
+    for (const la::FailureRecord& f : r.failures) {
+      // A crack of free depth: the window at the failure's own depth (L: its mouth).
+      la::SearchOptions at = scene.search;
+      if (at.crack.mode == la::CrackMode::free_depth) {
+        at.crack.mode = la::CrackMode::given_depth;
+        at.crack.depth_over_H = std::min(f.crack_depth_over_H, 1.0 - 1e-12);
+      }
+      run.windows.push_back(la::l_over_h_window(r.profiles[static_cast<std::size_t>(f.index - 1)], tan_phi,
+                                                scene.height_m, at, f.mechanism, wo, crest0_x));
+    }
+  }
   // A run that computed nothing is a failed run, whatever it printed.
   if (run.sequence->computed_nothing())
     run.failure = "no failure computed: " + std::string(la::to_string(run.sequence->stop)) + " (" +
@@ -468,7 +591,7 @@ std::string bound_record_text(const BoundRun& run) {
   const BoundInputs& o = run.inputs;
   json j;
   if (run.sequence) {
-    j = sequence_json(o, run.scene, *run.sequence);
+    j = sequence_json(o, run.scene, *run.sequence, run.windows);
   } else {
     j = {{"command", "bound"},
          {"inputs", {{"phi_deg", o.phi_deg}, {"beta_deg", o.beta_deg}, {"kh", o.kh}, {"height_m", *o.height_m},
@@ -500,6 +623,9 @@ std::string bound_record_text(const BoundRun& run) {
         {"mechanism", fos.critical.found && fos.critical.extent == la::Extent::finite
                           ? mechanism_over_H_json(fos.critical.mechanism, 1.0)
                           : json(nullptr)},
+        {"crack_depth_over_H", fos.critical.found && fos.critical.extent == la::Extent::finite && o.cracked()
+                                   ? json(fos.critical.mechanism.crack_depth_m)
+                                   : json(nullptr)},
         {"critical_cohesion_kPa", has_critical ? json(crit_pa / 1e3) : json(nullptr)},
         {"cohesion_drop_to_first_failure_kPa", has_critical && c_pa >= crit_pa ? json((c_pa - crit_pa) / 1e3) : json(nullptr)},
         {"cohesion_drop_fraction", has_critical && c_pa >= crit_pa && c_pa > 0 ? json((c_pa - crit_pa) / c_pa) : json(nullptr)},
@@ -584,7 +710,7 @@ std::string bound_table(const BoundRun& run) {
     s += text::format("demla bound: critical height H_cr = %.6g m (gamma H/c = %.4f) for c = %g kPa, gamma = %g kN/m3\n\n",
                       run.height->height_m, run.height->gammaH_over_c, *run.inputs.cohesion_kPa,
                       *run.inputs.unit_weight_kN_m3);
-  if (run.shows_sequence()) s += sequence_table(run.inputs, *run.sequence);
+  if (run.shows_sequence()) s += sequence_table(run.inputs, *run.sequence, run.windows);
   return s;
 }
 
@@ -690,6 +816,7 @@ std::string bound_chart_record_text(const BoundChart& c) {
       if (p.first.extent == la::Extent::finite) {
         pj["L_over_H"] = p.first.L_over_H;
         pj["mechanism"] = mechanism_over_H_json(p.first.mechanism, 1.0);
+        if (c.grid.search.crack.mode != la::CrackMode::none) pj["crack_depth_over_H"] = p.first.mechanism.crack_depth_m;
       } else {
         pj["L_over_H"] = nullptr;
         pj["mechanism"] = nullptr;
@@ -706,6 +833,8 @@ std::string bound_chart_record_text(const BoundChart& c) {
   }
   const json j = {{"command", "bound"},         {"mode", "chart"},
                   {"phi_deg", c.grid.phi_deg},  {"beta_deg", c.grid.beta_deg}, {"kh", kh},
+                  {"crack", {{"mode", std::string(la::to_string(c.grid.search.crack.mode))},
+                             {"depth_over_H", c.grid.search.crack.depth_over_H}}},
                   {"points", points},           {"points_computed", c.computed},
                   {"wall_time_s", c.result.wall_time_s}, {"threads", c.result.threads_used},
                   {"first_failures_per_s", chart_rate(c)}, {"evaluations", c.result.evaluations}};
@@ -734,7 +863,11 @@ std::string bound_chart_table(const BoundChart& c) {
   using text::format;
   const std::vector<double>& phis = c.grid.phi_deg;
   const std::vector<double>& betas = c.grid.beta_deg;
-  std::string s = "demla bound --chart: stability number gamma H / c of straight slopes (log-spiral upper bound)\n\n";
+  std::string s = "demla bound --chart: stability number gamma H / c of straight slopes (log-spiral upper bound)";
+  const la::CrackSearch& cs = c.grid.search.crack;
+  if (cs.mode == la::CrackMode::given_depth) s += format(", an open crack of depth %g H", cs.depth_over_H);
+  if (cs.mode == la::CrackMode::free_depth) s += ", an open crack of the most critical depth";
+  s += "\n\n";
   s += format("  %8s", "beta\\phi");
   for (double p : phis) s += format("  %9g", p);
   s += "\n";

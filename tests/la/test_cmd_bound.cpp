@@ -599,3 +599,173 @@ TEST(CmdBound, CsvStatusesAreExplained) {
 }
 
 }  // namespace
+
+// --L-window F: each failure's L window in the table and the JSON ("L_over_H_window"), for the
+// first failure and each of a sequence; F outside (0, 1) is refused naming the option, and the
+// scene key L_window sets it.
+TEST(CmdBound, LWindowPerFailureInTheJsonAndTheTable) {
+  const CliRun r = run("--phi-deg 34 --failures 3 --L-window 0.01 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["inputs"]["L_window"].get<double>(), 0.01);
+  ASSERT_EQ(j["failures"].size(), 3u);
+  double prev_lo = 0.0;
+  for (const auto& f : j["failures"]) {
+    ASSERT_TRUE(f["L_over_H_window"].is_array()) << f.dump();
+    const double lo = f["L_over_H_window"][0].get<double>(), hi = f["L_over_H_window"][1].get<double>();
+    EXPECT_LT(lo, f["L_over_H"].get<double>());
+    EXPECT_GT(hi, f["L_over_H"].get<double>());
+    EXPECT_GT(lo, prev_lo);  // each window behind the last one's start
+    EXPECT_EQ(f["L_over_H_window_details"]["ends"][0], "root");
+    EXPECT_FALSE(f["L_over_H_window_details"]["second_region"].get<bool>());
+    prev_lo = lo;
+  }
+  EXPECT_NEAR(j["failures"][0]["L_over_H_window"][0].get<double>(), 0.3932, 1e-4);
+  EXPECT_NEAR(j["failures"][0]["L_over_H_window"][1].get<double>(), 0.5334, 1e-4);
+  const CliRun t = run("--phi-deg 34 --L-window 0.01");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("L/H within 1 %"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("[0.3932, 0.5334]"), std::string::npos) << t.out;
+  // Without it: no window key at all.
+  const auto none = nlohmann::json::parse(run("--phi-deg 34 --json").out);
+  EXPECT_FALSE(none["failures"][0].contains("L_over_H_window"));
+  EXPECT_TRUE(none["inputs"]["L_window"].is_null());
+  for (const char* bad : {"0", "1", "-0.1", "1.5", "abc", "nan"}) {
+    const CliRun b = run({"--phi-deg", "34", "--L-window", bad});
+    EXPECT_EQ(b.code, 2) << bad;
+    EXPECT_EQ(lines(b.err), 1) << bad << b.err;
+    EXPECT_NE(b.err.find("--L-window"), std::string::npos) << bad << b.err;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_L_window_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "w.toml") << "phi_deg = 34\nL_window = 0.05\n";
+  const CliRun s = run({"--scene", (dir / "w.toml").string(), "--json"});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto js = nlohmann::json::parse(s.out);
+  EXPECT_EQ(js["inputs"]["L_window"].get<double>(), 0.05);
+  EXPECT_LT(js["failures"][0]["L_over_H_window"][0].get<double>(), 0.3932);
+  std::ofstream(dir / "w.toml") << "phi_deg = 34\nL_window = 2\n";
+  const CliRun sb = run({"--scene", (dir / "w.toml").string()});
+  EXPECT_EQ(sb.code, 2);
+  EXPECT_NE(sb.err.find("key 'L_window'"), std::string::npos) << sb.err;
+  fs::remove_all(dir);
+}
+
+// Cracks: --crack-depth-over-H 0 is the intact result bit for bit; --crack open at phi = 34,
+// beta = 75 finds the inner optimum (d = 0.4195 H, gamma H/c = 9.4239); a cut-off of 0 kPa is
+// the open crack; the JSON names the crack of each failure; bad or clashing inputs are refused
+// naming the option.
+TEST(CmdBound, CracksInTheTableAndTheJson) {
+  const auto intact = nlohmann::json::parse(run("--phi-deg 34 --failures 2 --json").out);
+  const CliRun zero = run("--phi-deg 34 --failures 2 --crack-depth-over-H 0 --json");
+  ASSERT_EQ(zero.code, 0) << zero.err;
+  const auto jz = nlohmann::json::parse(zero.out);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_EQ(jz["failures"][k]["c_over_gammaH"].get<double>(), intact["failures"][k]["c_over_gammaH"].get<double>());
+  EXPECT_TRUE(jz["failures"][0]["crack"].is_null());
+  EXPECT_FALSE(intact["failures"][0].contains("crack"));
+  EXPECT_EQ(intact["inputs"]["crack"]["mode"], "none");
+  const CliRun open = run("--phi-deg 34 --beta-deg 75 --crack open --json");
+  ASSERT_EQ(open.code, 0) << open.err;
+  const auto jo = nlohmann::json::parse(open.out);
+  EXPECT_EQ(jo["inputs"]["crack"]["mode"], "free_depth");
+  const auto& f = jo["failures"][0];
+  EXPECT_NEAR(f["gammaH_over_c"].get<double>(), 9.4239, 1e-3);
+  EXPECT_NEAR(f["crack"]["depth_over_H"].get<double>(), 0.4195, 2e-3);
+  EXPECT_FALSE(f["crack"]["depth_at_search_bound"].get<bool>());
+  EXPECT_NEAR(f["crack"]["tip_over_H"][1].get<double>(), 1.0 - f["crack"]["depth_over_H"].get<double>(), 1e-9);
+  EXPECT_NEAR(f["L_over_H"].get<double>(), f["crack"]["mouth_over_H"][0].get<double>() - std::tan(15.0 * std::numbers::pi / 180.0), 1e-9);
+  const auto jt = nlohmann::json::parse(
+      run("--phi-deg 34 --beta-deg 75 --tension-cutoff-kPa 0 --height-m 10 --unit-weight-kN-m3 20 --json").out);
+  EXPECT_EQ(jt["failures"][0]["c_over_gammaH"].get<double>(), f["c_over_gammaH"].get<double>());
+  // The L window of a cracked failure is about its mouth.
+  const auto jw = nlohmann::json::parse(run("--phi-deg 34 --crack-depth-over-H 0.3 --L-window 0.01 --json").out);
+  EXPECT_NEAR(jw["failures"][0]["L_over_H_window"][0].get<double>(), 0.3176, 1e-4);
+  EXPECT_NEAR(jw["failures"][0]["L_over_H_window"][1].get<double>(), 0.4054, 1e-4);
+  const CliRun table = run("--phi-deg 34 --crack-depth-over-H 0.3");
+  EXPECT_NE(table.out.find("crack d/H = 0.3 (open)"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("5.7388"), std::string::npos) << table.out;
+  struct Bad {
+    const char* args;
+    const char* option;
+  };
+  for (const Bad& b : {Bad{"--phi-deg 34 --crack-depth-over-H 1", "--crack-depth-over-H"},
+                       Bad{"--phi-deg 34 --crack-depth-over-H -0.1", "--crack-depth-over-H"},
+                       Bad{"--phi-deg 34 --crack shut", "--crack"},
+                       Bad{"--phi-deg 34 --crack open --crack-depth-over-H 0.2", "--crack"},
+                       Bad{"--phi-deg 34 --tension-cutoff-kPa 10", "--tension-cutoff-kPa"},
+                       Bad{"--phi-deg 34 --tension-cutoff-kPa -1 --height-m 10 --unit-weight-kN-m3 20", "--tension-cutoff-kPa"},
+                       Bad{"--chart --phi-deg 34 --tension-cutoff-kPa 1", "--chart"}}) {
+    const CliRun r = run(b.args);
+    EXPECT_EQ(r.code, 2) << b.args;
+    EXPECT_EQ(lines(r.err), 1) << b.args << r.err;
+    EXPECT_NE(r.err.find(b.option), std::string::npos) << b.args << r.err;
+  }
+}
+
+// A chart with a crack: each point equals a single run with the same crack bit for bit.
+TEST(CmdBound, ChartWithACrackEqualsSingleRuns) {
+  for (const std::string crack : {"--crack-depth-over-H 0.3", "--crack open"}) {
+    const CliRun r = run("--chart --phi-deg 20:34:14 --beta-deg 75:90:15 --json " + crack);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["crack"]["mode"], crack == "--crack open" ? "free_depth" : "given_depth");
+    ASSERT_EQ(j["points"].size(), 4u);
+    for (const auto& p : j["points"]) {
+      char args[96];
+      std::snprintf(args, sizeof args, "--phi-deg %g --beta-deg %g --json ", p["phi_deg"].get<double>(),
+                    p["beta_deg"].get<double>());
+      const auto single = nlohmann::json::parse(run(args + crack).out);
+      EXPECT_EQ(p["gammaH_over_c"].get<double>(), single["failures"][0]["gammaH_over_c"].get<double>()) << args << crack;
+      EXPECT_EQ(p["crack_depth_over_H"].get<double>(), single["failures"][0]["crack"]["depth_over_H"].get<double>());
+    }
+  }
+  const CliRun t = run("--chart --phi-deg 34 --beta-deg 75 --crack open");
+  EXPECT_NE(t.out.find("an open crack of the most critical depth"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("9.4239"), std::string::npos) << t.out;
+}
+
+// The factor of safety with a crack: depth 0 is the intact F bit for bit; a crack lowers F, a
+// cut-off (T/c kept) lies between the open crack of free depth and the intact slope.
+TEST(CmdBound, FactorOfSafetyWithACrack) {
+  const std::string slope = "--phi-deg 34 --height-m 40 --unit-weight-kN-m3 20 --cohesion-kPa 150 --json ";
+  const auto fos = [&](const std::string& more) {
+    const CliRun r = run(slope + more);
+    EXPECT_EQ(r.code, 0) << more << r.err;
+    return nlohmann::json::parse(r.out)["factor_of_safety"].get<double>();
+  };
+  const double intact = fos("");
+  EXPECT_EQ(fos("--crack-depth-over-H 0"), intact);
+  const double cracked = fos("--crack-depth-over-H 0.3");
+  EXPECT_LT(cracked, intact);
+  const double open = fos("--crack open");
+  const double cut = fos("--tension-cutoff-kPa 75");
+  EXPECT_LT(open, cut);
+  EXPECT_LT(cut, intact);
+}
+
+// The crack options as --scene keys, and a bad one refused at its line.
+TEST(CmdBound, CrackSceneKeys) {
+  const fs::path dir = fs::temp_directory_path() / ("demla_bound_crack_scene_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "c.toml") << "phi_deg = 34\ncrack_depth_over_H = 0.3\n";
+  const CliRun given = run({"--scene", (dir / "c.toml").string(), "--json"});
+  ASSERT_EQ(given.code, 0) << given.err;
+  EXPECT_NEAR(nlohmann::json::parse(given.out)["failures"][0]["gammaH_over_c"].get<double>(), 5.7388, 1e-4);
+  std::ofstream(dir / "o.toml") << "phi_deg = 34\nbeta_deg = 75\ncrack = \"open\"\n";
+  const CliRun open = run({"--scene", (dir / "o.toml").string(), "--json"});
+  ASSERT_EQ(open.code, 0) << open.err;
+  EXPECT_EQ(nlohmann::json::parse(open.out)["inputs"]["crack"]["mode"], "free_depth");
+  std::ofstream(dir / "t.toml") << "phi_deg = 34\nheight_m = 40\nunit_weight_kN_m3 = 20\ntension_cutoff_kPa = 11\n";
+  const CliRun cut = run({"--scene", (dir / "t.toml").string(), "--json"});
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_NEAR(nlohmann::json::parse(cut.out)["inputs"]["crack"]["tension_over_gammaH"].get<double>(), 11.0 / 800.0, 1e-15);
+  std::ofstream(dir / "b.toml") << "phi_deg = 34\ncrack = \"closed\"\n";
+  const CliRun bad = run({"--scene", (dir / "b.toml").string()});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find((dir / "b.toml").string() + ":2:"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("key 'crack'"), std::string::npos) << bad.err;
+  fs::remove_all(dir);
+}
