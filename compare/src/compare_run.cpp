@@ -377,11 +377,16 @@ std::string compare_summary_text(const json& report, const std::vector<GateOutco
                 100 * pk["targets"].value("c_over_gammaH", 0.1), 100 * pk["targets"].value("L_over_H", 0.1),
                 pk.value("packings", 1) == 1 ? "; one packing: no packing scatter in them" : "");
     for (const json& v : report["verdicts"]) {
-      s += format("    failure %d %-13s vs %-17s DEM %.4f [%.4f, %.4f]  ref %.4f  error %+.1f %% [%+.1f, %+.1f]  %s (n = %d)\n",
+      const json& w = v.contains("la_window_error") ? v["la_window_error"] : json();
+      const std::string window = w.is_array() ? format("; the LA's own 1 %% window %+.1f to %+.1f %%", 100 * w[0].get<double>(),
+                                                       100 * w[1].get<double>())
+                                              : "";
+      s += format("    failure %d %-13s vs %-17s DEM %.4f [%.4f, %.4f]  ref %.4f  error %+.1f %% [%+.1f, %+.1f]  %s (n = %d)%s\n",
                   v["failure"].get<int>(), v["quantity"].get<std::string>().c_str(), v["reference"].get<std::string>().c_str(),
                   v["dem_mean"].get<double>(), v["ci_lo"].get<double>(), v["ci_hi"].get<double>(),
                   v["reference_mean"].get<double>(), 100 * v["error"].get<double>(), 100 * v["error_ci"][0].get<double>(),
-                  100 * v["error_ci"][1].get<double>(), v["verdict"].get<std::string>().c_str(), v["packings"].get<int>());
+                  100 * v["error_ci"][1].get<double>(), v["verdict"].get<std::string>().c_str(), v["packings"].get<int>(),
+                  window.c_str());
     }
   }
   s += format("  run time: DEM %.1f s, LA %.2f s, LA on the DEM profiles %.2f s\n",

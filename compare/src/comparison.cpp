@@ -19,6 +19,7 @@
 
 #include "demla/compare/dem_profile.hpp"
 #include "demla/compare/process.hpp"
+#include "demla/la/window.hpp"
 #include "demla/experiments/calibration.hpp"
 #include "demla/experiments/calibration_fit.hpp"
 #include "demla/dem/output.hpp"
@@ -429,12 +430,21 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
   const int n_dem = static_cast<int>(dem_failures.size());
   const la::SequenceResult seq = la_sequence_for(spec, cliff.failures.size());
   json la_f = json::array();
+  const double tan_phi = std::tan(spec.phi_deg * std::numbers::pi / 180.0);
   for (const la::FailureRecord& r : seq.failures) {
-    la_f.push_back({{"index", r.index},
-                    {"c_over_gammaH", r.c_over_gammaH},
-                    {"L_over_H", r.L_over_H},
-                    {"cascade", r.cascade},
-                    {"mechanism", mechanism_json(r.mechanism, H)}});
+    json e = {{"index", r.index},
+              {"c_over_gammaH", r.c_over_gammaH},
+              {"L_over_H", r.L_over_H},
+              {"cascade", r.cascade},
+              {"mechanism", mechanism_json(r.mechanism, H)}};
+    // What the LA itself can tell apart in L: the retreats of the mechanisms within 1 % of
+    // the critical c (la::l_over_h_window).
+    la::WindowOptions wo;
+    wo.fraction = kLWindowFraction;
+    const la::LWindow lw = la::l_over_h_window(seq.profiles[static_cast<std::size_t>(r.index - 1)], tan_phi, H,
+                                              seq.scene.search, r.mechanism, wo, seq.profiles.front().crest_m().x());
+    if (lw.found) e["L_over_H_window"] = {lw.L_over_H_lo, lw.L_over_H_hi};
+    la_f.push_back(e);
   }
   report["la"] = {{"wall_time_s", seq.wall_time_s}, {"stop", seq.stop_message}, {"failures", la_f}};
 

@@ -649,21 +649,22 @@ void verdicts_section(const json& r, std::vector<Block>& doc) {
   t.caption = "Verdict per DEM failure (slips and remnants not paired)";
   t.csv_name = "verdicts.csv";
   t.header = {"failure", "quantity", "reference", "packings", "DEM mean", "DEM 95 % interval", "reference", "error",
-              "error 95 % interval", "verdict"};
+              "error 95 % interval", "verdict", "LA's own L window (1 %) as error"};
   t.csv_header = {"failure", "quantity", "reference", "packings", "dem_mean", "ci_lo", "ci_hi", "reference_mean",
-                  "error", "error_ci_lo", "error_ci_hi", "verdict"};
+                  "error", "error_ci_lo", "error_ci_hi", "verdict", "la_window_error_lo", "la_window_error_hi"};
+  // An interval of errors, in %: "[-21.6, +19.9] %", two CSV fields (fractions).
+  auto error_range = [](const json& ec) -> Cell {
+    if (!(ec.is_array() && ec.size() == 2 && ec[0].is_number() && ec[1].is_number())) return {kAbsent, {"", ""}};
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "[%+.1f, %+.1f] %%", 100 * ec[0].get<double>(), 100 * ec[1].get<double>());
+    return {buf, {text_of(ec[0]), text_of(ec[1])}};
+  };
   for (const json& e : v) {
-    const json& ec = at(e, "error_ci");
-    Cell eci{kAbsent, {"", ""}};
-    if (ec.is_array() && ec.size() == 2) {
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "[%+.1f, %+.1f] %%", 100 * ec[0].get<double>(), 100 * ec[1].get<double>());
-      eci = {buf, {text_of(ec[0]), text_of(ec[1])}};
-    }
+    const Cell eci = error_range(at(e, "error_ci"));
     t.rows.push_back({text_cell(at(e, "failure")), text_cell(at(e, "quantity")), text_cell(at(e, "reference")),
                       text_cell(at(e, "packings")), number_cell(at(e, "dem_mean"), fixed(4)),
                       range_cell(json::array({at(e, "ci_lo"), at(e, "ci_hi")})), number_cell(at(e, "reference_mean"), fixed(4)),
-                      percent_cell(at(e, "error")), eci, text_cell(at(e, "verdict"))});
+                      percent_cell(at(e, "error")), eci, text_cell(at(e, "verdict")), error_range(at(e, "la_window_error"))});
   }
   Block b;
   b.kind = Block::Kind::table;

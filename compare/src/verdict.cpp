@@ -28,6 +28,9 @@ const json* entry(const json& report, const char* section, const json& i) {
   return nullptr;
 }
 
+// A profile search's entry that found its mechanism.
+bool found(const json& e) { return e.is_object() && e.contains("found") && e["found"].is_boolean() && e["found"].get<bool>(); }
+
 // DEM failure k of a report (numbered by pair_failures).
 const json* dem_failure(const json& report, int k) {
   if (!report.contains("dem")) return nullptr;
@@ -43,6 +46,7 @@ struct Sample {
   double bracket_rel = 0.0;        // (c_stand - c_fail) / c_stand
   double phi_lo = 0.0, phi_hi = 0.0;  // the reference's relative phi band (pure LA, c)
   double resolution_rel = 0.0;     // r_max / H / reference (L)
+  double window_lo = std::nan(""), window_hi = std::nan("");  // the LA's L window, relative (pure LA, L)
 };
 
 }  // namespace
@@ -74,7 +78,7 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
           const json* d = dem_failure(r, k);
           if (!d) continue;
           const json* lf = pure ? entry(r, "la", (*d)["la_index"]) : entry(r, "la_on_dem_profile", (*d)["index"]);
-          if (!lf || (!pure && !lf->value("found", false))) continue;
+          if (!lf || (!pure && !found(*lf))) continue;
           Sample x;
           x.dem = num(*d, q);
           x.ref = num(*lf, q);
@@ -86,6 +90,10 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
           if (is_c && pure && lf->contains("c_over_gammaH_phi_ci")) {
             x.phi_lo = (*lf)["c_over_gammaH_phi_ci"][0].get<double>() / x.ref - 1.0;
             x.phi_hi = (*lf)["c_over_gammaH_phi_ci"][1].get<double>() / x.ref - 1.0;
+          }
+          if (!is_c && pure && lf->contains("L_over_H_window")) {
+            x.window_lo = (*lf)["L_over_H_window"][0].get<double>() / x.ref - 1.0;
+            x.window_hi = (*lf)["L_over_H_window"][1].get<double>() / x.ref - 1.0;
           }
           if (!is_c && r.contains("scene") && r["scene"].contains("r_max_m")) {
             x.resolution_rel = num(r["scene"], "r_max_m") / num(r["scene"], "height_m") / x.ref;
@@ -135,6 +143,15 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
                                     : 0.5 * (e_hi - e_lo) > target ? "unresolved"
                                                                    : "agrees";
         auto or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+        // The LA's own L window (1 %), as errors: the retreats the LA cannot tell from its critical
+        // one; the mean over the packings' paired failures.
+        double wlo = 0.0, whi = 0.0;
+        bool window = true;
+        for (const Sample& x : s) {
+          window = window && std::isfinite(x.window_lo);
+          wlo += x.window_lo / n;
+          whi += x.window_hi / n;
+        }
         rows.push_back({{"failure", k},
                         {"quantity", q},
                         {"reference", ref},
@@ -153,6 +170,8 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
                           {"bracket", {br, 0.0}},
                           {"resolution", {res, res}}}},
                         {"verdict", verdict},
+                        {"la_window_error", window ? json::array({wlo, whi}) : json(nullptr)},
+                        {"error_within_la_window", window ? json(me >= wlo && me <= whi) : json(nullptr)},
                         {"note", scatter_unknown     ? json("one packing of " + std::to_string(reports.size()) +
                                                             " has it: the packing scatter is unknown")
                                  : reports.size() == 1 ? json("one packing: its interval holds no packing scatter")

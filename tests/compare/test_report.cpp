@@ -171,7 +171,7 @@ TEST(Report, MarkdownAndHtmlHoldTheSameTableCells) {
   write_report(dir, report_with_figures(dir));
   const std::vector<Table> md = markdown_tables(slurp(dir / "report.md"));
   const std::vector<Table> html = html_tables(slurp(dir / "index.html"));
-  // The run, failures, spirals, gates, ladder and stability tables.
+  // The failures, spirals, gates, ladder, stability and (under Provenance) run tables.
   ASSERT_EQ(md.size(), 6u);
   ASSERT_EQ(html.size(), md.size());
   for (std::size_t t = 0; t < md.size(); ++t) {
@@ -195,9 +195,9 @@ TEST(Report, MarkdownAndHtmlHoldTheSameTableCells) {
       html_h.push_back(html_unescape((*m)[1]));
   }
   EXPECT_EQ(md_h, html_h);
-  EXPECT_EQ(md_h.size(), 10u);  // title; failures, spirals, gates, ladder, stability; figures and its 3
+  EXPECT_EQ(md_h.size(), 11u);  // title; failures, spirals, gates, ladder, stability; figures and its 3; provenance
   // The numbers are the json's (failures table, failure 1 and 2).
-  const Table& f = html[1];
+  const Table& f = html[0];
   const auto* row1 = row_of(f, {"1"});
   const auto* row2 = row_of(f, {"2"});
   ASSERT_TRUE(row1 && row2);
@@ -214,7 +214,7 @@ TEST(Report, MarkdownAndHtmlHoldTheSameTableCells) {
   EXPECT_EQ((*row2)[column_of(f, "LA on DEM profile c/(gamma H)")], "-");
   EXPECT_EQ((*row2)[column_of(f, "LA on DEM profile note")], "not found: no admissible spiral");
   // The run table names commit, hash, calibration, machine, threads, time.
-  const Table& run = html[0];
+  const Table& run = html[5];
   EXPECT_TRUE(row_of(run, {"commit", "fd0cd83abc"}));
   EXPECT_TRUE(row_of(run, {"scene sha256", "0123456789abcdef"}));
   EXPECT_TRUE(row_of(run, {"calibration", "data/calibration/demla.txt"}));
@@ -223,7 +223,7 @@ TEST(Report, MarkdownAndHtmlHoldTheSameTableCells) {
   EXPECT_TRUE(row_of(run, {"generated (UTC)", "2026-12-16T11:00:00Z"}));
   EXPECT_TRUE(row_of(run, {"scene", "cliff <b>&amp; \"q\" 'a'"}));
   // Spirals: the DEM fit, LA and LA on the profile, each its row.
-  const Table& s = html[2];
+  const Table& s = html[1];
   const auto* fit1 = row_of(s, {"1", "DEM fit"});
   ASSERT_TRUE(fit1);
   EXPECT_EQ((*fit1)[column_of(s, "r0/H")], "1.290");
@@ -234,9 +234,9 @@ TEST(Report, MarkdownAndHtmlHoldTheSameTableCells) {
   ASSERT_TRUE(fit2);
   EXPECT_EQ((*fit2)[column_of(s, "note")], "fit failed: too few moving discs");
   // Gates, ladder, stability.
-  EXPECT_TRUE(row_of(html[3], {"failure 2 L <tight>", "data/gates/small.toml", "regression", "FAILED"}));
-  EXPECT_TRUE(row_of(html[3], {"failure 1 c", "data/gates/small.toml", "physics", "passed"}));
-  const Table& lad = html[4];
+  EXPECT_TRUE(row_of(html[2], {"failure 2 L <tight>", "data/gates/small.toml", "regression", "FAILED"}));
+  EXPECT_TRUE(row_of(html[2], {"failure 1 c", "data/gates/small.toml", "physics", "passed"}));
+  const Table& lad = html[3];
   const auto* r200 = row_of(lad, {"lambda-200"});
   ASSERT_TRUE(r200);
   EXPECT_EQ((*r200)[column_of(lad, "mean |c error|")], "+18.0 %");
@@ -244,7 +244,7 @@ TEST(Report, MarkdownAndHtmlHoldTheSameTableCells) {
   EXPECT_EQ((*r200)[column_of(lad, "Pareto front")], "yes");
   EXPECT_EQ((*row_of(lad, {"lambda-200-slow"}))[column_of(lad, "Pareto front")], "no");
   EXPECT_EQ((*row_of(lad, {"lambda-400"}))[column_of(lad, "Pareto front")], "yes");
-  EXPECT_TRUE(row_of(html[5], {"dem", "tan(phi_mu) = 0", "stopped", "energy, unbounded", "2.50"}));
+  EXPECT_TRUE(row_of(html[4], {"dem", "tan(phi_mu) = 0", "stopped", "energy, unbounded", "2.50"}));
 }
 
 TEST(Report, VerdictNamesTheFailedGates) {

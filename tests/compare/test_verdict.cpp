@@ -55,6 +55,8 @@ TEST(Verdict, PackingScatterAloneByStudentT) {
   ASSERT_TRUE(l);
   EXPECT_NEAR((*l)["error_ci"][1].get<double>(), 0.9 / 40.0 / 0.46, 1e-12);
   EXPECT_EQ((*l)["verdict"], "agrees");
+  // No L window in these reports: none in the row.
+  EXPECT_TRUE((*l)["la_window_error"].is_null());
   // No LA on the DEM profile in these reports: no row for it.
   EXPECT_FALSE(row(v, "c_over_gammaH", "la_on_dem_profile"));
 }
@@ -108,4 +110,22 @@ TEST(Verdict, OnlyPairedFailuresCount) {
   ASSERT_TRUE(p);
   EXPECT_EQ((*p)["packings"], 1);
   EXPECT_NEAR((*p)["error"].get<double>(), 0.0, 1e-15);
+}
+
+// The LA's own L window (la.failures[].L_over_H_window) as errors beside an L/H row: a DEM
+// 10 % short of a critical L of 0.46 whose window is [0.39, 0.53] lies inside it.
+TEST(Verdict, LaWindowAsErrorsBesideTheRetreat) {
+  std::vector<json> r;
+  for (double e : {-0.12, -0.10, -0.08}) {
+    json x = report(0.1377, 0.46 * (1 + e), 0.1377, 0.46);
+    x["la"]["failures"][0]["L_over_H_window"] = {0.39, 0.53};
+    r.push_back(x);
+  }
+  const json v = packing_verdicts(r);
+  const json* l = row(v, "L_over_H", "la");
+  ASSERT_TRUE(l);
+  EXPECT_NEAR((*l)["la_window_error"][0].get<double>(), 0.39 / 0.46 - 1.0, 1e-12);
+  EXPECT_NEAR((*l)["la_window_error"][1].get<double>(), 0.53 / 0.46 - 1.0, 1e-12);
+  EXPECT_TRUE((*l)["error_within_la_window"].get<bool>());
+  EXPECT_TRUE((*row(v, "c_over_gammaH", "la"))["la_window_error"].is_null());
 }

@@ -106,6 +106,10 @@ nlohmann::json mechanism_json(const la::Mechanism& m, double height_m);
 // calibration file's (relative difference above 1e-9: the two were not written together).
 nlohmann::json calibration_band(const std::string& calibration_source, double tan_phi_mu);
 
+// The LA's L window of each failure of the pure sequence in a report (la.failures[].
+// L_over_H_window): the retreats of the mechanisms within this fraction of the critical c.
+inline constexpr double kLWindowFraction = 0.01;
+
 struct CompareSettings {
   bool la_on_dem_profile = true;  // the LA reference on the DEM's own profile
   bool spiral_fit = true;         // a log spiral fitted to each DEM onset's velocity field

@@ -20,7 +20,10 @@
 // else "unresolved" when the interval's half-width (hi - lo) / 2 is above the target (it
 // cannot tell an error of the target from none); else "agrees" (then |mean| <= the target).
 // Of two or more packings, a row that only one has is "unresolved" (its scatter is unknown;
-// "note" says so).
+// "note" says so). Beside the verdict, for L/H against the pure LA: the LA's own L window
+// (the retreats of the mechanisms within 1 % of the critical c, la.failures[].L_over_H_window)
+// as errors, "la_window_error" [lo, hi], and whether the mean error lies in it
+// ("error_within_la_window"): an L error the LA itself cannot tell from none.
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -36,7 +39,7 @@ struct VerdictOptions {
 // {"packings": N, "targets": {...}, "method": "...", "verdicts": [{failure, quantity,
 // reference, packings, dem_mean, dem_sd, reference_mean, error, error_sd, error_ci [lo, hi],
 // ci_lo, ci_hi, parts {packing, calibration, bracket, resolution: [lo, hi] half-widths},
-// verdict, note}]}, ordered by failure, quantity, reference. A failure k is judged over the packings
+// verdict, note, la_window_error, error_within_la_window}]}, ordered by failure, quantity, reference. A failure k is judged over the packings
 // that have it (at least one); a reference missing in a packing (no LA failure paired, the
 // profile search found none) leaves that packing out of that row. Keys: docs/formats/records.md.
 nlohmann::json packing_verdicts(const std::vector<nlohmann::json>& reports, const VerdictOptions& options = {});
