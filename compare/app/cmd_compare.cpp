@@ -1,6 +1,6 @@
 // `demla compare [SCENE.toml] [--gates G.toml ...] [--out DIR] [--json] [--junit FILE]
 //  [--refresh-gates G.toml] [--set KEY=VALUE ...] [--lambda L] [--failures N] [--threads T]
-//  [--cache DIR] [--run DIR] [--no-figures] [--packings N] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
+//  [--cache DIR] [--run DIR] [--no-figures] [--packings N] [--tension-over-cohesion R] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
 //  [--no-ladder-settings]] [--workers N] [--emit-jobs DIR] [--stability]`: the DEM cliff against limit analysis
 // (compare/compare_run.hpp: the steps, the report, the gates).
 //
@@ -47,6 +47,7 @@ struct CompareOptions {
   int ladder_seeds = 1;
   std::vector<std::string> ladder_add;  // --ladder-add REPORT.json: comparisons made elsewhere
   int packings = 1;
+  double tension_over_cohesion = 0.0;
   int workers = 1;
   std::string emit_jobs;
   bool stability = false;
@@ -72,6 +73,7 @@ void run_compare(const CompareOptions& o) {
   rq.ladder_seeds = o.ladder_seeds;
   rq.ladder_add.assign(o.ladder_add.begin(), o.ladder_add.end());
   rq.packings = o.packings;
+  rq.tension_over_cohesion = o.tension_over_cohesion;
   rq.workers = o.workers;
   rq.emit_jobs = o.emit_jobs;
   rq.stability = o.stability;
@@ -165,6 +167,10 @@ void add_compare_command(CLI::App& app) {
                   "DEM mean, its 95 % interval and the verdict against each LA reference (default 1)")
       ->check(integer_in(1, 1000))
       ->excludes("--ladder");
+  cmd->add_option("--tension-over-cohesion", o->tension_over_cohesion,
+                  "T/c of the DEM (demla tension): also compare with the LA whose cracks form against a tension "
+                  "cut-off T = T/c x c (0: not)")
+      ->check(finite_in(0.0, false, 1e6, false));
   cmd->add_option("--workers", o->workers, "ladder or packing runs at once (default 1)")->check(integer_in(1, 1024));
   cmd->add_option("--emit-jobs", o->emit_jobs, "write the DEM runs as a job list (GNU parallel, Slurm array) in DIR instead of running them")
       ->type_name("DIR");

@@ -153,6 +153,7 @@ int main(int argc, char** argv) {
   add_dem_command(app);
   add_bound_command(app);
   add_biaxial_command(app);
+  add_tension_command(app);
   add_calibrate_command(app);
   add_cliff_command(app);
   add_compare_command(app);

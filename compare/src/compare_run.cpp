@@ -252,6 +252,7 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
 
   // The reports of the rungs (the first is the comparison the report shows in full).
   CompareSettings cs;
+  cs.tension_over_cohesion = o.tension_over_cohesion;
   json& report = result.report;
   json ladder_rows = json::array();
   std::vector<json> packing_reports;  // the packings judged together (the ladder's: none)

@@ -304,8 +304,12 @@ json pair_failures(json& report) {
   const json* lp_f = report.contains("la_on_dem_profile") && report["la_on_dem_profile"].contains("failures")
                          ? &report["la_on_dem_profile"]["failures"]
                          : nullptr;
+  const json* tc_f = report.contains("la_tension_cutoff") && report["la_tension_cutoff"].contains("failures")
+                         ? &report["la_tension_cutoff"]["failures"]
+                         : nullptr;
   double dem_before = 0.0;  // the crest before the event, L/H
   int last_la = -1;         // the LA failure the last DEM failure was paired with (pairs keep order)
+  int last_tc = -1;         // the same in the LA with a tension cut-off
   int ordinal = 0;          // DEM failures so far (slips and remnants not counted)
   for (std::size_t k = 0; k < dem_f.size(); ++k) {
     json& d = dem_f[k];
@@ -344,6 +348,27 @@ json pair_failures(json& report) {
     }
     d["la_index"] = la ? json(la->value("index", last_la + 1)) : json(nullptr);
     p["la_index"] = d["la_index"];
+    // The same by mechanism with the LA with a tension cut-off, when the report has it.
+    if (tc_f && std::isfinite(L)) {
+      const json* t = nullptr;
+      double best = 0.0, before = 0.0;
+      for (std::size_t j = 0; j < tc_f->size(); ++j) {
+        const double Lj = num_or_nan((*tc_f)[j], "L_over_H");
+        if (static_cast<int>(j) > last_tc && std::isfinite(Lj)) {
+          const double o = overlap(dem_before, L, before, Lj);
+          if (o > best) best = o, t = &(*tc_f)[j];
+        }
+        if (std::isfinite(Lj)) before = Lj;
+      }
+      if (t) {
+        last_tc = static_cast<int>(t - &(*tc_f)[0]);
+        e["c_over_gammaH_vs_la_tension_cutoff"] =
+            error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(*t, "c_over_gammaH")));
+        e["L_over_H_vs_la_tension_cutoff"] = error_or_null(rel_error(L, num_or_nan(*t, "L_over_H")));
+      }
+      d["la_tension_cutoff_index"] = t ? json(t->value("index", last_tc + 1)) : json(nullptr);
+      p["la_tension_cutoff_index"] = d["la_tension_cutoff_index"];
+    }
     if (la) {
       e["c_over_gammaH_vs_la"] = error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(*la, "c_over_gammaH")));
       e["L_over_H_vs_la"] = error_or_null(rel_error(L, num_or_nan(*la, "L_over_H")));
@@ -447,6 +472,28 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
     la_f.push_back(e);
   }
   report["la"] = {{"wall_time_s", seq.wall_time_s}, {"stop", seq.stop_message}, {"failures", la_f}};
+
+  // The LA with a tension cut-off T = (T / c) c, the DEM's own ratio (settings.tension_over_cohesion,
+  // from `demla tension`): a crack of the most critical depth forms against it at each failure.
+  if (settings.tension_over_cohesion > 0.0) {
+    la::SequenceScene ls = seq.scene;
+    ls.search.crack.mode = la::CrackMode::free_depth;
+    ls.search.crack.tension_over_c = settings.tension_over_cohesion;
+    const la::SequenceResult tc = la::run_failure_sequence(ls);
+    json tf = json::array();
+    for (const la::FailureRecord& r : tc.failures) {
+      tf.push_back({{"index", r.index},
+                    {"c_over_gammaH", r.c_over_gammaH},
+                    {"L_over_H", r.L_over_H},
+                    {"cascade", r.cascade},
+                    {"crack_depth_over_H", r.crack_depth_over_H},
+                    {"mechanism", mechanism_json(r.mechanism, H)}});
+    }
+    report["la_tension_cutoff"] = {{"tension_over_cohesion", settings.tension_over_cohesion},
+                                   {"wall_time_s", tc.wall_time_s},
+                                   {"stop", tc.stop_message},
+                                   {"failures", tf}};
+  }
 
   // The calibration's own band at the cliff's friction: on each DEM c/(gamma H) (mapped from
   // its contact cohesion through the cohesion law) and, through phi's band, on each LA one.

@@ -70,15 +70,21 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
   for (int k = 1; k <= max_k; ++k) {
     for (const char* q : {"c_over_gammaH", "L_over_H"}) {
       const bool is_c = std::string(q) == "c_over_gammaH";
-      for (const char* ref : {"la", "la_on_dem_profile"}) {
+      for (const char* ref : {"la", "la_on_dem_profile", "la_tension_cutoff"}) {
         const bool pure = std::string(ref) == "la";
+        const bool cutoff = std::string(ref) == "la_tension_cutoff";
         std::vector<Sample> s;
         double cal_lo = 0.0, cal_hi = 0.0;
         for (const json& r : reports) {
           const json* d = dem_failure(r, k);
           if (!d) continue;
-          const json* lf = pure ? entry(r, "la", (*d)["la_index"]) : entry(r, "la_on_dem_profile", (*d)["index"]);
-          if (!lf || (!pure && !found(*lf))) continue;
+          const json none;
+          const json* lf = pure     ? entry(r, "la", (*d)["la_index"])
+                           : cutoff ? entry(r, "la_tension_cutoff", d->contains("la_tension_cutoff_index")
+                                                                        ? (*d)["la_tension_cutoff_index"]
+                                                                        : none)
+                                    : entry(r, "la_on_dem_profile", (*d)["index"]);
+          if (!lf || (!pure && !cutoff && !found(*lf))) continue;
           Sample x;
           x.dem = num(*d, q);
           x.ref = num(*lf, q);

@@ -23,7 +23,7 @@ demla_add_test(demla_compare_tests
 
 if(TARGET demla)
   demla_add_test(demla_cli_tests
-    SOURCES test_cli.cpp test_cmd_biaxial.cpp test_cmd_calibrate.cpp test_cmd_calibrate_study.cpp test_cmd_cliff.cpp test_cmd_compare.cpp
+    SOURCES test_cli.cpp test_cmd_biaxial.cpp test_cmd_calibrate.cpp test_cmd_calibrate_study.cpp test_cmd_cliff.cpp test_cmd_compare.cpp test_cmd_tension.cpp
     LIBS demla::compare nlohmann_json::nlohmann_json)
   target_compile_definitions(demla_cli_tests PRIVATE DEMLA_BINARY="$<TARGET_FILE:demla>")
   add_dependencies(demla_cli_tests demla)

@@ -202,6 +202,30 @@ TEST(Comparison, PairsFailuresByMechanismAndLeavesSlipsOut) {
   EXPECT_EQ(old["dem"]["failures"][0]["la_index"], 1);
 }
 
+// The LA with a tension cut-off, when the report has it, is paired by mechanism on its own (its
+// failures' spans differ from the intact sequence's): DEM failure 1 (0 to 0.39) meets its
+// failure 1 (0 to 0.24) by 0.24; DEM failure 2 (0.39 to 0.62) meets its failure 2 (0.24 to
+// 0.52) by 0.13 and not its failure 3 (0.52 to 0.85: 0.10).
+TEST(Comparison, PairsWithTheTensionCutOffByMechanismToo) {
+  auto f = [](int i, double c, double L) {
+    return json{{"index", i}, {"kind", "failure"}, {"c_over_gammaH", c}, {"L_over_H", L}};
+  };
+  json report = {
+      {"dem", {{"failures", {f(1, 0.13, 0.39), f(2, 0.05, 0.62)}}}},
+      {"la", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.1377}, {"L_over_H", 0.46}},
+                            {{"index", 2}, {"c_over_gammaH", 0.0571}, {"L_over_H", 0.73}}}}}},
+      {"la_tension_cutoff", {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.148}, {"L_over_H", 0.24}},
+                                           {{"index", 2}, {"c_over_gammaH", 0.063}, {"L_over_H", 0.52}},
+                                           {{"index", 3}, {"c_over_gammaH", 0.039}, {"L_over_H", 0.85}}}}}}};
+  const json p = pair_failures(report);
+  const json& d = report["dem"]["failures"];
+  EXPECT_EQ(d[0]["la_tension_cutoff_index"], 1);
+  EXPECT_EQ(d[1]["la_tension_cutoff_index"], 2);
+  EXPECT_NEAR(p[0]["errors"]["L_over_H_vs_la_tension_cutoff"].get<double>(), 0.39 / 0.24 - 1.0, 1e-12);
+  EXPECT_NEAR(p[1]["errors"]["c_over_gammaH_vs_la_tension_cutoff"].get<double>(), 0.05 / 0.063 - 1.0, 1e-12);
+  EXPECT_EQ(d[1]["la_index"], 2);
+}
+
 // A DEM c/(gamma H) band that holds the LA's: la_in_dem_calibration_band, and not for one outside.
 TEST(Comparison, PairSaysWhetherTheLaLiesInTheDemCalibrationBand) {
   json report = {

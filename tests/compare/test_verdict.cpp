@@ -129,3 +129,24 @@ TEST(Verdict, LaWindowAsErrorsBesideTheRetreat) {
   EXPECT_TRUE((*l)["error_within_la_window"].get<bool>());
   EXPECT_TRUE((*row(v, "c_over_gammaH", "la"))["la_window_error"].is_null());
 }
+
+// The LA with a tension cut-off is a third reference, paired by its own index.
+TEST(Verdict, TensionCutOffIsAReferenceOfItsOwn) {
+  std::vector<json> r;
+  for (double e : {-0.02, 0.0, 0.02}) {
+    json x = report(0.148 * (1 + e), 0.30, 0.1377, 0.46);
+    x["dem"]["failures"][0]["la_tension_cutoff_index"] = 1;
+    x["la_tension_cutoff"] = {{"failures", {{{"index", 1}, {"c_over_gammaH", 0.148}, {"L_over_H", 0.24}}}}};
+    r.push_back(x);
+  }
+  const json v = packing_verdicts(r);
+  const json* c = row(v, "c_over_gammaH", "la_tension_cutoff");
+  ASSERT_TRUE(c);
+  EXPECT_EQ((*c)["packings"], 3);
+  EXPECT_NEAR((*c)["error"].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR((*c)["reference_mean"].get<double>(), 0.148, 1e-15);
+  const json* l = row(v, "L_over_H", "la_tension_cutoff");
+  ASSERT_TRUE(l);
+  EXPECT_NEAR((*l)["error"].get<double>(), 0.30 / 0.24 - 1.0, 1e-12);
+  EXPECT_EQ((*l)["verdict"], "disagrees");
+}

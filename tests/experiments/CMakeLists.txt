@@ -42,3 +42,8 @@ demla_add_test(demla_experiments_driver_tests
 demla_add_test(demla_experiments_cliff_events_tests
   SOURCES test_cliff_events.cpp
   LIBS demla::experiments)
+
+# The direct tension test: a bonded lattice against t_mu / (2 r), the calibration specimen.
+demla_add_test(demla_experiments_tension_tests
+  SOURCES test_tension.cpp
+  LIBS demla::experiments)

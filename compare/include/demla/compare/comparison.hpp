@@ -113,6 +113,11 @@ inline constexpr double kLWindowFraction = 0.01;
 struct CompareSettings {
   bool la_on_dem_profile = true;  // the LA reference on the DEM's own profile
   bool spiral_fit = true;         // a log spiral fitted to each DEM onset's velocity field
+  // The DEM's macro tensile strength over its macro cohesion, T / c (`demla tension` on the
+  // calibration specimen): a third reference, the LA with a crack of the most critical depth
+  // formed against a tension cut-off T = this x c at each failure (report "la_tension_cutoff").
+  // 0: none. A reference setting: the DEM runs do not depend on it.
+  double tension_over_cohesion = 0.0;
   la::SearchOptions search;       // of both LA references
 };
 

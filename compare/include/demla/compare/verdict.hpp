@@ -3,7 +3,8 @@
 // (numbered among the failures, slips and remnants left out: comparison.hpp pair_failures),
 // quantity (c/(gamma H), L/H) and reference (the pure LA sequence's failure paired with it by
 // mechanism; the LA on the DEM's own profile before the same event, which takes the measured
-// height and the bulged face in), the signed relative error of each packing, their mean, and a
+// height and the bulged face in; and, when the report has it, the LA with a tension cut-off at
+// the DEM's own T / c, paired by mechanism), the signed relative error of each packing, their mean, and a
 // 95 % interval of that mean that holds what is uncertain:
 //  - packing scatter: Student t(0.975, n - 1) sd / sqrt(n) over the n packings that have
 //    failure k (none for n = 1);
