@@ -294,6 +294,25 @@ namespace {
 // the top: from the crest before it to the crest after.
 double overlap(double a0, double a1, double b0, double b1) { return std::max(0.0, std::min(a1, b1) - std::max(a0, b0)); }
 
+// By mechanism: of the LA failures after position `last` (pairs keep order), the one whose span
+// of crest retreat overlaps the DEM failure's span (before, L] most (the first of equals); none
+// when none does. Moves `last` to it.
+const json* paired_by_mechanism(const json* failures, double before, double L, int& last) {
+  if (!failures || !std::isfinite(L)) return nullptr;
+  const json* best_f = nullptr;
+  double best = 0.0, la_before = 0.0;
+  for (std::size_t j = 0; j < failures->size(); ++j) {
+    const double Lj = num_or_nan((*failures)[j], "L_over_H");
+    if (static_cast<int>(j) > last && std::isfinite(Lj)) {
+      const double o = overlap(before, L, la_before, Lj);
+      if (o > best) best = o, best_f = &(*failures)[j];
+    }
+    if (std::isfinite(Lj)) la_before = Lj;
+  }
+  if (best_f) last = static_cast<int>(best_f - &(*failures)[0]);
+  return best_f;
+}
+
 }  // namespace
 
 json pair_failures(json& report) {
@@ -331,37 +350,14 @@ json pair_failures(json& report) {
     }
     d["failure"] = ++ordinal;
     p["failure"] = ordinal;
-    // By mechanism: the later LA failure whose span of crest retreat overlaps this one's most
-    // (the first of equals); none when no later one overlaps it.
-    const json* la = nullptr;
-    if (la_f && std::isfinite(L)) {
-      double best = 0.0, la_before = 0.0;
-      for (std::size_t j = 0; j < la_f->size(); ++j) {
-        const double Lj = num_or_nan((*la_f)[j], "L_over_H");
-        if (static_cast<int>(j) > last_la && std::isfinite(Lj)) {
-          const double o = overlap(dem_before, L, la_before, Lj);
-          if (o > best) best = o, la = &(*la_f)[j];
-        }
-        if (std::isfinite(Lj)) la_before = Lj;
-      }
-      if (la) last_la = static_cast<int>(la - &(*la_f)[0]);
-    }
+    // By mechanism, with the pure sequence and (when the report has it) the LA with a tension
+    // cut-off, each on its own.
+    const json* la = paired_by_mechanism(la_f, dem_before, L, last_la);
     d["la_index"] = la ? json(la->value("index", last_la + 1)) : json(nullptr);
     p["la_index"] = d["la_index"];
-    // The same by mechanism with the LA with a tension cut-off, when the report has it.
-    if (tc_f && std::isfinite(L)) {
-      const json* t = nullptr;
-      double best = 0.0, before = 0.0;
-      for (std::size_t j = 0; j < tc_f->size(); ++j) {
-        const double Lj = num_or_nan((*tc_f)[j], "L_over_H");
-        if (static_cast<int>(j) > last_tc && std::isfinite(Lj)) {
-          const double o = overlap(dem_before, L, before, Lj);
-          if (o > best) best = o, t = &(*tc_f)[j];
-        }
-        if (std::isfinite(Lj)) before = Lj;
-      }
+    if (tc_f) {
+      const json* t = paired_by_mechanism(tc_f, dem_before, L, last_tc);
       if (t) {
-        last_tc = static_cast<int>(t - &(*tc_f)[0]);
         e["c_over_gammaH_vs_la_tension_cutoff"] =
             error_or_null(rel_error(num_or_nan(d, "c_over_gammaH"), num_or_nan(*t, "c_over_gammaH")));
         e["L_over_H_vs_la_tension_cutoff"] = error_or_null(rel_error(L, num_or_nan(*t, "L_over_H")));
