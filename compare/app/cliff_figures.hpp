@@ -33,6 +33,7 @@ struct SequencePoint {
 struct SequenceCurve {
   std::string label;                 // legend, e.g. "DEM lambda = 200, strong erosion"
   std::vector<SequencePoint> points;  // failures in order
+  bool joined = true;  // drawn as a line through its points (false: the points alone)
 };
 // Figure `name` in `dir`: every curve as points joined in order of failure; the first curve
 // given is drawn with circles (the limit analysis by convention), the others with triangles

@@ -109,9 +109,12 @@ bool failure_sequence_figure(const fs::path& dir, const std::string& name, const
     int index = 0;
     for (const SequencePoint& p : curves[k].points) d << p.L_over_H << ' ' << p.c_over_gammaH << ' ' << ++index << '\n';
     if (k) plot += ", \\\n     ";
-    plot += "'" + file + "' using 1:2 with linespoints pt " + std::to_string(pts[k % 5]) + " ps 1.5 title '" +
-            curves[k].label + "', '" + file + "' using 1:2:(sprintf('%d', $3)) with labels offset char 1.2, char " +
-            (k % 2 ? "0.9" : "-0.9") + " notitle";
+    // A joined curve's points are numbered (failure k); points alone are not.
+    plot += "'" + file + "' using 1:2 with " + (curves[k].joined ? "linespoints" : "points") + " pt " +
+            std::to_string(pts[k % 5]) + " ps 1.5 title '" + curves[k].label + "'";
+    if (curves[k].joined)
+      plot += ", '" + file + "' using 1:2:(sprintf('%d', $3)) with labels offset char 1.2, char " +
+              (k % 2 ? "0.9" : "-0.9") + " notitle";
   }
   body += plot + "\n";
   return render(dir, name, body, 800, 600);
@@ -160,9 +163,15 @@ void CliffFigures::sequence(const dem::CliffRecord& r) {
   char label[160];
   std::snprintf(label, sizeof label, "DEM lambda = %g, %s erosion", r.lambda,
                 r.weathering->erosion == "strong" ? "strong" : "no");
+  // The DEM's failures joined; its slips and remnants (events that are no failure of the
+  // cliff: cliff_events.hpp) as a curve of their own.
   SequenceCurve dem{label, {}};
-  for (const dem::CliffFailureEntry& f : r.failures) dem.points.push_back({f.L_over_H, f.c_over_gammaH});
-  if (failure_sequence_figure(dir_, "sequence", spec_.name + ": c/(gamma H) against crest retreat L/H", {la, dem})) {
+  SequenceCurve others{"DEM slips and remnants", {}, false};
+  for (const dem::CliffFailureEntry& f : r.failures)
+    (f.kind.empty() || f.kind == "failure" ? dem : others).points.push_back({f.L_over_H, f.c_over_gammaH});
+  std::vector<SequenceCurve> curves = {la, dem};
+  if (!others.points.empty()) curves.push_back(others);
+  if (failure_sequence_figure(dir_, "sequence", spec_.name + ": c/(gamma H) against crest retreat L/H", curves)) {
     files_.push_back("sequence.png");
   }
 }
