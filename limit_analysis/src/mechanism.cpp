@@ -84,31 +84,41 @@ Mechanism scaled(const Mechanism& m, double f) {
   return out;
 }
 
-MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m, double span_rad,
-                              double tan_phi, double kh) {
-  MechanismTrial out;
-  Mechanism& m = out.mechanism;
-  const auto& pieces = profile.pieces();
+namespace {
+
+// The spiral of a trial through its two exits, into m (exits, spiral, angles): the lower exit
+// before the top and at the toe level or higher, the upper one strictly behind the crest, a
+// finite spiral. admissible when placed (the other checks come after); shared by the intact and
+// the cracked mechanism.
+Admissibility place_spiral(const Profile& profile, const ProfilePoint& lower, double upper_x_m, double span_rad,
+                           double tan_phi, Mechanism& m) {
   const std::size_t top = profile.top_piece();
-  // Exits: the lower one before the top, the upper one strictly behind the crest.
   if (!(span_rad > 0.0 && span_rad < std::numbers::pi) || lower.piece >= top || !(tan_phi >= 0.0) ||
       !(upper_x_m > profile.crest_m().x() && upper_x_m < profile.top_end_x_m()) || !std::isfinite(lower.point_m.x()) ||
-      !std::isfinite(lower.point_m.y())) {
-    out.status = Admissibility::bad_geometry;
-    return out;
-  }
-  if (lower.point_m.y() < profile.toe_m().y() - 1e-12 * profile.height_m()) {
-    out.status = Admissibility::below_toe_level;
-    return out;
-  }
+      !std::isfinite(lower.point_m.y()))
+    return Admissibility::bad_geometry;
+  if (lower.point_m.y() < profile.toe_m().y() - 1e-12 * profile.height_m()) return Admissibility::below_toe_level;
   m.lower_exit = lower;
   m.upper_exit = profile.top_point(upper_x_m);
   m.spiral = LogSpiral::through(m.upper_exit.point_m, lower.point_m, span_rad, tan_phi);
   m.theta0_rad = m.spiral.theta0_rad;
   m.thetah_rad = m.theta0_rad + span_rad;
   if (!std::isfinite(m.spiral.r0_m) || !(m.spiral.r0_m > 0.0) || !std::isfinite(m.spiral.centre_m.x()) ||
-      !std::isfinite(m.spiral.centre_m.y())) {
-    out.status = Admissibility::bad_geometry;
+      !std::isfinite(m.spiral.centre_m.y()))
+    return Admissibility::bad_geometry;
+  return Admissibility::admissible;
+}
+
+}  // namespace
+
+MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m, double span_rad,
+                              double tan_phi, double kh) {
+  MechanismTrial out;
+  Mechanism& m = out.mechanism;
+  const auto& pieces = profile.pieces();
+  const std::size_t top = profile.top_piece();
+  if (const Admissibility a = place_spiral(profile, lower, upper_x_m, span_rad, tan_phi, m); a != Admissibility::admissible) {
+    out.status = a;
     return out;
   }
   // Down into the soil at the upper exit (the top runs in +x, soil below it).
@@ -287,25 +297,8 @@ MechanismTrial make_cracked_mechanism(const Profile& profile, const ProfilePoint
   }
   // The intact mechanism's checks at both exits, then the crack cut out of its spiral.
   Mechanism& m = out.mechanism;
-  const std::size_t top = profile.top_piece();
-  if (!(span_rad > 0.0 && span_rad < std::numbers::pi) || lower.piece >= top || !(tan_phi >= 0.0) ||
-      !(upper_x_m > profile.crest_m().x() && upper_x_m < profile.top_end_x_m()) || !std::isfinite(lower.point_m.x()) ||
-      !std::isfinite(lower.point_m.y())) {
-    out.status = Admissibility::bad_geometry;
-    return out;
-  }
-  if (lower.point_m.y() < profile.toe_m().y() - 1e-12 * profile.height_m()) {
-    out.status = Admissibility::below_toe_level;
-    return out;
-  }
-  m.lower_exit = lower;
-  m.upper_exit = profile.top_point(upper_x_m);
-  m.spiral = LogSpiral::through(m.upper_exit.point_m, lower.point_m, span_rad, tan_phi);
-  m.theta0_rad = m.spiral.theta0_rad;
-  m.thetah_rad = m.theta0_rad + span_rad;
-  if (!std::isfinite(m.spiral.r0_m) || !(m.spiral.r0_m > 0.0) || !std::isfinite(m.spiral.centre_m.x()) ||
-      !std::isfinite(m.spiral.centre_m.y())) {
-    out.status = Admissibility::bad_geometry;
+  if (const Admissibility a = place_spiral(profile, lower, upper_x_m, span_rad, tan_phi, m); a != Admissibility::admissible) {
+    out.status = a;
     return out;
   }
   if (!points_into_soil(profile, m.upper_exit, m.spiral.derivative_m(m.theta0_rad))) {
