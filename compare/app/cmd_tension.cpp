@@ -127,7 +127,8 @@ void add_tension_command(CLI::App& app) {
       ->check(finite_in(0, true, 1, false));
   sub->add_option("--calibration", o->calibration,
                   "Calibration file for c of this c_mu, \"paper\", or \"auto\" (the project's; default)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("FILE|paper|auto");
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
   sub->callback([o]() { run_tension(*o); });
 }

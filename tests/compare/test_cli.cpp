@@ -141,7 +141,7 @@ std::vector<std::string> command_lines(const std::string& help) {
 // 80-column terminal; `demla help` is not the help of `help`. Bare `demla` (no command) is
 // still bad input: exit 2 and one error line naming the commands. Likewise `demla dem`.
 TEST(Cli, HelpAndBareDemlaListTheCommandsOneLineEach) {
-  const std::vector<std::string> commands = {"help", "dem", "bound", "biaxial", "calibrate", "cliff", "compare"};
+  const std::vector<std::string> commands = {"help", "dem", "bound", "biaxial", "tension", "calibrate", "cliff", "compare"};
   const auto help = run_demla({"help"});
   const auto bare = run_demla({});
   EXPECT_EQ(help.code, 0) << help.err;
