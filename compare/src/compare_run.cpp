@@ -339,22 +339,14 @@ std::string compare_summary_text(const json& report, const std::vector<GateOutco
   s += format("  %-3s %-8s %-26s %-30s %-22s %-18s\n", "k", "kind", "DEM c/(gH) [bracket]", "LA failure: c/(gH) (err)",
               "LA on DEM prof. (err)", "L/H DEM / LA");
   const json& d = report["dem"]["failures"];
-  // The entry of `section` whose index is i (LA failures, profiles), or none.
-  auto by_index = [&](const char* section, const json& i) -> const json* {
-    if (!i.is_number_integer() || !report.contains(section)) return nullptr;
-    for (const json& e : report[section]["failures"]) {
-      if (e.value("index", -1) == i.get<int>()) return &e;
-    }
-    return nullptr;
-  };
   auto pct = [](const json& e, const char* key) {
     return e.contains(key) && e[key].is_number() ? format("%+.1f %%", 100 * e[key].get<double>()) : std::string("-");
   };
   for (std::size_t k = 0; k < d.size(); ++k) {
     const json& f = d[k];
     const std::string kind = f.value("kind", std::string("failure"));
-    const json* la = by_index("la", f.contains("la_index") ? f["la_index"] : json(static_cast<int>(k) + 1));
-    const json* lp = kind == "failure" ? by_index("la_on_dem_profile", f["index"]) : nullptr;
+    const json* la = report_failure(report, "la", f.contains("la_index") ? f["la_index"] : json(static_cast<int>(k) + 1));
+    const json* lp = kind == "failure" ? report_failure(report, "la_on_dem_profile", f["index"]) : nullptr;
     const json& e = k < report["pairs"].size() ? report["pairs"][k]["errors"] : json::object();
     std::string c_la = "-", c_lp = "-";
     const std::string c_dem =

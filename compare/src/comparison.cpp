@@ -391,6 +391,37 @@ json pair_failures(json& report) {
   return pairs;
 }
 
+namespace {
+
+// report[section]["failures"] when it is an array, else none.
+const json* failures_of(const json& report, const char* section) {
+  if (!report.is_object()) return nullptr;
+  const auto s = report.find(section);
+  if (s == report.end() || !s->is_object()) return nullptr;
+  const auto f = s->find("failures");
+  return f != s->end() && f->is_array() ? &*f : nullptr;
+}
+
+}  // namespace
+
+const json* report_failure(const json& report, const char* section, const json& index) {
+  const json* f = failures_of(report, section);
+  if (!f || !index.is_number_integer()) return nullptr;
+  for (const json& e : *f) {
+    if (e.is_object() && e.contains("index") && e["index"] == index) return &e;
+  }
+  return nullptr;
+}
+
+const json* report_dem_failure(const json& report, int k) {
+  const json* f = failures_of(report, "dem");
+  if (!f) return nullptr;
+  for (const json& e : *f) {
+    if (e.is_object() && e.contains("failure") && e["failure"].is_number_integer() && e["failure"].get<int>() == k) return &e;
+  }
+  return nullptr;
+}
+
 json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSettings& settings) {
   const dem::CliffSpec spec = load_run_spec(run);
   const dem::CliffRecord cliff = dem::read_cliff_record(run_dir / "cliff.json");

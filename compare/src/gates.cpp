@@ -1,6 +1,7 @@
 // Accuracy gates (gates.hpp): loading gate files, evaluating them on report.json, JUnit XML
 // and the refresh of a regression tier. The file format is in data/gates/README.md.
 #include "demla/compare/gates.hpp"
+#include "demla/compare/comparison.hpp"
 #include "demla/text/markup.hpp"
 
 #include <algorithm>
@@ -405,17 +406,15 @@ const json* find_failure(const json& report, const char* side, int k) {
 // ("failure", comparison.hpp pair_failures: slips and remnants have none); a report from
 // before events were told apart (no entry has "failure"): the one whose index is k.
 const json* find_dem_failure(const json& report, int k) {
+  if (const json* e = report_dem_failure(report, k)) return e;
   const json* f = report.is_object() && report.contains("dem") && report["dem"].is_object() && report["dem"].contains("failures")
                       ? &report["dem"]["failures"]
                       : nullptr;
   if (!f || !f->is_array()) return nullptr;
-  bool numbered = false;
   for (const json& e : *f) {
-    if (!e.is_object() || !e.contains("failure")) continue;
-    numbered = true;
-    if (e["failure"].is_number_integer() && e["failure"].get<std::int64_t>() == k) return &e;
+    if (e.is_object() && e.contains("failure")) return nullptr;  // numbered: there is no failure k
   }
-  return numbered ? nullptr : find_failure(report, "dem", k);
+  return find_failure(report, "dem", k);
 }
 
 std::string message_of(const json& obj) {

@@ -9,6 +9,8 @@
 
 #include <boost/math/distributions/students_t.hpp>
 
+#include "demla/compare/comparison.hpp"
+
 namespace demla::compare {
 
 using nlohmann::json;
@@ -19,26 +21,8 @@ double num(const json& j, const char* key) {
   return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
 }
 
-// The entry of report[section]["failures"] whose "index" is i.
-const json* entry(const json& report, const char* section, const json& i) {
-  if (!i.is_number_integer() || !report.contains(section) || !report[section].contains("failures")) return nullptr;
-  for (const json& e : report[section]["failures"]) {
-    if (e.value("index", -1) == i.get<int>()) return &e;
-  }
-  return nullptr;
-}
-
 // A profile search's entry that found its mechanism.
 bool found(const json& e) { return e.is_object() && e.contains("found") && e["found"].is_boolean() && e["found"].get<bool>(); }
-
-// DEM failure k of a report (numbered by pair_failures).
-const json* dem_failure(const json& report, int k) {
-  if (!report.contains("dem")) return nullptr;
-  for (const json& e : report["dem"]["failures"]) {
-    if (e.contains("failure") && e["failure"].is_number_integer() && e["failure"].get<int>() == k) return &e;
-  }
-  return nullptr;
-}
 
 // One packing's figures for a row.
 struct Sample {
@@ -76,14 +60,14 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
         std::vector<Sample> s;
         double cal_lo = 0.0, cal_hi = 0.0;
         for (const json& r : reports) {
-          const json* d = dem_failure(r, k);
+          const json* d = report_dem_failure(r, k);
           if (!d) continue;
           const json none;
-          const json* lf = pure     ? entry(r, "la", (*d)["la_index"])
-                           : cutoff ? entry(r, "la_tension_cutoff", d->contains("la_tension_cutoff_index")
-                                                                        ? (*d)["la_tension_cutoff_index"]
-                                                                        : none)
-                                    : entry(r, "la_on_dem_profile", (*d)["index"]);
+          const json* lf = pure     ? report_failure(r, "la", (*d)["la_index"])
+                           : cutoff ? report_failure(r, "la_tension_cutoff", d->contains("la_tension_cutoff_index")
+                                                                                 ? (*d)["la_tension_cutoff_index"]
+                                                                                 : none)
+                                    : report_failure(r, "la_on_dem_profile", (*d)["index"]);
           if (!lf || (!pure && !cutoff && !found(*lf))) continue;
           Sample x;
           x.dem = num(*d, q);

@@ -142,6 +142,13 @@ nlohmann::json build_report(const RunSpec& run, const std::filesystem::path& run
 // of report["dem"]["failures"] (a record without kinds: every event a failure).
 nlohmann::json pair_failures(nlohmann::json& report);
 
+// Lookups in a report's sections (none: nullptr; any JSON, whatever its shape, is taken):
+// the entry of report[section]["failures"] whose "index" is `index` (an integer; else none),
+// and DEM failure k, the entry of report["dem"]["failures"] whose "failure" (its number among
+// the failures, pair_failures) is k.
+const nlohmann::json* report_failure(const nlohmann::json& report, const char* section, const nlohmann::json& index);
+const nlohmann::json* report_dem_failure(const nlohmann::json& report, int k);
+
 void add_provenance(nlohmann::json& report, const Provenance& p);
 
 // The paper's figure 21 for each DEM onset of a report built from run_dir: the discs by bond
