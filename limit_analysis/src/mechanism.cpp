@@ -109,6 +109,31 @@ Admissibility place_spiral(const Profile& profile, const ProfilePoint& lower, do
   return Admissibility::admissible;
 }
 
+// The block's boundary along the profile, from the lower exit to `to` on the top piece, as
+// Green's-theorem moments about o (the loop's first part; the spiral, and a crack, close it).
+detail::AreaMoments profile_part(const Profile& profile, const ProfilePoint& lower, const Vec2& to, const Vec2& o) {
+  const auto& pieces = profile.pieces();
+  const std::size_t top = profile.top_piece();
+  detail::AreaMoments loop;
+  loop += detail::piece_contribution(pieces[lower.piece], lower.param, pieces[lower.piece].end_param(), o);
+  for (std::size_t i = lower.piece + 1; i < top; ++i) {
+    loop += detail::piece_contribution(pieces[i], pieces[i].start_param(), pieces[i].end_param(), o);
+  }
+  loop += detail::segment_contribution(pieces[top].start_m, to, o);
+  return loop;
+}
+
+// The block's area and moments about the spiral's centre into m, from its closed loop about o
+// (clockwise: the block is minus the loop); kh as make_mechanism.
+void set_block_moments(Mechanism& m, const detail::AreaMoments& loop, const Vec2& o, double kh) {
+  const detail::AreaMoments block = -loop;
+  m.area_m2 = block.area_m2;
+  m.first_moment_m3 = block.sx_m3 + (o.x() - m.spiral.centre_m.x()) * block.area_m2;
+  m.vertical_moment_m3 = block.sy_m3 + (o.y() - m.spiral.centre_m.y()) * block.area_m2;
+  // kh = 0 takes the first moment itself (no 0 * vertical term: bit for bit the static value).
+  m.work_moment_m3 = kh == 0.0 ? m.first_moment_m3 : m.first_moment_m3 - kh * m.vertical_moment_m3;
+}
+
 }  // namespace
 
 MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower, double upper_x_m, double span_rad,
@@ -116,7 +141,6 @@ MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower,
   MechanismTrial out;
   Mechanism& m = out.mechanism;
   const auto& pieces = profile.pieces();
-  const std::size_t top = profile.top_piece();
   if (const Admissibility a = place_spiral(profile, lower, upper_x_m, span_rad, tan_phi, m); a != Admissibility::admissible) {
     out.status = a;
     return out;
@@ -138,19 +162,9 @@ MechanismTrial make_mechanism(const Profile& profile, const ProfilePoint& lower,
   // lower exit, where every term is of the block's size (about the centre, which recedes as
   // 1 / span, thin blocks lost ~eps / span^2), and moved to the centre's vertical after.
   const Vec2& o = lower.point_m;
-  detail::AreaMoments loop;
-  loop += detail::piece_contribution(pieces[lower.piece], lower.param, pieces[lower.piece].end_param(), o);
-  for (std::size_t i = lower.piece + 1; i < top; ++i) {
-    loop += detail::piece_contribution(pieces[i], pieces[i].start_param(), pieces[i].end_param(), o);
-  }
-  loop += detail::segment_contribution(pieces[top].start_m, m.upper_exit.point_m, o);
+  detail::AreaMoments loop = profile_part(profile, lower, m.upper_exit.point_m, o);
   loop += detail::arc_contribution(m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit.point_m, lower.point_m, o);
-  const detail::AreaMoments block = -loop;
-  m.area_m2 = block.area_m2;
-  m.first_moment_m3 = block.sx_m3 + (o.x() - m.spiral.centre_m.x()) * block.area_m2;
-  m.vertical_moment_m3 = block.sy_m3 + (o.y() - m.spiral.centre_m.y()) * block.area_m2;
-  // kh = 0 takes the first moment itself (no 0 * vertical term: bit for bit the static value).
-  m.work_moment_m3 = kh == 0.0 ? m.first_moment_m3 : m.first_moment_m3 - kh * m.vertical_moment_m3;
+  set_block_moments(m, loop, o, kh);
   m.dissipation_m2 = m.spiral.r2_integral_m2(m.theta0_rad, m.thetah_rad);
   if (!std::isfinite(m.area_m2) || !std::isfinite(m.work_moment_m3) || !std::isfinite(m.dissipation_m2) ||
       !(m.dissipation_m2 > 0.0)) {
@@ -215,19 +229,10 @@ void finish_cracked(MechanismTrial& out, const Profile& profile, const ProfilePo
   // Block integrals as make_mechanism's: profile from the lower exit to the mouth, the crack
   // down to the tip, the spiral from the tip to the lower exit (clockwise: the block is minus).
   const Vec2& o = lower.point_m;
-  detail::AreaMoments loop;
-  loop += detail::piece_contribution(pieces[lower.piece], lower.param, pieces[lower.piece].end_param(), o);
-  for (std::size_t i = lower.piece + 1; i < top; ++i) {
-    loop += detail::piece_contribution(pieces[i], pieces[i].start_param(), pieces[i].end_param(), o);
-  }
-  loop += detail::segment_contribution(pieces[top].start_m, mouth.point_m, o);
+  detail::AreaMoments loop = profile_part(profile, lower, mouth.point_m, o);
   loop += detail::segment_contribution(mouth.point_m, tip, o);
   loop += detail::arc_contribution(m.spiral, m.theta_tip_rad, m.thetah_rad, tip, lower.point_m, o);
-  const detail::AreaMoments block = -loop;
-  m.area_m2 = block.area_m2;
-  m.first_moment_m3 = block.sx_m3 + (o.x() - m.spiral.centre_m.x()) * block.area_m2;
-  m.vertical_moment_m3 = block.sy_m3 + (o.y() - m.spiral.centre_m.y()) * block.area_m2;
-  m.work_moment_m3 = kh == 0.0 ? m.first_moment_m3 : m.first_moment_m3 - kh * m.vertical_moment_m3;
+  set_block_moments(m, loop, o, kh);
   m.dissipation_m2 = m.spiral.r2_integral_m2(m.theta_tip_rad, m.thetah_rad);
   // The crack opens by omega (y_centre - y): all of it only with the centre above its mouth.
   m.crack_opening_m2 = d * (m.spiral.centre_m.y() - top_y + 0.5 * d);
