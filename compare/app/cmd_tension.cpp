@@ -50,8 +50,9 @@ void run_tension(const TensionOptions& o) {
   if (o.calibration == "paper") {
     cal = dem::calibration::paper_calibration();
   } else {
-    const std::filesystem::path f =
-        o.calibration == "auto" ? dem::project_data_dir() / "calibration" / "demla.txt" : std::filesystem::path(o.calibration);
+    const std::filesystem::path f = o.calibration == "auto" ? dem::project_calibration_file() : std::filesystem::path(o.calibration);
+    if (f.empty()) throw InputError("--calibration auto: the project's calibration (calibration/demla.txt) was not found; "
+                                    "set DEMLA_DATA_DIR or name a calibration file");
     try {
       cal = dem::calibration::load_calibration_file(f.string());
       cal_name = f.string();

@@ -220,11 +220,12 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
     rungs = ladder_rungs(run, lo);
   } else if (o.packings > 1) {
     // N packings at the file's settings: the file's seed, then the next ones.
+    const dem::CliffSpec base = load_run_spec(run);
     LadderOptions lo;
-    lo.lambdas = {load_run_spec(run).lambda};
+    lo.lambdas = {base.lambda};
     lo.settings_rungs = false;
     lo.seeds = o.packings;
-    lo.first_seed = load_run_spec(run).seed;
+    lo.first_seed = base.seed;
     rungs = ladder_rungs(run, lo);
   } else {
     Rung r;
@@ -234,9 +235,10 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
     rungs.push_back(r);
   }
   std::vector<Job> jobs;
+  std::vector<std::uint64_t> seeds;  // each rung's packing
   for (const Rung& r : rungs) {
     try {
-      load_run_spec(r.run);
+      seeds.push_back(load_run_spec(r.run).seed);
     } catch (const dem::SceneFileError& e) {
       throw CompareInputError(r.name + ": " + e.what());
     }
@@ -281,7 +283,7 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
                           {"detached_area_over_H2", d.value("detached_area_over_H2", 0.0)}});
       }
       pk["runs"].push_back({{"name", rungs[i].name},
-                            {"seed", load_run_spec(rungs[i].run).seed},
+                            {"seed", seeds[i]},
                             {"run_dir", jobs[i].result_file.parent_path().string()},
                             {"particles", r["scene"]["particles"]},
                             {"wall_time_s", r["dem"]["wall_time_s"]},

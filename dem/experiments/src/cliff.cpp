@@ -363,8 +363,8 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
   std::filesystem::path cal_path;
   if (calibration == "auto") {
     // The project's calibration, wherever the file lives.
-    const std::filesystem::path data = project_data_dir();
-    if (data.empty()) {
+    cal_path = project_calibration_file();
+    if (cal_path.empty()) {
       std::string looked;
       for (const auto& d : project_data_dir_candidates()) looked += (looked.empty() ? "" : ", ") + d.string();
       throw SceneFileError(file, "cliff.calibration", calibration_entry ? calibration_entry->line : 0,
@@ -372,7 +372,6 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
                            "the project's calibration (calibration/demla.txt) is in none of " + looked +
                                "; set DEMLA_DATA_DIR to demla's data folder, or name a calibration file (or \"paper\")");
     }
-    cal_path = data / "calibration" / "demla.txt";
   } else if (calibration != "paper") {
     cal_path = std::filesystem::path(calibration).is_absolute() ? std::filesystem::path(calibration) : dir / calibration;
     if (!std::filesystem::exists(cal_path)) {

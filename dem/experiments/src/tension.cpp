@@ -65,17 +65,12 @@ TensionResult pull_apart(const Scene& scene, State& state, const TensionPull& pu
   if (res.top_grip == 0 || res.bottom_grip == 0) refuse("grip_depth_m", "leaves a grip with no disc");
   evaluate_forces(scene, state);
 
+  // The strain from one top-grip disc's travel (all of the grip moves alike).
+  std::uint32_t probe = 0;
+  while (grip[P.id[probe]] != 1) ++probe;  // the top grip is not empty (checked above)
+  const std::uint32_t probe_id = P.id[probe];
+  const double top_y0 = P.y_m[probe];
   // The record of a state: the pull on the top grip from the discs outside it.
-  const double top_y0 = [&] {
-    for (std::uint32_t p = 0; p < P.size(); ++p)
-      if (grip[P.id[p]] == 1) return P.y_m[p];
-    return 0.0;
-  }();
-  const std::uint32_t probe_id = [&] {
-    for (std::uint32_t p = 0; p < P.size(); ++p)
-      if (grip[P.id[p]] == 1) return P.id[p];
-    return 0u;
-  }();
   auto record = [&](const State& s) {
     TensionRecord r;
     r.step = s.step;

@@ -14,9 +14,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+fs::path calibration_in(const fs::path& dir) { return dir / "calibration" / "demla.txt"; }
+
 bool holds_data(const fs::path& dir) {
   std::error_code ec;
-  return !dir.empty() && fs::exists(dir / "calibration" / "demla.txt", ec);
+  return !dir.empty() && fs::exists(calibration_in(dir), ec);
 }
 
 // The running program's folder (Linux: /proc/self/exe), empty when unknown.
@@ -50,6 +52,11 @@ fs::path project_data_dir() {
     if (holds_data(d)) return d;
   }
   return {};
+}
+
+fs::path project_calibration_file() {
+  const fs::path dir = project_data_dir();
+  return dir.empty() ? fs::path() : calibration_in(dir);
 }
 
 }  // namespace demla::dem

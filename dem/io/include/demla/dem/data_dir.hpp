@@ -11,5 +11,8 @@ namespace demla::dem {
 // candidates, in that order, for messages.
 std::filesystem::path project_data_dir();
 std::vector<std::filesystem::path> project_data_dir_candidates();
+// The project's calibration, <project_data_dir()>/calibration/demla.txt ("auto" in a cliff file
+// and `demla tension`); empty when no data folder is found.
+std::filesystem::path project_calibration_file();
 
 }  // namespace demla::dem
