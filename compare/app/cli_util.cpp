@@ -232,7 +232,7 @@ std::string existing_or_shipped_path(const std::string& path, const char* folder
   const bool bare = !given.has_parent_path() || given.parent_path() == std::filesystem::path("data") / folder;
   const std::filesystem::path data = dem::project_data_dir();
   if (!bare || data.empty()) return path;
-  for (const std::string& name : {given.filename().string(), given.filename().string() + ".toml"}) {
+  for (const std::string& name : {given.filename().string(), given.filename().string() + ".toml", given.filename().string() + ".txt"}) {
     const std::filesystem::path p = data / folder / name;
     if (std::filesystem::is_regular_file(p, ec)) return p.string();
   }

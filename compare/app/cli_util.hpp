@@ -80,7 +80,7 @@ void check_out_file(const std::filesystem::path& file, const std::string& option
 bool render_gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log);
 
 // A file given on the command line, or a file demla ships: a path that exists is taken as
-// it is; a bare name that does not ("cliff-uniform-small", or with .toml) is looked up in the
+// it is; a bare name that does not ("cliff-uniform-small", or with .toml or .txt) is looked up in the
 // project's data folder (dem::project_data_dir()/<folder>/), so the shipped scenes and gates
 // work outside the checkout. Anything else is refused naming the path (a parse error, exit 2).
 CLI::Validator existing_or_shipped(const char* folder);  // use with ->transform()

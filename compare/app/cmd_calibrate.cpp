@@ -1,4 +1,4 @@
-// `demla calibrate [--quick] [--json] [--out DIR] [--workers N] [--emit-jobs DIR] [--collect DIR]
+// `demla calibrate [--quick | --sweep NAME] [--json] [--out DIR] [--workers N] [--emit-jobs DIR] [--collect DIR]
 //                  [--side-m L] [--rate-per-s R] [--write-data DIR] [--at PHI]...`:
 // the micro-macro calibration sweep of the bonded DEM (paper, sections 3-4); with
 // `--study NAME [--ed-max E]` one of its side studies instead. The tests, the fit rules and the
@@ -18,9 +18,12 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "demla/compare/comparison.hpp"
@@ -125,7 +128,8 @@ void render(const fs::path& dir, const std::string& script, const std::string& l
 // ---- The command ---------------------------------------------------------------------------
 
 struct CalibrateOptions {
-  bool quick = false;
+  bool quick = false;                // --quick: --sweep quick
+  std::string sweep = "full";        // --sweep NAME
   bool json = false;
   std::string out = "out/calibrate";
   int workers = 0;
@@ -166,41 +170,61 @@ void run_study(const CalibrateOptions& o) {
     render(root, out.render_script, "study_gnuplot.log", "demla calibrate: gnuplot not found: no figures", "demla calibrate");
 }
 
+// A result file of `demla tension` (its "command"), among the biaxial ones of a folder.
+bool is_tension_record(const fs::path& file) {
+  std::ifstream in(file);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_object() && j.value("command", std::string()) == "tension";
+}
+
 void run_calibrate(const CalibrateOptions& o) {
   if (!o.study.empty()) return run_study(o);
-  if (!o.write_data.empty() && (o.quick || o.side_m > 0 || o.rate_per_s > 0))
-    throw CLI::ValidationError("--write-data", "the calibration file comes from the full sweep: not with --quick, "
-                                               "--side-m or --rate-per-s");
-  const cal::Sweep sweep = cal::calibration_sweep(o.quick, o.side_m, o.rate_per_s);
-  std::vector<fs::path> files;
+  const std::string sweep_name = o.quick ? std::string("quick") : o.sweep;
+  if (!o.write_data.empty() && (sweep_name == "quick" || o.side_m > 0 || o.rate_per_s > 0))
+    throw CLI::ValidationError("--write-data", "the calibration files come from the full or the fine sweep: not with "
+                                               "--quick, --side-m or --rate-per-s");
+  const cal::Sweep sweep = cal::calibration_sweep(sweep_name, o.side_m, o.rate_per_s);
+  // The full sweep writes the calibration the cliff uses, the fine one the calibration that
+  // judges the runs at the cliff's friction (demla compare --calibration).
+  const std::string data_stem = sweep_name == "fine" ? "demla-fine" : "demla";
+  std::vector<fs::path> files, tension_files;
   std::string settings;
   compare::PoolReport rep;
-  if (!o.collect.empty()) {  // every result in DIR/results, by name
+  if (!o.collect.empty()) {  // every result in DIR/results, by name: biaxial and tension records
     const fs::path dir = fs::path(o.collect) / "results";
     if (!fs::is_directory(dir)) throw InputError("--collect: no folder " + dir.string());
     prepare_out_dir(o.out, cal::calibration_output_files());
     for (const auto& e : fs::directory_iterator(dir))
-      if (e.path().extension() == ".json") files.push_back(e.path());
+      if (e.path().extension() == ".json") (is_tension_record(e.path()) ? tension_files : files).push_back(e.path());
     std::sort(files.begin(), files.end());
+    std::sort(tension_files.begin(), tension_files.end());
     if (files.empty()) throw InputError("--collect: no result files in " + dir.string());
-    settings = "collected from " + o.collect + ", " + std::to_string(files.size()) + " tests";
+    settings = "collected from " + o.collect + ", " + std::to_string(files.size()) + " tests" +
+               (tension_files.empty() ? "" : ", " + std::to_string(tension_files.size()) + " tension tests");
   } else {
     const fs::path root = o.emit_jobs.empty() ? fs::path(o.out) : fs::path(o.emit_jobs);
     fs::create_directories(root / "results");
-    const compare::BiaxialTestJobs t = compare::biaxial_test_jobs(cal::sweep_tests(sweep), root / "results", self_exe());
+    // One pool: the biaxial tests, then the tension tests (the same job mechanics: args, a
+    // result file by their hash, cached).
+    std::vector<cal::BiaxialTestRequest> requests = cal::sweep_tests(sweep);
+    const std::size_t n_biaxial = requests.size();
+    for (cal::BiaxialTestRequest& r : cal::sweep_tension_tests(sweep)) requests.push_back(std::move(r));
+    const compare::BiaxialTestJobs t = compare::biaxial_test_jobs(requests, root / "results", self_exe());
     if (!o.emit_jobs.empty()) return emit_jobs(root, t.jobs, "", " fit with: demla calibrate --collect");
     prepare_out_dir(o.out, cal::calibration_output_files());
     rep = run_pool(t.jobs, o.workers, root / "logs", "demla calibrate");
-    for (const cal::BiaxialTestFiles& f : t.files) files.push_back(f.record);
+    for (std::size_t k = 0; k < t.files.size(); ++k) (k < n_biaxial ? files : tension_files).push_back(t.files[k].record);
     settings = cal::sweep_settings(sweep);
   }
   std::vector<cal::SweepTest> tests;
+  std::vector<cal::TensionResult> tension;
   try {
     tests = cal::load_sweep_tests(files);
+    tension = cal::load_tension_results(tension_files);
   } catch (const dem::RecordError& e) {
     throw InputError(e.what());
   }
-  const cal::CalibrationFit fit = cal::fit_calibration(tests, compare::git_commit(), settings, o.at_phi_deg);
+  const cal::CalibrationFit fit = cal::fit_calibration(tests, compare::git_commit(), settings, o.at_phi_deg, tension);
   const cal::JobsSummary summary = jobs_summary(rep);
   const bool ran = o.collect.empty();
   const std::string record = cal::calibration_record_text(
@@ -216,8 +240,10 @@ void run_calibrate(const CalibrateOptions& o) {
     render(o.out, name + "_render.gp", name + "_gnuplot.log", "demla: gnuplot not found: no figure " + name,
            "demla: figure " + name);
   if (!o.write_data.empty()) {
-    cal::write_calibration_data(o.write_data, fit, record);
-    if (!o.json && ran) std::printf("  wrote the calibration file %s/demla.txt (and demla.json)\n", o.write_data.c_str());
+    cal::write_calibration_data(o.write_data, fit, record, data_stem);
+    if (!o.json && ran)
+      std::printf("  wrote the calibration file %s/%s.txt (and %s.json)\n", o.write_data.c_str(), data_stem.c_str(),
+                  data_stem.c_str());
   }
 }
 
@@ -227,7 +253,14 @@ void add_calibrate_command(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* sub = app.add_subcommand("calibrate", "Micro-macro calibration sweep of biaxial tests: the laws phi(phi_mu), "
                                                   "c(c_mu), c_lim, Table III");
-  sub->add_flag("--quick", o->quick, "A reduced sweep (27 tests on the paper's specimen, a few minutes on 2 cores)");
+  CLI::Option* quick =
+      sub->add_flag("--quick", o->quick, "A reduced sweep (27 tests on the paper's specimen, a few minutes on 2 cores): --sweep quick");
+  sub->add_option("--sweep", o->sweep, "The sweep: full (130 tests, the laws the cliff uses), quick (27), or fine (250 tests "
+                                       "over tan(phi_mu) 0.25-0.35, two specimens: the bands at the cliff's friction)")
+      ->capture_default_str()
+      ->type_name("full|quick|fine")
+      ->check(CLI::IsMember(std::vector<std::string>(cal::sweep_names().begin(), cal::sweep_names().end())))
+      ->excludes(quick);
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
   sub->add_option("--out", o->out, "Folder for the results, logs, calibration.json/.txt, table_iii.csv and figures")
       ->capture_default_str()
@@ -239,8 +272,9 @@ void add_calibrate_command(CLI::App& app) {
       ->type_name("DIR");
   sub->add_option("--side-m", o->side_m, "Specimen side (m) instead of the sweep's")->check(finite_in(0, true, 10, false));
   sub->add_option("--rate-per-s", o->rate_per_s, "Axial strain rate (1/s) instead of the sweep's")->check(finite_in(0, true, 1e3, false));
-  sub->add_option("--write-data", o->write_data, "Also write the calibration the cliff uses as DIR/demla.txt and "
-                                                 "DIR/demla.json (full sweep only; e.g. data/calibration)")
+  sub->add_option("--write-data", o->write_data, "Also write the calibration as DIR/demla.txt and DIR/demla.json "
+                                                 "(full sweep: the one the cliff uses), or DIR/demla-fine.txt and .json "
+                                                 "(fine sweep: the one compare judges with); e.g. data/calibration")
       ->type_name("DIR");
   sub->add_option("--study", o->study, "Run a side study instead of the sweep: stiffness, kp, bond-models, rotation, "
                                        "rate, size, friction-stiffness")

@@ -1,6 +1,6 @@
 // `demla compare [SCENE.toml] [--gates G.toml ...] [--out DIR] [--json] [--junit FILE]
 //  [--refresh-gates G.toml] [--set KEY=VALUE ...] [--lambda L] [--failures N] [--threads T]
-//  [--cache DIR] [--run DIR] [--no-figures] [--packings N] [--tension-over-cohesion R] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
+//  [--cache DIR] [--run DIR] [--no-figures] [--packings N] [--tension-over-cohesion R] [--calibration FILE] [--ladder [--ladder-lambda L ...] [--ladder-seeds N]
 //  [--no-ladder-settings]] [--workers N] [--emit-jobs DIR] [--stability]`: the DEM cliff against limit analysis
 // (compare/compare_run.hpp: the steps, the report, the gates).
 //
@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -47,7 +48,8 @@ struct CompareOptions {
   int ladder_seeds = 1;
   std::vector<std::string> ladder_add;  // --ladder-add REPORT.json: comparisons made elsewhere
   int packings = 1;
-  double tension_over_cohesion = 0.0;
+  std::string tension_over_cohesion = "0";  // a number, or "calibration"
+  std::string calibration;  // --calibration FILE: judge with it
   int workers = 1;
   std::string emit_jobs;
   bool stability = false;
@@ -73,7 +75,10 @@ void run_compare(const CompareOptions& o) {
   rq.ladder_seeds = o.ladder_seeds;
   rq.ladder_add.assign(o.ladder_add.begin(), o.ladder_add.end());
   rq.packings = o.packings;
-  rq.tension_over_cohesion = o.tension_over_cohesion;
+  // "calibration": the judging calibration's T / c at the runs' friction (NaN in the request).
+  rq.tension_over_cohesion = o.tension_over_cohesion == "calibration" ? std::numeric_limits<double>::quiet_NaN()
+                                                                      : std::stod(o.tension_over_cohesion);
+  rq.calibration = o.calibration;
   rq.workers = o.workers;
   rq.emit_jobs = o.emit_jobs;
   rq.stability = o.stability;
@@ -168,9 +173,22 @@ void add_compare_command(CLI::App& app) {
       ->check(integer_in(1, 1000))
       ->excludes("--ladder");
   cmd->add_option("--tension-over-cohesion", o->tension_over_cohesion,
-                  "T/c of the DEM (demla tension): also compare with the LA whose cracks form against a tension "
-                  "cut-off T = T/c x c (0: not)")
-      ->check(finite_in(0.0, false, 1e6, false));
+                  "T/c of the DEM (demla tension), or \"calibration\" (the T/c law of the calibration the runs are "
+                  "judged with, at their tan(phi_mu): demla calibrate --sweep fine measures it): also compare with the "
+                  "LA whose cracks form against a tension cut-off T = T/c x c (0: not)")
+      ->type_name("R|calibration")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            if (v == "calibration") return {};
+            return finite_in(0.0, false, 1e6, false)(v);
+          },
+          "R|calibration"));
+  cmd->add_option("--calibration", o->calibration,
+                  "judge the runs with this calibration file (or a shipped one: demla-fine, the fine sweep's): the LA "
+                  "at its phi of the runs' tan(phi_mu), the DEM's c through its c per c_mu, its bands; the runs keep "
+                  "the scene's calibration (default: judged with it)")
+      ->type_name("FILE")
+      ->transform(existing_or_shipped("calibration"));
   cmd->add_option("--workers", o->workers, "ladder or packing runs at once (default 1)")->check(integer_in(1, 1024));
   cmd->add_option("--emit-jobs", o->emit_jobs, "write the DEM runs as a job list (GNU parallel, Slurm array) in DIR instead of running them")
       ->type_name("DIR");

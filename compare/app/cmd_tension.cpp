@@ -1,5 +1,5 @@
 // `demla tension --tan-phi-mu X --c-mu-N-per-m C [--p-kPa P] [--side-m L] [--seed N]
-//                [--rate-per-s R] [--calibration FILE|paper] [--json]`: one direct tension
+//                [--rate-per-s R] [--calibration FILE|paper] [--json] [--result FILE]`: one direct tension
 // test on the calibration specimen (experiments/tension.hpp): its macro tensile strength
 // sigma_t, and with the calibration's cohesion law (the project's by default) the macro
 // cohesion of the same c_mu and the ratio T/c the limit analysis's tension cut-off takes
@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "demla/dem/data_dir.hpp"
+#include "demla/dem/text_files.hpp"
 #include "demla/experiments/calibration.hpp"
 #include "demla/experiments/tension.hpp"
 
@@ -31,6 +32,7 @@ struct TensionOptions {
   double max_strain = 0.1;
   std::string calibration = "auto";
   bool json = false;
+  std::string result;  // --result FILE: the JSON record also written there
 };
 
 void run_tension(const TensionOptions& o) {
@@ -64,6 +66,7 @@ void run_tension(const TensionOptions& o) {
   const dem::calibration::MacroParameters m = dem::calibration::macro_from_micro(*cal, o.tan_phi_mu, o.c_mu_N_per_m);
   const bool mapped = m.status == dem::calibration::MapStatus::ok && m.cohesion_Pa > 0.0;
   nlohmann::json j = {{"schema", "demla.tension/1"},
+                      {"command", "tension"},
                       {"specimen", {{"side_m", o.side_m}, {"seed", o.seed}, {"p_kPa", o.p_kPa}}},
                       {"tan_phi_mu", o.tan_phi_mu},
                       {"c_mu_N_per_m", o.c_mu_N_per_m},
@@ -81,6 +84,10 @@ void run_tension(const TensionOptions& o) {
                       {"cohesion_kPa", mapped ? nlohmann::json(m.cohesion_Pa / 1e3) : nlohmann::json(nullptr)},
                       {"tension_over_cohesion", mapped ? nlohmann::json(t.pull.peak_stress_Pa / m.cohesion_Pa)
                                                        : nlohmann::json(nullptr)}};
+  // The record for a job pool (`demla calibrate`'s tension tests): written whole, and only for
+  // a test that peaked (as demla biaxial's --result: a failed job leaves no result).
+  const bool ok = t.pull.peaked && !is_trouble(t.pull.status);
+  if (!o.result.empty() && ok) dem::write_text_atomically(o.result, j.dump(2) + "\n");
   if (o.json) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
@@ -95,7 +102,7 @@ void run_tension(const TensionOptions& o) {
     else
       std::printf("  the calibration does not map this c_mu to a cohesion: %s\n", m.message.c_str());
   }
-  if (!t.pull.peaked || is_trouble(t.pull.status)) throw CommandError("the tension test did not peak: " + t.pull.message);
+  if (!ok) throw CommandError("the tension test did not peak: " + t.pull.message);
 }
 
 }  // namespace
@@ -131,6 +138,9 @@ void add_tension_command(CLI::App& app) {
       ->capture_default_str()
       ->type_name("FILE|paper|auto");
   sub->add_flag("--json", o->json, "Print one JSON object instead of the table");
+  sub->add_option("--result", o->result, "Also write the JSON record to FILE atomically (FILE.tmp, then rename), "
+                                         "when the test peaked")
+      ->type_name("FILE");
   sub->callback([o]() { run_tension(*o); });
 }
 

@@ -147,10 +147,27 @@ CompareInputs check_compare_inputs(const CompareRequest& o) {
   CompareInputs in;
   in.started = std::chrono::steady_clock::now();
   in.run = base_run(o);
+  dem::CliffSpec spec;
   try {
-    load_run_spec(in.run);
+    spec = load_run_spec(in.run);
   } catch (const dem::SceneFileError& e) {
     throw CompareInputError(e.what());
+  }
+  // The calibration to judge with must map the scene's friction, and give T / c when asked to
+  // (checked before any run).
+  {
+    const double tan_phi_mu = dem::derive(spec).tan_phi_mu;
+    Judging judging;
+    try {
+      judging = judged_calibration(spec, tan_phi_mu, o.calibration.string());
+    } catch (const std::runtime_error& e) {
+      throw CompareInputError(std::string("--calibration: ") + e.what());
+    }
+    try {
+      if (std::isnan(o.tension_over_cohesion)) (void)tension_over_cohesion_of(judging, tan_phi_mu);
+    } catch (const std::runtime_error& e) {
+      throw CompareInputError(std::string("--tension-over-cohesion calibration: ") + e.what());
+    }
   }
   if (!o.run.empty()) {
     if (o.ladder || !o.emit_jobs.empty() || o.packings > 1)
@@ -255,6 +272,7 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
   // The reports of the rungs (the first is the comparison the report shows in full).
   CompareSettings cs;
   cs.tension_over_cohesion = o.tension_over_cohesion;
+  cs.calibration = o.calibration.string();
   json& report = result.report;
   json ladder_rows = json::array();
   std::vector<json> packing_reports;  // the packings judged together (the ladder's: none)

@@ -260,6 +260,49 @@ json calibration_band(const std::string& calibration_source, double tan_phi_mu) 
           {"K4", cohesion.K4}};
 }
 
+Judging judged_calibration(const dem::CliffSpec& spec, double tan_phi_mu, const std::string& calibration_file) {
+  namespace cal = dem::calibration;
+  Judging j;
+  j.file = spec.calibration_source;
+  j.phi_deg = spec.phi_deg;
+  if (calibration_file.empty()) return j;
+  cal::Calibration scene, judge;
+  try {
+    scene = spec.calibration_source == "paper" ? cal::paper_calibration() : cal::load_calibration_file(spec.calibration_source);
+    judge = cal::load_calibration_file(calibration_file);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("the calibration to judge with (" + calibration_file + "): " + e.what());
+  }
+  // The c per c_mu of both laws at the run's friction (the laws are proportional in c_mu, so
+  // one c_mu gives the factor for all) and the judging law's phi there.
+  const cal::MacroParameters a = cal::macro_from_micro(scene, tan_phi_mu, 1.0), b = cal::macro_from_micro(judge, tan_phi_mu, 1.0);
+  if (!std::isfinite(b.phi_deg) || !(b.cohesion_Pa > 0.0) || !(a.cohesion_Pa > 0.0) ||
+      (b.status != cal::MapStatus::ok && b.status != cal::MapStatus::cohesion_above_c_lim))
+    throw std::runtime_error("the calibration to judge with (" + calibration_file + ") cannot map the run's tan(phi_mu) = " +
+                             text::significant(tan_phi_mu, 6) + (b.message.empty() ? std::string() : ": " + b.message));
+  j.file = calibration_file;
+  j.phi_deg = b.phi_deg;
+  j.c_factor = b.cohesion_Pa / a.cohesion_Pa;
+  return j;
+}
+
+double tension_over_cohesion_of(const Judging& judging, double tan_phi_mu) {
+  namespace cal = dem::calibration;
+  double v = std::numeric_limits<double>::quiet_NaN();
+  if (judging.file != "paper") {
+    try {
+      v = cal::tension_over_cohesion_at(cal::load_calibration_file(judging.file), tan_phi_mu);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("T/c from the calibration: ") + e.what());
+    }
+  }
+  if (!(v > 0.0))
+    throw std::runtime_error("the calibration " + judging.file +
+                             " has no T/c law (tension_over_cohesion): measure it with demla calibrate --sweep fine, or "
+                             "give --tension-over-cohesion a number");
+  return v;
+}
+
 // ---- The report ----------------------------------------------------------------------------
 
 namespace {
@@ -426,6 +469,11 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
   const dem::CliffSpec spec = load_run_spec(run);
   const dem::CliffRecord cliff = dem::read_cliff_record(run_dir / "cliff.json");
   const double H = spec.height_m;
+  // The calibration that judges the run: the LA references at its macro phi of the run's
+  // tan(phi_mu), the DEM's cohesions scaled to its c per c_mu (judged_calibration).
+  const Judging judging = judged_calibration(spec, cliff.tan_phi_mu, settings.calibration);
+  dem::CliffSpec la_spec = spec;  // the LA's cliff: the scene's but for phi
+  la_spec.phi_deg = judging.phi_deg;
   json report;
   report["schema"] = "demla.compare/1";
   report["scene"] = {{"file", run.scene.string()},
@@ -446,13 +494,20 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
                      {"calibration", spec.calibration_source},
                      {"tan_phi_mu", cliff.tan_phi_mu},
                      {"run_key", run_key(run)}};
+  if (!settings.calibration.empty())
+    report["judged_with"] = {{"calibration", judging.file},
+                             {"phi_deg", judging.phi_deg},
+                             {"c_factor", judging.c_factor},
+                             {"scene_calibration", spec.calibration_source},
+                             {"scene_phi_deg", spec.phi_deg}};
 
   // The DEM side, from the run's record.
   json dem_failures = json::array();
   for (const dem::CliffFailureEntry& f : cliff.failures) {
+    const double k = judging.c_factor;
     json d = {{"index", f.index},
-              {"c_over_gammaH", f.c_over_gammaH},
-              {"c_bracket", {f.c_fail_over_gammaH, f.c_over_gammaH}},
+              {"c_over_gammaH", k * f.c_over_gammaH},
+              {"c_bracket", {k * f.c_fail_over_gammaH, k * f.c_over_gammaH}},
               {"L_over_H", f.L_over_H},
               {"L_onset_over_H", f.L_onset_over_H},
               {"crest_at_rest_over_H", f.crest_at_rest_over_H},
@@ -463,7 +518,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
               {"moved_particles", f.moved_particles},
               {"moving_particles", f.moving_particles},
               {"removed_particles", f.removed_particles},
-              {"cohesion_kPa", f.cohesion_kPa},
+              {"cohesion_kPa", k * f.cohesion_kPa},
               {"onset_step", f.onset_step},
               {"rest_step", f.rest_step},
               {"wall_time_s", f.wall_time_bracket_s + f.wall_time_follow_s}};
@@ -480,9 +535,9 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
 
   // The pure LA sequence of the same cliff.
   const int n_dem = static_cast<int>(dem_failures.size());
-  const la::SequenceResult seq = la_sequence_for(spec, cliff.failures.size());
+  const la::SequenceResult seq = la_sequence_for(la_spec, cliff.failures.size());
   json la_f = json::array();
-  const double tan_phi = std::tan(spec.phi_deg * std::numbers::pi / 180.0);
+  const double tan_phi = std::tan(la_spec.phi_deg * std::numbers::pi / 180.0);
   for (const la::FailureRecord& r : seq.failures) {
     json e = {{"index", r.index},
               {"c_over_gammaH", r.c_over_gammaH},
@@ -502,10 +557,14 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
 
   // The LA with a tension cut-off T = (T / c) c, the DEM's own ratio (settings.tension_over_cohesion,
   // from `demla tension`): a crack of the most critical depth forms against it at each failure.
-  if (settings.tension_over_cohesion > 0.0) {
+  // NaN: the judging calibration's T / c law at the run's friction (tension_over_cohesion_of).
+  const double t_over_c = std::isnan(settings.tension_over_cohesion)
+                              ? tension_over_cohesion_of(judging, cliff.tan_phi_mu)
+                              : settings.tension_over_cohesion;
+  if (t_over_c > 0.0) {
     la::SequenceScene ls = seq.scene;
     ls.search.crack.mode = la::CrackMode::free_depth;
-    ls.search.crack.tension_over_c = settings.tension_over_cohesion;
+    ls.search.crack.tension_over_c = t_over_c;
     const la::SequenceResult tc = la::run_failure_sequence(ls);
     json tf = json::array();
     for (const la::FailureRecord& r : tc.failures) {
@@ -516,7 +575,9 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
                     {"crack_depth_over_H", r.crack_depth_over_H},
                     {"mechanism", mechanism_json(r.mechanism, H)}});
     }
-    report["la_tension_cutoff"] = {{"tension_over_cohesion", settings.tension_over_cohesion},
+    report["la_tension_cutoff"] = {{"tension_over_cohesion", t_over_c},
+                                   {"tension_over_cohesion_from",
+                                    std::isnan(settings.tension_over_cohesion) ? judging.file : std::string("option")},
                                    {"wall_time_s", tc.wall_time_s},
                                    {"stop", tc.stop_message},
                                    {"failures", tf}};
@@ -524,7 +585,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
 
   // The calibration's own band at the cliff's friction: on each DEM c/(gamma H) (mapped from
   // its contact cohesion through the cohesion law) and, through phi's band, on each LA one.
-  const json band = calibration_band(spec.calibration_source, report["scene"]["tan_phi_mu"].get<double>());
+  const json band = calibration_band(judging.file, report["scene"]["tan_phi_mu"].get<double>());
   if (!band.is_null()) {
     report["calibration_band"] = band;
     for (json& d : report["dem"]["failures"]) {
@@ -532,7 +593,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
       d["c_over_gammaH_calibration_ci"] = {c * (1.0 + band["c_rel_ci"][0].get<double>()),
                                             c * (1.0 + band["c_rel_ci"][1].get<double>())};
     }
-    dem::CliffSpec lo = spec, hi = spec;
+    dem::CliffSpec lo = la_spec, hi = la_spec;
     lo.phi_deg = band["phi_ci_deg"][0].get<double>();
     hi.phi_deg = band["phi_ci_deg"][1].get<double>();
     const la::SequenceResult seq_lo = la_sequence_for(lo, cliff.failures.size()), seq_hi = la_sequence_for(hi, cliff.failures.size());
@@ -577,7 +638,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
       json& d = report["dem"]["failures"][static_cast<std::size_t>(k)];
       if (k > 0) before = wfiles.load(dem_failures[static_cast<std::size_t>(k - 1)]["rest_step"].get<std::uint64_t>(), scene);
       if (settings.la_on_dem_profile) {
-        const DemBound b = bound_on_dem_profile(spec, before, settings.search);
+        const DemBound b = bound_on_dem_profile(la_spec, before, settings.search);
         json r = {{"index", k + 1},
                   {"found", b.found},
                   {"message", b.message},
@@ -593,7 +654,7 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
       }
       if (settings.spiral_fit) {
         const dem::State onset = wfiles.load(d["onset_step"].get<std::uint64_t>(), scene);
-        const SpiralFit f = fit_log_spiral(spec, onset, std::tan(spec.phi_deg * std::numbers::pi / 180.0));
+        const SpiralFit f = fit_log_spiral(spec, onset, std::tan(la_spec.phi_deg * std::numbers::pi / 180.0));
         d["spiral_fit"] = spiral_fit_json(f);
       }
     }

@@ -238,6 +238,7 @@ void run_section(const json& r, std::vector<Block>& doc) {
   row("demla version", at(r, "demla_version"));
   row("generated (UTC)", at(r, "generated_utc"));
   row("calibration", at(scene, "calibration"));
+  if (const json& j = at(r, "judged_with"); j.is_object()) row("judged with", at(j, "calibration"));
   const json& m = at(r, "machine");
   if (m.is_object()) {
     std::string s = text_of(at(m, "host"));
@@ -634,6 +635,22 @@ bool usable_file(const fs::path& p) {
   return fs::is_regular_file(p, ec) && fs::file_size(p, ec) > 0;
 }
 
+// The calibration the report judges with when it is not the scene's (comparison.hpp
+// judged_calibration), in a sentence; empty otherwise.
+std::string judged_text(const json& r) {
+  const json& j = at(r, "judged_with");
+  if (!j.is_object()) return {};
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "Judged with the calibration %s, not the scene's (%s, which made the runs' micro parameters): the "
+                "runs' tan(phi_mu) is phi = %.2f deg in it (the scene's %.2f deg), where every LA reference is "
+                "computed, and each DEM c/(gamma H) is the run's times %.4f, its c per c_mu over the scene "
+                "calibration's; the calibration bands are its own.",
+                text_of(at(j, "calibration")).c_str(), text_of(at(j, "scene_calibration")).c_str(),
+                at(j, "phi_deg").get<double>(), at(j, "scene_phi_deg").get<double>(), at(j, "c_factor").get<double>());
+  return buf;
+}
+
 // The verdict over the packings (verdict.hpp): per failure, quantity and reference, the DEM
 // mean with its interval, the reference, the error with its interval and the word.
 void verdicts_section(const json& r, std::vector<Block>& doc) {
@@ -645,6 +662,7 @@ void verdicts_section(const json& r, std::vector<Block>& doc) {
                       text_of(at(at(pk, "targets"), "c_over_gammaH")) + ", L/H " +
                       text_of(at(at(pk, "targets"), "L_over_H")) + " (relative). " + text_of(at(pk, "method")) + ".";
   doc.push_back(paragraph(intro));
+  if (const std::string j = judged_text(r); !j.empty()) doc.push_back(paragraph(j));
   Table t;
   t.caption = "Verdict per DEM failure (slips and remnants not paired)";
   t.csv_name = "verdicts.csv";

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/dem/output.hpp"
+#include "demla/text/number.hpp"
 #include "demla_test/cli.hpp"
 #include "demla_test/scratch.hpp"
 
@@ -192,6 +193,63 @@ TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
   EXPECT_EQ(r.code, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("lambda"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out5" / "report.json"));
+
+  // 5. --calibration: the same run judged with another calibration, here the shipped one with
+  // K1 one degree higher and K3 doubled (no fit beside it, so no band). The run's tan(phi_mu)
+  // is then phi + 1 deg (the LA at 35 deg: a smaller critical c) and every DEM cohesion doubles
+  // exactly (c per c_mu is K3 / tan^K4); nothing is rerun. A file that is no calibration is
+  // refused before any run (exit 2).
+  {
+    const std::string cal = slurp(fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.txt");
+    std::string edited;
+    std::istringstream in(cal);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("K1_deg = ", 0) == 0) line = "K1_deg = " + demla::text::number(std::stod(line.substr(9)) + 1.0);
+      if (line.rfind("K3_per_m = ", 0) == 0) line = "K3_per_m = " + demla::text::number(2.0 * std::stod(line.substr(11)));
+      edited += line + "\n";
+    }
+    std::ofstream(dir / "judge.txt") << edited;
+  }
+  r = run_demla({"compare", kSmall, "--calibration", (dir / "judge.txt").string(), "--out", (dir / "out6").string(),
+                 "--cache", cache.string(), "--no-figures"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.err.find("cached"), std::string::npos) << r.err;
+  const json rep6 = json::parse(slurp(dir / "out6" / "report.json"));
+  ASSERT_TRUE(rep6.contains("judged_with"));
+  EXPECT_NEAR(rep6["judged_with"]["phi_deg"].get<double>(), 35.0, 1e-9);
+  EXPECT_NEAR(rep6["judged_with"]["c_factor"].get<double>(), 2.0, 1e-12);
+  EXPECT_FALSE(rep6.contains("calibration_band"));
+  for (std::size_t k = 0; k < rep["dem"]["failures"].size(); ++k) {
+    EXPECT_NEAR(rep6["dem"]["failures"][k]["c_over_gammaH"].get<double>(),
+                2.0 * rep["dem"]["failures"][k]["c_over_gammaH"].get<double>(), 1e-15);
+    EXPECT_EQ(rep6["dem"]["failures"][k]["L_over_H"], rep["dem"]["failures"][k]["L_over_H"]);
+  }
+  // The LA reference is the bound at 35 deg (gamma H / c = 7.42, against 7.26 at 34).
+  const auto b35 = run_demla({"bound", "--phi-deg", "35", "--json"});
+  ASSERT_EQ(b35.code, 0) << b35.err;
+  EXPECT_NEAR(rep6["la"]["failures"][0]["c_over_gammaH"].get<double>(),
+              json::parse(b35.out)["failures"][0]["c_over_gammaH"].get<double>(), 1e-9);
+  EXPECT_LT(rep6["la"]["failures"][0]["c_over_gammaH"].get<double>(), rep["la"]["failures"][0]["c_over_gammaH"].get<double>() - 0.002);
+  EXPECT_NE(slurp(dir / "out6" / "report.md").find("Judged with the calibration"), std::string::npos);
+  // --tension-over-cohesion calibration: the T / c law of the judging calibration at the runs'
+  // friction (here a constant 0.8: B = 0); refused before any run when it has none.
+  r = run_demla({"compare", kSmall, "--calibration", (dir / "judge.txt").string(), "--tension-over-cohesion",
+                 "calibration", "--out", (dir / "out8").string(), "--cache", cache.string(), "--no-figures"});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("no T/c law"), std::string::npos) << r.err;
+  std::ofstream(dir / "judge.txt", std::ios::app) << "tension_over_cohesion = 0.8 0\n";
+  r = run_demla({"compare", kSmall, "--calibration", (dir / "judge.txt").string(), "--tension-over-cohesion",
+                 "calibration", "--out", (dir / "out8").string(), "--cache", cache.string(), "--no-figures"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const json rep8 = json::parse(slurp(dir / "out8" / "report.json"));
+  ASSERT_TRUE(rep8.contains("la_tension_cutoff"));
+  EXPECT_EQ(rep8["la_tension_cutoff"]["tension_over_cohesion"].get<double>(), 0.8);
+  EXPECT_EQ(rep8["la_tension_cutoff"]["tension_over_cohesion_from"].get<std::string>(), (dir / "judge.txt").string());
+  std::ofstream(dir / "not-a-calibration.txt") << "format = nothing\n";
+  r = run_demla({"compare", kSmall, "--calibration", (dir / "not-a-calibration.txt").string(), "--out",
+                 (dir / "out7").string(), "--cache", cache.string(), "--no-figures"});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("not-a-calibration.txt"), std::string::npos) << r.err;
 }
 
 // A run resumed for more failures keeps its later onsets and rests in

@@ -4,12 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
+#include "demla/experiments/calibration_fit.hpp"
 #include "demla_test/cli.hpp"
+#include "demla_test/scratch.hpp"
 
 namespace {
+
+namespace fs = std::filesystem;
 
 using demla::test::run_demla;
 using nlohmann::json;
@@ -29,10 +34,18 @@ TEST(CmdTension, SmallSpecimenGivesTheRatioOfTensionToCohesion) {
   EXPECT_NEAR(j["cohesion_kPa"].get<double>(), c_kPa, 1e-9 * c_kPa);
   EXPECT_NEAR(j["tension_over_cohesion"].get<double>(), sigma / c_kPa, 1e-12);
   EXPECT_NEAR(j["t_mu_N_per_m"].get<double>(), 100.0 / 0.3, 1e-9);
+  // The table, and --result: the same record in a file, as the calibration sweep reads it.
+  const fs::path result = demla::test::scratch_dir("cmd_tension", "result") / "tension.json";
+  fs::remove(result);
   const auto t = run_demla({"tension", "--tan-phi-mu", "0.3", "--c-mu-N-per-m", "100", "--side-m", "0.04",
-                            "--calibration", "paper"});
+                            "--calibration", "paper", "--result", result.string()});
   ASSERT_EQ(t.code, 0) << t.err;
   EXPECT_NE(t.out.find("T / c = "), std::string::npos) << t.out;
+  const std::vector<demla::dem::calibration::TensionResult> back = demla::dem::calibration::load_tension_results({result});
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].sigma_t_kPa, sigma);
+  EXPECT_EQ(back[0].tan_phi_mu, 0.3);
+  EXPECT_TRUE(back[0].peaked);
 }
 
 TEST(CmdTension, BadInputExits2NamingTheOption) {

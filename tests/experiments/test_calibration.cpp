@@ -801,6 +801,60 @@ TEST(Calibration, CLimPerFrictionSetRoundTripsAndIsOptional) {
   }
 }
 
+// T / c = A tan^B: exact points give A and B back and a band of zero width; with scatter
+// the band holds the truth and the law's value at a friction between the points.
+TEST(Calibration, TensionLawRecoversAPowerLawAndItsBand) {
+  std::vector<TensionPoint> pts;
+  for (double tan : {0.25, 0.3, 0.35}) pts.push_back({tan, 400.0, 0.45 * std::pow(tan, -0.5)});
+  const TensionLaw exact = fit_tension_law(pts);
+  ASSERT_EQ(exact.status, FitStatus::ok) << exact.message;
+  EXPECT_NEAR(exact.A, 0.45, 1e-12);
+  EXPECT_NEAR(exact.B, -0.5, 1e-12);
+  const LawBand b = tension_law_band(exact, 0.3021);
+  EXPECT_NEAR(b.value, 0.45 / std::sqrt(0.3021), 1e-12);
+  EXPECT_NEAR(b.hi - b.lo, 0.0, 1e-9);
+  std::vector<TensionPoint> noisy;
+  const double wobble[] = {1.04, 0.97, 1.01, 0.95, 1.03, 0.99};
+  for (int k = 0; k < 6; ++k) {
+    const double tan = 0.25 + 0.02 * k;
+    noisy.push_back({tan, 400.0, 0.45 * std::pow(tan, -0.5) * wobble[k]});
+  }
+  const TensionLaw n = fit_tension_law(noisy);
+  ASSERT_EQ(n.status, FitStatus::ok);
+  const LawBand nb = tension_law_band(n, 0.3);
+  EXPECT_LT(nb.lo, 0.45 / std::sqrt(0.3));
+  EXPECT_GT(nb.hi, 0.45 / std::sqrt(0.3));
+  EXPECT_LT(nb.hi - nb.lo, 0.15 * nb.value);
+  EXPECT_EQ(fit_tension_law({{0.3, 400.0, 0.8}}).status, FitStatus::too_few_points);
+  EXPECT_EQ(fit_tension_law({{0.3, 400.0, 0.8}, {0.35, 400.0, -0.1}}).status, FitStatus::invalid_point);
+  EXPECT_TRUE(std::isnan(tension_law_band(TensionLaw{}, 0.3).value));
+}
+
+// The calibration file's T / c line: written when the law is there, read back exactly,
+// absent from a calibration without tension tests (NaN: tension_over_cohesion_at says none);
+// a malformed one is refused naming the key and the line.
+TEST(Calibration, TensionLawRoundTripsInTheTextAndIsOptional) {
+  Calibration cal = paper_calibration();
+  EXPECT_TRUE(std::isnan(tension_over_cohesion_at(cal, 0.3)));
+  EXPECT_EQ(to_text(cal).find("tension_over_cohesion"), std::string::npos);
+  cal.tension_A = 0.4529;
+  cal.tension_B = -0.5125;
+  const Calibration back = from_text(to_text(cal));
+  EXPECT_EQ(back.tension_A, 0.4529);
+  EXPECT_EQ(back.tension_B, -0.5125);
+  EXPECT_DOUBLE_EQ(tension_over_cohesion_at(back, 0.3), 0.4529 * std::pow(0.3, -0.5125));
+  EXPECT_TRUE(std::isnan(from_text(to_text(paper_calibration())).tension_A));
+  for (const char* line : {"tension_over_cohesion = 0.5\n", "tension_over_cohesion = -1 0.5\n"}) {
+    try {
+      (void)from_text(to_text(paper_calibration()) + line);
+      FAIL() << "accepted " << line;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("tension_over_cohesion"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("line"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The committed calibration maps the cliff's first failure (c / (gamma H) = 0.1377 with
 // H = 40 m, gamma = 20 kN/m^3: 110 kPa) at the cliff's friction: the sweep's friction sets
 // around tan(phi_mu) = 0.30 stay parallel beyond it.

@@ -19,7 +19,7 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 TEST(CalibrationFit, TheQuickSweepsTestsAreItsMicroSetsAtItsPressures) {
-  const Sweep s = calibration_sweep(true);
+  const Sweep s = calibration_sweep("quick");
   ASSERT_EQ(s.tests(), 27u);
   const std::vector<BiaxialTestRequest> t = sweep_tests(s);
   ASSERT_EQ(t.size(), 27u);
@@ -29,10 +29,37 @@ TEST(CalibrationFit, TheQuickSweepsTestsAreItsMicroSetsAtItsPressures) {
                                                  "--bond-model", "DF", "--p-kPa", "150", "--side-m", "0.2",
                                                  "--rate-per-s", "0.2", "--threads", "1"}));
   EXPECT_FALSE(t[0].series || t[0].snapshot);
-  const Sweep big = calibration_sweep(false, 0.4, 0.1);
+  const Sweep big = calibration_sweep("full", 0.4, 0.1);
   EXPECT_EQ(big.tests(), 130u);
   EXPECT_EQ(big.side_m, 0.4);
   EXPECT_EQ(sweep_settings(big), "sweep full (26 micro sets x 5 pressures = 130 tests), side 0.4 m, rate 0.1 /s, DF bonds, seed 1");
+}
+
+TEST(CalibrationFit, TheFineSweepBracketsTheCliffsFrictionWithTwoSpecimensPerSet) {
+  const Sweep s = calibration_sweep("fine");
+  ASSERT_EQ(s.sets.size(), 25u);
+  EXPECT_EQ(s.seeds, (std::vector<std::uint64_t>{1, 2}));
+  ASSERT_EQ(s.tests(), 250u);
+  EXPECT_EQ(s.sets.front().tan_phi_mu, 0.25);
+  EXPECT_EQ(s.sets.back().tan_phi_mu, 0.35);
+  const std::vector<BiaxialTestRequest> t = sweep_tests(s);
+  ASSERT_EQ(t.size(), 250u);
+  // Per set: seed 1 at the five pressures (unnamed: the same job as in any sweep), then seed 2.
+  EXPECT_EQ(t[0].args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.25", "--p-kPa", "50", "--side-m", "0.2",
+                                                 "--rate-per-s", "0.2", "--threads", "1"}));
+  EXPECT_EQ(t[5].args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.25", "--p-kPa", "50", "--side-m", "0.2",
+                                                 "--rate-per-s", "0.2", "--threads", "1", "--seed", "2"}));
+  EXPECT_EQ(t[10].args[3], "--c-mu-N-per-m");
+  EXPECT_EQ(sweep_settings(s), "sweep fine (25 micro sets x 5 pressures x 2 specimens = 250 tests), side 0.2 m, "
+                               "rate 0.2 /s, DF bonds, seeds 1, 2, 10 tension tests");
+  // Its tension tests: each friction set at c_mu = 400 N/m on both specimens, every option named.
+  const std::vector<BiaxialTestRequest> tt = sweep_tension_tests(s);
+  ASSERT_EQ(tt.size(), 10u);
+  EXPECT_EQ(tt[1].args, (std::vector<std::string>{"tension", "--tan-phi-mu", "0.25", "--c-mu-N-per-m", "400", "--p-kPa", "10",
+                                                  "--side-m", "0.2", "--rate-per-s", "0.05", "--seed", "2",
+                                                  "--calibration", "paper"}));
+  EXPECT_TRUE(sweep_tension_tests(calibration_sweep("full")).empty());
+  EXPECT_THROW(calibration_sweep("coarse"), std::invalid_argument);
 }
 
 // Records at failure on the paper's laws: sx = p, t = (p sin(phi) + c cos(phi)) / (1 - sin(phi)).
@@ -54,6 +81,40 @@ std::vector<SweepTest> paper_tests() {
         tests.push_back({r, "synthetic"});
       }
   return tests;
+}
+
+// Tension tests in a fit: each one's T / c is its sigma_t over the fitted laws' c of its micro
+// set (here the paper's laws, recovered exactly); the peaked ones make the law, which goes
+// into the calibration and its record; one that did not peak is listed, not fitted.
+TEST(CalibrationFit, TensionTestsGiveTOverCOverTheFitsOwnLaws) {
+  // At c_mu = 10 N/m, below the fit's c_lim at every friction (the laws hold there).
+  std::vector<TensionResult> tension;
+  for (double tan : {0.1, 0.2, 0.3}) {
+    const double c_kPa = 775.0 * 10.0 / std::pow(tan, 0.6) / 1e3;
+    tension.push_back({tan, 10.0, 1, true, 0.3 * std::pow(tan, -0.4) * c_kPa, "t.json"});
+  }
+  tension.push_back({0.2, 10.0, 2, false, 1.0, "unpeaked.json"});
+  const CalibrationFit f = fit_calibration(paper_tests(), "commit", "settings", {34.0}, tension);
+  ASSERT_EQ(f.tension_tests.size(), 4u);
+  EXPECT_NEAR(f.tension_tests[0].tension_over_cohesion, 0.3 * std::pow(0.1, -0.4), 1e-9);
+  EXPECT_NEAR(f.tension_tests[0].c_Pa, 775.0 * 10.0 / std::pow(0.1, 0.6), 1e-6);
+  ASSERT_EQ(f.tension.status, FitStatus::ok) << f.tension.message;
+  EXPECT_EQ(f.tension.line.n, 3u);  // the unpeaked one is left out
+  EXPECT_NEAR(f.tension.A, 0.3, 1e-9);
+  EXPECT_NEAR(f.tension.B, -0.4, 1e-9);
+  EXPECT_NEAR(tension_over_cohesion_at(f.calibration, 0.25), 0.3 * std::pow(0.25, -0.4), 1e-9);
+  const CalibrationRecord rec = read_calibration_record(calibration_record_text(calibration_record(f)), "rec");
+  ASSERT_EQ(rec.tension_tests.size(), 4u);
+  EXPECT_FALSE(rec.tension_tests[3].peaked);
+  ASSERT_TRUE(rec.tension_law && rec.tension_law->A);
+  EXPECT_NEAR(*rec.tension_law->A, 0.3, 1e-9);
+  EXPECT_EQ(rec.tension_bands.size(), 5u);
+  EXPECT_NE(calibration_table_text(f).find("T / c = 0.3000 tan(phi_mu)^-0.4000"), std::string::npos)
+      << calibration_table_text(f);
+  // Without tension tests: no law in the calibration, none in the record.
+  const CalibrationFit none = fit_calibration(paper_tests(), "commit", "settings");
+  EXPECT_TRUE(std::isnan(none.calibration.tension_A));
+  EXPECT_FALSE(calibration_record(none).tension_law.has_value());
 }
 
 TEST(CalibrationFit, TheFitRecoversThePapersLawsAndItsRecordGivesThemBack) {

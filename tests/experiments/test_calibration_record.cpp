@@ -65,9 +65,13 @@ CalibrationRecord full_record() {
   s.failure_points.push_back({50.0, 80.5, 30.25, 22.0, false, true, 7.2e-4, 1081, 3.5});
   s.failure_points.push_back({150.0, 200.5, 50.25, 14.5, true, false, 1.5e-3, 1079, 4.25});
   r.sets.push_back(s);
+  r.tension_tests.push_back({0.1, 100.0, 2, true, 30.5, 35.25, 0.865});
+  r.tension_tests.push_back({0.1, 100.0, 1, false, 12.5, std::nullopt, std::nullopt});
+  r.tension_law = CalibrationRecord::TensionLaw{"ok", "", 0.55, -0.5};
+  r.tension_bands.push_back({34.0, 0.3021, 0.875, {0.80, 0.95}});
   r.commit = "abc1234";
   r.settings = "sweep quick (9 micro sets x 3 pressures = 27 tests)";
-  r.sweep = Sweep{{{0.1, 0.0}, {0.1, 100.0}}, {50.0, 150.0, 300.0}, 0.2, 0.2, "quick"};
+  r.sweep = Sweep{{{0.1, 0.0}, {0.1, 100.0}}, {50.0, 150.0, 300.0}, {1, 2}, {{0.1, 100.0}}, 0.2, 0.2, "quick"};
   r.jobs = JobsSummary{27, 3, 24, 0, 190.5, 2};
   return r;
 }
@@ -158,7 +162,12 @@ TEST(CalibrationRecord, TheShippedFitReadsAndItsLawsAreTheCalibrationFiles) {
 // The sets' contact cohesion is c_mu_N_per_m; a record of the version before (c_mu_N) reads
 // the same. (Table III's rows, the objects with paper_* keys, had c_mu_N_per_m already.)
 TEST(CalibrationRecord, ARecordWithTheOldCohesionKeyReadsTheSame) {
-  const CalibrationRecord r = full_record();
+  // A record of that time had no tension tests (they came later, under the new key only).
+  CalibrationRecord r = full_record();
+  r.tension_tests.clear();
+  r.tension_law.reset();
+  r.tension_bands.clear();
+  r.sweep->tension_sets.clear();
   const std::string text = calibration_record_text(r);
   // Object by object (the text from one '{' to the next): c_mu_N_per_m -> c_mu_N but in rows.
   std::string old;

@@ -295,6 +295,45 @@ LawBand cohesion_law_band(const CohesionLaw& law, double tan_phi_mu) {
   return {std::exp(ln.value), std::exp(ln.lo), std::exp(ln.hi)};
 }
 
+TensionLaw fit_tension_law(const std::vector<TensionPoint>& points, double level) {
+  TensionLaw law;
+  std::vector<double> x, y;
+  for (const TensionPoint& p : points) {
+    if (!(std::isfinite(p.tan_phi_mu) && std::isfinite(p.tension_over_cohesion) && p.tan_phi_mu > 0.0 &&
+          p.tension_over_cohesion > 0.0)) {
+      law.status = FitStatus::invalid_point;
+      law.message = "tension law: a point with tan_phi_mu = " + text::number(p.tan_phi_mu) + ", T/c = " +
+                    text::number(p.tension_over_cohesion) + ": both must be finite and > 0";
+      return law;
+    }
+    x.push_back(std::log(p.tan_phi_mu));
+    y.push_back(std::log(p.tension_over_cohesion));
+  }
+  law.line = fit_line(x, y, level);
+  if (law.line.status != FitStatus::ok) {
+    law.status = law.line.status;
+    law.message = "tension law: " + law.line.message;
+    return law;
+  }
+  law.A = std::exp(law.line.intercept);
+  law.B = law.line.slope;
+  law.status = FitStatus::ok;
+  return law;
+}
+
+LawBand tension_law_band(const TensionLaw& law, double tan_phi_mu) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(tan_phi_mu > 0.0) || law.status != FitStatus::ok) return {nan, nan, nan};
+  const LawBand ln = line_band(law.line, std::log(tan_phi_mu));
+  return {std::exp(ln.value), std::exp(ln.lo), std::exp(ln.hi)};
+}
+
+double tension_over_cohesion_at(const Calibration& cal, double tan_phi_mu) {
+  if (!(std::isfinite(cal.tension_A) && std::isfinite(cal.tension_B)) || !(tan_phi_mu > 0.0))
+    return std::numeric_limits<double>::quiet_NaN();
+  return cal.tension_A * std::pow(tan_phi_mu, cal.tension_B);
+}
+
 // ---------------------------------------------------------------------------------------
 // 3. c_lim: scan in increasing c_mu, compare slopes with the reference's.
 CLim find_c_lim(std::vector<EnvelopeAtCohesion> sets, double z_max) {
@@ -498,6 +537,7 @@ namespace {
 
 constexpr const char* kFormat = "demla-calibration-1";
 constexpr const char* kCLimSetKey = "c_lim_at_tan_phi_mu";  // optional, repeated (header, 5.)
+constexpr const char* kTensionKey = "tension_over_cohesion";  // optional: "<A> <B>", T / c = A tan^B
 
 // The numeric fields, in file order, with their member pointers.
 struct NumberKey {
@@ -571,6 +611,9 @@ std::string to_text(const Calibration& cal) {
   for (const FrictionSetCLim& f : cal.c_lim_by_friction)
     out << kCLimSetKey << " = " << text::number(f.tan_phi_mu) << ' ' << text::number(f.c_lim_Pa) << ' '
         << (f.lower_bound ? "lower_bound" : "bracketed") << '\n';
+  if (std::isfinite(cal.tension_A) && std::isfinite(cal.tension_B))
+    out << "# T / c = A tan(phi_mu)^B (direct tension tests): " << kTensionKey << " = A B\n"
+        << kTensionKey << " = " << text::number(cal.tension_A) << ' ' << text::number(cal.tension_B) << '\n';
   return out.str();
 }
 
@@ -579,6 +622,7 @@ Calibration from_text(const std::string& text) {
   const auto expected = key_values(Calibration{});
   std::map<std::string, std::pair<std::string, int>> found;
   std::vector<FrictionSetCLim> sets;
+  double tension_A = std::numeric_limits<double>::quiet_NaN(), tension_B = tension_A;
   std::istringstream in(text);
   std::string raw;
   int line = 0;
@@ -610,6 +654,22 @@ Calibration from_text(const std::string& text) {
       sets.push_back(f);
       continue;
     }
+    if (key == kTensionKey) {  // optional: <A> <B>
+      std::istringstream words(value);
+      std::string a_text, b_text, extra;
+      words >> a_text >> b_text;
+      if (b_text.empty() || (words >> extra))
+        throw std::invalid_argument("calibration text, line " + std::to_string(line) + ": key '" + key +
+                                    "' needs '<A> <B>' (T / c = A tan(phi_mu)^B), got '" + value + "'");
+      if (std::isfinite(tension_A))
+        throw std::invalid_argument("calibration text, line " + std::to_string(line) + ": key '" + key + "' given twice");
+      tension_A = parse_number(a_text, key, line);
+      tension_B = parse_number(b_text, key, line);
+      if (!(tension_A > 0.0 && std::isfinite(tension_A) && std::isfinite(tension_B)))
+        throw std::invalid_argument("calibration text, line " + std::to_string(line) + ": key '" + key +
+                                    "': A must be finite and > 0, B finite");
+      continue;
+    }
     const bool known = std::any_of(expected.begin(), expected.end(), [&](const auto& kv) { return kv.first == key; });
     if (!known) throw std::invalid_argument("calibration text, line " + std::to_string(line) + ": unknown key '" + key + "'");
     if (!found.emplace(key, std::make_pair(value, line)).second)
@@ -636,6 +696,8 @@ Calibration from_text(const std::string& text) {
   cal.commit = found.at("commit").first;
   cal.settings = found.at("settings").first;
   cal.c_lim_by_friction = std::move(sets);
+  cal.tension_A = tension_A;
+  cal.tension_B = tension_B;
   return cal;
 }
 

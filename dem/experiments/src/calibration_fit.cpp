@@ -8,8 +8,10 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "demla/dem/scene_io.hpp"
+#include "record_json.hpp"
 #include "demla/text/format.hpp"
 #include "demla/text/number.hpp"
 
@@ -20,22 +22,32 @@ using text::format;
 
 // ---- The tests -----------------------------------------------------------------------------
 
-// Rate 0.2 /s for both sweeps (converged on the paper's specimen: the rate study). The
-// cohesions start at 100 N/m (25 N/m at tan 0.04) and double up to 800-1600 N/m, so that every
-// friction set reaches c above the paper's c_lim = 220 kPa (our c per unit c_mu is 5-7 times
-// the paper's smaller); tan 0.4 keeps phi = 42-45 deg (Table III) inside the fitted range.
-// The measurements behind both: docs/measurements/calibration.md.
-Sweep calibration_sweep(bool quick, double side_m, double rate_per_s) {
+// Rate 0.2 /s for every sweep (converged on the paper's specimen: the rate study).
+//  - full: the cohesions start at 100 N/m (25 N/m at tan 0.04) and double up to 800-1600 N/m,
+//    so that every friction set reaches c above the paper's c_lim = 220 kPa (our c per unit
+//    c_mu is 5-7 times the paper's smaller); tan 0.4 keeps phi = 42-45 deg (Table III) inside
+//    the fitted range;
+//  - quick: three friction sets, the unbonded set and two cohesions, three pressures;
+//  - fine: the laws near the cliff's friction (phi = 34 deg: tan(phi_mu) = 0.302 on the full
+//    sweep's law): five friction sets over tan(phi_mu) 0.25-0.35, five cohesions up to c below
+//    the full sweep's c_lim there, two specimens each, so that the bands at phi = 34 deg come
+//    from the scatter of specimens instead of the power law's spread over 0.04-0.4.
+// The measurements behind them: docs/measurements/calibration.md.
+std::span<const char* const> sweep_names() {
+  static constexpr const char* kNames[] = {"full", "quick", "fine"};
+  return kNames;
+}
+
+Sweep calibration_sweep(std::string_view name, double side_m, double rate_per_s) {
   Sweep s;
   s.side_m = 0.2;
   s.rate_per_s = 0.2;
-  if (quick) {
-    // Three friction sets, the unbonded set and two cohesions, three pressures (27 tests).
+  s.name = std::string(name);
+  if (name == "quick") {
     for (double tan : {0.1, 0.2, 0.3})
       for (double c : {0.0, 100.0, 400.0}) s.sets.push_back({tan, c});
     s.p_kPa = {50.0, 150.0, 300.0};
-    s.name = "quick";
-  } else {
+  } else if (name == "full") {
     const std::vector<std::pair<double, std::vector<double>>> plan = {
         {0.04, {0.0, 25.0, 50.0, 100.0, 200.0, 400.0}},
         {0.1, {0.0, 100.0, 200.0, 400.0, 800.0}},
@@ -47,7 +59,14 @@ Sweep calibration_sweep(bool quick, double side_m, double rate_per_s) {
     for (const auto& [tan, cs] : plan)
       for (double c : cs) s.sets.push_back({tan, c});
     s.p_kPa = {50.0, 100.0, 200.0, 300.0, 500.0};
-    s.name = "full";
+  } else if (name == "fine") {
+    for (double tan : {0.25, 0.275, 0.3, 0.325, 0.35})
+      for (double c : {0.0, 100.0, 200.0, 400.0, 800.0}) s.sets.push_back({tan, c});
+    s.p_kPa = {50.0, 100.0, 200.0, 300.0, 500.0};
+    s.seeds = {1, 2};
+    for (double tan : {0.25, 0.275, 0.3, 0.325, 0.35}) s.tension_sets.push_back({tan, 400.0});
+  } else {
+    throw std::invalid_argument("no calibration sweep named \"" + std::string(name) + "\" (full, quick, fine)");
   }
   if (side_m > 0) s.side_m = side_m;
   if (rate_per_s > 0) s.rate_per_s = rate_per_s;
@@ -58,20 +77,62 @@ std::vector<BiaxialTestRequest> sweep_tests(const Sweep& s) {
   auto num = [](double v) { return text::significant(v); };
   std::vector<BiaxialTestRequest> tests;
   for (const MicroSet& m : s.sets)
-    for (double p : s.p_kPa) {
-      std::vector<std::string> args = {"biaxial", "--tan-phi-mu", num(m.tan_phi_mu)};
-      if (m.c_mu_N_per_m > 0) args.insert(args.end(), {"--c-mu-N-per-m", num(m.c_mu_N_per_m), "--bond-model", "DF"});  // else unbonded
-      args.insert(args.end(), {"--p-kPa", num(p), "--side-m", num(s.side_m), "--rate-per-s", num(s.rate_per_s),
-                               "--threads", "1"});
-      tests.push_back({args, false, false});
-    }
+    for (std::uint64_t seed : s.seeds)
+      for (double p : s.p_kPa) {
+        std::vector<std::string> args = {"biaxial", "--tan-phi-mu", num(m.tan_phi_mu)};
+        if (m.c_mu_N_per_m > 0) args.insert(args.end(), {"--c-mu-N-per-m", num(m.c_mu_N_per_m), "--bond-model", "DF"});  // else unbonded
+        args.insert(args.end(), {"--p-kPa", num(p), "--side-m", num(s.side_m), "--rate-per-s", num(s.rate_per_s),
+                                 "--threads", "1"});
+        // Seed 1 is biaxial's default and is not named, so that a seed-1 test is the same job
+        // (the same cached result) in every sweep.
+        if (seed != 1) args.insert(args.end(), {"--seed", std::to_string(seed)});
+        tests.push_back({args, false, false});
+      }
   return tests;
 }
 
 std::string sweep_settings(const Sweep& s) {
+  std::string seeds = s.seeds.size() == 1 ? "seed " : "seeds ";
+  for (std::size_t k = 0; k < s.seeds.size(); ++k) seeds += (k ? ", " : "") + std::to_string(s.seeds[k]);
+  const std::string specimens = s.seeds.size() == 1 ? "" : " x " + std::to_string(s.seeds.size()) + " specimens";
+  const std::string tension = s.tension_tests() == 0 ? "" : ", " + std::to_string(s.tension_tests()) + " tension tests";
   return "sweep " + s.name + " (" + std::to_string(s.sets.size()) + " micro sets x " + std::to_string(s.p_kPa.size()) +
-         " pressures = " + std::to_string(s.tests()) + " tests), side " + format("%g", s.side_m) + " m, rate " +
-         format("%g", s.rate_per_s) + " /s, DF bonds, seed 1";
+         " pressures" + specimens + " = " + std::to_string(s.tests()) + " tests), side " + format("%g", s.side_m) + " m, rate " +
+         format("%g", s.rate_per_s) + " /s, DF bonds, " + seeds + tension;
+}
+
+std::vector<BiaxialTestRequest> sweep_tension_tests(const Sweep& s) {
+  auto num = [](double v) { return text::significant(v); };
+  std::vector<BiaxialTestRequest> tests;
+  // The tension protocol's own defaults for the rest (p = 10 kPa before bonding, 0.05 /s):
+  // written out, so that the arguments name the whole test.
+  for (const MicroSet& m : s.tension_sets)
+    for (std::uint64_t seed : s.seeds)
+      tests.push_back({{"tension", "--tan-phi-mu", num(m.tan_phi_mu), "--c-mu-N-per-m", num(m.c_mu_N_per_m), "--p-kPa", "10",
+                        "--side-m", num(s.side_m), "--rate-per-s", "0.05", "--seed", std::to_string(seed), "--calibration",
+                        "paper"},
+                       false,
+                       false});
+  return tests;
+}
+
+std::vector<TensionResult> load_tension_results(const std::vector<fs::path>& files) {
+  static const std::string kKind = "demla tension record";
+  std::vector<TensionResult> out;
+  for (const fs::path& f : files) {
+    const record_json::json j =
+        record_json::parse_record(record_json::read_file(f, kKind), f.string(), kKind, "tension", "demla.tension/1");
+    const record_json::Fields top(j, f.string(), kKind);
+    TensionResult r;
+    r.tan_phi_mu = top.number("tan_phi_mu");
+    r.c_mu_N_per_m = top.number("c_mu_N_per_m");
+    r.seed = top.object("specimen").integer("seed");
+    r.peaked = top.boolean("peaked");
+    r.sigma_t_kPa = top.number("sigma_t_kPa");
+    r.file = f.string();
+    out.push_back(r);
+  }
+  return out;
 }
 
 std::vector<SweepTest> load_sweep_tests(const std::vector<fs::path>& files) {
@@ -114,7 +175,8 @@ CohesionPoint slope_point(double tan_phi_mu, double slope_Pa_per_N_per_m) { retu
 }  // namespace
 
 CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::string& commit,
-                               const std::string& settings, const std::vector<double>& extra_band_phi_deg) {
+                               const std::string& settings, const std::vector<double>& extra_band_phi_deg,
+                               const std::vector<TensionResult>& tension) {
   CalibrationFit f;
   // Envelopes per micro set.
   std::map<std::pair<double, double>, std::vector<SweepTest>> by_set;
@@ -216,6 +278,25 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
     }
   f.band_phi_deg.assign(std::begin(kTablePhi), std::end(kTablePhi));
   f.band_phi_deg.insert(f.band_phi_deg.end(), extra_band_phi_deg.begin(), extra_band_phi_deg.end());
+  // T / c of each tension test over this fit's own laws, and its law.
+  std::vector<TensionPoint> tension_points;
+  for (const TensionResult& t : tension) {
+    CalibrationFit::TensionTest e{t, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+    const MacroParameters m = macro_from_micro(f.calibration, t.tan_phi_mu, t.c_mu_N_per_m);
+    if (f.cohesion_fitted && m.status == MapStatus::ok && m.cohesion_Pa > 0.0) {
+      e.c_Pa = m.cohesion_Pa;
+      e.tension_over_cohesion = t.sigma_t_kPa * 1e3 / m.cohesion_Pa;
+      if (t.peaked) tension_points.push_back({t.tan_phi_mu, t.c_mu_N_per_m, e.tension_over_cohesion});
+    }
+    f.tension_tests.push_back(e);
+  }
+  if (!tension.empty()) {
+    f.tension = fit_tension_law(tension_points);
+    if (f.tension.status == FitStatus::ok) {
+      f.calibration.tension_A = f.tension.A;
+      f.calibration.tension_B = f.tension.B;
+    }
+  }
   return f;
 }
 
@@ -228,6 +309,7 @@ std::vector<LawBandRow> law_band_rows(const CalibrationFit& f) {
     r.tan_phi_mu = std::tan((phi - f.friction.K1_deg) / f.friction.K2 * std::numbers::pi / 180.0);
     r.phi = friction_law_band(f.friction, r.tan_phi_mu);
     r.c_per_c_mu = cohesion_law_band(f.cohesion, r.tan_phi_mu);
+    r.tension_over_cohesion = tension_law_band(f.tension, r.tan_phi_mu);
     rows.push_back(r);
   }
   return rows;
@@ -313,6 +395,26 @@ CalibrationRecord calibration_record(const CalibrationFit& f, const Sweep* sweep
   } else {
     r.cohesion_law_pointwise.message = pw.message;
   }
+  for (const CalibrationFit::TensionTest& t : f.tension_tests) {
+    R::TensionTest o{t.result.tan_phi_mu, t.result.c_mu_N_per_m, t.result.seed, t.result.peaked, t.result.sigma_t_kPa,
+                     std::nullopt, std::nullopt};
+    if (std::isfinite(t.c_Pa)) {
+      o.c_kPa = t.c_Pa / 1e3;
+      o.tension_over_cohesion = t.tension_over_cohesion;
+    }
+    r.tension_tests.push_back(o);
+  }
+  if (!f.tension_tests.empty()) {
+    R::TensionLaw law{to_string(f.tension.status), f.tension.message, std::nullopt, std::nullopt};
+    if (f.tension.status == FitStatus::ok) {
+      law.A = f.tension.A;
+      law.B = f.tension.B;
+      for (const LawBandRow& b : law_band_rows(f))
+        r.tension_bands.push_back({b.phi_deg, b.tan_phi_mu, b.tension_over_cohesion.value,
+                                   {b.tension_over_cohesion.lo, b.tension_over_cohesion.hi}});
+    }
+    r.tension_law = law;
+  }
   r.commit = c.commit;
   r.settings = c.settings;
   if (sweep) r.sweep = *sweep;
@@ -393,6 +495,24 @@ std::string calibration_table_text(const CalibrationFit& f) {
     o += format("  %6g  %10.4f  [%6.2f, %6.2f]  %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg, r.tan_phi_mu,
              r.phi.lo, r.phi.hi, v, r.c_per_c_mu.lo, r.c_per_c_mu.hi, 100.0 * (r.c_per_c_mu.lo / v - 1.0),
              100.0 * (r.c_per_c_mu.hi / v - 1.0));
+  }
+  if (!f.tension_tests.empty()) {
+    o += "\n  direct tension tests: T / c = sigma_t over the laws' c of the same micro set\n";
+    o += format("  %10s  %9s  %4s  %6s  %12s  %8s  %7s\n", "tan_phi_mu", "c_mu(N/m)", "seed", "peaked", "sigma_t(kPa)",
+                "c (kPa)", "T / c");
+    for (const CalibrationFit::TensionTest& t : f.tension_tests)
+      o += format("  %10g  %9g  %4lld  %6s  %12.2f  %8.2f  %7.4f\n", t.result.tan_phi_mu, t.result.c_mu_N_per_m,
+                  static_cast<long long>(t.result.seed), t.result.peaked ? "yes" : "no", t.result.sigma_t_kPa, t.c_Pa / 1e3,
+                  t.tension_over_cohesion);
+    if (f.tension.status == FitStatus::ok) {
+      o += format("  T / c = %.4f tan(phi_mu)^%.4f (%zu tests); at a macro phi, with its %g %% band:\n", f.tension.A,
+                  f.tension.B, f.tension.line.n, 100.0 * f.tension.line.level);
+      for (const LawBandRow& r : law_band_rows(f))
+        o += format("  %6g  %10.4f  T / c = %.4f [%.4f, %.4f]\n", r.phi_deg, r.tan_phi_mu, r.tension_over_cohesion.value,
+                    r.tension_over_cohesion.lo, r.tension_over_cohesion.hi);
+    } else {
+      o += "  no T / c law: " + f.tension.message + "\n";
+    }
   }
   return o;
 }
@@ -597,12 +717,15 @@ std::vector<std::string> write_calibration_outputs(const fs::path& dir, const Ca
   return write_figures(dir, f);
 }
 
-void write_calibration_data(const fs::path& dir, const CalibrationFit& f, const std::string& record_text) {
+void write_calibration_data(const fs::path& dir, const CalibrationFit& f, const std::string& record_text,
+                            const std::string& stem) {
   fs::create_directories(dir);
-  const std::string how = "written by `demla calibrate --write-data " + dir.string() +
-                          "` from the full sweep; regenerate with that command (README, Calibration sweep)";
-  write_text_atomically(dir / "demla.txt", calibration_file_text(f.calibration, how));
-  write_text_atomically(dir / "demla.json", record_text);
+  const bool fine = stem != "demla";
+  const std::string how = "written by `demla calibrate " + std::string(fine ? "--sweep fine " : "") + "--write-data " +
+                          dir.string() + "` from the " + (fine ? "fine" : "full") +
+                          " sweep; regenerate with that command (README, Calibration sweep)";
+  write_text_atomically(dir / (stem + ".txt"), calibration_file_text(f.calibration, how));
+  write_text_atomically(dir / (stem + ".json"), record_text);
 }
 
 }  // namespace demla::dem::calibration

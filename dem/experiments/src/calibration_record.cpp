@@ -104,6 +104,21 @@ std::string calibration_record_text(const CalibrationRecord& r) {
                      {"c_per_c_mu_Pa_per_N_per_m", b.c_per_c_mu_Pa_per_N_per_m},
                      {"c_per_c_mu_ci", interval(b.c_per_c_mu_ci)},
                      {"c_rel_ci", interval(b.c_rel_ci)}});
+  json tension = json::array();
+  for (const CalibrationRecord::TensionTest& t : r.tension_tests)
+    tension.push_back({{"tan_phi_mu", t.tan_phi_mu},
+                       {"c_mu_N_per_m", t.c_mu_N_per_m},
+                       {"seed", t.seed},
+                       {"peaked", t.peaked},
+                       {"sigma_t_kPa", t.sigma_t_kPa},
+                       {"c_kPa", or_null(t.c_kPa)},
+                       {"tension_over_cohesion", or_null(t.tension_over_cohesion)}});
+  json tension_bands = json::array();
+  for (const CalibrationRecord::TensionBand& b : r.tension_bands)
+    tension_bands.push_back({{"phi_deg", b.phi_deg},
+                             {"tan_phi_mu", b.tan_phi_mu},
+                             {"tension_over_cohesion", b.tension_over_cohesion},
+                             {"ci", interval(b.ci)}});
   json j = {{"schema", kCalibrationRecordSchema},
             {"command", "calibrate"},
             {"K1_deg", r.K1_deg},
@@ -137,11 +152,23 @@ std::string calibration_record_text(const CalibrationRecord& r) {
             {"sets", sets},
             {"commit", r.commit},
             {"settings", r.settings}};
+  if (!r.tension_tests.empty()) j["tension_tests"] = tension;
+  if (r.tension_law) {
+    j["tension_law"] = {{"status", r.tension_law->status},
+                        {"message", r.tension_law->message},
+                        {"A", or_null(r.tension_law->A)},
+                        {"B", or_null(r.tension_law->B)},
+                        {"method", "T/c = A tan(phi_mu)^B by OLS in logs over the peaked tension tests; c of each "
+                                   "from this fit's cohesion law at its micro set"}};
+    j["tension_bands"] = tension_bands;
+  }
   if (r.sweep) {
     json micro_sets = json::array();
     for (const MicroSet& m : r.sweep->sets) micro_sets.push_back({{"tan_phi_mu", m.tan_phi_mu}, {"c_mu_N_per_m", m.c_mu_N_per_m}});
+    json tension_sets = json::array();
+    for (const MicroSet& m : r.sweep->tension_sets) tension_sets.push_back({{"tan_phi_mu", m.tan_phi_mu}, {"c_mu_N_per_m", m.c_mu_N_per_m}});
     j["sweep"] = {{"name", r.sweep->name}, {"sets", micro_sets}, {"p_kPa", r.sweep->p_kPa},
-                  {"side_m", r.sweep->side_m}, {"rate_per_s", r.sweep->rate_per_s}, {"tests", r.sweep->tests()}};
+                  {"seeds", r.sweep->seeds}, {"tension_sets", tension_sets}, {"side_m", r.sweep->side_m}, {"rate_per_s", r.sweep->rate_per_s}, {"tests", r.sweep->tests()}};
   }
   if (r.jobs)
     j["jobs"] = {{"total", r.jobs->total}, {"cached", r.jobs->cached}, {"done", r.jobs->done},
@@ -216,6 +243,18 @@ CalibrationRecord read_calibration_record(const std::string& text, const std::st
                                   p.number("inertial_number_max"), p.integer("discs"), p.number("wall_time_s")});
     r.sets.push_back(std::move(s));
   }
+  if (top.has("tension_tests"))
+    for (const Fields& f : top.objects("tension_tests"))
+      r.tension_tests.push_back({f.number("tan_phi_mu"), f.number("c_mu_N_per_m"), f.integer("seed"), f.boolean("peaked"),
+                                 f.number("sigma_t_kPa"), f.number_or_null("c_kPa"),
+                                 f.number_or_null("tension_over_cohesion")});
+  if (top.has("tension_law")) {
+    const Fields f = top.object("tension_law");
+    r.tension_law = CalibrationRecord::TensionLaw{f.text("status"), f.text("message"), f.number_or_null("A"),
+                                                  f.number_or_null("B")};
+    for (const Fields& b : top.objects("tension_bands"))
+      r.tension_bands.push_back({b.number("phi_deg"), b.number("tan_phi_mu"), b.number("tension_over_cohesion"), b.interval("ci")});
+  }
   r.commit = top.text("commit");
   r.settings = top.text("settings");
   if (top.has("sweep")) {
@@ -223,6 +262,12 @@ CalibrationRecord read_calibration_record(const std::string& text, const std::st
     Sweep sw;
     for (const Fields& m : s.objects("sets")) sw.sets.push_back({m.number("tan_phi_mu"), m.number_renamed("c_mu_N_per_m", "c_mu_N")});
     sw.p_kPa = s.numbers("p_kPa", std::numeric_limits<double>::quiet_NaN());
+    if (s.has("tension_sets"))
+      for (const Fields& m : s.objects("tension_sets")) sw.tension_sets.push_back({m.number("tan_phi_mu"), m.number("c_mu_N_per_m")});
+    if (s.has("seeds")) {  // records before it: one specimen, seed 1
+      sw.seeds.clear();
+      for (double v : s.numbers("seeds", std::numeric_limits<double>::quiet_NaN())) sw.seeds.push_back(static_cast<std::uint64_t>(v));
+    }
     sw.side_m = s.number("side_m");
     sw.rate_per_s = s.number("rate_per_s");
     sw.name = s.text("name");

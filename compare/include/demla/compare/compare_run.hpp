@@ -55,6 +55,8 @@ struct CompareRequest {
   std::vector<std::filesystem::path> ladder_add;  // reports (report.json) of comparisons made elsewhere, as rungs
   double tension_over_cohesion = 0.0;        // T / c of the LA reference with a tension cut-off (0: none;
                                              //   CompareSettings)
+  std::filesystem::path calibration;         // the calibration that judges the runs (judged_calibration;
+                                             //   empty: the scene's)
   int packings = 1;                          // packings of the cliff (the file's seed, then the next
                                              //   ones), judged together (verdict.hpp); not with ladder
   int workers = 1;                           // ladder or packing runs at once

@@ -106,6 +106,23 @@ nlohmann::json mechanism_json(const la::Mechanism& m, double height_m);
 // calibration file's (relative difference above 1e-9: the two were not written together).
 nlohmann::json calibration_band(const std::string& calibration_source, double tan_phi_mu);
 
+// The calibration a run is judged with. A run's micro parameters come from the scene's
+// calibration (cliff.calibration); another calibration (`demla calibrate --sweep fine`: the
+// laws measured near the cliff's friction) can say better what macro material those micro
+// parameters are: its phi at the run's tan(phi_mu), and its c per c_mu there over the scene
+// calibration's (c_factor, on every DEM cohesion). The run is unchanged. An empty file: the
+// scene's calibration, phi the scene's, factor 1. Throws std::runtime_error naming the file
+// when it cannot be read or cannot map the run's friction.
+struct Judging {
+  std::string file;       // the calibration file (the scene's when none is given)
+  double phi_deg = 0.0;   // the macro phi the LA references use
+  double c_factor = 1.0;  // DEM c / (gamma H): judged = c_factor x the run's
+};
+Judging judged_calibration(const dem::CliffSpec& spec, double tan_phi_mu, const std::string& calibration_file);
+// T / c of the judging calibration at tan_phi_mu (its tension law, `demla calibrate --sweep
+// fine`); std::runtime_error naming the file when it has none.
+double tension_over_cohesion_of(const Judging& judging, double tan_phi_mu);
+
 // The LA's L window of each failure of the pure sequence in a report (la.failures[].
 // L_over_H_window): the retreats of the mechanisms within this fraction of the critical c.
 inline constexpr double kLWindowFraction = 0.01;
@@ -116,8 +133,12 @@ struct CompareSettings {
   // The DEM's macro tensile strength over its macro cohesion, T / c (`demla tension` on the
   // calibration specimen): a third reference, the LA with a crack of the most critical depth
   // formed against a tension cut-off T = this x c at each failure (report "la_tension_cutoff").
-  // 0: none. A reference setting: the DEM runs do not depend on it.
+  // 0: none; NaN: the T / c law of the calibration the run is judged with, at its friction
+  // (tension_over_cohesion_of). A reference setting: the DEM runs do not depend on it.
   double tension_over_cohesion = 0.0;
+  // The calibration that judges the run (judged_calibration; empty: the scene's). A reference
+  // setting too: the DEM runs do not depend on it.
+  std::string calibration;
   la::SearchOptions search;       // of both LA references
 };
 

@@ -10,6 +10,7 @@
 // number as the paper's K3 in m^-2 and as the record's key K3_per_m2). Why, and the fixed-
 // network derivation: docs/design.md, "The calibration's mathematics".
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -142,6 +143,28 @@ struct LawBand {
 LawBand friction_law_band(const FrictionLaw& law, double tan_phi_mu);
 LawBand cohesion_law_band(const CohesionLaw& law, double tan_phi_mu);
 
+// T / c = A tan(phi_mu)^B: the macro tensile strength over the macro cohesion of the same
+// micro set (a direct tension test's sigma_t over the cohesion law's c of its c_mu), fitted in
+// logs as the cohesion law is: ln(T/c) = ln A + B ln tan(phi_mu). With bonds of tensile
+// strength c_mu / tan(phi_mu) and c proportional to c_mu / tan^K4, T / c goes as tan^(K4 - 1)
+// when the tension test breaks bonds in tension: B near K4 - 1. One point per test (seeds and
+// cohesions together: T / c does not depend on c_mu below c_lim). Refusals as the cohesion
+// law's (ratio or tan_phi_mu <= 0 or non-finite; fewer than 2 points; one tan_phi_mu only).
+struct TensionPoint {
+  double tan_phi_mu = 0.0;
+  double c_mu_N_per_m = 0.0;
+  double tension_over_cohesion = 0.0;
+};
+struct TensionLaw {
+  FitStatus status = FitStatus::too_few_points;
+  std::string message;
+  LineFit line;                  // x = ln tan(phi_mu), y = ln(T / c)
+  double A = 0.0, B = 0.0;
+};
+TensionLaw fit_tension_law(const std::vector<TensionPoint>& points, double level = 0.95);
+// T / c at tan_phi_mu with its interval (exp() of the log line's, as cohesion_law_band).
+LawBand tension_law_band(const TensionLaw& law, double tan_phi_mu);
+
 // ---------------------------------------------------------------------------------------
 // 3. c_lim at one tan_phi_mu, from the envelopes of several c_mu at it; the reference is the
 // smallest c_mu's (the paper: unbonded). CRITERION: c_mu_j's envelope is parallel when
@@ -206,6 +229,10 @@ struct Calibration {
   // c_lim_Pa is then their minimum (the paper's conservative value) and c_lim_at() the one the
   // maps use at a given friction.
   std::vector<FrictionSetCLim> c_lim_by_friction;
+  // T / c = tension_A tan(phi_mu)^tension_B (TensionLaw; optional: NaN when the sweep had no
+  // tension test): the DEM's tensile strength that the LA's tension cut-off takes.
+  double tension_A = std::numeric_limits<double>::quiet_NaN();
+  double tension_B = std::numeric_limits<double>::quiet_NaN();
   std::string commit;            // provenance: the commit that produced it
   std::string settings;          // provenance: the sweep's settings (one line)
 };
@@ -226,6 +253,9 @@ Calibration make_calibration(const FrictionLaw& friction, const CohesionLaw& coh
 // nearest set outside their range), so a cohesion is not refused at a friction whose
 // envelopes stay parallel further than the low-friction sets' (docs/measurements/calibration.md).
 double c_lim_at(const Calibration& cal, double tan_phi_mu);
+
+// T / c of the calibration at tan_phi_mu (tension_A tan^tension_B); NaN when it has none.
+double tension_over_cohesion_at(const Calibration& cal, double tan_phi_mu);
 
 enum class MapStatus {
   ok = 0,

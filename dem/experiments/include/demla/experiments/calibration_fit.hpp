@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "demla/experiments/biaxial_record.hpp"
@@ -29,11 +30,14 @@ struct BiaxialTestFiles {
   std::filesystem::path record, series, snapshot;
 };
 
-// The sweep: the full one (the paper's 130 tests: 26 micro sets x 5 pressures, with our
-// cohesions, docs/measurements/calibration.md) or the quick one (27 tests); a side_m or
-// rate_per_s > 0 replaces the sweep's (0.2 m, 0.2 /s).
-Sweep calibration_sweep(bool quick, double side_m = 0.0, double rate_per_s = 0.0);
-// Its tests, micro sets in order, pressures inner: unbonded, or DF bonds at c_mu.
+// The sweeps by name: "full" (the paper's 130 tests: 26 micro sets x 5 pressures, with our
+// cohesions, docs/measurements/calibration.md), "quick" (27 tests) or "fine" (250 tests: 25
+// micro sets over tan(phi_mu) 0.25-0.35, 5 pressures, 2 specimens: the laws near the cliff's
+// friction); a side_m or rate_per_s > 0 replaces the sweep's (0.2 m, 0.2 /s). Throws
+// std::invalid_argument for another name.
+std::span<const char* const> sweep_names();
+Sweep calibration_sweep(std::string_view name, double side_m = 0.0, double rate_per_s = 0.0);
+// Its tests, micro sets in order, then specimens, pressures inner: unbonded, or DF bonds at c_mu.
 std::vector<BiaxialTestRequest> sweep_tests(const Sweep& sweep);
 // The provenance line of a sweep run here ("sweep quick (9 micro sets x 3 pressures = 27 tests), ...").
 std::string sweep_settings(const Sweep& sweep);
@@ -46,6 +50,21 @@ struct SweepTest {
 // The records of these files, in order (RecordError naming the file).
 std::vector<SweepTest> load_sweep_tests(const std::vector<std::filesystem::path>& files);
 
+// The direct tension tests of a sweep (its tension_sets on each specimen) as `demla tension`
+// runs them, every option given (the calibration "paper": the test's own T / c is not used,
+// the fit divides by its own cohesion law).
+std::vector<BiaxialTestRequest> sweep_tension_tests(const Sweep& sweep);
+// One tension test as the fit reads it (`demla tension --result FILE`, schema demla.tension/1).
+struct TensionResult {
+  double tan_phi_mu = 0.0, c_mu_N_per_m = 0.0;
+  std::int64_t seed = 1;
+  bool peaked = false;
+  double sigma_t_kPa = 0.0;
+  std::string file;
+};
+// The records of these files, in order (RecordError naming the file).
+std::vector<TensionResult> load_tension_results(const std::vector<std::filesystem::path>& files);
+
 // ---- The fit -------------------------------------------------------------------------------
 // The rules (fit_calibration):
 //  - an envelope per micro set over all its tests, flagged ones in (quasi-static check failed;
@@ -56,7 +75,9 @@ std::vector<SweepTest> load_sweep_tests(const std::vector<std::filesystem::path>
 //  - per friction set the slope of c on c_mu over the unbonded set and the cohesive sets within
 //    its c_lim (all of them when all stay parallel), then c / c_mu = K3 / tan^K4 through the
 //    slopes (paper figure 16); the pointwise fit over the cohesive sets beside it;
-//  - Table III: the paper's 16 targets (phi, c) mapped with our laws and the paper's.
+//  - Table III: the paper's 16 targets (phi, c) mapped with our laws and the paper's;
+//  - T / c per tension test: its sigma_t over the fitted laws' c of its micro set; the law
+//    T / c = A tan^B through the peaked ones (fit_tension_law), into the Calibration.
 struct CalibrationFit {
   struct Set {
     double tan_phi_mu = 0, c_mu_N_per_m = 0;
@@ -92,10 +113,18 @@ struct CalibrationFit {
   Calibration calibration;  // commit and settings as given
   std::vector<TableRow> table_iii;
   std::vector<double> band_phi_deg;  // the laws' bands at these macro phi: Table III's, then the extra ones
+  struct TensionTest {
+    TensionResult result;
+    double c_Pa = 0.0;                  // the fitted laws' c of its (tan_phi_mu, c_mu); NaN: not mapped
+    double tension_over_cohesion = 0.0; // sigma_t / c_Pa; NaN: not mapped
+  };
+  std::vector<TensionTest> tension_tests;
+  TensionLaw tension;                   // status too_few_points with no tension test
 };
 
 CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::string& commit,
-                               const std::string& settings, const std::vector<double>& extra_band_phi_deg = {});
+                               const std::string& settings, const std::vector<double>& extra_band_phi_deg = {},
+                               const std::vector<TensionResult>& tension = {});
 
 // The laws' bands (friction_law_band, cohesion_law_band) at each of band_phi_deg: the
 // tan(phi_mu) our friction law gives for it, the band of phi there and of c / c_mu. None
@@ -103,6 +132,7 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
 struct LawBandRow {
   double phi_deg = 0, tan_phi_mu = 0;
   LawBand phi, c_per_c_mu;
+  LawBand tension_over_cohesion;  // NaN without a tension law
 };
 std::vector<LawBandRow> law_band_rows(const CalibrationFit& fit);
 
@@ -137,8 +167,10 @@ std::span<const char* const> calibration_output_files();
 std::vector<std::string> write_calibration_outputs(const std::filesystem::path& dir, const CalibrationFit& fit,
                                                    const std::string& record_text);
 
-// The calibration the cliff uses (`demla calibrate --write-data DIR`): DIR/demla.txt (to_text,
-// read by load_calibration_file) and DIR/demla.json (record_text), written atomically.
-void write_calibration_data(const std::filesystem::path& dir, const CalibrationFit& fit, const std::string& record_text);
+// A calibration as data (`demla calibrate --write-data DIR`): DIR/STEM.txt (to_text, read by
+// load_calibration_file) and DIR/STEM.json (record_text), written atomically. "demla": the
+// full sweep's, the one the cliff uses; "demla-fine": the fine sweep's, that compare judges with.
+void write_calibration_data(const std::filesystem::path& dir, const CalibrationFit& fit, const std::string& record_text,
+                            const std::string& stem = "demla");
 
 }  // namespace demla::dem::calibration

@@ -25,14 +25,19 @@ struct MicroSet {
   bool operator==(const MicroSet&) const = default;
 };
 
-// A sweep: every micro set at every confining pressure, on one specimen size and rate.
+// A sweep: every micro set at every confining pressure on each specimen (a generation seed),
+// on one specimen size and rate.
 struct Sweep {
   std::vector<MicroSet> sets;
   std::vector<double> p_kPa;
+  std::vector<std::uint64_t> seeds = {1};
+  // Micro sets also pulled in direct tension (`demla tension`), on each specimen: T / c.
+  std::vector<MicroSet> tension_sets;  // the specimens of each set; a set's envelope takes all their tests
   double side_m = 0.2;
   double rate_per_s = 0.2;
   std::string name;
-  std::size_t tests() const { return sets.size() * p_kPa.size(); }
+  std::size_t tests() const { return sets.size() * p_kPa.size() * seeds.size(); }  // biaxial
+  std::size_t tension_tests() const { return tension_sets.size() * seeds.size(); }
   bool operator==(const Sweep&) const = default;
 };
 
@@ -116,6 +121,28 @@ struct CalibrationRecord {
     bool operator==(const LawBand&) const = default;
   };
 
+  // One direct tension test of the sweep (`demla tension`): its sigma_t, and T / c over the
+  // fit's own cohesion law at its micro set.
+  struct TensionTest {
+    double tan_phi_mu = 0.0, c_mu_N_per_m = 0.0;
+    std::int64_t seed = 1;
+    bool peaked = false;
+    double sigma_t_kPa = 0.0;
+    std::optional<double> c_kPa, tension_over_cohesion;  // null: the laws do not map its c_mu
+    bool operator==(const TensionTest&) const = default;
+  };
+  // T / c = A tan(phi_mu)^B through the tension tests, and its band at each law_bands phi.
+  struct TensionLaw {
+    std::string status, message;
+    std::optional<double> A, B;  // null unless status is "ok"
+    bool operator==(const TensionLaw&) const = default;
+  };
+  struct TensionBand {
+    double phi_deg = 0.0, tan_phi_mu = 0.0, tension_over_cohesion = 0.0;
+    Interval ci;
+    bool operator==(const TensionBand&) const = default;
+  };
+
   double K1_deg = 0.0;
   Interval K1_ci_deg;
   double K2 = 0.0;
@@ -136,6 +163,9 @@ struct CalibrationRecord {
   std::vector<TableRow> table_iii;
   std::vector<LawBand> law_bands;  // empty (absent) in records written before the bands
   std::vector<Set> sets;
+  std::vector<TensionTest> tension_tests;  // empty (absent): no tension test in the sweep
+  std::optional<TensionLaw> tension_law;   // absent with no tension test
+  std::vector<TensionBand> tension_bands;
   std::string commit, settings;
   std::optional<Sweep> sweep;        // from a sweep run here (not from --collect)
   std::optional<JobsSummary> jobs;
