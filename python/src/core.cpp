@@ -436,7 +436,8 @@ std::string compare_run(const fs::path& scene, const fs::path& out, const std::s
                         std::optional<std::uint32_t> failures, int threads, const std::vector<std::string>& set,
                         const std::vector<fs::path>& gates, bool figures, bool ladder,
                         const std::vector<double>& ladder_lambdas, int ladder_seeds, bool ladder_settings, int packings,
-                        double tension_over_cohesion, int workers, const std::string& emit_jobs, const std::string& exe, const std::string& version,
+                        double tension_over_cohesion, const std::string& calibration, int workers,
+                        const std::string& emit_jobs, const std::string& exe, const std::string& version,
                         const py::object& progress) {
   compare::CompareRequest rq;
   rq.scene = scene;
@@ -454,6 +455,7 @@ std::string compare_run(const fs::path& scene, const fs::path& out, const std::s
   rq.ladder_settings = ladder_settings;
   rq.packings = packings;
   rq.tension_over_cohesion = tension_over_cohesion;
+  rq.calibration = calibration;
   rq.workers = workers;
   rq.emit_jobs = emit_jobs;
   rq.exe = exe;
@@ -528,6 +530,6 @@ PYBIND11_MODULE(_core, m) {
   m.def("compare", &compare_run, py::arg("scene"), py::arg("out"), py::arg("cache"), py::arg("lambda_"),
         py::arg("failures"), py::arg("threads"), py::arg("set"), py::arg("gates"), py::arg("figures"),
         py::arg("ladder"), py::arg("ladder_lambdas"), py::arg("ladder_seeds"), py::arg("ladder_settings"),
-        py::arg("packings"), py::arg("tension_over_cohesion"), py::arg("workers"), py::arg("emit_jobs"), py::arg("exe"), py::arg("version"), py::arg("progress"));
+        py::arg("packings"), py::arg("tension_over_cohesion"), py::arg("calibration"), py::arg("workers"), py::arg("emit_jobs"), py::arg("exe"), py::arg("version"), py::arg("progress"));
   m.def("data_dir", [] { return dem::project_data_dir().string(); });
 }

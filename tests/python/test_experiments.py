@@ -44,6 +44,9 @@ def test_experiment_errors_name_the_key(tmp_path):
     with pytest.raises(demla.InputError) as e:
         demla.compare.run("cliff-uniform-small", tmp_path / "c", gates=["no-such-gates"])
     assert e.value.key == "gates"
+    with pytest.raises(demla.InputError) as e:
+        demla.compare.run("cliff-uniform-small", tmp_path / "c", calibration="no-such-calibration")
+    assert e.value.key == "calibration"
 
 
 def test_a_dask_ladder_equals_the_command_lines_ladder(tmp_path, exe, data):
