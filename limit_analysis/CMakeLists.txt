@@ -1,5 +1,5 @@
 # demla::la — log-spiral upper-bound limit analysis of cliffs and slopes.
-# Depends on Eigen (public: points in the API), Boost.Math (root brackets, private) and NLopt
+# Depends on Eigen (public: points in the API), Boost.Math (root brackets and the field quadrature, private) and NLopt
 # (only inside src/optimizer_nlopt.cpp, never in a public header); must not depend on demla::dem
 # (numbers as text: the shared header-only demla::text).
 demla_add_library(demla_la ALIAS demla::la SOURCES
@@ -12,5 +12,7 @@ demla_add_library(demla_la ALIAS demla::la SOURCES
   src/critical.cpp
   src/sequence.cpp
   src/window.cpp
-  src/practice.cpp)
+  src/practice.cpp
+  src/fronts.cpp
+  src/fronts_sequence.cpp)
 target_link_libraries(demla_la PUBLIC Eigen3::Eigen PRIVATE demla::text Boost::headers NLopt::nlopt Threads::Threads)

@@ -125,7 +125,11 @@ MechanismTrial trial_at(const Profile& profile, double tan_phi, const Box& b, bo
   const double upper_x = profile.crest_m().x() + std::min(ratio * depth, 0.999 * room_top);
   const double span = b.min_span * std::pow(b.max_span / b.min_span, x[2]);
   if (b.cracked) return make_cracked_mechanism(profile, lower, upper_x, span, tan_phi, b.kh, b.crack);
-  return make_mechanism(profile, lower, upper_x, span, tan_phi, b.kh);
+  if (b.dissipation == nullptr) return make_mechanism(profile, lower, upper_x, span, tan_phi, b.kh);
+  // In a cohesion field: c_ref / gamma = work moment / integral of (c / c_ref) r^2 dtheta.
+  MechanismTrial t = make_mechanism(profile, lower, upper_x, span, tan_phi, b.kh);
+  if (t.admissible()) t.mechanism.c_over_gamma_m = t.mechanism.work_moment_m3 / (*b.dissipation)(t.mechanism);
+  return t;
 }
 
 }  // namespace detail
@@ -256,8 +260,9 @@ namespace {
 
 // One attempt over all passes, in units of the profile's height.
 void search(const Profile& profile, double tan_phi, const SearchOptions& options, const Optimizer& optimizer,
-            double shrink, double grow, CriticalResult& res) {
-  const Box box = box_for(profile, tan_phi, options, shrink, grow);
+            double shrink, double grow, const DissipationField* dissipation, CriticalResult& res) {
+  Box box = box_for(profile, tan_phi, options, shrink, grow);
+  box.dissipation = dissipation;
   std::vector<std::array<double, 3>> toe_seeds;
   if (profile.is_straight() && tan_phi > 0.0) {
     // Culmann's plane wedge through the toe (face angle beta, plane at (beta + phi) / 2; under
@@ -441,8 +446,12 @@ CriticalResult critical_over_crack_depths(const Profile& profile_m, double tan_p
 
 }  // namespace
 
-CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi, double reference_height_m,
-                                       const SearchOptions& options) {
+namespace {
+
+// The search of find_critical_mechanism, with the closed-form dissipation (dissipation null) or a
+// cohesion field's.
+CriticalResult critical_search(const Profile& profile_m, double tan_phi, double reference_height_m,
+                               const SearchOptions& options, const DissipationField* dissipation) {
   options.validate();
   if (!(tan_phi >= 0.0) || !std::isfinite(tan_phi)) detail::throw_invalid("tan_phi", tan_phi, ">= 0 and finite");
   if (!(reference_height_m > 0.0) || !std::isfinite(reference_height_m))
@@ -475,7 +484,7 @@ CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi,
       const Profile& base_m = long_m ? *long_m : profile_m;
       const Profile profile = h == 1.0 ? base_m : base_m.scaled(1.0 / h);
       CriticalResult level;
-      search(profile, tan_phi, options, *optimizer, std::pow(10.0, attempt), grow, level);
+      search(profile, tan_phi, options, *optimizer, std::pow(10.0, attempt), grow, dissipation, level);
       res.evaluations += level.evaluations;
       if (long_m) longest = long_m;
       final_grow = grow;
@@ -518,7 +527,8 @@ CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi,
     // to a finite value (deep_circle_c_over_gammaH): when no finite mechanism found needs as
     // much, that limit is the supremum, approached but never reached. A friction so small that
     // a spiral grows by less than rounding over half a turn makes circles too.
-    if (tan_phi * std::numbers::pi < std::numeric_limits<double>::epsilon() && options.kh == 0.0) {
+    if (dissipation == nullptr && tan_phi * std::numbers::pi < std::numeric_limits<double>::epsilon() &&
+        options.kh == 0.0) {
       const double deep = deep_circle_c_over_gammaH(profile_m.height_m() / h);
       if (deep > res.c_over_gammaH) {
         res.extent = Extent::infinite_size;
@@ -535,6 +545,22 @@ CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi,
   if (h != 1.0 && res.found) res.mechanism = scaled(res.mechanism, h);
   res.crack_depth_over_H = res.found ? res.mechanism.crack_depth_m / h : 0.0;
   return res;
+}
+
+}  // namespace
+
+CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi, double reference_height_m,
+                                       const SearchOptions& options) {
+  return critical_search(profile_m, tan_phi, reference_height_m, options, nullptr);
+}
+
+CriticalResult find_critical_mechanism(const Profile& profile_m, double tan_phi, double reference_height_m,
+                                       const SearchOptions& options, const DissipationField& dissipation) {
+  if (options.crack.mode != CrackMode::none)
+    throw std::invalid_argument("search.crack.mode = " + std::string(to_string(options.crack.mode)) +
+                                ": must be none with a cohesion field (cracked mechanisms are not supported in a field)");
+  if (!dissipation) throw std::invalid_argument("dissipation: must be a callable field");
+  return critical_search(profile_m, tan_phi, reference_height_m, options, &dissipation);
 }
 
 double deep_circle_c_over_gammaH(double height_over_H) {

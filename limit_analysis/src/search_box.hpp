@@ -22,6 +22,9 @@ struct Box {
   double grow = 1.0;
   bool cracked = false;  // every mechanism is make_cracked_mechanism's with this crack (metres)
   CrackSpec crack;
+  // A cohesion field (critical.hpp, DissipationField): every admissible mechanism's
+  // c_over_gamma_m is its work moment over the field's dissipation; null: the closed form.
+  const DissipationField* dissipation = nullptr;
 };
 
 Box box_for(const Profile& profile, double tan_phi, const SearchOptions& o, double shrink, double grow = 1.0);

@@ -8,12 +8,17 @@
 #include <stdexcept>
 #include <string>
 
+#include "sequence_steps.hpp"
 #include "validate.hpp"
 
 namespace demla::la {
 namespace {
 
 constexpr double deg = std::numbers::pi / 180.0;
+
+}  // namespace
+
+namespace detail {
 
 // Lengthens the top piece so that the search box behind the crest stays on it.
 Profile with_top_room(const Profile& p, double needed_m) {
@@ -50,7 +55,12 @@ bool finite_mechanism(const Mechanism& m) {
          std::isfinite(m.first_moment_m3) && std::isfinite(m.dissipation_m2) && std::isfinite(m.c_over_gamma_m);
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::finite_mechanism;
+using detail::trimmed;
+using detail::with_front_room;
+using detail::with_top_room;
 
 bool face_needs_cohesion(double phi_deg, double beta_deg, double kh) {
   return beta_deg + std::atan(kh) / deg > phi_deg;
@@ -99,6 +109,8 @@ std::string_view to_string(StopReason r) {
     case StopReason::numerical_trouble: return "numerical_trouble";
     case StopReason::infinite_mechanism: return "infinite_mechanism";
     case StopReason::unbounded_cohesion: return "unbounded_cohesion";
+    case StopReason::cohesionless_layer: return "cohesionless_layer";
+    case StopReason::no_failure_by_horizon: return "no_failure_by_horizon";
   }
   return "unknown";
 }

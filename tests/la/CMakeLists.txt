@@ -12,6 +12,8 @@ demla_add_test(demla_la_tests
     test_sequence.cpp
     test_practice.cpp
     test_window.cpp
+    test_fronts.cpp
+    test_fronts_sequence.cpp
   LIBS demla::la Boost::headers
   PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/limit_analysis/src)
 

@@ -9,6 +9,7 @@
 // largest box is flagged (at_search_bound); the supremum may lie at infinity (phi = 0, kh = 0)
 // or nowhere finite (kh > tan(phi)): Extent. The search in full: docs/design.md, "The
 // critical-mechanism search as built".
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -121,6 +122,22 @@ struct CriticalResult {
 // reference_height_m: the H of c / (gamma H) (the original cliff height); tan_phi >= 0.
 CriticalResult find_critical_mechanism(const Profile& profile, double tan_phi, double reference_height_m,
                                        const SearchOptions& options);
+
+// The dissipation per unit reference cohesion c_ref and unit angular velocity of a cohesion that
+// varies in space (fronts.hpp, field_r2_integral): called with a mechanism in units of the
+// reference height H (the search's units), it returns the integral of (c / c_ref) r^2 dtheta
+// along its spiral in units of H^2 (> 0 where c > 0 somewhere on the spiral).
+using DissipationField = std::function<double(const Mechanism& mechanism_over_H)>;
+
+// The same search with the dissipation of a cohesion field: c_over_gammaH is then the reference
+// cohesion c_ref / (gamma H) at which the profile fails, max over mechanisms of work moment /
+// (H * field dissipation), and each mechanism's c_over_gamma_m is c_ref / gamma (its
+// dissipation_m2 stays the closed-form integral of r^2 dtheta). No deep-circle limit is taken
+// (Extent::infinite_size is never returned); cracks are refused (search.crack.mode must be
+// none: std::invalid_argument). With the dissipation of a uniform field, c_ref times the
+// closed form, the result is find_critical_mechanism's above (to rounding).
+CriticalResult find_critical_mechanism(const Profile& profile, double tan_phi, double reference_height_m,
+                                       const SearchOptions& options, const DissipationField& dissipation);
 
 // The supremum of c / (gamma H) over circles (phi = 0, kh = 0) growing without bound under a
 // profile whose top lies height_over_H above its front ground: the work of the soil above the

@@ -48,6 +48,9 @@ enum class StopReason {
   infinite_mechanism,       // the next failure is a mechanism of unbounded size (phi = 0: a circle
                             //   deepening without bound): SequenceResult::unbounded_failure
   unbounded_cohesion,       // kh > tan(phi): the level ground itself fails, no cohesion holds it
+  cohesionless_layer,       // (in time, fronts_sequence.hpp) a cohesionless layer on a face steeper
+                            //   than phi: ravelling, not a wedge
+  no_failure_by_horizon,    // (in time) the field leaves the slope standing up to the time horizon
 };
 std::string_view to_string(StopReason reason);
 
