@@ -1,6 +1,7 @@
 // `demla bound --phi-deg PHI [--beta-deg 90] [--height-m H] [--unit-weight-kN-m3 G]
 //              [--cohesion-kPa C] [--solve cohesion|factor|height] [--failures N] [--kh K]
-//              [--L-window F] [--crack-depth-over-H D | --crack open] [--tension-cutoff-kPa T] [--chart] [--threads T] [--scene FILE] [--json] [--out DIR]`:
+//              [--L-window F] [--crack-depth-over-H D | --crack open] [--tension-cutoff-kPa T] [--chart] [--threads T] [--scene FILE] [--json] [--out DIR]`
+//              [--fronts-c-ini-kPa C --fronts-vD-per-yr V [--fronts-vx-m-per-yr VX] [--fronts-vy-m-per-yr VY]]:
 // the standalone log-spiral upper-bound calculator (compare/bound_report.hpp: what it computes
 // and writes). The critical cohesion and, with --failures N, the successive failures under
 // uniform weathering with strong erosion; --cohesion-kPa C gives the factor of safety F and the
@@ -9,17 +10,24 @@
 // Output: a table on stdout, or with --json the record; --out DIR writes the record's files and
 // its figure (gnuplot; without it one line says so and the JSON/CSV stay). A factor-of-safety
 // run prints the weathering table only with --failures. Bad input: one line naming the option
-// (or the --scene file's line and key) and its range, exit 2.
+// (or the --scene file's line and key) and its range, exit 2. With the weathering fronts
+// (--fronts-*, limit_analysis fronts_sequence.hpp) it prints per failure the time in years and
+// L/H, and a cohesionless layer's onset and retreat rates when the run ends on one.
 #include <cstdio>
 #include <functional>
 #include <limits>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include <nlohmann/json.hpp>
+
 #include "demla/compare/bound_report.hpp"
+#include "demla/la/fronts_sequence.hpp"
+#include "demla/text/number.hpp"
 
 namespace demla::app {
 
@@ -42,6 +50,12 @@ struct BoundOptions {
   std::optional<double> crack_depth_over_H;  // --crack-depth-over-H D: a crack of that depth
   std::string crack;                         // --crack open: of the most critical depth
   std::optional<double> tension_cutoff_kPa;  // --tension-cutoff-kPa T: formed against a cut-off
+  // Weathering fronts (limit_analysis fronts.hpp): with them, the failures in time.
+  std::optional<double> fronts_c_ini_kPa;    // --fronts-c-ini-kPa: the intact cohesion
+  std::optional<double> fronts_vx_m_per_yr;  // --fronts-vx-m-per-yr: the vertical front's speed (0 if left out)
+  std::optional<double> fronts_vy_m_per_yr;  // --fronts-vy-m-per-yr: the horizontal front's speed (0 if left out)
+  std::optional<double> fronts_vD_per_yr;    // --fronts-vD-per-yr: the damage rate
+  bool fronts() const { return fronts_c_ini_kPa || fronts_vx_m_per_yr || fronts_vy_m_per_yr || fronts_vD_per_yr; }
   bool json = false;
   std::string out;
   // The keys a --scene file set (the command line did not override), each with where it
@@ -129,6 +143,27 @@ const std::vector<BoundKey>& bound_keys() {
          return a.add_option("--tension-cutoff-kPa", o.tension_cutoff_kPa, h);
        },
        [](BoundOptions& o, const std::string& t) { o.tension_cutoff_kPa = to_double(t); }, finite_in(0, false, inf, true)},
+      {"--fronts-c-ini-kPa", "fronts_c_ini_kPa",
+       "Weathering fronts (the paper's section 5.4): the intact cohesion c_ini (kPa); with the fronts the failures "
+       "come in time (years), needs --height-m and --unit-weight-kN-m3",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--fronts-c-ini-kPa", o.fronts_c_ini_kPa, h); },
+       [](BoundOptions& o, const std::string& t) { o.fronts_c_ini_kPa = to_double(t); }, finite_in(0, true, inf, true)},
+      {"--fronts-vx-m-per-yr", "fronts_vx_m_per_yr",
+       "Weathering fronts: the vertical front's speed vx (m/yr) inwards from the original face (default 0)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--fronts-vx-m-per-yr", o.fronts_vx_m_per_yr, h);
+       },
+       [](BoundOptions& o, const std::string& t) { o.fronts_vx_m_per_yr = to_double(t); }, finite_in(0, false, inf, true)},
+      {"--fronts-vy-m-per-yr", "fronts_vy_m_per_yr",
+       "Weathering fronts: the horizontal front's speed vy (m/yr) down from the original top (default 0)",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) {
+         return a.add_option("--fronts-vy-m-per-yr", o.fronts_vy_m_per_yr, h);
+       },
+       [](BoundOptions& o, const std::string& t) { o.fronts_vy_m_per_yr = to_double(t); }, finite_in(0, false, inf, true)},
+      {"--fronts-vD-per-yr", "fronts_vD_per_yr",
+       "Weathering fronts: the damage rate vD (1/yr); the ramps are vx / vD and vy / vD wide",
+       [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_option("--fronts-vD-per-yr", o.fronts_vD_per_yr, h); },
+       [](BoundOptions& o, const std::string& t) { o.fronts_vD_per_yr = to_double(t); }, finite_in(0, true, inf, true)},
       {"--chart", "chart", "Stability chart gamma H / c over --phi-deg A:B:STEP x --beta-deg A:B:STEP",
        [](CLI::App& a, BoundOptions& o, const std::string& h) { return a.add_flag("--chart", o.chart, h); },
        [](BoundOptions& o, const std::string& t) { o.chart = t == "true"; }, CLI::IsMember({"true", "false"})},
@@ -223,7 +258,126 @@ void run_chart(const BoundOptions& o) {
     write_out(o, "chart", [&] { return compare::write_bound_chart_outputs(o.out, chart, record); });
 }
 
+// The fronts' table: one row per failure (time in years, L/H), then how the run ended.
+std::string fronts_table(const la::FrontsScene& scene, const la::TimedSequenceResult& r) {
+  using text::significant;
+  const la::WeatheringFronts& f = scene.fronts;
+  std::string t = "weathering fronts: c_ini = " + significant(f.c_ini_Pa / 1e3) + " kPa, vx = " +
+                  significant(f.vx_m_per_yr) + " m/yr, vy = " + significant(f.vy_m_per_yr) + " m/yr, vD = " +
+                  significant(f.vD_per_yr) + " /yr (delta_x = " + significant(f.delta_x_m()) + " m, delta_y = " +
+                  significant(f.delta_y_m()) + " m); c_ini/(gamma H) = " +
+                  significant(f.c_ini_Pa / (scene.cliff.unit_weight_N_per_m3 * scene.cliff.height_m)) + "\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%7s  %14s  %8s  %13s  %12s  %s\n", "failure", "time_yr", "L/H", "block_area/H2",
+                "mean_c/c_ini", "cascade");
+  t += line;
+  for (const la::TimedFailure& x : r.failures) {
+    std::snprintf(line, sizeof line, "%7d  %14.6g  %8.4f  %13.5g  %12.4f  %s\n", x.index, x.time_yr, x.L_over_H,
+                  x.block_area_over_H2, x.mean_relative_cohesion, x.cascade ? "yes" : "no");
+    t += line;
+  }
+  if (r.cohesionless_layer) {
+    const la::CohesionlessLayer& c = *r.cohesionless_layer;
+    t += "cohesionless layer at t = " + significant(c.onset_time_yr) + " yr at (" + significant(c.point_m.x()) + ", " +
+         significant(c.point_m.y()) + ") m, L/H = " + significant(c.L_over_H) +
+         ": ravelling (scratch), not a wedge; the face retreats at " + significant(c.face_retreat_rate_m_per_yr) +
+         " m/yr, the crest at " + significant(c.crest_retreat_rate_m_per_yr) + " m/yr\n";
+  }
+  t += "stop: " + std::string(la::to_string(r.stop)) + ": " + r.stop_message + "\n";
+  t += "wall time " + significant(r.wall_time_s) + " s, " + std::to_string(r.searches) + " searches, " +
+       std::to_string(r.evaluations) + " evaluations\n";
+  return t;
+}
+
+std::string fronts_record(const la::FrontsScene& scene, const la::TimedSequenceResult& r) {
+  nlohmann::ordered_json j;
+  const la::WeatheringFronts& f = scene.fronts;
+  j["fronts"] = {{"c_ini_kPa", f.c_ini_Pa / 1e3}, {"vx_m_per_yr", f.vx_m_per_yr}, {"vy_m_per_yr", f.vy_m_per_yr},
+                 {"vD_per_yr", f.vD_per_yr}, {"delta_x_m", f.delta_x_m()}, {"delta_y_m", f.delta_y_m()}};
+  j["phi_deg"] = scene.cliff.phi_deg;
+  j["beta_deg"] = scene.cliff.beta_deg;
+  j["height_m"] = scene.cliff.height_m;
+  j["unit_weight_kN_m3"] = scene.cliff.unit_weight_N_per_m3 / 1e3;
+  j["failures"] = nlohmann::ordered_json::array();
+  for (const la::TimedFailure& x : r.failures) {
+    const la::Mechanism& m = x.mechanism;
+    j["failures"].push_back({{"index", x.index},
+                             {"time_yr", x.time_yr},
+                             {"L_over_H", x.L_over_H},
+                             {"block_area_over_H2", x.block_area_over_H2},
+                             {"cascade", x.cascade},
+                             {"mean_relative_cohesion", x.mean_relative_cohesion},
+                             {"c_ini_over_gammaH_needed", x.c_ref_over_gammaH_needed},
+                             {"at_search_bound", x.at_search_bound},
+                             {"pass", x.search.pass},
+                             {"searches", x.searches},
+                             {"mechanism",
+                              {{"centre_m", {m.spiral.centre_m.x(), m.spiral.centre_m.y()}},
+                               {"r0_m", m.spiral.r0_m},
+                               {"theta0_rad", m.theta0_rad},
+                               {"thetah_rad", m.thetah_rad},
+                               {"lower_exit_m", {m.lower_exit.point_m.x(), m.lower_exit.point_m.y()}},
+                               {"upper_exit_m", {m.upper_exit.point_m.x(), m.upper_exit.point_m.y()}}}}});
+  }
+  if (r.cohesionless_layer) {
+    const la::CohesionlessLayer& c = *r.cohesionless_layer;
+    j["cohesionless_layer"] = {{"onset_time_yr", c.onset_time_yr},
+                               {"point_m", {c.point_m.x(), c.point_m.y()}},
+                               {"L_over_H", c.L_over_H},
+                               {"face_retreat_rate_m_per_yr", c.face_retreat_rate_m_per_yr},
+                               {"crest_retreat_rate_m_per_yr", c.crest_retreat_rate_m_per_yr}};
+  } else {
+    j["cohesionless_layer"] = nullptr;
+  }
+  j["stop"] = std::string(la::to_string(r.stop));
+  j["stop_message"] = r.stop_message;
+  j["wall_time_s"] = r.wall_time_s;
+  j["searches"] = r.searches;
+  j["evaluations"] = r.evaluations;
+  return j.dump(2) + "\n";
+}
+
+// `demla bound` with weathering fronts: the failures in time (limit_analysis fronts_sequence.hpp).
+void run_fronts(const BoundOptions& o) {
+  if (o.chart || o.cohesion_kPa || !o.solve.empty() || o.L_window || o.crack_depth_over_H || !o.crack.empty() ||
+      o.tension_cutoff_kPa || !o.out.empty())
+    throw CLI::ValidationError("--fronts-c-ini-kPa", "the fronts take --phi-deg, --beta-deg, --height-m, "
+                                                     "--unit-weight-kN-m3, --failures, --kh and --json only");
+  if (!o.fronts_c_ini_kPa) throw CLI::ValidationError("--fronts-c-ini-kPa", "is required with the weathering fronts");
+  if (!o.fronts_vD_per_yr) throw CLI::ValidationError("--fronts-vD-per-yr", "is required with the weathering fronts");
+  if (!o.height_m) throw CLI::ValidationError("--height-m", "is required with the weathering fronts");
+  if (!o.unit_weight_kN_m3) throw CLI::ValidationError("--unit-weight-kN-m3", "is required with the weathering fronts");
+  la::FrontsScene scene;
+  compare::BoundInputs in;  // the angles through the same checks as a single bound
+  refusing(o, [&] {
+    in.phi_deg = compare::parse_bound_angles(o.phi_text, "phi_deg", false).front();
+    in.beta_deg = compare::parse_bound_angles(o.beta_text, "beta_deg", false).front();
+    compare::check_bound_angles({in.phi_deg}, "phi_deg");
+    compare::check_bound_angles({in.beta_deg}, "beta_deg");
+  });
+  if (!(in.phi_deg > 0.0)) throw CLI::ValidationError("--phi-deg", "must be > 0 with the weathering fronts");
+  scene.cliff.phi_deg = in.phi_deg;
+  scene.cliff.beta_deg = in.beta_deg;
+  scene.cliff.height_m = *o.height_m;
+  scene.cliff.unit_weight_N_per_m3 = *o.unit_weight_kN_m3 * 1e3;
+  scene.cliff.failures = o.failures;
+  scene.cliff.search.kh = o.kh;
+  scene.fronts.c_ini_Pa = *o.fronts_c_ini_kPa * 1e3;
+  scene.fronts.vx_m_per_yr = o.fronts_vx_m_per_yr.value_or(0.0);
+  scene.fronts.vy_m_per_yr = o.fronts_vy_m_per_yr.value_or(0.0);
+  scene.fronts.vD_per_yr = *o.fronts_vD_per_yr;
+  try {
+    scene.validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  const la::TimedSequenceResult r = la::run_fronts_sequence(scene);
+  if (r.computed_nothing() && r.stop != la::StopReason::no_failure_by_horizon) throw CommandError(r.stop_message);
+  std::printf("%s", (o.json ? fronts_record(scene, r) : fronts_table(scene, r)).c_str());
+}
+
 void run_bound(const BoundOptions& o) {
+  if (o.fronts()) return run_fronts(o);
   if (o.chart) return run_chart(o);
   compare::BoundInputs in;
   in.cohesion_kPa = o.cohesion_kPa;

@@ -28,6 +28,31 @@ struct RampOffsets {
   double b = inf;
 };
 
+// One 15-point Gauss-Kronrod estimate on [a, b] and its error (|Kronrod - Gauss|, at least 2 eps
+// of the value), both scaled to the interval. (Boost's own adaptive driver compares the
+// unscaled error with the scaled tolerance, so it never stops on intervals narrower than about
+// 2 eps / tolerance: it would refine every kink down to its maximum depth.)
+template <class F>
+double gk15(const F& f, double a, double b, double& error) {
+  double unscaled = 0.0;
+  const double v = boost::math::quadrature::gauss_kronrod<double, 15>::integrate(f, a, b, 0, 0.0, &unscaled);
+  error = unscaled * 0.5 * (b - a);
+  return v;
+}
+
+// Bisects [a, b] until the estimated error is within abs_tol (halved with each bisection) or
+// at rounding, or depth runs out; `value` and `error` are the estimate on [a, b] already made.
+template <class F>
+double adaptive_gk15(const F& f, double a, double b, double value, double error, int depth, double abs_tol) {
+  if (depth <= 0 || error <= abs_tol || error <= 4.0 * std::numeric_limits<double>::epsilon() * std::abs(value)) return value;
+  const double mid = 0.5 * (a + b);
+  double e_lo = 0.0, e_hi = 0.0;
+  const double lo = gk15(f, a, mid, e_lo);
+  const double hi = gk15(f, mid, b, e_hi);
+  return adaptive_gk15(f, a, mid, lo, e_lo, depth - 1, 0.5 * abs_tol) +
+         adaptive_gk15(f, mid, b, hi, e_hi, depth - 1, 0.5 * abs_tol);
+}
+
 }  // namespace
 
 void WeatheringFronts::validate() const {
@@ -148,8 +173,8 @@ double field_r2_integral(const Mechanism& m, const CohesionField& field, double 
   double sum = 0.0;
   for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
     double error = 0.0;
-    sum += boost::math::quadrature::gauss_kronrod<double, 15>::integrate(
-        integrand, cuts[i], cuts[i + 1], static_cast<unsigned>(q.max_depth), q.tolerance_rel, &error);
+    const double first = gk15(integrand, cuts[i], cuts[i + 1], error);
+    sum += adaptive_gk15(integrand, cuts[i], cuts[i + 1], first, error, q.max_depth, q.tolerance_rel * std::abs(first));
   }
   return sum;
 }

@@ -109,11 +109,12 @@ class UniformDecayField final : public CohesionField {
 
 // How field_r2_integral integrates: the arc is sampled at `samples` + 1 equally spaced angles,
 // each change of the field's branch between neighbours is located by bisection (to rounding in
-// theta) and the arc split there; each smooth piece is integrated by adaptive Gauss-Kronrod
-// (15 points, Boost.Math) to tolerance_rel. A kink the samples miss (two changes between
-// neighbours) is still resolved by the adaptive refinement, only more slowly.
+// theta) and the arc split there; each smooth piece is integrated by 15-point Gauss-Kronrod
+// (Boost.Math's rule), bisected while its error estimate exceeds tolerance_rel of the piece's
+// first estimate (halved with each bisection), up to max_depth times. A kink the samples miss
+// (two changes between neighbours) is still resolved by the bisections, only more slowly.
 struct FieldQuadrature {
-  int samples = 32;              // [2, 100000]
+  int samples = 64;              // [2, 100000]
   double tolerance_rel = 1e-10;  // (0, 1e-3]
   int max_depth = 15;            // Gauss-Kronrod bisections per piece, [1, 30]
   void validate() const;         // std::invalid_argument naming the field and range
