@@ -769,3 +769,77 @@ TEST(CmdBound, CrackSceneKeys) {
   EXPECT_NE(bad.err.find("key 'crack'"), std::string::npos) << bad.err;
   fs::remove_all(dir);
 }
+
+// Weathering fronts: per failure the time in years and L/H (table and --json), the
+// cohesionless layer of sharp fronts with its closed-form onset, the same keys in a --scene
+// file, and bad input refused naming the option (exit 2).
+namespace {
+
+TEST(CmdBound, WeatheringFrontsPrintTheFailuresInTime) {
+  const std::string cliff = "--phi-deg 34 --height-m 40 --unit-weight-kN-m3 20 --failures 3 ";
+  const std::string smooth = "--fronts-c-ini-kPa 150 --fronts-vy-m-per-yr 0.007 --fronts-vx-m-per-yr 0.0035 --fronts-vD-per-yr 8.8e-5";
+  const CliRun j = run(cliff + smooth + " --json");
+  ASSERT_EQ(j.code, 0) << j.err;
+  const auto rec = nlohmann::json::parse(j.out);
+  ASSERT_GE(rec["failures"].size(), 1u);
+  double t_prev = 0.0, l_prev = 0.0;
+  for (const auto& f : rec["failures"]) {
+    EXPECT_GT(f["time_yr"].get<double>(), t_prev);
+    EXPECT_GT(f["L_over_H"].get<double>(), l_prev);
+    // At its time the profile needs exactly the fronts' c_ini / (gamma H) = 150 / 800.
+    EXPECT_NEAR(f["c_ini_over_gammaH_needed"].get<double>(), 0.1875, 1e-9);
+    t_prev = f["time_yr"].get<double>();
+    l_prev = f["L_over_H"].get<double>();
+  }
+  EXPECT_NEAR(rec["fronts"]["delta_y_m"].get<double>(), 0.007 / 8.8e-5, 1e-9);
+  const CliRun t = run(cliff + smooth);
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("time_yr"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("L/H"), std::string::npos) << t.out;
+  // Sharp fronts (the paper's clay): a cohesionless layer at the crest at sqrt(2) vD t = 1.
+  const CliRun sharp = run(cliff + "--fronts-c-ini-kPa 500 --fronts-vy-m-per-yr 0.7 --fronts-vx-m-per-yr 0.35 "
+                                   "--fronts-vD-per-yr 0.61 --json");
+  ASSERT_EQ(sharp.code, 0) << sharp.err;
+  const auto s = nlohmann::json::parse(sharp.out);
+  EXPECT_EQ(s["stop"], "cohesionless_layer");
+  EXPECT_TRUE(s["failures"].empty());
+  EXPECT_NEAR(s["cohesionless_layer"]["onset_time_yr"].get<double>(), 1.0 / (std::sqrt(2.0) * 0.61), 1e-9);
+  EXPECT_DOUBLE_EQ(s["cohesionless_layer"]["face_retreat_rate_m_per_yr"].get<double>(), 0.35);
+  // The same inputs from a --scene file.
+  const fs::path scene = fs::temp_directory_path() / ("demla_fronts_" + std::to_string(::getpid()) + ".toml");
+  {
+    std::ofstream out(scene);
+    out << "phi_deg = 34\nheight_m = 40\nunit_weight_kN_m3 = 20\nfailures = 3\nfronts_c_ini_kPa = 500\n"
+           "fronts_vy_m_per_yr = 0.7\nfronts_vx_m_per_yr = 0.35\nfronts_vD_per_yr = 0.61\n";
+  }
+  const CliRun from_file = run({"--scene", scene.string(), "--json"});
+  fs::remove(scene);
+  ASSERT_EQ(from_file.code, 0) << from_file.err;
+  EXPECT_EQ(nlohmann::json::parse(from_file.out)["cohesionless_layer"], s["cohesionless_layer"]);
+}
+
+TEST(CmdBound, WeatheringFrontsRefuseBadInputNamingTheOption) {
+  const std::string cliff = "--phi-deg 34 --height-m 40 --unit-weight-kN-m3 20 ";
+  struct Case {
+    std::string args;
+    const char* option;
+  };
+  const Case cases[] = {
+      {cliff + "--fronts-c-ini-kPa 0 --fronts-vD-per-yr 0.61", "--fronts-c-ini-kPa"},
+      {cliff + "--fronts-c-ini-kPa 500 --fronts-vD-per-yr 0", "--fronts-vD-per-yr"},
+      {cliff + "--fronts-c-ini-kPa 500 --fronts-vD-per-yr 0.61 --fronts-vx-m-per-yr -1", "--fronts-vx-m-per-yr"},
+      {cliff + "--fronts-c-ini-kPa 500 --fronts-vD-per-yr 0.61 --fronts-vy-m-per-yr nan", "--fronts-vy-m-per-yr"},
+      {cliff + "--fronts-c-ini-kPa 500", "--fronts-vD-per-yr"},
+      {"--phi-deg 34 --unit-weight-kN-m3 20 --fronts-c-ini-kPa 500 --fronts-vD-per-yr 0.61", "--height-m"},
+      {cliff + "--fronts-c-ini-kPa 500 --fronts-vD-per-yr 0.61 --cohesion-kPa 100", "--fronts-c-ini-kPa"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.args << ": " << r.out;
+    EXPECT_EQ(lines(r.err), 1) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find(c.option), std::string::npos) << c.args << ": " << r.err;
+  }
+}
+
+}  // namespace
