@@ -232,9 +232,11 @@ void run_calibrate(const CalibrateOptions& o) {
   if (o.json) std::printf("%s", record.c_str());
   else std::printf("%s", cal::calibration_table_text(fit).c_str());
   if (!o.json && ran)
-    std::printf("\n  %s (%zu cached) in %.1f s on %s; wrote %s/calibration.json, calibration.txt, "
+    std::printf("\n  %s%s (%zu cached) in %.1f s on %s; wrote %s/calibration.json, calibration.txt, "
                 "table_iii.csv, figures\n",
-                compare::counted(files.size(), "test").c_str(), rep.cached, rep.wall_time_s,
+                compare::counted(files.size(), "test").c_str(),
+                tension_files.empty() ? "" : (" and " + compare::counted(tension_files.size(), "tension test")).c_str(),
+                rep.cached, rep.wall_time_s,
                 compare::counted(static_cast<std::size_t>(rep.workers), "worker").c_str(), o.out.c_str());
   for (const std::string& name : cal::write_calibration_outputs(o.out, fit, record))
     render(o.out, name + "_render.gp", name + "_gnuplot.log", "demla: gnuplot not found: no figure " + name,

@@ -225,6 +225,10 @@ json mechanism_json(const la::Mechanism& m, double H) {
           {"tan_phi", m.spiral.tan_phi}};
 }
 
+namespace {
+double record_level(const dem::calibration::Calibration& c) { return c.level > 0.0 && c.level < 1.0 ? c.level : 0.95; }
+}  // namespace
+
 json calibration_band(const std::string& calibration_source, double tan_phi_mu) {
   namespace cal = dem::calibration;
   if (calibration_source == "paper" || !(tan_phi_mu > 0.0)) return nullptr;
@@ -233,8 +237,10 @@ json calibration_band(const std::string& calibration_source, double tan_phi_mu) 
   if (!fs::exists(fit_file)) return nullptr;
   cal::RecordLaws laws;  // the two laws as the sweep's fit makes them, from its record
   cal::Calibration file;
+  cal::CalibrationRecord record;
   try {
-    laws = cal::laws_of_record(cal::load_calibration_record(fit_file));
+    record = cal::load_calibration_record(fit_file);
+    laws = cal::laws_of_record(record);
     file = cal::load_calibration_file(calibration_source);
   } catch (const std::exception&) {
     return nullptr;
@@ -249,15 +255,37 @@ json calibration_band(const std::string& calibration_source, double tan_phi_mu) 
   }
   const cal::LawBand phi = cal::friction_law_band(friction, tan_phi_mu);
   const cal::LawBand c = cal::cohesion_law_band(cohesion, tan_phi_mu);
-  return {{"fit_file", fit_file.string()},
-          {"tan_phi_mu", tan_phi_mu},
-          {"phi_deg", phi.value},
-          {"phi_ci_deg", {phi.lo, phi.hi}},
-          {"c_rel_ci", {c.lo / c.value - 1.0, c.hi / c.value - 1.0}},
-          {"K1_deg", friction.K1_deg},
-          {"K2", friction.K2},
-          {"K3_per_m", cohesion.K3_per_m},
-          {"K4", cohesion.K4}};
+  json out = {{"fit_file", fit_file.string()},
+              {"tan_phi_mu", tan_phi_mu},
+              {"phi_deg", phi.value},
+              {"phi_ci_deg", {phi.lo, phi.hi}},
+              {"c_rel_ci", {c.lo / c.value - 1.0, c.hi / c.value - 1.0}},
+              {"specimens", std::max<std::size_t>(1, record.specimen_laws.size())},
+              {"K1_deg", friction.K1_deg},
+              {"K2", friction.K2},
+              {"K3_per_m", cohesion.K3_per_m},
+              {"K4", cohesion.K4}};
+  // Two specimens or more: their spread at this friction (each specimen's laws, a band on the
+  // mean: dem::calibration::specimen_band) joins the laws' band in quadrature, on each side:
+  // the laws' band says how well the laws fit the sets, the specimens' how the material varies
+  // from packing to packing. One specimen: that spread is unknown, and the band leaves it out.
+  if (record.specimen_laws.size() >= 2) {
+    std::vector<double> phis, cs;
+    for (const cal::CalibrationRecord::SpecimenLaw& l : record.specimen_laws) {
+      phis.push_back(l.K1_deg + l.K2 * std::atan(tan_phi_mu) * 180.0 / std::numbers::pi);
+      cs.push_back(l.K3_per_m / std::pow(tan_phi_mu, l.K4));
+    }
+    const cal::LawBand sp = cal::specimen_band(phis, record_level(file)), sc = cal::specimen_band(cs, record_level(file));
+    const double s_phi = sp.hi - sp.value, s_c = (sc.hi - sc.value) / c.value;
+    const auto q = [](double a, double b) { return std::sqrt(a * a + b * b); };
+    out["phi_ci_deg_laws"] = out["phi_ci_deg"];
+    out["c_rel_ci_laws"] = out["c_rel_ci"];
+    out["phi_ci_deg_specimens"] = {sp.lo, sp.hi};
+    out["c_per_c_mu_specimens"] = {sc.lo, sc.value, sc.hi};
+    out["phi_ci_deg"] = {phi.value - q(phi.value - phi.lo, s_phi), phi.value + q(phi.hi - phi.value, s_phi)};
+    out["c_rel_ci"] = {-q(1.0 - c.lo / c.value, s_c), q(c.hi / c.value - 1.0, s_c)};
+  }
+  return out;
 }
 
 Judging judged_calibration(const dem::CliffSpec& spec, double tan_phi_mu, const std::string& calibration_file) {

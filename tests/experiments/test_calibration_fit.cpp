@@ -63,13 +63,14 @@ TEST(CalibrationFit, TheFineSweepBracketsTheCliffsFrictionWithTwoSpecimensPerSet
 }
 
 // Records at failure on the paper's laws: sx = p, t = (p sin(phi) + c cos(phi)) / (1 - sin(phi)).
-std::vector<SweepTest> paper_tests() {
+// (K1, K3 of the paper's laws, or others: a second specimen's; its generation seed.)
+std::vector<SweepTest> paper_tests(double K1_deg = 11.2, double K3 = 775.0, std::uint64_t seed = 1) {
   std::vector<SweepTest> tests;
   for (double tan : {0.1, 0.2, 0.3})
     for (double c_mu : {0.0, 20.0, 40.0})
       for (double p : {50.0, 150.0, 300.0}) {
-        const double phi = (11.2 + 1.90 * std::atan(tan) / kDeg) * kDeg;
-        const double c_kPa = c_mu > 0 ? 775.0 * c_mu / std::pow(tan, 0.6) / 1e3 : 0.0;
+        const double phi = (K1_deg + 1.90 * std::atan(tan) / kDeg) * kDeg;
+        const double c_kPa = c_mu > 0 ? K3 * c_mu / std::pow(tan, 0.6) / 1e3 : 0.0;
         const double t = (p * std::sin(phi) + c_kPa * std::cos(phi)) / (1.0 - std::sin(phi));
         BiaxialRecord r;
         r.micro.tan_phi_mu = tan;
@@ -78,6 +79,7 @@ std::vector<SweepTest> paper_tests() {
         r.failure.s_kPa = p + t;
         r.failure.t_kPa = t;
         r.quasi_static.passed = true;
+        r.specimen.seed = seed;
         tests.push_back({r, "synthetic"});
       }
   return tests;
@@ -115,6 +117,39 @@ TEST(CalibrationFit, TensionTestsGiveTOverCOverTheFitsOwnLaws) {
   const CalibrationFit none = fit_calibration(paper_tests(), "commit", "settings");
   EXPECT_TRUE(std::isnan(none.calibration.tension_A));
   EXPECT_FALSE(calibration_record(none).tension_law.has_value());
+}
+
+// Two specimens (seeds 1 and 2) whose laws differ (the second's K1 one degree higher, its K3
+// 20 % higher): the fit gives each specimen's laws back exactly, and at a friction their
+// spread as a band on the mean, mean +- t(0.975, 1 dof) sd / sqrt 2 = mean +- 12.706 |a - b| / 2;
+// the record keeps the specimens' laws. One specimen: none.
+TEST(CalibrationFit, EachSpecimensLawsAndTheirSpread) {
+  std::vector<SweepTest> tests = paper_tests();
+  for (const SweepTest& t : paper_tests(12.2, 1.2 * 775.0, 2)) tests.push_back(t);
+  const CalibrationFit f = fit_calibration(tests, "commit", "settings", {34.0});
+  ASSERT_EQ(f.specimens.size(), 2u);
+  EXPECT_EQ(f.specimens[0].seed, 1u);
+  EXPECT_NEAR(f.specimens[0].friction.K1_deg, 11.2, 1e-9);
+  EXPECT_NEAR(f.specimens[1].friction.K1_deg, 12.2, 1e-9);
+  EXPECT_NEAR(f.specimens[0].cohesion.K3_per_m, 775.0, 1e-6);
+  EXPECT_NEAR(f.specimens[1].cohesion.K3_per_m, 930.0, 1e-6);
+  const std::vector<LawBandRow> rows = law_band_rows(f);
+  const LawBandRow& r34 = rows.back();
+  ASSERT_EQ(r34.phi_deg, 34.0);
+  const double t = 12.706204736174707;  // Student t, 1 dof, 95 % two-sided
+  const double phi1 = 11.2 + 1.90 * std::atan(r34.tan_phi_mu) / kDeg, phi2 = phi1 + 1.0;
+  EXPECT_NEAR(r34.phi_specimens.value, (phi1 + phi2) / 2, 1e-9);
+  EXPECT_NEAR(r34.phi_specimens.hi - r34.phi_specimens.value, t * 0.5, 1e-6);
+  const double c1 = 775.0 / std::pow(r34.tan_phi_mu, 0.6), c2 = 1.2 * c1;
+  EXPECT_NEAR(r34.c_per_c_mu_specimens.value, (c1 + c2) / 2, 1e-6);
+  EXPECT_NEAR(r34.c_per_c_mu_specimens.hi - r34.c_per_c_mu_specimens.value, t * (c2 - c1) / 2, 1e-5);
+  const CalibrationRecord rec = read_calibration_record(calibration_record_text(calibration_record(f)), "rec");
+  ASSERT_EQ(rec.specimen_laws.size(), 2u);
+  EXPECT_EQ(rec.specimen_laws[1].seed, 2);
+  EXPECT_NEAR(rec.specimen_laws[1].K3_per_m, 930.0, 1e-6);
+  EXPECT_NE(calibration_table_text(f).find("each specimen's laws alone (2 specimens)"), std::string::npos);
+  EXPECT_TRUE(fit_calibration(paper_tests(), "commit", "settings").specimens.empty());
+  EXPECT_TRUE(std::isnan(specimen_band({1.0}).value));
 }
 
 TEST(CalibrationFit, TheFitRecoversThePapersLawsAndItsRecordGivesThemBack) {

@@ -278,6 +278,14 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
     }
   f.band_phi_deg.assign(std::begin(kTablePhi), std::end(kTablePhi));
   f.band_phi_deg.insert(f.band_phi_deg.end(), extra_band_phi_deg.begin(), extra_band_phi_deg.end());
+  // The laws of each specimen alone, when there are two or more.
+  std::map<std::uint64_t, std::vector<SweepTest>> by_seed;
+  for (const SweepTest& t : tests) by_seed[t.record.specimen.seed].push_back(t);
+  if (by_seed.size() >= 2)
+    for (const auto& [seed, own] : by_seed) {
+      const CalibrationFit one = fit_calibration(own, commit, settings);
+      f.specimens.push_back({seed, one.friction, one.cohesion});
+    }
   // T / c of each tension test over this fit's own laws, and its law.
   std::vector<TensionPoint> tension_points;
   for (const TensionResult& t : tension) {
@@ -300,6 +308,20 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
   return f;
 }
 
+LawBand specimen_band(const std::vector<double>& v, double level) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t n = v.size();
+  if (n < 2) return {nan, nan, nan};
+  double mean = 0.0;
+  for (double x : v) mean += x;
+  mean /= static_cast<double>(n);
+  double ss = 0.0;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  const double half = student_t_quantile(level, static_cast<int>(n) - 1) * std::sqrt(ss / static_cast<double>(n - 1)) /
+                      std::sqrt(static_cast<double>(n));
+  return {mean, mean - half, mean + half};
+}
+
 std::vector<LawBandRow> law_band_rows(const CalibrationFit& f) {
   std::vector<LawBandRow> rows;
   if (f.friction.status != FitStatus::ok) return rows;
@@ -310,6 +332,13 @@ std::vector<LawBandRow> law_band_rows(const CalibrationFit& f) {
     r.phi = friction_law_band(f.friction, r.tan_phi_mu);
     r.c_per_c_mu = cohesion_law_band(f.cohesion, r.tan_phi_mu);
     r.tension_over_cohesion = tension_law_band(f.tension, r.tan_phi_mu);
+    std::vector<double> phis, cs;
+    for (const CalibrationFit::SpecimenLaws& sp : f.specimens) {
+      phis.push_back(friction_law_band(sp.friction, r.tan_phi_mu).value);
+      cs.push_back(cohesion_law_band(sp.cohesion, r.tan_phi_mu).value);
+    }
+    r.phi_specimens = specimen_band(phis, f.friction.line.level);
+    r.c_per_c_mu_specimens = specimen_band(cs, f.friction.line.level);
     rows.push_back(r);
   }
   return rows;
@@ -404,6 +433,10 @@ CalibrationRecord calibration_record(const CalibrationFit& f, const Sweep* sweep
     }
     r.tension_tests.push_back(o);
   }
+  for (const CalibrationFit::SpecimenLaws& sp : f.specimens)
+    if (sp.friction.status == FitStatus::ok && sp.cohesion.status == FitStatus::ok)
+      r.specimen_laws.push_back({static_cast<std::int64_t>(sp.seed), sp.friction.K1_deg, sp.friction.K2,
+                                 sp.cohesion.K3_per_m, sp.cohesion.K4});
   if (!f.tension_tests.empty()) {
     R::TensionLaw law{to_string(f.tension.status), f.tension.message, std::nullopt, std::nullopt};
     if (f.tension.status == FitStatus::ok) {
@@ -496,6 +529,20 @@ std::string calibration_table_text(const CalibrationFit& f) {
              r.phi.lo, r.phi.hi, v, r.c_per_c_mu.lo, r.c_per_c_mu.hi, 100.0 * (r.c_per_c_mu.lo / v - 1.0),
              100.0 * (r.c_per_c_mu.hi / v - 1.0));
   }
+  if (!f.specimens.empty()) {
+    o += format("\n  each specimen's laws alone (%zu specimens) and their spread at the same tan_phi_mu (mean +- t sd / sqrt n):\n",
+                f.specimens.size());
+    for (const CalibrationFit::SpecimenLaws& sp : f.specimens)
+      o += format("  seed %llu: phi = %.3f + %.4f phi_mu, c = %.1f c_mu / tan^%.4f\n", static_cast<unsigned long long>(sp.seed),
+                  sp.friction.K1_deg, sp.friction.K2, sp.cohesion.K3_per_m, sp.cohesion.K4);
+    for (const LawBandRow& r : law_band_rows(f)) {
+      const double v = r.c_per_c_mu_specimens.value;
+      o += format("  %6g  %10.4f  phi [%6.2f, %6.2f]  c / c_mu %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg,
+                  r.tan_phi_mu, r.phi_specimens.lo, r.phi_specimens.hi, v, r.c_per_c_mu_specimens.lo,
+                  r.c_per_c_mu_specimens.hi, 100.0 * (r.c_per_c_mu_specimens.lo / v - 1.0),
+                  100.0 * (r.c_per_c_mu_specimens.hi / v - 1.0));
+    }
+  }
   if (!f.tension_tests.empty()) {
     o += "\n  direct tension tests: T / c = sigma_t over the laws' c of the same micro set\n";
     o += format("  %10s  %9s  %4s  %6s  %12s  %8s  %7s\n", "tan_phi_mu", "c_mu(N/m)", "seed", "peaked", "sigma_t(kPa)",
@@ -529,8 +576,9 @@ constexpr const char* kOutFiles[] = {
     // names of earlier versions
     "calibration.gp", "calibration_render.gp", "calibration.png", "calibration.svg", "gnuplot.log"};
 
-std::string calibration_file_text(const Calibration& c, const std::string& how) {
-  return "# demla calibration (" + how + "): the laws the cliff uses to map (phi, c) to (phi_mu, c_mu)\n" + to_text(c);
+std::string calibration_file_text(const Calibration& c, const std::string& how,
+                                  const std::string& what = "the laws the cliff uses to map (phi, c) to (phi_mu, c_mu)") {
+  return "# demla calibration (" + how + "): " + what + "\n" + to_text(c);
 }
 
 // dir/NAME.gp (the plot commands: `body`, which may use multiplot) and dir/NAME_render.gp
@@ -724,7 +772,11 @@ void write_calibration_data(const fs::path& dir, const CalibrationFit& f, const 
   const std::string how = "written by `demla calibrate " + std::string(fine ? "--sweep fine " : "") + "--write-data " +
                           dir.string() + "` from the " + (fine ? "fine" : "full") +
                           " sweep; regenerate with that command (README, Calibration sweep)";
-  write_text_atomically(dir / (stem + ".txt"), calibration_file_text(f.calibration, how));
+  write_text_atomically(dir / (stem + ".txt"),
+                        fine ? calibration_file_text(f.calibration, how,
+                                                     "the laws near the cliff's friction (tan(phi_mu) 0.25-0.35) that "
+                                                     "demla compare --calibration judges the runs with")
+                             : calibration_file_text(f.calibration, how));
   write_text_atomically(dir / (stem + ".json"), record_text);
 }
 

@@ -152,6 +152,12 @@ std::string calibration_record_text(const CalibrationRecord& r) {
             {"sets", sets},
             {"commit", r.commit},
             {"settings", r.settings}};
+  if (!r.specimen_laws.empty()) {
+    json sp = json::array();
+    for (const CalibrationRecord::SpecimenLaw& l : r.specimen_laws)
+      sp.push_back({{"seed", l.seed}, {"K1_deg", l.K1_deg}, {"K2", l.K2}, {"K3_per_m", l.K3_per_m}, {"K4", l.K4}});
+    j["specimen_laws"] = sp;
+  }
   if (!r.tension_tests.empty()) j["tension_tests"] = tension;
   if (r.tension_law) {
     j["tension_law"] = {{"status", r.tension_law->status},
@@ -243,6 +249,9 @@ CalibrationRecord read_calibration_record(const std::string& text, const std::st
                                   p.number("inertial_number_max"), p.integer("discs"), p.number("wall_time_s")});
     r.sets.push_back(std::move(s));
   }
+  if (top.has("specimen_laws"))
+    for (const Fields& f : top.objects("specimen_laws"))
+      r.specimen_laws.push_back({f.integer("seed"), f.number("K1_deg"), f.number("K2"), f.number("K3_per_m"), f.number("K4")});
   if (top.has("tension_tests"))
     for (const Fields& f : top.objects("tension_tests"))
       r.tension_tests.push_back({f.number("tan_phi_mu"), f.number("c_mu_N_per_m"), f.integer("seed"), f.boolean("peaked"),

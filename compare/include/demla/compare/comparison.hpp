@@ -101,7 +101,11 @@ nlohmann::json mechanism_json(const la::Mechanism& m, double height_m);
 // through the friction sets' slopes of c on c_mu, "friction_sets" with c_slope_Pa_per_N_per_m),
 // and their 95 % bands at tan_phi_mu (dem::calibration::friction_law_band, cohesion_law_band):
 // {"fit_file", "tan_phi_mu", "phi_deg", "phi_ci_deg" [lo, hi], "c_rel_ci" [lo, hi] (the
-// factor on c minus 1), "K1_deg", "K2", "K3_per_m", "K4" (refitted)}. Null for the paper's
+// factor on c minus 1), "specimens", "K1_deg", "K2", "K3_per_m", "K4" (refitted)}. With two
+// specimens or more in the fit ("specimen_laws"), their spread at tan_phi_mu
+// (dem::calibration::specimen_band) joins each side in quadrature, kept apart too
+// ("phi_ci_deg_laws", "c_rel_ci_laws", "phi_ci_deg_specimens", "c_per_c_mu_specimens" [lo,
+// mean, hi]); with one specimen it is unknown and left out. Null for the paper's
 // laws ("paper"), when the fit file is missing, or when its refitted laws are not the
 // calibration file's (relative difference above 1e-9: the two were not written together).
 nlohmann::json calibration_band(const std::string& calibration_source, double tan_phi_mu);

@@ -120,7 +120,21 @@ struct CalibrationFit {
   };
   std::vector<TensionTest> tension_tests;
   TensionLaw tension;                   // status too_few_points with no tension test
+  // With two specimens or more (the tests' generation seeds): the two laws fitted on each
+  // specimen's tests alone, by the same rules. The pooled laws' bands say how well the laws fit
+  // the sets; these say how much the material differs from one packing to the next, which the
+  // pooled bands do not hold (every friction set shares the same specimens).
+  struct SpecimenLaws {
+    std::uint64_t seed = 1;
+    FrictionLaw friction;
+    CohesionLaw cohesion;
+  };
+  std::vector<SpecimenLaws> specimens;  // empty with one specimen
 };
+
+// The spread of per-specimen values v (one per specimen) as a band on their mean: mean +-
+// student_t_quantile(level, n - 1) sd / sqrt(n) (+-infinity for n = 1 is not given: NaN for n < 2).
+LawBand specimen_band(const std::vector<double>& v, double level = 0.95);
 
 CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::string& commit,
                                const std::string& settings, const std::vector<double>& extra_band_phi_deg = {},
@@ -133,6 +147,9 @@ struct LawBandRow {
   double phi_deg = 0, tan_phi_mu = 0;
   LawBand phi, c_per_c_mu;
   LawBand tension_over_cohesion;  // NaN without a tension law
+  // The specimens' spread at the same tan_phi_mu (specimen_band of each specimen's law; NaN
+  // with fewer than two specimens).
+  LawBand phi_specimens, c_per_c_mu_specimens;
 };
 std::vector<LawBandRow> law_band_rows(const CalibrationFit& fit);
 

@@ -163,6 +163,14 @@ struct CalibrationRecord {
   std::vector<TableRow> table_iii;
   std::vector<LawBand> law_bands;  // empty (absent) in records written before the bands
   std::vector<Set> sets;
+  // Each specimen's laws alone (CalibrationFit::specimens, the fitted ones): empty (absent)
+  // with one specimen.
+  struct SpecimenLaw {
+    std::int64_t seed = 1;
+    double K1_deg = 0.0, K2 = 0.0, K3_per_m = 0.0, K4 = 0.0;
+    bool operator==(const SpecimenLaw&) const = default;
+  };
+  std::vector<SpecimenLaw> specimen_laws;
   std::vector<TensionTest> tension_tests;  // empty (absent): no tension test in the sweep
   std::optional<TensionLaw> tension_law;   // absent with no tension test
   std::vector<TensionBand> tension_bands;
