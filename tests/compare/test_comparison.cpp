@@ -16,6 +16,7 @@
 #include "demla/compare/comparison.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/experiments/calibration.hpp"
+#include "demla/experiments/calibration_record.hpp"
 #include "demla_test/scratch.hpp"
 
 namespace {
@@ -268,6 +269,42 @@ TEST(Comparison, CalibrationBandOfTheShippedCalibration) {
     if (st["c_mu_N_per_m"] == 0.0) st["phi_deg"] = st["phi_deg"].get<double>() + st["tan_phi_mu"].get<double>();
   std::ofstream(dir / "demla.json") << fit.dump();
   EXPECT_TRUE(calibration_band((dir / "demla.txt").string(), tan34).is_null());  // refit is not the file's
+}
+
+// The shipped fine calibration (data/calibration/demla-fine.txt, two specimens): its band at
+// the cliff's tan(phi_mu) joins the laws' band and the specimens' spread in quadrature on each
+// side, the spread recomputed here from the record's two specimen laws (mean +- t(0.975, 1) sd
+// / sqrt 2); the parts are kept apart in the result.
+TEST(Comparison, CalibrationBandJoinsTheSpecimensSpread) {
+  namespace cal = demla::dem::calibration;
+  const fs::path txt = fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla-fine.txt";
+  const double tan = 0.30210977866689825;
+  const json b = calibration_band(txt.string(), tan);
+  ASSERT_TRUE(b.is_object());
+  EXPECT_EQ(b["specimens"].get<int>(), 2);
+  const cal::CalibrationRecord rec = cal::load_calibration_record(fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla-fine.json");
+  ASSERT_EQ(rec.specimen_laws.size(), 2u);
+  double c[2], phi[2];
+  for (int k = 0; k < 2; ++k) {
+    const auto& l = rec.specimen_laws[static_cast<std::size_t>(k)];
+    c[k] = l.K3_per_m / std::pow(tan, l.K4);
+    phi[k] = l.K1_deg + l.K2 * std::atan(tan) * 180.0 / M_PI;
+  }
+  const double t = cal::student_t_quantile(0.95, 1);
+  const double half_c = t * std::abs(c[0] - c[1]) / 2.0, half_phi = t * std::abs(phi[0] - phi[1]) / 2.0;
+  const double c_mid = b["K3_per_m"].get<double>() / std::pow(tan, b["K4"].get<double>());
+  const double law_hi = b["c_rel_ci_laws"][1].get<double>(), law_lo = b["c_rel_ci_laws"][0].get<double>();
+  EXPECT_NEAR(b["c_rel_ci"][1].get<double>(), std::hypot(law_hi, half_c / c_mid), 1e-9);
+  EXPECT_NEAR(b["c_rel_ci"][0].get<double>(), -std::hypot(law_lo, half_c / c_mid), 1e-9);
+  const double p = b["phi_deg"].get<double>();
+  EXPECT_NEAR(b["phi_ci_deg"][1].get<double>() - p, std::hypot(b["phi_ci_deg_laws"][1].get<double>() - p, half_phi), 1e-9);
+  EXPECT_NEAR(b["c_per_c_mu_specimens"][1].get<double>(), (c[0] + c[1]) / 2.0, 1e-9);
+  // The spread dominates: two specimens 18 % apart in c per c_mu.
+  EXPECT_GT(b["c_rel_ci"][1].get<double>(), 1.0);
+  // One specimen (the shipped full sweep): reported, and left out.
+  const json one = calibration_band((fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.txt").string(), tan);
+  EXPECT_EQ(one["specimens"].get<int>(), 1);
+  EXPECT_FALSE(one.contains("c_rel_ci_laws"));
 }
 
 // The LA side of a comparison is the limit-analysis library's sequence for the cliff's phi:
