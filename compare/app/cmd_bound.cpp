@@ -23,11 +23,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include <nlohmann/json.hpp>
-
 #include "demla/compare/bound_report.hpp"
 #include "demla/la/fronts_sequence.hpp"
-#include "demla/text/number.hpp"
 
 namespace demla::app {
 
@@ -258,85 +255,6 @@ void run_chart(const BoundOptions& o) {
     write_out(o, "chart", [&] { return compare::write_bound_chart_outputs(o.out, chart, record); });
 }
 
-// The fronts' table: one row per failure (time in years, L/H), then how the run ended.
-std::string fronts_table(const la::FrontsScene& scene, const la::TimedSequenceResult& r) {
-  using text::significant;
-  const la::WeatheringFronts& f = scene.fronts;
-  std::string t = "weathering fronts: c_ini = " + significant(f.c_ini_Pa / 1e3) + " kPa, vx = " +
-                  significant(f.vx_m_per_yr) + " m/yr, vy = " + significant(f.vy_m_per_yr) + " m/yr, vD = " +
-                  significant(f.vD_per_yr) + " /yr (delta_x = " + significant(f.delta_x_m()) + " m, delta_y = " +
-                  significant(f.delta_y_m()) + " m); c_ini/(gamma H) = " +
-                  significant(f.c_ini_Pa / (scene.cliff.unit_weight_N_per_m3 * scene.cliff.height_m)) + "\n";
-  char line[256];
-  std::snprintf(line, sizeof line, "%7s  %14s  %8s  %13s  %12s  %s\n", "failure", "time_yr", "L/H", "block_area/H2",
-                "mean_c/c_ini", "cascade");
-  t += line;
-  for (const la::TimedFailure& x : r.failures) {
-    std::snprintf(line, sizeof line, "%7d  %14.6g  %8.4f  %13.5g  %12.4f  %s\n", x.index, x.time_yr, x.L_over_H,
-                  x.block_area_over_H2, x.mean_relative_cohesion, x.cascade ? "yes" : "no");
-    t += line;
-  }
-  if (r.cohesionless_layer) {
-    const la::CohesionlessLayer& c = *r.cohesionless_layer;
-    t += "cohesionless layer at t = " + significant(c.onset_time_yr) + " yr at (" + significant(c.point_m.x()) + ", " +
-         significant(c.point_m.y()) + ") m, L/H = " + significant(c.L_over_H) +
-         ": ravelling (scratch), not a wedge; the face retreats at " + significant(c.face_retreat_rate_m_per_yr) +
-         " m/yr, the crest at " + significant(c.crest_retreat_rate_m_per_yr) + " m/yr\n";
-  }
-  t += "stop: " + std::string(la::to_string(r.stop)) + ": " + r.stop_message + "\n";
-  t += "wall time " + significant(r.wall_time_s) + " s, " + std::to_string(r.searches) + " searches, " +
-       std::to_string(r.evaluations) + " evaluations\n";
-  return t;
-}
-
-std::string fronts_record(const la::FrontsScene& scene, const la::TimedSequenceResult& r) {
-  nlohmann::ordered_json j;
-  const la::WeatheringFronts& f = scene.fronts;
-  j["fronts"] = {{"c_ini_kPa", f.c_ini_Pa / 1e3}, {"vx_m_per_yr", f.vx_m_per_yr}, {"vy_m_per_yr", f.vy_m_per_yr},
-                 {"vD_per_yr", f.vD_per_yr}, {"delta_x_m", f.delta_x_m()}, {"delta_y_m", f.delta_y_m()}};
-  j["phi_deg"] = scene.cliff.phi_deg;
-  j["beta_deg"] = scene.cliff.beta_deg;
-  j["height_m"] = scene.cliff.height_m;
-  j["unit_weight_kN_m3"] = scene.cliff.unit_weight_N_per_m3 / 1e3;
-  j["failures"] = nlohmann::ordered_json::array();
-  for (const la::TimedFailure& x : r.failures) {
-    const la::Mechanism& m = x.mechanism;
-    j["failures"].push_back({{"index", x.index},
-                             {"time_yr", x.time_yr},
-                             {"L_over_H", x.L_over_H},
-                             {"block_area_over_H2", x.block_area_over_H2},
-                             {"cascade", x.cascade},
-                             {"mean_relative_cohesion", x.mean_relative_cohesion},
-                             {"c_ini_over_gammaH_needed", x.c_ref_over_gammaH_needed},
-                             {"at_search_bound", x.at_search_bound},
-                             {"pass", x.search.pass},
-                             {"searches", x.searches},
-                             {"mechanism",
-                              {{"centre_m", {m.spiral.centre_m.x(), m.spiral.centre_m.y()}},
-                               {"r0_m", m.spiral.r0_m},
-                               {"theta0_rad", m.theta0_rad},
-                               {"thetah_rad", m.thetah_rad},
-                               {"lower_exit_m", {m.lower_exit.point_m.x(), m.lower_exit.point_m.y()}},
-                               {"upper_exit_m", {m.upper_exit.point_m.x(), m.upper_exit.point_m.y()}}}}});
-  }
-  if (r.cohesionless_layer) {
-    const la::CohesionlessLayer& c = *r.cohesionless_layer;
-    j["cohesionless_layer"] = {{"onset_time_yr", c.onset_time_yr},
-                               {"point_m", {c.point_m.x(), c.point_m.y()}},
-                               {"L_over_H", c.L_over_H},
-                               {"face_retreat_rate_m_per_yr", c.face_retreat_rate_m_per_yr},
-                               {"crest_retreat_rate_m_per_yr", c.crest_retreat_rate_m_per_yr}};
-  } else {
-    j["cohesionless_layer"] = nullptr;
-  }
-  j["stop"] = std::string(la::to_string(r.stop));
-  j["stop_message"] = r.stop_message;
-  j["wall_time_s"] = r.wall_time_s;
-  j["searches"] = r.searches;
-  j["evaluations"] = r.evaluations;
-  return j.dump(2) + "\n";
-}
-
 // `demla bound` with weathering fronts: the failures in time (limit_analysis fronts_sequence.hpp).
 void run_fronts(const BoundOptions& o) {
   if (o.chart || o.cohesion_kPa || !o.solve.empty() || o.L_window || o.crack_depth_over_H || !o.crack.empty() ||
@@ -373,7 +291,7 @@ void run_fronts(const BoundOptions& o) {
   }
   const la::TimedSequenceResult r = la::run_fronts_sequence(scene);
   if (r.computed_nothing() && r.stop != la::StopReason::no_failure_by_horizon) throw CommandError(r.stop_message);
-  std::printf("%s", (o.json ? fronts_record(scene, r) : fronts_table(scene, r)).c_str());
+  std::printf("%s", (o.json ? compare::bound_fronts_record_text(scene, r) : compare::bound_fronts_table(scene, r)).c_str());
 }
 
 void run_bound(const BoundOptions& o) {

@@ -28,6 +28,7 @@
 #include <utility>
 #include <vector>
 
+#include "demla/la/fronts_sequence.hpp"
 #include "demla/la/practice.hpp"
 #include "demla/la/sequence.hpp"
 #include "demla/la/window.hpp"
@@ -213,5 +214,17 @@ std::span<const char* const> bound_chart_output_files();
 // script's name. Throws std::runtime_error naming a file it cannot write.
 std::string write_bound_chart_outputs(const std::filesystem::path& dir, const BoundChart& chart,
                                       const std::string& record_text);
+
+// ---- `demla bound` with weathering fronts (la/fronts_sequence.hpp): the failures in time.
+// The table printed: the fronts and their ramps, one row per failure (time in years, L/H,
+// block area, mean c / c_ini, cascade), the cohesionless layer when the run ends on one (its
+// onset, point and retreat rates), the stop and the cost.
+std::string bound_fronts_table(const la::FrontsScene& scene, const la::TimedSequenceResult& result);
+// --json: "fronts" (c_ini_kPa, the speeds, vD_per_yr, delta_x_m, delta_y_m), "phi_deg",
+// "beta_deg", "height_m", "unit_weight_kN_m3", "failures" (index, time_yr, L_over_H,
+// block_area_over_H2, cascade, mean_relative_cohesion, c_ini_over_gammaH_needed,
+// at_search_bound, pass, searches, mechanism in metres), "cohesionless_layer" (or null),
+// "stop", "stop_message", "wall_time_s", "searches", "evaluations". A final line break.
+std::string bound_fronts_record_text(const la::FrontsScene& scene, const la::TimedSequenceResult& result);
 
 }  // namespace demla::compare
