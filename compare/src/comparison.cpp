@@ -629,6 +629,8 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
       if (k >= seq_lo.failures.size() || k >= seq_hi.failures.size()) break;
       const double a = seq_lo.failures[k].c_over_gammaH, b = seq_hi.failures[k].c_over_gammaH;
       report["la"]["failures"][k]["c_over_gammaH_phi_ci"] = {std::min(a, b), std::max(a, b)};
+      const double la = seq_lo.failures[k].L_over_H, lb = seq_hi.failures[k].L_over_H;
+      report["la"]["failures"][k]["L_over_H_phi_ci"] = {std::min(la, lb), std::max(la, lb)};
     }
   }
 

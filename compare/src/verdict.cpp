@@ -28,7 +28,7 @@ bool found(const json& e) { return e.is_object() && e.contains("found") && e["fo
 struct Sample {
   double dem = 0.0, ref = 0.0;
   double bracket_rel = 0.0;        // (c_stand - c_fail) / c_stand
-  double phi_lo = 0.0, phi_hi = 0.0;  // the reference's relative phi band (pure LA, c)
+  double phi_lo = 0.0, phi_hi = 0.0;  // the reference's relative phi band (pure LA, c and L)
   double resolution_rel = 0.0;     // r_max / H / reference (L)
   double window_lo = std::nan(""), window_hi = std::nan("");  // the LA's L window, relative (pure LA, L)
 };
@@ -40,8 +40,9 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
               {"targets", {{"c_over_gammaH", o.target_c_rel}, {"L_over_H", o.target_L_rel}}},
               {"method",
                "per packing the signed relative error (DEM - reference) / reference; the mean's 95 % interval adds in "
-               "quadrature, side by side: the packing scatter (Student t), the calibration's band on c per c_mu and on "
-               "phi (c), the onset bracket's width below the standing end (c), half a crest strip r_max / H (L); "
+               "quadrature, side by side: the packing scatter (Student t), the calibration's band on c per c_mu (c) and "
+               "on phi (the pure LA's c and L), the onset bracket's width below the standing end (c), half a crest "
+               "strip r_max / H (L); "
                "disagrees: 0 outside the interval; unresolved: half-width above the target; else agrees"}};
   json rows = json::array();
   int max_k = 0;
@@ -77,9 +78,11 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
             const double lo = (*d)["c_bracket"][0].get<double>(), hi = (*d)["c_bracket"][1].get<double>();
             x.bracket_rel = hi > 0.0 ? (hi - lo) / hi : 0.0;
           }
-          if (is_c && pure && lf->contains("c_over_gammaH_phi_ci")) {
-            x.phi_lo = (*lf)["c_over_gammaH_phi_ci"][0].get<double>() / x.ref - 1.0;
-            x.phi_hi = (*lf)["c_over_gammaH_phi_ci"][1].get<double>() / x.ref - 1.0;
+          // The pure LA's value at the ends of the calibration's phi band, c or L/H.
+          const char* phi_key = is_c ? "c_over_gammaH_phi_ci" : "L_over_H_phi_ci";
+          if (pure && lf->contains(phi_key)) {
+            x.phi_lo = (*lf)[phi_key][0].get<double>() / x.ref - 1.0;
+            x.phi_hi = (*lf)[phi_key][1].get<double>() / x.ref - 1.0;
           }
           if (!is_c && pure && lf->contains("L_over_H_window")) {
             x.window_lo = (*lf)["L_over_H_window"][0].get<double>() / x.ref - 1.0;

@@ -91,6 +91,21 @@ TEST(Verdict, OnePackingHasItsCalibrationAndBracket) {
   EXPECT_EQ((*row(v, "L_over_H", "la"))["verdict"], "disagrees");
 }
 
+// The phi band reaches L/H too: the pure LA's L at the ends of the calibration's phi band
+// (L_over_H_phi_ci) widens the L interval as the c one's does, a reference above the LA's own
+// L lowering the error's lower end by (hi / ref - 1)(1 + e), one below raising its upper end.
+TEST(Verdict, ThePhiBandWidensTheRetreatsIntervalToo) {
+  json r = report(0.1377, 0.40, 0.1377, 0.46);
+  r["la"]["failures"][0]["L_over_H_phi_ci"] = {0.36, 0.52};
+  const json v = packing_verdicts({r});
+  const json* l = row(v, "L_over_H", "la");
+  ASSERT_TRUE(l);
+  const double e = 0.40 / 0.46 - 1.0, g = 1.0 + e, res = 0.9 / 40.0 / 0.46;
+  EXPECT_NEAR((*l)["error_ci"][0].get<double>(), e - std::hypot((0.52 / 0.46 - 1.0) * g, res), 1e-12);
+  EXPECT_NEAR((*l)["error_ci"][1].get<double>(), e + std::hypot((1.0 - 0.36 / 0.46) * g, res), 1e-12);
+  EXPECT_EQ((*l)["verdict"], "unresolved");  // without the band it was "disagrees" (-13 % against 4.9 %)
+}
+
 // Slips are not judged, a packing without a failure k or without its reference is left out of
 // that row, and the LA on the DEM profile is the same event's.
 TEST(Verdict, OnlyPairedFailuresCount) {

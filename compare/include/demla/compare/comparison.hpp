@@ -151,7 +151,8 @@ struct CompareSettings {
 // "la", "la_on_dem_profile" and "pairs" (per DEM failure the signed relative errors against
 // each LA reference); with a calibration band (calibration_band) also each DEM failure's
 // "c_over_gammaH_calibration_ci" (its c/(gamma H) times the band's factors), each LA
-// failure's "c_over_gammaH_phi_ci" (the LA sequences at the ends of the phi band) and per
+// failure's "c_over_gammaH_phi_ci" and "L_over_H_phi_ci" (the LA sequences at the ends of the
+// phi band) and per
 // pair "la_in_dem_calibration_band". Every key: docs/formats/records.md, "report.json".
 // Provenance is added by the caller (add_provenance). Throws std::runtime_error naming the
 // file that is missing or malformed.

@@ -8,9 +8,10 @@
 // 95 % interval of that mean that holds what is uncertain:
 //  - packing scatter: Student t(0.975, n - 1) sd / sqrt(n) over the n packings that have
 //    failure k (none for n = 1);
-//  - calibration (c only): the calibration's 95 % band on c per c_mu (report
-//    "calibration_band" c_rel_ci) on the DEM value, and its band on phi on the pure LA's
-//    critical c ("c_over_gammaH_phi_ci"), both systematic: they do not shrink with n;
+//  - calibration: the calibration's 95 % band on c per c_mu (report "calibration_band"
+//    c_rel_ci) on the DEM value (c only), and its band on phi on the pure LA's critical c
+//    ("c_over_gammaH_phi_ci") and retreat ("L_over_H_phi_ci"), systematic: they do not shrink
+//    with n;
 //  - onset bracket (c only): the DEM value is the bracket's standing end; the onset lies up
 //    to its width (mean over the packings, relative) below: on the lower side only;
 //  - crest resolution (L only): the crest is read to a strip of 2 r_max, half a strip either
