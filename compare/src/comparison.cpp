@@ -270,12 +270,9 @@ json calibration_band(const std::string& calibration_source, double tan_phi_mu) 
   // the laws' band says how well the laws fit the sets, the specimens' how the material varies
   // from packing to packing. One specimen: that spread is unknown, and the band leaves it out.
   if (record.specimen_laws.size() >= 2) {
-    std::vector<double> phis, cs;
-    for (const cal::CalibrationRecord::SpecimenLaw& l : record.specimen_laws) {
-      phis.push_back(l.K1_deg + l.K2 * std::atan(tan_phi_mu) * 180.0 / std::numbers::pi);
-      cs.push_back(l.K3_per_m / std::pow(tan_phi_mu, l.K4));
-    }
-    const cal::LawBand sp = cal::specimen_band(phis, record_level(file)), sc = cal::specimen_band(cs, record_level(file));
+    const cal::SpecimenSpread spread = cal::specimen_spread(record.specimen_laws, tan_phi_mu, record_level(file));
+    const cal::LawBand& sp = spread.phi_deg;
+    const cal::LawBand& sc = spread.c_per_c_mu;
     const double s_phi = sp.hi - sp.value, s_c = (sc.hi - sc.value) / c.value;
     const auto q = [](double a, double b) { return std::sqrt(a * a + b * b); };
     out["phi_ci_deg_laws"] = out["phi_ci_deg"];

@@ -166,9 +166,7 @@ TimedSequenceResult run_field_sequence(const SequenceScene& cliff, const Cohesio
     }
     Profile next = profile;
     try {
-      next = profile.with_block_removed(m.lower_exit, m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit);
-      if (cr.lengthened_profile)
-        next = detail::trimmed(next, top_room_over_H(cliff.search), cliff.search.max_front_offset_over_H + 1.0);
+      next = detail::after_failure(profile, m, cr.lengthened_profile.has_value(), cliff.search);
     } catch (const std::exception& e) {
       res.stop = StopReason::numerical_trouble;
       res.stop_message = which + "profile update failed: " + e.what();

@@ -55,10 +55,17 @@ bool finite_mechanism(const Mechanism& m) {
          std::isfinite(m.first_moment_m3) && std::isfinite(m.dissipation_m2) && std::isfinite(m.c_over_gamma_m);
 }
 
+Profile after_failure(const Profile& profile, const Mechanism& m, bool lengthened, const SearchOptions& search) {
+  Profile next = m.cracked() ? profile.with_cracked_block_removed(m.lower_exit, m.spiral, m.theta_tip_rad, m.thetah_rad,
+                                                                  m.crack_tip_m, profile.top_point(m.crack_mouth_m.x()))
+                             : profile.with_block_removed(m.lower_exit, m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit);
+  if (lengthened) next = trimmed(next, top_room_over_H(search), search.max_front_offset_over_H + 1.0);
+  return next;
+}
+
 }  // namespace detail
 
 using detail::finite_mechanism;
-using detail::trimmed;
 using detail::with_front_room;
 using detail::with_top_room;
 
@@ -220,10 +227,7 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
     }
     Profile next = profile;
     try {
-      next = m.cracked() ? profile.with_cracked_block_removed(m.lower_exit, m.spiral, m.theta_tip_rad, m.thetah_rad,
-                                                              m.crack_tip_m, profile.top_point(m.crack_mouth_m.x()))
-                         : profile.with_block_removed(m.lower_exit, m.spiral, m.theta0_rad, m.thetah_rad, m.upper_exit);
-      if (cr.lengthened_profile) next = trimmed(next, top_room_over_H(scene.search), scene.search.max_front_offset_over_H + 1.0);
+      next = detail::after_failure(profile, m, cr.lengthened_profile.has_value(), scene.search);
     } catch (const std::exception& e) {
       stop(StopReason::numerical_trouble, which + "profile update failed: " + e.what());
       break;

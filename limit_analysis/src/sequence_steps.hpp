@@ -16,11 +16,13 @@ namespace detail {
 Profile with_top_room(const Profile& p, double needed_m);
 // Lengthens the front ground so that the below-toe search box stays on it.
 Profile with_front_room(const Profile& p, double needed_m);
-// Shortens a front ground and top that a grown search lengthened back to twice the room a
-// first box needs.
-Profile trimmed(const Profile& p, double top_m, double front_m);
 // Every number of the mechanism is finite.
 bool finite_mechanism(const Mechanism& m);
+// The profile after mechanism m's block is removed from `profile` (the one m lies on: the
+// lengthened one when the search grew), with the block's cracked form when m has a crack, the
+// front ground and top trimmed back when the search lengthened them. Throws what the profile
+// operations throw.
+Profile after_failure(const Profile& profile, const Mechanism& m, bool lengthened, const SearchOptions& search);
 
 }  // namespace detail
 }  // namespace demla::la

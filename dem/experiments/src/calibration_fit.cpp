@@ -322,9 +322,26 @@ LawBand specimen_band(const std::vector<double>& v, double level) {
   return {mean, mean - half, mean + half};
 }
 
+SpecimenSpread specimen_spread(const std::vector<CalibrationRecord::SpecimenLaw>& laws, double tan_phi_mu, double level) {
+  std::vector<double> phis, cs;
+  for (const CalibrationRecord::SpecimenLaw& l : laws) {
+    phis.push_back(l.K1_deg + l.K2 * std::atan(tan_phi_mu) * 180.0 / std::numbers::pi);
+    cs.push_back(l.K3_per_m / std::pow(tan_phi_mu, l.K4));
+  }
+  return {specimen_band(phis, level), specimen_band(cs, level)};
+}
+
 std::vector<LawBandRow> law_band_rows(const CalibrationFit& f) {
   std::vector<LawBandRow> rows;
   if (f.friction.status != FitStatus::ok) return rows;
+  // Each specimen's laws as the record keeps them (NaN constants where a law was not fitted).
+  std::vector<CalibrationRecord::SpecimenLaw> specimen_laws;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const CalibrationFit::SpecimenLaws& sp : f.specimens) {
+    const bool fr = sp.friction.status == FitStatus::ok, co = sp.cohesion.status == FitStatus::ok;
+    specimen_laws.push_back({static_cast<std::int64_t>(sp.seed), fr ? sp.friction.K1_deg : nan, fr ? sp.friction.K2 : nan,
+                             co ? sp.cohesion.K3_per_m : nan, co ? sp.cohesion.K4 : nan});
+  }
   for (double phi : f.band_phi_deg) {
     LawBandRow r;
     r.phi_deg = phi;
@@ -332,13 +349,9 @@ std::vector<LawBandRow> law_band_rows(const CalibrationFit& f) {
     r.phi = friction_law_band(f.friction, r.tan_phi_mu);
     r.c_per_c_mu = cohesion_law_band(f.cohesion, r.tan_phi_mu);
     r.tension_over_cohesion = tension_law_band(f.tension, r.tan_phi_mu);
-    std::vector<double> phis, cs;
-    for (const CalibrationFit::SpecimenLaws& sp : f.specimens) {
-      phis.push_back(friction_law_band(sp.friction, r.tan_phi_mu).value);
-      cs.push_back(cohesion_law_band(sp.cohesion, r.tan_phi_mu).value);
-    }
-    r.phi_specimens = specimen_band(phis, f.friction.line.level);
-    r.c_per_c_mu_specimens = specimen_band(cs, f.friction.line.level);
+    const SpecimenSpread sp = specimen_spread(specimen_laws, r.tan_phi_mu, f.friction.line.level);
+    r.phi_specimens = sp.phi_deg;
+    r.c_per_c_mu_specimens = sp.c_per_c_mu;
     rows.push_back(r);
   }
   return rows;

@@ -135,6 +135,14 @@ struct CalibrationFit {
 // The spread of per-specimen values v (one per specimen) as a band on their mean: mean +-
 // student_t_quantile(level, n - 1) sd / sqrt(n) (+-infinity for n = 1 is not given: NaN for n < 2).
 LawBand specimen_band(const std::vector<double>& v, double level = 0.95);
+// The specimens' laws at tan_phi_mu (phi = K1 + K2 phi_mu, c / c_mu = K3 / tan^K4 of each) as
+// bands on their mean (specimen_band): what the fit's table and compare's calibration band
+// both report. A law with a NaN constant (not fitted) makes its band NaN.
+struct SpecimenSpread {
+  LawBand phi_deg, c_per_c_mu;
+};
+SpecimenSpread specimen_spread(const std::vector<CalibrationRecord::SpecimenLaw>& laws, double tan_phi_mu,
+                               double level = 0.95);
 
 CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::string& commit,
                                const std::string& settings, const std::vector<double>& extra_band_phi_deg = {},
