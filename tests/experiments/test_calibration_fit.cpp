@@ -39,19 +39,27 @@ TEST(CalibrationFit, TheFineSweepBracketsTheCliffsFrictionWithTwoSpecimensPerSet
   const Sweep s = calibration_sweep("fine");
   ASSERT_EQ(s.sets.size(), 25u);
   EXPECT_EQ(s.seeds, (std::vector<std::uint64_t>{1, 2}));
-  ASSERT_EQ(s.tests(), 250u);
+  // 250 tests on two specimens, then 14 more specimens (seeds 3-16) on tan 0.275 and 0.325,
+  // unbonded and at c_mu 400, at 50, 200 and 500 kPa: 168.
+  ASSERT_EQ(s.tests(), 418u);
   EXPECT_EQ(s.sets.front().tan_phi_mu, 0.25);
   EXPECT_EQ(s.sets.back().tan_phi_mu, 0.35);
   const std::vector<BiaxialTestRequest> t = sweep_tests(s);
-  ASSERT_EQ(t.size(), 250u);
+  ASSERT_EQ(t.size(), 418u);
+  EXPECT_EQ(t[250].args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.275", "--p-kPa", "50", "--side-m", "0.2",
+                                                   "--rate-per-s", "0.2", "--threads", "1", "--seed", "3"}));
+  EXPECT_EQ(t.back().args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.325", "--c-mu-N-per-m", "400",
+                                                     "--bond-model", "DF", "--p-kPa", "500", "--side-m", "0.2",
+                                                     "--rate-per-s", "0.2", "--threads", "1", "--seed", "16"}));
   // Per set: seed 1 at the five pressures (unnamed: the same job as in any sweep), then seed 2.
   EXPECT_EQ(t[0].args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.25", "--p-kPa", "50", "--side-m", "0.2",
                                                  "--rate-per-s", "0.2", "--threads", "1"}));
   EXPECT_EQ(t[5].args, (std::vector<std::string>{"biaxial", "--tan-phi-mu", "0.25", "--p-kPa", "50", "--side-m", "0.2",
                                                  "--rate-per-s", "0.2", "--threads", "1", "--seed", "2"}));
   EXPECT_EQ(t[10].args[3], "--c-mu-N-per-m");
-  EXPECT_EQ(sweep_settings(s), "sweep fine (25 micro sets x 5 pressures x 2 specimens = 250 tests), side 0.2 m, "
-                               "rate 0.2 /s, DF bonds, seeds 1, 2, 10 tension tests");
+  EXPECT_EQ(sweep_settings(s), "sweep fine (25 micro sets x 5 pressures x 2 specimens + 4 micro sets x 3 pressures x "
+                               "14 more specimens (seeds 3-16) = 418 tests), side 0.2 m, rate 0.2 /s, DF bonds, seeds "
+                               "1, 2, 10 tension tests");
   // Its tension tests: each friction set at c_mu = 400 N/m on both specimens, every option named.
   const std::vector<BiaxialTestRequest> tt = sweep_tension_tests(s);
   ASSERT_EQ(tt.size(), 10u);
@@ -150,6 +158,35 @@ TEST(CalibrationFit, EachSpecimensLawsAndTheirSpread) {
   EXPECT_NE(calibration_table_text(f).find("each specimen's laws alone (2 specimens)"), std::string::npos);
   EXPECT_TRUE(fit_calibration(paper_tests(), "commit", "settings").specimens.empty());
   EXPECT_TRUE(std::isnan(specimen_band({1.0}).value));
+}
+
+// Each specimen's laws come from the tests every specimen shares: a third specimen with only
+// the friction sets 0.1 and 0.3 (unbonded and c_mu 40, two pressures) restricts the first two to
+// those too. Seed 1's other tests lie on laws 3 degrees and 50 % off: fitted on all its tests,
+// its K1 would move; on the shared ones it is 11.2 exactly.
+TEST(CalibrationFit, EachSpecimensLawsUseTheTestsEverySpecimenShares) {
+  std::vector<SweepTest> tests;
+  const std::vector<SweepTest> on_law = paper_tests(), off_law = paper_tests(14.2, 1.5 * 775.0);
+  for (std::size_t k = 0; k < on_law.size(); ++k) tests.push_back(on_law[k].record.micro.tan_phi_mu == 0.2 ? off_law[k] : on_law[k]);
+  for (const SweepTest& t : paper_tests(12.2, 1.2 * 775.0, 2)) tests.push_back(t);
+  for (const SweepTest& t : paper_tests(10.2, 0.9 * 775.0, 3))
+    if (t.record.micro.tan_phi_mu != 0.2 && t.record.micro.c_mu_N_per_m != 20.0 && t.record.micro.p_kPa != 150.0)
+      tests.push_back(t);
+  const CalibrationFit f = fit_calibration(tests, "commit", "settings", {34.0});
+  ASSERT_EQ(f.specimens.size(), 3u);
+  const double K1[] = {11.2, 12.2, 10.2}, K3[] = {775.0, 930.0, 697.5};
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(f.specimens[k].seed, k + 1);
+    EXPECT_NEAR(f.specimens[k].friction.K1_deg, K1[k], 1e-9);
+    EXPECT_NEAR(f.specimens[k].friction.K2, 1.90, 1e-9);
+    EXPECT_NEAR(f.specimens[k].cohesion.K3_per_m, K3[k], 1e-6);
+  }
+  // The sweep that runs such a design: the fine one's 14 more specimens, in its tests and record.
+  const Sweep s = calibration_sweep("fine");
+  EXPECT_EQ(s.spread_seeds.size(), 14u);
+  const CalibrationRecord rec = read_calibration_record(calibration_record_text(calibration_record(f, &s)), "rec");
+  ASSERT_TRUE(rec.sweep);
+  EXPECT_EQ(*rec.sweep, s);
 }
 
 TEST(CalibrationFit, TheFitRecoversThePapersLawsAndItsRecordGivesThemBack) {

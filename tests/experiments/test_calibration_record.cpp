@@ -73,7 +73,7 @@ CalibrationRecord full_record() {
   r.tension_bands.push_back({34.0, 0.3021, 0.875, {0.80, 0.95}});
   r.commit = "abc1234";
   r.settings = "sweep quick (9 micro sets x 3 pressures = 27 tests)";
-  r.sweep = Sweep{{{0.1, 0.0}, {0.1, 100.0}}, {50.0, 150.0, 300.0}, {1, 2}, {{0.1, 100.0}}, 0.2, 0.2, "quick"};
+  r.sweep = Sweep{{{0.1, 0.0}, {0.1, 100.0}}, {50.0, 150.0, 300.0}, {1, 2}, {{0.1, 100.0}}, {{0.1, 0.0}}, {50.0, 300.0}, {3, 4}, 0.2, 0.2, "quick"};
   r.jobs = JobsSummary{27, 3, 24, 0, 190.5, 2};
   return r;
 }
@@ -171,6 +171,9 @@ TEST(CalibrationRecord, ARecordWithTheOldCohesionKeyReadsTheSame) {
   r.tension_law.reset();
   r.tension_bands.clear();
   r.sweep->tension_sets.clear();
+  r.sweep->spread_sets.clear();
+  r.sweep->spread_p_kPa.clear();
+  r.sweep->spread_seeds.clear();
   const std::string text = calibration_record_text(r);
   // Object by object (the text from one '{' to the next): c_mu_N_per_m -> c_mu_N but in rows.
   std::string old;

@@ -7,8 +7,10 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "demla/dem/scene_io.hpp"
 #include "record_json.hpp"
@@ -65,6 +67,13 @@ Sweep calibration_sweep(std::string_view name, double side_m, double rate_per_s)
     s.p_kPa = {50.0, 100.0, 200.0, 300.0, 500.0};
     s.seeds = {1, 2};
     for (double tan : {0.25, 0.275, 0.3, 0.325, 0.35}) s.tension_sets.push_back({tan, 400.0});
+    // 14 more specimens on the two friction sets around the cliff's (0.302), unbonded and at
+    // c_mu 400, three pressures: 168 tests, so that the specimens' spread at phi = 34 deg
+    // comes from 16 specimens (docs/measurements/calibration.md).
+    for (double tan : {0.275, 0.325})
+      for (double c : {0.0, 400.0}) s.spread_sets.push_back({tan, c});
+    s.spread_p_kPa = {50.0, 200.0, 500.0};
+    for (std::uint64_t seed = 3; seed <= 16; ++seed) s.spread_seeds.push_back(seed);
   } else {
     throw std::invalid_argument("no calibration sweep named \"" + std::string(name) + "\" (full, quick, fine)");
   }
@@ -76,9 +85,16 @@ Sweep calibration_sweep(std::string_view name, double side_m, double rate_per_s)
 std::vector<BiaxialTestRequest> sweep_tests(const Sweep& s) {
   auto num = [](double v) { return text::significant(v); };
   std::vector<BiaxialTestRequest> tests;
-  for (const MicroSet& m : s.sets)
-    for (std::uint64_t seed : s.seeds)
-      for (double p : s.p_kPa) {
+  // The main design, then the spread's specimens.
+  struct Part {
+    const std::vector<MicroSet>& sets;
+    const std::vector<std::uint64_t>& seeds;
+    const std::vector<double>& p_kPa;
+  };
+  for (const Part& part : {Part{s.sets, s.seeds, s.p_kPa}, Part{s.spread_sets, s.spread_seeds, s.spread_p_kPa}})
+  for (const MicroSet& m : part.sets)
+    for (std::uint64_t seed : part.seeds)
+      for (double p : part.p_kPa) {
         std::vector<std::string> args = {"biaxial", "--tan-phi-mu", num(m.tan_phi_mu)};
         if (m.c_mu_N_per_m > 0) args.insert(args.end(), {"--c-mu-N-per-m", num(m.c_mu_N_per_m), "--bond-model", "DF"});  // else unbonded
         args.insert(args.end(), {"--p-kPa", num(p), "--side-m", num(s.side_m), "--rate-per-s", num(s.rate_per_s),
@@ -96,9 +112,14 @@ std::string sweep_settings(const Sweep& s) {
   for (std::size_t k = 0; k < s.seeds.size(); ++k) seeds += (k ? ", " : "") + std::to_string(s.seeds[k]);
   const std::string specimens = s.seeds.size() == 1 ? "" : " x " + std::to_string(s.seeds.size()) + " specimens";
   const std::string tension = s.tension_tests() == 0 ? "" : ", " + std::to_string(s.tension_tests()) + " tension tests";
+  std::string spread;
+  if (!s.spread_seeds.empty())
+    spread = " + " + std::to_string(s.spread_sets.size()) + " micro sets x " + std::to_string(s.spread_p_kPa.size()) +
+             " pressures x " + std::to_string(s.spread_seeds.size()) + " more specimens (seeds " +
+             std::to_string(s.spread_seeds.front()) + "-" + std::to_string(s.spread_seeds.back()) + ")";
   return "sweep " + s.name + " (" + std::to_string(s.sets.size()) + " micro sets x " + std::to_string(s.p_kPa.size()) +
-         " pressures" + specimens + " = " + std::to_string(s.tests()) + " tests), side " + format("%g", s.side_m) + " m, rate " +
-         format("%g", s.rate_per_s) + " /s, DF bonds, " + seeds + tension;
+         " pressures" + specimens + spread + " = " + std::to_string(s.tests()) + " tests), side " + format("%g", s.side_m) +
+         " m, rate " + format("%g", s.rate_per_s) + " /s, DF bonds, " + seeds + tension;
 }
 
 std::vector<BiaxialTestRequest> sweep_tension_tests(const Sweep& s) {
@@ -278,14 +299,30 @@ CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::s
     }
   f.band_phi_deg.assign(std::begin(kTablePhi), std::end(kTablePhi));
   f.band_phi_deg.insert(f.band_phi_deg.end(), extra_band_phi_deg.begin(), extra_band_phi_deg.end());
-  // The laws of each specimen alone, when there are two or more.
+  // The laws of each specimen alone, when there are two or more, each on the tests (micro
+  // set and pressure) that every specimen has: one design for all, so that their spread is the
+  // packing's, not a mix of designs.
   std::map<std::uint64_t, std::vector<SweepTest>> by_seed;
   for (const SweepTest& t : tests) by_seed[t.record.specimen.seed].push_back(t);
-  if (by_seed.size() >= 2)
+  if (by_seed.size() >= 2) {
+    using Key = std::tuple<double, double, double>;  // tan_phi_mu, c_mu, p
+    auto key = [](const SweepTest& t) {
+      return Key{t.record.micro.tan_phi_mu, t.record.micro.c_mu_N_per_m, t.record.micro.p_kPa};
+    };
+    std::map<Key, std::size_t> specimens_with;
     for (const auto& [seed, own] : by_seed) {
-      const CalibrationFit one = fit_calibration(own, commit, settings);
+      std::set<Key> keys;
+      for (const SweepTest& t : own) keys.insert(key(t));
+      for (const Key& k : keys) ++specimens_with[k];
+    }
+    for (const auto& [seed, own] : by_seed) {
+      std::vector<SweepTest> shared;
+      for (const SweepTest& t : own)
+        if (specimens_with[key(t)] == by_seed.size()) shared.push_back(t);
+      const CalibrationFit one = fit_calibration(shared, commit, settings);
       f.specimens.push_back({seed, one.friction, one.cohesion});
     }
+  }
   // T / c of each tension test over this fit's own laws, and its law.
   std::vector<TensionPoint> tension_points;
   for (const TensionResult& t : tension) {

@@ -173,8 +173,12 @@ std::string calibration_record_text(const CalibrationRecord& r) {
     for (const MicroSet& m : r.sweep->sets) micro_sets.push_back({{"tan_phi_mu", m.tan_phi_mu}, {"c_mu_N_per_m", m.c_mu_N_per_m}});
     json tension_sets = json::array();
     for (const MicroSet& m : r.sweep->tension_sets) tension_sets.push_back({{"tan_phi_mu", m.tan_phi_mu}, {"c_mu_N_per_m", m.c_mu_N_per_m}});
+    json spread_sets = json::array();
+    for (const MicroSet& m : r.sweep->spread_sets) spread_sets.push_back({{"tan_phi_mu", m.tan_phi_mu}, {"c_mu_N_per_m", m.c_mu_N_per_m}});
     j["sweep"] = {{"name", r.sweep->name}, {"sets", micro_sets}, {"p_kPa", r.sweep->p_kPa},
-                  {"seeds", r.sweep->seeds}, {"tension_sets", tension_sets}, {"side_m", r.sweep->side_m}, {"rate_per_s", r.sweep->rate_per_s}, {"tests", r.sweep->tests()}};
+                  {"seeds", r.sweep->seeds}, {"tension_sets", tension_sets}, {"spread_sets", spread_sets},
+                  {"spread_p_kPa", r.sweep->spread_p_kPa}, {"spread_seeds", r.sweep->spread_seeds},
+                  {"side_m", r.sweep->side_m}, {"rate_per_s", r.sweep->rate_per_s}, {"tests", r.sweep->tests()}};
   }
   if (r.jobs)
     j["jobs"] = {{"total", r.jobs->total}, {"cached", r.jobs->cached}, {"done", r.jobs->done},
@@ -276,6 +280,12 @@ CalibrationRecord read_calibration_record(const std::string& text, const std::st
     if (s.has("seeds")) {  // records before it: one specimen, seed 1
       sw.seeds.clear();
       for (double v : s.numbers("seeds", std::numeric_limits<double>::quiet_NaN())) sw.seeds.push_back(static_cast<std::uint64_t>(v));
+    }
+    if (s.has("spread_sets")) {  // records before it: no spread specimens
+      for (const Fields& m : s.objects("spread_sets")) sw.spread_sets.push_back({m.number("tan_phi_mu"), m.number("c_mu_N_per_m")});
+      sw.spread_p_kPa = s.numbers("spread_p_kPa", std::numeric_limits<double>::quiet_NaN());
+      for (double v : s.numbers("spread_seeds", std::numeric_limits<double>::quiet_NaN()))
+        sw.spread_seeds.push_back(static_cast<std::uint64_t>(v));
     }
     sw.side_m = s.number("side_m");
     sw.rate_per_s = s.number("rate_per_s");

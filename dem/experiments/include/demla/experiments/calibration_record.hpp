@@ -33,10 +33,19 @@ struct Sweep {
   std::vector<std::uint64_t> seeds = {1};
   // Micro sets also pulled in direct tension (`demla tension`), on each specimen: T / c.
   std::vector<MicroSet> tension_sets;  // the specimens of each set; a set's envelope takes all their tests
+  // The specimens' spread: these of the sets also run at spread_p_kPa on further specimens
+  // (spread_seeds, none of seeds), so that each specimen's laws, fitted on the tests every
+  // specimen shares, give the packing scatter at the cliff's friction from many specimens at
+  // the cost of a few tests each. Empty: none.
+  std::vector<MicroSet> spread_sets;
+  std::vector<double> spread_p_kPa;
+  std::vector<std::uint64_t> spread_seeds;
   double side_m = 0.2;
   double rate_per_s = 0.2;
   std::string name;
-  std::size_t tests() const { return sets.size() * p_kPa.size() * seeds.size(); }  // biaxial
+  std::size_t tests() const {  // biaxial
+    return sets.size() * p_kPa.size() * seeds.size() + spread_sets.size() * spread_p_kPa.size() * spread_seeds.size();
+  }
   std::size_t tension_tests() const { return tension_sets.size() * seeds.size(); }
   bool operator==(const Sweep&) const = default;
 };
