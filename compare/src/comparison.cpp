@@ -676,6 +676,19 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
           r["c_over_gammaH"] = b.c_over_gammaH;
           r["L_over_H"] = b.L_over_H;
           r["mechanism"] = mechanism_json(b.mechanism, 1.0);  // already in units of H
+          // The same LA at the ends of the calibration's phi band, as the pure LA's.
+          if (!band.is_null()) {
+            dem::CliffSpec lo = la_spec, hi = la_spec;
+            lo.phi_deg = band["phi_ci_deg"][0].get<double>();
+            hi.phi_deg = band["phi_ci_deg"][1].get<double>();
+            const DemBound bl = bound_on_dem_profile(lo, before, settings.search);
+            const DemBound bh = bound_on_dem_profile(hi, before, settings.search);
+            if (bl.found && bh.found) {
+              r["c_over_gammaH_phi_ci"] = {std::min(bl.c_over_gammaH, bh.c_over_gammaH),
+                                           std::max(bl.c_over_gammaH, bh.c_over_gammaH)};
+              r["L_over_H_phi_ci"] = {std::min(bl.L_over_H, bh.L_over_H), std::max(bl.L_over_H, bh.L_over_H)};
+            }
+          }
         }
         lap.push_back(r);
       }

@@ -41,7 +41,7 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
               {"method",
                "per packing the signed relative error (DEM - reference) / reference; the mean's 95 % interval adds in "
                "quadrature, side by side: the packing scatter (Student t), the calibration's band on c per c_mu (c) and "
-               "on phi (the pure LA's c and L), the onset bracket's width below the standing end (c), half a crest "
+               "on phi (the pure LA's and the LA on the DEM's profile, c and L), the onset bracket's width below the standing end (c), half a crest "
                "strip r_max / H (L); "
                "disagrees: 0 outside the interval; unresolved: half-width above the target; else agrees"}};
   json rows = json::array();
@@ -78,9 +78,10 @@ json packing_verdicts(const std::vector<json>& reports, const VerdictOptions& o)
             const double lo = (*d)["c_bracket"][0].get<double>(), hi = (*d)["c_bracket"][1].get<double>();
             x.bracket_rel = hi > 0.0 ? (hi - lo) / hi : 0.0;
           }
-          // The pure LA's value at the ends of the calibration's phi band, c or L/H.
+          // The LA's value at the ends of the calibration's phi band, c or L/H (the pure LA's
+          // and the LA on the DEM's profile).
           const char* phi_key = is_c ? "c_over_gammaH_phi_ci" : "L_over_H_phi_ci";
-          if (pure && lf->contains(phi_key)) {
+          if (!cutoff && lf->contains(phi_key)) {
             x.phi_lo = (*lf)[phi_key][0].get<double>() / x.ref - 1.0;
             x.phi_hi = (*lf)[phi_key][1].get<double>() / x.ref - 1.0;
           }

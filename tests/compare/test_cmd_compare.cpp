@@ -105,6 +105,14 @@ TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
     EXPECT_LT(la_ci[0].get<double>(), la_c);  // a larger phi, a smaller critical c
     EXPECT_GT(la_ci[1].get<double>(), la_c);
     EXPECT_EQ(rep["pairs"][k]["errors"]["la_in_dem_calibration_band"].get<bool>(), ci[0] <= la_c && la_c <= ci[1]);
+    // The LA on the DEM's profile at the band's ends too.
+    const json& p = rep["la_on_dem_profile"]["failures"][k];
+    if (p["found"].get<bool>()) {
+      ASSERT_TRUE(p.contains("c_over_gammaH_phi_ci")) << p.dump();
+      EXPECT_LT(p["c_over_gammaH_phi_ci"][0].get<double>(), p["c_over_gammaH"].get<double>());
+      EXPECT_GT(p["c_over_gammaH_phi_ci"][1].get<double>(), p["c_over_gammaH"].get<double>());
+      EXPECT_TRUE(p.contains("L_over_H_phi_ci"));
+    }
   }
   EXPECT_NE(r.out.find("calibration's 95 % band at tan phi_mu"), std::string::npos) << r.out;
   EXPECT_EQ(rep["gates"].size(), 3u);  // the physics file: failure 1 c and L, failure 2 L

@@ -106,6 +106,31 @@ TEST(Verdict, ThePhiBandWidensTheRetreatsIntervalToo) {
   EXPECT_EQ((*l)["verdict"], "unresolved");  // without the band it was "disagrees" (-13 % against 4.9 %)
 }
 
+// The LA on the DEM's own profile carries the phi band too (la_on_dem_profile.failures[].
+// c_over_gammaH_phi_ci and L_over_H_phi_ci, that LA at the band's ends), in c and in L/H, as the
+// pure LA's does.
+TEST(Verdict, ThePhiBandReachesTheLaOnTheDemProfile) {
+  json r = report(0.1377, 0.40, 0.1377, 0.46);
+  r["la_on_dem_profile"] = {{"failures",
+                             {{{"index", 1},
+                               {"found", true},
+                               {"c_over_gammaH", 0.13},
+                               {"L_over_H", 0.44},
+                               {"c_over_gammaH_phi_ci", {0.12, 0.14}},
+                               {"L_over_H_phi_ci", {0.38, 0.50}}}}}};
+  const json v = packing_verdicts({r});
+  const json* c = row(v, "c_over_gammaH", "la_on_dem_profile");
+  ASSERT_TRUE(c);
+  const double ec = 0.1377 / 0.13 - 1.0, gc = 1.0 + ec;
+  EXPECT_NEAR((*c)["error_ci"][0].get<double>(), ec - (0.14 / 0.13 - 1.0) * gc, 1e-12);
+  EXPECT_NEAR((*c)["error_ci"][1].get<double>(), ec + (1.0 - 0.12 / 0.13) * gc, 1e-12);
+  const json* l = row(v, "L_over_H", "la_on_dem_profile");
+  ASSERT_TRUE(l);
+  const double e = 0.40 / 0.44 - 1.0, g = 1.0 + e, res = 0.9 / 40.0 / 0.44;
+  EXPECT_NEAR((*l)["error_ci"][0].get<double>(), e - std::hypot((0.50 / 0.44 - 1.0) * g, res), 1e-12);
+  EXPECT_NEAR((*l)["error_ci"][1].get<double>(), e + std::hypot((1.0 - 0.38 / 0.44) * g, res), 1e-12);
+}
+
 // Slips are not judged, a packing without a failure k or without its reference is left out of
 // that row, and the LA on the DEM profile is the same event's.
 TEST(Verdict, OnlyPairedFailuresCount) {
