@@ -170,13 +170,6 @@ void run_study(const CalibrateOptions& o) {
     render(root, out.render_script, "study_gnuplot.log", "demla calibrate: gnuplot not found: no figures", "demla calibrate");
 }
 
-// A result file of `demla tension` (its "command"), among the biaxial ones of a folder.
-bool is_tension_record(const fs::path& file) {
-  std::ifstream in(file);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  return j.is_object() && j.value("command", std::string()) == "tension";
-}
-
 void run_calibrate(const CalibrateOptions& o) {
   if (!o.study.empty()) return run_study(o);
   const std::string sweep_name = o.quick ? std::string("quick") : o.sweep;
@@ -188,19 +181,25 @@ void run_calibrate(const CalibrateOptions& o) {
   // judges the runs at the cliff's friction (demla compare --calibration).
   const std::string data_stem = sweep_name == "fine" ? "demla-fine" : "demla";
   std::vector<fs::path> files, tension_files;
+  cal::SweepResults collected;
   std::string settings;
   compare::PoolReport rep;
   if (!o.collect.empty()) {  // every result in DIR/results, by name: biaxial and tension records
     const fs::path dir = fs::path(o.collect) / "results";
     if (!fs::is_directory(dir)) throw InputError("--collect: no folder " + dir.string());
     prepare_out_dir(o.out, cal::calibration_output_files());
+    std::vector<fs::path> found;
     for (const auto& e : fs::directory_iterator(dir))
-      if (e.path().extension() == ".json") (is_tension_record(e.path()) ? tension_files : files).push_back(e.path());
-    std::sort(files.begin(), files.end());
-    std::sort(tension_files.begin(), tension_files.end());
-    if (files.empty()) throw InputError("--collect: no result files in " + dir.string());
-    settings = "collected from " + o.collect + ", " + std::to_string(files.size()) + " tests" +
-               (tension_files.empty() ? "" : ", " + std::to_string(tension_files.size()) + " tension tests");
+      if (e.path().extension() == ".json") found.push_back(e.path());
+    std::sort(found.begin(), found.end());
+    try {
+      collected = cal::load_sweep_results(found);  // each file read once: biaxial or tension by its command
+    } catch (const dem::RecordError& e) {
+      throw InputError(e.what());
+    }
+    if (collected.tests.empty()) throw InputError("--collect: no result files in " + dir.string());
+    settings = "collected from " + o.collect + ", " + std::to_string(collected.tests.size()) + " tests" +
+               (collected.tension.empty() ? "" : ", " + std::to_string(collected.tension.size()) + " tension tests");
   } else {
     const fs::path root = o.emit_jobs.empty() ? fs::path(o.out) : fs::path(o.emit_jobs);
     fs::create_directories(root / "results");
@@ -216,13 +215,15 @@ void run_calibrate(const CalibrateOptions& o) {
     for (std::size_t k = 0; k < t.files.size(); ++k) (k < n_biaxial ? files : tension_files).push_back(t.files[k].record);
     settings = cal::sweep_settings(sweep);
   }
-  std::vector<cal::SweepTest> tests;
-  std::vector<cal::TensionResult> tension;
-  try {
-    tests = cal::load_sweep_tests(files);
-    tension = cal::load_tension_results(tension_files);
-  } catch (const dem::RecordError& e) {
-    throw InputError(e.what());
+  std::vector<cal::SweepTest>& tests = collected.tests;
+  std::vector<cal::TensionResult>& tension = collected.tension;
+  if (o.collect.empty()) {
+    try {
+      tests = cal::load_sweep_tests(files);
+      tension = cal::load_tension_results(tension_files);
+    } catch (const dem::RecordError& e) {
+      throw InputError(e.what());
+    }
   }
   const cal::CalibrationFit fit = cal::fit_calibration(tests, compare::git_commit(), settings, o.at_phi_deg, tension);
   const cal::JobsSummary summary = jobs_summary(rep);

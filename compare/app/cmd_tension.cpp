@@ -10,13 +10,12 @@
 #include <limits>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "commands.hpp"
 #include "demla/dem/data_dir.hpp"
 #include "demla/dem/text_files.hpp"
 #include "demla/experiments/calibration.hpp"
 #include "demla/experiments/tension.hpp"
+#include "demla/experiments/tension_record.hpp"
 
 namespace demla::app {
 
@@ -63,44 +62,26 @@ void run_tension(const TensionOptions& o) {
     }
   }
   const dem::TensionTest t = dem::run_tension_test(s);
-  const dem::calibration::MacroParameters m = dem::calibration::macro_from_micro(*cal, o.tan_phi_mu, o.c_mu_N_per_m);
-  const bool mapped = m.status == dem::calibration::MapStatus::ok && m.cohesion_Pa > 0.0;
-  nlohmann::json j = {{"schema", "demla.tension/1"},
-                      {"command", "tension"},
-                      {"specimen", {{"side_m", o.side_m}, {"seed", o.seed}, {"p_kPa", o.p_kPa}}},
-                      {"tan_phi_mu", o.tan_phi_mu},
-                      {"c_mu_N_per_m", o.c_mu_N_per_m},
-                      {"t_mu_N_per_m", t.bond_tensile_strength_N_per_m},
-                      {"mean_diameter_m", t.mean_diameter_m},
-                      {"bonds_formed", t.bonds_formed},
-                      {"isotropic_reached", t.isotropic.reached},
-                      {"sigma_t_kPa", t.pull.peak_stress_Pa / 1e3},
-                      {"strain_at_peak", t.pull.strain_at_peak},
-                      {"peaked", t.pull.peaked},
-                      {"message", t.pull.message},
-                      {"steps", t.pull.steps},
-                      {"wall_time_s", t.isotropic.seconds + t.pull.seconds},
-                      {"calibration", cal_name},
-                      {"cohesion_kPa", mapped ? nlohmann::json(m.cohesion_Pa / 1e3) : nlohmann::json(nullptr)},
-                      {"tension_over_cohesion", mapped ? nlohmann::json(t.pull.peak_stress_Pa / m.cohesion_Pa)
-                                                       : nlohmann::json(nullptr)}};
+  const dem::TensionTestRecord rec = dem::tension_record(s, t, *cal, cal_name);
+  const std::string record_text = dem::tension_record_text(rec);
   // The record for a job pool (`demla calibrate`'s tension tests): written whole, and only for
   // a test that peaked (as demla biaxial's --result: a failed job leaves no result).
   const bool ok = t.pull.peaked && !is_trouble(t.pull.status);
-  if (!o.result.empty() && ok) dem::write_text_atomically(o.result, j.dump(2) + "\n");
+  if (!o.result.empty() && ok) dem::write_text_atomically(o.result, record_text);
   if (o.json) {
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s", record_text.c_str());
   } else {
     std::printf("demla tension: tan(phi_mu) = %g, c_mu = %g N/m (t_mu = %g N/m), specimen %g m, seed %lld, p = %g kPa\n",
                 o.tan_phi_mu, o.c_mu_N_per_m, t.bond_tensile_strength_N_per_m, o.side_m, static_cast<long long>(o.seed),
                 o.p_kPa);
     std::printf("  %u bonds; sigma_t = %.2f kPa at strain %.3g (%s)\n", t.bonds_formed, t.pull.peak_stress_Pa / 1e3,
                 t.pull.strain_at_peak, t.pull.message.c_str());
-    if (mapped)
-      std::printf("  the calibration's cohesion of this c_mu: c = %.2f kPa (%s); T / c = %.4f\n", m.cohesion_Pa / 1e3,
-                  cal_name.c_str(), t.pull.peak_stress_Pa / m.cohesion_Pa);
+    if (rec.cohesion_kPa && rec.tension_over_cohesion)
+      std::printf("  the calibration's cohesion of this c_mu: c = %.2f kPa (%s); T / c = %.4f\n", *rec.cohesion_kPa,
+                  cal_name.c_str(), *rec.tension_over_cohesion);
     else
-      std::printf("  the calibration does not map this c_mu to a cohesion: %s\n", m.message.c_str());
+      std::printf("  the calibration does not map this c_mu to a cohesion: %s\n",
+                  dem::calibration::macro_from_micro(*cal, o.tan_phi_mu, o.c_mu_N_per_m).message.c_str());
   }
   if (!ok) throw CommandError("the tension test did not peak: " + t.pull.message);
 }

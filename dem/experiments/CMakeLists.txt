@@ -7,6 +7,7 @@ demla_add_library(demla_experiments ALIAS demla::experiments
     src/biaxial.cpp              # the biaxial test: read-outs and loading phases
     src/biaxial_record.cpp       # its record (JSON), series, peak snapshot and figure scripts
     src/tension.cpp              # the direct tension test: grips on the biaxial specimen, the tensile strength
+    src/tension_record.cpp       # its record (JSON): one writer, one reader
     src/calibration.cpp          # micro-macro calibration mathematics (fits, laws, c_lim, inverse map)
     src/calibration_fit.cpp      # the sweep's tests and fit rules, its outputs
     src/calibration_record.cpp   # the fit's record (calibration.json)

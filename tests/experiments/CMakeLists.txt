@@ -21,10 +21,10 @@ demla_add_test(demla_experiments_calibration_tests
   SOURCES test_calibration.cpp
   LIBS demla::experiments Eigen3::Eigen)
 
-# The experiments' records (biaxial, calibration: writer against reader, schema), and the
+# The experiments' records (biaxial, tension, calibration: writer against reader, schema), and the
 # calibration sweep's tests and fit rules in process.
 demla_add_test(demla_experiments_record_tests
-  SOURCES test_biaxial_record.cpp test_calibration_record.cpp test_calibration_fit.cpp
+  SOURCES test_biaxial_record.cpp test_tension_record.cpp test_calibration_record.cpp test_calibration_fit.cpp
   LIBS demla::experiments)
 
 # The records of a cliff run (cliff.json, the weathering's progress file): round trips, schema.

@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "demla/dem/scene_io.hpp"
+#include "demla/experiments/tension_record.hpp"
 #include "record_json.hpp"
 #include "demla/text/format.hpp"
 #include "demla/text/number.hpp"
@@ -137,22 +138,17 @@ std::vector<BiaxialTestRequest> sweep_tension_tests(const Sweep& s) {
   return tests;
 }
 
+namespace {
+const std::string kTensionKind = "demla tension record";
+TensionResult tension_result(const TensionTestRecord& r, const fs::path& f) {
+  return {r.tan_phi_mu, r.c_mu_N_per_m, r.specimen.seed, r.peaked, r.sigma_t_kPa, f.string()};
+}
+}  // namespace
+
 std::vector<TensionResult> load_tension_results(const std::vector<fs::path>& files) {
-  static const std::string kKind = "demla tension record";
   std::vector<TensionResult> out;
-  for (const fs::path& f : files) {
-    const record_json::json j =
-        record_json::parse_record(record_json::read_file(f, kKind), f.string(), kKind, "tension", "demla.tension/1");
-    const record_json::Fields top(j, f.string(), kKind);
-    TensionResult r;
-    r.tan_phi_mu = top.number("tan_phi_mu");
-    r.c_mu_N_per_m = top.number("c_mu_N_per_m");
-    r.seed = top.object("specimen").integer("seed");
-    r.peaked = top.boolean("peaked");
-    r.sigma_t_kPa = top.number("sigma_t_kPa");
-    r.file = f.string();
-    out.push_back(r);
-  }
+  for (const fs::path& f : files)
+    out.push_back(tension_result(read_tension_record(record_json::read_file(f, kTensionKind), f.string()), f));
   return out;
 }
 
@@ -160,6 +156,16 @@ std::vector<SweepTest> load_sweep_tests(const std::vector<fs::path>& files) {
   std::vector<SweepTest> tests;
   for (const fs::path& f : files) tests.push_back({load_biaxial_record(f), f.string()});
   return tests;
+}
+
+SweepResults load_sweep_results(const std::vector<fs::path>& files) {
+  SweepResults out;
+  for (const fs::path& f : files) {
+    const std::string text = record_json::read_file(f, "demla result");
+    if (is_tension_record_text(text)) out.tension.push_back(tension_result(read_tension_record(text, f.string()), f));
+    else out.tests.push_back({read_biaxial_record(text, f.string()), f.string()});
+  }
+  return out;
 }
 
 // ---- The fit -------------------------------------------------------------------------------

@@ -64,6 +64,13 @@ struct TensionResult {
 };
 // The records of these files, in order (RecordError naming the file).
 std::vector<TensionResult> load_tension_results(const std::vector<std::filesystem::path>& files);
+// A folder's results, each file read once and told apart by its command: the biaxial tests
+// and the tension tests, each in the files' order (RecordError naming a file).
+struct SweepResults {
+  std::vector<SweepTest> tests;
+  std::vector<TensionResult> tension;
+};
+SweepResults load_sweep_results(const std::vector<std::filesystem::path>& files);
 
 // ---- The fit -------------------------------------------------------------------------------
 // The rules (fit_calibration):
