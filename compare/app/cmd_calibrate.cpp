@@ -258,8 +258,9 @@ void add_calibrate_command(CLI::App& app) {
                                                   "c(c_mu), c_lim, Table III");
   CLI::Option* quick =
       sub->add_flag("--quick", o->quick, "A reduced sweep (27 tests on the paper's specimen, a few minutes on 2 cores): --sweep quick");
-  sub->add_option("--sweep", o->sweep, "The sweep: full (130 tests, the laws the cliff uses), quick (27), or fine (250 tests "
-                                       "over tan(phi_mu) 0.25-0.35, two specimens: the bands at the cliff's friction)")
+  sub->add_option("--sweep", o->sweep, "The sweep: full (130 tests, the laws the cliff uses), quick (27), or fine (418 tests "
+                                       "over tan(phi_mu) 0.25-0.35 on two specimens, and 14 more specimens on four of its sets: the bands "
+                                       "at the cliff's friction)")
       ->capture_default_str()
       ->type_name("full|quick|fine")
       ->check(CLI::IsMember(std::vector<std::string>(cal::sweep_names().begin(), cal::sweep_names().end())))

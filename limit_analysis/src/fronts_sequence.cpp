@@ -193,7 +193,7 @@ TimedSequenceResult run_field_sequence(const SequenceScene& cliff, const Cohesio
     l_prev = rec.L_over_H;
   }
   if (res.stop == StopReason::completed)
-    res.stop_message = std::to_string(res.failures.size()) + " failures computed as requested";
+    res.stop_message = std::to_string(res.failures.size()) + (res.failures.size() == 1 ? " failure" : " failures") + " computed as requested";
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

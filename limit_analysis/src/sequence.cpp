@@ -255,7 +255,7 @@ SequenceResult run_failure_sequence(const SequenceScene& scene) {
     c_prev = rec.c_over_gammaH;
   }
   if (res.stop == StopReason::completed) {
-    res.stop_message = std::to_string(res.failures.size()) + " failures computed as requested";
+    res.stop_message = std::to_string(res.failures.size()) + (res.failures.size() == 1 ? " failure" : " failures") + " computed as requested";
   }
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

@@ -107,6 +107,17 @@ void check_invariance(const SearchOptions& search, double c_tol, double l_tol) {
   }
 }
 
+// The stop line counts its failures in words: "1 failure", "10 failures".
+TEST(Sequence, TheStopLineSaysOneFailureInTheSingular) {
+  SequenceScene s;
+  s.failures = 1;
+  const SequenceResult r = run_failure_sequence(s);
+  ASSERT_EQ(r.failures.size(), 1u) << r.stop_message;
+  EXPECT_EQ(r.stop_message, "1 failure computed as requested");
+  s.failures = 2;
+  EXPECT_EQ(run_failure_sequence(s).stop_message, "2 failures computed as requested");
+}
+
 TEST(Sequence, DimensionlessResultsDoNotDependOnHeightOrUnitWeight) {
   check_invariance(SearchOptions{}, 1e-6, 1e-5);  // default tolerances
   SearchOptions tight;

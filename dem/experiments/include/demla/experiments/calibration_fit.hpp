@@ -31,9 +31,9 @@ struct BiaxialTestFiles {
 };
 
 // The sweeps by name: "full" (the paper's 130 tests: 26 micro sets x 5 pressures, with our
-// cohesions, docs/measurements/calibration.md), "quick" (27 tests) or "fine" (250 tests: 25
+// cohesions, docs/measurements/calibration.md), "quick" (27 tests) or "fine" (418 tests: 25
 // micro sets over tan(phi_mu) 0.25-0.35, 5 pressures, 2 specimens: the laws near the cliff's
-// friction); a side_m or rate_per_s > 0 replaces the sweep's (0.2 m, 0.2 /s). Throws
+// friction; and 4 of them at 3 pressures on 14 more specimens: the specimens' spread there); a side_m or rate_per_s > 0 replaces the sweep's (0.2 m, 0.2 /s). Throws
 // std::invalid_argument for another name.
 std::span<const char* const> sweep_names();
 Sweep calibration_sweep(std::string_view name, double side_m = 0.0, double rate_per_s = 0.0);
