@@ -16,6 +16,8 @@ demla_add_library(demla_experiments ALIAS demla::experiments
     src/cliff_events.cpp         # what an event did on its rest profile: crest, detached mass, kind
     src/cliff_record.cpp         # cliff.json and the weathering's progress file: one reader, one writer
     src/cliff_run.cpp            # a `demla cliff` run in a folder: preparation, weathering, resume
+    src/weathering_fronts.cpp    # the weathering fronts: keys, damage at a point (eqs. 4-7)
+    src/cliff_fronts.cpp         # the cliff under the fronts: chunks, onsets, events, retreat series
     src/driver.cpp               # the staged-run driver: run file, progress with ETA, interrupt
     src/scene_run.cpp            # `demla dem run`: a scene file run into a folder (checks, then the driver)
     src/sha256.cpp               # SHA-256 of a text (keys of runs and settings)

@@ -47,3 +47,14 @@ demla_add_test(demla_experiments_cliff_events_tests
 demla_add_test(demla_experiments_tension_tests
   SOURCES test_tension.cpp
   LIBS demla::experiments)
+
+# The weathering fronts' damage and cliff-file keys, against the paper's eqs. 4-7.
+demla_add_test(demla_experiments_weathering_fronts_tests
+  SOURCES test_weathering_fronts.cpp
+  LIBS demla::experiments)
+
+# The cliff under the weathering fronts on the small scene (one preparation of ~15 s shared by
+# its tests): zero speeds, the sharp transition's first years, threads and resume bit for bit.
+demla_add_test(demla_experiments_cliff_fronts_tests
+  SOURCES test_cliff_fronts.cpp
+  LIBS demla::experiments)

@@ -248,7 +248,7 @@ TEST(Cliff, UnknownKeysAndTablesGetTheNearestNames) {
   EXPECT_EQ(table.line, 4u);
   EXPECT_EQ(table.reason, "unknown table [weatherin]; did you mean [weathering]?");
   const SceneFileError nowhere = refusal(dir / "ok.toml", {"zzzz.qqqq=1"});
-  EXPECT_EQ(nowhere.reason, "unknown table [zzzz] (tables: cliff, output, preparation, weathering)");
+  EXPECT_EQ(nowhere.reason, "unknown table [zzzz] (tables: cliff, fronts, output, preparation, weathering)");
   const SceneFileError top = refusal(dir / "ok.toml", {"nmae=x"});
   EXPECT_EQ(top.reason, "unknown key; did you mean 'name'?");
 }

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 using namespace demla::dem;
 
@@ -232,4 +233,95 @@ TEST(CliffEvents, KindsFollowTheAreaTheCrestAndTheHistory) {
   EXPECT_DOUBLE_EQ(mr.remnant_area_m2, mr.detached_area_m2);
   EXPECT_EQ(event_kind(mr, crest_x_m(rest, before, g), g, {0.0, 0.5}), "remnant");
   EXPECT_DOUBLE_EQ(crest_x_m(rest, before, g), kR + 2.0 * kR * 12);
+}
+
+// ---- The weathering fronts' kinds: scratch or wedge (detached_bonds, fronts_event_kind) -----
+
+namespace {
+
+// The block with every bond holding (c_mu = 1 N/m).
+State holding_block() {
+  State s = block();
+  s.contacts.c_mu_N_per_m.assign(s.contacts.size(), 1.0);
+  return s;
+}
+
+// Ids of the discs of columns [0, cols), every row.
+std::vector<std::uint32_t> columns(int cols) {
+  std::vector<std::uint32_t> ids;
+  for (int i = 0; i < kRows; ++i) {
+    for (int j = 0; j < cols; ++j) ids.push_back(static_cast<std::uint32_t>(index(i, j)));
+  }
+  return ids;
+}
+
+}  // namespace
+
+// A bonded block of 10 columns slides: one cluster of its 200 discs, all bonded, a wedge.
+TEST(CliffEvents, ABondedBlockThatMovedIsAWedge) {
+  const State s = holding_block();
+  const DetachedBonds b = detached_bonds(s, columns(10), 0.16);
+  EXPECT_EQ(b.moved, 200u);
+  EXPECT_NEAR(b.detached_area_m2, 200 * disc_bulk_area(), 1e-9);
+  EXPECT_DOUBLE_EQ(b.bonded_fraction, 1.0);
+  EXPECT_EQ(b.largest_cluster_discs, 200u);
+  EXPECT_NEAR(b.largest_cluster_area_m2, 200 * disc_bulk_area(), 1e-9);
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.01), "wedge");
+}
+
+// The same discs from a fully weathered layer (c_mu = 0 on their bonds, bonds still intact in
+// compression) but one pair: clusters of one disc and one of two, a scratch.
+TEST(CliffEvents, DiscsFromADebondedLayerAreAScratch) {
+  State s = holding_block();
+  ContactStore& C = s.contacts;
+  const std::uint32_t keep_i = static_cast<std::uint32_t>(index(5, 3)), keep_j = static_cast<std::uint32_t>(index(5, 4));
+  for (std::uint32_t c = 0; c < C.size(); ++c) {
+    if (s.particles.x_m[C.i[c]] < 20.0 && !(C.i[c] == keep_i && C.j[c] == keep_j)) C.c_mu_N_per_m[c] = 0.0;
+  }
+  const DetachedBonds b = detached_bonds(s, columns(10), 0.16);
+  EXPECT_EQ(b.moved, 200u);
+  EXPECT_EQ(b.largest_cluster_discs, 2u);
+  EXPECT_NEAR(b.largest_cluster_area_m2, 2 * disc_bulk_area(), 1e-9);
+  EXPECT_NEAR(b.bonded_fraction, 2.0 / 200.0, 1e-12);
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.01), "scratch");  // 2 discs = 1.9 m^2 < 0.01 x 20^2 = 4 m^2
+  // Broken bonds hold nothing either.
+  State t = holding_block();
+  for (std::uint32_t c = 0; c < t.contacts.size(); ++c) t.contacts.bond[c] = static_cast<std::uint8_t>(BondState::broken_tension);
+  const DetachedBonds u = detached_bonds(t, columns(10), 0.16);
+  EXPECT_EQ(u.largest_cluster_discs, 1u);
+  EXPECT_EQ(u.bonded_fraction, 0.0);
+  EXPECT_EQ(fronts_event_kind(u, 20.0, 0.01), "scratch");
+}
+
+// Only bonds between two moved discs join a cluster: one moved column keeps its vertical bonds
+// (a cluster of its 20 discs), not those to the column behind it that stayed.
+TEST(CliffEvents, BondsToDiscsThatStayedJoinNoCluster) {
+  const State s = holding_block();
+  const DetachedBonds b = detached_bonds(s, columns(1), 0.16);
+  EXPECT_EQ(b.moved, 20u);
+  EXPECT_EQ(b.largest_cluster_discs, 20u);
+  const double area = 20 * disc_bulk_area();  // 18.7 m^2
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.9 * area / 400.0), "wedge");
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 1.1 * area / 400.0), "scratch");
+  EXPECT_EQ(fronts_event_kind(detached_bonds(s, {}, 0.16), 20.0, 0.01), "none");
+}
+
+// The surface profile's crest: at the front column while the top stands; behind the columns
+// whose top three rows have gone; unmoved by a top layer that crept sideways in place.
+TEST(CliffEvents, SurfaceCrestIsWhereTheTopSurfaceEnds) {
+  State s = block();
+  const EventGeometry g = geometry();
+  EXPECT_DOUBLE_EQ(surface_crest_x_m(s, g), kR);
+  State gone = s;
+  for (int i = kRows - 3; i < kRows; ++i) {
+    for (int j = 0; j < 10; ++j) gone.particles.y_m[index(i, j)] = -100.0;
+  }
+  EXPECT_DOUBLE_EQ(surface_crest_x_m(gone, g), kR + 2.0 * kR * 10);
+  State crept = s;
+  for (int j = 0; j < 10; ++j) crept.particles.x_m[index(kRows - 1, j)] += 0.3;
+  EXPECT_DOUBLE_EQ(surface_crest_x_m(crept, g), kR + 0.3);  // the front strip's top disc, where it crept to
+  // The bonded-crest reading differs: those top discs moved, a crest of unmoved discs behind them.
+  std::vector<std::uint8_t> moved_before(s.particles.size(), 0);
+  for (int j = 0; j < 10; ++j) moved_before[index(kRows - 1, j)] = 1;
+  EXPECT_DOUBLE_EQ(crest_x_m(crept, moved_before, g), kR + 2.0 * kR * 10);
 }

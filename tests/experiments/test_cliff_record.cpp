@@ -210,3 +210,45 @@ TEST(CliffRecord, ARecordWithTheOldCohesionKeysReadsTheSame) {
   }
   EXPECT_EQ(parse_cliff_record(text, "old"), full_record());
 }
+
+// The weathering fronts' entry (a run of weathering.policy = "fronts"): every field back bit
+// for bit, its events and retreat series included; a record without it reads without it.
+TEST(CliffRecord, FrontsEntryWrittenThenReadIsTheSame) {
+  double x = 0.2;
+  const auto next = [&x] { return x = x * 1.0000001 + 1.0 / 7.0; };
+  CliffRecord r = full_record();
+  r.failures.clear();
+  r.weathering.reset();
+  r.limit_analysis.reset();
+  CliffFrontsEntry f;
+  f.c_ini_kPa = next(), f.vx_m_per_yr = next(), f.vy_m_per_yr = next(), f.vD_per_yr = next();
+  f.delta_x_m = next(), f.delta_y_m = next(), f.time_scale_C = next();
+  f.update_every_steps = 50, f.max_years = next(), f.max_events = 200;
+  f.series_every_years = next(), f.wedge_min_area_over_H2 = next(), f.c_ini_mu_N_per_m = next();
+  f.erosion = "none", f.onset_energy = "all", f.onset_ke_ratio = next();
+  f.fully_weathered_yr = next(), f.time_yr = next();
+  f.stop = "fully_weathered", f.stop_message = "fully weathered at 58.8 yr";
+  f.dem_steps = 195300, f.weathering_steps = 56000, f.follow_steps = 139300, f.cohesion_updates = 1120;
+  f.wall_time_s = next();
+  f.snapshots = "out/cliff-nonuniform-small.weathering.h5";
+  for (int k = 1; k <= 2; ++k) {
+    CliffFrontsEventEntry e;
+    e.index = k;
+    e.time_yr = next(), e.L_over_H = next(), e.L_surface_over_H = next();
+    e.kind = k == 1 ? "scratch" : "wedge";
+    e.detached_area_over_H2 = next(), e.detached_mass_kg_per_m = next();
+    e.moved_particles = 5u + k, e.bonded_fraction = next(), e.largest_cluster_area_over_H2 = next();
+    e.largest_cluster_discs = 2u + k, e.removed_particles = 0, e.particles_at_rest = 1894, e.bonds_holding_at_rest = 3000u + k;
+    e.onset_step = 112300u + k, e.rest_step = 119400u + k, e.onset_time_s = next(), e.rest_time_s = next();
+    e.follow_steps = 7000, e.quiet_steps = 100, e.rest_by = "quiet phase", e.wall_time_follow_s = next();
+    f.events.push_back(e);
+  }
+  f.series = {{0.0, next(), next(), 108550}, {next(), next(), next(), 112300}};
+  r.fronts = f;
+  EXPECT_EQ(parse_cliff_record(cliff_record_text(r), "fronts"), r);
+  // Never fully weathered (a zero speed): written as null, read as NaN.
+  CliffRecord never = r;
+  never.fronts->fully_weathered_yr = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(parse_cliff_record(cliff_record_text(never), "never").fronts->fully_weathered_yr));
+  EXPECT_FALSE(parse_cliff_record(cliff_record_text(full_record()), "uniform").fronts);
+}

@@ -97,6 +97,7 @@ void validate(const CliffSpec& s) {
                              text::significant(range.min, 9) + ")");
   }
   validate(s.weathering);
+  if (s.policy == WeatheringPolicy::fronts) validate_fronts(s.fronts);
 }
 
 double cliff_disc_count_estimate(const CliffSpec& s) {
@@ -237,6 +238,7 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
   }
   const std::string file = path.string();
   CliffSpec s;
+  double fronts_delta_x_m = 0.0, fronts_delta_y_m = 0.0;  // instead of fronts.vD_per_yr (0: not given)
   std::string calibration = "auto";
   const TomlEntry* calibration_entry = nullptr;
   auto error = [&](const TomlEntry& e, const std::string& reason) -> SceneFileError {
@@ -337,6 +339,26 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
       {"weathering.crest_move_over_r_max", dbl(s.weathering.crest_move_over_r_max)},
       {"weathering.min_failure_area_over_H2", dbl(s.weathering.min_failure_area_over_H2)},
       {"weathering.max_remnant_fraction", dbl(s.weathering.max_remnant_fraction)},
+      {"weathering.policy", [&](const TomlEntry& e) {
+         const std::string* v = std::get_if<std::string>(&e.value);
+         if (!v || (*v != "uniform" && *v != "fronts")) throw error(e, "must be \"uniform\" or \"fronts\"");
+         s.policy = *v == "fronts" ? WeatheringPolicy::fronts : WeatheringPolicy::uniform;
+       }},
+      // The weathering fronts (weathering_fronts.hpp): the LA's fronts_* scene keys.
+      {"fronts.c_ini_kPa", dbl(s.fronts.c_ini_Pa, 1e3)},
+      {"fronts.vx_m_per_yr", dbl(s.fronts.vx_m_per_yr)},
+      {"fronts.vy_m_per_yr", dbl(s.fronts.vy_m_per_yr)},
+      {"fronts.vD_per_yr", dbl(s.fronts.vD_per_yr)},
+      {"fronts.delta_x_m", dbl(fronts_delta_x_m)},
+      {"fronts.delta_y_m", dbl(fronts_delta_y_m)},
+      {"fronts.time_scale_C", dbl(s.fronts.time_scale_C)},
+      {"fronts.update_every_steps", u64(s.fronts.update_every_steps)},
+      {"fronts.max_years", dbl(s.fronts.max_years)},
+      {"fronts.max_events", [&](const TomlEntry& e) {
+         s.fronts.max_events = static_cast<std::uint32_t>(std::min<std::uint64_t>(count(e), 1u << 30));
+       }},
+      {"fronts.series_every_years", dbl(s.fronts.series_every_years)},
+      {"fronts.wedge_min_area_over_H2", dbl(s.fronts.wedge_min_area_over_H2)},
   };
   std::map<std::string, const TomlEntry*> seen;
   for (const TomlEntry& e : entries) {
@@ -345,6 +367,28 @@ CliffSpec load_cliff_spec(const std::filesystem::path& path, const std::vector<s
     if (seen.count(e.key)) throw error(e, "given twice");
     seen[e.key] = &e;
     it->second(e);
+  }
+  // The fronts' ramp width instead of the damage rate: vD = v / delta (eq. 7).
+  {
+    auto entry = [&](const char* k) { return seen.count(k) ? seen[k] : nullptr; };
+    const TomlEntry* vD = entry("fronts.vD_per_yr");
+    const TomlEntry* dx = entry("fronts.delta_x_m");
+    const TomlEntry* dy = entry("fronts.delta_y_m");
+    if (dx && dy) throw error(*dy, "give one of fronts.vD_per_yr, fronts.delta_x_m, fronts.delta_y_m (each sets vD)");
+    if ((dx || dy) && vD) throw error(dx ? *dx : *dy, "give one of fronts.vD_per_yr, fronts.delta_x_m, fronts.delta_y_m (each sets vD)");
+    if (dx || dy) {
+      const double delta = dx ? fronts_delta_x_m : fronts_delta_y_m;
+      const double v = dx ? s.fronts.vx_m_per_yr : s.fronts.vy_m_per_yr;
+      if (!(delta > 0.0) || !std::isfinite(delta)) throw error(dx ? *dx : *dy, "must be > 0 and finite");
+      if (!(v > 0.0)) throw error(dx ? *dx : *dy, std::string("needs fronts.") + (dx ? "vx" : "vy") + "_m_per_yr > 0 (vD = v / delta)");
+      s.fronts.vD_per_yr = v / delta;
+    }
+    bool any_fronts = false;
+    for (const auto& [k, e] : seen) any_fronts = any_fronts || k.rfind("fronts.", 0) == 0;
+    if (any_fronts && s.policy != WeatheringPolicy::fronts) {
+      const auto it = std::find_if(seen.begin(), seen.end(), [](const auto& kv) { return kv.first.rfind("fronts.", 0) == 0; });
+      throw error(*it->second, "a [fronts] table needs weathering.policy = \"fronts\"");
+    }
   }
   // Checks of the values, named by the file's key.
   try {
@@ -936,6 +980,7 @@ FirstFailure weather_to_first_failure(const CliffSpec& spec, const Scene& prepar
 // ---- Successive failures under uniform weathering -------------------------------------------
 
 std::string to_string(Erosion e) { return e == Erosion::strong ? "strong" : "none"; }
+std::string to_string(WeatheringPolicy p) { return p == WeatheringPolicy::fronts ? "fronts" : "uniform"; }
 
 Scene weathering_scene(const Scene& prepared) {
   Scene sc = prepared.stages.empty() ? prepared : scene_for_stage(prepared, prepared.stages.size() - 1);
@@ -947,22 +992,6 @@ Scene weathering_scene(const Scene& prepared) {
 // ---- Following a failure to rest ------------------------------------------------------------
 
 namespace {
-
-// Positions of the tracked discs by id (NaN = not tracked): every disc, or those with an
-// intact bond.
-std::vector<double> tracked_positions(const State& x, bool track_all) {
-  const ParticleStore& P = x.particles;
-  std::uint32_t n_ids = 0;
-  for (std::uint32_t p = 0; p < P.size(); ++p) n_ids = std::max(n_ids, P.id[p] + 1);
-  std::vector<double> pos(2 * static_cast<std::size_t>(n_ids), std::numeric_limits<double>::quiet_NaN());
-  const std::vector<std::uint8_t> bonded = track_all ? std::vector<std::uint8_t>() : has_intact_bond(x);
-  for (std::uint32_t p = 0; p < P.size(); ++p) {
-    if (!track_all && !bonded[p]) continue;
-    pos[2 * P.id[p]] = P.x_m[p];
-    pos[2 * P.id[p] + 1] = P.y_m[p];
-  }
-  return pos;
-}
 
 // The largest displacement since `pos` of the tracked discs still present, m.
 double largest_move_m(const State& x, const std::vector<double>& pos) {
@@ -977,6 +1006,50 @@ double largest_move_m(const State& x, const std::vector<double>& pos) {
 }
 
 }  // namespace
+
+std::vector<double> positions_by_id(const State& x, bool track_all) {
+  const ParticleStore& P = x.particles;
+  std::uint32_t n_ids = 0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) n_ids = std::max(n_ids, P.id[p] + 1);
+  std::vector<double> pos(2 * static_cast<std::size_t>(n_ids), std::numeric_limits<double>::quiet_NaN());
+  const std::vector<std::uint8_t> bonded = track_all ? std::vector<std::uint8_t>() : has_intact_bond(x);
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (!track_all && !bonded[p]) continue;
+    pos[2 * P.id[p]] = P.x_m[p];
+    pos[2 * P.id[p] + 1] = P.y_m[p];
+  }
+  return pos;
+}
+
+RestSpec rest_spec(const CliffSpec& spec, const CliffDerived& d, const SuccessiveSpec& w) {
+  const double crossing_s = spec.height_m / d.wave_speed_m_per_s;
+  RestSpec rs;
+  rs.min_follow_s = w.min_follow_crossings * crossing_s;
+  rs.max_follow_s = w.max_follow_crossings * crossing_s;
+  rs.rest_ke_J_per_kg = w.rest_ke_fraction * w.weathering.onset_ke_ratio * spec.gravity_m_per_s2 * spec.height_m;
+  rs.window_s = w.rest_window_crossings * crossing_s;
+  rs.move_m = w.rest_move_over_r_max * d.r_max_m;
+  rs.track_all = w.erosion == Erosion::none;
+  rs.quiet_damping = w.rest_damping;
+  rs.max_quiet_s = w.max_quiet_crossings * crossing_s;
+  return rs;
+}
+
+std::uint32_t erode_moved(const Scene& sc, State& y, const std::vector<double>& ref, double erode_m,
+                          std::vector<std::uint32_t>& removed_ids) {
+  const ParticleStore& P = y.particles;
+  std::vector<std::uint8_t> remove(P.size(), 0);
+  bool any = false;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    const std::size_t k = 2 * static_cast<std::size_t>(P.id[p]);
+    if (std::hypot(P.x_m[p] - ref[k], P.y_m[p] - ref[k + 1]) > erode_m) remove[p] = 1, any = true;
+  }
+  if (!any) return 0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (remove[p]) removed_ids.push_back(P.id[p]);
+  }
+  return remove_particles(sc, y, remove);
+}
 
 double erosion_distance_m(const SuccessiveSpec& w, double r_max_m, double height_m) {
   return std::max(w.erosion_distance_over_r_max * r_max_m, w.erosion_min_distance_over_H * height_m);
@@ -1026,7 +1099,7 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
       return o;
     }
     if (window_ref.empty()) {
-      window_ref = tracked_positions(x, r.track_all);
+      window_ref = positions_by_id(x, r.track_all);
       window_t0 = x.time_s;
     } else if (x.time_s - window_t0 >= r.window_s) {
       o.window_move_m = largest_move_m(x, window_ref);
@@ -1034,7 +1107,7 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
         stopped = true;
         break;
       }
-      window_ref = tracked_positions(x, r.track_all);
+      window_ref = positions_by_id(x, r.track_all);
       window_t0 = x.time_s;
     }
   }
@@ -1049,7 +1122,7 @@ RestOutcome follow_to_rest(const Scene& scene, State& x, const RestSpec& r, cons
   // 2. The quiet phase: local damping until the rest level; what it moves is measured.
   Scene damped = scene;
   damped.damping = LocalDamping{r.quiet_damping};
-  const std::vector<double> quiet_ref = tracked_positions(x, r.track_all);
+  const std::vector<double> quiet_ref = positions_by_id(x, r.track_all);
   const double t_quiet = x.time_s;
   while (x.time_s - t_quiet < r.max_quiet_s) {
     advance(damped, o.quiet_steps);
@@ -1122,32 +1195,13 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
   auto follow = [&](SuccessiveFailure& f, State& x, const State& trial_start) -> std::string {
     const auto tf = std::chrono::steady_clock::now();
     // Positions at the onset by disc id (the engine may reorder the arrays; ids stay).
-    const std::vector<double> ref = tracked_positions(x, true);
+    const std::vector<double> ref = positions_by_id(x, true);
     const double erode_m = erosion_distance_m(w, d.r_max_m, spec.height_m);
     std::vector<std::uint32_t> removed_ids;
-    RestSpec rs;
-    rs.min_follow_s = w.min_follow_crossings * crossing_s;
-    rs.max_follow_s = w.max_follow_crossings * crossing_s;
-    rs.rest_ke_J_per_kg = w.rest_ke_fraction * ws.onset_ke_ratio * spec.gravity_m_per_s2 * spec.height_m;
-    rs.window_s = w.rest_window_crossings * crossing_s;
-    rs.move_m = w.rest_move_over_r_max * d.r_max_m;
-    rs.track_all = w.erosion == Erosion::none;
-    rs.quiet_damping = w.rest_damping;
-    rs.max_quiet_s = w.max_quiet_crossings * crossing_s;
+    const RestSpec rs = rest_spec(spec, d, w);
     auto erode = [&](State& y) {
       if (w.erosion != Erosion::strong) return;
-      const ParticleStore& P = y.particles;
-      std::vector<std::uint8_t> remove(P.size(), 0);
-      bool any = false;
-      for (std::uint32_t p = 0; p < P.size(); ++p) {
-        const std::size_t k = 2 * static_cast<std::size_t>(P.id[p]);
-        if (std::hypot(P.x_m[p] - ref[k], P.y_m[p] - ref[k + 1]) > erode_m) remove[p] = 1, any = true;
-      }
-      if (!any) return;
-      for (std::uint32_t p = 0; p < P.size(); ++p) {
-        if (remove[p]) removed_ids.push_back(P.id[p]);
-      }
-      f.removed_particles += remove_particles(sc, y, remove);
+      f.removed_particles += erode_moved(sc, y, ref, erode_m, removed_ids);
     };
     RestOutcome ro;
     try {

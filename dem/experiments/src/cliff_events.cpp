@@ -130,4 +130,90 @@ std::string event_kind(const EventMeasure& m, double previous_crest_x_m, const E
   return big && crest_moved ? "failure" : "slip";
 }
 
+double surface_crest_x_m(const State& s, const EventGeometry& g) {
+  const ParticleStore& P = s.particles;
+  const double top = surface_height_m(s, g.width_m - g.height_m, g.width_m, g.strip_m);
+  const std::size_t strips = static_cast<std::size_t>(std::ceil(g.width_m / g.strip_m)) + 1;
+  std::vector<double> high(strips, -std::numeric_limits<double>::infinity());  // per strip: highest top
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    const std::ptrdiff_t k = strip_of(P.x_m[p], g);
+    if (k < 0 || static_cast<std::size_t>(k) >= strips) continue;
+    high[std::size_t(k)] = std::max(high[std::size_t(k)], P.y_m[p] + P.radius_m[p]);
+  }
+  std::ptrdiff_t last = -1;
+  int misses = 0;
+  for (std::size_t k = 0; k < strips; ++k) {
+    if (!(high[k] > top - g.band_m)) {
+      if (++misses >= 2) break;
+      continue;
+    }
+    misses = 0;
+    last = static_cast<std::ptrdiff_t>(k);
+  }
+  if (last < 0) return std::numeric_limits<double>::quiet_NaN();
+  double x = std::numeric_limits<double>::quiet_NaN();
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (strip_of(P.x_m[p], g) != last || !(P.y_m[p] + P.radius_m[p] > top - g.band_m)) continue;
+    if (!(x <= P.x_m[p])) x = P.x_m[p];
+  }
+  return x;
+}
+
+DetachedBonds detached_bonds(const State& onset, const std::vector<std::uint32_t>& moved_ids, double porosity) {
+  const ParticleStore& P = onset.particles;
+  const ContactStore& C = onset.contacts;
+  std::uint32_t n_ids = 0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) n_ids = std::max(n_ids, P.id[p] + 1);
+  std::vector<std::uint8_t> moved_id(n_ids, 0);
+  for (std::uint32_t id : moved_ids) {
+    if (id < n_ids) moved_id[id] = 1;
+  }
+  // Union-find over the disc indices of the onset state.
+  std::vector<std::uint32_t> parent(P.size());
+  for (std::uint32_t p = 0; p < P.size(); ++p) parent[p] = p;
+  auto root = [&](std::uint32_t p) {
+    while (parent[p] != p) p = parent[p] = parent[parent[p]];
+    return p;
+  };
+  std::vector<std::uint8_t> holds(P.size(), 0);
+  if (!C.bond.empty()) {
+    for (std::uint32_t c = 0; c < C.size(); ++c) {
+      if (C.bond[c] != static_cast<std::uint8_t>(BondState::intact) || !(C.c_mu_N_per_m[c] > 0.0)) continue;
+      const std::uint32_t i = C.i[c], j = C.j[c];
+      if (!moved_id[P.id[i]] || !moved_id[P.id[j]]) continue;
+      holds[i] = holds[j] = 1;
+      const std::uint32_t a = root(i), b = root(j);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  const double bulk = 1.0 / (1.0 - porosity);
+  DetachedBonds out;
+  double bonded_area = 0.0;
+  std::vector<double> area(P.size(), 0.0);
+  std::vector<std::uint32_t> discs(P.size(), 0);
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (!moved_id[P.id[p]]) continue;
+    const double a = std::numbers::pi * P.radius_m[p] * P.radius_m[p] * bulk;
+    ++out.moved;
+    out.detached_area_m2 += a;
+    if (holds[p]) bonded_area += a;
+    const std::uint32_t r = root(p);
+    area[r] += a;
+    ++discs[r];
+  }
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    if (discs[p] > 0 && area[p] > out.largest_cluster_area_m2) {
+      out.largest_cluster_area_m2 = area[p];
+      out.largest_cluster_discs = discs[p];
+    }
+  }
+  out.bonded_fraction = out.detached_area_m2 > 0.0 ? bonded_area / out.detached_area_m2 : 0.0;
+  return out;
+}
+
+std::string fronts_event_kind(const DetachedBonds& b, double height_m, double wedge_min_area_over_H2) {
+  if (b.moved == 0) return "none";
+  return b.largest_cluster_area_m2 >= wedge_min_area_over_H2 * height_m * height_m ? "wedge" : "scratch";
+}
+
 }  // namespace demla::dem

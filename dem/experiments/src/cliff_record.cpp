@@ -118,6 +118,66 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v("failures", r.failures);
   v("stop", r.stop);
 }
+template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, CliffFrontsEventEntry> {
+  v("index", r.index);
+  v("time_yr", r.time_yr);
+  v("L_over_H", r.L_over_H);
+  v("L_surface_over_H", r.L_surface_over_H);
+  v("kind", r.kind);
+  v("detached_area_over_H2", r.detached_area_over_H2);
+  v("detached_mass_kg_per_m", r.detached_mass_kg_per_m);
+  v("moved_particles", r.moved_particles);
+  v("bonded_fraction", r.bonded_fraction);
+  v("largest_cluster_area_over_H2", r.largest_cluster_area_over_H2);
+  v("largest_cluster_discs", r.largest_cluster_discs);
+  v("removed_particles", r.removed_particles);
+  v("particles_at_rest", r.particles_at_rest);
+  v("bonds_holding_at_rest", r.bonds_holding_at_rest);
+  v("onset_step", r.onset_step);
+  v("rest_step", r.rest_step);
+  v("onset_time_s", r.onset_time_s);
+  v("rest_time_s", r.rest_time_s);
+  v("follow_steps", r.follow_steps);
+  v("quiet_steps", r.quiet_steps);
+  v("rest_by", r.rest_by);
+  v("wall_time_follow_s", r.wall_time_follow_s);
+}
+template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, CliffRetreatPointEntry> {
+  v("time_yr", r.time_yr);
+  v("L_over_H", r.L_over_H);
+  v("L_surface_over_H", r.L_surface_over_H);
+  v("step", r.step);
+}
+template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, CliffFrontsEntry> {
+  v("c_ini_kPa", r.c_ini_kPa);
+  v("vx_m_per_yr", r.vx_m_per_yr);
+  v("vy_m_per_yr", r.vy_m_per_yr);
+  v("vD_per_yr", r.vD_per_yr);
+  v("delta_x_m", r.delta_x_m);
+  v("delta_y_m", r.delta_y_m);
+  v("time_scale_C", r.time_scale_C);
+  v("update_every_steps", r.update_every_steps);
+  v("max_years", r.max_years);
+  v("max_events", r.max_events);
+  v("series_every_years", r.series_every_years);
+  v("wedge_min_area_over_H2", r.wedge_min_area_over_H2);
+  v("c_ini_mu_N_per_m", r.c_ini_mu_N_per_m);
+  v("erosion", r.erosion);
+  v("onset_energy", r.onset_energy);
+  v("onset_ke_ratio", r.onset_ke_ratio);
+  v("fully_weathered_yr", r.fully_weathered_yr);
+  v("time_yr", r.time_yr);
+  v("stop", r.stop);
+  v("stop_message", r.stop_message);
+  v("dem_steps", r.dem_steps);
+  v("weathering_steps", r.weathering_steps);
+  v("follow_steps", r.follow_steps);
+  v("cohesion_updates", r.cohesion_updates);
+  v("wall_time_s", r.wall_time_s);
+  v("snapshots", r.snapshots);
+  v("events", r.events);
+  v("series", r.series);
+}
 template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, CliffRecord> {
   v("cliff", r.cliff);
   v("complete", r.complete);
@@ -153,6 +213,7 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v.may_lack("invocations", r.invocations);
   v("weathering", r.weathering);
   v("limit_analysis", r.limit_analysis);
+  v("fronts", r.fronts);
 }
 
 template <class R, class V> void visit(R& f, V& v) requires std::is_same_v<std::remove_const_t<R>, SuccessiveFailure> {
@@ -392,6 +453,64 @@ CliffRecord cliff_record(const CliffSpec& spec, const Scene& scene, const State&
     r.slope_angle_deg = surface_slope(spec, state).angle_deg;
   }
   return r;
+}
+
+CliffFrontsEntry cliff_fronts_entry(const FrontsResult& r, const CliffSpec& spec) {
+  const FrontsSpec& f = spec.fronts;
+  CliffFrontsEntry e;
+  e.c_ini_kPa = f.c_ini_Pa / 1e3;
+  e.vx_m_per_yr = f.vx_m_per_yr;
+  e.vy_m_per_yr = f.vy_m_per_yr;
+  e.vD_per_yr = f.vD_per_yr;
+  e.delta_x_m = f.delta_x_m();
+  e.delta_y_m = f.delta_y_m();
+  e.time_scale_C = f.time_scale_C;
+  e.update_every_steps = f.update_every_steps;
+  e.max_years = f.max_years;
+  e.max_events = f.max_events;
+  e.series_every_years = f.series_every_years;
+  e.wedge_min_area_over_H2 = f.wedge_min_area_over_H2;
+  e.c_ini_mu_N_per_m = r.c_ini_mu_N_per_m;
+  e.erosion = to_string(spec.weathering.erosion);
+  e.onset_energy = spec.weathering.weathering.onset_bonded_only ? "bonded" : "all";
+  e.onset_ke_ratio = spec.weathering.weathering.onset_ke_ratio;
+  e.fully_weathered_yr = std::isfinite(r.fully_weathered_yr) ? r.fully_weathered_yr : std::numeric_limits<double>::quiet_NaN();
+  e.time_yr = r.time_yr;
+  e.stop = r.stop;
+  e.stop_message = r.stop_message;
+  e.dem_steps = r.dem_steps;
+  e.weathering_steps = r.weathering_steps;
+  e.follow_steps = r.follow_steps;
+  e.cohesion_updates = r.cohesion_updates;
+  e.wall_time_s = r.seconds;
+  for (const FrontsEvent& x : r.events) {
+    CliffFrontsEventEntry v;
+    v.index = x.index;
+    v.time_yr = x.time_yr;
+    v.L_over_H = x.L_over_H;
+    v.L_surface_over_H = x.L_surface_over_H;
+    v.kind = x.kind;
+    v.detached_area_over_H2 = x.detached_area_over_H2;
+    v.detached_mass_kg_per_m = x.detached_mass_kg_per_m;
+    v.moved_particles = x.moved_particles;
+    v.bonded_fraction = x.bonded_fraction;
+    v.largest_cluster_area_over_H2 = x.largest_cluster_area_over_H2;
+    v.largest_cluster_discs = x.largest_cluster_discs;
+    v.removed_particles = x.removed_particles;
+    v.particles_at_rest = x.particles_at_rest;
+    v.bonds_holding_at_rest = x.bonds_holding_at_rest;
+    v.onset_step = x.onset_step;
+    v.rest_step = x.rest_step;
+    v.onset_time_s = x.onset_time_s;
+    v.rest_time_s = x.rest_time_s;
+    v.follow_steps = x.follow_steps;
+    v.quiet_steps = x.quiet_steps;
+    v.rest_by = x.rest_by;
+    v.wall_time_follow_s = x.seconds;
+    e.events.push_back(std::move(v));
+  }
+  for (const RetreatPoint& p : r.series) e.series.push_back({p.time_yr, p.L_over_H, p.L_surface_over_H, p.step});
+  return e;
 }
 
 CliffFailureEntry cliff_failure_entry(const SuccessiveFailure& f, const SuccessiveSpec& w) {

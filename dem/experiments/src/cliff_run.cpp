@@ -207,7 +207,35 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
   ws.failures = std::max<std::uint32_t>(1, o.failures);
   fs::path weathering_file = dir / (name + ".weathering.h5");  // where this invocation's snapshots went
   CliffWeatheringStart start;
-  if (o.failures > 0 && p.complete) {
+  std::optional<FrontsResult> fronted;
+  if (o.failures > 0 && p.complete && spec.policy == WeatheringPolicy::fronts) {
+    const Scene wscene = weathering_scene(scene);
+    const fs::path wpath = dir / (name + ".weathering.h5");
+    start.policy = WeatheringPolicy::fronts;
+    start.max_years = spec.fronts.max_years;
+    start.erosion = ws.erosion;
+    start.file = wpath;
+    if (o.resume) start.not_resumed = "the weathering fronts restart from the prepared state (no resume inside them)";
+    if (h.on_weathering) h.on_weathering(start);
+    RunOutput wout(wpath, wscene, IfExists::overwrite);
+    weathering_file = wpath;
+    FrontsHooks fh;
+    fh.on_event = [&](const char* what, const FrontsEvent& e, const State& s) {
+      wout.write_snapshot(s);
+      wout.write_checkpoint(s);
+      if (h.on_fronts_event) h.on_fronts_event(what, e, s);
+    };
+    fh.on_series = [&](const RetreatPoint& pt, const State& s) {
+      if (h.on_fronts_series) h.on_fronts_series(pt, s);
+    };
+    fronted = weather_fronts(spec, scene, state, fh);
+    if (h.on_fronts_weathered) h.on_fronts_weathered(*fronted);
+    RunResult rr;
+    rr.status = RunStatus::reached_end_step;
+    rr.message = fronted->stop_message;
+    wout.finish(fronted->final_state, rr);
+  }
+  if (o.failures > 0 && p.complete && spec.policy == WeatheringPolicy::uniform) {
     const Scene wscene = weathering_scene(scene);
     const fs::path wpath = dir / (name + ".weathering.h5");
     const fs::path progress_path = dir / (name + ".weathering.json");
@@ -369,6 +397,10 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
     w.max_remnant_fraction = ws.max_remnant_fraction;
     if (ws.erosion == Erosion::none) w.debris_slope_deg = weathered->failures.back().debris_slope_deg;
     rec.weathering = std::move(w);
+  }
+  if (fronted) {
+    rec.fronts = cliff_fronts_entry(*fronted, spec);
+    rec.fronts->snapshots = weathering_file.string();
   }
   if (h.complete) h.complete(rec, weathered ? &*weathered : nullptr);
   const double wall = elapsed_s();

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "demla/experiments/calibration.hpp"
+#include "demla/experiments/weathering_fronts.hpp"
 #include "demla/dem/scene.hpp"
 #include "demla/dem/state.hpp"
 
@@ -56,6 +57,13 @@ struct WeatheringSpec {
 
 enum class Erosion { strong, none };
 std::string to_string(Erosion e);
+
+// Which weathering runs after the preparation (weathering.policy): "uniform", every bond's
+// cohesion lowered in steps (weather_successive below), or "fronts", the weathering fronts in
+// real time (weather_fronts, cliff_fronts.hpp; its keys in CliffSpec::fronts). Both share the
+// [weathering] table's onset, follow-to-rest and erosion keys.
+enum class WeatheringPolicy { uniform, fronts };
+std::string to_string(WeatheringPolicy p);
 
 struct SuccessiveSpec {
   WeatheringSpec weathering;
@@ -133,6 +141,8 @@ struct CliffSpec {
   // The uniform weathering after the preparation ([weathering] of a cliff file; `demla cliff
   // --failures / --erosion` override failures and erosion).
   SuccessiveSpec weathering;
+  WeatheringPolicy policy = WeatheringPolicy::uniform;  // weathering.policy
+  FrontsSpec fronts;                                    // [fronts]: used with policy fronts
 };
 
 // Throws std::invalid_argument naming the field ("cliff.porosity", ...,
@@ -420,6 +430,20 @@ struct RestOutcome {
 // The strong erosion's distance, m: max(erosion_distance_over_r_max r_max,
 // erosion_min_distance_over_H H).
 double erosion_distance_m(const SuccessiveSpec& w, double r_max_m, double height_m);
+
+// The pieces of weather_successive's follow that the fronts' weathering shares
+// (cliff_fronts.hpp): the RestSpec of the [weathering] keys (min/max_follow_crossings,
+// rest_ke_fraction x onset_ke_ratio g H per kg, rest window and move, the quiet phase; the
+// crossing time H / c_p; every disc tracked with erosion none, else those with an intact bond);
+RestSpec rest_spec(const CliffSpec& spec, const CliffDerived& d, const SuccessiveSpec& w);
+// the positions by disc id (x, y at 2 id and 2 id + 1; NaN: not tracked) of every disc (all)
+// or of those with an intact bond;
+std::vector<double> positions_by_id(const State& x, bool all);
+// and the strong erosion's step: deletes the discs farther than distance_m from their place in
+// ref_by_id (positions_by_id(.., true) at the onset), appending their ids to removed_ids;
+// returns how many it deleted.
+std::uint32_t erode_moved(const Scene& scene, State& x, const std::vector<double>& ref_by_id, double distance_m,
+                          std::vector<std::uint32_t>& removed_ids);
 
 // Throws std::runtime_error on numerical trouble in the run.
 RestOutcome follow_to_rest(const Scene& scene, State& state, const RestSpec& r,

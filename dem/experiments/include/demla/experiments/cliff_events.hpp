@@ -63,11 +63,42 @@ EventMeasure measure_event(const State& start, const State& rest, const std::vec
 // The crest (as above) of a state with nothing moved in it but what `moved_before` marks.
 double crest_x_m(const State& s, const std::vector<std::uint8_t>& moved_before, const EventGeometry& g);
 
+// The crest of the surface profile alone (no bonds, no moves): per strip from the back wall
+// towards the face the highest disc top; a strip is top when that is within band_m of the
+// surface far behind the face (surface_height_m over the last H); walked from the back until
+// two strips in a row are not (one alone is passed over); the crest is the smallest centre x
+// of the discs whose top is within band_m of it in the front-most top strip. A cohesionless
+// layer that creeps in place keeps it; a layer that has run off moves it. (The fronts' second
+// reading of the retreat, beside crest_x_m.)
+double surface_crest_x_m(const State& s, const EventGeometry& g);
+
 struct EventKindRule {
   double min_failure_area_over_H2 = 0.0;
   double max_remnant_fraction = 0.5;
 };
 // "failure", "slip" or "remnant" (as above); previous_crest_x_m: the crest before the event.
 std::string event_kind(const EventMeasure& m, double previous_crest_x_m, const EventGeometry& g, const EventKindRule& rule);
+
+// ---- The weathering fronts' event kinds (cliff_fronts.hpp): scratch or wedge ----------------
+//
+// Of the discs an event moved (moved_ids: erosion's deletions and those moved at rest), at the
+// event's ONSET (state `onset`, when its kinetic energy crossed the threshold, before the
+// motion broke what it breaks): the bonds that HOLD, intact with c_mu > 0 (a fully weathered
+// bond, c_mu = 0, holds nothing: it breaks at any tension), between two moved discs, and the
+// clusters they join (connected components). A wedge is a bonded block sliding (its discs
+// still bonded to each other), a scratch discs falling from a debonded layer one by one or in
+// small groups: the measure is the largest cluster's bulk area (disc area / (1 - porosity)).
+struct DetachedBonds {
+  std::uint32_t moved = 0;                // moved discs present at the onset
+  double detached_area_m2 = 0.0;          // their bulk area
+  double bonded_fraction = 0.0;           // of that area, discs with a holding bond to another moved disc
+  double largest_cluster_area_m2 = 0.0;   // the largest cluster's bulk area (a lone disc is a cluster of 1)
+  std::uint32_t largest_cluster_discs = 0;
+};
+DetachedBonds detached_bonds(const State& onset, const std::vector<std::uint32_t>& moved_ids, double porosity);
+
+// "wedge" when the largest cluster is at least wedge_min_area_over_H2 H^2, "scratch" when it
+// is smaller, "none" when nothing moved.
+std::string fronts_event_kind(const DetachedBonds& b, double height_m, double wedge_min_area_over_H2);
 
 }  // namespace demla::dem

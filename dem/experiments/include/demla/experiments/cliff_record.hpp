@@ -17,6 +17,7 @@
 #include "demla/dem/scene.hpp"
 #include "demla/dem/state.hpp"
 #include "demla/experiments/cliff.hpp"
+#include "demla/experiments/cliff_fronts.hpp"
 
 namespace demla::dem {
 
@@ -104,6 +105,55 @@ struct CliffLaEntry {  // the limit-analysis sequence of the same cliff
   bool operator==(const CliffLaEntry&) const = default;
 };
 
+// The weathering fronts' run (cliff_fronts.hpp, weathering.policy = "fronts"): its keys, each
+// event and the retreat series.
+struct CliffFrontsEventEntry {  // a FrontsEvent
+  int index = 0;
+  double time_yr = 0.0;                // onset (= rest: the weathering pauses)
+  double L_over_H = 0.0;               // crest on the rest profile
+  double L_surface_over_H = 0.0;       // the surface profile's crest at rest
+  std::string kind;                    // "scratch", "wedge" or "none"
+  double detached_area_over_H2 = 0.0, detached_mass_kg_per_m = 0.0;
+  std::uint32_t moved_particles = 0;
+  double bonded_fraction = 0.0, largest_cluster_area_over_H2 = 0.0;
+  std::uint32_t largest_cluster_discs = 0;
+  std::uint32_t removed_particles = 0, particles_at_rest = 0, bonds_holding_at_rest = 0;
+  std::uint64_t onset_step = 0, rest_step = 0;
+  double onset_time_s = 0.0, rest_time_s = 0.0;  // simulated
+  std::uint64_t follow_steps = 0, quiet_steps = 0;
+  std::string rest_by;
+  double wall_time_follow_s = 0.0;
+  bool operator==(const CliffFrontsEventEntry&) const = default;
+};
+struct CliffRetreatPointEntry {  // a RetreatPoint
+  double time_yr = 0.0, L_over_H = 0.0, L_surface_over_H = 0.0;
+  std::uint64_t step = 0;
+  bool operator==(const CliffRetreatPointEntry&) const = default;
+};
+struct CliffFrontsEntry {
+  // The fronts ([fronts]) and the shared weathering keys it ran with.
+  double c_ini_kPa = 0.0, vx_m_per_yr = 0.0, vy_m_per_yr = 0.0, vD_per_yr = 0.0;
+  double delta_x_m = 0.0, delta_y_m = 0.0;
+  double time_scale_C = 0.0;           // real s per simulated s
+  std::uint64_t update_every_steps = 0;
+  double max_years = 0.0;
+  std::uint32_t max_events = 0;
+  double series_every_years = 0.0, wedge_min_area_over_H2 = 0.0;
+  double c_ini_mu_N_per_m = 0.0;       // the bonds' c_mu at t = 0
+  std::string erosion, onset_energy;
+  double onset_ke_ratio = 0.0;
+  // The run.
+  double fully_weathered_yr = 0.0;     // NaN (null): never
+  double time_yr = 0.0;                // reached
+  std::string stop, stop_message;
+  std::uint64_t dem_steps = 0, weathering_steps = 0, follow_steps = 0, cohesion_updates = 0;
+  double wall_time_s = 0.0;
+  std::string snapshots;               // the weathering file
+  std::vector<CliffFrontsEventEntry> events;
+  std::vector<CliffRetreatPointEntry> series;
+  bool operator==(const CliffFrontsEntry&) const = default;
+};
+
 struct CliffRecord {
   // The cliff.
   std::string cliff;                  // its name
@@ -134,6 +184,7 @@ struct CliffRecord {
   std::vector<CliffFailureEntry> failures;
   std::optional<CliffWeatheringEntry> weathering;
   std::optional<CliffLaEntry> limit_analysis;
+  std::optional<CliffFrontsEntry> fronts;  // weathering.policy = "fronts" (then no failures, no weathering)
 
   bool operator==(const CliffRecord&) const = default;
 };
@@ -166,6 +217,9 @@ CliffRecord cliff_record(const CliffSpec& spec, const Scene& scene, const State&
                          const std::vector<StageRecord>& stages, bool complete, const std::string& run_file);
 // A failure's entry, with the settings of the weathering it came from.
 CliffFailureEntry cliff_failure_entry(const SuccessiveFailure& f, const SuccessiveSpec& w);
+
+// The fronts' entry of a run (spec: its [fronts] and [weathering] keys); snapshots empty.
+CliffFrontsEntry cliff_fronts_entry(const FrontsResult& r, const CliffSpec& spec);
 
 // The JSON text (indent 2, no final newline); `--json` prints it, the file holds it + "\n".
 std::string cliff_record_text(const CliffRecord& r);

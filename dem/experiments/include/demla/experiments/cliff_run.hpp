@@ -18,6 +18,7 @@
 
 #include "demla/dem/output.hpp"
 #include "demla/experiments/cliff.hpp"
+#include "demla/experiments/cliff_fronts.hpp"
 #include "demla/experiments/cliff_record.hpp"
 #include "demla/experiments/driver.hpp"
 
@@ -49,7 +50,9 @@ struct CliffPreparationStart {
   std::optional<std::filesystem::path> resumed_from;
 };
 struct CliffWeatheringStart {
-  std::uint32_t failures = 0;         // asked for
+  std::uint32_t failures = 0;         // asked for (uniform)
+  WeatheringPolicy policy = WeatheringPolicy::uniform;
+  double max_years = 0.0;             // fronts: the years limit
   Erosion erosion = Erosion::strong;
   std::filesystem::path progress_file, file;  // the file this invocation writes its snapshots to
   // A resumed weathering: the failures it keeps, the file and step it continues from, and,
@@ -74,6 +77,11 @@ struct CliffRunHooks {
   // continues), e.g. a flag a SIGINT handler raised.
   std::function<bool()> weathering_interrupted;
   std::function<void(const SuccessiveResult&)> on_weathered;
+  // The weathering fronts (weathering.policy = "fronts", weather_fronts): each onset and rest
+  // (after its snapshot and checkpoint), each point of the retreat series, the result.
+  std::function<void(const char* what, const FrontsEvent& e, const State& s)> on_fronts_event;
+  std::function<void(const RetreatPoint& p, const State& s)> on_fronts_series;
+  std::function<void(const FrontsResult&)> on_fronts_weathered;
   // Before cliff.json is written (the weathering's result, nullptr without weathering): what
   // the caller adds, e.g. the limit-analysis sequence and the figures.
   std::function<void(CliffRecord&, const SuccessiveResult*)> complete;
@@ -89,6 +97,11 @@ struct CliffRun {
   std::optional<CliffRecord> record;
 };
 
+// With weathering.policy = "fronts" the weathering is weather_fronts (cliff_fronts.hpp) to its
+// own stop rules (any failures > 0; 0: the preparation only), its snapshot and checkpoint at
+// each onset and rest in <name>.weathering.h5, its entry the record's "fronts" (no failures);
+// a resumed run resumes the preparation and starts the fronts' weathering from the prepared
+// state again (CliffWeatheringStart::not_resumed says so).
 // RESUME (resume = true): the preparation continues the newest file of the run (run_file_family:
 // the one with the latest checkpoint) from its last checkpoint, bit for bit as the
 // uninterrupted run; the cliff must be the one the file was made with (threads aside). The
