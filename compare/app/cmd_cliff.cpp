@@ -2,7 +2,8 @@
 //  [--threads T] [--stop-at-step N] [--failures N] [--first-failure] [--erosion strong|none]
 //  [--no-figures]`: the DEM cliff of Utili & Nova (2008), figure 20 (a cliff file,
 // data/scenes/README.md "Cliff files"), prepared by its stages, then weathered uniformly to N
-// failures (default: the file's weathering.failures; 0: preparation only; --first-failure = 1):
+// failures (default: the file's weathering.failures; 0: preparation only; --first-failure = 1),
+// or, with weathering.policy = "fronts", under the weathering fronts to their stop rules:
 // dem::run_cliff (demla/experiments/cliff_run.hpp) does the run, its files in DIR (default
 // out/<cliff file stem>) and its resume protocol (--resume); this file parses the options,
 // prints the progress (compare/run_progress.hpp), draws the figures (cliff_figures.hpp),
@@ -89,11 +90,30 @@ void print_table(const CliffRecord& r) {
     }
   }
   if (r.weathering) std::printf("  weathering: %s\n", r.weathering->stop.c_str());
+  if (r.fronts) {
+    const CliffFrontsEntry& f = *r.fronts;
+    std::printf("  weathering fronts: c_ini %.6g kPa (c_mu %.6g N/m), vx %.6g m/yr, vy %.6g m/yr, vD %.6g /yr (delta_x %.4g m, "
+                "delta_y %.4g m), C = %.3g, %s erosion\n",
+                f.c_ini_kPa, f.c_ini_mu_N_per_m, f.vx_m_per_yr, f.vy_m_per_yr, f.vD_per_yr, f.delta_x_m, f.delta_y_m,
+                f.time_scale_C, f.erosion.c_str());
+    for (const CliffFrontsEventEntry& e : f.events) {
+      std::printf("  event %d (%s) at %.4g yr: crest L/H = %.3f (surface %.3f), detached %.4f H^2 (%u discs, %.0f %% bonded, largest cluster "
+                  "%.4f H^2), %u removed\n",
+                  e.index, e.kind.c_str(), e.time_yr, e.L_over_H, e.L_surface_over_H, e.detached_area_over_H2, e.moved_particles,
+                  100.0 * e.bonded_fraction, e.largest_cluster_area_over_H2, e.removed_particles);
+    }
+    const CliffRetreatPointEntry* last = f.series.empty() ? nullptr : &f.series.back();
+    std::printf("  weathering fronts: %s; %.4g yr reached%s, %zu events, %llu steps\n", f.stop_message.c_str(), f.time_yr,
+                last ? (", crest L/H " + text::significant(last->L_over_H, 4) + " (surface " +
+                        text::significant(last->L_surface_over_H, 4) + ") at the end").c_str()
+                     : "",
+                f.events.size(), static_cast<unsigned long long>(f.dem_steps));
+  }
   std::printf("  wall time %.2f s%s%s\n", r.wall_time_s,
               r.invocations > 1 ? (" over " + std::to_string(r.invocations) + " invocations (this one " +
                                    text::significant(std::round(100 * r.wall_time_this_invocation_s) / 100) + " s)").c_str()
                                 : "",
-              r.failures.empty() ? "; failures: none computed (--failures 0)" : "");
+              r.failures.empty() && !r.fronts ? "; failures: none computed (--failures 0)" : "");
 }
 
 void run_cliff_command(const CliffOptions& o) {
@@ -162,7 +182,8 @@ void run_cliff_command(const CliffOptions& o) {
 
 void add_cliff_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
-      "cliff", "The DEM cliff of Utili & Nova (2008), figure 20: preparation and uniform weathering of a cliff file");
+      "cliff", "The DEM cliff of Utili & Nova (2008), figure 20: preparation and weathering (uniform, or the fronts of section 5.4) "
+      "of a cliff file");
   auto o = std::make_shared<CliffOptions>();
   cmd->add_option("SCENE", o->scene, "cliff file (TOML, see data/scenes/README.md, \"Cliff files\"), or the name of a shipped one")
       ->required()

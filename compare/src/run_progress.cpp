@@ -111,6 +111,40 @@ void CliffProgress::attach(dem::CliffRunHooks& h) {
     out_.end_in_place();
     out_.line("weathering: " + r.stop_message);
   });
+  h.on_fronts_event = preceded(
+      h.on_fronts_event, [this](const char* what, const dem::FrontsEvent& e, const dem::State& s) { fronts_event(what, e, s); });
+  h.on_fronts_series =
+      preceded(h.on_fronts_series, [this](const dem::RetreatPoint& p, const dem::State& s) { fronts_series(p, s); });
+  h.on_fronts_weathered = preceded(h.on_fronts_weathered, [this](const dem::FrontsResult& r) {
+    out_.end_in_place();
+    out_.line("weathering fronts: " + r.stop_message + " (" + counted(r.events.size(), "event") + ", " +
+              std::to_string(r.dem_steps) + " steps)");
+  });
+}
+
+void CliffProgress::fronts_event(const char* what, const dem::FrontsEvent& e, const dem::State& s) {
+  if (std::string(what) == "onset") return;  // the line at rest says it all
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "event %d at %.4g yr (onset step %llu, rest step %llu, %s): %s, crest L/H %.3f (surface %.3f), detached %.4f H^2 "
+                "(%u discs, largest bonded cluster %.4f H^2), %u removed, %u left",
+                e.index, e.time_yr, static_cast<unsigned long long>(e.onset_step), static_cast<unsigned long long>(s.step),
+                e.rest_by.empty() ? "not at rest" : e.rest_by.c_str(), e.kind.c_str(), e.L_over_H, e.L_surface_over_H, e.detached_area_over_H2,
+                e.moved_particles, e.largest_cluster_area_over_H2, e.removed_particles, e.particles_at_rest);
+  out_.line(line);
+}
+
+void CliffProgress::fronts_series(const dem::RetreatPoint& p, const dem::State& s) {
+  const auto now = Clock::now();
+  if (!out_.tty() && std::chrono::duration<double>(now - last_series_line_).count() < 10.0) return;
+  last_series_line_ = now;
+  const double elapsed = std::chrono::duration<double>(now - t0_).count();
+  std::optional<double> eta;
+  if (p.time_yr > 0.0 && max_years_ > p.time_yr) eta = elapsed * (max_years_ - p.time_yr) / p.time_yr;
+  char line[240];
+  std::snprintf(line, sizeof line, "weathering fronts: %.4g of %.4g yr, crest L/H %.3f (surface %.3f) (step %llu), %s", p.time_yr,
+                max_years_, p.L_over_H, p.L_surface_over_H, static_cast<unsigned long long>(s.step), eta_text(eta).c_str());
+  out_.in_place(line);
 }
 
 void CliffProgress::preparation(const dem::CliffPreparationStart& p) {
@@ -130,6 +164,13 @@ void CliffProgress::preparation(const dem::CliffPreparationStart& p) {
 void CliffProgress::weathering(const dem::CliffWeatheringStart& w) {
   failures_ = w.failures;
   failures_kept_ = w.failures_kept;
+  if (w.policy == dem::WeatheringPolicy::fronts) {
+    out_.line("weathering fronts, " + dem::to_string(w.erosion) + " erosion, into " + w.file.string() + " ...");
+    if (!w.not_resumed.empty()) out_.line("not resumed: " + w.not_resumed);
+    max_years_ = w.max_years;
+    t0_ = last_series_line_ = Clock::now();
+    return;
+  }
   out_.line("uniform weathering to " + counted(w.failures, "failure") + ", " + dem::to_string(w.erosion) + " erosion ...");
   if (w.resumed_from) {
     char what[160];

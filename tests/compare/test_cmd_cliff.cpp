@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demla/experiments/cliff.hpp"
+#include "demla/experiments/cliff_record.hpp"
 #include "demla/dem/output.hpp"
 #include "demla/dem/state.hpp"
 #include "demla_test/cli.hpp"
@@ -348,4 +349,31 @@ TEST(CliffCommand, NoErosionKeepsTheDebrisAtASlopeNearPhi) {
   EXPECT_GE(j["failures"][1]["surface_slope_points"].get<unsigned>(), 4u);
   EXPECT_NEAR(j["weathering"]["debris_slope_deg"].get<double>(), 34.0, 6.0);
   EXPECT_LT(j["failures"][1]["c_over_gammaH"].get<double>(), j["failures"][0]["c_over_gammaH"].get<double>());
+}
+
+// The weathering fronts' small scene for its first 8 years: exit 0, the record's "fronts" with
+// its events (scratch from the sharp transition) and series, no uniform failures, the
+// weathering file written; cliff.json reads back as the JSON printed.
+TEST(CliffCommand, FrontsSceneRecordsEventsInYears) {
+  const fs::path dir = own_dir("fronts");
+  const std::string scene = DEMLA_SOURCE_DIR "/data/scenes/cliff-nonuniform-small.toml";
+  const auto r = run_demla({"cliff", scene, "--out", dir.string(), "--no-figures", "--json", "--set", "fronts.max_years=8"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_TRUE(j["failures"].empty());
+  EXPECT_FALSE(j.contains("weathering"));
+  const json& f = j["fronts"];
+  EXPECT_EQ(f["stop"], "max_years") << f["stop_message"];
+  EXPECT_GE(f["time_yr"].get<double>(), 8.0);
+  EXPECT_DOUBLE_EQ(f["c_ini_kPa"].get<double>(), 500.0);
+  ASSERT_FALSE(f["events"].empty());
+  for (const json& e : f["events"]) {
+    EXPECT_GT(e["time_yr"].get<double>(), 1.0);
+    EXPECT_LE(e["time_yr"].get<double>(), f["time_yr"].get<double>());
+    EXPECT_EQ(e["kind"], "scratch");
+  }
+  EXPECT_GT(f["series"].size(), f["events"].size());
+  EXPECT_TRUE(fs::exists(f["snapshots"].get<std::string>()));
+  EXPECT_NE(r.err.find("weathering fronts"), std::string::npos);
+  EXPECT_EQ(demla::dem::read_cliff_record(dir / "cliff.json"), demla::dem::parse_cliff_record(r.out, "stdout"));
 }

@@ -209,9 +209,9 @@ FrontsResult weather_fronts(const CliffSpec& spec, const Scene& prepared, const 
         break;
       }
       if (hooks.on_rest) hooks.on_rest(FrontsStart{out.events, out.series, t_yr, next_series, out.cohesion_updates}, s);
-      if (!(e.L_over_H * H <= d.width_m - d.x_face_m - H)) {
+      if (!(e.L_surface_over_H * H <= d.width_m - d.x_face_m - H)) {
         out.stop = "cliff_gone";
-        out.stop_message = "the cliff is gone: the crest is less than H from the back wall after event " + std::to_string(e.index);
+        out.stop_message = "the cliff is gone: the surface's crest is less than H from the back wall after event " + std::to_string(e.index);
         break;
       }
       if (out.events.size() >= F.max_events) {

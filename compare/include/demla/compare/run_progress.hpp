@@ -56,7 +56,11 @@ class CliffProgress {
   void weathering(const dem::CliffWeatheringStart& w);
   void event(const char* what, const dem::SuccessiveFailure& f, const dem::State& s);
   void trial(int index, double c_over_gammaH, bool stood, const dem::State& s);
+  void fronts_event(const char* what, const dem::FrontsEvent& e, const dem::State& s);
+  void fronts_series(const dem::RetreatPoint& p, const dem::State& s);
   StatusLines& out_;
+  double max_years_ = 0.0;  // the fronts' years limit
+  Clock::time_point last_series_line_;
   std::string cliff_file_;
   const dem::Scene* scene_ = nullptr;  // the preparation's, from its start
   std::uint32_t failures_ = 0;

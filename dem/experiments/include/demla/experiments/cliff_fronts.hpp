@@ -26,8 +26,9 @@
 //     surface_crest_x_m: a cohesionless top layer that crept in place has left the first,
 //     not the second) at every rest and, between events,
 //     at the first chunk at or after each multiple of series_every_years.
-// STOPS: t reaches max_years; max_events events; the cliff gone (the crest at rest less than
-// H from the back wall, as the uniform case); the cliff fully weathered (t past
+// STOPS: t reaches max_years; max_events events; the cliff gone (the SURFACE's crest at rest
+// less than H from the back wall: the bonded crest leaves a cohesionless top layer that only
+// crept, and on the small scene read 2.5 H while the surface's crest was at 0.33 H); the cliff fully weathered (t past
 // fronts_fully_weathered_yr, nothing left to weather) at rest; an event not at rest after
 // max_follow_crossings. Deterministic and the same for any thread count (the engine's
 // fixed-order sums; every step here is serial); a run resumed from a rest state with the
