@@ -41,6 +41,18 @@ struct SequenceCurve {
 bool failure_sequence_figure(const std::filesystem::path& dir, const std::string& name, const std::string& title,
                              const std::vector<SequenceCurve>& curves);
 
+// The weathering fronts' figures (weathering.policy = "fronts"):
+//  - fronts_damage_figure: the discs of a state coloured by the damage D at their centres at
+//    t_yr in the paper's bands (figure 27: 0, (0, 0.25), [0.25, 0.5), [0.5, 0.75), [0.75, 1),
+//    1) with velocity arrows (figures 29-30), the original face marked;
+//  - fronts_retreat_figure: L/H against time (figure 31): the surface's crest and the bonded
+//    crest of the retreat series, the events as points by kind.
+bool fronts_damage_figure(const std::filesystem::path& dir, const std::string& name, const std::string& title,
+                          const dem::State& state, const dem::CliffSpec& spec, double t_yr,
+                          const compare::VelocityArrows& arrows);
+bool fronts_retreat_figure(const std::filesystem::path& dir, const std::string& name, const std::string& title,
+                           const dem::CliffFrontsEntry& fronts);
+
 // The figures of a `demla cliff` run in its folder, and the list of those made (the record's
 // weathering.figures): a state figure per onset and rest (failure-K-onset, failure-K-rest)
 // and the sequence against limit analysis (sequence), each only when `draw`.
@@ -53,6 +65,11 @@ class CliffFigures {
   void state(const char* what, const dem::SuccessiveFailure& f, const dem::State& s);
   // From the record's failures and limit-analysis sequence.
   void sequence(const dem::CliffRecord& r);
+  // The fronts: the damage figure at the first two events' onset and rest (fronts-event-K-onset,
+  // -rest) and at the end (fronts-end); the retreat against time from the record (retreat).
+  void fronts_state(const char* what, const dem::FrontsEvent& e, const dem::State& s);
+  void fronts_end(const dem::FrontsResult& r);
+  void fronts_retreat(const dem::CliffRecord& r);
   const std::vector<std::string>& files() const { return files_; }
 
  private:

@@ -147,7 +147,13 @@ void run_cliff_command(const CliffOptions& o) {
     figures.start(w.failures_kept);
   };
   h.on_event = [&](const char* what, const SuccessiveFailure& f, const State& s) { figures.state(what, f, s); };
+  h.on_fronts_event = [&](const char* what, const FrontsEvent& e, const State& s) { figures.fronts_state(what, e, s); };
+  h.on_fronts_weathered = [&](const FrontsResult& r) { figures.fronts_end(r); };
   h.complete = [&](CliffRecord& r, const SuccessiveResult* weathered) {
+    if (r.fronts) {
+      figures.fronts_retreat(r);
+      r.fronts->figures = figures.files();
+    }
     if (!weathered) return;
     r.limit_analysis = compare::cliff_la_entry(compare::la_sequence_for(spec, weathered->failures.size()));
     figures.sequence(r);

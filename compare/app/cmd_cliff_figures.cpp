@@ -120,6 +120,70 @@ bool failure_sequence_figure(const fs::path& dir, const std::string& name, const
   return render(dir, name, body, 800, 600);
 }
 
+bool fronts_damage_figure(const fs::path& dir, const std::string& name, const std::string& title, const dem::State& state,
+                          const dem::CliffSpec& spec, double t_yr, const compare::VelocityArrows& arrows) {
+  const dem::ParticleStore& P = state.particles;
+  const dem::CliffDerived d = dem::derive(spec);
+  double rmax = 0.0, xmax = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    rmax = std::max(rmax, P.radius_m[p]);
+    xmax = std::max(xmax, P.x_m[p] + P.radius_m[p]);
+  }
+  const double scale = arrows.seconds();
+  fs::create_directories(dir / "gnuplot");
+  {
+    std::ofstream f(dir / "gnuplot" / (name + "_discs.dat"));
+    f << "# x_m y_m radius_m band (0: D = 0, 1: D < 0.25, 2: < 0.5, 3: < 0.75, 4: < 1, 5: D = 1; D at the centre, t = " << t_yr
+      << " yr)\n";
+    std::ofstream a(dir / "gnuplot" / (name + "_arrows.dat"));
+    a << "# x_m y_m dx dy (velocity x " << scale << " s: " << arrows.key() << ")\n";
+    for (std::uint32_t p = 0; p < P.size(); ++p) {
+      const double D = dem::fronts_damage(spec.fronts, spec.height_m, P.x_m[p] - d.x_face_m, d.y_top_m - P.y_m[p], t_yr).D;
+      const int band = D <= 0.0 ? 0 : D >= 1.0 ? 5 : 1 + static_cast<int>(std::floor(D / 0.25));
+      f << P.x_m[p] << ' ' << P.y_m[p] << ' ' << P.radius_m[p] << ' ' << band << '\n';
+      const double v = std::hypot(P.vx_m_per_s[p], P.vy_m_per_s[p]);
+      if (v >= arrows.min_speed_m_per_s)
+        a << P.x_m[p] << ' ' << P.y_m[p] << ' ' << P.vx_m_per_s[p] * scale << ' ' << P.vy_m_per_s[p] * scale << '\n';
+    }
+  }
+  std::string body;
+  body += "set title '" + title + "'\nset size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n";
+  body += "set xrange [0:" + std::to_string(xmax) + "]\nset yrange [0:" + std::to_string(d.y_top_m + 4.0 * rmax) + "]\n";
+  body += "set style fill solid 0.85 noborder\nset key outside top center horizontal\n";
+  body += "set palette defined (0 '#2e7d32', 1 '#9ccc65', 2 '#fff176', 3 '#ffb74d', 4 '#e57373', 5 '#7b1fa2')\n";
+  body += "set cbrange [0:5]\nunset colorbox\n";
+  body += "set arrow from " + std::to_string(d.x_face_m) + ",graph 0 to " + std::to_string(d.x_face_m) +
+          ",graph 1 nohead dt 2 lc rgb 'gray50'\n";
+  body += "plot '" + name + "_discs.dat' using 1:2:3:4 with circles lc palette notitle, \\\n";
+  const char* labels[] = {"D = 0", "0 < D < 0.25", "0.25 <= D < 0.5", "0.5 <= D < 0.75", "0.75 <= D < 1", "D = 1"};
+  for (int b = 0; b < 6; ++b)
+    body += "     1/0 with points pt 7 lc palette cb " + std::to_string(b) + " title '" + labels[b] + "', \\\n";
+  body += "     '" + name + "_arrows.dat' using 1:2:3:4 with vectors head size screen 0.006,20 lc rgb 'black' title '" +
+          arrows.key() + "'\n";
+  return render(dir, name, body, 1400, 700);
+}
+
+bool fronts_retreat_figure(const fs::path& dir, const std::string& name, const std::string& title,
+                           const dem::CliffFrontsEntry& f) {
+  fs::create_directories(dir / "gnuplot");
+  {
+    std::ofstream s(dir / "gnuplot" / (name + "_series.dat"));
+    s << "# time_yr L_surface_over_H L_over_H (bonded crest)\n";
+    for (const dem::CliffRetreatPointEntry& p : f.series) s << p.time_yr << ' ' << p.L_surface_over_H << ' ' << p.L_over_H << '\n';
+    std::ofstream e(dir / "gnuplot" / (name + "_events.dat"));
+    e << "# time_yr L_surface_over_H kind (0 scratch, 1 wedge, 2 none)\n";
+    for (const dem::CliffFrontsEventEntry& x : f.events)
+      e << x.time_yr << ' ' << x.L_surface_over_H << ' ' << (x.kind == "scratch" ? 0 : x.kind == "wedge" ? 1 : 2) << '\n';
+  }
+  std::string body = "set title '" + title + "'\nset xlabel 'time (years)'\nset ylabel 'crest retreat L/H'\nset key top left\n";
+  body += "set xrange [0:*]\nset yrange [0:*]\nset grid\n";
+  body += "plot '" + name + "_series.dat' using 1:2 with steps lw 2 lc rgb '#1565c0' title 'surface crest', \\\n";
+  body += "     '" + name + "_series.dat' using 1:3 with steps dt 2 lc rgb 'gray40' title 'bonded crest', \\\n";
+  body += "     '" + name + "_events.dat' using 1:($3==0?$2:1/0) with points pt 6 ps 1.3 lc rgb '#e65100' title 'scratch event', \\\n";
+  body += "     '" + name + "_events.dat' using 1:($3==1?$2:1/0) with points pt 5 ps 1.5 lc rgb '#b71c1c' title 'wedge event'\n";
+  return render(dir, name, body, 900, 600);
+}
+
 CliffFigures::CliffFigures(fs::path dir, const dem::CliffSpec& spec, bool draw)
     : dir_(std::move(dir)), spec_(spec), draw_(draw) {}
 
@@ -129,7 +193,7 @@ void CliffFigures::start(int failures_kept) {
     for (auto it = fs::directory_iterator(folder, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
       const std::string f = it->path().filename().string();
       std::error_code rm;
-      if (f.rfind("sequence", 0) == 0) fs::remove(it->path(), rm);
+      if (f.rfind("sequence", 0) == 0 || f.rfind("fronts-", 0) == 0 || f.rfind("retreat", 0) == 0) fs::remove(it->path(), rm);
       if (f.rfind("failure-", 0) == 0 && std::atoi(f.c_str() + 8) > failures_kept) fs::remove(it->path(), rm);
     }
     ec.clear();
@@ -174,6 +238,28 @@ void CliffFigures::sequence(const dem::CliffRecord& r) {
   if (failure_sequence_figure(dir_, "sequence", spec_.name + ": c/(gamma H) against crest retreat L/H", curves)) {
     files_.push_back("sequence.png");
   }
+}
+
+void CliffFigures::fronts_state(const char* what, const dem::FrontsEvent& e, const dem::State& s) {
+  if (!draw_ || e.index > 2) return;
+  char title[200];
+  std::snprintf(title, sizeof title, "%s: event %d %s at %.4g yr (%s)", spec_.name.c_str(), e.index, what, e.time_yr,
+                std::string(what) == "rest" ? e.kind.c_str() : "damage bands, velocities");
+  const std::string fig = "fronts-event-" + std::to_string(e.index) + "-" + what;
+  if (fronts_damage_figure(dir_, fig, title, s, spec_, e.time_yr, compare::velocity_arrows(spec_))) files_.push_back(fig + ".png");
+}
+
+void CliffFigures::fronts_end(const dem::FrontsResult& r) {
+  if (!draw_) return;
+  char title[200];
+  std::snprintf(title, sizeof title, "%s: the end, %.4g yr (%s)", spec_.name.c_str(), r.time_yr, r.stop.c_str());
+  if (fronts_damage_figure(dir_, "fronts-end", title, r.final_state, spec_, r.time_yr, compare::velocity_arrows(spec_)))
+    files_.push_back("fronts-end.png");
+}
+
+void CliffFigures::fronts_retreat(const dem::CliffRecord& r) {
+  if (!draw_ || !r.fronts) return;
+  if (fronts_retreat_figure(dir_, "retreat", spec_.name + ": crest retreat against time", *r.fronts)) files_.push_back("retreat.png");
 }
 
 }  // namespace demla::app

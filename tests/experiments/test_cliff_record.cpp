@@ -231,6 +231,7 @@ TEST(CliffRecord, FrontsEntryWrittenThenReadIsTheSame) {
   f.dem_steps = 195300, f.weathering_steps = 56000, f.follow_steps = 139300, f.cohesion_updates = 1120;
   f.wall_time_s = next();
   f.snapshots = "out/cliff-nonuniform-small.weathering.h5";
+  f.figures = {"fronts-event-1-onset.png", "retreat.png"};
   for (int k = 1; k <= 2; ++k) {
     CliffFrontsEventEntry e;
     e.index = k;

@@ -175,6 +175,7 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v("cohesion_updates", r.cohesion_updates);
   v("wall_time_s", r.wall_time_s);
   v("snapshots", r.snapshots);
+  v("figures", r.figures);
   v("events", r.events);
   v("series", r.series);
 }

@@ -149,6 +149,7 @@ struct CliffFrontsEntry {
   std::uint64_t dem_steps = 0, weathering_steps = 0, follow_steps = 0, cohesion_updates = 0;
   double wall_time_s = 0.0;
   std::string snapshots;               // the weathering file
+  std::vector<std::string> figures;    // PNG files in DIR
   std::vector<CliffFrontsEventEntry> events;
   std::vector<CliffRetreatPointEntry> series;
   bool operator==(const CliffFrontsEntry&) const = default;
