@@ -13,6 +13,7 @@ demla_add_library(demla_compare ALIAS demla::compare
     src/dem_profile.cpp
     src/dem_profile_figure.cpp
     src/comparison.cpp
+    src/fronts_compare.cpp
     src/ladder.cpp
     src/verdict.cpp
     src/stability.cpp

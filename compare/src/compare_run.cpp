@@ -356,6 +356,35 @@ std::string compare_summary_text(const json& report, const std::vector<GateOutco
   std::string s = format("demla compare: %s, lambda %g, %s (calibration %s)\n", sc["name"].get<std::string>().c_str(),
                          sc["lambda"].get<double>(), counted(sc["particles"].get<std::size_t>(), "disc").c_str(),
                          sc["calibration"].get<std::string>().c_str());
+  // Under the weathering fronts: the events in time, the wedges' pairs, the retreat rate.
+  if (report.contains("dem_fronts")) {
+    const json& df = report["dem_fronts"];
+    const json& lf = report["la_fronts"];
+    s += format("  DEM: %s, %s to %.4g yr (%s)\n", counted(df["wedges"].get<std::size_t>(), "wedge").c_str(),
+                counted(df["scratches"].get<std::size_t>(), "scratch event").c_str(), df["time_yr"].get<double>(),
+                df["stop_message"].get<std::string>().c_str());
+    s += format("  LA: %s; %s\n", counted(lf["failures"].size(), "failure").c_str(), lf["stop"].get<std::string>().c_str());
+    for (const json& p : report["fronts_pairs"]) {
+      auto pc = [](const json& v) { return v.is_number() ? format("%+.1f %%", 100 * v.get<double>()) : std::string("-"); };
+      s += format("    wedge: DEM event %d at %.5g yr, L/H %.3f  vs  LA failure %d at %.5g yr, L/H %.3f  (time %s, L/H %s)\n",
+                  p["dem_index"].get<int>(), p["dem_time_yr"].get<double>(), p["dem_L_over_H"].get<double>(),
+                  p["la_index"].get<int>(), p["la_time_yr"].get<double>(), p["la_L_over_H"].get<double>(),
+                  pc(p["time_error_rel"]).c_str(), pc(p["L_error_rel"]).c_str());
+    }
+    const json& r = report["fronts_rates"];
+    if (r["dem_crest_retreat_m_per_yr"].is_number()) {
+      s += format("  crest retreat: DEM %.3g m/yr (%.3g to %.3g yr) against vx %.3g, vy %.3g m/yr", 
+                  r["dem_crest_retreat_m_per_yr"].get<double>(), r["from_yr"].get<double>(), r["to_yr"].get<double>(),
+                  r["vx_m_per_yr"].get<double>(), r["vy_m_per_yr"].get<double>());
+      if (r["la_crest_retreat_m_per_yr"].is_number())
+        s += format(" and the LA's ravelling %.3g m/yr", r["la_crest_retreat_m_per_yr"].get<double>());
+      s += "\n";
+    }
+    s += format("  run time: DEM %.1f s, LA %.2f s\n", report["dem"]["wall_time_s"].get<double>(),
+                report["la"]["wall_time_s"].get<double>());
+    s += "  report: " + index_html.string() + "\n";
+    return s;
+  }
   s += format("  %-3s %-8s %-26s %-30s %-22s %-18s\n", "k", "kind", "DEM c/(gH) [bracket]", "LA failure: c/(gH) (err)",
               "LA on DEM prof. (err)", "L/H DEM / LA");
   const json& d = report["dem"]["failures"];

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "demla/compare/dem_profile.hpp"
+#include "demla/compare/fronts_compare.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/la/window.hpp"
 #include "demla/experiments/calibration.hpp"
@@ -519,6 +520,24 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
                      {"calibration", spec.calibration_source},
                      {"tan_phi_mu", cliff.tan_phi_mu},
                      {"run_key", run_key(run)}};
+  // Under the weathering fronts: the events in time against the LA of the same fronts
+  // (fronts_compare.hpp), instead of the uniform weathering's failures.
+  if (spec.policy == dem::WeatheringPolicy::fronts) {
+    if (!cliff.fronts) throw std::runtime_error(run_dir.string() + "/cliff.json: no fronts record for a fronts scene");
+    report["scene"]["policy"] = "fronts";
+    const la::FrontsScene ls = la_fronts_scene(spec, la_spec.phi_deg);
+    const la::TimedSequenceResult lr = la::run_fronts_sequence(ls);
+    const json blocks = fronts_comparison_json(spec, *cliff.fronts, ls, lr);
+    for (auto it = blocks.begin(); it != blocks.end(); ++it) report[it.key()] = it.value();
+    report["dem"] = {{"wall_time_s", cliff.wall_time_s},
+                     {"stop", cliff.fronts->stop_message},
+                     {"erosion", cliff.fronts->erosion},
+                     {"run_dir", run_dir.string()},
+                     {"failures", json::array()}};
+    report["la"] = {{"wall_time_s", lr.wall_time_s}, {"stop", lr.stop_message}, {"failures", json::array()}};
+    report["pairs"] = json::array();
+    return report;
+  }
   if (!settings.calibration.empty())
     report["judged_with"] = {{"calibration", judging.file},
                              {"phi_deg", judging.phi_deg},

@@ -690,6 +690,72 @@ void verdicts_section(const json& r, std::vector<Block>& doc) {
   doc.push_back(std::move(b));
 }
 
+// Under the weathering fronts (fronts_compare.hpp): the DEM's events beside the LA's failures in
+// time, the wedges paired by mechanism, the scratch retreat as a rate against the fronts' speeds.
+void fronts_section(const json& r, std::vector<Block>& doc) {
+  const json& d = at(r, "dem_fronts");
+  if (!d.is_object()) return;
+  const json& f = at(r, "fronts");
+  const json& la = at(r, "la_fronts");
+  const auto g = [](const json& v, int digits = 4) { return number_cell(v, general(digits)).text; };
+  doc.push_back(heading(2, "Weathering fronts: DEM against limit analysis in time"));
+  doc.push_back(paragraph(
+      "Fronts: c_ini " + g(at(f, "c_ini_kPa")) + " kPa, vx " + g(at(f, "vx_m_per_yr")) + " m/yr, vy " +
+      g(at(f, "vy_m_per_yr")) + " m/yr, vD " + g(at(f, "vD_per_yr")) + " /yr (ramps delta_x " +
+      g(at(f, "delta_x_m")) + " m, delta_y " + g(at(f, "delta_y_m")) + " m), time scale C " +
+      g(at(f, "time_scale_C")) + ". DEM: " + count_of(at(d, "wedges"), "wedge") + ", " +
+      count_of(at(d, "scratches"), "scratch event") + " to " + g(at(d, "time_yr")) + " yr (" +
+      text_of(at(d, "stop_message")) + "). LA (phi " + g(at(la, "phi_deg")) + " deg): " + text_of(at(la, "stop")) +
+      ". Wedges are paired by the overlap of their crest retreat spans (the DEM's surface crest); errors are (DEM - LA) / LA."));
+  Table p;
+  p.caption = "Wedges: DEM events against LA failures";
+  p.csv_name = "fronts_pairs.csv";
+  p.header = {"DEM event", "LA failure", "DEM t (yr)", "LA t (yr)", "time error", "DEM L/H", "LA L/H", "L/H error"};
+  p.csv_header = {"dem_index", "la_index", "dem_time_yr", "la_time_yr", "time_error_rel", "dem_L_over_H", "la_L_over_H",
+                  "L_error_rel"};
+  for (const json& e : at(r, "fronts_pairs"))
+    p.rows.push_back({text_cell(at(e, "dem_index")), text_cell(at(e, "la_index")), number_cell(at(e, "dem_time_yr"), general(5)),
+                      number_cell(at(e, "la_time_yr"), general(5)), percent_cell(at(e, "time_error_rel")),
+                      number_cell(at(e, "dem_L_over_H"), fixed(3)), number_cell(at(e, "la_L_over_H"), fixed(3)),
+                      percent_cell(at(e, "L_error_rel"))});
+  if (p.rows.empty()) doc.push_back(paragraph("No DEM wedge event overlaps an LA failure's retreat span."));
+  else {
+    Block b;
+    b.kind = Block::Kind::table;
+    b.table = std::move(p);
+    doc.push_back(std::move(b));
+  }
+  const json& rt = at(r, "fronts_rates");
+  if (rt.is_object())
+    doc.push_back(paragraph("Retreat rate: the DEM's surface crest " + g(at(rt, "dem_crest_retreat_m_per_yr"), 3) +
+                            " m/yr (least squares over " + text_of(at(rt, "points")) + " series points, " +
+                            g(at(rt, "from_yr"), 3) + " to " + g(at(rt, "to_yr"), 3) + " yr), " +
+                            g(at(rt, "dem_over_vx"), 3) + " x vx, " + g(at(rt, "dem_over_vy"), 3) +
+                            " x vy; the LA's ravelling crest rate (vx + vy cot phi, after a cohesionless layer) " +
+                            g(at(rt, "la_crest_retreat_m_per_yr"), 3) + " m/yr (DEM / LA " +
+                            g(at(rt, "dem_over_la"), 3) + ")."));
+  Table t;
+  t.caption = "DEM events and LA failures in time";
+  t.csv_name = "fronts_events.csv";
+  t.header = {"source", "index", "t (yr)", "kind", "L/H (surface crest for the DEM)", "detached or block (H^2)"};
+  t.csv_header = {"source", "index", "time_yr", "kind", "L_over_H", "area_over_H2"};
+  for (const json& e : at(d, "events"))
+    t.rows.push_back({plain("DEM"), text_cell(at(e, "index")), number_cell(at(e, "time_yr"), general(5)),
+                      text_cell(at(e, "kind")), number_cell(at(e, "L_surface_over_H"), fixed(3)),
+                      number_cell(at(e, "detached_area_over_H2"), fixed(4))});
+  for (const json& e : at(la, "failures"))
+    t.rows.push_back({plain("LA"), text_cell(at(e, "index")), number_cell(at(e, "time_yr"), general(5)),
+                      plain(at(e, "cascade").is_boolean() && at(e, "cascade").get<bool>() ? "cascade" : "wedge"),
+                      number_cell(at(e, "L_over_H"), fixed(3)), number_cell(at(e, "block_area_over_H2"), fixed(4))});
+  if (const json& c = at(la, "cohesionless_layer"); c.is_object())
+    t.rows.push_back({plain("LA"), plain("-"), number_cell(at(c, "onset_time_yr"), general(5)), plain("cohesionless layer"),
+                      number_cell(at(c, "L_over_H"), fixed(3)), absent()});
+  Block b;
+  b.kind = Block::Kind::table;
+  b.table = std::move(t);
+  doc.push_back(std::move(b));
+}
+
 // first_only: the sequence figure (the paper's figure 24) alone, shown under the verdict;
 // else every other figure.
 void figures_section(const fs::path& dir, const json& r, std::vector<Block>& doc, ReportWritten& w, bool first_only = false) {
@@ -894,6 +960,7 @@ ReportWritten write_report(const fs::path& dir, const json& report) {
   if (!verdict_text.empty()) doc.push_back(paragraph(verdict_text));
   // The answer first: the verdict and the paper's figure 24; the provenance last.
   verdicts_section(report, doc);
+  fronts_section(report, doc);
   figures_section(dir, report, doc, w, true);
   failures_section(report, doc);
   spirals_section(report, doc);
@@ -919,7 +986,7 @@ ReportWritten write_report(const fs::path& dir, const json& report) {
   }
   // No CSV of an earlier run stays beside a report without that table.
   for (const char* csv : {"failures.csv", "spirals.csv", "gates.csv", "ladder.csv", "ladder_by_lambda.csv", "stability.csv",
-                          "verdicts.csv"}) {
+                          "verdicts.csv", "fronts_pairs.csv", "fronts_events.csv"}) {
     if (written_csv.count(csv)) continue;
     std::error_code ec;
     fs::remove(dir / csv, ec);

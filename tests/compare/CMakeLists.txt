@@ -12,6 +12,7 @@ demla_add_test(demla_compare_tests
     test_dem_profile.cpp
     test_dem_profile_figure.cpp
     test_comparison.cpp
+    test_fronts_compare.cpp
     test_verdict.cpp
     test_ladder.cpp
     test_stability.cpp

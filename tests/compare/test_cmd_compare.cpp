@@ -70,6 +70,44 @@ TEST(CmdCompare, LadderAddIsRefusedBeforeAnyRun) {
   EXPECT_FALSE(fs::exists(dir / "out" / "runs" / "logs")) << "a run was started";
 }
 
+// A cliff under the weathering fronts (the small scene with set (b)'s smooth transition,
+// delta_y = 80 m, to 8 000 yr): the report pairs the DEM's wedge with the LA's first failure in
+// time and L/H, keeps the DEM's events (as cliff.json has them) beside the LA's failures, and
+// gives the crest's retreat rate.
+TEST(CmdCompare, FrontsScenePairsTheDemsWedgeWithTheLaInTime) {
+  const fs::path dir = demla::test::scratch_dir("cmd_compare", "fronts-" + std::to_string(::getpid()));
+  const auto r = run_demla({"compare", kSource + "/data/scenes/cliff-nonuniform-small.toml", "--out", (dir / "out").string(),
+                            "--cache", (dir / "cache").string(), "--set", "fronts.c_ini_kPa=150", "--set",
+                            "fronts.vy_m_per_yr=0.007", "--set", "fronts.vx_m_per_yr=0.0035", "--set",
+                            "fronts.vD_per_yr=8.75e-5", "--set", "fronts.time_scale_C=3e9", "--set", "fronts.max_years=8000",
+                            "--set", "fronts.series_every_years=50", "--threads", "2"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const json rep = json::parse(slurp(dir / "out" / "report.json"));
+  EXPECT_EQ(rep["scene"]["policy"], "fronts");
+  ASSERT_GE(rep["la_fronts"]["failures"].size(), 1u) << rep["la_fronts"].dump();
+  const double la_t1 = rep["la_fronts"]["failures"][0]["time_yr"].get<double>();
+  EXPECT_GT(la_t1, 4000.0);  // demla bound's 4 464 yr at vD = 8.8e-5 /yr (docs/guide/limit-analysis.md)
+  EXPECT_LT(la_t1, 5000.0);
+  ASSERT_EQ(rep["fronts_pairs"].size(), 1u) << rep["fronts_pairs"].dump();
+  const json& p = rep["fronts_pairs"][0];
+  EXPECT_EQ(p["la_index"], 1);
+  EXPECT_EQ(p["la_time_yr"].get<double>(), la_t1);
+  EXPECT_NEAR(p["time_error_rel"].get<double>(), p["dem_time_yr"].get<double>() / la_t1 - 1.0, 1e-12);
+  // The DEM's events are cliff.json's.
+  fs::path run_dir;
+  for (const auto& e : fs::directory_iterator(dir / "cache"))
+    if (fs::exists(e.path() / "cliff.json")) run_dir = e.path();
+  ASSERT_FALSE(run_dir.empty());
+  const json cliff = json::parse(slurp(run_dir / "cliff.json"));
+  ASSERT_EQ(rep["dem_fronts"]["events"].size(), cliff["fronts"]["events"].size());
+  for (std::size_t k = 0; k < cliff["fronts"]["events"].size(); ++k)
+    EXPECT_EQ(rep["dem_fronts"]["events"][k]["time_yr"], cliff["fronts"]["events"][k]["time_yr"]);
+  EXPECT_TRUE(rep["fronts_rates"]["dem_crest_retreat_m_per_yr"].is_number());
+  EXPECT_NE(slurp(dir / "out" / "report.md").find("Weathering fronts: DEM against limit analysis in time"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "out" / "fronts_events.csv"));
+  EXPECT_NE(r.out.find("wedge: DEM event"), std::string::npos) << r.out;
+}
+
 TEST(CmdCompare, SmallSceneReportGatesJunitAndRefresh) {
   const fs::path dir = demla::test::scratch_dir("cmd_compare", "small-" + std::to_string(::getpid()));
   const fs::path cache = dir / "cache", out = dir / "out";
