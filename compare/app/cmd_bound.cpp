@@ -24,6 +24,9 @@
 
 #include "commands.hpp"
 #include "demla/compare/bound_report.hpp"
+#include "demla/dem/scene_io.hpp"
+#include "demla/experiments/cliff.hpp"
+#include "demla/text/number.hpp"
 #include "demla/la/fronts_sequence.hpp"
 
 namespace demla::app {
@@ -39,6 +42,7 @@ struct BoundOptions {
   bool chart = false;
   int threads = 0;
   std::string scene;              // --scene FILE (TOML): the same inputs as keys
+  std::string cliff;              // --cliff FILE: a DEM cliff file's H, gamma, phi and [fronts]
   std::optional<double> height_m;
   std::optional<double> unit_weight_kN_m3;
   int failures = 1;
@@ -204,6 +208,27 @@ void apply_scene_file(BoundOptions& o, const CLI::App& sub) {
   }
 }
 
+// Reads a DEM cliff file (`demla cliff`, dem::load_cliff_spec): the LA of the same cliff, its
+// H, gamma and phi (a vertical face) and, under weathering.policy = "fronts", its fronts
+// (c_ini, vx, vy, vD); an option given on the command line wins over the file.
+void apply_cliff_file(BoundOptions& o, const CLI::App& sub) {
+  dem::CliffSpec c;
+  try {
+    c = dem::load_cliff_spec(o.cliff);
+  } catch (const dem::SceneFileError& e) {
+    throw InputError(std::string("--cliff: ") + e.what());
+  }
+  const auto given = [&](const char* option) { return sub.count(option) > 0; };
+  if (!given("--phi-deg")) o.phi_text = text::significant(c.phi_deg, 17);
+  if (!given("--height-m")) o.height_m = c.height_m;
+  if (!given("--unit-weight-kN-m3")) o.unit_weight_kN_m3 = c.unit_weight_N_per_m3 / 1e3;
+  if (c.policy != dem::WeatheringPolicy::fronts) return;
+  if (!given("--fronts-c-ini-kPa")) o.fronts_c_ini_kPa = c.fronts.c_ini_Pa / 1e3;
+  if (!given("--fronts-vx-m-per-yr")) o.fronts_vx_m_per_yr = c.fronts.vx_m_per_yr;
+  if (!given("--fronts-vy-m-per-yr")) o.fronts_vy_m_per_yr = c.fronts.vy_m_per_yr;
+  if (!given("--fronts-vD-per-yr")) o.fronts_vD_per_yr = c.fronts.vD_per_yr;
+}
+
 // Writes the files of --out and renders the figure; says so on stdout unless --json or --quiet.
 void write_out(const BoundOptions& o, const std::string& what, const std::function<std::string()>& write) {
   const std::string script = write();
@@ -344,14 +369,21 @@ void add_bound_command(CLI::App& app) {
     CLI::Option* opt = k.add(*sub, *opts, std::string(k.help) + " [scene key " + k.key + "]");
     if (k.check) opt->check(*k.check);
   }
-  sub->add_option("--scene", opts->scene, "TOML file with any of the inputs above (keys in brackets); options win")
+  CLI::Option* scene = sub->add_option("--scene", opts->scene, "TOML file with any of the inputs above (keys in brackets); options win")
       ->check(CLI::ExistingFile);
+  sub->add_option("--cliff", opts->cliff, "A DEM cliff file (demla cliff): the LA of the same cliff, its H, gamma, phi "
+                                          "(vertical) and, with weathering.policy = \"fronts\", its fronts; options win")
+      ->check(CLI::ExistingFile)
+      ->type_name("FILE")
+      ->excludes(scene);
   sub->add_flag("--json", opts->json, "Print one JSON object instead of the table");
   sub->callback([opts, sub]() {
     BoundOptions o = *opts;
     if (!o.scene.empty()) apply_scene_file(o, *sub);
+    if (!o.cliff.empty()) apply_cliff_file(o, *sub);
     o.failures_given = sub->count("--failures") > 0 || o.scene_at.count("failures") > 0;
-    if (o.phi_text.empty()) throw CLI::ValidationError("--phi-deg", "is required (or phi_deg in a --scene file)");
+    if (o.phi_text.empty())
+      throw CLI::ValidationError("--phi-deg", "is required (or phi_deg in a --scene file, or a --cliff file)");
     run_bound(o);
   });
 }

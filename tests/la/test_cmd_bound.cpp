@@ -843,3 +843,31 @@ TEST(CmdBound, WeatheringFrontsRefuseBadInputNamingTheOption) {
 }
 
 }  // namespace
+
+// --cliff FILE: the LA of a DEM cliff file, its H, gamma, phi and fronts, the same record as
+// the options that say them (the shipped set (b) scene, delta_y = 80 m: vD = vy / 80); an
+// option wins over the file; a uniform cliff file gives its H, gamma and phi alone; and --cliff
+// with --scene is refused.
+TEST(CmdBound, CliffFileGivesTheLaOfTheSameCliffAndFronts) {
+  const std::string b80 = std::string(DEMLA_SOURCE_DIR) + "/data/scenes/cliff-nonuniform-b-dy80.toml";
+  const CliRun a = run({"--cliff", b80, "--failures", "2", "--json"});
+  ASSERT_EQ(a.code, 0) << a.err;
+  const CliRun b = run("--phi-deg 34 --height-m 40 --unit-weight-kN-m3 20 --failures 2 --fronts-c-ini-kPa 150 "
+                       "--fronts-vy-m-per-yr 0.007 --fronts-vx-m-per-yr 0.0035 --fronts-vD-per-yr 8.75e-5 --json");
+  ASSERT_EQ(b.code, 0) << b.err;
+  const nlohmann::json ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+  ASSERT_EQ(ja["failures"].size(), 2u) << a.out;
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(ja["failures"][k]["time_yr"].get<double>(), jb["failures"][k]["time_yr"].get<double>(), 1e-9);
+    EXPECT_EQ(ja["failures"][k]["L_over_H"], jb["failures"][k]["L_over_H"]);
+  }
+  const CliRun c = run({"--cliff", b80, "--phi-deg", "30", "--failures", "1", "--json"});
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(nlohmann::json::parse(c.out)["phi_deg"], 30.0) << c.out;
+  const CliRun u = run({"--cliff", std::string(DEMLA_SOURCE_DIR) + "/data/scenes/cliff-uniform-small.toml", "--json"});
+  ASSERT_EQ(u.code, 0) << u.err;
+  EXPECT_NEAR(nlohmann::json::parse(u.out)["failures"][0]["c_over_gammaH"].get<double>(), 0.137659, 1e-5) << u.out;
+  const CliRun x = run({"--cliff", b80, "--scene", b80});
+  EXPECT_EQ(x.code, 2);
+  EXPECT_NE(x.err.find("--scene"), std::string::npos) << x.err;
+}
