@@ -20,12 +20,15 @@ namespace {
 
 constexpr std::uint8_t kIntact = static_cast<std::uint8_t>(BondState::intact);
 
-// Normal force a contact carries in its current geometry (N); `active` = touching or bonded.
-inline double contact_fn(const Scene& scene, const State& s, std::uint32_t c, double& overlap, bool& active) {
+// Normal force a contact carries in its current geometry (N); `active` = touching or bonded;
+// d_m = the centre distance, m (std::hypot).
+inline double contact_fn(const Scene& scene, const State& s, std::uint32_t c, double& overlap, bool& active,
+                         double& d_m) {
   const ParticleStore& P = s.particles;
   const ContactStore& C = s.contacts;
   const std::uint32_t i = C.i[c], j = C.j[c];
   const double d = std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]);
+  d_m = d;
   overlap = P.radius_m[i] + P.radius_m[j] - d;
   const bool bonded = !C.bond.empty() && C.bond[c] == kIntact;
   active = bonded || overlap > 0.0;
@@ -77,9 +80,9 @@ Energies compute_energies(const Scene& scene, const State& s, Vec2 datum) {
   const ContactStore& C = s.contacts;
   const double kn = scene.material.k_normal_N_per_m, ks = scene.material.k_shear_N_per_m;
   for (std::uint32_t c = 0; c < C.size(); ++c) {
-    double overlap = 0.0;
+    double overlap = 0.0, d = 0.0;
     bool active = false;
-    const double fn = contact_fn(scene, s, c, overlap, active);
+    const double fn = contact_fn(scene, s, c, overlap, active, d);
     if (!active) continue;
     e.normal_spring_J += 0.5 * fn * fn / kn;
     e.shear_spring_J += 0.5 * C.fs_N[c] * C.fs_N[c] / ks;
@@ -96,26 +99,23 @@ Energies compute_energies(const Scene& scene, const State& s, Vec2 datum) {
   return e;
 }
 
-Monitors compute_monitors(const Scene& scene, const State& s) {
-  Monitors m;
+namespace {
+
+// The force balance of compute_monitors: contacts_active, bonds_intact, the max overlap and the
+// unbalanced-force ratio (the resultant of each disc summed over the contacts in list order,
+// then walls, then the body force). One function for compute_monitors and
+// unbalanced_force_ratio(), so both give the same bits.
+void force_balance(const Scene& scene, const State& s, Monitors& m) {
   const ParticleStore& P = s.particles;
   const ContactStore& C = s.contacts;
   const std::uint32_t n = P.size();
-  m.time_s = s.time_s;
-  m.step = s.step;
-  m.particles = n;
-  m.energy = compute_energies(scene, s);
-  m.kinetic_energy_J = m.energy.kinetic_J + m.energy.rotational_J;
-  m.bonds_broken_tension = s.counters.bonds_broken_tension;
-  m.bonds_broken_shear = s.counters.bonds_broken_shear;
-
   // Resultant (undamped) force on each disc: contacts in list order, walls, body force.
   std::vector<double> rx(n, 0.0), ry(n, 0.0);
   double sum_contact = 0.0;
   for (std::uint32_t c = 0; c < C.size(); ++c) {
-    double overlap = 0.0;
+    double overlap = 0.0, d = 0.0;
     bool active = false;
-    const double fn = contact_fn(scene, s, c, overlap, active);
+    const double fn = contact_fn(scene, s, c, overlap, active, d);
     const std::uint32_t i = C.i[c], j = C.j[c];
     if (overlap > 0.0) {
       m.max_overlap_over_diameter =
@@ -127,7 +127,7 @@ Monitors compute_monitors(const Scene& scene, const State& s) {
     const double fs = C.fs_N[c];
     sum_contact += std::hypot(fn, fs);
     const double dx = P.x_m[j] - P.x_m[i], dy = P.y_m[j] - P.y_m[i];
-    const double d = std::hypot(dx, dy);
+    // d = std::hypot(dx, dy), from contact_fn (the same operation on the same operands).
     const double nx = d > 0.0 ? dx / d : 1.0, ny = d > 0.0 ? dy / d : 0.0;
     const double fx = fn * nx - fs * ny, fy = fn * ny + fs * nx;
     rx[j] += fx;
@@ -166,6 +166,29 @@ Monitors compute_monitors(const Scene& scene, const State& s) {
   } else {
     m.unbalanced_force_ratio = mean_res > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
   }
+}
+
+}  // namespace
+
+double unbalanced_force_ratio(const Scene& scene, const State& s) {
+  Monitors m;
+  force_balance(scene, s, m);
+  return m.unbalanced_force_ratio;
+}
+
+Monitors compute_monitors(const Scene& scene, const State& s) {
+  Monitors m;
+  const ParticleStore& P = s.particles;
+  const ContactStore& C = s.contacts;
+  const std::uint32_t n = P.size();
+  m.time_s = s.time_s;
+  m.step = s.step;
+  m.particles = n;
+  m.energy = compute_energies(scene, s);
+  m.kinetic_energy_J = m.energy.kinetic_J + m.energy.rotational_J;
+  m.bonds_broken_tension = s.counters.bonds_broken_tension;
+  m.bonds_broken_shear = s.counters.bonds_broken_shear;
+  force_balance(scene, s, m);
   m.wall_stress_Pa.reserve(s.walls.size());
   for (const WallState& w : s.walls) m.wall_stress_Pa.push_back(w.stress_Pa);
   // Kinetic energy of the bonded discs.

@@ -105,8 +105,16 @@ std::optional<Trouble> check_guards(const Scene& scene, const State& s) {
   const double limit = scene.guards.max_overlap_over_diameter;
   for (std::uint32_t c = 0; c < C.size(); ++c) {
     const std::uint32_t i = C.i[c], j = C.j[c];
-    const double ov = P.radius_m[i] + P.radius_m[j] - std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]);
+    // A cheap pre-test first: sqrt(dx^2 + dy^2) is within a few ulp of std::hypot (or inf / 0
+    // where the squares overflow / underflow: no trip / a tested pair), so only a pair within
+    // 1e-9 of its contact size of the limit gets the exact test below, whose verdict is the
+    // guard's: the same trips as testing every pair exactly, at a fraction of the cost.
+    const double gx = P.x_m[j] - P.x_m[i], gy = P.y_m[j] - P.y_m[i];
+    const double rsum = P.radius_m[i] + P.radius_m[j];
+    const double d_fast = std::sqrt(gx * gx + gy * gy);
     const double dmin = 2.0 * std::min(P.radius_m[i], P.radius_m[j]);
+    if (!(rsum - d_fast > limit * dmin - 1e-9 * (rsum + d_fast))) continue;
+    const double ov = P.radius_m[i] + P.radius_m[j] - std::hypot(P.x_m[j] - P.x_m[i], P.y_m[j] - P.y_m[i]);
     if (ov > limit * dmin) {
       os << "numerical trouble at step " << s.step << " (t = " << s.time_s << " s): overlap of discs id " << P.id[i]
          << " and id " << P.id[j] << " is " << ov / dmin << " of the smaller diameter, above the limit "
@@ -201,9 +209,10 @@ RunResult run(const Scene& scene, State& s, const StopCondition& stop, const Obs
       res.last_good_step = s.step;
     }
     if (mon_now) {
-      // A kinetic-energy stop needs one pass over the discs, not every monitor.
-      const double v = stop.monitor->monitor == MonitorId::kinetic_energy_J
-                           ? kinetic_energy_J(s)
+      // A kinetic-energy or unbalanced-force stop needs one pass, not every monitor.
+      const double v = stop.monitor->monitor == MonitorId::kinetic_energy_J ? kinetic_energy_J(s)
+                       : stop.monitor->monitor == MonitorId::unbalanced_force_ratio
+                           ? unbalanced_force_ratio(scene, s)
                            : monitor_value(compute_monitors(scene, s), stop.monitor->monitor, stop.monitor->wall);
       const bool crossed = stop.monitor->crossing == Crossing::rises_above ? v > stop.monitor->value : v < stop.monitor->value;
       if (crossed) {

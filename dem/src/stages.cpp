@@ -121,9 +121,8 @@ void apply_actions(const Scene& sc, State& s, const StageActions& a, StageResult
 
 // The equilibrium criterion's value and whether it is met.
 double criterion_value(const Scene& sc, const State& s, EquilibriumCriterion c) {
-  const Monitors m = compute_monitors(sc, s);
-  if (c == EquilibriumCriterion::unbalanced_force_ratio) return m.unbalanced_force_ratio;
-  const Energies& e = m.energy;
+  if (c == EquilibriumCriterion::unbalanced_force_ratio) return unbalanced_force_ratio(sc, s);
+  const Energies e = compute_energies(sc, s);
   const double elastic = e.normal_spring_J + e.shear_spring_J + e.wall_spring_J;
   const double kin = e.kinetic_J + e.rotational_J;
   return elastic > 0.0 ? kin / elastic : std::numeric_limits<double>::infinity();

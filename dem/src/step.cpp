@@ -15,6 +15,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "demla/dem/laws/dispatch.hpp"
@@ -244,7 +245,18 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
   [[maybe_unused]] detail::WallHit* hits = ctx.hits;
   [[maybe_unused]] std::uint32_t cur = 0;
   if constexpr (kWalls) cur = static_cast<std::uint32_t>(std::lower_bound(wp, wp + nw, lo) - wp);
-  for (std::uint32_t p = lo; p < hi; ++p) {
+  for (std::uint32_t p = lo; p < hi;) {
+    // The discs up to the next one with wall candidates (most of them): no wall terms, a loop
+    // without the cursor test (the same operations per disc as below without its walls).
+    std::uint32_t run_end = hi;
+    if constexpr (kWalls) run_end = cur < nw ? std::min(hi, wp[cur]) : hi;
+    for (; p < run_end; ++p) {
+      double tq = 0.0;
+      if constexpr (kRot) tq = ptq[p];
+      finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, pfx[p], pfy[p], tq, vx, vy, pfx, pfy, im, r, w, ptq);
+    }
+    if (p >= hi) break;
+    // Disc p has wall candidates (list order).
     double fx = pfx[p], fy = pfy[p], tq = 0.0;
     if constexpr (kRot) tq = ptq[p];
     if constexpr (kWalls) {
@@ -257,6 +269,7 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
       }
     }
     finish_disc<kGravity, kDamping, kRot, kKick>(fp, p, fx, fy, tq, vx, vy, pfx, pfy, im, r, w, ptq);
+    ++p;
   }
 }
 
@@ -365,13 +378,15 @@ struct ContactKernel {
   }
 
 #if DEMLA_DEM_SSE2
-  // Two slip contacts c, c + 1 at once in the two lanes of SSE2 registers (baseline x86-64):
-  // every lane performs exactly the operations of operator() and slip_law() in the same
-  // order (IEEE: the same bits; the library is built with -ffp-contract=off so neither path
-  // fuses a multiply-add), half the sqrt/div issue slots; results into the contact arrays.
-  void pair(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1) const
-    requires(!kBonds)
-  {
+  // Two contacts c, c + 1 at once in the two lanes of SSE2 registers (baseline x86-64):
+  // every lane performs exactly the operations of operator() and of the law in the same order
+  // (IEEE: the same bits; the library is built with -ffp-contract=off so neither path fuses a
+  // multiply-add), half the sqrt/div issue slots; results into the contact arrays.
+  // The geometry both laws share: overlap and tangential increment of each lane.
+  struct PairGeom {
+    detail::simd::V2 nx, ny, overlap, du_t;
+  };
+  PairGeom pair_geom(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1) const {
     using namespace detail::simd;
     const V2 dx = lanes(x, j0, j1) - lanes(x, i0, i1);
     const V2 dy = lanes(y, j0, j1) - lanes(y, i0, i1);
@@ -387,17 +402,50 @@ struct ContactKernel {
       const V2 h = V2(0.5) * overlap;
       vt = vt - (lanes(w, i0, i1) * (lanes(r, i0, i1) - h) + lanes(w, j0, j1) * (lanes(r, j0, j1) - h));
     }
-    const V2 du_t = vt * V2(shear_dt);
-    // slip_law(), lane by lane: fn = kn (o + |o|) / 2, fs = min(max(fs - ks du, -lim), lim).
-    const V2 f_n = V2(law.kn_N_per_m) * (V2(0.5) * (overlap + abs(overlap)));
-    const V2 lim = V2(law.mu) * f_n;
-    const V2 f_s = std_min(std_max(load2(fs + c) - V2(law.ks_N_per_m) * du_t, -lim), lim);
-    const V2 fx = f_n * nx - f_s * ny;
-    const V2 fy = f_n * ny + f_s * nx;
+    return {nx, ny, overlap, vt * V2(shear_dt)};
+  }
+  void store_pair(std::uint32_t c, const PairGeom& g, detail::simd::V2 f_n, detail::simd::V2 f_s) const {
+    using namespace detail::simd;
+    const V2 fx = f_n * g.nx - f_s * g.ny;
+    const V2 fy = f_n * g.ny + f_s * g.nx;
     store2(fs + c, f_s);
     store2(fn + c, f_n);
     store2(cfx + c, fx);
     store2(cfy + c, fy);
+  }
+  // Two slip contacts (not intact bonds).
+  void pair(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1) const {
+    using namespace detail::simd;
+    const PairGeom g = pair_geom(i0, j0, i1, j1);
+    // slip_law(), lane by lane: fn = kn (o + |o|) / 2, fs = min(max(fs - ks du, -lim), lim).
+    const V2 f_n = V2(law.kn_N_per_m) * (V2(0.5) * (g.overlap + abs(g.overlap)));
+    const V2 lim = V2(law.mu) * f_n;
+    const V2 f_s = std_min(std_max(load2(fs + c) - V2(law.ks_N_per_m) * g.du_t, -lim), lim);
+    store_pair(c, g, f_n, f_s);
+  }
+  // Two intact DF bonds (laws::DuctileFragile::bonded lane by lane). Returns false, having
+  // stored nothing, when either lane breaks in tension: the caller evaluates both one by one
+  // (operator()), which breaks and flags the bond. Otherwise the shear limit: where |fs| > lim,
+  // fs = copysign(lim, fs), written as min(max(fs, -lim), lim): the same bits, since a bond
+  // that is not too tense has lim = fn mu + c_mu >= +0 (fn mu >= -c_mu rounds to a sum >= +0;
+  // c_mu = 0 needs fn >= 0), and NaN passes through both unchanged.
+  bool bonded_pair_df(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1) const {
+    using namespace detail::simd;
+    const PairGeom g = pair_geom(i0, j0, i1, j1);
+    // bond_trial: fn = kn overlap, fs -= ks du_t.
+    const V2 f_n = V2(law.kn_N_per_m) * g.overlap;
+    const V2 f_t = load2(fs + c) - V2(law.ks_N_per_m) * g.du_t;
+    const V2 cm = load2(coh + c);
+    // too_tense: c_mu > 0 ? fn mu < -c_mu : fn < 0.
+    const __m128d pos = _mm_cmpgt_pd(cm.v, _mm_setzero_pd());
+    const __m128d t_c = _mm_cmplt_pd((f_n * V2(law.mu)).v, (-cm).v);
+    const __m128d t_0 = _mm_cmplt_pd(f_n.v, _mm_setzero_pd());
+    const __m128d tense = _mm_or_pd(_mm_and_pd(pos, t_c), _mm_andnot_pd(pos, t_0));
+    if (_mm_movemask_pd(tense) != 0) return false;
+    const V2 lim = f_n * V2(law.mu) + cm;  // shear_limit
+    const V2 f_s = std_min(std_max(f_t, -lim), lim);
+    store_pair(c, g, f_n, f_s);
+    return true;
   }
 #endif
 };
@@ -465,6 +513,26 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
 #if DEMLA_DEM_SSE2
       if constexpr (!kBonds) {
         for (; c + 1 < ce; c += 2) eval.pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
+      } else if constexpr (std::is_same_v<Law, laws::DuctileFragile>) {
+        // Two at a time where both are intact bonds or both are not (the paper's DF law);
+        // a mixed pair, or a pair where a bond breaks, one at a time.
+        const std::uint8_t* __restrict bd = C.bond.data();
+        while (c + 1 < ce) {
+          const bool b0 = bd[c] == kIntact, b1 = bd[c + 1] == kIntact;
+          if (b0 == b1) {
+            if (!b0) {
+              eval.pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
+              c += 2;
+              continue;
+            }
+            if (eval.bonded_pair_df(c, ci[c], cj[c], ci[c + 1], cj[c + 1])) {
+              c += 2;
+              continue;
+            }
+          }
+          count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
+          ++c;
+        }
       }
 #endif
       for (; c < ce; ++c) count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "demla/dem/protocols.hpp"
 #include "demla/dem/step.hpp"
@@ -55,6 +56,33 @@ TEST(Monitors, UnbalancedForceRatio) {
   Scene p = discs_scene({0.0, 0.0199}, {0.0, 0.0}, {0.01, 0.01});
   State sp = make_state(p);
   EXPECT_REL_NEAR(compute_monitors(p, sp).unbalanced_force_ratio, 1.0, 1e-12);
+}
+
+TEST(Monitors, UnbalancedForceRatioAloneIsTheMonitorsBits) {
+  // A small bonded heap on a floor under gravity, some bonds pulled, some pairs apart: the
+  // one-pass ratio (what equilibrium stages evaluate) against every monitor's, bit for bit.
+  std::vector<double> x, y, r;
+  for (int row = 0; row < 4; ++row) {
+    for (int col = 0; col < 6; ++col) {
+      x.push_back(0.0197 * col + 0.0098 * (row % 2));
+      y.push_back(0.0102 + 0.0168 * row);
+      r.push_back(0.0100 + 0.0004 * ((row * 7 + col * 3) % 5));
+    }
+  }
+  Scene s = discs_scene(x, y, r, 1.0e6);
+  s.material.tan_phi_mu = 0.3;
+  s.gravity_m_per_s2 = Vec2{0.0, -9.81};
+  s.walls = {demla::test::floor_wall()};
+  s.bonds = Bonds{BondModel::DF, 5.0, true};
+  State st = make_state(s);
+  for (int k = 0; k < 300; ++k) {
+    step(s, st);
+    if (k % 100 == 0) EXPECT_EQ(unbalanced_force_ratio(s, st), compute_monitors(s, st).unbalanced_force_ratio);
+  }
+  const Monitors m = compute_monitors(s, st);
+  EXPECT_GT(m.bonds_intact, 10u);
+  EXPECT_GT(m.unbalanced_force_ratio, 0.0);
+  EXPECT_EQ(unbalanced_force_ratio(s, st), m.unbalanced_force_ratio);
 }
 
 TEST(Monitors, BondCountsAndMonitorValue) {

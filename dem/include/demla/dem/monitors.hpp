@@ -60,6 +60,11 @@ double monitor_value(const Monitors& m, MonitorId id, std::uint32_t wall);
 // every disc.
 double kinetic_energy_J(const State& state, const std::vector<std::uint8_t>& include = {});
 
+// Monitors::unbalanced_force_ratio alone (the same bits), without the energies and the bonded
+// discs' kinetic energy: what an equilibrium stage or an unbalanced-force stop evaluates (every
+// monitor costs about twice as much: docs/measurements/cliff.md, "Where the time goes").
+double unbalanced_force_ratio(const Scene& scene, const State& state);
+
 // What a run is about to do, for the one banner line a run command prints before it starts
 // (as LAMMPS prints its set-up), and the things the scene asked for that did not happen.
 struct SetupSummary {
