@@ -41,3 +41,8 @@ target_link_libraries(demla_bench_cliff PRIVATE demla::experiments demla::option
 # loop on one core, per spin time of the waits; the idle speed-up and the busy ratio side by side.
 add_executable(demla_bench_threads threads.cpp)
 target_link_libraries(demla_bench_threads PRIVATE demla::dem)
+
+# Where a cliff sequence's time goes: preparation, lowering steps, bisections, onsets, follows
+# to rest, record (wall seconds, DEM steps, ns per disc-step), next to each failure's results.
+add_executable(demla_bench_cliff_phases cliff_phases.cpp)
+target_link_libraries(demla_bench_cliff_phases PRIVATE demla::experiments demla::options)

@@ -17,7 +17,8 @@
 #   demla_ns_per_particle_step=X lammps_ns_per_particle_step=Y ratio=R      (R = Y / X, 1 thread)
 # Every timing is the best of PEER_REPEAT rounds (default 3; the machine may be shared), the
 # rounds interleave the two codes so that a load change hits both; the load average is printed.
-# Environment: PEER_STEPS (default 2000), PEER_REPEAT (3), PEER_BIG_N (1000000).
+# Environment: PEER_STEPS (default 2000), PEER_REPEAT (3), PEER_BIG_N (1000000), PEER_NO_BUILD
+# (1: use BUILD_DIR/bench/demla_bench_peer as it is, e.g. a base binary kept aside).
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -51,8 +52,8 @@ if [ ! -x /usr/bin/time ]; then
   bash scripts/deps.sh time || say "could not install time: peak memory from VmHWM only"
 fi
 
-# ---- 2. Build the demla driver (configure the build dir if needed).
-if [ ! -f "$build_dir/CMakeCache.txt" ]; then
+# ---- 2. Build the demla driver (configure the build dir if needed; PEER_NO_BUILD=1: neither).
+if [ "${PEER_NO_BUILD:-0}" != 1 ] && [ ! -f "$build_dir/CMakeCache.txt" ]; then
   if [ "$build_dir" = build/release ]; then
     say "configuring $build_dir (cmake --preset release)"
     cmake --preset release >"$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log" >&2; die "configure failed"; }
@@ -62,11 +63,17 @@ if [ ! -f "$build_dir/CMakeCache.txt" ]; then
       { cat "$tmp/configure.log" >&2; die "configure failed"; }
   fi
 fi
-build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build_dir/CMakeCache.txt")
-[ "$build_type" = Release ] || say "WARNING: $build_dir has CMAKE_BUILD_TYPE='$build_type', not Release"
-say "building demla_bench_peer in $build_dir"
-cmake --build "$build_dir" -j2 --target demla_bench_peer >"$tmp/build.log" 2>&1 ||
-  { tail -40 "$tmp/build.log" >&2; die "build of demla_bench_peer failed"; }
+if [ -f "$build_dir/CMakeCache.txt" ]; then
+  build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build_dir/CMakeCache.txt")
+  [ "$build_type" = Release ] || say "WARNING: $build_dir has CMAKE_BUILD_TYPE='$build_type', not Release"
+fi
+if [ "${PEER_NO_BUILD:-0}" = 1 ]; then  # a copied binary (e.g. a base build kept aside): used as it is
+  say "PEER_NO_BUILD=1: using $build_dir/bench/demla_bench_peer as it is"
+else
+  say "building demla_bench_peer in $build_dir"
+  cmake --build "$build_dir" -j2 --target demla_bench_peer >"$tmp/build.log" 2>&1 ||
+    { tail -40 "$tmp/build.log" >&2; die "build of demla_bench_peer failed"; }
+fi
 peer="$build_dir/bench/demla_bench_peer"
 [ -x "$peer" ] || die "$peer not built"
 
