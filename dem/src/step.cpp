@@ -572,19 +572,43 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
             }
           }
         }
-        for (std::uint32_t c = contact_lo(lo), ce = contact_lo(hi); c < ce; ++c) {
-          const std::uint32_t i = ci[c], j = cj[c];
-          if (j >= hi) continue;  // a cross contact: its i side below
-          const double Fx = cfx[c], Fy = cfy[c];
-          pfx[i] -= Fx;
-          pfy[i] -= Fy;
-          pfx[j] += Fx;
-          pfy[j] += Fy;
-          if constexpr (kRot) {
-            double ti, tj;
-            torques(c, i, j, ti, tj);
-            ptq[i] += ti;
-            ptq[j] += tj;
+        // Row by row: disc i's own sum stays in registers over its row (every contact that
+        // reaches i as j lies in an earlier row, and no j of its row is i), so each disc still
+        // adds exactly the serial sequence. The pointers are copied into the block's locals
+        // (captured by reference they would be reloaded after every store).
+        {
+          double* __restrict bfx = pfx;
+          double* __restrict bfy = pfy;
+          [[maybe_unused]] double* __restrict btq = ptq;
+          const std::uint32_t* __restrict bi = ci;
+          const std::uint32_t* __restrict bj = cj;
+          const double* __restrict bcx = cfx;
+          const double* __restrict bcy = cfy;
+          const std::uint32_t ce = contact_lo(hi);
+          std::uint32_t c = contact_lo(lo);
+          while (c < ce) {
+            const std::uint32_t i = bi[c];
+            double sx = bfx[i], sy = bfy[i];
+            [[maybe_unused]] double st = 0.0;
+            if constexpr (kRot) st = btq[i];
+            for (; c < ce && bi[c] == i; ++c) {
+              const std::uint32_t j = bj[c];
+              if (j >= hi) continue;  // a cross contact: its i side below
+              const double Fx = bcx[c], Fy = bcy[c];
+              sx -= Fx;
+              sy -= Fy;
+              bfx[j] += Fx;
+              bfy[j] += Fy;
+              if constexpr (kRot) {
+                double ti, tj;
+                torques(c, i, j, ti, tj);
+                st += ti;
+                btq[j] += tj;
+              }
+            }
+            bfx[i] = sx;
+            bfy[i] = sy;
+            if constexpr (kRot) btq[i] = st;
           }
         }
         for (const Cross& x : cross[b]) {
