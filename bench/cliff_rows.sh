@@ -48,23 +48,24 @@ row_run() {
     *) args=(data/scenes/cliff-uniform.toml --set "cliff.lambda=$scene") ;;
   esac
   rm -rf "$dir"
-  /usr/bin/time -f '%e %M' -o "$dir.time" "$b/compare/demla" cliff "${args[@]}" --out "$dir" --json --no-figures \
+  /usr/bin/time -f '%e %M %U %S' -o "$dir.time" "$b/compare/demla" cliff "${args[@]}" --out "$dir" --json --no-figures \
     --force --failures 5 --threads "$threads" >"$dir.json" 2>"$dir.log" ||
     { tail -5 "$dir.log" >&2; say "demla cliff failed ($label)"; exit 1; }
-  cat "$dir.time"
+  awk '{ printf "%s %s %.2f\n", $1, $2, $3 + $4 }' "$dir.time"  # wall s, max RSS kB, CPU s
 }
-# row_print LABEL WALL RSS: the run's figures from its cliff.json.
+# row_print LABEL WALL RSS CPU: the run's figures from its cliff.json (the last round's).
 row_print() {
-  python3 - "$out/$1/cliff.json" "$2" "$3" <<'EOF'
+  python3 - "$out/$1/cliff.json" "$2" "$3" "$4" <<'EOF'
 import json, sys
-j = json.load(open(sys.argv[1])); wall = float(sys.argv[2]); rss = int(sys.argv[3])
+j = json.load(open(sys.argv[1])); wall = float(sys.argv[2]); rss = int(sys.argv[3]); cpu = float(sys.argv[4])
 w = j.get('weathering', {}); fs = j.get('failures', [])
 prep = sum(s.get('steps', 0) for s in j['stages'])
 wt = w.get('wall_time_s', 0.0)
-print(f"  {j['particles']} discs, lambda {j['lambda']:g}: {wall:.1f} s wall (max RSS {rss / 1024:.1f} MB); "
-      f"preparation {prep} steps in about {j['wall_time_s'] - wt:.1f} s, weathering {w.get('dem_steps', 0)} steps in {wt:.1f} s")
+print(f"  {j['particles']} discs, lambda {j['lambda']:g}: {wall:.1f} s wall, {cpu:.1f} s CPU (max RSS {rss / 1024:.1f} MB); "
+      f"last round: preparation {prep} steps in about {j['wall_time_s'] - wt:.1f} s, weathering {w.get('dem_steps', 0)} steps in {wt:.1f} s")
 for f in fs:
-    print(f"    failure {f['index']}: c/(gamma H) {f['c_over_gammaH']:.4f} [{f['c_fail_over_gammaH']:.4f}, {f['c_over_gammaH']:.4f}]"
+    lo = f.get('onset_bracket', {}).get('c_over_gammaH', [float('nan')])[0]
+    print(f"    failure {f['index']}: c/(gamma H) {f['c_over_gammaH']:.4f} [{lo:.4f}, {f['c_over_gammaH']:.4f}]"
           f"  L/H {f['L_over_H']:.3f}  {f.get('kind', '')}  bracket {f['lowering_steps']}+{f['bisections']} trials "
           f"{f['wall_time_bracket_s']:.1f} s, follow {f['follow_steps'] + f['quiet_steps']} steps {f['wall_time_follow_s']:.1f} s")
 EOF
@@ -86,28 +87,32 @@ for sc in $scenes; do
   echo "-- cliff row: $label, $threads thread(s), five failures"
   if [ -z "$base" ]; then
     wm=$(row_run "new-$sc" "$build" "$sc")
-    read -r w m <<<"$wm"
-    row_print "new-$sc" "$w" "$m"
+    read -r w m cp <<<"$wm"
+    row_print "new-$sc" "$w" "$m" "$cp"
   else
     # base, new, base, new ... (ROWS_REPEAT / 2 rounded up pairs at most 2: a row is minutes long)
     pairs=$(( repeat > 1 ? 2 : 1 ))
-    bw=() nw=()
+    bw=() nw=() bc=() nc=()
     for r in $(seq 1 "$pairs"); do
       say "row $sc round $r/$pairs (load $(loadavg))"
       wm=$(row_run "base-$sc" "$base" "$sc")
-      read -r w bm <<<"$wm"
+      read -r w bm cp <<<"$wm"
       bw+=("$w")
+      bc+=("$cp")
       wm=$(row_run "new-$sc" "$build" "$sc")
-      read -r w nm <<<"$wm"
+      read -r w nm cp <<<"$wm"
       nw+=("$w")
+      nc+=("$cp")
     done
     bb=$(printf '%s\n' "${bw[@]}" | sort -g | head -1)
     nb=$(printf '%s\n' "${nw[@]}" | sort -g | head -1)
-    echo " base ($base), best of ${#bw[@]} [${bw[*]} s]:"
-    row_print "base-$sc" "$bb" "$bm"
-    echo " new ($build), best of ${#nw[@]} [${nw[*]} s]:"
-    row_print "new-$sc" "$nb" "$nm"
-    echo " speed-up base / new (best wall): $(awk "BEGIN { printf \"%.2f\", $bb / $nb }"); same failures, steps and bracket to the last digit: $(row_same "base-$sc" "new-$sc")"
+    bcb=$(printf '%s\n' "${bc[@]}" | sort -g | head -1)
+    ncb=$(printf '%s\n' "${nc[@]}" | sort -g | head -1)
+    echo " base ($base), best of ${#bw[@]} [wall ${bw[*]} s; CPU ${bc[*]} s]:"
+    row_print "base-$sc" "$bb" "$bm" "$bcb"
+    echo " new ($build), best of ${#nw[@]} [wall ${nw[*]} s; CPU ${nc[*]} s]:"
+    row_print "new-$sc" "$nb" "$nm" "$ncb"
+    echo " speed-up base / new: wall $(awk "BEGIN { printf \"%.2f\", $bb / $nb }"), CPU $(awk "BEGIN { printf \"%.2f\", $bcb / $ncb }"); same failures, steps and bracket to the last digit: $(row_same "base-$sc" "new-$sc")"
   fi
 done
 
@@ -115,6 +120,7 @@ done
 peer="$build/bench/demla_bench_peer"
 if [ -x "$peer" ]; then
   echo
+  mkdir -p out/peer_lammps
   "$peer" bed --n 20000 --out out/peer_lammps >/dev/null
   bonded() {  # bonded BUILD THREADS: ns per particle-step
     "$1/bench/demla_bench_peer" time --dir out/peer_lammps --n 20000 --variant bonds --threads "$2" --steps 2000 --repeat 1 |
