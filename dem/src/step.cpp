@@ -123,9 +123,37 @@ double kick_drift(State& s, int threads) {
   const int nt = threads_for(threads, static_cast<long>(n));
   const DiscCut dc{&s.split.cut, n, static_cast<std::uint32_t>(nt)};
   std::vector<double> part(dc.nb, 0.0);  // each block's max, combined below (max is exact)
-  detail::parallel_blocks(dc.nb, [&](std::uint32_t b) {
+  detail::parallel_blocks(dc.nb, [&, x = x, y = y, vx = vx, vy = vy, fx = fx, fy = fy, im = im, xr = xr, yr = yr](std::uint32_t b) {
+    // (The pointers captured by value: by reference they are reloaded after every store.)
     double d2max = 0.0;
-    for (std::uint32_t p = dc.lo(b), pe = dc.lo(b + 1); p < pe; ++p) {
+    std::uint32_t p = dc.lo(b);
+    const std::uint32_t pe = dc.lo(b + 1);
+#if DEMLA_DEM_SSE2
+    if constexpr (!kRot) {
+      // Two discs at a time, each lane the scalar loop's operations in its order (the same
+      // bits); the lanes' maxima combined with std::max (a max is exact in any order, and
+      // std_max keeps std::max's NaN rule: a NaN displacement is passed over, as below).
+      using namespace detail::simd;
+      const V2 vhdt(hdt), vdt(dt);
+      V2 m2(0.0);
+      for (; p + 1 < pe; p += 2) {
+        const V2 ivx = load2(vx + p) + vhdt * load2(fx + p) * load2(im + p);
+        const V2 ivy = load2(vy + p) + vhdt * load2(fy + p) * load2(im + p);
+        store2(vx + p, ivx);
+        store2(vy + p, ivy);
+        const V2 nxp = load2(x + p) + vdt * ivx;
+        const V2 nyp = load2(y + p) + vdt * ivy;
+        store2(x + p, nxp);
+        store2(y + p, nyp);
+        const V2 dx = nxp - load2(xr + p), dy = nyp - load2(yr + p);
+        m2 = std_max(m2, dx * dx + dy * dy);
+      }
+      double lane[2];
+      m2.store(lane);
+      d2max = std::max(std::max(d2max, lane[0]), lane[1]);
+    }
+#endif
+    for (; p < pe; ++p) {
       const double ivx = vx[p] + hdt * fx[p] * im[p];
       const double ivy = vy[p] + hdt * fy[p] * im[p];
       vx[p] = ivx;
