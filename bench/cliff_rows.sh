@@ -25,7 +25,7 @@ build=${1:-build/release}
 base=${2:-}
 threads=${ROWS_THREADS:-1}
 repeat=${ROWS_REPEAT:-3}
-scenes=${ROWS_SCENES:-small 200}
+scenes=${ROWS_SCENES-small 200}  # empty: no cliff row
 out=out/cliff_rows
 mkdir -p "$out"
 loadavg() { cut -d' ' -f1-3 /proc/loadavg; }

@@ -2,7 +2,9 @@
 // observer only ever sees states that passed the guards.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -124,6 +126,29 @@ TEST(Run, OverlapBeyondTheLimitStops) {
   const RunResult r = run(s, st, after_steps(st, 100000));
   EXPECT_EQ(r.status, RunStatus::overlap_limit);
   EXPECT_NE(r.message.find("max_overlap_over_diameter"), std::string::npos) << r.message;
+}
+
+TEST(Run, OverlapGuardTripsAtTheStepOfTheExactTest) {
+  // The guard pre-tests overlaps with sqrt and decides with std::hypot: it must stop at the
+  // first step whose hypot overlap is beyond the limit, as a test of every pair with hypot.
+  Scene s = discs_scene({0.0, 0.0203}, {0.0, 0.0007}, {0.01, 0.0102}, 1.0e-3, 1e-4);
+  s.particles.vx_m_per_s = {0.013, -0.011};
+  s.particles.vy_m_per_s = {0.0, -0.0003};
+  s.guards.check_every_steps = 1;
+  s.guards.max_overlap_over_diameter = 0.01;
+  State ref = make_state(s);
+  std::uint64_t exact_step = 0;
+  for (int k = 0; k < 200000 && exact_step == 0; ++k) {
+    step(s, ref);
+    const ParticleStore& P = ref.particles;
+    const double ov = P.radius_m[0] + P.radius_m[1] - std::hypot(P.x_m[1] - P.x_m[0], P.y_m[1] - P.y_m[0]);
+    if (ov > s.guards.max_overlap_over_diameter * 2.0 * std::min(P.radius_m[0], P.radius_m[1])) exact_step = ref.step;
+  }
+  ASSERT_GT(exact_step, 1u);
+  State st = make_state(s);
+  const RunResult r = run(s, st, after_steps(st, 200000));
+  EXPECT_EQ(r.status, RunStatus::overlap_limit);
+  EXPECT_EQ(st.step, exact_step);
 }
 
 TEST(Run, EnergyGrowthStops) {
