@@ -77,7 +77,9 @@ TEST(Monitors, UnbalancedForceRatioAloneIsTheMonitorsBits) {
   State st = make_state(s);
   for (int k = 0; k < 300; ++k) {
     step(s, st);
-    if (k % 100 == 0) EXPECT_EQ(unbalanced_force_ratio(s, st), compute_monitors(s, st).unbalanced_force_ratio);
+    if (k % 100 == 0) {
+      EXPECT_EQ(unbalanced_force_ratio(s, st), compute_monitors(s, st).unbalanced_force_ratio);
+    }
   }
   const Monitors m = compute_monitors(s, st);
   EXPECT_GT(m.bonds_intact, 10u);
