@@ -73,7 +73,7 @@ TEST(Monitors, UnbalancedForceRatioAloneIsTheMonitorsBits) {
   s.material.tan_phi_mu = 0.3;
   s.gravity_m_per_s2 = Vec2{0.0, -9.81};
   s.walls = {demla::test::floor_wall()};
-  s.bonds = Bonds{BondModel::DF, 5.0, true};
+  s.bonds = Bonds{BondModel::DF, 2.0e3, true};  // strong enough that most bonds hold
   State st = make_state(s);
   for (int k = 0; k < 300; ++k) {
     step(s, st);
