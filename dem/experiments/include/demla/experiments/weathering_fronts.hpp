@@ -36,7 +36,7 @@ struct FrontsSpec {
   double vx_m_per_yr = 0.35;        // vertical front, inwards from the original face, >= 0
   double vy_m_per_yr = 0.7;         // horizontal front, down from the original top, >= 0
   double vD_per_yr = 0.61;          // damage rate (eq. 7), > 0 (or fronts.delta_y_m / delta_x_m on load)
-  double time_scale_C = 1.0e8;      // real seconds per simulated second, > 0 (the paper's C)
+  double time_scale_C = 3.0e7;      // real seconds per simulated second, > 0 (the paper's C; the largest C whose retreat times stay within 2 % of C = 3e6 on the small scene)
   std::uint64_t update_every_steps = 50;  // the bonds' cohesion is set every this many steps, >= 1
   double max_years = 100.0;         // stop rule: real time reached, > 0
   std::uint32_t max_events = 200;   // stop rule: events recorded, >= 1
