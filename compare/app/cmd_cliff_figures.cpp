@@ -43,6 +43,16 @@ bool render(const fs::path& dir, const std::string& name, const std::string& bod
   return true;
 }
 
+// The largest radius and the rightmost disc edge (m): the figures' ranges.
+std::pair<double, double> disc_extent(const dem::ParticleStore& P) {
+  double rmax = 0.0, xmax = 0.0;
+  for (std::uint32_t p = 0; p < P.size(); ++p) {
+    rmax = std::max(rmax, P.radius_m[p]);
+    xmax = std::max(xmax, P.x_m[p] + P.radius_m[p]);
+  }
+  return {rmax, xmax};
+}
+
 }  // namespace
 
 bool cliff_state_figure(const fs::path& dir, const std::string& name, const std::string& title, const dem::State& s,
@@ -62,11 +72,7 @@ bool cliff_state_figure(const fs::path& dir, const std::string& name, const std:
       if (P.bonds_broken[p] > 0) broken[p] = 1;
     }
   }
-  double rmax = 0.0, xmax = 0.0;
-  for (std::uint32_t p = 0; p < P.size(); ++p) {
-    rmax = std::max(rmax, P.radius_m[p]);
-    xmax = std::max(xmax, P.x_m[p] + P.radius_m[p]);
-  }
+  const auto [rmax, xmax] = disc_extent(P);
   // Arrows at the scene's fixed scale, for the discs not slower than its floor.
   const double scale = arrows.seconds();
   fs::create_directories(dir / "gnuplot");
@@ -124,11 +130,7 @@ bool fronts_damage_figure(const fs::path& dir, const std::string& name, const st
                           const dem::CliffSpec& spec, double t_yr, const compare::VelocityArrows& arrows) {
   const dem::ParticleStore& P = state.particles;
   const dem::CliffDerived d = dem::derive(spec);
-  double rmax = 0.0, xmax = 0.0;
-  for (std::uint32_t p = 0; p < P.size(); ++p) {
-    rmax = std::max(rmax, P.radius_m[p]);
-    xmax = std::max(xmax, P.x_m[p] + P.radius_m[p]);
-  }
+  const auto [rmax, xmax] = disc_extent(P);
   const double scale = arrows.seconds();
   fs::create_directories(dir / "gnuplot");
   {
