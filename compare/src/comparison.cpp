@@ -270,18 +270,32 @@ json calibration_band(const std::string& calibration_source, double tan_phi_mu) 
   // mean: dem::calibration::specimen_band) joins the laws' band in quadrature, on each side:
   // the laws' band says how well the laws fit the sets, the specimens' how the material varies
   // from packing to packing. One specimen: that spread is unknown, and the band leaves it out.
+  // A specimen whose law was not fitted is left out of that law's spread alone, and listed.
   if (record.specimen_laws.size() >= 2) {
     const cal::SpecimenSpread spread = cal::specimen_spread(record.specimen_laws, tan_phi_mu, record_level(file));
-    const cal::LawBand& sp = spread.phi_deg;
-    const cal::LawBand& sc = spread.c_per_c_mu;
-    const double s_phi = sp.hi - sp.value, s_c = (sc.hi - sc.value) / c.value;
+    json left_out = json::array();
+    for (const cal::CalibrationRecord::SpecimenLaw& l : record.specimen_laws) {
+      if (!l.K1_deg || !l.K2) left_out.push_back({{"seed", l.seed}, {"law", "friction"}, {"message", l.friction_message}});
+      if (!l.K3_per_m || !l.K4) left_out.push_back({{"seed", l.seed}, {"law", "cohesion"}, {"message", l.cohesion_message}});
+    }
+    out["specimens_phi"] = spread.phi_n;
+    out["specimens_c"] = spread.c_per_c_mu_n;
+    out["specimens_left_out"] = left_out;
     const auto q = [](double a, double b) { return std::sqrt(a * a + b * b); };
-    out["phi_ci_deg_laws"] = out["phi_ci_deg"];
-    out["c_rel_ci_laws"] = out["c_rel_ci"];
-    out["phi_ci_deg_specimens"] = {sp.lo, sp.hi};
-    out["c_per_c_mu_specimens"] = {sc.lo, sc.value, sc.hi};
-    out["phi_ci_deg"] = {phi.value - q(phi.value - phi.lo, s_phi), phi.value + q(phi.hi - phi.value, s_phi)};
-    out["c_rel_ci"] = {-q(1.0 - c.lo / c.value, s_c), q(c.hi / c.value - 1.0, s_c)};
+    if (spread.phi_n >= 2) {
+      const cal::LawBand& sp = spread.phi_deg;
+      const double s_phi = sp.hi - sp.value;
+      out["phi_ci_deg_laws"] = out["phi_ci_deg"];
+      out["phi_ci_deg_specimens"] = {sp.lo, sp.hi};
+      out["phi_ci_deg"] = {phi.value - q(phi.value - phi.lo, s_phi), phi.value + q(phi.hi - phi.value, s_phi)};
+    }
+    if (spread.c_per_c_mu_n >= 2) {
+      const cal::LawBand& sc = spread.c_per_c_mu;
+      const double s_c = (sc.hi - sc.value) / c.value;
+      out["c_rel_ci_laws"] = out["c_rel_ci"];
+      out["c_per_c_mu_specimens"] = {sc.lo, sc.value, sc.hi};
+      out["c_rel_ci"] = {-q(1.0 - c.lo / c.value, s_c), q(c.hi / c.value - 1.0, s_c)};
+    }
   }
   return out;
 }

@@ -271,36 +271,56 @@ TEST(Comparison, CalibrationBandOfTheShippedCalibration) {
   EXPECT_TRUE(calibration_band((dir / "demla.txt").string(), tan34).is_null());  // refit is not the file's
 }
 
-// The shipped fine calibration (data/calibration/demla-fine.txt, two specimens): its band at
-// the cliff's tan(phi_mu) joins the laws' band and the specimens' spread in quadrature on each
-// side, the spread recomputed here from the record's two specimen laws (mean +- t(0.975, 1) sd
-// / sqrt 2); the parts are kept apart in the result.
+// The shipped fine calibration (data/calibration/demla-fine.txt, 16 specimens, two of them
+// without a cohesion law): its band at the cliff's tan(phi_mu) joins the laws' band and the
+// specimens' spread in quadrature on each side, the spread recomputed here from the record's
+// specimen laws (mean +- t(0.975, n - 1) sd / sqrt n, each law over the specimens that have
+// it); the parts are kept apart in the result and the specimens left out are listed.
 TEST(Comparison, CalibrationBandJoinsTheSpecimensSpread) {
   namespace cal = demla::dem::calibration;
   const fs::path txt = fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla-fine.txt";
   const double tan = 0.30210977866689825;
   const json b = calibration_band(txt.string(), tan);
   ASSERT_TRUE(b.is_object());
-  EXPECT_EQ(b["specimens"].get<int>(), 2);
   const cal::CalibrationRecord rec = cal::load_calibration_record(fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla-fine.json");
-  ASSERT_EQ(rec.specimen_laws.size(), 2u);
-  double c[2], phi[2];
-  for (int k = 0; k < 2; ++k) {
-    const auto& l = rec.specimen_laws[static_cast<std::size_t>(k)];
-    c[k] = l.K3_per_m / std::pow(tan, l.K4);
-    phi[k] = l.K1_deg + l.K2 * std::atan(tan) * 180.0 / M_PI;
+  EXPECT_EQ(b["specimens"].get<std::size_t>(), rec.specimen_laws.size());
+  ASSERT_EQ(rec.specimen_laws.size(), 16u);
+  std::vector<double> c, phi;
+  std::vector<std::int64_t> no_c;
+  for (const auto& l : rec.specimen_laws) {
+    if (l.K3_per_m && l.K4) c.push_back(*l.K3_per_m / std::pow(tan, *l.K4));
+    else no_c.push_back(l.seed);
+    if (l.K1_deg && l.K2) phi.push_back(*l.K1_deg + *l.K2 * std::atan(tan) * 180.0 / M_PI);
   }
-  const double t = cal::student_t_quantile(0.95, 1);
-  const double half_c = t * std::abs(c[0] - c[1]) / 2.0, half_phi = t * std::abs(phi[0] - phi[1]) / 2.0;
+  EXPECT_EQ(no_c, (std::vector<std::int64_t>{2, 9}));
+  EXPECT_EQ(b["specimens_c"].get<std::size_t>(), c.size());
+  EXPECT_EQ(b["specimens_phi"].get<std::size_t>(), phi.size());
+  ASSERT_EQ(b["specimens_left_out"].size(), 2u);
+  EXPECT_EQ(b["specimens_left_out"][0]["seed"].get<int>(), 2);
+  EXPECT_EQ(b["specimens_left_out"][0]["law"].get<std::string>(), "cohesion");
+  EXPECT_FALSE(b["specimens_left_out"][0]["message"].get<std::string>().empty());
+  const auto half = [](const std::vector<double>& v) {  // t sd / sqrt n, and the mean
+    double m = 0.0, ss = 0.0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    for (double x : v) ss += (x - m) * (x - m);
+    const double n = static_cast<double>(v.size());
+    return std::pair{cal::student_t_quantile(0.95, static_cast<int>(v.size()) - 1) * std::sqrt(ss / (n - 1.0) / n), m};
+  };
+  const auto [half_c, mean_c] = half(c);
+  const auto [half_phi, mean_phi] = half(phi);
   const double c_mid = b["K3_per_m"].get<double>() / std::pow(tan, b["K4"].get<double>());
   const double law_hi = b["c_rel_ci_laws"][1].get<double>(), law_lo = b["c_rel_ci_laws"][0].get<double>();
   EXPECT_NEAR(b["c_rel_ci"][1].get<double>(), std::hypot(law_hi, half_c / c_mid), 1e-9);
   EXPECT_NEAR(b["c_rel_ci"][0].get<double>(), -std::hypot(law_lo, half_c / c_mid), 1e-9);
   const double p = b["phi_deg"].get<double>();
   EXPECT_NEAR(b["phi_ci_deg"][1].get<double>() - p, std::hypot(b["phi_ci_deg_laws"][1].get<double>() - p, half_phi), 1e-9);
-  EXPECT_NEAR(b["c_per_c_mu_specimens"][1].get<double>(), (c[0] + c[1]) / 2.0, 1e-9);
-  // The spread dominates: two specimens 18 % apart in c per c_mu.
-  EXPECT_GT(b["c_rel_ci"][1].get<double>(), 1.0);
+  EXPECT_NEAR(b["c_per_c_mu_specimens"][1].get<double>(), mean_c, 1e-9);
+  EXPECT_NEAR(b["phi_ci_deg_specimens"][1].get<double>() - mean_phi, half_phi, 1e-9);
+  // Decision 3's target at the cliff's friction: the specimens' spread within +-8 % on c per
+  // c_mu and +-1 deg on phi (docs/measurements/calibration.md).
+  EXPECT_LT(half_c / mean_c, 0.08);
+  EXPECT_LT(half_phi, 1.0);
   // One specimen (the shipped full sweep): reported, and left out.
   const json one = calibration_band((fs::path(DEMLA_SOURCE_DIR) / "data/calibration/demla.txt").string(), tan);
   EXPECT_EQ(one["specimens"].get<int>(), 1);

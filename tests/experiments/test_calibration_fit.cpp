@@ -154,10 +154,53 @@ TEST(CalibrationFit, EachSpecimensLawsAndTheirSpread) {
   const CalibrationRecord rec = read_calibration_record(calibration_record_text(calibration_record(f)), "rec");
   ASSERT_EQ(rec.specimen_laws.size(), 2u);
   EXPECT_EQ(rec.specimen_laws[1].seed, 2);
-  EXPECT_NEAR(rec.specimen_laws[1].K3_per_m, 930.0, 1e-6);
+  EXPECT_NEAR(rec.specimen_laws[1].K3_per_m.value_or(0.0), 930.0, 1e-6);
   EXPECT_NE(calibration_table_text(f).find("each specimen's laws alone (2 specimens)"), std::string::npos);
   EXPECT_TRUE(fit_calibration(paper_tests(), "commit", "settings").specimens.empty());
   EXPECT_TRUE(std::isnan(specimen_band({1.0}).value));
+}
+
+// A specimen whose cohesion law cannot be fitted (seed 3: its bonds add no cohesion, so no
+// positive slope) is left out of the cohesion spread alone: c per c_mu's band is seeds 1 and
+// 2's, phi's is all three's; the counts say so, the record keeps seed 3 with its friction law,
+// a null cohesion law and the fit's message, and the table names it.
+TEST(CalibrationFit, ASpecimenWithoutALawIsLeftOutOfThatLawsSpreadAlone) {
+  std::vector<SweepTest> tests = paper_tests();
+  for (const SweepTest& t : paper_tests(12.2, 1.2 * 775.0, 2)) tests.push_back(t);
+  for (const SweepTest& t : paper_tests(13.2, 0.0, 3)) tests.push_back(t);
+  const CalibrationFit f = fit_calibration(tests, "commit", "settings", {34.0});
+  ASSERT_EQ(f.specimens.size(), 3u);
+  ASSERT_EQ(f.specimens[2].friction.status, FitStatus::ok);
+  ASSERT_NE(f.specimens[2].cohesion.status, FitStatus::ok);
+  const LawBandRow& r34 = law_band_rows(f).back();
+  ASSERT_EQ(r34.phi_deg, 34.0);
+  EXPECT_EQ(r34.phi_specimens_n, 3u);
+  EXPECT_EQ(r34.c_per_c_mu_specimens_n, 2u);
+  const double t1 = 12.706204736174707, t2 = 4.302652729911275;  // Student t, 1 and 2 dof, 95 %
+  const double phi1 = 11.2 + 1.90 * std::atan(r34.tan_phi_mu) / kDeg;
+  EXPECT_NEAR(r34.phi_specimens.value, phi1 + 1.0, 1e-9);  // phi1, phi1 + 1, phi1 + 2
+  EXPECT_NEAR(r34.phi_specimens.hi - r34.phi_specimens.value, t2 * 1.0 / std::sqrt(3.0), 1e-6);
+  const double c1 = 775.0 / std::pow(r34.tan_phi_mu, 0.6), c2 = 1.2 * c1;
+  EXPECT_NEAR(r34.c_per_c_mu_specimens.value, (c1 + c2) / 2, 1e-6);
+  EXPECT_NEAR(r34.c_per_c_mu_specimens.hi - r34.c_per_c_mu_specimens.value, t1 * (c2 - c1) / 2, 1e-5);
+  const CalibrationRecord rec = read_calibration_record(calibration_record_text(calibration_record(f)), "rec");
+  ASSERT_EQ(rec.specimen_laws.size(), 3u);
+  EXPECT_EQ(rec.specimen_laws[2].seed, 3);
+  ASSERT_TRUE(rec.specimen_laws[2].K1_deg.has_value());
+  EXPECT_NEAR(*rec.specimen_laws[2].K1_deg, 13.2, 1e-9);
+  EXPECT_FALSE(rec.specimen_laws[2].K3_per_m.has_value());
+  EXPECT_FALSE(rec.specimen_laws[2].K4.has_value());
+  EXPECT_EQ(rec.specimen_laws[2].cohesion_message, f.specimens[2].cohesion.message);
+  EXPECT_FALSE(rec.specimen_laws[2].cohesion_message.empty());
+  EXPECT_TRUE(rec.specimen_laws[2].friction_message.empty());
+  // The record's laws give the same spread as the fit's.
+  const SpecimenSpread sp = specimen_spread(rec.specimen_laws, r34.tan_phi_mu);
+  EXPECT_EQ(sp.phi_n, 3u);
+  EXPECT_EQ(sp.c_per_c_mu_n, 2u);
+  EXPECT_NEAR(sp.c_per_c_mu.value, r34.c_per_c_mu_specimens.value, 1e-9);
+  const std::string table = calibration_table_text(f);
+  EXPECT_NE(table.find("seed 3: phi = 13.200 + 1.9000 phi_mu, no cohesion law ("), std::string::npos) << table;
+  EXPECT_NE(table.find("phi over 3 specimens, c / c_mu over 2"), std::string::npos) << table;
 }
 
 // Each specimen's laws come from the tests every specimen shares: a third specimen with only

@@ -65,8 +65,9 @@ CalibrationRecord full_record() {
   s.failure_points.push_back({50.0, 80.5, 30.25, 22.0, false, true, 7.2e-4, 1081, 3.5});
   s.failure_points.push_back({150.0, 200.5, 50.25, 14.5, true, false, 1.5e-3, 1079, 4.25});
   r.sets.push_back(s);
-  r.specimen_laws.push_back({1, 10.5, 1.375, 150.5, 0.4875});
-  r.specimen_laws.push_back({2, 11.25, 1.25, 140.0, 0.4125});
+  r.specimen_laws.push_back({1, 10.5, 1.375, 150.5, 0.4875, "", ""});
+  r.specimen_laws.push_back({2, 11.25, 1.25, 140.0, 0.4125, "", ""});
+  r.specimen_laws.push_back({3, 12.5, 1.125, std::nullopt, std::nullopt, "", "no positive slope"});
   r.tension_tests.push_back({0.1, 100.0, 2, true, 30.5, 35.25, 0.865});
   r.tension_tests.push_back({0.1, 100.0, 1, false, 12.5, std::nullopt, std::nullopt});
   r.tension_law = CalibrationRecord::TensionLaw{"ok", "", 0.55, -0.5};

@@ -365,26 +365,43 @@ LawBand specimen_band(const std::vector<double>& v, double level) {
   return {mean, mean - half, mean + half};
 }
 
+// Each specimen's laws in the record's form: a law not fitted has null constants and its message.
+std::vector<CalibrationRecord::SpecimenLaw> specimen_law_records(const CalibrationFit& f) {
+  std::vector<CalibrationRecord::SpecimenLaw> out;
+  for (const CalibrationFit::SpecimenLaws& sp : f.specimens) {
+    CalibrationRecord::SpecimenLaw l;
+    l.seed = static_cast<std::int64_t>(sp.seed);
+    if (sp.friction.status == FitStatus::ok) {
+      l.K1_deg = sp.friction.K1_deg;
+      l.K2 = sp.friction.K2;
+    } else {
+      l.friction_message = sp.friction.message.empty() ? to_string(sp.friction.status) : sp.friction.message;
+    }
+    if (sp.cohesion.status == FitStatus::ok) {
+      l.K3_per_m = sp.cohesion.K3_per_m;
+      l.K4 = sp.cohesion.K4;
+    } else {
+      l.cohesion_message = sp.cohesion.message.empty() ? to_string(sp.cohesion.status) : sp.cohesion.message;
+    }
+    out.push_back(l);
+  }
+  return out;
+}
+
 SpecimenSpread specimen_spread(const std::vector<CalibrationRecord::SpecimenLaw>& laws, double tan_phi_mu, double level) {
   std::vector<double> phis, cs;
   for (const CalibrationRecord::SpecimenLaw& l : laws) {
-    phis.push_back(l.K1_deg + l.K2 * std::atan(tan_phi_mu) * 180.0 / std::numbers::pi);
-    cs.push_back(l.K3_per_m / std::pow(tan_phi_mu, l.K4));
+    if (l.K1_deg && l.K2) phis.push_back(*l.K1_deg + *l.K2 * std::atan(tan_phi_mu) * 180.0 / std::numbers::pi);
+    if (l.K3_per_m && l.K4) cs.push_back(*l.K3_per_m / std::pow(tan_phi_mu, *l.K4));
   }
-  return {specimen_band(phis, level), specimen_band(cs, level)};
+  return {specimen_band(phis, level), specimen_band(cs, level), phis.size(), cs.size()};
 }
 
 std::vector<LawBandRow> law_band_rows(const CalibrationFit& f) {
   std::vector<LawBandRow> rows;
   if (f.friction.status != FitStatus::ok) return rows;
-  // Each specimen's laws as the record keeps them (NaN constants where a law was not fitted).
-  std::vector<CalibrationRecord::SpecimenLaw> specimen_laws;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const CalibrationFit::SpecimenLaws& sp : f.specimens) {
-    const bool fr = sp.friction.status == FitStatus::ok, co = sp.cohesion.status == FitStatus::ok;
-    specimen_laws.push_back({static_cast<std::int64_t>(sp.seed), fr ? sp.friction.K1_deg : nan, fr ? sp.friction.K2 : nan,
-                             co ? sp.cohesion.K3_per_m : nan, co ? sp.cohesion.K4 : nan});
-  }
+  // Each specimen's laws as the record keeps them (null where a law was not fitted).
+  const std::vector<CalibrationRecord::SpecimenLaw> specimen_laws = specimen_law_records(f);
   for (double phi : f.band_phi_deg) {
     LawBandRow r;
     r.phi_deg = phi;
@@ -395,6 +412,8 @@ std::vector<LawBandRow> law_band_rows(const CalibrationFit& f) {
     const SpecimenSpread sp = specimen_spread(specimen_laws, r.tan_phi_mu, f.friction.line.level);
     r.phi_specimens = sp.phi_deg;
     r.c_per_c_mu_specimens = sp.c_per_c_mu;
+    r.phi_specimens_n = sp.phi_n;
+    r.c_per_c_mu_specimens_n = sp.c_per_c_mu_n;
     rows.push_back(r);
   }
   return rows;
@@ -489,10 +508,7 @@ CalibrationRecord calibration_record(const CalibrationFit& f, const Sweep* sweep
     }
     r.tension_tests.push_back(o);
   }
-  for (const CalibrationFit::SpecimenLaws& sp : f.specimens)
-    if (sp.friction.status == FitStatus::ok && sp.cohesion.status == FitStatus::ok)
-      r.specimen_laws.push_back({static_cast<std::int64_t>(sp.seed), sp.friction.K1_deg, sp.friction.K2,
-                                 sp.cohesion.K3_per_m, sp.cohesion.K4});
+  r.specimen_laws = specimen_law_records(f);
   if (!f.tension_tests.empty()) {
     R::TensionLaw law{to_string(f.tension.status), f.tension.message, std::nullopt, std::nullopt};
     if (f.tension.status == FitStatus::ok) {
@@ -588,10 +604,21 @@ std::string calibration_table_text(const CalibrationFit& f) {
   if (!f.specimens.empty()) {
     o += format("\n  each specimen's laws alone (%zu specimens) and their spread at the same tan_phi_mu (mean +- t sd / sqrt n):\n",
                 f.specimens.size());
-    for (const CalibrationFit::SpecimenLaws& sp : f.specimens)
-      o += format("  seed %llu: phi = %.3f + %.4f phi_mu, c = %.1f c_mu / tan^%.4f\n", static_cast<unsigned long long>(sp.seed),
-                  sp.friction.K1_deg, sp.friction.K2, sp.cohesion.K3_per_m, sp.cohesion.K4);
-    for (const LawBandRow& r : law_band_rows(f)) {
+    // A law that was not fitted is named with its fit's message, and left out of its spread.
+    for (const CalibrationFit::SpecimenLaws& sp : f.specimens) {
+      const std::string fr = sp.friction.status == FitStatus::ok
+                                 ? format("phi = %.3f + %.4f phi_mu", sp.friction.K1_deg, sp.friction.K2)
+                                 : "no friction law (" + sp.friction.message + ")";
+      const std::string co = sp.cohesion.status == FitStatus::ok
+                                 ? format("c = %.1f c_mu / tan^%.4f", sp.cohesion.K3_per_m, sp.cohesion.K4)
+                                 : "no cohesion law (" + sp.cohesion.message + ")";
+      o += format("  seed %llu: %s, %s\n", static_cast<unsigned long long>(sp.seed), fr.c_str(), co.c_str());
+    }
+    const std::vector<LawBandRow> rows = law_band_rows(f);
+    if (!rows.empty())
+      o += format("  phi over %zu specimens, c / c_mu over %zu:\n", rows.front().phi_specimens_n,
+                  rows.front().c_per_c_mu_specimens_n);
+    for (const LawBandRow& r : rows) {
       const double v = r.c_per_c_mu_specimens.value;
       o += format("  %6g  %10.4f  phi [%6.2f, %6.2f]  c / c_mu %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg,
                   r.tan_phi_mu, r.phi_specimens.lo, r.phi_specimens.hi, v, r.c_per_c_mu_specimens.lo,

@@ -155,7 +155,13 @@ std::string calibration_record_text(const CalibrationRecord& r) {
   if (!r.specimen_laws.empty()) {
     json sp = json::array();
     for (const CalibrationRecord::SpecimenLaw& l : r.specimen_laws)
-      sp.push_back({{"seed", l.seed}, {"K1_deg", l.K1_deg}, {"K2", l.K2}, {"K3_per_m", l.K3_per_m}, {"K4", l.K4}});
+    {
+      json o = {{"seed", l.seed}, {"K1_deg", or_null(l.K1_deg)}, {"K2", or_null(l.K2)},
+                {"K3_per_m", or_null(l.K3_per_m)}, {"K4", or_null(l.K4)}};
+      if (!l.friction_message.empty()) o["friction_message"] = l.friction_message;
+      if (!l.cohesion_message.empty()) o["cohesion_message"] = l.cohesion_message;
+      sp.push_back(o);
+    }
     j["specimen_laws"] = sp;
   }
   if (!r.tension_tests.empty()) j["tension_tests"] = tension;
@@ -255,7 +261,10 @@ CalibrationRecord read_calibration_record(const std::string& text, const std::st
   }
   if (top.has("specimen_laws"))
     for (const Fields& f : top.objects("specimen_laws"))
-      r.specimen_laws.push_back({f.integer("seed"), f.number("K1_deg"), f.number("K2"), f.number("K3_per_m"), f.number("K4")});
+      r.specimen_laws.push_back({f.integer("seed"), f.number_or_null("K1_deg"), f.number_or_null("K2"),
+                                 f.number_or_null("K3_per_m"), f.number_or_null("K4"),
+                                 f.has("friction_message") ? f.text("friction_message") : std::string(),
+                                 f.has("cohesion_message") ? f.text("cohesion_message") : std::string()});
   if (top.has("tension_tests"))
     for (const Fields& f : top.objects("tension_tests"))
       r.tension_tests.push_back({f.number("tan_phi_mu"), f.number("c_mu_N_per_m"), f.integer("seed"), f.boolean("peaked"),

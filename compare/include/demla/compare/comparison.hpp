@@ -105,7 +105,9 @@ nlohmann::json mechanism_json(const la::Mechanism& m, double height_m);
 // specimens or more in the fit ("specimen_laws"), their spread at tan_phi_mu
 // (dem::calibration::specimen_band) joins each side in quadrature, kept apart too
 // ("phi_ci_deg_laws", "c_rel_ci_laws", "phi_ci_deg_specimens", "c_per_c_mu_specimens" [lo,
-// mean, hi]); with one specimen it is unknown and left out. Null for the paper's
+// mean, hi]); with one specimen it is unknown and left out. A specimen whose law was not
+// fitted is left out of that law's spread ("specimens_phi", "specimens_c": the counts;
+// "specimens_left_out": [{seed, law, message}]). Null for the paper's
 // laws ("paper"), when the fit file is missing, or when its refitted laws are not the
 // calibration file's (relative difference above 1e-9: the two were not written together).
 nlohmann::json calibration_band(const std::string& calibration_source, double tan_phi_mu);

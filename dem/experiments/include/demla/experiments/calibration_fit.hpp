@@ -144,12 +144,17 @@ struct CalibrationFit {
 LawBand specimen_band(const std::vector<double>& v, double level = 0.95);
 // The specimens' laws at tan_phi_mu (phi = K1 + K2 phi_mu, c / c_mu = K3 / tan^K4 of each) as
 // bands on their mean (specimen_band): what the fit's table and compare's calibration band
-// both report. A law with a NaN constant (not fitted) makes its band NaN.
+// both report. A specimen whose law was not fitted (null constants) is left out of that law's
+// band alone; the counts say how many specimens each band holds (NaN band under 2).
 struct SpecimenSpread {
   LawBand phi_deg, c_per_c_mu;
+  std::size_t phi_n = 0, c_per_c_mu_n = 0;  // specimens in each band
 };
 SpecimenSpread specimen_spread(const std::vector<CalibrationRecord::SpecimenLaw>& laws, double tan_phi_mu,
                                double level = 0.95);
+// The fit's specimens' laws as the record keeps them (null constants and the fit's message
+// where a law was not fitted).
+std::vector<CalibrationRecord::SpecimenLaw> specimen_law_records(const CalibrationFit& f);
 
 CalibrationFit fit_calibration(const std::vector<SweepTest>& tests, const std::string& commit,
                                const std::string& settings, const std::vector<double>& extra_band_phi_deg = {},
@@ -165,6 +170,7 @@ struct LawBandRow {
   // The specimens' spread at the same tan_phi_mu (specimen_band of each specimen's law; NaN
   // with fewer than two specimens).
   LawBand phi_specimens, c_per_c_mu_specimens;
+  std::size_t phi_specimens_n = 0, c_per_c_mu_specimens_n = 0;  // specimens with that law
 };
 std::vector<LawBandRow> law_band_rows(const CalibrationFit& fit);
 

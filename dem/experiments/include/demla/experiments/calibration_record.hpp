@@ -172,11 +172,14 @@ struct CalibrationRecord {
   std::vector<TableRow> table_iii;
   std::vector<LawBand> law_bands;  // empty (absent) in records written before the bands
   std::vector<Set> sets;
-  // Each specimen's laws alone (CalibrationFit::specimens, the fitted ones): empty (absent)
-  // with one specimen.
+  // Each specimen's laws alone (CalibrationFit::specimens, every specimen): empty (absent)
+  // with one specimen. A law its tests could not fit has null constants and its fit's message
+  // (records written before kept only specimens with both laws).
   struct SpecimenLaw {
     std::int64_t seed = 1;
-    double K1_deg = 0.0, K2 = 0.0, K3_per_m = 0.0, K4 = 0.0;
+    std::optional<double> K1_deg, K2;       // friction law; null: not fitted
+    std::optional<double> K3_per_m, K4;     // cohesion law; null: not fitted
+    std::string friction_message, cohesion_message;  // empty when the law was fitted
     bool operator==(const SpecimenLaw&) const = default;
   };
   std::vector<SpecimenLaw> specimen_laws;
