@@ -507,7 +507,17 @@ const json* report_dem_failure(const json& report, int k) {
 
 json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSettings& settings) {
   const dem::CliffSpec spec = load_run_spec(run);
-  const dem::CliffRecord cliff = dem::read_cliff_record(run_dir / "cliff.json");
+  dem::CliffRecord cliff = dem::read_cliff_record(run_dir / "cliff.json");
+  // Events judged by an earlier kind rule are judged again from their measures with today's
+  // (dem::rejudge_event_kinds), with the rule's thresholds the run kept (the scene's when the
+  // record is older than them); the report says how many.
+  dem::KindRejudging rejudged;
+  {
+    dem::EventKindRule rule{spec.weathering.min_failure_area_over_H2, spec.weathering.max_remnant_fraction};
+    if (cliff.weathering && cliff.weathering->min_failure_area_over_H2 > 0.0)
+      rule = {cliff.weathering->min_failure_area_over_H2, cliff.weathering->max_remnant_fraction};
+    rejudged = dem::rejudge_event_kinds(cliff.failures, 2.0 * cliff.radii_m[1] / spec.height_m, rule);
+  }
   const double H = spec.height_m;
   // The calibration that judges the run: the LA references at its macro phi of the run's
   // tan(phi_mu), the DEM's cohesions scaled to its c per c_mu (judged_calibration).
@@ -570,6 +580,8 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
               {"L_onset_over_H", f.L_onset_over_H},
               {"crest_at_rest_over_H", f.crest_at_rest_over_H},
               {"kind", f.kind.empty() ? std::string("failure") : f.kind},
+              {"kind_rule", f.kind_rule},
+              {"fresh_area_over_H2", f.detached_area_over_H2 * (1.0 - f.remnant_fraction)},
               {"mechanism_rear_over_H", error_or_null(f.mechanism_rear_over_H)},
               {"detached_area_over_H2", f.detached_area_over_H2},
               {"remnant_fraction", f.remnant_fraction},
@@ -589,6 +601,8 @@ json build_report(const RunSpec& run, const fs::path& run_dir, const CompareSett
                    {"stop", cliff.weathering ? w.stop : std::string("no weathering")},
                    {"erosion", cliff.weathering ? w.erosion : std::string("strong")},
                    {"run_dir", run_dir.string()},
+                   {"kinds_rejudged", {{"events", rejudged.rejudged}, {"changed", rejudged.changed},
+                                       {"rule", dem::kEventKindRule}}},
                    {"failures", dem_failures}};
 
   // The pure LA sequence of the same cliff.

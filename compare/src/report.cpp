@@ -314,6 +314,12 @@ void failures_section(const json& r, std::vector<Block>& doc) {
   t.caption = "DEM events against the limit analysis (LA: the pure sequence's failure paired with the DEM failure "
               "by mechanism; LA on DEM profile: the LA mechanism on the DEM's own profile before that event; "
               "slips and remnants are not paired). Relative errors are (DEM - LA) / LA.";
+  // Events of a record judged by an earlier kind rule were judged again (comparison.cpp).
+  const json& kr = at(at(r, "dem"), "kinds_rejudged");
+  const json& kr_n = at(kr, "events");
+  if (kr_n.is_number_integer() && kr_n.get<int>() > 0)
+    t.caption += " Kinds of " + kr_n.dump() + " events re-judged from the record's measures with the \"" +
+                 text_of(at(kr, "rule")) + "\" rule (" + at(kr, "changed").dump() + " changed).";
   t.header = {"event",
               "kind",
               "LA failure",

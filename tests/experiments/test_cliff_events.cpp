@@ -235,6 +235,42 @@ TEST(CliffEvents, KindsFollowTheAreaTheCrestAndTheHistory) {
   EXPECT_DOUBLE_EQ(crest_x_m(rest, before, g), kR + 2.0 * kR * 12);
 }
 
+// A new block that carries an earlier failure's debris with it is a failure, not a remnant:
+// the front 12 columns moved before; now they slide again with the 8 columns behind them, the
+// crest moving back 8 strips. 12 of the 20 columns had moved (remnant fraction 0.6, above
+// max_remnant_fraction 0.5), but the fresh part, 8 columns x 20 rows = 160 discs, is above a
+// threshold of 120 discs: a failure. With the threshold above the fresh part (but below all
+// it detached) it is the debris's event again, a remnant; without the earlier debris in it,
+// below the threshold, a slip. The same from the measures in H units (event_kind_of), what a
+// record keeps.
+TEST(CliffEvents, ANewBlockCarryingOldDebrisIsAFailureByItsFreshPart) {
+  const EventGeometry g = geometry();
+  const double H2 = g.height_m * g.height_m;
+  const State start = block();
+  State rest = start;
+  slide(rest, 12, -0.6 * kR, -0.3 * kR);
+  const EventMeasure m1 = measure_event(start, rest, {}, {}, g);
+  std::vector<std::uint8_t> before(start.particles.size(), 0);
+  for (std::uint32_t id : m1.left_in_place_ids) before[id] = 1;
+  State again = rest;
+  slide(again, 20, -1.0 * kR, -0.5 * kR);
+  const EventMeasure m2 = measure_event(rest, again, {}, before, g);
+  EXPECT_NEAR(m2.remnant_area_m2 / m2.detached_area_m2, 0.6, 1e-12);
+  const double crest_before = crest_x_m(rest, before, g);
+  EXPECT_DOUBLE_EQ(m2.crest_x_m - crest_before, 8.0 * g.strip_m);
+  const double disc = disc_bulk_area() / H2;  // one disc's bulk area over H^2
+  EXPECT_EQ(event_kind(m2, crest_before, g, {120.0 * disc, 0.5}), "failure");
+  EXPECT_EQ(event_kind(m2, crest_before, g, {200.0 * disc, 0.5}), "remnant");
+  EXPECT_EQ(event_kind(m1, crest_x_m(start, {}, g), g, {300.0 * disc, 0.5}), "slip");
+  // In H units: detached area 400 discs, remnant fraction 0.6, the crest 8 strips back.
+  const double strip_over_H = g.strip_m / g.height_m;
+  EXPECT_EQ(event_kind_of(400.0 * disc, 0.6, 8.0 * strip_over_H, strip_over_H, {120.0 * disc, 0.5}), "failure");
+  EXPECT_EQ(event_kind_of(400.0 * disc, 0.6, 8.0 * strip_over_H, strip_over_H, {200.0 * disc, 0.5}), "remnant");
+  // The crest short of a strip: never a failure, however much is fresh.
+  EXPECT_EQ(event_kind_of(400.0 * disc, 0.6, 0.5 * strip_over_H, strip_over_H, {120.0 * disc, 0.5}), "remnant");
+  EXPECT_EQ(event_kind_of(400.0 * disc, 0.0, 0.5 * strip_over_H, strip_over_H, {120.0 * disc, 0.5}), "slip");
+}
+
 // ---- The weathering fronts' kinds: scratch or wedge (detached_bonds, fronts_event_kind) -----
 
 namespace {

@@ -253,3 +253,37 @@ TEST(CliffRecord, FrontsEntryWrittenThenReadIsTheSame) {
   EXPECT_TRUE(std::isnan(parse_cliff_record(cliff_record_text(never), "never").fronts->fully_weathered_yr));
   EXPECT_FALSE(parse_cliff_record(cliff_record_text(full_record()), "uniform").fronts);
 }
+
+// A record of the earlier kind rule (no kind_rule: the remnant test came first) is re-judged
+// from its measures with the fresh-part rule, the crest before each event being the previous
+// event's crest at rest (the first: the face): event 2, a new block carrying more old debris
+// (0.6) than fresh material, was a remnant and is a failure (fresh 0.04 H^2 >= 0.01, the crest
+// 0.2 H back); event 3, mostly debris and the crest still, stays a remnant; event 4, a small
+// fresh slide, stays a slip. An entry judged by the rule is left alone.
+TEST(CliffRecord, EventsOfTheEarlierKindRuleAreRejudgedFromTheirMeasures) {
+  auto entry = [](const char* kind, double area, double rf, double L) {
+    CliffFailureEntry e;
+    e.kind = kind;
+    e.detached_area_over_H2 = area;
+    e.remnant_fraction = rf;
+    e.L_over_H = L;
+    return e;
+  };
+  std::vector<CliffFailureEntry> f = {entry("failure", 0.05, 0.0, 0.3), entry("remnant", 0.1, 0.6, 0.5),
+                                      entry("remnant", 0.02, 0.9, 0.5), entry("slip", 0.005, 0.0, 0.52)};
+  const EventKindRule rule{0.01, 0.5};
+  const KindRejudging r = rejudge_event_kinds(f, 0.01, rule);
+  EXPECT_EQ(r.rejudged, 4);
+  EXPECT_EQ(r.changed, 1);
+  EXPECT_EQ(f[0].kind, "failure");
+  EXPECT_EQ(f[1].kind, "failure");
+  EXPECT_EQ(f[2].kind, "remnant");
+  EXPECT_EQ(f[3].kind, "slip");
+  for (const CliffFailureEntry& e : f) EXPECT_EQ(e.kind_rule, std::string(kEventKindRule) + " (re-judged)");
+  EXPECT_DOUBLE_EQ(f[1].crest_before_over_H, 0.3);
+  // Judged by the rule already: untouched, its own crest before used by nobody.
+  std::vector<CliffFailureEntry> g = {entry("remnant", 0.1, 0.6, 0.5)};
+  g[0].kind_rule = kEventKindRule;
+  EXPECT_EQ(rejudge_event_kinds(g, 0.01, rule).rejudged, 0);
+  EXPECT_EQ(g[0].kind, "remnant");
+}

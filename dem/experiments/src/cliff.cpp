@@ -1239,7 +1239,10 @@ SuccessiveResult weather_successive(const CliffSpec& spec, const Scene& prepared
       f.moved_particles = em.moved;
       f.left_in_place_ids = em.left_in_place_ids;
       // The crest before: on the trial's start state, without what earlier events moved.
-      f.kind = event_kind(em, crest_x_m(trial_start, moved_before, eg), eg, kind_rule);
+      const double crest_before_m = crest_x_m(trial_start, moved_before, eg);
+      f.crest_before_over_H = (crest_before_m - d.x_face_m) / spec.height_m;
+      f.kind = event_kind(em, crest_before_m, eg, kind_rule);
+      f.kind_rule = kEventKindRule;
       mark_left_in_place(f);
       const SlopeFit sl = surface_slope(spec, x);
       f.debris_slope_deg = sl.angle_deg;

@@ -123,11 +123,23 @@ EventMeasure measure_event(const State& start, const State& rest, const std::vec
   return m;
 }
 
+std::string event_kind_of(double detached_area_over_H2, double remnant_fraction, double crest_move_over_H,
+                          double strip_over_H, const EventKindRule& rule) {
+  // A failure by its fresh part (what had not moved before): a new block that carries an
+  // earlier failure's debris with it is a failure of the cliff; what is left is the debris's
+  // event (a remnant) when mostly debris, else a slip.
+  const double fresh_over_H2 = detached_area_over_H2 * (1.0 - remnant_fraction);
+  const bool crest_moved = crest_move_over_H >= strip_over_H;
+  if (fresh_over_H2 >= rule.min_failure_area_over_H2 && crest_moved && detached_area_over_H2 > 0.0) return "failure";
+  if (detached_area_over_H2 > 0.0 && remnant_fraction > rule.max_remnant_fraction) return "remnant";
+  return "slip";
+}
+
 std::string event_kind(const EventMeasure& m, double previous_crest_x_m, const EventGeometry& g, const EventKindRule& rule) {
-  if (m.detached_area_m2 > 0.0 && m.remnant_area_m2 > rule.max_remnant_fraction * m.detached_area_m2) return "remnant";
-  const bool big = m.detached_area_m2 >= rule.min_failure_area_over_H2 * g.height_m * g.height_m;
-  const bool crest_moved = m.crest_x_m - previous_crest_x_m >= g.strip_m;
-  return big && crest_moved ? "failure" : "slip";
+  const double H2 = g.height_m * g.height_m;
+  const double rf = m.detached_area_m2 > 0.0 ? m.remnant_area_m2 / m.detached_area_m2 : 0.0;
+  return event_kind_of(m.detached_area_m2 / H2, rf, (m.crest_x_m - previous_crest_x_m) / g.height_m,
+                       g.strip_m / g.height_m, rule);
 }
 
 double surface_crest_x_m(const State& s, const EventGeometry& g) {

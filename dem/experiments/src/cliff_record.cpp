@@ -74,6 +74,8 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v("wall_time_follow_s", r.wall_time_follow_s);
   // (Records from before the events were measured on the rest profile have none of these.)
   v.may_lack("kind", r.kind);
+  v.may_lack("kind_rule", r.kind_rule);
+  v.may_lack("crest_before_over_H", r.crest_before_over_H);
   v.may_lack("mechanism_rear_over_H", r.mechanism_rear_over_H);
   v.may_lack("detached_area_over_H2", r.detached_area_over_H2);
   v.may_lack("remnant_fraction", r.remnant_fraction);
@@ -244,6 +246,8 @@ template <class R, class V> void visit(R& f, V& v) requires std::is_same_v<std::
   v("seconds_bracket", f.seconds_bracket);
   v("seconds_follow", f.seconds_follow);
   v.may_lack("kind", f.kind);
+  v.may_lack("kind_rule", f.kind_rule);
+  v.may_lack("crest_before_over_H", f.crest_before_over_H);
   v.may_lack("mechanism_rear_over_H", f.mechanism_rear_over_H);
   v.may_lack("detached_area_over_H2", f.detached_area_over_H2);
   v.may_lack("remnant_fraction", f.remnant_fraction);
@@ -456,6 +460,24 @@ CliffRecord cliff_record(const CliffSpec& spec, const Scene& scene, const State&
   return r;
 }
 
+KindRejudging rejudge_event_kinds(std::vector<CliffFailureEntry>& failures, double strip_over_H, const EventKindRule& rule) {
+  KindRejudging r;
+  double crest_before = 0.0;  // the face
+  for (CliffFailureEntry& e : failures) {
+    if (e.kind_rule.empty() && !e.kind.empty()) {
+      const std::string kind =
+          event_kind_of(e.detached_area_over_H2, e.remnant_fraction, e.L_over_H - crest_before, strip_over_H, rule);
+      ++r.rejudged;
+      r.changed += kind != e.kind;
+      e.kind = kind;
+      e.kind_rule = std::string(kEventKindRule) + " (re-judged)";
+      e.crest_before_over_H = crest_before;
+    }
+    crest_before = e.L_over_H;
+  }
+  return r;
+}
+
 CliffFrontsEntry cliff_fronts_entry(const FrontsResult& r, const CliffSpec& spec) {
   const FrontsSpec& f = spec.fronts;
   CliffFrontsEntry e;
@@ -543,6 +565,8 @@ CliffFailureEntry cliff_failure_entry(const SuccessiveFailure& f, const Successi
   e.wall_time_bracket_s = f.seconds_bracket;
   e.wall_time_follow_s = f.seconds_follow;
   e.kind = f.kind;
+  e.kind_rule = f.kind_rule;
+  e.crest_before_over_H = f.crest_before_over_H;
   e.mechanism_rear_over_H = f.mechanism_rear_over_H;
   e.detached_area_over_H2 = f.detached_area_over_H2;
   e.remnant_fraction = f.remnant_fraction;

@@ -90,9 +90,10 @@ struct SuccessiveSpec {
   double min_c_over_gammaH = 1.0e-3;          // >= 0
   // What each event did, on its rest profile (cliff_events.hpp): a disc moved in it when it
   // lies more than crest_move_over_r_max r_max from where it was at the failing trial's start;
-  // an event is a failure when it detached at least min_failure_area_over_H2 H^2 (bulk) and
-  // moved the crest, a remnant when more than max_remnant_fraction of what it detached had
-  // moved in an earlier event, else a slip. Measures only: the trajectory does not depend on them.
+  // an event is a failure when its fresh part (what it detached that had not moved in an
+  // earlier event) is at least min_failure_area_over_H2 H^2 (bulk) and it moved the crest,
+  // else a remnant when more than max_remnant_fraction of what it detached had moved before,
+  // else a slip. Measures only: the trajectory does not depend on them.
   double crest_move_over_r_max = 0.25;        // > 0
   double min_failure_area_over_H2 = 0.01;     // [0, 1)
   double max_remnant_fraction = 0.5;          // [0, 1]
@@ -320,6 +321,8 @@ struct SuccessiveFailure {
   double L_onset_over_H = 0.0;                    // at onset, from the moving discs
   // The event (cliff_events.hpp): what it was and what it detached.
   std::string kind;                               // "failure", "slip" or "remnant"
+  std::string kind_rule;                          // the rule that gave it (kEventKindRule); "": older
+  double crest_before_over_H = 0.0;               // the crest at the trial's start, earlier moves excluded
   double mechanism_rear_over_H = 0.0;             // the moved top layer's rear - face / H; NaN: none
   double detached_area_over_H2 = 0.0;             // bulk area of the moved discs / H^2
   double remnant_fraction = 0.0;                  // of it, moved in an earlier event

@@ -18,10 +18,12 @@
 //  - DETACHED AREA: the moved discs' area over (1 - porosity), the bulk area the limit
 //    analysis's block would have; REMNANT AREA: the part of it from discs that had moved in an
 //    earlier event and were left in place (erosion did not delete them).
-// Its KIND: "remnant" when the remnant area is more than max_remnant_fraction of the detached
-// area (what slides is an earlier failure's debris); else "failure" when the detached area is
-// at least min_failure_area_over_H2 H^2 and the crest moved back by at least one strip;
-// else "slip" (a few discs, or a slide low in the face that leaves the crest where it was).
+// Its KIND: "failure" when its FRESH area (the detached area less the remnant area: what had
+// not moved before) is at least min_failure_area_over_H2 H^2 and the crest moved back by at
+// least one strip (a new block, even one that carries an earlier failure's debris with it);
+// else "remnant" when the remnant area is more than max_remnant_fraction of the detached area
+// (what slides is an earlier failure's debris); else "slip" (a few discs, or a slide low in
+// the face that leaves the crest where it was).
 // Slips and remnants are recorded and drawn, never paired with a limit-analysis failure.
 #include <cstdint>
 #include <optional>
@@ -72,12 +74,20 @@ double crest_x_m(const State& s, const std::vector<std::uint8_t>& moved_before, 
 // reading of the retreat, beside crest_x_m.)
 double surface_crest_x_m(const State& s, const EventGeometry& g);
 
+// The kind rule's name, kept with each event's kind: "fresh" (the fresh part decides a failure,
+// 2026-12-25). Records without it used "remnant-first" (the remnant test came first).
+inline constexpr const char* kEventKindRule = "fresh";
+
 struct EventKindRule {
   double min_failure_area_over_H2 = 0.0;
   double max_remnant_fraction = 0.5;
 };
 // "failure", "slip" or "remnant" (as above); previous_crest_x_m: the crest before the event.
 std::string event_kind(const EventMeasure& m, double previous_crest_x_m, const EventGeometry& g, const EventKindRule& rule);
+// The same from the measures in H units, as a record keeps them: the detached area / H^2, the
+// remnant fraction of it, how far the crest moved back / H, and the strip / H.
+std::string event_kind_of(double detached_area_over_H2, double remnant_fraction, double crest_move_over_H,
+                          double strip_over_H, const EventKindRule& rule);
 
 // ---- The weathering fronts' event kinds (cliff_fronts.hpp): scratch or wedge ----------------
 //

@@ -17,6 +17,7 @@
 #include "demla/dem/scene.hpp"
 #include "demla/dem/state.hpp"
 #include "demla/experiments/cliff.hpp"
+#include "demla/experiments/cliff_events.hpp"
 #include "demla/experiments/cliff_fronts.hpp"
 
 namespace demla::dem {
@@ -66,6 +67,8 @@ struct CliffFailureEntry {
   double wall_time_bracket_s = 0.0, wall_time_follow_s = 0.0;
   // The event on its rest profile (cliff_events.hpp); L_over_H above is its crest.
   std::string kind;                   // "failure", "slip" or "remnant"; "" in older records
+  std::string kind_rule;              // kEventKindRule; "" in records before it (rejudge_event_kinds)
+  double crest_before_over_H = 0.0;   // the crest at the trial's start, / H; 0 in older records
   double mechanism_rear_over_H = 0.0;  // NaN (null): no moved top layer
   double detached_area_over_H2 = 0.0, remnant_fraction = 0.0;
   std::uint32_t moved_particles = 0;
@@ -218,6 +221,17 @@ CliffRecord cliff_record(const CliffSpec& spec, const Scene& scene, const State&
                          const std::vector<StageRecord>& stages, bool complete, const std::string& run_file);
 // A failure's entry, with the settings of the weathering it came from.
 CliffFailureEntry cliff_failure_entry(const SuccessiveFailure& f, const SuccessiveSpec& w);
+
+// Re-judges the kinds of entries written before the kind rule was kept (kind_rule empty) with
+// today's rule (event_kind_of, cliff_events.hpp) from their measures: the detached area, the
+// remnant fraction and the crest's move, the crest before an event being the previous entry's
+// crest at rest (the face, 0, for the first; the trial's start state is not in the record).
+// They get kind_rule kEventKindRule + " (re-judged)". strip_over_H: 2 r_max / H. Entries
+// with a kind_rule are left alone.
+struct KindRejudging {
+  int rejudged = 0, changed = 0;
+};
+KindRejudging rejudge_event_kinds(std::vector<CliffFailureEntry>& failures, double strip_over_H, const EventKindRule& rule);
 
 // The fronts' entry of a run (spec: its [fronts] and [weathering] keys); snapshots empty.
 CliffFrontsEntry cliff_fronts_entry(const FrontsResult& r, const CliffSpec& spec);
