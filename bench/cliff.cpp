@@ -1,7 +1,8 @@
 // The DEM cliff's speed: `demla_bench_cliff RUN_DIR [--steps N] [--repeats R]`.
 //  1. From RUN_DIR/cliff.json (a finished `demla cliff --out RUN_DIR` run): the wall time, the
-//     steps of every preparation stage and of the weathering (per failure: bracket and follow),
-//     and disc-steps per second overall.
+//     steps of every preparation stage and of the weathering (per failure: bracket and follow;
+//     under the weathering fronts, per event: its time in years and its follow to rest), and
+//     disc-steps per second overall.
 //  2. Thread scaling of the bonded cliff: the run file's last checkpoint of the preparation
 //     (the prepared cliff at rest, every contact bonded), stepped N steps undamped in the
 //     weathering scene on 1 thread and on 2 threads, alternately R times (the machine is shared:
@@ -88,6 +89,30 @@ int main(int argc, char** argv) {
                   static_cast<double>(weather_steps) * particles / weather_s, static_cast<unsigned long long>(weather_steps), particles,
                   weather_s);
     }
+  }
+  // Under the weathering fronts (weathering.policy = "fronts"): the fronts' steps (weathering
+  // and follow to rest), their cohesion updates, each event in years, and the rate.
+  if (j.contains("fronts") && j["fronts"].is_object()) {
+    const json& fr = j["fronts"];
+    weather_steps = fr.value("dem_steps", std::uint64_t{0});
+    weather_s = fr.value("wall_time_s", 0.0);
+    std::printf("  fronts: %llu steps (%llu weathering, %llu following events to rest) in %.1f s, %llu cohesion updates, "
+                "%.1f years reached, %zu events; stop: %s\n",
+                static_cast<unsigned long long>(weather_steps),
+                static_cast<unsigned long long>(fr.value("weathering_steps", std::uint64_t{0})),
+                static_cast<unsigned long long>(fr.value("follow_steps", std::uint64_t{0})), weather_s,
+                static_cast<unsigned long long>(fr.value("cohesion_updates", std::uint64_t{0})), fr.value("time_yr", 0.0),
+                fr["events"].size(), fr.value("stop", std::string()).c_str());
+    for (const json& e : fr["events"])
+      std::printf("    event %d at %.1f yr: %s, L/H %.3f, %u discs moved, follow %llu steps %.1f s\n", e.value("index", 0),
+                  e.value("time_yr", 0.0), e.value("kind", std::string()).c_str(), e.value("L_over_H", 0.0),
+                  e.value("moved_particles", 0u),
+                  static_cast<unsigned long long>(e.value("follow_steps", std::uint64_t{0}) + e.value("quiet_steps", std::uint64_t{0})),
+                  e.value("wall_time_follow_s", 0.0));
+    if (weather_s > 0)
+      std::printf("  fronts: %.3g disc-steps per second (%llu steps x %.0f discs / %.1f s)\n",
+                  static_cast<double>(weather_steps) * particles / weather_s, static_cast<unsigned long long>(weather_steps),
+                  particles, weather_s);
   }
   const double total_steps = static_cast<double>(prep_steps + weather_steps);
   const double wall = j.value("wall_time_s", 0.0);

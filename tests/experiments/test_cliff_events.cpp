@@ -275,6 +275,8 @@ TEST(CliffEvents, ANewBlockCarryingOldDebrisIsAFailureByItsFreshPart) {
 
 namespace {
 
+constexpr double kStrip = 2.0 * kR;  // the crest's strip (geometry())
+
 // The block with every bond holding (c_mu = 1 N/m).
 State holding_block() {
   State s = block();
@@ -293,7 +295,10 @@ std::vector<std::uint32_t> columns(int cols) {
 
 }  // namespace
 
-// A bonded block of 10 columns slides: one cluster of its 200 discs, all bonded, a wedge.
+// A bonded block of 10 columns slides: one cluster of its 200 discs, all bonded, a wedge
+// (the crest moved back by its 10 strips). The same cluster with the crest moved back by less
+// than a strip (a bonded block low in the face, or a few discs at the toe) is a scratch: like a
+// uniform failure, a wedge moves the crest.
 TEST(CliffEvents, ABondedBlockThatMovedIsAWedge) {
   const State s = holding_block();
   const DetachedBonds b = detached_bonds(s, columns(10), 0.16);
@@ -302,7 +307,8 @@ TEST(CliffEvents, ABondedBlockThatMovedIsAWedge) {
   EXPECT_DOUBLE_EQ(b.bonded_fraction, 1.0);
   EXPECT_EQ(b.largest_cluster_discs, 200u);
   EXPECT_NEAR(b.largest_cluster_area_m2, 200 * disc_bulk_area(), 1e-9);
-  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.01), "wedge");
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.01, 10.0 * kStrip, kStrip), "wedge");
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.01, 0.5 * kStrip, kStrip), "scratch");
 }
 
 // The same discs from a fully weathered layer (c_mu = 0 on their bonds, bonds still intact in
@@ -319,14 +325,14 @@ TEST(CliffEvents, DiscsFromADebondedLayerAreAScratch) {
   EXPECT_EQ(b.largest_cluster_discs, 2u);
   EXPECT_NEAR(b.largest_cluster_area_m2, 2 * disc_bulk_area(), 1e-9);
   EXPECT_NEAR(b.bonded_fraction, 2.0 / 200.0, 1e-12);
-  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.01), "scratch");  // 2 discs = 1.9 m^2 < 0.01 x 20^2 = 4 m^2
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.01, 10.0 * kStrip, kStrip), "scratch");  // 2 discs = 1.9 m^2 < 0.01 x 20^2 = 4 m^2
   // Broken bonds hold nothing either.
   State t = holding_block();
   for (std::uint32_t c = 0; c < t.contacts.size(); ++c) t.contacts.bond[c] = static_cast<std::uint8_t>(BondState::broken_tension);
   const DetachedBonds u = detached_bonds(t, columns(10), 0.16);
   EXPECT_EQ(u.largest_cluster_discs, 1u);
   EXPECT_EQ(u.bonded_fraction, 0.0);
-  EXPECT_EQ(fronts_event_kind(u, 20.0, 0.01), "scratch");
+  EXPECT_EQ(fronts_event_kind(u, 20.0, 0.01, 10.0 * kStrip, kStrip), "scratch");
 }
 
 // Only bonds between two moved discs join a cluster: one moved column keeps its vertical bonds
@@ -337,9 +343,9 @@ TEST(CliffEvents, BondsToDiscsThatStayedJoinNoCluster) {
   EXPECT_EQ(b.moved, 20u);
   EXPECT_EQ(b.largest_cluster_discs, 20u);
   const double area = 20 * disc_bulk_area();  // 18.7 m^2
-  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.9 * area / 400.0), "wedge");
-  EXPECT_EQ(fronts_event_kind(b, 20.0, 1.1 * area / 400.0), "scratch");
-  EXPECT_EQ(fronts_event_kind(detached_bonds(s, {}, 0.16), 20.0, 0.01), "none");
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.9 * area / 400.0, kStrip, kStrip), "wedge");
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 1.1 * area / 400.0, kStrip, kStrip), "scratch");
+  EXPECT_EQ(fronts_event_kind(detached_bonds(s, {}, 0.16), 20.0, 0.01, 0.0, kStrip), "none");
 }
 
 // The surface profile's crest: at the front column while the top stands; behind the columns

@@ -223,9 +223,11 @@ DetachedBonds detached_bonds(const State& onset, const std::vector<std::uint32_t
   return out;
 }
 
-std::string fronts_event_kind(const DetachedBonds& b, double height_m, double wedge_min_area_over_H2) {
+std::string fronts_event_kind(const DetachedBonds& b, double height_m, double wedge_min_area_over_H2, double crest_move_m,
+                              double strip_m) {
   if (b.moved == 0) return "none";
-  return b.largest_cluster_area_m2 >= wedge_min_area_over_H2 * height_m * height_m ? "wedge" : "scratch";
+  const bool big = b.largest_cluster_area_m2 >= wedge_min_area_over_H2 * height_m * height_m;
+  return big && crest_move_m >= strip_m ? "wedge" : "scratch";
 }
 
 }  // namespace demla::dem

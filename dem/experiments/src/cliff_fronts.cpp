@@ -153,7 +153,7 @@ FrontsResult weather_fronts(const CliffSpec& spec, const Scene& prepared, const 
     e.bonded_fraction = db.bonded_fraction;
     e.largest_cluster_area_over_H2 = db.largest_cluster_area_m2 / (H * H);
     e.largest_cluster_discs = db.largest_cluster_discs;
-    e.kind = fronts_event_kind(db, H, F.wedge_min_area_over_H2);
+    e.kind = fronts_event_kind(db, H, F.wedge_min_area_over_H2, em.crest_x_m - crest_x_m(reference, moved_before, eg), eg.strip_m);
     {
       const ContactStore& C = x.contacts;
       for (std::uint32_t c = 0; c < C.size() && !C.bond.empty(); ++c) {

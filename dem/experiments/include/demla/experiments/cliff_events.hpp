@@ -107,8 +107,10 @@ struct DetachedBonds {
 };
 DetachedBonds detached_bonds(const State& onset, const std::vector<std::uint32_t>& moved_ids, double porosity);
 
-// "wedge" when the largest cluster is at least wedge_min_area_over_H2 H^2, "scratch" when it
-// is smaller, "none" when nothing moved.
-std::string fronts_event_kind(const DetachedBonds& b, double height_m, double wedge_min_area_over_H2);
+// "wedge" when the largest cluster is at least wedge_min_area_over_H2 H^2 and the crest moved
+// back by at least one strip (crest_move_m >= strip_m: as a uniform failure, a wedge moves the
+// crest), "scratch" otherwise, "none" when nothing moved.
+std::string fronts_event_kind(const DetachedBonds& b, double height_m, double wedge_min_area_over_H2, double crest_move_m,
+                              double strip_m);
 
 }  // namespace demla::dem

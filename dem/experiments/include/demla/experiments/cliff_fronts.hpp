@@ -21,7 +21,8 @@
 //     resumes at the t of the onset;
 //  3. each EVENT is measured on its rest profile against the state at the previous rest (the
 //     weathering's start for the first): crest L/H, detached area and mass (measure_event),
-//     and its kind at the onset (detached_bonds, fronts_event_kind: scratch or wedge);
+//     and its kind (detached_bonds at the onset, the crest's move at rest: fronts_event_kind,
+//     scratch or wedge);
 //  4. the RETREAT SERIES: (t, L/H of the crest, crest_x_m, and of the surface profile's crest,
 //     surface_crest_x_m: a cohesionless top layer that crept in place has left the first,
 //     not the second) at every rest and, between events,
