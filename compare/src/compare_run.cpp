@@ -182,6 +182,7 @@ CompareInputs check_compare_inputs(const CompareRequest& o) {
     try {
       in.gate_files.push_back(load_gate_file(g));
       check_gate_scene(in.gate_files.back(), in.run.scene);
+      if (in.gate_files.back().lambda) check_gate_lambda(in.gate_files.back(), dem::load_cliff_spec(in.run.scene, in.run.set).lambda);
     } catch (const dem::SceneFileError& e) {
       throw CompareInputError(e.what());
     } catch (const std::invalid_argument& e) {

@@ -3,6 +3,7 @@
 #include "demla/compare/gates.hpp"
 #include "demla/compare/comparison.hpp"
 #include "demla/text/markup.hpp"
+#include "demla/text/number.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -290,6 +291,11 @@ GateFile load_gate_file(const fs::path& path) {
       const fs::path p(s);
       out.scene = (p.is_absolute() ? p : fs::absolute(path).parent_path() / p).lexically_normal();
       out.scene_line = e.line;
+    } else if (e.key == "lambda") {
+      const double l = ld.number(e);
+      if (!(l > 0.0) || !std::isfinite(l)) throw ld.error(e, "must be a number > 0 (the cliff.lambda the gates were measured at)");
+      out.lambda = l;
+      out.lambda_line = e.line;
     } else if (split_gate_key(e.key, index, rest)) {
       if (rest.empty()) throw ld.error(e, "gates must be an array of tables: [[gates]] with keys below it");
       GateEntries& g = tables[index];
@@ -369,6 +375,13 @@ void check_gate_scene(const GateFile& file, const fs::path& scene_file) {
   if (gate_file_applies_to(file, scene_file)) return;
   throw SceneFileError(file.path.string(), "scene", file.scene_line, 0,
                        "this gate file is for scene " + file.scene.string() + ", not " + scene_file.string());
+}
+
+void check_gate_lambda(const GateFile& file, double lambda) {
+  if (!file.lambda || std::abs(lambda - *file.lambda) <= 1e-9 * *file.lambda) return;
+  throw SceneFileError(file.path.string(), "lambda", file.lambda_line, 0,
+                       "this gate file is for lambda " + text::significant(*file.lambda) + ", not " + text::significant(lambda) +
+                           " (give --lambda " + text::significant(*file.lambda) + ")");
 }
 
 // ---- evaluation --------------------------------------------------------------------------

@@ -608,6 +608,34 @@ TEST(Gates, SceneCheckRefusesAnotherScene) {
   EXPECT_TRUE(any.gates.empty());
 }
 
+// A gate file for one lambda (a physics gate's tolerances are measured at that lambda) is
+// refused for another, naming the key and its line; without the key it fits any lambda; a
+// lambda <= 0 is refused at load.
+TEST(Gates, LambdaCheckRefusesAnotherLambda) {
+  const fs::path p = write("lambda", "g.toml", "tier = \"physics\"\nlambda = 66.7\n");
+  const GateFile g = load_gate_file(p);
+  ASSERT_TRUE(g.lambda.has_value());
+  EXPECT_EQ(*g.lambda, 66.7);
+  EXPECT_NO_THROW(check_gate_lambda(g, 66.7));
+  try {
+    check_gate_lambda(g, 200.0);
+    ADD_FAILURE() << "applied at another lambda";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "lambda");
+    EXPECT_EQ(e.line, 2u);
+    EXPECT_NE(std::string(e.what()).find("lambda 66.7, not 200"), std::string::npos) << e.what();
+  }
+  const GateFile any = load_gate_file(write("lambda", "any.toml", "tier = \"physics\"\n"));
+  EXPECT_FALSE(any.lambda.has_value());
+  EXPECT_NO_THROW(check_gate_lambda(any, 200.0));
+  try {
+    (void)load_gate_file(write("lambda", "bad.toml", "tier = \"physics\"\nlambda = -1\n"));
+    ADD_FAILURE() << "lambda -1 loaded";
+  } catch (const SceneFileError& e) {
+    EXPECT_EQ(e.key, "lambda");
+  }
+}
+
 // ---- JUnit XML --------------------------------------------------------------------------------------
 
 TEST(GatesJunit, ParsesBackWithOneTestcasePerGateAndEscapes) {

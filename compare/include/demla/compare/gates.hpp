@@ -62,6 +62,8 @@ struct GateFile {
   std::filesystem::path scene;  // the scene the gates are for, resolved against the file's
                                 // folder (lexically normalised); empty = any scene
   std::uint32_t scene_line = 0;
+  std::optional<double> lambda;  // the lambda the gates are for (> 0); none = any lambda
+  std::uint32_t lambda_line = 0;
   std::vector<Gate> gates;
 };
 
@@ -79,6 +81,10 @@ bool gate_file_applies_to(const GateFile& file, const std::filesystem::path& sce
 // The same as a check: throws dem::SceneFileError (the gate file, key "scene", its line)
 // saying which scene the file is for, when it is not for `scene_file`.
 void check_gate_scene(const GateFile& file, const std::filesystem::path& scene_file);
+// Throws dem::SceneFileError (the gate file, key "lambda", its line) when the file names a
+// lambda and `lambda` (the run's cliff.lambda, after --lambda / --set) differs from it by more
+// than 1e-9 relative: a physics gate's tolerances are measured at one lambda.
+void check_gate_lambda(const GateFile& file, double lambda);
 
 // One gate's result. value / reference / error / tolerance are absent when not computed.
 struct GateOutcome {
