@@ -166,7 +166,12 @@ void CliffProgress::weathering(const dem::CliffWeatheringStart& w) {
   failures_kept_ = w.failures_kept;
   if (w.policy == dem::WeatheringPolicy::fronts) {
     out_.line("weathering fronts, " + dem::to_string(w.erosion) + " erosion, into " + w.file.string() + " ...");
-    if (!w.not_resumed.empty()) out_.line("not resumed: " + w.not_resumed);
+    if (w.resumed_from) {
+      out_.line("resuming the fronts after event " + std::to_string(w.failures_kept) + " (at rest) from step " +
+                std::to_string(w.resumed_step) + " of " + w.resumed_from->string());
+    } else if (!w.not_resumed.empty()) {
+      out_.line(w.progress_file.string() + " not resumed: " + w.not_resumed + "; the fronts start from the prepared state");
+    }
     max_years_ = w.max_years;
     t0_ = last_series_line_ = Clock::now();
     return;

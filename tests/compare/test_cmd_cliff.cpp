@@ -377,3 +377,38 @@ TEST(CliffCommand, FrontsSceneRecordsEventsInYears) {
   EXPECT_NE(r.err.find("weathering fronts"), std::string::npos);
   EXPECT_EQ(demla::dem::read_cliff_record(dir / "cliff.json"), demla::dem::parse_cliff_record(r.out, "stdout"));
 }
+
+// A fronts run to 8 years, resumed with max_years 12 (`--resume --set fronts.max_years=12`),
+// continues from its last event's rest (the progress file <name>.fronts.json) and ends as one
+// run straight to 12 years: the same events (their wall times aside), series, time reached
+// and final state, bit for bit. Another fronts setting is not resumed, and says why.
+TEST(CliffCommand, FrontsRunResumedFromItsLastRestEqualsTheStraightOne) {
+  const std::string scene = DEMLA_SOURCE_DIR "/data/scenes/cliff-nonuniform-small.toml";
+  const fs::path dir = own_dir("fronts-resume"), straight = own_dir("fronts-straight");
+  const auto first = run_demla({"cliff", scene, "--out", dir.string(), "--no-figures", "--quiet", "--set", "fronts.max_years=8"});
+  ASSERT_EQ(first.code, 0) << first.err;
+  ASSERT_TRUE(fs::exists(dir / "cliff-nonuniform-small.fronts.json"));
+  const auto resumed = run_demla({"cliff", scene, "--out", dir.string(), "--no-figures", "--resume", "--json", "--set",
+                                  "fronts.max_years=12"});
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("resuming the fronts after event"), std::string::npos) << resumed.err;
+  const auto ref = run_demla({"cliff", scene, "--out", straight.string(), "--no-figures", "--json", "--set", "fronts.max_years=12"});
+  ASSERT_EQ(ref.code, 0) << ref.err;
+  const json a = json::parse(resumed.out)["fronts"], b = json::parse(ref.out)["fronts"];
+  const auto timeless = [](json events) {
+    for (json& e : events) e.erase("wall_time_follow_s");
+    return events;
+  };
+  ASSERT_FALSE(b["events"].empty());
+  EXPECT_EQ(timeless(a["events"]), timeless(b["events"]));
+  EXPECT_EQ(a["series"], b["series"]);
+  EXPECT_EQ(a["time_yr"], b["time_yr"]);
+  EXPECT_EQ(a["stop"], b["stop"]);
+  expect_same_state(final_state(a["snapshots"].get<std::string>()), final_state(b["snapshots"].get<std::string>()));
+  // Another front speed: the progress file is not this run's.
+  const auto other = run_demla({"cliff", scene, "--out", dir.string(), "--no-figures", "--resume", "--set",
+                                "fronts.max_years=2", "--set", "fronts.vy_m_per_yr=0.6"});
+  EXPECT_EQ(other.code, 0) << other.err;
+  EXPECT_NE(other.err.find("not resumed: it was made with another cliff, preparation or fronts setting"), std::string::npos)
+      << other.err;
+}

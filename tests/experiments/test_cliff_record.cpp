@@ -287,3 +287,31 @@ TEST(CliffRecord, EventsOfTheEarlierKindRuleAreRejudgedFromTheirMeasures) {
   EXPECT_EQ(rejudge_event_kinds(g, 0.01, rule).rejudged, 0);
   EXPECT_EQ(g[0].kind, "remnant");
 }
+
+// The fronts' progress file: written then read is the same, its doubles to the last bit (a
+// resume continues bit for bit from them); another schema is refused naming it.
+TEST(FrontsProgress, WrittenThenReadIsTheSameAndAnotherSchemaIsRefused) {
+  FrontsProgress p;
+  p.key = "abc";
+  FrontsEvent e;
+  e.index = 1;
+  e.time_yr = 3.9612345678901234;
+  e.kind = "scratch";
+  e.left_in_place_ids = {4, 17, 1893};
+  e.rest_by = "quiet";
+  e.onset_step = 120000;
+  e.seconds = 0.25;
+  p.at.events = {e};
+  p.at.series = {{0.0, 0.0, 0.0, 108550}, {3.9612345678901234, 0.021, 0.0213, 125000}};
+  p.at.time_yr = 3.9612345678901234;
+  p.at.next_series_yr = 4.5;
+  p.at.cohesion_updates = 321;
+  p.checkpoint_step = 125000;
+  p.checkpoint_file = "/x/y.weathering.h5";
+  p.wall_time_total_s = 12.5;
+  p.invocations = 2;
+  EXPECT_EQ(parse_fronts_progress(fronts_progress_text(p), "p"), p);
+  std::string other = fronts_progress_text(p);
+  other.replace(other.find("demla.cliff-fronts/1"), 20, "demla.cliff-fronts/9");
+  EXPECT_THROW((void)parse_fronts_progress(other, "p"), std::runtime_error);
+}

@@ -269,6 +269,53 @@ template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::
   v.may_lack("invocations", r.invocations);
 }
 
+template <class R, class V> void visit(R& e, V& v) requires std::is_same_v<std::remove_const_t<R>, FrontsEvent> {
+  v("index", e.index);
+  v("time_yr", e.time_yr);
+  v("onset_time_s", e.onset_time_s);
+  v("rest_time_s", e.rest_time_s);
+  v("onset_step", e.onset_step);
+  v("rest_step", e.rest_step);
+  v("L_over_H", e.L_over_H);
+  v("L_surface_over_H", e.L_surface_over_H);
+  v("kind", e.kind);
+  v("detached_area_over_H2", e.detached_area_over_H2);
+  v("detached_mass_kg_per_m", e.detached_mass_kg_per_m);
+  v("moved_particles", e.moved_particles);
+  v("bonded_fraction", e.bonded_fraction);
+  v("largest_cluster_area_over_H2", e.largest_cluster_area_over_H2);
+  v("largest_cluster_discs", e.largest_cluster_discs);
+  v("removed_particles", e.removed_particles);
+  v("particles_at_rest", e.particles_at_rest);
+  v("bonds_holding_at_rest", e.bonds_holding_at_rest);
+  v("left_in_place_ids", e.left_in_place_ids);
+  v("rest_by", e.rest_by);
+  v("follow_steps", e.follow_steps);
+  v("quiet_steps", e.quiet_steps);
+  v("seconds", e.seconds);
+}
+template <class R, class V> void visit(R& p, V& v) requires std::is_same_v<std::remove_const_t<R>, RetreatPoint> {
+  v("time_yr", p.time_yr);
+  v("L_over_H", p.L_over_H);
+  v("L_surface_over_H", p.L_surface_over_H);
+  v("step", p.step);
+}
+template <class R, class V> void visit(R& a, V& v) requires std::is_same_v<std::remove_const_t<R>, FrontsStart> {
+  v("events", a.events);
+  v("series", a.series);
+  v("time_yr", a.time_yr);
+  v("next_series_yr", a.next_series_yr);
+  v("cohesion_updates", a.cohesion_updates);
+}
+template <class R, class V> void visit(R& r, V& v) requires std::is_same_v<std::remove_const_t<R>, FrontsProgress> {
+  v("key", r.key);
+  v("at", r.at);
+  v("checkpoint_step", r.checkpoint_step);
+  v("checkpoint_file", r.checkpoint_file);
+  v("wall_time_total_s", r.wall_time_total_s);
+  v("invocations", r.invocations);
+}
+
 template <class T> struct is_optional : std::false_type {};
 template <class T> struct is_optional<std::optional<T>> : std::true_type {};
 template <class T> struct is_vector : std::false_type {};
@@ -613,6 +660,7 @@ template <class R> R parse_record(std::string_view text, const std::string& wher
 
 const std::string kCliffSchema = "demla.cliff/" + std::to_string(kCliffRecordVersion);
 const std::string kProgressSchema = "demla.cliff-weathering/1";
+const std::string kFrontsProgressSchema = "demla.cliff-fronts/1";
 
 }  // namespace
 
@@ -626,6 +674,12 @@ std::string weathering_progress_text(const WeatheringProgress& p) { return recor
 
 WeatheringProgress parse_weathering_progress(std::string_view text, const std::string& where) {
   return parse_record<WeatheringProgress>(text, where, kProgressSchema, "demla weathering progress file");
+}
+
+std::string fronts_progress_text(const FrontsProgress& p) { return record_text(p, kFrontsProgressSchema, 1); }
+
+FrontsProgress parse_fronts_progress(std::string_view text, const std::string& where) {
+  return parse_record<FrontsProgress>(text, where, kFrontsProgressSchema, "demla fronts progress file");
 }
 
 void write_cliff_record(const std::filesystem::path& path, const CliffRecord& r) {

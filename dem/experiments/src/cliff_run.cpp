@@ -44,6 +44,15 @@ std::string weathering_key(const Scene& wscene, std::uint64_t prepared_step, con
                     (later.empty() ? "" : "\n" + later.dump()));
 }
 
+std::string fronts_key(const Scene& wscene, std::uint64_t prepared_step, const SuccessiveSpec& ws, const FrontsSpec& f) {
+  using nlohmann::json;
+  // The fronts' keys but the stop rules (max_years, max_events: a longer run continues a
+  // shorter one).
+  const json fronts = {f.c_ini_Pa, f.vx_m_per_yr, f.vy_m_per_yr, f.vD_per_yr, f.time_scale_C, f.update_every_steps,
+                       f.series_every_years, f.wedge_min_area_over_H2};
+  return sha256_hex(weathering_key(wscene, prepared_step, ws) + "\nfronts " + fronts.dump());
+}
+
 namespace {
 
 // The file of a run named `name` in `dir` that a resume continues: of its run files
@@ -211,14 +220,53 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
   if (o.failures > 0 && p.complete && spec.policy == WeatheringPolicy::fronts) {
     const Scene wscene = weathering_scene(scene);
     const fs::path wpath = dir / (name + ".weathering.h5");
+    const fs::path progress_path = dir / (name + ".fronts.json");
+    const std::string fkey = fronts_key(wscene, state.step, ws, spec.fronts);
     start.policy = WeatheringPolicy::fronts;
     start.max_years = spec.fronts.max_years;
     start.erosion = ws.erosion;
-    start.file = wpath;
-    if (o.resume) start.not_resumed = "the weathering fronts restart from the prepared state (no resume inside them)";
+    start.progress_file = progress_path;
+    // A resume continues from the progress file's last rest (its checkpoint in the run file
+    // it names) when the key matches.
+    std::optional<FrontsStart> fstart;
+    State fstate;
+    fs::path wfile = wpath;
+    if (o.resume && fs::exists(progress_path)) {
+      std::optional<FrontsProgress> pf;
+      std::string why;
+      try {
+        pf = parse_fronts_progress(slurp(progress_path), progress_path.string());
+      } catch (const std::exception& e) {
+        why = "it cannot be read (" + std::string(e.what()) + ")";
+      }
+      if (pf && pf->key != fkey) why = "it was made with another cliff, preparation or fronts setting (key " + pf->key + ", this run " + fkey + ")";
+      if (why.empty()) {
+        const fs::path cp = pf->checkpoint_file;
+        const fs::path src = fs::exists(cp) ? cp : fs::path(cp.string() + ".tmp");
+        Scene saved;
+        try {
+          fstate = load_checkpoint(src, saved, pf->checkpoint_step);
+          check_restart_compatible(wscene, fstate);
+        } catch (const std::exception& e) {
+          throw CliffRunRefused("--resume " + src.string() + ": " + e.what());
+        }
+        fstart = pf->at;
+        wfile = restart_run_path(wpath, src);
+        if (pf->wall_time_total_s > p.earlier_wall_s) {
+          p.earlier_wall_s = pf->wall_time_total_s;
+          p.earlier_invocations = std::max(p.earlier_invocations, pf->invocations);
+        }
+        start.resumed_from = src;
+        start.resumed_step = fstate.step;
+        start.failures_kept = static_cast<int>(pf->at.events.size());
+      } else {
+        start.not_resumed = why;
+      }
+    }
+    start.file = wfile;
     if (h.on_weathering) h.on_weathering(start);
-    RunOutput wout(wpath, wscene, IfExists::overwrite);
-    weathering_file = wpath;
+    RunOutput wout(wfile, wscene, IfExists::overwrite);
+    weathering_file = wfile;
     FrontsHooks fh;
     fh.on_event = [&](const char* what, const FrontsEvent& e, const State& s) {
       wout.write_snapshot(s);
@@ -228,7 +276,18 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
     fh.on_series = [&](const RetreatPoint& pt, const State& s) {
       if (h.on_fronts_series) h.on_fronts_series(pt, s);
     };
-    fronted = weather_fronts(spec, scene, state, fh);
+    // At each rest (its checkpoint written at the event's "rest" above): the progress file.
+    fh.on_rest = [&](const FrontsStart& at, const State& s) {
+      FrontsProgress pf;
+      pf.key = fkey;
+      pf.at = at;
+      pf.checkpoint_step = s.step;
+      pf.checkpoint_file = wfile.string();
+      pf.wall_time_total_s = p.earlier_wall_s + elapsed_s();
+      pf.invocations = p.earlier_invocations + 1;
+      write_text_atomically(progress_path, fronts_progress_text(pf) + "\n");
+    };
+    fronted = weather_fronts(spec, scene, fstart ? fstate : state, fh, fstart ? &*fstart : nullptr);
     if (h.on_fronts_weathered) h.on_fronts_weathered(*fronted);
     RunResult rr;
     rr.status = RunStatus::reached_end_step;

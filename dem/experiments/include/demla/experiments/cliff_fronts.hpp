@@ -99,6 +99,7 @@ struct FrontsStart {
   double time_yr = 0.0;
   double next_series_yr = 0.0;          // the next multiple of series_every_years
   std::uint64_t cohesion_updates = 0;
+  bool operator==(const FrontsStart&) const = default;
 };
 
 struct FrontsHooks {

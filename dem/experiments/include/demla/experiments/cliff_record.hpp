@@ -215,6 +215,23 @@ std::string weathering_progress_text(const WeatheringProgress& p);
 // Throws std::runtime_error "<where>: ..." as parse_cliff_record does.
 WeatheringProgress parse_weathering_progress(std::string_view text, const std::string& where);
 
+// The weathering fronts' progress file, DIR/<name>.fronts.json, rewritten at each event's
+// rest: where a resume continues (weather_fronts's FrontsStart: the events, the series, the
+// real time) and the checkpoint of that rest state. "schema": "demla.cliff-fronts/1". Its
+// numbers round-trip exactly, so a resume continues bit for bit.
+struct FrontsProgress {
+  std::string key;                         // fronts_key: the cliff, preparation and fronts settings
+  FrontsStart at;
+  std::uint64_t checkpoint_step = 0;       // the rest state's step
+  std::string checkpoint_file;             // the run file holding it
+  double wall_time_total_s = 0.0;          // the run's, over its invocations, to this rest
+  int invocations = 1;
+  bool operator==(const FrontsProgress&) const = default;
+};
+std::string fronts_progress_text(const FrontsProgress& p);
+// Throws std::runtime_error "<where>: ..." as parse_cliff_record does.
+FrontsProgress parse_fronts_progress(std::string_view text, const std::string& where);
+
 // The record of a cliff's preparation at `state` (the stages recorded so far; the
 // geostatic check and the slope once complete); no failures, wall times 0.
 CliffRecord cliff_record(const CliffSpec& spec, const Scene& scene, const State& state,

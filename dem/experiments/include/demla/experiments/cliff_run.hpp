@@ -99,9 +99,12 @@ struct CliffRun {
 
 // With weathering.policy = "fronts" the weathering is weather_fronts (cliff_fronts.hpp) to its
 // own stop rules (any failures > 0; 0: the preparation only), its snapshot and checkpoint at
-// each onset and rest in <name>.weathering.h5, its entry the record's "fronts" (no failures);
-// a resumed run resumes the preparation and starts the fronts' weathering from the prepared
-// state again (CliffWeatheringStart::not_resumed says so).
+// each onset and rest in <name>.weathering.h5, its entry the record's "fronts" (no failures),
+// its progress file <name>.fronts.json (FrontsProgress) rewritten at each event's rest; a
+// resumed run continues from the last rest when the progress file's key (fronts_key) is this
+// run's, bit for bit (a run with a larger max_years or max_events continues a shorter one);
+// else the fronts start from the prepared state again and CliffWeatheringStart::not_resumed
+// says why. The weathering between the last rest and an interruption is done again.
 // RESUME (resume = true): the preparation continues the newest file of the run (run_file_family:
 // the one with the latest checkpoint) from its last checkpoint, bit for bit as the
 // uninterrupted run; the cliff must be the one the file was made with (threads aside). The
@@ -118,5 +121,8 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& options, const 
 // aside), the step of the prepared state it started from and every weathering setting but
 // the failure count (a SHA-256).
 std::string weathering_key(const Scene& weathering_scene, std::uint64_t prepared_step, const SuccessiveSpec& w);
+// The same for the weathering fronts: that key and every [fronts] key but the stop rules
+// (max_years, max_events).
+std::string fronts_key(const Scene& weathering_scene, std::uint64_t prepared_step, const SuccessiveSpec& w, const FrontsSpec& f);
 
 }  // namespace demla::dem
