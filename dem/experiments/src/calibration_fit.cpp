@@ -595,7 +595,14 @@ std::string calibration_table_text(const CalibrationFit& f) {
   o += format("\n  the laws' %g %% bands at a macro phi (the friction law's tan_phi_mu for it): phi, and c per c_mu\n",
            100.0 * f.friction.line.level);
   o += format("  %6s  %10s  %-18s  %-32s\n", "phi", "tan_phi_mu", "phi band (deg)", "c / c_mu (Pa per N/m) band");
+  // A phi below the friction law's K1 needs tan(phi_mu) < 0: said, not printed as NaN.
+  const auto outside = [&](const LawBandRow& r) {
+    if (r.tan_phi_mu > 0.0) return false;
+    o += format("  %6g  below the friction law (phi < K1 = %.2f deg: no micro friction gives it)\n", r.phi_deg, f.friction.K1_deg);
+    return true;
+  };
   for (const LawBandRow& r : law_band_rows(f)) {
+    if (outside(r)) continue;
     const double v = r.c_per_c_mu.value;
     o += format("  %6g  %10.4f  [%6.2f, %6.2f]  %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg, r.tan_phi_mu,
              r.phi.lo, r.phi.hi, v, r.c_per_c_mu.lo, r.c_per_c_mu.hi, 100.0 * (r.c_per_c_mu.lo / v - 1.0),
@@ -619,6 +626,7 @@ std::string calibration_table_text(const CalibrationFit& f) {
       o += format("  phi over %zu specimens, c / c_mu over %zu:\n", rows.front().phi_specimens_n,
                   rows.front().c_per_c_mu_specimens_n);
     for (const LawBandRow& r : rows) {
+      if (outside(r)) continue;
       const double v = r.c_per_c_mu_specimens.value;
       o += format("  %6g  %10.4f  phi [%6.2f, %6.2f]  c / c_mu %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg,
                   r.tan_phi_mu, r.phi_specimens.lo, r.phi_specimens.hi, v, r.c_per_c_mu_specimens.lo,
@@ -638,7 +646,8 @@ std::string calibration_table_text(const CalibrationFit& f) {
       o += format("  T / c = %.4f tan(phi_mu)^%.4f (%zu tests); at a macro phi, with its %g %% band:\n", f.tension.A,
                   f.tension.B, f.tension.line.n, 100.0 * f.tension.line.level);
       for (const LawBandRow& r : law_band_rows(f))
-        o += format("  %6g  %10.4f  T / c = %.4f [%.4f, %.4f]\n", r.phi_deg, r.tan_phi_mu, r.tension_over_cohesion.value,
+        if (!outside(r))
+          o += format("  %6g  %10.4f  T / c = %.4f [%.4f, %.4f]\n", r.phi_deg, r.tan_phi_mu, r.tension_over_cohesion.value,
                     r.tension_over_cohesion.lo, r.tension_over_cohesion.hi);
     } else {
       o += "  no T / c law: " + f.tension.message + "\n";
