@@ -93,6 +93,36 @@ struct Prepared {
   int earlier_invocations = 0;
 };
 
+// The checkpoint a weathering's progress file names, as a resume continues from it (the
+// uniform weathering's and the fronts' alike): its file, or the .tmp a killed invocation left,
+// loaded at `step` and checked against the weathering scene (CliffRunRefused naming the file);
+// the run file this invocation writes beside it (restart_run_path); and the progress file's
+// wall time carried into `p` when later than the earlier record's (an invocation killed after
+// its last record counts to its last checkpoint).
+struct ResumedCheckpoint {
+  State state;
+  fs::path source, write_to;
+};
+ResumedCheckpoint resume_checkpoint(const Scene& wscene, const fs::path& wpath, const std::string& checkpoint_file,
+                                    std::uint64_t step, double wall_time_total_s, int invocations, Prepared& p) {
+  ResumedCheckpoint r;
+  const fs::path cp = checkpoint_file;
+  r.source = fs::exists(cp) ? cp : fs::path(cp.string() + ".tmp");
+  Scene saved;
+  try {
+    r.state = load_checkpoint(r.source, saved, step);
+    check_restart_compatible(wscene, r.state);
+  } catch (const std::exception& e) {
+    throw CliffRunRefused("--resume " + r.source.string() + ": " + e.what());
+  }
+  r.write_to = restart_run_path(wpath, r.source);
+  if (wall_time_total_s > p.earlier_wall_s) {
+    p.earlier_wall_s = wall_time_total_s;
+    p.earlier_invocations = std::max(p.earlier_invocations, invocations);
+  }
+  return r;
+}
+
 }  // namespace
 
 CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffRunHooks& h) {
@@ -241,22 +271,12 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
       }
       if (pf && pf->key != fkey) why = "it was made with another cliff, preparation or fronts setting (key " + pf->key + ", this run " + fkey + ")";
       if (why.empty()) {
-        const fs::path cp = pf->checkpoint_file;
-        const fs::path src = fs::exists(cp) ? cp : fs::path(cp.string() + ".tmp");
-        Scene saved;
-        try {
-          fstate = load_checkpoint(src, saved, pf->checkpoint_step);
-          check_restart_compatible(wscene, fstate);
-        } catch (const std::exception& e) {
-          throw CliffRunRefused("--resume " + src.string() + ": " + e.what());
-        }
+        ResumedCheckpoint rc =
+            resume_checkpoint(wscene, wpath, pf->checkpoint_file, pf->checkpoint_step, pf->wall_time_total_s, pf->invocations, p);
+        fstate = std::move(rc.state);
         fstart = pf->at;
-        wfile = restart_run_path(wpath, src);
-        if (pf->wall_time_total_s > p.earlier_wall_s) {
-          p.earlier_wall_s = pf->wall_time_total_s;
-          p.earlier_invocations = std::max(p.earlier_invocations, pf->invocations);
-        }
-        start.resumed_from = src;
+        wfile = rc.write_to;
+        start.resumed_from = rc.source;
         start.resumed_step = fstate.step;
         start.failures_kept = static_cast<int>(pf->at.events.size());
       } else {
@@ -320,27 +340,16 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
               ", as many as asked for or more";
       }
       if (why.empty()) {
-        const fs::path cp = pf->checkpoint_file;
-        const fs::path src = fs::exists(cp) ? cp : fs::path(cp.string() + ".tmp");
-        Scene saved;
-        try {
-          wstate = load_checkpoint(src, saved, pf->checkpoint_step);
-          check_restart_compatible(wscene, wstate);
-        } catch (const std::exception& e) {
-          throw CliffRunRefused("--resume " + src.string() + ": " + e.what());
-        }
+        ResumedCheckpoint rc =
+            resume_checkpoint(wscene, wpath, pf->checkpoint_file, pf->checkpoint_step, pf->wall_time_total_s, pf->invocations, p);
+        wstate = std::move(rc.state);
         SuccessiveStart st;
         st.done = pf->failures;
         st.c_stand_N_per_m = pf->c_stand_N_per_m;
         // Inside a bracket: the checkpoint is a standing lowering step's end.
         if (pf->lowering) st.lowering = BracketStart{pf->lowering->index, st.c_stand_N_per_m, pf->lowering->lowering_steps};
-        wfile = restart_run_path(wpath, src);
-        // An invocation killed after its last record counts to its last checkpoint.
-        if (pf->wall_time_total_s > p.earlier_wall_s) {
-          p.earlier_wall_s = pf->wall_time_total_s;
-          p.earlier_invocations = std::max(p.earlier_invocations, pf->invocations);
-        }
-        start.resumed_from = src;
+        wfile = rc.write_to;
+        start.resumed_from = rc.source;
         start.resumed_step = wstate.step;
         start.lowering = pf->lowering;
         if (!st.done.empty()) start.last_at_rest = !st.done.back().rest_by.empty();
