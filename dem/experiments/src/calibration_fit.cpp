@@ -601,7 +601,8 @@ std::string calibration_table_text(const CalibrationFit& f) {
     o += format("  %6g  below the friction law (phi < K1 = %.2f deg: no micro friction gives it)\n", r.phi_deg, f.friction.K1_deg);
     return true;
   };
-  for (const LawBandRow& r : law_band_rows(f)) {
+  const std::vector<LawBandRow> rows = law_band_rows(f);  // the three tables below read them
+  for (const LawBandRow& r : rows) {
     if (outside(r)) continue;
     const double v = r.c_per_c_mu.value;
     o += format("  %6g  %10.4f  [%6.2f, %6.2f]  %7.1f [%7.1f, %7.1f] (%+.1f %%, %+.1f %%)\n", r.phi_deg, r.tan_phi_mu,
@@ -621,7 +622,6 @@ std::string calibration_table_text(const CalibrationFit& f) {
                                  : "no cohesion law (" + sp.cohesion.message + ")";
       o += format("  seed %llu: %s, %s\n", static_cast<unsigned long long>(sp.seed), fr.c_str(), co.c_str());
     }
-    const std::vector<LawBandRow> rows = law_band_rows(f);
     if (!rows.empty())
       o += format("  phi over %zu specimens, c / c_mu over %zu:\n", rows.front().phi_specimens_n,
                   rows.front().c_per_c_mu_specimens_n);
@@ -645,7 +645,7 @@ std::string calibration_table_text(const CalibrationFit& f) {
     if (f.tension.status == FitStatus::ok) {
       o += format("  T / c = %.4f tan(phi_mu)^%.4f (%zu tests); at a macro phi, with its %g %% band:\n", f.tension.A,
                   f.tension.B, f.tension.line.n, 100.0 * f.tension.line.level);
-      for (const LawBandRow& r : law_band_rows(f))
+      for (const LawBandRow& r : rows)
         if (!outside(r))
           o += format("  %6g  %10.4f  T / c = %.4f [%.4f, %.4f]\n", r.phi_deg, r.tan_phi_mu, r.tension_over_cohesion.value,
                     r.tension_over_cohesion.lo, r.tension_over_cohesion.hi);
