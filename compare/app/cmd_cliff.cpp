@@ -28,6 +28,7 @@
 #include "demla/compare/run_progress.hpp"
 #include "demla/dem/scene_io.hpp"
 #include "demla/experiments/cliff.hpp"
+#include "demla/experiments/cliff_fronts.hpp"
 #include "demla/experiments/cliff_record.hpp"
 #include "demla/experiments/cliff_run.hpp"
 #include "demla/text/number.hpp"
@@ -97,14 +98,14 @@ void print_table(const CliffRecord& r) {
                 f.c_ini_kPa, f.c_ini_mu_N_per_m, f.vx_m_per_yr, f.vy_m_per_yr, f.vD_per_yr, f.delta_x_m, f.delta_y_m,
                 f.time_scale_C, f.erosion.c_str());
     for (const CliffFrontsEventEntry& e : f.events) {
-      std::printf("  event %d (%s) at %.4g yr: crest L/H = %.3f (surface %.3f), detached %.4f H^2 (%u discs, %.0f %% bonded, largest cluster "
+      std::printf("  event %d (%s) at %.4g yr: crest L/H = %s (surface %.3f), detached %.4f H^2 (%u discs, %.0f %% bonded, largest cluster "
                   "%.4f H^2), %u removed\n",
-                  e.index, e.kind.c_str(), e.time_yr, e.L_over_H, e.L_surface_over_H, e.detached_area_over_H2, e.moved_particles,
+                  e.index, e.kind.c_str(), e.time_yr, bonded_crest_text(e.L_over_H).c_str(), e.L_surface_over_H, e.detached_area_over_H2, e.moved_particles,
                   100.0 * e.bonded_fraction, e.largest_cluster_area_over_H2, e.removed_particles);
     }
     const CliffRetreatPointEntry* last = f.series.empty() ? nullptr : &f.series.back();
     std::printf("  weathering fronts: %s; %.4g yr reached%s, %zu events, %llu steps\n", f.stop_message.c_str(), f.time_yr,
-                last ? (", crest L/H " + text::significant(last->L_over_H, 4) + " (surface " +
+                last ? (", crest L/H " + bonded_crest_text(last->L_over_H) + " (surface " +
                         text::significant(last->L_surface_over_H, 4) + ") at the end").c_str()
                      : "",
                 f.events.size(), static_cast<unsigned long long>(f.dem_steps));

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "demla/compare/progress.hpp"
+#include "demla/experiments/cliff_fronts.hpp"
 
 namespace demla::compare {
 
@@ -126,10 +127,10 @@ void CliffProgress::fronts_event(const char* what, const dem::FrontsEvent& e, co
   if (std::string(what) == "onset") return;  // the line at rest says it all
   char line[400];
   std::snprintf(line, sizeof line,
-                "event %d at %.4g yr (onset step %llu, rest step %llu, %s): %s, crest L/H %.3f (surface %.3f), detached %.4f H^2 "
+                "event %d at %.4g yr (onset step %llu, rest step %llu, %s): %s, crest L/H %s (surface %.3f), detached %.4f H^2 "
                 "(%u discs, largest bonded cluster %.4f H^2), %u removed, %u left",
                 e.index, e.time_yr, static_cast<unsigned long long>(e.onset_step), static_cast<unsigned long long>(s.step),
-                e.rest_by.empty() ? "not at rest" : e.rest_by.c_str(), e.kind.c_str(), e.L_over_H, e.L_surface_over_H, e.detached_area_over_H2,
+                e.rest_by.empty() ? "not at rest" : e.rest_by.c_str(), e.kind.c_str(), dem::bonded_crest_text(e.L_over_H).c_str(), e.L_surface_over_H, e.detached_area_over_H2,
                 e.moved_particles, e.largest_cluster_area_over_H2, e.removed_particles, e.particles_at_rest);
   out_.line(line);
 }
@@ -142,8 +143,8 @@ void CliffProgress::fronts_series(const dem::RetreatPoint& p, const dem::State& 
   std::optional<double> eta;
   if (p.time_yr > 0.0 && max_years_ > p.time_yr) eta = elapsed * (max_years_ - p.time_yr) / p.time_yr;
   char line[240];
-  std::snprintf(line, sizeof line, "weathering fronts: %.4g of %.4g yr, crest L/H %.3f (surface %.3f) (step %llu), %s", p.time_yr,
-                max_years_, p.L_over_H, p.L_surface_over_H, static_cast<unsigned long long>(s.step), eta_text(eta).c_str());
+  std::snprintf(line, sizeof line, "weathering fronts: %.4g of %.4g yr, crest L/H %s (surface %.3f) (step %llu), %s", p.time_yr,
+                max_years_, dem::bonded_crest_text(p.L_over_H).c_str(), p.L_surface_over_H, static_cast<unsigned long long>(s.step), eta_text(eta).c_str());
   out_.in_place(line);
 }
 

@@ -367,3 +367,24 @@ TEST(CliffEvents, SurfaceCrestIsWhereTheTopSurfaceEnds) {
   for (int j = 0; j < 10; ++j) moved_before[index(kRows - 1, j)] = 1;
   EXPECT_DOUBLE_EQ(crest_x_m(crept, moved_before, g), kR + 2.0 * kR * 10);
 }
+
+// A weathered top layer keeps no bonded disc (the full scene a-vx05 from its 8th event): the
+// bonded crest is none (NaN) and an event's crest move is read on the surface's crest, so a
+// bonded block that slid off below that layer is still a wedge. With a bonded crest before and
+// after, the bonded crest's move decides, as before.
+TEST(CliffEvents, WithoutABondedCrestTheKindReadsTheSurfacesCrest) {
+  State s = holding_block();
+  for (std::uint32_t c = 0; c < s.contacts.size(); ++c) {
+    const std::uint32_t i = s.contacts.i[c], j = s.contacts.j[c];
+    if (i >= static_cast<std::uint32_t>(index(kRows - 1, 0)) || j >= static_cast<std::uint32_t>(index(kRows - 1, 0)))
+      s.contacts.bond[c] = static_cast<std::uint8_t>(BondState::broken_tension);  // the top row's bonds
+  }
+  EXPECT_TRUE(std::isnan(crest_x_m(s, {}, geometry())));
+  EXPECT_DOUBLE_EQ(surface_crest_x_m(s, geometry()), kR);  // the top row is still there
+  const double nan = std::nan("");
+  EXPECT_DOUBLE_EQ(fronts_crest_move_m(nan, nan, kR, kR + 10.0 * kStrip), 10.0 * kStrip);
+  EXPECT_DOUBLE_EQ(fronts_crest_move_m(kR, nan, kR, kR + 3.0 * kStrip), 3.0 * kStrip);
+  EXPECT_DOUBLE_EQ(fronts_crest_move_m(kR, kR + kStrip, kR, kR), kStrip);
+  const DetachedBonds b = detached_bonds(holding_block(), columns(10), 0.16);
+  EXPECT_EQ(fronts_event_kind(b, 20.0, 0.01, fronts_crest_move_m(nan, nan, kR, kR + 10.0 * kStrip), kStrip), "wedge");
+}

@@ -199,3 +199,11 @@ TEST(CliffFronts, ResumedFromARestStateGivesTheSameRun) {
   EXPECT_EQ(resumed.time_yr, y.result.time_yr);
   expect_same_state(resumed.final_state, y.result.final_state);
 }
+
+// The bonded crest once no bonded top disc is left (crest_x_m NaN, the record's null) reads
+// "none" in the progress and summary lines, not "nan"; a crest reads to three decimals.
+TEST(CliffFronts, ABondedCrestThatIsNoneReadsNone) {
+  EXPECT_EQ(bonded_crest_text(std::nan("")), "none");
+  EXPECT_EQ(bonded_crest_text(0.12345), "0.123");
+  EXPECT_EQ(bonded_crest_text(2.978), "2.978");
+}

@@ -230,4 +230,9 @@ std::string fronts_event_kind(const DetachedBonds& b, double height_m, double we
   return big && crest_move_m >= strip_m ? "wedge" : "scratch";
 }
 
+double fronts_crest_move_m(double bonded_before_m, double bonded_after_m, double surface_before_m, double surface_after_m) {
+  if (std::isfinite(bonded_before_m) && std::isfinite(bonded_after_m)) return bonded_after_m - bonded_before_m;
+  return surface_after_m - surface_before_m;
+}
+
 }  // namespace demla::dem

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -153,7 +154,9 @@ FrontsResult weather_fronts(const CliffSpec& spec, const Scene& prepared, const 
     e.bonded_fraction = db.bonded_fraction;
     e.largest_cluster_area_over_H2 = db.largest_cluster_area_m2 / (H * H);
     e.largest_cluster_discs = db.largest_cluster_discs;
-    e.kind = fronts_event_kind(db, H, F.wedge_min_area_over_H2, em.crest_x_m - crest_x_m(reference, moved_before, eg), eg.strip_m);
+    const double crest_move_m = fronts_crest_move_m(crest_x_m(reference, moved_before, eg), em.crest_x_m,
+                                                    surface_crest_x_m(reference, eg), surface_crest_x_m(x, eg));
+    e.kind = fronts_event_kind(db, H, F.wedge_min_area_over_H2, crest_move_m, eg.strip_m);
     {
       const ContactStore& C = x.contacts;
       for (std::uint32_t c = 0; c < C.size() && !C.bond.empty(); ++c) {
@@ -243,6 +246,13 @@ FrontsResult weather_fronts(const CliffSpec& spec, const Scene& prepared, const 
   out.final_state = std::move(s);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+std::string bonded_crest_text(double L_over_H) {
+  if (std::isnan(L_over_H)) return "none";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", L_over_H);
+  return b;
 }
 
 }  // namespace demla::dem

@@ -113,4 +113,10 @@ DetachedBonds detached_bonds(const State& onset, const std::vector<std::uint32_t
 std::string fronts_event_kind(const DetachedBonds& b, double height_m, double wedge_min_area_over_H2, double crest_move_m,
                               double strip_m);
 
+// The crest's move an event's kind is judged by (m, positive backwards): the bonded crest's
+// (crest_x_m) when it has one before and after the event, else the surface's
+// (surface_crest_x_m). A fully weathered top layer keeps no bonded top disc (crest_x_m NaN):
+// a bonded block that slides off below it moves the surface's crest alone.
+double fronts_crest_move_m(double bonded_before_m, double bonded_after_m, double surface_before_m, double surface_after_m);
+
 }  // namespace demla::dem

@@ -22,7 +22,8 @@
 //  3. each EVENT is measured on its rest profile against the state at the previous rest (the
 //     weathering's start for the first): crest L/H, detached area and mass (measure_event),
 //     and its kind (detached_bonds at the onset, the crest's move at rest: fronts_event_kind,
-//     scratch or wedge);
+//     scratch or wedge; the move is the bonded crest's, or the surface's once the bonded crest
+//     is none: fronts_crest_move_m);
 //  4. the RETREAT SERIES: (t, L/H of the crest, crest_x_m, and of the surface profile's crest,
 //     surface_crest_x_m: a cohesionless top layer that crept in place has left the first,
 //     not the second) at every rest and, between events,
@@ -50,7 +51,7 @@ struct FrontsEvent {
   double time_yr = 0.0;                // real time at the onset (= at rest: the weathering pauses)
   double onset_time_s = 0.0, rest_time_s = 0.0;  // simulated
   std::uint64_t onset_step = 0, rest_step = 0;
-  double L_over_H = 0.0;               // the crest on the rest profile (crest_x_m) - the original face, / H
+  double L_over_H = 0.0;               // the crest on the rest profile (crest_x_m) - the original face, / H; NaN: none
   double L_surface_over_H = 0.0;       // the surface profile's crest (surface_crest_x_m) at rest, the same way
   std::string kind;                    // "scratch", "wedge" or "none" (nothing moved)
   double detached_area_over_H2 = 0.0;  // bulk area of the moved discs / H^2 (measure_event)
@@ -71,7 +72,7 @@ struct FrontsEvent {
 
 struct RetreatPoint {
   double time_yr = 0.0;
-  double L_over_H = 0.0;               // crest_x_m (bonded, unmoved top discs)
+  double L_over_H = 0.0;               // crest_x_m (bonded, unmoved top discs); NaN: none
   double L_surface_over_H = 0.0;       // surface_crest_x_m
   std::uint64_t step = 0;
   bool operator==(const RetreatPoint&) const = default;
@@ -115,6 +116,11 @@ struct FrontsHooks {
 // before the min): the contact point's damage.
 double fronts_bond_c_mu_N_per_m(const CliffSpec& spec, const CliffDerived& d, const State& s, std::uint32_t contact,
                                 double t_yr);
+
+// The bonded crest's L/H (FrontsEvent, RetreatPoint::L_over_H) as the progress and summary
+// lines print it: three decimals, or "none" when no bonded top disc is left (NaN: crest_x_m
+// found none; the record writes null). The surface's crest is then the retreat.
+std::string bonded_crest_text(double L_over_H);
 
 // `prepared` is the scene of cliff_scene(spec) and a state after its last stage (or, with
 // `resume`, its rest state). Uses spec.fronts and spec.weathering (the onset, follow, erosion
