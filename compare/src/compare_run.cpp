@@ -367,10 +367,12 @@ std::string compare_summary_text(const json& report, const std::vector<GateOutco
     s += format("  LA: %s; %s\n", counted(lf["failures"].size(), "failure").c_str(), lf["stop"].get<std::string>().c_str());
     for (const json& p : report["fronts_pairs"]) {
       auto pc = [](const json& v) { return v.is_number() ? format("%+.1f %%", 100 * v.get<double>()) : std::string("-"); };
-      s += format("    wedge: DEM event %d at %.5g yr, L/H %.3f  vs  LA failure %d at %.5g yr, L/H %.3f  (time %s, L/H %s)\n",
+      s += format("    wedge: DEM event %d at %.5g yr, L/H %.3f  vs  LA failure %d at %.5g yr, L/H %.3f  (time %s, L/H %s; "
+                  "the surface's crest %.3f, %s)\n",
                   p["dem_index"].get<int>(), p["dem_time_yr"].get<double>(), p["dem_L_over_H"].get<double>(),
                   p["la_index"].get<int>(), p["la_time_yr"].get<double>(), p["la_L_over_H"].get<double>(),
-                  pc(p["time_error_rel"]).c_str(), pc(p["L_error_rel"]).c_str());
+                  pc(p["time_error_rel"]).c_str(), pc(p["L_error_rel"]).c_str(), p["dem_L_surface_over_H"].get<double>(),
+                  pc(p["L_surface_error_rel"]).c_str());
     }
     const json& r = report["fronts_rates"];
     if (r["dem_crest_retreat_m_per_yr"].is_number()) {

@@ -32,6 +32,10 @@ la::FrontsScene la_fronts_scene(const dem::CliffSpec& spec, double phi_deg, int 
   return s;
 }
 
+double wedge_crest_over_H(const dem::CliffFrontsEventEntry& e) {
+  return std::isfinite(e.L_over_H) ? e.L_over_H : e.L_surface_over_H;
+}
+
 std::vector<FrontsPair> pair_fronts_wedges(const std::vector<dem::CliffFrontsEventEntry>& dem,
                                            const la::TimedSequenceResult& la) {
   // Every (DEM wedge, LA failure) whose retreat spans overlap, then one to one by the largest
@@ -45,8 +49,9 @@ std::vector<FrontsPair> pair_fronts_wedges(const std::vector<dem::CliffFrontsEve
   double dem_before = 0.0;
   for (std::size_t d = 0; d < dem.size(); ++d) {
     const dem::CliffFrontsEventEntry& e = dem[d];
-    const double lo = std::min(dem_before, e.L_surface_over_H), hi = std::max(dem_before, e.L_surface_over_H);
-    dem_before = e.L_surface_over_H;
+    const double L = wedge_crest_over_H(e);
+    const double lo = std::min(dem_before, L), hi = std::max(dem_before, L);
+    dem_before = L;
     if (e.kind != "wedge") continue;
     double la_before = 0.0;
     for (std::size_t k = 0; k < la.failures.size(); ++k) {
@@ -64,8 +69,9 @@ std::vector<FrontsPair> pair_fronts_wedges(const std::vector<dem::CliffFrontsEve
     dem_used[x.d] = la_used[x.k] = true;
     const dem::CliffFrontsEventEntry& e = dem[x.d];
     const la::TimedFailure& f = la.failures[x.k];
-    out.push_back({e.index, f.index, e.time_yr, f.time_yr, rel(e.time_yr, f.time_yr), e.L_surface_over_H, f.L_over_H,
-                   rel(e.L_surface_over_H, f.L_over_H), x.overlap});
+    const double L = wedge_crest_over_H(e);
+    out.push_back({e.index, f.index, e.time_yr, f.time_yr, rel(e.time_yr, f.time_yr), L, f.L_over_H, rel(L, f.L_over_H),
+                   e.L_surface_over_H, rel(e.L_surface_over_H, f.L_over_H), x.overlap});
   }
   std::sort(out.begin(), out.end(), [](const FrontsPair& x, const FrontsPair& y) { return x.dem_index < y.dem_index; });
   return out;
@@ -118,7 +124,7 @@ json fronts_comparison_json(const dem::CliffSpec& spec, const dem::CliffFrontsEn
     events.push_back({{"index", e.index},
                       {"time_yr", e.time_yr},
                       {"kind", e.kind},
-                      {"L_over_H", e.L_over_H},
+                      {"L_over_H", or_null(e.L_over_H)},  // null: no bonded top disc left
                       {"L_surface_over_H", e.L_surface_over_H},
                       {"detached_area_over_H2", e.detached_area_over_H2},
                       {"bonded_fraction", e.bonded_fraction},
@@ -162,6 +168,8 @@ json fronts_comparison_json(const dem::CliffSpec& spec, const dem::CliffFrontsEn
                      {"dem_L_over_H", p.dem_L_over_H},
                      {"la_L_over_H", p.la_L_over_H},
                      {"L_error_rel", or_null(p.L_error_rel)},
+                     {"dem_L_surface_over_H", p.dem_L_surface_over_H},
+                     {"L_surface_error_rel", or_null(p.L_surface_error_rel)},
                      {"overlap_over_H", p.overlap_over_H}});
   out["fronts_pairs"] = pairs;
   const FrontsRate rate = dem_retreat_rate(dem.events, dem.series, H);

@@ -712,18 +712,21 @@ void fronts_section(const json& r, std::vector<Block>& doc) {
       g(at(f, "time_scale_C")) + ". DEM: " + count_of(at(d, "wedges"), "wedge") + ", " +
       count_of(at(d, "scratches"), "scratch event") + " to " + g(at(d, "time_yr")) + " yr (" +
       text_of(at(d, "stop_message")) + "). LA (phi " + g(at(la, "phi_deg")) + " deg): " + text_of(at(la, "stop")) +
-      ". Wedges are paired by the overlap of their crest retreat spans (the DEM's surface crest); errors are (DEM - LA) / LA."));
+      ". Wedges are paired by the overlap of their crest retreat spans (a DEM wedge's bonded crest, where the unmoved cliff "
+      "begins, or the surface's crest when no bonded top disc is left; the surface's crest beside it); errors are (DEM - LA) / LA."));
   Table p;
   p.caption = "Wedges: DEM events against LA failures";
   p.csv_name = "fronts_pairs.csv";
-  p.header = {"DEM event", "LA failure", "DEM t (yr)", "LA t (yr)", "time error", "DEM L/H", "LA L/H", "L/H error"};
+  p.header = {"DEM event", "LA failure", "DEM t (yr)", "LA t (yr)", "time error", "DEM L/H", "LA L/H", "L/H error",
+              "DEM L/H (surface)", "L/H error (surface)"};
   p.csv_header = {"dem_index", "la_index", "dem_time_yr", "la_time_yr", "time_error_rel", "dem_L_over_H", "la_L_over_H",
-                  "L_error_rel"};
+                  "L_error_rel", "dem_L_surface_over_H", "L_surface_error_rel"};
   for (const json& e : at(r, "fronts_pairs"))
     p.rows.push_back({text_cell(at(e, "dem_index")), text_cell(at(e, "la_index")), number_cell(at(e, "dem_time_yr"), general(5)),
                       number_cell(at(e, "la_time_yr"), general(5)), percent_cell(at(e, "time_error_rel")),
                       number_cell(at(e, "dem_L_over_H"), fixed(3)), number_cell(at(e, "la_L_over_H"), fixed(3)),
-                      percent_cell(at(e, "L_error_rel"))});
+                      percent_cell(at(e, "L_error_rel")), number_cell(at(e, "dem_L_surface_over_H"), fixed(3)),
+                      percent_cell(at(e, "L_surface_error_rel"))});
   if (p.rows.empty()) doc.push_back(paragraph("No DEM wedge event overlaps an LA failure's retreat span."));
   else {
     Block b;
@@ -743,19 +746,19 @@ void fronts_section(const json& r, std::vector<Block>& doc) {
   Table t;
   t.caption = "DEM events and LA failures in time";
   t.csv_name = "fronts_events.csv";
-  t.header = {"source", "index", "t (yr)", "kind", "L/H (surface crest for the DEM)", "detached or block (H^2)"};
-  t.csv_header = {"source", "index", "time_yr", "kind", "L_over_H", "area_over_H2"};
+  t.header = {"source", "index", "t (yr)", "kind", "L/H (surface crest for the DEM)", "DEM bonded crest L/H", "detached or block (H^2)"};
+  t.csv_header = {"source", "index", "time_yr", "kind", "L_over_H", "bonded_L_over_H", "area_over_H2"};
   for (const json& e : at(d, "events"))
     t.rows.push_back({plain("DEM"), text_cell(at(e, "index")), number_cell(at(e, "time_yr"), general(5)),
                       text_cell(at(e, "kind")), number_cell(at(e, "L_surface_over_H"), fixed(3)),
-                      number_cell(at(e, "detached_area_over_H2"), fixed(4))});
+                      number_cell(at(e, "L_over_H"), fixed(3)), number_cell(at(e, "detached_area_over_H2"), fixed(4))});
   for (const json& e : at(la, "failures"))
     t.rows.push_back({plain("LA"), text_cell(at(e, "index")), number_cell(at(e, "time_yr"), general(5)),
                       plain(at(e, "cascade").is_boolean() && at(e, "cascade").get<bool>() ? "cascade" : "wedge"),
-                      number_cell(at(e, "L_over_H"), fixed(3)), number_cell(at(e, "block_area_over_H2"), fixed(4))});
+                      number_cell(at(e, "L_over_H"), fixed(3)), absent(), number_cell(at(e, "block_area_over_H2"), fixed(4))});
   if (const json& c = at(la, "cohesionless_layer"); c.is_object())
     t.rows.push_back({plain("LA"), plain("-"), number_cell(at(c, "onset_time_yr"), general(5)), plain("cohesionless layer"),
-                      number_cell(at(c, "L_over_H"), fixed(3)), absent()});
+                      number_cell(at(c, "L_over_H"), fixed(3)), absent(), absent()});
   Block b;
   b.kind = Block::Kind::table;
   b.table = std::move(t);

@@ -65,6 +65,30 @@ TEST(FrontsCompare, WedgesPairOneToOneByTheOverlapOfTheirRetreatSpans) {
   EXPECT_TRUE(compare::pair_fronts_wedges(dem, la::TimedSequenceResult{}).empty());
 }
 
+// A wedge is measured where the unmoved cliff begins, its bonded crest, as a uniform failure
+// is: the full scene b-dy80's first wedge (bonded crest 0.394 H, its block still lying on the
+// top to 0.237 H, the surface's crest) against the LA's 0.434 H. Its spans and error are the
+// bonded crest's; the surface's stays beside it. Without a bonded crest (a weathered top
+// layer, NaN) the surface's crest is the wedge's.
+TEST(FrontsCompare, AWedgeIsMeasuredOnItsBondedCrest) {
+  dem::CliffFrontsEventEntry w = event(1, 4205.3, "wedge", 0.237);
+  w.L_over_H = 0.394;
+  la::TimedSequenceResult la;
+  la.failures = {la_failure(1, 4479.1, 0.434)};
+  const std::vector<compare::FrontsPair> p = compare::pair_fronts_wedges({w}, la);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_DOUBLE_EQ(p[0].dem_L_over_H, 0.394);
+  EXPECT_NEAR(p[0].L_error_rel, 0.394 / 0.434 - 1.0, 1e-12);
+  EXPECT_NEAR(p[0].overlap_over_H, 0.394, 1e-12);
+  EXPECT_DOUBLE_EQ(p[0].dem_L_surface_over_H, 0.237);
+  EXPECT_NEAR(p[0].L_surface_error_rel, 0.237 / 0.434 - 1.0, 1e-12);
+  w.L_over_H = std::nan("");
+  const std::vector<compare::FrontsPair> q = compare::pair_fronts_wedges({w}, la);
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_DOUBLE_EQ(q[0].dem_L_over_H, 0.237);
+  EXPECT_NEAR(q[0].L_error_rel, 0.237 / 0.434 - 1.0, 1e-12);
+}
+
 // A crest moving back at 0.65 m/yr between the first and the last event (and standing before
 // and after): the rate is 0.65 m/yr over the points inside that window only.
 TEST(FrontsCompare, ScratchRetreatRateIsTheLeastSquaresSlopeBetweenTheEvents) {

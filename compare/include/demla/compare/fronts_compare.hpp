@@ -9,9 +9,12 @@
 //  - WEDGES are paired by mechanism, as the uniform case's failures: a DEM wedge event with the
 //    LA failure whose span of crest retreat (from the crest before it to the crest after)
 //    overlaps its own, one to one, the largest overlaps first (none: unpaired; a small wedge
-//    inside a large LA span leaves it to the wedge that moved the crest as far). The DEM crest is the SURFACE's (L_surface_over_H:
-//    where the top surface ends; the bonded crest leaves the top once a cohesionless layer has
-//    crept, cliff_fronts.hpp). Errors are signed, (DEM - LA) / LA, in time and in L/H.
+//    inside a large LA span leaves it to the wedge that moved the crest as far). A wedge's crest
+//    is where the unmoved cliff begins, its BONDED crest (L_over_H), as a uniform failure's:
+//    the LA's block is what moved, and a block still lying on the top (no erosion) keeps the
+//    surface's crest forward. Without a bonded crest (NaN: a fully weathered top layer,
+//    cliff_fronts.hpp) the wedge's crest is the SURFACE's (L_surface_over_H), which is kept
+//    beside it in each pair. Errors are signed, (DEM - LA) / LA, in time and in L/H.
 //  - SCRATCH retreat is a rate: the least-squares slope of the surface crest's retreat (m)
 //    against time over the series points from the first event to the last one, beside the
 //    fronts' own speeds (vx, the face's front; vy) and the LA's ravelling rates when it has them
@@ -36,9 +39,12 @@ la::FrontsScene la_fronts_scene(const dem::CliffSpec& spec, double phi_deg, int 
 struct FrontsPair {
   int dem_index = 0, la_index = 0;
   double dem_time_yr = 0.0, la_time_yr = 0.0, time_error_rel = 0.0;
-  double dem_L_over_H = 0.0, la_L_over_H = 0.0, L_error_rel = 0.0;
+  double dem_L_over_H = 0.0, la_L_over_H = 0.0, L_error_rel = 0.0;  // the wedge's crest (header)
+  double dem_L_surface_over_H = 0.0, L_surface_error_rel = 0.0;    // the surface's crest, beside it
   double overlap_over_H = 0.0;  // of the two retreat spans
 };
+// The crest a DEM event is paired by: the bonded crest when it has one, else the surface's.
+double wedge_crest_over_H(const dem::CliffFrontsEventEntry& e);
 // The DEM wedges and LA failures paired by their retreat spans' overlap (header), by DEM index.
 std::vector<FrontsPair> pair_fronts_wedges(const std::vector<dem::CliffFrontsEventEntry>& dem,
                                            const la::TimedSequenceResult& la);
