@@ -462,6 +462,110 @@ bool error_lambda_figure(const fs::path& dir, const std::string& name, const nlo
   return render(dir, name, body, 900, 600, note);
 }
 
+FrontsFigureInput fronts_figure_input(const nlohmann::json& report) {
+  FrontsFigureInput in;
+  const nlohmann::json& d = report.contains("dem_fronts") ? report["dem_fronts"] : nlohmann::json();
+  const nlohmann::json& la = report.contains("la_fronts") ? report["la_fronts"] : nlohmann::json();
+  const nlohmann::json& sc = report.contains("scene") ? report["scene"] : nlohmann::json();
+  const double nan = std::nan("");
+  const auto num = [&](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : nan; };
+  in.title = (sc.is_object() && sc.contains("name") ? sc["name"].get<std::string>() + ": " : std::string()) +
+             "crest retreat against time, DEM and limit analysis";
+  if (d.is_object()) {
+    if (d.contains("series"))
+      for (const nlohmann::json& p : d["series"])
+        if (p.is_array() && p.size() == 3) in.dem_series.push_back({num(p[0]), num(p[1]), num(p[2])});
+    if (d.contains("events"))
+      for (const nlohmann::json& e : d["events"]) {
+        const std::string kind = e.value("kind", "");
+        // A wedge where it is paired: its bonded crest, else the surface's (fronts_compare.hpp).
+        const double bonded = number_or_nan(e, "L_over_H"), surface = number_or_nan(e, "L_surface_over_H");
+        in.dem_events.push_back({number_or_nan(e, "time_yr"), kind == "wedge" && std::isfinite(bonded) ? bonded : surface,
+                                 e.value("index", 0), kind});
+      }
+    in.max_time_yr = number_or_nan(d, "time_yr");
+  }
+  if (la.is_object()) {
+    if (la.contains("failures"))
+      for (const nlohmann::json& f : la["failures"])
+        in.la_failures.push_back({number_or_nan(f, "time_yr"), number_or_nan(f, "L_over_H"), f.value("index", 0),
+                                  f.value("cascade", false) ? "cascade" : "wedge"});
+    const nlohmann::json& c = la.contains("cohesionless_layer") ? la["cohesionless_layer"] : nlohmann::json();
+    const double H = number_or_nan(sc, "height_m");
+    if (c.is_object() && H > 0.0) {
+      in.layer_onset_yr = number_or_nan(c, "onset_time_yr");
+      in.layer_L_over_H = number_or_nan(c, "L_over_H");
+      in.layer_crest_rate_over_H_per_yr = number_or_nan(c, "crest_retreat_rate_m_per_yr") / H;
+    }
+    if (!(in.max_time_yr > 0.0)) in.max_time_yr = number_or_nan(la, "max_time_yr");
+  }
+  return in;
+}
+
+bool fronts_retreat_figure(const fs::path& dir, const std::string& name, const FrontsFigureInput& in, std::string* note) {
+  fs::create_directories(gnuplot_dir(dir));
+  if (in.dem_series.empty() && in.la_failures.empty()) {
+    remove_quietly(dir / (name + ".png"));
+    remove_quietly(dir / (name + ".svg"));
+    if (note) *note = "no DEM series and no LA failure: figure " + name + " not made";
+    return false;
+  }
+  const auto n = [](double v) { return std::isfinite(v) ? text::number(v) : std::string("NaN"); };
+  double top = 0.0;  // the y range: the largest retreat drawn, the ravelling line clipped to it
+  std::string series = "# time_yr L_surface_over_H L_over_H (bonded crest; NaN: none)\n";
+  for (const auto& p : in.dem_series) {
+    series += n(p[0]) + ' ' + n(p[1]) + ' ' + n(p[2]) + '\n';
+    for (int k = 1; k < 3; ++k)
+      if (std::isfinite(p[k]) && p[k] < 3.0) top = std::max(top, p[k]);  // a bonded crest at the back wall is not drawn to
+  }
+  dem::write_text_atomically(gnuplot_dir(dir) / (name + "_dem.dat"), series);
+  std::string events = "# time_yr L_over_H index kind (0 scratch, 1 wedge, 2 none)\n";
+  for (const FrontsEventPoint& e : in.dem_events) {
+    events += n(e.time_yr) + ' ' + n(e.L_over_H) + ' ' + std::to_string(e.index) + ' ' +
+              (e.kind == "scratch" ? "0" : e.kind == "wedge" ? "1" : "2") + '\n';
+    if (std::isfinite(e.L_over_H)) top = std::max(top, e.L_over_H);
+  }
+  dem::write_text_atomically(gnuplot_dir(dir) / (name + "_dem_events.dat"), events);
+  // The LA's staircase: 0 until its first failure, then each failure's crest.
+  std::string la = "# time_yr L_over_H index (a staircase from the original crest)\n0 0 0\n";
+  for (const FrontsEventPoint& f : in.la_failures) {
+    la += n(f.time_yr) + ' ' + n(f.L_over_H) + ' ' + std::to_string(f.index) + '\n';
+    if (std::isfinite(f.L_over_H)) top = std::max(top, f.L_over_H);
+  }
+  const bool layer = std::isfinite(in.layer_onset_yr) && std::isfinite(in.layer_crest_rate_over_H_per_yr);
+  const double horizon = in.max_time_yr > 0.0 ? in.max_time_yr : 0.0;
+  // The last crest holds to the layer's onset (the ravelling goes on from there), else the horizon.
+  const double hold_to = layer ? in.layer_onset_yr : horizon;
+  if (!in.la_failures.empty() && hold_to > in.la_failures.back().time_yr)
+    la += n(hold_to) + ' ' + n(in.la_failures.back().L_over_H) + " 0\n";
+  dem::write_text_atomically(gnuplot_dir(dir) / (name + "_la.dat"), la);
+  top = std::max(top, 0.1) * 1.25;
+  std::string ravel = "# time_yr L_over_H (the LA's ravelling of its cohesionless layer at the crest's rate)\n";
+  if (layer) {
+    const double L0 = std::isfinite(in.layer_L_over_H) ? in.layer_L_over_H : 0.0;
+    const double t_end = std::max(in.layer_onset_yr, horizon);
+    ravel += n(in.layer_onset_yr) + ' ' + n(L0) + '\n' + n(t_end) + ' ' +
+             n(L0 + in.layer_crest_rate_over_H_per_yr * (t_end - in.layer_onset_yr)) + '\n';
+  }
+  dem::write_text_atomically(gnuplot_dir(dir) / (name + "_la_ravelling.dat"), ravel);
+  std::string body = "set title " + gp_quote(in.title) +
+                     "\nset xlabel 'time (years)'\nset ylabel 'crest retreat L/H'\nset key top left\nset grid\n"
+                     "set datafile missing 'NaN'\nset xrange [0:" + (horizon > 0.0 ? n(horizon) : std::string("*")) +
+                     "]\nset yrange [0:" + n(top) + "]\n";
+  const std::string df = "'" + name + "_dem.dat'", ef = "'" + name + "_dem_events.dat'";
+  body += "plot " + df + " using 1:2 with steps lw 2 lc rgb '#1565c0' title 'DEM surface crest', \\\n";
+  body += "     " + df + " using 1:3 with steps dt 2 lc rgb 'gray40' title 'DEM bonded crest', \\\n";
+  body += "     " + ef + " using 1:($4==0?$2:1/0) with points pt 6 ps 1.3 lc rgb '#e65100' title 'DEM scratch event', \\\n";
+  body += "     " + ef + " using 1:($4==1?$2:1/0) with points pt 5 ps 1.5 lc rgb '#b71c1c' title 'DEM wedge (bonded crest)', \\\n";
+  body += "     '" + name + "_la.dat' using 1:2 with steps lw 2 lc rgb '#2e7d32' title 'LA failures (strong erosion)', \\\n";
+  body += "     '" + name + "_la.dat' using 1:($3>0?$2:1/0) with points pt 9 ps 1.6 lc rgb '#2e7d32' notitle";
+  if (layer)
+    body += ", \\\n     '" + name + "_la_ravelling.dat' using 1:2 with lines dt 3 lw 2 lc rgb '#2e7d32' title "
+            "'LA: ravelling of its cohesionless layer (vx + vy cot phi)'";
+  body += "\n";
+  return render(dir, name, body, 900, 600, note);
+}
+
 nlohmann::json make_report_figures(const fs::path& dir, const nlohmann::json& report) {
   nlohmann::json figures = nlohmann::json::array();
   const SequenceFigureInput seq = sequence_figure_input(report);
@@ -504,6 +608,23 @@ nlohmann::json make_report_figures(const fs::path& dir, const nlohmann::json& re
                          "Each packing's signed relative error of the DEM's first-failure c/(gamma H) against the "
                          "limit analysis, per lambda (log scale, finer to the right), and each lambda's mean with its "
                          "95 % Student-t interval; the title gives the trend's verdict (|error| on log10 lambda)."}};
+    if (!made) e["note"] = note;
+    figures.push_back(e);
+  }
+  if (report.contains("dem_fronts")) {
+    std::string note;
+    const FrontsFigureInput in = fronts_figure_input(report);
+    const bool made = fronts_retreat_figure(dir, "fronts_retreat", in, &note);
+    nlohmann::json e = {{"file", "fronts_retreat.png"},
+                        {"svg", "fronts_retreat.svg"},
+                        {"title", in.title + " (the paper's figure 31)"},
+                        {"caption",
+                         "The DEM's crest retreat L/H against time under the weathering fronts: the surface's crest "
+                         "(where the top surface ends) and the bonded crest (the front of the unmoved bonded top "
+                         "discs; none once the top layer is fully weathered), its events by kind (a wedge at its "
+                         "bonded crest, where it is paired). The limit analysis of the same fronts: its failures in "
+                         "time (strong erosion) and, when it ends on a cohesionless layer, that layer's ravelling "
+                         "from its onset at the crest's rate vx + vy cot(phi)."}};
     if (!made) e["note"] = note;
     figures.push_back(e);
   }

@@ -130,7 +130,11 @@ json fronts_comparison_json(const dem::CliffSpec& spec, const dem::CliffFrontsEn
                       {"bonded_fraction", e.bonded_fraction},
                       {"largest_cluster_area_over_H2", e.largest_cluster_area_over_H2}});
   }
+  // The retreat series (the paper's figure 31): (t yr, surface L/H, bonded L/H or null).
+  json series = json::array();
+  for (const dem::CliffRetreatPointEntry& p : dem.series) series.push_back({p.time_yr, p.L_surface_over_H, or_null(p.L_over_H)});
   out["dem_fronts"] = {{"events", events},
+                       {"series", series},
                        {"wedges", wedges},
                        {"scratches", scratches},
                        {"time_yr", dem.time_yr},

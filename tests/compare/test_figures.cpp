@@ -240,3 +240,49 @@ TEST(Figures, NothingToPlotIsNotAFigure) {
 }
 
 }  // namespace
+
+// Under the weathering fronts (the full scene b-dy80's figures, rounded): the DEM's series
+// with a bonded crest that is none (null) at the end, a wedge drawn at its bonded crest and a
+// scratch at the surface's; the LA's staircase from the original crest held to its
+// cohesionless layer's onset, then the layer's ravelling at the crest's rate (m/yr / H) to
+// the horizon. make_report_figures draws it for a report with dem_fronts.
+TEST(Figures, FrontsRetreatAgainstTimeWithTheBoundsFailuresAndRavelling) {
+  json r = json::object();
+  r["scene"] = {{"name", "b-dy80"}, {"height_m", 40.0}};
+  r["dem_fronts"] = {{"time_yr", 15000.0},
+                     {"series", json::array({json::array({0.0, 0.0, 0.0}), json::array({4205.0, 0.237, 0.394}),
+                                             json::array({12000.0, 0.59, nullptr})})},
+                     {"events", json::array({json{{"index", 1}, {"time_yr", 4205.0}, {"kind", "wedge"}, {"L_over_H", 0.394}, {"L_surface_over_H", 0.237}},
+                                             json{{"index", 2}, {"time_yr", 7882.0}, {"kind", "scratch"}, {"L_over_H", nullptr}, {"L_surface_over_H", 0.391}}})}};
+  r["la_fronts"] = {{"max_time_yr", 15000.0},
+                    {"failures", json::array({json{{"index", 1}, {"time_yr", 4479.0}, {"L_over_H", 0.434}, {"cascade", false}},
+                                              json{{"index", 2}, {"time_yr", 8914.0}, {"L_over_H", 0.669}, {"cascade", false}}})},
+                    {"cohesionless_layer", {{"onset_time_yr", 10542.0}, {"L_over_H", 0.669}, {"crest_retreat_rate_m_per_yr", 0.04}}}};
+  const FrontsFigureInput in = fronts_figure_input(r);
+  ASSERT_EQ(in.dem_series.size(), 3u);
+  EXPECT_TRUE(std::isnan(in.dem_series[2][2]));
+  ASSERT_EQ(in.dem_events.size(), 2u);
+  EXPECT_DOUBLE_EQ(in.dem_events[0].L_over_H, 0.394);  // the wedge at its bonded crest
+  EXPECT_DOUBLE_EQ(in.dem_events[1].L_over_H, 0.391);  // the scratch at the surface's
+  ASSERT_EQ(in.la_failures.size(), 2u);
+  EXPECT_DOUBLE_EQ(in.layer_crest_rate_over_H_per_yr, 0.001);
+  EXPECT_DOUBLE_EQ(in.max_time_yr, 15000.0);
+  const fs::path dir = demla::test::scratch_dir("figures", "fronts");
+  std::string note;
+  fronts_retreat_figure(dir, "fronts_retreat", in, &note);
+  const std::string dem = slurp(dir / "gnuplot" / "fronts_retreat_dem.dat");
+  EXPECT_NE(dem.find("\n12000 0.59 NaN\n"), std::string::npos) << dem;
+  const std::string ev = slurp(dir / "gnuplot" / "fronts_retreat_dem_events.dat");
+  EXPECT_NE(ev.find("\n4205 0.394 1 1\n7882 0.391 2 0\n"), std::string::npos) << ev;
+  const std::string la = slurp(dir / "gnuplot" / "fronts_retreat_la.dat");
+  EXPECT_NE(la.find("\n0 0 0\n4479 0.434 1\n8914 0.669 2\n10542 0.669 0\n"), std::string::npos) << la;
+  const std::string rv = slurp(dir / "gnuplot" / "fronts_retreat_la_ravelling.dat");
+  const std::size_t end = rv.find("\n10542 0.669\n15000 ");
+  ASSERT_NE(end, std::string::npos) << rv;
+  EXPECT_NEAR(std::stod(rv.substr(end + 19)), 0.669 + 0.001 * 4458.0, 1e-12) << rv;
+  const json figs = make_report_figures(dir, r);
+  ASSERT_EQ(figs.size(), 1u);
+  EXPECT_EQ(figs[0]["file"], "fronts_retreat.png");
+  if (!find_program("gnuplot")) GTEST_SKIP() << "gnuplot not installed (Debian gnuplot-nox)";
+  EXPECT_TRUE(png_and_svg(dir, "fronts_retreat")) << note;
+}

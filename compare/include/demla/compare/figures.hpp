@@ -7,6 +7,7 @@
 // and NAME.svg are removed, and again when gnuplot is missing or fails, so no stale figure of
 // an earlier run survives; the reason goes to *note (when given) and the data and scripts stay
 // for a rerun by hand (`gnuplot NAME_render.gp` in dir/gnuplot).
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <limits>
@@ -93,9 +94,35 @@ bool error_time_figure(const std::filesystem::path& dir, const std::string& name
 bool error_lambda_figure(const std::filesystem::path& dir, const std::string& name, const nlohmann::json& ladder,
                          std::string* note = nullptr);
 
+// Under the weathering fronts: the crest retreat against time of the DEM (its series: the
+// surface's crest and the bonded crest, NaN where it has none; its events by kind, a wedge at
+// its bonded crest as it is paired) against the LA's failures in time (a staircase from the
+// original crest) and, when the bound ends on a cohesionless layer, its ravelling from the
+// layer's onset at the crest's rate (the paper's figure 31, with the bound beside it).
+struct FrontsEventPoint {
+  double time_yr = 0.0, L_over_H = 0.0;
+  int index = 0;
+  std::string kind;  // DEM: "scratch", "wedge", "none"; LA: "wedge" or "cascade"
+};
+struct FrontsFigureInput {
+  std::string title;
+  std::vector<std::array<double, 3>> dem_series;  // (t yr, surface L/H, bonded L/H or NaN)
+  std::vector<FrontsEventPoint> dem_events, la_failures;
+  double layer_onset_yr = std::numeric_limits<double>::quiet_NaN();  // the LA's cohesionless layer
+  double layer_L_over_H = std::numeric_limits<double>::quiet_NaN();
+  double layer_crest_rate_over_H_per_yr = std::numeric_limits<double>::quiet_NaN();
+  double max_time_yr = 0.0;  // the horizon (the DEM's time reached, or the LA's)
+};
+// From report.json's dem_fronts (events, series, time_yr), la_fronts (failures,
+// cohesionless_layer, max_time_yr) and scene.height_m; empty series and events without them.
+FrontsFigureInput fronts_figure_input(const nlohmann::json& report);
+bool fronts_retreat_figure(const std::filesystem::path& dir, const std::string& name, const FrontsFigureInput& input,
+                           std::string* note = nullptr);
+
 // Makes the figures report.json has the data for (sequence.png/svg when LA or DEM failures
 // are present, error_time.png/svg when the ladder is, error_lambda.png/svg when its by_lambda
-// has a lambda with two packings or more) in dir, and returns the entries for
+// has a lambda with two packings or more, fronts_retreat.png/svg under the weathering fronts)
+// in dir, and returns the entries for
 // report["figures"]: {"file", "svg", "title", "caption"} and, when a figure could not be made,
 // "note" with the reason (write_report then says the file is missing and why).
 nlohmann::json make_report_figures(const std::filesystem::path& dir, const nlohmann::json& report);
