@@ -511,12 +511,13 @@ bool fronts_retreat_figure(const fs::path& dir, const std::string& name, const F
     return false;
   }
   const auto n = [](double v) { return std::isfinite(v) ? text::number(v) : std::string("NaN"); };
-  double top = 0.0;  // the y range: the largest retreat drawn, the ravelling line clipped to it
+  // The y range: the surface's crest, the events and the LA's failures (a bonded crest that
+  // jumped to the back wall, and the ravelling line, are clipped to it).
+  double top = 0.0;
   std::string series = "# time_yr L_surface_over_H L_over_H (bonded crest; NaN: none)\n";
   for (const auto& p : in.dem_series) {
     series += n(p[0]) + ' ' + n(p[1]) + ' ' + n(p[2]) + '\n';
-    for (int k = 1; k < 3; ++k)
-      if (std::isfinite(p[k]) && p[k] < 3.0) top = std::max(top, p[k]);  // a bonded crest at the back wall is not drawn to
+    if (std::isfinite(p[1])) top = std::max(top, p[1]);
   }
   dem::write_text_atomically(gnuplot_dir(dir) / (name + "_dem.dat"), series);
   std::string events = "# time_yr L_over_H index kind (0 scratch, 1 wedge, 2 none)\n";
