@@ -74,11 +74,16 @@ EOF
 row_same() {
   python3 - "$out/$1/cliff.json" "$out/$2/cliff.json" <<'EOF'
 import json, sys
-def key(p):
-    j = json.load(open(p))
-    fs = [{k: v for k, v in f.items() if not k.startswith('wall_time')} for f in j.get('failures', [])]
+# Each failure's fields that both records have (a newer record adds fields, e.g. kind_rule),
+# wall times aside; the stage steps; the weathering's steps.
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+def key(j, other):
+    fa = j.get('failures', [])
+    fo = other.get('failures', [])
+    fs = [{k: v for k, v in f.items() if not k.startswith('wall_time') and (i >= len(fo) or k in fo[i])}
+          for i, f in enumerate(fa)]
     return fs, [s.get('steps') for s in j['stages']], j.get('weathering', {}).get('dem_steps')
-print('yes' if key(sys.argv[1]) == key(sys.argv[2]) else 'NO')
+print('yes' if key(a, b) == key(b, a) else 'NO')
 EOF
 }
 for sc in $scenes; do
