@@ -122,6 +122,27 @@ fs::path run_dir(const fs::path& cache, const RunSpec& r) {
   return cache / (r.scene.stem().string() + "-" + run_key(r).substr(0, 16));
 }
 
+fs::path cached_run_dir(const fs::path& cache, const RunSpec& r, const std::optional<std::vector<std::string>>& legacy_set,
+                        std::string* note) {
+  const fs::path dir = run_dir(cache, r);
+  std::error_code ec;
+  if (fs::exists(dir, ec) || fs::is_symlink(dir, ec)) return dir;
+  std::vector<RunSpec> older = {r};
+  if (legacy_set) {
+    older.push_back(r);
+    older.back().set = *legacy_set;
+  }
+  for (const RunSpec& o : older) {
+    const fs::path old = cache / (o.scene.stem().string() + "-" + legacy_run_key(o).substr(0, 16));
+    if (old == dir || !fs::is_directory(old, ec)) continue;
+    fs::create_directory_symlink(old.filename(), dir, ec);
+    if (ec) return dir;  // the run is then made afresh under the new key
+    if (note) *note = "run " + dir.filename().string() + " is the run cached as " + old.filename().string() + " (its key before 2026-12-25): linked";
+    return dir;
+  }
+  return dir;
+}
+
 std::span<const char* const> compare_output_files() { return kFiles; }
 
 void remove_earlier_figures(const fs::path& out) {
@@ -241,6 +262,7 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
     const dem::CliffSpec base = load_run_spec(run);
     LadderOptions lo;
     lo.lambdas = {base.lambda};
+    lo.lambda_override = false;  // packing 1 is the run itself
     lo.settings_rungs = false;
     lo.seeds = o.packings;
     lo.first_seed = base.seed;
@@ -260,7 +282,9 @@ CompareResult run_compare(const CompareRequest& o, const CompareInputs& in, cons
     } catch (const dem::SceneFileError& e) {
       throw CompareInputError(r.name + ": " + e.what());
     }
-    const fs::path dir = given_run.empty() ? run_dir(cache, r.run) : given_run;
+    std::string moved;
+    const fs::path dir = given_run.empty() ? cached_run_dir(cache, r.run, r.legacy_set, &moved) : given_run;
+    if (!moved.empty()) say(hooks, "demla compare: " + moved);
     jobs.push_back(cliff_job(o.exe, r.run, dir, r.name));
   }
   if (!o.emit_jobs.empty()) {

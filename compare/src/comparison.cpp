@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <map>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -71,18 +72,45 @@ class WeatheringFiles {
 
 dem::CliffSpec load_run_spec(const RunSpec& run) { return dem::load_cliff_spec(run.scene, run.set); }
 
-std::string run_key(const RunSpec& run) {
-  // Every input that changes the numbers, one per line; the revision of what the weathering
-  // does first (/2: the follow to rest has its quiet phase, so rests, and the failures after
-  // them, differ from /1's: a run cached by /1 is not reused; /3: each event is measured on its
-  // rest profile and told apart, which a /2 record lacks).
+namespace {
+// Every input that changes the numbers, one per line, with these overrides; the revision of
+// what the weathering does first (/2: the follow to rest has its quiet phase, so rests, and
+// the failures after them, differ from /1's: a run cached by /1 is not reused; /3: each event
+// is measured on its rest profile and told apart, which a /2 record lacks).
+std::string key_of(const RunSpec& run, const std::vector<std::string>& set) {
   std::string text = "demla.cliff-run/3\n" + read_file(run.scene) + "\n";
   const dem::CliffSpec spec = load_run_spec(run);
   if (spec.calibration_source != "paper") text += "calibration:" + read_file(spec.calibration_source) + "\n";
-  for (const std::string& s : run.set) text += "set:" + s + "\n";
+  for (const std::string& s : set) text += "set:" + s + "\n";
   text += "failures:" + (run.failures ? std::to_string(*run.failures) : std::string("file")) + "\n";
   return content_hash(text);
 }
+std::string trimmed(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
+  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+}
+}  // namespace
+
+std::vector<std::string> normalized_overrides(const std::vector<std::string>& set) {
+  std::map<std::string, std::string> by_key;  // ordered by key
+  std::vector<std::string> other;
+  for (const std::string& s : set) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) {
+      other.push_back(s);
+      continue;
+    }
+    by_key[trimmed(s.substr(0, eq))] = s;  // the last given wins, as load_cliff_spec applies them
+  }
+  std::vector<std::string> out;
+  for (const auto& [key, text] : by_key) out.push_back(text);
+  out.insert(out.end(), other.begin(), other.end());
+  return out;
+}
+
+std::string run_key(const RunSpec& run) { return key_of(run, normalized_overrides(run.set)); }
+
+std::string legacy_run_key(const RunSpec& run) { return key_of(run, run.set); }
 
 Job cliff_job(const std::string& exe, const RunSpec& run, const fs::path& run_dir, const std::string& id) {
   Job j;

@@ -28,11 +28,18 @@ std::vector<Rung> ladder_rungs(const RunSpec& base, const LadderOptions& options
       r.lambda = lambda;
       r.name = "lambda-" + text::significant(lambda);
       r.run = base;
-      r.run.set.push_back("cliff.lambda=" + text::significant(lambda));
+      const std::string lambda_set = "cliff.lambda=" + text::significant(lambda);
+      if (options.lambda_override) {
+        r.run.set.push_back(lambda_set);
+      } else {
+        r.legacy_set = base.set;  // before 2026-12-25 a packing's rung named its lambda too
+        r.legacy_set->push_back(lambda_set);
+      }
       if (k > 0) {
         const std::uint64_t seed = options.first_seed + static_cast<std::uint64_t>(k);
         r.name += "-seed-" + std::to_string(seed);
         r.run.set.push_back("cliff.seed=" + std::to_string(seed));
+        if (r.legacy_set) r.legacy_set->push_back("cliff.seed=" + std::to_string(seed));
         r.settings["cliff.seed"] = seed;
       }
       rungs.push_back(r);

@@ -99,6 +99,37 @@ TEST(CompareRun, RunFolderIsNamedBySceneAndKeyAndLambdaIsAnOverride) {
             fs::path("cache") / ("cliff-uniform-small-" + demla::compare::run_key(r).substr(0, 16)));
 }
 
+// A cache written before the keys were normalised keeps a packing's run under the key of
+// its overrides as given (cliff.lambda twice). The run is found there: its folder under the
+// new key becomes a link to the old one (whose files name their own paths), with a note; the
+// second look finds the link and says nothing. No old folder: the new path, nothing made.
+TEST(CompareRun, ARunCachedUnderItsOlderKeyIsFoundThere) {
+  const fs::path cache = demla::test::scratch_dir("compare_run", "legacy");
+  fs::remove_all(cache);
+  CompareRequest rq = small_request("out");
+  rq.lambda = 200.0;
+  demla::compare::RunSpec r = demla::compare::base_run(rq);
+  const std::vector<std::string> legacy = {"cliff.lambda=200", "cliff.lambda=200"};
+  demla::compare::RunSpec old = r;
+  old.set = legacy;
+  const fs::path old_dir = cache / ("cliff-uniform-small-" + demla::compare::legacy_run_key(old).substr(0, 16));
+  ASSERT_NE(old_dir, demla::compare::run_dir(cache, r));
+  std::string note;
+  EXPECT_EQ(demla::compare::cached_run_dir(cache, r, legacy, &note), demla::compare::run_dir(cache, r));
+  EXPECT_EQ(note, "");
+  EXPECT_FALSE(fs::exists(demla::compare::run_dir(cache, r)));
+  fs::create_directories(old_dir);
+  demla::test::write_file(old_dir / "cliff.json", "{}");
+  const fs::path dir = demla::compare::cached_run_dir(cache, r, legacy, &note);
+  EXPECT_EQ(dir, demla::compare::run_dir(cache, r));
+  EXPECT_TRUE(fs::is_symlink(dir));
+  EXPECT_TRUE(fs::exists(dir / "cliff.json"));
+  EXPECT_NE(note.find(old_dir.filename().string()), std::string::npos) << note;
+  note.clear();
+  EXPECT_EQ(demla::compare::cached_run_dir(cache, r, legacy, &note), dir);
+  EXPECT_EQ(note, "");
+}
+
 TEST(CompareRun, EmittedJobsAreTheRungsRunsAndNothingRuns) {
   const fs::path out = demla::test::scratch_dir("compare_run", "emit");
   CompareRequest rq = small_request(out);

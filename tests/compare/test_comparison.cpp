@@ -84,6 +84,35 @@ TEST(Comparison, RunKeyFollowsTheInputsThatChangeTheNumbers) {
   EXPECT_NE(run_key(a), run_key(e));
 }
 
+// The key reads the overrides as load_cliff_spec applies them: one per key, the last given,
+// in key order. So a key given twice (a packing's rung added --lambda's cliff.lambda again)
+// or two keys in another order make the same run and the same key. The key before that
+// (legacy_run_key, where older caches keep their runs) hashed them as given; for a run
+// without a repeated key in key order both are the same.
+TEST(Comparison, RunKeyReadsEachOverriddenKeyOnceAsTheRunDoes) {
+  RunSpec a;
+  a.scene = kSmall;
+  a.set = {"cliff.lambda=300"};
+  RunSpec twice = a;
+  twice.set = {"cliff.lambda=300", "cliff.lambda=300"};
+  EXPECT_EQ(run_key(a), run_key(twice));
+  RunSpec last = a;
+  last.set = {"cliff.lambda=250", "cliff.lambda=300"};
+  EXPECT_EQ(run_key(a), run_key(last));
+  RunSpec two = a;
+  two.set = {"cliff.lambda=300", "cliff.seed=2"};
+  RunSpec swapped = a;
+  swapped.set = {"cliff.seed=2", "cliff.lambda=300"};
+  EXPECT_EQ(run_key(two), run_key(swapped));
+  EXPECT_NE(run_key(a), run_key(two));
+  EXPECT_EQ(normalized_overrides({"cliff.seed=2", " cliff.lambda = 300", "cliff.seed=3"}),
+            (std::vector<std::string>{" cliff.lambda = 300", "cliff.seed=3"}));
+  EXPECT_EQ(legacy_run_key(a), run_key(a));
+  EXPECT_EQ(legacy_run_key(two), run_key(two));
+  EXPECT_NE(legacy_run_key(twice), run_key(twice));
+  EXPECT_NE(legacy_run_key(swapped), legacy_run_key(two));
+}
+
 TEST(Comparison, CliffJobRunsDemlaCliffIntoTheRunFolder) {
   RunSpec r;
   r.scene = kSmall;

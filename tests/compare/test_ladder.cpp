@@ -34,6 +34,34 @@ TEST(Ladder, RungsAreTheLambdasThenTheSettingsAtTheCoarsest) {
   EXPECT_THROW(ladder_rungs(base, o), std::invalid_argument);
 }
 
+// The packings of one run (`demla compare --packings N`): the run's own lambda, so packing 1
+// is the run itself (the same overrides, the same cache key as `demla compare` alone) and
+// packing k adds its seed. Each rung keeps the overrides an older demla gave it (a
+// cliff.lambda of its own), under whose key an older cache holds it.
+TEST(Ladder, PackingOneIsTheRunItself) {
+  RunSpec base;
+  base.scene = "s.toml";
+  base.set = {"cliff.lambda=100"};
+  LadderOptions o;
+  o.lambdas = {100.0};
+  o.settings_rungs = false;
+  o.seeds = 3;
+  o.first_seed = 1;
+  o.lambda_override = false;
+  const std::vector<Rung> r = ladder_rungs(base, o);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0].run.set, base.set);
+  EXPECT_EQ(r[1].run.set, (std::vector<std::string>{"cliff.lambda=100", "cliff.seed=2"}));
+  ASSERT_TRUE(r[0].legacy_set.has_value());
+  EXPECT_EQ(*r[0].legacy_set, (std::vector<std::string>{"cliff.lambda=100", "cliff.lambda=100"}));
+  EXPECT_EQ(*r[2].legacy_set, (std::vector<std::string>{"cliff.lambda=100", "cliff.lambda=100", "cliff.seed=3"}));
+  // The ladder's rungs name their lambda, as before, and have no other key to be found under.
+  o.lambda_override = true;
+  const std::vector<Rung> l = ladder_rungs(base, o);
+  EXPECT_EQ(l[0].run.set, (std::vector<std::string>{"cliff.lambda=100", "cliff.lambda=100"}));
+  EXPECT_FALSE(l[0].legacy_set.has_value());
+}
+
 TEST(Ladder, RowHoldsTheErrorsAgainstTheLaSequence) {
   const json report = {{"scene", {{"particles", 1894}}},
                        {"dem", {{"wall_time_s", 61.0}, {"failures", json::array({1, 2})}}},

@@ -93,6 +93,12 @@ CompareInputs check_compare_inputs(const CompareRequest& request);
 RunSpec base_run(const CompareRequest& request);
 // A run's folder in a cache: <cache>/<scene stem>-<first 16 digits of run_key>.
 std::filesystem::path run_dir(const std::filesystem::path& cache, const RunSpec& run);
+// The folder compare uses for a run: run_dir; when it is missing and a cache written before
+// 2026-12-25 keeps the run under its older key (legacy_run_key of the overrides as given, or of
+// `legacy_set`: those an older demla gave the rung), that folder under the new name, as a
+// link to the old one (its files name their own paths), saying so in *note.
+std::filesystem::path cached_run_dir(const std::filesystem::path& cache, const RunSpec& run,
+                                     const std::optional<std::vector<std::string>>& legacy_set, std::string* note);
 
 // The files of the report folder a compare writes (a caller removes them first).
 std::span<const char* const> compare_output_files();

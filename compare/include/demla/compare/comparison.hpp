@@ -42,9 +42,17 @@ struct RunSpec {
 dem::CliffSpec load_run_spec(const RunSpec& run);
 
 // The cache key of a run: content_hash over the cliff file's text, the calibration file's
-// text (when the cliff reads one), the overrides and the failure count (not the thread count:
+// text (when the cliff reads one), the overrides (normalized_overrides) and the failure count (not the thread count:
 // results are the same for any). Two runs with the same key give the same numbers.
 std::string run_key(const RunSpec& run);
+// The overrides as run_key reads them: one per KEY (the last given, as load_cliff_spec applies
+// them), in KEY order (the key trimmed of blanks; each entry's text as given); an entry without
+// '=' is kept as it is, after them. Two runs given the same keys with the same values, in any
+// order or repeated, are the same run and have the same key.
+std::vector<std::string> normalized_overrides(const std::vector<std::string>& set);
+// The key before 2026-12-25, of the overrides as given (repeated and in their order): where a
+// cache written before then keeps a run (compare looks there when the key's folder is missing).
+std::string legacy_run_key(const RunSpec& run);
 
 // The job of a run: `EXE cliff SCENE --out DIR --json --no-figures --resume --threads T
 // [--failures N] [--set KEY=VALUE ...]`, result DIR/cliff.json (written atomically).

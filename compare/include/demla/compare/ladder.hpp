@@ -7,6 +7,7 @@
 // its DEM against the pure limit-analysis sequence; the Pareto front (no other rung both
 // faster and more accurate) is marked.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ struct Rung {
   RunSpec run;         // the base run with this rung's overrides appended
   double lambda = 0.0;
   nlohmann::json settings = nlohmann::json::object();  // the overrides as {key: value}
+  // The overrides an older demla gave this rung, when they differ (a packing's rung named its
+  // lambda again): an older cache holds its run under their key (legacy_run_key).
+  std::optional<std::vector<std::string>> legacy_set;
 };
 
 struct LadderOptions {
@@ -28,6 +32,9 @@ struct LadderOptions {
   bool settings_rungs = true;  // also vary the settings at the coarsest lambda
   int seeds = 1;               // packings per lambda, >= 1: the file's seed, then first_seed + 1, ...
   std::uint64_t first_seed = 1;  // the file's cliff.seed
+  // Each rung sets cliff.lambda (the ladder); false: the rungs keep the base run's own lambda
+  // (the packings of one run, lambdas = {its lambda}: packing 1 is the run itself).
+  bool lambda_override = true;
 };
 
 // The rungs: per lambda, `seeds` packings at the file's settings (the file's seed, named
