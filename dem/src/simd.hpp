@@ -32,6 +32,9 @@ inline V2 std_max(V2 a, V2 b) { return V2(_mm_max_pd(b.v, a.v)); }
 // std::min(a, b) = b < a ? b : a; minpd(x, y) = x < y ? x : y, so minpd(b, a).
 inline V2 std_min(V2 a, V2 b) { return V2(_mm_min_pd(b.v, a.v)); }
 
+// Lane by lane mask ? a : b (mask all ones or all zeros per lane: the bits of a or of b).
+inline V2 select(__m128d mask, V2 a, V2 b) { return V2(_mm_or_pd(_mm_and_pd(mask, a.v), _mm_andnot_pd(mask, b.v))); }
+
 // {p[k0], p[k1]} (an indexed pair) and {p[k], p[k + 1]} (a contiguous pair).
 inline V2 lanes(const double* p, std::uint32_t k0, std::uint32_t k1) { return V2(_mm_loadh_pd(_mm_load_sd(p + k0), p + k1)); }
 inline V2 load2(const double* p) { return V2(_mm_loadu_pd(p)); }

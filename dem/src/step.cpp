@@ -451,26 +451,37 @@ struct ContactKernel {
     const V2 f_s = std_min(std_max(load2(fs + c) - V2(law.ks_N_per_m) * g.du_t, -lim), lim);
     store_pair(c, g, f_n, f_s);
   }
-  // Two intact DF bonds (laws::DuctileFragile::bonded lane by lane). Returns false, having
-  // stored nothing, when either lane breaks in tension: the caller evaluates both one by one
-  // (operator()), which breaks and flags the bond. Otherwise the shear limit: where |fs| > lim,
-  // fs = copysign(lim, fs), written as min(max(fs, -lim), lim): the same bits, since a bond
-  // that is not too tense has lim = fn mu + c_mu >= +0 (fn mu >= -c_mu rounds to a sum >= +0;
-  // c_mu = 0 needs fn >= 0), and NaN passes through both unchanged.
-  bool bonded_pair_df(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1) const {
+  // Two contacts of the DF law in any bond states: an intact bond's lane runs its bond law
+  // (laws::DuctileFragile::bonded), any other lane the slip law, chosen per lane by a mask, so
+  // each lane performs exactly its law's operations (the same bits as operator()). Returns
+  // false, having stored nothing, when an intact lane breaks in tension: the caller evaluates
+  // it one by one (operator()), which breaks and flags the bond. Otherwise the shear limit:
+  // where |fs| > lim, fs = copysign(lim, fs), written as min(max(fs, -lim), lim): the same
+  // bits, since a bond that is not too tense has lim = fn mu + c_mu >= +0 (fn mu >= -c_mu
+  // rounds to a sum >= +0; c_mu = 0 needs fn >= 0), and NaN passes through both unchanged.
+  // A pair of mixed states (an intact bond beside a contact without one) was two scalar
+  // evaluations behind a branch that the contact order makes unpredictable.
+  bool pair_df(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1, bool bonded0,
+               bool bonded1) const {
     using namespace detail::simd;
     const PairGeom g = pair_geom(i0, j0, i1, j1);
-    // bond_trial: fn = kn overlap, fs -= ks du_t.
-    const V2 f_n = V2(law.kn_N_per_m) * g.overlap;
+    const __m128d bonded = _mm_castsi128_pd(_mm_set_epi64x(bonded1 ? -1 : 0, bonded0 ? -1 : 0));
+    // The trial shear force, the same in both laws (bond_trial; slip_law).
     const V2 f_t = load2(fs + c) - V2(law.ks_N_per_m) * g.du_t;
+    // The bond law: fn = kn overlap; too_tense: c_mu > 0 ? fn mu < -c_mu : fn < 0.
+    const V2 fn_bond = V2(law.kn_N_per_m) * g.overlap;
     const V2 cm = load2(coh + c);
-    // too_tense: c_mu > 0 ? fn mu < -c_mu : fn < 0.
     const __m128d pos = _mm_cmpgt_pd(cm.v, _mm_setzero_pd());
-    const __m128d t_c = _mm_cmplt_pd((f_n * V2(law.mu)).v, (-cm).v);
-    const __m128d t_0 = _mm_cmplt_pd(f_n.v, _mm_setzero_pd());
-    const __m128d tense = _mm_or_pd(_mm_and_pd(pos, t_c), _mm_andnot_pd(pos, t_0));
+    const __m128d t_c = _mm_cmplt_pd((fn_bond * V2(law.mu)).v, (-cm).v);
+    const __m128d t_0 = _mm_cmplt_pd(fn_bond.v, _mm_setzero_pd());
+    const __m128d tense = _mm_and_pd(bonded, _mm_or_pd(_mm_and_pd(pos, t_c), _mm_andnot_pd(pos, t_0)));
     if (_mm_movemask_pd(tense) != 0) return false;
-    const V2 lim = f_n * V2(law.mu) + cm;  // shear_limit
+    const V2 lim_bond = fn_bond * V2(law.mu) + cm;  // shear_limit
+    // The slip law: fn = kn (o + |o|) / 2, lim = mu fn.
+    const V2 fn_slip = V2(law.kn_N_per_m) * (V2(0.5) * (g.overlap + abs(g.overlap)));
+    const V2 lim_slip = V2(law.mu) * fn_slip;
+    const V2 f_n = select(bonded, fn_bond, fn_slip);
+    const V2 lim = select(bonded, lim_bond, lim_slip);
     const V2 f_s = std_min(std_max(f_t, -lim), lim);
     store_pair(c, g, f_n, f_s);
     return true;
@@ -542,21 +553,20 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
       if constexpr (!kBonds) {
         for (; c + 1 < ce; c += 2) eval.pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
       } else if constexpr (std::is_same_v<Law, laws::DuctileFragile>) {
-        // Two at a time where both are intact bonds or both are not (the paper's DF law);
-        // a mixed pair, or a pair where a bond breaks, one at a time.
+        // Two at a time whatever their bond states (the paper's DF law; two contacts without
+        // an intact bond, as in the preparation before the bonds, by the slip pair alone); a
+        // pair where a bond breaks, one at a time.
         const std::uint8_t* __restrict bd = C.bond.data();
         while (c + 1 < ce) {
           const bool b0 = bd[c] == kIntact, b1 = bd[c + 1] == kIntact;
-          if (b0 == b1) {
-            if (!b0) {
-              eval.pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
-              c += 2;
-              continue;
-            }
-            if (eval.bonded_pair_df(c, ci[c], cj[c], ci[c + 1], cj[c + 1])) {
-              c += 2;
-              continue;
-            }
+          if (!(b0 || b1)) {
+            eval.pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
+            c += 2;
+            continue;
+          }
+          if (eval.pair_df(c, ci[c], cj[c], ci[c + 1], cj[c + 1], b0, b1)) {
+            c += 2;
+            continue;
           }
           count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
           ++c;
