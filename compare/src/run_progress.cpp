@@ -162,6 +162,10 @@ void CliffProgress::preparation(const dem::CliffPreparationStart& p) {
   out_.line(line);
 }
 
+double fronts_horizon_yr(const dem::CliffWeatheringStart& w) {
+  return w.fully_weathered_yr > 0.0 ? std::min(w.max_years, w.fully_weathered_yr) : w.max_years;
+}
+
 void CliffProgress::weathering(const dem::CliffWeatheringStart& w) {
   failures_ = w.failures;
   failures_kept_ = w.failures_kept;
@@ -173,7 +177,7 @@ void CliffProgress::weathering(const dem::CliffWeatheringStart& w) {
     } else if (!w.not_resumed.empty()) {
       out_.line(w.progress_file.string() + " not resumed: " + w.not_resumed + "; the fronts start from the prepared state");
     }
-    max_years_ = w.max_years;
+    max_years_ = fronts_horizon_yr(w);
     t0_ = last_series_line_ = Clock::now();
     return;
   }

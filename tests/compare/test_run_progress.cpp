@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 
 #include "demla/compare/progress.hpp"
@@ -46,6 +47,22 @@ TEST(RunProgress, EquilibriumStageSaysWhatItWaitsForAndTheCapsBound) {
   t = progress_text(p, 100, 0.1);
   EXPECT_TRUE(has(t, "  done")) << t;
   EXPECT_FALSE(has(t, "ETA")) << t;
+}
+
+// A fronts run's progress goes to the earlier of its years limit and the cliff's full
+// weathering (set a: 100 yr and 58.8 yr: the line said "of 100 yr" and an ETA for 100 years
+// while the run ended at 58.8); no front moving (infinity): the limit.
+TEST(RunProgress, FrontsRunGoesToTheEarlierOfItsLimitAndTheFullWeathering) {
+  demla::dem::CliffWeatheringStart w;
+  w.policy = demla::dem::WeatheringPolicy::fronts;
+  w.max_years = 100.0;
+  w.fully_weathered_yr = 58.78;
+  EXPECT_DOUBLE_EQ(fronts_horizon_yr(w), 58.78);
+  w.fully_weathered_yr = 17143.0;
+  w.max_years = 15000.0;
+  EXPECT_DOUBLE_EQ(fronts_horizon_yr(w), 15000.0);
+  w.fully_weathered_yr = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(fronts_horizon_yr(w), 15000.0);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "demla/dem/stages.hpp"
 #include "demla/dem/step.hpp"
 #include "demla/experiments/sha256.hpp"
+#include "demla/experiments/weathering_fronts.hpp"
 
 namespace demla::dem {
 
@@ -254,6 +255,10 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
     const std::string fkey = fronts_key(wscene, state.step, ws, spec.fronts);
     start.policy = WeatheringPolicy::fronts;
     start.max_years = spec.fronts.max_years;
+    {
+      const CliffDerived d = derive(spec);
+      start.fully_weathered_yr = fronts_fully_weathered_yr(spec.fronts, spec.height_m, d.width_m - d.x_face_m);
+    }
     start.erosion = ws.erosion;
     start.progress_file = progress_path;
     // A resume continues from the progress file's last rest (its checkpoint in the run file

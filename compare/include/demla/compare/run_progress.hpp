@@ -43,6 +43,10 @@ std::string progress_text(const dem::RunProgress& p, std::uint64_t step, double 
 // `hooks` is kept.
 void print_stages(StatusLines& out, std::function<std::string(std::size_t)> label, dem::DriverHooks& hooks);
 
+// The years a fronts run goes to, its progress line's "of N yr" and time left: fronts.max_years,
+// or the cliff's full weathering when that comes first (the run then ends with no event pending).
+double fronts_horizon_yr(const dem::CliffWeatheringStart& w);
+
 // The cliff run's hooks printing on `out` (print_stages for its preparation); a hook already
 // set in `hooks` is called after the line is printed.
 class CliffProgress {
@@ -59,7 +63,7 @@ class CliffProgress {
   void fronts_event(const char* what, const dem::FrontsEvent& e, const dem::State& s);
   void fronts_series(const dem::RetreatPoint& p, const dem::State& s);
   StatusLines& out_;
-  double max_years_ = 0.0;  // the fronts' years limit
+  double max_years_ = 0.0;  // the fronts' horizon: max_years, or the full weathering when earlier
   Clock::time_point last_series_line_;
   std::string cliff_file_;
   const dem::Scene* scene_ = nullptr;  // the preparation's, from its start

@@ -53,6 +53,9 @@ struct CliffWeatheringStart {
   std::uint32_t failures = 0;         // asked for (uniform)
   WeatheringPolicy policy = WeatheringPolicy::uniform;
   double max_years = 0.0;             // fronts: the years limit
+  // fronts: when the whole cliff is fully weathered (fronts_fully_weathered_yr; infinity with
+  // no front moving): the run ends there when no event is pending, so its end is the earlier.
+  double fully_weathered_yr = 0.0;
   Erosion erosion = Erosion::strong;
   std::filesystem::path progress_file, file;  // the file this invocation writes its snapshots to
   // A resumed weathering: the failures it keeps, the file and step it continues from, and,
