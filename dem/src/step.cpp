@@ -441,12 +441,17 @@ struct ContactKernel {
     store2(cfx + c, fx);
     store2(cfy + c, fy);
   }
+  // slip_law()'s normal force, lane by lane: fn = kn (o + |o|) / 2 (0 apart).
+  detail::simd::V2 slip_fn(detail::simd::V2 overlap) const {
+    using namespace detail::simd;
+    return V2(law.kn_N_per_m) * (V2(0.5) * (overlap + abs(overlap)));
+  }
   // Two slip contacts (not intact bonds).
   void pair(std::uint32_t c, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1) const {
     using namespace detail::simd;
     const PairGeom g = pair_geom(i0, j0, i1, j1);
-    // slip_law(), lane by lane: fn = kn (o + |o|) / 2, fs = min(max(fs - ks du, -lim), lim).
-    const V2 f_n = V2(law.kn_N_per_m) * (V2(0.5) * (g.overlap + abs(g.overlap)));
+    // slip_law(), lane by lane: fn, lim = mu fn, fs = min(max(fs - ks du, -lim), lim).
+    const V2 f_n = slip_fn(g.overlap);
     const V2 lim = V2(law.mu) * f_n;
     const V2 f_s = std_min(std_max(load2(fs + c) - V2(law.ks_N_per_m) * g.du_t, -lim), lim);
     store_pair(c, g, f_n, f_s);
@@ -477,8 +482,8 @@ struct ContactKernel {
     const __m128d tense = _mm_and_pd(bonded, _mm_or_pd(_mm_and_pd(pos, t_c), _mm_andnot_pd(pos, t_0)));
     if (_mm_movemask_pd(tense) != 0) return false;
     const V2 lim_bond = fn_bond * V2(law.mu) + cm;  // shear_limit
-    // The slip law: fn = kn (o + |o|) / 2, lim = mu fn.
-    const V2 fn_slip = V2(law.kn_N_per_m) * (V2(0.5) * (g.overlap + abs(g.overlap)));
+    // The slip law: fn, lim = mu fn.
+    const V2 fn_slip = slip_fn(g.overlap);
     const V2 lim_slip = V2(law.mu) * fn_slip;
     const V2 f_n = select(bonded, fn_bond, fn_slip);
     const V2 lim = select(bonded, lim_bond, lim_slip);
