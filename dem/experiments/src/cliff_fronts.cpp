@@ -52,7 +52,7 @@ FrontsResult weather_fronts(const CliffSpec& spec, const Scene& prepared, const 
   State s = start;
   conform_state(sc, s);
   out.c_ini_mu_N_per_m = micro_per_Pa(d) * F.c_ini_Pa;
-  out.fully_weathered_yr = fronts_fully_weathered_yr(F, H, d.width_m - d.x_face_m);
+  out.fully_weathered_yr = cliff_fully_weathered_yr(spec);
   const double yr_per_s = F.years_per_sim_second();
 
   // The event measures (cliff_events.hpp), as the uniform case's.
@@ -246,6 +246,11 @@ FrontsResult weather_fronts(const CliffSpec& spec, const Scene& prepared, const 
   out.final_state = std::move(s);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+double cliff_fully_weathered_yr(const CliffSpec& spec) {
+  const CliffDerived d = derive(spec);
+  return fronts_fully_weathered_yr(spec.fronts, spec.height_m, d.width_m - d.x_face_m);
 }
 
 std::string bonded_crest_text(double L_over_H) {

@@ -15,7 +15,6 @@
 #include "demla/dem/stages.hpp"
 #include "demla/dem/step.hpp"
 #include "demla/experiments/sha256.hpp"
-#include "demla/experiments/weathering_fronts.hpp"
 
 namespace demla::dem {
 
@@ -122,6 +121,27 @@ ResumedCheckpoint resume_checkpoint(const Scene& wscene, const fs::path& wpath, 
     p.earlier_invocations = std::max(p.earlier_invocations, invocations);
   }
   return r;
+}
+
+// A weathering's progress file as a resume may continue it (the uniform weathering's and the
+// fronts' alike): parsed by `parse`, or none with `why` said (it cannot be read, or it was made
+// with another key: another cliff, preparation or `settings` setting).
+template <class Progress, class Parse>
+std::optional<Progress> resumable_progress(const fs::path& path, Parse parse, const std::string& key, const char* settings,
+                                           std::string& why) {
+  std::optional<Progress> pf;
+  try {
+    pf = parse(slurp(path), path.string());
+  } catch (const std::exception& e) {
+    why = "it cannot be read (" + std::string(e.what()) + ")";
+    return std::nullopt;
+  }
+  if (pf->key != key) {
+    why = "it was made with another cliff, preparation or " + std::string(settings) + " setting (key " + pf->key +
+          ", this run " + key + ")";
+    return std::nullopt;
+  }
+  return pf;
 }
 
 }  // namespace
@@ -255,10 +275,7 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
     const std::string fkey = fronts_key(wscene, state.step, ws, spec.fronts);
     start.policy = WeatheringPolicy::fronts;
     start.max_years = spec.fronts.max_years;
-    {
-      const CliffDerived d = derive(spec);
-      start.fully_weathered_yr = fronts_fully_weathered_yr(spec.fronts, spec.height_m, d.width_m - d.x_face_m);
-    }
+    start.fully_weathered_yr = cliff_fully_weathered_yr(spec);
     start.erosion = ws.erosion;
     start.progress_file = progress_path;
     // A resume continues from the progress file's last rest (its checkpoint in the run file
@@ -267,15 +284,10 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
     State fstate;
     fs::path wfile = wpath;
     if (o.resume && fs::exists(progress_path)) {
-      std::optional<FrontsProgress> pf;
       std::string why;
-      try {
-        pf = parse_fronts_progress(slurp(progress_path), progress_path.string());
-      } catch (const std::exception& e) {
-        why = "it cannot be read (" + std::string(e.what()) + ")";
-      }
-      if (pf && pf->key != fkey) why = "it was made with another cliff, preparation or fronts setting (key " + pf->key + ", this run " + fkey + ")";
-      if (why.empty()) {
+      const std::optional<FrontsProgress> pf =
+          resumable_progress<FrontsProgress>(progress_path, parse_fronts_progress, fkey, "fronts", why);
+      if (pf) {
         ResumedCheckpoint rc =
             resume_checkpoint(wscene, wpath, pf->checkpoint_file, pf->checkpoint_step, pf->wall_time_total_s, pf->invocations, p);
         fstate = std::move(rc.state);
@@ -331,16 +343,10 @@ CliffRun run_cliff(const CliffSpec& spec, const CliffRunOptions& o, const CliffR
     State wstate;
     fs::path wfile = wpath;
     if (o.resume && fs::exists(progress_path)) {
-      std::optional<WeatheringProgress> pf;
       std::string why;
-      try {
-        pf = parse_weathering_progress(slurp(progress_path), progress_path.string());
-      } catch (const std::exception& e) {
-        why = "it cannot be read (" + std::string(e.what()) + ")";
-      }
-      if (pf && pf->key != wkey) {
-        why = "it was made with another cliff, preparation or weathering setting (key " + pf->key + ", this run " + wkey + ")";
-      } else if (pf && pf->failures.size() >= o.failures) {
+      const std::optional<WeatheringProgress> pf =
+          resumable_progress<WeatheringProgress>(progress_path, parse_weathering_progress, wkey, "weathering", why);
+      if (pf && pf->failures.size() >= o.failures) {
         why = "it holds " + std::to_string(pf->failures.size()) + " failure" + (pf->failures.size() == 1 ? "" : "s") +
               ", as many as asked for or more";
       }

@@ -117,6 +117,10 @@ struct FrontsHooks {
 double fronts_bond_c_mu_N_per_m(const CliffSpec& spec, const CliffDerived& d, const State& s, std::uint32_t contact,
                                 double t_yr);
 
+// When the cliff of `spec` is fully weathered: fronts_fully_weathered_yr of its fronts, its H
+// and the body behind its face (the run's stop rule and the progress line's horizon).
+double cliff_fully_weathered_yr(const CliffSpec& spec);
+
 // The bonded crest's L/H (FrontsEvent, RetreatPoint::L_over_H) as the progress and summary
 // lines print it: three decimals, or "none" when no bonded top disc is left (NaN: crest_x_m
 // found none; the record writes null). The surface's crest is then the retreat.
