@@ -8,6 +8,7 @@
 #include <tuple>
 #include <utility>
 
+#include "demla/compare/fronts_compare.hpp"
 #include "demla/compare/ladder.hpp"
 #include "demla/compare/process.hpp"
 #include "demla/dem/scene_io.hpp"
@@ -480,7 +481,7 @@ FrontsFigureInput fronts_figure_input(const nlohmann::json& report) {
         const std::string kind = e.value("kind", "");
         // A wedge where it is paired: its bonded crest, else the surface's (fronts_compare.hpp).
         const double bonded = number_or_nan(e, "L_over_H"), surface = number_or_nan(e, "L_surface_over_H");
-        in.dem_events.push_back({number_or_nan(e, "time_yr"), kind == "wedge" && std::isfinite(bonded) ? bonded : surface,
+        in.dem_events.push_back({number_or_nan(e, "time_yr"), kind == "wedge" ? wedge_crest_over_H(bonded, surface) : surface,
                                  e.value("index", 0), kind});
       }
     in.max_time_yr = number_or_nan(d, "time_yr");

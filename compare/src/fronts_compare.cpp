@@ -32,8 +32,8 @@ la::FrontsScene la_fronts_scene(const dem::CliffSpec& spec, double phi_deg, int 
   return s;
 }
 
-double wedge_crest_over_H(const dem::CliffFrontsEventEntry& e) {
-  return std::isfinite(e.L_over_H) ? e.L_over_H : e.L_surface_over_H;
+double wedge_crest_over_H(double bonded_L_over_H, double surface_L_over_H) {
+  return std::isfinite(bonded_L_over_H) ? bonded_L_over_H : surface_L_over_H;
 }
 
 std::vector<FrontsPair> pair_fronts_wedges(const std::vector<dem::CliffFrontsEventEntry>& dem,
@@ -49,7 +49,7 @@ std::vector<FrontsPair> pair_fronts_wedges(const std::vector<dem::CliffFrontsEve
   double dem_before = 0.0;
   for (std::size_t d = 0; d < dem.size(); ++d) {
     const dem::CliffFrontsEventEntry& e = dem[d];
-    const double L = wedge_crest_over_H(e);
+    const double L = wedge_crest_over_H(e.L_over_H, e.L_surface_over_H);
     const double lo = std::min(dem_before, L), hi = std::max(dem_before, L);
     dem_before = L;
     if (e.kind != "wedge") continue;
@@ -69,7 +69,7 @@ std::vector<FrontsPair> pair_fronts_wedges(const std::vector<dem::CliffFrontsEve
     dem_used[x.d] = la_used[x.k] = true;
     const dem::CliffFrontsEventEntry& e = dem[x.d];
     const la::TimedFailure& f = la.failures[x.k];
-    const double L = wedge_crest_over_H(e);
+    const double L = wedge_crest_over_H(e.L_over_H, e.L_surface_over_H);
     out.push_back({e.index, f.index, e.time_yr, f.time_yr, rel(e.time_yr, f.time_yr), L, f.L_over_H, rel(L, f.L_over_H),
                    e.L_surface_over_H, rel(e.L_surface_over_H, f.L_over_H), x.overlap});
   }

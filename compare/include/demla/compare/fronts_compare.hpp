@@ -43,8 +43,9 @@ struct FrontsPair {
   double dem_L_surface_over_H = 0.0, L_surface_error_rel = 0.0;    // the surface's crest, beside it
   double overlap_over_H = 0.0;  // of the two retreat spans
 };
-// The crest a DEM event is paired by: the bonded crest when it has one, else the surface's.
-double wedge_crest_over_H(const dem::CliffFrontsEventEntry& e);
+// The crest a DEM event is paired by: its bonded crest's L/H when it has one (not NaN), else
+// its surface crest's.
+double wedge_crest_over_H(double bonded_L_over_H, double surface_L_over_H);
 // The DEM wedges and LA failures paired by their retreat spans' overlap (header), by DEM index.
 std::vector<FrontsPair> pair_fronts_wedges(const std::vector<dem::CliffFrontsEventEntry>& dem,
                                            const la::TimedSequenceResult& la);
