@@ -41,8 +41,62 @@ inline V2 load2(const double* p) { return V2(_mm_loadu_pd(p)); }
 inline void store2(double* p, V2 a) { _mm_storeu_pd(p, a.v); }
 
 }  // namespace demla::dem::detail::simd
+
+// Four-lane double vectors over AVX2, for the force pass's quads of contacts where the CPU has
+// AVX2 (checked at run time: the library itself is built for baseline x86-64). Every function
+// that touches a V4 carries DEMLA_AVX2 (GCC's target attribute), so AVX code is only compiled
+// there; a lane performs the IEEE operation of the scalar code, as V2's, so the four-lane,
+// two-lane and scalar forms give the same bits (no fused multiply-add: -ffp-contract=off, and
+// the target is avx2 without fma).
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(DEMLA_DEM_NO_AVX2)
+#define DEMLA_DEM_AVX2 1
+#include <immintrin.h>
+#define DEMLA_AVX2 __attribute__((target("avx2")))
+
+namespace demla::dem::detail::simd {
+
+struct V4 {
+  __m256d v;
+};
+
+DEMLA_AVX2 inline V4 set4(double a) { return V4{_mm256_set1_pd(a)}; }
+DEMLA_AVX2 inline V4 operator+(V4 a, V4 b) { return V4{_mm256_add_pd(a.v, b.v)}; }
+DEMLA_AVX2 inline V4 operator-(V4 a, V4 b) { return V4{_mm256_sub_pd(a.v, b.v)}; }
+DEMLA_AVX2 inline V4 operator*(V4 a, V4 b) { return V4{_mm256_mul_pd(a.v, b.v)}; }
+DEMLA_AVX2 inline V4 operator/(V4 a, V4 b) { return V4{_mm256_div_pd(a.v, b.v)}; }
+DEMLA_AVX2 inline V4 operator-(V4 a) { return V4{_mm256_xor_pd(a.v, _mm256_set1_pd(-0.0))}; }
+DEMLA_AVX2 inline V4 sqrt(V4 a) { return V4{_mm256_sqrt_pd(a.v)}; }
+DEMLA_AVX2 inline V4 abs(V4 a) { return V4{_mm256_andnot_pd(_mm256_set1_pd(-0.0), a.v)}; }
+// std::max / std::min, operands swapped as V2's (vmaxpd(x, y) = x > y ? x : y).
+DEMLA_AVX2 inline V4 std_max(V4 a, V4 b) { return V4{_mm256_max_pd(b.v, a.v)}; }
+DEMLA_AVX2 inline V4 std_min(V4 a, V4 b) { return V4{_mm256_min_pd(b.v, a.v)}; }
+// Lane by lane mask ? a : b (mask all ones or all zeros per lane).
+DEMLA_AVX2 inline V4 select(__m256d mask, V4 a, V4 b) {
+  return V4{_mm256_or_pd(_mm256_and_pd(mask, a.v), _mm256_andnot_pd(mask, b.v))};
+}
+// {p[k[0]], ..., p[k[3]]} (the indices of four consecutive contacts) and {p[k], ..., p[k + 3]}.
+// (Four loads and inserts: the hardware gather was slower on the project's machine.)
+DEMLA_AVX2 inline V4 gather4(const double* p, const std::uint32_t* k) {
+  const __m128d lo = _mm_loadh_pd(_mm_load_sd(p + k[0]), p + k[1]);
+  const __m128d hi = _mm_loadh_pd(_mm_load_sd(p + k[2]), p + k[3]);
+  return V4{_mm256_insertf128_pd(_mm256_castpd128_pd256(lo), hi, 1)};
+}
+DEMLA_AVX2 inline V4 load4(const double* p) { return V4{_mm256_loadu_pd(p)}; }
+DEMLA_AVX2 inline void store4(double* p, V4 a) { _mm256_storeu_pd(p, a.v); }
+
+// Whether the force pass runs its four-lane form: the CPU has AVX2 and it was not turned off,
+// by set_avx2(false) or DEMLA_SIMD=sse2 in the environment (read once). The results are the
+// same bits either way; the switch is for tests and benches that compare the two.
+bool avx2_on();
+void set_avx2(bool on);  // true takes effect only where the CPU has AVX2
+
+}  // namespace demla::dem::detail::simd
+#else
+#define DEMLA_DEM_AVX2 0
+#endif
 #else
 #define DEMLA_DEM_SSE2 0
+#define DEMLA_DEM_AVX2 0
 #endif
 
 #include <cstdint>

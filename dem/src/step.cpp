@@ -26,6 +26,31 @@
 #include "parallel.hpp"
 #include "walls.hpp"
 
+#if DEMLA_DEM_AVX2
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+
+namespace demla::dem::detail::simd {
+namespace {
+bool cpu_has_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}
+bool avx2_default() {
+  const char* e = std::getenv("DEMLA_SIMD");
+  return cpu_has_avx2() && !(e != nullptr && std::strcmp(e, "sse2") == 0);
+}
+std::atomic<bool>& avx2_flag() {
+  static std::atomic<bool> on{avx2_default()};
+  return on;
+}
+}  // namespace
+bool avx2_on() { return avx2_flag().load(std::memory_order_relaxed); }
+void set_avx2(bool on) { avx2_flag().store(on && cpu_has_avx2(), std::memory_order_relaxed); }
+}  // namespace demla::dem::detail::simd
+#endif
+
 namespace demla::dem {
 
 namespace {
@@ -492,6 +517,120 @@ struct ContactKernel {
     return true;
   }
 #endif
+
+#if DEMLA_DEM_AVX2
+  // Four contacts c .. c + 3 at once in AVX2 registers: pair_geom, pair and pair_df above with
+  // four lanes, the same operations in the same order per lane (the same bits). k_i and k_j
+  // are the four contacts' disc indices.
+  struct QuadGeom {
+    detail::simd::V4 nx, ny, overlap, du_t;
+  };
+  DEMLA_AVX2 QuadGeom quad_geom(const std::uint32_t* k_i, const std::uint32_t* k_j) const {
+    using namespace detail::simd;
+    const V4 dx = gather4(x, k_j) - gather4(x, k_i);
+    const V4 dy = gather4(y, k_j) - gather4(y, k_i);
+    const V4 d2 = dx * dx + dy * dy;
+    const V4 ri = gather4(r, k_i), rj = gather4(r, k_j);
+    const V4 rsum = ri + rj;
+    const V4 d = sqrt(d2 + set4(1e-300));
+    const V4 inv = set4(1.0) / d;
+    const V4 nx = dx * inv;
+    const V4 ny = dy * inv;
+    const V4 overlap = rsum - d;
+    V4 vt = (gather4(vy, k_j) - gather4(vy, k_i)) * nx - (gather4(vx, k_j) - gather4(vx, k_i)) * ny;
+    if constexpr (kRot) {
+      const V4 h = set4(0.5) * overlap;
+      vt = vt - (gather4(w, k_i) * (ri - h) + gather4(w, k_j) * (rj - h));
+    }
+    return {nx, ny, overlap, vt * set4(shear_dt)};
+  }
+  DEMLA_AVX2 void store_quad(std::uint32_t c, const QuadGeom& g, detail::simd::V4 f_n, detail::simd::V4 f_s) const {
+    using namespace detail::simd;
+    const V4 fx = f_n * g.nx - f_s * g.ny;
+    const V4 fy = f_n * g.ny + f_s * g.nx;
+    store4(fs + c, f_s);
+    store4(fn + c, f_n);
+    store4(cfx + c, fx);
+    store4(cfy + c, fy);
+  }
+  DEMLA_AVX2 detail::simd::V4 slip_fn4(detail::simd::V4 overlap) const {
+    using namespace detail::simd;
+    return set4(law.kn_N_per_m) * (set4(0.5) * (overlap + abs(overlap)));
+  }
+  // Four slip contacts (not intact bonds).
+  DEMLA_AVX2 void quad(std::uint32_t c, const std::uint32_t* ci, const std::uint32_t* cj) const {
+    using namespace detail::simd;
+    const QuadGeom g = quad_geom(ci + c, cj + c);
+    const V4 f_n = slip_fn4(g.overlap);
+    const V4 lim = set4(law.mu) * f_n;
+    const V4 f_s = std_min(std_max(load4(fs + c) - set4(law.ks_N_per_m) * g.du_t, -lim), lim);
+    store_quad(c, g, f_n, f_s);
+  }
+  // Four contacts of the DF law in any bond states (pair_df with four lanes): false, having
+  // stored nothing, when an intact lane breaks in tension.
+  DEMLA_AVX2 bool quad_df(std::uint32_t c, const std::uint32_t* ci, const std::uint32_t* cj, __m256d bonded) const {
+    using namespace detail::simd;
+    const QuadGeom g = quad_geom(ci + c, cj + c);
+    const V4 f_t = load4(fs + c) - set4(law.ks_N_per_m) * g.du_t;
+    const V4 fn_bond = set4(law.kn_N_per_m) * g.overlap;
+    const V4 cm = load4(coh + c);
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d pos = _mm256_cmp_pd(cm.v, zero, _CMP_GT_OQ);
+    const __m256d t_c = _mm256_cmp_pd((fn_bond * set4(law.mu)).v, (-cm).v, _CMP_LT_OQ);
+    const __m256d t_0 = _mm256_cmp_pd(fn_bond.v, zero, _CMP_LT_OQ);
+    const __m256d tense = _mm256_and_pd(bonded, _mm256_or_pd(_mm256_and_pd(pos, t_c), _mm256_andnot_pd(pos, t_0)));
+    if (_mm256_movemask_pd(tense) != 0) return false;
+    const V4 lim_bond = fn_bond * set4(law.mu) + cm;
+    const V4 fn_slip = slip_fn4(g.overlap);
+    const V4 lim_slip = set4(law.mu) * fn_slip;
+    const V4 f_n = select(bonded, fn_bond, fn_slip);
+    const V4 lim = select(bonded, lim_bond, lim_slip);
+    const V4 f_s = std_min(std_max(f_t, -lim), lim);
+    store_quad(c, g, f_n, f_s);
+    return true;
+  }
+  // Block A's contacts [c, ce) four at a time while four are left; returns the first contact
+  // not evaluated (the two-lane and scalar loops take the rest). Without bonds, quad(); with
+  // the DF law, quad_df() whatever the bond states, four slip contacts by quad(), and a quad
+  // where a bond breaks in tension by the two-lane loop's rule for its first two contacts.
+  DEMLA_AVX2 std::uint32_t quads(std::uint32_t c, std::uint32_t ce, const std::uint32_t* __restrict ci,
+                                 const std::uint32_t* __restrict cj, const std::uint8_t* __restrict bd,
+                                 std::uint64_t& n_tension, std::uint64_t& n_shear) const {
+    if constexpr (!kBonds) {
+      for (; c + 3 < ce; c += 4) quad(c, ci, cj);
+    } else if constexpr (std::is_same_v<Law, laws::DuctileFragile>) {
+      while (c + 3 < ce) {
+        const bool b0 = bd[c] == kIntact, b1 = bd[c + 1] == kIntact, b2 = bd[c + 2] == kIntact, b3 = bd[c + 3] == kIntact;
+        if (!(b0 || b1 || b2 || b3)) {
+          quad(c, ci, cj);
+          c += 4;
+          continue;
+        }
+        const __m256d bonded =
+            _mm256_castsi256_pd(_mm256_set_epi64x(b3 ? -1 : 0, b2 ? -1 : 0, b1 ? -1 : 0, b0 ? -1 : 0));
+        if (quad_df(c, ci, cj, bonded)) {
+          c += 4;
+          continue;
+        }
+        if (!(b0 || b1)) {
+          pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
+          c += 2;
+          continue;
+        }
+        if (pair_df(c, ci[c], cj[c], ci[c + 1], cj[c + 1], b0, b1)) {
+          c += 2;
+          continue;
+        }
+        double Fx, Fy, Fs;
+        const BondEvent ev = (*this)(c, ci[c], cj[c], Fx, Fy, Fs);
+        n_tension += ev == BondEvent::broke_tension;
+        n_shear += ev == BondEvent::broke_shear;
+        ++c;
+      }
+    }
+    return c;
+  }
+#endif
 };
 
 template <bool kBonds, class Law, bool kRot, bool kScatter>
@@ -543,6 +682,9 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
   };
   std::vector<std::vector<Cross>> cross(kScatter ? nb : 0);
   std::vector<BreakCounts> breaks(nb);  // each block's, summed below (integers: exact)
+#if DEMLA_DEM_AVX2
+  const bool avx2 = detail::simd::avx2_on();
+#endif
   // Block b on thread b: A, barrier, B.
   detail::parallel_blocks(nb, [&](std::uint32_t b) {
     const Kernel eval = kernel;
@@ -554,6 +696,11 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
       const std::uint32_t ce = contact_lo(hi);
       std::uint32_t c = contact_lo(dc.lo(b));
       double Fx, Fy, Fs;
+#if DEMLA_DEM_AVX2
+      if constexpr (!kBonds || std::is_same_v<Law, laws::DuctileFragile>) {
+        if (avx2) c = eval.quads(c, ce, ci, cj, C.bond.data(), n_tension, n_shear);
+      }
+#endif
 #if DEMLA_DEM_SSE2
       if constexpr (!kBonds) {
         for (; c + 1 < ce; c += 2) eval.pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);

@@ -20,6 +20,7 @@
 #include "demla/dem/threads.hpp"
 #include "demla_test/dem_fixtures.hpp"
 #include "parallel.hpp"
+#include "simd.hpp"
 #include "demla_test/tolerance.hpp"
 
 using namespace demla::dem;
@@ -652,6 +653,38 @@ TEST(Step, BondBreaksAreCountedWhicheverFunctionEvaluatesTheLaw) {
     step(b.scene, b.state);
     expect_breaks_counted(b.state, 12, "step");
   }
+}
+
+// The force pass's four-lane form (AVX2, where the CPU has it) against the two-lane and
+// scalar forms: every lane performs the same IEEE operations, so the states must be the same
+// bits, with and without rotation, before the bonds (the slip quads), with bonds in mixed
+// states (intact beside broken) and with bonds breaking (in tension: the DF law yields in shear).
+TEST(Step, FourLaneForcePassGivesTheBitsOfTheTwoLanePass) {
+#if DEMLA_DEM_AVX2
+  detail::simd::set_avx2(true);
+  if (!detail::simd::avx2_on()) GTEST_SKIP() << "this CPU has no AVX2";
+  for (const bool rotation : {true, false}) {
+    Scene s = busy_scene(1200, 1);
+    s.free_rotation = rotation;
+    auto go = [&](bool avx2) {
+      detail::simd::set_avx2(avx2);
+      State st = make_state(s);
+      for (int k = 0; k < 900; ++k) {
+        step(s, st);
+        if (k == 300) bond_contacts(s, st, 1.0e4);
+        if (k == 500) set_cohesion(st, 50.0);  // below the loads of the most pulled bonds
+      }
+      detail::simd::set_avx2(true);
+      return st;
+    };
+    const State four = go(true), two = go(false);
+    EXPECT_GT(four.counters.bonds_broken_tension, 0u) << "rotation " << rotation;
+    EXPECT_GT(intact_bonds(four), 0u) << "rotation " << rotation;
+    EXPECT_TRUE(demla::test::states_bit_identical(four, two)) << "rotation " << rotation;
+  }
+#else
+  GTEST_SKIP() << "built without the four-lane form";
+#endif
 }
 
 // The contact's lever arms are the branch vectors from each centre to the
