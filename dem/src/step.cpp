@@ -125,6 +125,38 @@ void balance_split(ThreadSplit& split, std::uint32_t nb, const double* busy_s) {
   cut[nb] = 1.0;
 }
 
+#if DEMLA_DEM_AVX2
+// Pass 1 without rotation, four discs at a time from p while four are left (AVX2): the lanes
+// perform the scalar loop's operations in its order; their maxima go into d2max with
+// std::max (exact in any order; a NaN displacement passed over, as in the other forms).
+// Returns the first disc not done.
+DEMLA_AVX2 std::uint32_t kick_drift_quads(std::uint32_t p, std::uint32_t pe, double dt, double hdt, double* __restrict x,
+                                          double* __restrict y, double* __restrict vx, double* __restrict vy,
+                                          const double* __restrict fx, const double* __restrict fy,
+                                          const double* __restrict im, const double* __restrict xr,
+                                          const double* __restrict yr, double& d2max) {
+  using namespace detail::simd;
+  const V4 vhdt = set4(hdt), vdt = set4(dt);
+  V4 m2 = set4(0.0);
+  for (; p + 3 < pe; p += 4) {
+    const V4 ivx = load4(vx + p) + vhdt * load4(fx + p) * load4(im + p);
+    const V4 ivy = load4(vy + p) + vhdt * load4(fy + p) * load4(im + p);
+    store4(vx + p, ivx);
+    store4(vy + p, ivy);
+    const V4 nxp = load4(x + p) + vdt * ivx;
+    const V4 nyp = load4(y + p) + vdt * ivy;
+    store4(x + p, nxp);
+    store4(y + p, nyp);
+    const V4 dx = nxp - load4(xr + p), dy = nyp - load4(yr + p);
+    m2 = std_max(m2, dx * dx + dy * dy);
+  }
+  double lane[4];
+  store4(lane, m2);
+  for (double l : lane) d2max = std::max(d2max, l);
+  return p;
+}
+#endif
+
 // ---- Pass 1: half kick and drift; returns the largest squared displacement since the last
 // neighbour rebuild (an exact max reduction: thread-count independent).
 template <bool kRot>
@@ -148,11 +180,19 @@ double kick_drift(State& s, int threads) {
   const int nt = threads_for(threads, static_cast<long>(n));
   const DiscCut dc{&s.split.cut, n, static_cast<std::uint32_t>(nt)};
   std::vector<double> part(dc.nb, 0.0);  // each block's max, combined below (max is exact)
+#if DEMLA_DEM_AVX2
+  const bool avx2 = detail::simd::avx2_on();
+#endif
   detail::parallel_blocks(dc.nb, [&, x = x, y = y, vx = vx, vy = vy, fx = fx, fy = fy, im = im, xr = xr, yr = yr](std::uint32_t b) {
     // (The pointers captured by value: by reference they are reloaded after every store.)
     double d2max = 0.0;
     std::uint32_t p = dc.lo(b);
     const std::uint32_t pe = dc.lo(b + 1);
+#if DEMLA_DEM_AVX2
+    if constexpr (!kRot) {
+      if (avx2) p = kick_drift_quads(p, pe, dt, hdt, x, y, vx, vy, fx, fy, im, xr, yr, d2max);
+    }
+#endif
 #if DEMLA_DEM_SSE2
     if constexpr (!kRot) {
       // Two discs at a time, each lane the scalar loop's operations in its order (the same
@@ -249,6 +289,45 @@ inline void finish_disc(const FinishParams& fp, std::uint32_t p, double fx, doub
   }
 }
 
+#if DEMLA_DEM_AVX2
+// finish_disc without rotation (and without wall terms), four discs at a time from p while
+// four are left (AVX2), each lane finish_disc's operations in its order; sgn(v) as
+// (v > 0) - (v < 0), 1, -1 or +0. Returns the first disc not done.
+template <bool kGravity, bool kDamping, bool kKick>
+DEMLA_AVX2 std::uint32_t finish_quads(const FinishParams& fp, std::uint32_t p, std::uint32_t pe, double* __restrict vx,
+                                      double* __restrict vy, double* __restrict pfx, double* __restrict pfy,
+                                      const double* __restrict im, const double* __restrict r) {
+  using namespace detail::simd;
+  [[maybe_unused]] const V4 one = set4(1.0);
+  [[maybe_unused]] const __m256d zero = _mm256_setzero_pd();
+  [[maybe_unused]] auto sgn4 = [&](V4 v) DEMLA_AVX2 {
+    return V4{_mm256_and_pd(_mm256_cmp_pd(v.v, zero, _CMP_GT_OQ), one.v)} -
+           V4{_mm256_and_pd(_mm256_cmp_pd(v.v, zero, _CMP_LT_OQ), one.v)};
+  };
+  for (; p + 3 < pe; p += 4) {
+    V4 fx = load4(pfx + p), fy = load4(pfy + p);
+    if constexpr (kGravity) {
+      const V4 rr = load4(r + p);
+      const V4 m = set4(fp.mass_per_r2) * rr * rr;
+      fx = fx + m * set4(fp.gx);
+      fy = fy + m * set4(fp.gy);
+    }
+    if constexpr (kDamping) {
+      fx = fx - set4(fp.alpha) * abs(fx) * sgn4(load4(vx + p));
+      fy = fy - set4(fp.alpha) * abs(fy) * sgn4(load4(vy + p));
+    }
+    store4(pfx + p, fx);
+    store4(pfy + p, fy);
+    if constexpr (kKick) {
+      const V4 ip = load4(im + p);
+      store4(vx + p, load4(vx + p) + set4(fp.hdt) * fx * ip);
+      store4(vy + p, load4(vy + p) + set4(fp.hdt) * fy * ip);
+    }
+  }
+  return p;
+}
+#endif
+
 FinishParams finish_params(const Scene& scene, const State& s) {
   FinishParams fp{};
   fp.hdt = 0.5 * s.dt_s;
@@ -298,11 +377,19 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
   [[maybe_unused]] detail::WallHit* hits = ctx.hits;
   [[maybe_unused]] std::uint32_t cur = 0;
   if constexpr (kWalls) cur = static_cast<std::uint32_t>(std::lower_bound(wp, wp + nw, lo) - wp);
+#if DEMLA_DEM_AVX2
+  [[maybe_unused]] const bool avx2 = detail::simd::avx2_on();
+#endif
   for (std::uint32_t p = lo; p < hi;) {
     // The discs up to the next one with wall candidates (most of them): no wall terms, a loop
     // without the cursor test (the same operations per disc as below without its walls).
     std::uint32_t run_end = hi;
     if constexpr (kWalls) run_end = cur < nw ? std::min(hi, wp[cur]) : hi;
+#if DEMLA_DEM_AVX2
+    if constexpr (!kRot) {
+      if (avx2) p = finish_quads<kGravity, kDamping, kKick>(fp, p, run_end, vx, vy, pfx, pfy, im, r);
+    }
+#endif
     for (; p < run_end; ++p) {
       double tq = 0.0;
       if constexpr (kRot) tq = ptq[p];
