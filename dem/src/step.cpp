@@ -7,10 +7,16 @@
 // Fixed-order accumulation: contact forces are computed per contact and added to both discs
 // so that each disc sums its contacts in increasing contact order whatever the number of
 // threads (see pass 2). Every floating-point result is therefore independent of it.
+// Vector forms: the passes' loops take two discs or contacts per SSE2 instruction, four per
+// AVX2 instruction where the CPU has it (chosen at run time), each lane the scalar code's
+// operations in its order, so every form gives the same bits (simd.hpp).
 #include "demla/dem/step.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -27,10 +33,6 @@
 #include "walls.hpp"
 
 #if DEMLA_DEM_AVX2
-#include <atomic>
-#include <cstdlib>
-#include <cstring>
-
 namespace demla::dem::detail::simd {
 namespace {
 bool cpu_has_avx2() {
@@ -686,19 +688,24 @@ struct ContactKernel {
     if constexpr (!kBonds) {
       for (; c + 3 < ce; c += 4) quad(c, ci, cj);
     } else if constexpr (std::is_same_v<Law, laws::DuctileFragile>) {
+      const __m256i intact = _mm256_set1_epi64x(kIntact);
       while (c + 3 < ce) {
-        const bool b0 = bd[c] == kIntact, b1 = bd[c + 1] == kIntact, b2 = bd[c + 2] == kIntact, b3 = bd[c + 3] == kIntact;
-        if (!(b0 || b1 || b2 || b3)) {
+        // The four bond bytes widened to lanes: all ones where intact.
+        std::uint32_t bytes;
+        std::memcpy(&bytes, bd + c, 4);
+        const __m256d bonded = _mm256_castsi256_pd(
+            _mm256_cmpeq_epi64(_mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes))), intact));
+        const int m = _mm256_movemask_pd(bonded);
+        if (m == 0) {
           quad(c, ci, cj);
           c += 4;
           continue;
         }
-        const __m256d bonded =
-            _mm256_castsi256_pd(_mm256_set_epi64x(b3 ? -1 : 0, b2 ? -1 : 0, b1 ? -1 : 0, b0 ? -1 : 0));
         if (quad_df(c, ci, cj, bonded)) {
           c += 4;
           continue;
         }
+        const bool b0 = (m & 1) != 0, b1 = (m & 2) != 0;
         if (!(b0 || b1)) {
           pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
           c += 2;
