@@ -128,19 +128,29 @@ void balance_split(ThreadSplit& split, std::uint32_t nb, const double* busy_s) {
 }
 
 #if DEMLA_DEM_AVX2
-// Pass 1 without rotation, four discs at a time from p while four are left (AVX2): the lanes
+// Pass 1, four discs at a time from p while four are left (AVX2): the lanes
 // perform the scalar loop's operations in its order; their maxima go into d2max with
 // std::max (exact in any order; a NaN displacement passed over, as in the other forms).
 // Returns the first disc not done.
+template <bool kRot>
 DEMLA_AVX2 std::uint32_t kick_drift_quads(std::uint32_t p, std::uint32_t pe, double dt, double hdt, double* __restrict x,
                                           double* __restrict y, double* __restrict vx, double* __restrict vy,
                                           const double* __restrict fx, const double* __restrict fy,
                                           const double* __restrict im, const double* __restrict xr,
-                                          const double* __restrict yr, double& d2max) {
+                                          const double* __restrict yr, double& d2max,
+                                          [[maybe_unused]] const double* __restrict r, [[maybe_unused]] double* __restrict w,
+                                          [[maybe_unused]] double* __restrict th, [[maybe_unused]] const double* __restrict tq) {
   using namespace detail::simd;
   const V4 vhdt = set4(hdt), vdt = set4(dt);
   V4 m2 = set4(0.0);
   for (; p + 3 < pe; p += 4) {
+    if constexpr (kRot) {
+      const V4 rr = load4(r + p);
+      const V4 ii = set4(2.0) * load4(im + p) / (rr * rr);
+      const V4 iw = load4(w + p) + vhdt * load4(tq + p) * ii;
+      store4(w + p, iw);
+      store4(th + p, load4(th + p) + vdt * iw);
+    }
     const V4 ivx = load4(vx + p) + vhdt * load4(fx + p) * load4(im + p);
     const V4 ivy = load4(vy + p) + vhdt * load4(fy + p) * load4(im + p);
     store4(vx + p, ivx);
@@ -191,9 +201,7 @@ double kick_drift(State& s, int threads) {
     std::uint32_t p = dc.lo(b);
     const std::uint32_t pe = dc.lo(b + 1);
 #if DEMLA_DEM_AVX2
-    if constexpr (!kRot) {
-      if (avx2) p = kick_drift_quads(p, pe, dt, hdt, x, y, vx, vy, fx, fy, im, xr, yr, d2max);
-    }
+    if (avx2) p = kick_drift_quads<kRot>(p, pe, dt, hdt, x, y, vx, vy, fx, fy, im, xr, yr, d2max, r, w, th, tq);
 #endif
 #if DEMLA_DEM_SSE2
     if constexpr (!kRot) {
@@ -292,13 +300,14 @@ inline void finish_disc(const FinishParams& fp, std::uint32_t p, double fx, doub
 }
 
 #if DEMLA_DEM_AVX2
-// finish_disc without rotation (and without wall terms), four discs at a time from p while
+// finish_disc (without wall terms), four discs at a time from p while
 // four are left (AVX2), each lane finish_disc's operations in its order; sgn(v) as
 // (v > 0) - (v < 0), 1, -1 or +0. Returns the first disc not done.
-template <bool kGravity, bool kDamping, bool kKick>
+template <bool kGravity, bool kDamping, bool kRot, bool kKick>
 DEMLA_AVX2 std::uint32_t finish_quads(const FinishParams& fp, std::uint32_t p, std::uint32_t pe, double* __restrict vx,
                                       double* __restrict vy, double* __restrict pfx, double* __restrict pfy,
-                                      const double* __restrict im, const double* __restrict r) {
+                                      const double* __restrict im, const double* __restrict r,
+                                      [[maybe_unused]] double* __restrict w, [[maybe_unused]] double* __restrict ptq) {
   using namespace detail::simd;
   [[maybe_unused]] const V4 one = set4(1.0);
   [[maybe_unused]] const __m256d zero = _mm256_setzero_pd();
@@ -318,12 +327,22 @@ DEMLA_AVX2 std::uint32_t finish_quads(const FinishParams& fp, std::uint32_t p, s
       fx = fx - set4(fp.alpha) * abs(fx) * sgn4(load4(vx + p));
       fy = fy - set4(fp.alpha) * abs(fy) * sgn4(load4(vy + p));
     }
+    [[maybe_unused]] V4 tq;
+    if constexpr (kRot) {
+      tq = load4(ptq + p);
+      if constexpr (kDamping) tq = tq - set4(fp.alpha) * abs(tq) * sgn4(load4(w + p));
+      store4(ptq + p, tq);
+    }
     store4(pfx + p, fx);
     store4(pfy + p, fy);
     if constexpr (kKick) {
       const V4 ip = load4(im + p);
       store4(vx + p, load4(vx + p) + set4(fp.hdt) * fx * ip);
       store4(vy + p, load4(vy + p) + set4(fp.hdt) * fy * ip);
+      if constexpr (kRot) {
+        const V4 rr = load4(r + p);
+        store4(w + p, load4(w + p) + set4(fp.hdt) * tq * (set4(2.0) * ip / (rr * rr)));
+      }
     }
   }
   return p;
@@ -388,9 +407,7 @@ void finish_block(const FinishCtx& ctx, std::uint32_t lo, std::uint32_t hi) {
     std::uint32_t run_end = hi;
     if constexpr (kWalls) run_end = cur < nw ? std::min(hi, wp[cur]) : hi;
 #if DEMLA_DEM_AVX2
-    if constexpr (!kRot) {
-      if (avx2) p = finish_quads<kGravity, kDamping, kKick>(fp, p, run_end, vx, vy, pfx, pfy, im, r);
-    }
+    if (avx2) p = finish_quads<kGravity, kDamping, kRot, kKick>(fp, p, run_end, vx, vy, pfx, pfy, im, r, w, ptq);
 #endif
     for (; p < run_end; ++p) {
       double tq = 0.0;
