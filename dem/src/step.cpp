@@ -622,6 +622,24 @@ struct ContactKernel {
     store_pair(c, g, f_n, f_s);
     return true;
   }
+  // One step of the DF law's two-lane loop at contact c (c + 1 below the block's end): two
+  // contacts without an intact bond by pair(), two in any states by pair_df(), or, where a bond
+  // breaks in tension, contact c alone by operator(), which breaks, flags and is counted here.
+  // Returns the next contact. The two-lane loop and the four-lane loop's fallback both call it.
+  std::uint32_t df_two(std::uint32_t c, const std::uint32_t* __restrict ci, const std::uint32_t* __restrict cj,
+                       const std::uint8_t* __restrict bd, std::uint64_t& n_tension, std::uint64_t& n_shear) const {
+    const bool b0 = bd[c] == kIntact, b1 = bd[c + 1] == kIntact;
+    if (!(b0 || b1)) {
+      pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
+      return c + 2;
+    }
+    if (pair_df(c, ci[c], cj[c], ci[c + 1], cj[c + 1], b0, b1)) return c + 2;
+    double Fx, Fy, Fs;
+    const BondEvent ev = (*this)(c, ci[c], cj[c], Fx, Fy, Fs);
+    n_tension += ev == BondEvent::broke_tension;
+    n_shear += ev == BondEvent::broke_shear;
+    return c + 1;
+  }
 #endif
 
 #if DEMLA_DEM_AVX2
@@ -698,7 +716,7 @@ struct ContactKernel {
   // Block A's contacts [c, ce) four at a time while four are left; returns the first contact
   // not evaluated (the two-lane and scalar loops take the rest). Without bonds, quad(); with
   // the DF law, quad_df() whatever the bond states, four slip contacts by quad(), and a quad
-  // where a bond breaks in tension by the two-lane loop's rule for its first two contacts.
+  // where a bond breaks in tension by the two-lane loop's step (df_two) at its first contact.
   DEMLA_AVX2 std::uint32_t quads(std::uint32_t c, std::uint32_t ce, const std::uint32_t* __restrict ci,
                                  const std::uint32_t* __restrict cj, const std::uint8_t* __restrict bd,
                                  std::uint64_t& n_tension, std::uint64_t& n_shear) const {
@@ -722,21 +740,7 @@ struct ContactKernel {
           c += 4;
           continue;
         }
-        const bool b0 = (m & 1) != 0, b1 = (m & 2) != 0;
-        if (!(b0 || b1)) {
-          pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
-          c += 2;
-          continue;
-        }
-        if (pair_df(c, ci[c], cj[c], ci[c + 1], cj[c + 1], b0, b1)) {
-          c += 2;
-          continue;
-        }
-        double Fx, Fy, Fs;
-        const BondEvent ev = (*this)(c, ci[c], cj[c], Fx, Fy, Fs);
-        n_tension += ev == BondEvent::broke_tension;
-        n_shear += ev == BondEvent::broke_shear;
-        ++c;
+        c = df_two(c, ci, cj, bd, n_tension, n_shear);
       }
     }
     return c;
@@ -820,20 +824,7 @@ BreakCounts contact_forces(const Scene& scene, State& s, double shear_dt, int th
         // an intact bond, as in the preparation before the bonds, by the slip pair alone); a
         // pair where a bond breaks, one at a time.
         const std::uint8_t* __restrict bd = C.bond.data();
-        while (c + 1 < ce) {
-          const bool b0 = bd[c] == kIntact, b1 = bd[c + 1] == kIntact;
-          if (!(b0 || b1)) {
-            eval.pair(c, ci[c], cj[c], ci[c + 1], cj[c + 1]);
-            c += 2;
-            continue;
-          }
-          if (eval.pair_df(c, ci[c], cj[c], ci[c + 1], cj[c + 1], b0, b1)) {
-            c += 2;
-            continue;
-          }
-          count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
-          ++c;
-        }
+        while (c + 1 < ce) c = eval.df_two(c, ci, cj, bd, n_tension, n_shear);
       }
 #endif
       for (; c < ce; ++c) count(eval(c, ci[c], cj[c], Fx, Fy, Fs), n_tension, n_shear);
