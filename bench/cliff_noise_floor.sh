@@ -9,8 +9,12 @@
 # c and every trial's c scaled by 1 + eps, nothing else), and, with FLOOR_CANDIDATE, one run
 # with the candidate's settings. Printed per failure: the reference's c/(gamma H) and L/H, the
 # largest change of either over the perturbed runs (the noise floor), the candidate's change,
-# and whether the candidate lies within the floor and within the bracket tolerance (1 %); then
-# the candidate's speed-up (wall time, reference / candidate).
+# and whether the candidate lies within the floor and within the bracket tolerance (1 %), with
+# each run's wall time and DEM steps. Then, pooled over the packings per failure, the perturbed
+# runs' and the candidate's deviations from their packing's reference (RMS and mean; c relative,
+# L/H absolute): the candidate is within the floor when its RMS is at most the floor's and its
+# mean shift at most two standard errors of the floor (RMS / sqrt(number of candidate runs)).
+# Results and their reading: docs/measurements/cliff.md, "The noise floor".
 #
 # Environment: FLOOR_SCENES ("small 200": cliff-uniform-small.toml, cliff-uniform.toml at that
 # lambda), FLOOR_SEEDS ("1 2 3"), FLOOR_EPS ("1e-12 -1e-12 1e-15"), FLOOR_CANDIDATE (demla
