@@ -75,7 +75,7 @@ done
 wait
 
 python3 - "$out" "$scenes" "$seeds" "$epss" "${cand:+1}" "$cand_tag" <<'EOF'
-import json, os, sys
+import json, math, os, sys
 out, scenes, seeds, epss, has_cand = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), sys.argv[4].split(), sys.argv[5] == '1'
 cand_tag = sys.argv[6]
 tol = 0.01
@@ -87,7 +87,10 @@ def load(d):
     steps = sum(s.get('steps', 0) for s in j['stages']) + j.get('weathering', {}).get('dem_steps', 0)
     return [(f['c_over_gammaH'], f['L_over_H']) for f in j.get('failures', [])], t, steps
 rel = lambda a, b: abs(a - b) / abs(b)
-summary = []
+rms = lambda xs: math.sqrt(sum(x * x for x in xs) / len(xs)) if xs else float('nan')
+mean = lambda xs: sum(xs) / len(xs) if xs else float('nan')
+floor_ok = []  # per failure of a reference: (k, all perturbed runs within 1 %)
+cand_ok = []   # per failure the candidate has too: (k, within the per-packing floor, within 1 %)
 pooled = {}  # (scene, k) -> (perturbed deviations, candidate deviations), each (dc/c signed, dL/H signed)
 for sc in scenes:
     for seed in seeds:
@@ -105,6 +108,7 @@ for sc in scenes:
             fc = max((rel(x[0], c) for x in pk), default=float('nan'))
             fl = max((abs(x[1] - L) for x in pk), default=float('nan'))
             missing = len(pk) < len(perts)
+            floor_ok.append((k, fc <= tol and not missing))
             line = f'   {k + 1}   {c:.5f}      {L:.3f}   |        {fc:7.2%}  {fl:7.3f}   {"yes" if fc <= tol and not missing else "NO "}'
             line += ' (a perturbed run has no such failure)' if missing else ''
             if cand:
@@ -113,23 +117,18 @@ for sc in scenes:
                     dc, dl = rel(cand[0][k][0], c), abs(cand[0][k][1] - L)
                     inside = dc <= fc and dl <= fl
                     line += f'        | {dc:7.2%}  {dl:7.3f}   {"yes" if inside else "NO "}       {"yes" if dc <= tol else "NO"}'
-                    summary.append((k, inside, dc <= tol, fc <= tol))
+                    cand_ok.append((k, inside, dc <= tol))
                 else:
                     line += '        | no such failure'
-            else:
-                summary.append((k, None, None, fc <= tol))
             print(line)
 # Pooled over the packings, per failure: the perturbed runs' and the candidate's deviations from
 # their packing's reference (relative in c, absolute in L/H): RMS and mean. A candidate is read as
 # within the noise floor at failure k when its RMS deviation is at most the perturbed runs' RMS
 # and its mean shift at most twice the perturbed runs' standard error (RMS / sqrt(n)).
-import math
 print('== pooled over the packings (deviation from the packing\'s reference: c relative, L/H absolute)')
 print('   scene  k | perturbed: n  RMS dc/c  mean dc/c  RMS dL/H | candidate: n  RMS dc/c  mean dc/c  RMS dL/H  mean dL/H | within the floor')
 for sc, k in sorted(pooled, key=lambda x: (scenes.index(x[0]), x[1])):
     P, C = pooled[(sc, k)]
-    rms = lambda xs: math.sqrt(sum(x * x for x in xs) / len(xs)) if xs else float('nan')
-    mean = lambda xs: sum(xs) / len(xs) if xs else float('nan')
     pc, pl = [x[0] for x in P], [x[1] for x in P]
     line = f'   {sc:5s}  {k + 1} | {len(P):11d}  {rms(pc):8.2%}  {mean(pc):+9.2%}  {rms(pl):8.3f}'
     if has_cand and C:
@@ -138,12 +137,12 @@ for sc, k in sorted(pooled, key=lambda x: (scenes.index(x[0]), x[1])):
               and rms(cl) <= rms(pl) and abs(mean(cl)) <= 2 * rms(pl) / math.sqrt(len(cl)))
         line += f' | {len(C):11d}  {rms(cc):8.2%}  {mean(cc):+9.2%}  {rms(cl):8.3f}  {mean(cl):+9.3f} | {"yes" if ok else "NO"}'
     print(line)
-n = len(summary)
-first = [s for s in summary if s[0] == 0]
-print(f'== the perturbed runs stay within the 1 % bracket tolerance of the reference: {sum(s[3] for s in summary)} of {n} failures '
-      f'({sum(s[3] for s in first)} of {len(first)} first failures)')
+first = [s for s in floor_ok if s[0] == 0]
+print(f'== the perturbed runs stay within the 1 % bracket tolerance of the reference: {sum(s[1] for s in floor_ok)} of {len(floor_ok)} failures '
+      f'({sum(s[1] for s in first)} of {len(first)} first failures)')
 if has_cand:
-    print(f'== the candidate lies within the noise floor: {sum(bool(s[1]) for s in summary)} of {n} failures '
-          f'({sum(bool(s[1]) for s in first)} of {len(first)} first); within 1 % of the reference: {sum(bool(s[2]) for s in summary)} of {n} '
-          f'({sum(bool(s[2]) for s in first)} of {len(first)} first)')
+    cfirst = [s for s in cand_ok if s[0] == 0]
+    print(f'== the candidate lies within the noise floor: {sum(s[1] for s in cand_ok)} of {len(cand_ok)} failures it has '
+          f'({sum(s[1] for s in cfirst)} of {len(cfirst)} first); within 1 % of the reference: {sum(s[2] for s in cand_ok)} of {len(cand_ok)} '
+          f'({sum(s[2] for s in cfirst)} of {len(cfirst)} first)')
 EOF
